@@ -1,0 +1,179 @@
+//! `camsim coc`: the circle of confusion and depth of field of a thin lens.
+
+use super::{CliError, EXIT_OK, check_positive};
+use crate::optics::{Framing, ThinLens};
+use clap::{Args, ValueEnum};
+use serde::Serialize;
+
+/// Framing flag values.
+#[derive(Debug, Clone, Copy, ValueEnum)]
+pub enum FramingArg {
+    /// Sensor at the image distance v (focus breathing).
+    Physical,
+    /// Sensor at the focal length f (Mitsuba 3, pbrt-v4, Cycles).
+    FocalLength,
+}
+
+impl From<FramingArg> for Framing {
+    fn from(f: FramingArg) -> Self {
+        match f {
+            FramingArg::Physical => Framing::Physical,
+            FramingArg::FocalLength => Framing::FocalLength,
+        }
+    }
+}
+
+#[derive(Debug, Args)]
+pub struct CocArgs {
+    /// Focal length f, millimetres (> 0).
+    #[arg(long)]
+    focal_length_mm: f64,
+    /// f-number N = f/A (> 0).
+    #[arg(long)]
+    f_number: f64,
+    /// Focus distance S1 from the lens plane, metres (> f).
+    #[arg(long)]
+    focus_m: f64,
+    /// Object depth S2 from the lens plane, metres (> 0).
+    #[arg(long)]
+    depth_m: f64,
+    /// Sensor width, millimetres (> 0). Default 36 (full frame).
+    #[arg(long, default_value_t = 36.0)]
+    sensor_width_mm: f64,
+    /// Horizontal resolution, pixels (≥ 1). Default 1920.
+    #[arg(long, default_value_t = 1920)]
+    width_px: u32,
+    /// Acceptable-sharpness CoC limit for hyperfocal and DOF limits, millimetres (> 0). Default 0.03.
+    #[arg(long, default_value_t = 0.03)]
+    coc_limit_mm: f64,
+    /// Framing used for the CoC in pixels.
+    #[arg(long, value_enum, default_value_t = FramingArg::Physical)]
+    framing: FramingArg,
+    /// Print one JSON object instead of text.
+    #[arg(long)]
+    json: bool,
+}
+
+/// The report `camsim coc` prints; field names are the JSON keys.
+#[derive(Debug, Serialize)]
+pub struct CocReport {
+    pub coc_diameter_mm: f64,
+    pub coc_diameter_px: f64,
+    pub signed_coc_mm: f64,
+    pub signed_coc_px: f64,
+    pub side: &'static str,
+    pub seed_variant_coc_mm: f64,
+    pub shader_coc_mm: f64,
+    pub shader_aperture_size_mm: f64,
+    pub image_distance_mm: f64,
+    pub magnification: f64,
+    pub hyperfocal_m: f64,
+    pub dof_near_m: f64,
+    pub dof_far_m: Option<f64>,
+    pub angle_of_view_deg: f64,
+    pub framing: Framing,
+}
+
+pub fn run(args: &CocArgs) -> Result<i32, CliError> {
+    let f_mm = check_positive("--focal-length-mm", args.focal_length_mm)?;
+    let n = check_positive("--f-number", args.f_number)?;
+    let s1 = check_positive("--focus-m", args.focus_m)?;
+    let s2 = check_positive("--depth-m", args.depth_m)?;
+    let w_mm = check_positive("--sensor-width-mm", args.sensor_width_mm)?;
+    let c_lim_mm = check_positive("--coc-limit-mm", args.coc_limit_mm)?;
+    if args.width_px == 0 {
+        return Err(CliError::BadInput(
+            "--width-px must be an integer ≥ 1, got 0".into(),
+        ));
+    }
+    if s1 <= f_mm * 1e-3 {
+        return Err(CliError::BadInput(format!(
+            "--focus-m must exceed the focal length ({} m), got {s1}",
+            f_mm * 1e-3
+        )));
+    }
+    let lens = ThinLens::from_f_number(f_mm * 1e-3, n, s1)
+        .map_err(|e| CliError::BadInput(e.to_string()))?;
+    let report = report(
+        &lens,
+        s2,
+        w_mm * 1e-3,
+        args.width_px,
+        c_lim_mm * 1e-3,
+        args.framing.into(),
+    );
+    if args.json {
+        println!(
+            "{}",
+            serde_json::to_string_pretty(&report).expect("report serialises")
+        );
+    } else {
+        print_text(&report);
+    }
+    Ok(EXIT_OK)
+}
+
+/// Compute the full report for one lens and depth.
+pub fn report(
+    lens: &ThinLens,
+    depth_m: f64,
+    sensor_width_m: f64,
+    width_px: u32,
+    coc_limit_m: f64,
+    framing: Framing,
+) -> CocReport {
+    let signed_m = lens.signed_coc_m(depth_m);
+    let signed_px = framing.signed_coc_px(lens, depth_m, sensor_width_m, width_px);
+    let size_m = lens.shader_aperture_size_m();
+    let far = lens.dof_far_m(coc_limit_m);
+    CocReport {
+        coc_diameter_mm: signed_m.abs() * 1e3,
+        coc_diameter_px: signed_px.abs(),
+        signed_coc_mm: signed_m * 1e3,
+        signed_coc_px: signed_px,
+        side: match signed_m.partial_cmp(&0.0) {
+            Some(std::cmp::Ordering::Greater) => "behind focus",
+            Some(std::cmp::Ordering::Less) => "in front of focus",
+            _ => "in focus",
+        },
+        seed_variant_coc_mm: lens.seed_variant_coc_m(depth_m) * 1e3,
+        shader_coc_mm: ThinLens::shader_coc(size_m, depth_m, lens.focus_distance_m()) * 1e3,
+        shader_aperture_size_mm: size_m * 1e3,
+        image_distance_mm: lens.image_distance_m() * 1e3,
+        magnification: lens.magnification(),
+        hyperfocal_m: lens.hyperfocal_m(coc_limit_m),
+        dof_near_m: lens.dof_near_m(coc_limit_m),
+        dof_far_m: far.is_finite().then_some(far),
+        angle_of_view_deg: framing.angle_of_view_rad(lens, sensor_width_m).to_degrees(),
+        framing,
+    }
+}
+
+fn print_text(r: &CocReport) {
+    println!(
+        "CoC diameter        {:.6} mm  ({:.3} px, {:?} framing)",
+        r.coc_diameter_mm, r.coc_diameter_px, r.framing
+    );
+    println!(
+        "signed CoC          {:+.6} mm  ({:+.3} px, {})",
+        r.signed_coc_mm, r.signed_coc_px, r.side
+    );
+    println!(
+        "shader form         {:.6} mm  (apertureSize = A·f/(S1−f) = {:.6} mm: exact)",
+        r.shader_coc_mm, r.shader_aperture_size_mm
+    );
+    println!(
+        "seed variant        {:.6} mm  (refuted; see papers/thin-lens-coc.md)",
+        r.seed_variant_coc_mm
+    );
+    println!(
+        "image distance v    {:.6} mm  (magnification {:.6})",
+        r.image_distance_mm, r.magnification
+    );
+    println!("angle of view       {:.4}°", r.angle_of_view_deg);
+    println!("hyperfocal          {:.4} m", r.hyperfocal_m);
+    match r.dof_far_m {
+        Some(far) => println!("depth of field      {:.4} m to {:.4} m", r.dof_near_m, far),
+        None => println!("depth of field      {:.4} m to infinity", r.dof_near_m),
+    }
+}

@@ -1,0 +1,96 @@
+//! The `camsim` command line (clap). Every subcommand validates its flags, names the offending flag
+//! and its allowed range on bad input, and exits 2; checks exit 0 on pass and 1 on fail.
+
+mod coc;
+
+use clap::{Parser, Subcommand};
+
+/// Exit code for a passed check or a completed job.
+pub const EXIT_OK: i32 = 0;
+/// Exit code for a failed check.
+pub const EXIT_FAIL: i32 = 1;
+/// Exit code for bad input (flags, files, values out of range).
+pub const EXIT_BAD_INPUT: i32 = 2;
+
+/// An error that ends a command: printed to stderr, mapped to an exit code.
+#[derive(Debug, thiserror::Error)]
+pub enum CliError {
+    /// Bad input: names the flag or field, and the allowed range.
+    #[error("{0}")]
+    BadInput(String),
+    /// I/O or another runtime failure.
+    #[error("{0}")]
+    Runtime(String),
+}
+
+impl CliError {
+    /// Process exit code for this error.
+    pub fn exit_code(&self) -> i32 {
+        match self {
+            CliError::BadInput(_) => EXIT_BAD_INPUT,
+            CliError::Runtime(_) => EXIT_FAIL,
+        }
+    }
+}
+
+/// camsim: a physically-based camera simulation and ground-truth oracle.
+#[derive(Debug, Parser)]
+#[command(name = "camsim", version, about)]
+pub struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Debug, Subcommand)]
+enum Command {
+    /// Circle of confusion, hyperfocal distance and depth-of-field limits of a thin lens.
+    Coc(coc::CocArgs),
+}
+
+/// Entry point for the binary; returns the process exit code.
+pub fn main() -> i32 {
+    let cli = match Cli::try_parse() {
+        Ok(cli) => cli,
+        Err(e) => {
+            let code = if e.use_stderr() {
+                EXIT_BAD_INPUT
+            } else {
+                EXIT_OK
+            };
+            let _ = e.print();
+            return code;
+        }
+    };
+    let result = match cli.command {
+        Command::Coc(args) => coc::run(&args),
+    };
+    match result {
+        Ok(code) => code,
+        Err(e) => {
+            eprintln!("camsim: error: {e}");
+            e.exit_code()
+        }
+    }
+}
+
+/// Check that a flag's value is finite and within `[min, max]`; `what` names the flag.
+pub(crate) fn check_range(flag: &str, value: f64, min: f64, max: f64) -> Result<f64, CliError> {
+    if value.is_finite() && value >= min && value <= max {
+        Ok(value)
+    } else {
+        Err(CliError::BadInput(format!(
+            "{flag} must be a finite number in [{min}, {max}], got {value}"
+        )))
+    }
+}
+
+/// Check that a flag's value is finite and strictly positive.
+pub(crate) fn check_positive(flag: &str, value: f64) -> Result<f64, CliError> {
+    if value.is_finite() && value > 0.0 {
+        Ok(value)
+    } else {
+        Err(CliError::BadInput(format!(
+            "{flag} must be a finite number > 0, got {value}"
+        )))
+    }
+}

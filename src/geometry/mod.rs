@@ -1,0 +1,1 @@
+//! Exact planar geometry (filled in by the foundation issue).

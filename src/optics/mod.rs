@@ -1,0 +1,11 @@
+//! Thin-lens optics: image distance, circle of confusion, depth of field and framing.
+//!
+//! All lengths are metres unless the name says otherwise. Depths are measured along the optical
+//! axis from the lens plane.
+
+mod framing;
+pub mod raytrace;
+mod thin_lens;
+
+pub use framing::Framing;
+pub use thin_lens::{ThinLens, ThinLensError};

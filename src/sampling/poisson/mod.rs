@@ -1,0 +1,1 @@
+//! Poisson-disk point sets (filled in by the foundation issue).

@@ -1,0 +1,1 @@
+//! Statistical harness: χ² on planar domains, KS, Šidák correction, two-level tests.
