@@ -1,0 +1,159 @@
+//! Per-pixel integration: the box pixel filter and the shutter time, by nested adaptive
+//! Gauss–Kronrod quadrature of the exact lens-space moments.
+//!
+//! Pixel `(i, j)` (column `i` from the left, row `j` from the top) is
+//!
+//! `I = ∫_j^{j+1} dy ∫_i^{i+1} dx ∫ w(t) E_L[L(x, y, L, t)] dt`,
+//!
+//! the expectation of a one-sample estimate that draws the film point uniformly in the pixel, the
+//! lens point uniformly in the aperture and the time from the shutter density `w` (ray weight 1).
+//! The same integral of `E_L[L^p]` gives the raw moments of that estimate, hence its variance
+//! `E[L²] − I²` exactly (`papers/layered-oracle.md` §3).
+
+use super::layered::{LayeredScene, MOMENTS, Scratch, moment_index};
+use super::quadrature::{Tolerance, integrate};
+use rayon::prelude::*;
+
+/// Pixels darker than this fraction of the scene's brightest radiance get an absolute, not a
+/// relative, error bound: `tolerance · DARK_FLOOR · L_max`.
+pub const DARK_FLOOR: f64 = 1e-2;
+
+/// Exact expected image of a one-sample-per-pixel estimator, with its moments.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ExpectedImage {
+    /// Width, pixels.
+    pub width: u32,
+    /// Height, pixels.
+    pub height: u32,
+    /// Expected pixel value (the mean radiance), RGB, row-major from the top-left.
+    pub mean: Vec<[f64; 3]>,
+    /// Variance of a one-sample estimate, RGB (divide by N for the variance of an N-spp mean).
+    pub variance: Vec<[f64; 3]>,
+    /// Fourth central moment of a one-sample estimate, RGB (for the χ² calibration).
+    pub central4: Vec<[f64; 3]>,
+    /// Number of pixels where some 1D integral hit the subdivision cap before its tolerance.
+    pub unconverged_pixels: usize,
+}
+
+impl ExpectedImage {
+    /// Row-major index of pixel `(x, y)`.
+    #[must_use]
+    pub fn index(&self, x: u32, y: u32) -> usize {
+        y as usize * self.width as usize + x as usize
+    }
+}
+
+/// Integrate every pixel to relative tolerance `tolerance` (see [`DARK_FLOOR`]).
+///
+/// The tolerance is split evenly across the nested levels (film y, film x, time), each level
+/// using `tolerance/3`, so that the inner errors, which enter the outer integrals linearly, keep the
+/// total within `tolerance`.
+#[must_use]
+pub fn integrate_image(scene: &LayeredScene, tolerance: f64) -> ExpectedImage {
+    let [w, h] = scene.camera.resolution_px;
+    let pixels: Vec<(u32, u32)> = (0..h).flat_map(|y| (0..w).map(move |x| (x, y))).collect();
+    let results: Vec<([f64; MOMENTS], bool)> = pixels
+        .par_iter()
+        .map_init(Scratch::default, |s, &(x, y)| pixel_moments(scene, x, y, tolerance, s))
+        .collect();
+    let mut img = ExpectedImage {
+        width: w,
+        height: h,
+        mean: Vec::with_capacity(results.len()),
+        variance: Vec::with_capacity(results.len()),
+        central4: Vec::with_capacity(results.len()),
+        unconverged_pixels: 0,
+    };
+    for (m, ok) in results {
+        let mut mean = [0.0; 3];
+        let mut var = [0.0; 3];
+        let mut c4 = [0.0; 3];
+        for c in 0..3 {
+            let (m1, m2, m3, m4) = (
+                m[moment_index(c, 1)],
+                m[moment_index(c, 2)],
+                m[moment_index(c, 3)],
+                m[moment_index(c, 4)],
+            );
+            mean[c] = m1;
+            var[c] = (m2 - m1 * m1).max(0.0);
+            c4[c] = (m4 - 4.0 * m1 * m3 + 6.0 * m1 * m1 * m2 - 3.0 * m1.powi(4)).max(0.0);
+        }
+        img.mean.push(mean);
+        img.variance.push(var);
+        img.central4.push(c4);
+        img.unconverged_pixels += usize::from(!ok);
+    }
+    img
+}
+
+/// Raw moments `E[L^p]` of the one-sample estimate at pixel `(x, y)`, and whether all converged.
+fn pixel_moments(
+    scene: &LayeredScene,
+    x: u32,
+    y: u32,
+    tolerance: f64,
+    s: &mut Scratch,
+) -> ([f64; MOMENTS], bool) {
+    let l_max = scene.max_radiance();
+    let norm: [f64; MOMENTS] =
+        std::array::from_fn(|i| l_max.powi(-((i % 4) as i32 + 1)));
+    let level = Tolerance {
+        abs: tolerance * DARK_FLOOR / 3.0,
+        rel: tolerance / 3.0,
+    };
+    let time = scene.camera.time.clone();
+    let (t0, t1) = time.support_s();
+    let knots: Vec<f64> = time.knots().iter().map(|k| k.0).collect();
+    let moving = scene.has_motion();
+    let t_mid = 0.5 * (t0 + t1);
+    let mut all_ok = true;
+    let (x0, y0) = (f64::from(x), f64::from(y));
+    let outer = integrate(
+        |py| {
+            let row = integrate(
+                |px| {
+                    if !moving {
+                        let mut m = scene.lens_moments_with(px, py, t_mid, s);
+                        for (a, n) in m.iter_mut().zip(&norm) {
+                            *a *= n;
+                        }
+                        return m;
+                    }
+                    let e = integrate(
+                        |t| {
+                            let w = time.pdf(t);
+                            let mut m = scene.lens_moments_with(px, py, t, s);
+                            for (a, n) in m.iter_mut().zip(&norm) {
+                                *a *= n * w;
+                            }
+                            m
+                        },
+                        t0,
+                        t1,
+                        &knots,
+                        level,
+                    );
+                    all_ok &= e.converged;
+                    e.value
+                },
+                x0,
+                x0 + 1.0,
+                &[],
+                level,
+            );
+            all_ok &= row.converged;
+            row.value
+        },
+        y0,
+        y0 + 1.0,
+        &[],
+        level,
+    );
+    all_ok &= outer.converged;
+    let mut m = outer.value;
+    for (a, n) in m.iter_mut().zip(&norm) {
+        *a /= n;
+    }
+    (m, all_ok)
+}
