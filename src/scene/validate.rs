@@ -1,0 +1,407 @@
+//! Range checks that turn a [`SceneFile`] into a runtime [`Scene`], naming the JSON path of every
+//! problem.
+
+use super::spec::*;
+use super::*;
+use crate::optics::ThinLens;
+use crate::sampling::shutter::{Shutter, ShutterCurve};
+use glam::DVec3;
+
+type R<T> = Result<T, SceneError>;
+
+fn err<T>(path: impl Into<String>, message: impl Into<String>) -> R<T> {
+    Err(SceneError::Invalid {
+        path: path.into(),
+        message: message.into(),
+    })
+}
+
+fn finite(path: &str, x: f64) -> R<f64> {
+    if x.is_finite() {
+        Ok(x)
+    } else {
+        err(path, format!("must be a finite number, got {x}"))
+    }
+}
+
+fn positive(path: &str, x: f64) -> R<f64> {
+    finite(path, x)?;
+    if x > 0.0 {
+        Ok(x)
+    } else {
+        err(path, format!("must be > 0, got {x}"))
+    }
+}
+
+fn vec3(path: &str, v: Vec3Spec) -> R<DVec3> {
+    for (i, &c) in v.iter().enumerate() {
+        finite(&format!("{path}[{i}]"), c)?;
+    }
+    Ok(DVec3::from_array(v))
+}
+
+fn nonzero(path: &str, v: Vec3Spec) -> R<DVec3> {
+    let d = vec3(path, v)?;
+    if d.length_squared() > 0.0 {
+        Ok(d)
+    } else {
+        err(path, "must be a non-zero vector")
+    }
+}
+
+fn rgb(path: &str, c: RgbSpec, max: f64) -> R<DVec3> {
+    for (i, &x) in c.iter().enumerate() {
+        let p = format!("{path}[{i}]");
+        finite(&p, x)?;
+        if !(0.0..=max).contains(&x) {
+            return err(p, format!("must be in [0, {max}], got {x}"));
+        }
+    }
+    Ok(DVec3::from_array(c))
+}
+
+fn texture(path: &str, t: &TextureSpec, max: f64) -> R<Texture> {
+    Ok(match t {
+        TextureSpec::Constant(c) => Texture::Constant(rgb(path, *c, max)?),
+        TextureSpec::Checkerboard { checkerboard: c } => {
+            let p = format!("{path}.checkerboard");
+            Texture::Checkerboard {
+                color0: rgb(&format!("{p}.color0"), c.color0, max)?,
+                color1: rgb(&format!("{p}.color1"), c.color1, max)?,
+                size_m: positive(&format!("{p}.size_m"), c.size_m)?,
+            }
+        }
+    })
+}
+
+/// Upper bound on a resolution side, px.
+pub const MAX_RESOLUTION_PX: u32 = 16384;
+/// Upper bound on samples per pixel.
+pub const MAX_SPP: u32 = 1 << 20;
+/// Upper bound on polygon blades.
+pub const MAX_BLADES: u32 = 64;
+
+fn camera(c: &CameraSpec) -> R<CameraDesc> {
+    for (i, &n) in c.resolution.iter().enumerate() {
+        if n == 0 || n > MAX_RESOLUTION_PX {
+            return err(
+                format!("camera.resolution[{i}]"),
+                format!("must be in [1, {MAX_RESOLUTION_PX}] px, got {n}"),
+            );
+        }
+    }
+    let sensor_width_m = positive("camera.sensor_width_mm", c.sensor_width_mm)? * 1e-3;
+    let f_m = positive("camera.focal_length_mm", c.focal_length_mm)? * 1e-3;
+    let diameter_m = match (c.f_number, c.aperture_diameter_mm) {
+        (Some(n), None) => f_m / positive("camera.f_number", n)?,
+        (None, Some(a)) => positive("camera.aperture_diameter_mm", a)? * 1e-3,
+        (None, None) => {
+            return err(
+                "camera.f_number",
+                "missing: give `f_number` or `aperture_diameter_mm`",
+            );
+        }
+        (Some(_), Some(_)) => {
+            return err(
+                "camera.aperture_diameter_mm",
+                "give only one of `f_number` and `aperture_diameter_mm`",
+            );
+        }
+    };
+    let focus_m = finite("camera.focus_distance_m", c.focus_distance_m)?;
+    if focus_m <= f_m {
+        return err(
+            "camera.focus_distance_m",
+            format!("must exceed focal length {f_m} m, got {focus_m}"),
+        );
+    }
+    let lens = ThinLens::new(f_m, diameter_m, focus_m).or_else(|e| err("camera", e.to_string()))?;
+    let aperture = aperture(&c.aperture)?;
+    let shutter = match &c.shutter {
+        None => None,
+        Some(s) => Some(shutter(s)?),
+    };
+    let position = vec3("camera.position", c.position)?;
+    let look_at = vec3("camera.look_at", c.look_at)?;
+    let up = nonzero("camera.up", c.up)?;
+    if (look_at - position).length_squared() == 0.0 {
+        return err("camera.look_at", "must differ from camera.position");
+    }
+    let forward = (look_at - position).normalize();
+    if forward.cross(up.normalize()).length() < 1e-9 {
+        return err("camera.up", "must not be parallel to the view direction");
+    }
+    Ok(CameraDesc {
+        width_px: c.resolution[0],
+        height_px: c.resolution[1],
+        sensor_width_m,
+        lens,
+        framing: c.framing,
+        focus_surface: c.focus_surface,
+        aperture,
+        shutter,
+        position,
+        look_at,
+        up,
+        vignetting: c.vignetting,
+    })
+}
+
+fn aperture(a: &ApertureSpec) -> R<ApertureDesc> {
+    Ok(match *a {
+        ApertureSpec::Circle { squeeze } => ApertureDesc::Circle {
+            squeeze: positive("camera.aperture.squeeze", squeeze)?,
+        },
+        ApertureSpec::Polygon {
+            blades,
+            rotation_deg,
+            squeeze,
+        } => {
+            if !(3..=MAX_BLADES).contains(&blades) {
+                return err(
+                    "camera.aperture.blades",
+                    format!("must be in [3, {MAX_BLADES}], got {blades}"),
+                );
+            }
+            ApertureDesc::Polygon {
+                blades,
+                rotation_rad: finite("camera.aperture.rotation_deg", rotation_deg)?.to_radians(),
+                squeeze: positive("camera.aperture.squeeze", squeeze)?,
+            }
+        }
+    })
+}
+
+fn shutter(s: &ShutterSpec) -> R<Shutter> {
+    let open = finite("camera.shutter.open_s", s.open_s)?;
+    let close = finite("camera.shutter.close_s", s.close_s)?;
+    if close <= open {
+        return err(
+            "camera.shutter.close_s",
+            format!("must be > open_s ({open} s), got {close}"),
+        );
+    }
+    let curve = match s.curve {
+        ShutterCurveSpec::Box => ShutterCurve::Box,
+    };
+    Shutter::new(open, close, curve).or_else(|e| err("camera.shutter", e.to_string()))
+}
+
+fn sdf(path: &str, s: &SdfSpec) -> R<Sdf> {
+    Ok(match s {
+        SdfSpec::Sphere { center, radius } => Sdf::Sphere {
+            center: vec3(&format!("{path}.center"), *center)?,
+            radius: positive(&format!("{path}.radius"), *radius)?,
+        },
+        SdfSpec::Box {
+            center,
+            half_extents,
+        } => Sdf::Box {
+            center: vec3(&format!("{path}.center"), *center)?,
+            half_extents: positive3(&format!("{path}.half_extents"), *half_extents)?,
+        },
+        SdfSpec::SmoothUnion { blend_m, children } => {
+            let k = finite(&format!("{path}.blend_m"), *blend_m)?;
+            if k < 0.0 {
+                return err(format!("{path}.blend_m"), format!("must be >= 0, got {k}"));
+            }
+            if children.is_empty() {
+                return err(format!("{path}.children"), "must have at least one child");
+            }
+            let children = children
+                .iter()
+                .enumerate()
+                .map(|(i, c)| sdf(&format!("{path}.children[{i}]"), c))
+                .collect::<R<Vec<_>>>()?;
+            Sdf::SmoothUnion {
+                blend_m: k,
+                children,
+            }
+        }
+    })
+}
+
+fn positive3(path: &str, v: Vec3Spec) -> R<DVec3> {
+    for (i, &c) in v.iter().enumerate() {
+        positive(&format!("{path}[{i}]"), c)?;
+    }
+    Ok(DVec3::from_array(v))
+}
+
+fn not_parallel(path: &str, u: DVec3, v: DVec3) -> R<()> {
+    if u.cross(v).length() <= 1e-12 * u.length() * v.length() {
+        err(path, "must not be parallel to u")
+    } else {
+        Ok(())
+    }
+}
+
+struct Material<'a> {
+    emission: &'a Option<TextureSpec>,
+    albedo: &'a Option<TextureSpec>,
+    velocity: &'a Option<Vec3Spec>,
+}
+
+fn object(i: usize, o: &ObjectSpec) -> R<Object> {
+    let p = |f: &str| format!("objects[{i}].{f}");
+    let (shape, m) = match o {
+        ObjectSpec::Sphere(s) => (
+            Shape::Sphere {
+                center: vec3(&p("center"), s.center)?,
+                radius: positive(&p("radius"), s.radius)?,
+            },
+            Material {
+                emission: &s.emission,
+                albedo: &s.albedo,
+                velocity: &s.velocity_m_per_s,
+            },
+        ),
+        ObjectSpec::Rectangle(s) => {
+            let u = nonzero(&p("u"), s.u)?;
+            let v = nonzero(&p("v"), s.v)?;
+            not_parallel(&p("v"), u, v)?;
+            (
+                Shape::Rectangle {
+                    center: vec3(&p("center"), s.center)?,
+                    u,
+                    v,
+                },
+                Material {
+                    emission: &s.emission,
+                    albedo: &s.albedo,
+                    velocity: &s.velocity_m_per_s,
+                },
+            )
+        }
+        ObjectSpec::Disk(s) => (
+            Shape::Disk {
+                center: vec3(&p("center"), s.center)?,
+                normal: nonzero(&p("normal"), s.normal)?.normalize(),
+                radius: positive(&p("radius"), s.radius)?,
+            },
+            Material {
+                emission: &s.emission,
+                albedo: &s.albedo,
+                velocity: &s.velocity_m_per_s,
+            },
+        ),
+        ObjectSpec::Plane(s) => (
+            Shape::Plane {
+                point: vec3(&p("point"), s.point)?,
+                normal: nonzero(&p("normal"), s.normal)?.normalize(),
+            },
+            Material {
+                emission: &s.emission,
+                albedo: &s.albedo,
+                velocity: &s.velocity_m_per_s,
+            },
+        ),
+        ObjectSpec::Box(s) => (
+            Shape::Box {
+                center: vec3(&p("center"), s.center)?,
+                half_extents: positive3(&p("half_extents"), s.half_extents)?,
+            },
+            Material {
+                emission: &s.emission,
+                albedo: &s.albedo,
+                velocity: &s.velocity_m_per_s,
+            },
+        ),
+        ObjectSpec::Sdf(s) => (
+            Shape::Sdf(sdf(&p("sdf"), &s.sdf)?),
+            Material {
+                emission: &s.emission,
+                albedo: &s.albedo,
+                velocity: &s.velocity_m_per_s,
+            },
+        ),
+    };
+    let emission = match m.emission {
+        Some(t) => texture(&p("emission"), t, f64::MAX)?,
+        None => Texture::Constant(DVec3::ZERO),
+    };
+    let albedo = match m.albedo {
+        Some(t) => Some(texture(&p("albedo"), t, 1.0)?),
+        None => None,
+    };
+    let velocity_m_per_s = match m.velocity {
+        Some(v) => vec3(&p("velocity_m_per_s"), *v)?,
+        None => DVec3::ZERO,
+    };
+    Ok(Object {
+        shape,
+        emission,
+        albedo,
+        velocity_m_per_s,
+    })
+}
+
+fn light(i: usize, l: &LightSpec) -> R<Light> {
+    let p = |f: &str| format!("lights[{i}].{f}");
+    Ok(match l {
+        LightSpec::Point {
+            position,
+            intensity,
+        } => Light::Point {
+            position: vec3(&p("position"), *position)?,
+            intensity: rgb(&p("intensity"), *intensity, f64::MAX)?,
+        },
+        LightSpec::Directional {
+            direction,
+            irradiance,
+        } => Light::Directional {
+            direction: nonzero(&p("direction"), *direction)?.normalize(),
+            irradiance: rgb(&p("irradiance"), *irradiance, f64::MAX)?,
+        },
+        LightSpec::Rectangle {
+            center,
+            u,
+            v,
+            radiance,
+        } => {
+            let uu = nonzero(&p("u"), *u)?;
+            let vv = nonzero(&p("v"), *v)?;
+            not_parallel(&p("v"), uu, vv)?;
+            Light::Rectangle {
+                center: vec3(&p("center"), *center)?,
+                u: uu,
+                v: vv,
+                radiance: rgb(&p("radiance"), *radiance, f64::MAX)?,
+            }
+        }
+    })
+}
+
+fn render(r: &RenderSpec) -> R<RenderSettings> {
+    if r.spp == 0 || r.spp > MAX_SPP {
+        return err(
+            "render.spp",
+            format!("must be in [1, {MAX_SPP}], got {}", r.spp),
+        );
+    }
+    Ok(RenderSettings {
+        spp: r.spp,
+        seed: r.seed,
+        sampler: r.sampler,
+    })
+}
+
+pub(super) fn validate(f: &SceneFile) -> R<Scene> {
+    Ok(Scene {
+        camera: camera(&f.camera)?,
+        background: rgb("background", f.background, f64::MAX)?,
+        objects: f
+            .objects
+            .iter()
+            .enumerate()
+            .map(|(i, o)| object(i, o))
+            .collect::<R<_>>()?,
+        lights: f
+            .lights
+            .iter()
+            .enumerate()
+            .map(|(i, l)| light(i, l))
+            .collect::<R<_>>()?,
+        render: render(&f.render)?,
+    })
+}

@@ -1,0 +1,132 @@
+//! Bad scene files give errors that name the JSON path of the problem.
+
+use camsim::scene::{EXAMPLE_SCENE_JSON, Scene};
+use serde_json::{Value, json};
+
+fn example() -> Value {
+    serde_json::from_str(EXAMPLE_SCENE_JSON).unwrap()
+}
+
+/// Validate an edited example and return the error text, which must start with `path`.
+fn error_of(text: &str, path: &str) -> String {
+    let err = Scene::from_json_str(text).expect_err("scene must be rejected");
+    let msg = err.to_string();
+    assert_eq!(err.path(), path, "wrong path in: {msg}");
+    assert!(msg.starts_with(&format!("{path}: ")), "{msg}");
+    msg
+}
+
+fn edited(edit: impl FnOnce(&mut Value)) -> String {
+    let mut v = example();
+    edit(&mut v);
+    v.to_string()
+}
+
+#[test]
+fn missing_field_is_named() {
+    let t = edited(|v| {
+        v["objects"][0].as_object_mut().unwrap().remove("radius");
+    });
+    let m = error_of(&t, "objects[0].radius");
+    assert!(m.contains("missing field `radius`"), "{m}");
+    let t = edited(|v| {
+        v["camera"]
+            .as_object_mut()
+            .unwrap()
+            .remove("focus_distance_m");
+    });
+    error_of(&t, "camera.focus_distance_m");
+}
+
+#[test]
+fn wrong_type_is_named() {
+    let t = edited(|v| v["objects"][2]["radius"] = json!("big"));
+    let m = error_of(&t, "objects[2].radius");
+    assert!(m.contains("invalid type"), "{m}");
+    let t = edited(|v| v["camera"]["resolution"] = json!([320]));
+    error_of(&t, "camera.resolution");
+    let t = edited(|v| v["objects"][1]["emission"]["checkerboard"]["size_m"] = json!([1]));
+    error_of(&t, "objects[1].emission");
+}
+
+#[test]
+fn unknown_shape_is_named() {
+    let t = edited(|v| v["objects"][1]["type"] = json!("cone"));
+    let m = error_of(&t, "objects[1].type");
+    assert!(m.contains("\"cone\"") && m.contains("sphere"), "{m}");
+    let t = edited(|v| v["camera"]["aperture"]["shape"] = json!("star"));
+    error_of(&t, "camera.aperture.shape");
+}
+
+#[test]
+fn unknown_field_is_named() {
+    let t = edited(|v| v["objects"][0]["radius_m"] = json!(1.0));
+    let m = error_of(&t, "objects[0].radius_m");
+    assert!(m.contains("unknown field"), "{m}");
+}
+
+#[test]
+fn negative_radius_is_named() {
+    let t = edited(|v| v["objects"][2]["radius"] = json!(-1.0));
+    let m = error_of(&t, "objects[2].radius");
+    assert!(m.contains("must be > 0"), "{m}");
+}
+
+#[test]
+fn focus_below_focal_length_is_named() {
+    let t = edited(|v| v["camera"]["focus_distance_m"] = json!(0.01));
+    let m = error_of(&t, "camera.focus_distance_m");
+    assert_eq!(
+        m,
+        "camera.focus_distance_m: must exceed focal length 0.05 m, got 0.01"
+    );
+}
+
+#[test]
+fn nan_is_named() {
+    // JSON has no NaN literal: the parser rejects it where it stands.
+    let t = EXAMPLE_SCENE_JSON.replace("\"radius\": 0.05", "\"radius\": NaN");
+    error_of(&t, "objects[0].radius");
+    // A NaN built in code is caught by validation.
+    let mut f = camsim::scene::SceneFile::from_json_str(EXAMPLE_SCENE_JSON).unwrap();
+    f.camera.sensor_width_mm = f64::NAN;
+    let e = f.validate().unwrap_err();
+    assert_eq!(e.path(), "camera.sensor_width_mm");
+    assert!(e.to_string().contains("finite"), "{e}");
+}
+
+#[test]
+fn sdf_errors_reach_nested_children() {
+    let t = edited(|v| {
+        v["objects"] = json!([{ "type": "sdf", "emission": [1, 1, 1], "sdf": {
+            "type": "smooth_union", "blend_m": 0.1, "children": [
+                { "type": "sphere", "center": [0, 0, 3], "radius": 0.5 },
+                { "type": "box", "center": [0, 0, 3], "half_extents": [0.2, -0.2, 0.2] } ] } }]);
+    });
+    error_of(&t, "objects[0].sdf.children[1].half_extents[1]");
+    let t = t.replace("\"radius\":0.5", "\"radius\":\"x\"");
+    error_of(&t, "objects[0].sdf.children[0].radius");
+}
+
+#[test]
+fn aperture_choice_is_checked() {
+    let t = edited(|v| v["camera"]["aperture_diameter_mm"] = json!(10.0));
+    error_of(&t, "camera.aperture_diameter_mm");
+    let t = edited(|v| {
+        v["camera"].as_object_mut().unwrap().remove("f_number");
+    });
+    error_of(&t, "camera.f_number");
+    let t = edited(|v| v["camera"]["aperture"]["blades"] = json!(2));
+    error_of(&t, "camera.aperture.blades");
+}
+
+#[test]
+fn minimal_forms_are_accepted() {
+    let t = edited(|v| {
+        v["camera"]["aperture"] = json!({ "shape": "circle" });
+        v["camera"].as_object_mut().unwrap().remove("f_number");
+        v["camera"]["aperture_diameter_mm"] = json!(25.0);
+    });
+    let s = Scene::from_json_str(&t).unwrap();
+    assert!((s.camera.lens.f_number() - 2.0).abs() < 1e-12);
+}
