@@ -1,1 +1,18 @@
-//! Exact planar geometry (filled in by the foundation issue).
+//! Exact planar geometry in f64 (glam `DVec2`): axis-aligned rectangles, convex polygons and
+//! their clipping, and the closed-form area of a disk ∩ rectangle.
+//!
+//! Used by the χ² harness (`stats::chi2`) for exact expected counts per histogram cell, and by the
+//! oracle for lens-space areas. Nothing here samples or approximates: every area is a closed form
+//! (shoelace on an exactly clipped polygon; antiderivative of `sqrt(r² − x²)` for disks).
+//! Derivations: `papers/chi2-harness.md`.
+
+mod disk;
+mod polygon;
+mod rect;
+
+pub use disk::{circle_chord_antiderivative, disk_rect_area};
+pub use polygon::{
+    HalfPlane, clip_convex_by_half_plane, clip_convex_by_rect, convex_polygon_rect_area,
+    is_convex_ccw, polygon_signed_area,
+};
+pub use rect::Rect;

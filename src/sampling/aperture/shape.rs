@@ -2,12 +2,8 @@
 
 use glam::DVec2;
 
-/// An axis-aligned box in the lens plane.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Aabb2 {
-    pub min: DVec2,
-    pub max: DVec2,
-}
+/// An axis-aligned box in the lens plane (the shared [`crate::geometry::Rect`]).
+pub type Aabb2 = crate::geometry::Rect;
 
 /// A planar aperture shape of unit circumradius (before scaling).
 pub trait ApertureShape: Send + Sync + std::fmt::Debug {

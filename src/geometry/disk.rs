@@ -1,0 +1,186 @@
+//! Closed-form area of a disk ∩ axis-aligned rectangle.
+//!
+//! With the disk centred at the origin and half-height `h(x) = sqrt(r² − x²)`, the area is
+//! `∫ max(0, min(y1, h) − max(y0, −h)) dx` over `x ∈ [x0, x1] ∩ [−r, r]`. Between the breakpoints
+//! `±sqrt(r² − y0²)`, `±sqrt(r² − y1²)` the integrand is one of `y1 − y0`, `y1 + h`, `h − y0`, `2h`
+//! or 0, each integrated exactly with `H(x) = ∫ h = ½ (x h(x) + r² asin(x/r))`.
+
+use super::Rect;
+use glam::DVec2;
+
+/// Antiderivative `H(x) = ½ (x sqrt(r² − x²) + r² asin(x/r))` of the half-chord `sqrt(r² − x²)`,
+/// for `x ∈ [−r, r]` (clamped outside).
+#[must_use]
+pub fn circle_chord_antiderivative(x: f64, r: f64) -> f64 {
+    let x = x.clamp(-r, r);
+    let h = (r * r - x * x).max(0.0).sqrt();
+    0.5 * (x * h + r * r * (x / r).clamp(-1.0, 1.0).asin())
+}
+
+/// Exact area of the disk of `radius` about `center` intersected with `rect`.
+///
+/// Returns 0 for a non-positive or non-finite radius or an empty rectangle.
+#[must_use]
+pub fn disk_rect_area(center: DVec2, radius: f64, rect: &Rect) -> f64 {
+    if !(radius > 0.0 && radius.is_finite()) || rect.is_empty() {
+        return 0.0;
+    }
+    let r = radius;
+    let (x0, x1) = (
+        (rect.min.x - center.x).max(-r),
+        (rect.max.x - center.x).min(r),
+    );
+    let (y0, y1) = (rect.min.y - center.y, rect.max.y - center.y);
+    if x0 >= x1 || y0 >= r || y1 <= -r {
+        return 0.0;
+    }
+    let mut breaks = vec![x0, x1];
+    for y in [y0, y1] {
+        if y.abs() < r {
+            let w = (r * r - y * y).sqrt();
+            breaks.extend([-w, w].into_iter().filter(|&b| b > x0 && b < x1));
+        }
+    }
+    breaks.sort_by(f64::total_cmp);
+    breaks
+        .windows(2)
+        .map(|w| strip_area(w[0], w[1], y0, y1, r))
+        .sum::<f64>()
+        .max(0.0)
+}
+
+/// Area over `x ∈ [a, b]` where the active bounds (constant on the strip) are read at its middle.
+fn strip_area(a: f64, b: f64, y0: f64, y1: f64, r: f64) -> f64 {
+    if b <= a {
+        return 0.0;
+    }
+    let mid = 0.5 * (a + b);
+    let h_mid = (r * r - mid * mid).max(0.0).sqrt();
+    if y1.min(h_mid) <= y0.max(-h_mid) {
+        return 0.0;
+    }
+    let width = b - a;
+    let int_h = circle_chord_antiderivative(b, r) - circle_chord_antiderivative(a, r);
+    // Ties happen only where the chord touches a bound at one point (e.g. y1 = r), so `h` is active.
+    let upper = if h_mid <= y1 { int_h } else { y1 * width };
+    let lower = if -h_mid >= y0 { -int_h } else { y0 * width };
+    upper - lower
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::f64::consts::PI;
+
+    /// Reference by composite Gauss–Legendre (5 points) over many x-strips of the chord length.
+    fn quadrature(center: DVec2, r: f64, rect: &Rect) -> f64 {
+        let nodes = [
+            (0.0, 128.0 / 225.0),
+            (-0.538_469_310_105_683, 0.478_628_670_499_366_5),
+            (0.538_469_310_105_683, 0.478_628_670_499_366_5),
+            (-0.906_179_845_938_664, 0.236_926_885_056_189_1),
+            (0.906_179_845_938_664, 0.236_926_885_056_189_1),
+        ];
+        let chord = |x: f64| {
+            let dx = x - center.x;
+            let h = (r * r - dx * dx).max(0.0).sqrt();
+            let lo = rect.min.y.max(center.y - h);
+            let hi = rect.max.y.min(center.y + h);
+            (hi - lo).max(0.0)
+        };
+        let m = 20_000;
+        let (a, b) = (rect.min.x, rect.max.x);
+        let dx = (b - a) / m as f64;
+        let mut s = 0.0;
+        for i in 0..m {
+            let c = a + (i as f64 + 0.5) * dx;
+            for (t, w) in nodes {
+                s += w * chord(c + 0.5 * dx * t) * 0.5 * dx;
+            }
+        }
+        s
+    }
+
+    #[test]
+    fn full_containment_is_pi_r_squared() {
+        let c = DVec2::new(0.3, -1.7);
+        let r = 2.5;
+        let big = Rect::new(DVec2::splat(-10.0), DVec2::splat(10.0));
+        assert!((disk_rect_area(c, r, &big) - PI * r * r).abs() < 1e-13);
+        let tight = Rect::new(c - DVec2::splat(r), c + DVec2::splat(r));
+        assert!((disk_rect_area(c, r, &tight) - PI * r * r).abs() < 1e-13);
+    }
+
+    #[test]
+    fn known_pieces() {
+        // Quarter disk.
+        let q = Rect::new(DVec2::ZERO, DVec2::splat(2.0));
+        assert!((disk_rect_area(DVec2::ZERO, 1.0, &q) - PI / 4.0).abs() < 1e-15);
+        // Square inscribed in the disk is fully inside.
+        let s = Rect::centered_square(0.5_f64.sqrt());
+        assert!((disk_rect_area(DVec2::ZERO, 1.0, &s) - 2.0).abs() < 1e-14);
+        // Disjoint and degenerate inputs.
+        let far = Rect::new(DVec2::splat(0.8), DVec2::splat(2.0));
+        assert_eq!(disk_rect_area(DVec2::ZERO, 1.0, &far), 0.0);
+        assert_eq!(disk_rect_area(DVec2::ZERO, 0.0, &q), 0.0);
+        assert_eq!(disk_rect_area(DVec2::ZERO, f64::NAN, &q), 0.0);
+    }
+
+    #[test]
+    fn matches_quadrature_on_awkward_rects() {
+        let cases = [
+            (
+                DVec2::ZERO,
+                1.0,
+                Rect::new(DVec2::new(-0.3, 0.2), DVec2::new(0.9, 1.4)),
+            ),
+            (
+                DVec2::new(0.1, -0.2),
+                0.7,
+                Rect::new(DVec2::new(-1.0, -0.5), DVec2::new(0.2, 0.05)),
+            ),
+            (
+                DVec2::new(2.0, 3.0),
+                1.3,
+                Rect::new(DVec2::new(1.0, 3.5), DVec2::new(2.9, 4.6)),
+            ),
+            (
+                DVec2::ZERO,
+                1.0,
+                Rect::new(DVec2::new(0.6, 0.6), DVec2::new(0.8, 0.9)),
+            ),
+            (
+                DVec2::ZERO,
+                1.0,
+                Rect::new(DVec2::new(-0.05, -2.0), DVec2::new(0.05, 2.0)),
+            ),
+        ];
+        for (c, r, rect) in cases {
+            let exact = disk_rect_area(c, r, &rect);
+            let quad = quadrature(c, r, &rect);
+            // The reference converges slowly at the sqrt endpoint singularity (error ~ dx^1.5).
+            assert!(
+                (exact - quad).abs() < 1e-7,
+                "{c} {r} {rect:?}: {exact} vs {quad}"
+            );
+        }
+    }
+
+    #[test]
+    fn partition_sums_to_disk_area() {
+        let c = DVec2::new(0.17, -0.05);
+        let r = 0.93;
+        let m = 17;
+        let mut sum = 0.0;
+        for i in 0..m {
+            for j in 0..m {
+                let lo = DVec2::new(
+                    -1.2 + 2.4 * i as f64 / m as f64,
+                    -1.2 + 2.4 * j as f64 / m as f64,
+                );
+                sum += disk_rect_area(c, r, &Rect::new(lo, lo + DVec2::splat(2.4 / m as f64)));
+            }
+        }
+        assert!((sum - PI * r * r).abs() < 1e-12, "{sum}");
+    }
+}
