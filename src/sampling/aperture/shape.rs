@@ -1,15 +1,20 @@
-//! Aperture shapes: area, containment, uniform pdf and bounds.
+//! Aperture shapes: area, containment, uniform pdf, bounds and exact area within a rectangle.
 
+use crate::geometry::{Rect, disk_rect_area};
 use glam::DVec2;
 
 /// An axis-aligned box in the lens plane (the shared [`crate::geometry::Rect`]).
 pub type Aabb2 = crate::geometry::Rect;
 
-/// A planar aperture shape of unit circumradius (before scaling).
+/// Slack allowed by `contains` (in circumradius units) so that points a sampler puts exactly on
+/// the boundary are not rejected because of one rounding step.
+pub const CONTAINS_TOLERANCE: f64 = 1e-12;
+
+/// A planar aperture shape of unit circumradius (before scaling and squeeze).
 pub trait ApertureShape: Send + Sync + std::fmt::Debug {
     /// Area of the shape, in units of circumradius².
     fn area(&self) -> f64;
-    /// Whether `p` lies in the closed shape.
+    /// Whether `p` lies in the closed shape (up to [`CONTAINS_TOLERANCE`]).
     fn contains(&self, p: DVec2) -> bool;
     /// Uniform density over the shape: `1/area` inside, 0 outside.
     fn pdf(&self, p: DVec2) -> f64 {
@@ -21,6 +26,13 @@ pub trait ApertureShape: Send + Sync + std::fmt::Debug {
     }
     /// Tight axis-aligned bounds.
     fn bounds(&self) -> Aabb2;
+    /// Exact area of the shape ∩ `rect` (closed form, no sampling). The χ² harness integrates the
+    /// uniform pdf over each histogram cell with it.
+    fn area_in_rect(&self, rect: &Rect) -> f64;
+    /// Short kind name for reports (`circle`, `polygon`, ...).
+    fn kind(&self) -> &'static str {
+        "shape"
+    }
 }
 
 /// The unit disk.
@@ -32,12 +44,18 @@ impl ApertureShape for Circle {
         std::f64::consts::PI
     }
     fn contains(&self, p: DVec2) -> bool {
-        p.length_squared() <= 1.0
+        p.length_squared() <= 1.0 + 2.0 * CONTAINS_TOLERANCE
     }
     fn bounds(&self) -> Aabb2 {
         Aabb2 {
             min: DVec2::splat(-1.0),
             max: DVec2::splat(1.0),
         }
+    }
+    fn area_in_rect(&self, rect: &Rect) -> f64 {
+        disk_rect_area(DVec2::ZERO, 1.0, rect)
+    }
+    fn kind(&self) -> &'static str {
+        "circle"
     }
 }

@@ -1,0 +1,47 @@
+//! Typed errors for aperture construction and sampler selection.
+
+/// Smallest accepted anamorphic squeeze (Cycles' `aperture_ratio`).
+pub const MIN_SQUEEZE: f64 = 0.01;
+/// Largest accepted anamorphic squeeze.
+pub const MAX_SQUEEZE: f64 = 100.0;
+/// Largest accepted blade count (beyond this a polygon is a circle to f64 precision in practice).
+pub const MAX_BLADES: u32 = 1024;
+
+/// What is wrong with an aperture description.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum ApertureError {
+    /// A regular polygon needs at least 3 blades.
+    #[error("blades must be an integer in [3, {MAX_BLADES}], got {0}")]
+    BadBladeCount(u32),
+    /// The rotation is NaN or infinite.
+    #[error("rotation must be a finite angle, got {0}")]
+    NonFiniteRotation(f64),
+    /// The squeeze ratio is outside `[MIN_SQUEEZE, MAX_SQUEEZE]` or not finite.
+    #[error("squeeze must be a finite number in [{MIN_SQUEEZE}, {MAX_SQUEEZE}], got {0}")]
+    BadSqueeze(f64),
+    /// A convex polygon needs at least 3 vertices.
+    #[error("a convex polygon needs at least 3 vertices, got {0}")]
+    TooFewVertices(usize),
+    /// A vertex coordinate is NaN or infinite.
+    #[error("vertex {0} is not finite")]
+    NonFiniteVertex(usize),
+    /// The vertices enclose (numerically) zero area.
+    #[error("the polygon has zero area")]
+    ZeroArea,
+    /// The polygon turns the wrong way (or not at all) at a vertex.
+    #[error("the polygon is not strictly convex at vertex {0}")]
+    NotConvex(usize),
+    /// Every turn is convex but the boundary winds more than once (a star polygon).
+    #[error("the polygon winds around more than once (self-intersecting)")]
+    SelfIntersecting,
+    /// The requested sampling method does not apply to this shape.
+    #[error("sampling method `{method}` does not apply to a {shape} aperture (allowed: {allowed})")]
+    MethodNotApplicable {
+        /// The method asked for.
+        method: &'static str,
+        /// The shape kind.
+        shape: &'static str,
+        /// Methods that do apply.
+        allowed: &'static str,
+    },
+}

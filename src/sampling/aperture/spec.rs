@@ -1,0 +1,392 @@
+//! The serde description of an aperture ([`ApertureSpec`]) and the built, validated
+//! [`Aperture`] a renderer or oracle uses.
+
+use super::error::{ApertureError, MAX_SQUEEZE, MIN_SQUEEZE};
+use super::polygon::{ConvexPolygon, RegularPolygon};
+use super::samplers::{
+    ApertureSampler, ConcentricDisk, FanSampler, PolarDisk, PolarLinearDisk, RejectionSampler,
+    SqueezedSampler,
+};
+use super::shape::{Aabb2, ApertureShape, Circle};
+use crate::geometry::Rect;
+use glam::DVec2;
+use serde::{Deserialize, Serialize};
+
+/// The outline of an aperture before squeeze (unit circumradius).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
+pub enum ShapeSpec {
+    /// The unit disk.
+    Circle,
+    /// A regular iris: `blades` ∈ [3, 1024]; vertex 0 at `rotation_deg` (default 0) from `+x`,
+    /// counter-clockwise. Cycles' `bladesrotation` β corresponds to `rotation_deg = β + 180/n`.
+    Polygon {
+        /// Number of blades n, 3..=1024.
+        blades: u32,
+        /// Rotation of vertex 0 from `+x`, degrees, finite. Default 0.
+        #[serde(default)]
+        rotation_deg: f64,
+    },
+    /// Any strictly convex polygon, vertices `[x, y]` in either orientation; scaled about the
+    /// origin so the farthest vertex is at distance 1.
+    Convex {
+        /// At least 3 finite vertices.
+        vertices: Vec<[f64; 2]>,
+    },
+}
+
+/// A serde-friendly aperture description, e.g.
+/// `{"shape": {"kind": "polygon", "blades": 6, "rotation_deg": 0}, "squeeze": 1.0}`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ApertureSpec {
+    /// The outline.
+    pub shape: ShapeSpec,
+    /// Anamorphic squeeze = Cycles' `aperture_ratio`: lens-plane `x` is divided by it, `y` kept.
+    /// Range [0.01, 100], default 1 (no squeeze). > 1 gives bokeh taller than wide.
+    #[serde(default = "default_squeeze")]
+    pub squeeze: f64,
+}
+
+fn default_squeeze() -> f64 {
+    1.0
+}
+
+impl Default for ApertureSpec {
+    fn default() -> Self {
+        Self {
+            shape: ShapeSpec::Circle,
+            squeeze: 1.0,
+        }
+    }
+}
+
+/// How points are drawn on an aperture.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum SamplerMethod {
+    /// Disk: `r = sqrt(u1)`, `φ = 2πu2` (circle only).
+    Polar,
+    /// Disk, deliberately wrong: `r = u1` (circle only; power twins).
+    PolarLinear,
+    /// Disk: Shirley–Chiu concentric map (circle only).
+    Concentric,
+    /// Rejection from the unit disk (any shape).
+    Rejection,
+    /// Exact triangle fan (polygons only).
+    Fan,
+}
+
+impl SamplerMethod {
+    /// Every method, in a fixed order.
+    pub const ALL: [SamplerMethod; 5] = [
+        Self::Polar,
+        Self::PolarLinear,
+        Self::Concentric,
+        Self::Rejection,
+        Self::Fan,
+    ];
+
+    /// The CLI / report name.
+    #[must_use]
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Polar => "polar",
+            Self::PolarLinear => "polar-linear",
+            Self::Concentric => "concentric",
+            Self::Rejection => "rejection",
+            Self::Fan => "fan",
+        }
+    }
+}
+
+#[derive(Debug, Clone, PartialEq)]
+enum Outline {
+    Circle,
+    Polygon(FanSampler),
+}
+
+/// A validated aperture: outline + squeeze. Implements [`ApertureShape`] for the squeezed shape
+/// (`area = A₀/squeeze`, bounds `[−b/squeeze, b/squeeze]` in x) and offers the exact bijective
+/// default sampler [`Aperture::map_uniform`].
+#[derive(Debug, Clone, PartialEq)]
+pub struct Aperture {
+    spec: ApertureSpec,
+    outline: Outline,
+}
+
+impl Aperture {
+    /// Validate a description.
+    pub fn new(spec: &ApertureSpec) -> Result<Self, ApertureError> {
+        let s = spec.squeeze;
+        if !(s.is_finite() && (MIN_SQUEEZE..=MAX_SQUEEZE).contains(&s)) {
+            return Err(ApertureError::BadSqueeze(s));
+        }
+        let outline = match &spec.shape {
+            ShapeSpec::Circle => Outline::Circle,
+            ShapeSpec::Polygon {
+                blades,
+                rotation_deg,
+            } => {
+                if !rotation_deg.is_finite() {
+                    return Err(ApertureError::NonFiniteRotation(*rotation_deg));
+                }
+                let p = RegularPolygon::new(*blades, rotation_deg.to_radians())?;
+                Outline::Polygon(FanSampler::new(p.polygon().clone()))
+            }
+            ShapeSpec::Convex { vertices } => {
+                let v: Vec<DVec2> = vertices.iter().map(|&[x, y]| DVec2::new(x, y)).collect();
+                Outline::Polygon(FanSampler::new(ConvexPolygon::new(&v)?))
+            }
+        };
+        Ok(Self {
+            spec: spec.clone(),
+            outline,
+        })
+    }
+
+    /// The unit disk without squeeze.
+    #[must_use]
+    pub fn circle() -> Self {
+        Self {
+            spec: ApertureSpec::default(),
+            outline: Outline::Circle,
+        }
+    }
+
+    /// A regular iris with rotation in degrees and a squeeze.
+    pub fn regular_polygon(
+        blades: u32,
+        rotation_deg: f64,
+        squeeze: f64,
+    ) -> Result<Self, ApertureError> {
+        Self::new(&ApertureSpec {
+            shape: ShapeSpec::Polygon {
+                blades,
+                rotation_deg,
+            },
+            squeeze,
+        })
+    }
+
+    /// The description this was built from.
+    #[must_use]
+    pub fn spec(&self) -> &ApertureSpec {
+        &self.spec
+    }
+
+    /// The squeeze (Cycles' `aperture_ratio`).
+    #[must_use]
+    pub fn squeeze(&self) -> f64 {
+        self.spec.squeeze
+    }
+
+    /// The unsqueezed polygon, if the outline is one.
+    #[must_use]
+    pub fn polygon(&self) -> Option<&ConvexPolygon> {
+        match &self.outline {
+            Outline::Circle => None,
+            Outline::Polygon(fan) => Some(fan.polygon()),
+        }
+    }
+
+    /// Lens-plane vertices after squeeze (CCW), if the outline is a polygon. The oracle can clip
+    /// against these exactly.
+    #[must_use]
+    pub fn vertices(&self) -> Option<Vec<DVec2>> {
+        self.polygon().map(|p| {
+            p.vertices()
+                .iter()
+                .map(|&v| self.squeeze_point(v))
+                .collect()
+        })
+    }
+
+    /// The method [`Aperture::map_uniform`] uses: concentric for the circle, fan for polygons.
+    #[must_use]
+    pub fn default_method(&self) -> SamplerMethod {
+        match self.outline {
+            Outline::Circle => SamplerMethod::Concentric,
+            Outline::Polygon(_) => SamplerMethod::Fan,
+        }
+    }
+
+    /// The exact bijective default map `[0,1)² → aperture` (squeeze applied). Works with any
+    /// uniform source (PCG, Sobol, ...), one pair per point.
+    #[must_use]
+    pub fn map_uniform(&self, u: DVec2) -> DVec2 {
+        let p = match &self.outline {
+            Outline::Circle => ConcentricDisk.map(u),
+            Outline::Polygon(fan) => fan.map(u),
+        };
+        self.squeeze_point(p.unwrap_or(DVec2::ZERO))
+    }
+
+    /// Inverse of [`Aperture::map_uniform`]; `None` outside the aperture.
+    #[must_use]
+    pub fn invert_uniform(&self, p: DVec2) -> Option<DVec2> {
+        if !self.contains(p) {
+            return None;
+        }
+        let q = DVec2::new(p.x * self.squeeze(), p.y);
+        match &self.outline {
+            Outline::Circle => ConcentricDisk.invert(q),
+            Outline::Polygon(fan) => fan.invert(q),
+        }
+    }
+
+    /// A boxed sampler for `method` (squeeze applied), or a typed error if the method does not
+    /// apply to this outline.
+    pub fn sampler(
+        &self,
+        method: SamplerMethod,
+    ) -> Result<Box<dyn ApertureSampler>, ApertureError> {
+        let inner: Box<dyn ApertureSampler> = match (&self.outline, method) {
+            (Outline::Circle, SamplerMethod::Polar) => Box::new(PolarDisk),
+            (Outline::Circle, SamplerMethod::PolarLinear) => Box::new(PolarLinearDisk),
+            (Outline::Circle, SamplerMethod::Concentric) => Box::new(ConcentricDisk),
+            (Outline::Circle, SamplerMethod::Rejection) => Box::new(RejectionSampler::new(Circle)),
+            (Outline::Polygon(fan), SamplerMethod::Rejection) => {
+                Box::new(RejectionSampler::new(fan.polygon().clone()))
+            }
+            (Outline::Polygon(fan), SamplerMethod::Fan) => Box::new(fan.clone()),
+            (Outline::Circle, SamplerMethod::Fan) => {
+                return Err(ApertureError::MethodNotApplicable {
+                    method: method.name(),
+                    shape: "circle",
+                    allowed: "polar, polar-linear, concentric, rejection",
+                });
+            }
+            (Outline::Polygon(_), _) => {
+                return Err(ApertureError::MethodNotApplicable {
+                    method: method.name(),
+                    shape: "polygon",
+                    allowed: "rejection, fan",
+                });
+            }
+        };
+        Ok(Box::new(SqueezedSampler::new(inner, self.squeeze())))
+    }
+
+    fn squeeze_point(&self, p: DVec2) -> DVec2 {
+        DVec2::new(p.x / self.squeeze(), p.y)
+    }
+
+    fn outline_shape(&self) -> &dyn ApertureShape {
+        match &self.outline {
+            Outline::Circle => &Circle,
+            Outline::Polygon(fan) => fan.polygon(),
+        }
+    }
+}
+
+impl ApertureShape for Aperture {
+    fn area(&self) -> f64 {
+        self.outline_shape().area() / self.squeeze()
+    }
+    fn contains(&self, p: DVec2) -> bool {
+        self.outline_shape()
+            .contains(DVec2::new(p.x * self.squeeze(), p.y))
+    }
+    fn bounds(&self) -> Aabb2 {
+        let b = self.outline_shape().bounds();
+        Aabb2::new(self.squeeze_point(b.min), self.squeeze_point(b.max))
+    }
+    fn area_in_rect(&self, rect: &Rect) -> f64 {
+        let s = self.squeeze();
+        let unsqueezed = Rect::new(
+            DVec2::new(rect.min.x * s, rect.min.y),
+            DVec2::new(rect.max.x * s, rect.max.y),
+        );
+        self.outline_shape().area_in_rect(&unsqueezed) / s
+    }
+    fn kind(&self) -> &'static str {
+        match self.outline {
+            Outline::Circle => "circle",
+            Outline::Polygon(_) => "polygon",
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn spec_round_trips_through_json() {
+        let json =
+            r#"{"shape": {"kind": "polygon", "blades": 6, "rotation_deg": 15}, "squeeze": 1.5}"#;
+        let spec: ApertureSpec = serde_json::from_str(json).unwrap();
+        assert_eq!(
+            spec.shape,
+            ShapeSpec::Polygon {
+                blades: 6,
+                rotation_deg: 15.0
+            }
+        );
+        let back: ApertureSpec =
+            serde_json::from_str(&serde_json::to_string(&spec).unwrap()).unwrap();
+        assert_eq!(back, spec);
+        let circle: ApertureSpec =
+            serde_json::from_str(r#"{"shape": {"kind": "circle"}}"#).unwrap();
+        assert_eq!(circle, ApertureSpec::default());
+    }
+
+    #[test]
+    fn squeeze_divides_x_like_cycles() {
+        let a = Aperture::regular_polygon(6, 0.0, 2.0).unwrap();
+        // Vertex 0 at (1, 0) becomes (1/2, 0); area halves.
+        assert!((a.vertices().unwrap()[0] - DVec2::new(0.5, 0.0)).length() < 1e-15);
+        assert!((a.area() - RegularPolygon::analytic_area(6) / 2.0).abs() < 1e-14);
+        let b = a.bounds();
+        assert!(
+            (b.max.x - 0.5).abs() < 1e-15
+                && (b.max.y - (std::f64::consts::PI / 3.0).sin()).abs() < 1e-15
+        );
+        let big = Rect::centered_square(3.0);
+        assert!((a.area_in_rect(&big) - a.area()).abs() < 1e-14);
+    }
+
+    #[test]
+    fn bad_specs_are_typed_errors() {
+        let bad = |shape, squeeze| Aperture::new(&ApertureSpec { shape, squeeze });
+        assert_eq!(
+            bad(ShapeSpec::Circle, 0.0),
+            Err(ApertureError::BadSqueeze(0.0))
+        );
+        assert!(matches!(
+            bad(ShapeSpec::Circle, f64::NAN),
+            Err(ApertureError::BadSqueeze(_))
+        ));
+        assert_eq!(
+            bad(
+                ShapeSpec::Polygon {
+                    blades: 2,
+                    rotation_deg: 0.0
+                },
+                1.0
+            ),
+            Err(ApertureError::BadBladeCount(2))
+        );
+        assert!(matches!(
+            Aperture::circle().sampler(SamplerMethod::Fan),
+            Err(ApertureError::MethodNotApplicable { .. })
+        ));
+        let hex = Aperture::regular_polygon(6, 0.0, 1.0).unwrap();
+        assert!(hex.sampler(SamplerMethod::Concentric).is_err());
+    }
+
+    #[test]
+    fn map_uniform_inverts() {
+        let a = Aperture::regular_polygon(7, 10.0, 1.3).unwrap();
+        for &u in &[
+            DVec2::new(0.1, 0.2),
+            DVec2::new(0.93, 0.51),
+            DVec2::new(0.5, 0.999),
+        ] {
+            let p = a.map_uniform(u);
+            assert!(a.contains(p));
+            assert!((a.invert_uniform(p).unwrap() - u).length() < 1e-9);
+        }
+    }
+}
