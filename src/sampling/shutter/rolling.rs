@@ -1,0 +1,169 @@
+//! Rolling shutter: every sensor row has the same shutter curve, delayed by a per-row offset.
+//!
+//! Rows are numbered from the top of the image: row 0 is the top row and is exposed first, row
+//! `rows − 1` is the bottom row. With readout time `R` (seconds from the start of the first row's
+//! exposure to the start of the last row's) the offset of row `r` is
+//!
+//! `δ(r) = R·r/(rows − 1)` (and `δ = 0` for a one-row sensor),
+//!
+//! so row `r` samples times from the base shutter shifted to `[open_s + δ(r), close_s + δ(r)]`,
+//! and the whole frame spans `[open_s, close_s + R]`. The continuous form is
+//! `δ(y) = R·y` for an image-height fraction `y ∈ [0, 1]` measured from the top.
+//!
+//! **Cycles.** Cycles' rolling shutter ("top", `kernel/camera/camera.h`) scans top to bottom
+//! too, in normalised frame time `T`: it sets `time = (ξ − ½)·d + (s − ½)·(1 − d) + ½` with
+//! `d` = "rolling shutter duration" ∈ [0, 1] and `s = 1 − y/height` (Cycles' raster `y` grows
+//! upwards, so the top row has `s ≈ 0`). That is this model with exposure `d·T` and
+//! readout `R = (1 − d)·T`, except that Cycles uses `s = (r + 1)/rows` where camsim uses
+//! `r/(rows − 1)`.
+
+use super::{Shutter, ShutterError};
+use serde::{Deserialize, Serialize};
+use thiserror::Error;
+
+/// Why a rolling shutter could not be built or queried.
+#[derive(Debug, Clone, PartialEq, Error)]
+pub enum RollingShutterError {
+    /// The readout time is NaN, infinite or negative.
+    #[error("rolling shutter readout_s must be finite and ≥ 0, got {0}")]
+    BadReadout(f64),
+    /// A sensor needs at least one row.
+    #[error("rolling shutter needs rows ≥ 1, got 0")]
+    NoRows,
+    /// A row index beyond the sensor.
+    #[error("row {row} is outside the sensor's rows 0..{rows}")]
+    RowOutOfRange { row: u32, rows: u32 },
+    /// An image-height fraction outside `[0, 1]`.
+    #[error("image-height fraction must be finite and in [0, 1], got {0}")]
+    FractionOutOfRange(f64),
+    /// The shifted shutter is invalid (overflowing times).
+    #[error(transparent)]
+    Shutter(#[from] ShutterError),
+}
+
+/// A rolling shutter: a base [`Shutter`] (row 0's exposure), a readout time in seconds, and a
+/// row count. Serde form: `{"shutter": {...}, "readout_s": R, "rows": H}`.
+///
+/// ```
+/// use camsim::sampling::shutter::{RollingShutter, Shutter, ShutterCurve};
+/// let base = Shutter::new(0.0, 1.0 / 100.0, ShutterCurve::Box)?;
+/// let rs = RollingShutter::new(base, 0.03, 1081)?;
+/// assert_eq!(rs.row_offset_s(1080)?, 0.03);
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(try_from = "RollingParams", into = "RollingParams")]
+pub struct RollingShutter {
+    shutter: Shutter,
+    readout_s: f64,
+    rows: u32,
+}
+
+#[derive(Debug, Clone, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RollingParams {
+    shutter: Shutter,
+    readout_s: f64,
+    rows: u32,
+}
+
+impl TryFrom<RollingParams> for RollingShutter {
+    type Error = RollingShutterError;
+    fn try_from(p: RollingParams) -> Result<Self, Self::Error> {
+        RollingShutter::new(p.shutter, p.readout_s, p.rows)
+    }
+}
+
+impl From<RollingShutter> for RollingParams {
+    fn from(r: RollingShutter) -> Self {
+        RollingParams {
+            shutter: r.shutter,
+            readout_s: r.readout_s,
+            rows: r.rows,
+        }
+    }
+}
+
+impl RollingShutter {
+    /// Row 0 (top) exposes with `shutter`; row `rows − 1` starts `readout_s` seconds later.
+    pub fn new(shutter: Shutter, readout_s: f64, rows: u32) -> Result<Self, RollingShutterError> {
+        if !(readout_s.is_finite() && readout_s >= 0.0) {
+            return Err(RollingShutterError::BadReadout(readout_s));
+        }
+        if rows == 0 {
+            return Err(RollingShutterError::NoRows);
+        }
+        Ok(RollingShutter {
+            shutter,
+            readout_s,
+            rows,
+        })
+    }
+    /// The top row's shutter.
+    #[must_use]
+    pub fn base(&self) -> &Shutter {
+        &self.shutter
+    }
+    /// Readout time, seconds: first row's start to last row's start.
+    #[must_use]
+    pub fn readout_s(&self) -> f64 {
+        self.readout_s
+    }
+    /// Number of rows.
+    #[must_use]
+    pub fn rows(&self) -> u32 {
+        self.rows
+    }
+    /// `δ(r) = readout_s·r/(rows − 1)`, seconds; row 0 is the top row.
+    pub fn row_offset_s(&self, row: u32) -> Result<f64, RollingShutterError> {
+        if row >= self.rows {
+            return Err(RollingShutterError::RowOutOfRange {
+                row,
+                rows: self.rows,
+            });
+        }
+        if self.rows == 1 {
+            return Ok(0.0);
+        }
+        Ok(self.readout_s * f64::from(row) / f64::from(self.rows - 1))
+    }
+    /// `δ(y) = readout_s·y` for an image-height fraction `y ∈ [0, 1]` from the top.
+    pub fn offset_at_fraction_s(&self, y: f64) -> Result<f64, RollingShutterError> {
+        if !(y.is_finite() && (0.0..=1.0).contains(&y)) {
+            return Err(RollingShutterError::FractionOutOfRange(y));
+        }
+        Ok(self.readout_s * y)
+    }
+    /// The time distribution of row `row`: the base shutter shifted by `δ(row)`.
+    pub fn row_shutter(&self, row: u32) -> Result<Shutter, RollingShutterError> {
+        Ok(self.shutter.shifted(self.row_offset_s(row)?)?)
+    }
+    /// Earliest and latest exposure time over the frame, seconds: `[open_s, close_s + readout_s]`.
+    #[must_use]
+    pub fn frame_span_s(&self) -> (f64, f64) {
+        (
+            self.shutter.open_s(),
+            self.shutter.close_s() + self.readout_s,
+        )
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::sampling::shutter::ShutterCurve;
+
+    #[test]
+    fn offsets_run_top_to_bottom() {
+        let base = Shutter::new(0.0, 0.01, ShutterCurve::Box).unwrap();
+        let rs = RollingShutter::new(base, 0.02, 5).unwrap();
+        assert_eq!(rs.row_offset_s(0).unwrap(), 0.0);
+        assert_eq!(rs.row_offset_s(2).unwrap(), 0.01);
+        assert_eq!(rs.row_offset_s(4).unwrap(), 0.02);
+        assert!(rs.row_offset_s(5).is_err());
+        assert_eq!(rs.row_shutter(4).unwrap().open_s(), 0.02);
+        assert_eq!(rs.frame_span_s(), (0.0, 0.03));
+        assert!(RollingShutter::new(rs.base().clone(), -1.0, 5).is_err());
+        assert!(RollingShutter::new(rs.base().clone(), 1.0, 0).is_err());
+    }
+}
