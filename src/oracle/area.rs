@@ -1,9 +1,10 @@
 //! Lens-space rectangles and the exact area of (aperture ∩ axis-aligned rectangle).
 //!
-//! - Disk: closed form by inclusion–exclusion over signed corner quadrants (`papers/layered-oracle.md` §2).
-//! - Ellipse (squeezed disk): the disk formula after scaling the axes.
-//! - Convex polygon: Sutherland–Hodgman clipping against the rectangle, then the shoelace formula.
+//! The area formulas themselves live in [`crate::geometry`] (closed-form disk ∩ rectangle,
+//! Sutherland–Hodgman clipping); this module adds the ellipse (squeezed disk) by axis scaling and
+//! the exact rectangle difference used for occlusion (`papers/layered-oracle.md` §2).
 
+use crate::geometry::{self, Rect, disk_rect_area};
 use glam::DVec2;
 
 /// An axis-aligned rectangle `[x0, x1] × [y0, y1]` in lens-plane coordinates, metres.
@@ -73,90 +74,36 @@ impl LensRect {
     }
 }
 
-/// `∫₀ˣ √(1 − s²) ds` for `x ∈ [0, 1]`.
-fn unit_circle_segment_integral(x: f64) -> f64 {
-    0.5 * (x * (1.0 - x * x).max(0.0).sqrt() + x.asin())
-}
-
-/// Area of the unit disk ∩ `[0, x] × [0, y]` for `x, y ≥ 0`.
-fn unit_disk_quadrant_box(x: f64, y: f64) -> f64 {
-    let (x, y) = (x.min(1.0), y.min(1.0));
-    if x * x + y * y <= 1.0 {
-        return x * y;
+impl LensRect {
+    /// As the foundation's [`Rect`].
+    #[must_use]
+    pub fn to_rect(&self) -> Rect {
+        Rect::new(DVec2::new(self.x0, self.y0), DVec2::new(self.x1, self.y1))
     }
-    // √(1 − s²) ≥ y exactly for s ≤ xs; beyond it the circle bounds the box.
-    let xs = (1.0 - y * y).max(0.0).sqrt();
-    xs * y + unit_circle_segment_integral(x) - unit_circle_segment_integral(xs)
 }
 
-/// Signed area of the unit disk ∩ the box spanned by the origin and `(x, y)`.
-fn unit_disk_signed_corner(x: f64, y: f64) -> f64 {
-    let s = x.signum() * y.signum();
-    s * unit_disk_quadrant_box(x.abs(), y.abs())
-}
-
-/// Exact area of the unit disk (centre 0) ∩ `r`, by inclusion–exclusion over the four corners.
-#[must_use]
-pub fn unit_disk_rect_area(r: &LensRect) -> f64 {
-    if r.is_empty() {
-        return 0.0;
-    }
-    let c = |x: f64, y: f64| unit_disk_signed_corner(x.clamp(-1.0, 1.0), y.clamp(-1.0, 1.0));
-    (c(r.x1, r.y1) - c(r.x0, r.y1) - c(r.x1, r.y0) + c(r.x0, r.y0)).max(0.0)
-}
-
-/// Exact area of the ellipse `(x/rx)² + (y/ry)² ≤ 1` ∩ `r` (a disk when `rx = ry`).
+/// Exact area of the ellipse `(x/rx)² + (y/ry)² ≤ 1` ∩ `r` (a disk when `rx = ry`): the foundation's
+/// closed-form disk ∩ rectangle after scaling x by `ry/rx`.
 #[must_use]
 pub fn ellipse_rect_area(rx: f64, ry: f64, r: &LensRect) -> f64 {
-    let scaled = LensRect {
-        x0: r.x0 / rx,
-        x1: r.x1 / rx,
-        y0: r.y0 / ry,
-        y1: r.y1 / ry,
-    };
-    rx * ry * unit_disk_rect_area(&scaled)
+    let k = ry / rx;
+    let scaled = Rect::new(DVec2::new(r.x0 * k, r.y0), DVec2::new(r.x1 * k, r.y1));
+    disk_rect_area(DVec2::ZERO, ry, &scaled) / k
 }
 
-/// Shoelace area of a simple polygon (counter-clockwise positive).
-#[must_use]
-pub fn polygon_area(v: &[DVec2]) -> f64 {
-    let n = v.len();
-    (0..n).map(|i| v[i].perp_dot(v[(i + 1) % n])).sum::<f64>() * 0.5
-}
-
-/// Clip `poly` to the half-plane `sign·(p[axis] − c) ≤ 0` (Sutherland–Hodgman, one edge).
-fn clip_half_plane(poly: &[DVec2], axis: usize, c: f64, sign: f64, out: &mut Vec<DVec2>) {
-    out.clear();
-    let n = poly.len();
-    let d = |p: DVec2| sign * (p[axis] - c);
-    for i in 0..n {
-        let (a, b) = (poly[i], poly[(i + 1) % n]);
-        let (da, db) = (d(a), d(b));
-        if da <= 0.0 {
-            out.push(a);
-        }
-        if (da < 0.0 && db > 0.0) || (da > 0.0 && db < 0.0) {
-            out.push(a + (b - a) * (da / (da - db)));
-        }
-    }
-}
-
-/// Exact area of a convex polygon ∩ `r`: clip against the four sides, then shoelace.
+/// Exact area of a convex polygon ∩ `r` (the foundation's Sutherland–Hodgman clipping).
 #[must_use]
 pub fn convex_polygon_rect_area(poly: &[DVec2], r: &LensRect) -> f64 {
     if r.is_empty() {
         return 0.0;
     }
-    let mut a: Vec<DVec2> = poly.to_vec();
-    let mut b = Vec::with_capacity(poly.len() + 4);
-    for (axis, c, sign) in [(0, r.x0, -1.0), (0, r.x1, 1.0), (1, r.y0, -1.0), (1, r.y1, 1.0)] {
-        clip_half_plane(&a, axis, c, sign, &mut b);
-        std::mem::swap(&mut a, &mut b);
-        if a.len() < 3 {
-            return 0.0;
-        }
-    }
-    polygon_area(&a).abs()
+    geometry::convex_polygon_rect_area(poly, &r.to_rect())
+}
+
+/// Area of a simple polygon (absolute value of the shoelace sum).
+#[must_use]
+pub fn polygon_area(v: &[DVec2]) -> f64 {
+    geometry::polygon_signed_area(v).abs()
 }
 
 #[cfg(test)]
@@ -170,16 +117,16 @@ mod tests {
 
     #[test]
     fn disk_rect_special_cases() {
-        assert!((unit_disk_rect_area(&rect(-2.0, 2.0, -2.0, 2.0)) - PI).abs() < 1e-14);
-        assert!((unit_disk_rect_area(&rect(0.0, 2.0, -2.0, 2.0)) - PI / 2.0).abs() < 1e-14);
-        assert!((unit_disk_rect_area(&rect(0.0, 2.0, 0.0, 2.0)) - PI / 4.0).abs() < 1e-14);
+        assert!((ellipse_rect_area(1.0, 1.0, &rect(-2.0, 2.0, -2.0, 2.0)) - PI).abs() < 1e-14);
+        assert!((ellipse_rect_area(1.0, 1.0, &rect(0.0, 2.0, -2.0, 2.0)) - PI / 2.0).abs() < 1e-14);
+        assert!((ellipse_rect_area(1.0, 1.0, &rect(0.0, 2.0, 0.0, 2.0)) - PI / 4.0).abs() < 1e-14);
         // Inscribed square.
         let h = 0.5f64.sqrt();
-        assert!((unit_disk_rect_area(&rect(-h, h, -h, h)) - 2.0).abs() < 1e-14);
+        assert!((ellipse_rect_area(1.0, 1.0, &rect(-h, h, -h, h)) - 2.0).abs() < 1e-14);
         // Circular segment beyond x = 0.5: acos(0.5) − 0.5·√0.75.
         let seg = (0.5f64).acos() - 0.5 * 0.75f64.sqrt();
-        assert!((unit_disk_rect_area(&rect(0.5, 3.0, -3.0, 3.0)) - seg).abs() < 1e-14);
-        assert_eq!(unit_disk_rect_area(&rect(1.0, 3.0, -3.0, 3.0)), 0.0);
+        assert!((ellipse_rect_area(1.0, 1.0, &rect(0.5, 3.0, -3.0, 3.0)) - seg).abs() < 1e-14);
+        assert_eq!(ellipse_rect_area(1.0, 1.0, &rect(1.0, 3.0, -3.0, 3.0)), 0.0);
     }
 
     #[test]
@@ -189,12 +136,17 @@ mod tests {
             .map(|k| DVec2::from_angle(2.0 * PI * k as f64 / n as f64))
             .collect();
         let scale = polygon_area(&poly) / PI;
+        // A squeezed disk is the scaled disk.
+        let e = ellipse_rect_area(0.5, 1.0, &rect(-0.15, 0.45, 0.2, 0.7));
+        let squeezed: Vec<DVec2> = poly.iter().map(|p| DVec2::new(0.5 * p.x, p.y)).collect();
+        let pe = convex_polygon_rect_area(&squeezed, &rect(-0.15, 0.45, 0.2, 0.7));
+        assert!((e * scale - pe).abs() < 1e-7, "{e} vs {pe}");
         for r in [
             rect(-0.3, 0.9, 0.2, 0.7),
             rect(-1.2, -0.1, -0.95, 0.4),
             rect(0.6, 0.8, -0.7, 0.7),
         ] {
-            let d = unit_disk_rect_area(&r);
+            let d = ellipse_rect_area(1.0, 1.0, &r);
             let p = convex_polygon_rect_area(&poly, &r);
             assert!((d * scale - p).abs() < 1e-7, "{r:?}: {d} vs {p}");
         }

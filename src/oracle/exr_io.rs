@@ -51,7 +51,7 @@ impl ChannelImage {
     }
 
     /// Three channels `names` zipped into RGB triples.
-    pub fn rgb(&self, names: [&str; 3], path: &str) -> Result<Vec<[f64; 3]>, ExrIoError> {
+    pub fn rgb(&self, names: [&str; 3], path: &str) -> std::result::Result<Vec<[f64; 3]>, ExrIoError> {
         let mut chans = Vec::with_capacity(3);
         for n in names {
             chans.push(self.channel(n).ok_or_else(|| ExrIoError::MissingChannel {
@@ -67,7 +67,7 @@ impl ChannelImage {
 }
 
 /// Read every channel of the first layer of an EXR.
-pub fn read_exr(path: &Path) -> Result<ChannelImage, ExrIoError> {
+pub fn read_exr(path: &Path) -> std::result::Result<ChannelImage, ExrIoError> {
     let err = |message: String| ExrIoError::Read {
         path: path.display().to_string(),
         message,
@@ -102,7 +102,7 @@ pub fn write_exr(
     width: u32,
     height: u32,
     channels: &[(&str, Vec<f64>)],
-) -> Result<(), ExrIoError> {
+) -> std::result::Result<(), ExrIoError> {
     let err = |message: String| ExrIoError::Write {
         path: path.display().to_string(),
         message,
@@ -147,7 +147,7 @@ pub fn write_heat_png(
     height: u32,
     values: &[f64],
     limit: f64,
-) -> Result<(), ExrIoError> {
+) -> std::result::Result<(), ExrIoError> {
     let err = |message: String| ExrIoError::Write {
         path: path.display().to_string(),
         message,

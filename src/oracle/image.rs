@@ -10,7 +10,7 @@
 //! The same integral of `E_L[L^p]` gives the raw moments of that estimate, hence its variance
 //! `E[L²] − I²` exactly (`papers/layered-oracle.md` §3).
 
-use super::layered::{LayeredScene, MOMENTS, Scratch, moment_index};
+use super::layered::{LayeredScene, TimeDensity, MOMENTS, Scratch, moment_index};
 use super::quadrature::{Tolerance, integrate};
 use rayon::prelude::*;
 
@@ -102,11 +102,20 @@ fn pixel_moments(
         abs: tolerance * DARK_FLOOR / 3.0,
         rel: tolerance / 3.0,
     };
-    let time = scene.camera.time.clone();
+    let time = scene
+        .camera
+        .time
+        .clone()
+        .unwrap_or_else(|| TimeDensity::uniform(0.0, 1.0).expect("a valid box"));
     let (t0, t1) = time.support_s();
     let knots: Vec<f64> = time.knots().iter().map(|k| k.0).collect();
-    let moving = scene.has_motion();
-    let t_mid = 0.5 * (t0 + t1);
+    let moving = scene.has_motion() && scene.camera.time.is_some();
+    // Static scenes do not depend on t; an instantaneous shutter samples t = 0.
+    let t_mid = if scene.camera.time.is_some() {
+        0.5 * (t0 + t1)
+    } else {
+        0.0
+    };
     let mut all_ok = true;
     let (x0, y0) = (f64::from(x), f64::from(y));
     let outer = integrate(

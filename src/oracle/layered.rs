@@ -218,8 +218,8 @@ pub struct LayeredCamera {
     pub focus_surface: FocusSurfaceKind,
     /// The aperture, metres in the lens plane.
     pub aperture: ApertureGeom,
-    /// Shutter time density.
-    pub time: TimeDensity,
+    /// Shutter time density; `None` = an instantaneous exposure at t = 0 s.
+    pub time: Option<TimeDensity>,
 }
 
 impl LayeredCamera {

@@ -8,14 +8,47 @@
 //! - [`montecarlo`]: a brute-force tracer of the same model, for cross-checks and power tests.
 
 pub mod area;
+pub mod convert;
 pub mod exr_io;
 pub mod image;
 pub mod judge;
 pub mod layered;
 pub mod montecarlo;
+pub mod profiles;
 pub mod quadrature;
 
 pub use image::{ExpectedImage, integrate_image};
 pub use layered::{
     ApertureGeom, FocusSurfaceKind, Layer, LayerEmission, LayeredCamera, LayeredScene, TimeDensity,
 };
+pub use convert::{NotLayered, layered_from_scene};
+pub use judge::{CocFit, Verdict, check_image, fit_coc_scale, judge};
+
+/// The oracle's answer for a scene: per-pixel mean RGB and one-sample variance RGB.
+#[derive(Debug, Clone, PartialEq)]
+pub struct OracleImage {
+    /// Width, pixels.
+    pub width: u32,
+    /// Height, pixels.
+    pub height: u32,
+    /// Expected pixel values, row-major from the top-left.
+    pub mean: Vec<[f64; 3]>,
+    /// Variance of a one-sample estimate (divide by N for an N-spp pixel mean).
+    pub variance: Vec<[f64; 3]>,
+}
+
+/// Exact expected image of `scene` to relative `tolerance` (see [`image::DARK_FLOOR`]), or why the
+/// scene is outside the layered class.
+pub fn expected_image(
+    scene: &crate::scene::Scene,
+    tolerance: f64,
+) -> Result<OracleImage, NotLayered> {
+    let layered = layered_from_scene(scene)?;
+    let e = integrate_image(&layered, tolerance);
+    Ok(OracleImage {
+        width: e.width,
+        height: e.height,
+        mean: e.mean,
+        variance: e.variance,
+    })
+}

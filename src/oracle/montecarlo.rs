@@ -119,7 +119,9 @@ fn sample_radiance<R: Rng + ?Sized>(
 
 /// Rejection sampling of the piecewise-linear shutter density.
 fn sample_time<R: Rng + ?Sized>(scene: &LayeredScene, rng: &mut R) -> f64 {
-    let time = &scene.camera.time;
+    let Some(time) = &scene.camera.time else {
+        return 0.0;
+    };
     let (a, b) = time.support_s();
     let top = time.max_pdf();
     loop {

@@ -1,0 +1,322 @@
+//! `Scene → LayeredScene`: accept exactly the scenes the oracle can answer, refuse the rest with a
+//! message naming the object and the condition it breaks. Nothing is approximated.
+
+use super::area::LensRect;
+use super::layered::{
+    ApertureGeom, FocusSurfaceKind, Layer, LayerEmission, LayeredCamera, LayeredScene, TimeDensity,
+};
+use crate::sampling::aperture::Aperture;
+use crate::sampling::shutter::{Shutter, ShutterCurve};
+use crate::scene::{ApertureDesc, FocusSurface, Scene, Shape, Texture};
+use glam::{DVec2, DVec3};
+
+/// Why a scene is outside the oracle's exact class.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum NotLayered {
+    /// An object breaks a condition of the class.
+    #[error("objects[{index}] ({kind}): {reason}")]
+    Object {
+        index: usize,
+        kind: &'static str,
+        reason: String,
+    },
+    /// A camera setting is outside the class.
+    #[error("camera.{field}: {reason}")]
+    Camera { field: &'static str, reason: String },
+}
+
+/// Relative tolerance for "parallel"/"perpendicular" tests on scene vectors.
+const ALIGN_TOL: f64 = 1e-9;
+
+/// Camera-space axes of a validated scene: image right, image up, forward.
+#[derive(Debug, Clone, Copy)]
+struct Axes {
+    origin: DVec3,
+    right: DVec3,
+    up: DVec3,
+    forward: DVec3,
+}
+
+impl Axes {
+    fn of(scene: &Scene) -> Self {
+        let c = &scene.camera;
+        let forward = (c.look_at - c.position).normalize();
+        let right = forward.cross(c.up).normalize();
+        Axes {
+            origin: c.position,
+            right,
+            up: right.cross(forward),
+            forward,
+        }
+    }
+    fn point(&self, p: DVec3) -> DVec3 {
+        let d = p - self.origin;
+        DVec3::new(d.dot(self.right), d.dot(self.up), d.dot(self.forward))
+    }
+    fn vector(&self, v: DVec3) -> DVec3 {
+        DVec3::new(v.dot(self.right), v.dot(self.up), v.dot(self.forward))
+    }
+}
+
+/// Convert a validated scene, or say which object or setting breaks the layered class.
+pub fn layered_from_scene(scene: &Scene) -> Result<LayeredScene, NotLayered> {
+    let axes = Axes::of(scene);
+    let camera = camera_of(scene)?;
+    if !scene.lights.is_empty()
+        && let Some(i) = scene.objects.iter().position(|o| o.albedo.is_some())
+    {
+        return Err(NotLayered::Object {
+            index: i,
+            kind: shape_kind(&scene.objects[i].shape),
+            reason: "diffuse albedo lit by lights is outside the class (emission only)".into(),
+        });
+    }
+    let mut layers = Vec::with_capacity(scene.objects.len());
+    for (index, obj) in scene.objects.iter().enumerate() {
+        let kind = shape_kind(&obj.shape);
+        let bad = |reason: String| NotLayered::Object {
+            index,
+            kind,
+            reason,
+        };
+        let vel = axes.vector(obj.velocity_m_per_s);
+        if vel.z.abs() > ALIGN_TOL * (1.0 + vel.length()) {
+            return Err(bad(format!(
+                "velocity has a component {:.3e} m/s along the optical axis; layers may only move parallel to the sensor",
+                vel.z
+            )));
+        }
+        let layer = match &obj.shape {
+            Shape::Rectangle { center, u, v } => {
+                rectangle_layer(&axes, *center, *u, *v, &obj.emission).map_err(bad)?
+            }
+            Shape::Plane { point, normal } => {
+                plane_layer(&axes, *point, *normal, &obj.emission).map_err(bad)?
+            }
+            _ => {
+                return Err(bad(
+                    "only rectangles and planes facing the camera are in the exact class \
+                     (for point sources use oracle::profiles::psf_image)"
+                        .into(),
+                ));
+            }
+        };
+        layers.push(Layer {
+            velocity_m_per_s: DVec2::new(vel.x, vel.y),
+            object_index: index,
+            ..layer
+        });
+    }
+    layers.sort_by(|a, b| a.depth_m.total_cmp(&b.depth_m));
+    for w in layers.windows(2) {
+        if (w[1].depth_m - w[0].depth_m).abs() <= ALIGN_TOL * w[1].depth_m {
+            return Err(NotLayered::Object {
+                index: w[1].object_index,
+                kind: "rectangle",
+                reason: format!(
+                    "lies at the same depth ({} m) as objects[{}]; layers need distinct depths",
+                    w[1].depth_m, w[0].object_index
+                ),
+            });
+        }
+    }
+    Ok(LayeredScene {
+        camera,
+        layers,
+        background: scene.background.to_array(),
+    })
+}
+
+fn shape_kind(s: &Shape) -> &'static str {
+    match s {
+        Shape::Sphere { .. } => "sphere",
+        Shape::Rectangle { .. } => "rectangle",
+        Shape::Disk { .. } => "disk",
+        Shape::Plane { .. } => "plane",
+        Shape::Box { .. } => "box",
+        Shape::Sdf(_) => "sdf",
+    }
+}
+
+fn camera_of(scene: &Scene) -> Result<LayeredCamera, NotLayered> {
+    let c = &scene.camera;
+    if c.vignetting {
+        return Err(NotLayered::Camera {
+            field: "vignetting",
+            reason: "the oracle assumes ray weight 1 (no cos⁴ vignetting)".into(),
+        });
+    }
+    Ok(LayeredCamera {
+        resolution_px: [c.width_px, c.height_px],
+        sensor_width_m: c.sensor_width_m,
+        sensor_distance_m: c.framing.sensor_distance_m(&c.lens),
+        focus_distance_m: c.lens.focus_distance_m(),
+        focus_surface: match c.focus_surface {
+            FocusSurface::Plane => FocusSurfaceKind::Plane,
+            FocusSurface::Sphere => FocusSurfaceKind::Sphere,
+        },
+        aperture: aperture_geom(&c.aperture, c.lens.aperture_radius_m())?,
+        time: c.shutter.as_ref().map(time_density).transpose()?,
+    })
+}
+
+/// The lens-plane aperture in metres: the unit-circumradius shape (squeeze `x ↦ x/s`) times `A/2`.
+pub fn aperture_geom(desc: &ApertureDesc, radius_m: f64) -> Result<ApertureGeom, NotLayered> {
+    match *desc {
+        ApertureDesc::Circle { squeeze } => Ok(ApertureGeom::Ellipse {
+            rx_m: radius_m / squeeze,
+            ry_m: radius_m,
+        }),
+        ApertureDesc::Polygon {
+            blades,
+            rotation_rad,
+            squeeze,
+        } => {
+            let ap = Aperture::regular_polygon(blades, rotation_rad.to_degrees(), squeeze).map_err(
+                |e| NotLayered::Camera {
+                    field: "aperture",
+                    reason: e.to_string(),
+                },
+            )?;
+            let v = ap.vertices().unwrap_or_default();
+            Ok(ApertureGeom::Polygon {
+                vertices_m: v.into_iter().map(|p| p * radius_m).collect(),
+            })
+        }
+    }
+}
+
+/// The shutter's density as piecewise-linear knots (every curve camsim has is piecewise linear).
+pub fn time_density(s: &Shutter) -> Result<TimeDensity, NotLayered> {
+    let (a, d) = (s.open_s(), s.duration_s());
+    let unit: Vec<(f64, f64)> = match s.curve() {
+        ShutterCurve::Box => vec![(0.0, 1.0), (1.0, 1.0)],
+        ShutterCurve::Triangle(t) => vec![(0.0, 0.0), (t.peak(), 1.0), (1.0, 0.0)],
+        ShutterCurve::Trapezoid(t) => vec![
+            (0.0, if t.rise() > 0.0 { 0.0 } else { 1.0 }),
+            (t.rise(), 1.0),
+            (1.0 - t.fall(), 1.0),
+            (1.0, if t.fall() > 0.0 { 0.0 } else { 1.0 }),
+        ],
+        ShutterCurve::Tabulated(t) => {
+            let h = t.knot_spacing();
+            t.values()
+                .iter()
+                .enumerate()
+                .map(|(i, &v)| (i as f64 * h, v))
+                .collect()
+        }
+    };
+    TimeDensity::from_knots(unit.into_iter().map(|(u, p)| (a + u * d, p)).collect()).ok_or(
+        NotLayered::Camera {
+            field: "shutter",
+            reason: "the shutter curve has no mass".into(),
+        },
+    )
+}
+
+fn emission_of(t: &Texture, parity: i64) -> LayerEmission {
+    match *t {
+        Texture::Constant(c) => LayerEmission::Uniform(c.to_array()),
+        Texture::Checkerboard {
+            color0,
+            color1,
+            size_m,
+        } => LayerEmission::Checkerboard {
+            color0: color0.to_array(),
+            color1: color1.to_array(),
+            size_m,
+            parity,
+        },
+    }
+}
+
+fn rectangle_layer(
+    axes: &Axes,
+    center: DVec3,
+    u: DVec3,
+    v: DVec3,
+    emission: &Texture,
+) -> Result<Layer, String> {
+    let (cu, cv) = (axes.vector(u), axes.vector(v));
+    let c = axes.point(center);
+    if c.z <= 0.0 {
+        return Err(format!("centre is at depth {} m, not in front of the lens", c.z));
+    }
+    let along = |w: DVec3| -> Option<(usize, f64)> {
+        let n = w.length();
+        [0usize, 1]
+            .into_iter()
+            .find(|&k| (w[1 - k].abs() + w.z.abs()) <= ALIGN_TOL * n)
+            .map(|k| (k, w[k].signum()))
+    };
+    let (Some((ku, su)), Some((kv, sv))) = (along(cu), along(cv)) else {
+        return Err(
+            "u and v must each lie along the image's right or up axis (fronto-parallel, \
+             axis-aligned rectangles only)"
+                .into(),
+        );
+    };
+    if ku == kv {
+        return Err("u and v are parallel".into());
+    }
+    let half_x = if ku == 0 { cu.length() } else { cv.length() };
+    let half_y = if ku == 1 { cu.length() } else { cv.length() };
+    // The side facing the camera emits; from behind a surface is black but still occludes.
+    let normal_z = cu.cross(cv).z;
+    let facing = normal_z < 0.0;
+    let (sx, sy) = if ku == 0 { (su, sv) } else { (sv, su) };
+    let parity = i64::from(sx < 0.0) + i64::from(sy < 0.0);
+    let emission = if facing {
+        emission_of(emission, parity)
+    } else {
+        LayerEmission::Uniform([0.0; 3])
+    };
+    Ok(Layer {
+        depth_m: c.z,
+        rect_m: LensRect {
+            x0: c.x - half_x,
+            x1: c.x + half_x,
+            y0: c.y - half_y,
+            y1: c.y + half_y,
+        },
+        emission,
+        velocity_m_per_s: DVec2::ZERO,
+        object_index: 0,
+    })
+}
+
+/// Half-size used for an infinite fronto-parallel plane, metres (far beyond any field of view it
+/// could matter for; its lens-space image is clipped to the aperture anyway).
+const PLANE_HALF_M: f64 = 1e9;
+
+fn plane_layer(
+    axes: &Axes,
+    point: DVec3,
+    normal: DVec3,
+    emission: &Texture,
+) -> Result<Layer, String> {
+    let n = axes.vector(normal);
+    if n.x.abs() + n.y.abs() > ALIGN_TOL * n.length() {
+        return Err("the plane is not perpendicular to the optical axis".into());
+    }
+    let Texture::Constant(c) = *emission else {
+        return Err("a textured infinite plane is outside the class (use a rectangle)".into());
+    };
+    let depth = axes.point(point).z;
+    if depth <= 0.0 {
+        return Err(format!("lies at depth {depth} m, not in front of the lens"));
+    }
+    Ok(Layer {
+        depth_m: depth,
+        rect_m: LensRect {
+            x0: -PLANE_HALF_M,
+            x1: PLANE_HALF_M,
+            y0: -PLANE_HALF_M,
+            y1: PLANE_HALF_M,
+        },
+        emission: LayerEmission::Uniform(if n.z < 0.0 { c.to_array() } else { [0.0; 3] }),
+        velocity_m_per_s: DVec2::ZERO,
+        object_index: 0,
+    })
+}
