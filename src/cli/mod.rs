@@ -1,7 +1,10 @@
 //! The `camsim` command line (clap). Every subcommand validates its flags, names the offending flag
 //! and its allowed range on bad input, and exits 2; checks exit 0 on pass and 1 on fail.
 
+pub mod check_image;
 mod coc;
+pub mod compare;
+pub mod oracle;
 
 use clap::{Parser, Subcommand};
 
@@ -45,6 +48,12 @@ pub struct Cli {
 enum Command {
     /// Circle of confusion, hyperfocal distance and depth-of-field limits of a thin lens.
     Coc(coc::CocArgs),
+    /// Exact expected image (and one-sample variance) of a layered scene.
+    Oracle(oracle::OracleArgs),
+    /// Judge a render of a layered scene against the exact oracle (exit 0 pass, 1 fail).
+    CheckImage(check_image::CheckImageArgs),
+    /// Judge two renders against each other using their variances (exit 0 pass, 1 fail).
+    Compare(compare::CompareArgs),
 }
 
 /// Entry point for the binary; returns the process exit code.
@@ -63,6 +72,9 @@ pub fn main() -> i32 {
     };
     let result = match cli.command {
         Command::Coc(args) => coc::run(&args),
+        Command::Oracle(args) => oracle::run(&args),
+        Command::CheckImage(args) => check_image::run(&args),
+        Command::Compare(args) => compare::run(&args),
     };
     match result {
         Ok(code) => code,

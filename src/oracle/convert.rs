@@ -172,12 +172,11 @@ pub fn aperture_geom(desc: &ApertureDesc, radius_m: f64) -> Result<ApertureGeom,
             rotation_rad,
             squeeze,
         } => {
-            let ap = Aperture::regular_polygon(blades, rotation_rad.to_degrees(), squeeze).map_err(
-                |e| NotLayered::Camera {
+            let ap = Aperture::regular_polygon(blades, rotation_rad.to_degrees(), squeeze)
+                .map_err(|e| NotLayered::Camera {
                     field: "aperture",
                     reason: e.to_string(),
-                },
-            )?;
+                })?;
             let v = ap.vertices().unwrap_or_default();
             Ok(ApertureGeom::Polygon {
                 vertices_m: v.into_iter().map(|p| p * radius_m).collect(),
@@ -241,7 +240,10 @@ fn rectangle_layer(
     let (cu, cv) = (axes.vector(u), axes.vector(v));
     let c = axes.point(center);
     if c.z <= 0.0 {
-        return Err(format!("centre is at depth {} m, not in front of the lens", c.z));
+        return Err(format!(
+            "centre is at depth {} m, not in front of the lens",
+            c.z
+        ));
     }
     let along = |w: DVec3| -> Option<(usize, f64)> {
         let n = w.length();
@@ -263,8 +265,8 @@ fn rectangle_layer(
     let half_x = if ku == 0 { cu.length() } else { cv.length() };
     let half_y = if ku == 1 { cu.length() } else { cv.length() };
     // The side facing the camera emits; from behind a surface is black but still occludes.
-    let normal_z = cu.cross(cv).z;
-    let facing = normal_z < 0.0;
+    // Facing test in world space: the camera basis (right, up, forward) is left-handed.
+    let facing = u.cross(v).dot(axes.forward) < 0.0;
     let (sx, sy) = if ku == 0 { (su, sv) } else { (sv, su) };
     let parity = i64::from(sx < 0.0) + i64::from(sy < 0.0);
     let emission = if facing {

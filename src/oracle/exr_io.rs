@@ -51,7 +51,11 @@ impl ChannelImage {
     }
 
     /// Three channels `names` zipped into RGB triples.
-    pub fn rgb(&self, names: [&str; 3], path: &str) -> std::result::Result<Vec<[f64; 3]>, ExrIoError> {
+    pub fn rgb(
+        &self,
+        names: [&str; 3],
+        path: &str,
+    ) -> std::result::Result<Vec<[f64; 3]>, ExrIoError> {
         let mut chans = Vec::with_capacity(3);
         for n in names {
             chans.push(self.channel(n).ok_or_else(|| ExrIoError::MissingChannel {

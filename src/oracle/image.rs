@@ -10,13 +10,17 @@
 //! The same integral of `E_L[L^p]` gives the raw moments of that estimate, hence its variance
 //! `E[L²] − I²` exactly (`papers/layered-oracle.md` §3).
 
-use super::layered::{LayeredScene, TimeDensity, MOMENTS, Scratch, moment_index};
+use super::layered::{LayeredScene, MOMENTS, Scratch, TimeDensity, moment_index};
 use super::quadrature::{Tolerance, integrate};
 use rayon::prelude::*;
 
 /// Pixels darker than this fraction of the scene's brightest radiance get an absolute, not a
 /// relative, error bound: `tolerance · DARK_FLOOR · L_max`.
 pub const DARK_FLOOR: f64 = 1e-2;
+
+/// Absolute floor (in units of `L_max^p`) of the central-moment pass: variances below
+/// `tolerance · VARIANCE_FLOOR · L_max²` are resolved to that absolute accuracy only.
+pub const VARIANCE_FLOOR: f64 = 1e-4;
 
 /// Exact expected image of a one-sample-per-pixel estimator, with its moments.
 #[derive(Debug, Clone, PartialEq)]
@@ -31,6 +35,10 @@ pub struct ExpectedImage {
     pub variance: Vec<[f64; 3]>,
     /// Fourth central moment of a one-sample estimate, RGB (for the χ² calibration).
     pub central4: Vec<[f64; 3]>,
+    /// The relative tolerance the image was integrated to.
+    pub tolerance: f64,
+    /// The scene's brightest radiance (sets the absolute error floor of dark pixels).
+    pub max_radiance: f64,
     /// Number of pixels where some 1D integral hit the subdivision cap before its tolerance.
     pub unconverged_pixels: usize,
 }
@@ -40,6 +48,12 @@ impl ExpectedImage {
     #[must_use]
     pub fn index(&self, x: u32, y: u32) -> usize {
         y as usize * self.width as usize + x as usize
+    }
+
+    /// Bound on the absolute error of `mean[i][c]`: `tolerance·max(|I|, DARK_FLOOR·L_max)`.
+    #[must_use]
+    pub fn mean_error_bound(&self, i: usize, c: usize) -> f64 {
+        self.tolerance * self.mean[i][c].abs().max(DARK_FLOOR * self.max_radiance)
     }
 }
 
@@ -52,9 +66,16 @@ impl ExpectedImage {
 pub fn integrate_image(scene: &LayeredScene, tolerance: f64) -> ExpectedImage {
     let [w, h] = scene.camera.resolution_px;
     let pixels: Vec<(u32, u32)> = (0..h).flat_map(|y| (0..w).map(move |x| (x, y))).collect();
-    let results: Vec<([f64; MOMENTS], bool)> = pixels
+    let results: Vec<([f64; 3], [f64; MOMENTS], bool)> = pixels
         .par_iter()
-        .map_init(Scratch::default, |s, &(x, y)| pixel_moments(scene, x, y, tolerance, s))
+        .map_init(Scratch::default, |s, &(x, y)| {
+            // Pass 1: the mean. Pass 2: central moments about it, so that small variances keep
+            // their relative accuracy (no E[L²] − E[L]² cancellation).
+            let (raw, ok1) = pixel_moments(scene, x, y, tolerance, [0.0; 3], DARK_FLOOR, s);
+            let mean = [raw[0], raw[4], raw[8]];
+            let (central, ok2) = pixel_moments(scene, x, y, tolerance, mean, VARIANCE_FLOOR, s);
+            (mean, central, ok1 && ok2)
+        })
         .collect();
     let mut img = ExpectedImage {
         width: w,
@@ -62,22 +83,23 @@ pub fn integrate_image(scene: &LayeredScene, tolerance: f64) -> ExpectedImage {
         mean: Vec::with_capacity(results.len()),
         variance: Vec::with_capacity(results.len()),
         central4: Vec::with_capacity(results.len()),
+        tolerance,
+        max_radiance: scene.max_radiance(),
         unconverged_pixels: 0,
     };
-    for (m, ok) in results {
-        let mut mean = [0.0; 3];
+    for (mean, m, ok) in results {
         let mut var = [0.0; 3];
         let mut c4 = [0.0; 3];
         for c in 0..3 {
-            let (m1, m2, m3, m4) = (
-                m[moment_index(c, 1)],
+            // Moments about the pass-1 mean, corrected for the residual offset d = E[L − mean].
+            let d = m[moment_index(c, 1)];
+            let (m2, m3, m4) = (
                 m[moment_index(c, 2)],
                 m[moment_index(c, 3)],
                 m[moment_index(c, 4)],
             );
-            mean[c] = m1;
-            var[c] = (m2 - m1 * m1).max(0.0);
-            c4[c] = (m4 - 4.0 * m1 * m3 + 6.0 * m1 * m1 * m2 - 3.0 * m1.powi(4)).max(0.0);
+            var[c] = (m2 - d * d).max(0.0);
+            c4[c] = (m4 - 4.0 * d * m3 + 6.0 * d * d * m2 - 3.0 * d.powi(4)).max(0.0);
         }
         img.mean.push(mean);
         img.variance.push(var);
@@ -93,13 +115,14 @@ fn pixel_moments(
     x: u32,
     y: u32,
     tolerance: f64,
+    shift: [f64; 3],
+    floor: f64,
     s: &mut Scratch,
 ) -> ([f64; MOMENTS], bool) {
     let l_max = scene.max_radiance();
-    let norm: [f64; MOMENTS] =
-        std::array::from_fn(|i| l_max.powi(-((i % 4) as i32 + 1)));
+    let norm: [f64; MOMENTS] = std::array::from_fn(|i| l_max.powi(-((i % 4) as i32 + 1)));
     let level = Tolerance {
-        abs: tolerance * DARK_FLOOR / 3.0,
+        abs: tolerance * floor / 3.0,
         rel: tolerance / 3.0,
     };
     let time = scene
@@ -118,12 +141,21 @@ fn pixel_moments(
     };
     let mut all_ok = true;
     let (x0, y0) = (f64::from(x), f64::from(y));
+    // Film kinks are known for layers that do not move along that axis; time is innermost.
+    let x_breaks = scene.film_breakpoints_px(0, x0, x0 + 1.0, t_mid);
+    let y_breaks = scene.film_breakpoints_px(1, y0, y0 + 1.0, t_mid);
+    let time_breaks = |px: f64, py: f64| {
+        let mut b = scene.time_breakpoints_s(px, py, t0, t1);
+        b.extend_from_slice(&knots);
+        b.sort_by(f64::total_cmp);
+        b
+    };
     let outer = integrate(
         |py| {
             let row = integrate(
                 |px| {
                     if !moving {
-                        let mut m = scene.lens_moments_with(px, py, t_mid, s);
+                        let mut m = scene.lens_moments_with(px, py, t_mid, shift, s);
                         for (a, n) in m.iter_mut().zip(&norm) {
                             *a *= n;
                         }
@@ -132,7 +164,7 @@ fn pixel_moments(
                     let e = integrate(
                         |t| {
                             let w = time.pdf(t);
-                            let mut m = scene.lens_moments_with(px, py, t, s);
+                            let mut m = scene.lens_moments_with(px, py, t, shift, s);
                             for (a, n) in m.iter_mut().zip(&norm) {
                                 *a *= n * w;
                             }
@@ -140,7 +172,7 @@ fn pixel_moments(
                         },
                         t0,
                         t1,
-                        &knots,
+                        &time_breaks(px, py),
                         level,
                     );
                     all_ok &= e.converged;
@@ -148,7 +180,7 @@ fn pixel_moments(
                 },
                 x0,
                 x0 + 1.0,
-                &[],
+                &x_breaks,
                 level,
             );
             all_ok &= row.converged;
@@ -156,7 +188,7 @@ fn pixel_moments(
         },
         y0,
         y0 + 1.0,
-        &[],
+        &y_breaks,
         level,
     );
     all_ok &= outer.converged;

@@ -8,6 +8,11 @@ use statrs::distribution::{ChiSquared, ContinuousCDF, Normal};
 /// Mitsuba 3's render-test rule: at least this fraction of pixels must pass.
 pub const REQUIRED_PASS_FRACTION: f64 = 0.9975;
 
+/// Entries whose N-sample mean has kurtosis above this (far from normal: rare-event pixels at the
+/// fringe of a blur) are judged by their z-score only, not in the global χ², whose reference
+/// distribution they would make meaningless.
+pub const MAX_GLOBAL_KURTOSIS: f64 = 4.0;
+
 /// A pixel entry (one channel of one pixel) and its z-score.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct PixelZ {
@@ -112,13 +117,11 @@ pub fn judge(c: &Comparison<'_>, alpha: f64) -> Verdict {
             if !z.is_finite() || z.abs() > z_threshold {
                 ok = false;
             }
-            if v > 0.0 {
+            let kappa = c.kurtosis.map_or(3.0, |k| k[i][ch]);
+            if v > 0.0 && kappa <= MAX_GLOBAL_KURTOSIS {
                 chi2[ch] += z * z;
-                let kappa = c.kurtosis.map_or(3.0, |k| k[i][ch]);
                 var_t[ch] += (kappa - 1.0).max(1e-12);
                 dof[ch] += 1;
-            } else if z != 0.0 {
-                chi2[ch] = f64::INFINITY;
             }
             zs[ch] = z;
             all.push(PixelZ {
@@ -176,37 +179,41 @@ fn upper_tail_p(t: f64, m: usize, v: f64) -> f64 {
     }
 }
 
-/// Comparison inputs from an oracle image for an N-spp render: variance `σ²/N`, kurtosis of the
-/// N-sample mean `3 + (κ₁ − 3)/N`.
+/// Relative rounding of an image stored as f32 (EXR float channels).
+pub const F32_ROUNDING: f64 = 1.0 / 16_777_216.0;
+
+/// Comparison inputs from an oracle image for an N-spp render.
+///
+/// Variance of `value − expected`: `σ²/N + δ²`, where `δ` = the oracle's error bound plus f32
+/// rounding of the value, so that noiseless (uniform) pixels compare at the precision actually
+/// available. Kurtosis of the N-sample mean: `3 + (κ₁ − 3)/N`; entries whose variance is
+/// dominated by `δ²` get `+∞` (left out of the global χ²).
 #[must_use]
 pub fn oracle_errors(expected: &ExpectedImage, spp: u32) -> (Vec<[f64; 3]>, Vec<[f64; 3]>) {
     let n = f64::from(spp);
-    let var: Vec<[f64; 3]> = expected.variance.iter().map(|v| v.map(|x| x / n)).collect();
-    let kurt = expected
-        .variance
-        .iter()
-        .zip(&expected.central4)
-        .map(|(v, c4)| {
-            std::array::from_fn(|ch| {
-                if v[ch] > 0.0 {
-                    3.0 + (c4[ch] / (v[ch] * v[ch]) - 3.0) / n
-                } else {
-                    3.0
-                }
-            })
-        })
-        .collect();
+    let mut var = Vec::with_capacity(expected.mean.len());
+    let mut kurt = Vec::with_capacity(expected.mean.len());
+    for i in 0..expected.mean.len() {
+        let (v, c4) = (expected.variance[i], expected.central4[i]);
+        let mut vi = [0.0; 3];
+        let mut ki = [f64::INFINITY; 3];
+        for c in 0..3 {
+            let delta = expected.mean_error_bound(i, c) + F32_ROUNDING * expected.mean[i][c].abs();
+            let mc = v[c] / n;
+            vi[c] = mc + delta * delta;
+            if mc > 100.0 * delta * delta {
+                ki[c] = 3.0 + (c4[c] / (v[c] * v[c]) - 3.0) / n;
+            }
+        }
+        var.push(vi);
+        kurt.push(ki);
+    }
     (var, kurt)
 }
 
 /// Judge an N-spp image of `scene` against the oracle at `tolerance`.
 #[must_use]
-pub fn check_image(
-    expected: &ExpectedImage,
-    image: &[[f64; 3]],
-    spp: u32,
-    alpha: f64,
-) -> Verdict {
+pub fn check_image(expected: &ExpectedImage, image: &[[f64; 3]], spp: u32, alpha: f64) -> Verdict {
     let (var, kurt) = oracle_errors(expected, spp);
     judge(
         &Comparison {
@@ -258,12 +265,7 @@ fn chi2_for_scale(
 
 /// Fit the CoC scale in `[0.25, 2.5]` by golden-section search on `Σ z²` (oracle at `tolerance`).
 #[must_use]
-pub fn fit_coc_scale(
-    scene: &LayeredScene,
-    image: &[[f64; 3]],
-    spp: u32,
-    tolerance: f64,
-) -> CocFit {
+pub fn fit_coc_scale(scene: &LayeredScene, image: &[[f64; 3]], spp: u32, tolerance: f64) -> CocFit {
     let f = |s: f64| chi2_for_scale(scene, image, spp, s, tolerance);
     let g = 0.5 * (5f64.sqrt() - 1.0);
     let (mut a, mut b) = (0.25_f64, 2.5_f64);

@@ -97,7 +97,9 @@ impl ApertureGeom {
             }
             ApertureGeom::Polygon { vertices_m } => {
                 let n = vertices_m.len();
-                (0..n).all(|i| (vertices_m[(i + 1) % n] - vertices_m[i]).perp_dot(p - vertices_m[i]) >= 0.0)
+                (0..n).all(|i| {
+                    (vertices_m[(i + 1) % n] - vertices_m[i]).perp_dot(p - vertices_m[i]) >= 0.0
+                })
             }
         }
     }
@@ -140,7 +142,9 @@ impl TimeDensity {
     pub fn from_knots(knots: Vec<(f64, f64)>) -> Option<Self> {
         if knots.len() < 2
             || knots.windows(2).any(|w| !(w[1].0 >= w[0].0))
-            || knots.iter().any(|k| !k.0.is_finite() || !k.1.is_finite() || k.1 < 0.0)
+            || knots
+                .iter()
+                .any(|k| !k.0.is_finite() || !k.1.is_finite() || k.1 < 0.0)
         {
             return None;
         }
@@ -292,6 +296,16 @@ pub struct Layer {
 }
 
 impl Layer {
+    /// The layer moved to its position at `t_s` (then static).
+    #[must_use]
+    pub fn at_time(&self, t_s: f64) -> Layer {
+        Layer {
+            rect_m: self.rect_at(t_s),
+            velocity_m_per_s: DVec2::ZERO,
+            ..self.clone()
+        }
+    }
+
     fn rect_at(&self, t_s: f64) -> LensRect {
         let o = self.velocity_m_per_s * t_s;
         LensRect {
@@ -359,10 +373,135 @@ impl LayeredScene {
             .max(1e-300)
     }
 
+    /// Film positions (pixels, along `axis`: 0 = x, 1 = y) in `(lo, hi)` where the integrand may
+    /// have a kink or jump, for the layers not moving along `axis` (at time `t_s`) under a plane focus (`k` constant over the film):
+    /// a layer edge or checker line `e` crosses an aperture extreme coordinate `a` in lens space at
+    /// film `q = (e − k·a)·d/z`, and two layers' edges cross each other where
+    /// `(e₁ − q·z₁/d)/k₁ = (e₂ − q·z₂/d)/k₂`. Splitting the quadrature there keeps it fast.
+    #[must_use]
+    pub fn film_breakpoints_px(&self, axis: usize, lo: f64, hi: f64, t_s: f64) -> Vec<f64> {
+        let cam = &self.camera;
+        if cam.focus_surface != FocusSurfaceKind::Plane {
+            return Vec::new();
+        }
+        let d = cam.sensor_distance_m;
+        let s1 = cam.focus_distance_m;
+        let (w, extent) = if axis == 0 {
+            (f64::from(cam.resolution_px[0]), cam.sensor_width_m)
+        } else {
+            (f64::from(cam.resolution_px[1]), cam.sensor_height_m())
+        };
+        // Film metres for pixel coordinate bounds, then back.
+        let to_px = |q: f64| {
+            if axis == 0 {
+                (q / extent + 0.5) * w
+            } else {
+                (0.5 - q / extent) * w
+            }
+        };
+        let q_lo = if axis == 0 {
+            (lo / w - 0.5) * extent
+        } else {
+            (0.5 - hi / w) * extent
+        };
+        let q_hi = if axis == 0 {
+            (hi / w - 0.5) * extent
+        } else {
+            (0.5 - lo / w) * extent
+        };
+        let ap = aperture_coords(&cam.aperture, axis);
+        let mut out = Vec::new();
+        // Layers moving along `axis` smear their kinks over the exposure: no fixed breakpoints.
+        let statics: Vec<Layer> = self
+            .layers
+            .iter()
+            .filter(|l| l.velocity_m_per_s[axis] == 0.0)
+            .map(|l| l.at_time(t_s))
+            .collect();
+        for l in &statics {
+            let z = l.depth_m;
+            let k = 1.0 - z / s1;
+            // e − k·a ∈ [q_lo, q_hi]·z/d  selects the edges that matter.
+            let reach = k.abs() * ap.iter().fold(0.0_f64, |m, a| m.max(a.abs()));
+            let (e_lo, e_hi) = (q_lo * z / d - reach, q_hi * z / d + reach);
+            for e in layer_edges(l, axis, e_lo, e_hi) {
+                for a in &ap {
+                    out.push(to_px((e - k * a) * d / z));
+                }
+                out.push(to_px(e * d / z));
+            }
+        }
+        for (i, a) in statics.iter().enumerate() {
+            for b in &statics[i + 1..] {
+                let (ka, kb) = (1.0 - a.depth_m / s1, 1.0 - b.depth_m / s1);
+                if ka.abs() < IN_FOCUS_K || kb.abs() < IN_FOCUS_K {
+                    continue;
+                }
+                let denom = b.depth_m / (d * kb) - a.depth_m / (d * ka);
+                if denom == 0.0 {
+                    continue;
+                }
+                for ea in rect_edges(&a.rect_m, axis) {
+                    for eb in rect_edges(&b.rect_m, axis) {
+                        out.push(to_px((eb / kb - ea / ka) / denom));
+                    }
+                }
+            }
+        }
+        out.retain(|x| *x > lo && *x < hi && x.is_finite());
+        out.sort_by(f64::total_cmp);
+        out.dedup();
+        out
+    }
+
+    /// Times in `(t0, t1)` where, at film point `(px, py)`, a moving layer's edge or checker line
+    /// crosses an aperture extreme coordinate in lens space (kinks of the time integrand).
+    #[must_use]
+    pub fn time_breakpoints_s(&self, px: f64, py: f64, t0: f64, t1: f64) -> Vec<f64> {
+        let cam = &self.camera;
+        let q = cam.film_point_m(px, py);
+        let s1 = cam.focal_depth_m(q);
+        let d = cam.sensor_distance_m;
+        let mut out = Vec::new();
+        for l in self
+            .layers
+            .iter()
+            .filter(|l| l.velocity_m_per_s != DVec2::ZERO)
+        {
+            let z = l.depth_m;
+            let k = 1.0 - z / s1;
+            for axis in 0..2 {
+                let v = l.velocity_m_per_s[axis];
+                if v == 0.0 {
+                    continue;
+                }
+                let m = q[axis] * z / d;
+                let ap = aperture_coords(&cam.aperture, axis);
+                let reach = k.abs() * ap.iter().fold(0.0_f64, |acc, a| acc.max(a.abs()));
+                // Edge at time t is e0 + v·t; it matters when within `reach` of m.
+                let (sa, sb) = (m - reach - v * t0, m + reach - v * t0);
+                let (sc, sd) = (m - reach - v * t1, m + reach - v * t1);
+                let e_lo = sa.min(sb).min(sc).min(sd);
+                let e_hi = sa.max(sb).max(sc).max(sd);
+                for e0 in layer_edges(l, axis, e_lo, e_hi) {
+                    for a in ap.iter().chain(std::iter::once(&0.0)) {
+                        out.push((k * a + m - e0) / v);
+                    }
+                }
+            }
+        }
+        out.retain(|t| *t > t0 && *t < t1 && t.is_finite());
+        out.sort_by(f64::total_cmp);
+        out.dedup();
+        out
+    }
+
     /// Whether any layer moves (otherwise the time integral is trivial).
     #[must_use]
     pub fn has_motion(&self) -> bool {
-        self.layers.iter().any(|l| l.velocity_m_per_s != DVec2::ZERO)
+        self.layers
+            .iter()
+            .any(|l| l.velocity_m_per_s != DVec2::ZERO)
     }
 
     /// Aperture-averaged moments `E_L[L^p]`, `p = 1..4` (see [`moment_index`]), at film position
@@ -370,7 +509,7 @@ impl LayeredScene {
     #[must_use]
     pub fn lens_moments(&self, px: f64, py: f64, t_s: f64) -> [f64; MOMENTS] {
         let mut scratch = Scratch::default();
-        self.lens_moments_with(px, py, t_s, &mut scratch)
+        self.lens_moments_with(px, py, t_s, [0.0; 3], &mut scratch)
     }
 
     pub(crate) fn lens_moments_with(
@@ -378,6 +517,7 @@ impl LayeredScene {
         px: f64,
         py: f64,
         t_s: f64,
+        shift: [f64; 3],
         s: &mut Scratch,
     ) -> [f64; MOMENTS] {
         let cam = &self.camera;
@@ -408,17 +548,57 @@ impl LayeredScene {
                 }
             }
             for p in &s.pieces {
-                covered_area += add_piece(&cam.aperture, layer, p, m, k, t_s, &mut acc);
+                covered_area += add_piece(&cam.aperture, layer, p, m, k, t_s, shift, &mut acc);
             }
             s.covered.extend_from_slice(&s.pieces);
         }
         let bg_area = (ap_area - covered_area).max(0.0);
-        add_radiance(&mut acc, bg_area, &self.background);
+        add_radiance(&mut acc, bg_area, &self.background, shift);
         for a in &mut acc {
             *a /= ap_area;
         }
         acc
     }
+}
+
+/// Lens-plane coordinates along `axis` where the aperture's outline has a vertex or an extreme.
+fn aperture_coords(ap: &ApertureGeom, axis: usize) -> Vec<f64> {
+    match ap {
+        ApertureGeom::Ellipse { rx_m, ry_m } => {
+            let r = if axis == 0 { *rx_m } else { *ry_m };
+            vec![-r, r]
+        }
+        ApertureGeom::Polygon { vertices_m } => vertices_m.iter().map(|v| v[axis]).collect(),
+    }
+}
+
+fn rect_edges(r: &LensRect, axis: usize) -> [f64; 2] {
+    if axis == 0 {
+        [r.x0, r.x1]
+    } else {
+        [r.y0, r.y1]
+    }
+}
+
+/// The layer's edges and checker lines along `axis` (at t = 0) within `[lo, hi]`, metres.
+fn layer_edges(l: &Layer, axis: usize, lo: f64, hi: f64) -> Vec<f64> {
+    let [a, b] = rect_edges(&l.rect_m, axis);
+    let mut out: Vec<f64> = [a, b]
+        .into_iter()
+        .filter(|e| *e >= lo && *e <= hi)
+        .collect();
+    if let LayerEmission::Checkerboard { size_m, .. } = l.emission {
+        let c = 0.5 * (a + b);
+        let (from, to) = (lo.max(a), hi.min(b));
+        if from < to {
+            let n0 = ((from - c) / size_m).ceil() as i64;
+            let n1 = ((to - c) / size_m).floor() as i64;
+            if n1 - n0 < 100_000 {
+                out.extend((n0..=n1).map(|n| c + n as f64 * size_m));
+            }
+        }
+    }
+    out
 }
 
 /// Reusable buffers for [`LayeredScene::lens_moments_with`].
@@ -448,11 +628,14 @@ fn lens_space_rect(r: &LensRect, m: DVec2, k: f64, bounds: &LensRect) -> Option<
     (!c.is_empty()).then_some(c)
 }
 
-fn add_radiance(acc: &mut [f64; MOMENTS], area: f64, l: &[f64; 3]) {
+/// Add `area·(L − shift)^p`, p = 1..4 (a shift by the pixel mean gives central moments directly,
+/// without the cancellation of `E[L²] − E[L]²`).
+fn add_radiance(acc: &mut [f64; MOMENTS], area: f64, l: &[f64; 3], shift: [f64; 3]) {
     if area <= 0.0 {
         return;
     }
     for (c, &v) in l.iter().enumerate() {
+        let v = v - shift[c];
         let v2 = v * v;
         acc[moment_index(c, 1)] += area * v;
         acc[moment_index(c, 2)] += area * v2;
@@ -469,12 +652,13 @@ fn add_piece(
     m: DVec2,
     k: f64,
     t_s: f64,
+    shift: [f64; 3],
     acc: &mut [f64; MOMENTS],
 ) -> f64 {
     match &layer.emission {
         LayerEmission::Uniform(c) => {
             let a = ap.area_in_rect_m2(p);
-            add_radiance(acc, a, c);
+            add_radiance(acc, a, c, shift);
             a
         }
         LayerEmission::Checkerboard {
@@ -485,7 +669,7 @@ fn add_piece(
         } => {
             if k.abs() < IN_FOCUS_K {
                 let a = ap.area_in_rect_m2(p);
-                add_radiance(acc, a, &layer.radiance_at(m, t_s));
+                add_radiance(acc, a, &layer.radiance_at(m, t_s), shift);
                 return a;
             }
             // Lens-space grid: origin (c − m)/k, spacing s/|k|. Flipping both axes (k < 0) maps cell
@@ -515,7 +699,7 @@ fn add_piece(
                     } else {
                         color1
                     };
-                    add_radiance(acc, area, colour);
+                    add_radiance(acc, area, colour, shift);
                     total += area;
                 }
             }

@@ -17,12 +17,12 @@ pub mod montecarlo;
 pub mod profiles;
 pub mod quadrature;
 
+pub use convert::{NotLayered, layered_from_scene};
 pub use image::{ExpectedImage, integrate_image};
+pub use judge::{CocFit, Verdict, check_image, fit_coc_scale, judge};
 pub use layered::{
     ApertureGeom, FocusSurfaceKind, Layer, LayerEmission, LayeredCamera, LayeredScene, TimeDensity,
 };
-pub use convert::{NotLayered, layered_from_scene};
-pub use judge::{CocFit, Verdict, check_image, fit_coc_scale, judge};
 
 /// The oracle's answer for a scene: per-pixel mean RGB and one-sample variance RGB.
 #[derive(Debug, Clone, PartialEq)]

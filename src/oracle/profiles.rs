@@ -71,9 +71,15 @@ pub fn defocused_edge_fraction(
     // L·k + m < edge  ⇔  L < (edge − m)/k for k > 0, L > (edge − m)/k for k < 0.
     let c = (edge_x_m - m) / k;
     let r = if k > 0.0 {
-        LensRect { x1: c.min(b.x1), ..b }
+        LensRect {
+            x1: c.min(b.x1),
+            ..b
+        }
     } else {
-        LensRect { x0: c.max(b.x0), ..b }
+        LensRect {
+            x0: c.max(b.x0),
+            ..b
+        }
     };
     camera.aperture.area_in_rect_m2(&r) / camera.aperture.area_m2()
 }

@@ -109,6 +109,7 @@ pub fn integrate<const N: usize, F: FnMut(f64) -> [f64; N]>(
     let mut edges = vec![a];
     edges.extend(breakpoints.iter().copied().filter(|&x| x > a && x < b));
     edges.push(b);
+    edges.dedup();
     let mut panels: Vec<(f64, f64, [f64; N], f64)> = edges
         .windows(2)
         .map(|w| {

@@ -1,0 +1,398 @@
+//! The layered-scene oracle: self-consistency, agreement with an independent Monte Carlo tracer,
+//! the power of check-image against deliberately broken lenses and shutters, and precision.
+
+use camsim::oracle::convert::time_density;
+use camsim::oracle::judge::{check_image, fit_coc_scale};
+use camsim::oracle::montecarlo::render_layered;
+use camsim::oracle::profiles::{defocused_edge_fraction, motion_edge_fraction, psf_image};
+use camsim::oracle::{
+    ApertureGeom, ExpectedImage, LayerEmission, LayeredScene, integrate_image, layered_from_scene,
+};
+use camsim::sampling::shutter::{Shutter, ShutterCurve, Trapezoid};
+use camsim::scene::Scene;
+use glam::{DVec2, DVec3};
+
+const ALPHA: f64 = 1e-4;
+
+fn load(name: &str) -> LayeredScene {
+    let path = format!("{}/data/scenes/{name}.json", env!("CARGO_MANIFEST_DIR"));
+    let scene = Scene::load(std::path::Path::new(&path)).expect("test scene loads");
+    layered_from_scene(&scene).expect("test scene is layered")
+}
+
+fn trapezoid_variant(mut s: LayeredScene) -> LayeredScene {
+    let shutter = Shutter::new(
+        0.0,
+        0.02,
+        ShutterCurve::Trapezoid(Trapezoid::new(0.25, 0.25).unwrap()),
+    )
+    .unwrap();
+    s.camera.time = Some(time_density(&shutter).unwrap());
+    s
+}
+
+fn max_abs_diff(a: &ExpectedImage, b: &ExpectedImage) -> f64 {
+    a.mean
+        .iter()
+        .zip(&b.mean)
+        .flat_map(|(x, y)| (0..3).map(move |c| (x[c] - y[c]).abs()))
+        .fold(0.0, f64::max)
+}
+
+/// Box-filtered pinhole image: exact pixel-area coverage of each layer's projection, front to back
+/// (valid for layers whose projections are nested or disjoint per pixel, as in the tests below).
+fn box_filtered_pinhole(s: &LayeredScene) -> Vec<[f64; 3]> {
+    let cam = &s.camera;
+    let [w, h] = cam.resolution_px;
+    let mut out = Vec::new();
+    let sub = 64; // exact here: every edge below sits on a multiple of 1/64 px (checked by asserting).
+    for y in 0..h {
+        for x in 0..w {
+            let mut acc = [0.0; 3];
+            for j in 0..sub {
+                for i in 0..sub {
+                    let px = f64::from(x) + (f64::from(i) + 0.5) / f64::from(sub);
+                    let py = f64::from(y) + (f64::from(j) + 0.5) / f64::from(sub);
+                    let q = cam.film_point_m(px, py);
+                    let mut l = s.background;
+                    for layer in &s.layers {
+                        let p = q * (layer.depth_m / cam.sensor_distance_m);
+                        let r = layer.rect_m;
+                        if p.x >= r.x0 && p.x <= r.x1 && p.y >= r.y0 && p.y <= r.y1 {
+                            l = layer.radiance_at(p, 0.0);
+                            break;
+                        }
+                    }
+                    for c in 0..3 {
+                        acc[c] += l[c] / f64::from(sub * sub);
+                    }
+                }
+            }
+            out.push(acc);
+        }
+    }
+    out
+}
+
+/// A small scene whose edges fall on a 1/64-px grid: a checkerboard exactly at the focus distance.
+fn in_focus_scene() -> LayeredScene {
+    let mut s = load("oracle_circle_far");
+    s.camera.resolution_px = [12, 8];
+    let pitch = s.camera.sensor_width_m / 12.0;
+    let z = s.camera.focus_distance_m;
+    let to_scene = |px: f64| px * pitch * z / s.camera.sensor_distance_m;
+    let l = &mut s.layers[0];
+    l.depth_m = z;
+    l.rect_m.x0 = to_scene(-3.25);
+    l.rect_m.x1 = to_scene(2.75);
+    l.rect_m.y0 = to_scene(-2.5);
+    l.rect_m.y1 = to_scene(1.5);
+    if let LayerEmission::Checkerboard { size_m, .. } = &mut l.emission {
+        *size_m = to_scene(1.5);
+    }
+    s
+}
+
+#[test]
+fn oracle_in_focus_layer_equals_box_filtered_pinhole() {
+    let s = in_focus_scene();
+    let e = integrate_image(&s, 1e-6);
+    let p = box_filtered_pinhole(&s);
+    for (a, b) in e.mean.iter().zip(&p) {
+        for c in 0..3 {
+            assert!((a[c] - b[c]).abs() < 2e-6, "{a:?} vs {b:?}");
+        }
+    }
+    assert_eq!(e.unconverged_pixels, 0);
+}
+
+#[test]
+fn oracle_vanishing_aperture_gives_the_pinhole_image() {
+    let mut s = in_focus_scene();
+    s.layers[0].depth_m *= 1.7; // out of focus, but the aperture is ~0
+    let scale = 1.7;
+    let r = &mut s.layers[0].rect_m;
+    (r.x0, r.x1, r.y0, r.y1) = (r.x0 * scale, r.x1 * scale, r.y0 * scale, r.y1 * scale);
+    if let LayerEmission::Checkerboard { size_m, .. } = &mut s.layers[0].emission {
+        *size_m *= scale;
+    }
+    let pinhole = box_filtered_pinhole(&s);
+    s.camera.aperture = ApertureGeom::disk(1e-12);
+    let e = integrate_image(&s, 1e-6);
+    for (a, b) in e.mean.iter().zip(&pinhole) {
+        for c in 0..3 {
+            assert!((a[c] - b[c]).abs() < 2e-6, "{a:?} vs {b:?}");
+        }
+    }
+}
+
+#[test]
+fn oracle_large_uniform_layer_gives_its_own_radiance() {
+    let mut s = load("oracle_polygon_near");
+    let l = &mut s.layers[0];
+    l.rect_m.x0 = -10.0;
+    l.rect_m.x1 = 10.0;
+    l.rect_m.y0 = -10.0;
+    l.rect_m.y1 = 10.0;
+    let e = integrate_image(&s, 1e-6);
+    for (m, v) in e.mean.iter().zip(&e.variance) {
+        for c in 0..3 {
+            assert!((m[c] - [2.0, 1.5, 1.0][c]).abs() < 1e-12);
+            assert!(v[c] < 1e-12);
+        }
+    }
+}
+
+#[test]
+fn oracle_is_invariant_under_aperture_rotation_by_its_symmetry() {
+    let mut s = load("oracle_polygon_near");
+    let rotate = |s: &LayeredScene, angle: f64| -> LayeredScene {
+        let mut s = s.clone();
+        if let ApertureGeom::Polygon { vertices_m } = &mut s.camera.aperture {
+            let r = DVec2::from_angle(angle);
+            for v in vertices_m.iter_mut() {
+                *v = r.rotate(*v);
+            }
+        }
+        s
+    };
+    s.camera.resolution_px = [16, 12];
+    let base = integrate_image(&s, 1e-6);
+    let turned = integrate_image(&rotate(&s, std::f64::consts::TAU / 6.0), 1e-6);
+    let half = integrate_image(&rotate(&s, std::f64::consts::TAU / 12.0), 1e-6);
+    assert!(max_abs_diff(&base, &turned) < 1e-5);
+    // Twin: a rotation that is not a symmetry changes the image.
+    assert!(max_abs_diff(&base, &half) > 1e-3);
+}
+
+#[test]
+fn oracle_polygon_converges_to_the_disk() {
+    let mut s = load("oracle_circle_far");
+    s.camera.resolution_px = [16, 12];
+    let r = s.camera.aperture.bounds().x1;
+    let disk = integrate_image(&s, 1e-6);
+    let mut diffs = Vec::new();
+    for n in [6usize, 16, 64] {
+        let mut p = s.clone();
+        p.camera.aperture = ApertureGeom::Polygon {
+            vertices_m: (0..n)
+                .map(|k| DVec2::from_angle(std::f64::consts::TAU * k as f64 / n as f64) * r)
+                .collect(),
+        };
+        diffs.push(max_abs_diff(&disk, &integrate_image(&p, 1e-6)));
+    }
+    assert!(diffs[0] > diffs[1] && diffs[1] > diffs[2], "{diffs:?}");
+    assert!(diffs[2] < 5e-3, "{diffs:?}");
+}
+
+#[test]
+fn oracle_two_tolerances_agree_within_the_coarser() {
+    let s = trapezoid_variant(load("oracle_motion_box"));
+    let coarse = integrate_image(&s, 1e-3);
+    let fine = integrate_image(&s, 1e-5);
+    let l_max = s.max_radiance();
+    for (a, b) in coarse.mean.iter().zip(&fine.mean) {
+        for c in 0..3 {
+            assert!((a[c] - b[c]).abs() <= 1e-3 * b[c].abs().max(1e-2 * l_max));
+        }
+    }
+}
+
+#[test]
+fn oracle_edge_profiles_match_the_layered_integral_and_the_shutter_cdf() {
+    let s = load("oracle_polygon_near");
+    // A half-plane X < 0.003 m at 2.3 m, radiance 1 on black.
+    let mut hp = s.clone();
+    hp.background = [0.0; 3];
+    hp.layers[0].depth_m = 2.3;
+    hp.layers[0].rect_m.x0 = -1e3;
+    hp.layers[0].rect_m.x1 = 0.003;
+    hp.layers[0].rect_m.y0 = -1e3;
+    hp.layers[0].rect_m.y1 = 1e3;
+    hp.layers[0].emission = LayerEmission::Uniform([1.0; 3]);
+    for px in [12.0, 15.3, 16.0, 17.7, 19.0, 22.0] {
+        let m = hp.lens_moments(px, 11.0, 0.0)[0];
+        let q = hp.camera.film_point_m(px, 11.0);
+        let f = defocused_edge_fraction(&hp.camera, 2.3, 0.003, q);
+        assert!((m - f).abs() < 1e-12, "{px}: {m} vs {f}");
+    }
+    let shutter = Shutter::new(
+        0.0,
+        0.02,
+        ShutterCurve::Trapezoid(Trapezoid::new(0.3, 0.1).unwrap()),
+    )
+    .unwrap();
+    let td = time_density(&shutter).unwrap();
+    for x in [-0.01, 0.0, 0.004, 0.011, 0.019, 0.03] {
+        let f = motion_edge_fraction(&td, x, 0.0, 1.0);
+        let expected = 1.0 - shutter.cdf(x);
+        assert!((f - expected).abs() < 1e-12, "{x}: {f} vs {expected}");
+    }
+}
+
+#[test]
+fn oracle_psf_is_the_reflected_aperture_and_the_limit_of_a_tiny_square() {
+    let mut s = load("oracle_polygon_near");
+    s.camera.resolution_px = [24, 24];
+    if let ApertureGeom::Polygon { vertices_m } = &mut s.camera.aperture {
+        let r = vertices_m[0].length();
+        *vertices_m = (0..5)
+            .map(|k| DVec2::from_angle(std::f64::consts::TAU * k as f64 / 5.0 + 0.3) * r)
+            .collect();
+    }
+    let s1 = s.camera.focus_distance_m;
+    let z_front = 0.8;
+    let z_back = 1.0 / (2.0 / s1 - 1.0 / z_front);
+    let front = psf_image(&s.camera, DVec3::new(0.0, 0.0, z_front));
+    let back = psf_image(&s.camera, DVec3::new(0.0, 0.0, z_back));
+    let total: f64 = front.iter().sum();
+    assert!((total - 1.0).abs() < 1e-12, "{total}");
+    let n = front.len();
+    let mut asym = 0.0f64;
+    for i in 0..n {
+        assert!((front[i] - back[n - 1 - i]).abs() < 1e-12);
+        asym = asym.max((front[i] - back[i]).abs());
+    }
+    assert!(
+        asym > 1e-2,
+        "a pentagon PSF must differ from its point reflection"
+    );
+    // A tiny square of side ε at the point: pixel value → L·ε²·d²/(z²·pitch²) · PSF.
+    let eps = 2e-6;
+    let mut sq = s.clone();
+    sq.background = [0.0; 3];
+    sq.layers[0].depth_m = z_front;
+    sq.layers[0].rect_m.x0 = -eps / 2.0;
+    sq.layers[0].rect_m.x1 = eps / 2.0;
+    sq.layers[0].rect_m.y0 = -eps / 2.0;
+    sq.layers[0].rect_m.y1 = eps / 2.0;
+    sq.layers[0].emission = LayerEmission::Uniform([1.0; 3]);
+    // The pixels are ~1e-8 of the radiance: below the dark floor, so integrate tightly.
+    let img = integrate_image(&sq, 1e-9);
+    let pitch = s.camera.sensor_width_m / 24.0;
+    let d = s.camera.sensor_distance_m;
+    let k = (eps * d / (z_front * pitch)).powi(2);
+    let l1: f64 = img
+        .mean
+        .iter()
+        .zip(&front)
+        .map(|(m, p)| (m[0] / k - p).abs())
+        .sum();
+    assert!(l1 < 1e-3, "L1 distance {l1}");
+}
+
+fn judge_mc(s: &LayeredScene, mc_scene: &LayeredScene, spp: u32, seed: u64) -> (f64, bool, f64) {
+    let e = integrate_image(s, 1e-4);
+    let img = render_layered(mc_scene, spp, seed, &|_| 1.0);
+    let v = check_image(&e, &img.mean, spp, ALPHA);
+    (v.pass_fraction, v.passed, v.p_value)
+}
+
+#[test]
+fn oracle_agrees_with_the_monte_carlo_tracer_on_every_test_scene() {
+    let mut scenes: Vec<(String, LayeredScene)> = [
+        "oracle_circle_far",
+        "oracle_polygon_near",
+        "oracle_occlusion",
+        "oracle_squeeze",
+        "oracle_motion_box",
+        "oracle_macro",
+    ]
+    .iter()
+    .map(|n| (n.to_string(), load(n)))
+    .collect();
+    scenes.push((
+        "oracle_motion_box+trapezoid".into(),
+        trapezoid_variant(load("oracle_motion_box")),
+    ));
+    for (i, (name, s)) in scenes.iter().enumerate() {
+        let (frac, passed, p) = judge_mc(s, s, 256, 100 + i as u64);
+        assert!(passed, "{name}: pass fraction {frac}, p = {p}");
+    }
+}
+
+#[test]
+fn power_check_image_rejects_an_aperture_5_percent_too_large() {
+    let s = load("oracle_occlusion");
+    let mut big = s.clone();
+    big.camera.aperture = big.camera.aperture.scaled(1.05);
+    let (frac, passed, p) = judge_mc(&s, &big, 1024, 7);
+    assert!(!passed, "pass fraction {frac}, p = {p}");
+    let img = render_layered(&big, 1024, 7, &|_| 1.0);
+    let fit = fit_coc_scale(&s, &img.mean, 1024, 1e-3);
+    assert!((fit.scale - 1.05).abs() < 0.02, "{fit:?}");
+}
+
+#[test]
+fn power_check_image_rejects_the_seed_coc_variant() {
+    let s = load("oracle_macro");
+    let scene = Scene::load(std::path::Path::new(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/data/scenes/oracle_macro.json"
+    )))
+    .unwrap();
+    let lens = scene.camera.lens;
+    let rho = move |z: f64| lens.seed_variant_coc_m(z) / lens.signed_coc_m(z).abs();
+    let e = integrate_image(&s, 1e-5);
+    let img = render_layered(&s, 1024, 9, &rho);
+    let v = check_image(&e, &img.mean, 1024, ALPHA);
+    assert!(
+        !v.passed,
+        "pass fraction {}, p = {}",
+        v.pass_fraction, v.p_value
+    );
+}
+
+#[test]
+fn power_check_image_rejects_the_focal_sphere_in_a_wide_angle_scene() {
+    let s = load("oracle_wide");
+    let mut sphere = s.clone();
+    sphere.camera.focus_surface = camsim::oracle::FocusSurfaceKind::Sphere;
+    let (frac, passed, p) = judge_mc(&s, &sphere, 256, 11);
+    assert!(!passed, "pass fraction {frac}, p = {p}");
+}
+
+#[test]
+fn power_check_image_rejects_a_shutter_centred_on_close() {
+    let s = trapezoid_variant(load("oracle_motion_box"));
+    let mut late = s.clone();
+    let t = late.camera.time.take().unwrap();
+    let (open, close) = t.support_s();
+    late.camera.time = Some(t.shifted(close - 0.5 * (open + close)));
+    let (frac, passed, p) = judge_mc(&s, &late, 256, 13);
+    assert!(!passed, "pass fraction {frac}, p = {p}");
+}
+
+#[test]
+fn scenes_outside_the_class_are_refused_with_the_object_and_condition() {
+    let base = std::fs::read_to_string(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/data/scenes/oracle_polygon_near.json"
+    ))
+    .unwrap();
+    let with_object = |obj: &str| {
+        let text = base.replacen("\"objects\": [", &format!("\"objects\": [ {obj},"), 1);
+        layered_from_scene(&Scene::from_json_str(&text).unwrap())
+            .unwrap_err()
+            .to_string()
+    };
+    let e = with_object(
+        r#"{ "type": "sphere", "center": [0, 0, 3], "radius": 0.1, "emission": [1, 1, 1] }"#,
+    );
+    assert!(e.contains("objects[0] (sphere)"), "{e}");
+    let e = with_object(
+        r#"{ "type": "rectangle", "center": [0, 0, 3], "u": [0.1, 0, 0.05], "v": [0, 0.1, 0] }"#,
+    );
+    assert!(
+        e.contains("objects[0] (rectangle)") && e.contains("axis"),
+        "{e}"
+    );
+    let e = with_object(
+        r#"{ "type": "rectangle", "center": [0, 0, 3], "u": [0.1, 0, 0], "v": [0, 0.1, 0], "velocity_m_per_s": [0, 0, 1] }"#,
+    );
+    assert!(e.contains("optical axis"), "{e}");
+    let e = with_object(
+        r#"{ "type": "rectangle", "center": [0, 0, 0.7], "u": [0.1, 0, 0], "v": [0, 0.1, 0] }"#,
+    );
+    assert!(e.contains("same depth"), "{e}");
+}
