@@ -34,7 +34,10 @@ pub fn exposure_s_from_shutter_angle(angle_deg: f64, fps: f64) -> Result<f64, Sh
 }
 
 /// Shutter angle in degrees, `360·exposure_s·fps`; exposure in (0, 1/fps] seconds.
-pub fn shutter_angle_deg_from_exposure(exposure_s: f64, fps: f64) -> Result<f64, ShutterAngleError> {
+pub fn shutter_angle_deg_from_exposure(
+    exposure_s: f64,
+    fps: f64,
+) -> Result<f64, ShutterAngleError> {
     let fps = check_fps(fps)?;
     let max_s = 1.0 / fps;
     if !(exposure_s.is_finite() && exposure_s > 0.0 && exposure_s <= max_s * (1.0 + 1e-12)) {

@@ -39,7 +39,11 @@ impl MotionBlurKernel {
     /// The kernel of `shutter` for velocity `velocity_per_s` (length unit per second, either
     /// sign) relative to the position at `t_ref_s` (seconds; often `shutter.center_s()` or
     /// `shutter.open_s()`).
-    pub fn new(shutter: Shutter, velocity_per_s: f64, t_ref_s: f64) -> Result<Self, MotionBlurError> {
+    pub fn new(
+        shutter: Shutter,
+        velocity_per_s: f64,
+        t_ref_s: f64,
+    ) -> Result<Self, MotionBlurError> {
         if !velocity_per_s.is_finite() {
             return Err(MotionBlurError::BadVelocity(velocity_per_s));
         }
@@ -97,7 +101,8 @@ impl MotionBlurKernel {
     /// Smallest and largest displacement; `(0, 0)` for the delta.
     #[must_use]
     pub fn support(&self) -> (f64, f64) {
-        self.as_moving().map_or((0.0, 0.0), MovingBlurKernel::support)
+        self.as_moving()
+            .map_or((0.0, 0.0), MovingBlurKernel::support)
     }
 }
 
@@ -137,13 +142,21 @@ impl MovingBlurKernel {
     #[must_use]
     pub fn cdf(&self, x: f64) -> f64 {
         let f = self.shutter.cdf(self.time_of(x));
-        if self.velocity_per_s > 0.0 { f } else { 1.0 - f }
+        if self.velocity_per_s > 0.0 {
+            f
+        } else {
+            1.0 - f
+        }
     }
     /// Displacement with `cdf = u` (`u` clamped to [0, 1]).
     #[must_use]
     pub fn inverse_cdf(&self, u: f64) -> f64 {
         let u = u.clamp(0.0, 1.0);
-        let q = if self.velocity_per_s > 0.0 { u } else { 1.0 - u };
+        let q = if self.velocity_per_s > 0.0 {
+            u
+        } else {
+            1.0 - u
+        };
         self.velocity_per_s * (self.shutter.inverse_cdf(q) - self.t_ref_s)
     }
     /// `E[x] = v·(E[t] − t_ref)`.
@@ -229,7 +242,12 @@ mod tests {
 
     #[test]
     fn negative_velocity_mirrors_the_kernel() {
-        let s = Shutter::new(0.0, 1.0, ShutterCurve::Triangle(Triangle::new(0.2).unwrap())).unwrap();
+        let s = Shutter::new(
+            0.0,
+            1.0,
+            ShutterCurve::Triangle(Triangle::new(0.2).unwrap()),
+        )
+        .unwrap();
         let pos = MotionBlurKernel::new(s.clone(), 3.0, 0.0).unwrap();
         let neg = MotionBlurKernel::new(s, -3.0, 0.0).unwrap();
         for x in [0.3, 1.1, 2.5] {
@@ -246,7 +264,10 @@ mod tests {
         let k = MotionBlurKernel::new(s, 0.0, 0.5).unwrap();
         assert!(k.is_delta() && k.as_moving().is_none());
         assert_eq!((k.cdf(-1e-9), k.cdf(0.0)), (0.0, 1.0));
-        assert_eq!((k.mean(), k.variance(), k.support()), (0.0, 0.0, (0.0, 0.0)));
+        assert_eq!(
+            (k.mean(), k.variance(), k.support()),
+            (0.0, 0.0, (0.0, 0.0))
+        );
         let s = Shutter::new(0.0, 1.0, ShutterCurve::Box).unwrap();
         assert!(MotionBlurKernel::new(s, f64::NAN, 0.0).is_err());
     }

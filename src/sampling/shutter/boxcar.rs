@@ -16,7 +16,13 @@ pub struct BoxCurve;
 
 impl UnitCurve for BoxCurve {
     fn pdf(&self, x: f64) -> f64 {
-        if (0.0..=1.0).contains(&x) { 1.0 } else if x.is_nan() { f64::NAN } else { 0.0 }
+        if (0.0..=1.0).contains(&x) {
+            1.0
+        } else if x.is_nan() {
+            f64::NAN
+        } else {
+            0.0
+        }
     }
     fn cdf(&self, x: f64) -> f64 {
         x.clamp(0.0, 1.0)

@@ -31,7 +31,9 @@ mod tabulated;
 mod trapezoid;
 mod triangle;
 
-pub use angle::{ShutterAngleError, exposure_s_from_shutter_angle, shutter_angle_deg_from_exposure};
+pub use angle::{
+    ShutterAngleError, exposure_s_from_shutter_angle, shutter_angle_deg_from_exposure,
+};
 pub use blur::{MotionBlurError, MotionBlurKernel, MovingBlurKernel};
 pub use boxcar::BoxCurve;
 pub use rolling::{RollingShutter, RollingShutterError};

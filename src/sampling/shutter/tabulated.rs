@@ -86,8 +86,10 @@ impl Tabulated {
         if values.len() < 2 {
             return Err(TabulatedError::TooFewValues(values.len()));
         }
-        if let Some((index, &value)) =
-            values.iter().enumerate().find(|(_, v)| !(v.is_finite() && **v >= 0.0))
+        if let Some((index, &value)) = values
+            .iter()
+            .enumerate()
+            .find(|(_, v)| !(v.is_finite() && **v >= 0.0))
         {
             return Err(TabulatedError::BadValue { index, value });
         }
@@ -208,12 +210,18 @@ mod tests {
 
     #[test]
     fn validates_values() {
-        assert_eq!(Tabulated::new(vec![1.0]), Err(TabulatedError::TooFewValues(1)));
+        assert_eq!(
+            Tabulated::new(vec![1.0]),
+            Err(TabulatedError::TooFewValues(1))
+        );
         assert!(matches!(
             Tabulated::new(vec![1.0, f64::NAN]),
             Err(TabulatedError::BadValue { index: 1, .. })
         ));
-        assert_eq!(Tabulated::new(vec![0.0, 0.0, 0.0]), Err(TabulatedError::ZeroArea));
+        assert_eq!(
+            Tabulated::new(vec![0.0, 0.0, 0.0]),
+            Err(TabulatedError::ZeroArea)
+        );
     }
 
     #[test]
@@ -224,7 +232,10 @@ mod tests {
             let x = k as f64 / 20.0;
             assert!((tab.pdf(x) - trap.pdf(x)).abs() < 1e-12, "pdf at {x}");
             assert!((tab.cdf(x) - trap.cdf(x)).abs() < 1e-12, "cdf at {x}");
-            assert!((tab.inverse_cdf(x) - trap.inverse_cdf(x)).abs() < 1e-12, "inv at {x}");
+            assert!(
+                (tab.inverse_cdf(x) - trap.inverse_cdf(x)).abs() < 1e-12,
+                "inv at {x}"
+            );
         }
         assert!((tab.mean() - trap.mean()).abs() < 1e-14);
         assert!((tab.variance() - trap.variance()).abs() < 1e-14);

@@ -164,9 +164,18 @@ mod tests {
 
     #[test]
     fn validates_ranges() {
-        assert!(matches!(Trapezoid::new(-0.1, 0.0), Err(TrapezoidError::RiseOutOfRange(_))));
-        assert!(matches!(Trapezoid::new(0.0, 1.5), Err(TrapezoidError::FallOutOfRange(_))));
-        assert!(matches!(Trapezoid::new(0.6, 0.5), Err(TrapezoidError::RampsOverlap { .. })));
+        assert!(matches!(
+            Trapezoid::new(-0.1, 0.0),
+            Err(TrapezoidError::RiseOutOfRange(_))
+        ));
+        assert!(matches!(
+            Trapezoid::new(0.0, 1.5),
+            Err(TrapezoidError::FallOutOfRange(_))
+        ));
+        assert!(matches!(
+            Trapezoid::new(0.6, 0.5),
+            Err(TrapezoidError::RampsOverlap { .. })
+        ));
         assert!(Trapezoid::new(0.5, 0.5).is_ok());
     }
 

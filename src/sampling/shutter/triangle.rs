@@ -97,12 +97,20 @@ impl UnitCurve for Triangle {
     fn cdf(&self, x: f64) -> f64 {
         let c = self.peak;
         let x = x.clamp(0.0, 1.0);
-        if x <= c && c > 0.0 { x * x / c } else { 1.0 - (1.0 - x).powi(2) / (1.0 - c) }
+        if x <= c && c > 0.0 {
+            x * x / c
+        } else {
+            1.0 - (1.0 - x).powi(2) / (1.0 - c)
+        }
     }
     fn inverse_cdf(&self, u: f64) -> f64 {
         let c = self.peak;
         let u = u.clamp(0.0, 1.0);
-        if u < c { (u * c).sqrt() } else { 1.0 - ((1.0 - u) * (1.0 - c)).sqrt() }
+        if u < c {
+            (u * c).sqrt()
+        } else {
+            1.0 - ((1.0 - u) * (1.0 - c)).sqrt()
+        }
     }
     fn mean(&self) -> f64 {
         (1.0 + self.peak) / 3.0
@@ -122,7 +130,10 @@ mod tests {
     #[test]
     fn rejects_bad_peaks() {
         for p in [-0.1, 1.1, f64::NAN, f64::INFINITY] {
-            assert!(matches!(Triangle::new(p), Err(TriangleError::PeakOutOfRange(_))));
+            assert!(matches!(
+                Triangle::new(p),
+                Err(TriangleError::PeakOutOfRange(_))
+            ));
         }
         assert!(Triangle::new(0.0).is_ok() && Triangle::new(1.0).is_ok());
     }

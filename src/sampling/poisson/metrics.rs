@@ -1,0 +1,247 @@
+//! Point-set quality measures (Lagae & Dutré 2008): spacing, relative radius, coverage (the
+//! largest empty circle centred in the domain) and the radially averaged power spectrum.
+
+use super::Domain;
+use glam::DVec2;
+use serde::Serialize;
+
+/// Spacing of a hexagonal lattice with `n` points in area `area`: `d_max = √(2A/(√3·n))`.
+#[must_use]
+pub fn hexagonal_spacing(area: f64, n: usize) -> f64 {
+    (2.0 * area / (3f64.sqrt() * n as f64)).sqrt()
+}
+
+/// Minimum pairwise distance (`∞` for fewer than 2 points). Sort-and-sweep, O(n log n) typical.
+#[must_use]
+pub fn min_distance(points: &[DVec2]) -> f64 {
+    let mut sorted: Vec<DVec2> = points.to_vec();
+    sorted.sort_by(|a, b| a.x.total_cmp(&b.x));
+    let mut best = f64::INFINITY;
+    for i in 0..sorted.len() {
+        for j in i + 1..sorted.len() {
+            if sorted[j].x - sorted[i].x >= best {
+                break;
+            }
+            best = best.min(sorted[i].distance(sorted[j]));
+        }
+    }
+    best
+}
+
+/// `ρ = d_min/d_max` with `d_max` the hexagonal spacing for the domain's area.
+#[must_use]
+pub fn relative_radius(points: &[DVec2], domain: Domain) -> f64 {
+    min_distance(points) / hexagonal_spacing(domain.area(), points.len())
+}
+
+/// Coverage of a domain by a point set, measured on a probe lattice.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct CoverageReport {
+    /// Largest distance from a probe to its nearest sample: a lower bound on the radius of the
+    /// largest empty circle centred in the domain.
+    pub measured_radius: f64,
+    /// `measured_radius + probe_spacing/√2`: an upper bound on that radius.
+    pub upper_bound: f64,
+    /// Where the measured maximum occurs.
+    pub worst_probe: [f64; 2],
+    /// Probe lattice spacing.
+    pub probe_spacing: f64,
+}
+
+/// Largest empty circle centred in the domain, bracketed with a probe lattice of spacing
+/// `probe_spacing` (cell centres covering `[−1, 1]²`, projected onto the domain, so every domain
+/// point is within `probe_spacing/√2` of a probe).
+#[must_use]
+pub fn coverage(points: &[DVec2], domain: Domain, probe_spacing: f64) -> CoverageReport {
+    let index = NearestIndex::new(points);
+    let n = (2.0 / probe_spacing).ceil() as usize;
+    let mut worst = (0.0, DVec2::ZERO);
+    for iy in 0..n {
+        for ix in 0..n {
+            let c = DVec2::new(
+                -1.0 + (ix as f64 + 0.5) * probe_spacing,
+                -1.0 + (iy as f64 + 0.5) * probe_spacing,
+            );
+            let p = domain.project(c);
+            let d = index.nearest_distance(p);
+            if d > worst.0 {
+                worst = (d, p);
+            }
+        }
+    }
+    CoverageReport {
+        measured_radius: worst.0,
+        upper_bound: worst.0 + probe_spacing / std::f64::consts::SQRT_2,
+        worst_probe: [worst.1.x, worst.1.y],
+        probe_spacing,
+    }
+}
+
+/// Bucket grid over `[−1, 1]²` for nearest-sample queries.
+struct NearestIndex<'a> {
+    points: &'a [DVec2],
+    cell: f64,
+    dim: usize,
+    buckets: Vec<Vec<u32>>,
+}
+
+impl<'a> NearestIndex<'a> {
+    fn new(points: &'a [DVec2]) -> Self {
+        let dim = ((points.len() as f64).sqrt().ceil() as usize).clamp(1, 1024);
+        let cell = 2.0 / dim as f64;
+        let mut buckets = vec![Vec::new(); dim * dim];
+        for (i, p) in points.iter().enumerate() {
+            let (x, y) = Self::cell_of(*p, cell, dim);
+            buckets[y * dim + x].push(i as u32);
+        }
+        NearestIndex {
+            points,
+            cell,
+            dim,
+            buckets,
+        }
+    }
+    fn cell_of(p: DVec2, cell: f64, dim: usize) -> (usize, usize) {
+        let f = |v: f64| (((v + 1.0) / cell).max(0.0) as usize).min(dim - 1);
+        (f(p.x), f(p.y))
+    }
+    /// Exact nearest distance: rings of cells until the ring is farther than the best hit.
+    fn nearest_distance(&self, p: DVec2) -> f64 {
+        if self.points.is_empty() {
+            return f64::INFINITY;
+        }
+        let (cx, cy) = Self::cell_of(p, self.cell, self.dim);
+        let mut best = f64::INFINITY;
+        for ring in 0..=self.dim {
+            // Any point in ring k is at least (k − 1)·cell away.
+            if ring >= 1 && (ring as f64 - 1.0) * self.cell > best {
+                break;
+            }
+            let (x0, x1) = (cx as isize - ring as isize, cx as isize + ring as isize);
+            let (y0, y1) = (cy as isize - ring as isize, cy as isize + ring as isize);
+            for y in y0..=y1 {
+                for x in x0..=x1 {
+                    let on_ring = x == x0 || x == x1 || y == y0 || y == y1;
+                    if !on_ring
+                        || x < 0
+                        || y < 0
+                        || x >= self.dim as isize
+                        || y >= self.dim as isize
+                    {
+                        continue;
+                    }
+                    for &i in &self.buckets[y as usize * self.dim + x as usize] {
+                        best = best.min(self.points[i as usize].distance(p));
+                    }
+                }
+            }
+        }
+        best
+    }
+}
+
+/// One radial bin of a power spectrum.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct SpectrumBin {
+    /// Bin centre, cycles per unit length.
+    pub frequency: f64,
+    /// Mean power in the bin (1 for white noise in the square domain).
+    pub power: f64,
+}
+
+/// Radially averaged power spectrum over several realisations.
+///
+/// Frequencies are `f = k/2` for integer vectors `k ∈ [−K, K]²`, `k ≠ 0` (the square's period
+/// is 2), binned by `round(|k|)`, `K = max_index`. Power `P(f) = |Σ_j e^{−2πi f·x_j} − N·φ(f)|²/N`,
+/// where `φ` is the characteristic function of the uniform density on the domain: 0 at these
+/// frequencies for the square (so iid uniform points have `E[P] = 1` exactly), and
+/// `2J₁(2π|f|)/(2π|f|)` for the disk (its window leakage removed; iid points have
+/// `E[P] = 1 − φ²`).
+#[must_use]
+pub fn radial_power_spectrum(
+    sets: &[Vec<DVec2>],
+    domain: Domain,
+    max_index: usize,
+) -> Vec<SpectrumBin> {
+    let k_max = max_index as isize;
+    let mut sum = vec![0.0; max_index + 1];
+    let mut count = vec![0usize; max_index + 1];
+    for set in sets {
+        let n = set.len() as f64;
+        for ky in -k_max..=k_max {
+            for kx in -k_max..=k_max {
+                let k = ((kx * kx + ky * ky) as f64).sqrt();
+                let bin = k.round() as usize;
+                if (kx == 0 && ky == 0) || bin > max_index {
+                    continue;
+                }
+                let f = DVec2::new(kx as f64, ky as f64) * 0.5;
+                let (mut re, mut im) = (0.0, 0.0);
+                for p in set {
+                    let phase = -std::f64::consts::TAU * f.dot(*p);
+                    re += phase.cos();
+                    im += phase.sin();
+                }
+                re -= n * window_transform(domain, f.length());
+                sum[bin] += (re * re + im * im) / n;
+                count[bin] += 1;
+            }
+        }
+    }
+    (1..=max_index)
+        .filter(|&b| count[b] > 0)
+        .map(|b| SpectrumBin {
+            frequency: b as f64 * 0.5,
+            power: sum[b] / count[b] as f64,
+        })
+        .collect()
+}
+
+/// Characteristic function of the uniform density on the domain at radial frequency `f` (real,
+/// since both domains are centrally symmetric); 0 for the square at the spectrum's frequencies.
+fn window_transform(domain: Domain, f: f64) -> f64 {
+    match domain {
+        Domain::Square => 0.0,
+        Domain::Disk => {
+            let x = std::f64::consts::TAU * f;
+            2.0 * bessel_j1(x) / x
+        }
+    }
+}
+
+/// `J₁(x) = (1/π)∫_0^π cos(τ − x·sin τ) dτ` by adaptive Simpson (deterministic, |err| < 1e-12).
+fn bessel_j1(x: f64) -> f64 {
+    let pi = std::f64::consts::PI;
+    crate::stats::quadrature::integrate(|t| (t - x * t.sin()).cos(), 0.0, pi, 1e-13) / pi
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn hexagonal_lattice_has_rho_near_one() {
+        // A hexagonal patch with spacing 0.1, clipped to the square: ρ ≈ 1 up to boundary effects.
+        let d = 0.1;
+        let mut pts = Vec::new();
+        for j in 0..24 {
+            for i in 0..21 {
+                let x = -1.0 + i as f64 * d + if j % 2 == 1 { 0.5 * d } else { 0.0 };
+                let y = -1.0 + j as f64 * d * 3f64.sqrt() / 2.0;
+                if x <= 1.0 && y <= 1.0 {
+                    pts.push(DVec2::new(x, y));
+                }
+            }
+        }
+        assert!((min_distance(&pts) - d).abs() < 1e-12);
+        let rho = relative_radius(&pts, Domain::Square);
+        assert!((0.9..1.1).contains(&rho), "rho = {rho}");
+    }
+
+    #[test]
+    fn bessel_and_coverage_basics() {
+        assert!((bessel_j1(1.0) - 0.440_050_585_744_933_5).abs() < 1e-12);
+        let c = coverage(&[DVec2::ZERO], Domain::Disk, 0.01);
+        assert!(c.measured_radius <= 1.0 && c.upper_bound >= 1.0);
+    }
+}
