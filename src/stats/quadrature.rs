@@ -41,7 +41,7 @@ fn refine<F: Fn(f64) -> f64>(
         + refine(f, m, b, fm, frm, fb, right, 0.5 * tol, depth - 1)
 }
 
-/// `∫_a^b f` split at sorted `breaks` inside `(a, b)` (kinks or jumps of `f`).
+/// `∫_a^b f` split at `breaks` (any order) inside `(a, b)` (kinks or jumps of `f`).
 #[must_use]
 pub fn integrate_piecewise<F: Fn(f64) -> f64>(
     f: F,
@@ -53,6 +53,7 @@ pub fn integrate_piecewise<F: Fn(f64) -> f64>(
     let mut edges = vec![a];
     edges.extend(breaks.iter().copied().filter(|&x| x > a && x < b));
     edges.push(b);
+    edges.sort_by(f64::total_cmp);
     let share = tol / (edges.len() - 1) as f64;
     edges
         .windows(2)

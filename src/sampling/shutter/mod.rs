@@ -152,6 +152,20 @@ impl ShutterCurve {
             ShutterCurve::Tabulated(c) => c,
         }
     }
+    /// Interior points of `(0, 1)` where the unit density has a kink or jump (knots).
+    #[must_use]
+    pub fn breakpoints(&self) -> Vec<f64> {
+        let pts = match self {
+            ShutterCurve::Box => vec![],
+            ShutterCurve::Triangle(c) => vec![c.peak()],
+            ShutterCurve::Trapezoid(c) => vec![c.rise(), 1.0 - c.fall()],
+            ShutterCurve::Tabulated(c) => {
+                let m = c.values().len();
+                (1..m - 1).map(|i| i as f64 / (m - 1) as f64).collect()
+            }
+        };
+        pts.into_iter().filter(|&x| x > 0.0 && x < 1.0).collect()
+    }
     /// Short name, as the CLI's `--curve` and the JSON `"type"` spell it.
     #[must_use]
     pub fn name(&self) -> &'static str {
@@ -260,6 +274,16 @@ impl Shutter {
     /// The curve.
     pub fn curve(&self) -> &ShutterCurve {
         &self.curve
+    }
+    /// Times in `(open_s, close_s)` where the time density has a kink or jump, seconds.
+    #[must_use]
+    pub fn breakpoints_s(&self) -> Vec<f64> {
+        let d = self.duration_s();
+        self.curve
+            .breakpoints()
+            .into_iter()
+            .map(|x| self.open_s + x * d)
+            .collect()
     }
     /// The same curve shifted in time by `offset_s` seconds.
     pub fn shifted(&self, offset_s: f64) -> Result<Self, ShutterError> {
