@@ -2,6 +2,8 @@
 //! and its allowed range on bad input, and exits 2; checks exit 0 on pass and 1 on fail.
 
 mod coc;
+mod poisson;
+mod shutter_cli;
 
 use clap::{Parser, Subcommand};
 
@@ -45,6 +47,12 @@ pub struct Cli {
 enum Command {
     /// Circle of confusion, hyperfocal distance and depth-of-field limits of a thin lens.
     Coc(coc::CocArgs),
+    /// Poisson-disk sets: generate (Bridson), or report the seed's 16-point set / the disk kernel.
+    Poisson(poisson::PoissonArgs),
+    /// Shutter times (temporary name; to become `sample shutter`).
+    SampleShutter(shutter_cli::SampleShutterArgs),
+    /// KS test of shutter times in FILE (temporary name; to become `check-samples shutter`).
+    CheckShutter(shutter_cli::CheckShutterArgs),
 }
 
 /// Entry point for the binary; returns the process exit code.
@@ -63,6 +71,9 @@ pub fn main() -> i32 {
     };
     let result = match cli.command {
         Command::Coc(args) => coc::run(&args),
+        Command::Poisson(args) => poisson::run(&args),
+        Command::SampleShutter(args) => shutter_cli::run_sample_shutter(&args),
+        Command::CheckShutter(args) => shutter_cli::run_check_shutter(&args),
     };
     match result {
         Ok(code) => code,

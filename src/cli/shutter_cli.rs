@@ -1,0 +1,286 @@
+//! `camsim sample shutter` and `camsim check-samples shutter`: draw shutter times, and test
+//! another program's shutter times against a curve (KS, statrs).
+//!
+//! The lead wires [`SampleShutterArgs`]/[`run_sample_shutter`] into `sample`, and
+//! [`CheckShutterArgs`]/[`run_check_shutter`] into `check-samples`.
+
+use super::{CliError, EXIT_FAIL, EXIT_OK, check_range};
+use crate::sampling::rng::{keyed_rng, u64_to_unit_f64};
+use crate::sampling::shutter::{
+    RollingShutter, Shutter, ShutterCurve, Tabulated, Trapezoid, Triangle,
+};
+use crate::stats::ks::ks_test;
+use clap::{Args, ValueEnum};
+use rand::Rng;
+use std::io::{BufRead, Write};
+
+/// `--curve` values.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum CurveArg {
+    /// Constant density over [open, close].
+    Box,
+    /// Linear rise to `--peak`, linear fall.
+    Triangle,
+    /// Linear rise over `--rise`, plateau, linear fall over `--fall`.
+    Trapezoid,
+    /// Piecewise-linear through `--values` at evenly spaced knots (pdf ∝ curve).
+    Tabulated,
+}
+
+/// The shutter a command samples or tests against.
+#[derive(Debug, Clone, Args)]
+pub struct ShutterSpecArgs {
+    /// Shutter curve.
+    #[arg(long, value_enum, default_value_t = CurveArg::Box)]
+    pub curve: CurveArg,
+    /// Opening time, seconds (finite).
+    #[arg(long, allow_negative_numbers = true)]
+    pub open_s: f64,
+    /// Closing time, seconds (finite, > --open-s).
+    #[arg(long, allow_negative_numbers = true)]
+    pub close_s: f64,
+    /// Triangle peak, fraction of the open interval in [0, 1]. Default 0.5.
+    #[arg(long, default_value_t = 0.5)]
+    pub peak: f64,
+    /// Trapezoid opening ramp, fraction of the open interval in [0, 1]. Default 0.
+    #[arg(long, default_value_t = 0.0)]
+    pub rise: f64,
+    /// Trapezoid closing ramp, fraction in [0, 1], rise + fall ≤ 1. Default 0.
+    #[arg(long, default_value_t = 0.0)]
+    pub fall: f64,
+    /// Tabulated curve values, comma-separated, ≥ 2 values ≥ 0, not all 0 (any scale).
+    #[arg(long, value_delimiter = ',', allow_negative_numbers = true)]
+    pub values: Vec<f64>,
+    /// Rolling shutter: readout time, seconds (≥ 0), first row's start to last row's start.
+    #[arg(long, requires_all = ["rows", "row"])]
+    pub readout_s: Option<f64>,
+    /// Rolling shutter: number of rows (≥ 1); row 0 is the top row.
+    #[arg(long, requires = "readout_s")]
+    pub rows: Option<u32>,
+    /// Rolling shutter: the row whose times are sampled or tested (0 ≤ row < rows).
+    #[arg(long, requires = "readout_s")]
+    pub row: Option<u32>,
+}
+
+impl ShutterSpecArgs {
+    /// Validate the flags into a shutter (the row's shutter for a rolling shutter).
+    pub fn shutter(&self) -> Result<Shutter, CliError> {
+        let bad =
+            |flag: &str, e: &dyn std::fmt::Display| CliError::BadInput(format!("{flag}: {e}"));
+        let curve = match self.curve {
+            CurveArg::Box => ShutterCurve::Box,
+            CurveArg::Triangle => {
+                ShutterCurve::Triangle(Triangle::new(self.peak).map_err(|e| bad("--peak", &e))?)
+            }
+            CurveArg::Trapezoid => ShutterCurve::Trapezoid(
+                Trapezoid::new(self.rise, self.fall).map_err(|e| bad("--rise/--fall", &e))?,
+            ),
+            CurveArg::Tabulated => ShutterCurve::Tabulated(
+                Tabulated::new(self.values.clone()).map_err(|e| bad("--values", &e))?,
+            ),
+        };
+        let base = Shutter::new(self.open_s, self.close_s, curve)
+            .map_err(|e| bad("--open-s/--close-s", &e))?;
+        match (self.readout_s, self.rows, self.row) {
+            (Some(readout_s), Some(rows), Some(row)) => {
+                let rs = RollingShutter::new(base, readout_s, rows)
+                    .map_err(|e| bad("--readout-s/--rows", &e))?;
+                rs.row_shutter(row).map_err(|e| bad("--row", &e))
+            }
+            _ => Ok(base),
+        }
+    }
+}
+
+/// `camsim sample shutter`: one time per line after a `t` header.
+#[derive(Debug, Clone, Args)]
+pub struct SampleShutterArgs {
+    #[command(flatten)]
+    pub spec: ShutterSpecArgs,
+    /// Number of samples, in [1, 100000000].
+    #[arg(long)]
+    pub n: u64,
+    /// Seed (any u64). Sample i uses keyed_rng(seed, [SHUTTER_KEY, i]). Default 0.
+    #[arg(long, default_value_t = 0)]
+    pub seed: u64,
+    /// Write to this file (atomically: temp file, then rename) instead of stdout.
+    #[arg(long)]
+    pub out: Option<std::path::PathBuf>,
+}
+
+/// Stream key of the CLI's shutter samples.
+pub const SHUTTER_KEY: u64 = 0x5348_5554;
+
+/// Largest `--n`.
+pub const MAX_SAMPLES: u64 = 100_000_000;
+
+/// Sample `i` of `n`: `inverse_cdf(u_i)` with `u_i` from `keyed_rng(seed, [SHUTTER_KEY, i])`.
+#[must_use]
+pub fn shutter_sample(shutter: &Shutter, seed: u64, i: u64) -> f64 {
+    let mut rng = keyed_rng(seed, &[SHUTTER_KEY, i]);
+    shutter.inverse_cdf(u64_to_unit_f64(rng.next_u64()))
+}
+
+pub fn run_sample_shutter(args: &SampleShutterArgs) -> Result<i32, CliError> {
+    let shutter = args.spec.shutter()?;
+    if args.n == 0 || args.n > MAX_SAMPLES {
+        return Err(CliError::BadInput(format!(
+            "--n must be an integer in [1, {MAX_SAMPLES}], got {}",
+            args.n
+        )));
+    }
+    let mut text = String::with_capacity(args.n as usize * 24);
+    text.push_str("t\n");
+    for i in 0..args.n {
+        text.push_str(&format!("{}\n", shutter_sample(&shutter, args.seed, i)));
+    }
+    match &args.out {
+        Some(path) => write_atomic(path, text.as_bytes())?,
+        None => write_stdout(&text)?,
+    }
+    Ok(EXIT_OK)
+}
+
+/// Write `text` to stdout; a closed pipe (`| head`) is not an error.
+pub(crate) fn write_stdout(text: &str) -> Result<(), CliError> {
+    match std::io::stdout().lock().write_all(text.as_bytes()) {
+        Err(e) if e.kind() != std::io::ErrorKind::BrokenPipe => {
+            Err(CliError::Runtime(format!("writing stdout: {e}")))
+        }
+        _ => Ok(()),
+    }
+}
+
+/// Write `bytes` to `path` via a temp file in the same folder and a rename.
+pub(crate) fn write_atomic(path: &std::path::Path, bytes: &[u8]) -> Result<(), CliError> {
+    let tmp = path.with_extension(format!("tmp{}", std::process::id()));
+    std::fs::write(&tmp, bytes)
+        .and_then(|()| std::fs::rename(&tmp, path))
+        .map_err(|e| {
+            let _ = std::fs::remove_file(&tmp);
+            CliError::Runtime(format!("writing {}: {e}", path.display()))
+        })
+}
+
+/// `camsim check-samples shutter`: KS test of times in FILE against the curve.
+#[derive(Debug, Clone, Args)]
+pub struct CheckShutterArgs {
+    #[command(flatten)]
+    pub spec: ShutterSpecArgs,
+    /// Significance level, in (0, 0.5]. Default 1e-4.
+    #[arg(long, default_value_t = 1e-4)]
+    pub alpha: f64,
+    /// Print one JSON object instead of text.
+    #[arg(long)]
+    pub json: bool,
+    /// Samples: one time (seconds) per line, optional header line `t`; first CSV column used.
+    /// `-` reads stdin.
+    pub file: String,
+}
+
+/// What `check-samples shutter` reports.
+#[derive(Debug, Clone, serde::Serialize)]
+pub struct ShutterCheckReport {
+    pub curve: &'static str,
+    pub n: usize,
+    pub outside_support: usize,
+    pub statistic: f64,
+    pub p_value: f64,
+    pub alpha: f64,
+    pub passed: bool,
+}
+
+fn read_times(file: &str) -> Result<Vec<f64>, CliError> {
+    let reader: Box<dyn BufRead> = if file == "-" {
+        Box::new(std::io::BufReader::new(std::io::stdin()))
+    } else {
+        let f = std::fs::File::open(file)
+            .map_err(|e| CliError::BadInput(format!("FILE {file}: {e}")))?;
+        Box::new(std::io::BufReader::new(f))
+    };
+    let mut times = Vec::new();
+    for (k, line) in reader.lines().enumerate() {
+        let line = line.map_err(|e| CliError::BadInput(format!("FILE {file}: {e}")))?;
+        let field = line.split(',').next().unwrap_or("").trim();
+        if field.is_empty() || (k == 0 && field.parse::<f64>().is_err()) {
+            continue; // blank line or header
+        }
+        let t: f64 = field.parse().map_err(|_| {
+            CliError::BadInput(format!(
+                "FILE {file} line {}: not a number: {field:?}",
+                k + 1
+            ))
+        })?;
+        if !t.is_finite() {
+            return Err(CliError::BadInput(format!(
+                "FILE {file} line {}: time must be finite, got {t}",
+                k + 1
+            )));
+        }
+        times.push(t);
+    }
+    if times.len() < 2 {
+        return Err(CliError::BadInput(format!(
+            "FILE {file}: need at least 2 samples, got {}",
+            times.len()
+        )));
+    }
+    Ok(times)
+}
+
+pub fn run_check_shutter(args: &CheckShutterArgs) -> Result<i32, CliError> {
+    let shutter = args.spec.shutter()?;
+    let alpha = check_range("--alpha", args.alpha, f64::MIN_POSITIVE, 0.5)?;
+    let times = read_times(&args.file)?;
+    let outside = times
+        .iter()
+        .filter(|&&t| t < shutter.open_s() || t > shutter.close_s())
+        .count();
+    let ks = ks_test(&times, &shutter, alpha).map_err(|e| CliError::BadInput(e.to_string()))?;
+    let report = ShutterCheckReport {
+        curve: shutter.curve().name(),
+        n: times.len(),
+        outside_support: outside,
+        statistic: ks.statistic,
+        p_value: ks.p_value,
+        alpha,
+        // Samples outside the open interval fail hard, whatever the p-value.
+        passed: ks.passed && outside == 0,
+    };
+    use std::fmt::Write as _;
+    let mut out = String::new();
+    if args.json {
+        let _ = writeln!(
+            out,
+            "{}",
+            serde_json::to_string_pretty(&report).expect("report serialises")
+        );
+    } else {
+        let _ = writeln!(
+            out,
+            "test        KS (one-sample, two-sided, asymptotic; statrs)"
+        );
+        let _ = writeln!(
+            out,
+            "curve       {} on [{}, {}] s",
+            report.curve,
+            shutter.open_s(),
+            shutter.close_s()
+        );
+        let _ = writeln!(
+            out,
+            "samples     {} ({} outside the open interval)",
+            report.n, outside
+        );
+        let _ = writeln!(out, "statistic   D = {:.6}", report.statistic);
+        let _ = writeln!(out, "p-value     {:.6e}", report.p_value);
+        let _ = writeln!(
+            out,
+            "verdict     {} (alpha = {})",
+            if report.passed { "PASS" } else { "FAIL" },
+            alpha
+        );
+    }
+    write_stdout(&out)?;
+    Ok(if report.passed { EXIT_OK } else { EXIT_FAIL })
+}
