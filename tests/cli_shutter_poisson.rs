@@ -1,0 +1,250 @@
+//! The shutter and poisson command lines, run as a user would (the built binary).
+
+use std::io::Write;
+use std::process::{Command, Output, Stdio};
+
+fn camsim(args: &[&str], stdin: Option<&str>) -> Output {
+    let mut child = Command::new(env!("CARGO_BIN_EXE_camsim"))
+        .args(args)
+        .stdin(Stdio::piped())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .expect("binary runs");
+    if let Some(text) = stdin {
+        child
+            .stdin
+            .take()
+            .unwrap()
+            .write_all(text.as_bytes())
+            .unwrap();
+    } else {
+        drop(child.stdin.take());
+    }
+    child.wait_with_output().unwrap()
+}
+
+fn tmp(name: &str) -> std::path::PathBuf {
+    std::path::Path::new(env!("CARGO_TARGET_TMPDIR")).join(name)
+}
+
+const TRAP: [&str; 9] = [
+    "--curve",
+    "trapezoid",
+    "--rise",
+    "0.2",
+    "--fall",
+    "0.3",
+    "--open-s",
+    "0",
+    "--close-s",
+];
+
+#[test]
+fn sampled_shutter_times_pass_their_own_check_and_fail_a_wrong_one() {
+    let file = tmp("trap.csv");
+    let path = file.to_str().unwrap();
+    let mut args: Vec<&str> = vec!["sample-shutter"];
+    args.extend(TRAP);
+    args.extend(["0.02", "--n", "20000", "--seed", "7", "--out", path]);
+    let out = camsim(&args, None);
+    assert_eq!(
+        out.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let text = std::fs::read_to_string(&file).unwrap();
+    assert!(text.starts_with("t\n"));
+    assert_eq!(text.lines().count(), 20001);
+
+    let mut check: Vec<&str> = vec!["check-shutter"];
+    check.extend(TRAP);
+    check.extend(["0.02", path]);
+    let ok = camsim(&check, None);
+    assert_eq!(
+        ok.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&ok.stdout)
+    );
+    assert!(String::from_utf8_lossy(&ok.stdout).contains("PASS"));
+
+    // Same times against the mirrored trapezoid, read from stdin: must fail with exit 1.
+    let wrong = [
+        "check-shutter",
+        "--curve",
+        "trapezoid",
+        "--rise",
+        "0.3",
+        "--fall",
+        "0.2",
+        "--open-s",
+        "0",
+        "--close-s",
+        "0.02",
+        "-",
+    ];
+    let bad = camsim(&wrong, Some(&text));
+    assert_eq!(bad.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&bad.stdout).contains("FAIL"));
+}
+
+#[test]
+fn box_centred_on_close_is_rejected_by_check_samples() {
+    // An independent generator (a plain LCG) making the seed's formula with t_c = close.
+    let (open, close) = (0.0, 1.0 / 48.0);
+    let mut state: u64 = 12345;
+    let mut text = String::from("t\n");
+    for _ in 0..20_000 {
+        state = state
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        let xi = (state >> 11) as f64 / (1u64 << 53) as f64;
+        text.push_str(&format!("{}\n", close + (xi - 0.5) * (close - open)));
+    }
+    let out = camsim(
+        &[
+            "check-shutter",
+            "--curve",
+            "box",
+            "--open-s",
+            "0",
+            "--close-s",
+            &format!("{close}"),
+            "-",
+        ],
+        Some(&text),
+    );
+    assert_eq!(out.status.code(), Some(1));
+    let honest: String = std::iter::once("t\n".to_string())
+        .chain((0..20_000).map(|i| format!("{}\n", (i as f64 + 0.5) / 20_000.0 * close)))
+        .collect();
+    let out = camsim(
+        &[
+            "check-shutter",
+            "--curve",
+            "box",
+            "--open-s",
+            "0",
+            "--close-s",
+            &format!("{close}"),
+            "-",
+        ],
+        Some(&honest),
+    );
+    assert_eq!(out.status.code(), Some(0));
+}
+
+#[test]
+fn bad_shutter_input_names_the_flag_and_exits_2() {
+    let out = camsim(
+        &[
+            "sample-shutter",
+            "--curve",
+            "trapezoid",
+            "--rise",
+            "0.7",
+            "--fall",
+            "0.5",
+            "--open-s",
+            "0",
+            "--close-s",
+            "1",
+            "--n",
+            "5",
+        ],
+        None,
+    );
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("--rise"));
+    let out = camsim(
+        &[
+            "sample-shutter",
+            "--open-s",
+            "1",
+            "--close-s",
+            "0",
+            "--n",
+            "5",
+        ],
+        None,
+    );
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("--close-s"));
+    let out = camsim(
+        &[
+            "sample-shutter",
+            "--curve",
+            "tabulated",
+            "--values",
+            "1,-1",
+            "--open-s",
+            "0",
+            "--close-s",
+            "1",
+            "--n",
+            "5",
+        ],
+        None,
+    );
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("--values"));
+    let out = camsim(
+        &[
+            "check-shutter",
+            "--open-s",
+            "0",
+            "--close-s",
+            "1",
+            "/no/such/file",
+        ],
+        None,
+    );
+    assert_eq!(out.status.code(), Some(2));
+    let out = camsim(
+        &["check-shutter", "--open-s", "0", "--close-s", "1", "-"],
+        Some("t\n0.1\nbanana\n"),
+    );
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("line 3"));
+}
+
+#[test]
+fn poisson_seed_set_and_generated_sets_report_metrics() {
+    let out = camsim(&["poisson", "--seed-set", "--json"], None);
+    assert_eq!(out.status.code(), Some(0));
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(v["points"].as_array().unwrap().len(), 16);
+    assert_eq!(v["metrics"]["outside_unit_disk"], 8);
+    assert!((v["metrics"]["relative_radius"].as_f64().unwrap() - 0.853_780_3).abs() < 1e-6);
+
+    let out = camsim(
+        &[
+            "poisson", "--n", "16", "--domain", "disk", "--seed", "3", "--json",
+        ],
+        None,
+    );
+    assert_eq!(out.status.code(), Some(0));
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(v["points"].as_array().unwrap().len(), 16);
+    assert_eq!(v["metrics"]["outside_unit_disk"], 0);
+
+    let out = camsim(
+        &[
+            "poisson", "--radius", "0.1", "--domain", "square", "--seed", "1",
+        ],
+        None,
+    );
+    assert_eq!(out.status.code(), Some(0));
+    assert!(String::from_utf8_lossy(&out.stdout).contains("x,y"));
+
+    for bad in [
+        &["poisson", "--radius", "0"][..],
+        &["poisson", "--n", "0"],
+        &["poisson"],
+        &["poisson", "--n", "4", "--radius", "0.1"],
+    ] {
+        assert_eq!(camsim(bad, None).status.code(), Some(2), "{bad:?}");
+    }
+}
