@@ -5,7 +5,7 @@
 //! where the chief ray (through the lens centre) meets `z = S1`; every ray from that sensor point
 //! leaves the lens aimed at it.
 
-use super::ThinLens;
+use super::{Framing, ThinLens};
 use glam::{DVec2, DVec3};
 
 /// Where the chief ray from sensor point `sensor_xy_m` (at `z = −v`) meets the plane `z = depth_m`.
@@ -16,16 +16,17 @@ pub fn chief_ray_hit(sensor_xy_m: DVec2, sensor_distance_m: f64, depth_m: f64) -
 }
 
 /// Trace a thin-lens ray: from lens point `lens_xy_m` (on `z = 0`) towards the focus-plane point of
-/// `sensor_xy_m`, and return where it meets the plane `z = depth_m`.
+/// sensor point `sensor_xy_m` (sensor at `sensor_distance_m`), and return where it meets the plane
+/// `z = depth_m`.
 #[must_use]
 pub fn trace_to_depth(
     lens: &ThinLens,
+    sensor_distance_m: f64,
     sensor_xy_m: DVec2,
     lens_xy_m: DVec2,
     depth_m: f64,
 ) -> DVec3 {
-    let v = lens.image_distance_m();
-    let focus_point = chief_ray_hit(sensor_xy_m, v, lens.focus_distance_m());
+    let focus_point = chief_ray_hit(sensor_xy_m, sensor_distance_m, lens.focus_distance_m());
     let origin = DVec3::new(lens_xy_m.x, lens_xy_m.y, 0.0);
     let dir = focus_point - origin;
     origin + dir * (depth_m / dir.z)
@@ -39,19 +40,20 @@ pub fn project_to_sensor(point: DVec3, sensor_distance_m: f64) -> DVec2 {
 
 /// Measure the blur diameter on the sensor: trace rays from `lens_points_m` through the
 /// focus-plane point of `sensor_xy_m`, intersect them with the plane at `depth_m`, project the hits
-/// back to the sensor, and return the largest pairwise distance (the spot's diameter when the lens
-/// points cover the aperture's rim).
+/// back to the sensor (placed by `framing`), and return the largest pairwise distance (the spot's
+/// diameter when the lens points cover the aperture's rim).
 #[must_use]
 pub fn measured_spread_m(
     lens: &ThinLens,
+    framing: Framing,
     sensor_xy_m: DVec2,
     lens_points_m: &[DVec2],
     depth_m: f64,
 ) -> f64 {
-    let v = lens.image_distance_m();
+    let d = framing.sensor_distance_m(lens);
     let hits: Vec<DVec2> = lens_points_m
         .iter()
-        .map(|&p| project_to_sensor(trace_to_depth(lens, sensor_xy_m, p, depth_m), v))
+        .map(|&p| project_to_sensor(trace_to_depth(lens, d, sensor_xy_m, p, depth_m), d))
         .collect();
     let mut diameter: f64 = 0.0;
     for (i, a) in hits.iter().enumerate() {
