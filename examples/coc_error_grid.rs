@@ -23,7 +23,11 @@ fn main() {
             assert!((ratios[0] - ratios[1]).abs() < 1e-12);
             let err = (ratios[0] - 1.0).abs();
             worst = worst.max(err);
-            println!("| {s1_over_f} | {s2_over_s1} | {:.4} | {:.2}% |", ratios[0], 100.0 * err);
+            println!(
+                "| {s1_over_f} | {s2_over_s1} | {:.4} | {:.2}% |",
+                ratios[0],
+                100.0 * err
+            );
         }
     }
     println!("\nworst relative error: {:.2}%", 100.0 * worst);

@@ -25,7 +25,10 @@ fn aperture_points(radius_m: f64, seed: u64) -> Vec<DVec2> {
     });
     let interior: Vec<DVec2> = (0..64)
         .map(|_| {
-            let (r, phi): (f64, f64) = (rng.random::<f64>().sqrt(), rng.random::<f64>() * std::f64::consts::TAU);
+            let (r, phi): (f64, f64) = (
+                rng.random::<f64>().sqrt(),
+                rng.random::<f64>() * std::f64::consts::TAU,
+            );
             radius_m * r * DVec2::new(phi.cos(), phi.sin())
         })
         .collect();
@@ -37,7 +40,9 @@ fn grid() -> impl Iterator<Item = (ThinLens, f64)> {
         F_NUMBERS.into_iter().flat_map(move |n| {
             FOCUS_IN_FOCAL_LENGTHS.into_iter().flat_map(move |k| {
                 let lens = ThinLens::from_f_number(f, n, k * f).unwrap();
-                DEPTH_IN_FOCUS_DISTANCES.into_iter().map(move |d| (lens, d * k * f))
+                DEPTH_IN_FOCUS_DISTANCES
+                    .into_iter()
+                    .map(move |d| (lens, d * k * f))
             })
         })
     })
@@ -54,7 +59,11 @@ fn ray_traced_spread_confirms_the_crates_coc_on_and_off_axis() {
         for sensor in [DVec2::ZERO, DVec2::new(0.012, -0.008)] {
             let measured = measured_spread_m(&lens, Framing::Physical, sensor, &points, depth);
             let err = rel_err(measured, lens.coc_diameter_m(depth));
-            assert!(err < 1e-9, "{lens:?} S2={depth}: traced {measured}, formula {}", lens.coc_diameter_m(depth));
+            assert!(
+                err < 1e-9,
+                "{lens:?} S2={depth}: traced {measured}, formula {}",
+                lens.coc_diameter_m(depth)
+            );
         }
     }
 }
@@ -69,13 +78,19 @@ fn ray_tracing_refutes_the_seed_formula_near_macro() {
         let measured = measured_spread_m(&lens, Framing::Physical, DVec2::ZERO, &points, depth);
         worst = worst.max(rel_err(measured, lens.seed_variant_coc_m(depth)));
     }
-    assert!(worst > 0.45, "seed variant's worst error over the grid was only {worst}");
+    assert!(
+        worst > 0.45,
+        "seed variant's worst error over the grid was only {worst}"
+    );
     let macro_lens = ThinLens::from_f_number(0.05, 2.0, 0.1).unwrap();
     let depth = 5.0;
     let points = aperture_points(macro_lens.aperture_radius_m(), 7);
     let measured = measured_spread_m(&macro_lens, Framing::Physical, DVec2::ZERO, &points, depth);
     let ratio = macro_lens.seed_variant_coc_m(depth) / measured;
-    assert!((ratio - 0.5).abs() < 0.02, "seed/true at S1 = 2f, S2 = 100f: {ratio}");
+    assert!(
+        (ratio - 0.5).abs() < 0.02,
+        "seed/true at S1 = 2f, S2 = 100f: {ratio}"
+    );
 }
 
 #[test]
@@ -102,10 +117,17 @@ fn point_source_footprint_is_the_aperture_scaled_by_minus_signed_coc() {
         for (p, h) in points.iter().zip(&hits) {
             let offset = lens.sensor_blur_offset_m([p.x, p.y], depth);
             let want = centre + DVec2::new(offset[0], offset[1]);
-            assert!(h.distance(want) < 1e-12, "S2={depth}: landed {h}, predicted {want}");
+            assert!(
+                h.distance(want) < 1e-12,
+                "S2={depth}: landed {h}, predicted {want}"
+            );
         }
         let k = -lens.signed_coc_m(depth) / lens.aperture_diameter_m();
-        assert_eq!(k < 0.0, depth > lens.focus_distance_m(), "reflection iff behind focus");
+        assert_eq!(
+            k < 0.0,
+            depth > lens.focus_distance_m(),
+            "reflection iff behind focus"
+        );
     }
 }
 
@@ -120,12 +142,18 @@ fn coc_in_pixels_matches_tracing_under_both_framings() {
                 * f64::from(width_px)
                 / width_m;
             let px = framing.signed_coc_px(&lens, depth, width_m, width_px).abs();
-            assert!(rel_err(traced_px, px) < 1e-9, "{framing:?} S2={depth}: {traced_px} vs {px}");
+            assert!(
+                rel_err(traced_px, px) < 1e-9,
+                "{framing:?} S2={depth}: {traced_px} vs {px}"
+            );
         }
     }
     // Focal-length framing is the physical picture scaled by f/v (angle of view grows).
     let ratio = Framing::FocalLength.signed_coc_px(&lens, 5.0, width_m, width_px)
         / Framing::Physical.signed_coc_px(&lens, 5.0, width_m, width_px);
     assert!((ratio - lens.focal_length_m() / lens.image_distance_m()).abs() < 1e-12);
-    assert!(Framing::FocalLength.angle_of_view_rad(&lens, width_m) > Framing::Physical.angle_of_view_rad(&lens, width_m));
+    assert!(
+        Framing::FocalLength.angle_of_view_rad(&lens, width_m)
+            > Framing::Physical.angle_of_view_rad(&lens, width_m)
+    );
 }

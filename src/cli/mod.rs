@@ -2,6 +2,7 @@
 //! and its allowed range on bad input, and exits 2; checks exit 0 on pass and 1 on fail.
 
 mod coc;
+mod validate;
 
 use clap::{Parser, Subcommand};
 
@@ -45,6 +46,9 @@ pub struct Cli {
 enum Command {
     /// Circle of confusion, hyperfocal distance and depth-of-field limits of a thin lens.
     Coc(coc::CocArgs),
+    /// Run the built-in statistical validation suite (every sampler, shutter curve, Poisson set,
+    /// the CoC ray-trace check and the power twins).
+    Validate(validate::ValidateArgs),
 }
 
 /// Entry point for the binary; returns the process exit code.
@@ -63,6 +67,7 @@ pub fn main() -> i32 {
     };
     let result = match cli.command {
         Command::Coc(args) => coc::run(&args),
+        Command::Validate(args) => validate::run(&args),
     };
     match result {
         Ok(code) => code,

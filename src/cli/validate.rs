@@ -1,0 +1,44 @@
+//! `camsim validate`: run the built-in statistical validation suite.
+
+use super::{CliError, EXIT_FAIL, EXIT_OK, check_range};
+use crate::validate::{self, ValidateOptions};
+use clap::Args;
+use std::path::PathBuf;
+
+#[derive(Debug, Args)]
+pub struct ValidateArgs {
+    /// Output folder for report.json and plots. Default `validation/out/` (git-ignored).
+    #[arg(long, default_value = "validation/out")]
+    out: PathBuf,
+    /// Family-wise significance level, Šidák-split across the tests; in (0, 0.05]. Default 1e-4.
+    #[arg(long, default_value_t = 1e-4)]
+    alpha: f64,
+    /// Base seed (any u64). Default 0.
+    #[arg(long, default_value_t = 0)]
+    seed: u64,
+    /// Seeds per sampler × shape, 1..=20. Default 3.
+    #[arg(long, default_value_t = 3)]
+    seeds: u32,
+}
+
+pub fn run(args: &ValidateArgs) -> Result<i32, CliError> {
+    let alpha = check_range("--alpha", args.alpha, f64::MIN_POSITIVE, 0.05)?;
+    if !(1..=20).contains(&args.seeds) {
+        return Err(CliError::BadInput(format!(
+            "--seeds must be an integer in [1, 20], got {}",
+            args.seeds
+        )));
+    }
+    let options = ValidateOptions {
+        alpha,
+        seed: args.seed,
+        seeds_per_check: args.seeds,
+    };
+    let report = validate::run(&options);
+    print!("{}", report.table());
+    validate::write_report(&report, &args.out).map_err(|e| {
+        CliError::Runtime(format!("writing the report to {}: {e}", args.out.display()))
+    })?;
+    println!("report: {}", args.out.join("report.json").display());
+    Ok(if report.passed { EXIT_OK } else { EXIT_FAIL })
+}

@@ -1,0 +1,71 @@
+//! The checks `camsim validate` runs, grouped by module.
+
+use super::CheckResult;
+use crate::optics::raytrace::measured_spread_m;
+use crate::optics::{Framing, ThinLens};
+use glam::DVec2;
+
+/// CoC ray-trace check: the traced blur spread against `signed_coc_m` (must match) and against the
+/// seed's variant (must not, near macro).
+pub fn optics(out: &mut Vec<CheckResult>) {
+    let rim: Vec<DVec2> = (0..64)
+        .map(|k| {
+            let phi = std::f64::consts::TAU * f64::from(k) / 64.0;
+            DVec2::new(phi.cos(), phi.sin())
+        })
+        .collect();
+    let mut worst_crate: f64 = 0.0;
+    let mut worst_seed: f64 = 0.0;
+    let mut count = 0;
+    for f in [0.024, 0.05, 0.1, 0.2] {
+        for n in [1.4, 4.0, 16.0] {
+            for k in [2.0, 3.0, 10.0, 100.0] {
+                let lens = ThinLens::from_f_number(f, n, k * f).expect("grid lens is valid");
+                let points: Vec<DVec2> =
+                    rim.iter().map(|p| *p * lens.aperture_radius_m()).collect();
+                for d in [0.3, 0.9, 1.1, 3.0, 50.0] {
+                    let depth = d * k * f;
+                    if depth <= 1.05 * f {
+                        continue; // inside the focal length the object has no real image
+                    }
+                    for framing in [Framing::Physical, Framing::FocalLength] {
+                        let traced = measured_spread_m(
+                            &lens,
+                            framing,
+                            DVec2::new(0.01, 0.005),
+                            &points,
+                            depth,
+                        );
+                        let scale =
+                            framing.signed_coc_px(&lens, depth, 1.0, 1) / lens.signed_coc_m(depth);
+                        let predicted = lens.coc_diameter_m(depth) * scale;
+                        worst_crate = worst_crate.max((traced - predicted).abs() / traced);
+                        if framing == Framing::Physical {
+                            worst_seed = worst_seed
+                                .max((traced - lens.seed_variant_coc_m(depth)).abs() / traced);
+                        }
+                        count += 1;
+                    }
+                }
+            }
+        }
+    }
+    out.push(CheckResult::exact(
+        "optics",
+        "coc/ray-traced-vs-crate-formula".into(),
+        worst_crate,
+        1e-9,
+        format!("worst relative error over {count} traced configurations (both framings)"),
+    ));
+    // Power twin of the above: the seed's formula must be refuted by the same tracing.
+    let mut twin = CheckResult::exact(
+        "optics",
+        "coc/ray-traced-vs-seed-variant (power twin)".into(),
+        worst_seed,
+        0.4,
+        "worst relative error of the seed's formula; must EXCEED the threshold".into(),
+    );
+    twin.kind = super::CheckKind::PowerTwin;
+    twin.passed = worst_seed > 0.4;
+    out.push(twin);
+}
