@@ -392,7 +392,7 @@ pub(crate) fn write_atomic(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
     std::fs::rename(&tmp, path)
 }
 
-/// Three panels side by side: observed, expected (grey, common scale) and the z-score
+/// Three panels side by side: observed, expected (grey, common scale, darker = more) and the z-score
 /// `(O − E)/sqrt(E)` (blue < 0 < red, saturating at ±4). Top row of the image = highest `y`.
 fn heatmap_png(t: &Tables) -> std::io::Result<Vec<u8>> {
     let scale = (256 / t.res).max(1);

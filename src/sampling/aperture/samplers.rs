@@ -266,21 +266,27 @@ impl FanSampler {
         self.center + s * e1 + (s * u.y) * e2
     }
 
+    /// Inverse map: the triangle whose local coordinates `(s, t)` violate `[0,1]²` least (points
+    /// on a shared ray are ambiguous only on a null set), then `u = (F_k + s²·A_k/A, t)`.
     fn fan_inverse(&self, p: DVec2) -> Option<DVec2> {
         let d = p - self.center;
-        let tol = 1e-9;
-        (0..self.polygon.len()).find_map(|k| {
+        let mut best: Option<(f64, usize, f64, f64)> = None;
+        for k in 0..self.polygon.len() {
             let (e1, e2) = self.triangle(k);
             let det = e1.perp_dot(e2);
             let s = d.perp_dot(e2) / det;
             let w = e1.perp_dot(d) / det;
-            let t = if s > 0.0 { w / s } else { 0.0 };
-            let inside = s >= -tol && s <= 1.0 + tol && t >= -tol && t <= 1.0 + tol;
-            inside.then(|| {
-                let (s, t) = (s.clamp(0.0, 1.0), t.clamp(0.0, 1.0));
-                let width = self.cdf[k + 1] - self.cdf[k];
-                DVec2::new(self.cdf[k] + s * s * width, t)
-            })
+            let t = if s > 0.0 { w / s } else { 0.5 };
+            let violation = (-s).max(s - 1.0).max(-t).max(t - 1.0).max(0.0);
+            if best.is_none_or(|b| violation < b.0) {
+                best = Some((violation, k, s, t));
+            }
+        }
+        let (violation, k, s, t) = best?;
+        (violation <= 1e-9).then(|| {
+            let (s, t) = (s.clamp(0.0, 1.0), t.clamp(0.0, 1.0));
+            let width = self.cdf[k + 1] - self.cdf[k];
+            DVec2::new(self.cdf[k] + s * s * width, t)
         })
     }
 }

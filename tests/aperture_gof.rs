@@ -1,0 +1,409 @@
+//! Goodness-of-fit tier for the aperture samplers: χ² against the exact uniform density, fixed
+//! seeds, family-wise α = 1e-4 Šidák-corrected over every test in this file. Each uniform test
+//! has a power twin that runs the same harness on a known-wrong sampler and asserts rejection.
+
+use camsim::sampling::aperture::{
+    Aperture, ApertureSampler, ApertureShape, ApertureSpec, Circle, ConvexPolygon, FanSampler,
+    PolarLinearDisk, RegularPolygon, RejectionSampler, SamplerMethod, ShapeSpec,
+};
+use camsim::sampling::rng::keyed_rng;
+use camsim::stats::chi2::{Chi2Config, Chi2Outcome, Chi2Verdict, chi2_uniform_2d};
+use glam::DVec2;
+
+/// Upper bound on the number of χ² tests in this file (32 today: uniform tests + power twins),
+/// for the Šidák correction; rounding up only makes each test stricter.
+const FAMILY: usize = 40;
+/// Samples per test: ~250 per cell at resolution 31.
+const N: usize = 200_000;
+
+fn config(label: &str) -> Chi2Config {
+    Chi2Config {
+        resolution: 31,
+        alpha: 1e-4,
+        test_count: FAMILY,
+        label: label.into(),
+        ..Chi2Config::default()
+    }
+}
+
+fn draw(sampler: &dyn ApertureSampler, n: usize, seed: u64) -> Vec<DVec2> {
+    let mut rng = keyed_rng(seed, &[0xA9E7]);
+    (0..n).map(|_| sampler.sample(&mut rng)).collect()
+}
+
+fn test_sampler(
+    shape: &dyn ApertureShape,
+    sampler: &dyn ApertureSampler,
+    seed: u64,
+    label: &str,
+) -> Chi2Outcome {
+    chi2_uniform_2d(shape, &draw(sampler, N, seed), &config(label)).expect("harness runs")
+}
+
+fn assert_uniform(out: &Chi2Outcome) {
+    assert!(
+        out.passed,
+        "{}: {:?} (X² = {}, dof = {}, p = {:e}, α₁ = {:e})",
+        out.label, out.verdict, out.statistic, out.dof, out.p_value, out.alpha_per_test
+    );
+}
+
+fn assert_rejected(out: &Chi2Outcome) {
+    assert!(
+        !out.passed,
+        "power twin {} passed: p = {:e}",
+        out.label, out.p_value
+    );
+}
+
+fn aperture(shape: ShapeSpec, squeeze: f64) -> Aperture {
+    Aperture::new(&ApertureSpec { shape, squeeze }).expect("valid aperture")
+}
+
+fn polygon(blades: u32, rotation_deg: f64, squeeze: f64) -> Aperture {
+    aperture(
+        ShapeSpec::Polygon {
+            blades,
+            rotation_deg,
+        },
+        squeeze,
+    )
+}
+
+fn irregular() -> ShapeSpec {
+    ShapeSpec::Convex {
+        vertices: vec![
+            [0.9, -0.3],
+            [0.7, 0.6],
+            [-0.2, 0.95],
+            [-0.8, 0.1],
+            [-0.4, -0.7],
+        ],
+    }
+}
+
+// ---- disk ----------------------------------------------------------------------------------
+
+#[test]
+fn polar_sqrt_disk_is_uniform() {
+    let a = Aperture::circle();
+    assert_uniform(&test_sampler(
+        &a,
+        a.sampler(SamplerMethod::Polar).unwrap().as_ref(),
+        11,
+        "polar",
+    ));
+}
+
+#[test]
+fn twin_polar_linear_radius_is_rejected() {
+    let out = test_sampler(&Circle, &PolarLinearDisk, 11, "twin-polar-linear");
+    assert_rejected(&out);
+    assert_eq!(out.verdict, Chi2Verdict::Rejected);
+}
+
+#[test]
+fn concentric_disk_is_uniform() {
+    let a = Aperture::circle();
+    assert_uniform(&test_sampler(
+        &a,
+        a.sampler(SamplerMethod::Concentric).unwrap().as_ref(),
+        12,
+        "concentric",
+    ));
+}
+
+/// A concentric map that forgets Shirley–Chiu's equal-area wedge law: θ = (π/4)·(b/a)³.
+#[derive(Debug)]
+struct BrokenConcentric;
+impl ApertureSampler for BrokenConcentric {
+    fn name(&self) -> &'static str {
+        "broken-concentric"
+    }
+    fn sample_with(&self, next: &mut dyn FnMut() -> DVec2) -> DVec2 {
+        self.map(next()).unwrap()
+    }
+    fn map(&self, u: DVec2) -> Option<DVec2> {
+        let a = 2.0 * u - DVec2::ONE;
+        let (r, theta) = if a.x.abs() > a.y.abs() {
+            (a.x, std::f64::consts::FRAC_PI_4 * (a.y / a.x).powi(3))
+        } else {
+            (
+                a.y,
+                std::f64::consts::FRAC_PI_2 - std::f64::consts::FRAC_PI_4 * (a.x / a.y).powi(3),
+            )
+        };
+        Some(r * DVec2::new(theta.cos(), theta.sin()))
+    }
+}
+
+#[test]
+fn twin_concentric_with_wrong_angle_law_is_rejected() {
+    let out = test_sampler(&Circle, &BrokenConcentric, 12, "twin-concentric-angle");
+    assert_rejected(&out);
+    assert_eq!(out.verdict, Chi2Verdict::Rejected);
+}
+
+#[test]
+fn squeezed_disk_is_uniform() {
+    for (k, squeeze) in [0.6, 1.7].into_iter().enumerate() {
+        let a = aperture(ShapeSpec::Circle, squeeze);
+        let s = a.sampler(SamplerMethod::Concentric).unwrap();
+        assert_uniform(&test_sampler(
+            &a,
+            s.as_ref(),
+            13 + k as u64,
+            &format!("concentric-squeeze-{squeeze}"),
+        ));
+    }
+}
+
+#[test]
+fn twin_squeeze_on_wrong_axis_is_rejected() {
+    // Samples squeezed in x (Cycles) tested against the same ratio applied to y instead.
+    let a = aperture(ShapeSpec::Circle, 1.7);
+    let samples: Vec<DVec2> = draw(
+        a.sampler(SamplerMethod::Concentric).unwrap().as_ref(),
+        N,
+        15,
+    )
+    .into_iter()
+    .map(|p| DVec2::new(p.y, p.x))
+    .collect();
+    let out = chi2_uniform_2d(&a, &samples, &config("twin-squeeze-axis")).unwrap();
+    assert_rejected(&out);
+    assert!(matches!(out.verdict, Chi2Verdict::OutsideDomain { .. }));
+}
+
+// ---- polygons ------------------------------------------------------------------------------
+
+/// (blades, rotation °, squeeze): a spread over n = 3..12.
+const POLYGONS: [(u32, f64, f64); 6] = [
+    (3, 0.0, 1.0),
+    (5, 17.0, 1.0),
+    (6, 0.0, 1.33),
+    (8, 22.5, 0.75),
+    (9, -40.0, 1.0),
+    (12, 5.0, 2.0),
+];
+
+#[test]
+fn rejection_over_regular_polygons_is_uniform() {
+    for (k, &(n, rot, sq)) in POLYGONS.iter().enumerate() {
+        let a = polygon(n, rot, sq);
+        let s = a.sampler(SamplerMethod::Rejection).unwrap();
+        assert_uniform(&test_sampler(
+            &a,
+            s.as_ref(),
+            100 + k as u64,
+            &format!("rejection-n{n}-rot{rot}-sq{sq}"),
+        ));
+    }
+}
+
+#[test]
+fn fan_over_regular_polygons_is_uniform() {
+    for (k, &(n, rot, sq)) in POLYGONS.iter().enumerate() {
+        let a = polygon(n, rot, sq);
+        let s = a.sampler(SamplerMethod::Fan).unwrap();
+        assert_uniform(&test_sampler(
+            &a,
+            s.as_ref(),
+            200 + k as u64,
+            &format!("fan-n{n}-rot{rot}-sq{sq}"),
+        ));
+    }
+}
+
+#[test]
+fn rejection_and_fan_over_irregular_convex_polygon_are_uniform() {
+    let a = aperture(irregular(), 1.25);
+    for (k, m) in [SamplerMethod::Rejection, SamplerMethod::Fan]
+        .into_iter()
+        .enumerate()
+    {
+        let s = a.sampler(m).unwrap();
+        assert_uniform(&test_sampler(
+            &a,
+            s.as_ref(),
+            300 + k as u64,
+            &format!("convex-{}", m.name()),
+        ));
+    }
+}
+
+#[test]
+fn map_uniform_with_sobol_points_is_uniform() {
+    // The renderer feeds Owen-scrambled Sobol pairs into `map_uniform`; stratified points must
+    // pass too (they fit better than random ones, so p is large). sobol_burley indices must stay
+    // below 2^16 per seed.
+    let a = polygon(7, 3.0, 1.1);
+    let samples: Vec<DVec2> = (0..1u32 << 16)
+        .map(|i| {
+            let u = DVec2::new(
+                f64::from(sobol_burley::sample(i, 0, 7)),
+                f64::from(sobol_burley::sample(i, 1, 7)),
+            );
+            a.map_uniform(u)
+        })
+        .collect();
+    assert_uniform(&chi2_uniform_2d(&a, &samples, &config("map-uniform-sobol")).unwrap());
+}
+
+#[test]
+fn twin_polygon_rotated_by_half_a_blade_step_is_rejected() {
+    for (k, &(n, rot, sq)) in POLYGONS.iter().enumerate() {
+        let truth = polygon(n, rot, sq);
+        let rotated = polygon(n, rot + 180.0 / f64::from(n), sq);
+        let s = rotated.sampler(SamplerMethod::Fan).unwrap();
+        let out = test_sampler(
+            &truth,
+            s.as_ref(),
+            400 + k as u64,
+            &format!("twin-half-step-n{n}"),
+        );
+        assert_rejected(&out);
+        assert!(
+            matches!(out.verdict, Chi2Verdict::OutsideDomain { .. }),
+            "{:?}",
+            out.verdict
+        );
+    }
+}
+
+#[test]
+fn twin_hexagon_tested_as_heptagon_is_rejected() {
+    let hexagon = polygon(6, 0.0, 1.0);
+    let heptagon = polygon(7, 0.0, 1.0);
+    for (k, m) in [SamplerMethod::Rejection, SamplerMethod::Fan]
+        .into_iter()
+        .enumerate()
+    {
+        let s = hexagon.sampler(m).unwrap();
+        let out = test_sampler(
+            &heptagon,
+            s.as_ref(),
+            500 + k as u64,
+            &format!("twin-hex-as-hept-{}", m.name()),
+        );
+        assert_rejected(&out);
+    }
+}
+
+/// Fan sampling with a linear radial law `s = u'` instead of `sqrt(u')`.
+#[derive(Debug)]
+struct LinearFan(FanSampler);
+impl ApertureSampler for LinearFan {
+    fn name(&self) -> &'static str {
+        "linear-fan"
+    }
+    fn sample_with(&self, next: &mut dyn FnMut() -> DVec2) -> DVec2 {
+        self.map(next()).unwrap()
+    }
+    fn map(&self, u: DVec2) -> Option<DVec2> {
+        // Squaring u' inside the triangle-local coordinate undoes the sqrt warp of the fan.
+        let n = self.0.polygon().len() as f64;
+        let k = (u.x * n).floor().min(n - 1.0);
+        let u_prime = u.x * n - k;
+        self.0.map(DVec2::new((k + u_prime * u_prime) / n, u.y))
+    }
+}
+
+#[test]
+fn twin_fan_with_linear_radius_is_rejected() {
+    let hex = RegularPolygon::new(6, 0.0).unwrap();
+    let broken = LinearFan(FanSampler::new(hex.polygon().clone()));
+    let out = test_sampler(&hex, &broken, 600, "twin-fan-linear-radius");
+    assert_rejected(&out);
+    assert_eq!(out.verdict, Chi2Verdict::Rejected);
+}
+
+/// Fan sampling of an irregular polygon that picks triangles with equal probability instead of
+/// in proportion to their areas: every sample is inside, only the density is wrong.
+#[derive(Debug)]
+struct EqualWeightFan(ConvexPolygon);
+impl ApertureSampler for EqualWeightFan {
+    fn name(&self) -> &'static str {
+        "equal-weight-fan"
+    }
+    fn sample_with(&self, next: &mut dyn FnMut() -> DVec2) -> DVec2 {
+        self.map(next()).unwrap()
+    }
+    fn map(&self, u: DVec2) -> Option<DVec2> {
+        let v = self.0.vertices();
+        let n = v.len();
+        let c = v.iter().copied().sum::<DVec2>() / n as f64;
+        let k = ((u.x * n as f64) as usize).min(n - 1);
+        let s = (u.x * n as f64 - k as f64).sqrt();
+        let (a, b) = self.0.edge(k);
+        Some(c + s * (a - c) + s * u.y * (b - a))
+    }
+}
+
+#[test]
+fn twin_fan_with_equal_triangle_weights_is_rejected() {
+    let a = aperture(irregular(), 1.0);
+    let broken = EqualWeightFan(a.polygon().unwrap().clone());
+    let out = test_sampler(&a, &broken, 700, "twin-fan-equal-weights");
+    assert_rejected(&out);
+    assert_eq!(out.verdict, Chi2Verdict::Rejected);
+}
+
+/// Cycles' `regular_polygon_sample` law, re-derived: corner `k = floor(u1·n)`, then a point of
+/// the triangle (origin, angle −π/n, angle +π/n) rotated by `β + 2πk/n`.
+fn cycles_polygon_point(n: u32, beta: f64, u: DVec2) -> DVec2 {
+    let nf = f64::from(n);
+    let k = (u.x * nf).floor();
+    let s = (u.x * nf - k).sqrt();
+    let (wa, wb) = (1.0 - s, u.y * s); // weights of the vertices at +π/n and −π/n
+    let half = std::f64::consts::PI / nf;
+    let local = DVec2::new((wa + wb) * half.cos(), (wa - wb) * half.sin());
+    let rot = beta + 2.0 * half * k;
+    DVec2::from_angle(rot).rotate(local)
+}
+
+#[test]
+fn cycles_polygon_convention_matches_from_cycles() {
+    let (n, beta) = (5, 0.3);
+    let mut rng = keyed_rng(900, &[]);
+    let samples: Vec<DVec2> = (0..N)
+        .map(|_| {
+            use rand::RngExt;
+            cycles_polygon_point(n, beta, DVec2::new(rng.random(), rng.random()))
+        })
+        .collect();
+    let ours = RegularPolygon::from_cycles(n, beta).unwrap();
+    assert_uniform(&chi2_uniform_2d(&ours, &samples, &config("cycles-convention")).unwrap());
+    // Twin: reading Cycles' bladesrotation as camsim's rotation (forgetting the π/n) fails.
+    let naive = RegularPolygon::new(n, beta).unwrap();
+    let out = chi2_uniform_2d(&naive, &samples, &config("twin-cycles-convention")).unwrap();
+    assert_rejected(&out);
+}
+
+#[test]
+fn rejection_acceptance_rate_matches_analytic() {
+    // Measured acceptance = accepted / tries over 100k accepted points; within 5σ of A/π.
+    const ACCEPTED: usize = 100_000;
+    println!("n  analytic  measured  tries");
+    for n in 3..=12 {
+        let hex = RegularPolygon::new(n, 0.0).unwrap();
+        let sampler = RejectionSampler::new(hex.clone());
+        let mut rng = keyed_rng(800 + u64::from(n), &[]);
+        let mut next = || {
+            use rand::RngExt;
+            DVec2::new(rng.random(), rng.random())
+        };
+        let tries: u64 = (0..ACCEPTED)
+            .map(|_| u64::from(sampler.sample_counting(&mut next).1))
+            .sum();
+        let measured = ACCEPTED as f64 / tries as f64;
+        let analytic = RegularPolygon::rejection_acceptance_rate(n);
+        assert!((sampler.acceptance_rate() - analytic).abs() < 1e-14);
+        let sigma = (analytic * (1.0 - analytic) / tries as f64).sqrt();
+        println!("{n:2} {analytic:.6} {measured:.6} {tries}");
+        assert!(
+            (measured - analytic).abs() < 5.0 * sigma,
+            "n={n}: {measured} vs {analytic}"
+        );
+    }
+}
