@@ -117,11 +117,7 @@ impl Default for ValidateOptions {
     }
 }
 
-/// Šidák-corrected per-test level for `m` tests at family-wise level `alpha`.
-#[must_use]
-pub fn sidak(alpha: f64, m: usize) -> f64 {
-    1.0 - (1.0 - alpha).powf(1.0 / m.max(1) as f64)
-}
+pub use crate::stats::sidak::sidak;
 
 /// Run the whole suite.
 pub fn run(options: &ValidateOptions) -> Report {
