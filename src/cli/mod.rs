@@ -4,6 +4,7 @@
 mod coc;
 mod poisson;
 mod shutter_cli;
+mod validate;
 
 use clap::{Parser, Subcommand};
 
@@ -53,6 +54,9 @@ enum Command {
     SampleShutter(shutter_cli::SampleShutterArgs),
     /// KS test of shutter times in FILE (temporary name; to become `check-samples shutter`).
     CheckShutter(shutter_cli::CheckShutterArgs),
+    /// Run the built-in statistical validation suite (every sampler, shutter curve, Poisson set,
+    /// the CoC ray-trace check and the power twins).
+    Validate(validate::ValidateArgs),
 }
 
 /// Entry point for the binary; returns the process exit code.
@@ -74,6 +78,7 @@ pub fn main() -> i32 {
         Command::Poisson(args) => poisson::run(&args),
         Command::SampleShutter(args) => shutter_cli::run_sample_shutter(&args),
         Command::CheckShutter(args) => shutter_cli::run_check_shutter(&args),
+        Command::Validate(args) => validate::run(&args),
     };
     match result {
         Ok(code) => code,

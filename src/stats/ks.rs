@@ -145,12 +145,7 @@ where
     ks_test_cdf(&p_values, |p| p.clamp(0.0, 1.0), 0.0, 1.0, alpha)
 }
 
-/// Šidák-corrected per-test level for a family-wise level `alpha_family` over `m` tests:
-/// `1 − (1 − alpha_family)^{1/m}`.
-#[must_use]
-pub fn sidak(alpha_family: f64, m: usize) -> f64 {
-    1.0 - (1.0 - alpha_family).powf(1.0 / m.max(1) as f64)
-}
+pub use super::sidak::sidak;
 
 #[cfg(test)]
 mod tests {
