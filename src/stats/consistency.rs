@@ -76,6 +76,11 @@ pub struct ConsistencyReport {
     pub variance_error: f64,
 }
 
+/// `err > tol`, and NaN counts as exceeding.
+fn exceeds(err: f64, tol: f64) -> bool {
+    err.is_nan() || err > tol
+}
+
 /// Irrational interior fractions for probes (golden-ratio sequence, away from knots).
 fn probe_fractions(n: usize) -> impl Iterator<Item = f64> {
     const PHI: f64 = 0.618_033_988_749_894_8;
@@ -103,7 +108,7 @@ where
     let quad_tol = tol.probability * 1e-2;
     let pdf = |x: f64| d.pdf(x);
     report.total_mass = integrate_piecewise(pdf, min, max, breaks, quad_tol);
-    if (report.total_mass - 1.0).abs() > tol.probability {
+    if exceeds((report.total_mass - 1.0).abs(), tol.probability) {
         return Err(ConsistencyError::IntegralMismatch {
             x: max,
             integral: report.total_mass,
@@ -114,14 +119,14 @@ where
     for frac in probe_fractions(24) {
         let x = min + frac * width;
         let p = d.pdf(x);
-        if !(p >= 0.0) {
+        if p.is_nan() || p < 0.0 {
             return Err(ConsistencyError::BadDensity { x, pdf: p });
         }
         pdf_max = pdf_max.max(p);
         let integral = integrate_piecewise(pdf, min, x, breaks, quad_tol);
         let err = (integral - d.cdf(x)).abs();
         report.max_integral_error = report.max_integral_error.max(err);
-        if err > tol.probability {
+        if exceeds(err, tol.probability) {
             return Err(ConsistencyError::IntegralMismatch {
                 x,
                 integral,
@@ -174,7 +179,8 @@ fn check_limits<D: ContinuousCDF<f64, f64>>(
     ];
     for (x, expected) in limits {
         let cdf = d.cdf(x);
-        if !((cdf - expected).abs() <= tol.probability) {
+        let err = (cdf - expected).abs();
+        if err.is_nan() || err > tol.probability {
             return Err(ConsistencyError::CdfLimit { x, cdf, expected });
         }
     }
@@ -203,7 +209,7 @@ where
         let derivative = (d.cdf(x + h) - d.cdf(x - h)) / (2.0 * h);
         let err = (derivative - d.pdf(x)).abs() / pdf_max.max(f64::MIN_POSITIVE);
         worst = worst.max(err);
-        if err > tol.derivative_rel {
+        if exceeds(err, tol.derivative_rel) {
             return Err(ConsistencyError::DerivativeMismatch {
                 x,
                 derivative,
@@ -228,7 +234,7 @@ fn check_inverse<D: ContinuousCDF<f64, f64>>(
             let cdf = d.cdf(x);
             let err = (cdf - u).abs();
             worst = worst.max(err);
-            if err > tol.probability || !(min..=max).contains(&x) {
+            if exceeds(err, tol.probability) || !(min..=max).contains(&x) {
                 return Err(ConsistencyError::InverseMismatch { u, x, cdf });
             }
         }
@@ -259,7 +265,7 @@ where
         quad_tol * width * width,
     );
     let mean_err = (closed_mean - quad_mean).abs() / width;
-    if !(mean_err <= tol.moment_rel) {
+    if mean_err.is_nan() || mean_err > tol.moment_rel {
         return Err(ConsistencyError::MomentMismatch {
             what: "mean",
             closed: closed_mean,
@@ -267,7 +273,7 @@ where
         });
     }
     let var_err = (closed_var - quad_var).abs() / (width * width);
-    if !(var_err <= tol.moment_rel) {
+    if var_err.is_nan() || var_err > tol.moment_rel {
         return Err(ConsistencyError::MomentMismatch {
             what: "variance",
             closed: closed_var,
