@@ -78,6 +78,17 @@ fn motion_blur_kernels_are_consistent_for_both_signs() {
 }
 
 #[test]
+fn validation_cases_behave_as_declared() {
+    // The cases `camsim validate` runs: fits must pass, twins must be rejected.
+    let cases = camsim::sampling::shutter::validation_cases();
+    assert!(cases.iter().any(|c| c.expect_reject) && cases.iter().any(|c| !c.expect_reject));
+    for (i, case) in cases.iter().enumerate() {
+        let out = ks_test(&case.samples(1000 + i as u64, N), &case.target, ALPHA).unwrap();
+        assert_eq!(out.passed, !case.expect_reject, "{}: {out:?}", case.name);
+    }
+}
+
+#[test]
 fn ks_accepts_every_curve() {
     for (i, curve) in curves().into_iter().enumerate() {
         let s = Shutter::new(0.5, 0.52, curve).unwrap();

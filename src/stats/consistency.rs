@@ -288,55 +288,118 @@ mod tests {
     use super::*;
     use statrs::distribution::Uniform;
 
-    /// A uniform whose closed-form variance is wrong: the checker must catch it.
-    struct WrongVariance(Uniform);
-    impl Continuous<f64, f64> for WrongVariance {
+    /// A distribution on [0, 1] assembled from parts, so each part can be broken on purpose.
+    struct Parts {
+        pdf: fn(f64) -> f64,
+        cdf: fn(f64) -> f64,
+        inv: fn(f64) -> f64,
+        mean: f64,
+        var: f64,
+    }
+    impl Continuous<f64, f64> for Parts {
         fn pdf(&self, x: f64) -> f64 {
-            self.0.pdf(x)
+            if (0.0..=1.0).contains(&x) {
+                (self.pdf)(x)
+            } else {
+                0.0
+            }
         }
         fn ln_pdf(&self, x: f64) -> f64 {
-            self.0.ln_pdf(x)
+            self.pdf(x).ln()
         }
     }
-    impl ContinuousCDF<f64, f64> for WrongVariance {
+    impl ContinuousCDF<f64, f64> for Parts {
         fn cdf(&self, x: f64) -> f64 {
-            self.0.cdf(x)
+            (self.cdf)(x.clamp(0.0, 1.0))
         }
         fn inverse_cdf(&self, p: f64) -> f64 {
-            self.0.inverse_cdf(p)
+            (self.inv)(p)
         }
     }
-    impl statrs::statistics::Min<f64> for WrongVariance {
+    impl statrs::statistics::Min<f64> for Parts {
         fn min(&self) -> f64 {
             0.0
         }
     }
-    impl statrs::statistics::Max<f64> for WrongVariance {
+    impl statrs::statistics::Max<f64> for Parts {
         fn max(&self) -> f64 {
             1.0
         }
     }
-    impl Distribution<f64> for WrongVariance {
+    impl Distribution<f64> for Parts {
         fn mean(&self) -> Option<f64> {
-            Some(0.5)
+            Some(self.mean)
         }
         fn variance(&self) -> Option<f64> {
-            Some(1.0 / 6.0)
+            Some(self.var)
+        }
+    }
+
+    /// p(x) = 2x: F = x², F⁻¹ = √u, mean 2/3, variance 1/18.
+    fn ramp() -> Parts {
+        Parts {
+            pdf: |x| 2.0 * x,
+            cdf: |x| x * x,
+            inv: f64::sqrt,
+            mean: 2.0 / 3.0,
+            var: 1.0 / 18.0,
         }
     }
 
     #[test]
-    fn accepts_statrs_uniform_and_rejects_a_wrong_variance() {
+    fn accepts_correct_distributions() {
         let u = Uniform::new(0.0, 1.0).unwrap();
         check_continuous(&u, &[], &Tolerances::default()).unwrap();
-        let bad = WrongVariance(u);
-        let err = check_continuous(&bad, &[], &Tolerances::default()).unwrap_err();
+        check_continuous(&ramp(), &[], &Tolerances::default()).unwrap();
+    }
+
+    #[test]
+    fn rejects_each_kind_of_inconsistency() {
+        let tol = Tolerances::default();
+        let wrong_var = Parts {
+            var: 1.0 / 12.0,
+            ..ramp()
+        };
         assert!(matches!(
-            err,
-            ConsistencyError::MomentMismatch {
+            check_continuous(&wrong_var, &[], &tol),
+            Err(ConsistencyError::MomentMismatch {
                 what: "variance",
                 ..
-            }
+            })
+        ));
+        let wrong_mean = Parts {
+            mean: 0.5,
+            ..ramp()
+        };
+        assert!(matches!(
+            check_continuous(&wrong_mean, &[], &tol),
+            Err(ConsistencyError::MomentMismatch { what: "mean", .. })
+        ));
+        let wrong_inverse = Parts {
+            inv: |u| u,
+            ..ramp()
+        };
+        assert!(matches!(
+            check_continuous(&wrong_inverse, &[], &tol),
+            Err(ConsistencyError::InverseMismatch { .. })
+        ));
+        // Density of the right total mass but the wrong shape: ∫pdf ≠ cdf inside.
+        let wrong_pdf = Parts {
+            pdf: |x| 6.0 * x * (1.0 - x),
+            ..ramp()
+        };
+        assert!(matches!(
+            check_continuous(&wrong_pdf, &[], &tol),
+            Err(ConsistencyError::IntegralMismatch { .. })
+        ));
+        // Unnormalised density.
+        let heavy = Parts {
+            pdf: |x| 2.2 * x,
+            ..ramp()
+        };
+        assert!(matches!(
+            check_continuous(&heavy, &[], &tol),
+            Err(ConsistencyError::IntegralMismatch { .. })
         ));
     }
 }

@@ -26,6 +26,7 @@
 pub mod angle;
 mod blur;
 pub mod boxcar;
+mod cases;
 mod rolling;
 mod tabulated;
 mod trapezoid;
@@ -36,6 +37,7 @@ pub use angle::{
 };
 pub use blur::{MotionBlurError, MotionBlurKernel, MovingBlurKernel};
 pub use boxcar::BoxCurve;
+pub use cases::{ShutterCase, validation_cases};
 pub use rolling::{RollingShutter, RollingShutterError};
 pub use tabulated::{Tabulated, TabulatedError};
 pub use trapezoid::{Trapezoid, TrapezoidError};
