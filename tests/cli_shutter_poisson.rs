@@ -12,12 +12,8 @@ fn camsim(args: &[&str], stdin: Option<&str>) -> Output {
         .spawn()
         .expect("binary runs");
     if let Some(text) = stdin {
-        child
-            .stdin
-            .take()
-            .unwrap()
-            .write_all(text.as_bytes())
-            .unwrap();
+        // The command may exit before reading (bad flags): a broken pipe is fine.
+        let _ = child.stdin.take().unwrap().write_all(text.as_bytes());
     } else {
         drop(child.stdin.take());
     }
@@ -247,4 +243,56 @@ fn poisson_seed_set_and_generated_sets_report_metrics() {
     ] {
         assert_eq!(camsim(bad, None).status.code(), Some(2), "{bad:?}");
     }
+}
+
+#[test]
+fn rolling_shutter_rows_through_the_cli() {
+    let base = [
+        "--curve",
+        "triangle",
+        "--peak",
+        "0.3",
+        "--open-s",
+        "0",
+        "--close-s",
+        "0.01",
+        "--readout-s",
+        "0.03",
+        "--rows",
+        "1080",
+    ];
+    let mut args: Vec<&str> = vec!["sample-shutter"];
+    args.extend(base);
+    args.extend(["--row", "200", "--n", "5000", "--seed", "2"]);
+    let out = camsim(&args, None);
+    assert_eq!(out.status.code(), Some(0));
+    let text = String::from_utf8(out.stdout).unwrap();
+    let offset = 0.03 * 200.0 / 1079.0;
+    for t in text.lines().skip(1).map(|l| l.parse::<f64>().unwrap()) {
+        assert!(t >= offset && t <= offset + 0.01, "t = {t}");
+    }
+    let check = |row: &str| {
+        let mut a: Vec<&str> = vec!["check-shutter"];
+        a.extend(base);
+        a.extend(["--row", row, "-"]);
+        camsim(&a, Some(&text)).status.code()
+    };
+    assert_eq!(check("200"), Some(0));
+    assert_eq!(check("879"), Some(1), "the mirrored row must fail");
+    assert_eq!(check("1080"), Some(2), "row out of range is bad input");
+    let out = camsim(
+        &[
+            "sample-shutter",
+            "--open-s",
+            "0",
+            "--close-s",
+            "1",
+            "--rows",
+            "10",
+            "--n",
+            "3",
+        ],
+        None,
+    );
+    assert_eq!(out.status.code(), Some(2));
 }
