@@ -232,3 +232,15 @@ fn power_spectrum_is_blue_and_white_noise_is_flat() {
         high(&blue)
     );
 }
+
+#[test]
+fn bridson_output_is_pinned() {
+    // Value-stability tier: `camsim poisson --radius 0.1 --domain square --seed 1`.
+    let set = bridson(Domain::Square, 0.1, 1).unwrap();
+    assert_eq!(set.points.len(), 270);
+    assert_eq!(set.filled, 2);
+    assert_eq!(
+        set.points[0],
+        DVec2::new(-0.9212556988622758, 0.9086698744123207)
+    );
+}

@@ -300,3 +300,21 @@ fn ks_against_a_closure_cdf_matches_the_trait_form() {
     let b = ks_test_cdf(&xs, |t| s.cdf(t), 0.0, 1.0, ALPHA).unwrap();
     assert_eq!(a, b);
 }
+
+#[test]
+fn cli_sample_stream_is_pinned() {
+    // Value-stability tier: `camsim sample shutter --curve trapezoid --rise 0.2 --fall 0.2
+    // --open-s 0 --close-s 1 --seed 42`. A change here is a value-breaking change.
+    let s = Shutter::new(0.0, 1.0, trapezoid(0.2, 0.2)).unwrap();
+    let got: Vec<f64> = (0..3).map(|i| camsim_shutter_sample(&s, 42, i)).collect();
+    assert_eq!(
+        got,
+        [0.5152637425452133, 0.6992860087367557, 0.12690101737666712]
+    );
+}
+
+/// Mirror of the CLI's per-sample seeding: keyed_rng(seed, [SHUTTER_KEY, i]).
+fn camsim_shutter_sample(s: &Shutter, seed: u64, i: u64) -> f64 {
+    let mut rng = keyed_rng(seed, &[0x5348_5554, i]);
+    s.inverse_cdf(u64_to_unit_f64(rng.next_u64()))
+}
