@@ -1,7 +1,9 @@
 //! The `camsim` command line (clap). Every subcommand validates its flags, names the offending flag
 //! and its allowed range on bad input, and exits 2; checks exit 0 on pass and 1 on fail.
 
+mod check_samples;
 mod coc;
+mod sample;
 
 use clap::{Parser, Subcommand};
 
@@ -45,6 +47,10 @@ pub struct Cli {
 enum Command {
     /// Circle of confusion, hyperfocal distance and depth-of-field limits of a thin lens.
     Coc(coc::CocArgs),
+    /// Draw seeded samples (CSV to stdout).
+    Sample(sample::SampleArgs),
+    /// Test samples another program made (exit 0 pass, 1 fail, 2 bad input).
+    CheckSamples(check_samples::CheckSamplesArgs),
 }
 
 /// Entry point for the binary; returns the process exit code.
@@ -63,6 +69,8 @@ pub fn main() -> i32 {
     };
     let result = match cli.command {
         Command::Coc(args) => coc::run(&args),
+        Command::Sample(args) => sample::run(&args),
+        Command::CheckSamples(args) => check_samples::run(&args),
     };
     match result {
         Ok(code) => code,
