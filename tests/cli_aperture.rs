@@ -23,7 +23,8 @@ fn camsim(args: &[&str], stdin: Option<&str>) -> Output {
         .expect("camsim runs");
     let mut pipe = child.stdin.take().unwrap();
     if let Some(text) = stdin {
-        pipe.write_all(text.as_bytes()).unwrap();
+        // The child may exit on bad flags before reading stdin; a broken pipe is fine.
+        let _ = pipe.write_all(text.as_bytes());
     }
     drop(pipe);
     child.wait_with_output().unwrap()
