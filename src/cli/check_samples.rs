@@ -57,7 +57,7 @@ pub struct CheckApertureArgs {
 
 fn run_aperture(args: &CheckApertureArgs) -> Result<i32, CliError> {
     let aperture = args.aperture.build()?;
-    if args.resolution % 2 == 0 || !(3..=1001).contains(&args.resolution) {
+    if args.resolution.is_multiple_of(2) || !(3..=1001).contains(&args.resolution) {
         return Err(CliError::BadInput(format!(
             "--resolution must be an odd integer in [3, 1001], got {}",
             args.resolution

@@ -163,7 +163,7 @@ pub fn chi2_uniform_2d(
     config: &Chi2Config,
 ) -> Result<Chi2Outcome, Chi2Error> {
     let res = config.resolution;
-    if res % 2 == 0 || !(3..=1001).contains(&res) {
+    if res.is_multiple_of(2) || !(3..=1001).contains(&res) {
         return Err(Chi2Error::BadResolution(res));
     }
     if samples.is_empty() {
@@ -251,6 +251,8 @@ fn cell_rect(bounds: &Rect, res: usize, i: usize, j: usize) -> Rect {
     )
 }
 
+// Negated comparisons on purpose: NaN must fail the check.
+#[allow(clippy::neg_cmp_op_on_partial_ord)]
 fn expected_counts(
     shape: &dyn ApertureShape,
     bounds: &Rect,

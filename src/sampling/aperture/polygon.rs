@@ -25,6 +25,8 @@ impl ConvexPolygon {
     ///
     /// Errors: fewer than 3 vertices, a non-finite coordinate, zero area, a reflex or straight
     /// vertex, or a boundary that winds more than once.
+    // Negated comparisons on purpose: NaN must fail the check.
+    #[allow(clippy::neg_cmp_op_on_partial_ord)]
     pub fn new(vertices: &[DVec2]) -> Result<Self, ApertureError> {
         if vertices.len() < 3 {
             return Err(ApertureError::TooFewVertices(vertices.len()));
@@ -87,6 +89,8 @@ impl ConvexPolygon {
 }
 
 /// Every turn strictly left (relative tolerance) and total turning exactly 2π.
+// Negated comparisons on purpose: NaN must fail the check.
+#[allow(clippy::neg_cmp_op_on_partial_ord)]
 fn check_strictly_convex(v: &[DVec2]) -> Result<(), ApertureError> {
     let n = v.len();
     let mut winding = 0.0;
