@@ -4,6 +4,7 @@
 mod check_samples;
 mod coc;
 mod sample;
+mod validate;
 
 use clap::{Parser, Subcommand};
 
@@ -51,6 +52,9 @@ enum Command {
     Sample(sample::SampleArgs),
     /// Test samples another program made (exit 0 pass, 1 fail, 2 bad input).
     CheckSamples(check_samples::CheckSamplesArgs),
+    /// Run the built-in statistical validation suite (every sampler, shutter curve, Poisson set,
+    /// the CoC ray-trace check and the power twins).
+    Validate(validate::ValidateArgs),
 }
 
 /// Entry point for the binary; returns the process exit code.
@@ -71,6 +75,7 @@ pub fn main() -> i32 {
         Command::Coc(args) => coc::run(&args),
         Command::Sample(args) => sample::run(&args),
         Command::CheckSamples(args) => check_samples::run(&args),
+        Command::Validate(args) => validate::run(&args),
     };
     match result {
         Ok(code) => code,
