@@ -4,6 +4,7 @@
 //! test on a deliberately broken sampler; passes when it *does* reject), or an exact check (a
 //! measured error against a tolerance). The suite passes only if every check passes.
 
+mod aperture;
 mod checks;
 mod report;
 
@@ -123,5 +124,11 @@ pub use crate::stats::sidak::sidak;
 pub fn run(options: &ValidateOptions) -> Report {
     let mut results = Vec::new();
     checks::optics(&mut results);
+    aperture::aperture(
+        &mut results,
+        options.alpha,
+        options.seed,
+        options.seeds_per_check,
+    );
     Report::new(results, options.alpha)
 }
