@@ -243,6 +243,7 @@ fn disk_rejection_sanity(out: &mut Vec<CheckResult>) {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::sampling::aperture::ApertureShape;
 
     #[test]
     fn every_case_has_a_valid_shape_and_the_twins_are_present() {
