@@ -40,6 +40,14 @@ pub fn sidak_family_alpha(per_test_alpha: f64, test_count: usize) -> Result<f64,
     Ok(-((-per_test_alpha).ln_1p() * test_count as f64).exp_m1())
 }
 
+/// Infallible form of [`sidak_per_test_alpha`] for fixed, known-good levels: `α` is clamped into
+/// (0, 1) and `m` to at least 1.
+#[must_use]
+pub fn sidak(family_alpha: f64, test_count: usize) -> f64 {
+    let alpha = family_alpha.clamp(f64::MIN_POSITIVE, 1.0 - f64::EPSILON);
+    sidak_per_test_alpha(alpha, test_count.max(1)).expect("clamped inputs are valid")
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -56,12 +64,4 @@ mod tests {
         assert_eq!(sidak_per_test_alpha(0.0, 3), Err(SidakError::BadAlpha(0.0)));
         assert_eq!(sidak_per_test_alpha(0.1, 0), Err(SidakError::NoTests));
     }
-}
-
-/// Infallible form of [`sidak_per_test_alpha`] for fixed, known-good levels: `α` is clamped into
-/// (0, 1) and `m` to at least 1.
-#[must_use]
-pub fn sidak(family_alpha: f64, test_count: usize) -> f64 {
-    let alpha = family_alpha.clamp(f64::MIN_POSITIVE, 1.0 - f64::EPSILON);
-    sidak_per_test_alpha(alpha, test_count.max(1)).expect("clamped inputs are valid")
 }
