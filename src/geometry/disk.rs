@@ -67,6 +67,64 @@ fn strip_area(a: f64, b: f64, y0: f64, y1: f64, r: f64) -> f64 {
     upper - lower
 }
 
+/// Exact area of the disk of `radius` about `center` intersected with a convex polygon (either
+/// orientation; also correct for any simple polygon).
+///
+/// Sum over edges `(a, b)` of the signed area of disk ∩ triangle `(center, a, b)`: each edge is
+/// split where it crosses the circle; a piece inside the circle contributes its triangle
+/// `½ (p × q)`, a piece outside contributes the circular sector `½ r² ∠(p, q)`.
+#[must_use]
+pub fn disk_convex_polygon_area(center: DVec2, radius: f64, poly: &[DVec2]) -> f64 {
+    if !(radius > 0.0 && radius.is_finite()) || poly.len() < 3 {
+        return 0.0;
+    }
+    let n = poly.len();
+    let signed: f64 = (0..n)
+        .map(|k| disk_triangle_signed_area(poly[k] - center, poly[(k + 1) % n] - center, radius))
+        .sum();
+    signed.abs()
+}
+
+/// Signed area of disk(0, r) ∩ triangle (0, a, b).
+fn disk_triangle_signed_area(a: DVec2, b: DVec2, r: f64) -> f64 {
+    let d = b - a;
+    let (qa, qb, qc) = (
+        d.length_squared(),
+        2.0 * a.dot(d),
+        a.length_squared() - r * r,
+    );
+    let mut ts = vec![0.0];
+    let disc = qb * qb - 4.0 * qa * qc;
+    if qa > 0.0 && disc > 0.0 {
+        let sq = disc.sqrt();
+        for t in [(-qb - sq) / (2.0 * qa), (-qb + sq) / (2.0 * qa)] {
+            if t > 0.0 && t < 1.0 {
+                ts.push(t);
+            }
+        }
+    }
+    ts.push(1.0);
+    // Without a crossing the edge is wholly inside or outside: decide by its endpoints (a chord's
+    // endpoints lie on the circle up to rounding, hence the slack), because a tangent edge's
+    // midpoint sits on the circle and rounding could call it inside.
+    let no_crossing = ts.len() == 2;
+    ts.windows(2)
+        .map(|w| {
+            let (p, q) = (a + d * w[0], a + d * w[1]);
+            let inside = if no_crossing {
+                0.5 * (p.length_squared() + q.length_squared()) <= r * r * (1.0 + 1e-12)
+            } else {
+                (0.5 * (p + q)).length_squared() <= r * r
+            };
+            if inside {
+                0.5 * p.perp_dot(q)
+            } else {
+                0.5 * r * r * p.perp_dot(q).atan2(p.dot(q))
+            }
+        })
+        .sum()
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -164,6 +222,86 @@ mod tests {
                 "{c} {r} {rect:?}: {exact} vs {quad}"
             );
         }
+    }
+
+    #[test]
+    fn disk_polygon_area_agrees_with_disk_rect_area() {
+        // Two independent closed forms on the same rectangles.
+        let cases = [
+            (
+                DVec2::ZERO,
+                1.0,
+                Rect::new(DVec2::new(-0.3, 0.2), DVec2::new(0.9, 1.4)),
+            ),
+            (
+                DVec2::new(0.1, -0.2),
+                0.7,
+                Rect::new(DVec2::new(-1.0, -0.5), DVec2::new(0.2, 0.05)),
+            ),
+            (
+                DVec2::new(2.0, 3.0),
+                1.3,
+                Rect::new(DVec2::new(1.0, 3.5), DVec2::new(2.9, 4.6)),
+            ),
+            (
+                DVec2::ZERO,
+                1.0,
+                Rect::new(DVec2::new(0.6, 0.6), DVec2::new(0.8, 0.9)),
+            ),
+            (DVec2::ZERO, 1.0, Rect::centered_square(3.0)),
+            (DVec2::ZERO, 1.0, Rect::centered_square(0.5)),
+            (
+                DVec2::ZERO,
+                1.0,
+                Rect::new(DVec2::splat(0.8), DVec2::splat(2.0)),
+            ),
+        ];
+        for (c, r, rect) in cases {
+            let by_rect = disk_rect_area(c, r, &rect);
+            let by_poly = disk_convex_polygon_area(c, r, &rect.corners());
+            assert!(
+                (by_rect - by_poly).abs() < 1e-14,
+                "{rect:?}: {by_rect} vs {by_poly}"
+            );
+        }
+    }
+
+    #[test]
+    fn disk_polygon_area_known_values() {
+        // Half-plane through the centre: half the disk; clockwise input too.
+        let mut half = [
+            DVec2::new(-10.0, -10.0),
+            DVec2::new(0.3, -10.0),
+            DVec2::new(0.3, 10.0),
+            DVec2::new(-10.0, 10.0),
+        ];
+        let c = DVec2::new(0.3, 0.0);
+        assert!((disk_convex_polygon_area(c, 2.0, &half) - 2.0 * PI).abs() < 1e-13);
+        half.reverse();
+        assert!((disk_convex_polygon_area(c, 2.0, &half) - 2.0 * PI).abs() < 1e-13);
+        // Hexagon inscribed in the unit circle lies inside it.
+        let hex: Vec<DVec2> = (0..6)
+            .map(|k| DVec2::from_angle(std::f64::consts::TAU * k as f64 / 6.0))
+            .collect();
+        assert!(
+            (disk_convex_polygon_area(DVec2::ZERO, 1.0, &hex) - 1.5 * 3f64.sqrt()).abs() < 1e-14
+        );
+        // Chords exactly on the circle, slightly rotated copies (rounding on either side).
+        for rot in [1e-3, 0.1, 0.7] {
+            let h: Vec<DVec2> = hex
+                .iter()
+                .map(|v| DVec2::from_angle(rot).rotate(*v))
+                .collect();
+            assert!(
+                (disk_convex_polygon_area(DVec2::ZERO, 1.0, &h) - 1.5 * 3f64.sqrt()).abs() < 1e-14
+            );
+        }
+        // Disk inscribed in the hexagon (radius = apothem) lies inside it.
+        let apothem = 3f64.sqrt() / 2.0;
+        assert!(
+            (disk_convex_polygon_area(DVec2::ZERO, apothem, &hex) - PI * apothem * apothem).abs()
+                < 1e-14
+        );
     }
 
     #[test]
