@@ -5,8 +5,10 @@
 //! measured error against a tolerance). The suite passes only if every check passes.
 
 mod aperture;
-mod checks;
+mod optics;
+mod poisson;
 mod report;
+mod shutter;
 
 pub use report::{Report, write_report};
 
@@ -123,12 +125,19 @@ pub use crate::stats::sidak::sidak;
 /// Run the whole suite.
 pub fn run(options: &ValidateOptions) -> Report {
     let mut results = Vec::new();
-    checks::optics(&mut results);
+    optics::optics(&mut results);
     aperture::aperture(
         &mut results,
         options.alpha,
         options.seed,
         options.seeds_per_check,
     );
+    shutter::shutter(
+        &mut results,
+        options.alpha,
+        options.seed,
+        options.seeds_per_check,
+    );
+    poisson::poisson(&mut results, options.seed, options.seeds_per_check);
     Report::new(results, options.alpha)
 }
