@@ -4,15 +4,15 @@
 
 use camsim::sampling::aperture::{
     Aperture, ApertureSampler, ApertureShape, ApertureSpec, Circle, ConvexPolygon, FanSampler,
-    PolarLinearDisk, RegularPolygon, RejectionSampler, SamplerMethod, ShapeSpec,
+    PolarLinearDisk, RegularPolygon, RejectionSampler, RoundedPolygon, SamplerMethod, ShapeSpec,
 };
 use camsim::sampling::rng::keyed_rng;
 use camsim::stats::chi2::{Chi2Config, Chi2Outcome, Chi2Verdict, chi2_uniform_2d};
 use glam::DVec2;
 
-/// Upper bound on the number of χ² tests in this file (32 today: uniform tests + power twins),
+/// Upper bound on the number of χ² tests in this file (39 today: uniform tests + power twins),
 /// for the Šidák correction; rounding up only makes each test stricter.
-const FAMILY: usize = 40;
+const FAMILY: usize = 48;
 /// Samples per test: ~250 per cell at resolution 31.
 const N: usize = 200_000;
 
@@ -347,6 +347,47 @@ fn twin_fan_with_equal_triangle_weights_is_rejected() {
     let out = test_sampler(&a, &broken, 700, "twin-fan-equal-weights");
     assert_rejected(&out);
     assert_eq!(out.verdict, Chi2Verdict::Rejected);
+}
+
+// ---- rounded blades ------------------------------------------------------------------------
+
+#[test]
+fn rejection_over_rounded_polygons_is_uniform() {
+    for (k, (n, rot, roundness)) in [(6, 0.0, 0.5), (5, 0.4, 0.2), (9, -0.1, 0.9)]
+        .into_iter()
+        .enumerate()
+    {
+        let shape = RoundedPolygon::new(n, rot, roundness).unwrap();
+        let sampler = RejectionSampler::new(shape.clone());
+        assert_uniform(&test_sampler(
+            &shape,
+            &sampler,
+            1000 + k as u64,
+            &format!("rounded-n{n}-r{roundness}"),
+        ));
+    }
+}
+
+#[test]
+fn twin_sharp_and_rounded_blades_are_told_apart() {
+    let rounded = RoundedPolygon::new(6, 0.0, 0.5).unwrap();
+    let sharp = RegularPolygon::new(6, 0.0).unwrap();
+    // Sharp samples are all inside the rounded shape; only the empty segments give them away.
+    let out = test_sampler(
+        &rounded,
+        &RejectionSampler::new(sharp.clone()),
+        1010,
+        "twin-sharp-as-rounded",
+    );
+    assert_rejected(&out);
+    assert_eq!(out.verdict, Chi2Verdict::Rejected);
+    let out = test_sampler(
+        &sharp,
+        &RejectionSampler::new(rounded),
+        1011,
+        "twin-rounded-as-sharp",
+    );
+    assert_rejected(&out);
 }
 
 /// Cycles' `regular_polygon_sample` law, re-derived: corner `k = floor(u1·n)`, then a point of

@@ -3,8 +3,8 @@
 
 use camsim::geometry::Rect;
 use camsim::sampling::aperture::{
-    Aperture, ApertureError, ApertureShape, ApertureSpec, ConvexPolygon, RegularPolygon,
-    SamplerMethod, ShapeSpec,
+    Aperture, ApertureError, ApertureSampler, ApertureShape, ApertureSpec, ConvexPolygon,
+    RegularPolygon, RejectionSampler, RoundedPolygon, SamplerMethod, ShapeSpec,
 };
 use camsim::sampling::rng::keyed_rng;
 use glam::DVec2;
@@ -178,6 +178,39 @@ proptest! {
         }
         let u = DVec2::new(0.37, 0.61);
         prop_assert!((a.invert_uniform(a.map_uniform(u)).unwrap() - u).length() < 1e-7);
+    }
+}
+
+proptest! {
+    #![proptest_config(config(128))]
+
+    #[test]
+    fn rounded_polygons_are_ok_or_typed_error_and_sample_inside(
+        blades in 0u32..40,
+        rotation in -10.0f64..10.0,
+        roundness in prop_oneof![Just(0.0), Just(1.0), -0.5f64..1.5, prop::num::f64::ANY],
+        seed in any::<u64>(),
+    ) {
+        match RoundedPolygon::new(blades, rotation, roundness) {
+            Ok(r) => {
+                prop_assert!((3..=1024).contains(&blades));
+                prop_assert!(roundness == 0.0 || (0.01..=1.0).contains(&roundness));
+                let sharp = RegularPolygon::analytic_area(blades);
+                prop_assert!(r.area() >= sharp - 1e-14 && r.area() <= std::f64::consts::PI + 1e-12);
+                // One blade step later the shape is the same.
+                let q = RoundedPolygon::new(blades, rotation + TAU / f64::from(blades), roundness).unwrap();
+                prop_assert!((q.area() - r.area()).abs() < 1e-13);
+                let s = RejectionSampler::new(r.clone());
+                let mut rng = keyed_rng(seed, &[]);
+                for _ in 0..32 {
+                    let p = s.sample(&mut rng);
+                    prop_assert!(r.contains(p) && q.contains(p));
+                }
+            }
+            Err(ApertureError::BadBladeCount(_)) => prop_assert!(!(3..=1024).contains(&blades)),
+            Err(ApertureError::BadRoundness(_)) => prop_assert!(!(roundness == 0.0 || (0.01..=1.0).contains(&roundness))),
+            Err(e) => prop_assert!(false, "unexpected {e}"),
+        }
     }
 }
 

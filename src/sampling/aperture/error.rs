@@ -19,6 +19,9 @@ pub enum ApertureError {
     /// The squeeze ratio is outside `[MIN_SQUEEZE, MAX_SQUEEZE]` or not finite.
     #[error("squeeze must be a finite number in [{MIN_SQUEEZE}, {MAX_SQUEEZE}], got {0}")]
     BadSqueeze(f64),
+    /// Roundness must be 0 or in `[0.01, 1]`.
+    #[error("roundness must be 0 or a number in [0.01, 1], got {0}")]
+    BadRoundness(f64),
     /// A convex polygon needs at least 3 vertices.
     #[error("a convex polygon needs at least 3 vertices, got {0}")]
     TooFewVertices(usize),

@@ -33,12 +33,14 @@
 
 mod error;
 mod polygon;
+mod rounded;
 mod samplers;
 mod shape;
 mod spec;
 
 pub use error::{ApertureError, MAX_BLADES, MAX_SQUEEZE, MIN_SQUEEZE};
 pub use polygon::{ConvexPolygon, RegularPolygon};
+pub use rounded::{MIN_ROUNDNESS, RoundedPolygon};
 pub use samplers::{
     ApertureSampler, ConcentricDisk, FanSampler, PolarDisk, PolarLinearDisk, RejectionSampler,
     SqueezedSampler,
