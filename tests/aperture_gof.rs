@@ -10,7 +10,7 @@ use camsim::sampling::rng::keyed_rng;
 use camsim::stats::chi2::{Chi2Config, Chi2Outcome, Chi2Verdict, chi2_uniform_2d};
 use glam::DVec2;
 
-/// Upper bound on the number of χ² tests in this file (39 today: uniform tests + power twins),
+/// Upper bound on the number of χ² tests in this file (45 today: uniform tests + power twins),
 /// for the Šidák correction; rounding up only makes each test stricter.
 const FAMILY: usize = 48;
 /// Samples per test: ~250 per cell at resolution 31.
@@ -366,6 +366,71 @@ fn rejection_over_rounded_polygons_is_uniform() {
             &format!("rounded-n{n}-r{roundness}"),
         ));
     }
+}
+
+fn rounded(blades: u32, rotation_deg: f64, roundness: f64, squeeze: f64) -> Aperture {
+    aperture(
+        ShapeSpec::Rounded {
+            blades,
+            rotation_deg,
+            roundness,
+        },
+        squeeze,
+    )
+}
+
+#[test]
+fn curved_fan_over_rounded_polygons_is_uniform() {
+    for (k, (n, rot, roundness, sq)) in [
+        (6, 0.0, 0.5, 1.0),
+        (5, 20.0, 0.2, 1.3),
+        (9, -5.0, 0.9, 0.8),
+        (12, 0.0, 0.01, 1.0),
+    ]
+    .into_iter()
+    .enumerate()
+    {
+        let a = rounded(n, rot, roundness, sq);
+        let s = a.sampler(SamplerMethod::Fan).unwrap();
+        assert_uniform(&test_sampler(
+            &a,
+            s.as_ref(),
+            1100 + k as u64,
+            &format!("rounded-fan-n{n}-r{roundness}"),
+        ));
+    }
+}
+
+/// The curved-sector fan with a linear radial law (`u2` instead of `sqrt(u2)`): all inside.
+#[derive(Debug)]
+struct LinearRadiusRoundedFan(Aperture);
+impl ApertureSampler for LinearRadiusRoundedFan {
+    fn name(&self) -> &'static str {
+        "linear-radius-rounded-fan"
+    }
+    fn sample_with(&self, next: &mut dyn FnMut() -> DVec2) -> DVec2 {
+        self.map(next()).unwrap()
+    }
+    fn map(&self, u: DVec2) -> Option<DVec2> {
+        Some(self.0.map_uniform(DVec2::new(u.x, u.y * u.y)))
+    }
+}
+
+#[test]
+fn twin_curved_fan_with_linear_radius_and_wrong_roundness_are_rejected() {
+    let a = rounded(6, 0.0, 0.5, 1.0);
+    let out = test_sampler(
+        &a,
+        &LinearRadiusRoundedFan(a.clone()),
+        1110,
+        "twin-rounded-fan-linear-radius",
+    );
+    assert_rejected(&out);
+    assert_eq!(out.verdict, Chi2Verdict::Rejected);
+    let rounder = rounded(6, 0.0, 0.7, 1.0);
+    let s = rounder.sampler(SamplerMethod::Fan).unwrap();
+    let out = test_sampler(&a, s.as_ref(), 1111, "twin-rounded-wrong-roundness");
+    assert_rejected(&out);
 }
 
 #[test]

@@ -21,7 +21,8 @@ fn config(cases: u32) -> Config {
     }
 }
 
-/// Valid apertures: circle or regular polygon (3..=12 blades), any rotation, squeeze in range.
+/// Valid apertures: circle, regular polygon or rounded iris (3..=12 blades), any rotation,
+/// squeeze in range.
 fn valid_spec() -> impl Strategy<Value = ApertureSpec> {
     let shape = prop_oneof![
         Just(ShapeSpec::Circle),
@@ -29,6 +30,16 @@ fn valid_spec() -> impl Strategy<Value = ApertureSpec> {
             blades,
             rotation_deg
         }),
+        (
+            3u32..=12,
+            -720.0f64..720.0,
+            prop_oneof![Just(0.0), 0.01f64..=1.0]
+        )
+            .prop_map(|(blades, rotation_deg, roundness)| ShapeSpec::Rounded {
+                blades,
+                rotation_deg,
+                roundness
+            }),
     ];
     (shape, 0.25f64..4.0).prop_map(|(shape, squeeze)| ApertureSpec { shape, squeeze })
 }

@@ -223,7 +223,24 @@ fn wrong_method_through_the_cli_is_rejected() {
 
 #[test]
 fn bad_input_exits_2_and_names_the_problem() {
-    let cases: [(&[&str], &str); 6] = [
+    let cases: [(&[&str], &str); 7] = [
+        (
+            &[
+                "sample",
+                "aperture",
+                "--shape",
+                "polygon",
+                "--roundness",
+                "2",
+                "--method",
+                "fan",
+                "--n",
+                "3",
+                "--seed",
+                "1",
+            ],
+            "--roundness",
+        ),
         (
             &[
                 "sample", "aperture", "--shape", "polygon", "--blades", "2", "--method", "fan",

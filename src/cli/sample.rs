@@ -4,8 +4,8 @@
 
 use super::{CliError, EXIT_OK, check_range};
 use crate::sampling::aperture::{
-    Aperture, ApertureShape, ApertureSpec, MAX_BLADES, MAX_SQUEEZE, MIN_SQUEEZE, SamplerMethod,
-    ShapeSpec,
+    Aperture, ApertureShape, ApertureSpec, MAX_BLADES, MAX_SQUEEZE, MIN_ROUNDNESS, MIN_SQUEEZE,
+    SamplerMethod, ShapeSpec,
 };
 use crate::sampling::rng::keyed_rng;
 use clap::{Args, Subcommand, ValueEnum};
@@ -70,6 +70,9 @@ pub struct ApertureShapeArgs {
     /// Anamorphic squeeze = Cycles' aperture_ratio: x is divided by it. In [0.01, 100]. Default 1.
     #[arg(long, default_value_t = 1.0)]
     squeeze: f64,
+    /// Rounded blades for `--shape polygon`: 0 (sharp) or in [0.01, 1] (1 = circle). Default 0.
+    #[arg(long)]
+    roundness: Option<f64>,
     /// Vertices of `--shape convex`, as `x1,y1;x2,y2;x3,y3;...` (≥ 3, strictly convex; scaled so
     /// the farthest vertex is at distance 1 from the origin).
     #[arg(long, allow_hyphen_values = true)]
@@ -100,6 +103,7 @@ impl ApertureShapeArgs {
             ShapeArg::Circle => {
                 flag_unused("--blades", self.blades.is_some())?;
                 flag_unused("--rotation-deg", self.rotation_deg.is_some())?;
+                flag_unused("--roundness", self.roundness.is_some())?;
                 flag_unused("--vertices", self.vertices.is_some())?;
                 ShapeSpec::Circle
             }
@@ -111,14 +115,29 @@ impl ApertureShapeArgs {
                         "--blades must be an integer in [3, {MAX_BLADES}], got {blades}"
                     )));
                 }
-                ShapeSpec::Polygon {
-                    blades,
-                    rotation_deg,
+                match self.roundness {
+                    None => ShapeSpec::Polygon {
+                        blades,
+                        rotation_deg,
+                    },
+                    Some(roundness) => {
+                        if !(roundness == 0.0 || (MIN_ROUNDNESS..=1.0).contains(&roundness)) {
+                            return Err(CliError::BadInput(format!(
+                                "--roundness must be 0 or a number in [{MIN_ROUNDNESS}, 1], got {roundness}"
+                            )));
+                        }
+                        ShapeSpec::Rounded {
+                            blades,
+                            rotation_deg,
+                            roundness,
+                        }
+                    }
                 }
             }
             ShapeArg::Convex => {
                 flag_unused("--blades", self.blades.is_some())?;
                 flag_unused("--rotation-deg", self.rotation_deg.is_some())?;
+                flag_unused("--roundness", self.roundness.is_some())?;
                 let text = self.vertices.as_deref().ok_or_else(|| {
                     CliError::BadInput("--shape convex needs --vertices 'x1,y1;x2,y2;...'".into())
                 })?;
@@ -168,7 +187,7 @@ pub enum MethodArg {
     Concentric,
     /// Any shape: rejection from the unit disk.
     Rejection,
-    /// Polygons: exact triangle fan.
+    /// Polygons: exact triangle fan (curved-sector fan with --roundness).
     Fan,
 }
 

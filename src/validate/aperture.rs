@@ -67,6 +67,12 @@ fn built_in_shapes() -> Vec<(String, Aperture)> {
         ],
     };
     shapes.push(("convex-pentagon".to_string(), spec(pentagon, 1.25)));
+    let rounded = ShapeSpec::Rounded {
+        blades: 7,
+        rotation_deg: 10.0,
+        roundness: 0.5,
+    };
+    shapes.push(("rounded-7-gon-r0.5".to_string(), spec(rounded, 1.0)));
     shapes
 }
 

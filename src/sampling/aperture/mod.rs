@@ -16,6 +16,8 @@
 //! assert!(aperture.contains(p));
 //! // Exact areas for the oracle: `area()`, `area_in_rect(&Rect)`, `vertices()` (after squeeze).
 //! assert!((aperture.pdf(p) - 1.0 / aperture.area()).abs() < 1e-15);
+//! // Rounded blades: {"shape": {"kind": "rounded", "blades": 7, "roundness": 0.5}}; convex:
+//! // {"shape": {"kind": "convex", "vertices": [[1, 0], [0, 1], [-1, -1]]}, "squeeze": 1.2}.
 //! // Any other method as a boxed `ApertureSampler`.
 //! let rejection = aperture.sampler(SamplerMethod::Rejection).unwrap();
 //! assert_eq!(rejection.name(), "rejection");
@@ -40,7 +42,7 @@ mod spec;
 
 pub use error::{ApertureError, MAX_BLADES, MAX_SQUEEZE, MIN_SQUEEZE};
 pub use polygon::{ConvexPolygon, RegularPolygon};
-pub use rounded::{MIN_ROUNDNESS, RoundedPolygon};
+pub use rounded::{MIN_ROUNDNESS, RoundedFanSampler, RoundedPolygon};
 pub use samplers::{
     ApertureSampler, ConcentricDisk, FanSampler, PolarDisk, PolarLinearDisk, RejectionSampler,
     SqueezedSampler,

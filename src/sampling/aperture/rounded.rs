@@ -25,8 +25,8 @@ pub const MIN_ROUNDNESS: f64 = 0.01;
 ///
 /// `A = (n/2)·sin(2π/n) + n·R²·(α − sin α cos α)`, density `1/A` inside.
 ///
-/// Sample it with [`super::RejectionSampler`] (it lies in the unit disk); there is no exact
-/// one-pair map here (the segment's area law has no closed-form inverse).
+/// Sample it exactly with [`RoundedFanSampler`] (one pair in, one point out), or with
+/// [`super::RejectionSampler`] (it lies in the unit disk).
 #[derive(Debug, Clone, PartialEq)]
 pub struct RoundedPolygon {
     polygon: RegularPolygon,
@@ -182,9 +182,178 @@ impl ApertureShape for RoundedPolygon {
     }
 }
 
+/// Exact one-pair sampler of a [`RoundedPolygon`] (roundness > 0): a fan of curved sectors.
+///
+/// Sector `k` is the region swept from the origin by arc `k`, parametrised by its angle `ψ` about
+/// its centre `c`: `q(ψ) = c + R(cos ψ, sin ψ)`, `ψ ∈ [ψ_a, ψ_a + 2α]`. The swept area is
+/// `S(ψ) = ½[R²(ψ − ψ_a) + R(c.x(sin ψ − sin ψ_a) − c.y(cos ψ − cos ψ_a))]` (from `dA = ½ q × dq`;
+/// evaluated as triangle + segment, `½ q(ψ_a) × q(ψ) + ½R²(Δ − sin Δ)`, to avoid cancellation).
+/// `u1` picks sector `k = ⌊n·u1⌋` (all sectors have area `A/n`) and `u' = n·u1 − k`; `ψ` solves
+/// `S(ψ) = u'·S(ψ_a + 2α)` (a Kepler-type equation; `S' = ½R(R + c·e(ψ)) ≥ ½R(a + s) > 0`, so
+/// safeguarded Newton converges to machine precision); the point is `sqrt(u2)·q(ψ)`. For a region
+/// star-shaped about the origin this radial warp is area-preserving, so the map is uniform.
+/// Inverse: `q` is where the ray through `p` meets arc `k`, `u2 = |p|²/|q|²`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RoundedFanSampler {
+    shape: RoundedPolygon,
+}
+
+impl RoundedFanSampler {
+    /// Exact sampler of `shape`; `None` if its roundness is 0 (use the polygon's fan sampler).
+    #[must_use]
+    pub fn new(shape: RoundedPolygon) -> Option<Self> {
+        shape.arc.map(|_| Self { shape })
+    }
+
+    /// The shape.
+    #[must_use]
+    pub fn shape(&self) -> &RoundedPolygon {
+        &self.shape
+    }
+
+    fn arc(&self) -> Arc {
+        self.shape.arc.expect("constructed with an arc")
+    }
+
+    fn blades(&self) -> f64 {
+        f64::from(self.shape.polygon.blades())
+    }
+
+    /// Centre, start angle ψ_a and half-angle α of arc `k`.
+    fn arc_frame(&self, k: usize) -> (DVec2, f64, f64) {
+        let c = self.arc();
+        let normal = self.shape.edge_normal(k);
+        let alpha = (c.half_chord / c.radius).min(1.0).asin();
+        (
+            normal * (c.apothem + c.sagitta - c.radius),
+            normal.to_angle() - alpha,
+            alpha,
+        )
+    }
+
+    /// `S(ψ)` written as triangle `(0, q(ψ_a), q(ψ))` plus the circular segment `½R²(Δ − sin Δ)`,
+    /// which avoids the cancellation of the two large terms of the direct form when `R ≫ 1`.
+    fn swept(&self, centre: DVec2, psi_a: f64, psi: f64) -> f64 {
+        let r = self.arc().radius;
+        let q_a = centre + r * DVec2::from_angle(psi_a);
+        let q = centre + r * DVec2::from_angle(psi);
+        0.5 * q_a.perp_dot(q) + 0.5 * r * r * delta_minus_sin(psi - psi_a)
+    }
+
+    fn solve_psi(&self, centre: DVec2, psi_a: f64, alpha: f64, fraction: f64) -> f64 {
+        let r = self.arc().radius;
+        let psi_b = psi_a + 2.0 * alpha;
+        let target = fraction * self.swept(centre, psi_a, psi_b);
+        let (mut lo, mut hi) = (psi_a, psi_b);
+        let mut psi = psi_a + fraction * 2.0 * alpha;
+        for _ in 0..60 {
+            let f = self.swept(centre, psi_a, psi) - target;
+            if f > 0.0 {
+                hi = psi;
+            } else {
+                lo = psi;
+            }
+            let slope = 0.5 * r * (r + centre.dot(DVec2::from_angle(psi)));
+            let mut next = psi - f / slope;
+            if !(next > lo && next < hi) {
+                next = 0.5 * (lo + hi);
+            }
+            if (next - psi).abs() <= 1e-15 * (1.0 + psi.abs()) {
+                return next;
+            }
+            psi = next;
+        }
+        psi
+    }
+}
+
+/// `Δ − sin Δ`, by its Taylor series for small `Δ` (where the difference would cancel).
+fn delta_minus_sin(d: f64) -> f64 {
+    if d.abs() < 0.1 {
+        let d2 = d * d;
+        d * d2 / 6.0 * (1.0 - d2 / 20.0 * (1.0 - d2 / 42.0 * (1.0 - d2 / 72.0)))
+    } else {
+        d - d.sin()
+    }
+}
+
+impl super::ApertureSampler for RoundedFanSampler {
+    fn name(&self) -> &'static str {
+        "fan"
+    }
+    fn sample_with(&self, next_uniform: &mut dyn FnMut() -> DVec2) -> DVec2 {
+        self.map(next_uniform())
+            .expect("the rounded fan map is total")
+    }
+    fn map(&self, u: DVec2) -> Option<DVec2> {
+        let n = self.blades();
+        let k = ((u.x * n).floor()).clamp(0.0, n - 1.0);
+        let fraction = (u.x * n - k).clamp(0.0, 1.0);
+        let (centre, psi_a, alpha) = self.arc_frame(k as usize);
+        let psi = self.solve_psi(centre, psi_a, alpha, fraction);
+        let q = centre + self.arc().radius * DVec2::from_angle(psi);
+        Some(u.y.sqrt() * q)
+    }
+    fn invert(&self, p: DVec2) -> Option<DVec2> {
+        if !self.shape.contains(p) {
+            return None;
+        }
+        let len = p.length();
+        if len == 0.0 {
+            return Some(DVec2::ZERO);
+        }
+        let n = self.blades();
+        let step = std::f64::consts::TAU / n;
+        let phi =
+            (p.to_angle() - self.shape.polygon.rotation_rad()).rem_euclid(std::f64::consts::TAU);
+        let k = (phi / step).floor().clamp(0.0, n - 1.0);
+        let (centre, psi_a, alpha) = self.arc_frame(k as usize);
+        let d = p / len;
+        let r = self.arc().radius;
+        let dc = d.dot(centre);
+        let t = dc + (dc * dc - centre.length_squared() + r * r).max(0.0).sqrt();
+        let q = t * d;
+        // Unwrap ψ into the arc's range.
+        let mid = psi_a + alpha;
+        let psi = mid + ((q - centre).to_angle() - mid + PI).rem_euclid(std::f64::consts::TAU) - PI;
+        let total = self.swept(centre, psi_a, psi_a + 2.0 * alpha);
+        let fraction = (self.swept(centre, psi_a, psi) / total).clamp(0.0, 1.0);
+        Some(DVec2::new(
+            (k + fraction) / n,
+            (len * len / (t * t)).clamp(0.0, 1.0),
+        ))
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::sampling::aperture::ApertureSampler;
+
+    #[test]
+    fn rounded_fan_maps_inside_and_inverts() {
+        for (n, roundness) in [(3, 0.3), (6, 0.5), (7, 1.0), (12, 0.01)] {
+            let shape = RoundedPolygon::new(n, 0.37, roundness).unwrap();
+            let s = RoundedFanSampler::new(shape.clone()).unwrap();
+            // Sector areas add up to the shape's area.
+            let (c, psi_a, alpha) = s.arc_frame(0);
+            let sector = s.swept(c, psi_a, psi_a + 2.0 * alpha);
+            assert!(
+                (sector * f64::from(n) - shape.area()).abs() < 1e-13,
+                "n={n}"
+            );
+            for i in 1..40 {
+                for j in 1..40 {
+                    let u = DVec2::new(i as f64 / 40.0 + 1e-4, j as f64 / 40.0);
+                    let p = s.map(u).unwrap();
+                    assert!(shape.contains(p), "{u} -> {p}");
+                    let back = s.invert(p).unwrap();
+                    assert!((back - u).length() < 1e-9, "n={n}: {u} -> {p} -> {back}");
+                }
+            }
+        }
+        assert!(RoundedFanSampler::new(RoundedPolygon::new(6, 0.0, 0.0).unwrap()).is_none());
+    }
 
     #[test]
     fn roundness_blends_polygon_to_circle() {

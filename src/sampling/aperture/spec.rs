@@ -3,6 +3,7 @@
 
 use super::error::{ApertureError, MAX_SQUEEZE, MIN_SQUEEZE};
 use super::polygon::{ConvexPolygon, RegularPolygon};
+use super::rounded::{RoundedFanSampler, RoundedPolygon};
 use super::samplers::{
     ApertureSampler, ConcentricDisk, FanSampler, PolarDisk, PolarLinearDisk, RejectionSampler,
     SqueezedSampler,
@@ -26,6 +27,17 @@ pub enum ShapeSpec {
         /// Rotation of vertex 0 from `+x`, degrees, finite. Default 0.
         #[serde(default)]
         rotation_deg: f64,
+    },
+    /// A regular iris with rounded blades (arcs through the vertices; `RoundedPolygon`):
+    /// `roundness` 0 = sharp polygon … 1 = circle; 0 or in [0.01, 1].
+    Rounded {
+        /// Number of blades n, 3..=1024.
+        blades: u32,
+        /// Rotation of vertex 0 from `+x`, degrees, finite. Default 0.
+        #[serde(default)]
+        rotation_deg: f64,
+        /// Blend towards the circumcircle, 0 or in [0.01, 1].
+        roundness: f64,
     },
     /// Any strictly convex polygon, vertices `[x, y]` in either orientation; scaled about the
     /// origin so the farthest vertex is at distance 1.
@@ -73,7 +85,7 @@ pub enum SamplerMethod {
     Concentric,
     /// Rejection from the unit disk (any shape).
     Rejection,
-    /// Exact triangle fan (polygons only).
+    /// Exact triangle fan (polygons; curved-sector fan for rounded irises).
     Fan,
 }
 
@@ -104,6 +116,7 @@ impl SamplerMethod {
 enum Outline {
     Circle,
     Polygon(FanSampler),
+    Rounded(RoundedFanSampler),
 }
 
 /// A validated aperture: outline + squeeze. Implements [`ApertureShape`] for the squeezed shape
@@ -133,6 +146,20 @@ impl Aperture {
                 }
                 let p = RegularPolygon::new(*blades, rotation_deg.to_radians())?;
                 Outline::Polygon(FanSampler::new(p.polygon().clone()))
+            }
+            ShapeSpec::Rounded {
+                blades,
+                rotation_deg,
+                roundness,
+            } => {
+                if !rotation_deg.is_finite() {
+                    return Err(ApertureError::NonFiniteRotation(*rotation_deg));
+                }
+                let r = RoundedPolygon::new(*blades, rotation_deg.to_radians(), *roundness)?;
+                match RoundedFanSampler::new(r.clone()) {
+                    Some(fan) => Outline::Rounded(fan),
+                    None => Outline::Polygon(FanSampler::new(r.polygon().polygon().clone())),
+                }
             }
             ShapeSpec::Convex { vertices } => {
                 let v: Vec<DVec2> = vertices.iter().map(|&[x, y]| DVec2::new(x, y)).collect();
@@ -181,12 +208,21 @@ impl Aperture {
         self.spec.squeeze
     }
 
-    /// The unsqueezed polygon, if the outline is one.
+    /// The unsqueezed polygon, if the outline is one (not for rounded blades).
     #[must_use]
     pub fn polygon(&self) -> Option<&ConvexPolygon> {
         match &self.outline {
-            Outline::Circle => None,
             Outline::Polygon(fan) => Some(fan.polygon()),
+            _ => None,
+        }
+    }
+
+    /// The unsqueezed rounded iris, if the outline is one.
+    #[must_use]
+    pub fn rounded(&self) -> Option<&RoundedPolygon> {
+        match &self.outline {
+            Outline::Rounded(fan) => Some(fan.shape()),
+            _ => None,
         }
     }
 
@@ -202,12 +238,13 @@ impl Aperture {
         })
     }
 
-    /// The method [`Aperture::map_uniform`] uses: concentric for the circle, fan for polygons.
+    /// The method [`Aperture::map_uniform`] uses: concentric for the circle, fan for polygons
+    /// (curved-sector fan for rounded blades).
     #[must_use]
     pub fn default_method(&self) -> SamplerMethod {
         match self.outline {
             Outline::Circle => SamplerMethod::Concentric,
-            Outline::Polygon(_) => SamplerMethod::Fan,
+            _ => SamplerMethod::Fan,
         }
     }
 
@@ -218,6 +255,7 @@ impl Aperture {
         let p = match &self.outline {
             Outline::Circle => ConcentricDisk.map(u),
             Outline::Polygon(fan) => fan.map(u),
+            Outline::Rounded(fan) => fan.map(u),
         };
         self.squeeze_point(p.unwrap_or(DVec2::ZERO))
     }
@@ -232,6 +270,7 @@ impl Aperture {
         match &self.outline {
             Outline::Circle => ConcentricDisk.invert(q),
             Outline::Polygon(fan) => fan.invert(q),
+            Outline::Rounded(fan) => fan.invert(q),
         }
     }
 
@@ -250,6 +289,10 @@ impl Aperture {
                 Box::new(RejectionSampler::new(fan.polygon().clone()))
             }
             (Outline::Polygon(fan), SamplerMethod::Fan) => Box::new(fan.clone()),
+            (Outline::Rounded(fan), SamplerMethod::Rejection) => {
+                Box::new(RejectionSampler::new(fan.shape().clone()))
+            }
+            (Outline::Rounded(fan), SamplerMethod::Fan) => Box::new(fan.clone()),
             (Outline::Circle, SamplerMethod::Fan) => {
                 return Err(ApertureError::MethodNotApplicable {
                     method: method.name(),
@@ -257,10 +300,10 @@ impl Aperture {
                     allowed: "polar, polar-linear, concentric, rejection",
                 });
             }
-            (Outline::Polygon(_), _) => {
+            (Outline::Polygon(_) | Outline::Rounded(_), _) => {
                 return Err(ApertureError::MethodNotApplicable {
                     method: method.name(),
-                    shape: "polygon",
+                    shape: self.kind(),
                     allowed: "rejection, fan",
                 });
             }
@@ -276,6 +319,7 @@ impl Aperture {
         match &self.outline {
             Outline::Circle => &Circle,
             Outline::Polygon(fan) => fan.polygon(),
+            Outline::Rounded(fan) => fan.shape(),
         }
     }
 }
@@ -304,6 +348,7 @@ impl ApertureShape for Aperture {
         match self.outline {
             Outline::Circle => "circle",
             Outline::Polygon(_) => "polygon",
+            Outline::Rounded(_) => "rounded polygon",
         }
     }
 }
