@@ -23,11 +23,14 @@ pub struct CheckSamplesArgs {
 pub enum CheckTarget {
     /// Points claimed uniform over an aperture (CSV `x,y`, unit circumradius): 2D χ² test.
     Aperture(CheckApertureArgs),
+    /// Times claimed to follow a shutter curve (header `t`, one per line): KS test.
+    Shutter(super::shutter_cli::CheckShutterArgs),
 }
 
 pub fn run(args: &CheckSamplesArgs) -> Result<i32, CliError> {
     match &args.target {
         CheckTarget::Aperture(a) => run_aperture(a),
+        CheckTarget::Shutter(a) => super::shutter_cli::run_check_shutter(a),
     }
 }
 

@@ -3,7 +3,9 @@
 
 mod check_samples;
 mod coc;
+mod poisson;
 mod sample;
+mod shutter_cli;
 mod validate;
 
 use clap::{Parser, Subcommand};
@@ -48,6 +50,8 @@ pub struct Cli {
 enum Command {
     /// Circle of confusion, hyperfocal distance and depth-of-field limits of a thin lens.
     Coc(coc::CocArgs),
+    /// Poisson-disk sets: generate (Bridson), or report the seed's 16-point set / the disk kernel.
+    Poisson(poisson::PoissonArgs),
     /// Draw seeded samples (CSV to stdout).
     Sample(sample::SampleArgs),
     /// Test samples another program made (exit 0 pass, 1 fail, 2 bad input).
@@ -73,6 +77,7 @@ pub fn main() -> i32 {
     };
     let result = match cli.command {
         Command::Coc(args) => coc::run(&args),
+        Command::Poisson(args) => poisson::run(&args),
         Command::Sample(args) => sample::run(&args),
         Command::CheckSamples(args) => check_samples::run(&args),
         Command::Validate(args) => validate::run(&args),

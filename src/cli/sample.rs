@@ -25,11 +25,14 @@ pub struct SampleArgs {
 pub enum SampleTarget {
     /// Points on an aperture of unit circumradius (CSV `x,y`).
     Aperture(SampleApertureArgs),
+    /// Shutter times in seconds (header `t`, one per line).
+    Shutter(super::shutter_cli::SampleShutterArgs),
 }
 
 pub fn run(args: &SampleArgs) -> Result<i32, CliError> {
     match &args.target {
         SampleTarget::Aperture(a) => run_aperture(a),
+        SampleTarget::Shutter(a) => super::shutter_cli::run_sample_shutter(a),
     }
 }
 

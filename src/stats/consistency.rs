@@ -76,6 +76,11 @@ pub struct ConsistencyReport {
     pub variance_error: f64,
 }
 
+/// `err > tol`, and NaN counts as exceeding.
+fn exceeds(err: f64, tol: f64) -> bool {
+    err.is_nan() || err > tol
+}
+
 /// Irrational interior fractions for probes (golden-ratio sequence, away from knots).
 fn probe_fractions(n: usize) -> impl Iterator<Item = f64> {
     const PHI: f64 = 0.618_033_988_749_894_8;
@@ -103,7 +108,7 @@ where
     let quad_tol = tol.probability * 1e-2;
     let pdf = |x: f64| d.pdf(x);
     report.total_mass = integrate_piecewise(pdf, min, max, breaks, quad_tol);
-    if (report.total_mass - 1.0).abs() > tol.probability {
+    if exceeds((report.total_mass - 1.0).abs(), tol.probability) {
         return Err(ConsistencyError::IntegralMismatch {
             x: max,
             integral: report.total_mass,
@@ -114,14 +119,14 @@ where
     for frac in probe_fractions(24) {
         let x = min + frac * width;
         let p = d.pdf(x);
-        if !(p >= 0.0) {
+        if p.is_nan() || p < 0.0 {
             return Err(ConsistencyError::BadDensity { x, pdf: p });
         }
         pdf_max = pdf_max.max(p);
         let integral = integrate_piecewise(pdf, min, x, breaks, quad_tol);
         let err = (integral - d.cdf(x)).abs();
         report.max_integral_error = report.max_integral_error.max(err);
-        if err > tol.probability {
+        if exceeds(err, tol.probability) {
             return Err(ConsistencyError::IntegralMismatch {
                 x,
                 integral,
@@ -174,7 +179,8 @@ fn check_limits<D: ContinuousCDF<f64, f64>>(
     ];
     for (x, expected) in limits {
         let cdf = d.cdf(x);
-        if !((cdf - expected).abs() <= tol.probability) {
+        let err = (cdf - expected).abs();
+        if err.is_nan() || err > tol.probability {
             return Err(ConsistencyError::CdfLimit { x, cdf, expected });
         }
     }
@@ -203,7 +209,7 @@ where
         let derivative = (d.cdf(x + h) - d.cdf(x - h)) / (2.0 * h);
         let err = (derivative - d.pdf(x)).abs() / pdf_max.max(f64::MIN_POSITIVE);
         worst = worst.max(err);
-        if err > tol.derivative_rel {
+        if exceeds(err, tol.derivative_rel) {
             return Err(ConsistencyError::DerivativeMismatch {
                 x,
                 derivative,
@@ -228,7 +234,7 @@ fn check_inverse<D: ContinuousCDF<f64, f64>>(
             let cdf = d.cdf(x);
             let err = (cdf - u).abs();
             worst = worst.max(err);
-            if err > tol.probability || !(min..=max).contains(&x) {
+            if exceeds(err, tol.probability) || !(min..=max).contains(&x) {
                 return Err(ConsistencyError::InverseMismatch { u, x, cdf });
             }
         }
@@ -259,7 +265,7 @@ where
         quad_tol * width * width,
     );
     let mean_err = (closed_mean - quad_mean).abs() / width;
-    if !(mean_err <= tol.moment_rel) {
+    if mean_err.is_nan() || mean_err > tol.moment_rel {
         return Err(ConsistencyError::MomentMismatch {
             what: "mean",
             closed: closed_mean,
@@ -267,7 +273,7 @@ where
         });
     }
     let var_err = (closed_var - quad_var).abs() / (width * width);
-    if !(var_err <= tol.moment_rel) {
+    if var_err.is_nan() || var_err > tol.moment_rel {
         return Err(ConsistencyError::MomentMismatch {
             what: "variance",
             closed: closed_var,
@@ -282,55 +288,118 @@ mod tests {
     use super::*;
     use statrs::distribution::Uniform;
 
-    /// A uniform whose closed-form variance is wrong: the checker must catch it.
-    struct WrongVariance(Uniform);
-    impl Continuous<f64, f64> for WrongVariance {
+    /// A distribution on [0, 1] assembled from parts, so each part can be broken on purpose.
+    struct Parts {
+        pdf: fn(f64) -> f64,
+        cdf: fn(f64) -> f64,
+        inv: fn(f64) -> f64,
+        mean: f64,
+        var: f64,
+    }
+    impl Continuous<f64, f64> for Parts {
         fn pdf(&self, x: f64) -> f64 {
-            self.0.pdf(x)
+            if (0.0..=1.0).contains(&x) {
+                (self.pdf)(x)
+            } else {
+                0.0
+            }
         }
         fn ln_pdf(&self, x: f64) -> f64 {
-            self.0.ln_pdf(x)
+            self.pdf(x).ln()
         }
     }
-    impl ContinuousCDF<f64, f64> for WrongVariance {
+    impl ContinuousCDF<f64, f64> for Parts {
         fn cdf(&self, x: f64) -> f64 {
-            self.0.cdf(x)
+            (self.cdf)(x.clamp(0.0, 1.0))
         }
         fn inverse_cdf(&self, p: f64) -> f64 {
-            self.0.inverse_cdf(p)
+            (self.inv)(p)
         }
     }
-    impl statrs::statistics::Min<f64> for WrongVariance {
+    impl statrs::statistics::Min<f64> for Parts {
         fn min(&self) -> f64 {
             0.0
         }
     }
-    impl statrs::statistics::Max<f64> for WrongVariance {
+    impl statrs::statistics::Max<f64> for Parts {
         fn max(&self) -> f64 {
             1.0
         }
     }
-    impl Distribution<f64> for WrongVariance {
+    impl Distribution<f64> for Parts {
         fn mean(&self) -> Option<f64> {
-            Some(0.5)
+            Some(self.mean)
         }
         fn variance(&self) -> Option<f64> {
-            Some(1.0 / 6.0)
+            Some(self.var)
+        }
+    }
+
+    /// p(x) = 2x: F = x², F⁻¹ = √u, mean 2/3, variance 1/18.
+    fn ramp() -> Parts {
+        Parts {
+            pdf: |x| 2.0 * x,
+            cdf: |x| x * x,
+            inv: f64::sqrt,
+            mean: 2.0 / 3.0,
+            var: 1.0 / 18.0,
         }
     }
 
     #[test]
-    fn accepts_statrs_uniform_and_rejects_a_wrong_variance() {
+    fn accepts_correct_distributions() {
         let u = Uniform::new(0.0, 1.0).unwrap();
         check_continuous(&u, &[], &Tolerances::default()).unwrap();
-        let bad = WrongVariance(u);
-        let err = check_continuous(&bad, &[], &Tolerances::default()).unwrap_err();
+        check_continuous(&ramp(), &[], &Tolerances::default()).unwrap();
+    }
+
+    #[test]
+    fn rejects_each_kind_of_inconsistency() {
+        let tol = Tolerances::default();
+        let wrong_var = Parts {
+            var: 1.0 / 12.0,
+            ..ramp()
+        };
         assert!(matches!(
-            err,
-            ConsistencyError::MomentMismatch {
+            check_continuous(&wrong_var, &[], &tol),
+            Err(ConsistencyError::MomentMismatch {
                 what: "variance",
                 ..
-            }
+            })
+        ));
+        let wrong_mean = Parts {
+            mean: 0.5,
+            ..ramp()
+        };
+        assert!(matches!(
+            check_continuous(&wrong_mean, &[], &tol),
+            Err(ConsistencyError::MomentMismatch { what: "mean", .. })
+        ));
+        let wrong_inverse = Parts {
+            inv: |u| u,
+            ..ramp()
+        };
+        assert!(matches!(
+            check_continuous(&wrong_inverse, &[], &tol),
+            Err(ConsistencyError::InverseMismatch { .. })
+        ));
+        // Density of the right total mass but the wrong shape: ∫pdf ≠ cdf inside.
+        let wrong_pdf = Parts {
+            pdf: |x| 6.0 * x * (1.0 - x),
+            ..ramp()
+        };
+        assert!(matches!(
+            check_continuous(&wrong_pdf, &[], &tol),
+            Err(ConsistencyError::IntegralMismatch { .. })
+        ));
+        // Unnormalised density.
+        let heavy = Parts {
+            pdf: |x| 2.2 * x,
+            ..ramp()
+        };
+        assert!(matches!(
+            check_continuous(&heavy, &[], &tol),
+            Err(ConsistencyError::IntegralMismatch { .. })
         ));
     }
 }
