@@ -122,19 +122,25 @@ impl Default for ValidateOptions {
 
 pub use crate::stats::sidak::sidak;
 
+/// Groups that run p-value tests (aperture χ², shutter KS).
+const STATISTICAL_GROUPS: usize = 2;
+
 /// Run the whole suite.
 pub fn run(options: &ValidateOptions) -> Report {
     let mut results = Vec::new();
+    // One family-wise level for the whole suite: each statistical group gets its Šidák share and
+    // splits it again over its own tests.
+    let group_alpha = sidak(options.alpha, STATISTICAL_GROUPS);
     optics::optics(&mut results);
     aperture::aperture(
         &mut results,
-        options.alpha,
+        group_alpha,
         options.seed,
         options.seeds_per_check,
     );
     shutter::shutter(
         &mut results,
-        options.alpha,
+        group_alpha,
         options.seed,
         options.seeds_per_check,
     );
