@@ -1,1 +1,313 @@
-//! (filled in by its own issue)
+//! The thin-lens camera: sensor, lens, aperture, shutter and pose, and the rays it generates.
+//!
+//! # Conventions (tested as a table in `tests/render_camera.rs`)
+//! - World: right-handed, metres. `forward = normalize(look_at − position)`,
+//!   `right = normalize(forward × up)`, `image_up = right × forward`.
+//! - Camera space ("camera_from_world"): `x` = right, `y` = image up, `z` = forward (depth).
+//! - Film coordinates are continuous pixel coordinates `(px, py)`: `px ∈ [0, width)` left to
+//!   right, `py ∈ [0, height)` top to bottom; pixel `(i, j)` covers `[i, i+1) × [j, j+1)`.
+//!   With the default pose (origin, look_at +z, up +y), `right = −x`: world +x is on the image's
+//!   left half, as in Mitsuba 3.
+//! - The sensor is modelled by its upright virtual image in front of the lens at distance `d`
+//!   (`Framing::sensor_distance_m`): film point `(px, py)` sits at camera-space
+//!   `((px/W − ½)·w, (½ − py/H)·h, d)` with `w × h` the sensor size. The chief ray through the
+//!   lens centre passes through it (identical to a pinhole at the lens centre).
+//! - Lens-plane points are `(x, y)` in camera space at `z = 0`, drawn by the aperture's exact
+//!   bijective map (`Aperture::map_uniform`) and scaled by the aperture radius `A/2`.
+//! - A ray from lens point `L` aims at the point `P` where the chief ray meets the focus surface:
+//!   plane `z = S1` (default) or sphere `|P| = S1` (shader shortcut). Weight 1, or `cos⁴θ` with
+//!   `θ` the chief ray's angle to the axis when vignetting is on.
+//! - Time: the shutter's inverse CDF of the time sample; t = 0 without a shutter.
+//!
+//! Derivations: `papers/renderer-conventions.md`.
+
+use crate::optics::ThinLens;
+use crate::sampling::aperture::Aperture;
+use crate::sampling::shutter::Shutter;
+use crate::scene::{CameraDesc, FocusSurface};
+use glam::{DVec2, DVec3, Vec2, Vec3A};
+
+/// A ray in f32 world space: `origin + s·direction` (unit direction), at `time_s`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Ray {
+    /// Origin on the lens, world metres.
+    pub origin: Vec3A,
+    /// Unit direction.
+    pub direction: Vec3A,
+    /// Time, seconds.
+    pub time_s: f32,
+    /// Radiance weight (1, or cos⁴θ with vignetting).
+    pub weight: f32,
+}
+
+/// A ray in f64 world space (for tests and oracles).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RayD {
+    /// Origin on the lens, world metres.
+    pub origin: DVec3,
+    /// Unit direction.
+    pub direction: DVec3,
+    /// Time, seconds.
+    pub time_s: f64,
+    /// Radiance weight.
+    pub weight: f64,
+}
+
+/// A thin-lens camera built from a validated [`CameraDesc`].
+#[derive(Debug, Clone)]
+pub struct Camera {
+    desc: CameraDesc,
+    aperture: Aperture,
+    right: DVec3,
+    up: DVec3,
+    forward: DVec3,
+    sensor_distance_m: f64,
+    /// Metres per pixel on the virtual sensor.
+    pixel_pitch_m: f64,
+    fast: FastCamera,
+}
+
+/// The f32 constants of the hot path.
+#[derive(Debug, Clone, Copy)]
+struct FastCamera {
+    origin: Vec3A,
+    right: Vec3A,
+    up: Vec3A,
+    forward: Vec3A,
+    half_w_px: f32,
+    half_h_px: f32,
+    /// Focus-plane metres per pixel: `pitch · S1 / d`.
+    focus_pitch_m: f32,
+    sensor_pitch_over_d: f32,
+    focus_m: f32,
+    lens_radius_m: f32,
+    sphere: bool,
+    vignetting: bool,
+}
+
+impl Camera {
+    /// Build the camera. The description is already validated, so this cannot fail.
+    #[must_use]
+    pub fn new(desc: &CameraDesc) -> Self {
+        let aperture = desc
+            .aperture
+            .build()
+            .expect("CameraDesc apertures are validated");
+        let forward = (desc.look_at - desc.position).normalize();
+        let right = forward.cross(desc.up).normalize();
+        let up = right.cross(forward);
+        let d = desc.framing.sensor_distance_m(&desc.lens);
+        let pitch = desc.sensor_width_m / f64::from(desc.width_px);
+        let s1 = desc.lens.focus_distance_m();
+        let fast = FastCamera {
+            origin: desc.position.as_vec3().into(),
+            right: right.as_vec3().into(),
+            up: up.as_vec3().into(),
+            forward: forward.as_vec3().into(),
+            half_w_px: 0.5 * desc.width_px as f32,
+            half_h_px: 0.5 * desc.height_px as f32,
+            focus_pitch_m: (pitch * s1 / d) as f32,
+            sensor_pitch_over_d: (pitch / d) as f32,
+            focus_m: s1 as f32,
+            lens_radius_m: desc.lens.aperture_radius_m() as f32,
+            sphere: desc.focus_surface == FocusSurface::Sphere,
+            vignetting: desc.vignetting,
+        };
+        Self {
+            desc: desc.clone(),
+            aperture,
+            right,
+            up,
+            forward,
+            sensor_distance_m: d,
+            pixel_pitch_m: pitch,
+            fast,
+        }
+    }
+
+    /// The description.
+    #[must_use]
+    pub fn desc(&self) -> &CameraDesc {
+        &self.desc
+    }
+    /// The lens.
+    #[must_use]
+    pub fn lens(&self) -> &ThinLens {
+        &self.desc.lens
+    }
+    /// The aperture (unit circumradius).
+    #[must_use]
+    pub fn aperture(&self) -> &Aperture {
+        &self.aperture
+    }
+    /// Image width, px.
+    #[must_use]
+    pub fn width_px(&self) -> u32 {
+        self.desc.width_px
+    }
+    /// Image height, px.
+    #[must_use]
+    pub fn height_px(&self) -> u32 {
+        self.desc.height_px
+    }
+    /// World-space `(right, image_up, forward)` unit vectors.
+    #[must_use]
+    pub fn basis(&self) -> (DVec3, DVec3, DVec3) {
+        (self.right, self.up, self.forward)
+    }
+    /// Lens-to-(virtual) sensor distance `d`, metres (framing-dependent).
+    #[must_use]
+    pub fn sensor_distance_m(&self) -> f64 {
+        self.sensor_distance_m
+    }
+    /// Sensor metres per pixel.
+    #[must_use]
+    pub fn pixel_pitch_m(&self) -> f64 {
+        self.pixel_pitch_m
+    }
+    /// The shutter, if any.
+    #[must_use]
+    pub fn shutter(&self) -> Option<&Shutter> {
+        self.desc.shutter.as_ref()
+    }
+
+    /// Camera-space point of `world`: `(right·p, up·p, forward·p)` with `p = world − position`.
+    #[must_use]
+    pub fn camera_from_world(&self, world: DVec3) -> DVec3 {
+        let p = world - self.desc.position;
+        DVec3::new(p.dot(self.right), p.dot(self.up), p.dot(self.forward))
+    }
+
+    /// World-space direction of a camera-space vector.
+    #[must_use]
+    pub fn world_from_camera_dir(&self, v: DVec3) -> DVec3 {
+        self.right * v.x + self.up * v.y + self.forward * v.z
+    }
+
+    /// Camera-space point on the virtual sensor for film coordinates `(px, py)`.
+    #[must_use]
+    pub fn film_point_camera(&self, film_px: DVec2) -> DVec3 {
+        let w = f64::from(self.desc.width_px);
+        let h = f64::from(self.desc.height_px);
+        DVec3::new(
+            (film_px.x - 0.5 * w) * self.pixel_pitch_m,
+            (0.5 * h - film_px.y) * self.pixel_pitch_m,
+            self.sensor_distance_m,
+        )
+    }
+
+    /// Film coordinates where the chief ray of camera-space point `p` lands (pinhole
+    /// projection through the lens centre); `None` behind the lens.
+    #[must_use]
+    pub fn film_from_camera(&self, p: DVec3) -> Option<DVec2> {
+        if p.z <= 0.0 {
+            return None;
+        }
+        let s = self.sensor_distance_m / p.z / self.pixel_pitch_m;
+        Some(DVec2::new(
+            p.x * s + 0.5 * f64::from(self.desc.width_px),
+            0.5 * f64::from(self.desc.height_px) - p.y * s,
+        ))
+    }
+
+    /// Where the chief ray through film point `film_px` meets the focus surface (camera space).
+    #[must_use]
+    pub fn focus_point_camera(&self, film_px: DVec2) -> DVec3 {
+        let q = self.film_point_camera(film_px);
+        let s1 = self.desc.lens.focus_distance_m();
+        match self.desc.focus_surface {
+            FocusSurface::Plane => q * (s1 / q.z),
+            FocusSurface::Sphere => q.normalize() * s1,
+        }
+    }
+
+    /// Lens-plane point (camera space, metres) for a uniform lens sample in `[0,1)²`.
+    #[must_use]
+    pub fn lens_point_m(&self, lens_u: DVec2) -> DVec2 {
+        self.aperture.map_uniform(lens_u) * self.desc.lens.aperture_radius_m()
+    }
+
+    /// Time, seconds, for a uniform time sample.
+    #[must_use]
+    pub fn time_s(&self, time_u: f64) -> f64 {
+        self.desc
+            .shutter
+            .as_ref()
+            .map_or(0.0, |s| s.inverse_cdf(time_u))
+    }
+
+    /// cos⁴ of the chief ray's angle to the axis at film point `film_px`.
+    #[must_use]
+    pub fn cos4(&self, film_px: DVec2) -> f64 {
+        let q = self.film_point_camera(film_px);
+        (q.z / q.length()).powi(4)
+    }
+
+    /// The exact (f64) thin-lens ray: film point, lens sample and time sample all in `[0,1)`
+    /// units except `film_px` (pixel coordinates).
+    #[must_use]
+    pub fn generate_ray_f64(&self, film_px: DVec2, lens_u: DVec2, time_u: f64) -> RayD {
+        let l = self.lens_point_m(lens_u);
+        let lens_cam = DVec3::new(l.x, l.y, 0.0);
+        let p = self.focus_point_camera(film_px);
+        let dir = self.world_from_camera_dir(p - lens_cam).normalize();
+        let weight = if self.desc.vignetting {
+            self.cos4(film_px)
+        } else {
+            1.0
+        };
+        RayD {
+            origin: self.desc.position + self.world_from_camera_dir(lens_cam),
+            direction: dir,
+            time_s: self.time_s(time_u),
+            weight,
+        }
+    }
+
+    /// The chief ray (through the lens centre) of a film point: the pinhole ray.
+    #[must_use]
+    pub fn chief_ray_f64(&self, film_px: DVec2) -> RayD {
+        let q = self.film_point_camera(film_px);
+        RayD {
+            origin: self.desc.position,
+            direction: self.world_from_camera_dir(q).normalize(),
+            time_s: self.desc.shutter_mid_s(),
+            weight: 1.0,
+        }
+    }
+
+    /// The hot-path f32 ray. `film_px` in pixel coordinates; `lens_u`, `time_u` uniform in
+    /// `[0,1)`. Same geometry as [`Camera::generate_ray_f64`], rounded to f32 after the aperture
+    /// map.
+    #[must_use]
+    #[inline]
+    pub fn generate_ray(&self, film_px: Vec2, lens_u: Vec2, time_u: f32) -> Ray {
+        let c = &self.fast;
+        let l = self.aperture.map_uniform(lens_u.as_dvec2()).as_vec2() * c.lens_radius_m;
+        let x = film_px.x - c.half_w_px;
+        let y = c.half_h_px - film_px.y;
+        let mut p = Vec3A::new(x * c.focus_pitch_m, y * c.focus_pitch_m, c.focus_m);
+        if c.sphere {
+            p = p.normalize() * c.focus_m;
+        }
+        let d_cam = p - Vec3A::new(l.x, l.y, 0.0);
+        let dir = (c.right * d_cam.x + c.up * d_cam.y + c.forward * d_cam.z).normalize();
+        let weight = if c.vignetting {
+            let t = Vec2::new(x, y) * c.sensor_pitch_over_d;
+            let cos2 = 1.0 / (1.0 + t.length_squared());
+            cos2 * cos2
+        } else {
+            1.0
+        };
+        let time_s = match &self.desc.shutter {
+            None => 0.0,
+            Some(s) => s.inverse_cdf(f64::from(time_u)) as f32,
+        };
+        Ray {
+            origin: c.origin + c.right * l.x + c.up * l.y,
+            direction: dir,
+            time_s,
+            weight,
+        }
+    }
+}

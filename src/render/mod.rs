@@ -1,1 +1,331 @@
-//! (filled in by its own issue)
+//! The CPU reference renderer: thin-lens camera rays, analytic and sphere-traced surfaces,
+//! motion blur by time sampling, per-pixel mean and variance.
+//!
+//! Entry point: [`render`]`(scene, options) -> Image`.
+//! - Box pixel filter: every sample of pixel `(i, j)` lands in `[i, i+1) × [j, j+1)` and
+//!   counts only there (Mitsuba's `box` rfilter).
+//! - Estimator: the pixel value is the mean of `spp` samples of `weight · L(ray)`; the variance
+//!   image is the unbiased variance *of that mean*, `s²/spp` with
+//!   `s² = Σ(x − x̄)²/(spp − 1)` (+∞ when `spp = 1`).
+//! - Reproducible: each sample is a pure function of (seed, pixel, sample index, dimension)
+//!   ([`sampler`]); rayon parallelises over tiles, so the image is bitwise identical whatever
+//!   the thread count.
+//! - Auxiliary channels come from the chief ray through the pixel centre at shutter mid-time.
+
+pub mod primitives;
+pub mod sampler;
+pub mod sdf;
+
+use crate::camera::Camera;
+use crate::scene::{SamplerKind, Scene};
+use glam::{DVec2, DVec3, Vec2, Vec3A};
+use primitives::FastScene;
+use rayon::prelude::*;
+use sampler::{PAIR_FILM, PAIR_LENS, PAIR_LIGHT0, PAIR_TIME, PixelSampler};
+use std::io::IsTerminal;
+use std::time::{Duration, Instant};
+
+/// Tile side, px.
+const TILE_PX: u32 = 16;
+
+/// How to render; `None` fields take the scene's `render` settings.
+#[derive(Debug, Clone, Default)]
+pub struct RenderOptions {
+    /// Samples per pixel override (≥ 1).
+    pub spp: Option<u32>,
+    /// Seed override.
+    pub seed: Option<u64>,
+    /// Sampler override.
+    pub sampler: Option<SamplerKind>,
+    /// Worker threads; `None` = rayon's global pool.
+    pub threads: Option<usize>,
+    /// Show an indicatif progress bar on stderr (only if stderr is a terminal and the render is
+    /// expected to take over ~1 s).
+    pub progress: bool,
+}
+
+/// A rendered image: planar f32 channels, row-major, row 0 at the top.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Image {
+    /// Width, px.
+    pub width: u32,
+    /// Height, px.
+    pub height: u32,
+    /// Mean radiance per pixel, linear RGB.
+    pub rgb: Vec<[f32; 3]>,
+    /// Variance of the pixel mean, per channel (+∞ if spp = 1).
+    pub variance: Vec<[f32; 3]>,
+    /// Camera-space axial depth of the chief ray's hit (pixel centre, shutter mid), metres; +∞ on a miss.
+    pub depth_z_m: Vec<f32>,
+    /// Distance along that chief ray, metres; +∞ on a miss.
+    pub distance_m: Vec<f32>,
+    /// Screen motion of the hit point over the whole open shutter, px, +u right; 0 on a miss.
+    pub motion_u_px: Vec<f32>,
+    /// Same, +v down.
+    pub motion_v_px: Vec<f32>,
+    /// Signed CoC at `depth_z_m`, px (+ behind focus); the limit at infinity on a miss.
+    pub coc_px: Vec<f32>,
+    /// What produced it.
+    pub meta: ImageMeta,
+}
+
+/// Render metadata carried into file headers and sidecars.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ImageMeta {
+    /// Samples per pixel.
+    pub spp: u32,
+    /// Seed.
+    pub seed: u64,
+    /// Sampler.
+    pub sampler: SamplerKind,
+    /// Focus distance, metres.
+    pub focus_distance_m: f64,
+    /// f-number.
+    pub f_number: f64,
+    /// Exposure (shutter open) duration, seconds.
+    pub exposure_s: f64,
+    /// Focal length, metres.
+    pub focal_length_m: f64,
+    /// Wall-clock render time, seconds (not part of the image's identity).
+    pub render_time_s: f64,
+}
+
+impl Image {
+    /// Index of pixel `(x, y)`.
+    #[must_use]
+    pub fn index(&self, x: u32, y: u32) -> usize {
+        (y * self.width + x) as usize
+    }
+    /// Camera samples traced.
+    #[must_use]
+    pub fn samples(&self) -> u64 {
+        u64::from(self.width) * u64::from(self.height) * u64::from(self.meta.spp)
+    }
+}
+
+struct PixelOut {
+    mean: [f32; 3],
+    var: [f32; 3],
+}
+
+/// Render one pixel: `spp` samples, mean and variance of the mean.
+#[inline]
+fn render_pixel(
+    cam: &Camera,
+    fs: &FastScene,
+    kind: SamplerKind,
+    seed: u64,
+    spp: u32,
+    x: u32,
+    y: u32,
+) -> PixelOut {
+    let ps = PixelSampler::new(kind, seed, x, y, cam.width_px(), spp);
+    let base = Vec2::new(x as f32, y as f32);
+    let mut sum = [0.0f64; 3];
+    let mut sum2 = [0.0f64; 3];
+    for s in 0..spp {
+        let film = base + ps.pair(s, PAIR_FILM);
+        let lens = ps.pair(s, PAIR_LENS);
+        let time = ps.single(s, PAIR_TIME);
+        let ray = cam.generate_ray(film, lens, time);
+        let l = fs.radiance(ray.origin, ray.direction, ray.time_s, |k| {
+            ps.pair(s, PAIR_LIGHT0 + k)
+        }) * ray.weight;
+        for c in 0..3 {
+            let v = f64::from(l[c]);
+            sum[c] += v;
+            sum2[c] += v * v;
+        }
+    }
+    let n = f64::from(spp);
+    let mut mean = [0.0f32; 3];
+    let mut var = [f32::INFINITY; 3];
+    for c in 0..3 {
+        let m = sum[c] / n;
+        mean[c] = m as f32;
+        if spp > 1 {
+            let s2 = ((sum2[c] - sum[c] * m) / (n - 1.0)).max(0.0);
+            var[c] = (s2 / n) as f32;
+        }
+    }
+    PixelOut { mean, var }
+}
+
+/// Auxiliary values of one pixel from its chief ray at shutter mid.
+struct Aux {
+    z: f32,
+    dist: f32,
+    mu: f32,
+    mv: f32,
+    coc: f32,
+}
+
+fn aux_pixel(cam: &Camera, fs: &FastScene, x: u32, y: u32) -> Aux {
+    let desc = cam.desc();
+    let film = DVec2::new(f64::from(x) + 0.5, f64::from(y) + 0.5);
+    let ray = cam.chief_ray_f64(film);
+    let t_mid = ray.time_s as f32;
+    let o: Vec3A = ray.origin.as_vec3().into();
+    let d: Vec3A = ray.direction.as_vec3().into();
+    let coc_at = |z: f64| {
+        desc.framing
+            .signed_coc_px(&desc.lens, z, desc.sensor_width_m, desc.width_px) as f32
+    };
+    let Some(hit) = fs.intersect(o, d, t_mid, f32::INFINITY) else {
+        return Aux {
+            z: f32::INFINITY,
+            dist: f32::INFINITY,
+            mu: 0.0,
+            mv: 0.0,
+            coc: coc_at(f64::MAX),
+        };
+    };
+    let t = f64::from(hit.t);
+    let p = ray.origin + ray.direction * t;
+    let z = cam.camera_from_world(p).z;
+    let prim = &fs.prims[hit.prim as usize];
+    let (mut mu, mut mv) = (0.0, 0.0);
+    if let Some(sh) = cam.shutter() {
+        let v: DVec3 = prim.velocity.as_dvec3();
+        let p0 = p + v * (sh.open_s() - ray.time_s);
+        let p1 = p + v * (sh.close_s() - ray.time_s);
+        if let (Some(a), Some(b)) = (
+            cam.film_from_camera(cam.camera_from_world(p0)),
+            cam.film_from_camera(cam.camera_from_world(p1)),
+        ) {
+            mu = (b.x - a.x) as f32;
+            mv = (b.y - a.y) as f32;
+        }
+    }
+    Aux {
+        z: z as f32,
+        dist: t as f32,
+        mu,
+        mv,
+        coc: coc_at(z),
+    }
+}
+
+struct TileOut {
+    x0: u32,
+    y0: u32,
+    w: u32,
+    h: u32,
+    px: Vec<PixelOut>,
+    aux: Vec<Aux>,
+}
+
+/// Render `scene` with `options`.
+#[must_use]
+pub fn render(scene: &Scene, options: &RenderOptions) -> Image {
+    match options.threads {
+        Some(n) => {
+            let pool = rayon::ThreadPoolBuilder::new()
+                .num_threads(n.max(1))
+                .build()
+                .expect("a rayon pool of n ≥ 1 threads builds");
+            pool.install(|| render_in_pool(scene, options))
+        }
+        None => render_in_pool(scene, options),
+    }
+}
+
+fn render_in_pool(scene: &Scene, options: &RenderOptions) -> Image {
+    let start = Instant::now();
+    let cam = Camera::new(&scene.camera);
+    let fs = FastScene::new(scene);
+    let spp = options.spp.unwrap_or(scene.render.spp).max(1);
+    let seed = options.seed.unwrap_or(scene.render.seed);
+    let kind = options.sampler.unwrap_or(scene.render.sampler);
+    let (w, h) = (cam.width_px(), cam.height_px());
+    let tiles: Vec<(u32, u32)> = (0..h.div_ceil(TILE_PX))
+        .flat_map(|ty| (0..w.div_ceil(TILE_PX)).map(move |tx| (tx * TILE_PX, ty * TILE_PX)))
+        .collect();
+    let total = u64::from(w) * u64::from(h) * u64::from(spp);
+    let bar = progress_bar(options.progress && total > 20_000_000, tiles.len() as u64);
+    let outs: Vec<TileOut> = tiles
+        .par_iter()
+        .map(|&(x0, y0)| {
+            let tw = TILE_PX.min(w - x0);
+            let th = TILE_PX.min(h - y0);
+            let mut px = Vec::with_capacity((tw * th) as usize);
+            let mut aux = Vec::with_capacity((tw * th) as usize);
+            for y in y0..y0 + th {
+                for x in x0..x0 + tw {
+                    px.push(render_pixel(&cam, &fs, kind, seed, spp, x, y));
+                    aux.push(aux_pixel(&cam, &fs, x, y));
+                }
+            }
+            if let Some(b) = &bar {
+                b.inc(1);
+            }
+            TileOut {
+                x0,
+                y0,
+                w: tw,
+                h: th,
+                px,
+                aux,
+            }
+        })
+        .collect();
+    if let Some(b) = bar {
+        b.finish_and_clear();
+    }
+    let n = (w * h) as usize;
+    let mut img = Image {
+        width: w,
+        height: h,
+        rgb: vec![[0.0; 3]; n],
+        variance: vec![[0.0; 3]; n],
+        depth_z_m: vec![0.0; n],
+        distance_m: vec![0.0; n],
+        motion_u_px: vec![0.0; n],
+        motion_v_px: vec![0.0; n],
+        coc_px: vec![0.0; n],
+        meta: ImageMeta {
+            spp,
+            seed,
+            sampler: kind,
+            focus_distance_m: scene.camera.lens.focus_distance_m(),
+            f_number: scene.camera.lens.f_number(),
+            exposure_s: scene.camera.exposure_s(),
+            focal_length_m: scene.camera.lens.focal_length_m(),
+            render_time_s: 0.0,
+        },
+    };
+    for t in outs {
+        for j in 0..t.h {
+            for i in 0..t.w {
+                let k = (j * t.w + i) as usize;
+                let idx = img.index(t.x0 + i, t.y0 + j);
+                img.rgb[idx] = t.px[k].mean;
+                img.variance[idx] = t.px[k].var;
+                let a = &t.aux[k];
+                img.depth_z_m[idx] = a.z;
+                img.distance_m[idx] = a.dist;
+                img.motion_u_px[idx] = a.mu;
+                img.motion_v_px[idx] = a.mv;
+                img.coc_px[idx] = a.coc;
+            }
+        }
+    }
+    img.meta.render_time_s = start.elapsed().as_secs_f64();
+    img
+}
+
+fn progress_bar(wanted: bool, tiles: u64) -> Option<indicatif::ProgressBar> {
+    if !wanted || !std::io::stderr().is_terminal() {
+        return None;
+    }
+    let bar = indicatif::ProgressBar::with_draw_target(
+        Some(tiles),
+        indicatif::ProgressDrawTarget::stderr(),
+    );
+    bar.set_style(
+        indicatif::ProgressStyle::with_template("{bar:40} {pos}/{len} tiles {elapsed} (eta {eta})")
+            .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
+    );
+    bar.enable_steady_tick(Duration::from_millis(200));
+    Some(bar)
+}

@@ -33,6 +33,9 @@ pub use spec::{
 pub use validate::{MAX_BLADES, MAX_RESOLUTION_PX, MAX_SPP};
 
 use crate::optics::ThinLens;
+use crate::sampling::aperture::{
+    Aperture, ApertureError, ApertureSpec as SamplingApertureSpec, ShapeSpec,
+};
 use crate::sampling::shutter::Shutter;
 use glam::DVec3;
 use std::path::Path;
@@ -91,6 +94,23 @@ pub enum ApertureDesc {
         /// Squeeze, > 0.
         squeeze: f64,
     },
+}
+
+impl ApertureDesc {
+    /// The sampling-side aperture (`crate::sampling::aperture::Aperture`), unit circumradius.
+    pub fn build(&self) -> Result<Aperture, ApertureError> {
+        match *self {
+            ApertureDesc::Circle { squeeze } => Aperture::new(&SamplingApertureSpec {
+                shape: ShapeSpec::Circle,
+                squeeze,
+            }),
+            ApertureDesc::Polygon {
+                blades,
+                rotation_rad,
+                squeeze,
+            } => Aperture::regular_polygon(blades, rotation_rad.to_degrees(), squeeze),
+        }
+    }
 }
 
 /// The validated camera (SI units).

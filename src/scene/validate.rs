@@ -148,6 +148,14 @@ fn camera(c: &CameraSpec) -> R<CameraDesc> {
 }
 
 fn aperture(a: &ApertureSpec) -> R<ApertureDesc> {
+    let desc = aperture_desc(a)?;
+    // The sampling module owns the remaining limits (e.g. the squeeze range).
+    desc.build()
+        .or_else(|e| err("camera.aperture", e.to_string()))?;
+    Ok(desc)
+}
+
+fn aperture_desc(a: &ApertureSpec) -> R<ApertureDesc> {
     Ok(match *a {
         ApertureSpec::Circle { squeeze } => ApertureDesc::Circle {
             squeeze: positive("camera.aperture.squeeze", squeeze)?,

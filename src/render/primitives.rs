@@ -1,0 +1,588 @@
+//! The f32 scene the hot path traces: a flat list of primitives with analytic intersection.
+//!
+//! Conventions: every surface is one-sided for shading (front = the side its normal faces);
+//! a hit from behind is black but still occludes. Moving objects are intersected by moving the
+//! ray instead: `o − velocity·t` against the shape at t = 0. Hits closer than `T_MIN_M` are
+//! ignored (self-intersection guard for shadow rays).
+
+use super::sdf::{SDF_NORMAL_STEP_M, SdfNode, sphere_trace};
+use crate::scene::{Light, Object, Scene, Shape, Texture};
+use glam::{Vec2, Vec3A};
+
+/// Smallest accepted hit distance, metres.
+pub const T_MIN_M: f32 = 1e-4;
+
+/// An f32 texture.
+#[derive(Debug, Clone, Copy)]
+pub enum Tex {
+    /// Constant.
+    Constant(Vec3A),
+    /// Checkerboard with `1/size_m`.
+    Checker {
+        /// Even cells.
+        c0: Vec3A,
+        /// Odd cells.
+        c1: Vec3A,
+        /// Cells per metre.
+        inv_size: f32,
+    },
+}
+
+impl Tex {
+    fn from_scene(t: &Texture) -> Self {
+        match *t {
+            Texture::Constant(c) => Tex::Constant(c.as_vec3().into()),
+            Texture::Checkerboard {
+                color0,
+                color1,
+                size_m,
+            } => Tex::Checker {
+                c0: color0.as_vec3().into(),
+                c1: color1.as_vec3().into(),
+                inv_size: (1.0 / size_m) as f32,
+            },
+        }
+    }
+
+    /// Value at surface coordinates `st` (metres from the centre).
+    #[inline]
+    #[must_use]
+    pub fn eval(&self, st: Vec2) -> Vec3A {
+        match *self {
+            Tex::Constant(c) => c,
+            Tex::Checker { c0, c1, inv_size } => {
+                let i = (st.x * inv_size).floor() as i64;
+                let j = (st.y * inv_size).floor() as i64;
+                if (i + j).rem_euclid(2) == 0 { c0 } else { c1 }
+            }
+        }
+    }
+
+    fn is_black(&self) -> bool {
+        match *self {
+            Tex::Constant(c) => c == Vec3A::ZERO,
+            Tex::Checker { c0, c1, .. } => c0 == Vec3A::ZERO && c1 == Vec3A::ZERO,
+        }
+    }
+}
+
+/// Geometry at t = 0.
+#[derive(Debug, Clone)]
+pub enum Geom {
+    /// Sphere.
+    Sphere {
+        /// Centre.
+        c: Vec3A,
+        /// Radius².
+        r2: f32,
+    },
+    /// Parallelogram `c ± u ± v`.
+    Rect {
+        /// Centre.
+        c: Vec3A,
+        /// Unit normal.
+        n: Vec3A,
+        /// Dual of u: `a = p·du` gives the u-coordinate in [−1, 1].
+        du: Vec3A,
+        /// Dual of v.
+        dv: Vec3A,
+        /// u/|u| (texture axis).
+        uh: Vec3A,
+        /// v/|v|.
+        vh: Vec3A,
+    },
+    /// Disk.
+    Disk {
+        /// Centre.
+        c: Vec3A,
+        /// Unit normal.
+        n: Vec3A,
+        /// Radius².
+        r2: f32,
+        /// Texture axes.
+        b1: Vec3A,
+        /// Texture axes.
+        b2: Vec3A,
+    },
+    /// Infinite plane.
+    Plane {
+        /// Point.
+        c: Vec3A,
+        /// Unit normal.
+        n: Vec3A,
+        /// Texture axes.
+        b1: Vec3A,
+        /// Texture axes.
+        b2: Vec3A,
+    },
+    /// Axis-aligned box.
+    Box {
+        /// Centre.
+        c: Vec3A,
+        /// Half-extents.
+        h: Vec3A,
+    },
+    /// SDF with bounding sphere.
+    Sdf {
+        /// The field.
+        node: Box<SdfNode>,
+        /// Bounding-sphere centre.
+        bc: Vec3A,
+        /// Bounding-sphere radius².
+        br2: f32,
+    },
+}
+
+/// A primitive: geometry, material, motion.
+#[derive(Debug, Clone)]
+pub struct Prim {
+    /// Geometry.
+    pub geom: Geom,
+    /// Emission (front side).
+    pub emission: Tex,
+    /// Albedo, if lit.
+    pub albedo: Option<Tex>,
+    /// Velocity, m/s.
+    pub velocity: Vec3A,
+    /// Whether the velocity is non-zero.
+    pub moving: bool,
+}
+
+/// A hit: distance, primitive, and whether the front face was hit.
+#[derive(Debug, Clone, Copy)]
+pub struct Hit {
+    /// Ray distance, metres.
+    pub t: f32,
+    /// Index into [`FastScene::prims`].
+    pub prim: u32,
+}
+
+/// An f32 light.
+#[derive(Debug, Clone, Copy)]
+pub enum FastLight {
+    /// Point light.
+    Point {
+        /// Position.
+        p: Vec3A,
+        /// Intensity, W/sr.
+        i: Vec3A,
+    },
+    /// Directional light (`w` = unit direction toward the light).
+    Directional {
+        /// Toward the light.
+        w: Vec3A,
+        /// Irradiance.
+        e: Vec3A,
+    },
+    /// Rectangle light.
+    Rect {
+        /// Centre.
+        c: Vec3A,
+        /// Half-extent.
+        u: Vec3A,
+        /// Half-extent.
+        v: Vec3A,
+        /// Unit normal.
+        n: Vec3A,
+        /// Area `4|u × v|`.
+        area: f32,
+        /// Radiance.
+        l: Vec3A,
+    },
+}
+
+/// The compiled scene.
+#[derive(Debug, Clone)]
+pub struct FastScene {
+    /// Primitives (objects, then rectangle lights as emitters).
+    pub prims: Vec<Prim>,
+    /// Lights.
+    pub lights: Vec<FastLight>,
+    /// Number of rectangle lights (each takes a sample pair).
+    pub area_lights: u32,
+    /// Background radiance.
+    pub background: Vec3A,
+    /// Whether any primitive has an albedo (skip lighting otherwise).
+    pub any_albedo: bool,
+}
+
+fn v3(d: glam::DVec3) -> Vec3A {
+    d.as_vec3().into()
+}
+
+/// An orthonormal pair perpendicular to unit `n`: `b1 = normalize(n × e)` with `e` the world
+/// axis least aligned with `n`, `b2 = n × b1`.
+#[must_use]
+pub fn tangent_basis(n: Vec3A) -> (Vec3A, Vec3A) {
+    let a = n.abs();
+    let e = if a.x <= a.y && a.x <= a.z {
+        Vec3A::X
+    } else if a.y <= a.z {
+        Vec3A::Y
+    } else {
+        Vec3A::Z
+    };
+    let b1 = n.cross(e).normalize();
+    (b1, n.cross(b1))
+}
+
+fn rect_geom(c: Vec3A, u: Vec3A, v: Vec3A) -> Geom {
+    let n = u.cross(v).normalize();
+    let du = v.cross(n) / u.dot(v.cross(n));
+    let dv = n.cross(u) / v.dot(n.cross(u));
+    Geom::Rect {
+        c,
+        n,
+        du,
+        dv,
+        uh: u.normalize(),
+        vh: v.normalize(),
+    }
+}
+
+impl Prim {
+    fn from_object(o: &Object) -> Self {
+        let geom = match &o.shape {
+            Shape::Sphere { center, radius } => Geom::Sphere {
+                c: v3(*center),
+                r2: (radius * radius) as f32,
+            },
+            Shape::Rectangle { center, u, v } => rect_geom(v3(*center), v3(*u), v3(*v)),
+            Shape::Disk {
+                center,
+                normal,
+                radius,
+            } => {
+                let n = v3(*normal).normalize();
+                let (b1, b2) = tangent_basis(n);
+                Geom::Disk {
+                    c: v3(*center),
+                    n,
+                    r2: (radius * radius) as f32,
+                    b1,
+                    b2,
+                }
+            }
+            Shape::Plane { point, normal } => {
+                let n = v3(*normal).normalize();
+                let (b1, b2) = tangent_basis(n);
+                Geom::Plane {
+                    c: v3(*point),
+                    n,
+                    b1,
+                    b2,
+                }
+            }
+            Shape::Box {
+                center,
+                half_extents,
+            } => Geom::Box {
+                c: v3(*center),
+                h: v3(*half_extents),
+            },
+            Shape::Sdf(s) => {
+                let node = SdfNode::from_scene(s);
+                let (bc, br) = node.bounding_sphere();
+                Geom::Sdf {
+                    node: Box::new(node),
+                    bc,
+                    br2: br * br,
+                }
+            }
+        };
+        let velocity = v3(o.velocity_m_per_s);
+        Prim {
+            geom,
+            emission: Tex::from_scene(&o.emission),
+            albedo: o.albedo.as_ref().map(Tex::from_scene),
+            velocity,
+            moving: velocity != Vec3A::ZERO,
+        }
+    }
+
+    /// Ray origin in this primitive's t = 0 frame.
+    #[inline]
+    fn local_origin(&self, o: Vec3A, time_s: f32) -> Vec3A {
+        if self.moving {
+            o - self.velocity * time_s
+        } else {
+            o
+        }
+    }
+
+    /// Nearest hit distance in `(T_MIN_M, t_max)`, front or back.
+    #[inline]
+    pub fn intersect(&self, o: Vec3A, d: Vec3A, time_s: f32, t_max: f32) -> Option<f32> {
+        let o = self.local_origin(o, time_s);
+        let t = match &self.geom {
+            Geom::Sphere { c, r2 } => {
+                let oc = *c - o;
+                let b = oc.dot(d);
+                // r² − |oc − b·d|² is better conditioned than b² − (|oc|² − r²).
+                let perp = oc - d * b;
+                let disc = r2 - perp.length_squared();
+                if disc < 0.0 {
+                    return None;
+                }
+                let q = disc.sqrt();
+                let t0 = b - q;
+                if t0 > T_MIN_M { t0 } else { b + q }
+            }
+            Geom::Rect { c, n, du, dv, .. } => {
+                let t = plane_t(*c, *n, o, d)?;
+                let p = o + d * t - *c;
+                if p.dot(*du).abs() > 1.0 || p.dot(*dv).abs() > 1.0 {
+                    return None;
+                }
+                t
+            }
+            Geom::Disk { c, n, r2, .. } => {
+                let t = plane_t(*c, *n, o, d)?;
+                if (o + d * t - *c).length_squared() > *r2 {
+                    return None;
+                }
+                t
+            }
+            Geom::Plane { c, n, .. } => plane_t(*c, *n, o, d)?,
+            Geom::Box { c, h } => {
+                let inv = d.recip();
+                let t0 = (*c - *h - o) * inv;
+                let t1 = (*c + *h - o) * inv;
+                let near = t0.min(t1).max_element();
+                let far = t0.max(t1).min_element();
+                if near > far || far <= T_MIN_M {
+                    return None;
+                }
+                if near > T_MIN_M { near } else { far }
+            }
+            Geom::Sdf { node, bc, br2 } => {
+                let oc = *bc - o;
+                let b = oc.dot(d);
+                let disc = br2 - (oc - d * b).length_squared();
+                if disc < 0.0 {
+                    return None;
+                }
+                let q = disc.sqrt();
+                let t_far = (b + q).min(t_max);
+                sphere_trace(node, o, d, (b - q).max(T_MIN_M), t_far)?
+            }
+        };
+        (t > T_MIN_M && t < t_max).then_some(t)
+    }
+
+    /// Unit geometric normal and texture coordinates at the hit `o + t·d` (moved frame).
+    #[inline]
+    pub fn surface(&self, o: Vec3A, d: Vec3A, time_s: f32, t: f32) -> (Vec3A, Vec2) {
+        let p = self.local_origin(o, time_s) + d * t;
+        match &self.geom {
+            Geom::Sphere { c, .. } => {
+                let q = p - *c;
+                (q.normalize(), Vec2::new(q.x, q.z))
+            }
+            Geom::Rect { c, n, uh, vh, .. } => {
+                let q = p - *c;
+                (*n, Vec2::new(q.dot(*uh), q.dot(*vh)))
+            }
+            Geom::Disk { c, n, b1, b2, .. } | Geom::Plane { c, n, b1, b2 } => {
+                let q = p - *c;
+                (*n, Vec2::new(q.dot(*b1), q.dot(*b2)))
+            }
+            Geom::Box { c, h } => {
+                let q = (p - *c) / *h;
+                let a = q.abs();
+                let n = if a.x >= a.y && a.x >= a.z {
+                    Vec3A::new(q.x.signum(), 0.0, 0.0)
+                } else if a.y >= a.z {
+                    Vec3A::new(0.0, q.y.signum(), 0.0)
+                } else {
+                    Vec3A::new(0.0, 0.0, q.z.signum())
+                };
+                let q = p - *c;
+                (n, Vec2::new(q.x, q.z))
+            }
+            Geom::Sdf { node, bc, .. } => {
+                let n = node.normal(p, SDF_NORMAL_STEP_M * t.max(1.0));
+                let q = p - *bc;
+                (n, Vec2::new(q.x, q.z))
+            }
+        }
+    }
+}
+
+#[inline]
+fn plane_t(c: Vec3A, n: Vec3A, o: Vec3A, d: Vec3A) -> Option<f32> {
+    let denom = d.dot(n);
+    if denom == 0.0 {
+        return None;
+    }
+    Some((c - o).dot(n) / denom)
+}
+
+impl FastScene {
+    /// Compile a validated scene.
+    #[must_use]
+    pub fn new(scene: &Scene) -> Self {
+        let mut prims: Vec<Prim> = scene.objects.iter().map(Prim::from_object).collect();
+        let mut lights = Vec::new();
+        let mut area_lights = 0;
+        for l in &scene.lights {
+            match *l {
+                Light::Point {
+                    position,
+                    intensity,
+                } => lights.push(FastLight::Point {
+                    p: v3(position),
+                    i: v3(intensity),
+                }),
+                Light::Directional {
+                    direction,
+                    irradiance,
+                } => lights.push(FastLight::Directional {
+                    w: -v3(direction).normalize(),
+                    e: v3(irradiance),
+                }),
+                Light::Rectangle {
+                    center,
+                    u,
+                    v,
+                    radiance,
+                } => {
+                    let (c, u, v, l) = (v3(center), v3(u), v3(v), v3(radiance));
+                    area_lights += 1;
+                    lights.push(FastLight::Rect {
+                        c,
+                        u,
+                        v,
+                        n: u.cross(v).normalize(),
+                        area: 4.0 * u.cross(v).length(),
+                        l,
+                    });
+                    // Visible to camera rays as an emitter.
+                    prims.push(Prim {
+                        geom: rect_geom(c, u, v),
+                        emission: Tex::Constant(l),
+                        albedo: None,
+                        velocity: Vec3A::ZERO,
+                        moving: false,
+                    });
+                }
+            }
+        }
+        let any_albedo = prims
+            .iter()
+            .any(|p| p.albedo.is_some_and(|a| !a.is_black()));
+        Self {
+            prims,
+            lights,
+            area_lights,
+            background: v3(scene.background),
+            any_albedo,
+        }
+    }
+
+    /// The nearest hit along the ray within `(T_MIN_M, t_max)`.
+    #[inline]
+    #[must_use]
+    pub fn intersect(&self, o: Vec3A, d: Vec3A, time_s: f32, t_max: f32) -> Option<Hit> {
+        let mut best: Option<Hit> = None;
+        let mut t_best = t_max;
+        for (i, p) in self.prims.iter().enumerate() {
+            if let Some(t) = p.intersect(o, d, time_s, t_best) {
+                t_best = t;
+                best = Some(Hit { t, prim: i as u32 });
+            }
+        }
+        best
+    }
+
+    /// Whether anything blocks the segment `o + s·d`, `s ∈ (T_MIN_M, t_max)`.
+    #[inline]
+    #[must_use]
+    pub fn occluded(&self, o: Vec3A, d: Vec3A, time_s: f32, t_max: f32) -> bool {
+        self.prims
+            .iter()
+            .any(|p| p.intersect(o, d, time_s, t_max).is_some())
+    }
+
+    /// Radiance along a ray: emission of the first hit's front face plus its direct lighting;
+    /// `light_u(k)` gives the k-th area light's uniform pair.
+    #[inline]
+    pub fn radiance(
+        &self,
+        o: Vec3A,
+        d: Vec3A,
+        time_s: f32,
+        light_u: impl Fn(u32) -> Vec2,
+    ) -> Vec3A {
+        let Some(hit) = self.intersect(o, d, time_s, f32::INFINITY) else {
+            return self.background;
+        };
+        let prim = &self.prims[hit.prim as usize];
+        let (n, st) = prim.surface(o, d, time_s, hit.t);
+        if d.dot(n) >= 0.0 {
+            return Vec3A::ZERO; // back face: black
+        }
+        let mut l = prim.emission.eval(st);
+        if let Some(albedo) = &prim.albedo
+            && self.any_albedo
+        {
+            let x = o + d * hit.t;
+            let x = x + n * (T_MIN_M * x.abs().max_element().max(1.0));
+            let e = self.irradiance(x, n, time_s, &light_u);
+            l += albedo.eval(st) * e * std::f32::consts::FRAC_1_PI;
+        }
+        l
+    }
+
+    /// Irradiance at `x` with normal `n` from all lights (one sample per area light).
+    fn irradiance(&self, x: Vec3A, n: Vec3A, time_s: f32, light_u: &impl Fn(u32) -> Vec2) -> Vec3A {
+        let mut e = Vec3A::ZERO;
+        let mut k = 0;
+        for light in &self.lights {
+            match *light {
+                FastLight::Point { p, i } => {
+                    let to = p - x;
+                    let d2 = to.length_squared();
+                    let dist = d2.sqrt();
+                    let w = to / dist;
+                    let cos = n.dot(w);
+                    if cos > 0.0 && !self.occluded(x, w, time_s, dist) {
+                        e += i * (cos / d2);
+                    }
+                }
+                FastLight::Directional { w, e: irr } => {
+                    let cos = n.dot(w);
+                    if cos > 0.0 && !self.occluded(x, w, time_s, f32::INFINITY) {
+                        e += irr * cos;
+                    }
+                }
+                FastLight::Rect {
+                    c,
+                    u,
+                    v,
+                    n: nl,
+                    area,
+                    l,
+                } => {
+                    let s = light_u(k) * 2.0 - Vec2::ONE;
+                    k += 1;
+                    let y = c + u * s.x + v * s.y;
+                    let to = y - x;
+                    let d2 = to.length_squared();
+                    let dist = d2.sqrt();
+                    let w = to / dist;
+                    let cos_x = n.dot(w);
+                    let cos_y = -nl.dot(w);
+                    // Shadow test stops just short of the light's own surface.
+                    if cos_x > 0.0
+                        && cos_y > 0.0
+                        && !self.occluded(x, w, time_s, dist * (1.0 - 1e-4))
+                    {
+                        e += l * (cos_x * cos_y * area / d2);
+                    }
+                }
+            }
+        }
+        e
+    }
+}
