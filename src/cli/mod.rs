@@ -2,6 +2,8 @@
 //! and its allowed range on bad input, and exits 2; checks exit 0 on pass and 1 on fail.
 
 mod coc;
+pub mod render;
+pub mod scene;
 
 use clap::{Parser, Subcommand};
 
@@ -45,6 +47,10 @@ pub struct Cli {
 enum Command {
     /// Circle of confusion, hyperfocal distance and depth-of-field limits of a thin lens.
     Coc(coc::CocArgs),
+    /// Render a scene (or the built-in demo) to EXR, PNG preview and JSON sidecar.
+    Render(render::RenderArgs),
+    /// Print an example scene file or validate one.
+    Scene(scene::SceneArgs),
 }
 
 /// Entry point for the binary; returns the process exit code.
@@ -63,6 +69,8 @@ pub fn main() -> i32 {
     };
     let result = match cli.command {
         Command::Coc(args) => coc::run(&args),
+        Command::Render(args) => render::run(&args),
+        Command::Scene(args) => scene::run(&args),
     };
     match result {
         Ok(code) => code,

@@ -1,1 +1,56 @@
-//! (filled in by its own issue)
+//! Output and input of images: OpenEXR (f32, lossless), sRGB PNG previews, JSON sidecars, all
+//! written atomically (temp file in the same directory, then rename).
+//!
+//! - [`write_exr`] / [`read_exr`]: camsim's channel set (below) and any other renderer's EXR
+//!   (Mitsuba `hdrfilm` float32 RGB, pbrt, Cycles), read as f32 planes by channel name.
+//! - [`write_png_preview`]: 8-bit sRGB (IEC 61966-2-1 transfer), so linear 0.5 → 188.
+//! - [`write_sidecar`]: scene hash, seed, spp, sampler, crate version, git revision.
+//! - [`write_atomic`]: the temp-then-rename primitive everything above uses.
+//!
+//! # EXR channels written by camsim
+//! | channel | meaning |
+//! |---|---|
+//! | `R`, `G`, `B` | mean radiance of the pixel (box filter), linear Rec. 709 |
+//! | `R.var`, `G.var`, `B.var` | variance of that mean (`s²/spp`, unbiased `s²`; +inf if spp = 1) |
+//! | `Z` | camera-space axial depth (along the optical axis) of the chief ray's first hit through the pixel centre at shutter mid-time, metres; +inf on a miss |
+//! | `distance.T` | distance along that chief ray, metres; +inf on a miss |
+//! | `forward.u`, `forward.v` | screen motion of that hit point over the whole open shutter, px; +u right, +v down; 0 on a miss or without shutter |
+//! | `coc.px` | signed circle-of-confusion diameter at `Z`, px, + behind focus; the limit at infinity on a miss |
+//!
+//! Header: `focus` (m), `aperture` (f-number), `expTime` (s), `software` ("camsim x.y.z"), and
+//! text attributes `camsim/<channel>` stating each channel's convention, plus `camsim/seed`,
+//! `camsim/spp`, `camsim/sampler`.
+
+mod atomic;
+mod exr_io;
+mod png_io;
+mod sidecar;
+
+pub use atomic::write_atomic;
+pub use exr_io::{CHANNEL_CONVENTIONS, ExrImage, read_exr, write_exr};
+pub use png_io::{linear_to_srgb8, srgb_transfer, write_png_preview};
+pub use sidecar::{Sidecar, git_revision, scene_sha256, write_sidecar};
+
+use thiserror::Error;
+
+/// Why an image file could not be written or read.
+#[derive(Debug, Error)]
+pub enum IoError {
+    /// The OS refused.
+    #[error("{path}: {source}")]
+    Io {
+        /// The file.
+        path: String,
+        /// The OS error.
+        #[source]
+        source: std::io::Error,
+    },
+    /// The file's format is wrong or unsupported.
+    #[error("{path}: {message}")]
+    Format {
+        /// The file.
+        path: String,
+        /// What is wrong.
+        message: String,
+    },
+}

@@ -1,0 +1,135 @@
+//! `camsim render`: render a scene file (or the built-in demo) to EXR + PNG + JSON sidecar.
+
+use super::CliError;
+use crate::io::{Sidecar, write_exr, write_png_preview, write_sidecar};
+use crate::render::{RenderOptions, render};
+use crate::scene::{MAX_SPP, SamplerKind, SceneFile};
+use clap::{Args, ValueEnum};
+use std::path::{Path, PathBuf};
+
+/// The built-in demo: pentagonal bokeh in front of and behind focus (point-reflected), an
+/// in-focus checkerboard, a disk moving during the shutter.
+pub const DEMO_SCENE_JSON: &str = include_str!("../../data/scenes/demo.json");
+
+/// Sampler names for `--sampler`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum SamplerArg {
+    /// Independent uniform samples.
+    Independent,
+    /// Jittered strata.
+    Stratified,
+    /// Owen-scrambled Sobol.
+    Sobol,
+}
+
+impl From<SamplerArg> for SamplerKind {
+    fn from(s: SamplerArg) -> Self {
+        match s {
+            SamplerArg::Independent => SamplerKind::Independent,
+            SamplerArg::Stratified => SamplerKind::Stratified,
+            SamplerArg::Sobol => SamplerKind::Sobol,
+        }
+    }
+}
+
+/// Render a scene to PATH (EXR), PATH with `.png` (sRGB preview) and `.json` (sidecar).
+#[derive(Debug, Args)]
+pub struct RenderArgs {
+    /// Scene file (JSON); without it, the built-in demo scene.
+    scene: Option<PathBuf>,
+    /// Output EXR path; the PNG preview and JSON sidecar go beside it. Default `render.exr`.
+    #[arg(long, default_value = "render.exr")]
+    out: PathBuf,
+    /// Samples per pixel, 1..=1048576; default: the scene's `render.spp`.
+    #[arg(long)]
+    spp: Option<u32>,
+    /// Seed (any u64); default: the scene's `render.seed`.
+    #[arg(long)]
+    seed: Option<u64>,
+    /// Worker threads, 1..=1024; default: all cores.
+    #[arg(long)]
+    threads: Option<usize>,
+    /// Sampler; default: the scene's `render.sampler`.
+    #[arg(long, value_enum)]
+    sampler: Option<SamplerArg>,
+    /// No progress bar.
+    #[arg(long)]
+    quiet: bool,
+    /// Print camera samples per second to stdout.
+    #[arg(long)]
+    stats: bool,
+}
+
+fn load_scene(path: Option<&Path>) -> Result<SceneFile, CliError> {
+    let text = match path {
+        None => DEMO_SCENE_JSON.to_owned(),
+        Some(p) => std::fs::read_to_string(p)
+            .map_err(|e| CliError::BadInput(format!("SCENE {}: {e}", p.display())))?,
+    };
+    let name = path.map_or("demo scene".to_owned(), |p| p.display().to_string());
+    SceneFile::from_json_str(&text).map_err(|e| CliError::BadInput(format!("{name}: {e}")))
+}
+
+/// Run `camsim render`.
+pub fn run(args: &RenderArgs) -> Result<i32, CliError> {
+    if let Some(n) = args.spp
+        && !(1..=MAX_SPP).contains(&n)
+    {
+        return Err(CliError::BadInput(format!(
+            "--spp must be an integer in [1, {MAX_SPP}], got {n}"
+        )));
+    }
+    if let Some(t) = args.threads
+        && !(1..=1024).contains(&t)
+    {
+        return Err(CliError::BadInput(format!(
+            "--threads must be an integer in [1, 1024], got {t}"
+        )));
+    }
+    let ext = args.out.extension().and_then(|e| e.to_str());
+    if ext != Some("exr") {
+        return Err(CliError::BadInput(format!(
+            "--out must name a .exr file, got {}",
+            args.out.display()
+        )));
+    }
+    let file = load_scene(args.scene.as_deref())?;
+    let scene = file.validate().map_err(|e| {
+        let name = args
+            .scene
+            .as_ref()
+            .map_or("demo scene".to_owned(), |p| p.display().to_string());
+        CliError::BadInput(format!("{name}: {e}"))
+    })?;
+    let options = RenderOptions {
+        spp: args.spp,
+        seed: args.seed,
+        sampler: args.sampler.map(SamplerKind::from),
+        threads: args.threads,
+        progress: !args.quiet,
+    };
+    let image = render(&scene, &options);
+    let runtime = |e: crate::io::IoError| CliError::Runtime(e.to_string());
+    write_exr(&args.out, &image).map_err(runtime)?;
+    write_png_preview(&args.out.with_extension("png"), &image).map_err(runtime)?;
+    write_sidecar(
+        &args.out.with_extension("json"),
+        &Sidecar::new(&file, &image),
+    )
+    .map_err(runtime)?;
+    if args.stats {
+        let t = image.meta.render_time_s;
+        println!(
+            "{} x {} px, {} spp, sampler {}, threads {}: {} camera samples in {:.3} s = {:.2} M samples/s",
+            image.width,
+            image.height,
+            image.meta.spp,
+            image.meta.sampler.name(),
+            args.threads.unwrap_or_else(rayon::current_num_threads),
+            image.samples(),
+            t,
+            image.samples() as f64 / t / 1e6
+        );
+    }
+    Ok(super::EXIT_OK)
+}

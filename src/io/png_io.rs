@@ -1,0 +1,68 @@
+//! 8-bit sRGB PNG previews.
+
+use super::IoError;
+use super::atomic::write_atomic;
+use crate::render::Image;
+use std::path::Path;
+
+/// The sRGB transfer function (IEC 61966-2-1): linear `x ∈ [0,1]` → encoded value in `[0,1]`:
+/// `12.92·x` for `x ≤ 0.0031308`, else `1.055·x^(1/2.4) − 0.055`.
+#[must_use]
+pub fn srgb_transfer(x: f64) -> f64 {
+    if x <= 0.003_130_8 {
+        12.92 * x
+    } else {
+        1.055 * x.powf(1.0 / 2.4) - 0.055
+    }
+}
+
+/// Linear value → 8-bit sRGB code, clamped to `[0, 1]` first (NaN → 0), rounded to nearest.
+#[must_use]
+pub fn linear_to_srgb8(x: f32) -> u8 {
+    let x = if x.is_nan() {
+        0.0
+    } else {
+        f64::from(x).clamp(0.0, 1.0)
+    };
+    (srgb_transfer(x) * 255.0).round() as u8
+}
+
+/// Write the RGB mean as an 8-bit sRGB PNG (no exposure change, values clipped to `[0, 1]`).
+pub fn write_png_preview(path: &Path, image: &Image) -> Result<(), IoError> {
+    let mut data = Vec::with_capacity(image.rgb.len() * 3);
+    for p in &image.rgb {
+        data.extend(p.iter().map(|&c| linear_to_srgb8(c)));
+    }
+    let fmt = |e: png::EncodingError| IoError::Format {
+        path: path.display().to_string(),
+        message: e.to_string(),
+    };
+    write_atomic(path, |w| {
+        let mut enc = png::Encoder::new(w, image.width, image.height);
+        enc.set_color(png::ColorType::Rgb);
+        enc.set_depth(png::BitDepth::Eight);
+        enc.set_source_srgb(png::SrgbRenderingIntent::Perceptual);
+        let mut writer = enc.write_header().map_err(fmt)?;
+        writer.write_image_data(&data).map_err(fmt)?;
+        writer.finish().map_err(fmt)
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn half_linear_is_188_not_128() {
+        assert_eq!(linear_to_srgb8(0.5), 188);
+        assert_eq!(linear_to_srgb8(0.0), 0);
+        assert_eq!(linear_to_srgb8(1.0), 255);
+        assert_eq!(linear_to_srgb8(2.0), 255);
+        assert_eq!(linear_to_srgb8(f32::NAN), 0);
+        // Linear segment: 0.002 · 12.92 · 255 = 6.59 → 7.
+        assert_eq!(linear_to_srgb8(0.002), 7);
+        // The two pieces meet at the breakpoint.
+        let b = 0.003_130_8;
+        assert!((12.92 * b - (1.055 * f64::powf(b, 1.0 / 2.4) - 0.055)).abs() < 1e-6);
+    }
+}

@@ -1,0 +1,79 @@
+//! The JSON sidecar written beside each image.
+
+use super::IoError;
+use super::atomic::write_bytes_atomic;
+use crate::render::Image;
+use crate::scene::SceneFile;
+use serde::{Deserialize, Serialize};
+use sha2::{Digest, Sha256};
+use std::path::Path;
+
+/// What produced an image.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Sidecar {
+    /// SHA-256 (hex) of the scene's canonical compact JSON ([`scene_sha256`]).
+    pub scene_sha256: String,
+    /// Seed.
+    pub seed: u64,
+    /// Samples per pixel.
+    pub spp: u32,
+    /// Sampler name.
+    pub sampler: String,
+    /// Image width, px.
+    pub width: u32,
+    /// Image height, px.
+    pub height: u32,
+    /// camsim version (`CARGO_PKG_VERSION`).
+    pub crate_version: String,
+    /// Git revision of the source tree, if known.
+    pub git_revision: Option<String>,
+    /// Wall-clock render time, seconds.
+    pub render_time_s: f64,
+}
+
+/// SHA-256 (hex) of the scene file serialized as compact JSON (field order fixed by the types,
+/// so formatting and key order of the original file do not matter).
+#[must_use]
+pub fn scene_sha256(file: &SceneFile) -> String {
+    let text = serde_json::to_string(file).expect("scene files always serialize");
+    let digest = Sha256::digest(text.as_bytes());
+    digest.iter().map(|b| format!("{b:02x}")).collect()
+}
+
+/// `git rev-parse HEAD` of the crate's source directory, if git and the repository are there.
+#[must_use]
+pub fn git_revision() -> Option<String> {
+    let out = std::process::Command::new("git")
+        .args(["-C", env!("CARGO_MANIFEST_DIR"), "rev-parse", "HEAD"])
+        .output()
+        .ok()?;
+    out.status
+        .success()
+        .then(|| String::from_utf8_lossy(&out.stdout).trim().to_owned())
+        .filter(|s| !s.is_empty())
+}
+
+impl Sidecar {
+    /// The sidecar of `image` rendered from `file`.
+    #[must_use]
+    pub fn new(file: &SceneFile, image: &Image) -> Self {
+        Self {
+            scene_sha256: scene_sha256(file),
+            seed: image.meta.seed,
+            spp: image.meta.spp,
+            sampler: image.meta.sampler.name().to_owned(),
+            width: image.width,
+            height: image.height,
+            crate_version: env!("CARGO_PKG_VERSION").to_owned(),
+            git_revision: git_revision(),
+            render_time_s: image.meta.render_time_s,
+        }
+    }
+}
+
+/// Write the sidecar as pretty JSON, atomically.
+pub fn write_sidecar(path: &Path, sidecar: &Sidecar) -> Result<(), IoError> {
+    let mut text = serde_json::to_string_pretty(sidecar).expect("sidecars always serialize");
+    text.push('\n');
+    write_bytes_atomic(path, text.as_bytes())
+}
