@@ -222,3 +222,18 @@ fn shutter_time_comes_from_the_inverse_cdf() {
     let no_shutter = camera_with(|_| {});
     assert_eq!(no_shutter.time_s(0.7), 0.0);
 }
+
+#[test]
+fn f32_concentric_map_equals_the_sampling_module_map() {
+    use camsim::camera::concentric_disk_f32;
+    use camsim::sampling::aperture::{ApertureSampler, ConcentricDisk};
+    let n = 257;
+    for i in 0..n {
+        for j in 0..n {
+            let u = DVec2::new(i as f64 / (n - 1) as f64, j as f64 / (n - 1) as f64) * 0.999_999;
+            let exact = ConcentricDisk.map(u).unwrap();
+            let fast = concentric_disk_f32(u.as_vec2()).as_dvec2();
+            assert!((exact - fast).length() < 1e-6, "{u}: {exact} vs {fast}");
+        }
+    }
+}

@@ -83,6 +83,42 @@ struct FastCamera {
     lens_radius_m: f32,
     sphere: bool,
     vignetting: bool,
+    /// Unsqueezed circle: use the f32 concentric map ([`concentric_disk_f32`]).
+    round_aperture: bool,
+}
+
+/// `(cos, sin)` of `φ = (π/4)·t` for `t ∈ [−1, 1]`, by Taylor polynomials to degree 8/9
+/// (truncation error < 4e-9 there, below f32 rounding).
+#[inline]
+fn cos_sin_quarter_pi(t: f32) -> (f32, f32) {
+    let x = std::f32::consts::FRAC_PI_4 * t;
+    let x2 = x * x;
+    let cos = 1.0 + x2 * (-0.5 + x2 * (1.0 / 24.0 + x2 * (-1.0 / 720.0 + x2 * (1.0 / 40320.0))));
+    let sin = x
+        * (1.0
+            + x2 * (-1.0 / 6.0
+                + x2 * (1.0 / 120.0 + x2 * (-1.0 / 5040.0 + x2 * (1.0 / 362_880.0)))));
+    (cos, sin)
+}
+
+/// Shirley–Chiu concentric map `[0,1)² → unit disk` in f32, the same map as
+/// `sampling::aperture::ConcentricDisk` (tested equal to 1e-6), without trigonometric calls:
+/// the map's angle is always `(π/4)·t` or `π/2 − (π/4)·t` with `|t| ≤ 1`.
+#[inline]
+#[must_use]
+pub fn concentric_disk_f32(u: Vec2) -> Vec2 {
+    let a = 2.0 * u - Vec2::ONE;
+    if a.x == 0.0 && a.y == 0.0 {
+        return Vec2::ZERO;
+    }
+    if a.x.abs() > a.y.abs() {
+        let (c, s) = cos_sin_quarter_pi(a.y / a.x);
+        Vec2::new(a.x * c, a.x * s)
+    } else {
+        // θ = π/2 − (π/4)(a.x/a.y): cos θ = sin φ, sin θ = cos φ.
+        let (c, s) = cos_sin_quarter_pi(a.x / a.y);
+        Vec2::new(a.y * s, a.y * c)
+    }
 }
 
 impl Camera {
@@ -112,6 +148,10 @@ impl Camera {
             lens_radius_m: desc.lens.aperture_radius_m() as f32,
             sphere: desc.focus_surface == FocusSurface::Sphere,
             vignetting: desc.vignetting,
+            round_aperture: matches!(
+                desc.aperture,
+                crate::scene::ApertureDesc::Circle { squeeze } if squeeze == 1.0
+            ),
         };
         Self {
             desc: desc.clone(),
@@ -283,7 +323,12 @@ impl Camera {
     #[inline]
     pub fn generate_ray(&self, film_px: Vec2, lens_u: Vec2, time_u: f32) -> Ray {
         let c = &self.fast;
-        let l = self.aperture.map_uniform(lens_u.as_dvec2()).as_vec2() * c.lens_radius_m;
+        let unit = if c.round_aperture {
+            concentric_disk_f32(lens_u)
+        } else {
+            self.aperture.map_uniform(lens_u.as_dvec2()).as_vec2()
+        };
+        let l = unit * c.lens_radius_m;
         let x = film_px.x - c.half_w_px;
         let y = c.half_h_px - film_px.y;
         let mut p = Vec3A::new(x * c.focus_pitch_m, y * c.focus_pitch_m, c.focus_m);

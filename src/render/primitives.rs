@@ -51,8 +51,8 @@ impl Tex {
         match *self {
             Tex::Constant(c) => c,
             Tex::Checker { c0, c1, inv_size } => {
-                let i = (st.x * inv_size).floor() as i64;
-                let j = (st.y * inv_size).floor() as i64;
+                let i = fast_floor(st.x * inv_size);
+                let j = fast_floor(st.y * inv_size);
                 if (i + j).rem_euclid(2) == 0 { c0 } else { c1 }
             }
         }
@@ -64,6 +64,14 @@ impl Tex {
             Tex::Checker { c0, c1, .. } => c0 == Vec3A::ZERO && c1 == Vec3A::ZERO,
         }
     }
+}
+
+/// `floor(x)` as an integer without a libm call (baseline x86-64 has no `roundss`); saturates
+/// at the i64 range, which no checkerboard cell reaches.
+#[inline]
+fn fast_floor(x: f32) -> i64 {
+    let i = x as i64;
+    if (i as f32) > x { i - 1 } else { i }
 }
 
 /// Geometry at t = 0.
@@ -584,5 +592,33 @@ impl FastScene {
             }
         }
         e
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn fast_floor_matches_floor() {
+        for x in [
+            -2.5f32, -2.0, -1e-7, 0.0, 1e-7, 0.999_999, 1.0, 3.7, -1e6, 1e6,
+        ] {
+            assert_eq!(fast_floor(x), x.floor() as i64, "{x}");
+        }
+    }
+
+    #[test]
+    fn checkerboard_cell_parity_follows_the_spec() {
+        let t = Tex::Checker {
+            c0: Vec3A::ZERO,
+            c1: Vec3A::ONE,
+            inv_size: 4.0,
+        };
+        // Cell (0,0) even → color0; (−1,0) odd → color1; (−1,−1) even → color0.
+        assert_eq!(t.eval(Vec2::new(0.1, 0.1)), Vec3A::ZERO);
+        assert_eq!(t.eval(Vec2::new(-0.1, 0.1)), Vec3A::ONE);
+        assert_eq!(t.eval(Vec2::new(-0.1, -0.1)), Vec3A::ZERO);
+        assert_eq!(t.eval(Vec2::new(0.3, 0.1)), Vec3A::ONE);
     }
 }

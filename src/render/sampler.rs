@@ -23,6 +23,8 @@ pub const PAIR_LIGHT0: u32 = 3;
 pub struct PixelSampler {
     kind: SamplerKind,
     pixel_key: u64,
+    /// Keys of the film, lens and time pairs, precomputed.
+    keys: [u64; 3],
     spp: u32,
     /// Side of the stratified grid, `floor(sqrt(spp))`.
     grid: u32,
@@ -76,17 +78,27 @@ impl PixelSampler {
     pub fn new(kind: SamplerKind, seed: u64, x: u32, y: u32, width: u32, spp: u32) -> Self {
         let pixel = u64::from(y) * u64::from(width) + u64::from(x);
         let grid = (f64::from(spp).sqrt() as u32).max(1);
+        let pixel_key = mix64(mix64(seed) ^ mix64(pixel.wrapping_add(0x5851_f42d_4c95_7f2d)));
         Self {
             kind,
-            pixel_key: mix64(mix64(seed) ^ mix64(pixel.wrapping_add(0x5851_f42d_4c95_7f2d))),
+            pixel_key,
+            keys: [0, 1, 2].map(|p| Self::key_of(pixel_key, p)),
             spp,
             grid,
         }
     }
 
     #[inline]
+    fn key_of(pixel_key: u64, pair: u32) -> u64 {
+        mix64(pixel_key ^ (u64::from(pair) + 1).wrapping_mul(0x9e37_79b9_7f4a_7c15))
+    }
+
+    #[inline]
     fn pair_key(&self, pair: u32) -> u64 {
-        mix64(self.pixel_key ^ (u64::from(pair) + 1).wrapping_mul(0x9e37_79b9_7f4a_7c15))
+        match self.keys.get(pair as usize) {
+            Some(&k) => k,
+            None => Self::key_of(self.pixel_key, pair),
+        }
     }
 
     /// Independent uniform value of (pixel, sample, pair, component).
