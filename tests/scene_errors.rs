@@ -130,3 +130,15 @@ fn minimal_forms_are_accepted() {
     let s = Scene::from_json_str(&t).unwrap();
     assert!((s.camera.lens.f_number() - 2.0).abs() < 1e-12);
 }
+
+#[test]
+fn shutter_curves_from_the_sampling_module_are_accepted() {
+    let t = edited(|v| v["camera"]["shutter"]["curve"] = json!({"type": "triangle", "peak": 0.3}));
+    let s = Scene::from_json_str(&t).unwrap();
+    assert_eq!(s.camera.shutter.unwrap().curve().name(), "triangle");
+    let t = edited(|v| v["camera"]["shutter"]["close_s"] = json!(-1.0));
+    error_of(&t, "camera.shutter.close_s");
+    let t = edited(|v| v["camera"]["shutter"]["curve"] = json!({"type": "sideways"}));
+    let e = Scene::from_json_str(&t).unwrap_err();
+    assert!(e.path().starts_with("camera.shutter.curve"), "{e}");
+}

@@ -2,8 +2,11 @@
 //! and its allowed range on bad input, and exits 2; checks exit 0 on pass and 1 on fail.
 
 mod coc;
+mod poisson;
 pub mod render;
 pub mod scene;
+mod shutter_cli;
+mod validate;
 
 use clap::{Parser, Subcommand};
 
@@ -51,6 +54,15 @@ enum Command {
     Render(render::RenderArgs),
     /// Print an example scene file or validate one.
     Scene(scene::SceneArgs),
+    /// Poisson-disk sets: generate (Bridson), or report the seed's 16-point set / the disk kernel.
+    Poisson(poisson::PoissonArgs),
+    /// Shutter times (temporary name; to become `sample shutter`).
+    SampleShutter(shutter_cli::SampleShutterArgs),
+    /// KS test of shutter times in FILE (temporary name; to become `check-samples shutter`).
+    CheckShutter(shutter_cli::CheckShutterArgs),
+    /// Run the built-in statistical validation suite (every sampler, shutter curve, Poisson set,
+    /// the CoC ray-trace check and the power twins).
+    Validate(validate::ValidateArgs),
 }
 
 /// Entry point for the binary; returns the process exit code.
@@ -71,6 +83,10 @@ pub fn main() -> i32 {
         Command::Coc(args) => coc::run(&args),
         Command::Render(args) => render::run(&args),
         Command::Scene(args) => scene::run(&args),
+        Command::Poisson(args) => poisson::run(&args),
+        Command::SampleShutter(args) => shutter_cli::run_sample_shutter(&args),
+        Command::CheckShutter(args) => shutter_cli::run_check_shutter(&args),
+        Command::Validate(args) => validate::run(&args),
     };
     match result {
         Ok(code) => code,

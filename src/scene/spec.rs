@@ -180,31 +180,10 @@ pub struct ShutterSpec {
     pub curve: ShutterCurveSpec,
 }
 
-/// Shutter time density, JSON-tagged by `"type"`.
-#[derive(Debug, Clone, PartialEq, Default, Serialize)]
-#[serde(tag = "type", rename_all = "snake_case")]
-pub enum ShutterCurveSpec {
-    /// Constant density over `[open_s, close_s]`.
-    #[default]
-    Box,
-}
-
-#[derive(Deserialize)]
-#[serde(deny_unknown_fields)]
-struct EmptyBody {}
-
-impl<'de> Deserialize<'de> for ShutterCurveSpec {
-    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
-        let (kind, body) = take_tag(serde_json::Value::deserialize(d)?, "type")?;
-        match kind.as_str() {
-            "box" => {
-                let _: EmptyBody = variant(body)?;
-                Ok(ShutterCurveSpec::Box)
-            }
-            other => Err(unknown_tag("type", other, &["box"])),
-        }
-    }
-}
+/// Shutter time density, JSON-tagged by `"type"`: the sampling module's
+/// [`ShutterCurve`](crate::sampling::shutter::ShutterCurve) (`box`, `triangle`, `trapezoid`,
+/// `tabulated`; see `docs/scene-format.md`).
+pub type ShutterCurveSpec = crate::sampling::shutter::ShutterCurve;
 
 /// A texture: a constant linear-RGB triple `[r, g, b]` or `{"checkerboard": {...}}`.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
