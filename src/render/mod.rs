@@ -121,12 +121,18 @@ fn render_pixel(
 ) -> PixelOut {
     let ps = PixelSampler::new(kind, seed, x, y, cam.width_px(), spp);
     let base = Vec2::new(x as f32, y as f32);
+    let has_shutter = cam.shutter().is_some();
     let mut sum = [0.0f64; 3];
     let mut sum2 = [0.0f64; 3];
     for s in 0..spp {
         let film = base + ps.pair(s, PAIR_FILM);
         let lens = ps.pair(s, PAIR_LENS);
-        let time = ps.single(s, PAIR_TIME);
+        // Without a shutter every time is 0: skip the time dimension's hash.
+        let time = if has_shutter {
+            ps.single(s, PAIR_TIME)
+        } else {
+            0.0
+        };
         let ray = cam.generate_ray(film, lens, time);
         let l = fs.radiance(ray.origin, ray.direction, ray.time_s, |k| {
             ps.pair(s, PAIR_LIGHT0 + k)

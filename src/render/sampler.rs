@@ -101,11 +101,18 @@ impl PixelSampler {
         }
     }
 
-    /// Independent uniform value of (pixel, sample, pair, component).
+    /// Independent uniform pair of (pixel, sample, pair): one 64-bit hash, whose top and bottom
+    /// 24-bit fields are the two components (SplitMix64 output bits are all well mixed).
     #[inline]
-    fn independent(&self, sample: u32, pair: u32, comp: u32) -> f32 {
-        let k = self.pair_key(pair) ^ (u64::from(sample) << 1 | u64::from(comp));
-        unit(mix64(k.wrapping_mul(0xd6e8_feb8_6659_fd93)))
+    fn independent2(&self, sample: u32, pair: u32) -> Vec2 {
+        let h = mix64(self.pair_key(pair) ^ u64::from(sample).wrapping_mul(0xd6e8_feb8_6659_fd93));
+        Vec2::new(unit(h), unit(h << 40))
+    }
+
+    /// One independent uniform value (the first component of [`Self::independent2`]).
+    #[inline]
+    fn independent(&self, sample: u32, pair: u32) -> f32 {
+        self.independent2(sample, pair).x
     }
 
     /// The 2-D point of `pair` for sample `sample`, in [0,1)².
@@ -113,24 +120,15 @@ impl PixelSampler {
     #[inline]
     pub fn pair(&self, sample: u32, pair: u32) -> Vec2 {
         match self.kind {
-            SamplerKind::Independent => Vec2::new(
-                self.independent(sample, pair, 0),
-                self.independent(sample, pair, 1),
-            ),
+            SamplerKind::Independent => self.independent2(sample, pair),
             SamplerKind::Stratified => {
                 let m = self.grid;
                 if sample >= m * m {
-                    return Vec2::new(
-                        self.independent(sample, pair, 0),
-                        self.independent(sample, pair, 1),
-                    );
+                    return self.independent2(sample, pair);
                 }
                 let key = self.pair_key(pair) as u32;
                 let s = permute(sample, m * m, key);
-                let jitter = Vec2::new(
-                    self.independent(sample, pair, 0),
-                    self.independent(sample, pair, 1),
-                );
+                let jitter = self.independent2(sample, pair);
                 (Vec2::new((s % m) as f32, (s / m) as f32) + jitter) * (1.0 / m as f32)
             }
             SamplerKind::Sobol => {
@@ -148,11 +146,11 @@ impl PixelSampler {
     #[inline]
     pub fn single(&self, sample: u32, pair: u32) -> f32 {
         match self.kind {
-            SamplerKind::Independent => self.independent(sample, pair, 0),
+            SamplerKind::Independent => self.independent(sample, pair),
             SamplerKind::Stratified => {
                 let key = self.pair_key(pair) as u32;
                 let s = permute(sample % self.spp, self.spp, key);
-                ((s as f32 + self.independent(sample, pair, 0)) / self.spp as f32)
+                ((s as f32 + self.independent(sample, pair)) / self.spp as f32)
                     .min(1.0 - f32::EPSILON / 2.0)
             }
             SamplerKind::Sobol => sobol_burley::sample(sample, 0, self.pair_key(pair) as u32),
