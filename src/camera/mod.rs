@@ -67,24 +67,24 @@ pub struct Camera {
     fast: FastCamera,
 }
 
-/// The f32 constants of the hot path.
+/// The f32 constants of the hot path (shared with the packet path in `render::packet`).
 #[derive(Debug, Clone, Copy)]
-struct FastCamera {
-    origin: Vec3A,
-    right: Vec3A,
-    up: Vec3A,
-    forward: Vec3A,
-    half_w_px: f32,
-    half_h_px: f32,
+pub(crate) struct FastCamera {
+    pub(crate) origin: Vec3A,
+    pub(crate) right: Vec3A,
+    pub(crate) up: Vec3A,
+    pub(crate) forward: Vec3A,
+    pub(crate) half_w_px: f32,
+    pub(crate) half_h_px: f32,
     /// Focus-plane metres per pixel: `pitch · S1 / d`.
-    focus_pitch_m: f32,
-    sensor_pitch_over_d: f32,
-    focus_m: f32,
-    lens_radius_m: f32,
-    sphere: bool,
-    vignetting: bool,
+    pub(crate) focus_pitch_m: f32,
+    pub(crate) sensor_pitch_over_d: f32,
+    pub(crate) focus_m: f32,
+    pub(crate) lens_radius_m: f32,
+    pub(crate) sphere: bool,
+    pub(crate) vignetting: bool,
     /// Unsqueezed circle: use the f32 concentric map ([`concentric_disk_f32`]).
-    round_aperture: bool,
+    pub(crate) round_aperture: bool,
 }
 
 /// `(cos, sin)` of `φ = (π/4)·t` for `t ∈ [−1, 1]`, by Taylor polynomials to degree 8/9
@@ -163,6 +163,10 @@ impl Camera {
             pixel_pitch_m: pitch,
             fast,
         }
+    }
+
+    pub(crate) fn fast_constants(&self) -> &FastCamera {
+        &self.fast
     }
 
     /// The description.

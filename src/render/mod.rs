@@ -12,13 +12,14 @@
 //!   the thread count.
 //! - Auxiliary channels come from the chief ray through the pixel centre at shutter mid-time.
 
+pub mod packet;
 pub mod primitives;
 pub mod sampler;
 pub mod sdf;
 
 use crate::camera::Camera;
 use crate::scene::{SamplerKind, Scene};
-use glam::{DVec2, DVec3, Vec2, Vec3A};
+use glam::{DVec2, DVec3, Vec2, Vec3A, Vec4};
 use primitives::FastScene;
 use rayon::prelude::*;
 use sampler::{PAIR_FILM, PAIR_LENS, PAIR_LIGHT0, PAIR_TIME, PixelSampler};
@@ -124,7 +125,44 @@ fn render_pixel(
     let has_shutter = cam.shutter().is_some();
     let mut sum = [0.0f64; 3];
     let mut sum2 = [0.0f64; 3];
-    for s in 0..spp {
+    let mut s = 0;
+    if fs.packet_eligible() {
+        // Whole groups of four through the packet path; the remainder below.
+        while s + 4 <= spp {
+            let mut f = [[0.0f32; 4]; 5];
+            for k in 0..4 {
+                let film = base + ps.pair(s + k as u32, PAIR_FILM);
+                let lens = ps.pair(s + k as u32, PAIR_LENS);
+                f[0][k] = film.x;
+                f[1][k] = film.y;
+                f[2][k] = lens.x;
+                f[3][k] = lens.y;
+                f[4][k] = if has_shutter {
+                    ps.single(s + k as u32, PAIR_TIME)
+                } else {
+                    0.0
+                };
+            }
+            let rays = cam.generate_rays4(
+                Vec4::from_array(f[0]),
+                Vec4::from_array(f[1]),
+                Vec4::from_array(f[2]),
+                Vec4::from_array(f[3]),
+                Vec4::from_array(f[4]),
+            );
+            let l = fs.radiance4(&rays);
+            for (k, lk) in l.iter().enumerate() {
+                let lw = *lk * rays.weight[k];
+                for c in 0..3 {
+                    let v = f64::from(lw[c]);
+                    sum[c] += v;
+                    sum2[c] += v * v;
+                }
+            }
+            s += 4;
+        }
+    }
+    for s in s..spp {
         let film = base + ps.pair(s, PAIR_FILM);
         let lens = ps.pair(s, PAIR_LENS);
         // Without a shutter every time is 0: skip the time dimension's hash.

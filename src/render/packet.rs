@@ -1,0 +1,371 @@
+//! Four camera samples at a time (SSE lanes via `glam::Vec4`) for emission-only scenes of
+//! spheres, rectangles, disks and planes: the benchmark's hot path.
+//!
+//! Same geometry and the same per-sample random numbers as the scalar path
+//! ([`super::primitives`]); results agree with it to f32 rounding (tested), not bitwise.
+//! Shading (texture lookup, one-sided test) stays per lane.
+
+use super::primitives::{FastScene, Geom, T_MIN_M};
+use crate::camera::Camera;
+use glam::{BVec4A, Vec3A, Vec4};
+
+/// Lane-wise square root.
+#[inline]
+fn sqrt4(v: Vec4) -> Vec4 {
+    #[cfg(target_arch = "x86_64")]
+    {
+        use std::arch::x86_64::_mm_sqrt_ps;
+        // SAFETY: SSE2 is part of the x86_64 baseline.
+        #[allow(unused_unsafe)]
+        unsafe {
+            Vec4::from(_mm_sqrt_ps(v.into()))
+        }
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    {
+        Vec4::from_array(v.to_array().map(f32::sqrt))
+    }
+}
+
+/// Four 3-vectors, one per lane.
+#[derive(Debug, Clone, Copy)]
+pub struct V3x4 {
+    /// x of each lane.
+    pub x: Vec4,
+    /// y of each lane.
+    pub y: Vec4,
+    /// z of each lane.
+    pub z: Vec4,
+}
+
+impl V3x4 {
+    #[inline]
+    fn splat(v: Vec3A) -> Self {
+        Self {
+            x: Vec4::splat(v.x),
+            y: Vec4::splat(v.y),
+            z: Vec4::splat(v.z),
+        }
+    }
+    #[inline]
+    fn dot(self, o: Self) -> Vec4 {
+        self.x * o.x + self.y * o.y + self.z * o.z
+    }
+    #[inline]
+    fn sub(self, o: Self) -> Self {
+        Self {
+            x: self.x - o.x,
+            y: self.y - o.y,
+            z: self.z - o.z,
+        }
+    }
+    #[inline]
+    fn add(self, o: Self) -> Self {
+        Self {
+            x: self.x + o.x,
+            y: self.y + o.y,
+            z: self.z + o.z,
+        }
+    }
+    #[inline]
+    fn scale(self, s: Vec4) -> Self {
+        Self {
+            x: self.x * s,
+            y: self.y * s,
+            z: self.z * s,
+        }
+    }
+    /// Lane `k` as a Vec3A.
+    #[inline]
+    #[must_use]
+    pub fn lane(&self, k: usize) -> Vec3A {
+        Vec3A::new(self.x[k], self.y[k], self.z[k])
+    }
+}
+
+/// Four rays.
+#[derive(Debug, Clone, Copy)]
+pub struct Rays4 {
+    /// Origins.
+    pub o: V3x4,
+    /// Unit directions.
+    pub d: V3x4,
+    /// Times, seconds.
+    pub time_s: Vec4,
+    /// Weights.
+    pub weight: Vec4,
+}
+
+/// `(cos, sin)` of `(π/4)·t`, lane-wise (same polynomials as the scalar map).
+#[inline]
+fn cos_sin_quarter_pi4(t: Vec4) -> (Vec4, Vec4) {
+    let x = t * std::f32::consts::FRAC_PI_4;
+    let x2 = x * x;
+    let one = Vec4::ONE;
+    let cos = one
+        + x2 * (Vec4::splat(-0.5)
+            + x2 * (Vec4::splat(1.0 / 24.0)
+                + x2 * (Vec4::splat(-1.0 / 720.0) + x2 * Vec4::splat(1.0 / 40320.0))));
+    let sin = x
+        * (one
+            + x2 * (Vec4::splat(-1.0 / 6.0)
+                + x2 * (Vec4::splat(1.0 / 120.0)
+                    + x2 * (Vec4::splat(-1.0 / 5040.0) + x2 * Vec4::splat(1.0 / 362_880.0)))));
+    (cos, sin)
+}
+
+/// The concentric disk map on four lanes.
+#[inline]
+fn concentric4(u: Vec4, v: Vec4) -> (Vec4, Vec4) {
+    let a = u * 2.0 - Vec4::ONE;
+    let b = v * 2.0 - Vec4::ONE;
+    let first = a.abs().cmpgt(b.abs());
+    let r = Vec4::select(first, a, b);
+    let t = Vec4::select(first, b / a, a / b);
+    let t = Vec4::select(r.cmpeq(Vec4::ZERO), Vec4::ZERO, t);
+    let (c, s) = cos_sin_quarter_pi4(t);
+    (r * Vec4::select(first, c, s), r * Vec4::select(first, s, c))
+}
+
+impl Camera {
+    /// Four thin-lens rays; the same geometry as [`Camera::generate_ray`].
+    #[must_use]
+    #[inline]
+    pub fn generate_rays4(
+        &self,
+        film_x: Vec4,
+        film_y: Vec4,
+        lens_u: Vec4,
+        lens_v: Vec4,
+        time_u: Vec4,
+    ) -> Rays4 {
+        let c = self.fast_constants();
+        let (lx, ly) = if c.round_aperture {
+            concentric4(lens_u, lens_v)
+        } else {
+            let mut x = [0.0; 4];
+            let mut y = [0.0; 4];
+            for k in 0..4 {
+                let p = self
+                    .aperture()
+                    .map_uniform(glam::DVec2::new(f64::from(lens_u[k]), f64::from(lens_v[k])));
+                x[k] = p.x as f32;
+                y[k] = p.y as f32;
+            }
+            (Vec4::from_array(x), Vec4::from_array(y))
+        };
+        let (lx, ly) = (lx * c.lens_radius_m, ly * c.lens_radius_m);
+        let x = film_x - Vec4::splat(c.half_w_px);
+        let y = Vec4::splat(c.half_h_px) - film_y;
+        let mut p = V3x4 {
+            x: x * c.focus_pitch_m,
+            y: y * c.focus_pitch_m,
+            z: Vec4::splat(c.focus_m),
+        };
+        if c.sphere {
+            let inv = Vec4::splat(c.focus_m) / sqrt4(p.dot(p));
+            p = p.scale(inv);
+        }
+        let dc = V3x4 {
+            x: p.x - lx,
+            y: p.y - ly,
+            z: p.z,
+        };
+        let (r, u, f) = (
+            V3x4::splat(c.right),
+            V3x4::splat(c.up),
+            V3x4::splat(c.forward),
+        );
+        let d = r.scale(dc.x).add(u.scale(dc.y)).add(f.scale(dc.z));
+        let d = d.scale(sqrt4(d.dot(d)).recip());
+        let o = V3x4::splat(c.origin).add(r.scale(lx)).add(u.scale(ly));
+        let weight = if c.vignetting {
+            let t2 = (x * x + y * y) * (c.sensor_pitch_over_d * c.sensor_pitch_over_d);
+            let cos2 = (Vec4::ONE + t2).recip();
+            cos2 * cos2
+        } else {
+            Vec4::ONE
+        };
+        let time_s = match self.shutter() {
+            None => Vec4::ZERO,
+            Some(s) => Vec4::from_array(
+                time_u
+                    .to_array()
+                    .map(|t| s.inverse_cdf(f64::from(t)) as f32),
+            ),
+        };
+        Rays4 {
+            o,
+            d,
+            time_s,
+            weight,
+        }
+    }
+}
+
+impl FastScene {
+    /// Whether [`FastScene::radiance4`] applies: emission only, analytic planar shapes and spheres.
+    #[must_use]
+    pub fn packet_eligible(&self) -> bool {
+        !self.any_albedo
+            && self.prims.iter().all(|p| {
+                matches!(
+                    p.geom,
+                    Geom::Sphere { .. }
+                        | Geom::Rect { .. }
+                        | Geom::Disk { .. }
+                        | Geom::Plane { .. }
+                )
+            })
+    }
+
+    /// Nearest hits of four rays: (distance, primitive index as f32 or −1).
+    #[inline]
+    fn intersect4(&self, r: &Rays4) -> (Vec4, Vec4) {
+        let tmin = Vec4::splat(T_MIN_M);
+        let mut t_best = Vec4::INFINITY;
+        let mut id = Vec4::splat(-1.0);
+        for (i, prim) in self.prims.iter().enumerate() {
+            let o = if prim.moving {
+                r.o.sub(V3x4::splat(prim.velocity).scale(r.time_s))
+            } else {
+                r.o
+            };
+            let d = r.d;
+            let (t, ok): (Vec4, BVec4A) = match &prim.geom {
+                Geom::Sphere { c, r2 } => {
+                    let oc = V3x4::splat(*c).sub(o);
+                    let b = oc.dot(d);
+                    let perp = oc.sub(d.scale(b));
+                    let disc = Vec4::splat(*r2) - perp.dot(perp);
+                    let q = sqrt4(disc.max(Vec4::ZERO));
+                    let t0 = b - q;
+                    let t = Vec4::select(t0.cmpgt(tmin), t0, b + q);
+                    (t, disc.cmpge(Vec4::ZERO))
+                }
+                Geom::Rect { c, n, du, dv, .. } => {
+                    let (t, p) = plane4(*c, *n, o, d);
+                    let a = p.dot(V3x4::splat(*du)).abs();
+                    let b = p.dot(V3x4::splat(*dv)).abs();
+                    (t, a.cmple(Vec4::ONE) & b.cmple(Vec4::ONE))
+                }
+                Geom::Disk { c, n, r2, .. } => {
+                    let (t, p) = plane4(*c, *n, o, d);
+                    (t, p.dot(p).cmple(Vec4::splat(*r2)))
+                }
+                Geom::Plane { c, n, .. } => {
+                    let (t, _) = plane4(*c, *n, o, d);
+                    (t, BVec4A::splat(true))
+                }
+                Geom::Box { .. } | Geom::Sdf { .. } => unreachable!("not packet eligible"),
+            };
+            let hit = ok & t.cmpgt(tmin) & t.cmplt(t_best);
+            t_best = Vec4::select(hit, t, t_best);
+            id = Vec4::select(hit, Vec4::splat(i as f32), id);
+        }
+        (t_best, id)
+    }
+
+    /// Radiance of four rays (emission only; see [`FastScene::packet_eligible`]).
+    #[inline]
+    #[must_use]
+    pub fn radiance4(&self, r: &Rays4) -> [Vec3A; 4] {
+        let (t, id) = self.intersect4(r);
+        let mut out = [self.background; 4];
+        for k in 0..4 {
+            if id[k] < 0.0 {
+                continue;
+            }
+            let prim = &self.prims[id[k] as usize];
+            let (o, d) = (r.o.lane(k), r.d.lane(k));
+            let (n, st) = prim.surface(o, d, r.time_s[k], t[k]);
+            out[k] = if d.dot(n) >= 0.0 {
+                Vec3A::ZERO
+            } else {
+                prim.emission.eval(st)
+            };
+        }
+        out
+    }
+}
+
+/// Plane hit distance and hit point relative to `c`.
+#[inline]
+fn plane4(c: Vec3A, n: Vec3A, o: V3x4, d: V3x4) -> (Vec4, V3x4) {
+    let n4 = V3x4::splat(n);
+    let c4 = V3x4::splat(c);
+    let t = c4.sub(o).dot(n4) / d.dot(n4);
+    let p = o.add(d.scale(t)).sub(c4);
+    (t, p)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::scene::Scene;
+    use glam::Vec2;
+
+    fn scene(aperture: &str, focus_surface: &str) -> Scene {
+        let text = format!(
+            r#"{{"camera": {{"resolution": [40, 30], "sensor_width_mm": 36, "focal_length_mm": 50,
+                "f_number": 2, "focus_distance_m": 3, "aperture": {aperture},
+                "focus_surface": "{focus_surface}", "vignetting": true,
+                "shutter": {{"open_s": 0, "close_s": 0.02, "curve": {{"type": "triangle"}}}}}},
+              "background": [0.1, 0.2, 0.3],
+              "objects": [
+                {{"type": "rectangle", "center": [0, 0, 6], "u": [-2, 0, 0], "v": [0, 2, 0],
+                  "emission": {{"checkerboard": {{"color0": [0.1, 0.1, 0.1], "color1": [1, 1, 1], "size_m": 0.25}}}}}},
+                {{"type": "sphere", "center": [0.3, 0.1, 2], "radius": 0.2, "emission": [5, 4, 3],
+                  "velocity_m_per_s": [3, 0, 0]}},
+                {{"type": "disk", "center": [-0.3, 0, 2.5], "normal": [0, 0, -1], "radius": 0.2,
+                  "emission": [1, 0.2, 0.2]}},
+                {{"type": "plane", "point": [0, -0.6, 0], "normal": [0, 1, 0], "emission": [0.3, 0.3, 0.3]}}]}}"#
+        );
+        Scene::from_json_str(&text).unwrap()
+    }
+
+    #[test]
+    fn packet_rays_and_radiance_match_the_scalar_path() {
+        for (ap, fsurf) in [
+            (r#"{"shape": "circle"}"#, "plane"),
+            (r#"{"shape": "polygon", "blades": 5}"#, "sphere"),
+        ] {
+            let s = scene(ap, fsurf);
+            let cam = Camera::new(&s.camera);
+            let fs = FastScene::new(&s);
+            assert!(fs.packet_eligible());
+            let mut mismatches = 0;
+            for g in 0..300u32 {
+                let h = |k: u32| {
+                    (crate::sampling::rng::mix64(u64::from(g * 16 + k)) >> 40) as f32
+                        / (1 << 24) as f32
+                };
+                let film: [Vec2; 4] =
+                    std::array::from_fn(|k| Vec2::new(h(k as u32) * 40.0, h(4 + k as u32) * 30.0));
+                let lens: [Vec2; 4] =
+                    std::array::from_fn(|k| Vec2::new(h(8 + k as u32), h(12 + k as u32)));
+                let time = Vec4::splat(h(3));
+                let rays = cam.generate_rays4(
+                    Vec4::from_array(film.map(|f| f.x)),
+                    Vec4::from_array(film.map(|f| f.y)),
+                    Vec4::from_array(lens.map(|l| l.x)),
+                    Vec4::from_array(lens.map(|l| l.y)),
+                    time,
+                );
+                let l4 = fs.radiance4(&rays);
+                for k in 0..4 {
+                    let r = cam.generate_ray(film[k], lens[k], time[k]);
+                    assert!((r.direction - rays.d.lane(k)).length() < 1e-5);
+                    assert!((r.origin - rays.o.lane(k)).length() < 1e-6);
+                    assert!((r.weight - rays.weight[k]).abs() < 1e-5);
+                    assert!((r.time_s - rays.time_s[k]).abs() < 1e-9);
+                    let l = fs.radiance(r.origin, r.direction, r.time_s, |_| Vec2::ZERO);
+                    if (l - l4[k]).abs().max_element() > 1e-5 {
+                        mismatches += 1; // only rays grazing an edge may differ by rounding
+                    }
+                }
+            }
+            assert!(mismatches <= 3, "{ap}: {mismatches} of 1200 samples differ");
+        }
+    }
+}
