@@ -4,7 +4,9 @@
 mod check_samples;
 mod coc;
 mod poisson;
+pub mod render;
 mod sample;
+pub mod scene;
 mod shutter_cli;
 mod validate;
 
@@ -50,6 +52,10 @@ pub struct Cli {
 enum Command {
     /// Circle of confusion, hyperfocal distance and depth-of-field limits of a thin lens.
     Coc(coc::CocArgs),
+    /// Render a scene (or the built-in demo) to EXR, PNG preview and JSON sidecar.
+    Render(render::RenderArgs),
+    /// Print an example scene file or validate one.
+    Scene(scene::SceneArgs),
     /// Poisson-disk sets: generate (Bridson), or report the seed's 16-point set / the disk kernel.
     Poisson(poisson::PoissonArgs),
     /// Draw seeded samples (CSV to stdout).
@@ -77,6 +83,8 @@ pub fn main() -> i32 {
     };
     let result = match cli.command {
         Command::Coc(args) => coc::run(&args),
+        Command::Render(args) => render::run(&args),
+        Command::Scene(args) => scene::run(&args),
         Command::Poisson(args) => poisson::run(&args),
         Command::Sample(args) => sample::run(&args),
         Command::CheckSamples(args) => check_samples::run(&args),
