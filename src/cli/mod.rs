@@ -1,8 +1,15 @@
 //! The `camsim` command line (clap). Every subcommand validates its flags, names the offending flag
 //! and its allowed range on bad input, and exits 2; checks exit 0 on pass and 1 on fail.
 
-pub mod check_image;
+mod check_samples;
 mod coc;
+mod poisson;
+pub mod render;
+mod sample;
+pub mod scene;
+mod shutter_cli;
+mod validate;
+pub mod check_image;
 pub mod compare;
 pub mod oracle;
 
@@ -48,6 +55,19 @@ pub struct Cli {
 enum Command {
     /// Circle of confusion, hyperfocal distance and depth-of-field limits of a thin lens.
     Coc(coc::CocArgs),
+    /// Render a scene (or the built-in demo) to EXR, PNG preview and JSON sidecar.
+    Render(render::RenderArgs),
+    /// Print an example scene file or validate one.
+    Scene(scene::SceneArgs),
+    /// Poisson-disk sets: generate (Bridson), or report the seed's 16-point set / the disk kernel.
+    Poisson(poisson::PoissonArgs),
+    /// Draw seeded samples (CSV to stdout).
+    Sample(sample::SampleArgs),
+    /// Test samples another program made (exit 0 pass, 1 fail, 2 bad input).
+    CheckSamples(check_samples::CheckSamplesArgs),
+    /// Run the built-in statistical validation suite (every sampler, shutter curve, Poisson set,
+    /// the CoC ray-trace check and the power twins).
+    Validate(validate::ValidateArgs),
     /// Exact expected image (and one-sample variance) of a layered scene.
     Oracle(oracle::OracleArgs),
     /// Judge a render of a layered scene against the exact oracle (exit 0 pass, 1 fail).
@@ -72,6 +92,12 @@ pub fn main() -> i32 {
     };
     let result = match cli.command {
         Command::Coc(args) => coc::run(&args),
+        Command::Render(args) => render::run(&args),
+        Command::Scene(args) => scene::run(&args),
+        Command::Poisson(args) => poisson::run(&args),
+        Command::Sample(args) => sample::run(&args),
+        Command::CheckSamples(args) => check_samples::run(&args),
+        Command::Validate(args) => validate::run(&args),
         Command::Oracle(args) => oracle::run(&args),
         Command::CheckImage(args) => check_image::run(&args),
         Command::Compare(args) => compare::run(&args),

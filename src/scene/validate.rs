@@ -4,7 +4,7 @@
 use super::spec::*;
 use super::*;
 use crate::optics::ThinLens;
-use crate::sampling::shutter::{Shutter, ShutterCurve};
+use crate::sampling::shutter::Shutter;
 use glam::DVec3;
 
 type R<T> = Result<T, SceneError>;
@@ -148,6 +148,14 @@ fn camera(c: &CameraSpec) -> R<CameraDesc> {
 }
 
 fn aperture(a: &ApertureSpec) -> R<ApertureDesc> {
+    let desc = aperture_desc(a)?;
+    // The sampling module owns the remaining limits (e.g. the squeeze range).
+    desc.build()
+        .or_else(|e| err("camera.aperture", e.to_string()))?;
+    Ok(desc)
+}
+
+fn aperture_desc(a: &ApertureSpec) -> R<ApertureDesc> {
     Ok(match *a {
         ApertureSpec::Circle { squeeze } => ApertureDesc::Circle {
             squeeze: positive("camera.aperture.squeeze", squeeze)?,
@@ -181,10 +189,7 @@ fn shutter(s: &ShutterSpec) -> R<Shutter> {
             format!("must be > open_s ({open} s), got {close}"),
         );
     }
-    let curve = match s.curve {
-        ShutterCurveSpec::Box => ShutterCurve::Box,
-    };
-    Shutter::new(open, close, curve).or_else(|e| err("camera.shutter", e.to_string()))
+    Shutter::new(open, close, s.curve.clone()).or_else(|e| err("camera.shutter", e.to_string()))
 }
 
 fn sdf(path: &str, s: &SdfSpec) -> R<Sdf> {

@@ -163,7 +163,7 @@ pub fn chi2_uniform_2d(
     config: &Chi2Config,
 ) -> Result<Chi2Outcome, Chi2Error> {
     let res = config.resolution;
-    if res % 2 == 0 || !(3..=1001).contains(&res) {
+    if res.is_multiple_of(2) || !(3..=1001).contains(&res) {
         return Err(Chi2Error::BadResolution(res));
     }
     if samples.is_empty() {
@@ -251,6 +251,8 @@ fn cell_rect(bounds: &Rect, res: usize, i: usize, j: usize) -> Rect {
     )
 }
 
+// Negated comparisons on purpose: NaN must fail the check.
+#[allow(clippy::neg_cmp_op_on_partial_ord)]
 fn expected_counts(
     shape: &dyn ApertureShape,
     bounds: &Rect,
@@ -392,7 +394,7 @@ pub(crate) fn write_atomic(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
     std::fs::rename(&tmp, path)
 }
 
-/// Three panels side by side: observed, expected (grey, common scale) and the z-score
+/// Three panels side by side: observed, expected (grey, common scale, darker = more) and the z-score
 /// `(O − E)/sqrt(E)` (blue < 0 < red, saturating at ±4). Top row of the image = highest `y`.
 fn heatmap_png(t: &Tables) -> std::io::Result<Vec<u8>> {
     let scale = (256 / t.res).max(1);
