@@ -53,7 +53,7 @@ impl Tex {
             Tex::Checker { c0, c1, inv_size } => {
                 let i = fast_floor(st.x * inv_size);
                 let j = fast_floor(st.y * inv_size);
-                if (i + j).rem_euclid(2) == 0 { c0 } else { c1 }
+                if i.wrapping_add(j) & 1 == 0 { c0 } else { c1 }
             }
         }
     }
@@ -67,10 +67,10 @@ impl Tex {
 }
 
 /// `floor(x)` as an integer without a libm call (baseline x86-64 has no `roundss`); saturates
-/// at the i64 range, which no checkerboard cell reaches.
+/// at the i32 range (±2.1e9 cells), far beyond any checkerboard seen in f32.
 #[inline]
-fn fast_floor(x: f32) -> i64 {
-    let i = x as i64;
+fn fast_floor(x: f32) -> i32 {
+    let i = x as i32;
     if (i as f32) > x { i - 1 } else { i }
 }
 
@@ -604,7 +604,7 @@ mod tests {
         for x in [
             -2.5f32, -2.0, -1e-7, 0.0, 1e-7, 0.999_999, 1.0, 3.7, -1e6, 1e6,
         ] {
-            assert_eq!(fast_floor(x), x.floor() as i64, "{x}");
+            assert_eq!(fast_floor(x), x.floor() as i32, "{x}");
         }
     }
 

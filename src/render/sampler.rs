@@ -33,7 +33,8 @@ pub struct PixelSampler {
 /// A uniform f32 in [0, 1) from the top 24 bits.
 #[inline]
 fn unit(x: u64) -> f32 {
-    (x >> 40) as f32 * (1.0 / (1u32 << 24) as f32)
+    // Through u32 → f32: a cheap signed 32-bit conversion instead of a u64 one.
+    ((x >> 40) as u32) as f32 * (1.0 / (1u32 << 24) as f32)
 }
 
 /// Kensler's (2013) hash-based permutation of `0..n`: bijective for any `n`, keyed by `key`.
@@ -103,7 +104,7 @@ impl PixelSampler {
 
     /// Independent uniform pair of (pixel, sample, pair): one 64-bit hash, whose top and bottom
     /// 24-bit fields are the two components (SplitMix64 output bits are all well mixed).
-    #[inline]
+    #[inline(always)]
     fn independent2(&self, sample: u32, pair: u32) -> Vec2 {
         let h = mix64(self.pair_key(pair) ^ u64::from(sample).wrapping_mul(0xd6e8_feb8_6659_fd93));
         Vec2::new(unit(h), unit(h << 40))
@@ -117,8 +118,17 @@ impl PixelSampler {
 
     /// The 2-D point of `pair` for sample `sample`, in [0,1)².
     #[must_use]
-    #[inline]
+    #[inline(always)]
     pub fn pair(&self, sample: u32, pair: u32) -> Vec2 {
+        match self.kind {
+            SamplerKind::Independent => self.independent2(sample, pair),
+            _ => self.structured_pair(sample, pair),
+        }
+    }
+
+    /// Stratified and Sobol pairs (kept out of line so the independent case inlines).
+    #[inline(never)]
+    fn structured_pair(&self, sample: u32, pair: u32) -> Vec2 {
         match self.kind {
             SamplerKind::Independent => self.independent2(sample, pair),
             SamplerKind::Stratified => {
