@@ -244,3 +244,39 @@ fn tempdir(tag: &str) -> std::path::PathBuf {
     std::fs::create_dir_all(&d).unwrap();
     d
 }
+
+#[test]
+fn variance_is_zero_exactly_where_every_sample_agrees() {
+    // Background-only pixels are constant: variance of the mean exactly 0. Pixels on a blurred
+    // edge vary: variance > 0. (Both the packet path, spp = 16, and the scalar path, spp = 3.)
+    for spp in [16, 3] {
+        let s = Scene::from_json_str(
+            &json!({
+                "camera": {"resolution": [16, 4], "sensor_width_mm": 36.0, "focal_length_mm": 50.0,
+                           "f_number": 1.4, "focus_distance_m": 2.0},
+                "background": [0.2, 0.3, 0.7],
+                "objects": [{"type": "disk", "center": [0.5, 0, 4], "normal": [0, 0, -1], "radius": 1.0,
+                             "emission": [1, 1, 1]}],
+                "render": {"spp": spp}
+            })
+            .to_string(),
+        )
+        .unwrap();
+        let img = render(&s, &RenderOptions::default());
+        let mut zero = 0;
+        let mut positive = 0;
+        for (m, v) in img.rgb.iter().zip(&img.variance) {
+            if *m == [1.0, 1.0, 1.0] || *m == [0.2, 0.3, 0.7] {
+                assert_eq!(*v, [0.0; 3], "constant pixel {m:?} has variance {v:?}");
+                zero += 1;
+            } else {
+                assert!(v.iter().all(|&x| x > 0.0), "{m:?} {v:?}");
+                positive += 1;
+            }
+        }
+        assert!(
+            zero > 0 && positive > 0,
+            "spp {spp}: {zero} constant, {positive} varying"
+        );
+    }
+}

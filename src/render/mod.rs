@@ -151,17 +151,15 @@ fn render_pixel(
                 Vec4::from_array(f[4]),
             );
             let l = fs.radiance4(&rays);
-            // Sum the four lanes in f32 (exact enough: 3 roundings), then accumulate in f64.
-            let mut s1 = Vec3A::ZERO;
-            let mut s2 = Vec3A::ZERO;
+            // Accumulate each lane in f64, like the scalar path: a constant pixel then has a
+            // variance of exactly 0 (f32 partial sums would leave rounding residue).
             for (k, lk) in l.iter().enumerate() {
                 let lw = *lk * rays.weight[k];
-                s1 += lw;
-                s2 += lw * lw;
-            }
-            for c in 0..3 {
-                sum[c] += f64::from(s1[c]);
-                sum2[c] += f64::from(s2[c]);
+                for c in 0..3 {
+                    let v = f64::from(lw[c]);
+                    sum[c] += v;
+                    sum2[c] += v * v;
+                }
             }
             s += 4;
         }
