@@ -40,7 +40,7 @@ const TRAP: [&str; 9] = [
 fn sampled_shutter_times_pass_their_own_check_and_fail_a_wrong_one() {
     let file = tmp("trap.csv");
     let path = file.to_str().unwrap();
-    let mut args: Vec<&str> = vec!["sample-shutter"];
+    let mut args: Vec<&str> = vec!["sample", "shutter"];
     args.extend(TRAP);
     args.extend(["0.02", "--n", "20000", "--seed", "7", "--out", path]);
     let out = camsim(&args, None);
@@ -54,7 +54,7 @@ fn sampled_shutter_times_pass_their_own_check_and_fail_a_wrong_one() {
     assert!(text.starts_with("t\n"));
     assert_eq!(text.lines().count(), 20001);
 
-    let mut check: Vec<&str> = vec!["check-shutter"];
+    let mut check: Vec<&str> = vec!["check-samples", "shutter"];
     check.extend(TRAP);
     check.extend(["0.02", path]);
     let ok = camsim(&check, None);
@@ -68,7 +68,8 @@ fn sampled_shutter_times_pass_their_own_check_and_fail_a_wrong_one() {
 
     // Same times against the mirrored trapezoid, read from stdin: must fail with exit 1.
     let wrong = [
-        "check-shutter",
+        "check-samples",
+        "shutter",
         "--curve",
         "trapezoid",
         "--rise",
@@ -101,7 +102,8 @@ fn box_centred_on_close_is_rejected_by_check_samples() {
     }
     let out = camsim(
         &[
-            "check-shutter",
+            "check-samples",
+            "shutter",
             "--curve",
             "box",
             "--open-s",
@@ -118,7 +120,8 @@ fn box_centred_on_close_is_rejected_by_check_samples() {
         .collect();
     let out = camsim(
         &[
-            "check-shutter",
+            "check-samples",
+            "shutter",
             "--curve",
             "box",
             "--open-s",
@@ -136,7 +139,8 @@ fn box_centred_on_close_is_rejected_by_check_samples() {
 fn bad_shutter_input_names_the_flag_and_exits_2() {
     let out = camsim(
         &[
-            "sample-shutter",
+            "sample",
+            "shutter",
             "--curve",
             "trapezoid",
             "--rise",
@@ -156,7 +160,8 @@ fn bad_shutter_input_names_the_flag_and_exits_2() {
     assert!(String::from_utf8_lossy(&out.stderr).contains("--rise"));
     let out = camsim(
         &[
-            "sample-shutter",
+            "sample",
+            "shutter",
             "--open-s",
             "1",
             "--close-s",
@@ -170,7 +175,8 @@ fn bad_shutter_input_names_the_flag_and_exits_2() {
     assert!(String::from_utf8_lossy(&out.stderr).contains("--close-s"));
     let out = camsim(
         &[
-            "sample-shutter",
+            "sample",
+            "shutter",
             "--curve",
             "tabulated",
             "--values",
@@ -188,7 +194,8 @@ fn bad_shutter_input_names_the_flag_and_exits_2() {
     assert!(String::from_utf8_lossy(&out.stderr).contains("--values"));
     let out = camsim(
         &[
-            "check-shutter",
+            "check-samples",
+            "shutter",
             "--open-s",
             "0",
             "--close-s",
@@ -199,7 +206,15 @@ fn bad_shutter_input_names_the_flag_and_exits_2() {
     );
     assert_eq!(out.status.code(), Some(2));
     let out = camsim(
-        &["check-shutter", "--open-s", "0", "--close-s", "1", "-"],
+        &[
+            "check-samples",
+            "shutter",
+            "--open-s",
+            "0",
+            "--close-s",
+            "1",
+            "-",
+        ],
         Some("t\n0.1\nbanana\n"),
     );
     assert_eq!(out.status.code(), Some(2));
@@ -261,7 +276,7 @@ fn rolling_shutter_rows_through_the_cli() {
         "--rows",
         "1080",
     ];
-    let mut args: Vec<&str> = vec!["sample-shutter"];
+    let mut args: Vec<&str> = vec!["sample", "shutter"];
     args.extend(base);
     args.extend(["--row", "200", "--n", "5000", "--seed", "2"]);
     let out = camsim(&args, None);
@@ -272,7 +287,7 @@ fn rolling_shutter_rows_through_the_cli() {
         assert!(t >= offset && t <= offset + 0.01, "t = {t}");
     }
     let check = |row: &str| {
-        let mut a: Vec<&str> = vec!["check-shutter"];
+        let mut a: Vec<&str> = vec!["check-samples", "shutter"];
         a.extend(base);
         a.extend(["--row", row, "-"]);
         camsim(&a, Some(&text)).status.code()
@@ -282,7 +297,8 @@ fn rolling_shutter_rows_through_the_cli() {
     assert_eq!(check("1080"), Some(2), "row out of range is bad input");
     let out = camsim(
         &[
-            "sample-shutter",
+            "sample",
+            "shutter",
             "--open-s",
             "0",
             "--close-s",

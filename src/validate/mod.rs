@@ -4,8 +4,11 @@
 //! test on a deliberately broken sampler; passes when it *does* reject), or an exact check (a
 //! measured error against a tolerance). The suite passes only if every check passes.
 
-mod checks;
+mod aperture;
+mod optics;
+mod poisson;
 mod report;
+mod shutter;
 
 pub use report::{Report, write_report};
 
@@ -119,9 +122,28 @@ impl Default for ValidateOptions {
 
 pub use crate::stats::sidak::sidak;
 
+/// Groups that run p-value tests (aperture χ², shutter KS).
+const STATISTICAL_GROUPS: usize = 2;
+
 /// Run the whole suite.
 pub fn run(options: &ValidateOptions) -> Report {
     let mut results = Vec::new();
-    checks::optics(&mut results);
+    // One family-wise level for the whole suite: each statistical group gets its Šidák share and
+    // splits it again over its own tests.
+    let group_alpha = sidak(options.alpha, STATISTICAL_GROUPS);
+    optics::optics(&mut results);
+    aperture::aperture(
+        &mut results,
+        group_alpha,
+        options.seed,
+        options.seeds_per_check,
+    );
+    shutter::shutter(
+        &mut results,
+        group_alpha,
+        options.seed,
+        options.seeds_per_check,
+    );
+    poisson::poisson(&mut results, options.seed, options.seeds_per_check);
     Report::new(results, options.alpha)
 }
