@@ -151,6 +151,8 @@ fn render_pixel(
                 Vec4::from_array(f[4]),
             );
             let l = fs.radiance4(&rays);
+            // Accumulate each lane in f64, like the scalar path: a constant pixel then has a
+            // variance of exactly 0 (f32 partial sums would leave rounding residue).
             for (k, lk) in l.iter().enumerate() {
                 let lw = *lk * rays.weight[k];
                 for c in 0..3 {
