@@ -1,0 +1,106 @@
+//! camsim's own renderer judged by check-image against the exact oracle, on the layered test
+//! scenes, and the power twins: the same harness must reject broken renders.
+
+use camsim::oracle::judge::{check_image, fit_coc_scale};
+use camsim::oracle::{LayeredScene, integrate_image, layered_from_scene};
+use camsim::optics::ThinLens;
+use camsim::render::{RenderOptions, render};
+use camsim::scene::{FocusSurface, Scene};
+
+const ALPHA: f64 = 1e-4;
+
+fn scene(name: &str) -> Scene {
+    let path = format!("{}/data/scenes/{name}.json", env!("CARGO_MANIFEST_DIR"));
+    Scene::load(std::path::Path::new(&path)).expect("test scene loads")
+}
+
+fn rendered(s: &Scene, spp: u32, seed: u64) -> Vec<[f64; 3]> {
+    let img = render(
+        s,
+        &RenderOptions {
+            spp: Some(spp),
+            seed: Some(seed),
+            ..RenderOptions::default()
+        },
+    );
+    img.rgb.iter().map(|p| p.map(f64::from)).collect()
+}
+
+fn judged(oracle_scene: &LayeredScene, img: &[[f64; 3]], spp: u32) -> camsim::oracle::Verdict {
+    check_image(&integrate_image(oracle_scene, 1e-4), img, spp, ALPHA)
+}
+
+const SCENES: [&str; 7] = [
+    "oracle_circle_far",
+    "oracle_polygon_near",
+    "oracle_occlusion",
+    "oracle_squeeze",
+    "oracle_motion_box",
+    "oracle_motion_trapezoid",
+    "oracle_macro",
+];
+
+#[test]
+fn renderer_passes_check_image_on_every_layered_scene() {
+    let spp = 256;
+    let mut failures = Vec::new();
+    for (i, name) in SCENES.iter().enumerate() {
+        let s = scene(name);
+        let l = layered_from_scene(&s).unwrap();
+        let img = rendered(&s, spp, 1000 + i as u64);
+        let v = judged(&l, &img, spp);
+        let fit = fit_coc_scale(&l, &img, spp, 1e-3);
+        println!(
+            "{name}: pass fraction {:.4}, global p {:.3e}, fitted CoC scale {:.4} (identifiable: {})",
+            v.pass_fraction, v.p_value, fit.scale, fit.identifiable
+        );
+        if !v.passed {
+            failures.push(format!("{name}: {:.4} / p {:.3e} / worst {:?}", v.pass_fraction, v.p_value, v.worst.first()));
+        }
+    }
+    assert!(failures.is_empty(), "{failures:#?}");
+}
+
+#[test]
+fn power_renderer_with_aperture_5_percent_too_large_fails() {
+    let s = scene("oracle_occlusion");
+    let l = layered_from_scene(&s).unwrap();
+    let mut broken = s.clone();
+    let lens = s.camera.lens;
+    broken.camera.lens = ThinLens::new(
+        lens.focal_length_m(),
+        lens.aperture_diameter_m() * 1.05,
+        lens.focus_distance_m(),
+    )
+    .unwrap();
+    let img = rendered(&broken, 1024, 21);
+    let v = judged(&l, &img, 1024);
+    assert!(!v.passed, "pass fraction {}, p {}", v.pass_fraction, v.p_value);
+    let fit = fit_coc_scale(&l, &img, 1024, 1e-3);
+    println!("aperture ×1.05: fitted CoC scale {:.4}", fit.scale);
+    assert!((fit.scale - 1.05).abs() < 0.02, "{fit:?}");
+}
+
+#[test]
+fn power_renderer_with_focal_sphere_in_a_wide_angle_scene_fails() {
+    let s = scene("oracle_wide");
+    let l = layered_from_scene(&s).unwrap();
+    let mut broken = s.clone();
+    broken.camera.focus_surface = FocusSurface::Sphere;
+    let v = judged(&l, &rendered(&broken, 256, 22), 256);
+    assert!(!v.passed, "pass fraction {}, p {}", v.pass_fraction, v.p_value);
+    // Twin: the correct focus plane passes the same harness.
+    let ok = judged(&l, &rendered(&s, 256, 23), 256);
+    assert!(ok.passed, "pass fraction {}, p {}", ok.pass_fraction, ok.p_value);
+}
+
+#[test]
+fn power_renderer_with_shutter_centred_on_close_fails() {
+    let s = scene("oracle_motion_trapezoid");
+    let l = layered_from_scene(&s).unwrap();
+    let mut broken = s.clone();
+    let sh = s.camera.shutter.clone().unwrap();
+    broken.camera.shutter = Some(sh.shifted(0.5 * sh.duration_s()).unwrap());
+    let v = judged(&l, &rendered(&broken, 256, 24), 256);
+    assert!(!v.passed, "pass fraction {}, p {}", v.pass_fraction, v.p_value);
+}
