@@ -1,9 +1,9 @@
 //! camsim's own renderer judged by check-image against the exact oracle, on the layered test
 //! scenes, and the power twins: the same harness must reject broken renders.
 
+use camsim::optics::ThinLens;
 use camsim::oracle::judge::{check_image, fit_coc_scale};
 use camsim::oracle::{LayeredScene, integrate_image, layered_from_scene};
-use camsim::optics::ThinLens;
 use camsim::render::{RenderOptions, render};
 use camsim::scene::{FocusSurface, Scene};
 
@@ -49,13 +49,18 @@ fn renderer_passes_check_image_on_every_layered_scene() {
         let l = layered_from_scene(&s).unwrap();
         let img = rendered(&s, spp, 1000 + i as u64);
         let v = judged(&l, &img, spp);
-        let fit = fit_coc_scale(&l, &img, spp, 1e-3);
+        // (The CoC-scale fit costs ~20 oracle runs; the power test below exercises it.)
         println!(
-            "{name}: pass fraction {:.4}, global p {:.3e}, fitted CoC scale {:.4} (identifiable: {})",
-            v.pass_fraction, v.p_value, fit.scale, fit.identifiable
+            "{name}: pass fraction {:.4}, global p {:.3e}",
+            v.pass_fraction, v.p_value
         );
         if !v.passed {
-            failures.push(format!("{name}: {:.4} / p {:.3e} / worst {:?}", v.pass_fraction, v.p_value, v.worst.first()));
+            failures.push(format!(
+                "{name}: {:.4} / p {:.3e} / worst {:?}",
+                v.pass_fraction,
+                v.p_value,
+                v.worst.first()
+            ));
         }
     }
     assert!(failures.is_empty(), "{failures:#?}");
@@ -75,7 +80,11 @@ fn power_renderer_with_aperture_5_percent_too_large_fails() {
     .unwrap();
     let img = rendered(&broken, 1024, 21);
     let v = judged(&l, &img, 1024);
-    assert!(!v.passed, "pass fraction {}, p {}", v.pass_fraction, v.p_value);
+    assert!(
+        !v.passed,
+        "pass fraction {}, p {}",
+        v.pass_fraction, v.p_value
+    );
     let fit = fit_coc_scale(&l, &img, 1024, 1e-3);
     println!("aperture ×1.05: fitted CoC scale {:.4}", fit.scale);
     assert!((fit.scale - 1.05).abs() < 0.02, "{fit:?}");
@@ -88,10 +97,18 @@ fn power_renderer_with_focal_sphere_in_a_wide_angle_scene_fails() {
     let mut broken = s.clone();
     broken.camera.focus_surface = FocusSurface::Sphere;
     let v = judged(&l, &rendered(&broken, 256, 22), 256);
-    assert!(!v.passed, "pass fraction {}, p {}", v.pass_fraction, v.p_value);
+    assert!(
+        !v.passed,
+        "pass fraction {}, p {}",
+        v.pass_fraction, v.p_value
+    );
     // Twin: the correct focus plane passes the same harness.
     let ok = judged(&l, &rendered(&s, 256, 23), 256);
-    assert!(ok.passed, "pass fraction {}, p {}", ok.pass_fraction, ok.p_value);
+    assert!(
+        ok.passed,
+        "pass fraction {}, p {}",
+        ok.pass_fraction, ok.p_value
+    );
 }
 
 #[test]
@@ -102,5 +119,9 @@ fn power_renderer_with_shutter_centred_on_close_fails() {
     let sh = s.camera.shutter.clone().unwrap();
     broken.camera.shutter = Some(sh.shifted(0.5 * sh.duration_s()).unwrap());
     let v = judged(&l, &rendered(&broken, 256, 24), 256);
-    assert!(!v.passed, "pass fraction {}, p {}", v.pass_fraction, v.p_value);
+    assert!(
+        !v.passed,
+        "pass fraction {}, p {}",
+        v.pass_fraction, v.p_value
+    );
 }
