@@ -1,17 +1,17 @@
 //! The `camsim` command line (clap). Every subcommand validates its flags, names the offending flag
 //! and its allowed range on bad input, and exits 2; checks exit 0 on pass and 1 on fail.
 
+pub mod check_image;
 mod check_samples;
 mod coc;
+pub mod compare;
+pub mod oracle;
 mod poisson;
 pub mod render;
 mod sample;
 pub mod scene;
 mod shutter_cli;
 mod validate;
-pub mod check_image;
-pub mod compare;
-pub mod oracle;
 
 use clap::{Parser, Subcommand};
 
