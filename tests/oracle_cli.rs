@@ -1,0 +1,132 @@
+//! `camsim oracle`, `check-image` and `compare` end to end: exit codes, channel names, and reading
+//! EXRs laid out as other renderers write them (Mitsuba 3 `hdrfilm`: float32 R, G, B, A).
+
+use camsim::oracle::exr_io::{read_exr, write_exr};
+use camsim::oracle::{integrate_image, layered_from_scene};
+use camsim::scene::Scene;
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+const SCENE: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/data/scenes/oracle_squeeze.json");
+
+fn camsim(args: &[&str]) -> (i32, String) {
+    let out = Command::new(env!("CARGO_BIN_EXE_camsim"))
+        .args(args)
+        .output()
+        .expect("camsim runs");
+    let text = String::from_utf8_lossy(&out.stdout).into_owned()
+        + &String::from_utf8_lossy(&out.stderr);
+    (out.status.code().unwrap_or(-1), text)
+}
+
+fn tmp(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("camsim_oracle_cli_{}", std::process::id()));
+    std::fs::create_dir_all(&d).unwrap();
+    d.join(name)
+}
+
+/// A Mitsuba-style image: the oracle mean plus a fixed offset, channels R, G, B, A (f32).
+fn write_mitsuba_like(path: &Path, offset: f64) -> (u32, u32) {
+    let l = layered_from_scene(&Scene::load(Path::new(SCENE)).unwrap()).unwrap();
+    let e = integrate_image(&l, 1e-5);
+    let ch = |c: usize| e.mean.iter().map(|m| m[c] + offset).collect::<Vec<f64>>();
+    write_exr(
+        path,
+        e.width,
+        e.height,
+        &[
+            ("R", ch(0)),
+            ("G", ch(1)),
+            ("B", ch(2)),
+            ("A", vec![1.0; e.mean.len()]),
+        ],
+    )
+    .unwrap();
+    (e.width, e.height)
+}
+
+#[test]
+fn oracle_cli_writes_the_documented_channels() {
+    let out = tmp("expected.exr");
+    let (code, text) = camsim(&["oracle", SCENE, "--out", out.to_str().unwrap(), "--tolerance", "1e-5"]);
+    assert_eq!(code, 0, "{text}");
+    let img = read_exr(&out).unwrap();
+    for name in ["R", "G", "B", "R.var1spp", "G.var1spp", "B.var1spp"] {
+        assert!(img.channels.contains_key(name), "{name} missing: {:?}", img.channels.keys());
+    }
+    assert_eq!((img.width, img.height), (32, 24));
+}
+
+#[test]
+fn oracle_cli_bad_input_exits_2_and_names_the_problem() {
+    let out = tmp("x.exr");
+    let o = out.to_str().unwrap();
+    let (code, text) = camsim(&["oracle", SCENE, "--out", o, "--tolerance", "0.5"]);
+    assert_eq!(code, 2);
+    assert!(text.contains("--tolerance"), "{text}");
+    let example = concat!(env!("CARGO_MANIFEST_DIR"), "/data/scenes/example.json");
+    let (code, text) = camsim(&["oracle", example, "--out", o]);
+    assert_eq!(code, 2);
+    assert!(text.contains("objects[0] (sphere)"), "{text}");
+    let (code, text) = camsim(&["check-image", SCENE, o, "--spp", "0"]);
+    assert_eq!(code, 2);
+    assert!(text.contains("--spp"), "{text}");
+}
+
+#[test]
+fn check_image_reads_a_mitsuba_style_exr_and_its_verdict_has_power() {
+    let good = tmp("good.exr");
+    write_mitsuba_like(&good, 0.0);
+    let g = good.to_str().unwrap();
+    let (code, text) = camsim(&["check-image", SCENE, g, "--spp", "64", "--no-fit"]);
+    assert_eq!(code, 0, "{text}");
+    // Twin: a 2 % radiance offset at 4096 spp is far outside the error bars.
+    let bad = tmp("bad.exr");
+    write_mitsuba_like(&bad, 0.02);
+    let dir = tmp("diag");
+    let (code, text) = camsim(&[
+        "check-image",
+        SCENE,
+        bad.to_str().unwrap(),
+        "--spp",
+        "4096",
+        "--no-fit",
+        "--out",
+        dir.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 1, "{text}");
+    for f in ["zscore.exr", "error.exr", "expected.exr", "zscore.png"] {
+        assert!(dir.join(f).exists(), "{f}");
+    }
+    // A wrong size is bad input.
+    let small = tmp("small.exr");
+    write_exr(&small, 4, 4, &[("R", vec![0.0; 16]), ("G", vec![0.0; 16]), ("B", vec![0.0; 16])]).unwrap();
+    let (code, text) = camsim(&["check-image", SCENE, small.to_str().unwrap(), "--spp", "4"]);
+    assert_eq!(code, 2);
+    assert!(text.contains("camera.resolution"), "{text}");
+}
+
+#[test]
+fn compare_uses_one_sample_variance_channels() {
+    let out = tmp("cmp_a.exr");
+    let (code, _) = camsim(&["oracle", SCENE, "--out", out.to_str().unwrap(), "--tolerance", "1e-4"]);
+    assert_eq!(code, 0);
+    let a = out.to_str().unwrap();
+    // Identical images agree.
+    let (code, text) = camsim(&["compare", a, a, "--spp-a", "16", "--spp-b", "16"]);
+    assert_eq!(code, 0, "{text}");
+    // Twin: a shifted copy, carrying the same variance channels, is rejected.
+    let img = read_exr(&out).unwrap();
+    let shifted: Vec<(&str, Vec<f64>)> = img
+        .channels
+        .iter()
+        .map(|(k, v)| {
+            let add = if k.contains("var") { 0.0 } else { 0.05 };
+            (k.as_str(), v.iter().map(|x| x + add).collect())
+        })
+        .collect();
+    let b = tmp("cmp_b.exr");
+    write_exr(&b, img.width, img.height, &shifted).unwrap();
+    let (code, text) = camsim(&["compare", a, b.to_str().unwrap(), "--spp-a", "4096", "--spp-b", "4096"]);
+    assert_eq!(code, 1, "{text}");
+}
