@@ -141,7 +141,7 @@ impl TimeDensity {
     #[must_use]
     pub fn from_knots(knots: Vec<(f64, f64)>) -> Option<Self> {
         if knots.len() < 2
-            || knots.windows(2).any(|w| !(w[1].0 >= w[0].0))
+            || knots.windows(2).any(|w| w[1].0.partial_cmp(&w[0].0).is_none_or(|o| o.is_lt()))
             || knots
                 .iter()
                 .any(|k| !k.0.is_finite() || !k.1.is_finite() || k.1 < 0.0)
@@ -152,7 +152,7 @@ impl TimeDensity {
             .windows(2)
             .map(|w| 0.5 * (w[0].1 + w[1].1) * (w[1].0 - w[0].0))
             .sum();
-        if !(mass > 0.0) {
+        if mass.partial_cmp(&0.0) != Some(std::cmp::Ordering::Greater) {
             return None;
         }
         Some(Self {
@@ -645,6 +645,7 @@ fn add_radiance(acc: &mut [f64; MOMENTS], area: f64, l: &[f64; 3], shift: [f64; 
 }
 
 /// Add the radiance of one visible lens-space piece of `layer`; returns its area inside the aperture.
+#[allow(clippy::too_many_arguments)]
 fn add_piece(
     ap: &ApertureGeom,
     layer: &Layer,

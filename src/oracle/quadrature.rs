@@ -121,8 +121,8 @@ pub fn integrate<const N: usize, F: FnMut(f64) -> [f64; N]>(
         let mut total = [0.0; N];
         let mut err = 0.0;
         for p in &panels {
-            for i in 0..N {
-                total[i] += p.2[i];
+            for (t, v) in total.iter_mut().zip(&p.2) {
+                *t += v;
             }
             err += p.3;
         }
@@ -175,7 +175,7 @@ mod tests {
 
     #[test]
     fn a_jump_is_resolved_by_subdivision() {
-        let jump = 0.318_309_886;
+        let jump = 0.3271; // off every dyadic point
         let e = integrate(
             |x| [if x < jump { 1.0 } else { 3.0 }],
             0.0,
