@@ -7,15 +7,18 @@ use camsim::scene::Scene;
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
-const SCENE: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/data/scenes/oracle_squeeze.json");
+const SCENE: &str = concat!(
+    env!("CARGO_MANIFEST_DIR"),
+    "/data/scenes/oracle_squeeze.json"
+);
 
 fn camsim(args: &[&str]) -> (i32, String) {
     let out = Command::new(env!("CARGO_BIN_EXE_camsim"))
         .args(args)
         .output()
         .expect("camsim runs");
-    let text = String::from_utf8_lossy(&out.stdout).into_owned()
-        + &String::from_utf8_lossy(&out.stderr);
+    let text =
+        String::from_utf8_lossy(&out.stdout).into_owned() + &String::from_utf8_lossy(&out.stderr);
     (out.status.code().unwrap_or(-1), text)
 }
 
@@ -48,11 +51,22 @@ fn write_mitsuba_like(path: &Path, offset: f64) -> (u32, u32) {
 #[test]
 fn oracle_cli_writes_the_documented_channels() {
     let out = tmp("expected.exr");
-    let (code, text) = camsim(&["oracle", SCENE, "--out", out.to_str().unwrap(), "--tolerance", "1e-5"]);
+    let (code, text) = camsim(&[
+        "oracle",
+        SCENE,
+        "--out",
+        out.to_str().unwrap(),
+        "--tolerance",
+        "1e-5",
+    ]);
     assert_eq!(code, 0, "{text}");
     let img = read_exr(&out).unwrap();
     for name in ["R", "G", "B", "R.var1spp", "G.var1spp", "B.var1spp"] {
-        assert!(img.channels.contains_key(name), "{name} missing: {:?}", img.channels.keys());
+        assert!(
+            img.channels.contains_key(name),
+            "{name} missing: {:?}",
+            img.channels.keys()
+        );
     }
     assert_eq!((img.width, img.height), (32, 24));
 }
@@ -100,7 +114,17 @@ fn check_image_reads_a_mitsuba_style_exr_and_its_verdict_has_power() {
     }
     // A wrong size is bad input.
     let small = tmp("small.exr");
-    write_exr(&small, 4, 4, &[("R", vec![0.0; 16]), ("G", vec![0.0; 16]), ("B", vec![0.0; 16])]).unwrap();
+    write_exr(
+        &small,
+        4,
+        4,
+        &[
+            ("R", vec![0.0; 16]),
+            ("G", vec![0.0; 16]),
+            ("B", vec![0.0; 16]),
+        ],
+    )
+    .unwrap();
     let (code, text) = camsim(&["check-image", SCENE, small.to_str().unwrap(), "--spp", "4"]);
     assert_eq!(code, 2);
     assert!(text.contains("camera.resolution"), "{text}");
@@ -109,7 +133,14 @@ fn check_image_reads_a_mitsuba_style_exr_and_its_verdict_has_power() {
 #[test]
 fn compare_uses_one_sample_variance_channels() {
     let out = tmp("cmp_a.exr");
-    let (code, _) = camsim(&["oracle", SCENE, "--out", out.to_str().unwrap(), "--tolerance", "1e-4"]);
+    let (code, _) = camsim(&[
+        "oracle",
+        SCENE,
+        "--out",
+        out.to_str().unwrap(),
+        "--tolerance",
+        "1e-4",
+    ]);
     assert_eq!(code, 0);
     let a = out.to_str().unwrap();
     // Identical images agree.
@@ -127,6 +158,14 @@ fn compare_uses_one_sample_variance_channels() {
         .collect();
     let b = tmp("cmp_b.exr");
     write_exr(&b, img.width, img.height, &shifted).unwrap();
-    let (code, text) = camsim(&["compare", a, b.to_str().unwrap(), "--spp-a", "4096", "--spp-b", "4096"]);
+    let (code, text) = camsim(&[
+        "compare",
+        a,
+        b.to_str().unwrap(),
+        "--spp-a",
+        "4096",
+        "--spp-b",
+        "4096",
+    ]);
     assert_eq!(code, 1, "{text}");
 }

@@ -2,9 +2,11 @@
 //! the power of check-image against deliberately broken lenses and shutters, and precision.
 
 use camsim::oracle::convert::time_density;
-use camsim::oracle::judge::{check_image, fit_coc_scale};
+use camsim::oracle::judge::check_image;
 use camsim::oracle::montecarlo::render_layered;
-use camsim::oracle::profiles::{defocused_edge_fraction, motion_edge_fraction, psf_image};
+use camsim::oracle::profiles::{
+    defocused_edge_fraction, defocused_motion_edge_fraction, motion_edge_fraction, psf_image,
+};
 use camsim::oracle::{
     ApertureGeom, ExpectedImage, LayerEmission, LayeredScene, integrate_image, layered_from_scene,
 };
@@ -167,9 +169,11 @@ fn oracle_is_invariant_under_aperture_rotation_by_its_symmetry() {
 
 #[test]
 fn oracle_polygon_converges_to_the_disk() {
-    let mut s = load("oracle_circle_far");
+    // A uniform rectangle in front of focus: every pixel near its edges sees the aperture shape.
+    let mut s = load("oracle_polygon_near");
     s.camera.resolution_px = [16, 12];
     let r = s.camera.aperture.bounds().x1;
+    s.camera.aperture = ApertureGeom::disk(r);
     let disk = integrate_image(&s, 1e-5);
     let mut diffs = Vec::new();
     for n in [6usize, 16, 48] {
@@ -227,6 +231,19 @@ fn oracle_edge_profiles_match_the_layered_integral_and_the_shutter_cdf() {
         let f = motion_edge_fraction(&td, x, 0.0, 1.0);
         let expected = 1.0 - shutter.cdf(x);
         assert!((f - expected).abs() < 1e-12, "{x}: {f} vs {expected}");
+    }
+    // Defocus + motion reduces to each alone in its limit.
+    let cam = &hp.camera;
+    let s1 = cam.focus_distance_m;
+    for px in [13.0, 16.0, 18.5] {
+        let q = cam.film_point_m(px, 11.0);
+        let both = defocused_motion_edge_fraction(cam, &td, 2.3, 0.003, 0.0, q, 1e-9);
+        let defocus = defocused_edge_fraction(cam, 2.3, 0.003, q);
+        assert!((both - defocus).abs() < 1e-9, "{both} vs {defocus}");
+        let x_scene = q.x * s1 / cam.sensor_distance_m;
+        let both = defocused_motion_edge_fraction(cam, &td, s1, 0.0, 1.0, q, 1e-9);
+        let motion = motion_edge_fraction(&td, x_scene, 0.0, 1.0);
+        assert!((both - motion).abs() < 1e-7, "{both} vs {motion}");
     }
 }
 
@@ -312,9 +329,7 @@ fn power_check_image_rejects_an_aperture_5_percent_too_large() {
     big.camera.aperture = big.camera.aperture.scaled(1.05);
     let (frac, passed, p) = judge_mc(&s, &big, 1024, 7);
     assert!(!passed, "pass fraction {frac}, p = {p}");
-    let img = render_layered(&big, 1024, 7, &|_| 1.0);
-    let fit = fit_coc_scale(&s, &img.mean, 1024, 1e-3);
-    assert!((fit.scale - 1.05).abs() < 0.02, "{fit:?}");
+    // (The CoC-scale fit is checked on the renderer's image in tests/oracle_renderer.rs.)
 }
 
 #[test]
