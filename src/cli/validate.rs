@@ -39,6 +39,11 @@ pub fn run(args: &ValidateArgs) -> Result<i32, CliError> {
     validate::write_report(&report, &args.out).map_err(|e| {
         CliError::Runtime(format!("writing the report to {}: {e}", args.out.display()))
     })?;
-    println!("report: {}", args.out.join("report.json").display());
+    validate::write_plots(&args.out, args.seed)
+        .map_err(|e| CliError::Runtime(format!("writing plots to {}: {e}", args.out.display())))?;
+    println!(
+        "report: {} (plots beside it)",
+        args.out.join("report.json").display()
+    );
     Ok(if report.passed { EXIT_OK } else { EXIT_FAIL })
 }

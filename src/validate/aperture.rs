@@ -40,7 +40,7 @@ fn polygon(blades: u32, rotation_deg: f64, squeeze: f64) -> Aperture {
     )
 }
 
-fn built_in_shapes() -> Vec<(String, Aperture)> {
+pub(super) fn built_in_shapes() -> Vec<(String, Aperture)> {
     let mut shapes = vec![
         ("circle".to_string(), Aperture::circle()),
         (

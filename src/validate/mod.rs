@@ -6,10 +6,12 @@
 
 mod aperture;
 mod optics;
+mod plots;
 mod poisson;
 mod report;
 mod shutter;
 
+pub use plots::write_plots;
 pub use report::{Report, write_report};
 
 use serde::Serialize;

@@ -12,7 +12,8 @@ pub fn shutter(out: &mut Vec<CheckResult>, family_alpha: f64, base_seed: u64, se
     let alpha = sidak(family_alpha, cases.len() * seeds as usize);
     for (index, case) in cases.iter().enumerate() {
         for s in 0..seeds {
-            let seed = crate::sampling::rng::hash_keys(base_seed, &[0x5348, index as u64, u64::from(s)]);
+            let seed =
+                crate::sampling::rng::hash_keys(base_seed, &[0x5348, index as u64, u64::from(s)]);
             let samples = case.samples(seed, SAMPLES);
             let kind = if case.expect_reject {
                 CheckKind::PowerTwin

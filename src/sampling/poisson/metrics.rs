@@ -166,6 +166,9 @@ pub fn radial_power_spectrum(
     let k_max = max_index as isize;
     let mut sum = vec![0.0; max_index + 1];
     let mut count = vec![0usize; max_index + 1];
+    // The window depends on |k|² only, and the disk's costs a quadrature: evaluate it once per
+    // distinct |k|², not per frequency vector and set.
+    let mut window = std::collections::HashMap::new();
     for set in sets {
         let n = set.len() as f64;
         for ky in -k_max..=k_max {
@@ -182,7 +185,10 @@ pub fn radial_power_spectrum(
                     re += phase.cos();
                     im += phase.sin();
                 }
-                re -= n * window_transform(domain, f.length());
+                let w = *window
+                    .entry(kx * kx + ky * ky)
+                    .or_insert_with(|| window_transform(domain, f.length()));
+                re -= n * w;
                 sum[bin] += (re * re + im * im) / n;
                 count[bin] += 1;
             }
@@ -209,10 +215,11 @@ fn window_transform(domain: Domain, f: f64) -> f64 {
     }
 }
 
-/// `J₁(x) = (1/π)∫_0^π cos(τ − x·sin τ) dτ` by adaptive Simpson (deterministic, |err| < 1e-12).
+/// `J₁(x) = (1/π)∫_0^π cos(τ − x·sin τ) dτ` by adaptive Simpson (deterministic, |err| < 1e-10,
+/// far below the spectrum estimator's own noise).
 fn bessel_j1(x: f64) -> f64 {
     let pi = std::f64::consts::PI;
-    crate::stats::quadrature::integrate(|t| (t - x * t.sin()).cos(), 0.0, pi, 1e-13) / pi
+    crate::stats::quadrature::integrate(|t| (t - x * t.sin()).cos(), 0.0, pi, 1e-10) / pi
 }
 
 #[cfg(test)]
