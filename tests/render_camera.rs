@@ -29,7 +29,8 @@ fn at_depth(cam: &Camera, r: &RayD, z: f64) -> DVec3 {
 #[test]
 fn image_axes_follow_the_convention_table() {
     // position, look_at, up, world point, point lands on image right half?, top half?
-    let table: [([f64; 3], [f64; 3], [f64; 3], [f64; 3], bool, bool); 6] = [
+    type Row = ([f64; 3], [f64; 3], [f64; 3], [f64; 3], bool, bool);
+    let table: [Row; 6] = [
         (
             [0., 0., 0.],
             [0., 0., 1.],

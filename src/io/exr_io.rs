@@ -110,13 +110,15 @@ pub fn write_exr(path: &Path, image: &Image) -> Result<(), IoError> {
         .into_iter()
         .map(|(name, v)| AnyChannel::new(name, FlatSamples::F32(v)))
         .collect();
-    let mut attrs = LayerAttributes::default();
-    attrs.focus = Some(image.meta.focus_distance_m as f32);
-    attrs.aperture = Some(image.meta.f_number as f32);
-    attrs.exposure = Some(image.meta.exposure_s as f32);
-    attrs.software_name = Some(Text::from(
-        format!("camsim {}", env!("CARGO_PKG_VERSION")).as_str(),
-    ));
+    let mut attrs = LayerAttributes {
+        focus: Some(image.meta.focus_distance_m as f32),
+        aperture: Some(image.meta.f_number as f32),
+        exposure: Some(image.meta.exposure_s as f32),
+        software_name: Some(Text::from(
+            format!("camsim {}", env!("CARGO_PKG_VERSION")).as_str(),
+        )),
+        ..LayerAttributes::default()
+    };
     let mut text = |k: &str, v: &str| {
         attrs
             .other

@@ -130,18 +130,18 @@ fn render_pixel(
         // Whole groups of four through the packet path; the remainder below.
         while s + 4 <= spp {
             let mut f = [[0.0f32; 4]; 5];
-            for k in 0..4 {
-                let film = base + ps.pair(s + k as u32, PAIR_FILM);
-                let lens = ps.pair(s + k as u32, PAIR_LENS);
-                f[0][k] = film.x;
-                f[1][k] = film.y;
-                f[2][k] = lens.x;
-                f[3][k] = lens.y;
-                f[4][k] = if has_shutter {
-                    ps.single(s + k as u32, PAIR_TIME)
+            for k in 0..4usize {
+                let i = s + k as u32;
+                let film = base + ps.pair(i, PAIR_FILM);
+                let lens = ps.pair(i, PAIR_LENS);
+                let time = if has_shutter {
+                    ps.single(i, PAIR_TIME)
                 } else {
                     0.0
                 };
+                for (lane, value) in f.iter_mut().zip([film.x, film.y, lens.x, lens.y, time]) {
+                    lane[k] = value;
+                }
             }
             let rays = cam.generate_rays4(
                 Vec4::from_array(f[0]),
