@@ -66,12 +66,15 @@ impl Tex {
     }
 }
 
-/// `floor(x)` as an integer without a libm call (baseline x86-64 has no `roundss`); saturates
-/// at the i32 range (±2.1e9 cells), far beyond any checkerboard seen in f32.
+/// `floor(x)` as an integer without a libm call (baseline x86-64 has no `roundss`). The input
+/// is clamped to ±1e9 (NaN → −1e9: `f32::max` ignores NaN) so the truncating conversion needs
+/// no saturation checks; cells that far out are beyond f32 resolution anyway.
 #[inline]
 fn fast_floor(x: f32) -> i32 {
-    let i = x as i32;
-    if (i as f32) > x { i - 1 } else { i }
+    let c = x.max(-1e9).min(1e9);
+    // SAFETY: `c` is finite and within i32 range, as `to_int_unchecked` requires.
+    let i: i32 = unsafe { c.to_int_unchecked() };
+    i - i32::from((i as f32) > c)
 }
 
 /// Geometry at t = 0.
