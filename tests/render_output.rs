@@ -280,3 +280,33 @@ fn variance_is_zero_exactly_where_every_sample_agrees() {
         );
     }
 }
+
+/// Value stability: pinned outputs for fixed seeds. A change here is a value-breaking change for
+/// every stored reference render and must be called so in the changelog.
+#[test]
+fn renders_are_value_stable() {
+    let scene = Scene::from_json_str(&busy_scene_json()).unwrap();
+    let mut pins = Vec::new();
+    for sampler in [
+        SamplerKind::Independent,
+        SamplerKind::Stratified,
+        SamplerKind::Sobol,
+    ] {
+        let img = render(
+            &scene,
+            &RenderOptions {
+                sampler: Some(sampler),
+                ..Default::default()
+            },
+        );
+        let i = img.index(20, 11);
+        pins.push((img.rgb[i][0].to_bits(), img.rgb[i][2].to_bits()));
+    }
+    assert_eq!(pins, PINNED);
+}
+
+const PINNED: [(u32, u32); 3] = [
+    (1_056_908_113, 1_056_908_113),
+    (1_056_914_006, 1_056_914_006),
+    (1_056_915_878, 1_056_915_878),
+];
