@@ -53,7 +53,7 @@ impl Tex {
             Tex::Checker { c0, c1, inv_size } => {
                 let i = fast_floor(st.x * inv_size);
                 let j = fast_floor(st.y * inv_size);
-                if (i + j).rem_euclid(2) == 0 { c0 } else { c1 }
+                if i.wrapping_add(j) & 1 == 0 { c0 } else { c1 }
             }
         }
     }
@@ -66,12 +66,15 @@ impl Tex {
     }
 }
 
-/// `floor(x)` as an integer without a libm call (baseline x86-64 has no `roundss`); saturates
-/// at the i64 range, which no checkerboard cell reaches.
+/// `floor(x)` as an integer without a libm call (baseline x86-64 has no `roundss`). The input
+/// is clamped to ±1e9 (NaN → −1e9: `f32::max` ignores NaN) so the truncating conversion needs
+/// no saturation checks; cells that far out are beyond f32 resolution anyway.
 #[inline]
-fn fast_floor(x: f32) -> i64 {
-    let i = x as i64;
-    if (i as f32) > x { i - 1 } else { i }
+fn fast_floor(x: f32) -> i32 {
+    let c = x.max(-1e9).min(1e9);
+    // SAFETY: `c` is finite and within i32 range, as `to_int_unchecked` requires.
+    let i: i32 = unsafe { c.to_int_unchecked() };
+    i - i32::from((i as f32) > c)
 }
 
 /// Geometry at t = 0.
@@ -604,7 +607,7 @@ mod tests {
         for x in [
             -2.5f32, -2.0, -1e-7, 0.0, 1e-7, 0.999_999, 1.0, 3.7, -1e6, 1e6,
         ] {
-            assert_eq!(fast_floor(x), x.floor() as i64, "{x}");
+            assert_eq!(fast_floor(x), x.floor() as i32, "{x}");
         }
     }
 
