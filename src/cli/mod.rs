@@ -2,6 +2,7 @@
 //! and its allowed range on bad input, and exits 2; checks exit 0 on pass and 1 on fail.
 
 mod coc;
+mod export;
 
 use clap::{Parser, Subcommand};
 
@@ -45,6 +46,8 @@ pub struct Cli {
 enum Command {
     /// Circle of confusion, hyperfocal distance and depth-of-field limits of a thin lens.
     Coc(coc::CocArgs),
+    /// Export a scene to Mitsuba 3, pbrt-v4 or Blender/Cycles.
+    Export(export::ExportArgs),
 }
 
 /// Entry point for the binary; returns the process exit code.
@@ -63,6 +66,7 @@ pub fn main() -> i32 {
     };
     let result = match cli.command {
         Command::Coc(args) => coc::run(&args),
+        Command::Export(args) => export::run(&args),
     };
     match result {
         Ok(code) => code,

@@ -1,1 +1,33 @@
-//! (filled in by its own issue)
+//! Exporters from camsim scene files to Mitsuba 3, pbrt-v4 and Blender/Cycles.
+//!
+//! - [`input`]: the scene file as the exporters read it (validated, JSON paths in errors).
+//! - [`camera`]: the renderer-independent camera mapping (frame, angle of view, lens radius).
+//! - [`mitsuba`]: Mitsuba 3 `load_dict` Python module or XML; conventions in [`conventions`].
+//! - [`pbrt`], [`cycles`]: pbrt-v4 scene text and Cycles camera parameters.
+//!
+//! Derivations and what each test verifies: `papers/mitsuba-conventions.md`.
+
+pub mod camera;
+pub mod conventions;
+pub mod cycles;
+pub mod input;
+pub mod mitsuba;
+pub mod pbrt;
+
+pub use camera::CameraMapping;
+pub use input::ExportScene;
+
+/// Exporter version, recorded in every exported file and in the reference manifest.
+/// Bump it whenever an exported value changes for the same scene.
+pub const EXPORTER_VERSION: &str = "1";
+
+/// Why a scene could not be exported.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum ExportError {
+    /// A field is missing, has the wrong type or is out of range.
+    #[error("{path}: {message}")]
+    Field { path: String, message: String },
+    /// The target renderer cannot express this; camsim refuses rather than approximate.
+    #[error("{path}: {what} cannot be exported to this renderer")]
+    Unsupported { path: String, what: String },
+}

@@ -1,0 +1,100 @@
+//! `camsim export {mitsuba|pbrt|cycles} SCENE.json`: write the scene for another renderer.
+
+use super::{CliError, EXIT_OK};
+use crate::export::{ExportError, ExportScene, cycles, mitsuba, pbrt};
+use clap::{Args, ValueEnum};
+use std::path::{Path, PathBuf};
+
+/// Target renderer.
+#[derive(Debug, Clone, Copy, ValueEnum)]
+pub enum Target {
+    /// Mitsuba 3 (`--format dict` Python module or `--format xml`).
+    Mitsuba,
+    /// pbrt-v4 scene text.
+    Pbrt,
+    /// Blender/Cycles camera (`--format json` or `--format bpy`).
+    Cycles,
+}
+
+/// Output syntax.
+#[derive(Debug, Clone, Copy, ValueEnum)]
+pub enum FormatArg {
+    /// Mitsuba: Python module with `scene_dict()` for `mi.load_dict` (default for mitsuba).
+    Dict,
+    /// Mitsuba XML.
+    Xml,
+    /// Cycles: parameters as JSON (default for cycles).
+    Json,
+    /// Cycles: a bpy snippet.
+    Bpy,
+}
+
+#[derive(Debug, Args)]
+pub struct ExportArgs {
+    /// Target renderer.
+    #[arg(value_enum)]
+    target: Target,
+    /// Scene file (camsim JSON).
+    scene: PathBuf,
+    /// Output file; stdout when absent. Written atomically (temp file, then rename).
+    #[arg(long)]
+    out: Option<PathBuf>,
+    /// Output syntax: dict|xml for mitsuba (default dict), json|bpy for cycles (default json).
+    #[arg(long, value_enum)]
+    format: Option<FormatArg>,
+}
+
+fn export_text(args: &ExportArgs, scene: &ExportScene, source: &str) -> Result<String, CliError> {
+    let bad_format = |allowed: &str| {
+        CliError::BadInput(format!(
+            "--format for {:?} must be one of {allowed}",
+            args.target
+        ))
+    };
+    let to_cli = |e: ExportError| CliError::BadInput(format!("{source}: {e}"));
+    match (args.target, args.format) {
+        (Target::Mitsuba, None | Some(FormatArg::Dict)) => {
+            mitsuba::export(scene, mitsuba::Format::Dict, source).map_err(to_cli)
+        }
+        (Target::Mitsuba, Some(FormatArg::Xml)) => {
+            mitsuba::export(scene, mitsuba::Format::Xml, source).map_err(to_cli)
+        }
+        (Target::Mitsuba, _) => Err(bad_format("dict, xml")),
+        (Target::Pbrt, None) => pbrt::export(scene, source).map_err(to_cli),
+        (Target::Pbrt, _) => Err(bad_format("(none: pbrt has one syntax)")),
+        (Target::Cycles, None | Some(FormatArg::Json)) => {
+            cycles::export(scene, source, false).map_err(to_cli)
+        }
+        (Target::Cycles, Some(FormatArg::Bpy)) => {
+            cycles::export(scene, source, true).map_err(to_cli)
+        }
+        (Target::Cycles, _) => Err(bad_format("json, bpy")),
+    }
+}
+
+/// Write `text` to `path` atomically: a sibling temp file, then rename.
+pub(crate) fn write_atomic(path: &Path, text: &str) -> Result<(), CliError> {
+    let mut tmp = path.as_os_str().to_owned();
+    tmp.push(format!(".tmp{}", std::process::id()));
+    let tmp = PathBuf::from(tmp);
+    std::fs::write(&tmp, text)
+        .and_then(|()| std::fs::rename(&tmp, path))
+        .map_err(|e| {
+            let _ = std::fs::remove_file(&tmp);
+            CliError::Runtime(format!("cannot write {}: {e}", path.display()))
+        })
+}
+
+pub fn run(args: &ExportArgs) -> Result<i32, CliError> {
+    let source = args.scene.display().to_string();
+    let text = std::fs::read_to_string(&args.scene)
+        .map_err(|e| CliError::BadInput(format!("cannot read scene {source}: {e}")))?;
+    let scene = ExportScene::from_json_str(&text)
+        .map_err(|e| CliError::BadInput(format!("{source}: {e}")))?;
+    let out = export_text(args, &scene, &source)?;
+    match &args.out {
+        Some(path) => write_atomic(path, &out)?,
+        None => print!("{out}"),
+    }
+    Ok(EXIT_OK)
+}
