@@ -98,7 +98,7 @@ pub struct ExportScene {
     /// Radiance of rays that hit nothing, RGB.
     pub background: [f64; 3],
     pub objects: Vec<Object>,
-    /// `render.spp` (default 64) and `render.seed` (default 0).
+    /// `render.spp` (default 16, as in the scene format) and `render.seed` (default 0).
     pub spp: u32,
     pub seed: u64,
     /// Indices (into `objects`) and JSON paths of objects with a non-zero `velocity_m_per_s`.
@@ -178,8 +178,23 @@ fn emission(v: &Value, path: &str) -> Result<Emission, ExportError> {
 fn object(v: &Value, path: &str) -> Result<Object, ExportError> {
     let (ty, pt) = required(v, path, "type")?;
     let ty = ty.as_str().ok_or_else(|| bad(&pt, "expected a string"))?;
-    let (e, pe) = required(v, path, "emission")?;
-    let emission = emission(e, &pe)?;
+    if !matches!(ty, "sphere" | "rectangle" | "disk") {
+        return Err(ExportError::Unsupported {
+            path: pt,
+            what: format!("object type \"{ty}\" (exportable: sphere, rectangle, disk)"),
+        });
+    }
+    if let Some((_, pa)) = get(v, path, "albedo") {
+        return Err(ExportError::Unsupported {
+            path: pa,
+            what: "a lit albedo surface (the exporters write emission-only scenes)".into(),
+        });
+    }
+    // Emission is optional and black by default (the object still occludes).
+    let emission = match get(v, path, "emission") {
+        Some((e, pe)) => emission(e, &pe)?,
+        None => Emission::Rgb([0.0; 3]),
+    };
     let (c, pc) = required(v, path, "center")?;
     let center = vec3(c, &pc)?;
     match ty {
@@ -205,7 +220,8 @@ fn object(v: &Value, path: &str) -> Result<Object, ExportError> {
                 emission,
             })
         }
-        "disk" => {
+        _ => {
+            // "disk" (the only type left after the check above).
             let (n, pn) = required(v, path, "normal")?;
             let (r, pr) = required(v, path, "radius")?;
             let normal = vec3(n, &pn)?;
@@ -219,10 +235,6 @@ fn object(v: &Value, path: &str) -> Result<Object, ExportError> {
                 emission,
             })
         }
-        other => Err(ExportError::Unsupported {
-            path: pt,
-            what: format!("object type \"{other}\" (exportable: sphere, rectangle, disk)"),
-        }),
     }
 }
 
@@ -313,6 +325,14 @@ fn camera(c: &Value) -> Result<Camera, ExportError> {
             (o.unwrap_or(0.0), cl.unwrap_or(0.0), curve)
         }
     };
+    if let Some((v, pv)) = get(c, p, "vignetting")
+        && v.as_bool() == Some(true)
+    {
+        return Err(ExportError::Unsupported {
+            path: pv,
+            what: "cos⁴ vignetting (the exported thin-lens cameras weight every ray by 1)".into(),
+        });
+    }
     let vec_or = |key: &str, default: DVec3| -> Result<DVec3, ExportError> {
         get(c, p, key).map_or(Ok(default), |(v, pv)| vec3(v, &pv))
     };
@@ -341,6 +361,14 @@ impl ExportScene {
             serde_json::from_str(text).map_err(|e| bad("$", format!("invalid JSON: {e}")))?;
         let (c, _) = required(&root, "$", "camera")?;
         let camera = camera(c)?;
+        if let Some((l, pl)) = get(&root, "$", "lights")
+            && l.as_array().is_some_and(|a| !a.is_empty())
+        {
+            return Err(ExportError::Unsupported {
+                path: pl,
+                what: "lights (the exporters write emission-only scenes)".into(),
+            });
+        }
         let background = match get(&root, "$", "background") {
             Some((b, pb)) => rgb(b, &pb)?,
             None => [0.0; 3],
@@ -363,7 +391,7 @@ impl ExportScene {
         }
         let render = root.get("render");
         let spp = match render.and_then(|r| r.get("spp")) {
-            None => 64,
+            None => 16,
             Some(v) => v
                 .as_u64()
                 .filter(|&n| (1..=1 << 24).contains(&n))

@@ -12,7 +12,7 @@ independent sampler, box filter) in a film crop around the optical axis:
   edge:  a large emitting rectangle at S2 covering world x > 0 (image left of the axis). The
          difference of adjacent column means is the line-spread function convolved with two pixel
          boxes, variance V = c²/16 + 1/6 px² about the axis, so c_edge = sqrt(16·(V − 1/6)).
-Each render is BATCHES independent renders (seeds SEED + k); the standard error of each measured
+Each render is BATCHES independent renders (seeds common.batch_seed(SEED, k)); the standard error of each measured
 diameter is the spread of the per-batch diameters / sqrt(BATCHES).
 
 The width in pixels is chosen per row so that camsim's predicted blur is ~TARGET_PX (it only sets the
@@ -94,7 +94,7 @@ def render_crop(scene, framing, crop_w, crop_h):
     width = scene["camera"]["resolution"][0]
     out = []
     for k in range(BATCHES):
-        d = common.set_spp_seed(mod.scene_dict(), SPP // BATCHES, SEED + k)
+        d = common.set_spp_seed(mod.scene_dict(), SPP // BATCHES, common.batch_seed(SEED, k))
         film = d["sensor"]["film"]
         film.update({"crop_offset_x": (width - crop_w) // 2, "crop_offset_y": (width - crop_h) // 2,
                      "crop_width": crop_w, "crop_height": crop_h})

@@ -38,6 +38,13 @@ def export_dict_module(scene_path):
     return mod
 
 
+def batch_seed(base, k):
+    """Seed of batch k: hashed far apart. Mitsuba's scalar renderer seeds each image block from the
+    sampler seed plus the block index, so consecutive seeds (base + k) would reuse one another's
+    random streams in neighbouring blocks and correlate the batches."""
+    return (base * 1000003 + (k + 1) * 2654435761) % (1 << 31)
+
+
 def set_spp_seed(scene_dict, spp, seed):
     sampler = scene_dict["sensor"]["sampler"]
     sampler["sample_count"] = int(spp)

@@ -32,7 +32,7 @@ def render_scene(scene_path):
     per = SPP // BATCHES
     batches = []
     for k in range(BATCHES):
-        d = common.set_spp_seed(mod.scene_dict(), per, SEED + k)
+        d = common.set_spp_seed(mod.scene_dict(), per, common.batch_seed(SEED, k))
         batches.append(np.array(mi.render(mi.load_dict(d)), dtype=np.float64))
     b = np.stack(batches)  # (K, H, W, 3)
     mean = b.mean(axis=0)
@@ -47,7 +47,7 @@ def main():
     scenes = sorted(f for f in os.listdir(os.path.join(common.REPO, "data", "scenes"))
                     if f.startswith("mitsuba_") and f.endswith(".json"))
     manifest = {"mitsuba_version": mi.__version__, "variant": VARIANT, "spp": SPP,
-                "batches": BATCHES, "seeds": [SEED, SEED + BATCHES - 1], "sampler": "independent",
+                "batches": BATCHES, "seeds": [common.batch_seed(SEED, k) for k in range(BATCHES)], "sampler": "independent",
                 "rfilter": "box", "integrator": "path max_depth=1",
                 "channels": "R,G,B = mean; R.var,G.var,B.var = variance of the mean (batch spread)",
                 "references": {}}

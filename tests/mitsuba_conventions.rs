@@ -1,0 +1,227 @@
+//! The conventions table (`camsim::export::conventions`) against stored Mitsuba 3.9.1 renders of
+//! scenes exported by camsim (`data/mitsuba/mitsuba_conventions.exr`, `mitsuba_checker.exr`).
+//! Each check is geometric (pixel positions, a blur diameter, cell colours): a wrong convention is
+//! off by many pixels or a factor, far beyond the renders' noise.
+
+mod mitsuba_common;
+
+use camsim::export::CameraMapping;
+use camsim::export::conventions::{MITSUBA_CONVENTIONS, convention};
+use camsim::export::input::{Emission, Object};
+use camsim::optics::{Framing, ThinLens};
+use glam::DVec3;
+use mitsuba_common::{Image, load_scene, read_exr, repo_path};
+
+/// Centroid `[col, row]`, flux (sum, px units) and radial second moment about `c` of a channel.
+fn blob(img: &Image, ch: &str, c: Option<[f64; 2]>) -> ([f64; 2], f64, f64) {
+    let (mut s, mut sx, mut sy) = (0.0, 0.0, 0.0);
+    for row in 0..img.height {
+        for col in 0..img.width {
+            let v = img.at(ch, col, row);
+            s += v;
+            sx += v * (col as f64 + 0.5);
+            sy += v * (row as f64 + 0.5);
+        }
+    }
+    let cen = c.unwrap_or([sx / s, sy / s]);
+    let mut m2 = 0.0;
+    for row in 0..img.height {
+        for col in 0..img.width {
+            let (dx, dy) = (col as f64 + 0.5 - cen[0], row as f64 + 0.5 - cen[1]);
+            m2 += img.at(ch, col, row) * (dx * dx + dy * dy);
+        }
+    }
+    ([sx / s, sy / s], s, m2 / s)
+}
+
+#[test]
+fn table_covers_every_convention_the_issue_lists() {
+    for key in [
+        "image_left",
+        "rows_top_down",
+        "optical_axis_center",
+        "fov_axis_x",
+        "aperture_radius",
+        "focus_plane",
+        "one_sided_emitter",
+        "checkerboard_cells",
+        "box_filter",
+        "forward_motion",
+    ] {
+        let row = convention(key).unwrap_or_else(|| panic!("no row {key}"));
+        assert!(!row.mitsuba.is_empty() && !row.export.is_empty() && !row.verified_by.is_empty());
+    }
+    assert_eq!(MITSUBA_CONVENTIONS.len(), 10);
+}
+
+#[test]
+fn stored_render_matches_orientation_axis_fov_and_one_sidedness() {
+    let scene = load_scene("data/scenes/mitsuba_conventions.json");
+    let img = read_exr(&repo_path("data/mitsuba/mitsuba_conventions.exr"));
+    let cam = CameraMapping::new(&scene.camera);
+    assert_eq!([img.width, img.height], [96, 72]);
+    let (red_at, green_at) = (DVec3::new(0.3, 0.0, 3.0), DVec3::new(0.0, 0.25, 3.0));
+    // image_left + fov_axis_x: the red disk at world +x is left of centre, where project_px says.
+    let want = cam.project_px(red_at).unwrap();
+    let (got, red_flux, _) = blob(&img, "R", None);
+    assert!(
+        want[0] < 48.0,
+        "camsim's own mapping must put world +x on the left"
+    );
+    // A sub-pixel disk's box-filtered centroid is quantised towards its pixel's centre: ≤ ½ px.
+    assert!(
+        (got[0] - want[0]).abs() < 0.5 && (got[1] - want[1]).abs() < 0.5,
+        "red disk at {got:?}, conventions predict {want:?}"
+    );
+    // A y-axis fov would move it by a factor W/H; assert that is far outside the tolerance.
+    let k_y_axis = cam.px_per_tan() * 72.0 / 96.0;
+    assert!((48.0 + k_y_axis * 0.1 - want[0]).abs() > 1.0);
+    // rows_top_down: the green disk at world +y is in the upper half.
+    let want = cam.project_px(green_at).unwrap();
+    let (got, _, _) = blob(&img, "G", None);
+    assert!(want[1] < 36.0);
+    assert!(
+        (got[0] - want[0]).abs() < 0.5 && (got[1] - want[1]).abs() < 0.5,
+        "green {got:?} vs {want:?}"
+    );
+    // one_sided_emitter: flux of the front-facing red disk only, L·(image area in px²). The
+    // back-facing disk (4× the area) would make it 5×.
+    let Object::Disk { radius_m, .. } = scene.objects[0] else {
+        panic!()
+    };
+    let image_radius_px = radius_m * cam.px_per_tan() / 3.0;
+    let expected = 50.0 * std::f64::consts::PI * image_radius_px * image_radius_px;
+    assert!(
+        (red_flux / expected - 1.0).abs() < 0.02,
+        "red flux {red_flux} vs {expected}"
+    );
+}
+
+#[test]
+fn stored_render_matches_aperture_radius_and_optical_axis() {
+    let scene = load_scene("data/scenes/mitsuba_conventions.json");
+    let img = read_exr(&repo_path("data/mitsuba/mitsuba_conventions.exr"));
+    let cam = CameraMapping::new(&scene.camera);
+    let (axis, flux, m2) = blob(&img, "B", Some([48.0, 36.0]));
+    // Standard error of the centroid from the stored per-pixel variance of the mean.
+    let mut var = [0.0, 0.0];
+    for row in 0..img.height {
+        for col in 0..img.width {
+            let v = img.at("B.var", col, row);
+            var[0] += v * (col as f64 + 0.5 - axis[0]).powi(2);
+            var[1] += v * (row as f64 + 0.5 - axis[1]).powi(2);
+        }
+    }
+    let se = var.map(|v| v.sqrt() / flux);
+    assert!(se[0] > 0.0 && se[0] < 0.2, "centroid SE {se:?}");
+    assert!(
+        (axis[0] - 48.0).abs() < 5.0 * se[0] && (axis[1] - 36.0).abs() < 5.0 * se[1],
+        "axis at {axis:?} ± {se:?}"
+    );
+    // Radial second moment of a uniform disk ⊛ emitter disk ⊛ pixel box: c²/8 + d²/8 + 1/6.
+    let Object::Disk {
+        radius_m, center, ..
+    } = scene.objects[3]
+    else {
+        panic!()
+    };
+    let d_e = 2.0 * radius_m * cam.px_per_tan() / center.z;
+    let measured = (8.0 * (m2 - 1.0 / 6.0) - d_e * d_e).sqrt();
+    let predicted = cam.signed_blur_px(center.z).abs();
+    assert!(
+        (measured / predicted - 1.0).abs() < 0.01,
+        "blur {measured} px vs {predicted} px"
+    );
+    // The exporter's blur model is camsim's CoC under the scene's framing.
+    let c = &scene.camera;
+    let lens = ThinLens::new(c.focal_length_m, c.aperture_diameter_m, c.focus_distance_m).unwrap();
+    let camsim = Framing::Physical.signed_coc_px(&lens, center.z, c.sensor_width_m, 96);
+    assert!((camsim - cam.signed_blur_px(center.z)).abs() < 1e-9 * camsim.abs());
+    assert!(
+        predicted > 8.0,
+        "the blur must be large enough to tell a radius from a diameter"
+    );
+}
+
+/// Cell colour of the rectangle at a film point (pinhole ray), or None off the rectangle.
+fn cell_colour(
+    cam: &CameraMapping,
+    obj: &Object,
+    col: f64,
+    row: f64,
+) -> Option<(i64, i64, [f64; 3])> {
+    let Object::Rectangle {
+        center,
+        u,
+        v,
+        emission:
+            Emission::Checkerboard {
+                color0,
+                color1,
+                size_m,
+            },
+    } = obj
+    else {
+        panic!("expected a checkerboard rectangle")
+    };
+    let [w, h] = cam.resolution.map(f64::from);
+    let k = cam.px_per_tan();
+    let dir =
+        cam.forward + cam.right * ((col - 0.5 * w) / k) - cam.image_up * ((row - 0.5 * h) / k);
+    let n = u.cross(*v).normalize();
+    let t = (*center - cam.position).dot(n) / dir.dot(n);
+    let p = cam.position + dir * t - *center;
+    let (s, tt) = (p.dot(u.normalize()), p.dot(v.normalize()));
+    if s.abs() > u.length() || tt.abs() > v.length() {
+        return None;
+    }
+    let (i, j) = ((s / size_m).floor() as i64, (tt / size_m).floor() as i64);
+    Some((
+        i,
+        j,
+        if (i + j).rem_euclid(2) == 0 {
+            *color0
+        } else {
+            *color1
+        },
+    ))
+}
+
+#[test]
+fn stored_checkerboard_render_has_camsims_cell_layout_and_a_box_filter() {
+    let scene = load_scene("data/scenes/mitsuba_checker.json");
+    let img = read_exr(&repo_path("data/mitsuba/mitsuba_checker.exr"));
+    let cam = CameraMapping::new(&scene.camera);
+    let obj = &scene.objects[0];
+    let (mut inside, mut wrong) = (0, 0);
+    for row in 0..img.height {
+        for col in 0..img.width {
+            let corners = [(0.0, 0.0), (1.0, 0.0), (0.0, 1.0), (1.0, 1.0), (0.5, 0.5)]
+                .map(|(a, b)| cell_colour(&cam, obj, col as f64 + a, row as f64 + b));
+            let Some(first) = corners[0] else { continue };
+            if corners
+                .iter()
+                .any(|c| c.map(|c| (c.0, c.1)) != Some((first.0, first.1)))
+            {
+                continue; // the pixel straddles a cell edge or the rectangle's border
+            }
+            inside += 1;
+            let got = [
+                img.at("R", col, row),
+                img.at("G", col, row),
+                img.at("B", col, row),
+            ];
+            if (0..3).any(|c| (got[c] - first.2[c]).abs() > 1e-4) {
+                wrong += 1;
+            }
+        }
+    }
+    assert!(
+        inside > 2000,
+        "only {inside} pixels lie inside single cells"
+    );
+    assert_eq!(
+        wrong, 0,
+        "{wrong} of {inside} single-cell pixels have the wrong colour"
+    );
+}

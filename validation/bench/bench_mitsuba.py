@@ -1,0 +1,154 @@
+#!/usr/bin/env python3
+"""Side-by-side speed: camsim vs Mitsuba 3 (scalar_rgb, llvm_ad_rgb) on the same scene, same run.
+
+    validation/bench/bench_mitsuba.sh [SCENE] [--spp N] [--threads T]
+
+1. Throughput: camsim (`camsim render --stats`, release build) and Mitsuba `scalar_rgb` and
+   `llvm_ad_rgb` on the scene exported by `camsim export mitsuba`: same resolution, spp and thread
+   count; each warmed up once (llvm: kernel compiled and cached) before the timed run. Prints
+   camera samples/s and the ratios.
+2. Time to equal error: RMSE against a reference image vs wall time, for camsim's Owen-scrambled
+   Sobol and each Mitsuba sampler (independent, stratified, multijitter, ldsampler) on llvm_ad_rgb.
+   The reference is `camsim oracle` when the scene is in the exact (layered) class; otherwise a
+   high-spp camsim render (said so in the output). Each curve is fitted as RMSE = a·t^(−b) in
+   log-log, and the time to reach the target RMSE (Mitsuba's best at its largest spp) is compared.
+"""
+import argparse
+import json
+import math
+import os
+import re
+import subprocess
+import sys
+import tempfile
+import time
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+sys.path.insert(0, os.path.join(HERE, "..", "mitsuba"))
+import common  # noqa: E402
+
+
+def read_rgb(path):
+    import mitsuba as mi
+    import numpy as np
+    parts = dict(mi.Bitmap(path).split())
+    return np.stack([np.array(parts[c], dtype=np.float64)[..., 0] if np.array(parts[c]).ndim == 3
+                     else np.array(parts[c], dtype=np.float64) for c in ("R", "G", "B")], axis=-1)
+
+
+def camsim_render(scene, spp, threads, sampler, out):
+    cmd = [common.camsim_binary(), "render", scene, "--out", out, "--spp", str(spp), "--threads",
+           str(threads), "--sampler", sampler, "--quiet", "--stats"]
+    t0 = time.perf_counter()
+    res = subprocess.run(cmd, check=True, capture_output=True, text=True)
+    wall = time.perf_counter() - t0
+    m = re.search(r"in ([0-9.]+) s", res.stdout)
+    return (float(m.group(1)) if m else wall), wall
+
+
+def mitsuba_render(mod, spp, sampler="independent", seed=1):
+    import mitsuba as mi
+    d = common.set_spp_seed(mod.scene_dict(), spp, seed)
+    d["sensor"]["sampler"]["type"] = sampler
+    scene = mi.load_dict(d)
+    t0 = time.perf_counter()
+    img = mi.render(scene, spp=spp, seed=seed)
+    import numpy as np
+    arr = np.array(img, dtype=np.float64)  # forces evaluation on llvm
+    return time.perf_counter() - t0, arr[..., :3]
+
+
+def fit_time_to(rmse_target, points):
+    """points: [(time, rmse)]; log-log least squares; returns the time at rmse_target."""
+    xs = [math.log(t) for t, _ in points]
+    ys = [math.log(e) for _, e in points]
+    n = len(xs)
+    mx, my = sum(xs) / n, sum(ys) / n
+    b = sum((x - mx) * (y - my) for x, y in zip(xs, ys)) / sum((x - mx) ** 2 for x in xs)
+    a = my - b * mx
+    return math.exp((math.log(rmse_target) - a) / b), b
+
+
+def main():
+    ap = argparse.ArgumentParser()
+    ap.add_argument("scene", nargs="?", default=os.path.join(common.REPO, "data", "scenes", "bench_dof.json"))
+    ap.add_argument("--spp", type=int, default=64, help="spp of the throughput runs (issue: 1024)")
+    ap.add_argument("--threads", type=int, default=os.cpu_count())
+    ap.add_argument("--error-spp", default="4,16,64", help="spp ladder for the error curves")
+    args = ap.parse_args()
+    import drjit as dr
+    import mitsuba as mi
+    import numpy as np
+    ladder = [int(s) for s in args.error_spp.split(",")]
+    with open(args.scene) as f:
+        w, h = json.load(f)["camera"]["resolution"]
+    samples = w * h * args.spp
+    try:
+        load = os.getloadavg()
+    except OSError:
+        load = (float("nan"),) * 3
+    print(f"scene {args.scene}: {w}x{h}, {args.spp} spp, {args.threads} threads; "
+          f"{os.cpu_count()} cores, load average {load[0]:.2f} {load[1]:.2f} {load[2]:.2f}")
+    tmp = tempfile.mkdtemp()
+    out = os.path.join(tmp, "camsim.exr")
+    # --- throughput ---
+    camsim_render(args.scene, max(1, args.spp // 8), args.threads, "independent", out)  # warm-up
+    results = {}
+    for sampler in ("independent", "sobol"):
+        t, wall = camsim_render(args.scene, args.spp, args.threads, sampler, out)
+        results[f"camsim {sampler}"] = samples / t
+    dr.set_thread_count(args.threads)
+    for variant in ("scalar_rgb", "llvm_ad_rgb"):
+        mi.set_variant(variant)
+        mod = common.export_dict_module(args.scene)
+        mitsuba_render(mod, max(1, args.spp // 8))  # warm-up (llvm: compiles and caches kernels)
+        t, _ = mitsuba_render(mod, args.spp)
+        results[f"mitsuba {variant}"] = samples / t
+    for k, v in results.items():
+        print(f"  {k:28s} {v / 1e6:8.2f} M camera samples/s")
+    llvm = results["mitsuba llvm_ad_rgb"]
+    for k in ("camsim independent", "camsim sobol"):
+        print(f"  ratio {k} / mitsuba llvm_ad_rgb = {results[k] / llvm:.2f} (target ≥ 2)")
+    print(f"  ratio camsim independent / mitsuba scalar_rgb = {results['camsim independent'] / results['mitsuba scalar_rgb']:.2f}")
+    # --- reference image ---
+    ref_path = os.path.join(tmp, "exact.exr")
+    res = subprocess.run([common.camsim_binary(), "oracle", args.scene, "--out", ref_path],
+                         capture_output=True, text=True)
+    if res.returncode == 0:
+        ref_kind = "camsim oracle (exact)"
+    else:
+        ref_spp = 16 * max(ladder)
+        camsim_render(args.scene, ref_spp, args.threads, "sobol", ref_path)
+        ref_kind = (f"camsim sobol at {ref_spp} spp (the oracle refused the scene: "
+                    f"{res.stderr.strip().splitlines()[-1] if res.stderr.strip() else res.returncode})")
+    ref = read_rgb(ref_path)
+    print(f"time to equal error; reference: {ref_kind}")
+    curves = {}
+    pts = []
+    for spp in ladder:
+        t, _ = camsim_render(args.scene, spp, args.threads, "sobol", out)
+        e = float(np.sqrt(((read_rgb(out) - ref) ** 2).mean()))
+        pts.append((t, e))
+    curves["camsim sobol"] = pts
+    mi.set_variant("llvm_ad_rgb")
+    mod = common.export_dict_module(args.scene)
+    for sampler in ("independent", "stratified", "multijitter", "ldsampler"):
+        pts = []
+        for spp in ladder:
+            mitsuba_render(mod, spp, sampler)  # warm-up for this spp
+            t, img = mitsuba_render(mod, spp, sampler, seed=2)
+            pts.append((t, float(np.sqrt(((img - ref) ** 2).mean()))))
+        curves[f"mitsuba llvm {sampler}"] = pts
+    for k, pts in curves.items():
+        print(f"  {k:28s} " + "  ".join(f"{t:.3f}s:{e:.5f}" for t, e in pts))
+    mitsuba_keys = [k for k in curves if k.startswith("mitsuba")]
+    target = min(curves[k][-1][1] for k in mitsuba_keys)
+    times = {k: fit_time_to(target, v) for k, v in curves.items()}
+    best = min(mitsuba_keys, key=lambda k: times[k][0])
+    for k, (t, b) in times.items():
+        print(f"  {k:28s} time to RMSE {target:.5f}: {t:.4f} s (slope {b:.2f})")
+    print(f"  ratio time-to-error {best} / camsim sobol = {times[best][0] / times['camsim sobol'][0]:.2f} (target ≥ 4)")
+
+
+if __name__ == "__main__":
+    main()
