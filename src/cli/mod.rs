@@ -2,6 +2,11 @@
 //! and its allowed range on bad input, and exits 2; checks exit 0 on pass and 1 on fail.
 
 mod coc;
+mod poisson;
+pub mod render;
+pub mod scene;
+mod shutter_cli;
+mod validate;
 mod export;
 
 use clap::{Parser, Subcommand};
@@ -46,6 +51,19 @@ pub struct Cli {
 enum Command {
     /// Circle of confusion, hyperfocal distance and depth-of-field limits of a thin lens.
     Coc(coc::CocArgs),
+    /// Render a scene (or the built-in demo) to EXR, PNG preview and JSON sidecar.
+    Render(render::RenderArgs),
+    /// Print an example scene file or validate one.
+    Scene(scene::SceneArgs),
+    /// Poisson-disk sets: generate (Bridson), or report the seed's 16-point set / the disk kernel.
+    Poisson(poisson::PoissonArgs),
+    /// Shutter times (temporary name; to become `sample shutter`).
+    SampleShutter(shutter_cli::SampleShutterArgs),
+    /// KS test of shutter times in FILE (temporary name; to become `check-samples shutter`).
+    CheckShutter(shutter_cli::CheckShutterArgs),
+    /// Run the built-in statistical validation suite (every sampler, shutter curve, Poisson set,
+    /// the CoC ray-trace check and the power twins).
+    Validate(validate::ValidateArgs),
     /// Export a scene to Mitsuba 3, pbrt-v4 or Blender/Cycles.
     Export(export::ExportArgs),
 }
@@ -66,6 +84,12 @@ pub fn main() -> i32 {
     };
     let result = match cli.command {
         Command::Coc(args) => coc::run(&args),
+        Command::Render(args) => render::run(&args),
+        Command::Scene(args) => scene::run(&args),
+        Command::Poisson(args) => poisson::run(&args),
+        Command::SampleShutter(args) => shutter_cli::run_sample_shutter(&args),
+        Command::CheckShutter(args) => shutter_cli::run_check_shutter(&args),
+        Command::Validate(args) => validate::run(&args),
         Command::Export(args) => export::run(&args),
     };
     match result {
