@@ -2,6 +2,7 @@
 
 mod mitsuba_common;
 
+use camsim::export::reference_checks::check_manifest;
 use mitsuba_common::repo_path;
 use serde_json::Value;
 use sha2::{Digest, Sha256};
@@ -23,6 +24,7 @@ fn manifest_hashes_match_every_stored_file() {
     let m = manifest();
     let refs = m["references"].as_object().unwrap();
     assert!(refs.len() >= 4, "expected at least four references");
+    assert_eq!(check_manifest(&repo_path("")), Ok(2 * refs.len()));
     for (name, r) in refs {
         for (file, hash) in [("exr", "exr_sha256"), ("scene", "scene_sha256")] {
             let path = r[file].as_str().unwrap();

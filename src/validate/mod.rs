@@ -123,5 +123,6 @@ pub use crate::stats::sidak::sidak;
 pub fn run(options: &ValidateOptions) -> Report {
     let mut results = Vec::new();
     checks::optics(&mut results);
+    crate::export::reference_checks::validate_rows(&mut results);
     Report::new(results, options.alpha)
 }

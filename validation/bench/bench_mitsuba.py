@@ -29,11 +29,13 @@ import common  # noqa: E402
 
 
 def read_rgb(path):
+    """R, G, B of any EXR (camsim's, Mitsuba's), by channel name, as an (H, W, 3) array."""
     import mitsuba as mi
     import numpy as np
-    parts = dict(mi.Bitmap(path).split())
-    return np.stack([np.array(parts[c], dtype=np.float64)[..., 0] if np.array(parts[c]).ndim == 3
-                     else np.array(parts[c], dtype=np.float64) for c in ("R", "G", "B")], axis=-1)
+    bmp = mi.Bitmap(path)
+    names = [f.name for f in bmp.struct_()]
+    arr = np.array(bmp, dtype=np.float64).reshape(bmp.height(), bmp.width(), len(names))
+    return np.stack([arr[..., names.index(c)] for c in ("R", "G", "B")], axis=-1)
 
 
 def camsim_render(scene, spp, threads, sampler, out):

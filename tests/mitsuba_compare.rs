@@ -1,0 +1,162 @@
+//! camsim's renderer against the stored Mitsuba 3.9.1 references of the same scenes (exported by
+//! `camsim export mitsuba`): per-pixel, per-channel z = (camsim − Mitsuba)/√(var_camsim + var_Mitsuba)
+//! with both variances of the mean (camsim's estimator; Mitsuba's from 32 independent batches)
+//! plus an f32-rounding floor of 4e-6 relative.
+//! Verdict as in Mitsuba's own render tests: pass when ≥ 99.75 % of pixels are within the
+//! Šidák-corrected threshold (family α = 1e-4 over all pixel-channels), and the mean z² over
+//! pixel-channels with sampling noise is ≈ 1 (global check, the more powerful one).
+//! Framings: `mitsuba_conventions` and `mitsuba_dof_layers` physical (exported fov from v);
+//! `mitsuba_checker` and `mitsuba_dof_mixed` focal_length (fov from f).
+//! Power twins: camsim's render with the aperture doubled (radius taken for diameter), with the
+//! framing swapped, or turned upside down must fail. (A 5 % aperture error is not resolved by this
+//! per-pixel test at these spp; the CoC table, `mitsuba_coc_table.rs`, rejects a 2 % error.)
+//! The mean z² over noisy pixel-channels is printed, not asserted: rare-hit pixels (tiny emitters)
+//! make z far from Gaussian.
+
+mod mitsuba_common;
+
+use camsim::render::{RenderOptions, render};
+use camsim::scene::{SamplerKind, Scene};
+use mitsuba_common::{read_exr, repo_path};
+use statrs::distribution::{ContinuousCDF, Normal};
+
+const SPP: u32 = 1024;
+
+struct Verdict {
+    pass_fraction: f64,
+    mean_z2: f64,
+    threshold: f64,
+}
+
+/// Scale the scene's aperture diameter.
+fn widen(json: &mut serde_json::Value, scale: f64) {
+    let cam = &mut json["camera"];
+    if let Some(n) = cam.get("f_number").and_then(serde_json::Value::as_f64) {
+        cam["f_number"] = (n / scale).into();
+    } else {
+        let d = cam["aperture_diameter_mm"].as_f64().unwrap();
+        cam["aperture_diameter_mm"] = (d * scale).into();
+    }
+}
+
+fn compare(name: &str, patch: impl Fn(&mut serde_json::Value)) -> Verdict {
+    let text = std::fs::read_to_string(repo_path(&format!("data/scenes/{name}.json"))).unwrap();
+    let mut json: serde_json::Value = serde_json::from_str(&text).unwrap();
+    patch(&mut json);
+    let scene = Scene::from_json_str(&json.to_string()).unwrap();
+    let options = RenderOptions {
+        spp: Some(SPP),
+        seed: Some(20261214),
+        sampler: Some(SamplerKind::Independent),
+        threads: None,
+        progress: false,
+    };
+    let ours = render(&scene, &options);
+    let theirs = read_exr(&repo_path(&format!("data/mitsuba/{name}.exr")));
+    assert_eq!(
+        (ours.width as usize, ours.height as usize),
+        (theirs.width, theirs.height)
+    );
+    let n = theirs.width * theirs.height;
+    let tests = (3 * n) as f64;
+    let per_test = 1.0 - (1.0f64 - 1e-4).powf(1.0 / tests);
+    let threshold = Normal::new(0.0, 1.0)
+        .unwrap()
+        .inverse_cdf(1.0 - per_test / 2.0);
+    let (mut passed, mut z2, mut noisy) = (0usize, 0.0, 0usize);
+    for i in 0..n {
+        let mut ok = true;
+        for (c, ch) in ["R", "G", "B"].iter().enumerate() {
+            let a = f64::from(ours.rgb[i][c]);
+            let va = f64::from(ours.variance[i][c]);
+            let b = f64::from(theirs.channel(ch)[i]);
+            let vb = f64::from(theirs.channel(&format!("{ch}.var"))[i]);
+            // Both renderers accumulate in f32: Mitsuba's constant pixels sit ~1e-6 (relative)
+            // off the exact value with zero spread, so add that rounding as a noise floor.
+            let floor = 4e-6 * a.abs().max(b.abs()) + 1e-9;
+            let z = (a - b) / (va + vb + floor * floor).sqrt();
+            if va + vb > 0.0 {
+                z2 += z * z;
+                noisy += 1;
+            }
+            ok &= z.abs() <= threshold;
+        }
+        passed += usize::from(ok);
+    }
+    Verdict {
+        pass_fraction: passed as f64 / n as f64,
+        mean_z2: z2 / noisy.max(1) as f64,
+        threshold,
+    }
+}
+
+fn assert_passes(name: &str) {
+    let v = compare(name, |_| {});
+    eprintln!(
+        "{name}: pass fraction {:.5}, mean z² {:.4}",
+        v.pass_fraction, v.mean_z2
+    );
+    assert!(
+        v.pass_fraction >= 0.9975,
+        "{name}: {:.4} of pixels within |z| ≤ {:.2}, mean z² {:.3}",
+        v.pass_fraction,
+        v.threshold,
+        v.mean_z2
+    );
+}
+
+#[test]
+fn camsim_matches_mitsuba_on_the_conventions_scene() {
+    assert_passes("mitsuba_conventions");
+}
+
+#[test]
+fn camsim_matches_mitsuba_on_the_checkerboard_scene() {
+    assert_passes("mitsuba_checker");
+}
+
+#[test]
+fn camsim_matches_mitsuba_on_the_layered_dof_scene() {
+    assert_passes("mitsuba_dof_layers");
+}
+
+#[test]
+fn camsim_matches_mitsuba_on_the_mixed_dof_scene() {
+    assert_passes("mitsuba_dof_mixed");
+}
+
+/// The pixel verdict fails a render with `patch` applied to camsim's scene.
+fn assert_rejects(name: &str, what: &str, patch: impl Fn(&mut serde_json::Value)) {
+    let v = compare(name, patch);
+    assert!(
+        v.pass_fraction < 0.9975,
+        "{name}: {what} passed ({:.4} of pixels, mean z² {:.3})",
+        v.pass_fraction,
+        v.mean_z2
+    );
+}
+
+#[test]
+fn power_twin_radius_for_diameter_fails() {
+    for name in ["mitsuba_dof_layers", "mitsuba_dof_mixed"] {
+        assert_rejects(name, "a doubled aperture", |j| widen(j, 2.0));
+    }
+}
+
+#[test]
+fn power_twin_swapped_framing_fails() {
+    assert_rejects("mitsuba_dof_layers", "focal_length framing", |j| {
+        j["camera"]["framing"] = "focal_length".into()
+    });
+    assert_rejects("mitsuba_dof_mixed", "physical framing", |j| {
+        j["camera"]["framing"] = "physical".into()
+    });
+}
+
+#[test]
+fn power_twin_mirrored_image_fails() {
+    // up = −y turns the picture by 180°, a stand-in for a mirrored axis convention.
+    assert_rejects("mitsuba_dof_mixed", "a flipped camera", |j| {
+        j["camera"]["up"] = serde_json::json!([0, -1, 0])
+    });
+}
