@@ -2,12 +2,12 @@
 //! and its allowed range on bad input, and exits 2; checks exit 0 on pass and 1 on fail.
 
 mod coc;
+mod export;
 mod poisson;
 pub mod render;
 pub mod scene;
 mod shutter_cli;
 mod validate;
-mod export;
 
 use clap::{Parser, Subcommand};
 
