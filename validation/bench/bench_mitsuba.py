@@ -10,7 +10,8 @@
 2. Time to equal error: RMSE against a reference image vs wall time, for camsim's Owen-scrambled
    Sobol and each Mitsuba sampler (independent, stratified, multijitter, ldsampler) on llvm_ad_rgb.
    The reference is `camsim oracle` when the scene is in the exact (layered) class; otherwise a
-   high-spp camsim render (said so in the output). Each curve is fitted as RMSE = a·t^(−b) in
+   16x-spp camsim render with the independent sampler and another seed (said so in the output),
+   whose own MSE (its mean variance channel) is subtracted from every MSE. Each curve is fitted as RMSE = a·t^(−b) in
    log-log, and the time to reach the target RMSE (Mitsuba's best at its largest spp) is compared.
 """
 import argparse
@@ -38,9 +39,19 @@ def read_rgb(path):
     return np.stack([arr[..., names.index(c)] for c in ("R", "G", "B")], axis=-1)
 
 
-def camsim_render(scene, spp, threads, sampler, out):
+def var_mean(path):
+    """Mean over pixels and channels of an EXR's R.var, G.var, B.var (variance of the mean)."""
+    import mitsuba as mi
+    import numpy as np
+    bmp = mi.Bitmap(path)
+    names = [f.name for f in bmp.struct_()]
+    arr = np.array(bmp, dtype=np.float64).reshape(bmp.height(), bmp.width(), len(names))
+    return np.mean([arr[..., names.index(c + ".var")].mean() for c in ("R", "G", "B")])
+
+
+def camsim_render(scene, spp, threads, sampler, out, seed=1):
     cmd = [common.camsim_binary(), "render", scene, "--out", out, "--spp", str(spp), "--threads",
-           str(threads), "--sampler", sampler, "--quiet", "--stats"]
+           str(threads), "--sampler", sampler, "--seed", str(seed), "--quiet", "--stats"]
     t0 = time.perf_counter()
     res = subprocess.run(cmd, check=True, capture_output=True, text=True)
     wall = time.perf_counter() - t0
@@ -116,20 +127,29 @@ def main():
     ref_path = os.path.join(tmp, "exact.exr")
     res = subprocess.run([common.camsim_binary(), "oracle", args.scene, "--out", ref_path],
                          capture_output=True, text=True)
+    ref_mse = 0.0
     if res.returncode == 0:
         ref_kind = "camsim oracle (exact)"
     else:
+        # Independent sampler and another seed, so no renderer under test shares its samples; its
+        # own mean-squared error (mean variance channel) is subtracted from every MSE below.
         ref_spp = 16 * max(ladder)
-        camsim_render(args.scene, ref_spp, args.threads, "sobol", ref_path)
-        ref_kind = (f"camsim sobol at {ref_spp} spp (the oracle refused the scene: "
+        camsim_render(args.scene, ref_spp, args.threads, "independent", ref_path, seed=987654321)
+        ref_mse = float(var_mean(ref_path))
+        ref_kind = (f"camsim independent at {ref_spp} spp, seed 987654321, its MSE {ref_mse:.3g} subtracted "
+                    f"(no exact oracle for this scene: "
                     f"{res.stderr.strip().splitlines()[-1] if res.stderr.strip() else res.returncode})")
     ref = read_rgb(ref_path)
+
+    def rmse(img):
+        return math.sqrt(max(float(((img - ref) ** 2).mean()) - ref_mse, 1e-30))
+
     print(f"time to equal error; reference: {ref_kind}")
     curves = {}
     pts = []
     for spp in ladder:
         t, _ = camsim_render(args.scene, spp, args.threads, "sobol", out)
-        e = float(np.sqrt(((read_rgb(out) - ref) ** 2).mean()))
+        e = rmse(read_rgb(out))
         pts.append((t, e))
     curves["camsim sobol"] = pts
     mi.set_variant("llvm_ad_rgb")
@@ -139,7 +159,7 @@ def main():
         for spp in ladder:
             mitsuba_render(mod, spp, sampler)  # warm-up for this spp
             t, img = mitsuba_render(mod, spp, sampler, seed=2)
-            pts.append((t, float(np.sqrt(((img - ref) ** 2).mean()))))
+            pts.append((t, rmse(img)))
         curves[f"mitsuba llvm {sampler}"] = pts
     for k, pts in curves.items():
         print(f"  {k:28s} " + "  ".join(f"{t:.3f}s:{e:.5f}" for t, e in pts))
