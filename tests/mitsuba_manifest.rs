@@ -57,3 +57,18 @@ fn manifest_records_versions_and_sampling() {
         .sum();
     assert!(total < 20_000_000, "data/mitsuba is {total} bytes");
 }
+
+#[test]
+fn validate_group_passes_on_the_stored_artefacts() {
+    // Integration tests run in the crate root, as `camsim validate` is documented to.
+    let mut rows = Vec::new();
+    camsim::export::reference_checks::validate_rows(&mut rows);
+    assert_eq!(rows.len(), 4);
+    for r in &rows {
+        assert!(r.passed, "{}: {} ({})", r.name, r.statistic, r.detail);
+        eprintln!(
+            "{}: {} ≤ {} — {}",
+            r.name, r.statistic, r.threshold, r.detail
+        );
+    }
+}
