@@ -201,8 +201,24 @@ fn refuses_what_mitsuba_cannot_express() {
     );
     let sphere = scene_with(|j| j["camera"]["focus_surface"] = "sphere".into()).unwrap();
     assert!(mitsuba::export(&sphere, Format::Dict, "x").is_err());
-    let sdf = scene_with(|j| j["objects"][0]["type"] = "sdf_box".into()).unwrap_err();
-    assert!(matches!(&sdf, ExportError::Unsupported { path, .. } if path == "objects[0].type"));
+    let plane = scene_with(|j| {
+        let objs = j["objects"].as_array_mut().unwrap();
+        objs.push(serde_json::json!({"type": "plane", "point": [0, 0, 9], "normal": [0, 0, -1], "emission": [1, 1, 1]}));
+    })
+    .unwrap_err();
+    assert!(
+        matches!(&plane, ExportError::Unsupported { path, .. } if path == "objects[3].type"),
+        "{plane}"
+    );
+    let squeezed = scene_with(|j| {
+        j["camera"]["aperture"] = serde_json::json!({"shape": "circle", "squeeze": 1.5})
+    });
+    assert!(
+        matches!(&squeezed, Err(ExportError::Unsupported { path, .. }) if path == "camera.aperture.squeeze")
+    );
+    // Unknown types are the scene module's error, with its JSON path.
+    let unknown = scene_with(|j| j["objects"][0]["type"] = "cone".into()).unwrap_err();
+    assert!(unknown.to_string().starts_with("objects[0]"), "{unknown}");
     let neg = scene_with(|j| j["objects"][0]["radius"] = (-1.0).into()).unwrap_err();
     assert!(neg.to_string().starts_with("objects[0].radius"));
     let near = scene_with(|j| j["camera"]["focus_distance_m"] = 0.01.into()).unwrap_err();
