@@ -15,18 +15,10 @@
 
 mod mitsuba_common;
 
-use camsim::render::{RenderOptions, render};
-use camsim::scene::{SamplerKind, Scene};
-use mitsuba_common::{read_exr, repo_path};
-use statrs::distribution::{ContinuousCDF, Normal};
-
-const SPP: u32 = 1024;
-
-struct Verdict {
-    pass_fraction: f64,
-    mean_z2: f64,
-    threshold: f64,
-}
+use camsim::export::reference_checks::{
+    COMPARE_SEED, COMPARE_SPP, PIXEL_PASS_FRACTION, ReferenceComparison, compare_with_reference,
+};
+use mitsuba_common::repo_path;
 
 /// Scale the scene's aperture diameter.
 fn widen(json: &mut serde_json::Value, scale: f64) {
@@ -39,69 +31,26 @@ fn widen(json: &mut serde_json::Value, scale: f64) {
     }
 }
 
-fn compare(name: &str, patch: impl Fn(&mut serde_json::Value)) -> Verdict {
+fn compare(name: &str, patch: impl Fn(&mut serde_json::Value)) -> ReferenceComparison {
     let text = std::fs::read_to_string(repo_path(&format!("data/scenes/{name}.json"))).unwrap();
     let mut json: serde_json::Value = serde_json::from_str(&text).unwrap();
     patch(&mut json);
-    let scene = Scene::from_json_str(&json.to_string()).unwrap();
-    let options = RenderOptions {
-        spp: Some(SPP),
-        seed: Some(20261214),
-        sampler: Some(SamplerKind::Independent),
-        threads: None,
-        progress: false,
-    };
-    let ours = render(&scene, &options);
-    let theirs = read_exr(&repo_path(&format!("data/mitsuba/{name}.exr")));
-    assert_eq!(
-        (ours.width as usize, ours.height as usize),
-        (theirs.width, theirs.height)
-    );
-    let n = theirs.width * theirs.height;
-    let tests = (3 * n) as f64;
-    let per_test = 1.0 - (1.0f64 - 1e-4).powf(1.0 / tests);
-    let threshold = Normal::new(0.0, 1.0)
-        .unwrap()
-        .inverse_cdf(1.0 - per_test / 2.0);
-    let (mut passed, mut z2, mut noisy) = (0usize, 0.0, 0usize);
-    for i in 0..n {
-        let mut ok = true;
-        for (c, ch) in ["R", "G", "B"].iter().enumerate() {
-            let a = f64::from(ours.rgb[i][c]);
-            let va = f64::from(ours.variance[i][c]);
-            let b = f64::from(theirs.channel(ch)[i]);
-            let vb = f64::from(theirs.channel(&format!("{ch}.var"))[i]);
-            // Both renderers accumulate in f32: Mitsuba's constant pixels sit ~1e-6 (relative)
-            // off the exact value with zero spread, so add that rounding as a noise floor.
-            let floor = 4e-6 * a.abs().max(b.abs()) + 1e-9;
-            let z = (a - b) / (va + vb + floor * floor).sqrt();
-            if va + vb > 0.0 {
-                z2 += z * z;
-                noisy += 1;
-            }
-            ok &= z.abs() <= threshold;
-        }
-        passed += usize::from(ok);
-    }
-    Verdict {
-        pass_fraction: passed as f64 / n as f64,
-        mean_z2: z2 / noisy.max(1) as f64,
-        threshold,
-    }
+    let exr = repo_path(&format!("data/mitsuba/{name}.exr"));
+    compare_with_reference(&json.to_string(), &exr, COMPARE_SPP, COMPARE_SEED, 1e-4).unwrap()
 }
 
 fn assert_passes(name: &str) {
     let v = compare(name, |_| {});
     eprintln!(
         "{name}: pass fraction {:.5}, mean z² {:.4}",
-        v.pass_fraction, v.mean_z2
+        v.pass_fraction, v.mean_z2_noisy
     );
     assert!(
-        v.pass_fraction >= 0.9975,
+        v.pass_fraction >= PIXEL_PASS_FRACTION,
         "{name}: {:.4} of pixels within |z| ≤ {:.2}, mean z² {:.3}",
         v.pass_fraction,
-        v.threshold,
-        v.mean_z2
+        v.z_threshold,
+        v.mean_z2_noisy
     );
 }
 
@@ -129,10 +78,10 @@ fn camsim_matches_mitsuba_on_the_mixed_dof_scene() {
 fn assert_rejects(name: &str, what: &str, patch: impl Fn(&mut serde_json::Value)) {
     let v = compare(name, patch);
     assert!(
-        v.pass_fraction < 0.9975,
+        v.pass_fraction < PIXEL_PASS_FRACTION,
         "{name}: {what} passed ({:.4} of pixels, mean z² {:.3})",
         v.pass_fraction,
-        v.mean_z2
+        v.mean_z2_noisy
     );
 }
 

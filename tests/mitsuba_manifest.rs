@@ -63,7 +63,7 @@ fn validate_group_passes_on_the_stored_artefacts() {
     // Integration tests run in the crate root, as `camsim validate` is documented to.
     let mut rows = Vec::new();
     camsim::export::reference_checks::validate_rows(&mut rows);
-    assert_eq!(rows.len(), 4);
+    assert_eq!(rows.len(), 8);
     for r in &rows {
         assert!(r.passed, "{}: {} ({})", r.name, r.statistic, r.detail);
         eprintln!(

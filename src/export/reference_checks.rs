@@ -220,6 +220,31 @@ pub fn validate_rows(out: &mut Vec<crate::validate::CheckResult>) {
             return;
         }
     };
+    for name in REFERENCE_SCENES {
+        let result = std::fs::read_to_string(root.join(format!("data/scenes/{name}.json")))
+            .map_err(|e| e.to_string())
+            .and_then(|json| {
+                let exr = root.join(format!("data/mitsuba/{name}.exr"));
+                compare_with_reference(&json, &exr, COMPARE_SPP, COMPARE_SEED, 1e-4)
+            });
+        let (miss, detail) = match result {
+            Ok(c) => (
+                1.0 - c.pass_fraction,
+                format!(
+                    "camsim {COMPARE_SPP} spp vs Mitsuba: {:.4} of pixels within |z| ≤ {:.2}, mean z² {:.3}",
+                    c.pass_fraction, c.z_threshold, c.mean_z2_noisy
+                ),
+            ),
+            Err(e) => (f64::INFINITY, e),
+        };
+        out.push(CheckResult::exact(
+            group,
+            format!("{name}: camsim render vs stored Mitsuba reference (failing pixel fraction)"),
+            miss,
+            1.0 - PIXEL_PASS_FRACTION,
+            detail,
+        ));
+    }
     let t = critical_t(rows.len() * 6, 1e-4, 16);
     let camsim = judge_formula(&rows, 0, t, 1.0);
     out.push(CheckResult::exact(
@@ -254,3 +279,92 @@ pub fn validate_rows(out: &mut Vec<crate::validate::CheckResult>) {
         ));
     }
 }
+
+/// camsim's render of a scene against a stored Mitsuba reference of the same scene.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ReferenceComparison {
+    /// Fraction of pixels whose three channels all satisfy |z| ≤ `z_threshold`.
+    pub pass_fraction: f64,
+    /// Mean z² over pixel-channels with sampling noise (reported, not judged: rare-hit pixels
+    /// make z far from Gaussian).
+    pub mean_z2_noisy: f64,
+    /// Šidák-corrected two-sided threshold at family α over all pixel-channels.
+    pub z_threshold: f64,
+}
+
+/// Mitsuba's pass rule for render tests: at least this fraction of pixels within the threshold.
+pub const PIXEL_PASS_FRACTION: f64 = 0.9975;
+
+/// Render `scene_json` with camsim (independent sampler, `spp`, `seed`) and compare it per pixel
+/// with the reference EXR (channels R, G, B and R.var, G.var, B.var = variance of its mean):
+/// `z = (a − b)/√(var_a + var_b + floor²)`, `floor = 4e-6·max(|a|, |b|) + 1e-9` for f32
+/// accumulation (Mitsuba's constant pixels sit ~1e-6 relative off with zero spread).
+pub fn compare_with_reference(
+    scene_json: &str,
+    reference_exr: &Path,
+    spp: u32,
+    seed: u64,
+    family_alpha: f64,
+) -> Result<ReferenceComparison, String> {
+    use crate::render::{RenderOptions, render};
+    use crate::scene::{SamplerKind, Scene};
+    use statrs::distribution::Normal;
+    let scene = Scene::from_json_str(scene_json).map_err(|e| e.to_string())?;
+    let options = RenderOptions {
+        spp: Some(spp),
+        seed: Some(seed),
+        sampler: Some(SamplerKind::Independent),
+        threads: None,
+        progress: false,
+    };
+    let ours = render(&scene, &options);
+    let theirs = crate::io::read_exr(reference_exr).map_err(|e| e.to_string())?;
+    if (ours.width as usize, ours.height as usize) != (theirs.width, theirs.height) {
+        return Err(format!(
+            "size {}x{} vs reference {}x{}",
+            ours.width, ours.height, theirs.width, theirs.height
+        ));
+    }
+    let n = theirs.width * theirs.height;
+    let per_test = 1.0 - (1.0 - family_alpha).powf(1.0 / (3 * n) as f64);
+    let z_threshold = Normal::new(0.0, 1.0)
+        .map_err(|e| e.to_string())?
+        .inverse_cdf(1.0 - per_test / 2.0);
+    let mut planes = Vec::new();
+    for ch in ["R", "G", "B", "R.var", "G.var", "B.var"] {
+        planes.push(theirs.channel(ch).map_err(|e| e.to_string())?);
+    }
+    let (mut passed, mut z2, mut noisy) = (0usize, 0.0, 0usize);
+    for i in 0..n {
+        let mut ok = true;
+        for c in 0..3 {
+            let (a, va) = (f64::from(ours.rgb[i][c]), f64::from(ours.variance[i][c]));
+            let (b, vb) = (f64::from(planes[c][i]), f64::from(planes[c + 3][i]));
+            let floor = 4e-6 * a.abs().max(b.abs()) + 1e-9;
+            let z = (a - b) / (va + vb + floor * floor).sqrt();
+            if va + vb > 0.0 {
+                z2 += z * z;
+                noisy += 1;
+            }
+            ok &= z.abs() <= z_threshold;
+        }
+        passed += usize::from(ok);
+    }
+    Ok(ReferenceComparison {
+        pass_fraction: passed as f64 / n as f64,
+        mean_z2_noisy: z2 / noisy.max(1) as f64,
+        z_threshold,
+    })
+}
+
+/// The stored reference scenes (stems of `data/scenes/NAME.json` and `data/mitsuba/NAME.exr`).
+pub const REFERENCE_SCENES: [&str; 4] = [
+    "mitsuba_conventions",
+    "mitsuba_checker",
+    "mitsuba_dof_layers",
+    "mitsuba_dof_mixed",
+];
+
+/// camsim's spp and seed when compared with the stored references.
+pub const COMPARE_SPP: u32 = 1024;
+pub const COMPARE_SEED: u64 = 20261214;
