@@ -1,10 +1,12 @@
 //! The `camsim` command line (clap). Every subcommand validates its flags, names the offending flag
 //! and its allowed range on bad input, and exits 2; checks exit 0 on pass and 1 on fail.
 
+mod check_samples;
 mod coc;
 mod export;
 mod poisson;
 pub mod render;
+mod sample;
 pub mod scene;
 mod shutter_cli;
 mod validate;
@@ -57,10 +59,10 @@ enum Command {
     Scene(scene::SceneArgs),
     /// Poisson-disk sets: generate (Bridson), or report the seed's 16-point set / the disk kernel.
     Poisson(poisson::PoissonArgs),
-    /// Shutter times (temporary name; to become `sample shutter`).
-    SampleShutter(shutter_cli::SampleShutterArgs),
-    /// KS test of shutter times in FILE (temporary name; to become `check-samples shutter`).
-    CheckShutter(shutter_cli::CheckShutterArgs),
+    /// Draw seeded samples (CSV to stdout).
+    Sample(sample::SampleArgs),
+    /// Test samples another program made (exit 0 pass, 1 fail, 2 bad input).
+    CheckSamples(check_samples::CheckSamplesArgs),
     /// Run the built-in statistical validation suite (every sampler, shutter curve, Poisson set,
     /// the CoC ray-trace check and the power twins).
     Validate(validate::ValidateArgs),
@@ -87,8 +89,8 @@ pub fn main() -> i32 {
         Command::Render(args) => render::run(&args),
         Command::Scene(args) => scene::run(&args),
         Command::Poisson(args) => poisson::run(&args),
-        Command::SampleShutter(args) => shutter_cli::run_sample_shutter(&args),
-        Command::CheckShutter(args) => shutter_cli::run_check_shutter(&args),
+        Command::Sample(args) => sample::run(&args),
+        Command::CheckSamples(args) => check_samples::run(&args),
         Command::Validate(args) => validate::run(&args),
         Command::Export(args) => export::run(&args),
     };
