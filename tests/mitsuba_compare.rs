@@ -3,15 +3,15 @@
 //! with both variances of the mean (camsim's estimator; Mitsuba's from 32 independent batches)
 //! plus an f32-rounding floor of 4e-6 relative.
 //! Verdict as in Mitsuba's own render tests: pass when ≥ 99.75 % of pixels are within the
-//! Šidák-corrected threshold (family α = 1e-4 over all pixel-channels), and the mean z² over
-//! pixel-channels with sampling noise is ≈ 1 (global check, the more powerful one).
+//! Šidák-corrected threshold (family α = 1e-4 over all pixel-channels); globally, the mean z² over
+//! pixel-channels with sampling noise is ≈ 1 (the more powerful check).
 //! Framings: `mitsuba_conventions` and `mitsuba_dof_layers` physical (exported fov from v);
 //! `mitsuba_checker` and `mitsuba_dof_mixed` focal_length (fov from f).
 //! Power twins: camsim's render with the aperture doubled (radius taken for diameter), with the
-//! framing swapped, or turned upside down must fail. (A 5 % aperture error is not resolved by this
-//! per-pixel test at these spp; the CoC table, `mitsuba_coc_table.rs`, rejects a 2 % error.)
-//! The mean z² over noisy pixel-channels is printed, not asserted: rare-hit pixels (tiny emitters)
-//! make z far from Gaussian.
+//! framing swapped, or turned upside down fails the per-pixel rule. A 5 % aperture error passes the
+//! per-pixel rule at these spp but is caught by the global mean z² over noisy pixel-channels
+//! (≈ 1.03–1.06 when right, 1.35–2.06 with the error, ceiling 1.2). The conventions scene is left
+//! out of the global check: its tiny emitters make z far from Gaussian (mean z² ≈ 1.7).
 
 mod mitsuba_common;
 
@@ -83,6 +83,34 @@ fn assert_rejects(name: &str, what: &str, patch: impl Fn(&mut serde_json::Value)
         v.pass_fraction,
         v.mean_z2_noisy
     );
+}
+
+/// Ceiling on the mean z² of scenes without rare-hit emitters: Mitsuba's variance comes from 32
+/// batches, so E[z²] ≤ 31/29 ≈ 1.07, and the mean over ≥ 10³ noisy channels scatters by ≲ 0.04.
+const MAX_MEAN_Z2: f64 = 1.2;
+
+#[test]
+fn global_mean_z2_is_one_and_catches_a_five_percent_aperture_error() {
+    for name in ["mitsuba_checker", "mitsuba_dof_layers", "mitsuba_dof_mixed"] {
+        let v = compare(name, |_| {});
+        assert!(
+            v.mean_z2_noisy < MAX_MEAN_Z2 && v.mean_z2_noisy > 0.8,
+            "{name}: {}",
+            v.mean_z2_noisy
+        );
+    }
+    for name in ["mitsuba_dof_layers", "mitsuba_dof_mixed"] {
+        let v = compare(name, |j| widen(j, 1.05));
+        eprintln!(
+            "{name} with a 5% wider aperture: mean z² {:.3}",
+            v.mean_z2_noisy
+        );
+        assert!(
+            v.mean_z2_noisy >= MAX_MEAN_Z2,
+            "{name}: 5% aperture error, mean z² {}",
+            v.mean_z2_noisy
+        );
+    }
 }
 
 #[test]

@@ -285,8 +285,9 @@ pub fn validate_rows(out: &mut Vec<crate::validate::CheckResult>) {
 pub struct ReferenceComparison {
     /// Fraction of pixels whose three channels all satisfy |z| ≤ `z_threshold`.
     pub pass_fraction: f64,
-    /// Mean z² over pixel-channels with sampling noise (reported, not judged: rare-hit pixels
-    /// make z far from Gaussian).
+    /// Mean z² over pixel-channels whose variance exceeds the rounding floor. ≈ 1 when both
+    /// variances are right (≤ 31/29 for Mitsuba's 32-batch variance); far above 1 for scenes
+    /// dominated by rare hits on tiny emitters, where z is not Gaussian.
     pub mean_z2_noisy: f64,
     /// Šidák-corrected two-sided threshold at family α over all pixel-channels.
     pub z_threshold: f64,
@@ -342,7 +343,7 @@ pub fn compare_with_reference(
             let (b, vb) = (f64::from(planes[c][i]), f64::from(planes[c + 3][i]));
             let floor = 4e-6 * a.abs().max(b.abs()) + 1e-9;
             let z = (a - b) / (va + vb + floor * floor).sqrt();
-            if va + vb > 0.0 {
+            if va + vb > floor * floor {
                 z2 += z * z;
                 noisy += 1;
             }
