@@ -3,6 +3,7 @@
 
 mod check_samples;
 mod coc;
+mod export;
 mod poisson;
 pub mod render;
 mod sample;
@@ -65,6 +66,8 @@ enum Command {
     /// Run the built-in statistical validation suite (every sampler, shutter curve, Poisson set,
     /// the CoC ray-trace check and the power twins).
     Validate(validate::ValidateArgs),
+    /// Export a scene to Mitsuba 3, pbrt-v4 or Blender/Cycles.
+    Export(export::ExportArgs),
 }
 
 /// Entry point for the binary; returns the process exit code.
@@ -89,6 +92,7 @@ pub fn main() -> i32 {
         Command::Sample(args) => sample::run(&args),
         Command::CheckSamples(args) => check_samples::run(&args),
         Command::Validate(args) => validate::run(&args),
+        Command::Export(args) => export::run(&args),
     };
     match result {
         Ok(code) => code,

@@ -147,5 +147,7 @@ pub fn run(options: &ValidateOptions) -> Report {
         options.seeds_per_check,
     );
     poisson::poisson(&mut results, options.seed, options.seeds_per_check);
+    // Stored Mitsuba artefacts: manifest, camsim-vs-Mitsuba renders, CoC table (exact checks).
+    crate::export::reference_checks::validate_rows(&mut results);
     Report::new(results, options.alpha)
 }
