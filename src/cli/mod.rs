@@ -5,6 +5,7 @@ pub mod check_image;
 mod check_samples;
 mod coc;
 pub mod compare;
+mod export;
 pub mod oracle;
 mod poisson;
 pub mod render;
@@ -68,6 +69,8 @@ enum Command {
     /// Run the built-in statistical validation suite (every sampler, shutter curve, Poisson set,
     /// the CoC ray-trace check and the power twins).
     Validate(validate::ValidateArgs),
+    /// Export a scene to Mitsuba 3, pbrt-v4 or Blender/Cycles.
+    Export(export::ExportArgs),
     /// Exact expected image (and one-sample variance) of a layered scene.
     Oracle(oracle::OracleArgs),
     /// Judge a render of a layered scene against the exact oracle (exit 0 pass, 1 fail).
@@ -98,6 +101,7 @@ pub fn main() -> i32 {
         Command::Sample(args) => sample::run(&args),
         Command::CheckSamples(args) => check_samples::run(&args),
         Command::Validate(args) => validate::run(&args),
+        Command::Export(args) => export::run(&args),
         Command::Oracle(args) => oracle::run(&args),
         Command::CheckImage(args) => check_image::run(&args),
         Command::Compare(args) => compare::run(&args),

@@ -6,10 +6,12 @@
 
 mod aperture;
 mod optics;
+mod plots;
 mod poisson;
 mod report;
 mod shutter;
 
+pub use plots::write_plots;
 pub use report::{Report, write_report};
 
 use serde::Serialize;
@@ -145,5 +147,7 @@ pub fn run(options: &ValidateOptions) -> Report {
         options.seeds_per_check,
     );
     poisson::poisson(&mut results, options.seed, options.seeds_per_check);
+    // Stored Mitsuba artefacts: manifest, camsim-vs-Mitsuba renders, CoC table (exact checks).
+    crate::export::reference_checks::validate_rows(&mut results);
     Report::new(results, options.alpha)
 }
