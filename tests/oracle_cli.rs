@@ -169,3 +169,28 @@ fn compare_uses_one_sample_variance_channels() {
     ]);
     assert_eq!(code, 1, "{text}");
 }
+
+#[test]
+fn mitsuba_reference_render_passes_the_oracle() {
+    // Mitsuba 3.9.1 `hdrfilm` render (4096 spp, see data/mitsuba/manifest.json) of a layered scene.
+    let root = env!("CARGO_MANIFEST_DIR");
+    let scene = Scene::load(&Path::new(root).join("data/scenes/mitsuba_dof_layers.json")).unwrap();
+    let l = layered_from_scene(&scene).unwrap();
+    let exr = Path::new(root).join("data/mitsuba/mitsuba_dof_layers.exr");
+    let img = read_exr(&exr).unwrap();
+    let rgb = img.rgb(["R", "G", "B"], "mitsuba_dof_layers.exr").unwrap();
+    let e = integrate_image(&l, 1e-4);
+    let v = camsim::oracle::check_image(&e, &rgb, 4096, 1e-4);
+    assert!(
+        v.passed,
+        "pass fraction {}, p {}",
+        v.pass_fraction, v.p_value
+    );
+    // Twin: the same image judged as if it had 16× the samples is too noisy to pass.
+    let v = camsim::oracle::check_image(&e, &rgb, 65536, 1e-4);
+    assert!(
+        !v.passed,
+        "pass fraction {}, p {}",
+        v.pass_fraction, v.p_value
+    );
+}
