@@ -62,7 +62,7 @@ fn manifest_records_versions_and_sampling() {
 fn validate_group_passes_on_the_stored_artefacts() {
     // Integration tests run in the crate root, as `camsim validate` is documented to.
     let mut rows = Vec::new();
-    camsim::export::reference_checks::validate_rows(&mut rows);
+    camsim::validate::mitsuba::mitsuba(&mut rows);
     assert_eq!(rows.len(), 8);
     for r in &rows {
         assert!(r.passed, "{}: {} ({})", r.name, r.statistic, r.detail);

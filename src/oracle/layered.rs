@@ -141,7 +141,9 @@ impl TimeDensity {
     #[must_use]
     pub fn from_knots(knots: Vec<(f64, f64)>) -> Option<Self> {
         if knots.len() < 2
-            || knots.windows(2).any(|w| w[1].0.partial_cmp(&w[0].0).is_none_or(|o| o.is_lt()))
+            || knots
+                .windows(2)
+                .any(|w| w[1].0.partial_cmp(&w[0].0).is_none_or(|o| o.is_lt()))
             || knots
                 .iter()
                 .any(|k| !k.0.is_finite() || !k.1.is_finite() || k.1 < 0.0)

@@ -5,7 +5,9 @@
 //! measured error against a tolerance). The suite passes only if every check passes.
 
 mod aperture;
+pub mod mitsuba;
 mod optics;
+mod oracle;
 mod plots;
 mod poisson;
 mod report;
@@ -124,8 +126,8 @@ impl Default for ValidateOptions {
 
 pub use crate::stats::sidak::sidak;
 
-/// Groups that run p-value tests (aperture χ², shutter KS).
-const STATISTICAL_GROUPS: usize = 2;
+/// Groups that run p-value tests (aperture χ², shutter KS, oracle check-image).
+const STATISTICAL_GROUPS: usize = 3;
 
 /// Run the whole suite.
 pub fn run(options: &ValidateOptions) -> Report {
@@ -148,6 +150,7 @@ pub fn run(options: &ValidateOptions) -> Report {
     );
     poisson::poisson(&mut results, options.seed, options.seeds_per_check);
     // Stored Mitsuba artefacts: manifest, camsim-vs-Mitsuba renders, CoC table (exact checks).
-    crate::export::reference_checks::validate_rows(&mut results);
+    oracle::oracle(&mut results, group_alpha, options.seed);
+    mitsuba::mitsuba(&mut results);
     Report::new(results, options.alpha)
 }

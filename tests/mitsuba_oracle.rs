@@ -1,7 +1,3 @@
-//! PENDING (not yet in tests/): fails because `oracle::convert` decides which side of a rectangle
-//! faces the camera from a cross product in the left-handed (right, up, forward) camera frame, so
-//! camera-facing rectangles come out black. Move to `tests/mitsuba_oracle.rs` once that is fixed.
-//!
 //! Mitsuba 3.9.1's stored references against camsim's exact layered-scene oracle: for every stored
 //! scene the oracle can express, `check_image` at Mitsuba's spp must pass (per-pixel Šidák z and
 //! global χ², as `camsim check-image` does). Power twin: the oracle of the same scene with a 5 %
@@ -46,7 +42,12 @@ fn mitsuba_mean(name: &str) -> Vec<[f64; 3]> {
 #[test]
 fn mitsuba_references_pass_check_image_against_the_oracle() {
     let mut checked = Vec::new();
-    for name in ["mitsuba_dof_layers", "mitsuba_checker", "mitsuba_conventions", "mitsuba_dof_mixed"] {
+    for name in [
+        "mitsuba_dof_layers",
+        "mitsuba_checker",
+        "mitsuba_conventions",
+        "mitsuba_dof_mixed",
+    ] {
         let Ok(layered) = layered_from_scene(&scene(name, 1.0)) else {
             continue; // outside the exact class (spheres, tilted or rotated layers, ...)
         };
@@ -56,17 +57,32 @@ fn mitsuba_references_pass_check_image_against_the_oracle() {
             "{name}: pass fraction {:.5}, χ² {:?} on {:?} entries, p {:.3e}",
             v.pass_fraction, v.chi2, v.dof, v.p_value
         );
-        assert!(v.passed, "{name}: Mitsuba fails check-image: {:?}", (v.pass_fraction, v.p_value, &v.worst));
+        assert!(
+            v.passed,
+            "{name}: Mitsuba fails check-image: {:?}",
+            (v.pass_fraction, v.p_value, &v.worst)
+        );
         checked.push(name);
     }
-    assert!(checked.contains(&"mitsuba_dof_layers"), "the layered DoF scene must be checked");
+    assert!(
+        checked.contains(&"mitsuba_dof_layers"),
+        "the layered DoF scene must be checked"
+    );
 }
 
 #[test]
 fn power_twin_oracle_with_a_wider_aperture_rejects_mitsuba() {
     let layered = layered_from_scene(&scene("mitsuba_dof_layers", 1.05)).unwrap();
     let expected = integrate_image(&layered, TOLERANCE);
-    let v = check_image(&expected, &mitsuba_mean("mitsuba_dof_layers"), mitsuba_spp(), ALPHA);
-    assert!(!v.passed, "a 5% aperture error was not detected: {}", v.pass_fraction);
+    let v = check_image(
+        &expected,
+        &mitsuba_mean("mitsuba_dof_layers"),
+        mitsuba_spp(),
+        ALPHA,
+    );
+    assert!(
+        !v.passed,
+        "a 5% aperture error was not detected: {}",
+        v.pass_fraction
+    );
 }
-

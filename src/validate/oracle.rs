@@ -1,0 +1,145 @@
+//! Oracle group: camsim's renderer judged by check-image against the exact layered-scene oracle,
+//! with the power twin (aperture 5% too large) that the same judge must reject, and the stored
+//! Mitsuba 3 reference judged by the oracle. Scene files are read from `data/scenes/` relative to
+//! the working directory (the repository root, as documented).
+
+use super::{CheckKind, CheckResult};
+use crate::optics::ThinLens;
+use crate::oracle::judge::{Verdict, check_image};
+use crate::oracle::{integrate_image, layered_from_scene};
+use crate::render::{RenderOptions, render};
+use crate::scene::Scene;
+use std::path::Path;
+
+const SCENES: [&str; 5] = [
+    "oracle_circle_far",
+    "oracle_polygon_near",
+    "oracle_occlusion",
+    "oracle_squeeze",
+    "oracle_motion_box",
+];
+const SPP: u32 = 128;
+/// A 5% aperture error needs more samples than a correct render to be resolved.
+const TWIN_SPP: u32 = 1024;
+const TOLERANCE: f64 = 1e-4;
+
+fn load(name: &str) -> Result<Scene, String> {
+    Scene::load(Path::new(&format!("data/scenes/{name}.json"))).map_err(|e| e.to_string())
+}
+
+fn render_rgb(scene: &Scene, spp: u32, seed: u64) -> Vec<[f64; 3]> {
+    let options = RenderOptions {
+        spp: Some(spp),
+        seed: Some(seed),
+        ..RenderOptions::default()
+    };
+    render(scene, &options)
+        .rgb
+        .iter()
+        .map(|p| p.map(f64::from))
+        .collect()
+}
+
+/// Judge camsim's render of `scene` (optionally broken) against the oracle of `scene`.
+fn judge_render(
+    scene: &Scene,
+    rendered: &Scene,
+    spp: u32,
+    seed: u64,
+    alpha: f64,
+) -> Result<Verdict, String> {
+    let layered = layered_from_scene(scene).map_err(|e| e.to_string())?;
+    let expected = integrate_image(&layered, TOLERANCE);
+    Ok(check_image(
+        &expected,
+        &render_rgb(rendered, spp, seed),
+        spp,
+        alpha,
+    ))
+}
+
+fn row(name: String, kind: CheckKind, verdict: Result<Verdict, String>) -> CheckResult {
+    match verdict {
+        Ok(v) => {
+            let mut r = CheckResult::statistical(
+                "oracle",
+                name,
+                kind,
+                1.0 - v.pass_fraction,
+                v.p_value,
+                v.alpha,
+                format!(
+                    "{:.4} of pixels within |z| ≤ {:.2}; global χ² p = {:.3e}",
+                    v.pass_fraction, v.z_threshold, v.p_value
+                ),
+            );
+            r.passed = if kind == CheckKind::PowerTwin {
+                !v.passed
+            } else {
+                v.passed
+            };
+            r
+        }
+        Err(e) => CheckResult::exact("oracle", name, f64::INFINITY, 0.0, e),
+    }
+}
+
+pub fn oracle(out: &mut Vec<CheckResult>, family_alpha: f64, base_seed: u64) {
+    for (i, name) in SCENES.iter().enumerate() {
+        let verdict = load(name).and_then(|s| {
+            judge_render(&s, &s, SPP, base_seed.wrapping_add(i as u64), family_alpha)
+        });
+        out.push(row(
+            format!("{name}: camsim {SPP} spp vs oracle"),
+            CheckKind::GoodnessOfFit,
+            verdict,
+        ));
+    }
+    let twin = load("oracle_occlusion").and_then(|s| {
+        let lens = s.camera.lens;
+        let wide = ThinLens::new(
+            lens.focal_length_m(),
+            1.05 * lens.aperture_diameter_m(),
+            lens.focus_distance_m(),
+        )
+        .map_err(|e| e.to_string())?;
+        let mut broken = s.clone();
+        broken.camera.lens = wide;
+        judge_render(&s, &broken, TWIN_SPP, base_seed ^ 0x0A, family_alpha)
+    });
+    out.push(row(
+        format!("oracle_occlusion: aperture 5% too large, {TWIN_SPP} spp (power twin)"),
+        CheckKind::PowerTwin,
+        twin,
+    ));
+    out.push(row(
+        "mitsuba_dof_layers: Mitsuba 3 reference vs oracle".into(),
+        CheckKind::GoodnessOfFit,
+        mitsuba_vs_oracle(family_alpha),
+    ));
+}
+
+/// The stored Mitsuba render of the layered DoF scene, judged at its own spp.
+fn mitsuba_vs_oracle(alpha: f64) -> Result<Verdict, String> {
+    let scene = load("mitsuba_dof_layers")?;
+    let layered = layered_from_scene(&scene).map_err(|e| e.to_string())?;
+    let manifest =
+        std::fs::read_to_string("data/mitsuba/manifest.json").map_err(|e| e.to_string())?;
+    let manifest: serde_json::Value = serde_json::from_str(&manifest).map_err(|e| e.to_string())?;
+    let spp = manifest["spp"]
+        .as_u64()
+        .ok_or("data/mitsuba/manifest.json: no spp")? as u32;
+    let image = crate::io::read_exr(Path::new("data/mitsuba/mitsuba_dof_layers.exr"))
+        .map_err(|e| e.to_string())?;
+    let channel = |c: &str| image.channel(c).map_err(|e| e.to_string());
+    let (r, g, b) = (channel("R")?, channel("G")?, channel("B")?);
+    let rgb: Vec<[f64; 3]> = (0..r.len())
+        .map(|i| [r[i], g[i], b[i]].map(f64::from))
+        .collect();
+    Ok(check_image(
+        &integrate_image(&layered, 1e-6),
+        &rgb,
+        spp,
+        alpha,
+    ))
+}
