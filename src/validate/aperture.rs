@@ -105,6 +105,13 @@ fn cases(base_seed: u64, seeds: u32) -> Vec<Case> {
         kind: CheckKind::PowerTwin,
         seed: base_seed ^ (0xDEAD_0000 + k),
     };
+    cases.push(Case {
+        name: "independent/rand_distr-UnitDisc".into(),
+        truth: Aperture::circle(),
+        sampler: Box::new(IndependentUnitDisc),
+        kind: CheckKind::GoodnessOfFit,
+        seed: base_seed ^ 0xD15C,
+    });
     let hexagon = polygon(6, 0.0, 1.0);
     cases.push(twin(
         "twin/r-instead-of-sqrt-r",
@@ -151,6 +158,34 @@ impl ApertureSampler for SwapAxes {
     fn map(&self, u: DVec2) -> Option<DVec2> {
         let p = self.0.map_uniform(u);
         Some(DVec2::new(p.y, p.x))
+    }
+}
+
+/// An independent generator (rand_distr's rejection-sampled `UnitDisc`, not camsim code): the
+/// harness must accept it, as it would accept another renderer's correct disk sampler.
+#[derive(Debug)]
+struct IndependentUnitDisc;
+
+impl ApertureSampler for IndependentUnitDisc {
+    fn name(&self) -> &'static str {
+        "rand_distr::UnitDisc"
+    }
+    fn sample_with(&self, next_uniform: &mut dyn FnMut() -> DVec2) -> DVec2 {
+        // Only `sample` is rand_distr's; this path is a plain square rejection for completeness.
+        loop {
+            let p = 2.0 * next_uniform() - DVec2::ONE;
+            if p.length_squared() <= 1.0 {
+                return p;
+            }
+        }
+    }
+    fn map(&self, _u: DVec2) -> Option<DVec2> {
+        None
+    }
+    fn sample(&self, rng: &mut dyn rand::Rng) -> DVec2 {
+        use rand_distr::Distribution;
+        let [x, y]: [f64; 2] = rand_distr::UnitDisc.sample(rng);
+        DVec2::new(x, y)
     }
 }
 
