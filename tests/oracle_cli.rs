@@ -1,7 +1,7 @@
 //! `camsim oracle`, `check-image` and `compare` end to end: exit codes, channel names, and reading
 //! EXRs laid out as other renderers write them (Mitsuba 3 `hdrfilm`: float32 R, G, B, A).
 
-use camsim::oracle::exr_io::{read_exr, write_exr};
+use camsim::io::{ExrHeader, read_exr, write_exr_channels};
 use camsim::oracle::{integrate_image, layered_from_scene};
 use camsim::scene::Scene;
 use std::path::{Path, PathBuf};
@@ -32,17 +32,23 @@ fn tmp(name: &str) -> PathBuf {
 fn write_mitsuba_like(path: &Path, offset: f64) -> (u32, u32) {
     let l = layered_from_scene(&Scene::load(Path::new(SCENE)).unwrap()).unwrap();
     let e = integrate_image(&l, 1e-5);
-    let ch = |c: usize| e.mean.iter().map(|m| m[c] + offset).collect::<Vec<f64>>();
-    write_exr(
+    let ch = |c: usize| {
+        e.mean
+            .iter()
+            .map(|m| (m[c] + offset) as f32)
+            .collect::<Vec<f32>>()
+    };
+    write_exr_channels(
         path,
-        e.width,
-        e.height,
-        &[
+        e.width as usize,
+        e.height as usize,
+        vec![
             ("R", ch(0)),
             ("G", ch(1)),
             ("B", ch(2)),
             ("A", vec![1.0; e.mean.len()]),
         ],
+        &ExrHeader::default(),
     )
     .unwrap();
     (e.width, e.height)
@@ -69,6 +75,7 @@ fn oracle_cli_writes_the_documented_channels() {
         );
     }
     assert_eq!((img.width, img.height), (32, 24));
+    assert!(img.software.is_none() && img.text_attributes.is_empty());
 }
 
 #[test]
@@ -114,15 +121,16 @@ fn check_image_reads_a_mitsuba_style_exr_and_its_verdict_has_power() {
     }
     // A wrong size is bad input.
     let small = tmp("small.exr");
-    write_exr(
+    write_exr_channels(
         &small,
         4,
         4,
-        &[
+        vec![
             ("R", vec![0.0; 16]),
             ("G", vec![0.0; 16]),
             ("B", vec![0.0; 16]),
         ],
+        &ExrHeader::default(),
     )
     .unwrap();
     let (code, text) = camsim(&["check-image", SCENE, small.to_str().unwrap(), "--spp", "4"]);
@@ -148,7 +156,7 @@ fn compare_uses_one_sample_variance_channels() {
     assert_eq!(code, 0, "{text}");
     // Twin: a shifted copy, carrying the same variance channels, is rejected.
     let img = read_exr(&out).unwrap();
-    let shifted: Vec<(&str, Vec<f64>)> = img
+    let shifted: Vec<(&str, Vec<f32>)> = img
         .channels
         .iter()
         .map(|(k, v)| {
@@ -157,7 +165,8 @@ fn compare_uses_one_sample_variance_channels() {
         })
         .collect();
     let b = tmp("cmp_b.exr");
-    write_exr(&b, img.width, img.height, &shifted).unwrap();
+    let header = ExrHeader::default();
+    write_exr_channels(&b, img.width, img.height, shifted, &header).unwrap();
     let (code, text) = camsim(&[
         "compare",
         a,
@@ -178,7 +187,7 @@ fn mitsuba_reference_render_passes_the_oracle() {
     let l = layered_from_scene(&scene).unwrap();
     let exr = Path::new(root).join("data/mitsuba/mitsuba_dof_layers.exr");
     let img = read_exr(&exr).unwrap();
-    let rgb = img.rgb(["R", "G", "B"], "mitsuba_dof_layers.exr").unwrap();
+    let rgb = img.rgb(["R", "G", "B"]).unwrap();
     let e = integrate_image(&l, 1e-4);
     let v = camsim::oracle::check_image(&e, &rgb, 4096, 1e-4);
     assert!(

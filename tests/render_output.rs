@@ -1,8 +1,8 @@
 //! Reproducibility across thread counts, EXR round trip, atomic writes, PNG and sidecar.
 
 use camsim::io::{
-    CHANNEL_CONVENTIONS, IoError, Sidecar, read_exr, write_atomic, write_exr, write_png_preview,
-    write_sidecar,
+    CHANNEL_CONVENTIONS, ExrHeader, IoError, Sidecar, read_exr, write_atomic, write_exr,
+    write_exr_channels, write_heat_png, write_png_preview, write_sidecar,
 };
 use camsim::render::{Image, RenderOptions, render};
 use camsim::scene::{SamplerKind, Scene, SceneFile};
@@ -225,6 +225,51 @@ fn reads_a_plain_rgb_float_exr_from_another_renderer() {
     assert_eq!(back.channel("G").unwrap()[w + 3], 1.0);
     assert!(back.channel("B").unwrap().iter().all(|&b| b == 0.5));
     assert!(back.channel("Z").is_err());
+    std::fs::remove_dir_all(dir).unwrap();
+}
+
+#[test]
+fn named_channels_round_trip_with_their_header_and_layer_prefixes_resolve() {
+    let dir = tempdir("channels");
+    let path = dir.join("named.exr");
+    let header = ExrHeader {
+        focus_m: Some(1.5),
+        software: Some("other renderer".into()),
+        text: [("note".to_owned(), "hello".to_owned())].into(),
+        ..ExrHeader::default()
+    };
+    let planes = vec![
+        ("view.R", vec![1.0, 2.0]),
+        ("view.G", vec![3.0, 4.0]),
+        ("view.B", vec![5.0, f32::NAN]),
+    ];
+    write_exr_channels(&path, 2, 1, planes, &header).unwrap();
+    let back = read_exr(&path).unwrap();
+    assert_eq!((back.width, back.height), (2, 1));
+    assert_eq!((back.focus, back.aperture), (Some(1.5), None));
+    assert_eq!(back.software.as_deref(), Some("other renderer"));
+    assert_eq!(back.text_attributes["note"], "hello");
+    // `R` finds the one `<prefix>.R`; the triples are f64, NaN preserved.
+    let rgb = back.rgb(["R", "G", "B"]).unwrap();
+    assert_eq!(rgb[0], [1.0, 3.0, 5.0]);
+    assert!(rgb[1][2].is_nan());
+    let missing = back.channel("A").unwrap_err().to_string();
+    assert!(
+        missing.contains("named.exr") && missing.contains("view.R"),
+        "{missing}"
+    );
+    // A plane of the wrong length is a typed error, and nothing is written.
+    let short = dir.join("short.exr");
+    let bad = write_exr_channels(&short, 2, 2, vec![("R", vec![0.0; 3])], &header);
+    assert!(bad.unwrap_err().to_string().contains("`R` has 3 samples"));
+    assert!(!short.exists());
+    // The heat map is a PNG of the same size.
+    write_heat_png(&dir.join("heat.png"), 2, 1, &[-1.0, 4.0], 3.0).unwrap();
+    let decoder = png::Decoder::new(std::io::BufReader::new(
+        std::fs::File::open(dir.join("heat.png")).unwrap(),
+    ));
+    let reader = decoder.read_info().unwrap();
+    assert_eq!((reader.info().width, reader.info().height), (2, 1));
     std::fs::remove_dir_all(dir).unwrap();
 }
 

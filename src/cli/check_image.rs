@@ -3,7 +3,7 @@
 
 use super::oracle::{load_layered, write_oracle_exr};
 use super::{CliError, EXIT_FAIL, EXIT_OK, check_range};
-use crate::oracle::exr_io::{read_exr, write_exr, write_heat_png};
+use crate::io::{ExrHeader, IoError, read_exr, write_exr_channels, write_heat_png};
 use crate::oracle::integrate_image;
 use crate::oracle::judge::{Verdict, check_image, fit_coc_scale};
 use clap::Args;
@@ -69,6 +69,15 @@ pub(crate) fn print_verdict(v: &Verdict) {
     println!("verdict: {}", if v.passed { "PASS" } else { "FAIL" });
 }
 
+/// RGB triples as `R`, `G`, `B` f32 planes.
+fn rgb_planes(img: &[[f64; 3]]) -> Vec<(&'static str, Vec<f32>)> {
+    ["R", "G", "B"]
+        .into_iter()
+        .enumerate()
+        .map(|(c, n)| (n, img.iter().map(|p| p[c] as f32).collect()))
+        .collect()
+}
+
 /// Write z-score and error images, and a heat map of the channel-wise max |z|.
 pub(crate) fn write_diagnostics(
     dir: &Path,
@@ -77,22 +86,19 @@ pub(crate) fn write_diagnostics(
 ) -> Result<(), CliError> {
     std::fs::create_dir_all(dir)
         .map_err(|e| CliError::Runtime(format!("--out {}: {e}", dir.display())))?;
-    let split = |img: &[[f64; 3]]| -> Vec<(&'static str, Vec<f64>)> {
-        ["R", "G", "B"]
-            .iter()
-            .enumerate()
-            .map(|(c, n)| (*n, img.iter().map(|p| p[c]).collect()))
-            .collect()
+    let rt = |e: IoError| CliError::Runtime(e.to_string());
+    let write_rgb = |name: &str, img: &[[f64; 3]]| {
+        let (w, h) = (v.width as usize, v.height as usize);
+        write_exr_channels(
+            &dir.join(name),
+            w,
+            h,
+            rgb_planes(img),
+            &ExrHeader::default(),
+        )
     };
-    let rt = |e: crate::oracle::exr_io::ExrIoError| CliError::Runtime(e.to_string());
-    write_exr(
-        &dir.join("zscore.exr"),
-        v.width,
-        v.height,
-        &split(&v.z_image),
-    )
-    .map_err(rt)?;
-    write_exr(&dir.join("error.exr"), v.width, v.height, &split(error)).map_err(rt)?;
+    write_rgb("zscore.exr", &v.z_image).map_err(rt)?;
+    write_rgb("error.exr", error).map_err(rt)?;
     let worst: Vec<f64> = v
         .z_image
         .iter()
@@ -126,7 +132,7 @@ pub fn run(args: &CheckImageArgs) -> Result<i32, CliError> {
     let layered = load_layered(&args.scene)?;
     let img = read_exr(&args.image).map_err(|e| bad(e.to_string()))?;
     let [w, h] = layered.camera.resolution_px;
-    if img.width != w || img.height != h {
+    if (img.width, img.height) != (w as usize, h as usize) {
         return Err(bad(format!(
             "{}: image is {}x{} px but the scene's camera.resolution is [{w}, {h}]",
             args.image.display(),
@@ -134,9 +140,7 @@ pub fn run(args: &CheckImageArgs) -> Result<i32, CliError> {
             img.height
         )));
     }
-    let rgb = img
-        .rgb(["R", "G", "B"], &args.image.display().to_string())
-        .map_err(|e| bad(e.to_string()))?;
+    let rgb = img.rgb(["R", "G", "B"]).map_err(|e| bad(e.to_string()))?;
     let expected = integrate_image(&layered, tol);
     let v = check_image(&expected, &rgb, args.spp, alpha);
     print_verdict(&v);

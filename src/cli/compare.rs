@@ -3,7 +3,7 @@
 
 use super::check_image::{print_verdict, write_diagnostics};
 use super::{CliError, EXIT_FAIL, EXIT_OK, check_range};
-use crate::oracle::exr_io::{ChannelImage, read_exr};
+use crate::io::{ExrImage, IoError, read_exr};
 use crate::oracle::judge::{Comparison, judge};
 use clap::Args;
 use std::path::PathBuf;
@@ -42,8 +42,7 @@ pub struct CompareArgs {
 }
 
 fn variance_of_mean(
-    img: &ChannelImage,
-    path: &str,
+    img: &ExrImage,
     var_file: &Option<PathBuf>,
     spp: u32,
     flag: &str,
@@ -53,21 +52,20 @@ fn variance_of_mean(
     if let Some(p) = var_file {
         let v = read_exr(p).map_err(|e| bad(format!("{flag}: {e}")))?;
         if (v.width, v.height) != (img.width, img.height) {
-            return Err(bad(format!("{flag}: size differs from {path}")));
+            return Err(bad(format!("{flag}: size differs from {}", img.path)));
         }
-        let rgb = v
-            .rgb(["R", "G", "B"], &p.display().to_string())
-            .map_err(|e| bad(e.to_string()))?;
+        let rgb = v.rgb(["R", "G", "B"]).map_err(|e| bad(e.to_string()))?;
         return Ok(rgb.into_iter().map(|p| p.map(|x| x / n)).collect());
     }
-    if let Ok(v) = img.rgb(["R.var", "G.var", "B.var"], path) {
+    if let Ok(v) = img.rgb(["R.var", "G.var", "B.var"]) {
         return Ok(v);
     }
-    if let Ok(v) = img.rgb(["R.var1spp", "G.var1spp", "B.var1spp"], path) {
+    if let Ok(v) = img.rgb(["R.var1spp", "G.var1spp", "B.var1spp"]) {
         return Ok(v.into_iter().map(|p| p.map(|x| x / n)).collect());
     }
     Err(bad(format!(
-        "{path}: no variance (channels R.var/G.var/B.var or R.var1spp/G.var1spp/B.var1spp); pass {flag}"
+        "{}: no variance (channels R.var/G.var/B.var or R.var1spp/G.var1spp/B.var1spp); pass {flag}",
+        img.path
     )))
 }
 
@@ -81,7 +79,7 @@ pub fn run(args: &CompareArgs) -> Result<i32, CliError> {
         }
     }
     let alpha = check_range("--alpha", args.alpha, 1e-12, 0.5)?;
-    let bad = |e: crate::oracle::exr_io::ExrIoError| CliError::BadInput(e.to_string());
+    let bad = |e: IoError| CliError::BadInput(e.to_string());
     let (pa, pb) = (args.a.display().to_string(), args.b.display().to_string());
     let a = read_exr(&args.a).map_err(bad)?;
     let b = read_exr(&args.b).map_err(bad)?;
@@ -91,10 +89,10 @@ pub fn run(args: &CompareArgs) -> Result<i32, CliError> {
             a.width, a.height, b.width, b.height
         )));
     }
-    let ra = a.rgb(["R", "G", "B"], &pa).map_err(bad)?;
-    let rb = b.rgb(["R", "G", "B"], &pb).map_err(bad)?;
-    let va = variance_of_mean(&a, &pa, &args.var_a, args.spp_a, "--var-a")?;
-    let vb = variance_of_mean(&b, &pb, &args.var_b, args.spp_b, "--var-b")?;
+    let ra = a.rgb(["R", "G", "B"]).map_err(bad)?;
+    let rb = b.rgb(["R", "G", "B"]).map_err(bad)?;
+    let va = variance_of_mean(&a, &args.var_a, args.spp_a, "--var-a")?;
+    let vb = variance_of_mean(&b, &args.var_b, args.spp_b, "--var-b")?;
     let var: Vec<[f64; 3]> = va
         .iter()
         .zip(&vb)
@@ -102,7 +100,7 @@ pub fn run(args: &CompareArgs) -> Result<i32, CliError> {
         .collect();
     let v = judge(
         &Comparison {
-            width: a.width,
+            width: a.width as u32,
             value: &ra,
             expected: &rb,
             variance: &var,

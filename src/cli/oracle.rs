@@ -2,7 +2,7 @@
 //! layered scene, with the one-sample variance per pixel.
 
 use super::{CliError, EXIT_OK, check_range};
-use crate::oracle::exr_io::write_exr;
+use crate::io::{ExrHeader, write_exr_channels};
 use crate::oracle::{ExpectedImage, LayeredScene, integrate_image, layered_from_scene};
 use crate::scene::Scene;
 use clap::Args;
@@ -39,17 +39,22 @@ pub(crate) fn load_layered(path: &Path) -> Result<LayeredScene, CliError> {
 
 /// Write an oracle image to `path` with [`ORACLE_CHANNELS`].
 pub(crate) fn write_oracle_exr(path: &Path, e: &ExpectedImage) -> Result<(), CliError> {
-    let mut chans: Vec<(&str, Vec<f64>)> = Vec::with_capacity(6);
+    let mut chans: Vec<(&str, Vec<f32>)> = Vec::with_capacity(6);
     for c in 0..3 {
-        chans.push((ORACLE_CHANNELS[c], e.mean.iter().map(|m| m[c]).collect()));
+        chans.push((
+            ORACLE_CHANNELS[c],
+            e.mean.iter().map(|m| m[c] as f32).collect(),
+        ));
     }
     for c in 0..3 {
         chans.push((
             ORACLE_CHANNELS[3 + c],
-            e.variance.iter().map(|v| v[c]).collect(),
+            e.variance.iter().map(|v| v[c] as f32).collect(),
         ));
     }
-    write_exr(path, e.width, e.height, &chans).map_err(|e| CliError::Runtime(e.to_string()))
+    let (w, h) = (e.width as usize, e.height as usize);
+    write_exr_channels(path, w, h, chans, &ExrHeader::default())
+        .map_err(|e| CliError::Runtime(e.to_string()))
 }
 
 /// Run `camsim oracle`.

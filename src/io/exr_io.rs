@@ -52,6 +52,8 @@ pub const CHANNEL_CONVENTIONS: [(&str, &str); 11] = [
 /// An EXR read back as f32 planes (row-major, row 0 at the top of the data window).
 #[derive(Debug, Clone, PartialEq)]
 pub struct ExrImage {
+    /// The file it was read from (named in error messages).
+    pub path: String,
     /// Width, px.
     pub width: usize,
     /// Height, px.
@@ -71,19 +73,52 @@ pub struct ExrImage {
 }
 
 impl ExrImage {
-    /// A channel by name, or a format error naming it.
+    /// Channel `name`, or else the one channel named `<prefix>.name` (Blender's
+    /// `Composite.Combined.R`, a named layer's `layer.R`); a format error naming the file and the
+    /// channels it has if there is none or more than one.
     pub fn channel(&self, name: &str) -> Result<&[f32], IoError> {
-        self.channels
-            .get(name)
-            .map(Vec::as_slice)
-            .ok_or_else(|| IoError::Format {
-                path: String::new(),
-                message: format!(
-                    "no channel `{name}` (has: {})",
-                    self.channels.keys().cloned().collect::<Vec<_>>().join(", ")
-                ),
-            })
+        let exact = self.channels.get(name);
+        let suffix = format!(".{name}");
+        let mut prefixed = self.channels.iter().filter(|(k, _)| k.ends_with(&suffix));
+        let found = exact.or(match (prefixed.next(), prefixed.next()) {
+            (Some((_, v)), None) => Some(v),
+            _ => None,
+        });
+        found.map(Vec::as_slice).ok_or_else(|| IoError::Format {
+            path: self.path.clone(),
+            message: format!(
+                "no channel `{name}` (has: {})",
+                self.channels.keys().cloned().collect::<Vec<_>>().join(", ")
+            ),
+        })
     }
+
+    /// Three channels (by [`Self::channel`]) zipped into f64 triples, e.g. `["R", "G", "B"]`.
+    pub fn rgb(&self, names: [&str; 3]) -> Result<Vec<[f64; 3]>, IoError> {
+        let [r, g, b] = [
+            self.channel(names[0])?,
+            self.channel(names[1])?,
+            self.channel(names[2])?,
+        ];
+        Ok((0..r.len())
+            .map(|i| [r[i], g[i], b[i]].map(f64::from))
+            .collect())
+    }
+}
+
+/// Header attributes written by [`write_exr_channels`]; `None` fields are left out.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct ExrHeader {
+    /// `focus` attribute, metres (camsim's convention; OpenEXR leaves the unit open).
+    pub focus_m: Option<f32>,
+    /// `aperture` attribute, f-number.
+    pub f_number: Option<f32>,
+    /// `expTime` attribute, seconds.
+    pub exposure_s: Option<f32>,
+    /// `software` attribute.
+    pub software: Option<String>,
+    /// Text attributes by name.
+    pub text: BTreeMap<String, String>,
 }
 
 fn rgb_plane(image: &Image, src: &[[f32; 3]], c: usize) -> Vec<f32> {
@@ -91,7 +126,7 @@ fn rgb_plane(image: &Image, src: &[[f32; 3]], c: usize) -> Vec<f32> {
     src.iter().map(|p| p[c]).collect()
 }
 
-/// Write `image` as a single-part scan-line EXR, f32 channels, ZIP (lossless) compression.
+/// Write `image` with camsim's channel set and header (module docs) via [`write_exr_channels`].
 pub fn write_exr(path: &Path, image: &Image) -> Result<(), IoError> {
     let planes: Vec<(&str, Vec<f32>)> = vec![
         ("R", rgb_plane(image, &image.rgb, 0)),
@@ -106,36 +141,67 @@ pub fn write_exr(path: &Path, image: &Image) -> Result<(), IoError> {
         ("forward.v", image.motion_v_px.clone()),
         ("coc.px", image.coc_px.clone()),
     ];
-    let list: SmallVec<[AnyChannel<FlatSamples>; 4]> = planes
+    let mut text: BTreeMap<String, String> = CHANNEL_CONVENTIONS
+        .iter()
+        .map(|(ch, conv)| (format!("camsim/{ch}"), (*conv).to_owned()))
+        .collect();
+    let meta = &image.meta;
+    text.insert("camsim/seed".into(), meta.seed.to_string());
+    text.insert("camsim/spp".into(), meta.spp.to_string());
+    text.insert("camsim/sampler".into(), meta.sampler.name().to_owned());
+    text.insert(
+        "camsim/focal_length_m".into(),
+        meta.focal_length_m.to_string(),
+    );
+    let header = ExrHeader {
+        focus_m: Some(meta.focus_distance_m as f32),
+        f_number: Some(meta.f_number as f32),
+        exposure_s: Some(meta.exposure_s as f32),
+        software: Some(format!("camsim {}", env!("CARGO_PKG_VERSION"))),
+        text,
+    };
+    let (w, h) = (image.width as usize, image.height as usize);
+    write_exr_channels(path, w, h, planes, &header)
+}
+
+/// Write named f32 channels (row-major, row 0 at the top, each `width·height` long) as a
+/// single-part scan-line EXR with ZIP (lossless) compression and `header`, atomically.
+pub fn write_exr_channels(
+    path: &Path,
+    width: usize,
+    height: usize,
+    channels: Vec<(&str, Vec<f32>)>,
+    header: &ExrHeader,
+) -> Result<(), IoError> {
+    let fmt = |message: String| IoError::Format {
+        path: path.display().to_string(),
+        message,
+    };
+    if let Some((name, v)) = channels.iter().find(|(_, v)| v.len() != width * height) {
+        return Err(fmt(format!(
+            "channel `{name}` has {} samples, not {width}x{height}",
+            v.len()
+        )));
+    }
+    let list: SmallVec<[AnyChannel<FlatSamples>; 4]> = channels
         .into_iter()
         .map(|(name, v)| AnyChannel::new(name, FlatSamples::F32(v)))
         .collect();
     let mut attrs = LayerAttributes {
-        focus: Some(image.meta.focus_distance_m as f32),
-        aperture: Some(image.meta.f_number as f32),
-        exposure: Some(image.meta.exposure_s as f32),
-        software_name: Some(Text::from(
-            format!("camsim {}", env!("CARGO_PKG_VERSION")).as_str(),
-        )),
+        focus: header.focus_m,
+        aperture: header.f_number,
+        exposure: header.exposure_s,
+        software_name: header.software.as_deref().map(Text::from),
         ..LayerAttributes::default()
     };
-    let mut text = |k: &str, v: &str| {
-        attrs
-            .other
-            .insert(Text::from(k), AttributeValue::Text(Text::from(v)));
-    };
-    for (ch, conv) in CHANNEL_CONVENTIONS {
-        text(&format!("camsim/{ch}"), conv);
+    for (k, v) in &header.text {
+        attrs.other.insert(
+            Text::from(k.as_str()),
+            AttributeValue::Text(Text::from(v.as_str())),
+        );
     }
-    text("camsim/seed", &image.meta.seed.to_string());
-    text("camsim/spp", &image.meta.spp.to_string());
-    text("camsim/sampler", image.meta.sampler.name());
-    text(
-        "camsim/focal_length_m",
-        &image.meta.focal_length_m.to_string(),
-    );
     let layer = Layer::new(
-        (image.width as usize, image.height as usize),
+        (width, height),
         attrs,
         Encoding {
             compression: Compression::ZIP16,
@@ -149,10 +215,7 @@ pub fn write_exr(path: &Path, image: &Image) -> Result<(), IoError> {
         exr_image
             .write()
             .to_buffered(w)
-            .map_err(|e| IoError::Format {
-                path: path.display().to_string(),
-                message: e.to_string(),
-            })
+            .map_err(|e| fmt(e.to_string()))
     })
 }
 
@@ -175,8 +238,10 @@ fn collect_text(
     }
 }
 
-/// Read any flat (non-deep) EXR: every layer's channels as f32 planes. All layers must share the
-/// first layer's size.
+/// Read any flat (non-deep) EXR: every layer's channels (f16, f32 or u32) as f32 planes. All
+/// layers must share the first layer's size. Reads camsim's files and other renderers' (Mitsuba 3
+/// `hdrfilm`: float32 `R, G, B` and usually `A`; pbrt-v4; Blender), row 0 at the top as OpenEXR
+/// stores them.
 pub fn read_exr(path: &Path) -> Result<ExrImage, IoError> {
     let fmt = |message: String| IoError::Format {
         path: path.display().to_string(),
@@ -199,6 +264,7 @@ pub fn read_exr(path: &Path) -> Result<ExrImage, IoError> {
             .attributes
             .layer_name
             .as_ref()
+            .filter(|n| !n.as_slice().is_empty())
             .map(|n| format!("{n}."))
             .unwrap_or_default();
         for ch in &layer.channel_data.list {
@@ -208,6 +274,7 @@ pub fn read_exr(path: &Path) -> Result<ExrImage, IoError> {
     }
     let a = &first.attributes;
     Ok(ExrImage {
+        path: path.display().to_string(),
         width,
         height,
         channels,

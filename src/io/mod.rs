@@ -3,7 +3,10 @@
 //!
 //! - [`write_exr`] / [`read_exr`]: camsim's channel set (below) and any other renderer's EXR
 //!   (Mitsuba `hdrfilm` float32 RGB, pbrt, Cycles), read as f32 planes by channel name.
+//! - [`write_exr_channels`]: any named f32 channels with an [`ExrHeader`] (the oracle's images,
+//!   z-score and error diagnostics); [`write_exr`] is camsim's render layout on top of it.
 //! - [`write_png_preview`]: 8-bit sRGB (IEC 61966-2-1 transfer), so linear 0.5 → 188.
+//! - [`write_heat_png`]: a diverging blue–white–red map of signed values (z-scores).
 //! - [`write_sidecar`]: scene hash, seed, spp, sampler, crate version, git revision.
 //! - [`write_atomic`]: the temp-then-rename primitive everything above uses.
 //!
@@ -27,8 +30,10 @@ mod png_io;
 mod sidecar;
 
 pub use atomic::write_atomic;
-pub use exr_io::{CHANNEL_CONVENTIONS, ExrImage, read_exr, write_exr};
-pub use png_io::{linear_to_srgb8, srgb_transfer, write_png_preview};
+pub use exr_io::{
+    CHANNEL_CONVENTIONS, ExrHeader, ExrImage, read_exr, write_exr, write_exr_channels,
+};
+pub use png_io::{linear_to_srgb8, srgb_transfer, write_heat_png, write_png_preview};
 pub use sidecar::{Sidecar, git_revision, scene_sha256, write_sidecar};
 
 use thiserror::Error;

@@ -1,4 +1,4 @@
-//! 8-bit sRGB PNG previews.
+//! 8-bit sRGB PNGs: render previews and signed heat maps (z-scores).
 
 use super::IoError;
 use super::atomic::write_atomic;
@@ -33,17 +33,50 @@ pub fn write_png_preview(path: &Path, image: &Image) -> Result<(), IoError> {
     for p in &image.rgb {
         data.extend(p.iter().map(|&c| linear_to_srgb8(c)));
     }
+    write_rgb8_png(path, image.width, image.height, &data)
+}
+
+/// The heat-map colour of `v`: white at 0, fading to red for positive and blue for negative
+/// values, saturated at `|v| ≥ limit`; black for NaN.
+fn heat_rgb8(v: f64, limit: f64) -> [u8; 3] {
+    if v.is_nan() {
+        return [0, 0, 0];
+    }
+    let u = (v / limit).clamp(-1.0, 1.0);
+    let fade = (255.0 * (1.0 - u.abs())).round() as u8;
+    if u >= 0.0 {
+        [255, fade, fade]
+    } else {
+        [fade, fade, 255]
+    }
+}
+
+/// Write a diverging heat map of signed `values` (row-major, row 0 at the top; blue negative, red
+/// positive, white 0, saturating at `|v| = limit`, black NaN) as an 8-bit sRGB PNG, atomically.
+pub fn write_heat_png(
+    path: &Path,
+    width: u32,
+    height: u32,
+    values: &[f64],
+    limit: f64,
+) -> Result<(), IoError> {
+    let data: Vec<u8> = values.iter().flat_map(|&v| heat_rgb8(v, limit)).collect();
+    write_rgb8_png(path, width, height, &data)
+}
+
+/// Write 8-bit sRGB-tagged RGB `data` (row-major, row 0 at the top) as a PNG, atomically.
+fn write_rgb8_png(path: &Path, width: u32, height: u32, data: &[u8]) -> Result<(), IoError> {
     let fmt = |e: png::EncodingError| IoError::Format {
         path: path.display().to_string(),
         message: e.to_string(),
     };
     write_atomic(path, |w| {
-        let mut enc = png::Encoder::new(w, image.width, image.height);
+        let mut enc = png::Encoder::new(w, width, height);
         enc.set_color(png::ColorType::Rgb);
         enc.set_depth(png::BitDepth::Eight);
         enc.set_source_srgb(png::SrgbRenderingIntent::Perceptual);
         let mut writer = enc.write_header().map_err(fmt)?;
-        writer.write_image_data(&data).map_err(fmt)?;
+        writer.write_image_data(data).map_err(fmt)?;
         writer.finish().map_err(fmt)
     })
 }
@@ -64,5 +97,13 @@ mod tests {
         // The two pieces meet at the breakpoint.
         let b = 0.003_130_8;
         assert!((12.92 * b - (1.055 * f64::powf(b, 1.0 / 2.4) - 0.055)).abs() < 1e-6);
+    }
+
+    #[test]
+    fn heat_map_is_white_at_zero_and_saturates_at_the_limit() {
+        assert_eq!(heat_rgb8(0.0, 3.0), [255, 255, 255]);
+        assert_eq!(heat_rgb8(1.5, 3.0), [255, 128, 128]);
+        assert_eq!(heat_rgb8(-9.0, 3.0), [0, 0, 255]);
+        assert_eq!(heat_rgb8(f64::NAN, 3.0), [0, 0, 0]);
     }
 }

@@ -11,7 +11,7 @@
 //! `E[L²] − I²` exactly (`papers/layered-oracle.md` §3).
 
 use super::layered::{LayeredScene, MOMENTS, Scratch, TimeDensity, moment_index};
-use super::quadrature::{Tolerance, integrate};
+use crate::stats::quadrature::{Tolerance, integrate};
 use rayon::prelude::*;
 
 /// Pixels darker than this fraction of the scene's brightest radiance get an absolute, not a

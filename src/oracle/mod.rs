@@ -3,19 +3,17 @@
 //!
 //! - [`layered`]: the scene class and the exact lens-space radiance integral at one film point.
 //! - [`area`]: exact aperture ∩ rectangle areas.
-//! - [`quadrature`]: adaptive Gauss–Kronrod, nested over film and time.
+//! - [`crate::stats::quadrature`]: adaptive Gauss–Kronrod, nested over film and time.
 //! - [`image`]: per-pixel integration into an [`ExpectedImage`].
 //! - [`montecarlo`]: a brute-force tracer of the same model, for cross-checks and power tests.
 
 pub mod area;
 pub mod convert;
-pub mod exr_io;
 pub mod image;
 pub mod judge;
 pub mod layered;
 pub mod montecarlo;
 pub mod profiles;
-pub mod quadrature;
 
 pub use convert::{NotLayered, layered_from_scene};
 pub use image::{ExpectedImage, integrate_image};

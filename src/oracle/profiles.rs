@@ -9,7 +9,7 @@
 
 use super::area::LensRect;
 use super::layered::{LayeredCamera, TimeDensity};
-use super::quadrature::{Tolerance, integrate};
+use crate::stats::quadrature::{Tolerance, integrate};
 use glam::{DVec2, DVec3};
 
 /// Fraction of a point source's light landing in each pixel (row-major, top-left first): exact

@@ -12,7 +12,7 @@
 //! Interior probe points sit at irrational fractions of the support so that they avoid the
 //! knots of piecewise densities.
 
-use super::quadrature::integrate_piecewise;
+use super::quadrature::{Tolerance as QuadTolerance, integrate};
 use statrs::distribution::{Continuous, ContinuousCDF};
 use statrs::statistics::Distribution;
 use thiserror::Error;
@@ -88,7 +88,7 @@ fn probe_fractions(n: usize) -> impl Iterator<Item = f64> {
 }
 
 /// Run every check on `d`; `breaks` lists interior points where the pdf has kinks or jumps
-/// (quadrature is split there; pass `&[]` if unknown — adaptive Simpson still converges).
+/// (quadrature is split there; pass `&[]` if unknown — adaptive Gauss–Kronrod still converges).
 pub fn check_continuous<D>(
     d: &D,
     breaks: &[f64],
@@ -107,7 +107,7 @@ where
     check_limits(d, min, max, tol)?;
     let quad_tol = tol.probability * 1e-2;
     let pdf = |x: f64| d.pdf(x);
-    report.total_mass = integrate_piecewise(pdf, min, max, breaks, quad_tol);
+    report.total_mass = integral_1d(pdf, min, max, breaks, quad_tol);
     if exceeds((report.total_mass - 1.0).abs(), tol.probability) {
         return Err(ConsistencyError::IntegralMismatch {
             x: max,
@@ -123,7 +123,7 @@ where
             return Err(ConsistencyError::BadDensity { x, pdf: p });
         }
         pdf_max = pdf_max.max(p);
-        let integral = integrate_piecewise(pdf, min, x, breaks, quad_tol);
+        let integral = integral_1d(pdf, min, x, breaks, quad_tol);
         let err = (integral - d.cdf(x)).abs();
         report.max_integral_error = report.max_integral_error.max(err);
         if exceeds(err, tol.probability) {
@@ -140,6 +140,11 @@ where
     report.mean_error = mean_err;
     report.variance_error = var_err;
     Ok(report)
+}
+
+/// `∫_a^b f` split at `breaks`, to absolute tolerance `abs_tol`.
+fn integral_1d<F: Fn(f64) -> f64>(f: F, a: f64, b: f64, breaks: &[f64], abs_tol: f64) -> f64 {
+    integrate(|x| [f(x)], a, b, breaks, QuadTolerance::absolute(abs_tol)).value[0]
 }
 
 fn check_outside<D: Continuous<f64, f64>>(
@@ -256,8 +261,8 @@ where
     let width = max - min;
     let closed_mean = d.mean().unwrap_or(f64::NAN);
     let closed_var = d.variance().unwrap_or(f64::NAN);
-    let quad_mean = integrate_piecewise(|x| x * d.pdf(x), min, max, breaks, quad_tol * width);
-    let quad_var = integrate_piecewise(
+    let quad_mean = integral_1d(|x| x * d.pdf(x), min, max, breaks, quad_tol * width);
+    let quad_var = integral_1d(
         |x| (x - quad_mean).powi(2) * d.pdf(x),
         min,
         max,

@@ -1,76 +1,228 @@
-//! Deterministic 1D quadrature for the consistency checks: adaptive Simpson (Lyness 1969) with
-//! Richardson correction, which is exact for cubics and refines around kinks.
+//! Globally adaptive Gauss–Kronrod (7–15) quadrature of vector-valued integrands, nested for 2D/3D:
+//! the crate's one deterministic 1D integrator (the image oracle, the distribution consistency
+//! checks in [`super::consistency`], the Bessel function in the Poisson-disk spectrum).
+//!
+//! The oracle's integrands (aperture-averaged radiance as a function of film position and time) are
+//! continuous but have kinks, and in focus even jumps, along lines we do not locate in advance. A
+//! fixed rule would converge slowly there; bisection with the Kronrod error estimate concentrates
+//! the nodes near the kinks. See `papers/layered-oracle.md` §4.
+//!
+//! Error control (QUADPACK QAG style): keep the subintervals in a list; repeatedly bisect the one with
+//! the largest error estimate `|K15 − G7|` (max over components) until the summed estimate is below
+//! `max(abs_tol, rel_tol·|I|)` (max-norm over components) or the subdivision cap is reached.
 
-/// `∫_a^b f` to absolute tolerance ≈ `tol`, recursion depth ≤ 48. Deterministic.
-#[must_use]
-pub fn integrate<F: Fn(f64) -> f64>(f: F, a: f64, b: f64, tol: f64) -> f64 {
-    if a == b {
-        return 0.0;
+/// Kronrod 15-point nodes on `[-1, 1]` (non-negative half; the rule is symmetric).
+const XGK: [f64; 8] = [
+    0.991_455_371_120_812_6,
+    0.949_107_912_342_758_5,
+    0.864_864_423_359_769_1,
+    0.741_531_185_599_394_4,
+    0.586_087_235_467_691_1,
+    0.405_845_151_377_397_2,
+    0.207_784_955_007_898_5,
+    0.0,
+];
+/// Kronrod weights for [`XGK`].
+const WGK: [f64; 8] = [
+    0.022_935_322_010_529_22,
+    0.063_092_092_629_978_55,
+    0.104_790_010_322_250_2,
+    0.140_653_259_715_525_9,
+    0.169_004_726_639_267_9,
+    0.190_350_578_064_785_4,
+    0.204_432_940_075_298_9,
+    0.209_482_141_084_727_8,
+];
+/// Gauss 7-point weights, for the odd-indexed Kronrod nodes 1, 3, 5, 7.
+const WG: [f64; 4] = [
+    0.129_484_966_168_869_7,
+    0.279_705_391_489_276_7,
+    0.381_830_050_505_118_9,
+    0.417_959_183_673_469_4,
+];
+
+/// Subdivision cap per 1D integral; reaching it is reported through [`Estimate::converged`].
+pub const MAX_INTERVALS: usize = 200;
+
+/// An integral estimate with its error bound (max-norm over the `N` components).
+#[derive(Debug, Clone, Copy)]
+pub struct Estimate<const N: usize> {
+    /// The integral, per component.
+    pub value: [f64; N],
+    /// Estimated absolute error (max over components).
+    pub error: f64,
+    /// Whether the requested tolerance was met within [`MAX_INTERVALS`] subintervals.
+    pub converged: bool,
+}
+
+/// Tolerance of one integral: accept when `error ≤ max(abs, rel·max_k |I_k|)`.
+#[derive(Debug, Clone, Copy)]
+pub struct Tolerance {
+    /// Absolute tolerance, in the integrand's units × the interval's.
+    pub abs: f64,
+    /// Relative tolerance, dimensionless.
+    pub rel: f64,
+}
+
+impl Tolerance {
+    /// A purely absolute tolerance (`rel = 0`).
+    #[must_use]
+    pub const fn absolute(abs: f64) -> Self {
+        Self { abs, rel: 0.0 }
     }
-    let (fa, fm, fb) = (f(a), f(0.5 * (a + b)), f(b));
-    let whole = simpson(a, b, fa, fm, fb);
-    refine(&f, a, b, fa, fm, fb, whole, tol, 48)
 }
 
-fn simpson(a: f64, b: f64, fa: f64, fm: f64, fb: f64) -> f64 {
-    (b - a) / 6.0 * (fa + 4.0 * fm + fb)
+fn max_abs<const N: usize>(v: &[f64; N]) -> f64 {
+    v.iter().fold(0.0_f64, |m, x| m.max(x.abs()))
 }
 
-#[allow(clippy::too_many_arguments)]
-fn refine<F: Fn(f64) -> f64>(
-    f: &F,
+/// One Gauss–Kronrod 7–15 panel on `[a, b]`: (Kronrod value, |K15 − G7| max-norm).
+fn gk15<const N: usize, F: FnMut(f64) -> [f64; N]>(f: &mut F, a: f64, b: f64) -> ([f64; N], f64) {
+    let c = 0.5 * (a + b);
+    let h = 0.5 * (b - a);
+    let mut k = [0.0; N];
+    let mut g = [0.0; N];
+    let fc = f(c);
+    for i in 0..N {
+        k[i] = WGK[7] * fc[i];
+        g[i] = WG[3] * fc[i];
+    }
+    for j in 0..7 {
+        let dx = h * XGK[j];
+        let f1 = f(c - dx);
+        let f2 = f(c + dx);
+        for i in 0..N {
+            let s = f1[i] + f2[i];
+            k[i] += WGK[j] * s;
+            if j % 2 == 1 {
+                g[i] += WG[j / 2] * s;
+            }
+        }
+    }
+    let mut err = 0.0_f64;
+    for i in 0..N {
+        k[i] *= h;
+        g[i] *= h;
+        err = err.max((k[i] - g[i]).abs());
+    }
+    (k, err)
+}
+
+/// Integrate `f` over `[a, b]`, first split at the `breakpoints` (any order) inside it (known kinks
+/// or jumps). Deterministic: the same `f`, interval and tolerance give bitwise-identical results.
+pub fn integrate<const N: usize, F: FnMut(f64) -> [f64; N]>(
+    mut f: F,
     a: f64,
     b: f64,
-    fa: f64,
-    fm: f64,
-    fb: f64,
-    whole: f64,
-    tol: f64,
-    depth: u32,
-) -> f64 {
-    let m = 0.5 * (a + b);
-    let (lm, rm) = (0.5 * (a + m), 0.5 * (m + b));
-    let (flm, frm) = (f(lm), f(rm));
-    let left = simpson(a, m, fa, flm, fm);
-    let right = simpson(m, b, fm, frm, fb);
-    let delta = left + right - whole;
-    if depth == 0 || delta.abs() <= 15.0 * tol {
-        return left + right + delta / 15.0;
-    }
-    refine(f, a, m, fa, flm, fm, left, 0.5 * tol, depth - 1)
-        + refine(f, m, b, fm, frm, fb, right, 0.5 * tol, depth - 1)
-}
-
-/// `∫_a^b f` split at `breaks` (any order) inside `(a, b)` (kinks or jumps of `f`).
-#[must_use]
-pub fn integrate_piecewise<F: Fn(f64) -> f64>(
-    f: F,
-    a: f64,
-    b: f64,
-    breaks: &[f64],
-    tol: f64,
-) -> f64 {
+    breakpoints: &[f64],
+    tol: Tolerance,
+) -> Estimate<N> {
     let mut edges = vec![a];
-    edges.extend(breaks.iter().copied().filter(|&x| x > a && x < b));
+    edges.extend(breakpoints.iter().copied().filter(|&x| x > a && x < b));
     edges.push(b);
     edges.sort_by(f64::total_cmp);
-    let share = tol / (edges.len() - 1) as f64;
-    edges
+    edges.dedup();
+    let mut panels: Vec<(f64, f64, [f64; N], f64)> = edges
         .windows(2)
-        .map(|w| integrate(&f, w[0], w[1], share))
-        .sum()
+        .map(|w| {
+            let (v, e) = gk15(&mut f, w[0], w[1]);
+            (w[0], w[1], v, e)
+        })
+        .collect();
+    loop {
+        let mut total = [0.0; N];
+        let mut err = 0.0;
+        for p in &panels {
+            for (t, v) in total.iter_mut().zip(&p.2) {
+                *t += v;
+            }
+            err += p.3;
+        }
+        let target = tol.abs.max(tol.rel * max_abs(&total));
+        if err <= target || panels.len() >= MAX_INTERVALS {
+            return Estimate {
+                value: total,
+                error: err,
+                converged: err <= target,
+            };
+        }
+        let worst = panels
+            .iter()
+            .enumerate()
+            .max_by(|x, y| x.1.3.total_cmp(&y.1.3))
+            .map(|(i, _)| i)
+            .unwrap_or(0);
+        let (lo, hi, _, _) = panels.swap_remove(worst);
+        let mid = 0.5 * (lo + hi);
+        if !(mid > lo && mid < hi) {
+            // Interval at floating-point resolution: cannot refine further.
+            return Estimate {
+                value: total,
+                error: err,
+                converged: false,
+            };
+        }
+        let (v1, e1) = gk15(&mut f, lo, mid);
+        let (v2, e2) = gk15(&mut f, mid, hi);
+        panels.push((lo, mid, v1, e1));
+        panels.push((mid, hi, v2, e2));
+    }
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
 
+    const TIGHT: Tolerance = Tolerance {
+        abs: 1e-12,
+        rel: 1e-10,
+    };
+
     #[test]
-    fn integrates_smooth_and_kinked_functions() {
-        assert!((integrate(|x| x * x * x, 0.0, 2.0, 1e-12) - 4.0).abs() < 1e-12);
-        assert!((integrate(f64::sin, 0.0, std::f64::consts::PI, 1e-12) - 2.0).abs() < 1e-10);
-        let kink = |x: f64| (x - 0.3137).abs();
-        let exact = 0.5 * (0.3137f64.powi(2) + 0.6863f64.powi(2));
-        assert!((integrate(kink, 0.0, 1.0, 1e-12) - exact).abs() < 1e-10);
+    fn polynomials_up_to_degree_22_are_exact_on_one_panel() {
+        // K15 integrates degree 3·7+1 = 22 exactly.
+        let e = integrate(|x| [x.powi(22)], 0.0, 1.0, &[], TIGHT);
+        assert!((e.value[0] - 1.0 / 23.0).abs() < 1e-15);
+    }
+
+    #[test]
+    fn a_jump_is_resolved_by_subdivision() {
+        let jump = 0.3271; // off every dyadic point
+        let e = integrate(
+            |x| [if x < jump { 1.0 } else { 3.0 }],
+            0.0,
+            1.0,
+            &[],
+            Tolerance {
+                abs: 1e-9,
+                rel: 0.0,
+            },
+        );
+        assert!(e.converged);
+        let exact = jump + 3.0 * (1.0 - jump);
+        assert!((e.value[0] - exact).abs() < 1e-9, "{}", e.value[0] - exact);
+    }
+
+    #[test]
+    fn a_kink_meets_a_relative_tolerance() {
+        let e = integrate(|x| [(x - 0.3).abs(), x], -1.0, 1.0, &[], TIGHT);
+        assert!(e.converged);
+        assert!((e.value[0] - (1.3f64.powi(2) + 0.7f64.powi(2)) / 2.0).abs() < 1e-10);
+        assert!(e.value[1].abs() < 1e-14);
+    }
+
+    #[test]
+    fn smooth_functions_and_unsorted_breakpoints() {
+        let abs = Tolerance::absolute(1e-12);
+        let cubic = integrate(|x| [x * x * x], 0.0, 2.0, &[], abs);
+        assert!((cubic.value[0] - 4.0).abs() < 1e-12);
+        let sine = integrate(|x| [x.sin()], 0.0, std::f64::consts::PI, &[], abs);
+        assert!((sine.value[0] - 2.0).abs() < 1e-10);
+        let kink = |x: f64| [(x - 0.3137).abs() + (x - 0.71).abs()];
+        let exact =
+            0.5 * (0.3137f64.powi(2) + 0.6863f64.powi(2) + 0.71f64.powi(2) + 0.29f64.powi(2));
+        let split = integrate(kink, 0.0, 1.0, &[0.71, 0.3137, 5.0], abs);
+        assert!(split.converged);
+        assert!((split.value[0] - exact).abs() < 1e-12);
     }
 }

@@ -131,11 +131,7 @@ fn mitsuba_vs_oracle(alpha: f64) -> Result<Verdict, String> {
         .ok_or("data/mitsuba/manifest.json: no spp")? as u32;
     let image = crate::io::read_exr(Path::new("data/mitsuba/mitsuba_dof_layers.exr"))
         .map_err(|e| e.to_string())?;
-    let channel = |c: &str| image.channel(c).map_err(|e| e.to_string());
-    let (r, g, b) = (channel("R")?, channel("G")?, channel("B")?);
-    let rgb: Vec<[f64; 3]> = (0..r.len())
-        .map(|i| [r[i], g[i], b[i]].map(f64::from))
-        .collect();
+    let rgb = image.rgb(["R", "G", "B"]).map_err(|e| e.to_string())?;
     Ok(check_image(
         &integrate_image(&layered, 1e-6),
         &rgb,
