@@ -92,7 +92,7 @@ pub fn coc_formulas_px(r: &CocRow, aperture_scale: f64) -> Option<[f64; 3]> {
 /// Student-t critical value for `comparisons` tests at family level `family_alpha`.
 #[must_use]
 pub fn critical_t(comparisons: usize, family_alpha: f64, batches: u32) -> f64 {
-    let per_test = 1.0 - (1.0 - family_alpha).powf(1.0 / comparisons as f64);
+    let per_test = crate::stats::sidak::sidak(family_alpha, comparisons);
     StudentsT::new(0.0, 1.0, f64::from(batches) - 1.0)
         .map(|t| t.inverse_cdf(1.0 - per_test / 2.0))
         .unwrap_or(f64::INFINITY)
@@ -231,7 +231,7 @@ pub fn compare_with_reference(
         ));
     }
     let n = theirs.width * theirs.height;
-    let per_test = 1.0 - (1.0 - family_alpha).powf(1.0 / (3 * n) as f64);
+    let per_test = crate::stats::sidak::sidak(family_alpha, 3 * n);
     let z_threshold = Normal::new(0.0, 1.0)
         .map_err(|e| e.to_string())?
         .inverse_cdf(1.0 - per_test / 2.0);

@@ -92,8 +92,7 @@ pub fn judge(c: &Comparison<'_>, alpha: f64) -> Verdict {
     } else {
         (n / c.width as usize) as u32
     };
-    let entries = (3 * n).max(1) as f64;
-    let alpha1 = 1.0 - (1.0 - alpha).powf(1.0 / entries);
+    let alpha1 = crate::stats::sidak::sidak(alpha, 3 * n);
     let z_threshold = two_sided_z(alpha1);
     let mut z_image = Vec::with_capacity(n);
     let mut all: Vec<PixelZ> = Vec::with_capacity(3 * n);

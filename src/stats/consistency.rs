@@ -4,7 +4,7 @@
 //! Checks, for a distribution with finite support `[min, max]`:
 //! 1. `pdf(±∞) = 0`, `pdf = 0` just outside the support;
 //! 2. `cdf(−∞) = 0`, `cdf(+∞) = 1`, `cdf(min) = 0`, `cdf(max) = 1`;
-//! 3. `∫_min^max pdf = 1` and `∫_min^x pdf = cdf(x)` at interior points, by adaptive Simpson;
+//! 3. `∫_min^max pdf = 1` and `∫_min^x pdf = cdf(x)` at interior points, by adaptive Gauss–Kronrod;
 //! 4. `(cdf(x + h) − cdf(x − h))/2h ≈ pdf(x)` at interior points (central difference);
 //! 5. `cdf(inverse_cdf(u)) ≈ u` on a grid of `u`, and `inverse_cdf(u) ∈ [min, max]`;
 //! 6. `mean = ∫x·pdf`, `variance = ∫(x − mean)²·pdf` by quadrature.
