@@ -308,5 +308,7 @@ fn renders_are_value_stable() {
 const PINNED: [(u32, u32); 3] = [
     (1_056_908_113, 1_056_908_113),
     (1_056_914_006, 1_056_914_006),
-    (1_056_915_878, 1_056_915_878),
+    // Sobol re-pinned 2026-12-14 (value-breaking): film × lens became one 4-D Sobol point and
+    // time an Owen-scrambled van der Corput sequence (was 1_056_915_878).
+    (1_058_614_120, 1_058_614_120),
 ];

@@ -22,7 +22,7 @@ use crate::scene::{SamplerKind, Scene};
 use glam::{DVec2, DVec3, Vec2, Vec3A, Vec4};
 use primitives::FastScene;
 use rayon::prelude::*;
-use sampler::{PAIR_FILM, PAIR_LENS, PAIR_LIGHT0, PAIR_TIME, PixelSampler};
+use sampler::PixelSampler;
 use std::io::IsTerminal;
 use std::time::{Duration, Instant};
 
@@ -129,26 +129,18 @@ fn render_pixel(
     if fs.packet_eligible() {
         // Whole groups of four through the packet path; the remainder below.
         while s + 4 <= spp {
-            let mut f = [[0.0f32; 4]; 5];
-            for k in 0..4usize {
-                let i = s + k as u32;
-                let film = base + ps.pair(i, PAIR_FILM);
-                let lens = ps.pair(i, PAIR_LENS);
-                let time = if has_shutter {
-                    ps.single(i, PAIR_TIME)
-                } else {
-                    0.0
-                };
-                for (lane, value) in f.iter_mut().zip([film.x, film.y, lens.x, lens.y, time]) {
-                    lane[k] = value;
-                }
-            }
+            let [fx, fy, lu, lv] = ps.film_lens4(s);
+            let time = if has_shutter {
+                Vec4::from_array(std::array::from_fn(|k| ps.time(s + k as u32)))
+            } else {
+                Vec4::ZERO
+            };
             let rays = cam.generate_rays4(
-                Vec4::from_array(f[0]),
-                Vec4::from_array(f[1]),
-                Vec4::from_array(f[2]),
-                Vec4::from_array(f[3]),
-                Vec4::from_array(f[4]),
+                fx + Vec4::splat(base.x),
+                fy + Vec4::splat(base.y),
+                lu,
+                lv,
+                time,
             );
             let l = fs.radiance4(&rays);
             // Accumulate each lane in f64, like the scalar path: a constant pixel then has a
@@ -165,18 +157,12 @@ fn render_pixel(
         }
     }
     for s in s..spp {
-        let film = base + ps.pair(s, PAIR_FILM);
-        let lens = ps.pair(s, PAIR_LENS);
+        let (film, lens) = ps.film_lens(s);
+        let film = base + film;
         // Without a shutter every time is 0: skip the time dimension's hash.
-        let time = if has_shutter {
-            ps.single(s, PAIR_TIME)
-        } else {
-            0.0
-        };
+        let time = if has_shutter { ps.time(s) } else { 0.0 };
         let ray = cam.generate_ray(film, lens, time);
-        let l = fs.radiance(ray.origin, ray.direction, ray.time_s, |k| {
-            ps.pair(s, PAIR_LIGHT0 + k)
-        }) * ray.weight;
+        let l = fs.radiance(ray.origin, ray.direction, ray.time_s, |k| ps.light(s, k)) * ray.weight;
         for c in 0..3 {
             let v = f64::from(l[c]);
             sum[c] += v;

@@ -2,12 +2,18 @@
 //! so images are bitwise identical whatever the thread count or tile order.
 //!
 //! Dimensions: 0–1 film (within the pixel), 2–3 lens, 4 time, 5+2k / 6+2k the k-th area light.
-//! Each 2-D pair (and the 1-D time) gets its own scramble key, so pairs are decorrelated from
-//! one another and from neighbouring pixels. See `papers/renderer-conventions.md`.
+//! Independent and stratified: each 2-D pair (and the 1-D time) gets its own scramble key, so
+//! pairs are decorrelated from one another and from neighbouring pixels.
+//! Sobol: (film x, film y, lens u, lens v) is ONE 4-D Owen-scrambled Sobol point (dimensions 0–3
+//! of `sobol_burley`, computed 4 lanes at once), so the 4-D pixel × lens projection that depth of
+//! field integrates is stratified jointly; time is a separately scrambled 1-D van der Corput
+//! sequence; each light pair is its own seeded Sobol pair. See `papers/renderer-conventions.md`.
 
 use crate::sampling::rng::mix64;
 use crate::scene::SamplerKind;
-use glam::Vec2;
+use glam::{Mat4, Vec2, Vec4};
+use sobol_burley::parts::{Int4, hash, hash_int4, owen_scramble_int4_rev, owen_scramble_rev};
+use std::sync::LazyLock;
 
 /// Index of the film pair.
 pub const PAIR_FILM: u32 = 0;
@@ -17,6 +23,80 @@ pub const PAIR_LENS: u32 = 1;
 pub const PAIR_TIME: u32 = 2;
 /// Index of the first area-light pair.
 pub const PAIR_LIGHT0: u32 = 3;
+
+/// Samples per Sobol block: `sobol_burley` supports indices below 2^16 per seed; sample `i` uses
+/// index `i mod 2^16` of the sequence seeded for block `i / 2^16` (blocks are independent
+/// scrambles, each a full net), so any `spp` works and nothing panics.
+pub const SOBOL_BLOCK: u32 = 1 << 16;
+
+/// The first four Sobol dimensions (Joe–Kuo direction numbers, as in `sobol_burley`), as two
+/// byte-indexed XOR tables over the bit-reversed index: `sobol(r) = lo[r >> 24] ^ hi[(r >> 16) & 255]`
+/// by linearity over GF(2). Equal to `sobol_burley::parts::sobol_int4_rev(r, 0)` (tested); 8 KiB,
+/// L1-resident, instead of a loop over the index's set bits.
+#[repr(C, align(16))]
+struct SobolTable4 {
+    lo: [[u32; 4]; 256],
+    hi: [[u32; 4]; 256],
+}
+
+impl std::fmt::Debug for SobolTable4 {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str("SobolTable4 { 2 × 256 rows }")
+    }
+}
+
+static SOBOL_TABLE4: LazyLock<SobolTable4> = LazyLock::new(|| {
+    let rows = |shift: u32| {
+        std::array::from_fn(|c| {
+            <[u32; 4]>::from(sobol_burley::parts::sobol_int4_rev((c as u32) << shift, 0))
+        })
+    };
+    SobolTable4 {
+        lo: rows(24),
+        hi: rows(16),
+    }
+});
+
+/// Per-seed constants of `sobol_burley::sample_4d(·, 0, seed)`, hoisted out of the sample loop.
+#[derive(Debug, Clone, Copy)]
+struct Sobol4Keys {
+    index_scramble: u32,
+    value_scramble: Int4,
+}
+
+impl Sobol4Keys {
+    /// The same constants `sobol_burley::sample_4d` derives from `seed` (dimension set 0).
+    fn new(seed: u32) -> Self {
+        let s = seed.wrapping_mul(0x9c8f_2d3b);
+        let lanes = [0x912f_69ba, 0x174f_18ab, 0x691e_72ca, 0xb40c_c1b8].map(|c: u32| s ^ c);
+        Self {
+            index_scramble: hash(seed ^ 0x79c6_8e4a),
+            value_scramble: hash_int4(Int4::from(lanes)),
+        }
+    }
+
+    /// Point `index` (< 2^16) of the 4-D sequence: bitwise equal to `sample_4d(index, 0, seed)`.
+    #[inline(always)]
+    fn sample(&self, table: &SobolTable4, index: u32) -> [f32; 4] {
+        // Burley (2020) §4: shuffle the index by Owen-scrambling its reversed bits.
+        let r = owen_scramble_rev(index.reverse_bits(), self.index_scramble);
+        let lo = table.lo[(r >> 24) as usize];
+        let hi = table.hi[((r >> 16) & 0xff) as usize];
+        let sobol = Int4::from(lo) ^ Int4::from(hi);
+        owen_scramble_int4_rev(sobol, self.value_scramble)
+            .reverse_bits()
+            .to_f32_norm()
+    }
+}
+
+/// Owen-scrambled van der Corput point `index` in [0, 1): the base-2 radical inverse of the index
+/// (its bit reversal, so in the reversed domain the index itself) under the same hash-based
+/// nested scramble `sobol_burley` uses. Any `index` < 2^32; each aligned block of 2^k
+/// consecutive indices puts one point in each of 2^k equal strata.
+#[inline(always)]
+fn owen_vdc(index: u32, scramble: u32) -> f32 {
+    sobol_burley::parts::u32_to_f32_norm(owen_scramble_rev(index, scramble).reverse_bits())
+}
 
 /// Per-pixel sample source.
 #[derive(Debug, Clone, Copy)]
@@ -28,6 +108,11 @@ pub struct PixelSampler {
     spp: u32,
     /// Side of the stratified grid, `floor(sqrt(spp))`.
     grid: u32,
+    /// Sobol: the film × lens sequence of block 0.
+    sobol4: Sobol4Keys,
+    /// Sobol: the time scramble.
+    time_scramble: u32,
+    sobol_table: &'static SobolTable4,
 }
 
 /// A uniform f32 in [0, 1) from the top 24 bits.
@@ -80,13 +165,96 @@ impl PixelSampler {
         let pixel = u64::from(y) * u64::from(width) + u64::from(x);
         let grid = (f64::from(spp).sqrt() as u32).max(1);
         let pixel_key = mix64(mix64(seed) ^ mix64(pixel.wrapping_add(0x5851_f42d_4c95_7f2d)));
+        let keys = [0, 1, 2].map(|p| Self::key_of(pixel_key, p));
         Self {
             kind,
             pixel_key,
-            keys: [0, 1, 2].map(|p| Self::key_of(pixel_key, p)),
+            keys,
             spp,
             grid,
+            sobol4: Sobol4Keys::new(Self::sobol_seed(keys[0], 0)),
+            time_scramble: hash(keys[PAIR_TIME as usize] as u32),
+            sobol_table: &SOBOL_TABLE4,
         }
+    }
+
+    /// The `sobol_burley` seed of a pair's sequence in Sobol block `block`.
+    #[inline]
+    fn sobol_seed(pair_key: u64, block: u32) -> u32 {
+        if block == 0 {
+            pair_key as u32
+        } else {
+            mix64(pair_key ^ u64::from(block).wrapping_mul(0xa076_1d64_78bd_642f)) as u32
+        }
+    }
+
+    /// Film offset within the pixel and lens sample of sample `sample`, both in [0,1)².
+    /// Sobol: one 4-D point, so film and lens are stratified jointly.
+    #[must_use]
+    #[inline(always)]
+    pub fn film_lens(&self, sample: u32) -> (Vec2, Vec2) {
+        match self.kind {
+            SamplerKind::Sobol => {
+                let [fx, fy, lu, lv] = self.sobol_film_lens(sample);
+                (Vec2::new(fx, fy), Vec2::new(lu, lv))
+            }
+            _ => (self.pair(sample, PAIR_FILM), self.pair(sample, PAIR_LENS)),
+        }
+    }
+
+    /// The Sobol 4-D film × lens point `[film x, film y, lens u, lens v]` of `sample`.
+    #[inline(always)]
+    fn sobol_film_lens(&self, sample: u32) -> [f32; 4] {
+        let block = sample / SOBOL_BLOCK;
+        let index = sample % SOBOL_BLOCK;
+        if block == 0 {
+            self.sobol4.sample(self.sobol_table, index)
+        } else {
+            Sobol4Keys::new(Self::sobol_seed(self.keys[0], block)).sample(self.sobol_table, index)
+        }
+    }
+
+    /// Film and lens samples of four consecutive samples `first..first+4`, lane-transposed:
+    /// `[film x, film y, lens u, lens v]`, each with one lane per sample.
+    #[must_use]
+    #[inline(always)]
+    pub fn film_lens4(&self, first: u32) -> [Vec4; 4] {
+        let rows: [Vec4; 4] = std::array::from_fn(|k| {
+            let i = first + k as u32;
+            match self.kind {
+                SamplerKind::Sobol => Vec4::from_array(self.sobol_film_lens(i)),
+                _ => {
+                    let (f, l) = (self.pair(i, PAIR_FILM), self.pair(i, PAIR_LENS));
+                    Vec4::new(f.x, f.y, l.x, l.y)
+                }
+            }
+        });
+        // Rows are samples; the transpose (SSE shuffles) makes rows dimensions.
+        let t = Mat4::from_cols(rows[0], rows[1], rows[2], rows[3]).transpose();
+        [t.x_axis, t.y_axis, t.z_axis, t.w_axis]
+    }
+
+    /// The time sample of `sample`, in [0, 1).
+    #[must_use]
+    #[inline]
+    pub fn time(&self, sample: u32) -> f32 {
+        match self.kind {
+            SamplerKind::Independent => self.independent(sample, PAIR_TIME),
+            SamplerKind::Stratified => {
+                let key = self.pair_key(PAIR_TIME) as u32;
+                let s = permute(sample % self.spp, self.spp, key);
+                ((s as f32 + self.independent(sample, PAIR_TIME)) / self.spp as f32)
+                    .min(1.0 - f32::EPSILON / 2.0)
+            }
+            SamplerKind::Sobol => owen_vdc(sample, self.time_scramble),
+        }
+    }
+
+    /// The 2-D sample of area light `k` for sample `sample`, in [0,1)².
+    #[must_use]
+    #[inline]
+    pub fn light(&self, sample: u32, k: u32) -> Vec2 {
+        self.pair(sample, PAIR_LIGHT0 + k)
     }
 
     #[inline]
@@ -116,10 +284,11 @@ impl PixelSampler {
         self.independent2(sample, pair).x
     }
 
-    /// The 2-D point of `pair` for sample `sample`, in [0,1)².
+    /// The 2-D point of `pair` for sample `sample`, in [0,1)² (Sobol: the pair's own sequence,
+    /// dimensions 0–1; the renderer takes film and lens from [`Self::film_lens`] instead).
     #[must_use]
     #[inline(always)]
-    pub fn pair(&self, sample: u32, pair: u32) -> Vec2 {
+    fn pair(&self, sample: u32, pair: u32) -> Vec2 {
         match self.kind {
             SamplerKind::Independent => self.independent2(sample, pair),
             _ => self.structured_pair(sample, pair),
@@ -142,28 +311,10 @@ impl PixelSampler {
                 (Vec2::new((s % m) as f32, (s / m) as f32) + jitter) * (1.0 / m as f32)
             }
             SamplerKind::Sobol => {
-                let seed = self.pair_key(pair) as u32;
-                Vec2::new(
-                    sobol_burley::sample(sample, 0, seed),
-                    sobol_burley::sample(sample, 1, seed),
-                )
+                let seed = Self::sobol_seed(self.pair_key(pair), sample / SOBOL_BLOCK);
+                let [u, v, _, _] = sobol_burley::sample_4d(sample % SOBOL_BLOCK, 0, seed);
+                Vec2::new(u, v)
             }
-        }
-    }
-
-    /// The 1-D value of `pair` (used for time), stratified over `spp` strata where applicable.
-    #[must_use]
-    #[inline]
-    pub fn single(&self, sample: u32, pair: u32) -> f32 {
-        match self.kind {
-            SamplerKind::Independent => self.independent(sample, pair),
-            SamplerKind::Stratified => {
-                let key = self.pair_key(pair) as u32;
-                let s = permute(sample % self.spp, self.spp, key);
-                ((s as f32 + self.independent(sample, pair)) / self.spp as f32)
-                    .min(1.0 - f32::EPSILON / 2.0)
-            }
-            SamplerKind::Sobol => sobol_burley::sample(sample, 0, self.pair_key(pair) as u32),
         }
     }
 }
@@ -204,12 +355,183 @@ mod tests {
             SamplerKind::Sobol,
         ] {
             let s = PixelSampler::new(kind, 0, 1, 2, 8, 9);
-            for i in 0..64 {
-                let p = s.pair(i, PAIR_FILM);
-                let t = s.single(i, PAIR_TIME);
-                assert!((0.0..1.0).contains(&p.x) && (0.0..1.0).contains(&p.y));
-                assert!((0.0..1.0).contains(&t), "{t}");
+            for i in (0..64).chain(SOBOL_BLOCK - 2..SOBOL_BLOCK + 2) {
+                let (f, l) = s.film_lens(i);
+                let t = s.time(i);
+                let q = s.light(i, 0);
+                for v in [f.x, f.y, l.x, l.y, t, q.x, q.y] {
+                    assert!((0.0..1.0).contains(&v), "{kind:?} sample {i}: {v}");
+                }
             }
         }
+    }
+
+    #[test]
+    fn table_sobol_equals_sobol_burley_sample_4d_bitwise() {
+        for seed in [0u32, 1, 0xdead_beef, 123_456_789] {
+            let keys = Sobol4Keys::new(seed);
+            for i in (0..4096).chain([40_000, SOBOL_BLOCK - 1]) {
+                let ours = keys.sample(&SOBOL_TABLE4, i).map(f32::to_bits);
+                let theirs = sobol_burley::sample_4d(i, 0, seed).map(f32::to_bits);
+                assert_eq!(ours, theirs, "seed {seed} index {i}");
+            }
+        }
+    }
+
+    #[test]
+    fn film_lens4_is_the_transpose_of_film_lens() {
+        for kind in [
+            SamplerKind::Independent,
+            SamplerKind::Stratified,
+            SamplerKind::Sobol,
+        ] {
+            let s = PixelSampler::new(kind, 9, 3, 4, 16, 64);
+            let rows = s.film_lens4(8);
+            for k in 0..4 {
+                let (f, l) = s.film_lens(8 + k as u32);
+                let lane = [rows[0][k], rows[1][k], rows[2][k], rows[3][k]];
+                assert_eq!(lane, [f.x, f.y, l.x, l.y], "{kind:?} lane {k}");
+            }
+        }
+    }
+
+    /// Occupancy of `cells` equal cells by the first `n` points of `coord` (a cell index).
+    fn occupancy(n: u32, cells: usize, coord: impl Fn(u32) -> usize) -> Vec<u32> {
+        let mut count = vec![0u32; cells];
+        (0..n).for_each(|i| count[coord(i)] += 1);
+        count
+    }
+
+    /// Whether `pts` (2^m points) projected on dimensions `(a, b)` is a (t, m, 2)-net in base 2:
+    /// every elementary box `2^-i × 2^-(m-t-i)` holds exactly 2^t points.
+    fn is_net(pts: &[[f32; 4]], a: usize, b: usize, m: u32, t: u32) -> bool {
+        let k = m - t;
+        (0..=k).all(|ea| {
+            let eb = k - ea;
+            let c = occupancy(pts.len() as u32, 1 << k, |i| {
+                let p = pts[i as usize];
+                let x = (p[a] * (1u32 << ea) as f32) as usize;
+                let y = (p[b] * (1u32 << eb) as f32) as usize;
+                (x << eb) | y
+            });
+            c.iter().all(|&n| n == 1 << t)
+        })
+    }
+
+    #[test]
+    fn sobol_film_lens_projections_are_nets_and_time_is_stratified() {
+        // 2^m samples of one pixel. Every 1-D projection: one point per 2^-m stratum. 2-D
+        // projections of Sobol dimensions 0–3 (Joe–Kuo numbers) are (t, m, 2)-nets with the
+        // t-values below (measured for m = 4, 6, 8, 10 and pinned here): film (0, 1) always
+        // t = 0; film × lens and lens × lens t ≤ 2. Time: one point per 2^-m stratum.
+        const T: [(u32, [u32; 6]); 4] = [
+            (4, [0, 0, 2, 1, 1, 0]),
+            (6, [0, 1, 1, 1, 0, 1]),
+            (8, [0, 1, 1, 1, 2, 1]),
+            (10, [0, 1, 2, 1, 1, 1]),
+        ];
+        for (m, t_of_pair) in T {
+            let n = 1u32 << m;
+            for pixel in 0..4 {
+                let s = PixelSampler::new(SamplerKind::Sobol, 42, pixel, 1, 8, n);
+                let pts: Vec<[f32; 4]> = (0..n)
+                    .map(|i| {
+                        let (f, l) = s.film_lens(i);
+                        [f.x, f.y, l.x, l.y]
+                    })
+                    .collect();
+                for d in 0..4 {
+                    let c = occupancy(n, n as usize, |i| (pts[i as usize][d] * n as f32) as usize);
+                    assert_eq!(c, vec![1; n as usize], "m {m} dimension {d}");
+                }
+                let pairs = [(0, 1), (0, 2), (0, 3), (1, 2), (1, 3), (2, 3)];
+                for ((a, b), t) in pairs.into_iter().zip(t_of_pair) {
+                    assert!(
+                        is_net(&pts, a, b, m, t),
+                        "m {m} projection ({a}, {b}) t {t}"
+                    );
+                }
+                let c = occupancy(n, n as usize, |i| (s.time(i) * n as f32) as usize);
+                assert_eq!(c, vec![1; n as usize], "m {m} time");
+            }
+        }
+        // Power twin: independent points are not a (0, 8, 2)-net.
+        let s = PixelSampler::new(SamplerKind::Independent, 42, 0, 1, 8, 256);
+        let pts: Vec<[f32; 4]> = (0..256)
+            .map(|i| {
+                let (f, l) = s.film_lens(i);
+                [f.x, f.y, l.x, l.y]
+            })
+            .collect();
+        assert!(!is_net(&pts, 0, 1, 8, 0));
+    }
+
+    /// |Pearson correlation| of two sample streams over `n` samples × 64 pixels, in units of
+    /// its null standard deviation 1/√N.
+    fn correlation_z(
+        kind: SamplerKind,
+        n: u32,
+        pick: impl Fn(&PixelSampler, u32) -> (f32, f32),
+    ) -> f64 {
+        let (mut sx, mut sy, mut sxx, mut syy, mut sxy, mut m) = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0);
+        for pixel in 0..64 {
+            let s = PixelSampler::new(kind, 5, pixel % 8, pixel / 8, 8, n);
+            for i in 0..n {
+                let (x, y) = pick(&s, i);
+                let (x, y) = (f64::from(x), f64::from(y));
+                sx += x;
+                sy += y;
+                sxx += x * x;
+                syy += y * y;
+                sxy += x * y;
+                m += 1.0;
+            }
+        }
+        let cov = sxy / m - sx / m * sy / m;
+        let r = cov / ((sxx / m - (sx / m).powi(2)) * (syy / m - (sy / m).powi(2))).sqrt();
+        r.abs() * m.sqrt()
+    }
+
+    #[test]
+    fn sobol_dimensions_and_neighbour_pixels_are_decorrelated() {
+        // z < 5: two-sided p < 6e-7 per pair under independence (N = 64 × 1024).
+        let n = 1024;
+        type Pick = fn(&PixelSampler, u32) -> (f32, f32);
+        let pairs: [(&str, Pick); 6] = [
+            ("film x / lens u", |s, i| {
+                (s.film_lens(i).0.x, s.film_lens(i).1.x)
+            }),
+            ("film y / lens v", |s, i| {
+                (s.film_lens(i).0.y, s.film_lens(i).1.y)
+            }),
+            ("film x / time", |s, i| (s.film_lens(i).0.x, s.time(i))),
+            ("lens u / time", |s, i| (s.film_lens(i).1.x, s.time(i))),
+            ("time / light u", |s, i| (s.time(i), s.light(i, 0).x)),
+            ("lens u / light u", |s, i| {
+                (s.film_lens(i).1.x, s.light(i, 0).x)
+            }),
+        ];
+        for (name, pick) in pairs {
+            let z = correlation_z(SamplerKind::Sobol, n, pick);
+            assert!(z < 5.0, "{name}: z = {z}");
+        }
+        // Neighbouring pixels: the same sample index must not give correlated lens points.
+        let z = correlation_z(SamplerKind::Sobol, n, |s, i| {
+            let right = PixelSampler::new(SamplerKind::Sobol, 5, 100, 100, 8, 1024);
+            (s.film_lens(i).1.x, right.film_lens(i).1.x)
+        });
+        assert!(z < 5.0, "neighbour pixels: z = {z}");
+    }
+
+    #[test]
+    fn decorrelation_check_rejects_a_correlated_stream() {
+        // Power twin: time taken from the lens stream, as a sampler that reused a scramble would.
+        let z = correlation_z(SamplerKind::Sobol, 1024, |s, i| {
+            (
+                s.film_lens(i).1.x,
+                s.film_lens(i).1.x * 0.9 + s.time(i) * 0.1,
+            )
+        });
+        assert!(z > 5.0, "z = {z}");
     }
 }
