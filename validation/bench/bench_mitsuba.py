@@ -13,12 +13,17 @@
    16x-spp camsim render with the independent sampler and another seed (said so in the output),
    whose own MSE (its mean variance channel) is subtracted from every MSE. Each curve is fitted as RMSE = a·t^(−b) in
    log-log, and the time to reach the target RMSE (Mitsuba's best at its largest spp) is compared.
+   camsim's independent sampler gets a curve too, to show what the Sobol sampler buys.
+3. CPU-seconds throughput beside wall clock, for a shared machine: samples / (user + sys CPU s)
+   × threads. camsim: the child process's rusage (includes scene parsing and the EXR/PNG write);
+   Mitsuba: this process's CPU time over the render call.
 """
 import argparse
 import json
 import math
 import os
 import re
+import resource
 import subprocess
 import sys
 import tempfile
@@ -53,8 +58,12 @@ def camsim_render(scene, spp, threads, sampler, out, seed=1):
     cmd = [common.camsim_binary(), "render", scene, "--out", out, "--spp", str(spp), "--threads",
            str(threads), "--sampler", sampler, "--seed", str(seed), "--quiet", "--stats"]
     t0 = time.perf_counter()
+    r0 = resource.getrusage(resource.RUSAGE_CHILDREN)
     res = subprocess.run(cmd, check=True, capture_output=True, text=True)
+    r1 = resource.getrusage(resource.RUSAGE_CHILDREN)
     wall = time.perf_counter() - t0
+    global LAST_CPU_S
+    LAST_CPU_S = (r1.ru_utime - r0.ru_utime) + (r1.ru_stime - r0.ru_stime)
     m = re.search(r"in ([0-9.]+) s", res.stdout)
     return (float(m.group(1)) if m else wall), wall
 
@@ -64,11 +73,17 @@ def mitsuba_render(mod, spp, sampler="independent", seed=1):
     d = common.set_spp_seed(mod.scene_dict(), spp, seed)
     d["sensor"]["sampler"]["type"] = sampler
     scene = mi.load_dict(d)
-    t0 = time.perf_counter()
-    img = mi.render(scene, spp=spp, seed=seed)
     import numpy as np
+    t0 = time.perf_counter()
+    c0 = time.process_time()
+    img = mi.render(scene, spp=spp, seed=seed)
     arr = np.array(img, dtype=np.float64)  # forces evaluation on llvm
+    global LAST_CPU_S
+    LAST_CPU_S = time.process_time() - c0
     return time.perf_counter() - t0, arr[..., :3]
+
+
+LAST_CPU_S = float("nan")  # CPU seconds (user + sys) of the last timed render
 
 
 def fit_time_to(rmse_target, points):
@@ -107,9 +122,11 @@ def main():
     # --- throughput ---
     camsim_render(args.scene, max(1, args.spp // 8), args.threads, "independent", out)  # warm-up
     results = {}
+    cpu_rate = {}
     for sampler in ("independent", "sobol"):
         t, wall = camsim_render(args.scene, args.spp, args.threads, sampler, out)
         results[f"camsim {sampler}"] = samples / t
+        cpu_rate[f"camsim {sampler}"] = samples / LAST_CPU_S * args.threads
     dr.set_thread_count(args.threads)
     for variant in ("scalar_rgb", "llvm_ad_rgb"):
         mi.set_variant(variant)
@@ -117,11 +134,14 @@ def main():
         mitsuba_render(mod, max(1, args.spp // 8))  # warm-up (llvm: compiles and caches kernels)
         t, _ = mitsuba_render(mod, args.spp)
         results[f"mitsuba {variant}"] = samples / t
+        cpu_rate[f"mitsuba {variant}"] = samples / LAST_CPU_S * args.threads
     for k, v in results.items():
-        print(f"  {k:28s} {v / 1e6:8.2f} M camera samples/s")
+        print(f"  {k:28s} {v / 1e6:8.2f} M camera samples/s wall; "
+              f"{cpu_rate[k] / 1e6:8.2f} M/s CPU-based (samples / CPU s x {args.threads})")
     llvm = results["mitsuba llvm_ad_rgb"]
     for k in ("camsim independent", "camsim sobol"):
-        print(f"  ratio {k} / mitsuba llvm_ad_rgb = {results[k] / llvm:.2f} (target ≥ 2)")
+        print(f"  ratio {k} / mitsuba llvm_ad_rgb = {results[k] / llvm:.2f} wall, "
+              f"{cpu_rate[k] / cpu_rate['mitsuba llvm_ad_rgb']:.2f} CPU-based (target ≥ 2)")
     print(f"  ratio camsim independent / mitsuba scalar_rgb = {results['camsim independent'] / results['mitsuba scalar_rgb']:.2f}")
     # --- reference image ---
     ref_path = os.path.join(tmp, "exact.exr")
@@ -146,12 +166,13 @@ def main():
 
     print(f"time to equal error; reference: {ref_kind}")
     curves = {}
-    pts = []
-    for spp in ladder:
-        t, _ = camsim_render(args.scene, spp, args.threads, "sobol", out)
-        e = rmse(read_rgb(out))
-        pts.append((t, e))
-    curves["camsim sobol"] = pts
+    for sampler in ("sobol", "independent"):
+        pts = []
+        for spp in ladder:
+            t, _ = camsim_render(args.scene, spp, args.threads, sampler, out)
+            e = rmse(read_rgb(out))
+            pts.append((t, e))
+        curves[f"camsim {sampler}"] = pts
     mi.set_variant("llvm_ad_rgb")
     mod = common.export_dict_module(args.scene)
     for sampler in ("independent", "stratified", "multijitter", "ldsampler"):
