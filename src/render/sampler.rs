@@ -89,6 +89,24 @@ impl Sobol4Keys {
     }
 }
 
+impl Sobol4Keys {
+    /// Points `first..first + 4` (all < 2^16), one row each: the index shuffle runs on four
+    /// lanes at once; bitwise equal to four calls of [`Self::sample`].
+    #[inline(always)]
+    fn sample4(&self, table: &SobolTable4, first: u32) -> [[f32; 4]; 4] {
+        let index = Int4::from([first, first + 1, first + 2, first + 3]);
+        let scramble = Int4::from([self.index_scramble; 4]);
+        let r: [u32; 4] = owen_scramble_int4_rev(index.reverse_bits(), scramble).into();
+        r.map(|r| {
+            let lo = table.lo[(r >> 24) as usize];
+            let hi = table.hi[((r >> 16) & 0xff) as usize];
+            owen_scramble_int4_rev(Int4::from(lo) ^ Int4::from(hi), self.value_scramble)
+                .reverse_bits()
+                .to_f32_norm()
+        })
+    }
+}
+
 /// Owen-scrambled van der Corput point `index` in [0, 1): the base-2 radical inverse of the index
 /// (its bit reversal, so in the reversed domain the index itself) under the same hash-based
 /// nested scramble `sobol_burley` uses. Any `index` < 2^32; each aligned block of 2^k
@@ -219,16 +237,16 @@ impl PixelSampler {
     #[must_use]
     #[inline(always)]
     pub fn film_lens4(&self, first: u32) -> [Vec4; 4] {
-        let rows: [Vec4; 4] = std::array::from_fn(|k| {
-            let i = first + k as u32;
-            match self.kind {
-                SamplerKind::Sobol => Vec4::from_array(self.sobol_film_lens(i)),
-                _ => {
-                    let (f, l) = (self.pair(i, PAIR_FILM), self.pair(i, PAIR_LENS));
-                    Vec4::new(f.x, f.y, l.x, l.y)
-                }
-            }
-        });
+        let rows: [Vec4; 4] = if self.kind == SamplerKind::Sobol && first < SOBOL_BLOCK - 3 {
+            self.sobol4
+                .sample4(self.sobol_table, first)
+                .map(Vec4::from_array)
+        } else {
+            std::array::from_fn(|k| {
+                let (f, l) = self.film_lens(first + k as u32);
+                Vec4::new(f.x, f.y, l.x, l.y)
+            })
+        };
         // Rows are samples; the transpose (SSE shuffles) makes rows dimensions.
         let t = Mat4::from_cols(rows[0], rows[1], rows[2], rows[3]).transpose();
         [t.x_axis, t.y_axis, t.z_axis, t.w_axis]
@@ -386,11 +404,17 @@ mod tests {
             SamplerKind::Sobol,
         ] {
             let s = PixelSampler::new(kind, 9, 3, 4, 16, 64);
-            let rows = s.film_lens4(8);
-            for k in 0..4 {
-                let (f, l) = s.film_lens(8 + k as u32);
-                let lane = [rows[0][k], rows[1][k], rows[2][k], rows[3][k]];
-                assert_eq!(lane, [f.x, f.y, l.x, l.y], "{kind:?} lane {k}");
+            for first in (0..64)
+                .step_by(4)
+                .chain([SOBOL_BLOCK - 4, SOBOL_BLOCK - 2, 70_000])
+            {
+                let rows = s.film_lens4(first);
+                for k in 0..4 {
+                    let (f, l) = s.film_lens(first + k as u32);
+                    let lane = [rows[0][k], rows[1][k], rows[2][k], rows[3][k]].map(f32::to_bits);
+                    let one = [f.x, f.y, l.x, l.y].map(f32::to_bits);
+                    assert_eq!(lane, one, "{kind:?} first {first} lane {k}");
+                }
             }
         }
     }
@@ -533,5 +557,91 @@ mod tests {
             )
         });
         assert!(z > 5.0, "z = {z}");
+    }
+
+    /// P(a · U > c) for U uniform on [0, 1)^4: the sum of scaled uniforms' CDF by
+    /// inclusion–exclusion, `F(s) = Σ_J (−1)^|J| (s − Σ_J b)₊ⁿ / (n! Π b)`, after flipping the
+    /// negative coefficients (`aU = |a|(1 − U) + a`).
+    fn half_space_volume(a: [f64; 4], c: f64) -> f64 {
+        let b = a.map(f64::abs);
+        let s = c - a.iter().map(|&x| x.min(0.0)).sum::<f64>();
+        let mut cdf = 0.0;
+        for j in 0u32..16 {
+            let shift: f64 = (0..4).filter(|k| j >> k & 1 == 1).map(|k| b[k]).sum();
+            let sign = if j.count_ones() % 2 == 0 { 1.0 } else { -1.0 };
+            cdf += sign * (s - shift).max(0.0).powi(4);
+        }
+        1.0 - cdf / (24.0 * b.iter().product::<f64>())
+    }
+
+    /// RMSE over 256 pixels of the estimated volume of a 4-D half-space over (film, lens): a
+    /// defocused edge, the integrand of a blurred straight edge seen through a square lens.
+    fn edge_rmse(kind: SamplerKind, spp: u32) -> f64 {
+        let a = [1.0, 0.3, 2.0, -0.7];
+        let c = 1.4;
+        let exact = half_space_volume(a, c);
+        let mse: f64 = (0..256)
+            .map(|p| {
+                let s = PixelSampler::new(kind, 11, p % 16, p / 16, 16, spp);
+                let hits = (0..spp)
+                    .filter(|&i| {
+                        let (f, l) = s.film_lens(i);
+                        let u = [f.x, f.y, l.x, l.y].map(f64::from);
+                        (0..4).map(|k| a[k] * u[k]).sum::<f64>() > c
+                    })
+                    .count();
+                (hits as f64 / f64::from(spp) - exact).powi(2)
+            })
+            .sum::<f64>()
+            / 256.0;
+        mse.sqrt()
+    }
+
+    /// Least-squares slope of log RMSE against log spp.
+    fn error_slope(kind: SamplerKind) -> (f64, f64) {
+        let ladder = [16u32, 64, 256, 1024];
+        let pts: Vec<(f64, f64)> = ladder
+            .iter()
+            .map(|&n| (f64::from(n).ln(), edge_rmse(kind, n).ln()))
+            .collect();
+        let (mx, my) = (
+            pts.iter().map(|p| p.0).sum::<f64>() / 4.0,
+            pts.iter().map(|p| p.1).sum::<f64>() / 4.0,
+        );
+        let num: f64 = pts.iter().map(|p| (p.0 - mx) * (p.1 - my)).sum();
+        let den: f64 = pts.iter().map(|p| (p.0 - mx).powi(2)).sum();
+        (num / den, pts[3].1.exp())
+    }
+
+    #[test]
+    fn half_space_volume_is_exact() {
+        // Symmetry, the corner simplices (volume s⁴/(4! Π b)) and the empty/full cases.
+        let close = |a: [f64; 4], c: f64, want: f64| {
+            let got = half_space_volume(a, c);
+            assert!((got - want).abs() < 1e-12, "{a:?} {c}: {got} vs {want}");
+        };
+        close([1.0; 4], 2.0, 0.5);
+        close([1.0; 4], 3.0, 1.0 / 24.0);
+        close([1.0; 4], 1.0, 1.0 - 1.0 / 24.0);
+        close([1.0, -1.0, 1.0, -1.0], 0.0, 0.5);
+        close([2.0, 1.0, 1.0, 1.0], 4.5, 0.5f64.powi(4) / 48.0);
+        close([1.0; 4], 4.0, 0.0);
+        close([1.0; 4], 0.0, 1.0);
+    }
+
+    #[test]
+    fn sobol_error_on_a_defocused_edge_falls_faster_than_independent() {
+        // Discontinuous 4-D integrand: randomised QMC gives RMSE ~ N^(−1/2 − 1/(2·4)) = N^−0.625,
+        // independent sampling N^−0.5. Each RMSE is over 256 pixels (≈ 4.4 % relative noise,
+        // slope noise ≈ 0.015): the −0.56 threshold sits ~4σ from either law.
+        let (sobol, sobol_rmse) = error_slope(SamplerKind::Sobol);
+        let (indep, indep_rmse) = error_slope(SamplerKind::Independent);
+        assert!(sobol < -0.56, "Sobol slope {sobol}");
+        // Power twin: the same harness on the independent sampler does not pass.
+        assert!(indep > -0.56, "independent slope {indep}");
+        assert!(
+            sobol_rmse < 0.5 * indep_rmse,
+            "{sobol_rmse} vs {indep_rmse} at 1024 spp"
+        );
     }
 }
