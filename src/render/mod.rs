@@ -145,10 +145,10 @@ fn render_pixel(
             let l = fs.radiance4(&rays);
             // Accumulate each lane in f64, like the scalar path: a constant pixel then has a
             // variance of exactly 0 (f32 partial sums would leave rounding residue).
-            for (k, lk) in l.iter().enumerate() {
-                let lw = *lk * rays.weight[k];
+            let lw = [l.x * rays.weight, l.y * rays.weight, l.z * rays.weight];
+            for k in 0..4 {
                 for c in 0..3 {
-                    let v = f64::from(lw[c]);
+                    let v = f64::from(lw[c][k]);
                     sum[c] += v;
                     sum2[c] += v * v;
                 }

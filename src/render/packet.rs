@@ -5,7 +5,7 @@
 //! ([`super::primitives`]); results agree with it to f32 rounding (tested), not bitwise.
 //! Shading (texture lookup, one-sided test) stays per lane.
 
-use super::primitives::{FastScene, Geom, T_MIN_M};
+use super::primitives::{FastScene, Geom, T_MIN_M, Tex};
 use crate::camera::Camera;
 use glam::{BVec4A, Vec3A, Vec4};
 
@@ -266,26 +266,100 @@ impl FastScene {
         (t_best, id)
     }
 
-    /// Radiance of four rays (emission only; see [`FastScene::packet_eligible`]).
+    /// Radiance of four rays (emission only; see [`FastScene::packet_eligible`]), one lane per
+    /// ray. Shading runs on four lanes per primitive that any lane hit; the same arithmetic as
+    /// [`super::primitives::Prim::surface`] and `Tex::eval`, so lanes agree with the scalar path.
     #[inline]
     #[must_use]
-    pub fn radiance4(&self, r: &Rays4) -> [Vec3A; 4] {
+    pub fn radiance4(&self, r: &Rays4) -> V3x4 {
         let (t, id) = self.intersect4(r);
-        let mut out = [self.background; 4];
-        for k in 0..4 {
-            if id[k] < 0.0 {
+        let mut out = V3x4::splat(self.background);
+        for (i, prim) in self.prims.iter().enumerate() {
+            let mask = id.cmpeq(Vec4::splat(i as f32));
+            if !mask.any() {
                 continue;
             }
-            let prim = &self.prims[id[k] as usize];
-            let (o, d) = (r.o.lane(k), r.d.lane(k));
-            let (n, st) = prim.surface(o, d, r.time_s[k], t[k]);
-            out[k] = if d.dot(n) >= 0.0 {
-                Vec3A::ZERO
+            let o = if prim.moving {
+                r.o.sub(V3x4::splat(prim.velocity).scale(r.time_s))
             } else {
-                prim.emission.eval(st)
+                r.o
+            };
+            let p = o.add(r.d.scale(t));
+            // Front face: d·n < 0 (the sphere's outward normal is along p − c).
+            let (front, s, tt) = match &prim.geom {
+                Geom::Sphere { c, .. } => {
+                    let q = p.sub(V3x4::splat(*c));
+                    (r.d.dot(q).cmplt(Vec4::ZERO), q.x, q.z)
+                }
+                Geom::Rect { c, n, uh, vh, .. } => {
+                    let q = p.sub(V3x4::splat(*c));
+                    let front = r.d.dot(V3x4::splat(*n)).cmplt(Vec4::ZERO);
+                    (front, q.dot(V3x4::splat(*uh)), q.dot(V3x4::splat(*vh)))
+                }
+                Geom::Disk { c, n, b1, b2, .. } | Geom::Plane { c, n, b1, b2 } => {
+                    let q = p.sub(V3x4::splat(*c));
+                    let front = r.d.dot(V3x4::splat(*n)).cmplt(Vec4::ZERO);
+                    (front, q.dot(V3x4::splat(*b1)), q.dot(V3x4::splat(*b2)))
+                }
+                Geom::Box { .. } | Geom::Sdf { .. } => unreachable!("not packet eligible"),
+            };
+            let e = eval4(&prim.emission, s, tt);
+            let lit = mask & front;
+            let black = mask & !front;
+            out = V3x4 {
+                x: Vec4::select(black, Vec4::ZERO, Vec4::select(lit, e.x, out.x)),
+                y: Vec4::select(black, Vec4::ZERO, Vec4::select(lit, e.y, out.y)),
+                z: Vec4::select(black, Vec4::ZERO, Vec4::select(lit, e.z, out.z)),
             };
         }
         out
+    }
+}
+
+/// A texture at four points `(s, t)`, lane-wise; the same cells as `Tex::eval`.
+#[inline]
+fn eval4(tex: &Tex, s: Vec4, t: Vec4) -> V3x4 {
+    match *tex {
+        Tex::Constant(c) => V3x4::splat(c),
+        Tex::Checker { c0, c1, inv_size } => {
+            let even = checker_even4(s * inv_size, t * inv_size);
+            V3x4 {
+                x: Vec4::select(even, Vec4::splat(c0.x), Vec4::splat(c1.x)),
+                y: Vec4::select(even, Vec4::splat(c0.y), Vec4::splat(c1.y)),
+                z: Vec4::select(even, Vec4::splat(c0.z), Vec4::splat(c1.z)),
+            }
+        }
+    }
+}
+
+/// Lanes where `floor(x) + floor(y)` is even, with the scalar `fast_floor`'s clamp to ±1e9
+/// (NaN → −1e9) and wrapping integer sum.
+#[inline]
+fn checker_even4(x: Vec4, y: Vec4) -> BVec4A {
+    #[cfg(target_arch = "x86_64")]
+    {
+        use std::arch::x86_64::{
+            __m128, __m128i, _mm_add_epi32, _mm_and_si128, _mm_castps_si128, _mm_cmpgt_ps,
+            _mm_cvtepi32_ps, _mm_cvttps_epi32, _mm_set1_epi32,
+        };
+        // SAFETY: SSE2 is part of the x86_64 baseline; inputs are clamped to the i32 range.
+        #[allow(unused_unsafe)]
+        unsafe {
+            let floor = |v: Vec4| -> __m128i {
+                let c: __m128 = v.max(Vec4::splat(-1e9)).min(Vec4::splat(1e9)).into();
+                let i = _mm_cvttps_epi32(c);
+                // Truncation rounded up (negative non-integers): subtract 1 (mask = −1).
+                _mm_add_epi32(i, _mm_castps_si128(_mm_cmpgt_ps(_mm_cvtepi32_ps(i), c)))
+            };
+            let odd = _mm_and_si128(_mm_add_epi32(floor(x), floor(y)), _mm_set1_epi32(1));
+            Vec4::from(_mm_cvtepi32_ps(odd)).cmpeq(Vec4::ZERO)
+        }
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    {
+        let f = |v: f32| v.max(-1e9).min(1e9).floor() as i32;
+        let e: [bool; 4] = std::array::from_fn(|k| f(x[k]).wrapping_add(f(y[k])) & 1 == 0);
+        BVec4A::new(e[0], e[1], e[2], e[3])
     }
 }
 
@@ -360,7 +434,7 @@ mod tests {
                     assert!((r.weight - rays.weight[k]).abs() < 1e-5);
                     assert!((r.time_s - rays.time_s[k]).abs() < 1e-9);
                     let l = fs.radiance(r.origin, r.direction, r.time_s, |_| Vec2::ZERO);
-                    if (l - l4[k]).abs().max_element() > 1e-5 {
+                    if (l - l4.lane(k)).abs().max_element() > 1e-5 {
                         mismatches += 1; // only rays grazing an edge may differ by rounding
                     }
                 }
