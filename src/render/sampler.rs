@@ -107,6 +107,81 @@ impl Sobol4Keys {
     }
 }
 
+/// [`Sobol4Keys::sample4`] with SSE4.1 `pmulld` and SSSE3 `pshufb` bit reversal, for CPUs that
+/// have them (detected at run time; the baseline x86-64 target lacks both, so `sobol_burley`'s
+/// `Int4` emulates the 32-bit multiply and reverses bits in five mask-and-shift rounds). Pure
+/// integer arithmetic: bitwise equal to the portable path (tested), so images do not depend on
+/// the CPU.
+#[cfg(target_arch = "x86_64")]
+mod sobol_sse41 {
+    use super::{Sobol4Keys, SobolTable4};
+    use glam::Vec4;
+    use std::arch::x86_64::{
+        __m128i, _mm_add_epi32, _mm_and_si128, _mm_castsi128_ps, _mm_mullo_epi32, _mm_or_si128,
+        _mm_set1_epi8, _mm_set1_epi32, _mm_set1_ps, _mm_setr_epi8, _mm_setr_epi32,
+        _mm_shuffle_epi8, _mm_slli_epi16, _mm_srli_epi16, _mm_srli_epi32, _mm_sub_ps,
+        _mm_xor_si128,
+    };
+
+    /// Whether this CPU runs [`sample4`].
+    pub(super) fn available() -> bool {
+        std::arch::is_x86_feature_detected!("sse4.1")
+            && std::arch::is_x86_feature_detected!("ssse3")
+    }
+
+    /// `sobol_burley::parts::owen_scramble_rev` on four lanes.
+    #[inline]
+    #[target_feature(enable = "sse4.1")]
+    fn owen4(mut n: __m128i, s: __m128i) -> __m128i {
+        n = _mm_xor_si128(n, _mm_mullo_epi32(n, _mm_set1_epi32(0x3d20_adea)));
+        n = _mm_add_epi32(n, s);
+        n = _mm_mullo_epi32(n, _mm_or_si128(_mm_srli_epi32(s, 16), _mm_set1_epi32(1)));
+        n = _mm_xor_si128(n, _mm_mullo_epi32(n, _mm_set1_epi32(0x0552_6c56)));
+        _mm_xor_si128(n, _mm_mullo_epi32(n, _mm_set1_epi32(0x53a2_2864)))
+    }
+
+    /// `u32::reverse_bits` on four lanes: nibble lookup within bytes, then byte swap per lane.
+    #[inline]
+    #[target_feature(enable = "ssse3")]
+    fn reverse4(v: __m128i) -> __m128i {
+        let lut = _mm_setr_epi8(0, 8, 4, 12, 2, 10, 6, 14, 1, 9, 5, 13, 3, 11, 7, 15);
+        let nib = _mm_set1_epi8(0x0f);
+        let lo = _mm_and_si128(v, nib);
+        let hi = _mm_and_si128(_mm_srli_epi16(v, 4), nib);
+        let bytes = _mm_or_si128(
+            _mm_slli_epi16(_mm_shuffle_epi8(lut, lo), 4),
+            _mm_shuffle_epi8(lut, hi),
+        );
+        let swap = _mm_setr_epi8(3, 2, 1, 0, 7, 6, 5, 4, 11, 10, 9, 8, 15, 14, 13, 12);
+        _mm_shuffle_epi8(bytes, swap)
+    }
+
+    /// Rows of points `first..first + 4` (all < 2^16), as [`Sobol4Keys::sample4`].
+    #[target_feature(enable = "sse4.1,ssse3")]
+    pub(super) fn sample4(keys: &Sobol4Keys, table: &SobolTable4, first: u32) -> [Vec4; 4] {
+        let i = first as i32;
+        let index = _mm_setr_epi32(i, i + 1, i + 2, i + 3);
+        let shuffled = owen4(reverse4(index), _mm_set1_epi32(keys.index_scramble as i32));
+        // SAFETY: __m128i and [u32; 4] have the same size; every bit pattern is valid.
+        let r: [u32; 4] = unsafe { std::mem::transmute(shuffled) };
+        let value_scramble: [u32; 4] = keys.value_scramble.into();
+        // SAFETY: as above.
+        let value_scramble: __m128i = unsafe { std::mem::transmute(value_scramble) };
+        r.map(|r| {
+            let lo = table.lo[(r >> 24) as usize];
+            let hi = table.hi[((r >> 16) & 0xff) as usize];
+            // SAFETY: as above.
+            let sobol: __m128i = unsafe {
+                std::mem::transmute([lo[0] ^ hi[0], lo[1] ^ hi[1], lo[2] ^ hi[2], lo[3] ^ hi[3]])
+            };
+            let bits = reverse4(owen4(sobol, value_scramble));
+            // sobol_burley::parts::u32_to_f32_norm: 23 bits into [1, 2), minus 1.
+            let one = _mm_or_si128(_mm_srli_epi32(bits, 9), _mm_set1_epi32(0x3f80_0000));
+            Vec4::from(_mm_sub_ps(_mm_castsi128_ps(one), _mm_set1_ps(1.0)))
+        })
+    }
+}
+
 /// Owen-scrambled van der Corput point `index` in [0, 1): the base-2 radical inverse of the index
 /// (its bit reversal, so in the reversed domain the index itself) under the same hash-based
 /// nested scramble `sobol_burley` uses. Any `index` < 2^32; each aligned block of 2^k
@@ -114,6 +189,18 @@ impl Sobol4Keys {
 #[inline(always)]
 fn owen_vdc(index: u32, scramble: u32) -> f32 {
     sobol_burley::parts::u32_to_f32_norm(owen_scramble_rev(index, scramble).reverse_bits())
+}
+
+/// Whether the SSE4.1/SSSE3 Sobol kernel can run here (cached by the detection macro).
+fn sobol_sse41_available() -> bool {
+    #[cfg(target_arch = "x86_64")]
+    {
+        sobol_sse41::available()
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    {
+        false
+    }
 }
 
 /// Per-pixel sample source.
@@ -131,6 +218,8 @@ pub struct PixelSampler {
     /// Sobol: the time scramble.
     time_scramble: u32,
     sobol_table: &'static SobolTable4,
+    /// Whether the SSE4.1 Sobol kernel runs on this CPU.
+    sobol_sse41: bool,
 }
 
 /// A uniform f32 in [0, 1) from the top 24 bits.
@@ -193,6 +282,7 @@ impl PixelSampler {
             sobol4: Sobol4Keys::new(Self::sobol_seed(keys[0], 0)),
             time_scramble: hash(keys[PAIR_TIME as usize] as u32),
             sobol_table: &SOBOL_TABLE4,
+            sobol_sse41: kind == SamplerKind::Sobol && sobol_sse41_available(),
         }
     }
 
@@ -238,9 +328,7 @@ impl PixelSampler {
     #[inline(always)]
     pub fn film_lens4(&self, first: u32) -> [Vec4; 4] {
         let rows: [Vec4; 4] = if self.kind == SamplerKind::Sobol && first < SOBOL_BLOCK - 3 {
-            self.sobol4
-                .sample4(self.sobol_table, first)
-                .map(Vec4::from_array)
+            self.sobol_rows4(first)
         } else {
             std::array::from_fn(|k| {
                 let (f, l) = self.film_lens(first + k as u32);
@@ -250,6 +338,19 @@ impl PixelSampler {
         // Rows are samples; the transpose (SSE shuffles) makes rows dimensions.
         let t = Mat4::from_cols(rows[0], rows[1], rows[2], rows[3]).transpose();
         [t.x_axis, t.y_axis, t.z_axis, t.w_axis]
+    }
+
+    /// Sobol rows of samples `first..first + 4` (block 0), through the fastest kernel this CPU has.
+    #[inline(always)]
+    fn sobol_rows4(&self, first: u32) -> [Vec4; 4] {
+        #[cfg(target_arch = "x86_64")]
+        if self.sobol_sse41 {
+            // SAFETY: `sobol_sse41` is set only when the CPU has SSE4.1 and SSSE3.
+            return unsafe { sobol_sse41::sample4(&self.sobol4, self.sobol_table, first) };
+        }
+        self.sobol4
+            .sample4(self.sobol_table, first)
+            .map(Vec4::from_array)
     }
 
     /// The time sample of `sample`, in [0, 1).
@@ -392,6 +493,30 @@ mod tests {
                 let ours = keys.sample(&SOBOL_TABLE4, i).map(f32::to_bits);
                 let theirs = sobol_burley::sample_4d(i, 0, seed).map(f32::to_bits);
                 assert_eq!(ours, theirs, "seed {seed} index {i}");
+            }
+        }
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[test]
+    fn sse41_sobol_kernel_equals_the_portable_one_bitwise() {
+        if !sobol_sse41::available() {
+            return; // nothing to compare on this CPU; the portable path is the one in use
+        }
+        for seed in [0u32, 7, 0x8000_0001] {
+            let keys = Sobol4Keys::new(seed);
+            for first in (0..2048).chain([SOBOL_BLOCK - 4]) {
+                // SAFETY: available() checked above.
+                let fast = unsafe { sobol_sse41::sample4(&keys, &SOBOL_TABLE4, first) };
+                let portable = keys.sample4(&SOBOL_TABLE4, first);
+                for k in 0..4 {
+                    assert_eq!(
+                        fast[k].to_array().map(f32::to_bits),
+                        portable[k].map(f32::to_bits),
+                        "seed {seed} sample {}",
+                        first + k as u32
+                    );
+                }
             }
         }
     }
