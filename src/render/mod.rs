@@ -146,9 +146,10 @@ fn render_pixel(
             // Accumulate each lane in f64, like the scalar path: a constant pixel then has a
             // variance of exactly 0 (f32 partial sums would leave rounding residue).
             let lw = [l.x * rays.weight, l.y * rays.weight, l.z * rays.weight];
-            for k in 0..4 {
+            let lanes: [[f32; 3]; 4] = std::array::from_fn(|k| [lw[0][k], lw[1][k], lw[2][k]]);
+            for lane in lanes {
                 for c in 0..3 {
-                    let v = f64::from(lw[c][k]);
+                    let v = f64::from(lane[c]);
                     sum[c] += v;
                     sum2[c] += v * v;
                 }

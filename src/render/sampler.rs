@@ -439,6 +439,7 @@ impl PixelSampler {
 }
 
 #[cfg(test)]
+#[allow(clippy::needless_range_loop)] // lane-by-lane comparisons read clearer with an index
 mod tests {
     use super::*;
 
