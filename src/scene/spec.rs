@@ -581,7 +581,8 @@ pub enum SamplerKind {
     /// Jittered strata: each 2-D pair (film, lens) is stratified on a √spp × √spp grid (rounded
     /// down, remainder independent), strata shuffled independently per pair.
     Stratified,
-    /// Owen-scrambled Sobol (Burley 2020), each 2-D pair from a differently seeded scramble.
+    /// Owen-scrambled Sobol (Burley 2020): film × lens as one 4-D point (stratified jointly),
+    /// time a separately scrambled van der Corput sequence, each light pair its own seed.
     Sobol,
 }
 
