@@ -5,12 +5,7 @@
 # requirements, builds camsim, renders the references and the CoC table.
 set -euo pipefail
 here="$(cd "$(dirname "$0")" && pwd)"
-repo="$(cd "$here/../.." && pwd)"
-venv="${VENV:-$repo/.venv-mitsuba}"
-if [ ! -x "$venv/bin/python" ]; then
-  python3 -m venv "$venv"
-  "$venv/bin/pip" install --quiet -r "$here/requirements.txt"
-fi
+source "$here/env.sh"
 (cd "$repo" && cargo build --quiet --bin camsim)
 export CAMSIM="$repo/target/debug/camsim"
 what="${1:-all}"
