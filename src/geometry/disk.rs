@@ -184,9 +184,9 @@ mod tests {
         assert_eq!(disk_rect_area(DVec2::ZERO, f64::NAN, &q), 0.0);
     }
 
-    #[test]
-    fn matches_quadrature_on_awkward_rects() {
-        let cases = [
+    /// Disks and rectangles that cut each other at corners, edges and off-centre.
+    fn awkward_cases() -> Vec<(DVec2, f64, Rect)> {
+        vec![
             (
                 DVec2::ZERO,
                 1.0,
@@ -207,12 +207,17 @@ mod tests {
                 1.0,
                 Rect::new(DVec2::new(0.6, 0.6), DVec2::new(0.8, 0.9)),
             ),
-            (
-                DVec2::ZERO,
-                1.0,
-                Rect::new(DVec2::new(-0.05, -2.0), DVec2::new(0.05, 2.0)),
-            ),
-        ];
+        ]
+    }
+
+    #[test]
+    fn matches_quadrature_on_awkward_rects() {
+        let mut cases = awkward_cases();
+        cases.push((
+            DVec2::ZERO,
+            1.0,
+            Rect::new(DVec2::new(-0.05, -2.0), DVec2::new(0.05, 2.0)),
+        ));
         for (c, r, rect) in cases {
             let exact = disk_rect_area(c, r, &rect);
             let quad = quadrature(c, r, &rect);
@@ -227,27 +232,8 @@ mod tests {
     #[test]
     fn disk_polygon_area_agrees_with_disk_rect_area() {
         // Two independent closed forms on the same rectangles.
-        let cases = [
-            (
-                DVec2::ZERO,
-                1.0,
-                Rect::new(DVec2::new(-0.3, 0.2), DVec2::new(0.9, 1.4)),
-            ),
-            (
-                DVec2::new(0.1, -0.2),
-                0.7,
-                Rect::new(DVec2::new(-1.0, -0.5), DVec2::new(0.2, 0.05)),
-            ),
-            (
-                DVec2::new(2.0, 3.0),
-                1.3,
-                Rect::new(DVec2::new(1.0, 3.5), DVec2::new(2.9, 4.6)),
-            ),
-            (
-                DVec2::ZERO,
-                1.0,
-                Rect::new(DVec2::new(0.6, 0.6), DVec2::new(0.8, 0.9)),
-            ),
+        let mut cases = awkward_cases();
+        cases.extend([
             (DVec2::ZERO, 1.0, Rect::centered_square(3.0)),
             (DVec2::ZERO, 1.0, Rect::centered_square(0.5)),
             (
@@ -255,7 +241,7 @@ mod tests {
                 1.0,
                 Rect::new(DVec2::splat(0.8), DVec2::splat(2.0)),
             ),
-        ];
+        ]);
         for (c, r, rect) in cases {
             let by_rect = disk_rect_area(c, r, &rect);
             let by_poly = disk_convex_polygon_area(c, r, &rect.corners());
