@@ -92,6 +92,27 @@ impl CheckResult {
         }
     }
 
+    /// An exact check's power twin: the broken variant's `error` must *exceed* `threshold`.
+    pub fn exact_twin(
+        group: &str,
+        name: String,
+        error: f64,
+        threshold: f64,
+        detail: String,
+    ) -> Self {
+        let passed = error.is_finite() && error > threshold;
+        Self {
+            group: group.into(),
+            name,
+            kind: CheckKind::PowerTwin,
+            statistic: error,
+            p_value: None,
+            threshold,
+            passed,
+            detail,
+        }
+    }
+
     /// The verdict word printed in the table.
     pub fn verdict(&self) -> &'static str {
         match (self.kind, self.passed) {

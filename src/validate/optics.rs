@@ -58,14 +58,11 @@ pub fn optics(out: &mut Vec<CheckResult>) {
         format!("worst relative error over {count} traced configurations (both framings)"),
     ));
     // Power twin of the above: the seed's formula must be refuted by the same tracing.
-    let mut twin = CheckResult::exact(
+    out.push(CheckResult::exact_twin(
         "optics",
         "coc/ray-traced-vs-seed-variant (power twin)".into(),
         worst_seed,
         0.4,
         "worst relative error of the seed's formula; must EXCEED the threshold".into(),
-    );
-    twin.kind = super::CheckKind::PowerTwin;
-    twin.passed = worst_seed > 0.4;
-    out.push(twin);
+    ));
 }

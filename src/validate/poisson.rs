@@ -1,6 +1,6 @@
 //! Poisson group: Bridson spacing, containment and coverage; the seed set's and the kernel's ρ.
 
-use super::{CheckKind, CheckResult};
+use super::CheckResult;
 use crate::sampling::poisson::{
     DISK_KERNEL_16, DISK_KERNEL_16_RHO, Domain, SEED_POISSON_16, bridson, coverage, min_distance,
     relative_radius,
@@ -73,16 +73,13 @@ fn coverage_twin(out: &mut Vec<CheckResult>) {
         .filter(|p| p.length() > 3.0 * RADIUS)
         .collect();
     let ratio = coverage(&holed, Domain::Square, RADIUS / 8.0).measured_radius / RADIUS;
-    let mut row = CheckResult::exact(
+    out.push(CheckResult::exact_twin(
         "poisson",
         "square/coverage-with-hole (power twin)".into(),
         ratio,
         COVERAGE_FACTOR,
         "a 3r hole must break the coverage guarantee".into(),
-    );
-    row.kind = CheckKind::PowerTwin;
-    row.passed = ratio > COVERAGE_FACTOR;
-    out.push(row);
+    ));
 }
 
 fn seed_set_and_kernel(out: &mut Vec<CheckResult>) {
