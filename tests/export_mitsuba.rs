@@ -5,7 +5,7 @@ use camsim::export::input::Framing;
 use camsim::export::mitsuba::{
     self, Format, Value, checkerboard_to_uv, disk_to_world, rectangle_to_world, sensor_to_world,
 };
-use camsim::export::{CameraMapping, ExportError, ExportScene, cycles, pbrt};
+use camsim::export::{CameraMapping, ExportError, ExportScene, pbrt};
 use glam::{DMat4, DVec3, DVec4};
 use rand::{Rng, SeedableRng};
 
@@ -223,9 +223,6 @@ fn refuses_what_mitsuba_cannot_express() {
     assert!(neg.to_string().starts_with("objects[0].radius"));
     let near = scene_with(|j| j["camera"]["focus_distance_m"] = 0.01.into()).unwrap_err();
     assert!(near.to_string().starts_with("camera.focus_distance_m"));
-    // The polygon is accepted where it can be expressed (Cycles blades).
-    let cy = cycles::camera(&poly, "x").unwrap();
-    assert_eq!(cy.aperture_blades, 6);
 }
 
 #[test]
@@ -292,29 +289,4 @@ fn pbrt_camera_uses_the_shorter_axis_fov_and_mirrors() {
     })
     .unwrap();
     assert!(pbrt::export(&poly, "x").is_err());
-}
-
-#[test]
-fn cycles_parameters_keep_the_fov_and_the_lens_radius() {
-    let s = scene_with(|_| {}).unwrap();
-    let c = cycles::camera(&s, "x").unwrap();
-    let v = 0.05 * 0.3 / 0.25;
-    assert!((c.lens_mm - v * 1e3).abs() < 1e-9);
-    // Cycles' radius lens/(2·fstop) must be A/2 = 12.5 mm.
-    assert!((c.lens_mm / (2.0 * c.aperture_fstop) - 12.5).abs() < 1e-9);
-    assert!((c.f_number_camsim - 2.0).abs() < 1e-12);
-    let m = DMat4::from_cols_array_2d(&c.matrix_world).transpose();
-    assert!(
-        (m.determinant() - 1.0).abs() < 1e-12,
-        "a proper rotation: no mirror"
-    );
-    // Blender looks down local −Z: world forward (0, −0.8, 3) − (0.5, 1, −2) in Z-up coordinates.
-    let fwd = (s.camera.look_at - s.camera.position).normalize();
-    let want = DVec3::new(fwd.x, -fwd.z, fwd.y);
-    assert!((-m.col(2).truncate() - want).length() < 1e-12);
-    assert!(!c.verified_by_render);
-    let bpy = cycles::export(&s, "x", true).unwrap();
-    assert!(
-        bpy.contains("cam_data.dof.aperture_fstop") && bpy.contains("sensor_fit = 'HORIZONTAL'")
-    );
 }

@@ -2,6 +2,7 @@
 
 use super::{CliError, EXIT_OK};
 use crate::export::{ExportError, ExportScene, cycles, mitsuba, pbrt};
+use crate::scene::Scene;
 use clap::{Args, ValueEnum};
 use std::path::{Path, PathBuf};
 
@@ -12,7 +13,7 @@ pub enum Target {
     Mitsuba,
     /// pbrt-v4 scene text.
     Pbrt,
-    /// Blender/Cycles camera (`--format json` or `--format bpy`).
+    /// Blender/Cycles: the complete scene (`--format json` description or `--format bpy` script).
     Cycles,
 }
 
@@ -23,9 +24,9 @@ pub enum FormatArg {
     Dict,
     /// Mitsuba XML.
     Xml,
-    /// Cycles: parameters as JSON (default for cycles).
+    /// Cycles: the scene in Blender's terms as JSON (default for cycles).
     Json,
-    /// Cycles: a bpy snippet.
+    /// Cycles: a Python script that builds the scene in bpy.context.scene.
     Bpy,
 }
 
@@ -44,7 +45,11 @@ pub struct ExportArgs {
     format: Option<FormatArg>,
 }
 
-fn export_text(args: &ExportArgs, scene: &ExportScene, source: &str) -> Result<String, CliError> {
+fn export_text(
+    args: &ExportArgs,
+    full: &Scene,
+    source: &str,
+) -> Result<String, CliError> {
     let bad_format = |allowed: &str| {
         CliError::BadInput(format!(
             "--format for {:?} must be one of {allowed}",
@@ -52,22 +57,23 @@ fn export_text(args: &ExportArgs, scene: &ExportScene, source: &str) -> Result<S
         ))
     };
     let to_cli = |e: ExportError| CliError::BadInput(format!("{source}: {e}"));
+    let common = || {
+        ExportScene::from_scene(full).map_err(|e| CliError::BadInput(format!("{source}: {e}")))
+    };
     match (args.target, args.format) {
         (Target::Mitsuba, None | Some(FormatArg::Dict)) => {
-            mitsuba::export(scene, mitsuba::Format::Dict, source).map_err(to_cli)
+            mitsuba::export(&common()?, mitsuba::Format::Dict, source).map_err(to_cli)
         }
         (Target::Mitsuba, Some(FormatArg::Xml)) => {
-            mitsuba::export(scene, mitsuba::Format::Xml, source).map_err(to_cli)
+            mitsuba::export(&common()?, mitsuba::Format::Xml, source).map_err(to_cli)
         }
         (Target::Mitsuba, _) => Err(bad_format("dict, xml")),
-        (Target::Pbrt, None) => pbrt::export(scene, source).map_err(to_cli),
+        (Target::Pbrt, None) => pbrt::export(&common()?, source).map_err(to_cli),
         (Target::Pbrt, _) => Err(bad_format("(none: pbrt has one syntax)")),
         (Target::Cycles, None | Some(FormatArg::Json)) => {
-            cycles::export(scene, source, false).map_err(to_cli)
+            cycles::export_json(full, source).map_err(to_cli)
         }
-        (Target::Cycles, Some(FormatArg::Bpy)) => {
-            cycles::export(scene, source, true).map_err(to_cli)
-        }
+        (Target::Cycles, Some(FormatArg::Bpy)) => cycles::export_bpy(full, source).map_err(to_cli),
         (Target::Cycles, _) => Err(bad_format("json, bpy")),
     }
 }
@@ -89,9 +95,9 @@ pub fn run(args: &ExportArgs) -> Result<i32, CliError> {
     let source = args.scene.display().to_string();
     let text = std::fs::read_to_string(&args.scene)
         .map_err(|e| CliError::BadInput(format!("cannot read scene {source}: {e}")))?;
-    let scene = ExportScene::from_json_str(&text)
+    let full = Scene::from_json_str(&text)
         .map_err(|e| CliError::BadInput(format!("{source}: {e}")))?;
-    let out = export_text(args, &scene, &source)?;
+    let out = export_text(args, &full, &source)?;
     match &args.out {
         Some(path) => write_atomic(path, &out)?,
         None => print!("{out}"),

@@ -1,156 +1,584 @@
-//! Blender/Cycles camera export: the parameters as JSON plus a bpy snippet that applies them.
-//! **Not verified by a Blender render** (no Blender here); unit tests check the arithmetic.
+//! Blender/Cycles export: the complete scene as a description in Blender's terms
+//! ([`BlenderScene`], `--format json`) and as a Python script that builds it in
+//! `bpy.context.scene` (`--format bpy`). Verified against Blender 5.0.1 renders stored in
+//! `data/cycles/`; every mapping below is a row of [`super::conventions::CYCLES_CONVENTIONS`] and
+//! of `papers/cycles-conventions.md`.
 //!
-//! - Blender's world is right-handed and Z-up; camsim's scenes are right-handed with the scene's
-//!   own `up`. Coordinates are rotated by +90° about x, `(x, y, z) ↦ (x, −z, y)`, a proper rotation,
-//!   so the picture is unchanged (no mirror).
-//! - A Blender camera looks down its local −Z with +Y up and +X image right: `matrix_world` columns
-//!   are `(right, image_up, −forward, position)`.
-//! - `sensor_fit = HORIZONTAL`, `lens` = the framing distance d in mm (v under physical framing,
-//!   f under focal_length), so the angle of view is camsim's.
-//! - Cycles derives the aperture radius as `lens / (2·fstop)`; with `lens = d`, the exported
-//!   `aperture_fstop = d / A` keeps the radius `A/2`. (`f_number_camsim` is also given.)
-//! - `aperture_blades` (0 = circle), `aperture_rotation` in radians, `aperture_ratio` = squeeze.
-//! - Shutter: Cycles measures it in frames; given as seconds and as frames at `fps`.
+//! - **Axes.** Blender is right-handed and Z-up; camsim's world is used as `(x, y, z) ↦
+//!   (x, −z, y)` (a proper rotation, so nothing is mirrored). A Blender camera looks down its
+//!   local −Z with +Y up and +X image right: `matrix_world` columns `(right, image_up, −forward,
+//!   position)`.
+//! - **Optics.** `sensor_fit = HORIZONTAL`, `sensor_width` = camsim's, `lens` = the framing distance
+//!   d ([`crate::optics::Framing::sensor_distance_m`]: v physical, f focal-length), so the angle of
+//!   view is camsim's. Cycles' lens radius is `lens/(2·fstop)`, so `aperture_fstop = d/A` gives
+//!   radius A/2. `focus_distance` = S1 (Cycles focuses on a plane along the camera axis).
+//! - **Aperture.** `aperture_blades = n` (0 for a circle); Cycles' polygon has vertices at
+//!   `bladesrotation + π/n + 2πk/n`, so `aperture_rotation = rotation − π/n`; Cycles divides the
+//!   lens-plane x by `aperture_ratio`, which is camsim's squeeze.
+//! - **Emission.** An Emission shader of colour C and strength 1 has radiance C (measured), mixed
+//!   with black on back faces (Geometry › Backfacing): one-sided like camsim. World: Background
+//!   colour = camsim background, strength 1.
+//! - **Geometry.** Rectangles are exact quads (`c ± u ± v`, winding so the normal is
+//!   `normalize(u × v)`); disks are area-preserving regular polygons of [`DISK_SEGMENTS`] sides
+//!   (boundary within [`DISK_RADIAL_ERROR`]·r of the circle); spheres are Cycles point-cloud points,
+//!   exact ray-traced spheres.
+//! - **Time.** Cycles' shutter opens at the frame (`motion_blur_position = START`) and lasts
+//!   `motion_blur_shutter = 1` frame; camsim time `t(τ) = t_start + τ·T` for Cycles' normalised time
+//!   τ ∈ [0, 1]. Moving objects get two linear `location` keyframes (τ = 0 and 1). The shutter
+//!   curve is the camsim curve as a piecewise-linear CurveMapping with vector handles.
+//! - **Rolling shutter.** Cycles ("TOP", duration D) exposes raster row r (from the top) over
+//!   `τ ∈ [(1−D)(r+1)/H, (1−D)(r+1)/H + D]`. camsim's row r is exposed over
+//!   `[open + R·r/(H−1), close + R·r/(H−1)]`; both agree with `T = E + R·H/(H−1)`,
+//!   `D = E/T` and `t_start = open − R/(H−1)` (E = exposure, R = readout, H = rows).
 
-use super::camera::CameraMapping;
-use super::input::{Aperture, ExportScene};
+use crate::camera::Camera;
+use crate::sampling::shutter::{Shutter, ShutterCurve};
+use crate::scene::{ApertureDesc, FocusSurface, Scene, Shape, Texture};
 use super::{EXPORTER_VERSION, ExportError};
 use glam::DVec3;
 use serde::Serialize;
 
-/// Frame rate assumed for the shutter in frames.
-pub const FPS: f64 = 24.0;
+/// The Blender version the exporter's mapping was verified with.
+pub const BLENDER_VERSION: &str = "5.0.1";
 
-/// The Cycles camera parameters.
-#[derive(Debug, Clone, Serialize)]
-pub struct CyclesCamera {
-    pub exporter_version: &'static str,
-    pub source: String,
+/// Sides of the regular polygon that stands for a disk.
+pub const DISK_SEGMENTS: u32 = 1024;
+
+/// Largest radial distance, as a fraction of the radius, between the disk's area-preserving
+/// polygon and the circle: `max(ρ − 1, 1 − ρ·cos(π/N))` with `ρ` the polygon's circumradius
+/// over r (see [`disk_polygon_radius`]); about 3.1e-6 for N = 1024.
+pub const DISK_RADIAL_ERROR: f64 = 3.2e-6;
+
+/// The Python that instantiates a [`BlenderScene`] (`build(d)`).
+pub const BUILDER_PY: &str = include_str!("cycles_builder.py");
+
+/// Cycles' seed is a non-negative 32-bit int; camsim's u64 seed is reduced modulo 2³¹.
+const SEED_MODULUS: u64 = 1 << 31;
+
+/// Nearest and farthest distances Cycles' camera sees, metres (camsim does not clip).
+const CLIP_START_M: f64 = 1e-6;
+const CLIP_END_M: f64 = 1e9;
+
+/// Render and film settings.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct RenderOut {
     pub resolution_x: u32,
     pub resolution_y: u32,
+    /// `render.spp`.
+    pub samples: u32,
+    /// `render.seed mod 2³¹`.
+    pub seed: u64,
+    /// `"BOX"` of width 1 px: each sample lands in its own pixel, uniformly over it.
+    pub pixel_filter_type: &'static str,
+    pub filter_width_px: f64,
+    /// 0: camera rays see emission only (camsim's emission-only scenes).
+    pub max_bounces: u32,
+    pub view_transform: &'static str,
+    pub exposure_stops: f64,
+    /// `"32"`: float32 OpenEXR.
+    pub color_depth: &'static str,
+}
+
+/// Camera data and pose.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct CameraOut {
     pub sensor_fit: &'static str,
     pub sensor_width_mm: f64,
+    /// Unused under HORIZONTAL fit; written as `sensor_width·H/W` for completeness.
+    pub sensor_height_mm: f64,
+    /// The framing distance d, mm.
     pub lens_mm: f64,
-    pub angle_of_view_x_deg: f64,
-    pub dof_use: bool,
+    pub clip_start_m: f64,
+    pub clip_end_m: f64,
+    pub use_dof: bool,
     pub focus_distance_m: f64,
+    /// `d/A`, so that Cycles' radius `lens/(2·fstop)` is A/2.
     pub aperture_fstop: f64,
+    /// camsim's f-number `f/A`, for reference (not applied).
     pub f_number_camsim: f64,
     pub aperture_blades: u32,
+    /// `rotation − π/n` (0 for a circle), radians.
     pub aperture_rotation_rad: f64,
+    /// camsim's squeeze.
     pub aperture_ratio: f64,
     /// Row-major 4×4 `matrix_world` in Blender's Z-up coordinates.
     pub matrix_world: [[f64; 4]; 4],
-    pub shutter_open_s: f64,
-    pub shutter_close_s: f64,
-    pub shutter_frames_at_fps: f64,
-    pub fps: f64,
-    pub verified_by_render: bool,
 }
 
-fn to_blender(p: DVec3) -> DVec3 {
+/// Cycles' rolling shutter.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct RollingOut {
+    /// `"TOP"`: rows exposed from the top of the image down (the only type Cycles has).
+    #[serde(rename = "type")]
+    pub kind: &'static str,
+    /// `E/T`: the fraction of the frame's shutter that one row is exposed.
+    pub duration: f64,
+}
+
+/// Motion blur: the shutter in frames and camsim's clock.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct MotionOut {
+    /// The frame at which Cycles' shutter opens (τ = 0).
+    pub frame_start: i32,
+    /// Always 1: τ = 1 is `frame_start + 1`.
+    pub shutter_frames: f64,
+    /// `"START"`.
+    pub position: &'static str,
+    /// camsim time at τ = 0, seconds.
+    pub time_start_s: f64,
+    /// camsim seconds per Cycles frame, T.
+    pub seconds_per_frame: f64,
+    /// CurveMapping points `(x, y)`, x in [0, 1], max y = 1.
+    pub curve_points: Vec<[f64; 2]>,
+    pub rolling: Option<RollingOut>,
+}
+
+/// What an object looks like in Blender.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+#[serde(tag = "kind", rename_all = "lowercase")]
+pub enum GeometryOut {
+    /// A mesh with vertices relative to the object's location.
+    Mesh {
+        vertices_m: Vec<[f64; 3]>,
+        faces: Vec<Vec<u32>>,
+    },
+    /// A regular polygon `polygon_radius_m·(cos a·b1 + sin a·b2)`, a = 2πk/segments.
+    Disk {
+        segments: u32,
+        radius_m: f64,
+        polygon_radius_m: f64,
+        b1: [f64; 3],
+        b2: [f64; 3],
+    },
+    /// A point-cloud point of this radius at the object's location.
+    Sphere { radius_m: f64 },
+}
+
+/// Emitted radiance.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum EmissionOut {
+    Rgb([f64; 3]),
+    /// Cell `(floor(p·s_axis/size), floor(p·t_axis/size))` of the object-space point p; color0
+    /// where the sum is even.
+    Checkerboard {
+        color0: [f64; 3],
+        color1: [f64; 3],
+        size_m: f64,
+        s_axis: [f64; 3],
+        t_axis: [f64; 3],
+    },
+}
+
+/// One object.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct ObjectOut {
+    pub name: String,
+    /// Where it came from in the camsim scene (`objects[3]`).
+    pub json_path: String,
+    pub geometry: GeometryOut,
+    /// Location at τ = 0 (Blender coordinates, metres).
+    pub location_m: [f64; 3],
+    /// Location at τ = 1 for a moving object.
+    pub location_end_m: Option<[f64; 3]>,
+    pub emission: EmissionOut,
+}
+
+/// The complete scene in Blender's terms (`--format json`).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct BlenderScene {
+    pub exporter_version: &'static str,
+    pub blender_version: &'static str,
+    pub source: String,
+    pub render: RenderOut,
+    pub camera: CameraOut,
+    /// World background colour, strength 1.
+    pub world_rgb: [f64; 3],
+    pub motion: Option<MotionOut>,
+    pub objects: Vec<ObjectOut>,
+}
+
+fn unsupported(path: impl Into<String>, what: impl Into<String>) -> ExportError {
+    ExportError::Unsupported {
+        path: path.into(),
+        what: what.into(),
+    }
+}
+
+/// camsim world → Blender world.
+#[must_use]
+pub fn to_blender(p: DVec3) -> DVec3 {
     DVec3::new(p.x, -p.z, p.y)
 }
 
-/// Build the parameters.
-pub fn camera(scene: &ExportScene, source: &str) -> Result<CyclesCamera, ExportError> {
-    let c = &scene.camera;
-    if !c.focus_plane {
-        return Err(ExportError::Unsupported {
-            path: "camera.focus_surface".into(),
-            what: "a focal sphere".into(),
-        });
-    }
-    let m = CameraMapping::new(c);
-    let (blades, rot_deg, ratio) = match c.aperture {
-        Aperture::Circle => (0, 0.0, 1.0),
-        Aperture::Polygon {
-            blades,
-            rotation_deg,
-            squeeze,
-        } => (blades, rotation_deg, squeeze),
-    };
+fn arr(p: DVec3) -> [f64; 3] {
+    p.to_array()
+}
+
+/// `matrix_world` of the Blender camera, row-major, Blender coordinates.
+#[must_use]
+pub fn camera_matrix_world(right: DVec3, image_up: DVec3, forward: DVec3, position: DVec3) -> [[f64; 4]; 4] {
     let (r, u, b, p) = (
-        to_blender(m.right),
-        to_blender(m.image_up),
-        to_blender(-m.forward),
-        to_blender(m.position),
+        to_blender(right),
+        to_blender(image_up),
+        to_blender(-forward),
+        to_blender(position),
     );
-    let matrix_world = [
+    [
         [r.x, u.x, b.x, p.x],
         [r.y, u.y, b.y, p.y],
         [r.z, u.z, b.z, p.z],
         [0.0, 0.0, 0.0, 1.0],
-    ];
-    let dur = (c.shutter_close_s - c.shutter_open_s).max(0.0);
-    Ok(CyclesCamera {
-        exporter_version: EXPORTER_VERSION,
-        source: source.to_string(),
-        resolution_x: m.resolution[0],
-        resolution_y: m.resolution[1],
+    ]
+}
+
+/// Cycles' `aperture_rotation` for camsim's vertex-0 angle `rotation_rad` of an n-gon:
+/// `rotation − π/n`, wrapped into `[0, 2π/n)` (an n-gon is symmetric under 2π/n).
+#[must_use]
+pub fn cycles_blade_rotation_rad(rotation_rad: f64, blades: u32) -> f64 {
+    let step = std::f64::consts::TAU / f64::from(blades);
+    (rotation_rad - 0.5 * step).rem_euclid(step)
+}
+
+/// Circumradius over r of the regular N-gon with the disk's area: `sqrt(2π/(N·sin(2π/N)))`.
+#[must_use]
+pub fn disk_polygon_radius(segments: u32) -> f64 {
+    let a = std::f64::consts::TAU / f64::from(segments);
+    (a / a.sin()).sqrt()
+}
+
+fn camera_out(scene: &Scene) -> Result<CameraOut, ExportError> {
+    let c = &scene.camera;
+    if c.focus_surface != FocusSurface::Plane {
+        return Err(unsupported(
+            "camera.focus_surface",
+            "a focal sphere (Cycles focuses on a plane)",
+        ));
+    }
+    if c.vignetting {
+        return Err(unsupported(
+            "camera.vignetting",
+            "cos⁴ vignetting (Cycles weights every camera ray by 1)",
+        ));
+    }
+    let cam = Camera::new(c);
+    let (right, up, forward) = cam.basis();
+    let d = cam.sensor_distance_m();
+    let (blades, rotation, ratio) = match c.aperture {
+        ApertureDesc::Circle { squeeze } => (0, 0.0, squeeze),
+        ApertureDesc::Polygon {
+            blades,
+            rotation_rad,
+            squeeze,
+        } => (blades, cycles_blade_rotation_rad(rotation_rad, blades), squeeze),
+    };
+    Ok(CameraOut {
         sensor_fit: "HORIZONTAL",
         sensor_width_mm: c.sensor_width_m * 1e3,
-        lens_mm: m.sensor_distance_m * 1e3,
-        angle_of_view_x_deg: m.fov_x_deg,
-        dof_use: true,
-        focus_distance_m: c.focus_distance_m,
-        aperture_fstop: m.sensor_distance_m / c.aperture_diameter_m,
-        f_number_camsim: c.focal_length_m / c.aperture_diameter_m,
+        sensor_height_mm: c.sensor_height_m() * 1e3,
+        lens_mm: d * 1e3,
+        clip_start_m: CLIP_START_M,
+        clip_end_m: CLIP_END_M,
+        use_dof: true,
+        focus_distance_m: c.lens.focus_distance_m(),
+        aperture_fstop: d / c.lens.aperture_diameter_m(),
+        f_number_camsim: c.lens.f_number(),
         aperture_blades: blades,
-        aperture_rotation_rad: rot_deg.to_radians(),
+        aperture_rotation_rad: rotation,
         aperture_ratio: ratio,
-        matrix_world,
-        shutter_open_s: c.shutter_open_s,
-        shutter_close_s: c.shutter_close_s,
-        shutter_frames_at_fps: dur * FPS,
-        fps: FPS,
-        verified_by_render: false,
+        matrix_world: camera_matrix_world(right, up, forward, c.position),
     })
 }
 
-/// JSON text, then a bpy snippet as a trailing comment-free Python string.
-pub fn export(scene: &ExportScene, source: &str, bpy: bool) -> Result<String, ExportError> {
-    let cam = camera(scene, source)?;
-    if !bpy {
-        return serde_json::to_string_pretty(&cam)
-            .map(|s| s + "\n")
-            .map_err(|e| ExportError::Field {
-                path: "$".into(),
-                message: e.to_string(),
-            });
-    }
-    let m: Vec<String> = cam
-        .matrix_world
+/// The camsim curve as CurveMapping points (piecewise linear, max 1).
+#[must_use]
+pub fn curve_points(curve: &ShutterCurve) -> Vec<[f64; 2]> {
+    let pts: Vec<[f64; 2]> = match curve {
+        ShutterCurve::Box => vec![[0.0, 1.0], [1.0, 1.0]],
+        ShutterCurve::Triangle(t) => {
+            let p = t.peak();
+            let mut v = vec![[0.0, if p == 0.0 { 1.0 } else { 0.0 }]];
+            if p > 0.0 && p < 1.0 {
+                v.push([p, 1.0]);
+            }
+            v.push([1.0, if p == 1.0 { 1.0 } else { 0.0 }]);
+            v
+        }
+        ShutterCurve::Trapezoid(t) => {
+            let (r, f) = (t.rise(), t.fall());
+            let mut v = vec![[0.0, if r == 0.0 { 1.0 } else { 0.0 }]];
+            if r > 0.0 {
+                v.push([r, 1.0]);
+            }
+            if f > 0.0 && 1.0 - f > r {
+                v.push([1.0 - f, 1.0]);
+            }
+            v.push([1.0, if f == 0.0 { 1.0 } else { 0.0 }]);
+            v
+        }
+        ShutterCurve::Tabulated(t) => {
+            let vals = t.values();
+            let m = (vals.len() - 1) as f64;
+            let top = vals.iter().copied().fold(0.0, f64::max);
+            vals.iter()
+                .enumerate()
+                .map(|(i, &y)| [i as f64 / m, y / top])
+                .collect()
+        }
+    };
+    pts
+}
+
+fn motion_out(scene: &Scene) -> Result<Option<MotionOut>, ExportError> {
+    let any_moving = scene
+        .objects
         .iter()
-        .map(|r| format!("({:?}, {:?}, {:?}, {:?})", r[0], r[1], r[2], r[3]))
-        .collect();
+        .any(|o| o.velocity_m_per_s != DVec3::ZERO);
+    let Some(shutter) = scene.camera.shutter.as_ref() else {
+        return Ok(None);
+    };
+    if !any_moving {
+        return Ok(None);
+    }
+    let (time_start_s, seconds_per_frame, rolling) = timing(shutter, scene.camera.height_px, None)?;
+    Ok(Some(MotionOut {
+        frame_start: 1,
+        shutter_frames: 1.0,
+        position: "START",
+        time_start_s,
+        seconds_per_frame,
+        curve_points: curve_points(shutter.curve()),
+        rolling,
+    }))
+}
+
+/// `(t_start, T, rolling)` for a shutter and an optional `(readout_s, top_to_bottom)`.
+fn timing(
+    shutter: &Shutter,
+    rows: u32,
+    readout: Option<(f64, bool)>,
+) -> Result<(f64, f64, Option<RollingOut>), ExportError> {
+    let e = shutter.duration_s();
+    match readout {
+        Some((r, top_first)) if r > 0.0 && rows > 1 => {
+            if !top_first {
+                return Err(unsupported(
+                    "camera.shutter.rolling.direction",
+                    "a bottom-to-top rolling shutter (Cycles rolls from the top only)",
+                ));
+            }
+            let per_row = r / f64::from(rows - 1);
+            let t = e + per_row * f64::from(rows);
+            Ok((
+                shutter.open_s() - per_row,
+                t,
+                Some(RollingOut {
+                    kind: "TOP",
+                    duration: e / t,
+                }),
+            ))
+        }
+        _ => Ok((shutter.open_s(), e, None)),
+    }
+}
+
+fn emission_out(t: &Texture, axes: Option<(DVec3, DVec3)>, path: &str) -> Result<EmissionOut, ExportError> {
+    match *t {
+        Texture::Constant(c) => Ok(EmissionOut::Rgb(arr(c))),
+        Texture::Checkerboard {
+            color0,
+            color1,
+            size_m,
+        } => {
+            let (s, t) = axes.ok_or_else(|| {
+                unsupported(format!("{path}.emission"), "a checkerboard on this object type")
+            })?;
+            Ok(EmissionOut::Checkerboard {
+                color0: arr(color0),
+                color1: arr(color1),
+                size_m,
+                s_axis: arr(to_blender(s)),
+                t_axis: arr(to_blender(t)),
+            })
+        }
+    }
+}
+
+/// camsim's disk/plane tangent basis (`render::primitives::tangent_basis`) in f64.
+fn tangent_basis(n: DVec3) -> (DVec3, DVec3) {
+    let a = n.abs();
+    let e = if a.x <= a.y && a.x <= a.z {
+        DVec3::X
+    } else if a.y <= a.z {
+        DVec3::Y
+    } else {
+        DVec3::Z
+    };
+    let b1 = n.cross(e).normalize();
+    (b1, n.cross(b1))
+}
+
+/// Distance from `p` to the segment `a..b`.
+fn segment_distance(p: DVec3, a: DVec3, b: DVec3) -> f64 {
+    let ab = b - a;
+    let len2 = ab.length_squared();
+    let s = if len2 > 0.0 {
+        ((p - a).dot(ab) / len2).clamp(0.0, 1.0)
+    } else {
+        0.0
+    };
+    (a + ab * s - p).length()
+}
+
+fn objects_out(scene: &Scene, motion: Option<&MotionOut>) -> Result<Vec<ObjectOut>, ExportError> {
+    if !scene.lights.is_empty() {
+        return Err(unsupported(
+            "lights",
+            "lights (the exporter writes emission-only scenes)",
+        ));
+    }
+    let cam_pos = scene.camera.position;
+    let mut out = Vec::with_capacity(scene.objects.len());
+    for (i, o) in scene.objects.iter().enumerate() {
+        let path = format!("objects[{i}]");
+        if o.albedo.is_some() {
+            return Err(unsupported(
+                format!("{path}.albedo"),
+                "a lit albedo surface (the exporter writes emission-only scenes)",
+            ));
+        }
+        let (center, geometry, axes) = match &o.shape {
+            Shape::Rectangle { center, u, v } => {
+                let (ub, vb) = (to_blender(*u), to_blender(*v));
+                let verts = [-ub - vb, ub - vb, ub + vb, -ub + vb].map(arr).to_vec();
+                let g = GeometryOut::Mesh {
+                    vertices_m: verts,
+                    faces: vec![vec![0, 1, 2, 3]],
+                };
+                (*center, g, Some((u.normalize(), v.normalize())))
+            }
+            Shape::Disk {
+                center,
+                normal,
+                radius,
+            } => {
+                let (b1, b2) = tangent_basis(normal.normalize());
+                let g = GeometryOut::Disk {
+                    segments: DISK_SEGMENTS,
+                    radius_m: *radius,
+                    polygon_radius_m: radius * disk_polygon_radius(DISK_SEGMENTS),
+                    b1: arr(to_blender(b1)),
+                    b2: arr(to_blender(b2)),
+                };
+                (*center, g, Some((b1, b2)))
+            }
+            Shape::Sphere { center, radius } => {
+                let (t0, t1) = motion.map_or((0.0, 0.0), |m| {
+                    (m.time_start_s, m.time_start_s + m.seconds_per_frame)
+                });
+                let v = o.velocity_m_per_s;
+                if segment_distance(cam_pos, *center + v * t0, *center + v * t1) <= *radius {
+                    return Err(unsupported(
+                        format!("{path}.radius"),
+                        "a sphere that encloses the camera (Cycles points are seen from outside only)",
+                    ));
+                }
+                (
+                    *center,
+                    GeometryOut::Sphere { radius_m: *radius },
+                    Some((DVec3::X, DVec3::Z)),
+                )
+            }
+            Shape::Plane { .. } | Shape::Box { .. } | Shape::Sdf(_) => {
+                return Err(unsupported(
+                    format!("{path}.type"),
+                    "this object type (exportable to Cycles: sphere, rectangle, disk)",
+                ));
+            }
+        };
+        let v = o.velocity_m_per_s;
+        let (loc, loc_end) = match motion {
+            Some(m) if v != DVec3::ZERO => (
+                center + v * m.time_start_s,
+                Some(arr(to_blender(center + v * (m.time_start_s + m.seconds_per_frame)))),
+            ),
+            _ => (center + v * scene.camera.shutter.as_ref().map_or(0.0, Shutter::open_s), None),
+        };
+        out.push(ObjectOut {
+            name: format!("camsim_object_{i}"),
+            json_path: path.clone(),
+            geometry,
+            location_m: arr(to_blender(loc)),
+            location_end_m: loc_end,
+            emission: emission_out(&o.emission, axes, &path)?,
+        });
+    }
+    Ok(out)
+}
+
+/// Map a validated scene. Anything Cycles cannot express is an [`ExportError::Unsupported`]
+/// naming its JSON path.
+pub fn blender_scene(scene: &Scene, source: &str) -> Result<BlenderScene, ExportError> {
+    let camera = camera_out(scene)?;
+    let motion = motion_out(scene)?;
+    let objects = objects_out(scene, motion.as_ref())?;
+    Ok(BlenderScene {
+        exporter_version: EXPORTER_VERSION,
+        blender_version: BLENDER_VERSION,
+        source: source.to_string(),
+        render: RenderOut {
+            resolution_x: scene.camera.width_px,
+            resolution_y: scene.camera.height_px,
+            samples: scene.render.spp,
+            seed: scene.render.seed % SEED_MODULUS,
+            pixel_filter_type: "BOX",
+            filter_width_px: 1.0,
+            max_bounces: 0,
+            view_transform: "Standard",
+            exposure_stops: 0.0,
+            color_depth: "32",
+        },
+        camera,
+        world_rgb: arr(scene.background),
+        motion,
+        objects,
+    })
+}
+
+fn json_err(e: serde_json::Error) -> ExportError {
+    ExportError::Field {
+        path: "$".into(),
+        message: e.to_string(),
+    }
+}
+
+/// `--format json`: the [`BlenderScene`] as pretty JSON.
+pub fn export_json(scene: &Scene, source: &str) -> Result<String, ExportError> {
+    serde_json::to_string_pretty(&blender_scene(scene, source)?)
+        .map(|s| s + "\n")
+        .map_err(json_err)
+}
+
+/// `--format bpy`: a Python script that builds the scene in `bpy.context.scene` when run with
+/// Blender's Python (`python script.py` with bpy installed, or `blender -b -P script.py`).
+pub fn export_bpy(scene: &Scene, source: &str) -> Result<String, ExportError> {
+    let d = blender_scene(scene, source)?;
+    let json = serde_json::to_string(&d)
+        .map_err(json_err)?
+        .replace('\'', "\\u0027");
     Ok(format!(
-        "# Blender/Cycles camera generated by `camsim export cycles` (exporter version {v}) from {src}\n\
-         # Not verified by a Blender render; see papers/mitsuba-conventions.md.\n\
-         import bpy\nfrom mathutils import Matrix\n\n\
-         scene = bpy.context.scene\nscene.render.engine = 'CYCLES'\n\
-         scene.render.resolution_x = {rx}\nscene.render.resolution_y = {ry}\nscene.render.resolution_percentage = 100\n\
-         scene.render.fps = {fps}\nscene.render.motion_blur_shutter = {sh:?}\nscene.cycles.motion_blur_position = 'START'\n\
-         cam_data = bpy.data.cameras.new('camsim')\ncam_data.sensor_fit = 'HORIZONTAL'\n\
-         cam_data.sensor_width = {sw:?}\ncam_data.lens = {lens:?}\ncam_data.clip_start = 1e-4\n\
-         cam_data.dof.use_dof = True\ncam_data.dof.focus_distance = {fd:?}\ncam_data.dof.aperture_fstop = {fs:?}\n\
-         cam_data.dof.aperture_blades = {bl}\ncam_data.dof.aperture_rotation = {rot:?}\ncam_data.dof.aperture_ratio = {ratio:?}\n\
-         cam = bpy.data.objects.new('camsim', cam_data)\nscene.collection.objects.link(cam)\n\
-         cam.matrix_world = Matrix(({mw}))\nscene.camera = cam\n",
-        v = cam.exporter_version,
-        src = cam.source,
-        rx = cam.resolution_x,
-        ry = cam.resolution_y,
-        fps = FPS as u32,
-        sh = cam.shutter_frames_at_fps,
-        sw = cam.sensor_width_mm,
-        lens = cam.lens_mm,
-        fd = cam.focus_distance_m,
-        fs = cam.aperture_fstop,
-        bl = cam.aperture_blades,
-        rot = cam.aperture_rotation_rad,
-        ratio = cam.aperture_ratio,
-        mw = m.join(", ")
+        "# Blender/Cycles scene generated by `camsim export cycles` (exporter version {v}, verified \
+         with Blender {bv}) from {src}.\n\
+         # Run with Blender's Python; it replaces the open file with this scene. Then set\n\
+         # bpy.context.scene.render.filepath and call bpy.ops.render.render(write_still=True).\n\
+         # Mapping and its verification: papers/cycles-conventions.md.\n\
+         import json\n\n\
+         SCENE = json.loads(r'''{json}''')\n\n\
+         {builder}\n\
+         build(SCENE)\n",
+        v = d.exporter_version,
+        bv = BLENDER_VERSION,
+        src = d.source.replace('\n', " "),
+        builder = BUILDER_PY,
     ))
 }
