@@ -1,0 +1,223 @@
+#!/usr/bin/env python3
+"""One-off Cycles probes behind the rows of papers/cycles-conventions.md that no stored reference
+settles alone. Each builds a tiny scene directly in bpy, renders it and prints its numbers.
+
+Usage: validation/cycles/env.sh's venv:  .venv-cycles/bin/python validation/cycles/probes.py [NAME ...]
+Probes: emission_scale, one_sided, pixel_centre, shutter_tables, rolling_rows (default: all).
+"""
+import math
+import os
+import sys
+import tempfile
+
+import bpy
+import numpy as np
+from bpy_extras import anim_utils
+
+WORK = tempfile.mkdtemp(prefix="camsim-cycles-probe-")
+
+
+def base(width, height, spp, lens_mm=18.0):
+    """Empty scene, Cycles CPU, camsim's film settings, camera at the origin looking down −Z."""
+    bpy.ops.wm.read_factory_settings(use_empty=True)
+    s = bpy.context.scene
+    s.render.engine = "CYCLES"
+    s.cycles.device = "CPU"
+    s.render.resolution_x, s.render.resolution_y = width, height
+    s.render.resolution_percentage = 100
+    s.cycles.samples = spp
+    s.cycles.use_adaptive_sampling = False
+    s.cycles.use_denoising = False
+    s.cycles.max_bounces = 0
+    s.cycles.pixel_filter_type = "BOX"
+    s.cycles.filter_width = 1.0
+    s.view_settings.view_transform = "Standard"
+    s.render.image_settings.file_format = "OPEN_EXR"
+    s.render.image_settings.color_depth = "32"
+    cam = bpy.data.cameras.new("c")
+    cam.sensor_fit = "HORIZONTAL"
+    cam.sensor_width = 36.0
+    cam.lens = lens_mm
+    cam.clip_start = 1e-5
+    ob = bpy.data.objects.new("c", cam)
+    s.collection.objects.link(ob)
+    s.camera = ob
+    return s
+
+
+def emitter(s, verts, strength=1.0, color=(1, 1, 1, 1)):
+    me = bpy.data.meshes.new("e")
+    me.from_pydata(verts, [], [tuple(range(len(verts)))])
+    me.update()
+    ob = bpy.data.objects.new("e", me)
+    s.collection.objects.link(ob)
+    mat = bpy.data.materials.new("m")
+    nt = mat.node_tree
+    nt.nodes.clear()
+    em = nt.nodes.new("ShaderNodeEmission")
+    em.inputs[0].default_value = color
+    em.inputs[1].default_value = strength
+    out = nt.nodes.new("ShaderNodeOutputMaterial")
+    nt.links.new(em.outputs[0], out.inputs[0])
+    me.materials.append(mat)
+    return ob
+
+
+def world(s, rgb):
+    w = bpy.data.worlds.new("w")
+    s.world = w
+    bg = w.node_tree.nodes["Background"]
+    bg.inputs[0].default_value = (*rgb, 1.0)
+    bg.inputs[1].default_value = 1.0
+
+
+def render(s, name):
+    """Rendered RGB, row 0 at the top."""
+    s.render.filepath = os.path.join(WORK, name + ".exr")
+    bpy.ops.render.render(write_still=True)
+    img = bpy.data.images.load(s.render.filepath)
+    h, w = s.render.resolution_y, s.render.resolution_x
+    return np.array(img.pixels[:]).reshape(h, w, 4)[::-1, :, :3]
+
+
+def sweep(s, ob, start, end):
+    s.frame_set(1)
+    for frame, loc in ((1, start), (2, end)):
+        ob.location = loc
+        ob.keyframe_insert("location", frame=frame)
+    ad = ob.animation_data
+    for fc in anim_utils.action_get_channelbag_for_slot(ad.action, ad.action_slot).fcurves:
+        for k in fc.keyframe_points:
+            k.interpolation = "LINEAR"
+    s.render.use_motion_blur = True
+    s.render.motion_blur_shutter = 1.0
+    s.render.motion_blur_position = "START"
+    s.frame_set(1)
+
+
+def curve(s, pts):
+    cm = s.render.motion_blur_shutter_curve
+    c = cm.curves[0]
+    while len(c.points) > 2:
+        c.points.remove(c.points[1])
+    c.points[0].location = pts[0]
+    c.points[1].location = pts[-1]
+    for p in pts[1:-1]:
+        c.points.new(*p)
+    for p in c.points:
+        p.handle_type = "VECTOR"
+    cm.update()
+
+
+def emission_scale():
+    """Emission (S = 2.5, C = (0.4, 0.6, 0.8)) and world (0.1, 0.2, 0.3) pixel values."""
+    s = base(40, 30, 16, lens_mm=50.0)
+    world(s, (0.1, 0.2, 0.3))
+    emitter(s, [(0.1, -0.2, -2), (0.6, -0.2, -2), (0.6, 0.2, -2), (0.1, 0.2, -2)], 2.5,
+            (0.4, 0.6, 0.8, 1))
+    px = render(s, "emission")
+    print("emission_scale: emitter", px[15, 30], "want [1.0, 1.5, 2.0]; background", px[15, 2],
+          "want [0.1, 0.2, 0.3]")
+
+
+def one_sided():
+    """A quad whose normal faces away from the camera still emits (Cycles is two-sided)."""
+    s = base(40, 30, 16)
+    emitter(s, [(-0.2, -0.2, -2), (-0.2, 0.2, -2), (0.2, 0.2, -2), (0.2, -0.2, -2)])
+    ob = [o for o in bpy.data.objects if o.type == "MESH"][0]
+    n = ob.data.polygons[0].normal
+    px = render(s, "backface")
+    print("one_sided: normal", tuple(n), "(camera at +z side:", "front" if n.z > 0 else "back",
+          ") centre pixel", px[15, 20], "(emits from both sides)")
+
+
+def pixel_centre():
+    """Centroid of a small emitting sphere (point cloud) vs its projection in continuous pixels."""
+    s = base(64, 64, 256, lens_mm=50.0)
+    me = bpy.data.meshes.new("v")
+    me.from_pydata([(0, 0, 0)], [], [])
+    ob = bpy.data.objects.new("sph", me)
+    s.collection.objects.link(ob)
+    ob.location = (0.1, 0.05, -3)
+    ng = bpy.data.node_groups.new("pts", "GeometryNodeTree")
+    ng.interface.new_socket("Geometry", in_out="INPUT", socket_type="NodeSocketGeometry")
+    ng.interface.new_socket("Geometry", in_out="OUTPUT", socket_type="NodeSocketGeometry")
+    gi, go = ng.nodes.new("NodeGroupInput"), ng.nodes.new("NodeGroupOutput")
+    mp = ng.nodes.new("GeometryNodeMeshToPoints")
+    mp.inputs["Radius"].default_value = 0.05
+    setm = ng.nodes.new("GeometryNodeSetMaterial")
+    mat_src = emitter(s, [(9, 9, 9), (9.1, 9, 9), (9.1, 9.1, 9)])  # off-screen, lends its material
+    setm.inputs["Material"].default_value = mat_src.data.materials[0]
+    ng.links.new(gi.outputs[0], mp.inputs["Mesh"])
+    ng.links.new(mp.outputs[0], setm.inputs["Geometry"])
+    ng.links.new(setm.outputs[0], go.inputs[0])
+    ob.modifiers.new("pts", "NODES").node_group = ng
+    r = render(s, "centre")[:, :, 0]
+    k = 64 / (2 * 18 / 50)
+    cols, rows = np.arange(64) + 0.5, np.arange(64) + 0.5
+    cx = (r.sum(0) * cols).sum() / r.sum()
+    cy = (r.sum(1) * rows).sum() / r.sum()
+    print(f"pixel_centre: centroid ({cx:.4f}, {cy:.4f}) px, projection ({32 + k * 0.1 / 3:.4f}, "
+          f"{32 - k * 0.05 / 3:.4f}) px")
+
+
+def shutter_tables():
+    """A half-plane edge sweeping across 256 px: 1 − pixel value is the time CDF."""
+    w, h, spp = 256, 4, 16384
+    curves = {"box": ([(0, 1), (1, 1)], lambda t: t),
+              "triangle": ([(0, 0), (0.5, 1), (1, 0)],
+                           lambda t: np.where(t < 0.5, 2 * t * t, 1 - 2 * (1 - t) ** 2)),
+              "trapezoid": ([(0, 0), (0.25, 1), (0.75, 1), (1, 0)],
+                            lambda t: np.where(t < 0.25, 8 / 3 * t * t, np.where(
+                                t < 0.75, 1 / 6 + 4 / 3 * (t - 0.25), 1 - 8 / 3 * (1 - t) ** 2)))}
+    s = base(w, h, spp)
+    ob = emitter(s, [(-3, -2, 0), (0, -2, 0), (0, 2, 0), (-3, 2, 0)])
+    sweep(s, ob, (-0.9, 0, -1), (0.9, 0, -1))
+
+    def expected(cdf):
+        out = []
+        for c in range(w):
+            xs = -1 + (c + (np.arange(64) + 0.5) / 64) * 2 / w
+            out.append((1 - cdf(np.clip((xs + 0.9) / 1.8, 0, 1))).mean())
+        return np.array(out)
+
+    for name, (pts, cdf) in curves.items():
+        curve(s, pts)
+        m = render(s, "sweep_" + name)[:, :, 0].mean(0)
+        d = m - expected(cdf)
+        shift = -(d.sum() * 2 / w) / 1.8
+        line = f"shutter_tables: {name}: mean time − camsim's = {shift:+.5f} of the shutter"
+        if name == "box":
+            fits = {b: ((m - expected(lambda t, b=b: np.clip(t / (1 - b), 0, 1))) ** 2).sum()
+                    for b in (0.0, 1 / 512, 1 / 256, 1 / 128)}
+            line += "; box ends at 1 − b, Σ residual² by b: " + ", ".join(
+                f"{b:.5f}: {v:.2e}" for b, v in fits.items())
+        print(line)
+
+
+def rolling_rows():
+    """A thin vertical line sweeping under rolling shutter TOP, duration 0.5, 8 rows: each row's
+    normalised time span (row 0 at the top). Expected [(r+1)/16, (r+1)/16 + 0.5]."""
+    w, h = 256, 8
+    s = base(w, h, 4096)
+    ob = emitter(s, [(-1e-3, -2, 0), (1e-3, -2, 0), (1e-3, 2, 0), (-1e-3, 2, 0)])
+    sweep(s, ob, (-0.9, 0, -1), (0.9, 0, -1))
+    s.cycles.rolling_shutter_type = "TOP"
+    s.cycles.rolling_shutter_duration = 0.5
+    r = render(s, "rolling")[:, :, 0]
+    tau = ((-1 + (np.arange(w) + 0.5) * 2 / w) + 0.9) / 1.8
+    for row in range(h):
+        p = r[row] / r[row].sum()
+        nz = np.nonzero(p > 0)[0]
+        print(f"rolling_rows: row {row}: τ ∈ [{tau[nz[0]]:.3f}, {tau[nz[-1]]:.3f}], mean "
+              f"{(p * tau).sum():.4f} (expected [{(row + 1) / 16:.3f}, {(row + 1) / 16 + 0.5:.3f}],"
+              f" mean {(row + 1) / 16 + 0.25:.4f})")
+
+
+PROBES = {"emission_scale": emission_scale, "one_sided": one_sided, "pixel_centre": pixel_centre,
+          "shutter_tables": shutter_tables, "rolling_rows": rolling_rows}
+
+if __name__ == "__main__":
+    print("Blender", bpy.app.version_string)
+    for name in sys.argv[1:] or PROBES:
+        PROBES[name]()

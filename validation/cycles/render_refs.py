@@ -1,0 +1,156 @@
+#!/usr/bin/env python3
+"""Render camsim's stored Blender/Cycles reference images (results go to data/cycles/).
+
+For every data/scenes/cycles_*.json: export with `camsim export cycles --format bpy` (so the
+exporter is what is tested), build the scene with Blender's Python, render BATCHES independent
+Cycles renders (seeds batch_seed(SEED, k)) of SPP/BATCHES samples each on the CPU, and store
+  data/cycles/NAME.exr  channels R, G, B (mean over all SPP samples) and R.var, G.var, B.var
+                        (variance of that mean from the spread of the batch means: s²/BATCHES),
+                        float32, ZIP-compressed, row 0 at the top.
+Writes data/cycles/manifest.json with the Blender version, spp, batches, seeds, the scene's and the
+image's sha256, the exporter version, the threads used and each scene's render time.
+
+Usage: validation/cycles/regenerate.sh [NAME ...]   (creates the venv, builds camsim, runs this)
+"""
+import hashlib
+import json
+import os
+import runpy
+import subprocess
+import sys
+import tempfile
+import time
+
+import numpy as np
+
+REPO = os.path.abspath(os.path.join(os.path.dirname(__file__), "..", ".."))
+OUT = os.path.join(REPO, "data", "cycles")
+SPP = 4096
+BATCHES = 32
+SEED = 20261215
+THREADS = int(os.environ.get("CYCLES_THREADS", "2"))
+
+
+def camsim_binary():
+    env = os.environ.get("CAMSIM")
+    if env:
+        return env
+    for profile in ("release", "debug"):
+        path = os.path.join(REPO, "target", profile, "camsim")
+        if os.path.exists(path):
+            return path
+    subprocess.run(["cargo", "build", "--quiet", "--bin", "camsim"], cwd=REPO, check=True)
+    return os.path.join(REPO, "target", "debug", "camsim")
+
+
+def batch_seed(base, k):
+    """Seeds hashed far apart (Cycles' seed is a 31-bit int)."""
+    return (base * 1000003 + (k + 1) * 2654435761) % (1 << 31)
+
+
+def sha256(path):
+    h = hashlib.sha256()
+    with open(path, "rb") as f:
+        for chunk in iter(lambda: f.read(1 << 20), b""):
+            h.update(chunk)
+    return h.hexdigest()
+
+
+def export_script(scene_path):
+    out = tempfile.NamedTemporaryFile(suffix=".py", delete=False).name
+    subprocess.run([camsim_binary(), "export", "cycles", scene_path, "--format", "bpy", "--out", out],
+                   check=True)
+    return out
+
+
+def read_exr_rgb(path):
+    import OpenEXR
+    with OpenEXR.File(path) as f:
+        ch = f.channels()
+        if "RGB" in ch:
+            return np.asarray(ch["RGB"].pixels, dtype=np.float64)
+        return np.stack([np.asarray(ch[c].pixels, dtype=np.float64) for c in "RGB"], axis=-1)
+
+
+def write_exr(path, arrays, names):
+    """float32 channels, ZIP, atomically (temp file, then rename)."""
+    import OpenEXR
+    channels = {n: np.ascontiguousarray(a, dtype=np.float32) for n, a in zip(names, arrays)}
+    header = {"compression": OpenEXR.ZIP_COMPRESSION, "type": OpenEXR.scanlineimage}
+    tmp = path + ".tmp.exr"
+    with OpenEXR.File(header, channels) as f:
+        f.write(tmp)
+    os.replace(tmp, path)
+
+
+def render_batches(script, spp_per_batch, seeds, workdir):
+    """Build the exported scene and render one image per seed; returns (K, H, W, 3)."""
+    import bpy
+    runpy.run_path(script)
+    scene = bpy.context.scene
+    scene.cycles.samples = spp_per_batch
+    scene.render.threads_mode = "FIXED"
+    scene.render.threads = THREADS
+    images = []
+    for k, seed in enumerate(seeds):
+        scene.cycles.seed = seed
+        scene.render.filepath = os.path.join(workdir, f"batch{k}.exr")
+        bpy.ops.render.render(write_still=True)
+        images.append(read_exr_rgb(scene.render.filepath))
+    return np.stack(images)
+
+
+def main(names):
+    import bpy
+    os.makedirs(OUT, exist_ok=True)
+    scene_dir = os.path.join(REPO, "data", "scenes")
+    scenes = sorted(f[: -len(".json")] for f in os.listdir(scene_dir)
+                    if f.startswith("cycles_") and f.endswith(".json"))
+    if names:
+        unknown = sorted(set(names) - set(scenes))
+        if unknown:
+            sys.exit(f"render_refs.py: no data/scenes/{unknown[0]}.json")
+        scenes = names
+    manifest_path = os.path.join(OUT, "manifest.json")
+    manifest = {"references": {}}
+    if os.path.exists(manifest_path):
+        with open(manifest_path) as f:
+            manifest = json.load(f)
+    seeds = [batch_seed(SEED, k) for k in range(BATCHES)]
+    manifest.update({
+        "blender_version": bpy.app.version_string, "renderer": "Cycles CPU", "spp": SPP,
+        "batches": BATCHES, "seeds": seeds, "threads": THREADS,
+        "channels": "R,G,B = mean; R.var,G.var,B.var = variance of the mean (batch spread)",
+        "film": "box filter 1 px, no denoising, no adaptive sampling, no clamping, max_bounces 0, "
+                "Standard view transform, exposure 0, float32 EXR"})
+    for name in scenes:
+        scene_path = os.path.join(scene_dir, name + ".json")
+        script = export_script(scene_path)
+        with open(script) as f:
+            exporter_version = json.loads(f.read().split("r'''", 1)[1].split("'''", 1)[0])["exporter_version"]
+        t0 = time.time()
+        with tempfile.TemporaryDirectory() as work:
+            b = render_batches(script, SPP // BATCHES, seeds, work)
+        seconds = time.time() - t0
+        os.unlink(script)
+        mean = b.mean(axis=0)
+        var = b.var(axis=0, ddof=1) / BATCHES
+        exr = os.path.join(OUT, name + ".exr")
+        write_exr(exr, [mean[..., i] for i in range(3)] + [var[..., i] for i in range(3)],
+                  ["R", "G", "B", "R.var", "G.var", "B.var"])
+        manifest["exporter_version"] = exporter_version
+        manifest["references"][name] = {
+            "scene": "data/scenes/" + name + ".json", "scene_sha256": sha256(scene_path),
+            "exr": "data/cycles/" + name + ".exr", "exr_sha256": sha256(exr),
+            "width": int(mean.shape[1]), "height": int(mean.shape[0]),
+            "render_seconds": round(seconds, 2), "loadavg": open("/proc/loadavg").read().split()[0]}
+        print(f"{name}: {mean.shape[1]}x{mean.shape[0]} {SPP} spp in {seconds:.1f} s", flush=True)
+    tmp = manifest_path + ".tmp"
+    with open(tmp, "w") as f:
+        json.dump(manifest, f, indent=2, sort_keys=True)
+        f.write("\n")
+    os.replace(tmp, manifest_path)
+
+
+if __name__ == "__main__":
+    main(sys.argv[1:])
