@@ -49,7 +49,7 @@ fn table_covers_every_convention_the_issue_lists() {
         "forward_motion",
     ] {
         let row = convention(key).unwrap_or_else(|| panic!("no row {key}"));
-        assert!(!row.mitsuba.is_empty() && !row.export.is_empty() && !row.verified_by.is_empty());
+        assert!(!row.peer.is_empty() && !row.export.is_empty() && !row.verified_by.is_empty());
     }
     assert_eq!(MITSUBA_CONVENTIONS.len(), 10);
 }

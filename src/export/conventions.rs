@@ -1,16 +1,18 @@
-//! Camera and scene conventions of Mitsuba 3 (3.9.1) that the exporter relies on, as data.
+//! Camera and scene conventions of the peer renderers that the exporters rely on, as data:
+//! Mitsuba 3 (3.9.1, [`MITSUBA_CONVENTIONS`]) and Blender/Cycles (5.0.1, [`CYCLES_CONVENTIONS`]).
 //!
-//! Each row says what camsim assumes, how the exporter encodes it, and which stored Mitsuba render
-//! checks it (`tests/mitsuba_conventions.rs` reads `data/mitsuba/*.exr`). A wrong row makes that
-//! test fail by many pixels or by a factor, not by noise.
+//! Each row says what holds in the peer, how the exporter encodes it, and which stored render
+//! checks it (`tests/mitsuba_conventions.rs` reads `data/mitsuba/*.exr`;
+//! `tests/cycles_references.rs` reads `data/cycles/*.exr`, each check with a power twin). A wrong
+//! row makes that test fail by many pixels or by a factor, not by noise.
 
 /// One convention.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct Convention {
     /// Short key, used by the tests.
     pub key: &'static str,
-    /// What holds in Mitsuba 3.
-    pub mitsuba: &'static str,
+    /// What holds in the peer renderer.
+    pub peer: &'static str,
     /// How camsim's exporter encodes it.
     pub export: &'static str,
     /// Where it is checked.
@@ -21,68 +23,182 @@ pub struct Convention {
 pub const MITSUBA_CONVENTIONS: &[Convention] = &[
     Convention {
         key: "image_left",
-        mitsuba: "look_at(origin, +z, up +y): camera +X = up × dir = world +x, shown on the image LEFT",
+        peer: "look_at(origin, +z, up +y): camera +X = up × dir = world +x, shown on the image LEFT",
         export: "sensor to_world columns (−right, image_up, forward, position), right = normalize(forward × up)",
         verified_by: "mitsuba_conventions.exr, red disk at world +x lands at CameraMapping::project_px (left half)",
     },
     Convention {
         key: "rows_top_down",
-        mitsuba: "hdrfilm row 0 is the top of the picture (world +y for up +y)",
+        peer: "hdrfilm row 0 is the top of the picture (world +y for up +y)",
         export: "none needed; camsim rows also run top to bottom",
         verified_by: "mitsuba_conventions.exr, green disk at world +y lands in the upper half at project_px",
     },
     Convention {
         key: "optical_axis_center",
-        mitsuba: "the optical axis meets the film at its centre (W/2, H/2) in continuous pixel coordinates",
+        peer: "the optical axis meets the film at its centre (W/2, H/2) in continuous pixel coordinates",
         export: "no principal-point shift is written",
         verified_by: "mitsuba_conventions.exr, blue defocused disk on the axis: centroid at (W/2, H/2)",
     },
     Convention {
         key: "fov_axis_x",
-        mitsuba: "fov with fov_axis = \"x\" is the full horizontal angle; pixels are square",
+        peer: "fov with fov_axis = \"x\" is the full horizontal angle; pixels are square",
         export: "fov = 2·atan(w / 2d), d = v (physical) or f (focal_length)",
         verified_by: "mitsuba_conventions.exr, red/green disk positions in px (a y-axis fov misplaces them by W/H)",
     },
     Convention {
         key: "aperture_radius",
-        mitsuba: "aperture_radius is the lens RADIUS in scene units (concentric-disk sampled)",
+        peer: "aperture_radius is the lens RADIUS in scene units (concentric-disk sampled)",
         export: "aperture_radius = A/2, A = f/N",
         verified_by: "mitsuba_conventions.exr, blue disk blur diameter = 2R·|1/S1 − 1/S2|·W/(2·tan(fov/2)) (a diameter would double it)",
     },
     Convention {
         key: "focus_plane",
-        mitsuba: "focus_distance is the distance of the focal PLANE along the camera z axis",
+        peer: "focus_distance is the distance of the focal PLANE along the camera z axis",
         export: "focus_distance = S1",
         verified_by: "mitsuba_conventions.exr: off-axis red/green disks at z = S1 are sharp; CoC table rows",
     },
     Convention {
         key: "one_sided_emitter",
-        mitsuba: "area emitters radiate only on the side of the transformed +z normal",
+        peer: "area emitters radiate only on the side of the transformed +z normal",
         export: "rectangle to_world [u | v | n̂ | c], disk [r·t₁ | r·t₂ | n̂ | c]",
         verified_by: "mitsuba_conventions.exr: a back-facing red disk stays black (red centroid unmoved)",
     },
     Convention {
         key: "checkerboard_cells",
-        mitsuba: "checkerboard shows color0 where (frac(u′) > ½) == (frac(v′) > ½); rectangle uv = ((x+1)/2, (y+1)/2)",
+        peer: "checkerboard shows color0 where (frac(u′) > ½) == (frac(v′) > ½); rectangle uv = ((x+1)/2, (y+1)/2)",
         export: "to_uv = scale(|u|/size, |v|/size) then translate(−|u|/2size, −|v|/2size)",
         verified_by: "mitsuba_checker.exr: every pixel inside one cell has that cell's colour",
     },
     Convention {
         key: "box_filter",
-        mitsuba: "rfilter box: each sample contributes to its own pixel only",
+        peer: "rfilter box: each sample contributes to its own pixel only",
         export: "hdrfilm rfilter = box",
         verified_by: "mitsuba_checker.exr: pixels one cell-edge away are not mixed",
     },
     Convention {
         key: "forward_motion",
-        mitsuba: "Mitsuba 3 has no animated shape transforms: object motion is not expressible",
+        peer: "Mitsuba 3 has no animated shape transforms: object motion is not expressible",
         export: "scenes with velocity_m_per_s ≠ 0 are refused (ExportError::Unsupported)",
         verified_by: "tests/export_mitsuba.rs refuses a moving object",
     },
 ];
 
-/// The row with `key`, if any.
+/// The Blender 5.0.1 / Cycles table (`papers/cycles-conventions.md` gives the derivations and
+/// the twins' numbers). `verified_by` names the stored reference (`data/cycles/NAME.exr`) or the
+/// probe (`validation/cycles/probes.py`).
+pub const CYCLES_CONVENTIONS: &[Convention] = &[
+    Convention {
+        key: "axes",
+        peer: "Blender is right-handed, Z up; a camera looks down local −Z, +X image right, +Y image up; EXR row 0 is the top",
+        export: "(x, y, z) ↦ (x, −z, y) (det +1); matrix_world columns (right, image_up, −forward, position)",
+        verified_by: "every reference: cycles_pentagon_bokeh, cycles_hexagon_physical (lights and board where the oracle puts them)",
+    },
+    Convention {
+        key: "framing",
+        peer: "sensor_fit HORIZONTAL: tan(fov_x/2) = (sensor_width/2)/lens",
+        export: "sensor_width = w, lens = d (v physical, f focal_length)",
+        verified_by: "cycles_hexagon_physical and cycles_hexagon_focal pass; each judged as the other framing is rejected",
+    },
+    Convention {
+        key: "aperture_radius",
+        peer: "lens radius = lens·1e-3/(2·aperture_fstop) metres, from lens (not the focal length)",
+        export: "aperture_fstop = d/A",
+        verified_by: "cycles_pentagon_bokeh, cycles_hexagon_physical, cycles_anamorphic (check-image CoC-scale fit within 1 %)",
+    },
+    Convention {
+        key: "focus_plane",
+        peer: "focus_distance is the distance of the focal plane along the camera axis",
+        export: "focus_distance = S1",
+        verified_by: "cycles_hexagon_physical, cycles_hexagon_focal: the in-focus checkerboard is sharp",
+    },
+    Convention {
+        key: "blade_rotation",
+        peer: "polygon vertices at bladesrotation + π/n + 2πk/n (edge midpoint at bladesrotation), lens x = image right",
+        export: "aperture_rotation = (rotation − π/n) mod 2π/n",
+        verified_by: "cycles_pentagon_bokeh passes; the twin half a blade step off is rejected",
+    },
+    Convention {
+        key: "bokeh_reflection",
+        peer: "thin lens: behind focus the bokeh is the aperture's image, in front it is point-reflected",
+        export: "nothing to map",
+        verified_by: "cycles_pentagon_bokeh passes; the twin with the near light's bokeh unreflected is rejected",
+    },
+    Convention {
+        key: "squeeze",
+        peer: "bokeh.x *= 1/aperture_ratio after the unit shape is drawn (circles too)",
+        export: "aperture_ratio = squeeze (blades 0 for a circle)",
+        verified_by: "cycles_anamorphic passes; the twin with the squeeze on y is rejected",
+    },
+    Convention {
+        key: "emission_scale",
+        peer: "Emission colour C, strength S has radiance S·C; World Background colour × strength is the background",
+        export: "colour = radiance, strength 1; background colour, strength 1",
+        verified_by: "probe emission_scale (exact to f32); cycles_hexagon_focal passes, the 2 % brighter twin is rejected",
+    },
+    Convention {
+        key: "one_sided_emitter",
+        peer: "an Emission shader emits from both sides of a face",
+        export: "Mix Shader by Geometry › Backfacing with black: front = normal side only",
+        verified_by: "probe one_sided; cycles_mixed (tilted disk and rectangle)",
+    },
+    Convention {
+        key: "box_filter",
+        peer: "pixel_filter_type BOX, filter_width 1: samples uniform over [i, i+1) × [j, j+1)",
+        export: "BOX, 1 px",
+        verified_by: "probe pixel_centre (centroid within 0.003 px); every reference",
+    },
+    Convention {
+        key: "film",
+        peer: "EXR float32 holds scene-linear values; max_bounces 0 still shows emission to camera rays",
+        export: "max_bounces 0, no denoising, no adaptive sampling, no clamping, Standard, exposure 0, EXR 32-bit",
+        verified_by: "probe emission_scale; every reference",
+    },
+    Convention {
+        key: "sphere",
+        peer: "point-cloud points are ray-traced spheres, seen from outside",
+        export: "one vertex → geometry nodes Mesh to Points (radius r); spheres enclosing the camera refused",
+        verified_by: "cycles_mixed passes against camsim's render",
+    },
+    Convention {
+        key: "disk",
+        peer: "no analytic disk primitive",
+        export: "area-preserving 1024-gon, boundary within 3.2e-6·r of the circle",
+        verified_by: "cycles_mixed passes against camsim's render",
+    },
+    Convention {
+        key: "checkerboard_cells",
+        peer: "Checker Texture adds 1e-6 before floor; shader math is exact",
+        export: "floor(dot(p_obj, s_axis)/size) + floor(dot(p_obj, t_axis)/size), floored modulo 2 → color0/color1",
+        verified_by: "cycles_hexagon_physical, cycles_mixed (twin with the parity swapped is rejected)",
+    },
+    Convention {
+        key: "shutter_frames",
+        peer: "motion_blur_position is on scene.render (5.0); START: normalised time τ ∈ [0, 1] spans frames [f, f + shutter]",
+        export: "START, 1 frame = T seconds, linear location keyframes at τ = 0 and 1",
+        verified_by: "cycles_motion_box passes; the 10 % longer motion twin is rejected",
+    },
+    Convention {
+        key: "shutter_curve",
+        peer: "render.motion_blur_shutter_curve is the time density (via a 256-entry inverse-CDF table); box law ends ≈ 1/256 early",
+        export: "piecewise-linear CurveMapping points, vector handles, max 1",
+        verified_by: "cycles_motion_triangle passes; the box-for-triangle twin is rejected; probe shutter_tables",
+    },
+    Convention {
+        key: "rolling_shutter",
+        peer: "rolling_shutter_type TOP, duration D: raster row r from the top exposed over τ ∈ [(1−D)(r+1)/H, (1−D)(r+1)/H + D]",
+        export: "T = E + R·H/(H−1), D = E/T, τ = 0 at open − R/(H−1); bottom-to-top refused",
+        verified_by: "probe rolling_rows",
+    },
+];
+
+/// The Mitsuba row with `key`, if any.
 #[must_use]
 pub fn convention(key: &str) -> Option<&'static Convention> {
     MITSUBA_CONVENTIONS.iter().find(|c| c.key == key)
+}
+
+/// The Cycles row with `key`, if any.
+#[must_use]
+pub fn cycles_convention(key: &str) -> Option<&'static Convention> {
+    CYCLES_CONVENTIONS.iter().find(|c| c.key == key)
 }
