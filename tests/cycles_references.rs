@@ -88,7 +88,9 @@ fn assert_rejected(what: &str, v: &Verdict) {
 fn brighten(json: &mut Value, k: f64) {
     fn scale(v: &mut Value, k: f64) {
         match v {
-            Value::Array(a) => a.iter_mut().for_each(|x| *x = (x.as_f64().unwrap() * k).into()),
+            Value::Array(a) => a
+                .iter_mut()
+                .for_each(|x| *x = (x.as_f64().unwrap() * k).into()),
             Value::Object(o) => {
                 let ch = o.get_mut("checkerboard").unwrap();
                 scale(&mut ch["color0"], k);
@@ -137,7 +139,10 @@ fn twin_blade_rotation_half_a_step_off() {
     let mut j = scene_json("cycles_pentagon_bokeh");
     let r = j["camera"]["aperture"]["rotation_deg"].as_f64().unwrap();
     j["camera"]["aperture"]["rotation_deg"] = (r + 36.0).into();
-    assert_rejected("pentagon rotated by π/5", &judge(&oracle(&j), "cycles_pentagon_bokeh"));
+    assert_rejected(
+        "pentagon rotated by π/5",
+        &judge(&oracle(&j), "cycles_pentagon_bokeh"),
+    );
 }
 
 #[test]
@@ -159,7 +164,10 @@ fn twin_front_bokeh_unreflected() {
             twin.central4[i] = wrong.central4[i];
         }
     }
-    assert_rejected("near bokeh unreflected", &judge(&twin, "cycles_pentagon_bokeh"));
+    assert_rejected(
+        "near bokeh unreflected",
+        &judge(&twin, "cycles_pentagon_bokeh"),
+    );
 }
 
 #[test]
@@ -193,7 +201,10 @@ fn twin_motion_ten_percent_longer() {
                 .map(|x| (x.as_f64().unwrap() * 1.1).into())
                 .collect(),
         );
-        assert_rejected(&format!("{name}: 10 % longer motion"), &judge(&oracle(&j), name));
+        assert_rejected(
+            &format!("{name}: 10 % longer motion"),
+            &judge(&oracle(&j), name),
+        );
     }
 }
 
@@ -228,7 +239,10 @@ fn compare_mixed(patch: impl Fn(&mut Value)) -> (f64, f64) {
 fn camsim_render_matches_cycles_on_the_mixed_scene_and_rejects_its_twins() {
     let (pass, z2) = compare_mixed(|_| {});
     eprintln!("cycles_mixed: pass fraction {pass:.5}, mean z² {z2:.3}");
-    assert!(pass >= PIXEL_PASS_FRACTION, "pass fraction {pass}, mean z² {z2}");
+    assert!(
+        pass >= PIXEL_PASS_FRACTION,
+        "pass fraction {pass}, mean z² {z2}"
+    );
     // Checker parity swapped on every textured object.
     let (pass, z2) = compare_mixed(|j| {
         for o in j["objects"].as_array_mut().unwrap() {
@@ -247,7 +261,10 @@ fn camsim_render_matches_cycles_on_the_mixed_scene_and_rejects_its_twins() {
 fn every_cycles_convention_names_its_verification() {
     for c in CYCLES_CONVENTIONS {
         assert!(!c.verified_by.is_empty(), "{}", c.key);
-        for word in c.verified_by.split(|ch: char| !ch.is_alphanumeric() && ch != '_') {
+        for word in c
+            .verified_by
+            .split(|ch: char| !ch.is_alphanumeric() && ch != '_')
+        {
             if word.starts_with("cycles_") {
                 assert!(
                     repo_path(&format!("data/cycles/{word}.exr")).exists(),

@@ -45,11 +45,7 @@ pub struct ExportArgs {
     format: Option<FormatArg>,
 }
 
-fn export_text(
-    args: &ExportArgs,
-    full: &Scene,
-    source: &str,
-) -> Result<String, CliError> {
+fn export_text(args: &ExportArgs, full: &Scene, source: &str) -> Result<String, CliError> {
     let bad_format = |allowed: &str| {
         CliError::BadInput(format!(
             "--format for {:?} must be one of {allowed}",
@@ -57,9 +53,8 @@ fn export_text(
         ))
     };
     let to_cli = |e: ExportError| CliError::BadInput(format!("{source}: {e}"));
-    let common = || {
-        ExportScene::from_scene(full).map_err(|e| CliError::BadInput(format!("{source}: {e}")))
-    };
+    let common =
+        || ExportScene::from_scene(full).map_err(|e| CliError::BadInput(format!("{source}: {e}")));
     match (args.target, args.format) {
         (Target::Mitsuba, None | Some(FormatArg::Dict)) => {
             mitsuba::export(&common()?, mitsuba::Format::Dict, source).map_err(to_cli)
@@ -95,8 +90,8 @@ pub fn run(args: &ExportArgs) -> Result<i32, CliError> {
     let source = args.scene.display().to_string();
     let text = std::fs::read_to_string(&args.scene)
         .map_err(|e| CliError::BadInput(format!("cannot read scene {source}: {e}")))?;
-    let full = Scene::from_json_str(&text)
-        .map_err(|e| CliError::BadInput(format!("{source}: {e}")))?;
+    let full =
+        Scene::from_json_str(&text).map_err(|e| CliError::BadInput(format!("{source}: {e}")))?;
     let out = export_text(args, &full, &source)?;
     match &args.out {
         Some(path) => write_atomic(path, &out)?,

@@ -31,10 +31,10 @@
 //!   `[open + R·r/(H−1), close + R·r/(H−1)]`; both agree with `T = E + R·H/(H−1)`,
 //!   `D = E/T` and `t_start = open − R/(H−1)` (E = exposure, R = readout, H = rows).
 
+use super::{EXPORTER_VERSION, ExportError};
 use crate::camera::Camera;
 use crate::sampling::shutter::{Shutter, ShutterCurve};
 use crate::scene::{ApertureDesc, FocusSurface, Scene, Shape, Texture};
-use super::{EXPORTER_VERSION, ExportError};
 use glam::DVec3;
 use serde::Serialize;
 
@@ -217,7 +217,12 @@ fn arr(p: DVec3) -> [f64; 3] {
 
 /// `matrix_world` of the Blender camera, row-major, Blender coordinates.
 #[must_use]
-pub fn camera_matrix_world(right: DVec3, image_up: DVec3, forward: DVec3, position: DVec3) -> [[f64; 4]; 4] {
+pub fn camera_matrix_world(
+    right: DVec3,
+    image_up: DVec3,
+    forward: DVec3,
+    position: DVec3,
+) -> [[f64; 4]; 4] {
     let (r, u, b, p) = (
         to_blender(right),
         to_blender(image_up),
@@ -270,7 +275,11 @@ fn camera_out(scene: &Scene) -> Result<CameraOut, ExportError> {
             blades,
             rotation_rad,
             squeeze,
-        } => (blades, cycles_blade_rotation_rad(rotation_rad, blades), squeeze),
+        } => (
+            blades,
+            cycles_blade_rotation_rad(rotation_rad, blades),
+            squeeze,
+        ),
     };
     Ok(CameraOut {
         sensor_fit: "HORIZONTAL",
@@ -382,7 +391,11 @@ fn timing(
     }
 }
 
-fn emission_out(t: &Texture, axes: Option<(DVec3, DVec3)>, path: &str) -> Result<EmissionOut, ExportError> {
+fn emission_out(
+    t: &Texture,
+    axes: Option<(DVec3, DVec3)>,
+    path: &str,
+) -> Result<EmissionOut, ExportError> {
     match *t {
         Texture::Constant(c) => Ok(EmissionOut::Rgb(arr(c))),
         Texture::Checkerboard {
@@ -391,7 +404,10 @@ fn emission_out(t: &Texture, axes: Option<(DVec3, DVec3)>, path: &str) -> Result
             size_m,
         } => {
             let (s, t) = axes.ok_or_else(|| {
-                unsupported(format!("{path}.emission"), "a checkerboard on this object type")
+                unsupported(
+                    format!("{path}.emission"),
+                    "a checkerboard on this object type",
+                )
             })?;
             Ok(EmissionOut::Checkerboard {
                 color0: arr(color0),
@@ -500,9 +516,14 @@ fn objects_out(scene: &Scene, motion: Option<&MotionOut>) -> Result<Vec<ObjectOu
         let (loc, loc_end) = match motion {
             Some(m) if v != DVec3::ZERO => (
                 center + v * m.time_start_s,
-                Some(arr(to_blender(center + v * (m.time_start_s + m.seconds_per_frame)))),
+                Some(arr(to_blender(
+                    center + v * (m.time_start_s + m.seconds_per_frame),
+                ))),
             ),
-            _ => (center + v * scene.camera.shutter.as_ref().map_or(0.0, Shutter::open_s), None),
+            _ => (
+                center + v * scene.camera.shutter.as_ref().map_or(0.0, Shutter::open_s),
+                None,
+            ),
         };
         out.push(ObjectOut {
             name: format!("camsim_object_{i}"),
