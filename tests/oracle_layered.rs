@@ -1,6 +1,7 @@
 //! The layered-scene oracle: self-consistency, agreement with an independent Monte Carlo tracer,
 //! the power of check-image against deliberately broken lenses and shutters, and precision.
 
+use camsim::geometry::Rect;
 use camsim::oracle::convert::time_density;
 use camsim::oracle::judge::check_image;
 use camsim::oracle::montecarlo::render_layered;
@@ -8,8 +9,9 @@ use camsim::oracle::profiles::{
     defocused_edge_fraction, defocused_motion_edge_fraction, motion_edge_fraction, psf_image,
 };
 use camsim::oracle::{
-    ApertureGeom, ExpectedImage, LayerEmission, LayeredScene, integrate_image, layered_from_scene,
+    ExpectedImage, LayerEmission, LayeredScene, integrate_image, layered_from_scene,
 };
+use camsim::sampling::aperture::{Aperture, ApertureSpec, ShapeSpec};
 use camsim::sampling::shutter::{Shutter, ShutterCurve, Trapezoid};
 use camsim::scene::Scene;
 use glam::{DVec2, DVec3};
@@ -20,6 +22,35 @@ fn load(name: &str) -> LayeredScene {
     let path = format!("{}/data/scenes/{name}.json", env!("CARGO_MANIFEST_DIR"));
     let scene = Scene::load(std::path::Path::new(&path)).expect("test scene loads");
     layered_from_scene(&scene).expect("test scene is layered")
+}
+
+/// The convex aperture with these lens-plane vertices, metres: unit shape plus radius.
+fn set_polygon_aperture(s: &mut LayeredScene, vertices_m: &[DVec2]) {
+    let radius = vertices_m.iter().map(|v| v.length()).fold(0.0, f64::max);
+    let shape = ShapeSpec::Convex {
+        vertices: vertices_m
+            .iter()
+            .map(|v| (*v / radius).to_array())
+            .collect(),
+    };
+    s.camera.aperture = Aperture::new(&ApertureSpec {
+        shape,
+        squeeze: 1.0,
+    })
+    .unwrap();
+    s.camera.aperture_radius_m = radius;
+}
+
+/// The lens-plane vertices of a polygonal aperture, metres.
+fn polygon_vertices_m(s: &LayeredScene) -> Vec<DVec2> {
+    let r = s.camera.aperture_radius_m;
+    s.camera
+        .aperture
+        .vertices()
+        .unwrap()
+        .iter()
+        .map(|v| *v * r)
+        .collect()
 }
 
 fn trapezoid_variant(mut s: LayeredScene) -> LayeredScene {
@@ -59,8 +90,7 @@ fn box_filtered_pinhole(s: &LayeredScene) -> Vec<[f64; 3]> {
                     let mut l = s.background;
                     for layer in &s.layers {
                         let p = q * (layer.depth_m / cam.sensor_distance_m);
-                        let r = layer.rect_m;
-                        if p.x >= r.x0 && p.x <= r.x1 && p.y >= r.y0 && p.y <= r.y1 {
+                        if layer.rect_m.contains(p) {
                             l = layer.radiance_at(p, 0.0);
                             break;
                         }
@@ -85,10 +115,10 @@ fn in_focus_scene() -> LayeredScene {
     let to_scene = |px: f64| px * pitch * z / s.camera.sensor_distance_m;
     let l = &mut s.layers[0];
     l.depth_m = z;
-    l.rect_m.x0 = to_scene(-3.25);
-    l.rect_m.x1 = to_scene(2.75);
-    l.rect_m.y0 = to_scene(-2.5);
-    l.rect_m.y1 = to_scene(1.5);
+    l.rect_m = Rect::new(
+        DVec2::new(to_scene(-3.25), to_scene(-2.5)),
+        DVec2::new(to_scene(2.75), to_scene(1.5)),
+    );
     if let LayerEmission::Checkerboard { size_m, .. } = &mut l.emission {
         *size_m = to_scene(1.5);
     }
@@ -114,12 +144,13 @@ fn oracle_vanishing_aperture_gives_the_pinhole_image() {
     s.layers[0].depth_m *= 1.7; // out of focus, but the aperture is ~0
     let scale = 1.7;
     let r = &mut s.layers[0].rect_m;
-    (r.x0, r.x1, r.y0, r.y1) = (r.x0 * scale, r.x1 * scale, r.y0 * scale, r.y1 * scale);
+    *r = Rect::new(r.min * scale, r.max * scale);
     if let LayerEmission::Checkerboard { size_m, .. } = &mut s.layers[0].emission {
         *size_m *= scale;
     }
     let pinhole = box_filtered_pinhole(&s);
-    s.camera.aperture = ApertureGeom::disk(1e-12);
+    s.camera.aperture = Aperture::circle();
+    s.camera.aperture_radius_m = 1e-12;
     let e = integrate_image(&s, 1e-6);
     for (a, b) in e.mean.iter().zip(&pinhole) {
         for c in 0..3 {
@@ -132,10 +163,7 @@ fn oracle_vanishing_aperture_gives_the_pinhole_image() {
 fn oracle_large_uniform_layer_gives_its_own_radiance() {
     let mut s = load("oracle_polygon_near");
     let l = &mut s.layers[0];
-    l.rect_m.x0 = -10.0;
-    l.rect_m.x1 = 10.0;
-    l.rect_m.y0 = -10.0;
-    l.rect_m.y1 = 10.0;
+    l.rect_m = Rect::centered_square(10.0);
     let e = integrate_image(&s, 1e-6);
     for (m, v) in e.mean.iter().zip(&e.variance) {
         for c in 0..3 {
@@ -150,12 +178,12 @@ fn oracle_is_invariant_under_aperture_rotation_by_its_symmetry() {
     let mut s = load("oracle_polygon_near");
     let rotate = |s: &LayeredScene, angle: f64| -> LayeredScene {
         let mut s = s.clone();
-        if let ApertureGeom::Polygon { vertices_m } = &mut s.camera.aperture {
-            let r = DVec2::from_angle(angle);
-            for v in vertices_m.iter_mut() {
-                *v = r.rotate(*v);
-            }
-        }
+        let r = DVec2::from_angle(angle);
+        let turned: Vec<DVec2> = polygon_vertices_m(&s)
+            .iter()
+            .map(|v| r.rotate(*v))
+            .collect();
+        set_polygon_aperture(&mut s, &turned);
         s
     };
     s.camera.resolution_px = [16, 12];
@@ -172,17 +200,17 @@ fn oracle_polygon_converges_to_the_disk() {
     // A uniform rectangle in front of focus: every pixel near its edges sees the aperture shape.
     let mut s = load("oracle_polygon_near");
     s.camera.resolution_px = [16, 12];
-    let r = s.camera.aperture.bounds().x1;
-    s.camera.aperture = ApertureGeom::disk(r);
+    let r = s.camera.aperture_bounds_m().max.x;
+    s.camera.aperture = Aperture::circle();
+    s.camera.aperture_radius_m = r;
     let disk = integrate_image(&s, 1e-5);
     let mut diffs = Vec::new();
     for n in [6usize, 16, 48] {
         let mut p = s.clone();
-        p.camera.aperture = ApertureGeom::Polygon {
-            vertices_m: (0..n)
-                .map(|k| DVec2::from_angle(std::f64::consts::TAU * k as f64 / n as f64) * r)
-                .collect(),
-        };
+        let vertices: Vec<DVec2> = (0..n)
+            .map(|k| DVec2::from_angle(std::f64::consts::TAU * k as f64 / n as f64) * r)
+            .collect();
+        set_polygon_aperture(&mut p, &vertices);
         diffs.push(max_abs_diff(&disk, &integrate_image(&p, 1e-5)));
     }
     assert!(diffs[0] > diffs[1] && diffs[1] > diffs[2], "{diffs:?}");
@@ -209,10 +237,7 @@ fn oracle_edge_profiles_match_the_layered_integral_and_the_shutter_cdf() {
     let mut hp = s.clone();
     hp.background = [0.0; 3];
     hp.layers[0].depth_m = 2.3;
-    hp.layers[0].rect_m.x0 = -1e3;
-    hp.layers[0].rect_m.x1 = 0.003;
-    hp.layers[0].rect_m.y0 = -1e3;
-    hp.layers[0].rect_m.y1 = 1e3;
+    hp.layers[0].rect_m = Rect::new(DVec2::new(-1e3, -1e3), DVec2::new(0.003, 1e3));
     hp.layers[0].emission = LayerEmission::Uniform([1.0; 3]);
     for px in [12.0, 15.3, 16.0, 17.7, 19.0, 22.0] {
         let m = hp.lens_moments(px, 11.0, 0.0)[0];
@@ -251,12 +276,11 @@ fn oracle_edge_profiles_match_the_layered_integral_and_the_shutter_cdf() {
 fn oracle_psf_is_the_reflected_aperture_and_the_limit_of_a_tiny_square() {
     let mut s = load("oracle_polygon_near");
     s.camera.resolution_px = [24, 24];
-    if let ApertureGeom::Polygon { vertices_m } = &mut s.camera.aperture {
-        let r = vertices_m[0].length();
-        *vertices_m = (0..5)
-            .map(|k| DVec2::from_angle(std::f64::consts::TAU * k as f64 / 5.0 + 0.3) * r)
-            .collect();
-    }
+    let r = polygon_vertices_m(&s)[0].length();
+    let pentagon: Vec<DVec2> = (0..5)
+        .map(|k| DVec2::from_angle(std::f64::consts::TAU * k as f64 / 5.0 + 0.3) * r)
+        .collect();
+    set_polygon_aperture(&mut s, &pentagon);
     let s1 = s.camera.focus_distance_m;
     let z_front = 0.8;
     let z_back = 1.0 / (2.0 / s1 - 1.0 / z_front);
@@ -279,10 +303,7 @@ fn oracle_psf_is_the_reflected_aperture_and_the_limit_of_a_tiny_square() {
     let mut sq = s.clone();
     sq.background = [0.0; 3];
     sq.layers[0].depth_m = z_front;
-    sq.layers[0].rect_m.x0 = -eps / 2.0;
-    sq.layers[0].rect_m.x1 = eps / 2.0;
-    sq.layers[0].rect_m.y0 = -eps / 2.0;
-    sq.layers[0].rect_m.y1 = eps / 2.0;
+    sq.layers[0].rect_m = Rect::centered_square(eps / 2.0);
     sq.layers[0].emission = LayerEmission::Uniform([1.0; 3]);
     // The pixels are ~1e-8 of the radiance: below the dark floor, so integrate tightly.
     let img = integrate_image(&sq, 1e-9);
@@ -322,11 +343,56 @@ fn oracle_agrees_with_the_monte_carlo_tracer() {
     }
 }
 
+/// A rounded 7-blade iris (squeezed) in place of the scene's aperture.
+fn rounded_variant(mut s: LayeredScene, roundness: f64) -> LayeredScene {
+    s.camera.aperture = Aperture::new(&ApertureSpec {
+        shape: ShapeSpec::Rounded {
+            blades: 7,
+            rotation_deg: 10.0,
+            roundness,
+        },
+        squeeze: 1.3,
+    })
+    .unwrap();
+    s
+}
+
+#[test]
+fn oracle_handles_rounded_blades_exactly() {
+    let near = load("oracle_polygon_near");
+    // Roundness 1 is the (squeezed) circle: the same image as the circle's closed form.
+    let mut circle = near.clone();
+    circle.camera.aperture = Aperture::new(&ApertureSpec {
+        shape: ShapeSpec::Circle,
+        squeeze: 1.3,
+    })
+    .unwrap();
+    circle.camera.resolution_px = [16, 12];
+    let mut full = rounded_variant(near.clone(), 1.0);
+    full.camera.resolution_px = [16, 12];
+    let d = max_abs_diff(
+        &integrate_image(&circle, 1e-7),
+        &integrate_image(&full, 1e-7),
+    );
+    assert!(d < 1e-6, "{d}");
+    // The independent tracer (rejection sampling of the rounded outline) agrees with the oracle…
+    let rounded = rounded_variant(near.clone(), 0.5);
+    let (frac, passed, p) = judge_mc(&rounded, &rounded, 256, 21);
+    assert!(passed, "pass fraction {frac}, p = {p}");
+    // …and the sharp polygon (roundness 0) behind the same rounded oracle is caught (twin).
+    let sharp = rounded_variant(near, 0.0);
+    let (frac, passed, p) = judge_mc(&rounded, &sharp, 4096, 22);
+    assert!(
+        !passed,
+        "sharp blades passed as rounded: pass fraction {frac}, p = {p}"
+    );
+}
+
 #[test]
 fn power_check_image_rejects_an_aperture_5_percent_too_large() {
     let s = load("oracle_occlusion");
     let mut big = s.clone();
-    big.camera.aperture = big.camera.aperture.scaled(1.05);
+    big.camera.aperture_radius_m *= 1.05;
     let (frac, passed, p) = judge_mc(&s, &big, 1024, 7);
     assert!(!passed, "pass fraction {frac}, p = {p}");
     // (The CoC-scale fit is checked on the renderer's image in tests/oracle_renderer.rs.)
@@ -356,7 +422,7 @@ fn power_check_image_rejects_the_seed_coc_variant() {
 fn power_check_image_rejects_the_focal_sphere_in_a_wide_angle_scene() {
     let s = load("oracle_wide");
     let mut sphere = s.clone();
-    sphere.camera.focus_surface = camsim::oracle::FocusSurfaceKind::Sphere;
+    sphere.camera.focus_surface = camsim::optics::FocusSurface::Sphere;
     let (frac, passed, p) = judge_mc(&s, &sphere, 256, 11);
     assert!(!passed, "pass fraction {frac}, p = {p}");
 }

@@ -15,4 +15,4 @@ pub use polygon::{
     HalfPlane, clip_convex_by_half_plane, clip_convex_by_rect, convex_polygon_rect_area,
     is_convex_ccw, polygon_signed_area,
 };
-pub use rect::Rect;
+pub use rect::{Rect, subtract_rect_into};

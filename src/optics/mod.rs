@@ -1,11 +1,14 @@
-//! Thin-lens optics: image distance, circle of confusion, depth of field and framing.
+//! Thin-lens optics: image distance, circle of confusion, depth of field, framing and the focus
+//! surface.
 //!
 //! All lengths are metres unless the name says otherwise. Depths are measured along the optical
 //! axis from the lens plane.
 
+mod focus;
 mod framing;
 pub mod raytrace;
 mod thin_lens;
 
+pub use focus::FocusSurface;
 pub use framing::Framing;
 pub use thin_lens::{ThinLens, ThinLensError};

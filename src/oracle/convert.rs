@@ -1,13 +1,10 @@
 //! `Scene → LayeredScene`: accept exactly the scenes the oracle can answer, refuse the rest with a
 //! message naming the object and the condition it breaks. Nothing is approximated.
 
-use super::area::LensRect;
-use super::layered::{
-    ApertureGeom, FocusSurfaceKind, Layer, LayerEmission, LayeredCamera, LayeredScene, TimeDensity,
-};
-use crate::sampling::aperture::Aperture;
+use super::layered::{Layer, LayerEmission, LayeredCamera, LayeredScene, TimeDensity};
+use crate::geometry::Rect;
 use crate::sampling::shutter::{Shutter, ShutterCurve};
-use crate::scene::{ApertureDesc, FocusSurface, Scene, Shape, Texture};
+use crate::scene::{Scene, Shape, Texture};
 use glam::{DVec2, DVec3};
 
 /// Why a scene is outside the oracle's exact class.
@@ -151,38 +148,14 @@ fn camera_of(scene: &Scene) -> Result<LayeredCamera, NotLayered> {
         sensor_width_m: c.sensor_width_m,
         sensor_distance_m: c.framing.sensor_distance_m(&c.lens),
         focus_distance_m: c.lens.focus_distance_m(),
-        focus_surface: match c.focus_surface {
-            FocusSurface::Plane => FocusSurfaceKind::Plane,
-            FocusSurface::Sphere => FocusSurfaceKind::Sphere,
-        },
-        aperture: aperture_geom(&c.aperture, c.lens.aperture_radius_m())?,
+        focus_surface: c.focus_surface,
+        aperture: c.aperture.build().map_err(|e| NotLayered::Camera {
+            field: "aperture",
+            reason: e.to_string(),
+        })?,
+        aperture_radius_m: c.lens.aperture_radius_m(),
         time: c.shutter.as_ref().map(time_density).transpose()?,
     })
-}
-
-/// The lens-plane aperture in metres: the unit-circumradius shape (squeeze `x ↦ x/s`) times `A/2`.
-pub fn aperture_geom(desc: &ApertureDesc, radius_m: f64) -> Result<ApertureGeom, NotLayered> {
-    match *desc {
-        ApertureDesc::Circle { squeeze } => Ok(ApertureGeom::Ellipse {
-            rx_m: radius_m / squeeze,
-            ry_m: radius_m,
-        }),
-        ApertureDesc::Polygon {
-            blades,
-            rotation_rad,
-            squeeze,
-        } => {
-            let ap = Aperture::regular_polygon(blades, rotation_rad.to_degrees(), squeeze)
-                .map_err(|e| NotLayered::Camera {
-                    field: "aperture",
-                    reason: e.to_string(),
-                })?;
-            let v = ap.vertices().unwrap_or_default();
-            Ok(ApertureGeom::Polygon {
-                vertices_m: v.into_iter().map(|p| p * radius_m).collect(),
-            })
-        }
-    }
 }
 
 /// The shutter's density as piecewise-linear knots (every curve camsim has is piecewise linear).
@@ -276,12 +249,10 @@ fn rectangle_layer(
     };
     Ok(Layer {
         depth_m: c.z,
-        rect_m: LensRect {
-            x0: c.x - half_x,
-            x1: c.x + half_x,
-            y0: c.y - half_y,
-            y1: c.y + half_y,
-        },
+        rect_m: Rect::new(
+            DVec2::new(c.x - half_x, c.y - half_y),
+            DVec2::new(c.x + half_x, c.y + half_y),
+        ),
         emission,
         velocity_m_per_s: DVec2::ZERO,
         object_index: 0,
@@ -311,12 +282,7 @@ fn plane_layer(
     }
     Ok(Layer {
         depth_m: depth,
-        rect_m: LensRect {
-            x0: -PLANE_HALF_M,
-            x1: PLANE_HALF_M,
-            y0: -PLANE_HALF_M,
-            y1: PLANE_HALF_M,
-        },
+        rect_m: Rect::centered_square(PLANE_HALF_M),
         emission: LayerEmission::Uniform(if n.z < 0.0 { c.to_array() } else { [0.0; 3] }),
         velocity_m_per_s: DVec2::ZERO,
         object_index: 0,

@@ -247,7 +247,7 @@ fn chi2_for_scale(
     tolerance: f64,
 ) -> f64 {
     let mut s = scene.clone();
-    s.camera.aperture = s.camera.aperture.scaled(scale);
+    s.camera.aperture_radius_m *= scale;
     let e = integrate_image(&s, tolerance);
     let floor = 1e-9 * scene.max_radiance().powi(2);
     let n = f64::from(spp);

@@ -12,7 +12,9 @@
 //! so it hits a layer rectangle `R` iff `L ∈ (R − q·z/d) / k`: an axis-aligned rectangle in lens space
 //! (flipped when `k < 0`, behind focus). See `papers/layered-oracle.md` §1.
 
-use super::area::{LensRect, convex_polygon_rect_area, ellipse_rect_area};
+use crate::geometry::{Rect, subtract_rect_into};
+use crate::optics::FocusSurface;
+use crate::sampling::aperture::{Aperture, ApertureShape};
 use glam::DVec2;
 
 /// Number of moment components carried per evaluation: `E[L^p]`, `p = 1..4`, for R, G, B.
@@ -22,111 +24,6 @@ pub const MOMENTS: usize = 12;
 #[must_use]
 pub const fn moment_index(channel: usize, power: usize) -> usize {
     channel * 4 + power - 1
-}
-
-/// The aperture in the lens plane (metres, centred on the optical axis, `+x` = camera right).
-#[derive(Debug, Clone, PartialEq)]
-pub enum ApertureGeom {
-    /// An ellipse with semi-axes `rx_m`, `ry_m` (a disk when equal).
-    Ellipse { rx_m: f64, ry_m: f64 },
-    /// A convex polygon, vertices counter-clockwise, metres.
-    Polygon { vertices_m: Vec<DVec2> },
-}
-
-impl ApertureGeom {
-    /// A disk of radius `radius_m`.
-    #[must_use]
-    pub fn disk(radius_m: f64) -> Self {
-        ApertureGeom::Ellipse {
-            rx_m: radius_m,
-            ry_m: radius_m,
-        }
-    }
-
-    /// Area, metres².
-    #[must_use]
-    pub fn area_m2(&self) -> f64 {
-        match self {
-            ApertureGeom::Ellipse { rx_m, ry_m } => std::f64::consts::PI * rx_m * ry_m,
-            ApertureGeom::Polygon { vertices_m } => super::area::polygon_area(vertices_m).abs(),
-        }
-    }
-
-    /// Tight axis-aligned bounds.
-    #[must_use]
-    pub fn bounds(&self) -> LensRect {
-        match self {
-            ApertureGeom::Ellipse { rx_m, ry_m } => LensRect {
-                x0: -rx_m,
-                x1: *rx_m,
-                y0: -ry_m,
-                y1: *ry_m,
-            },
-            ApertureGeom::Polygon { vertices_m } => vertices_m.iter().fold(
-                LensRect {
-                    x0: f64::INFINITY,
-                    x1: f64::NEG_INFINITY,
-                    y0: f64::INFINITY,
-                    y1: f64::NEG_INFINITY,
-                },
-                |b, v| LensRect {
-                    x0: b.x0.min(v.x),
-                    x1: b.x1.max(v.x),
-                    y0: b.y0.min(v.y),
-                    y1: b.y1.max(v.y),
-                },
-            ),
-        }
-    }
-
-    /// Exact area of aperture ∩ `r`, metres².
-    #[must_use]
-    pub fn area_in_rect_m2(&self, r: &LensRect) -> f64 {
-        match self {
-            ApertureGeom::Ellipse { rx_m, ry_m } => ellipse_rect_area(*rx_m, *ry_m, r),
-            ApertureGeom::Polygon { vertices_m } => convex_polygon_rect_area(vertices_m, r),
-        }
-    }
-
-    /// Whether `p` lies in the closed aperture.
-    #[must_use]
-    pub fn contains(&self, p: DVec2) -> bool {
-        match self {
-            ApertureGeom::Ellipse { rx_m, ry_m } => {
-                (p.x / rx_m).powi(2) + (p.y / ry_m).powi(2) <= 1.0
-            }
-            ApertureGeom::Polygon { vertices_m } => {
-                let n = vertices_m.len();
-                (0..n).all(|i| {
-                    (vertices_m[(i + 1) % n] - vertices_m[i]).perp_dot(p - vertices_m[i]) >= 0.0
-                })
-            }
-        }
-    }
-
-    /// The same aperture scaled by `s` about the axis.
-    #[must_use]
-    pub fn scaled(&self, s: f64) -> Self {
-        match self {
-            ApertureGeom::Ellipse { rx_m, ry_m } => ApertureGeom::Ellipse {
-                rx_m: rx_m * s,
-                ry_m: ry_m * s,
-            },
-            ApertureGeom::Polygon { vertices_m } => ApertureGeom::Polygon {
-                vertices_m: vertices_m.iter().map(|v| *v * s).collect(),
-            },
-        }
-    }
-}
-
-/// Where the ray from each lens point is aimed.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
-pub enum FocusSurfaceKind {
-    /// The plane `z = S1` (a thin lens; Mitsuba, pbrt, Cycles).
-    #[default]
-    Plane,
-    /// The sphere `|p| = S1` about the lens centre (the shader shortcut).
-    Sphere,
 }
 
 /// The shutter's time density as a piecewise-linear pdf over sorted knots `(t_s, pdf_per_s)`.
@@ -221,9 +118,12 @@ pub struct LayeredCamera {
     /// Focus distance `S1`, metres.
     pub focus_distance_m: f64,
     /// Focus surface.
-    pub focus_surface: FocusSurfaceKind,
-    /// The aperture, metres in the lens plane.
-    pub aperture: ApertureGeom,
+    pub focus_surface: FocusSurface,
+    /// The aperture's shape: unit circumradius, squeeze applied, `+x` = camera right (the scene's
+    /// validated aperture, any shape).
+    pub aperture: Aperture,
+    /// Aperture radius `A/2`, metres: the lens-plane aperture is `aperture` scaled by it.
+    pub aperture_radius_m: f64,
     /// Shutter time density; `None` = an instantaneous exposure at t = 0 s.
     pub time: Option<TimeDensity>,
 }
@@ -246,13 +146,53 @@ impl LayeredCamera {
     /// Depth `S1'` at which the chief ray through film point `q` meets the focus surface.
     #[must_use]
     pub fn focal_depth_m(&self, q: DVec2) -> f64 {
-        match self.focus_surface {
-            FocusSurfaceKind::Plane => self.focus_distance_m,
-            FocusSurfaceKind::Sphere => {
-                let d = self.sensor_distance_m;
-                self.focus_distance_m * d / (q.length_squared() + d * d).sqrt()
-            }
+        self.focus_surface
+            .focal_depth_m(self.focus_distance_m, q.x, q.y, self.sensor_distance_m)
+    }
+
+    /// Area of the lens-plane aperture, metres².
+    #[must_use]
+    pub fn aperture_area_m2(&self) -> f64 {
+        self.aperture.area() * self.aperture_radius_m * self.aperture_radius_m
+    }
+
+    /// Tight axis-aligned bounds of the lens-plane aperture, metres.
+    #[must_use]
+    pub fn aperture_bounds_m(&self) -> Rect {
+        let b = self.aperture.bounds();
+        Rect::new(
+            b.min * self.aperture_radius_m,
+            b.max * self.aperture_radius_m,
+        )
+    }
+
+    /// Exact area of lens-plane aperture ∩ `r` (metres), metres²: the shape's closed form on `r`
+    /// scaled to unit circumradius.
+    #[must_use]
+    pub fn aperture_area_in_rect_m2(&self, r: &Rect) -> f64 {
+        if r.is_empty() {
+            return 0.0;
         }
+        let radius = self.aperture_radius_m;
+        let unit = Rect::new(r.min / radius, r.max / radius);
+        self.aperture.area_in_rect(&unit) * radius * radius
+    }
+
+    /// Whether the lens-plane point `p` (metres) lies in the closed aperture.
+    #[must_use]
+    pub fn aperture_contains_m(&self, p: DVec2) -> bool {
+        self.aperture.contains(p / self.aperture_radius_m)
+    }
+
+    /// Lens-plane coordinates along `axis`, metres, where the aperture outline has a corner or an
+    /// extreme ([`Aperture::outline_coords`]).
+    #[must_use]
+    pub fn aperture_coords_m(&self, axis: usize) -> Vec<f64> {
+        let mut c = self.aperture.outline_coords(axis);
+        for x in &mut c {
+            *x *= self.aperture_radius_m;
+        }
+        c
     }
 }
 
@@ -288,7 +228,7 @@ pub struct Layer {
     /// Axial depth `z`, metres, `> 0`.
     pub depth_m: f64,
     /// Rectangle in camera `(x, y)` at time 0, metres.
-    pub rect_m: LensRect,
+    pub rect_m: Rect,
     /// Emission.
     pub emission: LayerEmission,
     /// In-plane velocity, camera `(x, y)`, metres per second.
@@ -308,20 +248,11 @@ impl Layer {
         }
     }
 
-    fn rect_at(&self, t_s: f64) -> LensRect {
-        let o = self.velocity_m_per_s * t_s;
-        LensRect {
-            x0: self.rect_m.x0 + o.x,
-            x1: self.rect_m.x1 + o.x,
-            y0: self.rect_m.y0 + o.y,
-            y1: self.rect_m.y1 + o.y,
-        }
+    fn rect_at(&self, t_s: f64) -> Rect {
+        self.rect_m.translated(self.velocity_m_per_s * t_s)
     }
     fn centre_at(&self, t_s: f64) -> DVec2 {
-        DVec2::new(
-            0.5 * (self.rect_m.x0 + self.rect_m.x1),
-            0.5 * (self.rect_m.y0 + self.rect_m.y1),
-        ) + self.velocity_m_per_s * t_s
+        self.rect_m.center() + self.velocity_m_per_s * t_s
     }
     /// Radiance at camera point `p` at time `t_s` (assumes `p` is on the layer).
     #[must_use]
@@ -383,7 +314,7 @@ impl LayeredScene {
     #[must_use]
     pub fn film_breakpoints_px(&self, axis: usize, lo: f64, hi: f64, t_s: f64) -> Vec<f64> {
         let cam = &self.camera;
-        if cam.focus_surface != FocusSurfaceKind::Plane {
+        if cam.focus_surface != FocusSurface::Plane {
             return Vec::new();
         }
         let d = cam.sensor_distance_m;
@@ -411,7 +342,7 @@ impl LayeredScene {
         } else {
             (0.5 - lo / w) * extent
         };
-        let ap = aperture_coords(&cam.aperture, axis);
+        let ap = cam.aperture_coords_m(axis);
         let mut out = Vec::new();
         // Layers moving along `axis` smear their kinks over the exposure: no fixed breakpoints.
         let statics: Vec<Layer> = self
@@ -443,8 +374,8 @@ impl LayeredScene {
                 if denom == 0.0 {
                     continue;
                 }
-                for ea in rect_edges(&a.rect_m, axis) {
-                    for eb in rect_edges(&b.rect_m, axis) {
+                for ea in a.rect_m.edges(axis) {
+                    for eb in b.rect_m.edges(axis) {
                         out.push(to_px((eb / kb - ea / ka) / denom));
                     }
                 }
@@ -478,7 +409,7 @@ impl LayeredScene {
                     continue;
                 }
                 let m = q[axis] * z / d;
-                let ap = aperture_coords(&cam.aperture, axis);
+                let ap = cam.aperture_coords_m(axis);
                 let reach = k.abs() * ap.iter().fold(0.0_f64, |acc, a| acc.max(a.abs()));
                 // Edge at time t is e0 + v·t; it matters when within `reach` of m.
                 let (sa, sb) = (m - reach - v * t0, m + reach - v * t0);
@@ -525,8 +456,8 @@ impl LayeredScene {
         let cam = &self.camera;
         let q = cam.film_point_m(px, py);
         let s1 = cam.focal_depth_m(q);
-        let bounds = cam.aperture.bounds();
-        let ap_area = cam.aperture.area_m2();
+        let bounds = cam.aperture_bounds_m();
+        let ap_area = cam.aperture_area_m2();
         let mut acc = [0.0; MOMENTS];
         let mut covered_area = 0.0;
         s.covered.clear();
@@ -542,7 +473,7 @@ impl LayeredScene {
             for c in &s.covered {
                 s.next.clear();
                 for p in &s.pieces {
-                    p.subtract_into(c, &mut s.next);
+                    subtract_rect_into(p, c, &mut s.next);
                 }
                 std::mem::swap(&mut s.pieces, &mut s.next);
                 if s.pieces.is_empty() {
@@ -550,7 +481,7 @@ impl LayeredScene {
                 }
             }
             for p in &s.pieces {
-                covered_area += add_piece(&cam.aperture, layer, p, m, k, t_s, shift, &mut acc);
+                covered_area += add_piece(cam, layer, p, m, k, t_s, shift, &mut acc);
             }
             s.covered.extend_from_slice(&s.pieces);
         }
@@ -563,28 +494,9 @@ impl LayeredScene {
     }
 }
 
-/// Lens-plane coordinates along `axis` where the aperture's outline has a vertex or an extreme.
-fn aperture_coords(ap: &ApertureGeom, axis: usize) -> Vec<f64> {
-    match ap {
-        ApertureGeom::Ellipse { rx_m, ry_m } => {
-            let r = if axis == 0 { *rx_m } else { *ry_m };
-            vec![-r, r]
-        }
-        ApertureGeom::Polygon { vertices_m } => vertices_m.iter().map(|v| v[axis]).collect(),
-    }
-}
-
-fn rect_edges(r: &LensRect, axis: usize) -> [f64; 2] {
-    if axis == 0 {
-        [r.x0, r.x1]
-    } else {
-        [r.y0, r.y1]
-    }
-}
-
 /// The layer's edges and checker lines along `axis` (at t = 0) within `[lo, hi]`, metres.
 fn layer_edges(l: &Layer, axis: usize, lo: f64, hi: f64) -> Vec<f64> {
-    let [a, b] = rect_edges(&l.rect_m, axis);
+    let [a, b] = l.rect_m.edges(axis);
     let mut out: Vec<f64> = [a, b]
         .into_iter()
         .filter(|e| *e >= lo && *e <= hi)
@@ -606,25 +518,18 @@ fn layer_edges(l: &Layer, axis: usize, lo: f64, hi: f64) -> Vec<f64> {
 /// Reusable buffers for [`LayeredScene::lens_moments_with`].
 #[derive(Debug, Default)]
 pub(crate) struct Scratch {
-    covered: Vec<LensRect>,
-    pieces: Vec<LensRect>,
-    next: Vec<LensRect>,
+    covered: Vec<Rect>,
+    pieces: Vec<Rect>,
+    next: Vec<Rect>,
 }
 
 /// The lens-space preimage `(R − m)/k` of camera rectangle `r`, clipped to `bounds`; `None` if empty.
-fn lens_space_rect(r: &LensRect, m: DVec2, k: f64, bounds: &LensRect) -> Option<LensRect> {
+fn lens_space_rect(r: &Rect, m: DVec2, k: f64, bounds: &Rect) -> Option<Rect> {
     let lens = if k.abs() < IN_FOCUS_K {
         // In focus: every lens point hits the same point m.
         if r.contains(m) { *bounds } else { return None }
     } else {
-        let (ax, bx) = ((r.x0 - m.x) / k, (r.x1 - m.x) / k);
-        let (ay, by) = ((r.y0 - m.y) / k, (r.y1 - m.y) / k);
-        LensRect {
-            x0: ax.min(bx),
-            x1: ax.max(bx),
-            y0: ay.min(by),
-            y1: ay.max(by),
-        }
+        Rect::from_corners((r.min - m) / k, (r.max - m) / k)
     };
     let c = lens.intersect(bounds);
     (!c.is_empty()).then_some(c)
@@ -649,9 +554,9 @@ fn add_radiance(acc: &mut [f64; MOMENTS], area: f64, l: &[f64; 3], shift: [f64; 
 /// Add the radiance of one visible lens-space piece of `layer`; returns its area inside the aperture.
 #[allow(clippy::too_many_arguments)]
 fn add_piece(
-    ap: &ApertureGeom,
+    cam: &LayeredCamera,
     layer: &Layer,
-    p: &LensRect,
+    p: &Rect,
     m: DVec2,
     k: f64,
     t_s: f64,
@@ -660,7 +565,7 @@ fn add_piece(
 ) -> f64 {
     match &layer.emission {
         LayerEmission::Uniform(c) => {
-            let a = ap.area_in_rect_m2(p);
+            let a = cam.aperture_area_in_rect_m2(p);
             add_radiance(acc, a, c, shift);
             a
         }
@@ -671,7 +576,7 @@ fn add_piece(
             parity,
         } => {
             if k.abs() < IN_FOCUS_K {
-                let a = ap.area_in_rect_m2(p);
+                let a = cam.aperture_area_in_rect_m2(p);
                 add_radiance(acc, a, &layer.radiance_at(m, t_s), shift);
                 return a;
             }
@@ -679,24 +584,25 @@ fn add_piece(
             // (a, b) to (−a−1, −b−1), which keeps the parity of a + b.
             let origin = (layer.centre_at(t_s) - m) / k;
             let step = size_m / k.abs();
-            let ia0 = ((p.x0 - origin.x) / step).floor() as i64;
-            let ia1 = ((p.x1 - origin.x) / step).floor() as i64;
-            let ib0 = ((p.y0 - origin.y) / step).floor() as i64;
-            let ib1 = ((p.y1 - origin.y) / step).floor() as i64;
+            let ia0 = ((p.min.x - origin.x) / step).floor() as i64;
+            let ia1 = ((p.max.x - origin.x) / step).floor() as i64;
+            let ib0 = ((p.min.y - origin.y) / step).floor() as i64;
+            let ib1 = ((p.max.y - origin.y) / step).floor() as i64;
             let mut total = 0.0;
             for a in ia0..=ia1 {
                 for b in ib0..=ib1 {
-                    let cell = LensRect {
-                        x0: origin.x + a as f64 * step,
-                        x1: origin.x + (a + 1) as f64 * step,
-                        y0: origin.y + b as f64 * step,
-                        y1: origin.y + (b + 1) as f64 * step,
-                    }
+                    let cell = Rect::new(
+                        DVec2::new(origin.x + a as f64 * step, origin.y + b as f64 * step),
+                        DVec2::new(
+                            origin.x + (a + 1) as f64 * step,
+                            origin.y + (b + 1) as f64 * step,
+                        ),
+                    )
                     .intersect(p);
                     if cell.is_empty() {
                         continue;
                     }
-                    let area = ap.area_in_rect_m2(&cell);
+                    let area = cam.aperture_area_in_rect_m2(&cell);
                     let colour = if (a + b + parity).rem_euclid(2) == 0 {
                         color0
                     } else {

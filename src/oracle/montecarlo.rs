@@ -91,13 +91,13 @@ fn sample_radiance<R: Rng + ?Sized>(
     let cam = &scene.camera;
     let px = f64::from(x) + unit(rng);
     let py = f64::from(y) + unit(rng);
-    let b = cam.aperture.bounds();
+    let b = cam.aperture_bounds_m();
     let lens = loop {
         let p = DVec2::new(
-            b.x0 + unit(rng) * (b.x1 - b.x0),
-            b.y0 + unit(rng) * (b.y1 - b.y0),
+            b.min.x + unit(rng) * (b.max.x - b.min.x),
+            b.min.y + unit(rng) * (b.max.y - b.min.y),
         );
-        if cam.aperture.contains(p) {
+        if cam.aperture_contains_m(p) {
             break p;
         }
     };
@@ -108,9 +108,7 @@ fn sample_radiance<R: Rng + ?Sized>(
         let z = layer.depth_m;
         let hit = lens * (scale(z) * (1.0 - z / s1)) + q * (z / cam.sensor_distance_m);
         let o = layer.velocity_m_per_s * t;
-        let r = layer.rect_m;
-        if hit.x >= r.x0 + o.x && hit.x <= r.x1 + o.x && hit.y >= r.y0 + o.y && hit.y <= r.y1 + o.y
-        {
+        if layer.rect_m.translated(o).contains(hit) {
             return layer.radiance_at(hit, t);
         }
     }

@@ -7,8 +7,8 @@
 //! point-reflected for `z < S1` (`k > 0`) and upright for `z > S1`; on the unflipped sensor it is the
 //! other way round, as [`crate::optics::ThinLens::sensor_blur_offset_m`] says.
 
-use super::area::LensRect;
 use super::layered::{LayeredCamera, TimeDensity};
+use crate::geometry::Rect;
 use crate::stats::quadrature::{Tolerance, integrate};
 use glam::{DVec2, DVec3};
 
@@ -18,8 +18,8 @@ use glam::{DVec2, DVec3};
 pub fn psf_image(camera: &LayeredCamera, point_cam_m: DVec3) -> Vec<f64> {
     let [w, h] = camera.resolution_px;
     let mut out = Vec::with_capacity((w * h) as usize);
-    let ap = &camera.aperture;
-    let area = ap.area_m2();
+    let area = camera.aperture_area_m2();
+    let bounds = camera.aperture_bounds_m();
     let z = point_cam_m.z;
     let p = DVec2::new(point_cam_m.x, point_cam_m.y);
     for y in 0..h {
@@ -41,13 +41,8 @@ pub fn psf_image(camera: &LayeredCamera, point_cam_m: DVec3) -> Vec<f64> {
             // L = (P − q·z/d)/k over the pixel's film rectangle.
             let lx = [(p.x - q0.x * z / d) / k, (p.x - q1.x * z / d) / k];
             let ly = [(p.y - q0.y * z / d) / k, (p.y - q1.y * z / d) / k];
-            let r = LensRect {
-                x0: lx[0].min(lx[1]),
-                x1: lx[0].max(lx[1]),
-                y0: ly[0].min(ly[1]),
-                y1: ly[0].max(ly[1]),
-            };
-            out.push(ap.area_in_rect_m2(&r.intersect(&ap.bounds())) / area);
+            let r = Rect::from_corners(DVec2::new(lx[0], ly[0]), DVec2::new(lx[1], ly[1]));
+            out.push(camera.aperture_area_in_rect_m2(&r.intersect(&bounds)) / area);
         }
     }
     out
@@ -64,24 +59,19 @@ pub fn defocused_edge_fraction(
 ) -> f64 {
     let k = 1.0 - depth_m / camera.focal_depth_m(film_m);
     let m = film_m.x * depth_m / camera.sensor_distance_m;
-    let b = camera.aperture.bounds();
+    let b = camera.aperture_bounds_m();
     if k.abs() < 1e-13 {
         return if m < edge_x_m { 1.0 } else { 0.0 };
     }
     // L·k + m < edge  ⇔  L < (edge − m)/k for k > 0, L > (edge − m)/k for k < 0.
     let c = (edge_x_m - m) / k;
-    let r = if k > 0.0 {
-        LensRect {
-            x1: c.min(b.x1),
-            ..b
-        }
+    let mut r = b;
+    if k > 0.0 {
+        r.max.x = c.min(b.max.x);
     } else {
-        LensRect {
-            x0: c.max(b.x0),
-            ..b
-        }
-    };
-    camera.aperture.area_in_rect_m2(&r) / camera.aperture.area_m2()
+        r.min.x = c.max(b.min.x);
+    }
+    camera.aperture_area_in_rect_m2(&r) / camera.aperture_area_m2()
 }
 
 /// Fraction of the exposure during which the in-focus film point `film_x_m` sees the moving

@@ -24,11 +24,11 @@ mod spec;
 mod tagged;
 mod validate;
 
-pub use crate::optics::Framing;
+pub use crate::optics::{FocusSurface, Framing};
 pub use spec::{
-    ApertureSpec, BoxSpec, CameraSpec, CheckerboardSpec, DiskSpec, FocusSurface, LightSpec,
-    ObjectSpec, PlaneSpec, RectangleSpec, RenderSpec, RgbSpec, SamplerKind, SceneFile,
-    SdfObjectSpec, SdfSpec, ShutterCurveSpec, ShutterSpec, SphereSpec, TextureSpec, Vec3Spec,
+    ApertureSpec, BoxSpec, CameraSpec, CheckerboardSpec, DiskSpec, LightSpec, ObjectSpec,
+    PlaneSpec, RectangleSpec, RenderSpec, RgbSpec, SamplerKind, SceneFile, SdfObjectSpec, SdfSpec,
+    ShutterCurveSpec, ShutterSpec, SphereSpec, TextureSpec, Vec3Spec,
 };
 pub use validate::{MAX_BLADES, MAX_RESOLUTION_PX, MAX_SPP};
 

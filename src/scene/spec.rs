@@ -5,7 +5,7 @@
 //! builds the runtime [`Scene`](super::Scene).
 
 use super::tagged::{take_tag, unknown_tag, variant};
-use crate::optics::Framing;
+use crate::optics::{FocusSurface, Framing};
 use serde::{Deserialize, Deserializer, Serialize};
 
 /// A colour or radiance triple, linear RGB (Rec. 709 primaries), one value per channel.
@@ -82,18 +82,6 @@ fn default_look_at() -> Vec3Spec {
 }
 fn default_up() -> Vec3Spec {
     [0.0, 1.0, 0.0]
-}
-
-/// Which surface the lens brings into focus.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum FocusSurface {
-    /// The plane at axial depth `focus_distance_m` (a thin lens; Mitsuba, pbrt, Cycles).
-    #[default]
-    Plane,
-    /// The sphere of radius `focus_distance_m` about the lens centre: the shader shortcut
-    /// `focalPoint = ro + rd·focalDistance`. Wrong off-axis; here to measure how wrong.
-    Sphere,
 }
 
 /// Aperture shape, JSON-tagged by `"shape"`.

@@ -238,6 +238,28 @@ impl Aperture {
         })
     }
 
+    /// Lens-plane coordinates along `axis` (0 = x, 1 = y; unit circumradius, squeeze applied) where
+    /// the outline has a corner or an extreme: the vertices for polygons, the two bounds for the
+    /// circle, and both for rounded blades (a convex outline has axis-parallel tangents only at its
+    /// extremes). An area-in-a-moving-rectangle integrand can only kink there, so quadratures split
+    /// at these points.
+    #[must_use]
+    pub fn outline_coords(&self, axis: usize) -> Vec<f64> {
+        let corners: &[DVec2] = match &self.outline {
+            Outline::Circle => &[],
+            Outline::Polygon(fan) => fan.polygon().vertices(),
+            Outline::Rounded(fan) => fan.shape().polygon().polygon().vertices(),
+        };
+        let mut out: Vec<f64> = corners
+            .iter()
+            .map(|&v| self.squeeze_point(v)[axis])
+            .collect();
+        if !matches!(self.outline, Outline::Polygon(_)) {
+            out.extend(self.bounds().edges(axis));
+        }
+        out
+    }
+
     /// The method [`Aperture::map_uniform`] uses: concentric for the circle, fan for polygons
     /// (curved-sector fan for rounded blades).
     #[must_use]
@@ -419,6 +441,57 @@ mod tests {
         ));
         let hex = Aperture::regular_polygon(6, 0.0, 1.0).unwrap();
         assert!(hex.sampler(SamplerMethod::Concentric).is_err());
+    }
+
+    #[test]
+    fn squeezed_circle_area_in_rect_matches_a_fine_polygon() {
+        // A 20 000-gon under the same squeeze: its exact clipped area is the ellipse's to ~1e-7.
+        let n = 20_000;
+        let fine = Aperture::new(&ApertureSpec {
+            shape: ShapeSpec::Convex {
+                vertices: (0..n)
+                    .map(|k| DVec2::from_angle(std::f64::consts::TAU * f64::from(k) / f64::from(n)))
+                    .map(|v| v.to_array())
+                    .collect(),
+            },
+            squeeze: 2.0,
+        })
+        .unwrap();
+        let circle = Aperture::new(&ApertureSpec {
+            shape: ShapeSpec::Circle,
+            squeeze: 2.0,
+        })
+        .unwrap();
+        let scale = fine.area() / circle.area();
+        for r in [
+            Rect::new(DVec2::new(-0.15, 0.2), DVec2::new(0.45, 0.7)),
+            Rect::new(DVec2::new(-0.6, -0.95), DVec2::new(-0.05, 0.4)),
+            Rect::new(DVec2::new(0.3, -0.7), DVec2::new(0.4, 0.7)),
+        ] {
+            let (e, p) = (circle.area_in_rect(&r), fine.area_in_rect(&r));
+            assert!((e * scale - p).abs() < 1e-7, "{r:?}: {e} vs {p}");
+        }
+    }
+
+    #[test]
+    fn outline_coords_are_the_corners_and_extremes() {
+        let hex = Aperture::regular_polygon(6, 0.0, 2.0).unwrap();
+        let xs = hex.outline_coords(0);
+        assert_eq!(xs.len(), 6);
+        assert!((xs[0] - 0.5).abs() < 1e-15 && (xs[3] + 0.5).abs() < 1e-15);
+        assert_eq!(Aperture::circle().outline_coords(1), vec![-1.0, 1.0]);
+        let rounded = Aperture::new(&ApertureSpec {
+            shape: ShapeSpec::Rounded {
+                blades: 5,
+                rotation_deg: 0.0,
+                roundness: 0.5,
+            },
+            squeeze: 1.0,
+        })
+        .unwrap();
+        let ys = rounded.outline_coords(1);
+        assert_eq!(ys.len(), 7);
+        assert_eq!(ys[5..], rounded.bounds().edges(1));
     }
 
     #[test]
