@@ -55,12 +55,10 @@ fn table_covers_the_required_grid() {
 fn stored_formula_columns_are_camsims_formulas() {
     for r in rows() {
         let f = coc_formulas_px(&r, 1.0).unwrap();
-        for k in 0..3 {
+        for (k, (ours, stored)) in f.iter().zip(r.stored).enumerate() {
             assert!(
-                (f[k] / r.stored[k] - 1.0).abs() < 1e-5,
-                "column {k}: {} vs {}",
-                f[k],
-                r.stored[k]
+                (ours / stored - 1.0).abs() < 1e-5,
+                "column {k}: {ours} vs {stored}"
             );
         }
     }

@@ -173,7 +173,7 @@ fn camera(c: &scene::CameraDesc) -> Result<Camera, ExportError> {
         ));
     }
     let aperture = match c.aperture {
-        ApertureDesc::Circle { squeeze } if squeeze == 1.0 => Aperture::Circle,
+        ApertureDesc::Circle { squeeze: 1.0 } => Aperture::Circle,
         ApertureDesc::Circle { .. } => {
             return Err(unsupported(
                 "camera.aperture.squeeze".into(),

@@ -204,6 +204,7 @@ pub const PIXEL_PASS_FRACTION: f64 = 0.9975;
 /// with the reference EXR (channels R, G, B and R.var, G.var, B.var = variance of its mean):
 /// `z = (a − b)/√(var_a + var_b + floor²)`, `floor = 4e-6·max(|a|, |b|) + 1e-9` for f32
 /// accumulation (Mitsuba's constant pixels sit ~1e-6 relative off with zero spread).
+#[allow(clippy::needless_range_loop)] // pixel i indexes six planes and two images alike
 pub fn compare_with_reference(
     scene_json: &str,
     reference_exr: &Path,
