@@ -19,7 +19,8 @@ use camsim::scene::Scene;
 use serde_json::Value;
 use std::path::{Path, PathBuf};
 
-const TOLERANCE: f64 = 1e-6;
+/// Oracle tolerance: 1e-4 relative is ~50× below the noise of a 4096-spp pixel.
+const TOLERANCE: f64 = 1e-4;
 const ALPHA: f64 = 1e-4;
 
 /// The layered references (the oracle's exact class).

@@ -62,7 +62,9 @@ const CLIP_END_M: f64 = 1e9;
 /// Render and film settings.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct RenderOut {
+    /// Image width, px.
     pub resolution_x: u32,
+    /// Image height, px.
     pub resolution_y: u32,
     /// `render.spp`.
     pub samples: u32,
@@ -70,10 +72,13 @@ pub struct RenderOut {
     pub seed: u64,
     /// `"BOX"` of width 1 px: each sample lands in its own pixel, uniformly over it.
     pub pixel_filter_type: &'static str,
+    /// Filter width, px (1).
     pub filter_width_px: f64,
     /// 0: camera rays see emission only (camsim's emission-only scenes).
     pub max_bounces: u32,
+    /// `"Standard"`: no tone curve (EXR values are scene-linear anyway).
     pub view_transform: &'static str,
+    /// View exposure, stops (0).
     pub exposure_stops: f64,
     /// `"32"`: float32 OpenEXR.
     pub color_depth: &'static str,
@@ -82,20 +87,27 @@ pub struct RenderOut {
 /// Camera data and pose.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct CameraOut {
+    /// `"HORIZONTAL"`: the sensor width spans the image width.
     pub sensor_fit: &'static str,
+    /// Sensor width, mm.
     pub sensor_width_mm: f64,
     /// Unused under HORIZONTAL fit; written as `sensor_width·H/W` for completeness.
     pub sensor_height_mm: f64,
     /// The framing distance d, mm.
     pub lens_mm: f64,
+    /// Near clip, metres (1e-6: camsim does not clip).
     pub clip_start_m: f64,
+    /// Far clip, metres (1e9).
     pub clip_end_m: f64,
+    /// Depth of field on.
     pub use_dof: bool,
+    /// Focus distance S1, metres.
     pub focus_distance_m: f64,
     /// `d/A`, so that Cycles' radius `lens/(2·fstop)` is A/2.
     pub aperture_fstop: f64,
     /// camsim's f-number `f/A`, for reference (not applied).
     pub f_number_camsim: f64,
+    /// Blade count n, 0 for a circle.
     pub aperture_blades: u32,
     /// `rotation − π/n` (0 for a circle), radians.
     pub aperture_rotation_rad: f64,
@@ -130,6 +142,7 @@ pub struct MotionOut {
     pub seconds_per_frame: f64,
     /// CurveMapping points `(x, y)`, x in [0, 1], max y = 1.
     pub curve_points: Vec<[f64; 2]>,
+    /// Cycles' rolling shutter, if the scene has one.
     pub rolling: Option<RollingOut>,
 }
 
@@ -139,33 +152,49 @@ pub struct MotionOut {
 pub enum GeometryOut {
     /// A mesh with vertices relative to the object's location.
     Mesh {
+        /// Vertices, metres, Blender axes.
         vertices_m: Vec<[f64; 3]>,
+        /// Faces as vertex indices (winding sets the normal).
         faces: Vec<Vec<u32>>,
     },
     /// A regular polygon `polygon_radius_m·(cos a·b1 + sin a·b2)`, a = 2πk/segments.
     Disk {
+        /// Polygon sides.
         segments: u32,
+        /// camsim's radius r, metres.
         radius_m: f64,
+        /// Circumradius of the area-preserving polygon, metres.
         polygon_radius_m: f64,
+        /// First in-plane axis (camsim's tangent basis), Blender axes.
         b1: [f64; 3],
+        /// Second in-plane axis, `n × b1`.
         b2: [f64; 3],
     },
     /// A point-cloud point of this radius at the object's location.
-    Sphere { radius_m: f64 },
+    Sphere {
+        /// Radius, metres.
+        radius_m: f64,
+    },
 }
 
 /// Emitted radiance.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 #[serde(rename_all = "lowercase")]
 pub enum EmissionOut {
+    /// Constant radiance, W·sr⁻¹·m⁻² per channel.
     Rgb([f64; 3]),
     /// Cell `(floor(p·s_axis/size), floor(p·t_axis/size))` of the object-space point p; color0
     /// where the sum is even.
     Checkerboard {
+        /// Radiance of even cells.
         color0: [f64; 3],
+        /// Radiance of odd cells.
         color1: [f64; 3],
+        /// Cell edge, metres.
         size_m: f64,
+        /// Unit axis of the cell coordinate s, Blender axes.
         s_axis: [f64; 3],
+        /// Unit axis of the cell coordinate t, Blender axes.
         t_axis: [f64; 3],
     },
 }
@@ -173,28 +202,38 @@ pub enum EmissionOut {
 /// One object.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct ObjectOut {
+    /// Blender object name (`camsim_object_<i>`).
     pub name: String,
     /// Where it came from in the camsim scene (`objects[3]`).
     pub json_path: String,
+    /// Its geometry.
     pub geometry: GeometryOut,
     /// Location at τ = 0 (Blender coordinates, metres).
     pub location_m: [f64; 3],
     /// Location at τ = 1 for a moving object.
     pub location_end_m: Option<[f64; 3]>,
+    /// Its emission (one-sided).
     pub emission: EmissionOut,
 }
 
 /// The complete scene in Blender's terms (`--format json`).
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct BlenderScene {
+    /// [`EXPORTER_VERSION`].
     pub exporter_version: &'static str,
+    /// [`BLENDER_VERSION`].
     pub blender_version: &'static str,
+    /// The scene file it came from.
     pub source: String,
+    /// Render and film settings.
     pub render: RenderOut,
+    /// Camera.
     pub camera: CameraOut,
     /// World background colour, strength 1.
     pub world_rgb: [f64; 3],
+    /// Motion blur, when an object moves under a shutter.
     pub motion: Option<MotionOut>,
+    /// Objects.
     pub objects: Vec<ObjectOut>,
 }
 
