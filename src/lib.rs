@@ -21,4 +21,5 @@ pub mod render;
 pub mod sampling;
 pub mod scene;
 pub mod stats;
+mod tagged;
 pub mod validate;

@@ -1,11 +1,11 @@
 //! The Mitsuba, pbrt and Cycles exporters: the camera mapping, shape transforms, the checkerboard
 //! uv transform, and the refusals. (The stored-render checks are in `mitsuba_conventions.rs`.)
 
-use camsim::export::input::Framing;
 use camsim::export::mitsuba::{
     self, Format, Value, checkerboard_to_uv, disk_to_world, rectangle_to_world, sensor_to_world,
 };
 use camsim::export::{CameraMapping, ExportError, ExportScene, cycles, pbrt};
+use camsim::optics::Framing;
 use glam::{DMat4, DVec3, DVec4};
 use rand::{Rng, SeedableRng};
 
@@ -100,7 +100,8 @@ fn sensor_to_world_is_mitsubas_look_at() {
     let m = mat(sensor_to_world(&cam));
     // Mitsuba's look_at: dir = normalize(target − origin), left = normalize(up × dir),
     // new_up = dir × left; columns (left, new_up, dir, origin).
-    let (o, t, up) = (s.camera.position, s.camera.look_at, s.camera.up);
+    let f = &s.camera.frame;
+    let (o, t, up) = (f.position_m(), f.look_at_m(), f.up_hint());
     let dir = (t - o).normalize();
     let left = up.cross(dir).normalize();
     let new_up = dir.cross(left);
@@ -229,6 +230,36 @@ fn refuses_what_mitsuba_cannot_express() {
 }
 
 #[test]
+fn every_exporter_refuses_the_apertures_its_target_cannot_express() {
+    type Export = fn(&ExportScene) -> Result<(), ExportError>;
+    let exporters: [(&str, Export); 3] = [
+        ("mitsuba", |s| {
+            mitsuba::export(s, Format::Dict, "x").map(drop)
+        }),
+        ("pbrt", |s| pbrt::export(s, "x").map(drop)),
+        ("cycles", |s| cycles::export(s, "x", false).map(drop)),
+    ];
+    let rounded = serde_json::json!({"shape": "rounded", "blades": 7, "roundness": 0.5});
+    let convex = serde_json::json!({"shape": "convex", "vertices": [[1, 0], [0, 1], [-1, -0.5]]});
+    let hexagon = serde_json::json!({"shape": "polygon", "blades": 6, "squeeze": 1.5});
+    for (name, export) in exporters {
+        for aperture in [&rounded, &convex] {
+            let s = scene_with(|j| j["camera"]["aperture"] = aperture.clone()).unwrap();
+            let err = export(&s).unwrap_err();
+            assert!(
+                matches!(&err, ExportError::Unsupported { path, .. } if path == "camera.aperture.shape"),
+                "{name}: {err}"
+            );
+        }
+        // A squeezed hexagon: Cycles' blades and ratio express it; the circular lenses do not.
+        let s = scene_with(|j| j["camera"]["aperture"] = hexagon.clone()).unwrap();
+        assert_eq!(export(&s).is_ok(), name == "cycles", "{name}");
+        let circle = scene_with(|_| {}).unwrap();
+        assert!(export(&circle).is_ok(), "{name}");
+    }
+}
+
+#[test]
 fn dict_and_xml_carry_the_same_numbers() {
     let s = scene_with(|_| {}).unwrap();
     let dict = mitsuba::export(&s, Format::Dict, "scene.json").unwrap();
@@ -309,7 +340,7 @@ fn cycles_parameters_keep_the_fov_and_the_lens_radius() {
         "a proper rotation: no mirror"
     );
     // Blender looks down local −Z: world forward (0, −0.8, 3) − (0.5, 1, −2) in Z-up coordinates.
-    let fwd = (s.camera.look_at - s.camera.position).normalize();
+    let fwd = (s.camera.frame.look_at_m() - s.camera.frame.position_m()).normalize();
     let want = DVec3::new(fwd.x, -fwd.z, fwd.y);
     assert!((-m.col(2).truncate() - want).length() < 1e-12);
     assert!(!c.verified_by_render);

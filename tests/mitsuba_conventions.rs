@@ -8,7 +8,7 @@ mod mitsuba_common;
 use camsim::export::CameraMapping;
 use camsim::export::conventions::{MITSUBA_CONVENTIONS, convention};
 use camsim::export::input::{Emission, Object};
-use camsim::optics::{Framing, ThinLens};
+use camsim::optics::Framing;
 use glam::DVec3;
 use mitsuba_common::{Image, load_scene, read_exr, repo_path};
 
@@ -134,8 +134,7 @@ fn stored_render_matches_aperture_radius_and_optical_axis() {
     );
     // The exporter's blur model is camsim's CoC under the scene's framing.
     let c = &scene.camera;
-    let lens = ThinLens::new(c.focal_length_m, c.aperture_diameter_m, c.focus_distance_m).unwrap();
-    let camsim = Framing::Physical.signed_coc_px(&lens, center.z, c.sensor_width_m, 96);
+    let camsim = Framing::Physical.signed_coc_px(&c.lens, center.z, c.sensor_width_m, 96);
     assert!((camsim - cam.signed_blur_px(center.z)).abs() < 1e-9 * camsim.abs());
     assert!(
         predicted > 8.0,

@@ -67,6 +67,44 @@ fn renderer_passes_check_image_on_every_layered_scene() {
 }
 
 #[test]
+fn renderer_passes_check_image_with_rounded_and_convex_apertures() {
+    use camsim::sampling::aperture::{Aperture, ApertureSpec, ShapeSpec};
+    let shapes = [
+        ShapeSpec::Rounded {
+            blades: 7,
+            rotation_deg: 10.0,
+            roundness: 0.6,
+        },
+        ShapeSpec::Convex {
+            vertices: vec![
+                [1.0, 0.0],
+                [0.2, 0.9],
+                [-0.8, 0.4],
+                [-0.6, -0.7],
+                [0.3, -0.8],
+            ],
+        },
+    ];
+    for (i, shape) in shapes.into_iter().enumerate() {
+        let mut s = scene("oracle_polygon_near");
+        s.camera.aperture = Aperture::new(&ApertureSpec {
+            shape,
+            squeeze: 1.2,
+        })
+        .unwrap();
+        let l = layered_from_scene(&s).unwrap();
+        let v = judged(&l, &rendered(&s, 256, 2000 + i as u64), 256);
+        assert!(
+            v.passed,
+            "{:?}: pass fraction {:.4}, p {:.3e}",
+            s.camera.aperture.spec().shape,
+            v.pass_fraction,
+            v.p_value
+        );
+    }
+}
+
+#[test]
 fn power_renderer_with_aperture_5_percent_too_large_fails() {
     let s = scene("oracle_occlusion");
     let l = layered_from_scene(&s).unwrap();

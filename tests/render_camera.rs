@@ -20,7 +20,7 @@ fn camera_with(edit: impl FnOnce(&mut serde_json::Value)) -> Camera {
 /// Point on a ray at camera-space depth `z`.
 fn at_depth(cam: &Camera, r: &RayD, z: f64) -> DVec3 {
     let (_, _, fwd) = cam.basis();
-    let o = cam.desc().position;
+    let o = cam.frame().position_m();
     let s = (z - (r.origin - o).dot(fwd)) / r.direction.dot(fwd);
     r.origin + r.direction * s
 }

@@ -21,10 +21,14 @@
 //!
 //! Derivations: `papers/renderer-conventions.md`.
 
-use crate::optics::ThinLens;
-use crate::sampling::aperture::Aperture;
+mod frame;
+
+pub use frame::{CameraFrame, CameraFrameError, MIN_UP_SINE};
+
+use crate::optics::{FocusSurface, ThinLens};
+use crate::sampling::aperture::{Aperture, ShapeSpec};
 use crate::sampling::shutter::Shutter;
-use crate::scene::{CameraDesc, FocusSurface};
+use crate::scene::CameraDesc;
 use glam::{DVec2, DVec3, Vec2, Vec3A};
 
 /// A ray in f32 world space: `origin + s·direction` (unit direction), at `time_s`.
@@ -57,10 +61,6 @@ pub struct RayD {
 #[derive(Debug, Clone)]
 pub struct Camera {
     desc: CameraDesc,
-    aperture: Aperture,
-    right: DVec3,
-    up: DVec3,
-    forward: DVec3,
     sensor_distance_m: f64,
     /// Metres per pixel on the virtual sensor.
     pixel_pitch_m: f64,
@@ -122,21 +122,17 @@ pub fn concentric_disk_f32(u: Vec2) -> Vec2 {
 }
 
 impl Camera {
-    /// Build the camera. The description is already validated, so this cannot fail.
+    /// Build the camera. Its parts (lens, aperture, shutter, frame) are validated types, so this
+    /// cannot fail.
     #[must_use]
     pub fn new(desc: &CameraDesc) -> Self {
-        let aperture = desc
-            .aperture
-            .build()
-            .expect("CameraDesc apertures are validated");
-        let forward = (desc.look_at - desc.position).normalize();
-        let right = forward.cross(desc.up).normalize();
-        let up = right.cross(forward);
+        let f = &desc.frame;
+        let (right, up, forward) = (f.right(), f.image_up(), f.forward());
         let d = desc.framing.sensor_distance_m(&desc.lens);
         let pitch = desc.sensor_width_m / f64::from(desc.width_px);
         let s1 = desc.lens.focus_distance_m();
         let fast = FastCamera {
-            origin: desc.position.as_vec3().into(),
+            origin: f.position_m().as_vec3().into(),
             right: right.as_vec3().into(),
             up: up.as_vec3().into(),
             forward: forward.as_vec3().into(),
@@ -148,17 +144,11 @@ impl Camera {
             lens_radius_m: desc.lens.aperture_radius_m() as f32,
             sphere: desc.focus_surface == FocusSurface::Sphere,
             vignetting: desc.vignetting,
-            round_aperture: matches!(
-                desc.aperture,
-                crate::scene::ApertureDesc::Circle { squeeze } if squeeze == 1.0
-            ),
+            round_aperture: desc.aperture.spec().shape == ShapeSpec::Circle
+                && desc.aperture.squeeze() == 1.0,
         };
         Self {
             desc: desc.clone(),
-            aperture,
-            right,
-            up,
-            forward,
             sensor_distance_m: d,
             pixel_pitch_m: pitch,
             fast,
@@ -182,7 +172,7 @@ impl Camera {
     /// The aperture (unit circumradius).
     #[must_use]
     pub fn aperture(&self) -> &Aperture {
-        &self.aperture
+        &self.desc.aperture
     }
     /// Image width, px.
     #[must_use]
@@ -197,7 +187,13 @@ impl Camera {
     /// World-space `(right, image_up, forward)` unit vectors.
     #[must_use]
     pub fn basis(&self) -> (DVec3, DVec3, DVec3) {
-        (self.right, self.up, self.forward)
+        let f = &self.desc.frame;
+        (f.right(), f.image_up(), f.forward())
+    }
+    /// The pose and its frame.
+    #[must_use]
+    pub fn frame(&self) -> &CameraFrame {
+        &self.desc.frame
     }
     /// Lens-to-(virtual) sensor distance `d`, metres (framing-dependent).
     #[must_use]
@@ -218,14 +214,13 @@ impl Camera {
     /// Camera-space point of `world`: `(right·p, up·p, forward·p)` with `p = world − position`.
     #[must_use]
     pub fn camera_from_world(&self, world: DVec3) -> DVec3 {
-        let p = world - self.desc.position;
-        DVec3::new(p.dot(self.right), p.dot(self.up), p.dot(self.forward))
+        self.desc.frame.camera_from_world(world)
     }
 
     /// World-space direction of a camera-space vector.
     #[must_use]
     pub fn world_from_camera_dir(&self, v: DVec3) -> DVec3 {
-        self.right * v.x + self.up * v.y + self.forward * v.z
+        self.desc.frame.world_from_camera_dir(v)
     }
 
     /// Camera-space point on the virtual sensor for film coordinates `(px, py)`.
@@ -268,7 +263,7 @@ impl Camera {
     /// Lens-plane point (camera space, metres) for a uniform lens sample in `[0,1)²`.
     #[must_use]
     pub fn lens_point_m(&self, lens_u: DVec2) -> DVec2 {
-        self.aperture.map_uniform(lens_u) * self.desc.lens.aperture_radius_m()
+        self.desc.aperture.map_uniform(lens_u) * self.desc.lens.aperture_radius_m()
     }
 
     /// Time, seconds, for a uniform time sample.
@@ -301,7 +296,7 @@ impl Camera {
             1.0
         };
         RayD {
-            origin: self.desc.position + self.world_from_camera_dir(lens_cam),
+            origin: self.desc.frame.position_m() + self.world_from_camera_dir(lens_cam),
             direction: dir,
             time_s: self.time_s(time_u),
             weight,
@@ -313,7 +308,7 @@ impl Camera {
     pub fn chief_ray_f64(&self, film_px: DVec2) -> RayD {
         let q = self.film_point_camera(film_px);
         RayD {
-            origin: self.desc.position,
+            origin: self.desc.frame.position_m(),
             direction: self.world_from_camera_dir(q).normalize(),
             time_s: self.desc.shutter_mid_s(),
             weight: 1.0,
@@ -330,7 +325,7 @@ impl Camera {
         let unit = if c.round_aperture {
             concentric_disk_f32(lens_u)
         } else {
-            self.aperture.map_uniform(lens_u.as_dvec2()).as_vec2()
+            self.desc.aperture.map_uniform(lens_u.as_dvec2()).as_vec2()
         };
         let l = unit * c.lens_radius_m;
         let x = film_px.x - c.half_w_px;

@@ -1,9 +1,12 @@
-//! The camera mapping shared by all exporters: camera frame, angle of view and lens radius.
+//! The camera mapping shared by all exporters: camera frame, angle of view and lens radius, read
+//! from the scene's validated [`CameraDesc`] (its [`crate::camera::CameraFrame`], [`ThinLens`]
+//! and [`crate::optics::Framing`]); nothing is re-derived here.
 //!
 //! camsim's image axes (issue 3): `right = normalize(forward × up)`, rows top to bottom. With the
 //! camera at the origin looking down +z with up +y, world +x is on the image's left.
 
-use super::input::{Camera, Framing};
+use crate::optics::ThinLens;
+use crate::scene::CameraDesc;
 use glam::DVec3;
 
 /// A camera reduced to what a pinhole-plus-thin-lens renderer needs.
@@ -32,37 +35,28 @@ pub struct CameraMapping {
 }
 
 impl CameraMapping {
-    /// Map a validated camera. `up` parallel to the view direction falls back to a perpendicular
-    /// axis, so the frame is always orthonormal and right-handed.
+    /// Map a validated camera.
     #[must_use]
-    pub fn new(camera: &Camera) -> Self {
-        let forward = (camera.look_at - camera.position).normalize_or(DVec3::Z);
-        let mut right = forward.cross(camera.up);
-        if right.length() < 1e-12 {
-            right = forward.any_orthonormal_vector();
-        }
-        let right = right.normalize();
-        let image_up = right.cross(forward);
-        let d = match camera.framing {
-            Framing::Physical => {
-                let (f, s1) = (camera.focal_length_m, camera.focus_distance_m);
-                f * s1 / (s1 - f)
-            }
-            Framing::FocalLength => camera.focal_length_m,
+    pub fn new(camera: &CameraDesc) -> Self {
+        let lens: &ThinLens = &camera.lens;
+        let frame = &camera.frame;
+        let fov_deg = |extent_m: f64| {
+            camera
+                .framing
+                .angle_of_view_rad(lens, extent_m)
+                .to_degrees()
         };
-        let [w, h] = camera.resolution;
-        let sensor_height_m = camera.sensor_width_m * f64::from(h) / f64::from(w);
         Self {
-            forward,
-            right,
-            image_up,
-            position: camera.position,
-            sensor_distance_m: d,
-            fov_x_deg: (2.0 * (0.5 * camera.sensor_width_m / d).atan()).to_degrees(),
-            fov_y_deg: (2.0 * (0.5 * sensor_height_m / d).atan()).to_degrees(),
-            lens_radius_m: 0.5 * camera.aperture_diameter_m,
-            focus_distance_m: camera.focus_distance_m,
-            resolution: camera.resolution,
+            forward: frame.forward(),
+            right: frame.right(),
+            image_up: frame.image_up(),
+            position: frame.position_m(),
+            sensor_distance_m: camera.framing.sensor_distance_m(lens),
+            fov_x_deg: fov_deg(camera.sensor_width_m),
+            fov_y_deg: fov_deg(camera.sensor_height_m()),
+            lens_radius_m: lens.aperture_radius_m(),
+            focus_distance_m: lens.focus_distance_m(),
+            resolution: [camera.width_px, camera.height_px],
         }
     }
 

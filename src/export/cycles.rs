@@ -14,8 +14,9 @@
 //! - Shutter: Cycles measures it in frames; given as seconds and as frames at `fps`.
 
 use super::camera::CameraMapping;
-use super::input::{Aperture, ExportScene};
+use super::input::{ExportScene, TargetCamera};
 use super::{EXPORTER_VERSION, ExportError};
+use crate::sampling::aperture::ShapeSpec;
 use glam::DVec3;
 use serde::Serialize;
 
@@ -53,24 +54,29 @@ fn to_blender(p: DVec3) -> DVec3 {
     DVec3::new(p.x, -p.z, p.y)
 }
 
+/// What Cycles' thin-lens camera expresses: blade count, rotation and ratio (or a circle), focused
+/// on a plane. Rounded or arbitrary convex apertures are refused.
+pub const CYCLES_CAMERA: TargetCamera = TargetCamera {
+    renderer: "Cycles",
+    polygon_blades: true,
+    squeeze: true,
+    focal_sphere: false,
+};
+
 /// Build the parameters.
 pub fn camera(scene: &ExportScene, source: &str) -> Result<CyclesCamera, ExportError> {
     let c = &scene.camera;
-    if !c.focus_plane {
-        return Err(ExportError::Unsupported {
-            path: "camera.focus_surface".into(),
-            what: "a focal sphere".into(),
-        });
-    }
+    scene.refuse(&CYCLES_CAMERA)?;
     let m = CameraMapping::new(c);
-    let (blades, rot_deg, ratio) = match c.aperture {
-        Aperture::Circle => (0, 0.0, 1.0),
-        Aperture::Polygon {
+    let (blades, rot_deg) = match c.aperture.spec().shape {
+        ShapeSpec::Polygon {
             blades,
             rotation_deg,
-            squeeze,
-        } => (blades, rotation_deg, squeeze),
+        } => (blades, rotation_deg),
+        _ => (0, 0.0),
     };
+    let ratio = c.aperture.squeeze();
+    let (shutter_open_s, shutter_close_s) = c.shutter_interval_s();
     let (r, u, b, p) = (
         to_blender(m.right),
         to_blender(m.image_up),
@@ -83,7 +89,7 @@ pub fn camera(scene: &ExportScene, source: &str) -> Result<CyclesCamera, ExportE
         [r.z, u.z, b.z, p.z],
         [0.0, 0.0, 0.0, 1.0],
     ];
-    let dur = (c.shutter_close_s - c.shutter_open_s).max(0.0);
+    let dur = (shutter_close_s - shutter_open_s).max(0.0);
     Ok(CyclesCamera {
         exporter_version: EXPORTER_VERSION,
         source: source.to_string(),
@@ -94,15 +100,15 @@ pub fn camera(scene: &ExportScene, source: &str) -> Result<CyclesCamera, ExportE
         lens_mm: m.sensor_distance_m * 1e3,
         angle_of_view_x_deg: m.fov_x_deg,
         dof_use: true,
-        focus_distance_m: c.focus_distance_m,
-        aperture_fstop: m.sensor_distance_m / c.aperture_diameter_m,
-        f_number_camsim: c.focal_length_m / c.aperture_diameter_m,
+        focus_distance_m: c.lens.focus_distance_m(),
+        aperture_fstop: m.sensor_distance_m / c.lens.aperture_diameter_m(),
+        f_number_camsim: c.lens.f_number(),
         aperture_blades: blades,
         aperture_rotation_rad: rot_deg.to_radians(),
         aperture_ratio: ratio,
         matrix_world,
-        shutter_open_s: c.shutter_open_s,
-        shutter_close_s: c.shutter_close_s,
+        shutter_open_s,
+        shutter_close_s,
         shutter_frames_at_fps: dur * FPS,
         fps: FPS,
         verified_by_render: false,

@@ -5,7 +5,9 @@
 //! approximated silently.
 
 use super::ExportError;
-use crate::scene::{self, ApertureDesc, FocusSurface, Scene, Shape, Texture};
+use crate::optics::FocusSurface;
+use crate::sampling::aperture::ShapeSpec;
+use crate::scene::{self, CameraDesc, Scene, Shape, Texture};
 use glam::DVec3;
 
 /// Emission of a surface: constant RGB radiance, or a checkerboard of two radiances.
@@ -15,7 +17,9 @@ pub enum Emission {
     Rgb([f64; 3]),
     /// Cell (i, j) = (floor(s/size_m), floor(t/size_m)) from the centre; `color0` when i + j is even.
     Checkerboard {
+        /// Radiance of even cells, W·sr⁻¹·m⁻² per channel.
         color0: [f64; 3],
+        /// Radiance of odd cells, W·sr⁻¹·m⁻² per channel.
         color1: [f64; 3],
         /// Cell edge, metres (> 0).
         size_m: f64,
@@ -27,76 +31,50 @@ pub enum Emission {
 pub enum Object {
     /// Sphere emitting outward.
     Sphere {
+        /// Centre, world metres.
         center: DVec3,
+        /// Radius, metres.
         radius_m: f64,
+        /// Emitted radiance.
         emission: Emission,
     },
     /// Parallelogram with corners `center ± u ± v` (half-extent vectors), normal `normalize(u × v)`.
     Rectangle {
+        /// Centre, world metres.
         center: DVec3,
+        /// Half-extent vector, metres.
         u: DVec3,
+        /// Half-extent vector, metres.
         v: DVec3,
+        /// Emitted radiance, towards `normalize(u × v)`.
         emission: Emission,
     },
     /// Disk of `radius_m` facing `normal` (normalised here).
     Disk {
+        /// Centre, world metres.
         center: DVec3,
+        /// Unit normal (the emitting side).
         normal: DVec3,
+        /// Radius, metres.
         radius_m: f64,
+        /// Emitted radiance.
         emission: Emission,
     },
-}
-
-/// Aperture shape.
-#[derive(Debug, Clone, PartialEq)]
-pub enum Aperture {
-    Circle,
-    /// Regular polygon with `blades` sides rotated by `rotation_deg`, stretched by `squeeze`.
-    Polygon {
-        blades: u32,
-        rotation_deg: f64,
-        squeeze: f64,
-    },
-}
-
-/// Where the sensor sits: see [`crate::optics::Framing`].
-pub use crate::optics::Framing;
-
-/// The camera, in SI units.
-#[derive(Debug, Clone, PartialEq)]
-pub struct Camera {
-    /// `[width, height]`, pixels (≥ 1).
-    pub resolution: [u32; 2],
-    /// Sensor width, metres (> 0).
-    pub sensor_width_m: f64,
-    /// Focal length f, metres (> 0).
-    pub focal_length_m: f64,
-    /// Aperture (entrance pupil) diameter A, metres (> 0): `f/N` or `aperture_diameter_mm`.
-    pub aperture_diameter_m: f64,
-    /// Focus distance S1 along the optical axis, metres (> f).
-    pub focus_distance_m: f64,
-    pub framing: Framing,
-    /// `true` for the focal plane (the thin lens), `false` for the shader's focal sphere.
-    pub focus_plane: bool,
-    pub aperture: Aperture,
-    /// Shutter open and close times, seconds.
-    pub shutter_open_s: f64,
-    pub shutter_close_s: f64,
-    /// Camera pose, metres: `position`, `look_at`, `up`.
-    pub position: DVec3,
-    pub look_at: DVec3,
-    pub up: DVec3,
 }
 
 /// What the exporters need from a scene file.
 #[derive(Debug, Clone, PartialEq)]
 pub struct ExportScene {
-    pub camera: Camera,
+    /// The scene's validated camera (lens, framing, aperture, shutter, frame), shared with the
+    /// renderer; each exporter refuses what its target cannot express ([`ExportScene::refuse`]).
+    pub camera: CameraDesc,
     /// Radiance of rays that hit nothing, RGB.
     pub background: [f64; 3],
+    /// The emitting objects, in scene order.
     pub objects: Vec<Object>,
-    /// `render.spp` and `render.seed`.
+    /// `render.spp`, samples per pixel.
     pub spp: u32,
+    /// `render.seed`.
     pub seed: u64,
     /// Indices (into `objects`) and JSON paths of objects with a non-zero `velocity_m_per_s`.
     pub moving: Vec<String>,
@@ -165,50 +143,33 @@ fn object(o: &scene::Object, path: &str) -> Result<Object, ExportError> {
     }
 }
 
-fn camera(c: &scene::CameraDesc) -> Result<Camera, ExportError> {
+/// What a target renderer's camera can express, for [`ExportScene::refuse`].
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct TargetCamera {
+    /// The renderer's name, for messages (`"Mitsuba 3"`).
+    pub renderer: &'static str,
+    /// Its thin lens takes regular polygons (blade count, rotation, ratio), not only a circle.
+    pub polygon_blades: bool,
+    /// Its aperture can be squeezed (an `aperture_ratio`), for polygons.
+    pub squeeze: bool,
+    /// It can focus on camsim's focal sphere.
+    pub focal_sphere: bool,
+}
+
+fn check_camera(c: &CameraDesc) -> Result<(), ExportError> {
     if c.vignetting {
         return Err(unsupported(
             "camera.vignetting".into(),
             "cos⁴ vignetting (the exported thin-lens cameras weight every ray by 1)",
         ));
     }
-    let aperture = match c.aperture {
-        ApertureDesc::Circle { squeeze: 1.0 } => Aperture::Circle,
-        ApertureDesc::Circle { .. } => {
-            return Err(unsupported(
-                "camera.aperture.squeeze".into(),
-                "a squeezed (elliptical) circular aperture",
-            ));
-        }
-        ApertureDesc::Polygon {
-            blades,
-            rotation_rad,
-            squeeze,
-        } => Aperture::Polygon {
-            blades,
-            rotation_deg: rotation_rad.to_degrees(),
-            squeeze,
-        },
-    };
-    let (open_s, close_s) = c
-        .shutter
-        .as_ref()
-        .map_or((0.0, 0.0), |s| (s.open_s(), s.close_s()));
-    Ok(Camera {
-        resolution: [c.width_px, c.height_px],
-        sensor_width_m: c.sensor_width_m,
-        focal_length_m: c.lens.focal_length_m(),
-        aperture_diameter_m: c.lens.aperture_diameter_m(),
-        focus_distance_m: c.lens.focus_distance_m(),
-        framing: c.framing,
-        focus_plane: c.focus_surface == FocusSurface::Plane,
-        aperture,
-        shutter_open_s: open_s,
-        shutter_close_s: close_s,
-        position: c.position,
-        look_at: c.look_at,
-        up: c.up,
-    })
+    if c.aperture.spec().shape == ShapeSpec::Circle && c.aperture.squeeze() != 1.0 {
+        return Err(unsupported(
+            "camera.aperture.squeeze".into(),
+            "a squeezed (elliptical) circular aperture",
+        ));
+    }
+    Ok(())
 }
 
 impl ExportScene {
@@ -229,14 +190,64 @@ impl ExportScene {
                 moving.push(format!("{path}.velocity_m_per_s"));
             }
         }
+        check_camera(&s.camera)?;
         Ok(Self {
-            camera: camera(&s.camera)?,
+            camera: s.camera.clone(),
             background: rgb(s.background),
             objects,
             spp: s.render.spp,
             seed: s.render.seed,
             moving,
         })
+    }
+
+    /// Refuse, naming the JSON path, what `target`'s camera cannot express: an outline other than a
+    /// circle or (where supported) a regular polygon, a squeeze, a focal sphere. Nothing is
+    /// approximated. (Every exporter refuses squeezed circles and cos⁴ vignetting when the scene
+    /// is read.)
+    pub fn refuse(&self, target: &TargetCamera) -> Result<(), ExportError> {
+        let c = &self.camera;
+        let name = target.renderer;
+        let shape = match &c.aperture.spec().shape {
+            ShapeSpec::Circle => None,
+            ShapeSpec::Polygon { blades, .. } if target.polygon_blades => {
+                (!target.squeeze && c.aperture.squeeze() != 1.0).then(|| {
+                    unsupported(
+                        "camera.aperture.squeeze".into(),
+                        &format!("a squeezed aperture ({name} has no aperture ratio)"),
+                    )
+                })
+            }
+            ShapeSpec::Polygon { blades, .. } => Some(unsupported(
+                "camera.aperture.shape".into(),
+                &format!(
+                    "a {blades}-blade polygonal aperture ({name}'s thin lens is circular only; \
+                     camsim will not substitute a circle)"
+                ),
+            )),
+            other => Some(unsupported(
+                "camera.aperture.shape".into(),
+                &format!(
+                    "a {} aperture ({name}'s thin lens takes {}; camsim will not approximate it)",
+                    shape_name(other),
+                    if target.polygon_blades {
+                        "a circle or regular blades"
+                    } else {
+                        "a circle only"
+                    }
+                ),
+            )),
+        };
+        if let Some(e) = shape {
+            return Err(e);
+        }
+        if c.focus_surface != FocusSurface::Plane && !target.focal_sphere {
+            return Err(unsupported(
+                "camera.focus_surface".into(),
+                &format!("a focal sphere ({name}'s thin lens focuses on a plane)"),
+            ));
+        }
+        Ok(())
     }
 
     /// Parse and validate a scene file's JSON text (the scene module's rules), then convert.
@@ -249,5 +260,14 @@ impl ExportScene {
             },
         })?;
         Self::from_scene(&scene)
+    }
+}
+
+fn shape_name(s: &ShapeSpec) -> &'static str {
+    match s {
+        ShapeSpec::Circle => "circle",
+        ShapeSpec::Polygon { .. } => "polygon",
+        ShapeSpec::Rounded { .. } => "rounded-blade",
+        ShapeSpec::Convex { .. } => "convex-polygon",
     }
 }

@@ -14,7 +14,7 @@
 //! - Background: `constant` emitter; integrator `path` with `max_depth = 1`.
 
 use super::camera::CameraMapping;
-use super::input::{Aperture, Emission, ExportScene, Object};
+use super::input::{Emission, ExportScene, Object, TargetCamera};
 use super::{EXPORTER_VERSION, ExportError};
 use glam::DVec3;
 use std::fmt::Write;
@@ -22,23 +22,32 @@ use std::fmt::Write;
 /// A Mitsuba property value.
 #[derive(Debug, Clone, PartialEq)]
 pub enum Value {
+    /// `<float>` / a Python float.
     Float(f64),
+    /// `<integer>` / a Python int.
     Integer(i64),
+    /// `<string>` / a Python str.
     Str(String),
+    /// `<boolean>` / a Python bool.
     Bool(bool),
+    /// `<rgb>` / `{'type': 'rgb', 'value': [...]}`: linear RGB.
     Rgb([f64; 3]),
     /// A 3D point, metres.
     Point([f64; 3]),
     /// Row-major 4×4 matrix.
     Transform([[f64; 4]; 4]),
+    /// A nested plugin.
     Plugin(Plugin),
 }
 
 /// A Mitsuba plugin: its category (the XML tag), type and named properties, in order.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Plugin {
+    /// Category, the XML tag (`sensor`, `shape`, `emitter`, ...).
     pub category: &'static str,
+    /// Plugin type (`thinlens`, `rectangle`, ...).
     pub plugin_type: &'static str,
+    /// Named properties, in output order.
     pub props: Vec<(String, Value)>,
 }
 
@@ -184,31 +193,25 @@ fn shape(obj: &Object, path: &str) -> Result<Plugin, ExportError> {
         .with("emitter", Value::Plugin(emitter)))
 }
 
+/// What Mitsuba 3's `thinlens` sensor expresses: a circular aperture focused on a plane.
+pub const MITSUBA_CAMERA: TargetCamera = TargetCamera {
+    renderer: "Mitsuba 3",
+    polygon_blades: false,
+    squeeze: false,
+    focal_sphere: false,
+};
+
 /// Refuse what Mitsuba 3's thinlens and static shapes cannot express.
 fn check_expressible(scene: &ExportScene) -> Result<(), ExportError> {
-    let cam = &scene.camera;
-    if let Aperture::Polygon { blades, .. } = cam.aperture {
-        return Err(ExportError::Unsupported {
-            path: "camera.aperture.shape".into(),
-            what: format!(
-                "a {blades}-blade polygonal aperture (Mitsuba 3's thinlens is circular only; \
-                 camsim will not substitute a circle)"
-            ),
-        });
-    }
-    if !cam.focus_plane {
-        return Err(ExportError::Unsupported {
-            path: "camera.focus_surface".into(),
-            what: "a focal sphere (Mitsuba 3's thinlens focuses on a plane)".into(),
-        });
-    }
+    scene.refuse(&MITSUBA_CAMERA)?;
     if let Some(path) = scene.moving.first() {
         return Err(ExportError::Unsupported {
             path: path.clone(),
             what: "object motion (Mitsuba 3 shapes have no animated transforms)".into(),
         });
     }
-    if !(0.0 < CameraMapping::new(cam).fov_x_deg && CameraMapping::new(cam).fov_x_deg < 180.0) {
+    let fov_x_deg = CameraMapping::new(&scene.camera).fov_x_deg;
+    if !(0.0 < fov_x_deg && fov_x_deg < 180.0) {
         return Err(ExportError::Field {
             path: "camera.sensor_width_mm".into(),
             message: "the angle of view must be in (0°, 180°)".into(),
@@ -224,6 +227,7 @@ pub const NEAR_CLIP_M: f64 = 1e-4;
 pub fn scene_plugin(scene: &ExportScene) -> Result<Plugin, ExportError> {
     check_expressible(scene)?;
     let cam = CameraMapping::new(&scene.camera);
+    let (open_s, close_s) = scene.camera.shutter_interval_s();
     let [w, h] = cam.resolution;
     let film = Plugin::new("film", "hdrfilm")
         .with("width", Value::Integer(i64::from(w)))
@@ -241,16 +245,8 @@ pub fn scene_plugin(scene: &ExportScene) -> Result<Plugin, ExportError> {
         .with("focus_distance", Value::Float(cam.focus_distance_m))
         .with("near_clip", Value::Float(NEAR_CLIP_M))
         .with("far_clip", Value::Float(1e7))
-        .with("shutter_open", Value::Float(scene.camera.shutter_open_s))
-        .with(
-            "shutter_close",
-            Value::Float(
-                scene
-                    .camera
-                    .shutter_close_s
-                    .max(scene.camera.shutter_open_s),
-            ),
-        )
+        .with("shutter_open", Value::Float(open_s))
+        .with("shutter_close", Value::Float(close_s.max(open_s)))
         .with("to_world", Value::Transform(sensor_to_world(&cam)))
         .with("film", Value::Plugin(film))
         .with("sampler", Value::Plugin(sampler));

@@ -27,8 +27,18 @@ pub const EXPORTER_VERSION: &str = "1";
 pub enum ExportError {
     /// A field is missing, has the wrong type or is out of range.
     #[error("{path}: {message}")]
-    Field { path: String, message: String },
+    Field {
+        /// JSON path of the field.
+        path: String,
+        /// What is wrong, with the allowed range.
+        message: String,
+    },
     /// The target renderer cannot express this; camsim refuses rather than approximate.
     #[error("{path}: {what} cannot be exported to this renderer")]
-    Unsupported { path: String, what: String },
+    Unsupported {
+        /// JSON path of what cannot be expressed.
+        path: String,
+        /// What it is, and why the target cannot express it.
+        what: String,
+    },
 }

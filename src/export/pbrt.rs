@@ -12,7 +12,7 @@
 //!   (clipped to the rectangle): exact, not approximated.
 
 use super::camera::CameraMapping;
-use super::input::{Aperture, Emission, ExportScene, Object};
+use super::input::{Emission, ExportScene, Object, TargetCamera};
 use super::{EXPORTER_VERSION, ExportError};
 use glam::DVec3;
 use std::fmt::Write;
@@ -123,29 +123,27 @@ fn constant(e: &Emission, path: &str) -> Result<[f64; 3], ExportError> {
     }
 }
 
+/// What pbrt-v4's `perspective` camera expresses: `lensradius` and `focaldistance`, a disk
+/// (concentric mapping) focused on a plane. Its only aperture images belong to the `realistic`
+/// camera, which camsim does not write.
+pub const PBRT_CAMERA: TargetCamera = TargetCamera {
+    renderer: "pbrt-v4",
+    polygon_blades: false,
+    squeeze: false,
+    focal_sphere: false,
+};
+
 /// The pbrt-v4 scene text.
 pub fn export(scene: &ExportScene, source: &str) -> Result<String, ExportError> {
     let cam_in = &scene.camera;
-    if let Aperture::Polygon { blades, .. } = cam_in.aperture {
-        return Err(ExportError::Unsupported {
-            path: "camera.aperture.shape".into(),
-            what: format!(
-                "a {blades}-blade polygon (pbrt-v4's thin lens is circular; its \"aperture\" image option is not written by camsim)"
-            ),
-        });
-    }
-    if !cam_in.focus_plane {
-        return Err(ExportError::Unsupported {
-            path: "camera.focus_surface".into(),
-            what: "a focal sphere".into(),
-        });
-    }
+    scene.refuse(&PBRT_CAMERA)?;
     if let Some(p) = scene.moving.first() {
         return Err(ExportError::Unsupported {
             path: p.clone(),
             what: "object motion (not written by camsim's pbrt exporter)".into(),
         });
     }
+    let (shutter_open_s, shutter_close_s) = cam_in.shutter_interval_s();
     let cam = CameraMapping::new(cam_in);
     let [w, h] = cam.resolution;
     let aspect = f64::from(w) / f64::from(h);
@@ -181,8 +179,8 @@ pub fn export(scene: &ExportScene, source: &str) -> Result<String, ExportError> 
         window[1],
         window[2],
         window[3],
-        cam_in.shutter_open_s,
-        cam_in.shutter_close_s.max(cam_in.shutter_open_s)
+        shutter_open_s,
+        shutter_close_s.max(shutter_open_s)
     );
     let _ = writeln!(
         out,

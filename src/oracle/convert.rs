@@ -2,6 +2,7 @@
 //! message naming the object and the condition it breaks. Nothing is approximated.
 
 use super::layered::{Layer, LayerEmission, LayeredCamera, LayeredScene, TimeDensity};
+use crate::camera::CameraFrame;
 use crate::geometry::Rect;
 use crate::sampling::shutter::{Shutter, ShutterCurve};
 use crate::scene::{Scene, Shape, Texture};
@@ -13,70 +14,48 @@ pub enum NotLayered {
     /// An object breaks a condition of the class.
     #[error("objects[{index}] ({kind}): {reason}")]
     Object {
+        /// Index into the scene's `objects`.
         index: usize,
+        /// The object's `type` (`sphere`, `rectangle`, ...).
         kind: &'static str,
+        /// The condition it breaks.
         reason: String,
     },
     /// A camera setting is outside the class.
     #[error("camera.{field}: {reason}")]
-    Camera { field: &'static str, reason: String },
+    Camera {
+        /// The camera field (`vignetting`, `shutter`, ...).
+        field: &'static str,
+        /// The condition it breaks.
+        reason: String,
+    },
 }
 
 /// Relative tolerance for "parallel"/"perpendicular" tests on scene vectors.
 const ALIGN_TOL: f64 = 1e-9;
 
-/// Camera-space axes of a validated scene: image right, image up, forward.
-#[derive(Debug, Clone, Copy)]
-struct Axes {
-    origin: DVec3,
-    right: DVec3,
-    up: DVec3,
-    forward: DVec3,
-}
-
-impl Axes {
-    fn of(scene: &Scene) -> Self {
-        let c = &scene.camera;
-        let forward = (c.look_at - c.position).normalize();
-        let right = forward.cross(c.up).normalize();
-        Axes {
-            origin: c.position,
-            right,
-            up: right.cross(forward),
-            forward,
-        }
-    }
-    fn point(&self, p: DVec3) -> DVec3 {
-        let d = p - self.origin;
-        DVec3::new(d.dot(self.right), d.dot(self.up), d.dot(self.forward))
-    }
-    fn vector(&self, v: DVec3) -> DVec3 {
-        DVec3::new(v.dot(self.right), v.dot(self.up), v.dot(self.forward))
-    }
-}
-
 /// Convert a validated scene, or say which object or setting breaks the layered class.
 pub fn layered_from_scene(scene: &Scene) -> Result<LayeredScene, NotLayered> {
-    let axes = Axes::of(scene);
+    let axes = &scene.camera.frame;
     let camera = camera_of(scene)?;
     if !scene.lights.is_empty()
         && let Some(i) = scene.objects.iter().position(|o| o.albedo.is_some())
     {
         return Err(NotLayered::Object {
             index: i,
-            kind: shape_kind(&scene.objects[i].shape),
+            kind: scene.objects[i].shape.name(),
             reason: "diffuse albedo lit by lights is outside the class (emission only)".into(),
         });
     }
     let mut layers = Vec::with_capacity(scene.objects.len());
     for (index, obj) in scene.objects.iter().enumerate() {
-        let kind = shape_kind(&obj.shape);
+        let kind = obj.shape.name();
         let bad = |reason: String| NotLayered::Object {
             index,
             kind,
             reason,
         };
-        let vel = axes.vector(obj.velocity_m_per_s);
+        let vel = axes.camera_from_world_dir(obj.velocity_m_per_s);
         if vel.z.abs() > ALIGN_TOL * (1.0 + vel.length()) {
             return Err(bad(format!(
                 "velocity has a component {:.3e} m/s along the optical axis; layers may only move parallel to the sensor",
@@ -85,10 +64,10 @@ pub fn layered_from_scene(scene: &Scene) -> Result<LayeredScene, NotLayered> {
         }
         let layer = match &obj.shape {
             Shape::Rectangle { center, u, v } => {
-                rectangle_layer(&axes, *center, *u, *v, &obj.emission).map_err(bad)?
+                rectangle_layer(axes, *center, *u, *v, &obj.emission).map_err(bad)?
             }
             Shape::Plane { point, normal } => {
-                plane_layer(&axes, *point, *normal, &obj.emission).map_err(bad)?
+                plane_layer(axes, *point, *normal, &obj.emission).map_err(bad)?
             }
             _ => {
                 return Err(bad(
@@ -124,17 +103,6 @@ pub fn layered_from_scene(scene: &Scene) -> Result<LayeredScene, NotLayered> {
     })
 }
 
-fn shape_kind(s: &Shape) -> &'static str {
-    match s {
-        Shape::Sphere { .. } => "sphere",
-        Shape::Rectangle { .. } => "rectangle",
-        Shape::Disk { .. } => "disk",
-        Shape::Plane { .. } => "plane",
-        Shape::Box { .. } => "box",
-        Shape::Sdf(_) => "sdf",
-    }
-}
-
 fn camera_of(scene: &Scene) -> Result<LayeredCamera, NotLayered> {
     let c = &scene.camera;
     if c.vignetting {
@@ -149,10 +117,7 @@ fn camera_of(scene: &Scene) -> Result<LayeredCamera, NotLayered> {
         sensor_distance_m: c.framing.sensor_distance_m(&c.lens),
         focus_distance_m: c.lens.focus_distance_m(),
         focus_surface: c.focus_surface,
-        aperture: c.aperture.build().map_err(|e| NotLayered::Camera {
-            field: "aperture",
-            reason: e.to_string(),
-        })?,
+        aperture: c.aperture.clone(),
         aperture_radius_m: c.lens.aperture_radius_m(),
         time: c.shutter.as_ref().map(time_density).transpose()?,
     })
@@ -204,14 +169,14 @@ fn emission_of(t: &Texture, parity: i64) -> LayerEmission {
 }
 
 fn rectangle_layer(
-    axes: &Axes,
+    axes: &CameraFrame,
     center: DVec3,
     u: DVec3,
     v: DVec3,
     emission: &Texture,
 ) -> Result<Layer, String> {
-    let (cu, cv) = (axes.vector(u), axes.vector(v));
-    let c = axes.point(center);
+    let (cu, cv) = (axes.camera_from_world_dir(u), axes.camera_from_world_dir(v));
+    let c = axes.camera_from_world(center);
     if c.z <= 0.0 {
         return Err(format!(
             "centre is at depth {} m, not in front of the lens",
@@ -239,7 +204,7 @@ fn rectangle_layer(
     let half_y = if ku == 1 { cu.length() } else { cv.length() };
     // The side facing the camera emits; from behind a surface is black but still occludes.
     // Facing test in world space: the camera basis (right, up, forward) is left-handed.
-    let facing = u.cross(v).dot(axes.forward) < 0.0;
+    let facing = u.cross(v).dot(axes.forward()) < 0.0;
     let (sx, sy) = if ku == 0 { (su, sv) } else { (sv, su) };
     let parity = i64::from(sx < 0.0) + i64::from(sy < 0.0);
     let emission = if facing {
@@ -264,19 +229,19 @@ fn rectangle_layer(
 const PLANE_HALF_M: f64 = 1e9;
 
 fn plane_layer(
-    axes: &Axes,
+    axes: &CameraFrame,
     point: DVec3,
     normal: DVec3,
     emission: &Texture,
 ) -> Result<Layer, String> {
-    let n = axes.vector(normal);
+    let n = axes.camera_from_world_dir(normal);
     if n.x.abs() + n.y.abs() > ALIGN_TOL * n.length() {
         return Err("the plane is not perpendicular to the optical axis".into());
     }
     let Texture::Constant(c) = *emission else {
         return Err("a textured infinite plane is outside the class (use a rectangle)".into());
     };
-    let depth = axes.point(point).z;
+    let depth = axes.camera_from_world(point).z;
     if depth <= 0.0 {
         return Err(format!("lies at depth {depth} m, not in front of the lens"));
     }

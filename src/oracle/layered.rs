@@ -205,9 +205,13 @@ pub enum LayerEmission {
     /// the layer centre. Camera-grid cell `(a, b)` (cell `[cx + a·s, cx + (a+1)·s] × …`) shows `color0`
     /// when `a + b + parity` is even; `parity` folds in the directions of the scene's `u`, `v`.
     Checkerboard {
+        /// Radiance of even cells.
         color0: [f64; 3],
+        /// Radiance of odd cells.
         color1: [f64; 3],
+        /// Cell side, metres.
         size_m: f64,
+        /// 0 or 1: folds the scene's `u`, `v` directions into the cell parity.
         parity: i64,
     },
 }

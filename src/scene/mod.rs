@@ -2,7 +2,8 @@
 //!
 //! # Public types (stable: the oracle and the exporters build on them)
 //! - [`SceneFile`] and its parts ([`CameraSpec`], [`ApertureSpec`], [`ShutterSpec`],
-//!   [`ObjectSpec`], [`TextureSpec`], [`SdfSpec`], [`LightSpec`], [`RenderSpec`]): serde types
+//!   [`ObjectSpec`] with its [`ObjectShapeSpec`], [`TextureSpec`], [`SdfSpec`], [`LightSpec`],
+//!   [`RenderSpec`]): serde types
 //!   that mirror the JSON exactly (`docs/scene-format.md` lists every field with unit, default and
 //!   range). Serialize a `SceneFile` to write a scene file.
 //! - [`Scene`]: the validated scene, SI units, f64 (`camera: CameraDesc`, `background`, `objects:
@@ -21,21 +22,18 @@
 //! - Time: seconds on the shutter's clock; an object at time t is at `center + velocity·t`.
 
 mod spec;
-mod tagged;
 mod validate;
 
 pub use crate::optics::{FocusSurface, Framing};
 pub use spec::{
-    ApertureSpec, BoxSpec, CameraSpec, CheckerboardSpec, DiskSpec, LightSpec, ObjectSpec,
-    PlaneSpec, RectangleSpec, RenderSpec, RgbSpec, SamplerKind, SceneFile, SdfObjectSpec, SdfSpec,
-    ShutterCurveSpec, ShutterSpec, SphereSpec, TextureSpec, Vec3Spec,
+    ApertureSpec, CameraSpec, CheckerboardSpec, LightSpec, ObjectShapeSpec, ObjectSpec, RenderSpec,
+    RgbSpec, SamplerKind, SceneFile, SdfSpec, ShutterCurveSpec, ShutterSpec, TextureSpec, Vec3Spec,
 };
-pub use validate::{MAX_BLADES, MAX_RESOLUTION_PX, MAX_SPP};
+pub use validate::{MAX_RESOLUTION_PX, MAX_SPP};
 
+use crate::camera::CameraFrame;
 use crate::optics::ThinLens;
-use crate::sampling::aperture::{
-    Aperture, ApertureError, ApertureSpec as SamplingApertureSpec, ShapeSpec,
-};
+use crate::sampling::aperture::Aperture;
 use crate::sampling::shutter::Shutter;
 use glam::DVec3;
 use std::path::Path;
@@ -74,45 +72,6 @@ impl SceneError {
     }
 }
 
-/// Anamorphic squeeze `s` and shape of the aperture, unit circumradius before scaling by A/2.
-///
-/// Squeeze: a lens-plane point `(x, y)` of the unsqueezed shape maps to `(x / s, y)`; the
-/// f-number (or `aperture_diameter_mm`) sets the vertical diameter. `s = 1` is round/regular.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub enum ApertureDesc {
-    /// A disk.
-    Circle {
-        /// Squeeze, > 0.
-        squeeze: f64,
-    },
-    /// A regular polygon with vertex 0 at angle `rotation_rad` from lens-plane +x.
-    Polygon {
-        /// Number of blades, 3..=64.
-        blades: u32,
-        /// Rotation, radians.
-        rotation_rad: f64,
-        /// Squeeze, > 0.
-        squeeze: f64,
-    },
-}
-
-impl ApertureDesc {
-    /// The sampling-side aperture (`crate::sampling::aperture::Aperture`), unit circumradius.
-    pub fn build(&self) -> Result<Aperture, ApertureError> {
-        match *self {
-            ApertureDesc::Circle { squeeze } => Aperture::new(&SamplingApertureSpec {
-                shape: ShapeSpec::Circle,
-                squeeze,
-            }),
-            ApertureDesc::Polygon {
-                blades,
-                rotation_rad,
-                squeeze,
-            } => Aperture::regular_polygon(blades, rotation_rad.to_degrees(), squeeze),
-        }
-    }
-}
-
 /// The validated camera (SI units).
 #[derive(Debug, Clone, PartialEq)]
 pub struct CameraDesc {
@@ -128,16 +87,13 @@ pub struct CameraDesc {
     pub framing: Framing,
     /// Which surface is in focus.
     pub focus_surface: FocusSurface,
-    /// Aperture shape.
-    pub aperture: ApertureDesc,
+    /// Aperture shape, validated: unit circumradius, squeeze applied (scaled by
+    /// `lens.aperture_radius_m()` in the lens plane).
+    pub aperture: Aperture,
     /// Shutter; `None` = instantaneous exposure at t = 0.
     pub shutter: Option<Shutter>,
-    /// Lens centre, world metres.
-    pub position: DVec3,
-    /// Point on the optical axis, world metres.
-    pub look_at: DVec3,
-    /// Up hint (not necessarily unit or orthogonal).
-    pub up: DVec3,
+    /// Pose and orthonormal frame (lens centre, aim point, up hint; forward, right, image up).
+    pub frame: CameraFrame,
     /// cos⁴ natural vignetting.
     pub vignetting: bool,
 }
@@ -154,6 +110,13 @@ impl CameraDesc {
         self.shutter
             .as_ref()
             .map_or(0.0, |s| 0.5 * (s.open_s() + s.close_s()))
+    }
+    /// Shutter `(open_s, close_s)`, seconds; `(0, 0)` without a shutter (an instant at t = 0).
+    #[must_use]
+    pub fn shutter_interval_s(&self) -> (f64, f64) {
+        self.shutter
+            .as_ref()
+            .map_or((0.0, 0.0), |s| (s.open_s(), s.close_s()))
     }
     /// Exposure duration, seconds (0 without a shutter).
     #[must_use]
@@ -250,6 +213,21 @@ pub enum Shape {
     Sdf(Sdf),
 }
 
+impl Shape {
+    /// The scene file's `"type"` name (`sphere`, `rectangle`, ...).
+    #[must_use]
+    pub fn name(&self) -> &'static str {
+        match self {
+            Shape::Sphere { .. } => "sphere",
+            Shape::Rectangle { .. } => "rectangle",
+            Shape::Disk { .. } => "disk",
+            Shape::Plane { .. } => "plane",
+            Shape::Box { .. } => "box",
+            Shape::Sdf(_) => "sdf",
+        }
+    }
+}
+
 /// One object: shape, emission, optional albedo, velocity.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Object {
@@ -324,7 +302,7 @@ impl SceneFile {
     pub fn from_json_str(text: &str) -> Result<Self, SceneError> {
         let de = &mut serde_json::Deserializer::from_str(text);
         let file: SceneFile = serde_path_to_error::deserialize(de).map_err(|e| {
-            let (path, message) = tagged::flatten_error(e);
+            let (path, message) = crate::tagged::flatten_error(e);
             SceneError::Invalid { path, message }
         })?;
         Ok(file)
@@ -371,6 +349,66 @@ mod tests {
         assert_eq!(s.camera.width_px, 320);
         assert_eq!(s.objects.len(), 3);
         assert!((s.camera.lens.aperture_diameter_m() - 0.025).abs() < 1e-15);
+    }
+
+    #[test]
+    fn every_aperture_shape_is_a_scene_aperture() {
+        let with = |aperture: &str| {
+            let mut v: serde_json::Value = serde_json::from_str(EXAMPLE_SCENE_JSON).unwrap();
+            v["camera"]["aperture"] = serde_json::from_str(aperture).unwrap();
+            Scene::from_json_str(&v.to_string())
+        };
+        for ok in [
+            r#"{"shape": "rounded", "blades": 9, "roundness": 0.4, "squeeze": 1.3}"#,
+            r#"{"shape": "convex", "vertices": [[1, 0], [0, 1], [-1, -0.5]]}"#,
+            r#"{"shape": "polygon", "blades": 1024}"#,
+        ] {
+            let s = with(ok).unwrap();
+            assert_eq!(
+                s.camera.aperture.spec(),
+                &serde_json::from_str::<ApertureSpec>(ok).unwrap()
+            );
+            // The validated aperture is the camera's: nothing is rebuilt.
+            let cam = crate::camera::Camera::new(&s.camera);
+            assert_eq!(cam.aperture(), &s.camera.aperture);
+        }
+        for (bad, path) in [
+            (
+                r#"{"shape": "polygon", "blades": 1025}"#,
+                "camera.aperture.blades",
+            ),
+            (
+                r#"{"shape": "rounded", "blades": 5, "roundness": 2}"#,
+                "camera.aperture.roundness",
+            ),
+            (
+                r#"{"shape": "convex", "vertices": [[1, 0], [0, 1], [0.1, 0.1], [0, -1]]}"#,
+                "camera.aperture.vertices[2]",
+            ),
+            (
+                r#"{"shape": "circle", "squeeze": 0}"#,
+                "camera.aperture.squeeze",
+            ),
+        ] {
+            let e = with(bad).unwrap_err();
+            assert_eq!(e.path(), path, "{e}");
+        }
+    }
+
+    #[test]
+    fn degenerate_poses_are_refused_at_their_field() {
+        let with = |field: &str, value: serde_json::Value| {
+            let mut v: serde_json::Value = serde_json::from_str(EXAMPLE_SCENE_JSON).unwrap();
+            v["camera"][field] = value;
+            Scene::from_json_str(&v.to_string()).unwrap_err()
+        };
+        let pos = serde_json::from_str::<serde_json::Value>(EXAMPLE_SCENE_JSON).unwrap()["camera"]
+            ["position"]
+            .clone();
+        let e = with("look_at", pos);
+        assert_eq!(e.path(), "camera.look_at", "{e}");
+        let e = with("up", serde_json::json!([0, 0, 0]));
+        assert_eq!(e.path(), "camera.up", "{e}");
     }
 
     #[test]

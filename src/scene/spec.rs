@@ -4,9 +4,14 @@
 //! anything well-typed; [`SceneFile::validate`](super::SceneFile::validate) checks ranges and
 //! builds the runtime [`Scene`](super::Scene).
 
-use super::tagged::{take_tag, unknown_tag, variant};
 use crate::optics::{FocusSurface, Framing};
-use serde::{Deserialize, Deserializer, Serialize};
+use crate::tagged::{self, internally_tagged};
+use serde::{Deserialize, Deserializer, Serialize, Serializer};
+
+/// Aperture outline and squeeze: the sampling module's
+/// [`ApertureSpec`](crate::sampling::aperture::ApertureSpec) (`circle`, `polygon`, `rounded`,
+/// `convex`; see `docs/scene-format.md`).
+pub use crate::sampling::aperture::ApertureSpec;
 
 /// A colour or radiance triple, linear RGB (Rec. 709 primaries), one value per channel.
 pub type RgbSpec = [f64; 3];
@@ -84,77 +89,6 @@ fn default_up() -> Vec3Spec {
     [0.0, 1.0, 0.0]
 }
 
-/// Aperture shape, JSON-tagged by `"shape"`.
-#[derive(Debug, Clone, PartialEq, Serialize)]
-#[serde(tag = "shape", rename_all = "snake_case")]
-pub enum ApertureSpec {
-    /// A round aperture.
-    Circle {
-        /// Anamorphic squeeze, > 0, default 1 (see `docs/scene-format.md`).
-        #[serde(default = "one")]
-        squeeze: f64,
-    },
-    /// A regular polygon (iris blades).
-    Polygon {
-        /// Number of blades (vertices), `3..=64`.
-        blades: u32,
-        /// Rotation of vertex 0 from lens-plane +x toward +y, degrees, finite; default 0.
-        #[serde(default)]
-        rotation_deg: f64,
-        /// Anamorphic squeeze, > 0, default 1.
-        #[serde(default = "one")]
-        squeeze: f64,
-    },
-}
-
-fn one() -> f64 {
-    1.0
-}
-
-impl Default for ApertureSpec {
-    fn default() -> Self {
-        ApertureSpec::Circle { squeeze: 1.0 }
-    }
-}
-
-#[derive(Deserialize)]
-#[serde(deny_unknown_fields)]
-struct CircleBody {
-    #[serde(default = "one")]
-    squeeze: f64,
-}
-
-#[derive(Deserialize)]
-#[serde(deny_unknown_fields)]
-struct PolygonBody {
-    blades: u32,
-    #[serde(default)]
-    rotation_deg: f64,
-    #[serde(default = "one")]
-    squeeze: f64,
-}
-
-impl<'de> Deserialize<'de> for ApertureSpec {
-    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
-        let (shape, body) = take_tag(serde_json::Value::deserialize(d)?, "shape")?;
-        match shape.as_str() {
-            "circle" => {
-                let b: CircleBody = variant(body)?;
-                Ok(ApertureSpec::Circle { squeeze: b.squeeze })
-            }
-            "polygon" => {
-                let b: PolygonBody = variant(body)?;
-                Ok(ApertureSpec::Polygon {
-                    blades: b.blades,
-                    rotation_deg: b.rotation_deg,
-                    squeeze: b.squeeze,
-                })
-            }
-            other => Err(unknown_tag("shape", other, &["circle", "polygon"])),
-        }
-    }
-}
-
 /// Shutter: open interval and time density.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -204,143 +138,112 @@ pub struct CheckerboardSpec {
     pub size_m: f64,
 }
 
-/// A scene object, JSON-tagged by `"type"`. Every variant also takes `emission`, `albedo` and `velocity_m_per_s`.
-#[derive(Debug, Clone, PartialEq, Serialize)]
-#[serde(tag = "type", rename_all = "snake_case")]
-pub enum ObjectSpec {
+/// A scene object: its geometry, tagged by `"type"`, and the material fields every type takes, in
+/// one JSON object: `{"type": "sphere", "center": [0, 0, 3], "radius": 0.5, "emission": [1, 1, 1]}`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ObjectSpec {
+    /// The geometry (the `"type"` and its fields).
+    pub shape: ObjectShapeSpec,
+    /// Emitted radiance, one-sided, linear RGB, W·sr⁻¹·m⁻², each ≥ 0; default black.
+    pub emission: Option<TextureSpec>,
+    /// Diffuse reflectance, each in `[0, 1]`, lit by `lights`; default none (black).
+    pub albedo: Option<TextureSpec>,
+    /// Velocity, m/s: the object at time t is moved by `velocity·t`; default zero.
+    pub velocity_m_per_s: Option<Vec3Spec>,
+}
+
+/// JSON keys of [`ObjectSpec`]'s material fields, beside the geometry's.
+const MATERIAL_KEYS: [&str; 3] = ["emission", "albedo", "velocity_m_per_s"];
+
+impl Serialize for ObjectSpec {
+    fn serialize<S: Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        use serde::ser::Error;
+        let mut value = serde_json::to_value(&self.shape).map_err(S::Error::custom)?;
+        let material = [
+            self.emission.as_ref().map(serde_json::to_value),
+            self.albedo.as_ref().map(serde_json::to_value),
+            self.velocity_m_per_s.as_ref().map(serde_json::to_value),
+        ];
+        if let Some(obj) = value.as_object_mut() {
+            for (key, v) in MATERIAL_KEYS.into_iter().zip(material) {
+                if let Some(v) = v {
+                    obj.insert(key.to_owned(), v.map_err(S::Error::custom)?);
+                }
+            }
+        }
+        value.serialize(s)
+    }
+}
+
+impl<'de> Deserialize<'de> for ObjectSpec {
+    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        let value = serde_json::Value::deserialize(d)?;
+        let mut obj = tagged::into_object(value, "an object with a \"type\" field")?;
+        let [emission, albedo, velocity] = MATERIAL_KEYS;
+        Ok(Self {
+            emission: tagged::take_field(&mut obj, emission)?,
+            albedo: tagged::take_field(&mut obj, albedo)?,
+            velocity_m_per_s: tagged::take_field(&mut obj, velocity)?,
+            shape: tagged::from_value(serde_json::Value::Object(obj))?,
+        })
+    }
+}
+
+/// An object's geometry at t = 0, JSON-tagged by `"type"` (world metres).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(remote = "Self", rename_all = "snake_case", deny_unknown_fields)]
+pub enum ObjectShapeSpec {
     /// An analytic sphere, emitting outward.
-    Sphere(SphereSpec),
+    Sphere {
+        /// Centre, world metres.
+        center: Vec3Spec,
+        /// Radius, metres, > 0.
+        radius: f64,
+    },
     /// A parallelogram `center ± u ± v` (a rectangle when u ⟂ v), normal `normalize(u × v)`.
-    Rectangle(RectangleSpec),
+    Rectangle {
+        /// Centre, world metres.
+        center: Vec3Spec,
+        /// Half-extent vector along the first edge, metres, non-zero.
+        u: Vec3Spec,
+        /// Half-extent vector along the second edge, metres, non-zero, not parallel to `u`.
+        v: Vec3Spec,
+    },
     /// A flat disk with a given normal.
-    Disk(DiskSpec),
+    Disk {
+        /// Centre, world metres.
+        center: Vec3Spec,
+        /// Normal (emitting side), non-zero; normalised on load.
+        normal: Vec3Spec,
+        /// Radius, metres, > 0.
+        radius: f64,
+    },
     /// An infinite plane through `point` with a given normal.
-    Plane(PlaneSpec),
+    Plane {
+        /// A point on the plane, world metres.
+        point: Vec3Spec,
+        /// Normal (front side), non-zero; normalised on load.
+        normal: Vec3Spec,
+    },
     /// An axis-aligned box, outward normals.
-    Box(BoxSpec),
+    Box {
+        /// Centre, world metres.
+        center: Vec3Spec,
+        /// Half-extents along x, y, z, metres, each > 0.
+        half_extents: Vec3Spec,
+    },
     /// A signed-distance shape rendered by sphere tracing.
-    Sdf(SdfObjectSpec),
+    Sdf {
+        /// The distance-field tree.
+        sdf: SdfSpec,
+    },
 }
 
-/// `{"type": "sphere", "center", "radius", ...material}`.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct SphereSpec {
-    /// Centre at t = 0, world metres.
-    pub center: Vec3Spec,
-    /// Radius, metres, > 0.
-    pub radius: f64,
-    /// Emitted radiance, one-sided, linear RGB, ≥ 0; default black.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub emission: Option<TextureSpec>,
-    /// Diffuse reflectance in `[0, 1]`, lit by `lights`; default none (black).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub albedo: Option<TextureSpec>,
-    /// Velocity, m/s: position at time t is `center + velocity·t`; default zero.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub velocity_m_per_s: Option<Vec3Spec>,
-}
-
-/// `{"type": "rectangle", "center", "u", "v", ...material}`.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct RectangleSpec {
-    /// Centre at t = 0, world metres.
-    pub center: Vec3Spec,
-    /// Half-extent vector along the first edge, metres, non-zero.
-    pub u: Vec3Spec,
-    /// Half-extent vector along the second edge, metres, non-zero, not parallel to `u`.
-    pub v: Vec3Spec,
-    /// Emitted radiance, one-sided, linear RGB, ≥ 0; default black.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub emission: Option<TextureSpec>,
-    /// Diffuse reflectance in `[0, 1]`, lit by `lights`; default none (black).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub albedo: Option<TextureSpec>,
-    /// Velocity, m/s: position at time t is `center + velocity·t`; default zero.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub velocity_m_per_s: Option<Vec3Spec>,
-}
-
-/// `{"type": "disk", "center", "normal", "radius", ...material}`.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct DiskSpec {
-    /// Centre at t = 0, world metres.
-    pub center: Vec3Spec,
-    /// Normal (emitting side), non-zero; normalised on load.
-    pub normal: Vec3Spec,
-    /// Radius, metres, > 0.
-    pub radius: f64,
-    /// Emitted radiance, one-sided, linear RGB, ≥ 0; default black.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub emission: Option<TextureSpec>,
-    /// Diffuse reflectance in `[0, 1]`, lit by `lights`; default none (black).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub albedo: Option<TextureSpec>,
-    /// Velocity, m/s: position at time t is `center + velocity·t`; default zero.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub velocity_m_per_s: Option<Vec3Spec>,
-}
-
-/// `{"type": "plane", "point", "normal", ...material}`.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct PlaneSpec {
-    /// A point on the plane at t = 0, world metres.
-    pub point: Vec3Spec,
-    /// Normal (front side), non-zero; normalised on load.
-    pub normal: Vec3Spec,
-    /// Emitted radiance, one-sided, linear RGB, ≥ 0; default black.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub emission: Option<TextureSpec>,
-    /// Diffuse reflectance in `[0, 1]`, lit by `lights`; default none (black).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub albedo: Option<TextureSpec>,
-    /// Velocity, m/s: position at time t is `center + velocity·t`; default zero.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub velocity_m_per_s: Option<Vec3Spec>,
-}
-
-/// `{"type": "box", "center", "half_extents", ...material}`: axis-aligned.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct BoxSpec {
-    /// Centre at t = 0, world metres.
-    pub center: Vec3Spec,
-    /// Half-extents along x, y, z, metres, each > 0.
-    pub half_extents: Vec3Spec,
-    /// Emitted radiance, one-sided, linear RGB, ≥ 0; default black.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub emission: Option<TextureSpec>,
-    /// Diffuse reflectance in `[0, 1]`, lit by `lights`; default none (black).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub albedo: Option<TextureSpec>,
-    /// Velocity, m/s: position at time t is `center + velocity·t`; default zero.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub velocity_m_per_s: Option<Vec3Spec>,
-}
-
-/// `{"type": "sdf", "sdf": {...}, ...material}`.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct SdfObjectSpec {
-    /// The distance-field tree.
-    pub sdf: SdfSpec,
-    /// Emitted radiance, one-sided, linear RGB, ≥ 0; default black.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub emission: Option<TextureSpec>,
-    /// Diffuse reflectance in `[0, 1]`, lit by `lights`; default none (black).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub albedo: Option<TextureSpec>,
-    /// Velocity, m/s: position at time t is `center + velocity·t`; default zero.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub velocity_m_per_s: Option<Vec3Spec>,
-}
+internally_tagged!(ObjectShapeSpec, "type");
 
 /// A signed-distance-field node, JSON-tagged by `"type"`.
-#[derive(Debug, Clone, PartialEq, Serialize)]
-#[serde(tag = "type", rename_all = "snake_case")]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(remote = "Self", rename_all = "snake_case", deny_unknown_fields)]
 pub enum SdfSpec {
     /// `|p − center| − radius`.
     Sphere {
@@ -365,85 +268,11 @@ pub enum SdfSpec {
     },
 }
 
-#[derive(Deserialize)]
-#[serde(deny_unknown_fields)]
-struct SdfSphereBody {
-    center: Vec3Spec,
-    radius: f64,
-}
-
-#[derive(Deserialize)]
-#[serde(deny_unknown_fields)]
-struct SdfBoxBody {
-    center: Vec3Spec,
-    half_extents: Vec3Spec,
-}
-
-#[derive(Deserialize)]
-#[serde(deny_unknown_fields)]
-struct SdfUnionBody {
-    blend_m: f64,
-    children: Vec<SdfSpec>,
-}
-
-impl<'de> Deserialize<'de> for SdfSpec {
-    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
-        let (kind, body) = take_tag(serde_json::Value::deserialize(d)?, "type")?;
-        match kind.as_str() {
-            "sphere" => {
-                let b: SdfSphereBody = variant(body)?;
-                Ok(SdfSpec::Sphere {
-                    center: b.center,
-                    radius: b.radius,
-                })
-            }
-            "box" => {
-                let b: SdfBoxBody = variant(body)?;
-                Ok(SdfSpec::Box {
-                    center: b.center,
-                    half_extents: b.half_extents,
-                })
-            }
-            "smooth_union" => {
-                let b: SdfUnionBody = variant(body)?;
-                Ok(SdfSpec::SmoothUnion {
-                    blend_m: b.blend_m,
-                    children: b.children,
-                })
-            }
-            other => Err(unknown_tag(
-                "type",
-                other,
-                &["sphere", "box", "smooth_union"],
-            )),
-        }
-    }
-}
-
-impl<'de> Deserialize<'de> for ObjectSpec {
-    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
-        let (kind, body) = take_tag(serde_json::Value::deserialize(d)?, "type")?;
-        Ok(match kind.as_str() {
-            "sphere" => ObjectSpec::Sphere(variant(body)?),
-            "rectangle" => ObjectSpec::Rectangle(variant(body)?),
-            "disk" => ObjectSpec::Disk(variant(body)?),
-            "plane" => ObjectSpec::Plane(variant(body)?),
-            "box" => ObjectSpec::Box(variant(body)?),
-            "sdf" => ObjectSpec::Sdf(variant(body)?),
-            other => {
-                return Err(unknown_tag(
-                    "type",
-                    other,
-                    &["sphere", "rectangle", "disk", "plane", "box", "sdf"],
-                ));
-            }
-        })
-    }
-}
+internally_tagged!(SdfSpec, "type");
 
 /// A light for albedo surfaces, JSON-tagged by `"type"`.
-#[derive(Debug, Clone, PartialEq, Serialize)]
-#[serde(tag = "type", rename_all = "snake_case")]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(remote = "Self", rename_all = "snake_case", deny_unknown_fields)]
 pub enum LightSpec {
     /// An isotropic point light.
     Point {
@@ -473,62 +302,7 @@ pub enum LightSpec {
     },
 }
 
-#[derive(Deserialize)]
-#[serde(deny_unknown_fields)]
-struct PointLightBody {
-    position: Vec3Spec,
-    intensity: RgbSpec,
-}
-#[derive(Deserialize)]
-#[serde(deny_unknown_fields)]
-struct DirectionalLightBody {
-    direction: Vec3Spec,
-    irradiance: RgbSpec,
-}
-#[derive(Deserialize)]
-#[serde(deny_unknown_fields)]
-struct RectLightBody {
-    center: Vec3Spec,
-    u: Vec3Spec,
-    v: Vec3Spec,
-    radiance: RgbSpec,
-}
-
-impl<'de> Deserialize<'de> for LightSpec {
-    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
-        let (kind, body) = take_tag(serde_json::Value::deserialize(d)?, "type")?;
-        match kind.as_str() {
-            "point" => {
-                let b: PointLightBody = variant(body)?;
-                Ok(LightSpec::Point {
-                    position: b.position,
-                    intensity: b.intensity,
-                })
-            }
-            "directional" => {
-                let b: DirectionalLightBody = variant(body)?;
-                Ok(LightSpec::Directional {
-                    direction: b.direction,
-                    irradiance: b.irradiance,
-                })
-            }
-            "rectangle" => {
-                let b: RectLightBody = variant(body)?;
-                Ok(LightSpec::Rectangle {
-                    center: b.center,
-                    u: b.u,
-                    v: b.v,
-                    radiance: b.radiance,
-                })
-            }
-            other => Err(unknown_tag(
-                "type",
-                other,
-                &["point", "directional", "rectangle"],
-            )),
-        }
-    }
-}
+internally_tagged!(LightSpec, "type");
 
 /// Sampling settings.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]

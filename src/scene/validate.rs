@@ -3,7 +3,9 @@
 
 use super::spec::*;
 use super::*;
+use crate::camera::{CameraFrame, CameraFrameError};
 use crate::optics::ThinLens;
+use crate::sampling::aperture::Aperture;
 use crate::sampling::shutter::Shutter;
 use glam::DVec3;
 
@@ -78,8 +80,6 @@ fn texture(path: &str, t: &TextureSpec, max: f64) -> R<Texture> {
 pub const MAX_RESOLUTION_PX: u32 = 16384;
 /// Upper bound on samples per pixel.
 pub const MAX_SPP: u32 = 1 << 20;
-/// Upper bound on polygon blades.
-pub const MAX_BLADES: u32 = 64;
 
 fn camera(c: &CameraSpec) -> R<CameraDesc> {
     for (i, &n) in c.resolution.iter().enumerate() {
@@ -116,21 +116,24 @@ fn camera(c: &CameraSpec) -> R<CameraDesc> {
         );
     }
     let lens = ThinLens::new(f_m, diameter_m, focus_m).or_else(|e| err("camera", e.to_string()))?;
-    let aperture = aperture(&c.aperture)?;
+    let aperture = Aperture::new(&c.aperture)
+        .or_else(|e| err(format!("camera.aperture.{}", e.field()), e.to_string()))?;
     let shutter = match &c.shutter {
         None => None,
         Some(s) => Some(shutter(s)?),
     };
-    let position = vec3("camera.position", c.position)?;
-    let look_at = vec3("camera.look_at", c.look_at)?;
-    let up = nonzero("camera.up", c.up)?;
-    if (look_at - position).length_squared() == 0.0 {
-        return err("camera.look_at", "must differ from camera.position");
-    }
-    let forward = (look_at - position).normalize();
-    if forward.cross(up.normalize()).length() < 1e-9 {
-        return err("camera.up", "must not be parallel to the view direction");
-    }
+    let frame = CameraFrame::new(
+        vec3("camera.position", c.position)?,
+        vec3("camera.look_at", c.look_at)?,
+        vec3("camera.up", c.up)?,
+    )
+    .or_else(|e| {
+        let field = match e {
+            CameraFrameError::LookAtIsPosition => "camera.look_at",
+            _ => "camera.up",
+        };
+        err(field, e.to_string())
+    })?;
     Ok(CameraDesc {
         width_px: c.resolution[0],
         height_px: c.resolution[1],
@@ -140,43 +143,8 @@ fn camera(c: &CameraSpec) -> R<CameraDesc> {
         focus_surface: c.focus_surface,
         aperture,
         shutter,
-        position,
-        look_at,
-        up,
+        frame,
         vignetting: c.vignetting,
-    })
-}
-
-fn aperture(a: &ApertureSpec) -> R<ApertureDesc> {
-    let desc = aperture_desc(a)?;
-    // The sampling module owns the remaining limits (e.g. the squeeze range).
-    desc.build()
-        .or_else(|e| err("camera.aperture", e.to_string()))?;
-    Ok(desc)
-}
-
-fn aperture_desc(a: &ApertureSpec) -> R<ApertureDesc> {
-    Ok(match *a {
-        ApertureSpec::Circle { squeeze } => ApertureDesc::Circle {
-            squeeze: positive("camera.aperture.squeeze", squeeze)?,
-        },
-        ApertureSpec::Polygon {
-            blades,
-            rotation_deg,
-            squeeze,
-        } => {
-            if !(3..=MAX_BLADES).contains(&blades) {
-                return err(
-                    "camera.aperture.blades",
-                    format!("must be in [3, {MAX_BLADES}], got {blades}"),
-                );
-            }
-            ApertureDesc::Polygon {
-                blades,
-                rotation_rad: finite("camera.aperture.rotation_deg", rotation_deg)?.to_radians(),
-                squeeze: positive("camera.aperture.squeeze", squeeze)?,
-            }
-        }
     })
 }
 
@@ -241,96 +209,59 @@ fn not_parallel(path: &str, u: DVec3, v: DVec3) -> R<()> {
     }
 }
 
-struct Material<'a> {
-    emission: &'a Option<TextureSpec>,
-    albedo: &'a Option<TextureSpec>,
-    velocity: &'a Option<Vec3Spec>,
+fn shape(p: &dyn Fn(&str) -> String, s: &ObjectShapeSpec) -> R<Shape> {
+    Ok(match s {
+        ObjectShapeSpec::Sphere { center, radius } => Shape::Sphere {
+            center: vec3(&p("center"), *center)?,
+            radius: positive(&p("radius"), *radius)?,
+        },
+        ObjectShapeSpec::Rectangle { center, u, v } => {
+            let u = nonzero(&p("u"), *u)?;
+            let v = nonzero(&p("v"), *v)?;
+            not_parallel(&p("v"), u, v)?;
+            Shape::Rectangle {
+                center: vec3(&p("center"), *center)?,
+                u,
+                v,
+            }
+        }
+        ObjectShapeSpec::Disk {
+            center,
+            normal,
+            radius,
+        } => Shape::Disk {
+            center: vec3(&p("center"), *center)?,
+            normal: nonzero(&p("normal"), *normal)?.normalize(),
+            radius: positive(&p("radius"), *radius)?,
+        },
+        ObjectShapeSpec::Plane { point, normal } => Shape::Plane {
+            point: vec3(&p("point"), *point)?,
+            normal: nonzero(&p("normal"), *normal)?.normalize(),
+        },
+        ObjectShapeSpec::Box {
+            center,
+            half_extents,
+        } => Shape::Box {
+            center: vec3(&p("center"), *center)?,
+            half_extents: positive3(&p("half_extents"), *half_extents)?,
+        },
+        ObjectShapeSpec::Sdf { sdf: tree } => Shape::Sdf(sdf(&p("sdf"), tree)?),
+    })
 }
 
 fn object(i: usize, o: &ObjectSpec) -> R<Object> {
     let p = |f: &str| format!("objects[{i}].{f}");
-    let (shape, m) = match o {
-        ObjectSpec::Sphere(s) => (
-            Shape::Sphere {
-                center: vec3(&p("center"), s.center)?,
-                radius: positive(&p("radius"), s.radius)?,
-            },
-            Material {
-                emission: &s.emission,
-                albedo: &s.albedo,
-                velocity: &s.velocity_m_per_s,
-            },
-        ),
-        ObjectSpec::Rectangle(s) => {
-            let u = nonzero(&p("u"), s.u)?;
-            let v = nonzero(&p("v"), s.v)?;
-            not_parallel(&p("v"), u, v)?;
-            (
-                Shape::Rectangle {
-                    center: vec3(&p("center"), s.center)?,
-                    u,
-                    v,
-                },
-                Material {
-                    emission: &s.emission,
-                    albedo: &s.albedo,
-                    velocity: &s.velocity_m_per_s,
-                },
-            )
-        }
-        ObjectSpec::Disk(s) => (
-            Shape::Disk {
-                center: vec3(&p("center"), s.center)?,
-                normal: nonzero(&p("normal"), s.normal)?.normalize(),
-                radius: positive(&p("radius"), s.radius)?,
-            },
-            Material {
-                emission: &s.emission,
-                albedo: &s.albedo,
-                velocity: &s.velocity_m_per_s,
-            },
-        ),
-        ObjectSpec::Plane(s) => (
-            Shape::Plane {
-                point: vec3(&p("point"), s.point)?,
-                normal: nonzero(&p("normal"), s.normal)?.normalize(),
-            },
-            Material {
-                emission: &s.emission,
-                albedo: &s.albedo,
-                velocity: &s.velocity_m_per_s,
-            },
-        ),
-        ObjectSpec::Box(s) => (
-            Shape::Box {
-                center: vec3(&p("center"), s.center)?,
-                half_extents: positive3(&p("half_extents"), s.half_extents)?,
-            },
-            Material {
-                emission: &s.emission,
-                albedo: &s.albedo,
-                velocity: &s.velocity_m_per_s,
-            },
-        ),
-        ObjectSpec::Sdf(s) => (
-            Shape::Sdf(sdf(&p("sdf"), &s.sdf)?),
-            Material {
-                emission: &s.emission,
-                albedo: &s.albedo,
-                velocity: &s.velocity_m_per_s,
-            },
-        ),
-    };
-    let emission = match m.emission {
+    let shape = shape(&p, &o.shape)?;
+    let emission = match &o.emission {
         Some(t) => texture(&p("emission"), t, f64::MAX)?,
         None => Texture::Constant(DVec3::ZERO),
     };
-    let albedo = match m.albedo {
+    let albedo = match &o.albedo {
         Some(t) => Some(texture(&p("albedo"), t, 1.0)?),
         None => None,
     };
-    let velocity_m_per_s = match m.velocity {
-        Some(v) => vec3(&p("velocity_m_per_s"), *v)?,
+    let velocity_m_per_s = match o.velocity_m_per_s {
+        Some(v) => vec3(&p("velocity_m_per_s"), v)?,
         None => DVec3::ZERO,
     };
     Ok(Object {

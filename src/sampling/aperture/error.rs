@@ -48,3 +48,21 @@ pub enum ApertureError {
         allowed: &'static str,
     },
 }
+
+impl ApertureError {
+    /// The [`ApertureSpec`](super::ApertureSpec) JSON field the error is about, relative to the
+    /// aperture object: `squeeze`, `blades`, `rotation_deg`, `roundness`, `vertices` or
+    /// `vertices[i]`; `shape` for a method that does not apply to the shape.
+    #[must_use]
+    pub fn field(&self) -> String {
+        match self {
+            Self::BadBladeCount(_) => "blades".into(),
+            Self::NonFiniteRotation(_) => "rotation_deg".into(),
+            Self::BadSqueeze(_) => "squeeze".into(),
+            Self::BadRoundness(_) => "roundness".into(),
+            Self::NonFiniteVertex(i) | Self::NotConvex(i) => format!("vertices[{i}]"),
+            Self::TooFewVertices(_) | Self::ZeroArea | Self::SelfIntersecting => "vertices".into(),
+            Self::MethodNotApplicable { .. } => "shape".into(),
+        }
+    }
+}

@@ -6,7 +6,7 @@
 //! use glam::DVec2;
 //! // Parse the JSON description, validate it (typed `ApertureError` on bad input).
 //! let spec: ApertureSpec = serde_json::from_str(
-//!     r#"{"shape": {"kind": "polygon", "blades": 6, "rotation_deg": 0}, "squeeze": 1.0}"#,
+//!     r#"{"shape": "polygon", "blades": 6, "rotation_deg": 0, "squeeze": 1.0}"#,
 //! ).unwrap();
 //! let aperture = Aperture::new(&spec).unwrap();
 //! // Exact bijective default map (concentric for the circle, triangle fan for polygons, squeeze
@@ -16,8 +16,8 @@
 //! assert!(aperture.contains(p));
 //! // Exact areas for the oracle: `area()`, `area_in_rect(&Rect)`, `vertices()` (after squeeze).
 //! assert!((aperture.pdf(p) - 1.0 / aperture.area()).abs() < 1e-15);
-//! // Rounded blades: {"shape": {"kind": "rounded", "blades": 7, "roundness": 0.5}}; convex:
-//! // {"shape": {"kind": "convex", "vertices": [[1, 0], [0, 1], [-1, -1]]}, "squeeze": 1.2}.
+//! // Rounded blades: {"shape": "rounded", "blades": 7, "roundness": 0.5}; convex:
+//! // {"shape": "convex", "vertices": [[1, 0], [0, 1], [-1, -1]], "squeeze": 1.2}.
 //! // Any other method as a boxed `ApertureSampler`.
 //! let rejection = aperture.sampler(SamplerMethod::Rejection).unwrap();
 //! assert_eq!(rejection.name(), "rejection");

@@ -10,12 +10,19 @@ use super::samplers::{
 };
 use super::shape::{Aabb2, ApertureShape, Circle};
 use crate::geometry::Rect;
+use crate::tagged::{self, internally_tagged};
 use glam::DVec2;
-use serde::{Deserialize, Serialize};
+use serde::{Deserialize, Deserializer, Serialize, Serializer};
 
 /// The outline of an aperture before squeeze (unit circumradius).
+///
+/// JSON: an object tagged by `"shape"`, e.g. `{"shape": "circle"}`,
+/// `{"shape": "polygon", "blades": 6, "rotation_deg": 15}`,
+/// `{"shape": "rounded", "blades": 7, "roundness": 0.5}`,
+/// `{"shape": "convex", "vertices": [[1, 0], [0, 1], [-1, -1]]}`. Errors name the JSON path of the
+/// offending field (`blades`, `vertices[2]`, ...).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
+#[serde(remote = "Self", rename_all = "snake_case", deny_unknown_fields)]
 pub enum ShapeSpec {
     /// The unit disk.
     Circle,
@@ -47,21 +54,42 @@ pub enum ShapeSpec {
     },
 }
 
-/// A serde-friendly aperture description, e.g.
-/// `{"shape": {"kind": "polygon", "blades": 6, "rotation_deg": 0}, "squeeze": 1.0}`.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
+internally_tagged!(ShapeSpec, "shape");
+
+/// An aperture description: outline and squeeze. The scene file's `camera.aperture`.
+///
+/// JSON: the outline's object ([`ShapeSpec`]) with an optional `squeeze` beside its fields, e.g.
+/// `{"shape": "polygon", "blades": 6, "rotation_deg": 0, "squeeze": 1.0}`.
+#[derive(Debug, Clone, PartialEq)]
 pub struct ApertureSpec {
     /// The outline.
     pub shape: ShapeSpec,
     /// Anamorphic squeeze = Cycles' `aperture_ratio`: lens-plane `x` is divided by it, `y` kept.
     /// Range [0.01, 100], default 1 (no squeeze). > 1 gives bokeh taller than wide.
-    #[serde(default = "default_squeeze")]
     pub squeeze: f64,
 }
 
-fn default_squeeze() -> f64 {
-    1.0
+/// JSON key of [`ApertureSpec::squeeze`], beside the outline's fields.
+const SQUEEZE_KEY: &str = "squeeze";
+
+impl Serialize for ApertureSpec {
+    fn serialize<S: Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        let mut value = serde_json::to_value(&self.shape).map_err(serde::ser::Error::custom)?;
+        if let Some(obj) = value.as_object_mut() {
+            obj.insert(SQUEEZE_KEY.to_owned(), self.squeeze.into());
+        }
+        value.serialize(s)
+    }
+}
+
+impl<'de> Deserialize<'de> for ApertureSpec {
+    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        let value = serde_json::Value::deserialize(d)?;
+        let mut obj = tagged::into_object(value, "an aperture object with a \"shape\" field")?;
+        let squeeze = tagged::take_field(&mut obj, SQUEEZE_KEY)?.unwrap_or(1.0);
+        let shape = tagged::from_value(serde_json::Value::Object(obj))?;
+        Ok(Self { shape, squeeze })
+    }
 }
 
 impl Default for ApertureSpec {
@@ -381,8 +409,7 @@ mod tests {
 
     #[test]
     fn spec_round_trips_through_json() {
-        let json =
-            r#"{"shape": {"kind": "polygon", "blades": 6, "rotation_deg": 15}, "squeeze": 1.5}"#;
+        let json = r#"{"shape": "polygon", "blades": 6, "rotation_deg": 15, "squeeze": 1.5}"#;
         let spec: ApertureSpec = serde_json::from_str(json).unwrap();
         assert_eq!(
             spec.shape,
@@ -391,12 +418,57 @@ mod tests {
                 rotation_deg: 15.0
             }
         );
+        assert_eq!(spec.squeeze, 1.5);
         let back: ApertureSpec =
             serde_json::from_str(&serde_json::to_string(&spec).unwrap()).unwrap();
         assert_eq!(back, spec);
-        let circle: ApertureSpec =
-            serde_json::from_str(r#"{"shape": {"kind": "circle"}}"#).unwrap();
+        let circle: ApertureSpec = serde_json::from_str(r#"{"shape": "circle"}"#).unwrap();
         assert_eq!(circle, ApertureSpec::default());
+        assert_eq!(
+            serde_json::to_string(&circle).unwrap(),
+            r#"{"shape":"circle","squeeze":1.0}"#
+        );
+        for spec in [
+            r#"{"shape": "rounded", "blades": 7, "roundness": 0.5, "squeeze": 1.2}"#,
+            r#"{"shape": "convex", "vertices": [[1, 0], [0, 1], [-1, -1]]}"#,
+        ] {
+            let a: ApertureSpec = serde_json::from_str(spec).unwrap();
+            let again: ApertureSpec =
+                serde_json::from_str(&serde_json::to_string(&a).unwrap()).unwrap();
+            assert_eq!(a, again);
+        }
+    }
+
+    #[test]
+    fn json_errors_name_the_field() {
+        let err = |json: &str| {
+            let de = &mut serde_json::Deserializer::from_str(json);
+            let e = serde_path_to_error::deserialize::<_, ApertureSpec>(de).unwrap_err();
+            tagged::flatten_error(e)
+        };
+        let (path, msg) = err(r#"{"shape": "polygon", "blades": "six"}"#);
+        assert_eq!(path, "blades", "{msg}");
+        let (path, msg) = err(r#"{"shape": "convex", "vertices": [[1, 0], [0, 1], [-1]]}"#);
+        assert_eq!(path, "vertices[2]", "{msg}");
+        let (path, msg) = err(r#"{"shape": "polygon"}"#);
+        assert_eq!(
+            (path.as_str(), msg.as_str()),
+            ("blades", "missing field `blades`")
+        );
+        let (path, msg) = err(r#"{"shape": "hexagon"}"#);
+        assert_eq!(path, "shape");
+        assert!(
+            msg.starts_with("unknown shape \"hexagon\", expected one of: circle, polygon"),
+            "{msg}"
+        );
+        let (path, msg) = err(r#"{"shape": "circle", "blades": 6}"#);
+        assert_eq!(path, "blades", "{msg}");
+        let (path, msg) = err(r#"{"shape": "polygon", "blades": 6, "sides": 6}"#);
+        assert_eq!(path, "sides", "{msg}");
+        let (path, _) = err(r#"{"shape": "circle", "squeeze": "wide"}"#);
+        assert_eq!(path, "squeeze");
+        let (path, _) = err(r#"{"blades": 6}"#);
+        assert_eq!(path, "shape");
     }
 
     #[test]
