@@ -38,12 +38,12 @@ fn camera_matrix_is_a_rotation_looking_down_minus_z() {
     let b = blender_scene(&s, "x").unwrap();
     let m = DMat4::from_cols_array_2d(&b.camera.matrix_world).transpose();
     assert!((m.determinant() - 1.0).abs() < 1e-12, "no mirror");
-    let c = &s.camera;
-    let fwd = (c.look_at - c.position).normalize();
+    let f = &s.camera.frame;
+    let fwd = (f.look_at_m() - f.position_m()).normalize();
     assert!((-m.col(2).truncate() - to_blender(fwd)).length() < 1e-12);
-    let right = fwd.cross(c.up).normalize();
+    let right = fwd.cross(f.up_hint()).normalize();
     assert!((m.col(0).truncate() - to_blender(right)).length() < 1e-12);
-    assert!((m.col(3).truncate() - to_blender(c.position)).length() < 1e-15);
+    assert!((m.col(3).truncate() - to_blender(f.position_m())).length() < 1e-15);
     assert!(
         (DMat4::from_cols_array_2d(&[
             [1.0, 0.0, 0.0, 0.0],
@@ -276,6 +276,19 @@ fn what_cycles_cannot_express_is_refused_with_its_path() {
         },
         "lights",
     );
+    for aperture in [
+        serde_json::json!({"shape": "rounded", "blades": 7, "roundness": 0.5}),
+        serde_json::json!({"shape": "convex", "vertices": [[1, 0], [0, 1], [-1, -0.5]]}),
+    ] {
+        refused_at(
+            move |j| j["camera"]["aperture"] = aperture.clone(),
+            "camera.aperture.shape",
+        );
+    }
+    refused_at(
+        |j| j["camera"]["aperture"] = serde_json::json!({"shape": "polygon", "blades": 17}),
+        "camera.aperture.blades",
+    );
     // A sphere around the camera (Cycles' points are seen from outside only).
     refused_at(
         |j| {
@@ -306,4 +319,16 @@ fn the_bpy_script_embeds_the_description_and_the_builder() {
     assert_eq!(j["camera"]["aperture_blades"], 7);
     // The builder sets the 5.0 location of the shutter position (not scene.cycles).
     assert!(cycles::BUILDER_PY.contains("r.motion_blur_position = m[\"position\"]"));
+}
+
+#[test]
+fn a_sensor_below_blenders_1_mm_minimum_is_scaled_with_the_lens() {
+    let s = scene(|j| j["camera"]["sensor_width_mm"] = 0.25.into());
+    let c = blender_scene(&s, "x").unwrap().camera;
+    assert!((c.sensor_width_mm - 1.0).abs() < 1e-12);
+    let d = s.camera.framing.sensor_distance_m(&s.camera.lens);
+    // Same angle of view, same lens radius.
+    assert!((c.sensor_width_mm / c.lens_mm - 0.25e-3 / d).abs() < 1e-12);
+    let radius = c.lens_mm * 1e-3 / (2.0 * c.aperture_fstop);
+    assert!((radius - s.camera.lens.aperture_radius_m()).abs() < 1e-15);
 }

@@ -32,9 +32,10 @@
 //!   `D = E/T` and `t_start = open − R/(H−1)` (E = exposure, R = readout, H = rows).
 
 use super::{EXPORTER_VERSION, ExportError};
-use crate::camera::Camera;
+use crate::optics::FocusSurface;
+use crate::sampling::aperture::ShapeSpec;
 use crate::sampling::shutter::{Shutter, ShutterCurve};
-use crate::scene::{ApertureDesc, FocusSurface, Scene, Shape, Texture};
+use crate::scene::{CameraDesc, Scene, Shape, Texture};
 use glam::DVec3;
 use serde::Serialize;
 
@@ -291,8 +292,15 @@ pub fn disk_polygon_radius(segments: u32) -> f64 {
     (a / a.sin()).sqrt()
 }
 
-fn camera_out(scene: &Scene) -> Result<CameraOut, ExportError> {
-    let c = &scene.camera;
+/// Blender's largest `aperture_blades`.
+pub const MAX_BLADES: u32 = 16;
+
+/// The camera in Blender's terms. Refuses, with the JSON path, a focal sphere, vignetting,
+/// rounded or arbitrary convex apertures and more than [`MAX_BLADES`] blades.
+///
+/// Blender requires `sensor_width` and `lens` ≥ 1 mm; both are scaled by the same factor when
+/// needed (the angle of view and, through `aperture_fstop = lens/A`, the lens radius are kept).
+pub fn camera(c: &CameraDesc) -> Result<CameraOut, ExportError> {
     if c.focus_surface != FocusSurface::Plane {
         return Err(unsupported(
             "camera.focus_surface",
@@ -305,36 +313,49 @@ fn camera_out(scene: &Scene) -> Result<CameraOut, ExportError> {
             "cos⁴ vignetting (Cycles weights every camera ray by 1)",
         ));
     }
-    let cam = Camera::new(c);
-    let (right, up, forward) = cam.basis();
-    let d = cam.sensor_distance_m();
-    let (blades, rotation, ratio) = match c.aperture {
-        ApertureDesc::Circle { squeeze } => (0, 0.0, squeeze),
-        ApertureDesc::Polygon {
+    let (blades, rotation) = match c.aperture.spec().shape {
+        ShapeSpec::Circle => (0, 0.0),
+        ShapeSpec::Polygon { blades, .. } if blades > MAX_BLADES => {
+            return Err(unsupported(
+                "camera.aperture.blades",
+                format!("{blades} blades (Blender's aperture_blades is at most {MAX_BLADES})"),
+            ));
+        }
+        ShapeSpec::Polygon {
             blades,
-            rotation_rad,
-            squeeze,
+            rotation_deg,
         } => (
             blades,
-            cycles_blade_rotation_rad(rotation_rad, blades),
-            squeeze,
+            cycles_blade_rotation_rad(rotation_deg.to_radians(), blades),
         ),
+        ShapeSpec::Rounded { .. } | ShapeSpec::Convex { .. } => {
+            return Err(unsupported(
+                "camera.aperture.shape",
+                "a rounded or arbitrary convex aperture (Cycles' thin lens takes a circle or \
+                 regular blades; camsim will not approximate it)",
+            ));
+        }
     };
+    let f = &c.frame;
+    let d_mm = c.framing.sensor_distance_m(&c.lens) * 1e3;
+    let w_mm = c.sensor_width_m * 1e3;
+    let scale = 1.0_f64.max(1.0 / w_mm).max(1.0 / d_mm);
+    let lens_mm = d_mm * scale;
     Ok(CameraOut {
         sensor_fit: "HORIZONTAL",
-        sensor_width_mm: c.sensor_width_m * 1e3,
-        sensor_height_mm: c.sensor_height_m() * 1e3,
-        lens_mm: d * 1e3,
+        sensor_width_mm: w_mm * scale,
+        sensor_height_mm: c.sensor_height_m() * 1e3 * scale,
+        lens_mm,
         clip_start_m: CLIP_START_M,
         clip_end_m: CLIP_END_M,
         use_dof: true,
         focus_distance_m: c.lens.focus_distance_m(),
-        aperture_fstop: d / c.lens.aperture_diameter_m(),
+        aperture_fstop: lens_mm * 1e-3 / c.lens.aperture_diameter_m(),
         f_number_camsim: c.lens.f_number(),
         aperture_blades: blades,
         aperture_rotation_rad: rotation,
-        aperture_ratio: ratio,
-        matrix_world: camera_matrix_world(right, up, forward, c.position),
+        aperture_ratio: c.aperture.squeeze(),
+        matrix_world: camera_matrix_world(f.right(), f.image_up(), f.forward(), f.position_m()),
     })
 }
 
@@ -492,7 +513,7 @@ fn objects_out(scene: &Scene, motion: Option<&MotionOut>) -> Result<Vec<ObjectOu
             "lights (the exporter writes emission-only scenes)",
         ));
     }
-    let cam_pos = scene.camera.position;
+    let cam_pos = scene.camera.frame.position_m();
     let mut out = Vec::with_capacity(scene.objects.len());
     for (i, o) in scene.objects.iter().enumerate() {
         let path = format!("objects[{i}]");
@@ -579,7 +600,7 @@ fn objects_out(scene: &Scene, motion: Option<&MotionOut>) -> Result<Vec<ObjectOu
 /// Map a validated scene. Anything Cycles cannot express is an [`ExportError::Unsupported`]
 /// naming its JSON path.
 pub fn blender_scene(scene: &Scene, source: &str) -> Result<BlenderScene, ExportError> {
-    let camera = camera_out(scene)?;
+    let camera = camera(&scene.camera)?;
     let motion = motion_out(scene)?;
     let objects = objects_out(scene, motion.as_ref())?;
     Ok(BlenderScene {
