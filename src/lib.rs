@@ -20,5 +20,6 @@ pub mod oracle;
 pub mod render;
 pub mod sampling;
 pub mod scene;
+pub mod shader;
 pub mod stats;
 pub mod validate;

@@ -6,11 +6,14 @@ mod check_samples;
 mod coc;
 pub mod compare;
 mod export;
+mod grain;
+mod hash;
 pub mod oracle;
 mod poisson;
 pub mod render;
 mod sample;
 pub mod scene;
+mod shader_util;
 mod shutter_cli;
 mod validate;
 
@@ -77,6 +80,10 @@ enum Command {
     CheckImage(check_image::CheckImageArgs),
     /// Judge two renders against each other using their variances (exit 0 pass, 1 fail).
     Compare(compare::CompareArgs),
+    /// GPU hash functions: evaluate, quality table, byte stream for `dieharder`.
+    Hash(hash::HashArgs),
+    /// Add film grain to an EXR: the seed's hash grain or the Boolean model (Newson et al. 2017).
+    Grain(grain::GrainArgs),
 }
 
 /// Entry point for the binary; returns the process exit code.
@@ -105,6 +112,8 @@ pub fn main() -> i32 {
         Command::Oracle(args) => oracle::run(&args),
         Command::CheckImage(args) => check_image::run(&args),
         Command::Compare(args) => compare::run(&args),
+        Command::Hash(args) => hash::run(&args),
+        Command::Grain(args) => grain::run(&args),
     };
     match result {
         Ok(code) => code,

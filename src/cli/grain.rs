@@ -1,0 +1,179 @@
+//! `camsim grain IN.exr --out OUT.exr --model seed|boolean [...]`: add film grain to an EXR.
+//!
+//! `seed`: the seed's hash grain (`camsim::shader::grain::seed`), linear colour, monochrome.
+//! `boolean`: the Boolean model of Newson et al. 2017 (`camsim::shader::grain::boolean`), each
+//! channel independently, on display-referred values in [0, 1] (larger values are clamped).
+
+use super::{CliError, EXIT_OK, check_range};
+use crate::io::{ExrHeader, read_exr, write_exr_channels};
+use crate::shader::grain::{BooleanGrain, RadiusLaw, SeedGrain};
+use clap::{Args, ValueEnum};
+use std::collections::BTreeMap;
+use std::path::PathBuf;
+
+/// `--model` values.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum GrainModelArg {
+    /// The seed's per-pixel hash grain, luminance-weighted, new every frame.
+    Seed,
+    /// The physically-based Boolean grain model (Newson, Delon & Galerne 2017).
+    Boolean,
+}
+
+/// Arguments of `camsim grain`.
+#[derive(Debug, Args)]
+pub struct GrainArgs {
+    /// Input EXR with channels R, G, B (any renderer's).
+    pub input: PathBuf,
+    /// Output EXR (written atomically; other channels of the input are copied when the size is
+    /// unchanged).
+    #[arg(long)]
+    pub out: PathBuf,
+    /// Grain model.
+    #[arg(long, value_enum)]
+    pub model: GrainModelArg,
+    /// Seed model: intensity I in [0, 1] (0.02–0.05 subtle, ≥ 0.1 stylised). Default 0.05.
+    #[arg(long, default_value_t = 0.05)]
+    pub intensity: f32,
+    /// Boolean model: mean grain radius, input pixels, in [0.01, 16]. Default 0.1.
+    #[arg(long, default_value_t = 0.1)]
+    pub radius: f64,
+    /// Boolean model: standard deviation of the (log-normal) radius, input pixels, ≥ 0;
+    /// 0 = constant radius. Default 0.
+    #[arg(long, default_value_t = 0.0)]
+    pub radius_std: f64,
+    /// Boolean model: Gaussian filter σ, output pixels, in [0, 16]. Default 0.8.
+    #[arg(long, default_value_t = 0.8)]
+    pub sigma_px: f64,
+    /// Boolean model: Monte Carlo samples per output pixel, 1..=100000. Default 800.
+    #[arg(long, default_value_t = 800)]
+    pub samples: u32,
+    /// Boolean model: output pixels per input pixel, in [0.125, 16]. Default 1.
+    #[arg(long, default_value_t = 1.0)]
+    pub zoom: f64,
+    /// Frame number (seed model: in the hash). Default 0.
+    #[arg(long, default_value_t = 0)]
+    pub frame: u32,
+    /// Seed (any u64). Default 0.
+    #[arg(long, default_value_t = 0)]
+    pub seed: u64,
+}
+
+/// Run `camsim grain`.
+pub fn run(args: &GrainArgs) -> Result<i32, CliError> {
+    if args.out.extension().and_then(|e| e.to_str()) != Some("exr") {
+        return Err(CliError::BadInput(format!(
+            "--out must name a .exr file, got {}",
+            args.out.display()
+        )));
+    }
+    let img = read_exr(&args.input).map_err(|e| CliError::BadInput(format!("IN: {e}")))?;
+    let planes: Vec<Vec<f32>> = ["R", "G", "B"]
+        .iter()
+        .map(|c| img.channel(c).map(<[f32]>::to_vec))
+        .collect::<Result<_, _>>()
+        .map_err(|e| CliError::BadInput(format!("IN: {e}")))?;
+    let (w, h) = (img.width as u32, img.height as u32);
+    let mut text = BTreeMap::new();
+    let (out_w, out_h, out_planes) = match args.model {
+        GrainModelArg::Seed => {
+            let i = check_range("--intensity", f64::from(args.intensity), 0.0, 1.0)? as f32;
+            let g = SeedGrain::new(i)
+                .map_err(|e| CliError::BadInput(format!("--intensity: {e}")))?
+                .with_seed(args.seed);
+            let rgb: Vec<[f32; 3]> = (0..planes[0].len())
+                .map(|k| [planes[0][k], planes[1][k], planes[2][k]])
+                .collect();
+            let out = g.apply_image(&rgb, w, h, args.frame);
+            text.insert(
+                "camsim/grain".into(),
+                format!(
+                    "seed model, intensity {i}, frame {}, seed {}",
+                    args.frame, args.seed
+                ),
+            );
+            (
+                w,
+                h,
+                (0..3)
+                    .map(|c| out.iter().map(|p| p[c]).collect())
+                    .collect::<Vec<Vec<f32>>>(),
+            )
+        }
+        GrainModelArg::Boolean => {
+            let law = if args.radius_std > 0.0 {
+                RadiusLaw::LogNormal {
+                    mean_px: args.radius,
+                    std_px: args.radius_std,
+                }
+            } else {
+                RadiusLaw::Constant {
+                    radius_px: args.radius,
+                }
+            };
+            if !(args.radius_std >= 0.0) {
+                return Err(CliError::BadInput(format!(
+                    "--radius-std must be a finite number ≥ 0, got {}",
+                    args.radius_std
+                )));
+            }
+            let g = BooleanGrain::new(law, args.sigma_px, args.samples, args.zoom, args.seed)
+                .map_err(|e| {
+                    CliError::BadInput(format!(
+                        "--radius/--radius-std/--sigma-px/--samples/--zoom: {e}"
+                    ))
+                })?;
+            let clipped = planes
+                .iter()
+                .flatten()
+                .filter(|v| !(**v >= 0.0 && **v <= 1.0))
+                .count();
+            if clipped > 0 {
+                eprintln!(
+                    "camsim: warning: {clipped} samples outside [0, 1] were clamped (the Boolean model needs grey levels)"
+                );
+            }
+            let (ow, oh) = g.output_size(w, h);
+            let out: Vec<Vec<f32>> = planes
+                .iter()
+                .enumerate()
+                .map(|(c, p)| {
+                    let grey: Vec<f32> = p
+                        .iter()
+                        .map(|v| if v.is_nan() { 0.0 } else { v.clamp(0.0, 1.0) })
+                        .collect();
+                    g.render_channel(&grey, w, h, c as u32)
+                })
+                .collect();
+            text.insert(
+                "camsim/grain".into(),
+                format!(
+                    "Boolean model (Newson et al. 2017): radius {:?}, sigma {} output px, {} samples, zoom {}, seed {}",
+                    law, args.sigma_px, args.samples, args.zoom, args.seed
+                ),
+            );
+            (ow, oh, out)
+        }
+    };
+    let mut channels: Vec<(&str, Vec<f32>)> = Vec::new();
+    let names = ["R", "G", "B"];
+    if (out_w, out_h) == (w, h) {
+        for (name, data) in &img.channels {
+            if !names.contains(&name.as_str()) {
+                channels.push((name.as_str(), data.clone()));
+            }
+        }
+    }
+    for (name, data) in names.iter().zip(out_planes) {
+        channels.push((name, data));
+    }
+    let header = ExrHeader {
+        software: Some(format!("camsim {}", env!("CARGO_PKG_VERSION"))),
+        text,
+        ..ExrHeader::default()
+    };
+    write_exr_channels(&args.out, out_w as usize, out_h as usize, channels, &header)
+        .map_err(|e| CliError::Runtime(e.to_string()))?;
+    println!("wrote {} ({out_w}x{out_h} px)", args.out.display());
+    Ok(EXIT_OK)
+}
