@@ -19,7 +19,7 @@ fn alpha1() -> f64 {
 fn rejected(tests: &[TestOutcome]) -> Vec<&str> {
     tests
         .iter()
-        .filter(|t| !(t.p_value >= alpha1()))
+        .filter(|t| t.p_value.is_nan() || t.p_value < alpha1())
         .map(|t| t.test.as_str())
         .collect()
 }

@@ -111,7 +111,7 @@ pub fn run(args: &GrainArgs) -> Result<i32, CliError> {
                     radius_px: args.radius,
                 }
             };
-            if !(args.radius_std >= 0.0) {
+            if args.radius_std.is_nan() || args.radius_std < 0.0 || args.radius_std.is_infinite() {
                 return Err(CliError::BadInput(format!(
                     "--radius-std must be a finite number ≥ 0, got {}",
                     args.radius_std

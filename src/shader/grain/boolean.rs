@@ -426,7 +426,7 @@ fn gaussian_offsets(n: u32, seed: u64) -> Vec<[f64; 2]> {
     let mut rng = CellStream::new(
         -1,
         -1,
-        pcg(seed as u32 ^ 0x0FF5_E75) ^ pcg((seed >> 32) as u32),
+        pcg(seed as u32 ^ 0x00FF_5E75) ^ pcg((seed >> 32) as u32),
     );
     (0..n).map(|_| [rng.gaussian(), rng.gaussian()]).collect()
 }

@@ -215,7 +215,7 @@ mod tests {
         // p = (0.5, 0.5, 0): dot = 0.5·12.9898 + 0.5·78.233 = 45.6114.
         let h = sin_hash([0.5, 0.5, 0.0]);
         let d: f64 = 45.6114;
-        let expect = (43_758.5453 * d.sin()).rem_euclid(1.0);
+        let expect = (43_758.545_3 * d.sin()).rem_euclid(1.0);
         assert!((f64::from(h) - expect).abs() < 0.01, "{h} vs {expect}");
         assert!((0.0..1.0).contains(&h));
     }
