@@ -22,4 +22,5 @@ pub mod sampling;
 pub mod scene;
 pub mod shader;
 pub mod stats;
+mod tagged;
 pub mod validate;
