@@ -8,10 +8,12 @@
 //! - [`camera`], [`scene`], [`render`]: the reference renderer.
 //! - [`oracle`]: exact expected images for layered scenes.
 //! - [`io`], [`export`]: EXR/PNG/JSON output and exporters to Mitsuba 3, pbrt-v4 and Cycles.
+//! - [`dataset`]: reference datasets: specs, resumable sharded builds, manifests, verify, merge.
 //! - [`cli`], [`validate`]: the `camsim` command line and its validation suite.
 
 pub mod camera;
 pub mod cli;
+pub mod dataset;
 pub mod export;
 pub mod geometry;
 pub mod io;

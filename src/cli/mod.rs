@@ -5,6 +5,7 @@ pub mod check_image;
 mod check_samples;
 mod coc;
 pub mod compare;
+pub mod dataset;
 mod export;
 pub mod oracle;
 mod poisson;
@@ -77,6 +78,8 @@ enum Command {
     CheckImage(check_image::CheckImageArgs),
     /// Judge two renders against each other using their variances (exit 0 pass, 1 fail).
     Compare(compare::CompareArgs),
+    /// Reference datasets from a JSON spec: build (resumable, sharded), verify, merge, plan.
+    Dataset(dataset::DatasetArgs),
 }
 
 /// Entry point for the binary; returns the process exit code.
@@ -105,6 +108,7 @@ pub fn main() -> i32 {
         Command::Oracle(args) => oracle::run(&args),
         Command::CheckImage(args) => check_image::run(&args),
         Command::Compare(args) => compare::run(&args),
+        Command::Dataset(args) => dataset::run(&args),
     };
     match result {
         Ok(code) => code,

@@ -1,0 +1,555 @@
+//! Item index → the item's parameters and scene: a pure function of (spec, index).
+//!
+//! Item `i` takes sweep combination `i mod C` (`C` = product of the sweep lengths; the
+//! first-listed sweep varies slowest), then one draw per random parameter from
+//! `keyed_rng(seed, [PARAMS, i, fnv1a(name)])`, then its render seed
+//! `hash_keys(seed, [RENDER_SEED, i])`, then the generator's layers. Nothing depends on which
+//! shard, thread or run builds it.
+
+use super::DatasetError;
+use super::generator;
+use super::params::{self, Param};
+use super::spec::{DatasetSpec, MAX_ITEMS, RenderSeed, join, key_segment, scene_file_from_value};
+use crate::oracle::{LayeredScene, NotLayered, layered_from_scene};
+use crate::sampling::rng::{hash_keys, keyed_rng};
+use crate::scene::{Scene, SceneError, SceneFile};
+use rayon::prelude::*;
+use serde_json::Value;
+use std::collections::BTreeMap;
+
+/// Stream domain of the per-parameter random draws.
+pub const PARAMS_DOMAIN: u64 = 0x7061_7261_6d73_0001;
+/// Stream domain of the per-item render seeds.
+pub const RENDER_SEED_DOMAIN: u64 = 0x7365_6564_0000_0001;
+
+/// One item, ready to build.
+#[derive(Debug, Clone)]
+pub struct ItemPlan {
+    /// Item index, `0..item_count`.
+    pub index: u64,
+    /// Zero-padded index, the item's folder name under `items/`.
+    pub id: String,
+    /// Every parameter value the item got (sweeps, draws, `render.seed`), by name.
+    pub parameters: BTreeMap<String, Value>,
+    /// The render seed.
+    pub seed: u64,
+    /// The item's scene file (written as `scene.json`).
+    pub scene_file: SceneFile,
+    /// The validated scene.
+    pub scene: Scene,
+    /// The scene in the oracle's layered class (when the spec asks for oracle output).
+    pub layered: Option<LayeredScene>,
+}
+
+/// A sweep or random parameter, parsed.
+#[derive(Debug, Clone)]
+struct Entry {
+    name: String,
+    param: Param,
+    /// `sweep["name"]` or `random["name"]`.
+    spec_path: String,
+}
+
+/// Plans items of one spec.
+#[derive(Debug, Clone)]
+pub struct Planner {
+    spec: DatasetSpec,
+    sha256: String,
+    base: Value,
+    base_objects: usize,
+    sweep: Vec<(Entry, Vec<Value>)>,
+    random: Vec<(Entry, super::spec::Distribution)>,
+    combinations: u64,
+    item_count: u64,
+    id_width: usize,
+}
+
+/// FNV-1a (64-bit) of a parameter name: a portable key for its random stream.
+#[must_use]
+pub fn fnv1a(s: &str) -> u64 {
+    s.bytes().fold(0xcbf2_9ce4_8422_2325, |h, b| {
+        (h ^ u64::from(b)).wrapping_mul(0x0100_0000_01b3)
+    })
+}
+
+fn entry(section: &str, name: &str) -> Result<Entry, DatasetError> {
+    let spec_path = format!("{section}{}", key_segment(name));
+    let param = Param::parse(name).map_err(|m| DatasetError::spec(&spec_path, m))?;
+    Ok(Entry {
+        name: name.to_owned(),
+        param,
+        spec_path,
+    })
+}
+
+impl Planner {
+    /// Check the spec's ranges, every sweep value and every random range's extremes against the
+    /// base scene, and the generator against the oracle's exact class when oracle output is asked
+    /// for. Errors name the JSON path in the spec.
+    pub fn new(spec: DatasetSpec) -> Result<Self, DatasetError> {
+        let base = spec
+            .base_scene
+            .clone()
+            .ok_or_else(|| DatasetError::spec("base_scene", "missing"))?;
+        let base_objects = base
+            .get("objects")
+            .and_then(Value::as_array)
+            .map_or(0, Vec::len);
+        if !(spec.frame_rate_fps.is_finite() && spec.frame_rate_fps > 0.0) {
+            return Err(DatasetError::spec(
+                "frame_rate_fps",
+                format!("must be a finite number > 0, got {}", spec.frame_rate_fps),
+            ));
+        }
+        check_outputs(&spec)?;
+        let mut sweep = Vec::new();
+        let mut combinations: u64 = 1;
+        for (name, values) in &spec.sweep.0 {
+            let e = entry("sweep", name)?;
+            if values.is_empty() {
+                return Err(DatasetError::spec(
+                    &e.spec_path,
+                    "an empty sweep has no values; give at least one",
+                ));
+            }
+            combinations = combinations
+                .checked_mul(values.len() as u64)
+                .filter(|&c| c <= MAX_ITEMS)
+                .ok_or_else(|| {
+                    DatasetError::spec(
+                        "sweep",
+                        format!("more than {MAX_ITEMS} combinations"),
+                    )
+                })?;
+            sweep.push((e, values.clone()));
+        }
+        let mut random = Vec::new();
+        for (name, d) in &spec.random.0 {
+            let e = entry("random", name)?;
+            if spec.sweep.0.iter().any(|(n, _)| n == name) {
+                return Err(DatasetError::spec(
+                    &e.spec_path,
+                    "is also swept; a parameter is either swept or drawn",
+                ));
+            }
+            params::check_distribution(d)
+                .map_err(|(sub, m)| DatasetError::spec(format!("{}.{sub}", e.spec_path), m))?;
+            random.push((e, d.clone()));
+        }
+        if let Some(g) = &spec.generator {
+            generator::check(g)
+                .map_err(|(f, m)| DatasetError::spec(format!("generator.{f}"), m))?;
+        }
+        let item_count = spec.items.unwrap_or(combinations);
+        if !(1..=MAX_ITEMS).contains(&item_count) {
+            return Err(DatasetError::spec(
+                "items",
+                format!("must be in [1, {MAX_ITEMS}], got {item_count}"),
+            ));
+        }
+        let id_width = (item_count - 1).max(1).to_string().len().max(6);
+        let planner = Planner {
+            sha256: spec.sha256(),
+            spec,
+            base,
+            base_objects,
+            sweep,
+            random,
+            combinations,
+            item_count,
+            id_width,
+        };
+        planner.check_values()?;
+        planner.check_generator_class()?;
+        Ok(planner)
+    }
+
+    /// The spec.
+    #[must_use]
+    pub fn spec(&self) -> &DatasetSpec {
+        &self.spec
+    }
+    /// SHA-256 of the resolved spec.
+    #[must_use]
+    pub fn spec_sha256(&self) -> &str {
+        &self.sha256
+    }
+    /// Number of items.
+    #[must_use]
+    pub fn item_count(&self) -> u64 {
+        self.item_count
+    }
+    /// Number of sweep combinations.
+    #[must_use]
+    pub fn combinations(&self) -> u64 {
+        self.combinations
+    }
+    /// Folder name of item `index`: zero-padded to at least 6 digits.
+    #[must_use]
+    pub fn id(&self, index: u64) -> String {
+        format!("{index:0width$}", width = self.id_width)
+    }
+
+    /// Each sweep value and random extreme on item 0's other values, so that an error names the
+    /// exact spec entry.
+    fn check_values(&self) -> Result<(), DatasetError> {
+        let (scene0, _) = self.values_applied(0)?;
+        let probe = |e: &Entry, v: &Value, path: String| -> Result<(), DatasetError> {
+            let mut scene = scene0.clone();
+            params::apply(&mut scene, &e.param, v, self.spec.frame_rate_fps)
+                .map_err(|m| DatasetError::spec(&path, m))?;
+            self.validate(&scene).map_err(|(p, m)| {
+                DatasetError::spec(&path, format!("value {v} gives an invalid scene: {p}: {m}"))
+            })?;
+            Ok(())
+        };
+        for (e, values) in &self.sweep {
+            for (i, v) in values.iter().enumerate() {
+                probe(e, v, format!("{}[{i}]", e.spec_path))?;
+            }
+        }
+        for (e, d) in &self.random {
+            for (sub, v) in params::extreme_values(d) {
+                probe(e, &v, format!("{}.{sub}", e.spec_path))?;
+            }
+        }
+        Ok(())
+    }
+
+    /// Parse and validate a scene JSON value (and check the oracle class if asked for):
+    /// `Err((scene path, message))`.
+    fn validate(&self, v: &Value) -> Result<Scene, (String, String)> {
+        let parts = |e: SceneError| match e {
+            SceneError::Invalid { path, message } => (path, message),
+            other => (String::new(), other.to_string()),
+        };
+        let file = scene_file_from_value(v).map_err(parts)?;
+        let scene = file.validate().map_err(parts)?;
+        if self.spec.outputs.oracle && self.spec.generator.is_none() {
+            layered_from_scene(&scene).map_err(not_layered)?;
+        }
+        Ok(scene)
+    }
+
+    fn check_generator_class(&self) -> Result<(), DatasetError> {
+        let (Some(g), true) = (&self.spec.generator, self.spec.outputs.oracle) else {
+            return Ok(());
+        };
+        let (scene0, _) = self.values_applied(0)?;
+        let file = scene_file_from_value(&scene0)
+            .map_err(|e| DatasetError::spec("base_scene", e.to_string()))?;
+        let scene = file
+            .validate()
+            .map_err(|e| super::spec::scene_error("base_scene", &e))?;
+        for (field, object) in generator::probes(g, &scene) {
+            let mut probe = file.clone();
+            probe.objects = vec![object];
+            let s = probe
+                .validate()
+                .map_err(|e| DatasetError::spec(format!("generator.{field}"), e.to_string()))?;
+            if let Err(e) = layered_from_scene(&s) {
+                let (_, reason) = not_layered(e);
+                return Err(DatasetError::spec(
+                    format!("generator.{field}"),
+                    format!(
+                        "draws scenes outside the oracle's exact class, but outputs.oracle is \
+                         true: {reason}"
+                    ),
+                ));
+            }
+        }
+        Ok(())
+    }
+
+    /// The base scene with item `index`'s sweep and random values applied.
+    fn values_applied(
+        &self,
+        index: u64,
+    ) -> Result<(Value, BTreeMap<String, Value>), DatasetError> {
+        let mut scene = self.base.clone();
+        let mut values = BTreeMap::new();
+        let fps = self.spec.frame_rate_fps;
+        let mut c = index % self.combinations;
+        let mut picks = vec![0usize; self.sweep.len()];
+        for (k, (_, vals)) in self.sweep.iter().enumerate().rev() {
+            let n = vals.len() as u64;
+            picks[k] = (c % n) as usize;
+            c /= n;
+        }
+        for ((e, vals), &pick) in self.sweep.iter().zip(&picks) {
+            let v = &vals[pick];
+            params::apply(&mut scene, &e.param, v, fps)
+                .map_err(|m| DatasetError::spec(format!("{}[{pick}]", e.spec_path), m))?;
+            values.insert(e.name.clone(), v.clone());
+        }
+        for (e, d) in &self.random {
+            let mut rng = keyed_rng(self.spec.seed, &[PARAMS_DOMAIN, index, fnv1a(&e.name)]);
+            let v = params::draw(d, &mut rng);
+            params::apply(&mut scene, &e.param, &v, fps)
+                .map_err(|m| DatasetError::spec(&e.spec_path, m))?;
+            values.insert(e.name.clone(), v);
+        }
+        Ok((scene, values))
+    }
+
+    /// The spec path to blame for a problem at scene path `scene_path` of item `index`.
+    fn blame(&self, scene_path: &str) -> String {
+        let hit = |name: &str| {
+            scene_path == name
+                || scene_path.starts_with(&format!("{name}."))
+                || scene_path.starts_with(&format!("{name}["))
+        };
+        let from_params = self
+            .sweep
+            .iter()
+            .map(|(e, _)| e)
+            .chain(self.random.iter().map(|(e, _)| e))
+            .find(|e| hit(&e.name))
+            .map(|e| e.spec_path.clone());
+        if let Some(p) = from_params {
+            return p;
+        }
+        if let Some(rest) = scene_path.strip_prefix("objects[")
+            && let Some((n, _)) = rest.split_once(']')
+            && n.parse::<usize>().is_ok_and(|n| n >= self.base_objects)
+        {
+            return "generator".to_owned();
+        }
+        join("base_scene", scene_path)
+    }
+
+    fn item_error(&self, index: u64, values: &BTreeMap<String, Value>, scene_path: &str, m: &str) -> DatasetError {
+        let shown: Vec<String> = values
+            .iter()
+            .filter(|(k, _)| k.as_str() != "render.seed")
+            .map(|(k, v)| format!("{k} = {v}"))
+            .collect();
+        let with = if shown.is_empty() {
+            String::new()
+        } else {
+            format!(" ({})", shown.join(", "))
+        };
+        let at = if scene_path.is_empty() {
+            String::new()
+        } else {
+            format!("{scene_path}: ")
+        };
+        DatasetError::spec(self.blame(scene_path), format!("item {index}{with}: {at}{m}"))
+    }
+
+    /// Plan item `index` (`< item_count`).
+    pub fn plan(&self, index: u64) -> Result<ItemPlan, DatasetError> {
+        let (mut scene_v, mut values) = self.values_applied(index)?;
+        let seed = match self.spec.render_seed {
+            RenderSeed::PerItem if !values.contains_key("render.seed") => {
+                let s = hash_keys(self.spec.seed, &[RENDER_SEED_DOMAIN, index]);
+                params::apply(
+                    &mut scene_v,
+                    &Param::parse("render.seed").expect("a scene path"),
+                    &Value::from(s),
+                    self.spec.frame_rate_fps,
+                )
+                .map_err(|m| DatasetError::spec("render_seed", m))?;
+                values.insert("render.seed".into(), Value::from(s));
+                s
+            }
+            _ => scene_v
+                .pointer("/render/seed")
+                .and_then(Value::as_u64)
+                .unwrap_or(0),
+        };
+        let parts = |e: SceneError| match e {
+            SceneError::Invalid { path, message } => (path, message),
+            other => (String::new(), other.to_string()),
+        };
+        let fail = |(p, m): (String, String)| self.item_error(index, &values, &p, &m);
+        let mut scene_file = scene_file_from_value(&scene_v).map_err(|e| fail(parts(e)))?;
+        let mut scene = scene_file.validate().map_err(|e| fail(parts(e)))?;
+        if let Some(g) = &self.spec.generator {
+            if generator::may_move(g) && scene.camera.shutter.is_none() {
+                return Err(self.item_error(
+                    index,
+                    &values,
+                    "",
+                    "generator.motion_px asks for moving layers but the scene has no \
+                     camera.shutter",
+                ));
+            }
+            scene_file
+                .objects
+                .extend(generator::generate(g, self.spec.seed, index, &scene));
+            scene = scene_file.validate().map_err(|e| fail(parts(e)))?;
+        }
+        let layered = if self.spec.outputs.oracle {
+            Some(layered_from_scene(&scene).map_err(|e| fail(not_layered(e)))?)
+        } else {
+            None
+        };
+        Ok(ItemPlan {
+            index,
+            id: self.id(index),
+            parameters: values,
+            seed,
+            scene_file,
+            scene,
+            layered,
+        })
+    }
+
+    /// Plan every item once (in parallel) and return the first failure by index: a spec whose
+    /// item 9 999 is impossible is refused before item 0 is built.
+    pub fn check_all(&self) -> Result<(), DatasetError> {
+        match (0..self.item_count)
+            .into_par_iter()
+            .map(|i| self.plan(i).err())
+            .find_first(Option::is_some)
+        {
+            Some(Some(e)) => Err(e),
+            _ => Ok(()),
+        }
+    }
+}
+
+/// An oracle-class refusal as (scene path, message).
+fn not_layered(e: NotLayered) -> (String, String) {
+    let path = match &e {
+        NotLayered::Object { index, .. } => format!("objects[{index}]"),
+        NotLayered::Camera { field, .. } => format!("camera.{field}"),
+    };
+    (
+        path,
+        format!("outside the oracle's exact class, but outputs.oracle is true: {e}"),
+    )
+}
+
+fn check_outputs(spec: &DatasetSpec) -> Result<(), DatasetError> {
+    let o = &spec.outputs;
+    let t = o.oracle_tolerance;
+    if !(t.is_finite() && (1e-9..=1e-2).contains(&t)) {
+        return Err(DatasetError::spec(
+            "outputs.oracle_tolerance",
+            format!("must be in [1e-9, 1e-2], got {t}"),
+        ));
+    }
+    if !o.render && !o.oracle {
+        return Err(DatasetError::spec(
+            "outputs",
+            "nothing to write: set outputs.render or outputs.oracle",
+        ));
+    }
+    for (flag, on) in [("defocus", o.defocus), ("pinhole", o.pinhole)] {
+        if on && !o.render {
+            return Err(DatasetError::spec(
+                format!("outputs.{flag}"),
+                "needs outputs.render (it is derived from the render's camera and depth)",
+            ));
+        }
+    }
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::path::Path;
+
+    fn planner(body: &str) -> Result<Planner, DatasetError> {
+        let text = format!(
+            r#"{{"format_version": 1, "seed": 5, "base_scene": {{"camera": {{"resolution": [8, 6],
+            "sensor_width_mm": 6, "focal_length_mm": 50, "f_number": 2, "focus_distance_m": 1,
+            "shutter": {{"open_s": 0, "close_s": 0.01}}}},
+            "objects": [{{"type": "rectangle", "center": [0, 0, 2], "u": [0.1, 0, 0],
+            "v": [0, -0.1, 0], "emission": [1, 1, 1]}}]}}{body}}}"#
+        );
+        Planner::new(DatasetSpec::from_json_str(&text, Path::new("."))?)
+    }
+
+    #[test]
+    fn sweeps_cycle_with_the_first_key_slowest() {
+        let p = planner(
+            r#", "items": 5, "sweep": {"camera.f_number": [2, 4], "render.spp": [1, 2, 3]}"#,
+        )
+        .unwrap();
+        assert_eq!(p.combinations(), 6);
+        let got: Vec<(f64, u64)> = (0..5)
+            .map(|i| {
+                let it = p.plan(i).unwrap();
+                (
+                    it.parameters["camera.f_number"].as_f64().unwrap(),
+                    it.parameters["render.spp"].as_u64().unwrap(),
+                )
+            })
+            .collect();
+        assert_eq!(got, [(2.0, 1), (2.0, 2), (2.0, 3), (4.0, 1), (4.0, 2)]);
+    }
+
+    #[test]
+    fn items_depend_on_spec_and_index_only() {
+        let p = planner(
+            r#", "items": 9, "random": {"camera.focus_distance_m": {"log_uniform": [0.5, 2]}},
+            "generator": {"layers": [1, 3], "depth_over_focus": [0.5, 2], "size_over_view": [0.1, 0.5],
+            "radiance": [0, 1], "motion_px": [0, 4]}"#,
+        )
+        .unwrap();
+        let a = p.plan(7).unwrap();
+        let again = p.clone().plan(7).unwrap();
+        assert_eq!(a.scene_file, again.scene_file);
+        assert_eq!(a.seed, again.seed);
+        assert_ne!(p.plan(6).unwrap().scene_file, a.scene_file);
+        assert_ne!(p.plan(6).unwrap().seed, a.seed);
+        assert_eq!(p.id(7), "000007");
+    }
+
+    #[test]
+    fn bad_values_name_their_spec_entry() {
+        let e = planner(r#", "sweep": {"camera.focus_distance_m": [1, 0.03]}"#).unwrap_err();
+        assert_eq!(e.path(), r#"sweep["camera.focus_distance_m"][1]"#, "{e}");
+        assert!(e.to_string().contains("must exceed focal length"), "{e}");
+        let e = planner(r#", "sweep": {"camera.f_number": []}"#).unwrap_err();
+        assert_eq!(e.path(), r#"sweep["camera.f_number"]"#);
+        assert!(e.to_string().contains("empty sweep"), "{e}");
+        let e = planner(r#", "random": {"camera.fnumber": {"uniform": [1, 2]}}"#).unwrap_err();
+        assert_eq!(e.path(), r#"random["camera.fnumber"].uniform[0]"#, "{e}");
+        assert!(e.to_string().contains("unknown field `fnumber`"), "{e}");
+        let e = planner(r#", "sweep": {"aperture_blades": [5]}"#).unwrap_err();
+        assert!(e.to_string().contains("unknown parameter"), "{e}");
+    }
+
+    #[test]
+    fn interactions_are_caught_before_building() {
+        // f = 50 mm is fine with focus 0.06 m, f = 85 mm is not: only the pair fails.
+        let e = planner(
+            r#", "sweep": {"camera.focal_length_mm": [50, 85], "camera.focus_distance_m": [1, 0.06]}"#,
+        )
+        .unwrap()
+        .check_all()
+        .unwrap_err();
+        assert!(e.to_string().contains("item 3"), "{e}");
+        assert_eq!(e.path(), r#"sweep["camera.focus_distance_m"]"#, "{e}");
+    }
+
+    #[test]
+    fn generator_outside_the_exact_class_is_refused_with_oracle_output() {
+        let g = r#""generator": {"layers": [1, 2], "depth_over_focus": [0.5, 2],
+            "size_over_view": [0.1, 0.5], "radiance": [0, 1]"#;
+        let e = planner(&format!(
+            r#", {g}, "shapes": ["rectangle", "disk"]}}, "outputs": {{"oracle": true}}"#
+        ))
+        .unwrap_err();
+        assert_eq!(e.path(), "generator.shapes[1]", "{e}");
+        let e = planner(&format!(
+            r#", {g}, "rotation_deg": [0, 30]}}, "outputs": {{"oracle": true}}"#
+        ))
+        .unwrap_err();
+        assert_eq!(e.path(), "generator.rotation_deg", "{e}");
+        // The same ranges are fine without oracle output.
+        planner(&format!(r#", {g}, "shapes": ["disk", "sphere"], "rotation_deg": [0, 30]}}"#))
+            .unwrap()
+            .check_all()
+            .unwrap();
+        planner(&format!(r#", {g}}}, "outputs": {{"oracle": true}}"#))
+            .unwrap()
+            .check_all()
+            .unwrap();
+    }
+}
