@@ -7,11 +7,12 @@ use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 use std::sync::OnceLock;
 
-/// 8 tiny items: generator layers with motion, two f-numbers, random focus; every output kind.
+/// 8 tiny items: generator layers, two f-numbers, random focus; every output kind. Static and
+/// coarse (the oracle's cost; motion is tested in `dataset::generator`).
 const SPEC: &str = r#"{
   "format_version": 1, "name": "test-tiny", "seed": 9, "items": 8,
   "base_scene": {
-    "camera": {"resolution": [12, 8], "sensor_width_mm": 24, "focal_length_mm": 50,
+    "camera": {"resolution": [10, 6], "sensor_width_mm": 24, "focal_length_mm": 50,
       "f_number": 2, "focus_distance_m": 2,
       "aperture": {"shape": "polygon", "blades": 5, "rotation_deg": 0},
       "shutter": {"open_s": 0, "close_s": 0.02}},
@@ -20,8 +21,8 @@ const SPEC: &str = r#"{
   "sweep": {"camera.f_number": [1.4, 4]},
   "random": {"camera.focus_distance_m": {"log_uniform": [1.5, 3]}},
   "generator": {"layers": [1, 2], "depth_over_focus": [0.6, 1.7], "size_over_view": [0.2, 0.6],
-    "radiance": [0.05, 1], "motion_px": [0, 2], "moving_probability": 0.5},
-  "outputs": {"oracle": true, "oracle_tolerance": 1e-3, "pinhole": true, "defocus": true}
+    "radiance": [0.05, 1], "checker_probability": 0.3, "checker_cell_over_size": [0.3, 0.5]},
+  "outputs": {"oracle": true, "oracle_tolerance": 1e-2, "pinhole": true, "defocus": true}
 }"#;
 
 fn scratch(name: &str) -> PathBuf {
@@ -129,7 +130,8 @@ fn reference_build_lists_every_item_once_with_every_output() {
         assert_eq!(std::fs::metadata(p).unwrap().len(), f["size_bytes"].as_u64().unwrap());
     }
     assert!(m["conventions"]["render"]["coc.px"].as_str().unwrap().contains("signed"));
-    assert_eq!(items[1]["parameters"]["camera.f_number"], 1.4);
+    assert_eq!(items[0]["parameters"]["camera.f_number"], 1.4);
+    assert_eq!(items[1]["parameters"]["camera.f_number"], 4);
     assert!(items[1]["git_revision"].is_string() || items[1]["git_revision"].is_null());
 }
 
@@ -280,6 +282,28 @@ fn shards_merged_equal_the_unsharded_build_bitwise() {
     assert_same_tree(reference(), &shared);
 }
 
+#[test]
+fn exr_bytes_do_not_depend_on_attribute_hash_order() {
+    // The exr crate writes custom attributes in HashMap order (random per map); camsim sorts
+    // them, so the same image gives the same bytes every time.
+    let d = scratch("exr_order");
+    let text: BTreeMap<String, String> =
+        (0..16).map(|i| (format!("camsim/attr{i:02}"), format!("value {i}"))).collect();
+    let header = camsim::io::ExrHeader { text, ..Default::default() };
+    let write = |n: usize| {
+        let p = d.join(format!("{n}.exr"));
+        camsim::io::write_exr_channels(&p, 2, 1, vec![("R", vec![0.5, 1.0])], &header).unwrap();
+        std::fs::read(&p).unwrap()
+    };
+    let first = write(0);
+    for n in 1..8 {
+        assert!(write(n) == first, "write {n} differs");
+    }
+    let back = camsim::io::read_exr(&d.join("0.exr")).unwrap();
+    assert_eq!(back.text_attributes["camsim/attr07"], "value 7");
+    assert_eq!(back.channel("R").unwrap(), [0.5, 1.0]);
+}
+
 fn copy_tree(from: &Path, to: &Path) {
     for (rel, bytes) in tree(from) {
         let p = to.join(rel);
@@ -416,7 +440,7 @@ fn bad_specs_get_errors_naming_the_json_path() {
         "{e}"
     );
 
-    let e = spec_error(&SPEC.replace("\"moving_probability\": 0.5", "\"shapes\": [\"rectangle\", \"sphere\"]"));
+    let e = spec_error(&SPEC.replace("\"checker_probability\": 0.3", "\"shapes\": [\"rectangle\", \"sphere\"]"));
     assert!(e.contains("generator.shapes[1]: draws scenes outside the oracle's exact class"), "{e}");
 
     let e = spec_error(&SPEC.replace("\"seed\": 9,", "\"seed\": 9, \"colour\": 1,"));

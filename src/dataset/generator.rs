@@ -171,7 +171,8 @@ fn layer(
     let color0 = rgb(rng, g.radiance);
     let color1 = rgb(rng, g.radiance);
     let cell = uniform(rng, g.checker_cell_over_size[0], g.checker_cell_over_size[1]);
-    let moving = unit(rng) < g.moving_probability && may_move(g);
+    let moving =
+        unit(rng) < g.moving_probability && may_move(g) && (g.moving_checkers || !checker);
     let motion_px = uniform(rng, g.motion_px[0], g.motion_px[1]);
     let direction = uniform(rng, 0.0, std::f64::consts::TAU);
 
@@ -253,4 +254,61 @@ pub fn probes(g: &GeneratorSpec, scene: &Scene) -> Vec<(String, ObjectSpec)> {
         }
     }
     out
+}
+
+#[cfg(test)]
+mod tests {
+    use crate::dataset::{DatasetSpec, Planner};
+    use crate::render::{RenderOptions, render};
+    use std::path::Path;
+
+    fn planner(generator: &str) -> Planner {
+        let text = format!(
+            r#"{{"format_version": 1, "seed": 3, "items": 6, "base_scene": {{"camera": {{
+            "resolution": [16, 12], "sensor_width_mm": 24, "focal_length_mm": 50, "f_number": 2,
+            "focus_distance_m": 2, "shutter": {{"open_s": 0, "close_s": 0.01}}}},
+            "render": {{"spp": 1}}}}, "generator": {generator}}}"#
+        );
+        Planner::new(DatasetSpec::from_json_str(&text, Path::new(".")).unwrap()).unwrap()
+    }
+
+    #[test]
+    fn a_moving_layer_moves_the_drawn_pixels_per_exposure() {
+        let p = planner(
+            r#"{"layers": [1, 1], "depth_over_focus": [0.5, 2], "size_over_view": [0.8, 0.9],
+            "center_over_view": [-0.02, 0.02], "radiance": [1, 1], "checker_probability": 0,
+            "motion_px": [3, 3]}"#,
+        );
+        for i in 0..6 {
+            let item = p.plan(i).unwrap();
+            let img = render(&item.scene, &RenderOptions::default());
+            let k = img.index(8, 6);
+            let (u, v) = (img.motion_u_px[k], img.motion_v_px[k]);
+            assert!(((u * u + v * v).sqrt() - 3.0).abs() < 1e-4, "item {i}: ({u}, {v})");
+            // Depth within the drawn range of the focus distance.
+            let z = f64::from(img.depth_z_m[k]);
+            assert!((1.0 - 1e-6..=4.0 + 1e-6).contains(&z), "item {i}: z = {z}");
+        }
+    }
+
+    #[test]
+    fn layers_fall_on_both_sides_of_focus_and_checkers_can_stay_still() {
+        let p = planner(
+            r#"{"layers": [3, 3], "depth_over_focus": [0.5, 2], "size_over_view": [0.1, 0.3],
+            "radiance": [0, 1], "checker_probability": 0.5, "motion_px": [1, 2],
+            "moving_checkers": false}"#,
+        );
+        let (mut near, mut far) = (0, 0);
+        for i in 0..6 {
+            for o in &p.plan(i).unwrap().scene_file.objects {
+                let crate::scene::ObjectSpec::Rectangle(r) = o else {
+                    panic!("rectangles only by default")
+                };
+                if r.center[2] < 2.0 { near += 1 } else { far += 1 }
+                let checker = matches!(r.emission, Some(crate::scene::TextureSpec::Checkerboard { .. }));
+                assert!(!(checker && r.velocity_m_per_s.is_some()), "a checker moved");
+            }
+        }
+        assert!(near > 0 && far > 0, "near {near}, far {far}");
+    }
 }

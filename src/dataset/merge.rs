@@ -11,7 +11,7 @@ use super::DatasetError;
 use super::build::prepare_folder;
 use super::manifest::{
     Header, ITEM_FILE, ItemEntry, ItemState, Manifest, check_files, check_item,
-    hash_file, item_dir, scan_items, sync_dir, write_json,
+    hash_file, item_dir, scan_items, sync_dir,
 };
 use crate::io::write_atomic;
 use rayon::prelude::*;
@@ -144,6 +144,16 @@ fn copy_item(src: &Path, out: &Path, entry: &ItemEntry) -> Result<(), String> {
         }
     }
     sync_dir(&dir).map_err(|e| e.to_string())?;
-    write_json(&dir.join(ITEM_FILE), entry).map_err(|e| e.to_string())?;
+    // The entry is copied byte for byte (re-serialising could change float digits), last.
+    let from = item_dir(src, &entry.id).join(ITEM_FILE);
+    let bytes = std::fs::read(&from).map_err(|e| io(&from, &e))?;
+    let to = dir.join(ITEM_FILE);
+    write_atomic(&to, |w| {
+        std::io::Write::write_all(w, &bytes).map_err(|source| crate::io::IoError::Io {
+            path: to.display().to_string(),
+            source,
+        })
+    })
+    .map_err(|e| e.to_string())?;
     sync_dir(&dir).map_err(|e| e.to_string())
 }

@@ -190,18 +190,31 @@ impl Planner {
         format!("{index:0width$}", width = self.id_width)
     }
 
-    /// Each sweep value and random extreme on item 0's other values, so that an error names the
-    /// exact spec entry.
+    /// Each sweep value and random extreme, on the base scene (and, if that fails elsewhere, on
+    /// item 0's other values), so that an error names the exact spec entry. Problems that only a
+    /// combination causes are left to [`Self::check_all`], which blames the right entry.
     fn check_values(&self) -> Result<(), DatasetError> {
         let (scene0, _) = self.values_applied(0)?;
+        let fps = self.spec.frame_rate_fps;
         let probe = |e: &Entry, v: &Value, path: String| -> Result<(), DatasetError> {
-            let mut scene = scene0.clone();
-            params::apply(&mut scene, &e.param, v, self.spec.frame_rate_fps)
-                .map_err(|m| DatasetError::spec(&path, m))?;
-            self.validate(&scene).map_err(|(p, m)| {
-                DatasetError::spec(&path, format!("value {v} gives an invalid scene: {p}: {m}"))
-            })?;
-            Ok(())
+            let mut last = None;
+            for on in [&self.base, &scene0] {
+                let mut scene = on.clone();
+                params::apply(&mut scene, &e.param, v, fps)
+                    .map_err(|m| DatasetError::spec(&path, m))?;
+                match self.validate(&scene) {
+                    Ok(_) => return Ok(()),
+                    Err((p, m)) if touches(&e.name, &p) => last = Some((p, m)),
+                    Err(_) => {}
+                }
+            }
+            match last {
+                Some((p, m)) => Err(DatasetError::spec(
+                    &path,
+                    format!("value {v} gives an invalid scene: {p}: {m}"),
+                )),
+                None => Ok(()),
+            }
         };
         for (e, values) in &self.sweep {
             for (i, v) in values.iter().enumerate() {
@@ -294,11 +307,7 @@ impl Planner {
 
     /// The spec path to blame for a problem at scene path `scene_path` of item `index`.
     fn blame(&self, scene_path: &str) -> String {
-        let hit = |name: &str| {
-            scene_path == name
-                || scene_path.starts_with(&format!("{name}."))
-                || scene_path.starts_with(&format!("{name}["))
-        };
+        let hit = |name: &str| touches(name, scene_path);
         let from_params = self
             .sweep
             .iter()
@@ -408,6 +417,14 @@ impl Planner {
             _ => Ok(()),
         }
     }
+}
+
+/// Whether a problem at scene path `at` concerns parameter `name`: one is inside the other.
+fn touches(name: &str, at: &str) -> bool {
+    let inside = |a: &str, b: &str| {
+        a == b || a.starts_with(&format!("{b}.")) || a.starts_with(&format!("{b}["))
+    };
+    !at.is_empty() && (inside(at, name) || inside(name, at))
 }
 
 /// An oracle-class refusal as (scene path, message).

@@ -198,6 +198,10 @@ pub struct GeneratorSpec {
     /// Probability that a layer moves, `[0, 1]`; default 1.
     #[serde(default = "one")]
     pub moving_probability: f64,
+    /// Whether checkerboard layers may move; default true. A moving checkerboard is by far the
+    /// oracle's most expensive case (every cell edge crossing a pixel is a breakpoint in time).
+    #[serde(default = "yes")]
+    pub moving_checkers: bool,
     /// Shapes to draw from, each equally likely: `rectangle` (default, the only one in the
     /// oracle's exact class), `disk`, `sphere`.
     #[serde(default = "default_shapes")]

@@ -211,12 +211,70 @@ pub fn write_exr_channels(
         AnyChannels::sort(list),
     );
     let exr_image = exr::image::Image::from_layer(layer);
+    let mut bytes = std::io::Cursor::new(Vec::new());
+    exr_image
+        .write()
+        .to_buffered(&mut bytes)
+        .map_err(|e| fmt(e.to_string()))?;
+    let mut bytes = bytes.into_inner();
+    sort_header_attributes(&mut bytes);
     write_atomic(path, |w| {
-        exr_image
-            .write()
-            .to_buffered(w)
-            .map_err(|e| fmt(e.to_string()))
+        std::io::Write::write_all(w, &bytes).map_err(|source| IoError::Io {
+            path: path.display().to_string(),
+            source,
+        })
     })
+}
+
+/// Sort a single-part EXR's header attributes by name, in place.
+///
+/// The `exr` crate keeps custom attributes in a `HashMap` and writes them in its (per-process
+/// random) iteration order, so the same image gave different bytes from run to run. The header's
+/// length does not change, so the offset table after it stays valid. Multi-part or malformed
+/// input is left untouched.
+fn sort_header_attributes(bytes: &mut [u8]) {
+    const MULTIPART: u32 = 0x1000;
+    if bytes.len() < 8 || bytes[..4] != [0x76, 0x2f, 0x31, 0x01] {
+        return;
+    }
+    let version = u32::from_le_bytes([bytes[4], bytes[5], bytes[6], bytes[7]]);
+    if version & MULTIPART != 0 {
+        return;
+    }
+    let cstr_end = |from: usize| bytes[from..].iter().position(|&b| b == 0).map(|n| from + n);
+    let mut attrs: Vec<(usize, usize, usize)> = Vec::new(); // (start, name end, end)
+    let mut at = 8;
+    loop {
+        let Some(&first) = bytes.get(at) else { return };
+        if first == 0 {
+            break;
+        }
+        let Some(name_end) = cstr_end(at) else { return };
+        let Some(type_end) = cstr_end(name_end + 1) else {
+            return;
+        };
+        let Some(size) = bytes.get(type_end + 1..type_end + 5) else {
+            return;
+        };
+        let size = i32::from_le_bytes([size[0], size[1], size[2], size[3]]);
+        let Ok(size) = usize::try_from(size) else {
+            return;
+        };
+        let end = type_end + 5 + size;
+        if end > bytes.len() {
+            return;
+        }
+        attrs.push((at, name_end, end));
+        at = end;
+    }
+    let header = 8..at;
+    let mut sorted: Vec<&(usize, usize, usize)> = attrs.iter().collect();
+    sorted.sort_by(|a, b| bytes[a.0..a.1].cmp(&bytes[b.0..b.1]));
+    let canonical: Vec<u8> = sorted
+        .iter()
+        .flat_map(|&&(s, _, e)| bytes[s..e].to_vec())
+        .collect();
+    bytes[header].copy_from_slice(&canonical);
 }
 
 fn to_f32(s: &FlatSamples) -> Vec<f32> {
