@@ -70,7 +70,11 @@ fn tree(dir: &Path) -> BTreeMap<String, Vec<u8>> {
         for e in std::fs::read_dir(d).unwrap() {
             let e = e.unwrap();
             let name = e.file_name().to_string_lossy().into_owned();
-            let r = if rel.is_empty() { name } else { format!("{rel}/{name}") };
+            let r = if rel.is_empty() {
+                name
+            } else {
+                format!("{rel}/{name}")
+            };
             if e.file_type().unwrap().is_dir() {
                 walk(&e.path(), &r, out);
             } else {
@@ -88,7 +92,12 @@ fn assert_same_tree(a: &Path, b: &Path) {
     let names = |t: &BTreeMap<String, Vec<u8>>| t.keys().cloned().collect::<Vec<_>>();
     assert_eq!(names(&ta), names(&tb), "{} vs {}", a.display(), b.display());
     for (k, v) in &ta {
-        assert!(tb[k] == *v, "{k} differs between {} and {}", a.display(), b.display());
+        assert!(
+            tb[k] == *v,
+            "{k} differs between {} and {}",
+            a.display(),
+            b.display()
+        );
     }
 }
 
@@ -123,13 +132,24 @@ fn reference_build_lists_every_item_once_with_every_output() {
         .iter()
         .map(|f| f["kind"].as_str().unwrap())
         .collect();
-    assert_eq!(kinds, ["scene", "render", "pinhole", "defocus", "oracle", "preview"]);
+    assert_eq!(
+        kinds,
+        ["scene", "render", "pinhole", "defocus", "oracle", "preview"]
+    );
     for f in items[3]["files"].as_array().unwrap() {
         assert_eq!(f["sha256"].as_str().unwrap().len(), 64);
         let p = reference().join(f["path"].as_str().unwrap());
-        assert_eq!(std::fs::metadata(p).unwrap().len(), f["size_bytes"].as_u64().unwrap());
+        assert_eq!(
+            std::fs::metadata(p).unwrap().len(),
+            f["size_bytes"].as_u64().unwrap()
+        );
     }
-    assert!(m["conventions"]["render"]["coc.px"].as_str().unwrap().contains("signed"));
+    assert!(
+        m["conventions"]["render"]["coc.px"]
+            .as_str()
+            .unwrap()
+            .contains("signed")
+    );
     assert_eq!(items[0]["parameters"]["camera.f_number"], 1.4);
     assert_eq!(items[1]["parameters"]["camera.f_number"], 4);
     assert!(items[1]["git_revision"].is_string() || items[1]["git_revision"].is_null());
@@ -141,11 +161,23 @@ fn killed_mid_item_then_resumed_equals_an_uninterrupted_build() {
     let spec = spec_file(&d, SPEC);
     let out = d.join("out");
     // Abort (no cleanup, like SIGKILL) after item 3 has written 2 of its 6 files.
-    let o = build(&spec, &out, &["--threads", "1"], &[("CAMSIM_DATASET_FAULT", "abort:3:2")]);
-    assert_ne!(o.status.code(), Some(0), "the injected abort must kill the build");
+    let o = build(
+        &spec,
+        &out,
+        &["--threads", "1"],
+        &[("CAMSIM_DATASET_FAULT", "abort:3:2")],
+    );
+    assert_ne!(
+        o.status.code(),
+        Some(0),
+        "the injected abort must kill the build"
+    );
     let item3 = out.join("items/000003");
     assert!(item3.join("render.exr").exists(), "item 3 was mid-way");
-    assert!(!item3.join("item.json").exists(), "a half-written item has no entry");
+    assert!(
+        !item3.join("item.json").exists(),
+        "a half-written item has no entry"
+    );
     assert!(!out.join("manifest.json").exists());
 
     let o = build(&spec, &out, &["--threads", "2"], &[]);
@@ -162,7 +194,11 @@ fn killed_mid_item_then_resumed_equals_an_uninterrupted_build() {
 
     // A third run finds everything finished and changes nothing.
     let o = build(&spec, &out, &[], &[]);
-    assert!(text(&o).contains("8 already finished, 0 built"), "{}", text(&o));
+    assert!(
+        text(&o).contains("8 already finished, 0 built"),
+        "{}",
+        text(&o)
+    );
     assert_same_tree(reference(), &out);
 }
 
@@ -209,7 +245,12 @@ fn a_failing_item_is_recorded_the_rest_finish_and_a_rerun_repairs_it() {
     let m = manifest(&out);
     assert_eq!(m["items_present"], 7);
     assert_eq!(m["failed"][0]["index"], 2);
-    assert!(m["failed"][0]["error"].as_str().unwrap().contains("No space left"));
+    assert!(
+        m["failed"][0]["error"]
+            .as_str()
+            .unwrap()
+            .contains("No space left")
+    );
     let v = camsim(&["dataset", "verify", out.to_str().unwrap()], &[]);
     assert_eq!(v.status.code(), Some(1));
     assert!(text(&v).contains("failed: item 000002"), "{}", text(&v));
@@ -227,7 +268,11 @@ fn a_failing_item_is_recorded_the_rest_finish_and_a_rerun_repairs_it() {
         &[("CAMSIM_DATASET_FAULT", "fail:0:0")],
     );
     assert_eq!(o.status.code(), Some(1));
-    assert!(text(&o).contains("not started (--fail-fast)"), "{}", text(&o));
+    assert!(
+        text(&o).contains("not started (--fail-fast)"),
+        "{}",
+        text(&o)
+    );
 }
 
 #[test]
@@ -237,7 +282,12 @@ fn shards_merged_equal_the_unsharded_build_bitwise() {
     let mut dirs = Vec::new();
     for k in 0..3 {
         let s = d.join(format!("shard-{k}"));
-        let o = build(&spec, &s, &["--shard", &format!("{k}/3"), "--threads", "1"], &[]);
+        let o = build(
+            &spec,
+            &s,
+            &["--shard", &format!("{k}/3"), "--threads", "1"],
+            &[],
+        );
         assert_eq!(o.status.code(), Some(0), "{}", text(&o));
         let m = manifest(&s);
         let idx: Vec<u64> = m["items"]
@@ -259,10 +309,20 @@ fn shards_merged_equal_the_unsharded_build_bitwise() {
 
     // Merging again changes nothing; merging one shard alone is incomplete.
     let o = camsim(&args, &[]);
-    assert!(text(&o).contains("0 copied, 8 already there"), "{}", text(&o));
+    assert!(
+        text(&o).contains("0 copied, 8 already there"),
+        "{}",
+        text(&o)
+    );
     let partial = d.join("partial");
     let o = camsim(
-        &["dataset", "merge", dirs[0].to_str().unwrap(), "--out", partial.to_str().unwrap()],
+        &[
+            "dataset",
+            "merge",
+            dirs[0].to_str().unwrap(),
+            "--out",
+            partial.to_str().unwrap(),
+        ],
         &[],
     );
     assert_eq!(o.status.code(), Some(1), "{}", text(&o));
@@ -275,7 +335,13 @@ fn shards_merged_equal_the_unsharded_build_bitwise() {
         assert_eq!(o.status.code(), Some(0), "{}", text(&o));
     }
     let o = camsim(
-        &["dataset", "merge", shared.to_str().unwrap(), "--out", shared.to_str().unwrap()],
+        &[
+            "dataset",
+            "merge",
+            shared.to_str().unwrap(),
+            "--out",
+            shared.to_str().unwrap(),
+        ],
         &[],
     );
     assert_eq!(o.status.code(), Some(0), "{}", text(&o));
@@ -287,9 +353,13 @@ fn exr_bytes_do_not_depend_on_attribute_hash_order() {
     // The exr crate writes custom attributes in HashMap order (random per map); camsim sorts
     // them, so the same image gives the same bytes every time.
     let d = scratch("exr_order");
-    let text: BTreeMap<String, String> =
-        (0..16).map(|i| (format!("camsim/attr{i:02}"), format!("value {i}"))).collect();
-    let header = camsim::io::ExrHeader { text, ..Default::default() };
+    let text: BTreeMap<String, String> = (0..16)
+        .map(|i| (format!("camsim/attr{i:02}"), format!("value {i}")))
+        .collect();
+    let header = camsim::io::ExrHeader {
+        text,
+        ..Default::default()
+    };
     let write = |n: usize| {
         let p = d.join(format!("{n}.exr"));
         camsim::io::write_exr_channels(&p, 2, 1, vec![("R", vec![0.5, 1.0])], &header).unwrap();
@@ -329,7 +399,8 @@ fn verify_detects_corrupt_truncated_deleted_and_extra_files() {
     assert!(out.contains("2 re-rendered: clean"), "{out}");
 
     // Each damage alone is detected, and named.
-    let cases: [(&str, &dyn Fn(&Path), &str); 4] = [
+    type Damage<'a> = (&'a str, &'a dyn Fn(&Path), &'a str);
+    let cases: [Damage; 4] = [
         (
             "items/000001/render.exr",
             &|p| {
@@ -365,7 +436,10 @@ fn verify_detects_corrupt_truncated_deleted_and_extra_files() {
         damage(&p);
         let (code, out) = verify(&v, &[]);
         assert_eq!(code, 1, "{rel}: {out}");
-        assert!(out.contains(expect), "{rel}: expected `{expect}` in:\n{out}");
+        assert!(
+            out.contains(expect),
+            "{rel}: expected `{expect}` in:\n{out}"
+        );
         if rel.ends_with("oracle.exr") {
             assert!(out.contains("(truncated)"), "{out}");
         }
@@ -384,12 +458,18 @@ fn rerender_catches_a_consistently_relabelled_file() {
     let d = scratch("rerender");
     let v = d.join("ds");
     copy_tree(reference(), &v);
-    let (src, dst) = (v.join("items/000006/render.exr"), v.join("items/000005/render.exr"));
+    let (src, dst) = (
+        v.join("items/000006/render.exr"),
+        v.join("items/000005/render.exr"),
+    );
     std::fs::copy(&src, &dst).unwrap();
     let bytes = std::fs::read(&dst).unwrap();
     let sha: String = {
         use sha2::Digest;
-        sha2::Sha256::digest(&bytes).iter().map(|b| format!("{b:02x}")).collect()
+        sha2::Sha256::digest(&bytes)
+            .iter()
+            .map(|b| format!("{b:02x}"))
+            .collect()
     };
     let patch = |v: &mut serde_json::Value| {
         for f in v["files"].as_array_mut().unwrap() {
@@ -406,13 +486,20 @@ fn rerender_catches_a_consistently_relabelled_file() {
     std::fs::write(&entry_path, serde_json::to_string_pretty(&entry).unwrap()).unwrap();
     let mut m = manifest(&v);
     patch(&mut m["items"][5]);
-    std::fs::write(v.join("manifest.json"), serde_json::to_string_pretty(&m).unwrap()).unwrap();
+    std::fs::write(
+        v.join("manifest.json"),
+        serde_json::to_string_pretty(&m).unwrap(),
+    )
+    .unwrap();
 
     let (code, out) = verify(&v, &[]);
     assert_eq!(code, 0, "checksums alone cannot see it: {out}");
     let (code, out) = verify(&v, &["--rerender", "8"]);
     assert_eq!(code, 1, "{out}");
-    assert!(out.contains("rerender: items/000005/render.exr: re-rendered sha256"), "{out}");
+    assert!(
+        out.contains("rerender: items/000005/render.exr: re-rendered sha256"),
+        "{out}"
+    );
 }
 
 fn spec_error(body: &str) -> String {
@@ -426,12 +513,21 @@ fn spec_error(body: &str) -> String {
 
 #[test]
 fn bad_specs_get_errors_naming_the_json_path() {
-    let unknown = SPEC.replace("\"camera.f_number\": [1.4, 4]", "\"camera.fnumber\": [1.4, 4]");
+    let unknown = SPEC.replace(
+        "\"camera.f_number\": [1.4, 4]",
+        "\"camera.fnumber\": [1.4, 4]",
+    );
     let e = spec_error(&unknown);
-    assert!(e.contains(r#"sweep["camera.fnumber"][0]"#) && e.contains("unknown field `fnumber`"), "{e}");
+    assert!(
+        e.contains(r#"sweep["camera.fnumber"][0]"#) && e.contains("unknown field `fnumber`"),
+        "{e}"
+    );
 
     let e = spec_error(&SPEC.replace("[1.4, 4]", "[]"));
-    assert!(e.contains(r#"sweep["camera.f_number"]: an empty sweep"#), "{e}");
+    assert!(
+        e.contains(r#"sweep["camera.f_number"]: an empty sweep"#),
+        "{e}"
+    );
 
     let e = spec_error(&SPEC.replace("\"log_uniform\": [1.5, 3]", "\"log_uniform\": [0.01, 3]"));
     assert!(
@@ -440,8 +536,14 @@ fn bad_specs_get_errors_naming_the_json_path() {
         "{e}"
     );
 
-    let e = spec_error(&SPEC.replace("\"checker_probability\": 0.3", "\"shapes\": [\"rectangle\", \"sphere\"]"));
-    assert!(e.contains("generator.shapes[1]: draws scenes outside the oracle's exact class"), "{e}");
+    let e = spec_error(&SPEC.replace(
+        "\"checker_probability\": 0.3",
+        "\"shapes\": [\"rectangle\", \"sphere\"]",
+    ));
+    assert!(
+        e.contains("generator.shapes[1]: draws scenes outside the oracle's exact class"),
+        "{e}"
+    );
 
     let e = spec_error(&SPEC.replace("\"seed\": 9,", "\"seed\": 9, \"colour\": 1,"));
     assert!(e.contains("unknown field `colour`"), "{e}");
@@ -456,8 +558,15 @@ fn a_folder_holding_another_dataset_or_other_files_is_refused() {
     let before = tree(&out);
     let o = build(&other, &out, &[], &[]);
     assert_eq!(o.status.code(), Some(2), "{}", text(&o));
-    assert!(text(&o).contains("holds another spec's dataset"), "{}", text(&o));
-    assert!(tree(&out) == before, "a refused build leaves the folder untouched");
+    assert!(
+        text(&o).contains("holds another spec's dataset"),
+        "{}",
+        text(&o)
+    );
+    assert!(
+        tree(&out) == before,
+        "a refused build leaves the folder untouched"
+    );
 
     let foreign = d.join("foreign");
     std::fs::create_dir_all(&foreign).unwrap();
@@ -466,8 +575,22 @@ fn a_folder_holding_another_dataset_or_other_files_is_refused() {
     assert_eq!(o.status.code(), Some(2));
     assert!(text(&o).contains("holds no camsim dataset"), "{}", text(&o));
 
-    let o = camsim(&["dataset", "merge", reference().to_str().unwrap(), "--out", out.to_str().unwrap()], &[]);
-    assert_eq!(o.status.code(), Some(0), "same spec merges fine: {}", text(&o));
+    let o = camsim(
+        &[
+            "dataset",
+            "merge",
+            reference().to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+        ],
+        &[],
+    );
+    assert_eq!(
+        o.status.code(),
+        Some(0),
+        "same spec merges fine: {}",
+        text(&o)
+    );
     let (code, e) = verify(&foreign, &[]);
     assert_eq!(code, 2, "{e}");
 }

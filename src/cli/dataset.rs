@@ -194,7 +194,11 @@ fn run_build(a: &BuildArgs) -> Result<i32, CliError> {
     for (i, e) in &report.failed {
         eprintln!("camsim: item {i} failed: {e}");
     }
-    Ok(if report.shard_complete() { EXIT_OK } else { EXIT_FAIL })
+    Ok(if report.shard_complete() {
+        EXIT_OK
+    } else {
+        EXIT_FAIL
+    })
 }
 
 fn run_verify(a: &VerifyArgs) -> Result<i32, CliError> {
@@ -219,7 +223,11 @@ fn run_verify(a: &VerifyArgs) -> Result<i32, CliError> {
             format!("{} problems", report.problems.len())
         }
     );
-    Ok(if report.is_clean() { EXIT_OK } else { EXIT_FAIL })
+    Ok(if report.is_clean() {
+        EXIT_OK
+    } else {
+        EXIT_FAIL
+    })
 }
 
 fn run_merge(a: &MergeArgs) -> Result<i32, CliError> {
@@ -319,7 +327,12 @@ impl Progress {
         let mut last = self.last_line.lock().expect("progress lock");
         if n % step == 0 || n == total || last.elapsed() > Duration::from_secs(30) {
             *last = Instant::now();
-            let el = self.start.lock().expect("progress lock").elapsed().as_secs_f64();
+            let el = self
+                .start
+                .lock()
+                .expect("progress lock")
+                .elapsed()
+                .as_secs_f64();
             let rate = n as f64 / el.max(1e-9);
             let eta = if rate > 0.0 {
                 (total - n) as f64 / rate
@@ -345,10 +358,8 @@ impl BuildProgress for Progress {
         }
         let bar = ProgressBar::with_draw_target(Some(todo), ProgressDrawTarget::stderr());
         bar.set_style(
-            ProgressStyle::with_template(
-                "{bar:40} {pos}/{len} items  {per_sec}  eta {eta}  {msg}",
-            )
-            .unwrap_or_else(|_| ProgressStyle::default_bar()),
+            ProgressStyle::with_template("{bar:40} {pos}/{len} items  {per_sec}  eta {eta}  {msg}")
+                .unwrap_or_else(|_| ProgressStyle::default_bar()),
         );
         bar.set_message("failed 0");
         bar.enable_steady_tick(Duration::from_millis(250));

@@ -54,7 +54,13 @@ pub fn check(g: &GeneratorSpec) -> Result<(), (String, String)> {
     range("size_over_view", g.size_over_view, 0.0, 10.0, true)?;
     range("center_over_view", g.center_over_view, -5.0, 5.0, false)?;
     range("radiance", g.radiance, 0.0, f64::MAX, false)?;
-    range("checker_cell_over_size", g.checker_cell_over_size, 0.0, 1.0, true)?;
+    range(
+        "checker_cell_over_size",
+        g.checker_cell_over_size,
+        0.0,
+        1.0,
+        true,
+    )?;
     range("motion_px", g.motion_px, 0.0, 1e6, false)?;
     range("rotation_deg", g.rotation_deg, -180.0, 180.0, false)?;
     for (f, p) in [
@@ -170,9 +176,12 @@ fn layer(
     let checker = unit(rng) < g.checker_probability;
     let color0 = rgb(rng, g.radiance);
     let color1 = rgb(rng, g.radiance);
-    let cell = uniform(rng, g.checker_cell_over_size[0], g.checker_cell_over_size[1]);
-    let moving =
-        unit(rng) < g.moving_probability && may_move(g) && (g.moving_checkers || !checker);
+    let cell = uniform(
+        rng,
+        g.checker_cell_over_size[0],
+        g.checker_cell_over_size[1],
+    );
+    let moving = unit(rng) < g.moving_probability && may_move(g) && (g.moving_checkers || !checker);
     let motion_px = uniform(rng, g.motion_px[0], g.motion_px[1]);
     let direction = uniform(rng, 0.0, std::f64::consts::TAU);
 
@@ -284,7 +293,10 @@ mod tests {
             let img = render(&item.scene, &RenderOptions::default());
             let k = img.index(8, 6);
             let (u, v) = (img.motion_u_px[k], img.motion_v_px[k]);
-            assert!(((u * u + v * v).sqrt() - 3.0).abs() < 1e-4, "item {i}: ({u}, {v})");
+            assert!(
+                ((u * u + v * v).sqrt() - 3.0).abs() < 1e-4,
+                "item {i}: ({u}, {v})"
+            );
             // Depth within the drawn range of the focus distance.
             let z = f64::from(img.depth_z_m[k]);
             assert!((1.0 - 1e-6..=4.0 + 1e-6).contains(&z), "item {i}: z = {z}");
@@ -304,9 +316,19 @@ mod tests {
                 let crate::scene::ObjectSpec::Rectangle(r) = o else {
                     panic!("rectangles only by default")
                 };
-                if r.center[2] < 2.0 { near += 1 } else { far += 1 }
-                let checker = matches!(r.emission, Some(crate::scene::TextureSpec::Checkerboard { .. }));
-                assert!(!(checker && r.velocity_m_per_s.is_some()), "a checker moved");
+                if r.center[2] < 2.0 {
+                    near += 1
+                } else {
+                    far += 1
+                }
+                let checker = matches!(
+                    r.emission,
+                    Some(crate::scene::TextureSpec::Checkerboard { .. })
+                );
+                assert!(
+                    !(checker && r.velocity_m_per_s.is_some()),
+                    "a checker moved"
+                );
             }
         }
         assert!(near > 0 && far > 0, "near {near}, far {far}");

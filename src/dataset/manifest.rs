@@ -154,7 +154,10 @@ pub fn hash_file(path: &Path) -> std::io::Result<(String, u64)> {
         h.update(&buf[..n]);
         n_total += n as u64;
     }
-    Ok((h.finalize().iter().map(|b| format!("{b:02x}")).collect(), n_total))
+    Ok((
+        h.finalize().iter().map(|b| format!("{b:02x}")).collect(),
+        n_total,
+    ))
 }
 
 /// Pretty JSON with a trailing newline, written atomically.
@@ -223,7 +226,9 @@ impl Header {
         if h.spec.sha256() != h.spec_sha256 {
             return Err(DatasetError::folder(
                 dir,
-                format!("{HEADER_FILE}: the stored spec does not hash to its spec_sha256 (edited or corrupt)"),
+                format!(
+                    "{HEADER_FILE}: the stored spec does not hash to its spec_sha256 (edited or corrupt)"
+                ),
             ));
         }
         Ok(h)

@@ -10,8 +10,8 @@
 use super::DatasetError;
 use super::build::prepare_folder;
 use super::manifest::{
-    Header, ITEM_FILE, ItemEntry, ItemState, Manifest, check_files, check_item,
-    hash_file, item_dir, scan_items, sync_dir,
+    Header, ITEM_FILE, ItemEntry, ItemState, Manifest, check_files, check_item, hash_file,
+    item_dir, scan_items, sync_dir,
 };
 use crate::io::write_atomic;
 use rayon::prelude::*;
@@ -35,7 +35,10 @@ pub struct MergeReport {
 /// another spec); item-level problems are in the report.
 pub fn merge(inputs: &[PathBuf], out: &Path) -> Result<MergeReport, DatasetError> {
     let Some(first) = inputs.first() else {
-        return Err(DatasetError::folder(out, "merge needs at least one input folder"));
+        return Err(DatasetError::folder(
+            out,
+            "merge needs at least one input folder",
+        ));
     };
     let header = Header::read(first)?;
     for d in &inputs[1..] {
@@ -115,7 +118,11 @@ fn same_files(a: &ItemEntry, b: &ItemEntry) -> bool {
 /// Check an input item, copy its files atomically, check the copies, then write its entry.
 fn copy_item(src: &Path, out: &Path, entry: &ItemEntry) -> Result<(), String> {
     if let Some(p) = check_files(src, &entry.files).into_iter().next() {
-        return Err(format!("item {} in {}: {p}; not copied", entry.id, src.display()));
+        return Err(format!(
+            "item {} in {}: {p}; not copied",
+            entry.id,
+            src.display()
+        ));
     }
     let dir = item_dir(out, &entry.id);
     let io = |p: &Path, e: &dyn std::fmt::Display| format!("{}: {e}", p.display());
@@ -140,7 +147,10 @@ fn copy_item(src: &Path, out: &Path, entry: &ItemEntry) -> Result<(), String> {
         .map_err(|e| e.to_string())?;
         let (sha, size) = hash_file(&to).map_err(|e| io(&to, &e))?;
         if sha != f.sha256 || size != f.size_bytes {
-            return Err(format!("{}: the copy differs from its source", to.display()));
+            return Err(format!(
+                "{}: the copy differs from its source",
+                to.display()
+            ));
         }
     }
     sync_dir(&dir).map_err(|e| e.to_string())?;

@@ -10,7 +10,7 @@
 //!   disparity and signed defocus EXR, PNG preview, the item's scene).
 //! - [`manifest`]: per-item entries (`item.json`, the commit marker of a finished item) and the
 //!   dataset manifest assembled from them; sha256, size and channel conventions of every file.
-//! - [`build`], [`verify`], [`merge`]: `camsim dataset build | verify | merge`.
+//! - [`mod@build`], [`mod@verify`], [`mod@merge`]: `camsim dataset build | verify | merge`.
 //!
 //! # Layout of a dataset folder
 //! ```text

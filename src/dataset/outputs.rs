@@ -42,15 +42,42 @@ pub struct Written {
 
 /// Oracle EXR channels and their conventions.
 pub const ORACLE_CONVENTIONS: [(&str, &str); 9] = [
-    ("R", "exact expected pixel value (box filter, shutter density), linear Rec.709"),
-    ("G", "exact expected pixel value (box filter, shutter density), linear Rec.709"),
-    ("B", "exact expected pixel value (box filter, shutter density), linear Rec.709"),
-    ("R.var", "exact variance of the item's spp-sample pixel mean: R.var1spp / spp"),
-    ("G.var", "exact variance of the item's spp-sample pixel mean: G.var1spp / spp"),
-    ("B.var", "exact variance of the item's spp-sample pixel mean: B.var1spp / spp"),
-    ("R.var1spp", "exact variance of a one-sample estimate of the pixel"),
-    ("G.var1spp", "exact variance of a one-sample estimate of the pixel"),
-    ("B.var1spp", "exact variance of a one-sample estimate of the pixel"),
+    (
+        "R",
+        "exact expected pixel value (box filter, shutter density), linear Rec.709",
+    ),
+    (
+        "G",
+        "exact expected pixel value (box filter, shutter density), linear Rec.709",
+    ),
+    (
+        "B",
+        "exact expected pixel value (box filter, shutter density), linear Rec.709",
+    ),
+    (
+        "R.var",
+        "exact variance of the item's spp-sample pixel mean: R.var1spp / spp",
+    ),
+    (
+        "G.var",
+        "exact variance of the item's spp-sample pixel mean: G.var1spp / spp",
+    ),
+    (
+        "B.var",
+        "exact variance of the item's spp-sample pixel mean: B.var1spp / spp",
+    ),
+    (
+        "R.var1spp",
+        "exact variance of a one-sample estimate of the pixel",
+    ),
+    (
+        "G.var1spp",
+        "exact variance of a one-sample estimate of the pixel",
+    ),
+    (
+        "B.var1spp",
+        "exact variance of a one-sample estimate of the pixel",
+    ),
 ];
 
 /// Defocus EXR channels and their conventions.
@@ -207,11 +234,17 @@ pub fn write_item(
         for (c, name) in ["R.var", "G.var", "B.var"].into_iter().enumerate() {
             chans.push((name, plane(&|i| e.variance[i][c] / spp)));
         }
-        for (c, name) in ["R.var1spp", "G.var1spp", "B.var1spp"].into_iter().enumerate() {
+        for (c, name) in ["R.var1spp", "G.var1spp", "B.var1spp"]
+            .into_iter()
+            .enumerate()
+        {
             chans.push((name, plane(&|i| e.variance[i][c])));
         }
         let mut text = conventions_text(&ORACLE_CONVENTIONS);
-        text.insert("camsim/oracle_tolerance".into(), format!("{:e}", e.tolerance));
+        text.insert(
+            "camsim/oracle_tolerance".into(),
+            format!("{:e}", e.tolerance),
+        );
         text.insert(
             "camsim/oracle_unconverged_px".into(),
             e.unconverged_pixels.to_string(),
@@ -283,9 +316,18 @@ fn write_defocus(path: &Path, plan: &ItemPlan, image: &Image) -> Result<(), crat
     let disparity: Vec<f64> = image
         .depth_z_m
         .iter()
-        .map(|&z| if z.is_finite() { 1.0 / f64::from(z) } else { 0.0 })
+        .map(|&z| {
+            if z.is_finite() {
+                1.0 / f64::from(z)
+            } else {
+                0.0
+            }
+        })
         .collect();
-    let defocus: Vec<f32> = disparity.iter().map(|&d| (k * (d - d_focus)) as f32).collect();
+    let defocus: Vec<f32> = disparity
+        .iter()
+        .map(|&d| (k * (d - d_focus)) as f32)
+        .collect();
     let mut text = conventions_text(&DEFOCUS_CONVENTIONS);
     text.insert("camsim/defocus_K_px_m".into(), k.to_string());
     text.insert("camsim/disparity_focus_per_m".into(), d_focus.to_string());
@@ -389,7 +431,11 @@ mod tests {
         let file = SceneFile::from_json_str(SCENE).unwrap();
         let scene = pinhole_scene(&file, true).validate().unwrap();
         let cam = Camera::new(&scene.camera);
-        for lens in [Vec2::new(0.0, 0.0), Vec2::new(0.99, 0.5), Vec2::new(0.01, 0.97)] {
+        for lens in [
+            Vec2::new(0.0, 0.0),
+            Vec2::new(0.99, 0.5),
+            Vec2::new(0.01, 0.97),
+        ] {
             let ray = cam.generate_ray(Vec2::new(3.5, 2.5), lens, 0.0);
             assert_eq!(ray.origin.to_array(), [0.0; 3], "lens sample {lens}");
         }
@@ -418,7 +464,10 @@ mod tests {
                     .framing
                     .signed_coc_px(&c.lens, z, c.sensor_width_m, c.width_px);
                 let defocus = k * (1.0 / z - d_focus);
-                assert!((defocus + 0.5 * coc).abs() <= 1e-12 * coc.abs().max(1.0), "{framing} z={z}: {defocus} vs {coc}");
+                assert!(
+                    (defocus + 0.5 * coc).abs() <= 1e-12 * coc.abs().max(1.0),
+                    "{framing} z={z}: {defocus} vs {coc}"
+                );
             }
         }
     }

@@ -92,10 +92,7 @@ pub fn apply(scene: &mut Value, param: &Param, value: &Value, fps: f64) -> Resul
                 .get("open_s")
                 .and_then(Value::as_f64)
                 .ok_or("needs camera.shutter.open_s")?;
-            shutter.insert(
-                "close_s".into(),
-                Value::from(open + angle / 360.0 / fps),
-            );
+            shutter.insert("close_s".into(), Value::from(open + angle / 360.0 / fps));
             Ok(())
         }
     }
@@ -147,7 +144,10 @@ pub fn check_distribution(d: &Distribution) -> Result<(), (String, String)> {
     match d {
         Distribution::Uniform([lo, hi]) => match (lo, hi) {
             (Value::Number(_), Value::Number(_)) => {
-                let (a, b) = (lo.as_f64().unwrap_or(f64::NAN), hi.as_f64().unwrap_or(f64::NAN));
+                let (a, b) = (
+                    lo.as_f64().unwrap_or(f64::NAN),
+                    hi.as_f64().unwrap_or(f64::NAN),
+                );
                 if a <= b {
                     Ok(())
                 } else {
@@ -158,27 +158,40 @@ pub fn check_distribution(d: &Distribution) -> Result<(), (String, String)> {
                 if a.is_empty() || a.len() != b.len() {
                     return e(
                         "uniform",
-                        format!("lo and hi must be arrays of equal, non-zero length, got {} and {}", a.len(), b.len()),
+                        format!(
+                            "lo and hi must be arrays of equal, non-zero length, got {} and {}",
+                            a.len(),
+                            b.len()
+                        ),
                     );
                 }
                 for (i, (x, y)) in a.iter().zip(b).enumerate() {
                     match (x.as_f64(), y.as_f64()) {
                         (Some(x), Some(y)) if x <= y => {}
                         (Some(x), Some(y)) => {
-                            return e("uniform", format!("component {i}: needs lo ≤ hi, got [{x}, {y}]"));
+                            return e(
+                                "uniform",
+                                format!("component {i}: needs lo ≤ hi, got [{x}, {y}]"),
+                            );
                         }
                         _ => return e("uniform", format!("component {i} is not a number")),
                     }
                 }
                 Ok(())
             }
-            _ => e("uniform", "needs [lo, hi] as two numbers or two arrays of numbers".into()),
+            _ => e(
+                "uniform",
+                "needs [lo, hi] as two numbers or two arrays of numbers".into(),
+            ),
         },
         Distribution::LogUniform([a, b]) => {
             if a.is_finite() && b.is_finite() && *a > 0.0 && a <= b {
                 Ok(())
             } else {
-                e("log_uniform", format!("needs finite 0 < lo ≤ hi, got [{a}, {b}]"))
+                e(
+                    "log_uniform",
+                    format!("needs finite 0 < lo ≤ hi, got [{a}, {b}]"),
+                )
             }
         }
         Distribution::IntUniform([a, b]) => {
@@ -190,7 +203,10 @@ pub fn check_distribution(d: &Distribution) -> Result<(), (String, String)> {
         }
         Distribution::Choice(v) => {
             if v.is_empty() {
-                e("choice", "an empty choice has nothing to draw; give at least one value".into())
+                e(
+                    "choice",
+                    "an empty choice has nothing to draw; give at least one value".into(),
+                )
             } else {
                 Ok(())
             }
@@ -204,7 +220,10 @@ pub fn check_distribution(d: &Distribution) -> Result<(), (String, String)> {
 pub fn extreme_values(d: &Distribution) -> Vec<(String, Value)> {
     match d {
         Distribution::Uniform([lo, hi]) => {
-            vec![("uniform[0]".into(), lo.clone()), ("uniform[1]".into(), hi.clone())]
+            vec![
+                ("uniform[0]".into(), lo.clone()),
+                ("uniform[1]".into(), hi.clone()),
+            ]
         }
         Distribution::LogUniform([a, b]) => vec![
             ("log_uniform[0]".into(), Value::from(*a)),
@@ -264,7 +283,11 @@ pub fn draw(d: &Distribution, rng: &mut CamsimRng) -> Value {
                 a.iter()
                     .zip(b)
                     .map(|(x, y)| {
-                        Value::from(uniform(rng, x.as_f64().unwrap_or(0.0), y.as_f64().unwrap_or(0.0)))
+                        Value::from(uniform(
+                            rng,
+                            x.as_f64().unwrap_or(0.0),
+                            y.as_f64().unwrap_or(0.0),
+                        ))
                     })
                     .collect(),
             ),
@@ -278,7 +301,11 @@ pub fn draw(d: &Distribution, rng: &mut CamsimRng) -> Value {
         Distribution::IntUniform([a, b]) => {
             let span = (*b as i128 - *a as i128 + 1) as u64;
             // span = 0 means the whole i64 range (2^64 values).
-            let k = if span == 0 { rng.next_u64() } else { below(rng, span) };
+            let k = if span == 0 {
+                rng.next_u64()
+            } else {
+                below(rng, span)
+            };
             Value::from((*a as i128 + k as i128) as i64)
         }
         Distribution::Choice(v) => v[below(rng, v.len() as u64) as usize].clone(),
@@ -296,11 +323,18 @@ mod tests {
         let p = Param::parse("objects[1].velocity_m_per_s").unwrap();
         let mut v = json!({"objects": [{"a": 1}, {"b": 2}]});
         apply(&mut v, &p, &json!([1, 0, 0]), 24.0).unwrap();
-        assert_eq!(v, json!({"objects": [{"a": 1}, {"b": 2, "velocity_m_per_s": [1, 0, 0]}]}));
+        assert_eq!(
+            v,
+            json!({"objects": [{"a": 1}, {"b": 2, "velocity_m_per_s": [1, 0, 0]}]})
+        );
         let p = Param::parse("objects[5].center").unwrap();
         let e = apply(&mut v, &p, &json!(0), 24.0).unwrap_err();
         assert!(e.contains("has 2 entries, no index 5"), "{e}");
-        assert!(Param::parse("focal_length_mm").unwrap_err().contains("camera.focal_length_mm"));
+        assert!(
+            Param::parse("focal_length_mm")
+                .unwrap_err()
+                .contains("camera.focal_length_mm")
+        );
         assert!(Param::parse("camera..x").is_err());
         assert!(Param::parse("objects[x]").is_err());
     }
@@ -327,7 +361,9 @@ mod tests {
             assert!((0.5..2.0).contains(&x));
             let k = below(&mut rng, 3);
             assert!(k < 3);
-            let n = draw(&Distribution::IntUniform([-2, 2]), &mut rng).as_i64().unwrap();
+            let n = draw(&Distribution::IntUniform([-2, 2]), &mut rng)
+                .as_i64()
+                .unwrap();
             assert!((-2..=2).contains(&n));
         }
         assert_eq!(uniform(&mut rng, 3.0, 3.0), 3.0);

@@ -116,10 +116,7 @@ impl Planner {
                 .checked_mul(values.len() as u64)
                 .filter(|&c| c <= MAX_ITEMS)
                 .ok_or_else(|| {
-                    DatasetError::spec(
-                        "sweep",
-                        format!("more than {MAX_ITEMS} combinations"),
-                    )
+                    DatasetError::spec("sweep", format!("more than {MAX_ITEMS} combinations"))
                 })?;
             sweep.push((e, values.clone()));
         }
@@ -275,10 +272,7 @@ impl Planner {
     }
 
     /// The base scene with item `index`'s sweep and random values applied.
-    fn values_applied(
-        &self,
-        index: u64,
-    ) -> Result<(Value, BTreeMap<String, Value>), DatasetError> {
+    fn values_applied(&self, index: u64) -> Result<(Value, BTreeMap<String, Value>), DatasetError> {
         let mut scene = self.base.clone();
         let mut values = BTreeMap::new();
         let fps = self.spec.frame_rate_fps;
@@ -327,7 +321,13 @@ impl Planner {
         join("base_scene", scene_path)
     }
 
-    fn item_error(&self, index: u64, values: &BTreeMap<String, Value>, scene_path: &str, m: &str) -> DatasetError {
+    fn item_error(
+        &self,
+        index: u64,
+        values: &BTreeMap<String, Value>,
+        scene_path: &str,
+        m: &str,
+    ) -> DatasetError {
         let shown: Vec<String> = values
             .iter()
             .filter(|(k, _)| k.as_str() != "render.seed")
@@ -343,7 +343,10 @@ impl Planner {
         } else {
             format!("{scene_path}: ")
         };
-        DatasetError::spec(self.blame(scene_path), format!("item {index}{with}: {at}{m}"))
+        DatasetError::spec(
+            self.blame(scene_path),
+            format!("item {index}{with}: {at}{m}"),
+        )
     }
 
     /// Plan item `index` (`< item_count`).
@@ -560,10 +563,12 @@ mod tests {
         .unwrap_err();
         assert_eq!(e.path(), "generator.rotation_deg", "{e}");
         // The same ranges are fine without oracle output.
-        planner(&format!(r#", {g}, "shapes": ["disk", "sphere"], "rotation_deg": [0, 30]}}"#))
-            .unwrap()
-            .check_all()
-            .unwrap();
+        planner(&format!(
+            r#", {g}, "shapes": ["disk", "sphere"], "rotation_deg": [0, 30]}}"#
+        ))
+        .unwrap()
+        .check_all()
+        .unwrap();
         planner(&format!(r#", {g}}}, "outputs": {{"oracle": true}}"#))
             .unwrap()
             .check_all()

@@ -388,7 +388,10 @@ impl DatasetSpec {
             (None, Some(f)) => {
                 let p = spec_dir.join(&f);
                 let text = std::fs::read_to_string(&p).map_err(|e| {
-                    DatasetError::spec("base_scene_file", format!("cannot read {}: {e}", p.display()))
+                    DatasetError::spec(
+                        "base_scene_file",
+                        format!("cannot read {}: {e}", p.display()),
+                    )
                 })?;
                 let v: Value = serde_json::from_str(&text).map_err(|e| {
                     DatasetError::spec("base_scene_file", format!("{}: {e}", p.display()))

@@ -134,16 +134,19 @@ fn manifest_items(
     header: &Header,
     problems: &mut Vec<Problem>,
 ) -> Result<Vec<ItemEntry>, DatasetError> {
-    let fallback = |problems: &mut Vec<Problem>, why: String| -> Result<Vec<ItemEntry>, DatasetError> {
-        problems.push(Problem::Manifest(why));
-        Ok(scan_items(dir, &header.spec_sha256)?.0)
-    };
+    let fallback =
+        |problems: &mut Vec<Problem>, why: String| -> Result<Vec<ItemEntry>, DatasetError> {
+            problems.push(Problem::Manifest(why));
+            Ok(scan_items(dir, &header.spec_sha256)?.0)
+        };
     let m: Manifest = match read_json(&dir.join(MANIFEST_FILE)) {
         Ok(Some(m)) => m,
         Ok(None) => {
             return fallback(
                 problems,
-                format!("no {MANIFEST_FILE} (an unfinished build?); checked the item entries instead"),
+                format!(
+                    "no {MANIFEST_FILE} (an unfinished build?); checked the item entries instead"
+                ),
             );
         }
         Err(e) => return fallback(problems, format!("{e}; checked the item entries instead")),
@@ -165,7 +168,10 @@ fn manifest_items(
         )));
     }
     if let Some(e) = m.items.iter().find(|e| e.spec_sha256 != header.spec_sha256) {
-        problems.push(Problem::Manifest(format!("item {} belongs to another spec", e.id)));
+        problems.push(Problem::Manifest(format!(
+            "item {} belongs to another spec",
+            e.id
+        )));
     }
     Ok(m.items)
 }
@@ -257,8 +263,12 @@ fn rerender(
     items: &[ItemEntry],
     k: u64,
 ) -> Result<(Vec<u64>, Vec<Problem>), DatasetError> {
-    let planner = Planner::new(header.spec.clone())
-        .map_err(|e| DatasetError::folder(dir, format!("{HEADER_FILE}: the stored spec is invalid: {e}")))?;
+    let planner = Planner::new(header.spec.clone()).map_err(|e| {
+        DatasetError::folder(
+            dir,
+            format!("{HEADER_FILE}: the stored spec is invalid: {e}"),
+        )
+    })?;
     // A fixed, spread-out sample: items sorted by a hash of their index.
     let mut picks: Vec<&ItemEntry> = items.iter().collect();
     picks.sort_by_key(|e| hash_keys(0x7665_7269_6679, &[e.index]));
@@ -277,9 +287,14 @@ fn rerender(
                 return out;
             }
             let fresh: Option<ItemEntry> =
-                read_json(&super::manifest::item_dir(&tmp, &e.id).join(ITEM_FILE)).ok().flatten();
+                read_json(&super::manifest::item_dir(&tmp, &e.id).join(ITEM_FILE))
+                    .ok()
+                    .flatten();
             let Some(fresh) = fresh else {
-                out.push(Problem::Rerender(format!("item {}: no entry written", e.id)));
+                out.push(Problem::Rerender(format!(
+                    "item {}: no entry written",
+                    e.id
+                )));
                 return out;
             };
             let built_by_other = e.camsim_version != version || e.git_revision != git;
