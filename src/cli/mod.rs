@@ -7,11 +7,14 @@ mod coc;
 pub mod compare;
 pub mod dataset;
 mod export;
+mod grain;
+mod hash;
 pub mod oracle;
 mod poisson;
 pub mod render;
 mod sample;
 pub mod scene;
+mod shader_util;
 mod shutter_cli;
 mod validate;
 
@@ -80,6 +83,10 @@ enum Command {
     Compare(compare::CompareArgs),
     /// Reference datasets from a JSON spec: build (resumable, sharded), verify, merge, plan.
     Dataset(dataset::DatasetArgs),
+    /// GPU hash functions: evaluate, quality table, byte stream for `dieharder`.
+    Hash(hash::HashArgs),
+    /// Add film grain to an EXR: the seed's hash grain or the Boolean model (Newson et al. 2017).
+    Grain(grain::GrainArgs),
 }
 
 /// Entry point for the binary; returns the process exit code.
@@ -109,6 +116,8 @@ pub fn main() -> i32 {
         Command::CheckImage(args) => check_image::run(&args),
         Command::Compare(args) => compare::run(&args),
         Command::Dataset(args) => dataset::run(&args),
+        Command::Hash(args) => hash::run(&args),
+        Command::Grain(args) => grain::run(&args),
     };
     match result {
         Ok(code) => code,
