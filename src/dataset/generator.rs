@@ -14,9 +14,7 @@ use super::params::{below, log_uniform, uniform, unit};
 use super::spec::{GeneratedShape, GeneratorSpec};
 use crate::camera::Camera;
 use crate::sampling::rng::keyed_rng;
-use crate::scene::{
-    CheckerboardSpec, DiskSpec, ObjectSpec, RectangleSpec, RgbSpec, Scene, SphereSpec, TextureSpec,
-};
+use crate::scene::{CheckerboardSpec, ObjectShapeSpec, ObjectSpec, RgbSpec, Scene, TextureSpec};
 use glam::DVec3;
 
 /// Stream domain of the generator's draws (first key after the seed).
@@ -105,7 +103,7 @@ impl View {
         let c = &scene.camera;
         let d = c.framing.sensor_distance_m(&c.lens);
         View {
-            position: c.position,
+            position: c.frame.position_m(),
             right,
             up,
             forward,
@@ -202,40 +200,35 @@ fn layer(
         let v = (view.right * direction.cos() + view.up * direction.sin()) * speed;
         v.to_array()
     });
-    match shape {
+    let center = center.to_array();
+    let shape = match shape {
         GeneratedShape::Rectangle => {
             // u along (rotated) image right, v along image up: u × v points at the camera.
             let (s, c) = rotation.sin_cos();
             let u = (view.right * c + view.up * s) * (0.5 * width);
             let v = (view.up * c - view.right * s) * (0.5 * height);
-            ObjectSpec::Rectangle(RectangleSpec {
-                center: center.to_array(),
+            ObjectShapeSpec::Rectangle {
+                center,
                 u: u.to_array(),
                 v: v.to_array(),
-                emission,
-                albedo: None,
-                velocity_m_per_s,
-            })
+            }
         }
-        GeneratedShape::Disk => ObjectSpec::Disk(DiskSpec {
-            center: center.to_array(),
+        GeneratedShape::Disk => ObjectShapeSpec::Disk {
+            center,
             normal: (-view.forward).to_array(),
             radius: 0.5 * width,
-            emission,
-            albedo: None,
-            velocity_m_per_s,
-        }),
-        GeneratedShape::Sphere => {
-            // Keep the whole sphere in front of the lens.
-            let radius = (0.5 * width).min(0.5 * z);
-            ObjectSpec::Sphere(SphereSpec {
-                center: center.to_array(),
-                radius,
-                emission,
-                albedo: None,
-                velocity_m_per_s,
-            })
-        }
+        },
+        // Keep the whole sphere in front of the lens.
+        GeneratedShape::Sphere => ObjectShapeSpec::Sphere {
+            center,
+            radius: (0.5 * width).min(0.5 * z),
+        },
+    };
+    ObjectSpec {
+        shape,
+        emission,
+        albedo: None,
+        velocity_m_per_s,
     }
 }
 
@@ -313,10 +306,11 @@ mod tests {
         let (mut near, mut far) = (0, 0);
         for i in 0..6 {
             for o in &p.plan(i).unwrap().scene_file.objects {
-                let crate::scene::ObjectSpec::Rectangle(r) = o else {
+                let crate::scene::ObjectShapeSpec::Rectangle { center, .. } = &o.shape else {
                     panic!("rectangles only by default")
                 };
-                if r.center[2] < 2.0 {
+                let r = o;
+                if center[2] < 2.0 {
                     near += 1
                 } else {
                     far += 1

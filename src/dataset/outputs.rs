@@ -21,7 +21,7 @@ use crate::io::{
 };
 use crate::oracle::integrate_image;
 use crate::render::{Image, RenderOptions, render};
-use crate::scene::{ObjectSpec, SceneFile, SdfSpec};
+use crate::scene::{ObjectShapeSpec, ObjectSpec, SceneFile, SdfSpec};
 use std::collections::BTreeMap;
 use std::io::Write;
 use std::path::Path;
@@ -385,32 +385,14 @@ fn shift_sdf(s: &mut SdfSpec, v: [f64; 3], t: f64) {
 }
 
 fn freeze_object(o: &mut ObjectSpec, t: f64) {
-    let take = |v: &mut Option<[f64; 3]>| v.take().unwrap_or([0.0; 3]);
-    match o {
-        ObjectSpec::Sphere(s) => {
-            let v = take(&mut s.velocity_m_per_s);
-            shift(&mut s.center, v, t);
-        }
-        ObjectSpec::Rectangle(s) => {
-            let v = take(&mut s.velocity_m_per_s);
-            shift(&mut s.center, v, t);
-        }
-        ObjectSpec::Disk(s) => {
-            let v = take(&mut s.velocity_m_per_s);
-            shift(&mut s.center, v, t);
-        }
-        ObjectSpec::Plane(s) => {
-            let v = take(&mut s.velocity_m_per_s);
-            shift(&mut s.point, v, t);
-        }
-        ObjectSpec::Box(s) => {
-            let v = take(&mut s.velocity_m_per_s);
-            shift(&mut s.center, v, t);
-        }
-        ObjectSpec::Sdf(s) => {
-            let v = take(&mut s.velocity_m_per_s);
-            shift_sdf(&mut s.sdf, v, t);
-        }
+    let v = o.velocity_m_per_s.take().unwrap_or([0.0; 3]);
+    match &mut o.shape {
+        ObjectShapeSpec::Sphere { center, .. }
+        | ObjectShapeSpec::Rectangle { center, .. }
+        | ObjectShapeSpec::Disk { center, .. }
+        | ObjectShapeSpec::Box { center, .. } => shift(center, v, t),
+        ObjectShapeSpec::Plane { point, .. } => shift(point, v, t),
+        ObjectShapeSpec::Sdf { sdf } => shift_sdf(sdf, v, t),
     }
 }
 
@@ -440,11 +422,12 @@ mod tests {
             assert_eq!(ray.origin.to_array(), [0.0; 3], "lens sample {lens}");
         }
         // Frozen at shutter mid (t = 0.01 s): x = 0 + 1·0.01, no velocity, no shutter.
-        let ObjectSpec::Rectangle(r) = &pinhole_scene(&file, true).objects[0] else {
+        let frozen = &pinhole_scene(&file, true).objects[0];
+        let ObjectShapeSpec::Rectangle { center, .. } = &frozen.shape else {
             unreachable!()
         };
-        assert_eq!(r.center, [0.01, 0.0, 2.0]);
-        assert_eq!(r.velocity_m_per_s, None);
+        assert_eq!(*center, [0.01, 0.0, 2.0]);
+        assert_eq!(frozen.velocity_m_per_s, None);
         assert!(scene.camera.shutter.is_none());
         assert!(pinhole_scene(&file, false).camera.shutter.is_some());
     }
