@@ -17,7 +17,7 @@ fn coc_json_has_the_documented_keys_and_values() {
         "50",
         "--f-number",
         "2",
-        "--focus-m",
+        "--focus-distance-m",
         "2",
         "--depth-m",
         "4",
@@ -63,7 +63,7 @@ fn focal_length_framing_scales_pixels_by_f_over_v() {
         "100",
         "--f-number",
         "2.8",
-        "--focus-m",
+        "--focus-distance-m",
         "0.3",
         "--depth-m",
         "0.25",
@@ -86,7 +86,22 @@ fn focal_length_framing_scales_pixels_by_f_over_v() {
 
 #[test]
 fn bad_input_names_the_flag_and_exits_2() {
-    let cases: [(&[&str], &str); 4] = [
+    let cases: [(&[&str], &str); 5] = [
+        // The pre-format-2 flag name is refused, naming its replacement.
+        (
+            &[
+                "coc",
+                "--focal-length-mm",
+                "50",
+                "--f-number",
+                "2",
+                "--focus-m",
+                "2",
+                "--depth-m",
+                "4",
+            ],
+            "--focus-m was renamed --focus-distance-m",
+        ),
         (
             &[
                 "coc",
@@ -94,7 +109,7 @@ fn bad_input_names_the_flag_and_exits_2() {
                 "-5",
                 "--f-number",
                 "2",
-                "--focus-m",
+                "--focus-distance-m",
                 "2",
                 "--depth-m",
                 "4",
@@ -108,7 +123,7 @@ fn bad_input_names_the_flag_and_exits_2() {
                 "50",
                 "--f-number",
                 "nan",
-                "--focus-m",
+                "--focus-distance-m",
                 "2",
                 "--depth-m",
                 "4",
@@ -122,12 +137,12 @@ fn bad_input_names_the_flag_and_exits_2() {
                 "50",
                 "--f-number",
                 "2",
-                "--focus-m",
+                "--focus-distance-m",
                 "0.04",
                 "--depth-m",
                 "4",
             ],
-            "--focus-m",
+            "--focus-distance-m",
         ),
         (
             &[
@@ -136,7 +151,7 @@ fn bad_input_names_the_flag_and_exits_2() {
                 "50",
                 "--f-number",
                 "2",
-                "--focus-m",
+                "--focus-distance-m",
                 "2",
             ],
             "--depth-m",

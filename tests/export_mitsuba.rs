@@ -10,16 +10,16 @@ use glam::{DMat4, DVec3, DVec4};
 use rand::{Rng, SeedableRng};
 
 const BASE: &str = r#"{
-  "camera": { "resolution": [320, 240], "sensor_width_mm": 36.0, "focal_length_mm": 50.0,
+  "camera": { "resolution_px": [320, 240], "sensor_width_mm": 36.0, "focal_length_mm": 50.0,
     "f_number": 2.0, "focus_distance_m": 0.3, "framing": "physical",
     "aperture": { "shape": "circle" },
-    "position": [0.5, 1, -2], "look_at": [0, 0.2, 1], "up": [0, 1, 0] },
+    "position_m": [0.5, 1, -2], "look_at_m": [0, 0.2, 1], "up": [0, 1, 0] },
   "background": [0.05, 0.05, 0.05],
   "objects": [
-    { "type": "sphere", "center": [0.3, 0.1, 4.0], "radius": 0.05, "emission": [20, 18, 10] },
-    { "type": "rectangle", "center": [0, 0, 6], "u": [-2, 0, 0], "v": [0, 1.5, 0],
+    { "type": "sphere", "center_m": [0.3, 0.1, 4.0], "radius_m": 0.05, "emission": [20, 18, 10] },
+    { "type": "rectangle", "center_m": [0, 0, 6], "u_m": [-2, 0, 0], "v_m": [0, 1.5, 0],
       "emission": { "checkerboard": { "color0": [0.1, 0.1, 0.1], "color1": [1, 1, 1], "size_m": 0.3 } } },
-    { "type": "disk", "center": [-0.4, 0, 3], "normal": [0, 0, -1], "radius": 0.2, "emission": [1, 0.2, 0.2] }
+    { "type": "disk", "center_m": [-0.4, 0, 3], "normal": [0, 0, -1], "radius_m": 0.2, "emission": [1, 0.2, 0.2] }
   ],
   "render": { "spp": 64, "seed": 7 }
 }"#;
@@ -204,7 +204,7 @@ fn refuses_what_mitsuba_cannot_express() {
     assert!(mitsuba::export(&sphere, Format::Dict, "x").is_err());
     let plane = scene_with(|j| {
         let objs = j["objects"].as_array_mut().unwrap();
-        objs.push(serde_json::json!({"type": "plane", "point": [0, 0, 9], "normal": [0, 0, -1], "emission": [1, 1, 1]}));
+        objs.push(serde_json::json!({"type": "plane", "point_m": [0, 0, 9], "normal": [0, 0, -1], "emission": [1, 1, 1]}));
     })
     .unwrap_err();
     assert!(
@@ -220,8 +220,8 @@ fn refuses_what_mitsuba_cannot_express() {
     // Unknown types are the scene module's error, with its JSON path.
     let unknown = scene_with(|j| j["objects"][0]["type"] = "cone".into()).unwrap_err();
     assert!(unknown.to_string().starts_with("objects[0]"), "{unknown}");
-    let neg = scene_with(|j| j["objects"][0]["radius"] = (-1.0).into()).unwrap_err();
-    assert!(neg.to_string().starts_with("objects[0].radius"));
+    let neg = scene_with(|j| j["objects"][0]["radius_m"] = (-1.0).into()).unwrap_err();
+    assert!(neg.to_string().starts_with("objects[0].radius_m"));
     let near = scene_with(|j| j["camera"]["focus_distance_m"] = 0.01.into()).unwrap_err();
     assert!(near.to_string().starts_with("camera.focus_distance_m"));
     // The polygon is accepted where it can be expressed (Cycles blades).

@@ -163,7 +163,7 @@ fn cell_colour(
     else {
         panic!("expected a checkerboard rectangle")
     };
-    let [w, h] = cam.resolution.map(f64::from);
+    let [w, h] = cam.resolution_px.map(f64::from);
     let k = cam.px_per_tan();
     let dir =
         cam.forward + cam.right * ((col - 0.5 * w) / k) - cam.image_up * ((row - 0.5 * h) / k);

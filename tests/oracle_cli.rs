@@ -135,7 +135,7 @@ fn check_image_reads_a_mitsuba_style_exr_and_its_verdict_has_power() {
     .unwrap();
     let (code, text) = camsim(&["check-image", SCENE, small.to_str().unwrap(), "--spp", "4"]);
     assert_eq!(code, 2);
-    assert!(text.contains("camera.resolution"), "{text}");
+    assert!(text.contains("camera.resolution_px"), "{text}");
 }
 
 #[test]

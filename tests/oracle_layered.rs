@@ -452,22 +452,22 @@ fn scenes_outside_the_class_are_refused_with_the_object_and_condition() {
             .to_string()
     };
     let e = with_object(
-        r#"{ "type": "sphere", "center": [0, 0, 3], "radius": 0.1, "emission": [1, 1, 1] }"#,
+        r#"{ "type": "sphere", "center_m": [0, 0, 3], "radius_m": 0.1, "emission": [1, 1, 1] }"#,
     );
     assert!(e.contains("objects[0] (sphere)"), "{e}");
     let e = with_object(
-        r#"{ "type": "rectangle", "center": [0, 0, 3], "u": [0.1, 0, 0.05], "v": [0, 0.1, 0] }"#,
+        r#"{ "type": "rectangle", "center_m": [0, 0, 3], "u_m": [0.1, 0, 0.05], "v_m": [0, 0.1, 0] }"#,
     );
     assert!(
         e.contains("objects[0] (rectangle)") && e.contains("axis"),
         "{e}"
     );
     let e = with_object(
-        r#"{ "type": "rectangle", "center": [0, 0, 3], "u": [0.1, 0, 0], "v": [0, 0.1, 0], "velocity_m_per_s": [0, 0, 1] }"#,
+        r#"{ "type": "rectangle", "center_m": [0, 0, 3], "u_m": [0.1, 0, 0], "v_m": [0, 0.1, 0], "velocity_m_per_s": [0, 0, 1] }"#,
     );
     assert!(e.contains("optical axis"), "{e}");
     let e = with_object(
-        r#"{ "type": "rectangle", "center": [0, 0, 0.7], "u": [0.1, 0, 0], "v": [0, 0.1, 0] }"#,
+        r#"{ "type": "rectangle", "center_m": [0, 0, 0.7], "u_m": [0.1, 0, 0], "v_m": [0, 0.1, 0] }"#,
     );
     assert!(e.contains("same depth"), "{e}");
 }

@@ -8,7 +8,7 @@ use serde_json::json;
 fn camera_with(edit: impl FnOnce(&mut serde_json::Value)) -> Camera {
     let mut v = json!({
         "camera": {
-            "resolution": [64, 48], "sensor_width_mm": 36.0, "focal_length_mm": 50.0,
+            "resolution_px": [64, 48], "sensor_width_mm": 36.0, "focal_length_mm": 50.0,
             "f_number": 2.0, "focus_distance_m": 2.0
         }
     });
@@ -82,8 +82,8 @@ fn image_axes_follow_the_convention_table() {
     ];
     for (i, (pos, look, up, p, right, top)) in table.iter().enumerate() {
         let cam = camera_with(|v| {
-            v["camera"]["position"] = json!(pos);
-            v["camera"]["look_at"] = json!(look);
+            v["camera"]["position_m"] = json!(pos);
+            v["camera"]["look_at_m"] = json!(look);
             v["camera"]["up"] = json!(up);
         });
         let film = cam
@@ -99,7 +99,7 @@ fn image_axes_follow_the_convention_table() {
     }
     // Row 4 explicitly: right = forward × up = x × z = −y, so world +y is on the left.
     let cam = camera_with(|v| {
-        v["camera"]["look_at"] = json!([1, 0, 0]);
+        v["camera"]["look_at_m"] = json!([1, 0, 0]);
         v["camera"]["up"] = json!([0, 0, 1]);
     });
     let (r, u, f) = cam.basis();
@@ -133,7 +133,7 @@ fn rays_of_one_film_point_meet_on_the_focal_plane() {
 
 #[test]
 fn chief_ray_is_the_pinhole_ray() {
-    let cam = camera_with(|v| v["camera"]["position"] = json!([0.1, -0.2, 0.3]));
+    let cam = camera_with(|v| v["camera"]["position_m"] = json!([0.1, -0.2, 0.3]));
     for film in [
         DVec2::new(0.0, 0.0),
         DVec2::new(31.5, 12.25),

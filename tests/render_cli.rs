@@ -27,9 +27,9 @@ fn render_writes_exr_png_and_sidecar_and_reports_stats() {
     let scene = dir.join("s.json");
     std::fs::write(
         &scene,
-        r#"{"camera": {"resolution": [12, 8], "sensor_width_mm": 36, "focal_length_mm": 50,
+        r#"{"camera": {"resolution_px": [12, 8], "sensor_width_mm": 36, "focal_length_mm": 50,
             "f_number": 2, "focus_distance_m": 2},
-            "objects": [{"type": "sphere", "center": [0, 0, 3], "radius": 0.3, "emission": [1, 1, 1]}]}"#,
+            "objects": [{"type": "sphere", "center_m": [0, 0, 3], "radius_m": 0.3, "emission": [1, 1, 1]}]}"#,
     )
     .unwrap();
     let out = dir.join("img.exr");
@@ -95,11 +95,15 @@ fn scene_example_validates_and_check_names_the_json_path() {
     assert_eq!(code, 0, "{out}");
     assert!(out.contains("ok"));
     let bad = dir.join("bad.json");
-    std::fs::write(&bad, example.replace("\"radius\": 0.2", "\"radius\": -0.2")).unwrap();
+    std::fs::write(
+        &bad,
+        example.replace("\"radius_m\": 0.2", "\"radius_m\": -0.2"),
+    )
+    .unwrap();
     let (code, out, _) = camsim(&["scene", "--check", bad.to_str().unwrap()]);
     assert_eq!(code, 1);
     assert!(
-        out.contains("objects[2].radius: must be > 0, got -0.2"),
+        out.contains("objects[2].radius_m: must be > 0, got -0.2"),
         "{out}"
     );
     let (code, _, _) = camsim(&["scene", "--check", "/nonexistent.json"]);

@@ -18,10 +18,10 @@ const SPP: u32 = 1024;
 fn emitter_scene(z_m: f64, rho_m: f64, aperture: serde_json::Value, seed: u64) -> Scene {
     let v = json!({
         "camera": {
-            "resolution": [W, W], "sensor_width_mm": 3.5, "focal_length_mm": 50.0,
+            "resolution_px": [W, W], "sensor_width_mm": 3.5, "focal_length_mm": 50.0,
             "f_number": 1.0, "focus_distance_m": 2.0, "aperture": aperture
         },
-        "objects": [{ "type": "sphere", "center": [0, 0, z_m], "radius": rho_m, "emission": [1, 1, 1] }],
+        "objects": [{ "type": "sphere", "center_m": [0, 0, z_m], "radius_m": rho_m, "emission": [1, 1, 1] }],
         "render": { "spp": SPP, "seed": seed }
     });
     Scene::from_json_str(&v.to_string()).unwrap()

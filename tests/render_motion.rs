@@ -19,12 +19,12 @@ fn moving_edge_scene(curve: serde_json::Value, seed: u64) -> Scene {
     let x_edge = 0.234;
     let v = json!({
         "camera": {
-            "resolution": [W, H], "sensor_width_mm": 36.0, "focal_length_mm": 50.0,
+            "resolution_px": [W, H], "sensor_width_mm": 36.0, "focal_length_mm": 50.0,
             "f_number": 2.0, "focus_distance_m": 2.0,
             "shutter": {"open_s": 0.0, "close_s": 0.02, "curve": curve}
         },
         "objects": [{
-            "type": "rectangle", "center": [x_edge + 1.0, 0, 2.0], "u": [-1.0, 0, 0], "v": [0, 1.0, 0],
+            "type": "rectangle", "center_m": [x_edge + 1.0, 0, 2.0], "u_m": [-1.0, 0, 0], "v_m": [0, 1.0, 0],
             "emission": [1, 1, 1], "velocity_m_per_s": [-17.5, 0, 0]
         }],
         "render": {"spp": 256, "seed": seed}

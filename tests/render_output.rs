@@ -13,27 +13,27 @@ use std::io::Write;
 fn busy_scene_json() -> String {
     json!({
         "camera": {
-            "resolution": [37, 23], "sensor_width_mm": 36.0, "focal_length_mm": 50.0,
+            "resolution_px": [37, 23], "sensor_width_mm": 36.0, "focal_length_mm": 50.0,
             "f_number": 2.0, "focus_distance_m": 3.0,
             "aperture": {"shape": "polygon", "blades": 6, "rotation_deg": 10.0},
             "shutter": {"open_s": 0.0, "close_s": 0.02}, "vignetting": true
         },
         "background": [0.05, 0.05, 0.05],
         "objects": [
-            {"type": "rectangle", "center": [0, 0, 6], "u": [-3, 0, 0], "v": [0, 2, 0],
+            {"type": "rectangle", "center_m": [0, 0, 6], "u_m": [-3, 0, 0], "v_m": [0, 2, 0],
              "emission": {"checkerboard": {"color0": [0.1, 0.1, 0.1], "color1": [1, 1, 1], "size_m": 0.3}}},
-            {"type": "sphere", "center": [0.3, 0.1, 2.0], "radius": 0.1, "emission": [5, 4, 3],
+            {"type": "sphere", "center_m": [0.3, 0.1, 2.0], "radius_m": 0.1, "emission": [5, 4, 3],
              "velocity_m_per_s": [5, 0, 0]},
             {"type": "sdf", "albedo": [0.8, 0.7, 0.6], "sdf": {"type": "smooth_union", "blend_m": 0.05,
-              "children": [{"type": "sphere", "center": [-0.4, 0, 3.5], "radius": 0.2},
-                           {"type": "box", "center": [-0.4, -0.25, 3.5], "half_extents": [0.3, 0.05, 0.3]}]}},
-            {"type": "plane", "point": [0, -0.5, 0], "normal": [0, 1, 0], "albedo": [0.5, 0.5, 0.5]},
-            {"type": "box", "center": [0.6, -0.4, 4.0], "half_extents": [0.1, 0.1, 0.1], "albedo": [0.2, 0.8, 0.2]}
+              "children": [{"type": "sphere", "center_m": [-0.4, 0, 3.5], "radius_m": 0.2},
+                           {"type": "box", "center_m": [-0.4, -0.25, 3.5], "half_extents_m": [0.3, 0.05, 0.3]}]}},
+            {"type": "plane", "point_m": [0, -0.5, 0], "normal": [0, 1, 0], "albedo": [0.5, 0.5, 0.5]},
+            {"type": "box", "center_m": [0.6, -0.4, 4.0], "half_extents_m": [0.1, 0.1, 0.1], "albedo": [0.2, 0.8, 0.2]}
         ],
         "lights": [
-            {"type": "point", "position": [1, 2, 1], "intensity": [5, 5, 5]},
+            {"type": "point", "position_m": [1, 2, 1], "intensity": [5, 5, 5]},
             {"type": "directional", "direction": [0, -1, 0.2], "irradiance": [0.5, 0.5, 0.5]},
-            {"type": "rectangle", "center": [0, 1.5, 3], "u": [0.3, 0, 0], "v": [0, 0, 0.3], "radiance": [3, 3, 3]}
+            {"type": "rectangle", "center_m": [0, 1.5, 3], "u_m": [0.3, 0, 0], "v_m": [0, 0, 0.3], "radiance": [3, 3, 3]}
         ],
         "render": {"spp": 9, "seed": 7}
     })
@@ -275,7 +275,7 @@ fn named_channels_round_trip_with_their_header_and_layer_prefixes_resolve() {
 
 fn tiny_image() -> Image {
     let s = Scene::from_json_str(
-        &json!({"camera": {"resolution": [2, 2], "sensor_width_mm": 36.0, "focal_length_mm": 50.0,
+        &json!({"camera": {"resolution_px": [2, 2], "sensor_width_mm": 36.0, "focal_length_mm": 50.0,
                            "f_number": 2.0, "focus_distance_m": 2.0}, "render": {"spp": 2}})
         .to_string(),
     )
@@ -297,10 +297,10 @@ fn variance_is_zero_exactly_where_every_sample_agrees() {
     for spp in [16, 3] {
         let s = Scene::from_json_str(
             &json!({
-                "camera": {"resolution": [16, 4], "sensor_width_mm": 36.0, "focal_length_mm": 50.0,
+                "camera": {"resolution_px": [16, 4], "sensor_width_mm": 36.0, "focal_length_mm": 50.0,
                            "f_number": 1.4, "focus_distance_m": 2.0},
                 "background": [0.2, 0.3, 0.7],
-                "objects": [{"type": "disk", "center": [0.5, 0, 4], "normal": [0, 0, -1], "radius": 1.0,
+                "objects": [{"type": "disk", "center_m": [0.5, 0, 4], "normal": [0, 0, -1], "radius_m": 1.0,
                              "emission": [1, 1, 1]}],
                 "render": {"spp": spp}
             })

@@ -10,7 +10,7 @@ const Z_CRIT: f64 = 3.890_592;
 
 fn sphere_scene(object: Value, seed: u64) -> Scene {
     let v = json!({
-        "camera": {"resolution": [32, 32], "sensor_width_mm": 6.0, "focal_length_mm": 50.0,
+        "camera": {"resolution_px": [32, 32], "sensor_width_mm": 6.0, "focal_length_mm": 50.0,
                    "f_number": 1.4, "focus_distance_m": 2.0},
         "background": [0.2, 0.2, 0.2],
         "objects": [object],
@@ -37,11 +37,10 @@ fn two_sample_chi2(a: &Image, b: &Image) -> (f64, usize, usize) {
 
 #[test]
 fn sdf_sphere_renders_like_the_analytic_sphere() {
-    let analytic =
-        json!({"type": "sphere", "center": [0.05, 0, 3], "radius": 0.06, "emission": [1, 1, 1]});
+    let analytic = json!({"type": "sphere", "center_m": [0.05, 0, 3], "radius_m": 0.06, "emission": [1, 1, 1]});
     let sdf = |r: f64| {
         json!({"type": "sdf", "emission": [1, 1, 1],
-               "sdf": {"type": "sphere", "center": [0.05, 0, 3], "radius": r}})
+               "sdf": {"type": "sphere", "center_m": [0.05, 0, 3], "radius_m": r}})
     };
     let a = render(&sphere_scene(analytic, 1), &RenderOptions::default());
     let b = render(&sphere_scene(sdf(0.06), 2), &RenderOptions::default());
@@ -71,10 +70,10 @@ fn sdf_sphere_renders_like_the_analytic_sphere() {
 /// A grey plane (albedo 0.8, normal +y) seen from above; the image centre sees the origin.
 fn lit_plane(light: Value, spp: u32) -> Image {
     let v = json!({
-        "camera": {"resolution": [8, 8], "sensor_width_mm": 1.0, "focal_length_mm": 50.0,
+        "camera": {"resolution_px": [8, 8], "sensor_width_mm": 1.0, "focal_length_mm": 50.0,
                    "f_number": 16.0, "focus_distance_m": 2.828,
-                   "position": [0, 2, -2], "look_at": [0, 0, 0]},
-        "objects": [{"type": "plane", "point": [0, 0, 0], "normal": [0, 1, 0], "albedo": [0.8, 0.8, 0.8]}],
+                   "position_m": [0, 2, -2], "look_at_m": [0, 0, 0]},
+        "objects": [{"type": "plane", "point_m": [0, 0, 0], "normal": [0, 1, 0], "albedo": [0.8, 0.8, 0.8]}],
         "lights": [light],
         "render": {"spp": spp, "seed": 5}
     });
@@ -99,7 +98,7 @@ fn centre(img: &Image) -> (f64, f64) {
 fn point_and_directional_lights_follow_lambert() {
     // Point light 1 m above the origin, I = 2 W/sr: E = I/d² = 2, L = ρE/π.
     let (m, _) = centre(&lit_plane(
-        json!({"type": "point", "position": [0, 1, 0], "intensity": [2, 2, 2]}),
+        json!({"type": "point", "position_m": [0, 1, 0], "intensity": [2, 2, 2]}),
         4,
     ));
     let want = 0.8 * 2.0 / std::f64::consts::PI;
@@ -131,7 +130,7 @@ fn corner_irradiance(a: f64, b: f64, h: f64) -> f64 {
 
 #[test]
 fn rectangle_light_matches_the_form_factor() {
-    let light = json!({"type": "rectangle", "center": [0, 1, 0], "u": [0.25, 0, 0], "v": [0, 0, 0.25],
+    let light = json!({"type": "rectangle", "center_m": [0, 1, 0], "u_m": [0.25, 0, 0], "v_m": [0, 0, 0.25],
                        "radiance": [1, 1, 1]});
     let (m, se) = centre(&lit_plane(light, 4096));
     // Below the centre: four corner rectangles of 0.25 × 0.25 at h = 1.
@@ -142,7 +141,7 @@ fn rectangle_light_matches_the_form_factor() {
     // Power twin: a prediction 5 % off is rejected.
     assert!(((m - 1.05 * want) / se).abs() > Z_CRIT);
     // The light faces down (u × v = −y): flipped, it lights nothing.
-    let flipped = json!({"type": "rectangle", "center": [0, 1, 0], "u": [0, 0, 0.25], "v": [0.25, 0, 0],
+    let flipped = json!({"type": "rectangle", "center_m": [0, 1, 0], "u_m": [0, 0, 0.25], "v_m": [0.25, 0, 0],
                          "radiance": [1, 1, 1]});
     assert_eq!(centre(&lit_plane(flipped, 16)).0, 0.0);
 }

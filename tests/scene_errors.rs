@@ -25,10 +25,10 @@ fn edited(edit: impl FnOnce(&mut Value)) -> String {
 #[test]
 fn missing_field_is_named() {
     let t = edited(|v| {
-        v["objects"][0].as_object_mut().unwrap().remove("radius");
+        v["objects"][0].as_object_mut().unwrap().remove("radius_m");
     });
-    let m = error_of(&t, "objects[0].radius");
-    assert!(m.contains("missing field `radius`"), "{m}");
+    let m = error_of(&t, "objects[0].radius_m");
+    assert!(m.contains("missing field `radius_m`"), "{m}");
     let t = edited(|v| {
         v["camera"]
             .as_object_mut()
@@ -40,11 +40,11 @@ fn missing_field_is_named() {
 
 #[test]
 fn wrong_type_is_named() {
-    let t = edited(|v| v["objects"][2]["radius"] = json!("big"));
-    let m = error_of(&t, "objects[2].radius");
+    let t = edited(|v| v["objects"][2]["radius_m"] = json!("big"));
+    let m = error_of(&t, "objects[2].radius_m");
     assert!(m.contains("invalid type"), "{m}");
-    let t = edited(|v| v["camera"]["resolution"] = json!([320]));
-    error_of(&t, "camera.resolution");
+    let t = edited(|v| v["camera"]["resolution_px"] = json!([320]));
+    error_of(&t, "camera.resolution_px");
     let t = edited(|v| v["objects"][1]["emission"]["checkerboard"]["size_m"] = json!([1]));
     error_of(&t, "objects[1].emission");
 }
@@ -60,15 +60,58 @@ fn unknown_shape_is_named() {
 
 #[test]
 fn unknown_field_is_named() {
-    let t = edited(|v| v["objects"][0]["radius_m"] = json!(1.0));
-    let m = error_of(&t, "objects[0].radius_m");
+    let t = edited(|v| v["objects"][0]["radius_mm"] = json!(1.0));
+    let m = error_of(&t, "objects[0].radius_mm");
     assert!(m.contains("unknown field"), "{m}");
 }
 
 #[test]
+fn format_1_names_are_refused_with_their_format_2_names() {
+    for (edit, path, new) in [
+        (
+            &(|v: &mut Value| v["objects"][0]["radius"] = json!(1.0)) as &dyn Fn(&mut Value),
+            "objects[0].radius",
+            "radius_m",
+        ),
+        (
+            &|v| v["camera"]["look_at"] = json!([0, 0, 1]),
+            "camera.look_at",
+            "look_at_m",
+        ),
+        (
+            &|v| v["objects"][1]["center"] = json!([0, 0, 1]),
+            "objects[1].center",
+            "center_m",
+        ),
+        (
+            &|v| {
+                v["lights"] =
+                    json!([{"type": "point", "position": [0, 1, 0], "intensity": [1, 1, 1]}])
+            },
+            "lights[0].position",
+            "position_m",
+        ),
+    ] {
+        let t = edited(edit);
+        let m = error_of(&t, path);
+        assert!(m.contains(&format!("renamed it `{new}`")), "{m}");
+    }
+    // A file that says it is format 1 is told what changed; an unknown version is refused.
+    let m = error_of(&edited(|v| v["version"] = json!(1)), "version");
+    assert!(m.contains("resolution → resolution_px"), "{m}");
+    let m = error_of(&edited(|v| v["version"] = json!(3)), "version");
+    assert!(m.contains("reads scene format 2"), "{m}");
+    // Without a version a file is read as the current format.
+    let t = edited(|v| {
+        v.as_object_mut().unwrap().remove("version");
+    });
+    Scene::from_json_str(&t).unwrap();
+}
+
+#[test]
 fn negative_radius_is_named() {
-    let t = edited(|v| v["objects"][2]["radius"] = json!(-1.0));
-    let m = error_of(&t, "objects[2].radius");
+    let t = edited(|v| v["objects"][2]["radius_m"] = json!(-1.0));
+    let m = error_of(&t, "objects[2].radius_m");
     assert!(m.contains("must be > 0"), "{m}");
 }
 
@@ -85,8 +128,8 @@ fn focus_below_focal_length_is_named() {
 #[test]
 fn nan_is_named() {
     // JSON has no NaN literal: the parser rejects it where it stands.
-    let t = EXAMPLE_SCENE_JSON.replace("\"radius\": 0.05", "\"radius\": NaN");
-    error_of(&t, "objects[0].radius");
+    let t = EXAMPLE_SCENE_JSON.replace("\"radius_m\": 0.05", "\"radius_m\": NaN");
+    error_of(&t, "objects[0].radius_m");
     // A NaN built in code is caught by validation.
     let mut f = camsim::scene::SceneFile::from_json_str(EXAMPLE_SCENE_JSON).unwrap();
     f.camera.sensor_width_mm = f64::NAN;
@@ -100,12 +143,12 @@ fn sdf_errors_reach_nested_children() {
     let t = edited(|v| {
         v["objects"] = json!([{ "type": "sdf", "emission": [1, 1, 1], "sdf": {
             "type": "smooth_union", "blend_m": 0.1, "children": [
-                { "type": "sphere", "center": [0, 0, 3], "radius": 0.5 },
-                { "type": "box", "center": [0, 0, 3], "half_extents": [0.2, -0.2, 0.2] } ] } }]);
+                { "type": "sphere", "center_m": [0, 0, 3], "radius_m": 0.5 },
+                { "type": "box", "center_m": [0, 0, 3], "half_extents_m": [0.2, -0.2, 0.2] } ] } }]);
     });
-    error_of(&t, "objects[0].sdf.children[1].half_extents[1]");
-    let t = t.replace("\"radius\":0.5", "\"radius\":\"x\"");
-    error_of(&t, "objects[0].sdf.children[0].radius");
+    error_of(&t, "objects[0].sdf.children[1].half_extents_m[1]");
+    let t = t.replace("\"radius_m\":0.5", "\"radius_m\":\"x\"");
+    error_of(&t, "objects[0].sdf.children[0].radius_m");
 }
 
 #[test]

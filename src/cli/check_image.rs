@@ -134,7 +134,7 @@ pub fn run(args: &CheckImageArgs) -> Result<i32, CliError> {
     let [w, h] = layered.camera.resolution_px;
     if (img.width, img.height) != (w as usize, h as usize) {
         return Err(bad(format!(
-            "{}: image is {}x{} px but the scene's camera.resolution is [{w}, {h}]",
+            "{}: image is {}x{} px but the scene's camera.resolution_px is [{w}, {h}]",
             args.image.display(),
             img.width,
             img.height

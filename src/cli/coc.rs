@@ -32,8 +32,12 @@ pub struct CocArgs {
     #[arg(long)]
     f_number: f64,
     /// Focus distance S1 from the lens plane, metres (> f).
-    #[arg(long)]
-    focus_m: f64,
+    #[arg(long, required_unless_present = "renamed_focus_m")]
+    focus_distance_m: Option<f64>,
+    /// The old name of `--focus-distance-m` (before scene format 2): refused with a message
+    /// naming the new flag, so scripts fail loudly rather than silently mean something else.
+    #[arg(long = "focus-m", hide = true)]
+    renamed_focus_m: Option<f64>,
     /// Object depth S2 from the lens plane, metres (> 0).
     #[arg(long)]
     depth_m: f64,
@@ -77,7 +81,15 @@ pub struct CocReport {
 pub fn run(args: &CocArgs) -> Result<i32, CliError> {
     let f_mm = check_positive("--focal-length-mm", args.focal_length_mm)?;
     let n = check_positive("--f-number", args.f_number)?;
-    let s1 = check_positive("--focus-m", args.focus_m)?;
+    if args.renamed_focus_m.is_some() {
+        return Err(CliError::BadInput(
+            "--focus-m was renamed --focus-distance-m (metres, > focal length)".into(),
+        ));
+    }
+    let s1 = check_positive(
+        "--focus-distance-m",
+        args.focus_distance_m.unwrap_or(f64::NAN),
+    )?;
     let s2 = check_positive("--depth-m", args.depth_m)?;
     let w_mm = check_positive("--sensor-width-mm", args.sensor_width_mm)?;
     let c_lim_mm = check_positive("--coc-limit-mm", args.coc_limit_mm)?;
@@ -88,7 +100,7 @@ pub fn run(args: &CocArgs) -> Result<i32, CliError> {
     }
     if s1 <= f_mm * 1e-3 {
         return Err(CliError::BadInput(format!(
-            "--focus-m must exceed the focal length ({} m), got {s1}",
+            "--focus-distance-m must exceed the focal length ({} m), got {s1}",
             f_mm * 1e-3
         )));
     }

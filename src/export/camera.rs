@@ -31,7 +31,7 @@ pub struct CameraMapping {
     /// Focus distance S1 along the optical axis, metres.
     pub focus_distance_m: f64,
     /// `[width, height]`, pixels.
-    pub resolution: [u32; 2],
+    pub resolution_px: [u32; 2],
 }
 
 impl CameraMapping {
@@ -56,14 +56,14 @@ impl CameraMapping {
             fov_y_deg: fov_deg(camera.sensor_height_m()),
             lens_radius_m: lens.aperture_radius_m(),
             focus_distance_m: lens.focus_distance_m(),
-            resolution: [camera.width_px, camera.height_px],
+            resolution_px: [camera.width_px, camera.height_px],
         }
     }
 
     /// Pixels per unit of `tan(angle)` on the image plane: `W / (2·tan(fov_x/2))`.
     #[must_use]
     pub fn px_per_tan(&self) -> f64 {
-        f64::from(self.resolution[0]) / (2.0 * (0.5 * self.fov_x_deg.to_radians()).tan())
+        f64::from(self.resolution_px[0]) / (2.0 * (0.5 * self.fov_x_deg.to_radians()).tan())
     }
 
     /// Continuous pixel position `[col, row]` (origin top-left corner, rows down) of the chief-ray
@@ -76,7 +76,7 @@ impl CameraMapping {
             return None;
         }
         let k = self.px_per_tan();
-        let [w, h] = self.resolution.map(f64::from);
+        let [w, h] = self.resolution_px.map(f64::from);
         Some([
             0.5 * w + k * d.dot(self.right) / z,
             0.5 * h - k * d.dot(self.image_up) / z,

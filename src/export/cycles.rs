@@ -93,8 +93,8 @@ pub fn camera(scene: &ExportScene, source: &str) -> Result<CyclesCamera, ExportE
     Ok(CyclesCamera {
         exporter_version: EXPORTER_VERSION,
         source: source.to_string(),
-        resolution_x: m.resolution[0],
-        resolution_y: m.resolution[1],
+        resolution_x: m.resolution_px[0],
+        resolution_y: m.resolution_px[1],
         sensor_fit: "HORIZONTAL",
         sensor_width_mm: c.sensor_width_m * 1e3,
         lens_mm: m.sensor_distance_m * 1e3,

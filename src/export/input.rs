@@ -228,8 +228,8 @@ impl ExportScene {
             other => Some(unsupported(
                 "camera.aperture.shape".into(),
                 &format!(
-                    "a {} aperture ({name}'s thin lens takes {}; camsim will not approximate it)",
-                    shape_name(other),
+                    "a `{}` aperture ({name}'s thin lens takes {}; camsim will not approximate it)",
+                    other.name(),
                     if target.polygon_blades {
                         "a circle or regular blades"
                     } else {
@@ -260,14 +260,5 @@ impl ExportScene {
             },
         })?;
         Self::from_scene(&scene)
-    }
-}
-
-fn shape_name(s: &ShapeSpec) -> &'static str {
-    match s {
-        ShapeSpec::Circle => "circle",
-        ShapeSpec::Polygon { .. } => "polygon",
-        ShapeSpec::Rounded { .. } => "rounded-blade",
-        ShapeSpec::Convex { .. } => "convex-polygon",
     }
 }

@@ -228,7 +228,7 @@ pub fn scene_plugin(scene: &ExportScene) -> Result<Plugin, ExportError> {
     check_expressible(scene)?;
     let cam = CameraMapping::new(&scene.camera);
     let (open_s, close_s) = scene.camera.shutter_interval_s();
-    let [w, h] = cam.resolution;
+    let [w, h] = cam.resolution_px;
     let film = Plugin::new("film", "hdrfilm")
         .with("width", Value::Integer(i64::from(w)))
         .with("height", Value::Integer(i64::from(h)))

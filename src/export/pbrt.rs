@@ -145,7 +145,7 @@ pub fn export(scene: &ExportScene, source: &str) -> Result<String, ExportError> 
     }
     let (shutter_open_s, shutter_close_s) = cam_in.shutter_interval_s();
     let cam = CameraMapping::new(cam_in);
-    let [w, h] = cam.resolution;
+    let [w, h] = cam.resolution_px;
     let aspect = f64::from(w) / f64::from(h);
     let (fov, window) = if aspect >= 1.0 {
         (cam.fov_y_deg, [-aspect, aspect, -1.0, 1.0])

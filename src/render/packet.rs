@@ -381,19 +381,19 @@ mod tests {
 
     fn scene(aperture: &str, focus_surface: &str) -> Scene {
         let text = format!(
-            r#"{{"camera": {{"resolution": [40, 30], "sensor_width_mm": 36, "focal_length_mm": 50,
+            r#"{{"camera": {{"resolution_px": [40, 30], "sensor_width_mm": 36, "focal_length_mm": 50,
                 "f_number": 2, "focus_distance_m": 3, "aperture": {aperture},
                 "focus_surface": "{focus_surface}", "vignetting": true,
                 "shutter": {{"open_s": 0, "close_s": 0.02, "curve": {{"type": "triangle"}}}}}},
               "background": [0.1, 0.2, 0.3],
               "objects": [
-                {{"type": "rectangle", "center": [0, 0, 6], "u": [-2, 0, 0], "v": [0, 2, 0],
+                {{"type": "rectangle", "center_m": [0, 0, 6], "u_m": [-2, 0, 0], "v_m": [0, 2, 0],
                   "emission": {{"checkerboard": {{"color0": [0.1, 0.1, 0.1], "color1": [1, 1, 1], "size_m": 0.25}}}}}},
-                {{"type": "sphere", "center": [0.3, 0.1, 2], "radius": 0.2, "emission": [5, 4, 3],
+                {{"type": "sphere", "center_m": [0.3, 0.1, 2], "radius_m": 0.2, "emission": [5, 4, 3],
                   "velocity_m_per_s": [3, 0, 0]}},
-                {{"type": "disk", "center": [-0.3, 0, 2.5], "normal": [0, 0, -1], "radius": 0.2,
+                {{"type": "disk", "center_m": [-0.3, 0, 2.5], "normal": [0, 0, -1], "radius_m": 0.2,
                   "emission": [1, 0.2, 0.2]}},
-                {{"type": "plane", "point": [0, -0.6, 0], "normal": [0, 1, 0], "emission": [0.3, 0.3, 0.3]}}]}}"#
+                {{"type": "plane", "point_m": [0, -0.6, 0], "normal": [0, 1, 0], "emission": [0.3, 0.3, 0.3]}}]}}"#
         );
         Scene::from_json_str(&text).unwrap()
     }

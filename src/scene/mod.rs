@@ -3,32 +3,44 @@
 //! # Public types (stable: the oracle and the exporters build on them)
 //! - [`SceneFile`] and its parts ([`CameraSpec`], [`ApertureSpec`], [`ShutterSpec`],
 //!   [`ObjectSpec`] with its [`ObjectShapeSpec`], [`TextureSpec`], [`SdfSpec`], [`LightSpec`],
-//!   [`RenderSpec`]): serde types
-//!   that mirror the JSON exactly (`docs/scene-format.md` lists every field with unit, default and
-//!   range). Serialize a `SceneFile` to write a scene file.
+//!   [`RenderSpec`]): serde types that mirror the JSON exactly, names and all
+//!   (`docs/scene-format.md` lists every field with unit, default and range). Serialize a
+//!   `SceneFile` to write a scene file; it carries its format [`SCENE_FORMAT_VERSION`].
 //! - [`Scene`]: the validated scene, SI units, f64 (`camera: CameraDesc`, `background`, `objects:
 //!   Vec<Object>`, `lights: Vec<Light>`, `render: RenderSettings`). Build it with
 //!   [`Scene::from_json_str`], [`Scene::load`] or [`SceneFile::validate`]; its fields are public
-//!   for reading. Constructing one by hand skips validation.
+//!   for reading. Constructing one by hand skips the range checks, but its camera's parts
+//!   (`ThinLens`, `Aperture`, `CameraFrame`, `Shutter`) are validated types.
 //! - [`SceneError`]: every error names the JSON path of the problem, e.g.
 //!   `camera.focus_distance_m: must exceed focal length 0.05 m, got 0.01` or
-//!   `objects[2].radius: must be > 0, got -1`.
+//!   `objects[2].radius_m: must be > 0, got -1`.
+//!
+//! # Units in names
+//! In the file every length, position and time carries its unit suffix (`radius_m`,
+//! `center_m`, `resolution_px`, `open_s`, `rotation_deg`, `velocity_m_per_s`). Unsuffixed names are
+//! dimensionless (`f_number`, `squeeze`, `roundness`, `blades`, `spp`), directions of any length
+//! (`up`, `normal`, `direction`), or radiometric RGB triples whose one unit each is documented
+//! (`emission`/`radiance` W·sr⁻¹·m⁻², `intensity` W·sr⁻¹, `irradiance` W·m⁻²). The runtime types
+//! ([`Shape`], [`Light`], [`Sdf`]) are SI throughout: every length is metres.
 //!
 //! # Conventions
-//! - World: right-handed, metres. Camera pose `position`, `look_at`, `up`; image right =
+//! - World: right-handed, metres. Camera pose `position_m`, `look_at_m`, `up`; image right =
 //!   normalize(forward × up), rows top to bottom (so with the default pose world +x is on the
-//!   image's left, as in Mitsuba 3). See `crate::camera`.
+//!   image's left, as in Mitsuba 3). See [`crate::camera::CameraFrame`].
 //! - Colours are linear RGB; emission is radiance, one-sided (front = the normal's side).
 //! - Time: seconds on the shutter's clock; an object at time t is at `center + velocity·t`.
 
 mod spec;
+mod upgrade;
 mod validate;
 
 pub use crate::optics::{FocusSurface, Framing};
 pub use spec::{
-    ApertureSpec, CameraSpec, CheckerboardSpec, LightSpec, ObjectShapeSpec, ObjectSpec, RenderSpec,
-    RgbSpec, SamplerKind, SceneFile, SdfSpec, ShutterCurveSpec, ShutterSpec, TextureSpec, Vec3Spec,
+    ApertureSpec, CameraSpec, CheckerboardSpec, LightSpec, ObjectShapeSpec, ObjectSpec,
+    RENAMED_IN_FORMAT_2, RenderSpec, RgbSpec, SCENE_FORMAT_VERSION, SamplerKind, SceneFile,
+    SdfSpec, ShutterCurveSpec, ShutterSpec, TextureSpec, Vec3Spec,
 };
+pub use upgrade::upgrade_from_format_1;
 pub use validate::{MAX_RESOLUTION_PX, MAX_SPP};
 
 use crate::camera::CameraFrame;
@@ -303,7 +315,10 @@ impl SceneFile {
         let de = &mut serde_json::Deserializer::from_str(text);
         let file: SceneFile = serde_path_to_error::deserialize(de).map_err(|e| {
             let (path, message) = crate::tagged::flatten_error(e);
-            SceneError::Invalid { path, message }
+            SceneError::Invalid {
+                message: renamed_field_hint(&message).unwrap_or(message),
+                path,
+            }
         })?;
         Ok(file)
     }
@@ -318,6 +333,17 @@ impl SceneFile {
     pub fn to_json_string(&self) -> String {
         serde_json::to_string_pretty(self).expect("scene files always serialize")
     }
+}
+
+/// For serde's "unknown field `radius`, ..." on a name that scene format 2 renamed: the message
+/// naming the new name.
+fn renamed_field_hint(message: &str) -> Option<String> {
+    let field = message.strip_prefix("unknown field `")?.split_once('`')?.0;
+    let (_, new) = RENAMED_IN_FORMAT_2.iter().find(|(old, _)| *old == field)?;
+    Some(format!(
+        "unknown field `{field}`: scene format {SCENE_FORMAT_VERSION} renamed it `{new}` \
+         (docs/scene-format.md, \"Format versions\")"
+    ))
 }
 
 impl Scene {

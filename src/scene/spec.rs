@@ -18,10 +18,37 @@ pub type RgbSpec = [f64; 3];
 /// A point or vector in world space, metres (or m/s for velocities).
 pub type Vec3Spec = [f64; 3];
 
+/// The scene format version this camsim reads and writes.
+///
+/// Format 2 (this one) gave every length and position its unit suffix; format 1 files are refused
+/// with the new name of each renamed field ([`RENAMED_IN_FORMAT_2`]).
+pub const SCENE_FORMAT_VERSION: u32 = 2;
+
+/// Fields renamed by scene format 2, `(format 1 name, format 2 name)`, wherever they occur (camera,
+/// objects, SDF nodes, lights).
+pub const RENAMED_IN_FORMAT_2: [(&str, &str); 9] = [
+    ("resolution", "resolution_px"),
+    ("position", "position_m"),
+    ("look_at", "look_at_m"),
+    ("center", "center_m"),
+    ("radius", "radius_m"),
+    ("u", "u_m"),
+    ("v", "v_m"),
+    ("half_extents", "half_extents_m"),
+    ("point", "point_m"),
+];
+
+fn current_version() -> u32 {
+    SCENE_FORMAT_VERSION
+}
+
 /// The whole scene file.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct SceneFile {
+    /// Scene format version; default (and the only one read) [`SCENE_FORMAT_VERSION`].
+    #[serde(default = "current_version")]
+    pub version: u32,
     /// The camera (required).
     pub camera: CameraSpec,
     /// Radiance of rays that hit nothing, linear RGB, W·sr⁻¹·m⁻²; default `[0, 0, 0]`; each ≥ 0.
@@ -42,8 +69,8 @@ pub struct SceneFile {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct CameraSpec {
-    /// `[width_px, height_px]`, each in `1..=16384`. Pixels are square.
-    pub resolution: [u32; 2],
+    /// `[width, height]`, pixels, each in `1..=16384`. Pixels are square.
+    pub resolution_px: [u32; 2],
     /// Sensor width, millimetres, > 0. The height is `sensor_width_mm · height_px / width_px`.
     pub sensor_width_mm: f64,
     /// Focal length `f`, millimetres, > 0.
@@ -62,7 +89,7 @@ pub struct CameraSpec {
     /// Which surface is in focus; default `plane`.
     #[serde(default)]
     pub focus_surface: FocusSurface,
-    /// Aperture shape; default `{"shape": "circle"}`.
+    /// Aperture outline and squeeze; default `{"shape": "circle", "squeeze": 1}`.
     #[serde(default)]
     pub aperture: ApertureSpec,
     /// Shutter; default none: an instantaneous exposure at t = 0 s (no motion blur).
@@ -70,11 +97,12 @@ pub struct CameraSpec {
     pub shutter: Option<ShutterSpec>,
     /// Lens centre, world metres; default `[0, 0, 0]`.
     #[serde(default)]
-    pub position: Vec3Spec,
+    pub position_m: Vec3Spec,
     /// A point on the optical axis in front of the lens, world metres; default `[0, 0, 1]`.
     #[serde(default = "default_look_at")]
-    pub look_at: Vec3Spec,
-    /// Up hint, world; default `[0, 1, 0]`; must not be parallel to the view direction.
+    pub look_at_m: Vec3Spec,
+    /// Up hint, a world direction (any length); default `[0, 1, 0]`; must not be parallel to the
+    /// view direction.
     #[serde(default = "default_up")]
     pub up: Vec3Spec,
     /// Natural vignetting: weight each ray by cos⁴ of its angle to the axis; default `false`.
@@ -139,7 +167,7 @@ pub struct CheckerboardSpec {
 }
 
 /// A scene object: its geometry, tagged by `"type"`, and the material fields every type takes, in
-/// one JSON object: `{"type": "sphere", "center": [0, 0, 3], "radius": 0.5, "emission": [1, 1, 1]}`.
+/// one JSON object: `{"type": "sphere", "center_m": [0, 0, 3], "radius_m": 0.5, "emission": [1, 1, 1]}`.
 #[derive(Debug, Clone, PartialEq)]
 pub struct ObjectSpec {
     /// The geometry (the `"type"` and its fields).
@@ -196,41 +224,41 @@ pub enum ObjectShapeSpec {
     /// An analytic sphere, emitting outward.
     Sphere {
         /// Centre, world metres.
-        center: Vec3Spec,
+        center_m: Vec3Spec,
         /// Radius, metres, > 0.
-        radius: f64,
+        radius_m: f64,
     },
-    /// A parallelogram `center ± u ± v` (a rectangle when u ⟂ v), normal `normalize(u × v)`.
+    /// A parallelogram `center_m ± u_m ± v_m` (a rectangle when u ⟂ v), normal `normalize(u × v)`.
     Rectangle {
         /// Centre, world metres.
-        center: Vec3Spec,
+        center_m: Vec3Spec,
         /// Half-extent vector along the first edge, metres, non-zero.
-        u: Vec3Spec,
-        /// Half-extent vector along the second edge, metres, non-zero, not parallel to `u`.
-        v: Vec3Spec,
+        u_m: Vec3Spec,
+        /// Half-extent vector along the second edge, metres, non-zero, not parallel to `u_m`.
+        v_m: Vec3Spec,
     },
     /// A flat disk with a given normal.
     Disk {
         /// Centre, world metres.
-        center: Vec3Spec,
+        center_m: Vec3Spec,
         /// Normal (emitting side), non-zero; normalised on load.
         normal: Vec3Spec,
         /// Radius, metres, > 0.
-        radius: f64,
+        radius_m: f64,
     },
-    /// An infinite plane through `point` with a given normal.
+    /// An infinite plane through `point_m` with a given normal.
     Plane {
         /// A point on the plane, world metres.
-        point: Vec3Spec,
+        point_m: Vec3Spec,
         /// Normal (front side), non-zero; normalised on load.
         normal: Vec3Spec,
     },
     /// An axis-aligned box, outward normals.
     Box {
         /// Centre, world metres.
-        center: Vec3Spec,
+        center_m: Vec3Spec,
         /// Half-extents along x, y, z, metres, each > 0.
-        half_extents: Vec3Spec,
+        half_extents_m: Vec3Spec,
     },
     /// A signed-distance shape rendered by sphere tracing.
     Sdf {
@@ -245,19 +273,19 @@ internally_tagged!(ObjectShapeSpec, "type");
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(remote = "Self", rename_all = "snake_case", deny_unknown_fields)]
 pub enum SdfSpec {
-    /// `|p − center| − radius`.
+    /// `|p − center_m| − radius_m`.
     Sphere {
         /// Centre, metres.
-        center: Vec3Spec,
+        center_m: Vec3Spec,
         /// Radius, metres, > 0.
-        radius: f64,
+        radius_m: f64,
     },
     /// Exact distance to an axis-aligned box.
     Box {
         /// Centre, metres.
-        center: Vec3Spec,
+        center_m: Vec3Spec,
         /// Half-extents, metres, each > 0.
-        half_extents: Vec3Spec,
+        half_extents_m: Vec3Spec,
     },
     /// Polynomial smooth minimum (Quílez) of the children's distances.
     SmoothUnion {
@@ -277,7 +305,7 @@ pub enum LightSpec {
     /// An isotropic point light.
     Point {
         /// Position, world metres.
-        position: Vec3Spec,
+        position_m: Vec3Spec,
         /// Radiant intensity, W·sr⁻¹ per channel, ≥ 0.
         intensity: RgbSpec,
     },
@@ -288,15 +316,15 @@ pub enum LightSpec {
         /// Irradiance on a surface facing the light, W·m⁻² per channel, ≥ 0.
         irradiance: RgbSpec,
     },
-    /// A one-sided rectangular area light `center ± u ± v`, emitting along `normalize(u × v)`;
+    /// A one-sided rectangular area light `center_m ± u_m ± v_m`, emitting along `normalize(u × v)`;
     /// also visible to camera rays.
     Rectangle {
         /// Centre, world metres.
-        center: Vec3Spec,
+        center_m: Vec3Spec,
         /// Half-extent vector, metres.
-        u: Vec3Spec,
-        /// Half-extent vector, metres, not parallel to `u`.
-        v: Vec3Spec,
+        u_m: Vec3Spec,
+        /// Half-extent vector, metres, not parallel to `u_m`.
+        v_m: Vec3Spec,
         /// Emitted radiance, W·sr⁻¹·m⁻² per channel, ≥ 0.
         radiance: RgbSpec,
     },

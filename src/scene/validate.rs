@@ -82,10 +82,10 @@ pub const MAX_RESOLUTION_PX: u32 = 16384;
 pub const MAX_SPP: u32 = 1 << 20;
 
 fn camera(c: &CameraSpec) -> R<CameraDesc> {
-    for (i, &n) in c.resolution.iter().enumerate() {
+    for (i, &n) in c.resolution_px.iter().enumerate() {
         if n == 0 || n > MAX_RESOLUTION_PX {
             return err(
-                format!("camera.resolution[{i}]"),
+                format!("camera.resolution_px[{i}]"),
                 format!("must be in [1, {MAX_RESOLUTION_PX}] px, got {n}"),
             );
         }
@@ -123,20 +123,20 @@ fn camera(c: &CameraSpec) -> R<CameraDesc> {
         Some(s) => Some(shutter(s)?),
     };
     let frame = CameraFrame::new(
-        vec3("camera.position", c.position)?,
-        vec3("camera.look_at", c.look_at)?,
+        vec3("camera.position_m", c.position_m)?,
+        vec3("camera.look_at_m", c.look_at_m)?,
         vec3("camera.up", c.up)?,
     )
     .or_else(|e| {
         let field = match e {
-            CameraFrameError::LookAtIsPosition => "camera.look_at",
+            CameraFrameError::LookAtIsPosition => "camera.look_at_m",
             _ => "camera.up",
         };
         err(field, e.to_string())
     })?;
     Ok(CameraDesc {
-        width_px: c.resolution[0],
-        height_px: c.resolution[1],
+        width_px: c.resolution_px[0],
+        height_px: c.resolution_px[1],
         sensor_width_m,
         lens,
         framing: c.framing,
@@ -162,16 +162,16 @@ fn shutter(s: &ShutterSpec) -> R<Shutter> {
 
 fn sdf(path: &str, s: &SdfSpec) -> R<Sdf> {
     Ok(match s {
-        SdfSpec::Sphere { center, radius } => Sdf::Sphere {
-            center: vec3(&format!("{path}.center"), *center)?,
-            radius: positive(&format!("{path}.radius"), *radius)?,
+        SdfSpec::Sphere { center_m, radius_m } => Sdf::Sphere {
+            center: vec3(&format!("{path}.center_m"), *center_m)?,
+            radius: positive(&format!("{path}.radius_m"), *radius_m)?,
         },
         SdfSpec::Box {
-            center,
-            half_extents,
+            center_m,
+            half_extents_m,
         } => Sdf::Box {
-            center: vec3(&format!("{path}.center"), *center)?,
-            half_extents: positive3(&format!("{path}.half_extents"), *half_extents)?,
+            center: vec3(&format!("{path}.center_m"), *center_m)?,
+            half_extents: positive3(&format!("{path}.half_extents_m"), *half_extents_m)?,
         },
         SdfSpec::SmoothUnion { blend_m, children } => {
             let k = finite(&format!("{path}.blend_m"), *blend_m)?;
@@ -203,7 +203,7 @@ fn positive3(path: &str, v: Vec3Spec) -> R<DVec3> {
 
 fn not_parallel(path: &str, u: DVec3, v: DVec3) -> R<()> {
     if u.cross(v).length() <= 1e-12 * u.length() * v.length() {
-        err(path, "must not be parallel to u")
+        err(path, "must not be parallel to u_m")
     } else {
         Ok(())
     }
@@ -211,39 +211,39 @@ fn not_parallel(path: &str, u: DVec3, v: DVec3) -> R<()> {
 
 fn shape(p: &dyn Fn(&str) -> String, s: &ObjectShapeSpec) -> R<Shape> {
     Ok(match s {
-        ObjectShapeSpec::Sphere { center, radius } => Shape::Sphere {
-            center: vec3(&p("center"), *center)?,
-            radius: positive(&p("radius"), *radius)?,
+        ObjectShapeSpec::Sphere { center_m, radius_m } => Shape::Sphere {
+            center: vec3(&p("center_m"), *center_m)?,
+            radius: positive(&p("radius_m"), *radius_m)?,
         },
-        ObjectShapeSpec::Rectangle { center, u, v } => {
-            let u = nonzero(&p("u"), *u)?;
-            let v = nonzero(&p("v"), *v)?;
-            not_parallel(&p("v"), u, v)?;
+        ObjectShapeSpec::Rectangle { center_m, u_m, v_m } => {
+            let u = nonzero(&p("u_m"), *u_m)?;
+            let v = nonzero(&p("v_m"), *v_m)?;
+            not_parallel(&p("v_m"), u, v)?;
             Shape::Rectangle {
-                center: vec3(&p("center"), *center)?,
+                center: vec3(&p("center_m"), *center_m)?,
                 u,
                 v,
             }
         }
         ObjectShapeSpec::Disk {
-            center,
+            center_m,
             normal,
-            radius,
+            radius_m,
         } => Shape::Disk {
-            center: vec3(&p("center"), *center)?,
+            center: vec3(&p("center_m"), *center_m)?,
             normal: nonzero(&p("normal"), *normal)?.normalize(),
-            radius: positive(&p("radius"), *radius)?,
+            radius: positive(&p("radius_m"), *radius_m)?,
         },
-        ObjectShapeSpec::Plane { point, normal } => Shape::Plane {
-            point: vec3(&p("point"), *point)?,
+        ObjectShapeSpec::Plane { point_m, normal } => Shape::Plane {
+            point: vec3(&p("point_m"), *point_m)?,
             normal: nonzero(&p("normal"), *normal)?.normalize(),
         },
         ObjectShapeSpec::Box {
-            center,
-            half_extents,
+            center_m,
+            half_extents_m,
         } => Shape::Box {
-            center: vec3(&p("center"), *center)?,
-            half_extents: positive3(&p("half_extents"), *half_extents)?,
+            center: vec3(&p("center_m"), *center_m)?,
+            half_extents: positive3(&p("half_extents_m"), *half_extents_m)?,
         },
         ObjectShapeSpec::Sdf { sdf: tree } => Shape::Sdf(sdf(&p("sdf"), tree)?),
     })
@@ -276,10 +276,10 @@ fn light(i: usize, l: &LightSpec) -> R<Light> {
     let p = |f: &str| format!("lights[{i}].{f}");
     Ok(match l {
         LightSpec::Point {
-            position,
+            position_m,
             intensity,
         } => Light::Point {
-            position: vec3(&p("position"), *position)?,
+            position: vec3(&p("position_m"), *position_m)?,
             intensity: rgb(&p("intensity"), *intensity, f64::MAX)?,
         },
         LightSpec::Directional {
@@ -290,18 +290,18 @@ fn light(i: usize, l: &LightSpec) -> R<Light> {
             irradiance: rgb(&p("irradiance"), *irradiance, f64::MAX)?,
         },
         LightSpec::Rectangle {
-            center,
-            u,
-            v,
+            center_m,
+            u_m,
+            v_m,
             radiance,
         } => {
-            let uu = nonzero(&p("u"), *u)?;
-            let vv = nonzero(&p("v"), *v)?;
-            not_parallel(&p("v"), uu, vv)?;
+            let u = nonzero(&p("u_m"), *u_m)?;
+            let v = nonzero(&p("v_m"), *v_m)?;
+            not_parallel(&p("v_m"), u, v)?;
             Light::Rectangle {
-                center: vec3(&p("center"), *center)?,
-                u: uu,
-                v: vv,
+                center: vec3(&p("center_m"), *center_m)?,
+                u,
+                v,
                 radiance: rgb(&p("radiance"), *radiance, f64::MAX)?,
             }
         }
@@ -322,7 +322,30 @@ fn render(r: &RenderSpec) -> R<RenderSettings> {
     })
 }
 
+fn version(v: u32) -> R<()> {
+    match v {
+        SCENE_FORMAT_VERSION => Ok(()),
+        1 => err(
+            "version",
+            format!(
+                "scene format 1 is no longer read: format {SCENE_FORMAT_VERSION} renamed {}; \
+                 rename them and set \"version\": {SCENE_FORMAT_VERSION} (docs/scene-format.md)",
+                RENAMED_IN_FORMAT_2
+                    .iter()
+                    .map(|(old, new)| format!("{old} → {new}"))
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            ),
+        ),
+        _ => err(
+            "version",
+            format!("this camsim reads scene format {SCENE_FORMAT_VERSION}, got {v}"),
+        ),
+    }
+}
+
 pub(super) fn validate(f: &SceneFile) -> R<Scene> {
+    version(f.version)?;
     Ok(Scene {
         camera: camera(&f.camera)?,
         background: rgb("background", f.background, f64::MAX)?,

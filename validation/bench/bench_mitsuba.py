@@ -109,7 +109,7 @@ def main():
     import numpy as np
     ladder = [int(s) for s in args.error_spp.split(",")]
     with open(args.scene) as f:
-        w, h = json.load(f)["camera"]["resolution"]
+        w, h = json.load(f)["camera"]["resolution_px"]
     samples = w * h * args.spp
     try:
         load = os.getloadavg()

@@ -73,10 +73,11 @@ def px_per_tan(f_mm, s1, framing, width_px):
 
 
 def scene_json(f_mm, n, s1, width_px, objects):
-    return {"camera": {"resolution": [width_px, width_px], "sensor_width_mm": SENSOR_WIDTH_MM,
+    return {"version": 2,
+            "camera": {"resolution_px": [width_px, width_px], "sensor_width_mm": SENSOR_WIDTH_MM,
                        "focal_length_mm": f_mm, "f_number": n, "focus_distance_m": s1,
-                       "aperture": {"shape": "circle"}, "position": [0, 0, 0], "look_at": [0, 0, 1],
-                       "up": [0, 1, 0]},
+                       "aperture": {"shape": "circle"}, "position_m": [0, 0, 0],
+                       "look_at_m": [0, 0, 1], "up": [0, 1, 0]},
             "background": [0, 0, 0], "objects": objects,
             "render": {"spp": SPP // BATCHES, "seed": SEED, "sampler": "independent"}}
 
@@ -91,7 +92,7 @@ def render_crop(scene, framing, crop_w, crop_h):
     path.close()
     mod = common.export_dict_module(path.name)
     os.unlink(path.name)
-    width = scene["camera"]["resolution"][0]
+    width = scene["camera"]["resolution_px"][0]
     out = []
     for k in range(BATCHES):
         d = common.set_spp_seed(mod.scene_dict(), SPP // BATCHES, common.batch_seed(SEED, k))
@@ -138,9 +139,9 @@ def row(cfg, framing):
     r_e = d_e * s2 / (2 * k)
     crop = 2 * math.ceil((max(camsim, seed, shader) * 1.15 + d_e) / 2 + MARGIN_PX)
     half = (crop / 2 + 2) * 20 * s2 / k
-    point = [{"type": "disk", "center": [0, 0, s2], "normal": [0, 0, -1], "radius": r_e,
+    point = [{"type": "disk", "center_m": [0, 0, s2], "normal": [0, 0, -1], "radius_m": r_e,
               "emission": [1, 1, 1]}]
-    edge = [{"type": "rectangle", "center": [half, 0, s2], "u": [half, 0, 0], "v": [0, -half, 0],
+    edge = [{"type": "rectangle", "center_m": [half, 0, s2], "u_m": [half, 0, 0], "v_m": [0, -half, 0],
              "emission": [1, 1, 1]}]
     pb = render_crop(scene_json(f_mm, n, s1, width, point), framing, crop, crop)
     eb = render_crop(scene_json(f_mm, n, s1, width, edge), framing, crop, 16)

@@ -126,7 +126,7 @@ impl ApertureShape for ConvexPolygon {
     fn area_in_rect(&self, rect: &Rect) -> f64 {
         convex_polygon_rect_area(&self.vertices, rect)
     }
-    fn kind(&self) -> &'static str {
+    fn name(&self) -> &'static str {
         "convex polygon"
     }
 }
@@ -234,7 +234,7 @@ impl ApertureShape for RegularPolygon {
     fn area_in_rect(&self, rect: &Rect) -> f64 {
         self.polygon.area_in_rect(rect)
     }
-    fn kind(&self) -> &'static str {
+    fn name(&self) -> &'static str {
         "regular polygon"
     }
 }

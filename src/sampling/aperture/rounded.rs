@@ -177,7 +177,7 @@ impl ApertureShape for RoundedPolygon {
         sharp + segments
     }
 
-    fn kind(&self) -> &'static str {
+    fn name(&self) -> &'static str {
         "rounded polygon"
     }
 }

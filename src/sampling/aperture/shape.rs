@@ -29,8 +29,8 @@ pub trait ApertureShape: Send + Sync + std::fmt::Debug {
     /// Exact area of the shape ∩ `rect` (closed form, no sampling). The χ² harness integrates the
     /// uniform pdf over each histogram cell with it.
     fn area_in_rect(&self, rect: &Rect) -> f64;
-    /// Short kind name for reports (`circle`, `polygon`, ...).
-    fn kind(&self) -> &'static str {
+    /// Short name for reports (`circle`, `polygon`, ...).
+    fn name(&self) -> &'static str {
         "shape"
     }
 }
@@ -55,7 +55,7 @@ impl ApertureShape for Circle {
     fn area_in_rect(&self, rect: &Rect) -> f64 {
         disk_rect_area(DVec2::ZERO, 1.0, rect)
     }
-    fn kind(&self) -> &'static str {
+    fn name(&self) -> &'static str {
         "circle"
     }
 }

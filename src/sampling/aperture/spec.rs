@@ -56,6 +56,19 @@ pub enum ShapeSpec {
 
 internally_tagged!(ShapeSpec, "shape");
 
+impl ShapeSpec {
+    /// The JSON `"shape"` name: `circle`, `polygon`, `rounded` or `convex`.
+    #[must_use]
+    pub fn name(&self) -> &'static str {
+        match self {
+            ShapeSpec::Circle => "circle",
+            ShapeSpec::Polygon { .. } => "polygon",
+            ShapeSpec::Rounded { .. } => "rounded",
+            ShapeSpec::Convex { .. } => "convex",
+        }
+    }
+}
+
 /// An aperture description: outline and squeeze. The scene file's `camera.aperture`.
 ///
 /// JSON: the outline's object ([`ShapeSpec`]) with an optional `squeeze` beside its fields, e.g.
@@ -353,7 +366,7 @@ impl Aperture {
             (Outline::Polygon(_) | Outline::Rounded(_), _) => {
                 return Err(ApertureError::MethodNotApplicable {
                     method: method.name(),
-                    shape: self.kind(),
+                    shape: ApertureShape::name(self),
                     allowed: "rejection, fan",
                 });
             }
@@ -394,7 +407,7 @@ impl ApertureShape for Aperture {
         );
         self.outline_shape().area_in_rect(&unsqueezed) / s
     }
-    fn kind(&self) -> &'static str {
+    fn name(&self) -> &'static str {
         match self.outline {
             Outline::Circle => "circle",
             Outline::Polygon(_) => "polygon",
@@ -433,6 +446,8 @@ mod tests {
             r#"{"shape": "convex", "vertices": [[1, 0], [0, 1], [-1, -1]]}"#,
         ] {
             let a: ApertureSpec = serde_json::from_str(spec).unwrap();
+            let v: serde_json::Value = serde_json::from_str(spec).unwrap();
+            assert_eq!(v["shape"], a.shape.name());
             let again: ApertureSpec =
                 serde_json::from_str(&serde_json::to_string(&a).unwrap()).unwrap();
             assert_eq!(a, again);
