@@ -12,7 +12,7 @@ use std::sync::OnceLock;
 const SPEC: &str = r#"{
   "format_version": 1, "name": "test-tiny", "seed": 9, "items": 8,
   "base_scene": {
-    "camera": {"resolution": [10, 6], "sensor_width_mm": 24, "focal_length_mm": 50,
+    "camera": {"resolution_px": [10, 6], "sensor_width_mm": 24, "focal_length_mm": 50,
       "f_number": 2, "focus_distance_m": 2,
       "aperture": {"shape": "polygon", "blades": 5, "rotation_deg": 0},
       "shutter": {"open_s": 0, "close_s": 0.02}},

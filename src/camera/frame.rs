@@ -14,7 +14,7 @@ pub enum CameraFrameError {
     #[error("must be finite")]
     NonFinite,
     /// `look_at` equals `position`: there is no view direction.
-    #[error("must differ from camera.position")]
+    #[error("must differ from camera.position_m")]
     LookAtIsPosition,
     /// `up` is the zero vector.
     #[error("must be a non-zero vector")]

@@ -208,20 +208,20 @@ fn layer(
             let u = (view.right * c + view.up * s) * (0.5 * width);
             let v = (view.up * c - view.right * s) * (0.5 * height);
             ObjectShapeSpec::Rectangle {
-                center,
-                u: u.to_array(),
-                v: v.to_array(),
+                center_m: center,
+                u_m: u.to_array(),
+                v_m: v.to_array(),
             }
         }
         GeneratedShape::Disk => ObjectShapeSpec::Disk {
-            center,
+            center_m: center,
             normal: (-view.forward).to_array(),
-            radius: 0.5 * width,
+            radius_m: 0.5 * width,
         },
         // Keep the whole sphere in front of the lens.
         GeneratedShape::Sphere => ObjectShapeSpec::Sphere {
-            center,
-            radius: (0.5 * width).min(0.5 * z),
+            center_m: center,
+            radius_m: (0.5 * width).min(0.5 * z),
         },
     };
     ObjectSpec {
@@ -267,7 +267,7 @@ mod tests {
     fn planner(generator: &str) -> Planner {
         let text = format!(
             r#"{{"format_version": 1, "seed": 3, "items": 6, "base_scene": {{"camera": {{
-            "resolution": [16, 12], "sensor_width_mm": 24, "focal_length_mm": 50, "f_number": 2,
+            "resolution_px": [16, 12], "sensor_width_mm": 24, "focal_length_mm": 50, "f_number": 2,
             "focus_distance_m": 2, "shutter": {{"open_s": 0, "close_s": 0.01}}}},
             "render": {{"spp": 1}}}}, "generator": {generator}}}"#
         );
@@ -306,7 +306,10 @@ mod tests {
         let (mut near, mut far) = (0, 0);
         for i in 0..6 {
             for o in &p.plan(i).unwrap().scene_file.objects {
-                let crate::scene::ObjectShapeSpec::Rectangle { center, .. } = &o.shape else {
+                let crate::scene::ObjectShapeSpec::Rectangle {
+                    center_m: center, ..
+                } = &o.shape
+                else {
                     panic!("rectangles only by default")
                 };
                 let r = o;

@@ -375,7 +375,7 @@ fn shift(p: &mut [f64; 3], v: [f64; 3], t: f64) {
 
 fn shift_sdf(s: &mut SdfSpec, v: [f64; 3], t: f64) {
     match s {
-        SdfSpec::Sphere { center, .. } | SdfSpec::Box { center, .. } => shift(center, v, t),
+        SdfSpec::Sphere { center_m, .. } | SdfSpec::Box { center_m, .. } => shift(center_m, v, t),
         SdfSpec::SmoothUnion { children, .. } => {
             for c in children {
                 shift_sdf(c, v, t);
@@ -387,11 +387,11 @@ fn shift_sdf(s: &mut SdfSpec, v: [f64; 3], t: f64) {
 fn freeze_object(o: &mut ObjectSpec, t: f64) {
     let v = o.velocity_m_per_s.take().unwrap_or([0.0; 3]);
     match &mut o.shape {
-        ObjectShapeSpec::Sphere { center, .. }
-        | ObjectShapeSpec::Rectangle { center, .. }
-        | ObjectShapeSpec::Disk { center, .. }
-        | ObjectShapeSpec::Box { center, .. } => shift(center, v, t),
-        ObjectShapeSpec::Plane { point, .. } => shift(point, v, t),
+        ObjectShapeSpec::Sphere { center_m, .. }
+        | ObjectShapeSpec::Rectangle { center_m, .. }
+        | ObjectShapeSpec::Disk { center_m, .. }
+        | ObjectShapeSpec::Box { center_m, .. } => shift(center_m, v, t),
+        ObjectShapeSpec::Plane { point_m, .. } => shift(point_m, v, t),
         ObjectShapeSpec::Sdf { sdf } => shift_sdf(sdf, v, t),
     }
 }
@@ -402,10 +402,10 @@ mod tests {
     use crate::camera::Camera;
     use glam::Vec2;
 
-    const SCENE: &str = r#"{"camera": {"resolution": [8, 6], "sensor_width_mm": 6,
+    const SCENE: &str = r#"{"camera": {"resolution_px": [8, 6], "sensor_width_mm": 6,
         "focal_length_mm": 50, "f_number": 2, "focus_distance_m": 1,
         "shutter": {"open_s": 0.0, "close_s": 0.02}},
-        "objects": [{"type": "rectangle", "center": [0, 0, 2], "u": [0.1, 0, 0], "v": [0, -0.1, 0],
+        "objects": [{"type": "rectangle", "center_m": [0, 0, 2], "u_m": [0.1, 0, 0], "v_m": [0, -0.1, 0],
           "emission": [1, 1, 1], "velocity_m_per_s": [1, 0, 0]}]}"#;
 
     #[test]
@@ -423,7 +423,10 @@ mod tests {
         }
         // Frozen at shutter mid (t = 0.01 s): x = 0 + 1·0.01, no velocity, no shutter.
         let frozen = &pinhole_scene(&file, true).objects[0];
-        let ObjectShapeSpec::Rectangle { center, .. } = &frozen.shape else {
+        let ObjectShapeSpec::Rectangle {
+            center_m: center, ..
+        } = &frozen.shape
+        else {
             unreachable!()
         };
         assert_eq!(*center, [0.01, 0.0, 2.0]);

@@ -475,11 +475,11 @@ mod tests {
 
     fn planner(body: &str) -> Result<Planner, DatasetError> {
         let text = format!(
-            r#"{{"format_version": 1, "seed": 5, "base_scene": {{"camera": {{"resolution": [8, 6],
+            r#"{{"format_version": 1, "seed": 5, "base_scene": {{"camera": {{"resolution_px": [8, 6],
             "sensor_width_mm": 6, "focal_length_mm": 50, "f_number": 2, "focus_distance_m": 1,
             "shutter": {{"open_s": 0, "close_s": 0.01}}}},
-            "objects": [{{"type": "rectangle", "center": [0, 0, 2], "u": [0.1, 0, 0],
-            "v": [0, -0.1, 0], "emission": [1, 1, 1]}}]}}{body}}}"#
+            "objects": [{{"type": "rectangle", "center_m": [0, 0, 2], "u_m": [0.1, 0, 0],
+            "v_m": [0, -0.1, 0], "emission": [1, 1, 1]}}]}}{body}}}"#
         );
         Planner::new(DatasetSpec::from_json_str(&text, Path::new("."))?)
     }

@@ -486,7 +486,7 @@ pub fn sha256_hex(bytes: &[u8]) -> String {
 mod tests {
     use super::*;
 
-    const SCENE: &str = r#"{"camera": {"resolution": [8, 6], "sensor_width_mm": 6, "focal_length_mm": 50,
+    const SCENE: &str = r#"{"camera": {"resolution_px": [8, 6], "sensor_width_mm": 6, "focal_length_mm": 50,
         "f_number": 2, "focus_distance_m": 1}}"#;
 
     fn spec(body: &str) -> Result<DatasetSpec, DatasetError> {
@@ -519,7 +519,7 @@ mod tests {
 
     #[test]
     fn base_scene_errors_point_inside_the_scene() {
-        let text = r#"{"format_version": 1, "base_scene": {"camera": {"resolution": [8, 6],
+        let text = r#"{"format_version": 1, "base_scene": {"camera": {"resolution_px": [8, 6],
             "sensor_width_mm": 6, "focal_length_mm": 50, "f_number": 2, "focus_distance_m": 1,
             "aperture": {"shape": "polygon"}}}}"#;
         let e = DatasetSpec::from_json_str(text, Path::new(".")).unwrap_err();

@@ -55,7 +55,7 @@ use thiserror::Error;
 #[derive(Debug, Clone, PartialEq, Error)]
 pub enum SceneError {
     /// A field is missing, mistyped, unknown, or out of range. `path` is the JSON path
-    /// (`objects[2].radius`), empty for the whole document.
+    /// (`objects[2].radius_m`), empty for the whole document.
     #[error("{}: {message}", if path.is_empty() { "(scene)" } else { path.as_str() })]
     Invalid {
         /// JSON path of the problem.
@@ -429,12 +429,17 @@ mod tests {
             Scene::from_json_str(&v.to_string()).unwrap_err()
         };
         let pos = serde_json::from_str::<serde_json::Value>(EXAMPLE_SCENE_JSON).unwrap()["camera"]
-            ["position"]
+            ["position_m"]
             .clone();
-        let e = with("look_at", pos);
-        assert_eq!(e.path(), "camera.look_at", "{e}");
+        assert!(pos.is_array());
+        let e = with("look_at_m", pos);
+        assert_eq!(e.path(), "camera.look_at_m", "{e}");
+        assert!(e.to_string().contains("must differ"), "{e}");
         let e = with("up", serde_json::json!([0, 0, 0]));
         assert_eq!(e.path(), "camera.up", "{e}");
+        let e = with("up", serde_json::json!([0, 0, 2]));
+        assert_eq!(e.path(), "camera.up", "{e}");
+        assert!(e.to_string().contains("parallel"), "{e}");
     }
 
     #[test]
