@@ -57,9 +57,10 @@ mkdir -p /run/munge /var/log/munge /var/lib/munge
 chown munge:munge /run/munge /var/log/munge /var/lib/munge
 if ! munge -n 2>/dev/null | unmunge >/dev/null 2>&1; then
     log "starting munged"
-    runuser -u munge -- /usr/sbin/munged --pid-file="$WORK/run/munged.pid"
-    sleep 1
-    STARTED_PIDS+=("$(cat "$WORK/run/munged.pid")")
+    # munged runs as the munge user: its pid file must live in a folder it owns.
+    runuser -u munge -- /usr/sbin/munged --pid-file=/run/munge/munged.pid
+    for _ in $(seq 50); do [ -s /run/munge/munged.pid ] && break; sleep 0.1; done
+    STARTED_PIDS+=("$(cat /run/munge/munged.pid)")
 fi
 munge -n | unmunge >/dev/null
 
