@@ -19,7 +19,12 @@
 //!   `θ` the chief ray's angle to the axis when vignetting is on.
 //! - Time: the shutter's inverse CDF of the time sample; t = 0 without a shutter.
 //!
-//! Derivations: `papers/renderer-conventions.md`.
+//! Derivations: `papers/renderer-conventions.md`. Four rays at a time: `camera/rays4.rs`.
+
+mod rays4;
+
+pub(crate) use rays4::sqrt4;
+pub use rays4::{Rays4, V3x4};
 
 use crate::optics::ThinLens;
 use crate::sampling::aperture::Aperture;
@@ -67,7 +72,7 @@ pub struct Camera {
     fast: FastCamera,
 }
 
-/// The f32 constants of the hot path (shared with the packet path in `render::packet`).
+/// The f32 constants of the hot path (shared with the packet rays in `rays4.rs`).
 #[derive(Debug, Clone, Copy)]
 pub(crate) struct FastCamera {
     pub(crate) origin: Vec3A,

@@ -70,6 +70,7 @@ impl Tex {
 /// is clamped to ±1e9 (NaN → −1e9: `f32::max` ignores NaN) so the truncating conversion needs
 /// no saturation checks; cells that far out are beyond f32 resolution anyway.
 #[inline]
+#[allow(clippy::manual_clamp)] // `clamp` keeps NaN; the NaN → −1e9 mapping is wanted here
 fn fast_floor(x: f32) -> i32 {
     let c = x.max(-1e9).min(1e9);
     // SAFETY: `c` is finite and within i32 range, as `to_int_unchecked` requires.

@@ -1,0 +1,162 @@
+//! Sample generators: every value is a pure function of (seed, pixel, sample index, dimension),
+//! so images are bitwise identical whatever the thread count or tile order.
+//!
+//! Dimensions come in pairs; pair `p` is dimensions `2p` and `2p + 1`:
+//! - pair [`PAIR_FILM`] (dimensions 0–1): film offset within the pixel;
+//! - pair [`PAIR_LENS`] (dimensions 2–3): lens sample;
+//! - pair [`PAIR_TIME`] (dimension 4; dimension 5 is unused): time sample;
+//! - pair [`PAIR_LIGHT0`]` + k` (dimensions `6 + 2k`, `7 + 2k`): the k-th area light.
+//!
+//! Each pair (and the 1-D time) gets its own scramble key from the pixel's key, so pairs are
+//! decorrelated from one another and from neighbouring pixels. The three samplers, one per file
+//! as pbrt-v4 gives each its own class:
+//! - [`independent`]: i.i.d. hashes;
+//! - [`stratified`]: jittered `⌊√spp⌋²` grid per pair, jittered `1/spp` strata in time;
+//! - [`sobol`]: film × lens as ONE 4-D Owen-scrambled Sobol point (dimensions 0–3 of
+//!   `sobol_burley`), so the 4-D pixel × lens projection that depth of field integrates is
+//!   stratified jointly; time a separately scrambled van der Corput sequence; each light pair
+//!   its own seeded Sobol pair.
+//!
+//! See `papers/renderer-conventions.md`; quality tests (nets, strata, decorrelation, error
+//! slopes) are in `tests/render_sampler.rs`.
+
+mod independent;
+mod sobol;
+mod stratified;
+
+pub use sobol::SOBOL_BLOCK;
+
+use crate::sampling::rng::mix64;
+use crate::scene::SamplerKind;
+use glam::{Mat4, Vec2, Vec4};
+use sobol::Sobol;
+use stratified::Stratified;
+
+/// Index of the film pair.
+pub const PAIR_FILM: u32 = 0;
+/// Index of the lens pair.
+pub const PAIR_LENS: u32 = 1;
+/// Index of the time "pair" (only its first value is used).
+pub const PAIR_TIME: u32 = 2;
+/// Index of the first area-light pair.
+pub const PAIR_LIGHT0: u32 = 3;
+
+/// Per-sample source for one pixel.
+#[derive(Debug, Clone, Copy)]
+pub struct PixelSampler {
+    kind: SamplerKind,
+    pixel_key: u64,
+    /// Keys of the film, lens and time pairs, precomputed.
+    keys: [u64; 3],
+    stratified: Stratified,
+    sobol: Sobol,
+}
+
+impl PixelSampler {
+    /// The sampler for pixel `(x, y)` of an image `width` wide, rendered with `spp` samples.
+    #[must_use]
+    #[inline]
+    pub fn new(kind: SamplerKind, seed: u64, x: u32, y: u32, width: u32, spp: u32) -> Self {
+        let pixel = u64::from(y) * u64::from(width) + u64::from(x);
+        let pixel_key = mix64(mix64(seed) ^ mix64(pixel.wrapping_add(0x5851_f42d_4c95_7f2d)));
+        let keys = [0, 1, 2].map(|p| Self::key_of(pixel_key, p));
+        Self {
+            kind,
+            pixel_key,
+            keys,
+            stratified: Stratified::new(spp),
+            sobol: Sobol::new(
+                keys[PAIR_FILM as usize],
+                keys[PAIR_TIME as usize],
+                kind == SamplerKind::Sobol,
+            ),
+        }
+    }
+
+    /// Film offset within the pixel and lens sample of sample `sample`, both in [0,1)².
+    /// Sobol: one 4-D point, so film and lens are stratified jointly.
+    #[must_use]
+    #[inline(always)]
+    pub fn film_lens(&self, sample: u32) -> (Vec2, Vec2) {
+        match self.kind {
+            SamplerKind::Sobol => {
+                let [fx, fy, lu, lv] = self.sobol.film_lens(sample);
+                (Vec2::new(fx, fy), Vec2::new(lu, lv))
+            }
+            _ => (self.pair(sample, PAIR_FILM), self.pair(sample, PAIR_LENS)),
+        }
+    }
+
+    /// Film and lens samples of four consecutive samples `first..first+4`, lane-transposed:
+    /// `[film x, film y, lens u, lens v]`, each with one lane per sample.
+    #[must_use]
+    #[inline(always)]
+    pub fn film_lens4(&self, first: u32) -> [Vec4; 4] {
+        let fast = match self.kind {
+            SamplerKind::Sobol => self.sobol.film_lens_rows4(first),
+            _ => None,
+        };
+        let rows = fast.unwrap_or_else(|| {
+            std::array::from_fn(|k| {
+                let (f, l) = self.film_lens(first + k as u32);
+                Vec4::new(f.x, f.y, l.x, l.y)
+            })
+        });
+        // Rows are samples; the transpose (SSE shuffles) makes rows dimensions.
+        let t = Mat4::from_cols(rows[0], rows[1], rows[2], rows[3]).transpose();
+        [t.x_axis, t.y_axis, t.z_axis, t.w_axis]
+    }
+
+    /// The time sample of `sample`, in [0, 1).
+    #[must_use]
+    #[inline]
+    pub fn time(&self, sample: u32) -> f32 {
+        let key = self.keys[PAIR_TIME as usize];
+        match self.kind {
+            SamplerKind::Independent => independent::value(key, sample),
+            SamplerKind::Stratified => self.stratified.time(key, sample),
+            SamplerKind::Sobol => self.sobol.time(sample),
+        }
+    }
+
+    /// The 2-D sample of area light `k` for sample `sample`, in [0,1)².
+    #[must_use]
+    #[inline]
+    pub fn light(&self, sample: u32, k: u32) -> Vec2 {
+        self.pair(sample, PAIR_LIGHT0 + k)
+    }
+
+    #[inline]
+    fn key_of(pixel_key: u64, pair: u32) -> u64 {
+        mix64(pixel_key ^ (u64::from(pair) + 1).wrapping_mul(0x9e37_79b9_7f4a_7c15))
+    }
+
+    #[inline]
+    fn pair_key(&self, pair: u32) -> u64 {
+        match self.keys.get(pair as usize) {
+            Some(&k) => k,
+            None => Self::key_of(self.pixel_key, pair),
+        }
+    }
+
+    /// The 2-D point of `pair` for sample `sample`, in [0,1)² (Sobol: the pair's own sequence,
+    /// dimensions 0–1; the renderer takes film and lens from [`Self::film_lens`] instead).
+    #[inline(always)]
+    fn pair(&self, sample: u32, pair: u32) -> Vec2 {
+        match self.kind {
+            SamplerKind::Independent => independent::pair(self.pair_key(pair), sample),
+            _ => self.structured_pair(sample, pair),
+        }
+    }
+
+    /// Stratified and Sobol pairs (kept out of line so the independent case inlines).
+    #[inline(never)]
+    fn structured_pair(&self, sample: u32, pair: u32) -> Vec2 {
+        let key = self.pair_key(pair);
+        match self.kind {
+            SamplerKind::Independent => independent::pair(key, sample),
+            SamplerKind::Stratified => self.stratified.pair(key, sample),
+            SamplerKind::Sobol => Sobol::pair(key, sample),
+        }
+    }
+}
