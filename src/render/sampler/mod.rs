@@ -10,9 +10,9 @@
 //! Each pair (and the 1-D time) gets its own scramble key from the pixel's key, so pairs are
 //! decorrelated from one another and from neighbouring pixels. The three samplers, one per file
 //! as pbrt-v4 gives each its own class:
-//! - [`independent`]: i.i.d. hashes;
-//! - [`stratified`]: jittered `⌊√spp⌋²` grid per pair, jittered `1/spp` strata in time;
-//! - [`sobol`]: film × lens as ONE 4-D Owen-scrambled Sobol point (dimensions 0–3 of
+//! - `independent.rs`: i.i.d. hashes;
+//! - `stratified.rs`: jittered `⌊√spp⌋²` grid per pair, jittered `1/spp` strata in time;
+//! - `sobol/`: film × lens as ONE 4-D Owen-scrambled Sobol point (dimensions 0–3 of
 //!   `sobol_burley`), so the 4-D pixel × lens projection that depth of field integrates is
 //!   stratified jointly; time a separately scrambled van der Corput sequence; each light pair
 //!   its own seeded Sobol pair.
