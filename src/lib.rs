@@ -20,6 +20,7 @@ pub mod oracle;
 pub mod render;
 pub mod sampling;
 pub mod scene;
+pub mod shader;
 pub mod stats;
 mod tagged;
 pub mod validate;
