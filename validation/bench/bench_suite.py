@@ -1,0 +1,405 @@
+#!/usr/bin/env python3
+"""The benchmark suite, side by side: camsim vs Mitsuba 3.9.1 llvm_ad_rgb on every scene of
+data/scenes/bench/, in one run.
+
+    validation/bench/bench_mitsuba.sh --suite [--spp 256] [--threads 2] [--ladder 16,64,256,1024]
+                                      [--scaling] [--out validation/bench/suite]
+
+Per scene (the load average is printed with every figure, since the machine may be shared):
+1. Throughput at --spp: camsim (independent and Sobol; `camsim render --stats`: render time, and
+   the whole process's wall and CPU time including start-up and the EXR/PNG write) and Mitsuba
+   llvm_ad_rgb (independent; warmed up once so its kernels are compiled and cached; the timed
+   call is `mi.render` plus reading the image back). Rows Mitsuba cannot express (camsim's
+   exporter refuses: polygonal aperture, motion, SDF, lights on diffuse surfaces) are camsim-only,
+   and the refusal is printed.
+2. Time to equal error on every layered scene (`camsim oracle` succeeds): RMSE against the exact
+   oracle image at each spp of --ladder, for camsim Sobol and independent and for each Mitsuba
+   sampler (independent, stratified, multijitter, ldsampler). The common target is the RMSE that
+   camsim Sobol reaches at the largest spp; each curve's time to reach it comes from a log-log
+   least-squares fit of its last three points (interpolation for camsim, extrapolation for a
+   sampler that never gets there). All points are kept in the results.
+3. --scaling: render time against resolution, spp, object count and threads (1, 2), and the
+   oracle's time against image size and layer count, each with a fitted model.
+
+Outputs: `OUT/results.json` (every figure, with the load at the time) and PNG plots in OUT.
+"""
+import argparse
+import copy
+import json
+import math
+import os
+import resource
+import subprocess
+import sys
+import tempfile
+import time
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+sys.path.insert(0, os.path.join(HERE, "..", "mitsuba"))
+sys.path.insert(0, HERE)
+import common  # noqa: E402
+from bench_mitsuba import read_rgb  # noqa: E402
+
+SUITE = os.path.join(common.REPO, "data", "scenes", "bench")
+MITSUBA_SAMPLERS = ("independent", "stratified", "multijitter", "ldsampler")
+
+
+def load():
+    with open("/proc/loadavg") as f:
+        return " ".join(f.read().split()[:3])
+
+
+def cpu_children():
+    r = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return r.ru_utime + r.ru_stime
+
+
+def camsim(args, check=True, timeout=None):
+    """Run camsim; returns (CompletedProcess, wall s, CPU s)."""
+    t0, c0 = time.perf_counter(), cpu_children()
+    res = subprocess.run([common.camsim_binary()] + args, capture_output=True, text=True, timeout=timeout)
+    wall, cpu = time.perf_counter() - t0, cpu_children() - c0
+    if check and res.returncode != 0:
+        raise RuntimeError(f"camsim {' '.join(args)}: {res.stderr.strip()}")
+    return res, wall, cpu
+
+
+def camsim_render(scene, spp, threads, sampler, out, seed=1):
+    """Render; returns dict with render_s (camsim's own timer), wall_s and cpu_s of the process."""
+    res, wall, cpu = camsim(["render", scene, "--out", out, "--spp", str(spp), "--threads", str(threads),
+                             "--sampler", sampler, "--seed", str(seed), "--quiet", "--stats"])
+    render_s = float(res.stdout.split(" in ")[1].split(" s")[0])
+    return {"render_s": render_s, "wall_s": wall, "cpu_s": cpu, "load": load()}
+
+
+def mitsuba_render(mod, spp, sampler="independent", seed=1):
+    import mitsuba as mi
+    import numpy as np
+    d = common.set_spp_seed(mod.scene_dict(), spp, seed)
+    d["sensor"]["sampler"]["type"] = sampler
+    scene = mi.load_dict(d)
+    t0, c0 = time.perf_counter(), time.process_time()
+    img = mi.render(scene, spp=spp, seed=seed)
+    arr = np.array(img, dtype=np.float64)  # forces evaluation on llvm
+    return {"wall_s": time.perf_counter() - t0, "cpu_s": time.process_time() - c0, "load": load()}, arr[..., :3]
+
+
+def fit_time_to(target, points):
+    """Time at which the log-log least-squares line through the last three (time, rmse) points
+    reaches `target`, and its slope."""
+    pts = points[-3:]
+    xs = [math.log(t) for t, _ in pts]
+    ys = [math.log(e) for _, e in pts]
+    n = len(xs)
+    mx, my = sum(xs) / n, sum(ys) / n
+    b = sum((x - mx) * (y - my) for x, y in zip(xs, ys)) / sum((x - mx) ** 2 for x in xs)
+    a = my - b * mx
+    return math.exp((math.log(target) - a) / b), b
+
+
+def fit_power(xs, ys):
+    """y = a·x^b by log-log least squares: (a, b)."""
+    lx = [math.log(x) for x in xs]
+    ly = [math.log(y) for y in ys]
+    mx, my = sum(lx) / len(lx), sum(ly) / len(ly)
+    b = sum((x - mx) * (y - my) for x, y in zip(lx, ly)) / sum((x - mx) ** 2 for x in lx)
+    return math.exp(my - b * mx), b
+
+
+def fit_affine(xs, ys):
+    """y = a + b·x by least squares: (a, b)."""
+    mx, my = sum(xs) / len(xs), sum(ys) / len(ys)
+    b = sum((x - mx) * (y - my) for x, y in zip(xs, ys)) / sum((x - mx) ** 2 for x in xs)
+    return my - b * mx, b
+
+
+def mitsuba_module(scene):
+    """The exported Mitsuba dict module, or the exporter's refusal as a string."""
+    try:
+        return common.export_dict_module(scene), None
+    except subprocess.CalledProcessError:
+        res = subprocess.run([common.camsim_binary(), "export", "mitsuba", scene, "--format", "dict",
+                              "--out", os.devnull], capture_output=True, text=True)
+        return None, (res.stderr.strip().splitlines() or ["refused"])[-1]
+
+
+def scene_size(path):
+    with open(path) as f:
+        w, h = json.load(f)["camera"]["resolution"]
+    return w, h
+
+
+def throughput(scene, args, tmp, mod):
+    w, h = scene_size(scene)
+    samples = w * h * args.spp
+    out = os.path.join(tmp, "t.exr")
+    camsim_render(scene, max(1, args.spp // 16), args.threads, "independent", out)  # warm-up (page cache)
+    rows = {}
+    for sampler in ("independent", "sobol"):
+        r = camsim_render(scene, args.spp, args.threads, sampler, out)
+        r["samples_per_s"] = samples / r["render_s"]
+        r["samples_per_cpu_s_x_threads"] = samples / r["cpu_s"] * args.threads
+        r["process_samples_per_s"] = samples / r["wall_s"]
+        rows[f"camsim {sampler}"] = r
+    if mod is not None:
+        mitsuba_render(mod, max(1, args.spp // 16))  # warm-up: compiles and caches the kernels
+        r, _ = mitsuba_render(mod, args.spp)
+        r["samples_per_s"] = samples / r["wall_s"]
+        r["samples_per_cpu_s_x_threads"] = samples / r["cpu_s"] * args.threads
+        rows["mitsuba llvm_ad_rgb independent"] = r
+    return rows
+
+
+def time_to_error(scene, args, tmp, mod, ref):
+    def rmse(img):
+        return math.sqrt(float(((img - ref) ** 2).mean()))
+
+    out = os.path.join(tmp, "e.exr")
+    curves = {}
+    for sampler in ("sobol", "independent"):
+        pts = []
+        for spp in args.ladder:
+            r = camsim_render(scene, spp, args.threads, sampler, out, seed=2)
+            pts.append({"spp": spp, "time_s": r["render_s"], "rmse": rmse(read_rgb(out)), "load": r["load"]})
+        curves[f"camsim {sampler}"] = pts
+    if mod is not None:
+        for sampler in MITSUBA_SAMPLERS:
+            pts = []
+            for spp in args.ladder:
+                mitsuba_render(mod, spp, sampler)  # warm-up for this spp
+                r, img = mitsuba_render(mod, spp, sampler, seed=2)
+                pts.append({"spp": spp, "time_s": r["wall_s"], "rmse": rmse(img), "load": r["load"]})
+            curves[f"mitsuba llvm {sampler}"] = pts
+    target = curves["camsim sobol"][-1]["rmse"]
+    fits = {}
+    for k, pts in curves.items():
+        t, slope = fit_time_to(target, [(p["time_s"], p["rmse"]) for p in pts])
+        fits[k] = {"time_to_target_s": t, "slope": slope}
+    result = {"target_rmse": target, "curves": curves, "fits": fits}
+    mitsuba_keys = [k for k in curves if k.startswith("mitsuba")]
+    if mitsuba_keys:
+        best = min(mitsuba_keys, key=lambda k: fits[k]["time_to_target_s"])
+        result["best_mitsuba"] = best
+        result["ratio"] = fits[best]["time_to_target_s"] / fits["camsim sobol"]["time_to_target_s"]
+    return result
+
+
+def print_scene(name, res, args):
+    print(f"\n== {name} ({res['width']}x{res['height']}, {args.spp} spp, {args.threads} threads) "
+          f"load {load()}")
+    if res.get("mitsuba_refused"):
+        print(f"  Mitsuba: not expressible ({res['mitsuba_refused']})")
+    for k, r in res["throughput"].items():
+        extra = (f"; process {r['process_samples_per_s'] / 1e6:7.2f} M/s incl. start-up and EXR write"
+                 if "process_samples_per_s" in r else "")
+        print(f"  {k:34s} {r['samples_per_s'] / 1e6:8.2f} M samples/s wall; "
+              f"{r['samples_per_cpu_s_x_threads'] / 1e6:8.2f} M/s CPU-based{extra} [load {r['load']}]")
+    m = res["throughput"].get("mitsuba llvm_ad_rgb independent")
+    if m:
+        for k in ("camsim independent", "camsim sobol"):
+            c = res["throughput"][k]
+            print(f"  ratio {k} / mitsuba llvm_ad_rgb = {c['samples_per_s'] / m['samples_per_s']:.2f} wall, "
+                  f"{c['samples_per_cpu_s_x_threads'] / m['samples_per_cpu_s_x_threads']:.2f} CPU-based (target >= 2)")
+    if res.get("oracle_refused"):
+        print(f"  no time-to-error row: {res['oracle_refused']}")
+    if "oracle_s" in res:
+        print(f"  oracle: {res['oracle_s']:.2f} s wall, {res['oracle_cpu_s']:.2f} CPU s")
+    tte = res.get("time_to_error")
+    if tte:
+        print(f"  time to RMSE {tte['target_rmse']:.5f} (camsim Sobol at {args.ladder[-1]} spp) vs the exact oracle:")
+        for k, pts in tte["curves"].items():
+            f = tte["fits"][k]
+            print(f"    {k:26s} " + "  ".join(f"{p['spp']}:{p['time_s']:.3f}s:{p['rmse']:.5f}" for p in pts)
+                  + f"  -> {f['time_to_target_s']:.3f} s (slope {f['slope']:.2f})")
+        if "ratio" in tte:
+            print(f"  ratio time-to-error {tte['best_mitsuba']} / camsim sobol = {tte['ratio']:.2f} (target >= 4)")
+
+
+def with_camera(scene_path, tmp, name, **camera):
+    with open(scene_path) as f:
+        s = json.load(f)
+    s["camera"].update(camera)
+    path = os.path.join(tmp, name + ".json")
+    with open(path, "w") as f:
+        json.dump(s, f)
+    return path
+
+
+def scaling(args, tmp):
+    """Cost growth: resolution, spp, object count, threads; the oracle's growth."""
+    layers = os.path.join(SUITE, "layers.json")
+    out = os.path.join(tmp, "s.exr")
+    res = {}
+    rows = []
+    for side in (64, 128, 256, 512):
+        p = with_camera(layers, tmp, f"res{side}", resolution=[side, side * 3 // 4])
+        r = camsim_render(p, 64, args.threads, "sobol", out)
+        rows.append({"pixels": side * (side * 3 // 4), **r})
+    a, b = fit_affine([r["pixels"] for r in rows], [r["render_s"] for r in rows])
+    res["resolution"] = {"spp": 64, "rows": rows, "model": f"render_s = {a:.4f} + {b * 1e6:.4f} us x pixels"}
+    rows = []
+    for spp in (16, 64, 256, 1024):
+        r = camsim_render(layers, spp, args.threads, "sobol", out)
+        rows.append({"spp": spp, **r})
+    a, b = fit_affine([r["spp"] for r in rows], [r["render_s"] for r in rows])
+    res["spp"] = {"rows": rows, "model": f"render_s = {a:.4f} + {b * 1e3:.4f} ms x spp"}
+    rows = []
+    for threads in (1, 2):
+        r = camsim_render(layers, 256, threads, "sobol", out)
+        rows.append({"threads": threads, **r})
+    res["threads"] = {"spp": 256, "rows": rows,
+                      "speed_up": rows[0]["render_s"] / rows[1]["render_s"]}
+    with open(os.path.join(SUITE, "many_spheres.json")) as f:
+        many = json.load(f)
+    rows = []
+    for n in (10, 40, 160, 640, 1280):
+        s = copy.deepcopy(many)
+        s["objects"] = s["objects"][:n]
+        p = os.path.join(tmp, f"many{n}.json")
+        with open(p, "w") as f:
+            json.dump(s, f)
+        r = camsim_render(p, 16, args.threads, "independent", out)
+        rows.append({"objects": n, **r})
+    a, b = fit_affine([math.log2(r["objects"]) for r in rows], [r["render_s"] for r in rows])
+    res["objects"] = {"spp": 16, "rows": rows, "model": f"render_s = {a:.4f} + {b:.4f} x log2(objects)"}
+    rows = []
+    for side in (32, 64, 128, 256):
+        p = with_camera(layers, tmp, f"ores{side}", resolution=[side, side * 3 // 4])
+        _, wall, cpu = camsim(["oracle", p, "--out", os.path.join(tmp, "o.exr")])
+        rows.append({"pixels": side * (side * 3 // 4), "wall_s": wall, "cpu_s": cpu, "load": load()})
+    a, b = fit_power([r["pixels"] for r in rows], [r["cpu_s"] for r in rows])
+    res["oracle_pixels"] = {"layers": 5, "rows": rows, "model": f"cpu_s = {a:.3g} x pixels^{b:.2f}"}
+    with open(layers) as f:
+        base = json.load(f)
+    rows = []
+    for n in (1, 2, 3, 4, 5):
+        s = copy.deepcopy(base)
+        s["objects"] = s["objects"][:n]
+        s["camera"]["resolution"] = [64, 48]
+        p = os.path.join(tmp, f"olayers{n}.json")
+        with open(p, "w") as f:
+            json.dump(s, f)
+        _, wall, cpu = camsim(["oracle", p, "--out", os.path.join(tmp, "o.exr")])
+        rows.append({"layers": n, "wall_s": wall, "cpu_s": cpu, "load": load()})
+    a, b = fit_affine([r["layers"] for r in rows], [r["cpu_s"] for r in rows])
+    res["oracle_layers"] = {"pixels": 64 * 48, "rows": rows, "model": f"cpu_s = {a:.3f} + {b:.3f} x layers"}
+    return res
+
+
+def print_scaling(s):
+    print(f"\n== cost growth (load {load()})")
+    for key, label in (("resolution", "pixels"), ("spp", "spp"), ("objects", "objects"), ("threads", "threads")):
+        d = s[key]
+        print(f"  {key}: " + "  ".join(f"{r[label]}:{r['render_s']:.3f}s(cpu {r['cpu_s']:.2f})" for r in d["rows"])
+              + (f"  model {d['model']}" if "model" in d else f"  speed-up {d['speed_up']:.2f}"))
+    for key, label in (("oracle_pixels", "pixels"), ("oracle_layers", "layers")):
+        d = s[key]
+        print(f"  {key}: " + "  ".join(f"{r[label]}:{r['wall_s']:.2f}s(cpu {r['cpu_s']:.2f})" for r in d["rows"])
+              + f"  model {d['model']}")
+
+
+def plots(results, outdir):
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    for name, res in results["scenes"].items():
+        tte = res.get("time_to_error")
+        if not tte:
+            continue
+        fig, ax = plt.subplots(figsize=(6, 4.5))
+        for k, pts in tte["curves"].items():
+            ax.loglog([p["time_s"] for p in pts], [p["rmse"] for p in pts], "o-", label=k)
+        ax.axhline(tte["target_rmse"], color="grey", ls=":", label="target")
+        ax.set_xlabel("render time, s (wall)")
+        ax.set_ylabel("RMSE vs exact oracle")
+        ax.set_title(f"{name}: time to equal error")
+        ax.legend(fontsize=7)
+        fig.tight_layout()
+        fig.savefig(os.path.join(outdir, f"tte_{name}.png"), dpi=110)
+        plt.close(fig)
+    s = results.get("scaling")
+    if s:
+        fig, axes = plt.subplots(2, 3, figsize=(13, 7.5))
+        panels = [("resolution", "pixels", "render s"), ("spp", "spp", "render s"),
+                  ("objects", "objects", "render s"), ("threads", "threads", "render s"),
+                  ("oracle_pixels", "pixels", "oracle CPU s"), ("oracle_layers", "layers", "oracle CPU s")]
+        for ax, (key, x, ylab) in zip(axes.flat, panels):
+            rows = s[key]["rows"]
+            ys = [r["cpu_s"] if key.startswith("oracle") else r["render_s"] for r in rows]
+            ax.plot([r[x] for r in rows], ys, "o-")
+            if key in ("resolution", "spp", "oracle_pixels"):
+                ax.set_xscale("log")
+                ax.set_yscale("log")
+            if key == "objects":
+                ax.set_xscale("log")
+            ax.set_xlabel(x)
+            ax.set_ylabel(ylab)
+            ax.set_title(f"{key}: {s[key].get('model', '')}", fontsize=7)
+        fig.tight_layout()
+        fig.savefig(os.path.join(outdir, "scaling.png"), dpi=110)
+        plt.close(fig)
+
+
+def main():
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--suite", action="store_true", help="(accepted for bench_mitsuba.sh)")
+    ap.add_argument("--spp", type=int, default=256, help="spp of the throughput runs")
+    ap.add_argument("--threads", type=int, default=2)
+    ap.add_argument("--ladder", default="16,64,256,1024", help="spp ladder of the error curves (>= 4 levels)")
+    ap.add_argument("--scenes", default="", help="comma-separated scene names (default: all)")
+    ap.add_argument("--scaling", action="store_true", help="also measure cost growth")
+    ap.add_argument("--oracle-timeout", type=float, default=600,
+                    help="seconds the exact oracle may take per scene before its time-to-error row is skipped")
+    ap.add_argument("--out", default=os.path.join(HERE, "suite"))
+    args = ap.parse_args()
+    args.ladder = [int(s) for s in args.ladder.split(",")]
+    if len(args.ladder) < 4:
+        ap.error("--ladder needs at least 4 spp levels")
+    import drjit as dr
+    import mitsuba as mi
+    mi.set_variant("llvm_ad_rgb")
+    dr.set_thread_count(args.threads)
+    os.makedirs(args.out, exist_ok=True)
+    tmp = tempfile.mkdtemp()
+    names = sorted(f[:-5] for f in os.listdir(SUITE) if f.endswith(".json"))
+    if args.scenes:
+        names = [n for n in names if n in args.scenes.split(",")]
+    print(f"camsim bench suite: {len(names)} scenes, {args.threads} threads, {os.cpu_count()} cores, "
+          f"mitsuba {mi.__version__} llvm_ad_rgb; load {load()}")
+    results = {"threads": args.threads, "spp": args.spp, "ladder": args.ladder, "start_load": load(),
+               "scenes": {}}
+    t_start = time.perf_counter()
+    for name in names:
+        scene = os.path.join(SUITE, name + ".json")
+        w, h = scene_size(scene)
+        mod, refused = mitsuba_module(scene)
+        res = {"width": w, "height": h, "mitsuba_refused": refused}
+        res["throughput"] = throughput(scene, args, tmp, mod)
+        ref_path = os.path.join(tmp, "oracle.exr")
+        try:
+            o, wall, cpu = camsim(["oracle", scene, "--out", ref_path], check=False,
+                                  timeout=args.oracle_timeout)
+        except subprocess.TimeoutExpired:
+            o, wall, cpu = None, args.oracle_timeout, float("nan")
+        if o is None:
+            res["oracle_refused"] = f"the oracle did not finish within {args.oracle_timeout} s"
+        elif o.returncode == 0:
+            res["oracle_s"], res["oracle_cpu_s"] = wall, cpu
+            res["time_to_error"] = time_to_error(scene, args, tmp, mod, read_rgb(ref_path))
+        else:
+            res["oracle_refused"] = (o.stderr.strip().splitlines() or ["refused"])[-1]
+        results["scenes"][name] = res
+        print_scene(name, res, args)
+    if args.scaling:
+        results["scaling"] = scaling(args, tmp)
+        print_scaling(results["scaling"])
+    results["total_s"] = time.perf_counter() - t_start
+    results["end_load"] = load()
+    with open(os.path.join(args.out, "results.json"), "w") as f:
+        json.dump(results, f, indent=1)
+    plots(results, args.out)
+    print(f"\nwrote {args.out}/results.json and plots; {results['total_s']:.0f} s; load {load()}")
+
+
+if __name__ == "__main__":
+    main()
