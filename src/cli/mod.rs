@@ -5,6 +5,7 @@ pub mod check_image;
 mod check_samples;
 mod coc;
 pub mod compare;
+pub mod dataset;
 mod export;
 mod grain;
 mod hash;
@@ -80,6 +81,8 @@ enum Command {
     CheckImage(check_image::CheckImageArgs),
     /// Judge two renders against each other using their variances (exit 0 pass, 1 fail).
     Compare(compare::CompareArgs),
+    /// Reference datasets from a JSON spec: build (resumable, sharded), verify, merge, plan.
+    Dataset(dataset::DatasetArgs),
     /// GPU hash functions: evaluate, quality table, byte stream for `dieharder`.
     Hash(hash::HashArgs),
     /// Add film grain to an EXR: the seed's hash grain or the Boolean model (Newson et al. 2017).
@@ -112,6 +115,7 @@ pub fn main() -> i32 {
         Command::Oracle(args) => oracle::run(&args),
         Command::CheckImage(args) => check_image::run(&args),
         Command::Compare(args) => compare::run(&args),
+        Command::Dataset(args) => dataset::run(&args),
         Command::Hash(args) => hash::run(&args),
         Command::Grain(args) => grain::run(&args),
     };
