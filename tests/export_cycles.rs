@@ -256,13 +256,13 @@ fn what_cycles_cannot_express_is_refused_with_its_path() {
         "camera.vignetting",
     );
     refused_at(
-        |j| j["objects"][0] = serde_json::json!({"type": "box", "center": [0, 0, 2], "half_extents": [0.1, 0.1, 0.1]}),
+        |j| j["objects"][0] = serde_json::json!({"type": "box", "center_m": [0, 0, 2], "half_extents_m": [0.1, 0.1, 0.1]}),
         "objects[0].type",
     );
     refused_at(
         |j| {
             j["objects"][2] =
-                serde_json::json!({"type": "plane", "point": [0, 0, 3], "normal": [0, 0, -1]})
+                serde_json::json!({"type": "plane", "point_m": [0, 0, 3], "normal": [0, 0, -1]})
         },
         "objects[2].type",
     );
@@ -272,7 +272,7 @@ fn what_cycles_cannot_express_is_refused_with_its_path() {
     );
     refused_at(
         |j| {
-            j["lights"] = serde_json::json!([{"type": "point", "position": [0, 1, 0], "intensity": [1, 1, 1]}])
+            j["lights"] = serde_json::json!([{"type": "point", "position_m": [0, 1, 0], "intensity": [1, 1, 1]}])
         },
         "lights",
     );
@@ -292,8 +292,8 @@ fn what_cycles_cannot_express_is_refused_with_its_path() {
     // A sphere around the camera (Cycles' points are seen from outside only).
     refused_at(
         |j| {
-            j["objects"][0]["center"] = serde_json::json!([0.0, 0.0, 0.0]);
-            j["objects"][0]["radius"] = 0.5.into();
+            j["objects"][0]["center_m"] = serde_json::json!([0.0, 0.0, 0.0]);
+            j["objects"][0]["radius_m"] = 0.5.into();
         },
         "objects[0].radius",
     );

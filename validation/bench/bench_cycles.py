@@ -104,7 +104,7 @@ def main():
     import bpy
     ladder = [int(s) for s in args.error_spp.split(",")]
     with open(args.scene) as f:
-        w, h = json.load(f)["camera"]["resolution"]
+        w, h = json.load(f)["camera"]["resolution_px"]
     samples = w * h * args.spp
     print(f"scene {args.scene}: {w}x{h}, {args.spp} spp, {args.threads} threads; Blender "
           f"{bpy.app.version_string}; {os.cpu_count()} cores; load {loadavg()}")
