@@ -2,19 +2,18 @@
 //! `validation/mitsuba/coc_table.py`) against the CoC formulas recomputed from camsim's optics.
 //! camsim's CoC must pass everywhere; the seed's variant and the shader form must be rejected
 //! wherever they differ from camsim's by more than twice the tolerance (see
-//! `camsim::export::reference_checks` for the tolerance's justification).
+//! `camsim::validate::reference::coc_table` for the tolerance's justification).
 
-use camsim::export::reference_checks::{
-    CocRow, coc_formulas_px, critical_t, judge_formula, parse_coc_csv,
-};
 use camsim::optics::Framing;
+use camsim::validate::reference::{
+    CocRow, coc_formulas_px, critical_t, judge_formula, read_coc_table,
+};
 
 const BATCHES: u32 = 16;
 const FAMILY_ALPHA: f64 = 1e-4;
 
 fn rows() -> Vec<CocRow> {
-    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/validation/coc_table.csv");
-    parse_coc_csv(&std::fs::read_to_string(path).unwrap()).unwrap()
+    read_coc_table(std::path::Path::new(env!("CARGO_MANIFEST_DIR"))).unwrap()
 }
 
 fn t_crit(rows: &[CocRow]) -> f64 {

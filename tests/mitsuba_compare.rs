@@ -15,9 +15,9 @@
 
 mod mitsuba_common;
 
-use camsim::export::reference_checks::{
-    COMPARE_SEED, COMPARE_SPP, PIXEL_PASS_FRACTION, ReferenceComparison, compare_with_reference,
-};
+use camsim::oracle::PairVerdict;
+use camsim::oracle::judge::REQUIRED_PASS_FRACTION;
+use camsim::validate::reference::{COMPARE_SEED, COMPARE_SPP, compare_with_reference};
 use mitsuba_common::repo_path;
 
 /// Scale the scene's aperture diameter.
@@ -31,7 +31,7 @@ fn widen(json: &mut serde_json::Value, scale: f64) {
     }
 }
 
-fn compare(name: &str, patch: impl Fn(&mut serde_json::Value)) -> ReferenceComparison {
+fn compare(name: &str, patch: impl Fn(&mut serde_json::Value)) -> PairVerdict {
     let text = std::fs::read_to_string(repo_path(&format!("data/scenes/{name}.json"))).unwrap();
     let mut json: serde_json::Value = serde_json::from_str(&text).unwrap();
     patch(&mut json);
@@ -43,13 +43,13 @@ fn assert_passes(name: &str) {
     let v = compare(name, |_| {});
     eprintln!(
         "{name}: pass fraction {:.5}, mean z² {:.4}",
-        v.pass_fraction, v.mean_z2_noisy
+        v.verdict.pass_fraction, v.mean_z2_noisy
     );
     assert!(
-        v.pass_fraction >= PIXEL_PASS_FRACTION,
+        v.verdict.pass_fraction >= REQUIRED_PASS_FRACTION,
         "{name}: {:.4} of pixels within |z| ≤ {:.2}, mean z² {:.3}",
-        v.pass_fraction,
-        v.z_threshold,
+        v.verdict.pass_fraction,
+        v.verdict.z_threshold,
         v.mean_z2_noisy
     );
 }
@@ -78,9 +78,9 @@ fn camsim_matches_mitsuba_on_the_mixed_dof_scene() {
 fn assert_rejects(name: &str, what: &str, patch: impl Fn(&mut serde_json::Value)) {
     let v = compare(name, patch);
     assert!(
-        v.pass_fraction < PIXEL_PASS_FRACTION,
+        v.verdict.pass_fraction < REQUIRED_PASS_FRACTION,
         "{name}: {what} passed ({:.4} of pixels, mean z² {:.3})",
-        v.pass_fraction,
+        v.verdict.pass_fraction,
         v.mean_z2_noisy
     );
 }

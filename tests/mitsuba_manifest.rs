@@ -2,7 +2,7 @@
 
 mod mitsuba_common;
 
-use camsim::export::reference_checks::check_manifest;
+use camsim::validate::reference::check_manifest;
 use mitsuba_common::repo_path;
 use serde_json::Value;
 use sha2::{Digest, Sha256};
@@ -60,9 +60,8 @@ fn manifest_records_versions_and_sampling() {
 
 #[test]
 fn validate_group_passes_on_the_stored_artefacts() {
-    // Integration tests run in the crate root, as `camsim validate` is documented to.
     let mut rows = Vec::new();
-    camsim::validate::mitsuba::mitsuba(&mut rows);
+    camsim::validate::mitsuba::mitsuba(&mut rows, &repo_path(""));
     assert_eq!(rows.len(), 8);
     for r in &rows {
         assert!(r.passed, "{}: {} ({})", r.name, r.statistic, r.detail);

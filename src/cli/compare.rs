@@ -1,10 +1,11 @@
 //! `camsim compare A.exr B.exr --spp-a N --spp-b M`: the check-image verdict for two renders, each
-//! with its own variance, when no oracle exists.
+//! with its own variance, when no oracle exists ([`RenderPair`]: the f32 rounding floor keeps
+//! noiseless pixels from failing on last-digit differences).
 
 use super::check_image::{print_verdict, write_diagnostics};
 use super::{CliError, EXIT_FAIL, EXIT_OK, check_range};
 use crate::io::{ExrImage, IoError, read_exr};
-use crate::oracle::judge::{Comparison, judge};
+use crate::oracle::pair::RenderPair;
 use clap::Args;
 use std::path::PathBuf;
 
@@ -93,21 +94,9 @@ pub fn run(args: &CompareArgs) -> Result<i32, CliError> {
     let rb = b.rgb(["R", "G", "B"]).map_err(bad)?;
     let va = variance_of_mean(&a, &args.var_a, args.spp_a, "--var-a")?;
     let vb = variance_of_mean(&b, &args.var_b, args.spp_b, "--var-b")?;
-    let var: Vec<[f64; 3]> = va
-        .iter()
-        .zip(&vb)
-        .map(|(x, y)| std::array::from_fn(|c| x[c] + y[c]))
-        .collect();
-    let v = judge(
-        &Comparison {
-            width: a.width as u32,
-            value: &ra,
-            expected: &rb,
-            variance: &var,
-            kurtosis: None,
-        },
-        alpha,
-    );
+    let pair = RenderPair::new(a.width as u32, &ra, &va, &rb, &vb)
+        .map_err(|e| CliError::BadInput(e.to_string()))?;
+    let v = pair.judge(alpha).verdict;
     print_verdict(&v);
     if let Some(dir) = &args.out {
         let error: Vec<[f64; 3]> = ra

@@ -19,6 +19,10 @@ pub struct ValidateArgs {
     /// Seeds per sampler × shape, 1..=20. Default 3.
     #[arg(long, default_value_t = 3)]
     seeds: u32,
+    /// Checkout of the camsim repository holding `data/` and `validation/coc_table.csv` (the
+    /// stored Mitsuba references). Default: the source directory camsim was built from.
+    #[arg(long)]
+    data_root: Option<PathBuf>,
 }
 
 pub fn run(args: &ValidateArgs) -> Result<i32, CliError> {
@@ -33,6 +37,10 @@ pub fn run(args: &ValidateArgs) -> Result<i32, CliError> {
         alpha,
         seed: args.seed,
         seeds_per_check: args.seeds,
+        data_root: args
+            .data_root
+            .clone()
+            .unwrap_or_else(validate::default_data_root),
     };
     let report = validate::run(&options);
     print!("{}", report.table());

@@ -13,7 +13,6 @@ pub mod cycles;
 pub mod input;
 pub mod mitsuba;
 pub mod pbrt;
-pub mod reference_checks;
 
 pub use camera::CameraMapping;
 pub use input::ExportScene;

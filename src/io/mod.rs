@@ -9,6 +9,7 @@
 //! - [`write_heat_png`]: a diverging blue–white–red map of signed values (z-scores).
 //! - [`write_sidecar`]: scene hash, seed, spp, sampler, crate version, git revision.
 //! - [`write_atomic`]: the temp-then-rename primitive everything above uses.
+//! - [`sha256_hex`]: content hashes (sidecar scene hash, reference manifest).
 //!
 //! # EXR channels written by camsim
 //! | channel | meaning |
@@ -25,11 +26,13 @@
 //! `camsim/spp`, `camsim/sampler`.
 
 mod atomic;
+mod digest;
 mod exr_io;
 mod png_io;
 mod sidecar;
 
 pub use atomic::write_atomic;
+pub use digest::sha256_hex;
 pub use exr_io::{
     CHANNEL_CONVENTIONS, ExrHeader, ExrImage, read_exr, write_exr, write_exr_channels,
 };

@@ -5,7 +5,6 @@ use super::atomic::write_bytes_atomic;
 use crate::render::Image;
 use crate::scene::SceneFile;
 use serde::{Deserialize, Serialize};
-use sha2::{Digest, Sha256};
 use std::path::Path;
 
 /// What produced an image.
@@ -36,8 +35,7 @@ pub struct Sidecar {
 #[must_use]
 pub fn scene_sha256(file: &SceneFile) -> String {
     let text = serde_json::to_string(file).expect("scene files always serialize");
-    let digest = Sha256::digest(text.as_bytes());
-    digest.iter().map(|b| format!("{b:02x}")).collect()
+    super::sha256_hex(text.as_bytes())
 }
 
 /// `git rev-parse HEAD` of the crate's source directory, if git and the repository are there.

@@ -6,6 +6,7 @@
 //! - [`crate::stats::quadrature`]: adaptive Gauss–Kronrod, nested over film and time.
 //! - [`image`]: per-pixel integration into an [`ExpectedImage`].
 //! - [`montecarlo`]: a brute-force tracer of the same model, for cross-checks and power tests.
+//! - [`judge`]: an image against exact expectations; [`pair`]: two renders against each other.
 
 pub mod area;
 pub mod convert;
@@ -13,6 +14,7 @@ pub mod image;
 pub mod judge;
 pub mod layered;
 pub mod montecarlo;
+pub mod pair;
 pub mod profiles;
 
 pub use convert::{NotLayered, layered_from_scene};
@@ -21,32 +23,4 @@ pub use judge::{CocFit, Verdict, check_image, fit_coc_scale, judge};
 pub use layered::{
     ApertureGeom, FocusSurfaceKind, Layer, LayerEmission, LayeredCamera, LayeredScene, TimeDensity,
 };
-
-/// The oracle's answer for a scene: per-pixel mean RGB and one-sample variance RGB.
-#[derive(Debug, Clone, PartialEq)]
-pub struct OracleImage {
-    /// Width, pixels.
-    pub width: u32,
-    /// Height, pixels.
-    pub height: u32,
-    /// Expected pixel values, row-major from the top-left.
-    pub mean: Vec<[f64; 3]>,
-    /// Variance of a one-sample estimate (divide by N for an N-spp pixel mean).
-    pub variance: Vec<[f64; 3]>,
-}
-
-/// Exact expected image of `scene` to relative `tolerance` (see [`image::DARK_FLOOR`]), or why the
-/// scene is outside the layered class.
-pub fn expected_image(
-    scene: &crate::scene::Scene,
-    tolerance: f64,
-) -> Result<OracleImage, NotLayered> {
-    let layered = layered_from_scene(scene)?;
-    let e = integrate_image(&layered, tolerance);
-    Ok(OracleImage {
-        width: e.width,
-        height: e.height,
-        mean: e.mean,
-        variance: e.variance,
-    })
-}
+pub use pair::{PairVerdict, RenderPair};

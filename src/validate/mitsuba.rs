@@ -2,21 +2,21 @@
 //! CoC equivalence table (`validation/coc_table.csv`).
 
 use super::CheckResult;
-use crate::export::reference_checks::{
-    COMPARE_SEED, COMPARE_SPP, PIXEL_PASS_FRACTION, REFERENCE_SCENES, check_manifest,
-    compare_with_reference, critical_t, judge_formula, parse_coc_csv,
+use super::reference::{
+    COC_TABLE, COMPARE_SEED, COMPARE_SPP, MANIFEST, REFERENCE_SCENES, check_manifest,
+    compare_with_reference, critical_t, judge_formula, read_coc_table,
 };
+use crate::oracle::judge::REQUIRED_PASS_FRACTION;
 use std::path::Path;
 
-/// `camsim validate` rows for the stored Mitsuba artefacts (paths relative to the working
-/// directory, which is the repository root when run as documented): the manifest hashes, and the
-/// CoC table for camsim's formula (must pass) and the seed's and shader forms (must be rejected
-/// wherever distinguishable).
-pub fn mitsuba(out: &mut Vec<CheckResult>) {
+/// `camsim validate` rows for the stored Mitsuba artefacts under `root` (a checkout of the
+/// repository): the manifest hashes, camsim's renders against the references, and the CoC table
+/// for camsim's formula (must pass) and the seed's and shader forms (must be rejected wherever
+/// distinguishable).
+pub fn mitsuba(out: &mut Vec<CheckResult>, root: &Path) {
     let group = "mitsuba";
-    let root = Path::new(".");
     let (err, detail) = match check_manifest(root) {
-        Ok(n) => (0.0, format!("{n} files match data/mitsuba/manifest.json")),
+        Ok(n) => (0.0, format!("{n} files match {MANIFEST}")),
         Err(e) => (1.0, e),
     };
     out.push(CheckResult::exact(
@@ -26,19 +26,18 @@ pub fn mitsuba(out: &mut Vec<CheckResult>) {
         0.0,
         detail,
     ));
-    let rows = std::fs::read_to_string(root.join("validation/coc_table.csv"))
-        .map_err(|e| e.to_string())
-        .and_then(|t| parse_coc_csv(&t));
-    let rows = match rows {
+    let rows = match read_coc_table(root) {
         Ok(r) if !r.is_empty() => r,
-        Ok(_) | Err(_) => {
-            let why = "validation/coc_table.csv missing or unreadable (run from the repo root)";
+        result => {
+            let why = result
+                .err()
+                .unwrap_or_else(|| format!("{COC_TABLE} has no rows"));
             out.push(CheckResult::exact(
                 group,
                 "CoC table".into(),
                 f64::INFINITY,
                 0.0,
-                why.into(),
+                why,
             ));
             return;
         }
@@ -52,10 +51,10 @@ pub fn mitsuba(out: &mut Vec<CheckResult>) {
             });
         let (miss, detail) = match result {
             Ok(c) => (
-                1.0 - c.pass_fraction,
+                1.0 - c.verdict.pass_fraction,
                 format!(
                     "camsim {COMPARE_SPP} spp vs Mitsuba: {:.4} of pixels within |z| ≤ {:.2}, mean z² {:.3}",
-                    c.pass_fraction, c.z_threshold, c.mean_z2_noisy
+                    c.verdict.pass_fraction, c.verdict.z_threshold, c.mean_z2_noisy
                 ),
             ),
             Err(e) => (f64::INFINITY, e),
@@ -64,7 +63,7 @@ pub fn mitsuba(out: &mut Vec<CheckResult>) {
             group,
             format!("{name}: camsim render vs stored Mitsuba reference (failing pixel fraction)"),
             miss,
-            1.0 - PIXEL_PASS_FRACTION,
+            1.0 - REQUIRED_PASS_FRACTION,
             detail,
         ));
     }

@@ -10,6 +10,7 @@ mod optics;
 mod oracle;
 mod plots;
 mod poisson;
+pub mod reference;
 mod report;
 mod shutter;
 
@@ -17,6 +18,7 @@ pub use plots::write_plots;
 pub use report::{Report, write_report};
 
 use serde::Serialize;
+use std::path::PathBuf;
 
 /// What a check asserts.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
@@ -133,6 +135,11 @@ pub struct ValidateOptions {
     pub seed: u64,
     /// Number of seeds per sampler × shape. Default 3.
     pub seeds_per_check: u32,
+    /// Where the stored artefacts are read from: a checkout of the camsim repository, holding
+    /// `data/scenes/`, `data/mitsuba/` and `validation/coc_table.csv`. Default: the crate's source
+    /// directory as compiled (`CARGO_MANIFEST_DIR`); nothing is read relative to the working
+    /// directory.
+    pub data_root: PathBuf,
 }
 
 impl Default for ValidateOptions {
@@ -141,8 +148,15 @@ impl Default for ValidateOptions {
             alpha: 1e-4,
             seed: 0,
             seeds_per_check: 3,
+            data_root: default_data_root(),
         }
     }
+}
+
+/// The crate's source directory as compiled: the default [`ValidateOptions::data_root`].
+#[must_use]
+pub fn default_data_root() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
 }
 
 pub use crate::stats::sidak::sidak;
@@ -171,7 +185,7 @@ pub fn run(options: &ValidateOptions) -> Report {
     );
     poisson::poisson(&mut results, options.seed, options.seeds_per_check);
     // Stored Mitsuba artefacts: manifest, camsim-vs-Mitsuba renders, CoC table (exact checks).
-    oracle::oracle(&mut results, group_alpha, options.seed);
-    mitsuba::mitsuba(&mut results);
+    oracle::oracle(&mut results, group_alpha, options.seed, &options.data_root);
+    mitsuba::mitsuba(&mut results, &options.data_root);
     Report::new(results, options.alpha)
 }

@@ -1,8 +1,9 @@
 //! Oracle group: camsim's renderer judged by check-image against the exact layered-scene oracle,
 //! with the power twin (aperture 5% too large) that the same judge must reject, and the stored
-//! Mitsuba 3 reference judged by the oracle. Scene files are read from `data/scenes/` relative to
-//! the working directory (the repository root, as documented).
+//! Mitsuba 3 reference judged by the oracle. Scene files are read from `data/scenes/` under the
+//! data root.
 
+use super::reference::MANIFEST;
 use super::{CheckKind, CheckResult};
 use crate::optics::ThinLens;
 use crate::oracle::judge::{Verdict, check_image};
@@ -23,8 +24,8 @@ const SPP: u32 = 128;
 const TWIN_SPP: u32 = 1024;
 const TOLERANCE: f64 = 1e-4;
 
-fn load(name: &str) -> Result<Scene, String> {
-    Scene::load(Path::new(&format!("data/scenes/{name}.json"))).map_err(|e| e.to_string())
+fn load(root: &Path, name: &str) -> Result<Scene, String> {
+    Scene::load(&root.join(format!("data/scenes/{name}.json"))).map_err(|e| e.to_string())
 }
 
 fn render_rgb(scene: &Scene, spp: u32, seed: u64) -> Vec<[f64; 3]> {
@@ -84,9 +85,9 @@ fn row(name: String, kind: CheckKind, verdict: Result<Verdict, String>) -> Check
     }
 }
 
-pub fn oracle(out: &mut Vec<CheckResult>, family_alpha: f64, base_seed: u64) {
+pub fn oracle(out: &mut Vec<CheckResult>, family_alpha: f64, base_seed: u64, root: &Path) {
     for (i, name) in SCENES.iter().enumerate() {
-        let verdict = load(name).and_then(|s| {
+        let verdict = load(root, name).and_then(|s| {
             judge_render(&s, &s, SPP, base_seed.wrapping_add(i as u64), family_alpha)
         });
         out.push(row(
@@ -95,7 +96,7 @@ pub fn oracle(out: &mut Vec<CheckResult>, family_alpha: f64, base_seed: u64) {
             verdict,
         ));
     }
-    let twin = load("oracle_occlusion").and_then(|s| {
+    let twin = load(root, "oracle_occlusion").and_then(|s| {
         let lens = s.camera.lens;
         let wide = ThinLens::new(
             lens.focal_length_m(),
@@ -115,21 +116,20 @@ pub fn oracle(out: &mut Vec<CheckResult>, family_alpha: f64, base_seed: u64) {
     out.push(row(
         "mitsuba_dof_layers: Mitsuba 3 reference vs oracle".into(),
         CheckKind::GoodnessOfFit,
-        mitsuba_vs_oracle(family_alpha),
+        mitsuba_vs_oracle(root, family_alpha),
     ));
 }
 
 /// The stored Mitsuba render of the layered DoF scene, judged at its own spp.
-fn mitsuba_vs_oracle(alpha: f64) -> Result<Verdict, String> {
-    let scene = load("mitsuba_dof_layers")?;
+fn mitsuba_vs_oracle(root: &Path, alpha: f64) -> Result<Verdict, String> {
+    let scene = load(root, "mitsuba_dof_layers")?;
     let layered = layered_from_scene(&scene).map_err(|e| e.to_string())?;
-    let manifest =
-        std::fs::read_to_string("data/mitsuba/manifest.json").map_err(|e| e.to_string())?;
+    let manifest = std::fs::read_to_string(root.join(MANIFEST)).map_err(|e| e.to_string())?;
     let manifest: serde_json::Value = serde_json::from_str(&manifest).map_err(|e| e.to_string())?;
     let spp = manifest["spp"]
         .as_u64()
         .ok_or("data/mitsuba/manifest.json: no spp")? as u32;
-    let image = crate::io::read_exr(Path::new("data/mitsuba/mitsuba_dof_layers.exr"))
+    let image = crate::io::read_exr(&root.join("data/mitsuba/mitsuba_dof_layers.exr"))
         .map_err(|e| e.to_string())?;
     let rgb = image.rgb(["R", "G", "B"]).map_err(|e| e.to_string())?;
     Ok(check_image(
