@@ -8,15 +8,18 @@
 //! - [`camera`], [`scene`], [`render`]: the reference renderer.
 //! - [`oracle`]: exact expected images for layered scenes.
 //! - [`io`], [`export`]: EXR/PNG/JSON output and exporters to Mitsuba 3, pbrt-v4 and Cycles.
-//! - [`cli`], [`validate`]: the `camsim` command line and its validation suite.
+//! - `cli` (default feature `cli`), [`validate`]: the `camsim` command line and its validation
+//!   suite. Build with `default-features = false` for the library alone (no clap, no indicatif).
 
 pub mod camera;
+#[cfg(feature = "cli")]
 pub mod cli;
 pub mod export;
 pub mod geometry;
 pub mod io;
 pub mod optics;
 pub mod oracle;
+mod param;
 pub mod render;
 pub mod sampling;
 pub mod scene;

@@ -22,6 +22,8 @@ fn config(label: &str) -> Chi2Config {
         alpha: 1e-4,
         test_count: FAMILY,
         label: label.into(),
+        // Failing tables and heat maps (every twin's) land here for a person to look at.
+        dump_dir: Some(std::path::Path::new(env!("CARGO_TARGET_TMPDIR")).join("chi2-failures")),
         ..Chi2Config::default()
     }
 }

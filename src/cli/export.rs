@@ -2,8 +2,9 @@
 
 use super::{CliError, EXIT_OK};
 use crate::export::{ExportError, ExportScene, cycles, mitsuba, pbrt};
+use crate::io::write_bytes_atomic;
 use clap::{Args, ValueEnum};
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 
 /// Target renderer.
 #[derive(Debug, Clone, Copy, ValueEnum)]
@@ -72,19 +73,6 @@ fn export_text(args: &ExportArgs, scene: &ExportScene, source: &str) -> Result<S
     }
 }
 
-/// Write `text` to `path` atomically: a sibling temp file, then rename.
-pub(crate) fn write_atomic(path: &Path, text: &str) -> Result<(), CliError> {
-    let mut tmp = path.as_os_str().to_owned();
-    tmp.push(format!(".tmp{}", std::process::id()));
-    let tmp = PathBuf::from(tmp);
-    std::fs::write(&tmp, text)
-        .and_then(|()| std::fs::rename(&tmp, path))
-        .map_err(|e| {
-            let _ = std::fs::remove_file(&tmp);
-            CliError::Runtime(format!("cannot write {}: {e}", path.display()))
-        })
-}
-
 pub fn run(args: &ExportArgs) -> Result<i32, CliError> {
     let source = args.scene.display().to_string();
     let text = std::fs::read_to_string(&args.scene)
@@ -93,7 +81,8 @@ pub fn run(args: &ExportArgs) -> Result<i32, CliError> {
         .map_err(|e| CliError::BadInput(format!("{source}: {e}")))?;
     let out = export_text(args, &scene, &source)?;
     match &args.out {
-        Some(path) => write_atomic(path, &out)?,
+        Some(path) => write_bytes_atomic(path, out.as_bytes())
+            .map_err(|e| CliError::Runtime(format!("cannot write {e}")))?,
         None => print!("{out}"),
     }
     Ok(EXIT_OK)

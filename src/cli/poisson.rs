@@ -4,8 +4,8 @@
 use super::shutter_cli::write_stdout;
 use super::{CliError, EXIT_OK};
 use crate::sampling::poisson::{
-    DISK_KERNEL_16, Domain, PoissonSet, SEED_POISSON_16, bridson, bridson_with_count, coverage,
-    hexagonal_spacing, min_distance, relative_radius,
+    DISK_KERNEL_16, Domain, PoissonMetrics, PoissonSet, SEED_POISSON_16, bridson,
+    bridson_with_count,
 };
 use clap::{ArgGroup, Args, ValueEnum};
 use glam::DVec2;
@@ -55,23 +55,6 @@ pub struct PoissonArgs {
     pub json: bool,
 }
 
-/// Metrics printed for every set.
-#[derive(Debug, Clone, Serialize)]
-pub struct PoissonMetrics {
-    pub n: usize,
-    pub min_distance: f64,
-    /// Hexagonal-lattice spacing √(2A/(√3·N)) for the domain's area A.
-    pub hexagonal_spacing: f64,
-    pub relative_radius: f64,
-    /// Largest empty circle centred in the domain (lower bound from a probe lattice)…
-    pub coverage_radius: f64,
-    /// …and its upper bound.
-    pub coverage_radius_upper: f64,
-    pub outside_unit_disk: usize,
-    pub outside_square: usize,
-    pub max_radius: f64,
-}
-
 #[derive(Debug, Clone, Serialize)]
 struct PoissonReport {
     source: &'static str,
@@ -81,35 +64,6 @@ struct PoissonReport {
     filled: Option<usize>,
     points: Vec<[f64; 2]>,
     metrics: PoissonMetrics,
-}
-
-/// Metrics of `points` in `domain`.
-#[must_use]
-pub fn metrics(points: &[DVec2], domain: Domain) -> PoissonMetrics {
-    let d_min = min_distance(points);
-    let spacing = if d_min.is_finite() {
-        d_min / 16.0
-    } else {
-        1.0 / 64.0
-    };
-    let cov = coverage(points, domain, spacing.clamp(1e-3, 1.0 / 64.0));
-    PoissonMetrics {
-        n: points.len(),
-        min_distance: d_min,
-        hexagonal_spacing: hexagonal_spacing(domain.area(), points.len()),
-        relative_radius: relative_radius(points, domain),
-        coverage_radius: cov.measured_radius,
-        coverage_radius_upper: cov.upper_bound,
-        outside_unit_disk: points
-            .iter()
-            .filter(|p| !Domain::Disk.contains(**p))
-            .count(),
-        outside_square: points
-            .iter()
-            .filter(|p| !Domain::Square.contains(**p))
-            .count(),
-        max_radius: points.iter().map(|p| p.length()).fold(0.0, f64::max),
-    }
 }
 
 fn to_points(table: &[[f64; 2]]) -> Vec<DVec2> {
@@ -145,7 +99,7 @@ fn constant_report(source: &'static str, domain: Domain, table: &[[f64; 2]]) -> 
         radius: None,
         seed: None,
         filled: None,
-        metrics: metrics(&pts, domain),
+        metrics: PoissonMetrics::measure(&pts, domain),
         points: table.to_vec(),
     }
 }
@@ -165,7 +119,7 @@ fn generated_report(args: &PoissonArgs) -> Result<PoissonReport, CliError> {
         radius: Some(set.radius),
         seed: Some(args.seed),
         filled: Some(set.filled),
-        metrics: metrics(&set.points, domain),
+        metrics: PoissonMetrics::measure(&set.points, domain),
         points: set.points.iter().map(|p| [p.x, p.y]).collect(),
     })
 }

@@ -5,6 +5,7 @@
 //! [`CheckShutterArgs`]/[`run_check_shutter`] into `check-samples`.
 
 use super::{CliError, EXIT_FAIL, EXIT_OK, check_range};
+use crate::io::write_bytes_atomic;
 use crate::sampling::rng::{keyed_rng, u64_to_unit_f64};
 use crate::sampling::shutter::{
     RollingShutter, Shutter, ShutterCurve, Tabulated, Trapezoid, Triangle,
@@ -135,7 +136,8 @@ pub fn run_sample_shutter(args: &SampleShutterArgs) -> Result<i32, CliError> {
         text.push_str(&format!("{}\n", shutter_sample(&shutter, args.seed, i)));
     }
     match &args.out {
-        Some(path) => write_atomic(path, text.as_bytes())?,
+        Some(path) => write_bytes_atomic(path, text.as_bytes())
+            .map_err(|e| CliError::Runtime(format!("writing {e}")))?,
         None => write_stdout(&text)?,
     }
     Ok(EXIT_OK)
@@ -149,17 +151,6 @@ pub(crate) fn write_stdout(text: &str) -> Result<(), CliError> {
         }
         _ => Ok(()),
     }
-}
-
-/// Write `bytes` to `path` via a temp file in the same folder and a rename.
-pub(crate) fn write_atomic(path: &std::path::Path, bytes: &[u8]) -> Result<(), CliError> {
-    let tmp = path.with_extension(format!("tmp{}", std::process::id()));
-    std::fs::write(&tmp, bytes)
-        .and_then(|()| std::fs::rename(&tmp, path))
-        .map_err(|e| {
-            let _ = std::fs::remove_file(&tmp);
-            CliError::Runtime(format!("writing {}: {e}", path.display()))
-        })
 }
 
 /// `camsim check-samples shutter`: KS test of times in FILE against the curve.

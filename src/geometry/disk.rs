@@ -6,6 +6,7 @@
 //! or 0, each integrated exactly with `H(x) = ∫ h = ½ (x h(x) + r² asin(x/r))`.
 
 use super::Rect;
+use crate::param::is_finite_positive;
 use glam::DVec2;
 
 /// Antiderivative `H(x) = ½ (x sqrt(r² − x²) + r² asin(x/r))` of the half-chord `sqrt(r² − x²)`,
@@ -22,7 +23,7 @@ pub fn circle_chord_antiderivative(x: f64, r: f64) -> f64 {
 /// Returns 0 for a non-positive or non-finite radius or an empty rectangle.
 #[must_use]
 pub fn disk_rect_area(center: DVec2, radius: f64, rect: &Rect) -> f64 {
-    if !(radius > 0.0 && radius.is_finite()) || rect.is_empty() {
+    if !is_finite_positive(radius) || rect.is_empty() {
         return 0.0;
     }
     let r = radius;
@@ -75,7 +76,7 @@ fn strip_area(a: f64, b: f64, y0: f64, y1: f64, r: f64) -> f64 {
 /// `½ (p × q)`, a piece outside contributes the circular sector `½ r² ∠(p, q)`.
 #[must_use]
 pub fn disk_convex_polygon_area(center: DVec2, radius: f64, poly: &[DVec2]) -> f64 {
-    if !(radius > 0.0 && radius.is_finite()) || poly.len() < 3 {
+    if !is_finite_positive(radius) || poly.len() < 3 {
         return 0.0;
     }
     let n = poly.len();

@@ -43,12 +43,20 @@ where
     result
 }
 
-/// Write bytes atomically.
-pub(crate) fn write_bytes_atomic(path: &Path, bytes: &[u8]) -> Result<(), IoError> {
+/// Write `bytes` to `path` atomically (see [`write_atomic`]).
+pub fn write_bytes_atomic(path: &Path, bytes: &[u8]) -> Result<(), IoError> {
     write_atomic(path, |w| {
         w.write_all(bytes).map_err(|source| IoError::Io {
             path: path.display().to_string(),
             source,
         })
+    })
+}
+
+/// Create `dir` and its parents if missing (the folder that atomic writes then fill).
+pub fn create_dir_all(dir: &Path) -> Result<(), IoError> {
+    std::fs::create_dir_all(dir).map_err(|source| IoError::Io {
+        path: dir.display().to_string(),
+        source,
     })
 }

@@ -7,8 +7,10 @@
 //!   z-score and error diagnostics); [`write_exr`] is camsim's render layout on top of it.
 //! - [`write_png_preview`]: 8-bit sRGB (IEC 61966-2-1 transfer), so linear 0.5 → 188.
 //! - [`write_heat_png`]: a diverging blue–white–red map of signed values (z-scores).
+//! - [`write_png8`]: the one PNG encoder under both, for grey or RGB plots.
 //! - [`write_sidecar`]: scene hash, seed, spp, sampler, crate version, git revision.
-//! - [`write_atomic`]: the temp-then-rename primitive everything above uses.
+//! - [`write_atomic`] / [`write_bytes_atomic`]: the temp-then-fsync-then-rename primitive every
+//!   file camsim writes goes through.
 //! - [`sha256_hex`]: content hashes (sidecar scene hash, reference manifest).
 //!
 //! # EXR channels written by camsim
@@ -28,15 +30,17 @@
 mod atomic;
 mod digest;
 mod exr_io;
-mod png_io;
+pub(crate) mod png_io;
 mod sidecar;
 
-pub use atomic::write_atomic;
+pub use atomic::{create_dir_all, write_atomic, write_bytes_atomic};
 pub use digest::sha256_hex;
 pub use exr_io::{
     CHANNEL_CONVENTIONS, ExrHeader, ExrImage, read_exr, write_exr, write_exr_channels,
 };
-pub use png_io::{linear_to_srgb8, srgb_transfer, write_heat_png, write_png_preview};
+pub use png_io::{
+    PngColor, linear_to_srgb8, srgb_transfer, write_heat_png, write_png_preview, write_png8,
+};
 pub use sidecar::{Sidecar, git_revision, scene_sha256, write_sidecar};
 
 use thiserror::Error;

@@ -1,4 +1,5 @@
-//! 8-bit sRGB PNGs: render previews and signed heat maps (z-scores).
+//! 8-bit PNGs, all through one encoder ([`write_png8`]): render previews, signed heat maps
+//! (z-scores), and grey or RGB plots that callers draw themselves.
 
 use super::IoError;
 use super::atomic::write_atomic;
@@ -33,12 +34,12 @@ pub fn write_png_preview(path: &Path, image: &Image) -> Result<(), IoError> {
     for p in &image.rgb {
         data.extend(p.iter().map(|&c| linear_to_srgb8(c)));
     }
-    write_rgb8_png(path, image.width, image.height, &data)
+    write_png8(path, image.width, image.height, PngColor::Rgb, &data)
 }
 
 /// The heat-map colour of `v`: white at 0, fading to red for positive and blue for negative
 /// values, saturated at `|v| ≥ limit`; black for NaN.
-fn heat_rgb8(v: f64, limit: f64) -> [u8; 3] {
+pub(crate) fn heat_rgb8(v: f64, limit: f64) -> [u8; 3] {
     if v.is_nan() {
         return [0, 0, 0];
     }
@@ -61,18 +62,37 @@ pub fn write_heat_png(
     limit: f64,
 ) -> Result<(), IoError> {
     let data: Vec<u8> = values.iter().flat_map(|&v| heat_rgb8(v, limit)).collect();
-    write_rgb8_png(path, width, height, &data)
+    write_png8(path, width, height, PngColor::Rgb, &data)
 }
 
-/// Write 8-bit sRGB-tagged RGB `data` (row-major, row 0 at the top) as a PNG, atomically.
-fn write_rgb8_png(path: &Path, width: u32, height: u32, data: &[u8]) -> Result<(), IoError> {
+/// The pixel layout of 8-bit PNG data.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum PngColor {
+    /// One byte a pixel (0 = black).
+    Grey,
+    /// Three bytes a pixel: R, G, B.
+    Rgb,
+}
+
+/// Write 8-bit sRGB-tagged `data` (row-major, row 0 at the top, `color` bytes a pixel) as a PNG,
+/// atomically. A `data` length that does not match `width × height` is a format error.
+pub fn write_png8(
+    path: &Path,
+    width: u32,
+    height: u32,
+    color: PngColor,
+    data: &[u8],
+) -> Result<(), IoError> {
     let fmt = |e: png::EncodingError| IoError::Format {
         path: path.display().to_string(),
         message: e.to_string(),
     };
     write_atomic(path, |w| {
         let mut enc = png::Encoder::new(w, width, height);
-        enc.set_color(png::ColorType::Rgb);
+        enc.set_color(match color {
+            PngColor::Grey => png::ColorType::Grayscale,
+            PngColor::Rgb => png::ColorType::Rgb,
+        });
         enc.set_depth(png::BitDepth::Eight);
         enc.set_source_srgb(png::SrgbRenderingIntent::Perceptual);
         let mut writer = enc.write_header().map_err(fmt)?;

@@ -2,6 +2,7 @@
 //!
 //! See `papers/thin-lens-coc.md` for the derivation and for the seed reference's variant.
 
+use crate::param::{NotPositive, finite_positive};
 use thiserror::Error;
 
 /// Why a thin lens could not be built.
@@ -43,13 +44,10 @@ pub struct ThinLens {
 }
 
 fn positive(name: &'static str, value: f64) -> Result<f64, ThinLensError> {
-    if !value.is_finite() {
-        Err(ThinLensError::NonFinite { name, value })
-    } else if value <= 0.0 {
-        Err(ThinLensError::NonPositive { name, value })
-    } else {
-        Ok(value)
-    }
+    finite_positive(value).map_err(|e| match e {
+        NotPositive::NonFinite(value) => ThinLensError::NonFinite { name, value },
+        NotPositive::NonPositive(value) => ThinLensError::NonPositive { name, value },
+    })
 }
 
 impl ThinLens {

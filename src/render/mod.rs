@@ -14,6 +14,7 @@
 
 pub mod packet;
 pub mod primitives;
+mod progress;
 pub mod sampler;
 pub mod sdf;
 
@@ -23,8 +24,7 @@ use glam::{DVec2, DVec3, Vec2, Vec3A, Vec4};
 use primitives::FastScene;
 use rayon::prelude::*;
 use sampler::PixelSampler;
-use std::io::IsTerminal;
-use std::time::{Duration, Instant};
+use std::time::Instant;
 
 /// Tile side, px.
 const TILE_PX: u32 = 16;
@@ -40,8 +40,8 @@ pub struct RenderOptions {
     pub sampler: Option<SamplerKind>,
     /// Worker threads; `None` = rayon's global pool.
     pub threads: Option<usize>,
-    /// Show an indicatif progress bar on stderr (only if stderr is a terminal and the render is
-    /// expected to take over ~1 s).
+    /// Show a progress bar on stderr (only if stderr is a terminal and the render is expected to
+    /// take over ~1 s; only with the `cli` feature, ignored without it). Default false.
     pub progress: bool,
 }
 
@@ -275,7 +275,7 @@ fn render_in_pool(scene: &Scene, options: &RenderOptions) -> Image {
         .flat_map(|ty| (0..w.div_ceil(TILE_PX)).map(move |tx| (tx * TILE_PX, ty * TILE_PX)))
         .collect();
     let total = u64::from(w) * u64::from(h) * u64::from(spp);
-    let bar = progress_bar(options.progress && total > 20_000_000, tiles.len() as u64);
+    let bar = progress::Progress::new(options.progress && total > 20_000_000, tiles.len() as u64);
     let outs: Vec<TileOut> = tiles
         .par_iter()
         .map(|&(x0, y0)| {
@@ -289,9 +289,7 @@ fn render_in_pool(scene: &Scene, options: &RenderOptions) -> Image {
                     aux.push(aux_pixel(&cam, &fs, x, y));
                 }
             }
-            if let Some(b) = &bar {
-                b.inc(1);
-            }
+            bar.inc();
             TileOut {
                 x0,
                 y0,
@@ -302,9 +300,7 @@ fn render_in_pool(scene: &Scene, options: &RenderOptions) -> Image {
             }
         })
         .collect();
-    if let Some(b) = bar {
-        b.finish_and_clear();
-    }
+    bar.finish();
     let n = (w * h) as usize;
     let mut img = Image {
         width: w,
@@ -345,20 +341,4 @@ fn render_in_pool(scene: &Scene, options: &RenderOptions) -> Image {
     }
     img.meta.render_time_s = start.elapsed().as_secs_f64();
     img
-}
-
-fn progress_bar(wanted: bool, tiles: u64) -> Option<indicatif::ProgressBar> {
-    if !wanted || !std::io::stderr().is_terminal() {
-        return None;
-    }
-    let bar = indicatif::ProgressBar::with_draw_target(
-        Some(tiles),
-        indicatif::ProgressDrawTarget::stderr(),
-    );
-    bar.set_style(
-        indicatif::ProgressStyle::with_template("{bar:40} {pos}/{len} tiles {elapsed} (eta {eta})")
-            .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
-    );
-    bar.enable_steady_tick(Duration::from_millis(200));
-    Some(bar)
 }

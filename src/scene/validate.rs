@@ -25,12 +25,7 @@ fn finite(path: &str, x: f64) -> R<f64> {
 }
 
 fn positive(path: &str, x: f64) -> R<f64> {
-    finite(path, x)?;
-    if x > 0.0 {
-        Ok(x)
-    } else {
-        err(path, format!("must be > 0, got {x}"))
-    }
+    crate::param::finite_positive(x).or_else(|e| err(path, e.to_string()))
 }
 
 fn vec3(path: &str, v: Vec3Spec) -> R<DVec3> {

@@ -19,6 +19,8 @@
 
 use super::sidak::{SidakError, sidak_per_test_alpha};
 use crate::geometry::Rect;
+use crate::io::png_io::heat_rgb8;
+use crate::io::{IoError, PngColor, write_bytes_atomic, write_png8};
 use crate::sampling::aperture::ApertureShape;
 use glam::DVec2;
 use serde::Serialize;
@@ -36,7 +38,7 @@ pub struct Chi2Config {
     pub test_count: usize,
     /// Minimum expected count of a (pooled) cell, > 0. Default 5.
     pub min_expected: f64,
-    /// Directory for failure dumps; `None` writes nothing. Default `target/chi2-failures`.
+    /// Directory for failure dumps; `None` writes nothing. Default `None`.
     pub dump_dir: Option<PathBuf>,
     /// Name of this test (dump sub-folder, reports). Default `chi2`.
     pub label: String,
@@ -49,7 +51,7 @@ impl Default for Chi2Config {
             alpha: 1e-4,
             test_count: 1,
             min_expected: 5.0,
-            dump_dir: Some(PathBuf::from("target/chi2-failures")),
+            dump_dir: None,
             label: "chi2".into(),
         }
     }
@@ -169,7 +171,7 @@ pub fn chi2_uniform_2d(
     if samples.is_empty() {
         return Err(Chi2Error::NoSamples);
     }
-    if !(config.min_expected.is_finite() && config.min_expected > 0.0) {
+    if !crate::param::is_finite_positive(config.min_expected) {
         return Err(Chi2Error::BadMinExpected(config.min_expected));
     }
     let alpha_per_test = sidak_per_test_alpha(config.alpha, config.test_count)?;
@@ -361,8 +363,8 @@ fn sanitize(label: &str) -> String {
 }
 
 /// Write `observed.csv`, `expected.csv` and `heatmap.png` into `dir`, each atomically.
-fn write_dump(dir: &Path, t: &Tables) -> std::io::Result<PathBuf> {
-    std::fs::create_dir_all(dir)?;
+fn write_dump(dir: &Path, t: &Tables) -> Result<PathBuf, IoError> {
+    crate::io::create_dir_all(dir)?;
     let csv = |values: &dyn Fn(usize) -> String| {
         let mut s = String::from("# row 0 = lowest y; column 0 = lowest x\n");
         for j in 0..t.res {
@@ -372,31 +374,23 @@ fn write_dump(dir: &Path, t: &Tables) -> std::io::Result<PathBuf> {
         }
         s
     };
-    write_atomic(
+    write_bytes_atomic(
         &dir.join("observed.csv"),
         csv(&|k| t.observed[k].to_string()).as_bytes(),
     )?;
-    write_atomic(
+    write_bytes_atomic(
         &dir.join("expected.csv"),
         csv(&|k| format!("{:.6}", t.expected[k])).as_bytes(),
     )?;
-    write_atomic(&dir.join("heatmap.png"), &heatmap_png(t)?)?;
+    let (w, h, rgb) = heatmap_rgb(t);
+    write_png8(&dir.join("heatmap.png"), w, h, PngColor::Rgb, &rgb)?;
     Ok(dir.to_path_buf())
-}
-
-/// Write to a sibling temp file, then rename over the target.
-pub(crate) fn write_atomic(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
-    let tmp = path.with_extension(format!(
-        "{}.tmp",
-        path.extension().and_then(|e| e.to_str()).unwrap_or("")
-    ));
-    std::fs::write(&tmp, bytes)?;
-    std::fs::rename(&tmp, path)
 }
 
 /// Three panels side by side: observed, expected (grey, common scale, darker = more) and the z-score
 /// `(O − E)/sqrt(E)` (blue < 0 < red, saturating at ±4). Top row of the image = highest `y`.
-fn heatmap_png(t: &Tables) -> std::io::Result<Vec<u8>> {
+/// Returns width, height and RGB bytes.
+fn heatmap_rgb(t: &Tables) -> (u32, u32, Vec<u8>) {
     let scale = (256 / t.res).max(1);
     let gap = 4;
     let panel = t.res * scale;
@@ -424,13 +418,7 @@ fn heatmap_png(t: &Tables) -> std::io::Result<Vec<u8>> {
             } else {
                 0.0
             };
-            let a = (z.abs() / 4.0).min(1.0);
-            let fade = (255.0 * (1.0 - a)).round() as u8;
-            let diverging = if z >= 0.0 {
-                [255, fade, fade]
-            } else {
-                [fade, fade, 255]
-            };
+            let diverging = heat_rgb8(z, 4.0);
             for (p, colour) in [grey(o), grey(e), diverging].into_iter().enumerate() {
                 let x0 = p * (panel + gap) + i * scale;
                 let y0 = (t.res - 1 - j) * scale;
@@ -442,17 +430,7 @@ fn heatmap_png(t: &Tables) -> std::io::Result<Vec<u8>> {
             }
         }
     }
-    let mut out = Vec::new();
-    {
-        let mut enc = png::Encoder::new(&mut out, w as u32, h as u32);
-        enc.set_color(png::ColorType::Rgb);
-        enc.set_depth(png::BitDepth::Eight);
-        let mut writer = enc.write_header().map_err(std::io::Error::other)?;
-        writer
-            .write_image_data(&rgb)
-            .map_err(std::io::Error::other)?;
-    }
-    Ok(out)
+    (w as u32, h as u32, rgb)
 }
 
 #[cfg(test)]

@@ -2,8 +2,7 @@
 //! radially averaged power spectra. PNG (8-bit grey) plus CSV for the spectra.
 
 use super::aperture::built_in_shapes;
-use crate::io::IoError;
-use crate::io::write_atomic;
+use crate::io::{IoError, PngColor, write_atomic, write_png8};
 use crate::sampling::aperture::ApertureShape;
 use crate::sampling::poisson::{Domain, SEED_POISSON_16, bridson, radial_power_spectrum};
 use crate::sampling::rng::{keyed_rng, u64_to_unit_f64};
@@ -49,20 +48,8 @@ impl Grey {
     }
 
     fn save(&self, path: &Path) -> Result<(), IoError> {
-        write_atomic(path, |w| {
-            let mut encoder = png::Encoder::new(w, self.width as u32, self.height as u32);
-            encoder.set_color(png::ColorType::Grayscale);
-            encoder.set_depth(png::BitDepth::Eight);
-            let fmt = |e: png::EncodingError| IoError::Format {
-                path: path.display().to_string(),
-                message: e.to_string(),
-            };
-            encoder
-                .write_header()
-                .map_err(fmt)?
-                .write_image_data(&self.pixels)
-                .map_err(fmt)
-        })
+        let (w, h) = (self.width as u32, self.height as u32);
+        write_png8(path, w, h, PngColor::Grey, &self.pixels)
     }
 }
 
@@ -149,10 +136,7 @@ fn poisson(dir: &Path, seed: u64) -> Result<(), IoError> {
 
 /// Write every plot into `dir`.
 pub fn write_plots(dir: &Path, seed: u64) -> Result<(), IoError> {
-    std::fs::create_dir_all(dir).map_err(|source| IoError::Io {
-        path: dir.display().to_string(),
-        source,
-    })?;
+    crate::io::create_dir_all(dir)?;
     apertures(dir, seed)?;
     poisson(dir, seed)
 }

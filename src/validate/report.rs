@@ -1,6 +1,7 @@
 //! The validation report: a table for people, JSON for programs.
 
 use super::CheckResult;
+use crate::io::{IoError, write_bytes_atomic};
 use serde::Serialize;
 use std::path::Path;
 
@@ -60,11 +61,13 @@ impl Report {
     }
 }
 
-/// Write `report.json` into `dir` atomically (temp file, then rename).
-pub fn write_report(report: &Report, dir: &Path) -> std::io::Result<()> {
-    std::fs::create_dir_all(dir)?;
-    let json = serde_json::to_vec_pretty(report).map_err(std::io::Error::other)?;
-    let tmp = dir.join(".report.json.tmp");
-    std::fs::write(&tmp, json)?;
-    std::fs::rename(tmp, dir.join("report.json"))
+/// Write `report.json` into `dir` (created if missing) atomically.
+pub fn write_report(report: &Report, dir: &Path) -> Result<(), IoError> {
+    crate::io::create_dir_all(dir)?;
+    let path = dir.join("report.json");
+    let json = serde_json::to_vec_pretty(report).map_err(|e| IoError::Format {
+        path: path.display().to_string(),
+        message: e.to_string(),
+    })?;
+    write_bytes_atomic(&path, &json)
 }

@@ -34,6 +34,56 @@ pub fn relative_radius(points: &[DVec2], domain: Domain) -> f64 {
     min_distance(points) / hexagonal_spacing(domain.area(), points.len())
 }
 
+/// The quality measures of one point set (`camsim poisson` prints them for every set).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct PoissonMetrics {
+    /// Number of points.
+    pub n: usize,
+    /// Minimum pairwise distance `d_min`, domain units (∞ for fewer than 2 points).
+    pub min_distance: f64,
+    /// Hexagonal-lattice spacing `√(2A/(√3·N))` for the domain's area `A`, domain units.
+    pub hexagonal_spacing: f64,
+    /// Relative radius `ρ = d_min / hexagonal_spacing`.
+    pub relative_radius: f64,
+    /// Largest empty circle centred in the domain, lower bound from a probe lattice, domain units…
+    pub coverage_radius: f64,
+    /// …and its upper bound.
+    pub coverage_radius_upper: f64,
+    /// Points outside the unit disk.
+    pub outside_unit_disk: usize,
+    /// Points outside the square `[−1, 1]²`.
+    pub outside_square: usize,
+    /// Largest distance of a point from the origin, domain units.
+    pub max_radius: f64,
+}
+
+impl PoissonMetrics {
+    /// Measure `points` in `domain`; coverage uses a probe lattice of spacing `d_min/16`, clamped
+    /// to `[1e-3, 1/64]`.
+    #[must_use]
+    pub fn measure(points: &[DVec2], domain: Domain) -> Self {
+        let d_min = min_distance(points);
+        let spacing = if d_min.is_finite() {
+            d_min / 16.0
+        } else {
+            1.0 / 64.0
+        };
+        let cov = coverage(points, domain, spacing.clamp(1e-3, 1.0 / 64.0));
+        let outside = |d: Domain| points.iter().filter(|p| !d.contains(**p)).count();
+        Self {
+            n: points.len(),
+            min_distance: d_min,
+            hexagonal_spacing: hexagonal_spacing(domain.area(), points.len()),
+            relative_radius: relative_radius(points, domain),
+            coverage_radius: cov.measured_radius,
+            coverage_radius_upper: cov.upper_bound,
+            outside_unit_disk: outside(Domain::Disk),
+            outside_square: outside(Domain::Square),
+            max_radius: points.iter().map(|p| p.length()).fold(0.0, f64::max),
+        }
+    }
+}
+
 /// Coverage of a domain by a point set, measured on a probe lattice.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct CoverageReport {

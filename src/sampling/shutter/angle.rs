@@ -18,11 +18,7 @@ pub enum ShutterAngleError {
 }
 
 fn check_fps(fps: f64) -> Result<f64, ShutterAngleError> {
-    if fps.is_finite() && fps > 0.0 {
-        Ok(fps)
-    } else {
-        Err(ShutterAngleError::BadFrameRate(fps))
-    }
+    crate::param::finite_positive(fps).map_err(|_| ShutterAngleError::BadFrameRate(fps))
 }
 
 /// Exposure time in seconds, `(angle_deg/360)/fps`; angle in (0, 360] degrees, fps > 0.
