@@ -8,7 +8,7 @@
 //! - [`crate::stats::quadrature`]: adaptive Gauss–Kronrod, nested over film and time.
 //! - [`image`]: per-pixel integration into an [`ExpectedImage`].
 //! - [`montecarlo`]: a brute-force tracer of the same model, for cross-checks and power tests.
-//! - [`judge`]: an image against exact expectations; [`pair`]: two renders against each other.
+//! - [`mod@judge`]: an image against exact expectations; [`pair`]: two renders against each other.
 
 pub mod convert;
 pub mod image;

@@ -1,6 +1,6 @@
 //! Judging two renders of one scene against each other when no oracle exists (`camsim compare`,
 //! camsim against the stored Mitsuba references): each render brings the variance of its pixel
-//! mean, and the per-entry z-score is judged by [`judge`](super::judge::judge).
+//! mean, and the per-entry z-score is judged by [`judge()`](super::judge::judge).
 //!
 //! The z-score of an entry (one channel of one pixel) is
 //! `z = (a − b) / √(var_a + var_b + floor²)`, with the rounding floor
