@@ -23,6 +23,7 @@ mod param;
 pub mod render;
 pub mod sampling;
 pub mod scene;
+pub mod shader;
 pub mod stats;
 mod tagged;
 pub mod validate;
