@@ -2,17 +2,10 @@
 
 mod mitsuba_common;
 
+use camsim::io::sha256_hex;
 use camsim::validate::reference::check_manifest;
 use mitsuba_common::repo_path;
 use serde_json::Value;
-use sha2::{Digest, Sha256};
-
-fn sha256_hex(bytes: &[u8]) -> String {
-    Sha256::digest(bytes)
-        .iter()
-        .map(|b| format!("{b:02x}"))
-        .collect()
-}
 
 fn manifest() -> Value {
     let text = std::fs::read_to_string(repo_path("data/mitsuba/manifest.json")).unwrap();

@@ -11,7 +11,7 @@
 //! - [`write_sidecar`]: scene hash, seed, spp, sampler, crate version, git revision.
 //! - [`write_atomic`] / [`write_bytes_atomic`]: the temp-then-fsync-then-rename primitive every
 //!   file camsim writes goes through.
-//! - [`sha256_hex`]: content hashes (sidecar scene hash, reference manifest).
+//! - [`sha256_hex`] / [`sha256_file`]: content hashes (sidecar scene hash, manifests).
 //!
 //! # EXR channels written by camsim
 //! | channel | meaning |
@@ -34,7 +34,7 @@ pub(crate) mod png_io;
 mod sidecar;
 
 pub use atomic::{create_dir_all, write_atomic, write_bytes_atomic};
-pub use digest::sha256_hex;
+pub use digest::{sha256_file, sha256_hex};
 pub use exr_io::{
     CHANNEL_CONVENTIONS, ExrHeader, ExrImage, read_exr, write_exr, write_exr_channels,
 };
