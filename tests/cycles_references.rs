@@ -11,11 +11,11 @@
 //! check-image assumes: the pass verdicts are conservative, and the twins show power remains.
 
 use camsim::export::conventions::CYCLES_CONVENTIONS;
-use camsim::export::reference_checks::{
-    COMPARE_SEED, COMPARE_SPP, PIXEL_PASS_FRACTION, compare_with_reference, sha256_of,
-};
+use camsim::io::sha256_hex;
+use camsim::oracle::judge::REQUIRED_PASS_FRACTION;
 use camsim::oracle::{ExpectedImage, Verdict, check_image, integrate_image, layered_from_scene};
 use camsim::scene::Scene;
+use camsim::validate::reference::{COMPARE_SEED, COMPARE_SPP, compare_with_reference};
 use serde_json::Value;
 use std::path::{Path, PathBuf};
 
@@ -117,7 +117,7 @@ fn manifest_matches_the_stored_files_and_scenes() {
         for (file, hash) in [("scene", "scene_sha256"), ("exr", "exr_sha256")] {
             let bytes = std::fs::read(repo_path(r[file].as_str().unwrap())).unwrap();
             assert_eq!(
-                sha256_of(&bytes),
+                sha256_hex(&bytes),
                 r[hash].as_str().unwrap(),
                 "{name}: {file} changed since the reference was rendered (regenerate.sh)"
             );
@@ -233,7 +233,7 @@ fn compare_mixed(patch: impl Fn(&mut Value)) -> (f64, f64) {
     patch(&mut j);
     let exr = repo_path("data/cycles/cycles_mixed.exr");
     let v = compare_with_reference(&j.to_string(), &exr, COMPARE_SPP, COMPARE_SEED, ALPHA).unwrap();
-    (v.pass_fraction, v.mean_z2_noisy)
+    (v.verdict.pass_fraction, v.mean_z2_noisy)
 }
 
 #[test]
@@ -241,7 +241,7 @@ fn camsim_render_matches_cycles_on_the_mixed_scene_and_rejects_its_twins() {
     let (pass, z2) = compare_mixed(|_| {});
     eprintln!("cycles_mixed: pass fraction {pass:.5}, mean z² {z2:.3}");
     assert!(
-        pass >= PIXEL_PASS_FRACTION,
+        pass >= REQUIRED_PASS_FRACTION,
         "pass fraction {pass}, mean z² {z2}"
     );
     // Checker parity swapped on every textured object.
@@ -255,7 +255,7 @@ fn camsim_render_matches_cycles_on_the_mixed_scene_and_rejects_its_twins() {
         }
     });
     eprintln!("twin parity swapped: pass fraction {pass:.5}, mean z² {z2:.3}");
-    assert!(pass < PIXEL_PASS_FRACTION);
+    assert!(pass < REQUIRED_PASS_FRACTION);
 }
 
 #[test]

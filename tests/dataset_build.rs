@@ -464,13 +464,7 @@ fn rerender_catches_a_consistently_relabelled_file() {
     );
     std::fs::copy(&src, &dst).unwrap();
     let bytes = std::fs::read(&dst).unwrap();
-    let sha: String = {
-        use sha2::Digest;
-        sha2::Sha256::digest(&bytes)
-            .iter()
-            .map(|b| format!("{b:02x}"))
-            .collect()
-    };
+    let sha = camsim::io::sha256_hex(&bytes);
     let patch = |v: &mut serde_json::Value| {
         for f in v["files"].as_array_mut().unwrap() {
             if f["kind"] == "render" {
