@@ -12,6 +12,8 @@
 //! - `cli` (default feature `cli`), [`validate`]: the `camsim` command line and its validation
 //!   suite. Build with `default-features = false` for the library alone (no clap, no indicatif).
 
+#![warn(missing_docs)]
+
 pub mod camera;
 #[cfg(feature = "cli")]
 pub mod cli;

@@ -128,7 +128,7 @@ pub fn main() -> i32 {
     }
 }
 
-/// Check that a flag's value is finite and within `[min, max]`; `what` names the flag.
+/// Check that a flag's value is finite and within `[min, max]`; `flag` names it in the error.
 pub(crate) fn check_range(flag: &str, value: f64, min: f64, max: f64) -> Result<f64, CliError> {
     if value.is_finite() && value >= min && value <= max {
         Ok(value)

@@ -26,27 +26,47 @@ pub const FPS: f64 = 24.0;
 /// The Cycles camera parameters.
 #[derive(Debug, Clone, Serialize)]
 pub struct CyclesCamera {
+    /// [`EXPORTER_VERSION`] of the exporter that wrote it.
     pub exporter_version: &'static str,
+    /// The scene file it was exported from (as given).
     pub source: String,
+    /// Image width, px.
     pub resolution_x: u32,
+    /// Image height, px.
     pub resolution_y: u32,
+    /// Blender's `sensor_fit`: always `"HORIZONTAL"` (the sensor width is camsim's).
     pub sensor_fit: &'static str,
+    /// Sensor width, mm.
     pub sensor_width_mm: f64,
+    /// Blender's `lens`: camsim's framing distance d, mm (v physical, f focal-length framing).
     pub lens_mm: f64,
+    /// Horizontal angle of view, degrees (for checking; Blender derives it from `lens`).
     pub angle_of_view_x_deg: f64,
+    /// `dof.use_dof`: always true.
     pub dof_use: bool,
+    /// Distance of the plane in focus from the lens, metres.
     pub focus_distance_m: f64,
+    /// Cycles' `aperture_fstop = d / A`, so that its radius `lens/(2·fstop)` is camsim's `A/2`.
     pub aperture_fstop: f64,
+    /// camsim's own f-number `f / A` (differs from `aperture_fstop` when d ≠ f).
     pub f_number_camsim: f64,
+    /// Number of blades; 0 for a circular aperture.
     pub aperture_blades: u32,
+    /// Blade rotation, radians.
     pub aperture_rotation_rad: f64,
+    /// Cycles' `aperture_ratio`: camsim's anamorphic squeeze (1 = none).
     pub aperture_ratio: f64,
     /// Row-major 4×4 `matrix_world` in Blender's Z-up coordinates.
     pub matrix_world: [[f64; 4]; 4],
+    /// Shutter opening time, seconds.
     pub shutter_open_s: f64,
+    /// Shutter closing time, seconds.
     pub shutter_close_s: f64,
+    /// Shutter duration in frames at [`Self::fps`] (Cycles' `motion_blur_shutter`).
     pub shutter_frames_at_fps: f64,
+    /// Frame rate the shutter is measured at, frames per second ([`FPS`]).
     pub fps: f64,
+    /// Whether a Blender render verified this mapping (false: no Blender here).
     pub verified_by_render: bool,
 }
 

@@ -8,16 +8,31 @@ use thiserror::Error;
 /// Why a thin lens could not be built.
 #[derive(Debug, Clone, PartialEq, Error)]
 pub enum ThinLensError {
+    /// A parameter is NaN or infinite.
     #[error("{name} must be finite, got {value}")]
-    NonFinite { name: &'static str, value: f64 },
+    NonFinite {
+        /// The parameter's name, with its unit (`focal_length_m`, ...).
+        name: &'static str,
+        /// The value given.
+        value: f64,
+    },
+    /// A parameter that must be positive is ≤ 0.
     #[error("{name} must be > 0, got {value}")]
-    NonPositive { name: &'static str, value: f64 },
+    NonPositive {
+        /// The parameter's name, with its unit (`focal_length_m`, ...).
+        name: &'static str,
+        /// The value given.
+        value: f64,
+    },
+    /// The plane in focus is at or inside the focal length, so it has no real image.
     #[error(
         "focus_distance_m ({focus_distance_m} m) must exceed the focal length ({focal_length_m} m): \
          nearer objects form no real image"
     )]
     FocusInsideFocalLength {
+        /// The focus distance given, metres.
         focus_distance_m: f64,
+        /// The lens's focal length, metres.
         focal_length_m: f64,
     },
 }

@@ -210,7 +210,7 @@ pub fn oracle_errors(expected: &ExpectedImage, spp: u32) -> (Vec<[f64; 3]>, Vec<
     (var, kurt)
 }
 
-/// Judge an N-spp image of `scene` against the oracle at `tolerance`.
+/// Judge an `spp`-sample `image` against the oracle image `expected` at family level `alpha`.
 #[must_use]
 pub fn check_image(expected: &ExpectedImage, image: &[[f64; 3]], spp: u32, alpha: f64) -> Verdict {
     let (var, kurt) = oracle_errors(expected, spp);

@@ -74,9 +74,10 @@ pub fn defocused_edge_fraction(
     camera.aperture_area_in_rect_m2(&r) / camera.aperture_area_m2()
 }
 
-/// Fraction of the exposure during which the in-focus film point `film_x_m` sees the moving
-/// half-plane `X < edge_x_m + v·t` (at the focus depth `S1`): `P_t(X_film < edge + v·t)`, exactly,
-/// from the piecewise-linear shutter density (the shutter curve's induced motion-blur kernel).
+/// Fraction of the exposure during which the in-focus film point that images `scene_x_m` sees the
+/// moving half-plane `X < edge_x_m + v·t` (at the focus depth `S1`): `P_t(X_film < edge + v·t)`,
+/// exactly, from the piecewise-linear shutter density (the shutter curve's induced motion-blur
+/// kernel).
 #[must_use]
 pub fn motion_edge_fraction(
     time: &TimeDensity,

@@ -43,36 +43,98 @@ impl Default for Tolerances {
 /// Which check failed, with the values that disagree.
 #[derive(Debug, Clone, PartialEq, Error)]
 pub enum ConsistencyError {
+    /// The support `[min, max]` is infinite, NaN or empty.
     #[error("support [{min}, {max}] must be finite and non-empty")]
-    BadSupport { min: f64, max: f64 },
+    BadSupport {
+        /// `d.min()`.
+        min: f64,
+        /// `d.max()`.
+        max: f64,
+    },
+    /// The pdf is not 0 at a point outside the support (or at ±∞).
     #[error("pdf({x}) = {pdf}, expected 0 outside the support")]
-    PdfOutsideSupport { x: f64, pdf: f64 },
+    PdfOutsideSupport {
+        /// The probe point.
+        x: f64,
+        /// The pdf there.
+        pdf: f64,
+    },
+    /// The cdf misses 0 at `min` and −∞, or 1 at `max` and +∞.
     #[error("cdf({x}) = {cdf}, expected {expected}")]
-    CdfLimit { x: f64, cdf: f64, expected: f64 },
+    CdfLimit {
+        /// The probe point.
+        x: f64,
+        /// The cdf there.
+        cdf: f64,
+        /// The limit it should have (0 or 1).
+        expected: f64,
+    },
+    /// The pdf's integral from `min` to `x` differs from `cdf(x)` (at `x = max`: the total mass
+    /// differs from 1).
     #[error("∫pdf from min to {x} = {integral}, cdf = {cdf}")]
-    IntegralMismatch { x: f64, integral: f64, cdf: f64 },
+    IntegralMismatch {
+        /// The upper limit of the integral.
+        x: f64,
+        /// `∫_min^x pdf` by adaptive quadrature.
+        integral: f64,
+        /// `cdf(x)`.
+        cdf: f64,
+    },
+    /// The cdf's central difference differs from the pdf (relative to the pdf's maximum).
     #[error("d cdf/dx at {x} = {derivative}, pdf = {pdf}")]
-    DerivativeMismatch { x: f64, derivative: f64, pdf: f64 },
+    DerivativeMismatch {
+        /// The probe point.
+        x: f64,
+        /// The cdf's central difference there.
+        derivative: f64,
+        /// The pdf there.
+        pdf: f64,
+    },
+    /// `cdf(inverse_cdf(u))` differs from `u`, or `inverse_cdf(u)` leaves the support.
     #[error("cdf(inverse_cdf({u})) = {cdf} (inverse_cdf = {x})")]
-    InverseMismatch { u: f64, x: f64, cdf: f64 },
+    InverseMismatch {
+        /// The probability probed, in `[0, 1]`.
+        u: f64,
+        /// `inverse_cdf(u)`.
+        x: f64,
+        /// `cdf(x)`.
+        cdf: f64,
+    },
+    /// A closed-form moment differs from its quadrature (relative to the support width or its
+    /// square).
     #[error("{what}: closed form {closed}, quadrature {quadrature}")]
     MomentMismatch {
+        /// Which moment: `"mean"` or `"variance"`.
         what: &'static str,
+        /// The distribution's `mean()` / `variance()` (NaN if it has none).
         closed: f64,
+        /// The same moment by quadrature of the pdf.
         quadrature: f64,
     },
+    /// The pdf is negative or NaN inside the support.
     #[error("pdf({x}) = {pdf} is negative or NaN")]
-    BadDensity { x: f64, pdf: f64 },
+    BadDensity {
+        /// The probe point.
+        x: f64,
+        /// The pdf there.
+        pdf: f64,
+    },
 }
 
 /// What the check measured (the largest discrepancies), for reports.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct ConsistencyReport {
+    /// `∫pdf` over the support (1 for a normalised density).
     pub total_mass: f64,
+    /// Largest `|∫_min^x pdf − cdf(x)|` over the probes (probability, absolute).
     pub max_integral_error: f64,
+    /// Largest `|cdf(inverse_cdf(u)) − u|` over the probes (probability, absolute).
     pub max_inverse_error: f64,
+    /// Largest `|cdf′(x) − pdf(x)|` over the probes, relative to the pdf's maximum.
     pub max_derivative_error_rel: f64,
+    /// `|mean − quadrature mean|` relative to the support width.
     pub mean_error: f64,
+    /// `|variance − quadrature variance|` relative to the squared support width.
     pub variance_error: f64,
 }
 

@@ -36,12 +36,21 @@ pub struct KsOutcome {
 /// Why a KS test could not run.
 #[derive(Debug, Clone, PartialEq, Error)]
 pub enum KsError {
+    /// Fewer than two samples (or p-values): no empirical distribution to compare.
     #[error("KS test needs at least 2 samples, got {0}")]
     TooFewSamples(usize),
+    /// A sample is NaN or infinite.
     #[error("sample {index} is not finite ({value})")]
-    NonFiniteSample { index: usize, value: f64 },
+    NonFiniteSample {
+        /// Index of the sample.
+        index: usize,
+        /// The sample.
+        value: f64,
+    },
+    /// The significance level is not in `(0, 1)`.
     #[error("alpha must be in (0, 1), got {0}")]
     BadAlpha(f64),
+    /// statrs's own KS test refused the input (its message).
     #[error("statrs KS test failed: {0}")]
     Statrs(String),
 }

@@ -39,6 +39,7 @@ pub struct CheckResult {
     pub group: String,
     /// Test name, e.g. `hexagon/fan/seed=1`.
     pub name: String,
+    /// What the check is: a test of camsim, or a twin that must fail.
     pub kind: CheckKind,
     /// The test statistic (χ², KS D, relative error, ...).
     pub statistic: f64,
@@ -46,6 +47,7 @@ pub struct CheckResult {
     pub p_value: Option<f64>,
     /// Per-test significance level (Šidák-corrected) or tolerance.
     pub threshold: f64,
+    /// The check's verdict (for a twin: it was caught).
     pub passed: bool,
     /// Free-form detail for a person.
     pub detail: String,

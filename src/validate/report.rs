@@ -8,13 +8,19 @@ use std::path::Path;
 /// All results of one run.
 #[derive(Debug, Clone, Serialize)]
 pub struct Report {
+    /// camsim's version.
     pub crate_version: &'static str,
+    /// Family-wise significance level over every goodness-of-fit check.
     pub family_alpha: f64,
+    /// Every check passed.
     pub passed: bool,
+    /// One row per check, in plan order.
     pub checks: Vec<CheckResult>,
 }
 
 impl Report {
+    /// A report over `checks`, run at family level `family_alpha`.
+    #[must_use]
     pub fn new(checks: Vec<CheckResult>, family_alpha: f64) -> Self {
         let passed = checks.iter().all(|c| c.passed);
         Self {

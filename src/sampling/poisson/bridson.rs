@@ -34,13 +34,30 @@ pub const BRIDSON_K: u32 = 30;
 pub enum PoissonError {
     /// The radius is NaN, infinite, ≤ 0 or so small the grid would not fit in memory.
     #[error("radius must be finite and in [{min}, {max}], got {radius}")]
-    BadRadius { radius: f64, min: f64, max: f64 },
+    BadRadius {
+        /// The radius given, in domain units.
+        radius: f64,
+        /// The smallest radius allowed, in domain units.
+        min: f64,
+        /// The largest radius allowed, in domain units.
+        max: f64,
+    },
     /// The requested count is 0 or too large.
     #[error("count must be in [1, {max}], got {n}")]
-    BadCount { n: usize, max: usize },
+    BadCount {
+        /// The count requested.
+        n: usize,
+        /// The largest count allowed.
+        max: usize,
+    },
     /// The radius search did not hit the requested count exactly.
     #[error("no radius gave exactly {n} points (closest: {closest})")]
-    CountNotReached { n: usize, closest: usize },
+    CountNotReached {
+        /// The count requested.
+        n: usize,
+        /// The count of the closest set the search found.
+        closest: usize,
+    },
 }
 
 /// A generated set: its domain, Bridson radius `r` and points.

@@ -14,7 +14,12 @@ pub enum ShutterAngleError {
     BadFrameRate(f64),
     /// The exposure is NaN, infinite, ≤ 0 or longer than one frame.
     #[error("exposure must be in (0, 1/fps] = (0, {max_s}] s, got {exposure_s}")]
-    ExposureOutOfRange { exposure_s: f64, max_s: f64 },
+    ExposureOutOfRange {
+        /// The exposure given, seconds.
+        exposure_s: f64,
+        /// The longest exposure allowed, one frame (`1/fps`), seconds.
+        max_s: f64,
+    },
 }
 
 fn check_fps(fps: f64) -> Result<f64, ShutterAngleError> {

@@ -114,10 +114,22 @@ pub(crate) use unit_curve_traits;
 /// Why a shutter could not be built.
 #[derive(Debug, Clone, PartialEq, Error)]
 pub enum ShutterError {
+    /// An opening or closing time is NaN or infinite.
     #[error("shutter times must be finite (open_s = {open_s}, close_s = {close_s})")]
-    NonFinite { open_s: f64, close_s: f64 },
+    NonFinite {
+        /// The opening time given, seconds.
+        open_s: f64,
+        /// The closing time given, seconds.
+        close_s: f64,
+    },
+    /// The shutter closes at or before it opens.
     #[error("close_s ({close_s}) must be greater than open_s ({open_s})")]
-    EmptyInterval { open_s: f64, close_s: f64 },
+    EmptyInterval {
+        /// The opening time given, seconds.
+        open_s: f64,
+        /// The closing time given, seconds.
+        close_s: f64,
+    },
 }
 
 /// The shape of the time density over `[open_s, close_s]`, as a density on the unit interval.

@@ -32,7 +32,12 @@ pub enum RollingShutterError {
     NoRows,
     /// A row index beyond the sensor.
     #[error("row {row} is outside the sensor's rows 0..{rows}")]
-    RowOutOfRange { row: u32, rows: u32 },
+    RowOutOfRange {
+        /// The row index given (0 at the top).
+        row: u32,
+        /// The sensor's number of rows.
+        rows: u32,
+    },
     /// An image-height fraction outside `[0, 1]`.
     #[error("image-height fraction must be finite and in [0, 1], got {0}")]
     FractionOutOfRange(f64),

@@ -34,7 +34,12 @@ pub enum TabulatedError {
     TooFewValues(usize),
     /// A value is NaN, infinite or negative.
     #[error("tabulated curve value {index} must be finite and ≥ 0, got {value}")]
-    BadValue { index: usize, value: f64 },
+    BadValue {
+        /// Index of the offending value in the table.
+        index: usize,
+        /// The value given.
+        value: f64,
+    },
     /// All values are zero: the curve has no area to normalise.
     #[error("tabulated curve has zero area (all values 0)")]
     ZeroArea,

@@ -28,7 +28,12 @@ pub enum TrapezoidError {
     FallOutOfRange(f64),
     /// `rise + fall > 1`: the ramps would overlap.
     #[error("trapezoid rise + fall must be ≤ 1, got {rise} + {fall} = {}", rise + fall)]
-    RampsOverlap { rise: f64, fall: f64 },
+    RampsOverlap {
+        /// The rise fraction given.
+        rise: f64,
+        /// The fall fraction given.
+        fall: f64,
+    },
 }
 
 /// Trapezoidal time density on the unit interval; `rise` and `fall` are fractions of the open
