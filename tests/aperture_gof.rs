@@ -63,13 +63,7 @@ fn aperture(shape: ShapeSpec, squeeze: f64) -> Aperture {
 }
 
 fn polygon(blades: u32, rotation_deg: f64, squeeze: f64) -> Aperture {
-    aperture(
-        ShapeSpec::Polygon {
-            blades,
-            rotation_deg,
-        },
-        squeeze,
-    )
+    Aperture::regular_polygon(blades, rotation_deg, squeeze).expect("valid aperture")
 }
 
 fn irregular() -> ShapeSpec {

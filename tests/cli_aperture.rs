@@ -2,9 +2,10 @@
 //! check-samples must accept uniform samples from an independent generator and reject the broken
 //! ones of issue 2 §6.
 
+mod cli_common;
+
 use std::f64::consts::{PI, TAU};
-use std::io::Write;
-use std::process::{Command, Output, Stdio};
+use std::process::Output;
 
 /// Upper bound on the χ² checks in this file, for the Šidák correction (family α = 1e-4).
 const FAMILY: &str = "16";
@@ -14,20 +15,7 @@ fn camsim(args: &[&str], stdin: Option<&str>) -> Output {
     if args[0] == "check-samples" && !args.contains(&"--tests") {
         args.extend(["--tests", FAMILY]);
     }
-    let mut child = Command::new(env!("CARGO_BIN_EXE_camsim"))
-        .args(&args)
-        .stdin(Stdio::piped())
-        .stdout(Stdio::piped())
-        .stderr(Stdio::piped())
-        .spawn()
-        .expect("camsim runs");
-    let mut pipe = child.stdin.take().unwrap();
-    if let Some(text) = stdin {
-        // The child may exit on bad flags before reading stdin; a broken pipe is fine.
-        let _ = pipe.write_all(text.as_bytes());
-    }
-    drop(pipe);
-    child.wait_with_output().unwrap()
+    cli_common::run(&args, stdin)
 }
 
 fn text(bytes: &[u8]) -> String {

@@ -1,12 +1,9 @@
 //! `camsim coc` from the outside: JSON keys, values, and bad-input handling.
 
-use std::process::Command;
+mod cli_common;
 
 fn camsim(args: &[&str]) -> std::process::Output {
-    Command::new(env!("CARGO_BIN_EXE_camsim"))
-        .args(args)
-        .output()
-        .expect("binary runs")
+    cli_common::run(args, None)
 }
 
 #[test]

@@ -1,24 +1,7 @@
 //! The shutter and poisson command lines, run as a user would (the built binary).
 
-use std::io::Write;
-use std::process::{Command, Output, Stdio};
-
-fn camsim(args: &[&str], stdin: Option<&str>) -> Output {
-    let mut child = Command::new(env!("CARGO_BIN_EXE_camsim"))
-        .args(args)
-        .stdin(Stdio::piped())
-        .stdout(Stdio::piped())
-        .stderr(Stdio::piped())
-        .spawn()
-        .expect("binary runs");
-    if let Some(text) = stdin {
-        // The command may exit before reading (bad flags): a broken pipe is fine.
-        let _ = child.stdin.take().unwrap().write_all(text.as_bytes());
-    } else {
-        drop(child.stdin.take());
-    }
-    child.wait_with_output().unwrap()
-}
+mod cli_common;
+use cli_common::{assert_rejects, run as camsim};
 
 fn tmp(name: &str) -> std::path::PathBuf {
     std::path::Path::new(env!("CARGO_TARGET_TMPDIR")).join(name)
@@ -137,88 +120,19 @@ fn box_centred_on_close_is_rejected_by_check_samples() {
 
 #[test]
 fn bad_shutter_input_names_the_flag_and_exits_2() {
-    let out = camsim(
-        &[
-            "sample",
-            "shutter",
-            "--curve",
-            "trapezoid",
-            "--rise",
-            "0.7",
-            "--fall",
-            "0.5",
-            "--open-s",
-            "0",
-            "--close-s",
-            "1",
-            "--n",
-            "5",
-        ],
-        None,
-    );
-    assert_eq!(out.status.code(), Some(2));
-    assert!(String::from_utf8_lossy(&out.stderr).contains("--rise"));
-    let out = camsim(
-        &[
-            "sample",
-            "shutter",
-            "--open-s",
-            "1",
-            "--close-s",
-            "0",
-            "--n",
-            "5",
-        ],
-        None,
-    );
-    assert_eq!(out.status.code(), Some(2));
-    assert!(String::from_utf8_lossy(&out.stderr).contains("--close-s"));
-    let out = camsim(
-        &[
-            "sample",
-            "shutter",
-            "--curve",
-            "tabulated",
-            "--values",
-            "1,-1",
-            "--open-s",
-            "0",
-            "--close-s",
-            "1",
-            "--n",
-            "5",
-        ],
-        None,
-    );
-    assert_eq!(out.status.code(), Some(2));
-    assert!(String::from_utf8_lossy(&out.stderr).contains("--values"));
-    let out = camsim(
-        &[
-            "check-samples",
-            "shutter",
-            "--open-s",
-            "0",
-            "--close-s",
-            "1",
-            "/no/such/file",
-        ],
-        None,
-    );
-    assert_eq!(out.status.code(), Some(2));
-    let out = camsim(
-        &[
-            "check-samples",
-            "shutter",
-            "--open-s",
-            "0",
-            "--close-s",
-            "1",
-            "-",
-        ],
-        Some("t\n0.1\nbanana\n"),
-    );
-    assert_eq!(out.status.code(), Some(2));
-    assert!(String::from_utf8_lossy(&out.stderr).contains("line 3"));
+    let sample = ["sample", "shutter", "--n", "5"];
+    let unit = ["--open-s", "0", "--close-s", "1"];
+    let trapezoid = ["--curve", "trapezoid", "--rise", "0.7", "--fall", "0.5"];
+    let tabulated = ["--curve", "tabulated", "--values", "1,-1"];
+    assert_rejects(&[&sample[..], &trapezoid, &unit].concat(), None, "--rise");
+    let reversed = ["--open-s", "1", "--close-s", "0"];
+    assert_rejects(&[&sample[..], &reversed].concat(), None, "--close-s");
+    assert_rejects(&[&sample[..], &tabulated, &unit].concat(), None, "--values");
+    let check = ["check-samples", "shutter"];
+    let missing = [&check[..], &unit, &["/no/such/file"]].concat();
+    assert_rejects(&missing, None, "/no/such/file");
+    let stdin = [&check[..], &unit, &["-"]].concat();
+    assert_rejects(&stdin, Some("t\n0.1\nbanana\n"), "line 3");
 }
 
 #[test]

@@ -1,31 +1,21 @@
 //! `camsim oracle`, `check-image` and `compare` end to end: exit codes, channel names, and reading
 //! EXRs laid out as other renderers write them (Mitsuba 3 `hdrfilm`: float32 R, G, B, A).
 
+mod cli_common;
 use camsim::io::{ExrHeader, read_exr, write_exr_channels};
 use camsim::oracle::{integrate_image, layered_from_scene};
 use camsim::scene::Scene;
 use std::path::{Path, PathBuf};
-use std::process::Command;
 
 const SCENE: &str = concat!(
     env!("CARGO_MANIFEST_DIR"),
     "/data/scenes/oracle_squeeze.json"
 );
 
-fn camsim(args: &[&str]) -> (i32, String) {
-    let out = Command::new(env!("CARGO_BIN_EXE_camsim"))
-        .args(args)
-        .output()
-        .expect("camsim runs");
-    let text =
-        String::from_utf8_lossy(&out.stdout).into_owned() + &String::from_utf8_lossy(&out.stderr);
-    (out.status.code().unwrap_or(-1), text)
-}
+use cli_common::camsim_text as camsim;
 
 fn tmp(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("camsim_oracle_cli_{}", std::process::id()));
-    std::fs::create_dir_all(&d).unwrap();
-    d.join(name)
+    cli_common::tmp_in("oracle_cli", name)
 }
 
 /// A Mitsuba-style image: the oracle mean plus a fixed offset, channels R, G, B, A (f32).

@@ -1,18 +1,7 @@
 //! The `render` and `scene` subcommands: outputs, exit codes, error messages.
 
-use std::process::Command;
-
-fn camsim(args: &[&str]) -> (i32, String, String) {
-    let out = Command::new(env!("CARGO_BIN_EXE_camsim"))
-        .args(args)
-        .output()
-        .unwrap();
-    (
-        out.status.code().unwrap_or(-1),
-        String::from_utf8_lossy(&out.stdout).into_owned(),
-        String::from_utf8_lossy(&out.stderr).into_owned(),
-    )
-}
+mod cli_common;
+use cli_common::camsim_out_err as camsim;
 
 fn tempdir(tag: &str) -> std::path::PathBuf {
     let d = std::env::temp_dir().join(format!("camsim-cli-{tag}-{}", std::process::id()));

@@ -1,24 +1,14 @@
 //! The shader subcommands end to end: `camsim hash`, `camsim grain` (and, as they land,
 //! `camsim post`): outputs, channel copying, bad input naming the flag and exiting 2.
 
+mod cli_common;
 use camsim::io::{ExrHeader, read_exr, write_exr_channels};
 use std::path::PathBuf;
-use std::process::Command;
 
-fn camsim(args: &[&str]) -> (i32, String) {
-    let out = Command::new(env!("CARGO_BIN_EXE_camsim"))
-        .args(args)
-        .output()
-        .expect("camsim runs");
-    let text =
-        String::from_utf8_lossy(&out.stdout).into_owned() + &String::from_utf8_lossy(&out.stderr);
-    (out.status.code().unwrap_or(-1), text)
-}
+use cli_common::camsim_text as camsim;
 
 fn tmp(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("camsim_shader_cli_{}", std::process::id()));
-    std::fs::create_dir_all(&d).unwrap();
-    d.join(name)
+    cli_common::tmp_in("shader_cli", name)
 }
 
 /// A 16 × 8 grey ramp with a `Z` channel.
@@ -55,12 +45,12 @@ fn hash_eval_prints_the_float_and_integer() {
 
 #[test]
 fn hash_stream_writes_three_bytes_per_key() {
-    let out = Command::new(env!("CARGO_BIN_EXE_camsim"))
-        .args([
+    let out = cli_common::run(
+        &[
             "hash", "stream", "--hash", "wang", "--bytes", "30", "--width", "4", "--height", "2",
-        ])
-        .output()
-        .unwrap();
+        ],
+        None,
+    );
     assert!(out.status.success());
     assert_eq!(out.stdout.len(), 30);
     let (code, text) = camsim(&["hash", "stream", "--hash", "wang", "--width", "0"]);

@@ -295,17 +295,10 @@ mod tests {
     fn partition_sums_to_disk_area() {
         let c = DVec2::new(0.17, -0.05);
         let r = 0.93;
-        let m = 17;
-        let mut sum = 0.0;
-        for i in 0..m {
-            for j in 0..m {
-                let lo = DVec2::new(
-                    -1.2 + 2.4 * i as f64 / m as f64,
-                    -1.2 + 2.4 * j as f64 / m as f64,
-                );
-                sum += disk_rect_area(c, r, &Rect::new(lo, lo + DVec2::splat(2.4 / m as f64)));
-            }
-        }
+        let sum: f64 = Rect::centered_square(1.2)
+            .grid_cells(17)
+            .map(|cell| disk_rect_area(c, r, &cell))
+            .sum();
         assert!((sum - PI * r * r).abs() < 1e-12, "{sum}");
     }
 }

@@ -183,18 +183,10 @@ mod tests {
     fn partition_of_rect_sums_to_polygon_area() {
         let poly = regular(7, 0.123);
         let total = polygon_signed_area(&poly);
-        let m = 13;
-        let mut sum = 0.0;
-        for i in 0..m {
-            for j in 0..m {
-                let lo = DVec2::new(
-                    -1.0 + 2.0 * i as f64 / m as f64,
-                    -1.0 + 2.0 * j as f64 / m as f64,
-                );
-                let hi = lo + DVec2::splat(2.0 / m as f64);
-                sum += convex_polygon_rect_area(&poly, &Rect::new(lo, hi));
-            }
-        }
+        let sum: f64 = Rect::centered_square(1.0)
+            .grid_cells(13)
+            .map(|cell| convex_polygon_rect_area(&poly, &cell))
+            .sum();
         assert!((sum - total).abs() < 1e-13, "{sum} vs {total}");
     }
 }

@@ -93,6 +93,30 @@ impl Rect {
         Rect::from_corners(self.min * s, self.max * s)
     }
 
+    /// Cell `(i, j)` of the `res × res` grid over this rectangle: column `i` along x and row `j`
+    /// along y, both from `min`, each in `0..res`. Neighbouring cells share their edges exactly and
+    /// the last ones end at `max`, so the cells tile the rectangle without gaps or overlaps.
+    #[must_use]
+    pub fn grid_cell(&self, res: usize, i: usize, j: usize) -> Rect {
+        let size = self.max - self.min;
+        let edge = |k: usize, axis: usize| {
+            if k == res {
+                self.max[axis]
+            } else {
+                self.min[axis] + size[axis] * (k as f64 / res as f64)
+            }
+        };
+        Rect::new(
+            DVec2::new(edge(i, 0), edge(j, 1)),
+            DVec2::new(edge(i + 1, 0), edge(j + 1, 1)),
+        )
+    }
+
+    /// Every cell of the `res × res` grid ([`Self::grid_cell`]), row by row: `j` outer, `i` inner.
+    pub fn grid_cells(&self, res: usize) -> impl Iterator<Item = Rect> + '_ {
+        (0..res).flat_map(move |j| (0..res).map(move |i| self.grid_cell(res, i, j)))
+    }
+
     /// The lower and upper edge along `axis` (0 = x, 1 = y).
     #[must_use]
     pub fn edges(&self, axis: usize) -> [f64; 2] {

@@ -237,22 +237,6 @@ pub fn chi2_uniform_2d(
     })
 }
 
-/// Cell `(i, j)` of the `res × res` grid over `bounds` (edges computed the same way everywhere).
-fn cell_rect(bounds: &Rect, res: usize, i: usize, j: usize) -> Rect {
-    let size = bounds.max - bounds.min;
-    let edge = |k: usize, axis: usize| {
-        if k == res {
-            bounds.max[axis]
-        } else {
-            bounds.min[axis] + size[axis] * (k as f64 / res as f64)
-        }
-    };
-    Rect::new(
-        DVec2::new(edge(i, 0), edge(j, 1)),
-        DVec2::new(edge(i + 1, 0), edge(j + 1, 1)),
-    )
-}
-
 // Negated comparisons on purpose: NaN must fail the check.
 #[allow(clippy::neg_cmp_op_on_partial_ord)]
 fn expected_counts(
@@ -262,12 +246,10 @@ fn expected_counts(
     n: usize,
 ) -> Result<Vec<f64>, Chi2Error> {
     let area = shape.area();
-    let mut areas = Vec::with_capacity(res * res);
-    for j in 0..res {
-        for i in 0..res {
-            areas.push(shape.area_in_rect(&cell_rect(bounds, res, i, j)));
-        }
-    }
+    let areas: Vec<f64> = bounds
+        .grid_cells(res)
+        .map(|cell| shape.area_in_rect(&cell))
+        .collect();
     let sum: f64 = areas.iter().sum();
     if !((sum - area).abs() <= 1e-9 * area) {
         return Err(Chi2Error::InconsistentShape { sum, area });

@@ -31,13 +31,7 @@ fn spec(shape: ShapeSpec, squeeze: f64) -> Aperture {
 }
 
 fn polygon(blades: u32, rotation_deg: f64, squeeze: f64) -> Aperture {
-    spec(
-        ShapeSpec::Polygon {
-            blades,
-            rotation_deg,
-        },
-        squeeze,
-    )
+    Aperture::regular_polygon(blades, rotation_deg, squeeze).expect("built-in aperture is valid")
 }
 
 pub(super) fn built_in_shapes() -> Vec<(String, Aperture)> {

@@ -2,7 +2,7 @@
 #![allow(dead_code)]
 
 use camsim::export::ExportScene;
-use std::collections::HashMap;
+use camsim::io::ExrImage;
 use std::path::{Path, PathBuf};
 
 /// Path relative to the crate root.
@@ -10,51 +10,32 @@ pub fn repo_path(rel: &str) -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join(rel)
 }
 
-/// A float image: `width × height`, channels by name, rows top to bottom.
-pub struct Image {
-    pub width: usize,
-    pub height: usize,
-    pub channels: HashMap<String, Vec<f32>>,
+/// A stored EXR read by camsim's own reader ([`camsim::io::read_exr`]); missing channels panic
+/// with the channels the file has.
+pub struct Image(pub ExrImage);
+
+impl std::ops::Deref for Image {
+    type Target = ExrImage;
+    fn deref(&self) -> &ExrImage {
+        &self.0
+    }
 }
 
 impl Image {
     pub fn channel(&self, name: &str) -> &[f32] {
-        self.channels
-            .get(name)
-            .unwrap_or_else(|| panic!("channel {name} missing; have {:?}", self.channels.keys()))
+        self.0.channel(name).unwrap_or_else(|e| panic!("{e}"))
     }
     pub fn at(&self, name: &str, col: usize, row: usize) -> f64 {
         f64::from(self.channel(name)[row * self.width + col])
     }
 }
 
-/// Read every channel of a single-layer EXR (as Mitsuba's hdrfilm / Bitmap writes it).
+/// Read every channel of a stored EXR (as Mitsuba's hdrfilm / Bitmap writes it).
 pub fn read_exr(path: &Path) -> Image {
-    use exr::prelude::*;
-    let image = read()
-        .no_deep_data()
-        .largest_resolution_level()
-        .all_channels()
-        .first_valid_layer()
-        .all_attributes()
-        .from_file(path)
-        .unwrap_or_else(|e| panic!("cannot read {}: {e}", path.display()));
-    let layer = image.layer_data;
-    let (width, height) = (layer.size.width(), layer.size.height());
-    let channels = layer
-        .channel_data
-        .list
-        .iter()
-        .map(|c| {
-            let v: Vec<f32> = c.sample_data.values_as_f32().collect();
-            (c.name.to_string(), v)
-        })
-        .collect();
-    self::Image {
-        width,
-        height,
-        channels,
-    }
+    Image(
+        camsim::io::read_exr(path)
+            .unwrap_or_else(|e| panic!("cannot read {}: {e}", path.display())),
+    )
 }
 
 pub fn load_scene(rel: &str) -> ExportScene {

@@ -377,16 +377,11 @@ mod tests {
     fn cell_areas_partition_and_match_area() {
         for (n, r) in [(3, 0.3), (5, 0.01), (6, 0.5), (9, 1.0), (12, 0.8)] {
             let s = RoundedPolygon::new(n, 0.1, r).unwrap();
-            let b = s.bounds();
-            let m = 15;
-            let size = (b.max - b.min) / m as f64;
-            let mut sum = 0.0;
-            for j in 0..m {
-                for i in 0..m {
-                    let lo = b.min + DVec2::new(i as f64, j as f64) * size;
-                    sum += s.area_in_rect(&Rect::new(lo, lo + size));
-                }
-            }
+            let sum: f64 = s
+                .bounds()
+                .grid_cells(15)
+                .map(|cell| s.area_in_rect(&cell))
+                .sum();
             assert!(
                 (sum - s.area()).abs() < 1e-11,
                 "n={n} r={r}: {sum} vs {}",
