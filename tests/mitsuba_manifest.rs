@@ -61,10 +61,12 @@ fn manifest_records_versions_and_sampling() {
 #[test]
 fn validate_group_passes_on_the_stored_artefacts() {
     // Integration tests run in the crate root, as `camsim validate` is documented to.
-    let mut rows = Vec::new();
-    camsim::validate::mitsuba::mitsuba(&mut rows);
-    assert_eq!(rows.len(), 8);
-    for r in &rows {
+    let report = camsim::validate::run(&camsim::validate::ValidateOptions {
+        groups: vec!["mitsuba".into()],
+        ..Default::default()
+    });
+    assert_eq!(report.checks.len(), 8);
+    for r in &report.checks {
         assert!(r.passed, "{}: {} ({})", r.name, r.statistic, r.detail);
         eprintln!(
             "{}: {} ≤ {} — {}",

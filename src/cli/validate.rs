@@ -19,6 +19,10 @@ pub struct ValidateArgs {
     /// Seeds per sampler × shape, 1..=20. Default 3.
     #[arg(long, default_value_t = 3)]
     seeds: u32,
+    /// Run only this group (repeatable): optics, aperture, shutter, poisson, oracle, mitsuba.
+    /// Default: all. α is split over the checks of the groups that run.
+    #[arg(long = "group")]
+    groups: Vec<String>,
 }
 
 pub fn run(args: &ValidateArgs) -> Result<i32, CliError> {
@@ -29,10 +33,21 @@ pub fn run(args: &ValidateArgs) -> Result<i32, CliError> {
             args.seeds
         )));
     }
+    if let Some(bad) = args
+        .groups
+        .iter()
+        .find(|g| !validate::GROUPS.contains(&g.as_str()))
+    {
+        return Err(CliError::BadInput(format!(
+            "--group must be one of {}, got {bad:?}",
+            validate::GROUPS.join(", ")
+        )));
+    }
     let options = ValidateOptions {
         alpha,
         seed: args.seed,
         seeds_per_check: args.seeds,
+        groups: args.groups.clone(),
     };
     let report = validate::run(&options);
     print!("{}", report.table());

@@ -25,6 +25,15 @@ pub fn hash_keys(seed: u64, keys: &[u64]) -> u64 {
     keys.iter().fold(mix64(seed), |h, &k| mix64(h ^ mix64(k)))
 }
 
+/// A 64-bit key for a name (FNV-1a over its UTF-8 bytes), for use in [`hash_keys`]: lets a
+/// seed be derived from (base seed, case name) rather than from small indices.
+#[must_use]
+pub fn hash_str(name: &str) -> u64 {
+    name.bytes().fold(0xCBF2_9CE4_8422_2325, |h, b| {
+        (h ^ u64::from(b)).wrapping_mul(0x0100_0000_01B3)
+    })
+}
+
 /// A generator for one seed and one stream of keys, e.g. `keyed_rng(seed, &[pixel, sample])`.
 #[must_use]
 pub fn keyed_rng(seed: u64, keys: &[u64]) -> CamsimRng {

@@ -1,30 +1,24 @@
 //! Aperture checks for `camsim validate`: every sampler × shape × seed through the 2D χ² harness,
 //! the power twins (which must be rejected), and the rejection acceptance rates for n = 3..12.
 //!
-//! The Šidák share is taken over this group's own statistical tests (`alpha` is the family level
-//! handed to the group).
+//! Each test runs at the suite's per-check level `α₁` (one Šidák split over every
+//! goodness-of-fit check of the suite, `validate::run`).
 
-use super::{CheckKind, CheckResult};
+use super::twins::SwapAxes;
+use super::{CheckKind, Outcome, Planned, case_seed};
 use crate::sampling::aperture::{
     Aperture, ApertureSampler, ApertureSpec, Circle, PolarLinearDisk, RegularPolygon,
     RejectionSampler, SamplerMethod, ShapeSpec,
 };
 use crate::sampling::rng::keyed_rng;
-use crate::stats::chi2::{Chi2Config, chi2_uniform_2d};
-use crate::stats::sidak::sidak;
+use crate::stats::chi2::{Chi2Config, Chi2Verdict, chi2_uniform_2d};
 use glam::DVec2;
 use rand::RngExt;
 
-/// Samples per χ² test (31×31 cells: ~250 per cell inside the shape).
-const SAMPLES: usize = 200_000;
+const GROUP: &str = "aperture";
 
-struct Case {
-    name: String,
-    truth: Aperture,
-    sampler: Box<dyn ApertureSampler>,
-    kind: CheckKind,
-    seed: u64,
-}
+/// Samples per χ² test (31×31 cells: ~250 per cell inside the shape).
+pub const SAMPLES: usize = 200_000;
 
 fn spec(shape: ShapeSpec, squeeze: f64) -> Aperture {
     Aperture::new(&ApertureSpec { shape, squeeze }).expect("built-in aperture is valid")
@@ -76,89 +70,140 @@ pub(super) fn built_in_shapes() -> Vec<(String, Aperture)> {
     shapes
 }
 
-fn cases(base_seed: u64, seeds: u32) -> Vec<Case> {
+/// One χ² test: samples from `sampler`, tested against the uniform density on `truth`.
+pub struct ApertureCase {
+    /// Report name, unique within the group (also the seed key).
+    pub name: String,
+    /// What the test asserts.
+    pub kind: CheckKind,
+    /// The distribution the samples are tested against.
+    pub truth: Aperture,
+    /// The sampler under test.
+    pub sampler: Box<dyn ApertureSampler>,
+}
+
+impl ApertureCase {
+    /// Draw [`SAMPLES`] points with the case's generator for `seed` and run the χ² harness at
+    /// per-test level `alpha1`.
+    #[must_use]
+    pub fn outcome(&self, seed: u64, alpha1: f64) -> Outcome {
+        let mut rng = keyed_rng(seed, &[0xA9E7]);
+        let samples: Vec<DVec2> = (0..SAMPLES)
+            .map(|_| self.sampler.sample(&mut rng))
+            .collect();
+        chi2_outcome(&self.truth, &samples, alpha1)
+    }
+}
+
+/// The χ² harness's result as a validate outcome: a p-value, or a domain rejection (samples
+/// outside the shape or in zero-pdf cells) that is not a p-value.
+#[must_use]
+pub fn chi2_outcome(truth: &Aperture, samples: &[DVec2], alpha1: f64) -> Outcome {
+    let config = Chi2Config {
+        alpha: alpha1,
+        test_count: 1,
+        dump_dir: None,
+        ..Chi2Config::default()
+    };
+    match chi2_uniform_2d(truth, samples, &config) {
+        Ok(o) => match o.verdict {
+            Chi2Verdict::Pass | Chi2Verdict::Rejected => Outcome::PValue {
+                statistic: o.statistic,
+                p_value: o.p_value,
+                detail: format!("χ² {}×{} cells, dof {}", o.resolution, o.resolution, o.dof),
+            },
+            Chi2Verdict::OutsideDomain { count, first } => Outcome::OutsideDomain {
+                count: count as f64,
+                detail: format!(
+                    "{count} samples outside the shape (first at ({:.4}, {:.4})); no χ² computed",
+                    first[0], first[1]
+                ),
+            },
+            Chi2Verdict::SamplesInZeroPdfCells { count } => Outcome::OutsideDomain {
+                count: count as f64,
+                detail: format!("{count} samples in cells the shape does not touch"),
+            },
+            Chi2Verdict::TooFewDegreesOfFreedom => {
+                Outcome::Error(format!("too few degrees of freedom (dof {})", o.dof))
+            }
+        },
+        Err(e) => Outcome::Error(e.to_string()),
+    }
+}
+
+/// Every χ² case: each sampler × shape × `seeds`, an independent generator, and the twins.
+#[must_use]
+pub fn cases(seeds: u32) -> Vec<ApertureCase> {
     let mut cases = Vec::new();
-    for (shape_index, (shape_name, aperture)) in built_in_shapes().into_iter().enumerate() {
+    for (shape_name, aperture) in built_in_shapes() {
         for method in SamplerMethod::ALL {
             if method == SamplerMethod::PolarLinear {
                 continue; // the wrong sampler is a twin below
             }
-            let Ok(_) = aperture.sampler(method) else {
-                continue;
-            };
+            if aperture.sampler(method).is_err() {
+                continue; // e.g. the fan does not apply to the disk
+            }
             for s in 0..seeds {
-                cases.push(Case {
+                cases.push(ApertureCase {
                     name: format!("{shape_name}/{}/seed={s}", method.name()),
+                    kind: CheckKind::GoodnessOfFit,
                     truth: aperture.clone(),
                     sampler: aperture.sampler(method).expect("checked above"),
-                    kind: CheckKind::GoodnessOfFit,
-                    seed: base_seed
-                        ^ ((shape_index as u64) << 32 | (method as u64) << 16 | u64::from(s)),
                 });
             }
         }
     }
-    let twin = |name: &str, truth: Aperture, sampler: Box<dyn ApertureSampler>, k: u64| Case {
-        name: name.to_string(),
-        truth,
-        sampler,
-        kind: CheckKind::PowerTwin,
-        seed: base_seed ^ (0xDEAD_0000 + k),
-    };
-    cases.push(Case {
+    cases.push(ApertureCase {
         name: "independent/rand_distr-UnitDisc".into(),
+        kind: CheckKind::GoodnessOfFit,
         truth: Aperture::circle(),
         sampler: Box::new(IndependentUnitDisc),
-        kind: CheckKind::GoodnessOfFit,
-        seed: base_seed ^ 0xD15C,
     });
-    let hexagon = polygon(6, 0.0, 1.0);
-    cases.push(twin(
-        "twin/r-instead-of-sqrt-r",
-        Aperture::circle(),
-        Box::new(PolarLinearDisk),
-        1,
-    ));
-    cases.push(twin(
-        "twin/hexagon-rotated-half-a-blade-step",
-        hexagon.clone(),
-        polygon(6, 30.0, 1.0)
-            .sampler(SamplerMethod::Fan)
-            .expect("fan applies"),
-        2,
-    ));
-    cases.push(twin(
-        "twin/hexagon-samples-tested-as-heptagon",
-        polygon(7, 0.0, 1.0),
-        hexagon
-            .sampler(SamplerMethod::Rejection)
-            .expect("rejection applies"),
-        3,
-    ));
-    cases.push(twin(
-        "twin/squeeze-on-wrong-axis",
-        spec(ShapeSpec::Circle, 1.5),
-        Box::new(SwapAxes(spec(ShapeSpec::Circle, 1.5))),
-        4,
-    ));
+    cases.extend(twins());
     cases
 }
 
-/// A squeezed disk sampled correctly and then transposed (squeeze applied to y, not x).
-#[derive(Debug)]
-struct SwapAxes(Aperture);
-impl ApertureSampler for SwapAxes {
-    fn name(&self) -> &'static str {
-        "swapped-axes"
-    }
-    fn sample_with(&self, next_uniform: &mut dyn FnMut() -> DVec2) -> DVec2 {
-        let p = self.0.map_uniform(next_uniform());
-        DVec2::new(p.y, p.x)
-    }
-    fn map(&self, u: DVec2) -> Option<DVec2> {
-        let p = self.0.map_uniform(u);
-        Some(DVec2::new(p.y, p.x))
-    }
+/// The power twins (rejected by the statistic) and domain twins (rejected by the domain check).
+#[must_use]
+pub fn twins() -> Vec<ApertureCase> {
+    let twin =
+        |name: &str, kind, truth: Aperture, sampler: Box<dyn ApertureSampler>| ApertureCase {
+            name: format!("twin/{name}"),
+            kind,
+            truth,
+            sampler,
+        };
+    let hexagon = polygon(6, 0.0, 1.0);
+    vec![
+        twin(
+            "r-instead-of-sqrt-r",
+            CheckKind::PowerTwin,
+            Aperture::circle(),
+            Box::new(PolarLinearDisk),
+        ),
+        twin(
+            "hexagon-rotated-half-a-blade-step",
+            CheckKind::DomainTwin,
+            hexagon.clone(),
+            polygon(6, 30.0, 1.0)
+                .sampler(SamplerMethod::Fan)
+                .expect("fan applies"),
+        ),
+        twin(
+            "hexagon-samples-tested-as-heptagon",
+            CheckKind::DomainTwin,
+            polygon(7, 0.0, 1.0),
+            hexagon
+                .sampler(SamplerMethod::Rejection)
+                .expect("rejection applies"),
+        ),
+        twin(
+            "squeeze-on-wrong-axis",
+            CheckKind::DomainTwin,
+            spec(ShapeSpec::Circle, 1.5),
+            Box::new(SwapAxes(spec(ShapeSpec::Circle, 1.5))),
+        ),
+    ]
 }
 
 /// An independent generator (rand_distr's rejection-sampled `UnitDisc`, not camsim code): the
@@ -189,64 +234,42 @@ impl ApertureSampler for IndependentUnitDisc {
     }
 }
 
-/// Run the aperture group.
-pub fn aperture(out: &mut Vec<CheckResult>, family_alpha: f64, base_seed: u64, seeds: u32) {
-    let cases = cases(base_seed, seeds);
-    let alpha = sidak(family_alpha, cases.len());
-    for case in &cases {
-        let mut rng = keyed_rng(case.seed, &[0xA9E7]);
-        let samples: Vec<DVec2> = (0..SAMPLES)
-            .map(|_| case.sampler.sample(&mut rng))
-            .collect();
-        let config = Chi2Config {
-            // α₁ is applied here directly (test_count 1): Šidák was taken over the group above.
-            alpha,
-            test_count: 1,
-            dump_dir: None,
-            label: case.name.clone(),
-            ..Chi2Config::default()
-        };
-        let row = match chi2_uniform_2d(&case.truth, &samples, &config) {
-            Ok(o) => {
-                // A hard failure (samples outside the shape) counts as p = 0.
-                let p = if o.passed || o.verdict == crate::stats::chi2::Chi2Verdict::Rejected {
-                    o.p_value
-                } else {
-                    0.0
-                };
-                CheckResult::statistical(
-                    "aperture",
-                    case.name.clone(),
-                    case.kind,
-                    o.statistic,
-                    p,
-                    alpha,
-                    format!(
-                        "χ² {}×{} cells, dof {}, {:?}",
-                        o.resolution, o.resolution, o.dof, o.verdict
-                    ),
-                )
-            }
-            Err(e) => CheckResult::exact(
-                "aperture",
-                case.name.clone(),
-                f64::INFINITY,
-                0.0,
-                e.to_string(),
-            ),
-        };
-        out.push(row);
+/// Plan the aperture group.
+pub fn plan(plans: &mut Vec<Planned>, base_seed: u64, seeds: u32) {
+    for case in cases(seeds) {
+        let seed = case_seed(base_seed, GROUP, &case.name);
+        plans.push(Planned::new(
+            GROUP,
+            case.name.clone(),
+            case.kind,
+            move |alpha1| case.outcome(seed, alpha1),
+        ));
     }
-    acceptance_rates(out, base_seed);
-    disk_rejection_sanity(out);
+    acceptance_rates(plans, base_seed);
+    plans.push(Planned::new(
+        GROUP,
+        "rejection-acceptance/circle",
+        CheckKind::Exact,
+        |_| disk_rejection_sanity(),
+    ));
 }
 
 /// Rejection from the unit disk: measured acceptance within 5 binomial σ of `(n/2π)·sin(2π/n)`.
-fn acceptance_rates(out: &mut Vec<CheckResult>, base_seed: u64) {
-    const ACCEPTED: usize = 100_000;
+fn acceptance_rates(plans: &mut Vec<Planned>, base_seed: u64) {
     for n in 3..=12 {
+        let name = format!("rejection-acceptance/n={n}");
+        let seed = case_seed(base_seed, GROUP, &name);
+        plans.push(Planned::new(GROUP, name, CheckKind::Exact, move |_| {
+            acceptance_rate(n, seed)
+        }));
+    }
+}
+
+fn acceptance_rate(n: u32, seed: u64) -> Outcome {
+    const ACCEPTED: usize = 100_000;
+    {
         let sampler = RejectionSampler::new(RegularPolygon::new(n, 0.0).expect("valid n"));
-        let mut rng = keyed_rng(base_seed, &[0xACCE, u64::from(n)]);
+        let mut rng = keyed_rng(seed, &[0xACCE]);
         let mut next = || DVec2::new(rng.random(), rng.random());
         let tries: u64 = (0..ACCEPTED)
             .map(|_| u64::from(sampler.sample_counting(&mut next).1))
@@ -254,31 +277,29 @@ fn acceptance_rates(out: &mut Vec<CheckResult>, base_seed: u64) {
         let measured = ACCEPTED as f64 / tries as f64;
         let analytic = RegularPolygon::rejection_acceptance_rate(n);
         let sigma = (analytic * (1.0 - analytic) / tries as f64).sqrt();
-        out.push(CheckResult::exact(
-            "aperture",
-            format!("rejection-acceptance/n={n}"),
-            (measured - analytic).abs() / sigma,
-            5.0,
-            format!("measured {measured:.6} vs analytic {analytic:.6} over {tries} tries (statistic in σ)"),
-        ));
+        Outcome::Measured {
+            error: (measured - analytic).abs() / sigma,
+            tolerance: 5.0,
+            detail: format!(
+                "measured {measured:.6} vs analytic {analytic:.6} over {tries} tries (statistic in σ)"
+            ),
+        }
     }
 }
 
 /// The disk's own rejection sampler accepts every pair (acceptance exactly 1).
-fn disk_rejection_sanity(out: &mut Vec<CheckResult>) {
+fn disk_rejection_sanity() -> Outcome {
     let sampler = RejectionSampler::new(Circle);
     let mut rng = keyed_rng(1, &[0xD15C]);
     let mut next = || DVec2::new(rng.random(), rng.random());
     let extra: u32 = (0..1000)
         .map(|_| sampler.sample_counting(&mut next).1 - 1)
         .sum();
-    out.push(CheckResult::exact(
-        "aperture",
-        "rejection-acceptance/circle".into(),
-        f64::from(extra),
-        0.0,
-        "rejected pairs for the disk itself (must be 0)".into(),
-    ));
+    Outcome::Measured {
+        error: f64::from(extra),
+        tolerance: 0.0,
+        detail: "rejected pairs for the disk itself (must be 0)".into(),
+    }
 }
 
 #[cfg(test)]
@@ -288,8 +309,18 @@ mod tests {
 
     #[test]
     fn every_case_has_a_valid_shape_and_the_twins_are_present() {
-        let c = cases(0, 1);
-        assert!(c.iter().filter(|c| c.kind == CheckKind::PowerTwin).count() >= 4);
+        let c = cases(1);
+        assert!(c.iter().any(|c| c.kind == CheckKind::PowerTwin));
+        assert!(c.iter().any(|c| c.kind == CheckKind::DomainTwin));
         assert!(c.iter().all(|c| c.truth.area() > 0.0));
+        let mut names: Vec<&str> = c.iter().map(|c| c.name.as_str()).collect();
+        names.sort_unstable();
+        let before = names.len();
+        names.dedup();
+        assert_eq!(
+            names.len(),
+            before,
+            "case names are seed keys and must be unique"
+        );
     }
 }

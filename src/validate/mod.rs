@@ -1,8 +1,34 @@
 //! `camsim validate`: the built-in statistical validation suite.
 //!
-//! Each check is a goodness-of-fit test (passes when it does not reject), a power twin (the same
-//! test on a deliberately broken sampler; passes when it *does* reject), or an exact check (a
-//! measured error against a tolerance). The suite passes only if every check passes.
+//! # What a run is
+//!
+//! Every group (`optics`, `aperture`, `shutter`, `poisson`, `oracle`, `mitsuba`) first *plans* its
+//! checks: a name, a [`CheckKind`] and a closure that runs the check at a given per-check level.
+//! [`run`] then counts the planned checks and splits the family-wise level once, over all of them,
+//! before anything runs:
+//!
+//! - **Goodness-of-fit checks** ([`CheckKind::GoodnessOfFit`]) test a true null hypothesis (a
+//!   correct sampler, a correct render); each one can raise a false alarm. With `m` of them, each
+//!   is run at the Šidák level `α₁ = 1 − (1 − α)^(1/m)`, so the probability that *any* of them
+//!   rejects is `1 − (1 − α₁)^m = α` for independent checks (and at most α under positive
+//!   dependence). Every group's statistical checks are in this count: aperture χ², shutter KS,
+//!   rejection acceptance rates, renders against the oracle and against the stored Mitsuba
+//!   references, the mean z² of those comparisons and the CoC table. A check that is itself a
+//!   family (an image of many pixels, a table of many rows) receives `α₁` as *its* family level
+//!   and splits it again internally.
+//! - **Power twins** ([`CheckKind::PowerTwin`]) run the same statistic on a deliberately broken
+//!   input, at the same `α₁`, and pass only when the *statistic* rejects. They test false nulls,
+//!   so they take no share of α.
+//! - **Domain twins** ([`CheckKind::DomainTwin`]) are broken inputs that the harness's domain
+//!   check (samples outside the shape) must catch before any statistic is computed; they are
+//!   reported separately from power twins because they say nothing about the statistic.
+//! - **Exact checks** ([`CheckKind::Exact`]) are deterministic measurements against a tolerance
+//!   (ray-traced CoC, hashes, Poisson spacing); they cannot raise a random false alarm.
+//!
+//! Every random input is drawn from a generator seeded by hashing (base seed, group, case name)
+//! ([`case_seed`]), so different base seeds give independent replications of every check.
+//!
+//! The suite passes only if every check passes.
 
 mod aperture;
 pub mod mitsuba;
@@ -12,22 +38,96 @@ mod plots;
 mod poisson;
 mod report;
 mod shutter;
+pub mod twins;
 
 pub use plots::write_plots;
 pub use report::{Report, write_report};
 
+use crate::sampling::rng::{hash_keys, hash_str};
+use rayon::prelude::*;
 use serde::Serialize;
 
 /// What a check asserts.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
 #[serde(rename_all = "snake_case")]
 pub enum CheckKind {
-    /// A goodness-of-fit test of a correct sampler: passes when `p ≥ α`.
+    /// A test of a true null hypothesis: passes when it does not reject at `α₁`. Takes one share
+    /// of the family-wise α.
     GoodnessOfFit,
-    /// The same test on a known-wrong sampler: passes when `p < α` (the test has power).
+    /// The same statistic on a known-wrong input: passes when the statistic rejects at `α₁`.
     PowerTwin,
+    /// A known-wrong input that the harness's domain check must catch (samples outside the
+    /// shape): passes only on a domain rejection.
+    DomainTwin,
     /// A deterministic measurement against a tolerance.
     Exact,
+}
+
+impl CheckKind {
+    /// Whether a check of this kind takes a share of the family-wise α.
+    #[must_use]
+    pub fn takes_alpha(self) -> bool {
+        self == CheckKind::GoodnessOfFit
+    }
+}
+
+/// What a check measured, before it is judged against its kind.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Outcome {
+    /// A statistical test's statistic and p-value (rejects when `p < α₁`).
+    PValue {
+        /// The test statistic (χ², KS D, z, ...).
+        statistic: f64,
+        /// Its p-value.
+        p_value: f64,
+        /// For a person.
+        detail: String,
+    },
+    /// A composite judge (an image judged pixel by pixel at family level `α₁`) that rejected or
+    /// not; `p_value` is its global test's p-value where it has one.
+    Judged {
+        /// The judge's headline statistic.
+        statistic: f64,
+        /// The global test's p-value, if any.
+        p_value: Option<f64>,
+        /// Whether the judge rejected at `α₁`.
+        rejected: bool,
+        /// For a person.
+        detail: String,
+    },
+    /// The harness's domain check fired (samples outside the shape or in zero-pdf cells): no
+    /// statistic was computed. Not a p-value of 0.
+    OutsideDomain {
+        /// How many samples violated the domain.
+        count: f64,
+        /// For a person.
+        detail: String,
+    },
+    /// A deterministic measurement: rejects when `error > tolerance`.
+    Measured {
+        /// The measured error.
+        error: f64,
+        /// Its tolerance.
+        tolerance: f64,
+        /// For a person.
+        detail: String,
+    },
+    /// The check could not run (missing data, bad file): always a failure.
+    Error(String),
+}
+
+/// How a check ended, for the report.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Decision {
+    /// The statistic (or measurement) did not reject.
+    NotRejected,
+    /// The statistic (or measurement) rejected.
+    RejectedByStatistic,
+    /// The domain check rejected before any statistic was computed.
+    RejectedByDomain,
+    /// The check could not run.
+    Error,
 }
 
 /// One row of the report.
@@ -37,89 +137,137 @@ pub struct CheckResult {
     pub group: String,
     /// Test name, e.g. `hexagon/fan/seed=1`.
     pub name: String,
+    /// What the check asserts.
     pub kind: CheckKind,
-    /// The test statistic (χ², KS D, relative error, ...).
+    /// The test statistic (χ², KS D, relative error, ...); the violation count for a domain
+    /// rejection.
     pub statistic: f64,
     /// p-value for statistical tests.
     pub p_value: Option<f64>,
-    /// Per-test significance level (Šidák-corrected) or tolerance.
+    /// The per-check level `α₁` for statistical checks, the tolerance for measurements.
     pub threshold: f64,
+    /// How the check ended.
+    pub decision: Decision,
+    /// Whether the decision is the one the kind requires.
     pub passed: bool,
     /// Free-form detail for a person.
     pub detail: String,
 }
 
 impl CheckResult {
-    /// A statistical test's row: `rejected = p < α`; passes iff rejection matches the kind.
-    pub fn statistical(
+    /// Judge `outcome` for a check of `kind` at per-check level `alpha1`.
+    #[must_use]
+    pub fn judge(
         group: &str,
         name: String,
         kind: CheckKind,
-        statistic: f64,
-        p_value: f64,
-        alpha: f64,
-        detail: String,
+        outcome: Outcome,
+        alpha1: f64,
     ) -> Self {
-        let rejected = p_value < alpha;
+        let (statistic, p_value, threshold, decision, detail) = match outcome {
+            Outcome::PValue {
+                statistic,
+                p_value,
+                detail,
+            } => {
+                // NaN p-values reject: a test that cannot say "fits" must not pass a sampler.
+                let rejected = p_value.is_nan() || p_value < alpha1;
+                (
+                    statistic,
+                    Some(p_value),
+                    alpha1,
+                    rejected_by(rejected),
+                    detail,
+                )
+            }
+            Outcome::Judged {
+                statistic,
+                p_value,
+                rejected,
+                detail,
+            } => (statistic, p_value, alpha1, rejected_by(rejected), detail),
+            Outcome::OutsideDomain { count, detail } => {
+                (count, None, alpha1, Decision::RejectedByDomain, detail)
+            }
+            Outcome::Measured {
+                error,
+                tolerance,
+                detail,
+            } => {
+                let rejected = !(error.is_finite() && error <= tolerance);
+                (error, None, tolerance, rejected_by(rejected), detail)
+            }
+            Outcome::Error(e) => (f64::INFINITY, None, 0.0, Decision::Error, e),
+        };
         let passed = match kind {
-            CheckKind::PowerTwin => rejected,
-            _ => !rejected,
+            CheckKind::GoodnessOfFit | CheckKind::Exact => decision == Decision::NotRejected,
+            CheckKind::PowerTwin => decision == Decision::RejectedByStatistic,
+            CheckKind::DomainTwin => decision == Decision::RejectedByDomain,
         };
         Self {
             group: group.into(),
             name,
             kind,
             statistic,
-            p_value: Some(p_value),
-            threshold: alpha,
-            passed,
-            detail,
-        }
-    }
-
-    /// An exact check's row: passes when `error ≤ tolerance`.
-    pub fn exact(group: &str, name: String, error: f64, tolerance: f64, detail: String) -> Self {
-        let passed = error.is_finite() && error <= tolerance;
-        Self {
-            group: group.into(),
-            name,
-            kind: CheckKind::Exact,
-            statistic: error,
-            p_value: None,
-            threshold: tolerance,
-            passed,
-            detail,
-        }
-    }
-
-    /// An exact check's power twin: the broken variant's `error` must *exceed* `threshold`.
-    pub fn exact_twin(
-        group: &str,
-        name: String,
-        error: f64,
-        threshold: f64,
-        detail: String,
-    ) -> Self {
-        let passed = error.is_finite() && error > threshold;
-        Self {
-            group: group.into(),
-            name,
-            kind: CheckKind::PowerTwin,
-            statistic: error,
-            p_value: None,
+            p_value,
             threshold,
+            decision,
             passed,
             detail,
         }
     }
 
     /// The verdict word printed in the table.
+    #[must_use]
     pub fn verdict(&self) -> &'static str {
-        match (self.kind, self.passed) {
-            (CheckKind::PowerTwin, true) => "rejected (ok)",
-            (CheckKind::PowerTwin, false) => "FAIL (not rejected)",
-            (_, true) => "pass",
-            (_, false) => "FAIL",
+        match (self.kind, self.passed, self.decision) {
+            (CheckKind::PowerTwin, true, _) => "rejected by statistic (ok)",
+            (CheckKind::DomainTwin, true, _) => "rejected by domain (ok)",
+            (_, _, Decision::Error) => "FAIL (could not run)",
+            (CheckKind::PowerTwin, false, Decision::RejectedByDomain) => {
+                "FAIL (only the domain check rejected)"
+            }
+            (CheckKind::PowerTwin | CheckKind::DomainTwin, false, _) => "FAIL (not rejected)",
+            (_, true, _) => "pass",
+            (_, false, Decision::RejectedByDomain) => "FAIL (outside the domain)",
+            (_, false, _) => "FAIL",
+        }
+    }
+}
+
+fn rejected_by(rejected: bool) -> Decision {
+    if rejected {
+        Decision::RejectedByStatistic
+    } else {
+        Decision::NotRejected
+    }
+}
+
+/// A check that has been planned but not run: [`run`] counts these before it runs any.
+pub struct Planned {
+    /// Group name.
+    pub group: &'static str,
+    /// Unique name within the group.
+    pub name: String,
+    /// What it asserts.
+    pub kind: CheckKind,
+    /// Runs the check at per-check level `α₁` (ignored by exact checks).
+    pub run: Box<dyn FnOnce(f64) -> Outcome + Send>,
+}
+
+impl Planned {
+    /// Plan a check.
+    pub fn new(
+        group: &'static str,
+        name: impl Into<String>,
+        kind: CheckKind,
+        run: impl FnOnce(f64) -> Outcome + Send + 'static,
+    ) -> Self {
+        Self {
+            group,
+            name: name.into(),
+            kind,
+            run: Box::new(run),
         }
     }
 }
@@ -127,12 +275,15 @@ impl CheckResult {
 /// Options for a validation run.
 #[derive(Debug, Clone)]
 pub struct ValidateOptions {
-    /// Family-wise significance level; each test gets the Šidák share. Default 1e-4.
+    /// Family-wise significance level over every goodness-of-fit check, in (0, 1). Default 1e-4.
     pub alpha: f64,
-    /// Base seed; each check derives its own from it. Default 0.
+    /// Base seed; each check derives its own by hashing (base seed, group, name). Default 0.
     pub seed: u64,
-    /// Number of seeds per sampler × shape. Default 3.
+    /// Number of seeds per sampler × shape and per shutter curve. Default 3.
     pub seeds_per_check: u32,
+    /// Groups to run; empty runs all (`optics`, `aperture`, `shutter`, `poisson`, `oracle`,
+    /// `mitsuba`). Default empty.
+    pub groups: Vec<String>,
 }
 
 impl Default for ValidateOptions {
@@ -141,37 +292,124 @@ impl Default for ValidateOptions {
             alpha: 1e-4,
             seed: 0,
             seeds_per_check: 3,
+            groups: Vec::new(),
         }
     }
 }
 
+/// Every group, in report order.
+pub const GROUPS: [&str; 6] = [
+    "optics", "aperture", "shutter", "poisson", "oracle", "mitsuba",
+];
+
 pub use crate::stats::sidak::sidak;
 
-/// Groups that run p-value tests (aperture χ², shutter KS, oracle check-image).
-const STATISTICAL_GROUPS: usize = 3;
+/// The seed of one case: a hash of the base seed, the group and the case's name.
+///
+/// Distinct (group, name) pairs and distinct base seeds give unrelated streams (no XOR of small
+/// indices, which made `--seed 102` and `--seed 103` draw the same sets).
+#[must_use]
+pub fn case_seed(base_seed: u64, group: &str, name: &str) -> u64 {
+    hash_keys(base_seed, &[hash_str(group), hash_str(name)])
+}
 
-/// Run the whole suite.
+/// Plan every check of the selected groups.
+#[must_use]
+pub fn plan(options: &ValidateOptions) -> Vec<Planned> {
+    let wanted = |g: &str| options.groups.is_empty() || options.groups.iter().any(|w| w == g);
+    let (seed, seeds) = (options.seed, options.seeds_per_check);
+    let mut plans = Vec::new();
+    for group in GROUPS {
+        if !wanted(group) {
+            continue;
+        }
+        match group {
+            "optics" => optics::plan(&mut plans),
+            "aperture" => aperture::plan(&mut plans, seed, seeds),
+            "shutter" => shutter::plan(&mut plans, seed, seeds),
+            "poisson" => poisson::plan(&mut plans, seed, seeds),
+            "oracle" => oracle::plan(&mut plans, seed),
+            "mitsuba" => mitsuba::plan(&mut plans, seed),
+            _ => unreachable!("GROUPS lists every group"),
+        }
+    }
+    plans
+}
+
+/// The per-check level for a plan: Šidák over its goodness-of-fit checks.
+#[must_use]
+pub fn per_check_alpha(plans: &[Planned], alpha: f64) -> f64 {
+    sidak(alpha, fit_count(plans))
+}
+
+fn fit_count(plans: &[Planned]) -> usize {
+    plans.iter().filter(|p| p.kind.takes_alpha()).count()
+}
+
+/// Run the suite: plan, split α once over every goodness-of-fit check, run every check (in
+/// parallel; results are in plan order and do not depend on the thread count).
+#[must_use]
 pub fn run(options: &ValidateOptions) -> Report {
-    let mut results = Vec::new();
-    // One family-wise level for the whole suite: each statistical group gets its Šidák share and
-    // splits it again over its own tests.
-    let group_alpha = sidak(options.alpha, STATISTICAL_GROUPS);
-    optics::optics(&mut results);
-    aperture::aperture(
-        &mut results,
-        group_alpha,
-        options.seed,
-        options.seeds_per_check,
-    );
-    shutter::shutter(
-        &mut results,
-        group_alpha,
-        options.seed,
-        options.seeds_per_check,
-    );
-    poisson::poisson(&mut results, options.seed, options.seeds_per_check);
-    // Stored Mitsuba artefacts: manifest, camsim-vs-Mitsuba renders, CoC table (exact checks).
-    oracle::oracle(&mut results, group_alpha, options.seed);
-    mitsuba::mitsuba(&mut results);
-    Report::new(results, options.alpha)
+    let plans = plan(options);
+    let fits = fit_count(&plans);
+    let alpha1 = sidak(options.alpha, fits);
+    let results: Vec<CheckResult> = plans
+        .into_par_iter()
+        .map(|p| {
+            let outcome = (p.run)(alpha1);
+            CheckResult::judge(p.group, p.name, p.kind, outcome, alpha1)
+        })
+        .collect();
+    Report::new(results, options.alpha, alpha1, fits)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn outcome(p: f64) -> Outcome {
+        Outcome::PValue {
+            statistic: 1.0,
+            p_value: p,
+            detail: String::new(),
+        }
+    }
+
+    #[test]
+    fn kinds_judge_their_outcomes() {
+        let j = |kind, o| CheckResult::judge("g", "n".into(), kind, o, 0.01);
+        assert!(j(CheckKind::GoodnessOfFit, outcome(0.5)).passed);
+        assert!(!j(CheckKind::GoodnessOfFit, outcome(0.001)).passed);
+        assert!(!j(CheckKind::GoodnessOfFit, outcome(f64::NAN)).passed);
+        assert!(j(CheckKind::PowerTwin, outcome(0.001)).passed);
+        assert!(!j(CheckKind::PowerTwin, outcome(0.5)).passed);
+        let domain = || Outcome::OutsideDomain {
+            count: 3.0,
+            detail: String::new(),
+        };
+        // A domain rejection is not the statistic's: it fails a power twin, passes a domain twin.
+        let r = j(CheckKind::PowerTwin, domain());
+        assert!(!r.passed && r.decision == Decision::RejectedByDomain && r.p_value.is_none());
+        assert!(j(CheckKind::DomainTwin, domain()).passed);
+        assert!(!j(CheckKind::DomainTwin, outcome(0.0)).passed);
+        assert!(!j(CheckKind::GoodnessOfFit, domain()).passed);
+        assert!(!j(CheckKind::Exact, Outcome::Error("x".into())).passed);
+        let m = |e| Outcome::Measured {
+            error: e,
+            tolerance: 1.0,
+            detail: String::new(),
+        };
+        assert!(j(CheckKind::Exact, m(0.5)).passed && !j(CheckKind::Exact, m(2.0)).passed);
+        assert!(j(CheckKind::PowerTwin, m(2.0)).passed && !j(CheckKind::PowerTwin, m(0.5)).passed);
+    }
+
+    #[test]
+    fn case_seeds_differ_across_base_seeds_and_names() {
+        let a = case_seed(102, "aperture", "circle/polar/seed=0");
+        assert_ne!(a, case_seed(103, "aperture", "circle/polar/seed=0"));
+        assert_ne!(a, case_seed(102, "aperture", "circle/polar/seed=1"));
+        assert_ne!(a, case_seed(102, "shutter", "circle/polar/seed=0"));
+        // The old scheme's collision: seed=0 under 102 and seed=1 under 103.
+        assert_ne!(a, case_seed(103, "aperture", "circle/polar/seed=1"));
+    }
 }

@@ -1,13 +1,31 @@
-//! The checks `camsim validate` runs, grouped by module.
+//! Optics group: the ray-traced CoC against the crate's formula and against the seed's variant.
+//! Deterministic (no sampling), so both are exact checks.
 
-use super::CheckResult;
+use super::{CheckKind, Outcome, Planned};
 use crate::optics::raytrace::measured_spread_m;
 use crate::optics::{Framing, ThinLens};
 use glam::DVec2;
 
+/// Plan the optics checks.
+pub fn plan(plans: &mut Vec<Planned>) {
+    plans.push(Planned::new(
+        "optics",
+        "coc/ray-traced-vs-crate-formula",
+        CheckKind::Exact,
+        |_| traced_errors().0,
+    ));
+    // Power twin of the above: the seed's formula must be refuted by the same tracing.
+    plans.push(Planned::new(
+        "optics",
+        "coc/ray-traced-vs-seed-variant (power twin)",
+        CheckKind::PowerTwin,
+        |_| traced_errors().1,
+    ));
+}
+
 /// CoC ray-trace check: the traced blur spread against `signed_coc_m` (must match) and against the
 /// seed's variant (must not, near macro).
-pub fn optics(out: &mut Vec<CheckResult>) {
+fn traced_errors() -> (Outcome, Outcome) {
     let rim: Vec<DVec2> = (0..64)
         .map(|k| {
             let phi = std::f64::consts::TAU * f64::from(k) / 64.0;
@@ -50,19 +68,18 @@ pub fn optics(out: &mut Vec<CheckResult>) {
             }
         }
     }
-    out.push(CheckResult::exact(
-        "optics",
-        "coc/ray-traced-vs-crate-formula".into(),
-        worst_crate,
-        1e-9,
-        format!("worst relative error over {count} traced configurations (both framings)"),
-    ));
-    // Power twin of the above: the seed's formula must be refuted by the same tracing.
-    out.push(CheckResult::exact_twin(
-        "optics",
-        "coc/ray-traced-vs-seed-variant (power twin)".into(),
-        worst_seed,
-        0.4,
-        "worst relative error of the seed's formula; must EXCEED the threshold".into(),
-    ));
+    (
+        Outcome::Measured {
+            error: worst_crate,
+            tolerance: 1e-9,
+            detail: format!(
+                "worst relative error over {count} traced configurations (both framings)"
+            ),
+        },
+        Outcome::Measured {
+            error: worst_seed,
+            tolerance: 0.4,
+            detail: "worst relative error of the seed's formula; must EXCEED the threshold".into(),
+        },
+    )
 }

@@ -3,7 +3,7 @@
 //! Mitsuba 3 reference judged by the oracle. Scene files are read from `data/scenes/` relative to
 //! the working directory (the repository root, as documented).
 
-use super::{CheckKind, CheckResult};
+use super::{CheckKind, Outcome, Planned, case_seed};
 use crate::optics::ThinLens;
 use crate::oracle::judge::{Verdict, check_image};
 use crate::oracle::{integrate_image, layered_from_scene};
@@ -58,65 +58,66 @@ fn judge_render(
     ))
 }
 
-fn row(name: String, kind: CheckKind, verdict: Result<Verdict, String>) -> CheckResult {
+/// A judge's verdict as a validate outcome: rejected or not at the image's family level `α₁`.
+fn judged(verdict: Result<Verdict, String>) -> Outcome {
     match verdict {
-        Ok(v) => {
-            let mut r = CheckResult::statistical(
-                "oracle",
-                name,
-                kind,
-                1.0 - v.pass_fraction,
-                v.p_value,
-                v.alpha,
-                format!(
-                    "{:.4} of pixels within |z| ≤ {:.2}; global χ² p = {:.3e}",
-                    v.pass_fraction, v.z_threshold, v.p_value
-                ),
-            );
-            r.passed = if kind == CheckKind::PowerTwin {
-                !v.passed
-            } else {
-                v.passed
-            };
-            r
-        }
-        Err(e) => CheckResult::exact("oracle", name, f64::INFINITY, 0.0, e),
+        Ok(v) => Outcome::Judged {
+            statistic: 1.0 - v.pass_fraction,
+            p_value: Some(v.p_value),
+            rejected: !v.passed,
+            detail: format!(
+                "{:.4} of pixels within |z| ≤ {:.2}; global χ² p = {:.3e}",
+                v.pass_fraction, v.z_threshold, v.p_value
+            ),
+        },
+        Err(e) => Outcome::Error(e),
     }
 }
 
-pub fn oracle(out: &mut Vec<CheckResult>, family_alpha: f64, base_seed: u64) {
-    for (i, name) in SCENES.iter().enumerate() {
-        let verdict = load(name).and_then(|s| {
-            judge_render(&s, &s, SPP, base_seed.wrapping_add(i as u64), family_alpha)
-        });
-        out.push(row(
-            format!("{name}: camsim {SPP} spp vs oracle"),
+const GROUP: &str = "oracle";
+
+/// Plan the oracle group. Each render is one check: the judge receives the suite's per-check
+/// level `α₁` as the family level of the whole image and splits it over its pixels itself.
+pub fn plan(plans: &mut Vec<Planned>, base_seed: u64) {
+    for name in SCENES {
+        let check = format!("{name}: camsim {SPP} spp vs oracle");
+        let seed = case_seed(base_seed, GROUP, &check);
+        plans.push(Planned::new(
+            GROUP,
+            check,
             CheckKind::GoodnessOfFit,
-            verdict,
+            move |alpha1| judged(load(name).and_then(|s| judge_render(&s, &s, SPP, seed, alpha1))),
         ));
     }
-    let twin = load("oracle_occlusion").and_then(|s| {
-        let lens = s.camera.lens;
-        let wide = ThinLens::new(
-            lens.focal_length_m(),
-            1.05 * lens.aperture_diameter_m(),
-            lens.focus_distance_m(),
-        )
-        .map_err(|e| e.to_string())?;
-        let mut broken = s.clone();
-        broken.camera.lens = wide;
-        judge_render(&s, &broken, TWIN_SPP, base_seed ^ 0x0A, family_alpha)
-    });
-    out.push(row(
-        format!("oracle_occlusion: aperture 5% too large, {TWIN_SPP} spp (power twin)"),
+    let check = format!("oracle_occlusion: aperture 5% too large, {TWIN_SPP} spp (power twin)");
+    let seed = case_seed(base_seed, GROUP, &check);
+    plans.push(Planned::new(
+        GROUP,
+        check,
         CheckKind::PowerTwin,
-        twin,
+        move |alpha1| judged(aperture_twin(seed, alpha1)),
     ));
-    out.push(row(
-        "mitsuba_dof_layers: Mitsuba 3 reference vs oracle".into(),
+    plans.push(Planned::new(
+        GROUP,
+        "mitsuba_dof_layers: Mitsuba 3 reference vs oracle",
         CheckKind::GoodnessOfFit,
-        mitsuba_vs_oracle(family_alpha),
+        |alpha1| judged(mitsuba_vs_oracle(alpha1)),
     ));
+}
+
+/// `oracle_occlusion` rendered with a 5 % wider aperture, judged against the true scene's oracle.
+fn aperture_twin(seed: u64, alpha: f64) -> Result<Verdict, String> {
+    let s = load("oracle_occlusion")?;
+    let lens = s.camera.lens;
+    let wide = ThinLens::new(
+        lens.focal_length_m(),
+        1.05 * lens.aperture_diameter_m(),
+        lens.focus_distance_m(),
+    )
+    .map_err(|e| e.to_string())?;
+    let mut broken = s.clone();
+    broken.camera.lens = wide;
+    judge_render(&s, &broken, TWIN_SPP, seed, alpha)
 }
 
 /// The stored Mitsuba render of the layered DoF scene, judged at its own spp.

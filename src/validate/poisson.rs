@@ -1,6 +1,6 @@
 //! Poisson group: Bridson spacing, containment and coverage; the seed set's and the kernel's ρ.
 
-use super::CheckResult;
+use super::{CheckKind, Outcome, Planned, case_seed};
 use crate::sampling::poisson::{
     DISK_KERNEL_16, DISK_KERNEL_16_RHO, Domain, SEED_POISSON_16, bridson, coverage, min_distance,
     relative_radius,
@@ -12,59 +12,79 @@ const RADIUS: f64 = 0.08;
 /// Coverage guarantee of the generator with its gap-filling pass (`papers/bridson-2007-poisson.md`).
 const COVERAGE_FACTOR: f64 = 1.5;
 
-pub fn poisson(out: &mut Vec<CheckResult>, base_seed: u64, seeds: u32) {
+const GROUP: &str = "poisson";
+
+/// Plan the Poisson group: spacing, containment and coverage of `seeds` Bridson sets per domain,
+/// the coverage twin, the seed set's domain and the disk kernel's ρ. All exact checks: each is a
+/// guarantee of the generator, not a statistical test.
+pub fn plan(plans: &mut Vec<Planned>, base_seed: u64, seeds: u32) {
     for domain in [Domain::Square, Domain::Disk] {
         for s in 0..seeds {
-            let seed = crate::sampling::rng::hash_keys(base_seed, &[0x504F, u64::from(s)]);
-            let name = |what: &str| format!("{}/{what}/seed={s}", domain.name());
-            let set = match bridson(domain, RADIUS, seed) {
-                Ok(set) => set,
-                Err(e) => {
-                    out.push(CheckResult::exact(
-                        "poisson",
-                        name("generate"),
-                        f64::INFINITY,
-                        0.0,
-                        e.to_string(),
-                    ));
-                    continue;
-                }
-            };
-            let spacing_deficit = (RADIUS - min_distance(&set.points)).max(0.0);
-            out.push(CheckResult::exact(
-                "poisson",
-                name("spacing"),
-                spacing_deficit,
-                0.0,
-                format!(
-                    "r − min distance over {} points (must be ≤ 0)",
-                    set.points.len()
-                ),
-            ));
-            let outside = set.points.iter().filter(|p| !domain.contains(**p)).count();
-            out.push(CheckResult::exact(
-                "poisson",
-                name("in-domain"),
-                outside as f64,
-                0.0,
-                "points outside the domain".into(),
-            ));
-            let cover = coverage(&set.points, domain, RADIUS / 8.0);
-            out.push(CheckResult::exact(
-                "poisson",
-                name("coverage"),
-                cover.measured_radius / RADIUS,
-                COVERAGE_FACTOR,
-                format!("largest empty circle / r (guarantee ≤ {COVERAGE_FACTOR})"),
-            ));
+            let set_name = format!("{}/seed={s}", domain.name());
+            let seed = case_seed(base_seed, GROUP, &set_name);
+            for what in ["spacing", "in-domain", "coverage"] {
+                plans.push(Planned::new(
+                    GROUP,
+                    format!("{}/{what}/seed={s}", domain.name()),
+                    CheckKind::Exact,
+                    move |_| guarantee(domain, seed, what),
+                ));
+            }
         }
     }
-    coverage_twin(out);
-    seed_set_and_kernel(out);
+    plans.push(Planned::new(
+        GROUP,
+        "square/coverage-with-hole (power twin)",
+        CheckKind::PowerTwin,
+        |_| coverage_twin(),
+    ));
+    plans.push(Planned::new(
+        GROUP,
+        "seed-set/points-outside-unit-disk",
+        CheckKind::Exact,
+        |_| seed_set_domain(),
+    ));
+    plans.push(Planned::new(
+        GROUP,
+        "disk-kernel-16/rho",
+        CheckKind::Exact,
+        |_| kernel_rho(),
+    ));
+}
+
+/// One guarantee of one Bridson set.
+fn guarantee(domain: Domain, seed: u64, what: &str) -> Outcome {
+    let set = match bridson(domain, RADIUS, seed) {
+        Ok(set) => set,
+        Err(e) => return Outcome::Error(e.to_string()),
+    };
+    match what {
+        "spacing" => Outcome::Measured {
+            error: (RADIUS - min_distance(&set.points)).max(0.0),
+            tolerance: 0.0,
+            detail: format!(
+                "r − min distance over {} points (must be ≤ 0)",
+                set.points.len()
+            ),
+        },
+        "in-domain" => Outcome::Measured {
+            error: set.points.iter().filter(|p| !domain.contains(**p)).count() as f64,
+            tolerance: 0.0,
+            detail: "points outside the domain".into(),
+        },
+        _ => {
+            let cover = coverage(&set.points, domain, RADIUS / 8.0);
+            Outcome::Measured {
+                error: cover.measured_radius / RADIUS,
+                tolerance: COVERAGE_FACTOR,
+                detail: format!("largest empty circle / r (guarantee ≤ {COVERAGE_FACTOR})"),
+            }
+        }
+    }
 }
 
 /// Power twin of the coverage check: carve a hole of radius 3r out of a valid set.
-fn coverage_twin(out: &mut Vec<CheckResult>) {
+fn coverage_twin() -> Outcome {
     let set = bridson(Domain::Square, RADIUS, 1).expect("fixed valid set");
     let holed: Vec<DVec2> = set
         .points
@@ -73,45 +93,52 @@ fn coverage_twin(out: &mut Vec<CheckResult>) {
         .filter(|p| p.length() > 3.0 * RADIUS)
         .collect();
     let ratio = coverage(&holed, Domain::Square, RADIUS / 8.0).measured_radius / RADIUS;
-    out.push(CheckResult::exact_twin(
-        "poisson",
-        "square/coverage-with-hole (power twin)".into(),
-        ratio,
-        COVERAGE_FACTOR,
-        "a 3r hole must break the coverage guarantee".into(),
-    ));
+    Outcome::Measured {
+        error: ratio,
+        tolerance: COVERAGE_FACTOR,
+        detail: "a 3r hole must break the coverage guarantee".into(),
+    }
 }
 
-fn seed_set_and_kernel(out: &mut Vec<CheckResult>) {
-    let seed: Vec<DVec2> = SEED_POISSON_16
+fn seed_points() -> Vec<DVec2> {
+    SEED_POISSON_16
         .iter()
         .map(|p| DVec2::new(p[0], p[1]))
-        .collect();
+        .collect()
+}
+
+fn seed_set_domain() -> Outcome {
+    let seed = seed_points();
     let outside_disk = seed.iter().filter(|p| p.length() > 1.0).count();
     let rho_seed = relative_radius(&seed, Domain::Square);
-    out.push(CheckResult::exact(
-        "poisson",
-        "seed-set/points-outside-unit-disk".into(),
-        (outside_disk as f64 - 8.0).abs(),
-        0.0,
-        format!("{outside_disk} of 16 seed points lie outside the unit circle (documented: 8): not a disk kernel; ρ in [−1,1]² = {rho_seed:.4}"),
-    ));
+    Outcome::Measured {
+        error: (outside_disk as f64 - 8.0).abs(),
+        tolerance: 0.0,
+        detail: format!(
+            "{outside_disk} of 16 seed points lie outside the unit circle (documented: 8): not a \
+             disk kernel; ρ in [−1,1]² = {rho_seed:.4}"
+        ),
+    }
+}
+
+fn kernel_rho() -> Outcome {
+    let rho_seed = relative_radius(&seed_points(), Domain::Square);
     let kernel: Vec<DVec2> = DISK_KERNEL_16
         .iter()
         .map(|p| DVec2::new(p[0], p[1]))
         .collect();
     let rho = relative_radius(&kernel, Domain::Disk);
     let in_disk = kernel.iter().all(|p| Domain::Disk.contains(*p));
-    out.push(CheckResult::exact(
-        "poisson",
-        "disk-kernel-16/rho".into(),
-        (rho - DISK_KERNEL_16_RHO).abs(),
-        1e-9,
-        format!(
+    Outcome::Measured {
+        // A kernel point outside the disk fails the check whatever its ρ.
+        error: if in_disk {
+            (rho - DISK_KERNEL_16_RHO).abs()
+        } else {
+            f64::INFINITY
+        },
+        tolerance: 1e-9,
+        detail: format!(
             "ρ = {rho:.4} (seed set in its square: {rho_seed:.4}); all in unit disk: {in_disk}"
         ),
-    ));
-    if !in_disk {
-        out.last_mut().expect("just pushed").passed = false;
     }
 }

@@ -1,27 +1,54 @@
 //! The validation report: a table for people, JSON for programs.
 
-use super::CheckResult;
+use super::{CheckKind, CheckResult};
 use serde::Serialize;
 use std::path::Path;
 
 /// All results of one run.
 #[derive(Debug, Clone, Serialize)]
 pub struct Report {
+    /// camsim's version.
     pub crate_version: &'static str,
+    /// Family-wise significance level over every goodness-of-fit check.
     pub family_alpha: f64,
+    /// The Šidák level each goodness-of-fit check (and each twin) is run at:
+    /// `1 − (1 − family_alpha)^(1/fit_checks)`.
+    pub per_check_alpha: f64,
+    /// Number of goodness-of-fit checks the family level was split over.
+    pub fit_checks: usize,
+    /// Every check passed.
     pub passed: bool,
+    /// One row per check, in plan order.
     pub checks: Vec<CheckResult>,
 }
 
 impl Report {
-    pub fn new(checks: Vec<CheckResult>, family_alpha: f64) -> Self {
+    /// A report over `checks`, run at `per_check_alpha` = Šidák(`family_alpha`, `fit_checks`).
+    #[must_use]
+    pub fn new(
+        checks: Vec<CheckResult>,
+        family_alpha: f64,
+        per_check_alpha: f64,
+        fit_checks: usize,
+    ) -> Self {
         let passed = checks.iter().all(|c| c.passed);
         Self {
             crate_version: env!("CARGO_PKG_VERSION"),
             family_alpha,
+            per_check_alpha,
+            fit_checks,
             passed,
             checks,
         }
+    }
+
+    /// The rows that failed.
+    pub fn failures(&self) -> impl Iterator<Item = &CheckResult> {
+        self.checks.iter().filter(|c| !c.passed)
+    }
+
+    fn count(&self, kind: CheckKind) -> usize {
+        self.checks.iter().filter(|c| c.kind == kind).count()
     }
 
     /// The human-readable table: test, statistic, p-value, verdict.
@@ -38,9 +65,11 @@ impl Report {
             "test", "statistic", "p-value", "threshold"
         );
         for c in &self.checks {
-            let p = c
-                .p_value
-                .map_or_else(|| "-".to_string(), |p| format!("{p:.3e}"));
+            let p = match (c.p_value, c.decision) {
+                (_, super::Decision::RejectedByDomain) => "domain".to_string(),
+                (Some(p), _) => format!("{p:.3e}"),
+                (None, _) => "-".to_string(),
+            };
             let name = format!("{}/{}", c.group, c.name);
             s += &format!(
                 "{name:<width$}  {:>12.4e}  {p:>10}  {:>10.2e}  {}\n",
@@ -49,9 +78,19 @@ impl Report {
                 c.verdict()
             );
         }
-        let failed = self.checks.iter().filter(|c| !c.passed).count();
+        let failed = self.failures().count();
         s += &format!(
-            "\n{} checks, {} failed: {}\n",
+            "\n{} goodness-of-fit checks at α₁ = {:.3e} each (Šidák: family α = {:.1e}), {} power \
+             twins (must be rejected by the statistic), {} domain twins, {} exact checks\n",
+            self.fit_checks,
+            self.per_check_alpha,
+            self.family_alpha,
+            self.count(CheckKind::PowerTwin),
+            self.count(CheckKind::DomainTwin),
+            self.count(CheckKind::Exact),
+        );
+        s += &format!(
+            "{} checks, {} failed: {}\n",
             self.checks.len(),
             failed,
             if self.passed { "PASS" } else { "FAIL" }

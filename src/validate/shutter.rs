@@ -1,47 +1,47 @@
-//! Shutter group: a KS test per curve (and rolling-shutter row), and each curve's power twin.
+//! Shutter group: a KS test per curve (and rolling-shutter row), and each curve's power twin,
+//! each at the suite's per-check level `α₁`.
 
-use super::{CheckKind, CheckResult, sidak};
-use crate::sampling::shutter::validation_cases;
+use super::{CheckKind, Outcome, Planned, case_seed};
+use crate::sampling::shutter::{ShutterCase, validation_cases};
 use crate::stats::ks::ks_test;
 
-/// Samples per KS test: large enough that every twin in `validation_cases` is rejected.
-const SAMPLES: usize = 100_000;
+const GROUP: &str = "shutter";
 
-pub fn shutter(out: &mut Vec<CheckResult>, family_alpha: f64, base_seed: u64, seeds: u32) {
-    let cases = validation_cases();
-    let alpha = sidak(family_alpha, cases.len() * seeds as usize);
-    for (index, case) in cases.iter().enumerate() {
+/// Samples per KS test.
+pub const SAMPLES: usize = 100_000;
+
+/// The KS test of one case's samples for `seed` at level `alpha1`.
+#[must_use]
+pub fn outcome(case: &ShutterCase, seed: u64, alpha1: f64) -> Outcome {
+    let samples = case.samples(seed, SAMPLES);
+    match ks_test(&samples, &case.target, alpha1) {
+        Ok(o) => Outcome::PValue {
+            statistic: o.statistic,
+            p_value: o.p_value,
+            detail: format!(
+                "KS D over {SAMPLES} times against {}",
+                case.target.curve().name()
+            ),
+        },
+        Err(e) => Outcome::Error(format!("KS could not run: {e}")),
+    }
+}
+
+/// Plan the shutter group: every case × `seeds`.
+pub fn plan(plans: &mut Vec<Planned>, base_seed: u64, seeds: u32) {
+    for case in validation_cases() {
+        let kind = if case.expect_reject {
+            CheckKind::PowerTwin
+        } else {
+            CheckKind::GoodnessOfFit
+        };
         for s in 0..seeds {
-            let seed =
-                crate::sampling::rng::hash_keys(base_seed, &[0x5348, index as u64, u64::from(s)]);
-            let samples = case.samples(seed, SAMPLES);
-            let kind = if case.expect_reject {
-                CheckKind::PowerTwin
-            } else {
-                CheckKind::GoodnessOfFit
-            };
             let name = format!("{}/seed={s}", case.name);
-            match ks_test(&samples, &case.target, alpha) {
-                Ok(o) => out.push(CheckResult::statistical(
-                    "shutter",
-                    name,
-                    kind,
-                    o.statistic,
-                    o.p_value,
-                    alpha,
-                    format!(
-                        "KS D over {SAMPLES} times against {}",
-                        case.target.curve().name()
-                    ),
-                )),
-                Err(e) => out.push(CheckResult::exact(
-                    "shutter",
-                    name,
-                    f64::INFINITY,
-                    0.0,
-                    format!("KS could not run: {e}"),
-                )),
-            }
+            let seed = case_seed(base_seed, GROUP, &name);
+            let case = case.clone();
+            plans.push(Planned::new(GROUP, name, kind, move |alpha1| {
+                outcome(&case, seed, alpha1)
+            }));
         }
     }
 }
