@@ -2,9 +2,9 @@
 //! (proptest, fixed RngSeed), the optimised disk kernel, and the power spectrum.
 
 use camsim::sampling::poisson::{
-    DISK_KERNEL_16, DISK_KERNEL_16_RHO, Domain, PoissonError, SEED_POISSON_16, bridson,
-    bridson_with_count, coverage, hexagonal_spacing, min_distance, radial_power_spectrum,
-    relative_radius,
+    CoverageDecision, DISK_KERNEL_16, DISK_KERNEL_16_RHO, Domain, PoissonError, SEED_POISSON_16,
+    bridson, bridson_with_count, decide_coverage, hexagonal_spacing, min_distance,
+    radial_power_spectrum, relative_radius,
 };
 use camsim::sampling::rng::{keyed_rng, u64_to_unit_f64};
 use glam::DVec2;
@@ -74,10 +74,18 @@ fn check_guarantees(domain: Domain, radius: f64, seed: u64) -> Result<(), TestCa
     );
     let d = min_distance(&set.points);
     prop_assert!(d >= radius, "spacing {d} < r = {radius}");
-    let cov = coverage(&set.points, domain, radius / 8.0);
+    // The probe lattice gives a lower bound (`measured_radius`) and an upper bound on the largest
+    // empty circle; only the upper bound can prove the guarantee.
+    let decision = decide_coverage(
+        &set.points,
+        domain,
+        1.5 * radius,
+        radius / 8.0,
+        radius / 64.0,
+    );
     prop_assert!(
-        cov.measured_radius <= 1.5 * radius,
-        "coverage {cov:?} > 1.5 r"
+        matches!(decision, CoverageDecision::Within { .. }),
+        "coverage not proven ≤ 1.5 r: {decision:?}"
     );
     Ok(())
 }
@@ -133,8 +141,13 @@ fn coverage_check_catches_a_hole() {
         .copied()
         .filter(|p| p.distance(centre) >= 1.6 * r)
         .collect();
-    assert!(coverage(&set.points, Domain::Square, r / 8.0).measured_radius <= 1.5 * r);
-    assert!(coverage(&holed, Domain::Square, r / 8.0).measured_radius > 1.5 * r);
+    let decide =
+        |points: &[DVec2]| decide_coverage(points, Domain::Square, 1.5 * r, r / 8.0, r / 64.0);
+    assert!(matches!(
+        decide(&set.points),
+        CoverageDecision::Within { .. }
+    ));
+    assert!(matches!(decide(&holed), CoverageDecision::Exceeds { .. }));
 }
 
 #[test]

@@ -2,8 +2,8 @@
 
 use super::{CheckKind, Outcome, Planned, case_seed};
 use crate::sampling::poisson::{
-    DISK_KERNEL_16, DISK_KERNEL_16_RHO, Domain, SEED_POISSON_16, bridson, coverage, min_distance,
-    relative_radius,
+    CoverageDecision, DISK_KERNEL_16, DISK_KERNEL_16_RHO, Domain, SEED_POISSON_16, bridson,
+    decide_coverage, min_distance, relative_radius,
 };
 use glam::DVec2;
 
@@ -73,14 +73,44 @@ fn guarantee(domain: Domain, seed: u64, what: &str) -> Outcome {
             detail: "points outside the domain".into(),
         },
         _ => {
-            let cover = coverage(&set.points, domain, RADIUS / 8.0);
+            // A pass must be proven: the statistic is the *upper* bound on the largest empty
+            // circle, which has to be ≤ 1.5 r.
+            let (upper, decision) = coverage_bracket(&set.points, domain);
             Outcome::Measured {
-                error: cover.measured_radius / RADIUS,
+                error: upper,
                 tolerance: COVERAGE_FACTOR,
-                detail: format!("largest empty circle / r (guarantee ≤ {COVERAGE_FACTOR})"),
+                detail: format!(
+                    "upper bound on the largest empty circle / r (guarantee ≤ \
+                     {COVERAGE_FACTOR}): {decision:?}"
+                ),
             }
         }
     }
+}
+
+/// The coverage decision at bound 1.5 r, probe lattice refined from r/8 to r/128 while
+/// undecided; returns (upper bound / r, decision).
+fn coverage_bracket(points: &[DVec2], domain: Domain) -> (f64, CoverageDecision) {
+    let d = decide_coverage(
+        points,
+        domain,
+        COVERAGE_FACTOR * RADIUS,
+        RADIUS / 8.0,
+        RADIUS / 128.0,
+    );
+    let (CoverageDecision::Within { upper, .. }
+    | CoverageDecision::Exceeds { upper, .. }
+    | CoverageDecision::Undecided { upper, .. }) = d;
+    (upper / RADIUS, d)
+}
+
+/// The lower bound / r of the same decision: what a twin must push above 1.5.
+fn coverage_lower(points: &[DVec2], domain: Domain) -> (f64, CoverageDecision) {
+    let (_, d) = coverage_bracket(points, domain);
+    let (CoverageDecision::Within { lower, .. }
+    | CoverageDecision::Exceeds { lower, .. }
+    | CoverageDecision::Undecided { lower, .. }) = d;
+    (lower / RADIUS, d)
 }
 
 /// Power twin of the coverage check: carve a hole of radius 3r out of a valid set.
@@ -92,11 +122,12 @@ fn coverage_twin() -> Outcome {
         .copied()
         .filter(|p| p.length() > 3.0 * RADIUS)
         .collect();
-    let ratio = coverage(&holed, Domain::Square, RADIUS / 8.0).measured_radius / RADIUS;
+    // A failure must be proven too: the twin's statistic is the *lower* bound.
+    let (lower, decision) = coverage_lower(&holed, Domain::Square);
     Outcome::Measured {
-        error: ratio,
+        error: lower,
         tolerance: COVERAGE_FACTOR,
-        detail: "a 3r hole must break the coverage guarantee".into(),
+        detail: format!("a 3r hole must break the coverage guarantee: {decision:?}"),
     }
 }
 

@@ -77,6 +77,65 @@ pub fn coverage(points: &[DVec2], domain: Domain, probe_spacing: f64) -> Coverag
     }
 }
 
+/// Whether the largest empty circle centred in the domain is within a bound, as far as the probe
+/// lattice can prove it.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[serde(tag = "decision", rename_all = "snake_case")]
+pub enum CoverageDecision {
+    /// Proven: the upper bound on the largest empty radius is ≤ the bound.
+    Within {
+        /// The bracket `[lower, upper]` at the finest lattice used.
+        lower: f64,
+        /// Upper bound on the largest empty radius.
+        upper: f64,
+    },
+    /// Proven: an empty circle of radius `lower` > bound exists.
+    Exceeds {
+        /// A measured empty radius larger than the bound.
+        lower: f64,
+        /// Upper bound on the largest empty radius.
+        upper: f64,
+    },
+    /// The bound lies inside the bracket even at the finest lattice tried.
+    Undecided {
+        /// Lower bound on the largest empty radius.
+        lower: f64,
+        /// Upper bound.
+        upper: f64,
+    },
+}
+
+/// Decide whether the largest empty circle centred in `domain` has radius ≤ `bound`.
+///
+/// [`coverage`] brackets that radius by `[measured_radius, upper_bound]`: a pass needs the upper
+/// bound ≤ `bound` (the lower bound alone proves nothing), a failure needs the lower bound >
+/// `bound`. While the bound lies in the bracket, the probe spacing is halved, from
+/// `probe_spacing` down to at most `min_probe_spacing`.
+#[must_use]
+pub fn decide_coverage(
+    points: &[DVec2],
+    domain: Domain,
+    bound: f64,
+    probe_spacing: f64,
+    min_probe_spacing: f64,
+) -> CoverageDecision {
+    let mut spacing = probe_spacing;
+    loop {
+        let c = coverage(points, domain, spacing);
+        let (lower, upper) = (c.measured_radius, c.upper_bound);
+        if upper <= bound {
+            return CoverageDecision::Within { lower, upper };
+        }
+        if lower > bound {
+            return CoverageDecision::Exceeds { lower, upper };
+        }
+        if spacing / 2.0 < min_probe_spacing {
+            return CoverageDecision::Undecided { lower, upper };
+        }
+        spacing /= 2.0;
+    }
+}
+
 /// Bucket grid over `[−1, 1]²` for nearest-sample queries.
 struct NearestIndex<'a> {
     points: &'a [DVec2],
@@ -252,5 +311,36 @@ mod tests {
         assert!((bessel_j1(1.0) - 0.440_050_585_744_933_5).abs() < 1e-12);
         let c = coverage(&[DVec2::ZERO], Domain::Disk, 0.01);
         assert!(c.measured_radius <= 1.0 && c.upper_bound >= 1.0);
+    }
+
+    #[test]
+    fn coverage_decisions_need_the_right_bound() {
+        // One point at the centre of the unit disk: the largest empty circle has radius exactly 1.
+        let one = [DVec2::ZERO];
+        let d = |bound| decide_coverage(&one, Domain::Disk, bound, 0.1, 0.001);
+        assert!(
+            matches!(d(1.05), CoverageDecision::Within { .. }),
+            "{:?}",
+            d(1.05)
+        );
+        assert!(
+            matches!(d(0.95), CoverageDecision::Exceeds { .. }),
+            "{:?}",
+            d(0.95)
+        );
+        // Exactly on the bound no lattice can prove either side.
+        assert!(
+            matches!(d(1.0), CoverageDecision::Undecided { .. }),
+            "{:?}",
+            d(1.0)
+        );
+        // The lower bound alone would "pass" a bound it does not prove: at spacing 0.1 the
+        // measured radius is below 1.0 + 0.03 but the upper bound is above it.
+        let c = coverage(&one, Domain::Disk, 0.1);
+        assert!(c.measured_radius <= 1.03 && c.upper_bound > 1.03);
+        assert!(matches!(
+            decide_coverage(&one, Domain::Disk, 1.03, 0.1, 0.1),
+            CoverageDecision::Undecided { .. }
+        ));
     }
 }

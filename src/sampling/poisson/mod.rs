@@ -23,8 +23,8 @@ pub use kernel::{
     DISK_KERNEL_16, DISK_KERNEL_16_MIN_DISTANCE, DISK_KERNEL_16_RHO, optimise_disk_kernel,
 };
 pub use metrics::{
-    CoverageReport, SpectrumBin, coverage, hexagonal_spacing, min_distance, radial_power_spectrum,
-    relative_radius,
+    CoverageDecision, CoverageReport, SpectrumBin, coverage, decide_coverage, hexagonal_spacing,
+    min_distance, radial_power_spectrum, relative_radius,
 };
 pub use seed_set::SEED_POISSON_16;
 
