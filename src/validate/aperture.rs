@@ -7,13 +7,14 @@
 use super::twins::SwapAxes;
 use super::{CheckKind, Outcome, Planned, case_seed};
 use crate::sampling::aperture::{
-    Aperture, ApertureSampler, ApertureSpec, Circle, PolarLinearDisk, RegularPolygon,
-    RejectionSampler, SamplerMethod, ShapeSpec,
+    Aperture, ApertureSampler, ApertureShape, ApertureSpec, ConvexPolygon, PolarLinearDisk,
+    RegularPolygon, RejectionSampler, RoundedPolygon, SamplerMethod, ShapeSpec,
 };
 use crate::sampling::rng::keyed_rng;
 use crate::stats::chi2::{Chi2Config, Chi2Verdict, chi2_uniform_2d};
 use glam::DVec2;
 use rand::RngExt;
+use std::f64::consts::PI;
 
 const GROUP: &str = "aperture";
 
@@ -34,6 +35,15 @@ fn polygon(blades: u32, rotation_deg: f64, squeeze: f64) -> Aperture {
     )
 }
 
+/// The irregular convex pentagon of the suite (inside the unit disk).
+const PENTAGON: [[f64; 2]; 5] = [
+    [0.9, -0.3],
+    [0.7, 0.6],
+    [-0.2, 0.95],
+    [-0.8, 0.1],
+    [-0.4, -0.7],
+];
+
 pub(super) fn built_in_shapes() -> Vec<(String, Aperture)> {
     let mut shapes = vec![
         ("circle".to_string(), Aperture::circle()),
@@ -52,13 +62,7 @@ pub(super) fn built_in_shapes() -> Vec<(String, Aperture)> {
         shapes.push((format!("{n}-gon-rot{rot}-sq{sq}"), polygon(n, rot, sq)));
     }
     let pentagon = ShapeSpec::Convex {
-        vertices: vec![
-            [0.9, -0.3],
-            [0.7, 0.6],
-            [-0.2, 0.95],
-            [-0.8, 0.1],
-            [-0.4, -0.7],
-        ],
+        vertices: PENTAGON.to_vec(),
     };
     shapes.push(("convex-pentagon".to_string(), spec(pentagon, 1.25)));
     let rounded = ShapeSpec::Rounded {
@@ -246,66 +250,120 @@ pub fn plan(plans: &mut Vec<Planned>, base_seed: u64, seeds: u32) {
         ));
     }
     acceptance_rates(plans, base_seed);
-    plans.push(Planned::new(
-        GROUP,
-        "rejection-acceptance/circle",
-        CheckKind::Exact,
-        |_| disk_rejection_sanity(),
-    ));
 }
 
-/// Rejection from the unit disk: measured acceptance within 5 binomial σ of `(n/2π)·sin(2π/n)`.
+/// Accepted points per acceptance-rate test.
+const ACCEPTED: u64 = 100_000;
+
+/// Rejection from the unit disk: the number of candidate pairs `T` needed for [`ACCEPTED`]
+/// accepted points, tested against the analytic acceptance rate `a` (negative binomial, exact
+/// two-sided p-value). For the regular n-gons `a = (n/2π)·sin(2π/n)`; for the rounded and
+/// irregular shapes `a = area()/π`, so the test checks the shape's `contains` against its own
+/// area formula. The twin counts a hexagon's tries against the heptagon's rate.
 fn acceptance_rates(plans: &mut Vec<Planned>, base_seed: u64) {
-    for n in 3..=12 {
-        let name = format!("rejection-acceptance/n={n}");
+    let mut push = |name: String, kind, run: Box<dyn Fn(u64) -> Outcome + Send>| {
         let seed = case_seed(base_seed, GROUP, &name);
-        plans.push(Planned::new(GROUP, name, CheckKind::Exact, move |_| {
-            acceptance_rate(n, seed)
-        }));
+        // The p-value is judged at α₁ by the suite; the closure needs no level.
+        plans.push(Planned::new(GROUP, name, kind, move |_| run(seed)));
+    };
+    for n in 3..=12 {
+        push(
+            format!("rejection-acceptance/n={n}"),
+            CheckKind::GoodnessOfFit,
+            Box::new(move |seed| {
+                let shape = RegularPolygon::new(n, 0.0).expect("valid n");
+                acceptance_outcome(
+                    &RejectionSampler::new(shape),
+                    RegularPolygon::rejection_acceptance_rate(n),
+                    seed,
+                )
+            }),
+        );
     }
+    push(
+        "rejection-acceptance/rounded-7-gon-r0.5".into(),
+        CheckKind::GoodnessOfFit,
+        Box::new(|seed| {
+            let shape = RoundedPolygon::new(7, 10f64.to_radians(), 0.5).expect("valid");
+            let rate = shape.area() / PI;
+            acceptance_outcome(&RejectionSampler::new(shape), rate, seed)
+        }),
+    );
+    push(
+        "rejection-acceptance/convex-pentagon".into(),
+        CheckKind::GoodnessOfFit,
+        Box::new(|seed| {
+            let shape = convex_pentagon();
+            let rate = shape.area() / PI;
+            acceptance_outcome(&RejectionSampler::new(shape), rate, seed)
+        }),
+    );
+    push(
+        "twin/rejection-acceptance/hexagon-tries-vs-heptagon-rate".into(),
+        CheckKind::PowerTwin,
+        Box::new(|seed| {
+            let shape = RegularPolygon::new(6, 0.0).expect("valid");
+            let rate = RegularPolygon::rejection_acceptance_rate(7);
+            acceptance_outcome(&RejectionSampler::new(shape), rate, seed)
+        }),
+    );
 }
 
-fn acceptance_rate(n: u32, seed: u64) -> Outcome {
-    const ACCEPTED: usize = 100_000;
-    {
-        let sampler = RejectionSampler::new(RegularPolygon::new(n, 0.0).expect("valid n"));
-        let mut rng = keyed_rng(seed, &[0xACCE]);
-        let mut next = || DVec2::new(rng.random(), rng.random());
-        let tries: u64 = (0..ACCEPTED)
-            .map(|_| u64::from(sampler.sample_counting(&mut next).1))
-            .sum();
-        let measured = ACCEPTED as f64 / tries as f64;
-        let analytic = RegularPolygon::rejection_acceptance_rate(n);
-        let sigma = (analytic * (1.0 - analytic) / tries as f64).sqrt();
-        Outcome::Measured {
-            error: (measured - analytic).abs() / sigma,
-            tolerance: 5.0,
-            detail: format!(
-                "measured {measured:.6} vs analytic {analytic:.6} over {tries} tries (statistic in σ)"
-            ),
-        }
-    }
+fn convex_pentagon() -> ConvexPolygon {
+    let v: Vec<DVec2> = PENTAGON.iter().map(|&[x, y]| DVec2::new(x, y)).collect();
+    ConvexPolygon::new(&v).expect("valid convex polygon")
 }
 
-/// The disk's own rejection sampler accepts every pair (acceptance exactly 1).
-fn disk_rejection_sanity() -> Outcome {
-    let sampler = RejectionSampler::new(Circle);
-    let mut rng = keyed_rng(1, &[0xD15C]);
+fn acceptance_outcome<S: ApertureShape>(
+    sampler: &RejectionSampler<S>,
+    rate: f64,
+    seed: u64,
+) -> Outcome {
+    let mut rng = keyed_rng(seed, &[0xACCE]);
     let mut next = || DVec2::new(rng.random(), rng.random());
-    let extra: u32 = (0..1000)
-        .map(|_| sampler.sample_counting(&mut next).1 - 1)
+    let tries: u64 = (0..ACCEPTED)
+        .map(|_| u64::from(sampler.sample_counting(&mut next).1))
         .sum();
-    Outcome::Measured {
-        error: f64::from(extra),
-        tolerance: 0.0,
-        detail: "rejected pairs for the disk itself (must be 0)".into(),
+    Outcome::PValue {
+        statistic: ACCEPTED as f64 / tries as f64,
+        p_value: tries_p_value(tries, ACCEPTED, rate),
+        detail: format!(
+            "measured acceptance {:.6} vs analytic {rate:.6} over {tries} tries (exact negative \
+             binomial p)",
+            ACCEPTED as f64 / tries as f64
+        ),
     }
+}
+
+/// Two-sided exact p-value of needing `tries` Bernoulli(`rate`) trials for `accepted` successes:
+/// `P(T ≤ t) = P(Bin(t, a) ≥ k)`, `P(T ≥ t) = P(Bin(t − 1, a) ≤ k − 1)`; `p = min(1, 2·min)`.
+#[must_use]
+pub fn tries_p_value(tries: u64, accepted: u64, rate: f64) -> f64 {
+    use statrs::distribution::{Binomial, DiscreteCDF};
+    let (Ok(at_t), Ok(before_t)) = (Binomial::new(rate, tries), Binomial::new(rate, tries - 1))
+    else {
+        return f64::NAN;
+    };
+    let lower = at_t.sf(accepted - 1);
+    let upper = before_t.cdf(accepted - 1);
+    (2.0 * lower.min(upper)).min(1.0)
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::sampling::aperture::ApertureShape;
+
+    #[test]
+    fn tries_p_value_is_exact_and_two_sided() {
+        // One success needed, rate ½: P(T = 1) = ½, P(T ≥ 2) = ½.
+        assert!((tries_p_value(1, 1, 0.5) - 1.0).abs() < 1e-12);
+        // T = 4 for one success at rate ½: P(T ≥ 4) = 1/8, so p = 1/4.
+        assert!((tries_p_value(4, 1, 0.5) - 0.25).abs() < 1e-12);
+        // Far too many tries for the claimed rate: p ≈ 0.
+        assert!(tries_p_value(300_000, 100_000, 0.5) < 1e-100);
+        let expected = (100_000.0 / 0.6f64).round() as u64;
+        assert!(tries_p_value(expected, 100_000, 0.6) > 0.9);
+    }
 
     #[test]
     fn every_case_has_a_valid_shape_and_the_twins_are_present() {
