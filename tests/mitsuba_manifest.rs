@@ -65,7 +65,7 @@ fn validate_group_passes_on_the_stored_artefacts() {
         groups: vec!["mitsuba".into()],
         ..Default::default()
     });
-    assert_eq!(report.checks.len(), 8);
+    assert_eq!(report.checks.len(), 10);
     for r in &report.checks {
         assert!(r.passed, "{}: {} ({})", r.name, r.statistic, r.detail);
         eprintln!(

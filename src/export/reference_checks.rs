@@ -195,6 +195,8 @@ pub struct ReferenceComparison {
     pub mean_z2_noisy: f64,
     /// Šidák-corrected two-sided threshold at family α over all pixel-channels.
     pub z_threshold: f64,
+    /// Per-pixel z of each channel, row-major (for statistics over selected entries).
+    pub z: Vec<[f64; 3]>,
 }
 
 /// Mitsuba's pass rule for render tests: at least this fraction of pixels within the threshold.
@@ -211,10 +213,21 @@ pub fn compare_with_reference(
     seed: u64,
     family_alpha: f64,
 ) -> Result<ReferenceComparison, String> {
+    let scene = crate::scene::Scene::from_json_str(scene_json).map_err(|e| e.to_string())?;
+    compare_scene_with_reference(&scene, reference_exr, spp, seed, family_alpha)
+}
+
+/// [`compare_with_reference`] for a scene already loaded (or deliberately modified, for twins).
+pub fn compare_scene_with_reference(
+    scene: &crate::scene::Scene,
+    reference_exr: &Path,
+    spp: u32,
+    seed: u64,
+    family_alpha: f64,
+) -> Result<ReferenceComparison, String> {
     use crate::render::{RenderOptions, render};
-    use crate::scene::{SamplerKind, Scene};
+    use crate::scene::SamplerKind;
     use statrs::distribution::Normal;
-    let scene = Scene::from_json_str(scene_json).map_err(|e| e.to_string())?;
     let options = RenderOptions {
         spp: Some(spp),
         seed: Some(seed),
@@ -222,7 +235,7 @@ pub fn compare_with_reference(
         threads: None,
         progress: false,
     };
-    let ours = render(&scene, &options);
+    let ours = render(scene, &options);
     let theirs = crate::io::read_exr(reference_exr).map_err(|e| e.to_string())?;
     if (ours.width as usize, ours.height as usize) != (theirs.width, theirs.height) {
         return Err(format!(
@@ -240,8 +253,10 @@ pub fn compare_with_reference(
         planes.push(theirs.channel(ch).map_err(|e| e.to_string())?);
     }
     let (mut passed, mut z2, mut noisy) = (0usize, 0.0, 0usize);
+    let mut z_image = Vec::with_capacity(n);
     for i in 0..n {
         let mut ok = true;
+        let mut zs = [0.0; 3];
         for c in 0..3 {
             let (a, va) = (f64::from(ours.rgb[i][c]), f64::from(ours.variance[i][c]));
             let (b, vb) = (f64::from(planes[c][i]), f64::from(planes[c + 3][i]));
@@ -251,14 +266,17 @@ pub fn compare_with_reference(
                 z2 += z * z;
                 noisy += 1;
             }
+            zs[c] = z;
             ok &= z.abs() <= z_threshold;
         }
+        z_image.push(zs);
         passed += usize::from(ok);
     }
     Ok(ReferenceComparison {
         pass_fraction: passed as f64 / n as f64,
         mean_z2_noisy: z2 / noisy.max(1) as f64,
         z_threshold,
+        z: z_image,
     })
 }
 

@@ -8,9 +8,13 @@
 
 use super::{CheckKind, Outcome, Planned, case_seed};
 use crate::export::reference_checks::{
-    COMPARE_SPP, CocRow, PIXEL_PASS_FRACTION, REFERENCE_SCENES, check_manifest,
-    compare_with_reference, critical_t, judge_formula, parse_coc_csv,
+    COMPARE_SPP, CocRow, PIXEL_PASS_FRACTION, REFERENCE_SCENES, ReferenceComparison,
+    check_manifest, compare_scene_with_reference, critical_t, judge_formula, parse_coc_csv,
 };
+use crate::optics::ThinLens;
+use crate::oracle::{integrate_image, layered_from_scene};
+use crate::scene::Scene;
+use statrs::distribution::{ContinuousCDF, Normal};
 use std::path::Path;
 
 const GROUP: &str = "mitsuba";
@@ -34,16 +38,43 @@ pub fn plan(plans: &mut Vec<Planned>, base_seed: u64) {
         },
     ));
     for name in REFERENCE_SCENES {
-        let check =
-            format!("{name}: camsim render vs stored Mitsuba reference (failing pixel fraction)");
-        let seed = case_seed(base_seed, GROUP, &check);
-        plans.push(Planned::new(
-            GROUP,
-            check,
-            CheckKind::GoodnessOfFit,
-            move |alpha1| compare(name, seed, alpha1),
-        ));
+        // One render, judged by the pixel rule and, where calibrated, by its mean z²: each
+        // statistic is a check of its own in the α split; they share the render and its seed.
+        let seed = case_seed(base_seed, GROUP, name);
+        let mut statistics = vec![Statistic::PixelFraction];
+        if MEAN_Z2_SCENES.contains(&name) {
+            statistics.push(Statistic::MeanZ2);
+        }
+        let checks = statistics
+            .iter()
+            .map(|s| {
+                let check = format!("{name}: camsim render vs stored Mitsuba reference ({s})");
+                (check, CheckKind::GoodnessOfFit)
+            })
+            .collect();
+        plans.push(Planned::several(GROUP, checks, move |alpha1| {
+            let c = compare(name, None, seed, alpha1);
+            statistics
+                .iter()
+                .map(|&s| judge_comparison(name, &c, s))
+                .collect()
+        }));
     }
+    // Power twin of the mean-z² test: a CoC 3 % too large, which the pixel rule lets through.
+    let check = format!(
+        "{TWIN_SCENE}: camsim with a {:.0}% larger aperture vs Mitsuba (mean z², power twin)",
+        100.0 * (TWIN_APERTURE_SCALE - 1.0)
+    );
+    let seed = case_seed(base_seed, GROUP, &check);
+    plans.push(Planned::new(
+        GROUP,
+        check,
+        CheckKind::PowerTwin,
+        move |alpha1| {
+            let c = compare(TWIN_SCENE, Some(TWIN_APERTURE_SCALE), seed, alpha1);
+            judge_comparison(TWIN_SCENE, &c, Statistic::MeanZ2)
+        },
+    ));
     plans.push(Planned::new(
         GROUP,
         "CoC table: camsim signed_coc_px vs Mitsuba (max |t|)",
@@ -60,27 +91,179 @@ pub fn plan(plans: &mut Vec<Planned>, base_seed: u64) {
     }
 }
 
-/// camsim's render of reference scene `name` (seed `seed`) against the stored Mitsuba render.
-fn compare(name: &str, seed: u64, alpha1: f64) -> Outcome {
+/// The scene of the mean-z² twin and its aperture scale. The mean z² grows as the square of the
+/// CoC error: measured ≈ 1.15 at 2 % (about the detection threshold at the default α₁), ≈ 1.3 at
+/// 3 %, while the pixel rule passes both.
+const TWIN_SCENE: &str = "mitsuba_dof_layers";
+const TWIN_APERTURE_SCALE: f64 = 1.03;
+
+/// Reference scenes whose mean z² is judged: in the oracle's exact class, so every entry's exact
+/// one-sample variance and fourth moment are known, and the entries whose means are provably
+/// near normal can be selected without looking at either image. The others have no such law
+/// (`mitsuba_conventions`: sub-pixel emitters of radiance 50–2000, where z is dominated by rare
+/// bright hits and `E[z²]` is not 1; `mitsuba_dof_mixed`: spheres; `mitsuba_checker`: a rotated
+/// rectangle), so they are judged by the pixel rule only and their mean z² is printed.
+pub const MEAN_Z2_SCENES: [&str; 1] = ["mitsuba_dof_layers"];
+
+/// Largest excess kurtosis `(κ₁ − 3)/B` of a Mitsuba batch mean (`B` = samples per batch) for an
+/// entry to count as near normal in the mean-z² test.
+pub const MAX_BATCH_EXCESS_KURTOSIS: f64 = 0.1;
+
+/// Bounds on `E[z²]` for a selected entry of two correct renders: `z` is a difference of two
+/// near-normal means over the root of two unbiased variance estimates, camsim's from 1024
+/// samples and Mitsuba's from the spread of 32 batch means (31 dof). Jensen gives `E[z²] ≥ 1`
+/// up to the rounding floor and O(1/N) terms (the lower bound leaves 1 % for them); the worst
+/// case, Mitsuba's variance dominant, is Student-t with 31 dof, `E[t²] = 31/29`.
+pub const MEAN_Z2_RANGE: (f64, f64) = (0.99, 31.0 / 29.0);
+
+/// Fewest selected pixels for which the mean-z² test runs.
+const MIN_SELECTED_PIXELS: usize = 100;
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Statistic {
+    PixelFraction,
+    MeanZ2,
+}
+
+impl std::fmt::Display for Statistic {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(match self {
+            Statistic::PixelFraction => "failing pixel fraction",
+            Statistic::MeanZ2 => "mean z² of near-normal entries",
+        })
+    }
+}
+
+/// A render compared with the stored reference, with the scene it was judged against.
+struct Compared {
+    scene: Scene,
+    comparison: ReferenceComparison,
+}
+
+/// camsim's render of reference scene `name` (seed `seed`, aperture diameter scaled by
+/// `aperture_scale` for twins) against the stored Mitsuba render, at family level `alpha1`.
+fn compare(
+    name: &str,
+    aperture_scale: Option<f64>,
+    seed: u64,
+    alpha1: f64,
+) -> Result<Compared, String> {
     let root = Path::new(".");
-    let result = std::fs::read_to_string(root.join(format!("data/scenes/{name}.json")))
-        .map_err(|e| e.to_string())
-        .and_then(|json| {
-            let exr = root.join(format!("data/mitsuba/{name}.exr"));
-            compare_with_reference(&json, &exr, COMPARE_SPP, seed, alpha1)
-        });
-    match result {
-        Ok(c) => Outcome::Judged {
-            statistic: 1.0 - c.pass_fraction,
+    let scene =
+        Scene::load(&root.join(format!("data/scenes/{name}.json"))).map_err(|e| e.to_string())?;
+    let mut rendered = scene.clone();
+    if let Some(k) = aperture_scale {
+        let lens = scene.camera.lens;
+        rendered.camera.lens = ThinLens::new(
+            lens.focal_length_m(),
+            k * lens.aperture_diameter_m(),
+            lens.focus_distance_m(),
+        )
+        .map_err(|e| e.to_string())?;
+    }
+    let exr = root.join(format!("data/mitsuba/{name}.exr"));
+    let comparison = compare_scene_with_reference(&rendered, &exr, COMPARE_SPP, seed, alpha1)?;
+    Ok(Compared { scene, comparison })
+}
+
+/// One statistic of a comparison as an outcome.
+fn judge_comparison(name: &str, c: &Result<Compared, String>, statistic: Statistic) -> Outcome {
+    let c = match c {
+        Ok(c) => c,
+        Err(e) => return Outcome::Error(e.clone()),
+    };
+    let r = &c.comparison;
+    match statistic {
+        Statistic::PixelFraction => Outcome::Judged {
+            statistic: 1.0 - r.pass_fraction,
             p_value: None,
-            rejected: c.pass_fraction < PIXEL_PASS_FRACTION,
+            rejected: r.pass_fraction < PIXEL_PASS_FRACTION,
             detail: format!(
                 "camsim {COMPARE_SPP} spp vs Mitsuba: {:.4} of pixels within |z| ≤ {:.2} (need ≥ \
-                 {PIXEL_PASS_FRACTION}), mean z² {:.3}",
-                c.pass_fraction, c.z_threshold, c.mean_z2_noisy
+                 {PIXEL_PASS_FRACTION}); mean z² over all noisy entries {:.3}{}",
+                r.pass_fraction,
+                r.z_threshold,
+                r.mean_z2_noisy,
+                if MEAN_Z2_SCENES.contains(&name) {
+                    ""
+                } else {
+                    " (not judged: no exact law for this scene)"
+                }
             ),
         },
-        Err(e) => Outcome::Error(e),
+        Statistic::MeanZ2 => mean_z2_outcome(&c.scene, r),
+    }
+}
+
+/// Per-pixel mean z² over the near-normal entries of `scene` (selected from the oracle's exact
+/// moments, never from the images).
+fn selected_pixel_z2(scene: &Scene, r: &ReferenceComparison) -> Result<Vec<f64>, String> {
+    let layered = layered_from_scene(scene).map_err(|e| e.to_string())?;
+    let expected = integrate_image(&layered, 1e-4);
+    let batch = reference_batch_size()?;
+    let mut per_pixel = Vec::new();
+    for (i, z) in r.z.iter().enumerate() {
+        let (mut sum, mut count) = (0.0, 0usize);
+        for c in 0..3 {
+            let (v, c4) = (expected.variance[i][c], expected.central4[i][c]);
+            // Variance well above the rounding floor (so z is noise, not rounding), and a batch
+            // mean whose excess kurtosis (κ₁ − 3)/B is small.
+            let floor = 4e-6 * expected.mean[i][c].abs() + 1e-9;
+            if v / f64::from(COMPARE_SPP) > 100.0 * floor * floor
+                && (c4 / (v * v) - 3.0) / batch <= MAX_BATCH_EXCESS_KURTOSIS
+            {
+                sum += z[c] * z[c];
+                count += 1;
+            }
+        }
+        if count > 0 {
+            per_pixel.push(sum / count as f64);
+        }
+    }
+    Ok(per_pixel)
+}
+
+/// Samples per Mitsuba batch: manifest `spp / batches`.
+fn reference_batch_size() -> Result<f64, String> {
+    let text = std::fs::read_to_string("data/mitsuba/manifest.json").map_err(|e| e.to_string())?;
+    let m: serde_json::Value = serde_json::from_str(&text).map_err(|e| e.to_string())?;
+    match (m["spp"].as_f64(), m["batches"].as_f64()) {
+        (Some(spp), Some(b)) if spp > 0.0 && b > 0.0 => Ok(spp / b),
+        _ => Err("data/mitsuba/manifest.json: no spp or batches".into()),
+    }
+}
+
+/// Two-sided test that the mean z² of the selected pixels lies in [`MEAN_Z2_RANGE`]: a z-test of
+/// the mean against its own standard error (pixels are independent, so the CLT applies to their
+/// per-pixel means; channels of one pixel are averaged first because they are not),
+/// `p = min(1, 2·min(p_low, p_high))`.
+fn mean_z2_outcome(scene: &Scene, r: &ReferenceComparison) -> Outcome {
+    let per_pixel = match selected_pixel_z2(scene, r) {
+        Ok(v) => v,
+        Err(e) => return Outcome::Error(e),
+    };
+    let m = per_pixel.len();
+    if m < MIN_SELECTED_PIXELS {
+        return Outcome::Error(format!(
+            "only {m} near-normal pixels (need {MIN_SELECTED_PIXELS}) for the mean z²"
+        ));
+    }
+    let mean = per_pixel.iter().sum::<f64>() / m as f64;
+    let var = per_pixel.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / (m - 1) as f64;
+    let se = (var / m as f64).sqrt();
+    let (lo, hi) = MEAN_Z2_RANGE;
+    let normal = Normal::standard();
+    let p_high = normal.sf((mean - hi) / se);
+    let p_low = normal.cdf((mean - lo) / se);
+    Outcome::PValue {
+        statistic: mean,
+        p_value: (2.0 * p_high.min(p_low)).min(1.0),
+        detail: format!(
+            "mean z² {mean:.4} ± {se:.4} over {m} pixels whose batch means are near normal \
+             (excess kurtosis ≤ {MAX_BATCH_EXCESS_KURTOSIS}), null range [{lo}, {hi:.4}]; pixel \
+             rule: {:.4} pass",
+            r.pass_fraction
+        ),
     }
 }
 

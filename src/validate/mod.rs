@@ -243,20 +243,20 @@ fn rejected_by(rejected: bool) -> Decision {
     }
 }
 
-/// A check that has been planned but not run: [`run`] counts these before it runs any.
+/// One or more checks that have been planned but not run: [`run`] counts these before it runs
+/// any. Several checks share one plan when they judge one costly input (one render, one point
+/// set) with different statistics.
 pub struct Planned {
     /// Group name.
     pub group: &'static str,
-    /// Unique name within the group.
-    pub name: String,
-    /// What it asserts.
-    pub kind: CheckKind,
-    /// Runs the check at per-check level `α₁` (ignored by exact checks).
-    pub run: Box<dyn FnOnce(f64) -> Outcome + Send>,
+    /// The checks' names (unique within the group) and kinds, in the order `run` returns them.
+    pub checks: Vec<(String, CheckKind)>,
+    /// Runs the checks at per-check level `α₁` (ignored by exact checks); one outcome per check.
+    pub run: Box<dyn FnOnce(f64) -> Vec<Outcome> + Send>,
 }
 
 impl Planned {
-    /// Plan a check.
+    /// Plan one check.
     pub fn new(
         group: &'static str,
         name: impl Into<String>,
@@ -265,8 +265,20 @@ impl Planned {
     ) -> Self {
         Self {
             group,
-            name: name.into(),
-            kind,
+            checks: vec![(name.into(), kind)],
+            run: Box::new(move |alpha1| vec![run(alpha1)]),
+        }
+    }
+
+    /// Plan several checks computed together; `run` returns one outcome per entry of `checks`.
+    pub fn several(
+        group: &'static str,
+        checks: Vec<(String, CheckKind)>,
+        run: impl FnOnce(f64) -> Vec<Outcome> + Send + 'static,
+    ) -> Self {
+        Self {
+            group,
+            checks,
             run: Box::new(run),
         }
     }
@@ -343,7 +355,11 @@ pub fn per_check_alpha(plans: &[Planned], alpha: f64) -> f64 {
 }
 
 fn fit_count(plans: &[Planned]) -> usize {
-    plans.iter().filter(|p| p.kind.takes_alpha()).count()
+    plans
+        .iter()
+        .flat_map(|p| &p.checks)
+        .filter(|(_, kind)| kind.takes_alpha())
+        .count()
 }
 
 /// Run the suite: plan, split α once over every goodness-of-fit check, run every check (in
@@ -353,13 +369,24 @@ pub fn run(options: &ValidateOptions) -> Report {
     let plans = plan(options);
     let fits = fit_count(&plans);
     let alpha1 = sidak(options.alpha, fits);
-    let results: Vec<CheckResult> = plans
+    let results: Vec<Vec<CheckResult>> = plans
         .into_par_iter()
         .map(|p| {
-            let outcome = (p.run)(alpha1);
-            CheckResult::judge(p.group, p.name, p.kind, outcome, alpha1)
+            let outcomes = (p.run)(alpha1);
+            assert_eq!(
+                outcomes.len(),
+                p.checks.len(),
+                "{}: one outcome per check",
+                p.group
+            );
+            p.checks
+                .into_iter()
+                .zip(outcomes)
+                .map(|((name, kind), o)| CheckResult::judge(p.group, name, kind, o, alpha1))
+                .collect()
         })
         .collect();
+    let results = results.into_iter().flatten().collect();
     Report::new(results, options.alpha, alpha1, fits)
 }
 
