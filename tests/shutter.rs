@@ -3,7 +3,8 @@
 
 use camsim::sampling::rng::{keyed_rng, u64_to_unit_f64};
 use camsim::sampling::shutter::{
-    MotionBlurKernel, RollingShutter, Shutter, ShutterCurve, Tabulated, Trapezoid, Triangle,
+    MotionBlurKernel, RollingRowTrapezoid, RollingShutter, Shutter, ShutterCurve, Tabulated,
+    Trapezoid, Triangle,
 };
 use camsim::stats::consistency::{Tolerances, check_continuous};
 use camsim::stats::ks::{KsOutcome, ks_test, ks_test_cdf, two_level};
@@ -83,7 +84,7 @@ fn validation_cases_behave_as_declared() {
     let cases = camsim::sampling::shutter::validation_cases();
     assert!(cases.iter().any(|c| c.expect_reject) && cases.iter().any(|c| !c.expect_reject));
     for (i, case) in cases.iter().enumerate() {
-        let out = ks_test(&case.samples(1000 + i as u64, N), &case.target, ALPHA).unwrap();
+        let out = case.ks(&case.samples(1000 + i as u64, N), ALPHA).unwrap();
         assert_eq!(out.passed, !case.expect_reject, "{}: {out:?}", case.name);
     }
 }
@@ -153,20 +154,34 @@ fn power_twins_one_wrong_curve_per_kind() {
 }
 
 #[test]
-fn rolling_shutter_rows_fit_and_reversed_readout_is_rejected() {
+fn rolling_shutter_rows_fit_an_independent_closed_form_and_reversed_readout_is_rejected() {
+    // The sampler is the library's row shutter; the target is written from the conventions
+    // (row 0 on top, δ(r) = R·r/(rows − 1)) without RollingShutter.
+    let target = RollingRowTrapezoid {
+        open_s: 0.0,
+        duration_s: 0.01,
+        rise: 0.2,
+        fall: 0.1,
+        readout_s: 0.03,
+        rows: 1080,
+        row: 200,
+    };
+    let cdf = |t: f64| target.cdf(t);
     let base = Shutter::new(0.0, 0.01, trapezoid(0.2, 0.1)).unwrap();
     let rs = RollingShutter::new(base, 0.03, 1080).unwrap();
-    let row = 200;
-    let row_shutter = rs.row_shutter(row).unwrap();
-    let times = samples(&row_shutter, 21, N);
-    assert!(ks_test(&times, &row_shutter, ALPHA).unwrap().passed);
+    let times = samples(&rs.row_shutter(200).unwrap(), 21, N);
+    let fit = ks_test_cdf(&times, cdf, 0.0, 0.05, ALPHA).unwrap();
+    assert!(fit.passed, "{fit:?}");
     // Twin: the readout runs bottom to top (row r gets the offset of row rows−1−r).
-    let flipped = rs.row_shutter(rs.rows() - 1 - row).unwrap();
-    let wrong = samples(&flipped, 22, N);
+    let flipped = samples(&rs.row_shutter(1079 - 200).unwrap(), 22, N);
     assert_rejects(
-        ks_test(&wrong, &row_shutter, ALPHA).unwrap(),
+        ks_test_cdf(&flipped, cdf, 0.0, 0.05, ALPHA).unwrap(),
         "rolling readout reversed",
     );
+    // The closed form itself: the row's median sits δ(200) after the base's median.
+    let delay = 0.03 * 200.0 / 1079.0;
+    let base_median = rs.base().inverse_cdf(0.5);
+    assert!((cdf(base_median + delay) - 0.5).abs() < 1e-12);
 }
 
 #[test]

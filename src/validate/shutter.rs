@@ -3,7 +3,6 @@
 
 use super::{CheckKind, Outcome, Planned, case_seed};
 use crate::sampling::shutter::{ShutterCase, validation_cases};
-use crate::stats::ks::ks_test;
 
 const GROUP: &str = "shutter";
 
@@ -14,14 +13,11 @@ pub const SAMPLES: usize = 100_000;
 #[must_use]
 pub fn outcome(case: &ShutterCase, seed: u64, alpha1: f64) -> Outcome {
     let samples = case.samples(seed, SAMPLES);
-    match ks_test(&samples, &case.target, alpha1) {
+    match case.ks(&samples, alpha1) {
         Ok(o) => Outcome::PValue {
             statistic: o.statistic,
             p_value: o.p_value,
-            detail: format!(
-                "KS D over {SAMPLES} times against {}",
-                case.target.curve().name()
-            ),
+            detail: format!("KS D over {SAMPLES} times against {}", case.target.name()),
         },
         Err(e) => Outcome::Error(format!("KS could not run: {e}")),
     }

@@ -1,9 +1,13 @@
 //! The shutter cases of the validation suite: goodness-of-fit cases (sampler = target) and power
 //! twins (a known-wrong sampler tested against the target; the test must reject). Shared by
 //! `tests/shutter.rs` and `camsim validate`, so both run the same harness on the same cases.
+//!
+//! The rolling-shutter cases sample with [`RollingShutter::row_shutter`] and test against
+//! [`RollingRowTrapezoid`], a closed form written from the documented conventions only.
 
 use super::{RollingShutter, Shutter, ShutterCurve, Tabulated, Trapezoid, Triangle};
 use crate::sampling::rng::{keyed_rng, u64_to_unit_f64};
+use crate::stats::ks::{KsError, KsOutcome, ks_test, ks_test_cdf};
 use rand::Rng;
 
 /// One validation case: draw times from `sampler`, KS-test them against `target`.
@@ -12,14 +16,102 @@ pub struct ShutterCase {
     /// Stable name for reports, e.g. `trapezoid(0.1,0.5)` or `twin/box-centred-on-close`.
     pub name: String,
     /// The distribution the samples are tested against.
-    pub target: Shutter,
+    pub target: ShutterTarget,
     /// The distribution the samples are drawn from.
     pub sampler: Shutter,
     /// True for power twins: the test must reject.
     pub expect_reject: bool,
 }
 
+/// What a case's samples are tested against.
+#[derive(Debug, Clone, PartialEq)]
+pub enum ShutterTarget {
+    /// A shutter's own closed-form cdf.
+    Curve(Shutter),
+    /// A rolling-shutter row, written out independently of [`RollingShutter`].
+    RollingRow(RollingRowTrapezoid),
+}
+
+impl ShutterTarget {
+    /// `P(T ≤ t_s)`.
+    #[must_use]
+    pub fn cdf(&self, t_s: f64) -> f64 {
+        match self {
+            ShutterTarget::Curve(s) => s.cdf(t_s),
+            ShutterTarget::RollingRow(r) => r.cdf(t_s),
+        }
+    }
+    /// Short name for reports.
+    #[must_use]
+    pub fn name(&self) -> &'static str {
+        match self {
+            ShutterTarget::Curve(s) => s.curve().name(),
+            ShutterTarget::RollingRow(_) => "rolling-row closed form",
+        }
+    }
+}
+
+/// The time cdf of one row of a rolling shutter whose top row exposes with a trapezoid curve,
+/// written out from the documented conventions alone: row 0 is the top row, row `r` is delayed by
+/// `δ(r) = readout_s·r/(rows − 1)`, and the trapezoid (`a` = rise, `b` = fall, plateau
+/// `h = 2/(2 − a − b)`) has `F(x) = h·x²/(2a)`, `h·(x − a/2)`, `1 − h·(1 − x)²/(2b)` on its
+/// three pieces. It calls neither [`RollingShutter`] nor [`Trapezoid`], so a test of the
+/// rolling-shutter sampler against it is not circular.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RollingRowTrapezoid {
+    /// Top row's opening time, seconds.
+    pub open_s: f64,
+    /// Exposure of one row, seconds (> 0).
+    pub duration_s: f64,
+    /// Opening ramp, fraction of the exposure.
+    pub rise: f64,
+    /// Closing ramp, fraction of the exposure.
+    pub fall: f64,
+    /// Readout time, seconds: first row's start to last row's start.
+    pub readout_s: f64,
+    /// Number of rows (≥ 2).
+    pub rows: u32,
+    /// The row.
+    pub row: u32,
+}
+
+impl RollingRowTrapezoid {
+    /// `P(T ≤ t_s)` for the row's exposure times.
+    #[must_use]
+    pub fn cdf(&self, t_s: f64) -> f64 {
+        let delay_s = self.readout_s * f64::from(self.row) / f64::from(self.rows - 1);
+        let x = (t_s - self.open_s - delay_s) / self.duration_s;
+        let (a, b) = (self.rise, self.fall);
+        let h = 2.0 / (2.0 - a - b);
+        if x <= 0.0 {
+            0.0
+        } else if x >= 1.0 {
+            1.0
+        } else if x < a {
+            h * x * x / (2.0 * a)
+        } else if x <= 1.0 - b {
+            h * (x - 0.5 * a)
+        } else {
+            1.0 - h * (1.0 - x) * (1.0 - x) / (2.0 * b)
+        }
+    }
+}
+
 impl ShutterCase {
+    /// KS test of `samples` against the target at level `alpha`.
+    pub fn ks(&self, samples: &[f64], alpha: f64) -> Result<KsOutcome, KsError> {
+        match &self.target {
+            ShutterTarget::Curve(s) => ks_test(samples, s, alpha),
+            ShutterTarget::RollingRow(r) => ks_test_cdf(
+                samples,
+                |t| r.cdf(t),
+                f64::NEG_INFINITY,
+                f64::INFINITY,
+                alpha,
+            ),
+        }
+    }
+
     /// `n` sample times; sample `i` uses `keyed_rng(seed, [CASE_KEY, i])` (per-sample seeding).
     #[must_use]
     pub fn samples(&self, seed: u64, n: usize) -> Vec<f64> {
@@ -53,7 +145,7 @@ fn tab(values: &[f64]) -> ShutterCurve {
 fn fit(name: &str, s: Shutter) -> ShutterCase {
     ShutterCase {
         name: name.into(),
-        target: s.clone(),
+        target: ShutterTarget::Curve(s.clone()),
         sampler: s,
         expect_reject: false,
     }
@@ -62,10 +154,30 @@ fn fit(name: &str, s: Shutter) -> ShutterCase {
 fn twin(name: &str, target: Shutter, sampler: Shutter) -> ShutterCase {
     ShutterCase {
         name: format!("twin/{name}"),
-        target,
+        target: ShutterTarget::Curve(target),
         sampler,
         expect_reject: true,
     }
+}
+
+/// The rolling shutter of the suite: 1080 rows, 30 ms readout, top row a trapezoid(0.2, 0.1)
+/// over 1/48 s; row 200 is tested.
+const ROLLING: RollingRowTrapezoid = RollingRowTrapezoid {
+    open_s: 0.0,
+    duration_s: 1.0 / 48.0,
+    rise: 0.2,
+    fall: 0.1,
+    readout_s: 0.03,
+    rows: 1080,
+    row: 200,
+};
+
+/// The library's rolling shutter for [`ROLLING`] (the sampler under test).
+fn rolling_row_shutter(readout_s: f64, row: u32) -> Shutter {
+    let base = shutter(trap(ROLLING.rise, ROLLING.fall));
+    RollingShutter::new(base, readout_s, ROLLING.rows)
+        .and_then(|r| r.row_shutter(row))
+        .expect("valid rolling shutter")
 }
 
 /// Every curve (asymmetric parameters, so mirror errors show), a rolling-shutter row, and one
@@ -75,16 +187,21 @@ pub fn validation_cases() -> Vec<ShutterCase> {
     let table = [0.0, 0.3, 1.0, 1.0, 0.8, 0.2, 0.0];
     let reversed: Vec<f64> = table.iter().rev().copied().collect();
     let boxed = shutter(ShutterCurve::Box);
-    let rolling = RollingShutter::new(shutter(trap(0.2, 0.1)), 0.03, 1080).expect("valid rolling");
-    let row = rolling.row_shutter(200).expect("row in range");
-    let flipped_row = rolling.row_shutter(1079 - 200).expect("row in range");
+    let rolling = |name: &str, sampler, expect_reject| ShutterCase {
+        name: name.into(),
+        target: ShutterTarget::RollingRow(ROLLING),
+        sampler,
+        expect_reject,
+    };
+    let row = rolling_row_shutter(ROLLING.readout_s, ROLLING.row);
+    let flipped_row = rolling_row_shutter(ROLLING.readout_s, ROLLING.rows - 1 - ROLLING.row);
     vec![
         fit("box", boxed.clone()),
         fit("triangle(0.5)", shutter(tri(0.5))),
         fit("triangle(0.2)", shutter(tri(0.2))),
         fit("trapezoid(0.1,0.5)", shutter(trap(0.1, 0.5))),
         fit("tabulated(7)", shutter(tab(&table))),
-        fit("rolling/row200", row.clone()),
+        rolling("rolling/row200", row, false),
         twin(
             "box-centred-on-close",
             boxed.clone(),
@@ -101,6 +218,6 @@ pub fn validation_cases() -> Vec<ShutterCase> {
             shutter(tab(&table)),
             shutter(tab(&reversed)),
         ),
-        twin("rolling-readout-reversed", row, flipped_row),
+        rolling("twin/rolling-readout-reversed", flipped_row, true),
     ]
 }

@@ -37,7 +37,7 @@ pub use angle::{
 };
 pub use blur::{MotionBlurError, MotionBlurKernel, MovingBlurKernel};
 pub use boxcar::BoxCurve;
-pub use cases::{ShutterCase, validation_cases};
+pub use cases::{RollingRowTrapezoid, ShutterCase, ShutterTarget, validation_cases};
 pub use rolling::{RollingShutter, RollingShutterError};
 pub use tabulated::{Tabulated, TabulatedError};
 pub use trapezoid::{Trapezoid, TrapezoidError};
