@@ -1,7 +1,8 @@
 //! The conventions table (`camsim::export::conventions`) against stored Mitsuba 3.9.1 renders of
 //! scenes exported by camsim (`data/mitsuba/mitsuba_conventions.exr`, `mitsuba_checker.exr`).
-//! Each check is geometric (pixel positions, a blur diameter, cell colours): a wrong convention is
-//! off by many pixels or a factor, far beyond the renders' noise.
+//! Each check is geometric (pixel positions, a blur diameter, a flux, cell colours) and measured
+//! on the stored image; each has a twin, the prediction under the wrong convention, which the
+//! same measurement must refute (off by many pixels or a factor, far beyond the renders' noise).
 
 mod mitsuba_common;
 
@@ -73,9 +74,15 @@ fn stored_render_matches_orientation_axis_fov_and_one_sidedness() {
         (got[0] - want[0]).abs() < 0.5 && (got[1] - want[1]).abs() < 0.5,
         "red disk at {got:?}, conventions predict {want:?}"
     );
-    // A y-axis fov would move it by a factor W/H; assert that is far outside the tolerance.
-    let k_y_axis = cam.px_per_tan() * 72.0 / 96.0;
-    assert!((48.0 + k_y_axis * 0.1 - want[0]).abs() > 1.0);
+    // Twin against the data: a y-axis fov scales the offset from the centre by H/W (13.5 px →
+    // 10.1 px here), and the stored render refutes it by several times the ½ px tolerance.
+    let y_axis_col = 48.0 + (want[0] - 48.0) * 72.0 / 96.0;
+    assert!(
+        (got[0] - y_axis_col).abs() > 2.0,
+        "the render cannot tell fov axes apart: red at {got:?}, y-axis fov predicts {y_axis_col}"
+    );
+    // Twin: a mirrored image (world +x on the right) is refuted by the same centroid.
+    assert!((got[0] - (96.0 - want[0])).abs() > 4.0);
     // rows_top_down: the green disk at world +y is in the upper half.
     let want = cam.project_px(green_at).unwrap();
     let (got, _, _) = blob(&img, "G", None);
@@ -94,6 +101,17 @@ fn stored_render_matches_orientation_axis_fov_and_one_sidedness() {
     assert!(
         (red_flux / expected - 1.0).abs() < 0.02,
         "red flux {red_flux} vs {expected}"
+    );
+    // Twin against the data: a two-sided emitter would add the back-facing red disk (radius
+    // 0.02, also at 3 m: 4× the image area), and the stored flux refutes that.
+    let Object::Disk { radius_m: back, .. } = scene.objects[1] else {
+        panic!()
+    };
+    let back_px = back * cam.px_per_tan() / 3.0;
+    let two_sided = expected + 50.0 * std::f64::consts::PI * back_px * back_px;
+    assert!(
+        (red_flux / two_sided - 1.0).abs() > 0.5,
+        "red flux {red_flux} does not refute a two-sided emitter ({two_sided})"
     );
 }
 
@@ -127,20 +145,28 @@ fn stored_render_matches_aperture_radius_and_optical_axis() {
     };
     let d_e = 2.0 * radius_m * cam.px_per_tan() / center.z;
     let measured = (8.0 * (m2 - 1.0 / 6.0) - d_e * d_e).sqrt();
-    let predicted = cam.signed_blur_px(center.z).abs();
-    assert!(
-        (measured / predicted - 1.0).abs() < 0.01,
-        "blur {measured} px vs {predicted} px"
-    );
-    // The exporter's blur model is camsim's CoC under the scene's framing.
+    // Both camsim's CoC (the optics, under the scene's framing) and the exporter's blur model are
+    // judged by the measured blur of the stored render.
     let c = &scene.camera;
     let lens = ThinLens::new(c.focal_length_m, c.aperture_diameter_m, c.focus_distance_m).unwrap();
-    let camsim = Framing::Physical.signed_coc_px(&lens, center.z, c.sensor_width_m, 96);
-    assert!((camsim - cam.signed_blur_px(center.z)).abs() < 1e-9 * camsim.abs());
-    assert!(
-        predicted > 8.0,
-        "the blur must be large enough to tell a radius from a diameter"
-    );
+    let camsim = Framing::Physical
+        .signed_coc_px(&lens, center.z, c.sensor_width_m, 96)
+        .abs();
+    let exporter = cam.signed_blur_px(center.z).abs();
+    for (what, predicted) in [("camsim CoC", camsim), ("exporter blur", exporter)] {
+        assert!(
+            (measured / predicted - 1.0).abs() < 0.01,
+            "{what}: measured blur {measured} px vs predicted {predicted} px"
+        );
+    }
+    // Twin against the data: reading aperture_radius as the diameter halves the blur; reading
+    // the diameter as the radius doubles it. The measurement refutes both by far.
+    for wrong in [0.5 * camsim, 2.0 * camsim] {
+        assert!(
+            (measured / wrong - 1.0).abs() > 0.3,
+            "measured blur {measured} px does not refute {wrong} px"
+        );
+    }
 }
 
 /// Cell colour of the rectangle at a film point (pinhole ray), or None off the rectangle.
