@@ -62,12 +62,31 @@ mod tests {
     #[test]
     fn keyed_streams_are_value_stable() {
         // Pinned values: changing them is a value-breaking change for every stored reference.
+        // SplitMix64's first output from state 0 is the published 0xE220A8397B1DCDAF.
+        assert_eq!(mix64(0), 0xE220_A839_7B1D_CDAF);
+        assert_eq!(mix64(1), 0x910A_2DEC_8902_5CC1);
+        assert_eq!(hash_keys(0, &[]), 0xE220_A839_7B1D_CDAF);
+        assert_eq!(hash_keys(0, &[1, 2]), 0xA675_EE67_55C0_7EE5);
+        assert_eq!(hash_keys(42, &[7]), 0xED97_1DCF_21BB_5A4C);
         let mut rng = keyed_rng(0, &[1, 2]);
-        let a = rng.next_u64();
-        let mut again = keyed_rng(0, &[1, 2]);
-        assert_eq!(a, again.next_u64());
-        assert_ne!(a, keyed_rng(0, &[2, 1]).next_u64());
-        assert_eq!(hash_keys(0, &[]), mix64(0));
+        assert_eq!(
+            [rng.next_u64(), rng.next_u64(), rng.next_u64()],
+            [
+                0x3305_E5B9_F1CB_5F51,
+                0x45BC_B734_2F39_F4A7,
+                0x951F_E38E_F8CB_7967
+            ]
+        );
+        // Key order matters.
+        assert_eq!(keyed_rng(0, &[2, 1]).next_u64(), 0x2EF3_862E_0ACD_A7D3);
+    }
+
+    #[test]
+    fn name_keys_are_fnv1a() {
+        // Published FNV-1a 64 values: the offset basis for "", 0xAF63DC4C8601EC8C for "a".
+        assert_eq!(hash_str(""), 0xCBF2_9CE4_8422_2325);
+        assert_eq!(hash_str("a"), 0xAF63_DC4C_8601_EC8C);
+        assert_eq!(hash_str("aperture"), 0xB47E_0DE6_3E6B_0169);
     }
 
     #[test]
@@ -75,5 +94,10 @@ mod tests {
         assert!(u64_to_unit_f64(u64::MAX) < 1.0);
         assert!(u32_to_unit_f32(u32::MAX) < 1.0);
         assert_eq!(u64_to_unit_f64(0), 0.0);
+        assert_eq!(
+            u64_to_unit_f64(0x9E37_79B9_7F4A_7C15),
+            0.618_033_988_749_894_8
+        );
+        assert_eq!(u32_to_unit_f32(0x9E37_79B9), 0.618_033_95);
     }
 }
