@@ -48,11 +48,31 @@ fn assert_uniform(out: &Chi2Outcome) {
     );
 }
 
+/// A power twin: the χ² *statistic* must reject (p < α₁). A domain rejection, or a harness that
+/// could not compute a statistic, does not count.
 fn assert_rejected(out: &Chi2Outcome) {
+    assert_eq!(
+        out.verdict,
+        Chi2Verdict::Rejected,
+        "power twin {}: not rejected by the statistic (p = {:e}, α₁ = {:e})",
+        out.label,
+        out.p_value,
+        out.alpha_per_test
+    );
+}
+
+/// A domain twin: the harness must refuse the samples (outside the shape, or in cells the shape
+/// does not touch) before any statistic is computed. Reported apart from power twins because it
+/// says nothing about the statistic's power.
+fn assert_domain_rejected(out: &Chi2Outcome) {
     assert!(
-        !out.passed,
-        "power twin {} passed: p = {:e}",
-        out.label, out.p_value
+        matches!(
+            out.verdict,
+            Chi2Verdict::OutsideDomain { .. } | Chi2Verdict::SamplesInZeroPdfCells { .. }
+        ),
+        "domain twin {}: {:?}",
+        out.label,
+        out.verdict
     );
 }
 
@@ -99,7 +119,6 @@ fn polar_sqrt_disk_is_uniform() {
 fn twin_polar_linear_radius_is_rejected() {
     let out = test_sampler(&Circle, &PolarLinearDisk, 11, "twin-polar-linear");
     assert_rejected(&out);
-    assert_eq!(out.verdict, Chi2Verdict::Rejected);
 }
 
 #[test]
@@ -141,7 +160,6 @@ impl ApertureSampler for BrokenConcentric {
 fn twin_concentric_with_wrong_angle_law_is_rejected() {
     let out = test_sampler(&Circle, &BrokenConcentric, 12, "twin-concentric-angle");
     assert_rejected(&out);
-    assert_eq!(out.verdict, Chi2Verdict::Rejected);
 }
 
 #[test]
@@ -159,7 +177,7 @@ fn squeezed_disk_is_uniform() {
 }
 
 #[test]
-fn twin_squeeze_on_wrong_axis_is_rejected() {
+fn domain_twin_squeeze_on_wrong_axis_is_refused() {
     // Samples squeezed in x (Cycles) tested against the same ratio applied to y instead.
     let a = aperture(ShapeSpec::Circle, 1.7);
     let samples: Vec<DVec2> = draw(
@@ -171,8 +189,7 @@ fn twin_squeeze_on_wrong_axis_is_rejected() {
     .map(|p| DVec2::new(p.y, p.x))
     .collect();
     let out = chi2_uniform_2d(&a, &samples, &config("twin-squeeze-axis")).unwrap();
-    assert_rejected(&out);
-    assert!(matches!(out.verdict, Chi2Verdict::OutsideDomain { .. }));
+    assert_domain_rejected(&out);
 }
 
 // ---- polygons ------------------------------------------------------------------------------
@@ -251,7 +268,7 @@ fn map_uniform_with_sobol_points_is_uniform() {
 }
 
 #[test]
-fn twin_polygon_rotated_by_half_a_blade_step_is_rejected() {
+fn domain_twin_polygon_rotated_by_half_a_blade_step_is_refused() {
     for (k, &(n, rot, sq)) in POLYGONS.iter().enumerate() {
         let truth = polygon(n, rot, sq);
         let rotated = polygon(n, rot + 180.0 / f64::from(n), sq);
@@ -262,17 +279,12 @@ fn twin_polygon_rotated_by_half_a_blade_step_is_rejected() {
             400 + k as u64,
             &format!("twin-half-step-n{n}"),
         );
-        assert_rejected(&out);
-        assert!(
-            matches!(out.verdict, Chi2Verdict::OutsideDomain { .. }),
-            "{:?}",
-            out.verdict
-        );
+        assert_domain_rejected(&out);
     }
 }
 
 #[test]
-fn twin_hexagon_tested_as_heptagon_is_rejected() {
+fn domain_twin_hexagon_tested_as_heptagon_is_refused() {
     let hexagon = polygon(6, 0.0, 1.0);
     let heptagon = polygon(7, 0.0, 1.0);
     for (k, m) in [SamplerMethod::Rejection, SamplerMethod::Fan]
@@ -286,7 +298,7 @@ fn twin_hexagon_tested_as_heptagon_is_rejected() {
             500 + k as u64,
             &format!("twin-hex-as-hept-{}", m.name()),
         );
-        assert_rejected(&out);
+        assert_domain_rejected(&out);
     }
 }
 
@@ -315,7 +327,6 @@ fn twin_fan_with_linear_radius_is_rejected() {
     let broken = LinearFan(FanSampler::new(hex.polygon().clone()));
     let out = test_sampler(&hex, &broken, 600, "twin-fan-linear-radius");
     assert_rejected(&out);
-    assert_eq!(out.verdict, Chi2Verdict::Rejected);
 }
 
 /// Fan sampling of an irregular polygon that picks triangles with equal probability instead of
@@ -346,7 +357,6 @@ fn twin_fan_with_equal_triangle_weights_is_rejected() {
     let broken = EqualWeightFan(a.polygon().unwrap().clone());
     let out = test_sampler(&a, &broken, 700, "twin-fan-equal-weights");
     assert_rejected(&out);
-    assert_eq!(out.verdict, Chi2Verdict::Rejected);
 }
 
 // ---- rounded blades ------------------------------------------------------------------------
@@ -417,7 +427,7 @@ impl ApertureSampler for LinearRadiusRoundedFan {
 }
 
 #[test]
-fn twin_curved_fan_with_linear_radius_and_wrong_roundness_are_rejected() {
+fn twin_curved_fan_with_linear_radius_is_rejected_and_wrong_roundness_refused() {
     let a = rounded(6, 0.0, 0.5, 1.0);
     let out = test_sampler(
         &a,
@@ -426,11 +436,11 @@ fn twin_curved_fan_with_linear_radius_and_wrong_roundness_are_rejected() {
         "twin-rounded-fan-linear-radius",
     );
     assert_rejected(&out);
-    assert_eq!(out.verdict, Chi2Verdict::Rejected);
     let rounder = rounded(6, 0.0, 0.7, 1.0);
     let s = rounder.sampler(SamplerMethod::Fan).unwrap();
+    // Rounder blades bulge out of the true shape: a domain twin.
     let out = test_sampler(&a, s.as_ref(), 1111, "twin-rounded-wrong-roundness");
-    assert_rejected(&out);
+    assert_domain_rejected(&out);
 }
 
 #[test]
@@ -445,14 +455,14 @@ fn twin_sharp_and_rounded_blades_are_told_apart() {
         "twin-sharp-as-rounded",
     );
     assert_rejected(&out);
-    assert_eq!(out.verdict, Chi2Verdict::Rejected);
     let out = test_sampler(
         &sharp,
         &RejectionSampler::new(rounded),
         1011,
         "twin-rounded-as-sharp",
     );
-    assert_rejected(&out);
+    // Rounded samples leave the sharp hexagon: a domain twin.
+    assert_domain_rejected(&out);
 }
 
 /// Cycles' `regular_polygon_sample` law, re-derived: corner `k = floor(u1·n)`, then a point of
@@ -483,7 +493,7 @@ fn cycles_polygon_convention_matches_from_cycles() {
     // Twin: reading Cycles' bladesrotation as camsim's rotation (forgetting the π/n) fails.
     let naive = RegularPolygon::new(n, beta).unwrap();
     let out = chi2_uniform_2d(&naive, &samples, &config("twin-cycles-convention")).unwrap();
-    assert_rejected(&out);
+    assert_domain_rejected(&out);
 }
 
 #[test]
