@@ -9,7 +9,7 @@ mod mitsuba_common;
 use camsim::export::CameraMapping;
 use camsim::export::conventions::{MITSUBA_CONVENTIONS, convention};
 use camsim::export::input::{Emission, Object};
-use camsim::optics::{Framing, ThinLens};
+use camsim::optics::Framing;
 use glam::DVec3;
 use mitsuba_common::{Image, load_scene, read_exr, repo_path};
 
@@ -148,9 +148,8 @@ fn stored_render_matches_aperture_radius_and_optical_axis() {
     // Both camsim's CoC (the optics, under the scene's framing) and the exporter's blur model are
     // judged by the measured blur of the stored render.
     let c = &scene.camera;
-    let lens = ThinLens::new(c.focal_length_m, c.aperture_diameter_m, c.focus_distance_m).unwrap();
     let camsim = Framing::Physical
-        .signed_coc_px(&lens, center.z, c.sensor_width_m, 96)
+        .signed_coc_px(&c.lens, center.z, c.sensor_width_m, 96)
         .abs();
     let exporter = cam.signed_blur_px(center.z).abs();
     for (what, predicted) in [("camsim CoC", camsim), ("exporter blur", exporter)] {

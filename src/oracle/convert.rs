@@ -1,13 +1,11 @@
 //! `Scene → LayeredScene`: accept exactly the scenes the oracle can answer, refuse the rest with a
 //! message naming the object and the condition it breaks. Nothing is approximated.
 
-use super::area::LensRect;
-use super::layered::{
-    ApertureGeom, FocusSurfaceKind, Layer, LayerEmission, LayeredCamera, LayeredScene, TimeDensity,
-};
-use crate::sampling::aperture::Aperture;
+use super::layered::{Layer, LayerEmission, LayeredCamera, LayeredScene, TimeDensity};
+use crate::camera::CameraFrame;
+use crate::geometry::Rect;
 use crate::sampling::shutter::{Shutter, ShutterCurve};
-use crate::scene::{ApertureDesc, FocusSurface, Scene, Shape, Texture};
+use crate::scene::{Scene, Shape, Texture};
 use glam::{DVec2, DVec3};
 
 /// Why a scene is outside the oracle's exact class.
@@ -16,70 +14,48 @@ pub enum NotLayered {
     /// An object breaks a condition of the class.
     #[error("objects[{index}] ({kind}): {reason}")]
     Object {
+        /// Index into the scene's `objects`.
         index: usize,
+        /// The object's `type` (`sphere`, `rectangle`, ...).
         kind: &'static str,
+        /// The condition it breaks.
         reason: String,
     },
     /// A camera setting is outside the class.
     #[error("camera.{field}: {reason}")]
-    Camera { field: &'static str, reason: String },
+    Camera {
+        /// The camera field (`vignetting`, `shutter`, ...).
+        field: &'static str,
+        /// The condition it breaks.
+        reason: String,
+    },
 }
 
 /// Relative tolerance for "parallel"/"perpendicular" tests on scene vectors.
 const ALIGN_TOL: f64 = 1e-9;
 
-/// Camera-space axes of a validated scene: image right, image up, forward.
-#[derive(Debug, Clone, Copy)]
-struct Axes {
-    origin: DVec3,
-    right: DVec3,
-    up: DVec3,
-    forward: DVec3,
-}
-
-impl Axes {
-    fn of(scene: &Scene) -> Self {
-        let c = &scene.camera;
-        let forward = (c.look_at - c.position).normalize();
-        let right = forward.cross(c.up).normalize();
-        Axes {
-            origin: c.position,
-            right,
-            up: right.cross(forward),
-            forward,
-        }
-    }
-    fn point(&self, p: DVec3) -> DVec3 {
-        let d = p - self.origin;
-        DVec3::new(d.dot(self.right), d.dot(self.up), d.dot(self.forward))
-    }
-    fn vector(&self, v: DVec3) -> DVec3 {
-        DVec3::new(v.dot(self.right), v.dot(self.up), v.dot(self.forward))
-    }
-}
-
 /// Convert a validated scene, or say which object or setting breaks the layered class.
 pub fn layered_from_scene(scene: &Scene) -> Result<LayeredScene, NotLayered> {
-    let axes = Axes::of(scene);
+    let axes = &scene.camera.frame;
     let camera = camera_of(scene)?;
     if !scene.lights.is_empty()
         && let Some(i) = scene.objects.iter().position(|o| o.albedo.is_some())
     {
         return Err(NotLayered::Object {
             index: i,
-            kind: shape_kind(&scene.objects[i].shape),
+            kind: scene.objects[i].shape.name(),
             reason: "diffuse albedo lit by lights is outside the class (emission only)".into(),
         });
     }
     let mut layers = Vec::with_capacity(scene.objects.len());
     for (index, obj) in scene.objects.iter().enumerate() {
-        let kind = shape_kind(&obj.shape);
+        let kind = obj.shape.name();
         let bad = |reason: String| NotLayered::Object {
             index,
             kind,
             reason,
         };
-        let vel = axes.vector(obj.velocity_m_per_s);
+        let vel = axes.camera_from_world_dir(obj.velocity_m_per_s);
         if vel.z.abs() > ALIGN_TOL * (1.0 + vel.length()) {
             return Err(bad(format!(
                 "velocity has a component {:.3e} m/s along the optical axis; layers may only move parallel to the sensor",
@@ -88,10 +64,10 @@ pub fn layered_from_scene(scene: &Scene) -> Result<LayeredScene, NotLayered> {
         }
         let layer = match &obj.shape {
             Shape::Rectangle { center, u, v } => {
-                rectangle_layer(&axes, *center, *u, *v, &obj.emission).map_err(bad)?
+                rectangle_layer(axes, *center, *u, *v, &obj.emission).map_err(bad)?
             }
             Shape::Plane { point, normal } => {
-                plane_layer(&axes, *point, *normal, &obj.emission).map_err(bad)?
+                plane_layer(axes, *point, *normal, &obj.emission).map_err(bad)?
             }
             _ => {
                 return Err(bad(
@@ -127,17 +103,6 @@ pub fn layered_from_scene(scene: &Scene) -> Result<LayeredScene, NotLayered> {
     })
 }
 
-fn shape_kind(s: &Shape) -> &'static str {
-    match s {
-        Shape::Sphere { .. } => "sphere",
-        Shape::Rectangle { .. } => "rectangle",
-        Shape::Disk { .. } => "disk",
-        Shape::Plane { .. } => "plane",
-        Shape::Box { .. } => "box",
-        Shape::Sdf(_) => "sdf",
-    }
-}
-
 fn camera_of(scene: &Scene) -> Result<LayeredCamera, NotLayered> {
     let c = &scene.camera;
     if c.vignetting {
@@ -151,38 +116,11 @@ fn camera_of(scene: &Scene) -> Result<LayeredCamera, NotLayered> {
         sensor_width_m: c.sensor_width_m,
         sensor_distance_m: c.framing.sensor_distance_m(&c.lens),
         focus_distance_m: c.lens.focus_distance_m(),
-        focus_surface: match c.focus_surface {
-            FocusSurface::Plane => FocusSurfaceKind::Plane,
-            FocusSurface::Sphere => FocusSurfaceKind::Sphere,
-        },
-        aperture: aperture_geom(&c.aperture, c.lens.aperture_radius_m())?,
+        focus_surface: c.focus_surface,
+        aperture: c.aperture.clone(),
+        aperture_radius_m: c.lens.aperture_radius_m(),
         time: c.shutter.as_ref().map(time_density).transpose()?,
     })
-}
-
-/// The lens-plane aperture in metres: the unit-circumradius shape (squeeze `x ↦ x/s`) times `A/2`.
-pub fn aperture_geom(desc: &ApertureDesc, radius_m: f64) -> Result<ApertureGeom, NotLayered> {
-    match *desc {
-        ApertureDesc::Circle { squeeze } => Ok(ApertureGeom::Ellipse {
-            rx_m: radius_m / squeeze,
-            ry_m: radius_m,
-        }),
-        ApertureDesc::Polygon {
-            blades,
-            rotation_rad,
-            squeeze,
-        } => {
-            let ap = Aperture::regular_polygon(blades, rotation_rad.to_degrees(), squeeze)
-                .map_err(|e| NotLayered::Camera {
-                    field: "aperture",
-                    reason: e.to_string(),
-                })?;
-            let v = ap.vertices().unwrap_or_default();
-            Ok(ApertureGeom::Polygon {
-                vertices_m: v.into_iter().map(|p| p * radius_m).collect(),
-            })
-        }
-    }
 }
 
 /// The shutter's density as piecewise-linear knots (every curve camsim has is piecewise linear).
@@ -231,14 +169,14 @@ fn emission_of(t: &Texture, parity: i64) -> LayerEmission {
 }
 
 fn rectangle_layer(
-    axes: &Axes,
+    axes: &CameraFrame,
     center: DVec3,
     u: DVec3,
     v: DVec3,
     emission: &Texture,
 ) -> Result<Layer, String> {
-    let (cu, cv) = (axes.vector(u), axes.vector(v));
-    let c = axes.point(center);
+    let (cu, cv) = (axes.camera_from_world_dir(u), axes.camera_from_world_dir(v));
+    let c = axes.camera_from_world(center);
     if c.z <= 0.0 {
         return Err(format!(
             "centre is at depth {} m, not in front of the lens",
@@ -266,7 +204,7 @@ fn rectangle_layer(
     let half_y = if ku == 1 { cu.length() } else { cv.length() };
     // The side facing the camera emits; from behind a surface is black but still occludes.
     // Facing test in world space: the camera basis (right, up, forward) is left-handed.
-    let facing = u.cross(v).dot(axes.forward) < 0.0;
+    let facing = u.cross(v).dot(axes.forward()) < 0.0;
     let (sx, sy) = if ku == 0 { (su, sv) } else { (sv, su) };
     let parity = i64::from(sx < 0.0) + i64::from(sy < 0.0);
     let emission = if facing {
@@ -276,12 +214,10 @@ fn rectangle_layer(
     };
     Ok(Layer {
         depth_m: c.z,
-        rect_m: LensRect {
-            x0: c.x - half_x,
-            x1: c.x + half_x,
-            y0: c.y - half_y,
-            y1: c.y + half_y,
-        },
+        rect_m: Rect::new(
+            DVec2::new(c.x - half_x, c.y - half_y),
+            DVec2::new(c.x + half_x, c.y + half_y),
+        ),
         emission,
         velocity_m_per_s: DVec2::ZERO,
         object_index: 0,
@@ -293,30 +229,25 @@ fn rectangle_layer(
 const PLANE_HALF_M: f64 = 1e9;
 
 fn plane_layer(
-    axes: &Axes,
+    axes: &CameraFrame,
     point: DVec3,
     normal: DVec3,
     emission: &Texture,
 ) -> Result<Layer, String> {
-    let n = axes.vector(normal);
+    let n = axes.camera_from_world_dir(normal);
     if n.x.abs() + n.y.abs() > ALIGN_TOL * n.length() {
         return Err("the plane is not perpendicular to the optical axis".into());
     }
     let Texture::Constant(c) = *emission else {
         return Err("a textured infinite plane is outside the class (use a rectangle)".into());
     };
-    let depth = axes.point(point).z;
+    let depth = axes.camera_from_world(point).z;
     if depth <= 0.0 {
         return Err(format!("lies at depth {depth} m, not in front of the lens"));
     }
     Ok(Layer {
         depth_m: depth,
-        rect_m: LensRect {
-            x0: -PLANE_HALF_M,
-            x1: PLANE_HALF_M,
-            y0: -PLANE_HALF_M,
-            y1: PLANE_HALF_M,
-        },
+        rect_m: Rect::centered_square(PLANE_HALF_M),
         emission: LayerEmission::Uniform(if n.z < 0.0 { c.to_array() } else { [0.0; 3] }),
         velocity_m_per_s: DVec2::ZERO,
         object_index: 0,

@@ -10,12 +10,19 @@ use super::samplers::{
 };
 use super::shape::{Aabb2, ApertureShape, Circle};
 use crate::geometry::Rect;
+use crate::tagged::{self, internally_tagged};
 use glam::DVec2;
-use serde::{Deserialize, Serialize};
+use serde::{Deserialize, Deserializer, Serialize, Serializer};
 
 /// The outline of an aperture before squeeze (unit circumradius).
+///
+/// JSON: an object tagged by `"shape"`, e.g. `{"shape": "circle"}`,
+/// `{"shape": "polygon", "blades": 6, "rotation_deg": 15}`,
+/// `{"shape": "rounded", "blades": 7, "roundness": 0.5}`,
+/// `{"shape": "convex", "vertices": [[1, 0], [0, 1], [-1, -1]]}`. Errors name the JSON path of the
+/// offending field (`blades`, `vertices[2]`, ...).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
+#[serde(remote = "Self", rename_all = "snake_case", deny_unknown_fields)]
 pub enum ShapeSpec {
     /// The unit disk.
     Circle,
@@ -47,21 +54,42 @@ pub enum ShapeSpec {
     },
 }
 
-/// A serde-friendly aperture description, e.g.
-/// `{"shape": {"kind": "polygon", "blades": 6, "rotation_deg": 0}, "squeeze": 1.0}`.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
+internally_tagged!(ShapeSpec, "shape");
+
+/// An aperture description: outline and squeeze. The scene file's `camera.aperture`.
+///
+/// JSON: the outline's object ([`ShapeSpec`]) with an optional `squeeze` beside its fields, e.g.
+/// `{"shape": "polygon", "blades": 6, "rotation_deg": 0, "squeeze": 1.0}`.
+#[derive(Debug, Clone, PartialEq)]
 pub struct ApertureSpec {
     /// The outline.
     pub shape: ShapeSpec,
     /// Anamorphic squeeze = Cycles' `aperture_ratio`: lens-plane `x` is divided by it, `y` kept.
     /// Range [0.01, 100], default 1 (no squeeze). > 1 gives bokeh taller than wide.
-    #[serde(default = "default_squeeze")]
     pub squeeze: f64,
 }
 
-fn default_squeeze() -> f64 {
-    1.0
+/// JSON key of [`ApertureSpec::squeeze`], beside the outline's fields.
+const SQUEEZE_KEY: &str = "squeeze";
+
+impl Serialize for ApertureSpec {
+    fn serialize<S: Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        let mut value = serde_json::to_value(&self.shape).map_err(serde::ser::Error::custom)?;
+        if let Some(obj) = value.as_object_mut() {
+            obj.insert(SQUEEZE_KEY.to_owned(), self.squeeze.into());
+        }
+        value.serialize(s)
+    }
+}
+
+impl<'de> Deserialize<'de> for ApertureSpec {
+    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        let value = serde_json::Value::deserialize(d)?;
+        let mut obj = tagged::into_object(value, "an aperture object with a \"shape\" field")?;
+        let squeeze = tagged::take_field(&mut obj, SQUEEZE_KEY)?.unwrap_or(1.0);
+        let shape = tagged::from_value(serde_json::Value::Object(obj))?;
+        Ok(Self { shape, squeeze })
+    }
 }
 
 impl Default for ApertureSpec {
@@ -238,6 +266,28 @@ impl Aperture {
         })
     }
 
+    /// Lens-plane coordinates along `axis` (0 = x, 1 = y; unit circumradius, squeeze applied) where
+    /// the outline has a corner or an extreme: the vertices for polygons, the two bounds for the
+    /// circle, and both for rounded blades (a convex outline has axis-parallel tangents only at its
+    /// extremes). An area-in-a-moving-rectangle integrand can only kink there, so quadratures split
+    /// at these points.
+    #[must_use]
+    pub fn outline_coords(&self, axis: usize) -> Vec<f64> {
+        let corners: &[DVec2] = match &self.outline {
+            Outline::Circle => &[],
+            Outline::Polygon(fan) => fan.polygon().vertices(),
+            Outline::Rounded(fan) => fan.shape().polygon().polygon().vertices(),
+        };
+        let mut out: Vec<f64> = corners
+            .iter()
+            .map(|&v| self.squeeze_point(v)[axis])
+            .collect();
+        if !matches!(self.outline, Outline::Polygon(_)) {
+            out.extend(self.bounds().edges(axis));
+        }
+        out
+    }
+
     /// The method [`Aperture::map_uniform`] uses: concentric for the circle, fan for polygons
     /// (curved-sector fan for rounded blades).
     #[must_use]
@@ -359,8 +409,7 @@ mod tests {
 
     #[test]
     fn spec_round_trips_through_json() {
-        let json =
-            r#"{"shape": {"kind": "polygon", "blades": 6, "rotation_deg": 15}, "squeeze": 1.5}"#;
+        let json = r#"{"shape": "polygon", "blades": 6, "rotation_deg": 15, "squeeze": 1.5}"#;
         let spec: ApertureSpec = serde_json::from_str(json).unwrap();
         assert_eq!(
             spec.shape,
@@ -369,12 +418,57 @@ mod tests {
                 rotation_deg: 15.0
             }
         );
+        assert_eq!(spec.squeeze, 1.5);
         let back: ApertureSpec =
             serde_json::from_str(&serde_json::to_string(&spec).unwrap()).unwrap();
         assert_eq!(back, spec);
-        let circle: ApertureSpec =
-            serde_json::from_str(r#"{"shape": {"kind": "circle"}}"#).unwrap();
+        let circle: ApertureSpec = serde_json::from_str(r#"{"shape": "circle"}"#).unwrap();
         assert_eq!(circle, ApertureSpec::default());
+        assert_eq!(
+            serde_json::to_string(&circle).unwrap(),
+            r#"{"shape":"circle","squeeze":1.0}"#
+        );
+        for spec in [
+            r#"{"shape": "rounded", "blades": 7, "roundness": 0.5, "squeeze": 1.2}"#,
+            r#"{"shape": "convex", "vertices": [[1, 0], [0, 1], [-1, -1]]}"#,
+        ] {
+            let a: ApertureSpec = serde_json::from_str(spec).unwrap();
+            let again: ApertureSpec =
+                serde_json::from_str(&serde_json::to_string(&a).unwrap()).unwrap();
+            assert_eq!(a, again);
+        }
+    }
+
+    #[test]
+    fn json_errors_name_the_field() {
+        let err = |json: &str| {
+            let de = &mut serde_json::Deserializer::from_str(json);
+            let e = serde_path_to_error::deserialize::<_, ApertureSpec>(de).unwrap_err();
+            tagged::flatten_error(e)
+        };
+        let (path, msg) = err(r#"{"shape": "polygon", "blades": "six"}"#);
+        assert_eq!(path, "blades", "{msg}");
+        let (path, msg) = err(r#"{"shape": "convex", "vertices": [[1, 0], [0, 1], [-1]]}"#);
+        assert_eq!(path, "vertices[2]", "{msg}");
+        let (path, msg) = err(r#"{"shape": "polygon"}"#);
+        assert_eq!(
+            (path.as_str(), msg.as_str()),
+            ("blades", "missing field `blades`")
+        );
+        let (path, msg) = err(r#"{"shape": "hexagon"}"#);
+        assert_eq!(path, "shape");
+        assert!(
+            msg.starts_with("unknown shape \"hexagon\", expected one of: circle, polygon"),
+            "{msg}"
+        );
+        let (path, msg) = err(r#"{"shape": "circle", "blades": 6}"#);
+        assert_eq!(path, "blades", "{msg}");
+        let (path, msg) = err(r#"{"shape": "polygon", "blades": 6, "sides": 6}"#);
+        assert_eq!(path, "sides", "{msg}");
+        let (path, _) = err(r#"{"shape": "circle", "squeeze": "wide"}"#);
+        assert_eq!(path, "squeeze");
+        let (path, _) = err(r#"{"blades": 6}"#);
+        assert_eq!(path, "shape");
     }
 
     #[test]
@@ -419,6 +513,57 @@ mod tests {
         ));
         let hex = Aperture::regular_polygon(6, 0.0, 1.0).unwrap();
         assert!(hex.sampler(SamplerMethod::Concentric).is_err());
+    }
+
+    #[test]
+    fn squeezed_circle_area_in_rect_matches_a_fine_polygon() {
+        // A 20 000-gon under the same squeeze: its exact clipped area is the ellipse's to ~1e-7.
+        let n = 20_000;
+        let fine = Aperture::new(&ApertureSpec {
+            shape: ShapeSpec::Convex {
+                vertices: (0..n)
+                    .map(|k| DVec2::from_angle(std::f64::consts::TAU * f64::from(k) / f64::from(n)))
+                    .map(|v| v.to_array())
+                    .collect(),
+            },
+            squeeze: 2.0,
+        })
+        .unwrap();
+        let circle = Aperture::new(&ApertureSpec {
+            shape: ShapeSpec::Circle,
+            squeeze: 2.0,
+        })
+        .unwrap();
+        let scale = fine.area() / circle.area();
+        for r in [
+            Rect::new(DVec2::new(-0.15, 0.2), DVec2::new(0.45, 0.7)),
+            Rect::new(DVec2::new(-0.6, -0.95), DVec2::new(-0.05, 0.4)),
+            Rect::new(DVec2::new(0.3, -0.7), DVec2::new(0.4, 0.7)),
+        ] {
+            let (e, p) = (circle.area_in_rect(&r), fine.area_in_rect(&r));
+            assert!((e * scale - p).abs() < 1e-7, "{r:?}: {e} vs {p}");
+        }
+    }
+
+    #[test]
+    fn outline_coords_are_the_corners_and_extremes() {
+        let hex = Aperture::regular_polygon(6, 0.0, 2.0).unwrap();
+        let xs = hex.outline_coords(0);
+        assert_eq!(xs.len(), 6);
+        assert!((xs[0] - 0.5).abs() < 1e-15 && (xs[3] + 0.5).abs() < 1e-15);
+        assert_eq!(Aperture::circle().outline_coords(1), vec![-1.0, 1.0]);
+        let rounded = Aperture::new(&ApertureSpec {
+            shape: ShapeSpec::Rounded {
+                blades: 5,
+                rotation_deg: 0.0,
+                roundness: 0.5,
+            },
+            squeeze: 1.0,
+        })
+        .unwrap();
+        let ys = rounded.outline_coords(1);
+        assert_eq!(ys.len(), 7);
+        assert_eq!(ys[5..], rounded.bounds().edges(1));
     }
 
     #[test]
