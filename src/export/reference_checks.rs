@@ -254,10 +254,9 @@ pub fn compare_scene_with_reference(
         planes.push(theirs.channel(ch).map_err(|e| e.to_string())?);
     }
     let (mut passed, mut z2, mut noisy) = (0usize, 0.0, 0usize);
-    let mut z_image = Vec::with_capacity(n);
-    for i in 0..n {
+    let mut z_image = vec![[0.0; 3]; n];
+    for (i, zs) in z_image.iter_mut().enumerate() {
         let mut ok = true;
-        let mut zs = [0.0; 3];
         for c in 0..3 {
             let (a, va) = (f64::from(ours.rgb[i][c]), f64::from(ours.variance[i][c]));
             let (b, vb) = (f64::from(planes[c][i]), f64::from(planes[c + 3][i]));
@@ -270,7 +269,6 @@ pub fn compare_scene_with_reference(
             zs[c] = z;
             ok &= z.abs() <= z_threshold;
         }
-        z_image.push(zs);
         passed += usize::from(ok);
     }
     Ok(ReferenceComparison {

@@ -204,7 +204,7 @@ fn selected_pixel_z2(scene: &Scene, r: &ReferenceComparison) -> Result<Vec<f64>,
     let mut per_pixel = Vec::new();
     for (i, z) in r.z.iter().enumerate() {
         let (mut sum, mut count) = (0.0, 0usize);
-        for c in 0..3 {
+        for (c, zc) in z.iter().enumerate() {
             let (v, c4) = (expected.variance[i][c], expected.central4[i][c]);
             // Variance well above the rounding floor (so z is noise, not rounding), and a batch
             // mean whose excess kurtosis (κ₁ − 3)/B is small.
@@ -212,7 +212,7 @@ fn selected_pixel_z2(scene: &Scene, r: &ReferenceComparison) -> Result<Vec<f64>,
             if v / f64::from(COMPARE_SPP) > 100.0 * floor * floor
                 && (c4 / (v * v) - 3.0) / batch <= MAX_BATCH_EXCESS_KURTOSIS
             {
-                sum += z[c] * z[c];
+                sum += zc * zc;
                 count += 1;
             }
         }
@@ -290,7 +290,8 @@ fn coc_table(k: usize, alpha1: f64) -> Outcome {
         return Outcome::Judged {
             statistic: v.worst_t,
             p_value: None,
-            rejected: !(v.worst_t <= t),
+            // NaN (a row that could not be evaluated) rejects.
+            rejected: v.worst_t.is_nan() || v.worst_t > t,
             detail: format!(
                 "{} rows, worst |t| {:.3} vs critical {t:.3}, worst relative error {:.3}%",
                 rows.len(),

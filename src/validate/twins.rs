@@ -2,7 +2,7 @@
 //!
 //! A *power twin* keeps every sample inside the shape, so the harness's domain check passes and
 //! only the χ² statistic can reject it; its error is a parameter, set near the detection threshold
-//! at the test's sample size (measured by [`crate::validate::power`]). A *domain twin* puts
+//! at the test's sample size. A *domain twin* puts
 //! samples outside the shape, which the harness rejects before any statistic is computed.
 //!
 //! Each broken sampler is written out here rather than by patching a correct one, so that a bug
