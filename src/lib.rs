@@ -9,9 +9,11 @@
 //! - [`oracle`]: exact expected images for layered scenes.
 //! - [`io`], [`export`]: EXR/PNG/JSON output and exporters to Mitsuba 3, pbrt-v4 and Cycles.
 //! - [`dataset`]: reference datasets: specs, resumable sharded builds, manifests, verify, merge.
-//! - [`cli`], [`validate`]: the `camsim` command line and its validation suite.
+//! - `cli` (default feature `cli`), [`validate`]: the `camsim` command line and its validation
+//!   suite. Build with `default-features = false` for the library alone (no clap, no indicatif).
 
 pub mod camera;
+#[cfg(feature = "cli")]
 pub mod cli;
 pub mod dataset;
 pub mod export;
@@ -19,6 +21,7 @@ pub mod geometry;
 pub mod io;
 pub mod optics;
 pub mod oracle;
+mod param;
 pub mod render;
 pub mod sampling;
 pub mod scene;

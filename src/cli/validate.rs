@@ -23,6 +23,10 @@ pub struct ValidateArgs {
     /// Default: all. α is split over the checks of the groups that run.
     #[arg(long = "group")]
     groups: Vec<String>,
+    /// Checkout of the camsim repository holding `data/` and `validation/coc_table.csv` (the
+    /// stored Mitsuba references). Default: the source directory camsim was built from.
+    #[arg(long)]
+    data_root: Option<PathBuf>,
 }
 
 pub fn run(args: &ValidateArgs) -> Result<i32, CliError> {
@@ -48,6 +52,10 @@ pub fn run(args: &ValidateArgs) -> Result<i32, CliError> {
         seed: args.seed,
         seeds_per_check: args.seeds,
         groups: args.groups.clone(),
+        data_root: args
+            .data_root
+            .clone()
+            .unwrap_or_else(validate::default_data_root),
     };
     let report = validate::run(&options);
     print!("{}", report.table());

@@ -10,10 +10,11 @@
 use super::DatasetError;
 use super::build::prepare_folder;
 use super::manifest::{
-    Header, ITEM_FILE, ItemEntry, ItemState, Manifest, check_files, check_item, hash_file,
-    item_dir, scan_items, sync_dir,
+    Header, ITEM_FILE, ItemEntry, ItemState, Manifest, check_files, check_item, item_dir,
+    scan_items, sync_dir,
 };
-use crate::io::write_atomic;
+use crate::io::sha256_file;
+use crate::io::{write_atomic, write_bytes_atomic};
 use rayon::prelude::*;
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
@@ -145,7 +146,7 @@ fn copy_item(src: &Path, out: &Path, entry: &ItemEntry) -> Result<(), String> {
                 })
         })
         .map_err(|e| e.to_string())?;
-        let (sha, size) = hash_file(&to).map_err(|e| io(&to, &e))?;
+        let (sha, size) = sha256_file(&to).map_err(|e| io(&to, &e))?;
         if sha != f.sha256 || size != f.size_bytes {
             return Err(format!(
                 "{}: the copy differs from its source",
@@ -158,12 +159,6 @@ fn copy_item(src: &Path, out: &Path, entry: &ItemEntry) -> Result<(), String> {
     let from = item_dir(src, &entry.id).join(ITEM_FILE);
     let bytes = std::fs::read(&from).map_err(|e| io(&from, &e))?;
     let to = dir.join(ITEM_FILE);
-    write_atomic(&to, |w| {
-        std::io::Write::write_all(w, &bytes).map_err(|source| crate::io::IoError::Io {
-            path: to.display().to_string(),
-            source,
-        })
-    })
-    .map_err(|e| e.to_string())?;
+    write_bytes_atomic(&to, &bytes).map_err(|e| e.to_string())?;
     sync_dir(&dir).map_err(|e| e.to_string())
 }

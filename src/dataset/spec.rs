@@ -17,11 +17,11 @@
 //! Every field's unit, default and range is in `docs/datasets.md`.
 
 use super::DatasetError;
+use crate::io::sha256_hex;
 use crate::scene::SceneFile;
 use serde::de::{MapAccess, Visitor};
 use serde::{Deserialize, Deserializer, Serialize, Serializer};
 use serde_json::Value;
-use sha2::{Digest, Sha256};
 use std::path::Path;
 
 /// The spec format this crate reads and writes.
@@ -471,15 +471,6 @@ fn unknown_field_hint(msg: &str) -> String {
     } else {
         msg.to_owned()
     }
-}
-
-/// SHA-256 of `bytes` as lower-case hex.
-#[must_use]
-pub fn sha256_hex(bytes: &[u8]) -> String {
-    Sha256::digest(bytes)
-        .iter()
-        .map(|b| format!("{b:02x}"))
-        .collect()
 }
 
 #[cfg(test)]

@@ -1,21 +1,22 @@
 //! Mitsuba group: the stored references' manifest, camsim renders compared with them, and the
-//! CoC equivalence table (`validation/coc_table.csv`). Paths are relative to the working
-//! directory, which is the repository root when run as documented.
+//! CoC equivalence table (`validation/coc_table.csv`), all read under the data root.
 //!
 //! Each comparison and the CoC table are goodness-of-fit checks inside the suite's one Šidák
 //! split: each receives the per-check level `α₁` as its own family level (over pixels, or over
 //! table comparisons). The seed-variant and shader-form rows are power twins of the CoC table.
 
-use super::{CheckKind, Outcome, Planned, case_seed};
-use crate::export::reference_checks::{
-    COMPARE_SPP, CocRow, PIXEL_PASS_FRACTION, REFERENCE_SCENES, ReferenceComparison,
-    check_manifest, compare_scene_with_reference, critical_t, judge_formula, parse_coc_csv,
+use super::reference::{
+    COC_TABLE, COMPARE_SPP, CocRow, MANIFEST, REFERENCE_SCENES, check_manifest,
+    compare_scene_with_reference, critical_t, judge_formula, read_coc_table,
 };
+use super::{CheckKind, Outcome, Planned, case_seed};
 use crate::optics::ThinLens;
+use crate::oracle::judge::REQUIRED_PASS_FRACTION;
+use crate::oracle::pair::{PairVerdict, rounding_floor};
 use crate::oracle::{integrate_image, layered_from_scene};
 use crate::scene::Scene;
 use statrs::distribution::{ContinuousCDF, Normal};
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
 const GROUP: &str = "mitsuba";
 
@@ -23,18 +24,21 @@ const GROUP: &str = "mitsuba";
 const COC_BATCHES: u32 = 16;
 
 /// Plan the Mitsuba group.
-pub fn plan(plans: &mut Vec<Planned>, base_seed: u64) {
+pub fn plan(plans: &mut Vec<Planned>, base_seed: u64, root: &Path) {
     plans.push(Planned::new(
         GROUP,
         "reference manifest sha256",
         CheckKind::Exact,
-        |_| match check_manifest(Path::new(".")) {
-            Ok(n) => Outcome::Measured {
-                error: 0.0,
-                tolerance: 0.0,
-                detail: format!("{n} files match data/mitsuba/manifest.json"),
-            },
-            Err(e) => Outcome::Error(e),
+        {
+            let root = root.to_path_buf();
+            move |_| match check_manifest(&root) {
+                Ok(n) => Outcome::Measured {
+                    error: 0.0,
+                    tolerance: 0.0,
+                    detail: format!("{n} files match {MANIFEST}"),
+                },
+                Err(e) => Outcome::Error(e),
+            }
         },
     ));
     for name in REFERENCE_SCENES {
@@ -52,8 +56,9 @@ pub fn plan(plans: &mut Vec<Planned>, base_seed: u64) {
                 (check, CheckKind::GoodnessOfFit)
             })
             .collect();
+        let root = root.to_path_buf();
         plans.push(Planned::several(GROUP, checks, move |alpha1| {
-            let c = compare(name, None, seed, alpha1);
+            let c = compare(&root, name, None, seed, alpha1);
             statistics
                 .iter()
                 .map(|&s| judge_comparison(name, &c, s))
@@ -66,12 +71,19 @@ pub fn plan(plans: &mut Vec<Planned>, base_seed: u64) {
         100.0 * (TWIN_APERTURE_SCALE - 1.0)
     );
     let seed = case_seed(base_seed, GROUP, &check);
+    let twin_root = root.to_path_buf();
     plans.push(Planned::new(
         GROUP,
         check,
         CheckKind::PowerTwin,
         move |alpha1| {
-            let c = compare(TWIN_SCENE, Some(TWIN_APERTURE_SCALE), seed, alpha1);
+            let c = compare(
+                &twin_root,
+                TWIN_SCENE,
+                Some(TWIN_APERTURE_SCALE),
+                seed,
+                alpha1,
+            );
             judge_comparison(TWIN_SCENE, &c, Statistic::MeanZ2)
         },
     ));
@@ -79,14 +91,18 @@ pub fn plan(plans: &mut Vec<Planned>, base_seed: u64) {
         GROUP,
         "CoC table: camsim signed_coc_px vs Mitsuba (max |t|)",
         CheckKind::GoodnessOfFit,
-        |alpha1| coc_table(0, alpha1),
+        {
+            let root = root.to_path_buf();
+            move |alpha1| coc_table(&root, 0, alpha1)
+        },
     ));
     for (k, name) in [(1, "seed variant"), (2, "shader form")] {
+        let root = root.to_path_buf();
         plans.push(Planned::new(
             GROUP,
             format!("CoC table: {name} rejected where distinguishable"),
             CheckKind::PowerTwin,
-            move |alpha1| coc_table(k, alpha1),
+            move |alpha1| coc_table(&root, k, alpha1),
         ));
     }
 }
@@ -136,19 +152,20 @@ impl std::fmt::Display for Statistic {
 
 /// A render compared with the stored reference, with the scene it was judged against.
 struct Compared {
+    root: PathBuf,
     scene: Scene,
-    comparison: ReferenceComparison,
+    comparison: PairVerdict,
 }
 
 /// camsim's render of reference scene `name` (seed `seed`, aperture diameter scaled by
 /// `aperture_scale` for twins) against the stored Mitsuba render, at family level `alpha1`.
 fn compare(
+    root: &Path,
     name: &str,
     aperture_scale: Option<f64>,
     seed: u64,
     alpha1: f64,
 ) -> Result<Compared, String> {
-    let root = Path::new(".");
     let scene =
         Scene::load(&root.join(format!("data/scenes/{name}.json"))).map_err(|e| e.to_string())?;
     let mut rendered = scene.clone();
@@ -163,7 +180,11 @@ fn compare(
     }
     let exr = root.join(format!("data/mitsuba/{name}.exr"));
     let comparison = compare_scene_with_reference(&rendered, &exr, COMPARE_SPP, seed, alpha1)?;
-    Ok(Compared { scene, comparison })
+    Ok(Compared {
+        root: root.to_path_buf(),
+        scene,
+        comparison,
+    })
 }
 
 /// One statistic of a comparison as an outcome.
@@ -175,14 +196,14 @@ fn judge_comparison(name: &str, c: &Result<Compared, String>, statistic: Statist
     let r = &c.comparison;
     match statistic {
         Statistic::PixelFraction => Outcome::Judged {
-            statistic: 1.0 - r.pass_fraction,
+            statistic: 1.0 - r.verdict.pass_fraction,
             p_value: None,
-            rejected: r.pass_fraction < PIXEL_PASS_FRACTION,
+            rejected: r.verdict.pass_fraction < REQUIRED_PASS_FRACTION,
             detail: format!(
                 "camsim {COMPARE_SPP} spp vs Mitsuba: {:.4} of pixels within |z| ≤ {:.2} (need ≥ \
-                 {PIXEL_PASS_FRACTION}); mean z² over all noisy entries {:.3}{}",
-                r.pass_fraction,
-                r.z_threshold,
+                 {REQUIRED_PASS_FRACTION}); mean z² over all noisy entries {:.3}{}",
+                r.verdict.pass_fraction,
+                r.verdict.z_threshold,
                 r.mean_z2_noisy,
                 if MEAN_Z2_SCENES.contains(&name) {
                     ""
@@ -191,24 +212,24 @@ fn judge_comparison(name: &str, c: &Result<Compared, String>, statistic: Statist
                 }
             ),
         },
-        Statistic::MeanZ2 => mean_z2_outcome(&c.scene, r),
+        Statistic::MeanZ2 => mean_z2_outcome(&c.root, &c.scene, r),
     }
 }
 
 /// Per-pixel mean z² over the near-normal entries of `scene` (selected from the oracle's exact
 /// moments, never from the images).
-fn selected_pixel_z2(scene: &Scene, r: &ReferenceComparison) -> Result<Vec<f64>, String> {
+fn selected_pixel_z2(root: &Path, scene: &Scene, r: &PairVerdict) -> Result<Vec<f64>, String> {
     let layered = layered_from_scene(scene).map_err(|e| e.to_string())?;
     let expected = integrate_image(&layered, 1e-4);
-    let batch = reference_batch_size()?;
+    let batch = reference_batch_size(root)?;
     let mut per_pixel = Vec::new();
-    for (i, z) in r.z.iter().enumerate() {
+    for (i, z) in r.verdict.z_image.iter().enumerate() {
         let (mut sum, mut count) = (0.0, 0usize);
         for (c, zc) in z.iter().enumerate() {
             let (v, c4) = (expected.variance[i][c], expected.central4[i][c]);
             // Variance well above the rounding floor (so z is noise, not rounding), and a batch
             // mean whose excess kurtosis (κ₁ − 3)/B is small.
-            let floor = 4e-6 * expected.mean[i][c].abs() + 1e-9;
+            let floor = rounding_floor(expected.mean[i][c], 0.0);
             if v / f64::from(COMPARE_SPP) > 100.0 * floor * floor
                 && (c4 / (v * v) - 3.0) / batch <= MAX_BATCH_EXCESS_KURTOSIS
             {
@@ -224,12 +245,12 @@ fn selected_pixel_z2(scene: &Scene, r: &ReferenceComparison) -> Result<Vec<f64>,
 }
 
 /// Samples per Mitsuba batch: manifest `spp / batches`.
-fn reference_batch_size() -> Result<f64, String> {
-    let text = std::fs::read_to_string("data/mitsuba/manifest.json").map_err(|e| e.to_string())?;
+fn reference_batch_size(root: &Path) -> Result<f64, String> {
+    let text = std::fs::read_to_string(root.join(MANIFEST)).map_err(|e| e.to_string())?;
     let m: serde_json::Value = serde_json::from_str(&text).map_err(|e| e.to_string())?;
     match (m["spp"].as_f64(), m["batches"].as_f64()) {
         (Some(spp), Some(b)) if spp > 0.0 && b > 0.0 => Ok(spp / b),
-        _ => Err("data/mitsuba/manifest.json: no spp or batches".into()),
+        _ => Err(format!("{MANIFEST}: no spp or batches")),
     }
 }
 
@@ -237,8 +258,8 @@ fn reference_batch_size() -> Result<f64, String> {
 /// the mean against its own standard error (pixels are independent, so the CLT applies to their
 /// per-pixel means; channels of one pixel are averaged first because they are not),
 /// `p = min(1, 2·min(p_low, p_high))`.
-fn mean_z2_outcome(scene: &Scene, r: &ReferenceComparison) -> Outcome {
-    let per_pixel = match selected_pixel_z2(scene, r) {
+fn mean_z2_outcome(root: &Path, scene: &Scene, r: &PairVerdict) -> Outcome {
+    let per_pixel = match selected_pixel_z2(root, scene, r) {
         Ok(v) => v,
         Err(e) => return Outcome::Error(e),
     };
@@ -262,25 +283,23 @@ fn mean_z2_outcome(scene: &Scene, r: &ReferenceComparison) -> Outcome {
             "mean z² {mean:.4} ± {se:.4} over {m} pixels whose batch means are near normal \
              (excess kurtosis ≤ {MAX_BATCH_EXCESS_KURTOSIS}), null range [{lo}, {hi:.4}]; pixel \
              rule: {:.4} pass",
-            r.pass_fraction
+            r.verdict.pass_fraction
         ),
     }
 }
 
-fn coc_rows() -> Result<Vec<CocRow>, String> {
-    let rows = std::fs::read_to_string("validation/coc_table.csv")
-        .map_err(|e| e.to_string())
-        .and_then(|t| parse_coc_csv(&t));
-    match rows {
+fn coc_rows(root: &Path) -> Result<Vec<CocRow>, String> {
+    match read_coc_table(root) {
         Ok(r) if !r.is_empty() => Ok(r),
-        _ => Err("validation/coc_table.csv missing or unreadable (run from the repo root)".into()),
+        Ok(_) => Err(format!("{COC_TABLE} has no rows")),
+        Err(e) => Err(e),
     }
 }
 
 /// Formula `k` (0 camsim, 1 seed variant, 2 shader form) against the measured CoC table, with
 /// the Student-t critical value at family level `alpha1` over every comparison of the table.
-fn coc_table(k: usize, alpha1: f64) -> Outcome {
-    let rows = match coc_rows() {
+fn coc_table(root: &Path, k: usize, alpha1: f64) -> Outcome {
+    let rows = match coc_rows(root) {
         Ok(r) => r,
         Err(e) => return Outcome::Error(e),
     };

@@ -36,6 +36,7 @@ mod optics;
 mod oracle;
 mod plots;
 mod poisson;
+pub mod reference;
 mod report;
 mod shutter;
 pub mod twins;
@@ -46,6 +47,7 @@ pub use report::{Report, write_report};
 use crate::sampling::rng::{hash_keys, hash_str};
 use rayon::prelude::*;
 use serde::Serialize;
+use std::path::PathBuf;
 
 /// What a check asserts.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
@@ -296,6 +298,11 @@ pub struct ValidateOptions {
     /// Groups to run; empty runs all (`optics`, `aperture`, `shutter`, `poisson`, `oracle`,
     /// `mitsuba`). Default empty.
     pub groups: Vec<String>,
+    /// Where the stored artefacts are read from: a checkout of the camsim repository, holding
+    /// `data/scenes/`, `data/mitsuba/` and `validation/coc_table.csv`. Default: the crate's source
+    /// directory as compiled (`CARGO_MANIFEST_DIR`); nothing is read relative to the working
+    /// directory.
+    pub data_root: PathBuf,
 }
 
 impl Default for ValidateOptions {
@@ -305,8 +312,15 @@ impl Default for ValidateOptions {
             seed: 0,
             seeds_per_check: 3,
             groups: Vec::new(),
+            data_root: default_data_root(),
         }
     }
+}
+
+/// The crate's source directory as compiled: the default [`ValidateOptions::data_root`].
+#[must_use]
+pub fn default_data_root() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
 }
 
 /// Every group, in report order.
@@ -340,8 +354,8 @@ pub fn plan(options: &ValidateOptions) -> Vec<Planned> {
             "aperture" => aperture::plan(&mut plans, seed, seeds),
             "shutter" => shutter::plan(&mut plans, seed, seeds),
             "poisson" => poisson::plan(&mut plans, seed, seeds),
-            "oracle" => oracle::plan(&mut plans, seed),
-            "mitsuba" => mitsuba::plan(&mut plans, seed),
+            "oracle" => oracle::plan(&mut plans, seed, &options.data_root),
+            "mitsuba" => mitsuba::plan(&mut plans, seed, &options.data_root),
             _ => unreachable!("GROUPS lists every group"),
         }
     }

@@ -1,8 +1,9 @@
 //! Oracle group: camsim's renderer judged by check-image against the exact layered-scene oracle,
 //! with the power twin (aperture 5% too large) that the same judge must reject, and the stored
-//! Mitsuba 3 reference judged by the oracle. Scene files are read from `data/scenes/` relative to
-//! the working directory (the repository root, as documented).
+//! Mitsuba 3 reference judged by the oracle. Scene files are read from `data/scenes/` under the
+//! data root.
 
+use super::reference::MANIFEST;
 use super::{CheckKind, Outcome, Planned, case_seed};
 use crate::optics::ThinLens;
 use crate::oracle::judge::{Verdict, check_image};
@@ -23,8 +24,8 @@ const SPP: u32 = 128;
 const TWIN_SPP: u32 = 1024;
 const TOLERANCE: f64 = 1e-4;
 
-fn load(name: &str) -> Result<Scene, String> {
-    Scene::load(Path::new(&format!("data/scenes/{name}.json"))).map_err(|e| e.to_string())
+fn load(root: &Path, name: &str) -> Result<Scene, String> {
+    Scene::load(&root.join(format!("data/scenes/{name}.json"))).map_err(|e| e.to_string())
 }
 
 fn render_rgb(scene: &Scene, spp: u32, seed: u64) -> Vec<[f64; 3]> {
@@ -78,36 +79,41 @@ const GROUP: &str = "oracle";
 
 /// Plan the oracle group. Each render is one check: the judge receives the suite's per-check
 /// level `α₁` as the family level of the whole image and splits it over its pixels itself.
-pub fn plan(plans: &mut Vec<Planned>, base_seed: u64) {
+pub fn plan(plans: &mut Vec<Planned>, base_seed: u64, root: &Path) {
     for name in SCENES {
         let check = format!("{name}: camsim {SPP} spp vs oracle");
         let seed = case_seed(base_seed, GROUP, &check);
+        let root = root.to_path_buf();
         plans.push(Planned::new(
             GROUP,
             check,
             CheckKind::GoodnessOfFit,
-            move |alpha1| judged(load(name).and_then(|s| judge_render(&s, &s, SPP, seed, alpha1))),
+            move |alpha1| {
+                judged(load(&root, name).and_then(|s| judge_render(&s, &s, SPP, seed, alpha1)))
+            },
         ));
     }
     let check = format!("oracle_occlusion: aperture 5% too large, {TWIN_SPP} spp (power twin)");
     let seed = case_seed(base_seed, GROUP, &check);
+    let twin_root = root.to_path_buf();
     plans.push(Planned::new(
         GROUP,
         check,
         CheckKind::PowerTwin,
-        move |alpha1| judged(aperture_twin(seed, alpha1)),
+        move |alpha1| judged(aperture_twin(&twin_root, seed, alpha1)),
     ));
+    let root = root.to_path_buf();
     plans.push(Planned::new(
         GROUP,
         "mitsuba_dof_layers: Mitsuba 3 reference vs oracle",
         CheckKind::GoodnessOfFit,
-        |alpha1| judged(mitsuba_vs_oracle(alpha1)),
+        move |alpha1| judged(mitsuba_vs_oracle(&root, alpha1)),
     ));
 }
 
 /// `oracle_occlusion` rendered with a 5 % wider aperture, judged against the true scene's oracle.
-fn aperture_twin(seed: u64, alpha: f64) -> Result<Verdict, String> {
-    let s = load("oracle_occlusion")?;
+fn aperture_twin(root: &Path, seed: u64, alpha: f64) -> Result<Verdict, String> {
+    let s = load(root, "oracle_occlusion")?;
     let lens = s.camera.lens;
     let wide = ThinLens::new(
         lens.focal_length_m(),
@@ -121,16 +127,15 @@ fn aperture_twin(seed: u64, alpha: f64) -> Result<Verdict, String> {
 }
 
 /// The stored Mitsuba render of the layered DoF scene, judged at its own spp.
-fn mitsuba_vs_oracle(alpha: f64) -> Result<Verdict, String> {
-    let scene = load("mitsuba_dof_layers")?;
+fn mitsuba_vs_oracle(root: &Path, alpha: f64) -> Result<Verdict, String> {
+    let scene = load(root, "mitsuba_dof_layers")?;
     let layered = layered_from_scene(&scene).map_err(|e| e.to_string())?;
-    let manifest =
-        std::fs::read_to_string("data/mitsuba/manifest.json").map_err(|e| e.to_string())?;
+    let manifest = std::fs::read_to_string(root.join(MANIFEST)).map_err(|e| e.to_string())?;
     let manifest: serde_json::Value = serde_json::from_str(&manifest).map_err(|e| e.to_string())?;
     let spp = manifest["spp"]
         .as_u64()
         .ok_or("data/mitsuba/manifest.json: no spp")? as u32;
-    let image = crate::io::read_exr(Path::new("data/mitsuba/mitsuba_dof_layers.exr"))
+    let image = crate::io::read_exr(&root.join("data/mitsuba/mitsuba_dof_layers.exr"))
         .map_err(|e| e.to_string())?;
     let rgb = image.rgb(["R", "G", "B"]).map_err(|e| e.to_string())?;
     Ok(check_image(
