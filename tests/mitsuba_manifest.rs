@@ -2,7 +2,6 @@
 
 mod mitsuba_common;
 
-use camsim::io::sha256_hex;
 use camsim::validate::reference::check_manifest;
 use mitsuba_common::repo_path;
 use serde_json::Value;
@@ -17,21 +16,50 @@ fn manifest_hashes_match_every_stored_file() {
     let m = manifest();
     let refs = m["references"].as_object().unwrap();
     assert!(refs.len() >= 4, "expected at least four references");
+    // camsim's check: every EXR and scene file of every reference.
     assert_eq!(check_manifest(&repo_path("")), Ok(2 * refs.len()));
-    for (name, r) in refs {
-        for (file, hash) in [("exr", "exr_sha256"), ("scene", "scene_sha256")] {
-            let path = r[file].as_str().unwrap();
-            let bytes = std::fs::read(repo_path(path)).unwrap();
-            assert_eq!(
-                sha256_hex(&bytes),
-                r[hash].as_str().unwrap(),
-                "{name}: {path} changed"
-            );
-            // Power twin: one flipped bit must change the hash.
-            let mut flipped = bytes.clone();
-            flipped[bytes.len() / 2] ^= 1;
-            assert_ne!(sha256_hex(&flipped), r[hash].as_str().unwrap());
-        }
+}
+
+/// A copy of the manifest and every file it names under a fresh data root, so that a twin can
+/// corrupt one file without touching the repository.
+fn copy_of_references(tag: &str) -> std::path::PathBuf {
+    let root = repo_path(&format!("target/tmp/manifest-twin-{tag}"));
+    let _ = std::fs::remove_dir_all(&root);
+    let copy = |rel: &str| {
+        let dst = root.join(rel);
+        std::fs::create_dir_all(dst.parent().unwrap()).unwrap();
+        std::fs::copy(repo_path(rel), dst).unwrap();
+    };
+    copy("data/mitsuba/manifest.json");
+    for r in manifest()["references"].as_object().unwrap().values() {
+        copy(r["exr"].as_str().unwrap());
+        copy(r["scene"].as_str().unwrap());
+    }
+    root
+}
+
+#[test]
+fn twin_check_manifest_refuses_one_flipped_bit_in_each_kind_of_file() {
+    let m = manifest();
+    let (name, r) = m["references"].as_object().unwrap().iter().next().unwrap();
+    for file in ["exr", "scene"] {
+        let root = copy_of_references(file);
+        assert_eq!(
+            check_manifest(&root),
+            Ok(2 * m["references"].as_object().unwrap().len()),
+            "the untouched copy passes"
+        );
+        let rel = r[file].as_str().unwrap();
+        let mut bytes = std::fs::read(root.join(rel)).unwrap();
+        let middle = bytes.len() / 2;
+        bytes[middle] ^= 1;
+        std::fs::write(root.join(rel), bytes).unwrap();
+        let err = check_manifest(&root).expect_err("one flipped bit must fail the manifest");
+        assert!(err.contains(rel) && err.contains(name.as_str()), "{err}");
+        // A missing file is refused too, naming it.
+        std::fs::remove_file(root.join(rel)).unwrap();
+        assert!(check_manifest(&root).unwrap_err().contains(rel));
+        std::fs::remove_dir_all(&root).unwrap();
     }
 }
 

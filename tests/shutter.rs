@@ -319,17 +319,47 @@ fn ks_against_a_closure_cdf_matches_the_trait_form() {
 #[test]
 fn cli_sample_stream_is_pinned() {
     // Value-stability tier: `camsim sample shutter --curve trapezoid --rise 0.2 --fall 0.2
-    // --open-s 0 --close-s 1 --seed 42`. A change here is a value-breaking change.
+    // --open-s 0 --close-s 1 --seed 42` prints `Shutter::stream_sample_s(42, i)`. A change here is
+    // a value-breaking change.
     let s = Shutter::new(0.0, 1.0, trapezoid(0.2, 0.2)).unwrap();
-    let got: Vec<f64> = (0..3).map(|i| camsim_shutter_sample(&s, 42, i)).collect();
+    let got: Vec<f64> = (0..3).map(|i| s.stream_sample_s(42, i)).collect();
     assert_eq!(
         got,
         [0.5152637425452133, 0.6992860087367557, 0.12690101737666712]
     );
-}
-
-/// Mirror of the CLI's per-sample seeding: keyed_rng(seed, [SHUTTER_KEY, i]).
-fn camsim_shutter_sample(s: &Shutter, seed: u64, i: u64) -> f64 {
-    let mut rng = keyed_rng(seed, &[0x5348_5554, i]);
-    s.inverse_cdf(u64_to_unit_f64(rng.next_u64()))
+    // The stream is per-sample seeded: sample 2 alone equals sample 2 of the stream.
+    assert_eq!(s.stream_sample_s(42, 2).to_bits(), got[2].to_bits());
+    // The binary prints the same stream.
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_camsim"))
+        .args([
+            "sample",
+            "shutter",
+            "--curve",
+            "trapezoid",
+            "--rise",
+            "0.2",
+            "--fall",
+            "0.2",
+            "--open-s",
+            "0",
+            "--close-s",
+            "1",
+            "--seed",
+            "42",
+            "--n",
+            "3",
+        ])
+        .output()
+        .expect("camsim runs");
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let printed: Vec<f64> = String::from_utf8(out.stdout)
+        .unwrap()
+        .lines()
+        .filter_map(|l| l.trim().parse().ok())
+        .collect();
+    assert_eq!(printed, got);
 }

@@ -6,13 +6,11 @@
 
 use super::{CliError, EXIT_FAIL, EXIT_OK, check_range};
 use crate::io::write_bytes_atomic;
-use crate::sampling::rng::{keyed_rng, u64_to_unit_f64};
 use crate::sampling::shutter::{
     RollingShutter, Shutter, ShutterCurve, Tabulated, Trapezoid, Triangle,
 };
 use crate::stats::ks::ks_test;
 use clap::{Args, ValueEnum};
-use rand::Rng;
 use std::io::{BufRead, Write};
 
 /// `--curve` values.
@@ -101,7 +99,7 @@ pub struct SampleShutterArgs {
     /// Number of samples, in [1, 100000000].
     #[arg(long)]
     pub n: u64,
-    /// Seed (any u64). Sample i uses keyed_rng(seed, [SHUTTER_KEY, i]). Default 0.
+    /// Seed (any u64). Sample i is `Shutter::stream_sample_s(seed, i)`. Default 0.
     #[arg(long, default_value_t = 0)]
     pub seed: u64,
     /// Write to this file (atomically: temp file, then rename) instead of stdout.
@@ -109,18 +107,8 @@ pub struct SampleShutterArgs {
     pub out: Option<std::path::PathBuf>,
 }
 
-/// Stream key of the CLI's shutter samples.
-pub const SHUTTER_KEY: u64 = 0x5348_5554;
-
 /// Largest `--n`.
 pub const MAX_SAMPLES: u64 = 100_000_000;
-
-/// Sample `i` of `n`: `inverse_cdf(u_i)` with `u_i` from `keyed_rng(seed, [SHUTTER_KEY, i])`.
-#[must_use]
-pub fn shutter_sample(shutter: &Shutter, seed: u64, i: u64) -> f64 {
-    let mut rng = keyed_rng(seed, &[SHUTTER_KEY, i]);
-    shutter.inverse_cdf(u64_to_unit_f64(rng.next_u64()))
-}
 
 pub fn run_sample_shutter(args: &SampleShutterArgs) -> Result<i32, CliError> {
     let shutter = args.spec.shutter()?;
@@ -133,7 +121,7 @@ pub fn run_sample_shutter(args: &SampleShutterArgs) -> Result<i32, CliError> {
     let mut text = String::with_capacity(args.n as usize * 24);
     text.push_str("t\n");
     for i in 0..args.n {
-        text.push_str(&format!("{}\n", shutter_sample(&shutter, args.seed, i)));
+        text.push_str(&format!("{}\n", shutter.stream_sample_s(args.seed, i)));
     }
     match &args.out {
         Some(path) => write_bytes_atomic(path, text.as_bytes())

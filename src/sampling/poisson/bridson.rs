@@ -179,15 +179,23 @@ fn try_candidates(
     rng: &mut CamsimRng,
 ) -> Option<DVec2> {
     for _ in 0..BRIDSON_K {
-        // Uniform by area in the annulus [r, 2r]: ρ² uniform in [r², 4r²].
-        let rho = radius * (1.0 + 3.0 * unit(rng)).sqrt();
-        let theta = std::f64::consts::TAU * unit(rng);
-        let p = centre + rho * DVec2::new(theta.cos(), theta.sin());
+        let (u_rho, u_theta) = (unit(rng), unit(rng));
+        let p = centre + annulus_offset(radius, u_rho, u_theta);
         if domain.contains(p) && grid.is_far(p) {
             return Some(p);
         }
     }
     None
+}
+
+/// Bridson's candidate offset from its parent: uniform by area in the annulus `r ≤ ρ ≤ 2r`, from
+/// two uniforms in [0, 1). `ρ² = r²·(1 + 3·u_rho)` is uniform in [r², 4r²], so
+/// `P(ρ ≤ x) = (x² − r²)/(3r²)`; the angle is `2π·u_theta`.
+#[must_use]
+pub fn annulus_offset(radius: f64, u_rho: f64, u_theta: f64) -> DVec2 {
+    let rho = radius * (1.0 + 3.0 * u_rho).sqrt();
+    let theta = std::f64::consts::TAU * u_theta;
+    rho * DVec2::new(theta.cos(), theta.sin())
 }
 
 /// Insert every lattice probe (spacing r/√2, projected onto the domain) that is ≥ r from all

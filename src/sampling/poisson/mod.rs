@@ -18,7 +18,9 @@ mod kernel;
 mod metrics;
 mod seed_set;
 
-pub use bridson::{BRIDSON_K, PoissonError, PoissonSet, bridson, bridson_with_count};
+pub use bridson::{
+    BRIDSON_K, PoissonError, PoissonSet, annulus_offset, bridson, bridson_with_count,
+};
 pub use kernel::{
     DISK_KERNEL_16, DISK_KERNEL_16_MIN_DISTANCE, DISK_KERNEL_16_RHO, optimise_disk_kernel,
 };

@@ -333,7 +333,17 @@ impl Shutter {
     pub fn sample_time_s<R: rand::Rng + ?Sized>(&self, rng: &mut R) -> f64 {
         self.inverse_cdf(u64_to_unit_f64(rng.next_u64()))
     }
+    /// Sample `i` of the reproducible stream for `seed`: [`Shutter::sample_time_s`] with
+    /// `keyed_rng(seed, [STREAM_KEY, i])`, one generator per sample (so sample `i` does not depend
+    /// on how many came before). `camsim sample shutter --seed` prints this stream.
+    #[must_use]
+    pub fn stream_sample_s(&self, seed: u64, i: u64) -> f64 {
+        self.sample_time_s(&mut crate::sampling::rng::keyed_rng(seed, &[STREAM_KEY, i]))
+    }
 }
+
+/// Stream key of [`Shutter::stream_sample_s`] (`camsim sample shutter`).
+pub const STREAM_KEY: u64 = 0x5348_5554;
 
 impl statrs::distribution::Continuous<f64, f64> for Shutter {
     fn pdf(&self, x: f64) -> f64 {
