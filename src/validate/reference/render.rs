@@ -30,6 +30,17 @@ pub fn compare_with_reference(
     family_alpha: f64,
 ) -> Result<PairVerdict, String> {
     let scene = Scene::from_json_str(scene_json).map_err(|e| e.to_string())?;
+    compare_scene_with_reference(&scene, reference_exr, spp, seed, family_alpha)
+}
+
+/// [`compare_with_reference`] for a scene already loaded (or deliberately modified, for twins).
+pub fn compare_scene_with_reference(
+    scene: &Scene,
+    reference_exr: &Path,
+    spp: u32,
+    seed: u64,
+    family_alpha: f64,
+) -> Result<PairVerdict, String> {
     let options = RenderOptions {
         spp: Some(spp),
         seed: Some(seed),
@@ -37,7 +48,7 @@ pub fn compare_with_reference(
         threads: None,
         progress: false,
     };
-    let ours = render(&scene, &options);
+    let ours = render(scene, &options);
     let theirs = crate::io::read_exr(reference_exr).map_err(|e| e.to_string())?;
     if (ours.width as usize, ours.height as usize) != (theirs.width, theirs.height) {
         return Err(format!(
