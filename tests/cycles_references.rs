@@ -24,13 +24,14 @@ const TOLERANCE: f64 = 1e-4;
 const ALPHA: f64 = 1e-4;
 
 /// The layered references (the oracle's exact class).
-const LAYERED: [&str; 6] = [
+const LAYERED: [&str; 7] = [
     "cycles_pentagon_bokeh",
     "cycles_hexagon_physical",
     "cycles_hexagon_focal",
     "cycles_anamorphic",
     "cycles_motion_box",
     "cycles_motion_triangle",
+    "cycles_rolling",
 ];
 
 fn repo_path(rel: &str) -> PathBuf {
@@ -226,6 +227,35 @@ fn twin_the_other_framing() {
         j["camera"]["framing"] = other.into();
         assert_rejected(&format!("{name} as {other}"), &judge(&oracle(&j), name));
     }
+}
+
+#[test]
+fn twin_rolling_shutter_reversed() {
+    let mut j = scene_json("cycles_rolling");
+    j["camera"]["shutter"]["rolling"]["direction"] = "bottom_to_top".into();
+    assert_rejected(
+        "rolling shutter bottom to top",
+        &judge(&oracle(&j), "cycles_rolling"),
+    );
+}
+
+#[test]
+fn twin_rolling_shutter_naive_duration_mapping() {
+    // Reading Cycles' duration as D = E/(E + R) with τ = 0 at open_s puts Cycles' row r at
+    // open + R·(r + 1)/H instead of open + R·r/(H − 1): in camsim's terms the rows start R/H later
+    // and read out over R·(H − 1)/H. The exporter's mapping passes; this one must not.
+    let mut j = scene_json("cycles_rolling");
+    let h = j["camera"]["resolution_px"][1].as_f64().unwrap();
+    let sh = &mut j["camera"]["shutter"];
+    let r = sh["rolling"]["readout_s"].as_f64().unwrap();
+    for key in ["open_s", "close_s"] {
+        sh[key] = (sh[key].as_f64().unwrap() + r / h).into();
+    }
+    sh["rolling"]["readout_s"] = (r * (h - 1.0) / h).into();
+    assert_rejected(
+        "rolling shutter, naive duration mapping",
+        &judge(&oracle(&j), "cycles_rolling"),
+    );
 }
 
 fn compare_mixed(patch: impl Fn(&mut Value)) -> (f64, f64) {

@@ -106,6 +106,14 @@ fn cos_sin_quarter_pi(t: f32) -> (f32, f32) {
     (cos, sin)
 }
 
+/// The image row (0 = top) that contains film height `film_y_px`; negative heights give row 0.
+#[must_use]
+#[inline]
+pub fn film_row(film_y_px: f64) -> u32 {
+    // `as` saturates: NaN and negatives give 0, huge values u32::MAX (clamped by the caller).
+    film_y_px.floor() as u32
+}
+
 /// Shirley–Chiu concentric map `[0,1)² → unit disk` in f32, the same map as
 /// `sampling::aperture::ConcentricDisk` (tested equal to 1e-6), without trigonometric calls:
 /// the map's angle is always `(π/4)·t` or `π/2 − (π/4)·t` with `|t| ≤ 1`.
@@ -271,13 +279,27 @@ impl Camera {
         self.desc.aperture.map_uniform(lens_u) * self.desc.lens.aperture_radius_m()
     }
 
-    /// Time, seconds, for a uniform time sample.
+    /// Time, seconds, for a uniform time sample (the first-exposed row's time; see
+    /// [`Camera::time_at_row_s`]).
     #[must_use]
     pub fn time_s(&self, time_u: f64) -> f64 {
         self.desc
             .shutter
             .as_ref()
             .map_or(0.0, |s| s.inverse_cdf(time_u))
+    }
+
+    /// Time, seconds, for a uniform time sample of a ray from film height `film_y_px` (pixels from
+    /// the top): the shutter's inverse CDF plus, under a rolling shutter, the delay of the image
+    /// row `floor(film_y_px)` that contains the film point.
+    #[must_use]
+    #[inline]
+    pub fn time_at_row_s(&self, time_u: f64, film_y_px: f64) -> f64 {
+        let t = self.time_s(time_u);
+        match &self.desc.rolling {
+            None => t,
+            Some(r) => t + r.clamped_row_offset_s(film_row(film_y_px)),
+        }
     }
 
     /// cos⁴ of the chief ray's angle to the axis at film point `film_px`.
@@ -303,7 +325,7 @@ impl Camera {
         RayD {
             origin: self.desc.frame.position_m() + self.world_from_camera_dir(lens_cam),
             direction: dir,
-            time_s: self.time_s(time_u),
+            time_s: self.time_at_row_s(time_u, film_px.y),
             weight,
         }
     }
@@ -315,7 +337,7 @@ impl Camera {
         RayD {
             origin: self.desc.frame.position_m(),
             direction: self.world_from_camera_dir(q).normalize(),
-            time_s: self.desc.shutter_mid_s(),
+            time_s: self.desc.shutter_mid_s() + self.desc.row_time_offset_s(film_row(film_px.y)),
             weight: 1.0,
         }
     }
@@ -350,7 +372,7 @@ impl Camera {
         };
         let time_s = match &self.desc.shutter {
             None => 0.0,
-            Some(s) => s.inverse_cdf(f64::from(time_u)) as f32,
+            Some(_) => self.time_at_row_s(f64::from(time_u), f64::from(film_px.y)) as f32,
         };
         Ray {
             origin: c.origin + c.right * l.x + c.up * l.y,

@@ -184,13 +184,17 @@ impl Camera {
         } else {
             Vec4::ONE
         };
-        let time_s = match self.shutter() {
-            None => Vec4::ZERO,
-            Some(s) => Vec4::from_array(
+        let time_s = match (self.shutter(), &self.desc().rolling) {
+            (None, _) => Vec4::ZERO,
+            (Some(s), None) => Vec4::from_array(
                 time_u
                     .to_array()
                     .map(|t| s.inverse_cdf(f64::from(t)) as f32),
             ),
+            // Each lane's row delay, as in `Camera::generate_ray`.
+            (Some(_), Some(_)) => Vec4::from_array(std::array::from_fn(|k| {
+                self.time_at_row_s(f64::from(time_u[k]), f64::from(film_y[k])) as f32
+            })),
         };
         Rays4 {
             o,

@@ -187,7 +187,7 @@ pub const CYCLES_CONVENTIONS: &[Convention] = &[
         key: "rolling_shutter",
         peer: "rolling_shutter_type TOP, duration D: raster row r from the top exposed over τ ∈ [(1−D)(r+1)/H, (1−D)(r+1)/H + D]",
         export: "T = E + R·H/(H−1), D = E/T, τ = 0 at open − R/(H−1); bottom-to-top refused",
-        verified_by: "probe rolling_rows",
+        verified_by: "probe rolling_rows; cycles_rolling passes; the reversed-direction twin and the naive-duration twin (D = E/(E+R), τ = 0 at open) are rejected",
     },
 ];
 

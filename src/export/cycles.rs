@@ -34,7 +34,7 @@
 use super::{EXPORTER_VERSION, ExportError};
 use crate::optics::FocusSurface;
 use crate::sampling::aperture::ShapeSpec;
-use crate::sampling::shutter::{Shutter, ShutterCurve};
+use crate::sampling::shutter::{ReadoutDirection, RollingShutter, Shutter, ShutterCurve};
 use crate::scene::{CameraDesc, Scene, Shape, Texture};
 use glam::DVec3;
 use serde::Serialize;
@@ -409,7 +409,8 @@ fn motion_out(scene: &Scene) -> Result<Option<MotionOut>, ExportError> {
     if !any_moving {
         return Ok(None);
     }
-    let (time_start_s, seconds_per_frame, rolling) = timing(shutter, scene.camera.height_px, None)?;
+    let (time_start_s, seconds_per_frame, rolling) =
+        timing(shutter, scene.camera.rolling.as_ref())?;
     Ok(Some(MotionOut {
         frame_start: 1,
         shutter_frames: 1.0,
@@ -421,23 +422,27 @@ fn motion_out(scene: &Scene) -> Result<Option<MotionOut>, ExportError> {
     }))
 }
 
-/// `(t_start, T, rolling)` for a shutter and an optional `(readout_s, top_to_bottom)`.
+/// `(t_start, T, rolling)` for a shutter and an optional rolling shutter over its image rows.
+///
+/// Cycles ("TOP", duration D) exposes raster row r from the top over normalised times
+/// `[(1 − D)(r + 1)/H, (1 − D)(r + 1)/H + D]` (`kernel/camera/camera.h`: `s = 1 − y/H` with the
+/// integer raster y counted from the bottom). camsim's row r is exposed over
+/// `[open + δ, open + E + δ]`, `δ = R·r/(H − 1)`. Equal for every r iff `D·T = E`,
+/// `(1 − D)·T/H = R/(H − 1)` and `t_start + (1 − D)·T/H = open`.
 fn timing(
     shutter: &Shutter,
-    rows: u32,
-    readout: Option<(f64, bool)>,
+    rolling: Option<&RollingShutter>,
 ) -> Result<(f64, f64, Option<RollingOut>), ExportError> {
     let e = shutter.duration_s();
-    match readout {
-        Some((r, top_first)) if r > 0.0 && rows > 1 => {
-            if !top_first {
-                return Err(unsupported(
-                    "camera.shutter.rolling.direction",
-                    "a bottom-to-top rolling shutter (Cycles rolls from the top only)",
-                ));
-            }
-            let per_row = r / f64::from(rows - 1);
-            let t = e + per_row * f64::from(rows);
+    match rolling {
+        Some(r) if r.direction() != ReadoutDirection::TopToBottom => Err(unsupported(
+            "camera.shutter.rolling.direction",
+            "a bottom-to-top rolling shutter (Cycles' only rolling type, TOP, exposes the top row \
+             first)",
+        )),
+        Some(r) if r.readout_s() > 0.0 && r.rows() > 1 => {
+            let per_row = r.readout_s() / f64::from(r.rows() - 1);
+            let t = e + per_row * f64::from(r.rows());
             Ok((
                 shutter.open_s() - per_row,
                 t,

@@ -202,7 +202,7 @@ impl ExportScene {
     }
 
     /// Refuse, naming the JSON path, what `target`'s camera cannot express: an outline other than a
-    /// circle or (where supported) a regular polygon, a squeeze, a focal sphere. Nothing is
+    /// circle or (where supported) a regular polygon, a squeeze, a rolling shutter, a focal sphere. Nothing is
     /// approximated. (Every exporter refuses squeezed circles and cos⁴ vignetting when the scene
     /// is read.)
     pub fn refuse(&self, target: &TargetCamera) -> Result<(), ExportError> {
@@ -240,6 +240,12 @@ impl ExportScene {
         };
         if let Some(e) = shape {
             return Err(e);
+        }
+        if c.rolling.is_some() {
+            return Err(unsupported(
+                "camera.shutter.rolling".into(),
+                &format!("a rolling shutter ({name}'s camera exposes every row at once)"),
+            ));
         }
         if c.focus_surface != FocusSurface::Plane && !target.focal_sphere {
             return Err(unsupported(

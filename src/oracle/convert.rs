@@ -120,6 +120,7 @@ fn camera_of(scene: &Scene) -> Result<LayeredCamera, NotLayered> {
         aperture: c.aperture.clone(),
         aperture_radius_m: c.lens.aperture_radius_m(),
         time: c.shutter.as_ref().map(time_density).transpose()?,
+        rolling: c.rolling.clone(),
     })
 }
 

@@ -125,10 +125,10 @@ fn pixel_moments(
         abs: tolerance * floor / 3.0,
         rel: tolerance / 3.0,
     };
+    // A rolling shutter shifts this row's density by the row's readout delay.
     let time = scene
         .camera
-        .time
-        .clone()
+        .row_time(y)
         .unwrap_or_else(|| TimeDensity::uniform(0.0, 1.0).expect("a valid box"));
     let (t0, t1) = time.support_s();
     let knots: Vec<f64> = time.knots().iter().map(|k| k.0).collect();

@@ -15,6 +15,7 @@
 use crate::geometry::{Rect, subtract_rect_into};
 use crate::optics::FocusSurface;
 use crate::sampling::aperture::{Aperture, ApertureShape};
+use crate::sampling::shutter::RollingShutter;
 use glam::DVec2;
 
 /// Number of moment components carried per evaluation: `E[L^p]`, `p = 1..4`, for R, G, B.
@@ -124,8 +125,12 @@ pub struct LayeredCamera {
     pub aperture: Aperture,
     /// Aperture radius `A/2`, metres: the lens-plane aperture is `aperture` scaled by it.
     pub aperture_radius_m: f64,
-    /// Shutter time density; `None` = an instantaneous exposure at t = 0 s.
+    /// Shutter time density (of the first-exposed row); `None` = an instantaneous exposure at
+    /// t = 0 s.
     pub time: Option<TimeDensity>,
+    /// Rolling shutter: row `r` (0 = top) sees `time` shifted by its readout delay; `None` = a
+    /// global shutter.
+    pub rolling: Option<RollingShutter>,
 }
 
 impl LayeredCamera {
@@ -142,6 +147,16 @@ impl LayeredCamera {
             (px / f64::from(w) - 0.5) * self.sensor_width_m,
             (0.5 - py / f64::from(h)) * self.sensor_height_m(),
         )
+    }
+    /// Time density of image row `row` (0 = top): `time` shifted by the rolling shutter's delay
+    /// of that row (rows past the last are clamped to it).
+    #[must_use]
+    pub fn row_time(&self, row: u32) -> Option<TimeDensity> {
+        let t = self.time.as_ref()?;
+        Some(match &self.rolling {
+            None => t.clone(),
+            Some(r) => t.shifted(r.clamped_row_offset_s(row)),
+        })
     }
     /// Depth `S1'` at which the chief ray through film point `q` meets the focus surface.
     #[must_use]

@@ -101,7 +101,11 @@ fn sample_radiance<R: Rng + ?Sized>(
             break p;
         }
     };
-    let t = sample_time(scene, rng);
+    let t = sample_time(scene, rng)
+        + cam
+            .rolling
+            .as_ref()
+            .map_or(0.0, |r| r.clamped_row_offset_s(y));
     let q = cam.film_point_m(px, py);
     let s1 = cam.focal_depth_m(q);
     for layer in &scene.layers {

@@ -10,7 +10,11 @@
 //! - Reproducible: each sample is a pure function of (seed, pixel, sample index, dimension)
 //!   ([`sampler`]); rayon parallelises over tiles, so the image is bitwise identical whatever
 //!   the thread count.
-//! - Auxiliary channels come from the chief ray through the pixel centre at shutter mid-time.
+//! - Auxiliary channels come from the chief ray through the pixel centre at shutter mid-time
+//!   (the row's mid-time under a rolling shutter).
+//! - Rolling shutter: the camera delays each ray's time by its film row's readout offset
+//!   ([`crate::scene::CameraDesc::row_time_offset_s`]) in every ray path (scalar, packet, f64),
+//!   so every sampler gets it.
 
 pub mod packet;
 pub mod primitives;
@@ -220,8 +224,10 @@ fn aux_pixel(cam: &Camera, fs: &FastScene, x: u32, y: u32) -> Aux {
     let (mut mu, mut mv) = (0.0, 0.0);
     if let Some(sh) = cam.shutter() {
         let v: DVec3 = prim.velocity.as_dvec3();
-        let p0 = p + v * (sh.open_s() - ray.time_s);
-        let p1 = p + v * (sh.close_s() - ray.time_s);
+        // This row's exposure (a rolling shutter delays it; the chief ray's time includes that).
+        let delay_s = desc.row_time_offset_s(y);
+        let p0 = p + v * (sh.open_s() + delay_s - ray.time_s);
+        let p1 = p + v * (sh.close_s() + delay_s - ray.time_s);
         if let (Some(a), Some(b)) = (
             cam.film_from_camera(cam.camera_from_world(p0)),
             cam.film_from_camera(cam.camera_from_world(p1)),

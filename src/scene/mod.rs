@@ -37,8 +37,8 @@ mod validate;
 pub use crate::optics::{FocusSurface, Framing};
 pub use spec::{
     ApertureSpec, CameraSpec, CheckerboardSpec, LightSpec, ObjectShapeSpec, ObjectSpec,
-    RENAMED_IN_FORMAT_2, RenderSpec, RgbSpec, SCENE_FORMAT_VERSION, SamplerKind, SceneFile,
-    SdfSpec, ShutterCurveSpec, ShutterSpec, TextureSpec, Vec3Spec,
+    RENAMED_IN_FORMAT_2, RenderSpec, RgbSpec, RollingSpec, SCENE_FORMAT_VERSION, SamplerKind,
+    SceneFile, SdfSpec, ShutterCurveSpec, ShutterSpec, TextureSpec, Vec3Spec,
 };
 pub use upgrade::upgrade_from_format_1;
 pub use validate::{MAX_RESOLUTION_PX, MAX_SPP};
@@ -46,7 +46,7 @@ pub use validate::{MAX_RESOLUTION_PX, MAX_SPP};
 use crate::camera::CameraFrame;
 use crate::optics::ThinLens;
 use crate::sampling::aperture::Aperture;
-use crate::sampling::shutter::Shutter;
+use crate::sampling::shutter::{RollingShutter, Shutter};
 use glam::DVec3;
 use std::path::Path;
 use thiserror::Error;
@@ -102,8 +102,10 @@ pub struct CameraDesc {
     /// Aperture shape, validated: unit circumradius, squeeze applied (scaled by
     /// `lens.aperture_radius_m()` in the lens plane).
     pub aperture: Aperture,
-    /// Shutter; `None` = instantaneous exposure at t = 0.
+    /// Shutter (the first-exposed row's); `None` = instantaneous exposure at t = 0.
     pub shutter: Option<Shutter>,
+    /// Rolling shutter over `height_px` rows with base `shutter`; `None` = a global shutter.
+    pub rolling: Option<RollingShutter>,
     /// Pose and orthonormal frame (lens centre, aim point, up hint; forward, right, image up).
     pub frame: CameraFrame,
     /// cos⁴ natural vignetting.
@@ -115,6 +117,14 @@ impl CameraDesc {
     #[must_use]
     pub fn sensor_height_m(&self) -> f64 {
         self.sensor_width_m * f64::from(self.height_px) / f64::from(self.width_px)
+    }
+    /// Delay of image row `row`'s exposure (0 = top row), seconds: the rolling shutter's
+    /// `δ(row)` (rows past the last are clamped to it), 0 for a global shutter.
+    #[must_use]
+    pub fn row_time_offset_s(&self, row: u32) -> f64 {
+        self.rolling
+            .as_ref()
+            .map_or(0.0, |r| r.clamped_row_offset_s(row))
     }
     /// Shutter mid-time, seconds (0 without a shutter).
     #[must_use]

@@ -128,6 +128,22 @@ pub struct ShutterSpec {
     /// Time density over the open interval; default `{"type": "box"}`.
     #[serde(default)]
     pub curve: ShutterCurveSpec,
+    /// A rolling shutter; absent = a global shutter (every row exposed over `[open_s, close_s]`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub rolling: Option<RollingSpec>,
+}
+
+/// A rolling shutter: image row `r` (0 = top) is exposed over `[open_s + δ, close_s + δ]` with
+/// `δ = readout_s·k/(rows − 1)`, `k = r` top to bottom or `rows − 1 − r` bottom to top
+/// ([`RollingShutter`](crate::sampling::shutter::RollingShutter)).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RollingSpec {
+    /// Readout time, seconds, finite and ≥ 0: the first row's start to the last row's start.
+    pub readout_s: f64,
+    /// Which row is exposed first; default `"top_to_bottom"`.
+    #[serde(default)]
+    pub direction: crate::sampling::shutter::ReadoutDirection,
 }
 
 /// Shutter time density, JSON-tagged by `"type"`: the sampling module's

@@ -6,7 +6,7 @@ use super::*;
 use crate::camera::{CameraFrame, CameraFrameError};
 use crate::optics::ThinLens;
 use crate::sampling::aperture::Aperture;
-use crate::sampling::shutter::Shutter;
+use crate::sampling::shutter::{RollingShutter, Shutter};
 use glam::DVec3;
 
 type R<T> = Result<T, SceneError>;
@@ -117,6 +117,15 @@ fn camera(c: &CameraSpec) -> R<CameraDesc> {
         None => None,
         Some(s) => Some(shutter(s)?),
     };
+    let rolling = match (&c.shutter, &shutter) {
+        (
+            Some(ShutterSpec {
+                rolling: Some(r), ..
+            }),
+            Some(base),
+        ) => Some(rolling(r, base, c.resolution_px[1])?),
+        _ => None,
+    };
     let frame = CameraFrame::new(
         vec3("camera.position_m", c.position_m)?,
         vec3("camera.look_at_m", c.look_at_m)?,
@@ -138,9 +147,17 @@ fn camera(c: &CameraSpec) -> R<CameraDesc> {
         focus_surface: c.focus_surface,
         aperture,
         shutter,
+        rolling,
         frame,
         vignetting: c.vignetting,
     })
+}
+
+fn rolling(r: &RollingSpec, base: &Shutter, rows: u32) -> R<RollingShutter> {
+    let readout = finite("camera.shutter.rolling.readout_s", r.readout_s)?;
+    RollingShutter::new(base.clone(), readout, rows)
+        .map(|rs| rs.with_direction(r.direction))
+        .or_else(|e| err("camera.shutter.rolling.readout_s", e.to_string()))
 }
 
 fn shutter(s: &ShutterSpec) -> R<Shutter> {

@@ -57,8 +57,11 @@ def sha256(path):
 
 
 def export_script(scene_path):
+    """`camsim export cycles --format bpy` into a temp file (CAMSIM_EXPORT, if set, names the
+    binary that exports; CAMSIM the one that renders)."""
     out = tempfile.NamedTemporaryFile(suffix=".py", delete=False).name
-    subprocess.run([camsim_binary(), "export", "cycles", scene_path, "--format", "bpy", "--out", out],
+    exporter = os.environ.get("CAMSIM_EXPORT") or camsim_binary()
+    subprocess.run([exporter, "export", "cycles", scene_path, "--format", "bpy", "--out", out],
                    check=True)
     return out
 

@@ -38,7 +38,7 @@ pub use angle::{
 pub use blur::{MotionBlurError, MotionBlurKernel, MovingBlurKernel};
 pub use boxcar::BoxCurve;
 pub use cases::{RollingRowTrapezoid, ShutterCase, ShutterTarget, validation_cases};
-pub use rolling::{RollingShutter, RollingShutterError};
+pub use rolling::{ReadoutDirection, RollingShutter, RollingShutterError};
 pub use tabulated::{Tabulated, TabulatedError};
 pub use trapezoid::{Trapezoid, TrapezoidError};
 pub use triangle::{Triangle, TriangleError};

@@ -1,14 +1,16 @@
 //! Rolling shutter: every sensor row has the same shutter curve, delayed by a per-row offset.
 //!
-//! Rows are numbered from the top of the image: row 0 is the top row and is exposed first, row
-//! `rows − 1` is the bottom row. With readout time `R` (seconds from the start of the first row's
-//! exposure to the start of the last row's) the offset of row `r` is
+//! Rows are numbered from the top of the image: row 0 is the top row, row `rows − 1` the bottom
+//! row. The [`ReadoutDirection`] says which is exposed first (default: the top row). With readout
+//! time `R` (seconds from the start of the first row's exposure to the start of the last row's)
+//! the offset of row `r` is
 //!
-//! `δ(r) = R·r/(rows − 1)` (and `δ = 0` for a one-row sensor),
+//! `δ(r) = R·k/(rows − 1)`, `k = r` (top to bottom) or `rows − 1 − r` (bottom to top)
 //!
-//! so row `r` samples times from the base shutter shifted to `[open_s + δ(r), close_s + δ(r)]`,
-//! and the whole frame spans `[open_s, close_s + R]`. The continuous form is
-//! `δ(y) = R·y` for an image-height fraction `y ∈ [0, 1]` measured from the top.
+//! (and `δ = 0` for a one-row sensor), so row `r` samples times from the base shutter shifted to
+//! `[open_s + δ(r), close_s + δ(r)]`, and the whole frame spans `[open_s, close_s + R]`. The
+//! continuous form is `δ(y) = R·y` (or `R·(1 − y)`) for an image-height fraction `y ∈ [0, 1]`
+//! measured from the top.
 //!
 //! **Cycles.** Cycles' rolling shutter ("top", `kernel/camera/camera.h`) scans top to bottom
 //! too, in normalised frame time `T`: it sets `time = (ξ − ½)·d + (s − ½)·(1 − d) + ½` with
@@ -46,8 +48,40 @@ pub enum RollingShutterError {
     Shutter(#[from] ShutterError),
 }
 
-/// A rolling shutter: a base [`Shutter`] (row 0's exposure), a readout time in seconds, and a
-/// row count. Serde form: `{"shutter": {...}, "readout_s": R, "rows": H}`.
+/// Which image row a rolling shutter exposes first.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ReadoutDirection {
+    /// Row 0 (the top row) first, the bottom row `readout_s` later (Cycles' only kind, "TOP").
+    #[default]
+    TopToBottom,
+    /// The bottom row first, the top row `readout_s` later.
+    BottomToTop,
+}
+
+impl ReadoutDirection {
+    /// The JSON name (`"top_to_bottom"`, `"bottom_to_top"`).
+    #[must_use]
+    pub fn name(self) -> &'static str {
+        match self {
+            ReadoutDirection::TopToBottom => "top_to_bottom",
+            ReadoutDirection::BottomToTop => "bottom_to_top",
+        }
+    }
+    /// The other direction.
+    #[must_use]
+    pub fn reversed(self) -> Self {
+        match self {
+            ReadoutDirection::TopToBottom => ReadoutDirection::BottomToTop,
+            ReadoutDirection::BottomToTop => ReadoutDirection::TopToBottom,
+        }
+    }
+}
+
+/// A rolling shutter: a base [`Shutter`] (the first row's exposure), a readout time in seconds, a
+/// row count and a [`ReadoutDirection`]. Serde form:
+/// `{"shutter": {...}, "readout_s": R, "rows": H, "direction": "top_to_bottom"}` (direction
+/// optional).
 ///
 /// ```
 /// use camsim::sampling::shutter::{RollingShutter, Shutter, ShutterCurve};
@@ -62,6 +96,7 @@ pub struct RollingShutter {
     shutter: Shutter,
     readout_s: f64,
     rows: u32,
+    direction: ReadoutDirection,
 }
 
 #[derive(Debug, Clone, Serialize, Deserialize)]
@@ -70,12 +105,14 @@ struct RollingParams {
     shutter: Shutter,
     readout_s: f64,
     rows: u32,
+    #[serde(default)]
+    direction: ReadoutDirection,
 }
 
 impl TryFrom<RollingParams> for RollingShutter {
     type Error = RollingShutterError;
     fn try_from(p: RollingParams) -> Result<Self, Self::Error> {
-        RollingShutter::new(p.shutter, p.readout_s, p.rows)
+        Ok(RollingShutter::new(p.shutter, p.readout_s, p.rows)?.with_direction(p.direction))
     }
 }
 
@@ -85,6 +122,7 @@ impl From<RollingShutter> for RollingParams {
             shutter: r.shutter,
             readout_s: r.readout_s,
             rows: r.rows,
+            direction: r.direction,
         }
     }
 }
@@ -102,9 +140,21 @@ impl RollingShutter {
             shutter,
             readout_s,
             rows,
+            direction: ReadoutDirection::TopToBottom,
         })
     }
-    /// The top row's shutter.
+    /// The same shutter read out in `direction`.
+    #[must_use]
+    pub fn with_direction(mut self, direction: ReadoutDirection) -> Self {
+        self.direction = direction;
+        self
+    }
+    /// Which row is exposed first.
+    #[must_use]
+    pub fn direction(&self) -> ReadoutDirection {
+        self.direction
+    }
+    /// The first row's shutter (the top row's, top to bottom).
     #[must_use]
     pub fn base(&self) -> &Shutter {
         &self.shutter
@@ -119,7 +169,8 @@ impl RollingShutter {
     pub fn rows(&self) -> u32 {
         self.rows
     }
-    /// `δ(r) = readout_s·r/(rows − 1)`, seconds; row 0 is the top row.
+    /// `δ(r) = readout_s·k/(rows − 1)`, seconds, with `k = r` top to bottom and `rows − 1 − r`
+    /// bottom to top; row 0 is the top row.
     pub fn row_offset_s(&self, row: u32) -> Result<f64, RollingShutterError> {
         if row >= self.rows {
             return Err(RollingShutterError::RowOutOfRange {
@@ -130,14 +181,29 @@ impl RollingShutter {
         if self.rows == 1 {
             return Ok(0.0);
         }
-        Ok(self.readout_s * f64::from(row) / f64::from(self.rows - 1))
+        let k = match self.direction {
+            ReadoutDirection::TopToBottom => row,
+            ReadoutDirection::BottomToTop => self.rows - 1 - row,
+        };
+        Ok(self.readout_s * f64::from(k) / f64::from(self.rows - 1))
     }
-    /// `δ(y) = readout_s·y` for an image-height fraction `y ∈ [0, 1]` from the top.
+    /// [`row_offset_s`](Self::row_offset_s) for a row index that may lie outside the sensor:
+    /// clamped to the nearest row (a film point on the bottom edge belongs to the last row).
+    #[must_use]
+    pub fn clamped_row_offset_s(&self, row: u32) -> f64 {
+        self.row_offset_s(row.min(self.rows - 1))
+            .expect("a clamped row is on the sensor")
+    }
+    /// `δ(y) = readout_s·y` (top to bottom) or `readout_s·(1 − y)` (bottom to top) for an
+    /// image-height fraction `y ∈ [0, 1]` from the top.
     pub fn offset_at_fraction_s(&self, y: f64) -> Result<f64, RollingShutterError> {
         if !(y.is_finite() && (0.0..=1.0).contains(&y)) {
             return Err(RollingShutterError::FractionOutOfRange(y));
         }
-        Ok(self.readout_s * y)
+        Ok(match self.direction {
+            ReadoutDirection::TopToBottom => self.readout_s * y,
+            ReadoutDirection::BottomToTop => self.readout_s * (1.0 - y),
+        })
     }
     /// The time distribution of row `row`: the base shutter shifted by `δ(row)`.
     pub fn row_shutter(&self, row: u32) -> Result<Shutter, RollingShutterError> {
@@ -170,5 +236,25 @@ mod tests {
         assert_eq!(rs.frame_span_s(), (0.0, 0.03));
         assert!(RollingShutter::new(rs.base().clone(), -1.0, 5).is_err());
         assert!(RollingShutter::new(rs.base().clone(), 1.0, 0).is_err());
+    }
+
+    #[test]
+    fn bottom_to_top_mirrors_the_rows() {
+        let base = Shutter::new(0.0, 0.01, ShutterCurve::Box).unwrap();
+        let down = RollingShutter::new(base, 0.02, 5).unwrap();
+        let up = down.clone().with_direction(ReadoutDirection::BottomToTop);
+        for r in 0..5 {
+            assert_eq!(
+                up.row_offset_s(r).unwrap(),
+                down.row_offset_s(4 - r).unwrap()
+            );
+        }
+        assert_eq!(up.offset_at_fraction_s(0.25).unwrap(), 0.015);
+        assert_eq!(up.clamped_row_offset_s(9), 0.0);
+        assert_eq!(up.frame_span_s(), down.frame_span_s());
+        let json = serde_json::to_string(&up).unwrap();
+        assert!(json.contains("\"bottom_to_top\""), "{json}");
+        let back: RollingShutter = serde_json::from_str(&json).unwrap();
+        assert_eq!(back, up);
     }
 }
