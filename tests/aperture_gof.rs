@@ -8,11 +8,14 @@ use camsim::sampling::aperture::{
 };
 use camsim::sampling::rng::keyed_rng;
 use camsim::stats::chi2::{Chi2Config, Chi2Outcome, Chi2Verdict, chi2_uniform_2d};
+use camsim::stats::ks::{KsOutcome, two_level};
+use camsim::validate::twins::{PowerRadiusDisk, RadialWarp, WeightedFan};
 use glam::DVec2;
 
-/// Upper bound on the number of χ² tests in this file (45 today: uniform tests + power twins),
-/// for the Šidák correction; rounding up only makes each test stricter.
-const FAMILY: usize = 48;
+/// Upper bound on the number of tests in this file (67 today: uniform tests, power twins, the
+/// near-threshold twins and their half-strength copies, the two-level tests), for the Šidák
+/// correction; rounding up only makes each test stricter.
+const FAMILY: usize = 72;
 /// Samples per test: ~250 per cell at resolution 31.
 const N: usize = 200_000;
 
@@ -518,4 +521,248 @@ fn rejection_acceptance_rate_matches_analytic() {
             "n={n}: {measured} vs {analytic}"
         );
     }
+}
+
+// ---- near-threshold power twins ------------------------------------------------------------
+//
+// One per goodness-of-fit family. Every sample of each twin lies inside the true shape, so the
+// harness's domain check passes and only the χ² statistic can reject. The error is set near the
+// detection threshold at this file's N and α₁: the statistic must reject the twin at deviation
+// `d`, and must *not* reject the same construction at `d/2` with the same seed, so the threshold
+// of the test lies in (d/2, d]. The measured power over 16 seeds is in `papers/chi2-harness.md`.
+
+/// A twin and its half-strength copy, run on one seed.
+fn near_threshold_twin(
+    family: &str,
+    truth: &dyn ApertureShape,
+    broken: impl Fn(f64) -> Box<dyn ApertureSampler>,
+    deviation: f64,
+    seed: u64,
+) {
+    let full = test_sampler(
+        truth,
+        broken(deviation).as_ref(),
+        seed,
+        &format!("near-{family}"),
+    );
+    let half = test_sampler(
+        truth,
+        broken(0.5 * deviation).as_ref(),
+        seed,
+        &format!("near-{family}-half"),
+    );
+    for (what, o) in [("d", &full), ("d/2", &half)] {
+        println!(
+            "near-threshold twin {family} at {what} = {}: X² = {:.1}, dof = {}, N = {}, p = {:.3e}, \
+             α₁ = {:.3e}",
+            if what == "d" {
+                deviation
+            } else {
+                0.5 * deviation
+            },
+            o.statistic,
+            o.dof,
+            o.sample_count,
+            o.p_value,
+            o.alpha_per_test
+        );
+    }
+    assert_rejected(&full);
+    assert!(
+        half.verdict == Chi2Verdict::Pass,
+        "{family}: the half-strength twin is rejected too (p = {:e}): the twin is not near the \
+         threshold",
+        half.p_value
+    );
+}
+
+// The deviations, with the noncentrality λ = N·Σ (q − p)²/p of the χ² statistic computed from
+// the twins' exact densities on the 31 × 31 grid (dof ≈ 680–800; at α₁ ≈ 1.4e-6 the test has
+// 50 % power at λ ≈ 210): the twins sit at λ ≈ 450–560 (power ≈ 1), their halves at λ ≈ 110–140
+// (power ≤ 0.05). `u^0.53` and 3 % fan weights (the issue's examples) are at λ ≈ 713 and 162.
+
+/// Disk: the polar map with `r = u^(1/2 + d)`: λ ≈ 495 at d = 0.025, 124 at d/2.
+const NEAR_DISK_EXPONENT_ERROR: f64 = 0.025;
+/// Polygon and convex: fan triangle weights alternately `1 ± d` of their areas: λ ≈ 450 (hexagon)
+/// and 425 (pentagon) at d = 0.05, 112 and 106 at d/2.
+const NEAR_FAN_WEIGHT_ERROR: f64 = 0.05;
+/// Rounded blades: the curved fan's radial uniform raised to `1 + d`, i.e. the sector's radius law
+/// `u^(1/2 + d/2)`: the disk twin's error on a smaller shape.
+const NEAR_ROUNDED_WARP: f64 = 0.05;
+/// Squeeze: samples of squeeze `s·(1 + d)` (narrower, inside the true shape) tested as `s`; the
+/// rim cells lose mass: λ ≈ 560 at d = 0.01.
+const NEAR_SQUEEZE_ERROR: f64 = 0.01;
+
+#[test]
+fn near_threshold_twin_disk_radius_exponent() {
+    near_threshold_twin(
+        "disk",
+        &Circle,
+        |d| Box::new(PowerRadiusDisk { exponent: 0.5 + d }),
+        NEAR_DISK_EXPONENT_ERROR,
+        1200,
+    );
+}
+
+#[test]
+fn near_threshold_twin_polygon_fan_weights() {
+    let hex = RegularPolygon::new(6, 0.0).unwrap();
+    near_threshold_twin(
+        "polygon",
+        &hex,
+        |d| Box::new(WeightedFan::new(hex.polygon(), d)),
+        NEAR_FAN_WEIGHT_ERROR,
+        1201,
+    );
+}
+
+#[test]
+fn near_threshold_twin_convex_fan_weights() {
+    let a = aperture(irregular(), 1.0);
+    let polygon = a.polygon().unwrap().clone();
+    near_threshold_twin(
+        "convex",
+        &a,
+        |d| Box::new(WeightedFan::new(&polygon, d)),
+        NEAR_FAN_WEIGHT_ERROR,
+        1202,
+    );
+}
+
+#[test]
+fn near_threshold_twin_rounded_radial_warp() {
+    let a = rounded(7, 10.0, 0.5, 1.0);
+    near_threshold_twin(
+        "rounded",
+        &a,
+        |d| {
+            Box::new(RadialWarp {
+                aperture: a.clone(),
+                exponent: 1.0 + d,
+            })
+        },
+        NEAR_ROUNDED_WARP,
+        1203,
+    );
+}
+
+#[test]
+fn near_threshold_twin_squeeze_ratio() {
+    let squeeze = 1.5;
+    let a = aperture(ShapeSpec::Circle, squeeze);
+    near_threshold_twin(
+        "squeeze",
+        &a,
+        |d| {
+            aperture(ShapeSpec::Circle, squeeze * (1.0 + d))
+                .sampler(SamplerMethod::Concentric)
+                .unwrap()
+        },
+        NEAR_SQUEEZE_ERROR,
+        1204,
+    );
+}
+
+// ---- two-level tests -----------------------------------------------------------------------
+//
+// Per sampler family, K = 64 seeds of N = 20 000 samples each; the K χ² p-values are tested
+// against U(0, 1) by KS. A harness whose p-values are not uniform under a correct sampler (a
+// wrong dof, a biased expected count) fails here even where every single test passes, and so
+// does a sampler that is slightly wrong on every seed (the twin below).
+
+const TWO_LEVEL_SEEDS: u64 = 64;
+const TWO_LEVEL_N: usize = 20_000;
+
+fn two_level_chi2(
+    truth: &dyn ApertureShape,
+    sampler: &dyn ApertureSampler,
+    base: u64,
+) -> KsOutcome {
+    let seeds: Vec<u64> = (0..TWO_LEVEL_SEEDS).map(|k| base + k).collect();
+    let quiet = Chi2Config {
+        dump_dir: None,
+        ..config("two-level")
+    };
+    let alpha1 = quiet_alpha1();
+    two_level(
+        &seeds,
+        |seed| {
+            let o = chi2_uniform_2d(truth, &draw(sampler, TWO_LEVEL_N, seed), &quiet)
+                .expect("harness runs");
+            assert!(
+                matches!(o.verdict, Chi2Verdict::Pass | Chi2Verdict::Rejected),
+                "two-level seed {seed}: {:?}",
+                o.verdict
+            );
+            Ok(o.p_value)
+        },
+        alpha1,
+    )
+    .expect("KS runs")
+}
+
+/// The file's per-test level (Šidák over `FAMILY`).
+fn quiet_alpha1() -> f64 {
+    camsim::stats::sidak::sidak(1e-4, FAMILY)
+}
+
+#[test]
+fn two_level_every_sampler_family() {
+    let circle = Aperture::circle();
+    let hex = polygon(6, 0.0, 1.0);
+    let convex = aperture(irregular(), 1.25);
+    let round = rounded(7, 10.0, 0.5, 1.0);
+    let squeezed = aperture(ShapeSpec::Circle, 1.5);
+    let families: [(&str, &Aperture, SamplerMethod); 9] = [
+        ("disk/polar", &circle, SamplerMethod::Polar),
+        ("disk/concentric", &circle, SamplerMethod::Concentric),
+        ("polygon/rejection", &hex, SamplerMethod::Rejection),
+        ("polygon/fan", &hex, SamplerMethod::Fan),
+        ("convex/rejection", &convex, SamplerMethod::Rejection),
+        ("convex/fan", &convex, SamplerMethod::Fan),
+        ("rounded/rejection", &round, SamplerMethod::Rejection),
+        ("rounded/fan", &round, SamplerMethod::Fan),
+        ("squeeze/concentric", &squeezed, SamplerMethod::Concentric),
+    ];
+    for (k, (family, truth, method)) in families.into_iter().enumerate() {
+        let sampler = truth.sampler(method).unwrap();
+        let out = two_level_chi2(truth, sampler.as_ref(), 20_000 + 1000 * k as u64);
+        println!(
+            "two-level {family}: KS D = {:.4} over {} p-values, p = {:.3e}",
+            out.statistic, out.n, out.p_value
+        );
+        assert!(out.passed, "two-level {family}: {out:?}");
+    }
+}
+
+#[test]
+fn two_level_twin_disk_exponent_caught_where_single_runs_pass() {
+    // r = u^0.53 at N = 20 000 (λ ≈ 71, a 1.8σ shift of X²): single runs pass at α₁, their
+    // p-values pile up near 0.
+    let wrong = PowerRadiusDisk { exponent: 0.53 };
+    let single_passes = (0..TWO_LEVEL_SEEDS)
+        .filter(|k| {
+            let o = chi2_uniform_2d(
+                &Circle,
+                &draw(&wrong, TWO_LEVEL_N, 30_000 + k),
+                &Chi2Config {
+                    dump_dir: None,
+                    ..config("two-level-twin-single")
+                },
+            )
+            .unwrap();
+            o.verdict == Chi2Verdict::Pass
+        })
+        .count();
+    let out = two_level_chi2(&Circle, &wrong, 30_000);
+    println!(
+        "two-level twin disk u^0.53: {single_passes} of {TWO_LEVEL_SEEDS} single runs pass; KS D \
+         = {:.4}, p = {:.3e}",
+        out.statistic, out.p_value
+    );
+    assert!(
+        single_passes as u64 > TWO_LEVEL_SEEDS / 2,
+        "{single_passes}"
+    );
+    assert!(!out.passed, "{out:?}");
 }

@@ -3,7 +3,7 @@
 
 use camsim::sampling::poisson::{
     CoverageDecision, DISK_KERNEL_16, DISK_KERNEL_16_RHO, Domain, PoissonError, SEED_POISSON_16,
-    bridson, bridson_with_count, decide_coverage, hexagonal_spacing, min_distance,
+    annulus_offset, bridson, bridson_with_count, decide_coverage, hexagonal_spacing, min_distance,
     radial_power_spectrum, relative_radius,
 };
 use camsim::sampling::rng::{keyed_rng, u64_to_unit_f64};
@@ -256,4 +256,94 @@ fn bridson_output_is_pinned() {
         set.points[0],
         DVec2::new(-0.9212556988622758, 0.9086698744123207)
     );
+}
+
+// ---- the candidate law: Bridson's annulus sampler ------------------------------------------
+//
+// The statistical part of the generator: candidates are drawn uniformly by area in the annulus
+// r ≤ ρ ≤ 2r around their parent. `v = (ρ²/r² − 1)/3` must be U(0, 1) and so must the angle
+// `θ/2π`; both are KS-tested. Family-wise α = 1e-4 over the tests below (Bonferroni).
+
+const ANNULUS_ALPHA: f64 = 1e-4 / 8.0;
+const ANNULUS_N: usize = 100_000;
+
+/// (radial uniform, angular uniform) of `n` candidate offsets whose radial input is `u^(1+warp)`.
+fn annulus_uniforms(n: usize, seed: u64, warp: f64) -> (Vec<f64>, Vec<f64>) {
+    let r = 0.08;
+    let mut rng = keyed_rng(seed, &[0xA22]);
+    (0..n)
+        .map(|_| {
+            let (u, w) = (
+                u64_to_unit_f64(rng.next_u64()),
+                u64_to_unit_f64(rng.next_u64()),
+            );
+            let p = annulus_offset(r, u.powf(1.0 + warp), w);
+            let v = (p.length_squared() / (r * r) - 1.0) / 3.0;
+            let theta = p.y.atan2(p.x).rem_euclid(std::f64::consts::TAU);
+            (v, theta / std::f64::consts::TAU)
+        })
+        .unzip()
+}
+
+fn uniform_ks(xs: &[f64]) -> camsim::stats::ks::KsOutcome {
+    camsim::stats::ks::ks_test_cdf(xs, |x| x.clamp(0.0, 1.0), 0.0, 1.0, ANNULUS_ALPHA).unwrap()
+}
+
+/// Warp of the radial uniform in the near-threshold twin: `P(V ≤ v) = v^(1/(1+d))`, a maximal cdf
+/// error of about d/e ≈ 0.012 against a critical D of about 0.0075 at N = 100 000.
+const NEAR_ANNULUS_WARP: f64 = 0.033;
+
+#[test]
+fn annulus_candidates_are_uniform_by_area_and_a_near_threshold_warp_is_caught() {
+    let (v, a) = annulus_uniforms(ANNULUS_N, 1, 0.0);
+    let (rv, ra) = (uniform_ks(&v), uniform_ks(&a));
+    println!(
+        "annulus radial D = {:.5} p = {:.3e}; angle D = {:.5} p = {:.3e}",
+        rv.statistic, rv.p_value, ra.statistic, ra.p_value
+    );
+    assert!(rv.passed && ra.passed, "{rv:?} {ra:?}");
+    // The classic error, ρ uniform in [r, 2r] instead of ρ² (uniform by area), is caught.
+    let mut rng = keyed_rng(2, &[0xA22]);
+    let linear: Vec<f64> = (0..ANNULUS_N)
+        .map(|_| {
+            let rho = 1.0 + u64_to_unit_f64(rng.next_u64());
+            (rho * rho - 1.0) / 3.0
+        })
+        .collect();
+    assert!(!uniform_ks(&linear).passed);
+    // Near-threshold twin: rejected at d, not at d/2 (same seed).
+    let (full, _) = annulus_uniforms(ANNULUS_N, 3, NEAR_ANNULUS_WARP);
+    let (half, _) = annulus_uniforms(ANNULUS_N, 3, 0.5 * NEAR_ANNULUS_WARP);
+    let (of, oh) = (uniform_ks(&full), uniform_ks(&half));
+    println!(
+        "near-threshold annulus twin u^{}: D = {:.5}, p = {:.3e}; half: D = {:.5}, p = {:.3e} (N = {ANNULUS_N}, α₁ = {ANNULUS_ALPHA:.2e})",
+        1.0 + NEAR_ANNULUS_WARP,
+        of.statistic,
+        of.p_value,
+        oh.statistic,
+        oh.p_value
+    );
+    assert!(!of.passed, "{of:?}");
+    assert!(oh.passed, "{oh:?}");
+}
+
+#[test]
+fn two_level_annulus_candidates() {
+    let seeds: Vec<u64> = (0..64).map(|k| 100 + k).collect();
+    for (what, pick) in [("radial", 0usize), ("angle", 1)] {
+        let out = camsim::stats::ks::two_level(
+            &seeds,
+            |seed| {
+                let (v, a) = annulus_uniforms(2000, seed, 0.0);
+                Ok(uniform_ks(if pick == 0 { &v } else { &a }).p_value)
+            },
+            ANNULUS_ALPHA,
+        )
+        .unwrap();
+        println!(
+            "two-level annulus {what}: D = {:.4}, p = {:.3e}",
+            out.statistic, out.p_value
+        );
+        assert!(out.passed, "{what}: {out:?}");
+    }
 }

@@ -13,7 +13,11 @@ use proptest::test_runner::{Config, RngSeed};
 use rand::Rng;
 use rand::distr::Distribution;
 
-const ALPHA: f64 = 1e-4;
+/// Per-test level: family-wise 1e-4, Šidák over (an upper bound on) the tests of this file.
+const ALPHA: f64 = 1e-4 / FAMILY as f64;
+/// Upper bound on the statistical tests in this file (28 today); Bonferroni ≤ Šidák's level, so
+/// each test is at least as strict as the Šidák share.
+const FAMILY: usize = 32;
 const N: usize = 100_000;
 
 fn trapezoid(rise: f64, fall: f64) -> ShutterCurve {
@@ -362,4 +366,142 @@ fn cli_sample_stream_is_pinned() {
         .filter_map(|l| l.trim().parse().ok())
         .collect();
     assert_eq!(printed, got);
+}
+
+// ---- near-threshold twins -------------------------------------------------------------------
+//
+// One per curve (box, triangle, trapezoid, tabulated, rolling row). The maximal cdf error of each
+// is about 0.012–0.014, against a critical KS D of 0.0082 at N = 100 000 and α₁ = 3.1e-6
+// (power ≈ 0.99–1 by the normal approximation of √N·D at its argmax); half of each error
+// (D ≈ 0.006–0.007) has power ≤ 0.15. The test asserts both on one seed per curve: the
+// threshold lies in (d/2, d].
+
+/// Box: shifted late by this fraction of the exposure (D = 0.012).
+const NEAR_BOX_SHIFT: f64 = 0.012;
+/// Triangle: the peak 0.5 moved later by this fraction of the exposure (D ≈ 0.0128).
+const NEAR_TRIANGLE_PEAK_SHIFT: f64 = 0.013;
+/// Trapezoid: the rise 0.1 made longer by this fraction of the exposure (D ≈ 0.0131).
+const NEAR_TRAPEZOID_RISE_ERROR: f64 = 0.02;
+/// Tabulated: the fifth table value too large by this relative error (D ≈ 0.0125).
+const NEAR_TABULATED_VALUE_ERROR: f64 = 0.09;
+/// Rolling: the readout too long by this relative error, row 200 of 1080 (D ≈ 0.0126).
+const NEAR_ROLLING_READOUT_ERROR: f64 = 0.04;
+
+/// A twin: its name, the shutter it samples and the cdf it is tested against.
+type Twin = (String, Shutter, Box<dyn Fn(f64) -> f64>);
+
+/// Every near-threshold twin with its errors × `scale`.
+fn near_threshold_twins(scale: f64) -> Vec<Twin> {
+    let exposure = |curve| Shutter::new(0.0, 1.0 / 48.0, curve).unwrap();
+    let table = [0.0, 0.3, 1.0, 1.0, 0.8, 0.2, 0.0];
+    let mut heavier = table;
+    heavier[4] *= 1.0 + scale * NEAR_TABULATED_VALUE_ERROR;
+    let boxed = exposure(ShutterCurve::Box);
+    let target = |s: Shutter| -> Box<dyn Fn(f64) -> f64> { Box::new(move |t| s.cdf(t)) };
+    let base = exposure(trapezoid(0.2, 0.1));
+    let readout = 0.03 * (1.0 + scale * NEAR_ROLLING_READOUT_ERROR);
+    let row = RollingShutter::new(base, readout, 1080)
+        .unwrap()
+        .row_shutter(200)
+        .unwrap();
+    let rolling = RollingRowTrapezoid {
+        open_s: 0.0,
+        duration_s: 1.0 / 48.0,
+        rise: 0.2,
+        fall: 0.1,
+        readout_s: 0.03,
+        rows: 1080,
+        row: 200,
+    };
+    vec![
+        (
+            format!("box {}% late", 100.0 * scale * NEAR_BOX_SHIFT),
+            boxed
+                .shifted(scale * NEAR_BOX_SHIFT * boxed.duration_s())
+                .unwrap(),
+            target(boxed.clone()),
+        ),
+        (
+            format!(
+                "triangle peak 0.5 as {}",
+                0.5 + scale * NEAR_TRIANGLE_PEAK_SHIFT
+            ),
+            exposure(triangle(0.5 + scale * NEAR_TRIANGLE_PEAK_SHIFT)),
+            target(exposure(triangle(0.5))),
+        ),
+        (
+            format!(
+                "trapezoid rise 0.1 as {}",
+                0.1 + scale * NEAR_TRAPEZOID_RISE_ERROR
+            ),
+            exposure(trapezoid(0.1 + scale * NEAR_TRAPEZOID_RISE_ERROR, 0.5)),
+            target(exposure(trapezoid(0.1, 0.5))),
+        ),
+        (
+            format!(
+                "tabulated value 4 {}% heavy",
+                100.0 * scale * NEAR_TABULATED_VALUE_ERROR
+            ),
+            exposure(tabulated(&heavier)),
+            target(exposure(tabulated(&table))),
+        ),
+        (
+            format!(
+                "rolling readout {}% long",
+                100.0 * scale * NEAR_ROLLING_READOUT_ERROR
+            ),
+            row,
+            Box::new(move |t| rolling.cdf(t)),
+        ),
+    ]
+}
+
+#[test]
+fn near_threshold_twins_are_rejected_and_half_of_each_error_passes() {
+    let full = near_threshold_twins(1.0);
+    let half = near_threshold_twins(0.5);
+    for (i, ((name, sampled, cdf), (half_name, half_sampled, half_cdf))) in
+        full.iter().zip(&half).enumerate()
+    {
+        let seed = 5000 + i as u64;
+        let ks = |s: &Shutter, cdf: &dyn Fn(f64) -> f64| {
+            let times = samples(s, seed, N);
+            ks_test_cdf(&times, cdf, f64::NEG_INFINITY, f64::INFINITY, ALPHA).unwrap()
+        };
+        let (of, oh) = (
+            ks(sampled, cdf.as_ref()),
+            ks(half_sampled, half_cdf.as_ref()),
+        );
+        println!(
+            "near-threshold {name}: D = {:.5}, p = {:.3e} | {half_name}: D = {:.5}, p = {:.3e}              (N = {N}, α₁ = {ALPHA:.2e})",
+            of.statistic, of.p_value, oh.statistic, oh.p_value
+        );
+        assert!(!of.passed, "{name}: not rejected: {of:?}");
+        assert!(
+            oh.passed,
+            "{half_name}: the half-strength twin is rejected too: {oh:?}"
+        );
+    }
+}
+
+#[test]
+fn two_level_every_curve_and_the_rolling_row() {
+    // The KS p-values of 64 seeds × 2000 times of each correct case are U(0, 1).
+    let cases = camsim::sampling::shutter::validation_cases();
+    let seeds: Vec<u64> = (0..64).map(|k| 7000 + k).collect();
+    let fits: Vec<_> = cases.iter().filter(|c| !c.expect_reject).collect();
+    assert!(fits.len() >= 6);
+    for case in fits {
+        let out = two_level(
+            &seeds,
+            |seed| Ok(case.ks(&case.samples(seed, 2000), ALPHA)?.p_value),
+            ALPHA,
+        )
+        .unwrap();
+        println!(
+            "two-level {}: KS D = {:.4} over {} p-values, p = {:.3e}",
+            case.name, out.statistic, out.n, out.p_value
+        );
+        assert!(out.passed, "{}: {out:?}", case.name);
+    }
 }
