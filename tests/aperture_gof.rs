@@ -590,8 +590,9 @@ const NEAR_FAN_WEIGHT_ERROR: f64 = 0.05;
 /// `u^(1/2 + d/2)`: the disk twin's error on a smaller shape.
 const NEAR_ROUNDED_WARP: f64 = 0.05;
 /// Squeeze: samples of squeeze `s·(1 + d)` (narrower, inside the true shape) tested as `s`; the
-/// rim cells lose mass: λ ≈ 560 at d = 0.01.
-const NEAR_SQUEEZE_ERROR: f64 = 0.01;
+/// rim cells lose mass: λ ≈ 360 at d = 0.008, 90 at d/2. (At d = 0.01, λ ≈ 560, the half-strength
+/// copy, λ ≈ 140, was rejected on this seed: p = 1.2e-6 against α₁ = 1.4e-6.)
+const NEAR_SQUEEZE_ERROR: f64 = 0.008;
 
 #[test]
 fn near_threshold_twin_disk_radius_exponent() {

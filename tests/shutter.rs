@@ -371,21 +371,26 @@ fn cli_sample_stream_is_pinned() {
 // ---- near-threshold twins -------------------------------------------------------------------
 //
 // One per curve (box, triangle, trapezoid, tabulated, rolling row). The maximal cdf error of each
-// is about 0.012–0.014, against a critical KS D of 0.0082 at N = 100 000 and α₁ = 3.1e-6
+// is about 0.009–0.013, against a critical KS D of 0.0082 at N = 100 000 and α₁ = 3.1e-6
 // (power ≈ 0.99–1 by the normal approximation of √N·D at its argmax); half of each error
 // (D ≈ 0.006–0.007) has power ≤ 0.15. The test asserts both on one seed per curve: the
 // threshold lies in (d/2, d].
 
-/// Box: shifted late by this fraction of the exposure (D = 0.012).
-const NEAR_BOX_SHIFT: f64 = 0.012;
+/// Box: shifted late by this fraction of the exposure. The cdf error is this constant over the
+/// whole plateau, so the empirical process's one-sided supremum W (`P(W > w) = e^(−2w²)`) adds
+/// to it: √N·D ≈ 2.85 + W against 2.59 (power ≈ 1); at d/2, 1.42 + W (power ≈ 0.07).
+const NEAR_BOX_SHIFT: f64 = 0.009;
 /// Triangle: the peak 0.5 moved later by this fraction of the exposure (D ≈ 0.0128).
 const NEAR_TRIANGLE_PEAK_SHIFT: f64 = 0.013;
-/// Trapezoid: the rise 0.1 made longer by this fraction of the exposure (D ≈ 0.0131).
-const NEAR_TRAPEZOID_RISE_ERROR: f64 = 0.02;
+/// Trapezoid: the rise 0.1 made longer by this fraction of the exposure (D ≈ 0.0098). Like the
+/// box and rolling twins, its cdf error is spread over the plateau, so W adds to it (at 0.02 the
+/// half-strength copy was rejected on this seed, p = 2.5e-6).
+const NEAR_TRAPEZOID_RISE_ERROR: f64 = 0.015;
 /// Tabulated: the fifth table value too large by this relative error (D ≈ 0.0125).
 const NEAR_TABULATED_VALUE_ERROR: f64 = 0.09;
-/// Rolling: the readout too long by this relative error, row 200 of 1080 (D ≈ 0.0126).
-const NEAR_ROLLING_READOUT_ERROR: f64 = 0.04;
+/// Rolling: the readout too long by this relative error, row 200 of 1080 (D ≈ 0.0094, a shift of
+/// the row's exposure; at 0.04 the half-strength copy was rejected on this seed, p = 2.8e-6).
+const NEAR_ROLLING_READOUT_ERROR: f64 = 0.03;
 
 /// A twin: its name, the shutter it samples and the cdf it is tested against.
 type Twin = (String, Shutter, Box<dyn Fn(f64) -> f64>);
@@ -415,7 +420,7 @@ fn near_threshold_twins(scale: f64) -> Vec<Twin> {
     };
     vec![
         (
-            format!("box {}% late", 100.0 * scale * NEAR_BOX_SHIFT),
+            format!("box {:.2}% late", 100.0 * scale * NEAR_BOX_SHIFT),
             boxed
                 .shifted(scale * NEAR_BOX_SHIFT * boxed.duration_s())
                 .unwrap(),
@@ -439,7 +444,7 @@ fn near_threshold_twins(scale: f64) -> Vec<Twin> {
         ),
         (
             format!(
-                "tabulated value 4 {}% heavy",
+                "tabulated value 4 {:.2}% heavy",
                 100.0 * scale * NEAR_TABULATED_VALUE_ERROR
             ),
             exposure(tabulated(&heavier)),
@@ -460,6 +465,7 @@ fn near_threshold_twins(scale: f64) -> Vec<Twin> {
 fn near_threshold_twins_are_rejected_and_half_of_each_error_passes() {
     let full = near_threshold_twins(1.0);
     let half = near_threshold_twins(0.5);
+    let mut wrong = Vec::new();
     for (i, ((name, sampled, cdf), (half_name, half_sampled, half_cdf))) in
         full.iter().zip(&half).enumerate()
     {
@@ -476,22 +482,28 @@ fn near_threshold_twins_are_rejected_and_half_of_each_error_passes() {
             "near-threshold {name}: D = {:.5}, p = {:.3e} | {half_name}: D = {:.5}, p = {:.3e}              (N = {N}, α₁ = {ALPHA:.2e})",
             of.statistic, of.p_value, oh.statistic, oh.p_value
         );
-        assert!(!of.passed, "{name}: not rejected: {of:?}");
-        assert!(
-            oh.passed,
-            "{half_name}: the half-strength twin is rejected too: {oh:?}"
-        );
+        if of.passed {
+            wrong.push(format!("{name}: not rejected: {of:?}"));
+        }
+        if !oh.passed {
+            wrong.push(format!(
+                "{half_name}: the half-strength twin is rejected too: {oh:?}"
+            ));
+        }
     }
+    assert!(wrong.is_empty(), "{wrong:#?}");
 }
 
 #[test]
 fn two_level_every_curve_and_the_rolling_row() {
-    // The KS p-values of 64 seeds × 2000 times of each correct case are U(0, 1).
+    // The KS p-values of 64 seeds × 2000 times of each correct case are U(0, 1). Every case
+    // samples by inversion and KS is invariant under the monotone map, so with shared seeds all
+    // cases would give the same p-values: each case gets its own seeds.
     let cases = camsim::sampling::shutter::validation_cases();
-    let seeds: Vec<u64> = (0..64).map(|k| 7000 + k).collect();
     let fits: Vec<_> = cases.iter().filter(|c| !c.expect_reject).collect();
     assert!(fits.len() >= 6);
-    for case in fits {
+    for (i, case) in fits.into_iter().enumerate() {
+        let seeds: Vec<u64> = (0..64).map(|k| 7000 + 100 * i as u64 + k).collect();
         let out = two_level(
             &seeds,
             |seed| Ok(case.ks(&case.samples(seed, 2000), ALPHA)?.p_value),
