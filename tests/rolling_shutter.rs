@@ -4,8 +4,9 @@
 //! Statistical checks use `check_image` (per-pixel Šidák z and global χ², family α = 1e-4) of a
 //! camsim render against the exact oracle of `data/scenes/cycles_rolling.json` (a tall bar moving
 //! right under a top-to-bottom rolling shutter: its image is sheared by ~21 px from top to bottom).
-//! Each sampler's pass has power twins judged by the same statistic: the reversed direction
-//! (far off), and readout 5 % short (near the threshold at this spp).
+//! Each sampler's pass has power twins judged by the same statistic: the reversed direction and
+//! readout 5 % short (both far beyond the threshold at this spp: χ² p = 0; the family's
+//! near-threshold twin is the shutter group's rolling-readout twin in tests/shutter.rs).
 
 use camsim::camera::Camera;
 use camsim::export::ExportError;
