@@ -83,38 +83,24 @@ fn box_centred_on_close_is_rejected_by_check_samples() {
         let xi = (state >> 11) as f64 / (1u64 << 53) as f64;
         text.push_str(&format!("{}\n", close + (xi - 0.5) * (close - open)));
     }
-    let out = camsim(
-        &[
-            "check-samples",
-            "shutter",
-            "--curve",
-            "box",
-            "--open-s",
-            "0",
-            "--close-s",
-            &format!("{close}"),
-            "-",
-        ],
-        Some(&text),
-    );
+    let close_s = format!("{close}");
+    let check_box = [
+        "check-samples",
+        "shutter",
+        "--curve",
+        "box",
+        "--open-s",
+        "0",
+        "--close-s",
+        &close_s,
+        "-",
+    ];
+    let out = camsim(&check_box, Some(&text));
     assert_eq!(out.status.code(), Some(1));
     let honest: String = std::iter::once("t\n".to_string())
         .chain((0..20_000).map(|i| format!("{}\n", (i as f64 + 0.5) / 20_000.0 * close)))
         .collect();
-    let out = camsim(
-        &[
-            "check-samples",
-            "shutter",
-            "--curve",
-            "box",
-            "--open-s",
-            "0",
-            "--close-s",
-            &format!("{close}"),
-            "-",
-        ],
-        Some(&honest),
-    );
+    let out = camsim(&check_box, Some(&honest));
     assert_eq!(out.status.code(), Some(0));
 }
 

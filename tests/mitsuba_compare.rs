@@ -22,13 +22,7 @@ use mitsuba_common::repo_path;
 
 /// Scale the scene's aperture diameter.
 fn widen(json: &mut serde_json::Value, scale: f64) {
-    let cam = &mut json["camera"];
-    if let Some(n) = cam.get("f_number").and_then(serde_json::Value::as_f64) {
-        cam["f_number"] = (n / scale).into();
-    } else {
-        let d = cam["aperture_diameter_mm"].as_f64().unwrap();
-        cam["aperture_diameter_mm"] = (d * scale).into();
-    }
+    mitsuba_common::widen_aperture(json, scale);
 }
 
 fn compare(name: &str, patch: impl Fn(&mut serde_json::Value)) -> PairVerdict {

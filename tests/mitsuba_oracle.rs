@@ -22,13 +22,7 @@ fn mitsuba_spp() -> u32 {
 fn scene(name: &str, aperture_scale: f64) -> Scene {
     let text = std::fs::read_to_string(repo_path(&format!("data/scenes/{name}.json"))).unwrap();
     let mut json: serde_json::Value = serde_json::from_str(&text).unwrap();
-    let cam = &mut json["camera"];
-    if let Some(n) = cam.get("f_number").and_then(serde_json::Value::as_f64) {
-        cam["f_number"] = (n / aperture_scale).into();
-    } else {
-        let d = cam["aperture_diameter_mm"].as_f64().unwrap();
-        cam["aperture_diameter_mm"] = (d * aperture_scale).into();
-    }
+    mitsuba_common::widen_aperture(&mut json, aperture_scale);
     Scene::from_json_str(&json.to_string()).unwrap()
 }
 

@@ -38,6 +38,18 @@ pub fn read_exr(path: &Path) -> Image {
     )
 }
 
+/// Scale a scene JSON's aperture diameter by `scale`, through whichever of `f_number` and
+/// `aperture_diameter_mm` the camera gives.
+pub fn widen_aperture(json: &mut serde_json::Value, scale: f64) {
+    let cam = &mut json["camera"];
+    if let Some(n) = cam.get("f_number").and_then(serde_json::Value::as_f64) {
+        cam["f_number"] = (n / scale).into();
+    } else {
+        let d = cam["aperture_diameter_mm"].as_f64().unwrap();
+        cam["aperture_diameter_mm"] = (d * scale).into();
+    }
+}
+
 pub fn load_scene(rel: &str) -> ExportScene {
     let text = std::fs::read_to_string(repo_path(rel)).unwrap();
     ExportScene::from_json_str(&text).unwrap()
