@@ -18,4 +18,7 @@ pub use coc_table::{
     read_coc_table,
 };
 pub use manifest::{MANIFEST, check_manifest};
-pub use render::{COMPARE_SEED, COMPARE_SPP, REFERENCE_SCENES, compare_with_reference};
+pub use render::{
+    COMPARE_SEED, COMPARE_SPP, REFERENCE_SCENES, compare_scene_with_reference,
+    compare_with_reference,
+};
