@@ -19,9 +19,62 @@ pub struct ValidateArgs {
     /// Seeds per sampler × shape, 1..=20. Default 3.
     #[arg(long, default_value_t = 3)]
     seeds: u32,
+    /// Which suite: `default` (every group, under a minute) or `calibration` (check-image's
+    /// false-alarm rate and power over many seeds, minutes; writes calibration.md and
+    /// calibration.json to `--out`; `--alpha` and `--seeds` do not apply).
+    #[arg(long, default_value = "default", value_parser = ["default", "calibration"])]
+    suite: String,
+    /// Calibration suite only: the reduced version CI runs (two scenes, spp 1 and 16, 40 seeds,
+    /// one power cell).
+    #[arg(long)]
+    quick: bool,
+}
+
+fn run_calibration(args: &ValidateArgs) -> Result<i32, CliError> {
+    use crate::validate::calibration::{self, CalibrationOptions};
+    let options = if args.quick {
+        calibration::quick_options()
+    } else {
+        CalibrationOptions {
+            seed: args.seed,
+            ..CalibrationOptions::default()
+        }
+    };
+    let report = calibration::run(
+        &options,
+        calibration::JUDGE_LABEL,
+        &calibration::rejects,
+        &mut |line| eprintln!("{line}"),
+    );
+    let md = report.markdown();
+    print!("{md}");
+    let write = |name: &str, bytes: &[u8]| {
+        let path = args.out.join(name);
+        std::fs::create_dir_all(&args.out)
+            .map_err(|e| CliError::Runtime(format!("--out {}: {e}", args.out.display())))?;
+        crate::io::write_atomic(&path, |w| {
+            std::io::Write::write_all(w, bytes).map_err(|source| crate::io::IoError::Io {
+                path: path.display().to_string(),
+                source,
+            })
+        })
+        .map_err(|e| CliError::Runtime(e.to_string()))
+    };
+    write("calibration.md", md.as_bytes())?;
+    let json = serde_json::to_string_pretty(&report)
+        .map_err(|e| CliError::Runtime(format!("serialising the report: {e}")))?;
+    write("calibration.json", json.as_bytes())?;
+    Ok(if report.calibrated() {
+        EXIT_OK
+    } else {
+        EXIT_FAIL
+    })
 }
 
 pub fn run(args: &ValidateArgs) -> Result<i32, CliError> {
+    if args.suite == "calibration" {
+        return run_calibration(args);
+    }
     let alpha = check_range("--alpha", args.alpha, f64::MIN_POSITIVE, 0.05)?;
     if !(1..=20).contains(&args.seeds) {
         return Err(CliError::BadInput(format!(

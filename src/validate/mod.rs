@@ -5,6 +5,7 @@
 //! measured error against a tolerance). The suite passes only if every check passes.
 
 mod aperture;
+pub mod calibration;
 pub mod mitsuba;
 mod optics;
 mod oracle;

@@ -1,0 +1,567 @@
+//! The calibration suite of check-image (`camsim validate --suite calibration`): the judge's
+//! measured false-alarm rate on correct camsim renders of every oracle scene, at several spp and
+//! two levels, and its power against deliberately wrong lenses (`docs/oracle.md`, "Calibration").
+//!
+//! - **False alarms.** Each oracle scene (`data/scenes/oracle_*.json`) is rendered by camsim's
+//!   renderer with K seeds at each spp and judged at α = 0.05 and 0.01 against the oracle of the
+//!   same scene. The rejection count is referred to Binomial(K, α): a row is *consistent* when the
+//!   two-sided exact binomial p-value is ≥ [`CONSISTENCY_LEVEL`], and it reports the Clopper–Pearson
+//!   95 % interval of the rate.
+//! - **Power.** The same scenes rendered with the aperture 1 %, 2 %, 5 % too large or the focus
+//!   distance 1 %, 3 % too far, judged against the oracle of the *correct* scene; the rejection
+//!   rate at α = 0.01 against spp, and the smallest spp at which it reaches [`POWER_TARGET`].
+//!
+//! Seeds: render seed = `hash_keys(base, [scene, sampler, spp, distortion, k])`, so rows never
+//! share samples.
+
+use crate::oracle::{ExpectedImage, integrate_image, layered_from_scene};
+use crate::render::{RenderOptions, render};
+use crate::sampling::rng::hash_keys;
+use crate::scene::{SamplerKind, Scene};
+use serde::Serialize;
+use statrs::distribution::{Beta, Binomial, ContinuousCDF, DiscreteCDF};
+use std::path::{Path, PathBuf};
+
+/// Level of the binomial test that a measured false-alarm rate is consistent with α.
+pub const CONSISTENCY_LEVEL: f64 = 1e-3;
+/// Power the judge must reach for a distortion to count as detected at an spp.
+pub const POWER_TARGET: f64 = 0.9;
+/// The levels at which false alarms are counted.
+pub const ALPHAS: [f64; 2] = [0.05, 0.01];
+/// The level of the power study.
+pub const POWER_ALPHA: f64 = 0.01;
+
+/// A deliberate error in the rendered camera.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub enum Distortion {
+    /// Aperture diameter (hence every CoC) multiplied by `1 + e`.
+    ApertureScale(f64),
+    /// Focus distance multiplied by `1 + e` (the sensor moves with it under physical framing).
+    FocusDistance(f64),
+}
+
+impl Distortion {
+    /// Short label, e.g. `aperture +2%`.
+    #[must_use]
+    pub fn label(&self) -> String {
+        match *self {
+            Distortion::ApertureScale(e) => format!("aperture +{}%", 100.0 * e),
+            Distortion::FocusDistance(e) => format!("focus distance +{}%", 100.0 * e),
+        }
+    }
+
+    fn key(&self) -> u64 {
+        match *self {
+            Distortion::ApertureScale(e) => 1 << 32 | (e * 1e4).round() as u64,
+            Distortion::FocusDistance(e) => 2 << 32 | (e * 1e4).round() as u64,
+        }
+    }
+
+    /// The scene with this error applied to its camera.
+    pub fn apply(&self, scene: &Scene) -> Result<Scene, String> {
+        let lens = scene.camera.lens;
+        let broken = match *self {
+            Distortion::ApertureScale(e) => crate::optics::ThinLens::new(
+                lens.focal_length_m(),
+                (1.0 + e) * lens.aperture_diameter_m(),
+                lens.focus_distance_m(),
+            ),
+            Distortion::FocusDistance(e) => {
+                lens.with_focus_distance((1.0 + e) * lens.focus_distance_m())
+            }
+        }
+        .map_err(|e| e.to_string())?;
+        let mut s = scene.clone();
+        s.camera.lens = broken;
+        Ok(s)
+    }
+}
+
+/// The distortions of the power study.
+pub const DISTORTIONS: [Distortion; 5] = [
+    Distortion::ApertureScale(0.01),
+    Distortion::ApertureScale(0.02),
+    Distortion::ApertureScale(0.05),
+    Distortion::FocusDistance(0.01),
+    Distortion::FocusDistance(0.03),
+];
+
+/// What to run.
+#[derive(Debug, Clone)]
+pub struct CalibrationOptions {
+    /// Scene names under `data/scenes/` (without `.json`).
+    pub scenes: Vec<String>,
+    /// Samplers of the false-alarm study (the claim ≤ α is for `Independent`).
+    pub samplers: Vec<SamplerKind>,
+    /// spp of the false-alarm study.
+    pub spp: Vec<u32>,
+    /// Seeds per row of the false-alarm study, as a function of spp.
+    pub seeds_at: fn(u32) -> u32,
+    /// spp ladder of the power study (empty = no power study).
+    pub power_spp: Vec<u32>,
+    /// Seeds per power cell.
+    pub power_seeds: u32,
+    /// Scenes of the power study.
+    pub power_scenes: Vec<String>,
+    /// Distortions of the power study.
+    pub distortions: Vec<Distortion>,
+    /// Oracle tolerance.
+    pub tolerance: f64,
+    /// Base seed.
+    pub seed: u64,
+    /// Folder holding the scene files.
+    pub scene_dir: PathBuf,
+}
+
+fn default_seeds(spp: u32) -> u32 {
+    if spp <= 16 { 100 } else { 50 }
+}
+
+impl Default for CalibrationOptions {
+    /// The full suite: every `data/scenes/oracle_*.json`, spp 1…256, K = 100 (spp ≤ 16) or 50.
+    fn default() -> Self {
+        let scene_dir = PathBuf::from("data/scenes");
+        Self {
+            scenes: oracle_scene_names(&scene_dir),
+            samplers: vec![SamplerKind::Independent],
+            spp: vec![1, 4, 16, 64, 256],
+            seeds_at: default_seeds,
+            power_spp: vec![16, 64, 256, 1024, 4096, 16384],
+            power_seeds: 30,
+            power_scenes: vec![
+                "oracle_circle_far".into(),
+                "oracle_occlusion".into(),
+                "oracle_macro".into(),
+            ],
+            distortions: DISTORTIONS.to_vec(),
+            tolerance: 1e-5,
+            seed: 0,
+            scene_dir,
+        }
+    }
+}
+
+/// The oracle scenes in `dir`: every `oracle_*.json`, sorted.
+#[must_use]
+pub fn oracle_scene_names(dir: &Path) -> Vec<String> {
+    let mut names: Vec<String> = std::fs::read_dir(dir)
+        .map(|rd| {
+            rd.filter_map(|e| e.ok())
+                .filter_map(|e| e.file_name().into_string().ok())
+                .filter(|n| n.starts_with("oracle_") && n.ends_with(".json"))
+                .map(|n| n.trim_end_matches(".json").to_string())
+                .collect()
+        })
+        .unwrap_or_default();
+    names.sort();
+    names
+}
+
+/// Label of the judge this build calibrates.
+pub const JUDGE_LABEL: &str =
+    "check-image per-entry normal z + 99.75 % rule + Satterthwaite χ² (before issue 8)";
+
+/// This build's check-image judge: rejects when the verdict fails.
+#[must_use]
+pub fn rejects(expected: &ExpectedImage, image: &[[f64; 3]], spp: u32, alpha: f64) -> bool {
+    !crate::oracle::judge::check_image(expected, image, spp, alpha).passed
+}
+
+/// The reduced suite CI runs: two scenes, spp 1 and 16, 40 seeds, one power cell.
+#[must_use]
+pub fn quick_options() -> CalibrationOptions {
+    CalibrationOptions {
+        scenes: vec!["oracle_circle_far".into(), "oracle_occlusion".into()],
+        spp: vec![1, 16],
+        seeds_at: |_| 40,
+        power_spp: vec![1024],
+        power_seeds: 10,
+        power_scenes: vec!["oracle_occlusion".into()],
+        distortions: vec![Distortion::ApertureScale(0.05)],
+        ..CalibrationOptions::default()
+    }
+}
+
+/// One row of the false-alarm table.
+#[derive(Debug, Clone, Serialize)]
+pub struct RateRow {
+    pub scene: String,
+    pub sampler: String,
+    pub spp: u32,
+    pub alpha: f64,
+    pub trials: u32,
+    pub rejections: u32,
+    /// Clopper–Pearson 95 % interval of the rate.
+    pub interval: (f64, f64),
+    /// Two-sided exact binomial p-value of the count under Binomial(trials, α).
+    pub p_binomial: f64,
+    /// `p_binomial ≥ CONSISTENCY_LEVEL` (for the independent sampler, where the claim is made).
+    pub consistent: bool,
+}
+
+/// One cell of the power table.
+#[derive(Debug, Clone, Serialize)]
+pub struct PowerRow {
+    pub scene: String,
+    pub distortion: String,
+    pub spp: u32,
+    pub trials: u32,
+    pub rejections: u32,
+}
+
+/// The results.
+#[derive(Debug, Clone, Serialize)]
+pub struct CalibrationReport {
+    /// Which judge produced them (the crate version and a label).
+    pub judge: String,
+    pub rates: Vec<RateRow>,
+    pub power: Vec<PowerRow>,
+    /// Scenes that could not be loaded or are outside the class, with why.
+    pub errors: Vec<String>,
+}
+
+/// The judge under calibration: `true` when it rejects.
+pub type Rejects<'a> = dyn Fn(&ExpectedImage, &[[f64; 3]], u32, f64) -> bool + Sync + 'a;
+
+fn render_rgb(scene: &Scene, spp: u32, seed: u64, sampler: SamplerKind) -> Vec<[f64; 3]> {
+    let options = RenderOptions {
+        spp: Some(spp),
+        seed: Some(seed),
+        sampler: Some(sampler),
+        ..RenderOptions::default()
+    };
+    render(scene, &options)
+        .rgb
+        .iter()
+        .map(|p| p.map(f64::from))
+        .collect()
+}
+
+fn load(dir: &Path, name: &str, tolerance: f64) -> Result<(Scene, ExpectedImage, u64), String> {
+    let path = dir.join(format!("{name}.json"));
+    let scene = Scene::load(&path).map_err(|e| format!("{}: {e}", path.display()))?;
+    let layered = layered_from_scene(&scene).map_err(|e| format!("{name}: {e}"))?;
+    let key = hash_keys(0, &name.bytes().map(u64::from).collect::<Vec<_>>());
+    Ok((scene, integrate_image(&layered, tolerance), key))
+}
+
+/// Two-sided exact binomial p-value of `k` rejections in `n` trials at rate `alpha`: twice the
+/// smaller tail, capped at 1.
+#[must_use]
+pub fn binomial_two_sided_p(k: u32, n: u32, alpha: f64) -> f64 {
+    let Ok(b) = Binomial::new(alpha, u64::from(n)) else {
+        return f64::NAN;
+    };
+    let k = u64::from(k);
+    let lower = b.cdf(k);
+    let upper = if k == 0 { 1.0 } else { b.sf(k - 1) };
+    (2.0 * lower.min(upper)).min(1.0)
+}
+
+/// Clopper–Pearson interval of a binomial proportion at confidence `1 − level`.
+#[must_use]
+pub fn clopper_pearson(k: u32, n: u32, level: f64) -> (f64, f64) {
+    let (k, n) = (f64::from(k), f64::from(n));
+    let lo = if k == 0.0 {
+        0.0
+    } else {
+        Beta::new(k, n - k + 1.0).map_or(0.0, |b| b.inverse_cdf(level / 2.0))
+    };
+    let hi = if k == n {
+        1.0
+    } else {
+        Beta::new(k + 1.0, n - k).map_or(1.0, |b| b.inverse_cdf(1.0 - level / 2.0))
+    };
+    (lo, hi)
+}
+
+/// Run the suite with `rejects` as the judge; `progress` is told each finished row.
+pub fn run(
+    options: &CalibrationOptions,
+    judge_label: &str,
+    rejects: &Rejects<'_>,
+    progress: &mut dyn FnMut(&str),
+) -> CalibrationReport {
+    let mut report = CalibrationReport {
+        judge: format!("camsim {} — {judge_label}", env!("CARGO_PKG_VERSION")),
+        rates: Vec::new(),
+        power: Vec::new(),
+        errors: Vec::new(),
+    };
+    let mut names = options.scenes.clone();
+    names.extend(options.power_scenes.iter().cloned());
+    names.dedup();
+    let mut loaded = Vec::new();
+    for name in &names {
+        if loaded.iter().any(|(n, _)| n == name) {
+            continue;
+        }
+        match load(&options.scene_dir, name, options.tolerance) {
+            Ok(x) => loaded.push((name.clone(), x)),
+            Err(e) => report.errors.push(e),
+        }
+    }
+    for (name, (scene, expected, key)) in &loaded {
+        if !options.scenes.contains(name) {
+            continue;
+        }
+        for &sampler in &options.samplers {
+            for &spp in &options.spp {
+                let k = (options.seeds_at)(spp);
+                let mut counts = [0u32; ALPHAS.len()];
+                for i in 0..k {
+                    let seed = hash_keys(
+                        options.seed,
+                        &[*key, sampler as u64, u64::from(spp), 0, u64::from(i)],
+                    );
+                    let img = render_rgb(scene, spp, seed, sampler);
+                    for (a, &alpha) in ALPHAS.iter().enumerate() {
+                        counts[a] += u32::from(rejects(expected, &img, spp, alpha));
+                    }
+                }
+                for (a, &alpha) in ALPHAS.iter().enumerate() {
+                    let p = binomial_two_sided_p(counts[a], k, alpha);
+                    report.rates.push(RateRow {
+                        scene: name.clone(),
+                        sampler: sampler.name().into(),
+                        spp,
+                        alpha,
+                        trials: k,
+                        rejections: counts[a],
+                        interval: clopper_pearson(counts[a], k, 0.05),
+                        p_binomial: p,
+                        consistent: p >= CONSISTENCY_LEVEL,
+                    });
+                }
+                progress(&format!(
+                    "{name} {} {spp} spp: {}/{k} at α=0.05, {}/{k} at α=0.01",
+                    sampler.name(),
+                    counts[0],
+                    counts[1]
+                ));
+            }
+        }
+    }
+    for (name, (scene, expected, key)) in &loaded {
+        if options.power_scenes.contains(name) {
+            power_study(
+                options,
+                name,
+                scene,
+                expected,
+                *key,
+                rejects,
+                &mut report,
+                progress,
+            );
+        }
+    }
+    report
+}
+
+#[allow(clippy::too_many_arguments)]
+fn power_study(
+    options: &CalibrationOptions,
+    name: &str,
+    scene: &Scene,
+    expected: &ExpectedImage,
+    key: u64,
+    rejects: &Rejects<'_>,
+    report: &mut CalibrationReport,
+    progress: &mut dyn FnMut(&str),
+) {
+    for d in &options.distortions {
+        let broken = match d.apply(scene) {
+            Ok(s) => s,
+            Err(e) => {
+                report.errors.push(format!("{name} {}: {e}", d.label()));
+                continue;
+            }
+        };
+        for &spp in &options.power_spp {
+            let k = options.power_seeds;
+            let mut hits = 0;
+            for i in 0..k {
+                let seed = hash_keys(
+                    options.seed,
+                    &[
+                        key,
+                        SamplerKind::Independent as u64,
+                        u64::from(spp),
+                        d.key(),
+                        u64::from(i),
+                    ],
+                );
+                let img = render_rgb(&broken, spp, seed, SamplerKind::Independent);
+                hits += u32::from(rejects(expected, &img, spp, POWER_ALPHA));
+            }
+            report.power.push(PowerRow {
+                scene: name.into(),
+                distortion: d.label(),
+                spp,
+                trials: k,
+                rejections: hits,
+            });
+            progress(&format!("{name} {} {spp} spp: power {hits}/{k}", d.label()));
+            // Higher spp only add power: stop the ladder once the target is reached.
+            if f64::from(hits) >= POWER_TARGET * f64::from(k) {
+                break;
+            }
+        }
+    }
+}
+
+impl CalibrationReport {
+    /// Whether every independent-sampler rate is consistent with its α.
+    #[must_use]
+    pub fn calibrated(&self) -> bool {
+        self.errors.is_empty()
+            && self
+                .rates
+                .iter()
+                .filter(|r| r.sampler == SamplerKind::Independent.name())
+                .all(|r| r.consistent)
+    }
+
+    /// The smallest spp at which `scene`/`distortion` reached the power target, if any.
+    #[must_use]
+    pub fn detection_spp(&self, scene: &str, distortion: &str) -> Option<u32> {
+        self.power
+            .iter()
+            .filter(|r| r.scene == scene && r.distortion == distortion)
+            .find(|r| f64::from(r.rejections) >= POWER_TARGET * f64::from(r.trials))
+            .map(|r| r.spp)
+    }
+
+    /// Markdown tables: false alarms (scene × spp, both α) and power.
+    #[must_use]
+    pub fn markdown(&self) -> String {
+        let mut s = format!("Judge: {}\n\n", self.judge);
+        let mut samplers: Vec<&str> = self.rates.iter().map(|r| r.sampler.as_str()).collect();
+        samplers.dedup();
+        let mut spps: Vec<u32> = self.rates.iter().map(|r| r.spp).collect();
+        spps.sort_unstable();
+        spps.dedup();
+        for sampler in samplers {
+            s += &format!(
+                "### False alarms, {sampler} sampler: rejections / seeds (rate; ✗ = inconsistent with α at {CONSISTENCY_LEVEL:e})\n\n"
+            );
+            s += "| scene | α |";
+            for spp in &spps {
+                s += &format!(" {spp} spp |");
+            }
+            s += "\n|---|---|";
+            s += &"---|".repeat(spps.len());
+            s += "\n";
+            let mut scenes: Vec<&str> = self
+                .rates
+                .iter()
+                .filter(|r| r.sampler == sampler)
+                .map(|r| r.scene.as_str())
+                .collect();
+            scenes.dedup();
+            for scene in scenes {
+                for alpha in ALPHAS {
+                    s += &format!("| `{scene}` | {alpha} |");
+                    for spp in &spps {
+                        match self.rates.iter().find(|r| {
+                            r.sampler == sampler
+                                && r.scene == scene
+                                && r.spp == *spp
+                                && r.alpha == alpha
+                        }) {
+                            Some(r) => {
+                                s += &format!(
+                                    " {}/{}{} |",
+                                    r.rejections,
+                                    r.trials,
+                                    if r.consistent { "" } else { " ✗" }
+                                );
+                            }
+                            None => s += " |",
+                        }
+                    }
+                    s += "\n";
+                }
+            }
+            for alpha in ALPHAS {
+                let (k, n) = self
+                    .rates
+                    .iter()
+                    .filter(|r| r.sampler == sampler && r.alpha == alpha)
+                    .fold((0, 0), |(k, n), r| (k + r.rejections, n + r.trials));
+                if n > 0 {
+                    let (lo, hi) = clopper_pearson(k, n, 0.05);
+                    s += &format!(
+                        "\nPooled at α = {alpha}: {k}/{n} = {:.4} (95 % CI {lo:.4}–{hi:.4}); binomial p = {:.3}.\n",
+                        f64::from(k) / f64::from(n),
+                        binomial_two_sided_p(k, n, alpha)
+                    );
+                }
+            }
+            s += "\n";
+        }
+        if !self.power.is_empty() {
+            s += &format!(
+                "### Power at α = {POWER_ALPHA}: rejections / seeds (the ladder stops once ≥ {:.0} %)\n\n",
+                100.0 * POWER_TARGET
+            );
+            let mut spps: Vec<u32> = self.power.iter().map(|r| r.spp).collect();
+            spps.sort_unstable();
+            spps.dedup();
+            s += "| scene | distortion |";
+            for spp in &spps {
+                s += &format!(" {spp} |");
+            }
+            s += " detected at |\n|---|---|";
+            s += &"---|".repeat(spps.len() + 1);
+            s += "\n";
+            let mut keys: Vec<(&str, &str)> = self
+                .power
+                .iter()
+                .map(|r| (r.scene.as_str(), r.distortion.as_str()))
+                .collect();
+            keys.dedup();
+            for (scene, d) in keys {
+                s += &format!("| `{scene}` | {d} |");
+                for spp in &spps {
+                    match self
+                        .power
+                        .iter()
+                        .find(|r| r.scene == scene && r.distortion == d && r.spp == *spp)
+                    {
+                        Some(r) => s += &format!(" {}/{} |", r.rejections, r.trials),
+                        None => s += " |",
+                    }
+                }
+                s += &match self.detection_spp(scene, d) {
+                    Some(spp) => format!(" {spp} spp |\n"),
+                    None => " not within the ladder |\n".into(),
+                };
+            }
+        }
+        for e in &self.errors {
+            s += &format!("\nerror: {e}\n");
+        }
+        s
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn binomial_helpers() {
+        // 0 of 50 at 5 %: lower tail 0.95^50 = 0.0769, doubled.
+        let p = binomial_two_sided_p(0, 50, 0.05);
+        assert!((p - 2.0 * 0.95f64.powi(50)).abs() < 1e-12, "{p}");
+        assert!(binomial_two_sided_p(15, 30, 0.01) < 1e-20);
+        let (lo, hi) = clopper_pearson(5, 100, 0.05);
+        // Known values for 5/100: 0.0164–0.1128.
+        assert!(
+            (lo - 0.01643).abs() < 1e-4 && (hi - 0.11284).abs() < 1e-4,
+            "{lo} {hi}"
+        );
+    }
+}
