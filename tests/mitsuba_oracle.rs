@@ -6,7 +6,7 @@
 
 mod mitsuba_common;
 
-use camsim::oracle::{check_image, integrate_image, layered_from_scene};
+use camsim::oracle::{SampleType, check_image, integrate_image, layered_from_scene};
 use camsim::scene::Scene;
 use mitsuba_common::{read_exr, repo_path};
 
@@ -52,15 +52,21 @@ fn mitsuba_references_pass_check_image_against_the_oracle() {
             continue; // outside the exact class (spheres, tilted or rotated layers, ...)
         };
         let expected = integrate_image(&layered, TOLERANCE);
-        let v = check_image(&expected, &mitsuba_mean(name), mitsuba_spp(), ALPHA);
+        let v = check_image(
+            &expected,
+            &mitsuba_mean(name),
+            mitsuba_spp(),
+            ALPHA,
+            SampleType::F32,
+        );
         eprintln!(
-            "{name}: pass fraction {:.5}, χ² {:?} on {:?} entries, p {:.3e}",
-            v.pass_fraction, v.chi2, v.dof, v.p_value
+            "{name}: worst pixel p {:.3e}, global {:?}, p {:.3e}",
+            v.min_pixel_p, v.channels, v.p_value
         );
         assert!(
             v.passed,
             "{name}: Mitsuba fails check-image: {:?}",
-            (v.pass_fraction, v.p_value, &v.worst)
+            (v.min_pixel_p, v.p_value, &v.worst)
         );
         checked.push(name);
     }
@@ -79,10 +85,11 @@ fn power_twin_oracle_with_a_wider_aperture_rejects_mitsuba() {
         &mitsuba_mean("mitsuba_dof_layers"),
         mitsuba_spp(),
         ALPHA,
+        SampleType::F32,
     );
     assert!(
         !v.passed,
-        "a 5% aperture error was not detected: {}",
-        v.pass_fraction
+        "a 5% aperture error was not detected: {} {}",
+        v.min_pixel_p, v.p_value
     );
 }

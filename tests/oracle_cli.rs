@@ -67,7 +67,19 @@ fn oracle_cli_writes_the_documented_channels() {
     ]);
     assert_eq!(code, 0, "{text}");
     let img = read_exr(&out).unwrap();
-    for name in ["R", "G", "B", "R.var1spp", "G.var1spp", "B.var1spp"] {
+    for name in [
+        "R",
+        "G",
+        "B",
+        "R.var1spp",
+        "G.var1spp",
+        "B.var1spp",
+        "p0.hi",
+        "p0.lo",
+        "p0.err",
+        "reach0",
+        "edge_sensitivity",
+    ] {
         assert!(
             img.channels.contains_key(name),
             "{name} missing: {:?}",
@@ -75,7 +87,26 @@ fn oracle_cli_writes_the_documented_channels() {
         );
     }
     assert_eq!((img.width, img.height), (32, 24));
-    assert!(img.software.is_none() && img.text_attributes.is_empty());
+    // Provenance the judge checks: the scene's sha256 (as render sidecars give it), the tolerance.
+    let scene_file =
+        camsim::scene::SceneFile::from_json_str(&std::fs::read_to_string(SCENE).unwrap()).unwrap();
+    assert_eq!(
+        img.text_attributes.get("camsim.oracle.scene_sha256"),
+        Some(&camsim::io::scene_sha256(&scene_file))
+    );
+    assert_eq!(
+        img.text_attributes.get("camsim.oracle.tolerance").map(String::as_str),
+        Some("1e-5")
+    );
+    // It reads back into the same laws (48-bit probabilities).
+    let (back, meta) = camsim::oracle::file::read_expected_exr(&out).unwrap();
+    let l = layered_from_scene(&Scene::load(Path::new(SCENE)).unwrap()).unwrap();
+    let e = integrate_image(&l, 1e-5);
+    assert_eq!(meta.tolerance, 1e-5);
+    assert_eq!(back.outcome_ids, e.outcome_ids);
+    for (a, b) in back.probabilities.iter().zip(&e.probabilities) {
+        assert!((a - b).abs() <= 1e-14, "{a} vs {b}");
+    }
 }
 
 #[test]
@@ -189,17 +220,282 @@ fn mitsuba_reference_render_passes_the_oracle() {
     let img = read_exr(&exr).unwrap();
     let rgb = img.rgb(["R", "G", "B"]).unwrap();
     let e = integrate_image(&l, 1e-4);
-    let v = camsim::oracle::check_image(&e, &rgb, 4096, 1e-4);
+    let v = camsim::oracle::check_image(&e, &rgb, 4096, 1e-4, camsim::io::SampleType::F32);
     assert!(
         v.passed,
-        "pass fraction {}, p {}",
-        v.pass_fraction, v.p_value
+        "worst pixel p {}, global p {}",
+        v.min_pixel_p, v.p_value
     );
     // Twin: the same image judged as if it had 16× the samples is too noisy to pass.
-    let v = camsim::oracle::check_image(&e, &rgb, 65536, 1e-4);
+    let v = camsim::oracle::check_image(&e, &rgb, 65536, 1e-4, camsim::io::SampleType::F32);
     assert!(
         !v.passed,
-        "pass fraction {}, p {}",
-        v.pass_fraction, v.p_value
+        "worst pixel p {}, global p {}",
+        v.min_pixel_p, v.p_value
     );
+}
+
+/// A camsim render of `scene_json` (a path or JSON text written to a temp file) at `spp`.
+fn render_to(scene: &Path, out: &Path, spp: u32, seed: u32) {
+    let (code, text) = camsim(&[
+        "render",
+        scene.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+        "--spp",
+        &spp.to_string(),
+        "--seed",
+        &seed.to_string(),
+        "--quiet",
+    ]);
+    assert_eq!(code, 0, "{text}");
+}
+
+/// `scene` with its f-number divided by `1 + e` (aperture, hence every CoC, `1 + e` times larger).
+fn wider_aperture(scene: &Path, e: f64, name: &str) -> PathBuf {
+    let mut v: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(scene).unwrap()).unwrap();
+    let n = v["camera"]["f_number"].as_f64().unwrap();
+    v["camera"]["f_number"] = serde_json::json!(n / (1.0 + e));
+    let p = tmp(name);
+    std::fs::write(&p, serde_json::to_string(&v).unwrap()).unwrap();
+    p
+}
+
+/// The RGB of `src` rewritten as half floats.
+fn as_f16(src: &Path, name: &str) -> PathBuf {
+    let img = read_exr(src).unwrap();
+    let planes: Vec<(&str, Vec<f32>)> = ["R", "G", "B"]
+        .into_iter()
+        .map(|c| (c, img.channel(c).unwrap().to_vec()))
+        .collect();
+    let out = tmp(name);
+    camsim::io::write_exr_channels_as(
+        &out,
+        img.width,
+        img.height,
+        planes,
+        &ExrHeader::default(),
+        camsim::io::SampleType::F16,
+    )
+    .unwrap();
+    assert_eq!(
+        read_exr(&out).unwrap().sample_type("R"),
+        Some(camsim::io::SampleType::F16)
+    );
+    out
+}
+
+#[test]
+fn half_float_copies_of_correct_renders_pass_and_of_wrong_renders_fail() {
+    let occlusion = Path::new(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/data/scenes/oracle_occlusion.json"
+    ));
+    let s = occlusion.to_str().unwrap();
+    // The issue's case: a correct 256-spp render stored as f16 (noiseless pixels 0.7998 for 0.8).
+    let good = tmp("f16_good32.exr");
+    render_to(occlusion, &good, 256, 5);
+    let good16 = as_f16(&good, "f16_good.exr");
+    for img in [&good, &good16] {
+        let (code, text) = camsim(&[
+            "check-image",
+            s,
+            img.to_str().unwrap(),
+            "--spp",
+            "256",
+            "--no-fit",
+        ]);
+        assert_eq!(code, 0, "{}: {text}", img.display());
+    }
+    // Twins: an aperture 5 % too large (1024 spp) and a constant 1 % gain (a wrong exposure,
+    // 256 spp), both as f16: the f16 slack must not hide them.
+    let wide = tmp("f16_wide32.exr");
+    render_to(
+        &wider_aperture(occlusion, 0.05, "wide.json"),
+        &wide,
+        1024,
+        6,
+    );
+    let wide16 = as_f16(&wide, "f16_wide.exr");
+    let (code, text) = camsim(&[
+        "check-image",
+        s,
+        wide16.to_str().unwrap(),
+        "--spp",
+        "1024",
+        "--no-fit",
+    ]);
+    assert_eq!(code, 1, "{text}");
+    let img = read_exr(&good).unwrap();
+    let gain: Vec<(&str, Vec<f32>)> = ["R", "G", "B"]
+        .into_iter()
+        .map(|c| {
+            (
+                c,
+                img.channel(c).unwrap().iter().map(|x| x * 1.01).collect(),
+            )
+        })
+        .collect();
+    let bright = tmp("f16_bright.exr");
+    camsim::io::write_exr_channels_as(
+        &bright,
+        img.width,
+        img.height,
+        gain,
+        &ExrHeader::default(),
+        camsim::io::SampleType::F16,
+    )
+    .unwrap();
+    let (code, text) = camsim(&[
+        "check-image",
+        s,
+        bright.to_str().unwrap(),
+        "--spp",
+        "256",
+        "--no-fit",
+    ]);
+    assert_eq!(code, 1, "{text}");
+}
+
+#[test]
+fn check_image_reuses_a_precomputed_oracle_exr_and_refuses_another_scenes() {
+    let occlusion = Path::new(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/data/scenes/oracle_occlusion.json"
+    ));
+    let s = occlusion.to_str().unwrap();
+    let expected = tmp("reuse_expected.exr");
+    let (code, text) = camsim(&[
+        "oracle",
+        s,
+        "--out",
+        expected.to_str().unwrap(),
+        "--tolerance",
+        "1e-5",
+    ]);
+    assert_eq!(code, 0, "{text}");
+    let render = tmp("reuse_render.exr");
+    render_to(occlusion, &render, 64, 9);
+    let r = render.to_str().unwrap();
+    let e = expected.to_str().unwrap();
+    let verdict = |t: &str| {
+        t.lines()
+            .filter(|l| {
+                l.starts_with("every pixel") || l.starts_with("global") || l.starts_with("verdict")
+            })
+            .collect::<Vec<_>>()
+            .join("\n")
+    };
+    let (code_a, a) = camsim(&["check-image", s, r, "--spp", "64", "--no-fit"]);
+    let (code_b, b) = camsim(&[
+        "check-image",
+        s,
+        r,
+        "--spp",
+        "64",
+        "--no-fit",
+        "--expected",
+        e,
+    ]);
+    assert_eq!((code_a, code_b), (0, 0), "{a}\n{b}");
+    // The stored probabilities carry 48 bits: the same verdict, the same statistics.
+    assert_eq!(verdict(&a), verdict(&b));
+    // Another scene (one radiance changed) is refused with both hashes named.
+    let other = tmp("reuse_other.json");
+    std::fs::write(
+        &other,
+        std::fs::read_to_string(occlusion)
+            .unwrap()
+            .replacen("0.1", "0.11", 1),
+    )
+    .unwrap();
+    let (code, text) = camsim(&[
+        "check-image",
+        other.to_str().unwrap(),
+        r,
+        "--spp",
+        "64",
+        "--expected",
+        e,
+    ]);
+    assert_eq!(code, 2, "{text}");
+    assert!(text.contains("sha256"), "{text}");
+    let (code, text) = camsim(&[
+        "check-image",
+        s,
+        r,
+        "--spp",
+        "64",
+        "--expected",
+        e,
+        "--tolerance",
+        "1e-6",
+    ]);
+    assert_eq!(code, 2, "{text}");
+    assert!(text.contains("--tolerance"), "{text}");
+}
+
+#[test]
+fn the_verdict_does_not_depend_on_the_oracle_tolerance() {
+    // The stored Mitsuba 3 reference (4096 spp) and a camsim render, each judged against the oracle
+    // at 1e-5 and at 1e-8: the same verdict (issue 8: at 1e-8 Mitsuba used to fail 34 % of pixels).
+    use camsim::oracle::judge::{Accumulator, JudgeOptions, check_image_with};
+    let root = env!("CARGO_MANIFEST_DIR");
+    let cases = [
+        (
+            "mitsuba_dof_layers",
+            Path::new(root).join("data/mitsuba/mitsuba_dof_layers.exr"),
+            4096,
+            Accumulator::F32,
+        ),
+        (
+            "oracle_occlusion",
+            {
+                let p = tmp("tol_render.exr");
+                render_to(
+                    &Path::new(root).join("data/scenes/oracle_occlusion.json"),
+                    &p,
+                    256,
+                    11,
+                );
+                p
+            },
+            256,
+            Accumulator::F64,
+        ),
+    ];
+    for (name, image, spp, accumulator) in cases {
+        let scene = Scene::load(&Path::new(root).join(format!("data/scenes/{name}.json"))).unwrap();
+        let l = layered_from_scene(&scene).unwrap();
+        let rgb = read_exr(&image).unwrap().rgb(["R", "G", "B"]).unwrap();
+        let o = JudgeOptions {
+            accumulator,
+            ..JudgeOptions::new(spp, 1e-4)
+        };
+        let v5 = check_image_with(&integrate_image(&l, 1e-5), &rgb, &o);
+        let v8 = check_image_with(&integrate_image(&l, 1e-8), &rgb, &o);
+        assert!(
+            v5.passed && v8.passed,
+            "{name}: {} {} / {} {}",
+            v5.min_pixel_p,
+            v5.p_value,
+            v8.min_pixel_p,
+            v8.p_value
+        );
+        // Not only the verdict: the statistics barely move.
+        assert!(
+            (v5.min_pixel_p - v8.min_pixel_p).abs() <= 0.01 * v5.min_pixel_p.max(1e-6),
+            "{name}: {} vs {}",
+            v5.min_pixel_p,
+            v8.min_pixel_p
+        );
+        for c in 0..3 {
+            let (a, b) = (v5.channels[c].statistic, v8.channels[c].statistic);
+            assert!(
+                (a - b).abs() <= 1e-3 * a.max(1.0),
+                "{name} channel {c}: {a} vs {b}"
+            );
+        }
+    }
 }

@@ -3,7 +3,7 @@
 
 use camsim::geometry::Rect;
 use camsim::oracle::convert::time_density;
-use camsim::oracle::judge::check_image;
+use camsim::oracle::judge::{SampleType, check_image};
 use camsim::oracle::montecarlo::render_layered;
 use camsim::oracle::profiles::{
     defocused_edge_fraction, defocused_motion_edge_fraction, motion_edge_fraction, psf_image,
@@ -240,7 +240,7 @@ fn oracle_edge_profiles_match_the_layered_integral_and_the_shutter_cdf() {
     hp.layers[0].rect_m = Rect::new(DVec2::new(-1e3, -1e3), DVec2::new(0.003, 1e3));
     hp.layers[0].emission = LayerEmission::Uniform([1.0; 3]);
     for px in [12.0, 15.3, 16.0, 17.7, 19.0, 22.0] {
-        let m = hp.lens_moments(px, 11.0, 0.0)[0];
+        let m = hp.lens_mean(px, 11.0, 0.0)[0];
         let q = hp.camera.film_point_m(px, 11.0);
         let f = defocused_edge_fraction(&hp.camera, 2.3, 0.003, q);
         assert!((m - f).abs() < 1e-12, "{px}: {m} vs {f}");
@@ -322,8 +322,8 @@ fn oracle_psf_is_the_reflected_aperture_and_the_limit_of_a_tiny_square() {
 fn judge_mc(s: &LayeredScene, mc_scene: &LayeredScene, spp: u32, seed: u64) -> (f64, bool, f64) {
     let e = integrate_image(s, 1e-4);
     let img = render_layered(mc_scene, spp, seed, &|_| 1.0);
-    let v = check_image(&e, &img.mean, spp, ALPHA);
-    (v.pass_fraction, v.passed, v.p_value)
+    let v = check_image(&e, &img.mean, spp, ALPHA, SampleType::F64);
+    (v.min_pixel_p, v.passed, v.p_value)
 }
 
 #[test]
@@ -339,7 +339,7 @@ fn oracle_agrees_with_the_monte_carlo_tracer() {
     ));
     for (i, (name, s)) in scenes.iter().enumerate() {
         let (frac, passed, p) = judge_mc(s, s, 256, 100 + i as u64);
-        assert!(passed, "{name}: pass fraction {frac}, p = {p}");
+        assert!(passed, "{name}: worst pixel p {frac}, global p = {p}");
     }
 }
 
@@ -378,13 +378,13 @@ fn oracle_handles_rounded_blades_exactly() {
     // The independent tracer (rejection sampling of the rounded outline) agrees with the oracle…
     let rounded = rounded_variant(near.clone(), 0.5);
     let (frac, passed, p) = judge_mc(&rounded, &rounded, 256, 21);
-    assert!(passed, "pass fraction {frac}, p = {p}");
+    assert!(passed, "worst pixel p {frac}, global p = {p}");
     // …and the sharp polygon (roundness 0) behind the same rounded oracle is caught (twin).
     let sharp = rounded_variant(near, 0.0);
     let (frac, passed, p) = judge_mc(&rounded, &sharp, 4096, 22);
     assert!(
         !passed,
-        "sharp blades passed as rounded: pass fraction {frac}, p = {p}"
+        "sharp blades passed as rounded: worst pixel p {frac}, global p = {p}"
     );
 }
 
@@ -394,7 +394,7 @@ fn power_check_image_rejects_an_aperture_5_percent_too_large() {
     let mut big = s.clone();
     big.camera.aperture_radius_m *= 1.05;
     let (frac, passed, p) = judge_mc(&s, &big, 1024, 7);
-    assert!(!passed, "pass fraction {frac}, p = {p}");
+    assert!(!passed, "worst pixel p {frac}, global p = {p}");
     // (The CoC-scale fit is checked on the renderer's image in tests/oracle_renderer.rs.)
 }
 
@@ -410,11 +410,11 @@ fn power_check_image_rejects_the_seed_coc_variant() {
     let rho = move |z: f64| lens.seed_variant_coc_m(z) / lens.signed_coc_m(z).abs();
     let e = integrate_image(&s, 1e-5);
     let img = render_layered(&s, 1024, 9, &rho);
-    let v = check_image(&e, &img.mean, 1024, ALPHA);
+    let v = check_image(&e, &img.mean, 1024, ALPHA, SampleType::F64);
     assert!(
         !v.passed,
-        "pass fraction {}, p = {}",
-        v.pass_fraction, v.p_value
+        "worst pixel p {}, global p = {}",
+        v.min_pixel_p, v.p_value
     );
 }
 
@@ -424,7 +424,7 @@ fn power_check_image_rejects_the_focal_sphere_in_a_wide_angle_scene() {
     let mut sphere = s.clone();
     sphere.camera.focus_surface = camsim::optics::FocusSurface::Sphere;
     let (frac, passed, p) = judge_mc(&s, &sphere, 256, 11);
-    assert!(!passed, "pass fraction {frac}, p = {p}");
+    assert!(!passed, "worst pixel p {frac}, global p = {p}");
 }
 
 #[test]
@@ -435,7 +435,7 @@ fn power_check_image_rejects_a_shutter_centred_on_close() {
     let (open, close) = t.support_s();
     late.camera.time = Some(t.shifted(close - 0.5 * (open + close)));
     let (frac, passed, p) = judge_mc(&s, &late, 256, 13);
-    assert!(!passed, "pass fraction {frac}, p = {p}");
+    assert!(!passed, "worst pixel p {frac}, global p = {p}");
 }
 
 #[test]
@@ -470,4 +470,177 @@ fn scenes_outside_the_class_are_refused_with_the_object_and_condition() {
         r#"{ "type": "rectangle", "center": [0, 0, 0.7], "u": [0.1, 0, 0], "v": [0, 0.1, 0] }"#,
     );
     assert!(e.contains("same depth"), "{e}");
+}
+
+/// A defocused checkerboard whose green channel is ~1000× dimmer than red, over a dim background.
+fn dim_and_bright_scene() -> LayeredScene {
+    let mut s = load("oracle_circle_far");
+    s.camera.resolution_px = [16, 12];
+    s.background = [0.02, 2e-5, 0.01];
+    if let LayerEmission::Checkerboard { color0, color1, .. } = &mut s.layers[0].emission {
+        *color0 = [1.0, 1e-3, 0.5];
+        *color1 = [0.2, 3e-4, 0.9];
+    }
+    s
+}
+
+#[test]
+fn oracle_error_estimates_hold_per_component_against_a_100x_tighter_evaluation() {
+    let s = dim_and_bright_scene();
+    let tol = 1e-4;
+    let coarse = integrate_image(&s, tol);
+    let fine = integrate_image(&s, tol / 100.0);
+    assert_eq!(coarse.unconverged_pixels + fine.unconverged_pixels, 0);
+    let (mut worst_p, mut worst_dim) = (0.0_f64, 0.0_f64);
+    for i in 0..coarse.mean.len() {
+        let (a, b) = (coarse.pixel_law(i), fine.pixel_law(i));
+        assert_eq!(a.ids, b.ids);
+        for k in 0..a.ids.len() {
+            let d = (a.probabilities[k] - b.probabilities[k]).abs();
+            // Each probability to its own relative target with the documented absolute floor.
+            let target = tol * a.probabilities[k].max(camsim::oracle::image::PROBABILITY_FLOOR);
+            assert!(
+                d <= a.errors[k] + b.errors[k],
+                "pixel {i} outcome {k}: {d:e} > estimate {:e}",
+                a.errors[k]
+            );
+            assert!(
+                d <= target,
+                "pixel {i} outcome {k}: {d:e} > target {target:e}"
+            );
+            worst_p = worst_p.max(d / target);
+        }
+        for c in 0..3 {
+            let d = (coarse.mean[i][c] - fine.mean[i][c]).abs();
+            let est = coarse.mean_error_estimate(i, c) + fine.mean_error_estimate(i, c);
+            assert!(d <= est, "pixel {i} channel {c}: {d:e} > estimate {est:e}");
+            // The dim channel is controlled on its own scale: relative to itself, not to red.
+            if c == 1 {
+                worst_dim = worst_dim.max(d / coarse.mean[i][1]);
+            }
+        }
+    }
+    assert!(
+        worst_dim <= 2.0 * tol,
+        "dim channel relative error {worst_dim:e}"
+    );
+    eprintln!(
+        "worst probability error / target {worst_p:.3}, dim channel relative error {worst_dim:.2e}"
+    );
+}
+
+#[test]
+fn oracle_probabilities_of_constant_pixels_are_exact_and_the_footprint_predicts_every_outcome() {
+    for name in [
+        "oracle_occlusion",
+        "oracle_circle_far",
+        "oracle_motion_box",
+        "oracle_macro",
+    ] {
+        let s = load(name);
+        let e = integrate_image(&s, 1e-5);
+        // A footprint that missed an outcome would show as an unconverged pixel.
+        assert_eq!(e.unconverged_pixels, 0, "{name}");
+        let o = s.outcomes();
+        let [w, h] = s.camera.resolution_px;
+        let mut constant = 0;
+        for y in 0..h {
+            for x in 0..w {
+                let fp = s.pixel_footprint(x, y, &o, 0.0);
+                if fp.reach.len() == 1 {
+                    constant += 1;
+                    // Brute check at a few interior film points and times: one outcome everywhere.
+                    let m = s.lens_mean(f64::from(x) + 0.37, f64::from(y) + 0.61, 0.004);
+                    let c = o.colours[fp.reach[0]];
+                    for ch in 0..3 {
+                        assert!((m[ch] - c[ch]).abs() < 1e-12, "{name} ({x},{y})");
+                    }
+                }
+            }
+        }
+        assert!(constant > 0, "{name}");
+    }
+}
+
+fn tiles_scene(gap_m: f64, velocity: [f64; 2]) -> String {
+    // Three 4 cm tiles at 1.5 m in a row (touching when gap = 0), a fourth over them at 1.2 m.
+    let tile = |x: f64, c: [f64; 3]| {
+        format!(
+            r#"{{ "type": "rectangle", "center": [{x}, 0.0, 1.5], "u": [0.02, 0, 0], "v": [0, -0.02, 0],
+               "emission": [{}, {}, {}], "velocity_m_per_s": [{}, {}, 0] }}"#,
+            c[0], c[1], c[2], velocity[0], velocity[1]
+        )
+    };
+    format!(
+        r#"{{ "camera": {{ "resolution": [24, 16], "sensor_width_mm": 6.0, "focal_length_mm": 50.0,
+             "f_number": 2.0, "focus_distance_m": 1.0, "framing": "physical", "focus_surface": "plane",
+             "aperture": {{ "shape": "circle" }},
+             "shutter": {{ "open_s": 0.0, "close_s": 0.01, "curve": {{ "type": "box" }} }},
+             "position": [0, 0, 0], "look_at": [0, 0, 1], "up": [0, 1, 0] }},
+           "background": [0.05, 0.05, 0.05],
+           "objects": [ {}, {}, {},
+             {{ "type": "rectangle", "center": [0.01, 0.01, 1.2], "u": [0.01, 0, 0], "v": [0, -0.01, 0],
+                "emission": [0.3, 0.9, 0.2] }} ],
+           "render": {{ "spp": 64, "seed": 1, "sampler": "independent" }} }}"#,
+        tile(-0.04 - gap_m, [1.0, 0.2, 0.1]),
+        tile(0.0, [0.2, 0.3, 1.0]),
+        tile(0.04 + gap_m, [0.9, 0.9, 0.1]),
+    )
+}
+
+#[test]
+fn coplanar_tiles_that_touch_are_in_the_exact_class_and_agree_with_the_tracer() {
+    let scene = Scene::from_json_str(&tiles_scene(0.0, [0.0, 0.0])).unwrap();
+    let s = layered_from_scene(&scene).expect("touching coplanar tiles are in the class");
+    assert_eq!(s.layers.iter().filter(|l| l.depth_m == 1.5).count(), 3);
+    let (frac, passed, p) = judge_mc(&s, &s, 256, 31);
+    assert!(passed, "worst pixel p {frac}, global p = {p}");
+    // Twin: a tracer that draws the middle tile at the wrong depth edge (shifted 1 mm) is caught.
+    let mut shifted = s.clone();
+    let mid = shifted
+        .layers
+        .iter_mut()
+        .find(|l| l.object_index == 1)
+        .unwrap();
+    mid.rect_m = mid.rect_m.translated(DVec2::new(0.001, 0.0));
+    let (frac, passed, p) = judge_mc(&s, &shifted, 4096, 32);
+    assert!(
+        !passed,
+        "a 1 mm tile shift passed: worst pixel p {frac}, global p = {p}"
+    );
+}
+
+#[test]
+fn overlapping_coplanar_objects_are_refused_naming_both() {
+    for (gap, v) in [(-0.005, [0.0, 0.0]), (0.002, [0.0, 0.0])] {
+        let scene = Scene::from_json_str(&tiles_scene(gap, v)).unwrap();
+        let r = layered_from_scene(&scene);
+        if gap < 0.0 {
+            let msg = r
+                .expect_err("overlapping tiles must be refused")
+                .to_string();
+            assert!(
+                msg.contains("objects[0]") && msg.contains("objects[1]"),
+                "{msg}"
+            );
+            assert!(msg.contains("overlap"), "{msg}");
+        } else {
+            assert!(r.is_ok(), "separated tiles are in the class");
+        }
+    }
+    // Tiles 2 mm apart that move in opposite directions meet during the exposure.
+    let mut json = tiles_scene(0.002, [0.0, 0.0]);
+    json = json.replacen(
+        r#""velocity_m_per_s": [0, 0, 0]"#,
+        r#""velocity_m_per_s": [0.5, 0, 0]"#,
+        1,
+    );
+    let scene = Scene::from_json_str(&json).unwrap();
+    let msg = layered_from_scene(&scene)
+        .expect_err("they meet at t = 4 ms")
+        .to_string();
+    assert!(
+        msg.contains("objects[0]") && msg.contains("objects[1]") && msg.contains("at t ="),
+        "{msg}"
+    );
 }

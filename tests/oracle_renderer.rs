@@ -2,7 +2,7 @@
 //! scenes, and the power twins: the same harness must reject broken renders.
 
 use camsim::optics::ThinLens;
-use camsim::oracle::judge::{check_image, fit_coc_scale};
+use camsim::oracle::judge::{SampleType, check_image, fit_coc_scale};
 use camsim::oracle::{LayeredScene, integrate_image, layered_from_scene};
 use camsim::render::{RenderOptions, render};
 use camsim::scene::{FocusSurface, Scene};
@@ -27,7 +27,13 @@ fn rendered(s: &Scene, spp: u32, seed: u64) -> Vec<[f64; 3]> {
 }
 
 fn judged(oracle_scene: &LayeredScene, img: &[[f64; 3]], spp: u32) -> camsim::oracle::Verdict {
-    check_image(&integrate_image(oracle_scene, 1e-4), img, spp, ALPHA)
+    check_image(
+        &integrate_image(oracle_scene, 1e-4),
+        img,
+        spp,
+        ALPHA,
+        SampleType::F32,
+    )
 }
 
 const SCENES: [&str; 7] = [
@@ -51,13 +57,13 @@ fn renderer_passes_check_image_on_every_layered_scene() {
         let v = judged(&l, &img, spp);
         // (The CoC-scale fit costs ~20 oracle runs; the power test below exercises it.)
         println!(
-            "{name}: pass fraction {:.4}, global p {:.3e}",
-            v.pass_fraction, v.p_value
+            "{name}: worst pixel p {:.3e}, global p {:.3e}",
+            v.min_pixel_p, v.p_value
         );
         if !v.passed {
             failures.push(format!(
                 "{name}: {:.4} / p {:.3e} / worst {:?}",
-                v.pass_fraction,
+                v.min_pixel_p,
                 v.p_value,
                 v.worst.first()
             ));
@@ -82,8 +88,8 @@ fn power_renderer_with_aperture_5_percent_too_large_fails() {
     let v = judged(&l, &img, 1024);
     assert!(
         !v.passed,
-        "pass fraction {}, p {}",
-        v.pass_fraction, v.p_value
+        "worst pixel p {}, global p {}",
+        v.min_pixel_p, v.p_value
     );
     let fit = fit_coc_scale(&l, &img, 1024, 1e-3);
     println!("aperture ×1.05: fitted CoC scale {:.4}", fit.scale);
@@ -99,15 +105,15 @@ fn power_renderer_with_focal_sphere_in_a_wide_angle_scene_fails() {
     let v = judged(&l, &rendered(&broken, 256, 22), 256);
     assert!(
         !v.passed,
-        "pass fraction {}, p {}",
-        v.pass_fraction, v.p_value
+        "worst pixel p {}, global p {}",
+        v.min_pixel_p, v.p_value
     );
     // Twin: the correct focus plane passes the same harness.
     let ok = judged(&l, &rendered(&s, 256, 23), 256);
     assert!(
         ok.passed,
-        "pass fraction {}, p {}",
-        ok.pass_fraction, ok.p_value
+        "worst pixel p {}, global p {}",
+        ok.min_pixel_p, ok.p_value
     );
 }
 
@@ -121,7 +127,7 @@ fn power_renderer_with_shutter_centred_on_close_fails() {
     let v = judged(&l, &rendered(&broken, 256, 24), 256);
     assert!(
         !v.passed,
-        "pass fraction {}, p {}",
-        v.pass_fraction, v.p_value
+        "worst pixel p {}, global p {}",
+        v.min_pixel_p, v.p_value
     );
 }

@@ -1,11 +1,14 @@
-//! `camsim check-image SCENE.json IMAGE.exr --spp N [--alpha A] [--out DIR]`: judge any renderer's
-//! image of a layered scene against the exact oracle.
+//! `camsim check-image SCENE.json IMAGE.exr --spp N [--alpha A] [--expected E.exr] [--out DIR]`:
+//! judge any renderer's image of a layered scene against the oracle's exact per-pixel laws.
 
 use super::oracle::{load_layered, write_oracle_exr};
 use super::{CliError, EXIT_FAIL, EXIT_OK, check_range};
-use crate::io::{ExrHeader, IoError, read_exr, write_exr_channels, write_heat_png};
+use crate::io::{ExrHeader, IoError, SampleType, read_exr, write_exr_channels, write_heat_png};
+use crate::oracle::file::read_expected_exr;
 use crate::oracle::integrate_image;
-use crate::oracle::judge::{Verdict, check_image, fit_coc_scale};
+use crate::oracle::judge::{
+    Accumulator, JudgeOptions, RayPrecision, Verdict, check_image_with, fit_coc_scale,
+};
 use clap::Args;
 use std::path::{Path, PathBuf};
 
@@ -17,8 +20,8 @@ pub struct CheckImageArgs {
     /// The render: an EXR with R, G, B channels (f16/f32/u32; a `<layer>.R` prefix is accepted),
     /// row 0 at the top, as Mitsuba 3 `hdrfilm`, pbrt-v4, Blender and camsim write them.
     pub image: PathBuf,
-    /// Samples per pixel of the render, 1..=1048576 (independent sampling assumed; stratified or
-    /// QMC renders have smaller errors, so the test is conservative for them).
+    /// Samples per pixel of the render, 1..=1048576 (independent sampling assumed; for stratified,
+    /// QMC, Mitsuba and Cycles renders see docs/oracle.md).
     #[arg(long)]
     pub spp: u32,
     /// Family-wise significance level, in [1e-12, 0.5]; default 1e-4.
@@ -27,9 +30,25 @@ pub struct CheckImageArgs {
     /// Directory for zscore.exr, error.exr, expected.exr and zscore.png (created if absent).
     #[arg(long)]
     pub out: Option<PathBuf>,
-    /// Relative tolerance of the oracle, in [1e-9, 1e-2]; default 1e-5.
-    #[arg(long, default_value_t = 1e-5)]
-    pub tolerance: f64,
+    /// Relative tolerance of the oracle, in [1e-9, 1e-2]; default 1e-5. Not with --expected
+    /// (which carries its own). The verdict does not depend on it (docs/oracle.md).
+    #[arg(long)]
+    pub tolerance: Option<f64>,
+    /// A precomputed oracle EXR of SCENE (`camsim oracle --out`): judge against it instead of
+    /// integrating the scene; refused (exit 2) unless it was computed for this scene's sha256.
+    #[arg(long)]
+    pub expected: Option<PathBuf>,
+    /// How the renderer sums samples: `f32` (recursive f32 sums: Mitsuba 3, Cycles; the default)
+    /// or `f64` (camsim, pbrt-v4). Sets the accumulation slack (docs/oracle.md).
+    #[arg(long, default_value = "f32", value_parser = ["f32", "f64"])]
+    pub accumulator: String,
+    /// Precision of the renderer's rays: `f32` (default) or `f64`. Sets the share of samples near
+    /// an edge that may land on its other side.
+    #[arg(long, default_value = "f32", value_parser = ["f32", "f64"])]
+    pub rays: String,
+    /// Seed of the randomised-PIT uniforms of the global test (any u64; default 0).
+    #[arg(long, default_value_t = 0)]
+    pub pit_seed: u64,
     /// Skip the CoC-scale fit (about 20 extra oracle evaluations at tolerance 1e-3).
     #[arg(long)]
     pub no_fit: bool,
@@ -42,28 +61,36 @@ fn bad(msg: String) -> CliError {
 /// Print a verdict in the shared human-readable form.
 pub(crate) fn print_verdict(v: &Verdict) {
     println!(
-        "pixels passing: {:.4} % (need ≥ 99.75 %), per-entry |z| threshold {:.3} (Šidák, α = {:e})",
-        100.0 * v.pass_fraction,
-        v.z_threshold,
-        v.alpha
+        "every pixel: worst pixel p = {:.3e}, {} of {} pixels below the per-pixel level {:.3e} (Šidák at α/2 = {:e})",
+        v.min_pixel_p,
+        v.failing_pixels,
+        v.z_image.len(),
+        v.pixel_level,
+        0.5 * v.alpha
     );
     for (c, name) in ["R", "G", "B"].iter().enumerate() {
+        let t = &v.channels[c];
         println!(
-            "global χ² {name}: {:.1} over {} near-normal entries",
-            v.chi2[c], v.dof[c]
+            "global {name}: Σz² = {:.1} over {} entries, χ² p = {:.3e}",
+            t.statistic, t.dof, t.p_value
         );
     }
-    println!("global p-value: {:.3e}", v.p_value);
-    println!("worst entries (x, y, channel, value, expected, z):");
+    println!(
+        "global p-value (3 channels, Bonferroni): {:.3e} (level α/2 = {:e})",
+        v.p_value,
+        0.5 * v.alpha
+    );
+    println!("worst entries (x, y, channel, value, expected, p, score):");
     for w in v.worst.iter().take(10) {
         println!(
-            "  ({:>4}, {:>4}) {} {:>12.6e} {:>12.6e} {:>9.2}",
+            "  ({:>4}, {:>4}) {} {:>12.6e} {:>12.6e} {:>10.3e} {:>7.2}",
             w.x,
             w.y,
             ["R", "G", "B"][w.channel],
             w.value,
             w.expected,
-            w.z
+            w.p_value,
+            w.score
         );
     }
     println!("verdict: {}", if v.passed { "PASS" } else { "FAIL" });
@@ -128,8 +155,13 @@ pub fn run(args: &CheckImageArgs) -> Result<i32, CliError> {
         )));
     }
     let alpha = check_range("--alpha", args.alpha, 1e-12, 0.5)?;
-    let tol = check_range("--tolerance", args.tolerance, 1e-9, 1e-2)?;
-    let layered = load_layered(&args.scene)?;
+    if args.expected.is_some() && args.tolerance.is_some() {
+        return Err(bad(
+            "--tolerance does not apply with --expected (the oracle EXR carries its own)".into(),
+        ));
+    }
+    let tol = check_range("--tolerance", args.tolerance.unwrap_or(1e-5), 1e-9, 1e-2)?;
+    let (layered, sha) = load_layered(&args.scene)?;
     let img = read_exr(&args.image).map_err(|e| bad(e.to_string()))?;
     let [w, h] = layered.camera.resolution_px;
     if (img.width, img.height) != (w as usize, h as usize) {
@@ -141,8 +173,56 @@ pub fn run(args: &CheckImageArgs) -> Result<i32, CliError> {
         )));
     }
     let rgb = img.rgb(["R", "G", "B"]).map_err(|e| bad(e.to_string()))?;
-    let expected = integrate_image(&layered, tol);
-    let v = check_image(&expected, &rgb, args.spp, alpha);
+    let sample_types = ["R", "G", "B"].map(|c| img.sample_type(c).unwrap_or(SampleType::F32));
+    let expected = match &args.expected {
+        Some(path) => {
+            let (e, meta) = read_expected_exr(path).map_err(|e| bad(format!("--expected: {e}")))?;
+            if meta.scene_sha256 != sha {
+                return Err(bad(format!(
+                    "--expected {}: computed for the scene with sha256 {}, but {} has sha256 {sha}",
+                    path.display(),
+                    meta.scene_sha256,
+                    args.scene.display()
+                )));
+            }
+            if (e.width, e.height) != (w, h) {
+                return Err(bad(format!(
+                    "--expected {}: {}x{} px, the scene is {w}x{h}",
+                    path.display(),
+                    e.width,
+                    e.height
+                )));
+            }
+            e
+        }
+        None => integrate_image(&layered, tol),
+    };
+    let options = JudgeOptions {
+        sample_types,
+        accumulator: if args.accumulator == "f64" {
+            Accumulator::F64
+        } else {
+            Accumulator::F32
+        },
+        rays: if args.rays == "f64" {
+            RayPrecision::F64
+        } else {
+            RayPrecision::F32
+        },
+        pit_seed: args.pit_seed,
+        ..JudgeOptions::new(args.spp, alpha)
+    };
+    println!(
+        "image: {} px, samples {}/{}/{}; renderer model: {} accumulation, {} rays; oracle tolerance {:e}",
+        rgb.len(),
+        sample_types[0].name(),
+        sample_types[1].name(),
+        sample_types[2].name(),
+        args.accumulator,
+        args.rays,
+        expected.tolerance
+    );
+    let v = check_image_with(&expected, &rgb, &options);
     print_verdict(&v);
     if !args.no_fit {
         let fit = fit_coc_scale(&layered, &rgb, args.spp, 1e-3);
@@ -167,7 +247,7 @@ pub fn run(args: &CheckImageArgs) -> Result<i32, CliError> {
             .map(|(a, b)| std::array::from_fn(|c| a[c] - b[c]))
             .collect();
         write_diagnostics(dir, &v, &error)?;
-        write_oracle_exr(&dir.join("expected.exr"), &expected)?;
+        write_oracle_exr(&dir.join("expected.exr"), &expected, &sha)?;
         println!("diagnostics in {}", dir.display());
     }
     Ok(if v.passed { EXIT_OK } else { EXIT_FAIL })

@@ -104,7 +104,6 @@ pub fn run(args: &CompareArgs) -> Result<i32, CliError> {
             value: &ra,
             expected: &rb,
             variance: &var,
-            kurtosis: None,
         },
         alpha,
     );

@@ -118,8 +118,49 @@ pub fn convex_polygon_rect_area(poly: &[DVec2], rect: &Rect) -> f64 {
     if rect.is_empty() {
         return 0.0;
     }
-    polygon_signed_area(&clip_convex_by_rect(poly, rect)).abs()
+    if poly.len() + 4 > STACK_VERTICES {
+        return polygon_signed_area(&clip_convex_by_rect(poly, rect)).abs();
+    }
+    // The same four Sutherland–Hodgman stages in stack buffers (the oracle calls this millions of
+    // times): bitwise the same result as `clip_convex_by_rect`, without allocating.
+    let mut bufs = [[DVec2::ZERO; STACK_VERTICES]; 2];
+    let [first, second] = &mut bufs;
+    first[..poly.len()].copy_from_slice(poly);
+    let (mut a, mut b) = (first, second);
+    let mut n = poly.len();
+    let planes = [
+        (DVec2::new(-1.0, 0.0), -rect.min.x),
+        (DVec2::new(1.0, 0.0), rect.max.x),
+        (DVec2::new(0.0, -1.0), -rect.min.y),
+        (DVec2::new(0.0, 1.0), rect.max.y),
+    ];
+    for (normal, offset) in planes {
+        if n < 3 {
+            return 0.0;
+        }
+        let plane = HalfPlane { normal, offset };
+        let mut m = 0;
+        for k in 0..n {
+            let (p, q) = (a[k], a[(k + 1) % n]);
+            let (dp, dq) = (plane.eval(p), plane.eval(q));
+            if dp <= 0.0 {
+                b[m] = p;
+                m += 1;
+            }
+            if (dp < 0.0 && dq > 0.0) || (dp > 0.0 && dq < 0.0) {
+                let t = dp / (dp - dq);
+                b[m] = p + (q - p) * t;
+                m += 1;
+            }
+        }
+        std::mem::swap(&mut a, &mut b);
+        n = m;
+    }
+    polygon_signed_area(&a[..n]).abs()
 }
+
+/// Vertex capacity of the allocation-free clipping path (each stage adds at most one vertex).
+const STACK_VERTICES: usize = 24;
 
 #[cfg(test)]
 mod tests {
@@ -133,6 +174,23 @@ mod tests {
                 DVec2::new(a.cos(), a.sin())
             })
             .collect()
+    }
+
+    #[test]
+    fn stack_clipping_equals_the_allocating_path_bitwise() {
+        let rects = [
+            Rect::new(DVec2::new(-0.3, -2.0), DVec2::new(0.9, 0.4)),
+            Rect::new(DVec2::new(-2.0, -2.0), DVec2::new(2.0, 2.0)),
+            Rect::new(DVec2::new(0.5, 0.5), DVec2::new(0.6, 0.55)),
+            Rect::new(DVec2::new(3.0, 0.0), DVec2::new(4.0, 1.0)),
+        ];
+        for n in [3, 5, 7, 12] {
+            let p = regular(n, 0.37);
+            for r in &rects {
+                let slow = polygon_signed_area(&clip_convex_by_rect(&p, r)).abs();
+                assert_eq!(convex_polygon_rect_area(&p, r).to_bits(), slow.to_bits(), "n={n} {r:?}");
+            }
+        }
     }
 
     #[test]

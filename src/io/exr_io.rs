@@ -49,6 +49,46 @@ pub const CHANNEL_CONVENTIONS: [(&str, &str); 11] = [
     ),
 ];
 
+/// How a channel's samples are stored (in a file, or in memory for `F64`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum SampleType {
+    /// IEEE half float: unit roundoff 2⁻¹¹, smallest subnormal 2⁻²⁴ (Blender's default EXR depth).
+    F16,
+    /// IEEE single float: unit roundoff 2⁻²⁴.
+    #[default]
+    F32,
+    /// Unsigned 32-bit integers: absolute rounding ½.
+    U32,
+    /// Double precision (never in an EXR; for values handed over in memory): unit roundoff 2⁻⁵³.
+    F64,
+}
+
+impl SampleType {
+    /// Largest `|x − m|` between a stored value `x` and the real value `m` it rounds
+    /// (round-to-nearest: `u/(1 − u)·|x|` plus half the smallest subnormal).
+    #[must_use]
+    pub fn rounding(self, x: f64) -> f64 {
+        let (u, tiny): (f64, f64) = match self {
+            SampleType::F16 => (2f64.powi(-11), 2f64.powi(-25)),
+            SampleType::F32 => (2f64.powi(-24), 2f64.powi(-150)),
+            SampleType::F64 => (2f64.powi(-53), 0.0),
+            SampleType::U32 => return 0.5,
+        };
+        u / (1.0 - u) * x.abs() + tiny
+    }
+
+    /// The name used in messages and flags (`f16`, `f32`, `u32`, `f64`).
+    #[must_use]
+    pub fn name(self) -> &'static str {
+        match self {
+            SampleType::F16 => "f16",
+            SampleType::F32 => "f32",
+            SampleType::U32 => "u32",
+            SampleType::F64 => "f64",
+        }
+    }
+}
+
 /// An EXR read back as f32 planes (row-major, row 0 at the top of the data window).
 #[derive(Debug, Clone, PartialEq)]
 pub struct ExrImage {
@@ -70,6 +110,8 @@ pub struct ExrImage {
     pub software: Option<String>,
     /// Every other text attribute (layer and image), by name.
     pub text_attributes: BTreeMap<String, String>,
+    /// Channel name → how the file stores it (the f32 planes above are converted from it).
+    pub sample_types: BTreeMap<String, SampleType>,
 }
 
 impl ExrImage {
@@ -77,13 +119,7 @@ impl ExrImage {
     /// `Composite.Combined.R`, a named layer's `layer.R`); a format error naming the file and the
     /// channels it has if there is none or more than one.
     pub fn channel(&self, name: &str) -> Result<&[f32], IoError> {
-        let exact = self.channels.get(name);
-        let suffix = format!(".{name}");
-        let mut prefixed = self.channels.iter().filter(|(k, _)| k.ends_with(&suffix));
-        let found = exact.or(match (prefixed.next(), prefixed.next()) {
-            (Some((_, v)), None) => Some(v),
-            _ => None,
-        });
+        let found = self.resolve(name).and_then(|k| self.channels.get(k));
         found.map(Vec::as_slice).ok_or_else(|| IoError::Format {
             path: self.path.clone(),
             message: format!(
@@ -91,6 +127,27 @@ impl ExrImage {
                 self.channels.keys().cloned().collect::<Vec<_>>().join(", ")
             ),
         })
+    }
+
+    /// The full name [`Self::channel`] resolves `name` to.
+    fn resolve(&self, name: &str) -> Option<&str> {
+        if let Some((k, _)) = self.channels.get_key_value(name) {
+            return Some(k);
+        }
+        let suffix = format!(".{name}");
+        let mut prefixed = self.channels.keys().filter(|k| k.ends_with(&suffix));
+        match (prefixed.next(), prefixed.next()) {
+            (Some(k), None) => Some(k),
+            _ => None,
+        }
+    }
+
+    /// How the file stores channel `name` (resolved as by [`Self::channel`]).
+    #[must_use]
+    pub fn sample_type(&self, name: &str) -> Option<SampleType> {
+        self.resolve(name)
+            .and_then(|k| self.sample_types.get(k))
+            .copied()
     }
 
     /// Three channels (by [`Self::channel`]) zipped into f64 triples, e.g. `["R", "G", "B"]`.
@@ -173,6 +230,20 @@ pub fn write_exr_channels(
     channels: Vec<(&str, Vec<f32>)>,
     header: &ExrHeader,
 ) -> Result<(), IoError> {
+    write_exr_channels_as(path, width, height, channels, header, SampleType::F32)
+}
+
+/// [`write_exr_channels`] storing every channel as `sample_type` (`F16` rounds to nearest half;
+/// `F64` is not an EXR type and is written as `F32`; `U32` rounds to the nearest integer,
+/// saturating).
+pub fn write_exr_channels_as(
+    path: &Path,
+    width: usize,
+    height: usize,
+    channels: Vec<(&str, Vec<f32>)>,
+    header: &ExrHeader,
+    sample_type: SampleType,
+) -> Result<(), IoError> {
     let fmt = |message: String| IoError::Format {
         path: path.display().to_string(),
         message,
@@ -185,7 +256,18 @@ pub fn write_exr_channels(
     }
     let list: SmallVec<[AnyChannel<FlatSamples>; 4]> = channels
         .into_iter()
-        .map(|(name, v)| AnyChannel::new(name, FlatSamples::F32(v)))
+        .map(|(name, v)| {
+            let samples = match sample_type {
+                SampleType::F16 => {
+                    FlatSamples::F16(v.into_iter().map(exr::prelude::f16::from_f32).collect())
+                }
+                SampleType::U32 => {
+                    FlatSamples::U32(v.into_iter().map(|x| x.round() as u32).collect())
+                }
+                SampleType::F32 | SampleType::F64 => FlatSamples::F32(v),
+            };
+            AnyChannel::new(name, samples)
+        })
         .collect();
     let mut attrs = LayerAttributes {
         focus: header.focus_m,
@@ -217,6 +299,14 @@ pub fn write_exr_channels(
             .to_buffered(w)
             .map_err(|e| fmt(e.to_string()))
     })
+}
+
+fn sample_type_of(s: &FlatSamples) -> SampleType {
+    match s {
+        FlatSamples::F16(_) => SampleType::F16,
+        FlatSamples::F32(_) => SampleType::F32,
+        FlatSamples::U32(_) => SampleType::U32,
+    }
 }
 
 fn to_f32(s: &FlatSamples) -> Vec<f32> {
@@ -255,6 +345,7 @@ pub fn read_exr(path: &Path) -> Result<ExrImage, IoError> {
     let (width, height) = (first.size.width(), first.size.height());
     let mut channels = BTreeMap::new();
     let mut text_attributes = BTreeMap::new();
+    let mut sample_types = BTreeMap::new();
     collect_text(&img.attributes.other, &mut text_attributes);
     for layer in &img.layer_data {
         if (layer.size.width(), layer.size.height()) != (width, height) {
@@ -268,7 +359,9 @@ pub fn read_exr(path: &Path) -> Result<ExrImage, IoError> {
             .map(|n| format!("{n}."))
             .unwrap_or_default();
         for ch in &layer.channel_data.list {
-            channels.insert(format!("{prefix}{}", ch.name), to_f32(&ch.sample_data));
+            let name = format!("{prefix}{}", ch.name);
+            sample_types.insert(name.clone(), sample_type_of(&ch.sample_data));
+            channels.insert(name, to_f32(&ch.sample_data));
         }
         collect_text(&layer.attributes.other, &mut text_attributes);
     }
@@ -283,5 +376,6 @@ pub fn read_exr(path: &Path) -> Result<ExrImage, IoError> {
         exp_time_s: a.exposure,
         software: a.software_name.as_ref().map(ToString::to_string),
         text_attributes,
+        sample_types,
     })
 }

@@ -31,7 +31,8 @@ mod sidecar;
 
 pub use atomic::write_atomic;
 pub use exr_io::{
-    CHANNEL_CONVENTIONS, ExrHeader, ExrImage, read_exr, write_exr, write_exr_channels,
+    CHANNEL_CONVENTIONS, ExrHeader, ExrImage, SampleType, read_exr, write_exr, write_exr_channels,
+    write_exr_channels_as,
 };
 pub use png_io::{linear_to_srgb8, srgb_transfer, write_heat_png, write_png_preview};
 pub use sidecar::{Sidecar, git_revision, scene_sha256, write_sidecar};

@@ -20,6 +20,19 @@ pub enum NotLayered {
     /// A camera setting is outside the class.
     #[error("camera.{field}: {reason}")]
     Camera { field: &'static str, reason: String },
+    /// Two objects at one depth overlap (during the exposure), so which one a ray sees is not
+    /// defined by depth.
+    #[error(
+        "objects[{first}] ({first_kind}) and objects[{second}] ({second_kind}) lie at the same depth ({depth_m} m) and overlap{when}; coplanar objects must not overlap"
+    )]
+    CoplanarOverlap {
+        first: usize,
+        first_kind: &'static str,
+        second: usize,
+        second_kind: &'static str,
+        depth_m: f64,
+        when: String,
+    },
 }
 
 /// Relative tolerance for "parallel"/"perpendicular" tests on scene vectors.
@@ -105,23 +118,90 @@ pub fn layered_from_scene(scene: &Scene) -> Result<LayeredScene, NotLayered> {
         });
     }
     layers.sort_by(|a, b| a.depth_m.total_cmp(&b.depth_m));
-    for w in layers.windows(2) {
-        if (w[1].depth_m - w[0].depth_m).abs() <= ALIGN_TOL * w[1].depth_m {
-            return Err(NotLayered::Object {
-                index: w[1].object_index,
-                kind: "rectangle",
-                reason: format!(
-                    "lies at the same depth ({} m) as objects[{}]; layers need distinct depths",
-                    w[1].depth_m, w[0].object_index
-                ),
-            });
-        }
-    }
+    coplanar_groups(&mut layers, camera.time.as_ref(), &|i| {
+        shape_kind(&scene.objects[i].shape)
+    })?;
     Ok(LayeredScene {
         camera,
         layers,
         background: scene.background.to_array(),
     })
+}
+
+/// Layers at one depth (within `ALIGN_TOL`) form a group: their depths are made exactly equal,
+/// and every pair must have disjoint interiors at every instant of the exposure (touching edges,
+/// as floor tiles do, are fine). Otherwise the pair is refused, both named.
+fn coplanar_groups(
+    layers: &mut [Layer],
+    time: Option<&TimeDensity>,
+    kind: &dyn Fn(usize) -> &'static str,
+) -> Result<(), NotLayered> {
+    let (t0, t1) = time.map_or((0.0, 0.0), TimeDensity::support_s);
+    let mut start = 0;
+    while start < layers.len() {
+        let z = layers[start].depth_m;
+        let mut end = start + 1;
+        while end < layers.len() && (layers[end].depth_m - z).abs() <= ALIGN_TOL * z {
+            end += 1;
+        }
+        for l in &mut layers[start..end] {
+            l.depth_m = z;
+        }
+        for i in start..end {
+            for j in i + 1..end {
+                let (a, b) = (&layers[i], &layers[j]);
+                if let Some(t) = overlap_time(a, b, t0, t1) {
+                    let (first, second) = if a.object_index < b.object_index {
+                        (a.object_index, b.object_index)
+                    } else {
+                        (b.object_index, a.object_index)
+                    };
+                    return Err(NotLayered::CoplanarOverlap {
+                        first,
+                        first_kind: kind(first),
+                        second,
+                        second_kind: kind(second),
+                        depth_m: z,
+                        when: if a.velocity_m_per_s == b.velocity_m_per_s {
+                            String::new()
+                        } else {
+                            format!(" at t = {t} s")
+                        },
+                    });
+                }
+            }
+        }
+        start = end;
+    }
+    Ok(())
+}
+
+/// A time in `[t0, t1]` at which the interiors of `a` and `b` (moving rectangles) overlap by more
+/// than rounding, if any.
+fn overlap_time(a: &Layer, b: &Layer, t0: f64, t1: f64) -> Option<f64> {
+    // Per axis the centres must be closer than the half-sizes' sum: |Δc + w·t| < H, an open
+    // interval of t (all or nothing when w = 0); both axes at once, within the exposure.
+    let dc = a.rect_m.center() - b.rect_m.center();
+    let h = 0.5 * (a.rect_m.size() + b.rect_m.size());
+    let w = a.velocity_m_per_s - b.velocity_m_per_s;
+    let (mut lo, mut hi) = (t0, t1);
+    for axis in 0..2 {
+        let slack = ALIGN_TOL * h[axis].max(dc[axis].abs());
+        let reach = h[axis] - slack;
+        if reach <= 0.0 {
+            return None;
+        }
+        if w[axis] == 0.0 {
+            if dc[axis].abs() >= reach {
+                return None;
+            }
+            continue;
+        }
+        let (ta, tb) = ((-reach - dc[axis]) / w[axis], (reach - dc[axis]) / w[axis]);
+        lo = lo.max(ta.min(tb));
+        hi = hi.min(ta.max(tb));
+    }
+    (lo < hi || (lo == hi && t0 == t1)).then_some(0.5 * (lo + hi))
 }
 
 fn shape_kind(s: &Shape) -> &'static str {

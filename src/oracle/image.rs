@@ -1,46 +1,77 @@
-//! Per-pixel integration: the box pixel filter and the shutter time, by nested adaptive
-//! Gauss–Kronrod quadrature of the exact lens-space moments.
+//! Per-pixel integration: the exact probability of every sample outcome, over the box pixel filter,
+//! the aperture and the shutter time, by nested adaptive Gauss–Kronrod quadrature of the exact
+//! lens-space outcome areas.
 //!
-//! Pixel `(i, j)` (column `i` from the left, row `j` from the top) is
+//! Pixel `(i, j)` (column `i` from the left, row `j` from the top) and outcome `k` (a radiance the
+//! scene can return, [`Outcomes`]) have
 //!
-//! `I = ∫_j^{j+1} dy ∫_i^{i+1} dx ∫ w(t) E_L[L(x, y, L, t)] dt`,
+//! `p_k = ∫_j^{j+1} dy ∫_i^{i+1} dx ∫ w(t) A_k(x, y, t)/A dt`,
 //!
-//! the expectation of a one-sample estimate that draws the film point uniformly in the pixel, the
-//! lens point uniformly in the aperture and the time from the shutter density `w` (ray weight 1).
-//! The same integral of `E_L[L^p]` gives the raw moments of that estimate, hence its variance
-//! `E[L²] − I²` exactly (`papers/layered-oracle.md` §3).
+//! the probability that a one-sample estimate (film point uniform in the pixel, lens point uniform
+//! in the aperture, time from the shutter density `w`, ray weight 1) returns outcome `k`; `A_k` is
+//! the aperture area whose rays return it. The pixel mean is `Σ p_k c_k` and the one-sample
+//! variance `Σ p_k (c_k − μ)²`, both exact from the `p_k` (`papers/layered-oracle.md` §3).
+//!
+//! A pixel whose footprint reaches one outcome only (no edge within the pixel × aperture ×
+//! exposure, [`LayeredScene::pixel_footprint`]) is that outcome with probability 1: no quadrature.
 
-use super::layered::{LayeredScene, MOMENTS, Scratch, TimeDensity, moment_index};
-use crate::stats::quadrature::{Tolerance, integrate};
+use super::layered::{ABSENT, LayeredScene, Outcomes, Scratch, TimeDensity};
+use crate::stats::quadrature::{ComponentEstimate, ComponentTolerance, integrate_components};
 use rayon::prelude::*;
 
-/// Pixels darker than this fraction of the scene's brightest radiance get an absolute, not a
-/// relative, error bound: `tolerance · DARK_FLOOR · L_max`.
-pub const DARK_FLOOR: f64 = 1e-2;
+/// Absolute floor of every outcome probability's accuracy target: `p_k` is integrated to
+/// `tolerance·max(p_k, PROBABILITY_FLOOR)` (an estimate, see [`ExpectedImage::probability_errors`]).
+pub const PROBABILITY_FLOOR: f64 = 1e-3;
 
-/// Absolute floor (in units of `L_max^p`) of the central-moment pass: variances below
-/// `tolerance · VARIANCE_FLOOR · L_max²` are resolved to that absolute accuracy only.
-pub const VARIANCE_FLOOR: f64 = 1e-4;
+/// Geometric widening of rays used to find the outcomes a renderer with f32 ray generation can
+/// reach (radians); see `oracle::judge::RayPrecision`.
+pub const REACH_DILATION_RAD: f64 = 1.0 / 4_194_304.0;
 
-/// Exact expected image of a one-sample-per-pixel estimator, with its moments.
+/// Aperture fraction landing on an outcome the footprint did not predict that is still rounding
+/// (cell and background areas computed by differences).
+const MISSED_TOLERANCE: f64 = 1e-12;
+
+/// The oracle's answer: per pixel, the probability of each outcome, and what follows from it.
 #[derive(Debug, Clone, PartialEq)]
 pub struct ExpectedImage {
     /// Width, pixels.
     pub width: u32,
     /// Height, pixels.
     pub height: u32,
+    /// The outcome colours (RGB radiance), indexed by outcome id.
+    pub outcomes: Vec<[f64; 3]>,
+    /// Pixel `i`'s entries are `pixel_start[i]..pixel_start[i + 1]` of the three arrays below.
+    pub pixel_start: Vec<usize>,
+    /// Outcome id of each entry: every outcome a renderer can reach from the pixel (with f32 rays),
+    /// including some of probability 0.
+    pub outcome_ids: Vec<u32>,
+    /// Probability of each entry (summing to 1 per pixel).
+    pub probabilities: Vec<f64>,
+    /// Error estimate of each probability (the quadrature's, not a proven bound).
+    pub probability_errors: Vec<f64>,
+    /// Per pixel: bound on the probability that a sample lands within angle `ε` of an edge, per
+    /// radian of `ε` ([`super::layered::Footprint::edge_sensitivity_per_rad`]).
+    pub edge_sensitivity_per_rad: Vec<f64>,
     /// Expected pixel value (the mean radiance), RGB, row-major from the top-left.
     pub mean: Vec<[f64; 3]>,
     /// Variance of a one-sample estimate, RGB (divide by N for the variance of an N-spp mean).
     pub variance: Vec<[f64; 3]>,
-    /// Fourth central moment of a one-sample estimate, RGB (for the χ² calibration).
-    pub central4: Vec<[f64; 3]>,
     /// The relative tolerance the image was integrated to.
     pub tolerance: f64,
-    /// The scene's brightest radiance (sets the absolute error floor of dark pixels).
-    pub max_radiance: f64,
-    /// Number of pixels where some 1D integral hit the subdivision cap before its tolerance.
+    /// Number of pixels where some 1D integral hit the subdivision cap before its tolerance (or the
+    /// footprint missed an outcome: a bug).
     pub unconverged_pixels: usize,
+}
+
+/// One pixel's law: outcome ids, probabilities and their error estimates.
+#[derive(Debug, Clone, Copy)]
+pub struct PixelLaw<'a> {
+    /// Outcome ids.
+    pub ids: &'a [u32],
+    /// Probabilities.
+    pub probabilities: &'a [f64],
+    /// Error estimates.
+    pub errors: &'a [f64],
 }
 
 impl ExpectedImage {
@@ -50,79 +81,195 @@ impl ExpectedImage {
         y as usize * self.width as usize + x as usize
     }
 
-    /// Bound on the absolute error of `mean[i][c]`: `tolerance·max(|I|, DARK_FLOOR·L_max)`.
+    /// Pixel `i`'s law.
     #[must_use]
-    pub fn mean_error_bound(&self, i: usize, c: usize) -> f64 {
-        self.tolerance * self.mean[i][c].abs().max(DARK_FLOOR * self.max_radiance)
+    pub fn pixel_law(&self, i: usize) -> PixelLaw<'_> {
+        let r = self.pixel_start[i]..self.pixel_start[i + 1];
+        PixelLaw {
+            ids: &self.outcome_ids[r.clone()],
+            probabilities: &self.probabilities[r.clone()],
+            errors: &self.probability_errors[r],
+        }
+    }
+
+    /// Error estimate of `mean[i][c]`: `Σ_k ε_k·|c_k − μ|` (the probabilities sum to 1, so their
+    /// errors cancel on a constant).
+    #[must_use]
+    pub fn mean_error_estimate(&self, i: usize, c: usize) -> f64 {
+        let law = self.pixel_law(i);
+        let mu = self.mean[i][c];
+        law.ids
+            .iter()
+            .zip(law.errors)
+            .map(|(&id, e)| e * (self.outcomes[id as usize][c] - mu).abs())
+            .sum()
+    }
+
+    /// Error estimate of pixel `i`'s law in total variation: `½·Σ_k ε_k`.
+    #[must_use]
+    pub fn tv_error_estimate(&self, i: usize) -> f64 {
+        0.5 * self.pixel_law(i).errors.iter().sum::<f64>()
+    }
+
+    /// Assemble an image from per-pixel laws (ids, probabilities, errors, edge sensitivity),
+    /// computing the means and variances.
+    #[must_use]
+    pub fn from_pixel_laws(
+        width: u32,
+        height: u32,
+        outcomes: Vec<[f64; 3]>,
+        laws: Vec<PixelResult>,
+        tolerance: f64,
+    ) -> Self {
+        let n = laws.len();
+        let mut img = ExpectedImage {
+            width,
+            height,
+            outcomes,
+            pixel_start: Vec::with_capacity(n + 1),
+            outcome_ids: Vec::new(),
+            probabilities: Vec::new(),
+            probability_errors: Vec::new(),
+            edge_sensitivity_per_rad: Vec::with_capacity(n),
+            mean: Vec::with_capacity(n),
+            variance: Vec::with_capacity(n),
+            tolerance,
+            unconverged_pixels: 0,
+        };
+        img.pixel_start.push(0);
+        for r in laws {
+            let total: f64 = r.probabilities.iter().sum();
+            let norm = if total > 0.0 { 1.0 / total } else { 0.0 };
+            let mut mean = [0.0; 3];
+            for (&id, p) in r.ids.iter().zip(&r.probabilities) {
+                for c in 0..3 {
+                    mean[c] += p * norm * img.outcomes[id as usize][c];
+                }
+            }
+            let mut var = [0.0; 3];
+            for (&id, p) in r.ids.iter().zip(&r.probabilities) {
+                for c in 0..3 {
+                    let dv = img.outcomes[id as usize][c] - mean[c];
+                    var[c] += p * norm * dv * dv;
+                }
+            }
+            img.outcome_ids.extend_from_slice(&r.ids);
+            img.probabilities
+                .extend(r.probabilities.iter().map(|p| p * norm));
+            img.probability_errors.extend_from_slice(&r.errors);
+            img.pixel_start.push(img.outcome_ids.len());
+            img.edge_sensitivity_per_rad
+                .push(r.edge_sensitivity_per_rad);
+            img.mean.push(mean);
+            img.variance.push(var);
+            img.unconverged_pixels += usize::from(!r.converged);
+        }
+        img
     }
 }
 
-/// Integrate every pixel to relative tolerance `tolerance` (see [`DARK_FLOOR`]).
+/// One pixel's integration result.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PixelResult {
+    /// Outcome ids (sorted).
+    pub ids: Vec<u32>,
+    /// Their probabilities.
+    pub probabilities: Vec<f64>,
+    /// Their error estimates.
+    pub errors: Vec<f64>,
+    /// See [`ExpectedImage::edge_sensitivity_per_rad`].
+    pub edge_sensitivity_per_rad: f64,
+    /// Whether every integral met its tolerance.
+    pub converged: bool,
+}
+
+/// Integrate every pixel's outcome probabilities to relative `tolerance` (each probability to
+/// `tolerance·max(p, PROBABILITY_FLOOR)`).
 ///
 /// The tolerance is split evenly across the nested levels (film y, film x, time), each level
-/// using `tolerance/3`, so that the inner errors, which enter the outer integrals linearly, keep the
-/// total within `tolerance`.
+/// using `tolerance/3`: the inner errors enter the outer integrals linearly.
 #[must_use]
 pub fn integrate_image(scene: &LayeredScene, tolerance: f64) -> ExpectedImage {
     let [w, h] = scene.camera.resolution_px;
+    let outcomes = scene.outcomes();
     let pixels: Vec<(u32, u32)> = (0..h).flat_map(|y| (0..w).map(move |x| (x, y))).collect();
-    let results: Vec<([f64; 3], [f64; MOMENTS], bool)> = pixels
+    let laws: Vec<PixelResult> = pixels
         .par_iter()
-        .map_init(Scratch::default, |s, &(x, y)| {
-            // Pass 1: the mean. Pass 2: central moments about it, so that small variances keep
-            // their relative accuracy (no E[L²] − E[L]² cancellation).
-            let (raw, ok1) = pixel_moments(scene, x, y, tolerance, [0.0; 3], DARK_FLOOR, s);
-            let mean = [raw[0], raw[4], raw[8]];
-            let (central, ok2) = pixel_moments(scene, x, y, tolerance, mean, VARIANCE_FLOOR, s);
-            (mean, central, ok1 && ok2)
-        })
+        .map_init(
+            || (Scratch::default(), vec![ABSENT; outcomes.colours.len()]),
+            |(s, local), &(x, y)| integrate_pixel(scene, &outcomes, x, y, tolerance, s, local),
+        )
         .collect();
-    let mut img = ExpectedImage {
-        width: w,
-        height: h,
-        mean: Vec::with_capacity(results.len()),
-        variance: Vec::with_capacity(results.len()),
-        central4: Vec::with_capacity(results.len()),
-        tolerance,
-        max_radiance: scene.max_radiance(),
-        unconverged_pixels: 0,
-    };
-    for (mean, m, ok) in results {
-        let mut var = [0.0; 3];
-        let mut c4 = [0.0; 3];
-        for c in 0..3 {
-            // Moments about the pass-1 mean, corrected for the residual offset d = E[L − mean].
-            let d = m[moment_index(c, 1)];
-            let (m2, m3, m4) = (
-                m[moment_index(c, 2)],
-                m[moment_index(c, 3)],
-                m[moment_index(c, 4)],
-            );
-            var[c] = (m2 - d * d).max(0.0);
-            c4[c] = (m4 - 4.0 * d * m3 + 6.0 * d * d * m2 - 3.0 * d.powi(4)).max(0.0);
-        }
-        img.mean.push(mean);
-        img.variance.push(var);
-        img.central4.push(c4);
-        img.unconverged_pixels += usize::from(!ok);
-    }
-    img
+    ExpectedImage::from_pixel_laws(w, h, outcomes.colours, laws, tolerance)
 }
 
-/// Raw moments `E[L^p]` of the one-sample estimate at pixel `(x, y)`, and whether all converged.
-fn pixel_moments(
+/// Outcome probabilities of pixel `(x, y)`.
+fn integrate_pixel(
     scene: &LayeredScene,
+    outcomes: &Outcomes,
     x: u32,
     y: u32,
     tolerance: f64,
-    shift: [f64; 3],
-    floor: f64,
     s: &mut Scratch,
-) -> ([f64; MOMENTS], bool) {
-    let l_max = scene.max_radiance();
-    let norm: [f64; MOMENTS] = std::array::from_fn(|i| l_max.powi(-((i % 4) as i32 + 1)));
-    let level = Tolerance {
-        abs: tolerance * floor / 3.0,
+    local: &mut [u32],
+) -> PixelResult {
+    let fp = scene.pixel_footprint(x, y, outcomes, REACH_DILATION_RAD);
+    let ids: Vec<u32> = fp.reach_dilated.iter().map(|&i| i as u32).collect();
+    let mut result = PixelResult {
+        probabilities: vec![0.0; ids.len()],
+        errors: vec![0.0; ids.len()],
+        ids,
+        edge_sensitivity_per_rad: fp.edge_sensitivity_per_rad,
+        converged: true,
+    };
+    let slot = |id: usize| result.ids.iter().position(|&i| i as usize == id);
+    if let [only] = fp.reach[..] {
+        // No edge within the footprint: the integrand is constant, the answer exact.
+        if let Some(j) = slot(only) {
+            result.probabilities[j] = 1.0;
+        }
+        return result;
+    }
+    let dim = fp.reach.len();
+    for (j, &id) in fp.reach.iter().enumerate() {
+        local[id] = j as u32;
+    }
+    s.missed = 0.0;
+    let (p, err, ok) = pixel_probabilities(scene, outcomes, x, y, tolerance, dim, local, s);
+    for &id in &fp.reach {
+        local[id] = ABSENT;
+    }
+    for (j, &id) in fp.reach.iter().enumerate() {
+        if let Some(k) = slot(id) {
+            result.probabilities[k] = p[j];
+            result.errors[k] = err[j];
+        }
+    }
+    if std::env::var_os("CAMSIM_DEBUG_ORACLE").is_some() && (s.missed > MISSED_TOLERANCE || !ok) {
+        eprintln!(
+            "pixel ({x},{y}): missed {:e} ok {ok} reach {:?} p {:?}",
+            s.missed, fp.reach, p
+        );
+    }
+    result.converged = ok && s.missed <= MISSED_TOLERANCE;
+    result
+}
+
+/// The quadrature of the `dim` reachable outcomes' areas over the pixel (and the exposure).
+#[allow(clippy::too_many_arguments)]
+fn pixel_probabilities(
+    scene: &LayeredScene,
+    outcomes: &Outcomes,
+    x: u32,
+    y: u32,
+    tolerance: f64,
+    dim: usize,
+    local: &[u32],
+    s: &mut Scratch,
+) -> (Vec<f64>, Vec<f64>, bool) {
+    let abs = vec![tolerance * PROBABILITY_FLOOR / 3.0; dim];
+    let level = ComponentTolerance {
+        abs: &abs,
         rel: tolerance / 3.0,
     };
     let time = scene
@@ -150,51 +297,133 @@ fn pixel_moments(
         b.sort_by(f64::total_cmp);
         b
     };
-    let outer = integrate(
-        |py| {
-            let row = integrate(
-                |px| {
+    let lens = |px: f64, py: f64, t: f64, out: &mut [f64], s: &mut Scratch| {
+        out.iter_mut().for_each(|v| *v = 0.0);
+        scene.lens_outcome_areas(px, py, t, outcomes, local, out, s);
+    };
+    // Pieces of each level on which the footprint proves the integrand constant are added exactly
+    // (the quadrature sees zeros there and never refines them).
+    let one = |id: usize| local[id];
+    let (xr, yr) = ([x0, x0 + 1.0], [y0, y0 + 1.0]);
+    let (e0, e1) = scene.exposure_s();
+    let outer = integrate_with_constant_pieces(
+        |py, out_y| {
+            let row = integrate_with_constant_pieces(
+                |px, out_x| {
                     if !moving {
-                        let mut m = scene.lens_moments_with(px, py, t_mid, shift, s);
-                        for (a, n) in m.iter_mut().zip(&norm) {
-                            *a *= n;
-                        }
-                        return m;
+                        lens(px, py, t_mid, out_x, s);
+                        return;
                     }
-                    let e = integrate(
-                        |t| {
+                    let e = integrate_with_constant_pieces(
+                        |t, out_t| {
+                            lens(px, py, t, out_t, s);
                             let w = time.pdf(t);
-                            let mut m = scene.lens_moments_with(px, py, t, shift, s);
-                            for (a, n) in m.iter_mut().zip(&norm) {
-                                *a *= n * w;
-                            }
-                            m
+                            out_t.iter_mut().for_each(|v| *v *= w);
                         },
-                        t0,
-                        t1,
+                        dim,
+                        [t0, t1],
                         &time_breaks(px, py),
                         level,
+                        |ta, tb| {
+                            scene
+                                .single_outcome([px, px], [py, py], [ta, tb], outcomes)
+                                .map(|id| (one(id), time.mass_between(ta, tb)))
+                        },
                     );
                     all_ok &= e.converged;
-                    e.value
+                    out_x.copy_from_slice(&e.value);
                 },
-                x0,
-                x0 + 1.0,
+                dim,
+                xr,
                 &x_breaks,
                 level,
+                |xa, xb| {
+                    scene
+                        .single_outcome([xa, xb], [py, py], [e0, e1], outcomes)
+                        .map(|id| (one(id), xb - xa))
+                },
             );
             all_ok &= row.converged;
-            row.value
+            out_y.copy_from_slice(&row.value);
         },
-        y0,
-        y0 + 1.0,
+        dim,
+        yr,
         &y_breaks,
         level,
+        |ya, yb| {
+            scene
+                .single_outcome(xr, [ya, yb], [e0, e1], outcomes)
+                .map(|id| (one(id), yb - ya))
+        },
     );
     all_ok &= outer.converged;
-    let mut m = outer.value;
-    for (a, n) in m.iter_mut().zip(&norm) {
-        *a /= n;
+    // Reported error: the outer estimate plus the inner levels' targets (estimates, not bounds).
+    let inner_levels = if moving { 2.0 } else { 1.0 };
+    let err: Vec<f64> = outer
+        .value
+        .iter()
+        .zip(&outer.error)
+        .map(|(p, e)| e + inner_levels * tolerance / 3.0 * p.abs().max(PROBABILITY_FLOOR))
+        .collect();
+    (outer.value, err, all_ok)
+}
+
+/// `∫_a^b f` for a vector integrand of length `dim`, split first at `breaks`; a piece `[lo, hi]` for
+/// which `constant(lo, hi)` returns `(j, w)` integrates to `w` in component `j` and 0 elsewhere,
+/// exactly, and is not evaluated (`w` is the piece's length, or its shutter mass in time).
+fn integrate_with_constant_pieces<F, C>(
+    mut f: F,
+    dim: usize,
+    [a, b]: [f64; 2],
+    breaks: &[f64],
+    tol: ComponentTolerance<'_>,
+    mut constant: C,
+) -> ComponentEstimate
+where
+    F: FnMut(f64, &mut [f64]),
+    C: FnMut(f64, f64) -> Option<(u32, f64)>,
+{
+    let mut edges = vec![a];
+    edges.extend(breaks.iter().copied().filter(|&x| x > a && x < b));
+    edges.push(b);
+    edges.sort_by(f64::total_cmp);
+    edges.dedup();
+    let pieces: Vec<Option<(u32, f64)>> = edges
+        .windows(2)
+        .map(|w| constant(w[0], w[1]).filter(|(j, _)| *j != ABSENT))
+        .collect();
+    let mut exact = vec![0.0; dim];
+    for &(j, w) in pieces.iter().flatten() {
+        exact[j as usize] += w;
     }
-    (m, all_ok)
+    if pieces.iter().all(Option::is_some) {
+        return ComponentEstimate {
+            value: exact,
+            error: vec![0.0; dim],
+            converged: true,
+        };
+    }
+    let inner = &edges[1..edges.len() - 1];
+    let mut e = integrate_components(
+        |x, out| {
+            let i = edges
+                .partition_point(|&e| e <= x)
+                .saturating_sub(1)
+                .min(pieces.len() - 1);
+            if pieces[i].is_some() {
+                out.iter_mut().for_each(|v| *v = 0.0);
+            } else {
+                f(x, out);
+            }
+        },
+        dim,
+        a,
+        b,
+        inner,
+        tol,
+    );
+    for (v, x) in e.value.iter_mut().zip(&exact) {
+        *v += x;
+    }
+    e
 }

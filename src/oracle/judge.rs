@@ -1,21 +1,102 @@
-//! Judging an image against exact expectations: per-pixel z-scores with a Šidák threshold, a
-//! calibrated global χ², and a fitted CoC scale (`papers/layered-oracle.md` §5).
+//! Judging an image against the oracle's exact per-pixel laws (`papers/layered-oracle.md` §5,
+//! `docs/oracle.md` "How the verdict is reached").
+//!
+//! One sample of a pixel returns one of finitely many radiances; the oracle gives each one's
+//! probability, so one channel of an N-spp mean has a known law ([`FiniteLaw`]). The verdict has
+//! two parts, each at level `α/2` (so the false-alarm rate is at most `α` by the union bound):
+//!
+//! 1. **Every pixel** (max test). Per entry (pixel × channel) the two-sided p-value
+//!    `p = min(1, 2·min(P(X̄ ≥ x − δ), P(X̄ ≤ x + δ)))` under the least favourable law within the
+//!    slack (below); per pixel `min(1, 3·min_c p_c)` (Bonferroni: the channels are dependent, one
+//!    outcome sets all three); the pixels are independent, so the image fails when any pixel's
+//!    p-value is below the Šidák level `1 − (1 − α/2)^{1/pixels}`.
+//! 2. **The whole image** (global test). Per entry a randomised PIT (a deterministic hash-seeded
+//!    uniform breaks the ties of the discrete law), exactly uniform under the oracle's law, turned
+//!    into `z² = Φ⁻¹(1 − p_rand/2)²`, exactly χ²(1); per channel `T = Σ z²` ~ χ²(entries); the
+//!    three channel p-values Bonferroni-combined; the image fails when that is below `α/2`.
+//!
+//! The slack comes from the file and the renderer, never from `--tolerance`:
+//! - `δ` (value): rounding of the file's sample type ([`SampleType`]) plus the renderer's
+//!   accumulation ([`Accumulator`]);
+//! - `e` (law, total variation): the oracle's own error estimate plus the share of samples within
+//!   the renderer's ray precision of an edge ([`RayPrecision`]); the p-values take the
+//!   stochastically largest (upper tail) and smallest (lower tail) law within `e`.
 
 use super::image::{ExpectedImage, integrate_image};
+use super::law::FiniteLaw;
 use super::layered::LayeredScene;
+use crate::sampling::rng::{hash_keys, u64_to_unit_f64};
 use statrs::distribution::{ChiSquared, ContinuousCDF, Normal};
 
-/// Mitsuba 3's render-test rule: at least this fraction of pixels must pass.
-pub const REQUIRED_PASS_FRACTION: f64 = 0.9975;
+pub use crate::io::SampleType;
 
-/// Entries whose N-sample mean has kurtosis above this (far from normal: rare-event pixels at the
-/// fringe of a blur) are judged by their z-score only, not in the global χ², whose reference
-/// distribution they would make meaningless.
-pub const MAX_GLOBAL_KURTOSIS: f64 = 4.0;
+/// How the renderer sums a pixel's samples.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Accumulator {
+    /// Recursive f32 sums (Mitsuba 3, Cycles): error ≤ `u·Σ_k |s_k| ≈ u·(N/2 + 1)·N·E|X|` for partial
+    /// sums `s_k ≈ k·E|X|` (Higham 2002 §4.2), i.e. `u·(N/2 + 1)·E|X|` on the mean, `u = 2⁻²⁴`.
+    #[default]
+    F32,
+    /// f64 sums of f32 samples (camsim, pbrt-v4's RGBFilm): the samples' own rounding only.
+    F64,
+}
 
-/// A pixel entry (one channel of one pixel) and its z-score.
+/// The precision of the renderer's rays.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum RayPrecision {
+    /// f32 ray generation and intersection: directions off by up to `2⁻²²` rad (four f32 ulps).
+    #[default]
+    F32,
+    /// f64 rays: `2⁻⁵⁰` rad.
+    F64,
+}
+
+impl RayPrecision {
+    /// The angular error allowed, radians.
+    #[must_use]
+    pub fn angle_rad(self) -> f64 {
+        match self {
+            RayPrecision::F32 => super::image::REACH_DILATION_RAD,
+            RayPrecision::F64 => 2f64.powi(-50),
+        }
+    }
+}
+
+/// What the judge assumes about the render beyond its samples per pixel.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct PixelZ {
+pub struct JudgeOptions {
+    /// Samples per pixel, ≥ 1 (independent sampling assumed; see `docs/oracle.md` for others).
+    pub spp: u32,
+    /// Family-wise level, in (0, 1).
+    pub alpha: f64,
+    /// Sample type of the R, G, B channels in the file.
+    pub sample_types: [SampleType; 3],
+    /// How the renderer accumulates.
+    pub accumulator: Accumulator,
+    /// The renderer's ray precision.
+    pub rays: RayPrecision,
+    /// Seed of the randomised PIT's uniforms (any value; default 0).
+    pub pit_seed: u64,
+}
+
+impl JudgeOptions {
+    /// Defaults for an f32 EXR from an f32 renderer: `spp`, `alpha`, f32 samples, f32 sums, f32 rays.
+    #[must_use]
+    pub fn new(spp: u32, alpha: f64) -> Self {
+        Self {
+            spp,
+            alpha,
+            sample_types: [SampleType::F32; 3],
+            accumulator: Accumulator::F32,
+            rays: RayPrecision::F32,
+            pit_seed: 0,
+        }
+    }
+}
+
+/// One entry (one channel of one pixel) of a verdict.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Entry {
     /// Column, from the left.
     pub x: u32,
     /// Row, from the top.
@@ -26,8 +107,21 @@ pub struct PixelZ {
     pub value: f64,
     /// The expected value.
     pub expected: f64,
-    /// `(value − expected) / standard error`; ±∞ if the standard error is 0 and they differ.
-    pub z: f64,
+    /// Two-sided p-value of the entry (conservative, not randomised).
+    pub p_value: f64,
+    /// The same as a signed normal score: `sign(value − expected)·Φ⁻¹(1 − p/2)` (±40 at p = 0).
+    pub score: f64,
+}
+
+/// The global test of one channel.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ChannelTest {
+    /// `Σ z²` over the entries in the test.
+    pub statistic: f64,
+    /// Entries in the test (the χ² degrees of freedom).
+    pub dof: usize,
+    /// Upper-tail χ²(dof) p-value (1 when no entry is in the test).
+    pub p_value: f64,
 }
 
 /// The verdict on one image.
@@ -37,193 +131,300 @@ pub struct Verdict {
     pub width: u32,
     /// Image height, pixels.
     pub height: u32,
-    /// Family-wise significance level.
+    /// Family-wise level.
     pub alpha: f64,
-    /// Šidák-corrected per-entry two-sided z threshold.
+    /// Per-pixel level of the max test: `1 − (1 − α/2)^{1/pixels}`.
+    pub pixel_level: f64,
+    /// The per-entry normal score at which an entry alone fails the max test (for heat maps):
+    /// `Φ⁻¹(1 − pixel_level/6)`.
     pub z_threshold: f64,
-    /// Fraction of pixels whose three channels all pass.
+    /// Smallest pixel p-value (`min(1, 3·min_c p_c)`).
+    pub min_pixel_p: f64,
+    /// Pixels below the per-pixel level.
+    pub failing_pixels: usize,
+    /// Fraction of pixels at or above it (informational; the rule is `failing_pixels == 0`).
     pub pass_fraction: f64,
-    /// The worst entries by |z| (up to 10).
-    pub worst: Vec<PixelZ>,
-    /// Per-channel z-score images, row-major (0 where the standard error is 0 and values agree).
+    /// The worst entries by p-value (up to 10).
+    pub worst: Vec<Entry>,
+    /// Per-entry signed normal scores, row-major.
     pub z_image: Vec<[f64; 3]>,
-    /// Global statistic `Σ z²` per channel.
-    pub chi2: [f64; 3],
-    /// Entries contributing to each channel's `Σ z²`.
-    pub dof: [usize; 3],
-    /// Global p-value (Šidák-combined over the three channels).
+    /// The global test per channel.
+    pub channels: [ChannelTest; 3],
+    /// Global p-value: `min(1, 3·min_c p_c)`.
     pub p_value: f64,
-    /// Pass: `pass_fraction ≥ 99.75 %` and `p_value ≥ alpha`.
+    /// Pass: no pixel below `pixel_level` and `p_value ≥ α/2`.
     pub passed: bool,
 }
 
-/// Inputs for one comparison, all row-major RGB with the same length.
+/// The per-entry results a verdict is assembled from.
+#[derive(Debug, Clone, Copy)]
+struct EntryResult {
+    p: f64,
+    /// `z²` for the global test, when the entry is in it.
+    z2: Option<f64>,
+}
+
+/// Two-sided normal score of a p-value.
+fn score_of(p: f64) -> f64 {
+    if p >= 1.0 {
+        return 0.0;
+    }
+    let n = Normal::standard();
+    (-n.inverse_cdf((0.5 * p).max(1e-300))).min(40.0)
+}
+
+fn assemble(
+    width: u32,
+    values: &[[f64; 3]],
+    expected: &[[f64; 3]],
+    entries: &[[EntryResult; 3]],
+    alpha: f64,
+) -> Verdict {
+    let n = entries.len();
+    let height = if width == 0 {
+        0
+    } else {
+        (n / width as usize) as u32
+    };
+    let half = 0.5 * alpha;
+    let pixel_level = if n == 0 {
+        half
+    } else {
+        crate::stats::sidak::sidak(half, n)
+    };
+    let mut worst: Vec<Entry> = Vec::with_capacity(3 * n);
+    let mut z_image = Vec::with_capacity(n);
+    let mut failing = 0usize;
+    let mut min_pixel_p = 1.0_f64;
+    let mut stat = [0.0; 3];
+    let mut dof = [0usize; 3];
+    for (i, e) in entries.iter().enumerate() {
+        let mut zs = [0.0; 3];
+        let mut pmin = 1.0_f64;
+        for c in 0..3 {
+            let r = e[c];
+            pmin = pmin.min(r.p);
+            let d = values[i][c] - expected[i][c];
+            let z = score_of(r.p);
+            zs[c] = if d < 0.0 { -z } else { z };
+            if let Some(z2) = r.z2 {
+                stat[c] += z2;
+                dof[c] += 1;
+            }
+            worst.push(Entry {
+                x: (i % width as usize) as u32,
+                y: (i / width as usize) as u32,
+                channel: c,
+                value: values[i][c],
+                expected: expected[i][c],
+                p_value: r.p,
+                score: zs[c],
+            });
+        }
+        let p_pixel = (3.0 * pmin).min(1.0);
+        min_pixel_p = min_pixel_p.min(p_pixel);
+        failing += usize::from(p_pixel < pixel_level);
+        z_image.push(zs);
+    }
+    worst.sort_by(|a, b| {
+        a.p_value
+            .total_cmp(&b.p_value)
+            .then(b.score.abs().total_cmp(&a.score.abs()))
+    });
+    worst.truncate(10);
+    let channels: [ChannelTest; 3] = std::array::from_fn(|c| ChannelTest {
+        statistic: stat[c],
+        dof: dof[c],
+        p_value: chi2_upper(stat[c], dof[c]),
+    });
+    let p_value = (3.0 * channels.iter().map(|t| t.p_value).fold(1.0_f64, f64::min)).min(1.0);
+    Verdict {
+        width,
+        height,
+        alpha,
+        pixel_level,
+        z_threshold: score_of(pixel_level / 3.0),
+        min_pixel_p,
+        failing_pixels: failing,
+        pass_fraction: if n == 0 {
+            0.0
+        } else {
+            (n - failing) as f64 / n as f64
+        },
+        worst,
+        z_image,
+        channels,
+        p_value,
+        passed: n > 0 && failing == 0 && p_value >= half,
+    }
+}
+
+fn chi2_upper(t: f64, dof: usize) -> f64 {
+    if dof == 0 {
+        return 1.0;
+    }
+    if !t.is_finite() {
+        return 0.0;
+    }
+    ChiSquared::new(dof as f64).map_or(0.0, |d| d.sf(t))
+}
+
+/// Value slack `δ` of one entry: the file's rounding and the renderer's accumulation.
+fn value_slack(x: f64, mean_abs: f64, n: u32, st: SampleType, acc: Accumulator) -> f64 {
+    let u = 2f64.powi(-24);
+    let accumulation = match acc {
+        Accumulator::F32 => u * (0.5 * f64::from(n) + 1.0) * mean_abs,
+        Accumulator::F64 => u * mean_abs,
+    };
+    // The f32 sample values themselves (colours rounded to f32) are part of either model.
+    st.rounding(x) + accumulation + u * mean_abs
+}
+
+/// Judge one entry: the channel's outcome values `values[k]` with probabilities `probs[k]`
+/// (zero allowed: reachable but not in the nominal law), TV slack `e`, value slack `delta`.
+fn judge_entry(
+    values: &[f64],
+    probs: &[f64],
+    e: f64,
+    delta: f64,
+    n: u32,
+    x: f64,
+    v: f64,
+) -> EntryResult {
+    if !x.is_finite() {
+        return EntryResult { p: 0.0, z2: None };
+    }
+    let Ok(law) = FiniteLaw::new(values.iter().copied().zip(probs.iter().copied())) else {
+        return EntryResult { p: 0.0, z2: None };
+    };
+    let up = law.pushed_up(e, values);
+    let down = law.pushed_down(e, values);
+    let nf = f64::from(n);
+    let (s_lo, s_hi) = (nf * (x - delta), nf * (x + delta));
+    let at_least = up.sum_upper_tail(n, s_lo, false);
+    let at_most = down.sum_lower_tail(n, s_hi, false);
+    let p = (2.0 * at_least.min(at_most)).min(1.0);
+    // Global test: only where the randomised PIT is (near) exactly uniform.
+    let var = law.variance();
+    let z2 = if var > 0.0 {
+        let sd_mean = (var / nf).sqrt();
+        let vals = law.values();
+        let lattice_ok = vals.len() == 2 && (vals[1] - vals[0]) / nf > 2.0 * delta;
+        if lattice_ok || delta <= 0.05 * sd_mean {
+            let above = up.sum_upper_tail(n, s_hi, true);
+            let below = down.sum_lower_tail(n, s_lo, true);
+            let u_up = above + v * (at_least - above).max(0.0);
+            let u_down = below + (1.0 - v) * (at_most - below).max(0.0);
+            let pr = (2.0 * u_up.min(u_down)).min(1.0);
+            let z = score_of(pr);
+            Some(z * z)
+        } else {
+            None
+        }
+    } else {
+        None
+    };
+    EntryResult { p, z2 }
+}
+
+/// Judge an N-spp image of a scene against the oracle's exact laws, with [`JudgeOptions::new`]
+/// defaults apart from the channels' `sample_type`.
+#[must_use]
+pub fn check_image(
+    expected: &ExpectedImage,
+    image: &[[f64; 3]],
+    spp: u32,
+    alpha: f64,
+    sample_type: SampleType,
+) -> Verdict {
+    let mut o = JudgeOptions::new(spp, alpha);
+    o.sample_types = [sample_type; 3];
+    check_image_with(expected, image, &o)
+}
+
+/// Judge an image against the oracle's exact laws with explicit options.
+#[must_use]
+pub fn check_image_with(expected: &ExpectedImage, image: &[[f64; 3]], o: &JudgeOptions) -> Verdict {
+    use rayon::prelude::*;
+    let n = o.spp.max(1);
+    let angle = o.rays.angle_rad();
+    let entries: Vec<[EntryResult; 3]> = (0..image.len().min(expected.mean.len()))
+        .into_par_iter()
+        .map(|i| {
+            let law = expected.pixel_law(i);
+            let e = (expected.tv_error_estimate(i) + angle * expected.edge_sensitivity_per_rad[i])
+                .min(1.0);
+            std::array::from_fn(|c| {
+                let values: Vec<f64> = law
+                    .ids
+                    .iter()
+                    .map(|&id| expected.outcomes[id as usize][c])
+                    .collect();
+                let mean_abs: f64 = values
+                    .iter()
+                    .zip(law.probabilities)
+                    .map(|(v, p)| v.abs() * p)
+                    .sum();
+                let x = image[i][c];
+                let delta = value_slack(x, mean_abs, n, o.sample_types[c], o.accumulator);
+                let v = u64_to_unit_f64(hash_keys(o.pit_seed, &[i as u64, c as u64]));
+                judge_entry(&values, law.probabilities, e, delta, n, x, v)
+            })
+        })
+        .collect();
+    if image.len() != expected.mean.len() {
+        // A size mismatch is the caller's error; judge what overlaps and fail.
+        let mut v = assemble(expected.width, image, &expected.mean, &entries, o.alpha);
+        v.passed = false;
+        return v;
+    }
+    assemble(expected.width, image, &expected.mean, &entries, o.alpha)
+}
+
+/// Inputs for the normal-approximation comparison of two renders (`camsim compare`), all
+/// row-major RGB with the same length.
 #[derive(Debug, Clone, Copy)]
 pub struct Comparison<'a> {
     /// Image width, pixels.
     pub width: u32,
     /// The image under test.
     pub value: &'a [[f64; 3]],
-    /// Its expected value.
+    /// The other image (or an expected value).
     pub expected: &'a [[f64; 3]],
-    /// The variance of `value − expected` (e.g. one-sample variance / N).
+    /// The variance of `value − expected`.
     pub variance: &'a [[f64; 3]],
-    /// Optional kurtosis κ = μ₄/σ⁴ of each entry's distribution (for the χ² calibration); `None`
-    /// assumes normal entries (κ = 3).
-    pub kurtosis: Option<&'a [[f64; 3]]>,
 }
 
-/// Standard-normal two-sided critical value for a per-entry level `alpha1`.
-fn two_sided_z(alpha1: f64) -> f64 {
-    let n = Normal::standard();
-    -n.inverse_cdf(0.5 * alpha1)
-}
-
-/// Judge one comparison at family-wise level `alpha` (in (0, 1)).
-///
-/// The global test: per channel, `T = Σ z²` has mean `m` and variance `V = Σ E[z⁴] − 1 =
-/// Σ (κ_i − 1)` (exact for a sum of independent entries with known κ); it is referred to the
-/// moment-matched scaled `a·χ²(ν)`, `a = V/(2m)`, `ν = 2m²/V` (Satterthwaite), upper tail.
+/// The same two-part verdict for two renders when no exact law exists: each entry's difference is
+/// taken as normal with the given variance (`p = 2Φ(−|z|)`, `z²` in the global test). Only as good
+/// as that approximation: with variances estimated from few samples, or at low spp, it is not
+/// calibrated (`docs/oracle.md`, "compare").
 #[must_use]
 pub fn judge(c: &Comparison<'_>, alpha: f64) -> Verdict {
-    let n = c.value.len();
-    let height = if c.width == 0 {
-        0
-    } else {
-        (n / c.width as usize) as u32
-    };
-    let alpha1 = crate::stats::sidak::sidak(alpha, 3 * n);
-    let z_threshold = two_sided_z(alpha1);
-    let mut z_image = Vec::with_capacity(n);
-    let mut all: Vec<PixelZ> = Vec::with_capacity(3 * n);
-    let mut passing = 0usize;
-    let mut chi2 = [0.0; 3];
-    let mut var_t = [0.0; 3];
-    let mut dof = [0usize; 3];
-    for i in 0..n {
-        let mut zs = [0.0; 3];
-        let mut ok = true;
-        for ch in 0..3 {
-            let d = c.value[i][ch] - c.expected[i][ch];
-            let v = c.variance[i][ch];
-            let z = if v > 0.0 {
-                d / v.sqrt()
-            } else if d.abs() <= 1e-9 * (1.0 + c.expected[i][ch].abs()) {
-                0.0
-            } else {
-                f64::INFINITY * d.signum()
-            };
-            if !z.is_finite() || z.abs() > z_threshold {
-                ok = false;
-            }
-            let kappa = c.kurtosis.map_or(3.0, |k| k[i][ch]);
-            if v > 0.0 && kappa <= MAX_GLOBAL_KURTOSIS {
-                chi2[ch] += z * z;
-                var_t[ch] += (kappa - 1.0).max(1e-12);
-                dof[ch] += 1;
-            }
-            zs[ch] = z;
-            all.push(PixelZ {
-                x: (i % c.width as usize) as u32,
-                y: (i / c.width as usize) as u32,
-                channel: ch,
-                value: c.value[i][ch],
-                expected: c.expected[i][ch],
-                z,
-            });
-        }
-        passing += usize::from(ok);
-        z_image.push(zs);
-    }
-    all.sort_by(|a, b| b.z.abs().total_cmp(&a.z.abs()));
-    all.truncate(10);
-    let p_min = (0..3)
-        .map(|ch| upper_tail_p(chi2[ch], dof[ch], var_t[ch]))
-        .fold(1.0_f64, f64::min);
-    let p_value = 1.0 - (1.0 - p_min).powi(3);
-    let pass_fraction = if n == 0 {
-        0.0
-    } else {
-        passing as f64 / n as f64
-    };
-    Verdict {
-        width: c.width,
-        height,
-        alpha,
-        z_threshold,
-        pass_fraction,
-        worst: all,
-        z_image,
-        chi2,
-        dof,
-        p_value,
-        passed: n > 0 && pass_fraction >= REQUIRED_PASS_FRACTION && p_value >= alpha,
-    }
-}
-
-/// Upper-tail p of `T` under the moment-matched scaled χ² with mean `m` and variance `v`.
-fn upper_tail_p(t: f64, m: usize, v: f64) -> f64 {
-    if m == 0 {
-        return if t == 0.0 { 1.0 } else { 0.0 };
-    }
-    if !t.is_finite() {
-        return 0.0;
-    }
-    let m = m as f64;
-    let a = v / (2.0 * m);
-    let nu = 2.0 * m * m / v;
-    match ChiSquared::new(nu) {
-        Ok(d) => 1.0 - d.cdf(t / a),
-        Err(_) => 0.0,
-    }
-}
-
-/// Relative rounding of an image stored as f32 (EXR float channels).
-pub const F32_ROUNDING: f64 = 1.0 / 16_777_216.0;
-
-/// Comparison inputs from an oracle image for an N-spp render.
-///
-/// Variance of `value − expected`: `σ²/N + δ²`, where `δ` = the oracle's error bound plus f32
-/// rounding of the value, so that noiseless (uniform) pixels compare at the precision actually
-/// available. Kurtosis of the N-sample mean: `3 + (κ₁ − 3)/N`; entries whose variance is
-/// dominated by `δ²` get `+∞` (left out of the global χ²).
-#[must_use]
-pub fn oracle_errors(expected: &ExpectedImage, spp: u32) -> (Vec<[f64; 3]>, Vec<[f64; 3]>) {
-    let n = f64::from(spp);
-    let mut var = Vec::with_capacity(expected.mean.len());
-    let mut kurt = Vec::with_capacity(expected.mean.len());
-    for i in 0..expected.mean.len() {
-        let (v, c4) = (expected.variance[i], expected.central4[i]);
-        let mut vi = [0.0; 3];
-        let mut ki = [f64::INFINITY; 3];
-        for c in 0..3 {
-            let delta = expected.mean_error_bound(i, c) + F32_ROUNDING * expected.mean[i][c].abs();
-            let mc = v[c] / n;
-            vi[c] = mc + delta * delta;
-            if mc > 100.0 * delta * delta {
-                ki[c] = 3.0 + (c4[c] / (v[c] * v[c]) - 3.0) / n;
-            }
-        }
-        var.push(vi);
-        kurt.push(ki);
-    }
-    (var, kurt)
-}
-
-/// Judge an N-spp image of `scene` against the oracle at `tolerance`.
-#[must_use]
-pub fn check_image(expected: &ExpectedImage, image: &[[f64; 3]], spp: u32, alpha: f64) -> Verdict {
-    let (var, kurt) = oracle_errors(expected, spp);
-    judge(
-        &Comparison {
-            width: expected.width,
-            value: image,
-            expected: &expected.mean,
-            variance: &var,
-            kurtosis: Some(&kurt),
-        },
-        alpha,
-    )
+    let entries: Vec<[EntryResult; 3]> = (0..c.value.len())
+        .map(|i| {
+            std::array::from_fn(|ch| {
+                let d = c.value[i][ch] - c.expected[i][ch];
+                let v = c.variance[i][ch];
+                let slack = SampleType::F32.rounding(c.value[i][ch])
+                    + SampleType::F32.rounding(c.expected[i][ch]);
+                if !d.is_finite() {
+                    return EntryResult { p: 0.0, z2: None };
+                }
+                if v > 0.0 {
+                    let z = d / v.sqrt();
+                    let p = (2.0 * Normal::standard().sf(z.abs())).min(1.0);
+                    EntryResult { p, z2: Some(z * z) }
+                } else {
+                    EntryResult {
+                        p: if d.abs() <= slack { 1.0 } else { 0.0 },
+                        z2: None,
+                    }
+                }
+            })
+        })
+        .collect();
+    assemble(c.width, c.value, c.expected, &entries, alpha)
 }
 
 /// The aperture (hence CoC) scale that best explains an image.
@@ -294,5 +495,63 @@ pub fn fit_coc_scale(scene: &LayeredScene, image: &[[f64; 3]], spp: u32, toleran
         chi2_at_fit,
         chi2_at_one: f(1.0),
         identifiable: rise > 1.0,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn half_float_rounding_covers_its_grid() {
+        // 0.8 stored as f16 is 0.7998046875: within the f16 slack of 0.8, not within the f32 one.
+        let x = 0.799_804_687_5;
+        assert!((0.8 - x) <= SampleType::F16.rounding(x));
+        assert!((0.8 - x) > SampleType::F32.rounding(x));
+        assert_eq!(SampleType::U32.rounding(7.0), 0.5);
+    }
+
+    #[test]
+    fn a_single_rare_sample_is_not_an_outlier_under_the_exact_law() {
+        // Bright outcome with probability 1 %, 16 spp, one bright sample: mean 0.1 + 0.9/16.
+        // Under the normal approximation z ≈ 3.4; exactly, P(≥ 1 of 16) = 0.149.
+        let x = 0.1 + 0.9 / 16.0;
+        let r = judge_entry(&[0.1, 1.0], &[0.99, 0.01], 0.0, 1e-9, 16, x, 0.5);
+        let want = 2.0 * (1.0 - 0.99f64.powi(16));
+        assert!((r.p - want).abs() < 1e-12, "{} vs {want}", r.p);
+        // Its randomised PIT z² is finite, and the noiseless law has no global contribution.
+        assert!(r.z2.is_some_and(f64::is_finite));
+        assert!(
+            judge_entry(&[0.3], &[1.0], 0.0, 1e-9, 16, 0.3, 0.5)
+                .z2
+                .is_none()
+        );
+    }
+
+    #[test]
+    fn randomised_pit_is_exactly_uniform_for_a_binomial_law() {
+        // Sum over every outcome of the mean, weighted by its probability, of P(p_rand ≤ a): = a.
+        let (q, n) = (0.3_f64, 5u32);
+        for a in [0.01, 0.1, 0.37, 0.9] {
+            let mut mass = 0.0;
+            for b in 0..=n {
+                let pmf = statrs::function::factorial::binomial(u64::from(n), u64::from(b))
+                    * q.powi(b as i32)
+                    * (1.0 - q).powi((n - b) as i32);
+                let x = (0.2 * f64::from(n - b) + 0.7 * f64::from(b)) / f64::from(n);
+                // P over V of p_rand ≤ a, by a fine grid of V.
+                let grid = 2000;
+                let hits = (0..grid)
+                    .filter(|k| {
+                        let v = (f64::from(*k) + 0.5) / f64::from(grid);
+                        let r = judge_entry(&[0.2, 0.7], &[1.0 - q, q], 0.0, 1e-12, n, x, v);
+                        let z = r.z2.unwrap().sqrt();
+                        2.0 * Normal::standard().sf(z) <= a
+                    })
+                    .count();
+                mass += pmf * hits as f64 / f64::from(grid);
+            }
+            assert!((mass - a).abs() < 2e-3, "a = {a}: {mass}");
+        }
     }
 }

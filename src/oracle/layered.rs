@@ -17,15 +17,6 @@ use crate::optics::FocusSurface;
 use crate::sampling::aperture::{Aperture, ApertureShape};
 use glam::DVec2;
 
-/// Number of moment components carried per evaluation: `E[L^p]`, `p = 1..4`, for R, G, B.
-pub const MOMENTS: usize = 12;
-
-/// Index of moment `p` (1..=4) of channel `c` (0..3) in a moments array.
-#[must_use]
-pub const fn moment_index(channel: usize, power: usize) -> usize {
-    channel * 4 + power - 1
-}
-
 /// The shutter's time density as a piecewise-linear pdf over sorted knots `(t_s, pdf_per_s)`.
 #[derive(Debug, Clone, PartialEq)]
 pub struct TimeDensity {
@@ -98,6 +89,26 @@ impl TimeDensity {
         Self {
             knots: self.knots.iter().map(|&(t, p)| (t + dt_s, p)).collect(),
         }
+    }
+    /// The exact CDF at `t_s` (the piecewise-linear density integrated piece by piece).
+    #[must_use]
+    pub fn cdf(&self, t_s: f64) -> f64 {
+        let mut acc = 0.0;
+        for w in self.knots.windows(2) {
+            let ((a, pa), (b, pb)) = (w[0], w[1]);
+            if t_s <= a {
+                break;
+            }
+            let e = t_s.min(b);
+            let slope = if b > a { (pb - pa) / (b - a) } else { 0.0 };
+            acc += pa * (e - a) + 0.5 * slope * (e - a) * (e - a);
+        }
+        acc.clamp(0.0, 1.0)
+    }
+    /// Shutter mass in `[a_s, b_s]`.
+    #[must_use]
+    pub fn mass_between(&self, a_s: f64, b_s: f64) -> f64 {
+        (self.cdf(b_s) - self.cdf(a_s)).max(0.0)
     }
     /// Upper bound of the pdf (its largest knot value).
     #[must_use]
@@ -283,7 +294,8 @@ impl Layer {
 pub struct LayeredScene {
     /// The camera.
     pub camera: LayeredCamera,
-    /// Layers, sorted by increasing depth (strictly).
+    /// Layers, sorted by depth, near to far; layers at one depth have disjoint interiors at every
+    /// instant of the exposure (`convert` refuses overlapping coplanar objects).
     pub layers: Vec<Layer>,
     /// Radiance of rays that hit nothing.
     pub background: [f64; 3],
@@ -437,31 +449,86 @@ impl LayeredScene {
             .any(|l| l.velocity_m_per_s != DVec2::ZERO)
     }
 
-    /// Aperture-averaged moments `E_L[L^p]`, `p = 1..4` (see [`moment_index`]), at film position
-    /// `(px, py)` pixels and time `t_s`: exact areas, no sampling.
+    /// The scene's distinct sample outcomes (see [`Outcomes`]).
     #[must_use]
-    pub fn lens_moments(&self, px: f64, py: f64, t_s: f64) -> [f64; MOMENTS] {
-        let mut scratch = Scratch::default();
-        self.lens_moments_with(px, py, t_s, [0.0; 3], &mut scratch)
+    pub fn outcomes(&self) -> Outcomes {
+        let mut colours: Vec<[f64; 3]> = Vec::new();
+        let mut id = |c: [f64; 3]| match colours.iter().position(|x| *x == c) {
+            Some(i) => i,
+            None => {
+                colours.push(c);
+                colours.len() - 1
+            }
+        };
+        let background = id(self.background);
+        let layer_ids = self
+            .layers
+            .iter()
+            .map(|l| match &l.emission {
+                LayerEmission::Uniform(c) => {
+                    let i = id(*c);
+                    [i, i]
+                }
+                LayerEmission::Checkerboard { color0, color1, .. } => [id(*color0), id(*color1)],
+            })
+            .collect();
+        Outcomes {
+            colours,
+            layer_ids,
+            background,
+        }
     }
 
-    pub(crate) fn lens_moments_with(
+    /// Aperture-averaged radiance `E_L[L]`, RGB, at film position `(px, py)` pixels and time `t_s`:
+    /// the exact outcome areas weighted by their colours.
+    #[must_use]
+    pub fn lens_mean(&self, px: f64, py: f64, t_s: f64) -> [f64; 3] {
+        let o = self.outcomes();
+        let local: Vec<u32> = (0..o.colours.len() as u32).collect();
+        let mut areas = vec![0.0; o.colours.len()];
+        let mut s = Scratch::default();
+        self.lens_outcome_areas(px, py, t_s, &o, &local, &mut areas, &mut s);
+        let mut m = [0.0; 3];
+        for (a, c) in areas.iter().zip(&o.colours) {
+            for ch in 0..3 {
+                m[ch] += a * c[ch];
+            }
+        }
+        m
+    }
+
+    /// Add to `acc[local[id]]` the fraction of the aperture whose rays through film position
+    /// `(px, py)` at time `t_s` return outcome `id` (exact areas, no sampling). Outcomes whose
+    /// `local` entry is [`ABSENT`] but receive area are summed in `s.missed` (a footprint error).
+    #[allow(clippy::too_many_arguments)]
+    pub(crate) fn lens_outcome_areas(
         &self,
         px: f64,
         py: f64,
         t_s: f64,
-        shift: [f64; 3],
+        o: &Outcomes,
+        local: &[u32],
+        acc: &mut [f64],
         s: &mut Scratch,
-    ) -> [f64; MOMENTS] {
+    ) {
         let cam = &self.camera;
         let q = cam.film_point_m(px, py);
         let s1 = cam.focal_depth_m(q);
         let bounds = cam.aperture_bounds_m();
         let ap_area = cam.aperture_area_m2();
-        let mut acc = [0.0; MOMENTS];
+        let inv = 1.0 / ap_area;
         let mut covered_area = 0.0;
         s.covered.clear();
-        for layer in &self.layers {
+        let mut add = |id: usize, area: f64, missed: &mut f64| {
+            if area <= 0.0 {
+                return;
+            }
+            match local[id] {
+                ABSENT => *missed += area * inv,
+                j => acc[j as usize] += area * inv,
+            }
+        };
+        for (li, layer) in self.layers.iter().enumerate() {
             let k = 1.0 - layer.depth_m / s1;
             let m = q * (layer.depth_m / cam.sensor_distance_m);
             let Some(lens_rect) = lens_space_rect(&layer.rect_at(t_s), m, k, &bounds) else {
@@ -480,18 +547,289 @@ impl LayeredScene {
                     break;
                 }
             }
+            let ids = o.layer_ids[li];
             for p in &s.pieces {
-                covered_area += add_piece(cam, layer, p, m, k, t_s, shift, &mut acc);
+                covered_area += piece_areas(cam, layer, p, m, k, t_s, |which, area| {
+                    add(ids[which], area, &mut s.missed);
+                });
             }
             s.covered.extend_from_slice(&s.pieces);
         }
-        let bg_area = (ap_area - covered_area).max(0.0);
-        add_radiance(&mut acc, bg_area, &self.background, shift);
-        for a in &mut acc {
-            *a /= ap_area;
+        // The background takes the rest; a residue at rounding level is not a sample outcome.
+        let rest = ap_area - covered_area;
+        if rest > 1e-12 * ap_area {
+            add(o.background, rest, &mut s.missed);
         }
-        acc
     }
+
+    /// What a pixel's samples can return: the outcomes reachable by rays from the pixel box
+    /// through the aperture during the exposure, found from bounding boxes of the hit points at
+    /// each layer's depth (nothing is integrated). `dilation_rad` widens every ray by that angle
+    /// (`reach_dilated`, `edge_sensitivity_per_rad`): the renderer's geometric precision.
+    #[must_use]
+    pub fn pixel_footprint(&self, x: u32, y: u32, o: &Outcomes, dilation_rad: f64) -> Footprint {
+        let (x0, y0) = (f64::from(x), f64::from(y));
+        let (t0, t1) = self.exposure_s();
+        let reach = FilmBox::new(self, [x0, x0 + 1.0], [y0, y0 + 1.0], [t0, t1]);
+        let cam = &self.camera;
+        let d = cam.sensor_distance_m;
+        let pitch_m = cam.sensor_width_m / f64::from(cam.resolution_px[0]);
+        let ap = cam.aperture_bounds_m();
+        let ap_area = cam.aperture_area_m2();
+        let mut fp = Footprint::default();
+        let (mut covered, mut covered_dilated) = (false, false);
+        for (li, layer) in self.layers.iter().enumerate() {
+            if covered_dilated {
+                break;
+            }
+            let z = layer.depth_m;
+            let (exact, (k_lo, k_hi)) = reach.hit_box(layer);
+            let dilated = exact.expanded(dilation_rad * z);
+            let ids = o.layer_ids[li];
+            if !covered {
+                let seen = layer_cells(layer, &exact, ids);
+                fp.reach.extend(seen.iter().flatten());
+                covered = contains_rect(&layer.rect_m, &exact);
+            }
+            let seen = layer_cells(layer, &dilated, ids);
+            fp.reach_dilated.extend(seen.iter().flatten());
+            if seen.iter().any(Option::is_some) {
+                // Ray-direction error ε moves a hit at depth z by ε·z; a band of that half-width about
+                // a line holds at most 2·ε·z·ρ of the samples, ρ the density of the hit coordinate,
+                // at most 1/(pixel footprint) and 1/(aperture spread) (papers/layered-oracle.md §6).
+                let k_min = if k_lo <= 0.0 && k_hi >= 0.0 {
+                    0.0
+                } else {
+                    k_lo.abs().min(k_hi.abs())
+                };
+                for axis in 0..2 {
+                    let across = ap.max[1 - axis] - ap.min[1 - axis];
+                    let mut rho = d / (pitch_m * z);
+                    if k_min > 0.0 {
+                        rho = rho.min(across / (ap_area * k_min));
+                    }
+                    let lines = layer_lines_crossing(layer, &dilated, axis);
+                    fp.edge_sensitivity_per_rad += 2.0 * z * rho * lines as f64;
+                }
+            }
+            covered_dilated = contains_rect(&layer.rect_m, &dilated);
+        }
+        if !covered {
+            fp.reach.push(o.background);
+        }
+        if !covered_dilated {
+            fp.reach_dilated.push(o.background);
+        }
+        for v in [&mut fp.reach, &mut fp.reach_dilated] {
+            v.sort_unstable();
+            v.dedup();
+        }
+        fp
+    }
+
+    /// The one outcome every ray from film box `px × py` (pixels; a degenerate interval is a line
+    /// or a point) during `t_s` returns, if there is only one: then the integrand over that box is
+    /// that outcome exactly. Conservative: `None` may also mean "could not tell".
+    #[must_use]
+    pub fn single_outcome(&self, px: [f64; 2], py: [f64; 2], t_s: [f64; 2], o: &Outcomes) -> Option<usize> {
+        let reach = FilmBox::new(self, px, py, t_s);
+        let mut found: Option<usize> = None;
+        let mut note = |id: usize| match found {
+            None => {
+                found = Some(id);
+                true
+            }
+            Some(f) => f == id,
+        };
+        for (li, layer) in self.layers.iter().enumerate() {
+            let (b, _) = reach.hit_box(layer);
+            for id in layer_cells(layer, &b, o.layer_ids[li]).into_iter().flatten() {
+                if !note(id) {
+                    return None;
+                }
+            }
+            if contains_rect(&layer.rect_m, &b) {
+                return found;
+            }
+        }
+        if note(o.background) { found } else { None }
+    }
+
+    /// The shutter's support, seconds (`(0, 0)` for an instantaneous exposure).
+    #[must_use]
+    pub fn exposure_s(&self) -> (f64, f64) {
+        self.camera
+            .time
+            .as_ref()
+            .map_or((0.0, 0.0), TimeDensity::support_s)
+    }
+
+}
+
+/// A film box (pixels) and a time interval, prepared for bounding the hit points at each depth.
+struct FilmBox<'a> {
+    scene: &'a LayeredScene,
+    film_m: Rect,
+    focal_near: f64,
+    focal_far: f64,
+    aperture: Rect,
+    t_s: [f64; 2],
+}
+
+impl<'a> FilmBox<'a> {
+    fn new(scene: &'a LayeredScene, px: [f64; 2], py: [f64; 2], t_s: [f64; 2]) -> Self {
+        let cam = &scene.camera;
+        let film_m = Rect::from_corners(cam.film_point_m(px[0], py[0]), cam.film_point_m(px[1], py[1]));
+        // Focal depth over the box: extreme at the extreme distances from the axis.
+        let nearest = DVec2::new(
+            0.0_f64.clamp(film_m.min.x, film_m.max.x),
+            0.0_f64.clamp(film_m.min.y, film_m.max.y),
+        );
+        let farthest = film_m
+            .corners()
+            .into_iter()
+            .max_by(|a, b| a.length_squared().total_cmp(&b.length_squared()))
+            .unwrap_or(film_m.min);
+        Self {
+            scene,
+            film_m,
+            focal_near: cam.focal_depth_m(nearest),
+            focal_far: cam.focal_depth_m(farthest),
+            aperture: cam.aperture_bounds_m(),
+            t_s,
+        }
+    }
+
+    /// Bounding box, in the layer's own t = 0 frame, of the points at its depth that the box's rays
+    /// hit (with a hair of slack for rounding), and the range of `k = 1 − z/S1'`.
+    fn hit_box(&self, layer: &Layer) -> (Rect, (f64, f64)) {
+        let z = layer.depth_m;
+        let d = self.scene.camera.sensor_distance_m;
+        let (ka, kb) = (1.0 - z / self.focal_near, 1.0 - z / self.focal_far);
+        let (k_lo, k_hi) = (ka.min(kb), ka.max(kb));
+        let mut lo = DVec2::ZERO;
+        let mut hi = DVec2::ZERO;
+        for axis in 0..2 {
+            let ap = &self.aperture;
+            let prods = [
+                k_lo * ap.min[axis],
+                k_lo * ap.max[axis],
+                k_hi * ap.min[axis],
+                k_hi * ap.max[axis],
+            ];
+            let kl_lo = prods.iter().copied().fold(f64::INFINITY, f64::min);
+            let kl_hi = prods.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+            // In the layer's own (t = 0) frame: subtract its motion over the interval.
+            let v = layer.velocity_m_per_s[axis];
+            let (m0, m1) = (v * self.t_s[0], v * self.t_s[1]);
+            lo[axis] = self.film_m.min[axis] * z / d + kl_lo - m0.max(m1);
+            hi[axis] = self.film_m.max[axis] * z / d + kl_hi - m0.min(m1);
+        }
+        let hair = 1e-12 * (z + lo.abs().max_element() + hi.abs().max_element());
+        (Rect::new(lo - DVec2::splat(hair), hi + DVec2::splat(hair)), (k_lo, k_hi))
+    }
+}
+
+trait Expand {
+    fn expanded(&self, r: f64) -> Rect;
+}
+
+impl Expand for Rect {
+    fn expanded(&self, r: f64) -> Rect {
+        Rect::new(self.min - DVec2::splat(r), self.max + DVec2::splat(r))
+    }
+}
+
+/// Marks an outcome that a pixel's quadrature does not carry (see [`LayeredScene::lens_outcome_areas`]).
+pub(crate) const ABSENT: u32 = u32::MAX;
+
+/// The distinct radiances one camera sample of a layered scene can return: the background, each
+/// uniform layer's colour, each checkerboard's two colours, equal colours merged. One sample's
+/// value is one of these, so an N-spp pixel mean has a multinomial law (`oracle::law`).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Outcomes {
+    /// Outcome colours, RGB radiance.
+    pub colours: Vec<[f64; 3]>,
+    /// Per layer (in [`LayeredScene::layers`] order): the outcome ids of `color0` and `color1`
+    /// (both the layer's colour when uniform).
+    pub layer_ids: Vec<[usize; 2]>,
+    /// Outcome id of the background.
+    pub background: usize,
+}
+
+/// What one pixel's samples can return ([`LayeredScene::pixel_footprint`]).
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct Footprint {
+    /// Outcome ids with positive probability possible (sorted).
+    pub reach: Vec<usize>,
+    /// Outcome ids reachable when rays are widened by the dilation angle (a superset, sorted).
+    pub reach_dilated: Vec<usize>,
+    /// Bound on the probability that a sample lands within angle `ε` of a layer edge or checker
+    /// line, per radian of `ε`: the total-variation distance to a renderer whose rays are off by
+    /// at most `ε` is at most `ε` times this (per radian).
+    pub edge_sensitivity_per_rad: f64,
+}
+
+/// `inner ⊆ outer` (closed).
+fn contains_rect(outer: &Rect, inner: &Rect) -> bool {
+    inner.min.x >= outer.min.x
+        && inner.max.x <= outer.max.x
+        && inner.min.y >= outer.min.y
+        && inner.max.y <= outer.max.y
+}
+
+/// The outcome ids a box (in the layer's t = 0 frame) overlaps with positive area: none if it misses
+/// the layer, one colour if inside one checker cell, both otherwise.
+fn layer_cells(layer: &Layer, fp: &Rect, ids: [usize; 2]) -> [Option<usize>; 2] {
+    let r = layer.rect_m.intersect(fp);
+    if !(r.max.x > r.min.x && r.max.y > r.min.y) {
+        return [None, None];
+    }
+    match &layer.emission {
+        LayerEmission::Uniform(_) => [Some(ids[0]), None],
+        LayerEmission::Checkerboard { size_m, parity, .. } => {
+            let c = layer.rect_m.center();
+            let cell = |lo: f64, hi: f64, c: f64| {
+                (
+                    ((lo - c) / size_m).floor() as i64,
+                    ((hi - c) / size_m).ceil() as i64 - 1,
+                )
+            };
+            let (a0, a1) = cell(r.min.x, r.max.x, c.x);
+            let (b0, b1) = cell(r.min.y, r.max.y, c.y);
+            if a0 >= a1 && b0 >= b1 {
+                let i = usize::from((a0 + b0 + parity).rem_euclid(2) != 0);
+                [Some(ids[i]), None]
+            } else {
+                [Some(ids[0]), Some(ids[1])]
+            }
+        }
+    }
+}
+
+/// Number of the layer's edges and checker lines perpendicular to `axis` that cross the box.
+fn layer_lines_crossing(layer: &Layer, fp: &Rect, axis: usize) -> usize {
+    let other = 1 - axis;
+    let r = &layer.rect_m;
+    if r.max[other] < fp.min[other] || r.min[other] > fp.max[other] {
+        return 0;
+    }
+    let (lo, hi) = (fp.min[axis], fp.max[axis]);
+    let mut n = r
+        .edges(axis)
+        .into_iter()
+        .filter(|e| *e >= lo && *e <= hi)
+        .count();
+    if let LayerEmission::Checkerboard { size_m, .. } = layer.emission {
+        let c = r.center()[axis];
+        let (from, to) = (lo.max(r.min[axis]), hi.min(r.max[axis]));
+        if from <= to {
+            let n0 = ((from - c) / size_m).ceil();
+            let n1 = ((to - c) / size_m).floor();
+            n += (n1 - n0 + 1.0).max(0.0) as usize;
+        }
+    }
+    n
 }
 
 /// The layer's edges and checker lines along `axis` (at t = 0) within `[lo, hi]`, metres.
@@ -515,12 +853,14 @@ fn layer_edges(l: &Layer, axis: usize, lo: f64, hi: f64) -> Vec<f64> {
     out
 }
 
-/// Reusable buffers for [`LayeredScene::lens_moments_with`].
+/// Reusable buffers for [`LayeredScene::lens_outcome_areas`].
 #[derive(Debug, Default)]
 pub(crate) struct Scratch {
     covered: Vec<Rect>,
     pieces: Vec<Rect>,
     next: Vec<Rect>,
+    /// Aperture fraction that landed on outcomes the caller did not carry (should stay 0).
+    pub(crate) missed: f64,
 }
 
 /// The lens-space preimage `(R − m)/k` of camera rectangle `r`, clipped to `bounds`; `None` if empty.
@@ -535,49 +875,30 @@ fn lens_space_rect(r: &Rect, m: DVec2, k: f64, bounds: &Rect) -> Option<Rect> {
     (!c.is_empty()).then_some(c)
 }
 
-/// Add `area·(L − shift)^p`, p = 1..4 (a shift by the pixel mean gives central moments directly,
-/// without the cancellation of `E[L²] − E[L]²`).
-fn add_radiance(acc: &mut [f64; MOMENTS], area: f64, l: &[f64; 3], shift: [f64; 3]) {
-    if area <= 0.0 {
-        return;
-    }
-    for (c, &v) in l.iter().enumerate() {
-        let v = v - shift[c];
-        let v2 = v * v;
-        acc[moment_index(c, 1)] += area * v;
-        acc[moment_index(c, 2)] += area * v2;
-        acc[moment_index(c, 3)] += area * v2 * v;
-        acc[moment_index(c, 4)] += area * v2 * v2;
-    }
-}
-
-/// Add the radiance of one visible lens-space piece of `layer`; returns its area inside the aperture.
+/// Report the aperture areas of one visible lens-space piece of `layer` by colour (0 = `color0` or
+/// the uniform colour, 1 = `color1`) through `add`; returns the piece's total area in the aperture.
 #[allow(clippy::too_many_arguments)]
-fn add_piece(
+fn piece_areas(
     cam: &LayeredCamera,
     layer: &Layer,
     p: &Rect,
     m: DVec2,
     k: f64,
     t_s: f64,
-    shift: [f64; 3],
-    acc: &mut [f64; MOMENTS],
+    mut add: impl FnMut(usize, f64),
 ) -> f64 {
     match &layer.emission {
-        LayerEmission::Uniform(c) => {
+        LayerEmission::Uniform(_) => {
             let a = cam.aperture_area_in_rect_m2(p);
-            add_radiance(acc, a, c, shift);
+            add(0, a);
             a
         }
-        LayerEmission::Checkerboard {
-            color0,
-            color1,
-            size_m,
-            parity,
-        } => {
+        LayerEmission::Checkerboard { size_m, parity, .. } => {
             if k.abs() < IN_FOCUS_K {
                 let a = cam.aperture_area_in_rect_m2(p);
-                add_radiance(acc, a, &layer.radiance_at(m, t_s), shift);
+                let rel = (m - layer.centre_at(t_s)) / *size_m;
+                let cell = rel.x.floor() as i64 + rel.y.floor() as i64 + parity;
+                add(usize::from(cell.rem_euclid(2) != 0), a);
                 return a;
             }
             // Lens-space grid: origin (c − m)/k, spacing s/|k|. Flipping both axes (k < 0) maps cell
@@ -603,12 +924,7 @@ fn add_piece(
                         continue;
                     }
                     let area = cam.aperture_area_in_rect_m2(&cell);
-                    let colour = if (a + b + parity).rem_euclid(2) == 0 {
-                        color0
-                    } else {
-                        color1
-                    };
-                    add_radiance(acc, area, colour, shift);
+                    add(usize::from((a + b + parity).rem_euclid(2) != 0), area);
                     total += area;
                 }
             }

@@ -1,25 +1,36 @@
-//! The analytic image oracle: exact expected pixels, and their one-sample variance, for layered
-//! fronto-parallel scenes (`papers/layered-oracle.md`).
+//! The analytic image oracle: for layered fronto-parallel scenes, the exact probability of every
+//! value one camera sample can return, per pixel, hence the exact expected image, its variance and
+//! the exact law of an N-spp pixel mean (`papers/layered-oracle.md`).
 //!
-//! - [`layered`]: the scene class and the exact lens-space radiance integral at one film point.
+//! - [`layered`]: the scene class, its sample outcomes, the exact lens-space outcome areas at one
+//!   film point, and each pixel's footprint (which outcomes it can reach).
 //! - exact aperture ∩ rectangle areas: the aperture's own closed forms
 //!   ([`crate::sampling::aperture::ApertureShape::area_in_rect`]) on [`crate::geometry::Rect`]s, and
 //!   [`crate::geometry::subtract_rect_into`] for occlusion.
 //! - [`crate::stats::quadrature`]: adaptive Gauss–Kronrod, nested over film and time.
 //! - [`image`]: per-pixel integration into an [`ExpectedImage`].
+//! - [`law`]: the exact law of an N-sample mean of a finitely-valued sample.
+//! - [`judge`]: the calibrated verdict on an image ([`check_image`]).
 //! - [`montecarlo`]: a brute-force tracer of the same model, for cross-checks and power tests.
 
 pub mod convert;
+pub mod file;
 pub mod image;
 pub mod judge;
+pub mod law;
 pub mod layered;
 pub mod montecarlo;
 pub mod profiles;
 
 pub use convert::{NotLayered, layered_from_scene};
 pub use image::{ExpectedImage, integrate_image};
-pub use judge::{CocFit, Verdict, check_image, fit_coc_scale, judge};
-pub use layered::{Layer, LayerEmission, LayeredCamera, LayeredScene, TimeDensity};
+pub use judge::{
+    Accumulator, CocFit, JudgeOptions, RayPrecision, SampleType, Verdict, check_image,
+    check_image_with, fit_coc_scale, judge,
+};
+pub use layered::{
+    Footprint, Layer, LayerEmission, LayeredCamera, LayeredScene, Outcomes, TimeDensity,
+};
 
 /// The oracle's answer for a scene: per-pixel mean RGB and one-sample variance RGB.
 #[derive(Debug, Clone, PartialEq)]
@@ -34,7 +45,7 @@ pub struct OracleImage {
     pub variance: Vec<[f64; 3]>,
 }
 
-/// Exact expected image of `scene` to relative `tolerance` (see [`image::DARK_FLOOR`]), or why the
+/// Exact expected image of `scene` to relative `tolerance` (see [`image::PROBABILITY_FLOOR`]), or why the
 /// scene is outside the layered class.
 pub fn expected_image(
     scene: &crate::scene::Scene,

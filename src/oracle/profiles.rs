@@ -92,20 +92,10 @@ pub fn motion_edge_fraction(
     if velocity_m_per_s > 0.0 { 1.0 - c } else { c }
 }
 
-/// Exact CDF of the piecewise-linear density at `t_s`.
+/// Exact CDF of the piecewise-linear density at `t_s` ([`TimeDensity::cdf`]).
 #[must_use]
 pub fn time_cdf(time: &TimeDensity, t_s: f64) -> f64 {
-    let mut acc = 0.0;
-    for w in time.knots().windows(2) {
-        let ((a, pa), (b, pb)) = (w[0], w[1]);
-        if t_s <= a {
-            break;
-        }
-        let e = t_s.min(b);
-        let slope = if b > a { (pb - pa) / (b - a) } else { 0.0 };
-        acc += pa * (e - a) + 0.5 * slope * (e - a) * (e - a);
-    }
-    acc.clamp(0.0, 1.0)
+    time.cdf(t_s)
 }
 
 /// Defocus + motion: the fraction of (lens × time) whose rays through `film_m` hit the half-plane

@@ -169,6 +169,161 @@ pub fn integrate<const N: usize, F: FnMut(f64) -> [f64; N]>(
     }
 }
 
+/// Per-component tolerance of [`integrate_components`]: component `k` is accepted when its summed
+/// error estimate is at most `max(abs[k], rel·|I_k|)`, so a dim component is not controlled only
+/// relative to a bright one.
+#[derive(Debug, Clone, Copy)]
+pub struct ComponentTolerance<'a> {
+    /// Absolute floor per component, in the integrand's units × the interval's.
+    pub abs: &'a [f64],
+    /// Relative tolerance, the same for every component.
+    pub rel: f64,
+}
+
+/// An integral of a vector integrand of run-time length, with per-component error estimates.
+#[derive(Debug, Clone)]
+pub struct ComponentEstimate {
+    /// The integral, per component.
+    pub value: Vec<f64>,
+    /// Estimated absolute error per component (summed `|K15 − G7|` over the panels).
+    pub error: Vec<f64>,
+    /// Whether every component met its tolerance within [`MAX_INTERVALS`] subintervals.
+    pub converged: bool,
+}
+
+/// One Gauss–Kronrod 7–15 panel of a slice-valued integrand: Kronrod values into `k`, per-component
+/// `|K15 − G7|` into `err` (the same rule and summation order as [`gk15`]).
+fn gk15_slice<F: FnMut(f64, &mut [f64])>(
+    f: &mut F,
+    a: f64,
+    b: f64,
+    k: &mut [f64],
+    err: &mut [f64],
+    buf: &mut [f64],
+) {
+    let n = k.len();
+    let c = 0.5 * (a + b);
+    let h = 0.5 * (b - a);
+    let (f1, rest) = buf.split_at_mut(n);
+    let (f2, g) = rest.split_at_mut(n);
+    let g = &mut g[..n];
+    f(c, f1);
+    for i in 0..n {
+        k[i] = WGK[7] * f1[i];
+        g[i] = WG[3] * f1[i];
+    }
+    for j in 0..7 {
+        let dx = h * XGK[j];
+        f(c - dx, f1);
+        f(c + dx, f2);
+        for i in 0..n {
+            let s = f1[i] + f2[i];
+            k[i] += WGK[j] * s;
+            if j % 2 == 1 {
+                g[i] += WG[j / 2] * s;
+            }
+        }
+    }
+    for i in 0..n {
+        k[i] *= h;
+        g[i] *= h;
+        err[i] = (k[i] - g[i]).abs();
+    }
+}
+
+/// Integrate a vector integrand of length `dim` (`f(x, out)` fills `out`) over `[a, b]`, split
+/// first at `breakpoints`, with a per-component tolerance (QUADPACK QAG style: bisect the panel
+/// whose error is largest relative to its component's target). Deterministic.
+pub fn integrate_components<F: FnMut(f64, &mut [f64])>(
+    mut f: F,
+    dim: usize,
+    a: f64,
+    b: f64,
+    breakpoints: &[f64],
+    tol: ComponentTolerance<'_>,
+) -> ComponentEstimate {
+    assert_eq!(tol.abs.len(), dim, "one absolute tolerance per component");
+    let mut edges = vec![a];
+    edges.extend(breakpoints.iter().copied().filter(|&x| x > a && x < b));
+    edges.push(b);
+    edges.sort_by(f64::total_cmp);
+    edges.dedup();
+    let mut buf = vec![0.0; 3 * dim];
+    // Panels: bounds, and per-component values and errors in flat arrays (panel i at i·dim).
+    let mut bounds: Vec<(f64, f64)> = Vec::with_capacity(edges.len() + 8);
+    let mut vals: Vec<f64> = Vec::with_capacity((edges.len() + 8) * dim);
+    let mut errs: Vec<f64> = Vec::with_capacity((edges.len() + 8) * dim);
+    let mut push = |lo: f64,
+                    hi: f64,
+                    bounds: &mut Vec<(f64, f64)>,
+                    vals: &mut Vec<f64>,
+                    errs: &mut Vec<f64>,
+                    buf: &mut [f64]| {
+        let at = vals.len();
+        vals.resize(at + dim, 0.0);
+        errs.resize(at + dim, 0.0);
+        gk15_slice(&mut f, lo, hi, &mut vals[at..], &mut errs[at..], buf);
+        bounds.push((lo, hi));
+    };
+    for w in edges.windows(2) {
+        push(w[0], w[1], &mut bounds, &mut vals, &mut errs, &mut buf);
+    }
+    let mut total = vec![0.0; dim];
+    let mut err = vec![0.0; dim];
+    let mut target = vec![0.0; dim];
+    loop {
+        total.iter_mut().for_each(|t| *t = 0.0);
+        err.iter_mut().for_each(|t| *t = 0.0);
+        for p in 0..bounds.len() {
+            for i in 0..dim {
+                total[i] += vals[p * dim + i];
+                err[i] += errs[p * dim + i];
+            }
+        }
+        let mut ok = true;
+        for i in 0..dim {
+            target[i] = tol.abs[i].max(tol.rel * total[i].abs());
+            ok &= err[i] <= target[i];
+        }
+        if ok || bounds.len() >= MAX_INTERVALS {
+            return ComponentEstimate {
+                value: total,
+                error: err,
+                converged: ok,
+            };
+        }
+        // The panel contributing most to the worst component, relative to that target.
+        let score = |p: usize| {
+            (0..dim)
+                .map(|i| errs[p * dim + i] / target[i].max(f64::MIN_POSITIVE))
+                .fold(0.0_f64, f64::max)
+        };
+        let worst = (0..bounds.len())
+            .max_by(|&x, &y| score(x).total_cmp(&score(y)))
+            .unwrap_or(0);
+        let (lo, hi) = bounds.swap_remove(worst);
+        let last = bounds.len();
+        if worst != last {
+            for i in 0..dim {
+                vals[worst * dim + i] = vals[last * dim + i];
+                errs[worst * dim + i] = errs[last * dim + i];
+            }
+        }
+        vals.truncate(last * dim);
+        errs.truncate(last * dim);
+        let mid = 0.5 * (lo + hi);
+        if !(mid > lo && mid < hi) {
+            return ComponentEstimate {
+                value: total,
+                error: err,
+                converged: false,
+            };
+        }
+        push(lo, mid, &mut bounds, &mut vals, &mut errs, &mut buf);
+        push(mid, hi, &mut bounds, &mut vals, &mut errs, &mut buf);
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -209,6 +364,39 @@ mod tests {
         assert!(e.converged);
         assert!((e.value[0] - (1.3f64.powi(2) + 0.7f64.powi(2)) / 2.0).abs() < 1e-10);
         assert!(e.value[1].abs() < 1e-14);
+    }
+
+    #[test]
+    fn component_tolerance_controls_a_dim_component_on_its_own_scale() {
+        // A bright kinked component beside one 1e-6 times dimmer: the dim one must meet its own
+        // relative target, not one relative to the bright component.
+        let kink = 0.3137;
+        let f = |x: f64, out: &mut [f64]| {
+            out[0] = (x - kink).abs();
+            out[1] = 1e-6 * (x - kink).abs().sqrt();
+        };
+        let exact_dim = 1e-6 * (2.0 / 3.0) * (kink.powf(1.5) + (1.0 - kink).powf(1.5));
+        let e = integrate_components(
+            f,
+            2,
+            0.0,
+            1.0,
+            &[],
+            ComponentTolerance {
+                abs: &[1e-15, 1e-21],
+                rel: 1e-8,
+            },
+        );
+        assert!(e.converged);
+        assert!(
+            ((e.value[1] - exact_dim) / exact_dim).abs() < 1e-7,
+            "{:e}",
+            e.value[1] - exact_dim
+        );
+        assert!(e.error[1] <= 1e-8 * e.value[1] + 1e-21);
+        // The same integrand through the const-size integrator agrees on the bright component.
+        let c = integrate(|x| [(x - kink).abs()], 0.0, 1.0, &[], TIGHT);
+        assert!((c.value[0] - e.value[0]).abs() < 1e-9);
     }
 
     #[test]

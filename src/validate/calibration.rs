@@ -159,12 +159,13 @@ pub fn oracle_scene_names(dir: &Path) -> Vec<String> {
 
 /// Label of the judge this build calibrates.
 pub const JUDGE_LABEL: &str =
-    "check-image per-entry normal z + 99.75 % rule + Satterthwaite χ² (before issue 8)";
+    "check-image exact per-pixel laws: every-pixel Šidák test + randomised-PIT global χ² (issue 8)";
 
 /// This build's check-image judge: rejects when the verdict fails.
 #[must_use]
 pub fn rejects(expected: &ExpectedImage, image: &[[f64; 3]], spp: u32, alpha: f64) -> bool {
-    !crate::oracle::judge::check_image(expected, image, spp, alpha).passed
+    !crate::oracle::judge::check_image(expected, image, spp, alpha, crate::io::SampleType::F32)
+        .passed
 }
 
 /// The reduced suite CI runs: two scenes, spp 1 and 16, 40 seeds, one power cell.

@@ -5,7 +5,7 @@
 
 use super::{CheckKind, CheckResult};
 use crate::optics::ThinLens;
-use crate::oracle::judge::{Verdict, check_image};
+use crate::oracle::judge::{SampleType, Verdict, check_image};
 use crate::oracle::{integrate_image, layered_from_scene};
 use crate::render::{RenderOptions, render};
 use crate::scene::Scene;
@@ -55,6 +55,7 @@ fn judge_render(
         &render_rgb(rendered, spp, seed),
         spp,
         alpha,
+        SampleType::F32,
     ))
 }
 
@@ -69,8 +70,8 @@ fn row(name: String, kind: CheckKind, verdict: Result<Verdict, String>) -> Check
                 v.p_value,
                 v.alpha,
                 format!(
-                    "{:.4} of pixels within |z| ≤ {:.2}; global χ² p = {:.3e}",
-                    v.pass_fraction, v.z_threshold, v.p_value
+                    "worst pixel p = {:.3e} ({} below the per-pixel level {:.2e}); global χ² p = {:.3e}",
+                    v.min_pixel_p, v.failing_pixels, v.pixel_level, v.p_value
                 ),
             );
             r.passed = if kind == CheckKind::PowerTwin {
@@ -137,5 +138,6 @@ fn mitsuba_vs_oracle(alpha: f64) -> Result<Verdict, String> {
         &rgb,
         spp,
         alpha,
+        SampleType::F32,
     ))
 }
