@@ -1,25 +1,25 @@
 //! The Mitsuba, pbrt and Cycles exporters: the camera mapping, shape transforms, the checkerboard
 //! uv transform, and the refusals. (The stored-render checks are in `mitsuba_conventions.rs`.)
 
-use camsim::export::input::Framing;
 use camsim::export::mitsuba::{
     self, Format, Value, checkerboard_to_uv, disk_to_world, rectangle_to_world, sensor_to_world,
 };
 use camsim::export::{CameraMapping, ExportError, ExportScene, cycles, pbrt};
+use camsim::optics::Framing;
 use glam::{DMat4, DVec3, DVec4};
 use rand::{Rng, SeedableRng};
 
 const BASE: &str = r#"{
-  "camera": { "resolution": [320, 240], "sensor_width_mm": 36.0, "focal_length_mm": 50.0,
+  "camera": { "resolution_px": [320, 240], "sensor_width_mm": 36.0, "focal_length_mm": 50.0,
     "f_number": 2.0, "focus_distance_m": 0.3, "framing": "physical",
     "aperture": { "shape": "circle" },
-    "position": [0.5, 1, -2], "look_at": [0, 0.2, 1], "up": [0, 1, 0] },
+    "position_m": [0.5, 1, -2], "look_at_m": [0, 0.2, 1], "up": [0, 1, 0] },
   "background": [0.05, 0.05, 0.05],
   "objects": [
-    { "type": "sphere", "center": [0.3, 0.1, 4.0], "radius": 0.05, "emission": [20, 18, 10] },
-    { "type": "rectangle", "center": [0, 0, 6], "u": [-2, 0, 0], "v": [0, 1.5, 0],
+    { "type": "sphere", "center_m": [0.3, 0.1, 4.0], "radius_m": 0.05, "emission": [20, 18, 10] },
+    { "type": "rectangle", "center_m": [0, 0, 6], "u_m": [-2, 0, 0], "v_m": [0, 1.5, 0],
       "emission": { "checkerboard": { "color0": [0.1, 0.1, 0.1], "color1": [1, 1, 1], "size_m": 0.3 } } },
-    { "type": "disk", "center": [-0.4, 0, 3], "normal": [0, 0, -1], "radius": 0.2, "emission": [1, 0.2, 0.2] }
+    { "type": "disk", "center_m": [-0.4, 0, 3], "normal": [0, 0, -1], "radius_m": 0.2, "emission": [1, 0.2, 0.2] }
   ],
   "render": { "spp": 64, "seed": 7 }
 }"#;
@@ -100,7 +100,8 @@ fn sensor_to_world_is_mitsubas_look_at() {
     let m = mat(sensor_to_world(&cam));
     // Mitsuba's look_at: dir = normalize(target − origin), left = normalize(up × dir),
     // new_up = dir × left; columns (left, new_up, dir, origin).
-    let (o, t, up) = (s.camera.position, s.camera.look_at, s.camera.up);
+    let f = &s.camera.frame;
+    let (o, t, up) = (f.position_m(), f.look_at_m(), f.up_hint());
     let dir = (t - o).normalize();
     let left = up.cross(dir).normalize();
     let new_up = dir.cross(left);
@@ -203,7 +204,7 @@ fn refuses_what_mitsuba_cannot_express() {
     assert!(mitsuba::export(&sphere, Format::Dict, "x").is_err());
     let plane = scene_with(|j| {
         let objs = j["objects"].as_array_mut().unwrap();
-        objs.push(serde_json::json!({"type": "plane", "point": [0, 0, 9], "normal": [0, 0, -1], "emission": [1, 1, 1]}));
+        objs.push(serde_json::json!({"type": "plane", "point_m": [0, 0, 9], "normal": [0, 0, -1], "emission": [1, 1, 1]}));
     })
     .unwrap_err();
     assert!(
@@ -219,13 +220,43 @@ fn refuses_what_mitsuba_cannot_express() {
     // Unknown types are the scene module's error, with its JSON path.
     let unknown = scene_with(|j| j["objects"][0]["type"] = "cone".into()).unwrap_err();
     assert!(unknown.to_string().starts_with("objects[0]"), "{unknown}");
-    let neg = scene_with(|j| j["objects"][0]["radius"] = (-1.0).into()).unwrap_err();
-    assert!(neg.to_string().starts_with("objects[0].radius"));
+    let neg = scene_with(|j| j["objects"][0]["radius_m"] = (-1.0).into()).unwrap_err();
+    assert!(neg.to_string().starts_with("objects[0].radius_m"));
     let near = scene_with(|j| j["camera"]["focus_distance_m"] = 0.01.into()).unwrap_err();
     assert!(near.to_string().starts_with("camera.focus_distance_m"));
     // The polygon is accepted where it can be expressed (Cycles blades).
     let cy = cycles::camera(&poly, "x").unwrap();
     assert_eq!(cy.aperture_blades, 6);
+}
+
+#[test]
+fn every_exporter_refuses_the_apertures_its_target_cannot_express() {
+    type Export = fn(&ExportScene) -> Result<(), ExportError>;
+    let exporters: [(&str, Export); 3] = [
+        ("mitsuba", |s| {
+            mitsuba::export(s, Format::Dict, "x").map(drop)
+        }),
+        ("pbrt", |s| pbrt::export(s, "x").map(drop)),
+        ("cycles", |s| cycles::export(s, "x", false).map(drop)),
+    ];
+    let rounded = serde_json::json!({"shape": "rounded", "blades": 7, "roundness": 0.5});
+    let convex = serde_json::json!({"shape": "convex", "vertices": [[1, 0], [0, 1], [-1, -0.5]]});
+    let hexagon = serde_json::json!({"shape": "polygon", "blades": 6, "squeeze": 1.5});
+    for (name, export) in exporters {
+        for aperture in [&rounded, &convex] {
+            let s = scene_with(|j| j["camera"]["aperture"] = aperture.clone()).unwrap();
+            let err = export(&s).unwrap_err();
+            assert!(
+                matches!(&err, ExportError::Unsupported { path, .. } if path == "camera.aperture.shape"),
+                "{name}: {err}"
+            );
+        }
+        // A squeezed hexagon: Cycles' blades and ratio express it; the circular lenses do not.
+        let s = scene_with(|j| j["camera"]["aperture"] = hexagon.clone()).unwrap();
+        assert_eq!(export(&s).is_ok(), name == "cycles", "{name}");
+        let circle = scene_with(|_| {}).unwrap();
+        assert!(export(&circle).is_ok(), "{name}");
+    }
 }
 
 #[test]
@@ -309,7 +340,7 @@ fn cycles_parameters_keep_the_fov_and_the_lens_radius() {
         "a proper rotation: no mirror"
     );
     // Blender looks down local −Z: world forward (0, −0.8, 3) − (0.5, 1, −2) in Z-up coordinates.
-    let fwd = (s.camera.look_at - s.camera.position).normalize();
+    let fwd = (s.camera.frame.look_at_m() - s.camera.frame.position_m()).normalize();
     let want = DVec3::new(fwd.x, -fwd.z, fwd.y);
     assert!((-m.col(2).truncate() - want).length() < 1e-12);
     assert!(!c.verified_by_render);

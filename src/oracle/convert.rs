@@ -2,6 +2,7 @@
 //! message naming the object and the condition it breaks. Nothing is approximated.
 
 use super::layered::{Layer, LayerEmission, LayeredCamera, LayeredScene, TimeDensity};
+use crate::camera::CameraFrame;
 use crate::geometry::Rect;
 use crate::sampling::shutter::{Shutter, ShutterCurve};
 use crate::scene::{Scene, Shape, Texture};
@@ -13,24 +14,38 @@ pub enum NotLayered {
     /// An object breaks a condition of the class.
     #[error("objects[{index}] ({kind}): {reason}")]
     Object {
+        /// Index into the scene's `objects`.
         index: usize,
+        /// The object's `type` (`sphere`, `rectangle`, ...).
         kind: &'static str,
+        /// The condition it breaks.
         reason: String,
     },
     /// A camera setting is outside the class.
     #[error("camera.{field}: {reason}")]
-    Camera { field: &'static str, reason: String },
+    Camera {
+        /// The camera field (`vignetting`, `shutter`, ...).
+        field: &'static str,
+        /// The condition it breaks.
+        reason: String,
+    },
     /// Two objects at one depth overlap (during the exposure), so which one a ray sees is not
     /// defined by depth.
     #[error(
         "objects[{first}] ({first_kind}) and objects[{second}] ({second_kind}) lie at the same depth ({depth_m} m) and overlap{when}; coplanar objects must not overlap"
     )]
     CoplanarOverlap {
+        /// Index of the first object in `objects`.
         first: usize,
+        /// Its shape kind.
         first_kind: &'static str,
+        /// Index of the second object.
         second: usize,
+        /// Its shape kind.
         second_kind: &'static str,
+        /// The common depth (m).
         depth_m: f64,
+        /// Empty for static overlaps, else ` at t = … s`.
         when: String,
     },
 }
@@ -38,58 +53,28 @@ pub enum NotLayered {
 /// Relative tolerance for "parallel"/"perpendicular" tests on scene vectors.
 const ALIGN_TOL: f64 = 1e-9;
 
-/// Camera-space axes of a validated scene: image right, image up, forward.
-#[derive(Debug, Clone, Copy)]
-struct Axes {
-    origin: DVec3,
-    right: DVec3,
-    up: DVec3,
-    forward: DVec3,
-}
-
-impl Axes {
-    fn of(scene: &Scene) -> Self {
-        let c = &scene.camera;
-        let forward = (c.look_at - c.position).normalize();
-        let right = forward.cross(c.up).normalize();
-        Axes {
-            origin: c.position,
-            right,
-            up: right.cross(forward),
-            forward,
-        }
-    }
-    fn point(&self, p: DVec3) -> DVec3 {
-        let d = p - self.origin;
-        DVec3::new(d.dot(self.right), d.dot(self.up), d.dot(self.forward))
-    }
-    fn vector(&self, v: DVec3) -> DVec3 {
-        DVec3::new(v.dot(self.right), v.dot(self.up), v.dot(self.forward))
-    }
-}
-
 /// Convert a validated scene, or say which object or setting breaks the layered class.
 pub fn layered_from_scene(scene: &Scene) -> Result<LayeredScene, NotLayered> {
-    let axes = Axes::of(scene);
+    let axes = &scene.camera.frame;
     let camera = camera_of(scene)?;
     if !scene.lights.is_empty()
         && let Some(i) = scene.objects.iter().position(|o| o.albedo.is_some())
     {
         return Err(NotLayered::Object {
             index: i,
-            kind: shape_kind(&scene.objects[i].shape),
+            kind: scene.objects[i].shape.name(),
             reason: "diffuse albedo lit by lights is outside the class (emission only)".into(),
         });
     }
     let mut layers = Vec::with_capacity(scene.objects.len());
     for (index, obj) in scene.objects.iter().enumerate() {
-        let kind = shape_kind(&obj.shape);
+        let kind = obj.shape.name();
         let bad = |reason: String| NotLayered::Object {
             index,
             kind,
             reason,
         };
-        let vel = axes.vector(obj.velocity_m_per_s);
+        let vel = axes.camera_from_world_dir(obj.velocity_m_per_s);
         if vel.z.abs() > ALIGN_TOL * (1.0 + vel.length()) {
             return Err(bad(format!(
                 "velocity has a component {:.3e} m/s along the optical axis; layers may only move parallel to the sensor",
@@ -98,10 +83,10 @@ pub fn layered_from_scene(scene: &Scene) -> Result<LayeredScene, NotLayered> {
         }
         let layer = match &obj.shape {
             Shape::Rectangle { center, u, v } => {
-                rectangle_layer(&axes, *center, *u, *v, &obj.emission).map_err(bad)?
+                rectangle_layer(axes, *center, *u, *v, &obj.emission).map_err(bad)?
             }
             Shape::Plane { point, normal } => {
-                plane_layer(&axes, *point, *normal, &obj.emission).map_err(bad)?
+                plane_layer(axes, *point, *normal, &obj.emission).map_err(bad)?
             }
             _ => {
                 return Err(bad(
@@ -119,7 +104,7 @@ pub fn layered_from_scene(scene: &Scene) -> Result<LayeredScene, NotLayered> {
     }
     layers.sort_by(|a, b| a.depth_m.total_cmp(&b.depth_m));
     coplanar_groups(&mut layers, camera.time.as_ref(), &|i| {
-        shape_kind(&scene.objects[i].shape)
+        scene.objects[i].shape.name()
     })?;
     Ok(LayeredScene {
         camera,
@@ -204,17 +189,6 @@ fn overlap_time(a: &Layer, b: &Layer, t0: f64, t1: f64) -> Option<f64> {
     (lo < hi || (lo == hi && t0 == t1)).then_some(0.5 * (lo + hi))
 }
 
-fn shape_kind(s: &Shape) -> &'static str {
-    match s {
-        Shape::Sphere { .. } => "sphere",
-        Shape::Rectangle { .. } => "rectangle",
-        Shape::Disk { .. } => "disk",
-        Shape::Plane { .. } => "plane",
-        Shape::Box { .. } => "box",
-        Shape::Sdf(_) => "sdf",
-    }
-}
-
 fn camera_of(scene: &Scene) -> Result<LayeredCamera, NotLayered> {
     let c = &scene.camera;
     if c.vignetting {
@@ -229,10 +203,7 @@ fn camera_of(scene: &Scene) -> Result<LayeredCamera, NotLayered> {
         sensor_distance_m: c.framing.sensor_distance_m(&c.lens),
         focus_distance_m: c.lens.focus_distance_m(),
         focus_surface: c.focus_surface,
-        aperture: c.aperture.build().map_err(|e| NotLayered::Camera {
-            field: "aperture",
-            reason: e.to_string(),
-        })?,
+        aperture: c.aperture.clone(),
         aperture_radius_m: c.lens.aperture_radius_m(),
         time: c.shutter.as_ref().map(time_density).transpose()?,
     })
@@ -284,14 +255,14 @@ fn emission_of(t: &Texture, parity: i64) -> LayerEmission {
 }
 
 fn rectangle_layer(
-    axes: &Axes,
+    axes: &CameraFrame,
     center: DVec3,
     u: DVec3,
     v: DVec3,
     emission: &Texture,
 ) -> Result<Layer, String> {
-    let (cu, cv) = (axes.vector(u), axes.vector(v));
-    let c = axes.point(center);
+    let (cu, cv) = (axes.camera_from_world_dir(u), axes.camera_from_world_dir(v));
+    let c = axes.camera_from_world(center);
     if c.z <= 0.0 {
         return Err(format!(
             "centre is at depth {} m, not in front of the lens",
@@ -319,7 +290,7 @@ fn rectangle_layer(
     let half_y = if ku == 1 { cu.length() } else { cv.length() };
     // The side facing the camera emits; from behind a surface is black but still occludes.
     // Facing test in world space: the camera basis (right, up, forward) is left-handed.
-    let facing = u.cross(v).dot(axes.forward) < 0.0;
+    let facing = u.cross(v).dot(axes.forward()) < 0.0;
     let (sx, sy) = if ku == 0 { (su, sv) } else { (sv, su) };
     let parity = i64::from(sx < 0.0) + i64::from(sy < 0.0);
     let emission = if facing {
@@ -344,19 +315,19 @@ fn rectangle_layer(
 const PLANE_HALF_M: f64 = 1e9;
 
 fn plane_layer(
-    axes: &Axes,
+    axes: &CameraFrame,
     point: DVec3,
     normal: DVec3,
     emission: &Texture,
 ) -> Result<Layer, String> {
-    let n = axes.vector(normal);
+    let n = axes.camera_from_world_dir(normal);
     if n.x.abs() + n.y.abs() > ALIGN_TOL * n.length() {
         return Err("the plane is not perpendicular to the optical axis".into());
     }
     let Texture::Constant(c) = *emission else {
         return Err("a textured infinite plane is outside the class (use a rectangle)".into());
     };
-    let depth = axes.point(point).z;
+    let depth = axes.camera_from_world(point).z;
     if depth <= 0.0 {
         return Err(format!("lies at depth {depth} m, not in front of the lens"));
     }

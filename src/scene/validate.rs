@@ -3,7 +3,9 @@
 
 use super::spec::*;
 use super::*;
+use crate::camera::{CameraFrame, CameraFrameError};
 use crate::optics::ThinLens;
+use crate::sampling::aperture::Aperture;
 use crate::sampling::shutter::Shutter;
 use glam::DVec3;
 
@@ -78,14 +80,12 @@ fn texture(path: &str, t: &TextureSpec, max: f64) -> R<Texture> {
 pub const MAX_RESOLUTION_PX: u32 = 16384;
 /// Upper bound on samples per pixel.
 pub const MAX_SPP: u32 = 1 << 20;
-/// Upper bound on polygon blades.
-pub const MAX_BLADES: u32 = 64;
 
 fn camera(c: &CameraSpec) -> R<CameraDesc> {
-    for (i, &n) in c.resolution.iter().enumerate() {
+    for (i, &n) in c.resolution_px.iter().enumerate() {
         if n == 0 || n > MAX_RESOLUTION_PX {
             return err(
-                format!("camera.resolution[{i}]"),
+                format!("camera.resolution_px[{i}]"),
                 format!("must be in [1, {MAX_RESOLUTION_PX}] px, got {n}"),
             );
         }
@@ -116,67 +116,35 @@ fn camera(c: &CameraSpec) -> R<CameraDesc> {
         );
     }
     let lens = ThinLens::new(f_m, diameter_m, focus_m).or_else(|e| err("camera", e.to_string()))?;
-    let aperture = aperture(&c.aperture)?;
+    let aperture = Aperture::new(&c.aperture)
+        .or_else(|e| err(format!("camera.aperture.{}", e.field()), e.to_string()))?;
     let shutter = match &c.shutter {
         None => None,
         Some(s) => Some(shutter(s)?),
     };
-    let position = vec3("camera.position", c.position)?;
-    let look_at = vec3("camera.look_at", c.look_at)?;
-    let up = nonzero("camera.up", c.up)?;
-    if (look_at - position).length_squared() == 0.0 {
-        return err("camera.look_at", "must differ from camera.position");
-    }
-    let forward = (look_at - position).normalize();
-    if forward.cross(up.normalize()).length() < 1e-9 {
-        return err("camera.up", "must not be parallel to the view direction");
-    }
+    let frame = CameraFrame::new(
+        vec3("camera.position_m", c.position_m)?,
+        vec3("camera.look_at_m", c.look_at_m)?,
+        vec3("camera.up", c.up)?,
+    )
+    .or_else(|e| {
+        let field = match e {
+            CameraFrameError::LookAtIsPosition => "camera.look_at_m",
+            _ => "camera.up",
+        };
+        err(field, e.to_string())
+    })?;
     Ok(CameraDesc {
-        width_px: c.resolution[0],
-        height_px: c.resolution[1],
+        width_px: c.resolution_px[0],
+        height_px: c.resolution_px[1],
         sensor_width_m,
         lens,
         framing: c.framing,
         focus_surface: c.focus_surface,
         aperture,
         shutter,
-        position,
-        look_at,
-        up,
+        frame,
         vignetting: c.vignetting,
-    })
-}
-
-fn aperture(a: &ApertureSpec) -> R<ApertureDesc> {
-    let desc = aperture_desc(a)?;
-    // The sampling module owns the remaining limits (e.g. the squeeze range).
-    desc.build()
-        .or_else(|e| err("camera.aperture", e.to_string()))?;
-    Ok(desc)
-}
-
-fn aperture_desc(a: &ApertureSpec) -> R<ApertureDesc> {
-    Ok(match *a {
-        ApertureSpec::Circle { squeeze } => ApertureDesc::Circle {
-            squeeze: positive("camera.aperture.squeeze", squeeze)?,
-        },
-        ApertureSpec::Polygon {
-            blades,
-            rotation_deg,
-            squeeze,
-        } => {
-            if !(3..=MAX_BLADES).contains(&blades) {
-                return err(
-                    "camera.aperture.blades",
-                    format!("must be in [3, {MAX_BLADES}], got {blades}"),
-                );
-            }
-            ApertureDesc::Polygon {
-                blades,
-                rotation_rad: finite("camera.aperture.rotation_deg", rotation_deg)?.to_radians(),
-                squeeze: positive("camera.aperture.squeeze", squeeze)?,
-            }
-        }
     })
 }
 
@@ -194,16 +162,16 @@ fn shutter(s: &ShutterSpec) -> R<Shutter> {
 
 fn sdf(path: &str, s: &SdfSpec) -> R<Sdf> {
     Ok(match s {
-        SdfSpec::Sphere { center, radius } => Sdf::Sphere {
-            center: vec3(&format!("{path}.center"), *center)?,
-            radius: positive(&format!("{path}.radius"), *radius)?,
+        SdfSpec::Sphere { center_m, radius_m } => Sdf::Sphere {
+            center: vec3(&format!("{path}.center_m"), *center_m)?,
+            radius: positive(&format!("{path}.radius_m"), *radius_m)?,
         },
         SdfSpec::Box {
-            center,
-            half_extents,
+            center_m,
+            half_extents_m,
         } => Sdf::Box {
-            center: vec3(&format!("{path}.center"), *center)?,
-            half_extents: positive3(&format!("{path}.half_extents"), *half_extents)?,
+            center: vec3(&format!("{path}.center_m"), *center_m)?,
+            half_extents: positive3(&format!("{path}.half_extents_m"), *half_extents_m)?,
         },
         SdfSpec::SmoothUnion { blend_m, children } => {
             let k = finite(&format!("{path}.blend_m"), *blend_m)?;
@@ -235,102 +203,65 @@ fn positive3(path: &str, v: Vec3Spec) -> R<DVec3> {
 
 fn not_parallel(path: &str, u: DVec3, v: DVec3) -> R<()> {
     if u.cross(v).length() <= 1e-12 * u.length() * v.length() {
-        err(path, "must not be parallel to u")
+        err(path, "must not be parallel to u_m")
     } else {
         Ok(())
     }
 }
 
-struct Material<'a> {
-    emission: &'a Option<TextureSpec>,
-    albedo: &'a Option<TextureSpec>,
-    velocity: &'a Option<Vec3Spec>,
+fn shape(p: &dyn Fn(&str) -> String, s: &ObjectShapeSpec) -> R<Shape> {
+    Ok(match s {
+        ObjectShapeSpec::Sphere { center_m, radius_m } => Shape::Sphere {
+            center: vec3(&p("center_m"), *center_m)?,
+            radius: positive(&p("radius_m"), *radius_m)?,
+        },
+        ObjectShapeSpec::Rectangle { center_m, u_m, v_m } => {
+            let u = nonzero(&p("u_m"), *u_m)?;
+            let v = nonzero(&p("v_m"), *v_m)?;
+            not_parallel(&p("v_m"), u, v)?;
+            Shape::Rectangle {
+                center: vec3(&p("center_m"), *center_m)?,
+                u,
+                v,
+            }
+        }
+        ObjectShapeSpec::Disk {
+            center_m,
+            normal,
+            radius_m,
+        } => Shape::Disk {
+            center: vec3(&p("center_m"), *center_m)?,
+            normal: nonzero(&p("normal"), *normal)?.normalize(),
+            radius: positive(&p("radius_m"), *radius_m)?,
+        },
+        ObjectShapeSpec::Plane { point_m, normal } => Shape::Plane {
+            point: vec3(&p("point_m"), *point_m)?,
+            normal: nonzero(&p("normal"), *normal)?.normalize(),
+        },
+        ObjectShapeSpec::Box {
+            center_m,
+            half_extents_m,
+        } => Shape::Box {
+            center: vec3(&p("center_m"), *center_m)?,
+            half_extents: positive3(&p("half_extents_m"), *half_extents_m)?,
+        },
+        ObjectShapeSpec::Sdf { sdf: tree } => Shape::Sdf(sdf(&p("sdf"), tree)?),
+    })
 }
 
 fn object(i: usize, o: &ObjectSpec) -> R<Object> {
     let p = |f: &str| format!("objects[{i}].{f}");
-    let (shape, m) = match o {
-        ObjectSpec::Sphere(s) => (
-            Shape::Sphere {
-                center: vec3(&p("center"), s.center)?,
-                radius: positive(&p("radius"), s.radius)?,
-            },
-            Material {
-                emission: &s.emission,
-                albedo: &s.albedo,
-                velocity: &s.velocity_m_per_s,
-            },
-        ),
-        ObjectSpec::Rectangle(s) => {
-            let u = nonzero(&p("u"), s.u)?;
-            let v = nonzero(&p("v"), s.v)?;
-            not_parallel(&p("v"), u, v)?;
-            (
-                Shape::Rectangle {
-                    center: vec3(&p("center"), s.center)?,
-                    u,
-                    v,
-                },
-                Material {
-                    emission: &s.emission,
-                    albedo: &s.albedo,
-                    velocity: &s.velocity_m_per_s,
-                },
-            )
-        }
-        ObjectSpec::Disk(s) => (
-            Shape::Disk {
-                center: vec3(&p("center"), s.center)?,
-                normal: nonzero(&p("normal"), s.normal)?.normalize(),
-                radius: positive(&p("radius"), s.radius)?,
-            },
-            Material {
-                emission: &s.emission,
-                albedo: &s.albedo,
-                velocity: &s.velocity_m_per_s,
-            },
-        ),
-        ObjectSpec::Plane(s) => (
-            Shape::Plane {
-                point: vec3(&p("point"), s.point)?,
-                normal: nonzero(&p("normal"), s.normal)?.normalize(),
-            },
-            Material {
-                emission: &s.emission,
-                albedo: &s.albedo,
-                velocity: &s.velocity_m_per_s,
-            },
-        ),
-        ObjectSpec::Box(s) => (
-            Shape::Box {
-                center: vec3(&p("center"), s.center)?,
-                half_extents: positive3(&p("half_extents"), s.half_extents)?,
-            },
-            Material {
-                emission: &s.emission,
-                albedo: &s.albedo,
-                velocity: &s.velocity_m_per_s,
-            },
-        ),
-        ObjectSpec::Sdf(s) => (
-            Shape::Sdf(sdf(&p("sdf"), &s.sdf)?),
-            Material {
-                emission: &s.emission,
-                albedo: &s.albedo,
-                velocity: &s.velocity_m_per_s,
-            },
-        ),
-    };
-    let emission = match m.emission {
+    let shape = shape(&p, &o.shape)?;
+    let emission = match &o.emission {
         Some(t) => texture(&p("emission"), t, f64::MAX)?,
         None => Texture::Constant(DVec3::ZERO),
     };
-    let albedo = match m.albedo {
+    let albedo = match &o.albedo {
         Some(t) => Some(texture(&p("albedo"), t, 1.0)?),
         None => None,
     };
-    let velocity_m_per_s = match m.velocity {
-        Some(v) => vec3(&p("velocity_m_per_s"), *v)?,
+    let velocity_m_per_s = match o.velocity_m_per_s {
+        Some(v) => vec3(&p("velocity_m_per_s"), v)?,
         None => DVec3::ZERO,
     };
     Ok(Object {
@@ -345,10 +276,10 @@ fn light(i: usize, l: &LightSpec) -> R<Light> {
     let p = |f: &str| format!("lights[{i}].{f}");
     Ok(match l {
         LightSpec::Point {
-            position,
+            position_m,
             intensity,
         } => Light::Point {
-            position: vec3(&p("position"), *position)?,
+            position: vec3(&p("position_m"), *position_m)?,
             intensity: rgb(&p("intensity"), *intensity, f64::MAX)?,
         },
         LightSpec::Directional {
@@ -359,18 +290,18 @@ fn light(i: usize, l: &LightSpec) -> R<Light> {
             irradiance: rgb(&p("irradiance"), *irradiance, f64::MAX)?,
         },
         LightSpec::Rectangle {
-            center,
-            u,
-            v,
+            center_m,
+            u_m,
+            v_m,
             radiance,
         } => {
-            let uu = nonzero(&p("u"), *u)?;
-            let vv = nonzero(&p("v"), *v)?;
-            not_parallel(&p("v"), uu, vv)?;
+            let u = nonzero(&p("u_m"), *u_m)?;
+            let v = nonzero(&p("v_m"), *v_m)?;
+            not_parallel(&p("v_m"), u, v)?;
             Light::Rectangle {
-                center: vec3(&p("center"), *center)?,
-                u: uu,
-                v: vv,
+                center: vec3(&p("center_m"), *center_m)?,
+                u,
+                v,
                 radiance: rgb(&p("radiance"), *radiance, f64::MAX)?,
             }
         }
@@ -391,7 +322,30 @@ fn render(r: &RenderSpec) -> R<RenderSettings> {
     })
 }
 
+fn version(v: u32) -> R<()> {
+    match v {
+        SCENE_FORMAT_VERSION => Ok(()),
+        1 => err(
+            "version",
+            format!(
+                "scene format 1 is no longer read: format {SCENE_FORMAT_VERSION} renamed {}; \
+                 rename them and set \"version\": {SCENE_FORMAT_VERSION} (docs/scene-format.md)",
+                RENAMED_IN_FORMAT_2
+                    .iter()
+                    .map(|(old, new)| format!("{old} → {new}"))
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            ),
+        ),
+        _ => err(
+            "version",
+            format!("this camsim reads scene format {SCENE_FORMAT_VERSION}, got {v}"),
+        ),
+    }
+}
+
 pub(super) fn validate(f: &SceneFile) -> R<Scene> {
+    version(f.version)?;
     Ok(Scene {
         camera: camera(&f.camera)?,
         background: rgb("background", f.background, f64::MAX)?,
