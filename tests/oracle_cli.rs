@@ -95,7 +95,9 @@ fn oracle_cli_writes_the_documented_channels() {
         Some(&camsim::io::scene_sha256(&scene_file))
     );
     assert_eq!(
-        img.text_attributes.get("camsim.oracle.tolerance").map(String::as_str),
+        img.text_attributes
+            .get("camsim.oracle.tolerance")
+            .map(String::as_str),
         Some("1e-5")
     );
     // It reads back into the same laws (48-bit probabilities).

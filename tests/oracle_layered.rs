@@ -566,20 +566,20 @@ fn tiles_scene(gap_m: f64, velocity: [f64; 2]) -> String {
     // Three 4 cm tiles at 1.5 m in a row (touching when gap = 0), a fourth over them at 1.2 m.
     let tile = |x: f64, c: [f64; 3]| {
         format!(
-            r#"{{ "type": "rectangle", "center": [{x}, 0.0, 1.5], "u": [0.02, 0, 0], "v": [0, -0.02, 0],
+            r#"{{ "type": "rectangle", "center_m": [{x}, 0.0, 1.5], "u_m": [0.02, 0, 0], "v_m": [0, -0.02, 0],
                "emission": [{}, {}, {}], "velocity_m_per_s": [{}, {}, 0] }}"#,
             c[0], c[1], c[2], velocity[0], velocity[1]
         )
     };
     format!(
-        r#"{{ "camera": {{ "resolution": [24, 16], "sensor_width_mm": 6.0, "focal_length_mm": 50.0,
+        r#"{{ "version": 2, "camera": {{ "resolution_px": [24, 16], "sensor_width_mm": 6.0, "focal_length_mm": 50.0,
              "f_number": 2.0, "focus_distance_m": 1.0, "framing": "physical", "focus_surface": "plane",
              "aperture": {{ "shape": "circle" }},
              "shutter": {{ "open_s": 0.0, "close_s": 0.01, "curve": {{ "type": "box" }} }},
-             "position": [0, 0, 0], "look_at": [0, 0, 1], "up": [0, 1, 0] }},
+             "position_m": [0, 0, 0], "look_at_m": [0, 0, 1], "up": [0, 1, 0] }},
            "background": [0.05, 0.05, 0.05],
            "objects": [ {}, {}, {},
-             {{ "type": "rectangle", "center": [0.01, 0.01, 1.2], "u": [0.01, 0, 0], "v": [0, -0.01, 0],
+             {{ "type": "rectangle", "center_m": [0.01, 0.01, 1.2], "u_m": [0.01, 0, 0], "v_m": [0, -0.01, 0],
                 "emission": [0.3, 0.9, 0.2] }} ],
            "render": {{ "spp": 64, "seed": 1, "sampler": "independent" }} }}"#,
         tile(-0.04 - gap_m, [1.0, 0.2, 0.1]),

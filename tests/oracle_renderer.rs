@@ -140,7 +140,7 @@ fn power_renderer_with_focal_sphere_in_a_wide_angle_scene_fails() {
     let l = layered_from_scene(&s).unwrap();
     let mut broken = s.clone();
     broken.camera.focus_surface = FocusSurface::Sphere;
-    let v = judged(&l, &rendered(&broken, 256, 22), 256);
+    let v = judged(&l, &rendered(&broken, 1024, 22), 1024);
     assert!(
         !v.passed,
         "worst pixel p {}, global p {}",

@@ -188,7 +188,11 @@ mod tests {
             let p = regular(n, 0.37);
             for r in &rects {
                 let slow = polygon_signed_area(&clip_convex_by_rect(&p, r)).abs();
-                assert_eq!(convex_polygon_rect_area(&p, r).to_bits(), slow.to_bits(), "n={n} {r:?}");
+                assert_eq!(
+                    convex_polygon_rect_area(&p, r).to_bits(),
+                    slow.to_bits(),
+                    "n={n} {r:?}"
+                );
             }
         }
     }

@@ -635,7 +635,13 @@ impl LayeredScene {
     /// or a point) during `t_s` returns, if there is only one: then the integrand over that box is
     /// that outcome exactly. Conservative: `None` may also mean "could not tell".
     #[must_use]
-    pub fn single_outcome(&self, px: [f64; 2], py: [f64; 2], t_s: [f64; 2], o: &Outcomes) -> Option<usize> {
+    pub fn single_outcome(
+        &self,
+        px: [f64; 2],
+        py: [f64; 2],
+        t_s: [f64; 2],
+        o: &Outcomes,
+    ) -> Option<usize> {
         let reach = FilmBox::new(self, px, py, t_s);
         let mut found: Option<usize> = None;
         let mut note = |id: usize| match found {
@@ -647,7 +653,10 @@ impl LayeredScene {
         };
         for (li, layer) in self.layers.iter().enumerate() {
             let (b, _) = reach.hit_box(layer);
-            for id in layer_cells(layer, &b, o.layer_ids[li]).into_iter().flatten() {
+            for id in layer_cells(layer, &b, o.layer_ids[li])
+                .into_iter()
+                .flatten()
+            {
                 if !note(id) {
                     return None;
                 }
@@ -667,7 +676,6 @@ impl LayeredScene {
             .as_ref()
             .map_or((0.0, 0.0), TimeDensity::support_s)
     }
-
 }
 
 /// A film box (pixels) and a time interval, prepared for bounding the hit points at each depth.
@@ -683,7 +691,10 @@ struct FilmBox<'a> {
 impl<'a> FilmBox<'a> {
     fn new(scene: &'a LayeredScene, px: [f64; 2], py: [f64; 2], t_s: [f64; 2]) -> Self {
         let cam = &scene.camera;
-        let film_m = Rect::from_corners(cam.film_point_m(px[0], py[0]), cam.film_point_m(px[1], py[1]));
+        let film_m = Rect::from_corners(
+            cam.film_point_m(px[0], py[0]),
+            cam.film_point_m(px[1], py[1]),
+        );
         // Focal depth over the box: extreme at the extreme distances from the axis.
         let nearest = DVec2::new(
             0.0_f64.clamp(film_m.min.x, film_m.max.x),
@@ -730,7 +741,10 @@ impl<'a> FilmBox<'a> {
             hi[axis] = self.film_m.max[axis] * z / d + kl_hi - m0.min(m1);
         }
         let hair = 1e-12 * (z + lo.abs().max_element() + hi.abs().max_element());
-        (Rect::new(lo - DVec2::splat(hair), hi + DVec2::splat(hair)), (k_lo, k_hi))
+        (
+            Rect::new(lo - DVec2::splat(hair), hi + DVec2::splat(hair)),
+            (k_lo, k_hi),
+        )
     }
 }
 
