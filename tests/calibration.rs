@@ -41,7 +41,9 @@ fn the_calibration_harness_flags_a_judge_that_cries_wolf() {
     options.power_scenes.clear();
     let count = std::sync::atomic::AtomicU32::new(0);
     let bad = |_: &camsim::oracle::ExpectedImage, _: &[[f64; 3]], _: u32, _: f64| {
-        count.fetch_add(1, std::sync::atomic::Ordering::Relaxed) % 3 == 0
+        count
+            .fetch_add(1, std::sync::atomic::Ordering::Relaxed)
+            .is_multiple_of(3)
     };
     let report = calibration::run(&options, "rejects every third image", &bad, &mut |_| {});
     assert!(!report.calibrated());

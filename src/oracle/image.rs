@@ -142,8 +142,8 @@ impl ExpectedImage {
             let norm = if total > 0.0 { 1.0 / total } else { 0.0 };
             let mut mean = [0.0; 3];
             for (&id, p) in r.ids.iter().zip(&r.probabilities) {
-                for c in 0..3 {
-                    mean[c] += p * norm * img.outcomes[id as usize][c];
+                for (m, colour) in mean.iter_mut().zip(img.outcomes[id as usize]) {
+                    *m += p * norm * colour;
                 }
             }
             let mut var = [0.0; 3];

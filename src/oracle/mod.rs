@@ -10,7 +10,7 @@
 //! - [`crate::stats::quadrature`]: adaptive Gauss–Kronrod, nested over film and time.
 //! - [`image`]: per-pixel integration into an [`ExpectedImage`].
 //! - [`law`]: the exact law of an N-sample mean of a finitely-valued sample.
-//! - [`judge`]: the calibrated verdict on an image ([`check_image`]).
+//! - [`judge`](mod@judge): the calibrated verdict on an image ([`check_image`]).
 //! - [`montecarlo`]: a brute-force tracer of the same model, for cross-checks and power tests.
 
 pub mod convert;
