@@ -19,6 +19,10 @@ pub struct ValidateArgs {
     /// Seeds per sampler × shape, 1..=20. Default 3.
     #[arg(long, default_value_t = 3)]
     seeds: u32,
+    /// Checkout of the camsim repository holding `data/` and `validation/coc_table.csv` (the
+    /// stored Mitsuba references). Default: the source directory camsim was built from.
+    #[arg(long)]
+    data_root: Option<PathBuf>,
     /// Which suite: `default` (every group, under a minute) or `calibration` (check-image's
     /// false-alarm rate and power over many seeds, minutes; writes calibration.md and
     /// calibration.json to `--out`; `--alpha` and `--seeds` do not apply).
@@ -32,7 +36,7 @@ pub struct ValidateArgs {
 
 fn run_calibration(args: &ValidateArgs) -> Result<i32, CliError> {
     use crate::validate::calibration::{self, CalibrationOptions};
-    let options = if args.quick {
+    let mut options = if args.quick {
         calibration::quick_options()
     } else {
         CalibrationOptions {
@@ -40,6 +44,11 @@ fn run_calibration(args: &ValidateArgs) -> Result<i32, CliError> {
             ..CalibrationOptions::default()
         }
     };
+    options.scene_dir = args
+        .data_root
+        .clone()
+        .unwrap_or_else(validate::default_data_root)
+        .join("data/scenes");
     let report = calibration::run(
         &options,
         calibration::JUDGE_LABEL,
@@ -49,16 +58,10 @@ fn run_calibration(args: &ValidateArgs) -> Result<i32, CliError> {
     let md = report.markdown();
     print!("{md}");
     let write = |name: &str, bytes: &[u8]| {
-        let path = args.out.join(name);
         std::fs::create_dir_all(&args.out)
             .map_err(|e| CliError::Runtime(format!("--out {}: {e}", args.out.display())))?;
-        crate::io::write_atomic(&path, |w| {
-            std::io::Write::write_all(w, bytes).map_err(|source| crate::io::IoError::Io {
-                path: path.display().to_string(),
-                source,
-            })
-        })
-        .map_err(|e| CliError::Runtime(e.to_string()))
+        crate::io::write_bytes_atomic(&args.out.join(name), bytes)
+            .map_err(|e| CliError::Runtime(e.to_string()))
     };
     write("calibration.md", md.as_bytes())?;
     let json = serde_json::to_string_pretty(&report)
@@ -86,6 +89,10 @@ pub fn run(args: &ValidateArgs) -> Result<i32, CliError> {
         alpha,
         seed: args.seed,
         seeds_per_check: args.seeds,
+        data_root: args
+            .data_root
+            .clone()
+            .unwrap_or_else(validate::default_data_root),
     };
     let report = validate::run(&options);
     print!("{}", report.table());

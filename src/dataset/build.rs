@@ -12,11 +12,12 @@
 
 use super::manifest::{
     FAILURE_FILE, FailedItem, FileEntry, HEADER_FILE, Header, ITEM_FILE, ItemEntry, ItemState,
-    Manifest, OracleInfo, check_item, hash_file, item_dir, sync_dir, write_json,
+    Manifest, OracleInfo, check_item, item_dir, sync_dir, write_json,
 };
 use super::outputs::write_item;
 use super::plan::Planner;
 use super::{DatasetError, DatasetSpec};
+use crate::io::sha256_file;
 use rayon::prelude::*;
 use std::path::Path;
 use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
@@ -353,7 +354,7 @@ pub(crate) fn build_item(
     let mut files = Vec::with_capacity(written.len());
     for w in written {
         let p = dir.join(w.name);
-        let (sha256, size_bytes) = hash_file(&p).map_err(|e| DatasetError::io(&p, e))?;
+        let (sha256, size_bytes) = sha256_file(&p).map_err(|e| DatasetError::io(&p, e))?;
         files.push(FileEntry {
             path: format!("{}/{}/{}", super::manifest::ITEMS_DIR, plan.id, w.name),
             kind: w.kind.to_owned(),

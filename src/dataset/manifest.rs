@@ -6,12 +6,11 @@
 
 use super::DatasetError;
 use super::spec::DatasetSpec;
-use crate::io::write_atomic;
+use crate::io::sha256_file;
+use crate::io::write_bytes_atomic;
 use serde::{Deserialize, Serialize};
 use serde_json::Value;
-use sha2::{Digest, Sha256};
 use std::collections::BTreeMap;
-use std::io::{Read, Write};
 use std::path::{Path, PathBuf};
 
 /// Format version of `dataset.json`, `item.json` and `manifest.json`.
@@ -140,38 +139,11 @@ pub struct Manifest {
     pub failed: Vec<FailedItem>,
 }
 
-/// SHA-256 (hex) and size of a file, streamed.
-pub fn hash_file(path: &Path) -> std::io::Result<(String, u64)> {
-    let mut f = std::fs::File::open(path)?;
-    let mut h = Sha256::new();
-    let mut buf = vec![0u8; 1 << 16];
-    let mut n_total = 0u64;
-    loop {
-        let n = f.read(&mut buf)?;
-        if n == 0 {
-            break;
-        }
-        h.update(&buf[..n]);
-        n_total += n as u64;
-    }
-    Ok((
-        h.finalize().iter().map(|b| format!("{b:02x}")).collect(),
-        n_total,
-    ))
-}
-
 /// Pretty JSON with a trailing newline, written atomically.
 pub fn write_json<T: Serialize>(path: &Path, value: &T) -> Result<(), DatasetError> {
     let mut text = serde_json::to_string_pretty(value).expect("manifests serialize");
     text.push('\n');
-    write_atomic(path, |w| {
-        w.write_all(text.as_bytes())
-            .map_err(|source| crate::io::IoError::Io {
-                path: path.display().to_string(),
-                source,
-            })
-    })
-    .map_err(|e| DatasetError::io(path, e))
+    write_bytes_atomic(path, text.as_bytes()).map_err(|e| DatasetError::io(path, e))
 }
 
 /// Read and parse a JSON file; `Ok(None)` if it does not exist.
@@ -279,7 +251,7 @@ pub fn check_files(dir: &Path, files: &[FileEntry]) -> Vec<String> {
     let mut out = Vec::new();
     for f in files {
         let p = dir.join(&f.path);
-        match hash_file(&p) {
+        match sha256_file(&p) {
             Err(e) if e.kind() == std::io::ErrorKind::NotFound => {
                 out.push(format!("{}: missing", f.path));
             }
