@@ -105,6 +105,19 @@ impl ExpectedImage {
             .sum()
     }
 
+    /// Fourth central moment of a one-sample estimate of pixel `i`, channel `c`:
+    /// `Σ_k p_k (c_k − μ)⁴`, exact from the outcome law (kurtosis = this / variance²).
+    #[must_use]
+    pub fn central4(&self, i: usize, c: usize) -> f64 {
+        let law = self.pixel_law(i);
+        let mu = self.mean[i][c];
+        law.ids
+            .iter()
+            .zip(law.probabilities)
+            .map(|(&id, p)| p * (self.outcomes[id as usize][c] - mu).powi(4))
+            .sum()
+    }
+
     /// Error estimate of pixel `i`'s law in total variation: `½·Σ_k ε_k`.
     #[must_use]
     pub fn tv_error_estimate(&self, i: usize) -> f64 {

@@ -33,7 +33,12 @@ pub const LATTICE_FUZZ: f64 = 1e-11;
 pub enum LawError {
     /// A value or probability is not finite, or a probability is negative.
     #[error("value {value} with probability {probability}: both must be finite, probability ≥ 0")]
-    NotFinite { value: f64, probability: f64 },
+    NotFinite {
+        /// The value.
+        value: f64,
+        /// Its probability.
+        probability: f64,
+    },
     /// The probabilities sum to zero.
     #[error("the probabilities sum to zero")]
     NoMass,

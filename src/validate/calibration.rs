@@ -186,11 +186,17 @@ pub fn quick_options() -> CalibrationOptions {
 /// One row of the false-alarm table.
 #[derive(Debug, Clone, Serialize)]
 pub struct RateRow {
+    /// Scene name (`data/scenes/<scene>.json`).
     pub scene: String,
+    /// Sampler of the renders.
     pub sampler: String,
+    /// Samples per pixel.
     pub spp: u32,
+    /// The level each render was judged at.
     pub alpha: f64,
+    /// Renders (seeds) judged.
     pub trials: u32,
+    /// Renders rejected (false alarms: every render is correct).
     pub rejections: u32,
     /// Clopper–Pearson 95 % interval of the rate.
     pub interval: (f64, f64),
@@ -203,10 +209,15 @@ pub struct RateRow {
 /// One cell of the power table.
 #[derive(Debug, Clone, Serialize)]
 pub struct PowerRow {
+    /// Scene name.
     pub scene: String,
+    /// The distortion's label ([`Distortion::label`]).
     pub distortion: String,
+    /// Samples per pixel.
     pub spp: u32,
+    /// Renders judged.
     pub trials: u32,
+    /// Renders rejected at [`POWER_ALPHA`].
     pub rejections: u32,
 }
 
@@ -215,7 +226,9 @@ pub struct PowerRow {
 pub struct CalibrationReport {
     /// Which judge produced them (the crate version and a label).
     pub judge: String,
+    /// The false-alarm table.
     pub rates: Vec<RateRow>,
+    /// The power table.
     pub power: Vec<PowerRow>,
     /// Scenes that could not be loaded or are outside the class, with why.
     pub errors: Vec<String>,
