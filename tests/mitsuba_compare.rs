@@ -16,7 +16,7 @@
 mod mitsuba_common;
 
 use camsim::oracle::PairVerdict;
-use camsim::oracle::judge::REQUIRED_PASS_FRACTION;
+use camsim::oracle::pair::REQUIRED_PASS_FRACTION;
 use camsim::validate::reference::{COMPARE_SEED, COMPARE_SPP, compare_with_reference};
 use mitsuba_common::repo_path;
 

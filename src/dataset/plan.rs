@@ -435,6 +435,7 @@ fn not_layered(e: NotLayered) -> (String, String) {
     let path = match &e {
         NotLayered::Object { index, .. } => format!("objects[{index}]"),
         NotLayered::Camera { field, .. } => format!("camera.{field}"),
+        NotLayered::CoplanarOverlap { second, .. } => format!("objects[{second}]"),
     };
     (
         path,

@@ -36,7 +36,8 @@ mod sidecar;
 pub use atomic::{create_dir_all, write_atomic, write_bytes_atomic};
 pub use digest::{sha256_file, sha256_hex};
 pub use exr_io::{
-    CHANNEL_CONVENTIONS, ExrHeader, ExrImage, read_exr, write_exr, write_exr_channels,
+    CHANNEL_CONVENTIONS, ExrHeader, ExrImage, SampleType, read_exr, write_exr, write_exr_channels,
+    write_exr_channels_as,
 };
 pub use png_io::{
     PngColor, linear_to_srgb8, srgb_transfer, write_heat_png, write_png_preview, write_png8,

@@ -11,6 +11,13 @@
 
 use super::judge::{Comparison, Verdict, judge};
 
+/// Mitsuba 3's render-test rule, kept for render-against-render comparisons only (the stored
+/// Mitsuba references): at least this fraction of entries within the per-entry threshold. With
+/// variances estimated from the renders' own batches the z-scores are heavier-tailed than normal, so
+/// neither this nor [`Verdict::passed`](super::judge::Verdict::passed) is calibrated here; the
+/// oracle's exact judge (`check_image`) does not use it.
+pub const REQUIRED_PASS_FRACTION: f64 = 0.9975;
+
 /// Relative part of the rounding floor on the standard error of a difference (f32 accumulation).
 pub const RELATIVE_ROUNDING_FLOOR: f64 = 4e-6;
 /// Absolute part of the rounding floor, in the images' radiance units.
@@ -93,21 +100,16 @@ impl<'a> RenderPair<'a> {
     pub fn judge(&self, alpha: f64) -> PairVerdict {
         let n = self.a.len();
         let mut variance = Vec::with_capacity(n);
-        let mut kurtosis = Vec::with_capacity(n);
         let mut noisy = Vec::with_capacity(n);
         for i in 0..n {
-            let (mut v, mut k, mut is_noisy) = ([0.0; 3], [f64::INFINITY; 3], [false; 3]);
+            let (mut v, mut is_noisy) = ([0.0; 3], [false; 3]);
             for c in 0..3 {
                 let floor = rounding_floor(self.a[i][c], self.b[i][c]);
                 let sampling = self.var_a[i][c] + self.var_b[i][c];
                 v[c] = sampling + floor * floor;
                 is_noisy[c] = sampling > floor * floor;
-                if is_noisy[c] {
-                    k[c] = 3.0;
-                }
             }
             variance.push(v);
-            kurtosis.push(k);
             noisy.push(is_noisy);
         }
         let verdict = judge(
@@ -116,7 +118,6 @@ impl<'a> RenderPair<'a> {
                 value: self.a,
                 expected: self.b,
                 variance: &variance,
-                kurtosis: Some(&kurtosis),
             },
             alpha,
         );

@@ -31,6 +31,7 @@
 //! The suite passes only if every check passes.
 
 mod aperture;
+pub mod calibration;
 pub mod mitsuba;
 mod optics;
 mod oracle;

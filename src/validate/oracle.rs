@@ -6,7 +6,7 @@
 use super::reference::MANIFEST;
 use super::{CheckKind, Outcome, Planned, case_seed};
 use crate::optics::ThinLens;
-use crate::oracle::judge::{Verdict, check_image};
+use crate::oracle::judge::{SampleType, Verdict, check_image};
 use crate::oracle::{integrate_image, layered_from_scene};
 use crate::render::{RenderOptions, render};
 use crate::scene::Scene;
@@ -56,6 +56,7 @@ fn judge_render(
         &render_rgb(rendered, spp, seed),
         spp,
         alpha,
+        SampleType::F32,
     ))
 }
 
@@ -143,5 +144,6 @@ fn mitsuba_vs_oracle(root: &Path, alpha: f64) -> Result<Verdict, String> {
         &rgb,
         spp,
         alpha,
+        SampleType::F32,
     ))
 }
