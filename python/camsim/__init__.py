@@ -1,1 +1,244 @@
-from ._native import *
+"""camsim: a physically-based camera simulation and a ground-truth oracle for renderers.
+
+In-process bindings of the camsim Rust crate: thin-lens optics, aperture and shutter samplers
+with their statistical judges, camsim's reference renderer, the exact image oracle for layered
+scenes and its judge (``check_image``), with numpy arrays in and out. Every keyword argument has
+the name and unit of the matching ``camsim`` CLI flag (``--focus-distance-m`` is
+``focus_distance_m``); every judge gives the CLI's verdict for the same input.
+
+Errors: wrong array shape, dtype, NaN/inf or a size that does not match the scene raise
+``ValueError`` naming the argument; wrong types raise ``TypeError``; a bug in the Rust code raises
+``camsim.InternalError`` (a ``RuntimeError``), never an abort. Long computations release the GIL,
+and every function may be called from several threads at once.
+"""
+
+from __future__ import annotations
+
+from typing import Any, Dict, Optional, Sequence, Tuple, Union
+
+import numpy as np
+
+from . import _native
+from ._native import (
+    Expected,
+    InternalError,
+    Scene,
+    ThinLens,
+    __version__,
+    acceptance_rate,
+    coc,
+    export_mitsuba,
+    load_scene,
+    oracle,
+    read_exr,
+    sample_aperture,
+    sample_shutter,
+)
+
+__all__ = [
+    "Expected",
+    "ImageCheck",
+    "InternalError",
+    "Render",
+    "SampleCheck",
+    "Scene",
+    "ShutterCheck",
+    "ThinLens",
+    "acceptance_rate",
+    "check_image",
+    "check_samples",
+    "check_shutter_samples",
+    "coc",
+    "compare",
+    "export_mitsuba",
+    "load_scene",
+    "oracle",
+    "read_exr",
+    "render",
+    "sample_aperture",
+    "sample_shutter",
+]
+
+
+class _Result:
+    """A result: its fields as attributes, ``to_dict()`` and a one-line ``repr``."""
+
+    _summary: Tuple[str, ...] = ()
+
+    def __init__(self, fields: Dict[str, Any]):
+        self._fields = dict(fields)
+        for key, value in self._fields.items():
+            setattr(self, key, value)
+
+    def to_dict(self) -> Dict[str, Any]:
+        """The fields as a dict (numpy arrays included, not copied)."""
+        return dict(self._fields)
+
+    def __repr__(self) -> str:
+        def show(v: Any) -> str:
+            if isinstance(v, np.ndarray):
+                return "array(%s, %s)" % ("x".join(map(str, v.shape)), v.dtype)
+            if isinstance(v, float):
+                return "%.6g" % v
+            return repr(v)
+
+        keys = self._summary or tuple(self._fields)
+        body = ", ".join("%s=%s" % (k, show(self._fields[k])) for k in keys if k in self._fields)
+        return "camsim.%s(%s)" % (type(self).__name__, body)
+
+    def __bool__(self) -> bool:
+        return bool(self._fields.get("passed", True))
+
+
+class SampleCheck(_Result):
+    """Verdict of the exact 2D χ² uniformity test (``check_samples``).
+
+    Fields: ``passed`` (bool), ``verdict`` (``"pass"``, ``"rejected"``, ``"outside_domain"``,
+    ``"samples_in_zero_pdf_cells"`` or ``"too_few_degrees_of_freedom"``), ``statistic`` (χ²),
+    ``dof``, ``p_value``, ``alpha_per_test`` (Šidák share of ``alpha``), ``sample_count``,
+    ``resolution`` (histogram cells per side), ``pooled_cells``, and for ``outside_domain`` the
+    ``outside_count`` and the ``first_outside`` point.
+    """
+
+    _summary = ("passed", "verdict", "statistic", "dof", "p_value", "alpha_per_test", "sample_count")
+
+
+class ShutterCheck(_Result):
+    """Verdict of the KS test of shutter times (``check_shutter_samples``).
+
+    Fields: ``passed``, ``curve``, ``n``, ``outside_support`` (times outside [open_s, close_s]: any
+    fails the check), ``statistic`` (KS D), ``p_value``, ``alpha``, ``open_s``, ``close_s``.
+    """
+
+    _summary = ("passed", "curve", "n", "outside_support", "statistic", "p_value", "alpha")
+
+
+class ImageCheck(_Result):
+    """Verdict of ``check_image`` or ``compare``: the CLI's ``check-image`` verdict.
+
+    Fields: ``passed`` (≥ 99.75 % of pixels within the Šidák-corrected per-entry |z| threshold
+    and the global χ² p-value ≥ alpha), ``pass_fraction`` (in [0, 1]), ``p_value`` (global,
+    Šidák-combined over R, G, B), ``z`` (float64 (H, W, 3) z-scores), ``worst`` (up to 10 dicts:
+    x, y, channel, value, expected, z), ``z_threshold``, ``chi2`` and ``dof`` (per channel),
+    ``alpha``; for ``check_image`` also ``spp``, ``coc_scale`` (fitted CoC scale with ``fit=True``
+    when the image constrains it, else None: 1.05 means "your CoC is 5 % too large") and
+    ``coc_fit`` (the fit's details).
+    """
+
+    _summary = ("passed", "pass_fraction", "p_value", "z_threshold", "coc_scale")
+
+    @property
+    def verdict(self) -> str:
+        """``"PASS"`` or ``"FAIL"``, as the CLI prints it."""
+        return "PASS" if self.passed else "FAIL"
+
+
+class Render(_Result):
+    """An image from camsim's reference renderer (``render``); rows top to bottom.
+
+    Fields: ``rgb`` float32 (H, W, 3) mean radiance (W·sr⁻¹·m⁻²), ``variance`` float32 (H, W, 3)
+    variance of the pixel mean (+inf at spp = 1), ``z`` float32 (H, W) axial depth of the chief
+    ray's hit in metres (+inf on a miss), ``distance`` float32 (H, W) distance along it in metres,
+    ``motion`` float32 (H, W, 2) screen motion over the open shutter in pixels (+u right, +v
+    down), ``coc_px`` float32 (H, W) signed CoC in pixels (+ behind focus), ``spp``, ``seed``,
+    ``sampler`` and ``render_time_s``.
+    """
+
+    _summary = ("rgb", "spp", "seed", "sampler", "render_time_s")
+
+
+def check_samples(points: np.ndarray, *, shape: str, blades: Optional[int] = None,
+                  rotation_deg: Optional[float] = None, roundness: Optional[float] = None,
+                  squeeze: float = 1.0, vertices: Optional[Sequence[Tuple[float, float]]] = None,
+                  resolution: int = 31, alpha: float = 1e-4, tests: int = 1) -> SampleCheck:
+    """Test whether aperture points are uniform over an aperture (``camsim check-samples aperture``).
+
+    ``points``: float (n, 2) lens-plane points at unit circumradius (squeeze applied), n ≥ 1.
+    The aperture keywords are those of ``sample_aperture``. ``resolution``: odd histogram size in
+    [3, 1001] (default 31); ``alpha``: family-wise level in (0, 0.5] (default 1e-4), split over
+    ``tests`` ≥ 1 tests by Šidák. Points outside the aperture fail hard. Exact χ² with cell
+    probabilities from exact areas (papers/chi2-harness.md).
+    """
+    out = _native.check_samples(points, shape=shape, blades=blades, rotation_deg=rotation_deg,
+                                roundness=roundness, squeeze=squeeze, vertices=vertices,
+                                resolution=resolution, alpha=alpha, tests=tests)
+    verdict = out.pop("verdict")
+    out.pop("label", None)
+    out.pop("dump", None)
+    out["verdict"] = verdict["verdict"]
+    if "count" in verdict:
+        out["outside_count"] = verdict["count"]
+    if "first" in verdict:
+        out["first_outside"] = tuple(verdict["first"])
+    return SampleCheck(out)
+
+
+def check_shutter_samples(times: np.ndarray, *, curve: str = "box", open_s: float,
+                          close_s: float, peak: float = 0.5, rise: float = 0.0, fall: float = 0.0,
+                          values: Optional[Sequence[float]] = None,
+                          readout_s: Optional[float] = None, rows: Optional[int] = None,
+                          row: Optional[int] = None, alpha: float = 1e-4) -> ShutterCheck:
+    """KS test of shutter times against a curve (``camsim check-samples shutter``).
+
+    ``times``: float (n,) seconds, n ≥ 2. The curve keywords are those of ``sample_shutter``.
+    ``alpha`` in (0, 0.5], default 1e-4. Any time outside [open_s, close_s] fails the check.
+    """
+    return ShutterCheck(_native.check_shutter_samples(
+        times, curve=curve, open_s=open_s, close_s=close_s, peak=peak, rise=rise, fall=fall,
+        values=values, readout_s=readout_s, rows=rows, row=row, alpha=alpha))
+
+
+def render(scene: Union[Scene, str], *, spp: Optional[int] = None, seed: Optional[int] = None,
+           threads: Optional[int] = None, sampler: Optional[str] = None) -> Render:
+    """Render a scene with camsim's reference renderer (``camsim render``), in memory.
+
+    ``spp`` in [1, 1048576], ``seed`` any u64, ``sampler`` ``"independent"``, ``"stratified"`` or
+    ``"sobol"``: None takes the scene's ``render`` settings. ``threads`` in [1, 1024], None = all
+    cores. Bitwise reproducible whatever the thread count.
+    """
+    return Render(_native.render(scene, spp=spp, seed=seed, threads=threads, sampler=sampler))
+
+
+def check_image(scene: Union[Scene, str], rgb: np.ndarray, *, spp: int, alpha: float = 1e-4,
+                fit: bool = False, expected: Optional[Expected] = None,
+                tolerance: Optional[float] = None) -> ImageCheck:
+    """Judge an N-spp image of a layered scene against the exact oracle (``camsim check-image``).
+
+    ``rgb``: (H, W, 3) or (H, W, 4) float16/32/64 linear radiance, rows top to bottom (alpha
+    ignored), H × W = the scene's ``camera.resolution_px``, every value finite. ``spp`` in
+    1..=1048576 (independent sampling assumed; stratified and QMC renders are judged
+    conservatively). ``alpha``: family-wise level in [1e-12, 0.5], default 1e-4. ``fit=True``
+    also fits the CoC scale (about 20 oracle evaluations at tolerance 1e-3; the CLI fits unless
+    ``--no-fit``). ``expected``: a precomputed ``camsim.oracle(scene)`` to reuse; otherwise the
+    oracle is integrated at ``tolerance`` (default 1e-5, in [1e-9, 1e-2]). Non-layered scenes
+    raise ``ValueError`` naming the object and condition.
+    """
+    return ImageCheck(_native.check_image(scene, rgb, spp=spp, alpha=alpha, fit=fit,
+                                          expected=expected, tolerance=tolerance))
+
+
+def _image_and_variance(x: Any, var: Any, spp: int, name: str) -> Tuple[Any, Any]:
+    if isinstance(x, Render):
+        if var is None:
+            var = np.asarray(x.variance, dtype=np.float64) * spp
+        return x.rgb, var
+    if var is None:
+        raise ValueError("var_%s is required when %s is an array: the one-sample variance "
+                         "(H, W, 3), as the CLI's --var-%s" % (name, name, name))
+    return x, var
+
+
+def compare(a: Union[np.ndarray, Render], b: Union[np.ndarray, Render], *, spp_a: int, spp_b: int,
+            var_a: Optional[np.ndarray] = None, var_b: Optional[np.ndarray] = None,
+            alpha: float = 1e-4) -> ImageCheck:
+    """The check-image verdict for two renders when no oracle exists (``camsim compare``).
+
+    ``a``, ``b``: (H, W, 3|4) float images of the same size, or ``Render`` results (their own
+    variance is then used). ``var_a``, ``var_b``: the one-sample variance per pixel (H, W, 3), ≥ 0,
+    as the CLI's ``--var-a``; divided by ``spp_a``/``spp_b`` (each in 1..=1048576). ``alpha`` in
+    [1e-12, 0.5].
+    """
+    a, var_a = _image_and_variance(a, var_a, spp_a, "a")
+    b, var_b = _image_and_variance(b, var_b, spp_b, "b")
+    return ImageCheck(_native.compare(a, b, spp_a=spp_a, spp_b=spp_b, var_a=var_a, var_b=var_b,
+                                      alpha=alpha))

@@ -1,9 +1,8 @@
 //! `camsim coc`: the circle of confusion and depth of field of a thin lens.
 
 use super::{CliError, EXIT_OK, check_positive};
-use crate::optics::{Framing, ThinLens};
+use crate::optics::{CocReport, Framing, ThinLens, coc_report};
 use clap::{Args, ValueEnum};
-use serde::Serialize;
 
 /// Framing flag values.
 #[derive(Debug, Clone, Copy, ValueEnum)]
@@ -58,26 +57,6 @@ pub struct CocArgs {
     json: bool,
 }
 
-/// The report `camsim coc` prints; field names are the JSON keys.
-#[derive(Debug, Serialize)]
-pub struct CocReport {
-    pub coc_diameter_mm: f64,
-    pub coc_diameter_px: f64,
-    pub signed_coc_mm: f64,
-    pub signed_coc_px: f64,
-    pub side: &'static str,
-    pub seed_variant_coc_mm: f64,
-    pub shader_coc_mm: f64,
-    pub shader_aperture_size_mm: f64,
-    pub image_distance_mm: f64,
-    pub magnification: f64,
-    pub hyperfocal_m: f64,
-    pub dof_near_m: f64,
-    pub dof_far_m: Option<f64>,
-    pub angle_of_view_deg: f64,
-    pub framing: Framing,
-}
-
 pub fn run(args: &CocArgs) -> Result<i32, CliError> {
     let f_mm = check_positive("--focal-length-mm", args.focal_length_mm)?;
     let n = check_positive("--f-number", args.f_number)?;
@@ -106,7 +85,7 @@ pub fn run(args: &CocArgs) -> Result<i32, CliError> {
     }
     let lens = ThinLens::from_f_number(f_mm * 1e-3, n, s1)
         .map_err(|e| CliError::BadInput(e.to_string()))?;
-    let report = report(
+    let report = coc_report(
         &lens,
         s2,
         w_mm * 1e-3,
@@ -123,42 +102,6 @@ pub fn run(args: &CocArgs) -> Result<i32, CliError> {
         print_text(&report);
     }
     Ok(EXIT_OK)
-}
-
-/// Compute the full report for one lens and depth.
-pub fn report(
-    lens: &ThinLens,
-    depth_m: f64,
-    sensor_width_m: f64,
-    width_px: u32,
-    coc_limit_m: f64,
-    framing: Framing,
-) -> CocReport {
-    let signed_m = lens.signed_coc_m(depth_m);
-    let signed_px = framing.signed_coc_px(lens, depth_m, sensor_width_m, width_px);
-    let size_m = lens.shader_aperture_size_m();
-    let far = lens.dof_far_m(coc_limit_m);
-    CocReport {
-        coc_diameter_mm: signed_m.abs() * 1e3,
-        coc_diameter_px: signed_px.abs(),
-        signed_coc_mm: signed_m * 1e3,
-        signed_coc_px: signed_px,
-        side: match signed_m.partial_cmp(&0.0) {
-            Some(std::cmp::Ordering::Greater) => "behind focus",
-            Some(std::cmp::Ordering::Less) => "in front of focus",
-            _ => "in focus",
-        },
-        seed_variant_coc_mm: lens.seed_variant_coc_m(depth_m) * 1e3,
-        shader_coc_mm: ThinLens::shader_coc(size_m, depth_m, lens.focus_distance_m()) * 1e3,
-        shader_aperture_size_mm: size_m * 1e3,
-        image_distance_mm: lens.image_distance_m() * 1e3,
-        magnification: lens.magnification(),
-        hyperfocal_m: lens.hyperfocal_m(coc_limit_m),
-        dof_near_m: lens.dof_near_m(coc_limit_m),
-        dof_far_m: far.is_finite().then_some(far),
-        angle_of_view_deg: framing.angle_of_view_rad(lens, sensor_width_m).to_degrees(),
-        framing,
-    }
 }
 
 fn print_text(r: &CocReport) {

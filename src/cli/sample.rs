@@ -7,10 +7,8 @@ use crate::sampling::aperture::{
     Aperture, ApertureShape, ApertureSpec, MAX_BLADES, MAX_SQUEEZE, MIN_ROUNDNESS, MIN_SQUEEZE,
     SamplerMethod, ShapeSpec,
 };
-use crate::sampling::rng::keyed_rng;
+use crate::sampling::seeded::aperture_sample;
 use clap::{Args, Subcommand, ValueEnum};
-use glam::DVec2;
-use rand::RngExt;
 use std::io::Write;
 
 /// `camsim sample`.
@@ -225,9 +223,6 @@ pub struct SampleApertureArgs {
     seed: u64,
 }
 
-/// Stream key that separates aperture samples from other uses of the same seed.
-const APERTURE_STREAM: u64 = 0xA9E7_0000;
-
 fn run_aperture(args: &SampleApertureArgs) -> Result<i32, CliError> {
     let aperture = args.aperture.build()?;
     if !(1..=MAX_COUNT).contains(&args.n) {
@@ -247,12 +242,8 @@ fn run_aperture(args: &SampleApertureArgs) -> Result<i32, CliError> {
     let result = (|| {
         writeln!(out, "x,y")?;
         for i in 0..args.n {
-            let mut rng = keyed_rng(args.seed, &[APERTURE_STREAM, i]);
-            let mut next = || {
-                tries += 1;
-                DVec2::new(rng.random(), rng.random())
-            };
-            let p = sampler.sample_with(&mut next);
+            let (p, t) = aperture_sample(sampler.as_ref(), args.seed, i);
+            tries += t;
             writeln!(out, "{},{}", p.x, p.y)?;
         }
         out.flush()

@@ -5,13 +5,11 @@
 //! [`CheckShutterArgs`]/[`run_check_shutter`] into `check-samples`.
 
 use super::{CliError, EXIT_FAIL, EXIT_OK, check_range};
-use crate::sampling::rng::{keyed_rng, u64_to_unit_f64};
+use crate::sampling::seeded::shutter_sample;
 use crate::sampling::shutter::{
-    RollingShutter, Shutter, ShutterCurve, Tabulated, Trapezoid, Triangle,
+    RollingShutter, Shutter, ShutterCurve, Tabulated, Trapezoid, Triangle, check_shutter_times,
 };
-use crate::stats::ks::ks_test;
 use clap::{Args, ValueEnum};
-use rand::Rng;
 use std::io::{BufRead, Write};
 
 /// `--curve` values.
@@ -108,18 +106,8 @@ pub struct SampleShutterArgs {
     pub out: Option<std::path::PathBuf>,
 }
 
-/// Stream key of the CLI's shutter samples.
-pub const SHUTTER_KEY: u64 = 0x5348_5554;
-
 /// Largest `--n`.
 pub const MAX_SAMPLES: u64 = 100_000_000;
-
-/// Sample `i` of `n`: `inverse_cdf(u_i)` with `u_i` from `keyed_rng(seed, [SHUTTER_KEY, i])`.
-#[must_use]
-pub fn shutter_sample(shutter: &Shutter, seed: u64, i: u64) -> f64 {
-    let mut rng = keyed_rng(seed, &[SHUTTER_KEY, i]);
-    shutter.inverse_cdf(u64_to_unit_f64(rng.next_u64()))
-}
 
 pub fn run_sample_shutter(args: &SampleShutterArgs) -> Result<i32, CliError> {
     let shutter = args.spec.shutter()?;
@@ -178,18 +166,6 @@ pub struct CheckShutterArgs {
     pub file: String,
 }
 
-/// What `check-samples shutter` reports.
-#[derive(Debug, Clone, serde::Serialize)]
-pub struct ShutterCheckReport {
-    pub curve: &'static str,
-    pub n: usize,
-    pub outside_support: usize,
-    pub statistic: f64,
-    pub p_value: f64,
-    pub alpha: f64,
-    pub passed: bool,
-}
-
 fn read_times(file: &str) -> Result<Vec<f64>, CliError> {
     let reader: Box<dyn BufRead> = if file == "-" {
         Box::new(std::io::BufReader::new(std::io::stdin()))
@@ -232,21 +208,9 @@ pub fn run_check_shutter(args: &CheckShutterArgs) -> Result<i32, CliError> {
     let shutter = args.spec.shutter()?;
     let alpha = check_range("--alpha", args.alpha, f64::MIN_POSITIVE, 0.5)?;
     let times = read_times(&args.file)?;
-    let outside = times
-        .iter()
-        .filter(|&&t| t < shutter.open_s() || t > shutter.close_s())
-        .count();
-    let ks = ks_test(&times, &shutter, alpha).map_err(|e| CliError::BadInput(e.to_string()))?;
-    let report = ShutterCheckReport {
-        curve: shutter.curve().name(),
-        n: times.len(),
-        outside_support: outside,
-        statistic: ks.statistic,
-        p_value: ks.p_value,
-        alpha,
-        // Samples outside the open interval fail hard, whatever the p-value.
-        passed: ks.passed && outside == 0,
-    };
+    let report = check_shutter_times(&times, &shutter, alpha)
+        .map_err(|e| CliError::BadInput(e.to_string()))?;
+    let outside = report.outside_support;
     use std::fmt::Write as _;
     let mut out = String::new();
     if args.json {

@@ -7,8 +7,10 @@
 mod focus;
 mod framing;
 pub mod raytrace;
+mod report;
 mod thin_lens;
 
 pub use focus::FocusSurface;
 pub use framing::Framing;
+pub use report::{CocReport, coc_report};
 pub use thin_lens::{ThinLens, ThinLensError};

@@ -27,6 +27,7 @@ pub mod angle;
 mod blur;
 pub mod boxcar;
 mod cases;
+mod check;
 mod rolling;
 mod tabulated;
 mod trapezoid;
@@ -38,6 +39,7 @@ pub use angle::{
 pub use blur::{MotionBlurError, MotionBlurKernel, MovingBlurKernel};
 pub use boxcar::BoxCurve;
 pub use cases::{ShutterCase, validation_cases};
+pub use check::{ShutterCheckReport, check_shutter_times};
 pub use rolling::{RollingShutter, RollingShutterError};
 pub use tabulated::{Tabulated, TabulatedError};
 pub use trapezoid::{Trapezoid, TrapezoidError};

@@ -1,0 +1,39 @@
+#!/usr/bin/env bash
+# Build and install the Python package in a fresh virtual environment, then run its pytest suite
+# (python/tests/), the Mitsuba 3 client example included. `.ci/run` calls this after
+# `cargo test --locked`, so the CLI-agreement tests find target/debug/camsim.
+#
+#   python/run_tests.sh [--no-mitsuba] [pytest args...]
+#
+# VENV=DIR reuses (or creates) that venv instead of a temporary one; CAMSIM=PATH names the CLI.
+set -euo pipefail
+repo="$(cd "$(dirname "$0")/.." && pwd)"
+mitsuba=1
+if [ "${1:-}" = "--no-mitsuba" ]; then mitsuba=0; shift; fi
+
+venv="${VENV:-}"
+if [ -z "$venv" ]; then
+  tmp="$(mktemp -d)"
+  trap 'rm -rf "$tmp"' EXIT
+  venv="$tmp/venv"
+fi
+[ -x "$venv/bin/python" ] || python3 -m venv "$venv"
+py="$venv/bin/python"
+"$py" -m pip --version
+
+start=$(date +%s)
+# One command installs the package (maturin from PyPI builds the Rust extension).
+"$py" -m pip install --quiet "$repo/python[test]"
+echo "camsim Python package installed in $(( $(date +%s) - start )) s"
+if [ "$mitsuba" = 1 ]; then
+  start=$(date +%s)
+  "$py" -m pip install --quiet "mitsuba==3.9.1"
+  echo "mitsuba 3.9.1 installed in $(( $(date +%s) - start )) s"
+fi
+
+if [ -z "${CAMSIM:-}" ]; then
+  [ -x "$repo/target/debug/camsim" ] || (cd "$repo" && cargo build --locked --quiet)
+  export CAMSIM="$repo/target/debug/camsim"
+fi
+cd "$repo/python"
+"$py" -m pytest tests -ra "$@"

@@ -1,0 +1,230 @@
+"""Scenes, render, oracle, check_image and compare: verdicts, the 5 %-aperture twin, errors,
+threads and the GIL."""
+import json
+import threading
+import time
+from concurrent.futures import ThreadPoolExecutor
+
+import numpy as np
+import pytest
+
+import camsim
+from conftest import scene_path
+
+OCCLUSION = scene_path("oracle_occlusion")  # 32x24 px, as the Rust twin in tests/oracle_renderer.rs
+
+
+def scene_dict(name="oracle_occlusion"):
+    with open(scene_path(name)) as f:
+        return json.load(f)
+
+
+def aperture_scaled(scale, name="oracle_occlusion"):
+    """The scene with its aperture diameter × scale (f-number ÷ scale): CoC × scale."""
+    d = scene_dict(name)
+    d["camera"]["f_number"] = d["camera"]["f_number"] / scale
+    return camsim.Scene.from_dict(d)
+
+
+@pytest.fixture(scope="module")
+def scene():
+    return camsim.load_scene(OCCLUSION)
+
+
+@pytest.fixture(scope="module")
+def expected(scene):
+    return camsim.oracle(scene, tolerance=1e-5)
+
+
+def test_scene_constructors_agree(scene):
+    text = open(OCCLUSION).read()
+    assert camsim.Scene.from_json(text).to_dict() == scene.to_dict()
+    assert camsim.Scene.from_dict(json.loads(text)).to_dict() == scene.to_dict()
+    assert scene.resolution_px == (32, 24) and scene.is_layered
+    assert "32x24 px" in repr(scene)
+
+
+def test_scene_errors_name_the_json_path():
+    d = scene_dict()
+    d["objects"][0]["center_m"] = [0, 0]
+    with pytest.raises(ValueError, match=r"objects\[0\]\.center_m"):
+        camsim.Scene.from_dict(d)
+    d = scene_dict()
+    d["objects"][0]["center"] = d["objects"][0].pop("center_m")
+    with pytest.raises(ValueError, match="renamed it `center_m`"):
+        camsim.Scene.from_dict(d)
+    with pytest.raises(ValueError, match="cannot read scene"):
+        camsim.load_scene("/nonexistent/scene.json")
+    with pytest.raises(TypeError):
+        camsim.Scene.from_dict("not a dict")
+    with pytest.raises(TypeError):
+        camsim.Scene.from_json(42)
+
+
+def test_render_planes(scene):
+    img = camsim.render(scene, spp=16, seed=1)
+    assert img.rgb.shape == (24, 32, 3) and img.rgb.dtype == np.float32
+    assert img.variance.shape == (24, 32, 3)
+    assert img.z.shape == (24, 32) and img.coc_px.shape == (24, 32)
+    assert img.motion.shape == (24, 32, 2)
+    assert img.spp == 16 and img.seed == 1 and img.sampler == "independent"
+    assert "rgb=array(24x32x3, float32)" in repr(img)
+
+
+def test_render_is_bitwise_reproducible_whatever_the_thread_count(scene):
+    one = camsim.render(scene, spp=32, seed=9, threads=1)
+    two = camsim.render(scene, spp=32, seed=9, threads=2)
+    assert np.array_equal(one.rgb, two.rgb) and np.array_equal(one.variance, two.variance)
+
+
+def test_oracle_planes(expected):
+    assert expected.mean.shape == (24, 32, 3) and expected.mean.dtype == np.float64
+    assert expected.variance_1spp.shape == (24, 32, 3)
+    assert (expected.variance_1spp >= 0).all()
+    assert expected.tolerance == 1e-5 and expected.resolution_px == (32, 24)
+    assert set(expected.to_dict()) >= {"mean", "variance_1spp", "central4_1spp"}
+    assert "camsim.Expected(32x24 px" in repr(expected)
+
+
+def test_camsim_render_passes_its_own_oracle(scene, expected):
+    img = camsim.render(scene, spp=256, seed=3)
+    res = camsim.check_image(scene, img.rgb, spp=256)
+    assert res.passed, res
+    assert res.verdict == "PASS" and res.pass_fraction >= 0.9975 and res.p_value >= 1e-4
+    assert res.z.shape == (24, 32, 3) and len(res.worst) == 10
+    assert res.coc_scale is None
+    # Reusing a precomputed oracle gives the same statistics.
+    again = camsim.check_image(scene, img.rgb, spp=256, expected=expected)
+    assert again.passed and again.pass_fraction == pytest.approx(res.pass_fraction, abs=1e-3)
+
+
+def test_power_twin_aperture_5_percent_too_large_is_rejected(scene):
+    # As tests/oracle_renderer.rs: render with A × 1.05 at 1024 spp, judge against the scene.
+    img = camsim.render(aperture_scaled(1.05), spp=1024, seed=21)
+    res = camsim.check_image(scene, img.rgb, spp=1024, fit=True)
+    assert not res.passed, res
+    assert res.coc_scale == pytest.approx(1.05, abs=0.02)
+    assert res.coc_fit["identifiable"]
+
+
+def test_dtypes_and_alpha_channel_give_the_same_verdict(scene, expected):
+    img = camsim.render(scene, spp=256, seed=4)
+    base = camsim.check_image(scene, img.rgb, spp=256, expected=expected)
+    rgba = np.concatenate([img.rgb, np.ones((24, 32, 1), np.float32)], axis=2)
+    for arr in (img.rgb.astype(np.float64), rgba, np.asfortranarray(img.rgb)):
+        res = camsim.check_image(scene, arr, spp=256, expected=expected)
+        assert (res.passed, res.pass_fraction, res.p_value) == (base.passed, base.pass_fraction,
+                                                                base.p_value)
+
+
+def test_check_image_bad_input(scene, expected):
+    good = camsim.render(scene, spp=4, seed=1).rgb
+    with pytest.raises(ValueError, match=r"rgb: image is 16x24 px but the scene's "
+                                         r"camera.resolution_px is \[32, 24\]"):
+        camsim.check_image(scene, good[:, :16], spp=4, expected=expected)
+    with pytest.raises(ValueError, match=r"rgb must have shape \(H, W, 3\) or \(H, W, 4\)"):
+        camsim.check_image(scene, good[..., 0], spp=4, expected=expected)
+    with pytest.raises(ValueError, match="dtype float16, float32 or float64, got <i8|int64"):
+        camsim.check_image(scene, good.astype(np.int64), spp=4, expected=expected)
+    bad = good.copy()
+    bad[2, 5, 1] = np.inf
+    with pytest.raises(ValueError, match=r"rgb must be finite, got inf at index \(2, 5, 1\)"):
+        camsim.check_image(scene, bad, spp=4, expected=expected)
+    with pytest.raises(ValueError, match=r"spp must be in 1..=1048576, got 0"):
+        camsim.check_image(scene, good, spp=0)
+    with pytest.raises(ValueError, match=r"alpha must be a finite number in \[1e-12, 0.5\]"):
+        camsim.check_image(scene, good, spp=4, alpha=0.9)
+    with pytest.raises(ValueError, match="tolerance does not apply"):
+        camsim.check_image(scene, good, spp=4, expected=expected, tolerance=1e-4)
+    with pytest.raises(ValueError, match="computed for another scene"):
+        camsim.check_image(aperture_scaled(1.05), good, spp=4, expected=expected)
+    with pytest.raises(TypeError, match="rgb must be a numpy.ndarray"):
+        camsim.check_image(scene, good.tolist(), spp=4)
+    with pytest.raises(TypeError, match="scene must be a camsim.Scene or a path"):
+        camsim.check_image(42, good, spp=4)
+    with pytest.raises(TypeError, match="expected must be a camsim.Expected"):
+        camsim.check_image(scene, good, spp=4, expected=good)
+
+
+def test_non_layered_scenes_are_refused_naming_the_condition():
+    demo = camsim.load_scene(scene_path("demo"))
+    assert not demo.is_layered
+    with pytest.raises(ValueError, match="outside the oracle's exact class"):
+        camsim.oracle(demo)
+
+
+def test_compare_two_renders(scene):
+    a = camsim.render(scene, spp=256, seed=11)
+    b = camsim.render(scene, spp=256, seed=12)
+    assert camsim.compare(a, b, spp_a=256, spp_b=256).passed
+    broken = camsim.render(aperture_scaled(1.05), spp=1024, seed=13)
+    assert not camsim.compare(broken, b, spp_a=1024, spp_b=256).passed
+    with pytest.raises(ValueError, match="var_a is required"):
+        camsim.compare(a.rgb, b, spp_a=256, spp_b=256)
+    with pytest.raises(ValueError, match="var_b must be ≥ 0"):
+        camsim.compare(a.rgb, b.rgb, spp_a=256, spp_b=256, var_a=a.variance * 256,
+                       var_b=-np.ones_like(b.variance))
+    with pytest.raises(ValueError, match=r"b: image is 16x24 px"):
+        camsim.compare(a.rgb, b.rgb[:, :16], spp_a=256, spp_b=256, var_a=a.variance,
+                       var_b=b.variance[:, :16])
+
+
+def test_export_mitsuba_dict(scene):
+    d = camsim.export_mitsuba(scene)
+    assert d["type"] == "scene"
+    sensor = d["sensor"]
+    assert sensor["type"] == "thinlens" and sensor["film"]["width"] == 32
+    assert len(sensor["to_world"]) == 4 and len(sensor["to_world"][0]) == 4
+    wrapped = camsim.export_mitsuba(scene, transform=lambda m: ("T", m))
+    assert wrapped["sensor"]["to_world"][0] == "T"
+    with pytest.raises(TypeError, match="transform must be callable"):
+        camsim.export_mitsuba(scene, transform=3)
+    with pytest.raises(ValueError, match="focal spheres|motion|cannot|refuse|Mitsuba"):
+        d = scene_dict("oracle_motion_box")
+        camsim.export_mitsuba(camsim.Scene.from_dict(d))
+
+
+def test_calls_from_several_threads_agree(scene, expected):
+    img = camsim.render(scene, spp=256, seed=5).rgb
+    ref = camsim.check_image(scene, img, spp=256, expected=expected)
+    with ThreadPoolExecutor(4) as pool:
+        results = list(pool.map(
+            lambda _: camsim.check_image(scene, img, spp=256, expected=expected), range(8)))
+    assert all(r.to_dict()["p_value"] == ref.p_value for r in results)
+    renders = [f.result() for f in [ThreadPoolExecutor(3).submit(camsim.render, scene, spp=16,
+                                                                  seed=7) for _ in range(3)]]
+    assert all(np.array_equal(r.rgb, renders[0].rgb) for r in renders)
+
+
+def test_long_computations_release_the_gil(scene):
+    ticks = [0]
+    stop = threading.Event()
+
+    def count():
+        while not stop.is_set():
+            ticks[0] += 1
+
+    t = threading.Thread(target=count)
+    t.start()
+    try:
+        time.sleep(0.01)
+        before = ticks[0]
+        start = time.perf_counter()
+        camsim.oracle(scene, tolerance=1e-7)
+        elapsed = time.perf_counter() - start
+        during = ticks[0] - before
+    finally:
+        stop.set()
+        t.join()
+    # Holding the GIL, the counter could only advance at the call's edges (a few switch
+    # intervals); released, it runs all along.
+    assert elapsed > 0.02, "oracle too fast to tell; raise its cost"
+    assert during > 1000, (during, elapsed)
+
+
+def test_no_panic_crosses_the_ffi_boundary():
+    with pytest.raises(camsim.InternalError, match="deliberate panic"):
+        camsim._native._panic_for_test()
+    assert issubclass(camsim.InternalError, RuntimeError)
+    # The interpreter is intact afterwards.
+    assert camsim.ThinLens(focal_length_mm=50, f_number=2, focus_distance_m=2).f_number == 2.0
