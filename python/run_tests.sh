@@ -36,4 +36,6 @@ if [ -z "${CAMSIM:-}" ]; then
   export CAMSIM="$repo/target/debug/camsim"
 fi
 cd "$repo/python"
-"$py" -m pytest tests -ra "$@"
+# The pytest script, not `python -m pytest`: the latter puts the cwd (python/, holding the source
+# package camsim/ without its built extension) first on sys.path.
+"$venv/bin/pytest" tests -ra "$@"

@@ -68,6 +68,9 @@ def main(argv=None):
     ap.add_argument("--variant", default="scalar_rgb",
                     help="Mitsuba variant (default scalar_rgb; llvm_ad_rgb needs libLLVM)")
     ap.add_argument("--alpha", type=float, default=1e-4, help="family-wise level (default 1e-4)")
+    ap.add_argument("--fit", choices=["fail", "always", "never"], default="fail",
+                    help="fit the CoC scale (about 20 oracle evaluations): on FAIL (default), "
+                         "always or never")
     args = ap.parse_args(argv)
 
     nominal = scene_with(args.scene, args.width_px)
@@ -75,12 +78,17 @@ def main(argv=None):
     t0 = time.perf_counter()
     rgb = render_with_mitsuba(rendered, args.spp, args.seed, args.variant)
     t1 = time.perf_counter()
-    res = camsim.check_image(nominal, rgb, spp=args.spp, alpha=args.alpha, fit=True)
+    expected = camsim.oracle(nominal, tolerance=1e-5)
+    res = camsim.check_image(nominal, rgb, spp=args.spp, alpha=args.alpha, expected=expected)
+    if args.fit == "always" or (args.fit == "fail" and not res.passed):
+        # Why it failed: the CoC scale that best explains Mitsuba's image.
+        res = camsim.check_image(nominal, rgb, spp=args.spp, alpha=args.alpha, fit=True,
+                                 expected=expected)
     t2 = time.perf_counter()
     w, h = nominal.resolution_px
     print("scene        %s (%dx%d px), aperture x %g" % (args.scene, w, h, args.aperture_scale))
     print("mitsuba      %s, %d spp, seed %d: %.2f s" % (args.variant, args.spp, args.seed, t1 - t0))
-    print("camsim       check_image in %.2f s (oracle, judge and CoC fit)" % (t2 - t1))
+    print("camsim       oracle and check_image in %.2f s" % (t2 - t1))
     print("pixels       %.4f %% within |z| <= %.3f (need >= 99.75 %%)"
           % (100 * res.pass_fraction, res.z_threshold))
     print("global       p = %.3e (alpha = %g)" % (res.p_value, args.alpha))

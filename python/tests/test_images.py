@@ -132,7 +132,7 @@ def test_check_image_bad_input(scene, expected):
         camsim.check_image(scene, bad, spp=4, expected=expected)
     with pytest.raises(ValueError, match=r"spp must be in 1..=1048576, got 0"):
         camsim.check_image(scene, good, spp=0)
-    with pytest.raises(ValueError, match=r"alpha must be a finite number in \[1e-12, 0.5\]"):
+    with pytest.raises(ValueError, match=r"alpha must be a finite number in \[0.000000000001, 0.5\], got 0.9"):
         camsim.check_image(scene, good, spp=4, alpha=0.9)
     with pytest.raises(ValueError, match="tolerance does not apply"):
         camsim.check_image(scene, good, spp=4, expected=expected, tolerance=1e-4)
@@ -169,19 +169,23 @@ def test_compare_two_renders(scene):
                        var_b=b.variance[:, :16])
 
 
-def test_export_mitsuba_dict(scene):
+def test_export_mitsuba_dict():
+    scene = camsim.load_scene(scene_path("mitsuba_dof_layers"))
     d = camsim.export_mitsuba(scene)
     assert d["type"] == "scene"
     sensor = d["sensor"]
-    assert sensor["type"] == "thinlens" and sensor["film"]["width"] == 32
+    assert sensor["type"] == "thinlens" and sensor["film"]["width"] == 128
     assert len(sensor["to_world"]) == 4 and len(sensor["to_world"][0]) == 4
     wrapped = camsim.export_mitsuba(scene, transform=lambda m: ("T", m))
     assert wrapped["sensor"]["to_world"][0] == "T"
     with pytest.raises(TypeError, match="transform must be callable"):
         camsim.export_mitsuba(scene, transform=3)
-    with pytest.raises(ValueError, match="focal spheres|motion|cannot|refuse|Mitsuba"):
-        d = scene_dict("oracle_motion_box")
-        camsim.export_mitsuba(camsim.Scene.from_dict(d))
+
+
+def test_export_mitsuba_refuses_what_mitsuba_cannot_express(scene):
+    # oracle_occlusion has a 5-blade aperture; Mitsuba's thinlens is circular only.
+    with pytest.raises(ValueError, match="5-blade polygonal aperture.*circular only"):
+        camsim.export_mitsuba(scene)
 
 
 def test_calls_from_several_threads_agree(scene, expected):
@@ -210,7 +214,7 @@ def test_long_computations_release_the_gil(scene):
         time.sleep(0.01)
         before = ticks[0]
         start = time.perf_counter()
-        camsim.oracle(scene, tolerance=1e-7)
+        camsim.oracle(scene, tolerance=1e-6)
         elapsed = time.perf_counter() - start
         during = ticks[0] - before
     finally:

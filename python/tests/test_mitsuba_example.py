@@ -7,8 +7,10 @@ import pytest
 
 mi = pytest.importorskip("mitsuba", reason="mitsuba 3 is not installed (pip install mitsuba==3.9.1)")
 
-EXAMPLE = os.path.join(os.path.dirname(__file__), "..", "..", "examples", "python",
-                       "mitsuba_check_image.py")
+REPO = os.path.join(os.path.dirname(__file__), "..", "..")
+EXAMPLE = os.path.join(REPO, "examples", "python", "mitsuba_check_image.py")
+# One defocused checkerboard behind focus, circular aperture, 32x24 px: a cheap oracle.
+SCENE = os.path.join(REPO, "data", "scenes", "oracle_circle_far.json")
 
 
 @pytest.fixture(scope="module")
@@ -20,12 +22,13 @@ def example():
 
 
 def test_mitsuba_render_passes_check_image(example, capsys):
-    assert example.main(["--width-px", "64", "--spp", "64"]) == 0
+    assert example.main([SCENE, "--spp", "256"]) == 0
     out = capsys.readouterr().out
     assert "verdict      PASS" in out
 
 
 def test_power_twin_mitsuba_with_a_5_percent_wider_aperture_fails(example, capsys):
-    assert example.main(["--width-px", "64", "--spp", "256", "--aperture-scale", "1.05"]) == 1
+    # (--fit never: the CoC fit costs ~20 oracle evaluations; test_images.py tests it.)
+    assert example.main([SCENE, "--spp", "1024", "--aperture-scale", "1.05", "--fit", "never"]) == 1
     out = capsys.readouterr().out
     assert "verdict      FAIL" in out

@@ -1,0 +1,82 @@
+"""The cost of `camsim.check_image` in-process against `camsim check-image` on the same image.
+
+    python python/bench/check_image_overhead.py [SCENE.json] [--spp N] [--repeat K] [--cli PATH]
+
+Renders the scene once with the CLI (`camsim render --out render.exr`), then times, median of K:
+- `cli`: `camsim check-image SCENE render.exr --spp N --no-fit` (a process: start, read the scene
+  and the EXR, integrate the oracle, judge, print);
+- `python`: `camsim.check_image(scene_path, rgb, spp=N)` on the EXR's pixels (`camsim.read_exr`):
+  the same work in-process (scene load, oracle, judge) plus the numpy conversion;
+- `python, expected=`: the judge alone, with the oracle computed once (`camsim.oracle`).
+The machine load (/proc/loadavg) is printed with the figures: timings taken under load are noisy.
+"""
+import argparse
+import os
+import statistics
+import subprocess
+import sys
+import tempfile
+import time
+
+import numpy as np
+
+import camsim
+
+REPO = os.path.abspath(os.path.join(os.path.dirname(__file__), "..", ".."))
+
+
+def timed(f, repeat):
+    times = []
+    for _ in range(repeat):
+        t0 = time.perf_counter()
+        out = f()
+        times.append(time.perf_counter() - t0)
+    return statistics.median(times), out
+
+
+def loadavg():
+    try:
+        return open("/proc/loadavg").read().split()[0]
+    except OSError:
+        return "?"
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser()
+    ap.add_argument("scene", nargs="?",
+                    default=os.path.join(REPO, "data", "scenes", "oracle_occlusion.json"))
+    ap.add_argument("--spp", type=int, default=256)
+    ap.add_argument("--repeat", type=int, default=5)
+    ap.add_argument("--cli", default=os.environ.get("CAMSIM",
+                                                    os.path.join(REPO, "target", "release",
+                                                                 "camsim")))
+    args = ap.parse_args(argv)
+    with tempfile.TemporaryDirectory() as tmp:
+        exr = os.path.join(tmp, "render.exr")
+        subprocess.run([args.cli, "render", args.scene, "--out", exr, "--spp", str(args.spp),
+                        "--quiet"], check=True)
+        channels = camsim.read_exr(exr)
+        rgb = np.stack([channels[c] for c in "RGB"], axis=-1)
+        cmd = [args.cli, "check-image", args.scene, exr, "--spp", str(args.spp), "--no-fit"]
+        print("load before: %s" % loadavg())
+        t_cli, p = timed(lambda: subprocess.run(cmd, capture_output=True, text=True), args.repeat)
+        t_py, res = timed(lambda: camsim.check_image(args.scene, rgb, spp=args.spp), args.repeat)
+        scene = camsim.load_scene(args.scene)
+        expected = camsim.oracle(scene, tolerance=1e-5)
+        t_judge, res2 = timed(lambda: camsim.check_image(scene, rgb, spp=args.spp,
+                                                         expected=expected), args.repeat)
+        cli_verdict = "PASS" if p.returncode == 0 else "FAIL"
+        w, h = scene.resolution_px
+        print("load after:  %s" % loadavg())
+        print("scene %s, %dx%d px, %d spp, median of %d" % (os.path.basename(args.scene), w, h,
+                                                            args.spp, args.repeat))
+        print("cli check-image --no-fit   %8.1f ms  verdict %s" % (1e3 * t_cli, cli_verdict))
+        print("python check_image         %8.1f ms  verdict %s (%+.1f ms vs cli)"
+              % (1e3 * t_py, res.verdict, 1e3 * (t_py - t_cli)))
+        print("python check_image(expected=) %5.1f ms  verdict %s (judge only)"
+              % (1e3 * t_judge, res2.verdict))
+        return 0 if res.verdict == cli_verdict == res2.verdict else 1
+
+
+if __name__ == "__main__":
+    sys.exit(main())
