@@ -5,7 +5,8 @@ use crate::arrays::{FloatArray, float_array, to_numpy};
 use crate::convert::{in_range, value_error};
 use crate::scene::{Scene, scene_arg};
 use crate::{compute, guarded};
-use camsim::oracle::judge::{Comparison, Verdict, check_image as judge_image, judge};
+use camsim::oracle::judge::{Verdict, check_image as judge_image};
+use camsim::oracle::pair::RenderPair;
 use camsim::oracle::{ExpectedImage, fit_coc_scale, integrate_image};
 use camsim::render::{RenderOptions, render as render_scene};
 use camsim::scene::{MAX_SPP, SamplerKind};
@@ -327,7 +328,9 @@ fn variance_of_mean(
     Ok(v.into_iter().map(|p| p.map(|x| x / n)).collect())
 }
 
-/// `camsim compare`: the check-image verdict for two renders, each with its one-sample variance.
+/// `camsim compare`: the check-image verdict for two renders, each with its one-sample variance
+/// (`oracle::pair::RenderPair`, as the CLI: an f32 rounding floor keeps noiseless pixels from
+/// failing on last-digit differences).
 #[pyfunction]
 #[pyo3(signature = (a, b, *, spp_a, spp_b, var_a, var_b, alpha=1e-4))]
 #[allow(clippy::too_many_arguments)]
@@ -369,24 +372,11 @@ fn compare<'py>(
     let rb = size_of("b", b)?;
     let va = variance_of_mean("var_a", var_a, spp_a, w, h)?;
     let vb = variance_of_mean("var_b", var_b, spp_b, w, h)?;
-    let v = compute(py, || {
-        let var: Vec<[f64; 3]> = va
-            .iter()
-            .zip(&vb)
-            .map(|(x, y)| std::array::from_fn(|c| x[c] + y[c]))
-            .collect();
-        judge(
-            &Comparison {
-                width: w,
-                value: &ra,
-                expected: &rb,
-                variance: &var,
-                kurtosis: None,
-            },
-            alpha,
-        )
-    })?;
-    verdict_dict(py, &v)
+    let pair = RenderPair::new(w, &ra, &va, &rb, &vb).map_err(|e| value_error(e.to_string()))?;
+    let pv = compute(py, || pair.judge(alpha))?;
+    let d = verdict_dict(py, &pv.verdict)?;
+    d.set_item("mean_z2_noisy", pv.mean_z2_noisy)?;
+    Ok(d)
 }
 
 /// Read an EXR file (any renderer's: camsim, Mitsuba 3 `hdrfilm`, pbrt-v4, Blender): a dict of

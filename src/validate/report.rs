@@ -1,19 +1,26 @@
 //! The validation report: a table for people, JSON for programs.
 
 use super::CheckResult;
+use crate::io::{IoError, write_bytes_atomic};
 use serde::Serialize;
 use std::path::Path;
 
 /// All results of one run.
 #[derive(Debug, Clone, Serialize)]
 pub struct Report {
+    /// camsim's version.
     pub crate_version: &'static str,
+    /// Family-wise significance level over every goodness-of-fit check.
     pub family_alpha: f64,
+    /// Every check passed.
     pub passed: bool,
+    /// One row per check, in plan order.
     pub checks: Vec<CheckResult>,
 }
 
 impl Report {
+    /// A report over `checks`, run at family level `family_alpha`.
+    #[must_use]
     pub fn new(checks: Vec<CheckResult>, family_alpha: f64) -> Self {
         let passed = checks.iter().all(|c| c.passed);
         Self {
@@ -60,11 +67,13 @@ impl Report {
     }
 }
 
-/// Write `report.json` into `dir` atomically (temp file, then rename).
-pub fn write_report(report: &Report, dir: &Path) -> std::io::Result<()> {
-    std::fs::create_dir_all(dir)?;
-    let json = serde_json::to_vec_pretty(report).map_err(std::io::Error::other)?;
-    let tmp = dir.join(".report.json.tmp");
-    std::fs::write(&tmp, json)?;
-    std::fs::rename(tmp, dir.join("report.json"))
+/// Write `report.json` into `dir` (created if missing) atomically.
+pub fn write_report(report: &Report, dir: &Path) -> Result<(), IoError> {
+    crate::io::create_dir_all(dir)?;
+    let path = dir.join("report.json");
+    let json = serde_json::to_vec_pretty(report).map_err(|e| IoError::Format {
+        path: path.display().to_string(),
+        message: e.to_string(),
+    })?;
+    write_bytes_atomic(&path, &json)
 }
