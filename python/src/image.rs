@@ -28,6 +28,8 @@ fn judge_spp(name: &str, spp: u32) -> PyResult<u32> {
 }
 
 /// Render a scene with camsim's reference renderer; a dict of numpy planes (see `camsim.Render`).
+/// `spp` in [1, 1048576], `seed` any u64, `sampler` independent|stratified|sobol (None: the
+/// scene's `render` settings); `threads` in [1, 1024] (None: all cores).
 #[pyfunction]
 #[pyo3(signature = (scene, *, spp=None, seed=None, threads=None, sampler=None))]
 fn render<'py>(
@@ -164,7 +166,10 @@ impl Expected {
     }
 }
 
-/// `camsim oracle`: the exact expected image of a layered scene to relative `tolerance`.
+/// `camsim oracle`: the exact expected image of a layered scene (fronto-parallel rectangles at
+/// distinct depths, constant or checkerboard emission, in-plane motion, any aperture and shutter)
+/// to relative `tolerance` in [1e-9, 1e-2] (default 1e-6; absolute below 1 % of the brightest
+/// radiance). Other scenes raise `ValueError` naming the object and condition.
 #[pyfunction]
 #[pyo3(signature = (scene, *, tolerance=1e-6))]
 fn oracle(py: Python<'_>, scene: &Bound<'_, PyAny>, tolerance: f64) -> PyResult<Expected> {

@@ -6,7 +6,11 @@ use pyo3::exceptions::PyTypeError;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
-/// A thin lens: focal length, aperture and focus distance (lengths in the units their names say).
+/// A thin lens: `ThinLens(focal_length_mm=, f_number= | aperture_diameter_mm=, focus_distance_m=)`.
+///
+/// `focal_length_mm` > 0; exactly one of `f_number` > 0 or `aperture_diameter_mm` > 0;
+/// `focus_distance_m` > the focal length (metres, from the lens plane). Depths are metres along
+/// the optical axis; CoC diameters are millimetres on the sensor (papers/thin-lens-coc.md).
 #[pyclass(name = "ThinLens", module = "camsim", frozen)]
 pub struct ThinLens {
     lens: Lens,
@@ -135,7 +139,14 @@ impl ThinLens {
     }
 }
 
-/// `camsim coc --json` as a dict: the CoC, depth of field and framing of one lens at one depth.
+/// `camsim coc --json` as a dict (the same keys): the CoC, depth of field and framing of one lens
+/// at one depth.
+///
+/// `focal_length_mm` > 0; `f_number` > 0; `focus_distance_m` > focal length (metres, from the lens
+/// plane); `depth_m` > 0 (metres, along the optical axis); `sensor_width_mm` > 0 (default 36);
+/// `width_px` ≥ 1 (default 1920); `coc_limit_mm` > 0 (acceptable CoC for hyperfocal and DoF
+/// limits, default 0.03); `framing` `"physical"` (sensor at v, default) or `"focal-length"`
+/// (sensor at f: Mitsuba 3, pbrt-v4, Cycles). `dof_far_m` is None beyond the hyperfocal distance.
 #[pyfunction]
 #[pyo3(signature = (*, focal_length_mm, f_number, focus_distance_m=None, depth_m, sensor_width_mm=36.0, width_px=1920, coc_limit_mm=DEFAULT_COC_LIMIT_MM, framing="physical", focus_m=None))]
 #[allow(clippy::too_many_arguments)]

@@ -4,9 +4,7 @@
 use crate::arrays::{float_array, to_numpy};
 use crate::convert::{count_in, in_range, to_py, value_error};
 use crate::{compute, guarded};
-use camsim::sampling::aperture::{
-    Aperture, ApertureShape, ApertureSpec, MIN_ROUNDNESS, SamplerMethod, ShapeSpec,
-};
+use camsim::sampling::aperture::{Aperture, ApertureShape, ApertureSpec, SamplerMethod, ShapeSpec};
 use camsim::sampling::seeded::{aperture_sample, shutter_sample};
 use camsim::sampling::shutter::{
     RollingShutter, Shutter, ShutterCurve, Tabulated, Trapezoid, Triangle, check_shutter_times,
@@ -61,18 +59,12 @@ impl ShapeArgs {
                         blades,
                         rotation_deg,
                     },
-                    Some(roundness) => {
-                        if !(roundness == 0.0 || (MIN_ROUNDNESS..=1.0).contains(&roundness)) {
-                            return Err(value_error(format!(
-                                "roundness must be 0 or a number in [{MIN_ROUNDNESS}, 1], got {roundness}"
-                            )));
-                        }
-                        ShapeSpec::Rounded {
-                            blades,
-                            rotation_deg,
-                            roundness,
-                        }
-                    }
+                    // Aperture::new checks the range (0 or [0.01, 1]).
+                    Some(roundness) => ShapeSpec::Rounded {
+                        blades,
+                        rotation_deg,
+                        roundness,
+                    },
                 }
             }
             "convex" => {
@@ -111,8 +103,17 @@ fn method_from(name: &str) -> PyResult<SamplerMethod> {
         })
 }
 
-/// `n` seeded points from an aperture sampler: float64 (n, 2), unit circumradius, squeeze applied;
-/// with `return_tries`, also the uniform pairs consumed (rejection sampling's cost).
+/// `n` seeded points from an aperture sampler (`camsim sample aperture`, bitwise the same points):
+/// float64 (n, 2) in lens-plane units of unit circumradius, squeeze applied; with `return_tries`,
+/// also the number of uniform pairs consumed (rejection sampling's cost).
+///
+/// Keywords (the CLI's flags): `shape` `"circle"`, `"polygon"` or `"convex"`; `blades` in
+/// [3, 1024] (polygon, default 6); `rotation_deg` (polygon, degrees, default 0: vertex 0 on +x);
+/// `roundness` 0 or in [0.01, 1] (polygon: rounded blades); `squeeze` in [0.01, 100] (anamorphic,
+/// x divided by it; default 1); `vertices` [(x, y), ...] (convex, ≥ 3, strictly convex).
+/// `method` `"polar"`, `"polar-linear"` (the deliberately wrong r = u, for power tests),
+/// `"concentric"`, `"rejection"` or `"fan"` (default: the shape's exact sampler); `n` in
+/// [1, 10⁹]; `seed` any u64 (sample i depends on (seed, i) only).
 #[pyfunction]
 #[pyo3(signature = (*, shape, blades=None, rotation_deg=None, roundness=None, squeeze=1.0, vertices=None, method=None, n, seed, return_tries=false))]
 #[allow(clippy::too_many_arguments)]
@@ -164,7 +165,13 @@ fn sample_aperture<'py>(
     }
 }
 
-/// Rejection sampling's acceptance rate for an aperture: its unsqueezed area over π (the unit disk).
+/// Rejection sampling's acceptance rate for an aperture: its unsqueezed area over π (the unit
+/// disk); `(n/2π)·sin(2π/n)` for a regular n-gon.
+///
+/// Keywords (the CLI's flags): `shape` `"circle"`, `"polygon"` or `"convex"`; `blades` in
+/// [3, 1024] (polygon, default 6); `rotation_deg` (polygon, degrees, default 0: vertex 0 on +x);
+/// `roundness` 0 or in [0.01, 1] (polygon: rounded blades); `squeeze` in [0.01, 100] (anamorphic,
+/// x divided by it; default 1); `vertices` [(x, y), ...] (convex, ≥ 3, strictly convex).
 #[pyfunction]
 #[pyo3(signature = (*, shape, blades=None, rotation_deg=None, roundness=None, squeeze=1.0, vertices=None))]
 fn acceptance_rate(
@@ -299,7 +306,13 @@ impl ShutterArgs {
     }
 }
 
-/// `n` seeded shutter times, seconds: float64 (n,), the same values as `camsim sample shutter`.
+/// `n` seeded shutter times, seconds: float64 (n,), bitwise the values of `camsim sample shutter`.
+///
+/// Keywords (the CLI's flags): `curve` `"box"` (default), `"triangle"` (`peak` in [0, 1], default
+/// 0.5), `"trapezoid"` (`rise`, `fall` in [0, 1], rise + fall ≤ 1) or `"tabulated"` (`values`:
+/// ≥ 2 finite values ≥ 0 on evenly spaced knots, pdf ∝ curve); `open_s` < `close_s`, seconds;
+/// a rolling-shutter row: `readout_s` ≥ 0 seconds, `rows` ≥ 1, `row` in [0, rows) (all three or
+/// none); `n` in [1, 10⁸]; `seed` any u64 (default 0).
 #[pyfunction]
 #[pyo3(signature = (*, curve="box".to_owned(), open_s, close_s, peak=0.5, rise=0.0, fall=0.0, values=None, readout_s=None, rows=None, row=None, n, seed=0))]
 #[allow(clippy::too_many_arguments)]

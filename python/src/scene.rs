@@ -113,7 +113,8 @@ impl Scene {
     }
 }
 
-/// Read and validate a scene file (JSON, scene format 2).
+/// Read and validate a scene file (JSON, scene format 2, `docs/scene-format.md`): every length
+/// carries its unit in its name (`center_m`, `focal_length_mm`). Errors name the JSON path.
 #[pyfunction]
 fn load_scene(path: PathBuf) -> PyResult<Scene> {
     let source = path.display().to_string();
@@ -177,7 +178,13 @@ fn py_plugin<'py>(
     Ok(d)
 }
 
-/// The scene as a Mitsuba 3 `load_dict` dict: the tree `camsim export mitsuba --format dict` writes.
+/// The scene as a Mitsuba 3 `load_dict` dict: the tree `camsim export mitsuba --format dict` writes
+/// (thinlens sensor, hdrfilm float32 with a box filter, independent sampler, path max_depth 1).
+///
+/// `transform`: called on every 4×4 row-major matrix (a list of 4 lists); pass
+/// `mitsuba.ScalarTransform4f` to get a dict `mitsuba.load_dict` accepts. None leaves the lists.
+/// What Mitsuba cannot express (non-circular apertures, focal spheres, motion, lit albedo
+/// surfaces) raises `ValueError` naming the JSON path; camsim never approximates.
 #[pyfunction]
 #[pyo3(signature = (scene, *, transform=None))]
 fn export_mitsuba<'py>(
