@@ -5,7 +5,7 @@ use crate::arrays::{float_array, to_numpy};
 use crate::convert::{count_in, in_range, to_py, value_error};
 use crate::{compute, guarded};
 use camsim::sampling::aperture::{Aperture, ApertureShape, ApertureSpec, SamplerMethod, ShapeSpec};
-use camsim::sampling::seeded::{aperture_sample, shutter_sample};
+use camsim::sampling::seeded::aperture_sample;
 use camsim::sampling::shutter::{
     RollingShutter, Shutter, ShutterCurve, Tabulated, Trapezoid, Triangle, check_shutter_times,
 };
@@ -347,7 +347,7 @@ fn sample_shutter<'py>(
     let n = count_in("n", n, 1, MAX_SHUTTER_SAMPLES)?;
     let times = compute(py, || {
         (0..n)
-            .map(|i| shutter_sample(&shutter, seed, i))
+            .map(|i| shutter.stream_sample_s(seed, i))
             .collect::<Vec<f64>>()
     })?;
     to_numpy(py, times, &[n as usize])

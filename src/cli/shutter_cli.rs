@@ -6,7 +6,6 @@
 
 use super::{CliError, EXIT_FAIL, EXIT_OK, check_range};
 use crate::io::write_bytes_atomic;
-use crate::sampling::seeded::shutter_sample;
 use crate::sampling::shutter::{
     RollingShutter, Shutter, ShutterCurve, Tabulated, Trapezoid, Triangle, check_shutter_times,
 };
@@ -99,7 +98,7 @@ pub struct SampleShutterArgs {
     /// Number of samples, in [1, 100000000].
     #[arg(long)]
     pub n: u64,
-    /// Seed (any u64). Sample i uses keyed_rng(seed, [SHUTTER_KEY, i]). Default 0.
+    /// Seed (any u64). Sample i is `Shutter::stream_sample_s(seed, i)`. Default 0.
     #[arg(long, default_value_t = 0)]
     pub seed: u64,
     /// Write to this file (atomically: temp file, then rename) instead of stdout.
@@ -121,7 +120,7 @@ pub fn run_sample_shutter(args: &SampleShutterArgs) -> Result<i32, CliError> {
     let mut text = String::with_capacity(args.n as usize * 24);
     text.push_str("t\n");
     for i in 0..args.n {
-        text.push_str(&format!("{}\n", shutter_sample(&shutter, args.seed, i)));
+        text.push_str(&format!("{}\n", shutter.stream_sample_s(args.seed, i)));
     }
     match &args.out {
         Some(path) => write_bytes_atomic(path, text.as_bytes())
