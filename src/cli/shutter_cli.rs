@@ -7,9 +7,8 @@
 use super::{CliError, EXIT_FAIL, EXIT_OK, check_range};
 use crate::io::write_bytes_atomic;
 use crate::sampling::shutter::{
-    RollingShutter, Shutter, ShutterCurve, Tabulated, Trapezoid, Triangle,
+    RollingShutter, Shutter, ShutterCurve, Tabulated, Trapezoid, Triangle, check_shutter_times,
 };
-use crate::stats::ks::ks_test;
 use clap::{Args, ValueEnum};
 use std::io::{BufRead, Write};
 
@@ -157,18 +156,6 @@ pub struct CheckShutterArgs {
     pub file: String,
 }
 
-/// What `check-samples shutter` reports.
-#[derive(Debug, Clone, serde::Serialize)]
-pub struct ShutterCheckReport {
-    pub curve: &'static str,
-    pub n: usize,
-    pub outside_support: usize,
-    pub statistic: f64,
-    pub p_value: f64,
-    pub alpha: f64,
-    pub passed: bool,
-}
-
 fn read_times(file: &str) -> Result<Vec<f64>, CliError> {
     let reader: Box<dyn BufRead> = if file == "-" {
         Box::new(std::io::BufReader::new(std::io::stdin()))
@@ -211,21 +198,9 @@ pub fn run_check_shutter(args: &CheckShutterArgs) -> Result<i32, CliError> {
     let shutter = args.spec.shutter()?;
     let alpha = check_range("--alpha", args.alpha, f64::MIN_POSITIVE, 0.5)?;
     let times = read_times(&args.file)?;
-    let outside = times
-        .iter()
-        .filter(|&&t| t < shutter.open_s() || t > shutter.close_s())
-        .count();
-    let ks = ks_test(&times, &shutter, alpha).map_err(|e| CliError::BadInput(e.to_string()))?;
-    let report = ShutterCheckReport {
-        curve: shutter.curve().name(),
-        n: times.len(),
-        outside_support: outside,
-        statistic: ks.statistic,
-        p_value: ks.p_value,
-        alpha,
-        // Samples outside the open interval fail hard, whatever the p-value.
-        passed: ks.passed && outside == 0,
-    };
+    let report = check_shutter_times(&times, &shutter, alpha)
+        .map_err(|e| CliError::BadInput(e.to_string()))?;
+    let outside = report.outside_support;
     use std::fmt::Write as _;
     let mut out = String::new();
     if args.json {

@@ -1,0 +1,34 @@
+"""The Mitsuba 3 client (examples/python/mitsuba_check_image.py) in-process: skipped only when
+mitsuba is not installed (CI installs it)."""
+import importlib.util
+import os
+
+import pytest
+
+mi = pytest.importorskip("mitsuba", reason="mitsuba 3 is not installed (pip install mitsuba==3.9.1)")
+
+REPO = os.path.join(os.path.dirname(__file__), "..", "..")
+EXAMPLE = os.path.join(REPO, "examples", "python", "mitsuba_check_image.py")
+# One defocused checkerboard behind focus, circular aperture, 32x24 px: a cheap oracle.
+SCENE = os.path.join(REPO, "data", "scenes", "oracle_circle_far.json")
+
+
+@pytest.fixture(scope="module")
+def example():
+    spec = importlib.util.spec_from_file_location("mitsuba_check_image", EXAMPLE)
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    return mod
+
+
+def test_mitsuba_render_passes_check_image(example, capsys):
+    assert example.main([SCENE, "--spp", "256"]) == 0
+    out = capsys.readouterr().out
+    assert "verdict      PASS" in out
+
+
+def test_power_twin_mitsuba_with_a_5_percent_wider_aperture_fails(example, capsys):
+    # (--fit never: the CoC fit costs ~20 oracle evaluations; test_images.py tests it.)
+    assert example.main([SCENE, "--spp", "1024", "--aperture-scale", "1.05", "--fit", "never"]) == 1
+    out = capsys.readouterr().out
+    assert "verdict      FAIL" in out
