@@ -1,0 +1,341 @@
+//! Post-process depth of field: gather over a kernel scaled to the per-pixel circle of confusion
+//! (`papers/post-process-dof.md`).
+//!
+//! Input: a sharp frame ([`super::Frame`]) and its signed CoC diameter per pixel in pixels
+//! (`c`, + behind focus, from the crate's thin lens: [`coc_px_from_depth`]). A scene point's blur
+//! spot is the aperture scaled by `c/2`, upright behind focus and point-reflected in front
+//! (in pixel coordinates, `y` down: lens point `a` lands at `(c/2)·(a.x, −a.y)`).
+//!
+//! Methods ([`DofMethod`]):
+//! - `naive`: `out(x) = (1/N) Σ_i C(x − (c(x)/2)·(a_i.x, −a_i.y))`, the centre pixel's CoC for
+//!   every tap, no depth test (what the seed's kernel is used for);
+//! - `depth-aware`: taps over a search radius `R` = the 3 × 3-tile neighbourhood's largest CoC
+//!   radius (so blurred foreground reaches over sharp background: foreground bleeding); a tap at
+//!   `y` counts by how much its own spot covers `x`, `clamp(r − D(x − y) + 1, 0, 1)` with `D` the
+//!   aperture's gauge, and a tap *behind* the centre uses `min(r_y, r_x)` (the background cannot
+//!   spread over a nearer, sharper centre); normalised by the weights;
+//! - `scatter-gather`, after Jimenez 2014 (SIGGRAPH course "Next generation post processing in
+//!   Call of Duty: Advanced Warfare"): the same taps, each with alpha `1/(π·r²)` (floored at a
+//!   single pixel's radius √½) times its coverage, split into background and foreground by
+//!   `smoothstep((z − z_tile_min)/range)` against the neighbourhood's closest depth; the
+//!   foreground's opacity is `clamp(F·(πR²/N)·Σ fg alpha, 0, 1)` (the talk's `F = 2`) and the
+//!   result `lerp(bg, fg, opacity)`.
+
+use super::frame::Frame;
+use super::tiles::{tile_neighbour_reduce, tile_of};
+use crate::optics::{Framing, ThinLens};
+use crate::sampling::aperture::{Aperture, ApertureShape};
+use glam::DVec2;
+use rayon::prelude::*;
+
+/// Which gather.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum DofMethod {
+    /// The centre's CoC for every tap, no depth test.
+    Naive,
+    /// Coverage- and depth-tested gather with foreground bleeding.
+    DepthAware,
+    /// Jimenez 2014 scatter-as-gather with a foreground/background split.
+    ScatterGather,
+}
+
+impl DofMethod {
+    /// Every method.
+    pub const ALL: [DofMethod; 3] = [DofMethod::Naive, DofMethod::DepthAware, DofMethod::ScatterGather];
+
+    /// Name as on the command line.
+    #[must_use]
+    pub const fn name(self) -> &'static str {
+        match self {
+            DofMethod::Naive => "naive",
+            DofMethod::DepthAware => "depth-aware",
+            DofMethod::ScatterGather => "scatter-gather",
+        }
+    }
+}
+
+/// Settings of a gather.
+#[derive(Debug, Clone)]
+pub struct DofSettings {
+    /// Kernel points, unit radius, lens orientation (`y` up).
+    pub kernel: Vec<DVec2>,
+    /// The method.
+    pub method: DofMethod,
+    /// Tile side of the neighbourhood reductions, px. Default 16.
+    pub tile_px: u32,
+    /// Scatter-gather: depth range over which a tap fades from foreground to background, metres.
+    pub background_range_m: f32,
+    /// Scatter-gather: the foreground opacity factor `F` (the talk's 2; 1 is the area-exact value).
+    pub foreground_scale: f32,
+    /// The aperture's outline (unit circumradius), for the coverage test.
+    pub aperture: Aperture,
+}
+
+impl DofSettings {
+    /// Defaults: 16 px tiles, background range 5 cm, `F = 2`.
+    #[must_use]
+    pub fn new(kernel: Vec<DVec2>, method: DofMethod, aperture: Aperture) -> Self {
+        Self {
+            kernel,
+            method,
+            tile_px: 16,
+            background_range_m: 0.05,
+            foreground_scale: 2.0,
+            aperture,
+        }
+    }
+}
+
+/// The signed CoC diameter in pixels at each depth, from the thin lens and framing
+/// ([`Framing::signed_coc_px`]); +∞ depth gives the limit at infinity.
+#[must_use]
+pub fn coc_px_from_depth(
+    depth_m: &[f32],
+    lens: &ThinLens,
+    framing: Framing,
+    sensor_width_m: f64,
+    width_px: u32,
+) -> Vec<f32> {
+    depth_m
+        .iter()
+        .map(|&z| {
+            let z = if z.is_finite() { f64::from(z) } else { f64::MAX };
+            framing.signed_coc_px(lens, z, sensor_width_m, width_px) as f32
+        })
+        .collect()
+}
+
+/// The aperture's gauge `g(v)` (1 on the outline, homogeneous of degree 1) from a 1024-entry
+/// table of the outline radius by angle.
+#[derive(Debug, Clone)]
+pub struct Gauge {
+    radius: Vec<f32>,
+}
+
+impl Gauge {
+    const ANGLES: usize = 1024;
+
+    /// The gauge of `aperture` (which must contain the origin).
+    #[must_use]
+    pub fn new(aperture: &Aperture) -> Self {
+        let radius = (0..Self::ANGLES)
+            .map(|k| {
+                let t = std::f64::consts::TAU * k as f64 / Self::ANGLES as f64;
+                let dir = DVec2::new(t.cos(), t.sin());
+                let (mut lo, mut hi) = (0.0, 2.0);
+                for _ in 0..40 {
+                    let mid = 0.5 * (lo + hi);
+                    if aperture.contains(dir * mid) { lo = mid } else { hi = mid }
+                }
+                lo as f32
+            })
+            .collect();
+        Self { radius }
+    }
+
+    /// `g(v) = |v| / ρ(θ(v))`.
+    #[must_use]
+    #[inline]
+    pub fn eval(&self, v: [f32; 2]) -> f32 {
+        let len = v[0].hypot(v[1]);
+        if len == 0.0 {
+            return 0.0;
+        }
+        let t = v[1].atan2(v[0]).rem_euclid(std::f32::consts::TAU);
+        let k = ((t / std::f32::consts::TAU) * Self::ANGLES as f32) as usize % Self::ANGLES;
+        len / self.radius[k]
+    }
+}
+
+/// How much the spot of a tap with signed CoC `c` (diameter px) covers a pixel displaced by
+/// `v = x − y` from it: `clamp(r − D + 1, 0, 1)` (Jimenez's `SpreadCmp`: full inside the spot,
+/// fading over one pixel outside), `D` the oriented gauge distance.
+#[inline]
+fn coverage(gauge: &Gauge, v: [f32; 2], c: f32, radius: f32) -> f32 {
+    // Spot: (c/2)·(a.x, −a.y) ⇒ a = sign(c)·(v.x, −v.y)/(|c|/2).
+    let s = if c >= 0.0 { 1.0 } else { -1.0 };
+    let d = gauge.eval([s * v[0], -s * v[1]]);
+    (radius - d + 1.0).clamp(0.0, 1.0)
+}
+
+/// Apply depth of field to `frame` with per-pixel signed CoC `coc_px` (diameter, px).
+#[must_use]
+pub fn depth_of_field(frame: &Frame, coc_px: &[f32], s: &DofSettings) -> Vec<[f32; 3]> {
+    let (w, h) = (frame.width, frame.height);
+    let radius: Vec<f32> = coc_px.iter().map(|c| 0.5 * c.abs()).collect();
+    let (max_r, tw) = tile_neighbour_reduce(&radius, w, h, s.tile_px, f32::max);
+    let (min_z, _) = tile_neighbour_reduce(&frame.depth_m, w, h, s.tile_px, f32::min);
+    let gauge = Gauge::new(&s.aperture);
+    let kernel: Vec<[f32; 2]> = s.kernel.iter().map(|p| [p.x as f32, p.y as f32]).collect();
+    (0..h)
+        .into_par_iter()
+        .flat_map_iter(|j| {
+            let (max_r, min_z, gauge, kernel) = (&max_r, &min_z, &gauge, &kernel);
+            let radius = &radius;
+            (0..w).map(move |i| {
+                let t = tile_of(i, j, s.tile_px, tw);
+                let ctx = Pixel {
+                    frame,
+                    coc_px,
+                    radius,
+                    gauge,
+                    kernel,
+                    x: [i as f32 + 0.5, j as f32 + 0.5],
+                    idx: (j * w + i) as usize,
+                    search_r: max_r[t],
+                    tile_min_z: min_z[t],
+                };
+                match s.method {
+                    DofMethod::Naive => ctx.naive(),
+                    DofMethod::DepthAware => ctx.depth_aware(),
+                    DofMethod::ScatterGather => ctx.scatter_gather(s),
+                }
+            })
+        })
+        .collect()
+}
+
+struct Pixel<'a> {
+    frame: &'a Frame,
+    coc_px: &'a [f32],
+    radius: &'a [f32],
+    gauge: &'a Gauge,
+    kernel: &'a [[f32; 2]],
+    x: [f32; 2],
+    idx: usize,
+    search_r: f32,
+    tile_min_z: f32,
+}
+
+impl Pixel<'_> {
+    /// Tap positions for a search radius `r`: `x − sign·r·(a.x, −a.y)` (the sources whose spots,
+    /// of the centre's orientation, cover `x`).
+    fn tap(&self, a: [f32; 2], r: f32) -> [f32; 2] {
+        let s = if self.coc_px[self.idx] >= 0.0 { 1.0 } else { -1.0 };
+        [self.x[0] - s * r * a[0], self.x[1] + s * r * a[1]]
+    }
+
+    fn naive(&self) -> [f32; 3] {
+        let r = self.radius[self.idx];
+        let mut sum = [0.0f32; 3];
+        for a in self.kernel {
+            let p = self.tap(*a, r);
+            let c = self.frame.bilinear(p[0], p[1]);
+            for k in 0..3 {
+                sum[k] += c[k];
+            }
+        }
+        sum.map(|v| v / self.kernel.len() as f32)
+    }
+
+    /// The centre and every tap as (colour, depth, CoC, radius, displacement x − y).
+    fn taps(&self) -> impl Iterator<Item = ([f32; 3], f32, f32, f32, [f32; 2])> + '_ {
+        let centre = (
+            self.frame.rgb[self.idx],
+            self.frame.depth_m[self.idx],
+            self.coc_px[self.idx],
+            self.radius[self.idx],
+            [0.0f32, 0.0],
+        );
+        let r = self.search_r.max(self.radius[self.idx]);
+        std::iter::once(centre).chain(self.kernel.iter().map(move |a| {
+            let p = self.tap(*a, r);
+            let n = self.frame.nearest(p[0], p[1]);
+            (
+                self.frame.bilinear(p[0], p[1]),
+                self.frame.depth_m[n],
+                self.coc_px[n],
+                self.radius[n],
+                [self.x[0] - p[0], self.x[1] - p[1]],
+            )
+        }))
+    }
+
+    fn depth_aware(&self) -> [f32; 3] {
+        let (zx, rx) = (self.frame.depth_m[self.idx], self.radius[self.idx]);
+        let mut sum = [0.0f32; 3];
+        let mut wsum = 0.0f32;
+        for (c, z, coc, r, v) in self.taps() {
+            let r_eff = if z > zx { r.min(rx) } else { r };
+            let w = coverage(self.gauge, v, coc, r_eff);
+            for k in 0..3 {
+                sum[k] += w * c[k];
+            }
+            wsum += w;
+        }
+        if wsum > 0.0 {
+            sum.map(|v| v / wsum)
+        } else {
+            self.frame.rgb[self.idx]
+        }
+    }
+
+    fn scatter_gather(&self, s: &DofSettings) -> [f32; 3] {
+        const SINGLE_PIXEL_R2: f32 = 0.5;
+        let alpha = |r: f32| 1.0 / (std::f32::consts::PI * (r * r).max(SINGLE_PIXEL_R2));
+        let (mut bg, mut fg) = ([0.0f32; 4], [0.0f32; 4]);
+        for (c, z, coc, r, v) in self.taps() {
+            let d = ((z - self.tile_min_z) / s.background_range_m).clamp(0.0, 1.0);
+            let wb = d * d * (3.0 - 2.0 * d);
+            let a = alpha(r) * coverage(self.gauge, v, coc, r);
+            for (acc, wt) in [(&mut bg, wb), (&mut fg, 1.0 - wb)] {
+                let wa = a * wt;
+                for k in 0..3 {
+                    acc[k] += wa * c[k];
+                }
+                acc[3] += wa;
+            }
+        }
+        let r = self.search_r.max(self.radius[self.idx]);
+        let n = (self.kernel.len() + 1) as f32;
+        let opacity = (s.foreground_scale / n / alpha(r) * fg[3]).clamp(0.0, 1.0);
+        let norm = |acc: [f32; 4]| [acc[0] / acc[3], acc[1] / acc[3], acc[2] / acc[3]];
+        match (bg[3] > 0.0, fg[3] > 0.0) {
+            (true, true) => {
+                let (b, f) = (norm(bg), norm(fg));
+                std::array::from_fn(|k| b[k] + (f[k] - b[k]) * opacity)
+            }
+            (true, false) => norm(bg),
+            (false, true) => norm(fg),
+            (false, false) => self.frame.rgb[self.idx],
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn flat(w: u32, h: u32, c: f32) -> Frame {
+        Frame {
+            width: w,
+            height: h,
+            rgb: vec![[c; 3]; (w * h) as usize],
+            depth_m: vec![2.0; (w * h) as usize],
+        }
+    }
+
+    #[test]
+    fn every_method_keeps_a_flat_image_flat() {
+        let f = flat(32, 24, 0.7);
+        let coc = vec![6.0f32; 32 * 24];
+        let k = super::super::kernel::KernelKind::Disk16
+            .points(&Aperture::circle())
+            .unwrap();
+        for m in DofMethod::ALL {
+            let out = depth_of_field(&f, &coc, &DofSettings::new(k.clone(), m, Aperture::circle()));
+            assert!(out.iter().all(|c| (c[0] - 0.7).abs() < 1e-5), "{}", m.name());
+        }
+    }
+
+    #[test]
+    fn disk_gauge_is_the_length_and_hexagon_gauge_is_one_on_its_vertices() {
+        let g = Gauge::new(&Aperture::circle());
+        assert!((g.eval([3.0, 4.0]) - 5.0).abs() < 1e-3);
+        let hex = Gauge::new(&Aperture::regular_polygon(6, 0.0, 1.0).unwrap());
+        assert!((hex.eval([1.0, 0.0]) - 1.0).abs() < 1e-2);
+        // Edge midpoint at distance cos 30° from the centre.
+        let m = (30f32).to_radians();
+        assert!((hex.eval([m.cos() * m.cos(), m.sin() * m.cos()]) - 1.0).abs() < 1e-2);
+    }
+}

@@ -1,0 +1,9 @@
+//! The error studies of `papers/shader-techniques.md`: every technique against exact answers on
+//! layered scenes (`data/scenes/shader_*.json`), with RMSE and max error split into edge and
+//! interior regions, tables in `validation/shader/`, PNG side-by-sides and error heat maps.
+
+pub mod dof;
+pub mod metrics;
+pub mod motion;
+pub mod report;
+pub mod scenes;
