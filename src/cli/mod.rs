@@ -11,6 +11,7 @@ mod grain;
 mod hash;
 pub mod oracle;
 mod poisson;
+mod post;
 pub mod render;
 mod sample;
 pub mod scene;
@@ -87,6 +88,9 @@ enum Command {
     Hash(hash::HashArgs),
     /// Add film grain to an EXR: the seed's hash grain or the Boolean model (Newson et al. 2017).
     Grain(grain::GrainArgs),
+    /// Real-time camera effects: gather DoF and velocity-buffer motion blur on EXR buffers,
+    /// accumulation DoF and the TAA hybrid on layered scenes.
+    Post(post::PostArgs),
 }
 
 /// Entry point for the binary; returns the process exit code.
@@ -118,6 +122,7 @@ pub fn main() -> i32 {
         Command::Dataset(args) => dataset::run(&args),
         Command::Hash(args) => hash::run(&args),
         Command::Grain(args) => grain::run(&args),
+        Command::Post(args) => post::run(&args),
     };
     match result {
         Ok(code) => code,
