@@ -9,17 +9,19 @@
 //! Methods ([`DofMethod`]):
 //! - `naive`: `out(x) = (1/N) Σ_i C(x − (c(x)/2)·(a_i.x, −a_i.y))`, the centre pixel's CoC for
 //!   every tap, no depth test (what the seed's kernel is used for);
-//! - `depth-aware`: taps over a search radius `R` = the 3 × 3-tile neighbourhood's largest CoC
-//!   radius (so blurred foreground reaches over sharp background: foreground bleeding); a tap at
-//!   `y` counts by how much its own spot covers `x`, `clamp(r − D(x − y) + 1, 0, 1)` with `D` the
-//!   aperture's gauge, and a tap *behind* the centre uses `min(r_y, r_x)` (the background cannot
-//!   spread over a nearer, sharper centre); normalised by the weights;
+//! - `depth-aware`: a scatter estimate written as a gather. Taps cover a search radius `R` = the
+//!   3 × 3-tile neighbourhood's largest CoC radius (so a blurred foreground reaches over a sharp
+//!   background: foreground bleeding). A tap at `y` stands for `πR²/N` pixels of source and spreads
+//!   each over its own spot of area `π·max(r_y², ½)`; it reaches `x` by its coverage
+//!   `clamp(r − D(x − y) + 1, 0, 1)` (`D` the aperture's gauge). The centre pixel stands for one
+//!   pixel. A tap *behind* the centre uses `min(r_y, r_x)` (the background cannot spread over a
+//!   nearer, sharper centre). Weight `area · coverage / (π·max(r², ½))`, normalised by the sum;
 //! - `scatter-gather`, after Jimenez 2014 (SIGGRAPH course "Next generation post processing in
-//!   Call of Duty: Advanced Warfare"): the same taps, each with alpha `1/(π·r²)` (floored at a
-//!   single pixel's radius √½) times its coverage, split into background and foreground by
+//!   Call of Duty: Advanced Warfare"): the same taps and weights (his sample alpha `1/(π·r²)`,
+//!   floored at a single pixel's radius √½), split into background and foreground by
 //!   `smoothstep((z − z_tile_min)/range)` against the neighbourhood's closest depth; the
-//!   foreground's opacity is `clamp(F·(πR²/N)·Σ fg alpha, 0, 1)` (the talk's `F = 2`) and the
-//!   result `lerp(bg, fg, opacity)`.
+//!   foreground's opacity is `clamp(F·Σ fg weights, 0, 1)` (the talk's `F = 2`; `F = 1` is the
+//!   area-exact value) and the result `lerp(bg, fg, opacity)`.
 
 use super::frame::Frame;
 use super::tiles::{tile_neighbour_reduce, tile_of};
@@ -195,6 +197,23 @@ pub fn depth_of_field(frame: &Frame, coc_px: &[f32], s: &DofSettings) -> Vec<[f3
         .collect()
 }
 
+/// Area of a spot of radius `r` px, floored at one pixel's (`π·½`, radius √½).
+#[inline]
+fn spot_area_px(r: f32) -> f32 {
+    std::f32::consts::PI * (r * r).max(0.5)
+}
+
+/// One gather tap: the source's colour (bilinear), depth, CoC and radius (nearest), its offset
+/// `x − y` and the source area it stands for.
+struct Tap {
+    rgb: [f32; 3],
+    depth_m: f32,
+    coc_px: f32,
+    radius_px: f32,
+    offset_px: [f32; 2],
+    area_px: f32,
+}
+
 struct Pixel<'a> {
     frame: &'a Frame,
     coc_px: &'a [f32],
@@ -228,38 +247,46 @@ impl Pixel<'_> {
         sum.map(|v| v / self.kernel.len() as f32)
     }
 
-    /// The centre and every tap as (colour, depth, CoC, radius, displacement x − y).
-    fn taps(&self) -> impl Iterator<Item = ([f32; 3], f32, f32, f32, [f32; 2])> + '_ {
-        let centre = (
-            self.frame.rgb[self.idx],
-            self.frame.depth_m[self.idx],
-            self.coc_px[self.idx],
-            self.radius[self.idx],
-            [0.0f32, 0.0],
-        );
+    /// The centre and every tap.
+    fn taps(&self) -> impl Iterator<Item = Tap> + '_ {
+        let centre = Tap {
+            rgb: self.frame.rgb[self.idx],
+            depth_m: self.frame.depth_m[self.idx],
+            coc_px: self.coc_px[self.idx],
+            radius_px: self.radius[self.idx],
+            offset_px: [0.0, 0.0],
+            area_px: 1.0,
+        };
         let r = self.search_r.max(self.radius[self.idx]);
+        let area_px = std::f32::consts::PI * r * r / self.kernel.len() as f32;
         std::iter::once(centre).chain(self.kernel.iter().map(move |a| {
             let p = self.tap(*a, r);
             let n = self.frame.nearest(p[0], p[1]);
-            (
-                self.frame.bilinear(p[0], p[1]),
-                self.frame.depth_m[n],
-                self.coc_px[n],
-                self.radius[n],
-                [self.x[0] - p[0], self.x[1] - p[1]],
-            )
+            Tap {
+                rgb: self.frame.bilinear(p[0], p[1]),
+                depth_m: self.frame.depth_m[n],
+                coc_px: self.coc_px[n],
+                radius_px: self.radius[n],
+                offset_px: [self.x[0] - p[0], self.x[1] - p[1]],
+                area_px,
+            }
         }))
+    }
+
+    /// A tap's scatter weight at `x` with spot radius `r`: `area · coverage / (π·max(r², ½))`.
+    fn weight(&self, t: &Tap, r: f32) -> f32 {
+        t.area_px * coverage(self.gauge, t.offset_px, t.coc_px, r) / spot_area_px(r)
     }
 
     fn depth_aware(&self) -> [f32; 3] {
         let (zx, rx) = (self.frame.depth_m[self.idx], self.radius[self.idx]);
         let mut sum = [0.0f32; 3];
         let mut wsum = 0.0f32;
-        for (c, z, coc, r, v) in self.taps() {
-            let r_eff = if z > zx { r.min(rx) } else { r };
-            let w = coverage(self.gauge, v, coc, r_eff);
+        for t in self.taps() {
+            let r_eff = if t.depth_m > zx { t.radius_px.min(rx) } else { t.radius_px };
+            let w = self.weight(&t, r_eff);
             for k in 0..3 {
-                sum[k] += w * c[k];
+                sum[k] += w * t.rgb[k];
             }
             wsum += w;
         }
@@ -271,24 +298,20 @@ impl Pixel<'_> {
     }
 
     fn scatter_gather(&self, s: &DofSettings) -> [f32; 3] {
-        const SINGLE_PIXEL_R2: f32 = 0.5;
-        let alpha = |r: f32| 1.0 / (std::f32::consts::PI * (r * r).max(SINGLE_PIXEL_R2));
         let (mut bg, mut fg) = ([0.0f32; 4], [0.0f32; 4]);
-        for (c, z, coc, r, v) in self.taps() {
-            let d = ((z - self.tile_min_z) / s.background_range_m).clamp(0.0, 1.0);
+        for t in self.taps() {
+            let d = ((t.depth_m - self.tile_min_z) / s.background_range_m).clamp(0.0, 1.0);
             let wb = d * d * (3.0 - 2.0 * d);
-            let a = alpha(r) * coverage(self.gauge, v, coc, r);
+            let a = self.weight(&t, t.radius_px);
             for (acc, wt) in [(&mut bg, wb), (&mut fg, 1.0 - wb)] {
                 let wa = a * wt;
                 for k in 0..3 {
-                    acc[k] += wa * c[k];
+                    acc[k] += wa * t.rgb[k];
                 }
                 acc[3] += wa;
             }
         }
-        let r = self.search_r.max(self.radius[self.idx]);
-        let n = (self.kernel.len() + 1) as f32;
-        let opacity = (s.foreground_scale / n / alpha(r) * fg[3]).clamp(0.0, 1.0);
+        let opacity = (s.foreground_scale * fg[3]).clamp(0.0, 1.0);
         let norm = |acc: [f32; 4]| [acc[0] / acc[3], acc[1] / acc[3], acc[2] / acc[3]];
         match (bg[3] > 0.0, fg[3] > 0.0) {
             (true, true) => {

@@ -116,6 +116,11 @@ pub fn motion_rows(case: &MotionCase, taps: &[u32]) -> Vec<MotionRow> {
     rows
 }
 
+/// The exponential history's weight of the new frame in the studies.
+pub const EXPONENTIAL_ALPHA: f64 = 0.1;
+/// Its name in the tables.
+pub const EXPONENTIAL_NAME: &str = "exponential α = 0.1";
+
 /// One row of the TAA table.
 #[derive(Debug, Clone, Serialize)]
 pub struct TaaRow {
@@ -162,7 +167,8 @@ pub fn taa_rows(case: &MotionCase, counts: &[usize], random_seeds: u32, fit_from
     };
     let mut rows = Vec::new();
     let mut rates = Vec::new();
-    for (hn, h) in [("uniform", History::Uniform), ("exponential α = 0.1", History::Exponential { alpha: 0.1 })] {
+    let exponential = History::Exponential { alpha: EXPONENTIAL_ALPHA };
+    for (hn, h) in [("uniform", History::Uniform), (EXPONENTIAL_NAME, exponential)] {
         let runs: Vec<Vec<SplitError>> = (1..=random_seeds.max(1))
             .map(|s| errors(Jitter::Random { seed: s }, h))
             .collect();

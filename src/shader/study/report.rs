@@ -5,7 +5,7 @@
 
 use super::dof::{AccumulationRow, BokehRow, DofCase, GatherRow, accumulation_rows, bokeh_rows, gather_rows, study_kernels};
 use super::metrics::SplitError;
-use super::motion::{MotionCase, MotionRow, TaaRate, TaaRow, motion_rows, taa_rows};
+use super::motion::{EXPONENTIAL_NAME, MotionCase, MotionRow, TaaRate, TaaRow, motion_rows, taa_rows};
 use super::scenes::{DOF_SCENES, MOTION_SCENES, load};
 use crate::io::{IoError, write_atomic, write_heat_png, write_png_preview};
 use crate::render::{Image, ImageMeta};
@@ -237,7 +237,7 @@ pub fn run_all(out: &Path, data_dir: &Path, size: StudySize) -> Result<StudySumm
     for name in MOTION_SCENES {
         let case = MotionCase::new(load(data_dir, name, down)?);
         mrows.extend(motion_rows(&case, &[5, 9, 15, 31]));
-        let (tr, ra) = taa_rows(&case, &counts, seeds, 8);
+        let (tr, ra) = taa_rows(&case, &counts, 4 * seeds, 8);
         trows.extend(tr);
         rates.extend(ra);
         let (w, h) = (case.pinhole.width, case.pinhole.height);
@@ -311,7 +311,28 @@ pub fn run_all(out: &Path, data_dir: &Path, size: StudySize) -> Result<StudySumm
         md.push_str(&format!("| {} | {} | {} | {:.2} |\n", r.scene, r.jitter, r.history, r.slope));
     }
     checks.push(("taa: uniform history with random jitter converges (slope < −0.3)".into(), rates.iter().filter(|r| r.history == "uniform" && r.jitter.starts_with("random")).all(|r| r.slope < -0.3)));
-    checks.push(("taa: the exponential history stops converging (slope > −0.3)".into(), rates.iter().filter(|r| r.history != "uniform").all(|r| r.slope > -0.3)));
+    // The exponential history's floor: stationary variance α/(2 − α) of one frame's
+    // (`papers/motion-blur-post.md` §3), against the uniform history's one-frame error.
+    let alpha = crate::shader::study::motion::EXPONENTIAL_ALPHA;
+    let taa_at = |scene: &str, history: &str, frames: usize| {
+        trows
+            .iter()
+            .find(|r| r.scene == scene && r.history == history && r.jitter.starts_with("random") && r.frames == frames)
+            .map_or(f64::NAN, |r| r.error.all.rmse)
+    };
+    let half = counts[counts.len() - 2];
+    md.push_str(&format!(
+        "\nExponential history (α = {alpha}, random jitter): error at F = {kmax} against the predicted floor √(α/(2 − α))·(error at F = 1), and the last doubling's ratio (1/√2 = 0.71 for a converging mean):\n\n| scene | F = 1 | F = {half} | F = {kmax} | predicted floor | ratio {kmax}/{half} |\n|---|---|---|---|---|---|\n"
+    ));
+    let mut floors_ok = true;
+    for s in MOTION_SCENES {
+        let e1 = taa_at(s, "uniform", 1);
+        let (eh, el) = (taa_at(s, EXPONENTIAL_NAME, half), taa_at(s, EXPONENTIAL_NAME, kmax));
+        let floor = e1 * (alpha / (2.0 - alpha)).sqrt();
+        floors_ok &= el / eh > 0.85 && (el / floor - 1.0).abs() < 0.5;
+        md.push_str(&format!("| {s} | {e1:.4} | {eh:.4} | {el:.4} | {floor:.4} | {:.2} |\n", el / eh));
+    }
+    checks.push(("taa: the exponential history stops at its predicted floor (within 50%; last doubling ratio > 0.85)".into(), floors_ok));
     md.push_str("\n## Checks\n\n");
     for (c, ok) in &checks {
         md.push_str(&format!("- {} {c}\n", if *ok { "PASS" } else { "**FAIL**" }));
