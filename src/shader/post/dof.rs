@@ -21,7 +21,9 @@
 //!   floored at a single pixel's radius √½), split into background and foreground by
 //!   `smoothstep((z − z_tile_min)/range)` against the neighbourhood's closest depth; the
 //!   foreground's opacity is `clamp(F·Σ fg weights, 0, 1)` (the talk's `F = 2`; `F = 1` is the
-//!   area-exact value) and the result `lerp(bg, fg, opacity)`.
+//!   area-exact value) and the result `lerp(bg, fg, opacity)`. Where no background tap covers
+//!   `x` (inside a blurred foreground) the background is the plain mean of the background taps:
+//!   the nearest visible stand-in for the background the foreground hides in a pinhole frame.
 
 use super::frame::Frame;
 use super::tiles::{tile_neighbour_reduce, tile_of};
@@ -298,29 +300,34 @@ impl Pixel<'_> {
     }
 
     fn scatter_gather(&self, s: &DofSettings) -> [f32; 3] {
-        let (mut bg, mut fg) = ([0.0f32; 4], [0.0f32; 4]);
+        // bg, fg: [weighted rgb, weight]; hidden: background taps by their blend weight alone,
+        // the stand-in for background hidden behind a blurred foreground (no bg tap covers x).
+        let (mut bg, mut fg, mut hidden) = ([0.0f32; 4], [0.0f32; 4], [0.0f32; 4]);
         for t in self.taps() {
             let d = ((t.depth_m - self.tile_min_z) / s.background_range_m).clamp(0.0, 1.0);
             let wb = d * d * (3.0 - 2.0 * d);
             let a = self.weight(&t, t.radius_px);
-            for (acc, wt) in [(&mut bg, wb), (&mut fg, 1.0 - wb)] {
-                let wa = a * wt;
+            for (acc, wt) in [(&mut bg, wb * a), (&mut fg, (1.0 - wb) * a), (&mut hidden, wb)] {
                 for k in 0..3 {
-                    acc[k] += wa * t.rgb[k];
+                    acc[k] += wt * t.rgb[k];
                 }
-                acc[3] += wa;
+                acc[3] += wt;
             }
         }
         let opacity = (s.foreground_scale * fg[3]).clamp(0.0, 1.0);
         let norm = |acc: [f32; 4]| [acc[0] / acc[3], acc[1] / acc[3], acc[2] / acc[3]];
-        match (bg[3] > 0.0, fg[3] > 0.0) {
-            (true, true) => {
-                let (b, f) = (norm(bg), norm(fg));
-                std::array::from_fn(|k| b[k] + (f[k] - b[k]) * opacity)
-            }
-            (true, false) => norm(bg),
-            (false, true) => norm(fg),
-            (false, false) => self.frame.rgb[self.idx],
+        let back = if bg[3] > 0.0 {
+            norm(bg)
+        } else if hidden[3] > 0.0 {
+            norm(hidden)
+        } else {
+            self.frame.rgb[self.idx]
+        };
+        if fg[3] > 0.0 {
+            let f = norm(fg);
+            std::array::from_fn(|k| back[k] + (f[k] - back[k]) * opacity)
+        } else {
+            back
         }
     }
 }
