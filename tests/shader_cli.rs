@@ -163,7 +163,10 @@ fn grain_boolean_model_zooms_and_rejects_bad_flags() {
 }
 
 fn scene(name: &str) -> String {
-    format!("{}/data/scenes/shader_{name}.json", env!("CARGO_MANIFEST_DIR"))
+    format!(
+        "{}/data/scenes/shader_{name}.json",
+        env!("CARGO_MANIFEST_DIR")
+    )
 }
 
 #[test]
@@ -193,7 +196,10 @@ fn post_dof_blurs_with_the_lens_flags_and_keeps_z() {
     assert_eq!(code, 0, "{text}");
     let img = read_exr(&out).unwrap();
     assert_eq!(img.channel("Z").unwrap(), &[2.5f32; 128][..]);
-    let (r, r0) = (img.channel("R").unwrap(), read_exr(&input).unwrap().channel("R").unwrap().to_vec());
+    let (r, r0) = (
+        img.channel("R").unwrap(),
+        read_exr(&input).unwrap().channel("R").unwrap().to_vec(),
+    );
     // CoC at 2.5 m: 25 mm · 50 mm · 1.5 m / (2.5 m · 0.95 m) = 0.79 mm = 6.3 px; the ramp's
     // left edge (0) is lifted by its neighbours (steps of 1/16 per px).
     assert!(r[0] > r0[0] + 0.02, "{} vs {}", r[0], r0[0]);
@@ -209,13 +215,35 @@ fn post_dof_names_the_missing_lens_and_bad_flags() {
     let (code, text) = camsim(&["post", "dof", i, "--out", o]);
     assert_eq!(code, 2);
     assert!(text.contains("--scene"), "{text}");
-    for (flag, value) in [("--kernel", "poisson:0"), ("--tile-px", "0"), ("--foreground-scale", "50")] {
-        let (code, text) = camsim(&["post", "dof", i, "--out", o, "--scene", &scene("depth_edge"), flag, value]);
+    for (flag, value) in [
+        ("--kernel", "poisson:0"),
+        ("--tile-px", "0"),
+        ("--foreground-scale", "50"),
+    ] {
+        let (code, text) = camsim(&[
+            "post",
+            "dof",
+            i,
+            "--out",
+            o,
+            "--scene",
+            &scene("depth_edge"),
+            flag,
+            value,
+        ]);
         assert_eq!(code, 2, "{flag}: {text}");
         assert!(text.contains(flag), "{flag}: {text}");
     }
     // The scene's resolution must match the input's.
-    let (code, text) = camsim(&["post", "dof", i, "--out", o, "--scene", &scene("depth_edge")]);
+    let (code, text) = camsim(&[
+        "post",
+        "dof",
+        i,
+        "--out",
+        o,
+        "--scene",
+        &scene("depth_edge"),
+    ]);
     assert_eq!(code, 2);
     assert!(text.contains("resolution_px"), "{text}");
     assert!(!out.exists());
@@ -231,16 +259,25 @@ fn post_motion_needs_the_velocity_and_leaves_a_still_frame_still() {
     assert_eq!(code, 2);
     assert!(text.contains("forward.u"), "{text}");
     let src = read_exr(&input).unwrap();
-    let mut channels: Vec<(&str, Vec<f32>)> = src.channels.iter().map(|(n, d)| (n.as_str(), d.clone())).collect();
+    let mut channels: Vec<(&str, Vec<f32>)> = src
+        .channels
+        .iter()
+        .map(|(n, d)| (n.as_str(), d.clone()))
+        .collect();
     channels.push(("forward.u", vec![0.0; 128]));
     channels.push(("forward.v", vec![0.0; 128]));
     write_exr_channels(&input, 16, 8, channels, &ExrHeader::default()).unwrap();
     for method in ["seed", "box", "mcguire"] {
         let (code, text) = camsim(&["post", "motion", i, "--out", o, "--method", method]);
         assert_eq!(code, 0, "{method}: {text}");
-        assert_eq!(read_exr(&out).unwrap().channel("R").unwrap(), src.channel("R").unwrap());
+        assert_eq!(
+            read_exr(&out).unwrap().channel("R").unwrap(),
+            src.channel("R").unwrap()
+        );
     }
-    let (code, text) = camsim(&["post", "motion", i, "--out", o, "--method", "seed", "--taps", "0"]);
+    let (code, text) = camsim(&[
+        "post", "motion", i, "--out", o, "--method", "seed", "--taps", "0",
+    ]);
     assert_eq!(code, 2);
     assert!(text.contains("--taps"), "{text}");
 }
@@ -249,23 +286,82 @@ fn post_motion_needs_the_velocity_and_leaves_a_still_frame_still() {
 fn post_taa_and_accumulate_render_layered_scenes_and_name_bad_flags() {
     let out = tmp("taa.exr");
     let o = out.to_str().unwrap();
-    let (code, text) = camsim(&["post", "taa", "--scene", &scene("moving_edge"), "--out", o, "--frames", "3", "--history", "exponential:0.5", "--jitter", "random:7"]);
+    let (code, text) = camsim(&[
+        "post",
+        "taa",
+        "--scene",
+        &scene("moving_edge"),
+        "--out",
+        o,
+        "--frames",
+        "3",
+        "--history",
+        "exponential:0.5",
+        "--jitter",
+        "random:7",
+    ]);
     assert_eq!(code, 0, "{text}");
     assert_eq!(read_exr(&out).unwrap().width, 96);
-    for (flag, value) in [("--history", "exponential:2"), ("--jitter", "sobol"), ("--frames", "0")] {
-        let (code, text) = camsim(&["post", "taa", "--scene", &scene("moving_edge"), "--out", o, "--frames", "2", flag, value]);
+    for (flag, value) in [
+        ("--history", "exponential:2"),
+        ("--jitter", "sobol"),
+        ("--frames", "0"),
+    ] {
+        let (code, text) = camsim(&[
+            "post",
+            "taa",
+            "--scene",
+            &scene("moving_edge"),
+            "--out",
+            o,
+            "--frames",
+            "2",
+            flag,
+            value,
+        ]);
         assert_eq!(code, 2, "{flag}: {text}");
         assert!(text.contains(flag), "{flag}: {text}");
     }
     // A scene without a shutter has no time to jitter.
-    let (code, text) = camsim(&["post", "taa", "--scene", &scene("depth_edge"), "--out", o, "--frames", "2"]);
+    let (code, text) = camsim(&[
+        "post",
+        "taa",
+        "--scene",
+        &scene("depth_edge"),
+        "--out",
+        o,
+        "--frames",
+        "2",
+    ]);
     assert_eq!(code, 2);
     assert!(text.contains("shutter"), "{text}");
     let out = tmp("acc.exr");
     let o = out.to_str().unwrap();
-    let (code, text) = camsim(&["post", "accumulate", "--scene", &scene("depth_edge"), "--out", o, "--passes", "2", "--sequence", "seed16"]);
+    let (code, text) = camsim(&[
+        "post",
+        "accumulate",
+        "--scene",
+        &scene("depth_edge"),
+        "--out",
+        o,
+        "--passes",
+        "2",
+        "--sequence",
+        "seed16",
+    ]);
     assert_eq!(code, 0, "{text}");
-    let (code, text) = camsim(&["post", "accumulate", "--scene", &scene("depth_edge"), "--out", o, "--passes", "2", "--sequence", "halton"]);
+    let (code, text) = camsim(&[
+        "post",
+        "accumulate",
+        "--scene",
+        &scene("depth_edge"),
+        "--out",
+        o,
+        "--passes",
+        "2",
+        "--sequence",
+        "halton",
+    ]);
     assert_eq!(code, 2);
     assert!(text.contains("--sequence"), "{text}");
 }

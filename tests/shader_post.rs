@@ -73,16 +73,32 @@ fn every_gather_beats_the_sharp_input() {
     }
 }
 
-/// The blurred-foreground occluder: the methods that let the foreground bleed over the sharp
-/// background beat the naive gather at the edge; the naive gather (the twin) has no bleeding.
+/// The blurred-foreground occluder. Scatter-gather with the area-exact foreground opacity
+/// (`F = 1`) beats the naive gather at the edge; the talk's `F = 2` over-bleeds. The depth-aware
+/// gather bleeds too: on the background side of the edge (sharp pixels the blurred occluder
+/// spreads over) it beats the naive gather, which has no bleeding at all (the twin).
 #[test]
 fn foreground_bleeding_lowers_the_occluder_edge_error() {
     let c = case("occluder", 2);
-    let (_, naive) = c.gather(KernelKind::Disk16, DofMethod::Naive, 1.0);
-    let (_, aware) = c.gather(KernelKind::Disk16, DofMethod::DepthAware, 1.0);
-    let (_, sg) = c.gather(KernelKind::Disk16, DofMethod::ScatterGather, 1.0);
-    assert!(aware.edge.rmse < naive.edge.rmse, "{aware:?} vs {naive:?}");
-    assert!(sg.edge.rmse < naive.edge.rmse, "{sg:?} vs {naive:?}");
+    let (naive_img, naive) = c.gather(KernelKind::Disk16, DofMethod::Naive, 1.0);
+    let (aware_img, _) = c.gather(KernelKind::Disk16, DofMethod::DepthAware, 1.0);
+    let (_, sg1) = c.gather(KernelKind::Disk16, DofMethod::ScatterGather, 1.0);
+    let (_, sg2) = c.gather(KernelKind::Disk16, DofMethod::ScatterGather, 2.0);
+    assert!(sg1.edge.rmse < naive.edge.rmse, "{sg1:?} vs {naive:?}");
+    assert!(sg2.edge.rmse > sg1.edge.rmse, "{sg2:?} vs {sg1:?}");
+    // Background side: edge pixels whose chief ray hits the background layer (index 1).
+    let bg_side: Vec<bool> = c
+        .edge
+        .iter()
+        .zip(&c.pinhole.layer)
+        .map(|(&e, &l)| e && l == Some(1))
+        .collect();
+    let aware_bg = split_error(&aware_img, &c.truth, &bg_side).edge.rmse;
+    let naive_bg = split_error(&naive_img, &c.truth, &bg_side).edge.rmse;
+    assert!(
+        aware_bg < naive_bg,
+        "background side: depth-aware {aware_bg} vs naive {naive_bg}"
+    );
 }
 
 /// The seed's 16 points over-reach: its bokeh is the widest. A uniform disk has `E|k|² = ½`; the
@@ -91,14 +107,30 @@ fn foreground_bleeding_lowers_the_occluder_edge_error() {
 #[test]
 fn seed16_bokeh_over_reaches_most_and_poisson64_is_near_exact() {
     let c = case("highlights", 1);
-    let rows = bokeh_rows(&c, &[KernelKind::Seed16, KernelKind::Disk16, KernelKind::Poisson(64)]);
+    let rows = bokeh_rows(
+        &c,
+        &[
+            KernelKind::Seed16,
+            KernelKind::Disk16,
+            KernelKind::Poisson(64),
+        ],
+    );
     let (seed, disk, p64) = (&rows[0], &rows[1], &rows[2]);
-    assert!((p64.rms_radius_ratio - 1.0).abs() < 0.1, "poisson:64: {p64:?}");
+    assert!(
+        (p64.rms_radius_ratio - 1.0).abs() < 0.1,
+        "poisson:64: {p64:?}"
+    );
     assert!(seed.rms_radius_ratio > 1.2, "seed16: {seed:?}");
-    assert!(seed.rms_radius_ratio > disk.rms_radius_ratio && disk.rms_radius_ratio > p64.rms_radius_ratio);
+    assert!(
+        seed.rms_radius_ratio > disk.rms_radius_ratio
+            && disk.rms_radius_ratio > p64.rms_radius_ratio
+    );
     assert!(seed.shape_l1 > p64.shape_l1);
     // Energy is conserved by every normalised gather.
-    assert!(rows.iter().all(|r| (r.energy_ratio - 1.0).abs() < 0.02), "{rows:?}");
+    assert!(
+        rows.iter().all(|r| (r.energy_ratio - 1.0).abs() < 0.02),
+        "{rows:?}"
+    );
 }
 
 /// Accumulation DoF: a cycled 16-point set stops converging at K = 16 (what is left is its own
@@ -139,7 +171,10 @@ fn mcguire_beats_the_seed_on_the_moving_occluder_and_its_twin_does_not() {
     let mut twin = MotionSettings::new(MotionMethod::McGuire);
     twin.swap_depth_roles = true;
     let (_, swapped) = c.blur(&twin);
-    assert!(mcguire.edge.rmse < seed.edge.rmse, "{mcguire:?} vs {seed:?}");
+    assert!(
+        mcguire.edge.rmse < seed.edge.rmse,
+        "{mcguire:?} vs {seed:?}"
+    );
     assert!(swapped.edge.rmse > mcguire.edge.rmse);
     // Nothing moves away from the edges: interior pixels are exact for every method.
     assert!(seed.interior.max < 1e-5 && mcguire.interior.max < 1e-5);
@@ -160,7 +195,10 @@ fn taa_uniform_history_converges_and_exponential_history_stalls() {
             .slope
     };
     let (random, golden) = (rate("random", "uniform"), rate("golden", "uniform"));
-    assert!(random < -0.3 && random > -0.9, "random-jitter slope {random}");
+    assert!(
+        random < -0.3 && random > -0.9,
+        "random-jitter slope {random}"
+    );
     assert!(golden < random, "golden {golden} vs random {random}");
     let err = |history: &str, f: usize| {
         rows.iter()

@@ -14,15 +14,15 @@
 
 use super::{CliError, EXIT_OK, check_range};
 use crate::io::{ExrHeader, ExrImage, read_exr, write_exr_channels};
-use crate::oracle::{LayeredScene, layered_from_scene};
 use crate::optics::{Framing, ThinLens};
+use crate::oracle::{LayeredScene, layered_from_scene};
 use crate::sampling::aperture::Aperture;
 use crate::scene::Scene;
 use crate::shader::accumulate::{LensSequence, accumulate};
 use crate::shader::post::kernel::KernelKind;
 use crate::shader::post::{
-    DofMethod, DofSettings, Frame, MotionMethod, MotionSettings, coc_px_from_depth,
-    depth_of_field, motion_blur,
+    DofMethod, DofSettings, Frame, MotionMethod, MotionSettings, coc_px_from_depth, depth_of_field,
+    motion_blur,
 };
 use crate::shader::taa::{History, Jitter, temporal_accumulate};
 use crate::shader::truth::raster;
@@ -278,7 +278,13 @@ fn dof_lens(a: &DofArgs, img: &ExrImage, frame: &Frame) -> Result<(Vec<f32>, Ape
                 c.width_px, c.height_px, frame.width, frame.height
             )));
         }
-        let coc = coc_px_from_depth(&frame.depth_m, &c.lens, c.framing, c.sensor_width_m, c.width_px);
+        let coc = coc_px_from_depth(
+            &frame.depth_m,
+            &c.lens,
+            c.framing,
+            c.sensor_width_m,
+            c.width_px,
+        );
         return Ok((coc, c.aperture.clone()));
     }
     if let (Some(f_mm), Some(n), Some(s1), Some(sw_mm)) = (
@@ -291,9 +297,17 @@ fn dof_lens(a: &DofArgs, img: &ExrImage, frame: &Frame) -> Result<(Vec<f32>, Ape
         let n = check_range("--f-number", n, 1e-3, 1e4)?;
         let sw_mm = check_range("--sensor-width-mm", sw_mm, 1e-3, 1e5)?;
         let lens = ThinLens::from_f_number(f_mm * 1e-3, n, s1).map_err(|e| {
-            CliError::BadInput(format!("--focal-length-mm/--f-number/--focus-distance-m: {e}"))
+            CliError::BadInput(format!(
+                "--focal-length-mm/--f-number/--focus-distance-m: {e}"
+            ))
         })?;
-        let coc = coc_px_from_depth(&frame.depth_m, &lens, Framing::Physical, sw_mm * 1e-3, frame.width);
+        let coc = coc_px_from_depth(
+            &frame.depth_m,
+            &lens,
+            Framing::Physical,
+            sw_mm * 1e-3,
+            frame.width,
+        );
         return Ok((coc, Aperture::circle()));
     }
     let coc = img.channel("coc.px").map_err(|_| {
@@ -314,7 +328,12 @@ fn run_dof(a: &DofArgs) -> Result<i32, CliError> {
             a.tile_px
         )));
     }
-    let fg = check_range("--foreground-scale", f64::from(a.foreground_scale), 0.1, 10.0)? as f32;
+    let fg = check_range(
+        "--foreground-scale",
+        f64::from(a.foreground_scale),
+        0.1,
+        10.0,
+    )? as f32;
     let range = f64::from(a.background_range_m);
     if !(range > 0.0 && range <= 1e6) {
         return Err(CliError::BadInput(format!(
@@ -457,7 +476,10 @@ fn run_accumulate(a: &AccumulateArgs) -> Result<i32, CliError> {
     };
     let layered = layered_scene(&a.scene)?;
     let img = accumulate(&layered, seq, &[passes]).remove(0);
-    let note = format!("accumulation DoF: {} lens points, {passes} passes", seq.name());
+    let note = format!(
+        "accumulation DoF: {} lens points, {passes} passes",
+        seq.name()
+    );
     write_rgb_only(&a.out, &layered, &img, note)?;
     Ok(EXIT_OK)
 }

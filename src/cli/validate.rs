@@ -1,9 +1,9 @@
 //! `camsim validate`: run the built-in statistical validation suite.
 
 use super::{CliError, EXIT_FAIL, EXIT_OK, check_range};
-use crate::validate::{self, ValidateOptions};
 use crate::shader::study::report::{StudySize, run_all};
 use crate::shader::study::scenes::default_data_dir;
+use crate::validate::{self, ValidateOptions};
 use clap::{Args, ValueEnum};
 use std::path::PathBuf;
 
@@ -75,9 +75,8 @@ pub fn run(args: &ValidateArgs) -> Result<i32, CliError> {
     };
     let report = validate::run(&options);
     print!("{}", report.table());
-    validate::write_report(&report, &out).map_err(|e| {
-        CliError::Runtime(format!("writing the report to {}: {e}", out.display()))
-    })?;
+    validate::write_report(&report, &out)
+        .map_err(|e| CliError::Runtime(format!("writing the report to {}: {e}", out.display())))?;
     validate::write_plots(&out, args.seed)
         .map_err(|e| CliError::Runtime(format!("writing plots to {}: {e}", out.display())))?;
     println!(

@@ -14,6 +14,6 @@ pub mod accumulate;
 pub mod grain;
 pub mod hash;
 pub mod post;
-pub mod truth;
 pub mod study;
 pub mod taa;
+pub mod truth;

@@ -38,7 +38,9 @@ pub enum History {
 #[must_use]
 pub fn jitter_unit(jitter: Jitter, n: usize) -> f64 {
     match jitter {
-        Jitter::Random { seed } => f64::from(pcg3d([n as u32, seed, 0x7AA0])[0] >> 8) / 16_777_216.0,
+        Jitter::Random { seed } => {
+            f64::from(pcg3d([n as u32, seed, 0x7AA0])[0] >> 8) / 16_777_216.0
+        }
         Jitter::Golden => (0.5 + n as f64 * 0.618_033_988_749_894_9).fract(),
     }
 }
@@ -92,7 +94,11 @@ pub fn temporal_accumulate(
             let wgt = match history {
                 History::Uniform => 1.0 / (done + 1) as f64,
                 History::Exponential { alpha } => {
-                    if done == 0 { 1.0 } else { alpha }
+                    if done == 0 {
+                        1.0
+                    } else {
+                        alpha
+                    }
                 }
             };
             for (hp, xp) in h.iter_mut().zip(&x) {

@@ -45,7 +45,11 @@ pub enum DofMethod {
 
 impl DofMethod {
     /// Every method.
-    pub const ALL: [DofMethod; 3] = [DofMethod::Naive, DofMethod::DepthAware, DofMethod::ScatterGather];
+    pub const ALL: [DofMethod; 3] = [
+        DofMethod::Naive,
+        DofMethod::DepthAware,
+        DofMethod::ScatterGather,
+    ];
 
     /// Name as on the command line.
     #[must_use]
@@ -103,7 +107,11 @@ pub fn coc_px_from_depth(
     depth_m
         .iter()
         .map(|&z| {
-            let z = if z.is_finite() { f64::from(z) } else { f64::MAX };
+            let z = if z.is_finite() {
+                f64::from(z)
+            } else {
+                f64::MAX
+            };
             framing.signed_coc_px(lens, z, sensor_width_m, width_px) as f32
         })
         .collect()
@@ -129,7 +137,11 @@ impl Gauge {
                 let (mut lo, mut hi) = (0.0, 2.0);
                 for _ in 0..40 {
                     let mid = 0.5 * (lo + hi);
-                    if aperture.contains(dir * mid) { lo = mid } else { hi = mid }
+                    if aperture.contains(dir * mid) {
+                        lo = mid
+                    } else {
+                        hi = mid
+                    }
                 }
                 lo as f32
             })
@@ -232,7 +244,11 @@ impl Pixel<'_> {
     /// Tap positions for a search radius `r`: `x − sign·r·(a.x, −a.y)` (the sources whose spots,
     /// of the centre's orientation, cover `x`).
     fn tap(&self, a: [f32; 2], r: f32) -> [f32; 2] {
-        let s = if self.coc_px[self.idx] >= 0.0 { 1.0 } else { -1.0 };
+        let s = if self.coc_px[self.idx] >= 0.0 {
+            1.0
+        } else {
+            -1.0
+        };
         [self.x[0] - s * r * a[0], self.x[1] + s * r * a[1]]
     }
 
@@ -285,7 +301,11 @@ impl Pixel<'_> {
         let mut sum = [0.0f32; 3];
         let mut wsum = 0.0f32;
         for t in self.taps() {
-            let r_eff = if t.depth_m > zx { t.radius_px.min(rx) } else { t.radius_px };
+            let r_eff = if t.depth_m > zx {
+                t.radius_px.min(rx)
+            } else {
+                t.radius_px
+            };
             let w = self.weight(&t, r_eff);
             for k in 0..3 {
                 sum[k] += w * t.rgb[k];
@@ -307,7 +327,11 @@ impl Pixel<'_> {
             let d = ((t.depth_m - self.tile_min_z) / s.background_range_m).clamp(0.0, 1.0);
             let wb = d * d * (3.0 - 2.0 * d);
             let a = self.weight(&t, t.radius_px);
-            for (acc, wt) in [(&mut bg, wb * a), (&mut fg, (1.0 - wb) * a), (&mut hidden, wb)] {
+            for (acc, wt) in [
+                (&mut bg, wb * a),
+                (&mut fg, (1.0 - wb) * a),
+                (&mut hidden, wb),
+            ] {
                 for k in 0..3 {
                     acc[k] += wt * t.rgb[k];
                 }
@@ -353,8 +377,16 @@ mod tests {
             .points(&Aperture::circle())
             .unwrap();
         for m in DofMethod::ALL {
-            let out = depth_of_field(&f, &coc, &DofSettings::new(k.clone(), m, Aperture::circle()));
-            assert!(out.iter().all(|c| (c[0] - 0.7).abs() < 1e-5), "{}", m.name());
+            let out = depth_of_field(
+                &f,
+                &coc,
+                &DofSettings::new(k.clone(), m, Aperture::circle()),
+            );
+            assert!(
+                out.iter().all(|c| (c[0] - 0.7).abs() < 1e-5),
+                "{}",
+                m.name()
+            );
         }
     }
 

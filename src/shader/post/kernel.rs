@@ -74,11 +74,19 @@ impl KernelKind {
     /// The points, unit radius, lens orientation.
     pub fn points(self, aperture: &Aperture) -> Result<Vec<DVec2>, KernelError> {
         Ok(match self {
-            KernelKind::Seed16 => SEED_POISSON_16.iter().map(|&[x, y]| DVec2::new(x, y)).collect(),
-            KernelKind::Disk16 => DISK_KERNEL_16.iter().map(|&[x, y]| DVec2::new(x, y)).collect(),
-            KernelKind::Poisson(n) => bridson_with_count(Domain::Disk, n, 0)
-                .map_err(|_| KernelError::Poisson(n))?
-                .points,
+            KernelKind::Seed16 => SEED_POISSON_16
+                .iter()
+                .map(|&[x, y]| DVec2::new(x, y))
+                .collect(),
+            KernelKind::Disk16 => DISK_KERNEL_16
+                .iter()
+                .map(|&[x, y]| DVec2::new(x, y))
+                .collect(),
+            KernelKind::Poisson(n) => {
+                bridson_with_count(Domain::Disk, n, 0)
+                    .map_err(|_| KernelError::Poisson(n))?
+                    .points
+            }
             KernelKind::Polygon(n) => (0..n).map(|i| aperture.map_uniform(r2(i))).collect(),
         })
     }
@@ -123,7 +131,9 @@ mod tests {
         assert!(disk.iter().all(|p| p.length() <= 1.0));
         // A uniform disk has E|k|² = ½; the seed set's is 0.854, 1.71× (its RMS radius 1.31×).
         assert!(second_moment(&seed) > 0.8);
-        let poly = KernelKind::Polygon(64).points(&Aperture::regular_polygon(6, 0.0, 1.0).unwrap()).unwrap();
+        let poly = KernelKind::Polygon(64)
+            .points(&Aperture::regular_polygon(6, 0.0, 1.0).unwrap())
+            .unwrap();
         assert_eq!(poly.len(), 64);
     }
 }

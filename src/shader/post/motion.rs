@@ -33,7 +33,8 @@ pub enum MotionMethod {
 
 impl MotionMethod {
     /// Every method.
-    pub const ALL: [MotionMethod; 3] = [MotionMethod::Seed, MotionMethod::Box, MotionMethod::McGuire];
+    pub const ALL: [MotionMethod; 3] =
+        [MotionMethod::Seed, MotionMethod::Box, MotionMethod::McGuire];
 
     /// Name as on the command line.
     #[must_use]
@@ -147,7 +148,11 @@ fn mcguire(frame: &Frame, motion_px: &[[f32; 2]], s: &MotionSettings) -> Vec<[f3
         .map(|d| {
             let hv = [0.5 * d[0], 0.5 * d[1]];
             let l = len(hv);
-            if l > kf { [hv[0] * kf / l, hv[1] * kf / l] } else { hv }
+            if l > kf {
+                [hv[0] * kf / l, hv[1] * kf / l]
+            } else {
+                hv
+            }
         })
         .collect();
     let longer = |a: [f32; 2], b: [f32; 2]| if len(b) > len(a) { b } else { a };

@@ -35,9 +35,20 @@ impl DofCase {
     pub fn new(scene: StudyScene) -> Self {
         let l = &scene.layered;
         let pinhole = pinhole_buffers(l, DVec2::ZERO, 0.0, TRUTH_TOLERANCE);
-        let frame = Frame::from_f64(pinhole.width, pinhole.height, &pinhole.rgb, &pinhole.depth_m);
+        let frame = Frame::from_f64(
+            pinhole.width,
+            pinhole.height,
+            &pinhole.rgb,
+            &pinhole.depth_m,
+        );
         let c = &scene.scene.camera;
-        let coc_px = coc_px_from_depth(&frame.depth_m, &c.lens, c.framing, c.sensor_width_m, c.width_px);
+        let coc_px = coc_px_from_depth(
+            &frame.depth_m,
+            &c.lens,
+            c.framing,
+            c.sensor_width_m,
+            c.width_px,
+        );
         let r = coc_px.iter().fold(0.0f32, |m, v| m.max(v.abs())) as f64 / 2.0;
         let edge = edge_mask(&pinhole.layer, pinhole.width, pinhole.height, r + 1.0);
         let truth = expected(l, TRUTH_TOLERANCE);
@@ -53,7 +64,12 @@ impl DofCase {
 
     /// Run one gather.
     #[must_use]
-    pub fn gather(&self, kernel: KernelKind, method: DofMethod, foreground_scale: f32) -> (Vec<[f32; 3]>, SplitError) {
+    pub fn gather(
+        &self,
+        kernel: KernelKind,
+        method: DofMethod,
+        foreground_scale: f32,
+    ) -> (Vec<[f32; 3]>, SplitError) {
         let ap = &self.scene.scene.camera.aperture;
         let points = kernel.points(ap).expect("study kernels build");
         let mut s = DofSettings::new(points, method, ap.clone());
@@ -98,9 +114,15 @@ pub fn study_kernels() -> Vec<KernelKind> {
 pub fn gather_rows(case: &DofCase, kernels: &[KernelKind]) -> Vec<GatherRow> {
     let mut rows = Vec::new();
     for &k in kernels {
-        let taps = k.points(&case.scene.scene.camera.aperture).map_or(0, |p| p.len());
+        let taps = k
+            .points(&case.scene.scene.camera.aperture)
+            .map_or(0, |p| p.len());
         for m in DofMethod::ALL {
-            let scales: &[f32] = if m == DofMethod::ScatterGather { &[2.0, 1.0] } else { &[1.0] };
+            let scales: &[f32] = if m == DofMethod::ScatterGather {
+                &[2.0, 1.0]
+            } else {
+                &[1.0]
+            };
             for &f in scales {
                 let (_, error) = case.gather(k, m, f);
                 rows.push(GatherRow {
@@ -151,13 +173,22 @@ pub fn bokeh_rows(case: &DofCase, kernels: &[KernelKind]) -> Vec<BokehRow> {
         .flat_map(|dy| (-r..=r).map(move |dx| (dx, dy)))
         .filter_map(|(dx, dy)| {
             let (x, y) = (cx + dx, cy + dy);
-            (x >= 0 && y >= 0 && x < w && y < h).then(|| ((y * w + x) as usize, ((dx * dx + dy * dy) as f64)))
+            (x >= 0 && y >= 0 && x < w && y < h)
+                .then(|| ((y * w + x) as usize, ((dx * dx + dy * dy) as f64)))
         })
         .collect();
     let profile = |img: &dyn Fn(usize) -> f64| -> (Vec<f64>, f64, f64) {
-        let v: Vec<f64> = window.iter().map(|&(i, _)| (img(i) - bg).max(0.0)).collect();
+        let v: Vec<f64> = window
+            .iter()
+            .map(|&(i, _)| (img(i) - bg).max(0.0))
+            .collect();
         let sum: f64 = v.iter().sum();
-        let m2 = window.iter().zip(&v).map(|((_, r2), b)| r2 * b).sum::<f64>() / sum;
+        let m2 = window
+            .iter()
+            .zip(&v)
+            .map(|((_, r2), b)| r2 * b)
+            .sum::<f64>()
+            / sum;
         (v, sum, m2.sqrt())
     };
     let (tv, ts, tr) = profile(&|i| case.truth[i][0]);
@@ -166,8 +197,14 @@ pub fn bokeh_rows(case: &DofCase, kernels: &[KernelKind]) -> Vec<BokehRow> {
         .map(|&k| {
             let (out, _) = case.gather(k, DofMethod::Naive, 1.0);
             let (bv, bs, br) = profile(&|i| f64::from(out[i][0]));
-            let l1 = bv.iter().zip(&tv).map(|(b, t)| (b / bs - t / ts).abs()).sum();
-            let pts = k.points(&case.scene.scene.camera.aperture).expect("kernel builds");
+            let l1 = bv
+                .iter()
+                .zip(&tv)
+                .map(|(b, t)| (b / bs - t / ts).abs())
+                .sum();
+            let pts = k
+                .points(&case.scene.scene.camera.aperture)
+                .expect("kernel builds");
             BokehRow {
                 kernel: k.name(),
                 kernel_second_moment: second_moment(&pts),
@@ -195,7 +232,11 @@ pub struct AccumulationRow {
 /// Accumulation DoF errors for each sequence and pass count (seed 1..=`random_seeds` averaged
 /// into RMS for the random sequence).
 #[must_use]
-pub fn accumulation_rows(case: &DofCase, counts: &[usize], random_seeds: u32) -> Vec<AccumulationRow> {
+pub fn accumulation_rows(
+    case: &DofCase,
+    counts: &[usize],
+    random_seeds: u32,
+) -> Vec<AccumulationRow> {
     let l = &case.scene.layered;
     let mut rows = Vec::new();
     let run = |seq: LensSequence| -> Vec<SplitError> {
@@ -257,7 +298,10 @@ pub fn log_log_slope(points: &[(f64, f64)], from: f64) -> f64 {
         .map(|(c, e)| (c.ln(), e.ln()))
         .collect();
     let n = p.len() as f64;
-    let (mx, my) = (p.iter().map(|q| q.0).sum::<f64>() / n, p.iter().map(|q| q.1).sum::<f64>() / n);
+    let (mx, my) = (
+        p.iter().map(|q| q.0).sum::<f64>() / n,
+        p.iter().map(|q| q.1).sum::<f64>() / n,
+    );
     let sxy: f64 = p.iter().map(|q| (q.0 - mx) * (q.1 - my)).sum();
     let sxx: f64 = p.iter().map(|q| (q.0 - mx).powi(2)).sum();
     sxy / sxx

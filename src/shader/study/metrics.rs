@@ -36,7 +36,11 @@ fn region(err: &[[f64; 3]], pick: impl Fn(usize) -> bool) -> RegionError {
         n += 1;
     }
     RegionError {
-        rmse: if n > 0 { (s2 / (3 * n) as f64).sqrt() } else { 0.0 },
+        rmse: if n > 0 {
+            (s2 / (3 * n) as f64).sqrt()
+        } else {
+            0.0
+        },
         max: mx,
         pixels: n,
     }
@@ -113,6 +117,11 @@ mod tests {
         let m = edge_mask(&labels, 10, 2, 1.0);
         // Boundary between columns 4 and 5: columns 3..=6 are within 1.5 px of column 4.
         let row: Vec<bool> = m[..10].to_vec();
-        assert_eq!(row, vec![false, false, false, true, true, true, true, false, false, false]);
+        assert_eq!(
+            row,
+            vec![
+                false, false, false, true, true, true, true, false, false, false
+            ]
+        );
     }
 }

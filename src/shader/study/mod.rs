@@ -5,5 +5,6 @@
 pub mod dof;
 pub mod metrics;
 pub mod motion;
+pub mod plot;
 pub mod report;
 pub mod scenes;

@@ -37,14 +37,26 @@ impl MotionCase {
             0.5 * (a + b)
         });
         let pinhole = pinhole_buffers(l, DVec2::ZERO, mid, 1e-4);
-        let frame = Frame::from_f64(pinhole.width, pinhole.height, &pinhole.rgb, &pinhole.depth_m);
+        let frame = Frame::from_f64(
+            pinhole.width,
+            pinhole.height,
+            &pinhole.rgb,
+            &pinhole.depth_m,
+        );
         let motion_px: Vec<[f32; 2]> = pinhole
             .motion_px
             .iter()
             .map(|m| [m[0] as f32, m[1] as f32])
             .collect();
-        let d = motion_px.iter().fold(0.0f32, |a, m| a.max(m[0].hypot(m[1])));
-        let edge = edge_mask(&pinhole.layer, pinhole.width, pinhole.height, f64::from(d) / 2.0 + 1.0);
+        let d = motion_px
+            .iter()
+            .fold(0.0f32, |a, m| a.max(m[0].hypot(m[1])));
+        let edge = edge_mask(
+            &pinhole.layer,
+            pinhole.width,
+            pinhole.height,
+            f64::from(d) / 2.0 + 1.0,
+        );
         let truth = motion_blurred_rgb(l, DVec2::ZERO);
         Self {
             scene,
@@ -154,7 +166,12 @@ pub struct TaaRate {
 /// TAA errors for frame counts `counts` and the fitted rates (random jitter: RMS over
 /// `random_seeds` sequences).
 #[must_use]
-pub fn taa_rows(case: &MotionCase, counts: &[usize], random_seeds: u32, fit_from: usize) -> (Vec<TaaRow>, Vec<TaaRate>) {
+pub fn taa_rows(
+    case: &MotionCase,
+    counts: &[usize],
+    random_seeds: u32,
+    fit_from: usize,
+) -> (Vec<TaaRow>, Vec<TaaRate>) {
     let l = &case.scene.layered;
     let errors = |j: Jitter, h: History| -> Vec<SplitError> {
         temporal_accumulate(l, j, h, counts)
@@ -167,8 +184,13 @@ pub fn taa_rows(case: &MotionCase, counts: &[usize], random_seeds: u32, fit_from
     };
     let mut rows = Vec::new();
     let mut rates = Vec::new();
-    let exponential = History::Exponential { alpha: EXPONENTIAL_ALPHA };
-    for (hn, h) in [("uniform", History::Uniform), (EXPONENTIAL_NAME, exponential)] {
+    let exponential = History::Exponential {
+        alpha: EXPONENTIAL_ALPHA,
+    };
+    for (hn, h) in [
+        ("uniform", History::Uniform),
+        (EXPONENTIAL_NAME, exponential),
+    ] {
         let runs: Vec<Vec<SplitError>> = (1..=random_seeds.max(1))
             .map(|s| errors(Jitter::Random { seed: s }, h))
             .collect();
@@ -176,8 +198,15 @@ pub fn taa_rows(case: &MotionCase, counts: &[usize], random_seeds: u32, fit_from
             .map(|ci| rms_errors(runs.iter().map(|r| r[ci])))
             .collect();
         let golden = errors(Jitter::Golden, h);
-        for (jn, errs) in [(format!("random (RMS over {} seeds)", runs.len()), random), ("golden ratio".to_owned(), golden)] {
-            let pts: Vec<(f64, f64)> = counts.iter().zip(&errs).map(|(&c, e)| (c as f64, e.all.rmse)).collect();
+        for (jn, errs) in [
+            (format!("random (RMS over {} seeds)", runs.len()), random),
+            ("golden ratio".to_owned(), golden),
+        ] {
+            let pts: Vec<(f64, f64)> = counts
+                .iter()
+                .zip(&errs)
+                .map(|(&c, e)| (c as f64, e.all.rmse))
+                .collect();
             rates.push(TaaRate {
                 scene: case.scene.name.clone(),
                 jitter: jn.clone(),

@@ -189,7 +189,14 @@ fn edge_lines(layer: &Layer, axis: usize, lo: f64, hi: f64, out: &mut Vec<f64>) 
 
 /// Times in `(t0, t1)` at which two of the pixel-space lines that can pass over pixel `(i, j)`
 /// coincide (along x or y): the kinks of the pixel's value as a function of time.
-fn time_breaks(scene: &LayeredScene, maps: &[PixelMap], i: u32, j: u32, t0: f64, t1: f64) -> Vec<f64> {
+fn time_breaks(
+    scene: &LayeredScene,
+    maps: &[PixelMap],
+    i: u32,
+    j: u32,
+    t0: f64,
+    t1: f64,
+) -> Vec<f64> {
     let mut out = Vec::new();
     for axis in 0..2 {
         let (p_lo, p_hi) = if axis == 0 {
@@ -208,10 +215,7 @@ fn time_breaks(scene: &LayeredScene, maps: &[PixelMap], i: u32, j: u32, t0: f64,
             let (wa, wb) = (to_cam(p_lo - 1.0), to_cam(p_hi + 1.0));
             let (wlo, whi) = (wa.min(wb), wa.max(wb));
             let vx = layer.velocity_m_per_s[axis];
-            let (lo, hi) = (
-                wlo - (vx * t0).max(vx * t1),
-                whi - (vx * t0).min(vx * t1),
-            );
+            let (lo, hi) = (wlo - (vx * t0).max(vx * t1), whi - (vx * t0).min(vx * t1));
             let mut cam = Vec::new();
             edge_lines(layer, axis, lo, hi, &mut cam);
             for e in cam.into_iter().filter(|e| *e >= lo && *e <= hi) {
@@ -264,7 +268,15 @@ pub fn motion_blurred_rgb(scene: &LayeredScene, lens_m: DVec2) -> Vec<[f64; 3]> 
                         |t| {
                             let layers: Vec<Layer> =
                                 scene.layers.iter().map(|l| l.at_time(t)).collect();
-                            let v = pixel_value(scene, &layers, maps0, i, j, &mut covered, &mut scratch);
+                            let v = pixel_value(
+                                scene,
+                                &layers,
+                                maps0,
+                                i,
+                                j,
+                                &mut covered,
+                                &mut scratch,
+                            );
                             let p = time.pdf(t);
                             v.map(|c| c * p)
                         },
