@@ -307,8 +307,8 @@ impl Pixel<'_> {
                 t.radius_px
             };
             let w = self.weight(&t, r_eff);
-            for k in 0..3 {
-                sum[k] += w * t.rgb[k];
+            for (s, c) in sum.iter_mut().zip(t.rgb) {
+                *s += w * c;
             }
             wsum += w;
         }
@@ -332,8 +332,8 @@ impl Pixel<'_> {
                 (&mut fg, (1.0 - wb) * a),
                 (&mut hidden, wb),
             ] {
-                for k in 0..3 {
-                    acc[k] += wt * t.rgb[k];
+                for (s, c) in acc.iter_mut().zip(t.rgb) {
+                    *s += wt * c;
                 }
                 acc[3] += wt;
             }

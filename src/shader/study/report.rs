@@ -407,8 +407,8 @@ pub fn run_all(out: &Path, data_dir: &Path, size: StudySize) -> Result<StudySumm
     }
     write_text(&out.join("motion_velocity.md"), &t)?;
     write_text(&out.join("motion_velocity.csv"), &csv)?;
-    let mut t = format!(
-        "# TAA-style hybrid: error against frames (one jittered shutter time per frame)\n\n## Fitted rates (slope of log RMSE vs log frames, frames ≥ 8)\n\n| scene | jitter | history | slope |\n|---|---|---|---|\n"
+    let mut t = String::from(
+        "# TAA-style hybrid: error against frames (one jittered shutter time per frame)\n\n## Fitted rates (slope of log RMSE vs log frames, frames ≥ 8)\n\n| scene | jitter | history | slope |\n|---|---|---|---|\n",
     );
     for r in &rates {
         t.push_str(&format!(

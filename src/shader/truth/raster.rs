@@ -100,8 +100,8 @@ fn pixel_value(
         covered.extend_from_slice(pieces);
     }
     let bg = (1.0 - covered_area).max(0.0);
-    for c in 0..3 {
-        acc[c] += bg * scene.background[c];
+    for (a, b) in acc.iter_mut().zip(scene.background) {
+        *a += bg * b;
     }
     acc
 }
