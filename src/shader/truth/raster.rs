@@ -240,7 +240,7 @@ fn time_breaks(
 
 /// The exact motion-blurred pinhole frame through `lens_m`: `∫ w(t)·pinhole(t) dt` with the
 /// scene's shutter density `w` (its knots are breakpoints too), each pixel's time integral
-/// split at the crossings of [`time_breaks`]. Without a shutter, the frame at t = 0.
+/// split at the crossings of `time_breaks`. Without a shutter, the frame at t = 0.
 #[must_use]
 pub fn motion_blurred_rgb(scene: &LayeredScene, lens_m: DVec2) -> Vec<[f64; 3]> {
     let Some(time) = scene.camera.time.clone() else {
