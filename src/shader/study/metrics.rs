@@ -61,7 +61,8 @@ pub fn split_error(image: &[[f32; 3]], truth: &[[f64; 3]], edge_mask: &[bool]) -
     }
 }
 
-/// Pixels within Euclidean distance `radius` (px) of a pixel whose 4-neighbour has another label.
+/// Pixels within `radius + ½` px (centre to centre) of either pixel of a 4-neighbour pair with
+/// different labels: a band symmetric about the boundary.
 #[must_use]
 pub fn edge_mask(labels: &[Option<usize>], width: u32, height: u32, radius: f64) -> Vec<bool> {
     let (w, h) = (width as i64, height as i64);
@@ -69,13 +70,14 @@ pub fn edge_mask(labels: &[Option<usize>], width: u32, height: u32, radius: f64)
     let mut boundary = Vec::new();
     for j in 0..h {
         for i in 0..w {
+            // Both pixels of a differing pair, so the band is symmetric about the boundary.
             let l = at(i, j);
-            let differs = [(1, 0), (0, 1)].iter().any(|&(dx, dy)| {
+            for (dx, dy) in [(1, 0), (0, 1)] {
                 let (x, y) = (i + dx, j + dy);
-                x < w && y < h && at(x, y) != l
-            });
-            if differs {
-                boundary.push((i, j));
+                if x < w && y < h && at(x, y) != l {
+                    boundary.push((i, j));
+                    boundary.push((x, y));
+                }
             }
         }
     }
