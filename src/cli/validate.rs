@@ -1,15 +1,52 @@
 //! `camsim validate`: run the built-in statistical validation suite.
 
 use super::{CliError, EXIT_FAIL, EXIT_OK, check_range};
+use crate::shader::study::report::{StudySize, run_all};
+use crate::shader::study::scenes::default_data_dir;
 use crate::validate::{self, ValidateOptions};
-use clap::Args;
+use clap::{Args, ValueEnum};
 use std::path::PathBuf;
+
+/// `--suite` values.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum SuiteArg {
+    /// The statistical validation suite (samplers, shutters, Poisson sets, CoC, oracle,
+    /// Mitsuba, twins; under a minute).
+    #[value(alias = "stats")]
+    Default,
+    /// check-image's false-alarm rate and power over many seeds (minutes; writes
+    /// calibration.md and calibration.json to `--out`; `--alpha` and `--seeds` do not apply).
+    Calibration,
+    /// The shader studies (issue 12): hash table, grain checks, gather and accumulation DoF,
+    /// velocity-buffer and TAA motion blur against exact answers; tables and figures.
+    Shader,
+}
+
+/// `--size` values of the shader suite.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum SizeArg {
+    /// The scenes as authored (96 × 64), the full hash battery, up to 256 frames and passes.
+    Full,
+    /// Half resolution, the reduced battery, up to 64 frames and passes.
+    Reduced,
+}
 
 #[derive(Debug, Args)]
 pub struct ValidateArgs {
-    /// Output folder for report.json and plots. Default `validation/out/` (git-ignored).
-    #[arg(long, default_value = "validation/out")]
-    out: PathBuf,
+    /// Which suite. Default `default`.
+    #[arg(long, value_enum, default_value_t = SuiteArg::Default)]
+    suite: SuiteArg,
+    /// Output folder. Default `validation/out/` (git-ignored) for `default` and
+    /// `calibration`, `validation/shader/` for `shader`.
+    #[arg(long)]
+    out: Option<PathBuf>,
+    /// Shader suite: study size. Default full.
+    #[arg(long, value_enum, default_value_t = SizeArg::Full)]
+    size: SizeArg,
+    /// Shader suite: the repository's data/ folder (the study scenes). Default: the source
+    /// tree's.
+    #[arg(long)]
+    data: Option<PathBuf>,
     /// Family-wise significance level, Šidák-split across the tests; in (0, 0.05]. Default 1e-4.
     #[arg(long, default_value_t = 1e-4)]
     alpha: f64,
@@ -27,11 +64,6 @@ pub struct ValidateArgs {
     /// stored Mitsuba references). Default: the source directory camsim was built from.
     #[arg(long)]
     data_root: Option<PathBuf>,
-    /// Which suite: `default` (every group, under a minute) or `calibration` (check-image's
-    /// false-alarm rate and power over many seeds, minutes; writes calibration.md and
-    /// calibration.json to `--out`; `--alpha` and `--seeds` do not apply).
-    #[arg(long, default_value = "default", value_parser = ["default", "calibration"])]
-    suite: String,
     /// Calibration suite only: the reduced version CI runs (two scenes, spp 1 and 16, 40 seeds,
     /// one power cell).
     #[arg(long)]
@@ -61,10 +93,14 @@ fn run_calibration(args: &ValidateArgs) -> Result<i32, CliError> {
     );
     let md = report.markdown();
     print!("{md}");
+    let out = args
+        .out
+        .clone()
+        .unwrap_or_else(|| PathBuf::from("validation/out"));
     let write = |name: &str, bytes: &[u8]| {
-        std::fs::create_dir_all(&args.out)
-            .map_err(|e| CliError::Runtime(format!("--out {}: {e}", args.out.display())))?;
-        crate::io::write_bytes_atomic(&args.out.join(name), bytes)
+        crate::io::create_dir_all(&out)
+            .map_err(|e| CliError::Runtime(format!("--out {}: {e}", out.display())))?;
+        crate::io::write_bytes_atomic(&out.join(name), bytes)
             .map_err(|e| CliError::Runtime(e.to_string()))
     };
     write("calibration.md", md.as_bytes())?;
@@ -79,9 +115,16 @@ fn run_calibration(args: &ValidateArgs) -> Result<i32, CliError> {
 }
 
 pub fn run(args: &ValidateArgs) -> Result<i32, CliError> {
-    if args.suite == "calibration" {
+    if args.suite == SuiteArg::Calibration {
         return run_calibration(args);
     }
+    if args.suite == SuiteArg::Shader {
+        return run_shader(args);
+    }
+    let out = args
+        .out
+        .clone()
+        .unwrap_or_else(|| PathBuf::from("validation/out"));
     let alpha = check_range("--alpha", args.alpha, f64::MIN_POSITIVE, 0.05)?;
     if !(1..=20).contains(&args.seeds) {
         return Err(CliError::BadInput(format!(
@@ -111,14 +154,29 @@ pub fn run(args: &ValidateArgs) -> Result<i32, CliError> {
     };
     let report = validate::run(&options);
     print!("{}", report.table());
-    validate::write_report(&report, &args.out).map_err(|e| {
-        CliError::Runtime(format!("writing the report to {}: {e}", args.out.display()))
-    })?;
-    validate::write_plots(&args.out, args.seed)
-        .map_err(|e| CliError::Runtime(format!("writing plots to {}: {e}", args.out.display())))?;
+    validate::write_report(&report, &out)
+        .map_err(|e| CliError::Runtime(format!("writing the report to {}: {e}", out.display())))?;
+    validate::write_plots(&out, args.seed)
+        .map_err(|e| CliError::Runtime(format!("writing plots to {}: {e}", out.display())))?;
     println!(
         "report: {} (plots beside it)",
-        args.out.join("report.json").display()
+        out.join("report.json").display()
     );
     Ok(if report.passed { EXIT_OK } else { EXIT_FAIL })
+}
+
+fn run_shader(args: &ValidateArgs) -> Result<i32, CliError> {
+    let out = args
+        .out
+        .clone()
+        .unwrap_or_else(|| PathBuf::from("validation/shader"));
+    let data = args.data.clone().unwrap_or_else(default_data_dir);
+    let size = match args.size {
+        SizeArg::Full => StudySize::Full,
+        SizeArg::Reduced => StudySize::Reduced,
+    };
+    let summary = run_all(&out, &data, size).map_err(CliError::Runtime)?;
+    print!("{}", summary.markdown);
+    println!("tables and figures: {}", out.display());
+    Ok(if summary.passed() { EXIT_OK } else { EXIT_FAIL })
 }
