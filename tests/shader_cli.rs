@@ -260,10 +260,11 @@ fn post_motion_needs_the_velocity_and_leaves_a_still_frame_still() {
     for method in ["seed", "box", "mcguire"] {
         let (code, text) = camsim(&["post", "motion", i, "--out", o, "--method", method]);
         assert_eq!(code, 0, "{method}: {text}");
-        assert_eq!(
-            read_exr(&out).unwrap().channel("R").unwrap(),
-            src.channel("R").unwrap()
-        );
+        // A zero velocity leaves the frame still up to the tap weights' rounding.
+        let got = read_exr(&out).unwrap().channel("R").unwrap().to_vec();
+        for (g, w) in got.iter().zip(src.channel("R").unwrap()) {
+            assert!((g - w).abs() <= 4.0 * f32::EPSILON * w.abs(), "{method}: {g} vs {w}");
+        }
     }
     let (code, text) = camsim(&[
         "post", "motion", i, "--out", o, "--method", "seed", "--taps", "0",
