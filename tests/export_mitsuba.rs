@@ -256,6 +256,39 @@ fn every_exporter_refuses_the_apertures_its_target_cannot_express() {
         assert_eq!(export(&s).is_ok(), name == "cycles", "{name}");
         let circle = scene_with(|_| {}).unwrap();
         assert!(export(&circle).is_ok(), "{name}");
+        // No target's thin lens focuses on camsim's focal sphere.
+        let sphere = scene_with(|j| j["camera"]["focus_surface"] = "sphere".into()).unwrap();
+        let err = export(&sphere).unwrap_err();
+        assert!(
+            matches!(&err, ExportError::Unsupported { path, .. } if path == "camera.focus_surface"),
+            "{name}: {err}"
+        );
+    }
+    // What no exporter writes is refused when the scene is read, at its JSON path.
+    for (patch, at) in [
+        (
+            &(|j: &mut serde_json::Value| j["camera"]["vignetting"] = true.into())
+                as &dyn Fn(&mut serde_json::Value),
+            "camera.vignetting",
+        ),
+        (
+            &|j| j["objects"][0]["albedo"] = serde_json::json!([0.5, 0.5, 0.5]),
+            "objects[0].albedo",
+        ),
+        (
+            &|j| {
+                j["lights"] = serde_json::json!([
+                    {"type": "point", "position_m": [0, 1, 0], "intensity": [1, 1, 1]}
+                ])
+            },
+            "lights",
+        ),
+    ] {
+        let err = scene_with(patch).unwrap_err();
+        assert!(
+            matches!(&err, ExportError::Unsupported { path, .. } if path == at),
+            "{at}: {err}"
+        );
     }
 }
 

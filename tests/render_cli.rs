@@ -62,6 +62,11 @@ fn render_writes_exr_png_and_sidecar_and_reports_stats() {
         serde_json::from_str(&std::fs::read_to_string(dir.join("img.json")).unwrap()).unwrap();
     assert_eq!(sidecar["seed"], 3);
     assert_eq!(sidecar["spp"], 5);
+    // Pixel counts carry their unit, as in the scene file.
+    assert_eq!(
+        (&sidecar["width_px"], &sidecar["height_px"]),
+        (&serde_json::json!(12), &serde_json::json!(8))
+    );
     std::fs::remove_dir_all(dir).unwrap();
 }
 

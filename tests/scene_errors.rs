@@ -101,6 +101,30 @@ fn format_1_names_are_refused_with_their_format_2_names() {
     assert!(m.contains("resolution → resolution_px"), "{m}");
     let m = error_of(&edited(|v| v["version"] = json!(3)), "version");
     assert!(m.contains("reads scene format 2"), "{m}");
+    // ... also when its old names would fail to parse first: the version is named, with every
+    // rename and the upgrade command, not just the first unknown field.
+    let format_1 = r#"{"version": 1, "camera": {"resolution": [8, 6], "sensor_width_mm": 36,
+        "focal_length_mm": 50, "f_number": 2, "focus_distance_m": 2, "position": [0, 0, 0]},
+        "objects": [{"type": "sphere", "center": [0, 0, 3], "radius": 0.5}]}"#;
+    let m = error_of(format_1, "version");
+    for (old, new) in camsim::scene::RENAMED_IN_FORMAT_2 {
+        assert!(m.contains(&format!("{old} → {new}")), "{m}");
+    }
+    assert!(m.contains("camsim scene --upgrade"), "{m}");
+    let m = error_of(
+        &format_1.replace("\"version\": 1", "\"version\": 7"),
+        "version",
+    );
+    assert!(m.contains("got 7"), "{m}");
+    // Without a version the first old name is named, with the upgrade command.
+    let m = error_of(
+        &format_1.replace("\"version\": 1, ", ""),
+        "camera.resolution",
+    );
+    assert!(
+        m.contains("renamed it `resolution_px`") && m.contains("camsim scene --upgrade"),
+        "{m}"
+    );
     // Without a version a file is read as the current format.
     let t = edited(|v| {
         v.as_object_mut().unwrap().remove("version");

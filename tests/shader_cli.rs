@@ -57,15 +57,28 @@ fn hash_eval_prints_the_float_and_integer() {
 fn hash_stream_writes_three_bytes_per_key() {
     let out = Command::new(env!("CARGO_BIN_EXE_camsim"))
         .args([
-            "hash", "stream", "--hash", "wang", "--bytes", "30", "--width", "4", "--height", "2",
+            "hash",
+            "stream",
+            "--hash",
+            "wang",
+            "--bytes",
+            "30",
+            "--width-px",
+            "4",
+            "--height-px",
+            "2",
         ])
         .output()
         .unwrap();
     assert!(out.status.success());
     assert_eq!(out.stdout.len(), 30);
-    let (code, text) = camsim(&["hash", "stream", "--hash", "wang", "--width", "0"]);
+    let (code, text) = camsim(&["hash", "stream", "--hash", "wang", "--width-px", "0"]);
     assert_eq!(code, 2);
-    assert!(text.contains("--width"), "{text}");
+    assert!(text.contains("--width-px"), "{text}");
+    // The pre-format-2 spelling is refused, naming the new flag.
+    let (code, text) = camsim(&["hash", "stream", "--hash", "wang", "--width", "4"]);
+    assert_eq!(code, 2);
+    assert!(text.contains("--width-px"), "{text}");
 }
 
 #[test]
@@ -109,20 +122,19 @@ fn grain_boolean_model_zooms_and_rejects_bad_flags() {
     let input = tmp("ramp2.exr");
     write_ramp(&input);
     let out = tmp("grain_bool.exr");
-    let (code, text) = camsim(&[
-        "grain",
-        input.to_str().unwrap(),
-        "--out",
-        out.to_str().unwrap(),
-        "--model",
-        "boolean",
-        "--radius",
-        "0.2",
-        "--samples",
-        "16",
-        "--zoom",
-        "2",
-    ]);
+    let boolean = |flags: &[&str]| {
+        let mut args = vec![
+            "grain",
+            input.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+            "--model",
+            "boolean",
+        ];
+        args.extend_from_slice(flags);
+        camsim(&args)
+    };
+    let (code, text) = boolean(&["--radius-px", "0.2", "--samples", "16", "--zoom", "2"]);
     assert_eq!(code, 0, "{text}");
     let img = read_exr(&out).unwrap();
     assert_eq!((img.width, img.height), (32, 16));
@@ -134,7 +146,8 @@ fn grain_boolean_model_zooms_and_rejects_bad_flags() {
     );
     for (flag, value) in [
         ("--intensity", "2"),
-        ("--radius", "-1"),
+        ("--radius-px", "-1"),
+        ("--radius-std-px", "-1"),
         ("--samples", "0"),
         ("--zoom", "100"),
     ] {
@@ -158,6 +171,10 @@ fn grain_boolean_model_zooms_and_rejects_bad_flags() {
             "{flag}: {text}"
         );
     }
+    // The old spelling is refused, naming the new flag.
+    let (code, text) = boolean(&["--radius", "0.2"]);
+    assert_eq!(code, 2, "{text}");
+    assert!(text.contains("--radius-px"), "{text}");
     // The output from the good run is untouched by the failed ones.
     assert_eq!(read_exr(&out).unwrap().width, 32);
 }

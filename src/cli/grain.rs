@@ -37,11 +37,11 @@ pub struct GrainArgs {
     pub intensity: f32,
     /// Boolean model: mean grain radius, input pixels, in [0.01, 16]. Default 0.1.
     #[arg(long, default_value_t = 0.1)]
-    pub radius: f64,
+    pub radius_px: f64,
     /// Boolean model: standard deviation of the (log-normal) radius, input pixels, ≥ 0;
     /// 0 = constant radius. Default 0.
     #[arg(long, default_value_t = 0.0)]
-    pub radius_std: f64,
+    pub radius_std_px: f64,
     /// Boolean model: Gaussian filter σ, output pixels, in [0, 16]. Default 0.8.
     #[arg(long, default_value_t = 0.8)]
     pub sigma_px: f64,
@@ -101,26 +101,29 @@ pub fn run(args: &GrainArgs) -> Result<i32, CliError> {
             )
         }
         GrainModelArg::Boolean => {
-            let law = if args.radius_std > 0.0 {
+            let law = if args.radius_std_px > 0.0 {
                 RadiusLaw::LogNormal {
-                    mean_px: args.radius,
-                    std_px: args.radius_std,
+                    mean_px: args.radius_px,
+                    std_px: args.radius_std_px,
                 }
             } else {
                 RadiusLaw::Constant {
-                    radius_px: args.radius,
+                    radius_px: args.radius_px,
                 }
             };
-            if args.radius_std.is_nan() || args.radius_std < 0.0 || args.radius_std.is_infinite() {
+            if args.radius_std_px.is_nan()
+                || args.radius_std_px < 0.0
+                || args.radius_std_px.is_infinite()
+            {
                 return Err(CliError::BadInput(format!(
-                    "--radius-std must be a finite number ≥ 0, got {}",
-                    args.radius_std
+                    "--radius-std-px must be a finite number ≥ 0, got {}",
+                    args.radius_std_px
                 )));
             }
             let g = BooleanGrain::new(law, args.sigma_px, args.samples, args.zoom, args.seed)
                 .map_err(|e| {
                     CliError::BadInput(format!(
-                        "--radius/--radius-std/--sigma-px/--samples/--zoom: {e}"
+                        "--radius-px/--radius-std-px/--sigma-px/--samples/--zoom: {e}"
                     ))
                 })?;
             let clipped = planes

@@ -4,7 +4,7 @@
 //! ```text
 //! camsim hash eval --hash pcg3d --x 10 --y 20 --frame 3      # the float a shader gets
 //! camsim hash table [--size full|reduced] [--out validation/shader] [--dieharder DIR]
-//! camsim hash stream --hash pcg3d [--width 1920 --height 1080] [--bytes N] | dieharder -g 200 -a
+//! camsim hash stream --hash pcg3d [--width-px 1920 --height-px 1080] [--bytes N] | dieharder -g 200 -a
 //! ```
 
 use super::shader_util::write_text;
@@ -91,10 +91,10 @@ struct StreamArgs {
     hash: HashKind,
     /// Pixels per row of the raster the keys walk, 1..=65536. Default 1920.
     #[arg(long, default_value_t = 1920)]
-    width: u32,
+    width_px: u32,
     /// Rows per frame, 1..=65536. Default 1080.
     #[arg(long, default_value_t = 1080)]
-    height: u32,
+    height_px: u32,
     /// First frame (any u32). Default 0.
     #[arg(long, default_value_t = 0)]
     first_frame: u32,
@@ -117,7 +117,7 @@ pub fn run(args: &HashArgs) -> Result<i32, CliError> {
         }
         HashCommand::Table(a) => table(a),
         HashCommand::Stream(a) => {
-            for (flag, v) in [("--width", a.width), ("--height", a.height)] {
+            for (flag, v) in [("--width-px", a.width_px), ("--height-px", a.height_px)] {
                 if !(1..=65536).contains(&v) {
                     return Err(CliError::BadInput(format!(
                         "{flag} must be an integer in [1, 65536], got {v}"
@@ -125,8 +125,8 @@ pub fn run(args: &HashArgs) -> Result<i32, CliError> {
                 }
             }
             let layout = StreamLayout {
-                width: a.width,
-                height: a.height,
+                width: a.width_px,
+                height: a.height_px,
                 first_frame: a.first_frame,
             };
             let stdout = std::io::stdout();

@@ -19,10 +19,12 @@ pub struct Sidecar {
     pub spp: u32,
     /// Sampler name.
     pub sampler: String,
-    /// Image width, px.
-    pub width: u32,
-    /// Image height, px.
-    pub height: u32,
+    /// Image width, px (JSON `width_px`; sidecars before scene format 2 wrote `width`).
+    #[serde(alias = "width")]
+    pub width_px: u32,
+    /// Image height, px (JSON `height_px`; formerly `height`).
+    #[serde(alias = "height")]
+    pub height_px: u32,
     /// camsim version (`CARGO_PKG_VERSION`).
     pub crate_version: String,
     /// Git revision of the source tree, if known.
@@ -62,8 +64,8 @@ impl Sidecar {
             seed: image.meta.seed,
             spp: image.meta.spp,
             sampler: image.meta.sampler.name().to_owned(),
-            width: image.width,
-            height: image.height,
+            width_px: image.width,
+            height_px: image.height,
             crate_version: env!("CARGO_PKG_VERSION").to_owned(),
             git_revision: git_revision(),
             render_time_s: image.meta.render_time_s,

@@ -314,6 +314,10 @@ impl SceneFile {
     pub fn from_json_str(text: &str) -> Result<Self, SceneError> {
         let de = &mut serde_json::Deserializer::from_str(text);
         let file: SceneFile = serde_path_to_error::deserialize(de).map_err(|e| {
+            // A file that declares another format is told so, not just its first unknown name.
+            if let Some(Err(version_error)) = declared_version(text).map(validate::version) {
+                return version_error;
+            }
             let (path, message) = crate::tagged::flatten_error(e);
             SceneError::Invalid {
                 message: renamed_field_hint(&message).unwrap_or(message),
@@ -335,14 +339,23 @@ impl SceneFile {
     }
 }
 
+/// The top-level `"version"` of a JSON object, if the text is one and has an integer there.
+fn declared_version(text: &str) -> Option<u64> {
+    serde_json::from_str::<serde_json::Value>(text)
+        .ok()?
+        .get("version")?
+        .as_u64()
+}
+
 /// For serde's "unknown field `radius`, ..." on a name that scene format 2 renamed: the message
 /// naming the new name.
 fn renamed_field_hint(message: &str) -> Option<String> {
     let field = message.strip_prefix("unknown field `")?.split_once('`')?.0;
     let (_, new) = RENAMED_IN_FORMAT_2.iter().find(|(old, _)| *old == field)?;
     Some(format!(
-        "unknown field `{field}`: scene format {SCENE_FORMAT_VERSION} renamed it `{new}` \
-         (docs/scene-format.md, \"Format versions\")"
+        "unknown field `{field}`: scene format {SCENE_FORMAT_VERSION} renamed it `{new}`; \
+         `camsim scene --upgrade FILE` rewrites a format 1 file (docs/scene-format.md, \
+         \"Format versions\")"
     ))
 }
 

@@ -322,14 +322,17 @@ fn render(r: &RenderSpec) -> R<RenderSettings> {
     })
 }
 
-fn version(v: u32) -> R<()> {
+/// Refuse every format but [`SCENE_FORMAT_VERSION`]; a format 1 file is told each rename and how
+/// to upgrade it.
+pub(super) fn version(v: u64) -> R<()> {
     match v {
-        SCENE_FORMAT_VERSION => Ok(()),
+        v if v == u64::from(SCENE_FORMAT_VERSION) => Ok(()),
         1 => err(
             "version",
             format!(
                 "scene format 1 is no longer read: format {SCENE_FORMAT_VERSION} renamed {}; \
-                 rename them and set \"version\": {SCENE_FORMAT_VERSION} (docs/scene-format.md)",
+                 `camsim scene --upgrade FILE` rewrites the file (docs/scene-format.md, \
+                 \"Format versions\")",
                 RENAMED_IN_FORMAT_2
                     .iter()
                     .map(|(old, new)| format!("{old} → {new}"))
@@ -345,7 +348,7 @@ fn version(v: u32) -> R<()> {
 }
 
 pub(super) fn validate(f: &SceneFile) -> R<Scene> {
-    version(f.version)?;
+    version(u64::from(f.version))?;
     Ok(Scene {
         camera: camera(&f.camera)?,
         background: rgb("background", f.background, f64::MAX)?,
