@@ -62,13 +62,18 @@ fn hash_stream_writes_three_bytes_per_key() {
     );
     assert!(out.status.success());
     assert_eq!(out.stdout.len(), 30);
-    let (code, text) = camsim(&["hash", "stream", "--hash", "wang", "--width-px", "0"]);
-    assert_eq!(code, 2);
-    assert!(text.contains("--width-px"), "{text}");
-    // The pre-format-2 spelling is refused, naming the new flag.
-    let (code, text) = camsim(&["hash", "stream", "--hash", "wang", "--width", "4"]);
-    assert_eq!(code, 2);
-    assert!(text.contains("--width-px"), "{text}");
+    let stream = ["hash", "stream", "--hash", "wang"];
+    cli_common::assert_rejects(
+        &[&stream[..], &["--width-px", "0"]].concat(),
+        None,
+        "--width-px",
+    );
+    // The old spelling is refused, naming the new flag.
+    cli_common::assert_rejects(
+        &[&stream[..], &["--width", "4"]].concat(),
+        None,
+        "--width-px",
+    );
 }
 
 #[test]
