@@ -209,3 +209,30 @@ fn shutter_curves_from_the_sampling_module_are_accepted() {
     let e = Scene::from_json_str(&t).unwrap_err();
     assert!(e.path().starts_with("camera.shutter.curve"), "{e}");
 }
+
+/// Every `*.json` below `dir`, recursively.
+fn json_files(dir: &std::path::Path, out: &mut Vec<std::path::PathBuf>) {
+    for e in std::fs::read_dir(dir).unwrap() {
+        let p = e.unwrap().path();
+        if p.is_dir() {
+            json_files(&p, out);
+        } else if p.extension().is_some_and(|x| x == "json") {
+            out.push(p);
+        }
+    }
+}
+
+#[test]
+fn every_stored_scene_file_is_a_valid_current_format_scene() {
+    let mut files = Vec::new();
+    json_files(
+        &std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("data/scenes"),
+        &mut files,
+    );
+    assert!(files.len() >= 20, "{files:?}");
+    for f in files {
+        if let Err(e) = Scene::load(&f) {
+            panic!("{}: {e}", f.display());
+        }
+    }
+}

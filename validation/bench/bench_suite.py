@@ -125,7 +125,7 @@ def mitsuba_module(scene):
 
 def scene_size(path):
     with open(path) as f:
-        w, h = json.load(f)["camera"]["resolution"]
+        w, h = json.load(f)["camera"]["resolution_px"]
     return w, h
 
 
@@ -275,7 +275,7 @@ def scaling(args, tmp):
     for n in (1, 2, 3, 4, 5):
         s = copy.deepcopy(base)
         s["objects"] = s["objects"][:n]
-        s["camera"]["resolution"] = [64, 48]
+        s["camera"]["resolution_px"] = [64, 48]
         p = os.path.join(tmp, f"olayers{n}.json")
         with open(p, "w") as f:
             json.dump(s, f)
