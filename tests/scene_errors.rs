@@ -101,6 +101,30 @@ fn format_1_names_are_refused_with_their_format_2_names() {
     assert!(m.contains("resolution → resolution_px"), "{m}");
     let m = error_of(&edited(|v| v["version"] = json!(3)), "version");
     assert!(m.contains("reads scene format 2"), "{m}");
+    // ... also when its old names would fail to parse first: the version is named, with every
+    // rename and the upgrade command, not just the first unknown field.
+    let format_1 = r#"{"version": 1, "camera": {"resolution": [8, 6], "sensor_width_mm": 36,
+        "focal_length_mm": 50, "f_number": 2, "focus_distance_m": 2, "position": [0, 0, 0]},
+        "objects": [{"type": "sphere", "center": [0, 0, 3], "radius": 0.5}]}"#;
+    let m = error_of(format_1, "version");
+    for (old, new) in camsim::scene::RENAMED_IN_FORMAT_2 {
+        assert!(m.contains(&format!("{old} → {new}")), "{m}");
+    }
+    assert!(m.contains("camsim scene --upgrade"), "{m}");
+    let m = error_of(
+        &format_1.replace("\"version\": 1", "\"version\": 7"),
+        "version",
+    );
+    assert!(m.contains("got 7"), "{m}");
+    // Without a version the first old name is named, with the upgrade command.
+    let m = error_of(
+        &format_1.replace("\"version\": 1, ", ""),
+        "camera.resolution",
+    );
+    assert!(
+        m.contains("renamed it `resolution_px`") && m.contains("camsim scene --upgrade"),
+        "{m}"
+    );
     // Without a version a file is read as the current format.
     let t = edited(|v| {
         v.as_object_mut().unwrap().remove("version");
@@ -184,4 +208,31 @@ fn shutter_curves_from_the_sampling_module_are_accepted() {
     let t = edited(|v| v["camera"]["shutter"]["curve"] = json!({"type": "sideways"}));
     let e = Scene::from_json_str(&t).unwrap_err();
     assert!(e.path().starts_with("camera.shutter.curve"), "{e}");
+}
+
+/// Every `*.json` below `dir`, recursively.
+fn json_files(dir: &std::path::Path, out: &mut Vec<std::path::PathBuf>) {
+    for e in std::fs::read_dir(dir).unwrap() {
+        let p = e.unwrap().path();
+        if p.is_dir() {
+            json_files(&p, out);
+        } else if p.extension().is_some_and(|x| x == "json") {
+            out.push(p);
+        }
+    }
+}
+
+#[test]
+fn every_stored_scene_file_is_a_valid_current_format_scene() {
+    let mut files = Vec::new();
+    json_files(
+        &std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("data/scenes"),
+        &mut files,
+    );
+    assert!(files.len() >= 20, "{files:?}");
+    for f in files {
+        if let Err(e) = Scene::load(&f) {
+            panic!("{}: {e}", f.display());
+        }
+    }
 }
