@@ -12,6 +12,7 @@
 //!   the thread count.
 //! - Auxiliary channels come from the chief ray through the pixel centre at shutter mid-time.
 
+pub mod bvh;
 pub mod packet;
 pub mod primitives;
 pub mod sampler;
@@ -251,22 +252,36 @@ struct TileOut {
 /// Render `scene` with `options`.
 #[must_use]
 pub fn render(scene: &Scene, options: &RenderOptions) -> Image {
+    render_with_tree(scene, options, true)
+}
+
+/// [`render`] without the BVH: every primitive is tested on every ray. The image is bitwise the
+/// same (`tests/render_bvh.rs`); for tests and benchmarks of the tree.
+#[must_use]
+pub fn render_flat(scene: &Scene, options: &RenderOptions) -> Image {
+    render_with_tree(scene, options, false)
+}
+
+fn render_with_tree(scene: &Scene, options: &RenderOptions, tree: bool) -> Image {
     match options.threads {
         Some(n) => {
             let pool = rayon::ThreadPoolBuilder::new()
                 .num_threads(n.max(1))
                 .build()
                 .expect("a rayon pool of n ≥ 1 threads builds");
-            pool.install(|| render_in_pool(scene, options))
+            pool.install(|| render_in_pool(scene, options, tree))
         }
-        None => render_in_pool(scene, options),
+        None => render_in_pool(scene, options, tree),
     }
 }
 
-fn render_in_pool(scene: &Scene, options: &RenderOptions) -> Image {
+fn render_in_pool(scene: &Scene, options: &RenderOptions, tree: bool) -> Image {
     let start = Instant::now();
     let cam = Camera::new(&scene.camera);
-    let fs = FastScene::new(scene);
+    let mut fs = FastScene::new(scene);
+    if !tree {
+        fs.drop_tree();
+    }
     let spp = options.spp.unwrap_or(scene.render.spp).max(1);
     let seed = options.seed.unwrap_or(scene.render.seed);
     let kind = options.sampler.unwrap_or(scene.render.sampler);

@@ -6,7 +6,7 @@
 //! ([`super::primitives`]); results agree with it to f32 rounding (tested), not bitwise.
 //! Shading (texture lookup, one-sided test) stays per lane.
 
-use super::primitives::{FastScene, Geom, T_MIN_M, Tex};
+use super::primitives::{FastScene, Geom, Prim, T_MIN_M, Tex};
 use crate::camera::{Rays4, V3x4, sqrt4};
 use glam::{BVec4A, Vec3A, Vec4};
 
@@ -26,66 +26,94 @@ impl FastScene {
             })
     }
 
-    /// Nearest hits of four rays: (distance, primitive index as f32 or −1).
+    /// Hit distances of four rays with primitive `prim` (moved to each lane's time) and the
+    /// lanes whose hit lies on the shape (any distance).
+    #[inline(always)]
+    fn hit4(prim: &Prim, r: &Rays4) -> (Vec4, BVec4A) {
+        let tmin = Vec4::splat(T_MIN_M);
+        let o = if prim.moving {
+            r.o.sub(V3x4::splat(prim.velocity).scale(r.time_s))
+        } else {
+            r.o
+        };
+        let d = r.d;
+        match &prim.geom {
+            Geom::Sphere { c, r2 } => {
+                let oc = V3x4::splat(*c).sub(o);
+                let b = oc.dot(d);
+                let perp = oc.sub(d.scale(b));
+                let disc = Vec4::splat(*r2) - perp.dot(perp);
+                let q = sqrt4(disc.max(Vec4::ZERO));
+                let t0 = b - q;
+                let t = Vec4::select(t0.cmpgt(tmin), t0, b + q);
+                (t, disc.cmpge(Vec4::ZERO))
+            }
+            Geom::Rect { c, n, du, dv, .. } => {
+                let (t, p) = plane4(*c, *n, o, d);
+                let a = p.dot(V3x4::splat(*du)).abs();
+                let b = p.dot(V3x4::splat(*dv)).abs();
+                (t, a.cmple(Vec4::ONE) & b.cmple(Vec4::ONE))
+            }
+            Geom::Disk { c, n, r2, .. } => {
+                let (t, p) = plane4(*c, *n, o, d);
+                (t, p.dot(p).cmple(Vec4::splat(*r2)))
+            }
+            Geom::Plane { c, n, .. } => {
+                let (t, _) = plane4(*c, *n, o, d);
+                (t, BVec4A::splat(true))
+            }
+            Geom::Box { .. } | Geom::Sdf { .. } => unreachable!("not packet eligible"),
+        }
+    }
+
+    /// Nearest hits of four rays: (distance, primitive index as f32 or −1). With a tree, ties
+    /// are broken by index, so the answer is the flat loop's.
     #[inline]
     fn intersect4(&self, r: &Rays4) -> (Vec4, Vec4) {
         let tmin = Vec4::splat(T_MIN_M);
-        let mut t_best = Vec4::INFINITY;
-        let mut id = Vec4::splat(-1.0);
-        for (i, prim) in self.prims.iter().enumerate() {
-            let o = if prim.moving {
-                r.o.sub(V3x4::splat(prim.velocity).scale(r.time_s))
-            } else {
-                r.o
-            };
-            let d = r.d;
-            let (t, ok): (Vec4, BVec4A) = match &prim.geom {
-                Geom::Sphere { c, r2 } => {
-                    let oc = V3x4::splat(*c).sub(o);
-                    let b = oc.dot(d);
-                    let perp = oc.sub(d.scale(b));
-                    let disc = Vec4::splat(*r2) - perp.dot(perp);
-                    let q = sqrt4(disc.max(Vec4::ZERO));
-                    let t0 = b - q;
-                    let t = Vec4::select(t0.cmpgt(tmin), t0, b + q);
-                    (t, disc.cmpge(Vec4::ZERO))
-                }
-                Geom::Rect { c, n, du, dv, .. } => {
-                    let (t, p) = plane4(*c, *n, o, d);
-                    let a = p.dot(V3x4::splat(*du)).abs();
-                    let b = p.dot(V3x4::splat(*dv)).abs();
-                    (t, a.cmple(Vec4::ONE) & b.cmple(Vec4::ONE))
-                }
-                Geom::Disk { c, n, r2, .. } => {
-                    let (t, p) = plane4(*c, *n, o, d);
-                    (t, p.dot(p).cmple(Vec4::splat(*r2)))
-                }
-                Geom::Plane { c, n, .. } => {
-                    let (t, _) = plane4(*c, *n, o, d);
-                    (t, BVec4A::splat(true))
-                }
-                Geom::Box { .. } | Geom::Sdf { .. } => unreachable!("not packet eligible"),
-            };
-            let hit = ok & t.cmpgt(tmin) & t.cmplt(t_best);
-            t_best = Vec4::select(hit, t, t_best);
-            id = Vec4::select(hit, Vec4::splat(i as f32), id);
+        let Some(bvh) = &self.bvh else {
+            let mut t_best = Vec4::INFINITY;
+            let mut id = Vec4::splat(-1.0);
+            for (i, prim) in self.prims.iter().enumerate() {
+                let (t, ok) = Self::hit4(prim, r);
+                let hit = ok & t.cmpgt(tmin) & t.cmplt(t_best);
+                t_best = Vec4::select(hit, t, t_best);
+                id = Vec4::select(hit, Vec4::splat(i as f32), id);
+            }
+            return (t_best, id);
+        };
+        let test = |best: &mut (Vec4, Vec4), i: u32| {
+            let (t, ok) = Self::hit4(&self.prims[i as usize], r);
+            let fi = Vec4::splat(i as f32);
+            let nearer = t.cmplt(best.0) | (t.cmpeq(best.0) & fi.cmplt(best.1));
+            let hit = ok & t.cmpgt(tmin) & nearer;
+            *best = (Vec4::select(hit, t, best.0), Vec4::select(hit, fi, best.1));
+        };
+        let mut best = (Vec4::INFINITY, Vec4::splat(-1.0));
+        for &i in &self.unbounded {
+            test(&mut best, i);
         }
-        (t_best, id)
+        bvh.traverse4(&r.o, &r.d, &mut best, |b| b.0, test);
+        best
     }
 
     /// Radiance of four rays (emission only; see [`FastScene::packet_eligible`]), one lane per
-    /// ray. Shading runs on four lanes per primitive that any lane hit; the same arithmetic as
+    /// ray. Shading runs on four lanes per distinct primitive that some lane hit; the same arithmetic as
     /// [`super::primitives::Prim::surface`] and `Tex::eval`, so lanes agree with the scalar path.
     #[inline]
     #[must_use]
     pub fn radiance4(&self, r: &Rays4) -> V3x4 {
         let (t, id) = self.intersect4(r);
         let mut out = V3x4::splat(self.background);
-        for (i, prim) in self.prims.iter().enumerate() {
-            let mask = id.cmpeq(Vec4::splat(i as f32));
-            if !mask.any() {
+        // Each distinct primitive hit by some lane, once (lanes have one primitive each, so the
+        // masks are disjoint and the order does not matter).
+        for k in 0..4 {
+            let i = id[k];
+            if i < 0.0 || (0..k).any(|j| id[j] == i) {
                 continue;
             }
+            let prim = &self.prims[i as usize];
+            let mask = id.cmpeq(Vec4::splat(i));
             let o = if prim.moving {
                 r.o.sub(V3x4::splat(prim.velocity).scale(r.time_s))
             } else {

@@ -5,6 +5,7 @@
 //! ray instead: `o − velocity·t` against the shape at t = 0. Hits closer than `T_MIN_M` are
 //! ignored (self-intersection guard for shadow rays).
 
+use super::bvh::{Aabb, Bvh};
 use super::sdf::{SDF_NORMAL_STEP_M, SdfNode, sphere_trace};
 use crate::scene::{Light, Object, Scene, Shape, Texture};
 use glam::{Vec2, Vec3A};
@@ -146,6 +147,36 @@ pub enum Geom {
     },
 }
 
+impl Geom {
+    /// The box holding the shape at t = 0; `None` for the infinite plane.
+    #[must_use]
+    pub fn bounds(&self) -> Option<Aabb> {
+        let around = |c: Vec3A, h: Vec3A| Aabb {
+            min: c - h,
+            max: c + h,
+        };
+        Some(match self {
+            Geom::Sphere { c, r2 } => around(*c, Vec3A::splat(r2.sqrt())),
+            Geom::Rect {
+                c, du, dv, uh, vh, ..
+            } => {
+                // The half-extent vectors: `u·du = 1` with `u ∥ uh`.
+                let u = *uh / uh.dot(*du);
+                let v = *vh / vh.dot(*dv);
+                around(*c, u.abs() + v.abs())
+            }
+            Geom::Disk { c, n, r2, .. } => {
+                let s = (Vec3A::ONE - *n * *n).max(Vec3A::ZERO);
+                let h = Vec3A::new(s.x.sqrt(), s.y.sqrt(), s.z.sqrt()) * r2.sqrt();
+                around(*c, h)
+            }
+            Geom::Plane { .. } => return None,
+            Geom::Box { c, h } => around(*c, *h),
+            Geom::Sdf { bc, br2, .. } => around(*bc, Vec3A::splat(br2.sqrt())),
+        })
+    }
+}
+
 /// A primitive: geometry, material, motion.
 #[derive(Debug, Clone)]
 pub struct Prim {
@@ -217,6 +248,20 @@ pub struct FastScene {
     pub background: Vec3A,
     /// Whether any primitive has an albedo (skip lighting otherwise).
     pub any_albedo: bool,
+    /// The tree over bounded primitives, when there are at least [`BVH_MIN_PRIMS`] of them.
+    pub(crate) bvh: Option<Bvh>,
+    /// With a tree: the primitives outside it (infinite planes), tested on every ray.
+    pub(crate) unbounded: Vec<u32>,
+}
+
+/// Bounded primitives from which a [`Bvh`] is built; below it the flat loop is faster.
+pub const BVH_MIN_PRIMS: usize = 12;
+
+/// Whether `(t, i)` is nearer than the best hit so far, by (distance, primitive index): the
+/// flat loop's answer (first index wins a tie) whatever order a tree visits primitives in.
+#[inline]
+fn nearer(t: f32, i: u32, t_best: f32, best: Option<Hit>) -> bool {
+    t < t_best || (t == t_best && best.is_some_and(|b| i < b.prim))
 }
 
 fn v3(d: glam::DVec3) -> Vec3A {
@@ -484,37 +529,114 @@ impl FastScene {
         let any_albedo = prims
             .iter()
             .any(|p| p.albedo.is_some_and(|a| !a.is_black()));
+        let (open_s, close_s) = scene
+            .camera
+            .shutter
+            .as_ref()
+            .map_or((0.0, 0.0), |s| (s.open_s() as f32, s.close_s() as f32));
+        let (bvh, unbounded) = Self::tree(&prims, open_s, close_s);
         Self {
             prims,
             lights,
             area_lights,
             background: v3(scene.background),
             any_albedo,
+            bvh,
+            unbounded,
         }
+    }
+
+    /// Forget the tree: every ray then tests every primitive (the reference the tree is tested
+    /// against).
+    pub fn drop_tree(&mut self) {
+        self.bvh = None;
+        self.unbounded.clear();
+    }
+
+    /// The tree over the bounded primitives (each box covering its sweep over the shutter
+    /// interval and padded against rounding) and the list of unbounded ones; no tree for
+    /// fewer than [`BVH_MIN_PRIMS`] bounded primitives.
+    fn tree(prims: &[Prim], open_s: f32, close_s: f32) -> (Option<Bvh>, Vec<u32>) {
+        let mut items = Vec::new();
+        let mut unbounded = Vec::new();
+        for (i, p) in prims.iter().enumerate() {
+            match p.geom.bounds() {
+                Some(b) => {
+                    let swept = b
+                        .shifted(p.velocity * open_s)
+                        .union(b.shifted(p.velocity * close_s));
+                    let scale = swept.min.abs().max(swept.max.abs()).max_element().max(1.0);
+                    items.push((i as u32, swept.padded(1e-4 * scale)));
+                }
+                None => unbounded.push(i as u32),
+            }
+        }
+        if items.len() < BVH_MIN_PRIMS {
+            return (None, Vec::new());
+        }
+        (Bvh::build(&items), unbounded)
     }
 
     /// The nearest hit along the ray within `(T_MIN_M, t_max)`.
     #[inline]
     #[must_use]
     pub fn intersect(&self, o: Vec3A, d: Vec3A, time_s: f32, t_max: f32) -> Option<Hit> {
-        let mut best: Option<Hit> = None;
-        let mut t_best = t_max;
-        for (i, p) in self.prims.iter().enumerate() {
-            if let Some(t) = p.intersect(o, d, time_s, t_best) {
-                t_best = t;
-                best = Some(Hit { t, prim: i as u32 });
+        let Some(bvh) = &self.bvh else {
+            let mut best: Option<Hit> = None;
+            let mut t_best = t_max;
+            for (i, p) in self.prims.iter().enumerate() {
+                if let Some(t) = p.intersect(o, d, time_s, t_best) {
+                    t_best = t;
+                    best = Some(Hit { t, prim: i as u32 });
+                }
             }
+            return best;
+        };
+        let mut state: (f32, Option<Hit>) = (t_max, None);
+        let test = |state: &mut (f32, Option<Hit>), i: u32| {
+            // One ulp past the bound, so a tie with the best hit is seen and broken by index.
+            let p = &self.prims[i as usize];
+            if let Some(t) = p.intersect(o, d, time_s, state.0.next_up())
+                && nearer(t, i, state.0, state.1)
+            {
+                *state = (t, Some(Hit { t, prim: i }));
+            }
+        };
+        for &i in &self.unbounded {
+            test(&mut state, i);
         }
-        best
+        bvh.traverse(o, d, &mut state, |s| s.0, test);
+        state.1
     }
 
     /// Whether anything blocks the segment `o + s·d`, `s ∈ (T_MIN_M, t_max)`.
     #[inline]
     #[must_use]
     pub fn occluded(&self, o: Vec3A, d: Vec3A, time_s: f32, t_max: f32) -> bool {
-        self.prims
-            .iter()
-            .any(|p| p.intersect(o, d, time_s, t_max).is_some())
+        let Some(bvh) = &self.bvh else {
+            return self
+                .prims
+                .iter()
+                .any(|p| p.intersect(o, d, time_s, t_max).is_some());
+        };
+        let hits = |i: &u32| {
+            self.prims[*i as usize]
+                .intersect(o, d, time_s, t_max)
+                .is_some()
+        };
+        if self.unbounded.iter().any(hits) {
+            return true;
+        }
+        // Once blocked, a negative bound culls every remaining node.
+        let mut blocked = false;
+        bvh.traverse(
+            o,
+            d,
+            &mut blocked,
+            |&b| if b { -1.0 } else { t_max },
+            |b, i| *b = *b || hits(&i),
+        );
+        blocked
     }
 
     /// Radiance along a ray: emission of the first hit's front face plus its direct lighting;

@@ -17,7 +17,8 @@ Per scene (the load average is printed with every figure, since the machine may 
    sampler (independent, stratified, multijitter, ldsampler). The common target is the RMSE that
    camsim Sobol reaches at the largest spp; each curve's time to reach it comes from a log-log
    least-squares fit of its last three points (interpolation for camsim, extrapolation for a
-   sampler that never gets there). All points are kept in the results.
+   sampler that never gets there). All points are kept in the results, with the ratio of
+   camsim's mean variance channel to the true MSE (1 = an honest variance channel).
 3. --scaling: render time against resolution, spp, object count and threads (1, 2), and the
    oracle's time against image size and layer count, each with a fitted model.
 
@@ -38,7 +39,7 @@ HERE = os.path.dirname(os.path.abspath(__file__))
 sys.path.insert(0, os.path.join(HERE, "..", "mitsuba"))
 sys.path.insert(0, HERE)
 import common  # noqa: E402
-from bench_mitsuba import read_rgb  # noqa: E402
+from bench_mitsuba import read_rgb, var_mean  # noqa: E402
 
 SUITE = os.path.join(common.REPO, "data", "scenes", "bench")
 MITSUBA_SAMPLERS = ("independent", "stratified", "multijitter", "ldsampler")
@@ -160,7 +161,11 @@ def time_to_error(scene, args, tmp, mod, ref):
         pts = []
         for spp in args.ladder:
             r = camsim_render(scene, spp, args.threads, sampler, out, seed=2)
-            pts.append({"spp": spp, "time_s": r["render_s"], "rmse": rmse(read_rgb(out)), "load": r["load"]})
+            e = rmse(read_rgb(out))
+            # Honesty of the variance channel: its mean over the image against the true MSE of
+            # the pixel means (1 = honest; the i.i.d. formula over-states a QMC error).
+            pts.append({"spp": spp, "time_s": r["render_s"], "rmse": e, "load": r["load"],
+                        "variance_channel_over_mse": float(var_mean(out)) / e ** 2})
         curves[f"camsim {sampler}"] = pts
     if mod is not None:
         for sampler in MITSUBA_SAMPLERS:
@@ -211,6 +216,9 @@ def print_scene(name, res, args):
             f = tte["fits"][k]
             print(f"    {k:26s} " + "  ".join(f"{p['spp']}:{p['time_s']:.3f}s:{p['rmse']:.5f}" for p in pts)
                   + f"  -> {f['time_to_target_s']:.3f} s (slope {f['slope']:.2f})")
+        for k in ("camsim sobol", "camsim independent"):
+            print(f"    {k}: mean variance channel / true MSE = "
+                  + "  ".join(f"{p['spp']}:{p['variance_channel_over_mse']:.2f}" for p in tte["curves"][k]))
         if "ratio" in tte:
             print(f"  ratio time-to-error {tte['best_mitsuba']} / camsim sobol = {tte['ratio']:.2f} (target >= 4)")
 
