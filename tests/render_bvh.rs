@@ -22,15 +22,15 @@ fn objects(n: u64, lit: bool) -> Vec<Value> {
                 2.0 + 3.0 * h(i, 2),
             ];
             let mut o = match i % 4 {
-                0 => json!({"type": "sphere", "center": c, "radius": 0.02 + 0.06 * h(i, 3)}),
+                0 => json!({"type": "sphere", "center_m": c, "radius_m": 0.02 + 0.06 * h(i, 3)}),
                 1 => {
-                    json!({"type": "rectangle", "center": c, "u": [0.08 * h(i, 4) + 0.01, 0.02, 0],
-                            "v": [0.01, -0.08 * h(i, 5) - 0.01, 0.01]})
+                    json!({"type": "rectangle", "center_m": c, "u_m": [0.08 * h(i, 4) + 0.01, 0.02, 0],
+                            "v_m": [0.01, -0.08 * h(i, 5) - 0.01, 0.01]})
                 }
-                2 => json!({"type": "disk", "center": c, "normal": [h(i, 6) - 0.5, 0.3, -1],
-                            "radius": 0.03 + 0.05 * h(i, 7)}),
-                _ if lit => json!({"type": "box", "center": c, "half_extents": [0.04, 0.03, 0.05]}),
-                _ => json!({"type": "sphere", "center": c, "radius": 0.04,
+                2 => json!({"type": "disk", "center_m": c, "normal": [h(i, 6) - 0.5, 0.3, -1],
+                            "radius_m": 0.03 + 0.05 * h(i, 7)}),
+                _ if lit => json!({"type": "box", "center_m": c, "half_extents_m": [0.04, 0.03, 0.05]}),
+                _ => json!({"type": "sphere", "center_m": c, "radius_m": 0.04,
                             "velocity_m_per_s": [3.0 * h(i, 8) - 1.5, 1.0, 0.0]}),
             };
             let colour = [h(i, 9), h(i, 10), 0.5];
@@ -43,11 +43,11 @@ fn objects(n: u64, lit: bool) -> Vec<Value> {
 fn scene(n: u64, lit: bool) -> Scene {
     let mut objs = objects(n, lit);
     objs.push(
-        json!({"type": "plane", "point": [0, -0.9, 0], "normal": [0, 1, 0],
+        json!({"type": "plane", "point_m": [0, -0.9, 0], "normal": [0, 1, 0],
                      if lit { "albedo" } else { "emission" }: [0.3, 0.3, 0.3]}),
     );
     let mut v = json!({
-        "camera": {"resolution": [48, 36], "sensor_width_mm": 36, "focal_length_mm": 50,
+        "camera": {"resolution_px": [48, 36], "sensor_width_mm": 36, "focal_length_mm": 50,
                    "f_number": 2.8, "focus_distance_m": 3,
                    "shutter": {"open_s": 0, "close_s": 0.02, "curve": {"type": "triangle"}}},
         "background": [0.05, 0.1, 0.15],
@@ -59,10 +59,10 @@ fn scene(n: u64, lit: bool) -> Scene {
             .as_array_mut()
             .unwrap()
             .push(json!({"type": "sdf", "albedo": [0.8, 0.8, 0.8],
-            "sdf": {"type": "sphere", "center": [0.3, 0.2, 2.5], "radius": 0.15}}));
+            "sdf": {"type": "sphere", "center_m": [0.3, 0.2, 2.5], "radius_m": 0.15}}));
         v["lights"] = json!([
-            {"type": "point", "position": [1, 2, 0], "intensity": [4, 4, 4]},
-            {"type": "rectangle", "center": [-1, 1.5, 3], "u": [0.3, 0, 0], "v": [0, 0, 0.3],
+            {"type": "point", "position_m": [1, 2, 0], "intensity": [4, 4, 4]},
+            {"type": "rectangle", "center_m": [-1, 1.5, 3], "u_m": [0.3, 0, 0], "v_m": [0, 0, 0.3],
              "radiance": [3, 3, 3]}]);
     }
     Scene::from_json_str(&v.to_string()).unwrap()
@@ -117,5 +117,24 @@ fn tree_and_flat_loop_give_bitwise_equal_images() {
             );
             assert_ne!(bits(&tree), bits(&other));
         }
+    }
+}
+
+#[test]
+fn every_bench_suite_scene_loads_and_the_many_objects_scene_gets_a_tree() {
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("data/scenes/bench");
+    let mut names: Vec<_> = std::fs::read_dir(&dir)
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.extension().is_some_and(|e| e == "json"))
+        .collect();
+    names.sort();
+    assert_eq!(names.len(), 7, "{names:?}");
+    for p in &names {
+        let s = Scene::load(p).unwrap_or_else(|e| panic!("{}: {e}", p.display()));
+        let fs = camsim::render::primitives::FastScene::new(&s);
+        let many = p.ends_with("many_spheres.json");
+        // Power twin in the same loop: the small scenes stay on the flat loop.
+        assert_eq!(fs.has_tree(), many, "{}", p.display());
     }
 }

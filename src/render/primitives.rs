@@ -546,6 +546,12 @@ impl FastScene {
         }
     }
 
+    /// Whether rays go through a [`Bvh`] (at least [`BVH_MIN_PRIMS`] bounded primitives).
+    #[must_use]
+    pub fn has_tree(&self) -> bool {
+        self.bvh.is_some()
+    }
+
     /// Forget the tree: every ray then tests every primitive (the reference the tree is tested
     /// against).
     pub fn drop_tree(&mut self) {

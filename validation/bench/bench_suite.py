@@ -126,7 +126,7 @@ def mitsuba_module(scene):
 
 def scene_size(path):
     with open(path) as f:
-        w, h = json.load(f)["camera"]["resolution"]
+        w, h = json.load(f)["camera"]["resolution_px"]
     return w, h
 
 
@@ -240,7 +240,7 @@ def scaling(args, tmp):
     res = {}
     rows = []
     for side in (64, 128, 256, 512):
-        p = with_camera(layers, tmp, f"res{side}", resolution=[side, side * 3 // 4])
+        p = with_camera(layers, tmp, f"res{side}", resolution_px=[side, side * 3 // 4])
         r = camsim_render(p, 64, args.threads, "sobol", out)
         rows.append({"pixels": side * (side * 3 // 4), **r})
     a, b = fit_affine([r["pixels"] for r in rows], [r["render_s"] for r in rows])
@@ -272,7 +272,7 @@ def scaling(args, tmp):
     res["objects"] = {"spp": 16, "rows": rows, "model": f"render_s = {a:.4f} + {b:.4f} x log2(objects)"}
     rows = []
     for side in (32, 64, 128, 256):
-        p = with_camera(layers, tmp, f"ores{side}", resolution=[side, side * 3 // 4])
+        p = with_camera(layers, tmp, f"ores{side}", resolution_px=[side, side * 3 // 4])
         _, wall, cpu = camsim(["oracle", p, "--out", os.path.join(tmp, "o.exr")])
         rows.append({"pixels": side * (side * 3 // 4), "wall_s": wall, "cpu_s": cpu, "load": load()})
     a, b = fit_power([r["pixels"] for r in rows], [r["cpu_s"] for r in rows])
@@ -283,7 +283,7 @@ def scaling(args, tmp):
     for n in (1, 2, 3, 4, 5):
         s = copy.deepcopy(base)
         s["objects"] = s["objects"][:n]
-        s["camera"]["resolution"] = [64, 48]
+        s["camera"]["resolution_px"] = [64, 48]
         p = os.path.join(tmp, f"olayers{n}.json")
         with open(p, "w") as f:
             json.dump(s, f)

@@ -18,10 +18,10 @@ OUT = os.path.join(HERE, "..", "..", "data", "scenes", "bench")
 
 def camera(w=256, h=256, f_number=2.0, focus_m=2.0, **extra):
     cam = {
-        "resolution": [w, h], "sensor_width_mm": 36.0, "focal_length_mm": 50.0,
+        "resolution_px": [w, h], "sensor_width_mm": 36.0, "focal_length_mm": 50.0,
         "f_number": f_number, "focus_distance_m": focus_m, "framing": "physical",
         "focus_surface": "plane", "aperture": {"shape": "circle"},
-        "position": [0, 0, 0], "look_at": [0, 0, 1], "up": [0, 1, 0],
+        "position_m": [0, 0, 0], "look_at_m": [0, 0, 1], "up": [0, 1, 0],
     }
     cam.update(extra)
     return cam
@@ -29,7 +29,7 @@ def camera(w=256, h=256, f_number=2.0, focus_m=2.0, **extra):
 
 def facing_rect(x, y, z, half_w, half_h, emission, **extra):
     """A rectangle at depth z facing the camera (normal u × v = −z)."""
-    r = {"type": "rectangle", "center": [x, y, z], "u": [half_w, 0, 0], "v": [0, -half_h, 0],
+    r = {"type": "rectangle", "center_m": [x, y, z], "u_m": [half_w, 0, 0], "v_m": [0, -half_h, 0],
          "emission": emission}
     r.update(extra)
     return r
@@ -64,12 +64,12 @@ def scenes():
         "camera": camera(f_number=2.8, focus_m=3.0),
         "background": [0.02, 0.02, 0.02],
         "objects": [
-            {"type": "sphere", "center": [0.5 * (i - 2), 0.25 * (i % 2), 2.0 + 0.8 * i],
-             "radius": 0.12 + 0.03 * i, "emission": [0.3 + 0.15 * i, 0.8 - 0.1 * i, 0.5]}
+            {"type": "sphere", "center_m": [0.5 * (i - 2), 0.25 * (i % 2), 2.0 + 0.8 * i],
+             "radius_m": 0.12 + 0.03 * i, "emission": [0.3 + 0.15 * i, 0.8 - 0.1 * i, 0.5]}
             for i in range(5)
         ] + [
-            {"type": "disk", "center": [0.4 * (i - 1.5), -0.35, 1.5 + 1.2 * i],
-             "normal": [0.2 * (i - 1.5), 0.3, -1], "radius": 0.15, "emission": [0.9, 0.4, 0.2 + 0.2 * i]}
+            {"type": "disk", "center_m": [0.4 * (i - 1.5), -0.35, 1.5 + 1.2 * i],
+             "normal": [0.2 * (i - 1.5), 0.3, -1], "radius_m": 0.15, "emission": [0.9, 0.4, 0.2 + 0.2 * i]}
             for i in range(4)
         ],
         "render": render(),
@@ -80,9 +80,9 @@ def scenes():
         "objects": [
             {"type": "sdf", "emission": [0.8, 0.6, 0.3], "sdf": {
                 "type": "smooth_union", "blend_m": 0.15, "children": [
-                    {"type": "sphere", "center": [-0.2, 0.0, 2.5], "radius": 0.3},
-                    {"type": "sphere", "center": [0.25, 0.1, 2.7], "radius": 0.25},
-                    {"type": "box", "center": [0.0, -0.3, 2.6], "half_extents": [0.4, 0.08, 0.3]},
+                    {"type": "sphere", "center_m": [-0.2, 0.0, 2.5], "radius_m": 0.3},
+                    {"type": "sphere", "center_m": [0.25, 0.1, 2.7], "radius_m": 0.25},
+                    {"type": "box", "center_m": [0.0, -0.3, 2.6], "half_extents_m": [0.4, 0.08, 0.3]},
                 ]}},
             facing_rect(0.0, 0.0, 5.0, 2.5, 2.5, checker([0.2, 0.2, 0.25], [0.5, 0.5, 0.55], 0.4)),
         ],
@@ -110,18 +110,18 @@ def scenes():
         "render": render(),
     }
     yield "lambert_lights", {
-        "camera": camera(f_number=2.8, focus_m=3.0, position=[0, 0.6, -0.5], look_at=[0, 0.1, 3.0]),
+        "camera": camera(f_number=2.8, focus_m=3.0, position_m=[0, 0.6, -0.5], look_at_m=[0, 0.1, 3.0]),
         "background": [0.0, 0.0, 0.0],
         "objects": [
-            {"type": "plane", "point": [0, -0.4, 0], "normal": [0, 1, 0],
+            {"type": "plane", "point_m": [0, -0.4, 0], "normal": [0, 1, 0],
              "albedo": checker([0.7, 0.7, 0.7], [0.3, 0.3, 0.3], 0.5)},
-            {"type": "sphere", "center": [-0.5, 0.0, 3.0], "radius": 0.4, "albedo": [0.8, 0.3, 0.2]},
-            {"type": "box", "center": [0.6, -0.1, 3.5], "half_extents": [0.3, 0.3, 0.3], "albedo": [0.2, 0.5, 0.8]},
-            {"type": "sphere", "center": [0.1, -0.2, 2.2], "radius": 0.2, "albedo": [0.9, 0.9, 0.9]},
+            {"type": "sphere", "center_m": [-0.5, 0.0, 3.0], "radius_m": 0.4, "albedo": [0.8, 0.3, 0.2]},
+            {"type": "box", "center_m": [0.6, -0.1, 3.5], "half_extents_m": [0.3, 0.3, 0.3], "albedo": [0.2, 0.5, 0.8]},
+            {"type": "sphere", "center_m": [0.1, -0.2, 2.2], "radius_m": 0.2, "albedo": [0.9, 0.9, 0.9]},
         ],
         "lights": [
-            {"type": "point", "position": [1.5, 2.0, 1.0], "intensity": [6.0, 6.0, 5.0]},
-            {"type": "rectangle", "center": [-1.0, 1.5, 3.0], "u": [0.4, 0, 0], "v": [0, 0, 0.4],
+            {"type": "point", "position_m": [1.5, 2.0, 1.0], "intensity": [6.0, 6.0, 5.0]},
+            {"type": "rectangle", "center_m": [-1.0, 1.5, 3.0], "u_m": [0.4, 0, 0], "v_m": [0, 0, 0.4],
              "radiance": [4.0, 4.0, 4.0]},
         ],
         "render": render(),
@@ -133,8 +133,8 @@ def scenes():
             z = 2.0 + 0.1 * j + 0.05 * (i % 5)
             x = (i - 19.5) * 0.045 * z / 2.0
             y = (j - 15.5) * 0.04 * z / 2.0
-            spheres.append({"type": "sphere", "center": [round(x, 5), round(y, 5), round(z, 5)],
-                            "radius": 0.012 * z / 2.0,
+            spheres.append({"type": "sphere", "center_m": [round(x, 5), round(y, 5), round(z, 5)],
+                            "radius_m": 0.012 * z / 2.0,
                             "emission": [round(0.3 + 0.7 * (i % 7) / 6, 3), round(0.3 + 0.7 * (j % 5) / 4, 3), 0.6]})
     yield "many_spheres", {
         "camera": camera(f_number=2.8, focus_m=3.0),
@@ -147,6 +147,7 @@ def scenes():
 def main():
     os.makedirs(OUT, exist_ok=True)
     for name, scene in scenes():
+        scene = {"version": 2, **scene}
         with open(os.path.join(OUT, name + ".json"), "w") as f:
             json.dump(scene, f, indent=1)
             f.write("\n")
