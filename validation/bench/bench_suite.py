@@ -22,7 +22,8 @@ Per scene (the load average is printed with every figure, since the machine may 
 3. --scaling: render time against resolution, spp, object count and threads (1, 2), and the
    oracle's time against image size and layer count, each with a fitted model.
 
-Outputs: `OUT/results.json` (every figure, with the load at the time) and PNG plots in OUT.
+Outputs: `OUT/results.json` (every figure, with the load at the time), `OUT/results.md` (the same
+as tables: `bench_suite.py --markdown OUT/results.json` reprints them) and PNG plots in OUT.
 """
 import argparse
 import copy
@@ -348,6 +349,63 @@ def plots(results, outdir):
         plt.close(fig)
 
 
+def markdown(results):
+    """The suite's results as Markdown: the per-scene table and every curve's points."""
+    out = [f"Run: {results['threads']} threads, throughput at {results['spp']} spp, error ladder "
+           f"{results['ladder']}; load at start {results['start_load']}, at end {results['end_load']}; "
+           f"{results['total_s']:.0f} s in all.", "",
+           "| scene | camsim independent M/s (wall; CPU-based) | camsim Sobol M/s (wall; CPU-based) "
+           "| Mitsuba llvm_ad_rgb M/s (wall; CPU-based) | ratio indep. / Mitsuba (wall; CPU) "
+           "| time to equal error: best Mitsuba / camsim Sobol | load |",
+           "|---|---|---|---|---|---|---|"]
+    for name, res in results["scenes"].items():
+        t = res["throughput"]
+        ci, cs = t["camsim independent"], t["camsim sobol"]
+        m = t.get("mitsuba llvm_ad_rgb independent")
+        fmt = lambda r: f"{r['samples_per_s'] / 1e6:.2f}; {r['samples_per_cpu_s_x_threads'] / 1e6:.2f}"
+        mit = fmt(m) if m else "not expressible"
+        ratio = (f"{ci['samples_per_s'] / m['samples_per_s']:.2f}; "
+                 f"{ci['samples_per_cpu_s_x_threads'] / m['samples_per_cpu_s_x_threads']:.2f}") if m else "—"
+        tte = res.get("time_to_error")
+        if tte and "ratio" in tte:
+            tt = f"{tte['ratio']:.2f} ({tte['best_mitsuba'].replace('mitsuba llvm ', '')})"
+        elif tte:
+            tt = "camsim only"
+        else:
+            tt = "no oracle"
+        loads = sorted({r["load"] for r in t.values()})
+        out.append(f"| {name} | {fmt(ci)} | {fmt(cs)} | {mit} | {ratio} | {tt} | {loads[0]} … {loads[-1]} |")
+    for name, res in results["scenes"].items():
+        tte = res.get("time_to_error")
+        if not tte:
+            continue
+        out += ["", f"### {name}: error curves against the exact oracle (target RMSE {tte['target_rmse']:.5f})",
+                "", "| curve | spp | render s | RMSE | load | variance channel / MSE |", "|---|---|---|---|---|---|"]
+        for k, pts in tte["curves"].items():
+            for p in pts:
+                v = p.get("variance_channel_over_mse")
+                out.append(f"| {k} | {p['spp']} | {p['time_s']:.3f} | {p['rmse']:.5f} | {p['load']} | "
+                           + (f"{v:.2f}" if v is not None else "—") + " |")
+        out += ["", "| curve | time to target RMSE, s | slope of the last three points |", "|---|---|---|"]
+        for k, f in tte["fits"].items():
+            out.append(f"| {k} | {f['time_to_target_s']:.3f} | {f['slope']:.2f} |")
+    s = results.get("scaling")
+    if s:
+        out += ["", "### Cost growth", ""]
+        for key, label in (("resolution", "pixels"), ("spp", "spp"), ("objects", "objects"), ("threads", "threads")):
+            d = s[key]
+            pts = ", ".join(f"{r[label]}: {r['render_s']:.3f} s (CPU {r['cpu_s']:.2f} s, load {r['load']})"
+                            for r in d["rows"])
+            out.append(f"- {key}: {pts}; " + (f"model `{d['model']}`" if "model" in d
+                                               else f"speed-up 1→2 threads {d['speed_up']:.2f}"))
+        for key, label in (("oracle_pixels", "pixels"), ("oracle_layers", "layers")):
+            d = s[key]
+            pts = ", ".join(f"{r[label]}: {r['wall_s']:.2f} s wall (CPU {r['cpu_s']:.2f} s, load {r['load']})"
+                            for r in d["rows"])
+            out.append(f"- {key}: {pts}; model `{d['model']}`")
+    return "\n".join(out) + "\n"
+
+
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--suite", action="store_true", help="(accepted for bench_mitsuba.sh)")
@@ -359,7 +417,13 @@ def main():
     ap.add_argument("--oracle-timeout", type=float, default=600,
                     help="seconds the exact oracle may take per scene before its time-to-error row is skipped")
     ap.add_argument("--out", default=os.path.join(HERE, "suite"))
+    ap.add_argument("--markdown", metavar="RESULTS_JSON",
+                    help="print the Markdown tables of an earlier run's results.json and exit")
     args = ap.parse_args()
+    if args.markdown:
+        with open(args.markdown) as f:
+            print(markdown(json.load(f)), end="")
+        return
     args.ladder = [int(s) for s in args.ladder.split(",")]
     if len(args.ladder) < 4:
         ap.error("--ladder needs at least 4 spp levels")
@@ -406,6 +470,8 @@ def main():
     with open(os.path.join(args.out, "results.json"), "w") as f:
         json.dump(results, f, indent=1)
     plots(results, args.out)
+    with open(os.path.join(args.out, "results.md"), "w") as f:
+        f.write(markdown(results))
     print(f"\nwrote {args.out}/results.json and plots; {results['total_s']:.0f} s; load {load()}")
 
 
