@@ -69,7 +69,7 @@ fn cycles_mean(name: &str) -> Vec<[f64; 3]> {
 }
 
 fn judge(expected: &ExpectedImage, name: &str) -> Verdict {
-    check_image(expected, &cycles_mean(name), cycles_spp(), ALPHA)
+    check_image(expected, &cycles_mean(name), cycles_spp(), ALPHA, SampleType::F32)
 }
 
 fn report(what: &str, v: &Verdict) -> String {
@@ -77,7 +77,7 @@ fn report(what: &str, v: &Verdict) -> String {
         "{what}: pass fraction {:.4}, χ² p {:.3e}, worst {:?}",
         v.pass_fraction,
         v.p_value,
-        v.worst.first().map(|w| (w.x, w.y, w.channel, w.z))
+        v.worst.first().map(|w| (w.x, w.y, w.channel, w.score))
     )
 }
 

@@ -60,7 +60,7 @@ fn report(what: &str, v: &Verdict) -> String {
         "{what}: pass fraction {:.4}, χ² p {:.3e}, worst z {:?}",
         v.pass_fraction,
         v.p_value,
-        v.worst.first().map(|w| (w.x, w.y, w.z))
+        v.worst.first().map(|w| (w.x, w.y, w.score))
     )
 }
 
@@ -87,11 +87,11 @@ fn every_sampler_renders_the_rolling_shutter_the_oracle_predicts() {
         SamplerKind::Sobol,
     ] {
         let mean = camsim_mean(&j, sampler);
-        let v = check_image(&right, &mean, SPP, ALPHA);
+        let v = check_image(&right, &mean, SPP, ALPHA, SampleType::F32);
         eprintln!("{}", report(&format!("{sampler:?}"), &v));
         assert!(v.passed, "{}", report(&format!("{sampler:?}"), &v));
         for (what, twin) in [("reversed", &reversed), ("readout −5 %", &short)] {
-            let t = check_image(twin, &mean, SPP, ALPHA);
+            let t = check_image(twin, &mean, SPP, ALPHA, SampleType::F32);
             eprintln!("twin {}", report(&format!("{sampler:?} {what}"), &t));
             assert!(!t.passed, "twin passed: {}", report(what, &t));
         }

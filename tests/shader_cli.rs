@@ -285,7 +285,10 @@ fn post_motion_needs_the_velocity_and_leaves_a_still_frame_still() {
         // A zero velocity leaves the frame still up to the tap weights' rounding.
         let got = read_exr(&out).unwrap().channel("R").unwrap().to_vec();
         for (g, w) in got.iter().zip(src.channel("R").unwrap()) {
-            assert!((g - w).abs() <= 4.0 * f32::EPSILON * w.abs(), "{method}: {g} vs {w}");
+            assert!(
+                (g - w).abs() <= 4.0 * f32::EPSILON * w.abs(),
+                "{method}: {g} vs {w}"
+            );
         }
     }
     let (code, text) = camsim(&[
