@@ -11,8 +11,10 @@
 //! check-image assumes: the pass verdicts are conservative, and the twins show power remains.
 
 use camsim::export::conventions::CYCLES_CONVENTIONS;
+use camsim::io::SampleType;
 use camsim::io::sha256_hex;
-use camsim::oracle::judge::REQUIRED_PASS_FRACTION;
+use camsim::oracle::image::PixelResult;
+use camsim::oracle::pair::REQUIRED_PASS_FRACTION;
 use camsim::oracle::{ExpectedImage, Verdict, check_image, integrate_image, layered_from_scene};
 use camsim::scene::Scene;
 use camsim::validate::reference::{COMPARE_SEED, COMPARE_SPP, compare_with_reference};
@@ -69,7 +71,13 @@ fn cycles_mean(name: &str) -> Vec<[f64; 3]> {
 }
 
 fn judge(expected: &ExpectedImage, name: &str) -> Verdict {
-    check_image(expected, &cycles_mean(name), cycles_spp(), ALPHA, SampleType::F32)
+    check_image(
+        expected,
+        &cycles_mean(name),
+        cycles_spp(),
+        ALPHA,
+        SampleType::F32,
+    )
 }
 
 fn report(what: &str, v: &Verdict) -> String {
@@ -157,15 +165,32 @@ fn twin_front_bokeh_unreflected() {
     let r = j["camera"]["aperture"]["rotation_deg"].as_f64().unwrap();
     turned["camera"]["aperture"]["rotation_deg"] = (r + 180.0).into();
     let (right, wrong) = (oracle(&j), oracle(&turned));
-    let mut twin = right.clone();
-    for y in 0..twin.height {
-        for x in twin.width / 2..twin.width {
-            let i = twin.index(x, y);
-            twin.mean[i] = wrong.mean[i];
-            twin.variance[i] = wrong.variance[i];
-            twin.central4[i] = wrong.central4[i];
-        }
-    }
+    assert_eq!(
+        right.outcomes, wrong.outcomes,
+        "same layers, same outcome ids"
+    );
+    let laws = (0..right.height)
+        .flat_map(|y| (0..right.width).map(move |x| (x, y)))
+        .map(|(x, y)| {
+            let from = if x < right.width / 2 { &right } else { &wrong };
+            let i = from.index(x, y);
+            let law = from.pixel_law(i);
+            PixelResult {
+                ids: law.ids.to_vec(),
+                probabilities: law.probabilities.to_vec(),
+                errors: law.errors.to_vec(),
+                edge_sensitivity_per_rad: from.edge_sensitivity_per_rad[i],
+                converged: true,
+            }
+        })
+        .collect();
+    let twin = ExpectedImage::from_pixel_laws(
+        right.width,
+        right.height,
+        right.outcomes.clone(),
+        laws,
+        right.tolerance,
+    );
     assert_rejected(
         "near bokeh unreflected",
         &judge(&twin, "cycles_pentagon_bokeh"),

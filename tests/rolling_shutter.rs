@@ -13,6 +13,7 @@ use camsim::export::ExportError;
 use camsim::export::cycles::blender_scene;
 use camsim::export::input::ExportScene;
 use camsim::export::{mitsuba, pbrt};
+use camsim::io::SampleType;
 use camsim::oracle::{ExpectedImage, Verdict, check_image, integrate_image, layered_from_scene};
 use camsim::render::{RenderOptions, render};
 use camsim::sampling::shutter::ReadoutDirection;

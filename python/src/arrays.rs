@@ -13,6 +13,8 @@ pub(crate) struct FloatArray {
     pub data: Vec<f64>,
     /// The array's shape.
     pub shape: Vec<usize>,
+    /// The dtype's rounding, for the judge's value slack (float16, float32 or float64).
+    pub sample_type: camsim::io::SampleType,
 }
 
 /// Read `obj` (argument `name`) as a float array. `expected` describes the wanted shape for the
@@ -44,7 +46,16 @@ pub(crate) fn float_array(
     let contiguous = np.call_method1("ascontiguousarray", (arr, "float64"))?;
     let typed = contiguous.cast::<PyArrayDyn<f64>>()?;
     let data = typed.readonly().as_slice()?.to_vec();
-    Ok(FloatArray { data, shape })
+    let sample_type = match dtype.itemsize() {
+        2 => camsim::io::SampleType::F16,
+        4 => camsim::io::SampleType::F32,
+        _ => camsim::io::SampleType::F64,
+    };
+    Ok(FloatArray {
+        data,
+        shape,
+        sample_type,
+    })
 }
 
 impl FloatArray {

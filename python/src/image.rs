@@ -5,6 +5,7 @@ use crate::arrays::{FloatArray, float_array, to_numpy};
 use crate::convert::{in_range, value_error};
 use crate::scene::{Scene, scene_arg};
 use crate::{compute, guarded};
+use camsim::io::SampleType;
 use camsim::oracle::judge::{Verdict, check_image as judge_image};
 use camsim::oracle::pair::RenderPair;
 use camsim::oracle::{ExpectedImage, fit_coc_scale, integrate_image};
@@ -127,7 +128,10 @@ impl Expected {
     /// calibration uses it).
     #[getter]
     fn central4_1spp<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
-        plane3(py, &self.image, &self.image.central4)
+        let c4: Vec<[f64; 3]> = (0..self.image.mean.len())
+            .map(|i| std::array::from_fn(|c| self.image.central4(i, c)))
+            .collect();
+        plane3(py, &self.image, &c4)
     }
     /// Relative tolerance of every pixel integral.
     #[getter]
@@ -185,7 +189,12 @@ fn oracle(py: Python<'_>, scene: &Bound<'_, PyAny>, tolerance: f64) -> PyResult<
 }
 
 /// An image argument of shape (H, W, 3) or (H, W, 4) (alpha ignored) as row-major RGB.
-fn rgb_arg(name: &str, obj: &Bound<'_, PyAny>, width: u32, height: u32) -> PyResult<Vec<[f64; 3]>> {
+fn rgb_arg(
+    name: &str,
+    obj: &Bound<'_, PyAny>,
+    width: u32,
+    height: u32,
+) -> PyResult<(Vec<[f64; 3]>, SampleType)> {
     let a: FloatArray = float_array(name, obj, "of shape (H, W, 3) or (H, W, 4)")?;
     if a.shape.len() != 3 || !matches!(a.shape[2], 3 | 4) {
         return Err(value_error(format!(
@@ -201,7 +210,8 @@ fn rgb_arg(name: &str, obj: &Bound<'_, PyAny>, width: u32, height: u32) -> PyRes
     }
     a.require_finite(name)?;
     let c = a.shape[2];
-    Ok(a.data.chunks_exact(c).map(|p| [p[0], p[1], p[2]]).collect())
+    let rgb = a.data.chunks_exact(c).map(|p| [p[0], p[1], p[2]]).collect();
+    Ok((rgb, a.sample_type))
 }
 
 fn verdict_dict<'py>(py: Python<'py>, v: &Verdict) -> PyResult<Bound<'py, PyDict>> {
@@ -211,8 +221,14 @@ fn verdict_dict<'py>(py: Python<'py>, v: &Verdict) -> PyResult<Bound<'py, PyDict
     d.set_item("p_value", v.p_value)?;
     d.set_item("alpha", v.alpha)?;
     d.set_item("z_threshold", v.z_threshold)?;
-    d.set_item("chi2", v.chi2.to_vec())?;
-    d.set_item("dof", v.dof.to_vec())?;
+    d.set_item("pixel_level", v.pixel_level)?;
+    d.set_item("min_pixel_p", v.min_pixel_p)?;
+    d.set_item("failing_pixels", v.failing_pixels)?;
+    d.set_item(
+        "chi2",
+        v.channels.iter().map(|c| c.statistic).collect::<Vec<_>>(),
+    )?;
+    d.set_item("dof", v.channels.iter().map(|c| c.dof).collect::<Vec<_>>())?;
     let z: Vec<f64> = v.z_image.iter().flatten().copied().collect();
     d.set_item(
         "z",
@@ -226,7 +242,8 @@ fn verdict_dict<'py>(py: Python<'py>, v: &Verdict) -> PyResult<Bound<'py, PyDict
         e.set_item("channel", ["R", "G", "B"][w.channel])?;
         e.set_item("value", w.value)?;
         e.set_item("expected", w.expected)?;
-        e.set_item("z", w.z)?;
+        e.set_item("p_value", w.p_value)?;
+        e.set_item("z", w.score)?;
         worst.append(e)?;
     }
     d.set_item("worst", worst)?;
@@ -272,7 +289,7 @@ fn check_image<'py>(
     let tol = in_range("tolerance", tolerance.unwrap_or(1e-5), 1e-9, 1e-2)?;
     let layered = s.layered()?;
     let [w, h] = s.resolution();
-    let image = rgb_arg("rgb", rgb, w, h)?;
+    let (image, sample_type) = rgb_arg("rgb", rgb, w, h)?;
     if let Some(e) = &expected
         && e.get().scene_json != s.json
     {
@@ -289,7 +306,7 @@ fn check_image<'py>(
                 &integrated
             }
         };
-        let v = judge_image(e, &image, spp, alpha);
+        let v = judge_image(e, &image, spp, alpha, sample_type);
         let coc_fit = fit.then(|| fit_coc_scale(&layered, &image, spp, 1e-3));
         (v, coc_fit)
     })?;
@@ -323,7 +340,7 @@ fn variance_of_mean(
     width: u32,
     height: u32,
 ) -> PyResult<Vec<[f64; 3]>> {
-    let v = rgb_arg(name, obj, width, height)?;
+    let (v, _) = rgb_arg(name, obj, width, height)?;
     if let Some(bad) = v.iter().flatten().find(|x| **x < 0.0) {
         return Err(value_error(format!(
             "{name} must be ≥ 0 (a variance), got {bad}"
@@ -361,7 +378,7 @@ fn compare<'py>(
     }
     let (h, w) = (fa.shape[0] as u32, fa.shape[1] as u32);
     let size_of = |name: &str, arr: &Bound<'py, PyAny>| -> PyResult<Vec<[f64; 3]>> {
-        rgb_arg(name, arr, w, h).map_err(|e| {
+        rgb_arg(name, arr, w, h).map(|(v, _)| v).map_err(|e| {
             if e.is_instance_of::<pyo3::exceptions::PyValueError>(py) {
                 value_error(
                     e.value(py)
