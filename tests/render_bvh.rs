@@ -40,7 +40,7 @@ fn objects(n: u64, lit: bool) -> Vec<Value> {
         .collect()
 }
 
-fn scene(n: u64, lit: bool) -> Scene {
+fn scene(n: u64, lit: bool, rolling: bool) -> Scene {
     let mut objs = objects(n, lit);
     objs.push(
         json!({"type": "plane", "point_m": [0, -0.9, 0], "normal": [0, 1, 0],
@@ -54,6 +54,11 @@ fn scene(n: u64, lit: bool) -> Scene {
         "objects": objs,
         "render": {"spp": 7, "seed": 3, "sampler": "sobol"}
     });
+    if rolling {
+        // Row delays up to 0.08 s: moving spheres travel several radii past the global interval.
+        v["camera"]["shutter"]["rolling"] =
+            json!({"readout_s": 0.08, "direction": "bottom_to_top"});
+    }
     if lit {
         v["objects"]
             .as_array_mut()
@@ -81,8 +86,8 @@ fn bits(img: &camsim::render::Image) -> Vec<u32> {
 
 #[test]
 fn tree_and_flat_loop_give_bitwise_equal_images() {
-    for (n, lit) in [(300, false), (120, true)] {
-        let s = scene(n, lit);
+    for (n, lit, rolling) in [(300, false, false), (300, false, true), (120, true, false)] {
+        let s = scene(n, lit, rolling);
         for spp in [7, 16] {
             let tree = render(
                 &s,
@@ -103,7 +108,7 @@ fn tree_and_flat_loop_give_bitwise_equal_images() {
             assert_eq!(
                 bits(&tree),
                 bits(&flat),
-                "{n} objects, lit {lit}, {spp} spp"
+                "{n} objects, lit {lit}, rolling {rolling}, {spp} spp"
             );
             // Power twin: the comparison sees a change of seed.
             let other = render(

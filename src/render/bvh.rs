@@ -5,7 +5,8 @@
 //!   primitive index as tie-break: a pure function of the primitive list, so the tree (and
 //!   with it the image) does not depend on threads or run.
 //! - Boxes are padded (relative 1e-4 of the scene scale) and cover a moving primitive's whole
-//!   sweep over the shutter interval, so culling never drops a hit the primitive test would find.
+//!   sweep over the shutter interval (widened by a rolling shutter's row delays), so culling never
+//!   drops a hit the primitive test would find.
 //! - The nearest hit is the lexicographic minimum of (distance, primitive index), exactly what
 //!   the flat loop in `primitives` returns, whatever order the tree visits leaves in: the image
 //!   is bitwise the same with or without the tree (tested in `tests/render_bvh.rs`).

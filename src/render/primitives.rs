@@ -529,11 +529,15 @@ impl FastScene {
         let any_albedo = prims
             .iter()
             .any(|p| p.albedo.is_some_and(|a| !a.is_black()));
-        let (open_s, close_s) = scene
-            .camera
-            .shutter
-            .as_ref()
-            .map_or((0.0, 0.0), |s| (s.open_s() as f32, s.close_s() as f32));
+        // Every ray time: the shutter interval, widened by a rolling shutter's row delays (the
+        // first and last rows carry the extremes), so the swept boxes hold every lane's time.
+        let cam = &scene.camera;
+        let (open_s, close_s) = cam.shutter_interval_s();
+        let rows = [0, cam.height_px.saturating_sub(1)].map(|r| cam.row_time_offset_s(r));
+        let (open_s, close_s) = (
+            (open_s + rows[0].min(rows[1])) as f32,
+            (close_s + rows[0].max(rows[1])) as f32,
+        );
         let (bvh, unbounded) = Self::tree(&prims, open_s, close_s);
         Self {
             prims,
