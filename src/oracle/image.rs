@@ -318,7 +318,7 @@ fn pixel_probabilities(
     // (the quadrature sees zeros there and never refines them).
     let one = |id: usize| local[id];
     let (xr, yr) = ([x0, x0 + 1.0], [y0, y0 + 1.0]);
-    let (e0, e1) = scene.exposure_s();
+    let (e0, e1) = scene.row_exposure_s(y);
     let outer = integrate_with_constant_pieces(
         |py, out_y| {
             let row = integrate_with_constant_pieces(

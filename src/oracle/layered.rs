@@ -588,7 +588,7 @@ impl LayeredScene {
     #[must_use]
     pub fn pixel_footprint(&self, x: u32, y: u32, o: &Outcomes, dilation_rad: f64) -> Footprint {
         let (x0, y0) = (f64::from(x), f64::from(y));
-        let (t0, t1) = self.exposure_s();
+        let (t0, t1) = self.row_exposure_s(y);
         let reach = FilmBox::new(self, [x0, x0 + 1.0], [y0, y0 + 1.0], [t0, t1]);
         let cam = &self.camera;
         let d = cam.sensor_distance_m;
@@ -688,6 +688,16 @@ impl LayeredScene {
     pub fn exposure_s(&self) -> (f64, f64) {
         self.camera
             .time
+            .as_ref()
+            .map_or((0.0, 0.0), TimeDensity::support_s)
+    }
+
+    /// Image row `row`'s exposure, seconds: the shutter's support delayed by a rolling shutter's
+    /// readout offset of that row (`(0, 0)` for an instantaneous exposure).
+    #[must_use]
+    pub fn row_exposure_s(&self, row: u32) -> (f64, f64) {
+        self.camera
+            .row_time(row)
             .as_ref()
             .map_or((0.0, 0.0), TimeDensity::support_s)
     }
