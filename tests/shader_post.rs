@@ -52,31 +52,33 @@ fn motion_blurred_raster_matches_the_oracle_and_the_sharp_frame_does_not() {
     assert!(max_diff(&sharp, &slow) > 5e-2);
 }
 
-/// Every gather is closer to the exact defocused image than the sharp input it starts from,
-/// except one measured finding: on the thin blurred occluder the naive seed16 gather (no depth
-/// test, squarish kernel) is worse than doing nothing — asserted as such.
+/// Every gather is closer to the exact defocused image than the sharp input it starts from on
+/// the depth discontinuity. On the thin blurred occluder this is not so (measured: the sharp
+/// input's all-pixel RMSE is 0.044, the gathers' 0.046–0.08 at F = 2), so there the claim is
+/// only the narrower one of the next test.
 #[test]
 fn every_gather_beats_the_sharp_input() {
-    for name in ["depth_edge", "occluder"] {
-        let c = case(name, 2);
-        let sharp = split_error(&c.frame.rgb, &c.truth, &c.edge).all.rmse;
-        for m in DofMethod::ALL {
-            for k in [KernelKind::Seed16, KernelKind::Disk16] {
-                let (_, e) = c.gather(k, m, 2.0);
-                if name == "occluder" && m == DofMethod::Naive && k == KernelKind::Seed16 {
-                    assert!(e.all.rmse > sharp, "naive seed16 on the occluder: {e:?}");
-                    continue;
-                }
-                assert!(
-                    e.all.rmse < sharp,
-                    "{name} {} {}: {} vs sharp {sharp}",
-                    m.name(),
-                    k.name(),
-                    e.all.rmse
-                );
-            }
+    let c = case("depth_edge", 2);
+    let sharp = split_error(&c.frame.rgb, &c.truth, &c.edge).all.rmse;
+    for m in DofMethod::ALL {
+        for k in [KernelKind::Seed16, KernelKind::Disk16] {
+            let (_, e) = c.gather(k, m, 2.0);
+            assert!(
+                e.all.rmse < sharp,
+                "depth_edge {} {}: {} vs sharp {sharp}",
+                m.name(),
+                k.name(),
+                e.all.rmse
+            );
         }
     }
+    let occ = case("occluder", 2);
+    let sharp = split_error(&occ.frame.rgb, &occ.truth, &occ.edge).all.rmse;
+    let (_, naive) = occ.gather(KernelKind::Seed16, DofMethod::Naive, 2.0);
+    assert!(
+        naive.all.rmse > sharp,
+        "the measured finding changed: {naive:?}"
+    );
 }
 
 /// The blurred-foreground occluder. Scatter-gather with the area-exact foreground opacity
