@@ -58,8 +58,9 @@ def test_check_samples_gives_the_cli_verdict(cli, tmp_path, sqrt):
 
 
 def parse_check_image(text):
-    frac = float(re.search(r"pixels passing: ([0-9.]+) %", text).group(1)) / 100
-    p = float(re.search(r"global p-value: (\S+)", text).group(1))
+    below, pixels = re.search(r"(\d+) of (\d+) pixels below", text).groups()
+    frac = 1.0 - int(below) / int(pixels)
+    p = float(re.search(r"global p-value \([^)]*\): (\S+)", text).group(1))
     return re.search(r"verdict: (PASS|FAIL)", text).group(1), frac, p
 
 
