@@ -67,10 +67,7 @@ fn map_uniform_values_are_pinned() {
     ];
     for (name, got, want) in expect {
         for (g, (x, y)) in got.iter().zip(want) {
-            assert!(
-                (g.x - x).abs() < 1e-14 && (g.y - y).abs() < 1e-14,
-                "{name}: {g} vs ({x}, {y})"
-            );
+            assert_eq!((g.x, g.y), (x, y), "{name}");
         }
     }
 }

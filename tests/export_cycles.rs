@@ -295,7 +295,7 @@ fn what_cycles_cannot_express_is_refused_with_its_path() {
             j["objects"][0]["center_m"] = serde_json::json!([0.0, 0.0, 0.0]);
             j["objects"][0]["radius_m"] = 0.5.into();
         },
-        "objects[0].radius",
+        "objects[0].radius_m",
     );
 }
 

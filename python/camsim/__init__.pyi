@@ -36,9 +36,10 @@ class ThinLens:
     def dof_limits_m(self, coc_limit_mm: float = ...) -> Tuple[float, float]: ...
     def to_dict(self) -> Dict[str, float]: ...
 
-def coc(*, focal_length_mm: float, f_number: float, focus_distance_m: float, depth_m: float,
-        sensor_width_mm: float = ..., width_px: int = ..., coc_limit_mm: float = ...,
-        framing: Literal["physical", "focal-length"] = ...) -> Dict[str, Any]: ...
+def coc(*, focal_length_mm: float, f_number: float, focus_distance_m: Optional[float] = ...,
+        depth_m: float, sensor_width_mm: float = ..., width_px: int = ...,
+        coc_limit_mm: float = ..., framing: Literal["physical", "focal-length"] = ...,
+        focus_m: Optional[float] = ...) -> Dict[str, Any]: ...
 
 @overload
 def sample_aperture(*, shape: _Shape, blades: Optional[int] = ..., rotation_deg: Optional[float] = ...,
@@ -155,6 +156,9 @@ class ImageCheck(_Result):
     z: npt.NDArray[np.float64]
     worst: List[Dict[str, Any]]
     z_threshold: float
+    pixel_level: float
+    min_pixel_p: float
+    failing_pixels: int
     chi2: List[float]
     dof: List[int]
     alpha: float

@@ -147,6 +147,7 @@ impl ThinLens {
 /// `width_px` ≥ 1 (default 1920); `coc_limit_mm` > 0 (acceptable CoC for hyperfocal and DoF
 /// limits, default 0.03); `framing` `"physical"` (sensor at v, default) or `"focal-length"`
 /// (sensor at f: Mitsuba 3, pbrt-v4, Cycles). `dof_far_m` is None beyond the hyperfocal distance.
+/// `focus_m` is an alias of `focus_distance_m`.
 #[pyfunction]
 #[pyo3(signature = (*, focal_length_mm, f_number, focus_distance_m=None, depth_m, sensor_width_mm=36.0, width_px=1920, coc_limit_mm=DEFAULT_COC_LIMIT_MM, framing="physical", focus_m=None))]
 #[allow(clippy::too_many_arguments)]
@@ -162,12 +163,17 @@ fn coc<'py>(
     framing: &str,
     focus_m: Option<f64>,
 ) -> PyResult<Bound<'py, PyAny>> {
-    if focus_m.is_some() {
-        return Err(PyTypeError::new_err(
-            "focus_m was renamed focus_distance_m (metres, > focal length), as the CLI's --focus-m",
-        ));
-    }
-    let Some(s1) = focus_distance_m else {
+    // `focus_m` is the spelling of the package's published contract; the CLI's flag is now
+    // `--focus-distance-m`. Both are accepted, one at a time.
+    let s1 = match (focus_distance_m, focus_m) {
+        (Some(_), Some(_)) => {
+            return Err(PyTypeError::new_err(
+                "give focus_distance_m or its alias focus_m, not both",
+            ));
+        }
+        (s1, alias) => s1.or(alias),
+    };
+    let Some(s1) = s1 else {
         return Err(PyTypeError::new_err(
             "coc() missing required keyword argument: 'focus_distance_m'",
         ));

@@ -89,9 +89,18 @@ def test_depth_must_be_positive():
         lens.coc_diameter_mm(depth_m=0.0)
 
 
+def test_coc_accepts_the_contract_spelling_focus_m():
+    a = camsim.coc(focal_length_mm=50, f_number=2, focus_m=2, depth_m=4)
+    b = camsim.coc(focal_length_mm=50, f_number=2, focus_distance_m=2, depth_m=4)
+    assert a == b
+    assert abs(a["coc_diameter_mm"] - 0.3205) < 1e-3
+
+
 def test_coc_errors_use_the_cli_wording():
-    with pytest.raises(TypeError, match="renamed focus_distance_m"):
-        camsim.coc(focal_length_mm=50, f_number=2, focus_m=2, depth_m=4)
+    with pytest.raises(TypeError, match="not both"):
+        camsim.coc(focal_length_mm=50, f_number=2, focus_m=2, focus_distance_m=2, depth_m=4)
+    with pytest.raises(TypeError, match="focus_distance_m"):
+        camsim.coc(focal_length_mm=50, f_number=2, depth_m=4)
     with pytest.raises(ValueError, match="width_px must be an integer ≥ 1"):
         camsim.coc(focal_length_mm=50, f_number=2, focus_distance_m=2, depth_m=4, width_px=0)
     with pytest.raises(ValueError, match="framing"):

@@ -560,7 +560,7 @@ fn objects_out(scene: &Scene, motion: Option<&MotionOut>) -> Result<Vec<ObjectOu
                 let v = o.velocity_m_per_s;
                 if segment_distance(cam_pos, *center + v * t0, *center + v * t1) <= *radius {
                     return Err(unsupported(
-                        format!("{path}.radius"),
+                        format!("{path}.radius_m"),
                         "a sphere that encloses the camera (Cycles points are seen from outside only)",
                     ));
                 }

@@ -118,9 +118,11 @@ fn default_seeds(spp: u32) -> u32 {
 }
 
 impl Default for CalibrationOptions {
-    /// The full suite: every `data/scenes/oracle_*.json`, spp 1…256, K = 100 (spp ≤ 16) or 50.
+    /// The full suite: every `oracle_*.json` in the crate's `data/scenes` (under
+    /// [`super::default_data_root`], never the working directory), spp 1…256, K = 100
+    /// (spp ≤ 16) or 50.
     fn default() -> Self {
-        let scene_dir = PathBuf::from("data/scenes");
+        let scene_dir = super::default_data_root().join("data/scenes");
         Self {
             scenes: oracle_scene_names(&scene_dir),
             samplers: vec![SamplerKind::Independent],
