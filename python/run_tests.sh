@@ -22,6 +22,13 @@ py="$venv/bin/python"
 "$py" -m pip --version
 
 start=$(date +%s)
+# CAMSIM_WHEEL_PROFILE=test (set by .ci/run) builds the extension with cargo's test profile
+# (opt-level 3, no debug info), whose dependencies `cargo test` has already compiled in the
+# shared target/: a clean CI run then does not compile every dependency a second time for the
+# release-like `wheel` profile that users get.
+if [ -n "${CAMSIM_WHEEL_PROFILE:-}" ]; then
+  export MATURIN_PEP517_ARGS="--profile $CAMSIM_WHEEL_PROFILE"
+fi
 # One command installs the package (maturin from PyPI builds the Rust extension).
 "$py" -m pip install --quiet "$repo/python[test]"
 echo "camsim Python package installed in $(( $(date +%s) - start )) s"

@@ -51,17 +51,19 @@ fn map_uniform_values_are_pinned() {
             [
                 (-0.17888543819998287, 0.7745966692414834),
                 (0.3560723241140767, -0.5579986559123598),
-                (0.0, 0.0),
+                // The centre is a fan vertex; the triangle map leaves its rounding, not 0.
+                (-1.850371707708594e-17, 7.401486830834377e-17),
             ],
         ),
-        // (0.5, 0.5) is the apex of arc 3 (direction π) at half radius: −(a + s)/√2/1.5.
+        // (0.5, 0.5) is the apex of arc 3 (direction π) at half radius: −(a + s)/√2/1.5, with
+        // y the rounding of cos/sin at π (3.7e-15, not 0).
         (
             "rounded",
             rounded,
             [
                 (-0.16713305706239712, 0.7830379049289554),
                 (0.11978372698465888, -0.11498200077601735),
-                (-0.448062659106105, 0.0),
+                (-0.448062659106105, 3.710065812041063e-15),
             ],
         ),
     ];
