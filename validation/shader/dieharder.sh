@@ -30,8 +30,12 @@ for h in "${hashes[@]}"; do
   report="$out/$h.txt"
   tmp="$report.tmp"
   {
-    echo "# camsim hash stream --hash $h | dieharder -g 200 ..."
-    echo "# $(dieharder -h 2>&1 | head -1 || true)"
+    if [ "${DIEHARDER_ALL:-0}" = "1" ]; then
+      echo "# camsim hash stream --hash $h | dieharder -g 200 -a"
+    else
+      echo "# camsim hash stream --hash $h | dieharder -g 200 -d D, D in: ${tests[*]}"
+    fi
+    echo "# $(dieharder -h 2>&1 | sed -n 2p | tr -s ' #' ' ' || true)"
   } > "$tmp"
   start=$(date +%s)
   if [ "${DIEHARDER_ALL:-0}" = "1" ]; then
