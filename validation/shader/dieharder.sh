@@ -23,9 +23,13 @@ hashes=("$@")
 if [ ${#hashes[@]} -eq 0 ]; then
   hashes=(sin sin-fast pcg pcg3d pcg4d xxhash32 wang iqint3 hugo-elias)
 fi
-# The subset: every diehard test but dna, the STS tests, and the rgb tests but lagged sums
-# (dna and lagged sums take most of -a's time).
-tests=(${DIEHARDER_TESTS:-0 1 2 3 4 5 6 8 9 10 11 12 13 15 16 17 100 101 102 200 201 202 204 205 206 207 208 209})
+# The default subset (what the committed reports ran; about 3 min a hash on 2 busy cores):
+# birthdays, 32x32 rank, count-the-1s stream, parking lot, runs, STS monobit and runs, rgb bit
+# distribution. A wider list (about 30 min a hash):
+#   DIEHARDER_TESTS="0 1 2 3 4 5 6 8 9 10 11 12 13 15 16 17 100 101 102 200 201:2 202 204 205 206 207 208 209"
+# D:N runs test D with -n N. rgb_minimum_distance (201) needs N >= 2: at its default N = 0 it
+# fails every generator, dieharder's own Mersenne Twister (-g 13) included (measured).
+tests=(${DIEHARDER_TESTS:-0 2 8 10 15 100 101 200})
 for h in "${hashes[@]}"; do
   report="$out/$h.txt"
   tmp="$report.tmp"
@@ -41,8 +45,11 @@ for h in "${hashes[@]}"; do
   if [ "${DIEHARDER_ALL:-0}" = "1" ]; then
     "$camsim" hash stream --hash "$h" | dieharder -g 200 -a >> "$tmp" 2>&1 || true
   else
-    for d in "${tests[@]}"; do
-      "$camsim" hash stream --hash "$h" | dieharder -g 200 -d "$d" 2>&1 \
+    for t in "${tests[@]}"; do
+      d="${t%%:*}"
+      n=()
+      if [ "$t" != "$d" ]; then n=(-n "${t#*:}"); fi
+      "$camsim" hash stream --hash "$h" | dieharder -g 200 -d "$d" "${n[@]}" 2>&1 \
         | grep -E '\|.*(PASSED|WEAK|FAILED)' >> "$tmp" || true
     done
   fi

@@ -106,6 +106,23 @@ pub fn write_rgb_png(path: &Path, width: u32, height: u32, rgb: &[[f32; 3]]) -> 
     write_png_preview(path, &img).map_err(io_err)
 }
 
+/// Nearest-neighbour magnification of the image figures (the study scenes are 96 × 64 px).
+const FIGURE_SCALE: u32 = 4;
+
+/// `img` (`width × height`) magnified `FIGURE_SCALE` times by pixel replication.
+fn magnify<T: Copy>(width: u32, img: &[T]) -> Vec<T> {
+    let s = FIGURE_SCALE as usize;
+    img.chunks(width as usize)
+        .flat_map(|row| {
+            let wide: Vec<T> = row
+                .iter()
+                .flat_map(|&v| std::iter::repeat_n(v, s))
+                .collect();
+            std::iter::repeat_n(wide, s).flatten()
+        })
+        .collect()
+}
+
 /// Images side by side with a 2 px dark-grey gap.
 fn side_by_side(width: u32, height: u32, panels: &[Vec<[f32; 3]>]) -> (u32, Vec<[f32; 3]>) {
     let gap = 2;
@@ -122,11 +139,17 @@ fn side_by_side(width: u32, height: u32, panels: &[Vec<[f32; 3]>]) -> (u32, Vec<
     (total, out)
 }
 
+/// A side-by-side figure, magnified `FIGURE_SCALE` times.
+fn write_figure(path: &Path, width: u32, height: u32, rgb: &[[f32; 3]]) -> Result<(), String> {
+    let s = FIGURE_SCALE;
+    write_rgb_png(path, width * s, height * s, &magnify(width, rgb))
+}
+
 fn to_f32(img: &[[f64; 3]]) -> Vec<[f32; 3]> {
     img.iter().map(|c| c.map(|v| v as f32)).collect()
 }
 
-/// Signed luminance error heat map, saturating at `limit`.
+/// Signed luminance error heat map, saturating at `limit`, magnified `FIGURE_SCALE` times.
 fn heat(
     path: &Path,
     width: u32,
@@ -140,7 +163,8 @@ fn heat(
         .zip(truth)
         .map(|(a, t)| (0..3).map(|c| f64::from(a[c]) - t[c]).sum::<f64>() / 3.0)
         .collect();
-    write_heat_png(path, width, height, &v, limit).map_err(io_err)
+    let (w, h) = (width * FIGURE_SCALE, height * FIGURE_SCALE);
+    write_heat_png(path, w, h, &magnify(width, &v), limit).map_err(io_err)
 }
 
 /// Run every study and write everything to `out`; `data_dir` is the repository's `data/`.
@@ -280,10 +304,10 @@ pub fn run_all(out: &Path, data_dir: &Path, size: StudySize) -> Result<StudySumm
         }
         panels.push(to_f32(&case.truth));
         let (tw, img) = side_by_side(w, h, &panels);
-        write_rgb_png(&figs.join(format!("dof_{name}.png")), tw, h, &img)?;
+        write_figure(&figs.join(format!("dof_{name}.png")), tw, h, &img)?;
     }
     let mut t = format!(
-        "# Post-process depth of field against the oracle\n\nInput: the exact pinhole frame with Z; truth: the oracle's defocused image (tolerance 1e-4). Edge = within the largest CoC radius + 1 px of a depth discontinuity. Taps = kernel points (+ the centre for the depth-tested methods). Figures: `figures/dof_<scene>.png` = input | naive seed16 | naive disk16 | depth-aware disk16 | scatter-gather disk16 | exact; heat maps `figures/dof_<scene>_<kernel>_<method>_error.png` (signed luminance error, ±0.25).\n\n| scene | method | kernel | taps | F | {ERR_HEAD} |\n|---|---|---|---|---|---|---|---|---|---|\n"
+        "# Post-process depth of field against the oracle\n\nInput: the exact pinhole frame with Z; truth: the oracle's defocused image (tolerance 1e-4). Edge = within the largest CoC radius + 1 px of a depth discontinuity. Taps = kernel points (+ the centre for the depth-tested methods). Figures: `figures/dof_<scene>.png` = input | naive seed16 | naive disk16 | depth-aware disk16 | scatter-gather disk16 | exact; heat maps `figures/dof_<scene>_<kernel>_<method>_error.png` (signed luminance error: red too bright, blue too dark, white exact, saturating at ±0.25). Figures are magnified 4× (pixel replication).\n\n| scene | method | kernel | taps | F | {ERR_HEAD} |\n|---|---|---|---|---|---|---|---|---|---|\n"
     );
     let mut csv = String::from(
         "scene,method,kernel,taps,foreground_scale,edge_rmse,edge_max,interior_rmse,interior_max,all_rmse\n",
@@ -372,10 +396,10 @@ pub fn run_all(out: &Path, data_dir: &Path, size: StudySize) -> Result<StudySumm
         panels.push(to_f32(&taa[0]));
         panels.push(to_f32(&case.truth));
         let (tw, img) = side_by_side(w, h, &panels);
-        write_rgb_png(&figs.join(format!("motion_{name}.png")), tw, h, &img)?;
+        write_figure(&figs.join(format!("motion_{name}.png")), tw, h, &img)?;
     }
     let mut t = format!(
-        "# Velocity-buffer motion blur against the exact motion-blurred image\n\nInput: the exact mid-shutter pinhole frame with Z and forward.u/v; truth: the exact time integral (what stochastic time sampling converges to). Edge = within half the largest motion + 1 px of a layer boundary. Figures: `figures/motion_<scene>.png` = input | seed (S = 15) | McGuire (k = 20, S = 15) | TAA 16 frames (golden jitter) | exact.\n\n| scene | method | S | k | soft-Z (m) | {ERR_HEAD} |\n|---|---|---|---|---|---|---|---|---|---|\n"
+        "# Velocity-buffer motion blur against the exact motion-blurred image\n\nInput: the exact mid-shutter pinhole frame with Z and forward.u/v; truth: the exact time integral (what stochastic time sampling converges to). Edge = within half the largest motion + 1 px of a layer boundary. Figures: `figures/motion_<scene>.png` = input | seed (S = 15) | McGuire (k = 20, S = 15) | TAA 16 frames (golden jitter) | exact; heat maps `figures/motion_<scene>_<method>_error.png` (signed luminance error: red too bright, blue too dark, white exact, saturating at ±0.25). Figures are magnified 4× (pixel replication).\n\n| scene | method | S | k | soft-Z (m) | {ERR_HEAD} |\n|---|---|---|---|---|---|---|---|---|---|\n"
     );
     let mut csv = String::from(
         "scene,method,taps,tile_px,soft_z_m,edge_rmse,edge_max,interior_rmse,interior_max,all_rmse\n",
