@@ -723,3 +723,20 @@ pub fn run_all(out: &Path, data_dir: &Path, size: StudySize) -> Result<StudySumm
         checks,
     })
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn magnify_replicates_each_pixel_into_a_square_block() {
+        let s = FIGURE_SCALE as usize;
+        let img = [1, 2, 3, 4, 5, 6]; // 3 × 2
+        let big = magnify(3, &img);
+        assert_eq!(big.len(), 6 * s * s);
+        for (k, v) in big.iter().enumerate() {
+            let (x, y) = (k % (3 * s), k / (3 * s));
+            assert_eq!(*v, img[(y / s) * 3 + x / s], "at ({x}, {y})");
+        }
+    }
+}
