@@ -27,6 +27,12 @@ pub struct ValidateArgs {
     /// stored Mitsuba references). Default: the source directory camsim was built from.
     #[arg(long)]
     data_root: Option<PathBuf>,
+    /// Measure validate's own false-alarm rate instead of running once: run the suite for the
+    /// K base seeds `--seed`, `--seed + 1`, ..., count the seeds on which a goodness-of-fit check
+    /// failed, and write `false_alarm.json`. K in [1, 1000]. Exits 1 when the count is
+    /// inconsistent with α (binomial tail < 1e-3).
+    #[arg(long, value_name = "K")]
+    false_alarm_seeds: Option<u64>,
 }
 
 pub fn run(args: &ValidateArgs) -> Result<i32, CliError> {
@@ -57,6 +63,9 @@ pub fn run(args: &ValidateArgs) -> Result<i32, CliError> {
             .clone()
             .unwrap_or_else(validate::default_data_root),
     };
+    if let Some(k) = args.false_alarm_seeds {
+        return false_alarm(&options, k, &args.out);
+    }
     let report = validate::run(&options);
     print!("{}", report.table());
     validate::write_report(&report, &args.out).map_err(|e| {
@@ -69,4 +78,29 @@ pub fn run(args: &ValidateArgs) -> Result<i32, CliError> {
         args.out.join("report.json").display()
     );
     Ok(if report.passed { EXIT_OK } else { EXIT_FAIL })
+}
+
+/// Binomial tail below which `--false-alarm-seeds` reports the count as inconsistent with α.
+const FALSE_ALARM_LEVEL: f64 = 1e-3;
+
+fn false_alarm(options: &ValidateOptions, k: u64, out: &std::path::Path) -> Result<i32, CliError> {
+    if !(1..=1000).contains(&k) {
+        return Err(CliError::BadInput(format!(
+            "--false-alarm-seeds must be an integer in [1, 1000], got {k}"
+        )));
+    }
+    let seeds: Vec<u64> = (0..k).map(|i| options.seed.wrapping_add(i)).collect();
+    let run = validate::false_alarm::measure(options, &seeds);
+    print!("{}", run.table());
+    let json = serde_json::to_vec_pretty(&run).map_err(|e| CliError::Runtime(e.to_string()))?;
+    crate::io::create_dir_all(out).map_err(|e| CliError::Runtime(e.to_string()))?;
+    let path = out.join("false_alarm.json");
+    crate::io::write_bytes_atomic(&path, &json)
+        .map_err(|e| CliError::Runtime(format!("writing {}: {e}", path.display())))?;
+    println!("summary: {}", path.display());
+    Ok(if run.binomial_p >= FALSE_ALARM_LEVEL {
+        EXIT_OK
+    } else {
+        EXIT_FAIL
+    })
 }

@@ -4,7 +4,7 @@
 //! Each test runs at the suite's per-check level `α₁` (one Šidák split over every
 //! goodness-of-fit check of the suite, `validate::run`).
 
-use super::twins::SwapAxes;
+use super::twins::{PowerRadiusDisk, RadialWarp, SwapAxes, WeightedFan};
 use super::{CheckKind, Outcome, Planned, case_seed};
 use crate::sampling::aperture::{
     Aperture, ApertureSampler, ApertureShape, ApertureSpec, ConvexPolygon, PolarLinearDisk,
@@ -200,6 +200,94 @@ pub fn twins() -> Vec<ApertureCase> {
             CheckKind::DomainTwin,
             spec(ShapeSpec::Circle, 1.5),
             Box::new(SwapAxes(spec(ShapeSpec::Circle, 1.5))),
+        ),
+    ]
+    .into_iter()
+    .chain(near_threshold_twins())
+    .collect()
+}
+
+/// Disk twin: the polar map with `r = u^(1/2 + d)`.
+pub const NEAR_DISK_EXPONENT_ERROR: f64 = 0.025;
+/// Polygon and convex twins: fan triangle weights alternately `1 ± d` of their areas.
+pub const NEAR_FAN_WEIGHT_ERROR: f64 = 0.05;
+/// Rounded twin: the curved fan's radial uniform raised to `1 + d`.
+pub const NEAR_ROUNDED_WARP: f64 = 0.05;
+/// Squeeze twin: samples of squeeze `s·(1 + d)` (narrower, inside the true shape) tested as `s`.
+pub const NEAR_SQUEEZE_ERROR: f64 = 0.008;
+
+/// One power twin per goodness-of-fit family (disk, polygon, convex, rounded, squeeze) whose error
+/// sits near the χ² test's detection threshold at [`SAMPLES`]: every sample is inside the true
+/// shape, so only the statistic can reject. The deviations and their measured power are in
+/// `papers/chi2-harness.md` (`tests/aperture_gof.rs` shows that half of each error passes).
+#[must_use]
+pub fn near_threshold_twins() -> Vec<ApertureCase> {
+    let twin = |name: String, truth: Aperture, sampler: Box<dyn ApertureSampler>| ApertureCase {
+        name: format!("twin/near-threshold/{name}"),
+        kind: CheckKind::PowerTwin,
+        truth,
+        sampler,
+    };
+    let hexagon = polygon(6, 0.0, 1.0);
+    let pentagon = spec(
+        ShapeSpec::Convex {
+            vertices: PENTAGON.to_vec(),
+        },
+        1.25,
+    );
+    let fan = |a: &Aperture| {
+        let lens_plane = ConvexPolygon::new(&a.vertices().expect("a polygon"))
+            .expect("a squeezed convex polygon is convex");
+        Box::new(WeightedFan::new(&lens_plane, NEAR_FAN_WEIGHT_ERROR))
+    };
+    let rounded = spec(
+        ShapeSpec::Rounded {
+            blades: 7,
+            rotation_deg: 10.0,
+            roundness: 0.5,
+        },
+        1.0,
+    );
+    let squeezed = spec(ShapeSpec::Circle, 1.5);
+    let narrower = spec(ShapeSpec::Circle, 1.5 * (1.0 + NEAR_SQUEEZE_ERROR));
+    vec![
+        twin(
+            format!("disk-r-u^{}", 0.5 + NEAR_DISK_EXPONENT_ERROR),
+            Aperture::circle(),
+            Box::new(PowerRadiusDisk {
+                exponent: 0.5 + NEAR_DISK_EXPONENT_ERROR,
+            }),
+        ),
+        twin(
+            format!("hexagon-fan-weights-{}%-off", 100.0 * NEAR_FAN_WEIGHT_ERROR),
+            hexagon.clone(),
+            fan(&hexagon),
+        ),
+        twin(
+            format!(
+                "convex-pentagon-fan-weights-{}%-off",
+                100.0 * NEAR_FAN_WEIGHT_ERROR
+            ),
+            pentagon.clone(),
+            fan(&pentagon),
+        ),
+        twin(
+            format!("rounded-7-gon-radial-u^{}", 1.0 + NEAR_ROUNDED_WARP),
+            rounded.clone(),
+            Box::new(RadialWarp {
+                aperture: rounded,
+                exponent: 1.0 + NEAR_ROUNDED_WARP,
+            }),
+        ),
+        twin(
+            format!(
+                "circle-squeeze1.5-sampled-{}%-narrower",
+                100.0 * NEAR_SQUEEZE_ERROR
+            ),
+            squeezed,
+            narrower
+                .sampler(SamplerMethod::Concentric)
+                .expect("concentric applies to the circle"),
         ),
     ]
 }

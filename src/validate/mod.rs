@@ -31,6 +31,7 @@
 //! The suite passes only if every check passes.
 
 mod aperture;
+pub mod false_alarm;
 pub mod mitsuba;
 mod optics;
 mod oracle;
@@ -383,6 +384,11 @@ pub fn run(options: &ValidateOptions) -> Report {
     let plans = plan(options);
     let fits = fit_count(&plans);
     let alpha1 = sidak(options.alpha, fits);
+    run_plans(plans, options.alpha, alpha1, fits)
+}
+
+/// Run `plans` at per-check level `alpha1` (reported as the split of `family_alpha` over `fits`).
+fn run_plans(plans: Vec<Planned>, family_alpha: f64, alpha1: f64, fits: usize) -> Report {
     let results: Vec<Vec<CheckResult>> = plans
         .into_par_iter()
         .map(|p| {
@@ -401,7 +407,7 @@ pub fn run(options: &ValidateOptions) -> Report {
         })
         .collect();
     let results = results.into_iter().flatten().collect();
-    Report::new(results, options.alpha, alpha1, fits)
+    Report::new(results, family_alpha, alpha1, fits)
 }
 
 #[cfg(test)]

@@ -2,10 +2,13 @@
 
 use super::{CheckKind, Outcome, Planned, case_seed};
 use crate::sampling::poisson::{
-    CoverageDecision, DISK_KERNEL_16, DISK_KERNEL_16_RHO, Domain, SEED_POISSON_16, bridson,
-    decide_coverage, min_distance, relative_radius,
+    CoverageDecision, DISK_KERNEL_16, DISK_KERNEL_16_RHO, Domain, SEED_POISSON_16, annulus_offset,
+    bridson, decide_coverage, min_distance, relative_radius,
 };
+use crate::sampling::rng::{keyed_rng, u64_to_unit_f64};
+use crate::stats::ks::ks_test_cdf;
 use glam::DVec2;
+use rand::Rng;
 
 /// Bridson radius for the validation sets (a few hundred points per set).
 const RADIUS: f64 = 0.08;
@@ -14,9 +17,13 @@ const COVERAGE_FACTOR: f64 = 1.5;
 
 const GROUP: &str = "poisson";
 
+/// Radius (in r) of the hole the coverage twin carves: just above the 1.5 r guarantee.
+const COVERAGE_TWIN_HOLE: f64 = 1.6;
+
 /// Plan the Poisson group: spacing, containment and coverage of `seeds` Bridson sets per domain,
-/// the coverage twin, the seed set's domain and the disk kernel's ρ. All exact checks: each is a
-/// guarantee of the generator, not a statistical test.
+/// the coverage twin, the seed set's domain and the disk kernel's ρ (exact checks: each is a
+/// guarantee of the generator, not a statistical test); and the KS test of the candidate law per
+/// seed with its near-threshold twin (goodness-of-fit, inside the suite's α split).
 pub fn plan(plans: &mut Vec<Planned>, base_seed: u64, seeds: u32) {
     for domain in [Domain::Square, Domain::Disk] {
         for s in 0..seeds {
@@ -32,6 +39,27 @@ pub fn plan(plans: &mut Vec<Planned>, base_seed: u64, seeds: u32) {
             }
         }
     }
+    for s in 0..seeds {
+        let name = format!("candidate-annulus/radial-ks/seed={s}");
+        let seed = case_seed(base_seed, GROUP, &name);
+        plans.push(Planned::new(
+            GROUP,
+            name,
+            CheckKind::GoodnessOfFit,
+            move |alpha1| annulus_outcome(seed, 0.0, alpha1),
+        ));
+    }
+    let name = format!(
+        "twin/near-threshold/candidate-annulus-radial-u^{}",
+        1.0 + NEAR_ANNULUS_WARP
+    );
+    let seed = case_seed(base_seed, GROUP, &name);
+    plans.push(Planned::new(
+        GROUP,
+        name,
+        CheckKind::PowerTwin,
+        move |alpha1| annulus_outcome(seed, NEAR_ANNULUS_WARP, alpha1),
+    ));
     plans.push(Planned::new(
         GROUP,
         "square/coverage-with-hole (power twin)",
@@ -50,6 +78,39 @@ pub fn plan(plans: &mut Vec<Planned>, base_seed: u64, seeds: u32) {
         CheckKind::Exact,
         |_| kernel_rho(),
     ));
+}
+
+/// Candidate offsets per annulus test.
+pub const ANNULUS_SAMPLES: usize = 100_000;
+
+/// The near-threshold twin's warp of the radial uniform (`u^(1+d)`): a maximal cdf error of
+/// about d/e ≈ 0.012 against a critical KS D of about 0.0083 at α₁ ≈ 1e-6.
+pub const NEAR_ANNULUS_WARP: f64 = 0.033;
+
+/// KS test of Bridson's candidate law ([`annulus_offset`]): `(ρ²/r² − 1)/3` must be U(0, 1). The
+/// radial uniform is raised to `1 + warp` (0 for the real sampler, > 0 for the twin).
+fn annulus_outcome(seed: u64, warp: f64, alpha1: f64) -> Outcome {
+    let mut rng = keyed_rng(seed, &[0xA22]);
+    let v: Vec<f64> = (0..ANNULUS_SAMPLES)
+        .map(|_| {
+            let (u, w) = (
+                u64_to_unit_f64(rng.next_u64()),
+                u64_to_unit_f64(rng.next_u64()),
+            );
+            let p = annulus_offset(RADIUS, u.powf(1.0 + warp), w);
+            (p.length_squared() / (RADIUS * RADIUS) - 1.0) / 3.0
+        })
+        .collect();
+    match ks_test_cdf(&v, |x| x.clamp(0.0, 1.0), 0.0, 1.0, alpha1) {
+        Ok(o) => Outcome::PValue {
+            statistic: o.statistic,
+            p_value: o.p_value,
+            detail: format!(
+                "KS D of (ρ²/r² − 1)/3 over {ANNULUS_SAMPLES} candidate offsets against U(0, 1)"
+            ),
+        },
+        Err(e) => Outcome::Error(e.to_string()),
+    }
 }
 
 /// One guarantee of one Bridson set.
@@ -113,21 +174,30 @@ fn coverage_lower(points: &[DVec2], domain: Domain) -> (f64, CoverageDecision) {
     (lower / RADIUS, d)
 }
 
-/// Power twin of the coverage check: carve a hole of radius 3r out of a valid set.
+/// Power twin of the coverage check, near its threshold: carve a hole of radius 1.6 r (the
+/// guarantee is 1.5 r) around the point nearest the origin of a valid set.
 fn coverage_twin() -> Outcome {
     let set = bridson(Domain::Square, RADIUS, 1).expect("fixed valid set");
+    let centre = set
+        .points
+        .iter()
+        .copied()
+        .min_by(|a, b| a.length().total_cmp(&b.length()))
+        .expect("non-empty set");
     let holed: Vec<DVec2> = set
         .points
         .iter()
         .copied()
-        .filter(|p| p.length() > 3.0 * RADIUS)
+        .filter(|p| p.distance(centre) >= COVERAGE_TWIN_HOLE * RADIUS)
         .collect();
     // A failure must be proven too: the twin's statistic is the *lower* bound.
     let (lower, decision) = coverage_lower(&holed, Domain::Square);
     Outcome::Measured {
         error: lower,
         tolerance: COVERAGE_FACTOR,
-        detail: format!("a 3r hole must break the coverage guarantee: {decision:?}"),
+        detail: format!(
+            "a {COVERAGE_TWIN_HOLE}r hole must break the {COVERAGE_FACTOR}r guarantee: {decision:?}"
+        ),
     }
 }
 

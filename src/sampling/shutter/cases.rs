@@ -220,4 +220,82 @@ pub fn validation_cases() -> Vec<ShutterCase> {
         ),
         rolling("twin/rolling-readout-reversed", flipped_row, true),
     ]
+    .into_iter()
+    .chain(near_threshold_twins())
+    .collect()
+}
+
+/// Box twin: the box shifted late by this fraction of the exposure.
+pub const NEAR_BOX_SHIFT: f64 = 0.009;
+/// Triangle twin: the peak moved later by this fraction of the exposure (0.5 → 0.513).
+pub const NEAR_TRIANGLE_PEAK_SHIFT: f64 = 0.013;
+/// Trapezoid twin: the rise made longer by this fraction of the exposure (0.1 → 0.115).
+pub const NEAR_TRAPEZOID_RISE_ERROR: f64 = 0.015;
+/// Tabulated twin: the fifth table value too large by this relative error.
+pub const NEAR_TABULATED_VALUE_ERROR: f64 = 0.09;
+/// Rolling twin: the readout time too long by this relative error (row 200's delay with it).
+pub const NEAR_ROLLING_READOUT_ERROR: f64 = 0.03;
+
+/// One power twin per shutter curve (box, triangle, trapezoid, tabulated, rolling row) whose error
+/// sits near the KS test's detection threshold at the suite's sample size (`validate`: 100 000
+/// times): the maximal cdf error is about 0.009–0.013, against a critical D of about 0.0085 at
+/// α₁ ≈ 1e-6. Measured power and the half-strength bracket: `tests/shutter.rs` and
+/// `papers/shutter-curves.md`.
+#[must_use]
+pub fn near_threshold_twins() -> Vec<ShutterCase> {
+    near_threshold_twins_at(1.0)
+}
+
+/// [`near_threshold_twins`] with every error multiplied by `scale` (½ gives the half-strength
+/// copies that must pass, which brackets each test's detection threshold).
+#[must_use]
+pub fn near_threshold_twins_at(scale: f64) -> Vec<ShutterCase> {
+    let table = [0.0, 0.3, 1.0, 1.0, 0.8, 0.2, 0.0];
+    let mut heavier = table;
+    heavier[4] *= 1.0 + scale * NEAR_TABULATED_VALUE_ERROR;
+    let (box_shift, peak, rise, readout) = (
+        scale * NEAR_BOX_SHIFT,
+        0.5 + scale * NEAR_TRIANGLE_PEAK_SHIFT,
+        0.1 + scale * NEAR_TRAPEZOID_RISE_ERROR,
+        scale * NEAR_ROLLING_READOUT_ERROR,
+    );
+    let boxed = shutter(ShutterCurve::Box);
+    let near =
+        |name: String, target, sampler| twin(&format!("near-threshold/{name}"), target, sampler);
+    vec![
+        near(
+            format!("box-{}%-late", 100.0 * box_shift),
+            boxed.clone(),
+            boxed
+                .shifted(box_shift * boxed.duration_s())
+                .expect("finite"),
+        ),
+        near(
+            format!("triangle-peak-0.5-as-{peak}"),
+            shutter(tri(0.5)),
+            shutter(tri(peak)),
+        ),
+        near(
+            format!("trapezoid-rise-0.1-as-{rise}"),
+            shutter(trap(0.1, 0.5)),
+            shutter(trap(rise, 0.5)),
+        ),
+        near(
+            format!(
+                "tabulated-value-4-{}%-heavy",
+                100.0 * scale * NEAR_TABULATED_VALUE_ERROR
+            ),
+            shutter(tab(&table)),
+            shutter(tab(&heavier)),
+        ),
+        ShutterCase {
+            name: format!(
+                "twin/near-threshold/rolling-readout-{}%-long",
+                100.0 * readout
+            ),
+            target: ShutterTarget::RollingRow(ROLLING),
+            sampler: rolling_row_shutter(ROLLING.readout_s * (1.0 + readout), ROLLING.row),
+            expect_reject: true,
+        },
+    ]
 }

@@ -37,7 +37,10 @@ pub use angle::{
 };
 pub use blur::{MotionBlurError, MotionBlurKernel, MovingBlurKernel};
 pub use boxcar::BoxCurve;
-pub use cases::{RollingRowTrapezoid, ShutterCase, ShutterTarget, validation_cases};
+pub use cases::{
+    RollingRowTrapezoid, ShutterCase, ShutterTarget, near_threshold_twins, near_threshold_twins_at,
+    validation_cases,
+};
 pub use rolling::{RollingShutter, RollingShutterError};
 pub use tabulated::{Tabulated, TabulatedError};
 pub use trapezoid::{Trapezoid, TrapezoidError};
