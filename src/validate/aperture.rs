@@ -236,9 +236,7 @@ pub fn near_threshold_twins() -> Vec<ApertureCase> {
         1.25,
     );
     let fan = |a: &Aperture| {
-        let lens_plane = ConvexPolygon::new(&a.vertices().expect("a polygon"))
-            .expect("a squeezed convex polygon is convex");
-        Box::new(WeightedFan::new(&lens_plane, NEAR_FAN_WEIGHT_ERROR))
+        Box::new(WeightedFan::for_aperture(a, NEAR_FAN_WEIGHT_ERROR).expect("a polygon"))
     };
     let rounded = spec(
         ShapeSpec::Rounded {

@@ -40,12 +40,19 @@ impl ApertureSampler for PowerRadiusDisk {
 /// `∝ A_k`. Points within a triangle are exactly uniform, so every sample is inside.
 ///
 /// Density: `(1 + (−1)^k·deviation)/(A·(1 + deviation·Σ(−1)^k A_k/A))` on triangle `k`.
+///
+/// A squeezed aperture's twin ([`WeightedFan::for_aperture`]) runs the fan on the unsqueezed
+/// polygon and divides x by the squeeze afterwards. It cannot be built from the squeezed
+/// vertices: [`ConvexPolygon::new`] rescales them to unit circumradius, which enlarged the
+/// squeeze-1.25 pentagon by 0.8 % and put 1.5 % of the samples outside it.
 #[derive(Debug, Clone)]
 pub struct WeightedFan {
     vertices: Vec<DVec2>,
     centre: DVec2,
     /// Cumulative pick probabilities, `cdf[n] = 1`.
     cdf: Vec<f64>,
+    /// Anamorphic squeeze applied to the output (x divided by it); 1 for none.
+    squeeze: f64,
 }
 
 impl WeightedFan {
@@ -73,7 +80,18 @@ impl WeightedFan {
             vertices,
             centre,
             cdf,
+            squeeze: 1.0,
         }
+    }
+
+    /// The twin of a polygonal `aperture` in its lens-plane coordinates (squeeze applied, the
+    /// affine map keeps every triangle's share and its uniformity); `None` for a circle or rounded
+    /// blades.
+    #[must_use]
+    pub fn for_aperture(aperture: &Aperture, deviation: f64) -> Option<Self> {
+        let mut fan = Self::new(aperture.polygon()?, deviation);
+        fan.squeeze = aperture.squeeze();
+        Some(fan)
     }
 }
 
@@ -90,7 +108,8 @@ impl ApertureSampler for WeightedFan {
         let local = ((u.x - self.cdf[k]) / (self.cdf[k + 1] - self.cdf[k])).clamp(0.0, 1.0);
         let s = local.sqrt();
         let (a, b) = (self.vertices[k], self.vertices[(k + 1) % n]);
-        Some(self.centre + s * (a - self.centre) + s * u.y * (b - a))
+        let p = self.centre + s * (a - self.centre) + s * u.y * (b - a);
+        Some(DVec2::new(p.x / self.squeeze, p.y))
     }
 }
 
@@ -156,6 +175,32 @@ mod tests {
                 assert!(disk.map(u).unwrap().length() <= 1.0);
             }
         }
+        // A squeezed irregular polygon (validate's pentagon at squeeze 1.25): built from the
+        // squeezed vertices, 1.5 % of the samples fell outside.
+        let spec = crate::sampling::aperture::ApertureSpec {
+            shape: crate::sampling::aperture::ShapeSpec::Convex {
+                vertices: vec![[0.9, -0.3], [0.7, 0.6], [-0.2, 0.95], [-0.8, 0.1], [-0.4, -0.7]],
+            },
+            squeeze: 1.25,
+        };
+        let pentagon = Aperture::new(&spec).expect("valid");
+        let squeezed = WeightedFan::for_aperture(&pentagon, 0.1).expect("a polygon");
+        for i in 0..4096 {
+            for v in [0.0, 0.5, 1.0] {
+                let u = DVec2::new((f64::from(i) + 0.5) / 4096.0, v);
+                assert!(pentagon.contains(squeezed.map(u).unwrap()), "{u}");
+            }
+        }
+        let rescaled = ConvexPolygon::new(&pentagon.vertices().expect("a polygon")).expect("convex");
+        let old = WeightedFan::new(&rescaled, 0.1);
+        let outside = (0..4096)
+            .filter(|&i| {
+                let u = DVec2::new((f64::from(i) + 0.5) / 4096.0, 0.5);
+                !pentagon.contains(old.map(u).unwrap())
+            })
+            .count();
+        assert!(outside > 0, "the rescaled fan stays inside");
+        assert!(WeightedFan::for_aperture(&Aperture::circle(), 0.1).is_none());
         // Zero deviation is the exact fan: triangle k takes exactly A_k/A.
         let exact = WeightedFan::new(hex.polygon(), 0.0);
         for k in 0..=6 {
