@@ -3,7 +3,9 @@
 //! normal-approximation judge rejected 44–77 % of them, and its power twin (aperture 5 % too
 //! large) must be caught. The full suite and its tables: `docs/oracle.md`, `validation/calibration/`.
 
+mod cli_common;
 use camsim::validate::calibration::{self, Distortion, quick_options};
+use cli_common::assert_rejects;
 
 #[test]
 fn quick_calibration_false_alarms_are_consistent_with_alpha_and_the_twin_is_caught() {
@@ -51,5 +53,16 @@ fn the_calibration_harness_flags_a_judge_that_cries_wolf() {
         report.rates.iter().all(|r| !r.consistent),
         "{}",
         report.markdown()
+    );
+}
+
+#[test]
+fn calibration_and_false_alarm_flags_name_the_flag_and_exit_2() {
+    let bad_scene = ["validate", "--suite", "calibration", "--scene", "no_such"];
+    assert_rejects(&bad_scene, None, "--scene must be one of");
+    assert_rejects(
+        &["validate", "--false-alarm-seeds", "0"],
+        None,
+        "--false-alarm-seeds",
     );
 }

@@ -22,6 +22,17 @@ pub enum SuiteArg {
     Shader,
 }
 
+/// `--study` values of the calibration suite.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum StudyArg {
+    /// False alarms and power.
+    Both,
+    /// Only the false-alarm study (correct renders).
+    FalseAlarm,
+    /// Only the power study (distorted renders).
+    Power,
+}
+
 /// `--size` values of the shader suite.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
 pub enum SizeArg {
@@ -68,6 +79,14 @@ pub struct ValidateArgs {
     /// one power cell).
     #[arg(long)]
     quick: bool,
+    /// Calibration suite only: run only this scene (repeatable; a name under `data/scenes/`
+    /// without `.json`, e.g. `oracle_occlusion`). Render seeds are hashed from the scene, so a
+    /// filtered run reproduces the full run's rows exactly. Default: every scene of the suite.
+    #[arg(long = "scene", value_name = "NAME")]
+    scenes: Vec<String>,
+    /// Calibration suite only: which study runs. Default both.
+    #[arg(long, value_enum, default_value_t = StudyArg::Both)]
+    study: StudyArg,
     /// Measure validate's own false-alarm rate instead of running once: run the suite for the
     /// K base seeds `--seed`, `--seed + 1`, ..., count the seeds on which a goodness-of-fit check
     /// failed, and write `false_alarm.json`. K in [1, 1000]. Exits 1 when the count is
@@ -78,19 +97,22 @@ pub struct ValidateArgs {
 
 fn run_calibration(args: &ValidateArgs) -> Result<i32, CliError> {
     use crate::validate::calibration::{self, CalibrationOptions};
+    let scene_dir = args
+        .data_root
+        .clone()
+        .unwrap_or_else(validate::default_data_root)
+        .join("data/scenes");
     let mut options = if args.quick {
         calibration::quick_options()
     } else {
         CalibrationOptions {
             seed: args.seed,
+            scenes: calibration::oracle_scene_names(&scene_dir),
             ..CalibrationOptions::default()
         }
     };
-    options.scene_dir = args
-        .data_root
-        .clone()
-        .unwrap_or_else(validate::default_data_root)
-        .join("data/scenes");
+    options.scene_dir = scene_dir;
+    select_calibration(&mut options, &args.scenes, args.study)?;
     let report = calibration::run(
         &options,
         calibration::JUDGE_LABEL,
@@ -118,6 +140,31 @@ fn run_calibration(args: &ValidateArgs) -> Result<i32, CliError> {
     } else {
         EXIT_FAIL
     })
+}
+
+/// Apply `--scene` and `--study` to the calibration options.
+fn select_calibration(
+    options: &mut crate::validate::calibration::CalibrationOptions,
+    scenes: &[String],
+    study: StudyArg,
+) -> Result<(), CliError> {
+    let all = crate::validate::calibration::oracle_scene_names(&options.scene_dir);
+    if let Some(bad) = scenes.iter().find(|s| !all.contains(s)) {
+        return Err(CliError::BadInput(format!(
+            "--scene must be one of {}, got {bad:?}",
+            all.join(", ")
+        )));
+    }
+    if !scenes.is_empty() {
+        options.scenes.retain(|s| scenes.contains(s));
+        options.power_scenes.retain(|s| scenes.contains(s));
+    }
+    match study {
+        StudyArg::Both => {}
+        StudyArg::FalseAlarm => options.power_scenes.clear(),
+        StudyArg::Power => options.scenes.clear(),
+    }
+    Ok(())
 }
 
 pub fn run(args: &ValidateArgs) -> Result<i32, CliError> {
@@ -213,4 +260,33 @@ fn false_alarm(options: &ValidateOptions, k: u64, out: &std::path::Path) -> Resu
     } else {
         EXIT_FAIL
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::validate::calibration::CalibrationOptions;
+
+    #[test]
+    fn scene_and_study_select_the_calibration_rows() {
+        let dir = validate::default_data_root().join("data/scenes");
+        let full = || CalibrationOptions {
+            scenes: crate::validate::calibration::oracle_scene_names(&dir),
+            scene_dir: dir.clone(),
+            ..CalibrationOptions::default()
+        };
+        let mut o = full();
+        assert!(o.scenes.len() > 3);
+        select_calibration(&mut o, &["oracle_occlusion".into()], StudyArg::Power).unwrap();
+        assert!(o.scenes.is_empty());
+        assert_eq!(o.power_scenes, ["oracle_occlusion"]);
+        let mut o = full();
+        select_calibration(&mut o, &["oracle_wide".into()], StudyArg::Both).unwrap();
+        assert_eq!(o.scenes, ["oracle_wide"]);
+        assert!(o.power_scenes.is_empty());
+        let mut o = full();
+        select_calibration(&mut o, &[], StudyArg::FalseAlarm).unwrap();
+        assert!(o.power_scenes.is_empty() && o.scenes == full().scenes);
+        assert!(select_calibration(&mut full(), &["nope".into()], StudyArg::Both).is_err());
+    }
 }
