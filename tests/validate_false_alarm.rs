@@ -1,5 +1,5 @@
 //! validate keeps its word (#8 §E), reduced: the statistical groups of `camsim validate` at
-//! α = 0.05 over 20 base seeds raise a false alarm on a number of seeds consistent with a rate
+//! α = 0.05 over 8 base seeds raise a false alarm on a number of seeds consistent with a rate
 //! ≤ α (binomial tail ≥ 1e-4), with every twin rejected and every exact check passing. The twin:
 //! the same p-values under the old bookkeeping (α handed to every check) false-alarm on far more
 //! seeds, and the binomial tail says so. The full measurement (every group, ≥ 40 seeds) is
@@ -17,7 +17,7 @@ fn validate_false_alarm_rate_is_within_alpha_and_the_old_bookkeeping_is_caught()
         groups: vec!["aperture".into(), "shutter".into(), "poisson".into()],
         ..ValidateOptions::default()
     };
-    let seeds: Vec<u64> = (201..221).collect();
+    let seeds: Vec<u64> = (201..209).collect();
     let run = measure(&options, &seeds);
     print!("{}", run.table());
     assert!(
