@@ -631,6 +631,20 @@ fn near_threshold_twin_convex_fan_weights() {
 }
 
 #[test]
+fn near_threshold_twin_squeezed_convex_fan_weights() {
+    // validate's pentagon twin: squeeze 1.25, the fan on the unsqueezed polygon (built from the
+    // squeezed vertices it was rescaled to unit circumradius and left the shape).
+    let a = aperture(irregular(), 1.25);
+    near_threshold_twin(
+        "squeezed convex",
+        &a,
+        |d| Box::new(WeightedFan::for_aperture(&a, d).unwrap()),
+        NEAR_FAN_WEIGHT_ERROR,
+        1205,
+    );
+}
+
+#[test]
 fn near_threshold_twin_rounded_radial_warp() {
     let a = rounded(7, 10.0, 0.5, 1.0);
     near_threshold_twin(
