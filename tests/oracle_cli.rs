@@ -278,6 +278,16 @@ fn as_f16(src: &Path, name: &str) -> PathBuf {
     out
 }
 
+/// The verdict lines of check-image's output.
+fn summary(text: &str) -> String {
+    text.lines()
+        .filter(|l| {
+            l.starts_with("every pixel") || l.starts_with("global p") || l.starts_with("verdict")
+        })
+        .collect::<Vec<_>>()
+        .join("\n")
+}
+
 #[test]
 fn half_float_copies_of_correct_renders_pass_and_of_wrong_renders_fail() {
     let occlusion = Path::new(concat!(
@@ -298,6 +308,7 @@ fn half_float_copies_of_correct_renders_pass_and_of_wrong_renders_fail() {
             "256",
             "--no-fit",
         ]);
+        println!("{}: exit {code}\n{}", img.display(), summary(&text));
         assert_eq!(code, 0, "{}: {text}", img.display());
     }
     // Twins: an aperture 5 % too large (1024 spp) and a constant 1 % gain (a wrong exposure,
@@ -318,6 +329,7 @@ fn half_float_copies_of_correct_renders_pass_and_of_wrong_renders_fail() {
         "1024",
         "--no-fit",
     ]);
+    println!("f16, aperture +5 %: exit {code}\n{}", summary(&text));
     assert_eq!(code, 1, "{text}");
     let img = read_exr(&good).unwrap();
     let gain: Vec<(&str, Vec<f32>)> = ["R", "G", "B"]
@@ -347,6 +359,7 @@ fn half_float_copies_of_correct_renders_pass_and_of_wrong_renders_fail() {
         "256",
         "--no-fit",
     ]);
+    println!("f16, gain 1.01: exit {code}\n{}", summary(&text));
     assert_eq!(code, 1, "{text}");
 }
 
@@ -467,6 +480,13 @@ fn the_verdict_does_not_depend_on_the_oracle_tolerance() {
         };
         let v5 = check_image_with(&integrate_image(&l, 1e-5), &rgb, &o);
         let v8 = check_image_with(&integrate_image(&l, 1e-8), &rgb, &o);
+        for (tol, v) in [(1e-5, &v5), (1e-8, &v8)] {
+            println!(
+                "{name} at --tolerance {tol:e}: passed {}, worst pixel p {:.4e}, {} failing \
+                 pixels, global p {:.4e}",
+                v.passed, v.min_pixel_p, v.failing_pixels, v.p_value
+            );
+        }
         assert!(
             v5.passed && v8.passed,
             "{name}: {} {} / {} {}",

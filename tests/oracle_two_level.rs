@@ -84,12 +84,18 @@ fn global_chi2_p_values_are_uniform_over_seeds_and_a_5_percent_aperture_error_is
     let (p, passed) = global_p_values(&expected, &s, 8100, false);
     let (ks_p, ok) = uniformity(&p);
     println!("correct, {SPP} spp: {passed}/{SEEDS} verdicts pass; KS p (worst channel) {ks_p:.3e}");
-    assert!(ok, "correct renders: global p-values not uniform, KS p = {ks_p:e}");
+    assert!(
+        ok,
+        "correct renders: global p-values not uniform, KS p = {ks_p:e}"
+    );
     // Measured, not asserted: with one PIT seed for every render (check-image's default) the
     // uniforms are fixed per entry and the p-values are uniform only on average over PIT seeds
     // (KS p = 2.5e-8 here, mean p 0.47–0.71 by channel): see docs/oracle.md.
     let (p, _) = global_p_values(&expected, &s, 8100, true);
-    println!("same renders, PIT seed 0 for all: KS p {:.3e}", uniformity(&p).0);
+    println!(
+        "same renders, PIT seed 0 for all: KS p {:.3e}",
+        uniformity(&p).0
+    );
 
     let lens = s.camera.lens;
     let mut wide = s.clone();

@@ -179,7 +179,13 @@ mod tests {
         // squeezed vertices, 1.5 % of the samples fell outside.
         let spec = crate::sampling::aperture::ApertureSpec {
             shape: crate::sampling::aperture::ShapeSpec::Convex {
-                vertices: vec![[0.9, -0.3], [0.7, 0.6], [-0.2, 0.95], [-0.8, 0.1], [-0.4, -0.7]],
+                vertices: vec![
+                    [0.9, -0.3],
+                    [0.7, 0.6],
+                    [-0.2, 0.95],
+                    [-0.8, 0.1],
+                    [-0.4, -0.7],
+                ],
             },
             squeeze: 1.25,
         };
@@ -191,7 +197,8 @@ mod tests {
                 assert!(pentagon.contains(squeezed.map(u).unwrap()), "{u}");
             }
         }
-        let rescaled = ConvexPolygon::new(&pentagon.vertices().expect("a polygon")).expect("convex");
+        let rescaled =
+            ConvexPolygon::new(&pentagon.vertices().expect("a polygon")).expect("convex");
         let old = WeightedFan::new(&rescaled, 0.1);
         let outside = (0..4096)
             .filter(|&i| {
