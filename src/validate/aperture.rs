@@ -30,7 +30,7 @@ fn polygon(blades: u32, rotation_deg: f64, squeeze: f64) -> Aperture {
 }
 
 /// The irregular convex pentagon of the suite (inside the unit disk).
-const PENTAGON: [[f64; 2]; 5] = [
+pub(super) const PENTAGON: [[f64; 2]; 5] = [
     [0.9, -0.3],
     [0.7, 0.6],
     [-0.2, 0.95],

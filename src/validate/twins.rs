@@ -179,13 +179,7 @@ mod tests {
         // squeezed vertices, 1.5 % of the samples fell outside.
         let spec = crate::sampling::aperture::ApertureSpec {
             shape: crate::sampling::aperture::ShapeSpec::Convex {
-                vertices: vec![
-                    [0.9, -0.3],
-                    [0.7, 0.6],
-                    [-0.2, 0.95],
-                    [-0.8, 0.1],
-                    [-0.4, -0.7],
-                ],
+                vertices: super::super::aperture::PENTAGON.to_vec(),
             },
             squeeze: 1.25,
         };
