@@ -22,10 +22,11 @@ py="$venv/bin/python"
 "$py" -m pip --version
 
 start=$(date +%s)
-# CAMSIM_WHEEL_PROFILE=test (set by .ci/run) builds the extension with cargo's test profile
-# (opt-level 3, no debug info), whose dependencies `cargo test` has already compiled in the
-# shared target/: a clean CI run then does not compile every dependency a second time for the
-# release-like `wheel` profile that users get.
+# CAMSIM_WHEEL_PROFILE=dev (set by .ci/run) builds the extension in cargo's dev profile (the
+# camsim crate at opt-level 3, see Cargo.toml), whose dependencies `cargo test` has already
+# compiled in the shared target/debug: a clean CI run then does not compile every dependency a
+# second time for the release-like `wheel` profile that users get. (The test profile cannot
+# build a cdylib: `cargo rustc --profile test` makes a test harness.)
 if [ -n "${CAMSIM_WHEEL_PROFILE:-}" ]; then
   export MATURIN_PEP517_ARGS="--profile $CAMSIM_WHEEL_PROFILE"
 fi
