@@ -3,7 +3,9 @@
 
 use super::{CliError, EXIT_OK, check_range};
 use crate::oracle::file::write_expected_exr;
-use crate::oracle::{ExpectedImage, LayeredScene, integrate_image, layered_from_scene};
+use crate::oracle::{
+    ExpectedImage, LayeredScene, Shortcuts, integrate_image_with, layered_from_scene,
+};
 use crate::scene::{Scene, SceneFile};
 use clap::Args;
 use std::path::{Path, PathBuf};
@@ -25,6 +27,11 @@ pub struct OracleArgs {
     /// Print the integration time and throughput (pixels per second) and the machine's load.
     #[arg(long)]
     pub stats: bool,
+    /// Integrate every pixel and every piece in full, without the constant-footprint and
+    /// single-outcome shortcuts (slow; the reference they are tested against). Every pixel then
+    /// lists every outcome of the scene.
+    #[arg(long)]
+    pub no_shortcuts: bool,
 }
 
 /// Load a scene and convert it to the layered class, mapping failures to bad input; also the
@@ -59,7 +66,12 @@ pub fn run(args: &OracleArgs) -> Result<i32, CliError> {
     let tol = check_range("--tolerance", args.tolerance, 1e-9, 1e-2)?;
     let (layered, sha) = load_layered(&args.scene)?;
     let start = std::time::Instant::now();
-    let e = integrate_image(&layered, tol);
+    let shortcuts = if args.no_shortcuts {
+        Shortcuts::Off
+    } else {
+        Shortcuts::On
+    };
+    let e = integrate_image_with(&layered, tol, shortcuts);
     let seconds = start.elapsed().as_secs_f64();
     write_oracle_exr(&args.out, &e, &sha)?;
     println!(

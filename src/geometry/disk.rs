@@ -35,23 +35,40 @@ pub fn disk_rect_area(center: DVec2, radius: f64, rect: &Rect) -> f64 {
     if x0 >= x1 || y0 >= r || y1 <= -r {
         return 0.0;
     }
-    let mut breaks = vec![x0, x1];
+    // At most six breakpoints: the two ends and ±w for each of y0, y1 (on the stack: the oracle
+    // calls this millions of times).
+    let mut breaks = [0.0; 6];
+    breaks[..2].copy_from_slice(&[x0, x1]);
+    let mut n = 2;
     for y in [y0, y1] {
         if y.abs() < r {
             let w = (r * r - y * y).sqrt();
-            breaks.extend([-w, w].into_iter().filter(|&b| b > x0 && b < x1));
+            for b in [-w, w] {
+                if b > x0 && b < x1 {
+                    breaks[n] = b;
+                    n += 1;
+                }
+            }
         }
     }
+    let breaks = &mut breaks[..n];
     breaks.sort_by(f64::total_cmp);
-    breaks
-        .windows(2)
-        .map(|w| strip_area(w[0], w[1], y0, y1, r))
-        .sum::<f64>()
-        .max(0.0)
+    // H at each breakpoint, computed once and only where a strip needs it.
+    let mut h: [Option<f64>; 6] = [None; 6];
+    let mut antiderivative =
+        |i: usize| *h[i].get_or_insert_with(|| circle_chord_antiderivative(breaks[i], r));
+    let mut strips = [0.0; 5];
+    for (i, s) in strips.iter_mut().enumerate().take(n - 1) {
+        *s = strip_area(breaks[i], breaks[i + 1], y0, y1, r, || {
+            antiderivative(i + 1) - antiderivative(i)
+        });
+    }
+    strips[..n - 1].iter().sum::<f64>().max(0.0)
 }
 
-/// Area over `x ∈ [a, b]` where the active bounds (constant on the strip) are read at its middle.
-fn strip_area(a: f64, b: f64, y0: f64, y1: f64, r: f64) -> f64 {
+/// Area over `x ∈ [a, b]` where the active bounds (constant on the strip) are read at its middle;
+/// `int_h()` is `H(b) − H(a)`, asked for only when a chord bounds the strip.
+fn strip_area(a: f64, b: f64, y0: f64, y1: f64, r: f64, mut int_h: impl FnMut() -> f64) -> f64 {
     if b <= a {
         return 0.0;
     }
@@ -61,10 +78,9 @@ fn strip_area(a: f64, b: f64, y0: f64, y1: f64, r: f64) -> f64 {
         return 0.0;
     }
     let width = b - a;
-    let int_h = circle_chord_antiderivative(b, r) - circle_chord_antiderivative(a, r);
     // Ties happen only where the chord touches a bound at one point (e.g. y1 = r), so `h` is active.
-    let upper = if h_mid <= y1 { int_h } else { y1 * width };
-    let lower = if -h_mid >= y0 { -int_h } else { y0 * width };
+    let upper = if h_mid <= y1 { int_h() } else { y1 * width };
+    let lower = if -h_mid >= y0 { -int_h() } else { y0 * width };
     upper - lower
 }
 
@@ -158,6 +174,59 @@ mod tests {
             }
         }
         s
+    }
+
+    /// The allocating form this module had before the stack breakpoints and the shared `H`
+    /// values: the fast path must equal it bitwise (dataset items are bitwise reproducible).
+    fn reference_area(center: DVec2, r: f64, rect: &Rect) -> f64 {
+        let (x0, x1) = (
+            (rect.min.x - center.x).max(-r),
+            (rect.max.x - center.x).min(r),
+        );
+        let (y0, y1) = (rect.min.y - center.y, rect.max.y - center.y);
+        if x0 >= x1 || y0 >= r || y1 <= -r {
+            return 0.0;
+        }
+        let mut breaks = vec![x0, x1];
+        for y in [y0, y1] {
+            if y.abs() < r {
+                let w = (r * r - y * y).sqrt();
+                breaks.extend([-w, w].into_iter().filter(|&b| b > x0 && b < x1));
+            }
+        }
+        breaks.sort_by(f64::total_cmp);
+        breaks
+            .windows(2)
+            .map(|w| {
+                let int_h =
+                    circle_chord_antiderivative(w[1], r) - circle_chord_antiderivative(w[0], r);
+                strip_area(w[0], w[1], y0, y1, r, || int_h)
+            })
+            .sum::<f64>()
+            .max(0.0)
+    }
+
+    #[test]
+    fn stack_breakpoints_equal_the_allocating_form_bitwise() {
+        use rand::{RngExt, SeedableRng};
+        let mut rng = rand_pcg::Pcg64Mcg::seed_from_u64(17);
+        let mut cases = awkward_cases();
+        for _ in 0..20_000 {
+            let c = DVec2::new(rng.random_range(-1.0..1.0), rng.random_range(-1.0..1.0));
+            let (a, b) = (
+                DVec2::new(rng.random_range(-2.0..2.0), rng.random_range(-2.0..2.0)),
+                DVec2::new(rng.random_range(-2.0..2.0), rng.random_range(-2.0..2.0)),
+            );
+            cases.push((c, rng.random_range(0.1..1.5), Rect::from_corners(a, b)));
+        }
+        for (c, r, rect) in cases {
+            let fast = disk_rect_area(c, r, &rect);
+            assert_eq!(
+                fast.to_bits(),
+                reference_area(c, r, &rect).to_bits(),
+                "{c} {r} {rect:?}"
+            );
+        }
     }
 
     #[test]

@@ -139,10 +139,18 @@ pub fn convex_polygon_rect_area(poly: &[DVec2], rect: &Rect) -> f64 {
             return 0.0;
         }
         let plane = HalfPlane { normal, offset };
+        // Each vertex's side once; a stage with every vertex inside keeps the polygon as it is.
+        let mut side = [0.0; STACK_VERTICES];
+        for (d, p) in side.iter_mut().zip(&a[..n]) {
+            *d = plane.eval(*p);
+        }
+        if side[..n].iter().all(|&d| d <= 0.0) {
+            continue;
+        }
         let mut m = 0;
         for k in 0..n {
             let (p, q) = (a[k], a[(k + 1) % n]);
-            let (dp, dq) = (plane.eval(p), plane.eval(q));
+            let (dp, dq) = (side[k], side[(k + 1) % n]);
             if dp <= 0.0 {
                 b[m] = p;
                 m += 1;
@@ -174,6 +182,39 @@ mod tests {
                 DVec2::new(a.cos(), a.sin())
             })
             .collect()
+    }
+
+    #[test]
+    fn skipped_stages_keep_the_stack_clipping_bitwise_equal_to_the_allocating_path() {
+        use rand::{RngExt, SeedableRng};
+        let mut rng = rand_pcg::Pcg64Mcg::seed_from_u64(23);
+        for n in [3, 5, 6, 9] {
+            let p = regular(n, 0.11 * n as f64);
+            let b = 1.0 + 1e-15;
+            for _ in 0..5_000 {
+                // Edges inside, outside and exactly on the polygon's extremes (identity stages).
+                let mut edge = |lo: bool| match rng.random_range(0..4) {
+                    0 if lo => -b,
+                    0 => b,
+                    1 => p.iter().map(|v| v.x).fold(
+                        if lo { f64::INFINITY } else { f64::NEG_INFINITY },
+                        if lo { f64::min } else { f64::max },
+                    ),
+                    _ => rng.random_range(-1.2..1.2),
+                };
+                let (x0, x1, y0, y1) = (edge(true), edge(false), edge(true), edge(false));
+                let r = Rect::new(
+                    DVec2::new(x0.min(x1), y0.min(y1)),
+                    DVec2::new(x0.max(x1), y0.max(y1)),
+                );
+                let slow = polygon_signed_area(&clip_convex_by_rect(&p, &r)).abs();
+                assert_eq!(
+                    convex_polygon_rect_area(&p, &r).to_bits(),
+                    slow.to_bits(),
+                    "n={n} {r:?}"
+                );
+            }
+        }
     }
 
     #[test]

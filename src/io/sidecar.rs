@@ -40,17 +40,13 @@ pub fn scene_sha256(file: &SceneFile) -> String {
     super::sha256_hex(text.as_bytes())
 }
 
-/// `git rev-parse HEAD` of the crate's source directory, if git and the repository are there.
+/// The git revision (`git rev-parse HEAD`) the crate was built from, fixed at compile time by
+/// `build.rs` (or `CAMSIM_GIT_REVISION` set for the build); `None` for a build outside git.
 #[must_use]
 pub fn git_revision() -> Option<String> {
-    let out = std::process::Command::new("git")
-        .args(["-C", env!("CARGO_MANIFEST_DIR"), "rev-parse", "HEAD"])
-        .output()
-        .ok()?;
-    out.status
-        .success()
-        .then(|| String::from_utf8_lossy(&out.stdout).trim().to_owned())
+    option_env!("CAMSIM_GIT_REVISION")
         .filter(|s| !s.is_empty())
+        .map(str::to_owned)
 }
 
 impl Sidecar {

@@ -14,6 +14,9 @@
 //!
 //! A pixel whose footprint reaches one outcome only (no edge within the pixel × aperture ×
 //! exposure, [`LayeredScene::pixel_footprint`]) is that outcome with probability 1: no quadrature.
+//! Within the quadrature, a film or time piece that [`LayeredScene::single_outcome`] proves
+//! constant is added exactly. [`Shortcuts::Off`] turns both off (every outcome carried, every
+//! piece integrated): the reference the shortcuts are tested against (`papers/layered-oracle.md` §7).
 
 use super::layered::{ABSENT, LayeredScene, Outcomes, Scratch, TimeDensity};
 use crate::stats::quadrature::{ComponentEstimate, ComponentTolerance, integrate_components};
@@ -196,13 +199,48 @@ pub struct PixelResult {
     pub converged: bool,
 }
 
+/// Whether the integration may skip work it can prove constant.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Shortcuts {
+    /// The pixel-footprint and single-outcome shortcuts (the default; exact where they apply).
+    #[default]
+    On,
+    /// No shortcut: every pixel carries every outcome of the scene and every piece is integrated.
+    /// Slow; the reference the shortcuts are tested against. Each pixel lists all outcomes
+    /// (`ExpectedImage::outcome_ids`), including ones no ray can reach.
+    Off,
+}
+
 /// Integrate every pixel's outcome probabilities to relative `tolerance` (each probability to
-/// `tolerance·max(p, PROBABILITY_FLOOR)`).
+/// `tolerance·max(p, PROBABILITY_FLOOR)`), with the shortcuts ([`Shortcuts::On`]).
 ///
 /// The tolerance is split evenly across the nested levels (film y, film x, time), each level
 /// using `tolerance/3`: the inner errors enter the outer integrals linearly.
 #[must_use]
 pub fn integrate_image(scene: &LayeredScene, tolerance: f64) -> ExpectedImage {
+    integrate_image_with(scene, tolerance, Shortcuts::On)
+}
+
+/// [`integrate_image`] with the shortcuts on or off.
+#[must_use]
+pub fn integrate_image_with(
+    scene: &LayeredScene,
+    tolerance: f64,
+    shortcuts: Shortcuts,
+) -> ExpectedImage {
+    let decide = (shortcuts == Shortcuts::On).then_some(scene);
+    integrate_deciding_on(scene, tolerance, decide)
+}
+
+/// The integration of `scene` with the shortcuts' decisions (which outcomes a pixel reaches, which
+/// pieces are constant) taken on `decide`, or none if `None`. `decide` is `scene` itself except
+/// in tests, where a subtly wrong scene makes the shortcuts wrong (a twin); it must have the same
+/// layers and background (the same outcomes).
+pub(crate) fn integrate_deciding_on(
+    scene: &LayeredScene,
+    tolerance: f64,
+    decide: Option<&LayeredScene>,
+) -> ExpectedImage {
     let [w, h] = scene.camera.resolution_px;
     let outcomes = scene.outcomes();
     let pixels: Vec<(u32, u32)> = (0..h).flat_map(|y| (0..w).map(move |x| (x, y))).collect();
@@ -210,23 +248,39 @@ pub fn integrate_image(scene: &LayeredScene, tolerance: f64) -> ExpectedImage {
         .par_iter()
         .map_init(
             || (Scratch::default(), vec![ABSENT; outcomes.colours.len()]),
-            |(s, local), &(x, y)| integrate_pixel(scene, &outcomes, x, y, tolerance, s, local),
+            |(s, local), &(x, y)| {
+                let at = Pixel { x, y, tolerance };
+                integrate_pixel(scene, decide, &outcomes, at, s, local)
+            },
         )
         .collect();
     ExpectedImage::from_pixel_laws(w, h, outcomes.colours, laws, tolerance)
 }
 
-/// Outcome probabilities of pixel `(x, y)`.
-fn integrate_pixel(
-    scene: &LayeredScene,
-    outcomes: &Outcomes,
+/// A pixel and the tolerance it is integrated to.
+#[derive(Debug, Clone, Copy)]
+struct Pixel {
     x: u32,
     y: u32,
     tolerance: f64,
+}
+
+/// Outcome probabilities of pixel `(x, y)`; shortcuts decided on `decide` (none if `None`).
+fn integrate_pixel(
+    scene: &LayeredScene,
+    decide: Option<&LayeredScene>,
+    outcomes: &Outcomes,
+    Pixel { x, y, tolerance }: Pixel,
     s: &mut Scratch,
     local: &mut [u32],
 ) -> PixelResult {
-    let fp = scene.pixel_footprint(x, y, outcomes, REACH_DILATION_RAD);
+    let mut fp = decide
+        .unwrap_or(scene)
+        .pixel_footprint(x, y, outcomes, REACH_DILATION_RAD);
+    if decide.is_none() {
+        fp.reach = (0..outcomes.colours.len()).collect();
+        fp.reach_dilated.clone_from(&fp.reach);
+    }
     let ids: Vec<u32> = fp.reach_dilated.iter().map(|&i| i as u32).collect();
     let mut result = PixelResult {
         probabilities: vec![0.0; ids.len()],
@@ -248,7 +302,8 @@ fn integrate_pixel(
         local[id] = j as u32;
     }
     s.missed = 0.0;
-    let (p, err, ok) = pixel_probabilities(scene, outcomes, x, y, tolerance, dim, local, s);
+    let at = Pixel { x, y, tolerance };
+    let (p, err, ok) = pixel_probabilities(scene, decide, outcomes, at, dim, local, s);
     for &id in &fp.reach {
         local[id] = ABSENT;
     }
@@ -268,14 +323,13 @@ fn integrate_pixel(
     result
 }
 
-/// The quadrature of the `dim` reachable outcomes' areas over the pixel (and the exposure).
-#[allow(clippy::too_many_arguments)]
+/// The quadrature of the `dim` reachable outcomes' areas over the pixel (and the exposure);
+/// constant pieces decided on `decide` (none if `None`).
 fn pixel_probabilities(
     scene: &LayeredScene,
+    decide: Option<&LayeredScene>,
     outcomes: &Outcomes,
-    x: u32,
-    y: u32,
-    tolerance: f64,
+    Pixel { x, y, tolerance }: Pixel,
     dim: usize,
     local: &[u32],
     s: &mut Scratch,
@@ -318,7 +372,10 @@ fn pixel_probabilities(
     // (the quadrature sees zeros there and never refines them).
     let one = |id: usize| local[id];
     let (xr, yr) = ([x0, x0 + 1.0], [y0, y0 + 1.0]);
-    let (e0, e1) = scene.row_exposure_s(y);
+    let (e0, e1) = decide.map_or((0.0, 0.0), |d| d.row_exposure_s(y));
+    let single = |px: [f64; 2], py: [f64; 2], t: [f64; 2]| {
+        decide.and_then(|d| d.single_outcome(px, py, t, outcomes))
+    };
     let outer = integrate_with_constant_pieces(
         |py, out_y| {
             let row = integrate_with_constant_pieces(
@@ -338,8 +395,7 @@ fn pixel_probabilities(
                         &time_breaks(px, py),
                         level,
                         |ta, tb| {
-                            scene
-                                .single_outcome([px, px], [py, py], [ta, tb], outcomes)
+                            single([px, px], [py, py], [ta, tb])
                                 .map(|id| (one(id), time.mass_between(ta, tb)))
                         },
                     );
@@ -350,11 +406,7 @@ fn pixel_probabilities(
                 xr,
                 &x_breaks,
                 level,
-                |xa, xb| {
-                    scene
-                        .single_outcome([xa, xb], [py, py], [e0, e1], outcomes)
-                        .map(|id| (one(id), xb - xa))
-                },
+                |xa, xb| single([xa, xb], [py, py], [e0, e1]).map(|id| (one(id), xb - xa)),
             );
             all_ok &= row.converged;
             out_y.copy_from_slice(&row.value);
@@ -363,11 +415,7 @@ fn pixel_probabilities(
         yr,
         &y_breaks,
         level,
-        |ya, yb| {
-            scene
-                .single_outcome(xr, [ya, yb], [e0, e1], outcomes)
-                .map(|id| (one(id), yb - ya))
-        },
+        |ya, yb| single(xr, [ya, yb], [e0, e1]).map(|id| (one(id), yb - ya)),
     );
     all_ok &= outer.converged;
     // Reported error: the outer estimate plus the inner levels' targets (estimates, not bounds).
@@ -439,4 +487,100 @@ where
         *v += x;
     }
     e
+}
+
+#[cfg(test)]
+mod tests {
+    //! The shortcuts against the full integration: the fast oracle at the default tolerance
+    //! agrees with [`Shortcuts::Off`] at a 100× tighter one, per pixel and outcome, within the
+    //! coarse tolerance; shortcuts decided on a subtly wrong scene (twins) do not.
+
+    use super::*;
+    use crate::oracle::layered_from_scene;
+    use crate::scene::Scene;
+    use serde_json::Value;
+
+    const TOL: f64 = 1e-6;
+
+    fn load(name: &str, resolution_px: [u32; 2]) -> LayeredScene {
+        let path = format!("{}/data/scenes/{name}.json", env!("CARGO_MANIFEST_DIR"));
+        let mut j: Value = serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap();
+        j["camera"]["resolution_px"] = serde_json::json!(resolution_px);
+        let scene = Scene::from_json_str(&j.to_string()).unwrap();
+        layered_from_scene(&scene).unwrap()
+    }
+
+    /// Worst `|p_fast − p_full| / (TOL·max(p_full, PROBABILITY_FLOOR))` over pixels and outcomes;
+    /// an outcome the fast image omits counts with `p_fast = 0`.
+    fn worst_ratio(fast: &ExpectedImage, full: &ExpectedImage) -> f64 {
+        let mut worst = 0.0_f64;
+        for i in 0..full.mean.len() {
+            let (a, b) = (fast.pixel_law(i), full.pixel_law(i));
+            for (&id, &p) in b.ids.iter().zip(b.probabilities) {
+                let q = a
+                    .ids
+                    .iter()
+                    .position(|&j| j == id)
+                    .map_or(0.0, |k| a.probabilities[k]);
+                worst = worst.max((q - p).abs() / (TOL * p.max(PROBABILITY_FLOOR)));
+            }
+        }
+        worst
+    }
+
+    /// The fast image of `scene`, its shortcuts decided on `decide`, against the full one.
+    fn ratio(scene: &LayeredScene, decide: &LayeredScene, full: &ExpectedImage) -> f64 {
+        worst_ratio(&integrate_deciding_on(scene, TOL, Some(decide)), full)
+    }
+
+    fn full(scene: &LayeredScene) -> ExpectedImage {
+        let e = integrate_image_with(scene, TOL / 100.0, Shortcuts::Off);
+        assert_eq!(e.unconverged_pixels, 0);
+        e
+    }
+
+    #[test]
+    fn shortcuts_agree_with_the_full_integration_at_a_100x_tighter_tolerance() {
+        for (name, res) in [
+            ("oracle_occlusion", [32, 24]),
+            ("oracle_motion_box", [24, 16]),
+            ("cycles_rolling", [32, 16]),
+        ] {
+            let s = load(name, res);
+            let fast = integrate_image(&s, TOL);
+            let reference = full(&s);
+            assert_eq!(fast.unconverged_pixels, 0, "{name}");
+            let r = worst_ratio(&fast, &reference);
+            eprintln!("{name}: worst |Δp| / target {r:.3}");
+            assert!(r <= 1.0, "{name}: {r}");
+        }
+    }
+
+    /// Shortcuts decided with the aperture radius scaled by `1 − shrink`: the bounds miss the
+    /// outermost sliver of the aperture.
+    fn shrunk_aperture_ratio(s: &LayeredScene, full: &ExpectedImage, shrink: f64) -> f64 {
+        let mut small = s.clone();
+        small.camera.aperture_radius_m *= 1.0 - shrink;
+        ratio(s, &small, full)
+    }
+
+    #[test]
+    fn shortcuts_on_an_aperture_a_hair_too_small_are_caught() {
+        let s = load("oracle_occlusion", [32, 24]);
+        let reference = full(&s);
+        for shrink in [1e-2, 1e-3, 1e-4, 1e-5, 1e-6] {
+            let r = shrunk_aperture_ratio(&s, &reference, shrink);
+            eprintln!("aperture shrunk by {shrink:e}: worst |Δp| / target {r:.3e}");
+        }
+    }
+
+    #[test]
+    fn shortcuts_on_the_global_exposure_under_a_rolling_shutter_are_caught() {
+        let s = load("cycles_rolling", [32, 16]);
+        let mut global = s.clone();
+        global.camera.rolling = None;
+        let r = ratio(&s, &global, &full(&s));
+        eprintln!("global-exposure twin: worst |Δp| / target {r:.3e}");
+        assert!(r > 1.0, "{r}");
+    }
 }

@@ -25,7 +25,7 @@ pub mod pair;
 pub mod profiles;
 
 pub use convert::{NotLayered, layered_from_scene};
-pub use image::{ExpectedImage, integrate_image};
+pub use image::{ExpectedImage, Shortcuts, integrate_image, integrate_image_with};
 pub use judge::{
     Accumulator, CocFit, JudgeOptions, RayPrecision, SampleType, Verdict, check_image,
     check_image_with, fit_coc_scale, judge,
