@@ -564,14 +564,16 @@ mod tests {
         ratio(s, &small, full)
     }
 
+    /// Measured (2026-12-16): shrunk by 1e-2 the worst ratio is 700; by 1e-3 … 1e-6 it is 0.25,
+    /// 0.23, 0.23, 0.23 (the correct image's own 0.23): below 1e-3 of the radius the sliver the
+    /// bounds miss carries less than the tolerance on this scene. The threshold lies in between.
     #[test]
     fn shortcuts_on_an_aperture_a_hair_too_small_are_caught() {
         let s = load("oracle_occlusion", [32, 24]);
         let reference = full(&s);
-        for shrink in [1e-2, 1e-3, 1e-4, 1e-5, 1e-6] {
-            let r = shrunk_aperture_ratio(&s, &reference, shrink);
-            eprintln!("aperture shrunk by {shrink:e}: worst |Δp| / target {r:.3e}");
-        }
+        let r = shrunk_aperture_ratio(&s, &reference, 1e-2);
+        eprintln!("aperture shrunk by 1e-2: worst |Δp| / target {r:.3e}");
+        assert!(r > 1.0, "{r}");
     }
 
     #[test]
