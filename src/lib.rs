@@ -23,6 +23,7 @@ pub mod geometry;
 pub mod io;
 pub mod optics;
 pub mod oracle;
+pub mod lanes;
 mod param;
 pub mod render;
 pub mod sampling;

@@ -51,6 +51,7 @@ fn camsim_mean(j: &Value, sampler: SamplerKind) -> Vec<[f64; 3]> {
             sampler: Some(sampler),
             threads: Some(2),
             progress: false,
+            ..RenderOptions::default()
         },
     );
     img.rgb.iter().map(|p| p.map(f64::from)).collect()

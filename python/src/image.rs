@@ -73,6 +73,7 @@ fn render<'py>(
         sampler,
         threads,
         progress: false,
+        ..RenderOptions::default()
     };
     let s = scene.get();
     let img = compute(py, || render_scene(&s.scene, &options))?;

@@ -1,10 +1,13 @@
-//! Four thin-lens rays at a time (SSE lanes via `glam::Vec4`): the packet form of
-//! [`Camera::generate_ray`], used by the renderer's packet path (`render::packet`).
+//! Thin-lens rays a packet at a time (4 SSE lanes via `glam::Vec4`, or 8 AVX2 lanes, see
+//! [`crate::lanes`]): the packet form of [`Camera::generate_ray`], used by the renderer's packet
+//! path (`render::packet`).
 //!
 //! Same geometry and the same per-sample random numbers as the scalar ray; lanes agree with it
-//! to f32 rounding (tested in `render::packet`), not bitwise.
+//! to f32 rounding (tested in `render::packet`), not bitwise; a lane's value does not depend on
+//! the packet width (bitwise, `tests/render_simd.rs`).
 
 use super::Camera;
+use crate::lanes::Lanes;
 use glam::{Vec3A, Vec4};
 
 /// Lane-wise square root.
@@ -25,31 +28,34 @@ pub(crate) fn sqrt4(v: Vec4) -> Vec4 {
     }
 }
 
-/// Four 3-vectors, one per lane.
+/// 3-vectors, one per lane of `L`.
 #[derive(Debug, Clone, Copy)]
-pub struct V3x4 {
+pub struct V3<L> {
     /// x of each lane.
-    pub x: Vec4,
+    pub x: L,
     /// y of each lane.
-    pub y: Vec4,
+    pub y: L,
     /// z of each lane.
-    pub z: Vec4,
+    pub z: L,
 }
 
-impl V3x4 {
-    #[inline]
+/// Four 3-vectors, one per lane.
+pub type V3x4 = V3<Vec4>;
+
+impl<L: Lanes> V3<L> {
+    #[inline(always)]
     pub(crate) fn splat(v: Vec3A) -> Self {
         Self {
-            x: Vec4::splat(v.x),
-            y: Vec4::splat(v.y),
-            z: Vec4::splat(v.z),
+            x: L::splat(v.x),
+            y: L::splat(v.y),
+            z: L::splat(v.z),
         }
     }
-    #[inline]
-    pub(crate) fn dot(self, o: Self) -> Vec4 {
+    #[inline(always)]
+    pub(crate) fn dot(self, o: Self) -> L {
         self.x * o.x + self.y * o.y + self.z * o.z
     }
-    #[inline]
+    #[inline(always)]
     pub(crate) fn sub(self, o: Self) -> Self {
         Self {
             x: self.x - o.x,
@@ -57,7 +63,7 @@ impl V3x4 {
             z: self.z - o.z,
         }
     }
-    #[inline]
+    #[inline(always)]
     pub(crate) fn add(self, o: Self) -> Self {
         Self {
             x: self.x + o.x,
@@ -65,14 +71,17 @@ impl V3x4 {
             z: self.z + o.z,
         }
     }
-    #[inline]
-    pub(crate) fn scale(self, s: Vec4) -> Self {
+    #[inline(always)]
+    pub(crate) fn scale(self, s: L) -> Self {
         Self {
             x: self.x * s,
             y: self.y * s,
             z: self.z * s,
         }
     }
+}
+
+impl V3x4 {
     /// Lane `k` as a Vec3A.
     #[inline]
     #[must_use]
@@ -81,48 +90,50 @@ impl V3x4 {
     }
 }
 
-/// Four rays.
+/// A packet of rays, one per lane of `L`.
 #[derive(Debug, Clone, Copy)]
-pub struct Rays4 {
+pub struct Rays<L> {
     /// Origins.
-    pub o: V3x4,
+    pub o: V3<L>,
     /// Unit directions.
-    pub d: V3x4,
+    pub d: V3<L>,
     /// Times, seconds.
-    pub time_s: Vec4,
+    pub time_s: L,
     /// Weights.
-    pub weight: Vec4,
+    pub weight: L,
 }
 
+/// Four rays.
+pub type Rays4 = Rays<Vec4>;
+
 /// `(cos, sin)` of `(π/4)·t`, lane-wise (same polynomials as the scalar map).
-#[inline]
-fn cos_sin_quarter_pi4(t: Vec4) -> (Vec4, Vec4) {
-    let x = t * std::f32::consts::FRAC_PI_4;
+#[inline(always)]
+fn cos_sin_quarter_pi<L: Lanes>(t: L) -> (L, L) {
+    let c = L::splat;
+    let x = t * c(std::f32::consts::FRAC_PI_4);
     let x2 = x * x;
-    let one = Vec4::ONE;
+    let one = c(1.0);
     let cos = one
-        + x2 * (Vec4::splat(-0.5)
-            + x2 * (Vec4::splat(1.0 / 24.0)
-                + x2 * (Vec4::splat(-1.0 / 720.0) + x2 * Vec4::splat(1.0 / 40320.0))));
+        + x2 * (c(-0.5) + x2 * (c(1.0 / 24.0) + x2 * (c(-1.0 / 720.0) + x2 * c(1.0 / 40320.0))));
     let sin = x
         * (one
-            + x2 * (Vec4::splat(-1.0 / 6.0)
-                + x2 * (Vec4::splat(1.0 / 120.0)
-                    + x2 * (Vec4::splat(-1.0 / 5040.0) + x2 * Vec4::splat(1.0 / 362_880.0)))));
+            + x2 * (c(-1.0 / 6.0)
+                + x2 * (c(1.0 / 120.0) + x2 * (c(-1.0 / 5040.0) + x2 * c(1.0 / 362_880.0)))));
     (cos, sin)
 }
 
-/// The concentric disk map on four lanes.
-#[inline]
-fn concentric4(u: Vec4, v: Vec4) -> (Vec4, Vec4) {
-    let a = u * 2.0 - Vec4::ONE;
-    let b = v * 2.0 - Vec4::ONE;
-    let first = a.abs().cmpgt(b.abs());
-    let r = Vec4::select(first, a, b);
-    let t = Vec4::select(first, b / a, a / b);
-    let t = Vec4::select(r.cmpeq(Vec4::ZERO), Vec4::ZERO, t);
-    let (c, s) = cos_sin_quarter_pi4(t);
-    (r * Vec4::select(first, c, s), r * Vec4::select(first, s, c))
+/// The concentric disk map, lane-wise.
+#[inline(always)]
+fn concentric<L: Lanes>(u: L, v: L) -> (L, L) {
+    let (one, zero) = (L::splat(1.0), L::splat(0.0));
+    let a = u * L::splat(2.0) - one;
+    let b = v * L::splat(2.0) - one;
+    let first = a.abs().gt(b.abs());
+    let r = L::select(first, a, b);
+    let t = L::select(first, b / a, a / b);
+    let t = L::select(r.eq(zero), zero, t);
+    let (c, s) = cos_sin_quarter_pi(t);
+    (r * L::select(first, c, s), r * L::select(first, s, c))
 }
 
 impl Camera {
@@ -137,66 +148,76 @@ impl Camera {
         lens_v: Vec4,
         time_u: Vec4,
     ) -> Rays4 {
+        self.generate_rays(film_x, film_y, lens_u, lens_v, time_u)
+    }
+
+    /// A packet of thin-lens rays, one per lane; the same geometry as [`Camera::generate_ray`].
+    #[inline(always)]
+    pub(crate) fn generate_rays<L: Lanes>(
+        &self,
+        film_x: L,
+        film_y: L,
+        lens_u: L,
+        lens_v: L,
+        time_u: L,
+    ) -> Rays<L> {
         let c = self.fast_constants();
+        let s = L::splat;
         let (lx, ly) = if c.round_aperture {
-            concentric4(lens_u, lens_v)
+            concentric(lens_u, lens_v)
         } else {
-            let mut x = [0.0; 4];
-            let mut y = [0.0; 4];
-            for k in 0..4 {
-                let p = self
-                    .aperture()
-                    .map_uniform(glam::DVec2::new(f64::from(lens_u[k]), f64::from(lens_v[k])));
-                x[k] = p.x as f32;
-                y[k] = p.y as f32;
-            }
-            (Vec4::from_array(x), Vec4::from_array(y))
+            let p: [glam::DVec2; 8] = std::array::from_fn(|k| {
+                if k < L::N {
+                    self.aperture().map_uniform(glam::DVec2::new(
+                        f64::from(lens_u.lane(k)),
+                        f64::from(lens_v.lane(k)),
+                    ))
+                } else {
+                    glam::DVec2::ZERO
+                }
+            });
+            (
+                L::from_fn(|k| p[k].x as f32),
+                L::from_fn(|k| p[k].y as f32),
+            )
         };
-        let (lx, ly) = (lx * c.lens_radius_m, ly * c.lens_radius_m);
-        let x = film_x - Vec4::splat(c.half_w_px);
-        let y = Vec4::splat(c.half_h_px) - film_y;
-        let mut p = V3x4 {
-            x: x * c.focus_pitch_m,
-            y: y * c.focus_pitch_m,
-            z: Vec4::splat(c.focus_m),
+        let (lx, ly) = (lx * s(c.lens_radius_m), ly * s(c.lens_radius_m));
+        let x = film_x - s(c.half_w_px);
+        let y = s(c.half_h_px) - film_y;
+        let mut p = V3 {
+            x: x * s(c.focus_pitch_m),
+            y: y * s(c.focus_pitch_m),
+            z: s(c.focus_m),
         };
         if c.sphere {
-            let inv = Vec4::splat(c.focus_m) / sqrt4(p.dot(p));
+            let inv = s(c.focus_m) / p.dot(p).sqrt();
             p = p.scale(inv);
         }
-        let dc = V3x4 {
+        let dc = V3 {
             x: p.x - lx,
             y: p.y - ly,
             z: p.z,
         };
-        let (r, u, f) = (
-            V3x4::splat(c.right),
-            V3x4::splat(c.up),
-            V3x4::splat(c.forward),
-        );
+        let (r, u, f) = (V3::splat(c.right), V3::splat(c.up), V3::splat(c.forward));
         let d = r.scale(dc.x).add(u.scale(dc.y)).add(f.scale(dc.z));
-        let d = d.scale(sqrt4(d.dot(d)).recip());
-        let o = V3x4::splat(c.origin).add(r.scale(lx)).add(u.scale(ly));
+        let d = d.scale(d.dot(d).sqrt().recip());
+        let o = V3::splat(c.origin).add(r.scale(lx)).add(u.scale(ly));
         let weight = if c.vignetting {
-            let t2 = (x * x + y * y) * (c.sensor_pitch_over_d * c.sensor_pitch_over_d);
-            let cos2 = (Vec4::ONE + t2).recip();
+            let t2 = (x * x + y * y) * s(c.sensor_pitch_over_d * c.sensor_pitch_over_d);
+            let cos2 = (s(1.0) + t2).recip();
             cos2 * cos2
         } else {
-            Vec4::ONE
+            s(1.0)
         };
         let time_s = match (self.shutter(), &self.desc().rolling) {
-            (None, _) => Vec4::ZERO,
-            (Some(s), None) => Vec4::from_array(
-                time_u
-                    .to_array()
-                    .map(|t| s.inverse_cdf(f64::from(t)) as f32),
-            ),
+            (None, _) => s(0.0),
+            (Some(sh), None) => L::from_fn(|k| sh.inverse_cdf(f64::from(time_u.lane(k))) as f32),
             // Each lane's row delay, as in `Camera::generate_ray`.
-            (Some(_), Some(_)) => Vec4::from_array(std::array::from_fn(|k| {
-                self.time_at_row_s(f64::from(time_u[k]), f64::from(film_y[k])) as f32
-            })),
+            (Some(_), Some(_)) => L::from_fn(|k| {
+                self.time_at_row_s(f64::from(time_u.lane(k)), f64::from(film_y.lane(k))) as f32
+            }),
         };
-        Rays4 {
+        Rays {
             o,
             d,
             time_s,

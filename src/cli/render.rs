@@ -107,6 +107,7 @@ pub fn run(args: &RenderArgs) -> Result<i32, CliError> {
         sampler: args.sampler.map(SamplerKind::from),
         threads: args.threads,
         progress: !args.quiet,
+        ..RenderOptions::default()
     };
     let image = render(&scene, &options);
     let runtime = |e: crate::io::IoError| CliError::Runtime(e.to_string());

@@ -17,7 +17,8 @@
 
 use glam::{Vec3A, Vec4};
 
-use crate::camera::V3x4;
+use crate::camera::V3;
+use crate::lanes::{Lanes, Mask};
 
 /// Primitives per leaf, at most.
 const LEAF_PRIMS: usize = 4;
@@ -91,10 +92,10 @@ pub struct Bvh {
 
 /// Per-lane reciprocal direction with exact zeros nudged to ±1e-30, so slab distances are never
 /// `0 · ∞ = NaN`.
-#[inline]
-fn safe_recip(d: Vec4) -> Vec4 {
-    let tiny = Vec4::splat(1e-30);
-    let nudged = Vec4::select(d.abs().cmplt(tiny), tiny.copysign(d), d);
+#[inline(always)]
+fn safe_recip_n<L: Lanes>(d: L) -> L {
+    let tiny = L::splat(1e-30);
+    let nudged = L::select(d.abs().lt(tiny), tiny.copysign(d), d);
     nudged.recip()
 }
 
@@ -167,7 +168,7 @@ impl Bvh {
         bound: impl Fn(&S) -> f32,
         mut leaf: impl FnMut(&mut S, u32),
     ) {
-        let inv: Vec3A = safe_recip(Vec4::from((d, 0.0))).truncate().into();
+        let inv: Vec3A = safe_recip_n(Vec4::from((d, 0.0))).truncate().into();
         let neg = [d.x < 0.0, d.y < 0.0, d.z < 0.0];
         let mut stack = [0u32; 64];
         let mut top = 1;
@@ -201,17 +202,17 @@ impl Bvh {
 
     /// The packet form of [`Bvh::traverse`]: a node is entered when any lane enters its box at
     /// a distance ≤ that lane's bound; near child first by lane 0's direction.
-    #[inline]
-    pub fn traverse4<S>(
+    #[inline(always)]
+    pub(crate) fn traverse_n<L: Lanes, S>(
         &self,
-        o: &V3x4,
-        d: &V3x4,
+        o: &V3<L>,
+        d: &V3<L>,
         state: &mut S,
-        bound: impl Fn(&S) -> Vec4,
+        bound: impl Fn(&S) -> L,
         mut leaf: impl FnMut(&mut S, u32),
     ) {
-        let inv = [safe_recip(d.x), safe_recip(d.y), safe_recip(d.z)];
-        let neg = [d.x[0] < 0.0, d.y[0] < 0.0, d.z[0] < 0.0];
+        let inv = [safe_recip_n(d.x), safe_recip_n(d.y), safe_recip_n(d.z)];
+        let neg = [d.x.lane(0) < 0.0, d.y.lane(0) < 0.0, d.z.lane(0) < 0.0];
         let oo = [o.x, o.y, o.z];
         let mut stack = [0u32; 64];
         let mut top = 1;
@@ -220,15 +221,15 @@ impl Bvh {
             let i = stack[top] as usize;
             let node = &self.nodes[i];
             let (bmin, bmax) = (node.bounds.min, node.bounds.max);
-            let mut near = Vec4::ZERO;
-            let mut far = Vec4::INFINITY;
+            let mut near = L::splat(0.0);
+            let mut far = L::splat(f32::INFINITY);
             for a in 0..3 {
-                let t0 = (Vec4::splat(bmin[a]) - oo[a]) * inv[a];
-                let t1 = (Vec4::splat(bmax[a]) - oo[a]) * inv[a];
+                let t0 = (L::splat(bmin[a]) - oo[a]) * inv[a];
+                let t1 = (L::splat(bmax[a]) - oo[a]) * inv[a];
                 near = near.max(t0.min(t1));
                 far = far.min(t0.max(t1));
             }
-            if !(near.cmple(far) & near.cmple(bound(state))).any() {
+            if !(near.le(far) & near.le(bound(state))).any() {
                 continue;
             }
             if node.count > 0 {

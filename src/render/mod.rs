@@ -25,6 +25,9 @@ pub mod sdf;
 
 use crate::camera::Camera;
 use crate::scene::{SamplerKind, Scene};
+#[cfg(target_arch = "x86_64")]
+use crate::lanes::F32x8;
+use crate::lanes::Lanes;
 use glam::{DVec2, DVec3, Vec2, Vec3A, Vec4};
 use primitives::FastScene;
 use rayon::prelude::*;
@@ -48,6 +51,38 @@ pub struct RenderOptions {
     /// Show a progress bar on stderr (only if stderr is a terminal and the render is expected to
     /// take over ~1 s; only with the `cli` feature, ignored without it). Default false.
     pub progress: bool,
+    /// Packet width of the SIMD path; the image is bitwise the same at every width
+    /// (`tests/render_simd.rs`). Default [`Simd::Auto`].
+    pub simd: Simd,
+}
+
+/// Which packet width the renderer's SIMD path uses. Only speed depends on it.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub enum Simd {
+    /// 8 AVX2 lanes when this CPU has AVX2 (detected at run time), else 4 lanes; the environment
+    /// variable `CAMSIM_SIMD=baseline` forces 4 lanes (to measure the fallback from the CLI).
+    #[default]
+    Auto,
+    /// 4 lanes (SSE on x86-64), the portable baseline, on every CPU.
+    Baseline,
+}
+
+impl Simd {
+    /// Whether this choice runs 8 AVX2 lanes on this CPU.
+    #[must_use]
+    pub fn wide(self) -> bool {
+        #[cfg(target_arch = "x86_64")]
+        {
+            static FORCED_BASELINE: std::sync::OnceLock<bool> = std::sync::OnceLock::new();
+            let forced = *FORCED_BASELINE
+                .get_or_init(|| std::env::var("CAMSIM_SIMD").is_ok_and(|v| v == "baseline"));
+            self == Simd::Auto && !forced && crate::lanes::avx2_available()
+        }
+        #[cfg(not(target_arch = "x86_64"))]
+        {
+            false
+        }
+    }
 }
 
 /// A rendered image: planar f32 channels, row-major, row 0 at the top.
@@ -114,53 +149,88 @@ struct PixelOut {
     var: [f32; 3],
 }
 
-/// Render one pixel: `spp` samples, mean and variance of the mean.
-#[inline]
-fn render_pixel(
-    cam: &Camera,
-    fs: &FastScene,
+/// What every pixel of a render shares.
+struct PixelJob<'a> {
+    cam: &'a Camera,
+    fs: &'a FastScene,
     kind: SamplerKind,
     seed: u64,
     spp: u32,
-    x: u32,
-    y: u32,
-) -> PixelOut {
-    let ps = PixelSampler::new(kind, seed, x, y, cam.width_px(), spp);
+    /// Whether the scene takes the packet path.
+    packets: bool,
+    /// Whether packets are 8 AVX2 lanes (then a last group of 4 runs on 4 lanes).
+    wide: bool,
+}
+
+/// Per-pixel sums of the samples and of their squares, in f64, in sample order.
+#[derive(Default)]
+struct Acc {
+    sum: [f64; 3],
+    sum2: [f64; 3],
+}
+
+impl Acc {
+    #[inline(always)]
+    fn add(&mut self, l: [f32; 3]) {
+        for c in 0..3 {
+            let v = f64::from(l[c]);
+            self.sum[c] += v;
+            self.sum2[c] += v * v;
+        }
+    }
+}
+
+/// Whole packets of `L::N` samples from sample `*s` on, while they fit in `spp`.
+#[inline(always)]
+fn packets<L: Lanes>(job: &PixelJob, ps: &PixelSampler, base: Vec2, s: &mut u32, acc: &mut Acc) {
+    let n = L::N as u32;
+    let has_shutter = job.cam.shutter().is_some();
+    while *s + n <= job.spp {
+        let first = *s;
+        let [fx, fy, lu, lv] = ps.film_lens_n::<L>(first);
+        let time = if has_shutter {
+            L::from_fn(|k| ps.time(first + k as u32))
+        } else {
+            L::splat(0.0)
+        };
+        let (bx, by) = (L::splat(base.x), L::splat(base.y));
+        let rays = job.cam.generate_rays(fx + bx, fy + by, lu, lv, time);
+        let l = job.fs.radiance_n(&rays);
+        // Accumulate each lane in f64, like the scalar path: a constant pixel then has a
+        // variance of exactly 0 (f32 partial sums would leave rounding residue).
+        let lw = [l.x * rays.weight, l.y * rays.weight, l.z * rays.weight];
+        for k in 0..L::N {
+            acc.add([lw[0].lane(k), lw[1].lane(k), lw[2].lane(k)]);
+        }
+        *s += n;
+    }
+}
+
+/// [`packets`] on 8 AVX2 lanes.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+fn packets_avx2(job: &PixelJob, ps: &PixelSampler, base: Vec2, s: &mut u32, acc: &mut Acc) {
+    packets::<F32x8>(job, ps, base, s, acc);
+}
+
+/// Render one pixel: `spp` samples, mean and variance of the mean.
+#[inline]
+fn render_pixel(job: &PixelJob, x: u32, y: u32) -> PixelOut {
+    let (cam, fs, spp) = (job.cam, job.fs, job.spp);
+    let ps = PixelSampler::new(job.kind, job.seed, x, y, cam.width_px(), spp);
     let base = Vec2::new(x as f32, y as f32);
     let has_shutter = cam.shutter().is_some();
-    let mut sum = [0.0f64; 3];
-    let mut sum2 = [0.0f64; 3];
+    let mut acc = Acc::default();
     let mut s = 0;
-    if fs.packet_eligible() {
-        // Whole groups of four through the packet path; the remainder below.
-        while s + 4 <= spp {
-            let [fx, fy, lu, lv] = ps.film_lens4(s);
-            let time = if has_shutter {
-                Vec4::from_array(std::array::from_fn(|k| ps.time(s + k as u32)))
-            } else {
-                Vec4::ZERO
-            };
-            let rays = cam.generate_rays4(
-                fx + Vec4::splat(base.x),
-                fy + Vec4::splat(base.y),
-                lu,
-                lv,
-                time,
-            );
-            let l = fs.radiance4(&rays);
-            // Accumulate each lane in f64, like the scalar path: a constant pixel then has a
-            // variance of exactly 0 (f32 partial sums would leave rounding residue).
-            let lw = [l.x * rays.weight, l.y * rays.weight, l.z * rays.weight];
-            let lanes: [[f32; 3]; 4] = std::array::from_fn(|k| [lw[0][k], lw[1][k], lw[2][k]]);
-            for lane in lanes {
-                for c in 0..3 {
-                    let v = f64::from(lane[c]);
-                    sum[c] += v;
-                    sum2[c] += v * v;
-                }
-            }
-            s += 4;
+    if job.packets {
+        // Samples 0..4⌊spp/4⌋ through packets (8 lanes, then one group of 4 if left), the
+        // remainder below: the same split at every width.
+        #[cfg(target_arch = "x86_64")]
+        if job.wide {
+            // SAFETY: `wide` is set only when this CPU has AVX2 (`Simd::wide`).
+            unsafe { packets_avx2(job, &ps, base, &mut s, &mut acc) };
         }
+        packets::<Vec4>(job, &ps, base, &mut s, &mut acc);
     }
     for s in s..spp {
         let (film, lens) = ps.film_lens(s);
@@ -169,12 +239,9 @@ fn render_pixel(
         let time = if has_shutter { ps.time(s) } else { 0.0 };
         let ray = cam.generate_ray(film, lens, time);
         let l = fs.radiance(ray.origin, ray.direction, ray.time_s, |k| ps.light(s, k)) * ray.weight;
-        for c in 0..3 {
-            let v = f64::from(l[c]);
-            sum[c] += v;
-            sum2[c] += v * v;
-        }
+        acc.add(l.to_array());
     }
+    let Acc { sum, sum2 } = acc;
     let n = f64::from(spp);
     let mut mean = [0.0f32; 3];
     let mut var = [f32::INFINITY; 3];
@@ -292,6 +359,15 @@ fn render_in_pool(scene: &Scene, options: &RenderOptions, tree: bool) -> Image {
     let seed = options.seed.unwrap_or(scene.render.seed);
     let kind = options.sampler.unwrap_or(scene.render.sampler);
     let (w, h) = (cam.width_px(), cam.height_px());
+    let job = PixelJob {
+        cam: &cam,
+        fs: &fs,
+        kind,
+        seed,
+        spp,
+        packets: fs.packet_eligible(),
+        wide: options.simd.wide(),
+    };
     let tiles: Vec<(u32, u32)> = (0..h.div_ceil(TILE_PX))
         .flat_map(|ty| (0..w.div_ceil(TILE_PX)).map(move |tx| (tx * TILE_PX, ty * TILE_PX)))
         .collect();
@@ -306,7 +382,7 @@ fn render_in_pool(scene: &Scene, options: &RenderOptions, tree: bool) -> Image {
             let mut aux = Vec::with_capacity((tw * th) as usize);
             for y in y0..y0 + th {
                 for x in x0..x0 + tw {
-                    px.push(render_pixel(&cam, &fs, kind, seed, spp, x, y));
+                    px.push(render_pixel(&job, x, y));
                     aux.push(aux_pixel(&cam, &fs, x, y));
                 }
             }

@@ -1,14 +1,16 @@
-//! Four camera samples at a time (SSE lanes via `glam::Vec4`) for emission-only scenes of
-//! spheres, rectangles, disks and planes: the benchmark's hot path. The four rays come from
-//! [`Camera::generate_rays4`](crate::camera::Camera::generate_rays4).
+//! A packet of camera samples at a time (4 SSE lanes via `glam::Vec4`, or 8 AVX2 lanes; see
+//! [`crate::lanes`]) for emission-only scenes of spheres, rectangles, disks and planes: the
+//! benchmark's hot path. The rays come from `Camera::generate_rays`.
 //!
 //! Same geometry and the same per-sample random numbers as the scalar path
-//! ([`super::primitives`]); results agree with it to f32 rounding (tested), not bitwise.
-//! Shading (texture lookup, one-sided test) stays per lane.
+//! ([`super::primitives`]); results agree with it to f32 rounding (tested), not bitwise. Every
+//! operation is lane-wise, so a lane's value is bitwise the same at any packet width.
+//! Shading (texture lookup, one-sided test) runs per distinct primitive hit.
 
 use super::primitives::{FastScene, Geom, Prim, T_MIN_M, Tex};
-use crate::camera::{Rays4, V3x4, sqrt4};
-use glam::{BVec4A, Vec3A, Vec4};
+use crate::camera::{Rays, Rays4, V3, V3x4};
+use crate::lanes::{Lanes, Mask};
+use glam::Vec3A;
 
 impl FastScene {
     /// Whether [`FastScene::radiance4`] applies: emission only, analytic planar shapes and spheres.
@@ -26,96 +28,106 @@ impl FastScene {
             })
     }
 
-    /// Hit distances of four rays with primitive `prim` (moved to each lane's time) and the
-    /// lanes whose hit lies on the shape (any distance).
+    /// Hit distances of a packet of rays with primitive `prim` (moved to each lane's time) and
+    /// the lanes whose hit lies on the shape (any distance).
     #[inline(always)]
-    fn hit4(prim: &Prim, r: &Rays4) -> (Vec4, BVec4A) {
-        let tmin = Vec4::splat(T_MIN_M);
+    fn hit_n<L: Lanes>(prim: &Prim, r: &Rays<L>) -> (L, L::M) {
+        let tmin = L::splat(T_MIN_M);
         let o = if prim.moving {
-            r.o.sub(V3x4::splat(prim.velocity).scale(r.time_s))
+            r.o.sub(V3::splat(prim.velocity).scale(r.time_s))
         } else {
             r.o
         };
         let d = r.d;
         match &prim.geom {
             Geom::Sphere { c, r2 } => {
-                let oc = V3x4::splat(*c).sub(o);
+                let oc = V3::splat(*c).sub(o);
                 let b = oc.dot(d);
                 let perp = oc.sub(d.scale(b));
-                let disc = Vec4::splat(*r2) - perp.dot(perp);
-                let q = sqrt4(disc.max(Vec4::ZERO));
+                let disc = L::splat(*r2) - perp.dot(perp);
+                let q = disc.max(L::splat(0.0)).sqrt();
                 let t0 = b - q;
-                let t = Vec4::select(t0.cmpgt(tmin), t0, b + q);
-                (t, disc.cmpge(Vec4::ZERO))
+                let t = L::select(t0.gt(tmin), t0, b + q);
+                (t, disc.ge(L::splat(0.0)))
             }
             Geom::Rect { c, n, du, dv, .. } => {
-                let (t, p) = plane4(*c, *n, o, d);
-                let a = p.dot(V3x4::splat(*du)).abs();
-                let b = p.dot(V3x4::splat(*dv)).abs();
-                (t, a.cmple(Vec4::ONE) & b.cmple(Vec4::ONE))
+                let (t, p) = plane_n(*c, *n, o, d);
+                let a = p.dot(V3::splat(*du)).abs();
+                let b = p.dot(V3::splat(*dv)).abs();
+                let one = L::splat(1.0);
+                (t, a.le(one) & b.le(one))
             }
             Geom::Disk { c, n, r2, .. } => {
-                let (t, p) = plane4(*c, *n, o, d);
-                (t, p.dot(p).cmple(Vec4::splat(*r2)))
+                let (t, p) = plane_n(*c, *n, o, d);
+                (t, p.dot(p).le(L::splat(*r2)))
             }
             Geom::Plane { c, n, .. } => {
-                let (t, _) = plane4(*c, *n, o, d);
-                (t, BVec4A::splat(true))
+                let (t, _) = plane_n(*c, *n, o, d);
+                (t, L::M::all())
             }
             Geom::Box { .. } | Geom::Sdf { .. } => unreachable!("not packet eligible"),
         }
     }
 
-    /// Nearest hits of four rays: (distance, primitive index as f32 or −1). With a tree, ties
+    /// Nearest hits of a packet: (distance, primitive index as f32 or −1). With a tree, ties
     /// are broken by index, so the answer is the flat loop's.
-    #[inline]
-    fn intersect4(&self, r: &Rays4) -> (Vec4, Vec4) {
-        let tmin = Vec4::splat(T_MIN_M);
+    #[inline(always)]
+    fn intersect_n<L: Lanes>(&self, r: &Rays<L>) -> (L, L) {
+        let tmin = L::splat(T_MIN_M);
         let Some(bvh) = &self.bvh else {
-            let mut t_best = Vec4::INFINITY;
-            let mut id = Vec4::splat(-1.0);
+            let mut t_best = L::splat(f32::INFINITY);
+            let mut id = L::splat(-1.0);
             for (i, prim) in self.prims.iter().enumerate() {
-                let (t, ok) = Self::hit4(prim, r);
-                let hit = ok & t.cmpgt(tmin) & t.cmplt(t_best);
-                t_best = Vec4::select(hit, t, t_best);
-                id = Vec4::select(hit, Vec4::splat(i as f32), id);
+                let (t, ok) = Self::hit_n(prim, r);
+                let hit = ok & t.gt(tmin) & t.lt(t_best);
+                t_best = L::select(hit, t, t_best);
+                id = L::select(hit, L::splat(i as f32), id);
             }
             return (t_best, id);
         };
-        let test = |best: &mut (Vec4, Vec4), i: u32| {
-            let (t, ok) = Self::hit4(&self.prims[i as usize], r);
-            let fi = Vec4::splat(i as f32);
-            let nearer = t.cmplt(best.0) | (t.cmpeq(best.0) & fi.cmplt(best.1));
-            let hit = ok & t.cmpgt(tmin) & nearer;
-            *best = (Vec4::select(hit, t, best.0), Vec4::select(hit, fi, best.1));
+        let test = |best: &mut (L, L), i: u32| {
+            let (t, ok) = Self::hit_n(&self.prims[i as usize], r);
+            let fi = L::splat(i as f32);
+            let nearer = t.lt(best.0) | (t.eq(best.0) & fi.lt(best.1));
+            let hit = ok & t.gt(tmin) & nearer;
+            *best = (L::select(hit, t, best.0), L::select(hit, fi, best.1));
         };
-        let mut best = (Vec4::INFINITY, Vec4::splat(-1.0));
+        let mut best = (L::splat(f32::INFINITY), L::splat(-1.0));
         for &i in &self.unbounded {
             test(&mut best, i);
         }
-        bvh.traverse4(&r.o, &r.d, &mut best, |b| b.0, test);
+        bvh.traverse_n(&r.o, &r.d, &mut best, |b| b.0, test);
         best
     }
 
     /// Radiance of four rays (emission only; see [`FastScene::packet_eligible`]), one lane per
-    /// ray. Shading runs on four lanes per distinct primitive that some lane hit; the same arithmetic as
-    /// [`super::primitives::Prim::surface`] and `Tex::eval`, so lanes agree with the scalar path.
+    /// ray: [`FastScene::radiance_n`] on 4 lanes.
     #[inline]
     #[must_use]
     pub fn radiance4(&self, r: &Rays4) -> V3x4 {
-        let (t, id) = self.intersect4(r);
-        let mut out = V3x4::splat(self.background);
+        self.radiance_n(r)
+    }
+
+    /// Radiance of a packet (emission only; see [`FastScene::packet_eligible`]), one lane per
+    /// ray. Shading runs on all lanes once per distinct primitive that some lane hit; the same
+    /// arithmetic as [`super::primitives::Prim::surface`] and `Tex::eval`, so lanes agree with
+    /// the scalar path.
+    #[inline(always)]
+    pub(crate) fn radiance_n<L: Lanes>(&self, r: &Rays<L>) -> V3<L> {
+        let (t, id) = self.intersect_n(r);
+        let mut out = V3::splat(self.background);
+        let zero = L::splat(0.0);
         // Each distinct primitive hit by some lane, once (lanes have one primitive each, so the
         // masks are disjoint and the order does not matter).
-        for k in 0..4 {
-            let i = id[k];
-            if i < 0.0 || (0..k).any(|j| id[j] == i) {
+        for k in 0..L::N {
+            let i = id.lane(k);
+            if i < 0.0 || (0..k).any(|j| id.lane(j) == i) {
                 continue;
             }
             let prim = &self.prims[i as usize];
-            let mask = id.cmpeq(Vec4::splat(i));
+            let mask = id.eq(L::splat(i));
             let o = if prim.moving {
-                r.o.sub(V3x4::splat(prim.velocity).scale(r.time_s))
+                r.o.sub(V3::splat(prim.velocity).scale(r.time_s))
             } else {
                 r.o
             };
@@ -123,86 +135,56 @@ impl FastScene {
             // Front face: d·n < 0 (the sphere's outward normal is along p − c).
             let (front, s, tt) = match &prim.geom {
                 Geom::Sphere { c, .. } => {
-                    let q = p.sub(V3x4::splat(*c));
-                    (r.d.dot(q).cmplt(Vec4::ZERO), q.x, q.z)
+                    let q = p.sub(V3::splat(*c));
+                    (r.d.dot(q).lt(zero), q.x, q.z)
                 }
                 Geom::Rect { c, n, uh, vh, .. } => {
-                    let q = p.sub(V3x4::splat(*c));
-                    let front = r.d.dot(V3x4::splat(*n)).cmplt(Vec4::ZERO);
-                    (front, q.dot(V3x4::splat(*uh)), q.dot(V3x4::splat(*vh)))
+                    let q = p.sub(V3::splat(*c));
+                    let front = r.d.dot(V3::splat(*n)).lt(zero);
+                    (front, q.dot(V3::splat(*uh)), q.dot(V3::splat(*vh)))
                 }
                 Geom::Disk { c, n, b1, b2, .. } | Geom::Plane { c, n, b1, b2 } => {
-                    let q = p.sub(V3x4::splat(*c));
-                    let front = r.d.dot(V3x4::splat(*n)).cmplt(Vec4::ZERO);
-                    (front, q.dot(V3x4::splat(*b1)), q.dot(V3x4::splat(*b2)))
+                    let q = p.sub(V3::splat(*c));
+                    let front = r.d.dot(V3::splat(*n)).lt(zero);
+                    (front, q.dot(V3::splat(*b1)), q.dot(V3::splat(*b2)))
                 }
                 Geom::Box { .. } | Geom::Sdf { .. } => unreachable!("not packet eligible"),
             };
-            let e = eval4(&prim.emission, s, tt);
+            let e = eval_n(&prim.emission, s, tt);
             let lit = mask & front;
             let black = mask & !front;
-            out = V3x4 {
-                x: Vec4::select(black, Vec4::ZERO, Vec4::select(lit, e.x, out.x)),
-                y: Vec4::select(black, Vec4::ZERO, Vec4::select(lit, e.y, out.y)),
-                z: Vec4::select(black, Vec4::ZERO, Vec4::select(lit, e.z, out.z)),
+            out = V3 {
+                x: L::select(black, zero, L::select(lit, e.x, out.x)),
+                y: L::select(black, zero, L::select(lit, e.y, out.y)),
+                z: L::select(black, zero, L::select(lit, e.z, out.z)),
             };
         }
         out
     }
 }
 
-/// A texture at four points `(s, t)`, lane-wise; the same cells as `Tex::eval`.
-#[inline]
-fn eval4(tex: &Tex, s: Vec4, t: Vec4) -> V3x4 {
+/// A texture at points `(s, t)`, lane-wise; the same cells as `Tex::eval`.
+#[inline(always)]
+fn eval_n<L: Lanes>(tex: &Tex, s: L, t: L) -> V3<L> {
     match *tex {
-        Tex::Constant(c) => V3x4::splat(c),
+        Tex::Constant(c) => V3::splat(c),
         Tex::Checker { c0, c1, inv_size } => {
-            let even = checker_even4(s * inv_size, t * inv_size);
-            V3x4 {
-                x: Vec4::select(even, Vec4::splat(c0.x), Vec4::splat(c1.x)),
-                y: Vec4::select(even, Vec4::splat(c0.y), Vec4::splat(c1.y)),
-                z: Vec4::select(even, Vec4::splat(c0.z), Vec4::splat(c1.z)),
+            let k = L::splat(inv_size);
+            let even = L::checker_even(s * k, t * k);
+            V3 {
+                x: L::select(even, L::splat(c0.x), L::splat(c1.x)),
+                y: L::select(even, L::splat(c0.y), L::splat(c1.y)),
+                z: L::select(even, L::splat(c0.z), L::splat(c1.z)),
             }
         }
     }
 }
 
-/// Lanes where `floor(x) + floor(y)` is even, with the scalar `fast_floor`'s clamp to ±1e9
-/// (NaN → −1e9) and wrapping integer sum.
-#[inline]
-fn checker_even4(x: Vec4, y: Vec4) -> BVec4A {
-    #[cfg(target_arch = "x86_64")]
-    {
-        use std::arch::x86_64::{
-            __m128, __m128i, _mm_add_epi32, _mm_and_si128, _mm_castps_si128, _mm_cmpgt_ps,
-            _mm_cvtepi32_ps, _mm_cvttps_epi32, _mm_set1_epi32,
-        };
-        // SAFETY: SSE2 is part of the x86_64 baseline; inputs are clamped to the i32 range.
-        #[allow(unused_unsafe)]
-        unsafe {
-            let floor = |v: Vec4| -> __m128i {
-                let c: __m128 = v.max(Vec4::splat(-1e9)).min(Vec4::splat(1e9)).into();
-                let i = _mm_cvttps_epi32(c);
-                // Truncation rounded up (negative non-integers): subtract 1 (mask = −1).
-                _mm_add_epi32(i, _mm_castps_si128(_mm_cmpgt_ps(_mm_cvtepi32_ps(i), c)))
-            };
-            let odd = _mm_and_si128(_mm_add_epi32(floor(x), floor(y)), _mm_set1_epi32(1));
-            Vec4::from(_mm_cvtepi32_ps(odd)).cmpeq(Vec4::ZERO)
-        }
-    }
-    #[cfg(not(target_arch = "x86_64"))]
-    {
-        let f = |v: f32| v.max(-1e9).min(1e9).floor() as i32;
-        let e: [bool; 4] = std::array::from_fn(|k| f(x[k]).wrapping_add(f(y[k])) & 1 == 0);
-        BVec4A::new(e[0], e[1], e[2], e[3])
-    }
-}
-
 /// Plane hit distance and hit point relative to `c`.
-#[inline]
-fn plane4(c: Vec3A, n: Vec3A, o: V3x4, d: V3x4) -> (Vec4, V3x4) {
-    let n4 = V3x4::splat(n);
-    let c4 = V3x4::splat(c);
+#[inline(always)]
+fn plane_n<L: Lanes>(c: Vec3A, n: Vec3A, o: V3<L>, d: V3<L>) -> (L, V3<L>) {
+    let n4 = V3::splat(n);
+    let c4 = V3::splat(c);
     let t = c4.sub(o).dot(n4) / d.dot(n4);
     let p = o.add(d.scale(t)).sub(c4);
     (t, p)
@@ -213,7 +195,7 @@ mod tests {
     use super::*;
     use crate::camera::Camera;
     use crate::scene::Scene;
-    use glam::Vec2;
+    use glam::{Vec2, Vec4};
 
     fn scene(aperture: &str, focus_surface: &str) -> Scene {
         let text = format!(

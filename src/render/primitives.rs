@@ -581,7 +581,8 @@ impl FastScene {
                 None => unbounded.push(i as u32),
             }
         }
-        if items.len() < BVH_MIN_PRIMS {
+        let min: usize = std::env::var("CAMSIM_BVH_MIN").ok().and_then(|v| v.parse().ok()).unwrap_or(BVH_MIN_PRIMS); // TEMP measurement
+        if items.len() < min {
             return (None, Vec::new());
         }
         (Bvh::build(&items), unbounded)

@@ -26,6 +26,7 @@ mod stratified;
 
 pub use sobol::SOBOL_BLOCK;
 
+use crate::lanes::Lanes;
 use crate::sampling::rng::mix64;
 use crate::scene::SamplerKind;
 use glam::{Mat4, Vec2, Vec4};
@@ -105,6 +106,18 @@ impl PixelSampler {
         // Rows are samples; the transpose (SSE shuffles) makes rows dimensions.
         let t = Mat4::from_cols(rows[0], rows[1], rows[2], rows[3]).transpose();
         [t.x_axis, t.y_axis, t.z_axis, t.w_axis]
+    }
+
+    /// Film and lens samples of `L::N` consecutive samples from `first` (a multiple-of-4 run of
+    /// [`Self::film_lens4`] groups), lane-transposed as there.
+    #[inline(always)]
+    pub(crate) fn film_lens_n<L: Lanes>(&self, first: u32) -> [L; 4] {
+        let q0 = self.film_lens4(first);
+        if L::N == 4 {
+            return q0.map(|v| L::from_quads(&[v]));
+        }
+        let q1 = self.film_lens4(first + 4);
+        std::array::from_fn(|d| L::from_quads(&[q0[d], q1[d]]))
     }
 
     /// The time sample of `sample`, in [0, 1).

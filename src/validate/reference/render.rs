@@ -47,6 +47,7 @@ pub fn compare_scene_with_reference(
         sampler: Some(SamplerKind::Independent),
         threads: None,
         progress: false,
+        ..RenderOptions::default()
     };
     let ours = render(scene, &options);
     let theirs = crate::io::read_exr(reference_exr).map_err(|e| e.to_string())?;

@@ -1,0 +1,354 @@
+//! SIMD lanes for the packet path: [`Lanes`] over `glam::Vec4` (4 lanes, SSE on x86-64, the
+//! portable baseline) and over `F32x8` (8 lanes, AVX2, chosen at run time).
+//!
+//! Every operation is lane-wise IEEE-754 f32 arithmetic (add, sub, mul, div, sqrt, min, max,
+//! compare, bitwise select) with no fused multiply-add, so a lane's value does not depend on the
+//! packet width: 8-lane and 4-lane renders are bitwise equal (`tests/render_simd.rs`).
+//! `min`/`max` keep SSE's operand order (`minps(a, b)` returns `b` when either is NaN) on both.
+
+use glam::{BVec4A, Vec4};
+use std::ops::{Add, BitAnd, BitOr, Div, Mul, Not, Sub};
+
+/// A lane mask (all-ones or all-zeros per lane).
+pub trait Mask: Copy + BitAnd<Output = Self> + BitOr<Output = Self> + Not<Output = Self> {
+    /// Whether any lane is set.
+    fn any(self) -> bool;
+    /// Every lane set.
+    fn all() -> Self;
+}
+
+/// `N` f32 lanes.
+pub trait Lanes:
+    Copy
+    + Add<Output = Self>
+    + Sub<Output = Self>
+    + Mul<Output = Self>
+    + Div<Output = Self>
+{
+    /// Its mask type.
+    type M: Mask;
+    /// Number of lanes.
+    const N: usize;
+    /// Every lane `v`.
+    fn splat(v: f32) -> Self;
+    /// Lane `k` is `f(k)`.
+    fn from_fn(f: impl FnMut(usize) -> f32) -> Self;
+    /// Lanes from consecutive 4-lane quads (`N / 4` of them).
+    fn from_quads(q: &[Vec4]) -> Self;
+    /// Lane `k`.
+    fn lane(self, k: usize) -> f32;
+    /// Lane-wise minimum, `minps(self, o)`.
+    fn min(self, o: Self) -> Self;
+    /// Lane-wise maximum, `maxps(self, o)`.
+    fn max(self, o: Self) -> Self;
+    /// Lane-wise |x|.
+    fn abs(self) -> Self;
+    /// Lane-wise IEEE square root.
+    fn sqrt(self) -> Self;
+    /// `1 / x` by division.
+    fn recip(self) -> Self;
+    /// Magnitude of `self`, sign of `s`.
+    fn copysign(self, s: Self) -> Self;
+    /// `m ? t : f`, lane-wise.
+    fn select(m: Self::M, t: Self, f: Self) -> Self;
+    /// `<`.
+    fn lt(self, o: Self) -> Self::M;
+    /// `<=`.
+    fn le(self, o: Self) -> Self::M;
+    /// `>`.
+    fn gt(self, o: Self) -> Self::M;
+    /// `>=`.
+    fn ge(self, o: Self) -> Self::M;
+    /// `==`.
+    fn eq(self, o: Self) -> Self::M;
+    /// Lanes where `floor(x) + floor(y)` is even, with `x`, `y` clamped to ±1e9 (NaN → −1e9)
+    /// and a wrapping integer sum: the scalar `fast_floor` checkerboard.
+    fn checker_even(x: Self, y: Self) -> Self::M;
+}
+
+impl Mask for BVec4A {
+    #[inline(always)]
+    fn any(self) -> bool {
+        BVec4A::any(self)
+    }
+    #[inline(always)]
+    fn all() -> Self {
+        BVec4A::splat(true)
+    }
+}
+
+impl Lanes for Vec4 {
+    type M = BVec4A;
+    const N: usize = 4;
+    #[inline(always)]
+    fn splat(v: f32) -> Self {
+        Vec4::splat(v)
+    }
+    #[inline(always)]
+    fn from_fn(f: impl FnMut(usize) -> f32) -> Self {
+        Vec4::from_array(std::array::from_fn(f))
+    }
+    #[inline(always)]
+    fn from_quads(q: &[Vec4]) -> Self {
+        q[0]
+    }
+    #[inline(always)]
+    fn lane(self, k: usize) -> f32 {
+        self[k]
+    }
+    #[inline(always)]
+    fn min(self, o: Self) -> Self {
+        Vec4::min(self, o)
+    }
+    #[inline(always)]
+    fn max(self, o: Self) -> Self {
+        Vec4::max(self, o)
+    }
+    #[inline(always)]
+    fn abs(self) -> Self {
+        Vec4::abs(self)
+    }
+    #[inline(always)]
+    fn sqrt(self) -> Self {
+        crate::camera::sqrt4(self)
+    }
+    #[inline(always)]
+    fn recip(self) -> Self {
+        Vec4::recip(self)
+    }
+    #[inline(always)]
+    fn copysign(self, s: Self) -> Self {
+        Vec4::copysign(self, s)
+    }
+    #[inline(always)]
+    fn select(m: BVec4A, t: Self, f: Self) -> Self {
+        Vec4::select(m, t, f)
+    }
+    #[inline(always)]
+    fn lt(self, o: Self) -> BVec4A {
+        self.cmplt(o)
+    }
+    #[inline(always)]
+    fn le(self, o: Self) -> BVec4A {
+        self.cmple(o)
+    }
+    #[inline(always)]
+    fn gt(self, o: Self) -> BVec4A {
+        self.cmpgt(o)
+    }
+    #[inline(always)]
+    fn ge(self, o: Self) -> BVec4A {
+        self.cmpge(o)
+    }
+    #[inline(always)]
+    fn eq(self, o: Self) -> BVec4A {
+        self.cmpeq(o)
+    }
+    #[inline(always)]
+    fn checker_even(x: Self, y: Self) -> BVec4A {
+        checker_even4(x, y)
+    }
+}
+
+/// [`Lanes::checker_even`] on four lanes.
+#[inline(always)]
+fn checker_even4(x: Vec4, y: Vec4) -> BVec4A {
+    #[cfg(target_arch = "x86_64")]
+    {
+        use std::arch::x86_64::{
+            __m128, __m128i, _mm_add_epi32, _mm_and_si128, _mm_castps_si128, _mm_cmpgt_ps,
+            _mm_cvtepi32_ps, _mm_cvttps_epi32, _mm_set1_epi32,
+        };
+        // SAFETY: SSE2 is part of the x86_64 baseline; inputs are clamped to the i32 range.
+        #[allow(unused_unsafe)]
+        unsafe {
+            let floor = |v: Vec4| -> __m128i {
+                let c: __m128 = v.max(Vec4::splat(-1e9)).min(Vec4::splat(1e9)).into();
+                let i = _mm_cvttps_epi32(c);
+                // Truncation rounded up (negative non-integers): subtract 1 (mask = −1).
+                _mm_add_epi32(i, _mm_castps_si128(_mm_cmpgt_ps(_mm_cvtepi32_ps(i), c)))
+            };
+            let odd = _mm_and_si128(_mm_add_epi32(floor(x), floor(y)), _mm_set1_epi32(1));
+            Vec4::from(_mm_cvtepi32_ps(odd)).cmpeq(Vec4::ZERO)
+        }
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    {
+        let f = |v: f32| v.max(-1e9).min(1e9).floor() as i32;
+        let e: [bool; 4] = std::array::from_fn(|k| f(x[k]).wrapping_add(f(y[k])) & 1 == 0);
+        BVec4A::new(e[0], e[1], e[2], e[3])
+    }
+}
+
+#[cfg(target_arch = "x86_64")]
+pub(crate) use avx2::{F32x8, avx2_available};
+
+#[cfg(target_arch = "x86_64")]
+mod avx2 {
+    //! Eight lanes in one `__m256`. Every method is `#[inline(always)]` and is only reached from
+    //! `#[target_feature(enable = "avx2")]` functions, after [`avx2_available`] said yes: the
+    //! intrinsics inline there (a call from baseline code would not be legal on a CPU without
+    //! AVX).
+
+    use super::{Lanes, Mask};
+    use glam::Vec4;
+    use std::arch::x86_64::*;
+    use std::ops::{Add, BitAnd, BitOr, Div, Mul, Not, Sub};
+
+    /// Whether this CPU runs the 8-lane path (cached by the detection macro).
+    #[must_use]
+    pub(crate) fn avx2_available() -> bool {
+        std::arch::is_x86_feature_detected!("avx2")
+    }
+
+    /// Eight f32 lanes.
+    #[derive(Clone, Copy, Debug)]
+    #[repr(transparent)]
+    pub(crate) struct F32x8(__m256);
+
+    /// Eight lane masks.
+    #[derive(Clone, Copy, Debug)]
+    #[repr(transparent)]
+    pub(crate) struct M8(__m256);
+
+    // SAFETY (every `unsafe` below): AVX/AVX2 intrinsics on values of this module's types,
+    // which exist only on the AVX2 path (see the module note).
+
+    macro_rules! binop {
+        ($tr:ident, $f:ident, $ty:ident, $intr:ident) => {
+            impl $tr for $ty {
+                type Output = Self;
+                #[inline(always)]
+                fn $f(self, o: Self) -> Self {
+                    Self(unsafe { $intr(self.0, o.0) })
+                }
+            }
+        };
+    }
+    binop!(Add, add, F32x8, _mm256_add_ps);
+    binop!(Sub, sub, F32x8, _mm256_sub_ps);
+    binop!(Mul, mul, F32x8, _mm256_mul_ps);
+    binop!(Div, div, F32x8, _mm256_div_ps);
+    binop!(BitAnd, bitand, M8, _mm256_and_ps);
+    binop!(BitOr, bitor, M8, _mm256_or_ps);
+
+    impl Not for M8 {
+        type Output = Self;
+        #[inline(always)]
+        fn not(self) -> Self {
+            Self(unsafe { _mm256_xor_ps(self.0, _mm256_castsi256_ps(_mm256_set1_epi32(-1))) })
+        }
+    }
+
+    impl Mask for M8 {
+        #[inline(always)]
+        fn any(self) -> bool {
+            unsafe { _mm256_movemask_ps(self.0) != 0 }
+        }
+        #[inline(always)]
+        fn all() -> Self {
+            Self(unsafe { _mm256_castsi256_ps(_mm256_set1_epi32(-1)) })
+        }
+    }
+
+    impl F32x8 {
+        #[inline(always)]
+        fn cmp<const P: i32>(self, o: Self) -> M8 {
+            M8(unsafe { _mm256_cmp_ps::<P>(self.0, o.0) })
+        }
+        #[inline(always)]
+        fn to_array(self) -> [f32; 8] {
+            // SAFETY: same size, every bit pattern valid.
+            unsafe { std::mem::transmute(self.0) }
+        }
+    }
+
+    impl Lanes for F32x8 {
+        type M = M8;
+        const N: usize = 8;
+        #[inline(always)]
+        fn splat(v: f32) -> Self {
+            Self(unsafe { _mm256_set1_ps(v) })
+        }
+        #[inline(always)]
+        fn from_fn(f: impl FnMut(usize) -> f32) -> Self {
+            let a: [f32; 8] = std::array::from_fn(f);
+            // SAFETY: same size, every bit pattern valid.
+            Self(unsafe { std::mem::transmute::<[f32; 8], __m256>(a) })
+        }
+        #[inline(always)]
+        fn from_quads(q: &[Vec4]) -> Self {
+            Self(unsafe { _mm256_set_m128(q[1].into(), q[0].into()) })
+        }
+        #[inline(always)]
+        fn lane(self, k: usize) -> f32 {
+            self.to_array()[k]
+        }
+        #[inline(always)]
+        fn min(self, o: Self) -> Self {
+            Self(unsafe { _mm256_min_ps(self.0, o.0) })
+        }
+        #[inline(always)]
+        fn max(self, o: Self) -> Self {
+            Self(unsafe { _mm256_max_ps(self.0, o.0) })
+        }
+        #[inline(always)]
+        fn abs(self) -> Self {
+            Self(unsafe { _mm256_and_ps(self.0, _mm256_castsi256_ps(_mm256_set1_epi32(i32::MAX))) })
+        }
+        #[inline(always)]
+        fn sqrt(self) -> Self {
+            Self(unsafe { _mm256_sqrt_ps(self.0) })
+        }
+        #[inline(always)]
+        fn recip(self) -> Self {
+            Self::splat(1.0) / self
+        }
+        #[inline(always)]
+        fn copysign(self, s: Self) -> Self {
+            let m = Self::splat(-0.0).0;
+            Self(unsafe { _mm256_or_ps(_mm256_and_ps(s.0, m), _mm256_andnot_ps(m, self.0)) })
+        }
+        #[inline(always)]
+        fn select(m: M8, t: Self, f: Self) -> Self {
+            // glam's select: (f & !m) | (t & m).
+            Self(unsafe { _mm256_or_ps(_mm256_andnot_ps(m.0, f.0), _mm256_and_ps(t.0, m.0)) })
+        }
+        #[inline(always)]
+        fn lt(self, o: Self) -> M8 {
+            self.cmp::<_CMP_LT_OS>(o)
+        }
+        #[inline(always)]
+        fn le(self, o: Self) -> M8 {
+            self.cmp::<_CMP_LE_OS>(o)
+        }
+        #[inline(always)]
+        fn gt(self, o: Self) -> M8 {
+            self.cmp::<_CMP_GT_OS>(o)
+        }
+        #[inline(always)]
+        fn ge(self, o: Self) -> M8 {
+            self.cmp::<_CMP_GE_OS>(o)
+        }
+        #[inline(always)]
+        fn eq(self, o: Self) -> M8 {
+            self.cmp::<_CMP_EQ_OQ>(o)
+        }
+        #[inline(always)]
+        fn checker_even(x: Self, y: Self) -> M8 {
+            unsafe {
+                let floor = |v: Self| -> __m256i {
+                    let c = v.max(Self::splat(-1e9)).min(Self::splat(1e9)).0;
+                    let i = _mm256_cvttps_epi32(c);
+                    let up = _mm256_cmp_ps::<_CMP_GT_OS>(_mm256_cvtepi32_ps(i), c);
+                    _mm256_add_epi32(i, _mm256_castps_si256(up))
+                };
+                let odd = _mm256_and_si256(
+                    _mm256_add_epi32(floor(x), floor(y)),
+                    _mm256_set1_epi32(1),
+                );
+                Self(_mm256_cvtepi32_ps(odd)).eq(Self::splat(0.0))
+            }
+        }
+    }
+}
