@@ -5,13 +5,16 @@
 //!   iteration; the full 1024-spp figure comes from `camsim render … --stats --quiet`;
 //! - `suite`: every scene of `data/scenes/bench/` at 4 spp, 2 threads (the side-by-side with
 //!   Mitsuba is `validation/bench/bench_mitsuba.sh --suite`);
+//! - `simd`: `layers` and `spheres_disks` at 16 spp, 2 threads, with 8 AVX2 lanes (`Simd::Auto`
+//!   on a CPU with AVX2) and with the 4-lane baseline (`Simd::Baseline`): the packet width's
+//!   speed-up (the images are bitwise equal, `tests/render_simd.rs`);
 //! - `bvh`: `many_spheres` (1280 spheres) with the tree and with the flat loop, 64×64 px crop of
 //!   the work (1 spp), the tree's speed-up;
 //! - `fixed_cost`: what a render costs besides sampling: the EXR, PNG preview and sidecar
 //!   writes of a 256×256 image, and scene set-up (1 spp on 1×1 px).
 
 use camsim::io::{write_exr, write_png_preview};
-use camsim::render::{RenderOptions, render, render_flat};
+use camsim::render::{RenderOptions, Simd, render, render_flat};
 use camsim::scene::Scene;
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
 use std::hint::black_box;
@@ -65,6 +68,28 @@ fn bench_suite(c: &mut Criterion) {
         group.bench_function(name, |b| {
             b.iter(|| black_box(render(black_box(&scene), &options)))
         });
+    }
+    group.finish();
+}
+
+fn bench_simd(c: &mut Criterion) {
+    let mut group = c.benchmark_group("simd");
+    group.sample_size(10);
+    let spp = 16;
+    for name in ["layers", "spheres_disks"] {
+        let scene = load(&format!("data/scenes/bench/{name}.json"));
+        group.throughput(Throughput::Elements(samples(&scene, spp)));
+        for (label, simd) in [("auto", Simd::Auto), ("baseline", Simd::Baseline)] {
+            let options = RenderOptions {
+                spp: Some(spp),
+                threads: Some(2),
+                simd,
+                ..Default::default()
+            };
+            group.bench_function(format!("{name}_{label}"), |b| {
+                b.iter(|| black_box(render(black_box(&scene), &options)))
+            });
+        }
     }
     group.finish();
 }
@@ -127,5 +152,12 @@ fn bench_fixed_cost(c: &mut Criterion) {
     let _ = std::fs::remove_dir_all(&dir);
 }
 
-criterion_group!(benches, bench_dof, bench_suite, bench_bvh, bench_fixed_cost);
+criterion_group!(
+    benches,
+    bench_dof,
+    bench_suite,
+    bench_simd,
+    bench_bvh,
+    bench_fixed_cost
+);
 criterion_main!(benches);

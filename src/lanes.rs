@@ -19,11 +19,7 @@ pub trait Mask: Copy + BitAnd<Output = Self> + BitOr<Output = Self> + Not<Output
 
 /// `N` f32 lanes.
 pub trait Lanes:
-    Copy
-    + Add<Output = Self>
-    + Sub<Output = Self>
-    + Mul<Output = Self>
-    + Div<Output = Self>
+    Copy + Add<Output = Self> + Sub<Output = Self> + Mul<Output = Self> + Div<Output = Self>
 {
     /// Its mask type.
     type M: Mask;
@@ -343,10 +339,8 @@ mod avx2 {
                     let up = _mm256_cmp_ps::<_CMP_GT_OS>(_mm256_cvtepi32_ps(i), c);
                     _mm256_add_epi32(i, _mm256_castps_si256(up))
                 };
-                let odd = _mm256_and_si256(
-                    _mm256_add_epi32(floor(x), floor(y)),
-                    _mm256_set1_epi32(1),
-                );
+                let odd =
+                    _mm256_and_si256(_mm256_add_epi32(floor(x), floor(y)), _mm256_set1_epi32(1));
                 Self(_mm256_cvtepi32_ps(odd)).eq(Self::splat(0.0))
             }
         }

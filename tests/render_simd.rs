@@ -39,7 +39,10 @@ fn render_with(scene: &Scene, sampler: SamplerKind, spp: u32, seed: u64, simd: S
 }
 
 fn bench_scene(name: &str) -> Scene {
-    let path = format!("{}/data/scenes/bench/{name}.json", env!("CARGO_MANIFEST_DIR"));
+    let path = format!(
+        "{}/data/scenes/bench/{name}.json",
+        env!("CARGO_MANIFEST_DIR")
+    );
     let mut s = Scene::load(std::path::Path::new(&path)).unwrap();
     // A quarter of the frame (same view, cropped): enough pixels, a short test.
     s.camera.width_px /= 2;
@@ -59,8 +62,10 @@ fn feature_scene(rolling: bool) -> Scene {
         let f = f64::from(i);
         objects.push(json!({"type": "sphere", "center_m": [-0.8 + 0.1 * f, 0.1 * (f % 3.0), 2.0 + 0.2 * f],
             "radius_m": 0.08, "emission": [1, 0.5, 0.1 * f], "velocity_m_per_s": [3.0 - 0.4 * f, 0, 0]}));
-        objects.push(json!({"type": "disk", "center_m": [0.8 - 0.1 * f, -0.3, 2.5 + 0.1 * f],
-            "normal": [0.1, 0.3, -1], "radius_m": 0.07, "emission": [0.2, 0.9, 0.4]}));
+        objects.push(
+            json!({"type": "disk", "center_m": [0.8 - 0.1 * f, -0.3, 2.5 + 0.1 * f],
+            "normal": [0.1, 0.3, -1], "radius_m": 0.07, "emission": [0.2, 0.9, 0.4]}),
+        );
     }
     let mut shutter = json!({"open_s": 0, "close_s": 0.02, "curve": {"type": "triangle"}});
     if rolling {

@@ -176,10 +176,7 @@ impl Camera {
                     glam::DVec2::ZERO
                 }
             });
-            (
-                L::from_fn(|k| p[k].x as f32),
-                L::from_fn(|k| p[k].y as f32),
-            )
+            (L::from_fn(|k| p[k].x as f32), L::from_fn(|k| p[k].y as f32))
         };
         let (lx, ly) = (lx * s(c.lens_radius_m), ly * s(c.lens_radius_m));
         let x = film_x - s(c.half_w_px);

@@ -24,10 +24,10 @@ pub mod sampler;
 pub mod sdf;
 
 use crate::camera::Camera;
-use crate::scene::{SamplerKind, Scene};
 #[cfg(target_arch = "x86_64")]
 use crate::lanes::F32x8;
 use crate::lanes::Lanes;
+use crate::scene::{SamplerKind, Scene};
 use glam::{DVec2, DVec3, Vec2, Vec3A, Vec4};
 use primitives::FastScene;
 use rayon::prelude::*;
@@ -162,20 +162,21 @@ struct PixelJob<'a> {
     wide: bool,
 }
 
-/// Per-pixel sums of the samples and of their squares, in f64, in sample order.
+/// Per-pixel sums of the samples and of their squares, in f64, in sample order (RGB and a
+/// zero fourth channel, so one 4-wide f64 add does all three).
 #[derive(Default)]
 struct Acc {
-    sum: [f64; 3],
-    sum2: [f64; 3],
+    sum: [f64; 4],
+    sum2: [f64; 4],
 }
 
 impl Acc {
     #[inline(always)]
     fn add(&mut self, l: [f32; 3]) {
-        for c in 0..3 {
-            let v = f64::from(l[c]);
-            self.sum[c] += v;
-            self.sum2[c] += v * v;
+        let v = [l[0], l[1], l[2], 0.0].map(f64::from);
+        for c in 0..4 {
+            self.sum[c] += v[c];
+            self.sum2[c] += v[c] * v[c];
         }
     }
 }

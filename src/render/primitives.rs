@@ -254,7 +254,9 @@ pub struct FastScene {
     pub(crate) unbounded: Vec<u32>,
 }
 
-/// Bounded primitives from which a [`Bvh`] is built; below it the flat loop is faster.
+/// Bounded primitives from which a [`Bvh`] is built; below it the flat loop is faster (measured
+/// with 8-lane packets on `spheres_disks`, 9 primitives: the tree from 2, 4 or 8 primitives costs
+/// 659 M instructions against the flat loop's 490 M, callgrind, 16 spp, 1 thread).
 pub const BVH_MIN_PRIMS: usize = 12;
 
 /// Whether `(t, i)` is nearer than the best hit so far, by (distance, primitive index): the
@@ -581,8 +583,7 @@ impl FastScene {
                 None => unbounded.push(i as u32),
             }
         }
-        let min: usize = std::env::var("CAMSIM_BVH_MIN").ok().and_then(|v| v.parse().ok()).unwrap_or(BVH_MIN_PRIMS); // TEMP measurement
-        if items.len() < min {
+        if items.len() < BVH_MIN_PRIMS {
             return (None, Vec::new());
         }
         (Bvh::build(&items), unbounded)

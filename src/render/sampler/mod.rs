@@ -112,6 +112,13 @@ impl PixelSampler {
     /// [`Self::film_lens4`] groups), lane-transposed as there.
     #[inline(always)]
     pub(crate) fn film_lens_n<L: Lanes>(&self, first: u32) -> [L; 4] {
+        #[cfg(target_arch = "x86_64")]
+        if L::N == 8 && self.kind == SamplerKind::Independent {
+            let keys = [PAIR_FILM, PAIR_LENS].map(|p| self.keys[p as usize]);
+            // SAFETY: 8-lane packets exist only on the AVX2 path (`crate::lanes`).
+            let rows = unsafe { independent::pairs8(keys, first) };
+            return rows.map(|r| L::from_fn(|k| r[k]));
+        }
         let q0 = self.film_lens4(first);
         if L::N == 4 {
             return q0.map(|v| L::from_quads(&[v]));
