@@ -31,6 +31,8 @@ pub trait Lanes:
     fn from_fn(f: impl FnMut(usize) -> f32) -> Self;
     /// Lanes from consecutive 4-lane quads (`N / 4` of them).
     fn from_quads(q: &[Vec4]) -> Self;
+    /// The first `N` values of `a` (`a.len() ≥ N`).
+    fn load(a: &[f32]) -> Self;
     /// Lane `k`.
     fn lane(self, k: usize) -> f32;
     /// Lane-wise minimum, `minps(self, o)`.
@@ -87,6 +89,10 @@ impl Lanes for Vec4 {
     #[inline(always)]
     fn from_quads(q: &[Vec4]) -> Self {
         q[0]
+    }
+    #[inline(always)]
+    fn load(a: &[f32]) -> Self {
+        Vec4::from_slice(a)
     }
     #[inline(always)]
     fn lane(self, k: usize) -> f32 {
@@ -275,6 +281,11 @@ mod avx2 {
         #[inline(always)]
         fn from_quads(q: &[Vec4]) -> Self {
             Self(unsafe { _mm256_set_m128(q[1].into(), q[0].into()) })
+        }
+        #[inline(always)]
+        fn load(a: &[f32]) -> Self {
+            let a: &[f32; 8] = a[..8].try_into().expect("8 lanes");
+            Self(unsafe { _mm256_loadu_ps(a.as_ptr()) })
         }
         #[inline(always)]
         fn lane(self, k: usize) -> f32 {

@@ -20,6 +20,14 @@ use glam::{Vec3A, Vec4};
 use crate::camera::V3;
 use crate::lanes::{Lanes, Mask};
 
+/// What [`Bvh::traverse_n`] asks of its caller.
+pub(crate) trait PacketVisitor<L: Lanes> {
+    /// Each lane's current bound (nodes entered beyond it in every lane are skipped).
+    fn bound(&self) -> L;
+    /// Test leaf primitive `prim`.
+    fn leaf(&mut self, prim: u32);
+}
+
 /// Primitives per leaf, at most.
 const LEAF_PRIMS: usize = 4;
 
@@ -202,14 +210,14 @@ impl Bvh {
 
     /// The packet form of [`Bvh::traverse`]: a node is entered when any lane enters its box at
     /// a distance ≤ that lane's bound; near child first by lane 0's direction.
+    /// The visitor is a trait, not closures: closures are compiled on their own, without the
+    /// caller's AVX2 target feature, and their lane operations would not inline.
     #[inline(always)]
-    pub(crate) fn traverse_n<L: Lanes, S>(
+    pub(crate) fn traverse_n<L: Lanes, V: PacketVisitor<L>>(
         &self,
         o: &V3<L>,
         d: &V3<L>,
-        state: &mut S,
-        bound: impl Fn(&S) -> L,
-        mut leaf: impl FnMut(&mut S, u32),
+        v: &mut V,
     ) {
         let inv = [safe_recip_n(d.x), safe_recip_n(d.y), safe_recip_n(d.z)];
         let neg = [d.x.lane(0) < 0.0, d.y.lane(0) < 0.0, d.z.lane(0) < 0.0];
@@ -229,13 +237,13 @@ impl Bvh {
                 near = near.max(t0.min(t1));
                 far = far.min(t0.max(t1));
             }
-            if !(near.le(far) & near.le(bound(state))).any() {
+            if !(near.le(far) & near.le(v.bound())).any() {
                 continue;
             }
             if node.count > 0 {
                 let first = node.index as usize;
                 for &p in &self.order[first..first + node.count as usize] {
-                    leaf(state, p);
+                    v.leaf(p);
                 }
             } else {
                 let (l, r) = (i as u32 + 1, node.index);

@@ -7,6 +7,7 @@
 //! operation is lane-wise, so a lane's value is bitwise the same at any packet width.
 //! Shading (texture lookup, one-sided test) runs per distinct primitive hit.
 
+use super::bvh::PacketVisitor;
 use super::primitives::{FastScene, Geom, Prim, T_MIN_M, Tex};
 use crate::camera::{Rays, Rays4, V3, V3x4};
 use crate::lanes::{Lanes, Mask};
@@ -85,19 +86,17 @@ impl FastScene {
             }
             return (t_best, id);
         };
-        let test = |best: &mut (L, L), i: u32| {
-            let (t, ok) = Self::hit_n(&self.prims[i as usize], r);
-            let fi = L::splat(i as f32);
-            let nearer = t.lt(best.0) | (t.eq(best.0) & fi.lt(best.1));
-            let hit = ok & t.gt(tmin) & nearer;
-            *best = (L::select(hit, t, best.0), L::select(hit, fi, best.1));
+        let mut best = NearestHit {
+            prims: &self.prims,
+            r,
+            t: L::splat(f32::INFINITY),
+            id: L::splat(-1.0),
         };
-        let mut best = (L::splat(f32::INFINITY), L::splat(-1.0));
         for &i in &self.unbounded {
-            test(&mut best, i);
+            best.leaf(i);
         }
-        bvh.traverse_n(&r.o, &r.d, &mut best, |b| b.0, test);
-        best
+        bvh.traverse_n(&r.o, &r.d, &mut best);
+        (best.t, best.id)
     }
 
     /// Radiance of four rays (emission only; see [`FastScene::packet_eligible`]), one lane per
@@ -160,6 +159,30 @@ impl FastScene {
             };
         }
         out
+    }
+}
+
+/// The nearest hit so far of each lane, by (distance, primitive index).
+struct NearestHit<'a, L> {
+    prims: &'a [Prim],
+    r: &'a Rays<L>,
+    t: L,
+    id: L,
+}
+
+impl<L: Lanes> PacketVisitor<L> for NearestHit<'_, L> {
+    #[inline(always)]
+    fn bound(&self) -> L {
+        self.t
+    }
+    #[inline(always)]
+    fn leaf(&mut self, i: u32) {
+        let (t, ok) = FastScene::hit_n(&self.prims[i as usize], self.r);
+        let fi = L::splat(i as f32);
+        let nearer = t.lt(self.t) | (t.eq(self.t) & fi.lt(self.id));
+        let hit = ok & t.gt(L::splat(T_MIN_M)) & nearer;
+        self.t = L::select(hit, t, self.t);
+        self.id = L::select(hit, fi, self.id);
     }
 }
 

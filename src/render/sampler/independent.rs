@@ -30,33 +30,41 @@ pub(super) fn value(pair_key: u64, sample: u32) -> f32 {
 /// 8-lane rows `[pair 0 x, pair 0 y, pair 1 x, pair 1 y]`. Integer arithmetic and exact
 /// conversions only: bitwise equal to [`pair`] (tested).
 #[cfg(target_arch = "x86_64")]
+#[inline]
 #[target_feature(enable = "avx2")]
 pub(super) fn pairs8(keys: [u64; 2], first: u32) -> [[f32; 8]; 4] {
     use std::arch::x86_64::*;
-    // Lane-wise u64 × constant, wrapping: lo·lo + ((hi·lo + lo·hi) << 32).
-    let mul = |a: __m256i, c: u64| {
-        let (clo, chi) = (
-            _mm256_set1_epi64x(c as i64 & 0xffff_ffff),
-            _mm256_set1_epi64x((c >> 32) as i64),
-        );
-        let cross = _mm256_add_epi64(
-            _mm256_mul_epu32(_mm256_srli_epi64::<32>(a), clo),
-            _mm256_mul_epu32(a, chi),
-        );
-        _mm256_add_epi64(_mm256_mul_epu32(a, clo), _mm256_slli_epi64::<32>(cross))
-    };
-    let mix = |z: __m256i| {
-        let z = _mm256_add_epi64(z, _mm256_set1_epi64x(0x9E37_79B9_7F4A_7C15u64 as i64));
-        let z = mul(
-            _mm256_xor_si256(z, _mm256_srli_epi64::<30>(z)),
-            0xBF58_476D_1CE4_E5B9,
-        );
-        let z = mul(
-            _mm256_xor_si256(z, _mm256_srli_epi64::<27>(z)),
-            0x94D0_49BB_1331_11EB,
-        );
-        _mm256_xor_si256(z, _mm256_srli_epi64::<31>(z))
-    };
+    // Lane-wise u64 × constant, wrapping: lo·lo + ((hi·lo + lo·hi) << 32). Plain functions
+    // (not closures) with `inline(always)`, so they inline into this AVX2 function.
+    #[inline(always)]
+    fn mul(a: __m256i, c: u64) -> __m256i {
+        // SAFETY: reached only from `pairs8`, which runs with AVX2.
+        unsafe {
+            let clo = _mm256_set1_epi64x((c & 0xffff_ffff) as i64);
+            let chi = _mm256_set1_epi64x((c >> 32) as i64);
+            let cross = _mm256_add_epi64(
+                _mm256_mul_epu32(_mm256_srli_epi64::<32>(a), clo),
+                _mm256_mul_epu32(a, chi),
+            );
+            _mm256_add_epi64(_mm256_mul_epu32(a, clo), _mm256_slli_epi64::<32>(cross))
+        }
+    }
+    #[inline(always)]
+    fn mix(z: __m256i) -> __m256i {
+        // SAFETY: as `mul`.
+        unsafe {
+            let z = _mm256_add_epi64(z, _mm256_set1_epi64x(0x9E37_79B9_7F4A_7C15u64 as i64));
+            let z = mul(
+                _mm256_xor_si256(z, _mm256_srli_epi64::<30>(z)),
+                0xBF58_476D_1CE4_E5B9,
+            );
+            let z = mul(
+                _mm256_xor_si256(z, _mm256_srli_epi64::<27>(z)),
+                0x94D0_49BB_1331_11EB,
+            );
+            _mm256_xor_si256(z, _mm256_srli_epi64::<31>(z))
+        }
+    }
     let f = i64::from(first);
     let idx = [
         _mm256_setr_epi64x(f, f + 1, f + 2, f + 3),
@@ -66,17 +74,19 @@ pub(super) fn pairs8(keys: [u64; 2], first: u32) -> [[f32; 8]; 4] {
     // The low 32 bits of each u64 lane of a and b, as 8 lanes (a's four, then b's).
     let even = _mm256_setr_epi32(0, 2, 4, 6, 1, 3, 5, 7);
     let pack = |a: __m256i, b: __m256i| {
-        let a = _mm256_permutevar8x32_epi32(a, even);
-        let b = _mm256_permutevar8x32_epi32(b, even);
-        _mm256_permute2x128_si256::<0x20>(a, b)
+        _mm256_permute2x128_si256::<0x20>(
+            _mm256_permutevar8x32_epi32(a, even),
+            _mm256_permutevar8x32_epi32(b, even),
+        )
     };
     let low24 = _mm256_set1_epi64x(0xff_ffff);
     let mut out = [[0.0f32; 8]; 4];
     for (p, &key) in keys.iter().enumerate() {
-        let h = idx.map(|i| {
-            let s = mul(i, 0xd6e8_feb8_6659_fd93);
-            mix(_mm256_xor_si256(_mm256_set1_epi64x(key as i64), s))
-        });
+        let k = _mm256_set1_epi64x(key as i64);
+        let h = [
+            mix(_mm256_xor_si256(k, mul(idx[0], 0xd6e8_feb8_6659_fd93))),
+            mix(_mm256_xor_si256(k, mul(idx[1], 0xd6e8_feb8_6659_fd93))),
+        ];
         let hi = pack(_mm256_srli_epi64::<40>(h[0]), _mm256_srli_epi64::<40>(h[1]));
         let lo = pack(_mm256_and_si256(h[0], low24), _mm256_and_si256(h[1], low24));
         for (row, v) in [(2 * p, hi), (2 * p + 1, lo)] {

@@ -116,15 +116,31 @@ impl PixelSampler {
         if L::N == 8 && self.kind == SamplerKind::Independent {
             let keys = [PAIR_FILM, PAIR_LENS].map(|p| self.keys[p as usize]);
             // SAFETY: 8-lane packets exist only on the AVX2 path (`crate::lanes`).
-            let rows = unsafe { independent::pairs8(keys, first) };
-            return rows.map(|r| L::from_fn(|k| r[k]));
+            let r = unsafe { independent::pairs8(keys, first) };
+            // No closures over lanes here (see `Bvh::traverse_n`).
+            return [
+                L::load(&r[0]),
+                L::load(&r[1]),
+                L::load(&r[2]),
+                L::load(&r[3]),
+            ];
         }
         let q0 = self.film_lens4(first);
         if L::N == 4 {
-            return q0.map(|v| L::from_quads(&[v]));
+            return [
+                L::from_quads(&q0[0..1]),
+                L::from_quads(&q0[1..2]),
+                L::from_quads(&q0[2..3]),
+                L::from_quads(&q0[3..4]),
+            ];
         }
         let q1 = self.film_lens4(first + 4);
-        std::array::from_fn(|d| L::from_quads(&[q0[d], q1[d]]))
+        [
+            L::from_quads(&[q0[0], q1[0]]),
+            L::from_quads(&[q0[1], q1[1]]),
+            L::from_quads(&[q0[2], q1[2]]),
+            L::from_quads(&[q0[3], q1[3]]),
+        ]
     }
 
     /// The time sample of `sample`, in [0, 1).
