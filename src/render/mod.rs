@@ -174,9 +174,9 @@ impl Acc {
     #[inline(always)]
     fn add(&mut self, l: [f32; 3]) {
         let v = [l[0], l[1], l[2], 0.0].map(f64::from);
-        for c in 0..4 {
-            self.sum[c] += v[c];
-            self.sum2[c] += v[c] * v[c];
+        for (c, v) in v.into_iter().enumerate() {
+            self.sum[c] += v;
+            self.sum2[c] += v * v;
         }
     }
 }

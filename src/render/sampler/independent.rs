@@ -111,11 +111,11 @@ mod tests {
             for first in [0u32, 8, 1000, u32::MAX - 7] {
                 // SAFETY: AVX2 checked above.
                 let rows = unsafe { pairs8(keys, first) };
-                for k in 0..8 {
-                    for (p, &key) in keys.iter().enumerate() {
+                for (p, &key) in keys.iter().enumerate() {
+                    let lanes = rows[2 * p].iter().zip(&rows[2 * p + 1]);
+                    for (k, (x, y)) in lanes.enumerate() {
                         let v = pair(key, first + k as u32);
-                        assert_eq!(rows[2 * p][k].to_bits(), v.x.to_bits());
-                        assert_eq!(rows[2 * p + 1][k].to_bits(), v.y.to_bits());
+                        assert_eq!((x.to_bits(), y.to_bits()), (v.x.to_bits(), v.y.to_bits()));
                     }
                 }
             }
