@@ -100,7 +100,7 @@ impl FastScene {
     }
 
     /// Radiance of four rays (emission only; see [`FastScene::packet_eligible`]), one lane per
-    /// ray: [`FastScene::radiance_n`] on 4 lanes.
+    /// ray: the packet radiance (`radiance_n`) on 4 lanes.
     #[inline]
     #[must_use]
     pub fn radiance4(&self, r: &Rays4) -> V3x4 {
