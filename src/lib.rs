@@ -21,6 +21,7 @@ pub mod dataset;
 pub mod export;
 pub mod geometry;
 pub mod io;
+pub mod lanes;
 pub mod optics;
 pub mod oracle;
 mod param;

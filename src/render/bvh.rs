@@ -17,7 +17,16 @@
 
 use glam::{Vec3A, Vec4};
 
-use crate::camera::V3x4;
+use crate::camera::V3;
+use crate::lanes::{Lanes, Mask};
+
+/// What [`Bvh::traverse_n`] asks of its caller.
+pub(crate) trait PacketVisitor<L: Lanes> {
+    /// Each lane's current bound (nodes entered beyond it in every lane are skipped).
+    fn bound(&self) -> L;
+    /// Test leaf primitive `prim`.
+    fn leaf(&mut self, prim: u32);
+}
 
 /// Primitives per leaf, at most.
 const LEAF_PRIMS: usize = 4;
@@ -91,10 +100,10 @@ pub struct Bvh {
 
 /// Per-lane reciprocal direction with exact zeros nudged to ±1e-30, so slab distances are never
 /// `0 · ∞ = NaN`.
-#[inline]
-fn safe_recip(d: Vec4) -> Vec4 {
-    let tiny = Vec4::splat(1e-30);
-    let nudged = Vec4::select(d.abs().cmplt(tiny), tiny.copysign(d), d);
+#[inline(always)]
+fn safe_recip_n<L: Lanes>(d: L) -> L {
+    let tiny = L::splat(1e-30);
+    let nudged = L::select(d.abs().lt(tiny), tiny.copysign(d), d);
     nudged.recip()
 }
 
@@ -167,7 +176,7 @@ impl Bvh {
         bound: impl Fn(&S) -> f32,
         mut leaf: impl FnMut(&mut S, u32),
     ) {
-        let inv: Vec3A = safe_recip(Vec4::from((d, 0.0))).truncate().into();
+        let inv: Vec3A = safe_recip_n(Vec4::from((d, 0.0))).truncate().into();
         let neg = [d.x < 0.0, d.y < 0.0, d.z < 0.0];
         let mut stack = [0u32; 64];
         let mut top = 1;
@@ -201,17 +210,17 @@ impl Bvh {
 
     /// The packet form of [`Bvh::traverse`]: a node is entered when any lane enters its box at
     /// a distance ≤ that lane's bound; near child first by lane 0's direction.
-    #[inline]
-    pub fn traverse4<S>(
+    /// The visitor is a trait, not closures: closures are compiled on their own, without the
+    /// caller's AVX2 target feature, and their lane operations would not inline.
+    #[inline(always)]
+    pub(crate) fn traverse_n<L: Lanes, V: PacketVisitor<L>>(
         &self,
-        o: &V3x4,
-        d: &V3x4,
-        state: &mut S,
-        bound: impl Fn(&S) -> Vec4,
-        mut leaf: impl FnMut(&mut S, u32),
+        o: &V3<L>,
+        d: &V3<L>,
+        v: &mut V,
     ) {
-        let inv = [safe_recip(d.x), safe_recip(d.y), safe_recip(d.z)];
-        let neg = [d.x[0] < 0.0, d.y[0] < 0.0, d.z[0] < 0.0];
+        let inv = [safe_recip_n(d.x), safe_recip_n(d.y), safe_recip_n(d.z)];
+        let neg = [d.x.lane(0) < 0.0, d.y.lane(0) < 0.0, d.z.lane(0) < 0.0];
         let oo = [o.x, o.y, o.z];
         let mut stack = [0u32; 64];
         let mut top = 1;
@@ -220,21 +229,21 @@ impl Bvh {
             let i = stack[top] as usize;
             let node = &self.nodes[i];
             let (bmin, bmax) = (node.bounds.min, node.bounds.max);
-            let mut near = Vec4::ZERO;
-            let mut far = Vec4::INFINITY;
+            let mut near = L::splat(0.0);
+            let mut far = L::splat(f32::INFINITY);
             for a in 0..3 {
-                let t0 = (Vec4::splat(bmin[a]) - oo[a]) * inv[a];
-                let t1 = (Vec4::splat(bmax[a]) - oo[a]) * inv[a];
+                let t0 = (L::splat(bmin[a]) - oo[a]) * inv[a];
+                let t1 = (L::splat(bmax[a]) - oo[a]) * inv[a];
                 near = near.max(t0.min(t1));
                 far = far.min(t0.max(t1));
             }
-            if !(near.cmple(far) & near.cmple(bound(state))).any() {
+            if !(near.le(far) & near.le(v.bound())).any() {
                 continue;
             }
             if node.count > 0 {
                 let first = node.index as usize;
                 for &p in &self.order[first..first + node.count as usize] {
-                    leaf(state, p);
+                    v.leaf(p);
                 }
             } else {
                 let (l, r) = (i as u32 + 1, node.index);

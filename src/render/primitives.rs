@@ -254,7 +254,9 @@ pub struct FastScene {
     pub(crate) unbounded: Vec<u32>,
 }
 
-/// Bounded primitives from which a [`Bvh`] is built; below it the flat loop is faster.
+/// Bounded primitives from which a [`Bvh`] is built; below it the flat loop is faster (measured
+/// with 8-lane packets on `spheres_disks`, 9 primitives: the tree from 2, 4 or 8 primitives costs
+/// 659 M instructions against the flat loop's 490 M, callgrind, 16 spp, 1 thread).
 pub const BVH_MIN_PRIMS: usize = 12;
 
 /// Whether `(t, i)` is nearer than the best hit so far, by (distance, primitive index): the

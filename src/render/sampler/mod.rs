@@ -26,6 +26,7 @@ mod stratified;
 
 pub use sobol::SOBOL_BLOCK;
 
+use crate::lanes::Lanes;
 use crate::sampling::rng::mix64;
 use crate::scene::SamplerKind;
 use glam::{Mat4, Vec2, Vec4};
@@ -105,6 +106,41 @@ impl PixelSampler {
         // Rows are samples; the transpose (SSE shuffles) makes rows dimensions.
         let t = Mat4::from_cols(rows[0], rows[1], rows[2], rows[3]).transpose();
         [t.x_axis, t.y_axis, t.z_axis, t.w_axis]
+    }
+
+    /// Film and lens samples of `L::N` consecutive samples from `first` (a multiple-of-4 run of
+    /// [`Self::film_lens4`] groups), lane-transposed as there.
+    #[inline(always)]
+    pub(crate) fn film_lens_n<L: Lanes>(&self, first: u32) -> [L; 4] {
+        #[cfg(target_arch = "x86_64")]
+        if L::N == 8 && self.kind == SamplerKind::Independent {
+            let keys = [PAIR_FILM, PAIR_LENS].map(|p| self.keys[p as usize]);
+            // SAFETY: 8-lane packets exist only on the AVX2 path (`crate::lanes`).
+            let r = unsafe { independent::pairs8(keys, first) };
+            // No closures over lanes here (see `Bvh::traverse_n`).
+            return [
+                L::load(&r[0]),
+                L::load(&r[1]),
+                L::load(&r[2]),
+                L::load(&r[3]),
+            ];
+        }
+        let q0 = self.film_lens4(first);
+        if L::N == 4 {
+            return [
+                L::from_quads(&q0[0..1]),
+                L::from_quads(&q0[1..2]),
+                L::from_quads(&q0[2..3]),
+                L::from_quads(&q0[3..4]),
+            ];
+        }
+        let q1 = self.film_lens4(first + 4);
+        [
+            L::from_quads(&[q0[0], q1[0]]),
+            L::from_quads(&[q0[1], q1[1]]),
+            L::from_quads(&[q0[2], q1[2]]),
+            L::from_quads(&[q0[3], q1[3]]),
+        ]
     }
 
     /// The time sample of `sample`, in [0, 1).
