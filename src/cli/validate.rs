@@ -97,21 +97,19 @@ pub struct ValidateArgs {
 
 fn run_calibration(args: &ValidateArgs) -> Result<i32, CliError> {
     use crate::validate::calibration::{self, CalibrationOptions};
-    let scene_dir = args
+    let root = args
         .data_root
         .clone()
-        .unwrap_or_else(validate::default_data_root)
-        .join("data/scenes");
+        .unwrap_or_else(validate::default_data_root);
     let mut options = if args.quick {
         calibration::quick_options()
     } else {
         CalibrationOptions {
             seed: args.seed,
-            scenes: calibration::oracle_scene_names(&scene_dir),
-            ..CalibrationOptions::default()
+            ..CalibrationOptions::for_data_root(&root)
         }
     };
-    options.scene_dir = scene_dir;
+    options.scene_dir = root.join("data/scenes");
     select_calibration(&mut options, &args.scenes, args.study)?;
     let report = calibration::run(
         &options,
@@ -269,12 +267,7 @@ mod tests {
 
     #[test]
     fn scene_and_study_select_the_calibration_rows() {
-        let dir = validate::default_data_root().join("data/scenes");
-        let full = || CalibrationOptions {
-            scenes: crate::validate::calibration::oracle_scene_names(&dir),
-            scene_dir: dir.clone(),
-            ..CalibrationOptions::default()
-        };
+        let full = CalibrationOptions::default;
         let mut o = full();
         assert!(o.scenes.len() > 3);
         select_calibration(&mut o, &["oracle_occlusion".into()], StudyArg::Power).unwrap();

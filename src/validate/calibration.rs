@@ -118,11 +118,19 @@ fn default_seeds(spp: u32) -> u32 {
 }
 
 impl Default for CalibrationOptions {
-    /// The full suite: every `oracle_*.json` in the crate's `data/scenes` (under
-    /// [`super::default_data_root`], never the working directory), spp 1…256, K = 100
-    /// (spp ≤ 16) or 50.
+    /// [`CalibrationOptions::for_data_root`] of the crate's own data
+    /// ([`super::default_data_root`], never the working directory).
     fn default() -> Self {
-        let scene_dir = super::default_data_root().join("data/scenes");
+        Self::for_data_root(&super::default_data_root())
+    }
+}
+
+impl CalibrationOptions {
+    /// The full suite over `root/data/scenes`: every `oracle_*.json` there, spp 1…256,
+    /// K = 100 (spp ≤ 16) or 50.
+    #[must_use]
+    pub fn for_data_root(root: &Path) -> Self {
+        let scene_dir = root.join("data/scenes");
         Self {
             scenes: oracle_scene_names(&scene_dir),
             samplers: vec![SamplerKind::Independent],
