@@ -2,7 +2,7 @@
 //! Satterthwaite χ² never gave `oracle_polygon_near` a p below 0.10; KS against U(0, 1):
 //! p = 1.6e-6). With the randomised PIT each channel's `Σ z²` is exactly χ²(entries) under the
 //! oracle's law and independent PIT uniforms, so over K seeds of correct renders (each judged with
-//! its own PIT seed) its p-values are U(0, 1) at any spp: KS must accept them at 16 spp, where a
+//! the default PIT seed, a hash of the image) its p-values are U(0, 1) at any spp: KS must accept them at 16 spp, where a
 //! normal approximation is worst. The twin, a render whose aperture is 5 % too large, passes the
 //! single verdicts at α = 1e-4 but piles its p-values near 0: the same KS must reject it.
 
@@ -33,7 +33,7 @@ fn scene() -> Scene {
 
 /// Per channel, the global χ² p-values of `SEEDS` renders of `rendered` judged against
 /// `expected`; and how many of the single verdicts (at α = 1e-4) passed. With `fixed_pit` every
-/// verdict uses the default PIT seed 0 (as `check-image` does), else the render's seed.
+/// verdict uses PIT seed 0 (`--pit-seed 0`), else the default seed hashed from the image.
 fn global_p_values(
     expected: &ExpectedImage,
     rendered: &Scene,
@@ -54,8 +54,8 @@ fn global_p_values(
         let rgb: Vec<[f64; 3]> = img.rgb.iter().map(|x| x.map(f64::from)).collect();
         let mut o = JudgeOptions::new(SPP, 1e-4);
         o.sample_types = [SampleType::F32; 3];
-        if !fixed_pit {
-            o.pit_seed = base + k;
+        if fixed_pit {
+            o.pit_seed = Some(0);
         }
         let v = check_image_with(expected, &rgb, &o);
         passed += u64::from(v.passed);
@@ -88,8 +88,8 @@ fn global_chi2_p_values_are_uniform_over_seeds_and_a_5_percent_aperture_error_is
         ok,
         "correct renders: global p-values not uniform, KS p = {ks_p:e}"
     );
-    // Measured, not asserted: with one PIT seed for every render (check-image's default) the
-    // uniforms are fixed per entry and the p-values are uniform only on average over PIT seeds
+    // Measured, not asserted: with one PIT seed for every render (`--pit-seed 0`, the default
+    // before the seed was hashed from the image) the uniforms are fixed per entry and the p-values are uniform only on average over PIT seeds
     // (KS p = 2.5e-8 here, mean p 0.47–0.71 by channel): see docs/oracle.md.
     let (p, _) = global_p_values(&expected, &s, 8100, true);
     println!(

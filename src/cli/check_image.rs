@@ -46,9 +46,10 @@ pub struct CheckImageArgs {
     /// an edge that may land on its other side.
     #[arg(long, default_value = "f32", value_parser = ["f32", "f64"])]
     pub rays: String,
-    /// Seed of the randomised-PIT uniforms of the global test (any u64; default 0).
-    #[arg(long, default_value_t = 0)]
-    pub pit_seed: u64,
+    /// Seed of the randomised-PIT uniforms of the global test (any u64). Default: a hash of the
+    /// image's values, so the global p-values of many renders are independent and uniform.
+    #[arg(long)]
+    pub pit_seed: Option<u64>,
     /// Skip the CoC-scale fit (about 20 extra oracle evaluations at tolerance 1e-3).
     #[arg(long)]
     pub no_fit: bool,

@@ -75,8 +75,10 @@ pub struct JudgeOptions {
     pub accumulator: Accumulator,
     /// The renderer's ray precision.
     pub rays: RayPrecision,
-    /// Seed of the randomised PIT's uniforms (any value; default 0).
-    pub pit_seed: u64,
+    /// Seed of the randomised PIT's uniforms (any value). `None` (the default) derives it from a
+    /// hash of the image's values, so renders judged one after another get independent uniforms
+    /// and their global p-values are uniform over renders (`docs/oracle.md`).
+    pub pit_seed: Option<u64>,
 }
 
 impl JudgeOptions {
@@ -89,7 +91,7 @@ impl JudgeOptions {
             sample_types: [SampleType::F32; 3],
             accumulator: Accumulator::F32,
             rays: RayPrecision::F32,
-            pit_seed: 0,
+            pit_seed: None,
         }
     }
 }
@@ -348,6 +350,7 @@ pub fn check_image_with(expected: &ExpectedImage, image: &[[f64; 3]], o: &JudgeO
     use rayon::prelude::*;
     let n = o.spp.max(1);
     let angle = o.rays.angle_rad();
+    let pit_seed = o.pit_seed.unwrap_or_else(|| image_pit_seed(image));
     let entries: Vec<[EntryResult; 3]> = (0..image.len().min(expected.mean.len()))
         .into_par_iter()
         .map(|i| {
@@ -367,7 +370,7 @@ pub fn check_image_with(expected: &ExpectedImage, image: &[[f64; 3]], o: &JudgeO
                     .sum();
                 let x = image[i][c];
                 let delta = value_slack(x, mean_abs, n, o.sample_types[c], o.accumulator);
-                let v = u64_to_unit_f64(hash_keys(o.pit_seed, &[i as u64, c as u64]));
+                let v = u64_to_unit_f64(hash_keys(pit_seed, &[i as u64, c as u64]));
                 judge_entry(&values, law.probabilities, e, delta, n, x, v)
             })
         })
@@ -379,6 +382,15 @@ pub fn check_image_with(expected: &ExpectedImage, image: &[[f64; 3]], o: &JudgeO
         return v;
     }
     assemble(expected.width, image, &expected.mean, &entries, o.alpha)
+}
+
+/// The PIT seed of an image judged without an explicit one: a hash of every value's bits. A
+/// function of the data, but the hash decorrelates it from the law's ties, so over renders the
+/// uniforms behave as fresh draws, while one file always gets the same verdict.
+#[must_use]
+pub fn image_pit_seed(image: &[[f64; 3]]) -> u64 {
+    let bits: Vec<u64> = image.iter().flatten().map(|v| v.to_bits()).collect();
+    hash_keys(0x5049_5453_4545_4421, &bits)
 }
 
 /// Inputs for the normal-approximation comparison of two renders (`camsim compare`), all
@@ -526,6 +538,15 @@ mod tests {
                 .z2
                 .is_none()
         );
+    }
+
+    #[test]
+    fn the_default_pit_seed_follows_the_image() {
+        let a = [[0.25, 0.5, 1.0], [0.0, 0.0, 0.0]];
+        let mut b = a;
+        b[1][2] = f64::from_bits(1);
+        assert_eq!(image_pit_seed(&a), image_pit_seed(&a));
+        assert_ne!(image_pit_seed(&a), image_pit_seed(&b), "one bit apart");
     }
 
     #[test]
