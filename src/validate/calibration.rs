@@ -127,7 +127,7 @@ impl Default for CalibrationOptions {
 
 impl CalibrationOptions {
     /// The full suite over `root/data/scenes`: every `oracle_*.json` there, spp 1…256,
-    /// K = 100 (spp ≤ 16) or 50.
+    /// K = 100 (spp ≤ 16) or 50; the power study on every one of them.
     #[must_use]
     pub fn for_data_root(root: &Path) -> Self {
         let scene_dir = root.join("data/scenes");
@@ -138,11 +138,7 @@ impl CalibrationOptions {
             seeds_at: default_seeds,
             power_spp: vec![16, 64, 256, 1024, 4096, 16384],
             power_seeds: 30,
-            power_scenes: vec![
-                "oracle_circle_far".into(),
-                "oracle_occlusion".into(),
-                "oracle_macro".into(),
-            ],
+            power_scenes: oracle_scene_names(&scene_dir),
             distortions: DISTORTIONS.to_vec(),
             tolerance: 1e-5,
             seed: 0,
