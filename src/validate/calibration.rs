@@ -265,6 +265,57 @@ fn load(dir: &Path, name: &str, tolerance: f64) -> Result<(Scene, ExpectedImage,
     Ok((scene, integrate_image(&layered, tolerance), key))
 }
 
+/// Samples per pixel at which a test that *knows* the alternative reaches `power` at level `alpha`:
+/// the one-sided z-test on `T = Σ_pixels w·(x̄ − μ₀)`, on each pixel's most telling channel, with
+/// `w = Δ/σ̄²` (`Δ = μ₁ − μ₀` the alternative's mean minus the null's, `σ̄² = max(σ₀², σ₁²)` of the
+/// one-sample variances, so that a pixel the null sees as noiseless is weighted by the alternative's
+/// spread). In the normal approximation `T` rejects with probability `power` once
+/// `√N·Σ wΔ ≥ z_{1−α}·√(Σ w²σ₀²) + z_{power}·√(Σ w²σ₁²)`, which gives `N*` (at least 1). `None`
+/// if no pixel's mean differs by more than 1e-9 relative (no test on the means can tell the scenes
+/// apart); 1 if an entry noiseless under both differs. A reference for the judge's power, not a
+/// bound on every test.
+#[must_use]
+pub fn known_shift_detection_spp(
+    null: &ExpectedImage,
+    alternative: &ExpectedImage,
+    alpha: f64,
+    power: f64,
+) -> Option<f64> {
+    use statrs::distribution::Normal;
+    let (mut a0, mut a1, mut b) = (0.0, 0.0, 0.0);
+    for i in 0..null.mean.len().min(alternative.mean.len()) {
+        let mut best: Option<(f64, f64, f64, f64)> = None;
+        for c in 0..3 {
+            let delta = alternative.mean[i][c] - null.mean[i][c];
+            let (v0, v1) = (null.variance[i][c], alternative.variance[i][c]);
+            let v = v0.max(v1);
+            // The oracle's sums leave ~1e-17 relative residues in the means (and ~1e-34 variances).
+            let floor = 1e-9 * null.mean[i][c].abs().max(alternative.mean[i][c].abs());
+            if delta.abs() <= floor {
+                continue;
+            }
+            if v <= floor * floor {
+                return Some(1.0);
+            }
+            let score = delta * delta / v;
+            if score > 0.0 && best.is_none_or(|(s, ..)| score > s) {
+                best = Some((score, delta / v, v0, v1));
+            }
+        }
+        if let Some((score, w, v0, v1)) = best {
+            b += score;
+            a0 += w * w * v0;
+            a1 += w * w * v1;
+        }
+    }
+    if b <= 0.0 {
+        return None;
+    }
+    let z = Normal::standard();
+    let need = (z.inverse_cdf(1.0 - alpha) * a0.sqrt() + z.inverse_cdf(power) * a1.sqrt()) / b;
+    Some((need * need).max(1.0))
+}
+
 /// Two-sided exact binomial p-value of `k` rejections in `n` trials at rate `alpha`: twice the
 /// smaller tail, capped at 1.
 #[must_use]
@@ -570,6 +621,38 @@ impl CalibrationReport {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn known_shift_detection_spp_follows_the_noncentrality() {
+        let image = |mean: f64, var: f64| ExpectedImage {
+            width: 2,
+            height: 1,
+            outcomes: vec![],
+            pixel_start: vec![0, 0, 0],
+            outcome_ids: vec![],
+            probabilities: vec![],
+            probability_errors: vec![],
+            edge_sensitivity_per_rad: vec![0.0; 2],
+            mean: vec![[mean; 3]; 2],
+            variance: vec![[var; 3]; 2],
+            tolerance: 1e-6,
+            unconverged_pixels: 0,
+        };
+        // Two pixels, Δ²/σ² = 0.01 each, equal variances: N* = (2.3263 + 1.2816)² / 0.02 = 650.9.
+        let n = known_shift_detection_spp(&image(0.5, 0.25), &image(0.55, 0.25), 0.01, 0.9);
+        assert!((n.unwrap() - 650.9).abs() < 0.5, "{n:?}");
+        // Twin: a twice larger shift needs a quarter of the samples.
+        let n2 = known_shift_detection_spp(&image(0.5, 0.25), &image(0.6, 0.25), 0.01, 0.9);
+        assert!((n2.unwrap() - 650.9 / 4.0).abs() < 0.2, "{n2:?}");
+        // Pixels noiseless under the null are weighted by the alternative's variance: Δ = 0.01,
+        // σ₁² = 0.01, two pixels → Σ wΔ = Σ w²σ₁² = 0.02, N* = 1.2816² / 0.02 = 82.1.
+        let n3 = known_shift_detection_spp(&image(0.0, 0.0), &image(0.01, 0.01), 0.01, 0.9);
+        assert!((n3.unwrap() - 82.1).abs() < 0.1, "{n3:?}");
+        let same = known_shift_detection_spp(&image(0.5, 0.25), &image(0.5, 0.25), 0.01, 0.9);
+        assert_eq!(same, None);
+        let noiseless = known_shift_detection_spp(&image(0.5, 0.0), &image(0.51, 0.0), 0.01, 0.9);
+        assert_eq!(noiseless, Some(1.0));
+    }
 
     #[test]
     fn binomial_helpers() {
