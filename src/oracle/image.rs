@@ -18,7 +18,9 @@
 //! constant is added exactly. [`Shortcuts::Off`] turns both off (every outcome carried, every
 //! piece integrated): the reference the shortcuts are tested against (`papers/layered-oracle.md` §7).
 
-use super::layered::{ABSENT, LayeredScene, Outcomes, Scratch, TimeDensity};
+use super::layered::{ABSENT, Layer, LayeredScene, Omit, Outcomes, Scratch, TimeDensity};
+use crate::optics::FocusSurface;
+use glam::DVec2;
 use crate::stats::quadrature::{ComponentEstimate, ComponentTolerance, integrate_components};
 use rayon::prelude::*;
 
@@ -229,7 +231,21 @@ pub fn integrate_image_with(
     shortcuts: Shortcuts,
 ) -> ExpectedImage {
     let decide = (shortcuts == Shortcuts::On).then_some(scene);
-    integrate_deciding_on(scene, tolerance, decide)
+    let exact = ExactPaths {
+        on: shortcuts == Shortcuts::On,
+        omit: Omit::default(),
+    };
+    integrate_planned(scene, tolerance, decide, exact)
+}
+
+/// Whether the exact fast paths are taken (`papers/layered-oracle.md` §8): exact breakpoints
+/// with a 2-point Gauss–Legendre rule per piece in film `x` (static scenes, polygonal aperture),
+/// and film `x` × time folded into one integral (one moving layer). `omit` breaks the former on
+/// purpose (tests).
+#[derive(Debug, Clone, Copy, Default)]
+pub(crate) struct ExactPaths {
+    pub(crate) on: bool,
+    pub(crate) omit: Omit,
 }
 
 /// The integration of `scene` with the shortcuts' decisions (which outcomes a pixel reaches, which
@@ -241,6 +257,20 @@ pub(crate) fn integrate_deciding_on(
     tolerance: f64,
     decide: Option<&LayeredScene>,
 ) -> ExpectedImage {
+    let exact = ExactPaths {
+        on: decide.is_some(),
+        omit: Omit::default(),
+    };
+    integrate_planned(scene, tolerance, decide, exact)
+}
+
+/// [`integrate_deciding_on`] with the exact paths on or off.
+pub(crate) fn integrate_planned(
+    scene: &LayeredScene,
+    tolerance: f64,
+    decide: Option<&LayeredScene>,
+    exact: ExactPaths,
+) -> ExpectedImage {
     let [w, h] = scene.camera.resolution_px;
     let outcomes = scene.outcomes();
     let pixels: Vec<(u32, u32)> = (0..h).flat_map(|y| (0..w).map(move |x| (x, y))).collect();
@@ -250,7 +280,7 @@ pub(crate) fn integrate_deciding_on(
             || (Scratch::default(), vec![ABSENT; outcomes.colours.len()]),
             |(s, local), &(x, y)| {
                 let at = Pixel { x, y, tolerance };
-                integrate_pixel(scene, decide, &outcomes, at, s, local)
+                integrate_pixel(scene, (decide, exact), &outcomes, at, s, local)
             },
         )
         .collect();
@@ -268,7 +298,7 @@ struct Pixel {
 /// Outcome probabilities of pixel `(x, y)`; shortcuts decided on `decide` (none if `None`).
 fn integrate_pixel(
     scene: &LayeredScene,
-    decide: Option<&LayeredScene>,
+    (decide, exact): (Option<&LayeredScene>, ExactPaths),
     outcomes: &Outcomes,
     Pixel { x, y, tolerance }: Pixel,
     s: &mut Scratch,
@@ -303,7 +333,7 @@ fn integrate_pixel(
     }
     s.missed = 0.0;
     let at = Pixel { x, y, tolerance };
-    let (p, err, ok) = pixel_probabilities(scene, decide, outcomes, at, dim, local, s);
+    let (p, err, ok) = pixel_probabilities(scene, (decide, exact), outcomes, at, dim, local, s);
     for &id in &fp.reach {
         local[id] = ABSENT;
     }
@@ -324,10 +354,11 @@ fn integrate_pixel(
 }
 
 /// The quadrature of the `dim` reachable outcomes' areas over the pixel (and the exposure);
-/// constant pieces decided on `decide` (none if `None`).
+/// constant pieces decided on `decide` (none if `None`); the exact paths if `exact.on`.
+#[allow(clippy::too_many_lines)]
 fn pixel_probabilities(
     scene: &LayeredScene,
-    decide: Option<&LayeredScene>,
+    (decide, exact): (Option<&LayeredScene>, ExactPaths),
     outcomes: &Outcomes,
     Pixel { x, y, tolerance }: Pixel,
     dim: usize,
@@ -346,12 +377,32 @@ fn pixel_probabilities(
         .unwrap_or_else(|| TimeDensity::uniform(0.0, 1.0).expect("a valid box"));
     let (t0, t1) = time.support_s();
     let knots: Vec<f64> = time.knots().iter().map(|k| k.0).collect();
-    let moving = scene.has_motion() && scene.camera.time.is_some();
+    // With the exact paths, a pixel none of whose reachable layers moves is static.
+    let reachable = if exact.on {
+        scene.reachable_layers(x, y)
+    } else {
+        (0..scene.layers.len()).collect()
+    };
+    let moving = scene.camera.time.is_some()
+        && reachable
+            .iter()
+            .any(|&li| scene.layers[li].velocity_m_per_s != DVec2::ZERO);
+    let folded = if exact.on && moving {
+        Folded::new(scene, decide, outcomes, [x, y], &reachable, &time)
+    } else {
+        None
+    };
     // Static scenes do not depend on t; an instantaneous shutter samples t = 0.
     let t_mid = if scene.camera.time.is_some() {
         0.5 * (t0 + t1)
     } else {
         0.0
+    };
+    let exact_x = exact.on && !moving && scene.camera.areas_piecewise_quadratic();
+    let statics: Vec<Layer> = if exact_x {
+        scene.layers.iter().map(|l| l.at_time(t_mid)).collect()
+    } else {
+        Vec::new()
     };
     let mut all_ok = true;
     let (x0, y0) = (f64::from(x), f64::from(y));
@@ -378,36 +429,50 @@ fn pixel_probabilities(
     };
     let outer = integrate_with_constant_pieces(
         |py, out_y| {
-            let row = integrate_with_constant_pieces(
-                |px, out_x| {
-                    if !moving {
-                        lens(px, py, t_mid, out_x, s);
-                        return;
-                    }
-                    let e = integrate_with_constant_pieces(
-                        |t, out_t| {
-                            lens(px, py, t, out_t, s);
-                            let w = time.pdf(t);
-                            out_t.iter_mut().for_each(|v| *v *= w);
-                        },
-                        dim,
-                        [t0, t1],
-                        &time_breaks(px, py),
-                        level,
-                        |ta, tb| {
-                            single([px, px], [py, py], [ta, tb])
-                                .map(|id| (one(id), time.mass_between(ta, tb)))
-                        },
-                    );
-                    all_ok &= e.converged;
-                    out_x.copy_from_slice(&e.value);
-                },
-                dim,
-                xr,
-                &x_breaks,
-                level,
-                |xa, xb| single([xa, xb], [py, py], [e0, e1]).map(|id| (one(id), xb - xa)),
-            );
+            if let Some(f) = &folded {
+                let e = f.integrate(py, level, local, s, exact.omit);
+                all_ok &= e.converged;
+                out_y.copy_from_slice(&e.value);
+                return;
+            }
+            let constant_x =
+                |xa, xb| single([xa, xb], [py, py], [e0, e1]).map(|id| (one(id), xb - xa));
+            let row = if exact_x {
+                let breaks = scene.film_x_events_px(&statics, py, xr, exact.omit);
+                let f = |px, out_x: &mut [f64]| lens(px, py, t_mid, out_x, s);
+                integrate_exact_pieces(f, dim, xr, &breaks, constant_x)
+            } else {
+                integrate_with_constant_pieces(
+                    |px, out_x| {
+                        if !moving {
+                            lens(px, py, t_mid, out_x, s);
+                            return;
+                        }
+                        let e = integrate_with_constant_pieces(
+                            |t, out_t| {
+                                lens(px, py, t, out_t, s);
+                                let w = time.pdf(t);
+                                out_t.iter_mut().for_each(|v| *v *= w);
+                            },
+                            dim,
+                            [t0, t1],
+                            &time_breaks(px, py),
+                            level,
+                            |ta, tb| {
+                                single([px, px], [py, py], [ta, tb])
+                                    .map(|id| (one(id), time.mass_between(ta, tb)))
+                            },
+                        );
+                        all_ok &= e.converged;
+                        out_x.copy_from_slice(&e.value);
+                    },
+                    dim,
+                    xr,
+                    &x_breaks,
+                    level,
+                    constant_x,
+                )
+            };
             all_ok &= row.converged;
             out_y.copy_from_slice(&row.value);
         },
@@ -419,7 +484,7 @@ fn pixel_probabilities(
     );
     all_ok &= outer.converged;
     // Reported error: the outer estimate plus the inner levels' targets (estimates, not bounds).
-    let inner_levels = if moving { 2.0 } else { 1.0 };
+    let inner_levels = if moving && folded.is_none() { 2.0 } else { 1.0 };
     let err: Vec<f64> = outer
         .value
         .iter()
@@ -427,6 +492,177 @@ fn pixel_probabilities(
         .map(|(p, e)| e + inner_levels * tolerance / 3.0 * p.abs().max(PROBABILITY_FLOOR))
         .collect();
     (outer.value, err, all_ok)
+}
+
+/// Film `x` and time folded into one integral, for a pixel whose only reachable layer moves along
+/// `x` alone (plane focus; `papers/layered-oracle.md` §8). The lens-space picture at film `x` and
+/// time `t` is the one at `u = x − γ·t` and time 0 (`γ` the layer's image speed, pixels per
+/// second), so `∫dx ∫w(t) A(x, t) dt = ∫ A(u, 0)·h(u) du` with `h(u) = P(u + γ·t ∈ [x₀, x₀ + 1])`,
+/// piecewise quadratic in `u` (the shutter density is piecewise linear), kinks known.
+struct Folded {
+    /// The scene with that layer alone, at rest at its t = 0 position, instantaneous shutter.
+    solo: LayeredScene,
+    /// The same built from the scene the shortcuts are decided on (`None`: no shortcuts).
+    check: Option<LayeredScene>,
+    outcomes: Outcomes,
+    x0: f64,
+    gamma_px_per_s: f64,
+    time: TimeDensity,
+    span: [f64; 2],
+    kinks: Vec<f64>,
+}
+
+impl Folded {
+    fn new(
+        scene: &LayeredScene,
+        decide: Option<&LayeredScene>,
+        outcomes: &Outcomes,
+        [x, y]: [u32; 2],
+        reachable: &[usize],
+        time: &TimeDensity,
+    ) -> Option<Self> {
+        let cam = &scene.camera;
+        let &[li] = reachable else { return None };
+        let v = scene.layers[li].velocity_m_per_s;
+        if cam.focus_surface != FocusSurface::Plane || v.y != 0.0 || v.x == 0.0 {
+            return None;
+        }
+        if decide.is_some_and(|d| d.reachable_layers(x, y) != reachable) {
+            return None;
+        }
+        let z = scene.layers[li].depth_m;
+        let gamma = v.x * cam.sensor_distance_m * f64::from(cam.resolution_px[0])
+            / (z * cam.sensor_width_m);
+        let x0 = f64::from(x);
+        let mut kinks: Vec<f64> = time
+            .knots()
+            .iter()
+            .flat_map(|&(t, _)| [x0 - gamma * t, x0 + 1.0 - gamma * t])
+            .collect();
+        kinks.sort_by(f64::total_cmp);
+        let span = [kinks[0], kinks[kinks.len() - 1]];
+        let solo = |s: &LayeredScene| {
+            let mut camera = s.camera.clone();
+            camera.time = None;
+            camera.rolling = None;
+            LayeredScene {
+                camera,
+                layers: vec![s.layers[li].at_time(0.0)],
+                background: s.background,
+            }
+        };
+        Some(Self {
+            solo: solo(scene),
+            check: decide.map(solo),
+            outcomes: Outcomes {
+                colours: outcomes.colours.clone(),
+                layer_ids: vec![outcomes.layer_ids[li]],
+                background: outcomes.background,
+            },
+            x0,
+            gamma_px_per_s: gamma,
+            time: time.clone(),
+            span,
+            kinks,
+        })
+    }
+
+    /// `h(u)`: the density of `u = x − γ·t`, `x` uniform in the pixel, `t` from the shutter.
+    fn weight(&self, u: f64) -> f64 {
+        let g = self.gamma_px_per_s;
+        let (a, b) = ((self.x0 - u) / g, (self.x0 + 1.0 - u) / g);
+        self.time.mass_between(a.min(b), a.max(b))
+    }
+
+    /// `∫_a^b h`: 3-point Gauss–Legendre, exact on a piece where `h` is quadratic.
+    fn weight_between(&self, a: f64, b: f64) -> f64 {
+        let (c, r) = (0.5 * (a + b), 0.5 * (b - a));
+        let d = r * (0.6_f64).sqrt();
+        r * (8.0 * self.weight(c) + 5.0 * (self.weight(c - d) + self.weight(c + d))) / 9.0
+    }
+
+    /// The folded integral at film row `py`: adaptive, split at the layer's events and `h`'s kinks.
+    fn integrate(
+        &self,
+        py: f64,
+        level: ComponentTolerance<'_>,
+        local: &[u32],
+        s: &mut Scratch,
+        omit: Omit,
+    ) -> ComponentEstimate {
+        let mut breaks = self
+            .solo
+            .film_x_events_px(&self.solo.layers, py, self.span, omit);
+        breaks.extend_from_slice(&self.kinks);
+        breaks.sort_by(f64::total_cmp);
+        let o = &self.outcomes;
+        integrate_with_constant_pieces(
+            |u, out| {
+                out.iter_mut().for_each(|v| *v = 0.0);
+                self.solo.lens_outcome_areas(u, py, 0.0, o, local, out, s);
+                let w = self.weight(u);
+                out.iter_mut().for_each(|v| *v *= w);
+            },
+            level.abs.len(),
+            self.span,
+            &breaks,
+            level,
+            |ua, ub| {
+                let c = self.check.as_ref()?;
+                let id = c.single_outcome([ua, ub], [py, py], [0.0, 0.0], o)?;
+                Some((local[id], self.weight_between(ua, ub)))
+            },
+        )
+    }
+}
+
+/// `∫_a^b f` by a 2-point Gauss–Legendre rule on every piece between `breaks`: exact (to
+/// rounding) where `f` is quadratic on each piece (`papers/layered-oracle.md` §8); pieces that
+/// `constant` resolves are added exactly, as in [`integrate_with_constant_pieces`]. The error
+/// estimate is 0: the caller's level target stands for it.
+fn integrate_exact_pieces<F, C>(
+    mut f: F,
+    dim: usize,
+    [a, b]: [f64; 2],
+    breaks: &[f64],
+    mut constant: C,
+) -> ComponentEstimate
+where
+    F: FnMut(f64, &mut [f64]),
+    C: FnMut(f64, f64) -> Option<(u32, f64)>,
+{
+    let mut value = vec![0.0; dim];
+    let mut buf = vec![0.0; dim];
+    let node = 0.5 / 3.0_f64.sqrt();
+    for w in piece_edges(a, b, breaks).windows(2) {
+        let (lo, hi) = (w[0], w[1]);
+        if let Some((j, m)) = constant(lo, hi).filter(|(j, _)| *j != ABSENT) {
+            value[j as usize] += m;
+            continue;
+        }
+        let (c, len) = (0.5 * (lo + hi), hi - lo);
+        for x in [c - node * len, c + node * len] {
+            f(x, &mut buf);
+            for (v, y) in value.iter_mut().zip(&buf) {
+                *v += 0.5 * len * y;
+            }
+        }
+    }
+    ComponentEstimate {
+        value,
+        error: vec![0.0; dim],
+        converged: true,
+    }
+}
+
+/// `a`, the `breaks` inside `(a, b)`, and `b`, sorted and distinct.
+fn piece_edges(a: f64, b: f64, breaks: &[f64]) -> Vec<f64> {
+    let mut edges = vec![a];
+    edges.extend(breaks.iter().copied().filter(|&x| x > a && x < b));
+    edges.push(b);
+    edges.sort_by(f64::total_cmp);
+    edges.dedup();
+    edges
 }
 
 /// `∫_a^b f` for a vector integrand of length `dim`, split first at `breaks`; a piece `[lo, hi]` for
@@ -444,11 +680,7 @@ where
     F: FnMut(f64, &mut [f64]),
     C: FnMut(f64, f64) -> Option<(u32, f64)>,
 {
-    let mut edges = vec![a];
-    edges.extend(breaks.iter().copied().filter(|&x| x > a && x < b));
-    edges.push(b);
-    edges.sort_by(f64::total_cmp);
-    edges.dedup();
+    let edges = piece_edges(a, b, breaks);
     let pieces: Vec<Option<(u32, f64)>> = edges
         .windows(2)
         .map(|w| constant(w[0], w[1]).filter(|(j, _)| *j != ABSENT))
@@ -574,6 +806,35 @@ mod tests {
         let r = shrunk_aperture_ratio(&s, &reference, 1e-2);
         eprintln!("aperture shrunk by 1e-2: worst |Δp| / target {r:.3e}");
         assert!(r > 1.0, "{r}");
+    }
+
+    /// The exact x rule with one event class of `film_x_events_px` dropped, against the full image.
+    fn omitted_ratio(s: &LayeredScene, full: &ExpectedImage, omit: Omit) -> f64 {
+        let exact = ExactPaths { on: true, omit };
+        worst_ratio(&integrate_planned(s, TOL, Some(s), exact), full)
+    }
+
+    /// The 2-point rule is exact only with every event: without the outline crossings of the
+    /// horizontal lens lines, or without the crossings of two layers' vertical lens lines, the
+    /// static polygon scene is wrong; with both it agrees (the test above).
+    #[test]
+    fn exact_rule_without_an_event_class_is_caught() {
+        let s = load("oracle_occlusion", [32, 24]);
+        let reference = full(&s);
+        for omit in [
+            Omit {
+                crossings: true,
+                pairs: false,
+            },
+            Omit {
+                crossings: false,
+                pairs: true,
+            },
+        ] {
+            let r = omitted_ratio(&s, &reference, omit);
+            eprintln!("{omit:?}: worst |Δp| / target {r:.3e}");
+            assert!(r > 1.0, "{omit:?}: {r}");
+        }
     }
 
     #[test]

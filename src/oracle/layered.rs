@@ -210,6 +210,37 @@ impl LayeredCamera {
         self.aperture.contains(p / self.aperture_radius_m)
     }
 
+    /// Lens-plane `x` (metres) where the aperture outline meets the horizontal line `y = y_m`:
+    /// the edge crossings of a polygon, `±√(r² − y²)` (squeezed) for the circle, none for rounded
+    /// blades or a line that misses the aperture (`papers/layered-oracle.md` §8).
+    #[must_use]
+    pub fn aperture_crossings_at_y_m(&self, y_m: f64) -> Vec<f64> {
+        let r = self.aperture_radius_m;
+        let y = y_m / r;
+        if let Some(v) = self.aperture.vertices() {
+            let mut out = Vec::new();
+            for (i, a) in v.iter().enumerate() {
+                let b = v[(i + 1) % v.len()];
+                if a.y != b.y && y >= a.y.min(b.y) && y <= a.y.max(b.y) {
+                    out.push((a.x + (y - a.y) * (b.x - a.x) / (b.y - a.y)) * r);
+                }
+            }
+            return out;
+        }
+        if self.aperture.rounded().is_some() || y.abs() >= 1.0 {
+            return Vec::new();
+        }
+        let x = (1.0 - y * y).sqrt() / self.aperture.squeeze() * r;
+        vec![-x, x]
+    }
+
+    /// Whether the lens-space outcome areas are piecewise quadratic in film `x` between the
+    /// events of [`LayeredScene::film_x_events_px`]: a polygonal aperture under a plane focus.
+    #[must_use]
+    pub fn areas_piecewise_quadratic(&self) -> bool {
+        self.focus_surface == FocusSurface::Plane && self.aperture.vertices().is_some()
+    }
+
     /// Lens-plane coordinates along `axis`, metres, where the aperture outline has a corner or an
     /// extreme ([`Aperture::outline_coords`]).
     #[must_use]
@@ -415,6 +446,98 @@ impl LayeredScene {
         out.retain(|x| *x > lo && *x < hi && x.is_finite());
         out.sort_by(f64::total_cmp);
         out.dedup();
+        out
+    }
+
+    /// Every film `x` (pixels, in `(lo, hi)`) at film row `py` where the aperture areas of
+    /// `layers` (taken as static; plane focus) change form (`papers/layered-oracle.md` §8): a
+    /// vertical lens line (layer edge or checker line, moving linearly in `x`) meets a critical
+    /// lens `x` (an outline corner or extreme, or where a horizontal lens line meets the outline),
+    /// or two layers' vertical lens lines meet. Between these, for a polygonal aperture, every
+    /// outcome area is a quadratic in `x`; for other outlines a smooth function. `omit` drops an
+    /// event class (tests only).
+    #[must_use]
+    pub(crate) fn film_x_events_px(
+        &self,
+        layers: &[Layer],
+        py: f64,
+        [lo, hi]: [f64; 2],
+        omit: Omit,
+    ) -> Vec<f64> {
+        let cam = &self.camera;
+        let (d, s1) = (cam.sensor_distance_m, cam.focus_distance_m);
+        let (w, extent) = (f64::from(cam.resolution_px[0]), cam.sensor_width_m);
+        let to_px = |q: f64| (q / extent + 0.5) * w;
+        let (q_lo, q_hi) = ((lo / w - 0.5) * extent, (hi / w - 0.5) * extent);
+        let qy = cam.film_point_m(0.0, py).y;
+        let bounds = cam.aperture_bounds_m();
+        let mut crit = cam.aperture_coords_m(0);
+        if !omit.crossings {
+            for l in layers {
+                let (z, k) = (l.depth_m, 1.0 - l.depth_m / s1);
+                if k.abs() < IN_FOCUS_K {
+                    continue;
+                }
+                // World y lines whose lens image (e − qy·z/d)/k lies within the aperture's y range.
+                let (ea, eb) = (qy * z / d + k * bounds.min.y, qy * z / d + k * bounds.max.y);
+                for e in layer_edges(l, 1, ea.min(eb), ea.max(eb)) {
+                    crit.extend(cam.aperture_crossings_at_y_m((e - qy * z / d) / k));
+                }
+            }
+        }
+        let reach = bounds.min.x.abs().max(bounds.max.x.abs());
+        let mut out = Vec::new();
+        let mut lines: Vec<(f64, f64, Vec<f64>)> = Vec::with_capacity(layers.len());
+        for l in layers {
+            let (z, k) = (l.depth_m, 1.0 - l.depth_m / s1);
+            let r = k.abs() * reach;
+            let es = layer_edges(l, 0, q_lo * z / d - r, q_hi * z / d + r);
+            for &e in &es {
+                out.extend(crit.iter().map(|c| to_px((e - k * c) * d / z)));
+                out.push(to_px(e * d / z));
+            }
+            if k.abs() >= IN_FOCUS_K {
+                lines.push((z, k, es));
+            }
+        }
+        if !omit.pairs {
+            for (i, (za, ka, la)) in lines.iter().enumerate() {
+                for (zb, kb, lb) in &lines[i + 1..] {
+                    let denom = zb / (d * kb) - za / (d * ka);
+                    if denom == 0.0 {
+                        continue;
+                    }
+                    for ea in la {
+                        out.extend(lb.iter().map(|eb| to_px((eb / kb - ea / ka) / denom)));
+                    }
+                }
+            }
+        }
+        out.retain(|x| *x > lo && *x < hi && x.is_finite());
+        out.sort_by(f64::total_cmp);
+        out.dedup();
+        out
+    }
+
+    /// The layers (indices) whose rectangles rays from pixel `(x, y)` can hit during the row's
+    /// exposure (bounding boxes, as [`LayeredScene::pixel_footprint`]; none behind a layer that
+    /// covers the whole footprint).
+    #[must_use]
+    pub(crate) fn reachable_layers(&self, x: u32, y: u32) -> Vec<usize> {
+        let (x0, y0) = (f64::from(x), f64::from(y));
+        let (t0, t1) = self.row_exposure_s(y);
+        let reach = FilmBox::new(self, [x0, x0 + 1.0], [y0, y0 + 1.0], [t0, t1]);
+        let mut out = Vec::new();
+        for (li, layer) in self.layers.iter().enumerate() {
+            let (b, _) = reach.hit_box(layer);
+            let r = layer.rect_m.intersect(&b);
+            if r.max.x > r.min.x && r.max.y > r.min.y {
+                out.push(li);
+            }
+            if contains_rect(&layer.rect_m, &b) {
+                break;
+            }
+        }
         out
     }
 
@@ -781,6 +904,15 @@ impl Expand for Rect {
     fn expanded(&self, r: f64) -> Rect {
         Rect::new(self.min - DVec2::splat(r), self.max + DVec2::splat(r))
     }
+}
+
+/// Event classes [`LayeredScene::film_x_events_px`] may drop: twins that show each class matters.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub(crate) struct Omit {
+    /// Vertical lens lines meeting the outline where a horizontal lens line meets it.
+    pub(crate) crossings: bool,
+    /// Two layers' vertical lens lines meeting.
+    pub(crate) pairs: bool,
 }
 
 /// Marks an outcome that a pixel's quadrature does not carry (see [`LayeredScene::lens_outcome_areas`]).
