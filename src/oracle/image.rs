@@ -20,8 +20,8 @@
 
 use super::layered::{ABSENT, Layer, LayeredScene, Omit, Outcomes, Scratch, TimeDensity};
 use crate::optics::FocusSurface;
-use glam::DVec2;
 use crate::stats::quadrature::{ComponentEstimate, ComponentTolerance, integrate_components};
+use glam::DVec2;
 use rayon::prelude::*;
 
 /// Absolute floor of every outcome probability's accuracy target: `p_k` is integrated to
@@ -735,9 +735,18 @@ mod tests {
     const TOL: f64 = 1e-6;
 
     fn load(name: &str, resolution_px: [u32; 2]) -> LayeredScene {
+        load_edited(name, resolution_px, |_| {})
+    }
+
+    fn load_edited(
+        name: &str,
+        resolution_px: [u32; 2],
+        edit: impl FnOnce(&mut Value),
+    ) -> LayeredScene {
         let path = format!("{}/data/scenes/{name}.json", env!("CARGO_MANIFEST_DIR"));
         let mut j: Value = serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap();
         j["camera"]["resolution_px"] = serde_json::json!(resolution_px);
+        edit(&mut j);
         let scene = Scene::from_json_str(&j.to_string()).unwrap();
         layered_from_scene(&scene).unwrap()
     }
@@ -808,19 +817,29 @@ mod tests {
         assert!(r > 1.0, "{r}");
     }
 
-    /// The exact x rule with one event class of `film_x_events_px` dropped, against the full image.
+    /// The exact x rule with the event classes `omit` dropped, its outer (adaptive) level at the
+    /// reference's tolerance so that only the x rule's error is left, against the full image.
     fn omitted_ratio(s: &LayeredScene, full: &ExpectedImage, omit: Omit) -> f64 {
         let exact = ExactPaths { on: true, omit };
-        worst_ratio(&integrate_planned(s, TOL, Some(s), exact), full)
+        worst_ratio(&integrate_planned(s, TOL / 100.0, Some(s), exact), full)
     }
 
-    /// The 2-point rule is exact only with every event: without the outline crossings of the
-    /// horizontal lens lines, or without the crossings of two layers' vertical lens lines, the
-    /// static polygon scene is wrong; with both it agrees (the test above).
+    /// The 2-point rule is exact only with every event. On `oracle_occlusion` the card's edge and
+    /// a checker line meet on the optical axis, at a pixel corner; the card moved 4 mm makes
+    /// them cross inside the aperture . With every event the exact rule
+    /// agrees with the full integration; without the outline crossings of the horizontal lens
+    /// lines, or without the crossings of two layers' vertical lens lines, it does not. Measured
+    /// (2026-12-16): 0.019 with every event; the twins below. (At τ on this scene the outer
+    /// film-y level's estimate is optimistic, 1.17, with or without the exact rule.)
     #[test]
     fn exact_rule_without_an_event_class_is_caught() {
-        let s = load("oracle_occlusion", [32, 24]);
+        let s = load_edited("oracle_occlusion", [32, 24], |j| {
+            j["objects"][0]["center_m"][0] = serde_json::json!(0.034);
+        });
         let reference = full(&s);
+        let correct = omitted_ratio(&s, &reference, Omit::default());
+        eprintln!("every event: worst |Δp| / target {correct:.3}");
+        assert!(correct <= 1.0, "{correct}");
         for omit in [
             Omit {
                 crossings: true,
