@@ -238,7 +238,7 @@ pub fn integrate_image_with(
     integrate_planned(scene, tolerance, decide, exact)
 }
 
-/// Whether the exact fast paths are taken (`papers/layered-oracle.md` §8): exact breakpoints
+/// Whether the exact fast paths are taken (`papers/layered-oracle.md` §4): exact breakpoints
 /// with a 2-point Gauss–Legendre rule per piece in film `x` (static scenes, polygonal aperture),
 /// and film `x` × time folded into one integral (one moving layer). `omit` breaks the former on
 /// purpose (tests).
@@ -495,7 +495,7 @@ fn pixel_probabilities(
 }
 
 /// Film `x` and time folded into one integral, for a pixel whose only reachable layer moves along
-/// `x` alone (plane focus; `papers/layered-oracle.md` §8). The lens-space picture at film `x` and
+/// `x` alone (plane focus; `papers/layered-oracle.md` §4). The lens-space picture at film `x` and
 /// time `t` is the one at `u = x − γ·t` and time 0 (`γ` the layer's image speed, pixels per
 /// second), so `∫dx ∫w(t) A(x, t) dt = ∫ A(u, 0)·h(u) du` with `h(u) = P(u + γ·t ∈ [x₀, x₀ + 1])`,
 /// piecewise quadratic in `u` (the shutter density is piecewise linear), kinks known.
@@ -617,7 +617,7 @@ impl Folded {
 }
 
 /// `∫_a^b f` by a 2-point Gauss–Legendre rule on every piece between `breaks`: exact (to
-/// rounding) where `f` is quadratic on each piece (`papers/layered-oracle.md` §8); pieces that
+/// rounding) where `f` is quadratic on each piece (`papers/layered-oracle.md` §4); pieces that
 /// `constant` resolves are added exactly, as in [`integrate_with_constant_pieces`]. The error
 /// estimate is 0: the caller's level target stands for it.
 fn integrate_exact_pieces<F, C>(

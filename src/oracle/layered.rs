@@ -212,7 +212,7 @@ impl LayeredCamera {
 
     /// Lens-plane `x` (metres) where the aperture outline meets the horizontal line `y = y_m`:
     /// the edge crossings of a polygon, `±√(r² − y²)` (squeezed) for the circle, none for rounded
-    /// blades or a line that misses the aperture (`papers/layered-oracle.md` §8).
+    /// blades or a line that misses the aperture (`papers/layered-oracle.md` §4).
     #[must_use]
     pub fn aperture_crossings_at_y_m(&self, y_m: f64) -> Vec<f64> {
         let r = self.aperture_radius_m;
@@ -450,7 +450,7 @@ impl LayeredScene {
     }
 
     /// Every film `x` (pixels, in `(lo, hi)`) at film row `py` where the aperture areas of
-    /// `layers` (taken as static; plane focus) change form (`papers/layered-oracle.md` §8): a
+    /// `layers` (taken as static; plane focus) change form (`papers/layered-oracle.md` §4): a
     /// vertical lens line (layer edge or checker line, moving linearly in `x`) meets a critical
     /// lens `x` (an outline corner or extreme, or where a horizontal lens line meets the outline),
     /// or two layers' vertical lens lines meet. Between these, for a polygonal aperture, every
