@@ -252,6 +252,7 @@ pub(crate) struct ExactPaths {
 /// pieces are constant) taken on `decide`, or none if `None`. `decide` is `scene` itself except
 /// in tests, where a subtly wrong scene makes the shortcuts wrong (a twin); it must have the same
 /// layers and background (the same outcomes).
+#[cfg(test)]
 pub(crate) fn integrate_deciding_on(
     scene: &LayeredScene,
     tolerance: f64,

@@ -235,7 +235,7 @@ impl LayeredCamera {
     }
 
     /// Whether the lens-space outcome areas are piecewise quadratic in film `x` between the
-    /// events of [`LayeredScene::film_x_events_px`]: a polygonal aperture under a plane focus.
+    /// events `LayeredScene::film_x_events_px` lists: a polygonal aperture under a plane focus.
     #[must_use]
     pub fn areas_piecewise_quadratic(&self) -> bool {
         self.focus_surface == FocusSurface::Plane && self.aperture.vertices().is_some()
