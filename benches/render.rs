@@ -5,9 +5,10 @@
 //!   iteration; the full 1024-spp figure comes from `camsim render … --stats --quiet`;
 //! - `suite`: every scene of `data/scenes/bench/` at 4 spp, 2 threads (the side-by-side with
 //!   Mitsuba is `validation/bench/bench_mitsuba.sh --suite`);
-//! - `simd`: `layers` and `spheres_disks` at 16 spp, 2 threads, with 8 AVX2 lanes (`Simd::Auto`
-//!   on a CPU with AVX2) and with the 4-lane baseline (`Simd::Baseline`): the packet width's
-//!   speed-up (the images are bitwise equal, `tests/render_simd.rs`);
+//! - `simd`: `layers` and `spheres_disks` at 16 spp, 2 threads, with the widest lanes
+//!   (`Simd::Auto`: 16 on a CPU with AVX-512F and DQ), 8 AVX2 lanes (`Simd::Avx2`) and the 4-lane
+//!   baseline (`Simd::Baseline`): the packet width's speed-up (the images are bitwise equal,
+//!   `tests/render_simd.rs`);
 //! - `bvh`: `many_spheres` (1280 spheres) with the tree and with the flat loop, 64×64 px crop of
 //!   the work (1 spp), the tree's speed-up;
 //! - `fixed_cost`: what a render costs besides sampling: the EXR, PNG preview and sidecar
@@ -79,7 +80,11 @@ fn bench_simd(c: &mut Criterion) {
     for name in ["layers", "spheres_disks"] {
         let scene = load(&format!("data/scenes/bench/{name}.json"));
         group.throughput(Throughput::Elements(samples(&scene, spp)));
-        for (label, simd) in [("auto", Simd::Auto), ("baseline", Simd::Baseline)] {
+        for (label, simd) in [
+            ("auto", Simd::Auto),
+            ("avx2", Simd::Avx2),
+            ("baseline", Simd::Baseline),
+        ] {
             let options = RenderOptions {
                 spp: Some(spp),
                 threads: Some(2),

@@ -1,10 +1,11 @@
 //! SIMD lanes for the packet path: [`Lanes`] over `glam::Vec4` (4 lanes, SSE on x86-64, the
-//! portable baseline) and over `F32x8` (8 lanes, AVX2, chosen at run time).
+//! portable baseline), over `F32x8` (8 lanes, AVX2) and over `F32x16` (16 lanes, AVX-512F), the
+//! wider two chosen at run time.
 //!
 //! Every operation is lane-wise IEEE-754 f32 arithmetic (add, sub, mul, div, sqrt, min, max,
 //! compare, bitwise select) with no fused multiply-add, so a lane's value does not depend on the
-//! packet width: 8-lane and 4-lane renders are bitwise equal (`tests/render_simd.rs`).
-//! `min`/`max` keep SSE's operand order (`minps(a, b)` returns `b` when either is NaN) on both.
+//! packet width: 16-, 8- and 4-lane renders are bitwise equal (`tests/render_simd.rs`).
+//! `min`/`max` keep SSE's operand order (`minps(a, b)` returns `b` when either is NaN) on all.
 
 use glam::{BVec4A, Vec4};
 use std::ops::{Add, BitAnd, BitOr, Div, Mul, Not, Sub};
@@ -15,6 +16,8 @@ pub trait Mask: Copy + BitAnd<Output = Self> + BitOr<Output = Self> + Not<Output
     fn any(self) -> bool;
     /// Every lane set.
     fn all() -> Self;
+    /// One bit per lane, lane 0 in bit 0.
+    fn bits(self) -> u32;
 }
 
 /// `N` f32 lanes.
@@ -72,6 +75,10 @@ impl Mask for BVec4A {
     #[inline(always)]
     fn all() -> Self {
         BVec4A::splat(true)
+    }
+    #[inline(always)]
+    fn bits(self) -> u32 {
+        self.bitmask()
     }
 }
 
@@ -184,6 +191,8 @@ fn checker_even4(x: Vec4, y: Vec4) -> BVec4A {
 
 #[cfg(target_arch = "x86_64")]
 pub(crate) use avx2::{F32x8, avx2_available};
+#[cfg(target_arch = "x86_64")]
+pub(crate) use avx512::{F32x16, avx512_available};
 
 #[cfg(target_arch = "x86_64")]
 mod avx2 {
@@ -250,6 +259,10 @@ mod avx2 {
         #[inline(always)]
         fn all() -> Self {
             Self(unsafe { _mm256_castsi256_ps(_mm256_set1_epi32(-1)) })
+        }
+        #[inline(always)]
+        fn bits(self) -> u32 {
+            unsafe { _mm256_movemask_ps(self.0) as u32 }
         }
     }
 
@@ -353,6 +366,212 @@ mod avx2 {
                 let odd =
                     _mm256_and_si256(_mm256_add_epi32(floor(x), floor(y)), _mm256_set1_epi32(1));
                 Self(_mm256_cvtepi32_ps(odd)).eq(Self::splat(0.0))
+            }
+        }
+    }
+}
+
+#[cfg(target_arch = "x86_64")]
+mod avx512 {
+    //! Sixteen lanes in one `__m512`, masks in one `__mmask16`. As in `avx2`: every method is
+    //! `#[inline(always)]` and only reached from `#[target_feature(enable = "avx512f,avx512dq")]`
+    //! functions after [`avx512_available`] said yes. Blends, compares and integer ops give the
+    //! same lane values as the AVX2 forms (a blend picks a whole lane, as the and/or select does).
+
+    use super::{Lanes, Mask};
+    use glam::Vec4;
+    use std::arch::x86_64::*;
+    use std::ops::{Add, BitAnd, BitOr, Div, Mul, Not, Sub};
+
+    /// Whether this CPU runs the 16-lane path: AVX-512F, and DQ for the sampler's 64-bit
+    /// multiplies (cached by the detection macro).
+    #[must_use]
+    pub(crate) fn avx512_available() -> bool {
+        std::arch::is_x86_feature_detected!("avx512f")
+            && std::arch::is_x86_feature_detected!("avx512dq")
+    }
+
+    /// Sixteen f32 lanes.
+    #[derive(Clone, Copy, Debug)]
+    #[repr(transparent)]
+    pub(crate) struct F32x16(__m512);
+
+    /// Sixteen lane masks, one bit each.
+    #[derive(Clone, Copy, Debug)]
+    #[repr(transparent)]
+    pub(crate) struct M16(__mmask16);
+
+    // SAFETY (every `unsafe` below): AVX-512F intrinsics on values of this module's types,
+    // which exist only on the AVX-512 path (see the module note).
+
+    macro_rules! binop {
+        ($tr:ident, $f:ident, $intr:ident) => {
+            impl $tr for F32x16 {
+                type Output = Self;
+                #[inline(always)]
+                fn $f(self, o: Self) -> Self {
+                    Self(unsafe { $intr(self.0, o.0) })
+                }
+            }
+        };
+    }
+    binop!(Add, add, _mm512_add_ps);
+    binop!(Sub, sub, _mm512_sub_ps);
+    binop!(Mul, mul, _mm512_mul_ps);
+    binop!(Div, div, _mm512_div_ps);
+
+    impl BitAnd for M16 {
+        type Output = Self;
+        #[inline(always)]
+        fn bitand(self, o: Self) -> Self {
+            Self(self.0 & o.0)
+        }
+    }
+    impl BitOr for M16 {
+        type Output = Self;
+        #[inline(always)]
+        fn bitor(self, o: Self) -> Self {
+            Self(self.0 | o.0)
+        }
+    }
+    impl Not for M16 {
+        type Output = Self;
+        #[inline(always)]
+        fn not(self) -> Self {
+            Self(!self.0)
+        }
+    }
+
+    impl Mask for M16 {
+        #[inline(always)]
+        fn any(self) -> bool {
+            self.0 != 0
+        }
+        #[inline(always)]
+        fn all() -> Self {
+            Self(u16::MAX)
+        }
+        #[inline(always)]
+        fn bits(self) -> u32 {
+            u32::from(self.0)
+        }
+    }
+
+    impl F32x16 {
+        #[inline(always)]
+        fn cmp<const P: i32>(self, o: Self) -> M16 {
+            M16(unsafe { _mm512_cmp_ps_mask::<P>(self.0, o.0) })
+        }
+        #[inline(always)]
+        fn bits(self) -> __m512i {
+            unsafe { _mm512_castps_si512(self.0) }
+        }
+        #[inline(always)]
+        fn from_bits(i: __m512i) -> Self {
+            Self(unsafe { _mm512_castsi512_ps(i) })
+        }
+    }
+
+    impl Lanes for F32x16 {
+        type M = M16;
+        const N: usize = 16;
+        #[inline(always)]
+        fn splat(v: f32) -> Self {
+            Self(unsafe { _mm512_set1_ps(v) })
+        }
+        #[inline(always)]
+        fn from_fn(f: impl FnMut(usize) -> f32) -> Self {
+            let a: [f32; 16] = std::array::from_fn(f);
+            // SAFETY: same size, every bit pattern valid.
+            Self(unsafe { std::mem::transmute::<[f32; 16], __m512>(a) })
+        }
+        #[inline(always)]
+        fn from_quads(q: &[Vec4]) -> Self {
+            let q: [Vec4; 4] = [q[0], q[1], q[2], q[3]];
+            // SAFETY: same size, every bit pattern valid.
+            Self(unsafe { std::mem::transmute::<[Vec4; 4], __m512>(q) })
+        }
+        #[inline(always)]
+        fn load(a: &[f32]) -> Self {
+            let a: &[f32; 16] = a[..16].try_into().expect("16 lanes");
+            Self(unsafe { _mm512_loadu_ps(a.as_ptr()) })
+        }
+        #[inline(always)]
+        fn lane(self, k: usize) -> f32 {
+            // SAFETY: same size, every bit pattern valid.
+            let a = unsafe { std::mem::transmute::<__m512, [f32; 16]>(self.0) };
+            a[k]
+        }
+        #[inline(always)]
+        fn min(self, o: Self) -> Self {
+            Self(unsafe { _mm512_min_ps(self.0, o.0) })
+        }
+        #[inline(always)]
+        fn max(self, o: Self) -> Self {
+            Self(unsafe { _mm512_max_ps(self.0, o.0) })
+        }
+        #[inline(always)]
+        fn abs(self) -> Self {
+            Self::from_bits(unsafe { _mm512_and_si512(self.bits(), _mm512_set1_epi32(i32::MAX)) })
+        }
+        #[inline(always)]
+        fn sqrt(self) -> Self {
+            Self(unsafe { _mm512_sqrt_ps(self.0) })
+        }
+        #[inline(always)]
+        fn recip(self) -> Self {
+            Self::splat(1.0) / self
+        }
+        #[inline(always)]
+        fn copysign(self, s: Self) -> Self {
+            unsafe {
+                let m = _mm512_set1_epi32(i32::MIN);
+                Self::from_bits(_mm512_or_si512(
+                    _mm512_and_si512(s.bits(), m),
+                    _mm512_andnot_si512(m, self.bits()),
+                ))
+            }
+        }
+        #[inline(always)]
+        fn select(m: M16, t: Self, f: Self) -> Self {
+            Self(unsafe { _mm512_mask_blend_ps(m.0, f.0, t.0) })
+        }
+        #[inline(always)]
+        fn lt(self, o: Self) -> M16 {
+            self.cmp::<_CMP_LT_OS>(o)
+        }
+        #[inline(always)]
+        fn le(self, o: Self) -> M16 {
+            self.cmp::<_CMP_LE_OS>(o)
+        }
+        #[inline(always)]
+        fn gt(self, o: Self) -> M16 {
+            self.cmp::<_CMP_GT_OS>(o)
+        }
+        #[inline(always)]
+        fn ge(self, o: Self) -> M16 {
+            self.cmp::<_CMP_GE_OS>(o)
+        }
+        #[inline(always)]
+        fn eq(self, o: Self) -> M16 {
+            self.cmp::<_CMP_EQ_OQ>(o)
+        }
+        #[inline(always)]
+        fn checker_even(x: Self, y: Self) -> M16 {
+            // A plain function, not a closure, so that it inlines into the AVX-512 caller.
+            #[inline(always)]
+            fn floor(v: F32x16) -> __m512i {
+                unsafe {
+                    let c = v.max(F32x16::splat(-1e9)).min(F32x16::splat(1e9)).0;
+                    let i = _mm512_cvttps_epi32(c);
+                    // Truncation rounded up (negative non-integers): subtract 1.
+                    let up = _mm512_cmp_ps_mask::<_CMP_GT_OS>(_mm512_cvtepi32_ps(i), c);
+                    _mm512_mask_sub_epi32(i, up, i, _mm512_set1_epi32(1))
+                }
+            }
+            unsafe {
+                let sum = _mm512_add_epi32(floor(x), floor(y));
+                M16(_mm512_testn_epi32_mask(sum, _mm512_set1_epi32(1)))
             }
         }
     }

@@ -1,7 +1,8 @@
-//! The packet width changes speed, not pictures: a render with 8 AVX2 lanes (`Simd::Auto` on a
-//! CPU with AVX2) is bitwise equal to the 4-lane baseline (`Simd::Baseline`), in every output
-//! channel, for every sampler, at sample counts that use 8-lane packets, a last 4-lane packet
-//! and scalar samples (15 = 8 + 4 + 3), on the bench suite and on a scene with every packet
+//! The packet width changes speed, not pictures: a render with 16 AVX-512 lanes (`Simd::Auto` on
+//! a CPU with AVX-512F and DQ), one with 8 AVX2 lanes (`Simd::Avx2`) and the 4-lane baseline
+//! (`Simd::Baseline`) are bitwise equal in every output channel, for every sampler, at sample
+//! counts that use 8-lane packets alone (8) and 16-, 8- and 4-lane packets and scalar samples
+//! (31 = 16 + 8 + 4 + 3), on the bench suite and on a scene with every packet
 //! feature (rolling shutter, moving spheres, polygonal aperture, spherical focus surface,
 //! vignetting, checkerboards, a plane, a BVH). Power twin: another seed changes the image, so
 //! the comparison can fail.
@@ -84,11 +85,12 @@ fn feature_scene(rolling: bool) -> Scene {
 }
 
 #[test]
-fn eight_lane_and_four_lane_renders_are_bitwise_equal() {
-    let wide = Simd::Auto.wide();
-    if !wide {
-        eprintln!("this CPU has no AVX2: Auto is the baseline, the comparison is trivial");
-    }
+fn sixteen_eight_and_four_lane_renders_are_bitwise_equal() {
+    let widths = [Simd::Auto, Simd::Avx2, Simd::Baseline].map(Simd::lanes);
+    eprintln!(
+        "lanes on this CPU: Auto {}, Avx2 {}, Baseline {}",
+        widths[0], widths[1], widths[2]
+    );
     let mut scenes: Vec<(String, Scene)> = [
         "layers",
         "spheres_disks",
@@ -107,13 +109,16 @@ fn eight_lane_and_four_lane_renders_are_bitwise_equal() {
             SamplerKind::Stratified,
             SamplerKind::Sobol,
         ] {
-            for spp in [8, 15] {
-                let a = render_with(scene, sampler, spp, 5, Simd::Auto);
+            for spp in [8, 31] {
                 let b = render_with(scene, sampler, spp, 5, Simd::Baseline);
-                assert!(
-                    bits(&a) == bits(&b),
-                    "{name}, {sampler:?}, {spp} spp: 8-lane and 4-lane renders differ"
-                );
+                for simd in [Simd::Auto, Simd::Avx2] {
+                    let a = render_with(scene, sampler, spp, 5, simd);
+                    assert!(
+                        bits(&a) == bits(&b),
+                        "{name}, {sampler:?}, {spp} spp: {simd:?} ({} lanes) and 4-lane renders differ",
+                        simd.lanes()
+                    );
+                }
             }
         }
     }

@@ -166,7 +166,7 @@ impl Camera {
         let (lx, ly) = if c.round_aperture {
             concentric(lens_u, lens_v)
         } else {
-            let p: [glam::DVec2; 8] = std::array::from_fn(|k| {
+            let p: [glam::DVec2; 16] = std::array::from_fn(|k| {
                 if k < L::N {
                     self.aperture().map_uniform(glam::DVec2::new(
                         f64::from(lens_u.lane(k)),

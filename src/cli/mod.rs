@@ -1,6 +1,7 @@
 //! The `camsim` command line (clap). Every subcommand validates its flags, names the offending flag
 //! and its allowed range on bad input, and exits 2; checks exit 0 on pass and 1 on fail.
 
+mod bench;
 pub mod check_image;
 mod check_samples;
 mod coc;
@@ -63,6 +64,8 @@ enum Command {
     Coc(coc::CocArgs),
     /// Render a scene (or the built-in demo) to EXR, PNG preview and JSON sidecar.
     Render(render::RenderArgs),
+    /// Time a render phase by phase (sample loop, set-up, aux rays, writes) over a few repeats.
+    Bench(bench::BenchArgs),
     /// Print an example scene file or validate one.
     Scene(scene::SceneArgs),
     /// Poisson-disk sets: generate (Bridson), or report the seed's 16-point set / the disk kernel.
@@ -110,6 +113,7 @@ pub fn main() -> i32 {
     let result = match cli.command {
         Command::Coc(args) => coc::run(&args),
         Command::Render(args) => render::run(&args),
+        Command::Bench(args) => bench::run(&args),
         Command::Scene(args) => scene::run(&args),
         Command::Poisson(args) => poisson::run(&args),
         Command::Sample(args) => sample::run(&args),

@@ -3,7 +3,7 @@
 use super::CliError;
 use crate::io::{Sidecar, write_exr, write_png_preview, write_sidecar};
 use crate::render::{RenderOptions, render};
-use crate::scene::{MAX_SPP, SamplerKind, SceneFile};
+use crate::scene::{MAX_SPP, SamplerKind, Scene, SceneFile};
 use clap::{Args, ValueEnum};
 use std::path::{Path, PathBuf};
 
@@ -70,22 +70,38 @@ fn load_scene(path: Option<&Path>) -> Result<SceneFile, CliError> {
     SceneFile::from_json_str(&text).map_err(|e| CliError::BadInput(format!("{name}: {e}")))
 }
 
-/// Run `camsim render`.
-pub fn run(args: &RenderArgs) -> Result<i32, CliError> {
-    if let Some(n) = args.spp
+/// Check `--spp` and `--threads`, naming the flag and its range.
+pub(super) fn check_spp_threads(spp: Option<u32>, threads: Option<usize>) -> Result<(), CliError> {
+    if let Some(n) = spp
         && !(1..=MAX_SPP).contains(&n)
     {
         return Err(CliError::BadInput(format!(
             "--spp must be an integer in [1, {MAX_SPP}], got {n}"
         )));
     }
-    if let Some(t) = args.threads
+    if let Some(t) = threads
         && !(1..=1024).contains(&t)
     {
         return Err(CliError::BadInput(format!(
             "--threads must be an integer in [1, 1024], got {t}"
         )));
     }
+    Ok(())
+}
+
+/// Load and validate a scene file (or the demo), naming the file on bad input.
+pub(super) fn load_valid_scene(path: Option<&Path>) -> Result<(SceneFile, Scene), CliError> {
+    let file = load_scene(path)?;
+    let scene = file.validate().map_err(|e| {
+        let name = path.map_or("demo scene".to_owned(), |p| p.display().to_string());
+        CliError::BadInput(format!("{name}: {e}"))
+    })?;
+    Ok((file, scene))
+}
+
+/// Run `camsim render`.
+pub fn run(args: &RenderArgs) -> Result<i32, CliError> {
+    check_spp_threads(args.spp, args.threads)?;
     let ext = args.out.extension().and_then(|e| e.to_str());
     if ext != Some("exr") {
         return Err(CliError::BadInput(format!(
@@ -93,14 +109,7 @@ pub fn run(args: &RenderArgs) -> Result<i32, CliError> {
             args.out.display()
         )));
     }
-    let file = load_scene(args.scene.as_deref())?;
-    let scene = file.validate().map_err(|e| {
-        let name = args
-            .scene
-            .as_ref()
-            .map_or("demo scene".to_owned(), |p| p.display().to_string());
-        CliError::BadInput(format!("{name}: {e}"))
-    })?;
+    let (file, scene) = load_valid_scene(args.scene.as_deref())?;
     let options = RenderOptions {
         spp: args.spp,
         seed: args.seed,

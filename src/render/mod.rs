@@ -19,20 +19,22 @@
 pub mod bvh;
 pub mod packet;
 pub mod primitives;
+mod profile;
 mod progress;
 pub mod sampler;
 pub mod sdf;
 
 use crate::camera::Camera;
-#[cfg(target_arch = "x86_64")]
-use crate::lanes::F32x8;
 use crate::lanes::Lanes;
+#[cfg(target_arch = "x86_64")]
+use crate::lanes::{F32x8, F32x16};
 use crate::scene::{SamplerKind, Scene};
 use glam::{DVec2, DVec3, Vec2, Vec3A, Vec4};
 use primitives::FastScene;
+use profile::Stopwatch;
+pub use profile::{RenderProfile, process_cpu_s};
 use rayon::prelude::*;
 use sampler::PixelSampler;
-use std::time::Instant;
 
 /// Tile side, px.
 const TILE_PX: u32 = 16;
@@ -59,28 +61,46 @@ pub struct RenderOptions {
 /// Which packet width the renderer's SIMD path uses. Only speed depends on it.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
 pub enum Simd {
-    /// 8 AVX2 lanes when this CPU has AVX2 (detected at run time), else 4 lanes; the environment
-    /// variable `CAMSIM_SIMD=baseline` forces 4 lanes (to measure the fallback from the CLI).
+    /// The widest this CPU runs (detected at run time): 16 AVX-512 lanes (AVX-512F and DQ), else
+    /// 8 AVX2 lanes, else 4. The environment variable `CAMSIM_SIMD=avx2` caps it at 8 lanes and
+    /// `CAMSIM_SIMD=baseline` at 4 (to measure the narrower paths from the CLI).
     #[default]
     Auto,
+    /// At most 8 lanes: AVX2 when this CPU has it, else 4.
+    Avx2,
     /// 4 lanes (SSE on x86-64), the portable baseline, on every CPU.
     Baseline,
 }
 
 impl Simd {
-    /// Whether this choice runs 8 AVX2 lanes on this CPU.
+    /// Lanes per packet on this CPU: 16, 8 or 4.
     #[must_use]
-    pub fn wide(self) -> bool {
+    pub fn lanes(self) -> usize {
         #[cfg(target_arch = "x86_64")]
         {
-            static FORCED_BASELINE: std::sync::OnceLock<bool> = std::sync::OnceLock::new();
-            let forced = *FORCED_BASELINE
-                .get_or_init(|| std::env::var("CAMSIM_SIMD").is_ok_and(|v| v == "baseline"));
-            self == Simd::Auto && !forced && crate::lanes::avx2_available()
+            static CAP: std::sync::OnceLock<usize> = std::sync::OnceLock::new();
+            let cap = *CAP.get_or_init(|| match std::env::var("CAMSIM_SIMD").as_deref() {
+                Ok("baseline") => 4,
+                Ok("avx2") => 8,
+                _ => 16,
+            });
+            let want = match self {
+                Simd::Auto => 16,
+                Simd::Avx2 => 8,
+                Simd::Baseline => 4,
+            };
+            let cpu = if crate::lanes::avx512_available() {
+                16
+            } else if crate::lanes::avx2_available() {
+                8
+            } else {
+                4
+            };
+            want.min(cap).min(cpu)
         }
         #[cfg(not(target_arch = "x86_64"))]
         {
-            false
+            4
         }
     }
 }
@@ -158,8 +178,8 @@ struct PixelJob<'a> {
     spp: u32,
     /// Whether the scene takes the packet path.
     packets: bool,
-    /// Whether packets are 8 AVX2 lanes (then a last group of 4 runs on 4 lanes).
-    wide: bool,
+    /// Lanes per packet (16, 8 or 4); narrower packets take what is left (`render_pixel`).
+    lanes: usize,
 }
 
 /// Per-pixel sums of the samples and of their squares, in f64, in sample order (RGB and a
@@ -214,6 +234,13 @@ fn packets_avx2(job: &PixelJob, ps: &PixelSampler, base: Vec2, s: &mut u32, acc:
     packets::<F32x8>(job, ps, base, s, acc);
 }
 
+/// [`packets`] on 16 AVX-512 lanes.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx512f,avx512dq")]
+fn packets_avx512(job: &PixelJob, ps: &PixelSampler, base: Vec2, s: &mut u32, acc: &mut Acc) {
+    packets::<F32x16>(job, ps, base, s, acc);
+}
+
 /// Render one pixel: `spp` samples, mean and variance of the mean.
 #[inline]
 fn render_pixel(job: &PixelJob, x: u32, y: u32) -> PixelOut {
@@ -224,12 +251,18 @@ fn render_pixel(job: &PixelJob, x: u32, y: u32) -> PixelOut {
     let mut acc = Acc::default();
     let mut s = 0;
     if job.packets {
-        // Samples 0..4⌊spp/4⌋ through packets (8 lanes, then one group of 4 if left), the
+        // Samples 0..4⌊spp/4⌋ through packets (16 lanes, then 8, then 4 while they fit), the
         // remainder below: the same split at every width.
         #[cfg(target_arch = "x86_64")]
-        if job.wide {
-            // SAFETY: `wide` is set only when this CPU has AVX2 (`Simd::wide`).
-            unsafe { packets_avx2(job, &ps, base, &mut s, &mut acc) };
+        {
+            if job.lanes >= 16 {
+                // SAFETY: 16 lanes only when this CPU has AVX-512F and DQ (`Simd::lanes`).
+                unsafe { packets_avx512(job, &ps, base, &mut s, &mut acc) };
+            }
+            if job.lanes >= 8 {
+                // SAFETY: 8 or more lanes only when this CPU has AVX2 (`Simd::lanes`).
+                unsafe { packets_avx2(job, &ps, base, &mut s, &mut acc) };
+            }
         }
         packets::<Vec4>(job, &ps, base, &mut s, &mut acc);
     }
@@ -326,6 +359,13 @@ struct TileOut {
 /// Render `scene` with `options`.
 #[must_use]
 pub fn render(scene: &Scene, options: &RenderOptions) -> Image {
+    render_with_tree(scene, options, true).0
+}
+
+/// [`render`], and where its time went (the sample loop apart from set-up and the auxiliary
+/// chief rays; `camsim bench`). The image is bitwise [`render`]'s.
+#[must_use]
+pub fn render_profiled(scene: &Scene, options: &RenderOptions) -> (Image, RenderProfile) {
     render_with_tree(scene, options, true)
 }
 
@@ -333,24 +373,33 @@ pub fn render(scene: &Scene, options: &RenderOptions) -> Image {
 /// same (`tests/render_bvh.rs`); for tests and benchmarks of the tree.
 #[must_use]
 pub fn render_flat(scene: &Scene, options: &RenderOptions) -> Image {
-    render_with_tree(scene, options, false)
+    render_with_tree(scene, options, false).0
 }
 
-fn render_with_tree(scene: &Scene, options: &RenderOptions, tree: bool) -> Image {
-    match options.threads {
+fn render_with_tree(scene: &Scene, options: &RenderOptions, tree: bool) -> (Image, RenderProfile) {
+    let watch = Stopwatch::start();
+    let (mut img, mut prof) = match options.threads {
         Some(n) => {
             let pool = rayon::ThreadPoolBuilder::new()
                 .num_threads(n.max(1))
                 .build()
                 .expect("a rayon pool of n ≥ 1 threads builds");
-            pool.install(|| render_in_pool(scene, options, tree))
+            pool.install(|| render_in_pool(scene, options, tree, watch))
         }
-        None => render_in_pool(scene, options, tree),
-    }
+        None => render_in_pool(scene, options, tree, watch),
+    };
+    (prof.total_wall_s, prof.total_cpu_s) = watch.lap();
+    img.meta.render_time_s = prof.total_wall_s;
+    (img, prof)
 }
 
-fn render_in_pool(scene: &Scene, options: &RenderOptions, tree: bool) -> Image {
-    let start = Instant::now();
+fn render_in_pool(
+    scene: &Scene,
+    options: &RenderOptions,
+    tree: bool,
+    watch: Stopwatch,
+) -> (Image, RenderProfile) {
+    let mut prof = RenderProfile::default();
     let cam = Camera::new(&scene.camera);
     let mut fs = FastScene::new(scene);
     if !tree {
@@ -367,27 +416,40 @@ fn render_in_pool(scene: &Scene, options: &RenderOptions, tree: bool) -> Image {
         seed,
         spp,
         packets: fs.packet_eligible(),
-        wide: options.simd.wide(),
+        lanes: options.simd.lanes(),
     };
     let tiles: Vec<(u32, u32)> = (0..h.div_ceil(TILE_PX))
         .flat_map(|ty| (0..w.div_ceil(TILE_PX)).map(move |tx| (tx * TILE_PX, ty * TILE_PX)))
         .collect();
     let total = u64::from(w) * u64::from(h) * u64::from(spp);
     let bar = progress::Progress::new(options.progress && total > 20_000_000, tiles.len() as u64);
-    let outs: Vec<TileOut> = tiles
+    (prof.setup_wall_s, prof.setup_cpu_s) = watch.lap();
+    let phase = Stopwatch::start();
+    let size = |x0: u32, y0: u32| (TILE_PX.min(w - x0), TILE_PX.min(h - y0));
+    let px: Vec<Vec<PixelOut>> = tiles
         .par_iter()
         .map(|&(x0, y0)| {
-            let tw = TILE_PX.min(w - x0);
-            let th = TILE_PX.min(h - y0);
-            let mut px = Vec::with_capacity((tw * th) as usize);
-            let mut aux = Vec::with_capacity((tw * th) as usize);
-            for y in y0..y0 + th {
-                for x in x0..x0 + tw {
-                    px.push(render_pixel(&job, x, y));
-                    aux.push(aux_pixel(&cam, &fs, x, y));
-                }
-            }
+            let (tw, th) = size(x0, y0);
+            let px = (y0..y0 + th)
+                .flat_map(|y| (x0..x0 + tw).map(move |x| (x, y)))
+                .map(|(x, y)| render_pixel(&job, x, y))
+                .collect();
             bar.inc();
+            px
+        })
+        .collect();
+    bar.finish();
+    (prof.samples_wall_s, prof.samples_cpu_s) = phase.lap();
+    let phase = Stopwatch::start();
+    let outs: Vec<TileOut> = tiles
+        .par_iter()
+        .zip(px)
+        .map(|(&(x0, y0), px)| {
+            let (tw, th) = size(x0, y0);
+            let aux = (y0..y0 + th)
+                .flat_map(|y| (x0..x0 + tw).map(move |x| (x, y)))
+                .map(|(x, y)| aux_pixel(&cam, &fs, x, y))
+                .collect();
             TileOut {
                 x0,
                 y0,
@@ -398,7 +460,7 @@ fn render_in_pool(scene: &Scene, options: &RenderOptions, tree: bool) -> Image {
             }
         })
         .collect();
-    bar.finish();
+    (prof.aux_wall_s, prof.aux_cpu_s) = phase.lap();
     let n = (w * h) as usize;
     let mut img = Image {
         width: w,
@@ -437,6 +499,5 @@ fn render_in_pool(scene: &Scene, options: &RenderOptions, tree: bool) -> Image {
             }
         }
     }
-    img.meta.render_time_s = start.elapsed().as_secs_f64();
-    img
+    (img, prof)
 }

@@ -116,15 +116,15 @@ impl FastScene {
         let (t, id) = self.intersect_n(r);
         let mut out = V3::splat(self.background);
         let zero = L::splat(0.0);
-        // Each distinct primitive hit by some lane, once (lanes have one primitive each, so the
-        // masks are disjoint and the order does not matter).
-        for k in 0..L::N {
-            let i = id.lane(k);
-            if i < 0.0 || (0..k).any(|j| id.lane(j) == i) {
-                continue;
-            }
+        // Each distinct primitive hit by some lane, once: the first lane left, then every lane
+        // with its primitive (lanes have one primitive each, so the masks are disjoint and the
+        // order does not matter).
+        let mut todo = id.ge(zero);
+        while todo.any() {
+            let i = id.lane(todo.bits().trailing_zeros() as usize);
             let prim = &self.prims[i as usize];
             let mask = id.eq(L::splat(i));
+            todo = todo & !mask;
             let o = if prim.moving {
                 r.o.sub(V3::splat(prim.velocity).scale(r.time_s))
             } else {

@@ -108,10 +108,23 @@ impl PixelSampler {
         [t.x_axis, t.y_axis, t.z_axis, t.w_axis]
     }
 
-    /// Film and lens samples of `L::N` consecutive samples from `first` (a multiple-of-4 run of
-    /// [`Self::film_lens4`] groups), lane-transposed as there.
+    /// Film and lens samples of `L::N` consecutive samples from `first` (a run of
+    /// [`Self::film_lens4`] groups, or the independent sampler's 8- and 16-lane hashes),
+    /// lane-transposed as there.
     #[inline(always)]
     pub(crate) fn film_lens_n<L: Lanes>(&self, first: u32) -> [L; 4] {
+        #[cfg(target_arch = "x86_64")]
+        if L::N == 16 && self.kind == SamplerKind::Independent {
+            let keys = [PAIR_FILM, PAIR_LENS].map(|p| self.keys[p as usize]);
+            // SAFETY: 16-lane packets exist only on the AVX-512 path (`crate::lanes`).
+            let r = unsafe { independent::pairs16(keys, first) };
+            return [
+                L::load(&r[0]),
+                L::load(&r[1]),
+                L::load(&r[2]),
+                L::load(&r[3]),
+            ];
+        }
         #[cfg(target_arch = "x86_64")]
         if L::N == 8 && self.kind == SamplerKind::Independent {
             let keys = [PAIR_FILM, PAIR_LENS].map(|p| self.keys[p as usize]);
@@ -135,11 +148,21 @@ impl PixelSampler {
             ];
         }
         let q1 = self.film_lens4(first + 4);
+        if L::N == 8 {
+            return [
+                L::from_quads(&[q0[0], q1[0]]),
+                L::from_quads(&[q0[1], q1[1]]),
+                L::from_quads(&[q0[2], q1[2]]),
+                L::from_quads(&[q0[3], q1[3]]),
+            ];
+        }
+        let q2 = self.film_lens4(first + 8);
+        let q3 = self.film_lens4(first + 12);
         [
-            L::from_quads(&[q0[0], q1[0]]),
-            L::from_quads(&[q0[1], q1[1]]),
-            L::from_quads(&[q0[2], q1[2]]),
-            L::from_quads(&[q0[3], q1[3]]),
+            L::from_quads(&[q0[0], q1[0], q2[0], q3[0]]),
+            L::from_quads(&[q0[1], q1[1], q2[1], q3[1]]),
+            L::from_quads(&[q0[2], q1[2], q2[2], q3[2]]),
+            L::from_quads(&[q0[3], q1[3], q2[3], q3[3]]),
         ]
     }
 
