@@ -38,6 +38,9 @@ pub trait Lanes:
     fn load(a: &[f32]) -> Self;
     /// Lane `k`.
     fn lane(self, k: usize) -> f32;
+    /// Add each lane's `(r, g, b)` to `sum` and its square to `sum2`, in f64, lane by lane in
+    /// lane order (the fourth channel gets `+0`): the same sums, bitwise, at every width.
+    fn accumulate(rgb: [Self; 3], sum: &mut [f64; 4], sum2: &mut [f64; 4]);
     /// Lane-wise minimum, `minps(self, o)`.
     fn min(self, o: Self) -> Self;
     /// Lane-wise maximum, `maxps(self, o)`.
@@ -104,6 +107,16 @@ impl Lanes for Vec4 {
     #[inline(always)]
     fn lane(self, k: usize) -> f32 {
         self[k]
+    }
+    #[inline(always)]
+    fn accumulate(rgb: [Self; 3], sum: &mut [f64; 4], sum2: &mut [f64; 4]) {
+        for k in 0..4 {
+            let v = [rgb[0][k], rgb[1][k], rgb[2][k], 0.0].map(f64::from);
+            for c in 0..4 {
+                sum[c] += v[c];
+                sum2[c] += v[c] * v[c];
+            }
+        }
     }
     #[inline(always)]
     fn min(self, o: Self) -> Self {
@@ -266,6 +279,30 @@ mod avx2 {
         }
     }
 
+    /// Four samples' `(r, g, b)` quads (`q[c]` = channel `c` of four lanes), transposed into
+    /// `(r, g, b, 0)` rows by shuffles and added in lane order, widened to f64, to `s` and
+    /// their squares to `s2`. Plain function, not a closure (see the module note).
+    #[inline(always)]
+    pub(super) fn add_quad(q: [__m128; 3], s: &mut __m256d, s2: &mut __m256d) {
+        unsafe {
+            let [x, y, z] = q;
+            let zero = _mm_setzero_ps();
+            let (xy_lo, xy_hi) = (_mm_unpacklo_ps(x, y), _mm_unpackhi_ps(x, y));
+            let (z_lo, z_hi) = (_mm_unpacklo_ps(z, zero), _mm_unpackhi_ps(z, zero));
+            let rows = [
+                _mm_movelh_ps(xy_lo, z_lo),
+                _mm_movehl_ps(z_lo, xy_lo),
+                _mm_movelh_ps(xy_hi, z_hi),
+                _mm_movehl_ps(z_hi, xy_hi),
+            ];
+            for r in rows {
+                let v = _mm256_cvtps_pd(r);
+                *s = _mm256_add_pd(*s, v);
+                *s2 = _mm256_add_pd(*s2, _mm256_mul_pd(v, v));
+            }
+        }
+    }
+
     impl F32x8 {
         #[inline(always)]
         fn cmp<const P: i32>(self, o: Self) -> M8 {
@@ -303,6 +340,33 @@ mod avx2 {
         #[inline(always)]
         fn lane(self, k: usize) -> f32 {
             self.to_array()[k]
+        }
+        #[inline(always)]
+        fn accumulate(rgb: [Self; 3], sum: &mut [f64; 4], sum2: &mut [f64; 4]) {
+            let [x, y, z] = [rgb[0].0, rgb[1].0, rgb[2].0];
+            unsafe {
+                let halves = [
+                    [
+                        _mm256_castps256_ps128(x),
+                        _mm256_castps256_ps128(y),
+                        _mm256_castps256_ps128(z),
+                    ],
+                    [
+                        _mm256_extractf128_ps::<1>(x),
+                        _mm256_extractf128_ps::<1>(y),
+                        _mm256_extractf128_ps::<1>(z),
+                    ],
+                ];
+                let (mut s, mut s2) = (
+                    _mm256_loadu_pd(sum.as_ptr()),
+                    _mm256_loadu_pd(sum2.as_ptr()),
+                );
+                for q in halves {
+                    add_quad(q, &mut s, &mut s2);
+                }
+                _mm256_storeu_pd(sum.as_mut_ptr(), s);
+                _mm256_storeu_pd(sum2.as_mut_ptr(), s2);
+            }
         }
         #[inline(always)]
         fn min(self, o: Self) -> Self {
@@ -501,6 +565,43 @@ mod avx512 {
             // SAFETY: same size, every bit pattern valid.
             let a = unsafe { std::mem::transmute::<__m512, [f32; 16]>(self.0) };
             a[k]
+        }
+        #[inline(always)]
+        fn accumulate(rgb: [Self; 3], sum: &mut [f64; 4], sum2: &mut [f64; 4]) {
+            let [x, y, z] = [rgb[0].0, rgb[1].0, rgb[2].0];
+            unsafe {
+                let quads = [
+                    [
+                        _mm512_castps512_ps128(x),
+                        _mm512_castps512_ps128(y),
+                        _mm512_castps512_ps128(z),
+                    ],
+                    [
+                        _mm512_extractf32x4_ps::<1>(x),
+                        _mm512_extractf32x4_ps::<1>(y),
+                        _mm512_extractf32x4_ps::<1>(z),
+                    ],
+                    [
+                        _mm512_extractf32x4_ps::<2>(x),
+                        _mm512_extractf32x4_ps::<2>(y),
+                        _mm512_extractf32x4_ps::<2>(z),
+                    ],
+                    [
+                        _mm512_extractf32x4_ps::<3>(x),
+                        _mm512_extractf32x4_ps::<3>(y),
+                        _mm512_extractf32x4_ps::<3>(z),
+                    ],
+                ];
+                let (mut s, mut s2) = (
+                    _mm256_loadu_pd(sum.as_ptr()),
+                    _mm256_loadu_pd(sum2.as_ptr()),
+                );
+                for q in quads {
+                    super::avx2::add_quad(q, &mut s, &mut s2);
+                }
+                _mm256_storeu_pd(sum.as_mut_ptr(), s);
+                _mm256_storeu_pd(sum2.as_mut_ptr(), s2);
+            }
         }
         #[inline(always)]
         fn min(self, o: Self) -> Self {

@@ -220,9 +220,7 @@ fn packets<L: Lanes>(job: &PixelJob, ps: &PixelSampler, base: Vec2, s: &mut u32,
         // Accumulate each lane in f64, like the scalar path: a constant pixel then has a
         // variance of exactly 0 (f32 partial sums would leave rounding residue).
         let lw = [l.x * rays.weight, l.y * rays.weight, l.z * rays.weight];
-        for k in 0..L::N {
-            acc.add([lw[0].lane(k), lw[1].lane(k), lw[2].lane(k)]);
-        }
+        L::accumulate(lw, &mut acc.sum, &mut acc.sum2);
         *s += n;
     }
 }

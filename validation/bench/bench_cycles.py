@@ -84,6 +84,24 @@ class Cycles:
         return wall, cpu, rr.read_exr_rgb(self.out)
 
 
+def cycles_throughput(args):
+    """Cycles alone at --spp: one warm-up, then the median of 3 (wall and CPU s of
+    `bpy.ops.render.render`, which includes scene sync, BVH build and the EXR write)."""
+    import bpy
+    with open(args.scene) as f:
+        w, h = json.load(f)["camera"]["resolution_px"]
+    tmp = tempfile.mkdtemp()
+    cy = Cycles(args.scene, args.threads, tmp)
+    cy.render(max(1, args.spp // 8))
+    runs = [cy.render(args.spp)[:2] for _ in range(3)]
+    wall = sorted(r[0] for r in runs)[1]
+    cpu = sorted(r[1] for r in runs)[1]
+    samples = w * h * args.spp
+    return {"wall_s": wall, "cpu_s": cpu, "runs": runs, "samples_per_s": samples / wall,
+            "samples_per_cpu_s_x_threads": samples / cpu * args.threads, "load": loadavg(),
+            "blender": bpy.app.version_string}
+
+
 def fit_time_to(target, points):
     xs = [math.log(t) for t, _ in points]
     ys = [math.log(e) for _, e in points]
@@ -100,8 +118,14 @@ def main():
     ap.add_argument("--spp", type=int, default=256, help="spp of the throughput runs")
     ap.add_argument("--threads", type=int, default=2)
     ap.add_argument("--error-spp", default="4,16,64")
+    ap.add_argument("--throughput-json", action="store_true",
+                    help="only time Cycles at --spp (warm-up, then median of 3) and print one JSON object "
+                         "(bench_suite.py's Cycles column)")
     args = ap.parse_args()
     import bpy
+    if args.throughput_json:
+        print(json.dumps(cycles_throughput(args)))
+        return
     ladder = [int(s) for s in args.error_spp.split(",")]
     with open(args.scene) as f:
         w, h = json.load(f)["camera"]["resolution_px"]

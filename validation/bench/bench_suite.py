@@ -6,10 +6,14 @@ data/scenes/bench/, in one run.
                                       [--scaling] [--out validation/bench/suite]
 
 Per scene (the load average is printed with every figure, since the machine may be shared):
-1. Throughput at --spp: camsim (independent and Sobol; `camsim render --stats`: render time, and
-   the whole process's wall and CPU time including start-up and the EXR/PNG write) and Mitsuba
-   llvm_ad_rgb (independent; warmed up once so its kernels are compiled and cached; the timed
-   call is `mi.render` plus reading the image back). Rows Mitsuba cannot express (camsim's
+1. Throughput at --spp: camsim (independent and Sobol) render-only, the sample loop alone as
+   `camsim bench` times it (median of 3; wall and process CPU), with each fixed cost beside it
+   (scene parse, set-up and BVH, aux chief rays, EXR/PNG/sidecar writes, process start-up), and
+   whole-process (`camsim render` from exec to exit); Mitsuba llvm_ad_rgb (independent; warmed up
+   once so its kernels are compiled and cached; the timed call is `mi.render` plus reading the
+   image back, median of 3). With --cycles-python (a venv with bpy 5.0.1), rows Mitsuba cannot
+   express get Blender Cycles CPU instead (`bench_cycles.py --throughput-json`: the wall and CPU
+   time of `bpy.ops.render.render`, median of 3, scene sync, BVH and EXR write included). Rows Mitsuba cannot express (camsim's
    exporter refuses: polygonal aperture, motion, SDF, lights on diffuse surfaces) are camsim-only,
    and the refusal is printed.
 2. Time to equal error on every layered scene (`camsim oracle` succeeds): RMSE against the exact
@@ -74,6 +78,13 @@ def camsim_render(scene, spp, threads, sampler, out, seed=1):
     return {"render_s": render_s, "wall_s": wall, "cpu_s": cpu, "load": load()}
 
 
+def camsim_bench(scene, spp, threads, sampler, repeat=3, seed=1):
+    """`camsim bench --json`: the sample loop timed alone (median of `repeat`), each fixed cost apart."""
+    res, _, _ = camsim(["bench", scene, "--spp", str(spp), "--threads", str(threads), "--sampler", sampler,
+                        "--seed", str(seed), "--repeat", str(repeat), "--json"])
+    return json.loads(res.stdout)
+
+
 def mitsuba_render(mod, spp, sampler="independent", seed=1):
     import mitsuba as mi
     import numpy as np
@@ -84,6 +95,24 @@ def mitsuba_render(mod, spp, sampler="independent", seed=1):
     img = mi.render(scene, spp=spp, seed=seed)
     arr = np.array(img, dtype=np.float64)  # forces evaluation on llvm
     return {"wall_s": time.perf_counter() - t0, "cpu_s": time.process_time() - c0, "load": load()}, arr[..., :3]
+
+
+def cycles_throughput(scene, args):
+    """Blender Cycles CPU at --spp through bench_cycles.py in the bpy venv (--cycles-python), for
+    rows Mitsuba cannot express; None when camsim's Cycles exporter refuses the scene."""
+    res = subprocess.run([args.cycles_python, os.path.join(HERE, "bench_cycles.py"), scene, "--spp",
+                          str(args.spp), "--threads", str(args.threads), "--throughput-json"],
+                         capture_output=True, text=True)
+    if res.returncode != 0:
+        print(f"  Cycles: not run ({(res.stderr.strip().splitlines() or ['failed'])[-1]})")
+        return None
+    return json.loads(res.stdout.strip().splitlines()[-1])
+
+
+def median(xs):
+    xs = sorted(xs)
+    n = len(xs)
+    return xs[n // 2] if n % 2 else 0.5 * (xs[n // 2 - 1] + xs[n // 2])
 
 
 def fit_time_to(target, points):
@@ -132,20 +161,42 @@ def scene_size(path):
 
 
 def throughput(scene, args, tmp, mod):
+    """Samples/s of camsim (render-only: the sample loop of `camsim bench`, median of 3; and the
+    whole `camsim render` process) and of Mitsuba (`mi.render` and the read-back, median of 3),
+    each wall and CPU-based (samples / CPU s x threads)."""
     w, h = scene_size(scene)
     samples = w * h * args.spp
     out = os.path.join(tmp, "t.exr")
     camsim_render(scene, max(1, args.spp // 16), args.threads, "independent", out)  # warm-up (page cache)
     rows = {}
     for sampler in ("independent", "sobol"):
+        b = camsim_bench(scene, args.spp, args.threads, sampler)
         r = camsim_render(scene, args.spp, args.threads, sampler, out)
-        r["samples_per_s"] = samples / r["render_s"]
-        r["samples_per_cpu_s_x_threads"] = samples / r["cpu_s"] * args.threads
-        r["process_samples_per_s"] = samples / r["wall_s"]
+        m = b["median"]
+        r.update({
+            "samples_per_s": b["samples_per_s"],
+            "samples_per_cpu_s_x_threads": b["samples_per_cpu_s_x_threads"],
+            "process_samples_per_s": samples / r["wall_s"],
+            "process_samples_per_cpu_s_x_threads": samples / r["cpu_s"] * args.threads,
+            "lanes": b["lanes"], "bench_load": b["load"],
+            # Fixed costs, wall s: what the whole-process figure adds to the sample loop.
+            "fixed_s": {"parse": b["parse_s"], "setup": m["setup_wall_s"], "aux_rays": m["aux_wall_s"],
+                        "exr": b["exr_write_s"], "png": b["png_write_s"], "sidecar": b["sidecar_write_s"]},
+            "sample_loop_s": m["samples_wall_s"], "sample_loop_cpu_s": m["samples_cpu_s"],
+        })
+        f = r["fixed_s"]
+        # Exec, dynamic loading, thread start-up and exit: the process's wall time outside every phase.
+        f["start_up_and_rest"] = r["wall_s"] - r["render_s"] - f["parse"] - f["exr"] - f["png"] - f["sidecar"]
         rows[f"camsim {sampler}"] = r
+    if mod is None and args.cycles_python:
+        cy = cycles_throughput(scene, args)
+        if cy is not None:
+            rows["cycles cpu"] = cy
     if mod is not None:
         mitsuba_render(mod, max(1, args.spp // 16))  # warm-up: compiles and caches the kernels
-        r, _ = mitsuba_render(mod, args.spp)
+        runs = [mitsuba_render(mod, args.spp)[0] for _ in range(3)]
+        r = {"wall_s": median([x["wall_s"] for x in runs]), "cpu_s": median([x["cpu_s"] for x in runs]),
+             "load": runs[-1]["load"], "runs": runs}
         r["samples_per_s"] = samples / r["wall_s"]
         r["samples_per_cpu_s_x_threads"] = samples / r["cpu_s"] * args.threads
         rows["mitsuba llvm_ad_rgb independent"] = r
@@ -196,16 +247,32 @@ def print_scene(name, res, args):
     if res.get("mitsuba_refused"):
         print(f"  Mitsuba: not expressible ({res['mitsuba_refused']})")
     for k, r in res["throughput"].items():
-        extra = (f"; process {r['process_samples_per_s'] / 1e6:7.2f} M/s incl. start-up and EXR write"
+        extra = (f"; whole process {r['process_samples_per_s'] / 1e6:7.2f} M/s wall, "
+                 f"{r['process_samples_per_cpu_s_x_threads'] / 1e6:7.2f} M/s CPU-based"
                  if "process_samples_per_s" in r else "")
-        print(f"  {k:34s} {r['samples_per_s'] / 1e6:8.2f} M samples/s wall; "
+        what = "render-only" if k.startswith("camsim") else "mi.render"
+        print(f"  {k:34s} {what} {r['samples_per_s'] / 1e6:8.2f} M samples/s wall; "
               f"{r['samples_per_cpu_s_x_threads'] / 1e6:8.2f} M/s CPU-based{extra} [load {r['load']}]")
+        if "fixed_s" in r:
+            print("    fixed costs, wall s: " + ", ".join(f"{n} {v:.4f}" for n, v in r["fixed_s"].items())
+                  + f"; sample loop {r['sample_loop_s']:.4f} ({r['lanes']} lanes)")
     m = res["throughput"].get("mitsuba llvm_ad_rgb independent")
     if m:
         for k in ("camsim independent", "camsim sobol"):
             c = res["throughput"][k]
-            print(f"  ratio {k} / mitsuba llvm_ad_rgb = {c['samples_per_s'] / m['samples_per_s']:.2f} wall, "
-                  f"{c['samples_per_cpu_s_x_threads'] / m['samples_per_cpu_s_x_threads']:.2f} CPU-based (target >= 2)")
+            print(f"  ratio {k} / mitsuba llvm_ad_rgb: render-only {c['samples_per_s'] / m['samples_per_s']:.2f} wall, "
+                  f"{c['samples_per_cpu_s_x_threads'] / m['samples_per_cpu_s_x_threads']:.2f} CPU-based; "
+                  f"whole process {c['process_samples_per_s'] / m['samples_per_s']:.2f} wall, "
+                  f"{c['process_samples_per_cpu_s_x_threads'] / m['samples_per_cpu_s_x_threads']:.2f} CPU-based "
+                  "(target >= 2)")
+    cy = res["throughput"].get("cycles cpu")
+    if cy:
+        c = res["throughput"]["camsim independent"]
+        print(f"  ratio camsim independent / cycles cpu (bpy.ops.render.render, sync + BVH + EXR write included): "
+              f"render-only {c['samples_per_s'] / cy['samples_per_s']:.2f} wall, "
+              f"{c['samples_per_cpu_s_x_threads'] / cy['samples_per_cpu_s_x_threads']:.2f} CPU-based; "
+              f"whole process {c['process_samples_per_s'] / cy['samples_per_s']:.2f} wall, "
+              f"{c['process_samples_per_cpu_s_x_threads'] / cy['samples_per_cpu_s_x_threads']:.2f} CPU-based")
     if res.get("oracle_refused"):
         print(f"  no time-to-error row: {res['oracle_refused']}")
     if "oracle_s" in res:
@@ -354,18 +421,33 @@ def markdown(results):
     out = [f"Run: {results['threads']} threads, throughput at {results['spp']} spp, error ladder "
            f"{results['ladder']}; load at start {results['start_load']}, at end {results['end_load']}; "
            f"{results['total_s']:.0f} s in all.", "",
-           "| scene | camsim independent M/s (wall; CPU-based) | camsim Sobol M/s (wall; CPU-based) "
-           "| Mitsuba llvm_ad_rgb M/s (wall; CPU-based) | ratio indep. / Mitsuba (wall; CPU) "
+           "M/s = million camera samples per second, each as wall; CPU-based (samples / CPU s x threads). "
+           "camsim render-only = the sample loop of `camsim bench` (median of 3), like Mitsuba's `mi.render` "
+           "(median of 3); whole process = `camsim render` from exec to exit (start-up, scene set-up and BVH, "
+           "aux rays, EXR/PNG/sidecar writes). Cycles CPU (rows Mitsuba cannot express, with --cycles-python) "
+           "= `bpy.ops.render.render`, median of 3, which includes Blender's scene sync, BVH build and EXR write.", "",
+           "| scene | camsim indep. render-only | camsim indep. whole process | camsim Sobol render-only "
+           "| Mitsuba llvm_ad_rgb (else Cycles CPU) | ratio indep. / Mitsuba (else Cycles), render-only "
+           "| ratio, whole process "
            "| time to equal error: best Mitsuba / camsim Sobol | load |",
-           "|---|---|---|---|---|---|---|"]
+           "|---|---|---|---|---|---|---|---|---|"]
+    nan = float("nan")
     for name, res in results["scenes"].items():
         t = res["throughput"]
         ci, cs = t["camsim independent"], t["camsim sobol"]
         m = t.get("mitsuba llvm_ad_rgb independent")
         fmt = lambda r: f"{r['samples_per_s'] / 1e6:.2f}; {r['samples_per_cpu_s_x_threads'] / 1e6:.2f}"
-        mit = fmt(m) if m else "not expressible"
-        ratio = (f"{ci['samples_per_s'] / m['samples_per_s']:.2f}; "
-                 f"{ci['samples_per_cpu_s_x_threads'] / m['samples_per_cpu_s_x_threads']:.2f}") if m else "—"
+        proc = lambda r: (f"{r['process_samples_per_s'] / 1e6:.2f}; "
+                          f"{r.get('process_samples_per_cpu_s_x_threads', nan) / 1e6:.2f}")
+        cy = t.get("cycles cpu")
+        mit = fmt(m) if m else (f"not expressible; Cycles CPU {fmt(cy)}" if cy else "not expressible")
+        other, tag = (m, "") if m else (cy, " vs Cycles") if cy else (None, "")
+        ratio = (f"{ci['samples_per_s'] / other['samples_per_s']:.2f}; "
+                 f"{ci['samples_per_cpu_s_x_threads'] / other['samples_per_cpu_s_x_threads']:.2f}{tag}"
+                 ) if other else "—"
+        pratio = (f"{ci['process_samples_per_s'] / other['samples_per_s']:.2f}; "
+                  f"{ci.get('process_samples_per_cpu_s_x_threads', nan) / other['samples_per_cpu_s_x_threads']:.2f}"
+                  f"{tag}") if other else "—"
         tte = res.get("time_to_error")
         if tte and "ratio" in tte:
             tt = f"{tte['ratio']:.2f} ({tte['best_mitsuba'].replace('mitsuba llvm ', '')})"
@@ -374,7 +456,18 @@ def markdown(results):
         else:
             tt = "no oracle"
         loads = sorted({r["load"] for r in t.values()})
-        out.append(f"| {name} | {fmt(ci)} | {fmt(cs)} | {mit} | {ratio} | {tt} | {loads[0]} … {loads[-1]} |")
+        out.append(f"| {name} | {fmt(ci)} | {proc(ci)} | {fmt(cs)} | {mit} | {ratio} | {pratio} | {tt} "
+                   f"| {loads[0]} … {loads[-1]} |")
+    fixed = [(n, r["throughput"]["camsim independent"]) for n, r in results["scenes"].items()]
+    if fixed and all("fixed_s" in r for _, r in fixed):
+        keys = list(fixed[0][1]["fixed_s"])
+        out += ["", f"Fixed costs of camsim independent at {results['spp']} spp, wall s (`camsim bench`; "
+                "start_up_and_rest = the `camsim render` process's wall time outside every timed phase):", "",
+                "| scene | sample loop | lanes | " + " | ".join(keys) + " |",
+                "|---|---|---|" + "---|" * len(keys)]
+        for n, r in fixed:
+            out.append(f"| {n} | {r['sample_loop_s']:.4f} | {r['lanes']} | "
+                       + " | ".join(f"{r['fixed_s'][k]:.4f}" for k in keys) + " |")
     for name, res in results["scenes"].items():
         tte = res.get("time_to_error")
         if not tte:
@@ -417,6 +510,9 @@ def main():
     ap.add_argument("--oracle-timeout", type=float, default=600,
                     help="seconds the exact oracle may take per scene before its time-to-error row is skipped")
     ap.add_argument("--out", default=os.path.join(HERE, "suite"))
+    ap.add_argument("--cycles-python", default=os.environ.get("CYCLES_PYTHON", ""),
+                    help="python of a venv with bpy 5.0.1 (validation/cycles/env.sh): adds a Cycles CPU "
+                         "column on rows Mitsuba cannot express (default $CYCLES_PYTHON; empty = none)")
     ap.add_argument("--markdown", metavar="RESULTS_JSON",
                     help="print the Markdown tables of an earlier run's results.json and exit")
     args = ap.parse_args()
