@@ -104,3 +104,60 @@ fn scene_example_validates_and_check_names_the_json_path() {
     assert_eq!(code, 2);
     std::fs::remove_dir_all(dir).unwrap();
 }
+
+#[test]
+fn bench_reports_each_phase_as_json_and_names_bad_flags() {
+    let dir = tempdir("bench");
+    let scene = dir.join("s.json");
+    std::fs::write(
+        &scene,
+        r#"{"camera": {"resolution_px": [12, 8], "sensor_width_mm": 36, "focal_length_mm": 50,
+            "f_number": 2, "focus_distance_m": 2},
+            "objects": [{"type": "sphere", "center_m": [0, 0, 3], "radius_m": 0.3, "emission": [1, 1, 1]}]}"#,
+    )
+    .unwrap();
+    let s = scene.to_str().unwrap();
+    let (code, stdout, stderr) = camsim(&[
+        "bench",
+        s,
+        "--spp",
+        "8",
+        "--threads",
+        "2",
+        "--repeat",
+        "2",
+        "--json",
+    ]);
+    assert_eq!(code, 0, "{stderr}");
+    let v: serde_json::Value = serde_json::from_str(&stdout).unwrap();
+    assert_eq!(
+        (v["samples"].as_u64(), v["spp"].as_u64()),
+        (Some(12 * 8 * 8), Some(8))
+    );
+    assert_eq!(v["repeats"].as_array().map(Vec::len), Some(2));
+    for key in [
+        "samples_wall_s",
+        "samples_cpu_s",
+        "setup_wall_s",
+        "aux_wall_s",
+    ] {
+        let t = v["median"][key].as_f64().unwrap();
+        assert!(t >= 0.0 && t < 60.0, "{key} = {t}");
+    }
+    let total = v["median"]["total_wall_s"].as_f64().unwrap();
+    assert!(v["median"]["samples_wall_s"].as_f64().unwrap() <= total);
+    assert!(v["exr_write_s"].as_f64().unwrap() > 0.0);
+    // Text form; the temporary outputs are gone.
+    let (code, stdout, _) = camsim(&["bench", s, "--spp", "4", "--repeat", "1"]);
+    assert_eq!(code, 0);
+    assert!(
+        stdout.contains("sample loop") && stdout.contains("M samples/s"),
+        "{stdout}"
+    );
+    for (flag, value) in [("--repeat", "0"), ("--spp", "0"), ("--threads", "0")] {
+        let (code, _, stderr) = camsim(&["bench", s, flag, value]);
+        assert_eq!(code, 2, "{flag} {value}");
+        assert!(stderr.contains(flag), "{flag}: {stderr}");
+    }
+    std::fs::remove_dir_all(dir).unwrap();
+}

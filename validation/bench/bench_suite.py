@@ -60,10 +60,11 @@ def cpu_children():
     return r.ru_utime + r.ru_stime
 
 
-def camsim(args, check=True, timeout=None):
-    """Run camsim; returns (CompletedProcess, wall s, CPU s)."""
+def camsim(args, check=True, timeout=None, binary=None):
+    """Run camsim (or `binary`); returns (CompletedProcess, wall s, CPU s)."""
     t0, c0 = time.perf_counter(), cpu_children()
-    res = subprocess.run([common.camsim_binary()] + args, capture_output=True, text=True, timeout=timeout)
+    res = subprocess.run([binary or common.camsim_binary()] + args, capture_output=True, text=True,
+                         timeout=timeout)
     wall, cpu = time.perf_counter() - t0, cpu_children() - c0
     if check and res.returncode != 0:
         raise RuntimeError(f"camsim {' '.join(args)}: {res.stderr.strip()}")
@@ -420,7 +421,9 @@ def markdown(results):
     """The suite's results as Markdown: the per-scene table and every curve's points."""
     out = [f"Run: {results['threads']} threads, throughput at {results['spp']} spp, error ladder "
            f"{results['ladder']}; load at start {results['start_load']}, at end {results['end_load']}; "
-           f"{results['total_s']:.0f} s in all.", "",
+           f"{results['total_s']:.0f} s in all."
+           + (f" Exact oracle references computed by `{results['oracle_camsim']}`." if "oracle_camsim" in results
+              else ""), "",
            "M/s = million camera samples per second, each as wall; CPU-based (samples / CPU s x threads). "
            "camsim render-only = the sample loop of `camsim bench` (median of 3), like Mitsuba's `mi.render` "
            "(median of 3); whole process = `camsim render` from exec to exit (start-up, scene set-up and BVH, "
@@ -509,6 +512,9 @@ def main():
     ap.add_argument("--scaling", action="store_true", help="also measure cost growth")
     ap.add_argument("--oracle-timeout", type=float, default=600,
                     help="seconds the exact oracle may take per scene before its time-to-error row is skipped")
+    ap.add_argument("--oracle-camsim", default=os.environ.get("CAMSIM_ORACLE") or None,
+                    help="camsim binary that computes the exact oracle references (default: the one under "
+                         "test; $CAMSIM_ORACLE): a faster oracle build gives the same reference images")
     ap.add_argument("--out", default=os.path.join(HERE, "suite"))
     ap.add_argument("--cycles-python", default=os.environ.get("CYCLES_PYTHON", ""),
                     help="python of a venv with bpy 5.0.1 (validation/cycles/env.sh): adds a Cycles CPU "
@@ -535,6 +541,7 @@ def main():
     print(f"camsim bench suite: {len(names)} scenes, {args.threads} threads, {os.cpu_count()} cores, "
           f"mitsuba {mi.__version__} llvm_ad_rgb; load {load()}")
     results = {"threads": args.threads, "spp": args.spp, "ladder": args.ladder, "start_load": load(),
+               "oracle_camsim": args.oracle_camsim or common.camsim_binary(),
                "scenes": {}}
     t_start = time.perf_counter()
     for name in names:
@@ -545,7 +552,7 @@ def main():
         res["throughput"] = throughput(scene, args, tmp, mod)
         ref_path = os.path.join(tmp, "oracle.exr")
         try:
-            o, wall, cpu = camsim(["oracle", scene, "--out", ref_path], check=False,
+            o, wall, cpu = camsim(["oracle", scene, "--out", ref_path], check=False, binary=args.oracle_camsim,
                                   timeout=args.oracle_timeout)
         except subprocess.TimeoutExpired:
             o, wall, cpu = None, args.oracle_timeout, float("nan")
