@@ -110,11 +110,12 @@ impl Lanes for Vec4 {
     }
     #[inline(always)]
     fn accumulate(rgb: [Self; 3], sum: &mut [f64; 4], sum2: &mut [f64; 4]) {
-        for k in 0..4 {
-            let v = [rgb[0][k], rgb[1][k], rgb[2][k], 0.0].map(f64::from);
-            for c in 0..4 {
-                sum[c] += v[c];
-                sum2[c] += v[c] * v[c];
+        let [x, y, z] = rgb.map(|v| v.to_array());
+        for ((x, y), z) in x.into_iter().zip(y).zip(z) {
+            let v = [x, y, z, 0.0].map(f64::from);
+            for ((s, s2), v) in sum.iter_mut().zip(sum2.iter_mut()).zip(v) {
+                *s += v;
+                *s2 += v * v;
             }
         }
     }

@@ -142,7 +142,7 @@ fn bench_reports_each_phase_as_json_and_names_bad_flags() {
         "aux_wall_s",
     ] {
         let t = v["median"][key].as_f64().unwrap();
-        assert!(t >= 0.0 && t < 60.0, "{key} = {t}");
+        assert!((0.0..60.0).contains(&t), "{key} = {t}");
     }
     let total = v["median"]["total_wall_s"].as_f64().unwrap();
     assert!(v["median"]["samples_wall_s"].as_f64().unwrap() <= total);
