@@ -10,17 +10,16 @@ fn tempdir(tag: &str) -> std::path::PathBuf {
     d
 }
 
+/// 12 × 8 px, one emitting sphere.
+const TINY_SCENE: &str = r#"{"camera": {"resolution_px": [12, 8], "sensor_width_mm": 36, "focal_length_mm": 50,
+    "f_number": 2, "focus_distance_m": 2},
+    "objects": [{"type": "sphere", "center_m": [0, 0, 3], "radius_m": 0.3, "emission": [1, 1, 1]}]}"#;
+
 #[test]
 fn render_writes_exr_png_and_sidecar_and_reports_stats() {
     let dir = tempdir("render");
     let scene = dir.join("s.json");
-    std::fs::write(
-        &scene,
-        r#"{"camera": {"resolution_px": [12, 8], "sensor_width_mm": 36, "focal_length_mm": 50,
-            "f_number": 2, "focus_distance_m": 2},
-            "objects": [{"type": "sphere", "center_m": [0, 0, 3], "radius_m": 0.3, "emission": [1, 1, 1]}]}"#,
-    )
-    .unwrap();
+    std::fs::write(&scene, TINY_SCENE).unwrap();
     let out = dir.join("img.exr");
     let (code, stdout, stderr) = camsim(&[
         "render",
@@ -109,13 +108,7 @@ fn scene_example_validates_and_check_names_the_json_path() {
 fn bench_reports_each_phase_as_json_and_names_bad_flags() {
     let dir = tempdir("bench");
     let scene = dir.join("s.json");
-    std::fs::write(
-        &scene,
-        r#"{"camera": {"resolution_px": [12, 8], "sensor_width_mm": 36, "focal_length_mm": 50,
-            "f_number": 2, "focus_distance_m": 2},
-            "objects": [{"type": "sphere", "center_m": [0, 0, 3], "radius_m": 0.3, "emission": [1, 1, 1]}]}"#,
-    )
-    .unwrap();
+    std::fs::write(&scene, TINY_SCENE).unwrap();
     let s = scene.to_str().unwrap();
     let (code, stdout, stderr) = camsim(&[
         "bench",

@@ -3,11 +3,10 @@
 //! side-by-side benchmark can set the loop against another renderer's render call alone
 //! (`validation/bench/bench_suite.py`).
 
-use super::render::{SamplerArg, check_spp_threads, load_valid_scene};
+use super::render::{SamplingArgs, load_valid_scene};
 use super::{CliError, EXIT_OK};
 use crate::io::{Sidecar, write_exr, write_png_preview, write_sidecar};
 use crate::render::{RenderOptions, RenderProfile, Simd, render_profiled};
-use crate::scene::SamplerKind;
 use clap::{Args, ValueEnum};
 use std::path::{Path, PathBuf};
 use std::time::Instant;
@@ -40,18 +39,8 @@ impl From<SimdArg> for Simd {
 pub struct BenchArgs {
     /// Scene file (JSON).
     scene: PathBuf,
-    /// Samples per pixel, 1..=1048576; default: the scene's `render.spp`.
-    #[arg(long)]
-    spp: Option<u32>,
-    /// Seed (any u64); default: the scene's `render.seed`.
-    #[arg(long)]
-    seed: Option<u64>,
-    /// Worker threads, 1..=1024; default: all cores.
-    #[arg(long)]
-    threads: Option<usize>,
-    /// Sampler; default: the scene's `render.sampler`.
-    #[arg(long, value_enum)]
-    sampler: Option<SamplerArg>,
+    #[command(flatten)]
+    sampling: SamplingArgs,
     /// Timed renders, 1..=100; the figures are their medians. Default 3.
     #[arg(long, default_value_t = 3)]
     repeat: u32,
@@ -115,7 +104,10 @@ fn timed(f: impl FnOnce() -> Result<(), crate::io::IoError>) -> Result<f64, CliE
 
 /// Run `camsim bench`.
 pub fn run(args: &BenchArgs) -> Result<i32, CliError> {
-    check_spp_threads(args.spp, args.threads)?;
+    let mut options = RenderOptions {
+        simd: args.simd.into(),
+        ..args.sampling.options()?
+    };
     if !(1..=100).contains(&args.repeat) {
         return Err(CliError::BadInput(format!(
             "--repeat must be an integer in [1, 100], got {}",
@@ -125,14 +117,6 @@ pub fn run(args: &BenchArgs) -> Result<i32, CliError> {
     let t = Instant::now();
     let (file, scene) = load_valid_scene(Some(&args.scene))?;
     let parse_s = t.elapsed().as_secs_f64();
-    let mut options = RenderOptions {
-        spp: args.spp,
-        seed: args.seed,
-        sampler: args.sampler.map(SamplerKind::from),
-        threads: args.threads,
-        simd: args.simd.into(),
-        ..RenderOptions::default()
-    };
     let spp = options.spp.unwrap_or(scene.render.spp);
     options.spp = Some((spp / 16).max(1));
     let _ = render_profiled(&scene, &options); // warm-up: page cache, allocator
@@ -158,7 +142,7 @@ pub fn run(args: &BenchArgs) -> Result<i32, CliError> {
     })();
     let _ = std::fs::remove_dir_all(&dir);
     let [exr_s, png_s, sidecar_s] = writes?;
-    let threads = args.threads.unwrap_or_else(rayon::current_num_threads);
+    let threads = options.threads.unwrap_or_else(rayon::current_num_threads);
     let report = Report {
         scene: &args.scene,
         image: &image,

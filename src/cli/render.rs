@@ -40,6 +40,19 @@ pub struct RenderArgs {
     /// Output EXR path; the PNG preview and JSON sidecar go beside it. Default `render.exr`.
     #[arg(long, default_value = "render.exr")]
     out: PathBuf,
+    #[command(flatten)]
+    sampling: SamplingArgs,
+    /// No progress bar.
+    #[arg(long)]
+    quiet: bool,
+    /// Print camera samples per second to stdout.
+    #[arg(long)]
+    stats: bool,
+}
+
+/// The sampling flags `render` and `bench` share.
+#[derive(Debug, Args)]
+pub(super) struct SamplingArgs {
     /// Samples per pixel, 1..=1048576; default: the scene's `render.spp`.
     #[arg(long)]
     spp: Option<u32>,
@@ -52,12 +65,34 @@ pub struct RenderArgs {
     /// Sampler; default: the scene's `render.sampler`.
     #[arg(long, value_enum)]
     sampler: Option<SamplerArg>,
-    /// No progress bar.
-    #[arg(long)]
-    quiet: bool,
-    /// Print camera samples per second to stdout.
-    #[arg(long)]
-    stats: bool,
+}
+
+impl SamplingArgs {
+    /// Check `--spp` and `--threads` (naming the flag and its range) and return the render
+    /// options they set.
+    pub(super) fn options(&self) -> Result<RenderOptions, CliError> {
+        if let Some(n) = self.spp
+            && !(1..=MAX_SPP).contains(&n)
+        {
+            return Err(CliError::BadInput(format!(
+                "--spp must be an integer in [1, {MAX_SPP}], got {n}"
+            )));
+        }
+        if let Some(t) = self.threads
+            && !(1..=1024).contains(&t)
+        {
+            return Err(CliError::BadInput(format!(
+                "--threads must be an integer in [1, 1024], got {t}"
+            )));
+        }
+        Ok(RenderOptions {
+            spp: self.spp,
+            seed: self.seed,
+            sampler: self.sampler.map(SamplerKind::from),
+            threads: self.threads,
+            ..RenderOptions::default()
+        })
+    }
 }
 
 fn load_scene(path: Option<&Path>) -> Result<SceneFile, CliError> {
@@ -68,25 +103,6 @@ fn load_scene(path: Option<&Path>) -> Result<SceneFile, CliError> {
     };
     let name = path.map_or("demo scene".to_owned(), |p| p.display().to_string());
     SceneFile::from_json_str(&text).map_err(|e| CliError::BadInput(format!("{name}: {e}")))
-}
-
-/// Check `--spp` and `--threads`, naming the flag and its range.
-pub(super) fn check_spp_threads(spp: Option<u32>, threads: Option<usize>) -> Result<(), CliError> {
-    if let Some(n) = spp
-        && !(1..=MAX_SPP).contains(&n)
-    {
-        return Err(CliError::BadInput(format!(
-            "--spp must be an integer in [1, {MAX_SPP}], got {n}"
-        )));
-    }
-    if let Some(t) = threads
-        && !(1..=1024).contains(&t)
-    {
-        return Err(CliError::BadInput(format!(
-            "--threads must be an integer in [1, 1024], got {t}"
-        )));
-    }
-    Ok(())
 }
 
 /// Load and validate a scene file (or the demo), naming the file on bad input.
@@ -101,7 +117,10 @@ pub(super) fn load_valid_scene(path: Option<&Path>) -> Result<(SceneFile, Scene)
 
 /// Run `camsim render`.
 pub fn run(args: &RenderArgs) -> Result<i32, CliError> {
-    check_spp_threads(args.spp, args.threads)?;
+    let options = RenderOptions {
+        progress: !args.quiet,
+        ..args.sampling.options()?
+    };
     let ext = args.out.extension().and_then(|e| e.to_str());
     if ext != Some("exr") {
         return Err(CliError::BadInput(format!(
@@ -110,14 +129,6 @@ pub fn run(args: &RenderArgs) -> Result<i32, CliError> {
         )));
     }
     let (file, scene) = load_valid_scene(args.scene.as_deref())?;
-    let options = RenderOptions {
-        spp: args.spp,
-        seed: args.seed,
-        sampler: args.sampler.map(SamplerKind::from),
-        threads: args.threads,
-        progress: !args.quiet,
-        ..RenderOptions::default()
-    };
     let image = render(&scene, &options);
     let runtime = |e: crate::io::IoError| CliError::Runtime(e.to_string());
     write_exr(&args.out, &image).map_err(runtime)?;
@@ -135,7 +146,7 @@ pub fn run(args: &RenderArgs) -> Result<i32, CliError> {
             image.height,
             image.meta.spp,
             image.meta.sampler.name(),
-            args.threads.unwrap_or_else(rayon::current_num_threads),
+            options.threads.unwrap_or_else(rayon::current_num_threads),
             image.samples(),
             t,
             image.samples() as f64 / t / 1e6

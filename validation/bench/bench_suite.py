@@ -251,7 +251,8 @@ def print_scene(name, res, args):
         extra = (f"; whole process {r['process_samples_per_s'] / 1e6:7.2f} M/s wall, "
                  f"{r['process_samples_per_cpu_s_x_threads'] / 1e6:7.2f} M/s CPU-based"
                  if "process_samples_per_s" in r else "")
-        what = "render-only" if k.startswith("camsim") else "mi.render"
+        what = ("render-only" if k.startswith("camsim") else "bpy.ops.render.render" if k.startswith("cycles")
+                else "mi.render")
         print(f"  {k:34s} {what} {r['samples_per_s'] / 1e6:8.2f} M samples/s wall; "
               f"{r['samples_per_cpu_s_x_threads'] / 1e6:8.2f} M/s CPU-based{extra} [load {r['load']}]")
         if "fixed_s" in r:
