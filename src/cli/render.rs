@@ -3,7 +3,7 @@
 use super::CliError;
 use crate::io::{Sidecar, write_exr, write_png_preview, write_sidecar};
 use crate::render::{RenderOptions, render};
-use crate::scene::{MAX_SPP, SamplerKind, SceneFile};
+use crate::scene::{MAX_SPP, SamplerKind, Scene, SceneFile};
 use clap::{Args, ValueEnum};
 use std::path::{Path, PathBuf};
 
@@ -40,6 +40,19 @@ pub struct RenderArgs {
     /// Output EXR path; the PNG preview and JSON sidecar go beside it. Default `render.exr`.
     #[arg(long, default_value = "render.exr")]
     out: PathBuf,
+    #[command(flatten)]
+    sampling: SamplingArgs,
+    /// No progress bar.
+    #[arg(long)]
+    quiet: bool,
+    /// Print camera samples per second to stdout.
+    #[arg(long)]
+    stats: bool,
+}
+
+/// The sampling flags `render` and `bench` share.
+#[derive(Debug, Args)]
+pub(super) struct SamplingArgs {
     /// Samples per pixel, 1..=1048576; default: the scene's `render.spp`.
     #[arg(long)]
     spp: Option<u32>,
@@ -52,12 +65,34 @@ pub struct RenderArgs {
     /// Sampler; default: the scene's `render.sampler`.
     #[arg(long, value_enum)]
     sampler: Option<SamplerArg>,
-    /// No progress bar.
-    #[arg(long)]
-    quiet: bool,
-    /// Print camera samples per second to stdout.
-    #[arg(long)]
-    stats: bool,
+}
+
+impl SamplingArgs {
+    /// Check `--spp` and `--threads` (naming the flag and its range) and return the render
+    /// options they set.
+    pub(super) fn options(&self) -> Result<RenderOptions, CliError> {
+        if let Some(n) = self.spp
+            && !(1..=MAX_SPP).contains(&n)
+        {
+            return Err(CliError::BadInput(format!(
+                "--spp must be an integer in [1, {MAX_SPP}], got {n}"
+            )));
+        }
+        if let Some(t) = self.threads
+            && !(1..=1024).contains(&t)
+        {
+            return Err(CliError::BadInput(format!(
+                "--threads must be an integer in [1, 1024], got {t}"
+            )));
+        }
+        Ok(RenderOptions {
+            spp: self.spp,
+            seed: self.seed,
+            sampler: self.sampler.map(SamplerKind::from),
+            threads: self.threads,
+            ..RenderOptions::default()
+        })
+    }
 }
 
 fn load_scene(path: Option<&Path>) -> Result<SceneFile, CliError> {
@@ -70,22 +105,22 @@ fn load_scene(path: Option<&Path>) -> Result<SceneFile, CliError> {
     SceneFile::from_json_str(&text).map_err(|e| CliError::BadInput(format!("{name}: {e}")))
 }
 
+/// Load and validate a scene file (or the demo), naming the file on bad input.
+pub(super) fn load_valid_scene(path: Option<&Path>) -> Result<(SceneFile, Scene), CliError> {
+    let file = load_scene(path)?;
+    let scene = file.validate().map_err(|e| {
+        let name = path.map_or("demo scene".to_owned(), |p| p.display().to_string());
+        CliError::BadInput(format!("{name}: {e}"))
+    })?;
+    Ok((file, scene))
+}
+
 /// Run `camsim render`.
 pub fn run(args: &RenderArgs) -> Result<i32, CliError> {
-    if let Some(n) = args.spp
-        && !(1..=MAX_SPP).contains(&n)
-    {
-        return Err(CliError::BadInput(format!(
-            "--spp must be an integer in [1, {MAX_SPP}], got {n}"
-        )));
-    }
-    if let Some(t) = args.threads
-        && !(1..=1024).contains(&t)
-    {
-        return Err(CliError::BadInput(format!(
-            "--threads must be an integer in [1, 1024], got {t}"
-        )));
-    }
+    let options = RenderOptions {
+        progress: !args.quiet,
+        ..args.sampling.options()?
+    };
     let ext = args.out.extension().and_then(|e| e.to_str());
     if ext != Some("exr") {
         return Err(CliError::BadInput(format!(
@@ -93,22 +128,7 @@ pub fn run(args: &RenderArgs) -> Result<i32, CliError> {
             args.out.display()
         )));
     }
-    let file = load_scene(args.scene.as_deref())?;
-    let scene = file.validate().map_err(|e| {
-        let name = args
-            .scene
-            .as_ref()
-            .map_or("demo scene".to_owned(), |p| p.display().to_string());
-        CliError::BadInput(format!("{name}: {e}"))
-    })?;
-    let options = RenderOptions {
-        spp: args.spp,
-        seed: args.seed,
-        sampler: args.sampler.map(SamplerKind::from),
-        threads: args.threads,
-        progress: !args.quiet,
-        ..RenderOptions::default()
-    };
+    let (file, scene) = load_valid_scene(args.scene.as_deref())?;
     let image = render(&scene, &options);
     let runtime = |e: crate::io::IoError| CliError::Runtime(e.to_string());
     write_exr(&args.out, &image).map_err(runtime)?;
@@ -126,7 +146,7 @@ pub fn run(args: &RenderArgs) -> Result<i32, CliError> {
             image.height,
             image.meta.spp,
             image.meta.sampler.name(),
-            args.threads.unwrap_or_else(rayon::current_num_threads),
+            options.threads.unwrap_or_else(rayon::current_num_threads),
             image.samples(),
             t,
             image.samples() as f64 / t / 1e6
