@@ -217,28 +217,46 @@ def check_image(scene: Union[Scene, str], rgb: np.ndarray, *, spp: int, alpha: f
                                           expected=expected, tolerance=tolerance))
 
 
-def _image_and_variance(x: Any, var: Any, spp: int, name: str) -> Tuple[Any, Any]:
+def _image_and_variance(x: Any, var: Any, spp: int, name: str, required: bool) -> Tuple[Any, Any]:
     if isinstance(x, Render):
         if var is None:
             var = np.asarray(x.variance, dtype=np.float64) * spp
+            if not np.all(np.isfinite(var)):
+                var = None  # one sample: no variance (the bounded statistic uses Hoeffding)
         return x.rgb, var
-    if var is None:
-        raise ValueError("var_%s is required when %s is an array: the one-sample variance "
-                         "(H, W, 3), as the CLI's --var-%s" % (name, name, name))
+    if var is None and required:
+        raise ValueError("var_%s is required when %s is an array and statistic='normal': the "
+                         "one-sample variance (H, W, 3), as the CLI's --var-%s" % (name, name, name))
     return x, var
 
 
 def compare(a: Union[np.ndarray, Render], b: Union[np.ndarray, Render], *, spp_a: int, spp_b: int,
             var_a: Optional[np.ndarray] = None, var_b: Optional[np.ndarray] = None,
-            alpha: float = 1e-4) -> ImageCheck:
-    """The check-image verdict for two renders when no oracle exists (``camsim compare``).
+            alpha: float = 1e-4, statistic: str = "bounded",
+            sample_max: Union[None, float, Sequence[float]] = None,
+            scene: Union[None, Scene, str] = None, batches_a: Optional[int] = None,
+            batches_b: Optional[int] = None) -> ImageCheck:
+    """The verdict for two renders of one scene when no oracle exists (``camsim compare``).
 
     ``a``, ``b``: (H, W, 3|4) float images of the same size, or ``Render`` results (their own
     variance is then used). ``var_a``, ``var_b``: the one-sample variance per pixel (H, W, 3), ≥ 0,
     as the CLI's ``--var-a``; divided by ``spp_a``/``spp_b`` (each in 1..=1048576). ``alpha`` in
     [1e-12, 0.5].
+
+    ``statistic="bounded"`` (default): false-alarm rate ≤ ``alpha`` at every spp when every
+    sample of both renders lies in [0, M] per channel; M is ``sample_max`` (one number or
+    [R, G, B], each > 0) or, if absent, the largest emission of ``scene`` (a layered scene).
+    Variances are optional (without them, Hoeffding's bound). ``batches_a``/``batches_b``
+    (2..=1048576): the variance comes from that many batch means. ``statistic="normal"``: the
+    approximate normal z (needs variances; false-alarms at low spp).
     """
-    a, var_a = _image_and_variance(a, var_a, spp_a, "a")
-    b, var_b = _image_and_variance(b, var_b, spp_b, "b")
+    normal = statistic == "normal"
+    a, var_a = _image_and_variance(a, var_a, spp_a, "a", normal)
+    b, var_b = _image_and_variance(b, var_b, spp_b, "b", normal)
+    if sample_max is not None and not isinstance(sample_max, (list, tuple, np.ndarray)):
+        sample_max = [sample_max]
+    if sample_max is not None:
+        sample_max = [float(m) for m in sample_max]
     return ImageCheck(_native.compare(a, b, spp_a=spp_a, spp_b=spp_b, var_a=var_a, var_b=var_b,
-                                      alpha=alpha))
+                                      alpha=alpha, statistic=statistic, sample_max=sample_max,
+                                      scene=scene, batches_a=batches_a, batches_b=batches_b))

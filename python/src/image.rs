@@ -7,7 +7,7 @@ use crate::scene::{Scene, scene_arg};
 use crate::{compute, guarded};
 use camsim::io::SampleType;
 use camsim::oracle::judge::{Verdict, check_image as judge_image};
-use camsim::oracle::pair::RenderPair;
+use camsim::oracle::pair::{BoundedOptions, PairStatistic, RenderPair};
 use camsim::oracle::{ExpectedImage, fit_coc_scale, integrate_image};
 use camsim::render::{RenderOptions, render as render_scene};
 use camsim::scene::{MAX_SPP, SamplerKind};
@@ -351,11 +351,53 @@ fn variance_of_mean(
     Ok(v.into_iter().map(|p| p.map(|x| x / n)).collect())
 }
 
-/// `camsim compare`: the check-image verdict for two renders, each with its one-sample variance
-/// (`oracle::pair::RenderPair`, as the CLI: an f32 rounding floor keeps noiseless pixels from
-/// failing on last-digit differences).
+/// The per-sample bound of `compare`: `sample_max` (one number or three), else the scene's.
+fn sample_max_arg(sample_max: Option<Vec<f64>>, scene: Option<&Bound<'_, PyAny>>) -> PyResult<[f64; 3]> {
+    if let Some(v) = sample_max {
+        let m: [f64; 3] = match v[..] {
+            [m] => [m; 3],
+            [r, g, bl] => [r, g, bl],
+            _ => {
+                return Err(value_error(format!(
+                    "sample_max must be one number or [R, G, B], got {} values",
+                    v.len()
+                )));
+            }
+        };
+        if let Some(bad) = m.iter().find(|x| !(x.is_finite() && **x > 0.0)) {
+            return Err(value_error(format!(
+                "sample_max must be finite and > 0, got {bad}"
+            )));
+        }
+        return Ok(m);
+    }
+    if let Some(obj) = scene {
+        let scene = scene_arg(obj)?;
+        let s: &Scene = scene.get();
+        return Ok(s.layered()?.max_radiance_rgb());
+    }
+    Err(value_error(
+        "statistic='bounded' needs the per-sample radiance bound: pass sample_max= (one number or \
+         [R, G, B]) or scene= (a layered scene), or statistic='normal' (approximate)",
+    ))
+}
+
+fn batches_arg(name: &str, batches: Option<u32>, spp: u32) -> PyResult<u32> {
+    match batches {
+        None => Ok(spp),
+        Some(k) if (2..=MAX_JUDGE_SPP).contains(&k) => Ok(k),
+        Some(k) => Err(value_error(format!(
+            "{name} must be in 2..=1048576, got {k}"
+        ))),
+    }
+}
+
+/// `camsim compare`: the verdict for two renders of one scene, each with its one-sample variance
+/// (`oracle::pair::RenderPair`, as the CLI). `statistic`: `bounded` (default; calibrated at every
+/// spp for samples in `[0, sample_max]`; variances optional) or `normal` (approximate).
 #[pyfunction]
-#[pyo3(signature = (a, b, *, spp_a, spp_b, var_a, var_b, alpha=1e-4))]
+#[pyo3(signature = (a, b, *, spp_a, spp_b, var_a=None, var_b=None, alpha=1e-4,
+    statistic="bounded", sample_max=None, scene=None, batches_a=None, batches_b=None))]
 #[allow(clippy::too_many_arguments)]
 fn compare<'py>(
     py: Python<'py>,
@@ -363,13 +405,33 @@ fn compare<'py>(
     b: &Bound<'py, PyAny>,
     spp_a: u32,
     spp_b: u32,
-    var_a: &Bound<'py, PyAny>,
-    var_b: &Bound<'py, PyAny>,
+    var_a: Option<&Bound<'py, PyAny>>,
+    var_b: Option<&Bound<'py, PyAny>>,
     alpha: f64,
+    statistic: &str,
+    sample_max: Option<Vec<f64>>,
+    scene: Option<&Bound<'py, PyAny>>,
+    batches_a: Option<u32>,
+    batches_b: Option<u32>,
 ) -> PyResult<Bound<'py, PyDict>> {
     let spp_a = judge_spp("spp_a", spp_a)?;
     let spp_b = judge_spp("spp_b", spp_b)?;
     let alpha = in_range("alpha", alpha, 1e-12, 0.5)?;
+    let bounded = match statistic {
+        "bounded" => Some(BoundedOptions::new(
+            [
+                batches_arg("batches_a", batches_a, spp_a)?,
+                batches_arg("batches_b", batches_b, spp_b)?,
+            ],
+            sample_max_arg(sample_max, scene)?,
+        )),
+        "normal" => None,
+        other => {
+            return Err(value_error(format!(
+                "statistic must be 'bounded' or 'normal', got {other:?}"
+            )));
+        }
+    };
     let fa = float_array("a", a, "of shape (H, W, 3) or (H, W, 4)")?;
     if fa.shape.len() != 3 {
         return Err(value_error(format!(
@@ -378,8 +440,8 @@ fn compare<'py>(
         )));
     }
     let (h, w) = (fa.shape[0] as u32, fa.shape[1] as u32);
-    let size_of = |name: &str, arr: &Bound<'py, PyAny>| -> PyResult<Vec<[f64; 3]>> {
-        rgb_arg(name, arr, w, h).map(|(v, _)| v).map_err(|e| {
+    let size_of = |name: &str, arr: &Bound<'py, PyAny>| -> PyResult<(Vec<[f64; 3]>, SampleType)> {
+        rgb_arg(name, arr, w, h).map_err(|e| {
             if e.is_instance_of::<pyo3::exceptions::PyValueError>(py) {
                 value_error(
                     e.value(py)
@@ -391,14 +453,37 @@ fn compare<'py>(
             }
         })
     };
-    let ra = size_of("a", a)?;
-    let rb = size_of("b", b)?;
-    let va = variance_of_mean("var_a", var_a, spp_a, w, h)?;
-    let vb = variance_of_mean("var_b", var_b, spp_b, w, h)?;
+    let (ra, ta) = size_of("a", a)?;
+    let (rb, tb) = size_of("b", b)?;
+    let var = |name: &str, v: Option<&Bound<'py, PyAny>>, spp: u32| -> PyResult<Vec<[f64; 3]>> {
+        match v {
+            Some(v) => variance_of_mean(name, v, spp, w, h),
+            None if bounded.is_some() => Ok(vec![[f64::INFINITY; 3]; ra.len()]),
+            None => Err(value_error(format!(
+                "{name} is required with statistic='normal'"
+            ))),
+        }
+    };
+    let va = var("var_a", var_a, spp_a)?;
+    let vb = var("var_b", var_b, spp_b)?;
     let pair = RenderPair::new(w, &ra, &va, &rb, &vb).map_err(|e| value_error(e.to_string()))?;
-    let pv = compute(py, || pair.judge(alpha))?;
+    let pv = match bounded {
+        Some(mut o) => {
+            o.sample_types = [[ta; 3], [tb; 3]];
+            compute(py, || pair.judge_bounded(alpha, &o))?
+                .map_err(|e| value_error(format!("{e} (check sample_max / scene)")))?
+        }
+        None => compute(py, || pair.judge_normal(alpha))?,
+    };
     let d = verdict_dict(py, &pv.verdict)?;
     d.set_item("mean_z2_noisy", pv.mean_z2_noisy)?;
+    d.set_item(
+        "statistic",
+        match pv.statistic {
+            PairStatistic::Bounded => "bounded",
+            PairStatistic::Normal => "normal",
+        },
+    )?;
     Ok(d)
 }
 

@@ -59,7 +59,9 @@ fn bad(msg: String) -> CliError {
 }
 
 /// Print a verdict in the shared human-readable form.
-pub(crate) fn print_verdict(v: &Verdict) {
+/// Print a verdict; `mean_difference` labels the global lines as image-wide mean differences
+/// (compare's bounded statistic) instead of χ² sums.
+pub(crate) fn print_verdict(v: &Verdict, mean_difference: bool) {
     println!(
         "every pixel: worst pixel p = {:.3e}, {} of {} pixels below the per-pixel level {:.3e} (Šidák at α/2 = {:e})",
         v.min_pixel_p,
@@ -70,10 +72,17 @@ pub(crate) fn print_verdict(v: &Verdict) {
     );
     for (c, name) in ["R", "G", "B"].iter().enumerate() {
         let t = &v.channels[c];
-        println!(
-            "global {name}: Σz² = {:.1} over {} entries, χ² p = {:.3e}",
-            t.statistic, t.dof, t.p_value
-        );
+        if mean_difference {
+            println!(
+                "global {name}: mean difference {:.4e} over {} pixels, Bernstein p = {:.3e}",
+                t.statistic, t.dof, t.p_value
+            );
+        } else {
+            println!(
+                "global {name}: Σz² = {:.1} over {} entries, χ² p = {:.3e}",
+                t.statistic, t.dof, t.p_value
+            );
+        }
     }
     println!(
         "global p-value (3 channels, Bonferroni): {:.3e} (level α/2 = {:e})",
@@ -223,7 +232,7 @@ pub fn run(args: &CheckImageArgs) -> Result<i32, CliError> {
         expected.tolerance
     );
     let v = check_image_with(&expected, &rgb, &options);
-    print_verdict(&v);
+    print_verdict(&v, false);
     if !args.no_fit {
         let fit = fit_coc_scale(&layered, &rgb, args.spp, 1e-3);
         if fit.identifiable {

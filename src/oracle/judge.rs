@@ -158,10 +158,10 @@ pub struct Verdict {
 
 /// The per-entry results a verdict is assembled from.
 #[derive(Debug, Clone, Copy)]
-struct EntryResult {
-    p: f64,
+pub(super) struct EntryResult {
+    pub(super) p: f64,
     /// `z²` for the global test, when the entry is in it.
-    z2: Option<f64>,
+    pub(super) z2: Option<f64>,
 }
 
 /// Two-sided normal score of a p-value.
@@ -173,7 +173,7 @@ fn score_of(p: f64) -> f64 {
     (-n.inverse_cdf((0.5 * p).max(1e-300))).min(40.0)
 }
 
-fn assemble(
+pub(super) fn assemble(
     width: u32,
     values: &[[f64; 3]],
     expected: &[[f64; 3]],

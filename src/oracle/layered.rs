@@ -244,10 +244,14 @@ pub enum LayerEmission {
 
 impl LayerEmission {
     fn max_radiance(&self) -> f64 {
-        let m = |c: &[f64; 3]| c.iter().fold(0.0_f64, |a, b| a.max(b.abs()));
+        self.max_radiance_rgb().into_iter().fold(0.0, f64::max)
+    }
+
+    fn max_radiance_rgb(&self) -> [f64; 3] {
+        let m = |a: &[f64; 3], b: &[f64; 3]| std::array::from_fn(|c| a[c].abs().max(b[c].abs()));
         match self {
-            LayerEmission::Uniform(c) => m(c),
-            LayerEmission::Checkerboard { color0, color1, .. } => m(color0).max(m(color1)),
+            LayerEmission::Uniform(c) => m(c, c),
+            LayerEmission::Checkerboard { color0, color1, .. } => m(color0, color1),
         }
     }
 }
@@ -335,6 +339,19 @@ impl LayeredScene {
                 f64::max,
             )
             .max(1e-300)
+    }
+
+    /// Largest radiance per channel over the background and every layer: in this class one
+    /// camera sample returns one of these colours (ray weight 1), so it bounds every sample
+    /// (`camsim compare --scene`).
+    #[must_use]
+    pub fn max_radiance_rgb(&self) -> [f64; 3] {
+        let mut m = self.background.map(f64::abs);
+        for l in &self.layers {
+            let e = l.emission.max_radiance_rgb();
+            m = std::array::from_fn(|c| m[c].max(e[c]));
+        }
+        m
     }
 
     /// Film positions (pixels, along `axis`: 0 = x, 1 = y) in `(lo, hi)` where the integrand may

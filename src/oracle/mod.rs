@@ -14,6 +14,7 @@
 //! - [`montecarlo`]: a brute-force tracer of the same model, for cross-checks and power tests.
 //! - [`mod@judge`]: an image against exact expectations; [`pair`]: two renders against each other.
 
+pub mod bounded;
 pub mod convert;
 pub mod file;
 pub mod image;

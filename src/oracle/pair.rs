@@ -1,15 +1,24 @@
 //! Judging two renders of one scene against each other when no oracle exists (`camsim compare`,
-//! camsim against the stored Mitsuba references): each render brings the variance of its pixel
-//! mean, and the per-entry z-score is judged by [`judge()`](super::judge::judge).
+//! camsim against the stored Mitsuba and Cycles references). Two statistics:
 //!
-//! The z-score of an entry (one channel of one pixel) is
-//! `z = (a − b) / √(var_a + var_b + floor²)`, with the rounding floor
-//! `floor = 4e-6·max(|a|, |b|) + 1e-9`: renderers accumulate in f32, so pixels without sampling
-//! noise (a uniform background) still differ by ~1e-6 relative between two renderers. Entries
-//! whose variance is within that floor carry no sampling noise; they are judged by their z-score
-//! but left out of the global statistics (the judge's χ² and [`PairVerdict::mean_z2_noisy`]).
+//! - [`RenderPair::judge_bounded`] (the default of `camsim compare`): calibrated at every spp.
+//!   Every sample is assumed in `[0, M_c]` per channel; each entry's difference gets a
+//!   distribution-free p-value from Bernstein's inequality with empirical-variance upper bounds
+//!   ([`super::bounded`], `papers/render-pair-test.md`), Hoeffding's without variances. The
+//!   verdict has check-image's two parts at `α/2` each: every pixel (Bonferroni over channels,
+//!   Šidák over pixels) and the image-wide mean difference per channel (the same bound over all
+//!   pixels; Bonferroni over channels).
+//! - [`RenderPair::judge_normal`]: the per-entry normal z of the difference and the global χ²
+//!   (approximate: false-alarms at low spp, `validation/compare_false_alarm.md`).
+//!
+//! Both allow a value slack per entry for rounding: the files' sample types plus the floor
+//! `4e-6·max(|a|, |b|) + 1e-9` for renderers' f32 accumulation, so pixels without sampling noise
+//! (a uniform background) do not fail on last-digit differences.
 
-use super::judge::{Comparison, Verdict, judge};
+use super::bounded::{MeanDifference, Side};
+use super::judge::{ChannelTest, Comparison, EntryResult, Verdict, assemble, judge};
+use crate::io::SampleType;
+
 
 /// Mitsuba 3's render-test rule, kept for render-against-render comparisons only (the stored
 /// Mitsuba references): at least this fraction of entries within the per-entry threshold. With
@@ -24,7 +33,7 @@ pub const RELATIVE_ROUNDING_FLOOR: f64 = 4e-6;
 pub const ABSOLUTE_ROUNDING_FLOOR: f64 = 1e-9;
 
 /// Why two renders cannot be compared.
-#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum PairError {
     /// The four planes do not all have `width × height` entries.
     #[error("the renders and their variances differ in size: {0:?} entries")]
@@ -37,6 +46,63 @@ pub enum PairError {
         /// The number of pixels.
         pixels: usize,
     },
+    /// A pixel mean outside `[0, M]` (beyond its rounding slack): the per-sample bound is wrong.
+    #[error(
+        "image {image} pixel ({x}, {y}) channel {channel}: mean {value} is outside [0, {bound}], the per-sample bound"
+    )]
+    OutsideSampleBound {
+        /// `a` or `b`.
+        image: char,
+        /// Column.
+        x: u32,
+        /// Row.
+        y: u32,
+        /// Channel name.
+        channel: &'static str,
+        /// The pixel mean.
+        value: f64,
+        /// The bound `M` of that channel.
+        bound: f64,
+    },
+    /// A per-sample bound that is negative or not finite, or a sample count of 0.
+    #[error("bad bounded-test options: {0}")]
+    BadOptions(String),
+}
+
+/// Which statistic judges a pair.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum PairStatistic {
+    /// Distribution-free bounds for samples in `[0, M]` ([`RenderPair::judge_bounded`]).
+    #[default]
+    Bounded,
+    /// Normal z and χ² ([`RenderPair::judge_normal`]; approximate).
+    Normal,
+}
+
+/// What the bounded statistic assumes about the two renders.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct BoundedOptions {
+    /// Independent samples behind each image's pixel mean and variance: the spp, or the number
+    /// of batches when the variance comes from batch means (each batch mean is one sample in
+    /// `[0, M]`). ≥ 1.
+    pub samples: [u32; 2],
+    /// Per-sample upper bound `M` per channel (radiance units, ≥ 0): every sample of both renders
+    /// lies in `[0, M_c]`.
+    pub sample_max: [f64; 3],
+    /// How each image's R, G, B are stored.
+    pub sample_types: [[SampleType; 3]; 2],
+}
+
+impl BoundedOptions {
+    /// `samples` and `sample_max` with f32 storage.
+    #[must_use]
+    pub fn new(samples: [u32; 2], sample_max: [f64; 3]) -> Self {
+        Self {
+            samples,
+            sample_max,
+            sample_types: [[SampleType::F32; 3]; 2],
+        }
+    }
 }
 
 /// Two renders of the same scene, each with the variance of its pixel mean; all planes row-major
@@ -53,12 +119,31 @@ pub struct RenderPair<'a> {
 /// The verdict on a pair of renders.
 #[derive(Debug, Clone, PartialEq)]
 pub struct PairVerdict {
-    /// The judge's verdict on `a` against `b` (per-entry z, pass fraction, global χ²).
+    /// The verdict on `a` against `b`. With [`PairStatistic::Bounded`], `verdict.channels[c]`
+    /// holds the image-wide test: `statistic` = mean of `a − b` over the pixels, `dof` = pixels.
     pub verdict: Verdict,
+    /// The statistic that produced it.
+    pub statistic: PairStatistic,
     /// Mean z² over the entries with sampling noise (variance above the rounding floor). ≈ 1 when
     /// both variances are right; far above 1 where z is not Gaussian (rare hits on tiny
     /// emitters). 0 if no entry is noisy.
     pub mean_z2_noisy: f64,
+}
+
+/// One image's [`Side`] for channel `c` over the pixels `range`: its one-sample variances are
+/// `samples ×` the variances of the mean, in units of `scale = M²` (`None` if any is not finite).
+fn side(
+    var_of_mean: &[[f64; 3]],
+    samples: f64,
+    c: usize,
+    scale: f64,
+    range: std::ops::Range<usize>,
+) -> Side {
+    let sum: f64 = var_of_mean[range].iter().map(|v| v[c] * samples).sum();
+    Side {
+        samples,
+        variance_sum: sum.is_finite().then_some(sum / scale),
+    }
 }
 
 /// The rounding floor on the standard error of `a − b` (see the module doc).
@@ -95,9 +180,10 @@ impl<'a> RenderPair<'a> {
         })
     }
 
-    /// Judge `a` against `b` at family-wise level `alpha` (in (0, 1)).
+    /// Judge `a` against `b` at family-wise level `alpha` (in (0, 1)) by normal z-scores
+    /// (approximate; see the module doc).
     #[must_use]
-    pub fn judge(&self, alpha: f64) -> PairVerdict {
+    pub fn judge_normal(&self, alpha: f64) -> PairVerdict {
         let n = self.a.len();
         let mut variance = Vec::with_capacity(n);
         let mut noisy = Vec::with_capacity(n);
@@ -132,8 +218,105 @@ impl<'a> RenderPair<'a> {
         }
         PairVerdict {
             verdict,
+            statistic: PairStatistic::Normal,
             mean_z2_noisy: z2 / count.max(1) as f64,
         }
+    }
+
+    /// Check that every pixel mean lies in `[−δ, M + δ]`.
+    fn check_domain(&self, o: &BoundedOptions) -> Result<(), PairError> {
+        let w = self.width as usize;
+        for (image, plane, st) in [('a', self.a, o.sample_types[0]), ('b', self.b, o.sample_types[1])] {
+            for (i, px) in plane.iter().enumerate() {
+                for c in 0..3 {
+                    let (x, m) = (px[c], o.sample_max[c]);
+                    let slack = st[c].rounding(x) + rounding_floor(x, 0.0);
+                    if !(x >= -slack && x <= m + slack) {
+                        return Err(PairError::OutsideSampleBound {
+                            image,
+                            x: (i % w) as u32,
+                            y: (i / w) as u32,
+                            channel: ["R", "G", "B"][c],
+                            value: x,
+                            bound: m,
+                        });
+                    }
+                }
+            }
+        }
+        Ok(())
+    }
+
+    /// Judge `a` against `b` at family-wise level `alpha` (in (0, 1)) by the bounded statistic:
+    /// a false-alarm rate ≤ `alpha` at any sample count when every sample of both renders is
+    /// i.i.d. per pixel in `[0, M_c]` (see the module doc). Errors if a pixel mean contradicts
+    /// the bound.
+    pub fn judge_bounded(&self, alpha: f64, o: &BoundedOptions) -> Result<PairVerdict, PairError> {
+        if o.samples.contains(&0) {
+            return Err(PairError::BadOptions("a sample count is 0".into()));
+        }
+        if let Some(m) = o.sample_max.iter().find(|m| !(m.is_finite() && **m >= 0.0)) {
+            return Err(PairError::BadOptions(format!("per-sample bound {m}")));
+        }
+        self.check_domain(o)?;
+        let (n, m) = (f64::from(o.samples[0]), f64::from(o.samples[1]));
+        let slack = |i: usize, c: usize| {
+            let (x, y) = (self.a[i][c], self.b[i][c]);
+            o.sample_types[0][c].rounding(x) + o.sample_types[1][c].rounding(y) + rounding_floor(x, y)
+        };
+        let sides = |c: usize, range: std::ops::Range<usize>| {
+            let scale = o.sample_max[c] * o.sample_max[c];
+            (
+                side(self.var_a, n, c, scale, range.clone()),
+                side(self.var_b, m, c, scale, range),
+            )
+        };
+        // Design levels (fixed before the data): an entry's share of the every-pixel part, and a
+        // channel's share of the global part.
+        let px = self.a.len();
+        let entry_level = crate::stats::sidak::sidak(0.5 * alpha, px.max(1)) / 3.0;
+        let channel_level = alpha / 6.0;
+        let p_of = |c: usize, d: f64, delta: f64, (a, b): (Side, Side), entries: usize| {
+            let bound = o.sample_max[c];
+            if bound == 0.0 {
+                return if d.abs() <= delta { 1.0 } else { 0.0 };
+            }
+            let design = if entries == 1 { entry_level } else { channel_level };
+            MeanDifference::designed_at(entries as f64, a, b, design)
+                .p_value((d.abs() - delta) / bound)
+        };
+        let entries: Vec<[EntryResult; 3]> = (0..self.a.len())
+            .map(|i| {
+                std::array::from_fn(|c| {
+                    let d = self.a[i][c] - self.b[i][c];
+                    let s = sides(c, i..i + 1);
+                    EntryResult {
+                        p: p_of(c, d, slack(i, c), s, 1),
+                        z2: None,
+                    }
+                })
+            })
+            .collect();
+        let mut verdict = assemble(self.width, self.a, self.b, &entries, alpha);
+        verdict.channels = std::array::from_fn(|c| {
+            let mean = (0..px).map(|i| self.a[i][c] - self.b[i][c]).sum::<f64>() / px as f64;
+            let delta = (0..px).map(|i| slack(i, c)).sum::<f64>() / px as f64;
+            let s = sides(c, 0..px);
+            ChannelTest {
+                statistic: mean,
+                dof: px,
+                p_value: p_of(c, mean, delta, s, px),
+            }
+        });
+        let p_min = verdict.channels.iter().map(|t| t.p_value).fold(1.0_f64, f64::min);
+        verdict.p_value = (3.0 * p_min).min(1.0);
+        verdict.passed = px > 0 && verdict.failing_pixels == 0 && verdict.p_value >= 0.5 * alpha;
+        let mean_z2_noisy = self.judge_normal(alpha).mean_z2_noisy;
+        Ok(PairVerdict {
+            verdict,
+            statistic: PairStatistic::Bounded,
+            mean_z2_noisy,
+        })
     }
 }
 
@@ -179,14 +362,14 @@ mod tests {
         let rounded = vec![[0.5 * (1.0 + 1e-6); 3]; n];
         let v = RenderPair::new(8, &a, &zero, &rounded, &zero)
             .unwrap()
-            .judge(1e-4);
+            .judge_normal(1e-4);
         assert_eq!(v.verdict.pass_fraction, 1.0);
         assert_eq!(v.mean_z2_noisy, 0.0, "no entry has sampling noise");
         // Power twin: a 1e-4 relative offset is 25 floors, far beyond any threshold.
         let off = vec![[0.5 * (1.0 + 1e-4); 3]; n];
         let v = RenderPair::new(8, &a, &zero, &off, &zero)
             .unwrap()
-            .judge(1e-4);
+            .judge_normal(1e-4);
         assert_eq!(v.verdict.pass_fraction, 0.0);
     }
 
@@ -198,7 +381,7 @@ mod tests {
         let v_ab = vec![[var; 3]; n];
         let v = RenderPair::new(64, &a, &v_ab, &b, &v_ab)
             .unwrap()
-            .judge(1e-4);
+            .judge_normal(1e-4);
         // 3·4096 entries: the mean of z² has standard deviation √(2/12288) ≈ 0.013.
         assert!((v.mean_z2_noisy - 1.0).abs() < 0.06, "{}", v.mean_z2_noisy);
         assert!(v.verdict.passed, "{:?}", v.verdict.p_value);
@@ -206,7 +389,7 @@ mod tests {
         let biased = noisy(n, 1.0 + 0.5 * (2.0 * var).sqrt(), var, 2);
         let v = RenderPair::new(64, &a, &v_ab, &biased, &v_ab)
             .unwrap()
-            .judge(1e-4);
+            .judge_normal(1e-4);
         assert!(v.mean_z2_noisy > 1.15, "{}", v.mean_z2_noisy);
         assert!(!v.verdict.passed, "global χ² must reject a 0.5σ bias");
     }

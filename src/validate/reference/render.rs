@@ -1,5 +1,5 @@
 //! camsim's render of a reference scene against the stored Mitsuba render of the same scene
-//! (`data/scenes/NAME.json`, `data/mitsuba/NAME.exr`), judged per pixel by [`RenderPair`].
+//! (`data/scenes/NAME.json`, `data/mitsuba/NAME.exr`), judged per pixel by [`RenderPair::judge_normal`].
 
 use crate::oracle::pair::{PairVerdict, RenderPair};
 use crate::render::{RenderOptions, render};
@@ -65,5 +65,8 @@ pub fn compare_scene_with_reference(
         .rgb(["R.var", "G.var", "B.var"])
         .map_err(|e| e.to_string())?;
     let pair = RenderPair::new(ours.width, &a, &var_a, &b, &var_b).map_err(|e| e.to_string())?;
-    Ok(pair.judge(family_alpha))
+    // The references' variances come from 32 batch means: the bounded statistic would take the
+    // batches as its samples and lose nearly all power; at these spp (≥ 1024 per side) the normal
+    // z is calibrated (validation/compare_false_alarm.md).
+    Ok(pair.judge_normal(family_alpha))
 }
