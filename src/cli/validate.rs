@@ -17,6 +17,10 @@ pub enum SuiteArg {
     /// check-image's false-alarm rate and power over many seeds (minutes; writes
     /// calibration.md and calibration.json to `--out`; `--alpha` and `--seeds` do not apply).
     Calibration,
+    /// `camsim compare`'s false-alarm rate (bounded and normal statistics) on correct render
+    /// pairs and its power against wrong lenses (minutes; writes compare.md and compare.json to
+    /// `--out`; `--quick`: 1 and 4 spp on one scene; `--study` applies).
+    Compare,
     /// The shader studies (issue 12): hash table, grain checks, gather and accumulation DoF,
     /// velocity-buffer and TAA motion blur against exact answers; tables and figures.
     Shader,
@@ -123,17 +127,54 @@ fn run_calibration(args: &ValidateArgs) -> Result<i32, CliError> {
         .out
         .clone()
         .unwrap_or_else(|| PathBuf::from("validation/out"));
-    let write = |name: &str, bytes: &[u8]| {
-        crate::io::create_dir_all(&out)
-            .map_err(|e| CliError::Runtime(format!("--out {}: {e}", out.display())))?;
-        crate::io::write_bytes_atomic(&out.join(name), bytes)
-            .map_err(|e| CliError::Runtime(e.to_string()))
-    };
+    let write = |name: &str, bytes: &[u8]| write_out(&out, name, bytes);
     write("calibration.md", md.as_bytes())?;
     let json = serde_json::to_string_pretty(&report)
         .map_err(|e| CliError::Runtime(format!("serialising the report: {e}")))?;
     write("calibration.json", json.as_bytes())?;
     Ok(if report.calibrated() {
+        EXIT_OK
+    } else {
+        EXIT_FAIL
+    })
+}
+
+fn write_out(out: &std::path::Path, name: &str, bytes: &[u8]) -> Result<(), CliError> {
+    crate::io::create_dir_all(out)
+        .map_err(|e| CliError::Runtime(format!("--out {}: {e}", out.display())))?;
+    crate::io::write_bytes_atomic(&out.join(name), bytes)
+        .map_err(|e| CliError::Runtime(e.to_string()))
+}
+
+fn run_compare(args: &ValidateArgs) -> Result<i32, CliError> {
+    use crate::validate::compare_study::{self, CompareStudyOptions};
+    let root = args
+        .data_root
+        .clone()
+        .unwrap_or_else(validate::default_data_root);
+    let mut options = if args.quick {
+        CompareStudyOptions::quick(&root)
+    } else {
+        CompareStudyOptions::for_data_root(&root)
+    };
+    options.seed = args.seed;
+    match args.study {
+        StudyArg::Both => {}
+        StudyArg::FalseAlarm => options.power_scenes.clear(),
+        StudyArg::Power => options.scenes.clear(),
+    }
+    let report = compare_study::run(&options, &mut |line| eprintln!("{line}"));
+    let md = report.markdown();
+    print!("{md}");
+    let out = args
+        .out
+        .clone()
+        .unwrap_or_else(|| PathBuf::from("validation/out"));
+    write_out(&out, "compare.md", md.as_bytes())?;
+    let json = serde_json::to_string_pretty(&report)
+        .map_err(|e| CliError::Runtime(format!("serialising the report: {e}")))?;
+    write_out(&out, "compare.json", json.as_bytes())?;
+    Ok(if report.bounded_calibrated() {
         EXIT_OK
     } else {
         EXIT_FAIL
@@ -171,6 +212,9 @@ pub fn run(args: &ValidateArgs) -> Result<i32, CliError> {
     }
     if args.suite == SuiteArg::Shader {
         return run_shader(args);
+    }
+    if args.suite == SuiteArg::Compare {
+        return run_compare(args);
     }
     let out = args
         .out

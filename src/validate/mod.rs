@@ -32,6 +32,7 @@
 
 mod aperture;
 pub mod calibration;
+pub mod compare_study;
 pub mod false_alarm;
 pub mod mitsuba;
 mod optics;
