@@ -174,32 +174,48 @@ fn compare_uses_one_sample_variance_channels() {
     ]);
     assert_eq!(code, 0);
     let a = out.to_str().unwrap();
-    // Identical images agree.
-    let (code, text) = camsim(&["compare", a, a, "--spp-a", "16", "--spp-b", "16"]);
-    assert_eq!(code, 0, "{text}");
-    // Twin: a shifted copy, carrying the same variance channels, is rejected.
+    // Identical images agree, under both statistics (the bounded one takes M from the scene).
+    for extra in [&["--scene", SCENE][..], &["--statistic", "normal"]] {
+        let mut args = vec!["compare", a, a, "--spp-a", "16", "--spp-b", "16"];
+        args.extend_from_slice(extra);
+        let (code, text) = camsim(&args);
+        assert_eq!(code, 0, "{text}");
+    }
+    // Twin: a 5 % darker copy, carrying the same variance channels, is rejected by both.
     let img = read_exr(&out).unwrap();
-    let shifted: Vec<(&str, Vec<f32>)> = img
+    let darker: Vec<(&str, Vec<f32>)> = img
         .channels
         .iter()
         .map(|(k, v)| {
-            let add = if k.contains("var") { 0.0 } else { 0.05 };
-            (k.as_str(), v.iter().map(|x| x + add).collect())
+            let f = if k.contains("var") { 1.0 } else { 0.95 };
+            (k.as_str(), v.iter().map(|x| x * f).collect())
         })
         .collect();
     let b = tmp("cmp_b.exr");
     let header = ExrHeader::default();
-    write_exr_channels(&b, img.width, img.height, shifted, &header).unwrap();
+    write_exr_channels(&b, img.width, img.height, darker, &header).unwrap();
+    let b = b.to_str().unwrap();
+    for extra in [&["--scene", SCENE][..], &["--statistic", "normal"]] {
+        let mut args = vec!["compare", a, b, "--spp-a", "4096", "--spp-b", "4096"];
+        args.extend_from_slice(extra);
+        let (code, text) = camsim(&args);
+        assert_eq!(code, 1, "{text}");
+    }
+    // Without a per-sample bound the bounded statistic refuses, naming the flags.
+    let (code, text) = camsim(&["compare", a, b, "--spp-a", "16", "--spp-b", "16"]);
+    assert_eq!(code, 2, "{text}");
+    assert!(text.contains("--sample-max"), "{text}");
+    // A bound the images contradict, and a malformed one.
     let (code, text) = camsim(&[
-        "compare",
-        a,
-        b.to_str().unwrap(),
-        "--spp-a",
-        "4096",
-        "--spp-b",
-        "4096",
+        "compare", a, b, "--spp-a", "16", "--spp-b", "16", "--sample-max", "1e-3",
     ]);
-    assert_eq!(code, 1, "{text}");
+    assert_eq!(code, 2, "{text}");
+    assert!(text.contains("outside [0, 0.001]"), "{text}");
+    let (code, text) = camsim(&[
+        "compare", a, b, "--spp-a", "16", "--spp-b", "16", "--sample-max", "1,2",
+    ]);
+    assert_eq!(code, 2, "{text}");
+    assert!(text.contains("--sample-max must be one number or R,G,B"), "{text}");
 }
 
 #[test]

@@ -393,4 +393,89 @@ mod tests {
         assert!(v.mean_z2_noisy > 1.15, "{}", v.mean_z2_noisy);
         assert!(!v.verdict.passed, "global χ² must reject a 0.5σ bias");
     }
+
+    fn bounded(n: u32, m: f64) -> BoundedOptions {
+        BoundedOptions::new([n, n], [m; 3])
+    }
+
+    #[test]
+    fn bounded_noiseless_pixels_pass_within_rounding_and_fail_beyond_it() {
+        let n = 64;
+        let zero = vec![[0.0; 3]; n];
+        let a = vec![[0.5; 3]; n];
+        let rounded = vec![[0.5 * (1.0 + 1e-6); 3]; n];
+        let pair = RenderPair::new(8, &a, &zero, &rounded, &zero).unwrap();
+        let v = pair.judge_bounded(1e-4, &bounded(4096, 1.0)).unwrap();
+        assert!(v.verdict.passed && v.verdict.min_pixel_p == 1.0, "{:?}", v.verdict.min_pixel_p);
+        // f16 storage: 0.8 is stored as 0.7998046875, within the file's rounding.
+        let (x, y) = (vec![[0.8; 3]; n], vec![[0.799_804_687_5; 3]; n]);
+        let mut o = bounded(4096, 1.0);
+        let pair = RenderPair::new(8, &x, &zero, &y, &zero).unwrap();
+        assert!(!pair.judge_bounded(1e-4, &o).unwrap().verdict.passed, "f32 slack is too small");
+        o.sample_types[1] = [SampleType::F16; 3];
+        assert!(pair.judge_bounded(1e-4, &o).unwrap().verdict.passed);
+        // Power twin: a 1 % offset of a noiseless pixel at 1e6 samples is far beyond the bound.
+        let off = vec![[0.505; 3]; n];
+        let pair = RenderPair::new(8, &a, &zero, &off, &zero).unwrap();
+        let v = pair.judge_bounded(1e-4, &bounded(1 << 20, 1.0)).unwrap();
+        assert_eq!(v.verdict.failing_pixels, n);
+    }
+
+    #[test]
+    fn bounded_refuses_means_outside_the_sample_bound() {
+        let one = [[0.5; 3]];
+        let pair = RenderPair::new(1, &one, &one, &one, &one).unwrap();
+        assert!(matches!(
+            pair.judge_bounded(1e-4, &bounded(16, 0.4)),
+            Err(PairError::OutsideSampleBound { image: 'a', .. })
+        ));
+        let neg = [[-0.1, 0.0, 0.0]];
+        let pair = RenderPair::new(1, &one, &one, &neg, &one).unwrap();
+        assert!(matches!(
+            pair.judge_bounded(1e-4, &bounded(16, 1.0)),
+            Err(PairError::OutsideSampleBound { image: 'b', channel: "R", .. })
+        ));
+        assert!(matches!(
+            pair.judge_bounded(1e-4, &bounded(0, 1.0)),
+            Err(PairError::BadOptions(_))
+        ));
+    }
+
+    /// `px` pixels of `n`-sample means of Bernoulli(q)·1, with their variances of the mean.
+    fn bernoulli_image(px: usize, n: u32, q: f64, seed: u64) -> (Vec<[f64; 3]>, Vec<[f64; 3]>) {
+        use rand::RngExt;
+        let mut rng = keyed_rng(seed, &[0xBE]);
+        let nf = f64::from(n);
+        (0..px)
+            .map(|_| {
+                let k = (0..n).filter(|_| rng.random::<f64>() < q).count() as f64;
+                let m = k / nf;
+                let s2 = (k - nf * m * m) / (nf - 1.0);
+                ([m; 3], [s2 / nf; 3])
+            })
+            .unzip()
+    }
+
+    #[test]
+    fn bounded_global_part_catches_a_uniform_shift_the_pixels_miss() {
+        // 1024 pixels, 256 samples of Bernoulli(0.3) against Bernoulli(0.3 + 0.02): every pixel
+        // is within its bound, but the image-wide mean difference (σ ≈ 0.0013) is ~16σ.
+        let (a, va) = bernoulli_image(1024, 256, 0.3, 1);
+        let (b, vb) = bernoulli_image(1024, 256, 0.3, 2);
+        let pair = RenderPair::new(32, &a, &va, &b, &vb).unwrap();
+        let v = pair.judge_bounded(1e-4, &bounded(256, 1.0)).unwrap();
+        assert!(v.verdict.passed, "correct pair: {:?}", v.verdict.p_value);
+        let (c, vc) = bernoulli_image(1024, 256, 0.32, 2);
+        let pair = RenderPair::new(32, &a, &va, &c, &vc).unwrap();
+        let v = pair.judge_bounded(1e-4, &bounded(256, 1.0)).unwrap();
+        assert_eq!(v.verdict.failing_pixels, 0, "a 0.02 shift is below every pixel's bound");
+        assert!(!v.verdict.passed, "global p {}", v.verdict.p_value);
+        // Near its threshold (≈ 0.0065): a 0.01 shift (≈ 8σ) is caught, 0.004 (≈ 3σ) is not.
+        let (d, vd) = bernoulli_image(1024, 256, 0.31, 2);
+        let pair = RenderPair::new(32, &a, &va, &d, &vd).unwrap();
+        assert!(!pair.judge_bounded(1e-4, &bounded(256, 1.0)).unwrap().verdict.passed);
+        let (e, ve) = bernoulli_image(1024, 256, 0.304, 2);
+        let pair = RenderPair::new(32, &a, &va, &e, &ve).unwrap();
+        assert!(pair.judge_bounded(1e-4, &bounded(256, 1.0)).unwrap().verdict.passed);
+    }
 }

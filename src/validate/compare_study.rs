@@ -101,7 +101,7 @@ impl CompareStudyOptions {
             spp_pairs: vec![(1, 1), (4, 4), (16, 16), (64, 64), (256, 256), (16, 256)],
             pairs_at: default_pairs,
             power_scenes: exact.to_vec(),
-            power_spp: vec![16, 64, 256, 1024, 4096, 16384],
+            power_spp: vec![16, 64, 256, 1024, 4096, 16384, 65536],
             power_pairs: 20,
             distortions: vec![
                 Distortion::ApertureScale(0.02),
