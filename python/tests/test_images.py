@@ -156,19 +156,42 @@ def test_non_layered_scenes_are_refused_naming_the_condition():
 def test_compare_two_renders(scene):
     a = camsim.render(scene, spp=256, seed=11)
     b = camsim.render(scene, spp=256, seed=12)
-    assert camsim.compare(a, b, spp_a=256, spp_b=256).passed
-    # Render against render (no exact law): a 5 % larger aperture is below this 32x24 image's
-    # detection threshold (measured p 2e-4 per entry at 1024 vs 256 spp); 10 % is caught.
-    broken = camsim.render(aperture_scaled(1.1), spp=1024, seed=13)
-    assert not camsim.compare(broken, b, spp_a=1024, spp_b=256).passed
+    # Default: the bounded statistic, M from the layered scene (or sample_max=).
+    assert camsim.compare(a, b, spp_a=256, spp_b=256, scene=scene).passed
+    assert camsim.compare(a, b, spp_a=256, spp_b=256, sample_max=[1.0, 1.0, 1.0]).passed
+    assert camsim.compare(a, b, spp_a=256, spp_b=256, statistic="normal").passed
+    # Render against render (no exact law): a 10 % larger aperture is caught at 4096 spp each by
+    # the bounded statistic (it needs about 4x the normal z's spp, validation/compare_false_alarm.md).
+    good = camsim.render(scene, spp=4096, seed=14)
+    broken = camsim.render(aperture_scaled(1.1), spp=4096, seed=13)
+    assert not camsim.compare(broken, good, spp_a=4096, spp_b=4096, scene=scene).passed
+    with pytest.raises(ValueError, match="needs the per-sample radiance bound"):
+        camsim.compare(a, b, spp_a=256, spp_b=256)
+    with pytest.raises(ValueError, match="sample_max must be finite and > 0"):
+        camsim.compare(a, b, spp_a=256, spp_b=256, sample_max=-1.0)
+    with pytest.raises(ValueError, match="outside \\[0, 0.01\\]"):
+        camsim.compare(a, b, spp_a=256, spp_b=256, sample_max=0.01)
+    with pytest.raises(ValueError, match="statistic must be 'bounded' or 'normal'"):
+        camsim.compare(a, b, spp_a=256, spp_b=256, statistic="t")
     with pytest.raises(ValueError, match="var_a is required"):
-        camsim.compare(a.rgb, b, spp_a=256, spp_b=256)
+        camsim.compare(a.rgb, b, spp_a=256, spp_b=256, statistic="normal")
     with pytest.raises(ValueError, match="var_b must be ≥ 0"):
         camsim.compare(a.rgb, b.rgb, spp_a=256, spp_b=256, var_a=a.variance * 256,
-                       var_b=-np.ones_like(b.variance))
+                       var_b=-np.ones_like(b.variance), scene=scene)
     with pytest.raises(ValueError, match=r"b: image is 16x24 px"):
         camsim.compare(a.rgb, b.rgb[:, :16], spp_a=256, spp_b=256, var_a=a.variance,
-                       var_b=b.variance[:, :16])
+                       var_b=b.variance[:, :16], scene=scene)
+
+
+def test_compare_is_calibrated_at_low_spp(scene):
+    # Correct 1- and 4-spp pairs pass the bounded statistic (the normal z fails most 4-spp pairs);
+    # arrays without variances are judged by Hoeffding's bound.
+    for spp in (1, 4):
+        for seed in range(5):
+            a = camsim.render(scene, spp=spp, seed=2 * seed)
+            b = camsim.render(scene, spp=spp, seed=2 * seed + 1)
+            assert camsim.compare(a, b, spp_a=spp, spp_b=spp, scene=scene).passed
+            assert camsim.compare(a.rgb, b.rgb, spp_a=spp, spp_b=spp, scene=scene).passed
 
 
 def test_export_mitsuba_dict():

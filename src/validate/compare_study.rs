@@ -98,7 +98,16 @@ impl CompareStudyOptions {
         scenes.push(lambert_lights());
         Self {
             scenes,
-            spp_pairs: vec![(1, 1), (4, 4), (16, 16), (64, 64), (256, 256), (16, 256)],
+            // 1024/4096: the spp ratio of validate's Mitsuba rows (camsim 1024 vs stored 4096).
+            spp_pairs: vec![
+                (1, 1),
+                (4, 4),
+                (16, 16),
+                (64, 64),
+                (256, 256),
+                (16, 256),
+                (1024, 4096),
+            ],
             pairs_at: default_pairs,
             power_scenes: exact.to_vec(),
             power_spp: vec![16, 64, 256, 1024, 4096, 16384, 65536],
