@@ -65,14 +65,32 @@ fn twin(name: &str, d: Distortion, spp: u32, seeds: [u64; 2]) -> PairVerdict {
 #[test]
 fn lens_twins_are_caught_by_the_statistic() {
     // Clear: aperture +5 % at 4096 spp (measured power 19/20).
-    let v = twin("oracle_circle_far", Distortion::ApertureScale(0.05), 4096, [1, 2]);
+    let v = twin(
+        "oracle_circle_far",
+        Distortion::ApertureScale(0.05),
+        4096,
+        [1, 2],
+    );
     assert!(!v.verdict.passed, "min pixel p {}", v.verdict.min_pixel_p);
     // Near the threshold: focus +3 % on oracle_occlusion at 4096 spp (measured power 13/20);
     // the worst pixel is within three decades of the per-pixel level.
-    let v = twin("oracle_occlusion", Distortion::FocusDistance(0.03), 4096, [1, 2]);
+    let v = twin(
+        "oracle_occlusion",
+        Distortion::FocusDistance(0.03),
+        4096,
+        [1, 2],
+    );
     let (p, level) = (v.verdict.min_pixel_p, v.verdict.pixel_level);
-    assert!(!v.verdict.passed && p > 1e-3 * level, "p {p}, level {level}");
+    assert!(
+        !v.verdict.passed && p > 1e-3 * level,
+        "p {p}, level {level}"
+    );
     // The same pair correct on both sides passes.
-    let v = twin("oracle_occlusion", Distortion::FocusDistance(0.0), 4096, [1, 2]);
+    let v = twin(
+        "oracle_occlusion",
+        Distortion::FocusDistance(0.0),
+        4096,
+        [1, 2],
+    );
     assert!(v.verdict.passed, "min pixel p {}", v.verdict.min_pixel_p);
 }

@@ -352,7 +352,10 @@ fn variance_of_mean(
 }
 
 /// The per-sample bound of `compare`: `sample_max` (one number or three), else the scene's.
-fn sample_max_arg(sample_max: Option<Vec<f64>>, scene: Option<&Bound<'_, PyAny>>) -> PyResult<[f64; 3]> {
+fn sample_max_arg(
+    sample_max: Option<Vec<f64>>,
+    scene: Option<&Bound<'_, PyAny>>,
+) -> PyResult<[f64; 3]> {
     if let Some(v) = sample_max {
         let m: [f64; 3] = match v[..] {
             [m] => [m; 3],

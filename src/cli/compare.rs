@@ -131,9 +131,8 @@ fn sample_max(args: &CompareArgs) -> Result<[f64; 3], CliError> {
         return parse_sample_max(t);
     }
     if let Some(p) = &args.scene {
-        let (layered, _) = super::oracle::load_layered(p).map_err(|e| {
-            CliError::BadInput(format!("--scene: {e}; pass --sample-max instead"))
-        })?;
+        let (layered, _) = super::oracle::load_layered(p)
+            .map_err(|e| CliError::BadInput(format!("--scene: {e}; pass --sample-max instead")))?;
         return Ok(layered.max_radiance_rgb());
     }
     Err(CliError::BadInput(
@@ -204,9 +203,8 @@ pub fn run(args: &CompareArgs) -> Result<i32, CliError> {
     let pv = match bounded {
         Some(mut o) => {
             o.sample_types = [sample_types(&a), sample_types(&b)];
-            pair.judge_bounded(alpha, &o).map_err(|e| {
-                CliError::BadInput(format!("{e} (check --sample-max / --scene)"))
-            })?
+            pair.judge_bounded(alpha, &o)
+                .map_err(|e| CliError::BadInput(format!("{e} (check --sample-max / --scene)")))?
         }
         None => pair.judge_normal(alpha),
     };

@@ -173,7 +173,10 @@ mod tests {
                 last = p;
                 if p > P_FLOOR && p < 1.0 {
                     let t = d.threshold(p);
-                    assert!((t - x).abs() < 1e-9 * x.max(1.0), "{d:?}: {t} vs {x} at p {p}");
+                    assert!(
+                        (t - x).abs() < 1e-9 * x.max(1.0),
+                        "{d:?}: {t} vs {x} at p {p}"
+                    );
                 }
             }
         }

@@ -19,7 +19,6 @@ use super::bounded::{MeanDifference, Side};
 use super::judge::{ChannelTest, Comparison, EntryResult, Verdict, assemble, judge};
 use crate::io::SampleType;
 
-
 /// Mitsuba 3's render-test rule, kept for render-against-render comparisons only (the stored
 /// Mitsuba references): at least this fraction of entries within the per-entry threshold. With
 /// variances estimated from the renders' own batches the z-scores are heavier-tailed than normal, so
@@ -226,7 +225,10 @@ impl<'a> RenderPair<'a> {
     /// Check that every pixel mean lies in `[−δ, M + δ]`.
     fn check_domain(&self, o: &BoundedOptions) -> Result<(), PairError> {
         let w = self.width as usize;
-        for (image, plane, st) in [('a', self.a, o.sample_types[0]), ('b', self.b, o.sample_types[1])] {
+        for (image, plane, st) in [
+            ('a', self.a, o.sample_types[0]),
+            ('b', self.b, o.sample_types[1]),
+        ] {
             for (i, px) in plane.iter().enumerate() {
                 for c in 0..3 {
                     let (x, m) = (px[c], o.sample_max[c]);
@@ -262,7 +264,9 @@ impl<'a> RenderPair<'a> {
         let (n, m) = (f64::from(o.samples[0]), f64::from(o.samples[1]));
         let slack = |i: usize, c: usize| {
             let (x, y) = (self.a[i][c], self.b[i][c]);
-            o.sample_types[0][c].rounding(x) + o.sample_types[1][c].rounding(y) + rounding_floor(x, y)
+            o.sample_types[0][c].rounding(x)
+                + o.sample_types[1][c].rounding(y)
+                + rounding_floor(x, y)
         };
         let sides = |c: usize, range: std::ops::Range<usize>| {
             let scale = o.sample_max[c] * o.sample_max[c];
@@ -281,7 +285,11 @@ impl<'a> RenderPair<'a> {
             if bound == 0.0 {
                 return if d.abs() <= delta { 1.0 } else { 0.0 };
             }
-            let design = if entries == 1 { entry_level } else { channel_level };
+            let design = if entries == 1 {
+                entry_level
+            } else {
+                channel_level
+            };
             MeanDifference::designed_at(entries as f64, a, b, design)
                 .p_value((d.abs() - delta) / bound)
         };
@@ -308,7 +316,11 @@ impl<'a> RenderPair<'a> {
                 p_value: p_of(c, mean, delta, s, px),
             }
         });
-        let p_min = verdict.channels.iter().map(|t| t.p_value).fold(1.0_f64, f64::min);
+        let p_min = verdict
+            .channels
+            .iter()
+            .map(|t| t.p_value)
+            .fold(1.0_f64, f64::min);
         verdict.p_value = (3.0 * p_min).min(1.0);
         verdict.passed = px > 0 && verdict.failing_pixels == 0 && verdict.p_value >= 0.5 * alpha;
         let mean_z2_noisy = self.judge_normal(alpha).mean_z2_noisy;
@@ -406,12 +418,19 @@ mod tests {
         let rounded = vec![[0.5 * (1.0 + 1e-6); 3]; n];
         let pair = RenderPair::new(8, &a, &zero, &rounded, &zero).unwrap();
         let v = pair.judge_bounded(1e-4, &bounded(4096, 1.0)).unwrap();
-        assert!(v.verdict.passed && v.verdict.min_pixel_p == 1.0, "{:?}", v.verdict.min_pixel_p);
+        assert!(
+            v.verdict.passed && v.verdict.min_pixel_p == 1.0,
+            "{:?}",
+            v.verdict.min_pixel_p
+        );
         // f16 storage: 0.8 is stored as 0.7998046875, within the file's rounding.
         let (x, y) = (vec![[0.8; 3]; n], vec![[0.799_804_687_5; 3]; n]);
         let mut o = bounded(4096, 1.0);
         let pair = RenderPair::new(8, &x, &zero, &y, &zero).unwrap();
-        assert!(!pair.judge_bounded(1e-4, &o).unwrap().verdict.passed, "f32 slack is too small");
+        assert!(
+            !pair.judge_bounded(1e-4, &o).unwrap().verdict.passed,
+            "f32 slack is too small"
+        );
         o.sample_types[1] = [SampleType::F16; 3];
         assert!(pair.judge_bounded(1e-4, &o).unwrap().verdict.passed);
         // Power twin: a 1 % offset of a noiseless pixel at 1e6 samples is far beyond the bound.
@@ -433,7 +452,11 @@ mod tests {
         let pair = RenderPair::new(1, &one, &one, &neg, &one).unwrap();
         assert!(matches!(
             pair.judge_bounded(1e-4, &bounded(16, 1.0)),
-            Err(PairError::OutsideSampleBound { image: 'b', channel: "R", .. })
+            Err(PairError::OutsideSampleBound {
+                image: 'b',
+                channel: "R",
+                ..
+            })
         ));
         assert!(matches!(
             pair.judge_bounded(1e-4, &bounded(0, 1.0)),
@@ -468,14 +491,28 @@ mod tests {
         let (c, vc) = bernoulli_image(1024, 256, 0.32, 2);
         let pair = RenderPair::new(32, &a, &va, &c, &vc).unwrap();
         let v = pair.judge_bounded(1e-4, &bounded(256, 1.0)).unwrap();
-        assert_eq!(v.verdict.failing_pixels, 0, "a 0.02 shift is below every pixel's bound");
+        assert_eq!(
+            v.verdict.failing_pixels, 0,
+            "a 0.02 shift is below every pixel's bound"
+        );
         assert!(!v.verdict.passed, "global p {}", v.verdict.p_value);
         // Near its threshold (≈ 0.0065): a 0.01 shift (≈ 8σ) is caught, 0.004 (≈ 3σ) is not.
         let (d, vd) = bernoulli_image(1024, 256, 0.31, 2);
         let pair = RenderPair::new(32, &a, &va, &d, &vd).unwrap();
-        assert!(!pair.judge_bounded(1e-4, &bounded(256, 1.0)).unwrap().verdict.passed);
+        assert!(
+            !pair
+                .judge_bounded(1e-4, &bounded(256, 1.0))
+                .unwrap()
+                .verdict
+                .passed
+        );
         let (e, ve) = bernoulli_image(1024, 256, 0.304, 2);
         let pair = RenderPair::new(32, &a, &va, &e, &ve).unwrap();
-        assert!(pair.judge_bounded(1e-4, &bounded(256, 1.0)).unwrap().verdict.passed);
+        assert!(
+            pair.judge_bounded(1e-4, &bounded(256, 1.0))
+                .unwrap()
+                .verdict
+                .passed
+        );
     }
 }

@@ -255,7 +255,10 @@ fn rejects(
     let bounded = pair
         .judge_bounded(alpha, &BoundedOptions::new(spp, sample_max))
         .map_err(|e| e.to_string())?;
-    Ok([!bounded.verdict.passed, !pair.judge_normal(alpha).verdict.passed])
+    Ok([
+        !bounded.verdict.passed,
+        !pair.judge_normal(alpha).verdict.passed,
+    ])
 }
 
 /// Run the study; `progress` is told each finished row.
@@ -361,7 +364,9 @@ fn power(
                 match rejects(&a, &b, [spp, spp], l.sample_max, POWER_ALPHA) {
                     Ok(r) => (0..2).for_each(|s| hits[s] += u32::from(r[s])),
                     Err(e) => {
-                        report.errors.push(format!("{name} {} {spp}: {e}", d.label()));
+                        report
+                            .errors
+                            .push(format!("{name} {} {spp}: {e}", d.label()));
                         return;
                     }
                 }
