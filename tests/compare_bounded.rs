@@ -4,10 +4,9 @@
 
 use camsim::oracle::layered_from_scene;
 use camsim::oracle::pair::{BoundedOptions, PairVerdict, RenderPair};
-use camsim::render::{RenderOptions, render};
-use camsim::scene::{SamplerKind, Scene};
+use camsim::scene::Scene;
 use camsim::validate::calibration::Distortion;
-use camsim::validate::compare_study::{CompareStudyOptions, run};
+use camsim::validate::compare_study::{CompareStudyOptions, render_plane, run};
 use std::path::Path;
 
 const ROOT: &str = env!("CARGO_MANIFEST_DIR");
@@ -35,28 +34,13 @@ fn scene(name: &str) -> Scene {
     Scene::load(&Path::new(ROOT).join(format!("data/scenes/{name}.json"))).unwrap()
 }
 
-fn planes(s: &Scene, spp: u32, seed: u64) -> (Vec<[f64; 3]>, Vec<[f64; 3]>) {
-    let img = render(
-        s,
-        &RenderOptions {
-            spp: Some(spp),
-            seed: Some(seed),
-            sampler: Some(SamplerKind::Independent),
-            ..RenderOptions::default()
-        },
-    );
-    let widen = |p: &[[f32; 3]]| p.iter().map(|x| x.map(f64::from)).collect();
-    (widen(&img.rgb), widen(&img.variance))
-}
-
 /// The bounded verdict at α = 0.01 on a correct render against a distorted one, both at `spp`.
 fn twin(name: &str, d: Distortion, spp: u32, seeds: [u64; 2]) -> PairVerdict {
     let good = scene(name);
     let m = layered_from_scene(&good).unwrap().max_radiance_rgb();
-    let (a, va) = planes(&good, spp, seeds[0]);
-    let (b, vb) = planes(&d.apply(&good).unwrap(), spp, seeds[1]);
-    let w = good.camera.width_px;
-    RenderPair::new(w, &a, &va, &b, &vb)
+    let a = render_plane(&good, spp, seeds[0]);
+    let b = render_plane(&d.apply(&good).unwrap(), spp, seeds[1]);
+    RenderPair::new(a.width, &a.rgb, &a.var, &b.rgb, &b.var)
         .unwrap()
         .judge_bounded(0.01, &BoundedOptions::new([spp, spp], m))
         .expect("the distorted render stays inside the per-sample bound")

@@ -206,35 +206,25 @@ fn compare_uses_one_sample_variance_channels() {
     assert_eq!(code, 2, "{text}");
     assert!(text.contains("--sample-max"), "{text}");
     // A bound the images contradict, and a malformed one.
-    let (code, text) = camsim(&[
-        "compare",
-        a,
-        b,
-        "--spp-a",
-        "16",
-        "--spp-b",
-        "16",
-        "--sample-max",
-        "1e-3",
-    ]);
-    assert_eq!(code, 2, "{text}");
-    assert!(text.contains("outside [0, 0.001]"), "{text}");
-    let (code, text) = camsim(&[
-        "compare",
-        a,
-        b,
-        "--spp-a",
-        "16",
-        "--spp-b",
-        "16",
-        "--sample-max",
-        "1,2",
-    ]);
-    assert_eq!(code, 2, "{text}");
-    assert!(
-        text.contains("--sample-max must be one number or R,G,B"),
-        "{text}"
-    );
+    for (bound, says) in [
+        ("1e-3", "outside [0, 0.001]"),
+        ("1,2", "--sample-max must be one number or R,G,B"),
+    ] {
+        let args = [
+            "compare",
+            a,
+            b,
+            "--spp-a",
+            "16",
+            "--spp-b",
+            "16",
+            "--sample-max",
+            bound,
+        ];
+        let (code, text) = camsim(&args);
+        assert_eq!(code, 2, "{text}");
+        assert!(text.contains(says), "{text}");
+    }
 }
 
 #[test]

@@ -99,12 +99,15 @@ pub struct ValidateArgs {
     false_alarm_seeds: Option<u64>,
 }
 
+fn data_root(args: &ValidateArgs) -> PathBuf {
+    args.data_root
+        .clone()
+        .unwrap_or_else(validate::default_data_root)
+}
+
 fn run_calibration(args: &ValidateArgs) -> Result<i32, CliError> {
     use crate::validate::calibration::{self, CalibrationOptions};
-    let root = args
-        .data_root
-        .clone()
-        .unwrap_or_else(validate::default_data_root);
+    let root = data_root(args);
     let mut options = if args.quick {
         calibration::quick_options()
     } else {
@@ -121,17 +124,7 @@ fn run_calibration(args: &ValidateArgs) -> Result<i32, CliError> {
         &calibration::rejects,
         &mut |line| eprintln!("{line}"),
     );
-    let md = report.markdown();
-    print!("{md}");
-    let out = args
-        .out
-        .clone()
-        .unwrap_or_else(|| PathBuf::from("validation/out"));
-    let write = |name: &str, bytes: &[u8]| write_out(&out, name, bytes);
-    write("calibration.md", md.as_bytes())?;
-    let json = serde_json::to_string_pretty(&report)
-        .map_err(|e| CliError::Runtime(format!("serialising the report: {e}")))?;
-    write("calibration.json", json.as_bytes())?;
+    publish(args, "calibration", &report.markdown(), &report)?;
     Ok(if report.calibrated() {
         EXIT_OK
     } else {
@@ -139,19 +132,33 @@ fn run_calibration(args: &ValidateArgs) -> Result<i32, CliError> {
     })
 }
 
-fn write_out(out: &std::path::Path, name: &str, bytes: &[u8]) -> Result<(), CliError> {
-    crate::io::create_dir_all(out)
+/// Print `md` and write `STEM.md` and `STEM.json` (the report) to `--out` (default
+/// `validation/out`), atomically.
+fn publish(
+    args: &ValidateArgs,
+    stem: &str,
+    md: &str,
+    report: &impl serde::Serialize,
+) -> Result<(), CliError> {
+    print!("{md}");
+    let out = args
+        .out
+        .clone()
+        .unwrap_or_else(|| PathBuf::from("validation/out"));
+    let json = serde_json::to_string_pretty(report)
+        .map_err(|e| CliError::Runtime(format!("serialising the report: {e}")))?;
+    crate::io::create_dir_all(&out)
         .map_err(|e| CliError::Runtime(format!("--out {}: {e}", out.display())))?;
-    crate::io::write_bytes_atomic(&out.join(name), bytes)
-        .map_err(|e| CliError::Runtime(e.to_string()))
+    for (ext, bytes) in [("md", md.as_bytes()), ("json", json.as_bytes())] {
+        crate::io::write_bytes_atomic(&out.join(format!("{stem}.{ext}")), bytes)
+            .map_err(|e| CliError::Runtime(e.to_string()))?;
+    }
+    Ok(())
 }
 
 fn run_compare(args: &ValidateArgs) -> Result<i32, CliError> {
     use crate::validate::compare_study::{self, CompareStudyOptions};
-    let root = args
-        .data_root
-        .clone()
-        .unwrap_or_else(validate::default_data_root);
+    let root = data_root(args);
     let mut options = if args.quick {
         CompareStudyOptions::quick(&root)
     } else {
@@ -164,16 +171,7 @@ fn run_compare(args: &ValidateArgs) -> Result<i32, CliError> {
         StudyArg::Power => options.scenes.clear(),
     }
     let report = compare_study::run(&options, &mut |line| eprintln!("{line}"));
-    let md = report.markdown();
-    print!("{md}");
-    let out = args
-        .out
-        .clone()
-        .unwrap_or_else(|| PathBuf::from("validation/out"));
-    write_out(&out, "compare.md", md.as_bytes())?;
-    let json = serde_json::to_string_pretty(&report)
-        .map_err(|e| CliError::Runtime(format!("serialising the report: {e}")))?;
-    write_out(&out, "compare.json", json.as_bytes())?;
+    publish(args, "compare", &report.markdown(), &report)?;
     Ok(if report.bounded_calibrated() {
         EXIT_OK
     } else {

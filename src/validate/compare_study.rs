@@ -218,13 +218,19 @@ fn load(dir: &Path, s: &StudyScene) -> Result<Loaded, String> {
 }
 
 /// A render's mean and variance of the mean, widened.
-struct Plane {
-    width: u32,
-    rgb: Vec<[f64; 3]>,
-    var: Vec<[f64; 3]>,
+#[derive(Debug, Clone)]
+pub struct Plane {
+    /// Width, pixels.
+    pub width: u32,
+    /// Pixel means, row-major.
+    pub rgb: Vec<[f64; 3]>,
+    /// Variances of the pixel means.
+    pub var: Vec<[f64; 3]>,
 }
 
-fn render_plane(scene: &Scene, spp: u32, seed: u64) -> Plane {
+/// `scene` rendered by camsim's independent sampler at `spp` with `seed`.
+#[must_use]
+pub fn render_plane(scene: &Scene, spp: u32, seed: u64) -> Plane {
     let img = render(
         scene,
         &RenderOptions {
