@@ -17,6 +17,10 @@ pub enum SuiteArg {
     /// check-image's false-alarm rate and power over many seeds (minutes; writes
     /// calibration.md and calibration.json to `--out`; `--alpha` and `--seeds` do not apply).
     Calibration,
+    /// `camsim compare`'s false-alarm rate (bounded and normal statistics) on correct render
+    /// pairs and its power against wrong lenses (minutes; writes compare.md and compare.json to
+    /// `--out`; `--quick`: 1 and 4 spp on one scene; `--study` applies).
+    Compare,
     /// The shader studies (issue 12): hash table, grain checks, gather and accumulation DoF,
     /// velocity-buffer and TAA motion blur against exact answers; tables and figures.
     Shader,
@@ -95,12 +99,15 @@ pub struct ValidateArgs {
     false_alarm_seeds: Option<u64>,
 }
 
+fn data_root(args: &ValidateArgs) -> PathBuf {
+    args.data_root
+        .clone()
+        .unwrap_or_else(validate::default_data_root)
+}
+
 fn run_calibration(args: &ValidateArgs) -> Result<i32, CliError> {
     use crate::validate::calibration::{self, CalibrationOptions};
-    let root = args
-        .data_root
-        .clone()
-        .unwrap_or_else(validate::default_data_root);
+    let root = data_root(args);
     let mut options = if args.quick {
         calibration::quick_options()
     } else {
@@ -117,23 +124,55 @@ fn run_calibration(args: &ValidateArgs) -> Result<i32, CliError> {
         &calibration::rejects,
         &mut |line| eprintln!("{line}"),
     );
-    let md = report.markdown();
+    publish(args, "calibration", &report.markdown(), &report)?;
+    Ok(if report.calibrated() {
+        EXIT_OK
+    } else {
+        EXIT_FAIL
+    })
+}
+
+/// Print `md` and write `STEM.md` and `STEM.json` (the report) to `--out` (default
+/// `validation/out`), atomically.
+fn publish(
+    args: &ValidateArgs,
+    stem: &str,
+    md: &str,
+    report: &impl serde::Serialize,
+) -> Result<(), CliError> {
     print!("{md}");
     let out = args
         .out
         .clone()
         .unwrap_or_else(|| PathBuf::from("validation/out"));
-    let write = |name: &str, bytes: &[u8]| {
-        crate::io::create_dir_all(&out)
-            .map_err(|e| CliError::Runtime(format!("--out {}: {e}", out.display())))?;
-        crate::io::write_bytes_atomic(&out.join(name), bytes)
-            .map_err(|e| CliError::Runtime(e.to_string()))
-    };
-    write("calibration.md", md.as_bytes())?;
-    let json = serde_json::to_string_pretty(&report)
+    let json = serde_json::to_string_pretty(report)
         .map_err(|e| CliError::Runtime(format!("serialising the report: {e}")))?;
-    write("calibration.json", json.as_bytes())?;
-    Ok(if report.calibrated() {
+    crate::io::create_dir_all(&out)
+        .map_err(|e| CliError::Runtime(format!("--out {}: {e}", out.display())))?;
+    for (ext, bytes) in [("md", md.as_bytes()), ("json", json.as_bytes())] {
+        crate::io::write_bytes_atomic(&out.join(format!("{stem}.{ext}")), bytes)
+            .map_err(|e| CliError::Runtime(e.to_string()))?;
+    }
+    Ok(())
+}
+
+fn run_compare(args: &ValidateArgs) -> Result<i32, CliError> {
+    use crate::validate::compare_study::{self, CompareStudyOptions};
+    let root = data_root(args);
+    let mut options = if args.quick {
+        CompareStudyOptions::quick(&root)
+    } else {
+        CompareStudyOptions::for_data_root(&root)
+    };
+    options.seed = args.seed;
+    match args.study {
+        StudyArg::Both => {}
+        StudyArg::FalseAlarm => options.power_scenes.clear(),
+        StudyArg::Power => options.scenes.clear(),
+    }
+    let report = compare_study::run(&options, &mut |line| eprintln!("{line}"));
+    publish(args, "compare", &report.markdown(), &report)?;
+    Ok(if report.bounded_calibrated() {
         EXIT_OK
     } else {
         EXIT_FAIL
@@ -171,6 +210,9 @@ pub fn run(args: &ValidateArgs) -> Result<i32, CliError> {
     }
     if args.suite == SuiteArg::Shader {
         return run_shader(args);
+    }
+    if args.suite == SuiteArg::Compare {
+        return run_compare(args);
     }
     let out = args
         .out
