@@ -318,7 +318,11 @@ mod tests {
         let mut o = full();
         select_calibration(&mut o, &["oracle_wide".into()], StudyArg::Both).unwrap();
         assert_eq!(o.scenes, ["oracle_wide"]);
-        assert_eq!(o.power_scenes, ["oracle_wide"], "every scene has a power study");
+        assert_eq!(
+            o.power_scenes,
+            ["oracle_wide"],
+            "every scene has a power study"
+        );
         let mut o = full();
         select_calibration(&mut o, &[], StudyArg::FalseAlarm).unwrap();
         assert!(o.power_scenes.is_empty() && o.scenes == full().scenes);
