@@ -357,22 +357,8 @@ fn sample_max_arg(
     scene: Option<&Bound<'_, PyAny>>,
 ) -> PyResult<[f64; 3]> {
     if let Some(v) = sample_max {
-        let m: [f64; 3] = match v[..] {
-            [m] => [m; 3],
-            [r, g, bl] => [r, g, bl],
-            _ => {
-                return Err(value_error(format!(
-                    "sample_max must be one number or [R, G, B], got {} values",
-                    v.len()
-                )));
-            }
-        };
-        if let Some(bad) = m.iter().find(|x| !(x.is_finite() && **x > 0.0)) {
-            return Err(value_error(format!(
-                "sample_max must be finite and > 0, got {bad}"
-            )));
-        }
-        return Ok(m);
+        return BoundedOptions::sample_max_from("sample_max", &v)
+            .map_err(|e| value_error(e.to_string()));
     }
     if let Some(obj) = scene {
         let scene = scene_arg(obj)?;

@@ -107,23 +107,17 @@ fn no_variance(img: &ExrImage, flag: &str) -> CliError {
 
 /// Parse `--sample-max`: `M` or `R,G,B`, each finite and > 0.
 pub(crate) fn parse_sample_max(text: &str) -> Result<[f64; 3], CliError> {
-    let bad = || {
-        CliError::BadInput(format!(
-            "--sample-max must be one number or R,G,B, each finite and > 0, got {text:?}"
-        ))
-    };
     let v: Vec<f64> = text
         .split(',')
-        .map(|s| s.trim().parse::<f64>().map_err(|_| bad()))
-        .collect::<Result<_, _>>()?;
-    if v.iter().any(|x| !(x.is_finite() && *x > 0.0)) {
-        return Err(bad());
-    }
-    match v[..] {
-        [m] => Ok([m; 3]),
-        [r, g, b] => Ok([r, g, b]),
-        _ => Err(bad()),
-    }
+        .map(|s| s.trim().parse::<f64>())
+        .collect::<Result<_, _>>()
+        .map_err(|_| {
+            CliError::BadInput(format!(
+                "--sample-max must be one number or R,G,B, each finite and > 0, got {text:?}"
+            ))
+        })?;
+    BoundedOptions::sample_max_from("--sample-max", &v)
+        .map_err(|e| CliError::BadInput(format!("{e} (from {text:?})")))
 }
 
 fn sample_max(args: &CompareArgs) -> Result<[f64; 3], CliError> {

@@ -93,6 +93,27 @@ pub struct BoundedOptions {
 }
 
 impl BoundedOptions {
+    /// The per-sample bound from one value (every channel) or three (R, G, B), each finite and
+    /// > 0; `name` is how the caller's user spells the option (e.g. `--sample-max`).
+    pub fn sample_max_from(name: &str, values: &[f64]) -> Result<[f64; 3], PairError> {
+        let m = match *values {
+            [m] => [m; 3],
+            [r, g, b] => [r, g, b],
+            _ => {
+                return Err(PairError::BadOptions(format!(
+                    "{name} must be one number or R,G,B, got {} values",
+                    values.len()
+                )));
+            }
+        };
+        if let Some(bad) = m.iter().find(|x| !(x.is_finite() && **x > 0.0)) {
+            return Err(PairError::BadOptions(format!(
+                "{name} must be finite and > 0, got {bad}"
+            )));
+        }
+        Ok(m)
+    }
+
     /// `samples` and `sample_max` with f32 storage.
     #[must_use]
     pub fn new(samples: [u32; 2], sample_max: [f64; 3]) -> Self {
@@ -404,6 +425,19 @@ mod tests {
             .judge_normal(1e-4);
         assert!(v.mean_z2_noisy > 1.15, "{}", v.mean_z2_noisy);
         assert!(!v.verdict.passed, "global χ² must reject a 0.5σ bias");
+    }
+
+    #[test]
+    fn the_sample_bound_takes_one_or_three_positive_values() {
+        let from = |v: &[f64]| BoundedOptions::sample_max_from("M", v);
+        assert_eq!(from(&[2.0]), Ok([2.0; 3]));
+        assert_eq!(from(&[1.0, 2.0, 3.0]), Ok([1.0, 2.0, 3.0]));
+        for bad in [&[1.0, 2.0][..], &[], &[0.0], &[-1.0, 1.0, 1.0], &[f64::NAN]] {
+            assert!(
+                matches!(from(bad), Err(PairError::BadOptions(_))),
+                "{bad:?}"
+            );
+        }
     }
 
     fn bounded(n: u32, m: f64) -> BoundedOptions {
