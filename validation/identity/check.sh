@@ -1,0 +1,37 @@
+#!/usr/bin/env bash
+# Renders every scene under data/scenes/ (at its own resolution, 4 spp, its own seed) and computes
+# the oracle image of every scene the oracle accepts, once with BEFORE and once with AFTER (two
+# `camsim` binaries, e.g. built from two revisions), and compares the images channel by channel,
+# bit for bit (examples/exr_diff.rs). Prints one block per image and a summary; exit 0 only when
+# every channel is identical.
+#
+#   validation/identity/check.sh BEFORE_CAMSIM AFTER_CAMSIM [OUT_DIR]
+set -euo pipefail
+repo="$(cd "$(dirname "$0")/../.." && pwd)"
+before="$1"; after="$2"
+out="${3:-$(mktemp -d)}"
+mkdir -p "$out/before" "$out/after"
+(cd "$repo" && cargo build --release --locked --quiet --example exr_diff)
+diff_bin="$repo/target/release/examples/exr_diff"
+status=0
+for scene in "$repo"/data/scenes/*.json; do
+  name="$(basename "$scene" .json)"
+  for side in before after; do
+    bin="${!side}"
+    "$bin" render "$scene" --out "$out/$side/$name.render.exr" --spp 4 --quiet --threads 2 >/dev/null
+    "$bin" oracle "$scene" --out "$out/$side/$name.oracle.exr" >/dev/null 2>&1 || true
+  done
+  for kind in render oracle; do
+    a="$out/before/$name.$kind.exr"; b="$out/after/$name.$kind.exr"
+    [ -f "$a" ] || continue
+    if [ ! -f "$b" ]; then echo "$name.$kind: missing after"; status=1; continue; fi
+    if report="$("$diff_bin" "$a" "$b")"; then
+      echo "$name.$kind: identical"
+    else
+      status=1
+      echo "$name.$kind: DIFFERS"
+      echo "$report" | grep -v ': same$' | sed 's/^/    /'
+    fi
+  done
+done
+exit $status
