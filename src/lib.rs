@@ -8,16 +8,15 @@
 //! - [`camera`], [`scene`], [`render`]: the reference renderer.
 //! - [`oracle`]: exact expected images for layered scenes.
 //! - [`io`], [`export`]: EXR/PNG/JSON output and exporters to Mitsuba 3, pbrt-v4 and Cycles.
-//! - [`dataset`]: reference datasets: specs, resumable sharded builds, manifests, verify, merge.
-//! - `cli` (default feature `cli`), [`validate`]: the `camsim` command line and its validation
-//!   suite. Build with `default-features = false` for the library alone (no clap, no indicatif).
+//!
+//! The applications are their own crates in this workspace and are not dependencies of this one:
+//! `camsim-lab` (`crates/camsim-lab`: the validation suite, datasets, the shader studies),
+//! `camsim-cli` (`crates/camsim-cli`: the `camsim` binary, clap and progress bars) and the Python
+//! extension (`python/`).
 
 #![warn(missing_docs)]
 
 pub mod camera;
-#[cfg(feature = "cli")]
-pub mod cli;
-pub mod dataset;
 pub mod export;
 pub mod geometry;
 pub mod io;
@@ -28,7 +27,5 @@ mod param;
 pub mod render;
 pub mod sampling;
 pub mod scene;
-pub mod shader;
 pub mod stats;
 mod tagged;
-pub mod validate;

@@ -50,7 +50,7 @@ fn camsim_mean(j: &Value, sampler: SamplerKind) -> Vec<[f64; 3]> {
             seed: Some(41),
             sampler: Some(sampler),
             threads: Some(2),
-            progress: false,
+            progress: None,
             ..RenderOptions::default()
         },
     );

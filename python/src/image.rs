@@ -72,7 +72,7 @@ fn render<'py>(
         seed,
         sampler,
         threads,
-        progress: false,
+        progress: None,
         ..RenderOptions::default()
     };
     let s = scene.get();

@@ -33,6 +33,7 @@ use glam::{DVec2, DVec3, Vec2, Vec3A, Vec4};
 use primitives::FastScene;
 use profile::Stopwatch;
 pub use profile::{RenderProfile, process_cpu_s};
+pub use progress::RenderProgress;
 use rayon::prelude::*;
 use sampler::PixelSampler;
 
@@ -50,9 +51,8 @@ pub struct RenderOptions {
     pub sampler: Option<SamplerKind>,
     /// Worker threads; `None` = rayon's global pool.
     pub threads: Option<usize>,
-    /// Show a progress bar on stderr (only if stderr is a terminal and the render is expected to
-    /// take over ~1 s; only with the `cli` feature, ignored without it). Default false.
-    pub progress: bool,
+    /// Told as tiles finish (the CLI draws a bar with it). Default `None`.
+    pub progress: Option<std::sync::Arc<dyn RenderProgress>>,
     /// Packet width of the SIMD path; the image is bitwise the same at every width
     /// (`tests/render_simd.rs`). Default [`Simd::Auto`].
     pub simd: Simd,
@@ -420,7 +420,10 @@ fn render_in_pool(
         .flat_map(|ty| (0..w.div_ceil(TILE_PX)).map(move |tx| (tx * TILE_PX, ty * TILE_PX)))
         .collect();
     let total = u64::from(w) * u64::from(h) * u64::from(spp);
-    let bar = progress::Progress::new(options.progress && total > 20_000_000, tiles.len() as u64);
+    let bar = options.progress.as_deref();
+    if let Some(b) = bar {
+        b.start(tiles.len() as u64, total);
+    }
     (prof.setup_wall_s, prof.setup_cpu_s) = watch.lap();
     let phase = Stopwatch::start();
     let size = |x0: u32, y0: u32| (TILE_PX.min(w - x0), TILE_PX.min(h - y0));
@@ -432,11 +435,15 @@ fn render_in_pool(
                 .flat_map(|y| (x0..x0 + tw).map(move |x| (x, y)))
                 .map(|(x, y)| render_pixel(&job, x, y))
                 .collect();
-            bar.inc();
+            if let Some(b) = bar {
+                b.tile_done();
+            }
             px
         })
         .collect();
-    bar.finish();
+    if let Some(b) = bar {
+        b.finish();
+    }
     (prof.samples_wall_s, prof.samples_cpu_s) = phase.lap();
     let phase = Stopwatch::start();
     let outs: Vec<TileOut> = tiles

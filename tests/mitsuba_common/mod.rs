@@ -5,9 +5,14 @@ use camsim::export::ExportScene;
 use camsim::io::ExrImage;
 use std::path::{Path, PathBuf};
 
-/// Path relative to the crate root.
+/// Path relative to the repository root: the nearest folder above the compiling crate that holds
+/// `data/` (the root package itself, or the workspace above `crates/camsim-lab`).
 pub fn repo_path(rel: &str) -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join(rel)
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .ancestors()
+        .find(|d| d.join("data/scenes").is_dir())
+        .expect("the tests run inside a camsim checkout")
+        .join(rel)
 }
 
 /// A stored EXR read by camsim's own reader ([`camsim::io::read_exr`]); missing channels panic

@@ -1,3 +1,3 @@
 fn main() {
-    std::process::exit(camsim::cli::main());
+    std::process::exit(camsim_cli::cli::main());
 }

@@ -4,13 +4,13 @@
 //! large) must be caught. The full suite and its tables: `docs/oracle.md`, `validation/calibration/`.
 
 mod cli_common;
-use camsim::validate::calibration::{self, Distortion, quick_options};
+use camsim_lab::validate::calibration::{self, Distortion, quick_options};
 use cli_common::assert_rejects;
 
 #[test]
 fn quick_calibration_false_alarms_are_consistent_with_alpha_and_the_twin_is_caught() {
     let mut options = quick_options();
-    options.scene_dir = concat!(env!("CARGO_MANIFEST_DIR"), "/data/scenes").into();
+    options.scene_dir = concat!(env!("CARGO_MANIFEST_DIR"), "/../../data/scenes").into();
     let report = calibration::run(
         &options,
         calibration::JUDGE_LABEL,
@@ -37,7 +37,7 @@ fn quick_calibration_false_alarms_are_consistent_with_alpha_and_the_twin_is_caug
 fn the_calibration_harness_flags_a_judge_that_cries_wolf() {
     // Twin of the harness itself: a judge that rejects a third of correct images is inconsistent.
     let mut options = quick_options();
-    options.scene_dir = concat!(env!("CARGO_MANIFEST_DIR"), "/data/scenes").into();
+    options.scene_dir = concat!(env!("CARGO_MANIFEST_DIR"), "/../../data/scenes").into();
     options.scenes.truncate(1);
     options.spp = vec![1];
     options.power_scenes.clear();

@@ -8,7 +8,7 @@ use camsim::scene::Scene;
 use std::path::{Path, PathBuf};
 
 const SCENE: &str = concat!(
-    env!("CARGO_MANIFEST_DIR"),
+    concat!(env!("CARGO_MANIFEST_DIR"), "/../.."),
     "/data/scenes/oracle_squeeze.json"
 );
 
@@ -108,7 +108,7 @@ fn oracle_cli_bad_input_exits_2_and_names_the_problem() {
     let (code, text) = camsim(&["oracle", SCENE, "--out", o, "--tolerance", "0.5"]);
     assert_eq!(code, 2);
     assert!(text.contains("--tolerance"), "{text}");
-    let example = concat!(env!("CARGO_MANIFEST_DIR"), "/data/scenes/example.json");
+    let example = concat!(env!("CARGO_MANIFEST_DIR"), "/../../data/scenes/example.json");
     let (code, text) = camsim(&["oracle", example, "--out", o]);
     assert_eq!(code, 2);
     assert!(text.contains("objects[0] (sphere)"), "{text}");
@@ -230,7 +230,7 @@ fn compare_uses_one_sample_variance_channels() {
 #[test]
 fn mitsuba_reference_render_passes_the_oracle() {
     // Mitsuba 3.9.1 `hdrfilm` render (4096 spp, see data/mitsuba/manifest.json) of a layered scene.
-    let root = env!("CARGO_MANIFEST_DIR");
+    let root = concat!(env!("CARGO_MANIFEST_DIR"), "/../..");
     let scene = Scene::load(&Path::new(root).join("data/scenes/mitsuba_dof_layers.json")).unwrap();
     let l = layered_from_scene(&scene).unwrap();
     let exr = Path::new(root).join("data/mitsuba/mitsuba_dof_layers.exr");
@@ -316,7 +316,7 @@ fn summary(text: &str) -> String {
 #[test]
 fn half_float_copies_of_correct_renders_pass_and_of_wrong_renders_fail() {
     let occlusion = Path::new(concat!(
-        env!("CARGO_MANIFEST_DIR"),
+        concat!(env!("CARGO_MANIFEST_DIR"), "/../.."),
         "/data/scenes/oracle_occlusion.json"
     ));
     let s = occlusion.to_str().unwrap();
@@ -391,7 +391,7 @@ fn half_float_copies_of_correct_renders_pass_and_of_wrong_renders_fail() {
 #[test]
 fn check_image_reuses_a_precomputed_oracle_exr_and_refuses_another_scenes() {
     let occlusion = Path::new(concat!(
-        env!("CARGO_MANIFEST_DIR"),
+        concat!(env!("CARGO_MANIFEST_DIR"), "/../.."),
         "/data/scenes/oracle_occlusion.json"
     ));
     let s = occlusion.to_str().unwrap();
@@ -471,7 +471,7 @@ fn the_verdict_does_not_depend_on_the_oracle_tolerance() {
     // The stored Mitsuba 3 reference (4096 spp) and a camsim render, each judged against the oracle
     // at 1e-5 and at 1e-8: the same verdict (issue 8: at 1e-8 Mitsuba used to fail 34 % of pixels).
     use camsim::oracle::judge::{Accumulator, JudgeOptions, check_image_with};
-    let root = env!("CARGO_MANIFEST_DIR");
+    let root = concat!(env!("CARGO_MANIFEST_DIR"), "/../..");
     let cases = [
         (
             "mitsuba_dof_layers",

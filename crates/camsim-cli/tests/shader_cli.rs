@@ -177,7 +177,7 @@ fn grain_boolean_model_zooms_and_rejects_bad_flags() {
 fn scene(name: &str) -> String {
     format!(
         "{}/data/scenes/shader_{name}.json",
-        env!("CARGO_MANIFEST_DIR")
+        concat!(env!("CARGO_MANIFEST_DIR"), "/../..")
     )
 }
 

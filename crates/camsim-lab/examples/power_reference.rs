@@ -8,7 +8,7 @@
 
 use camsim::oracle::{integrate_image, layered_from_scene};
 use camsim::scene::Scene;
-use camsim::validate::calibration::{
+use camsim_lab::validate::calibration::{
     DISTORTIONS, POWER_ALPHA, POWER_TARGET, known_shift_detection_spp, oracle_scene_names,
 };
 use std::path::Path;

@@ -9,7 +9,7 @@ use camsim::sampling::aperture::{
 use camsim::sampling::rng::keyed_rng;
 use camsim::stats::chi2::{Chi2Config, Chi2Outcome, Chi2Verdict, chi2_uniform_2d};
 use camsim::stats::ks::{KsOutcome, two_level};
-use camsim::validate::twins::{PowerRadiusDisk, RadialWarp, WeightedFan};
+use camsim_lab::validate::twins::{PowerRadiusDisk, RadialWarp, WeightedFan};
 use glam::DVec2;
 
 /// Upper bound on the number of tests in this file (67 today: uniform tests, power twins, the

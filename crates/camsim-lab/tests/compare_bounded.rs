@@ -5,11 +5,11 @@
 use camsim::oracle::layered_from_scene;
 use camsim::oracle::pair::{BoundedOptions, PairVerdict, RenderPair};
 use camsim::scene::Scene;
-use camsim::validate::calibration::Distortion;
-use camsim::validate::compare_study::{CompareStudyOptions, render_plane, run};
+use camsim_lab::validate::calibration::Distortion;
+use camsim_lab::validate::compare_study::{CompareStudyOptions, render_plane, run};
 use std::path::Path;
 
-const ROOT: &str = env!("CARGO_MANIFEST_DIR");
+const ROOT: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../..");
 
 #[test]
 fn reduced_false_alarm_run_is_calibrated_and_the_normal_z_is_not() {

@@ -17,7 +17,7 @@ use camsim::oracle::image::PixelResult;
 use camsim::oracle::pair::REQUIRED_PASS_FRACTION;
 use camsim::oracle::{ExpectedImage, Verdict, check_image, integrate_image, layered_from_scene};
 use camsim::scene::Scene;
-use camsim::validate::reference::{COMPARE_SEED, COMPARE_SPP, compare_with_reference};
+use camsim_lab::validate::reference::{COMPARE_SEED, COMPARE_SPP, compare_with_reference};
 use serde_json::Value;
 use std::path::{Path, PathBuf};
 
@@ -37,7 +37,7 @@ const LAYERED: [&str; 7] = [
 ];
 
 fn repo_path(rel: &str) -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join(rel)
+    Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/../..")).join(rel)
 }
 
 fn manifest() -> Value {

@@ -2,10 +2,10 @@
 //! `validation/mitsuba/coc_table.py`) against the CoC formulas recomputed from camsim's optics.
 //! camsim's CoC must pass everywhere; the seed's variant and the shader form must be rejected
 //! wherever they differ from camsim's by more than twice the tolerance (see
-//! `camsim::validate::reference::coc_table` for the tolerance's justification).
+//! `camsim_lab::validate::reference::coc_table` for the tolerance's justification).
 
 use camsim::optics::Framing;
-use camsim::validate::reference::{
+use camsim_lab::validate::reference::{
     CocRow, coc_formulas_px, critical_t, judge_formula, read_coc_table,
 };
 
@@ -13,7 +13,7 @@ const BATCHES: u32 = 16;
 const FAMILY_ALPHA: f64 = 1e-4;
 
 fn rows() -> Vec<CocRow> {
-    read_coc_table(std::path::Path::new(env!("CARGO_MANIFEST_DIR"))).unwrap()
+    read_coc_table(std::path::Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/../.."))).unwrap()
 }
 
 fn t_crit(rows: &[CocRow]) -> f64 {

@@ -13,11 +13,13 @@
 //! (≈ 1.03–1.06 when right, 1.35–2.06 with the error, ceiling 1.2). The conventions scene is left
 //! out of the global check: its tiny emitters make z far from Gaussian (mean z² ≈ 1.7).
 
+// One copy of the helpers, shared with the library's own Mitsuba tests (tests/ at the root).
+#[path = "../../../tests/mitsuba_common/mod.rs"]
 mod mitsuba_common;
 
 use camsim::oracle::PairVerdict;
 use camsim::oracle::pair::REQUIRED_PASS_FRACTION;
-use camsim::validate::reference::{COMPARE_SEED, COMPARE_SPP, compare_with_reference};
+use camsim_lab::validate::reference::{COMPARE_SEED, COMPARE_SPP, compare_with_reference};
 use mitsuba_common::repo_path;
 
 /// Scale the scene's aperture diameter.

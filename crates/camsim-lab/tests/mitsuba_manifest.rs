@@ -1,8 +1,10 @@
 //! The stored Mitsuba references and their manifest: every hash matches, the versions are pinned.
 
+// One copy of the helpers, shared with the library's own Mitsuba tests (tests/ at the root).
+#[path = "../../../tests/mitsuba_common/mod.rs"]
 mod mitsuba_common;
 
-use camsim::validate::reference::check_manifest;
+use camsim_lab::validate::reference::check_manifest;
 use mitsuba_common::repo_path;
 use serde_json::Value;
 
@@ -81,7 +83,7 @@ fn manifest_records_versions_and_sampling() {
 
 #[test]
 fn validate_group_passes_on_the_stored_artefacts() {
-    let report = camsim::validate::run(&camsim::validate::ValidateOptions {
+    let report = camsim_lab::validate::run(&camsim_lab::validate::ValidateOptions {
         groups: vec!["mitsuba".into()],
         data_root: repo_path(""),
         ..Default::default()

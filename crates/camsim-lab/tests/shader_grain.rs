@@ -2,11 +2,11 @@
 //! twins (UV-keyed, frame-constant, wrong curve, clamped, 8-bit), and the Boolean model of
 //! Newson et al. 2017 against its analytic moments (coverage, covariance, filtered variance)
 //! with its twins (linear λ, square grains, σ applied twice). The checks themselves live in
-//! `camsim::shader::grain::properties` (the suite runs the same ones).
+//! `camsim_lab::shader::grain::properties` (the suite runs the same ones).
 
-use camsim::shader::grain::SeedGrain;
-use camsim::shader::grain::boolean::{BooleanGrain, RadiusLaw};
-use camsim::shader::grain::properties::{
+use camsim_lab::shader::grain::SeedGrain;
+use camsim_lab::shader::grain::boolean::{BooleanGrain, RadiusLaw};
+use camsim_lab::shader::grain::properties::{
     GrainCheckSize, PropertyCheck, Role, boolean_grain_checks, seed_grain_checks,
 };
 

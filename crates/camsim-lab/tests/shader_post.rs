@@ -4,13 +4,13 @@
 //! The full study: `camsim validate --suite shader` (`validation/shader/`).
 
 use camsim::oracle::integrate_image;
-use camsim::shader::post::kernel::KernelKind;
-use camsim::shader::post::{DofMethod, MotionMethod, MotionSettings};
-use camsim::shader::study::dof::{DofCase, accumulation_rows, bokeh_rows};
-use camsim::shader::study::metrics::split_error;
-use camsim::shader::study::motion::{EXPONENTIAL_NAME, MotionCase, taa_rows};
-use camsim::shader::study::scenes::{default_data_dir, load};
-use camsim::shader::truth::{pinhole_scene, raster};
+use camsim_lab::shader::post::kernel::KernelKind;
+use camsim_lab::shader::post::{DofMethod, MotionMethod, MotionSettings};
+use camsim_lab::shader::study::dof::{DofCase, accumulation_rows, bokeh_rows};
+use camsim_lab::shader::study::metrics::split_error;
+use camsim_lab::shader::study::motion::{EXPONENTIAL_NAME, MotionCase, taa_rows};
+use camsim_lab::shader::study::scenes::{default_data_dir, load};
+use camsim_lab::shader::truth::{pinhole_scene, raster};
 use glam::DVec2;
 
 fn max_diff(a: &[[f64; 3]], b: &[[f64; 3]]) -> f64 {

@@ -5,8 +5,8 @@
 //! seeds, and the binomial tail says so. The full measurement (every group, ≥ 40 seeds) is
 //! `camsim validate --alpha 0.05 --seed 201 --false-alarm-seeds 40`.
 
-use camsim::validate::ValidateOptions;
-use camsim::validate::false_alarm::{binomial_upper_tail, measure};
+use camsim_lab::validate::ValidateOptions;
+use camsim_lab::validate::false_alarm::{binomial_upper_tail, measure};
 
 #[test]
 fn validate_false_alarm_rate_is_within_alpha_and_the_old_bookkeeping_is_caught() {

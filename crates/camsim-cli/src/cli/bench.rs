@@ -5,8 +5,8 @@
 
 use super::render::{SamplingArgs, load_valid_scene};
 use super::{CliError, EXIT_OK};
-use crate::io::{Sidecar, write_exr, write_png_preview, write_sidecar};
-use crate::render::{RenderOptions, RenderProfile, Simd, render_profiled};
+use camsim::io::{Sidecar, write_exr, write_png_preview, write_sidecar};
+use camsim::render::{RenderOptions, RenderProfile, Simd, render_profiled};
 use clap::{Args, ValueEnum};
 use std::path::{Path, PathBuf};
 use std::time::Instant;
@@ -96,7 +96,7 @@ fn load_average() -> String {
 }
 
 /// Seconds to run `f` (its error mapped to a runtime error).
-fn timed(f: impl FnOnce() -> Result<(), crate::io::IoError>) -> Result<f64, CliError> {
+fn timed(f: impl FnOnce() -> Result<(), camsim::io::IoError>) -> Result<f64, CliError> {
     let t = Instant::now();
     f().map_err(|e| CliError::Runtime(e.to_string()))?;
     Ok(t.elapsed().as_secs_f64())
@@ -165,7 +165,7 @@ pub fn run(args: &BenchArgs) -> Result<i32, CliError> {
 /// What `camsim bench` prints.
 struct Report<'a> {
     scene: &'a Path,
-    image: &'a crate::render::Image,
+    image: &'a camsim::render::Image,
     threads: usize,
     lanes: usize,
     parse_s: f64,

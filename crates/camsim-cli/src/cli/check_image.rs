@@ -3,10 +3,10 @@
 
 use super::oracle::{load_layered, write_oracle_exr};
 use super::{CliError, EXIT_FAIL, EXIT_OK, check_range};
-use crate::io::{ExrHeader, IoError, SampleType, read_exr, write_exr_channels, write_heat_png};
-use crate::oracle::file::read_expected_exr;
-use crate::oracle::integrate_image;
-use crate::oracle::judge::{
+use camsim::io::{ExrHeader, IoError, SampleType, read_exr, write_exr_channels, write_heat_png};
+use camsim::oracle::file::read_expected_exr;
+use camsim::oracle::integrate_image;
+use camsim::oracle::judge::{
     Accumulator, JudgeOptions, RayPrecision, Verdict, check_image_with, fit_coc_scale,
 };
 use clap::Args;

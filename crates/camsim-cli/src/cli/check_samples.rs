@@ -5,7 +5,7 @@
 
 use super::sample::ApertureShapeArgs;
 use super::{CliError, EXIT_FAIL, EXIT_OK, check_range};
-use crate::stats::chi2::{Chi2Config, Chi2Outcome, Chi2Verdict, chi2_uniform_2d};
+use camsim::stats::chi2::{Chi2Config, Chi2Outcome, Chi2Verdict, chi2_uniform_2d};
 use clap::{Args, Subcommand};
 use glam::DVec2;
 use std::io::{BufRead, BufReader, Read};

@@ -1,7 +1,7 @@
 //! `camsim coc`: the circle of confusion and depth of field of a thin lens.
 
 use super::{CliError, EXIT_OK, check_positive};
-use crate::optics::{CocReport, Framing, ThinLens, coc_report};
+use camsim::optics::{CocReport, Framing, ThinLens, coc_report};
 use clap::{Args, ValueEnum};
 
 /// Framing flag values.

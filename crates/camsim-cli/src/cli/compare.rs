@@ -5,8 +5,8 @@
 
 use super::check_image::{print_verdict, write_diagnostics};
 use super::{CliError, EXIT_FAIL, EXIT_OK, check_range};
-use crate::io::{ExrImage, IoError, SampleType, read_exr};
-use crate::oracle::pair::{BoundedOptions, PairStatistic, RenderPair};
+use camsim::io::{ExrImage, IoError, SampleType, read_exr};
+use camsim::oracle::pair::{BoundedOptions, PairStatistic, RenderPair};
 use clap::{Args, ValueEnum};
 use std::path::PathBuf;
 

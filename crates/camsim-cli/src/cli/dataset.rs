@@ -2,7 +2,7 @@
 //! (`docs/datasets.md`).
 
 use super::{CliError, EXIT_FAIL, EXIT_OK};
-use crate::dataset::{
+use camsim_lab::dataset::{
     self, BuildOptions, BuildProgress, DatasetError, DatasetSpec, Fault, Planner, Shard,
     VerifyOptions,
 };
@@ -277,7 +277,7 @@ fn run_plan(a: &PlanArgs) -> Result<i32, CliError> {
             "id": p.id,
             "parameters": p.parameters,
             "objects": p.scene_file.objects.len(),
-            "scene_sha256": crate::io::scene_sha256(&p.scene_file),
+            "scene_sha256": camsim::io::scene_sha256(&p.scene_file),
         });
         println!("{line}");
     }

@@ -1,9 +1,9 @@
 //! `camsim export {mitsuba|pbrt|cycles} SCENE.json`: write the scene for another renderer.
 
 use super::{CliError, EXIT_OK};
-use crate::export::{ExportError, ExportScene, cycles, mitsuba, pbrt};
-use crate::io::write_bytes_atomic;
-use crate::scene::Scene;
+use camsim::export::{ExportError, ExportScene, cycles, mitsuba, pbrt};
+use camsim::io::write_bytes_atomic;
+use camsim::scene::Scene;
 use clap::{Args, ValueEnum};
 use std::path::PathBuf;
 

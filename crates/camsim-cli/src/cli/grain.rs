@@ -5,8 +5,8 @@
 //! channel independently, on display-referred values in [0, 1] (larger values are clamped).
 
 use super::{CliError, EXIT_OK, check_range};
-use crate::io::{ExrHeader, read_exr, write_exr_channels};
-use crate::shader::grain::{BooleanGrain, RadiusLaw, SeedGrain};
+use camsim::io::{ExrHeader, read_exr, write_exr_channels};
+use camsim_lab::shader::grain::{BooleanGrain, RadiusLaw, SeedGrain};
 use clap::{Args, ValueEnum};
 use std::collections::BTreeMap;
 use std::path::PathBuf;

@@ -9,10 +9,10 @@
 
 use super::shader_util::write_text;
 use super::{CliError, EXIT_FAIL, EXIT_OK, check_range};
-use crate::shader::hash::quality::BatterySize;
-use crate::shader::hash::stream::{StreamLayout, write_stream};
-use crate::shader::hash::table::{hash_table, parse_dieharder, with_dieharder};
-use crate::shader::hash::{HashKind, WINNER};
+use camsim_lab::shader::hash::quality::BatterySize;
+use camsim_lab::shader::hash::stream::{StreamLayout, write_stream};
+use camsim_lab::shader::hash::table::{hash_table, parse_dieharder, with_dieharder};
+use camsim_lab::shader::hash::{HashKind, WINNER};
 use clap::{Args, Subcommand, ValueEnum};
 use std::path::PathBuf;
 

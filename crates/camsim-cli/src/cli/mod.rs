@@ -14,6 +14,7 @@ pub mod oracle;
 mod poisson;
 mod post;
 pub mod render;
+mod render_bar;
 mod sample;
 pub mod scene;
 mod shader_util;
@@ -150,6 +151,6 @@ pub(crate) fn check_range(flag: &str, value: f64, min: f64, max: f64) -> Result<
 
 /// Check that a flag's value is finite and strictly positive.
 pub(crate) fn check_positive(flag: &str, value: f64) -> Result<f64, CliError> {
-    crate::param::finite_positive(value)
+    camsim::param::finite_positive(value)
         .map_err(|_| CliError::BadInput(format!("{flag} must be a finite number > 0, got {value}")))
 }

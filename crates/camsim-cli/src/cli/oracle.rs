@@ -2,11 +2,11 @@
 //! layered scene, with the one-sample variance per pixel.
 
 use super::{CliError, EXIT_OK, check_range};
-use crate::oracle::file::write_expected_exr;
-use crate::oracle::{
+use camsim::oracle::file::write_expected_exr;
+use camsim::oracle::{
     ExpectedImage, LayeredScene, Shortcuts, integrate_image_with, layered_from_scene,
 };
-use crate::scene::{Scene, SceneFile};
+use camsim::scene::{Scene, SceneFile};
 use clap::Args;
 use std::path::{Path, PathBuf};
 
@@ -41,7 +41,7 @@ pub(crate) fn load_layered(path: &Path) -> Result<(LayeredScene, String), CliErr
         .map_err(|e| CliError::BadInput(format!("{}: {e}", path.display())))?;
     let file = SceneFile::from_json_str(&text)
         .map_err(|e| CliError::BadInput(format!("{}: {e}", path.display())))?;
-    let sha = crate::io::scene_sha256(&file);
+    let sha = camsim::io::scene_sha256(&file);
     let scene = Scene::load(path).map_err(|e| CliError::BadInput(format!("{e}")))?;
     let layered = layered_from_scene(&scene).map_err(|e| {
         CliError::BadInput(format!(
@@ -52,7 +52,7 @@ pub(crate) fn load_layered(path: &Path) -> Result<(LayeredScene, String), CliErr
     Ok((layered, sha))
 }
 
-/// Write an oracle image to `path` (see [`crate::oracle::file`]).
+/// Write an oracle image to `path` (see [`camsim::oracle::file`]).
 pub(crate) fn write_oracle_exr(
     path: &Path,
     e: &ExpectedImage,

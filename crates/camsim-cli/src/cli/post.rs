@@ -13,19 +13,19 @@
 //! The two post-processes copy every other channel of the input to the output unchanged.
 
 use super::{CliError, EXIT_OK, check_range};
-use crate::io::{ExrHeader, ExrImage, read_exr, write_exr_channels};
-use crate::optics::{Framing, ThinLens};
-use crate::oracle::{LayeredScene, layered_from_scene};
-use crate::sampling::aperture::Aperture;
-use crate::scene::Scene;
-use crate::shader::accumulate::{LensSequence, accumulate};
-use crate::shader::post::kernel::KernelKind;
-use crate::shader::post::{
+use camsim::io::{ExrHeader, ExrImage, read_exr, write_exr_channels};
+use camsim::optics::{Framing, ThinLens};
+use camsim::oracle::{LayeredScene, layered_from_scene};
+use camsim::sampling::aperture::Aperture;
+use camsim::scene::Scene;
+use camsim_lab::shader::accumulate::{LensSequence, accumulate};
+use camsim_lab::shader::post::kernel::KernelKind;
+use camsim_lab::shader::post::{
     DofMethod, DofSettings, Frame, MotionMethod, MotionSettings, coc_px_from_depth, depth_of_field,
     motion_blur,
 };
-use crate::shader::taa::{History, Jitter, temporal_accumulate};
-use crate::shader::truth::raster;
+use camsim_lab::shader::taa::{History, Jitter, temporal_accumulate};
+use camsim_lab::shader::truth::raster;
 use clap::{Args, Subcommand, ValueEnum};
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};

@@ -1,15 +1,15 @@
 //! `camsim render`: render a scene file (or the built-in demo) to EXR + PNG + JSON sidecar.
 
 use super::CliError;
-use crate::io::{Sidecar, write_exr, write_png_preview, write_sidecar};
-use crate::render::{RenderOptions, render};
-use crate::scene::{MAX_SPP, SamplerKind, Scene, SceneFile};
+use camsim::io::{Sidecar, write_exr, write_png_preview, write_sidecar};
+use camsim::render::{RenderOptions, render};
+use camsim::scene::{MAX_SPP, SamplerKind, Scene, SceneFile};
 use clap::{Args, ValueEnum};
 use std::path::{Path, PathBuf};
 
 /// The built-in demo: pentagonal bokeh in front of and behind focus (point-reflected), an
 /// in-focus checkerboard, a disk moving during the shutter.
-pub const DEMO_SCENE_JSON: &str = include_str!("../../data/scenes/demo.json");
+pub const DEMO_SCENE_JSON: &str = include_str!("../../../../data/scenes/demo.json");
 
 /// Sampler names for `--sampler`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
@@ -118,7 +118,7 @@ pub(super) fn load_valid_scene(path: Option<&Path>) -> Result<(SceneFile, Scene)
 /// Run `camsim render`.
 pub fn run(args: &RenderArgs) -> Result<i32, CliError> {
     let options = RenderOptions {
-        progress: !args.quiet,
+        progress: super::render_bar::TileBar::option(!args.quiet),
         ..args.sampling.options()?
     };
     let ext = args.out.extension().and_then(|e| e.to_str());
@@ -130,7 +130,7 @@ pub fn run(args: &RenderArgs) -> Result<i32, CliError> {
     }
     let (file, scene) = load_valid_scene(args.scene.as_deref())?;
     let image = render(&scene, &options);
-    let runtime = |e: crate::io::IoError| CliError::Runtime(e.to_string());
+    let runtime = |e: camsim::io::IoError| CliError::Runtime(e.to_string());
     write_exr(&args.out, &image).map_err(runtime)?;
     write_png_preview(&args.out.with_extension("png"), &image).map_err(runtime)?;
     write_sidecar(

@@ -3,11 +3,11 @@
 //! Targets are subcommands of [`SampleTarget`]; add a variant (e.g. `Shutter`) and a match arm.
 
 use super::{CliError, EXIT_OK, check_range};
-use crate::sampling::aperture::{
+use camsim::sampling::aperture::{
     Aperture, ApertureShape, ApertureSpec, MAX_BLADES, MAX_SQUEEZE, MIN_ROUNDNESS, MIN_SQUEEZE,
     SamplerMethod, ShapeSpec,
 };
-use crate::sampling::seeded::aperture_sample;
+use camsim::sampling::seeded::aperture_sample;
 use clap::{Args, Subcommand, ValueEnum};
 use std::io::Write;
 

@@ -1,7 +1,7 @@
 //! `camsim scene`: print the example scene, validate a scene file, or upgrade a format 1 file.
 
 use super::{CliError, EXIT_FAIL, EXIT_OK};
-use crate::scene::{EXAMPLE_SCENE_JSON, Scene, upgrade_from_format_1};
+use camsim::scene::{EXAMPLE_SCENE_JSON, Scene, upgrade_from_format_1};
 use clap::Args;
 use std::path::PathBuf;
 

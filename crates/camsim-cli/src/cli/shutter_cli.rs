@@ -5,8 +5,8 @@
 //! [`CheckShutterArgs`]/[`run_check_shutter`] into `check-samples`.
 
 use super::{CliError, EXIT_FAIL, EXIT_OK, check_range};
-use crate::io::write_bytes_atomic;
-use crate::sampling::shutter::{
+use camsim::io::write_bytes_atomic;
+use camsim::sampling::shutter::{
     RollingShutter, Shutter, ShutterCurve, Tabulated, Trapezoid, Triangle, check_shutter_times,
 };
 use clap::{Args, ValueEnum};

@@ -1,9 +1,9 @@
 //! `camsim validate`: run the built-in statistical validation suite.
 
 use super::{CliError, EXIT_FAIL, EXIT_OK, check_range};
-use crate::shader::study::report::{StudySize, run_all};
-use crate::shader::study::scenes::default_data_dir;
-use crate::validate::{self, ValidateOptions};
+use camsim_lab::shader::study::report::{StudySize, run_all};
+use camsim_lab::shader::study::scenes::default_data_dir;
+use camsim_lab::validate::{self, ValidateOptions};
 use clap::{Args, ValueEnum};
 use std::path::PathBuf;
 
@@ -106,7 +106,7 @@ fn data_root(args: &ValidateArgs) -> PathBuf {
 }
 
 fn run_calibration(args: &ValidateArgs) -> Result<i32, CliError> {
-    use crate::validate::calibration::{self, CalibrationOptions};
+    use camsim_lab::validate::calibration::{self, CalibrationOptions};
     let root = data_root(args);
     let mut options = if args.quick {
         calibration::quick_options()
@@ -147,17 +147,17 @@ fn publish(
         .unwrap_or_else(|| PathBuf::from("validation/out"));
     let json = serde_json::to_string_pretty(report)
         .map_err(|e| CliError::Runtime(format!("serialising the report: {e}")))?;
-    crate::io::create_dir_all(&out)
+    camsim::io::create_dir_all(&out)
         .map_err(|e| CliError::Runtime(format!("--out {}: {e}", out.display())))?;
     for (ext, bytes) in [("md", md.as_bytes()), ("json", json.as_bytes())] {
-        crate::io::write_bytes_atomic(&out.join(format!("{stem}.{ext}")), bytes)
+        camsim::io::write_bytes_atomic(&out.join(format!("{stem}.{ext}")), bytes)
             .map_err(|e| CliError::Runtime(e.to_string()))?;
     }
     Ok(())
 }
 
 fn run_compare(args: &ValidateArgs) -> Result<i32, CliError> {
-    use crate::validate::compare_study::{self, CompareStudyOptions};
+    use camsim_lab::validate::compare_study::{self, CompareStudyOptions};
     let root = data_root(args);
     let mut options = if args.quick {
         CompareStudyOptions::quick(&root)
@@ -181,11 +181,11 @@ fn run_compare(args: &ValidateArgs) -> Result<i32, CliError> {
 
 /// Apply `--scene` and `--study` to the calibration options.
 fn select_calibration(
-    options: &mut crate::validate::calibration::CalibrationOptions,
+    options: &mut camsim_lab::validate::calibration::CalibrationOptions,
     scenes: &[String],
     study: StudyArg,
 ) -> Result<(), CliError> {
-    let all = crate::validate::calibration::oracle_scene_names(&options.scene_dir);
+    let all = camsim_lab::validate::calibration::oracle_scene_names(&options.scene_dir);
     if let Some(bad) = scenes.iter().find(|s| !all.contains(s)) {
         return Err(CliError::BadInput(format!(
             "--scene must be one of {}, got {bad:?}",
@@ -290,9 +290,9 @@ fn false_alarm(options: &ValidateOptions, k: u64, out: &std::path::Path) -> Resu
     let run = validate::false_alarm::measure(options, &seeds);
     print!("{}", run.table());
     let json = serde_json::to_vec_pretty(&run).map_err(|e| CliError::Runtime(e.to_string()))?;
-    crate::io::create_dir_all(out).map_err(|e| CliError::Runtime(e.to_string()))?;
+    camsim::io::create_dir_all(out).map_err(|e| CliError::Runtime(e.to_string()))?;
     let path = out.join("false_alarm.json");
-    crate::io::write_bytes_atomic(&path, &json)
+    camsim::io::write_bytes_atomic(&path, &json)
         .map_err(|e| CliError::Runtime(format!("writing {}: {e}", path.display())))?;
     println!("summary: {}", path.display());
     Ok(if run.binomial_p >= FALSE_ALARM_LEVEL {
@@ -305,7 +305,7 @@ fn false_alarm(options: &ValidateOptions, k: u64, out: &std::path::Path) -> Resu
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::validate::calibration::CalibrationOptions;
+    use camsim_lab::validate::calibration::CalibrationOptions;
 
     #[test]
     fn scene_and_study_select_the_calibration_rows() {

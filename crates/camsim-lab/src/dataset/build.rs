@@ -17,7 +17,7 @@ use super::manifest::{
 use super::outputs::write_item;
 use super::plan::Planner;
 use super::{DatasetError, DatasetSpec};
-use crate::io::sha256_file;
+use camsim::io::sha256_file;
 use rayon::prelude::*;
 use std::path::Path;
 use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
@@ -254,7 +254,7 @@ fn build_shard(
         }
     }
     progress.start(todo.len() as u64, already_finished);
-    let git = crate::io::git_revision();
+    let git = camsim::io::git_revision();
     let stop = AtomicBool::new(false);
     let built = AtomicU64::new(0);
     let start = Instant::now();
@@ -369,7 +369,7 @@ pub(crate) fn build_item(
         spec_sha256: header.spec_sha256.clone(),
         parameters: plan.parameters.clone(),
         seed: plan.seed,
-        scene_sha256: crate::io::scene_sha256(&plan.scene_file),
+        scene_sha256: camsim::io::scene_sha256(&plan.scene_file),
         spp: plan.scene.render.spp,
         sampler: plan.scene.render.sampler.name().to_owned(),
         camsim_version: env!("CARGO_PKG_VERSION").to_owned(),

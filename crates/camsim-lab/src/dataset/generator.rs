@@ -12,9 +12,9 @@
 
 use super::params::{below, log_uniform, uniform, unit};
 use super::spec::{GeneratedShape, GeneratorSpec};
-use crate::camera::Camera;
-use crate::sampling::rng::keyed_rng;
-use crate::scene::{CheckerboardSpec, ObjectShapeSpec, ObjectSpec, RgbSpec, Scene, TextureSpec};
+use camsim::camera::Camera;
+use camsim::sampling::rng::keyed_rng;
+use camsim::scene::{CheckerboardSpec, ObjectShapeSpec, ObjectSpec, RgbSpec, Scene, TextureSpec};
 use glam::DVec3;
 
 /// Stream domain of the generator's draws (first key after the seed).
@@ -138,7 +138,7 @@ fn draw_depths(g: &GeneratorSpec, seed: u64, item: u64, focus_m: f64) -> Vec<f64
     depths
 }
 
-fn rgb(rng: &mut crate::sampling::rng::CamsimRng, r: [f64; 2]) -> RgbSpec {
+fn rgb(rng: &mut camsim::sampling::rng::CamsimRng, r: [f64; 2]) -> RgbSpec {
     std::array::from_fn(|_| uniform(rng, r[0], r[1]))
 }
 
@@ -161,7 +161,7 @@ fn layer(
     g: &GeneratorSpec,
     view: &View,
     z: f64,
-    rng: &mut crate::sampling::rng::CamsimRng,
+    rng: &mut camsim::sampling::rng::CamsimRng,
 ) -> ObjectSpec {
     // Every draw happens whatever the branch, so the stream layout is fixed.
     let (view_w, view_h) = (z * view.w_over_d, z * view.h_over_d);
@@ -261,7 +261,7 @@ pub fn probes(g: &GeneratorSpec, scene: &Scene) -> Vec<(String, ObjectSpec)> {
 #[cfg(test)]
 mod tests {
     use crate::dataset::{DatasetSpec, Planner};
-    use crate::render::{RenderOptions, render};
+    use camsim::render::{RenderOptions, render};
     use std::path::Path;
 
     fn planner(generator: &str) -> Planner {
@@ -306,7 +306,7 @@ mod tests {
         let (mut near, mut far) = (0, 0);
         for i in 0..6 {
             for o in &p.plan(i).unwrap().scene_file.objects {
-                let crate::scene::ObjectShapeSpec::Rectangle {
+                let camsim::scene::ObjectShapeSpec::Rectangle {
                     center_m: center, ..
                 } = &o.shape
                 else {
@@ -320,7 +320,7 @@ mod tests {
                 }
                 let checker = matches!(
                     r.emission,
-                    Some(crate::scene::TextureSpec::Checkerboard { .. })
+                    Some(camsim::scene::TextureSpec::Checkerboard { .. })
                 );
                 assert!(
                     !(checker && r.velocity_m_per_s.is_some()),

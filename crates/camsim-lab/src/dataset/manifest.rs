@@ -6,8 +6,8 @@
 
 use super::DatasetError;
 use super::spec::DatasetSpec;
-use crate::io::sha256_file;
-use crate::io::write_bytes_atomic;
+use camsim::io::sha256_file;
+use camsim::io::write_bytes_atomic;
 use serde::{Deserialize, Serialize};
 use serde_json::Value;
 use std::collections::BTreeMap;
@@ -82,7 +82,7 @@ pub struct ItemEntry {
     pub parameters: BTreeMap<String, Value>,
     /// Render seed.
     pub seed: u64,
-    /// SHA-256 of the item's scene (`crate::io::scene_sha256`).
+    /// SHA-256 of the item's scene (`camsim::io::scene_sha256`).
     pub scene_sha256: String,
     /// Samples per pixel and sampler of the render.
     pub spp: u32,

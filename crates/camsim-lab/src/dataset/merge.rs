@@ -13,8 +13,8 @@ use super::manifest::{
     Header, ITEM_FILE, ItemEntry, ItemState, Manifest, check_files, check_item, item_dir,
     scan_items, sync_dir,
 };
-use crate::io::sha256_file;
-use crate::io::{write_atomic, write_bytes_atomic};
+use camsim::io::sha256_file;
+use camsim::io::{write_atomic, write_bytes_atomic};
 use rayon::prelude::*;
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
@@ -134,13 +134,13 @@ fn copy_item(src: &Path, out: &Path, entry: &ItemEntry) -> Result<(), String> {
     for f in &entry.files {
         let (from, to) = (src.join(&f.path), out.join(&f.path));
         write_atomic(&to, |w| {
-            let mut r = std::fs::File::open(&from).map_err(|source| crate::io::IoError::Io {
+            let mut r = std::fs::File::open(&from).map_err(|source| camsim::io::IoError::Io {
                 path: from.display().to_string(),
                 source,
             })?;
             std::io::copy(&mut r, w)
                 .map(|_| ())
-                .map_err(|source| crate::io::IoError::Io {
+                .map_err(|source| camsim::io::IoError::Io {
                     path: to.display().to_string(),
                     source,
                 })

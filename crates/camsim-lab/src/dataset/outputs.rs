@@ -3,7 +3,7 @@
 //! | file | kind | channels |
 //! |---|---|---|
 //! | `scene.json` | `scene` | the item's scene file (`docs/scene-format.md`) |
-//! | `render.exr` | `render` | R, G, B, R.var, G.var, B.var, Z, distance.T, forward.u, forward.v, coc.px (`crate::io`) |
+//! | `render.exr` | `render` | R, G, B, R.var, G.var, B.var, Z, distance.T, forward.u, forward.v, coc.px (`camsim::io`) |
 //! | `pinhole.exr` | `pinhole` | the same channels, rendered through a pinhole |
 //! | `defocus.exr` | `defocus` | `disparity` = 1/Z (m⁻¹), `defocus.px` = K·(disparity − 1/S1) |
 //! | `oracle.exr` | `oracle` | exact R, G, B; R.var = one-sample variance / spp; R.var1spp |
@@ -16,12 +16,12 @@
 use super::DatasetError;
 use super::plan::ItemPlan;
 use super::spec::OutputsSpec;
-use crate::io::{
+use camsim::io::{
     CHANNEL_CONVENTIONS, ExrHeader, write_atomic, write_exr, write_exr_channels, write_png_preview,
 };
-use crate::oracle::integrate_image;
-use crate::render::{Image, RenderOptions, render};
-use crate::scene::{ObjectShapeSpec, ObjectSpec, SceneFile, SdfSpec};
+use camsim::oracle::integrate_image;
+use camsim::render::{Image, RenderOptions, render};
+use camsim::scene::{ObjectShapeSpec, ObjectSpec, SceneFile, SdfSpec};
 use std::collections::BTreeMap;
 use std::io::Write;
 use std::path::Path;
@@ -145,7 +145,7 @@ pub fn write_item(
 ) -> Result<Vec<Written>, DatasetError> {
     let io = |name: &str| {
         let p = dir.join(name);
-        move |e: crate::io::IoError| DatasetError::io(&p, e)
+        move |e: camsim::io::IoError| DatasetError::io(&p, e)
     };
     let mut written: Vec<Written> = Vec::new();
     let mut done = |w: Written, written: &mut Vec<Written>| {
@@ -157,7 +157,7 @@ pub fn write_item(
     let scene_path = dir.join("scene.json");
     write_atomic(&scene_path, |w| {
         w.write_all(scene_text.as_bytes())
-            .map_err(|source| crate::io::IoError::Io {
+            .map_err(|source| camsim::io::IoError::Io {
                 path: scene_path.display().to_string(),
                 source,
             })
@@ -301,7 +301,7 @@ fn conventions_text(rows: &[(&str, &str)]) -> BTreeMap<String, String> {
 /// physical; the focal-length framing scales the image by `f/v`, i.e. `d = f`), so
 /// `K = A·d / (2·pitch)`.
 #[must_use]
-pub fn defocus_k(scene: &crate::scene::Scene) -> (f64, f64) {
+pub fn defocus_k(scene: &camsim::scene::Scene) -> (f64, f64) {
     let c = &scene.camera;
     let d = c.framing.sensor_distance_m(&c.lens);
     let pitch = c.sensor_width_m / f64::from(c.width_px);
@@ -311,7 +311,7 @@ pub fn defocus_k(scene: &crate::scene::Scene) -> (f64, f64) {
     )
 }
 
-fn write_defocus(path: &Path, plan: &ItemPlan, image: &Image) -> Result<(), crate::io::IoError> {
+fn write_defocus(path: &Path, plan: &ItemPlan, image: &Image) -> Result<(), camsim::io::IoError> {
     let (k, d_focus) = defocus_k(&plan.scene);
     let disparity: Vec<f64> = image
         .depth_z_m
@@ -399,7 +399,7 @@ fn freeze_object(o: &mut ObjectSpec, t: f64) {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::camera::Camera;
+    use camsim::camera::Camera;
     use glam::Vec2;
 
     const SCENE: &str = r#"{"camera": {"resolution_px": [8, 6], "sensor_width_mm": 6,

@@ -6,7 +6,7 @@
 //! then parsed and validated as any scene file is, so a misspelt name is an unknown field.
 
 use super::spec::Distribution;
-use crate::sampling::rng::{CamsimRng, u64_to_unit_f64};
+use camsim::sampling::rng::{CamsimRng, u64_to_unit_f64};
 use rand::Rng;
 use serde_json::{Map, Value};
 
@@ -315,7 +315,7 @@ pub fn draw(d: &Distribution, rng: &mut CamsimRng) -> Value {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::sampling::rng::keyed_rng;
+    use camsim::sampling::rng::keyed_rng;
     use serde_json::json;
 
     #[test]

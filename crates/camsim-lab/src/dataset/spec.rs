@@ -17,8 +17,8 @@
 //! Every field's unit, default and range is in `docs/datasets.md`.
 
 use super::DatasetError;
-use crate::io::sha256_hex;
-use crate::scene::SceneFile;
+use camsim::io::sha256_hex;
+use camsim::scene::SceneFile;
 use serde::de::{MapAccess, Visitor};
 use serde::{Deserialize, Deserializer, Serialize, Serializer};
 use serde_json::Value;
@@ -440,14 +440,14 @@ impl DatasetSpec {
 }
 
 /// Parse a scene file from a JSON value with the scene module's path-naming errors.
-pub(crate) fn scene_file_from_value(v: &Value) -> Result<SceneFile, crate::scene::SceneError> {
+pub(crate) fn scene_file_from_value(v: &Value) -> Result<SceneFile, camsim::scene::SceneError> {
     SceneFile::from_json_str(&v.to_string())
 }
 
 /// A scene error as a spec error at `outer` + the scene's own JSON path.
-pub(crate) fn scene_error(outer: &str, e: &crate::scene::SceneError) -> DatasetError {
+pub(crate) fn scene_error(outer: &str, e: &camsim::scene::SceneError) -> DatasetError {
     match e {
-        crate::scene::SceneError::Invalid { path, message } => {
+        camsim::scene::SceneError::Invalid { path, message } => {
             DatasetError::spec(join(outer, path), message.clone())
         }
         other => DatasetError::spec(outer, other.to_string()),

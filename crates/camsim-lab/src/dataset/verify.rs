@@ -9,7 +9,7 @@ use super::manifest::{
     check_files, read_json, scan_items,
 };
 use super::plan::Planner;
-use crate::sampling::rng::hash_keys;
+use camsim::sampling::rng::hash_keys;
 use rayon::prelude::*;
 use std::collections::BTreeSet;
 use std::path::{Path, PathBuf};
@@ -276,7 +276,7 @@ fn rerender(
     picks.sort_by_key(|e| e.index);
     let tmp = temp_dir();
     prepare_folder(&tmp, header)?;
-    let git = crate::io::git_revision();
+    let git = camsim::io::git_revision();
     let version = env!("CARGO_PKG_VERSION");
     let problems: Vec<Problem> = picks
         .par_iter()

@@ -6,12 +6,12 @@
 
 use super::twins::{PowerRadiusDisk, RadialWarp, SwapAxes, WeightedFan};
 use super::{CheckKind, Outcome, Planned, case_seed};
-use crate::sampling::aperture::{
+use camsim::sampling::aperture::{
     Aperture, ApertureSampler, ApertureShape, ApertureSpec, ConvexPolygon, PolarLinearDisk,
     RegularPolygon, RejectionSampler, RoundedPolygon, SamplerMethod, ShapeSpec,
 };
-use crate::sampling::rng::keyed_rng;
-use crate::stats::chi2::{Chi2Config, Chi2Verdict, chi2_uniform_2d};
+use camsim::sampling::rng::keyed_rng;
+use camsim::stats::chi2::{Chi2Config, Chi2Verdict, chi2_uniform_2d};
 use glam::DVec2;
 use rand::RngExt;
 use std::f64::consts::PI;

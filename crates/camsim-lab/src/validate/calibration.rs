@@ -14,10 +14,10 @@
 //! Seeds: render seed = `hash_keys(base, [scene, sampler, spp, distortion, k])`, so rows never
 //! share samples.
 
-use crate::oracle::{ExpectedImage, integrate_image, layered_from_scene};
-use crate::render::{RenderOptions, render};
-use crate::sampling::rng::hash_keys;
-use crate::scene::{SamplerKind, Scene};
+use camsim::oracle::{ExpectedImage, integrate_image, layered_from_scene};
+use camsim::render::{RenderOptions, render};
+use camsim::sampling::rng::hash_keys;
+use camsim::scene::{SamplerKind, Scene};
 use serde::Serialize;
 use statrs::distribution::{Beta, Binomial, ContinuousCDF, DiscreteCDF};
 use std::path::{Path, PathBuf};
@@ -61,7 +61,7 @@ impl Distortion {
     pub fn apply(&self, scene: &Scene) -> Result<Scene, String> {
         let lens = scene.camera.lens;
         let broken = match *self {
-            Distortion::ApertureScale(e) => crate::optics::ThinLens::new(
+            Distortion::ApertureScale(e) => camsim::optics::ThinLens::new(
                 lens.focal_length_m(),
                 (1.0 + e) * lens.aperture_diameter_m(),
                 lens.focus_distance_m(),
@@ -118,8 +118,8 @@ fn default_seeds(spp: u32) -> u32 {
 }
 
 impl Default for CalibrationOptions {
-    /// [`CalibrationOptions::for_data_root`] of the crate's own data
-    /// ([`super::default_data_root`], never the working directory).
+    /// [`CalibrationOptions::for_data_root`] of the checkout found at run time
+    /// ([`super::default_data_root`]).
     fn default() -> Self {
         Self::for_data_root(&super::default_data_root())
     }
@@ -170,7 +170,7 @@ pub const JUDGE_LABEL: &str =
 /// This build's check-image judge: rejects when the verdict fails.
 #[must_use]
 pub fn rejects(expected: &ExpectedImage, image: &[[f64; 3]], spp: u32, alpha: f64) -> bool {
-    !crate::oracle::judge::check_image(expected, image, spp, alpha, crate::io::SampleType::F32)
+    !camsim::oracle::judge::check_image(expected, image, spp, alpha, camsim::io::SampleType::F32)
         .passed
 }
 

@@ -15,11 +15,11 @@ use super::calibration::{
     CONSISTENCY_LEVEL, Distortion, POWER_ALPHA, POWER_TARGET, clopper_pearson,
 };
 use super::false_alarm::binomial_upper_tail;
-use crate::oracle::layered_from_scene;
-use crate::oracle::pair::{BoundedOptions, RenderPair};
-use crate::render::{RenderOptions, render};
-use crate::sampling::rng::hash_keys;
-use crate::scene::{SamplerKind, Scene};
+use camsim::oracle::layered_from_scene;
+use camsim::oracle::pair::{BoundedOptions, RenderPair};
+use camsim::render::{RenderOptions, render};
+use camsim::sampling::rng::hash_keys;
+use camsim::scene::{SamplerKind, Scene};
 use serde::Serialize;
 use std::path::{Path, PathBuf};
 

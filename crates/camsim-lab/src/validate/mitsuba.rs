@@ -10,11 +10,11 @@ use super::reference::{
     compare_scene_with_reference, critical_t, judge_formula, read_coc_table,
 };
 use super::{CheckKind, Outcome, Planned, case_seed};
-use crate::optics::ThinLens;
-use crate::oracle::pair::REQUIRED_PASS_FRACTION;
-use crate::oracle::pair::{PairVerdict, rounding_floor};
-use crate::oracle::{integrate_image, layered_from_scene};
-use crate::scene::Scene;
+use camsim::optics::ThinLens;
+use camsim::oracle::pair::REQUIRED_PASS_FRACTION;
+use camsim::oracle::pair::{PairVerdict, rounding_floor};
+use camsim::oracle::{integrate_image, layered_from_scene};
+use camsim::scene::Scene;
 use statrs::distribution::{ContinuousCDF, Normal};
 use std::path::{Path, PathBuf};
 

@@ -47,7 +47,7 @@ pub mod twins;
 pub use plots::write_plots;
 pub use report::{Report, write_report};
 
-use crate::sampling::rng::{hash_keys, hash_str};
+use camsim::sampling::rng::{hash_keys, hash_str};
 use rayon::prelude::*;
 use serde::Serialize;
 use std::path::PathBuf;
@@ -302,9 +302,8 @@ pub struct ValidateOptions {
     /// `mitsuba`). Default empty.
     pub groups: Vec<String>,
     /// Where the stored artefacts are read from: a checkout of the camsim repository, holding
-    /// `data/scenes/`, `data/mitsuba/` and `validation/coc_table.csv`. Default: the crate's source
-    /// directory as compiled (`CARGO_MANIFEST_DIR`); nothing is read relative to the working
-    /// directory.
+    /// `data/scenes/`, `data/mitsuba/` and `validation/coc_table.csv`. Default: the checkout found at
+    /// run time ([`default_data_root`]: the working directory's, else the executable's).
     pub data_root: PathBuf,
 }
 
@@ -320,18 +319,15 @@ impl Default for ValidateOptions {
     }
 }
 
-/// The crate's source directory as compiled: the default [`ValidateOptions::data_root`].
-#[must_use]
-pub fn default_data_root() -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-}
+/// The default [`ValidateOptions::data_root`], found at run time.
+pub use crate::checkout::default_data_root;
 
 /// Every group, in report order.
 pub const GROUPS: [&str; 6] = [
     "optics", "aperture", "shutter", "poisson", "oracle", "mitsuba",
 ];
 
-pub use crate::stats::sidak::sidak;
+pub use camsim::stats::sidak::sidak;
 
 /// The seed of one case: a hash of the base seed, the group and the case's name.
 ///

@@ -2,8 +2,8 @@
 //! Deterministic (no sampling), so both are exact checks.
 
 use super::{CheckKind, Outcome, Planned};
-use crate::optics::raytrace::measured_spread_m;
-use crate::optics::{Framing, ThinLens};
+use camsim::optics::raytrace::measured_spread_m;
+use camsim::optics::{Framing, ThinLens};
 use glam::DVec2;
 
 /// Plan the optics checks.

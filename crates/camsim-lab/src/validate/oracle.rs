@@ -5,11 +5,11 @@
 
 use super::reference::MANIFEST;
 use super::{CheckKind, Outcome, Planned, case_seed};
-use crate::optics::ThinLens;
-use crate::oracle::judge::{SampleType, Verdict, check_image};
-use crate::oracle::{integrate_image, layered_from_scene};
-use crate::render::{RenderOptions, render};
-use crate::scene::Scene;
+use camsim::optics::ThinLens;
+use camsim::oracle::judge::{SampleType, Verdict, check_image};
+use camsim::oracle::{integrate_image, layered_from_scene};
+use camsim::render::{RenderOptions, render};
+use camsim::scene::Scene;
 use std::path::Path;
 
 const SCENES: [&str; 5] = [
@@ -136,7 +136,7 @@ fn mitsuba_vs_oracle(root: &Path, alpha: f64) -> Result<Verdict, String> {
     let spp = manifest["spp"]
         .as_u64()
         .ok_or("data/mitsuba/manifest.json: no spp")? as u32;
-    let image = crate::io::read_exr(&root.join("data/mitsuba/mitsuba_dof_layers.exr"))
+    let image = camsim::io::read_exr(&root.join("data/mitsuba/mitsuba_dof_layers.exr"))
         .map_err(|e| e.to_string())?;
     let rgb = image.rgb(["R", "G", "B"]).map_err(|e| e.to_string())?;
     Ok(check_image(

@@ -2,10 +2,10 @@
 //! radially averaged power spectra. PNG (8-bit grey) plus CSV for the spectra.
 
 use super::aperture::built_in_shapes;
-use crate::io::{IoError, PngColor, write_atomic, write_png8};
-use crate::sampling::aperture::ApertureShape;
-use crate::sampling::poisson::{Domain, SEED_POISSON_16, bridson, radial_power_spectrum};
-use crate::sampling::rng::{keyed_rng, u64_to_unit_f64};
+use camsim::io::{IoError, PngColor, write_atomic, write_png8};
+use camsim::sampling::aperture::ApertureShape;
+use camsim::sampling::poisson::{Domain, SEED_POISSON_16, bridson, radial_power_spectrum};
+use camsim::sampling::rng::{keyed_rng, u64_to_unit_f64};
 use glam::DVec2;
 use rand::Rng;
 use std::io::Write;
@@ -136,7 +136,7 @@ fn poisson(dir: &Path, seed: u64) -> Result<(), IoError> {
 
 /// Write every plot into `dir`.
 pub fn write_plots(dir: &Path, seed: u64) -> Result<(), IoError> {
-    crate::io::create_dir_all(dir)?;
+    camsim::io::create_dir_all(dir)?;
     apertures(dir, seed)?;
     poisson(dir, seed)
 }

@@ -1,12 +1,12 @@
 //! Poisson group: Bridson spacing, containment and coverage; the seed set's and the kernel's ρ.
 
 use super::{CheckKind, Outcome, Planned, case_seed};
-use crate::sampling::poisson::{
+use camsim::sampling::poisson::{
     CoverageDecision, DISK_KERNEL_16, DISK_KERNEL_16_RHO, Domain, SEED_POISSON_16, annulus_offset,
     bridson, decide_coverage, min_distance, relative_radius,
 };
-use crate::sampling::rng::{keyed_rng, u64_to_unit_f64};
-use crate::stats::ks::ks_test_cdf;
+use camsim::sampling::rng::{keyed_rng, u64_to_unit_f64};
+use camsim::stats::ks::ks_test_cdf;
 use glam::DVec2;
 use rand::Rng;
 

@@ -1,7 +1,7 @@
 //! The validation report: a table for people, JSON for programs.
 
 use super::{CheckKind, CheckResult};
-use crate::io::{IoError, write_bytes_atomic};
+use camsim::io::{IoError, write_bytes_atomic};
 use serde::Serialize;
 use std::path::Path;
 
@@ -102,7 +102,7 @@ impl Report {
 
 /// Write `report.json` into `dir` (created if missing) atomically.
 pub fn write_report(report: &Report, dir: &Path) -> Result<(), IoError> {
-    crate::io::create_dir_all(dir)?;
+    camsim::io::create_dir_all(dir)?;
     let path = dir.join("report.json");
     let json = serde_json::to_vec_pretty(report).map_err(|e| IoError::Format {
         path: path.display().to_string(),

@@ -2,7 +2,7 @@
 //! each at the suite's per-check level `α₁`.
 
 use super::{CheckKind, Outcome, Planned, case_seed};
-use crate::sampling::shutter::{ShutterCase, validation_cases};
+use camsim::sampling::shutter::{ShutterCase, validation_cases};
 
 const GROUP: &str = "shutter";
 

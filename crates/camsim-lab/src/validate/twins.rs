@@ -8,7 +8,7 @@
 //! Each broken sampler is written out here rather than by patching a correct one, so that a bug
 //! in a correct sampler cannot silently repair its twin.
 
-use crate::sampling::aperture::{Aperture, ApertureSampler, ConvexPolygon};
+use camsim::sampling::aperture::{Aperture, ApertureSampler, ConvexPolygon};
 use glam::DVec2;
 use std::f64::consts::TAU;
 
@@ -161,7 +161,7 @@ impl ApertureSampler for SwapAxes {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::sampling::aperture::{ApertureShape, RegularPolygon};
+    use camsim::sampling::aperture::{ApertureShape, RegularPolygon};
 
     #[test]
     fn power_twins_stay_inside_their_shapes() {
@@ -177,8 +177,8 @@ mod tests {
         }
         // A squeezed irregular polygon (validate's pentagon at squeeze 1.25): built from the
         // squeezed vertices, 1.5 % of the samples fell outside.
-        let spec = crate::sampling::aperture::ApertureSpec {
-            shape: crate::sampling::aperture::ShapeSpec::Convex {
+        let spec = camsim::sampling::aperture::ApertureSpec {
+            shape: camsim::sampling::aperture::ShapeSpec::Convex {
                 vertices: super::super::aperture::PENTAGON.to_vec(),
             },
             squeeze: 1.25,

@@ -22,7 +22,7 @@
 //! so the grain of a cell is the same whichever pixel asks for it.
 
 use crate::shader::hash::functions::{pcg, pcg3d};
-use crate::stats::quadrature::{Tolerance, integrate};
+use camsim::stats::quadrature::{Tolerance, integrate};
 use statrs::distribution::{ContinuousCDF, Normal};
 use std::f64::consts::PI;
 

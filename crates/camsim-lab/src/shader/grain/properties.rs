@@ -7,7 +7,7 @@
 use super::boolean::{BooleanGrain, BooleanTwin, RadiusLaw};
 use super::seed::{LuminanceCurve, SeedGrain, SpatialKey, TimeKey};
 use crate::shader::hash::quality::two_sided_normal_p;
-use crate::stats::sidak::sidak;
+use camsim::stats::sidak::sidak;
 use serde::Serialize;
 
 /// What a check asserts.

@@ -16,9 +16,9 @@
 //! Large coordinates: every test takes a key offset added to all three coordinates.
 
 use super::HashKind;
-use crate::sampling::aperture::ConvexPolygon;
-use crate::sampling::rng::keyed_rng;
-use crate::stats::chi2::{Chi2Config, chi2_uniform_2d};
+use camsim::sampling::aperture::ConvexPolygon;
+use camsim::sampling::rng::keyed_rng;
+use camsim::stats::chi2::{Chi2Config, chi2_uniform_2d};
 use glam::DVec2;
 use rand::Rng;
 use rayon::prelude::*;

@@ -4,7 +4,7 @@
 use super::HashKind;
 use super::quality::{BATTERY_TESTS, BatterySize, TestOutcome, UnitField, battery};
 use super::twins::{Leaky, LinearSeed, Quantized};
-use crate::stats::sidak::sidak;
+use camsim::stats::sidak::sidak;
 use serde::Serialize;
 
 /// What a hash is fit for.

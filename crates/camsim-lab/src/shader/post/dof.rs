@@ -27,8 +27,8 @@
 
 use super::frame::Frame;
 use super::tiles::{tile_neighbour_reduce, tile_of};
-use crate::optics::{Framing, ThinLens};
-use crate::sampling::aperture::{Aperture, ApertureShape};
+use camsim::optics::{Framing, ThinLens};
+use camsim::sampling::aperture::{Aperture, ApertureShape};
 use glam::DVec2;
 use rayon::prelude::*;
 

@@ -13,9 +13,9 @@ use super::motion::{
 };
 use super::plot::{Series, legend, write_plot};
 use super::scenes::{DOF_SCENES, MOTION_SCENES, load};
-use crate::io::{IoError, write_atomic, write_heat_png, write_png_preview};
-use crate::render::{Image, ImageMeta};
-use crate::scene::SamplerKind;
+use camsim::io::{IoError, write_atomic, write_heat_png, write_png_preview};
+use camsim::render::{Image, ImageMeta};
+use camsim::scene::SamplerKind;
 use crate::shader::grain::properties::{
     GrainCheckSize, PropertyCheck, boolean_grain_checks, markdown as grain_markdown,
     seed_grain_checks,

@@ -1,7 +1,7 @@
 //! The layered study scenes (`data/scenes/shader_*.json`), each with exact answers.
 
-use crate::oracle::{LayeredScene, layered_from_scene};
-use crate::scene::Scene;
+use camsim::oracle::{LayeredScene, layered_from_scene};
+use camsim::scene::Scene;
 use std::path::{Path, PathBuf};
 
 /// The depth-of-field scenes: a sharp foreground edge over a blurred background, a blurred
@@ -43,8 +43,8 @@ pub fn load(data_dir: &Path, name: &str, downscale: u32) -> Result<StudyScene, S
     })
 }
 
-/// The repository's `data/` folder (compile-time path, for tests and the default CLI).
+/// The `data/` folder of the checkout found at run time (for tests and the default CLI).
 #[must_use]
 pub fn default_data_dir() -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("data")
+    crate::checkout::default_data_root().join("data")
 }

@@ -9,14 +9,14 @@
 //! - [`raster::motion_blurred_rgb`]: the exact motion-blurred pinhole frame;
 //! - [`expected`]: the oracle's exact image of the full aperture and shutter.
 //!
-//! Conventions are the renderer's (`crate::io` channel table): `Z` is axial depth in metres (+∞ on
+//! Conventions are the renderer's (`camsim::io` channel table): `Z` is axial depth in metres (+∞ on
 //! a miss), the motion `forward.u/v` is the displacement in pixels over the whole open shutter,
 //! `+u` right, `+v` down.
 
 pub mod raster;
 
-use crate::oracle::{LayeredScene, integrate_image};
-use crate::sampling::aperture::{Aperture, ApertureSpec, ShapeSpec};
+use camsim::oracle::{LayeredScene, integrate_image};
+use camsim::sampling::aperture::{Aperture, ApertureSpec, ShapeSpec};
 use glam::DVec2;
 
 /// Buffers of one pinhole frame.

@@ -3,7 +3,7 @@
 //! instead of once per quadrature node. Checked against the oracle in `tests/shader_truth.rs`.
 //!
 //! Through lens point `L` with the plane of focus at `S1`, a camera-space point `X` at depth `z`
-//! lands on the film at `q = (X − L·k)·d/z`, `k = 1 − z/S1` (`crate::oracle::layered`). In pixel
+//! lands on the film at `q = (X − L·k)·d/z`, `k = 1 − z/S1` (`camsim::oracle::layered`). In pixel
 //! coordinates (`s` px per metre, `y` down): `px = a·X + (W/2 − a·L.x·k)`,
 //! `py = −a·Y + (H/2 + a·L.y·k)`, `a = s·d/z`. So every layer and every checker cell is an
 //! axis-aligned pixel-space rectangle, and a box-filtered pixel is a sum of exact rectangle
@@ -13,10 +13,10 @@
 //! the instants where two edge lines (layer edges, checker lines, pixel edges) cross; the time
 //! integral is Gauss–Kronrod on those pieces (`stats::quadrature`), exact up to rounding.
 
-use crate::geometry::{Rect, subtract_rect_into};
-use crate::optics::FocusSurface;
-use crate::oracle::{Layer, LayerEmission, LayeredScene};
-use crate::stats::quadrature::{Tolerance, integrate};
+use camsim::geometry::{Rect, subtract_rect_into};
+use camsim::optics::FocusSurface;
+use camsim::oracle::{Layer, LayerEmission, LayeredScene};
+use camsim::stats::quadrature::{Tolerance, integrate};
 use glam::DVec2;
 use rayon::prelude::*;
 

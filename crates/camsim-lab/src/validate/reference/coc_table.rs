@@ -7,7 +7,7 @@
 //! freedom; the critical value is the t quantile at a Šidák-corrected family α over every
 //! comparison in the table.
 
-use crate::optics::{Framing, ThinLens};
+use camsim::optics::{Framing, ThinLens};
 use serde::{Deserialize, Deserializer};
 use statrs::distribution::{ContinuousCDF, StudentsT};
 use std::path::Path;
@@ -126,7 +126,7 @@ pub fn coc_formulas_px(r: &CocRow, aperture_scale: f64) -> Option<[f64; 3]> {
 /// with `batches − 1` degrees of freedom; +∞ if `batches < 2`.
 #[must_use]
 pub fn critical_t(comparisons: usize, family_alpha: f64, batches: u32) -> f64 {
-    let per_test = crate::stats::sidak::sidak(family_alpha, comparisons);
+    let per_test = camsim::stats::sidak::sidak(family_alpha, comparisons);
     StudentsT::new(0.0, 1.0, f64::from(batches) - 1.0)
         .map(|t| t.inverse_cdf(1.0 - per_test / 2.0))
         .unwrap_or(f64::INFINITY)

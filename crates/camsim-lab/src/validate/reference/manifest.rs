@@ -1,6 +1,6 @@
 //! The stored Mitsuba references' manifest: each reference's EXR and scene file with its sha256.
 
-use crate::io::sha256_hex;
+use camsim::io::sha256_hex;
 use std::path::Path;
 
 /// The manifest's path under the data root.

@@ -5,7 +5,7 @@
 //! - [`coc_table`]: the CoC equivalence table re-derived from camsim's optics, with Student-t
 //!   tolerances from the measurements' batch spread;
 //! - [`render`]: camsim's render of each reference scene against the stored Mitsuba render,
-//!   judged per pixel by [`RenderPair`](crate::oracle::pair::RenderPair).
+//!   judged per pixel by [`RenderPair`](camsim::oracle::pair::RenderPair).
 //!
 //! Used by the `mitsuba` group of `camsim validate` and by `tests/mitsuba_*.rs`.
 

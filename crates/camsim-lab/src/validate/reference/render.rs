@@ -1,9 +1,9 @@
 //! camsim's render of a reference scene against the stored Mitsuba render of the same scene
 //! (`data/scenes/NAME.json`, `data/mitsuba/NAME.exr`), judged per pixel by [`RenderPair::judge_normal`].
 
-use crate::oracle::pair::{PairVerdict, RenderPair};
-use crate::render::{RenderOptions, render};
-use crate::scene::{SamplerKind, Scene};
+use camsim::oracle::pair::{PairVerdict, RenderPair};
+use camsim::render::{RenderOptions, render};
+use camsim::scene::{SamplerKind, Scene};
 use std::path::Path;
 
 /// The stored reference scenes (stems of `data/scenes/NAME.json` and `data/mitsuba/NAME.exr`).
@@ -46,11 +46,11 @@ pub fn compare_scene_with_reference(
         seed: Some(seed),
         sampler: Some(SamplerKind::Independent),
         threads: None,
-        progress: false,
+        progress: None,
         ..RenderOptions::default()
     };
     let ours = render(scene, &options);
-    let theirs = crate::io::read_exr(reference_exr).map_err(|e| e.to_string())?;
+    let theirs = camsim::io::read_exr(reference_exr).map_err(|e| e.to_string())?;
     if (ours.width as usize, ours.height as usize) != (theirs.width, theirs.height) {
         return Err(format!(
             "size {}x{} vs reference {}x{}",
