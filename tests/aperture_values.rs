@@ -3,7 +3,6 @@
 
 use camsim::sampling::aperture::{Aperture, ApertureSpec, ShapeSpec};
 use glam::DVec2;
-use std::process::Command;
 
 fn pinned(spec: ApertureSpec) -> Vec<DVec2> {
     let a = Aperture::new(&spec).unwrap();
@@ -72,19 +71,4 @@ fn map_uniform_values_are_pinned() {
             assert_eq!((g.x, g.y), (x, y), "{name}");
         }
     }
-}
-
-#[test]
-fn cli_sample_stream_is_pinned() {
-    let out = Command::new(env!("CARGO_BIN_EXE_camsim"))
-        .args([
-            "sample", "aperture", "--shape", "polygon", "--blades", "6", "--method", "fan", "--n",
-            "3", "--seed", "1",
-        ])
-        .output()
-        .unwrap();
-    assert_eq!(
-        String::from_utf8_lossy(&out.stdout),
-        "x,y\n0.4571886979021322,0.404045968949817\n0.02447772947042237,-0.48034699941868114\n0.24150696629674173,-0.5808621715133432\n"
-    );
 }

@@ -323,8 +323,8 @@ fn ks_against_a_closure_cdf_matches_the_trait_form() {
 #[test]
 fn cli_sample_stream_is_pinned() {
     // Value-stability tier: `camsim sample shutter --curve trapezoid --rise 0.2 --fall 0.2
-    // --open-s 0 --close-s 1 --seed 42` prints `Shutter::stream_sample_s(42, i)`. A change here is
-    // a value-breaking change.
+    // --open-s 0 --close-s 1 --seed 42` prints `Shutter::stream_sample_s(42, i)` (checked against the
+    // binary in crates/camsim-cli/tests/cli_pins.rs). A change here is a value-breaking change.
     let s = Shutter::new(0.0, 1.0, trapezoid(0.2, 0.2)).unwrap();
     let got: Vec<f64> = (0..3).map(|i| s.stream_sample_s(42, i)).collect();
     assert_eq!(
@@ -333,39 +333,6 @@ fn cli_sample_stream_is_pinned() {
     );
     // The stream is per-sample seeded: sample 2 alone equals sample 2 of the stream.
     assert_eq!(s.stream_sample_s(42, 2).to_bits(), got[2].to_bits());
-    // The binary prints the same stream.
-    let out = std::process::Command::new(env!("CARGO_BIN_EXE_camsim"))
-        .args([
-            "sample",
-            "shutter",
-            "--curve",
-            "trapezoid",
-            "--rise",
-            "0.2",
-            "--fall",
-            "0.2",
-            "--open-s",
-            "0",
-            "--close-s",
-            "1",
-            "--seed",
-            "42",
-            "--n",
-            "3",
-        ])
-        .output()
-        .expect("camsim runs");
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    let printed: Vec<f64> = String::from_utf8(out.stdout)
-        .unwrap()
-        .lines()
-        .filter_map(|l| l.trim().parse().ok())
-        .collect();
-    assert_eq!(printed, got);
 }
 
 // ---- near-threshold twins -------------------------------------------------------------------

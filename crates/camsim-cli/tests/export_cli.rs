@@ -4,7 +4,10 @@ mod cli_common;
 use cli_common::camsim_out_err as camsim;
 
 fn scene_path(name: &str) -> String {
-    format!("{}/data/scenes/{name}", concat!(env!("CARGO_MANIFEST_DIR"), "/../.."))
+    format!(
+        "{}/data/scenes/{name}",
+        concat!(env!("CARGO_MANIFEST_DIR"), "/../..")
+    )
 }
 
 #[test]

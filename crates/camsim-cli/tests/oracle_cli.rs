@@ -108,7 +108,10 @@ fn oracle_cli_bad_input_exits_2_and_names_the_problem() {
     let (code, text) = camsim(&["oracle", SCENE, "--out", o, "--tolerance", "0.5"]);
     assert_eq!(code, 2);
     assert!(text.contains("--tolerance"), "{text}");
-    let example = concat!(env!("CARGO_MANIFEST_DIR"), "/../../data/scenes/example.json");
+    let example = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../data/scenes/example.json"
+    );
     let (code, text) = camsim(&["oracle", example, "--out", o]);
     assert_eq!(code, 2);
     assert!(text.contains("objects[0] (sphere)"), "{text}");

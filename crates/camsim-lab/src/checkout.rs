@@ -15,7 +15,10 @@ pub fn is_checkout(dir: &Path) -> bool {
 /// The nearest camsim checkout at or above `start`, if any.
 #[must_use]
 pub fn checkout_from(start: &Path) -> Option<PathBuf> {
-    start.ancestors().find(|d| is_checkout(d)).map(Path::to_path_buf)
+    start
+        .ancestors()
+        .find(|d| is_checkout(d))
+        .map(Path::to_path_buf)
 }
 
 /// The checkout the running program is in: the working directory's nearest one, else the running
@@ -48,7 +51,11 @@ mod tests {
         std::fs::create_dir_all(&nested).unwrap();
         assert_eq!(checkout_from(&nested), None, "no checkout yet");
         std::fs::create_dir_all(root.join("data/scenes")).unwrap();
-        assert_eq!(checkout_from(&nested), None, "data/ alone is not a checkout");
+        assert_eq!(
+            checkout_from(&nested),
+            None,
+            "data/ alone is not a checkout"
+        );
         std::fs::create_dir_all(root.join("validation")).unwrap();
         assert_eq!(checkout_from(&nested), Some(root.clone()));
         std::fs::remove_dir_all(&root).unwrap();

@@ -13,7 +13,11 @@ const BATCHES: u32 = 16;
 const FAMILY_ALPHA: f64 = 1e-4;
 
 fn rows() -> Vec<CocRow> {
-    read_coc_table(std::path::Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/../.."))).unwrap()
+    read_coc_table(std::path::Path::new(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../.."
+    )))
+    .unwrap()
 }
 
 fn t_crit(rows: &[CocRow]) -> f64 {

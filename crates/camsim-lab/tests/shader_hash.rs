@@ -2,12 +2,12 @@
 //! definitions), the quality battery on the winner, the sine hash's documented failures, and the
 //! battery's power twins (one near threshold).
 
+use camsim::stats::sidak::sidak;
 use camsim_lab::shader::hash::quality::{
     BATTERY_TESTS, BatterySize, KeyGrid, TestOutcome, UnitField, battery, correlation, uniformity,
 };
 use camsim_lab::shader::hash::twins::{Leaky, LinearSeed, Quantized};
 use camsim_lab::shader::hash::{HashKind, WINNER};
-use camsim::stats::sidak::sidak;
 
 /// Rows run in this file: winner, sine, three twins (for the Šidák split).
 const ROWS: usize = 5;

@@ -151,6 +151,11 @@ pub(crate) fn check_range(flag: &str, value: f64, min: f64, max: f64) -> Result<
 
 /// Check that a flag's value is finite and strictly positive.
 pub(crate) fn check_positive(flag: &str, value: f64) -> Result<f64, CliError> {
-    camsim::param::finite_positive(value)
-        .map_err(|_| CliError::BadInput(format!("{flag} must be a finite number > 0, got {value}")))
+    if value.is_finite() && value > 0.0 {
+        Ok(value)
+    } else {
+        Err(CliError::BadInput(format!(
+            "{flag} must be a finite number > 0, got {value}"
+        )))
+    }
 }

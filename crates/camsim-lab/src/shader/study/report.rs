@@ -13,9 +13,6 @@ use super::motion::{
 };
 use super::plot::{Series, legend, write_plot};
 use super::scenes::{DOF_SCENES, MOTION_SCENES, load};
-use camsim::io::{IoError, write_atomic, write_heat_png, write_png_preview};
-use camsim::render::{Image, ImageMeta};
-use camsim::scene::SamplerKind;
 use crate::shader::grain::properties::{
     GrainCheckSize, PropertyCheck, boolean_grain_checks, markdown as grain_markdown,
     seed_grain_checks,
@@ -26,6 +23,9 @@ use crate::shader::hash::{HashKind, WINNER};
 use crate::shader::post::kernel::KernelKind;
 use crate::shader::post::{DofMethod, MotionMethod, MotionSettings};
 use crate::shader::taa::{History, Jitter, temporal_accumulate};
+use camsim::io::{IoError, write_atomic, write_heat_png, write_png_preview};
+use camsim::render::{Image, ImageMeta};
+use camsim::scene::SamplerKind;
 use serde::Serialize;
 use std::io::Write;
 use std::path::Path;
