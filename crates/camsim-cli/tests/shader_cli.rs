@@ -1,0 +1,383 @@
+//! The shader subcommands end to end: `camsim hash`, `camsim grain` and `camsim post`: outputs,
+//! channel copying, bad input naming the flag and exiting 2.
+
+mod cli_common;
+use camsim::io::{ExrHeader, read_exr, write_exr_channels};
+use std::path::PathBuf;
+
+use cli_common::camsim_text as camsim;
+
+fn tmp(name: &str) -> PathBuf {
+    cli_common::tmp_in("shader_cli", name)
+}
+
+/// A 16 × 8 grey ramp with a `Z` channel.
+fn write_ramp(path: &std::path::Path) {
+    let (w, h) = (16usize, 8usize);
+    let ramp: Vec<f32> = (0..w * h).map(|i| (i % w) as f32 / w as f32).collect();
+    let z = vec![2.5f32; w * h];
+    write_exr_channels(
+        path,
+        w,
+        h,
+        vec![
+            ("R", ramp.clone()),
+            ("G", ramp.clone()),
+            ("B", ramp),
+            ("Z", z),
+        ],
+        &ExrHeader::default(),
+    )
+    .unwrap();
+}
+
+#[test]
+fn hash_eval_prints_the_float_and_integer() {
+    let (code, text) = camsim(&[
+        "hash", "eval", "--hash", "pcg3d", "--x", "1", "--y", "2", "--frame", "3",
+    ]);
+    assert_eq!(code, 0, "{text}");
+    assert_eq!(text.trim(), "0.978995860 4204755366");
+    let (code, text) = camsim(&["hash", "eval", "--hash", "md5", "--x", "1", "--y", "2"]);
+    assert_eq!(code, 2);
+    assert!(text.contains("unknown hash `md5`"), "{text}");
+}
+
+#[test]
+fn hash_stream_writes_three_bytes_per_key() {
+    let out = cli_common::run(
+        &[
+            "hash",
+            "stream",
+            "--hash",
+            "wang",
+            "--bytes",
+            "30",
+            "--width-px",
+            "4",
+            "--height-px",
+            "2",
+        ],
+        None,
+    );
+    assert!(out.status.success());
+    assert_eq!(out.stdout.len(), 30);
+    let stream = ["hash", "stream", "--hash", "wang"];
+    cli_common::assert_rejects(
+        &[&stream[..], &["--width-px", "0"]].concat(),
+        None,
+        "--width-px",
+    );
+    // The old spelling is refused, naming the new flag.
+    cli_common::assert_rejects(
+        &[&stream[..], &["--width", "4"]].concat(),
+        None,
+        "--width-px",
+    );
+}
+
+#[test]
+fn grain_seed_model_keeps_other_channels_and_changes_with_the_frame() {
+    let input = tmp("ramp.exr");
+    write_ramp(&input);
+    let a = tmp("grain_a.exr");
+    let b = tmp("grain_b.exr");
+    for (out, frame) in [(&a, "0"), (&b, "1")] {
+        let (code, text) = camsim(&[
+            "grain",
+            input.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+            "--model",
+            "seed",
+            "--intensity",
+            "0.1",
+            "--frame",
+            frame,
+        ]);
+        assert_eq!(code, 0, "{text}");
+    }
+    let ia = read_exr(&a).unwrap();
+    let ib = read_exr(&b).unwrap();
+    assert_eq!(ia.channel("Z").unwrap(), &[2.5f32; 128][..]);
+    let ra = ia.channel("R").unwrap();
+    let rb = ib.channel("R").unwrap();
+    assert_ne!(ra, rb);
+    let src = read_exr(&input).unwrap();
+    let r0 = src.channel("R").unwrap();
+    // Offsets within ±I·(1 − Y)/2, monochrome.
+    for i in 0..128 {
+        assert!((ra[i] - r0[i]).abs() <= 0.05 * (1.0 - r0[i]) + 1e-6);
+        assert_eq!(ra[i] - r0[i], ia.channel("G").unwrap()[i] - r0[i]);
+    }
+}
+
+#[test]
+fn grain_boolean_model_zooms_and_rejects_bad_flags() {
+    let input = tmp("ramp2.exr");
+    write_ramp(&input);
+    let out = tmp("grain_bool.exr");
+    let boolean = |flags: &[&str]| {
+        let mut args = vec![
+            "grain",
+            input.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+            "--model",
+            "boolean",
+        ];
+        args.extend_from_slice(flags);
+        camsim(&args)
+    };
+    let (code, text) = boolean(&["--radius-px", "0.2", "--samples", "16", "--zoom", "2"]);
+    assert_eq!(code, 0, "{text}");
+    let img = read_exr(&out).unwrap();
+    assert_eq!((img.width, img.height), (32, 16));
+    assert!(
+        img.channel("R")
+            .unwrap()
+            .iter()
+            .all(|v| (0.0..=1.0).contains(v))
+    );
+    for (flag, value) in [
+        ("--intensity", "2"),
+        ("--radius-px", "-1"),
+        ("--radius-std-px", "-1"),
+        ("--samples", "0"),
+        ("--zoom", "100"),
+    ] {
+        let model = if flag == "--intensity" {
+            "seed"
+        } else {
+            "boolean"
+        };
+        let (code, text) = camsim(&[
+            "grain",
+            input.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+            "--model",
+            model,
+            &format!("{flag}={value}"),
+        ]);
+        assert_eq!(code, 2, "{flag} {value}: {text}");
+        assert!(
+            text.contains(flag.trim_start_matches("--")),
+            "{flag}: {text}"
+        );
+    }
+    // The old spelling is refused, naming the new flag.
+    let (code, text) = boolean(&["--radius", "0.2"]);
+    assert_eq!(code, 2, "{text}");
+    assert!(text.contains("--radius-px"), "{text}");
+    // The output from the good run is untouched by the failed ones.
+    assert_eq!(read_exr(&out).unwrap().width, 32);
+}
+
+fn scene(name: &str) -> String {
+    format!(
+        "{}/data/scenes/shader_{name}.json",
+        concat!(env!("CARGO_MANIFEST_DIR"), "/../..")
+    )
+}
+
+#[test]
+fn post_dof_blurs_with_the_lens_flags_and_keeps_z() {
+    let input = tmp("dof_in.exr");
+    write_ramp(&input);
+    let out = tmp("dof_out.exr");
+    let (code, text) = camsim(&[
+        "post",
+        "dof",
+        input.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+        "--kernel",
+        "poisson:32",
+        "--method",
+        "scatter-gather",
+        "--focal-length-mm",
+        "50",
+        "--f-number",
+        "2",
+        "--focus-distance-m",
+        "1",
+        "--sensor-width-mm",
+        "2",
+    ]);
+    assert_eq!(code, 0, "{text}");
+    let img = read_exr(&out).unwrap();
+    assert_eq!(img.channel("Z").unwrap(), &[2.5f32; 128][..]);
+    let (r, r0) = (
+        img.channel("R").unwrap(),
+        read_exr(&input).unwrap().channel("R").unwrap().to_vec(),
+    );
+    // CoC at 2.5 m: 25 mm · 50 mm · 1.5 m / (2.5 m · 0.95 m) = 0.79 mm = 6.3 px; the ramp's
+    // left edge (0) is lifted by its neighbours (steps of 1/16 per px).
+    assert!(r[0] > r0[0] + 0.02, "{} vs {}", r[0], r0[0]);
+    assert!(r.iter().all(|v| v.is_finite() && (-1e-6..=1.0).contains(v)));
+}
+
+#[test]
+fn post_dof_names_the_missing_lens_and_bad_flags() {
+    let input = tmp("dof_bad.exr");
+    write_ramp(&input);
+    let out = tmp("dof_bad_out.exr");
+    let (i, o) = (input.to_str().unwrap(), out.to_str().unwrap());
+    let (code, text) = camsim(&["post", "dof", i, "--out", o]);
+    assert_eq!(code, 2);
+    assert!(text.contains("--scene"), "{text}");
+    for (flag, value) in [
+        ("--kernel", "poisson:0"),
+        ("--tile-px", "0"),
+        ("--foreground-scale", "50"),
+    ] {
+        let (code, text) = camsim(&[
+            "post",
+            "dof",
+            i,
+            "--out",
+            o,
+            "--scene",
+            &scene("depth_edge"),
+            flag,
+            value,
+        ]);
+        assert_eq!(code, 2, "{flag}: {text}");
+        assert!(text.contains(flag), "{flag}: {text}");
+    }
+    // The scene's resolution must match the input's.
+    let (code, text) = camsim(&[
+        "post",
+        "dof",
+        i,
+        "--out",
+        o,
+        "--scene",
+        &scene("depth_edge"),
+    ]);
+    assert_eq!(code, 2);
+    assert!(text.contains("resolution_px"), "{text}");
+    assert!(!out.exists());
+}
+
+#[test]
+fn post_motion_needs_the_velocity_and_leaves_a_still_frame_still() {
+    let input = tmp("mb_in.exr");
+    write_ramp(&input);
+    let out = tmp("mb_out.exr");
+    let (i, o) = (input.to_str().unwrap(), out.to_str().unwrap());
+    let (code, text) = camsim(&["post", "motion", i, "--out", o, "--method", "mcguire"]);
+    assert_eq!(code, 2);
+    assert!(text.contains("forward.u"), "{text}");
+    let src = read_exr(&input).unwrap();
+    let mut channels: Vec<(&str, Vec<f32>)> = src
+        .channels
+        .iter()
+        .map(|(n, d)| (n.as_str(), d.clone()))
+        .collect();
+    channels.push(("forward.u", vec![0.0; 128]));
+    channels.push(("forward.v", vec![0.0; 128]));
+    write_exr_channels(&input, 16, 8, channels, &ExrHeader::default()).unwrap();
+    for method in ["seed", "box", "mcguire"] {
+        let (code, text) = camsim(&["post", "motion", i, "--out", o, "--method", method]);
+        assert_eq!(code, 0, "{method}: {text}");
+        // A zero velocity leaves the frame still up to the tap weights' rounding.
+        let got = read_exr(&out).unwrap().channel("R").unwrap().to_vec();
+        for (g, w) in got.iter().zip(src.channel("R").unwrap()) {
+            assert!(
+                (g - w).abs() <= 4.0 * f32::EPSILON * w.abs(),
+                "{method}: {g} vs {w}"
+            );
+        }
+    }
+    let (code, text) = camsim(&[
+        "post", "motion", i, "--out", o, "--method", "seed", "--taps", "0",
+    ]);
+    assert_eq!(code, 2);
+    assert!(text.contains("--taps"), "{text}");
+}
+
+#[test]
+fn post_taa_and_accumulate_render_layered_scenes_and_name_bad_flags() {
+    let out = tmp("taa.exr");
+    let o = out.to_str().unwrap();
+    let (code, text) = camsim(&[
+        "post",
+        "taa",
+        "--scene",
+        &scene("moving_edge"),
+        "--out",
+        o,
+        "--frames",
+        "3",
+        "--history",
+        "exponential:0.5",
+        "--jitter",
+        "random:7",
+    ]);
+    assert_eq!(code, 0, "{text}");
+    assert_eq!(read_exr(&out).unwrap().width, 96);
+    for (flag, value) in [
+        ("--history", "exponential:2"),
+        ("--jitter", "sobol"),
+        ("--frames", "0"),
+    ] {
+        let (code, text) = camsim(&[
+            "post",
+            "taa",
+            "--scene",
+            &scene("moving_edge"),
+            "--out",
+            o,
+            "--frames",
+            "2",
+            flag,
+            value,
+        ]);
+        assert_eq!(code, 2, "{flag}: {text}");
+        assert!(text.contains(flag), "{flag}: {text}");
+    }
+    // A scene without a shutter has no time to jitter.
+    let (code, text) = camsim(&[
+        "post",
+        "taa",
+        "--scene",
+        &scene("depth_edge"),
+        "--out",
+        o,
+        "--frames",
+        "2",
+    ]);
+    assert_eq!(code, 2);
+    assert!(text.contains("shutter"), "{text}");
+    let out = tmp("acc.exr");
+    let o = out.to_str().unwrap();
+    let (code, text) = camsim(&[
+        "post",
+        "accumulate",
+        "--scene",
+        &scene("depth_edge"),
+        "--out",
+        o,
+        "--passes",
+        "2",
+        "--sequence",
+        "seed16",
+    ]);
+    assert_eq!(code, 0, "{text}");
+    let (code, text) = camsim(&[
+        "post",
+        "accumulate",
+        "--scene",
+        &scene("depth_edge"),
+        "--out",
+        o,
+        "--passes",
+        "2",
+        "--sequence",
+        "halton",
+    ]);
+    assert_eq!(code, 2);
+    assert!(text.contains("--sequence"), "{text}");
+}
