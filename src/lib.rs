@@ -13,6 +13,10 @@
 //! `camsim-lab` (`crates/camsim-lab`: the validation suite, datasets, the shader studies),
 //! `camsim-cli` (`crates/camsim-cli`: the `camsim` binary, clap and progress bars) and the Python
 //! extension (`python/`).
+//!
+//! What a renderer needs is re-exported here, so `use camsim::{Scene, render, check_image}` is
+//! enough to render a scene, or to judge another renderer's image of it against the exact oracle
+//! (`examples/judge_my_renderer.rs` does the latter through this library alone).
 
 #![warn(missing_docs)]
 
@@ -20,7 +24,8 @@ pub mod camera;
 pub mod export;
 pub mod geometry;
 pub mod io;
-pub mod lanes;
+pub(crate) mod lanes;
+pub mod ops;
 pub mod optics;
 pub mod oracle;
 mod param;
@@ -29,3 +34,13 @@ pub mod sampling;
 pub mod scene;
 pub mod stats;
 mod tagged;
+
+pub use optics::{ThinLens, ThinLensError};
+pub use oracle::{
+    ExpectedImage, JudgeOptions, PairVerdict, RenderPair, Verdict, check_image, check_image_with,
+    integrate_image, layered_from_scene,
+};
+pub use render::{Image, RenderOptions, render};
+pub use sampling::aperture::{Aperture, ApertureSpec, ShapeSpec};
+pub use sampling::shutter::{RollingShutter, Shutter, ShutterCurve};
+pub use scene::Scene;

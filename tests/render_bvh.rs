@@ -124,22 +124,3 @@ fn tree_and_flat_loop_give_bitwise_equal_images() {
         }
     }
 }
-
-#[test]
-fn every_bench_suite_scene_loads_and_the_many_objects_scene_gets_a_tree() {
-    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("data/scenes/bench");
-    let mut names: Vec<_> = std::fs::read_dir(&dir)
-        .unwrap()
-        .map(|e| e.unwrap().path())
-        .filter(|p| p.extension().is_some_and(|e| e == "json"))
-        .collect();
-    names.sort();
-    assert_eq!(names.len(), 7, "{names:?}");
-    for p in &names {
-        let s = Scene::load(p).unwrap_or_else(|e| panic!("{}: {e}", p.display()));
-        let fs = camsim::render::primitives::FastScene::new(&s);
-        let many = p.ends_with("many_spheres.json");
-        // Power twin in the same loop: the small scenes stay on the flat loop.
-        assert_eq!(fs.has_tree(), many, "{}", p.display());
-    }
-}

@@ -26,15 +26,9 @@ pub(crate) fn in_range(name: &str, value: f64, min: f64, max: f64) -> PyResult<f
     }
 }
 
-/// An integer count in `[min, max]`.
-pub(crate) fn count_in(name: &str, value: u64, min: u64, max: u64) -> PyResult<u64> {
-    if (min..=max).contains(&value) {
-        Ok(value)
-    } else {
-        Err(PyValueError::new_err(format!(
-            "{name} must be an integer in [{min}, {max}], got {value}"
-        )))
-    }
+/// A request's bad field as a `ValueError`, spelled as its keyword (`rotation_deg must be ...`).
+pub(crate) fn param_error(e: camsim::ops::ParamError) -> PyErr {
+    PyValueError::new_err(e.to_string())
 }
 
 /// A `ValueError` with `message`.

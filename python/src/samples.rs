@@ -2,105 +2,37 @@
 //! `sample_shutter`, `check_shutter_samples` (the CLI's `sample` and `check-samples`).
 
 use crate::arrays::{float_array, to_numpy};
-use crate::convert::{count_in, in_range, to_py, value_error};
+use crate::convert::{in_range, param_error, to_py, value_error};
 use crate::{compute, guarded};
-use camsim::sampling::aperture::{Aperture, ApertureShape, ApertureSpec, SamplerMethod, ShapeSpec};
-use camsim::sampling::seeded::aperture_sample;
-use camsim::sampling::shutter::{
-    RollingShutter, Shutter, ShutterCurve, Tabulated, Trapezoid, Triangle, check_shutter_times,
+use camsim::ops::{
+    ApertureOutline, ApertureParams, ApertureSamples, ShutterCurveName, ShutterParams,
+    ShutterSamples, acceptance_rate as aperture_acceptance_rate, sampler_method_from_name,
 };
+use camsim::sampling::shutter::check_shutter_times;
 use camsim::stats::chi2::{Chi2Config, chi2_uniform_2d};
 use glam::DVec2;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
-/// Largest `n` of `sample_aperture` (the CLI's `--n` bound).
-const MAX_APERTURE_SAMPLES: u64 = 1_000_000_000;
-/// Largest `n` of `sample_shutter`.
-const MAX_SHUTTER_SAMPLES: u64 = 100_000_000;
-
-/// The aperture keywords shared by `sample_aperture` and `check_samples` (the CLI's
-/// `--shape/--blades/--rotation-deg/--roundness/--squeeze/--vertices`).
-struct ShapeArgs {
-    shape: String,
+/// The aperture keywords shared by `sample_aperture`, `acceptance_rate` and `check_samples` (the
+/// CLI's `--shape/--blades/--rotation-deg/--roundness/--squeeze/--vertices`) as the library's
+/// request, which checks them.
+fn aperture_params(
+    shape: &str,
     blades: Option<u32>,
     rotation_deg: Option<f64>,
     roundness: Option<f64>,
     squeeze: f64,
     vertices: Option<Vec<[f64; 2]>>,
-}
-
-impl ShapeArgs {
-    fn build(&self) -> PyResult<Aperture> {
-        let unused = |name: &str, used: bool| {
-            if used {
-                Err(value_error(format!(
-                    "{name} does not apply to shape={:?}",
-                    self.shape
-                )))
-            } else {
-                Ok(())
-            }
-        };
-        let rotation_deg = self.rotation_deg.unwrap_or(0.0);
-        let shape = match self.shape.as_str() {
-            "circle" => {
-                unused("blades", self.blades.is_some())?;
-                unused("rotation_deg", self.rotation_deg.is_some())?;
-                unused("roundness", self.roundness.is_some())?;
-                unused("vertices", self.vertices.is_some())?;
-                ShapeSpec::Circle
-            }
-            "polygon" => {
-                unused("vertices", self.vertices.is_some())?;
-                let blades = self.blades.unwrap_or(6);
-                match self.roundness {
-                    None => ShapeSpec::Polygon {
-                        blades,
-                        rotation_deg,
-                    },
-                    // Aperture::new checks the range (0 or [0.01, 1]).
-                    Some(roundness) => ShapeSpec::Rounded {
-                        blades,
-                        rotation_deg,
-                        roundness,
-                    },
-                }
-            }
-            "convex" => {
-                unused("blades", self.blades.is_some())?;
-                unused("rotation_deg", self.rotation_deg.is_some())?;
-                unused("roundness", self.roundness.is_some())?;
-                let vertices = self.vertices.clone().ok_or_else(|| {
-                    value_error("shape=\"convex\" needs vertices=[(x1, y1), (x2, y2), ...]")
-                })?;
-                ShapeSpec::Convex { vertices }
-            }
-            other => {
-                return Err(value_error(format!(
-                    "shape must be \"circle\", \"polygon\" or \"convex\", got {other:?}"
-                )));
-            }
-        };
-        Aperture::new(&ApertureSpec {
-            shape,
-            squeeze: self.squeeze,
-        })
-        .map_err(|e| value_error(format!("shape={:?}: {e}", self.shape)))
-    }
-}
-
-fn method_from(name: &str) -> PyResult<SamplerMethod> {
-    SamplerMethod::ALL
-        .into_iter()
-        .find(|m| m.name() == name || m.name().replace('-', "_") == name)
-        .ok_or_else(|| {
-            let names: Vec<&str> = SamplerMethod::ALL.iter().map(|m| m.name()).collect();
-            value_error(format!(
-                "method must be one of {}, got {name:?}",
-                names.join(", ")
-            ))
-        })
+) -> PyResult<ApertureParams> {
+    Ok(ApertureParams {
+        shape: ApertureOutline::from_name(shape).map_err(param_error)?,
+        blades,
+        rotation_deg,
+        roundness,
+        squeeze,
+        vertices,
+    })
 }
 
 /// `n` seeded points from an aperture sampler (`camsim sample aperture`, bitwise the same points):
@@ -130,28 +62,19 @@ fn sample_aperture<'py>(
     seed: u64,
     return_tries: bool,
 ) -> PyResult<Bound<'py, PyAny>> {
-    let aperture = ShapeArgs {
-        shape,
-        blades,
-        rotation_deg,
-        roundness,
-        squeeze,
-        vertices,
+    let method = method.map(|m| sampler_method_from_name(&m)).transpose();
+    let draw = ApertureSamples {
+        aperture: aperture_params(&shape, blades, rotation_deg, roundness, squeeze, vertices)?,
+        method: method.map_err(param_error)?,
+        n,
+        seed,
     }
-    .build()?;
-    let n = count_in("n", n, 1, MAX_APERTURE_SAMPLES)?;
-    let method = match method {
-        Some(m) => method_from(&m)?,
-        None => aperture.default_method(),
-    };
-    let sampler = aperture
-        .sampler(method)
-        .map_err(|e| value_error(format!("method: {e}")))?;
+    .draw()
+    .map_err(param_error)?;
     let (flat, tries) = compute(py, || {
         let mut flat = Vec::with_capacity(2 * n as usize);
         let mut tries = 0u64;
-        for i in 0..n {
-            let (p, t) = aperture_sample(sampler.as_ref(), seed, i);
+        for (p, t) in draw.points() {
             flat.extend([p.x, p.y]);
             tries += t;
         }
@@ -182,16 +105,10 @@ fn acceptance_rate(
     squeeze: f64,
     vertices: Option<Vec<[f64; 2]>>,
 ) -> PyResult<f64> {
-    let aperture = ShapeArgs {
-        shape,
-        blades,
-        rotation_deg,
-        roundness,
-        squeeze,
-        vertices,
-    }
-    .build()?;
-    Ok(aperture.area() * aperture.squeeze() / std::f64::consts::PI)
+    let params = aperture_params(&shape, blades, rotation_deg, roundness, squeeze, vertices)?;
+    Ok(aperture_acceptance_rate(
+        &params.aperture().map_err(param_error)?,
+    ))
 }
 
 /// The exact 2D χ² uniformity test of another program's aperture points (`check-samples aperture`).
@@ -211,15 +128,8 @@ fn check_samples<'py>(
     alpha: f64,
     tests: usize,
 ) -> PyResult<Bound<'py, PyAny>> {
-    let aperture = ShapeArgs {
-        shape,
-        blades,
-        rotation_deg,
-        roundness,
-        squeeze,
-        vertices,
-    }
-    .build()?;
+    let params = aperture_params(&shape, blades, rotation_deg, roundness, squeeze, vertices)?;
+    let aperture = params.aperture().map_err(param_error)?;
     if resolution.is_multiple_of(2) || !(3..=1001).contains(&resolution) {
         return Err(value_error(format!(
             "resolution must be an odd integer in [3, 1001], got {resolution}"
@@ -255,9 +165,11 @@ fn check_samples<'py>(
     guarded(|| to_py(py, &outcome))
 }
 
-/// The shutter keywords shared by `sample_shutter` and `check_shutter_samples`.
-struct ShutterArgs {
-    curve: String,
+/// The shutter keywords shared by `sample_shutter` and `check_shutter_samples` as the library's
+/// request, which checks them.
+#[allow(clippy::too_many_arguments)]
+fn shutter_params(
+    curve: &str,
     open_s: f64,
     close_s: f64,
     peak: f64,
@@ -267,43 +179,19 @@ struct ShutterArgs {
     readout_s: Option<f64>,
     rows: Option<u32>,
     row: Option<u32>,
-}
-
-impl ShutterArgs {
-    fn build(&self) -> PyResult<Shutter> {
-        let bad = |name: &str, e: &dyn std::fmt::Display| value_error(format!("{name}: {e}"));
-        let curve = match self.curve.as_str() {
-            "box" => ShutterCurve::Box,
-            "triangle" => {
-                ShutterCurve::Triangle(Triangle::new(self.peak).map_err(|e| bad("peak", &e))?)
-            }
-            "trapezoid" => ShutterCurve::Trapezoid(
-                Trapezoid::new(self.rise, self.fall).map_err(|e| bad("rise/fall", &e))?,
-            ),
-            "tabulated" => ShutterCurve::Tabulated(
-                Tabulated::new(self.values.clone().unwrap_or_default())
-                    .map_err(|e| bad("values", &e))?,
-            ),
-            other => {
-                return Err(value_error(format!(
-                    "curve must be \"box\", \"triangle\", \"trapezoid\" or \"tabulated\", got {other:?}"
-                )));
-            }
-        };
-        let base = Shutter::new(self.open_s, self.close_s, curve)
-            .map_err(|e| bad("open_s/close_s", &e))?;
-        match (self.readout_s, self.rows, self.row) {
-            (Some(readout_s), Some(rows), Some(row)) => {
-                let rs = RollingShutter::new(base, readout_s, rows)
-                    .map_err(|e| bad("readout_s/rows", &e))?;
-                rs.row_shutter(row).map_err(|e| bad("row", &e))
-            }
-            (None, None, None) => Ok(base),
-            _ => Err(value_error(
-                "readout_s, rows and row go together (a rolling-shutter row): give all three or none",
-            )),
-        }
-    }
+) -> PyResult<ShutterParams> {
+    Ok(ShutterParams {
+        curve: ShutterCurveName::from_name(curve).map_err(param_error)?,
+        open_s,
+        close_s,
+        peak,
+        rise,
+        fall,
+        values: values.unwrap_or_default(),
+        readout_s,
+        rows,
+        row,
+    })
 }
 
 /// `n` seeded shutter times, seconds: float64 (n,), bitwise the values of `camsim sample shutter`.
@@ -331,25 +219,16 @@ fn sample_shutter<'py>(
     n: u64,
     seed: u64,
 ) -> PyResult<Bound<'py, PyAny>> {
-    let shutter = ShutterArgs {
-        curve,
-        open_s,
-        close_s,
-        peak,
-        rise,
-        fall,
-        values,
-        readout_s,
-        rows,
-        row,
-    }
-    .build()?;
-    let n = count_in("n", n, 1, MAX_SHUTTER_SAMPLES)?;
-    let times = compute(py, || {
-        (0..n)
-            .map(|i| shutter.stream_sample_s(seed, i))
-            .collect::<Vec<f64>>()
-    })?;
+    let params = shutter_params(
+        &curve, open_s, close_s, peak, rise, fall, values, readout_s, rows, row,
+    )?;
+    let request = ShutterSamples {
+        shutter: params,
+        n,
+        seed,
+    };
+    let times = request.times_s().map_err(param_error)?;
+    let times = compute(py, || times.collect::<Vec<f64>>())?;
     to_numpy(py, times, &[n as usize])
 }
 
@@ -372,19 +251,10 @@ fn check_shutter_samples<'py>(
     row: Option<u32>,
     alpha: f64,
 ) -> PyResult<Bound<'py, PyAny>> {
-    let shutter = ShutterArgs {
-        curve,
-        open_s,
-        close_s,
-        peak,
-        rise,
-        fall,
-        values,
-        readout_s,
-        rows,
-        row,
-    }
-    .build()?;
+    let params = shutter_params(
+        &curve, open_s, close_s, peak, rise, fall, values, readout_s, rows, row,
+    )?;
+    let shutter = params.shutter().map_err(param_error)?;
     let alpha = in_range("alpha", alpha, f64::MIN_POSITIVE, 0.5)?;
     let t = float_array("times", times, "of shape (n,)")?;
     if t.shape.len() != 1 || t.shape[0] < 2 {

@@ -24,7 +24,9 @@
 mod rays4;
 
 pub(crate) use rays4::sqrt4;
-pub use rays4::{Rays, Rays4, V3, V3x4};
+pub(crate) use rays4::{Rays, V3};
+#[cfg(test)]
+pub(crate) use rays4::{Rays4, V3x4};
 
 mod frame;
 

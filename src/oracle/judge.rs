@@ -97,7 +97,7 @@ impl JudgeOptions {
 }
 
 /// One entry (one channel of one pixel) of a verdict.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
 pub struct Entry {
     /// Column, from the left.
     pub x: u32,
@@ -116,7 +116,7 @@ pub struct Entry {
 }
 
 /// The global test of one channel.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
 pub struct ChannelTest {
     /// `Σ z²` over the entries in the test.
     pub statistic: f64,
@@ -126,8 +126,9 @@ pub struct ChannelTest {
     pub p_value: f64,
 }
 
-/// The verdict on one image.
-#[derive(Debug, Clone, PartialEq)]
+/// The verdict on one image; serialised (JSON) without `z_image`, which the front-ends write as
+/// an image (`zscore.exr`).
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
 pub struct Verdict {
     /// Image width, pixels.
     pub width: u32,
@@ -149,6 +150,7 @@ pub struct Verdict {
     /// The worst entries by p-value (up to 10).
     pub worst: Vec<Entry>,
     /// Per-entry signed normal scores, row-major.
+    #[serde(skip)]
     pub z_image: Vec<[f64; 3]>,
     /// The global test per channel.
     pub channels: [ChannelTest; 3],

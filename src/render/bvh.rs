@@ -89,6 +89,24 @@ struct Node {
     axis: u32,
 }
 
+impl Node {
+    /// Push inner node `i`'s children onto `stack` at `top`, the far one (along the split axis,
+    /// for a ray whose direction signs are `neg`) first so the near one is popped next; the new
+    /// top.
+    #[inline(always)]
+    fn push_children(&self, i: usize, neg: [bool; 3], stack: &mut [u32], top: usize) -> usize {
+        let (l, r) = (i as u32 + 1, self.index);
+        let (near_child, far_child) = if neg[self.axis as usize] {
+            (r, l)
+        } else {
+            (l, r)
+        };
+        stack[top] = far_child;
+        stack[top + 1] = near_child;
+        top + 2
+    }
+}
+
 /// The tree over bounded primitives; primitives without a box (infinite planes) are tested by
 /// the caller on every ray.
 #[derive(Debug, Clone)]
@@ -197,13 +215,7 @@ impl Bvh {
                     leaf(state, p);
                 }
             } else {
-                let (l, r) = (i as u32 + 1, node.index);
-                // Push the far child first so the near one is popped next.
-                let axis = node.axis as usize;
-                let (near_child, far_child) = if neg[axis] { (r, l) } else { (l, r) };
-                stack[top] = far_child;
-                stack[top + 1] = near_child;
-                top += 2;
+                top = node.push_children(i, neg, &mut stack, top);
             }
         }
     }
@@ -246,18 +258,13 @@ impl Bvh {
                     v.leaf(p);
                 }
             } else {
-                let (l, r) = (i as u32 + 1, node.index);
-                let axis = node.axis as usize;
-                let (near_child, far_child) = if neg[axis] { (r, l) } else { (l, r) };
-                stack[top] = far_child;
-                stack[top + 1] = near_child;
-                top += 2;
+                top = node.push_children(i, neg, &mut stack, top);
             }
         }
     }
 
     /// Depth of the deepest leaf (root = 1).
-    #[must_use]
+    #[cfg(test)]
     pub fn depth(&self) -> usize {
         fn go(b: &Bvh, i: usize) -> usize {
             let n = &b.nodes[i];

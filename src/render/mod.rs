@@ -16,9 +16,9 @@
 //!   ([`crate::scene::CameraDesc::row_time_offset_s`]) in every ray path (scalar, packet, f64),
 //!   so every sampler gets it.
 
-pub mod bvh;
-pub mod packet;
-pub mod primitives;
+pub(crate) mod bvh;
+pub(crate) mod packet;
+pub(crate) mod primitives;
 mod profile;
 mod progress;
 pub mod sampler;

@@ -9,7 +9,7 @@
 
 use super::bvh::PacketVisitor;
 use super::primitives::{FastScene, Geom, Prim, T_MIN_M, Tex};
-use crate::camera::{Rays, Rays4, V3, V3x4};
+use crate::camera::{Rays, V3};
 use crate::lanes::{Lanes, Mask};
 use glam::Vec3A;
 
@@ -101,9 +101,8 @@ impl FastScene {
 
     /// Radiance of four rays (emission only; see [`FastScene::packet_eligible`]), one lane per
     /// ray: the packet radiance (`radiance_n`) on 4 lanes.
-    #[inline]
-    #[must_use]
-    pub fn radiance4(&self, r: &Rays4) -> V3x4 {
+    #[cfg(test)]
+    pub fn radiance4(&self, r: &crate::camera::Rays4) -> crate::camera::V3x4 {
         self.radiance_n(r)
     }
 

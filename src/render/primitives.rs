@@ -242,8 +242,6 @@ pub struct FastScene {
     pub prims: Vec<Prim>,
     /// Lights.
     pub lights: Vec<FastLight>,
-    /// Number of rectangle lights (each takes a sample pair).
-    pub area_lights: u32,
     /// Background radiance.
     pub background: Vec3A,
     /// Whether any primitive has an albedo (skip lighting otherwise).
@@ -484,7 +482,6 @@ impl FastScene {
     pub fn new(scene: &Scene) -> Self {
         let mut prims: Vec<Prim> = scene.objects.iter().map(Prim::from_object).collect();
         let mut lights = Vec::new();
-        let mut area_lights = 0;
         for l in &scene.lights {
             match *l {
                 Light::Point {
@@ -508,7 +505,6 @@ impl FastScene {
                     radiance,
                 } => {
                     let (c, u, v, l) = (v3(center), v3(u), v3(v), v3(radiance));
-                    area_lights += 1;
                     lights.push(FastLight::Rect {
                         c,
                         u,
@@ -544,7 +540,6 @@ impl FastScene {
         Self {
             prims,
             lights,
-            area_lights,
             background: v3(scene.background),
             any_albedo,
             bvh,
@@ -553,7 +548,7 @@ impl FastScene {
     }
 
     /// Whether rays go through a [`Bvh`] (at least [`BVH_MIN_PRIMS`] bounded primitives).
-    #[must_use]
+    #[cfg(test)]
     pub fn has_tree(&self) -> bool {
         self.bvh.is_some()
     }
@@ -759,5 +754,25 @@ mod tests {
         assert_eq!(t.eval(Vec2::new(-0.1, 0.1)), Vec3A::ONE);
         assert_eq!(t.eval(Vec2::new(-0.1, -0.1)), Vec3A::ZERO);
         assert_eq!(t.eval(Vec2::new(0.3, 0.1)), Vec3A::ONE);
+    }
+
+    // The bench-suite scenes (data/scenes/bench) are the BVH's real inputs.
+    #[test]
+    fn every_bench_suite_scene_loads_and_the_many_objects_scene_gets_a_tree() {
+        let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("data/scenes/bench");
+        let mut names: Vec<_> = std::fs::read_dir(&dir)
+            .unwrap()
+            .map(|e| e.unwrap().path())
+            .filter(|p| p.extension().is_some_and(|e| e == "json"))
+            .collect();
+        names.sort();
+        assert_eq!(names.len(), 7, "{names:?}");
+        for p in &names {
+            let s = crate::scene::Scene::load(p).unwrap_or_else(|e| panic!("{}: {e}", p.display()));
+            let fs = FastScene::new(&s);
+            let many = p.ends_with("many_spheres.json");
+            // Power twin in the same loop: the small scenes stay on the flat loop.
+            assert_eq!(fs.has_tree(), many, "{}", p.display());
+        }
     }
 }

@@ -41,6 +41,13 @@ pub enum CliError {
     Runtime(String),
 }
 
+/// A request's bad field, spelled as its flag (`--rotation-deg must be ...`).
+impl From<camsim::ops::ParamError> for CliError {
+    fn from(e: camsim::ops::ParamError) -> Self {
+        CliError::BadInput(e.flag_message())
+    }
+}
+
 impl CliError {
     /// Process exit code for this error.
     pub fn exit_code(&self) -> i32 {

@@ -1,11 +1,10 @@
 //! `camsim oracle SCENE.json --out expected.exr [--tolerance T]`: the exact expected image of a
 //! layered scene, with the one-sample variance per pixel.
 
-use super::{CliError, EXIT_OK, check_range};
+use super::{CliError, EXIT_OK};
+use camsim::ops::{ORACLE_DEFAULT_TOLERANCE, Oracle, OracleSummary, TOLERANCE_RANGE, check_range};
 use camsim::oracle::file::write_expected_exr;
-use camsim::oracle::{
-    ExpectedImage, LayeredScene, Shortcuts, integrate_image_with, layered_from_scene,
-};
+use camsim::oracle::{ExpectedImage, LayeredScene, layered_from_scene};
 use camsim::scene::{Scene, SceneFile};
 use clap::Args;
 use std::path::{Path, PathBuf};
@@ -22,8 +21,12 @@ pub struct OracleArgs {
     pub out: PathBuf,
     /// Relative tolerance of every outcome probability (absolute below 1e-3); default 1e-6, range
     /// [1e-9, 1e-2].
-    #[arg(long, default_value_t = 1e-6)]
+    #[arg(long, default_value_t = ORACLE_DEFAULT_TOLERANCE)]
     pub tolerance: f64,
+    /// Print a JSON summary (width, height, layers, outcomes, tolerance, unconverged_pixels, and
+    /// `seconds` with --stats) instead of the text lines.
+    #[arg(long)]
+    pub json: bool,
     /// Print the integration time and throughput (pixels per second) and the machine's load.
     #[arg(long)]
     pub stats: bool,
@@ -63,24 +66,34 @@ pub(crate) fn write_oracle_exr(
 
 /// Run `camsim oracle`.
 pub fn run(args: &OracleArgs) -> Result<i32, CliError> {
-    let tol = check_range("--tolerance", args.tolerance, 1e-9, 1e-2)?;
+    let request = Oracle {
+        tolerance: args.tolerance,
+        shortcuts: !args.no_shortcuts,
+    };
+    // Checked before the scene is read, so a bad flag is named first.
+    check_range("tolerance", request.tolerance, TOLERANCE_RANGE)?;
     let (layered, sha) = load_layered(&args.scene)?;
     let start = std::time::Instant::now();
-    let shortcuts = if args.no_shortcuts {
-        Shortcuts::Off
-    } else {
-        Shortcuts::On
-    };
-    let e = integrate_image_with(&layered, tol, shortcuts);
+    let e = request.integrate(&layered)?;
     let seconds = start.elapsed().as_secs_f64();
     write_oracle_exr(&args.out, &e, &sha)?;
+    if args.json {
+        let mut summary = serde_json::to_value(OracleSummary::new(&layered, &e))
+            .map_err(|e| CliError::Runtime(e.to_string()))?;
+        if args.stats {
+            summary["seconds"] = seconds.into();
+        }
+        println!("{summary}");
+        return Ok(EXIT_OK);
+    }
     println!(
-        "wrote {} ({}x{} px, {} layers, {} outcomes, tolerance {tol:e}; channels R, G, B, *.var1spp, p<k>.hi/lo/err, reach<j>, edge_sensitivity)",
+        "wrote {} ({}x{} px, {} layers, {} outcomes, tolerance {:e}; channels R, G, B, *.var1spp, p<k>.hi/lo/err, reach<j>, edge_sensitivity)",
         args.out.display(),
         e.width,
         e.height,
         layered.layers.len(),
-        e.outcomes.len()
+        e.outcomes.len(),
+        e.tolerance
     );
     if args.stats {
         let px = f64::from(e.width) * f64::from(e.height);

@@ -3,7 +3,7 @@
 use super::CliError;
 use camsim::io::{Sidecar, write_exr, write_png_preview, write_sidecar};
 use camsim::render::{RenderOptions, render};
-use camsim::scene::{MAX_SPP, SamplerKind, Scene, SceneFile};
+use camsim::scene::{SamplerKind, Scene, SceneFile};
 use clap::{Args, ValueEnum};
 use std::path::{Path, PathBuf};
 
@@ -71,27 +71,13 @@ impl SamplingArgs {
     /// Check `--spp` and `--threads` (naming the flag and its range) and return the render
     /// options they set.
     pub(super) fn options(&self) -> Result<RenderOptions, CliError> {
-        if let Some(n) = self.spp
-            && !(1..=MAX_SPP).contains(&n)
-        {
-            return Err(CliError::BadInput(format!(
-                "--spp must be an integer in [1, {MAX_SPP}], got {n}"
-            )));
-        }
-        if let Some(t) = self.threads
-            && !(1..=1024).contains(&t)
-        {
-            return Err(CliError::BadInput(format!(
-                "--threads must be an integer in [1, 1024], got {t}"
-            )));
-        }
-        Ok(RenderOptions {
+        let request = camsim::ops::Render {
             spp: self.spp,
             seed: self.seed,
-            sampler: self.sampler.map(SamplerKind::from),
             threads: self.threads,
-            ..RenderOptions::default()
-        })
+            sampler: self.sampler.map(SamplerKind::from),
+        };
+        Ok(request.options()?)
     }
 }
 

@@ -2,12 +2,9 @@
 //!
 //! Targets are subcommands of [`SampleTarget`]; add a variant (e.g. `Shutter`) and a match arm.
 
-use super::{CliError, EXIT_OK, check_range};
-use camsim::sampling::aperture::{
-    Aperture, ApertureShape, ApertureSpec, MAX_BLADES, MAX_SQUEEZE, MIN_ROUNDNESS, MIN_SQUEEZE,
-    SamplerMethod, ShapeSpec,
-};
-use camsim::sampling::seeded::aperture_sample;
+use super::{CliError, EXIT_OK};
+use camsim::ops::{ApertureOutline, ApertureParams, ApertureSamples};
+use camsim::sampling::aperture::{Aperture, SamplerMethod};
 use clap::{Args, Subcommand, ValueEnum};
 use std::io::Write;
 
@@ -45,16 +42,6 @@ pub enum ShapeArg {
     Convex,
 }
 
-impl ShapeArg {
-    fn name(self) -> &'static str {
-        match self {
-            ShapeArg::Circle => "circle",
-            ShapeArg::Polygon => "polygon",
-            ShapeArg::Convex => "convex",
-        }
-    }
-}
-
 /// The aperture flags shared by `sample aperture` and `check-samples aperture`.
 #[derive(Debug, Clone, Args)]
 pub struct ApertureShapeArgs {
@@ -81,77 +68,25 @@ pub struct ApertureShapeArgs {
 }
 
 impl ApertureShapeArgs {
+    /// The flags as the library's request (its rules are checked there, [`ApertureParams`]).
+    fn params(&self) -> Result<ApertureParams, CliError> {
+        Ok(ApertureParams {
+            shape: match self.shape {
+                ShapeArg::Circle => ApertureOutline::Circle,
+                ShapeArg::Polygon => ApertureOutline::Polygon,
+                ShapeArg::Convex => ApertureOutline::Convex,
+            },
+            blades: self.blades,
+            rotation_deg: self.rotation_deg,
+            roundness: self.roundness,
+            squeeze: self.squeeze,
+            vertices: self.vertices.as_deref().map(parse_vertices).transpose()?,
+        })
+    }
+
     /// Validate the flags and build the aperture; errors name the flag and its range.
     pub fn build(&self) -> Result<Aperture, CliError> {
-        check_range("--squeeze", self.squeeze, MIN_SQUEEZE, MAX_SQUEEZE)?;
-        let rotation_deg = self.rotation_deg.unwrap_or(0.0);
-        if !rotation_deg.is_finite() {
-            return Err(CliError::BadInput(format!(
-                "--rotation-deg must be a finite angle in degrees, got {rotation_deg}"
-            )));
-        }
-        let flag_unused = |flag: &str, used: bool| {
-            if used {
-                Err(CliError::BadInput(format!(
-                    "{flag} does not apply to --shape {}",
-                    self.shape.name()
-                )))
-            } else {
-                Ok(())
-            }
-        };
-        let shape = match self.shape {
-            ShapeArg::Circle => {
-                flag_unused("--blades", self.blades.is_some())?;
-                flag_unused("--rotation-deg", self.rotation_deg.is_some())?;
-                flag_unused("--roundness", self.roundness.is_some())?;
-                flag_unused("--vertices", self.vertices.is_some())?;
-                ShapeSpec::Circle
-            }
-            ShapeArg::Polygon => {
-                flag_unused("--vertices", self.vertices.is_some())?;
-                let blades = self.blades.unwrap_or(6);
-                if !(3..=MAX_BLADES).contains(&blades) {
-                    return Err(CliError::BadInput(format!(
-                        "--blades must be an integer in [3, {MAX_BLADES}], got {blades}"
-                    )));
-                }
-                match self.roundness {
-                    None => ShapeSpec::Polygon {
-                        blades,
-                        rotation_deg,
-                    },
-                    Some(roundness) => {
-                        if !(roundness == 0.0 || (MIN_ROUNDNESS..=1.0).contains(&roundness)) {
-                            return Err(CliError::BadInput(format!(
-                                "--roundness must be 0 or a number in [{MIN_ROUNDNESS}, 1], got {roundness}"
-                            )));
-                        }
-                        ShapeSpec::Rounded {
-                            blades,
-                            rotation_deg,
-                            roundness,
-                        }
-                    }
-                }
-            }
-            ShapeArg::Convex => {
-                flag_unused("--blades", self.blades.is_some())?;
-                flag_unused("--rotation-deg", self.rotation_deg.is_some())?;
-                flag_unused("--roundness", self.roundness.is_some())?;
-                let text = self.vertices.as_deref().ok_or_else(|| {
-                    CliError::BadInput("--shape convex needs --vertices 'x1,y1;x2,y2;...'".into())
-                })?;
-                ShapeSpec::Convex {
-                    vertices: parse_vertices(text)?,
-                }
-            }
-        };
-        Aperture::new(&ApertureSpec {
-            shape,
-            squeeze: self.squeeze,
-        })
-        .map_err(|e| CliError::BadInput(format!("--shape {}: {e}", self.shape.name())))
+        Ok(self.params()?.aperture()?)
     }
 }
 
@@ -204,17 +139,15 @@ impl From<MethodArg> for SamplerMethod {
     }
 }
 
-/// Largest `--n`.
-const MAX_COUNT: u64 = 1_000_000_000;
-
 /// `camsim sample aperture`.
 #[derive(Debug, Args)]
 pub struct SampleApertureArgs {
     #[command(flatten)]
     aperture: ApertureShapeArgs,
-    /// Sampling method.
+    /// Sampling method. Default: the shape's exact sampler (circle: concentric, polygon: fan,
+    /// convex: fan).
     #[arg(long, value_enum)]
-    method: MethodArg,
+    method: Option<MethodArg>,
     /// Number of points, integer in [1, 1e9].
     #[arg(long)]
     n: u64,
@@ -224,25 +157,20 @@ pub struct SampleApertureArgs {
 }
 
 fn run_aperture(args: &SampleApertureArgs) -> Result<i32, CliError> {
-    let aperture = args.aperture.build()?;
-    if !(1..=MAX_COUNT).contains(&args.n) {
-        return Err(CliError::BadInput(format!(
-            "--n must be an integer in [1, {MAX_COUNT}], got {}",
-            args.n
-        )));
+    let draw = ApertureSamples {
+        aperture: args.aperture.params()?,
+        method: args.method.map(Into::into),
+        n: args.n,
+        seed: args.seed,
     }
-    let method: SamplerMethod = args.method.into();
-    let sampler = aperture
-        .sampler(method)
-        .map_err(|e| CliError::BadInput(format!("--method: {e}")))?;
+    .draw()?;
     let stdout = std::io::stdout();
     let mut out = std::io::BufWriter::new(stdout.lock());
     let mut tries = 0u64;
     let io = |e: std::io::Error| CliError::Runtime(format!("writing stdout: {e}"));
     let result = (|| {
         writeln!(out, "x,y")?;
-        for i in 0..args.n {
-            let (p, t) = aperture_sample(sampler.as_ref(), args.seed, i);
+        for (p, t) in draw.points() {
             tries += t;
             writeln!(out, "{},{}", p.x, p.y)?;
         }
@@ -254,9 +182,8 @@ fn run_aperture(args: &SampleApertureArgs) -> Result<i32, CliError> {
         Err(e) => return Err(io(e)),
         Ok(()) => {}
     }
-    if method == SamplerMethod::Rejection {
-        // Rejection happens before the squeeze, so the rate is the unsqueezed area over π.
-        let analytic = aperture.area() * aperture.squeeze() / std::f64::consts::PI;
+    if draw.method == SamplerMethod::Rejection {
+        let analytic = draw.acceptance_rate();
         eprintln!(
             "rejection acceptance: measured {:.6} ({} points / {} tries), analytic A/π = {:.6}",
             args.n as f64 / tries as f64,

@@ -6,9 +6,8 @@
 
 use super::{CliError, EXIT_FAIL, EXIT_OK, check_range};
 use camsim::io::write_bytes_atomic;
-use camsim::sampling::shutter::{
-    RollingShutter, Shutter, ShutterCurve, Tabulated, Trapezoid, Triangle, check_shutter_times,
-};
+use camsim::ops::{ShutterCurveName, ShutterParams, ShutterSamples};
+use camsim::sampling::shutter::{Shutter, check_shutter_times};
 use clap::{Args, ValueEnum};
 use std::io::{BufRead, Write};
 
@@ -61,32 +60,30 @@ pub struct ShutterSpecArgs {
 }
 
 impl ShutterSpecArgs {
+    /// The flags as the library's request ([`ShutterParams`] checks them).
+    fn params(&self) -> ShutterParams {
+        ShutterParams {
+            curve: match self.curve {
+                CurveArg::Box => ShutterCurveName::Box,
+                CurveArg::Triangle => ShutterCurveName::Triangle,
+                CurveArg::Trapezoid => ShutterCurveName::Trapezoid,
+                CurveArg::Tabulated => ShutterCurveName::Tabulated,
+            },
+            open_s: self.open_s,
+            close_s: self.close_s,
+            peak: self.peak,
+            rise: self.rise,
+            fall: self.fall,
+            values: self.values.clone(),
+            readout_s: self.readout_s,
+            rows: self.rows,
+            row: self.row,
+        }
+    }
+
     /// Validate the flags into a shutter (the row's shutter for a rolling shutter).
     pub fn shutter(&self) -> Result<Shutter, CliError> {
-        let bad =
-            |flag: &str, e: &dyn std::fmt::Display| CliError::BadInput(format!("{flag}: {e}"));
-        let curve = match self.curve {
-            CurveArg::Box => ShutterCurve::Box,
-            CurveArg::Triangle => {
-                ShutterCurve::Triangle(Triangle::new(self.peak).map_err(|e| bad("--peak", &e))?)
-            }
-            CurveArg::Trapezoid => ShutterCurve::Trapezoid(
-                Trapezoid::new(self.rise, self.fall).map_err(|e| bad("--rise/--fall", &e))?,
-            ),
-            CurveArg::Tabulated => ShutterCurve::Tabulated(
-                Tabulated::new(self.values.clone()).map_err(|e| bad("--values", &e))?,
-            ),
-        };
-        let base = Shutter::new(self.open_s, self.close_s, curve)
-            .map_err(|e| bad("--open-s/--close-s", &e))?;
-        match (self.readout_s, self.rows, self.row) {
-            (Some(readout_s), Some(rows), Some(row)) => {
-                let rs = RollingShutter::new(base, readout_s, rows)
-                    .map_err(|e| bad("--readout-s/--rows", &e))?;
-                rs.row_shutter(row).map_err(|e| bad("--row", &e))
-            }
-            _ => Ok(base),
-        }
+        Ok(self.params().shutter()?)
     }
 }
 
@@ -106,21 +103,17 @@ pub struct SampleShutterArgs {
     pub out: Option<std::path::PathBuf>,
 }
 
-/// Largest `--n`.
-pub const MAX_SAMPLES: u64 = 100_000_000;
-
 pub fn run_sample_shutter(args: &SampleShutterArgs) -> Result<i32, CliError> {
-    let shutter = args.spec.shutter()?;
-    if args.n == 0 || args.n > MAX_SAMPLES {
-        return Err(CliError::BadInput(format!(
-            "--n must be an integer in [1, {MAX_SAMPLES}], got {}",
-            args.n
-        )));
+    let times = ShutterSamples {
+        shutter: args.spec.params(),
+        n: args.n,
+        seed: args.seed,
     }
+    .times_s()?;
     let mut text = String::with_capacity(args.n as usize * 24);
     text.push_str("t\n");
-    for i in 0..args.n {
-        text.push_str(&format!("{}\n", shutter.stream_sample_s(args.seed, i)));
+    for t in times {
+        text.push_str(&format!("{t}\n"));
     }
     match &args.out {
         Some(path) => write_bytes_atomic(path, text.as_bytes())

@@ -1,0 +1,169 @@
+//! Render and oracle requests: `camsim render|bench|oracle`, Python `render` and `oracle`.
+
+use super::{MAX_SPP, ParamError, TOLERANCE_RANGE, check_range};
+use crate::oracle::{ExpectedImage, LayeredScene, Shortcuts, integrate_image_with};
+use crate::render::RenderOptions;
+use crate::scene::SamplerKind;
+
+/// Largest number of worker threads a request may ask for.
+pub const MAX_THREADS: usize = 1024;
+
+/// The sampling settings of a render; each `None` keeps the scene's own (`render.spp`, ...).
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct Render {
+    /// Samples per pixel, in [1, 2^20]; default: the scene's `render.spp`.
+    pub spp: Option<u32>,
+    /// Seed (any u64); default: the scene's `render.seed`.
+    pub seed: Option<u64>,
+    /// Worker threads, in [1, 1024]; default: all cores.
+    pub threads: Option<usize>,
+    /// Pixel sampler; default: the scene's `render.sampler`.
+    pub sampler: Option<SamplerKind>,
+}
+
+impl Render {
+    /// Validate into render options (no progress reporting, automatic SIMD width).
+    pub fn options(&self) -> Result<RenderOptions, ParamError> {
+        if let Some(n) = self.spp.filter(|n| !(1..=MAX_SPP).contains(n)) {
+            return Err(ParamError::new(
+                "spp",
+                format!("an integer in [1, {MAX_SPP}]"),
+                n,
+            ));
+        }
+        if let Some(t) = self.threads.filter(|t| !(1..=MAX_THREADS).contains(t)) {
+            return Err(ParamError::new(
+                "threads",
+                format!("an integer in [1, {MAX_THREADS}]"),
+                t,
+            ));
+        }
+        Ok(RenderOptions {
+            spp: self.spp,
+            seed: self.seed,
+            sampler: self.sampler,
+            threads: self.threads,
+            ..RenderOptions::default()
+        })
+    }
+}
+
+/// The oracle's default relative tolerance for a stored expected image (`camsim oracle`): one
+/// decade tighter than the judge's own ([`super::DEFAULT_TOLERANCE`]), since a stored image is
+/// judged against many times.
+pub const ORACLE_DEFAULT_TOLERANCE: f64 = 1e-6;
+
+/// An exact expected image of a layered scene.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Oracle {
+    /// Relative tolerance of every outcome probability (absolute below 1e-3), in [1e-9, 1e-2];
+    /// default 1e-6.
+    pub tolerance: f64,
+    /// Take the constant-footprint and single-outcome shortcuts (default); `false` integrates
+    /// every pixel and piece in full (slow; the reference the shortcuts are tested against).
+    pub shortcuts: bool,
+}
+
+impl Default for Oracle {
+    fn default() -> Self {
+        Self {
+            tolerance: ORACLE_DEFAULT_TOLERANCE,
+            shortcuts: true,
+        }
+    }
+}
+
+impl Oracle {
+    /// Validate and integrate.
+    pub fn integrate(&self, scene: &LayeredScene) -> Result<ExpectedImage, ParamError> {
+        let tolerance = check_range("tolerance", self.tolerance, TOLERANCE_RANGE)?;
+        let shortcuts = if self.shortcuts {
+            Shortcuts::On
+        } else {
+            Shortcuts::Off
+        };
+        Ok(integrate_image_with(scene, tolerance, shortcuts))
+    }
+}
+
+/// What `camsim oracle --json` reports about an expected image.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct OracleSummary {
+    /// Width, px.
+    pub width: u32,
+    /// Height, px.
+    pub height: u32,
+    /// Layers of the scene.
+    pub layers: usize,
+    /// Distinct sample outcomes of the scene.
+    pub outcomes: usize,
+    /// The relative tolerance it was integrated to.
+    pub tolerance: f64,
+    /// Pixels whose quadrature hit its subdivision cap before the tolerance.
+    pub unconverged_pixels: usize,
+}
+
+impl OracleSummary {
+    /// The summary of `expected`, integrated from `scene`.
+    #[must_use]
+    pub fn new(scene: &LayeredScene, expected: &ExpectedImage) -> Self {
+        Self {
+            width: expected.width,
+            height: expected.height,
+            layers: scene.layers.len(),
+            outcomes: expected.outcomes.len(),
+            tolerance: expected.tolerance,
+            unconverged_pixels: expected.unconverged_pixels,
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn render_fields_out_of_range_are_named_and_none_keeps_the_scene() {
+        let bad = [
+            (
+                Render {
+                    spp: Some(0),
+                    ..Render::default()
+                },
+                "spp",
+            ),
+            (
+                Render {
+                    spp: Some(MAX_SPP + 1),
+                    ..Render::default()
+                },
+                "spp",
+            ),
+            (
+                Render {
+                    threads: Some(0),
+                    ..Render::default()
+                },
+                "threads",
+            ),
+            (
+                Render {
+                    threads: Some(MAX_THREADS + 1),
+                    ..Render::default()
+                },
+                "threads",
+            ),
+        ];
+        for (r, field) in bad {
+            assert_eq!(r.options().err().unwrap().field, field, "{r:?}");
+        }
+        let o = Render {
+            spp: Some(MAX_SPP),
+            threads: Some(1),
+            ..Render::default()
+        }
+        .options()
+        .unwrap();
+        assert_eq!((o.spp, o.seed, o.threads), (Some(MAX_SPP), None, Some(1)));
+    }
+}
