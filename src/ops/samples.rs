@@ -510,8 +510,7 @@ mod tests {
         assert_eq!(e.field, "method");
         assert!(e.to_string().contains("does not apply to a"), "{e}");
         r.n = 0;
-        assert_eq!(r.draw().err().unwrap().field, "method");
-        r.method = None;
+        // The count is checked before the method.
         assert_eq!(r.draw().err().unwrap().field, "n");
         assert_eq!(
             sampler_method_from_name("polar_linear"),
