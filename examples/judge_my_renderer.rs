@@ -19,8 +19,8 @@
 //! `data/scenes/oracle_occlusion.json r.exr 256`.
 
 use camsim::io::{SampleType, read_exr};
-use camsim::ops::{ALPHA_RANGE, DEFAULT_ALPHA, DEFAULT_TOLERANCE, check_range, check_spp};
-use camsim::{JudgeOptions, Scene, check_image_with, integrate_image, layered_from_scene};
+use camsim::ops::{CheckImage, JudgedImage};
+use camsim::{Scene, layered_from_scene};
 use std::path::Path;
 use std::process::ExitCode;
 
@@ -41,31 +41,26 @@ fn judge(args: &[String]) -> Result<bool, String> {
     let [scene, image, spp, rest @ ..] = args else {
         return Err("needs SCENE.json IMAGE.exr SPP".into());
     };
-    let spp = spp.parse().map_err(|e| format!("SPP {spp:?}: {e}"))?;
-    let spp = check_spp(spp).map_err(|e| e.to_string())?;
-    let alpha = match rest {
-        [] => DEFAULT_ALPHA,
-        [a] => a.parse().map_err(|e| format!("ALPHA {a:?}: {e}"))?,
+    let mut request = CheckImage::new(spp.parse().map_err(|e| format!("SPP {spp:?}: {e}"))?);
+    match rest {
+        [] => {}
+        [a] => request.alpha = a.parse().map_err(|e| format!("ALPHA {a:?}: {e}"))?,
         _ => return Err("too many arguments".into()),
-    };
-    let alpha = check_range("alpha", alpha, ALPHA_RANGE).map_err(|e| e.to_string())?;
+    }
     let scene = Scene::load(Path::new(scene)).map_err(|e| e.to_string())?;
     let layered = layered_from_scene(&scene).map_err(|e| e.to_string())?;
     let img = read_exr(Path::new(image)).map_err(|e| e.to_string())?;
-    let [w, h] = layered.camera.resolution_px;
-    if (img.width, img.height) != (w as usize, h as usize) {
-        return Err(format!(
-            "{image}: {}x{} px, the scene is {w}x{h}",
-            img.width, img.height
-        ));
-    }
     let rgb = img.rgb(["R", "G", "B"]).map_err(|e| e.to_string())?;
-    let options = JudgeOptions {
+    let image = JudgedImage {
+        width: img.width as u32,
+        height: img.height as u32,
+        rgb: &rgb,
         sample_types: ["R", "G", "B"].map(|c| img.sample_type(c).unwrap_or(SampleType::F32)),
-        ..JudgeOptions::new(spp, alpha)
     };
-    let expected = integrate_image(&layered, DEFAULT_TOLERANCE);
-    let verdict = check_image_with(&expected, &rgb, &options);
+    // The library checks every field (spp, alpha, the image's size) and names the bad one.
+    let verdict = request
+        .judge(&layered, &image, None)
+        .map_err(|e| e.to_string())?;
     let json = serde_json::to_string_pretty(&verdict).map_err(|e| e.to_string())?;
     println!("{json}");
     Ok(verdict.passed)

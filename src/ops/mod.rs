@@ -10,11 +10,15 @@
 //! - [`ApertureParams`], [`ApertureSamples`]: an aperture, and seeded points on it.
 //! - [`ShutterParams`], [`ShutterSamples`]: a shutter (or one rolling-shutter row), and seeded
 //!   times on it.
+//! - [`CheckImage`]: judge a [`JudgedImage`] of a layered scene against the exact oracle.
 //! - [`Render`]: the sampling settings of a render; [`Oracle`]: an exact expected image.
 //! - The domains: [`MAX_SPP`], [`TOLERANCE_RANGE`], [`ALPHA_RANGE`], [`MAX_APERTURE_SAMPLES`],
 //!   [`MAX_SHUTTER_SAMPLES`].
 
+mod judge;
 mod render;
+
+pub use judge::{CheckImage, JudgedImage};
 mod samples;
 
 pub use render::{MAX_THREADS, ORACLE_DEFAULT_TOLERANCE, Oracle, OracleSummary, Render};
