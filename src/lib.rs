@@ -5,7 +5,7 @@
 //! - [`sampling`]: aperture shapes and samplers, shutter time distributions, Poisson-disk sets, seeded RNGs.
 //! - [`geometry`]: exact planar areas and clipping used by the χ² harness and the oracle.
 //! - [`stats`]: the χ² and KS harnesses, Šidák correction, two-level tests.
-//! - [`camera`], [`scene`], [`render`]: the reference renderer.
+//! - [`camera`], [`scene`], [`mod@render`]: the reference renderer.
 //! - [`oracle`]: exact expected images for layered scenes.
 //! - [`io`], [`export`]: EXR/PNG/JSON output and exporters to Mitsuba 3, pbrt-v4 and Cycles.
 //!
