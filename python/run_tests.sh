@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
-# Build and install the Python package in a fresh virtual environment, then run its pytest suite
-# (python/tests/), the Mitsuba 3 client example included. `.ci/run` calls this after
+# Build the Python wheel and sdist (maturin), install the wheel in a fresh virtual environment, then
+# run its pytest suite (python/tests/), the Mitsuba 3 client example included. `.ci/run` calls this after
 # `cargo test --locked`, so the CLI-agreement tests find target/debug/camsim.
 #
 #   python/run_tests.sh [--no-mitsuba] [pytest args...]
@@ -11,27 +11,30 @@ repo="$(cd "$(dirname "$0")/.." && pwd)"
 mitsuba=1
 if [ "${1:-}" = "--no-mitsuba" ]; then mitsuba=0; shift; fi
 
-venv="${VENV:-}"
-if [ -z "$venv" ]; then
-  tmp="$(mktemp -d)"
-  trap 'rm -rf "$tmp"' EXIT
-  venv="$tmp/venv"
-fi
+tmp="$(mktemp -d)"
+trap 'rm -rf "$tmp"' EXIT
+venv="${VENV:-$tmp/venv}"
 [ -x "$venv/bin/python" ] || python3 -m venv "$venv"
 py="$venv/bin/python"
 "$py" -m pip --version
 
 start=$(date +%s)
+# What users get is what is tested: maturin builds the abi3 wheel (and the sdist, which must
+# build too), and the venv installs that wheel file, not the source tree.
 # CAMSIM_WHEEL_PROFILE=dev (set by .ci/run) builds the extension in cargo's dev profile (the
 # camsim crate at opt-level 3, see Cargo.toml), whose dependencies `cargo test` has already
 # compiled in the shared target/debug: a clean CI run then does not compile every dependency a
 # second time for the release-like `wheel` profile that users get. (The test profile cannot
 # build a cdylib: `cargo rustc --profile test` makes a test harness.)
-if [ -n "${CAMSIM_WHEEL_PROFILE:-}" ]; then
-  export MATURIN_PEP517_ARGS="--profile $CAMSIM_WHEEL_PROFILE"
-fi
-# One command installs the package (maturin from PyPI builds the Rust extension).
-"$py" -m pip install --quiet "$repo/python[test]"
+"$py" -m pip install --quiet "maturin>=1.16,<2"
+dist="$tmp/dist"
+profile=()
+if [ -n "${CAMSIM_WHEEL_PROFILE:-}" ]; then profile=(--profile "$CAMSIM_WHEEL_PROFILE"); fi
+(cd "$repo/python" && "$venv/bin/maturin" build --locked --quiet "${profile[@]}" --out "$dist" \
+  && "$venv/bin/maturin" sdist --out "$dist")
+wheel="$(ls "$dist"/camsim-*-abi3-*.whl)"
+ls -l "$dist"
+"$py" -m pip install --quiet "$wheel[test]"
 echo "camsim Python package installed in $(( $(date +%s) - start )) s"
 if [ "$mitsuba" = 1 ]; then
   start=$(date +%s)

@@ -1,5 +1,18 @@
 //! camsim: a physically-based camera simulation research crate.
 //!
+//! The circle of confusion of a 50 mm lens at f/2 focused at 2 m, for a point 4 m away:
+//! `c = A·f·(S2−S1)/(S2·(S1−f))` with `A = f/N = 25 mm` (signed: `+` behind the focal plane).
+//!
+//! ```
+//! use camsim::optics::ThinLens;
+//!
+//! let lens = ThinLens::from_f_number(0.050, 2.0, 2.0)?;
+//! let coc_m = lens.signed_coc_m(4.0);
+//! assert!((coc_m - 0.025 * 0.050 * 2.0 / (4.0 * 1.95)).abs() < 1e-15);
+//! println!("CoC {:.4} mm on the sensor", coc_m * 1e3); // 0.3205 mm
+//! # Ok::<(), camsim::optics::ThinLensError>(())
+//! ```
+//!
 //! The folders read like the architecture:
 //! - [`optics`]: thin-lens formulas (image distance, circle of confusion, depth of field, framing).
 //! - [`sampling`]: aperture shapes and samplers, shutter time distributions, Poisson-disk sets, seeded RNGs.
