@@ -11,8 +11,9 @@ repo="$(cd "$(dirname "$0")/../.." && pwd)"
 before="$1"; after="$2"
 out="${3:-$(mktemp -d)}"
 mkdir -p "$out/before" "$out/after"
-(cd "$repo" && cargo build --release --locked --quiet --example exr_diff)
-diff_bin="$repo/target/release/examples/exr_diff"
+# The dev profile is optimised (Cargo.toml) and shares target/debug with the tests.
+(cd "$repo" && cargo build --locked --quiet --example exr_diff)
+diff_bin="$repo/target/debug/examples/exr_diff"
 status=0
 for scene in "$repo"/data/scenes/*.json; do
   name="$(basename "$scene" .json)"
