@@ -1,5 +1,7 @@
 //! `camsim check-image SCENE.json IMAGE.exr --spp N [--alpha A] [--expected E.exr] [--out DIR]`:
 //! judge any renderer's image of a layered scene against the oracle's exact per-pixel laws.
+//! With `--replicates`, `IMAGE` is K ≥ 2 independent renders (any unbiased sampler, QMC included)
+//! judged by [`crate::oracle::replicates`].
 
 use super::oracle::{load_layered, write_oracle_exr};
 use super::{CliError, EXIT_FAIL, EXIT_OK, check_range};
@@ -18,8 +20,14 @@ pub struct CheckImageArgs {
     /// Layered scene (JSON) the image is a render of.
     pub scene: PathBuf,
     /// The render: an EXR with R, G, B channels (f16/f32/u32; a `<layer>.R` prefix is accepted),
-    /// row 0 at the top, as Mitsuba 3 `hdrfilm`, pbrt-v4, Blender and camsim write them.
-    pub image: PathBuf,
+    /// row 0 at the top, as Mitsuba 3 `hdrfilm`, pbrt-v4, Blender and camsim write them. With
+    /// --replicates: K ≥ 2 such files, independent renders (different seeds) at the same spp.
+    #[arg(required = true, num_args = 1..)]
+    pub image: Vec<PathBuf>,
+    /// Judge the images as K ≥ 2 independent replicates with any unbiased sampler (QMC, Sobol,
+    /// stratified): valid whatever the sampler does within a render (papers/replicate-judge.md).
+    #[arg(long)]
+    pub replicates: bool,
     /// Samples per pixel of the render, 1..=1048576 (independent sampling assumed; for stratified,
     /// QMC, Mitsuba and Cycles renders see docs/oracle.md).
     #[arg(long)]
@@ -171,19 +179,38 @@ pub fn run(args: &CheckImageArgs) -> Result<i32, CliError> {
         ));
     }
     let tol = check_range("--tolerance", args.tolerance.unwrap_or(1e-5), 1e-9, 1e-2)?;
-    let (layered, sha) = load_layered(&args.scene)?;
-    let img = read_exr(&args.image).map_err(|e| bad(e.to_string()))?;
-    let [w, h] = layered.camera.resolution_px;
-    if (img.width, img.height) != (w as usize, h as usize) {
+    if args.replicates != (args.image.len() > 1) {
         return Err(bad(format!(
-            "{}: image is {}x{} px but the scene's camera.resolution_px is [{w}, {h}]",
-            args.image.display(),
-            img.width,
-            img.height
+            "{} image(s) given: one image without --replicates, 2 or more with it",
+            args.image.len()
         )));
     }
-    let rgb = img.rgb(["R", "G", "B"]).map_err(|e| bad(e.to_string()))?;
-    let sample_types = ["R", "G", "B"].map(|c| img.sample_type(c).unwrap_or(SampleType::F32));
+    let (layered, sha) = load_layered(&args.scene)?;
+    let [w, h] = layered.camera.resolution_px;
+    let mut loaded = Vec::with_capacity(args.image.len());
+    for path in &args.image {
+        let img = read_exr(path).map_err(|e| bad(e.to_string()))?;
+        if (img.width, img.height) != (w as usize, h as usize) {
+            return Err(bad(format!(
+                "{}: image is {}x{} px but the scene's camera.resolution_px is [{w}, {h}]",
+                path.display(),
+                img.width,
+                img.height
+            )));
+        }
+        let rgb = img.rgb(["R", "G", "B"]).map_err(|e| bad(e.to_string()))?;
+        let types = ["R", "G", "B"].map(|c| img.sample_type(c).unwrap_or(SampleType::F32));
+        loaded.push((rgb, types));
+    }
+    // The coarsest sample type of any file sets the rounding slack.
+    let sample_types: [SampleType; 3] = std::array::from_fn(|c| {
+        loaded
+            .iter()
+            .map(|l| l.1[c])
+            .max_by(|a, b| a.rounding(1.0).total_cmp(&b.rounding(1.0)))
+            .unwrap_or(SampleType::F32)
+    });
+    let (rgb, _) = loaded[0].clone();
     let expected = match &args.expected {
         Some(path) => {
             let (e, meta) = read_expected_exr(path).map_err(|e| bad(format!("--expected: {e}")))?;
@@ -232,6 +259,10 @@ pub fn run(args: &CheckImageArgs) -> Result<i32, CliError> {
         args.rays,
         expected.tolerance
     );
+    if args.replicates {
+        let reps: Vec<Vec<[f64; 3]>> = loaded.into_iter().map(|l| l.0).collect();
+        return run_replicates(&layered, &expected, &reps, &options);
+    }
     let v = check_image_with(&expected, &rgb, &options);
     print_verdict(&v, false);
     if !args.no_fit {
@@ -260,5 +291,33 @@ pub fn run(args: &CheckImageArgs) -> Result<i32, CliError> {
         write_oracle_exr(&dir.join("expected.exr"), &expected, &sha)?;
         println!("diagnostics in {}", dir.display());
     }
+    Ok(if v.passed { EXIT_OK } else { EXIT_FAIL })
+}
+
+/// The `--replicates` verdict: the camera directions from the scene, then the replicate judge.
+fn run_replicates(
+    layered: &crate::oracle::LayeredScene,
+    expected: &crate::oracle::ExpectedImage,
+    reps: &[Vec<[f64; 3]>],
+    options: &JudgeOptions,
+) -> Result<i32, CliError> {
+    let directions = crate::oracle::camera_directions(layered, expected, 1e-4);
+    let v = crate::oracle::check_replicates(expected, &directions, reps, options)
+        .map_err(|e| bad(e.to_string()))?;
+    println!(
+        "replicates: {} at {} spp; every entry (Hoeffding/Bernstein, Bonferroni): {} entries below {:.3e}",
+        v.replicates, v.spp, v.failing_entries, v.entry_level
+    );
+    for d in &v.directions {
+        println!(
+            "direction {}: mean {:.4e}, sd {:.4e}, t = {:.2} ({} dof), p = {:.3e}",
+            d.name, d.mean, d.sd, d.t, d.dof, d.p_value
+        );
+    }
+    println!(
+        "directions (Bonferroni): p = {:.3e} (level {:e})",
+        v.direction_p, v.direction_level
+    );
+    println!("verdict: {}", if v.passed { "PASS" } else { "FAIL" });
     Ok(if v.passed { EXIT_OK } else { EXIT_FAIL })
 }

@@ -272,7 +272,7 @@ fn chi2_upper(t: f64, dof: usize) -> f64 {
 }
 
 /// Value slack `δ` of one entry: the file's rounding and the renderer's accumulation.
-fn value_slack(x: f64, mean_abs: f64, n: u32, st: SampleType, acc: Accumulator) -> f64 {
+pub(super) fn value_slack(x: f64, mean_abs: f64, n: u32, st: SampleType, acc: Accumulator) -> f64 {
     let u = 2f64.powi(-24);
     let accumulation = match acc {
         Accumulator::F32 => u * (0.5 * f64::from(n) + 1.0) * mean_abs,

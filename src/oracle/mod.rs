@@ -12,7 +12,8 @@
 //! - [`law`]: the exact law of an N-sample mean of a finitely-valued sample.
 //! - [`judge`](mod@judge): the calibrated verdict on an image ([`check_image`]).
 //! - [`montecarlo`]: a brute-force tracer of the same model, for cross-checks and power tests.
-//! - [`mod@judge`]: an image against exact expectations; [`pair`]: two renders against each other.
+//! - [`mod@judge`]: an image against exact expectations; [`pair`]: two renders against each other;
+//!   [`replicates`]: K independent renders with any unbiased sampler (QMC included).
 
 pub mod bounded;
 pub mod convert;
@@ -24,6 +25,7 @@ pub mod layered;
 pub mod montecarlo;
 pub mod pair;
 pub mod profiles;
+pub mod replicates;
 
 pub use convert::{NotLayered, layered_from_scene};
 pub use image::{ExpectedImage, Shortcuts, integrate_image, integrate_image_with};
@@ -35,3 +37,6 @@ pub use layered::{
     Footprint, Layer, LayerEmission, LayeredCamera, LayeredScene, Outcomes, TimeDensity,
 };
 pub use pair::{PairVerdict, RenderPair};
+pub use replicates::{
+    Direction, ReplicateError, ReplicateVerdict, camera_directions, check_replicates,
+};
