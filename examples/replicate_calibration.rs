@@ -1,16 +1,16 @@
 //! The replicate judge's measured false-alarm rate and power (`papers/replicate-judge.md` §5),
 //! written to `validation/replicates/{calibration.json, calibration.md}`.
 //!
-//! - **False alarms.** `oracle_polygon_near` at 16 × 12 px rendered by camsim's `sobol` and
+//! - **False alarms.** `oracle_polygon_near` at 8 × 6 px rendered by camsim's `sobol` and
 //!   `stratified` samplers: per trial 16 replicates at N spp (fresh seeds), judged at K = 4, 8, 16
 //!   (the first K of them) and α = 0.05, 0.01; the rate with its Clopper–Pearson 95 % interval.
 //! - **Power.** Twins rendered with `sobol`: aperture +2 %, focus +3 %, blade rotation +5°
 //!   (`oracle_polygon_near`) and a triangle shutter where the scene asks for a box
-//!   (`oracle_motion_box`, 16 × 12 px), judged at α = 0.01 by the replicate judge and by the
+//!   (`oracle_motion_box`, 8 × 6 px), judged at α = 0.01 by the replicate judge and by the
 //!   single-image judge on the mean of the same K replicates (K·N spp).
 //!
-//! `cargo run --release --example replicate_calibration -- [TRIALS] [POWER_TRIALS] [SPP,SPP,...]`
-//! (defaults 1000, 100, 4,16,64,256,1024,4096).
+//! `cargo run --release --example replicate_calibration -- [TRIALS] [POWER_TRIALS] [SPP,SPP,...]
+//! [WxH]` (defaults 1000, 100, 4,16,64,256,1024,4096, 8x6); `RAYON_NUM_THREADS` sets the threads.
 
 use camsim::io::{SampleType, write_bytes_atomic};
 use camsim::oracle::judge::{JudgeOptions, check_image};
@@ -30,7 +30,6 @@ use std::path::Path;
 const KS: [usize; 3] = [4, 8, 16];
 const ALPHAS: [f64; 2] = [0.05, 0.01];
 const POWER_ALPHA: f64 = 0.01;
-const RESOLUTION: [u32; 2] = [16, 12];
 
 #[derive(Serialize)]
 struct RateRow {
@@ -61,15 +60,15 @@ struct Oracle {
     directions: Vec<Direction>,
 }
 
-fn scene_json(name: &str) -> Value {
+fn scene_json(name: &str, resolution: [u32; 2]) -> Value {
     let path = Path::new(env!("CARGO_MANIFEST_DIR")).join(format!("data/scenes/{name}.json"));
     let mut j: Value = serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap();
-    j["camera"]["resolution_px"] = json!(RESOLUTION);
+    j["camera"]["resolution_px"] = json!(resolution);
     j
 }
 
-fn oracle(name: &str) -> Oracle {
-    let scene = scene_json(name);
+fn oracle(name: &str, resolution: [u32; 2]) -> Oracle {
+    let scene = scene_json(name, resolution);
     let layered = layered_from_scene(&Scene::from_json_str(&scene.to_string()).unwrap()).unwrap();
     let expected = integrate_image(&layered, 1e-5);
     let directions = camera_directions(&layered, &expected, 1e-4);
@@ -137,8 +136,13 @@ fn main() {
     let spps: Vec<u32> = args.get(3).map_or(vec![4, 16, 64, 256, 1024, 4096], |a| {
         a.split(',').map(|s| s.parse().unwrap()).collect()
     });
-    let polygon = oracle("oracle_polygon_near");
-    let motion = oracle("oracle_motion_box");
+    let resolution: [u32; 2] = args.get(4).map_or([8, 6], |a| {
+        let v: Vec<u32> = a.split('x').map(|s| s.parse().unwrap()).collect();
+        [v[0], v[1]]
+    });
+    let t_start = std::time::Instant::now();
+    let polygon = oracle("oracle_polygon_near", resolution);
+    let motion = oracle("oracle_motion_box", resolution);
     let mut rates = Vec::new();
     for (sampler, name) in [
         (SamplerKind::Sobol, "sobol"),
@@ -261,12 +265,15 @@ fn main() {
         }
     }
     let command = format!(
-        "cargo run --release --example replicate_calibration -- {trials} {power_trials} {}",
-        spps.iter().map(u32::to_string).collect::<Vec<_>>().join(",")
+        "cargo run --release --example replicate_calibration -- {trials} {power_trials} {} {}x{}",
+        spps.iter().map(u32::to_string).collect::<Vec<_>>().join(","),
+        resolution[0],
+        resolution[1]
     );
+    let seconds = t_start.elapsed().as_secs_f64();
     let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("validation/replicates");
     camsim::io::create_dir_all(&dir).unwrap();
-    let json = json!({"command": command, "directions": polygon.directions.iter().map(|d| d.name.clone()).collect::<Vec<_>>(), "rates": rates, "power": power});
+    let json = json!({"command": command, "seconds": seconds, "threads": rayon::current_num_threads(), "directions": polygon.directions.iter().map(|d| d.name.clone()).collect::<Vec<_>>(), "rates": rates, "power": power});
     write_bytes_atomic(
         &dir.join("calibration.json"),
         serde_json::to_string_pretty(&json).unwrap().as_bytes(),
@@ -274,25 +281,33 @@ fn main() {
     .unwrap();
     write_bytes_atomic(
         &dir.join("calibration.md"),
-        markdown(&command, &rates, &power).as_bytes(),
+        markdown(&command, resolution, seconds, &rates, &power).as_bytes(),
     )
     .unwrap();
 }
 
-fn markdown(command: &str, rates: &[RateRow], power: &[PowerRow]) -> String {
+fn markdown(
+    command: &str,
+    resolution: [u32; 2],
+    seconds: f64,
+    rates: &[RateRow],
+    power: &[PowerRow],
+) -> String {
     use std::fmt::Write;
     let mut s = String::new();
     let _ = writeln!(
         s,
         "# Replicate judge: false alarms and power (`papers/replicate-judge.md` §5)\n\n\
-         Produced by `{command}`.\n\n\
+         Produced by `{command}` in {seconds:.0} s on {} thread(s).\n\n\
          Scene `oracle_polygon_near` (motion twin: `oracle_motion_box`) at {}×{} px, oracle \
          tolerance 1e-5, directions at 1e-4. A rejection is the verdict failing; *entry* and \
          *direction* count the two parts separately (a trial may count in both).\n\n\
          ## False alarms (correct renders)\n\n\
          | sampler | N spp | K | α | trials | rejections | rate | 95 % CI | entry | direction |\n\
          |---|---|---|---|---|---|---|---|---|---|",
-        RESOLUTION[0], RESOLUTION[1]
+        rayon::current_num_threads(),
+        resolution[0],
+        resolution[1]
     );
     for r in rates {
         let _ = writeln!(

@@ -1,6 +1,7 @@
 //! The replicate judge (`papers/replicate-judge.md`) on camsim's own Owen-scrambled Sobol renders:
-//! correct replicates pass at α = 1e-4, a near-threshold aperture twin that the single-image judge
-//! passes on the same samples is rejected, and a gross twin is rejected by the proven entry test.
+//! correct replicates pass at α = 1e-4, a near-threshold aperture +2 % twin that the single-image
+//! judge passes on the same samples is rejected, and a gross twin is rejected by the proven entry
+//! test alone.
 
 use camsim::io::SampleType;
 use camsim::oracle::judge::{JudgeOptions, check_image};
@@ -13,7 +14,7 @@ use serde_json::Value;
 
 const ALPHA: f64 = 1e-4;
 const K: u64 = 8;
-const SPP: u32 = 16;
+const SPP: u32 = 1024;
 
 /// `oracle_polygon_near` at 16 × 12 px with its f-number divided by `aperture_scale`.
 fn scene(aperture_scale: f64) -> Scene {
@@ -84,11 +85,13 @@ fn sobol_replicates_pass_and_near_and_gross_twins_fail() {
         let v = check_replicates(&s.expected, &s.directions, &reps, &options).unwrap();
         assert!(v.passed, "correct set {base}: {v:#?}");
     }
-    // Aperture +3 %: the replicate judge rejects it, through the aperture direction, while the
-    // single-image judge passes the same 128 samples per pixel averaged into one image.
-    let reps = replicates(&scene(1.03), 400);
+    // Aperture +2 %: the replicate judge rejects it through the aperture direction (t ≈ 21 on
+    // 7 dof, p ≈ 1e-7, against the direction level α/6; at 256 spp the same twin gives t ≈ 6, a
+    // pass), while the single-image judge passes the same 8192 samples per pixel averaged into
+    // one image (its i.i.d. law is far wider than the Sobol spread).
+    let reps = replicates(&scene(1.02), 400);
     let v = check_replicates(&s.expected, &s.directions, &reps, &options).unwrap();
-    assert!(!v.passed, "aperture +3 % twin: {v:#?}");
+    assert!(!v.passed, "aperture +2 % twin: {v:#?}");
     assert!(v.directions[0].p_value < ALPHA / 6.0, "{:#?}", v.directions);
     let single = check_image(
         &s.expected,
@@ -99,7 +102,7 @@ fn sobol_replicates_pass_and_near_and_gross_twins_fail() {
     );
     assert!(
         single.passed,
-        "the single-image judge was expected to miss the +3 % twin on QMC data (p = {:.3e})",
+        "the single-image judge was expected to miss the +2 % twin on QMC data (p = {:.3e})",
         single.p_value
     );
     // A gross twin (aperture +40 %) fails the proven entry test alone.

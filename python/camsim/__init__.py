@@ -40,6 +40,7 @@ __all__ = [
     "ImageCheck",
     "InternalError",
     "Render",
+    "ReplicateCheck",
     "SampleCheck",
     "Scene",
     "ShutterCheck",
@@ -199,9 +200,29 @@ def render(scene: Union[Scene, str], *, spp: Optional[int] = None, seed: Optiona
     return Render(_native.render(scene, spp=spp, seed=seed, threads=threads, sampler=sampler))
 
 
-def check_image(scene: Union[Scene, str], rgb: np.ndarray, *, spp: int, alpha: float = 1e-4,
-                fit: bool = False, expected: Optional[Expected] = None,
-                tolerance: Optional[float] = None) -> ImageCheck:
+class ReplicateCheck(_Result):
+    """Verdict of ``check_image`` on K ≥ 2 replicates: the CLI's ``check-image --replicates``.
+
+    Fields: ``passed``; ``replicates`` (K) and ``spp``; ``alpha``; ``failing_entries`` (entries,
+    pixel × channel, whose Hoeffding/Bernstein p-value is below ``entry_level``: the proven part);
+    ``worst`` (up to 10 dicts: x, y, channel, mean, expected, p_value); ``directions`` (one dict
+    per camera direction: name, mean, sd, slack, t, dof, p_value: the Student t tests whose
+    calibration is measured, papers/replicate-judge.md); ``direction_p`` (Bonferroni over them)
+    and ``direction_level``.
+    """
+
+    _summary = ("passed", "replicates", "spp", "failing_entries", "direction_p")
+
+    @property
+    def verdict(self) -> str:
+        """``"PASS"`` or ``"FAIL"``, as the CLI prints it."""
+        return "PASS" if self.passed else "FAIL"
+
+
+def check_image(scene: Union[Scene, str], rgb: Union[np.ndarray, Sequence[np.ndarray]], *,
+                spp: int, alpha: float = 1e-4, fit: bool = False,
+                expected: Optional[Expected] = None,
+                tolerance: Optional[float] = None) -> Union[ImageCheck, ReplicateCheck]:
     """Judge an N-spp image of a layered scene against the exact oracle (``camsim check-image``).
 
     ``rgb``: (H, W, 3) or (H, W, 4) float16/32/64 linear radiance, rows top to bottom (alpha
@@ -212,7 +233,18 @@ def check_image(scene: Union[Scene, str], rgb: np.ndarray, *, spp: int, alpha: f
     ``--no-fit``). ``expected``: a precomputed ``camsim.oracle(scene)`` to reuse; otherwise the
     oracle is integrated at ``tolerance`` (default 1e-5, in [1e-9, 1e-2]). Non-layered scenes
     raise ``ValueError`` naming the object and condition.
+
+    ``rgb`` a list (or tuple) of K ≥ 2 such images (or ``Render`` results): independent renders
+    with different seeds at ``spp`` each, by any unbiased sampler (QMC and stratified included),
+    judged as replicates (``check-image --replicates``, papers/replicate-judge.md); returns a
+    ``ReplicateCheck``. ``fit`` does not apply to replicates.
     """
+    if isinstance(rgb, (list, tuple)):
+        if fit:
+            raise ValueError("fit=True does not apply to replicates (a list of images)")
+        images = [r.rgb if isinstance(r, Render) else r for r in rgb]
+        return ReplicateCheck(_native.check_replicates(scene, images, spp=spp, alpha=alpha,
+                                                       expected=expected, tolerance=tolerance))
     return ImageCheck(_native.check_image(scene, rgb, spp=spp, alpha=alpha, fit=fit,
                                           expected=expected, tolerance=tolerance))
 

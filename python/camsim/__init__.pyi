@@ -168,9 +168,28 @@ class ImageCheck(_Result):
     @property
     def verdict(self) -> Literal["PASS", "FAIL"]: ...
 
+class ReplicateCheck(_Result):
+    passed: bool
+    replicates: int
+    spp: int
+    alpha: float
+    entry_level: float
+    failing_entries: int
+    worst: List[Dict[str, Any]]
+    directions: List[Dict[str, Any]]
+    direction_p: float
+    direction_level: float
+    @property
+    def verdict(self) -> Literal["PASS", "FAIL"]: ...
+
+@overload
 def check_image(scene: _SceneArg, rgb: npt.NDArray[np.floating[Any]], *, spp: int, alpha: float = ...,
                 fit: bool = ..., expected: Optional[Expected] = ...,
                 tolerance: Optional[float] = ...) -> ImageCheck: ...
+@overload
+def check_image(scene: _SceneArg, rgb: Sequence[Union[npt.NDArray[np.floating[Any]], Render]], *,
+                spp: int, alpha: float = ..., fit: bool = ..., expected: Optional[Expected] = ...,
+                tolerance: Optional[float] = ...) -> ReplicateCheck: ...
 def compare(a: Union[npt.NDArray[np.floating[Any]], Render], b: Union[npt.NDArray[np.floating[Any]], Render],
             *, spp_a: int, spp_b: int, var_a: Optional[npt.NDArray[np.floating[Any]]] = ...,
             var_b: Optional[npt.NDArray[np.floating[Any]]] = ..., alpha: float = ...,

@@ -6,9 +6,12 @@ use crate::convert::{in_range, value_error};
 use crate::scene::{Scene, scene_arg};
 use crate::{compute, guarded};
 use camsim::io::SampleType;
-use camsim::oracle::judge::{Verdict, check_image as judge_image};
+use camsim::oracle::judge::{JudgeOptions, Verdict, check_image as judge_image};
 use camsim::oracle::pair::{BoundedOptions, PairStatistic, RenderPair};
-use camsim::oracle::{ExpectedImage, fit_coc_scale, integrate_image};
+use camsim::oracle::{
+    ExpectedImage, ReplicateVerdict, camera_directions, check_replicates as check_replicates_judge,
+    fit_coc_scale, integrate_image,
+};
 use camsim::render::{RenderOptions, render as render_scene};
 use camsim::scene::{MAX_SPP, SamplerKind};
 use pyo3::exceptions::PyTypeError;
@@ -251,24 +254,13 @@ fn verdict_dict<'py>(py: Python<'py>, v: &Verdict) -> PyResult<Bound<'py, PyDict
     Ok(d)
 }
 
-/// `camsim check-image`: judge an N-spp image of a layered scene against the exact oracle.
-#[pyfunction]
-#[pyo3(signature = (scene, rgb, *, spp, alpha=1e-4, fit=false, expected=None, tolerance=None))]
-#[allow(clippy::too_many_arguments)]
-fn check_image<'py>(
-    py: Python<'py>,
-    scene: &Bound<'py, PyAny>,
-    rgb: &Bound<'py, PyAny>,
-    spp: u32,
-    alpha: f64,
-    fit: bool,
-    expected: Option<&Bound<'py, PyAny>>,
+/// The `expected=` and `tolerance=` arguments of the judges: a precomputed oracle of this scene,
+/// or the tolerance (default 1e-5, in [1e-9, 1e-2]) to integrate one at.
+fn expected_arg(
+    s: &Scene,
+    expected: Option<&Bound<'_, PyAny>>,
     tolerance: Option<f64>,
-) -> PyResult<Bound<'py, PyDict>> {
-    let scene = scene_arg(scene)?;
-    let s: &Scene = scene.get();
-    let spp = judge_spp("spp", spp)?;
-    let alpha = in_range("alpha", alpha, 1e-12, 0.5)?;
+) -> PyResult<(Option<Py<Expected>>, f64)> {
     let expected: Option<Py<Expected>> = match expected {
         None => None,
         Some(e) => Some(
@@ -287,10 +279,6 @@ fn check_image<'py>(
             "tolerance does not apply with expected= (the oracle carries its own)",
         ));
     }
-    let tol = in_range("tolerance", tolerance.unwrap_or(1e-5), 1e-9, 1e-2)?;
-    let layered = s.layered()?;
-    let [w, h] = s.resolution();
-    let (image, sample_type) = rgb_arg("rgb", rgb, w, h)?;
     if let Some(e) = &expected
         && e.get().scene_json != s.json
     {
@@ -298,6 +286,129 @@ fn check_image<'py>(
             "expected was computed for another scene (camsim.oracle(scene) of this scene is needed)",
         ));
     }
+    let tol = in_range("tolerance", tolerance.unwrap_or(1e-5), 1e-9, 1e-2)?;
+    Ok((expected, tol))
+}
+
+/// `camsim check-image --replicates`: judge K ≥ 2 independent N-spp renders (any unbiased
+/// sampler, QMC included) against the exact oracle (`camsim::oracle::replicates`).
+#[pyfunction]
+#[pyo3(signature = (scene, replicates, *, spp, alpha=1e-4, expected=None, tolerance=None))]
+fn check_replicates<'py>(
+    py: Python<'py>,
+    scene: &Bound<'py, PyAny>,
+    replicates: &Bound<'py, PyList>,
+    spp: u32,
+    alpha: f64,
+    expected: Option<&Bound<'py, PyAny>>,
+    tolerance: Option<f64>,
+) -> PyResult<Bound<'py, PyDict>> {
+    let scene = scene_arg(scene)?;
+    let s: &Scene = scene.get();
+    let spp = judge_spp("spp", spp)?;
+    let alpha = in_range("alpha", alpha, 1e-12, 0.5)?;
+    let (expected, tol) = expected_arg(s, expected, tolerance)?;
+    let layered = s.layered()?;
+    let [w, h] = s.resolution();
+    if replicates.len() < 2 {
+        return Err(value_error(format!(
+            "rgb must be a list of at least 2 replicate images, got {}",
+            replicates.len()
+        )));
+    }
+    let mut images = Vec::with_capacity(replicates.len());
+    // The coarsest dtype of any replicate sets the rounding slack.
+    let mut coarsest = SampleType::F64;
+    for (k, obj) in replicates.iter().enumerate() {
+        let (image, st) = rgb_arg(&format!("rgb[{k}]"), &obj, w, h)?;
+        if st.rounding(1.0) > coarsest.rounding(1.0) {
+            coarsest = st;
+        }
+        images.push(image);
+    }
+    let v = compute(py, || {
+        let integrated;
+        let e: &ExpectedImage = match &expected {
+            Some(e) => &e.get().image,
+            None => {
+                integrated = integrate_image(&layered, tol);
+                &integrated
+            }
+        };
+        let directions = camera_directions(&layered, e, 1e-4);
+        let options = JudgeOptions {
+            sample_types: [coarsest; 3],
+            ..JudgeOptions::new(spp, alpha)
+        };
+        check_replicates_judge(e, &directions, &images, &options)
+    })?
+    .map_err(|e| value_error(e.to_string()))?;
+    guarded(|| replicate_verdict_dict(py, &v))
+}
+
+fn replicate_verdict_dict<'py>(
+    py: Python<'py>,
+    v: &ReplicateVerdict,
+) -> PyResult<Bound<'py, PyDict>> {
+    let d = PyDict::new(py);
+    d.set_item("passed", v.passed)?;
+    d.set_item("replicates", v.replicates)?;
+    d.set_item("spp", v.spp)?;
+    d.set_item("alpha", v.alpha)?;
+    d.set_item("entry_level", v.entry_level)?;
+    d.set_item("failing_entries", v.failing_entries)?;
+    d.set_item("direction_p", v.direction_p)?;
+    d.set_item("direction_level", v.direction_level)?;
+    let worst = PyList::empty(py);
+    for w in &v.worst {
+        let e = PyDict::new(py);
+        e.set_item("x", w.x)?;
+        e.set_item("y", w.y)?;
+        e.set_item("channel", ["R", "G", "B"][w.channel])?;
+        e.set_item("mean", w.mean)?;
+        e.set_item("expected", w.expected)?;
+        e.set_item("p_value", w.p_value)?;
+        worst.append(e)?;
+    }
+    d.set_item("worst", worst)?;
+    let directions = PyList::empty(py);
+    for t in &v.directions {
+        let e = PyDict::new(py);
+        e.set_item("name", &t.name)?;
+        e.set_item("mean", t.mean)?;
+        e.set_item("sd", t.sd)?;
+        e.set_item("slack", t.slack)?;
+        e.set_item("t", t.t)?;
+        e.set_item("dof", t.dof)?;
+        e.set_item("p_value", t.p_value)?;
+        directions.append(e)?;
+    }
+    d.set_item("directions", directions)?;
+    Ok(d)
+}
+
+/// `camsim check-image`: judge an N-spp image of a layered scene against the exact oracle.
+#[pyfunction]
+#[pyo3(signature = (scene, rgb, *, spp, alpha=1e-4, fit=false, expected=None, tolerance=None))]
+#[allow(clippy::too_many_arguments)]
+fn check_image<'py>(
+    py: Python<'py>,
+    scene: &Bound<'py, PyAny>,
+    rgb: &Bound<'py, PyAny>,
+    spp: u32,
+    alpha: f64,
+    fit: bool,
+    expected: Option<&Bound<'py, PyAny>>,
+    tolerance: Option<f64>,
+) -> PyResult<Bound<'py, PyDict>> {
+    let scene = scene_arg(scene)?;
+    let s: &Scene = scene.get();
+    let spp = judge_spp("spp", spp)?;
+    let alpha = in_range("alpha", alpha, 1e-12, 0.5)?;
+    let (expected, tol) = expected_arg(s, expected, tolerance)?;
+    let layered = s.layered()?;
+    let [w, h] = s.resolution();
+    let (image, sample_type) = rgb_arg("rgb", rgb, w, h)?;
     let (v, coc_fit) = compute(py, || {
         let integrated;
         let e: &ExpectedImage = match &expected {
@@ -495,6 +606,7 @@ pub(crate) fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(render, m)?)?;
     m.add_function(wrap_pyfunction!(oracle, m)?)?;
     m.add_function(wrap_pyfunction!(check_image, m)?)?;
+    m.add_function(wrap_pyfunction!(check_replicates, m)?)?;
     m.add_function(wrap_pyfunction!(compare, m)?)?;
     Ok(())
 }

@@ -28,8 +28,9 @@ pub struct CheckImageArgs {
     /// stratified): valid whatever the sampler does within a render (papers/replicate-judge.md).
     #[arg(long)]
     pub replicates: bool,
-    /// Samples per pixel of the render, 1..=1048576 (independent sampling assumed; for stratified,
-    /// QMC, Mitsuba and Cycles renders see docs/oracle.md).
+    /// Samples per pixel of the render (of each replicate with --replicates), 1..=1048576.
+    /// Without --replicates independent sampling is assumed (stratified and QMC renders are
+    /// judged conservatively, docs/oracle.md); with it any unbiased sampler.
     #[arg(long)]
     pub spp: u32,
     /// Family-wise significance level, in [1e-12, 0.5]; default 1e-4.
@@ -185,6 +186,11 @@ pub fn run(args: &CheckImageArgs) -> Result<i32, CliError> {
             args.image.len()
         )));
     }
+    if args.replicates && (args.out.is_some() || args.pit_seed.is_some()) {
+        return Err(bad(
+            "--out and --pit-seed do not apply with --replicates (no z-score images, no PIT)".into(),
+        ));
+    }
     let (layered, sha) = load_layered(&args.scene)?;
     let [w, h] = layered.camera.resolution_px;
     let mut loaded = Vec::with_capacity(args.image.len());
@@ -305,9 +311,20 @@ fn run_replicates(
     let v = crate::oracle::check_replicates(expected, &directions, reps, options)
         .map_err(|e| bad(e.to_string()))?;
     println!(
-        "replicates: {} at {} spp; every entry (Hoeffding/Bernstein, Bonferroni): {} entries below {:.3e}",
+        "replicates: {} at {} spp; every entry (Hoeffding/Bernstein, Bonferroni, level proven): {} entries below {:.3e}",
         v.replicates, v.spp, v.failing_entries, v.entry_level
     );
+    for e in v.worst.iter().take(3) {
+        println!(
+            "  worst entry ({:>4}, {:>4}) {}: mean {:.6e}, expected {:.6e}, p = {:.3e}",
+            e.x,
+            e.y,
+            ["R", "G", "B"][e.channel],
+            e.mean,
+            e.expected,
+            e.p_value
+        );
+    }
     for d in &v.directions {
         println!(
             "direction {}: mean {:.4e}, sd {:.4e}, t = {:.2} ({} dof), p = {:.3e}",
@@ -315,7 +332,7 @@ fn run_replicates(
         );
     }
     println!(
-        "directions (Bonferroni): p = {:.3e} (level {:e})",
+        "directions (Student t, Bonferroni, calibration measured): p = {:.3e} (level {:e})",
         v.direction_p, v.direction_level
     );
     println!("verdict: {}", if v.passed { "PASS" } else { "FAIL" });

@@ -233,12 +233,22 @@ pub struct ReplicateVerdict {
     pub passed: bool,
 }
 
-/// Two-sided p-value of a mean of `k` i.i.d. values in `[0, 1]` lying `excess` (≥ 0, units of the
-/// range) from a known mean `mu` ∈ [0, 1]. Hoeffding, `2·exp(−2k x²)`, or Bernstein with the
-/// Bhatia–Davis variance bound `v = μ(1 − μ)`, `2·exp(−k x²/(2v + 2x/3))`: the one with the smaller
-/// threshold at `design_level`, chosen before the data (so either way the p-value is valid).
+/// The Bhatia–Davis bound `m(1 − m)` on the variance of a law on `[0, 1]`, maximised over the means
+/// `m ∈ [mu − mu_slack, mu + mu_slack]` the slack allows (`papers/replicate-judge.md` §4).
 #[must_use]
-pub fn entry_p_value(k: usize, mu: f64, excess: f64, design_level: f64) -> f64 {
+pub fn bernstein_variance_bound(mu: f64, mu_slack: f64) -> f64 {
+    let (lo, hi) = ((mu - mu_slack).max(0.0), (mu + mu_slack).min(1.0));
+    let m = 0.5_f64.clamp(lo.min(hi), hi.max(lo));
+    (m * (1.0 - m)).max(0.0)
+}
+
+/// Two-sided p-value of a mean of `k` i.i.d. values in `[0, 1]` lying `excess` (≥ 0, units of the
+/// range, slack already subtracted) from their mean, known to within `mu_slack` of `mu` ∈ [0, 1].
+/// Hoeffding, `2·exp(−2k x²)`, or Bernstein with the Bhatia–Davis variance bound `v`
+/// ([`bernstein_variance_bound`]), `2·exp(−k x²/(2v + 2x/3))`: the one with the smaller threshold
+/// at `design_level`, chosen before the data (so either way the p-value is valid).
+#[must_use]
+pub fn entry_p_value(k: usize, mu: f64, mu_slack: f64, excess: f64, design_level: f64) -> f64 {
     if excess.is_nan() {
         return 0.0;
     }
@@ -246,7 +256,7 @@ pub fn entry_p_value(k: usize, mu: f64, excess: f64, design_level: f64) -> f64 {
         return 1.0;
     }
     let kf = k as f64;
-    let v = (mu * (1.0 - mu)).max(0.0);
+    let v = bernstein_variance_bound(mu, mu_slack);
     let t = (2.0 / design_level).ln();
     let x_hoeffding = (t / (2.0 * kf)).sqrt();
     // Bernstein's threshold: the positive root of k x² = t(2v + 2x/3).
@@ -347,7 +357,8 @@ pub fn check_replicates(
                 if (mean - mu).abs() <= d { 1.0 } else { 0.0 }
             } else {
                 let excess = ((mean - mu).abs() - d) / range;
-                entry_p_value(k, ((mu - lo) / range).clamp(0.0, 1.0), excess, entry_level)
+                let m = ((mu - lo) / range).clamp(0.0, 1.0);
+                entry_p_value(k, m, d / range, excess, entry_level)
             };
             entries.push(EntryTest {
                 x: (i % width) as u32,
@@ -451,7 +462,7 @@ mod tests {
                 let mut hits = 0u32;
                 for _ in 0..trials {
                     let m = (0..k).filter(|_| rng.random::<f64>() < q).count() as f64 / k as f64;
-                    let p = entry_p_value(k, q, (m - q).abs(), level);
+                    let p = entry_p_value(k, q, 0.0, (m - q).abs(), level);
                     hits += u32::from(p <= level);
                 }
                 let rate = f64::from(hits) / f64::from(trials);
@@ -464,12 +475,21 @@ mod tests {
     #[test]
     fn entry_p_value_closed_forms() {
         // Fair coin, K = 8: Bhatia–Davis v = 1/4 never beats Hoeffding, p = 2·exp(−2·8·0.3²).
-        let p = entry_p_value(8, 0.5, 0.3, 1e-3);
+        let p = entry_p_value(8, 0.5, 0.0, 0.3, 1e-3);
         assert!((p - 2.0 * (-16.0f64 * 0.09).exp()).abs() < 1e-15);
         // A dark pixel (μ = 0.01), K = 16: Bernstein, p = 2·exp(−16x²/(2v + 2x/3)).
         let (v, x) = (0.01 * 0.99, 0.2);
-        let p = entry_p_value(16, 0.01, x, 1e-3);
+        let p = entry_p_value(16, 0.01, 0.0, x, 1e-3);
         assert!((p - 2.0 * (-16.0 * x * x / (2.0 * v + 2.0 * x / 3.0)).exp()).abs() < 1e-15);
+    }
+
+    #[test]
+    fn bernstein_variance_bound_is_the_largest_over_the_slack_interval() {
+        assert!((bernstein_variance_bound(0.01, 0.0) - 0.01 * 0.99).abs() < 1e-15);
+        assert!((bernstein_variance_bound(0.01, 0.1) - 0.11 * 0.89).abs() < 1e-15);
+        assert!((bernstein_variance_bound(0.99, 0.005) - 0.985 * 0.015).abs() < 1e-15);
+        assert_eq!(bernstein_variance_bound(0.45, 0.1), 0.25);
+        assert_eq!(bernstein_variance_bound(0.0, 0.0), 0.0);
     }
 
     #[test]
