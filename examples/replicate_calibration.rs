@@ -10,7 +10,8 @@
 //!   single-image judge on the mean of the same K replicates (K·N spp).
 //!
 //! `cargo run --release --example replicate_calibration -- [TRIALS] [POWER_TRIALS] [SPP,SPP,...]
-//! [WxH]` (defaults 1000, 100, 4,16,64,256,1024,4096, 8x6); `RAYON_NUM_THREADS` sets the threads.
+//! [WxH] [STEM]` (defaults 1000, 100, 4,16,64,256,1024,4096, 8x6, calibration: writes
+//! `validation/replicates/STEM.{json,md}`); `RAYON_NUM_THREADS` sets the threads.
 
 use camsim::io::{SampleType, write_bytes_atomic};
 use camsim::oracle::judge::{JudgeOptions, check_image};
@@ -140,6 +141,7 @@ fn main() {
         let v: Vec<u32> = a.split('x').map(|s| s.parse().unwrap()).collect();
         [v[0], v[1]]
     });
+    let stem = args.get(5).map_or("calibration", String::as_str);
     let t_start = std::time::Instant::now();
     let polygon = oracle("oracle_polygon_near", resolution);
     let motion = oracle("oracle_motion_box", resolution);
@@ -265,7 +267,7 @@ fn main() {
         }
     }
     let command = format!(
-        "cargo run --release --example replicate_calibration -- {trials} {power_trials} {} {}x{}",
+        "cargo run --release --example replicate_calibration -- {trials} {power_trials} {} {}x{} {stem}",
         spps.iter().map(u32::to_string).collect::<Vec<_>>().join(","),
         resolution[0],
         resolution[1]
@@ -275,12 +277,12 @@ fn main() {
     camsim::io::create_dir_all(&dir).unwrap();
     let json = json!({"command": command, "seconds": seconds, "threads": rayon::current_num_threads(), "directions": polygon.directions.iter().map(|d| d.name.clone()).collect::<Vec<_>>(), "rates": rates, "power": power});
     write_bytes_atomic(
-        &dir.join("calibration.json"),
+        &dir.join(format!("{stem}.json")),
         serde_json::to_string_pretty(&json).unwrap().as_bytes(),
     )
     .unwrap();
     write_bytes_atomic(
-        &dir.join("calibration.md"),
+        &dir.join(format!("{stem}.md")),
         markdown(&command, resolution, seconds, &rates, &power).as_bytes(),
     )
     .unwrap();

@@ -257,3 +257,39 @@ def test_no_panic_crosses_the_ffi_boundary():
     assert issubclass(camsim.InternalError, RuntimeError)
     # The interpreter is intact afterwards.
     assert camsim.ThinLens(focal_length_mm=50, f_number=2, focus_distance_m=2).f_number == 2.0
+
+
+def polygon_near(scale=1.0):
+    """``oracle_polygon_near`` at 16x12 px with its aperture × scale (as tests/oracle_replicates.rs)."""
+    d = scene_dict("oracle_polygon_near")
+    d["camera"]["resolution_px"] = [16, 12]
+    d["camera"]["f_number"] = d["camera"]["f_number"] / scale
+    return camsim.Scene.from_dict(d)
+
+
+def test_replicates_of_a_sobol_render_pass_and_an_aperture_twin_fails():
+    # K = 8 Sobol replicates at 1024 spp: the judge valid for any unbiased sampler.
+    scene = polygon_near()
+    expected = camsim.oracle(scene, tolerance=1e-5)
+    ok = [camsim.render(scene, spp=1024, seed=300 + k, sampler="sobol") for k in range(8)]
+    res = camsim.check_image(scene, ok, spp=1024, expected=expected)
+    assert isinstance(res, camsim.ReplicateCheck) and res.passed, res
+    assert res.replicates == 8 and res.failing_entries == 0
+    assert [d["name"] for d in res.directions] == ["aperture radius", "focus distance",
+                                                   "blade rotation"]
+    twin = polygon_near(1.03)
+    bad = [camsim.render(twin, spp=1024, seed=400 + k, sampler="sobol").rgb for k in range(8)]
+    res = camsim.check_image(scene, bad, spp=1024, expected=expected)
+    assert not res.passed and res.verdict == "FAIL", res
+    assert res.directions[0]["p_value"] < 1e-4 / 6
+
+
+def test_replicates_bad_input():
+    scene = polygon_near()
+    one = camsim.render(scene, spp=4, seed=1).rgb
+    with pytest.raises(ValueError, match=r"at least 2 replicate images, got 1"):
+        camsim.check_image(scene, [one], spp=4)
+    with pytest.raises(ValueError, match=r"rgb\[1\]: image is 8x12 px"):
+        camsim.check_image(scene, [one, one[:, :8]], spp=4)
+    with pytest.raises(ValueError, match=r"fit=True does not apply to replicates"):
+        camsim.check_image(scene, [one, one], spp=4, fit=True)

@@ -314,7 +314,7 @@ fn run_replicates(
         "replicates: {} at {} spp; every entry (Hoeffding/Bernstein, Bonferroni, level proven): {} entries below {:.3e}",
         v.replicates, v.spp, v.failing_entries, v.entry_level
     );
-    for e in v.worst.iter().take(3) {
+    for e in v.worst.iter().take(3).filter(|e| e.p_value < 1.0) {
         println!(
             "  worst entry ({:>4}, {:>4}) {}: mean {:.6e}, expected {:.6e}, p = {:.3e}",
             e.x,
