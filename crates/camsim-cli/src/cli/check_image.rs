@@ -1,0 +1,340 @@
+//! `camsim check-image SCENE.json IMAGE.exr --spp N [--alpha A] [--expected E.exr] [--out DIR]`:
+//! judge any renderer's image of a layered scene against the oracle's exact per-pixel laws.
+//! With `--replicates`, `IMAGE` is K ≥ 2 independent renders (any unbiased sampler, QMC included)
+//! judged by [`camsim::oracle::replicates`].
+
+use super::oracle::{load_layered, write_oracle_exr};
+use super::{CliError, EXIT_FAIL, EXIT_OK, check_range};
+use camsim::io::{ExrHeader, IoError, SampleType, read_exr, write_exr_channels, write_heat_png};
+use camsim::oracle::file::read_expected_exr;
+use camsim::oracle::integrate_image;
+use camsim::oracle::judge::{
+    Accumulator, JudgeOptions, RayPrecision, Verdict, check_image_with, fit_coc_scale,
+};
+use clap::Args;
+use std::path::{Path, PathBuf};
+
+/// Arguments of `camsim check-image`.
+#[derive(Debug, Args)]
+pub struct CheckImageArgs {
+    /// Layered scene (JSON) the image is a render of.
+    pub scene: PathBuf,
+    /// The render: an EXR with R, G, B channels (f16/f32/u32; a `<layer>.R` prefix is accepted),
+    /// row 0 at the top, as Mitsuba 3 `hdrfilm`, pbrt-v4, Blender and camsim write them. With
+    /// --replicates: K ≥ 2 such files, independent renders (different seeds) at the same spp.
+    #[arg(required = true, num_args = 1..)]
+    pub image: Vec<PathBuf>,
+    /// Judge the images as K ≥ 2 independent replicates with any unbiased sampler (QMC, Sobol,
+    /// stratified): valid whatever the sampler does within a render (papers/replicate-judge.md).
+    #[arg(long)]
+    pub replicates: bool,
+    /// Samples per pixel of the render (of each replicate with --replicates), 1..=1048576.
+    /// Without --replicates independent sampling is assumed (stratified and QMC renders are
+    /// judged conservatively, docs/oracle.md); with it any unbiased sampler.
+    #[arg(long)]
+    pub spp: u32,
+    /// Family-wise significance level, in [1e-12, 0.5]; default 1e-4.
+    #[arg(long, default_value_t = 1e-4)]
+    pub alpha: f64,
+    /// Directory for zscore.exr, error.exr, expected.exr and zscore.png (created if absent).
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+    /// Relative tolerance of the oracle, in [1e-9, 1e-2]; default 1e-5. Not with --expected
+    /// (which carries its own). The verdict does not depend on it (docs/oracle.md).
+    #[arg(long)]
+    pub tolerance: Option<f64>,
+    /// A precomputed oracle EXR of SCENE (`camsim oracle --out`): judge against it instead of
+    /// integrating the scene; refused (exit 2) unless it was computed for this scene's sha256.
+    #[arg(long)]
+    pub expected: Option<PathBuf>,
+    /// How the renderer sums samples: `f32` (recursive f32 sums: Mitsuba 3, Cycles; the default)
+    /// or `f64` (camsim, pbrt-v4). Sets the accumulation slack (docs/oracle.md).
+    #[arg(long, default_value = "f32", value_parser = ["f32", "f64"])]
+    pub accumulator: String,
+    /// Precision of the renderer's rays: `f32` (default) or `f64`. Sets the share of samples near
+    /// an edge that may land on its other side.
+    #[arg(long, default_value = "f32", value_parser = ["f32", "f64"])]
+    pub rays: String,
+    /// Seed of the randomised-PIT uniforms of the global test (any u64). Default: a hash of the
+    /// image's values, so the global p-values of many renders are independent and uniform.
+    #[arg(long)]
+    pub pit_seed: Option<u64>,
+    /// Skip the CoC-scale fit (about 20 extra oracle evaluations at tolerance 1e-3).
+    #[arg(long)]
+    pub no_fit: bool,
+}
+
+fn bad(msg: String) -> CliError {
+    CliError::BadInput(msg)
+}
+
+/// Print a verdict in the shared human-readable form.
+/// Print a verdict; `mean_difference` labels the global lines as image-wide mean differences
+/// (compare's bounded statistic) instead of χ² sums.
+pub(crate) fn print_verdict(v: &Verdict, mean_difference: bool) {
+    println!(
+        "every pixel: worst pixel p = {:.3e}, {} of {} pixels below the per-pixel level {:.3e} (Šidák at α/2 = {:e})",
+        v.min_pixel_p,
+        v.failing_pixels,
+        v.z_image.len(),
+        v.pixel_level,
+        0.5 * v.alpha
+    );
+    for (c, name) in ["R", "G", "B"].iter().enumerate() {
+        let t = &v.channels[c];
+        if mean_difference {
+            println!(
+                "global {name}: mean difference {:.4e} over {} pixels, Bernstein p = {:.3e}",
+                t.statistic, t.dof, t.p_value
+            );
+        } else {
+            println!(
+                "global {name}: Σz² = {:.1} over {} entries, χ² p = {:.3e}",
+                t.statistic, t.dof, t.p_value
+            );
+        }
+    }
+    println!(
+        "global p-value (3 channels, Bonferroni): {:.3e} (level α/2 = {:e})",
+        v.p_value,
+        0.5 * v.alpha
+    );
+    println!("worst entries (x, y, channel, value, expected, p, score):");
+    for w in v.worst.iter().take(10) {
+        println!(
+            "  ({:>4}, {:>4}) {} {:>12.6e} {:>12.6e} {:>10.3e} {:>7.2}",
+            w.x,
+            w.y,
+            ["R", "G", "B"][w.channel],
+            w.value,
+            w.expected,
+            w.p_value,
+            w.score
+        );
+    }
+    println!("verdict: {}", if v.passed { "PASS" } else { "FAIL" });
+}
+
+/// RGB triples as `R`, `G`, `B` f32 planes.
+fn rgb_planes(img: &[[f64; 3]]) -> Vec<(&'static str, Vec<f32>)> {
+    ["R", "G", "B"]
+        .into_iter()
+        .enumerate()
+        .map(|(c, n)| (n, img.iter().map(|p| p[c] as f32).collect()))
+        .collect()
+}
+
+/// Write z-score and error images, and a heat map of the channel-wise max |z|.
+pub(crate) fn write_diagnostics(
+    dir: &Path,
+    v: &Verdict,
+    error: &[[f64; 3]],
+) -> Result<(), CliError> {
+    std::fs::create_dir_all(dir)
+        .map_err(|e| CliError::Runtime(format!("--out {}: {e}", dir.display())))?;
+    let rt = |e: IoError| CliError::Runtime(e.to_string());
+    let write_rgb = |name: &str, img: &[[f64; 3]]| {
+        let (w, h) = (v.width as usize, v.height as usize);
+        write_exr_channels(
+            &dir.join(name),
+            w,
+            h,
+            rgb_planes(img),
+            &ExrHeader::default(),
+        )
+    };
+    write_rgb("zscore.exr", &v.z_image).map_err(rt)?;
+    write_rgb("error.exr", error).map_err(rt)?;
+    let worst: Vec<f64> = v
+        .z_image
+        .iter()
+        .map(|z| {
+            z.iter()
+                .copied()
+                .max_by(|a, b| a.abs().total_cmp(&b.abs()))
+                .unwrap_or(0.0)
+        })
+        .collect();
+    write_heat_png(
+        &dir.join("zscore.png"),
+        v.width,
+        v.height,
+        &worst,
+        v.z_threshold,
+    )
+    .map_err(rt)
+}
+
+/// Run `camsim check-image`.
+pub fn run(args: &CheckImageArgs) -> Result<i32, CliError> {
+    if args.spp == 0 || args.spp > 1 << 20 {
+        return Err(bad(format!(
+            "--spp must be in 1..=1048576, got {}",
+            args.spp
+        )));
+    }
+    let alpha = check_range("--alpha", args.alpha, 1e-12, 0.5)?;
+    if args.expected.is_some() && args.tolerance.is_some() {
+        return Err(bad(
+            "--tolerance does not apply with --expected (the oracle EXR carries its own)".into(),
+        ));
+    }
+    let tol = check_range("--tolerance", args.tolerance.unwrap_or(1e-5), 1e-9, 1e-2)?;
+    if args.replicates != (args.image.len() > 1) {
+        return Err(bad(format!(
+            "{} image(s) given: one image without --replicates, 2 or more with it",
+            args.image.len()
+        )));
+    }
+    if args.replicates && (args.out.is_some() || args.pit_seed.is_some()) {
+        return Err(bad(
+            "--out and --pit-seed do not apply with --replicates (no z-score images, no PIT)".into(),
+        ));
+    }
+    let (layered, sha) = load_layered(&args.scene)?;
+    let [w, h] = layered.camera.resolution_px;
+    let mut loaded = Vec::with_capacity(args.image.len());
+    for path in &args.image {
+        let img = read_exr(path).map_err(|e| bad(e.to_string()))?;
+        if (img.width, img.height) != (w as usize, h as usize) {
+            return Err(bad(format!(
+                "{}: image is {}x{} px but the scene's camera.resolution_px is [{w}, {h}]",
+                path.display(),
+                img.width,
+                img.height
+            )));
+        }
+        let rgb = img.rgb(["R", "G", "B"]).map_err(|e| bad(e.to_string()))?;
+        let types = ["R", "G", "B"].map(|c| img.sample_type(c).unwrap_or(SampleType::F32));
+        loaded.push((rgb, types));
+    }
+    // The coarsest sample type of any file sets the rounding slack.
+    let sample_types: [SampleType; 3] = std::array::from_fn(|c| {
+        loaded
+            .iter()
+            .map(|l| l.1[c])
+            .max_by(|a, b| a.rounding(1.0).total_cmp(&b.rounding(1.0)))
+            .unwrap_or(SampleType::F32)
+    });
+    let (rgb, _) = loaded[0].clone();
+    let expected = match &args.expected {
+        Some(path) => {
+            let (e, meta) = read_expected_exr(path).map_err(|e| bad(format!("--expected: {e}")))?;
+            if meta.scene_sha256 != sha {
+                return Err(bad(format!(
+                    "--expected {}: computed for the scene with sha256 {}, but {} has sha256 {sha}",
+                    path.display(),
+                    meta.scene_sha256,
+                    args.scene.display()
+                )));
+            }
+            if (e.width, e.height) != (w, h) {
+                return Err(bad(format!(
+                    "--expected {}: {}x{} px, the scene is {w}x{h}",
+                    path.display(),
+                    e.width,
+                    e.height
+                )));
+            }
+            e
+        }
+        None => integrate_image(&layered, tol),
+    };
+    let options = JudgeOptions {
+        sample_types,
+        accumulator: if args.accumulator == "f64" {
+            Accumulator::F64
+        } else {
+            Accumulator::F32
+        },
+        rays: if args.rays == "f64" {
+            RayPrecision::F64
+        } else {
+            RayPrecision::F32
+        },
+        pit_seed: args.pit_seed,
+        ..JudgeOptions::new(args.spp, alpha)
+    };
+    println!(
+        "image: {} px, samples {}/{}/{}; renderer model: {} accumulation, {} rays; oracle tolerance {:e}",
+        rgb.len(),
+        sample_types[0].name(),
+        sample_types[1].name(),
+        sample_types[2].name(),
+        args.accumulator,
+        args.rays,
+        expected.tolerance
+    );
+    if args.replicates {
+        let reps: Vec<Vec<[f64; 3]>> = loaded.into_iter().map(|l| l.0).collect();
+        return run_replicates(&layered, &expected, &reps, &options);
+    }
+    let v = check_image_with(&expected, &rgb, &options);
+    print_verdict(&v, false);
+    if !args.no_fit {
+        let fit = fit_coc_scale(&layered, &rgb, args.spp, 1e-3);
+        if fit.identifiable {
+            let pct = 100.0 * (fit.scale - 1.0);
+            println!(
+                "fitted CoC scale: {:.4} (your CoC is {:.1} % too {}); Σz² {:.1} at the fit, {:.1} as specified",
+                fit.scale,
+                pct.abs(),
+                if pct >= 0.0 { "large" } else { "small" },
+                fit.chi2_at_fit,
+                fit.chi2_at_one
+            );
+        } else {
+            println!("fitted CoC scale: not identifiable from this image (too little defocus)");
+        }
+    }
+    if let Some(dir) = &args.out {
+        let error: Vec<[f64; 3]> = rgb
+            .iter()
+            .zip(&expected.mean)
+            .map(|(a, b)| std::array::from_fn(|c| a[c] - b[c]))
+            .collect();
+        write_diagnostics(dir, &v, &error)?;
+        write_oracle_exr(&dir.join("expected.exr"), &expected, &sha)?;
+        println!("diagnostics in {}", dir.display());
+    }
+    Ok(if v.passed { EXIT_OK } else { EXIT_FAIL })
+}
+
+/// The `--replicates` verdict: the camera directions from the scene, then the replicate judge.
+fn run_replicates(
+    layered: &camsim::oracle::LayeredScene,
+    expected: &camsim::oracle::ExpectedImage,
+    reps: &[Vec<[f64; 3]>],
+    options: &JudgeOptions,
+) -> Result<i32, CliError> {
+    let directions = camsim::oracle::camera_directions(layered, expected, 1e-4);
+    let v = camsim::oracle::check_replicates(expected, &directions, reps, options)
+        .map_err(|e| bad(e.to_string()))?;
+    println!(
+        "replicates: {} at {} spp; every entry (Hoeffding/Bernstein, Bonferroni, level proven): {} entries below {:.3e}",
+        v.replicates, v.spp, v.failing_entries, v.entry_level
+    );
+    for e in v.worst.iter().take(3).filter(|e| e.p_value < 1.0) {
+        println!(
+            "  worst entry ({:>4}, {:>4}) {}: mean {:.6e}, expected {:.6e}, p = {:.3e}",
+            e.x,
+            e.y,
+            ["R", "G", "B"][e.channel],
+            e.mean,
+            e.expected,
+            e.p_value
+        );
+    }
+    for d in &v.directions {
+        println!(
+            "direction {}: mean {:.4e}, sd {:.4e}, t = {:.2} ({} dof), p = {:.3e}",
+            d.name, d.mean, d.sd, d.t, d.dof, d.p_value
+        );
+    }
+    println!(
+        "directions (Student t, Bonferroni, calibration measured): p = {:.3e} (level {:e})",
+        v.direction_p, v.direction_level
+    );
+    println!("verdict: {}", if v.passed { "PASS" } else { "FAIL" });
+    Ok(if v.passed { EXIT_OK } else { EXIT_FAIL })
+}
