@@ -49,7 +49,9 @@ fn replicates(scene: &Scene, base_seed: u64) -> Vec<Vec<[f64; 3]>> {
 
 fn average(reps: &[Vec<[f64; 3]>]) -> Vec<[f64; 3]> {
     (0..reps[0].len())
-        .map(|i| std::array::from_fn(|c| reps.iter().map(|r| r[i][c]).sum::<f64>() / reps.len() as f64))
+        .map(|i| {
+            std::array::from_fn(|c| reps.iter().map(|r| r[i][c]).sum::<f64>() / reps.len() as f64)
+        })
         .collect()
 }
 

@@ -133,7 +133,9 @@ fn rotated(scene: &LayeredScene, deg: f64) -> Option<LayeredScene> {
 fn other_shutter(time: &TimeDensity) -> Option<TimeDensity> {
     let (open, close) = time.support_s();
     let k = time.knots();
-    let is_box = k.iter().all(|&(_, v)| (v - k[0].1).abs() <= 1e-12 * k[0].1.abs());
+    let is_box = k
+        .iter()
+        .all(|&(_, v)| (v - k[0].1).abs() <= 1e-12 * k[0].1.abs());
     if is_box {
         TimeDensity::from_knots(vec![(open, 0.0), (0.5 * (open + close), 1.0), (close, 0.0)])
     } else {
@@ -322,8 +324,8 @@ pub fn check_replicates(
     let mut slack = vec![[0.0_f64; 3]; pixels];
     for i in 0..pixels {
         let law = expected.pixel_law(i);
-        let tv = (expected.tv_error_estimate(i) + angle * expected.edge_sensitivity_per_rad[i])
-            .min(1.0);
+        let tv =
+            (expected.tv_error_estimate(i) + angle * expected.edge_sensitivity_per_rad[i]).min(1.0);
         for c in 0..3 {
             let (mut lo, mut hi, mut mean_abs) = (f64::INFINITY, f64::NEG_INFINITY, 0.0);
             for (&id, &p) in law.ids.iter().zip(law.probabilities) {
@@ -370,10 +372,7 @@ pub fn check_replicates(
             });
         }
     }
-    let failing_entries = entries
-        .iter()
-        .filter(|e| e.p_value < entry_level)
-        .count();
+    let failing_entries = entries.iter().filter(|e| e.p_value < entry_level).count();
     entries.sort_by(|a, b| a.p_value.total_cmp(&b.p_value));
     entries.truncate(10);
     let tests: Vec<DirectionTest> = directions
@@ -467,7 +466,10 @@ mod tests {
                 }
                 let rate = f64::from(hits) / f64::from(trials);
                 let sigma = (level * (1.0 - level) / f64::from(trials)).sqrt();
-                assert!(rate <= level + 4.0 * sigma, "q {q}, K {k}, level {level}: {rate}");
+                assert!(
+                    rate <= level + 4.0 * sigma,
+                    "q {q}, K {k}, level {level}: {rate}"
+                );
             }
         }
     }

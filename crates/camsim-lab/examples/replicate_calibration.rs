@@ -158,7 +158,8 @@ fn main() {
                 .map(|t| {
                     let reps: Vec<Vec<[f64; 3]>> = (0..16u64)
                         .map(|k| {
-                            let seed = hash_keys(0x5245_504c, &[sampler as u64, spp.into(), t.into(), k]);
+                            let seed =
+                                hash_keys(0x5245_504c, &[sampler as u64, spp.into(), t.into(), k]);
                             render_rgb(&scene, spp, seed, sampler)
                         })
                         .collect();
@@ -188,7 +189,9 @@ fn main() {
         }
     }
     let f_number = polygon.scene["camera"]["f_number"].as_f64().unwrap();
-    let focus = polygon.scene["camera"]["focus_distance_m"].as_f64().unwrap();
+    let focus = polygon.scene["camera"]["focus_distance_m"]
+        .as_f64()
+        .unwrap();
     let rotation = polygon.scene["camera"]["aperture"]["rotation_deg"]
         .as_f64()
         .unwrap();
@@ -196,7 +199,9 @@ fn main() {
         (
             "aperture +2%",
             &polygon,
-            edited(&polygon, |j| j["camera"]["f_number"] = json!(f_number / 1.02)),
+            edited(&polygon, |j| {
+                j["camera"]["f_number"] = json!(f_number / 1.02)
+            }),
         ),
         (
             "focus +3%",
@@ -268,7 +273,10 @@ fn main() {
     }
     let command = format!(
         "cargo run --release -p camsim-lab --example replicate_calibration -- {trials} {power_trials} {} {}x{} {stem}",
-        spps.iter().map(u32::to_string).collect::<Vec<_>>().join(","),
+        spps.iter()
+            .map(u32::to_string)
+            .collect::<Vec<_>>()
+            .join(","),
         resolution[0],
         resolution[1]
     );

@@ -188,7 +188,8 @@ pub fn run(args: &CheckImageArgs) -> Result<i32, CliError> {
     }
     if args.replicates && (args.out.is_some() || args.pit_seed.is_some()) {
         return Err(bad(
-            "--out and --pit-seed do not apply with --replicates (no z-score images, no PIT)".into(),
+            "--out and --pit-seed do not apply with --replicates (no z-score images, no PIT)"
+                .into(),
         ));
     }
     let (layered, sha) = load_layered(&args.scene)?;
