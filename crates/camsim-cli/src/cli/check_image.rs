@@ -308,6 +308,11 @@ fn run_replicates(
     reps: &[Vec<[f64; 3]>],
     options: &JudgeOptions,
 ) -> Result<i32, CliError> {
+    if options.spp < 16 {
+        println!(
+            "note: below 16 spp the direction tests over-reject (measured up to 6.7 % at α = 1 %, validation/replicates/calibration.md); render N ≥ 16"
+        );
+    }
     let directions = camsim::oracle::camera_directions(layered, expected, 1e-4);
     let v = camsim::oracle::check_replicates(expected, &directions, reps, options)
         .map_err(|e| bad(e.to_string()))?;
