@@ -140,3 +140,43 @@ fn bad_inputs_are_typed_errors() {
             .passed
     );
 }
+
+/// Below `MIN_DIRECTION_SPP` the direction tests, whose calibration fails at 4 spp, are skipped and
+/// the proven entry test alone decides; from it up they run. Four replicates shifted alike along
+/// the aperture direction (a spread of ~0 and a huge t) but well inside every entry's bound: a
+/// rejection at 16 spp through the direction, a pass at 4 spp.
+#[test]
+fn direction_tests_are_skipped_below_their_measured_minimum_spp() {
+    use camsim::oracle::MIN_DIRECTION_SPP;
+    let s = setup();
+    let w = &s.directions[0].weights;
+    let reps: Vec<Vec<[f64; 3]>> = (0..4)
+        .map(|k| {
+            let eps = 1e-3 * (1.0 + 1e-3 * f64::from(k));
+            (s.expected.mean.iter().zip(w))
+                .map(|(m, wi)| std::array::from_fn(|c| m[c] + eps * wi[c]))
+                .collect()
+        })
+        .collect();
+    let at = |spp| {
+        check_replicates(
+            &s.expected,
+            &s.directions,
+            &reps,
+            &JudgeOptions::new(spp, ALPHA),
+        )
+        .unwrap()
+    };
+    let low = at(MIN_DIRECTION_SPP / 4);
+    assert!(
+        low.directions_skipped && low.directions.is_empty(),
+        "{low:#?}"
+    );
+    assert!(low.passed && low.failing_entries == 0, "{low:#?}");
+    let high = at(MIN_DIRECTION_SPP);
+    assert!(!high.directions_skipped && !high.passed, "{high:#?}");
+    assert_eq!(
+        high.failing_entries, 0,
+        "rejected by the direction alone: {high:#?}"
+    );
+}

@@ -179,6 +179,7 @@ class ReplicateCheck(_Result):
     directions: List[Dict[str, Any]]
     direction_p: float
     direction_level: float
+    directions_skipped: bool
     @property
     def verdict(self) -> Literal["PASS", "FAIL"]: ...
 

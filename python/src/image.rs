@@ -359,6 +359,7 @@ fn replicate_verdict_dict<'py>(
     d.set_item("failing_entries", v.failing_entries)?;
     d.set_item("direction_p", v.direction_p)?;
     d.set_item("direction_level", v.direction_level)?;
+    d.set_item("directions_skipped", v.directions_skipped)?;
     let worst = PyList::empty(py);
     for w in &v.worst {
         let e = PyDict::new(py);

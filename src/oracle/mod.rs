@@ -38,5 +38,6 @@ pub use layered::{
 };
 pub use pair::{PairVerdict, RenderPair};
 pub use replicates::{
-    Direction, ReplicateError, ReplicateVerdict, camera_directions, check_replicates,
+    Direction, MIN_DIRECTION_SPP, ReplicateError, ReplicateVerdict, camera_directions,
+    check_replicates,
 };

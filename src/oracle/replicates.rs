@@ -26,6 +26,11 @@ use super::layered::{LayeredScene, TimeDensity};
 use crate::sampling::aperture::{Aperture, ShapeSpec};
 use statrs::distribution::{ContinuousCDF, StudentsT};
 
+/// Below this many samples per pixel the direction tests are not run and only the proven entry test
+/// decides: at 4 spp they over-rejected (6.7 % at α = 1 %, `validation/replicates/calibration.md`),
+/// from 16 spp up every measured rate was within its interval of α.
+pub const MIN_DIRECTION_SPP: u32 = 16;
+
 /// Relative step of the aperture-radius direction.
 pub const APERTURE_STEP: f64 = 0.02;
 /// Relative step of the focus-distance direction.
@@ -231,6 +236,8 @@ pub struct ReplicateVerdict {
     pub direction_p: f64,
     /// The directions' share of α (α/2, or 0 without directions).
     pub direction_level: f64,
+    /// The direction tests were given but not run, because `spp < MIN_DIRECTION_SPP`.
+    pub directions_skipped: bool,
     /// No entry below `entry_level` and `direction_p ≥ direction_level`.
     pub passed: bool,
 }
@@ -310,6 +317,8 @@ pub fn check_replicates(
             });
         }
     }
+    let directions_skipped = !directions.is_empty() && options.spp < MIN_DIRECTION_SPP;
+    let directions = if directions_skipped { &[] } else { directions };
     let direction_level = if directions.is_empty() {
         0.0
     } else {
@@ -390,6 +399,7 @@ pub fn check_replicates(
         worst: entries,
         direction_p,
         direction_level,
+        directions_skipped,
         passed: failing_entries == 0 && (tests.is_empty() || direction_p >= direction_level),
         directions: tests,
     })

@@ -308,9 +308,10 @@ fn run_replicates(
     reps: &[Vec<[f64; 3]>],
     options: &JudgeOptions,
 ) -> Result<i32, CliError> {
-    if options.spp < 16 {
+    if options.spp < camsim::oracle::MIN_DIRECTION_SPP {
         println!(
-            "note: below 16 spp the direction tests over-reject (measured up to 6.7 % at α = 1 %, validation/replicates/calibration.md); render N ≥ 16"
+            "note: below {} spp only the proven entry test decides (the direction tests over-reject there, validation/replicates/calibration.md); render N ≥ {0} for their power",
+            camsim::oracle::MIN_DIRECTION_SPP
         );
     }
     let directions = camsim::oracle::camera_directions(layered, expected, 1e-4);
