@@ -74,6 +74,10 @@ struct VerifyArgs {
     /// Worker threads, 1..=1024; default all cores.
     #[arg(long)]
     threads: Option<usize>,
+    /// Print the report as one JSON object (`dir`, `items`, `files_checked`, `rerendered`,
+    /// `problems` as sentences, `clean`) instead of the text lines.
+    #[arg(long)]
+    json: bool,
 }
 
 #[derive(Debug, Args)]
@@ -208,6 +212,23 @@ fn run_verify(a: &VerifyArgs) -> Result<i32, CliError> {
         allow_partial: a.allow_partial,
     };
     let report = in_pool(a.threads, || dataset::verify(&a.dir, &options)).map_err(dataset_error)?;
+    if a.json {
+        let problems: Vec<String> = report.problems.iter().map(ToString::to_string).collect();
+        let json = serde_json::json!({
+            "dir": a.dir.display().to_string(),
+            "items": report.items,
+            "files_checked": report.files_checked,
+            "rerendered": report.rerendered,
+            "problems": problems,
+            "clean": report.is_clean(),
+        });
+        println!("{json}");
+        return Ok(if report.is_clean() {
+            EXIT_OK
+        } else {
+            EXIT_FAIL
+        });
+    }
     for p in &report.problems {
         println!("{p}");
     }

@@ -51,6 +51,10 @@ pub struct ValidateArgs {
     /// Which suite. Default `default`.
     #[arg(long, value_enum, default_value_t = SuiteArg::Default)]
     suite: SuiteArg,
+    /// Print the report as JSON (what `report.json`, `calibration.json` or `compare.json` hold)
+    /// instead of the table; the files are written as without it. Not with `--suite shader`.
+    #[arg(long)]
+    json: bool,
     /// Output folder. Default `validation/out/` (git-ignored) for `default` and
     /// `calibration`, `validation/shader/` for `shader`.
     #[arg(long)]
@@ -140,13 +144,17 @@ fn publish(
     md: &str,
     report: &impl serde::Serialize,
 ) -> Result<(), CliError> {
-    print!("{md}");
+    let json = serde_json::to_string_pretty(report)
+        .map_err(|e| CliError::Runtime(format!("serialising the report: {e}")))?;
+    if args.json {
+        println!("{json}");
+    } else {
+        print!("{md}");
+    }
     let out = args
         .out
         .clone()
         .unwrap_or_else(|| PathBuf::from("validation/out"));
-    let json = serde_json::to_string_pretty(report)
-        .map_err(|e| CliError::Runtime(format!("serialising the report: {e}")))?;
     camsim::io::create_dir_all(&out)
         .map_err(|e| CliError::Runtime(format!("--out {}: {e}", out.display())))?;
     for (ext, bytes) in [("md", md.as_bytes()), ("json", json.as_bytes())] {
@@ -249,19 +257,32 @@ pub fn run(args: &ValidateArgs) -> Result<i32, CliError> {
         return false_alarm(&options, k, &out);
     }
     let report = validate::run(&options);
-    print!("{}", report.table());
+    if args.json {
+        let json = serde_json::to_string_pretty(&report)
+            .map_err(|e| CliError::Runtime(format!("serialising the report: {e}")))?;
+        println!("{json}");
+    } else {
+        print!("{}", report.table());
+    }
     validate::write_report(&report, &out)
         .map_err(|e| CliError::Runtime(format!("writing the report to {}: {e}", out.display())))?;
     validate::write_plots(&out, args.seed)
         .map_err(|e| CliError::Runtime(format!("writing plots to {}: {e}", out.display())))?;
-    println!(
-        "report: {} (plots beside it)",
-        out.join("report.json").display()
-    );
+    if !args.json {
+        println!(
+            "report: {} (plots beside it)",
+            out.join("report.json").display()
+        );
+    }
     Ok(if report.passed { EXIT_OK } else { EXIT_FAIL })
 }
 
 fn run_shader(args: &ValidateArgs) -> Result<i32, CliError> {
+    if args.json {
+        return Err(CliError::BadInput(
+            "--json does not apply to --suite shader (its results are tables and figures)".into(),
+        ));
+    }
     let out = args
         .out
         .clone()
