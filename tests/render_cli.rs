@@ -47,7 +47,7 @@ fn render_writes_exr_png_and_sidecar_and_reports_stats() {
     assert_eq!(exr.text_attributes["camsim/sampler"], "sobol");
     assert!(dir.join("img.png").is_file());
     let sidecar: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(dir.join("img.json")).unwrap()).unwrap();
+        serde_json::from_str(&std::fs::read_to_string(dir.join("img.exr.json")).unwrap()).unwrap();
     assert_eq!(sidecar["seed"], 3);
     assert_eq!(sidecar["spp"], 5);
     // Pixel counts carry their unit, as in the scene file.

@@ -4,7 +4,7 @@
 use crate::arrays::{FloatArray, float_array, to_numpy};
 use crate::convert::{in_range, value_error};
 use crate::scene::{Scene, scene_arg};
-use crate::{compute, guarded};
+use crate::{compute, entry, guarded};
 use camsim::io::SampleType;
 use camsim::oracle::judge::{Verdict, check_image as judge_image};
 use camsim::oracle::pair::{BoundedOptions, PairStatistic, RenderPair};
@@ -41,62 +41,64 @@ fn render<'py>(
     threads: Option<usize>,
     sampler: Option<String>,
 ) -> PyResult<Bound<'py, PyDict>> {
-    let scene = scene_arg(scene)?;
-    if let Some(n) = spp
-        && !(1..=MAX_SPP).contains(&n)
-    {
-        return Err(value_error(format!(
-            "spp must be an integer in [1, {MAX_SPP}], got {n}"
-        )));
-    }
-    if let Some(t) = threads
-        && !(1..=1024).contains(&t)
-    {
-        return Err(value_error(format!(
-            "threads must be an integer in [1, 1024], got {t}"
-        )));
-    }
-    let sampler = match sampler.as_deref() {
-        None => None,
-        Some("independent") => Some(SamplerKind::Independent),
-        Some("stratified") => Some(SamplerKind::Stratified),
-        Some("sobol") => Some(SamplerKind::Sobol),
-        Some(other) => {
+    entry("render", || {
+        let scene = scene_arg(scene)?;
+        if let Some(n) = spp
+            && !(1..=MAX_SPP).contains(&n)
+        {
             return Err(value_error(format!(
-                "sampler must be \"independent\", \"stratified\" or \"sobol\", got {other:?}"
+                "spp must be an integer in [1, {MAX_SPP}], got {n}"
             )));
         }
-    };
-    let options = RenderOptions {
-        spp,
-        seed,
-        sampler,
-        threads,
-        progress: false,
-        ..RenderOptions::default()
-    };
-    let s = scene.get();
-    let img = compute(py, || render_scene(&s.scene, &options))?;
-    let (w, h) = (img.width as usize, img.height as usize);
-    let flat3 = |v: &[[f32; 3]]| v.iter().flatten().copied().collect::<Vec<f32>>();
-    let motion: Vec<f32> = img
-        .motion_u_px
-        .iter()
-        .zip(&img.motion_v_px)
-        .flat_map(|(u, v)| [*u, *v])
-        .collect();
-    let d = PyDict::new(py);
-    d.set_item("rgb", to_numpy(py, flat3(&img.rgb), &[h, w, 3])?)?;
-    d.set_item("variance", to_numpy(py, flat3(&img.variance), &[h, w, 3])?)?;
-    d.set_item("z", to_numpy(py, img.depth_z_m.clone(), &[h, w])?)?;
-    d.set_item("distance", to_numpy(py, img.distance_m.clone(), &[h, w])?)?;
-    d.set_item("motion", to_numpy(py, motion, &[h, w, 2])?)?;
-    d.set_item("coc_px", to_numpy(py, img.coc_px.clone(), &[h, w])?)?;
-    d.set_item("spp", img.meta.spp)?;
-    d.set_item("seed", img.meta.seed)?;
-    d.set_item("sampler", img.meta.sampler.name())?;
-    d.set_item("render_time_s", img.meta.render_time_s)?;
-    Ok(d)
+        if let Some(t) = threads
+            && !(1..=1024).contains(&t)
+        {
+            return Err(value_error(format!(
+                "threads must be an integer in [1, 1024], got {t}"
+            )));
+        }
+        let sampler = match sampler.as_deref() {
+            None => None,
+            Some("independent") => Some(SamplerKind::Independent),
+            Some("stratified") => Some(SamplerKind::Stratified),
+            Some("sobol") => Some(SamplerKind::Sobol),
+            Some(other) => {
+                return Err(value_error(format!(
+                    "sampler must be \"independent\", \"stratified\" or \"sobol\", got {other:?}"
+                )));
+            }
+        };
+        let options = RenderOptions {
+            spp,
+            seed,
+            sampler,
+            threads,
+            progress: false,
+            ..RenderOptions::default()
+        };
+        let s = scene.get();
+        let img = compute(py, || render_scene(&s.scene, &options))?;
+        let (w, h) = (img.width as usize, img.height as usize);
+        let flat3 = |v: &[[f32; 3]]| v.iter().flatten().copied().collect::<Vec<f32>>();
+        let motion: Vec<f32> = img
+            .motion_u_px
+            .iter()
+            .zip(&img.motion_v_px)
+            .flat_map(|(u, v)| [*u, *v])
+            .collect();
+        let d = PyDict::new(py);
+        d.set_item("rgb", to_numpy(py, flat3(&img.rgb), &[h, w, 3])?)?;
+        d.set_item("variance", to_numpy(py, flat3(&img.variance), &[h, w, 3])?)?;
+        d.set_item("z", to_numpy(py, img.depth_z_m.clone(), &[h, w])?)?;
+        d.set_item("distance", to_numpy(py, img.distance_m.clone(), &[h, w])?)?;
+        d.set_item("motion", to_numpy(py, motion, &[h, w, 2])?)?;
+        d.set_item("coc_px", to_numpy(py, img.coc_px.clone(), &[h, w])?)?;
+        d.set_item("spp", img.meta.spp)?;
+        d.set_item("seed", img.meta.seed)?;
+        d.set_item("sampler", img.meta.sampler.name())?;
+        d.set_item("render_time_s", img.meta.render_time_s)?;
+        Ok(d)
+    })
 }
 
 /// The exact expected image of a layered scene (`camsim oracle`): mean, one-sample variance and
@@ -118,47 +120,61 @@ impl Expected {
     /// Expected pixel values (mean radiance), float64 (H, W, 3), rows top to bottom.
     #[getter]
     fn mean<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
-        plane3(py, &self.image, &self.image.mean)
+        entry("Expected.mean", || {
+            plane3(py, &self.image, &self.image.mean)
+        })
     }
     /// Variance of a one-sample estimate, float64 (H, W, 3); divide by N for an N-spp mean.
     #[getter]
     fn variance_1spp<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
-        plane3(py, &self.image, &self.image.variance)
+        entry("Expected.variance_1spp", || {
+            plane3(py, &self.image, &self.image.variance)
+        })
     }
     /// Fourth central moment of a one-sample estimate, float64 (H, W, 3) (the judge's χ²
     /// calibration uses it).
     #[getter]
     fn central4_1spp<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
-        let c4: Vec<[f64; 3]> = (0..self.image.mean.len())
-            .map(|i| std::array::from_fn(|c| self.image.central4(i, c)))
-            .collect();
-        plane3(py, &self.image, &c4)
+        entry("Expected.central4_1spp", || {
+            let c4: Vec<[f64; 3]> = (0..self.image.mean.len())
+                .map(|i| std::array::from_fn(|c| self.image.central4(i, c)))
+                .collect();
+            plane3(py, &self.image, &c4)
+        })
     }
     /// Relative tolerance of every pixel integral.
     #[getter]
-    fn tolerance(&self) -> f64 {
-        self.image.tolerance
+    fn tolerance(&self) -> PyResult<f64> {
+        entry("Expected.tolerance", || {
+            Ok(self.image.tolerance)
+        })
     }
     /// Pixels where some integral hit the subdivision cap before the tolerance.
     #[getter]
-    fn unconverged_pixels(&self) -> usize {
-        self.image.unconverged_pixels
+    fn unconverged_pixels(&self) -> PyResult<usize> {
+        entry("Expected.unconverged_pixels", || {
+            Ok(self.image.unconverged_pixels)
+        })
     }
     /// `(width, height)`, pixels.
     #[getter]
-    fn resolution_px(&self) -> (u32, u32) {
-        (self.image.width, self.image.height)
+    fn resolution_px(&self) -> PyResult<(u32, u32)> {
+        entry("Expected.resolution_px", || {
+            Ok((self.image.width, self.image.height))
+        })
     }
     /// The oracle as a dict of numpy arrays and scalars.
     fn to_dict<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
-        let d = PyDict::new(py);
-        d.set_item("mean", self.mean(py)?)?;
-        d.set_item("variance_1spp", self.variance_1spp(py)?)?;
-        d.set_item("central4_1spp", self.central4_1spp(py)?)?;
-        d.set_item("tolerance", self.image.tolerance)?;
-        d.set_item("unconverged_pixels", self.image.unconverged_pixels)?;
-        d.set_item("resolution_px", self.resolution_px())?;
-        Ok(d)
+        entry("Expected.to_dict", || {
+            let d = PyDict::new(py);
+            d.set_item("mean", self.mean(py)?)?;
+            d.set_item("variance_1spp", self.variance_1spp(py)?)?;
+            d.set_item("central4_1spp", self.central4_1spp(py)?)?;
+            d.set_item("tolerance", self.image.tolerance)?;
+            d.set_item("unconverged_pixels", self.image.unconverged_pixels)?;
+            d.set_item("resolution_px", self.resolution_px()?)?;
+            Ok(d)
+        })
     }
     fn __repr__(&self) -> String {
         format!(
@@ -178,14 +194,16 @@ impl Expected {
 #[pyfunction]
 #[pyo3(signature = (scene, *, tolerance=1e-6))]
 fn oracle(py: Python<'_>, scene: &Bound<'_, PyAny>, tolerance: f64) -> PyResult<Expected> {
-    let scene = scene_arg(scene)?;
-    let tol = in_range("tolerance", tolerance, 1e-9, 1e-2)?;
-    let s = scene.get();
-    let layered = s.layered()?;
-    let image = compute(py, || integrate_image(&layered, tol))?;
-    Ok(Expected {
-        image,
-        scene_json: s.json.clone(),
+    entry("oracle", || {
+        let scene = scene_arg(scene)?;
+        let tol = in_range("tolerance", tolerance, 1e-9, 1e-2)?;
+        let s = scene.get();
+        let layered = s.layered()?;
+        let image = compute(py, || integrate_image(&layered, tol))?;
+        Ok(Expected {
+            image,
+            scene_json: s.json.clone(),
+        })
     })
 }
 
@@ -265,71 +283,73 @@ fn check_image<'py>(
     expected: Option<&Bound<'py, PyAny>>,
     tolerance: Option<f64>,
 ) -> PyResult<Bound<'py, PyDict>> {
-    let scene = scene_arg(scene)?;
-    let s: &Scene = scene.get();
-    let spp = judge_spp("spp", spp)?;
-    let alpha = in_range("alpha", alpha, 1e-12, 0.5)?;
-    let expected: Option<Py<Expected>> = match expected {
-        None => None,
-        Some(e) => Some(
-            e.cast::<Expected>()
-                .map_err(|_| {
-                    PyTypeError::new_err(
-                        "expected must be a camsim.Expected (from camsim.oracle) or None",
-                    )
-                })?
-                .clone()
-                .unbind(),
-        ),
-    };
-    if expected.is_some() && tolerance.is_some() {
-        return Err(value_error(
-            "tolerance does not apply with expected= (the oracle carries its own)",
-        ));
-    }
-    let tol = in_range("tolerance", tolerance.unwrap_or(1e-5), 1e-9, 1e-2)?;
-    let layered = s.layered()?;
-    let [w, h] = s.resolution();
-    let (image, sample_type) = rgb_arg("rgb", rgb, w, h)?;
-    if let Some(e) = &expected
-        && e.get().scene_json != s.json
-    {
-        return Err(value_error(
-            "expected was computed for another scene (camsim.oracle(scene) of this scene is needed)",
-        ));
-    }
-    let (v, coc_fit) = compute(py, || {
-        let integrated;
-        let e: &ExpectedImage = match &expected {
-            Some(e) => &e.get().image,
-            None => {
-                integrated = integrate_image(&layered, tol);
-                &integrated
-            }
+    entry("check_image", || {
+        let scene = scene_arg(scene)?;
+        let s: &Scene = scene.get();
+        let spp = judge_spp("spp", spp)?;
+        let alpha = in_range("alpha", alpha, 1e-12, 0.5)?;
+        let expected: Option<Py<Expected>> = match expected {
+            None => None,
+            Some(e) => Some(
+                e.cast::<Expected>()
+                    .map_err(|_| {
+                        PyTypeError::new_err(
+                            "expected must be a camsim.Expected (from camsim.oracle) or None",
+                        )
+                    })?
+                    .clone()
+                    .unbind(),
+            ),
         };
-        let v = judge_image(e, &image, spp, alpha, sample_type);
-        let coc_fit = fit.then(|| fit_coc_scale(&layered, &image, spp, 1e-3));
-        (v, coc_fit)
-    })?;
-    guarded(|| {
-        let d = verdict_dict(py, &v)?;
-        d.set_item("spp", spp)?;
-        match coc_fit {
-            Some(f) => {
-                let fd = PyDict::new(py);
-                fd.set_item("scale", f.scale)?;
-                fd.set_item("identifiable", f.identifiable)?;
-                fd.set_item("chi2_at_fit", f.chi2_at_fit)?;
-                fd.set_item("chi2_at_one", f.chi2_at_one)?;
-                d.set_item("coc_scale", f.identifiable.then_some(f.scale))?;
-                d.set_item("coc_fit", fd)?;
-            }
-            None => {
-                d.set_item("coc_scale", py.None())?;
-                d.set_item("coc_fit", py.None())?;
-            }
+        if expected.is_some() && tolerance.is_some() {
+            return Err(value_error(
+                "tolerance does not apply with expected= (the oracle carries its own)",
+            ));
         }
-        Ok(d)
+        let tol = in_range("tolerance", tolerance.unwrap_or(1e-5), 1e-9, 1e-2)?;
+        let layered = s.layered()?;
+        let [w, h] = s.resolution();
+        let (image, sample_type) = rgb_arg("rgb", rgb, w, h)?;
+        if let Some(e) = &expected
+            && e.get().scene_json != s.json
+        {
+            return Err(value_error(
+                "expected was computed for another scene (camsim.oracle(scene) of this scene is needed)",
+            ));
+        }
+        let (v, coc_fit) = compute(py, || {
+            let integrated;
+            let e: &ExpectedImage = match &expected {
+                Some(e) => &e.get().image,
+                None => {
+                    integrated = integrate_image(&layered, tol);
+                    &integrated
+                }
+            };
+            let v = judge_image(e, &image, spp, alpha, sample_type);
+            let coc_fit = fit.then(|| fit_coc_scale(&layered, &image, spp, 1e-3));
+            (v, coc_fit)
+        })?;
+        guarded(|| {
+            let d = verdict_dict(py, &v)?;
+            d.set_item("spp", spp)?;
+            match coc_fit {
+                Some(f) => {
+                    let fd = PyDict::new(py);
+                    fd.set_item("scale", f.scale)?;
+                    fd.set_item("identifiable", f.identifiable)?;
+                    fd.set_item("chi2_at_fit", f.chi2_at_fit)?;
+                    fd.set_item("chi2_at_one", f.chi2_at_one)?;
+                    d.set_item("coc_scale", f.identifiable.then_some(f.scale))?;
+                    d.set_item("coc_fit", fd)?;
+                }
+                None => {
+                    d.set_item("coc_scale", py.None())?;
+                    d.set_item("coc_fit", py.None())?;
+                }
+            }
+            Ok(d)
+        })
     })
 }
 
@@ -403,90 +423,94 @@ fn compare<'py>(
     batches_a: Option<u32>,
     batches_b: Option<u32>,
 ) -> PyResult<Bound<'py, PyDict>> {
-    let spp_a = judge_spp("spp_a", spp_a)?;
-    let spp_b = judge_spp("spp_b", spp_b)?;
-    let alpha = in_range("alpha", alpha, 1e-12, 0.5)?;
-    let bounded = match statistic {
-        "bounded" => Some(BoundedOptions::new(
-            [
-                batches_arg("batches_a", batches_a, spp_a)?,
-                batches_arg("batches_b", batches_b, spp_b)?,
-            ],
-            sample_max_arg(sample_max, scene)?,
-        )),
-        "normal" => None,
-        other => {
+    entry("compare", || {
+        let spp_a = judge_spp("spp_a", spp_a)?;
+        let spp_b = judge_spp("spp_b", spp_b)?;
+        let alpha = in_range("alpha", alpha, 1e-12, 0.5)?;
+        let bounded = match statistic {
+            "bounded" => Some(BoundedOptions::new(
+                [
+                    batches_arg("batches_a", batches_a, spp_a)?,
+                    batches_arg("batches_b", batches_b, spp_b)?,
+                ],
+                sample_max_arg(sample_max, scene)?,
+            )),
+            "normal" => None,
+            other => {
+                return Err(value_error(format!(
+                    "statistic must be 'bounded' or 'normal', got {other:?}"
+                )));
+            }
+        };
+        let fa = float_array("a", a, "of shape (H, W, 3) or (H, W, 4)")?;
+        if fa.shape.len() != 3 {
             return Err(value_error(format!(
-                "statistic must be 'bounded' or 'normal', got {other:?}"
+                "a must have shape (H, W, 3) or (H, W, 4), got {:?}",
+                fa.shape
             )));
         }
-    };
-    let fa = float_array("a", a, "of shape (H, W, 3) or (H, W, 4)")?;
-    if fa.shape.len() != 3 {
-        return Err(value_error(format!(
-            "a must have shape (H, W, 3) or (H, W, 4), got {:?}",
-            fa.shape
-        )));
-    }
-    let (h, w) = (fa.shape[0] as u32, fa.shape[1] as u32);
-    let size_of = |name: &str, arr: &Bound<'py, PyAny>| -> PyResult<(Vec<[f64; 3]>, SampleType)> {
-        rgb_arg(name, arr, w, h).map_err(|e| {
-            if e.is_instance_of::<pyo3::exceptions::PyValueError>(py) {
-                value_error(
-                    e.value(py)
-                        .to_string()
-                        .replace("the scene's camera.resolution_px is", "a is [W, H] ="),
-                )
-            } else {
-                e
+        let (h, w) = (fa.shape[0] as u32, fa.shape[1] as u32);
+        let size_of = |name: &str, arr: &Bound<'py, PyAny>| -> PyResult<(Vec<[f64; 3]>, SampleType)> {
+            rgb_arg(name, arr, w, h).map_err(|e| {
+                if e.is_instance_of::<pyo3::exceptions::PyValueError>(py) {
+                    value_error(
+                        e.value(py)
+                            .to_string()
+                            .replace("the scene's camera.resolution_px is", "a is [W, H] ="),
+                    )
+                } else {
+                    e
+                }
+            })
+        };
+        let (ra, ta) = size_of("a", a)?;
+        let (rb, tb) = size_of("b", b)?;
+        let var = |name: &str, v: Option<&Bound<'py, PyAny>>, spp: u32| -> PyResult<Vec<[f64; 3]>> {
+            match v {
+                Some(v) => variance_of_mean(name, v, spp, w, h),
+                None if bounded.is_some() => Ok(vec![[f64::INFINITY; 3]; ra.len()]),
+                None => Err(value_error(format!(
+                    "{name} is required with statistic='normal'"
+                ))),
             }
-        })
-    };
-    let (ra, ta) = size_of("a", a)?;
-    let (rb, tb) = size_of("b", b)?;
-    let var = |name: &str, v: Option<&Bound<'py, PyAny>>, spp: u32| -> PyResult<Vec<[f64; 3]>> {
-        match v {
-            Some(v) => variance_of_mean(name, v, spp, w, h),
-            None if bounded.is_some() => Ok(vec![[f64::INFINITY; 3]; ra.len()]),
-            None => Err(value_error(format!(
-                "{name} is required with statistic='normal'"
-            ))),
-        }
-    };
-    let va = var("var_a", var_a, spp_a)?;
-    let vb = var("var_b", var_b, spp_b)?;
-    let pair = RenderPair::new(w, &ra, &va, &rb, &vb).map_err(|e| value_error(e.to_string()))?;
-    let pv = match bounded {
-        Some(mut o) => {
-            o.sample_types = [[ta; 3], [tb; 3]];
-            compute(py, || pair.judge_bounded(alpha, &o))?
-                .map_err(|e| value_error(format!("{e} (check sample_max / scene)")))?
-        }
-        None => compute(py, || pair.judge_normal(alpha))?,
-    };
-    let d = verdict_dict(py, &pv.verdict)?;
-    d.set_item("mean_z2_noisy", pv.mean_z2_noisy)?;
-    d.set_item(
-        "statistic",
-        match pv.statistic {
-            PairStatistic::Bounded => "bounded",
-            PairStatistic::Normal => "normal",
-        },
-    )?;
-    Ok(d)
+        };
+        let va = var("var_a", var_a, spp_a)?;
+        let vb = var("var_b", var_b, spp_b)?;
+        let pair = RenderPair::new(w, &ra, &va, &rb, &vb).map_err(|e| value_error(e.to_string()))?;
+        let pv = match bounded {
+            Some(mut o) => {
+                o.sample_types = [[ta; 3], [tb; 3]];
+                compute(py, || pair.judge_bounded(alpha, &o))?
+                    .map_err(|e| value_error(format!("{e} (check sample_max / scene)")))?
+            }
+            None => compute(py, || pair.judge_normal(alpha))?,
+        };
+        let d = verdict_dict(py, &pv.verdict)?;
+        d.set_item("mean_z2_noisy", pv.mean_z2_noisy)?;
+        d.set_item(
+            "statistic",
+            match pv.statistic {
+                PairStatistic::Bounded => "bounded",
+                PairStatistic::Normal => "normal",
+            },
+        )?;
+        Ok(d)
+    })
 }
 
 /// Read an EXR file (any renderer's: camsim, Mitsuba 3 `hdrfilm`, pbrt-v4, Blender): a dict of
 /// channel name → float32 (H, W), rows top to bottom, as `camsim check-image` reads it.
 #[pyfunction]
 fn read_exr<'py>(py: Python<'py>, path: std::path::PathBuf) -> PyResult<Bound<'py, PyDict>> {
-    let img =
-        compute(py, || camsim::io::read_exr(&path))?.map_err(|e| value_error(e.to_string()))?;
-    let d = PyDict::new(py);
-    for (name, plane) in img.channels {
-        d.set_item(name, to_numpy(py, plane, &[img.height, img.width])?)?;
-    }
-    Ok(d)
+    entry("read_exr", || {
+        let img =
+            compute(py, || camsim::io::read_exr(&path))?.map_err(|e| value_error(e.to_string()))?;
+        let d = PyDict::new(py);
+        for (name, plane) in img.channels {
+            d.set_item(name, to_numpy(py, plane, &[img.height, img.width])?)?;
+        }
+        Ok(d)
+    })
 }
 
 pub(crate) fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {

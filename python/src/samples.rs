@@ -3,7 +3,7 @@
 
 use crate::arrays::{float_array, to_numpy};
 use crate::convert::{count_in, in_range, to_py, value_error};
-use crate::{compute, guarded};
+use crate::{compute, entry, guarded};
 use camsim::sampling::aperture::{Aperture, ApertureShape, ApertureSpec, SamplerMethod, ShapeSpec};
 use camsim::sampling::seeded::aperture_sample;
 use camsim::sampling::shutter::{
@@ -130,39 +130,41 @@ fn sample_aperture<'py>(
     seed: u64,
     return_tries: bool,
 ) -> PyResult<Bound<'py, PyAny>> {
-    let aperture = ShapeArgs {
-        shape,
-        blades,
-        rotation_deg,
-        roundness,
-        squeeze,
-        vertices,
-    }
-    .build()?;
-    let n = count_in("n", n, 1, MAX_APERTURE_SAMPLES)?;
-    let method = match method {
-        Some(m) => method_from(&m)?,
-        None => aperture.default_method(),
-    };
-    let sampler = aperture
-        .sampler(method)
-        .map_err(|e| value_error(format!("method: {e}")))?;
-    let (flat, tries) = compute(py, || {
-        let mut flat = Vec::with_capacity(2 * n as usize);
-        let mut tries = 0u64;
-        for i in 0..n {
-            let (p, t) = aperture_sample(sampler.as_ref(), seed, i);
-            flat.extend([p.x, p.y]);
-            tries += t;
+    entry("sample_aperture", || {
+        let aperture = ShapeArgs {
+            shape,
+            blades,
+            rotation_deg,
+            roundness,
+            squeeze,
+            vertices,
         }
-        (flat, tries)
-    })?;
-    let points = to_numpy(py, flat, &[n as usize, 2])?;
-    if return_tries {
-        Ok((points, tries).into_pyobject(py)?.into_any())
-    } else {
-        Ok(points)
-    }
+        .build()?;
+        let n = count_in("n", n, 1, MAX_APERTURE_SAMPLES)?;
+        let method = match method {
+            Some(m) => method_from(&m)?,
+            None => aperture.default_method(),
+        };
+        let sampler = aperture
+            .sampler(method)
+            .map_err(|e| value_error(format!("method: {e}")))?;
+        let (flat, tries) = compute(py, || {
+            let mut flat = Vec::with_capacity(2 * n as usize);
+            let mut tries = 0u64;
+            for i in 0..n {
+                let (p, t) = aperture_sample(sampler.as_ref(), seed, i);
+                flat.extend([p.x, p.y]);
+                tries += t;
+            }
+            (flat, tries)
+        })?;
+        let points = to_numpy(py, flat, &[n as usize, 2])?;
+        if return_tries {
+            Ok((points, tries).into_pyobject(py)?.into_any())
+        } else {
+            Ok(points)
+        }
+    })
 }
 
 /// Rejection sampling's acceptance rate for an aperture: its unsqueezed area over π (the unit
@@ -182,16 +184,18 @@ fn acceptance_rate(
     squeeze: f64,
     vertices: Option<Vec<[f64; 2]>>,
 ) -> PyResult<f64> {
-    let aperture = ShapeArgs {
-        shape,
-        blades,
-        rotation_deg,
-        roundness,
-        squeeze,
-        vertices,
-    }
-    .build()?;
-    Ok(aperture.area() * aperture.squeeze() / std::f64::consts::PI)
+    entry("acceptance_rate", || {
+        let aperture = ShapeArgs {
+            shape,
+            blades,
+            rotation_deg,
+            roundness,
+            squeeze,
+            vertices,
+        }
+        .build()?;
+        Ok(aperture.area() * aperture.squeeze() / std::f64::consts::PI)
+    })
 }
 
 /// The exact 2D χ² uniformity test of another program's aperture points (`check-samples aperture`).
@@ -211,48 +215,50 @@ fn check_samples<'py>(
     alpha: f64,
     tests: usize,
 ) -> PyResult<Bound<'py, PyAny>> {
-    let aperture = ShapeArgs {
-        shape,
-        blades,
-        rotation_deg,
-        roundness,
-        squeeze,
-        vertices,
-    }
-    .build()?;
-    if resolution.is_multiple_of(2) || !(3..=1001).contains(&resolution) {
-        return Err(value_error(format!(
-            "resolution must be an odd integer in [3, 1001], got {resolution}"
-        )));
-    }
-    let alpha = in_range("alpha", alpha, f64::MIN_POSITIVE, 0.5)?;
-    if tests == 0 {
-        return Err(value_error("tests must be an integer ≥ 1, got 0"));
-    }
-    let pts = float_array("points", points, "of shape (n, 2)")?;
-    if pts.shape.len() != 2 || pts.shape[1] != 2 || pts.shape[0] == 0 {
-        return Err(value_error(format!(
-            "points must have shape (n, 2) with n ≥ 1, got {:?}",
-            pts.shape
-        )));
-    }
-    pts.require_finite("points")?;
-    let samples: Vec<DVec2> = pts
-        .data
-        .chunks_exact(2)
-        .map(|p| DVec2::new(p[0], p[1]))
-        .collect();
-    let config = Chi2Config {
-        resolution,
-        alpha,
-        test_count: tests,
-        min_expected: 5.0,
-        dump_dir: None,
-        label: "check-samples-aperture".into(),
-    };
-    let outcome = compute(py, || chi2_uniform_2d(&aperture, &samples, &config))?
-        .map_err(|e| value_error(format!("points: {e}")))?;
-    guarded(|| to_py(py, &outcome))
+    entry("check_samples", || {
+        let aperture = ShapeArgs {
+            shape,
+            blades,
+            rotation_deg,
+            roundness,
+            squeeze,
+            vertices,
+        }
+        .build()?;
+        if resolution.is_multiple_of(2) || !(3..=1001).contains(&resolution) {
+            return Err(value_error(format!(
+                "resolution must be an odd integer in [3, 1001], got {resolution}"
+            )));
+        }
+        let alpha = in_range("alpha", alpha, f64::MIN_POSITIVE, 0.5)?;
+        if tests == 0 {
+            return Err(value_error("tests must be an integer ≥ 1, got 0"));
+        }
+        let pts = float_array("points", points, "of shape (n, 2)")?;
+        if pts.shape.len() != 2 || pts.shape[1] != 2 || pts.shape[0] == 0 {
+            return Err(value_error(format!(
+                "points must have shape (n, 2) with n ≥ 1, got {:?}",
+                pts.shape
+            )));
+        }
+        pts.require_finite("points")?;
+        let samples: Vec<DVec2> = pts
+            .data
+            .chunks_exact(2)
+            .map(|p| DVec2::new(p[0], p[1]))
+            .collect();
+        let config = Chi2Config {
+            resolution,
+            alpha,
+            test_count: tests,
+            min_expected: 5.0,
+            dump_dir: None,
+            label: "check-samples-aperture".into(),
+        };
+        let outcome = compute(py, || chi2_uniform_2d(&aperture, &samples, &config))?
+            .map_err(|e| value_error(format!("points: {e}")))?;
+        guarded(|| to_py(py, &outcome))
+    })
 }
 
 /// The shutter keywords shared by `sample_shutter` and `check_shutter_samples`.
@@ -331,26 +337,28 @@ fn sample_shutter<'py>(
     n: u64,
     seed: u64,
 ) -> PyResult<Bound<'py, PyAny>> {
-    let shutter = ShutterArgs {
-        curve,
-        open_s,
-        close_s,
-        peak,
-        rise,
-        fall,
-        values,
-        readout_s,
-        rows,
-        row,
-    }
-    .build()?;
-    let n = count_in("n", n, 1, MAX_SHUTTER_SAMPLES)?;
-    let times = compute(py, || {
-        (0..n)
-            .map(|i| shutter.stream_sample_s(seed, i))
-            .collect::<Vec<f64>>()
-    })?;
-    to_numpy(py, times, &[n as usize])
+    entry("sample_shutter", || {
+        let shutter = ShutterArgs {
+            curve,
+            open_s,
+            close_s,
+            peak,
+            rise,
+            fall,
+            values,
+            readout_s,
+            rows,
+            row,
+        }
+        .build()?;
+        let n = count_in("n", n, 1, MAX_SHUTTER_SAMPLES)?;
+        let times = compute(py, || {
+            (0..n)
+                .map(|i| shutter.stream_sample_s(seed, i))
+                .collect::<Vec<f64>>()
+        })?;
+        to_numpy(py, times, &[n as usize])
+    })
 }
 
 /// KS test of another program's shutter times against a curve (`check-samples shutter`).
@@ -372,34 +380,36 @@ fn check_shutter_samples<'py>(
     row: Option<u32>,
     alpha: f64,
 ) -> PyResult<Bound<'py, PyAny>> {
-    let shutter = ShutterArgs {
-        curve,
-        open_s,
-        close_s,
-        peak,
-        rise,
-        fall,
-        values,
-        readout_s,
-        rows,
-        row,
-    }
-    .build()?;
-    let alpha = in_range("alpha", alpha, f64::MIN_POSITIVE, 0.5)?;
-    let t = float_array("times", times, "of shape (n,)")?;
-    if t.shape.len() != 1 || t.shape[0] < 2 {
-        return Err(value_error(format!(
-            "times must have shape (n,) with n ≥ 2, got {:?}",
-            t.shape
-        )));
-    }
-    t.require_finite("times")?;
-    let report = compute(py, || check_shutter_times(&t.data, &shutter, alpha))?
-        .map_err(|e| value_error(format!("times: {e}")))?;
-    let d: Bound<'py, PyDict> = to_py(py, &report)?.cast_into()?;
-    d.set_item("open_s", shutter.open_s())?;
-    d.set_item("close_s", shutter.close_s())?;
-    Ok(d.into_any())
+    entry("check_shutter_samples", || {
+        let shutter = ShutterArgs {
+            curve,
+            open_s,
+            close_s,
+            peak,
+            rise,
+            fall,
+            values,
+            readout_s,
+            rows,
+            row,
+        }
+        .build()?;
+        let alpha = in_range("alpha", alpha, f64::MIN_POSITIVE, 0.5)?;
+        let t = float_array("times", times, "of shape (n,)")?;
+        if t.shape.len() != 1 || t.shape[0] < 2 {
+            return Err(value_error(format!(
+                "times must have shape (n,) with n ≥ 2, got {:?}",
+                t.shape
+            )));
+        }
+        t.require_finite("times")?;
+        let report = compute(py, || check_shutter_times(&t.data, &shutter, alpha))?
+            .map_err(|e| value_error(format!("times: {e}")))?;
+        let d: Bound<'py, PyDict> = to_py(py, &report)?.cast_into()?;
+        d.set_item("open_s", shutter.open_s())?;
+        d.set_item("close_s", shutter.close_s())?;
+        Ok(d.into_any())
+    })
 }
 
 pub(crate) fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {

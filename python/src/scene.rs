@@ -1,5 +1,6 @@
 //! `camsim.Scene`, `camsim.load_scene` and `camsim.export_mitsuba`.
 
+use crate::entry;
 use crate::convert::value_error;
 use camsim::export::ExportScene;
 use camsim::export::mitsuba::{Plugin, Value, scene_plugin};
@@ -52,50 +53,62 @@ impl Scene {
     /// Parse and validate scene JSON text.
     #[staticmethod]
     fn from_json(text: &Bound<'_, PyAny>) -> PyResult<Self> {
-        let text = text
-            .cast::<PyString>()
-            .map_err(|_| PyTypeError::new_err("Scene.from_json() needs a str of JSON text"))?;
-        Self::parse(text.to_cow()?.into_owned(), "<json>".to_owned())
+        entry("Scene.from_json", || {
+            let text = text
+                .cast::<PyString>()
+                .map_err(|_| PyTypeError::new_err("Scene.from_json() needs a str of JSON text"))?;
+            Self::parse(text.to_cow()?.into_owned(), "<json>".to_owned())
+        })
     }
 
     /// Validate a scene given as a dict (the JSON document's structure).
     #[staticmethod]
     fn from_dict(py: Python<'_>, d: &Bound<'_, PyAny>) -> PyResult<Self> {
-        if !d.is_instance_of::<PyDict>() {
-            return Err(PyTypeError::new_err(format!(
-                "Scene.from_dict() needs a dict, got {}",
-                d.get_type().name()?
-            )));
-        }
-        let text: String = py
-            .import("json")?
-            .call_method1("dumps", (d,))
-            .map_err(|e| value_error(format!("<dict>: not JSON-serialisable: {e}")))?
-            .extract()?;
-        Self::parse(text, "<dict>".to_owned())
+        entry("Scene.from_dict", || {
+            if !d.is_instance_of::<PyDict>() {
+                return Err(PyTypeError::new_err(format!(
+                    "Scene.from_dict() needs a dict, got {}",
+                    d.get_type().name()?
+                )));
+            }
+            let text: String = py
+                .import("json")?
+                .call_method1("dumps", (d,))
+                .map_err(|e| value_error(format!("<dict>: not JSON-serialisable: {e}")))?
+                .extract()?;
+            Self::parse(text, "<dict>".to_owned())
+        })
     }
 
     /// `(width, height)`, pixels.
     #[getter]
-    fn resolution_px(&self) -> (u32, u32) {
-        let [w, h] = self.resolution();
-        (w, h)
+    fn resolution_px(&self) -> PyResult<(u32, u32)> {
+        entry("Scene.resolution_px", || {
+            let [w, h] = self.resolution();
+            Ok((w, h))
+        })
     }
 
     /// Whether the exact image oracle applies (`oracle`, `check_image`).
     #[getter]
-    fn is_layered(&self) -> bool {
-        layered_from_scene(&self.scene).is_ok()
+    fn is_layered(&self) -> PyResult<bool> {
+        entry("Scene.is_layered", || {
+            Ok(layered_from_scene(&self.scene).is_ok())
+        })
     }
 
     /// The scene's JSON text, as given.
-    fn to_json(&self) -> String {
-        self.json.clone()
+    fn to_json(&self) -> PyResult<String> {
+        entry("Scene.to_json", || {
+            Ok(self.json.clone())
+        })
     }
 
     /// The scene as a dict (`json.loads` of its text).
     fn to_dict<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
-        py.import("json")?.call_method1("loads", (&self.json,))
+        entry("Scene.to_dict", || {
+            py.import("json")?.call_method1("loads", (&self.json,))
+        })
     }
 
     fn __repr__(&self) -> String {
@@ -117,10 +130,12 @@ impl Scene {
 /// carries its unit in its name (`center_m`, `focal_length_mm`). Errors name the JSON path.
 #[pyfunction]
 fn load_scene(path: PathBuf) -> PyResult<Scene> {
-    let source = path.display().to_string();
-    let json = std::fs::read_to_string(&path)
-        .map_err(|e| value_error(format!("cannot read scene {source}: {e}")))?;
-    Scene::parse(json, source)
+    entry("load_scene", || {
+        let source = path.display().to_string();
+        let json = std::fs::read_to_string(&path)
+            .map_err(|e| value_error(format!("cannot read scene {source}: {e}")))?;
+        Scene::parse(json, source)
+    })
 }
 
 /// A scene argument: a `Scene`, or (for convenience) a path to a scene file.
@@ -192,19 +207,21 @@ fn export_mitsuba<'py>(
     scene: &Bound<'py, PyAny>,
     transform: Option<Bound<'py, PyAny>>,
 ) -> PyResult<Bound<'py, PyDict>> {
-    let scene = scene_arg(scene)?;
-    let s = scene.get();
-    let export =
-        ExportScene::from_scene(&s.scene).map_err(|e| value_error(format!("{}: {e}", s.source)))?;
-    let root = scene_plugin(&export).map_err(|e| value_error(format!("{}: {e}", s.source)))?;
-    if let Some(f) = &transform
-        && !f.is_callable()
-    {
-        return Err(PyTypeError::new_err(
-            "transform must be callable (e.g. mitsuba.ScalarTransform4f) or None",
-        ));
-    }
-    py_plugin(py, &root, transform.as_ref())
+    entry("export_mitsuba", || {
+        let scene = scene_arg(scene)?;
+        let s = scene.get();
+        let export =
+            ExportScene::from_scene(&s.scene).map_err(|e| value_error(format!("{}: {e}", s.source)))?;
+        let root = scene_plugin(&export).map_err(|e| value_error(format!("{}: {e}", s.source)))?;
+        if let Some(f) = &transform
+            && !f.is_callable()
+        {
+            return Err(PyTypeError::new_err(
+                "transform must be callable (e.g. mitsuba.ScalarTransform4f) or None",
+            ));
+        }
+        py_plugin(py, &root, transform.as_ref())
+    })
 }
 
 pub(crate) fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {

@@ -5,7 +5,7 @@
 
 use super::render::{SamplingArgs, load_valid_scene};
 use super::{CliError, EXIT_OK};
-use crate::io::{Sidecar, write_exr, write_png_preview, write_sidecar};
+use crate::io::{Sidecar, sidecar_path, write_exr, write_png_preview, write_sidecar};
 use crate::render::{RenderOptions, RenderProfile, Simd, render_profiled};
 use clap::{Args, ValueEnum};
 use std::path::{Path, PathBuf};
@@ -137,7 +137,7 @@ pub fn run(args: &BenchArgs) -> Result<i32, CliError> {
         Ok([
             timed(|| write_exr(&exr, &image))?,
             timed(|| write_png_preview(&exr.with_extension("png"), &image))?,
-            timed(|| write_sidecar(&exr.with_extension("json"), &Sidecar::new(&file, &image)))?,
+            timed(|| write_sidecar(&sidecar_path(&exr), &Sidecar::new(&file, &image)))?,
         ])
     })();
     let _ = std::fs::remove_dir_all(&dir);

@@ -115,6 +115,21 @@ fn rgb_planes(img: &[[f64; 3]]) -> Vec<(&'static str, Vec<f32>)> {
         .collect()
 }
 
+/// The files `--out DIR` receives (`write_diagnostics`, plus `expected.exr` for check-image).
+pub(crate) const DIAGNOSTIC_FILES: [&str; 4] =
+    ["zscore.exr", "error.exr", "zscore.png", "expected.exr"];
+
+/// Refuse a `--out DIR` whose diagnostics would land on one of `inputs`.
+pub(crate) fn refuse_diagnostics_over_inputs(
+    dir: Option<&Path>,
+    inputs: &[&Path],
+) -> Result<(), CliError> {
+    let Some(dir) = dir else { return Ok(()) };
+    let files: Vec<_> = DIAGNOSTIC_FILES.iter().map(|n| dir.join(n)).collect();
+    let outputs: Vec<(&str, &Path)> = files.iter().map(|f| ("--out", f.as_path())).collect();
+    super::refuse_overwriting_inputs(&outputs, inputs)
+}
+
 /// Write z-score and error images, and a heat map of the channel-wise max |z|.
 pub(crate) fn write_diagnostics(
     dir: &Path,
@@ -171,6 +186,9 @@ pub fn run(args: &CheckImageArgs) -> Result<i32, CliError> {
         ));
     }
     let tol = check_range("--tolerance", args.tolerance.unwrap_or(1e-5), 1e-9, 1e-2)?;
+    let mut inputs = vec![args.scene.as_path(), args.image.as_path()];
+    inputs.extend(args.expected.as_deref());
+    refuse_diagnostics_over_inputs(args.out.as_deref(), &inputs)?;
     let (layered, sha) = load_layered(&args.scene)?;
     let img = read_exr(&args.image).map_err(|e| bad(e.to_string()))?;
     let [w, h] = layered.camera.resolution_px;

@@ -151,6 +151,10 @@ fn run_build(a: &BuildArgs) -> Result<i32, CliError> {
         }
         _ => None,
     };
+    // Item files go into fresh item folders; only the folder's header and manifest could be SPEC.
+    let header = a.out.join(dataset::manifest::HEADER_FILE);
+    let manifest = a.out.join(dataset::manifest::MANIFEST_FILE);
+    super::refuse_overwriting_inputs(&[("--out", &header), ("--out", &manifest)], &[&a.spec])?;
     let spec = load_spec(&a.spec)?;
     let options = BuildOptions {
         shard,

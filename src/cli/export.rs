@@ -75,6 +75,9 @@ fn export_text(args: &ExportArgs, full: &Scene, source: &str) -> Result<String, 
 }
 
 pub fn run(args: &ExportArgs) -> Result<i32, CliError> {
+    if let Some(out) = &args.out {
+        super::refuse_overwriting_inputs(&[("--out", out)], &[&args.scene])?;
+    }
     let source = args.scene.display().to_string();
     let text = std::fs::read_to_string(&args.scene)
         .map_err(|e| CliError::BadInput(format!("cannot read scene {source}: {e}")))?;

@@ -153,3 +153,23 @@ pub(crate) fn check_positive(flag: &str, value: f64) -> Result<f64, CliError> {
     crate::param::finite_positive(value)
         .map_err(|_| CliError::BadInput(format!("{flag} must be a finite number > 0, got {value}")))
 }
+
+/// Refuse (exit 2, naming the flag) when an output resolves to one of the command's inputs:
+/// the atomic rename would replace the input with the output. `outputs` pairs each path with
+/// the flag (and file) it comes from. Outputs over other existing files are replaced, as
+/// documented for every `--out`.
+pub(crate) fn refuse_overwriting_inputs(
+    outputs: &[(&str, &std::path::Path)],
+    inputs: &[&std::path::Path],
+) -> Result<(), CliError> {
+    for (flag, out) in outputs {
+        if let Some(input) = crate::io::overwritten_input(out, inputs) {
+            return Err(CliError::BadInput(format!(
+                "{flag}: {} would overwrite the input {} (camsim never writes over its inputs); choose another path",
+                out.display(),
+                input.display()
+            )));
+        }
+    }
+    Ok(())
+}

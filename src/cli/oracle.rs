@@ -64,6 +64,7 @@ pub(crate) fn write_oracle_exr(
 /// Run `camsim oracle`.
 pub fn run(args: &OracleArgs) -> Result<i32, CliError> {
     let tol = check_range("--tolerance", args.tolerance, 1e-9, 1e-2)?;
+    super::refuse_overwriting_inputs(&[("--out", &args.out)], &[&args.scene])?;
     let (layered, sha) = load_layered(&args.scene)?;
     let start = std::time::Instant::now();
     let shortcuts = if args.no_shortcuts {

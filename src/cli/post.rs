@@ -211,10 +211,17 @@ fn bad_in(e: impl std::fmt::Display) -> CliError {
     CliError::BadInput(format!("IN: {e}"))
 }
 
-/// The input's colour and depth as a frame.
+/// The input's colour and depth as a frame. A NaN or ∞ colour, or a NaN or negative depth, is
+/// refused naming the channel and pixel: a gather would spread it over its neighbours.
 fn read_frame(img: &ExrImage) -> Result<Frame, CliError> {
+    for c in ["R", "G", "B"] {
+        img.channel_where(c, "finite", f32::is_finite)
+            .map_err(bad_in)?;
+    }
     let rgb = img.rgb(["R", "G", "B"]).map_err(bad_in)?;
-    let z = img.channel("Z").map_err(bad_in)?;
+    let z = img
+        .channel_where("Z", "≥ 0 m (+inf on a miss)", |z| z >= 0.0)
+        .map_err(bad_in)?;
     Ok(Frame {
         width: img.width as u32,
         height: img.height as u32,
@@ -310,6 +317,10 @@ fn dof_lens(a: &DofArgs, img: &ExrImage, frame: &Frame) -> Result<(Vec<f32>, Ape
         );
         return Ok((coc, Aperture::circle()));
     }
+    if img.channel("coc.px").is_ok() {
+        img.channel_where("coc.px", "finite", f32::is_finite)
+            .map_err(bad_in)?;
+    }
     let coc = img.channel("coc.px").map_err(|_| {
         CliError::BadInput(
             "IN has no coc.px channel: give --scene SCENE.json or the lens flags (--focal-length-mm, --f-number, --focus-distance-m, --sensor-width-mm)".into(),
@@ -320,6 +331,9 @@ fn dof_lens(a: &DofArgs, img: &ExrImage, frame: &Frame) -> Result<(Vec<f32>, Ape
 
 fn run_dof(a: &DofArgs) -> Result<i32, CliError> {
     check_exr_out(&a.out)?;
+    let mut inputs = vec![a.input.as_path()];
+    inputs.extend(a.scene.as_deref());
+    super::refuse_overwriting_inputs(&[("--out", &a.out)], &inputs)?;
     let kernel_kind =
         KernelKind::parse(&a.kernel).map_err(|e| CliError::BadInput(format!("--kernel: {e}")))?;
     if !(1..=256).contains(&a.tile_px) {
@@ -365,6 +379,7 @@ fn run_dof(a: &DofArgs) -> Result<i32, CliError> {
 
 fn run_motion(a: &MotionArgs) -> Result<i32, CliError> {
     check_exr_out(&a.out)?;
+    super::refuse_overwriting_inputs(&[("--out", &a.out)], &[&a.input])?;
     if !(1..=255).contains(&a.taps) {
         return Err(CliError::BadInput(format!(
             "--taps must be an integer in [1, 255], got {}",
@@ -385,8 +400,12 @@ fn run_motion(a: &MotionArgs) -> Result<i32, CliError> {
     }
     let img = read_exr(&a.input).map_err(bad_in)?;
     let frame = read_frame(&img)?;
-    let u = img.channel("forward.u").map_err(bad_in)?;
-    let v = img.channel("forward.v").map_err(bad_in)?;
+    let u = img
+        .channel_where("forward.u", "finite", f32::is_finite)
+        .map_err(bad_in)?;
+    let v = img
+        .channel_where("forward.v", "finite", f32::is_finite)
+        .map_err(bad_in)?;
     let motion: Vec<[f32; 2]> = u.iter().zip(v).map(|(&u, &v)| [u, v]).collect();
     let method = match a.method {
         MotionMethodArg::Seed => MotionMethod::Seed,
@@ -458,6 +477,7 @@ fn write_rgb_only(
 
 fn run_accumulate(a: &AccumulateArgs) -> Result<i32, CliError> {
     check_exr_out(&a.out)?;
+    super::refuse_overwriting_inputs(&[("--out", &a.out)], &[&a.scene])?;
     let passes = count_flag("--passes", a.passes)?;
     let seq = match a.sequence.as_str() {
         "seed16" => LensSequence::Seed16,
@@ -486,6 +506,7 @@ fn run_accumulate(a: &AccumulateArgs) -> Result<i32, CliError> {
 
 fn run_taa(a: &TaaArgs) -> Result<i32, CliError> {
     check_exr_out(&a.out)?;
+    super::refuse_overwriting_inputs(&[("--out", &a.out)], &[&a.scene])?;
     let frames = count_flag("--frames", a.frames)?;
     let history = match a.history.split_once(':') {
         None if a.history == "uniform" => History::Uniform,

@@ -1,7 +1,8 @@
-//! `camsim render`: render a scene file (or the built-in demo) to EXR + PNG + JSON sidecar.
+//! `camsim render`: render a scene file (or the built-in demo) to EXR + PNG + JSON sidecar
+//! (`PATH.exr.json`, so that it can never be the scene `PATH.json`).
 
 use super::CliError;
-use crate::io::{Sidecar, write_exr, write_png_preview, write_sidecar};
+use crate::io::{Sidecar, sidecar_path, write_exr, write_png_preview, write_sidecar};
 use crate::render::{RenderOptions, render};
 use crate::scene::{MAX_SPP, SamplerKind, Scene, SceneFile};
 use clap::{Args, ValueEnum};
@@ -32,12 +33,13 @@ impl From<SamplerArg> for SamplerKind {
     }
 }
 
-/// Render a scene to PATH (EXR), PATH with `.png` (sRGB preview) and `.json` (sidecar).
+/// Render a scene to PATH (EXR), PATH with `.png` (sRGB preview) and PATH + `.json` (sidecar).
 #[derive(Debug, Args)]
 pub struct RenderArgs {
     /// Scene file (JSON); without it, the built-in demo scene.
     scene: Option<PathBuf>,
-    /// Output EXR path; the PNG preview and JSON sidecar go beside it. Default `render.exr`.
+    /// Output EXR path; the PNG preview (`.png`) and JSON sidecar (`PATH.exr.json`) go beside
+    /// it; refused if any of them is SCENE. Default `render.exr`.
     #[arg(long, default_value = "render.exr")]
     out: PathBuf,
     #[command(flatten)]
@@ -128,16 +130,23 @@ pub fn run(args: &RenderArgs) -> Result<i32, CliError> {
             args.out.display()
         )));
     }
+    let (png, sidecar) = (args.out.with_extension("png"), sidecar_path(&args.out));
+    if let Some(scene) = &args.scene {
+        super::refuse_overwriting_inputs(
+            &[
+                ("--out", &args.out),
+                ("--out (its PNG preview)", &png),
+                ("--out (its sidecar)", &sidecar),
+            ],
+            &[scene],
+        )?;
+    }
     let (file, scene) = load_valid_scene(args.scene.as_deref())?;
     let image = render(&scene, &options);
     let runtime = |e: crate::io::IoError| CliError::Runtime(e.to_string());
     write_exr(&args.out, &image).map_err(runtime)?;
-    write_png_preview(&args.out.with_extension("png"), &image).map_err(runtime)?;
-    write_sidecar(
-        &args.out.with_extension("json"),
-        &Sidecar::new(&file, &image),
-    )
-    .map_err(runtime)?;
+    write_png_preview(&png, &image).map_err(runtime)?;
+    write_sidecar(&sidecar, &Sidecar::new(&file, &image)).map_err(runtime)?;
     if args.stats {
         let t = image.meta.render_time_s;
         println!(

@@ -129,6 +129,30 @@ impl ExrImage {
         })
     }
 
+    /// [`Self::channel`], refused unless every value passes `ok`: the error names the channel,
+    /// the first failing pixel `(x, y)` (from the top left), its value and `must` (what `ok`
+    /// requires), so a NaN or ∞ is refused before it spreads through a filter.
+    pub fn channel_where(
+        &self,
+        name: &str,
+        must: &str,
+        ok: impl Fn(f32) -> bool,
+    ) -> Result<&[f32], IoError> {
+        let data = self.channel(name)?;
+        match data.iter().position(|&v| !ok(v)) {
+            None => Ok(data),
+            Some(k) => Err(IoError::Format {
+                path: self.path.clone(),
+                message: format!(
+                    "channel `{name}` at pixel ({}, {}) is {}, must be {must}",
+                    k % self.width.max(1),
+                    k / self.width.max(1),
+                    data[k]
+                ),
+            }),
+        }
+    }
+
     /// The full name [`Self::channel`] resolves `name` to.
     fn resolve(&self, name: &str) -> Option<&str> {
         if let Some((k, _)) = self.channels.get_key_value(name) {

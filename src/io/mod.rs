@@ -8,7 +8,9 @@
 //! - [`write_png_preview`]: 8-bit sRGB (IEC 61966-2-1 transfer), so linear 0.5 → 188.
 //! - [`write_heat_png`]: a diverging blue–white–red map of signed values (z-scores).
 //! - [`write_png8`]: the one PNG encoder under both, for grey or RGB plots.
-//! - [`write_sidecar`]: scene hash, seed, spp, sampler, crate version, git revision.
+//! - [`write_sidecar`]: scene hash, seed, spp, sampler, crate version, git revision, at
+//!   [`sidecar_path`] (`PATH.exr.json`, which cannot be a scene named after the render).
+//! - [`overwritten_input`]: the guard every command runs before writing (no output over an input).
 //! - [`write_atomic`] / [`write_bytes_atomic`]: the temp-then-fsync-then-rename primitive every
 //!   file camsim writes goes through.
 //! - [`sha256_hex`] / [`sha256_file`]: content hashes (sidecar scene hash, manifests).
@@ -30,6 +32,7 @@
 mod atomic;
 mod digest;
 mod exr_io;
+mod paths;
 pub(crate) mod png_io;
 mod sidecar;
 
@@ -39,10 +42,11 @@ pub use exr_io::{
     CHANNEL_CONVENTIONS, ExrHeader, ExrImage, SampleType, read_exr, write_exr, write_exr_channels,
     write_exr_channels_as,
 };
+pub use paths::{overwritten_input, same_file};
 pub use png_io::{
     PngColor, linear_to_srgb8, srgb_transfer, write_heat_png, write_png_preview, write_png8,
 };
-pub use sidecar::{Sidecar, git_revision, scene_sha256, write_sidecar};
+pub use sidecar::{Sidecar, git_revision, scene_sha256, sidecar_path, write_sidecar};
 
 use thiserror::Error;
 

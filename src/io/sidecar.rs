@@ -5,7 +5,7 @@ use super::atomic::write_bytes_atomic;
 use crate::render::Image;
 use crate::scene::SceneFile;
 use serde::{Deserialize, Serialize};
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
 /// What produced an image.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -65,6 +65,16 @@ impl Sidecar {
             render_time_s: image.meta.render_time_s,
         }
     }
+}
+
+/// Where the sidecar of the EXR `exr` goes: `PATH.exr.json`. Sidecars up to camsim 0.1.0 were
+/// `PATH.json`, which is the scene's own name when a user renders `scene.json` to `scene.exr`,
+/// so the render overwrote its scene. (No camsim command reads sidecars back.)
+#[must_use]
+pub fn sidecar_path(exr: &Path) -> PathBuf {
+    let mut name = exr.as_os_str().to_owned();
+    name.push(".json");
+    PathBuf::from(name)
 }
 
 /// Write the sidecar as pretty JSON, atomically.

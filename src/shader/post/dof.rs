@@ -324,7 +324,14 @@ impl Pixel<'_> {
         // the stand-in for background hidden behind a blurred foreground (no bg tap covers x).
         let (mut bg, mut fg, mut hidden) = ([0.0f32; 4], [0.0f32; 4], [0.0f32; 4]);
         for t in self.taps() {
-            let d = ((t.depth_m - self.tile_min_z) / s.background_range_m).clamp(0.0, 1.0);
+            // A tap as near as the tile's nearest is foreground; written out so that a background
+            // tile (every Z = +∞ on a miss) does not compute inf − inf = NaN.
+            let dz = if t.depth_m == self.tile_min_z {
+                0.0
+            } else {
+                t.depth_m - self.tile_min_z
+            };
+            let d = (dz / s.background_range_m).clamp(0.0, 1.0);
             let wb = d * d * (3.0 - 2.0 * d);
             let a = self.weight(&t, t.radius_px);
             for (acc, wt) in [
@@ -387,6 +394,42 @@ mod tests {
                 "{}",
                 m.name()
             );
+        }
+    }
+
+    /// A defocused disk over the background (Z = +∞) with zero CoC in focus and the limit CoC at
+    /// infinity: every method's output is finite (scatter-gather computed inf − inf against the
+    /// tile's minimum depth, issue 22).
+    #[test]
+    fn a_background_at_infinite_depth_and_zero_coc_stay_finite() {
+        let (w, h) = (48u32, 32u32);
+        let n = (w * h) as usize;
+        let inside = |i: usize| {
+            let (x, y) = ((i % 48) as f32 - 24.0, (i / 48) as f32 - 16.0);
+            x * x + y * y < 64.0
+        };
+        let f = Frame {
+            width: w,
+            height: h,
+            rgb: (0..n).map(|i| if inside(i) { [1.0; 3] } else { [0.2; 3] }).collect(),
+            depth_m: (0..n).map(|i| if inside(i) { 2.0 } else { f32::INFINITY }).collect(),
+        };
+        let k = super::super::kernel::KernelKind::Disk16
+            .points(&Aperture::circle())
+            .unwrap();
+        for coc_in_focus in [0.0f32, -8.0] {
+            let coc: Vec<f32> = (0..n).map(|i| if inside(i) { coc_in_focus } else { 3.0 }).collect();
+            for m in DofMethod::ALL {
+                let out = depth_of_field(&f, &coc, &DofSettings::new(k.clone(), m, Aperture::circle()));
+                let bad = out.iter().filter(|c| !c.iter().all(|v| v.is_finite())).count();
+                assert_eq!(bad, 0, "{} (CoC {coc_in_focus}): {bad} of {n} pixels not finite", m.name());
+            }
+        }
+        // Zero CoC everywhere is the identity.
+        let zero = vec![0.0f32; n];
+        for m in DofMethod::ALL {
+            let out = depth_of_field(&f, &zero, &DofSettings::new(k.clone(), m, Aperture::circle()));
+            assert!(out.iter().zip(&f.rgb).all(|(o, c)| (o[0] - c[0]).abs() < 1e-5), "{}", m.name());
         }
     }
 

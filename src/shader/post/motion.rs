@@ -135,6 +135,11 @@ fn cylinder(dist: f32, v: f32) -> f32 {
 /// `clamp(1 − (z_a − z_b)/extent, 0, 1)`: 1 when `a` is nearer than (or as near as) `b`.
 #[inline]
 fn nearer(z_a: f32, z_b: f32, extent: f32) -> f32 {
+    // Two background pixels (Z = +∞ on a miss) are as near as each other; inf − inf would be NaN
+    // and blacken every background pixel the blur touches (issue 22).
+    if z_a == z_b {
+        return 1.0;
+    }
     (1.0 - (z_a - z_b) / extent).clamp(0.0, 1.0)
 }
 
@@ -239,5 +244,34 @@ mod tests {
         assert_eq!(cylinder(2.2, 2.0), 0.0);
         assert_eq!(nearer(1.0, 2.0, 0.01), 1.0);
         assert_eq!(nearer(2.0, 1.0, 0.01), 0.0);
+        assert_eq!(nearer(f32::INFINITY, f32::INFINITY, 0.01), 1.0);
+        assert_eq!(nearer(f32::INFINITY, 1.0, 0.01), 0.0);
+        assert_eq!(nearer(1.0, f32::INFINITY, 0.01), 1.0);
+    }
+
+    /// A moving disk over the background (Z = +∞), as `camsim render` writes it: every method's
+    /// output is finite (McGuire's soft depth test computed inf − inf, issue 22).
+    #[test]
+    fn a_background_at_infinite_depth_stays_finite() {
+        let (w, h) = (48u32, 32u32);
+        let n = (w * h) as usize;
+        let inside = |i: usize| {
+            let (x, y) = ((i % 48) as f32 - 24.0, (i / 48) as f32 - 16.0);
+            x * x + y * y < 64.0
+        };
+        let f = Frame {
+            width: w,
+            height: h,
+            rgb: (0..n).map(|i| if inside(i) { [1.0; 3] } else { [0.2; 3] }).collect(),
+            depth_m: (0..n).map(|i| if inside(i) { 2.0 } else { f32::INFINITY }).collect(),
+        };
+        let m: Vec<[f32; 2]> = (0..n).map(|i| if inside(i) { [12.0, 0.0] } else { [0.0; 2] }).collect();
+        for method in MotionMethod::ALL {
+            let out = motion_blur(&f, &m, &MotionSettings::new(method));
+            let bad = out.iter().filter(|c| !c.iter().all(|v| v.is_finite())).count();
+            assert_eq!(bad, 0, "{}: {bad} of {n} pixels not finite", method.name());
+            // Power: the disk really is blurred (a no-op would also be finite).
+            assert!(out.iter().zip(&f.rgb).any(|(o, c)| (o[0] - c[0]).abs() > 0.1));
+        }
     }
 }
