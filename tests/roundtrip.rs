@@ -52,7 +52,9 @@ fn scene_files() -> Vec<(String, PathBuf)> {
 fn tiny_copy(src: &Path, dir: &Path, name: &str) -> PathBuf {
     let mut v: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(src).unwrap()).unwrap();
-    let cam = v["camera"].as_object_mut().expect("every scene has a camera");
+    let cam = v["camera"]
+        .as_object_mut()
+        .expect("every scene has a camera");
     for key in ["resolution_px", "resolution"] {
         if cam.contains_key(key) {
             cam.insert(key.to_owned(), serde_json::json!(RES));
@@ -100,13 +102,26 @@ fn verdict(args: &[&str]) -> i32 {
         "camsim {}: exit {code}: {out}{err}",
         args.join(" ")
     );
-    assert!(!err.contains("panicked"), "camsim {}: {err}", args.join(" "));
+    assert!(
+        !err.contains("panicked"),
+        "camsim {}: {err}",
+        args.join(" ")
+    );
     code
 }
 
 fn render(scene: &Path, out: &Path, seed: &str) {
     ok(&[
-        "render", s(scene), "--out", s(out), "--spp", SPP, "--seed", seed, "--threads", "1",
+        "render",
+        s(scene),
+        "--out",
+        s(out),
+        "--spp",
+        SPP,
+        "--seed",
+        seed,
+        "--threads",
+        "1",
         "--quiet",
     ]);
 }
@@ -120,7 +135,11 @@ fn every_scene_renders_and_its_render_feeds_post_grain_and_compare() {
         // The render named after its scene: the sidecar must not overwrite the scene (issue 22).
         let exr = dir.join(format!("{name}.exr"));
         render(&scene, &exr, "1");
-        assert_eq!(std::fs::read(&scene).unwrap(), before, "{name}: render overwrote its scene");
+        assert_eq!(
+            std::fs::read(&scene).unwrap(),
+            before,
+            "{name}: render overwrote its scene"
+        );
         let sidecar: serde_json::Value = serde_json::from_str(
             &std::fs::read_to_string(dir.join(format!("{name}.exr.json"))).unwrap(),
         )
@@ -131,7 +150,15 @@ fn every_scene_renders_and_its_render_feeds_post_grain_and_compare() {
         for method in ["naive", "depth-aware", "scatter-gather"] {
             let out = dir.join(format!("{name}.dof.{method}.exr"));
             ok(&[
-                "post", "dof", s(&exr), "--out", s(&out), "--scene", s(&scene), "--method", method,
+                "post",
+                "dof",
+                s(&exr),
+                "--out",
+                s(&out),
+                "--scene",
+                s(&scene),
+                "--method",
+                method,
             ]);
             check_documented_ranges(&out);
         }
@@ -141,7 +168,15 @@ fn every_scene_renders_and_its_render_feeds_post_grain_and_compare() {
         check_documented_ranges(&out);
         for method in ["seed", "box", "mcguire"] {
             let out = dir.join(format!("{name}.motion.{method}.exr"));
-            ok(&["post", "motion", s(&exr), "--out", s(&out), "--method", method]);
+            ok(&[
+                "post",
+                "motion",
+                s(&exr),
+                "--out",
+                s(&out),
+                "--method",
+                method,
+            ]);
             check_documented_ranges(&out);
         }
         for (model, extra) in [("seed", "--intensity=0.1"), ("boolean", "--samples=16")] {
@@ -155,8 +190,17 @@ fn every_scene_renders_and_its_render_feeds_post_grain_and_compare() {
         render(&scene, &other, "2");
         let diag = dir.join(format!("{name}.compare"));
         verdict(&[
-            "compare", s(&exr), s(&other), "--spp-a", SPP, "--spp-b", SPP, "--statistic",
-            "normal", "--out", s(&diag),
+            "compare",
+            s(&exr),
+            s(&other),
+            "--spp-a",
+            SPP,
+            "--spp-b",
+            SPP,
+            "--statistic",
+            "normal",
+            "--out",
+            s(&diag),
         ]);
         for f in ["zscore.exr", "error.exr"] {
             check_documented_ranges(&diag.join(f));
@@ -175,7 +219,12 @@ fn layered_scenes_oracle_feeds_check_image_and_accumulations() {
         let scene = tiny_copy(&src, &dir, &name);
         let expected = dir.join(format!("{name}.expected.exr"));
         let (code, out, err) = camsim(&[
-            "oracle", s(&scene), "--out", s(&expected), "--tolerance", "1e-3",
+            "oracle",
+            s(&scene),
+            "--out",
+            s(&expected),
+            "--tolerance",
+            "1e-3",
         ]);
         if code == 2 && err.contains("layered") {
             continue; // not the oracle's class: refused by name, which is the documented answer
@@ -187,8 +236,16 @@ fn layered_scenes_oracle_feeds_check_image_and_accumulations() {
         render(&scene, &exr, "1");
         let diag = dir.join(format!("{name}.check"));
         verdict(&[
-            "check-image", s(&scene), s(&exr), "--spp", SPP, "--expected", s(&expected),
-            "--no-fit", "--out", s(&diag),
+            "check-image",
+            s(&scene),
+            s(&exr),
+            "--spp",
+            SPP,
+            "--expected",
+            s(&expected),
+            "--no-fit",
+            "--out",
+            s(&diag),
         ]);
         for f in ["zscore.exr", "error.exr", "expected.exr"] {
             check_documented_ranges(&diag.join(f));
@@ -197,21 +254,49 @@ fn layered_scenes_oracle_feeds_check_image_and_accumulations() {
         // where it has the channels (R, G, B); a missing Z is refused by name, not a crash.
         let out = dir.join(format!("{name}.oracle.motion.exr"));
         let (code, _, err) = camsim(&[
-            "post", "motion", s(&expected), "--out", s(&out), "--method", "mcguire",
+            "post",
+            "motion",
+            s(&expected),
+            "--out",
+            s(&out),
+            "--method",
+            "mcguire",
         ]);
-        assert!(code == 0 || (code == 2 && err.contains("channel")), "{name}: {err}");
+        assert!(
+            code == 0 || (code == 2 && err.contains("channel")),
+            "{name}: {err}"
+        );
 
         let acc = dir.join(format!("{name}.accumulate.exr"));
-        let (code, _, err) =
-            camsim(&["post", "accumulate", "--scene", s(&scene), "--out", s(&acc), "--passes", "4"]);
+        let (code, _, err) = camsim(&[
+            "post",
+            "accumulate",
+            "--scene",
+            s(&scene),
+            "--out",
+            s(&acc),
+            "--passes",
+            "4",
+        ]);
         if code == 0 {
             check_documented_ranges(&acc);
         } else {
-            assert!(code == 2 && err.contains("--scene"), "{name}: accumulate: {err}");
+            assert!(
+                code == 2 && err.contains("--scene"),
+                "{name}: accumulate: {err}"
+            );
         }
         let taa = dir.join(format!("{name}.taa.exr"));
-        let (code, _, err) =
-            camsim(&["post", "taa", "--scene", s(&scene), "--out", s(&taa), "--frames", "4"]);
+        let (code, _, err) = camsim(&[
+            "post",
+            "taa",
+            "--scene",
+            s(&scene),
+            "--out",
+            s(&taa),
+            "--frames",
+            "4",
+        ]);
         if code == 0 {
             check_documented_ranges(&taa);
         } else {
@@ -236,11 +321,27 @@ fn dataset_build_feeds_verify_and_merge() {
     for (k, out) in shards.iter().enumerate() {
         let shard = format!("{k}/2");
         // A shard is incomplete by design: exit 0 means its own items all finished.
-        ok(&["dataset", "build", s(&spec_path), "--out", s(out), "--shard", &shard, "--quiet"]);
+        ok(&[
+            "dataset",
+            "build",
+            s(&spec_path),
+            "--out",
+            s(out),
+            "--shard",
+            &shard,
+            "--quiet",
+        ]);
         ok(&["dataset", "verify", s(out), "--allow-partial"]);
     }
     let merged = dir.join("merged");
-    ok(&["dataset", "merge", s(&shards[0]), s(&shards[1]), "--out", s(&merged)]);
+    ok(&[
+        "dataset",
+        "merge",
+        s(&shards[0]),
+        s(&shards[1]),
+        "--out",
+        s(&merged),
+    ]);
     ok(&["dataset", "verify", s(&merged), "--rerender", "1"]);
     let mut exrs = 0;
     for item in walk(&merged) {
@@ -314,7 +415,15 @@ fn a_non_finite_input_is_refused_naming_channel_and_pixel() {
         }
         if channel != "coc.px" {
             assert_rejects(
-                &["post", "motion", s(&bad), "--out", s(&out), "--method", "mcguire"],
+                &[
+                    "post",
+                    "motion",
+                    s(&bad),
+                    "--out",
+                    s(&out),
+                    "--method",
+                    "mcguire",
+                ],
                 None,
                 &needle,
             );
@@ -340,17 +449,32 @@ fn no_output_path_may_resolve_to_an_input() {
     let dir = fresh_dir("clobber");
     std::fs::create_dir_all(dir.join("sub")).unwrap();
     let root = Path::new(env!("CARGO_MANIFEST_DIR"));
-    let scene = tiny_copy(&root.join("data/scenes/oracle_occlusion.json"), &dir, "scene");
+    let scene = tiny_copy(
+        &root.join("data/scenes/oracle_occlusion.json"),
+        &dir,
+        "scene",
+    );
     let exr = dir.join("render.exr");
     render(&scene, &exr, "1");
     let expected = dir.join("expected.exr");
-    ok(&["oracle", s(&scene), "--out", s(&expected), "--tolerance", "1e-3"]);
+    ok(&[
+        "oracle",
+        s(&scene),
+        "--out",
+        s(&expected),
+        "--tolerance",
+        "1e-3",
+    ]);
     let exr_link = dir.join("link.exr");
     std::os::unix::fs::symlink(&exr, &exr_link).unwrap();
     let scene_link = dir.join("link.json");
     std::os::unix::fs::symlink(&scene, &scene_link).unwrap();
     let dotdot = |p: &Path| dir.join("sub/..").join(p.file_name().unwrap());
-    let snapshot = |ps: &[&Path]| ps.iter().map(|p| std::fs::read(p).unwrap()).collect::<Vec<_>>();
+    let snapshot = |ps: &[&Path]| {
+        ps.iter()
+            .map(|p| std::fs::read(p).unwrap())
+            .collect::<Vec<_>>()
+    };
     let inputs = [scene.as_path(), exr.as_path(), expected.as_path()];
     let before = snapshot(&inputs);
 
@@ -359,23 +483,106 @@ fn no_output_path_may_resolve_to_an_input() {
     std::fs::copy(&scene, &named_png).unwrap();
     let named_sidecar = dir.join("y.exr.json");
     std::fs::copy(&scene, &named_sidecar).unwrap();
+    let scene_exr = dir.join("scene_named.exr");
+    std::fs::copy(&scene, &scene_exr).unwrap();
     let cases: Vec<(Vec<String>, &str)> = {
         let v = |a: &[&str]| a.iter().map(|x| (*x).to_owned()).collect::<Vec<_>>();
         let d = s(&dir).to_owned();
         vec![
-            (v(&["render", s(&named_png), "--out", &format!("{d}/x.exr")]), "--out (its PNG preview)"),
-            (v(&["render", s(&named_sidecar), "--out", &format!("{d}/y.exr")]), "--out (its sidecar)"),
-            (v(&["oracle", s(&scene), "--out", s(&dotdot(&scene))]), "--out"),
+            (
+                v(&["render", s(&named_png), "--out", &format!("{d}/x.exr")]),
+                "--out (its PNG preview)",
+            ),
+            (
+                v(&["render", s(&named_sidecar), "--out", &format!("{d}/y.exr")]),
+                "--out (its sidecar)",
+            ),
+            (
+                v(&["oracle", s(&scene), "--out", s(&dotdot(&scene))]),
+                "--out",
+            ),
             (v(&["oracle", s(&scene), "--out", s(&scene_link)]), "--out"),
-            (v(&["export", "mitsuba", s(&scene), "--out", s(&scene)]), "--out"),
-            (v(&["export", "pbrt", s(&scene), "--out", s(&scene_link)]), "--out"),
-            (v(&["grain", s(&exr), "--out", s(&exr_link), "--model", "seed"]), "--out"),
-            (v(&["post", "dof", s(&exr), "--out", s(&dotdot(&exr))]), "--out"),
-            (v(&["post", "motion", s(&exr), "--out", s(&exr), "--method", "seed"]), "--out"),
-            (v(&["post", "accumulate", "--scene", s(&scene), "--out", s(&scene), "--passes", "2"]), "--out"),
-            (v(&["post", "taa", "--scene", s(&scene), "--out", s(&scene_link), "--frames", "2"]), "--out"),
-            (v(&["check-image", s(&scene), s(&expected), "--spp", "4", "--out", &d]), "--out"),
-            (v(&["compare", s(&exr), &format!("{d}/zscore.exr"), "--spp-a", "4", "--spp-b", "4", "--out", &d]), "--out"),
+            (
+                v(&["export", "mitsuba", s(&scene), "--out", s(&scene)]),
+                "--out",
+            ),
+            (
+                v(&["export", "pbrt", s(&scene), "--out", s(&scene_link)]),
+                "--out",
+            ),
+            (
+                v(&["grain", s(&exr), "--out", s(&exr_link), "--model", "seed"]),
+                "--out",
+            ),
+            (
+                v(&["post", "dof", s(&exr), "--out", s(&dotdot(&exr))]),
+                "--out",
+            ),
+            (
+                v(&[
+                    "post",
+                    "motion",
+                    s(&exr),
+                    "--out",
+                    s(&exr),
+                    "--method",
+                    "seed",
+                ]),
+                "--out",
+            ),
+            // A scene file named `.exr` (the only way past --out's extension check).
+            (
+                v(&[
+                    "post",
+                    "accumulate",
+                    "--scene",
+                    s(&scene_exr),
+                    "--out",
+                    s(&scene_exr),
+                    "--passes",
+                    "2",
+                ]),
+                "--out",
+            ),
+            (
+                v(&[
+                    "post",
+                    "taa",
+                    "--scene",
+                    s(&scene_exr),
+                    "--out",
+                    s(&dotdot(&scene_exr)),
+                    "--frames",
+                    "2",
+                ]),
+                "--out",
+            ),
+            (
+                v(&[
+                    "check-image",
+                    s(&scene),
+                    s(&expected),
+                    "--spp",
+                    "4",
+                    "--out",
+                    &d,
+                ]),
+                "--out",
+            ),
+            (
+                v(&[
+                    "compare",
+                    s(&exr),
+                    &format!("{d}/zscore.exr"),
+                    "--spp-a",
+                    "4",
+                    "--spp-b",
+                    "4",
+                    "--out",
+                    &d,
+                ]),
+                "--out",
+            ),
         ]
     };
     // The check-image / compare inputs named like their diagnostics.
@@ -399,8 +606,31 @@ fn no_output_path_may_resolve_to_an_input() {
     );
 
     // Power twin: the same commands with fresh output paths succeed.
-    ok(&["render", s(&named_png), "--out", s(&dir.join("fresh.exr")), "--spp", "1", "--quiet"]);
-    ok(&["oracle", s(&scene), "--out", s(&dir.join("fresh_expected.exr")), "--tolerance", "1e-3"]);
-    ok(&["post", "motion", s(&exr), "--out", s(&dir.join("fresh_m.exr")), "--method", "seed"]);
+    ok(&[
+        "render",
+        s(&named_png),
+        "--out",
+        s(&dir.join("fresh.exr")),
+        "--spp",
+        "1",
+        "--quiet",
+    ]);
+    ok(&[
+        "oracle",
+        s(&scene),
+        "--out",
+        s(&dir.join("fresh_expected.exr")),
+        "--tolerance",
+        "1e-3",
+    ]);
+    ok(&[
+        "post",
+        "motion",
+        s(&exr),
+        "--out",
+        s(&dir.join("fresh_m.exr")),
+        "--method",
+        "seed",
+    ]);
     std::fs::remove_dir_all(dir).unwrap();
 }

@@ -145,9 +145,7 @@ impl Expected {
     /// Relative tolerance of every pixel integral.
     #[getter]
     fn tolerance(&self) -> PyResult<f64> {
-        entry("Expected.tolerance", || {
-            Ok(self.image.tolerance)
-        })
+        entry("Expected.tolerance", || Ok(self.image.tolerance))
     }
     /// Pixels where some integral hit the subdivision cap before the tolerance.
     #[getter]
@@ -450,33 +448,36 @@ fn compare<'py>(
             )));
         }
         let (h, w) = (fa.shape[0] as u32, fa.shape[1] as u32);
-        let size_of = |name: &str, arr: &Bound<'py, PyAny>| -> PyResult<(Vec<[f64; 3]>, SampleType)> {
-            rgb_arg(name, arr, w, h).map_err(|e| {
-                if e.is_instance_of::<pyo3::exceptions::PyValueError>(py) {
-                    value_error(
-                        e.value(py)
-                            .to_string()
-                            .replace("the scene's camera.resolution_px is", "a is [W, H] ="),
-                    )
-                } else {
-                    e
-                }
-            })
-        };
+        let size_of =
+            |name: &str, arr: &Bound<'py, PyAny>| -> PyResult<(Vec<[f64; 3]>, SampleType)> {
+                rgb_arg(name, arr, w, h).map_err(|e| {
+                    if e.is_instance_of::<pyo3::exceptions::PyValueError>(py) {
+                        value_error(
+                            e.value(py)
+                                .to_string()
+                                .replace("the scene's camera.resolution_px is", "a is [W, H] ="),
+                        )
+                    } else {
+                        e
+                    }
+                })
+            };
         let (ra, ta) = size_of("a", a)?;
         let (rb, tb) = size_of("b", b)?;
-        let var = |name: &str, v: Option<&Bound<'py, PyAny>>, spp: u32| -> PyResult<Vec<[f64; 3]>> {
-            match v {
-                Some(v) => variance_of_mean(name, v, spp, w, h),
-                None if bounded.is_some() => Ok(vec![[f64::INFINITY; 3]; ra.len()]),
-                None => Err(value_error(format!(
-                    "{name} is required with statistic='normal'"
-                ))),
-            }
-        };
+        let var =
+            |name: &str, v: Option<&Bound<'py, PyAny>>, spp: u32| -> PyResult<Vec<[f64; 3]>> {
+                match v {
+                    Some(v) => variance_of_mean(name, v, spp, w, h),
+                    None if bounded.is_some() => Ok(vec![[f64::INFINITY; 3]; ra.len()]),
+                    None => Err(value_error(format!(
+                        "{name} is required with statistic='normal'"
+                    ))),
+                }
+            };
         let va = var("var_a", var_a, spp_a)?;
         let vb = var("var_b", var_b, spp_b)?;
-        let pair = RenderPair::new(w, &ra, &va, &rb, &vb).map_err(|e| value_error(e.to_string()))?;
+        let pair =
+            RenderPair::new(w, &ra, &va, &rb, &vb).map_err(|e| value_error(e.to_string()))?;
         let pv = match bounded {
             Some(mut o) => {
                 o.sample_types = [[ta; 3], [tb; 3]];

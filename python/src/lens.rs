@@ -63,9 +63,7 @@ impl ThinLens {
     /// f-number N = f/A.
     #[getter]
     fn f_number(&self) -> PyResult<f64> {
-        entry("ThinLens.f_number", || {
-            Ok(self.lens.f_number())
-        })
+        entry("ThinLens.f_number", || Ok(self.lens.f_number()))
     }
 
     /// Aperture diameter A, millimetres.
@@ -95,9 +93,7 @@ impl ThinLens {
     /// Magnification v/S1 at the focus distance.
     #[getter]
     fn magnification(&self) -> PyResult<f64> {
-        entry("ThinLens.magnification", || {
-            Ok(self.lens.magnification())
-        })
+        entry("ThinLens.magnification", || Ok(self.lens.magnification()))
     }
 
     /// CoC diameter on the sensor for an object at `depth_m` (> 0, metres), millimetres:

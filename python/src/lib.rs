@@ -113,7 +113,9 @@ fn panic_if_armed(name: &str) {
     if !ANY_ARMED.load(Ordering::Relaxed) {
         return;
     }
-    let mut armed = ARMED.lock().unwrap_or_else(std::sync::PoisonError::into_inner);
+    let mut armed = ARMED
+        .lock()
+        .unwrap_or_else(std::sync::PoisonError::into_inner);
     if armed.as_deref() == Some(name) {
         *armed = None;
         ANY_ARMED.store(false, Ordering::Relaxed);
@@ -139,7 +141,9 @@ fn _arm_panic_for_test(name: String) -> PyResult<()> {
             "no entry point {name:?}"
         )));
     }
-    *ARMED.lock().unwrap_or_else(std::sync::PoisonError::into_inner) = Some(name);
+    *ARMED
+        .lock()
+        .unwrap_or_else(std::sync::PoisonError::into_inner) = Some(name);
     ANY_ARMED.store(true, Ordering::Relaxed);
     Ok(())
 }

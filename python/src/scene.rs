@@ -1,7 +1,7 @@
 //! `camsim.Scene`, `camsim.load_scene` and `camsim.export_mitsuba`.
 
-use crate::entry;
 use crate::convert::value_error;
+use crate::entry;
 use camsim::export::ExportScene;
 use camsim::export::mitsuba::{Plugin, Value, scene_plugin};
 use camsim::oracle::{LayeredScene, layered_from_scene};
@@ -99,9 +99,7 @@ impl Scene {
 
     /// The scene's JSON text, as given.
     fn to_json(&self) -> PyResult<String> {
-        entry("Scene.to_json", || {
-            Ok(self.json.clone())
-        })
+        entry("Scene.to_json", || Ok(self.json.clone()))
     }
 
     /// The scene as a dict (`json.loads` of its text).
@@ -210,8 +208,8 @@ fn export_mitsuba<'py>(
     entry("export_mitsuba", || {
         let scene = scene_arg(scene)?;
         let s = scene.get();
-        let export =
-            ExportScene::from_scene(&s.scene).map_err(|e| value_error(format!("{}: {e}", s.source)))?;
+        let export = ExportScene::from_scene(&s.scene)
+            .map_err(|e| value_error(format!("{}: {e}", s.source)))?;
         let root = scene_plugin(&export).map_err(|e| value_error(format!("{}: {e}", s.source)))?;
         if let Some(f) = &transform
             && !f.is_callable()

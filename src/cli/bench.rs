@@ -116,6 +116,7 @@ pub fn run(args: &BenchArgs) -> Result<i32, CliError> {
     }
     let t = Instant::now();
     let (file, scene) = load_valid_scene(Some(&args.scene))?;
+    args.sampling.check_budget(&scene)?;
     let parse_s = t.elapsed().as_secs_f64();
     let spp = options.spp.unwrap_or(scene.render.spp);
     options.spp = Some((spp / 16).max(1));

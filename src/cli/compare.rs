@@ -162,7 +162,12 @@ pub fn run(args: &CompareArgs) -> Result<i32, CliError> {
     }
     let alpha = check_range("--alpha", args.alpha, 1e-12, 0.5)?;
     let mut inputs = vec![args.a.as_path(), args.b.as_path()];
-    inputs.extend([&args.var_a, &args.var_b, &args.scene].into_iter().flatten().map(|p| p.as_path()));
+    inputs.extend(
+        [&args.var_a, &args.var_b, &args.scene]
+            .into_iter()
+            .flatten()
+            .map(|p| p.as_path()),
+    );
     super::check_image::refuse_diagnostics_over_inputs(args.out.as_deref(), &inputs)?;
     let bounded = match args.statistic {
         StatisticArg::Bounded => Some(BoundedOptions::new(

@@ -71,7 +71,10 @@ pub fn run(args: &GrainArgs) -> Result<i32, CliError> {
     let img = read_exr(&args.input).map_err(|e| CliError::BadInput(format!("IN: {e}")))?;
     let planes: Vec<Vec<f32>> = ["R", "G", "B"]
         .iter()
-        .map(|c| img.channel_where(c, "finite", f32::is_finite).map(<[f32]>::to_vec))
+        .map(|c| {
+            img.channel_where(c, "finite", f32::is_finite)
+                .map(<[f32]>::to_vec)
+        })
         .collect::<Result<_, _>>()
         .map_err(|e| CliError::BadInput(format!("IN: {e}")))?;
     let (w, h) = (img.width as u32, img.height as u32);

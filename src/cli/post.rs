@@ -516,7 +516,12 @@ fn run_taa(a: &TaaArgs) -> Result<i32, CliError> {
                     "--history: exponential:ALPHA needs a number, got `{alpha}`"
                 ))
             })?;
-            let alpha = check_range("--history exponential:ALPHA", alpha, f64::MIN_POSITIVE, 1.0)?;
+            // Spelled out: check_range would print f64::MIN_POSITIVE as 300 decimal digits.
+            if !(alpha > 0.0 && alpha <= 1.0) {
+                return Err(CliError::BadInput(format!(
+                    "--history exponential:ALPHA must be a number in (0, 1], got {alpha}"
+                )));
+            }
             History::Exponential { alpha }
         }
         _ => {

@@ -67,9 +67,32 @@ pub(super) struct SamplingArgs {
     /// Sampler; default: the scene's `render.sampler`.
     #[arg(long, value_enum)]
     sampler: Option<SamplerArg>,
+    /// Allow more than `MAX_CAMERA_SAMPLES` (2³²) camera samples (width × height × spp).
+    #[arg(long)]
+    allow_large: bool,
 }
 
+/// The most camera samples (width × height × spp) `render` and `bench` take without
+/// `--allow-large`: 2³², minutes on a few cores, where the ranges alone (16384² px at 2²⁰ spp)
+/// would allow years.
+pub const MAX_CAMERA_SAMPLES: u64 = 1 << 32;
+
 impl SamplingArgs {
+    /// Refuse, before rendering, a request over [`MAX_CAMERA_SAMPLES`] unless `--allow-large`.
+    pub(super) fn check_budget(&self, scene: &Scene) -> Result<(), CliError> {
+        let spp = u64::from(self.spp.unwrap_or(scene.render.spp));
+        let (w, h) = (scene.camera.width_px, scene.camera.height_px);
+        let samples = u64::from(w) * u64::from(h) * spp;
+        if samples > MAX_CAMERA_SAMPLES && !self.allow_large {
+            return Err(CliError::BadInput(format!(
+                "{w} x {h} px x {spp} spp = {samples} camera samples is over the budget of \
+                 {MAX_CAMERA_SAMPLES} (MAX_CAMERA_SAMPLES): lower --spp or the resolution, or \
+                 pass --allow-large"
+            )));
+        }
+        Ok(())
+    }
+
     /// Check `--spp` and `--threads` (naming the flag and its range) and return the render
     /// options they set.
     pub(super) fn options(&self) -> Result<RenderOptions, CliError> {
@@ -142,6 +165,7 @@ pub fn run(args: &RenderArgs) -> Result<i32, CliError> {
         )?;
     }
     let (file, scene) = load_valid_scene(args.scene.as_deref())?;
+    args.sampling.check_budget(&scene)?;
     let image = render(&scene, &options);
     let runtime = |e: crate::io::IoError| CliError::Runtime(e.to_string());
     write_exr(&args.out, &image).map_err(runtime)?;

@@ -410,6 +410,29 @@ fn collect_text(
     }
 }
 
+/// The most samples (width × height × channels, over every part) [`read_exr`] decodes: 2²⁸, so
+/// 1 GiB as f32. A header declaring more (a data window up to 2³⁰ × 2³⁰ is legal OpenEXR) is
+/// refused before any pixel memory is allocated.
+pub const MAX_EXR_SAMPLES: u64 = 1 << 28;
+
+/// Refuse a file whose headers declare more than [`MAX_EXR_SAMPLES`]; reads the headers only.
+fn check_exr_budget(path: &Path) -> Result<(), String> {
+    let meta = exr::meta::MetaData::read_from_file(path, false).map_err(|e| e.to_string())?;
+    let mut samples: u128 = 0;
+    for (k, h) in meta.headers.iter().enumerate() {
+        let (w, hh) = (h.layer_size.width() as u128, h.layer_size.height() as u128);
+        samples += w * hh * h.channels.list.len() as u128;
+        if samples > u128::from(MAX_EXR_SAMPLES) {
+            return Err(format!(
+                "part {k} declares {w} x {hh} px x {} channels: over camsim's budget of \
+                 {MAX_EXR_SAMPLES} samples (width x height x channels, MAX_EXR_SAMPLES)",
+                h.channels.list.len()
+            ));
+        }
+    }
+    Ok(())
+}
+
 /// Read any flat (non-deep) EXR: every layer's channels (f16, f32 or u32) as f32 planes. All
 /// layers must share the first layer's size. Reads camsim's files and other renderers' (Mitsuba 3
 /// `hdrfilm`: float32 `R, G, B` and usually `A`; pbrt-v4; Blender), row 0 at the top as OpenEXR
@@ -419,6 +442,7 @@ pub fn read_exr(path: &Path) -> Result<ExrImage, IoError> {
         path: path.display().to_string(),
         message,
     };
+    check_exr_budget(path).map_err(fmt)?;
     let img = exr::prelude::read_all_flat_layers_from_file(path).map_err(|e| fmt(e.to_string()))?;
     let first = img
         .layer_data

@@ -39,8 +39,8 @@ mod sidecar;
 pub use atomic::{create_dir_all, write_atomic, write_bytes_atomic};
 pub use digest::{sha256_file, sha256_hex};
 pub use exr_io::{
-    CHANNEL_CONVENTIONS, ExrHeader, ExrImage, SampleType, read_exr, write_exr, write_exr_channels,
-    write_exr_channels_as,
+    CHANNEL_CONVENTIONS, ExrHeader, ExrImage, MAX_EXR_SAMPLES, SampleType, read_exr, write_exr,
+    write_exr_channels, write_exr_channels_as,
 };
 pub use paths::{overwritten_input, same_file};
 pub use png_io::{

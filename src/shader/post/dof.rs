@@ -411,25 +411,53 @@ mod tests {
         let f = Frame {
             width: w,
             height: h,
-            rgb: (0..n).map(|i| if inside(i) { [1.0; 3] } else { [0.2; 3] }).collect(),
-            depth_m: (0..n).map(|i| if inside(i) { 2.0 } else { f32::INFINITY }).collect(),
+            rgb: (0..n)
+                .map(|i| if inside(i) { [1.0; 3] } else { [0.2; 3] })
+                .collect(),
+            depth_m: (0..n)
+                .map(|i| if inside(i) { 2.0 } else { f32::INFINITY })
+                .collect(),
         };
         let k = super::super::kernel::KernelKind::Disk16
             .points(&Aperture::circle())
             .unwrap();
         for coc_in_focus in [0.0f32, -8.0] {
-            let coc: Vec<f32> = (0..n).map(|i| if inside(i) { coc_in_focus } else { 3.0 }).collect();
+            let coc: Vec<f32> = (0..n)
+                .map(|i| if inside(i) { coc_in_focus } else { 3.0 })
+                .collect();
             for m in DofMethod::ALL {
-                let out = depth_of_field(&f, &coc, &DofSettings::new(k.clone(), m, Aperture::circle()));
-                let bad = out.iter().filter(|c| !c.iter().all(|v| v.is_finite())).count();
-                assert_eq!(bad, 0, "{} (CoC {coc_in_focus}): {bad} of {n} pixels not finite", m.name());
+                let out = depth_of_field(
+                    &f,
+                    &coc,
+                    &DofSettings::new(k.clone(), m, Aperture::circle()),
+                );
+                let bad = out
+                    .iter()
+                    .filter(|c| !c.iter().all(|v| v.is_finite()))
+                    .count();
+                assert_eq!(
+                    bad,
+                    0,
+                    "{} (CoC {coc_in_focus}): {bad} of {n} pixels not finite",
+                    m.name()
+                );
             }
         }
         // Zero CoC everywhere is the identity.
         let zero = vec![0.0f32; n];
         for m in DofMethod::ALL {
-            let out = depth_of_field(&f, &zero, &DofSettings::new(k.clone(), m, Aperture::circle()));
-            assert!(out.iter().zip(&f.rgb).all(|(o, c)| (o[0] - c[0]).abs() < 1e-5), "{}", m.name());
+            let out = depth_of_field(
+                &f,
+                &zero,
+                &DofSettings::new(k.clone(), m, Aperture::circle()),
+            );
+            assert!(
+                out.iter()
+                    .zip(&f.rgb)
+                    .all(|(o, c)| (o[0] - c[0]).abs() < 1e-5),
+                "{}",
+                m.name()
+            );
         }
     }
 

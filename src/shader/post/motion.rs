@@ -262,16 +262,29 @@ mod tests {
         let f = Frame {
             width: w,
             height: h,
-            rgb: (0..n).map(|i| if inside(i) { [1.0; 3] } else { [0.2; 3] }).collect(),
-            depth_m: (0..n).map(|i| if inside(i) { 2.0 } else { f32::INFINITY }).collect(),
+            rgb: (0..n)
+                .map(|i| if inside(i) { [1.0; 3] } else { [0.2; 3] })
+                .collect(),
+            depth_m: (0..n)
+                .map(|i| if inside(i) { 2.0 } else { f32::INFINITY })
+                .collect(),
         };
-        let m: Vec<[f32; 2]> = (0..n).map(|i| if inside(i) { [12.0, 0.0] } else { [0.0; 2] }).collect();
+        let m: Vec<[f32; 2]> = (0..n)
+            .map(|i| if inside(i) { [12.0, 0.0] } else { [0.0; 2] })
+            .collect();
         for method in MotionMethod::ALL {
             let out = motion_blur(&f, &m, &MotionSettings::new(method));
-            let bad = out.iter().filter(|c| !c.iter().all(|v| v.is_finite())).count();
+            let bad = out
+                .iter()
+                .filter(|c| !c.iter().all(|v| v.is_finite()))
+                .count();
             assert_eq!(bad, 0, "{}: {bad} of {n} pixels not finite", method.name());
             // Power: the disk really is blurred (a no-op would also be finite).
-            assert!(out.iter().zip(&f.rgb).any(|(o, c)| (o[0] - c[0]).abs() > 0.1));
+            assert!(
+                out.iter()
+                    .zip(&f.rgb)
+                    .any(|(o, c)| (o[0] - c[0]).abs() > 0.1)
+            );
         }
     }
 }

@@ -1,0 +1,168 @@
+//! Fuzzing the scene parser and the EXR reader (issue 22 B) by seeded structure-aware mutation
+//! of the repository's own inputs (`tests/fuzz_common`): every scene in `data/scenes/` (both
+//! formats), and small EXRs as camsim, Mitsuba-style and f16 writers make them. 0 panics, and
+//! an EXR header that declares more than `MAX_EXR_SAMPLES` is refused before any pixel memory
+//! is allocated.
+
+mod fuzz_common;
+use fuzz_common::{Tally, execs, mutate_bytes, mutate_json, rng};
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+fn scene_corpus() -> Vec<(String, String)> {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("data/scenes");
+    let mut v = Vec::new();
+    for dir in [root.clone(), root.join("bench")] {
+        for e in std::fs::read_dir(&dir).unwrap() {
+            let p = e.unwrap().path();
+            if p.extension().is_some_and(|x| x == "json") {
+                v.push((
+                    p.display().to_string(),
+                    std::fs::read_to_string(&p).unwrap(),
+                ));
+            }
+        }
+    }
+    v.sort();
+    assert!(v.len() >= 30, "{} scenes", v.len());
+    v
+}
+
+/// Parse, validate and (when valid) convert to the oracle's layered class: every step a scene
+/// file goes through before a command computes anything.
+fn parse_scene(text: &str) -> Result<(), String> {
+    let scene = camsim::scene::Scene::from_json_str(text).map_err(|e| e.to_string())?;
+    let _ = camsim::oracle::layered_from_scene(&scene).map_err(|e| e.to_string());
+    Ok(())
+}
+
+#[test]
+fn mutated_scene_files_never_panic_the_parser() {
+    let corpus = scene_corpus();
+    let trees: Vec<serde_json::Value> = corpus
+        .iter()
+        .map(|(_, t)| serde_json::from_str(t).unwrap())
+        .collect();
+    let mut r = rng("scene");
+    let mut tally = Tally::default();
+    let start = Instant::now();
+    for k in 0..execs(20_000) {
+        let i = (k as usize) % corpus.len();
+        let text = if k % 4 == 3 {
+            let bytes = mutate_bytes(corpus[i].1.as_bytes(), &mut r);
+            String::from_utf8_lossy(&bytes).into_owned()
+        } else {
+            mutate_json(&trees[i], &mut r).to_string()
+        };
+        tally.run(
+            || format!("mutant {k} of {}:\n{text}", corpus[i].0),
+            || parse_scene(&text),
+        );
+    }
+    tally.finish("scene", start.elapsed().as_secs_f64());
+    // Power: the mutations reach past the JSON syntax into the validator's range checks.
+    assert!(
+        tally.accepted > 0 && tally.distinct_errors.len() > 50,
+        "{tally:?}"
+    );
+}
+
+fn exr_corpus(dir: &Path) -> Vec<(String, Vec<u8>)> {
+    use camsim::io::{ExrHeader, SampleType, write_exr_channels_as};
+    let (w, h) = (8usize, 5usize);
+    let plane = |s: f32| (0..w * h).map(|i| s * i as f32).collect::<Vec<f32>>();
+    let mut v = Vec::new();
+    let sets: [(&str, Vec<&str>, SampleType); 3] = [
+        (
+            "camsim",
+            vec!["R", "G", "B", "Z", "forward.u", "forward.v", "coc.px"],
+            SampleType::F32,
+        ),
+        ("mitsuba", vec!["R", "G", "B", "A"], SampleType::F32),
+        ("half", vec!["R", "G", "B"], SampleType::F16),
+    ];
+    for (name, channels, ty) in sets {
+        let p = dir.join(format!("{name}.exr"));
+        let planes = channels
+            .iter()
+            .enumerate()
+            .map(|(k, c)| (*c, plane(k as f32 + 0.5)))
+            .collect();
+        write_exr_channels_as(&p, w, h, planes, &ExrHeader::default(), ty).unwrap();
+        v.push((name.to_owned(), std::fs::read(&p).unwrap()));
+    }
+    v
+}
+
+fn fresh_dir(tag: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("camsim-fuzz-{tag}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+#[test]
+fn mutated_exr_files_never_panic_the_reader() {
+    let dir = fresh_dir("exr");
+    let corpus = exr_corpus(&dir);
+    let path = dir.join("mutant.exr");
+    let mut r = rng("exr");
+    let mut tally = Tally::default();
+    let start = Instant::now();
+    for k in 0..execs(2_000) {
+        let i = (k as usize) % corpus.len();
+        let bytes = mutate_bytes(&corpus[i].1, &mut r);
+        std::fs::write(&path, &bytes).unwrap();
+        tally.run(
+            || {
+                format!(
+                    "mutant {k} of {}: {} bytes {:02x?}",
+                    corpus[i].0,
+                    bytes.len(),
+                    &bytes
+                )
+            },
+            || {
+                let img = camsim::io::read_exr(&path).map_err(|e| e.to_string())?;
+                // What every reading command does next: look up the colour channels.
+                let _ = img.rgb(["R", "G", "B"]);
+                Ok(())
+            },
+        );
+    }
+    tally.finish("exr", start.elapsed().as_secs_f64());
+    assert!(tally.accepted > 0 && tally.rejected > 0, "{tally:?}");
+    std::fs::remove_dir_all(dir).unwrap();
+}
+
+/// The `dataWindow` of a valid file patched to (2³⁰ − 2)² px (the largest window the exr crate accepts): refused naming the
+/// budget, from the header alone. Without the check the reader tries to allocate 2⁶⁰ samples.
+#[test]
+fn an_exr_header_over_the_sample_budget_is_refused_before_allocating() {
+    let dir = fresh_dir("exr-huge");
+    let (name, mut bytes) = exr_corpus(&dir).remove(1);
+    let key = b"dataWindow\0box2i\0";
+    let at = bytes
+        .windows(key.len())
+        .position(|w| w == key)
+        .expect(&name)
+        + key.len()
+        + 4;
+    for (k, v) in [0i32, 0, (1 << 30) - 3, (1 << 30) - 3]
+        .into_iter()
+        .enumerate()
+    {
+        bytes[at + 4 * k..at + 4 * k + 4].copy_from_slice(&v.to_le_bytes());
+    }
+    let path = dir.join("huge.exr");
+    std::fs::write(&path, &bytes).unwrap();
+    let err = camsim::io::read_exr(&path).unwrap_err().to_string();
+    assert!(
+        err.contains("MAX_EXR_SAMPLES") && err.contains("1073741822 x 1073741822"),
+        "{err}"
+    );
+    // Twin: the unpatched file reads.
+    std::fs::write(&path, &exr_corpus(&dir)[1].1).unwrap();
+    assert!(camsim::io::read_exr(&path).is_ok());
+    std::fs::remove_dir_all(dir).unwrap();
+}
