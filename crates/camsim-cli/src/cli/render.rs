@@ -1,0 +1,189 @@
+//! `camsim render`: render a scene file (or the built-in demo) to EXR + PNG + JSON sidecar
+//! (`PATH.exr.json`, so that it can never be the scene `PATH.json`).
+
+use super::CliError;
+use camsim::io::{Sidecar, sidecar_path, write_exr, write_png_preview, write_sidecar};
+use camsim::render::{RenderOptions, render};
+use camsim::scene::{MAX_SPP, SamplerKind, Scene, SceneFile};
+use clap::{Args, ValueEnum};
+use std::path::{Path, PathBuf};
+
+/// The built-in demo: pentagonal bokeh in front of and behind focus (point-reflected), an
+/// in-focus checkerboard, a disk moving during the shutter.
+pub const DEMO_SCENE_JSON: &str = include_str!("../../../../data/scenes/demo.json");
+
+/// Sampler names for `--sampler`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum SamplerArg {
+    /// Independent uniform samples.
+    Independent,
+    /// Jittered strata.
+    Stratified,
+    /// Owen-scrambled Sobol.
+    Sobol,
+}
+
+impl From<SamplerArg> for SamplerKind {
+    fn from(s: SamplerArg) -> Self {
+        match s {
+            SamplerArg::Independent => SamplerKind::Independent,
+            SamplerArg::Stratified => SamplerKind::Stratified,
+            SamplerArg::Sobol => SamplerKind::Sobol,
+        }
+    }
+}
+
+/// Render a scene to PATH (EXR), PATH with `.png` (sRGB preview) and PATH + `.json` (sidecar).
+#[derive(Debug, Args)]
+pub struct RenderArgs {
+    /// Scene file (JSON); without it, the built-in demo scene.
+    scene: Option<PathBuf>,
+    /// Output EXR path; the PNG preview (`.png`) and JSON sidecar (`PATH.exr.json`) go beside
+    /// it; refused if any of them is SCENE. Default `render.exr`.
+    #[arg(long, default_value = "render.exr")]
+    out: PathBuf,
+    #[command(flatten)]
+    sampling: SamplingArgs,
+    /// No progress bar.
+    #[arg(long)]
+    quiet: bool,
+    /// Print camera samples per second to stdout.
+    #[arg(long)]
+    stats: bool,
+}
+
+/// The sampling flags `render` and `bench` share.
+#[derive(Debug, Args)]
+pub(super) struct SamplingArgs {
+    /// Samples per pixel, 1..=1048576; default: the scene's `render.spp`.
+    #[arg(long)]
+    spp: Option<u32>,
+    /// Seed (any u64); default: the scene's `render.seed`.
+    #[arg(long)]
+    seed: Option<u64>,
+    /// Worker threads, 1..=1024; default: all cores.
+    #[arg(long)]
+    threads: Option<usize>,
+    /// Sampler; default: the scene's `render.sampler`.
+    #[arg(long, value_enum)]
+    sampler: Option<SamplerArg>,
+    /// Allow more than `MAX_CAMERA_SAMPLES` (2³²) camera samples (width × height × spp).
+    #[arg(long)]
+    allow_large: bool,
+}
+
+/// The most camera samples (width × height × spp) `render` and `bench` take without
+/// `--allow-large`: 2³², minutes on a few cores, where the ranges alone (16384² px at 2²⁰ spp)
+/// would allow years.
+pub const MAX_CAMERA_SAMPLES: u64 = 1 << 32;
+
+impl SamplingArgs {
+    /// Refuse, before rendering, a request over [`MAX_CAMERA_SAMPLES`] unless `--allow-large`.
+    pub(super) fn check_budget(&self, scene: &Scene) -> Result<(), CliError> {
+        let spp = u64::from(self.spp.unwrap_or(scene.render.spp));
+        let (w, h) = (scene.camera.width_px, scene.camera.height_px);
+        let samples = u64::from(w) * u64::from(h) * spp;
+        if samples > MAX_CAMERA_SAMPLES && !self.allow_large {
+            return Err(CliError::BadInput(format!(
+                "{w} x {h} px x {spp} spp = {samples} camera samples is over the budget of \
+                 {MAX_CAMERA_SAMPLES} (MAX_CAMERA_SAMPLES): lower --spp or the resolution, or \
+                 pass --allow-large"
+            )));
+        }
+        Ok(())
+    }
+
+    /// Check `--spp` and `--threads` (naming the flag and its range) and return the render
+    /// options they set.
+    pub(super) fn options(&self) -> Result<RenderOptions, CliError> {
+        if let Some(n) = self.spp
+            && !(1..=MAX_SPP).contains(&n)
+        {
+            return Err(CliError::BadInput(format!(
+                "--spp must be an integer in [1, {MAX_SPP}], got {n}"
+            )));
+        }
+        if let Some(t) = self.threads
+            && !(1..=1024).contains(&t)
+        {
+            return Err(CliError::BadInput(format!(
+                "--threads must be an integer in [1, 1024], got {t}"
+            )));
+        }
+        Ok(RenderOptions {
+            spp: self.spp,
+            seed: self.seed,
+            sampler: self.sampler.map(SamplerKind::from),
+            threads: self.threads,
+            ..RenderOptions::default()
+        })
+    }
+}
+
+fn load_scene(path: Option<&Path>) -> Result<SceneFile, CliError> {
+    let text = match path {
+        None => DEMO_SCENE_JSON.to_owned(),
+        Some(p) => std::fs::read_to_string(p)
+            .map_err(|e| CliError::BadInput(format!("SCENE {}: {e}", p.display())))?,
+    };
+    let name = path.map_or("demo scene".to_owned(), |p| p.display().to_string());
+    SceneFile::from_json_str(&text).map_err(|e| CliError::BadInput(format!("{name}: {e}")))
+}
+
+/// Load and validate a scene file (or the demo), naming the file on bad input.
+pub(super) fn load_valid_scene(path: Option<&Path>) -> Result<(SceneFile, Scene), CliError> {
+    let file = load_scene(path)?;
+    let scene = file.validate().map_err(|e| {
+        let name = path.map_or("demo scene".to_owned(), |p| p.display().to_string());
+        CliError::BadInput(format!("{name}: {e}"))
+    })?;
+    Ok((file, scene))
+}
+
+/// Run `camsim render`.
+pub fn run(args: &RenderArgs) -> Result<i32, CliError> {
+    let options = RenderOptions {
+        progress: super::render_bar::TileBar::option(!args.quiet),
+        ..args.sampling.options()?
+    };
+    let ext = args.out.extension().and_then(|e| e.to_str());
+    if ext != Some("exr") {
+        return Err(CliError::BadInput(format!(
+            "--out must name a .exr file, got {}",
+            args.out.display()
+        )));
+    }
+    let (png, sidecar) = (args.out.with_extension("png"), sidecar_path(&args.out));
+    if let Some(scene) = &args.scene {
+        super::refuse_overwriting_inputs(
+            &[
+                ("--out", &args.out),
+                ("--out (its PNG preview)", &png),
+                ("--out (its sidecar)", &sidecar),
+            ],
+            &[scene],
+        )?;
+    }
+    let (file, scene) = load_valid_scene(args.scene.as_deref())?;
+    args.sampling.check_budget(&scene)?;
+    let image = render(&scene, &options);
+    let runtime = |e: camsim::io::IoError| CliError::Runtime(e.to_string());
+    write_exr(&args.out, &image).map_err(runtime)?;
+    write_png_preview(&png, &image).map_err(runtime)?;
+    write_sidecar(&sidecar, &Sidecar::new(&file, &image)).map_err(runtime)?;
+    if args.stats {
+        let t = image.meta.render_time_s;
+        println!(
+            "{} x {} px, {} spp, sampler {}, threads {}: {} camera samples in {:.3} s = {:.2} M samples/s",
+            image.width,
+            image.height,
+            image.meta.spp,
+            image.meta.sampler.name(),
+            options.threads.unwrap_or_else(rayon::current_num_threads),
+            image.samples(),
+            t,
+            image.samples() as f64 / t / 1e6
+        );
+    }
+    Ok(super::EXIT_OK)
+}

@@ -1,0 +1,541 @@
+//! `camsim oracle`, `check-image` and `compare` end to end: exit codes, channel names, and reading
+//! EXRs laid out as other renderers write them (Mitsuba 3 `hdrfilm`: float32 R, G, B, A).
+
+mod cli_common;
+use camsim::io::{ExrHeader, read_exr, write_exr_channels};
+use camsim::oracle::{integrate_image, layered_from_scene};
+use camsim::scene::Scene;
+use std::path::{Path, PathBuf};
+
+const SCENE: &str = concat!(
+    concat!(env!("CARGO_MANIFEST_DIR"), "/../.."),
+    "/data/scenes/oracle_squeeze.json"
+);
+
+use cli_common::camsim_text as camsim;
+
+fn tmp(name: &str) -> PathBuf {
+    cli_common::tmp_in("oracle_cli", name)
+}
+
+/// A Mitsuba-style image: the oracle mean plus a fixed offset, channels R, G, B, A (f32).
+fn write_mitsuba_like(path: &Path, offset: f64) -> (u32, u32) {
+    let l = layered_from_scene(&Scene::load(Path::new(SCENE)).unwrap()).unwrap();
+    let e = integrate_image(&l, 1e-5);
+    let ch = |c: usize| {
+        e.mean
+            .iter()
+            .map(|m| (m[c] + offset) as f32)
+            .collect::<Vec<f32>>()
+    };
+    write_exr_channels(
+        path,
+        e.width as usize,
+        e.height as usize,
+        vec![
+            ("R", ch(0)),
+            ("G", ch(1)),
+            ("B", ch(2)),
+            ("A", vec![1.0; e.mean.len()]),
+        ],
+        &ExrHeader::default(),
+    )
+    .unwrap();
+    (e.width, e.height)
+}
+
+#[test]
+fn oracle_cli_writes_the_documented_channels() {
+    let out = tmp("expected.exr");
+    let (code, text) = camsim(&[
+        "oracle",
+        SCENE,
+        "--out",
+        out.to_str().unwrap(),
+        "--tolerance",
+        "1e-5",
+    ]);
+    assert_eq!(code, 0, "{text}");
+    let img = read_exr(&out).unwrap();
+    for name in [
+        "R",
+        "G",
+        "B",
+        "R.var1spp",
+        "G.var1spp",
+        "B.var1spp",
+        "p0.hi",
+        "p0.lo",
+        "p0.err",
+        "reach0",
+        "edge_sensitivity",
+    ] {
+        assert!(
+            img.channels.contains_key(name),
+            "{name} missing: {:?}",
+            img.channels.keys()
+        );
+    }
+    assert_eq!((img.width, img.height), (32, 24));
+    // Provenance the judge checks: the scene's sha256 (as render sidecars give it), the tolerance.
+    let scene_file =
+        camsim::scene::SceneFile::from_json_str(&std::fs::read_to_string(SCENE).unwrap()).unwrap();
+    assert_eq!(
+        img.text_attributes.get("camsim.oracle.scene_sha256"),
+        Some(&camsim::io::scene_sha256(&scene_file))
+    );
+    assert_eq!(
+        img.text_attributes
+            .get("camsim.oracle.tolerance")
+            .map(String::as_str),
+        Some("1e-5")
+    );
+    // It reads back into the same laws (48-bit probabilities).
+    let (back, meta) = camsim::oracle::file::read_expected_exr(&out).unwrap();
+    let l = layered_from_scene(&Scene::load(Path::new(SCENE)).unwrap()).unwrap();
+    let e = integrate_image(&l, 1e-5);
+    assert_eq!(meta.tolerance, 1e-5);
+    assert_eq!(back.outcome_ids, e.outcome_ids);
+    for (a, b) in back.probabilities.iter().zip(&e.probabilities) {
+        assert!((a - b).abs() <= 1e-14, "{a} vs {b}");
+    }
+}
+
+#[test]
+fn oracle_cli_bad_input_exits_2_and_names_the_problem() {
+    let out = tmp("x.exr");
+    let o = out.to_str().unwrap();
+    let (code, text) = camsim(&["oracle", SCENE, "--out", o, "--tolerance", "0.5"]);
+    assert_eq!(code, 2);
+    assert!(text.contains("--tolerance"), "{text}");
+    let example = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../data/scenes/example.json"
+    );
+    let (code, text) = camsim(&["oracle", example, "--out", o]);
+    assert_eq!(code, 2);
+    assert!(text.contains("objects[0] (sphere)"), "{text}");
+    let (code, text) = camsim(&["check-image", SCENE, o, "--spp", "0"]);
+    assert_eq!(code, 2);
+    assert!(text.contains("--spp"), "{text}");
+}
+
+#[test]
+fn check_image_reads_a_mitsuba_style_exr_and_its_verdict_has_power() {
+    let good = tmp("good.exr");
+    write_mitsuba_like(&good, 0.0);
+    let g = good.to_str().unwrap();
+    let (code, text) = camsim(&["check-image", SCENE, g, "--spp", "64", "--no-fit"]);
+    assert_eq!(code, 0, "{text}");
+    // Twin: a 2 % radiance offset at 4096 spp is far outside the error bars.
+    let bad = tmp("bad.exr");
+    write_mitsuba_like(&bad, 0.02);
+    let dir = tmp("diag");
+    let (code, text) = camsim(&[
+        "check-image",
+        SCENE,
+        bad.to_str().unwrap(),
+        "--spp",
+        "4096",
+        "--no-fit",
+        "--out",
+        dir.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 1, "{text}");
+    for f in ["zscore.exr", "error.exr", "expected.exr", "zscore.png"] {
+        assert!(dir.join(f).exists(), "{f}");
+    }
+    // A wrong size is bad input.
+    let small = tmp("small.exr");
+    write_exr_channels(
+        &small,
+        4,
+        4,
+        vec![
+            ("R", vec![0.0; 16]),
+            ("G", vec![0.0; 16]),
+            ("B", vec![0.0; 16]),
+        ],
+        &ExrHeader::default(),
+    )
+    .unwrap();
+    let (code, text) = camsim(&["check-image", SCENE, small.to_str().unwrap(), "--spp", "4"]);
+    assert_eq!(code, 2);
+    assert!(text.contains("camera.resolution_px"), "{text}");
+}
+
+#[test]
+fn compare_uses_one_sample_variance_channels() {
+    let out = tmp("cmp_a.exr");
+    let (code, _) = camsim(&[
+        "oracle",
+        SCENE,
+        "--out",
+        out.to_str().unwrap(),
+        "--tolerance",
+        "1e-4",
+    ]);
+    assert_eq!(code, 0);
+    let a = out.to_str().unwrap();
+    // Identical images agree, under both statistics (the bounded one takes M from the scene).
+    for extra in [&["--scene", SCENE][..], &["--statistic", "normal"]] {
+        let mut args = vec!["compare", a, a, "--spp-a", "16", "--spp-b", "16"];
+        args.extend_from_slice(extra);
+        let (code, text) = camsim(&args);
+        assert_eq!(code, 0, "{text}");
+    }
+    // Twin: a 5 % darker copy, carrying the same variance channels, is rejected by both.
+    let img = read_exr(&out).unwrap();
+    let darker: Vec<(&str, Vec<f32>)> = img
+        .channels
+        .iter()
+        .map(|(k, v)| {
+            let f = if k.contains("var") { 1.0 } else { 0.95 };
+            (k.as_str(), v.iter().map(|x| x * f).collect())
+        })
+        .collect();
+    let b = tmp("cmp_b.exr");
+    let header = ExrHeader::default();
+    write_exr_channels(&b, img.width, img.height, darker, &header).unwrap();
+    let b = b.to_str().unwrap();
+    for extra in [&["--scene", SCENE][..], &["--statistic", "normal"]] {
+        let mut args = vec!["compare", a, b, "--spp-a", "4096", "--spp-b", "4096"];
+        args.extend_from_slice(extra);
+        let (code, text) = camsim(&args);
+        assert_eq!(code, 1, "{text}");
+    }
+    // Without a per-sample bound the bounded statistic refuses, naming the flags.
+    let (code, text) = camsim(&["compare", a, b, "--spp-a", "16", "--spp-b", "16"]);
+    assert_eq!(code, 2, "{text}");
+    assert!(text.contains("--sample-max"), "{text}");
+    // A bound the images contradict, and a malformed one.
+    for (bound, says) in [
+        ("1e-3", "outside [0, 0.001]"),
+        ("1,2", "--sample-max must be one number or R,G,B"),
+    ] {
+        let args = [
+            "compare",
+            a,
+            b,
+            "--spp-a",
+            "16",
+            "--spp-b",
+            "16",
+            "--sample-max",
+            bound,
+        ];
+        let (code, text) = camsim(&args);
+        assert_eq!(code, 2, "{text}");
+        assert!(text.contains(says), "{text}");
+    }
+}
+
+#[test]
+fn mitsuba_reference_render_passes_the_oracle() {
+    // Mitsuba 3.9.1 `hdrfilm` render (4096 spp, see data/mitsuba/manifest.json) of a layered scene.
+    let root = concat!(env!("CARGO_MANIFEST_DIR"), "/../..");
+    let scene = Scene::load(&Path::new(root).join("data/scenes/mitsuba_dof_layers.json")).unwrap();
+    let l = layered_from_scene(&scene).unwrap();
+    let exr = Path::new(root).join("data/mitsuba/mitsuba_dof_layers.exr");
+    let img = read_exr(&exr).unwrap();
+    let rgb = img.rgb(["R", "G", "B"]).unwrap();
+    let e = integrate_image(&l, 1e-4);
+    let v = camsim::oracle::check_image(&e, &rgb, 4096, 1e-4, camsim::io::SampleType::F32);
+    assert!(
+        v.passed,
+        "worst pixel p {}, global p {}",
+        v.min_pixel_p, v.p_value
+    );
+    // Twin: the same image judged as if it had 16× the samples is too noisy to pass.
+    let v = camsim::oracle::check_image(&e, &rgb, 65536, 1e-4, camsim::io::SampleType::F32);
+    assert!(
+        !v.passed,
+        "worst pixel p {}, global p {}",
+        v.min_pixel_p, v.p_value
+    );
+}
+
+/// A camsim render of `scene_json` (a path or JSON text written to a temp file) at `spp`.
+fn render_to(scene: &Path, out: &Path, spp: u32, seed: u32) {
+    let (code, text) = camsim(&[
+        "render",
+        scene.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+        "--spp",
+        &spp.to_string(),
+        "--seed",
+        &seed.to_string(),
+        "--quiet",
+    ]);
+    assert_eq!(code, 0, "{text}");
+}
+
+/// `scene` with its f-number divided by `1 + e` (aperture, hence every CoC, `1 + e` times larger).
+fn wider_aperture(scene: &Path, e: f64, name: &str) -> PathBuf {
+    let mut v: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(scene).unwrap()).unwrap();
+    let n = v["camera"]["f_number"].as_f64().unwrap();
+    v["camera"]["f_number"] = serde_json::json!(n / (1.0 + e));
+    let p = tmp(name);
+    std::fs::write(&p, serde_json::to_string(&v).unwrap()).unwrap();
+    p
+}
+
+/// The RGB of `src` rewritten as half floats.
+fn as_f16(src: &Path, name: &str) -> PathBuf {
+    let img = read_exr(src).unwrap();
+    let planes: Vec<(&str, Vec<f32>)> = ["R", "G", "B"]
+        .into_iter()
+        .map(|c| (c, img.channel(c).unwrap().to_vec()))
+        .collect();
+    let out = tmp(name);
+    camsim::io::write_exr_channels_as(
+        &out,
+        img.width,
+        img.height,
+        planes,
+        &ExrHeader::default(),
+        camsim::io::SampleType::F16,
+    )
+    .unwrap();
+    assert_eq!(
+        read_exr(&out).unwrap().sample_type("R"),
+        Some(camsim::io::SampleType::F16)
+    );
+    out
+}
+
+/// The verdict lines of check-image's output.
+fn summary(text: &str) -> String {
+    text.lines()
+        .filter(|l| {
+            l.starts_with("every pixel") || l.starts_with("global p") || l.starts_with("verdict")
+        })
+        .collect::<Vec<_>>()
+        .join("\n")
+}
+
+#[test]
+fn half_float_copies_of_correct_renders_pass_and_of_wrong_renders_fail() {
+    let occlusion = Path::new(concat!(
+        concat!(env!("CARGO_MANIFEST_DIR"), "/../.."),
+        "/data/scenes/oracle_occlusion.json"
+    ));
+    let s = occlusion.to_str().unwrap();
+    // The issue's case: a correct 256-spp render stored as f16 (noiseless pixels 0.7998 for 0.8).
+    let good = tmp("f16_good32.exr");
+    render_to(occlusion, &good, 256, 5);
+    let good16 = as_f16(&good, "f16_good.exr");
+    for img in [&good, &good16] {
+        let (code, text) = camsim(&[
+            "check-image",
+            s,
+            img.to_str().unwrap(),
+            "--spp",
+            "256",
+            "--no-fit",
+        ]);
+        println!("{}: exit {code}\n{}", img.display(), summary(&text));
+        assert_eq!(code, 0, "{}: {text}", img.display());
+    }
+    // Twins: an aperture 5 % too large (1024 spp) and a constant 1 % gain (a wrong exposure,
+    // 256 spp), both as f16: the f16 slack must not hide them.
+    let wide = tmp("f16_wide32.exr");
+    render_to(
+        &wider_aperture(occlusion, 0.05, "wide.json"),
+        &wide,
+        1024,
+        6,
+    );
+    let wide16 = as_f16(&wide, "f16_wide.exr");
+    let (code, text) = camsim(&[
+        "check-image",
+        s,
+        wide16.to_str().unwrap(),
+        "--spp",
+        "1024",
+        "--no-fit",
+    ]);
+    println!("f16, aperture +5 %: exit {code}\n{}", summary(&text));
+    assert_eq!(code, 1, "{text}");
+    let img = read_exr(&good).unwrap();
+    let gain: Vec<(&str, Vec<f32>)> = ["R", "G", "B"]
+        .into_iter()
+        .map(|c| {
+            (
+                c,
+                img.channel(c).unwrap().iter().map(|x| x * 1.01).collect(),
+            )
+        })
+        .collect();
+    let bright = tmp("f16_bright.exr");
+    camsim::io::write_exr_channels_as(
+        &bright,
+        img.width,
+        img.height,
+        gain,
+        &ExrHeader::default(),
+        camsim::io::SampleType::F16,
+    )
+    .unwrap();
+    let (code, text) = camsim(&[
+        "check-image",
+        s,
+        bright.to_str().unwrap(),
+        "--spp",
+        "256",
+        "--no-fit",
+    ]);
+    println!("f16, gain 1.01: exit {code}\n{}", summary(&text));
+    assert_eq!(code, 1, "{text}");
+}
+
+#[test]
+fn check_image_reuses_a_precomputed_oracle_exr_and_refuses_another_scenes() {
+    let occlusion = Path::new(concat!(
+        concat!(env!("CARGO_MANIFEST_DIR"), "/../.."),
+        "/data/scenes/oracle_occlusion.json"
+    ));
+    let s = occlusion.to_str().unwrap();
+    let expected = tmp("reuse_expected.exr");
+    let (code, text) = camsim(&[
+        "oracle",
+        s,
+        "--out",
+        expected.to_str().unwrap(),
+        "--tolerance",
+        "1e-5",
+    ]);
+    assert_eq!(code, 0, "{text}");
+    let render = tmp("reuse_render.exr");
+    render_to(occlusion, &render, 64, 9);
+    let r = render.to_str().unwrap();
+    let e = expected.to_str().unwrap();
+    let verdict = |t: &str| {
+        t.lines()
+            .filter(|l| {
+                l.starts_with("every pixel") || l.starts_with("global") || l.starts_with("verdict")
+            })
+            .collect::<Vec<_>>()
+            .join("\n")
+    };
+    let (code_a, a) = camsim(&["check-image", s, r, "--spp", "64", "--no-fit"]);
+    let (code_b, b) = camsim(&[
+        "check-image",
+        s,
+        r,
+        "--spp",
+        "64",
+        "--no-fit",
+        "--expected",
+        e,
+    ]);
+    assert_eq!((code_a, code_b), (0, 0), "{a}\n{b}");
+    // The stored probabilities carry 48 bits: the same verdict, the same statistics.
+    assert_eq!(verdict(&a), verdict(&b));
+    // Another scene (one radiance changed) is refused with both hashes named.
+    let other = tmp("reuse_other.json");
+    std::fs::write(
+        &other,
+        std::fs::read_to_string(occlusion)
+            .unwrap()
+            .replacen("0.1", "0.11", 1),
+    )
+    .unwrap();
+    let (code, text) = camsim(&[
+        "check-image",
+        other.to_str().unwrap(),
+        r,
+        "--spp",
+        "64",
+        "--expected",
+        e,
+    ]);
+    assert_eq!(code, 2, "{text}");
+    assert!(text.contains("sha256"), "{text}");
+    let (code, text) = camsim(&[
+        "check-image",
+        s,
+        r,
+        "--spp",
+        "64",
+        "--expected",
+        e,
+        "--tolerance",
+        "1e-6",
+    ]);
+    assert_eq!(code, 2, "{text}");
+    assert!(text.contains("--tolerance"), "{text}");
+}
+
+#[test]
+fn the_verdict_does_not_depend_on_the_oracle_tolerance() {
+    // The stored Mitsuba 3 reference (4096 spp) and a camsim render, each judged against the oracle
+    // at 1e-5 and at 1e-8: the same verdict (issue 8: at 1e-8 Mitsuba used to fail 34 % of pixels).
+    use camsim::oracle::judge::{Accumulator, JudgeOptions, check_image_with};
+    let root = concat!(env!("CARGO_MANIFEST_DIR"), "/../..");
+    let cases = [
+        (
+            "mitsuba_dof_layers",
+            Path::new(root).join("data/mitsuba/mitsuba_dof_layers.exr"),
+            4096,
+            Accumulator::F32,
+        ),
+        (
+            "oracle_occlusion",
+            {
+                let p = tmp("tol_render.exr");
+                render_to(
+                    &Path::new(root).join("data/scenes/oracle_occlusion.json"),
+                    &p,
+                    256,
+                    11,
+                );
+                p
+            },
+            256,
+            Accumulator::F64,
+        ),
+    ];
+    for (name, image, spp, accumulator) in cases {
+        let scene = Scene::load(&Path::new(root).join(format!("data/scenes/{name}.json"))).unwrap();
+        let l = layered_from_scene(&scene).unwrap();
+        let rgb = read_exr(&image).unwrap().rgb(["R", "G", "B"]).unwrap();
+        let o = JudgeOptions {
+            accumulator,
+            ..JudgeOptions::new(spp, 1e-4)
+        };
+        let v5 = check_image_with(&integrate_image(&l, 1e-5), &rgb, &o);
+        let v8 = check_image_with(&integrate_image(&l, 1e-8), &rgb, &o);
+        for (tol, v) in [(1e-5, &v5), (1e-8, &v8)] {
+            println!(
+                "{name} at --tolerance {tol:e}: passed {}, worst pixel p {:.4e}, {} failing \
+                 pixels, global p {:.4e}",
+                v.passed, v.min_pixel_p, v.failing_pixels, v.p_value
+            );
+        }
+        assert!(
+            v5.passed && v8.passed,
+            "{name}: {} {} / {} {}",
+            v5.min_pixel_p,
+            v5.p_value,
+            v8.min_pixel_p,
+            v8.p_value
+        );
+        // Not only the verdict: the statistics barely move.
+        assert!(
+            (v5.min_pixel_p - v8.min_pixel_p).abs() <= 0.01 * v5.min_pixel_p.max(1e-6),
+            "{name}: {} vs {}",
+            v5.min_pixel_p,
+            v8.min_pixel_p
+        );
+        for c in 0..3 {
+            let (a, b) = (v5.channels[c].statistic, v8.channels[c].statistic);
+            assert!(
+                (a - b).abs() <= 1e-3 * a.max(1.0),
+                "{name} channel {c}: {a} vs {b}"
+            );
+        }
+    }
+}
