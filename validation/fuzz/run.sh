@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # The long fuzz campaign (issue 22 B): the seeded structure-aware mutation targets of
-# tests/fuzz_parsers.rs and tests/fuzz_dataset_spec.rs, scaled to EXECS executions per target
-# (default 1e6), their statistics lines appended to validation/fuzz/results.md's raw log.
+# tests/fuzz_parsers.rs (scene, EXR) and crates/camsim-lab/tests/fuzz_dataset_spec.rs, scaled to EXECS executions per target
+# (default 1e6), their statistics lines appended to validation/fuzz/campaign.log.
 #
 #   validation/fuzz/run.sh [EXECS]
 #
@@ -14,8 +14,8 @@ log="$repo/validation/fuzz/campaign.log"
 cd "$repo"
 {
   echo "# $(date -u +%FT%TZ) $(git rev-parse --short HEAD) EXECS=$execs nproc=$(nproc) load=$(cut -d' ' -f1 /proc/loadavg)"
-  for t in fuzz_parsers fuzz_dataset_spec; do
-    CAMSIM_FUZZ_EXECS="$execs" cargo test --locked --test "$t" -- --nocapture --test-threads 1 2>&1 \
+  for t in camsim:fuzz_parsers camsim-lab:fuzz_dataset_spec; do
+    CAMSIM_FUZZ_EXECS="$execs" cargo test --locked -p "${t%%:*}" --test "${t#*:}" -- --nocapture --test-threads 1 2>&1 \
       | grep -E '^fuzz |test result|panicked' || true
   done
 } | tee -a "$log"
