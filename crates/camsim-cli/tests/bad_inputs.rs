@@ -142,9 +142,10 @@ fn every_hostile_input_gets_its_exact_message() {
     let f = Fixture::new();
     let d = f.dir.display().to_string();
     let record = std::env::var_os("CAMSIM_BAD_INPUT_RECORD").is_some();
-    let doc =
-        std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("../../docs/bad-inputs.md"))
-            .unwrap_or_default();
+    let doc = std::fs::read_to_string(
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("../../docs/bad-inputs.md"),
+    )
+    .unwrap_or_default();
     assert!(TABLE.len() >= 40, "{} rows", TABLE.len());
     let mut failures = Vec::new();
     for (what, cmd, message) in TABLE {
