@@ -443,6 +443,39 @@ mod tests {
                 );
             }
         }
+        // A frame all background at +∞ is blurred as one at a finite far depth: without the
+        // inf − inf guard scatter-gather's weights were NaN, which left every pixel unblurred.
+        let checker = |i: usize| {
+            if (i % 48 / 2 + i / 48 / 2) % 2 == 0 {
+                [0.2; 3]
+            } else {
+                [0.6; 3]
+            }
+        };
+        let textured = Frame {
+            rgb: (0..n).map(checker).collect(),
+            depth_m: vec![f32::INFINITY; n],
+            ..f.clone()
+        };
+        let far = Frame {
+            depth_m: vec![1e9; n],
+            ..textured.clone()
+        };
+        let coc = vec![3.0f32; n];
+        let settings = DofSettings::new(k.clone(), DofMethod::ScatterGather, Aperture::circle());
+        let (at_inf, at_far) = (
+            depth_of_field(&textured, &coc, &settings),
+            depth_of_field(&far, &coc, &settings),
+        );
+        let worst = at_inf
+            .iter()
+            .zip(&at_far)
+            .map(|(a, b)| (a[0] - b[0]).abs())
+            .fold(0.0f32, f32::max);
+        assert!(
+            worst < 1e-5,
+            "background at +inf vs 1e9 m differs by {worst}"
+        );
         // Zero CoC everywhere is the identity.
         let zero = vec![0.0f32; n];
         for m in DofMethod::ALL {
