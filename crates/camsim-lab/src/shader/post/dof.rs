@@ -446,7 +446,7 @@ mod tests {
         // A frame all background at +∞ is blurred as one at a finite far depth: without the
         // inf − inf guard scatter-gather's weights were NaN, which left every pixel unblurred.
         let checker = |i: usize| {
-            if (i % 48 / 2 + i / 48 / 2) % 2 == 0 {
+            if (i % 48 / 2 + i / 48 / 2).is_multiple_of(2) {
                 [0.2; 3]
             } else {
                 [0.6; 3]
