@@ -1,7 +1,8 @@
-//! `camsim render`: render a scene file (or the built-in demo) to EXR + PNG + JSON sidecar.
+//! `camsim render`: render a scene file (or the built-in demo) to EXR + PNG + JSON sidecar
+//! (`PATH.exr.json`, so that it can never be the scene `PATH.json`).
 
 use super::CliError;
-use camsim::io::{Sidecar, write_exr, write_png_preview, write_sidecar};
+use camsim::io::{Sidecar, sidecar_path, write_exr, write_png_preview, write_sidecar};
 use camsim::render::{RenderOptions, render};
 use camsim::scene::{MAX_SPP, SamplerKind, Scene, SceneFile};
 use clap::{Args, ValueEnum};
@@ -32,12 +33,13 @@ impl From<SamplerArg> for SamplerKind {
     }
 }
 
-/// Render a scene to PATH (EXR), PATH with `.png` (sRGB preview) and `.json` (sidecar).
+/// Render a scene to PATH (EXR), PATH with `.png` (sRGB preview) and PATH + `.json` (sidecar).
 #[derive(Debug, Args)]
 pub struct RenderArgs {
     /// Scene file (JSON); without it, the built-in demo scene.
     scene: Option<PathBuf>,
-    /// Output EXR path; the PNG preview and JSON sidecar go beside it. Default `render.exr`.
+    /// Output EXR path; the PNG preview (`.png`) and JSON sidecar (`PATH.exr.json`) go beside
+    /// it; refused if any of them is SCENE. Default `render.exr`.
     #[arg(long, default_value = "render.exr")]
     out: PathBuf,
     #[command(flatten)]
@@ -65,9 +67,32 @@ pub(super) struct SamplingArgs {
     /// Sampler; default: the scene's `render.sampler`.
     #[arg(long, value_enum)]
     sampler: Option<SamplerArg>,
+    /// Allow more than `MAX_CAMERA_SAMPLES` (2³²) camera samples (width × height × spp).
+    #[arg(long)]
+    allow_large: bool,
 }
 
+/// The most camera samples (width × height × spp) `render` and `bench` take without
+/// `--allow-large`: 2³², minutes on a few cores, where the ranges alone (16384² px at 2²⁰ spp)
+/// would allow years.
+pub const MAX_CAMERA_SAMPLES: u64 = 1 << 32;
+
 impl SamplingArgs {
+    /// Refuse, before rendering, a request over [`MAX_CAMERA_SAMPLES`] unless `--allow-large`.
+    pub(super) fn check_budget(&self, scene: &Scene) -> Result<(), CliError> {
+        let spp = u64::from(self.spp.unwrap_or(scene.render.spp));
+        let (w, h) = (scene.camera.width_px, scene.camera.height_px);
+        let samples = u64::from(w) * u64::from(h) * spp;
+        if samples > MAX_CAMERA_SAMPLES && !self.allow_large {
+            return Err(CliError::BadInput(format!(
+                "{w} x {h} px x {spp} spp = {samples} camera samples is over the budget of \
+                 {MAX_CAMERA_SAMPLES} (MAX_CAMERA_SAMPLES): lower --spp or the resolution, or \
+                 pass --allow-large"
+            )));
+        }
+        Ok(())
+    }
+
     /// Check `--spp` and `--threads` (naming the flag and its range) and return the render
     /// options they set.
     pub(super) fn options(&self) -> Result<RenderOptions, CliError> {
@@ -128,16 +153,24 @@ pub fn run(args: &RenderArgs) -> Result<i32, CliError> {
             args.out.display()
         )));
     }
+    let (png, sidecar) = (args.out.with_extension("png"), sidecar_path(&args.out));
+    if let Some(scene) = &args.scene {
+        super::refuse_overwriting_inputs(
+            &[
+                ("--out", &args.out),
+                ("--out (its PNG preview)", &png),
+                ("--out (its sidecar)", &sidecar),
+            ],
+            &[scene],
+        )?;
+    }
     let (file, scene) = load_valid_scene(args.scene.as_deref())?;
+    args.sampling.check_budget(&scene)?;
     let image = render(&scene, &options);
     let runtime = |e: camsim::io::IoError| CliError::Runtime(e.to_string());
     write_exr(&args.out, &image).map_err(runtime)?;
-    write_png_preview(&args.out.with_extension("png"), &image).map_err(runtime)?;
-    write_sidecar(
-        &args.out.with_extension("json"),
-        &Sidecar::new(&file, &image),
-    )
-    .map_err(runtime)?;
+    write_png_preview(&png, &image).map_err(runtime)?;
+    write_sidecar(&sidecar, &Sidecar::new(&file, &image)).map_err(runtime)?;
     if args.stats {
         let t = image.meta.render_time_s;
         println!(
