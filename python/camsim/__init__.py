@@ -201,7 +201,8 @@ def render(scene: Union[Scene, str], *, spp: Optional[int] = None, seed: Optiona
 
 def check_image(scene: Union[Scene, str], rgb: np.ndarray, *, spp: int, alpha: float = 1e-4,
                 fit: bool = False, expected: Optional[Expected] = None,
-                tolerance: Optional[float] = None) -> ImageCheck:
+                tolerance: Optional[float] = None, accumulator: str = "unknown",
+                rays: str = "f32") -> ImageCheck:
     """Judge an N-spp image of a layered scene against the exact oracle (``camsim check-image``).
 
     ``rgb``: (H, W, 3) or (H, W, 4) float16/32/64 linear radiance, rows top to bottom (alpha
@@ -210,11 +211,17 @@ def check_image(scene: Union[Scene, str], rgb: np.ndarray, *, spp: int, alpha: f
     conservatively). ``alpha``: family-wise level in [1e-12, 0.5], default 1e-4. ``fit=True``
     also fits the CoC scale (about 20 oracle evaluations at tolerance 1e-3; the CLI fits unless
     ``--no-fit``). ``expected``: a precomputed ``camsim.oracle(scene)`` to reuse; otherwise the
-    oracle is integrated at ``tolerance`` (default 1e-5, in [1e-9, 1e-2]). Non-layered scenes
-    raise ``ValueError`` naming the object and condition.
+    oracle is integrated from ``tolerance`` (default 1e-5, in [1e-9, 1e-2]) and tightened by the
+    judge until its error is below 1e-3 of every entry's standard error at ``spp``, so the verdict
+    does not depend on ``tolerance``. ``accumulator``: how the renderer summed each pixel's
+    samples, ``"f32"`` (recursive f32: Mitsuba 3, Cycles), ``"f64"`` (camsim, pbrt-v4),
+    ``"pairwise"``, ``"kahan"`` or ``"unknown"`` (default, the loosest). ``rays``: ``"f32"``
+    (default) or ``"f64"`` ray precision. Non-layered scenes raise ``ValueError`` naming the
+    object and condition.
     """
     return ImageCheck(_native.check_image(scene, rgb, spp=spp, alpha=alpha, fit=fit,
-                                          expected=expected, tolerance=tolerance))
+                                          expected=expected, tolerance=tolerance,
+                                          accumulator=accumulator, rays=rays))
 
 
 def _image_and_variance(x: Any, var: Any, spp: int, name: str, required: bool) -> Tuple[Any, Any]:

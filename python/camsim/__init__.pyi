@@ -170,7 +170,8 @@ class ImageCheck(_Result):
 
 def check_image(scene: _SceneArg, rgb: npt.NDArray[np.floating[Any]], *, spp: int, alpha: float = ...,
                 fit: bool = ..., expected: Optional[Expected] = ...,
-                tolerance: Optional[float] = ...) -> ImageCheck: ...
+                tolerance: Optional[float] = ..., accumulator: str = ...,
+                rays: str = ...) -> ImageCheck: ...
 def compare(a: Union[npt.NDArray[np.floating[Any]], Render], b: Union[npt.NDArray[np.floating[Any]], Render],
             *, spp_a: int, spp_b: int, var_a: Optional[npt.NDArray[np.floating[Any]]] = ...,
             var_b: Optional[npt.NDArray[np.floating[Any]]] = ..., alpha: float = ...,

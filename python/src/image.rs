@@ -6,7 +6,10 @@ use crate::convert::{in_range, value_error};
 use crate::scene::{Scene, scene_arg};
 use crate::{compute, guarded};
 use camsim::io::SampleType;
-use camsim::oracle::judge::{Verdict, check_image as judge_image};
+use camsim::oracle::judge::{
+    Accumulator, JudgeOptions, RayPrecision, ResolutionError, Verdict, check_image_with,
+    integrate_resolved,
+};
 use camsim::oracle::pair::{BoundedOptions, PairStatistic, RenderPair};
 use camsim::oracle::{ExpectedImage, fit_coc_scale, integrate_image};
 use camsim::render::{RenderOptions, render as render_scene};
@@ -253,7 +256,12 @@ fn verdict_dict<'py>(py: Python<'py>, v: &Verdict) -> PyResult<Bound<'py, PyDict
 
 /// `camsim check-image`: judge an N-spp image of a layered scene against the exact oracle.
 #[pyfunction]
-#[pyo3(signature = (scene, rgb, *, spp, alpha=1e-4, fit=false, expected=None, tolerance=None))]
+///
+/// `accumulator` names how the renderer summed a pixel's samples (`"f32"`, `"f64"`,
+/// `"pairwise"`, `"kahan"` or `"unknown"`, the loosest; default `"unknown"`); `rays` its ray
+/// precision (`"f32"`, default, or `"f64"`). `tolerance` (default 1e-5) is where the oracle's
+/// integration starts: the judge tightens it until the oracle's error is negligible at `spp`.
+#[pyo3(signature = (scene, rgb, *, spp, alpha=1e-4, fit=false, expected=None, tolerance=None, accumulator="unknown", rays="f32"))]
 #[allow(clippy::too_many_arguments)]
 fn check_image<'py>(
     py: Python<'py>,
@@ -264,7 +272,23 @@ fn check_image<'py>(
     fit: bool,
     expected: Option<&Bound<'py, PyAny>>,
     tolerance: Option<f64>,
+    accumulator: &str,
+    rays: &str,
 ) -> PyResult<Bound<'py, PyDict>> {
+    let accumulator = Accumulator::from_name(accumulator).ok_or_else(|| {
+        value_error(format!(
+            "accumulator must be one of \"f32\", \"f64\", \"pairwise\", \"kahan\", \"unknown\", got {accumulator:?}"
+        ))
+    })?;
+    let rays = match rays {
+        "f32" => RayPrecision::F32,
+        "f64" => RayPrecision::F64,
+        other => {
+            return Err(value_error(format!(
+                "rays must be \"f32\" or \"f64\", got {other:?}"
+            )));
+        }
+    };
     let scene = scene_arg(scene)?;
     let s: &Scene = scene.get();
     let spp = judge_spp("spp", spp)?;
@@ -303,14 +327,21 @@ fn check_image<'py>(
         let e: &ExpectedImage = match &expected {
             Some(e) => &e.get().image,
             None => {
-                integrated = integrate_image(&layered, tol);
+                integrated = integrate_resolved(&layered, tol, spp)?;
                 &integrated
             }
         };
-        let v = judge_image(e, &image, spp, alpha, sample_type);
+        let options = JudgeOptions {
+            sample_types: [sample_type; 3],
+            accumulator,
+            rays,
+            ..JudgeOptions::new(spp, alpha)
+        };
+        let v = check_image_with(e, &image, &options);
         let coc_fit = fit.then(|| fit_coc_scale(&layered, &image, spp, 1e-3));
-        (v, coc_fit)
-    })?;
+        Ok::<_, ResolutionError>((v, coc_fit))
+    })?
+    .map_err(|e| value_error(format!("tolerance {tol:e}: {e}")))?;
     guarded(|| {
         let d = verdict_dict(py, &v)?;
         d.set_item("spp", spp)?;

@@ -5,10 +5,11 @@ use super::oracle::{load_layered, write_oracle_exr};
 use super::{CliError, EXIT_FAIL, EXIT_OK, check_range};
 use crate::io::{ExrHeader, IoError, SampleType, read_exr, write_exr_channels, write_heat_png};
 use crate::oracle::file::read_expected_exr;
-use crate::oracle::integrate_image;
 use crate::oracle::judge::{
     Accumulator, JudgeOptions, RayPrecision, Verdict, check_image_with, fit_coc_scale,
+    integrate_resolved, resolution_ratio,
 };
+use crate::oracle::rounding::ACCUMULATOR_ATTRIBUTE;
 use clap::Args;
 use std::path::{Path, PathBuf};
 
@@ -30,18 +31,22 @@ pub struct CheckImageArgs {
     /// Directory for zscore.exr, error.exr, expected.exr and zscore.png (created if absent).
     #[arg(long)]
     pub out: Option<PathBuf>,
-    /// Relative tolerance of the oracle, in [1e-9, 1e-2]; default 1e-5. Not with --expected
-    /// (which carries its own). The verdict does not depend on it (docs/oracle.md).
+    /// Loosest relative tolerance of the oracle, in [1e-9, 1e-2]; default 1e-5. The judge starts
+    /// there and tightens the integration by itself until the oracle's error is below 1e-3 of every
+    /// entry's standard error at --spp (exit 2 if 1e-11 is not enough), so the verdict does not
+    /// depend on it, only the run time does (docs/oracle.md). Not with --expected.
     #[arg(long)]
     pub tolerance: Option<f64>,
     /// A precomputed oracle EXR of SCENE (`camsim oracle --out`): judge against it instead of
     /// integrating the scene; refused (exit 2) unless it was computed for this scene's sha256.
     #[arg(long)]
     pub expected: Option<PathBuf>,
-    /// How the renderer sums samples: `f32` (recursive f32 sums: Mitsuba 3, Cycles; the default)
-    /// or `f64` (camsim, pbrt-v4). Sets the accumulation slack (docs/oracle.md).
-    #[arg(long, default_value = "f32", value_parser = ["f32", "f64"])]
-    pub accumulator: String,
+    /// How the renderer sums a pixel's samples: `f32` (recursive f32: Mitsuba 3, Cycles), `f64`
+    /// (camsim, pbrt-v4), `pairwise`, `kahan` or `unknown` (the loosest, recursive f32). Default:
+    /// the image's `camsim/accumulator` attribute (camsim writes `f64`), else `unknown`. Sets the
+    /// accumulation slack (docs/oracle.md).
+    #[arg(long, value_parser = ["f32", "f64", "pairwise", "kahan", "unknown"])]
+    pub accumulator: Option<String>,
     /// Precision of the renderer's rays: `f32` (default) or `f64`. Sets the share of samples near
     /// an edge that may land on its other side.
     #[arg(long, default_value = "f32", value_parser = ["f32", "f64"])]
@@ -205,15 +210,26 @@ pub fn run(args: &CheckImageArgs) -> Result<i32, CliError> {
             }
             e
         }
-        None => integrate_image(&layered, tol),
+        None => integrate_resolved(&layered, tol, args.spp)
+            .map_err(|e| bad(format!("--tolerance {tol:e}: {e}")))?,
     };
+    let resolution = resolution_ratio(&expected, args.spp);
+    let accumulator = match &args.accumulator {
+        Some(name) => name.as_str(),
+        None => img
+            .text_attributes
+            .get(ACCUMULATOR_ATTRIBUTE)
+            .map_or("unknown", String::as_str),
+    };
+    let accumulator = Accumulator::from_name(accumulator).ok_or_else(|| {
+        bad(format!(
+            "{}: attribute {ACCUMULATOR_ATTRIBUTE} = {accumulator:?} is not one of f32, f64, pairwise, kahan, unknown (pass --accumulator)",
+            args.image.display()
+        ))
+    })?;
     let options = JudgeOptions {
         sample_types,
-        accumulator: if args.accumulator == "f64" {
-            Accumulator::F64
-        } else {
-            Accumulator::F32
-        },
+        accumulator,
         rays: if args.rays == "f64" {
             RayPrecision::F64
         } else {
@@ -223,15 +239,22 @@ pub fn run(args: &CheckImageArgs) -> Result<i32, CliError> {
         ..JudgeOptions::new(args.spp, alpha)
     };
     println!(
-        "image: {} px, samples {}/{}/{}; renderer model: {} accumulation, {} rays; oracle tolerance {:e}",
+        "image: {} px, samples {}/{}/{}; renderer model: {} accumulation, {} rays; oracle tolerance {:e} (error {:.2e} of its target)",
         rgb.len(),
         sample_types[0].name(),
         sample_types[1].name(),
         sample_types[2].name(),
-        args.accumulator,
+        accumulator.name(),
         args.rays,
-        expected.tolerance
+        expected.tolerance,
+        resolution
     );
+    if resolution > 1.0 {
+        println!(
+            "note: the --expected oracle is coarser than the judge's target at {} spp; its error may cost power (recompute it with `camsim oracle --tolerance` smaller)",
+            args.spp
+        );
+    }
     let v = check_image_with(&expected, &rgb, &options);
     print_verdict(&v, false);
     if !args.no_fit {

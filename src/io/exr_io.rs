@@ -206,6 +206,11 @@ pub fn write_exr(path: &Path, image: &Image) -> Result<(), IoError> {
     text.insert("camsim/seed".into(), meta.seed.to_string());
     text.insert("camsim/spp".into(), meta.spp.to_string());
     text.insert("camsim/sampler".into(), meta.sampler.name().to_owned());
+    // camsim sums a pixel's samples in f64: the judge reads this to pick its rounding model.
+    text.insert(
+        crate::oracle::rounding::ACCUMULATOR_ATTRIBUTE.into(),
+        crate::oracle::rounding::Accumulator::F64.name().to_owned(),
+    );
     text.insert(
         "camsim/focal_length_m".into(),
         meta.focal_length_m.to_string(),

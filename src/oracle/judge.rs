@@ -28,18 +28,8 @@ use super::layered::LayeredScene;
 use crate::sampling::rng::{hash_keys, u64_to_unit_f64};
 use statrs::distribution::{ChiSquared, ContinuousCDF, Normal};
 
+pub use super::rounding::Accumulator;
 pub use crate::io::SampleType;
-
-/// How the renderer sums a pixel's samples.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
-pub enum Accumulator {
-    /// Recursive f32 sums (Mitsuba 3, Cycles): error ≤ `u·Σ_k |s_k| ≈ u·(N/2 + 1)·N·E|X|` for partial
-    /// sums `s_k ≈ k·E|X|` (Higham 2002 §4.2), i.e. `u·(N/2 + 1)·E|X|` on the mean, `u = 2⁻²⁴`.
-    #[default]
-    F32,
-    /// f64 sums of f32 samples (camsim, pbrt-v4's RGBFilm): the samples' own rounding only.
-    F64,
-}
 
 /// The precision of the renderer's rays.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -82,14 +72,15 @@ pub struct JudgeOptions {
 }
 
 impl JudgeOptions {
-    /// Defaults for an f32 EXR from an f32 renderer: `spp`, `alpha`, f32 samples, f32 sums, f32 rays.
+    /// Defaults for an f32 EXR from an unknown renderer: `spp`, `alpha`, f32 samples, the loosest
+    /// accumulation model ([`Accumulator::Unknown`]), f32 rays.
     #[must_use]
     pub fn new(spp: u32, alpha: f64) -> Self {
         Self {
             spp,
             alpha,
             sample_types: [SampleType::F32; 3],
-            accumulator: Accumulator::F32,
+            accumulator: Accumulator::Unknown,
             rays: RayPrecision::F32,
             pit_seed: None,
         }
@@ -273,13 +264,8 @@ fn chi2_upper(t: f64, dof: usize) -> f64 {
 
 /// Value slack `δ` of one entry: the file's rounding and the renderer's accumulation.
 fn value_slack(x: f64, mean_abs: f64, n: u32, st: SampleType, acc: Accumulator) -> f64 {
-    let u = 2f64.powi(-24);
-    let accumulation = match acc {
-        Accumulator::F32 => u * (0.5 * f64::from(n) + 1.0) * mean_abs,
-        Accumulator::F64 => u * mean_abs,
-    };
-    // The f32 sample values themselves (colours rounded to f32) are part of either model.
-    st.rounding(x) + accumulation + u * mean_abs
+    // The f32 sample values themselves (colours rounded to f32) are part of every model.
+    st.rounding(x) + acc.mean_slack(n, mean_abs) + 2f64.powi(-24) * mean_abs
 }
 
 /// Judge one entry: the channel's outcome values `values[k]` with probabilities `probs[k]`
@@ -382,6 +368,82 @@ pub fn check_image_with(expected: &ExpectedImage, image: &[[f64; 3]], o: &JudgeO
         return v;
     }
     assemble(expected.width, image, &expected.mean, &entries, o.alpha)
+}
+
+/// The oracle's resolution target at `N` spp: its error in an entry's mean at most this share of
+/// the entry's standard error `√(Var X/N)`, so that it moves no p-value noticeably
+/// (`papers/rounding-model.md` §4).
+pub const ORACLE_RESOLUTION: f64 = 1e-3;
+
+/// The tightest relative tolerance the judge integrates to on its own.
+pub const TIGHTEST_TOLERANCE: f64 = 1e-11;
+
+/// The oracle could not be integrated finely enough for the judge.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error(
+    "the oracle's error is {ratio:.3} times its target ({ORACLE_RESOLUTION} of the smallest standard error at {spp} spp) even at tolerance {tolerance:e}"
+)]
+pub struct ResolutionError {
+    /// The tolerance reached.
+    pub tolerance: f64,
+    /// [`resolution_ratio`] there (> 1).
+    pub ratio: f64,
+    /// Samples per pixel judged.
+    pub spp: u32,
+}
+
+/// The largest ratio, over the entries with sampling noise, of the oracle's error in the entry's
+/// mean (TV error times the spread of the pixel's outcome values) to [`ORACLE_RESOLUTION`] times
+/// the entry's standard error at `spp`; ≤ 1 when the oracle is resolved.
+#[must_use]
+pub fn resolution_ratio(expected: &ExpectedImage, spp: u32) -> f64 {
+    let n = f64::from(spp.max(1));
+    (0..expected.mean.len())
+        .map(|i| {
+            let law = expected.pixel_law(i);
+            let e = expected.tv_error_estimate(i);
+            (0..3)
+                .map(|c| {
+                    let var = expected.variance[i][c];
+                    if var <= 0.0 || e <= 0.0 {
+                        return 0.0;
+                    }
+                    let (lo, hi) = law.ids.iter().fold((f64::MAX, f64::MIN), |(lo, hi), &id| {
+                        let v = expected.outcomes[id as usize][c];
+                        (lo.min(v), hi.max(v))
+                    });
+                    e * (hi - lo) / (ORACLE_RESOLUTION * (var / n).sqrt())
+                })
+                .fold(0.0, f64::max)
+        })
+        .fold(0.0, f64::max)
+}
+
+/// Integrate the oracle for judging an `spp`-spp image: from `start_tolerance` (the loosest the
+/// caller allows), tightened until [`resolution_ratio`] ≤ 1, down to [`TIGHTEST_TOLERANCE`]. So the
+/// verdict does not depend on the starting tolerance, only the work does.
+pub fn integrate_resolved(
+    scene: &LayeredScene,
+    start_tolerance: f64,
+    spp: u32,
+) -> Result<ExpectedImage, ResolutionError> {
+    let mut tolerance = start_tolerance.max(TIGHTEST_TOLERANCE);
+    loop {
+        let e = integrate_image(scene, tolerance);
+        let ratio = resolution_ratio(&e, spp);
+        if ratio <= 1.0 {
+            return Ok(e);
+        }
+        if tolerance <= TIGHTEST_TOLERANCE {
+            return Err(ResolutionError {
+                tolerance,
+                ratio,
+                spp,
+            });
+        }
+        // Error estimates fall at least linearly with the tolerance; aim a little past the target.
+        tolerance = (tolerance * (0.5 / ratio).min(0.1)).max(TIGHTEST_TOLERANCE);
+    }
 }
 
 /// The PIT seed of an image judged without an explicit one: a hash of every value's bits. A

@@ -9,6 +9,7 @@
 //!   [`crate::geometry::subtract_rect_into`] for occlusion.
 //! - [`crate::stats::quadrature`]: adaptive Gauss–Kronrod, nested over film and time.
 //! - [`image`]: per-pixel integration into an [`ExpectedImage`].
+//! - [`rounding`]: bounds on a renderer's accumulation error, one model per summation algorithm.
 //! - [`law`]: the exact law of an N-sample mean of a finitely-valued sample.
 //! - [`judge`](mod@judge): the calibrated verdict on an image ([`check_image`]).
 //! - [`montecarlo`]: a brute-force tracer of the same model, for cross-checks and power tests.
@@ -24,6 +25,7 @@ pub mod layered;
 pub mod montecarlo;
 pub mod pair;
 pub mod profiles;
+pub mod rounding;
 
 pub use convert::{NotLayered, layered_from_scene};
 pub use image::{ExpectedImage, Shortcuts, integrate_image, integrate_image_with};
