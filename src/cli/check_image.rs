@@ -90,17 +90,18 @@ pub(crate) fn print_verdict(v: &Verdict, mean_difference: bool) {
         v.p_value,
         0.5 * v.alpha
     );
-    println!("worst entries (x, y, channel, value, expected, p, score):");
+    println!("worst entries (x, y, channel, value, expected, p, score, p from):");
     for w in v.worst.iter().take(10) {
         println!(
-            "  ({:>4}, {:>4}) {} {:>12.6e} {:>12.6e} {:>10.3e} {:>7.2}",
+            "  ({:>4}, {:>4}) {} {:>12.6e} {:>12.6e} {:>10.3e} {:>7.2} {}",
             w.x,
             w.y,
             ["R", "G", "B"][w.channel],
             w.value,
             w.expected,
             w.p_value,
-            w.score
+            w.score,
+            w.method.map_or_else(|| "-".to_string(), |m| m.to_string())
         );
     }
     println!("verdict: {}", if v.passed { "PASS" } else { "FAIL" });

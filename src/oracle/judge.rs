@@ -23,7 +23,7 @@
 //!   stochastically largest (upper tail) and smallest (lower tail) law within `e`.
 
 use super::image::{ExpectedImage, integrate_image};
-use super::law::FiniteLaw;
+use super::law::{FiniteLaw, TailMethod};
 use super::layered::LayeredScene;
 use crate::sampling::rng::{hash_keys, u64_to_unit_f64};
 use statrs::distribution::{ChiSquared, ContinuousCDF, Normal};
@@ -111,6 +111,9 @@ pub struct Entry {
     pub expected: f64,
     /// Two-sided p-value of the entry (conservative, not randomised).
     pub p_value: f64,
+    /// What decided `p_value`: an exact tail or a proven upper bound on it (`None` for
+    /// `compare`, whose entries have no exact law).
+    pub method: Option<TailMethod>,
     /// The same as a signed normal score: `sign(value − expected)·Φ⁻¹(1 − p/2)` (±40 at p = 0).
     pub score: f64,
 }
@@ -162,6 +165,8 @@ pub struct Verdict {
 #[derive(Debug, Clone, Copy)]
 pub(super) struct EntryResult {
     pub(super) p: f64,
+    /// The tail computation behind `p`, when it comes from an exact law.
+    pub(super) method: Option<TailMethod>,
     /// `z²` for the global test, when the entry is in it.
     pub(super) z2: Option<f64>,
 }
@@ -220,6 +225,7 @@ pub(super) fn assemble(
                 value: values[i][c],
                 expected: expected[i][c],
                 p_value: r.p,
+                method: r.method,
                 score: zs[c],
             });
         }
@@ -293,11 +299,16 @@ fn judge_entry(
     x: f64,
     v: f64,
 ) -> EntryResult {
+    let refused = EntryResult {
+        p: 0.0,
+        method: None,
+        z2: None,
+    };
     if !x.is_finite() {
-        return EntryResult { p: 0.0, z2: None };
+        return refused;
     }
     let Ok(law) = FiniteLaw::new(values.iter().copied().zip(probs.iter().copied())) else {
-        return EntryResult { p: 0.0, z2: None };
+        return refused;
     };
     let up = law.pushed_up(e, values);
     let down = law.pushed_down(e, values);
@@ -305,7 +316,9 @@ fn judge_entry(
     let (s_lo, s_hi) = (nf * (x - delta), nf * (x + delta));
     let at_least = up.sum_upper_tail(n, s_lo, false);
     let at_most = down.sum_lower_tail(n, s_hi, false);
-    let p = (2.0 * at_least.min(at_most)).min(1.0);
+    let decided = if at_least.p <= at_most.p { at_least } else { at_most };
+    let (at_least, at_most) = (at_least.p, at_most.p);
+    let p = (2.0 * decided.p).min(1.0);
     // Global test: only where the randomised PIT is (near) exactly uniform.
     let var = law.variance();
     let z2 = if var > 0.0 {
@@ -313,8 +326,8 @@ fn judge_entry(
         let vals = law.values();
         let lattice_ok = vals.len() == 2 && (vals[1] - vals[0]) / nf > 2.0 * delta;
         if lattice_ok || delta <= 0.05 * sd_mean {
-            let above = up.sum_upper_tail(n, s_hi, true);
-            let below = down.sum_lower_tail(n, s_lo, true);
+            let above = up.sum_upper_tail(n, s_hi, true).p;
+            let below = down.sum_lower_tail(n, s_lo, true).p;
             let u_up = above + v * (at_least - above).max(0.0);
             let u_down = below + (1.0 - v) * (at_most - below).max(0.0);
             let pr = (2.0 * u_up.min(u_down)).min(1.0);
@@ -326,7 +339,11 @@ fn judge_entry(
     } else {
         None
     };
-    EntryResult { p, z2 }
+    EntryResult {
+        p,
+        method: Some(decided.method),
+        z2,
+    }
 }
 
 /// Judge an N-spp image of a scene against the oracle's exact laws, with [`JudgeOptions::new`]
@@ -421,15 +438,24 @@ pub fn judge(c: &Comparison<'_>, alpha: f64) -> Verdict {
                 let slack = SampleType::F32.rounding(c.value[i][ch])
                     + SampleType::F32.rounding(c.expected[i][ch]);
                 if !d.is_finite() {
-                    return EntryResult { p: 0.0, z2: None };
+                    return EntryResult {
+                        p: 0.0,
+                        method: None,
+                        z2: None,
+                    };
                 }
                 if v > 0.0 {
                     let z = d / v.sqrt();
                     let p = (2.0 * Normal::standard().sf(z.abs())).min(1.0);
-                    EntryResult { p, z2: Some(z * z) }
+                    EntryResult {
+                        p,
+                        method: None,
+                        z2: Some(z * z),
+                    }
                 } else {
                     EntryResult {
                         p: if d.abs() <= slack { 1.0 } else { 0.0 },
+                        method: None,
                         z2: None,
                     }
                 }

@@ -3,8 +3,9 @@
 //! In the oracle's exact class every camera sample returns one of finitely many radiances (the
 //! background, a layer's colour, one of a checker's two colours), so one channel of an N-spp
 //! pixel mean is `S/N` with `S` a sum of N independent draws of a finite law `{(v_j, q_j)}`. Its
-//! tails are computed exactly where that is cheap and by a saddlepoint otherwise
-//! (`papers/layered-oracle.md` §5):
+//! tails are exact where that is affordable and a proven upper bound otherwise, never an
+//! approximation that can fall below the exact value (`papers/layered-oracle.md` §5); each result
+//! says which ([`Tail`], [`TailMethod`]):
 //!
 //! - one value: `S = N·v` surely;
 //! - two values: `S = N·v₀ + (v₁ − v₀)·B`, `B ~ Binomial(N, q₁)`, exact (regularised incomplete
@@ -13,8 +14,10 @@
 //!   on the rest (exact, truncated where the binomial mass is below 1e-60, the dropped mass added
 //!   to the tail so the result stays an upper bound), while the work stays below
 //!   [`EXACT_BUDGET`] binomial tails;
-//! - beyond that budget, the Lugannani–Rice saddlepoint formula (Lugannani & Rice 1980; Daniels
-//!   1987 eq. 4.5), relative error O(1/N) uniformly in the tail.
+//! - beyond that budget, the least of three upper bounds: Berry–Esseen at the mean, Chernoff
+//!   `e^{−N·I(x̄)}`, and Chernoff times a Berry–Esseen bound on the tilted sum (Shevtsova's
+//!   constant [`BERRY_ESSEEN_C`]). The non-strict event is bounded, which also covers the strict
+//!   one, so the lattice needs no correction.
 //!
 //! Comparisons of `S` with a threshold treat values within [`LATTICE_FUZZ`] (relative to
 //! `N·max|v|`) as equal, so that a threshold computed in floating point on a lattice point is
@@ -189,17 +192,18 @@ impl FiniteLaw {
         }
     }
 
-    /// `P(S ≥ s)` (or `P(S > s)` when `strict`) for `S` the sum of `n` independent draws.
+    /// `P(S ≥ s)` (or `P(S > s)` when `strict`) for `S` the sum of `n` independent draws: exact,
+    /// or a proven upper bound where the exact recursion is too expensive ([`Tail::method`]).
     #[must_use]
-    pub fn sum_upper_tail(&self, n: u32, s: f64, strict: bool) -> f64 {
+    pub fn sum_upper_tail(&self, n: u32, s: f64, strict: bool) -> Tail {
         let scale = f64::from(n.max(1)) * self.values.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
         let fuzz = LATTICE_FUZZ * scale.max(f64::MIN_POSITIVE);
         upper_tail(&self.values, &self.probs, n, s, strict, fuzz)
     }
 
-    /// `P(S ≤ s)` (or `P(S < s)` when `strict`).
+    /// `P(S ≤ s)` (or `P(S < s)` when `strict`), exact or a proven upper bound.
     #[must_use]
-    pub fn sum_lower_tail(&self, n: u32, s: f64, strict: bool) -> f64 {
+    pub fn sum_lower_tail(&self, n: u32, s: f64, strict: bool) -> Tail {
         self.negated().sum_upper_tail(n, -s, strict)
     }
 }
@@ -238,7 +242,108 @@ fn threshold_count(base: f64, step: f64, s: f64, strict: bool, fuzz: f64) -> i64
     k.clamp(-1.0, 4.0e9) as i64
 }
 
-fn upper_tail(values: &[f64], probs: &[f64], n: u32, s: f64, strict: bool, fuzz: f64) -> f64 {
+/// Which computation decided a tail probability.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum TailMethod {
+    /// The exact probability, up to floating-point rounding.
+    Exact(ExactTail),
+    /// A proven upper bound on the exact probability.
+    Bound(TailBound),
+}
+
+/// The exact computations (`papers/layered-oracle.md` §5).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum ExactTail {
+    /// One value, no samples, or a threshold at or beyond the support's ends: 0, 1 or `q_max^N`.
+    Degenerate,
+    /// Two values: a binomial tail (regularised incomplete beta).
+    Binomial,
+    /// Three or more values: the recursion over the counts of the rarer values (a dropped mass
+    /// below 1e-60 is added, so it is exact to that).
+    Counts,
+}
+
+/// The upper bounds used where the exact recursion is too expensive (`papers/layered-oracle.md`
+/// §5, "Bounds").
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum TailBound {
+    /// Berry–Esseen at the mean: `Φ̄(z) + C·ρ/(σ³√N)`.
+    BerryEsseen,
+    /// Chernoff: `e^{−(θs − N·K(θ))}`.
+    Chernoff,
+    /// Chernoff times the Berry–Esseen bound on the tilted sum's Laplace transform.
+    TiltedBerryEsseen,
+}
+
+impl std::fmt::Display for TailMethod {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let name = match self {
+            TailMethod::Exact(ExactTail::Degenerate) => "exact:degenerate",
+            TailMethod::Exact(ExactTail::Binomial) => "exact:binomial",
+            TailMethod::Exact(ExactTail::Counts) => "exact:counts",
+            TailMethod::Bound(TailBound::BerryEsseen) => "bound:berry-esseen",
+            TailMethod::Bound(TailBound::Chernoff) => "bound:chernoff",
+            TailMethod::Bound(TailBound::TiltedBerryEsseen) => "bound:tilted-berry-esseen",
+        };
+        f.write_str(name)
+    }
+}
+
+/// A tail probability and the computation that decided it: exact, or an upper bound on the exact
+/// value, never an approximation that can fall below it.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Tail {
+    /// The probability (exact) or its upper bound, in [0, 1].
+    pub p: f64,
+    /// How it was computed.
+    pub method: TailMethod,
+}
+
+impl Tail {
+    fn exact(kind: ExactTail, p: f64) -> Self {
+        Self {
+            p,
+            method: TailMethod::Exact(kind),
+        }
+    }
+
+    fn bound(kind: TailBound, p: f64) -> Self {
+        Self {
+            p: p.clamp(0.0, 1.0),
+            method: TailMethod::Bound(kind),
+        }
+    }
+
+    /// The smaller of two valid results (both exact or upper bounds, so the smaller is too).
+    fn min(self, other: Self) -> Self {
+        if other.p < self.p { other } else { self }
+    }
+}
+
+/// Shevtsova's (2011) Berry–Esseen constant for i.i.d. summands:
+/// `sup_x |P(S ≤ x) − Φ((x − Nμ)/(σ√N))| ≤ C·ρ/(σ³√N)`, `ρ = E|X − μ|³`.
+pub const BERRY_ESSEEN_C: f64 = 0.4748;
+
+/// Relative margin added to every bound for floating-point rounding in its evaluation (the terms
+/// are sums of at most a few dozen rounded operations, each off by 2⁻⁵³).
+const BOUND_ROUNDING: f64 = 1e-9;
+
+fn upper_tail(values: &[f64], probs: &[f64], n: u32, s: f64, strict: bool, fuzz: f64) -> Tail {
+    let kind = match values.len() {
+        _ if n == 0 => ExactTail::Degenerate,
+        0 | 1 => ExactTail::Degenerate,
+        2 => ExactTail::Binomial,
+        _ if exact_cost(probs, n) <= EXACT_BUDGET => ExactTail::Counts,
+        _ => {
+            // `S > s + fuzz` implies `S ≥ s + fuzz`: the non-strict bound there covers both.
+            let t = if strict { s + fuzz } else { s - fuzz };
+            return bounded_upper(values, probs, n, t);
+        }
+    };
+    Tail::exact(kind, exact_upper(values, probs, n, s, strict, fuzz))
+}
+
+fn exact_upper(values: &[f64], probs: &[f64], n: u32, s: f64, strict: bool, fuzz: f64) -> f64 {
     match values.len() {
         0 => 0.0,
         _ if n == 0 => f64::from(u8::from(if strict {
@@ -264,17 +369,113 @@ fn upper_tail(values: &[f64], probs: &[f64], n: u32, s: f64, strict: bool, fuzz:
             );
             binomial_at_least(n, k, probs[1])
         }
-        _ => {
-            if exact_cost(probs, n) <= EXACT_BUDGET {
-                conditioned_tail(values, probs, n, s, strict, fuzz)
-            } else {
-                let law = FiniteLaw {
-                    values: values.to_vec(),
-                    probs: probs.to_vec(),
-                };
-                lugannani_rice_upper(&law, n, s)
-            }
-        }
+        _ => conditioned_tail(values, probs, n, s, strict, fuzz),
+    }
+}
+
+/// A proven upper bound on `P(S ≥ t)`, `S` the sum of `n ≥ 1` draws of a law with ≥ 2 values:
+/// the least of Berry–Esseen at the mean, Chernoff, and Chernoff with the tilted Berry–Esseen
+/// factor (`papers/layered-oracle.md` §5, "Bounds").
+fn bounded_upper(values: &[f64], probs: &[f64], n: u32, t: f64) -> Tail {
+    let nf = f64::from(n);
+    let xbar = t / nf;
+    let (lo, hi) = (values[0], values[values.len() - 1]);
+    if xbar <= lo {
+        return Tail::exact(ExactTail::Degenerate, 1.0);
+    }
+    if xbar > hi {
+        return Tail::exact(ExactTail::Degenerate, 0.0);
+    }
+    if xbar == hi {
+        return Tail::exact(ExactTail::Degenerate, probs[probs.len() - 1].powf(nf));
+    }
+    let central = Tail::bound(TailBound::BerryEsseen, berry_esseen_upper(values, probs, n, xbar));
+    let theta = saddlepoint(values, probs, xbar);
+    if theta > 0.0 && theta.is_finite() {
+        central.min(tilted_upper(values, probs, n, xbar, theta))
+    } else {
+        central
+    }
+}
+
+/// `P(S ≥ N·x̄) ≤ Φ̄(z) + C·ρ/(σ³√N)`: `P(S ≥ t) = 1 − F(t⁻)` and `F(t⁻) ≥ Φ(z) − Δ` by
+/// Berry–Esseen, which holds for lattice laws too.
+fn berry_esseen_upper(values: &[f64], probs: &[f64], n: u32, xbar: f64) -> f64 {
+    use statrs::distribution::{ContinuousCDF, Normal};
+    let m = tilted_moments(values, probs, 0.0);
+    if m.var <= 0.0 {
+        return 1.0;
+    }
+    let root_n = f64::from(n).sqrt();
+    let z = (xbar - m.mean) * root_n / m.var.sqrt();
+    let delta = BERRY_ESSEEN_C * m.rho3 / (m.var.powf(1.5) * root_n);
+    let z = z - BOUND_ROUNDING * (1.0 + z.abs());
+    (Normal::standard().sf(z) + delta) * (1.0 + BOUND_ROUNDING)
+}
+
+/// Chernoff's bound and its tilted Berry–Esseen refinement at tilt `θ > 0` (any `θ > 0` is
+/// valid; the saddlepoint makes them tight). With `P_θ` the tilted law and `Y = S − t`,
+/// `P(S ≥ t) = e^{−(θt − N·K(θ))}·E_θ[e^{−θY}; Y ≥ 0]`, and
+/// `E_θ[e^{−θY}; Y ≥ 0] = ∫₀^∞ θe^{−θy}·P_θ(0 ≤ Y ≤ y) dy ≤ ψ(λ) + 2Δ_θ + 2φ(0)·|E_θY|/σ_N`,
+/// `λ = θσ_N`, `σ_N² = N·K''(θ)`, `ψ(λ) = e^{λ²/2}Φ̄(λ)`, `Δ_θ` Berry–Esseen's error of `P_θ`.
+fn tilted_upper(values: &[f64], probs: &[f64], n: u32, xbar: f64, theta: f64) -> Tail {
+    let nf = f64::from(n);
+    let m = tilted_moments(values, probs, theta);
+    let rate = nf * (theta * xbar - m.cgf);
+    // Rounding of `θx̄ − K(θ)`: a few ulps of its largest terms, N times.
+    let slack = 64.0 * f64::EPSILON * nf * (theta * xbar).abs().max(m.cgf.abs()).max(1.0);
+    let chernoff = Tail::bound(TailBound::Chernoff, (slack - rate).exp() * (1.0 + BOUND_ROUNDING));
+    if m.var <= 0.0 {
+        return chernoff;
+    }
+    let sigma_n = (nf * m.var).sqrt();
+    let delta = BERRY_ESSEEN_C * m.rho3 / (m.var.powf(1.5) * nf.sqrt());
+    let phi0 = 1.0 / (2.0 * std::f64::consts::PI).sqrt();
+    let shift = 2.0 * phi0 * nf * (m.mean - xbar).abs() / sigma_n;
+    let factor = (mills_psi(theta * sigma_n) + 2.0 * delta + shift) * (1.0 + BOUND_ROUNDING);
+    chernoff.min(Tail::bound(TailBound::TiltedBerryEsseen, chernoff.p * factor))
+}
+
+/// `ψ(λ) = e^{λ²/2}·Φ̄(λ)` for `λ ≥ 0`, or above 8 its upper bound `φ(0)/λ` (Mills' ratio,
+/// `Φ̄(λ) ≤ φ(λ)/λ`; 1.6 % high there), which cannot overflow.
+fn mills_psi(lambda: f64) -> f64 {
+    use statrs::distribution::{ContinuousCDF, Normal};
+    if lambda > 8.0 {
+        return 1.0 / (lambda * (2.0 * std::f64::consts::PI).sqrt());
+    }
+    (0.5 * lambda * lambda).exp() * Normal::standard().sf(lambda)
+}
+
+/// Moments of the tilted law `q_j·e^{θv_j}/M(θ)`.
+struct Tilted {
+    /// `K(θ) = ln M(θ)`.
+    cgf: f64,
+    mean: f64,
+    var: f64,
+    /// `E_θ|X − mean|³`.
+    rho3: f64,
+}
+
+fn tilted_moments(values: &[f64], probs: &[f64], theta: f64) -> Tilted {
+    let top = values
+        .iter()
+        .map(|v| theta * v)
+        .fold(f64::NEG_INFINITY, f64::max);
+    let w: Vec<f64> = values
+        .iter()
+        .zip(probs)
+        .map(|(v, p)| p * (theta * v - top).exp())
+        .collect();
+    let total: f64 = w.iter().sum();
+    let moment = |f: &dyn Fn(f64) -> f64| -> f64 {
+        values.iter().zip(&w).map(|(v, wi)| wi * f(*v)).sum::<f64>() / total
+    };
+    let mean = moment(&|v| v);
+    Tilted {
+        cgf: top + total.ln(),
+        mean,
+        var: moment(&|v| (v - mean) * (v - mean)),
+        rho3: moment(&|v| (v - mean).abs().powi(3)),
     }
 }
 
@@ -321,7 +522,7 @@ fn conditioned_tail(values: &[f64], probs: &[f64], n: u32, s: f64, strict: bool,
     let mut total = 0.0;
     let term = |m: u32| -> (f64, f64) {
         let w = ln_binomial_pmf(n, m, ln_p, ln_q).exp();
-        let tail = upper_tail(
+        let tail = exact_upper(
             &rest_v,
             &rest_p,
             n - m,
@@ -363,81 +564,28 @@ fn conditioned_tail(values: &[f64], probs: &[f64], n: u32, s: f64, strict: bool,
     total.clamp(0.0, 1.0)
 }
 
-/// Cumulant generating function `K(θ) = ln E e^{θX}` and its first two derivatives.
-fn cgf(law: &FiniteLaw, theta: f64) -> (f64, f64, f64) {
-    let top = law
-        .values
-        .iter()
-        .map(|v| theta * v)
-        .fold(f64::NEG_INFINITY, f64::max);
-    let (mut s0, mut s1, mut s2) = (0.0, 0.0, 0.0);
-    for (v, p) in law.values.iter().zip(&law.probs) {
-        let w = p * (theta * v - top).exp();
-        s0 += w;
-        s1 += w * v;
-        s2 += w * v * v;
-    }
-    let k1 = s1 / s0;
-    (top + s0.ln(), k1, (s2 / s0 - k1 * k1).max(0.0))
-}
-
-/// Lugannani–Rice approximation of `P(S ≥ s)`, `S` the sum of `n` draws of `law`.
-#[must_use]
-pub fn lugannani_rice_upper(law: &FiniteLaw, n: u32, s: f64) -> f64 {
-    use statrs::distribution::{ContinuousCDF, Normal};
-    let nf = f64::from(n);
-    let xbar = s / nf;
-    let (lo, hi) = (law.values[0], law.values[law.values.len() - 1]);
-    if xbar > hi {
-        return 0.0;
-    }
-    if xbar <= lo {
-        return 1.0;
-    }
-    if xbar == hi {
-        return law.probs[law.probs.len() - 1].powf(nf);
-    }
-    let mu = law.mean();
-    let sd = law.variance().sqrt();
-    let std = Normal::standard();
-    let phi = |w: f64| (-0.5 * w * w).exp() / (2.0 * std::f64::consts::PI).sqrt();
-    // Near the mean the formula is 0/0: use the one-term Edgeworth expansion instead.
-    let z = (xbar - mu) / (sd / nf.sqrt());
-    if z.abs() < 1e-3 {
-        let k3: f64 = law
-            .values
-            .iter()
-            .zip(&law.probs)
-            .map(|(v, p)| p * (v - mu).powi(3))
-            .sum();
-        let gamma = k3 / sd.powi(3);
-        return (std.sf(z) + phi(z) * gamma / (6.0 * nf.sqrt()) * (z * z - 1.0)).clamp(0.0, 1.0);
-    }
-    // Solve K'(θ) = x̄ by safeguarded Newton (K' is increasing).
-    let (mut a, mut b) = (-1.0, 1.0);
+/// The root `θ` of `K'(θ) = x̄` for `lo < x̄ < hi`, by safeguarded Newton (`K'` is increasing).
+fn saddlepoint(values: &[f64], probs: &[f64], xbar: f64) -> f64 {
+    let (lo, hi) = (values[0], values[values.len() - 1]);
     let span = (hi - lo).max(f64::MIN_POSITIVE);
-    while cgf(law, a / span).1 > xbar {
+    let slope = |theta: f64| tilted_moments(values, probs, theta);
+    let (mut a, mut b) = (-1.0, 1.0);
+    while slope(a / span).mean > xbar && a > -1e300 {
         a *= 2.0;
-        if a < -1e300 {
-            break;
-        }
     }
-    while cgf(law, b / span).1 < xbar {
+    while slope(b / span).mean < xbar && b < 1e300 {
         b *= 2.0;
-        if b > 1e300 {
-            break;
-        }
     }
     let (mut a, mut b) = (a / span, b / span);
     let mut theta = 0.0_f64.clamp(a, b);
     for _ in 0..200 {
-        let (_, k1, k2) = cgf(law, theta);
-        if k1 > xbar {
+        let m = slope(theta);
+        if m.mean > xbar {
             b = theta;
         } else {
             a = theta;
         }
-        let step = (k1 - xbar) / k2;
+        let step = (m.mean - xbar) / m.var;
         if step.abs() <= 1e-15 * (1.0 + theta.abs()) || b - a <= 1e-15 * (1.0 + theta.abs()) {
             break;
         }
@@ -448,10 +596,39 @@ pub fn lugannani_rice_upper(law: &FiniteLaw, n: u32, s: f64) -> f64 {
             0.5 * (a + b)
         };
     }
-    let (k, _, k2) = cgf(law, theta);
-    let w2 = 2.0 * nf * (theta * xbar - k);
+    theta
+}
+
+/// The Lugannani–Rice approximation of `P(S ≥ s)` (Lugannani & Rice 1980; Daniels 1987 eq. 4.5).
+/// **Not used by the judge**: it ignores the lattice and was measured 5–12 % *below* the exact
+/// tail (`tests/oracle_tails.rs`, whose power twin it is). Kept so that the property test shows
+/// it catches such an approximation.
+#[must_use]
+pub fn lugannani_rice_upper(law: &FiniteLaw, n: u32, s: f64) -> f64 {
+    use statrs::distribution::{ContinuousCDF, Normal};
+    let (values, probs) = (law.values(), law.probs());
+    let nf = f64::from(n);
+    let xbar = s / nf;
+    let (lo, hi) = (values[0], values[values.len() - 1]);
+    if xbar > hi {
+        return 0.0;
+    }
+    if xbar <= lo {
+        return 1.0;
+    }
+    if xbar == hi {
+        return probs[probs.len() - 1].powf(nf);
+    }
+    let std = Normal::standard();
+    let phi = |w: f64| (-0.5 * w * w).exp() / (2.0 * std::f64::consts::PI).sqrt();
+    let theta = saddlepoint(values, probs, xbar);
+    let m = tilted_moments(values, probs, theta);
+    if theta.abs() < 1e-9 {
+        return std.sf((xbar - m.mean) * nf.sqrt() / m.var.sqrt());
+    }
+    let w2 = 2.0 * nf * (theta * xbar - m.cgf);
     let w = theta.signum() * w2.max(0.0).sqrt();
-    let u = theta * (nf * k2).sqrt();
+    let u = theta * (nf * m.var).sqrt();
     (std.sf(w) + phi(w) * (1.0 / u - 1.0 / w)).clamp(0.0, 1.0)
 }
 
@@ -496,13 +673,13 @@ mod tests {
                 for s in [0.0, 0.1 * nf, 0.35 * nf, 0.5 * nf, 0.9 * nf, nf, v[1] * nf] {
                     for strict in [false, true] {
                         let want = brute(v, p, n, s, strict);
-                        let got = law.sum_upper_tail(n, s, strict);
+                        let got = law.sum_upper_tail(n, s, strict).p;
                         assert!(
                             (got - want).abs() < 1e-12,
                             "{v:?} n={n} s={s} {strict}: {got} vs {want}"
                         );
                         let want_lo = 1.0 - brute(v, p, n, s, strict);
-                        let got_lo = law.sum_lower_tail(n, s, !strict);
+                        let got_lo = law.sum_lower_tail(n, s, !strict).p;
                         assert!((got_lo - want_lo).abs() < 1e-12, "lower {v:?} n={n} s={s}");
                     }
                 }
@@ -514,25 +691,25 @@ mod tests {
     fn a_lattice_point_computed_in_floating_point_counts_as_reached() {
         // 0.1·3 = 0.30000000000000004 > 0.3: the fuzz makes S = 3·0.1 satisfy S ≥ 0.3.
         let law = FiniteLaw::new([(0.0, 0.5), (0.1, 0.5)]).unwrap();
-        assert!((law.sum_upper_tail(3, 0.3, false) - 0.125).abs() < 1e-15);
-        assert_eq!(law.sum_upper_tail(3, 0.3, true), 0.0);
+        assert!((law.sum_upper_tail(3, 0.3, false).p - 0.125).abs() < 1e-15);
+        assert_eq!(law.sum_upper_tail(3, 0.3, true).p, 0.0);
     }
 
     #[test]
-    fn saddlepoint_agrees_with_the_exact_recursion_in_the_tail() {
+    fn bounds_lie_above_the_exact_recursion_and_within_a_small_factor() {
+        // The bound path at N = 400 against the exact recursion, forced past its budget; both
+        // tails (tests/oracle_tails.rs checks ≥ 30 laws up to N = 65536).
         let law = FiniteLaw::new([(0.05, 0.6), (0.3, 0.25), (0.8, 0.1), (1.0, 0.05)]).unwrap();
         let n = 400;
         let mu = law.mean();
         let sd = (law.variance() / f64::from(n)).sqrt();
-        // Near the centre too (a Newton exit that dropped the converged root once returned 0 here).
-        for z in [-4.0, -2.0, -0.13, 0.05, 0.5, 2.0, 4.0, 6.0] {
+        for z in [-6.0, -4.0, -2.0, -0.13, 0.05, 0.5, 2.0, 4.0, 6.0] {
             let s = f64::from(n) * (mu + z * sd);
             let exact = conditioned_tail(law.values(), law.probs(), n, s, false, 1e-9);
-            let lr = lugannani_rice_upper(&law, n, s);
-            assert!(
-                (lr / exact - 1.0).abs() < 0.05,
-                "z={z}: LR {lr:e} vs exact {exact:e}"
-            );
+            let tail = upper_tail(law.values(), law.probs(), n, s, false, 1e-9);
+            assert!(matches!(tail.method, TailMethod::Bound(_)), "{tail:?}");
+            assert!(tail.p >= exact, "z={z}: {tail:?} below exact {exact:e}");
+            assert!(tail.p <= 4.0 * exact.max(0.01), "z={z}: {tail:?} vs {exact:e}");
         }
     }
 
@@ -556,7 +733,7 @@ mod tests {
         let n = 1 << 20;
         let mut last = 1.0;
         for k in [900.0, 1000.0, 1100.0, 1300.0, 1500.0] {
-            let t = law.sum_upper_tail(n, k, false);
+            let t = law.sum_upper_tail(n, k, false).p;
             assert!(t.is_finite() && t <= last, "{k}: {t}");
             last = t;
         }

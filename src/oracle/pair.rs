@@ -321,6 +321,7 @@ impl<'a> RenderPair<'a> {
                     let s = sides(c, i..i + 1);
                     EntryResult {
                         p: p_of(c, d, slack(i, c), s, 1),
+                        method: None,
                         z2: None,
                     }
                 })
