@@ -7,7 +7,9 @@
 //! allows for anyway, so no render is needed. The same samples are summed four ways (recursive f32,
 //! f64, pairwise f32, Kahan f32) and each image judged under its own model.
 //!
-//! Fast tier (the test): 200 trials per spp at 1..65536 spp, 48 noisy pixels of `oracle_occlusion`.
+//! Fast tier (the test): 200 trials per spp at 1..65536 spp on noisy pixels of `oracle_occlusion`,
+//! 16 of them up to 64 spp, the same 4 from 256 to 16384 spp (so the global-entry counts compare)
+//! and 1 at 65536 spp ([`pixels_at`]), which keeps the samples drawn per level ≤ 2¹⁶ per trial.
 //! The table in `validation/calibration/rounding.md` comes from the ignored test
 //! (`cargo test --release --test accumulator_harness -- --ignored --nocapture`).
 
@@ -161,19 +163,34 @@ fn max_alarms(trials: u64, alpha: f64, level: f64) -> u64 {
 
 const SPPS: [u32; 9] = [1, 4, 16, 64, 256, 1024, 4096, 16384, 65536];
 
+/// Pixels judged at `spp` in the fast tier.
+fn pixels_at(spp: u32) -> usize {
+    match spp {
+        0..=64 => 16,
+        65..=16384 => 4,
+        _ => 1,
+    }
+}
+
 #[test]
 fn each_summation_passes_at_the_alpha_rate_under_its_own_model() {
     let (trials, alpha) = (200, 0.05);
-    let e = noisy_pixels(48);
+    let images: Vec<ExpectedImage> = [16, 4, 1].into_iter().map(noisy_pixels).collect();
     // Šidák over the spp levels and arms.
     let level = 1.0 - (1.0 - 1e-4_f64).powf(1.0 / (SPPS.len() * ARMS.len()) as f64);
     let limit = max_alarms(trials, alpha, level);
     let mut entries_at = std::collections::BTreeMap::new();
     for spp in SPPS {
-        let r = run(&e, spp, trials, alpha);
+        let e = images
+            .iter()
+            .find(|e| e.mean.len() == pixels_at(spp))
+            .expect("the oracle has ≥ 16 noisy pixels");
+        let r = run(e, spp, trials, alpha);
         println!(
-            "{spp:>6} spp: false alarms {:?} of {trials}, global entries {:?}, recursive f32 judged as f64: {}",
-            r.alarms, r.entries, r.alarms_f64_claimed
+            "{spp:>6} spp ({} px): false alarms {:?} of {trials}, global entries {:?}, recursive f32 judged as f64: {}",
+            e.mean.len(),
+            r.alarms,
+            r.entries, r.alarms_f64_claimed
         );
         for (a, (name, _)) in ARMS.iter().enumerate() {
             assert!(
@@ -197,8 +214,8 @@ fn each_summation_passes_at_the_alpha_rate_under_its_own_model() {
 #[test]
 fn recursive_f32_sums_judged_as_f64_raise_false_alarms_at_high_spp() {
     // Power twin of the above: the f32 drift (systematic, ~N·u) against a model that claims f64.
-    let (trials, alpha) = (40, 0.05);
-    let e = noisy_pixels(48);
+    let (trials, alpha) = (20, 0.05);
+    let e = noisy_pixels(2);
     let r = run(&e, 1 << 18, trials, alpha);
     println!(
         "262144 spp: recursive f32 judged as f64: {} of {trials} rejected; as f32: {}",

@@ -9,7 +9,7 @@
 
 use camsim::io::read_exr;
 use camsim::oracle::judge::{Accumulator, JudgeOptions, Verdict, check_image_with, integrate_resolved};
-use camsim::oracle::layered_from_scene;
+use camsim::oracle::{ExpectedImage, layered_from_scene};
 use camsim::render::{RenderOptions, render};
 use camsim::scene::Scene;
 use std::path::Path;
@@ -20,19 +20,26 @@ fn repo(p: &str) -> std::path::PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join(p)
 }
 
-/// Verdicts of one image at the three starting tolerances.
-fn verdicts(scene: &Scene, rgb: &[[f64; 3]], spp: u32, acc: Accumulator) -> Vec<Verdict> {
+/// The oracle of `scene` for judging at `spp`, integrated from each starting tolerance.
+fn oracles(scene: &Scene, spp: u32) -> Vec<ExpectedImage> {
     let layered = layered_from_scene(scene).unwrap();
     STARTS
         .iter()
-        .map(|&t| {
-            let e = integrate_resolved(&layered, t, spp).unwrap();
+        .map(|&t| integrate_resolved(&layered, t, spp).unwrap())
+        .collect()
+}
+
+/// Verdicts of one image against each of the oracles.
+fn verdicts(oracles: &[ExpectedImage], rgb: &[[f64; 3]], spp: u32, acc: Accumulator) -> Vec<Verdict> {
+    oracles
+        .iter()
+        .map(|e| {
             let o = JudgeOptions {
                 accumulator: acc,
                 pit_seed: Some(7),
                 ..JudgeOptions::new(spp, 1e-4)
             };
-            check_image_with(&e, rgb, &o)
+            check_image_with(e, rgb, &o)
         })
         .collect()
 }
@@ -58,6 +65,7 @@ fn the_aperture_twin_gets_one_verdict_at_every_starting_tolerance() {
     let text = std::fs::read_to_string(repo("data/scenes/oracle_occlusion.json")).unwrap();
     let wider = Scene::from_json_str(&text.replace("\"f_number\": 1.4", "\"f_number\": 1.3333333333333333"))
         .unwrap();
+    let at = [(256, oracles(&nominal, 256)), (1024, oracles(&nominal, 1024))];
     let mut failed = 0;
     for (spp, seed) in [(256, 1), (256, 2), (256, 3), (256, 4), (256, 5), (256, 6), (1024, 1)] {
         let img = render(
@@ -69,7 +77,8 @@ fn the_aperture_twin_gets_one_verdict_at_every_starting_tolerance() {
             },
         );
         let rgb: Vec<[f64; 3]> = img.rgb.iter().map(|p| p.map(f64::from)).collect();
-        let v = verdicts(&nominal, &rgb, spp, Accumulator::F64);
+        let e = &at.iter().find(|(s, _)| *s == spp).unwrap().1;
+        let v = verdicts(e, &rgb, spp, Accumulator::F64);
         assert_agree(&format!("twin {spp} spp seed {seed}"), &v);
         failed += usize::from(!v[0].passed);
     }
@@ -84,7 +93,7 @@ fn the_mitsuba_reference_gets_one_verdict_at_every_starting_tolerance() {
         .unwrap()
         .rgb(["R", "G", "B"])
         .unwrap();
-    let v = verdicts(&scene, &rgb, 4096, Accumulator::F32);
+    let v = verdicts(&oracles(&scene, 4096), &rgb, 4096, Accumulator::F32);
     assert_agree("mitsuba_dof_layers", &v);
     assert!(v[0].passed);
 }

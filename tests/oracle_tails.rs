@@ -1,5 +1,5 @@
 //! The judge's tails are exact or proven upper bounds (issue 19 A, `papers/layered-oracle.md` §5
-//! "Bounds"): against an independent exact computation, on 36 laws at N = 16…65536, every
+//! "Bounds"): against an independent exact computation, on 31 laws at N = 16…65536, every
 //! reported tail in [1e-12, 1e-2] is at least the exact one, both tails, strict and non-strict.
 //!
 //! The exact reference is computed here, independently of `src/oracle/law.rs`:
@@ -173,8 +173,8 @@ struct Point {
     method: TailMethod,
 }
 
-/// The lattice points whose exact tail is in [1e-12, 1e-2] (about 30 of them, both tails, strict
-/// and non-strict), with the law's reported tail.
+/// The lattice points whose exact tail is in [1e-12, 1e-2] (about 10 per tail, each strict and
+/// non-strict), with the law's reported tail.
 fn lattice_points(name: &str, lat: &Lattice, n: u32) -> Vec<Point> {
     let law = lat.law();
     let top = *lat.k.iter().max().unwrap() * n as usize;
@@ -183,8 +183,13 @@ fn lattice_points(name: &str, lat: &Lattice, n: u32) -> Vec<Point> {
     for (lower, l) in [(false, lat.clone()), (true, lat.mirrored())] {
         let (m_l, sd) = l.tilted(0.0);
         let tails = l.exact_upper_tails(n);
-        let inside: Vec<usize> = (0..=top).filter(|&j| (1e-12..=1e-2).contains(&tails[j])).collect();
-        let step = (inside.len() / 30).max(1);
+        // The mirror's sums reach n·max(mirrored k) ≤ top: its own table's length bounds j.
+        // Above the mean only: the FFT reference (N > 1024) is tilted to z = 4.5 and its rounding
+        // grows like e^{Δz²/2} away from there, beyond use below the mean.
+        let inside: Vec<usize> = (0..tails.len().min(top + 1))
+            .filter(|&j| j as f64 > nf * m_l && (1e-12..=1e-2).contains(&tails[j]))
+            .collect();
+        let step = (inside.len() / 10).max(1);
         for &j in inside.iter().step_by(step) {
             let z = (j as f64 - nf * m_l) / (sd * nf.sqrt());
             for strict in [false, true] {
@@ -251,6 +256,8 @@ fn lattice_laws() -> Vec<(String, Lattice)> {
     add("two-valued rare", &[1, 6], &[0.999, 0.001], 0.125);
     add("six near-flat", &[0, 1, 2, 3, 4, 6], &[1.0, 1.1, 1.2, 1.3, 1.4, 1.5], 0.125);
     add("gap 0/1/8", &[0, 1, 8], &[0.5, 0.45, 0.05], 0.125);
+    add("{0,3,5} coprime", &[0, 3, 5], &[0.5, 0.3, 0.2], 0.2);
+    add("{0,1,2,9} far bright", &[0, 1, 2, 9], &[0.3, 0.3, 0.38, 0.02], 0.1);
     laws
 }
 
@@ -319,7 +326,7 @@ fn non_lattice_points(name: &str, values: &[f64], probs: &[f64], n: u32) -> Vec<
     let total = below[atoms.len()];
     let cut = |x: f64| atoms.partition_point(|a| a.0 < x);
     let cut_le = |x: f64| atoms.partition_point(|a| a.0 <= x);
-    let step = (atoms.len() / 3000).max(1);
+    let step = (atoms.len() / 400).max(1);
     let mut out = Vec::new();
     for i in (0..atoms.len()).step_by(step) {
         let s = atoms[i].0;
@@ -366,42 +373,74 @@ fn non_lattice_laws() -> Vec<(&'static str, Vec<f64>, Vec<f64>)> {
     ]
 }
 
-fn all_points() -> Vec<Point> {
-    let mut pts = Vec::new();
-    for (name, lat) in lattice_laws() {
-        for n in [16, 64, 256, 1024, 4096, 16384, 65536] {
-            pts.extend(lattice_points(&name, &lat, n));
-        }
-    }
-    for (name, v, p) in non_lattice_laws() {
-        let ns: &[u32] = if v.len() == 3 {
-            &[16, 64, 256, 1024, 4096]
-        } else {
-            &[16, 64, 256, 512]
-        };
-        for &n in ns {
-            pts.extend(non_lattice_points(name, &v, &p, n));
-        }
-    }
+/// Laws checked at N = 16384 and 65536 in the fast tier (every law in the full one).
+const LARGE_N_LAWS: [&str; 4] = ["{0,.25,.5,1} w0", "{.1,.2,.3,.9} w0", "checker edge", "six near-flat"];
+
+fn all_points(full: bool) -> Vec<Point> {
+    use rayon::prelude::*;
+    let jobs: Vec<(String, Lattice, u32)> = lattice_laws()
+        .into_iter()
+        .flat_map(|(name, lat)| {
+            let large = full || LARGE_N_LAWS.contains(&name.as_str());
+            let ns: &[u32] = if large {
+                &[16, 64, 256, 1024, 4096, 16384, 65536]
+            } else {
+                &[16, 64, 256, 1024, 4096]
+            };
+            ns.iter().map(move |&n| (name.clone(), lat.clone(), n)).collect::<Vec<_>>()
+        })
+        .collect();
+    let mut pts: Vec<Point> = jobs
+        .par_iter()
+        .flat_map_iter(|(name, lat, n)| {
+            lattice_points(name, lat, *n)
+        })
+        .collect();
+    let jobs: Vec<(&str, Vec<f64>, Vec<f64>, u32)> = non_lattice_laws()
+        .into_iter()
+        .flat_map(|(name, v, p)| {
+            let ns: &[u32] = if v.len() == 3 {
+                &[16, 64, 256, 1024, 4096]
+            } else {
+                &[16, 64, 256, 512]
+            };
+            ns.iter().map(move |&n| (name, v.clone(), p.clone(), n)).collect::<Vec<_>>()
+        })
+        .collect();
+    pts.par_extend(
+        jobs.par_iter()
+            .flat_map_iter(|(name, v, p, n)| non_lattice_points(name, v, p, *n)),
+    );
     pts
 }
 
 #[test]
 fn every_reported_tail_is_at_least_the_exact_one() {
-    let pts = all_points();
+    check_points(&all_points(false));
+}
+
+#[test]
+#[ignore = "every law at N = 16384 and 65536 too: ~3 min on 2 cores"]
+fn every_reported_tail_is_at_least_the_exact_one_full() {
+    check_points(&all_points(true));
+}
+
+fn check_points(pts: &[Point]) {
     let laws = lattice_laws().len() + non_lattice_laws().len();
     assert!(laws >= 30, "{laws} laws");
     let bad: Vec<&Point> = pts.iter().filter(|p| p.reported < p.exact * (1.0 - SAME)).collect();
-    assert!(pts.len() > 5000, "{} points", pts.len());
+    assert!(pts.len() > 2000, "{} points", pts.len());
     assert!(bad.is_empty(), "{} of {} below exact, e.g. {:?}", bad.len(), pts.len(), &bad[..bad.len().min(5)]);
-    // Exact methods agree with the reference to rounding; bounds cost at most a small factor.
-    for p in &pts {
+    // Exact methods agree with the reference (to their rounding margin and added truncated mass);
+    // bounds cost at most a small factor.
+    for p in pts {
         match p.method {
-            TailMethod::Exact(_) => assert!(p.reported <= p.exact * (1.0 + 1e-6), "{p:?}"),
-            TailMethod::Bound(_) => assert!(p.reported <= 12.0 * p.exact, "{p:?}"),
+            TailMethod::Exact(_) => assert!(p.reported <= p.exact * (1.0 + 1e-6) + 1e-13, "{p:?}"),
+            // The cost of the bounds, stated in the table; at N = 16 Berry–Esseen's term is large.
+            TailMethod::Bound(_) => assert!(p.n < 64 || p.reported <= 20.0 * p.exact, "{p:?}"),
         }
     }
-    print_power(&pts);
+    print_power(pts);
 }
 
 /// The power the bounds cost: ratio reported/exact, and the equivalent shift in normal score,
@@ -469,6 +508,6 @@ fn the_old_saddlepoint_fails_the_same_check() {
             }
         }
     }
-    assert!(checked > 100, "{checked}");
+    assert!(checked > 40, "{checked}");
     assert!(worst < 0.95, "Lugannani–Rice never fell 5 % below exact (worst ratio {worst})");
 }

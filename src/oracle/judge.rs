@@ -268,23 +268,37 @@ fn chi2_upper(t: f64, dof: usize) -> f64 {
     ChiSquared::new(dof as f64).map_or(0.0, |d| d.sf(t))
 }
 
-/// Value slack `δ` of one entry: the file's rounding and the renderer's accumulation.
-fn value_slack(x: f64, mean_abs: f64, n: u32, st: SampleType, acc: Accumulator) -> f64 {
+/// Value slack `δ` of one entry: the file's rounding and the renderer's accumulation of samples
+/// whose mean absolute value is at most `abs_mean` (`papers/rounding-model.md` §2).
+fn value_slack(x: f64, abs_mean: f64, n: u32, st: SampleType, acc: Accumulator) -> f64 {
     // The f32 sample values themselves (colours rounded to f32) are part of every model.
-    st.rounding(x) + acc.mean_slack(n, mean_abs) + 2f64.powi(-24) * mean_abs
+    st.rounding(x) + acc.mean_slack(n, abs_mean) + 2f64.powi(-24) * abs_mean
+}
+
+/// The slacks of one entry.
+#[derive(Debug, Clone, Copy)]
+struct EntrySlack {
+    /// Law slack `e` (total variation).
+    law_tv: f64,
+    /// Value slack `δ` of the observed value: a proven bound for this realisation.
+    value: f64,
+    /// Value slack at the expected mean, which decides (without looking at the value) whether
+    /// the entry enters the global test.
+    at_mean: f64,
 }
 
 /// Judge one entry: the channel's outcome values `values[k]` with probabilities `probs[k]`
-/// (zero allowed: reachable but not in the nominal law), TV slack `e`, value slack `delta`.
+/// (zero allowed: reachable but not in the nominal law), its slacks, the observed value `x` and
+/// the PIT uniform `v`.
 fn judge_entry(
     values: &[f64],
     probs: &[f64],
-    e: f64,
-    delta: f64,
+    slack: EntrySlack,
     n: u32,
     x: f64,
     v: f64,
 ) -> EntryResult {
+    let (e, delta) = (slack.law_tv, slack.value);
     let refused = EntryResult {
         p: 0.0,
         method: None,
@@ -310,8 +324,8 @@ fn judge_entry(
     let z2 = if var > 0.0 {
         let sd_mean = (var / nf).sqrt();
         let vals = law.values();
-        let lattice_ok = vals.len() == 2 && (vals[1] - vals[0]) / nf > 2.0 * delta;
-        if lattice_ok || delta <= 0.05 * sd_mean {
+        let lattice_ok = vals.len() == 2 && (vals[1] - vals[0]) / nf > 2.0 * slack.at_mean.max(delta);
+        if lattice_ok || slack.at_mean <= 0.05 * sd_mean {
             let above = up.sum_upper_tail(n, s_hi, true).p;
             let below = down.sum_lower_tail(n, s_lo, true).p;
             let u_up = above + v * (at_least - above).max(0.0);
@@ -329,6 +343,34 @@ fn judge_entry(
         p,
         method: Some(decided.method),
         z2,
+    }
+}
+
+/// The slacks of channel `c` of a pixel with outcome values `values` (probabilities `probs`),
+/// law slack `e` and observed value `x`. The accumulation bounds scale with the realised mean
+/// absolute sample, which for non-negative values is the pixel's own mean, so `max(|x|, E|X|)`
+/// bounds it (up to the file's rounding); with negative values, `max|v|`.
+fn entry_slack(
+    values: &[f64],
+    probs: &[f64],
+    e: f64,
+    x: f64,
+    n: u32,
+    o: &JudgeOptions,
+    c: usize,
+) -> EntrySlack {
+    let mean_abs: f64 = values.iter().zip(probs).map(|(v, p)| v.abs() * p).sum();
+    let mean: f64 = values.iter().zip(probs).map(|(v, p)| v * p).sum();
+    let realised = if values.iter().all(|v| *v >= 0.0) {
+        x.abs().max(mean_abs)
+    } else {
+        values.iter().fold(0.0_f64, |m, v| m.max(v.abs()))
+    };
+    let st = o.sample_types[c];
+    EntrySlack {
+        law_tv: e,
+        value: value_slack(x, realised * (1.0 + 2f64.powi(-22)), n, st, o.accumulator),
+        at_mean: value_slack(mean, mean_abs, n, st, o.accumulator),
     }
 }
 
@@ -366,15 +408,10 @@ pub fn check_image_with(expected: &ExpectedImage, image: &[[f64; 3]], o: &JudgeO
                     .iter()
                     .map(|&id| expected.outcomes[id as usize][c])
                     .collect();
-                let mean_abs: f64 = values
-                    .iter()
-                    .zip(law.probabilities)
-                    .map(|(v, p)| v.abs() * p)
-                    .sum();
                 let x = image[i][c];
-                let delta = value_slack(x, mean_abs, n, o.sample_types[c], o.accumulator);
+                let slack = entry_slack(&values, law.probabilities, e, x, n, o, c);
                 let v = u64_to_unit_f64(hash_keys(pit_seed, &[i as u64, c as u64]));
-                judge_entry(&values, law.probabilities, e, delta, n, x, v)
+                judge_entry(&values, law.probabilities, slack, n, x, v)
             })
         })
         .collect();
@@ -409,9 +446,16 @@ pub struct ResolutionError {
     pub spp: u32,
 }
 
+/// Share of a lattice step of the mean below which an entry's standard error is not counted
+/// ([`resolution_ratio`]).
+const STEP_FLOOR: f64 = 1e-2;
+
 /// The largest ratio, over the entries with sampling noise, of the oracle's error in the entry's
-/// mean (TV error times the spread of the pixel's outcome values) to [`ORACLE_RESOLUTION`] times
-/// the entry's standard error at `spp`; ≤ 1 when the oracle is resolved.
+/// mean (TV error `e` times the spread of the pixel's outcome values) to [`ORACLE_RESOLUTION`]
+/// times the larger of the entry's standard error at `spp` and 1 % of a lattice step of the mean
+/// (spread/`spp`); ≤ 1 when the oracle is resolved. The floor covers laws so concentrated that
+/// their standard error is far below one step: there `e` moves a tail of the N-sample law by at
+/// most `N·e` (total variation of a product), and the ratio ≤ 1 says `N·e` ≤ 1e-5.
 #[must_use]
 pub fn resolution_ratio(expected: &ExpectedImage, spp: u32) -> f64 {
     let n = f64::from(spp.max(1));
@@ -429,7 +473,8 @@ pub fn resolution_ratio(expected: &ExpectedImage, spp: u32) -> f64 {
                         let v = expected.outcomes[id as usize][c];
                         (lo.min(v), hi.max(v))
                     });
-                    e * (hi - lo) / (ORACLE_RESOLUTION * (var / n).sqrt())
+                    let spread = hi - lo;
+                    e * spread / (ORACLE_RESOLUTION * (var / n).sqrt().max(STEP_FLOOR * spread / n))
                 })
                 .fold(0.0, f64::max)
         })
@@ -611,18 +656,27 @@ mod tests {
         assert_eq!(SampleType::U32.rounding(7.0), 0.5);
     }
 
+    /// No law slack, value slack `delta`, for the observed value and at the mean alike.
+    fn slack(delta: f64) -> EntrySlack {
+        EntrySlack {
+            law_tv: 0.0,
+            value: delta,
+            at_mean: delta,
+        }
+    }
+
     #[test]
     fn a_single_rare_sample_is_not_an_outlier_under_the_exact_law() {
         // Bright outcome with probability 1 %, 16 spp, one bright sample: mean 0.1 + 0.9/16.
         // Under the normal approximation z ≈ 3.4; exactly, P(≥ 1 of 16) = 0.149.
         let x = 0.1 + 0.9 / 16.0;
-        let r = judge_entry(&[0.1, 1.0], &[0.99, 0.01], 0.0, 1e-9, 16, x, 0.5);
+        let r = judge_entry(&[0.1, 1.0], &[0.99, 0.01], slack(1e-9), 16, x, 0.5);
         let want = 2.0 * (1.0 - 0.99f64.powi(16));
         assert!((r.p - want).abs() < 1e-12, "{} vs {want}", r.p);
         // Its randomised PIT z² is finite, and the noiseless law has no global contribution.
         assert!(r.z2.is_some_and(f64::is_finite));
         assert!(
-            judge_entry(&[0.3], &[1.0], 0.0, 1e-9, 16, 0.3, 0.5)
+            judge_entry(&[0.3], &[1.0], slack(1e-9), 16, 0.3, 0.5)
                 .z2
                 .is_none()
         );
@@ -653,7 +707,7 @@ mod tests {
                 let hits = (0..grid)
                     .filter(|k| {
                         let v = (f64::from(*k) + 0.5) / f64::from(grid);
-                        let r = judge_entry(&[0.2, 0.7], &[1.0 - q, q], 0.0, 1e-12, n, x, v);
+                        let r = judge_entry(&[0.2, 0.7], &[1.0 - q, q], slack(1e-12), n, x, v);
                         let z = r.z2.unwrap().sqrt();
                         2.0 * Normal::standard().sf(z) <= a
                     })

@@ -300,7 +300,14 @@ pub struct Tail {
 }
 
 impl Tail {
+    /// An exact tail, raised by its rounding margin ([`EXACT_ROUNDING`]) unless it is 0 or 1
+    /// (so that it stays at or above the exact value; an exact 0 is an impossible event).
     fn exact(kind: ExactTail, p: f64) -> Self {
+        let p = if p > 0.0 && p < 1.0 && kind != ExactTail::Degenerate {
+            (p * (1.0 + EXACT_ROUNDING.0) + EXACT_ROUNDING.1).min(1.0)
+        } else {
+            p
+        };
         Self {
             p,
             method: TailMethod::Exact(kind),
@@ -323,6 +330,11 @@ impl Tail {
 /// Shevtsova's (2011) Berry–Esseen constant for i.i.d. summands:
 /// `sup_x |P(S ≤ x) − Φ((x − Nμ)/(σ√N))| ≤ C·ρ/(σ³√N)`, `ρ = E|X − μ|³`.
 pub const BERRY_ESSEEN_C: f64 = 0.4748;
+
+/// Rounding margin (relative, absolute) added to the exact tails: their regularised incomplete
+/// beta functions and sums of binomial terms are accurate to about 1e-16 absolute, measured up to
+/// 1e-16 below an independent exact computation (`tests/oracle_tails.rs`).
+pub const EXACT_ROUNDING: (f64, f64) = (1e-12, 1e-15);
 
 /// Relative margin added to every bound for floating-point rounding in its evaluation (the terms
 /// are sums of at most a few dozen rounded operations, each off by 2⁻⁵³).
@@ -691,7 +703,7 @@ mod tests {
     fn a_lattice_point_computed_in_floating_point_counts_as_reached() {
         // 0.1·3 = 0.30000000000000004 > 0.3: the fuzz makes S = 3·0.1 satisfy S ≥ 0.3.
         let law = FiniteLaw::new([(0.0, 0.5), (0.1, 0.5)]).unwrap();
-        assert!((law.sum_upper_tail(3, 0.3, false).p - 0.125).abs() < 1e-15);
+        assert!((law.sum_upper_tail(3, 0.3, false).p - 0.125).abs() < 3e-15);
         assert_eq!(law.sum_upper_tail(3, 0.3, true).p, 0.0);
     }
 

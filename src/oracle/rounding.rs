@@ -1,32 +1,34 @@
 //! How a renderer's summation of a pixel's samples can move its mean: one model of accumulation
 //! error, with a proven bound per summation algorithm (`papers/rounding-model.md`).
 //!
-//! Every bound is on `|ŝ/N − s/N|` for `N` samples `x_k` with `E|X| = m` (the bounds are linear in
-//! `Σ|x_k|`, and the judge uses `Σ|x_k| ≈ N·m`), `u = 2⁻²⁴` (f32 unit roundoff):
+//! Every bound is on `|ŝ/N − s/N|` for `N` samples `x_k`, as a multiple of `A = Σ|x_k|/N`, the
+//! realised mean absolute sample (for the oracle's non-negative radiances, the pixel's own mean:
+//! the judge uses `max(|x̄|, E|X|)`, `papers/rounding-model.md` §2), `u = 2⁻²⁴` (f32 unit roundoff):
 //!
-//! - recursive f32 (`s ← s + x` in f32): `|ŝ − s| ≤ u·Σ_{k=2}^{N} |ŝ_k|` (Higham 2002 eq. 4.3),
-//!   with partial sums `ŝ_k ≈ k·m`: `u·(N/2 + 1)·m` on the mean;
-//! - f64 (recursive f64 sums of f32 samples): `(N − 1)·2⁻⁵³·m ≤ u·m` for `N ≤ 2²⁹`;
-//! - pairwise f32 (a complete binary tree): `γ_h·m`, `h = ⌈log₂ N⌉`, `γ_h = h·u/(1 − h·u)`
+//! - recursive f32 (`s ← s + x` in f32): `|ŝ − s| ≤ u/(1 − u)·Σ_{k=2}^{N} |ŝ_k|` (Higham 2002
+//!   eq. 4.3, exact, not first order), and non-negative partial sums never exceed the total, so
+//!   `u/(1 − u)·(N − 1)·A` on the mean;
+//! - f64 (recursive f64 sums of f32 samples): `(N − 1)·2⁻⁵³/(1 − 2⁻⁵³)·A ≤ u·A` for `N ≤ 2²⁹`;
+//! - pairwise f32 (a complete binary tree): `γ_h·A`, `h = ⌈log₂ N⌉`, `γ_h = h·u/(1 − h·u)`
 //!   (Higham 2002 eq. 4.6);
-//! - compensated (Kahan) f32: `(2u + 2N·u²)·m` (Goldberg 1991, Theorem 8; Higham 2002 eq. 4.8).
+//! - compensated (Kahan) f32: `(2u + 2N·u²)·A` (Goldberg 1991, Theorem 8; Higham 2002 eq. 4.8).
 //!
-//! `Unknown` takes the largest of these, recursive f32. The probabilistic bound `λ·√N·u` of
+//! `Unknown` takes the largest of these, recursive f32. The probabilistic bound `λ·√N·u·A` of
 //! Higham & Mary (2019) is *not* used: its model (independent, mean-zero rounding errors) fails for
 //! the oracle's samples, which repeat a few values, so that every addition within one binade of the
 //! partial sum rounds the same way and the error drifts like `N·u` (measured in
-//! `papers/rounding-model.md`).
+//! `papers/rounding-model.md` §3 and by the unit test below).
 
 /// How the renderer sums a pixel's samples.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum Accumulator {
-    /// Recursive f32 sums (Mitsuba 3's `hdrfilm`, Cycles): error ≤ `u·(N/2 + 1)·E|X|` on the mean.
+    /// Recursive f32 sums (Mitsuba 3's `hdrfilm`, Cycles): error ≤ `u/(1 − u)·(N − 1)·A` on the mean.
     F32,
-    /// f64 sums of f32 samples (camsim, pbrt-v4's `RGBFilm`): error ≤ `u·E|X|` on the mean.
+    /// f64 sums of f32 samples (camsim, pbrt-v4's `RGBFilm`): error ≤ `u·A` on the mean.
     F64,
-    /// Pairwise (binary-tree) f32 sums: error ≤ `γ_{⌈log₂ N⌉}·E|X|`.
+    /// Pairwise (binary-tree) f32 sums: error ≤ `γ_{⌈log₂ N⌉}·A`.
     Pairwise,
-    /// Compensated (Kahan) f32 sums: error ≤ `(2u + 2N·u²)·E|X|`.
+    /// Compensated (Kahan) f32 sums: error ≤ `(2u + 2N·u²)·A`.
     Kahan,
     /// Not known (the default for a file that does not say): the loosest model, recursive f32.
     #[default]
@@ -64,20 +66,21 @@ impl Accumulator {
         Self::ALL.into_iter().find(|a| a.name() == name)
     }
 
-    /// Bound on the accumulation error of an `n`-sample mean whose samples have `E|X| = mean_abs`.
+    /// Bound on the accumulation error of an `n`-sample mean whose samples have a mean absolute
+    /// value of `abs_mean` (`A` above).
     #[must_use]
-    pub fn mean_slack(self, n: u32, mean_abs: f64) -> f64 {
+    pub fn mean_slack(self, n: u32, abs_mean: f64) -> f64 {
         let nf = f64::from(n.max(1));
         let relative = match self {
-            Accumulator::F32 | Accumulator::Unknown => U32 * (0.5 * nf + 1.0),
-            Accumulator::F64 => U32,
+            Accumulator::F32 | Accumulator::Unknown => U32 / (1.0 - U32) * (nf - 1.0),
+            Accumulator::F64 => (nf - 1.0) * f64::EPSILON / 2.0 / (1.0 - f64::EPSILON / 2.0),
             Accumulator::Pairwise => {
                 let h = f64::from(n.max(1).next_power_of_two().trailing_zeros());
                 h * U32 / (1.0 - h * U32)
             }
             Accumulator::Kahan => 2.0 * U32 + 2.0 * nf * U32 * U32,
         };
-        relative * mean_abs
+        relative * abs_mean
     }
 }
 
@@ -130,17 +133,20 @@ mod tests {
                 })
                 .collect();
             let exact: f64 = xs.iter().map(|&x| f64::from(x)).sum();
-            let mean_abs = exact / f64::from(n);
+            let abs_mean = exact / f64::from(n);
             for acc in Accumulator::ALL {
                 let err = (sum_as(acc, &xs) - exact).abs() / f64::from(n);
-                // The bound uses E|X| for the sample's own mean |x|: exact here (all x > 0).
-                assert!(err <= acc.mean_slack(n, mean_abs), "{acc:?} n={n}: {err}");
+                assert!(err <= acc.mean_slack(n, abs_mean), "{acc:?} n={n}: {err}");
             }
+            // Constant samples (Higham's stagnation case) attain a fair share of the f32 bound.
+            let same = vec![0.1f32; n as usize];
+            let err = (sum_as(Accumulator::F32, &same) - f64::from(n) * f64::from(0.1f32)).abs();
+            assert!(err / f64::from(n) <= Accumulator::F32.mean_slack(n, f64::from(0.1f32)));
             // The drift is systematic, not √N (why Higham–Mary's model is not used): at 65536
             // the f32 error is above 8·√N·u·m, where the probabilistic bound would put it.
             if n == 65536 {
                 let err = (sum_as(Accumulator::F32, &xs) - exact).abs() / f64::from(n);
-                assert!(err > 8.0 * 256.0 * U32 * mean_abs, "{err}");
+                assert!(err > 8.0 * 256.0 * U32 * abs_mean, "{err}");
             }
         }
     }
