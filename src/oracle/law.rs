@@ -686,13 +686,14 @@ mod tests {
                     for strict in [false, true] {
                         let want = brute(v, p, n, s, strict);
                         let got = law.sum_upper_tail(n, s, strict).p;
+                        // Exact up to the rounding margin, which only raises a tail.
                         assert!(
-                            (got - want).abs() < 1e-12,
+                            got >= want - 1e-15 && got - want < 3e-12,
                             "{v:?} n={n} s={s} {strict}: {got} vs {want}"
                         );
                         let want_lo = 1.0 - brute(v, p, n, s, strict);
                         let got_lo = law.sum_lower_tail(n, s, !strict).p;
-                        assert!((got_lo - want_lo).abs() < 1e-12, "lower {v:?} n={n} s={s}");
+                        assert!((got_lo - want_lo).abs() < 3e-12, "lower {v:?} n={n} s={s}");
                     }
                 }
             }
@@ -703,7 +704,7 @@ mod tests {
     fn a_lattice_point_computed_in_floating_point_counts_as_reached() {
         // 0.1·3 = 0.30000000000000004 > 0.3: the fuzz makes S = 3·0.1 satisfy S ≥ 0.3.
         let law = FiniteLaw::new([(0.0, 0.5), (0.1, 0.5)]).unwrap();
-        assert!((law.sum_upper_tail(3, 0.3, false).p - 0.125).abs() < 3e-15);
+        assert!((law.sum_upper_tail(3, 0.3, false).p - 0.125).abs() < 2e-13);
         assert_eq!(law.sum_upper_tail(3, 0.3, true).p, 0.0);
     }
 
@@ -749,6 +750,7 @@ mod tests {
             assert!(t.is_finite() && t <= last, "{k}: {t}");
             last = t;
         }
-        assert!(last < 1e-30 && last > 0.0, "{last}");
+        // The exact tail is below 1e-30; the rounding margin's absolute part floors it at 1e-15.
+        assert!(last <= 1.01e-15 && last > 0.0, "{last}");
     }
 }
