@@ -1,5 +1,18 @@
 //! camsim: a physically-based camera simulation research crate.
 //!
+//! The circle of confusion of a 50 mm lens at f/2 focused at 2 m, for a point 4 m away:
+//! `c = A·f·(S2−S1)/(S2·(S1−f))` with `A = f/N = 25 mm` (signed: `+` behind the focal plane).
+//!
+//! ```
+//! use camsim::optics::ThinLens;
+//!
+//! let lens = ThinLens::from_f_number(0.050, 2.0, 2.0)?;
+//! let coc_m = lens.signed_coc_m(4.0);
+//! assert!((coc_m - 0.025 * 0.050 * 2.0 / (4.0 * 1.95)).abs() < 1e-15);
+//! println!("CoC {:.4} mm on the sensor", coc_m * 1e3); // 0.3205 mm
+//! # Ok::<(), camsim::optics::ThinLensError>(())
+//! ```
+//!
 //! The folders read like the architecture:
 //! - [`optics`]: thin-lens formulas (image distance, circle of confusion, depth of field, framing).
 //! - [`sampling`]: aperture shapes and samplers, shutter time distributions, Poisson-disk sets, seeded RNGs.
@@ -8,16 +21,15 @@
 //! - [`camera`], [`scene`], [`render`]: the reference renderer.
 //! - [`oracle`]: exact expected images for layered scenes.
 //! - [`io`], [`export`]: EXR/PNG/JSON output and exporters to Mitsuba 3, pbrt-v4 and Cycles.
-//! - [`dataset`]: reference datasets: specs, resumable sharded builds, manifests, verify, merge.
-//! - `cli` (default feature `cli`), [`validate`]: the `camsim` command line and its validation
-//!   suite. Build with `default-features = false` for the library alone (no clap, no indicatif).
+//!
+//! The applications are their own crates in this workspace and are not dependencies of this one:
+//! `camsim-lab` (`crates/camsim-lab`: the validation suite, datasets, the shader studies),
+//! `camsim-cli` (`crates/camsim-cli`: the `camsim` binary, clap and progress bars) and the Python
+//! extension (`python/`).
 
 #![warn(missing_docs)]
 
 pub mod camera;
-#[cfg(feature = "cli")]
-pub mod cli;
-pub mod dataset;
 pub mod export;
 pub mod geometry;
 pub mod io;
@@ -28,7 +40,5 @@ mod param;
 pub mod render;
 pub mod sampling;
 pub mod scene;
-pub mod shader;
 pub mod stats;
 mod tagged;
-pub mod validate;

@@ -19,8 +19,8 @@ use camsim::oracle::{ExpectedImage, integrate_image, layered_from_scene};
 use camsim::sampling::rng::{hash_keys, mix64, u64_to_unit_f64};
 use camsim::scene::Scene;
 use rayon::prelude::*;
-use std::path::Path;
 use statrs::distribution::{Binomial, DiscreteCDF};
+use std::path::Path;
 
 /// The summations under test, each with the model that describes it.
 const ARMS: [(&str, Accumulator); 4] = [
@@ -190,7 +190,8 @@ fn each_summation_passes_at_the_alpha_rate_under_its_own_model() {
             "{spp:>6} spp ({} px): false alarms {:?} of {trials}, global entries {:?}, recursive f32 judged as f64: {}",
             e.mean.len(),
             r.alarms,
-            r.entries, r.alarms_f64_claimed
+            r.entries,
+            r.alarms_f64_claimed
         );
         for (a, (name, _)) in ARMS.iter().enumerate() {
             assert!(

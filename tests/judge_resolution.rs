@@ -8,7 +8,9 @@
 //! reference `mitsuba_dof_layers` (4096 spp, f32 sums), which must pass at every tolerance.
 
 use camsim::io::read_exr;
-use camsim::oracle::judge::{Accumulator, JudgeOptions, Verdict, check_image_with, integrate_resolved};
+use camsim::oracle::judge::{
+    Accumulator, JudgeOptions, Verdict, check_image_with, integrate_resolved,
+};
 use camsim::oracle::{ExpectedImage, layered_from_scene};
 use camsim::render::{RenderOptions, render};
 use camsim::scene::Scene;
@@ -30,7 +32,12 @@ fn oracles(scene: &Scene, spp: u32) -> Vec<ExpectedImage> {
 }
 
 /// Verdicts of one image against each of the oracles.
-fn verdicts(oracles: &[ExpectedImage], rgb: &[[f64; 3]], spp: u32, acc: Accumulator) -> Vec<Verdict> {
+fn verdicts(
+    oracles: &[ExpectedImage],
+    rgb: &[[f64; 3]],
+    spp: u32,
+    acc: Accumulator,
+) -> Vec<Verdict> {
     oracles
         .iter()
         .map(|e| {
@@ -63,11 +70,24 @@ fn assert_agree(name: &str, v: &[Verdict]) {
 fn the_aperture_twin_gets_one_verdict_at_every_starting_tolerance() {
     let nominal = Scene::load(&repo("data/scenes/oracle_occlusion.json")).unwrap();
     let text = std::fs::read_to_string(repo("data/scenes/oracle_occlusion.json")).unwrap();
-    let wider = Scene::from_json_str(&text.replace("\"f_number\": 1.4", "\"f_number\": 1.3333333333333333"))
-        .unwrap();
-    let at = [(256, oracles(&nominal, 256)), (1024, oracles(&nominal, 1024))];
+    let wider = Scene::from_json_str(
+        &text.replace("\"f_number\": 1.4", "\"f_number\": 1.3333333333333333"),
+    )
+    .unwrap();
+    let at = [
+        (256, oracles(&nominal, 256)),
+        (1024, oracles(&nominal, 1024)),
+    ];
     let mut failed = 0;
-    for (spp, seed) in [(256, 1), (256, 2), (256, 3), (256, 4), (256, 5), (256, 6), (1024, 1)] {
+    for (spp, seed) in [
+        (256, 1),
+        (256, 2),
+        (256, 3),
+        (256, 4),
+        (256, 5),
+        (256, 6),
+        (1024, 1),
+    ] {
         let img = render(
             &wider,
             &RenderOptions {

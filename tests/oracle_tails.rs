@@ -64,7 +64,13 @@ struct Lattice {
 
 impl Lattice {
     fn law(&self) -> FiniteLaw {
-        FiniteLaw::new(self.k.iter().map(|&k| k as f64 * self.h).zip(self.q.clone())).unwrap()
+        FiniteLaw::new(
+            self.k
+                .iter()
+                .map(|&k| k as f64 * self.h)
+                .zip(self.q.clone()),
+        )
+        .unwrap()
     }
 
     fn mirrored(&self) -> Self {
@@ -78,10 +84,27 @@ impl Lattice {
 
     /// Mean and sd of the index of one draw tilted by `t`.
     fn tilted(&self, t: f64) -> (f64, f64) {
-        let w: Vec<f64> = self.k.iter().zip(&self.q).map(|(&k, q)| q * (t * k as f64).exp()).collect();
+        let w: Vec<f64> = self
+            .k
+            .iter()
+            .zip(&self.q)
+            .map(|(&k, q)| q * (t * k as f64).exp())
+            .collect();
         let s: f64 = w.iter().sum();
-        let m = self.k.iter().zip(&w).map(|(&k, w)| k as f64 * w).sum::<f64>() / s;
-        let v = self.k.iter().zip(&w).map(|(&k, w)| (k as f64 - m).powi(2) * w).sum::<f64>() / s;
+        let m = self
+            .k
+            .iter()
+            .zip(&w)
+            .map(|(&k, w)| k as f64 * w)
+            .sum::<f64>()
+            / s;
+        let v = self
+            .k
+            .iter()
+            .zip(&w)
+            .map(|(&k, w)| (k as f64 - m).powi(2) * w)
+            .sum::<f64>()
+            / s;
         (m, v.sqrt())
     }
 
@@ -101,7 +124,13 @@ impl Lattice {
             }
         }
         let t = 0.5 * (a + b);
-        let ln_m = self.k.iter().zip(&self.q).map(|(&k, q)| q * (t * k as f64).exp()).sum::<f64>().ln();
+        let ln_m = self
+            .k
+            .iter()
+            .zip(&self.q)
+            .map(|(&k, q)| q * (t * k as f64).exp())
+            .sum::<f64>()
+            .ln();
         let (mut re, mut im) = (vec![0.0; len], vec![0.0; len]);
         let nf = n as f64;
         for m in 0..len {
@@ -196,7 +225,11 @@ fn lattice_points(name: &str, lat: &Lattice, n: u32) -> Vec<Point> {
                 // Strict at j − 1 is the event non-strict at j.
                 let at = if strict { j - 1 } else { j };
                 // Index j of the mirror is index top − j of the law: its lower tail.
-                let s = if lower { (top - at) as f64 * lat.h } else { at as f64 * lat.h };
+                let s = if lower {
+                    (top - at) as f64 * lat.h
+                } else {
+                    at as f64 * lat.h
+                };
                 let got = if lower {
                     law.sum_lower_tail(n, s, strict)
                 } else {
@@ -233,9 +266,14 @@ fn lattice_laws() -> Vec<(String, Lattice)> {
         ));
     };
     // The three laws of issue 19 ({0,.25,.5,1} at two N; {.1,.2,.3,.9}), with several weightings.
-    for (i, q) in [[0.4, 0.3, 0.2, 0.1], [0.25; 4], [0.1, 0.2, 0.3, 0.4], [0.7, 0.1, 0.1, 0.1]]
-        .iter()
-        .enumerate()
+    for (i, q) in [
+        [0.4, 0.3, 0.2, 0.1],
+        [0.25; 4],
+        [0.1, 0.2, 0.3, 0.4],
+        [0.7, 0.1, 0.1, 0.1],
+    ]
+    .iter()
+    .enumerate()
     {
         add(&format!("{{0,.25,.5,1}} w{i}"), &[0, 1, 2, 4], q, 0.25);
         add(&format!("{{.1,.2,.3,.9}} w{i}"), &[1, 2, 3, 9], q, 0.1);
@@ -243,21 +281,71 @@ fn lattice_laws() -> Vec<(String, Lattice)> {
     add("{0,1,2} uniform", &[0, 1, 2], &[1.0, 1.0, 1.0], 0.5);
     add("{0,1,3} skew", &[0, 1, 3], &[0.9, 0.08, 0.02], 0.25);
     add("{0,1,2,3,4} uniform", &[0, 1, 2, 3, 4], &[1.0; 5], 0.25);
-    add("{0..5} decreasing", &[0, 1, 2, 3, 4, 5], &[6.0, 5.0, 4.0, 3.0, 2.0, 1.0], 0.125);
-    add("{0,2,3,8} mixed", &[0, 2, 3, 8], &[0.3, 0.3, 0.3, 0.1], 0.125);
-    add("{1,2,4,8} octaves", &[1, 2, 4, 8], &[0.4, 0.3, 0.2, 0.1], 0.125);
-    add("rare bright 1e-3", &[0, 1, 2, 8], &[0.5, 0.3, 0.199, 0.001], 0.125);
-    add("pushed 1e-6 up", &[1, 2, 3, 8], &[0.5, 0.3, 0.2 - 1e-6, 1e-6], 0.125);
-    add("pushed 1e-6 down", &[0, 5, 6, 7], &[1e-6, 0.4, 0.4, 0.2 - 1e-6], 0.125);
-    add("checker edge", &[0, 1, 7, 8], &[0.45, 0.05, 0.05, 0.45], 0.125);
+    add(
+        "{0..5} decreasing",
+        &[0, 1, 2, 3, 4, 5],
+        &[6.0, 5.0, 4.0, 3.0, 2.0, 1.0],
+        0.125,
+    );
+    add(
+        "{0,2,3,8} mixed",
+        &[0, 2, 3, 8],
+        &[0.3, 0.3, 0.3, 0.1],
+        0.125,
+    );
+    add(
+        "{1,2,4,8} octaves",
+        &[1, 2, 4, 8],
+        &[0.4, 0.3, 0.2, 0.1],
+        0.125,
+    );
+    add(
+        "rare bright 1e-3",
+        &[0, 1, 2, 8],
+        &[0.5, 0.3, 0.199, 0.001],
+        0.125,
+    );
+    add(
+        "pushed 1e-6 up",
+        &[1, 2, 3, 8],
+        &[0.5, 0.3, 0.2 - 1e-6, 1e-6],
+        0.125,
+    );
+    add(
+        "pushed 1e-6 down",
+        &[0, 5, 6, 7],
+        &[1e-6, 0.4, 0.4, 0.2 - 1e-6],
+        0.125,
+    );
+    add(
+        "checker edge",
+        &[0, 1, 7, 8],
+        &[0.45, 0.05, 0.05, 0.45],
+        0.125,
+    );
     add("layer edge", &[2, 3, 6], &[0.6, 0.3, 0.1], 0.125);
-    add("background 5", &[0, 1, 3, 4, 8], &[0.2, 0.2, 0.2, 0.2, 0.2], 0.125);
+    add(
+        "background 5",
+        &[0, 1, 3, 4, 8],
+        &[0.2, 0.2, 0.2, 0.2, 0.2],
+        0.125,
+    );
     add("two-valued", &[0, 8], &[0.9, 0.1], 0.125);
     add("two-valued rare", &[1, 6], &[0.999, 0.001], 0.125);
-    add("six near-flat", &[0, 1, 2, 3, 4, 6], &[1.0, 1.1, 1.2, 1.3, 1.4, 1.5], 0.125);
+    add(
+        "six near-flat",
+        &[0, 1, 2, 3, 4, 6],
+        &[1.0, 1.1, 1.2, 1.3, 1.4, 1.5],
+        0.125,
+    );
     add("gap 0/1/8", &[0, 1, 8], &[0.5, 0.45, 0.05], 0.125);
     add("{0,3,5} coprime", &[0, 3, 5], &[0.5, 0.3, 0.2], 0.2);
-    add("{0,1,2,9} far bright", &[0, 1, 2, 9], &[0.3, 0.3, 0.38, 0.02], 0.1);
+    add(
+        "{0,1,2,9} far bright",
+        &[0, 1, 2, 9],
+        &[0.3, 0.3, 0.38, 0.02],
+        0.1,
+    );
     laws
 }
 
@@ -331,7 +419,10 @@ fn non_lattice_points(name: &str, values: &[f64], probs: &[f64], n: u32) -> Vec<
     for i in (0..atoms.len()).step_by(step) {
         let s = atoms[i].0;
         let z = (s / nf - mu) / sd;
-        let upper = [total - below[cut(s - fuzz)], total - below[cut_le(s + fuzz)]];
+        let upper = [
+            total - below[cut(s - fuzz)],
+            total - below[cut_le(s + fuzz)],
+        ];
         let lower = [below[cut_le(s + fuzz)], below[cut(s - fuzz)]];
         for (exact, lower, strict) in [
             (upper[0], false, false),
@@ -365,16 +456,41 @@ fn non_lattice_points(name: &str, values: &[f64], probs: &[f64], n: u32) -> Vec<
 fn non_lattice_laws() -> Vec<(&'static str, Vec<f64>, Vec<f64>)> {
     let r2 = std::f64::consts::SQRT_2;
     vec![
-        ("{.1,√2/10,π/10,.9}", vec![0.1, r2 / 10.0, PI / 10.0, 0.9], vec![0.4, 0.3, 0.2, 0.1]),
-        ("{0,e/10,√3/4,1}", vec![0.0, std::f64::consts::E / 10.0, 3f64.sqrt() / 4.0, 1.0], vec![0.25; 4]),
-        ("{.07,.31,.77,√.5}", vec![0.07, 0.31, 0.77, 0.5f64.sqrt()], vec![0.5, 0.2, 0.2, 0.1]),
-        ("{0.13,0.5√2,0.93} 3", vec![0.13, 0.5 * r2, 0.93], vec![0.5, 0.3, 0.2]),
-        ("{ln2,ln3,ln5}/2 3", vec![0.5 * 2f64.ln(), 0.5 * 3f64.ln(), 0.5 * 5f64.ln()], vec![0.2, 0.5, 0.3]),
+        (
+            "{.1,√2/10,π/10,.9}",
+            vec![0.1, r2 / 10.0, PI / 10.0, 0.9],
+            vec![0.4, 0.3, 0.2, 0.1],
+        ),
+        (
+            "{0,e/10,√3/4,1}",
+            vec![0.0, std::f64::consts::E / 10.0, 3f64.sqrt() / 4.0, 1.0],
+            vec![0.25; 4],
+        ),
+        (
+            "{.07,.31,.77,√.5}",
+            vec![0.07, 0.31, 0.77, 0.5f64.sqrt()],
+            vec![0.5, 0.2, 0.2, 0.1],
+        ),
+        (
+            "{0.13,0.5√2,0.93} 3",
+            vec![0.13, 0.5 * r2, 0.93],
+            vec![0.5, 0.3, 0.2],
+        ),
+        (
+            "{ln2,ln3,ln5}/2 3",
+            vec![0.5 * 2f64.ln(), 0.5 * 3f64.ln(), 0.5 * 5f64.ln()],
+            vec![0.2, 0.5, 0.3],
+        ),
     ]
 }
 
 /// Laws checked at N = 16384 and 65536 in the fast tier (every law in the full one).
-const LARGE_N_LAWS: [&str; 4] = ["{0,.25,.5,1} w0", "{.1,.2,.3,.9} w0", "checker edge", "six near-flat"];
+const LARGE_N_LAWS: [&str; 4] = [
+    "{0,.25,.5,1} w0",
+    "{.1,.2,.3,.9} w0",
+    "checker edge",
+    "six near-flat",
+];
 
 fn all_points(full: bool) -> Vec<Point> {
     use rayon::prelude::*;
@@ -387,14 +503,14 @@ fn all_points(full: bool) -> Vec<Point> {
             } else {
                 &[16, 64, 256, 1024, 4096]
             };
-            ns.iter().map(move |&n| (name.clone(), lat.clone(), n)).collect::<Vec<_>>()
+            ns.iter()
+                .map(move |&n| (name.clone(), lat.clone(), n))
+                .collect::<Vec<_>>()
         })
         .collect();
     let mut pts: Vec<Point> = jobs
         .par_iter()
-        .flat_map_iter(|(name, lat, n)| {
-            lattice_points(name, lat, *n)
-        })
+        .flat_map_iter(|(name, lat, n)| lattice_points(name, lat, *n))
         .collect();
     let jobs: Vec<(&str, Vec<f64>, Vec<f64>, u32)> = non_lattice_laws()
         .into_iter()
@@ -404,7 +520,9 @@ fn all_points(full: bool) -> Vec<Point> {
             } else {
                 &[16, 64, 256, 512]
             };
-            ns.iter().map(move |&n| (name, v.clone(), p.clone(), n)).collect::<Vec<_>>()
+            ns.iter()
+                .map(move |&n| (name, v.clone(), p.clone(), n))
+                .collect::<Vec<_>>()
         })
         .collect();
     pts.par_extend(
@@ -428,9 +546,18 @@ fn every_reported_tail_is_at_least_the_exact_one_full() {
 fn check_points(pts: &[Point]) {
     let laws = lattice_laws().len() + non_lattice_laws().len();
     assert!(laws >= 30, "{laws} laws");
-    let bad: Vec<&Point> = pts.iter().filter(|p| p.reported < p.exact * (1.0 - SAME)).collect();
+    let bad: Vec<&Point> = pts
+        .iter()
+        .filter(|p| p.reported < p.exact * (1.0 - SAME))
+        .collect();
     assert!(pts.len() > 2000, "{} points", pts.len());
-    assert!(bad.is_empty(), "{} of {} below exact, e.g. {:?}", bad.len(), pts.len(), &bad[..bad.len().min(5)]);
+    assert!(
+        bad.is_empty(),
+        "{} of {} below exact, e.g. {:?}",
+        bad.len(),
+        pts.len(),
+        &bad[..bad.len().min(5)]
+    );
     // Exact methods agree with the reference (to their rounding margin and added truncated mass);
     // bounds cost at most a small factor.
     for p in pts {
@@ -499,15 +626,24 @@ fn the_old_saddlepoint_fails_the_same_check() {
     // non-strict tails (the only ones it computes).
     let mut worst = f64::INFINITY;
     let mut checked = 0;
-    for (name, lat) in lattice_laws().into_iter().filter(|(n, _)| n.starts_with("{0,.25")) {
+    for (name, lat) in lattice_laws()
+        .into_iter()
+        .filter(|(n, _)| n.starts_with("{0,.25"))
+    {
         let law = lat.law();
         for n in [256u32, 1024] {
-            for p in lattice_points(&name, &lat, n).iter().filter(|p| !p.lower && !p.strict) {
+            for p in lattice_points(&name, &lat, n)
+                .iter()
+                .filter(|p| !p.lower && !p.strict)
+            {
                 worst = worst.min(lugannani_rice_upper(&law, n, p.s) / p.exact);
                 checked += 1;
             }
         }
     }
     assert!(checked > 40, "{checked}");
-    assert!(worst < 0.95, "Lugannani–Rice never fell 5 % below exact (worst ratio {worst})");
+    assert!(
+        worst < 0.95,
+        "Lugannani–Rice never fell 5 % below exact (worst ratio {worst})"
+    );
 }

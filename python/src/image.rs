@@ -75,7 +75,7 @@ fn render<'py>(
         seed,
         sampler,
         threads,
-        progress: false,
+        progress: None,
         ..RenderOptions::default()
     };
     let s = scene.get();

@@ -316,7 +316,11 @@ fn judge_entry(
     let (s_lo, s_hi) = (nf * (x - delta), nf * (x + delta));
     let at_least = up.sum_upper_tail(n, s_lo, false);
     let at_most = down.sum_lower_tail(n, s_hi, false);
-    let decided = if at_least.p <= at_most.p { at_least } else { at_most };
+    let decided = if at_least.p <= at_most.p {
+        at_least
+    } else {
+        at_most
+    };
     let (at_least, at_most) = (at_least.p, at_most.p);
     let p = (2.0 * decided.p).min(1.0);
     // Global test: only where the randomised PIT is (near) exactly uniform.
@@ -324,7 +328,8 @@ fn judge_entry(
     let z2 = if var > 0.0 {
         let sd_mean = (var / nf).sqrt();
         let vals = law.values();
-        let lattice_ok = vals.len() == 2 && (vals[1] - vals[0]) / nf > 2.0 * slack.at_mean.max(delta);
+        let lattice_ok =
+            vals.len() == 2 && (vals[1] - vals[0]) / nf > 2.0 * slack.at_mean.max(delta);
         if lattice_ok || slack.at_mean <= 0.05 * sd_mean {
             let above = up.sum_upper_tail(n, s_hi, true).p;
             let below = down.sum_lower_tail(n, s_lo, true).p;

@@ -401,7 +401,10 @@ fn bounded_upper(values: &[f64], probs: &[f64], n: u32, t: f64) -> Tail {
     if xbar == hi {
         return Tail::exact(ExactTail::Degenerate, probs[probs.len() - 1].powf(nf));
     }
-    let central = Tail::bound(TailBound::BerryEsseen, berry_esseen_upper(values, probs, n, xbar));
+    let central = Tail::bound(
+        TailBound::BerryEsseen,
+        berry_esseen_upper(values, probs, n, xbar),
+    );
     let theta = saddlepoint(values, probs, xbar);
     if theta > 0.0 && theta.is_finite() {
         central.min(tilted_upper(values, probs, n, xbar, theta))
@@ -436,7 +439,10 @@ fn tilted_upper(values: &[f64], probs: &[f64], n: u32, xbar: f64, theta: f64) ->
     let rate = nf * (theta * xbar - m.cgf);
     // Rounding of `θx̄ − K(θ)`: a few ulps of its largest terms, N times.
     let slack = 64.0 * f64::EPSILON * nf * (theta * xbar).abs().max(m.cgf.abs()).max(1.0);
-    let chernoff = Tail::bound(TailBound::Chernoff, (slack - rate).exp() * (1.0 + BOUND_ROUNDING));
+    let chernoff = Tail::bound(
+        TailBound::Chernoff,
+        (slack - rate).exp() * (1.0 + BOUND_ROUNDING),
+    );
     if m.var <= 0.0 {
         return chernoff;
     }
@@ -445,7 +451,10 @@ fn tilted_upper(values: &[f64], probs: &[f64], n: u32, xbar: f64, theta: f64) ->
     let phi0 = 1.0 / (2.0 * std::f64::consts::PI).sqrt();
     let shift = 2.0 * phi0 * nf * (m.mean - xbar).abs() / sigma_n;
     let factor = (mills_psi(theta * sigma_n) + 2.0 * delta + shift) * (1.0 + BOUND_ROUNDING);
-    chernoff.min(Tail::bound(TailBound::TiltedBerryEsseen, chernoff.p * factor))
+    chernoff.min(Tail::bound(
+        TailBound::TiltedBerryEsseen,
+        chernoff.p * factor,
+    ))
 }
 
 /// `ψ(λ) = e^{λ²/2}·Φ̄(λ)` for `λ ≥ 0`, or above 8 its upper bound `φ(0)/λ` (Mills' ratio,
@@ -722,7 +731,10 @@ mod tests {
             let tail = upper_tail(law.values(), law.probs(), n, s, false, 1e-9);
             assert!(matches!(tail.method, TailMethod::Bound(_)), "{tail:?}");
             assert!(tail.p >= exact, "z={z}: {tail:?} below exact {exact:e}");
-            assert!(tail.p <= 4.0 * exact.max(0.01), "z={z}: {tail:?} vs {exact:e}");
+            assert!(
+                tail.p <= 4.0 * exact.max(0.01),
+                "z={z}: {tail:?} vs {exact:e}"
+            );
         }
     }
 

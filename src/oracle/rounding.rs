@@ -94,7 +94,9 @@ mod tests {
     /// Sum `xs` the way each model says, in f32 where it says f32.
     fn sum_as(acc: Accumulator, xs: &[f32]) -> f64 {
         match acc {
-            Accumulator::F32 | Accumulator::Unknown => f64::from(xs.iter().fold(0f32, |s, &x| s + x)),
+            Accumulator::F32 | Accumulator::Unknown => {
+                f64::from(xs.iter().fold(0f32, |s, &x| s + x))
+            }
             Accumulator::F64 => xs.iter().map(|&x| f64::from(x)).sum(),
             Accumulator::Pairwise => {
                 fn tree(xs: &[f32]) -> f32 {
