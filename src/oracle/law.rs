@@ -697,7 +697,7 @@ mod tests {
                         let got = law.sum_upper_tail(n, s, strict).p;
                         // Exact up to the rounding margin, which only raises a tail.
                         assert!(
-                            got >= want - 1e-15 && got - want < 3e-12,
+                            got >= want.min(1.0) - 1e-15 && got - want < 3e-12,
                             "{v:?} n={n} s={s} {strict}: {got} vs {want}"
                         );
                         let want_lo = 1.0 - brute(v, p, n, s, strict);
