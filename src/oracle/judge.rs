@@ -23,23 +23,13 @@
 //!   stochastically largest (upper tail) and smallest (lower tail) law within `e`.
 
 use super::image::{ExpectedImage, integrate_image};
-use super::law::FiniteLaw;
+use super::law::{FiniteLaw, TailMethod};
 use super::layered::LayeredScene;
 use crate::sampling::rng::{hash_keys, u64_to_unit_f64};
 use statrs::distribution::{ChiSquared, ContinuousCDF, Normal};
 
+pub use super::rounding::Accumulator;
 pub use crate::io::SampleType;
-
-/// How the renderer sums a pixel's samples.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
-pub enum Accumulator {
-    /// Recursive f32 sums (Mitsuba 3, Cycles): error ≤ `u·Σ_k |s_k| ≈ u·(N/2 + 1)·N·E|X|` for partial
-    /// sums `s_k ≈ k·E|X|` (Higham 2002 §4.2), i.e. `u·(N/2 + 1)·E|X|` on the mean, `u = 2⁻²⁴`.
-    #[default]
-    F32,
-    /// f64 sums of f32 samples (camsim, pbrt-v4's RGBFilm): the samples' own rounding only.
-    F64,
-}
 
 /// The precision of the renderer's rays.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -82,14 +72,15 @@ pub struct JudgeOptions {
 }
 
 impl JudgeOptions {
-    /// Defaults for an f32 EXR from an f32 renderer: `spp`, `alpha`, f32 samples, f32 sums, f32 rays.
+    /// Defaults for an f32 EXR from an unknown renderer: `spp`, `alpha`, f32 samples, the loosest
+    /// accumulation model ([`Accumulator::Unknown`]), f32 rays.
     #[must_use]
     pub fn new(spp: u32, alpha: f64) -> Self {
         Self {
             spp,
             alpha,
             sample_types: [SampleType::F32; 3],
-            accumulator: Accumulator::F32,
+            accumulator: Accumulator::Unknown,
             rays: RayPrecision::F32,
             pit_seed: None,
         }
@@ -111,6 +102,9 @@ pub struct Entry {
     pub expected: f64,
     /// Two-sided p-value of the entry (conservative, not randomised).
     pub p_value: f64,
+    /// What decided `p_value`: an exact tail or a proven upper bound on it (`None` for
+    /// `compare`, whose entries have no exact law).
+    pub method: Option<TailMethod>,
     /// The same as a signed normal score: `sign(value − expected)·Φ⁻¹(1 − p/2)` (±40 at p = 0).
     pub score: f64,
 }
@@ -162,6 +156,8 @@ pub struct Verdict {
 #[derive(Debug, Clone, Copy)]
 pub(super) struct EntryResult {
     pub(super) p: f64,
+    /// The tail computation behind `p`, when it comes from an exact law.
+    pub(super) method: Option<TailMethod>,
     /// `z²` for the global test, when the entry is in it.
     pub(super) z2: Option<f64>,
 }
@@ -220,6 +216,7 @@ pub(super) fn assemble(
                 value: values[i][c],
                 expected: expected[i][c],
                 p_value: r.p,
+                method: r.method,
                 score: zs[c],
             });
         }
@@ -271,33 +268,47 @@ fn chi2_upper(t: f64, dof: usize) -> f64 {
     ChiSquared::new(dof as f64).map_or(0.0, |d| d.sf(t))
 }
 
-/// Value slack `δ` of one entry: the file's rounding and the renderer's accumulation.
-pub(super) fn value_slack(x: f64, mean_abs: f64, n: u32, st: SampleType, acc: Accumulator) -> f64 {
-    let u = 2f64.powi(-24);
-    let accumulation = match acc {
-        Accumulator::F32 => u * (0.5 * f64::from(n) + 1.0) * mean_abs,
-        Accumulator::F64 => u * mean_abs,
-    };
-    // The f32 sample values themselves (colours rounded to f32) are part of either model.
-    st.rounding(x) + accumulation + u * mean_abs
+/// Value slack `δ` of one entry: the file's rounding and the renderer's accumulation of samples
+/// whose mean absolute value is at most `abs_mean` (`papers/rounding-model.md` §2).
+pub(super) fn value_slack(x: f64, abs_mean: f64, n: u32, st: SampleType, acc: Accumulator) -> f64 {
+    // The f32 sample values themselves (colours rounded to f32) are part of every model.
+    st.rounding(x) + acc.mean_slack(n, abs_mean) + 2f64.powi(-24) * abs_mean
+}
+
+/// The slacks of one entry.
+#[derive(Debug, Clone, Copy)]
+struct EntrySlack {
+    /// Law slack `e` (total variation).
+    law_tv: f64,
+    /// Value slack `δ` of the observed value: a proven bound for this realisation.
+    value: f64,
+    /// Value slack at the expected mean, which decides (without looking at the value) whether
+    /// the entry enters the global test.
+    at_mean: f64,
 }
 
 /// Judge one entry: the channel's outcome values `values[k]` with probabilities `probs[k]`
-/// (zero allowed: reachable but not in the nominal law), TV slack `e`, value slack `delta`.
+/// (zero allowed: reachable but not in the nominal law), its slacks, the observed value `x` and
+/// the PIT uniform `v`.
 fn judge_entry(
     values: &[f64],
     probs: &[f64],
-    e: f64,
-    delta: f64,
+    slack: EntrySlack,
     n: u32,
     x: f64,
     v: f64,
 ) -> EntryResult {
+    let (e, delta) = (slack.law_tv, slack.value);
+    let refused = EntryResult {
+        p: 0.0,
+        method: None,
+        z2: None,
+    };
     if !x.is_finite() {
-        return EntryResult { p: 0.0, z2: None };
+        return refused;
     }
     let Ok(law) = FiniteLaw::new(values.iter().copied().zip(probs.iter().copied())) else {
-        return EntryResult { p: 0.0, z2: None };
+        return refused;
     };
     let up = law.pushed_up(e, values);
     let down = law.pushed_down(e, values);
@@ -305,16 +316,23 @@ fn judge_entry(
     let (s_lo, s_hi) = (nf * (x - delta), nf * (x + delta));
     let at_least = up.sum_upper_tail(n, s_lo, false);
     let at_most = down.sum_lower_tail(n, s_hi, false);
-    let p = (2.0 * at_least.min(at_most)).min(1.0);
+    let decided = if at_least.p <= at_most.p {
+        at_least
+    } else {
+        at_most
+    };
+    let (at_least, at_most) = (at_least.p, at_most.p);
+    let p = (2.0 * decided.p).min(1.0);
     // Global test: only where the randomised PIT is (near) exactly uniform.
     let var = law.variance();
     let z2 = if var > 0.0 {
         let sd_mean = (var / nf).sqrt();
         let vals = law.values();
-        let lattice_ok = vals.len() == 2 && (vals[1] - vals[0]) / nf > 2.0 * delta;
-        if lattice_ok || delta <= 0.05 * sd_mean {
-            let above = up.sum_upper_tail(n, s_hi, true);
-            let below = down.sum_lower_tail(n, s_lo, true);
+        let lattice_ok =
+            vals.len() == 2 && (vals[1] - vals[0]) / nf > 2.0 * slack.at_mean.max(delta);
+        if lattice_ok || slack.at_mean <= 0.05 * sd_mean {
+            let above = up.sum_upper_tail(n, s_hi, true).p;
+            let below = down.sum_lower_tail(n, s_lo, true).p;
             let u_up = above + v * (at_least - above).max(0.0);
             let u_down = below + (1.0 - v) * (at_most - below).max(0.0);
             let pr = (2.0 * u_up.min(u_down)).min(1.0);
@@ -326,7 +344,39 @@ fn judge_entry(
     } else {
         None
     };
-    EntryResult { p, z2 }
+    EntryResult {
+        p,
+        method: Some(decided.method),
+        z2,
+    }
+}
+
+/// The slacks of channel `c` of a pixel with outcome values `values` (probabilities `probs`),
+/// law slack `e` and observed value `x`. The accumulation bounds scale with the realised mean
+/// absolute sample, which for non-negative values is the pixel's own mean, so `max(|x|, E|X|)`
+/// bounds it (up to the file's rounding); with negative values, `max|v|`.
+fn entry_slack(
+    values: &[f64],
+    probs: &[f64],
+    e: f64,
+    x: f64,
+    n: u32,
+    o: &JudgeOptions,
+    c: usize,
+) -> EntrySlack {
+    let mean_abs: f64 = values.iter().zip(probs).map(|(v, p)| v.abs() * p).sum();
+    let mean: f64 = values.iter().zip(probs).map(|(v, p)| v * p).sum();
+    let realised = if values.iter().all(|v| *v >= 0.0) {
+        x.abs().max(mean_abs)
+    } else {
+        values.iter().fold(0.0_f64, |m, v| m.max(v.abs()))
+    };
+    let st = o.sample_types[c];
+    EntrySlack {
+        law_tv: e,
+        value: value_slack(x, realised * (1.0 + 2f64.powi(-22)), n, st, o.accumulator),
+        at_mean: value_slack(mean, mean_abs, n, st, o.accumulator),
+    }
 }
 
 /// Judge an N-spp image of a scene against the oracle's exact laws, with [`JudgeOptions::new`]
@@ -363,15 +413,10 @@ pub fn check_image_with(expected: &ExpectedImage, image: &[[f64; 3]], o: &JudgeO
                     .iter()
                     .map(|&id| expected.outcomes[id as usize][c])
                     .collect();
-                let mean_abs: f64 = values
-                    .iter()
-                    .zip(law.probabilities)
-                    .map(|(v, p)| v.abs() * p)
-                    .sum();
                 let x = image[i][c];
-                let delta = value_slack(x, mean_abs, n, o.sample_types[c], o.accumulator);
+                let slack = entry_slack(&values, law.probabilities, e, x, n, o, c);
                 let v = u64_to_unit_f64(hash_keys(pit_seed, &[i as u64, c as u64]));
-                judge_entry(&values, law.probabilities, e, delta, n, x, v)
+                judge_entry(&values, law.probabilities, slack, n, x, v)
             })
         })
         .collect();
@@ -382,6 +427,90 @@ pub fn check_image_with(expected: &ExpectedImage, image: &[[f64; 3]], o: &JudgeO
         return v;
     }
     assemble(expected.width, image, &expected.mean, &entries, o.alpha)
+}
+
+/// The oracle's resolution target at `N` spp: its error in an entry's mean at most this share of
+/// the entry's standard error `√(Var X/N)`, so that it moves no p-value noticeably
+/// (`papers/rounding-model.md` §4).
+pub const ORACLE_RESOLUTION: f64 = 1e-3;
+
+/// The tightest relative tolerance the judge integrates to on its own.
+pub const TIGHTEST_TOLERANCE: f64 = 1e-11;
+
+/// The oracle could not be integrated finely enough for the judge.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error(
+    "the oracle's error is {ratio:.3} times its target ({ORACLE_RESOLUTION} of the smallest standard error at {spp} spp) even at tolerance {tolerance:e}"
+)]
+pub struct ResolutionError {
+    /// The tolerance reached.
+    pub tolerance: f64,
+    /// [`resolution_ratio`] there (> 1).
+    pub ratio: f64,
+    /// Samples per pixel judged.
+    pub spp: u32,
+}
+
+/// Share of a lattice step of the mean below which an entry's standard error is not counted
+/// ([`resolution_ratio`]).
+const STEP_FLOOR: f64 = 1e-2;
+
+/// The largest ratio, over the entries with sampling noise, of the oracle's error in the entry's
+/// mean (TV error `e` times the spread of the pixel's outcome values) to [`ORACLE_RESOLUTION`]
+/// times the larger of the entry's standard error at `spp` and 1 % of a lattice step of the mean
+/// (spread/`spp`); ≤ 1 when the oracle is resolved. The floor covers laws so concentrated that
+/// their standard error is far below one step: there `e` moves a tail of the N-sample law by at
+/// most `N·e` (total variation of a product), and the ratio ≤ 1 says `N·e` ≤ 1e-5.
+#[must_use]
+pub fn resolution_ratio(expected: &ExpectedImage, spp: u32) -> f64 {
+    let n = f64::from(spp.max(1));
+    (0..expected.mean.len())
+        .map(|i| {
+            let law = expected.pixel_law(i);
+            let e = expected.tv_error_estimate(i);
+            (0..3)
+                .map(|c| {
+                    let var = expected.variance[i][c];
+                    if var <= 0.0 || e <= 0.0 {
+                        return 0.0;
+                    }
+                    let (lo, hi) = law.ids.iter().fold((f64::MAX, f64::MIN), |(lo, hi), &id| {
+                        let v = expected.outcomes[id as usize][c];
+                        (lo.min(v), hi.max(v))
+                    });
+                    let spread = hi - lo;
+                    e * spread / (ORACLE_RESOLUTION * (var / n).sqrt().max(STEP_FLOOR * spread / n))
+                })
+                .fold(0.0, f64::max)
+        })
+        .fold(0.0, f64::max)
+}
+
+/// Integrate the oracle for judging an `spp`-spp image: from `start_tolerance` (the loosest the
+/// caller allows), tightened until [`resolution_ratio`] ≤ 1, down to [`TIGHTEST_TOLERANCE`]. So the
+/// verdict does not depend on the starting tolerance, only the work does.
+pub fn integrate_resolved(
+    scene: &LayeredScene,
+    start_tolerance: f64,
+    spp: u32,
+) -> Result<ExpectedImage, ResolutionError> {
+    let mut tolerance = start_tolerance.max(TIGHTEST_TOLERANCE);
+    loop {
+        let e = integrate_image(scene, tolerance);
+        let ratio = resolution_ratio(&e, spp);
+        if ratio <= 1.0 {
+            return Ok(e);
+        }
+        if tolerance <= TIGHTEST_TOLERANCE {
+            return Err(ResolutionError {
+                tolerance,
+                ratio,
+                spp,
+            });
+        }
+        // Error estimates fall at least linearly with the tolerance; aim a little past the target.
+        tolerance = (tolerance * (0.5 / ratio).min(0.1)).max(TIGHTEST_TOLERANCE);
+    }
 }
 
 /// The PIT seed of an image judged without an explicit one: a hash of every value's bits. A
@@ -421,15 +550,24 @@ pub fn judge(c: &Comparison<'_>, alpha: f64) -> Verdict {
                 let slack = SampleType::F32.rounding(c.value[i][ch])
                     + SampleType::F32.rounding(c.expected[i][ch]);
                 if !d.is_finite() {
-                    return EntryResult { p: 0.0, z2: None };
+                    return EntryResult {
+                        p: 0.0,
+                        method: None,
+                        z2: None,
+                    };
                 }
                 if v > 0.0 {
                     let z = d / v.sqrt();
                     let p = (2.0 * Normal::standard().sf(z.abs())).min(1.0);
-                    EntryResult { p, z2: Some(z * z) }
+                    EntryResult {
+                        p,
+                        method: None,
+                        z2: Some(z * z),
+                    }
                 } else {
                     EntryResult {
                         p: if d.abs() <= slack { 1.0 } else { 0.0 },
+                        method: None,
                         z2: None,
                     }
                 }
@@ -523,18 +661,27 @@ mod tests {
         assert_eq!(SampleType::U32.rounding(7.0), 0.5);
     }
 
+    /// No law slack, value slack `delta`, for the observed value and at the mean alike.
+    fn slack(delta: f64) -> EntrySlack {
+        EntrySlack {
+            law_tv: 0.0,
+            value: delta,
+            at_mean: delta,
+        }
+    }
+
     #[test]
     fn a_single_rare_sample_is_not_an_outlier_under_the_exact_law() {
         // Bright outcome with probability 1 %, 16 spp, one bright sample: mean 0.1 + 0.9/16.
         // Under the normal approximation z ≈ 3.4; exactly, P(≥ 1 of 16) = 0.149.
         let x = 0.1 + 0.9 / 16.0;
-        let r = judge_entry(&[0.1, 1.0], &[0.99, 0.01], 0.0, 1e-9, 16, x, 0.5);
+        let r = judge_entry(&[0.1, 1.0], &[0.99, 0.01], slack(1e-9), 16, x, 0.5);
         let want = 2.0 * (1.0 - 0.99f64.powi(16));
         assert!((r.p - want).abs() < 1e-12, "{} vs {want}", r.p);
         // Its randomised PIT z² is finite, and the noiseless law has no global contribution.
         assert!(r.z2.is_some_and(f64::is_finite));
         assert!(
-            judge_entry(&[0.3], &[1.0], 0.0, 1e-9, 16, 0.3, 0.5)
+            judge_entry(&[0.3], &[1.0], slack(1e-9), 16, 0.3, 0.5)
                 .z2
                 .is_none()
         );
@@ -565,7 +712,7 @@ mod tests {
                 let hits = (0..grid)
                     .filter(|k| {
                         let v = (f64::from(*k) + 0.5) / f64::from(grid);
-                        let r = judge_entry(&[0.2, 0.7], &[1.0 - q, q], 0.0, 1e-12, n, x, v);
+                        let r = judge_entry(&[0.2, 0.7], &[1.0 - q, q], slack(1e-12), n, x, v);
                         let z = r.z2.unwrap().sqrt();
                         2.0 * Normal::standard().sf(z) <= a
                     })

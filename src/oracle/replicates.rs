@@ -348,9 +348,16 @@ pub fn check_replicates(
             let delta = values
                 .clone()
                 .map(|x| {
+                    // The realised mean |sample| (as the single-image judge bounds it): the
+                    // pixel's own value for non-negative outcomes, else the largest |outcome|.
+                    let realised = if lo >= 0.0 {
+                        x.abs().max(mean_abs)
+                    } else {
+                        lo.abs().max(hi.abs())
+                    };
                     value_slack(
                         x,
-                        mean_abs,
+                        realised * (1.0 + 2f64.powi(-22)),
                         options.spp,
                         options.sample_types[c],
                         options.accumulator,

@@ -7,10 +7,11 @@ use super::oracle::{load_layered, write_oracle_exr};
 use super::{CliError, EXIT_FAIL, EXIT_OK, check_range};
 use camsim::io::{ExrHeader, IoError, SampleType, read_exr, write_exr_channels, write_heat_png};
 use camsim::oracle::file::read_expected_exr;
-use camsim::oracle::integrate_image;
 use camsim::oracle::judge::{
     Accumulator, JudgeOptions, RayPrecision, Verdict, check_image_with, fit_coc_scale,
+    integrate_resolved, resolution_ratio,
 };
+use camsim::oracle::rounding::ACCUMULATOR_ATTRIBUTE;
 use clap::Args;
 use std::path::{Path, PathBuf};
 
@@ -39,18 +40,22 @@ pub struct CheckImageArgs {
     /// Directory for zscore.exr, error.exr, expected.exr and zscore.png (created if absent).
     #[arg(long)]
     pub out: Option<PathBuf>,
-    /// Relative tolerance of the oracle, in [1e-9, 1e-2]; default 1e-5. Not with --expected
-    /// (which carries its own). The verdict does not depend on it (docs/oracle.md).
+    /// Loosest relative tolerance of the oracle, in [1e-9, 1e-2]; default 1e-5. The judge starts
+    /// there and tightens the integration by itself until the oracle's error is below 1e-3 of every
+    /// entry's standard error at --spp (exit 2 if 1e-11 is not enough), so the verdict does not
+    /// depend on it, only the run time does (docs/oracle.md). Not with --expected.
     #[arg(long)]
     pub tolerance: Option<f64>,
     /// A precomputed oracle EXR of SCENE (`camsim oracle --out`): judge against it instead of
     /// integrating the scene; refused (exit 2) unless it was computed for this scene's sha256.
     #[arg(long)]
     pub expected: Option<PathBuf>,
-    /// How the renderer sums samples: `f32` (recursive f32 sums: Mitsuba 3, Cycles; the default)
-    /// or `f64` (camsim, pbrt-v4). Sets the accumulation slack (docs/oracle.md).
-    #[arg(long, default_value = "f32", value_parser = ["f32", "f64"])]
-    pub accumulator: String,
+    /// How the renderer sums a pixel's samples: `f32` (recursive f32: Mitsuba 3, Cycles), `f64`
+    /// (camsim, pbrt-v4), `pairwise`, `kahan` or `unknown` (the loosest, recursive f32). Default:
+    /// the image's `camsim/accumulator` attribute (camsim writes `f64`), else `unknown`. Sets the
+    /// accumulation slack (docs/oracle.md).
+    #[arg(long, value_parser = ["f32", "f64", "pairwise", "kahan", "unknown"])]
+    pub accumulator: Option<String>,
     /// Precision of the renderer's rays: `f32` (default) or `f64`. Sets the share of samples near
     /// an edge that may land on its other side.
     #[arg(long, default_value = "f32", value_parser = ["f32", "f64"])]
@@ -99,17 +104,18 @@ pub(crate) fn print_verdict(v: &Verdict, mean_difference: bool) {
         v.p_value,
         0.5 * v.alpha
     );
-    println!("worst entries (x, y, channel, value, expected, p, score):");
+    println!("worst entries (x, y, channel, value, expected, p, score, p from):");
     for w in v.worst.iter().take(10) {
         println!(
-            "  ({:>4}, {:>4}) {} {:>12.6e} {:>12.6e} {:>10.3e} {:>7.2}",
+            "  ({:>4}, {:>4}) {} {:>12.6e} {:>12.6e} {:>10.3e} {:>7.2} {}",
             w.x,
             w.y,
             ["R", "G", "B"][w.channel],
             w.value,
             w.expected,
             w.p_value,
-            w.score
+            w.score,
+            w.method.map_or_else(|| "-".to_string(), |m| m.to_string())
         );
     }
     println!("verdict: {}", if v.passed { "PASS" } else { "FAIL" });
@@ -226,17 +232,22 @@ pub fn run(args: &CheckImageArgs) -> Result<i32, CliError> {
         }
         let rgb = img.rgb(["R", "G", "B"]).map_err(|e| bad(e.to_string()))?;
         let types = ["R", "G", "B"].map(|c| img.sample_type(c).unwrap_or(SampleType::F32));
-        loaded.push((rgb, types));
+        let recorded = img.text_attributes.get(ACCUMULATOR_ATTRIBUTE).cloned();
+        loaded.push(LoadedImage {
+            rgb,
+            sample_types: types,
+            accumulator: recorded,
+        });
     }
     // The coarsest sample type of any file sets the rounding slack.
     let sample_types: [SampleType; 3] = std::array::from_fn(|c| {
         loaded
             .iter()
-            .map(|l| l.1[c])
+            .map(|l| l.sample_types[c])
             .max_by(|a, b| a.rounding(1.0).total_cmp(&b.rounding(1.0)))
             .unwrap_or(SampleType::F32)
     });
-    let (rgb, _) = loaded[0].clone();
+    let rgb = loaded[0].rgb.clone();
     let expected = match &args.expected {
         Some(path) => {
             let (e, meta) = read_expected_exr(path).map_err(|e| bad(format!("--expected: {e}")))?;
@@ -258,15 +269,23 @@ pub fn run(args: &CheckImageArgs) -> Result<i32, CliError> {
             }
             e
         }
-        None => integrate_image(&layered, tol),
+        None => integrate_resolved(&layered, tol, args.spp)
+            .map_err(|e| bad(format!("--tolerance {tol:e}: {e}")))?,
     };
+    let resolution = resolution_ratio(&expected, args.spp);
+    let accumulator = match &args.accumulator {
+        Some(name) => name.clone(),
+        None => recorded_accumulator(&args.image, &loaded)?,
+    };
+    let accumulator = Accumulator::from_name(&accumulator).ok_or_else(|| {
+        bad(format!(
+            "{}: attribute {ACCUMULATOR_ATTRIBUTE} = {accumulator:?} is not one of f32, f64, pairwise, kahan, unknown (pass --accumulator)",
+            args.image[0].display()
+        ))
+    })?;
     let options = JudgeOptions {
         sample_types,
-        accumulator: if args.accumulator == "f64" {
-            Accumulator::F64
-        } else {
-            Accumulator::F32
-        },
+        accumulator,
         rays: if args.rays == "f64" {
             RayPrecision::F64
         } else {
@@ -276,17 +295,24 @@ pub fn run(args: &CheckImageArgs) -> Result<i32, CliError> {
         ..JudgeOptions::new(args.spp, alpha)
     };
     println!(
-        "image: {} px, samples {}/{}/{}; renderer model: {} accumulation, {} rays; oracle tolerance {:e}",
+        "image: {} px, samples {}/{}/{}; renderer model: {} accumulation, {} rays; oracle tolerance {:e} (error {:.2e} of its target)",
         rgb.len(),
         sample_types[0].name(),
         sample_types[1].name(),
         sample_types[2].name(),
-        args.accumulator,
+        accumulator.name(),
         args.rays,
-        expected.tolerance
+        expected.tolerance,
+        resolution
     );
+    if resolution > 1.0 {
+        println!(
+            "note: the --expected oracle is coarser than the judge's target at {} spp; its error may cost power (recompute it with `camsim oracle --tolerance` smaller)",
+            args.spp
+        );
+    }
     if args.replicates {
-        let reps: Vec<Vec<[f64; 3]>> = loaded.into_iter().map(|l| l.0).collect();
+        let reps: Vec<Vec<[f64; 3]>> = loaded.into_iter().map(|l| l.rgb).collect();
         return run_replicates(&layered, &expected, &reps, &options);
     }
     let v = check_image_with(&expected, &rgb, &options);
@@ -318,6 +344,34 @@ pub fn run(args: &CheckImageArgs) -> Result<i32, CliError> {
         println!("diagnostics in {}", dir.display());
     }
     Ok(if v.passed { EXIT_OK } else { EXIT_FAIL })
+}
+
+/// One image file as the judge reads it.
+struct LoadedImage {
+    rgb: Vec<[f64; 3]>,
+    sample_types: [SampleType; 3],
+    /// Its `camsim/accumulator` attribute, if any.
+    accumulator: Option<String>,
+}
+
+/// The accumulator the images' headers record (`unknown` where none does); replicates that record
+/// different ones are refused, since one model must hold for all.
+fn recorded_accumulator(paths: &[PathBuf], loaded: &[LoadedImage]) -> Result<String, CliError> {
+    let first = loaded[0]
+        .accumulator
+        .clone()
+        .unwrap_or_else(|| "unknown".into());
+    for (path, l) in paths.iter().zip(loaded) {
+        let this = l.accumulator.as_deref().unwrap_or("unknown");
+        if this != first {
+            return Err(bad(format!(
+                "{}: attribute {ACCUMULATOR_ATTRIBUTE} = {this:?}, but {} records {first:?}; pass --accumulator",
+                path.display(),
+                paths[0].display()
+            )));
+        }
+    }
+    Ok(first)
 }
 
 /// The `--replicates` verdict: the camera directions from the scene, then the replicate judge.

@@ -6,7 +6,7 @@
 use super::reference::MANIFEST;
 use super::{CheckKind, Outcome, Planned, case_seed};
 use camsim::optics::ThinLens;
-use camsim::oracle::judge::{SampleType, Verdict, check_image};
+use camsim::oracle::judge::{Accumulator, JudgeOptions, Verdict, check_image_with};
 use camsim::oracle::{integrate_image, layered_from_scene};
 use camsim::render::{RenderOptions, render};
 use camsim::scene::Scene;
@@ -51,12 +51,15 @@ fn judge_render(
 ) -> Result<Verdict, String> {
     let layered = layered_from_scene(scene).map_err(|e| e.to_string())?;
     let expected = integrate_image(&layered, TOLERANCE);
-    Ok(check_image(
+    // camsim sums in f64: its true accumulator model.
+    let options = JudgeOptions {
+        accumulator: Accumulator::F64,
+        ..JudgeOptions::new(spp, alpha)
+    };
+    Ok(check_image_with(
         &expected,
         &render_rgb(rendered, spp, seed),
-        spp,
-        alpha,
-        SampleType::F32,
+        &options,
     ))
 }
 
@@ -139,11 +142,14 @@ fn mitsuba_vs_oracle(root: &Path, alpha: f64) -> Result<Verdict, String> {
     let image = camsim::io::read_exr(&root.join("data/mitsuba/mitsuba_dof_layers.exr"))
         .map_err(|e| e.to_string())?;
     let rgb = image.rgb(["R", "G", "B"]).map_err(|e| e.to_string())?;
-    Ok(check_image(
+    // Mitsuba 3's hdrfilm sums recursively in f32.
+    let options = JudgeOptions {
+        accumulator: Accumulator::F32,
+        ..JudgeOptions::new(spp, alpha)
+    };
+    Ok(check_image_with(
         &integrate_image(&layered, 1e-6),
         &rgb,
-        spp,
-        alpha,
-        SampleType::F32,
+        &options,
     ))
 }
