@@ -8,7 +8,7 @@ use std::f64::consts::{PI, TAU};
 use std::process::Output;
 
 /// Upper bound on the χ² checks in this file, for the Šidák correction (family α = 1e-4).
-const FAMILY: &str = "16";
+const FAMILY: &str = "20";
 
 fn camsim(args: &[&str], stdin: Option<&str>) -> Output {
     let mut args = args.to_vec();
@@ -328,4 +328,48 @@ fn bad_input_exits_2_and_names_the_problem() {
         None,
     );
     assert_eq!(out.status.code(), Some(2));
+}
+
+#[test]
+fn few_points_warn_of_low_power_and_points_in_mm_get_a_hint() {
+    // 49 uniform points on the disk: most of 31×31 cells are pooled; the PASS must say so.
+    let few = disk_csv(49, 11, f64::sqrt);
+    let out = camsim(
+        &["check-samples", "aperture", "--shape", "circle", "-"],
+        Some(&few),
+    );
+    let stdout = text(&out.stdout);
+    assert!(stdout.contains("warning") && stdout.contains("little power"), "{stdout}");
+    // Power twin: enough points, no warning.
+    let many = disk_csv(COUNT, 12, f64::sqrt);
+    let out = camsim(
+        &["check-samples", "aperture", "--shape", "circle", "-"],
+        Some(&many),
+    );
+    assert!(!text(&out.stdout).contains("little power"), "{}", text(&out.stdout));
+    // The same points in mm of a 12.5 mm radius: outside, with the hint to divide.
+    let mm: String = many
+        .lines()
+        .map(|l| match l.split_once(',') {
+            Some((x, y)) if l != "x,y" => {
+                let (x, y): (f64, f64) = (x.parse().unwrap(), y.parse().unwrap());
+                format!("{},{}\n", 12.5 * x, 12.5 * y)
+            }
+            _ => format!("{l}\n"),
+        })
+        .collect();
+    let out = camsim(
+        &["check-samples", "aperture", "--shape", "circle", "-"],
+        Some(&mm),
+    );
+    assert_eq!(out.status.code(), Some(1));
+    assert!(text(&out.stdout).contains("divide by the aperture's radius"), "{}", text(&out.stdout));
+    // --json: the verdict is a string at the top, as Python's check_samples gives it.
+    let out = camsim(
+        &["check-samples", "aperture", "--shape", "circle", "--json", "-"],
+        Some(&few),
+    );
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(v["verdict"], "pass");
+    assert_eq!(v["low_power"], true);
 }

@@ -87,6 +87,15 @@ fn scene_example_validates_and_check_names_the_json_path() {
     let (code, out, _) = camsim(&["scene", "--check", good.to_str().unwrap()]);
     assert_eq!(code, 0, "{out}");
     assert!(out.contains("ok"));
+    assert!(out.contains("3 objects, 0 lights"), "{out}");
+    // One of a thing is singular.
+    let mut one: serde_json::Value = serde_json::from_str(&example).unwrap();
+    one["objects"].as_array_mut().unwrap().truncate(1);
+    let single = dir.join("single.json");
+    std::fs::write(&single, one.to_string()).unwrap();
+    let (code, out, _) = camsim(&["scene", "--check", single.to_str().unwrap()]);
+    assert_eq!(code, 0, "{out}");
+    assert!(out.contains("1 object, 0 lights"), "{out}");
     let bad = dir.join("bad.json");
     std::fs::write(
         &bad,

@@ -189,9 +189,11 @@ pub fn run(args: &CheckImageArgs) -> Result<i32, CliError> {
             let (e, meta) = read_expected_exr(path).map_err(|e| bad(format!("--expected: {e}")))?;
             if meta.scene_sha256 != sha {
                 return Err(bad(format!(
-                    "--expected {}: computed for the scene with sha256 {}, but {} has sha256 {sha}",
+                    "--expected {}: computed for the scene with scene_sha256 {} ({}), but {} has \
+                     {sha}; the oracle must be computed from this scene",
                     path.display(),
                     meta.scene_sha256,
+                    crate::io::SCENE_HASH_NAME,
                     args.scene.display()
                 )));
             }
@@ -236,13 +238,25 @@ pub fn run(args: &CheckImageArgs) -> Result<i32, CliError> {
     print_verdict(&v, false);
     if !args.no_fit {
         let fit = fit_coc_scale(&layered, &rgb, args.spp, 1e-3);
-        if fit.identifiable {
+        let noise = crate::oracle::noise_scale::noise_scale_mismatch(
+            fit.chi2_at_fit,
+            3 * rgb.len(),
+            args.spp,
+        );
+        if let Some(noise) = noise {
+            println!("{}", noise.message(args.spp));
+        } else if fit.identifiable {
             let pct = 100.0 * (fit.scale - 1.0);
+            // Below the printed precision "0.0 % too small" reads as a contradiction.
+            let verdict = if pct.abs() < 0.05 {
+                "your CoC matches to within 0.05 %".to_string()
+            } else {
+                let side = if pct > 0.0 { "large" } else { "small" };
+                format!("your CoC is {:.1} % too {side}", pct.abs())
+            };
             println!(
-                "fitted CoC scale: {:.4} (your CoC is {:.1} % too {}); Σz² {:.1} at the fit, {:.1} as specified",
+                "fitted CoC scale: {:.4} ({verdict}); Σz² {:.1} at the fit, {:.1} as specified",
                 fit.scale,
-                pct.abs(),
-                if pct >= 0.0 { "large" } else { "small" },
                 fit.chi2_at_fit,
                 fit.chi2_at_one
             );

@@ -23,6 +23,12 @@ impl From<FramingArg> for Framing {
 }
 
 #[derive(Debug, Args)]
+// `--focus-distance-m` is required, but through `required_unless_present` (so that the old
+// `--focus-m` gets its rename message), which clap leaves off the generated usage line.
+#[command(
+    override_usage = "camsim coc --focal-length-mm <FOCAL_LENGTH_MM> --f-number <F_NUMBER> \
+                      --focus-distance-m <FOCUS_DISTANCE_M> --depth-m <DEPTH_M> [OPTIONS]"
+)]
 pub struct CocArgs {
     /// Focal length f, millimetres (> 0).
     #[arg(long)]

@@ -200,7 +200,9 @@ pub fn run(args: &CompareArgs) -> Result<i32, CliError> {
             pair.judge_bounded(alpha, &o)
                 .map_err(|e| CliError::BadInput(format!("{e} (check --sample-max / --scene)")))?
         }
-        None => pair.judge_normal(alpha),
+        None => pair
+            .judge_normal_checked(alpha)
+            .map_err(|e| CliError::BadInput(format!("--statistic normal: {e}")))?,
     };
     let v = pv.verdict;
     print_verdict(&v, pv.statistic == PairStatistic::Bounded);

@@ -218,8 +218,9 @@ pub struct SampleApertureArgs {
     /// Number of points, integer in [1, 1e9].
     #[arg(long)]
     n: u64,
-    /// Seed; sample i draws from its own stream keyed by (seed, i).
-    #[arg(long)]
+    /// Seed (any u64); sample i draws from its own stream keyed by (seed, i). Default 0, as for
+    /// `sample shutter` and `poisson`.
+    #[arg(long, default_value_t = 0)]
     seed: u64,
 }
 

@@ -56,13 +56,17 @@ pub fn run(args: &SceneArgs) -> Result<i32, CliError> {
     }
     match Scene::load(path) {
         Ok(s) => {
+            let count = |n: usize, word: &str| match n {
+                1 => format!("1 {word}"),
+                _ => format!("{n} {word}s"),
+            };
             println!(
-                "{}: ok ({}x{} px, {} objects, {} lights, {} spp, sampler {})",
+                "{}: ok ({}x{} px, {}, {}, {} spp, sampler {})",
                 path.display(),
                 s.camera.width_px,
                 s.camera.height_px,
-                s.objects.len(),
-                s.lights.len(),
+                count(s.objects.len(), "object"),
+                count(s.lights.len(), "light"),
                 s.render.spp,
                 s.render.sampler.name()
             );

@@ -245,6 +245,7 @@ pub fn run(args: &ValidateArgs) -> Result<i32, CliError> {
             .clone()
             .unwrap_or_else(validate::default_data_root),
     };
+    validate::check_data_root(&options).map_err(|e| CliError::BadInput(format!("--data-root: {e}")))?;
     if let Some(k) = args.false_alarm_seeds {
         return false_alarm(&options, k, &out);
     }
@@ -252,7 +253,7 @@ pub fn run(args: &ValidateArgs) -> Result<i32, CliError> {
     print!("{}", report.table());
     validate::write_report(&report, &out)
         .map_err(|e| CliError::Runtime(format!("writing the report to {}: {e}", out.display())))?;
-    validate::write_plots(&out, args.seed)
+    validate::write_plots_for(&out, args.seed, &options.groups)
         .map_err(|e| CliError::Runtime(format!("writing plots to {}: {e}", out.display())))?;
     println!(
         "report: {} (plots beside it)",

@@ -82,7 +82,8 @@ pub struct ItemEntry {
     pub parameters: BTreeMap<String, Value>,
     /// Render seed.
     pub seed: u64,
-    /// SHA-256 of the item's scene (`crate::io::scene_sha256`).
+    /// SHA-256 of the item's scene's canonical JSON (`crate::io::scene_sha256`; not the bytes of
+    /// `scene.json`).
     pub scene_sha256: String,
     /// Samples per pixel and sampler of the render.
     pub spp: u32,

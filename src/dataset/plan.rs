@@ -258,7 +258,8 @@ impl Planner {
                 .validate()
                 .map_err(|e| DatasetError::spec(format!("generator.{field}"), e.to_string()))?;
             if let Err(e) = layered_from_scene(&s) {
-                let (_, reason) = not_layered(e);
+                // `e` itself, not `not_layered`'s reason, which would say the clause below twice.
+                let reason = e.to_string();
                 return Err(DatasetError::spec(
                     format!("generator.{field}"),
                     format!(

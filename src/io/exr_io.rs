@@ -386,6 +386,53 @@ fn collect_text(
     }
 }
 
+/// The 4 bytes every OpenEXR file starts with (the OpenEXR file layout, "magic number").
+const EXR_MAGIC: [u8; 4] = [0x76, 0x2f, 0x31, 0x01];
+
+enum NotExr {
+    Io(std::io::Error),
+    Found(&'static str),
+}
+
+/// What a file that is not OpenEXR looks like from its first bytes, so that a PNG passed as the
+/// image is called a PNG instead of the decoder's "file identifier missing".
+fn sniff_format(head: &[u8]) -> &'static str {
+    const SIGNATURES: [(&[u8], &str); 9] = [
+        (b"\x89PNG\r\n\x1a\n", "it is a PNG image"),
+        (b"\xff\xd8\xff", "it is a JPEG image"),
+        (b"II*\0", "it is a TIFF image"),
+        (b"MM\0*", "it is a TIFF image"),
+        (b"GIF8", "it is a GIF image"),
+        (b"#?", "it is a Radiance HDR image"),
+        (b"PF", "it is a PFM image"),
+        (b"Pf", "it is a PFM image"),
+        (b"\x93NUMPY", "it is a NumPy array"),
+    ];
+    if head.is_empty() {
+        return "the file is empty";
+    }
+    if let Some((_, name)) = SIGNATURES.iter().find(|(magic, _)| head.starts_with(magic)) {
+        return name;
+    }
+    match head.iter().find(|b| !b.is_ascii_whitespace()) {
+        Some(b'{' | b'[') => "it looks like JSON text",
+        _ => "its first bytes are not the OpenEXR magic number 76 2f 31 01",
+    }
+}
+
+fn not_exr_check(path: &Path) -> Result<(), NotExr> {
+    use std::io::Read;
+    let mut head = Vec::with_capacity(16);
+    std::fs::File::open(path)
+        .and_then(|f| f.take(16).read_to_end(&mut head))
+        .map_err(NotExr::Io)?;
+    if head.starts_with(&EXR_MAGIC) {
+        Ok(())
+    } else {
+        Err(NotExr::Found(sniff_format(&head)))
+    }
+}
+
 /// Read any flat (non-deep) EXR: every layer's channels (f16, f32 or u32) as f32 planes. All
 /// layers must share the first layer's size. Reads camsim's files and other renderers' (Mitsuba 3
 /// `hdrfilm`: float32 `R, G, B` and usually `A`; pbrt-v4; Blender), row 0 at the top as OpenEXR
@@ -395,6 +442,13 @@ pub fn read_exr(path: &Path) -> Result<ExrImage, IoError> {
         path: path.display().to_string(),
         message,
     };
+    not_exr_check(path).map_err(|e| match e {
+        NotExr::Io(source) => IoError::Io {
+            path: path.display().to_string(),
+            source,
+        },
+        NotExr::Found(found) => fmt(format!("not an OpenEXR file: {found}")),
+    })?;
     let img = exr::prelude::read_all_flat_layers_from_file(path).map_err(|e| fmt(e.to_string()))?;
     let first = img
         .layer_data
@@ -436,4 +490,31 @@ pub fn read_exr(path: &Path) -> Result<ExrImage, IoError> {
         text_attributes,
         sample_types,
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_file_that_is_not_exr_is_named_by_its_format() {
+        let dir = std::env::temp_dir().join(format!("camsim-not-exr-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let cases: [(&str, &[u8], &str); 4] = [
+            ("a.png", b"\x89PNG\r\n\x1a\n\0\0\0\rIHDR", "not an OpenEXR file: it is a PNG image"),
+            ("a.json", b"  {\"version\": 2}", "not an OpenEXR file: it looks like JSON text"),
+            ("empty.exr", b"", "not an OpenEXR file: the file is empty"),
+            ("junk.exr", b"hello", "not an OpenEXR file: its first bytes are not"),
+        ];
+        for (name, bytes, want) in cases {
+            let path = dir.join(name);
+            std::fs::write(&path, bytes).unwrap();
+            let message = read_exr(&path).unwrap_err().to_string();
+            assert!(message.contains(want), "{name}: {message}");
+        }
+        // A missing file is still the OS's error, not a format one.
+        let missing = read_exr(&dir.join("missing.exr")).unwrap_err();
+        assert!(matches!(missing, IoError::Io { .. }), "{missing}");
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
 }

@@ -34,7 +34,7 @@ pub(crate) mod png_io;
 mod sidecar;
 
 pub use atomic::{create_dir_all, write_atomic, write_bytes_atomic};
-pub use digest::{sha256_file, sha256_hex};
+pub use digest::{SCENE_HASH_NAME, sha256_file, sha256_hex};
 pub use exr_io::{
     CHANNEL_CONVENTIONS, ExrHeader, ExrImage, SampleType, read_exr, write_exr, write_exr_channels,
     write_exr_channels_as,

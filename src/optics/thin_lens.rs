@@ -161,6 +161,9 @@ impl ThinLens {
     /// Positive behind the focal plane (`S2 > S1`), negative in front. Behind the plane the rays
     /// cross before reaching the sensor, so the blur spot is the aperture point-reflected; see
     /// [`ThinLens::sensor_blur_offset_m`]. Confirmed by ray tracing in `tests/optics_coc.rs`.
+    ///
+    /// `depth_m = +∞` (a ray that hits nothing) gives the limit at infinity, `A·f/(S1 − f)`
+    /// ([`ThinLens::coc_at_infinity_m`]).
     #[must_use]
     pub fn signed_coc_m(&self, depth_m: f64) -> f64 {
         let (a, f, s1) = (
@@ -168,7 +171,20 @@ impl ThinLens {
             self.focal_length_m,
             self.focus_distance_m,
         );
-        a * f * (depth_m - s1) / (depth_m * (s1 - f))
+        let denominator = depth_m * (s1 - f);
+        if denominator.is_finite() {
+            a * f * (depth_m - s1) / denominator
+        } else {
+            // `S2·(S1 − f)` overflowed (S2 near f64::MAX, or +∞): the same value written as
+            // `A·f/(S1 − f) · (1 − S1/S2)` has no product that can overflow and tends to the limit.
+            self.coc_at_infinity_m() * (1.0 - s1 / depth_m)
+        }
+    }
+
+    /// Signed CoC diameter of an object at infinity, `lim_{S2→∞} c = A·f/(S1 − f)`, metres (> 0).
+    #[must_use]
+    pub fn coc_at_infinity_m(&self) -> f64 {
+        self.aperture_diameter_m * self.focal_length_m / (self.focus_distance_m - self.focal_length_m)
     }
 
     /// Unsigned circle-of-confusion diameter on the sensor, metres: `|signed_coc_m|`.
@@ -282,6 +298,27 @@ mod tests {
         assert_eq!(lens.signed_coc_m(3.0), 0.0);
         assert!(lens.signed_coc_m(5.0) > 0.0);
         assert!(lens.signed_coc_m(1.0) < 0.0);
+    }
+
+    #[test]
+    fn coc_tends_to_the_limit_at_infinity_without_overflow() {
+        // S1 − f > 1 m makes S2·(S1 − f) overflow for S2 near f64::MAX (the bug this guards).
+        for focus_m in [1.0, 1.1, 2.0, 50.0] {
+            let lens = ThinLens::from_f_number(0.05, 2.0, focus_m).unwrap();
+            let limit = 0.025 * 0.05 / (focus_m - 0.05);
+            assert_eq!(lens.coc_at_infinity_m(), limit);
+            for depth in [1e3, 1e9, 1e308, f64::MAX, f64::INFINITY] {
+                // c = A·f·(S2 − S1)/(S2·(S1 − f)) = limit·(1 − S1/S2), exactly in real numbers.
+                let expected = limit * (1.0 - focus_m / depth);
+                let got = lens.signed_coc_m(depth);
+                assert!(
+                    (got - expected).abs() <= 1e-14 * limit,
+                    "focus {focus_m} depth {depth}: {got} vs {expected}"
+                );
+            }
+            assert_eq!(lens.signed_coc_m(f64::INFINITY), limit);
+            assert_eq!(lens.coc_diameter_m(1e308), lens.signed_coc_m(1e308));
+        }
     }
 
     #[test]

@@ -12,7 +12,8 @@
 //! - `edge_sensitivity`: the pixel's bound on samples near an edge per radian of ray error.
 //!
 //! Header text attributes: `camsim.oracle.format` (`1`), `camsim.oracle.tolerance`,
-//! `camsim.oracle.scene_sha256` (of the scene file, as in render sidecars), `camsim.oracle.outcomes`
+//! `camsim.oracle.scene_sha256` (the SHA-256 of the scene's canonical JSON, as in render sidecars;
+//! not the file's bytes), `camsim.oracle.outcomes`
 //! (JSON array of `[r, g, b]`, full f64 precision), `camsim.oracle.unconverged_pixels`.
 
 use super::image::ExpectedImage;
@@ -27,7 +28,7 @@ pub const FORMAT_VERSION: &str = "1";
 pub const KEY_FORMAT: &str = "camsim.oracle.format";
 /// The oracle tolerance.
 pub const KEY_TOLERANCE: &str = "camsim.oracle.tolerance";
-/// The scene file's sha256.
+/// The SHA-256 of the scene's canonical JSON ([`crate::io::scene_sha256`]).
 pub const KEY_SCENE_SHA256: &str = "camsim.oracle.scene_sha256";
 /// The outcome colours.
 pub const KEY_OUTCOMES: &str = "camsim.oracle.outcomes";

@@ -22,6 +22,7 @@ pub mod judge;
 pub mod law;
 pub mod layered;
 pub mod montecarlo;
+pub mod noise_scale;
 pub mod pair;
 pub mod profiles;
 

@@ -16,7 +16,7 @@
 //! (a uniform background) do not fail on last-digit differences.
 
 use super::bounded::{MeanDifference, Side};
-use super::judge::{ChannelTest, Comparison, EntryResult, Verdict, assemble, judge};
+use super::judge::{ChannelTest, EntryResult, Verdict, assemble};
 use crate::io::SampleType;
 
 /// Mitsuba 3's render-test rule, kept for render-against-render comparisons only (the stored
@@ -66,6 +66,19 @@ pub enum PairError {
     /// A per-sample bound that is negative or not finite, or a sample count of 0.
     #[error("bad bounded-test options: {0}")]
     BadOptions(String),
+    /// The normal statistic was asked for with entries whose variance is +∞ (a 1-spp render):
+    /// their z is 0 whatever the images hold, so they would pass unjudged.
+    #[error(
+        "{entries} of {total} entries have an infinite variance (R.var = +inf, as a 1-spp render \
+         writes): the normal z of such an entry is 0 whatever the images hold, so it cannot be \
+         judged; render with spp >= 2, or use --statistic bounded, which needs no variances"
+    )]
+    InfiniteVariance {
+        /// Entries (pixel × channel) with a non-finite summed variance.
+        entries: usize,
+        /// All entries.
+        total: usize,
+    },
 }
 
 /// Which statistic judges a pair.
@@ -200,42 +213,66 @@ impl<'a> RenderPair<'a> {
         })
     }
 
+    /// Entries (pixel × channel) whose summed variance `var_a + var_b` is not finite.
+    #[must_use]
+    pub fn infinite_variance_entries(&self) -> usize {
+        self.var_a
+            .iter()
+            .zip(self.var_b)
+            .flat_map(|(a, b)| (0..3).map(move |c| a[c] + b[c]))
+            .filter(|v| !v.is_finite())
+            .count()
+    }
+
+    /// [`RenderPair::judge_normal`], refusing a pair with any infinite variance
+    /// ([`PairError::InfiniteVariance`]): the front-ends' entry point.
+    pub fn judge_normal_checked(&self, alpha: f64) -> Result<PairVerdict, PairError> {
+        match self.infinite_variance_entries() {
+            0 => Ok(self.judge_normal(alpha)),
+            entries => Err(PairError::InfiniteVariance {
+                entries,
+                total: 3 * self.a.len(),
+            }),
+        }
+    }
+
     /// Judge `a` against `b` at family-wise level `alpha` (in (0, 1)) by normal z-scores
     /// (approximate; see the module doc).
+    ///
+    /// The global χ² counts only entries that carry information: those with sampling noise above
+    /// the rounding floor. A noiseless entry's z is ~0 by construction, so counting it adds a degree
+    /// of freedom and no statistic, which drowns a real shift (its own pixel test still judges it).
+    /// An entry with infinite variance is not judged at all (p = 1);
+    /// [`RenderPair::judge_normal_checked`] refuses such a pair.
     #[must_use]
     pub fn judge_normal(&self, alpha: f64) -> PairVerdict {
-        let n = self.a.len();
-        let mut variance = Vec::with_capacity(n);
-        let mut noisy = Vec::with_capacity(n);
-        for i in 0..n {
-            let (mut v, mut is_noisy) = ([0.0; 3], [false; 3]);
-            for c in 0..3 {
-                let floor = rounding_floor(self.a[i][c], self.b[i][c]);
-                let sampling = self.var_a[i][c] + self.var_b[i][c];
-                v[c] = sampling + floor * floor;
-                is_noisy[c] = sampling > floor * floor;
-            }
-            variance.push(v);
-            noisy.push(is_noisy);
-        }
-        let verdict = judge(
-            &Comparison {
-                width: self.width,
-                value: self.a,
-                expected: self.b,
-                variance: &variance,
-            },
-            alpha,
-        );
-        let (mut z2, mut count) = (0.0, 0usize);
-        for (z, noisy) in verdict.z_image.iter().zip(&noisy) {
-            for c in 0..3 {
-                if noisy[c] {
-                    z2 += z[c] * z[c];
-                    count += 1;
-                }
-            }
-        }
+        use statrs::distribution::{ContinuousCDF, Normal};
+        let entries: Vec<[EntryResult; 3]> = (0..self.a.len())
+            .map(|i| {
+                std::array::from_fn(|c| {
+                    let (a, b) = (self.a[i][c], self.b[i][c]);
+                    let d = a - b;
+                    let sampling = self.var_a[i][c] + self.var_b[i][c];
+                    if !d.is_finite() {
+                        return EntryResult { p: 0.0, z2: None };
+                    }
+                    if !sampling.is_finite() {
+                        return EntryResult { p: 1.0, z2: None };
+                    }
+                    let floor2 = rounding_floor(a, b).powi(2);
+                    let z = d / (sampling + floor2).sqrt();
+                    EntryResult {
+                        p: (2.0 * Normal::standard().sf(z.abs())).min(1.0),
+                        z2: (sampling > floor2).then_some(z * z),
+                    }
+                })
+            })
+            .collect();
+        let verdict = assemble(self.width, self.a, self.b, &entries, alpha);
+        let (z2, count) = verdict
+            .channels
+            .iter()
+            .fold((0.0, 0usize), |(s, n), t| (s + t.statistic, n + t.dof));
         PairVerdict {
             verdict,
             statistic: PairStatistic::Normal,
@@ -404,6 +441,62 @@ mod tests {
             .unwrap()
             .judge_normal(1e-4);
         assert_eq!(v.verdict.pass_fraction, 0.0);
+    }
+
+    #[test]
+    fn normal_refuses_infinite_variances_that_would_pass_anything() {
+        // A 1-spp render (R.var = +∞) against one with half its pixels blacked out.
+        let n = 64;
+        let a = vec![[0.5; 3]; n];
+        let mut b = a.clone();
+        b[..32].fill([0.0; 3]);
+        let inf = vec![[f64::INFINITY; 3]; n];
+        let pair = RenderPair::new(8, &a, &inf, &b, &inf).unwrap();
+        assert_eq!(pair.infinite_variance_entries(), 3 * n);
+        assert_eq!(
+            pair.judge_normal_checked(1e-4),
+            Err(PairError::InfiniteVariance {
+                entries: 3 * n,
+                total: 3 * n
+            })
+        );
+        // The unchecked judge counts none of them in the global part.
+        let v = pair.judge_normal(1e-4);
+        assert_eq!(v.verdict.channels.map(|t| t.dof), [0; 3]);
+        // Finite variances are judged.
+        let zero = vec![[0.0; 3]; n];
+        let finite = RenderPair::new(8, &a, &zero, &b, &zero).unwrap();
+        assert!(!finite.judge_normal_checked(1e-4).unwrap().verdict.passed);
+    }
+
+    #[test]
+    fn global_part_counts_only_noisy_entries_so_noiseless_ones_do_not_drown_a_shift() {
+        // 4096 px of which 256 are noisy (768 entries): a 0.7 σ shift on the noisy ones lifts
+        // their Σz² to ≈ 768·1.49 = 1144, ≈ 9.6 sd above 768. Counting the 11520 noiseless entries
+        // as degrees of freedom (z ≈ 0) made it p = 1.
+        let (n, noisy_px, var) = (4096, 256, 1e-4);
+        let mut v_ab = vec![[0.0; 3]; n];
+        v_ab[..noisy_px].fill([var; 3]);
+        let mut a = vec![[1.0; 3]; n];
+        a[..noisy_px].copy_from_slice(&noisy(noisy_px, 1.0, var, 3));
+        let build = |shift: f64| {
+            let mut b = vec![[1.0; 3]; n];
+            b[..noisy_px].copy_from_slice(&noisy(noisy_px, 1.0 + shift, var, 4));
+            b
+        };
+        let same = build(0.0);
+        let v = RenderPair::new(64, &a, &v_ab, &same, &v_ab)
+            .unwrap()
+            .judge_normal(1e-4);
+        assert!(v.verdict.passed, "{:?}", v.verdict.p_value);
+        assert_eq!(v.verdict.channels.map(|t| t.dof), [noisy_px; 3]);
+        // Power twin: the shift fails the global part, not any pixel.
+        let shifted = build(0.7 * (2.0 * var).sqrt());
+        let v = RenderPair::new(64, &a, &v_ab, &shifted, &v_ab)
+            .unwrap()
+            .judge_normal(1e-4);
+        assert_eq!(v.verdict.failing_pixels, 0);
+        assert!(!v.verdict.passed, "global p {}", v.verdict.p_value);
     }
 
     #[test]

@@ -314,7 +314,7 @@ fn aux_pixel(cam: &Camera, fs: &FastScene, x: u32, y: u32) -> Aux {
             dist: f32::INFINITY,
             mu: 0.0,
             mv: 0.0,
-            coc: coc_at(f64::MAX),
+            coc: coc_at(f64::INFINITY),
         };
     };
     let t = f64::from(hit.t);

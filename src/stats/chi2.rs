@@ -147,6 +147,16 @@ pub struct Chi2Outcome {
     pub dump: Option<PathBuf>,
 }
 
+impl Chi2Outcome {
+    /// Whether most histogram cells were pooled (expected count below the minimum): the test then
+    /// compares a few coarse regions and has little power against local non-uniformity, so a PASS
+    /// says little. Fewer samples or a smaller resolution than the test was designed for.
+    #[must_use]
+    pub fn low_power(&self) -> bool {
+        2 * self.pooled_cells > self.resolution * self.resolution
+    }
+}
+
 /// Observed and expected counts on the histogram, row-major with row 0 at the lowest `y`.
 #[derive(Debug, Clone)]
 struct Tables {

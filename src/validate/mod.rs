@@ -44,7 +44,7 @@ mod report;
 mod shutter;
 pub mod twins;
 
-pub use plots::write_plots;
+pub use plots::{write_plots, write_plots_for};
 pub use report::{Report, write_report};
 
 use crate::sampling::rng::{hash_keys, hash_str};
@@ -342,6 +342,37 @@ pub fn case_seed(base_seed: u64, group: &str, name: &str) -> u64 {
     hash_keys(base_seed, &[hash_str(group), hash_str(name)])
 }
 
+/// Why `options.data_root` cannot serve the selected groups: the first file or folder they read
+/// that is missing (`oracle` reads `data/scenes/` and the Mitsuba manifest; `mitsuba` also
+/// `validation/coc_table.csv`). Checked before anything runs, so that a wrong `--data-root` is one
+/// reason instead of a "could not run" on every row.
+pub fn check_data_root(options: &ValidateOptions) -> Result<(), String> {
+    let wanted = |g: &str| options.groups.is_empty() || options.groups.iter().any(|w| w == g);
+    let mut needed = Vec::new();
+    if wanted("oracle") || wanted("mitsuba") {
+        needed.extend(["data/scenes", reference::MANIFEST]);
+    }
+    if wanted("mitsuba") {
+        needed.push(reference::COC_TABLE);
+    }
+    let root = &options.data_root;
+    if !needed.is_empty() && !root.is_dir() {
+        return Err(format!(
+            "data root {} is not a directory (it must be a camsim checkout holding data/ and \
+             validation/)",
+            root.display()
+        ));
+    }
+    match needed.iter().find(|p| !root.join(p).exists()) {
+        Some(missing) => Err(format!(
+            "data root {} has no {missing} (it must be a camsim checkout holding data/ and \
+             validation/)",
+            root.display()
+        )),
+        None => Ok(()),
+    }
+}
+
 /// Plan every check of the selected groups.
 #[must_use]
 pub fn plan(options: &ValidateOptions) -> Vec<Planned> {
@@ -415,6 +446,26 @@ fn run_plans(plans: Vec<Planned>, family_alpha: f64, alpha1: f64, fits: usize) -
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_wrong_data_root_is_refused_up_front_with_its_reason() {
+        let at = |root: &str, groups: &[&str]| ValidateOptions {
+            data_root: PathBuf::from(root),
+            groups: groups.iter().map(|g| (*g).to_string()).collect(),
+            ..ValidateOptions::default()
+        };
+        assert_eq!(check_data_root(&ValidateOptions::default()), Ok(()));
+        let e = check_data_root(&at("/nonexistent/camsim", &[])).unwrap_err();
+        assert!(e.contains("/nonexistent/camsim is not a directory"), "{e}");
+        // A directory that is not a checkout names the first thing missing.
+        let e = check_data_root(&at(env!("CARGO_MANIFEST_DIR"), &[]));
+        assert_eq!(e, Ok(()));
+        let src = concat!(env!("CARGO_MANIFEST_DIR"), "/src");
+        let e = check_data_root(&at(src, &["oracle"])).unwrap_err();
+        assert!(e.contains("has no data/scenes"), "{e}");
+        // Groups that read no stored data do not care.
+        assert_eq!(check_data_root(&at("/nonexistent", &["aperture", "optics"])), Ok(()));
+    }
 
     fn outcome(p: f64) -> Outcome {
         Outcome::PValue {

@@ -63,15 +63,28 @@ fn judge_render(
 /// A judge's verdict as a validate outcome: rejected or not at the image's family level `α₁`.
 fn judged(verdict: Result<Verdict, String>) -> Outcome {
     match verdict {
-        Ok(v) => Outcome::Judged {
-            statistic: 1.0 - v.pass_fraction,
-            p_value: Some(v.p_value),
-            rejected: !v.passed,
-            detail: format!(
-                "{:.4} of pixels within |z| ≤ {:.2}; global χ² p = {:.3e}",
-                v.pass_fraction, v.z_threshold, v.p_value
-            ),
-        },
+        Ok(v) => {
+            // The statistic shown is the global part's mean z² (≈ 1 for a right render), which
+            // says more than the failing-pixel fraction (0 whenever the row passes).
+            let (z2, dof) = v
+                .channels
+                .iter()
+                .fold((0.0, 0usize), |(s, n), t| (s + t.statistic, n + t.dof));
+            let mean_z2 = z2 / dof.max(1) as f64;
+            Outcome::Judged {
+                statistic: mean_z2,
+                p_value: Some(v.p_value),
+                rejected: !v.passed,
+                detail: format!(
+                    "mean z² {mean_z2:.3} over {dof} entries; {} of {} pixels beyond |z| {:.2}; \
+                     global χ² p = {:.3e}",
+                    v.failing_pixels,
+                    v.z_image.len(),
+                    v.z_threshold,
+                    v.p_value
+                ),
+            }
+        }
         Err(e) => Outcome::Error(e),
     }
 }

@@ -136,7 +136,22 @@ fn poisson(dir: &Path, seed: u64) -> Result<(), IoError> {
 
 /// Write every plot into `dir`.
 pub fn write_plots(dir: &Path, seed: u64) -> Result<(), IoError> {
+    write_plots_for(dir, seed, &[])
+}
+
+/// [`write_plots`] for the groups that ran (`groups` as in `ValidateOptions::groups`, empty = all):
+/// the aperture plots only with `aperture`, the Poisson plots only with `poisson`.
+pub fn write_plots_for(dir: &Path, seed: u64, groups: &[String]) -> Result<(), IoError> {
+    let wanted = |g: &str| groups.is_empty() || groups.iter().any(|w| w == g);
+    if !(wanted("aperture") || wanted("poisson")) {
+        return Ok(());
+    }
     crate::io::create_dir_all(dir)?;
-    apertures(dir, seed)?;
-    poisson(dir, seed)
+    if wanted("aperture") {
+        apertures(dir, seed)?;
+    }
+    if wanted("poisson") {
+        poisson(dir, seed)?;
+    }
+    Ok(())
 }

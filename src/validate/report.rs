@@ -62,8 +62,8 @@ impl Report {
             .unwrap_or(4)
             .max(4);
         let mut s = format!(
-            "{:<width$}  {:>12}  {:>10}  {:>10}  verdict\n",
-            "test", "statistic", "p-value", "threshold"
+            "{:<width$}  {:>12}  {:>10}  {:>10}  {:<8}  detail\n",
+            "test", "statistic", "p-value", "threshold", "verdict"
         );
         for c in &self.checks {
             let p = match (c.p_value, c.decision) {
@@ -73,10 +73,11 @@ impl Report {
             };
             let name = format!("{}/{}", c.group, c.name);
             s += &format!(
-                "{name:<width$}  {:>12.4e}  {p:>10}  {:>10.2e}  {}\n",
+                "{name:<width$}  {:>12.4e}  {p:>10}  {:>10.2e}  {:<8}  {}\n",
                 c.statistic,
                 c.threshold,
-                c.verdict()
+                c.verdict(),
+                c.detail
             );
         }
         let failed = self.failures().count();
@@ -109,4 +110,30 @@ pub fn write_report(report: &Report, dir: &Path) -> Result<(), IoError> {
         message: e.to_string(),
     })?;
     write_bytes_atomic(&path, &json)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::validate::Outcome;
+
+    #[test]
+    fn the_table_prints_each_rows_detail() {
+        let row = CheckResult::judge(
+            "mitsuba",
+            "coc-table".into(),
+            CheckKind::Exact,
+            Outcome::Judged {
+                statistic: 1.2,
+                p_value: None,
+                rejected: false,
+                detail: "worst |t| 1.200 vs critical 4.500".into(),
+            },
+            1e-6,
+        );
+        let table = Report::new(vec![row], 1e-4, 1e-6, 1).table();
+        let line = table.lines().find(|l| l.starts_with("mitsuba/")).unwrap();
+        assert!(line.ends_with("worst |t| 1.200 vs critical 4.500"), "{line}");
+        assert!(table.lines().next().unwrap().ends_with("detail"));
+    }
 }

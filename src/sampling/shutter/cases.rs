@@ -225,6 +225,13 @@ pub fn validation_cases() -> Vec<ShutterCase> {
     .collect()
 }
 
+/// `x` for a check's name: at most 6 decimals, trailing zeros dropped, so that `100·0.009` reads
+/// `0.9` and not its binary neighbour `0.8999999999999999`.
+fn short(x: f64) -> String {
+    let s = format!("{x:.6}");
+    s.trim_end_matches('0').trim_end_matches('.').to_string()
+}
+
 /// Box twin: the box shifted late by this fraction of the exposure.
 pub const NEAR_BOX_SHIFT: f64 = 0.009;
 /// Triangle twin: the peak moved later by this fraction of the exposure (0.5 → 0.513).
@@ -264,26 +271,26 @@ pub fn near_threshold_twins_at(scale: f64) -> Vec<ShutterCase> {
         |name: String, target, sampler| twin(&format!("near-threshold/{name}"), target, sampler);
     vec![
         near(
-            format!("box-{}%-late", 100.0 * box_shift),
+            format!("box-{}%-late", short(100.0 * box_shift)),
             boxed.clone(),
             boxed
                 .shifted(box_shift * boxed.duration_s())
                 .expect("finite"),
         ),
         near(
-            format!("triangle-peak-0.5-as-{peak}"),
+            format!("triangle-peak-0.5-as-{}", short(peak)),
             shutter(tri(0.5)),
             shutter(tri(peak)),
         ),
         near(
-            format!("trapezoid-rise-0.1-as-{rise}"),
+            format!("trapezoid-rise-0.1-as-{}", short(rise)),
             shutter(trap(0.1, 0.5)),
             shutter(trap(rise, 0.5)),
         ),
         near(
             format!(
                 "tabulated-value-4-{}%-heavy",
-                100.0 * scale * NEAR_TABULATED_VALUE_ERROR
+                short(100.0 * scale * NEAR_TABULATED_VALUE_ERROR)
             ),
             shutter(tab(&table)),
             shutter(tab(&heavier)),
@@ -291,11 +298,30 @@ pub fn near_threshold_twins_at(scale: f64) -> Vec<ShutterCase> {
         ShutterCase {
             name: format!(
                 "twin/near-threshold/rolling-readout-{}%-long",
-                100.0 * readout
+                short(100.0 * readout)
             ),
             target: ShutterTarget::RollingRow(ROLLING),
             sampler: rolling_row_shutter(ROLLING.readout_s * (1.0 + readout), ROLLING.row),
             expect_reject: true,
         },
     ]
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn twin_names_print_their_errors_as_written_not_as_binary_neighbours() {
+        let names: Vec<String> = [1.0, 0.5]
+            .into_iter()
+            .flat_map(near_threshold_twins_at)
+            .map(|c| c.name)
+            .collect();
+        assert!(names.iter().any(|n| n.ends_with("box-0.9%-late")), "{names:?}");
+        assert!(names.iter().any(|n| n.ends_with("box-0.45%-late")), "{names:?}");
+        for n in &names {
+            assert!(!n.contains("9999") && !n.contains("0000"), "{n}");
+        }
+    }
 }

@@ -110,7 +110,7 @@ pub fn coc_px_from_depth(
             let z = if z.is_finite() {
                 f64::from(z)
             } else {
-                f64::MAX
+                f64::INFINITY
             };
             framing.signed_coc_px(lens, z, sensor_width_m, width_px) as f32
         })
