@@ -339,14 +339,21 @@ fn few_points_warn_of_low_power_and_points_in_mm_get_a_hint() {
         Some(&few),
     );
     let stdout = text(&out.stdout);
-    assert!(stdout.contains("warning") && stdout.contains("little power"), "{stdout}");
+    assert!(
+        stdout.contains("warning") && stdout.contains("little power"),
+        "{stdout}"
+    );
     // Power twin: enough points, no warning.
     let many = disk_csv(COUNT, 12, f64::sqrt);
     let out = camsim(
         &["check-samples", "aperture", "--shape", "circle", "-"],
         Some(&many),
     );
-    assert!(!text(&out.stdout).contains("little power"), "{}", text(&out.stdout));
+    assert!(
+        !text(&out.stdout).contains("little power"),
+        "{}",
+        text(&out.stdout)
+    );
     // The same points in mm of a 12.5 mm radius: outside, with the hint to divide.
     let mm: String = many
         .lines()
@@ -363,10 +370,21 @@ fn few_points_warn_of_low_power_and_points_in_mm_get_a_hint() {
         Some(&mm),
     );
     assert_eq!(out.status.code(), Some(1));
-    assert!(text(&out.stdout).contains("divide by the aperture's radius"), "{}", text(&out.stdout));
+    assert!(
+        text(&out.stdout).contains("divide by the aperture's radius"),
+        "{}",
+        text(&out.stdout)
+    );
     // --json: the verdict is a string at the top, as Python's check_samples gives it.
     let out = camsim(
-        &["check-samples", "aperture", "--shape", "circle", "--json", "-"],
+        &[
+            "check-samples",
+            "aperture",
+            "--shape",
+            "circle",
+            "--json",
+            "-",
+        ],
         Some(&few),
     );
     let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();

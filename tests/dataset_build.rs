@@ -538,7 +538,11 @@ fn bad_specs_get_errors_naming_the_json_path() {
         e.contains("generator.shapes[1]: draws scenes outside the oracle's exact class"),
         "{e}"
     );
-    assert_eq!(e.matches("outputs.oracle is true").count(), 1, "said twice: {e}");
+    assert_eq!(
+        e.matches("outputs.oracle is true").count(),
+        1,
+        "said twice: {e}"
+    );
 
     let e = spec_error(&SPEC.replace("\"seed\": 9,", "\"seed\": 9, \"colour\": 1,"));
     assert!(e.contains("unknown field `colour`"), "{e}");

@@ -89,5 +89,8 @@ fn every_scene_has_the_limit_at_infinity_on_its_misses() {
     }
     // The check has something to check: backgrounds are common in the examples.
     assert!(misses > 100, "only {misses} miss pixels");
-    assert!(far_focus_misses > 100, "only {far_focus_misses} miss pixels");
+    assert!(
+        far_focus_misses > 100,
+        "only {far_focus_misses} miss pixels"
+    );
 }

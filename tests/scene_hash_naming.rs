@@ -12,7 +12,11 @@ fn scene_hash_is_of_the_canonical_json_not_the_file() {
     let file = SceneFile::from_json_str(std::str::from_utf8(&bytes).unwrap()).unwrap();
     let canonical = serde_json::to_string(&file).unwrap();
     assert_eq!(scene_sha256(&file), sha256_hex(canonical.as_bytes()));
-    assert_ne!(scene_sha256(&file), sha256_hex(&bytes), "the hash is not sha256sum's");
+    assert_ne!(
+        scene_sha256(&file),
+        sha256_hex(&bytes),
+        "the hash is not sha256sum's"
+    );
 }
 
 #[test]

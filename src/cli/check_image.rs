@@ -256,9 +256,7 @@ pub fn run(args: &CheckImageArgs) -> Result<i32, CliError> {
             };
             println!(
                 "fitted CoC scale: {:.4} ({verdict}); Σz² {:.1} at the fit, {:.1} as specified",
-                fit.scale,
-                fit.chi2_at_fit,
-                fit.chi2_at_one
+                fit.scale, fit.chi2_at_fit, fit.chi2_at_one
             );
         } else {
             println!("fitted CoC scale: not identifiable from this image (too little defocus)");

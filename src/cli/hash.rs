@@ -3,7 +3,7 @@
 //!
 //! ```text
 //! camsim hash eval --hash pcg3d --x 10 --y 20 --frame 3      # the float a shader gets
-//! camsim hash table [--size full|reduced] [--out validation/shader] [--dieharder DIR]
+//! camsim hash table --out DIR [--size full|reduced] [--dieharder DIR]
 //! camsim hash stream --hash pcg3d [--width-px 1920 --height-px 1080] [--bytes N] | dieharder -g 200 -a
 //! ```
 
@@ -69,8 +69,9 @@ struct TableArgs {
     /// Battery size. Default full.
     #[arg(long, value_enum, default_value_t = SizeArg::Full)]
     size: SizeArg,
-    /// Output folder for hash_table.md, .csv and .json. Default validation/shader.
-    #[arg(long, default_value = "validation/shader")]
+    /// Output folder for hash_table.md, .csv and .json (required: the committed table is in
+    /// validation/shader, which a default would overwrite).
+    #[arg(long)]
     out: PathBuf,
     /// Family-wise significance level, Šidák-split over every test; in (0, 0.05]. Default 1e-4.
     #[arg(long, default_value_t = 1e-4)]
@@ -162,7 +163,8 @@ fn table(a: &TableArgs) -> Result<i32, CliError> {
         with_dieharder(&mut t, &results);
     }
     let md = format!(
-        "# GPU hash quality table\n\nRegenerate: `camsim hash table{}`.\n\n{}",
+        "# GPU hash quality table\n\nRegenerate: `camsim hash table --out {}{}`.\n\n{}",
+        a.out.display(),
         a.dieharder
             .as_ref()
             .map_or(String::new(), |d| format!(" --dieharder {}", d.display())),

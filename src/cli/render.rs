@@ -37,8 +37,9 @@ impl From<SamplerArg> for SamplerKind {
 pub struct RenderArgs {
     /// Scene file (JSON); without it, the built-in demo scene.
     scene: Option<PathBuf>,
-    /// Output EXR path; the PNG preview and JSON sidecar go beside it. Default `render.exr`.
-    #[arg(long, default_value = "render.exr")]
+    /// Output EXR path (required: no default, so that a render never lands in a checkout
+    /// unasked); the PNG preview and JSON sidecar go beside it.
+    #[arg(long)]
     out: PathBuf,
     #[command(flatten)]
     sampling: SamplingArgs,

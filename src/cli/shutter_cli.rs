@@ -28,7 +28,7 @@ pub enum CurveArg {
 /// The shutter a command samples or tests against.
 #[derive(Debug, Clone, Args)]
 pub struct ShutterSpecArgs {
-    /// Shutter curve.
+    /// Shutter curve. Default box.
     #[arg(long, value_enum, default_value_t = CurveArg::Box)]
     pub curve: CurveArg,
     /// Opening time, seconds (finite).

@@ -51,8 +51,9 @@ pub struct ValidateArgs {
     /// Which suite. Default `default`.
     #[arg(long, value_enum, default_value_t = SuiteArg::Default)]
     suite: SuiteArg,
-    /// Output folder. Default `validation/out/` (git-ignored) for `default` and
-    /// `calibration`, `validation/shader/` for `shader`.
+    /// Output folder. Default `validation/out/` under `--data-root` (git-ignored) for `default`,
+    /// `calibration` and `compare`, `validation/out/shader/` for `shader`: no default overwrites
+    /// the committed results (regenerate `validation/shader/` with `--out validation/shader`).
     #[arg(long)]
     out: Option<PathBuf>,
     /// Shader suite: study size. Default full.
@@ -99,6 +100,13 @@ pub struct ValidateArgs {
     false_alarm_seeds: Option<u64>,
 }
 
+/// `validation/out/` of the data root (git-ignored in a checkout), not of the working directory:
+/// the data comes from the source tree, so its results go there too, and never over a committed
+/// file.
+fn default_out(args: &ValidateArgs) -> PathBuf {
+    data_root(args).join("validation/out")
+}
+
 fn data_root(args: &ValidateArgs) -> PathBuf {
     args.data_root
         .clone()
@@ -133,7 +141,7 @@ fn run_calibration(args: &ValidateArgs) -> Result<i32, CliError> {
 }
 
 /// Print `md` and write `STEM.md` and `STEM.json` (the report) to `--out` (default
-/// `validation/out`), atomically.
+/// [`default_out`]), atomically.
 fn publish(
     args: &ValidateArgs,
     stem: &str,
@@ -141,10 +149,7 @@ fn publish(
     report: &impl serde::Serialize,
 ) -> Result<(), CliError> {
     print!("{md}");
-    let out = args
-        .out
-        .clone()
-        .unwrap_or_else(|| PathBuf::from("validation/out"));
+    let out = args.out.clone().unwrap_or_else(|| default_out(args));
     let json = serde_json::to_string_pretty(report)
         .map_err(|e| CliError::Runtime(format!("serialising the report: {e}")))?;
     crate::io::create_dir_all(&out)
@@ -214,10 +219,7 @@ pub fn run(args: &ValidateArgs) -> Result<i32, CliError> {
     if args.suite == SuiteArg::Compare {
         return run_compare(args);
     }
-    let out = args
-        .out
-        .clone()
-        .unwrap_or_else(|| PathBuf::from("validation/out"));
+    let out = args.out.clone().unwrap_or_else(|| default_out(args));
     let alpha = check_range("--alpha", args.alpha, f64::MIN_POSITIVE, 0.05)?;
     if !(1..=20).contains(&args.seeds) {
         return Err(CliError::BadInput(format!(
@@ -245,7 +247,8 @@ pub fn run(args: &ValidateArgs) -> Result<i32, CliError> {
             .clone()
             .unwrap_or_else(validate::default_data_root),
     };
-    validate::check_data_root(&options).map_err(|e| CliError::BadInput(format!("--data-root: {e}")))?;
+    validate::check_data_root(&options)
+        .map_err(|e| CliError::BadInput(format!("--data-root: {e}")))?;
     if let Some(k) = args.false_alarm_seeds {
         return false_alarm(&options, k, &out);
     }
@@ -266,7 +269,7 @@ fn run_shader(args: &ValidateArgs) -> Result<i32, CliError> {
     let out = args
         .out
         .clone()
-        .unwrap_or_else(|| PathBuf::from("validation/shader"));
+        .unwrap_or_else(|| default_out(args).join("shader"));
     let data = args.data.clone().unwrap_or_else(default_data_dir);
     let size = match args.size {
         SizeArg::Full => StudySize::Full,

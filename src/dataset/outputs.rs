@@ -6,7 +6,7 @@
 //! | `render.exr` | `render` | R, G, B, R.var, G.var, B.var, Z, distance.T, forward.u, forward.v, coc.px (`crate::io`) |
 //! | `pinhole.exr` | `pinhole` | the same channels, rendered through a pinhole |
 //! | `defocus.exr` | `defocus` | `disparity` = 1/Z (m⁻¹), `defocus.px` = K·(disparity − 1/S1) |
-//! | `oracle.exr` | `oracle` | exact R, G, B; R.var = one-sample variance / spp; R.var1spp |
+//! | `oracle.exr` | `oracle` | exact R, G, B; R.var1spp (one-sample variance); R.var = R.var1spp / spp, only for the independent sampler |
 //! | `preview.png` | `preview` | 8-bit sRGB of the render |
 //!
 //! The pinhole is the item's camera with an aperture of [`PINHOLE_APERTURE_MM`]: its lens radius
@@ -21,7 +21,7 @@ use crate::io::{
 };
 use crate::oracle::integrate_image;
 use crate::render::{Image, RenderOptions, render};
-use crate::scene::{ObjectShapeSpec, ObjectSpec, SceneFile, SdfSpec};
+use crate::scene::{ObjectShapeSpec, ObjectSpec, SamplerKind, SceneFile, SdfSpec};
 use std::collections::BTreeMap;
 use std::io::Write;
 use std::path::Path;
@@ -56,27 +56,30 @@ pub const ORACLE_CONVENTIONS: [(&str, &str); 9] = [
     ),
     (
         "R.var",
-        "exact variance of the item's spp-sample pixel mean: R.var1spp / spp",
+        "exact variance of the item's spp-sample pixel mean, R.var1spp / spp; written only when \
+         the item's sampler is independent (a stratified or Sobol mean's variance is smaller)",
     ),
     (
         "G.var",
-        "exact variance of the item's spp-sample pixel mean: G.var1spp / spp",
+        "exact variance of the item's spp-sample pixel mean, G.var1spp / spp; written only when \
+         the item's sampler is independent (a stratified or Sobol mean's variance is smaller)",
     ),
     (
         "B.var",
-        "exact variance of the item's spp-sample pixel mean: B.var1spp / spp",
+        "exact variance of the item's spp-sample pixel mean, B.var1spp / spp; written only when \
+         the item's sampler is independent (a stratified or Sobol mean's variance is smaller)",
     ),
     (
         "R.var1spp",
-        "exact variance of a one-sample estimate of the pixel",
+        "exact variance of a one-sample estimate of the pixel (any sampler)",
     ),
     (
         "G.var1spp",
-        "exact variance of a one-sample estimate of the pixel",
+        "exact variance of a one-sample estimate of the pixel (any sampler)",
     ),
     (
         "B.var1spp",
-        "exact variance of a one-sample estimate of the pixel",
+        "exact variance of a one-sample estimate of the pixel (any sampler)",
     ),
 ];
 
@@ -126,6 +129,16 @@ pub fn conventions() -> BTreeMap<String, BTreeMap<String, String>> {
             table(&[("(file)", "the item's scene file, docs/scene-format.md")]),
         ),
     ])
+}
+
+/// Whether the variance of an `spp`-sample pixel mean is `var1spp / spp` for `sampler`: true for
+/// independent samples only. Stratified and Sobol points are negatively correlated within a pixel,
+/// so their mean's variance is smaller (on `data/datasets/dof_pairs.json`, Sobol at 64 spp, the
+/// pooled squared error is 0.18 of `var1spp / spp`) and has no closed form here; `oracle.exr`
+/// then leaves `R.var` out rather than write a number 5x too large.
+#[must_use]
+pub fn mean_variance_is_var1spp_over_spp(sampler: SamplerKind) -> bool {
+    sampler == SamplerKind::Independent
 }
 
 fn sorted_names(rows: &[(&str, &str)]) -> Vec<String> {
@@ -231,8 +244,11 @@ pub fn write_item(
         for (c, name) in ["R", "G", "B"].into_iter().enumerate() {
             chans.push((name, plane(&|i| e.mean[i][c])));
         }
-        for (c, name) in ["R.var", "G.var", "B.var"].into_iter().enumerate() {
-            chans.push((name, plane(&|i| e.variance[i][c] / spp)));
+        let mean_variance_known = mean_variance_is_var1spp_over_spp(plan.scene.render.sampler);
+        if mean_variance_known {
+            for (c, name) in ["R.var", "G.var", "B.var"].into_iter().enumerate() {
+                chans.push((name, plane(&|i| e.variance[i][c] / spp)));
+            }
         }
         for (c, name) in ["R.var1spp", "G.var1spp", "B.var1spp"]
             .into_iter()
@@ -262,7 +278,10 @@ pub fn write_item(
             Written {
                 name: "oracle.exr",
                 kind: "oracle",
-                channels: sorted_names(&ORACLE_CONVENTIONS),
+                channels: sorted_names(&ORACLE_CONVENTIONS)
+                    .into_iter()
+                    .filter(|c| mean_variance_known || !c.ends_with(".var"))
+                    .collect(),
             },
             &mut written,
         )?;

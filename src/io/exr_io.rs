@@ -501,10 +501,22 @@ mod tests {
         let dir = std::env::temp_dir().join(format!("camsim-not-exr-{}", std::process::id()));
         std::fs::create_dir_all(&dir).unwrap();
         let cases: [(&str, &[u8], &str); 4] = [
-            ("a.png", b"\x89PNG\r\n\x1a\n\0\0\0\rIHDR", "not an OpenEXR file: it is a PNG image"),
-            ("a.json", b"  {\"version\": 2}", "not an OpenEXR file: it looks like JSON text"),
+            (
+                "a.png",
+                b"\x89PNG\r\n\x1a\n\0\0\0\rIHDR",
+                "not an OpenEXR file: it is a PNG image",
+            ),
+            (
+                "a.json",
+                b"  {\"version\": 2}",
+                "not an OpenEXR file: it looks like JSON text",
+            ),
             ("empty.exr", b"", "not an OpenEXR file: the file is empty"),
-            ("junk.exr", b"hello", "not an OpenEXR file: its first bytes are not"),
+            (
+                "junk.exr",
+                b"hello",
+                "not an OpenEXR file: its first bytes are not",
+            ),
         ];
         for (name, bytes, want) in cases {
             let path = dir.join(name);

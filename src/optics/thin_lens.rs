@@ -184,7 +184,8 @@ impl ThinLens {
     /// Signed CoC diameter of an object at infinity, `lim_{S2→∞} c = A·f/(S1 − f)`, metres (> 0).
     #[must_use]
     pub fn coc_at_infinity_m(&self) -> f64 {
-        self.aperture_diameter_m * self.focal_length_m / (self.focus_distance_m - self.focal_length_m)
+        self.aperture_diameter_m * self.focal_length_m
+            / (self.focus_distance_m - self.focal_length_m)
     }
 
     /// Unsigned circle-of-confusion diameter on the sensor, metres: `|signed_coc_m|`.

@@ -71,8 +71,14 @@ mod tests {
         let m = noise_scale_mismatch(entries as f64 / 16.0, entries, 16).unwrap();
         assert!((m.implied_spp - 256.0).abs() < 1e-9);
         // Right variances (χ² mean within chance) and a 1.5x excess are not called a mismatch.
-        assert_eq!(noise_scale_mismatch(1.05 * entries as f64, entries, 64), None);
-        assert_eq!(noise_scale_mismatch(1.5 * entries as f64, entries, 64), None);
+        assert_eq!(
+            noise_scale_mismatch(1.05 * entries as f64, entries, 64),
+            None
+        );
+        assert_eq!(
+            noise_scale_mismatch(1.5 * entries as f64, entries, 64),
+            None
+        );
         // A tiny image: 3x is within 8 sd of chance over 3 entries.
         assert_eq!(noise_scale_mismatch(9.0, 3, 64), None);
     }

@@ -464,7 +464,10 @@ mod tests {
         let e = check_data_root(&at(src, &["oracle"])).unwrap_err();
         assert!(e.contains("has no data/scenes"), "{e}");
         // Groups that read no stored data do not care.
-        assert_eq!(check_data_root(&at("/nonexistent", &["aperture", "optics"])), Ok(()));
+        assert_eq!(
+            check_data_root(&at("/nonexistent", &["aperture", "optics"])),
+            Ok(())
+        );
     }
 
     fn outcome(p: f64) -> Outcome {

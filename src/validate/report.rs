@@ -133,7 +133,10 @@ mod tests {
         );
         let table = Report::new(vec![row], 1e-4, 1e-6, 1).table();
         let line = table.lines().find(|l| l.starts_with("mitsuba/")).unwrap();
-        assert!(line.ends_with("worst |t| 1.200 vs critical 4.500"), "{line}");
+        assert!(
+            line.ends_with("worst |t| 1.200 vs critical 4.500"),
+            "{line}"
+        );
         assert!(table.lines().next().unwrap().ends_with("detail"));
     }
 }

@@ -318,8 +318,14 @@ mod tests {
             .flat_map(near_threshold_twins_at)
             .map(|c| c.name)
             .collect();
-        assert!(names.iter().any(|n| n.ends_with("box-0.9%-late")), "{names:?}");
-        assert!(names.iter().any(|n| n.ends_with("box-0.45%-late")), "{names:?}");
+        assert!(
+            names.iter().any(|n| n.ends_with("box-0.9%-late")),
+            "{names:?}"
+        );
+        assert!(
+            names.iter().any(|n| n.ends_with("box-0.45%-late")),
+            "{names:?}"
+        );
         for n in &names {
             assert!(!n.contains("9999") && !n.contains("0000"), "{n}");
         }

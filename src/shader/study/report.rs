@@ -173,7 +173,7 @@ pub fn run_all(out: &Path, data_dir: &Path, size: StudySize) -> Result<StudySumm
     std::fs::create_dir_all(&figs).map_err(|e| format!("{}: {e}", figs.display()))?;
     let mut checks: Vec<(String, bool)> = Vec::new();
     let mut md = String::from("# Shader techniques against exact answers: summary\n\n");
-    md.push_str("Regenerate: `cargo run --release -- validate --suite shader` (from the repository root).\n\n");
+    md.push_str("Regenerate: `cargo run --release -- validate --suite shader --out validation/shader` (from the repository root; without `--out` it writes to the git-ignored `validation/out/shader/`).\n\n");
 
     // Hashes.
     let battery = if size == StudySize::Full {
@@ -195,7 +195,7 @@ pub fn run_all(out: &Path, data_dir: &Path, size: StudySize) -> Result<StudySumm
     write_text(
         &out.join("hash_table.md"),
         &format!(
-            "# GPU hash quality table\n\nRegenerate: `camsim validate --suite shader` (or `camsim hash table --dieharder validation/shader/dieharder`); dieharder reports: `validation/shader/dieharder.sh`.\n\n{}",
+            "# GPU hash quality table\n\nRegenerate: `camsim validate --suite shader --out validation/shader` (or `camsim hash table --out validation/shader --dieharder validation/shader/dieharder`); dieharder reports: `validation/shader/dieharder.sh`.\n\n{}",
             table.markdown()
         ),
     )?;
