@@ -23,7 +23,13 @@ fn scene_hash_is_of_the_canonical_json_not_the_file() {
 fn no_doc_or_message_calls_it_the_hash_of_the_scene_file() {
     let root = Path::new(env!("CARGO_MANIFEST_DIR"));
     let mut files = vec![root.join("README.md")];
-    for dir in ["docs", "src/io", "src/oracle", "src/cli", "src/dataset"] {
+    for dir in [
+        "docs",
+        "src/io",
+        "src/oracle",
+        "crates/camsim-cli/src/cli",
+        "crates/camsim-lab/src/dataset",
+    ] {
         for e in std::fs::read_dir(root.join(dir)).unwrap() {
             files.push(e.unwrap().path());
         }

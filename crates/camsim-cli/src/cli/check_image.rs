@@ -1,0 +1,276 @@
+//! `camsim check-image SCENE.json IMAGE.exr --spp N [--alpha A] [--expected E.exr] [--out DIR]`:
+//! judge any renderer's image of a layered scene against the oracle's exact per-pixel laws.
+
+use super::oracle::{load_layered, write_oracle_exr};
+use super::{CliError, EXIT_FAIL, EXIT_OK, check_range};
+use camsim::io::{ExrHeader, IoError, SampleType, read_exr, write_exr_channels, write_heat_png};
+use camsim::oracle::file::read_expected_exr;
+use camsim::oracle::integrate_image;
+use camsim::oracle::judge::{
+    Accumulator, JudgeOptions, RayPrecision, Verdict, check_image_with, fit_coc_scale,
+};
+use clap::Args;
+use std::path::{Path, PathBuf};
+
+/// Arguments of `camsim check-image`.
+#[derive(Debug, Args)]
+pub struct CheckImageArgs {
+    /// Layered scene (JSON) the image is a render of.
+    pub scene: PathBuf,
+    /// The render: an EXR with R, G, B channels (f16/f32/u32; a `<layer>.R` prefix is accepted),
+    /// row 0 at the top, as Mitsuba 3 `hdrfilm`, pbrt-v4, Blender and camsim write them.
+    pub image: PathBuf,
+    /// Samples per pixel of the render, 1..=1048576 (independent sampling assumed; for stratified,
+    /// QMC, Mitsuba and Cycles renders see docs/oracle.md).
+    #[arg(long)]
+    pub spp: u32,
+    /// Family-wise significance level, in [1e-12, 0.5]; default 1e-4.
+    #[arg(long, default_value_t = 1e-4)]
+    pub alpha: f64,
+    /// Directory for zscore.exr, error.exr, expected.exr and zscore.png (created if absent).
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+    /// Relative tolerance of the oracle, in [1e-9, 1e-2]; default 1e-5. Not with --expected
+    /// (which carries its own). The verdict does not depend on it (docs/oracle.md).
+    #[arg(long)]
+    pub tolerance: Option<f64>,
+    /// A precomputed oracle EXR of SCENE (`camsim oracle --out`): judge against it instead of
+    /// integrating the scene; refused (exit 2) unless it was computed for this scene's sha256.
+    #[arg(long)]
+    pub expected: Option<PathBuf>,
+    /// How the renderer sums samples: `f32` (recursive f32 sums: Mitsuba 3, Cycles; the default)
+    /// or `f64` (camsim, pbrt-v4). Sets the accumulation slack (docs/oracle.md).
+    #[arg(long, default_value = "f32", value_parser = ["f32", "f64"])]
+    pub accumulator: String,
+    /// Precision of the renderer's rays: `f32` (default) or `f64`. Sets the share of samples near
+    /// an edge that may land on its other side.
+    #[arg(long, default_value = "f32", value_parser = ["f32", "f64"])]
+    pub rays: String,
+    /// Seed of the randomised-PIT uniforms of the global test (any u64). Default: a hash of the
+    /// image's values, so the global p-values of many renders are independent and uniform.
+    #[arg(long)]
+    pub pit_seed: Option<u64>,
+    /// Skip the CoC-scale fit (about 20 extra oracle evaluations at tolerance 1e-3).
+    #[arg(long)]
+    pub no_fit: bool,
+}
+
+fn bad(msg: String) -> CliError {
+    CliError::BadInput(msg)
+}
+
+/// Print a verdict in the shared human-readable form.
+/// Print a verdict; `mean_difference` labels the global lines as image-wide mean differences
+/// (compare's bounded statistic) instead of χ² sums.
+pub(crate) fn print_verdict(v: &Verdict, mean_difference: bool) {
+    println!(
+        "every pixel: worst pixel p = {:.3e}, {} of {} pixels below the per-pixel level {:.3e} (Šidák at α/2 = {:e})",
+        v.min_pixel_p,
+        v.failing_pixels,
+        v.z_image.len(),
+        v.pixel_level,
+        0.5 * v.alpha
+    );
+    for (c, name) in ["R", "G", "B"].iter().enumerate() {
+        let t = &v.channels[c];
+        if mean_difference {
+            println!(
+                "global {name}: mean difference {:.4e} over {} pixels, Bernstein p = {:.3e}",
+                t.statistic, t.dof, t.p_value
+            );
+        } else {
+            println!(
+                "global {name}: Σz² = {:.1} over {} entries, χ² p = {:.3e}",
+                t.statistic, t.dof, t.p_value
+            );
+        }
+    }
+    println!(
+        "global p-value (3 channels, Bonferroni): {:.3e} (level α/2 = {:e})",
+        v.p_value,
+        0.5 * v.alpha
+    );
+    println!("worst entries (x, y, channel, value, expected, p, score):");
+    for w in v.worst.iter().take(10) {
+        println!(
+            "  ({:>4}, {:>4}) {} {:>12.6e} {:>12.6e} {:>10.3e} {:>7.2}",
+            w.x,
+            w.y,
+            ["R", "G", "B"][w.channel],
+            w.value,
+            w.expected,
+            w.p_value,
+            w.score
+        );
+    }
+    println!("verdict: {}", if v.passed { "PASS" } else { "FAIL" });
+}
+
+/// RGB triples as `R`, `G`, `B` f32 planes.
+fn rgb_planes(img: &[[f64; 3]]) -> Vec<(&'static str, Vec<f32>)> {
+    ["R", "G", "B"]
+        .into_iter()
+        .enumerate()
+        .map(|(c, n)| (n, img.iter().map(|p| p[c] as f32).collect()))
+        .collect()
+}
+
+/// Write z-score and error images, and a heat map of the channel-wise max |z|.
+pub(crate) fn write_diagnostics(
+    dir: &Path,
+    v: &Verdict,
+    error: &[[f64; 3]],
+) -> Result<(), CliError> {
+    std::fs::create_dir_all(dir)
+        .map_err(|e| CliError::Runtime(format!("--out {}: {e}", dir.display())))?;
+    let rt = |e: IoError| CliError::Runtime(e.to_string());
+    let write_rgb = |name: &str, img: &[[f64; 3]]| {
+        let (w, h) = (v.width as usize, v.height as usize);
+        write_exr_channels(
+            &dir.join(name),
+            w,
+            h,
+            rgb_planes(img),
+            &ExrHeader::default(),
+        )
+    };
+    write_rgb("zscore.exr", &v.z_image).map_err(rt)?;
+    write_rgb("error.exr", error).map_err(rt)?;
+    let worst: Vec<f64> = v
+        .z_image
+        .iter()
+        .map(|z| {
+            z.iter()
+                .copied()
+                .max_by(|a, b| a.abs().total_cmp(&b.abs()))
+                .unwrap_or(0.0)
+        })
+        .collect();
+    write_heat_png(
+        &dir.join("zscore.png"),
+        v.width,
+        v.height,
+        &worst,
+        v.z_threshold,
+    )
+    .map_err(rt)
+}
+
+/// Run `camsim check-image`.
+pub fn run(args: &CheckImageArgs) -> Result<i32, CliError> {
+    if args.spp == 0 || args.spp > 1 << 20 {
+        return Err(bad(format!(
+            "--spp must be in 1..=1048576, got {}",
+            args.spp
+        )));
+    }
+    let alpha = check_range("--alpha", args.alpha, 1e-12, 0.5)?;
+    if args.expected.is_some() && args.tolerance.is_some() {
+        return Err(bad(
+            "--tolerance does not apply with --expected (the oracle EXR carries its own)".into(),
+        ));
+    }
+    let tol = check_range("--tolerance", args.tolerance.unwrap_or(1e-5), 1e-9, 1e-2)?;
+    let (layered, sha) = load_layered(&args.scene)?;
+    let img = read_exr(&args.image).map_err(|e| bad(e.to_string()))?;
+    let [w, h] = layered.camera.resolution_px;
+    if (img.width, img.height) != (w as usize, h as usize) {
+        return Err(bad(format!(
+            "{}: image is {}x{} px but the scene's camera.resolution_px is [{w}, {h}]",
+            args.image.display(),
+            img.width,
+            img.height
+        )));
+    }
+    let rgb = img.rgb(["R", "G", "B"]).map_err(|e| bad(e.to_string()))?;
+    let sample_types = ["R", "G", "B"].map(|c| img.sample_type(c).unwrap_or(SampleType::F32));
+    let expected = match &args.expected {
+        Some(path) => {
+            let (e, meta) = read_expected_exr(path).map_err(|e| bad(format!("--expected: {e}")))?;
+            if meta.scene_sha256 != sha {
+                return Err(bad(format!(
+                    "--expected {}: computed for the scene with scene_sha256 {} ({}), but {} has \
+                     {sha}; the oracle must be computed from this scene",
+                    path.display(),
+                    meta.scene_sha256,
+                    camsim::io::SCENE_HASH_NAME,
+                    args.scene.display()
+                )));
+            }
+            if (e.width, e.height) != (w, h) {
+                return Err(bad(format!(
+                    "--expected {}: {}x{} px, the scene is {w}x{h}",
+                    path.display(),
+                    e.width,
+                    e.height
+                )));
+            }
+            e
+        }
+        None => integrate_image(&layered, tol),
+    };
+    let options = JudgeOptions {
+        sample_types,
+        accumulator: if args.accumulator == "f64" {
+            Accumulator::F64
+        } else {
+            Accumulator::F32
+        },
+        rays: if args.rays == "f64" {
+            RayPrecision::F64
+        } else {
+            RayPrecision::F32
+        },
+        pit_seed: args.pit_seed,
+        ..JudgeOptions::new(args.spp, alpha)
+    };
+    println!(
+        "image: {} px, samples {}/{}/{}; renderer model: {} accumulation, {} rays; oracle tolerance {:e}",
+        rgb.len(),
+        sample_types[0].name(),
+        sample_types[1].name(),
+        sample_types[2].name(),
+        args.accumulator,
+        args.rays,
+        expected.tolerance
+    );
+    let v = check_image_with(&expected, &rgb, &options);
+    print_verdict(&v, false);
+    if !args.no_fit {
+        let fit = fit_coc_scale(&layered, &rgb, args.spp, 1e-3);
+        let noise = camsim::oracle::noise_scale::noise_scale_mismatch(
+            fit.chi2_at_fit,
+            3 * rgb.len(),
+            args.spp,
+        );
+        if let Some(noise) = noise {
+            println!("{}", noise.message(args.spp));
+        } else if fit.identifiable {
+            let pct = 100.0 * (fit.scale - 1.0);
+            // Below the printed precision "0.0 % too small" reads as a contradiction.
+            let verdict = if pct.abs() < 0.05 {
+                "your CoC matches to within 0.05 %".to_string()
+            } else {
+                let side = if pct > 0.0 { "large" } else { "small" };
+                format!("your CoC is {:.1} % too {side}", pct.abs())
+            };
+            println!(
+                "fitted CoC scale: {:.4} ({verdict}); Σz² {:.1} at the fit, {:.1} as specified",
+                fit.scale, fit.chi2_at_fit, fit.chi2_at_one
+            );
+        } else {
+            println!("fitted CoC scale: not identifiable from this image (too little defocus)");
+        }
+    }
+    if let Some(dir) = &args.out {
+        let error: Vec<[f64; 3]> = rgb
+            .iter()
+            .zip(&expected.mean)
+            .map(|(a, b)| std::array::from_fn(|c| a[c] - b[c]))
+            .collect();
+        write_diagnostics(dir, &v, &error)?;
+        write_oracle_exr(&dir.join("expected.exr"), &expected, &sha)?;
+        println!("diagnostics in {}", dir.display());
+    }
+    Ok(if v.passed { EXIT_OK } else { EXIT_FAIL })
+}

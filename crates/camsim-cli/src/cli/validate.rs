@@ -1,0 +1,335 @@
+//! `camsim validate`: run the built-in statistical validation suite.
+
+use super::{CliError, EXIT_FAIL, EXIT_OK, check_range};
+use camsim_lab::shader::study::report::{StudySize, run_all};
+use camsim_lab::shader::study::scenes::default_data_dir;
+use camsim_lab::validate::{self, ValidateOptions};
+use clap::{Args, ValueEnum};
+use std::path::PathBuf;
+
+/// `--suite` values.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum SuiteArg {
+    /// The statistical validation suite (samplers, shutters, Poisson sets, CoC, oracle,
+    /// Mitsuba, twins; under a minute).
+    #[value(alias = "stats")]
+    Default,
+    /// check-image's false-alarm rate and power over many seeds (minutes; writes
+    /// calibration.md and calibration.json to `--out`; `--alpha` and `--seeds` do not apply).
+    Calibration,
+    /// `camsim compare`'s false-alarm rate (bounded and normal statistics) on correct render
+    /// pairs and its power against wrong lenses (minutes; writes compare.md and compare.json to
+    /// `--out`; `--quick`: 1 and 4 spp on one scene; `--study` applies).
+    Compare,
+    /// The shader studies (issue 12): hash table, grain checks, gather and accumulation DoF,
+    /// velocity-buffer and TAA motion blur against exact answers; tables and figures.
+    Shader,
+}
+
+/// `--study` values of the calibration suite.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum StudyArg {
+    /// False alarms and power.
+    Both,
+    /// Only the false-alarm study (correct renders).
+    FalseAlarm,
+    /// Only the power study (distorted renders).
+    Power,
+}
+
+/// `--size` values of the shader suite.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum SizeArg {
+    /// The scenes as authored (96 × 64), the full hash battery, up to 256 frames and passes.
+    Full,
+    /// Half resolution, the reduced battery, up to 64 frames and passes.
+    Reduced,
+}
+
+#[derive(Debug, Args)]
+pub struct ValidateArgs {
+    /// Which suite. Default `default`.
+    #[arg(long, value_enum, default_value_t = SuiteArg::Default)]
+    suite: SuiteArg,
+    /// Output folder. Default `validation/out/` under `--data-root` (git-ignored) for `default`,
+    /// `calibration` and `compare`, `validation/out/shader/` for `shader`: no default overwrites
+    /// the committed results (regenerate `validation/shader/` with `--out validation/shader`).
+    #[arg(long)]
+    out: Option<PathBuf>,
+    /// Shader suite: study size. Default full.
+    #[arg(long, value_enum, default_value_t = SizeArg::Full)]
+    size: SizeArg,
+    /// Shader suite: the repository's data/ folder (the study scenes). Default: the source
+    /// tree's.
+    #[arg(long)]
+    data: Option<PathBuf>,
+    /// Family-wise significance level, Šidák-split across the tests; in (0, 0.05]. Default 1e-4.
+    #[arg(long, default_value_t = 1e-4)]
+    alpha: f64,
+    /// Base seed (any u64). Default 0.
+    #[arg(long, default_value_t = 0)]
+    seed: u64,
+    /// Seeds per sampler × shape, 1..=20. Default 3.
+    #[arg(long, default_value_t = 3)]
+    seeds: u32,
+    /// Run only this group (repeatable): optics, aperture, shutter, poisson, oracle, mitsuba.
+    /// Default: all. α is split over the checks of the groups that run.
+    #[arg(long = "group")]
+    groups: Vec<String>,
+    /// Checkout of the camsim repository holding `data/` and `validation/coc_table.csv` (the
+    /// stored Mitsuba references). Default: the source directory camsim was built from.
+    #[arg(long)]
+    data_root: Option<PathBuf>,
+    /// Calibration suite only: the reduced version CI runs (two scenes, spp 1 and 16, 40 seeds,
+    /// one power cell).
+    #[arg(long)]
+    quick: bool,
+    /// Calibration suite only: run only this scene (repeatable; a name under `data/scenes/`
+    /// without `.json`, e.g. `oracle_occlusion`). Render seeds are hashed from the scene, so a
+    /// filtered run reproduces the full run's rows exactly. Default: every scene of the suite.
+    #[arg(long = "scene", value_name = "NAME")]
+    scenes: Vec<String>,
+    /// Calibration suite only: which study runs. Default both.
+    #[arg(long, value_enum, default_value_t = StudyArg::Both)]
+    study: StudyArg,
+    /// Measure validate's own false-alarm rate instead of running once: run the suite for the
+    /// K base seeds `--seed`, `--seed + 1`, ..., count the seeds on which a goodness-of-fit check
+    /// failed, and write `false_alarm.json`. K in [1, 1000]. Exits 1 when the count is
+    /// inconsistent with α (binomial tail < 1e-3).
+    #[arg(long, value_name = "K")]
+    false_alarm_seeds: Option<u64>,
+}
+
+/// `validation/out/` of the data root (git-ignored in a checkout), not of the working directory:
+/// the data comes from the source tree, so its results go there too, and never over a committed
+/// file.
+fn default_out(args: &ValidateArgs) -> PathBuf {
+    data_root(args).join("validation/out")
+}
+
+fn data_root(args: &ValidateArgs) -> PathBuf {
+    args.data_root
+        .clone()
+        .unwrap_or_else(validate::default_data_root)
+}
+
+fn run_calibration(args: &ValidateArgs) -> Result<i32, CliError> {
+    use camsim_lab::validate::calibration::{self, CalibrationOptions};
+    let root = data_root(args);
+    let mut options = if args.quick {
+        calibration::quick_options()
+    } else {
+        CalibrationOptions {
+            seed: args.seed,
+            ..CalibrationOptions::for_data_root(&root)
+        }
+    };
+    options.scene_dir = root.join("data/scenes");
+    select_calibration(&mut options, &args.scenes, args.study)?;
+    let report = calibration::run(
+        &options,
+        calibration::JUDGE_LABEL,
+        &calibration::rejects,
+        &mut |line| eprintln!("{line}"),
+    );
+    publish(args, "calibration", &report.markdown(), &report)?;
+    Ok(if report.calibrated() {
+        EXIT_OK
+    } else {
+        EXIT_FAIL
+    })
+}
+
+/// Print `md` and write `STEM.md` and `STEM.json` (the report) to `--out` (default
+/// [`default_out`]), atomically.
+fn publish(
+    args: &ValidateArgs,
+    stem: &str,
+    md: &str,
+    report: &impl serde::Serialize,
+) -> Result<(), CliError> {
+    print!("{md}");
+    let out = args.out.clone().unwrap_or_else(|| default_out(args));
+    let json = serde_json::to_string_pretty(report)
+        .map_err(|e| CliError::Runtime(format!("serialising the report: {e}")))?;
+    camsim::io::create_dir_all(&out)
+        .map_err(|e| CliError::Runtime(format!("--out {}: {e}", out.display())))?;
+    for (ext, bytes) in [("md", md.as_bytes()), ("json", json.as_bytes())] {
+        camsim::io::write_bytes_atomic(&out.join(format!("{stem}.{ext}")), bytes)
+            .map_err(|e| CliError::Runtime(e.to_string()))?;
+    }
+    Ok(())
+}
+
+fn run_compare(args: &ValidateArgs) -> Result<i32, CliError> {
+    use camsim_lab::validate::compare_study::{self, CompareStudyOptions};
+    let root = data_root(args);
+    let mut options = if args.quick {
+        CompareStudyOptions::quick(&root)
+    } else {
+        CompareStudyOptions::for_data_root(&root)
+    };
+    options.seed = args.seed;
+    match args.study {
+        StudyArg::Both => {}
+        StudyArg::FalseAlarm => options.power_scenes.clear(),
+        StudyArg::Power => options.scenes.clear(),
+    }
+    let report = compare_study::run(&options, &mut |line| eprintln!("{line}"));
+    publish(args, "compare", &report.markdown(), &report)?;
+    Ok(if report.bounded_calibrated() {
+        EXIT_OK
+    } else {
+        EXIT_FAIL
+    })
+}
+
+/// Apply `--scene` and `--study` to the calibration options.
+fn select_calibration(
+    options: &mut camsim_lab::validate::calibration::CalibrationOptions,
+    scenes: &[String],
+    study: StudyArg,
+) -> Result<(), CliError> {
+    let all = camsim_lab::validate::calibration::oracle_scene_names(&options.scene_dir);
+    if let Some(bad) = scenes.iter().find(|s| !all.contains(s)) {
+        return Err(CliError::BadInput(format!(
+            "--scene must be one of {}, got {bad:?}",
+            all.join(", ")
+        )));
+    }
+    if !scenes.is_empty() {
+        options.scenes.retain(|s| scenes.contains(s));
+        options.power_scenes.retain(|s| scenes.contains(s));
+    }
+    match study {
+        StudyArg::Both => {}
+        StudyArg::FalseAlarm => options.power_scenes.clear(),
+        StudyArg::Power => options.scenes.clear(),
+    }
+    Ok(())
+}
+
+pub fn run(args: &ValidateArgs) -> Result<i32, CliError> {
+    if args.suite == SuiteArg::Calibration {
+        return run_calibration(args);
+    }
+    if args.suite == SuiteArg::Shader {
+        return run_shader(args);
+    }
+    if args.suite == SuiteArg::Compare {
+        return run_compare(args);
+    }
+    let out = args.out.clone().unwrap_or_else(|| default_out(args));
+    let alpha = check_range("--alpha", args.alpha, f64::MIN_POSITIVE, 0.05)?;
+    if !(1..=20).contains(&args.seeds) {
+        return Err(CliError::BadInput(format!(
+            "--seeds must be an integer in [1, 20], got {}",
+            args.seeds
+        )));
+    }
+    if let Some(bad) = args
+        .groups
+        .iter()
+        .find(|g| !validate::GROUPS.contains(&g.as_str()))
+    {
+        return Err(CliError::BadInput(format!(
+            "--group must be one of {}, got {bad:?}",
+            validate::GROUPS.join(", ")
+        )));
+    }
+    let options = ValidateOptions {
+        alpha,
+        seed: args.seed,
+        seeds_per_check: args.seeds,
+        groups: args.groups.clone(),
+        data_root: args
+            .data_root
+            .clone()
+            .unwrap_or_else(validate::default_data_root),
+    };
+    validate::check_data_root(&options)
+        .map_err(|e| CliError::BadInput(format!("--data-root: {e}")))?;
+    if let Some(k) = args.false_alarm_seeds {
+        return false_alarm(&options, k, &out);
+    }
+    let report = validate::run(&options);
+    print!("{}", report.table());
+    validate::write_report(&report, &out)
+        .map_err(|e| CliError::Runtime(format!("writing the report to {}: {e}", out.display())))?;
+    validate::write_plots_for(&out, args.seed, &options.groups)
+        .map_err(|e| CliError::Runtime(format!("writing plots to {}: {e}", out.display())))?;
+    println!(
+        "report: {} (plots beside it)",
+        out.join("report.json").display()
+    );
+    Ok(if report.passed { EXIT_OK } else { EXIT_FAIL })
+}
+
+fn run_shader(args: &ValidateArgs) -> Result<i32, CliError> {
+    let out = args
+        .out
+        .clone()
+        .unwrap_or_else(|| default_out(args).join("shader"));
+    let data = args.data.clone().unwrap_or_else(default_data_dir);
+    let size = match args.size {
+        SizeArg::Full => StudySize::Full,
+        SizeArg::Reduced => StudySize::Reduced,
+    };
+    let summary = run_all(&out, &data, size).map_err(CliError::Runtime)?;
+    print!("{}", summary.markdown);
+    println!("tables and figures: {}", out.display());
+    Ok(if summary.passed() { EXIT_OK } else { EXIT_FAIL })
+}
+
+/// Binomial tail below which `--false-alarm-seeds` reports the count as inconsistent with α.
+const FALSE_ALARM_LEVEL: f64 = 1e-3;
+
+fn false_alarm(options: &ValidateOptions, k: u64, out: &std::path::Path) -> Result<i32, CliError> {
+    if !(1..=1000).contains(&k) {
+        return Err(CliError::BadInput(format!(
+            "--false-alarm-seeds must be an integer in [1, 1000], got {k}"
+        )));
+    }
+    let seeds: Vec<u64> = (0..k).map(|i| options.seed.wrapping_add(i)).collect();
+    let run = validate::false_alarm::measure(options, &seeds);
+    print!("{}", run.table());
+    let json = serde_json::to_vec_pretty(&run).map_err(|e| CliError::Runtime(e.to_string()))?;
+    camsim::io::create_dir_all(out).map_err(|e| CliError::Runtime(e.to_string()))?;
+    let path = out.join("false_alarm.json");
+    camsim::io::write_bytes_atomic(&path, &json)
+        .map_err(|e| CliError::Runtime(format!("writing {}: {e}", path.display())))?;
+    println!("summary: {}", path.display());
+    Ok(if run.binomial_p >= FALSE_ALARM_LEVEL {
+        EXIT_OK
+    } else {
+        EXIT_FAIL
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use camsim_lab::validate::calibration::CalibrationOptions;
+
+    #[test]
+    fn scene_and_study_select_the_calibration_rows() {
+        let full = CalibrationOptions::default;
+        let mut o = full();
+        assert!(o.scenes.len() > 3);
+        select_calibration(&mut o, &["oracle_occlusion".into()], StudyArg::Power).unwrap();
+        assert!(o.scenes.is_empty());
+        assert_eq!(o.power_scenes, ["oracle_occlusion"]);
+        let mut o = full();
+        select_calibration(&mut o, &["oracle_wide".into()], StudyArg::Both).unwrap();
+        assert_eq!(o.scenes, ["oracle_wide"]);
+        assert_eq!(
+            o.power_scenes,
+            ["oracle_wide"],
+            "every scene has a power study"
+        );
+        let mut o = full();
+        select_calibration(&mut o, &[], StudyArg::FalseAlarm).unwrap();
+        assert!(o.power_scenes.is_empty() && o.scenes == full().scenes);
+        assert!(select_calibration(&mut full(), &["nope".into()], StudyArg::Both).is_err());
+    }
+}
