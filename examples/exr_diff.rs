@@ -45,8 +45,16 @@ fn main() -> ExitCode {
         } else {
             all_same = false;
             let max = differing.iter().copied().fold(0.0f32, f32::max);
-            println!("{name}: {} of {} differ, max |diff| {max:e}", differing.len(), xs.len());
+            println!(
+                "{name}: {} of {} differ, max |diff| {max:e}",
+                differing.len(),
+                xs.len()
+            );
         }
     }
-    if all_same { ExitCode::SUCCESS } else { ExitCode::from(1) }
+    if all_same {
+        ExitCode::SUCCESS
+    } else {
+        ExitCode::from(1)
+    }
 }

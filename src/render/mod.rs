@@ -79,11 +79,8 @@ impl Simd {
         #[cfg(target_arch = "x86_64")]
         {
             static CAP: std::sync::OnceLock<usize> = std::sync::OnceLock::new();
-            let cap = *CAP.get_or_init(|| match std::env::var("CAMSIM_SIMD").as_deref() {
-                Ok("baseline") => 4,
-                Ok("avx2") => 8,
-                _ => 16,
-            });
+            // A bad value is the front-end's to report ([`simd_env_cap`]); here it caps nothing.
+            let cap = *CAP.get_or_init(|| simd_env_cap().ok().flatten().unwrap_or(16));
             let want = match self {
                 Simd::Auto => 16,
                 Simd::Avx2 => 8,
@@ -103,6 +100,34 @@ impl Simd {
             4
         }
     }
+}
+
+/// The environment variable that caps [`Simd::Auto`]: `avx2` (8 lanes), `baseline` (4), or
+/// `auto` / empty / unset (no cap).
+pub const SIMD_ENV: &str = "CAMSIM_SIMD";
+
+/// The lane cap [`SIMD_ENV`] sets: `Ok(None)` for no cap, an error naming the variable and its
+/// allowed values for anything else (so that a misspelt `CAMSIM_SIMD=avx` is not silently the
+/// widest path).
+pub fn simd_env_cap() -> Result<Option<usize>, String> {
+    match std::env::var(SIMD_ENV) {
+        Err(std::env::VarError::NotPresent) => Ok(None),
+        Err(std::env::VarError::NotUnicode(v)) => Err(simd_env_error(&v.to_string_lossy())),
+        Ok(v) => parse_simd_cap(&v),
+    }
+}
+
+fn parse_simd_cap(value: &str) -> Result<Option<usize>, String> {
+    match value {
+        "" | "auto" => Ok(None),
+        "avx2" => Ok(Some(8)),
+        "baseline" => Ok(Some(4)),
+        other => Err(simd_env_error(other)),
+    }
+}
+
+fn simd_env_error(value: &str) -> String {
+    format!("{SIMD_ENV} must be avx2, baseline or auto (or unset), got {value:?}")
 }
 
 /// A rendered image: planar f32 channels, row-major, row 0 at the top.
@@ -505,4 +530,23 @@ fn render_in_pool(
         }
     }
     (img, prof)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn simd_env_values_are_parsed_and_a_bad_one_is_named() {
+        assert_eq!(parse_simd_cap(""), Ok(None));
+        assert_eq!(parse_simd_cap("auto"), Ok(None));
+        assert_eq!(parse_simd_cap("avx2"), Ok(Some(8)));
+        assert_eq!(parse_simd_cap("baseline"), Ok(Some(4)));
+        let e = parse_simd_cap("bogus").unwrap_err();
+        assert!(
+            e.contains("CAMSIM_SIMD must be avx2, baseline or auto"),
+            "{e}"
+        );
+        assert!(e.contains("\"bogus\""), "{e}");
+    }
 }

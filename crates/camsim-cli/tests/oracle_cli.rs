@@ -203,6 +203,11 @@ fn compare_uses_one_sample_variance_channels() {
         args.extend_from_slice(extra);
         let (code, text) = camsim(&args);
         assert_eq!(code, 1, "{text}");
+        // Two renders, neither "expected": the worst-entries table names them A and B.
+        assert!(
+            text.contains("worst entries (x, y, channel, A, B, p, score)"),
+            "{text}"
+        );
     }
     // Without a per-sample bound the bounded statistic refuses, naming the flags.
     let (code, text) = camsim(&["compare", a, b, "--spp-a", "16", "--spp-b", "16"]);

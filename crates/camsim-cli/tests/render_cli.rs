@@ -75,6 +75,19 @@ fn bad_flags_and_files_name_the_problem() {
     let (code, _, err) = camsim(&["render", "/nonexistent/scene.json", "--out", "x.exr"]);
     assert_eq!(code, 2);
     assert!(err.contains("/nonexistent/scene.json"), "{err}");
+    // A misspelt SIMD cap is named, not silently the widest path.
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_camsim"))
+        .args(["coc", "--focal-length-mm", "50", "--f-number", "2"])
+        .args(["--focus-distance-m", "2", "--depth-m", "4"])
+        .env("CAMSIM_SIMD", "bogus")
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{err}");
+    assert!(
+        err.contains("CAMSIM_SIMD must be avx2, baseline or auto") && err.contains("bogus"),
+        "{err}"
+    );
 }
 
 #[test]

@@ -131,6 +131,13 @@ fn grain_boolean_model_zooms_and_rejects_bad_flags() {
     };
     let (code, text) = boolean(&["--radius-px", "0.2", "--samples", "16", "--zoom", "2"]);
     assert_eq!(code, 0, "{text}");
+    // Slow at its defaults, so it says how far it is, and --help says what it costs.
+    assert!(text.contains("grain: channel 1 of "), "{text}");
+    let (_, help) = camsim(&["grain", "--help"]);
+    assert!(
+        help.contains("samples × output pixels × channels"),
+        "{help}"
+    );
     let img = read_exr(&out).unwrap();
     assert_eq!((img.width, img.height), (32, 16));
     assert!(
@@ -216,6 +223,55 @@ fn post_dof_blurs_with_the_lens_flags_and_keeps_z() {
     // left edge (0) is lifted by its neighbours (steps of 1/16 per px).
     assert!(r[0] > r0[0] + 0.02, "{} vs {}", r[0], r0[0]);
     assert!(r.iter().all(|v| v.is_finite() && (-1e-6..=1.0).contains(v)));
+    // The CoC it applied is written, and a blurring lens gives no no-op warning.
+    let coc = img.channel("coc.px").unwrap();
+    assert!(
+        coc.iter().all(|c| (c - coc[0]).abs() < 1e-6 && *c > 6.0),
+        "{}",
+        coc[0]
+    );
+    assert!(!text.contains("warning"), "{text}");
+}
+
+#[test]
+fn post_dof_warns_when_nothing_blurs_and_drops_stale_variances() {
+    // A pinhole render's channels: coc.px 0 everywhere, and R.var of its own noise.
+    let input = tmp("dof_pinhole.exr");
+    let n = 16 * 8;
+    let ramp: Vec<f32> = (0..n).map(|i| (i % 16) as f32 / 16.0).collect();
+    let channels = vec![
+        ("R", ramp.clone()),
+        ("G", ramp.clone()),
+        ("B", ramp),
+        ("Z", vec![2.5; n]),
+        ("R.var", vec![1e-3; n]),
+        ("G.var", vec![1e-3; n]),
+        ("B.var", vec![1e-3; n]),
+        ("coc.px", vec![0.0; n]),
+        ("forward.u", vec![0.0; n]),
+    ];
+    write_exr_channels(&input, 16, 8, channels, &ExrHeader::default()).unwrap();
+    let out = tmp("dof_pinhole_out.exr");
+    let (code, text) = camsim(&[
+        "post",
+        "dof",
+        input.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 0, "{text}");
+    assert!(
+        text.contains("warning") && text.contains("coc.px (0 for a pinhole render)"),
+        "{text}"
+    );
+    let img = read_exr(&out).unwrap();
+    for stale in ["R.var", "G.var", "B.var"] {
+        assert!(
+            img.channel(stale).is_err(),
+            "{stale} copied into the output"
+        );
+    }
+    assert_eq!(img.channel("forward.u").unwrap(), &vec![0.0f32; n][..]);
 }
 
 #[test]

@@ -6,8 +6,8 @@
 //! The statistic is the pooled ratio `Σ(render − oracle)² / Σ(R.var1spp / spp)` over every entry
 //! with a variance: 1 in expectation for independent samples.
 
-use camsim_lab::dataset::{BuildOptions, BuildProgress, DatasetSpec, build};
 use camsim::io::read_exr;
+use camsim_lab::dataset::{BuildOptions, BuildProgress, DatasetSpec, build};
 use std::path::{Path, PathBuf};
 
 struct Quiet;

@@ -59,10 +59,11 @@ fn bad(msg: String) -> CliError {
     CliError::BadInput(msg)
 }
 
-/// Print a verdict in the shared human-readable form.
-/// Print a verdict; `mean_difference` labels the global lines as image-wide mean differences
-/// (compare's bounded statistic) instead of χ² sums.
-pub(crate) fn print_verdict(v: &Verdict, mean_difference: bool) {
+/// Print a verdict in the shared human-readable form; `mean_difference` labels the global lines
+/// as image-wide mean differences (compare's bounded statistic) instead of χ² sums, and
+/// `columns` names the two images of the worst-entries table (`["value", "expected"]` against an
+/// oracle, `["A", "B"]` for two renders).
+pub(crate) fn print_verdict(v: &Verdict, mean_difference: bool, columns: [&str; 2]) {
     println!(
         "every pixel: worst pixel p = {:.3e}, {} of {} pixels below the per-pixel level {:.3e} (Šidák at α/2 = {:e})",
         v.min_pixel_p,
@@ -90,7 +91,10 @@ pub(crate) fn print_verdict(v: &Verdict, mean_difference: bool) {
         v.p_value,
         0.5 * v.alpha
     );
-    println!("worst entries (x, y, channel, value, expected, p, score):");
+    println!(
+        "worst entries (x, y, channel, {}, {}, p, score):",
+        columns[0], columns[1]
+    );
     for w in v.worst.iter().take(10) {
         println!(
             "  ({:>4}, {:>4}) {} {:>12.6e} {:>12.6e} {:>10.3e} {:>7.2}",
@@ -235,7 +239,7 @@ pub fn run(args: &CheckImageArgs) -> Result<i32, CliError> {
         expected.tolerance
     );
     let v = check_image_with(&expected, &rgb, &options);
-    print_verdict(&v, false);
+    print_verdict(&v, false, ["value", "expected"]);
     if !args.no_fit {
         let fit = fit_coc_scale(&layered, &rgb, args.spp, 1e-3);
         let noise = camsim::oracle::noise_scale::noise_scale_mismatch(

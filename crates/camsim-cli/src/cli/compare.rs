@@ -205,7 +205,7 @@ pub fn run(args: &CompareArgs) -> Result<i32, CliError> {
             .map_err(|e| CliError::BadInput(format!("--statistic normal: {e}")))?,
     };
     let v = pv.verdict;
-    print_verdict(&v, pv.statistic == PairStatistic::Bounded);
+    print_verdict(&v, pv.statistic == PairStatistic::Bounded, ["A", "B"]);
     if let Some(dir) = &args.out {
         let error: Vec<[f64; 3]> = ra
             .iter()

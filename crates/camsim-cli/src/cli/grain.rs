@@ -45,7 +45,10 @@ pub struct GrainArgs {
     /// Boolean model: Gaussian filter σ, output pixels, in [0, 16]. Default 0.8.
     #[arg(long, default_value_t = 0.8)]
     pub sigma_px: f64,
-    /// Boolean model: Monte Carlo samples per output pixel, 1..=100000. Default 800.
+    /// Boolean model: Monte Carlo samples per output pixel, 1..=100000. Default 800. The cost is
+    /// proportional to samples × output pixels × channels: about 95 s at 800 and 12 s at 100 for
+    /// the 480×320 RGB demo on the shared 2-core machine (issue 26), with one progress line per
+    /// channel on stderr.
     #[arg(long, default_value_t = 800)]
     pub samples: u32,
     /// Boolean model: output pixels per input pixel, in [0.125, 16]. Default 1.
@@ -133,7 +136,10 @@ pub fn run(args: &GrainArgs) -> Result<i32, CliError> {
                 .count();
             if clipped > 0 {
                 eprintln!(
-                    "camsim: warning: {clipped} samples outside [0, 1] were clamped (the Boolean model needs grey levels)"
+                    "camsim: warning: {clipped} input pixel values (of {} pixels × {} channels) were \
+                     outside [0, 1] and were clamped: the Boolean model takes grey levels in [0, 1]",
+                    w * h,
+                    planes.len()
                 );
             }
             let (ow, oh) = g.output_size(w, h);
@@ -141,6 +147,12 @@ pub fn run(args: &GrainArgs) -> Result<i32, CliError> {
                 .iter()
                 .enumerate()
                 .map(|(c, p)| {
+                    eprintln!(
+                        "camsim: grain: channel {} of {} ({ow}x{oh} px, {} samples a pixel)",
+                        c + 1,
+                        planes.len(),
+                        args.samples
+                    );
                     let grey: Vec<f32> = p
                         .iter()
                         .map(|v| if v.is_nan() { 0.0 } else { v.clamp(0.0, 1.0) })

@@ -111,6 +111,10 @@ pub fn main() -> i32 {
             return code;
         }
     };
+    if let Err(e) = camsim::render::simd_env_cap() {
+        eprintln!("camsim: error: {e}");
+        return EXIT_BAD_INPUT;
+    }
     let result = match cli.command {
         Command::Coc(args) => coc::run(&args),
         Command::Render(args) => render::run(&args),

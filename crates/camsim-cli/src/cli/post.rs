@@ -10,7 +10,8 @@
 //! - `post taa --scene S.json --out OUT.exr --frames F`: the TAA-style hybrid of a layered scene,
 //!   one exact sharp frame per jittered shutter time.
 //!
-//! The two post-processes copy every other channel of the input to the output unchanged.
+//! The two post-processes drop the input's `R.var`, `G.var`, `B.var` (its noise, not the output's);
+//! `dof` writes the `coc.px` it applied; every other channel is copied unchanged.
 
 use super::{CliError, EXIT_OK, check_range};
 use camsim::io::{ExrHeader, ExrImage, read_exr, write_exr_channels};
@@ -223,23 +224,33 @@ fn read_frame(img: &ExrImage) -> Result<Frame, CliError> {
     })
 }
 
-/// Write `rgb` over the input's R, G, B, keeping its other channels.
+/// Channels of the input that describe its own pixels' noise, not the post-processed output's:
+/// dropped rather than copied as if they held for the result.
+const STALE_CHANNELS: [&str; 3] = ["R.var", "G.var", "B.var"];
+
+/// Write `rgb` over the input's R, G, B and `replaced` over its channels of those names,
+/// dropping [`STALE_CHANNELS`] and keeping every other channel.
 fn write_over(
     input: &ExrImage,
     out: &Path,
     rgb: &[[f32; 3]],
+    replaced: Vec<(&str, Vec<f32>)>,
     note: String,
 ) -> Result<(), CliError> {
     let names = ["R", "G", "B"];
+    let written = |n: &str| {
+        names.contains(&n) || STALE_CHANNELS.contains(&n) || replaced.iter().any(|(r, _)| *r == n)
+    };
     let mut channels: Vec<(&str, Vec<f32>)> = input
         .channels
         .iter()
-        .filter(|(n, _)| !names.contains(&n.as_str()))
+        .filter(|(n, _)| !written(n))
         .map(|(n, d)| (n.as_str(), d.clone()))
         .collect();
     for (c, name) in names.iter().enumerate() {
         channels.push((name, rgb.iter().map(|p| p[c]).collect()));
     }
+    channels.extend(replaced);
     write_rgb_channels(out, input.width, input.height, channels, note)
 }
 
@@ -351,6 +362,7 @@ fn run_dof(a: &DofArgs) -> Result<i32, CliError> {
     s.foreground_scale = fg;
     s.background_range_m = a.background_range_m;
     let out = depth_of_field(&frame, &coc, &s);
+    warn_if_no_blur(&coc, a);
     let note = format!(
         "dof: method {}, kernel {}, tile {} px, F {}, background range {} m",
         a.method.method().name(),
@@ -359,8 +371,30 @@ fn run_dof(a: &DofArgs) -> Result<i32, CliError> {
         fg,
         a.background_range_m
     );
-    write_over(&img, &a.out, &out, note)?;
+    write_over(&img, &a.out, &out, vec![("coc.px", coc)], note)?;
     Ok(EXIT_OK)
+}
+
+/// Largest |CoC| (px) below which the gather changes no pixel visibly.
+const NO_BLUR_PX: f32 = 0.5;
+
+/// Say so when `post dof` would do nothing: a pinhole render's own `coc.px` is 0 everywhere.
+fn warn_if_no_blur(coc: &[f32], a: &DofArgs) {
+    let largest = coc.iter().fold(0.0f32, |m, c| m.max(c.abs()));
+    if largest < NO_BLUR_PX {
+        let source = if a.scene.is_some() {
+            "the lens of --scene"
+        } else if a.focal_length_mm.is_some() {
+            "the lens flags"
+        } else {
+            "the input's coc.px (0 for a pinhole render)"
+        };
+        eprintln!(
+            "camsim: warning: the largest CoC from {source} is {largest:.3} px (< {NO_BLUR_PX} px): \
+             the output is the input, unblurred; give --scene SCENE.json or the lens flags for \
+             the lens to simulate"
+        );
+    }
 }
 
 fn run_motion(a: &MotionArgs) -> Result<i32, CliError> {
@@ -405,7 +439,7 @@ fn run_motion(a: &MotionArgs) -> Result<i32, CliError> {
         a.tile,
         a.soft_z_m
     );
-    write_over(&img, &a.out, &out, note)?;
+    write_over(&img, &a.out, &out, Vec::new(), note)?;
     Ok(EXIT_OK)
 }
 

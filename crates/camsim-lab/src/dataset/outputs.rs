@@ -11,7 +11,8 @@
 //!
 //! The pinhole is the item's camera with an aperture of [`PINHOLE_APERTURE_MM`]: its lens radius
 //! rounds to 0 in the renderer's f32 ray setup, so every sample starts at the lens centre
-//! (exactly a pinhole), while framing and focus (hence Z, coc.px) stay the item's.
+//! (exactly a pinhole), while framing and focus (hence Z) stay the item's; its `coc.px` is the
+//! item's lens CoC at the pinhole's depths (the pinhole's own is 0), the CoC `post dof` then applies.
 
 use super::DatasetError;
 use super::plan::ItemPlan;
@@ -109,7 +110,8 @@ pub fn conventions() -> BTreeMap<String, BTreeMap<String, String>> {
         "(image)".into(),
         format!(
             "the item's scene through a pinhole: aperture {PINHOLE_APERTURE_MM} mm, same framing \
-             and focus; with pinhole_freeze_motion, objects at their shutter-mid positions and no shutter"
+             and focus; coc.px is the item's lens CoC at these depths; with \
+             pinhole_freeze_motion, objects at their shutter-mid positions and no shutter"
         ),
     );
     BTreeMap::from([
@@ -208,7 +210,17 @@ pub fn write_item(
             path: dir.join("pinhole.exr").display().to_string(),
             message: format!("pinhole scene: {e}"),
         })?;
-        let image = render(&scene, &options);
+        let mut image = render(&scene, &options);
+        // The pinhole's own CoC is 0; the sharp frame carries the item's lens CoC at its depths,
+        // so that `post dof` on it simulates the item's lens (docs/datasets.md).
+        let c = &plan.scene.camera;
+        image.coc_px = crate::shader::post::coc_px_from_depth(
+            &image.depth_z_m,
+            &c.lens,
+            c.framing,
+            c.sensor_width_m,
+            c.width_px,
+        );
         write_exr(&dir.join("pinhole.exr"), &image).map_err(io("pinhole.exr"))?;
         done(
             Written {
