@@ -50,7 +50,8 @@ fn the_pinhole_frame_carries_the_items_lens_coc() {
             largest = largest.max(g.abs());
         }
     }
-    // Wide open at depths 0.5–2 × focus: CoCs of pixels, not the pinhole's 0.
-    assert!(largest > 1.0, "largest |coc.px| {largest}");
+    // At depths 0.5–2 × focus the item's CoC reaches most of a pixel at 24 px wide (0.92 px);
+    // the pinhole's own is ~1e-300 px.
+    assert!(largest > 0.5, "largest |coc.px| {largest}");
     std::fs::remove_dir_all(&dir).unwrap();
 }
