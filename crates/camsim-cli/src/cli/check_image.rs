@@ -242,9 +242,12 @@ pub fn run(args: &CheckImageArgs) -> Result<i32, CliError> {
     print_verdict(&v, false, ["value", "expected"]);
     if !args.no_fit {
         let fit = fit_coc_scale(&layered, &rgb, args.spp, 1e-3);
+        // The entries with sampling noise (the verdict's global degrees of freedom): a noiseless
+        // entry adds 0 to Σz², so counting it would read a right render as "less noisy".
+        let noisy_entries = v.channels.iter().map(|t| t.dof).sum();
         let noise = camsim::oracle::noise_scale::noise_scale_mismatch(
             fit.chi2_at_fit,
-            3 * rgb.len(),
+            noisy_entries,
             args.spp,
         );
         if let Some(noise) = noise {

@@ -1,0 +1,130 @@
+//! The worked examples in `docs/` print what the binary prints (issue 26: `docs/oracle.md` showed
+//! a `--pit-seed 0` verdict after the default changed). Each fenced block whose lines start with
+//! `$ camsim` is run in a scratch folder, in order; the lines after a command are its expected
+//! output, where `  ...` skips actual lines and a trailing `# ...` comment line is ignored.
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+/// The checkout root (this crate is `crates/camsim-cli`).
+fn root() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
+}
+
+/// One documented command and the output the docs show for it.
+#[derive(Debug)]
+struct Example {
+    args: Vec<String>,
+    expected: Vec<String>,
+}
+
+/// The examples of every fenced block in `text` that holds `$ camsim` lines.
+fn examples(text: &str) -> Vec<Vec<Example>> {
+    let mut blocks = Vec::new();
+    let mut in_block = false;
+    let mut block: Vec<Example> = Vec::new();
+    for line in text.lines() {
+        if line.starts_with("```") {
+            if in_block && !block.is_empty() {
+                blocks.push(std::mem::take(&mut block));
+            }
+            in_block = !in_block;
+            block.clear();
+        } else if in_block {
+            if let Some(command) = line.strip_prefix("$ camsim ") {
+                let args = command.split_whitespace().map(str::to_owned).collect();
+                block.push(Example {
+                    args,
+                    expected: Vec::new(),
+                });
+            } else if let Some(last) = block.last_mut()
+                && !line.trim_start().starts_with('#')
+            {
+                last.expected.push(line.to_owned());
+            }
+        }
+    }
+    blocks
+}
+
+/// Where `actual` departs from `expected` (`  ...` skips to the next expected line), if anywhere.
+fn mismatch(expected: &[String], actual: &[&str]) -> Option<String> {
+    let mut a = 0;
+    let mut skipping = false;
+    for e in expected {
+        if e.trim() == "..." {
+            skipping = true;
+            continue;
+        }
+        // A trailing comment after wide spacing is for the reader.
+        let e = e.split("   #").next().unwrap().trim_end();
+        while skipping && a < actual.len() && actual[a] != e {
+            a += 1;
+        }
+        skipping = false;
+        match actual.get(a) {
+            Some(got) if *got == e => a += 1,
+            got => return Some(format!("expected {e:?}\n     got {got:?}")),
+        }
+    }
+    None
+}
+
+fn run(dir: &Path, args: &[String]) -> String {
+    let scenes = root().join("data/scenes/");
+    let args: Vec<String> = args
+        .iter()
+        .map(|a| a.replace("data/scenes/", scenes.to_str().unwrap()))
+        .collect();
+    let out = Command::new(env!("CARGO_BIN_EXE_camsim"))
+        .args(&args)
+        .current_dir(dir)
+        .output()
+        .unwrap();
+    String::from_utf8_lossy(&out.stdout).into_owned()
+}
+
+#[test]
+fn oracle_md_examples_print_what_the_docs_show() {
+    let text = std::fs::read_to_string(root().join("docs/oracle.md")).unwrap();
+    let blocks = examples(&text);
+    assert!(!blocks.is_empty(), "no `$ camsim` examples found");
+    let dir = std::env::temp_dir().join(format!("camsim-docs-examples-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let mut problems = Vec::new();
+    for block in &blocks {
+        for ex in block {
+            let out = run(&dir, &ex.args);
+            let lines: Vec<&str> = out.lines().collect();
+            if let Some(m) = mismatch(&ex.expected, &lines) {
+                problems.push(format!(
+                    "$ camsim {}\n  {m}\n--- actual:\n{out}",
+                    ex.args.join(" ")
+                ));
+            }
+        }
+    }
+    // The example's 16-spp render judged as 256 spp: a variance-scale mismatch, named as such
+    // before any lens fit (and the right --spp above gives the fit, not this).
+    let wrong: Vec<String> = "check-image data/scenes/oracle_occlusion.json render.exr --spp 256"
+        .split(' ')
+        .map(String::from)
+        .collect();
+    let out = run(&dir, &wrong);
+    assert!(
+        out.contains("check --spp: the image is") && !out.contains("fitted CoC"),
+        "{out}"
+    );
+    std::fs::remove_dir_all(&dir).unwrap();
+    assert!(problems.is_empty(), "{}", problems.join("\n"));
+}
+
+/// Power twin: the comparison catches a changed number and honours `...`.
+#[test]
+fn the_comparison_catches_a_stale_line_and_skips_elisions() {
+    let expected: Vec<String> = ["a", "  ...", "z   # note"].map(String::from).into();
+    assert_eq!(mismatch(&expected, &["a", "b", "c", "z"]), None);
+    assert!(mismatch(&expected, &["a", "b", "y"]).is_some());
+    let stale = vec!["p = 0.5".to_owned()];
+    assert!(mismatch(&stale, &["p = 0.6"]).is_some());
+}
