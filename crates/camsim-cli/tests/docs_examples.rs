@@ -1,7 +1,9 @@
 //! The worked examples in `docs/` print what the binary prints (issue 26: `docs/oracle.md` showed
-//! a `--pit-seed 0` verdict after the default changed). Each fenced block whose lines start with
-//! `$ camsim` is run in a scratch folder, in order; the lines after a command are its expected
-//! output, where `  ...` skips actual lines and a trailing `# ...` comment line is ignored.
+//! a `--pit-seed 0` verdict after the default changed). Each fenced block right after a
+//! `<!-- Checked by …docs_examples.rs … -->` marker (quick, self-contained examples only: not the
+//! illustrative ones with placeholder files or hour-long runs) is run in a scratch folder, in
+//! order; the lines after a `$ camsim` command are its expected output, where `  ...` skips actual
+//! lines and a trailing `# ...` comment line is ignored.
 
 use std::path::{Path, PathBuf};
 use std::process::Command;
@@ -21,16 +23,21 @@ struct Example {
 /// The examples of every fenced block in `text` that holds `$ camsim` lines.
 fn examples(text: &str) -> Vec<Vec<Example>> {
     let mut blocks = Vec::new();
-    let mut in_block = false;
+    let (mut in_block, mut checked, mut marked) = (false, false, false);
     let mut block: Vec<Example> = Vec::new();
     for line in text.lines() {
         if line.starts_with("```") {
-            if in_block && !block.is_empty() {
+            if in_block && checked && !block.is_empty() {
                 blocks.push(std::mem::take(&mut block));
             }
             in_block = !in_block;
+            checked = in_block && marked;
             block.clear();
-        } else if in_block {
+        } else if !in_block {
+            if !line.trim().is_empty() {
+                marked = line.contains("<!-- Checked by") && line.contains("docs_examples.rs");
+            }
+        } else {
             if let Some(command) = line.strip_prefix("$ camsim ") {
                 let args = command.split_whitespace().map(str::to_owned).collect();
                 block.push(Example {
@@ -119,9 +126,16 @@ fn oracle_md_examples_print_what_the_docs_show() {
     assert!(problems.is_empty(), "{}", problems.join("\n"));
 }
 
-/// Power twin: the comparison catches a changed number and honours `...`.
+/// Power twin: the comparison catches a changed number and honours `...`; only marked blocks run.
 #[test]
 fn the_comparison_catches_a_stale_line_and_skips_elisions() {
+    let doc = "```\n$ camsim unmarked\n```\n<!-- Checked by docs_examples.rs -->\n```\n$ camsim coc\nout\n```\n";
+    let blocks = examples(doc);
+    assert_eq!(blocks.len(), 1);
+    assert_eq!(
+        (blocks[0][0].args.clone(), blocks[0][0].expected.clone()),
+        (vec!["coc".to_owned()], vec!["out".to_owned()])
+    );
     let expected: Vec<String> = ["a", "  ...", "z   # note"].map(String::from).into();
     assert_eq!(mismatch(&expected, &["a", "b", "c", "z"]), None);
     assert!(mismatch(&expected, &["a", "b", "y"]).is_some());
