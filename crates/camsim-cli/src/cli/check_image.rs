@@ -73,10 +73,11 @@ fn bad(msg: String) -> CliError {
     CliError::BadInput(msg)
 }
 
-/// Print a verdict in the shared human-readable form.
-/// Print a verdict; `mean_difference` labels the global lines as image-wide mean differences
-/// (compare's bounded statistic) instead of χ² sums.
-pub(crate) fn print_verdict(v: &Verdict, mean_difference: bool) {
+/// Print a verdict in the shared human-readable form; `mean_difference` labels the global lines
+/// as image-wide mean differences (compare's bounded statistic) instead of χ² sums, and
+/// `columns` names the two images of the worst-entries table (`["value", "expected"]` against an
+/// oracle, `["A", "B"]` for two renders).
+pub(crate) fn print_verdict(v: &Verdict, mean_difference: bool, columns: [&str; 2]) {
     println!(
         "every pixel: worst pixel p = {:.3e}, {} of {} pixels below the per-pixel level {:.3e} (Šidák at α/2 = {:e})",
         v.min_pixel_p,
@@ -104,7 +105,10 @@ pub(crate) fn print_verdict(v: &Verdict, mean_difference: bool) {
         v.p_value,
         0.5 * v.alpha
     );
-    println!("worst entries (x, y, channel, value, expected, p, score, p from):");
+    println!(
+        "worst entries (x, y, channel, {}, {}, p, score, p from):",
+        columns[0], columns[1]
+    );
     for w in v.worst.iter().take(10) {
         println!(
             "  ({:>4}, {:>4}) {} {:>12.6e} {:>12.6e} {:>10.3e} {:>7.2} {}",
@@ -253,9 +257,11 @@ pub fn run(args: &CheckImageArgs) -> Result<i32, CliError> {
             let (e, meta) = read_expected_exr(path).map_err(|e| bad(format!("--expected: {e}")))?;
             if meta.scene_sha256 != sha {
                 return Err(bad(format!(
-                    "--expected {}: computed for the scene with sha256 {}, but {} has sha256 {sha}",
+                    "--expected {}: computed for the scene with scene_sha256 {} ({}), but {} has \
+                     {sha}; the oracle must be computed from this scene",
                     path.display(),
                     meta.scene_sha256,
+                    camsim::io::SCENE_HASH_NAME,
                     args.scene.display()
                 )));
             }
@@ -316,18 +322,31 @@ pub fn run(args: &CheckImageArgs) -> Result<i32, CliError> {
         return run_replicates(&layered, &expected, &reps, &options);
     }
     let v = check_image_with(&expected, &rgb, &options);
-    print_verdict(&v, false);
+    print_verdict(&v, false, ["value", "expected"]);
     if !args.no_fit {
         let fit = fit_coc_scale(&layered, &rgb, args.spp, 1e-3);
-        if fit.identifiable {
+        // The entries with sampling noise (the verdict's global degrees of freedom): a noiseless
+        // entry adds 0 to Σz², so counting it would read a right render as "less noisy".
+        let noisy_entries = v.channels.iter().map(|t| t.dof).sum();
+        let noise = camsim::oracle::noise_scale::noise_scale_mismatch(
+            fit.chi2_at_fit,
+            noisy_entries,
+            args.spp,
+        );
+        if let Some(noise) = noise {
+            println!("{}", noise.message(args.spp));
+        } else if fit.identifiable {
             let pct = 100.0 * (fit.scale - 1.0);
+            // Below the printed precision "0.0 % too small" reads as a contradiction.
+            let verdict = if pct.abs() < 0.05 {
+                "your CoC matches to within 0.05 %".to_string()
+            } else {
+                let side = if pct > 0.0 { "large" } else { "small" };
+                format!("your CoC is {:.1} % too {side}", pct.abs())
+            };
             println!(
-                "fitted CoC scale: {:.4} (your CoC is {:.1} % too {}); Σz² {:.1} at the fit, {:.1} as specified",
-                fit.scale,
-                pct.abs(),
-                if pct >= 0.0 { "large" } else { "small" },
-                fit.chi2_at_fit,
-                fit.chi2_at_one
+                "fitted CoC scale: {:.4} ({verdict}); Σz² {:.1} at the fit, {:.1} as specified",
+                fit.scale, fit.chi2_at_fit, fit.chi2_at_one
             );
         } else {
             println!("fitted CoC scale: not identifiable from this image (too little defocus)");

@@ -208,10 +208,12 @@ pub fn run(args: &CompareArgs) -> Result<i32, CliError> {
             pair.judge_bounded(alpha, &o)
                 .map_err(|e| CliError::BadInput(format!("{e} (check --sample-max / --scene)")))?
         }
-        None => pair.judge_normal(alpha),
+        None => pair
+            .judge_normal_checked(alpha)
+            .map_err(|e| CliError::BadInput(format!("--statistic normal: {e}")))?,
     };
     let v = pv.verdict;
-    print_verdict(&v, pv.statistic == PairStatistic::Bounded);
+    print_verdict(&v, pv.statistic == PairStatistic::Bounded, ["A", "B"]);
     if let Some(dir) = &args.out {
         let error: Vec<[f64; 3]> = ra
             .iter()

@@ -38,9 +38,10 @@ impl From<SamplerArg> for SamplerKind {
 pub struct RenderArgs {
     /// Scene file (JSON); without it, the built-in demo scene.
     scene: Option<PathBuf>,
-    /// Output EXR path; the PNG preview (`.png`) and JSON sidecar (`PATH.exr.json`) go beside
-    /// it; refused if any of them is SCENE. Default `render.exr`.
-    #[arg(long, default_value = "render.exr")]
+    /// Output EXR path (required: no default, so that a render never lands in a checkout
+    /// unasked); the PNG preview (`.png`) and JSON sidecar (`PATH.exr.json`) go beside it;
+    /// refused if any of them is SCENE.
+    #[arg(long)]
     out: PathBuf,
     #[command(flatten)]
     sampling: SamplingArgs,
