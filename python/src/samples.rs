@@ -3,7 +3,7 @@
 
 use crate::arrays::{float_array, to_numpy};
 use crate::convert::{in_range, param_error, to_py, value_error};
-use crate::{compute, guarded};
+use crate::{compute, entry, guarded};
 use camsim::ops::{
     ApertureOutline, ApertureParams, ApertureSamples, ShutterCurveName, ShutterParams,
     ShutterSamples, acceptance_rate as aperture_acceptance_rate, sampler_method_from_name,
@@ -62,30 +62,32 @@ fn sample_aperture<'py>(
     seed: u64,
     return_tries: bool,
 ) -> PyResult<Bound<'py, PyAny>> {
-    let method = method.map(|m| sampler_method_from_name(&m)).transpose();
-    let draw = ApertureSamples {
-        aperture: aperture_params(&shape, blades, rotation_deg, roundness, squeeze, vertices)?,
-        method: method.map_err(param_error)?,
-        n,
-        seed,
-    }
-    .draw()
-    .map_err(param_error)?;
-    let (flat, tries) = compute(py, || {
-        let mut flat = Vec::with_capacity(2 * n as usize);
-        let mut tries = 0u64;
-        for (p, t) in draw.points() {
-            flat.extend([p.x, p.y]);
-            tries += t;
+    entry("sample_aperture", || {
+        let method = method.map(|m| sampler_method_from_name(&m)).transpose();
+        let draw = ApertureSamples {
+            aperture: aperture_params(&shape, blades, rotation_deg, roundness, squeeze, vertices)?,
+            method: method.map_err(param_error)?,
+            n,
+            seed,
         }
-        (flat, tries)
-    })?;
-    let points = to_numpy(py, flat, &[n as usize, 2])?;
-    if return_tries {
-        Ok((points, tries).into_pyobject(py)?.into_any())
-    } else {
-        Ok(points)
-    }
+        .draw()
+        .map_err(param_error)?;
+        let (flat, tries) = compute(py, || {
+            let mut flat = Vec::with_capacity(2 * n as usize);
+            let mut tries = 0u64;
+            for (p, t) in draw.points() {
+                flat.extend([p.x, p.y]);
+                tries += t;
+            }
+            (flat, tries)
+        })?;
+        let points = to_numpy(py, flat, &[n as usize, 2])?;
+        if return_tries {
+            Ok((points, tries).into_pyobject(py)?.into_any())
+        } else {
+            Ok(points)
+        }
+    })
 }
 
 /// Rejection sampling's acceptance rate for an aperture: its unsqueezed area over π (the unit
@@ -105,10 +107,12 @@ fn acceptance_rate(
     squeeze: f64,
     vertices: Option<Vec<[f64; 2]>>,
 ) -> PyResult<f64> {
-    let params = aperture_params(&shape, blades, rotation_deg, roundness, squeeze, vertices)?;
-    Ok(aperture_acceptance_rate(
-        &params.aperture().map_err(param_error)?,
-    ))
+    entry("acceptance_rate", || {
+        let params = aperture_params(&shape, blades, rotation_deg, roundness, squeeze, vertices)?;
+        Ok(aperture_acceptance_rate(
+            &params.aperture().map_err(param_error)?,
+        ))
+    })
 }
 
 /// The exact 2D χ² uniformity test of another program's aperture points (`check-samples aperture`).
@@ -128,41 +132,43 @@ fn check_samples<'py>(
     alpha: f64,
     tests: usize,
 ) -> PyResult<Bound<'py, PyAny>> {
-    let params = aperture_params(&shape, blades, rotation_deg, roundness, squeeze, vertices)?;
-    let aperture = params.aperture().map_err(param_error)?;
-    if resolution.is_multiple_of(2) || !(3..=1001).contains(&resolution) {
-        return Err(value_error(format!(
-            "resolution must be an odd integer in [3, 1001], got {resolution}"
-        )));
-    }
-    let alpha = in_range("alpha", alpha, f64::MIN_POSITIVE, 0.5)?;
-    if tests == 0 {
-        return Err(value_error("tests must be an integer ≥ 1, got 0"));
-    }
-    let pts = float_array("points", points, "of shape (n, 2)")?;
-    if pts.shape.len() != 2 || pts.shape[1] != 2 || pts.shape[0] == 0 {
-        return Err(value_error(format!(
-            "points must have shape (n, 2) with n ≥ 1, got {:?}",
-            pts.shape
-        )));
-    }
-    pts.require_finite("points")?;
-    let samples: Vec<DVec2> = pts
-        .data
-        .chunks_exact(2)
-        .map(|p| DVec2::new(p[0], p[1]))
-        .collect();
-    let config = Chi2Config {
-        resolution,
-        alpha,
-        test_count: tests,
-        min_expected: 5.0,
-        dump_dir: None,
-        label: "check-samples-aperture".into(),
-    };
-    let outcome = compute(py, || chi2_uniform_2d(&aperture, &samples, &config))?
-        .map_err(|e| value_error(format!("points: {e}")))?;
-    guarded(|| to_py(py, &outcome))
+    entry("check_samples", || {
+        let params = aperture_params(&shape, blades, rotation_deg, roundness, squeeze, vertices)?;
+        let aperture = params.aperture().map_err(param_error)?;
+        if resolution.is_multiple_of(2) || !(3..=1001).contains(&resolution) {
+            return Err(value_error(format!(
+                "resolution must be an odd integer in [3, 1001], got {resolution}"
+            )));
+        }
+        let alpha = in_range("alpha", alpha, f64::MIN_POSITIVE, 0.5)?;
+        if tests == 0 {
+            return Err(value_error("tests must be an integer ≥ 1, got 0"));
+        }
+        let pts = float_array("points", points, "of shape (n, 2)")?;
+        if pts.shape.len() != 2 || pts.shape[1] != 2 || pts.shape[0] == 0 {
+            return Err(value_error(format!(
+                "points must have shape (n, 2) with n ≥ 1, got {:?}",
+                pts.shape
+            )));
+        }
+        pts.require_finite("points")?;
+        let samples: Vec<DVec2> = pts
+            .data
+            .chunks_exact(2)
+            .map(|p| DVec2::new(p[0], p[1]))
+            .collect();
+        let config = Chi2Config {
+            resolution,
+            alpha,
+            test_count: tests,
+            min_expected: 5.0,
+            dump_dir: None,
+            label: "check-samples-aperture".into(),
+        };
+        let outcome = compute(py, || chi2_uniform_2d(&aperture, &samples, &config))?
+            .map_err(|e| value_error(format!("points: {e}")))?;
+        guarded(|| to_py(py, &outcome))
+    })
 }
 
 /// The shutter keywords shared by `sample_shutter` and `check_shutter_samples` as the library's
@@ -219,17 +225,19 @@ fn sample_shutter<'py>(
     n: u64,
     seed: u64,
 ) -> PyResult<Bound<'py, PyAny>> {
-    let params = shutter_params(
-        &curve, open_s, close_s, peak, rise, fall, values, readout_s, rows, row,
-    )?;
-    let request = ShutterSamples {
-        shutter: params,
-        n,
-        seed,
-    };
-    let times = request.times_s().map_err(param_error)?;
-    let times = compute(py, || times.collect::<Vec<f64>>())?;
-    to_numpy(py, times, &[n as usize])
+    entry("sample_shutter", || {
+        let params = shutter_params(
+            &curve, open_s, close_s, peak, rise, fall, values, readout_s, rows, row,
+        )?;
+        let request = ShutterSamples {
+            shutter: params,
+            n,
+            seed,
+        };
+        let times = request.times_s().map_err(param_error)?;
+        let times = compute(py, || times.collect::<Vec<f64>>())?;
+        to_numpy(py, times, &[n as usize])
+    })
 }
 
 /// KS test of another program's shutter times against a curve (`check-samples shutter`).
@@ -251,25 +259,27 @@ fn check_shutter_samples<'py>(
     row: Option<u32>,
     alpha: f64,
 ) -> PyResult<Bound<'py, PyAny>> {
-    let params = shutter_params(
-        &curve, open_s, close_s, peak, rise, fall, values, readout_s, rows, row,
-    )?;
-    let shutter = params.shutter().map_err(param_error)?;
-    let alpha = in_range("alpha", alpha, f64::MIN_POSITIVE, 0.5)?;
-    let t = float_array("times", times, "of shape (n,)")?;
-    if t.shape.len() != 1 || t.shape[0] < 2 {
-        return Err(value_error(format!(
-            "times must have shape (n,) with n ≥ 2, got {:?}",
-            t.shape
-        )));
-    }
-    t.require_finite("times")?;
-    let report = compute(py, || check_shutter_times(&t.data, &shutter, alpha))?
-        .map_err(|e| value_error(format!("times: {e}")))?;
-    let d: Bound<'py, PyDict> = to_py(py, &report)?.cast_into()?;
-    d.set_item("open_s", shutter.open_s())?;
-    d.set_item("close_s", shutter.close_s())?;
-    Ok(d.into_any())
+    entry("check_shutter_samples", || {
+        let params = shutter_params(
+            &curve, open_s, close_s, peak, rise, fall, values, readout_s, rows, row,
+        )?;
+        let shutter = params.shutter().map_err(param_error)?;
+        let alpha = in_range("alpha", alpha, f64::MIN_POSITIVE, 0.5)?;
+        let t = float_array("times", times, "of shape (n,)")?;
+        if t.shape.len() != 1 || t.shape[0] < 2 {
+            return Err(value_error(format!(
+                "times must have shape (n,) with n ≥ 2, got {:?}",
+                t.shape
+            )));
+        }
+        t.require_finite("times")?;
+        let report = compute(py, || check_shutter_times(&t.data, &shutter, alpha))?
+            .map_err(|e| value_error(format!("times: {e}")))?;
+        let d: Bound<'py, PyDict> = to_py(py, &report)?.cast_into()?;
+        d.set_item("open_s", shutter.open_s())?;
+        d.set_item("close_s", shutter.close_s())?;
+        Ok(d.into_any())
+    })
 }
 
 pub(crate) fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {

@@ -129,6 +129,30 @@ impl ExrImage {
         })
     }
 
+    /// [`Self::channel`], refused unless every value passes `ok`: the error names the channel,
+    /// the first failing pixel `(x, y)` (from the top left), its value and `must` (what `ok`
+    /// requires), so a NaN or ∞ is refused before it spreads through a filter.
+    pub fn channel_where(
+        &self,
+        name: &str,
+        must: &str,
+        ok: impl Fn(f32) -> bool,
+    ) -> Result<&[f32], IoError> {
+        let data = self.channel(name)?;
+        match data.iter().position(|&v| !ok(v)) {
+            None => Ok(data),
+            Some(k) => Err(IoError::Format {
+                path: self.path.clone(),
+                message: format!(
+                    "channel `{name}` at pixel ({}, {}) is {}, must be {must}",
+                    k % self.width.max(1),
+                    k / self.width.max(1),
+                    data[k]
+                ),
+            }),
+        }
+    }
+
     /// The full name [`Self::channel`] resolves `name` to.
     fn resolve(&self, name: &str) -> Option<&str> {
         if let Some((k, _)) = self.channels.get_key_value(name) {
@@ -206,6 +230,11 @@ pub fn write_exr(path: &Path, image: &Image) -> Result<(), IoError> {
     text.insert("camsim/seed".into(), meta.seed.to_string());
     text.insert("camsim/spp".into(), meta.spp.to_string());
     text.insert("camsim/sampler".into(), meta.sampler.name().to_owned());
+    // camsim sums a pixel's samples in f64: the judge reads this to pick its rounding model.
+    text.insert(
+        crate::oracle::rounding::ACCUMULATOR_ATTRIBUTE.into(),
+        crate::oracle::rounding::Accumulator::F64.name().to_owned(),
+    );
     text.insert(
         "camsim/focal_length_m".into(),
         meta.focal_length_m.to_string(),
@@ -386,6 +415,76 @@ fn collect_text(
     }
 }
 
+/// The most samples (width × height × channels, over every part) [`read_exr`] decodes: 2²⁸, so
+/// 1 GiB as f32. A header declaring more (a data window up to 2³⁰ × 2³⁰ is legal OpenEXR) is
+/// refused before any pixel memory is allocated.
+pub const MAX_EXR_SAMPLES: u64 = 1 << 28;
+
+/// Refuse a file whose headers declare more than [`MAX_EXR_SAMPLES`]; reads the headers only.
+fn check_exr_budget(path: &Path) -> Result<(), String> {
+    let meta = exr::meta::MetaData::read_from_file(path, false).map_err(|e| e.to_string())?;
+    let mut samples: u128 = 0;
+    for (k, h) in meta.headers.iter().enumerate() {
+        let (w, hh) = (h.layer_size.width() as u128, h.layer_size.height() as u128);
+        samples += w * hh * h.channels.list.len() as u128;
+        if samples > u128::from(MAX_EXR_SAMPLES) {
+            return Err(format!(
+                "part {k} declares {w} x {hh} px x {} channels: over camsim's budget of \
+                 {MAX_EXR_SAMPLES} samples (width x height x channels, MAX_EXR_SAMPLES)",
+                h.channels.list.len()
+            ));
+        }
+    }
+    Ok(())
+}
+
+/// The 4 bytes every OpenEXR file starts with (the OpenEXR file layout, "magic number").
+const EXR_MAGIC: [u8; 4] = [0x76, 0x2f, 0x31, 0x01];
+
+enum NotExr {
+    Io(std::io::Error),
+    Found(&'static str),
+}
+
+/// What a file that is not OpenEXR looks like from its first bytes, so that a PNG passed as the
+/// image is called a PNG instead of the decoder's "file identifier missing".
+fn sniff_format(head: &[u8]) -> &'static str {
+    const SIGNATURES: [(&[u8], &str); 9] = [
+        (b"\x89PNG\r\n\x1a\n", "it is a PNG image"),
+        (b"\xff\xd8\xff", "it is a JPEG image"),
+        (b"II*\0", "it is a TIFF image"),
+        (b"MM\0*", "it is a TIFF image"),
+        (b"GIF8", "it is a GIF image"),
+        (b"#?", "it is a Radiance HDR image"),
+        (b"PF", "it is a PFM image"),
+        (b"Pf", "it is a PFM image"),
+        (b"\x93NUMPY", "it is a NumPy array"),
+    ];
+    if head.is_empty() {
+        return "the file is empty";
+    }
+    if let Some((_, name)) = SIGNATURES.iter().find(|(magic, _)| head.starts_with(magic)) {
+        return name;
+    }
+    match head.iter().find(|b| !b.is_ascii_whitespace()) {
+        Some(b'{' | b'[') => "it looks like JSON text",
+        _ => "its first bytes are not the OpenEXR magic number 76 2f 31 01",
+    }
+}
+
+fn not_exr_check(path: &Path) -> Result<(), NotExr> {
+    use std::io::Read;
+    let mut head = Vec::with_capacity(16);
+    std::fs::File::open(path)
+        .and_then(|f| f.take(16).read_to_end(&mut head))
+        .map_err(NotExr::Io)?;
+    if head.starts_with(&EXR_MAGIC) {
+        Ok(())
+    } else {
+        Err(NotExr::Found(sniff_format(&head)))
+    }
+}
+
 /// Read any flat (non-deep) EXR: every layer's channels (f16, f32 or u32) as f32 planes. All
 /// layers must share the first layer's size. Reads camsim's files and other renderers' (Mitsuba 3
 /// `hdrfilm`: float32 `R, G, B` and usually `A`; pbrt-v4; Blender), row 0 at the top as OpenEXR
@@ -395,6 +494,14 @@ pub fn read_exr(path: &Path) -> Result<ExrImage, IoError> {
         path: path.display().to_string(),
         message,
     };
+    not_exr_check(path).map_err(|e| match e {
+        NotExr::Io(source) => IoError::Io {
+            path: path.display().to_string(),
+            source,
+        },
+        NotExr::Found(found) => fmt(format!("not an OpenEXR file: {found}")),
+    })?;
+    check_exr_budget(path).map_err(fmt)?;
     let img = exr::prelude::read_all_flat_layers_from_file(path).map_err(|e| fmt(e.to_string()))?;
     let first = img
         .layer_data
@@ -436,4 +543,43 @@ pub fn read_exr(path: &Path) -> Result<ExrImage, IoError> {
         text_attributes,
         sample_types,
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_file_that_is_not_exr_is_named_by_its_format() {
+        let dir = std::env::temp_dir().join(format!("camsim-not-exr-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let cases: [(&str, &[u8], &str); 4] = [
+            (
+                "a.png",
+                b"\x89PNG\r\n\x1a\n\0\0\0\rIHDR",
+                "not an OpenEXR file: it is a PNG image",
+            ),
+            (
+                "a.json",
+                b"  {\"version\": 2}",
+                "not an OpenEXR file: it looks like JSON text",
+            ),
+            ("empty.exr", b"", "not an OpenEXR file: the file is empty"),
+            (
+                "junk.exr",
+                b"hello",
+                "not an OpenEXR file: its first bytes are not",
+            ),
+        ];
+        for (name, bytes, want) in cases {
+            let path = dir.join(name);
+            std::fs::write(&path, bytes).unwrap();
+            let message = read_exr(&path).unwrap_err().to_string();
+            assert!(message.contains(want), "{name}: {message}");
+        }
+        // A missing file is still the OS's error, not a format one.
+        let missing = read_exr(&dir.join("missing.exr")).unwrap_err();
+        assert!(matches!(missing, IoError::Io { .. }), "{missing}");
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
 }

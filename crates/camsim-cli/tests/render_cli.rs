@@ -47,7 +47,7 @@ fn render_writes_exr_png_and_sidecar_and_reports_stats() {
     assert_eq!(exr.text_attributes["camsim/sampler"], "sobol");
     assert!(dir.join("img.png").is_file());
     let sidecar: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(dir.join("img.json")).unwrap()).unwrap();
+        serde_json::from_str(&std::fs::read_to_string(dir.join("img.exr.json")).unwrap()).unwrap();
     assert_eq!(sidecar["seed"], 3);
     assert_eq!(sidecar["spp"], 5);
     // Pixel counts carry their unit, as in the scene file.
@@ -75,6 +75,19 @@ fn bad_flags_and_files_name_the_problem() {
     let (code, _, err) = camsim(&["render", "/nonexistent/scene.json", "--out", "x.exr"]);
     assert_eq!(code, 2);
     assert!(err.contains("/nonexistent/scene.json"), "{err}");
+    // A misspelt SIMD cap is named, not silently the widest path.
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_camsim"))
+        .args(["coc", "--focal-length-mm", "50", "--f-number", "2"])
+        .args(["--focus-distance-m", "2", "--depth-m", "4"])
+        .env("CAMSIM_SIMD", "bogus")
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{err}");
+    assert!(
+        err.contains("CAMSIM_SIMD must be avx2, baseline or auto") && err.contains("bogus"),
+        "{err}"
+    );
 }
 
 #[test]
@@ -87,6 +100,15 @@ fn scene_example_validates_and_check_names_the_json_path() {
     let (code, out, _) = camsim(&["scene", "--check", good.to_str().unwrap()]);
     assert_eq!(code, 0, "{out}");
     assert!(out.contains("ok"));
+    assert!(out.contains("3 objects, 0 lights"), "{out}");
+    // One of a thing is singular.
+    let mut one: serde_json::Value = serde_json::from_str(&example).unwrap();
+    one["objects"].as_array_mut().unwrap().truncate(1);
+    let single = dir.join("single.json");
+    std::fs::write(&single, one.to_string()).unwrap();
+    let (code, out, _) = camsim(&["scene", "--check", single.to_str().unwrap()]);
+    assert_eq!(code, 0, "{out}");
+    assert!(out.contains("1 object, 0 lights"), "{out}");
     let bad = dir.join("bad.json");
     std::fs::write(
         &bad,

@@ -5,7 +5,7 @@
 
 use super::render::{SamplingArgs, load_valid_scene};
 use super::{CliError, EXIT_OK};
-use camsim::io::{Sidecar, write_exr, write_png_preview, write_sidecar};
+use camsim::io::{Sidecar, sidecar_path, write_exr, write_png_preview, write_sidecar};
 use camsim::render::{RenderOptions, RenderProfile, Simd, render_profiled};
 use clap::{Args, ValueEnum};
 use std::path::{Path, PathBuf};
@@ -116,6 +116,7 @@ pub fn run(args: &BenchArgs) -> Result<i32, CliError> {
     }
     let t = Instant::now();
     let (file, scene) = load_valid_scene(Some(&args.scene))?;
+    args.sampling.check_budget(&scene)?;
     let parse_s = t.elapsed().as_secs_f64();
     let spp = options.spp.unwrap_or(scene.render.spp);
     options.spp = Some((spp / 16).max(1));
@@ -137,7 +138,7 @@ pub fn run(args: &BenchArgs) -> Result<i32, CliError> {
         Ok([
             timed(|| write_exr(&exr, &image))?,
             timed(|| write_png_preview(&exr.with_extension("png"), &image))?,
-            timed(|| write_sidecar(&exr.with_extension("json"), &Sidecar::new(&file, &image)))?,
+            timed(|| write_sidecar(&sidecar_path(&exr), &Sidecar::new(&file, &image)))?,
         ])
     })();
     let _ = std::fs::remove_dir_all(&dir);

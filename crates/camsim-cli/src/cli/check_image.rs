@@ -7,10 +7,11 @@ use super::oracle::{load_layered, write_oracle_exr};
 use super::{CliError, EXIT_FAIL, EXIT_OK, check_range};
 use camsim::io::{ExrHeader, IoError, SampleType, read_exr, write_exr_channels, write_heat_png};
 use camsim::oracle::file::read_expected_exr;
-use camsim::oracle::integrate_image;
 use camsim::oracle::judge::{
     Accumulator, JudgeOptions, RayPrecision, Verdict, check_image_with, fit_coc_scale,
+    integrate_resolved, resolution_ratio,
 };
+use camsim::oracle::rounding::ACCUMULATOR_ATTRIBUTE;
 use clap::Args;
 use std::path::{Path, PathBuf};
 
@@ -39,18 +40,22 @@ pub struct CheckImageArgs {
     /// Directory for zscore.exr, error.exr, expected.exr and zscore.png (created if absent).
     #[arg(long)]
     pub out: Option<PathBuf>,
-    /// Relative tolerance of the oracle, in [1e-9, 1e-2]; default 1e-5. Not with --expected
-    /// (which carries its own). The verdict does not depend on it (docs/oracle.md).
+    /// Loosest relative tolerance of the oracle, in [1e-9, 1e-2]; default 1e-5. The judge starts
+    /// there and tightens the integration by itself until the oracle's error is below 1e-3 of every
+    /// entry's standard error at --spp (exit 2 if 1e-11 is not enough), so the verdict does not
+    /// depend on it, only the run time does (docs/oracle.md). Not with --expected.
     #[arg(long)]
     pub tolerance: Option<f64>,
     /// A precomputed oracle EXR of SCENE (`camsim oracle --out`): judge against it instead of
     /// integrating the scene; refused (exit 2) unless it was computed for this scene's sha256.
     #[arg(long)]
     pub expected: Option<PathBuf>,
-    /// How the renderer sums samples: `f32` (recursive f32 sums: Mitsuba 3, Cycles; the default)
-    /// or `f64` (camsim, pbrt-v4). Sets the accumulation slack (docs/oracle.md).
-    #[arg(long, default_value = "f32", value_parser = ["f32", "f64"])]
-    pub accumulator: String,
+    /// How the renderer sums a pixel's samples: `f32` (recursive f32: Mitsuba 3, Cycles), `f64`
+    /// (camsim, pbrt-v4), `pairwise`, `kahan` or `unknown` (the loosest, recursive f32). Default:
+    /// the image's `camsim/accumulator` attribute (camsim writes `f64`), else `unknown`. Sets the
+    /// accumulation slack (docs/oracle.md).
+    #[arg(long, value_parser = ["f32", "f64", "pairwise", "kahan", "unknown"])]
+    pub accumulator: Option<String>,
     /// Precision of the renderer's rays: `f32` (default) or `f64`. Sets the share of samples near
     /// an edge that may land on its other side.
     #[arg(long, default_value = "f32", value_parser = ["f32", "f64"])]
@@ -68,10 +73,11 @@ fn bad(msg: String) -> CliError {
     CliError::BadInput(msg)
 }
 
-/// Print a verdict in the shared human-readable form.
-/// Print a verdict; `mean_difference` labels the global lines as image-wide mean differences
-/// (compare's bounded statistic) instead of χ² sums.
-pub(crate) fn print_verdict(v: &Verdict, mean_difference: bool) {
+/// Print a verdict in the shared human-readable form; `mean_difference` labels the global lines
+/// as image-wide mean differences (compare's bounded statistic) instead of χ² sums, and
+/// `columns` names the two images of the worst-entries table (`["value", "expected"]` against an
+/// oracle, `["A", "B"]` for two renders).
+pub(crate) fn print_verdict(v: &Verdict, mean_difference: bool, columns: [&str; 2]) {
     println!(
         "every pixel: worst pixel p = {:.3e}, {} of {} pixels below the per-pixel level {:.3e} (Šidák at α/2 = {:e})",
         v.min_pixel_p,
@@ -99,17 +105,21 @@ pub(crate) fn print_verdict(v: &Verdict, mean_difference: bool) {
         v.p_value,
         0.5 * v.alpha
     );
-    println!("worst entries (x, y, channel, value, expected, p, score):");
+    println!(
+        "worst entries (x, y, channel, {}, {}, p, score, p from):",
+        columns[0], columns[1]
+    );
     for w in v.worst.iter().take(10) {
         println!(
-            "  ({:>4}, {:>4}) {} {:>12.6e} {:>12.6e} {:>10.3e} {:>7.2}",
+            "  ({:>4}, {:>4}) {} {:>12.6e} {:>12.6e} {:>10.3e} {:>7.2} {}",
             w.x,
             w.y,
             ["R", "G", "B"][w.channel],
             w.value,
             w.expected,
             w.p_value,
-            w.score
+            w.score,
+            w.method.map_or_else(|| "-".to_string(), |m| m.to_string())
         );
     }
     println!("verdict: {}", if v.passed { "PASS" } else { "FAIL" });
@@ -122,6 +132,21 @@ fn rgb_planes(img: &[[f64; 3]]) -> Vec<(&'static str, Vec<f32>)> {
         .enumerate()
         .map(|(c, n)| (n, img.iter().map(|p| p[c] as f32).collect()))
         .collect()
+}
+
+/// The files `--out DIR` receives (`write_diagnostics`, plus `expected.exr` for check-image).
+pub(crate) const DIAGNOSTIC_FILES: [&str; 4] =
+    ["zscore.exr", "error.exr", "zscore.png", "expected.exr"];
+
+/// Refuse a `--out DIR` whose diagnostics would land on one of `inputs`.
+pub(crate) fn refuse_diagnostics_over_inputs(
+    dir: Option<&Path>,
+    inputs: &[&Path],
+) -> Result<(), CliError> {
+    let Some(dir) = dir else { return Ok(()) };
+    let files: Vec<_> = DIAGNOSTIC_FILES.iter().map(|n| dir.join(n)).collect();
+    let outputs: Vec<(&str, &Path)> = files.iter().map(|f| ("--out", f.as_path())).collect();
+    super::refuse_overwriting_inputs(&outputs, inputs)
 }
 
 /// Write z-score and error images, and a heat map of the channel-wise max |z|.
@@ -192,6 +217,10 @@ pub fn run(args: &CheckImageArgs) -> Result<i32, CliError> {
                 .into(),
         ));
     }
+    let mut inputs = vec![args.scene.as_path()];
+    inputs.extend(args.image.iter().map(PathBuf::as_path));
+    inputs.extend(args.expected.as_deref());
+    refuse_diagnostics_over_inputs(args.out.as_deref(), &inputs)?;
     let (layered, sha) = load_layered(&args.scene)?;
     let [w, h] = layered.camera.resolution_px;
     let mut loaded = Vec::with_capacity(args.image.len());
@@ -207,25 +236,32 @@ pub fn run(args: &CheckImageArgs) -> Result<i32, CliError> {
         }
         let rgb = img.rgb(["R", "G", "B"]).map_err(|e| bad(e.to_string()))?;
         let types = ["R", "G", "B"].map(|c| img.sample_type(c).unwrap_or(SampleType::F32));
-        loaded.push((rgb, types));
+        let recorded = img.text_attributes.get(ACCUMULATOR_ATTRIBUTE).cloned();
+        loaded.push(LoadedImage {
+            rgb,
+            sample_types: types,
+            accumulator: recorded,
+        });
     }
     // The coarsest sample type of any file sets the rounding slack.
     let sample_types: [SampleType; 3] = std::array::from_fn(|c| {
         loaded
             .iter()
-            .map(|l| l.1[c])
+            .map(|l| l.sample_types[c])
             .max_by(|a, b| a.rounding(1.0).total_cmp(&b.rounding(1.0)))
             .unwrap_or(SampleType::F32)
     });
-    let (rgb, _) = loaded[0].clone();
+    let rgb = loaded[0].rgb.clone();
     let expected = match &args.expected {
         Some(path) => {
             let (e, meta) = read_expected_exr(path).map_err(|e| bad(format!("--expected: {e}")))?;
             if meta.scene_sha256 != sha {
                 return Err(bad(format!(
-                    "--expected {}: computed for the scene with sha256 {}, but {} has sha256 {sha}",
+                    "--expected {}: computed for the scene with scene_sha256 {} ({}), but {} has \
+                     {sha}; the oracle must be computed from this scene",
                     path.display(),
                     meta.scene_sha256,
+                    camsim::io::SCENE_HASH_NAME,
                     args.scene.display()
                 )));
             }
@@ -239,15 +275,23 @@ pub fn run(args: &CheckImageArgs) -> Result<i32, CliError> {
             }
             e
         }
-        None => integrate_image(&layered, tol),
+        None => integrate_resolved(&layered, tol, args.spp)
+            .map_err(|e| bad(format!("--tolerance {tol:e}: {e}")))?,
     };
+    let resolution = resolution_ratio(&expected, args.spp);
+    let accumulator = match &args.accumulator {
+        Some(name) => name.clone(),
+        None => recorded_accumulator(&args.image, &loaded)?,
+    };
+    let accumulator = Accumulator::from_name(&accumulator).ok_or_else(|| {
+        bad(format!(
+            "{}: attribute {ACCUMULATOR_ATTRIBUTE} = {accumulator:?} is not one of f32, f64, pairwise, kahan, unknown (pass --accumulator)",
+            args.image[0].display()
+        ))
+    })?;
     let options = JudgeOptions {
         sample_types,
-        accumulator: if args.accumulator == "f64" {
-            Accumulator::F64
-        } else {
-            Accumulator::F32
-        },
+        accumulator,
         rays: if args.rays == "f64" {
             RayPrecision::F64
         } else {
@@ -257,32 +301,52 @@ pub fn run(args: &CheckImageArgs) -> Result<i32, CliError> {
         ..JudgeOptions::new(args.spp, alpha)
     };
     println!(
-        "image: {} px, samples {}/{}/{}; renderer model: {} accumulation, {} rays; oracle tolerance {:e}",
+        "image: {} px, samples {}/{}/{}; renderer model: {} accumulation, {} rays; oracle tolerance {:e} (error {:.2e} of its target)",
         rgb.len(),
         sample_types[0].name(),
         sample_types[1].name(),
         sample_types[2].name(),
-        args.accumulator,
+        accumulator.name(),
         args.rays,
-        expected.tolerance
+        expected.tolerance,
+        resolution
     );
+    if resolution > 1.0 {
+        println!(
+            "note: the --expected oracle is coarser than the judge's target at {} spp; its error may cost power (recompute it with `camsim oracle --tolerance` smaller)",
+            args.spp
+        );
+    }
     if args.replicates {
-        let reps: Vec<Vec<[f64; 3]>> = loaded.into_iter().map(|l| l.0).collect();
+        let reps: Vec<Vec<[f64; 3]>> = loaded.into_iter().map(|l| l.rgb).collect();
         return run_replicates(&layered, &expected, &reps, &options);
     }
     let v = check_image_with(&expected, &rgb, &options);
-    print_verdict(&v, false);
+    print_verdict(&v, false, ["value", "expected"]);
     if !args.no_fit {
         let fit = fit_coc_scale(&layered, &rgb, args.spp, 1e-3);
-        if fit.identifiable {
+        // The entries with sampling noise (the verdict's global degrees of freedom): a noiseless
+        // entry adds 0 to Σz², so counting it would read a right render as "less noisy".
+        let noisy_entries = v.channels.iter().map(|t| t.dof).sum();
+        let noise = camsim::oracle::noise_scale::noise_scale_mismatch(
+            fit.chi2_at_fit,
+            noisy_entries,
+            args.spp,
+        );
+        if let Some(noise) = noise {
+            println!("{}", noise.message(args.spp));
+        } else if fit.identifiable {
             let pct = 100.0 * (fit.scale - 1.0);
+            // Below the printed precision "0.0 % too small" reads as a contradiction.
+            let verdict = if pct.abs() < 0.05 {
+                "your CoC matches to within 0.05 %".to_string()
+            } else {
+                let side = if pct > 0.0 { "large" } else { "small" };
+                format!("your CoC is {:.1} % too {side}", pct.abs())
+            };
             println!(
-                "fitted CoC scale: {:.4} (your CoC is {:.1} % too {}); Σz² {:.1} at the fit, {:.1} as specified",
-                fit.scale,
-                pct.abs(),
-                if pct >= 0.0 { "large" } else { "small" },
-                fit.chi2_at_fit,
-                fit.chi2_at_one
+                "fitted CoC scale: {:.4} ({verdict}); Σz² {:.1} at the fit, {:.1} as specified",
+                fit.scale, fit.chi2_at_fit, fit.chi2_at_one
             );
         } else {
             println!("fitted CoC scale: not identifiable from this image (too little defocus)");
@@ -299,6 +363,34 @@ pub fn run(args: &CheckImageArgs) -> Result<i32, CliError> {
         println!("diagnostics in {}", dir.display());
     }
     Ok(if v.passed { EXIT_OK } else { EXIT_FAIL })
+}
+
+/// One image file as the judge reads it.
+struct LoadedImage {
+    rgb: Vec<[f64; 3]>,
+    sample_types: [SampleType; 3],
+    /// Its `camsim/accumulator` attribute, if any.
+    accumulator: Option<String>,
+}
+
+/// The accumulator the images' headers record (`unknown` where none does); replicates that record
+/// different ones are refused, since one model must hold for all.
+fn recorded_accumulator(paths: &[PathBuf], loaded: &[LoadedImage]) -> Result<String, CliError> {
+    let first = loaded[0]
+        .accumulator
+        .clone()
+        .unwrap_or_else(|| "unknown".into());
+    for (path, l) in paths.iter().zip(loaded) {
+        let this = l.accumulator.as_deref().unwrap_or("unknown");
+        if this != first {
+            return Err(bad(format!(
+                "{}: attribute {ACCUMULATOR_ATTRIBUTE} = {this:?}, but {} records {first:?}; pass --accumulator",
+                path.display(),
+                paths[0].display()
+            )));
+        }
+    }
+    Ok(first)
 }
 
 /// The `--replicates` verdict: the camera directions from the scene, then the replicate judge.

@@ -118,6 +118,10 @@ pub fn main() -> i32 {
             return code;
         }
     };
+    if let Err(e) = camsim::render::simd_env_cap() {
+        eprintln!("camsim: error: {e}");
+        return EXIT_BAD_INPUT;
+    }
     let result = match cli.command {
         Command::Coc(args) => coc::run(&args),
         Command::Render(args) => render::run(&args),
@@ -165,4 +169,24 @@ pub(crate) fn check_positive(flag: &str, value: f64) -> Result<f64, CliError> {
             "{flag} must be a finite number > 0, got {value}"
         )))
     }
+}
+
+/// Refuse (exit 2, naming the flag) when an output resolves to one of the command's inputs:
+/// the atomic rename would replace the input with the output. `outputs` pairs each path with
+/// the flag (and file) it comes from. Outputs over other existing files are replaced, as
+/// documented for every `--out`.
+pub(crate) fn refuse_overwriting_inputs(
+    outputs: &[(&str, &std::path::Path)],
+    inputs: &[&std::path::Path],
+) -> Result<(), CliError> {
+    for (flag, out) in outputs {
+        if let Some(input) = camsim::io::overwritten_input(out, inputs) {
+            return Err(CliError::BadInput(format!(
+                "{flag}: {} would overwrite the input {} (camsim never writes over its inputs); choose another path",
+                out.display(),
+                input.display()
+            )));
+        }
+    }
+    Ok(())
 }

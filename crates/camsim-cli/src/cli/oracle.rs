@@ -72,6 +72,7 @@ pub fn run(args: &OracleArgs) -> Result<i32, CliError> {
     };
     // Checked before the scene is read, so a bad flag is named first.
     check_range("tolerance", request.tolerance, TOLERANCE_RANGE)?;
+    super::refuse_overwriting_inputs(&[("--out", &args.out)], &[&args.scene])?;
     let (layered, sha) = load_layered(&args.scene)?;
     let start = std::time::Instant::now();
     let e = request.integrate(&layered)?;

@@ -10,7 +10,8 @@
 //! - `post taa --scene S.json --out OUT.exr --frames F`: the TAA-style hybrid of a layered scene,
 //!   one exact sharp frame per jittered shutter time.
 //!
-//! The two post-processes copy every other channel of the input to the output unchanged.
+//! The two post-processes drop the input's `R.var`, `G.var`, `B.var` (its noise, not the output's);
+//! `dof` writes the `coc.px` it applied; every other channel is copied unchanged.
 
 use super::{CliError, EXIT_OK, check_range};
 use camsim::io::{ExrHeader, ExrImage, read_exr, write_exr_channels};
@@ -211,10 +212,17 @@ fn bad_in(e: impl std::fmt::Display) -> CliError {
     CliError::BadInput(format!("IN: {e}"))
 }
 
-/// The input's colour and depth as a frame.
+/// The input's colour and depth as a frame. A NaN or ∞ colour, or a NaN or negative depth, is
+/// refused naming the channel and pixel: a gather would spread it over its neighbours.
 fn read_frame(img: &ExrImage) -> Result<Frame, CliError> {
+    for c in ["R", "G", "B"] {
+        img.channel_where(c, "finite", f32::is_finite)
+            .map_err(bad_in)?;
+    }
     let rgb = img.rgb(["R", "G", "B"]).map_err(bad_in)?;
-    let z = img.channel("Z").map_err(bad_in)?;
+    let z = img
+        .channel_where("Z", "≥ 0 m (+inf on a miss)", |z| z >= 0.0)
+        .map_err(bad_in)?;
     Ok(Frame {
         width: img.width as u32,
         height: img.height as u32,
@@ -223,23 +231,33 @@ fn read_frame(img: &ExrImage) -> Result<Frame, CliError> {
     })
 }
 
-/// Write `rgb` over the input's R, G, B, keeping its other channels.
+/// Channels of the input that describe its own pixels' noise, not the post-processed output's:
+/// dropped rather than copied as if they held for the result.
+const STALE_CHANNELS: [&str; 3] = ["R.var", "G.var", "B.var"];
+
+/// Write `rgb` over the input's R, G, B and `replaced` over its channels of those names,
+/// dropping [`STALE_CHANNELS`] and keeping every other channel.
 fn write_over(
     input: &ExrImage,
     out: &Path,
     rgb: &[[f32; 3]],
+    replaced: Vec<(&str, Vec<f32>)>,
     note: String,
 ) -> Result<(), CliError> {
     let names = ["R", "G", "B"];
+    let written = |n: &str| {
+        names.contains(&n) || STALE_CHANNELS.contains(&n) || replaced.iter().any(|(r, _)| *r == n)
+    };
     let mut channels: Vec<(&str, Vec<f32>)> = input
         .channels
         .iter()
-        .filter(|(n, _)| !names.contains(&n.as_str()))
+        .filter(|(n, _)| !written(n))
         .map(|(n, d)| (n.as_str(), d.clone()))
         .collect();
     for (c, name) in names.iter().enumerate() {
         channels.push((name, rgb.iter().map(|p| p[c]).collect()));
     }
+    channels.extend(replaced);
     write_rgb_channels(out, input.width, input.height, channels, note)
 }
 
@@ -310,6 +328,10 @@ fn dof_lens(a: &DofArgs, img: &ExrImage, frame: &Frame) -> Result<(Vec<f32>, Ape
         );
         return Ok((coc, Aperture::circle()));
     }
+    if img.channel("coc.px").is_ok() {
+        img.channel_where("coc.px", "finite", f32::is_finite)
+            .map_err(bad_in)?;
+    }
     let coc = img.channel("coc.px").map_err(|_| {
         CliError::BadInput(
             "IN has no coc.px channel: give --scene SCENE.json or the lens flags (--focal-length-mm, --f-number, --focus-distance-m, --sensor-width-mm)".into(),
@@ -320,6 +342,9 @@ fn dof_lens(a: &DofArgs, img: &ExrImage, frame: &Frame) -> Result<(Vec<f32>, Ape
 
 fn run_dof(a: &DofArgs) -> Result<i32, CliError> {
     check_exr_out(&a.out)?;
+    let mut inputs = vec![a.input.as_path()];
+    inputs.extend(a.scene.as_deref());
+    super::refuse_overwriting_inputs(&[("--out", &a.out)], &inputs)?;
     let kernel_kind =
         KernelKind::parse(&a.kernel).map_err(|e| CliError::BadInput(format!("--kernel: {e}")))?;
     if !(1..=256).contains(&a.tile_px) {
@@ -351,6 +376,7 @@ fn run_dof(a: &DofArgs) -> Result<i32, CliError> {
     s.foreground_scale = fg;
     s.background_range_m = a.background_range_m;
     let out = depth_of_field(&frame, &coc, &s);
+    warn_if_no_blur(&coc, a);
     let note = format!(
         "dof: method {}, kernel {}, tile {} px, F {}, background range {} m",
         a.method.method().name(),
@@ -359,12 +385,35 @@ fn run_dof(a: &DofArgs) -> Result<i32, CliError> {
         fg,
         a.background_range_m
     );
-    write_over(&img, &a.out, &out, note)?;
+    write_over(&img, &a.out, &out, vec![("coc.px", coc)], note)?;
     Ok(EXIT_OK)
+}
+
+/// Largest |CoC| (px) below which the gather changes no pixel visibly.
+const NO_BLUR_PX: f32 = 0.5;
+
+/// Say so when `post dof` would do nothing: a pinhole render's own `coc.px` is 0 everywhere.
+fn warn_if_no_blur(coc: &[f32], a: &DofArgs) {
+    let largest = coc.iter().fold(0.0f32, |m, c| m.max(c.abs()));
+    if largest < NO_BLUR_PX {
+        let source = if a.scene.is_some() {
+            "the lens of --scene"
+        } else if a.focal_length_mm.is_some() {
+            "the lens flags"
+        } else {
+            "the input's coc.px (0 for a pinhole render)"
+        };
+        eprintln!(
+            "camsim: warning: the largest CoC from {source} is {largest:.3} px (< {NO_BLUR_PX} px): \
+             the output is the input, unblurred; give --scene SCENE.json or the lens flags for \
+             the lens to simulate"
+        );
+    }
 }
 
 fn run_motion(a: &MotionArgs) -> Result<i32, CliError> {
     check_exr_out(&a.out)?;
+    super::refuse_overwriting_inputs(&[("--out", &a.out)], &[&a.input])?;
     if !(1..=255).contains(&a.taps) {
         return Err(CliError::BadInput(format!(
             "--taps must be an integer in [1, 255], got {}",
@@ -385,8 +434,12 @@ fn run_motion(a: &MotionArgs) -> Result<i32, CliError> {
     }
     let img = read_exr(&a.input).map_err(bad_in)?;
     let frame = read_frame(&img)?;
-    let u = img.channel("forward.u").map_err(bad_in)?;
-    let v = img.channel("forward.v").map_err(bad_in)?;
+    let u = img
+        .channel_where("forward.u", "finite", f32::is_finite)
+        .map_err(bad_in)?;
+    let v = img
+        .channel_where("forward.v", "finite", f32::is_finite)
+        .map_err(bad_in)?;
     let motion: Vec<[f32; 2]> = u.iter().zip(v).map(|(&u, &v)| [u, v]).collect();
     let method = match a.method {
         MotionMethodArg::Seed => MotionMethod::Seed,
@@ -405,7 +458,7 @@ fn run_motion(a: &MotionArgs) -> Result<i32, CliError> {
         a.tile,
         a.soft_z_m
     );
-    write_over(&img, &a.out, &out, note)?;
+    write_over(&img, &a.out, &out, Vec::new(), note)?;
     Ok(EXIT_OK)
 }
 
@@ -458,6 +511,7 @@ fn write_rgb_only(
 
 fn run_accumulate(a: &AccumulateArgs) -> Result<i32, CliError> {
     check_exr_out(&a.out)?;
+    super::refuse_overwriting_inputs(&[("--out", &a.out)], &[&a.scene])?;
     let passes = count_flag("--passes", a.passes)?;
     let seq = match a.sequence.as_str() {
         "seed16" => LensSequence::Seed16,
@@ -486,6 +540,7 @@ fn run_accumulate(a: &AccumulateArgs) -> Result<i32, CliError> {
 
 fn run_taa(a: &TaaArgs) -> Result<i32, CliError> {
     check_exr_out(&a.out)?;
+    super::refuse_overwriting_inputs(&[("--out", &a.out)], &[&a.scene])?;
     let frames = count_flag("--frames", a.frames)?;
     let history = match a.history.split_once(':') {
         None if a.history == "uniform" => History::Uniform,
@@ -495,7 +550,12 @@ fn run_taa(a: &TaaArgs) -> Result<i32, CliError> {
                     "--history: exponential:ALPHA needs a number, got `{alpha}`"
                 ))
             })?;
-            let alpha = check_range("--history exponential:ALPHA", alpha, f64::MIN_POSITIVE, 1.0)?;
+            // Spelled out: check_range would print f64::MIN_POSITIVE as 300 decimal digits.
+            if !(alpha > 0.0 && alpha <= 1.0) {
+                return Err(CliError::BadInput(format!(
+                    "--history exponential:ALPHA must be a number in (0, 1], got {alpha}"
+                )));
+            }
             History::Exponential { alpha }
         }
         _ => {

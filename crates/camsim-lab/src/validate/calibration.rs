@@ -167,11 +167,16 @@ pub fn oracle_scene_names(dir: &Path) -> Vec<String> {
 pub const JUDGE_LABEL: &str =
     "check-image exact per-pixel laws: every-pixel Šidák test + randomised-PIT global χ² (issue 8)";
 
-/// This build's check-image judge: rejects when the verdict fails.
+/// This build's check-image judge on a camsim render: rejects when the verdict fails. camsim
+/// sums in f64, so it is judged under that model, as its EXR header tells `check-image`.
 #[must_use]
 pub fn rejects(expected: &ExpectedImage, image: &[[f64; 3]], spp: u32, alpha: f64) -> bool {
-    !camsim::oracle::judge::check_image(expected, image, spp, alpha, camsim::io::SampleType::F32)
-        .passed
+    use camsim::oracle::judge::{Accumulator, JudgeOptions, check_image_with};
+    let options = JudgeOptions {
+        accumulator: Accumulator::F64,
+        ..JudgeOptions::new(spp, alpha)
+    };
+    !check_image_with(expected, image, &options).passed
 }
 
 /// The reduced suite CI runs: two scenes, spp 1 and 16, 40 seeds, one power cell.

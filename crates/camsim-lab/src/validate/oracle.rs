@@ -6,7 +6,7 @@
 use super::reference::MANIFEST;
 use super::{CheckKind, Outcome, Planned, case_seed};
 use camsim::optics::ThinLens;
-use camsim::oracle::judge::{SampleType, Verdict, check_image};
+use camsim::oracle::judge::{Accumulator, JudgeOptions, Verdict, check_image_with};
 use camsim::oracle::{integrate_image, layered_from_scene};
 use camsim::render::{RenderOptions, render};
 use camsim::scene::Scene;
@@ -51,27 +51,43 @@ fn judge_render(
 ) -> Result<Verdict, String> {
     let layered = layered_from_scene(scene).map_err(|e| e.to_string())?;
     let expected = integrate_image(&layered, TOLERANCE);
-    Ok(check_image(
+    // camsim sums in f64: its true accumulator model.
+    let options = JudgeOptions {
+        accumulator: Accumulator::F64,
+        ..JudgeOptions::new(spp, alpha)
+    };
+    Ok(check_image_with(
         &expected,
         &render_rgb(rendered, spp, seed),
-        spp,
-        alpha,
-        SampleType::F32,
+        &options,
     ))
 }
 
 /// A judge's verdict as a validate outcome: rejected or not at the image's family level `α₁`.
 fn judged(verdict: Result<Verdict, String>) -> Outcome {
     match verdict {
-        Ok(v) => Outcome::Judged {
-            statistic: 1.0 - v.pass_fraction,
-            p_value: Some(v.p_value),
-            rejected: !v.passed,
-            detail: format!(
-                "{:.4} of pixels within |z| ≤ {:.2}; global χ² p = {:.3e}",
-                v.pass_fraction, v.z_threshold, v.p_value
-            ),
-        },
+        Ok(v) => {
+            // The statistic shown is the global part's mean z² (≈ 1 for a right render), which
+            // says more than the failing-pixel fraction (0 whenever the row passes).
+            let (z2, dof) = v
+                .channels
+                .iter()
+                .fold((0.0, 0usize), |(s, n), t| (s + t.statistic, n + t.dof));
+            let mean_z2 = z2 / dof.max(1) as f64;
+            Outcome::Judged {
+                statistic: mean_z2,
+                p_value: Some(v.p_value),
+                rejected: !v.passed,
+                detail: format!(
+                    "mean z² {mean_z2:.3} over {dof} entries; {} of {} pixels beyond |z| {:.2}; \
+                     global χ² p = {:.3e}",
+                    v.failing_pixels,
+                    v.z_image.len(),
+                    v.z_threshold,
+                    v.p_value
+                ),
+            }
+        }
         Err(e) => Outcome::Error(e),
     }
 }
@@ -139,11 +155,14 @@ fn mitsuba_vs_oracle(root: &Path, alpha: f64) -> Result<Verdict, String> {
     let image = camsim::io::read_exr(&root.join("data/mitsuba/mitsuba_dof_layers.exr"))
         .map_err(|e| e.to_string())?;
     let rgb = image.rgb(["R", "G", "B"]).map_err(|e| e.to_string())?;
-    Ok(check_image(
+    // Mitsuba 3's hdrfilm sums recursively in f32.
+    let options = JudgeOptions {
+        accumulator: Accumulator::F32,
+        ..JudgeOptions::new(spp, alpha)
+    };
+    Ok(check_image_with(
         &integrate_image(&layered, 1e-6),
         &rgb,
-        spp,
-        alpha,
-        SampleType::F32,
+        &options,
     ))
 }
