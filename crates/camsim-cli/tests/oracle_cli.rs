@@ -403,20 +403,9 @@ fn check_image_reuses_a_precomputed_oracle_exr_and_refuses_another_scenes() {
         "/data/scenes/oracle_occlusion.json"
     ));
     let s = occlusion.to_str().unwrap();
-    let expected = tmp("reuse_expected.exr");
-    let (code, text) = camsim(&[
-        "oracle",
-        s,
-        "--out",
-        expected.to_str().unwrap(),
-        "--tolerance",
-        "1e-5",
-    ]);
-    assert_eq!(code, 0, "{text}");
     let render = tmp("reuse_render.exr");
     render_to(occlusion, &render, 64, 9);
     let r = render.to_str().unwrap();
-    let e = expected.to_str().unwrap();
     let verdict = |t: &str| {
         t.lines()
             .filter(|l| {
@@ -426,6 +415,24 @@ fn check_image_reuses_a_precomputed_oracle_exr_and_refuses_another_scenes() {
             .join("\n")
     };
     let (code_a, a) = camsim(&["check-image", s, r, "--spp", "64", "--no-fit"]);
+    // The judge tightens its own oracle until it is resolved at 64 spp; store one at the tolerance
+    // it reached, which must then give the same verdict.
+    let resolved = a
+        .split("oracle tolerance ")
+        .nth(1)
+        .and_then(|t| t.split_whitespace().next())
+        .unwrap_or_else(|| panic!("no oracle tolerance printed:\n{a}"));
+    let expected = tmp("reuse_expected.exr");
+    let (code, text) = camsim(&[
+        "oracle",
+        s,
+        "--out",
+        expected.to_str().unwrap(),
+        "--tolerance",
+        resolved,
+    ]);
+    assert_eq!(code, 0, "{text}");
+    let e = expected.to_str().unwrap();
     let (code_b, b) = camsim(&[
         "check-image",
         s,
