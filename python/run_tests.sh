@@ -34,6 +34,8 @@ if [ -n "${CAMSIM_WHEEL_PROFILE:-}" ]; then profile=(--profile "$CAMSIM_WHEEL_PR
   && "$venv/bin/maturin" sdist --out "$dist")
 wheel="$(ls "$dist"/camsim-*-abi3-*.whl)"
 ls -l "$dist"
+# --force-reinstall: a reused venv (VENV=) holds an older build of the same version.
+"$py" -m pip install --quiet --force-reinstall --no-deps "$wheel"
 "$py" -m pip install --quiet "$wheel[test]"
 echo "camsim Python package installed in $(( $(date +%s) - start )) s"
 if [ "$mitsuba" = 1 ]; then
