@@ -72,6 +72,9 @@ class SampleCheck(_Result):
     sample_count: int
     resolution: int
     pooled_cells: int
+    # Present only when verdict == "outside_domain" (samples outside the aperture).
+    outside_count: int
+    first_outside: Tuple[float, float]
 
 def check_samples(points: npt.NDArray[np.floating[Any]], *, shape: _Shape, blades: Optional[int] = ...,
                   rotation_deg: Optional[float] = ..., roundness: Optional[float] = ...,
