@@ -79,7 +79,9 @@ def test_check_image_gives_the_cli_verdict_on_the_same_pixels(cli, tmp_path, sca
     assert np.array_equal(from_file, in_memory)
     p = run(cli, "check-image", OCCLUSION, exr, "--spp", spp, "--no-fit", ok=(0, 1))
     cli_verdict, cli_frac, cli_p = parse_check_image(p.stdout)
-    res = camsim.check_image(camsim.load_scene(OCCLUSION), from_file, spp=spp)
+    # The CLI reads the accumulator the render recorded in its header (camsim sums in f64); an
+    # array carries no header, so Python is told.
+    res = camsim.check_image(camsim.load_scene(OCCLUSION), from_file, spp=spp, accumulator="f64")
     assert cli_verdict == res.verdict == verdict
     assert (p.returncode == 0) == res.passed
     assert cli_frac == pytest.approx(res.pass_fraction, abs=5e-7)

@@ -138,7 +138,8 @@ def test_check_image_bad_input(scene, expected):
         camsim.check_image(scene, good, spp=4, expected=expected, tolerance=1e-4)
     with pytest.raises(ValueError, match="computed for another scene"):
         camsim.check_image(aperture_scaled(1.05), good, spp=4, expected=expected)
-    with pytest.raises(TypeError, match="rgb must be a numpy.ndarray"):
+    # A list is a set of replicates (check-image --replicates), so a nested list names its first.
+    with pytest.raises(TypeError, match=r"rgb\[0\] must be a numpy.ndarray"):
         camsim.check_image(scene, good.tolist(), spp=4)
     with pytest.raises(TypeError, match="scene must be a camsim.Scene or a path"):
         camsim.check_image(42, good, spp=4)

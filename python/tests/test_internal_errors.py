@@ -67,6 +67,7 @@ CALLS = {
     "Expected.to_dict": lambda o: o["expected"].to_dict(),
     "oracle": lambda o: N.oracle(o["scene"], tolerance=1e-2),
     "check_image": lambda o: N.check_image(o["scene"], o["rgb"], spp=4),
+    "check_replicates": lambda o: N.check_replicates(o["scene"], [o["rgb"], o["rgb"]], spp=4),
     "compare": lambda o: N.compare(o["rgb"], o["rgb"], spp_a=4, spp_b=4),
     "read_exr": lambda o: N.read_exr("/nonexistent.exr"),
 }
