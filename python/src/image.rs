@@ -309,6 +309,45 @@ fn expected_arg(
     Ok((expected, tol))
 }
 
+/// The arguments check_image and check_replicates share, validated once.
+struct JudgeArgs {
+    spp: u32,
+    alpha: f64,
+    expected: Option<Py<Expected>>,
+    tol: f64,
+    layered: camsim::oracle::LayeredScene,
+    size: [u32; 2],
+    accumulator: Accumulator,
+    rays: RayPrecision,
+}
+
+fn judge_args(
+    scene: &Bound<'_, PyAny>,
+    spp: u32,
+    alpha: f64,
+    expected: Option<&Bound<'_, PyAny>>,
+    tolerance: Option<f64>,
+    accumulator: &str,
+    rays: &str,
+) -> PyResult<JudgeArgs> {
+    let (accumulator, rays) = renderer_model(accumulator, rays)?;
+    let scene = scene_arg(scene)?;
+    let s: &Scene = scene.get();
+    let spp = judge_spp("spp", spp)?;
+    let alpha = in_range("alpha", alpha, 1e-12, 0.5)?;
+    let (expected, tol) = expected_arg(s, expected, tolerance)?;
+    Ok(JudgeArgs {
+        spp,
+        alpha,
+        expected,
+        tol,
+        layered: s.layered()?,
+        size: s.resolution(),
+        accumulator,
+        rays,
+    })
+}
+
 /// `camsim check-image --replicates`: judge K ≥ 2 independent N-spp renders (any unbiased
 /// sampler, QMC included) against the exact oracle (`camsim::oracle::replicates`).
 #[pyfunction]
@@ -326,14 +365,16 @@ fn check_replicates<'py>(
     rays: &str,
 ) -> PyResult<Bound<'py, PyDict>> {
     entry("check_replicates", || {
-        let (accumulator, rays) = renderer_model(accumulator, rays)?;
-        let scene = scene_arg(scene)?;
-        let s: &Scene = scene.get();
-        let spp = judge_spp("spp", spp)?;
-        let alpha = in_range("alpha", alpha, 1e-12, 0.5)?;
-        let (expected, tol) = expected_arg(s, expected, tolerance)?;
-        let layered = s.layered()?;
-        let [w, h] = s.resolution();
+        let JudgeArgs {
+            spp,
+            alpha,
+            expected,
+            tol,
+            layered,
+            size: [w, h],
+            accumulator,
+            rays,
+        } = judge_args(scene, spp, alpha, expected, tolerance, accumulator, rays)?;
         if replicates.len() < 2 {
             return Err(value_error(format!(
                 "rgb must be a list of at least 2 replicate images, got {}",
@@ -457,14 +498,16 @@ fn check_image<'py>(
     rays: &str,
 ) -> PyResult<Bound<'py, PyDict>> {
     entry("check_image", || {
-        let (accumulator, rays) = renderer_model(accumulator, rays)?;
-        let scene = scene_arg(scene)?;
-        let s: &Scene = scene.get();
-        let spp = judge_spp("spp", spp)?;
-        let alpha = in_range("alpha", alpha, 1e-12, 0.5)?;
-        let (expected, tol) = expected_arg(s, expected, tolerance)?;
-        let layered = s.layered()?;
-        let [w, h] = s.resolution();
+        let JudgeArgs {
+            spp,
+            alpha,
+            expected,
+            tol,
+            layered,
+            size: [w, h],
+            accumulator,
+            rays,
+        } = judge_args(scene, spp, alpha, expected, tolerance, accumulator, rays)?;
         let (image, sample_type) = rgb_arg("rgb", rgb, w, h)?;
         let (v, coc_fit) = compute(py, || {
             let integrated;
