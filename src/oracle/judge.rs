@@ -362,6 +362,19 @@ fn judge_entry(
     }
 }
 
+/// A bound on the realised mean |sample| of a pixel observed at `x` whose outcomes have mean
+/// absolute value `mean_abs`, smallest value `lowest` and largest |value| `largest_abs`: for
+/// non-negative outcomes the pixel's own mean, so `max(|x|, E|X|)`, else `largest_abs`; raised by
+/// 2⁻²² for the file's rounding of `x`.
+pub(super) fn realised_abs_mean(x: f64, mean_abs: f64, lowest: f64, largest_abs: f64) -> f64 {
+    let realised = if lowest >= 0.0 {
+        x.abs().max(mean_abs)
+    } else {
+        largest_abs
+    };
+    realised * (1.0 + 2f64.powi(-22))
+}
+
 /// The slacks of channel `c` of a pixel with outcome values `values` (probabilities `probs`),
 /// law slack `e` and observed value `x`. The accumulation bounds scale with the realised mean
 /// absolute sample, which for non-negative values is the pixel's own mean, so `max(|x|, E|X|)`
@@ -377,15 +390,18 @@ fn entry_slack(
 ) -> EntrySlack {
     let mean_abs: f64 = values.iter().zip(probs).map(|(v, p)| v.abs() * p).sum();
     let mean: f64 = values.iter().zip(probs).map(|(v, p)| v * p).sum();
-    let realised = if values.iter().all(|v| *v >= 0.0) {
-        x.abs().max(mean_abs)
-    } else {
-        values.iter().fold(0.0_f64, |m, v| m.max(v.abs()))
-    };
+    let lowest = values.iter().fold(f64::INFINITY, |m, v| m.min(*v));
+    let largest_abs = values.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
     let st = o.sample_types[c];
     EntrySlack {
         law_tv: e,
-        value: value_slack(x, realised * (1.0 + 2f64.powi(-22)), n, st, o.accumulator),
+        value: value_slack(
+            x,
+            realised_abs_mean(x, mean_abs, lowest, largest_abs),
+            n,
+            st,
+            o.accumulator,
+        ),
         at_mean: value_slack(mean, mean_abs, n, st, o.accumulator),
     }
 }

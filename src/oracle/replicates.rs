@@ -21,7 +21,7 @@
 //!    (`validation/replicates/`), not proven.
 
 use super::image::{ExpectedImage, integrate_image};
-use super::judge::{JudgeOptions, value_slack};
+use super::judge::{JudgeOptions, realised_abs_mean, value_slack};
 use super::layered::{LayeredScene, TimeDensity};
 use crate::sampling::aperture::{Aperture, ShapeSpec};
 use statrs::distribution::{ContinuousCDF, StudentsT};
@@ -348,16 +348,9 @@ pub fn check_replicates(
             let delta = values
                 .clone()
                 .map(|x| {
-                    // The realised mean |sample| (as the single-image judge bounds it): the
-                    // pixel's own value for non-negative outcomes, else the largest |outcome|.
-                    let realised = if lo >= 0.0 {
-                        x.abs().max(mean_abs)
-                    } else {
-                        lo.abs().max(hi.abs())
-                    };
                     value_slack(
                         x,
-                        realised * (1.0 + 2f64.powi(-22)),
+                        realised_abs_mean(x, mean_abs, lo, lo.abs().max(hi.abs())),
                         options.spp,
                         options.sample_types[c],
                         options.accumulator,
