@@ -452,6 +452,37 @@ fn verify_detects_corrupt_truncated_deleted_and_extra_files() {
 }
 
 #[test]
+fn a_stray_file_in_a_finished_item_is_reported_on_resume_and_removed_on_request() {
+    let d = scratch("stray");
+    let ds = d.join("ds");
+    copy_tree(reference(), &ds);
+    let spec = spec_file(&d, SPEC);
+    let stray = ds.join("items/000003/notes.txt");
+    std::fs::write(&stray, b"mine").unwrap();
+    // The resume keeps the finished item (nothing to rebuild) but names the file and the flag.
+    let o = build(&spec, &ds, &[], &[]);
+    assert_eq!(o.status.code(), Some(0), "{}", text(&o));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        err.contains("items/000003/notes.txt is not a file of its finished item")
+            && err.contains("--remove-stray"),
+        "{err}"
+    );
+    assert!(stray.exists(), "kept without --remove-stray");
+    assert_eq!(verify(&ds, &[]).0, 1, "verify still reports it");
+    // With the flag it goes, and verify is clean again.
+    let o = build(&spec, &ds, &["--remove-stray"], &[]);
+    assert_eq!(o.status.code(), Some(0), "{}", text(&o));
+    assert!(text(&o).contains("removed items/000003/notes.txt"), "{}", text(&o));
+    assert!(!stray.exists());
+    let (code, out) = verify(&ds, &[]);
+    assert_eq!(code, 0, "{out}");
+    // Power twin: a clean resume names nothing.
+    let o = build(&spec, &ds, &[], &[]);
+    assert!(!text(&o).contains("not a file of its finished item"), "{}", text(&o));
+}
+
+#[test]
 fn rerender_catches_a_consistently_relabelled_file() {
     // Power twin of --rerender: item 5's render replaced by item 6's, with the entry and the
     // manifest patched to match, passes the checksum pass and must fail the re-render.

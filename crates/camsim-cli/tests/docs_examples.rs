@@ -1,5 +1,6 @@
-//! The worked examples in `docs/` print what the binary prints (issue 26: `docs/oracle.md` showed
-//! a `--pit-seed 0` verdict after the default changed). Each fenced block right after a
+//! The worked examples in `README.md` and `docs/` print what the binary prints (issue 26:
+//! `docs/oracle.md` showed a `--pit-seed 0` verdict after the default changed). Each fenced block
+//! right after a
 //! `<!-- Checked by …docs_examples.rs … -->` marker (quick, self-contained examples only: not the
 //! illustrative ones with placeholder files or hour-long runs) is run in a scratch folder, in
 //! order; the lines after a `$ camsim` command are its expected output, where `  ...` skips actual
@@ -78,25 +79,31 @@ fn mismatch(expected: &[String], actual: &[&str]) -> Option<String> {
 }
 
 fn run(dir: &Path, args: &[String]) -> String {
-    let scenes = root().join("data/scenes/");
+    let data = root().join("data/");
     let args: Vec<String> = args
         .iter()
-        .map(|a| a.replace("data/scenes/", scenes.to_str().unwrap()))
+        .map(|a| match a.strip_prefix("data/") {
+            Some(rest) => format!("{}{rest}", data.display()),
+            None => a.clone(),
+        })
         .collect();
     let out = Command::new(env!("CARGO_BIN_EXE_camsim"))
         .args(&args)
         .current_dir(dir)
         .output()
         .unwrap();
-    String::from_utf8_lossy(&out.stdout).into_owned()
+    // Paths the command prints read as the docs spell them.
+    String::from_utf8_lossy(&out.stdout).replace(&data.display().to_string(), "data/")
 }
 
-#[test]
-fn oracle_md_examples_print_what_the_docs_show() {
-    let text = std::fs::read_to_string(root().join("docs/oracle.md")).unwrap();
+/// Every marked block of `doc` (relative to the checkout), run in order in one scratch folder:
+/// each mismatch, and the scratch folder.
+fn check_doc(doc: &str) -> (Vec<String>, PathBuf) {
+    let text = std::fs::read_to_string(root().join(doc)).unwrap();
     let blocks = examples(&text);
-    assert!(!blocks.is_empty(), "no `$ camsim` examples found");
-    let dir = std::env::temp_dir().join(format!("camsim-docs-examples-{}", std::process::id()));
+    assert!(!blocks.is_empty(), "{doc}: no checked `$ camsim` examples found");
+    let tag = doc.replace(['/', '.'], "-");
+    let dir = std::env::temp_dir().join(format!("camsim-docs-{tag}-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
     let mut problems = Vec::new();
     for block in &blocks {
@@ -105,12 +112,29 @@ fn oracle_md_examples_print_what_the_docs_show() {
             let lines: Vec<&str> = out.lines().collect();
             if let Some(m) = mismatch(&ex.expected, &lines) {
                 problems.push(format!(
-                    "$ camsim {}\n  {m}\n--- actual:\n{out}",
+                    "{doc}: $ camsim {}\n  {m}\n--- actual:\n{out}",
                     ex.args.join(" ")
                 ));
             }
         }
     }
+    (problems, dir)
+}
+
+#[test]
+fn readme_and_docs_quick_examples_print_what_they_show() {
+    let mut problems = Vec::new();
+    for doc in ["README.md", "docs/scene-format.md", "docs/datasets.md"] {
+        let (p, dir) = check_doc(doc);
+        problems.extend(p);
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+    assert!(problems.is_empty(), "{}", problems.join("\n"));
+}
+
+#[test]
+fn oracle_md_examples_print_what_the_docs_show() {
+    let (mut problems, dir) = check_doc("docs/oracle.md");
     // The example's 16-spp render judged as 256 spp: a variance-scale mismatch, named as such
     // before any lens fit (and the right --spp above gives the fit, not this).
     let wrong: Vec<String> = "check-image data/scenes/oracle_occlusion.json render.exr --spp 256"
@@ -118,10 +142,9 @@ fn oracle_md_examples_print_what_the_docs_show() {
         .map(String::from)
         .collect();
     let out = run(&dir, &wrong);
-    assert!(
-        out.contains("check --spp: the image is") && !out.contains("fitted CoC"),
-        "{out}"
-    );
+    if !(out.contains("check --spp: the image is") && !out.contains("fitted CoC")) {
+        problems.push(format!("--spp 256 not named as a variance mismatch: {out}"));
+    }
     std::fs::remove_dir_all(&dir).unwrap();
     assert!(problems.is_empty(), "{}", problems.join("\n"));
 }

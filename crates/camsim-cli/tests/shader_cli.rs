@@ -437,3 +437,58 @@ fn post_taa_and_accumulate_render_layered_scenes_and_name_bad_flags() {
     assert_eq!(code, 2);
     assert!(text.contains("--sequence"), "{text}");
 }
+
+#[test]
+fn render_sharp_makes_the_frame_post_motion_blurs() {
+    let (sharp, blurred, post) = (tmp("sharp.exr"), tmp("blurred.exr"), tmp("sharp_mb.exr"));
+    let s = scene("moving_edge");
+    let render = |out: &PathBuf, extra: &[&str]| {
+        let mut args = vec!["render", &s, "--out", out.to_str().unwrap(), "--quiet"];
+        args.extend_from_slice(extra);
+        let (code, text) = camsim(&args);
+        assert_eq!(code, 0, "{text}");
+        read_exr(out).unwrap()
+    };
+    let frame = render(&sharp, &["--sharp", "--spp", "16"]);
+    let truth = render(&blurred, &["--spp", "64"]);
+    // The moving rectangle's motion vectors survive: -0.5 m/s × 20 ms at 1 m is 8.4 px left.
+    let u = frame.channel("forward.u").unwrap();
+    let fastest = u.iter().fold(0.0f32, |m, v| m.min(*v));
+    assert!((fastest + 8.4).abs() < 0.1, "forward.u {fastest}");
+    assert_eq!(u, truth.channel("forward.u").unwrap());
+    let (code, text) = camsim(&[
+        "post",
+        "motion",
+        sharp.to_str().unwrap(),
+        "--out",
+        post.to_str().unwrap(),
+        "--method",
+        "box",
+    ]);
+    assert_eq!(code, 0, "{text}");
+    // Blurring the sharp frame brings it at least halfway to the motion-blurred render (power
+    // twin: the sharp frame itself, far from it).
+    let err = |img: &camsim::io::ExrImage| -> f64 {
+        let (a, b) = (img.channel("R").unwrap(), truth.channel("R").unwrap());
+        a.iter().zip(b).map(|(x, y)| f64::from((x - y).abs())).sum()
+    };
+    let (before, after) = (err(&frame), err(&read_exr(&post).unwrap()));
+    assert!(after < 0.5 * before, "|sharp − blurred| {before:.2}, after post motion {after:.2}");
+    println!("|sharp − blurred| {before:.2}, after post motion {after:.2}");
+    // A rolling shutter has no one instant: refused, naming the flag.
+    let rolling = tmp("rolling.json");
+    let text = std::fs::read_to_string(&s).unwrap().replace(
+        "\"close_s\": 0.02,",
+        "\"close_s\": 0.02, \"rolling\": {\"readout_s\": 0.01},",
+    );
+    std::fs::write(&rolling, text).unwrap();
+    let (code, text) = camsim(&[
+        "render",
+        rolling.to_str().unwrap(),
+        "--out",
+        tmp("rolling.exr").to_str().unwrap(),
+        "--sharp",
+    ]);
+    assert_eq!(code, 2, "{text}");
+    assert!(text.contains("--sharp") && text.contains("rolling"), "{text}");
+}

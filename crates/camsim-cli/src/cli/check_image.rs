@@ -336,14 +336,7 @@ pub fn run(args: &CheckImageArgs) -> Result<i32, CliError> {
         if let Some(noise) = noise {
             println!("{}", noise.message(args.spp));
         } else if fit.identifiable {
-            let pct = 100.0 * (fit.scale - 1.0);
-            // Below the printed precision "0.0 % too small" reads as a contradiction.
-            let verdict = if pct.abs() < 0.05 {
-                "your CoC matches to within 0.05 %".to_string()
-            } else {
-                let side = if pct > 0.0 { "large" } else { "small" };
-                format!("your CoC is {:.1} % too {side}", pct.abs())
-            };
+            let verdict = coc_scale_verdict(fit.scale);
             println!(
                 "fitted CoC scale: {:.4} ({verdict}); Σz² {:.1} at the fit, {:.1} as specified",
                 fit.scale, fit.chi2_at_fit, fit.chi2_at_one
@@ -436,4 +429,29 @@ fn run_replicates(
     );
     println!("verdict: {}", if v.passed { "PASS" } else { "FAIL" });
     Ok(if v.passed { EXIT_OK } else { EXIT_FAIL })
+}
+
+/// The fitted CoC scale in words; below the printed precision "0.0 % too small" would read as a
+/// contradiction, so it says the CoC matches.
+fn coc_scale_verdict(scale: f64) -> String {
+    let pct = 100.0 * (scale - 1.0);
+    if pct.abs() < 0.05 {
+        "your CoC matches to within 0.05 %".to_string()
+    } else {
+        let side = if pct > 0.0 { "large" } else { "small" };
+        format!("your CoC is {:.1} % too {side}", pct.abs())
+    }
+}
+
+#[cfg(test)]
+mod coc_verdict_tests {
+    use super::coc_scale_verdict;
+
+    #[test]
+    fn a_scale_within_the_printed_precision_matches_rather_than_being_0_0_percent_off() {
+        assert_eq!(coc_scale_verdict(0.9996), "your CoC matches to within 0.05 %");
+        assert_eq!(coc_scale_verdict(1.0004), "your CoC matches to within 0.05 %");
+        assert_eq!(coc_scale_verdict(1.052), "your CoC is 5.2 % too large");
+        assert_eq!(coc_scale_verdict(0.99), "your CoC is 1.0 % too small");
+    }
 }

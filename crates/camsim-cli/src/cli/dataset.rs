@@ -59,6 +59,10 @@ struct BuildArgs {
     /// No progress bar or progress lines.
     #[arg(long)]
     quiet: bool,
+    /// Delete files in finished items that their `item.json` does not list (default: name them
+    /// on stderr and keep them; `dataset verify` reports each as extra).
+    #[arg(long)]
+    remove_stray: bool,
 }
 
 #[derive(Debug, Args)]
@@ -133,6 +137,20 @@ fn in_pool<T: Send>(threads: Option<usize>, f: impl FnOnce() -> T + Send) -> T {
     }
 }
 
+/// Name the stray files of finished items, and what was (or can be) done about them.
+fn report_stray(report: &dataset::BuildReport) {
+    for f in &report.stray {
+        if report.stray_removed {
+            eprintln!("camsim: removed {f}: not a file of its finished item (--remove-stray)");
+        } else {
+            eprintln!(
+                "camsim: warning: {f} is not a file of its finished item, so `dataset verify` \
+                 reports it as extra; rerun with --remove-stray to delete it"
+            );
+        }
+    }
+}
+
 /// Run `camsim dataset`.
 pub fn run(args: &DatasetArgs) -> Result<i32, CliError> {
     match &args.command {
@@ -165,6 +183,7 @@ fn run_build(a: &BuildArgs) -> Result<i32, CliError> {
         threads: a.threads,
         fail_fast: a.fail_fast,
         fault,
+        remove_stray: a.remove_stray,
     };
     let progress = Progress::new(a.quiet);
     let report = dataset::build(spec, &a.out, &options, &progress).map_err(|e| match e {
@@ -174,6 +193,7 @@ fn run_build(a: &BuildArgs) -> Result<i32, CliError> {
     for (i, why) in &report.rebuilt_broken {
         eprintln!("camsim: item {i} was broken and has been rebuilt: {why}");
     }
+    report_stray(&report);
     let rate = report.built as f64 / report.build_time_s.max(1e-9);
     println!(
         "shard {}/{}: {} items: {} already finished, {} built, {} failed{} in {:.2} s ({:.2} items/s)",

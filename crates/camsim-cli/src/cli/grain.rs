@@ -9,6 +9,7 @@ use camsim::io::{ExrHeader, read_exr, write_exr_channels};
 use camsim_lab::shader::grain::{BooleanGrain, RadiusLaw, SeedGrain};
 use clap::{Args, ValueEnum};
 use std::collections::BTreeMap;
+use std::io::IsTerminal;
 use std::path::PathBuf;
 
 /// `--model` values.
@@ -60,6 +61,41 @@ pub struct GrainArgs {
     /// Seed (any u64). Default 0.
     #[arg(long, default_value_t = 0)]
     pub seed: u64,
+}
+
+/// The Boolean model's progress on stderr, drawn only when stderr is a terminal: output rows over
+/// every channel.
+struct RowBar(Option<indicatif::ProgressBar>);
+
+impl RowBar {
+    fn new(rows: u64) -> Self {
+        if !std::io::stderr().is_terminal() {
+            return Self(None);
+        }
+        let bar = indicatif::ProgressBar::with_draw_target(
+            Some(rows),
+            indicatif::ProgressDrawTarget::stderr(),
+        );
+        bar.set_style(
+            indicatif::ProgressStyle::with_template(
+                "grain {bar:40} {pos}/{len} rows (all channels) {elapsed} (eta {eta})",
+            )
+            .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
+        );
+        Self(Some(bar))
+    }
+
+    fn row_done(&self) {
+        if let Some(b) = &self.0 {
+            b.inc(1);
+        }
+    }
+
+    fn finish(&self) {
+        if let Some(b) = &self.0 {
+            b.finish_and_clear();
+        }
+    }
 }
 
 /// Run `camsim grain`.
@@ -147,23 +183,19 @@ pub fn run(args: &GrainArgs) -> Result<i32, CliError> {
                 );
             }
             let (ow, oh) = g.output_size(w, h);
+            let bar = RowBar::new(u64::from(oh) * planes.len() as u64);
             let out: Vec<Vec<f32>> = planes
                 .iter()
                 .enumerate()
                 .map(|(c, p)| {
-                    eprintln!(
-                        "camsim: grain: channel {} of {} ({ow}x{oh} px, {} samples a pixel)",
-                        c + 1,
-                        planes.len(),
-                        args.samples
-                    );
                     let grey: Vec<f32> = p
                         .iter()
                         .map(|v| if v.is_nan() { 0.0 } else { v.clamp(0.0, 1.0) })
                         .collect();
-                    g.render_channel(&grey, w, h, c as u32)
+                    g.render_channel_with(&grey, w, h, c as u32, &|| bar.row_done())
                 })
                 .collect();
+            bar.finish();
             text.insert(
                 "camsim/grain".into(),
                 format!(

@@ -51,6 +51,12 @@ pub struct RenderArgs {
     /// Print camera samples per second to stdout.
     #[arg(long)]
     stats: bool,
+    /// Render the sharp frame instead: through a pinhole, at the shutter-mid instant, with the
+    /// scene's motion vectors (`forward.u/v`, px over the open shutter) and its lens's `coc.px`:
+    /// the input `post motion` and `post dof` blur (`docs/datasets.md`). Refused with a rolling
+    /// shutter. Default off.
+    #[arg(long)]
+    sharp: bool,
 }
 
 /// The sampling flags `render` and `bench` share.
@@ -153,7 +159,12 @@ pub fn run(args: &RenderArgs) -> Result<i32, CliError> {
     }
     let (file, scene) = load_valid_scene(args.scene.as_deref())?;
     args.sampling.check_budget(&scene)?;
-    let image = render(&scene, &options);
+    let image = if args.sharp {
+        camsim_lab::dataset::outputs::sharp_frame(&file, true, &options)
+            .map_err(|e| CliError::BadInput(format!("--sharp: {e}")))?
+    } else {
+        render(&scene, &options)
+    };
     let runtime = |e: camsim::io::IoError| CliError::Runtime(e.to_string());
     write_exr(&args.out, &image).map_err(runtime)?;
     write_png_preview(&png, &image).map_err(runtime)?;

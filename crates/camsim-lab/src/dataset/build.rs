@@ -12,7 +12,7 @@
 
 use super::manifest::{
     FAILURE_FILE, FailedItem, FileEntry, HEADER_FILE, Header, ITEM_FILE, ItemEntry, ItemState,
-    Manifest, OracleInfo, check_item, item_dir, sync_dir, write_json,
+    Manifest, OracleInfo, check_item, item_dir, stray_files, sync_dir, write_json,
 };
 use super::outputs::write_item;
 use super::plan::Planner;
@@ -114,6 +114,9 @@ pub struct BuildOptions {
     pub fail_fast: bool,
     /// A fault to inject (tests).
     pub fault: Option<Fault>,
+    /// Delete the stray files found in finished items (default: only report them in
+    /// [`BuildReport::stray`]).
+    pub remove_stray: bool,
 }
 
 /// Progress callbacks (the CLI draws a bar from them).
@@ -144,6 +147,11 @@ pub struct BuildReport {
     pub built: u64,
     /// Items whose entry was present but broken (rebuilt): index and reason.
     pub rebuilt_broken: Vec<(u64, String)>,
+    /// Files in finished items that their entries do not list (dataset-relative paths), which
+    /// `verify` reports as extra; deleted when [`BuildOptions::remove_stray`] is set.
+    pub stray: Vec<String>,
+    /// Whether [`Self::stray`] were deleted.
+    pub stray_removed: bool,
     /// Items that failed: index and error.
     pub failed: Vec<(u64, String)>,
     /// Items not started because of `fail_fast`.
@@ -243,14 +251,24 @@ fn build_shard(
     let mut todo = Vec::new();
     let mut rebuilt_broken = Vec::new();
     let mut already_finished = 0;
+    let mut stray = Vec::new();
     for (i, s) in states {
         match s {
-            ItemState::Finished(_) => already_finished += 1,
+            ItemState::Finished(entry) => {
+                already_finished += 1;
+                stray.extend(stray_files(out, &entry)?);
+            }
             ItemState::Absent => todo.push(i),
             ItemState::Broken(why) => {
                 rebuilt_broken.push((i, why));
                 todo.push(i);
             }
+        }
+    }
+    if options.remove_stray {
+        for f in &stray {
+            let p = out.join(f);
+            std::fs::remove_file(&p).map_err(|e| DatasetError::io(&p, e))?;
         }
     }
     progress.start(todo.len() as u64, already_finished);
@@ -295,6 +313,8 @@ fn build_shard(
         already_finished,
         built: built.into_inner(),
         rebuilt_broken,
+        stray_removed: options.remove_stray && !stray.is_empty(),
+        stray,
         failed,
         not_started,
         manifest,

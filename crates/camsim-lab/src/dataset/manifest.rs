@@ -214,6 +214,43 @@ pub fn item_dir(dir: &Path, id: &str) -> PathBuf {
     dir.join(ITEMS_DIR).join(id)
 }
 
+/// Every file under `dir`, as `/`-separated paths after `rel`, sorted.
+pub(crate) fn walk_files(dir: &Path, rel: &str, out: &mut Vec<String>) -> Result<(), DatasetError> {
+    let mut list: Vec<_> = std::fs::read_dir(dir)
+        .map_err(|e| DatasetError::io(dir, e))?
+        .filter_map(Result::ok)
+        .collect();
+    list.sort_by_key(|d| d.file_name());
+    for d in list {
+        let name = d.file_name().to_string_lossy().into_owned();
+        let r = if rel.is_empty() {
+            name
+        } else {
+            format!("{rel}/{name}")
+        };
+        if d.file_type().is_ok_and(|t| t.is_dir()) {
+            walk_files(&d.path(), &r, out)?;
+        } else {
+            out.push(r);
+        }
+    }
+    Ok(())
+}
+
+/// Files in a finished item's folder that its entry does not list (dataset-relative,
+/// `/`-separated): `verify` reports each as extra, and a resume, which rebuilds only broken
+/// items, would leave them there for good.
+pub fn stray_files(dir: &Path, entry: &ItemEntry) -> Result<Vec<String>, DatasetError> {
+    let rel = format!("{ITEMS_DIR}/{}", entry.id);
+    let mut all = Vec::new();
+    walk_files(&item_dir(dir, &entry.id), &rel, &mut all)?;
+    let entry_file = format!("{rel}/{ITEM_FILE}");
+    Ok(all
+        .into_iter()
+        .filter(|f| *f != entry_file && !entry.files.iter().any(|e| e.path == *f))
+        .collect())
+}
+
 /// Why an item on disk is not (or no longer) a finished one.
 #[derive(Debug, Clone, PartialEq)]
 pub enum ItemState {

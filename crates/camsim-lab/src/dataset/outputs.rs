@@ -205,22 +205,13 @@ pub fn write_item(
     };
 
     if outputs.pinhole {
-        let file = pinhole_scene(&plan.scene_file, outputs.pinhole_freeze_motion);
-        let scene = file.validate().map_err(|e| DatasetError::Io {
-            path: dir.join("pinhole.exr").display().to_string(),
-            message: format!("pinhole scene: {e}"),
-        })?;
-        let mut image = render(&scene, &options);
-        // The pinhole's own CoC is 0; the sharp frame carries the item's lens CoC at its depths,
-        // so that `post dof` on it simulates the item's lens (docs/datasets.md).
-        let c = &plan.scene.camera;
-        image.coc_px = crate::shader::post::coc_px_from_depth(
-            &image.depth_z_m,
-            &c.lens,
-            c.framing,
-            c.sensor_width_m,
-            c.width_px,
-        );
+        let image =
+            sharp_frame(&plan.scene_file, outputs.pinhole_freeze_motion, &options).map_err(|e| {
+                DatasetError::Io {
+                    path: dir.join("pinhole.exr").display().to_string(),
+                    message: format!("pinhole scene: {e}"),
+                }
+            })?;
         write_exr(&dir.join("pinhole.exr"), &image).map_err(io("pinhole.exr"))?;
         done(
             Written {
@@ -380,6 +371,66 @@ fn write_defocus(path: &Path, plan: &ItemPlan, image: &Image) -> Result<(), cams
         ],
         &header,
     )
+}
+
+/// Why [`sharp_frame`] cannot make a frame.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+pub enum SharpFrameError {
+    /// The pinhole scene did not validate (the message names the field).
+    #[error("{0}")]
+    Scene(String),
+    /// A rolling shutter has no single instant to freeze at.
+    #[error(
+        "camera.shutter.rolling: a rolling shutter exposes each row at its own time, so there \
+         is no one shutter instant to freeze"
+    )]
+    Rolling,
+}
+
+/// The sharp frame of `file`'s scene: through a pinhole ([`pinhole_scene`]), with `freeze` at the
+/// shutter-mid instant, and then with the motion vectors (`forward.u/v`, px over the open shutter)
+/// the scene's own render has, from the same chief rays at that instant, so that `post motion`
+/// can blur it; `coc.px` is the scene's lens CoC at the frame's depths, so that `post dof` can.
+/// A rolling shutter with `freeze` is refused ([`SharpFrameError::Rolling`]).
+pub fn sharp_frame(
+    file: &SceneFile,
+    freeze: bool,
+    options: &RenderOptions,
+) -> Result<Image, SharpFrameError> {
+    let lens_scene = file
+        .validate()
+        .map_err(|e| SharpFrameError::Scene(e.to_string()))?;
+    let c = &lens_scene.camera;
+    if freeze && c.rolling.is_some() {
+        return Err(SharpFrameError::Rolling);
+    }
+    let pinhole = |freeze: bool| {
+        pinhole_scene(file, freeze)
+            .validate()
+            .map_err(|e| SharpFrameError::Scene(e.to_string()))
+    };
+    let mut image = render(&pinhole(freeze)?, options);
+    if freeze && c.shutter.is_some() {
+        // One sample a pixel is enough: the motion channels come from the chief rays alone, at
+        // shutter mid, where the moving scene is the frozen one.
+        let one = RenderOptions {
+            spp: Some(1),
+            progress: None,
+            ..options.clone()
+        };
+        let moving = render(&pinhole(false)?, &one);
+        image.motion_u_px = moving.motion_u_px;
+        image.motion_v_px = moving.motion_v_px;
+        image.meta.exposure_s = moving.meta.exposure_s;
+    }
+    image.coc_px = crate::shader::post::coc_px_from_depth(
+        &image.depth_z_m,
+        &c.lens,
+        c.framing,
+        c.sensor_width_m,
+        c.width_px,
+    );
+    Ok(image)
 }
 
 /// The item's scene through a pinhole; with `freeze`, every object moved to its shutter-mid

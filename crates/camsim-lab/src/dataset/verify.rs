@@ -6,7 +6,7 @@ use super::DatasetError;
 use super::build::{build_item, prepare_folder};
 use super::manifest::{
     FAILURE_FILE, HEADER_FILE, Header, ITEM_FILE, ITEMS_DIR, ItemEntry, MANIFEST_FILE, Manifest,
-    check_files, read_json, scan_items,
+    check_files, read_json, scan_items, walk_files,
 };
 use super::plan::Planner;
 use camsim::sampling::rng::hash_keys;
@@ -199,28 +199,6 @@ fn item_problems(dir: &Path, e: &ItemEntry) -> Vec<Problem> {
     out
 }
 
-fn walk(dir: &Path, rel: &str, out: &mut Vec<String>) -> Result<(), DatasetError> {
-    let mut list: Vec<_> = std::fs::read_dir(dir)
-        .map_err(|e| DatasetError::io(dir, e))?
-        .filter_map(Result::ok)
-        .collect();
-    list.sort_by_key(|d| d.file_name());
-    for d in list {
-        let name = d.file_name().to_string_lossy().into_owned();
-        let r = if rel.is_empty() {
-            name
-        } else {
-            format!("{rel}/{name}")
-        };
-        if d.file_type().is_ok_and(|t| t.is_dir()) {
-            walk(&d.path(), &r, out)?;
-        } else {
-            out.push(r);
-        }
-    }
-    Ok(())
-}
-
 fn extra_files(
     dir: &Path,
     items: &[ItemEntry],
@@ -236,7 +214,7 @@ fn extra_files(
         expected.extend(e.files.iter().map(|f| f.path.clone()));
     }
     let mut all = Vec::new();
-    walk(dir, "", &mut all)?;
+    walk_files(dir, "", &mut all)?;
     for f in all {
         let in_failed = f
             .strip_prefix(&format!("{ITEMS_DIR}/"))

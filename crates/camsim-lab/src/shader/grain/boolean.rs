@@ -313,6 +313,20 @@ impl BooleanGrain {
     /// extended), in parallel over rows; bitwise reproducible.
     #[must_use]
     pub fn render_channel(&self, grey: &[f32], width: u32, height: u32, channel: u32) -> Vec<f32> {
+        self.render_channel_with(grey, width, height, channel, &|| {})
+    }
+
+    /// [`Self::render_channel`], calling `row_done` after each output row (from any thread):
+    /// the CLI's progress bar. The image does not depend on it.
+    #[must_use]
+    pub fn render_channel_with(
+        &self,
+        grey: &[f32],
+        width: u32,
+        height: u32,
+        channel: u32,
+        row_done: &(dyn Fn() + Sync),
+    ) -> Vec<f32> {
         use rayon::prelude::*;
         let (w_out, h_out) = self.output_size(width, height);
         let lookup = |px: i64, py: i64| {
@@ -320,10 +334,17 @@ impl BooleanGrain {
             let y = py.clamp(0, i64::from(height) - 1) as usize;
             f64::from(grey[y * width as usize + x])
         };
-        (0..h_out)
+        let rows: Vec<Vec<f32>> = (0..h_out)
             .into_par_iter()
-            .flat_map_iter(|j| (0..w_out).map(move |i| self.pixel(i, j, channel, &lookup) as f32))
-            .collect()
+            .map(|j| {
+                let row = (0..w_out)
+                    .map(|i| self.pixel(i, j, channel, &lookup) as f32)
+                    .collect();
+                row_done();
+                row
+            })
+            .collect();
+        rows.concat()
     }
 
     /// Expected lens area `E[A_r(d)]` of two grains at distance `d` (input px), over the
