@@ -1,6 +1,8 @@
 //! How much defocus and motion a built dataset holds: per item the largest |`coc.px`| and the
 //! largest motion-vector length of `render.exr` (px), then their median and maximum over the
-//! items and how many items move at all (docs/datasets.md quotes these for `dof_pairs`).
+//! items and how many items move at all; and, where items have `oracle.exr`, the pooled ratio
+//! `Σ(render − oracle)² / Σ(R.var1spp / spp)` (1 for independent sampling; docs/datasets.md
+//! quotes these for `dof_pairs`).
 //!
 //!     cargo run --release -p camsim-lab --example dataset_effects -- DIR
 
@@ -24,8 +26,22 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         .collect();
     items.sort();
     let (mut coc, mut motion) = (Vec::new(), Vec::new());
+    let (mut err2, mut var) = (0.0f64, 0.0f64);
     for item in &items {
         let img = read_exr(&item.join("render.exr"))?;
+        if let Ok(oracle) = read_exr(&item.join("oracle.exr")) {
+            let entry: serde_json::Value =
+                serde_json::from_str(&std::fs::read_to_string(item.join("item.json"))?)?;
+            let spp = entry["spp"].as_f64().ok_or("item.json: no spp")?;
+            for c in ["R", "G", "B"] {
+                let (got, mean) = (img.channel(c)?, oracle.channel(c)?);
+                let var1 = oracle.channel(&format!("{c}.var1spp"))?;
+                for ((g, m), v) in got.iter().zip(mean).zip(var1) {
+                    err2 += f64::from(g - m).powi(2);
+                    var += f64::from(*v) / spp;
+                }
+            }
+        }
         let c = img.channel("coc.px")?.iter().fold(0.0f32, |m, v| m.max(v.abs()));
         let (u, v) = (img.channel("forward.u")?, img.channel("forward.v")?);
         let m = u.iter().zip(v).fold(0.0f32, |m, (a, b)| m.max(a.hypot(*b)));
@@ -45,5 +61,8 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         median(&mut motion.clone()),
         max(&motion)
     );
+    if var > 0.0 {
+        println!("pooled Σ(render − oracle)² / Σ(var1spp/spp) = {:.3}", err2 / var);
+    }
     Ok(())
 }

@@ -404,21 +404,19 @@ pub fn sharp_frame(
     if freeze && c.rolling.is_some() {
         return Err(SharpFrameError::Rolling);
     }
-    let pinhole = |freeze: bool| {
-        pinhole_scene(file, freeze)
-            .validate()
-            .map_err(|e| SharpFrameError::Scene(e.to_string()))
-    };
-    let mut image = render(&pinhole(freeze)?, options);
+    let pinhole = pinhole_scene(file, freeze)
+        .validate()
+        .map_err(|e| SharpFrameError::Scene(e.to_string()))?;
+    let mut image = render(&pinhole, options);
     if freeze && c.shutter.is_some() {
-        // One sample a pixel is enough: the motion channels come from the chief rays alone, at
-        // shutter mid, where the moving scene is the frozen one.
+        // One sample a pixel is enough: the motion channels come from the chief rays (through
+        // the lens centre) alone, at shutter mid, where the moving scene is the frozen one.
         let one = RenderOptions {
             spp: Some(1),
             progress: None,
             ..options.clone()
         };
-        let moving = render(&pinhole(false)?, &one);
+        let moving = render(&lens_scene, &one);
         image.motion_u_px = moving.motion_u_px;
         image.motion_v_px = moving.motion_v_px;
         image.meta.exposure_s = moving.meta.exposure_s;
@@ -515,6 +513,37 @@ mod tests {
         assert_eq!(frozen.velocity_m_per_s, None);
         assert!(scene.camera.shutter.is_none());
         assert!(pinhole_scene(&file, false).camera.shutter.is_some());
+    }
+
+    #[test]
+    fn the_sharp_frame_keeps_the_renders_motion_vectors_and_lens_coc() {
+        let file = SceneFile::from_json_str(SCENE).unwrap();
+        let options = RenderOptions {
+            spp: Some(4),
+            ..RenderOptions::default()
+        };
+        let moving = render(&file.validate().unwrap(), &options);
+        let sharp = sharp_frame(&file, true, &options).unwrap();
+        assert_eq!(sharp.motion_u_px, moving.motion_u_px);
+        // 1 m/s for 20 ms at 2 m: 0.53 mm on the sensor, 0.70 px of 0.75 mm.
+        assert!(sharp.motion_u_px.iter().any(|u| (u.abs() - 0.70).abs() < 0.01));
+        // The lens CoC from the frame's f32 depths, the render's from its f64 hit: equal to f32.
+        for (s, m) in sharp.coc_px.iter().zip(&moving.coc_px) {
+            assert!((s - m).abs() <= 1e-6 * m.abs().max(1.0), "{s} vs {m}");
+        }
+        // Power twin: the frozen pinhole alone has no motion.
+        let frozen = render(&pinhole_scene(&file, true).validate().unwrap(), &options);
+        assert!(frozen.motion_u_px.iter().all(|u| *u == 0.0));
+        // A rolling shutter has no one instant.
+        let rolling = SCENE.replace(
+            "\"close_s\": 0.02}",
+            "\"close_s\": 0.02, \"rolling\": {\"readout_s\": 0.01}}",
+        );
+        let file = SceneFile::from_json_str(&rolling).unwrap();
+        assert_eq!(
+            sharp_frame(&file, true, &options).unwrap_err(),
+            SharpFrameError::Rolling
+        );
     }
 
     #[test]
