@@ -86,4 +86,11 @@ fn boolean_render_is_reproducible_whatever_the_thread_count() {
     assert_eq!(a.len(), 18 * 12);
     let black = g.render_channel(&[0.0; 4], 2, 2, 0);
     assert!(black.iter().all(|v| *v == 0.0));
+    // The progress hook (the CLI's bar) is told once per output row and changes nothing.
+    let rows = std::sync::atomic::AtomicU32::new(0);
+    let c = g.render_channel_with(&grey, 12, 8, 1, &|| {
+        rows.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+    });
+    assert_eq!(c, a);
+    assert_eq!(rows.into_inner(), 12);
 }
