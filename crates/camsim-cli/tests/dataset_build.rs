@@ -473,13 +473,21 @@ fn a_stray_file_in_a_finished_item_is_reported_on_resume_and_removed_on_request(
     // With the flag it goes, and verify is clean again.
     let o = build(&spec, &ds, &["--remove-stray"], &[]);
     assert_eq!(o.status.code(), Some(0), "{}", text(&o));
-    assert!(text(&o).contains("removed items/000003/notes.txt"), "{}", text(&o));
+    assert!(
+        text(&o).contains("removed items/000003/notes.txt"),
+        "{}",
+        text(&o)
+    );
     assert!(!stray.exists());
     let (code, out) = verify(&ds, &[]);
     assert_eq!(code, 0, "{out}");
     // Power twin: a clean resume names nothing.
     let o = build(&spec, &ds, &[], &[]);
-    assert!(!text(&o).contains("not a file of its finished item"), "{}", text(&o));
+    assert!(
+        !text(&o).contains("not a file of its finished item"),
+        "{}",
+        text(&o)
+    );
 }
 
 #[test]

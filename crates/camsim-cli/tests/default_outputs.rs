@@ -117,7 +117,12 @@ fn the_readme_benchmark_and_validate_write_only_git_ignored_paths() {
     }
     // Power twin: a committed result is not ignored.
     let committed = Command::new("git")
-        .args(["check-ignore", "-q", "--no-index", "validation/shader/summary.md"])
+        .args([
+            "check-ignore",
+            "-q",
+            "--no-index",
+            "validation/shader/summary.md",
+        ])
         .current_dir(&root)
         .status()
         .unwrap();

@@ -101,7 +101,10 @@ fn run(dir: &Path, args: &[String]) -> String {
 fn check_doc(doc: &str) -> (Vec<String>, PathBuf) {
     let text = std::fs::read_to_string(root().join(doc)).unwrap();
     let blocks = examples(&text);
-    assert!(!blocks.is_empty(), "{doc}: no checked `$ camsim` examples found");
+    assert!(
+        !blocks.is_empty(),
+        "{doc}: no checked `$ camsim` examples found"
+    );
     let tag = doc.replace(['/', '.'], "-");
     let dir = std::env::temp_dir().join(format!("camsim-docs-{tag}-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
@@ -142,7 +145,7 @@ fn oracle_md_examples_print_what_the_docs_show() {
         .map(String::from)
         .collect();
     let out = run(&dir, &wrong);
-    if !(out.contains("check --spp: the image is") && !out.contains("fitted CoC")) {
+    if !out.contains("check --spp: the image is") || out.contains("fitted CoC") {
         problems.push(format!("--spp 256 not named as a variance mismatch: {out}"));
     }
     std::fs::remove_dir_all(&dir).unwrap();

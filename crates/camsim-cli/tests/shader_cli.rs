@@ -449,7 +449,10 @@ fn render_sharp_makes_the_frame_post_motion_blurs() {
         assert_eq!(code, 0, "{text}");
         read_exr(out).unwrap()
     };
-    let frame = render(&sharp, &["--sharp", "--spp", "256", "--sampler", "stratified"]);
+    let frame = render(
+        &sharp,
+        &["--sharp", "--spp", "256", "--sampler", "stratified"],
+    );
     let truth = render(&blurred, &["--spp", "1024", "--sampler", "stratified"]);
     // The moving rectangle's motion vectors survive: world −x (image right) at 0.5 m/s for 20 ms
     // at 1 m is 10 mm, 0.53 mm on the sensor 52.6 mm behind the lens, 8.4 px of 62.5 µm.
@@ -482,7 +485,10 @@ fn render_sharp_makes_the_frame_post_motion_blurs() {
             .sum()
     };
     let (before, after) = (err(&frame), err(&read_exr(&post).unwrap()));
-    assert!(after < 0.8 * before, "|sharp − blurred| {before:.2}, after post motion {after:.2}");
+    assert!(
+        after < 0.8 * before,
+        "|sharp − blurred| {before:.2}, after post motion {after:.2}"
+    );
     println!("|sharp − blurred| {before:.2}, after post motion {after:.2}");
     // A rolling shutter has no one instant: refused, naming the flag.
     let rolling = tmp("rolling.json");
@@ -499,5 +505,8 @@ fn render_sharp_makes_the_frame_post_motion_blurs() {
         "--sharp",
     ]);
     assert_eq!(code, 2, "{text}");
-    assert!(text.contains("--sharp") && text.contains("rolling"), "{text}");
+    assert!(
+        text.contains("--sharp") && text.contains("rolling"),
+        "{text}"
+    );
 }

@@ -19,7 +19,9 @@ fn median(v: &mut [f32]) -> f32 {
 }
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
-    let dir = std::env::args().nth(1).ok_or("usage: dataset_effects DIR")?;
+    let dir = std::env::args()
+        .nth(1)
+        .ok_or("usage: dataset_effects DIR")?;
     let mut items: Vec<_> = std::fs::read_dir(std::path::Path::new(&dir).join("items"))?
         .filter_map(Result::ok)
         .map(|e| e.path())
@@ -42,7 +44,10 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
                 }
             }
         }
-        let c = img.channel("coc.px")?.iter().fold(0.0f32, |m, v| m.max(v.abs()));
+        let c = img
+            .channel("coc.px")?
+            .iter()
+            .fold(0.0f32, |m, v| m.max(v.abs()));
         let (u, v) = (img.channel("forward.u")?, img.channel("forward.v")?);
         let m = u.iter().zip(v).fold(0.0f32, |m, (a, b)| m.max(a.hypot(*b)));
         coc.push(c);
@@ -62,7 +67,10 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         max(&motion)
     );
     if var > 0.0 {
-        println!("pooled Σ(render − oracle)² / Σ(var1spp/spp) = {:.3}", err2 / var);
+        println!(
+            "pooled Σ(render − oracle)² / Σ(var1spp/spp) = {:.3}",
+            err2 / var
+        );
     }
     Ok(())
 }

@@ -449,8 +449,14 @@ mod coc_verdict_tests {
 
     #[test]
     fn a_scale_within_the_printed_precision_matches_rather_than_being_0_0_percent_off() {
-        assert_eq!(coc_scale_verdict(0.9996), "your CoC matches to within 0.05 %");
-        assert_eq!(coc_scale_verdict(1.0004), "your CoC matches to within 0.05 %");
+        assert_eq!(
+            coc_scale_verdict(0.9996),
+            "your CoC matches to within 0.05 %"
+        );
+        assert_eq!(
+            coc_scale_verdict(1.0004),
+            "your CoC matches to within 0.05 %"
+        );
         assert_eq!(coc_scale_verdict(1.052), "your CoC is 5.2 % too large");
         assert_eq!(coc_scale_verdict(0.99), "your CoC is 1.0 % too small");
     }

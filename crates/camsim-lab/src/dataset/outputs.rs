@@ -205,12 +205,10 @@ pub fn write_item(
     };
 
     if outputs.pinhole {
-        let image =
-            sharp_frame(&plan.scene_file, outputs.pinhole_freeze_motion, &options).map_err(|e| {
-                DatasetError::Io {
-                    path: dir.join("pinhole.exr").display().to_string(),
-                    message: format!("pinhole scene: {e}"),
-                }
+        let image = sharp_frame(&plan.scene_file, outputs.pinhole_freeze_motion, &options)
+            .map_err(|e| DatasetError::Io {
+                path: dir.join("pinhole.exr").display().to_string(),
+                message: format!("pinhole scene: {e}"),
             })?;
         write_exr(&dir.join("pinhole.exr"), &image).map_err(io("pinhole.exr"))?;
         done(
@@ -526,7 +524,12 @@ mod tests {
         let sharp = sharp_frame(&file, true, &options).unwrap();
         assert_eq!(sharp.motion_u_px, moving.motion_u_px);
         // 1 m/s for 20 ms at 2 m: 0.53 mm on the sensor, 0.70 px of 0.75 mm.
-        assert!(sharp.motion_u_px.iter().any(|u| (u.abs() - 0.70).abs() < 0.01));
+        assert!(
+            sharp
+                .motion_u_px
+                .iter()
+                .any(|u| (u.abs() - 0.70).abs() < 0.01)
+        );
         // The lens CoC from the frame's f32 depths, the render's from its f64 hit: equal to f32.
         for (s, m) in sharp.coc_px.iter().zip(&moving.coc_px) {
             assert!((s - m).abs() <= 1e-6 * m.abs().max(1.0), "{s} vs {m}");
