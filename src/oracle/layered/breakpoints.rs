@@ -200,3 +200,96 @@ impl LayeredScene {
         out
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::super::fixture::{scene, uniform};
+    use super::Omit;
+    use crate::optics::FocusSurface;
+    use glam::DVec2;
+
+    /// Film px of camera x `e` (metres) at depth `z` seen from lens x `a` (k = 1 − z/2, d = 5 cm,
+    /// 32 mm over 8 px): `(e − k·a)·d/z` metres on the film.
+    fn film_px(e: f64, z: f64, a: f64) -> f64 {
+        let q = (e - (1.0 - z / 2.0) * a) * 0.05 / z;
+        (q / 0.032 + 0.5) * 8.0
+    }
+
+    fn assert_close(got: &[f64], want: &[f64]) {
+        assert_eq!(got.len(), want.len(), "{got:?} vs {want:?}");
+        for (g, w) in got.iter().zip(want) {
+            assert!((g - w).abs() < 1e-9, "{got:?} vs {want:?}");
+        }
+    }
+
+    #[test]
+    fn film_breakpoints_are_where_an_edge_meets_an_aperture_extreme() {
+        let s = scene(vec![uniform(1.0, [0.1, -1.0], [1.0, 1.0], 2.0)]);
+        let h = super::super::fixture::H;
+        let want = [
+            film_px(0.1, 1.0, h),
+            film_px(0.1, 1.0, 0.0),
+            film_px(0.1, 1.0, -h),
+        ];
+        assert_close(&s.film_breakpoints_px(0, 0.0, 8.0, 0.0), &want);
+        assert_eq!(want, [5.1875, 5.25, 5.3125]);
+        assert!(s.film_breakpoints_px(1, 0.0, 4.0, 0.0).is_empty());
+        let mut sphere = s.clone();
+        sphere.camera.focus_surface = FocusSurface::Sphere;
+        assert!(sphere.film_breakpoints_px(0, 0.0, 8.0, 0.0).is_empty());
+        // A layer moving along x has no fixed breakpoints in x.
+        let mut moving = s;
+        moving.layers[0].velocity_m_per_s.x = 1.0;
+        assert!(moving.film_breakpoints_px(0, 0.0, 8.0, 0.0).is_empty());
+    }
+
+    #[test]
+    fn two_layers_add_the_film_points_where_their_lens_lines_meet() {
+        // Lens lines (e − q·z/d)/k: 2·e_a − 40·q at 1 m, 80·q − e_b at 4 m; they meet at
+        // q = (2·e_a + e_b)/120: (0.1, −0.08) → 1 mm (4.25 px), (0.1, 1) → 10 mm (6.5 px).
+        let s = scene(vec![
+            uniform(1.0, [0.1, -1.0], [1.0, 1.0], 2.0),
+            uniform(4.0, [-0.08, -1.0], [1.0, 1.0], 3.0),
+        ]);
+        let got = s.film_breakpoints_px(0, 0.0, 8.0, 0.0);
+        for want in [4.25, 6.5] {
+            assert!(
+                got.iter().any(|g| (g - want).abs() < 1e-9),
+                "{want} not in {got:?}"
+            );
+        }
+        let all = s.film_x_events_px(&s.layers, 2.0, [0.0, 8.0], Omit::default());
+        let no_pairs = Omit {
+            pairs: true,
+            ..Omit::default()
+        };
+        let fewer = s.film_x_events_px(&s.layers, 2.0, [0.0, 8.0], no_pairs);
+        assert!(all.iter().any(|g| (g - 4.25).abs() < 1e-9), "{all:?}");
+        assert!(!fewer.iter().any(|g| (g - 4.25).abs() < 1e-9), "{fewer:?}");
+    }
+
+    #[test]
+    fn film_x_events_of_one_layer_are_its_film_breakpoints() {
+        let s = scene(vec![uniform(1.0, [0.1, -1.0], [1.0, 1.0], 2.0)]);
+        let all = Omit {
+            crossings: true,
+            pairs: true,
+        };
+        let events = s.film_x_events_px(&s.layers, 2.0, [0.0, 8.0], all);
+        assert_close(&events, &s.film_breakpoints_px(0, 0.0, 8.0, 0.0));
+    }
+
+    #[test]
+    fn time_breakpoints_are_when_a_moving_edge_meets_an_aperture_extreme() {
+        // At the film centre (m = 0) the edge at 0.1 m moving at −1 m/s meets lens x = a
+        // (k·a = ±5 mm) at t = 0.1 − k·a.
+        let mut s = scene(vec![uniform(1.0, [0.1, -1.0], [1.0, 1.0], 2.0)]);
+        s.layers[0].velocity_m_per_s = DVec2::new(-1.0, 0.0);
+        assert_close(
+            &s.time_breakpoints_s(4.0, 2.0, 0.0, 0.2),
+            &[0.095, 0.1, 0.105],
+        );
+        s.layers[0].velocity_m_per_s = DVec2::ZERO;
+        assert!(s.time_breakpoints_s(4.0, 2.0, 0.0, 0.2).is_empty());
+    }
+}

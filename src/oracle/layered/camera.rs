@@ -141,3 +141,65 @@ impl LayeredCamera {
         c
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::super::fixture::{H, S1, camera};
+    use crate::geometry::Rect;
+    use crate::optics::FocusSurface;
+    use crate::sampling::aperture::{Aperture, ApertureSpec, ShapeSpec};
+    use glam::DVec2;
+
+    fn close(a: f64, b: f64) -> bool {
+        (a - b).abs() <= 1e-12 * (1.0 + b.abs())
+    }
+
+    #[test]
+    fn film_points_span_the_sensor_with_y_up() {
+        let c = camera();
+        assert_eq!(c.sensor_height_m(), 0.016);
+        assert_eq!(c.film_point_m(0.0, 0.0), DVec2::new(-0.016, 0.008));
+        assert_eq!(c.film_point_m(8.0, 4.0), DVec2::new(0.016, -0.008));
+        assert_eq!(c.film_point_m(4.0, 2.0), DVec2::ZERO);
+        assert_eq!(c.focal_depth_m(DVec2::new(0.01, 0.005)), S1);
+    }
+
+    #[test]
+    fn square_aperture_bounds_area_and_crossings_are_exact() {
+        let c = camera();
+        let b = c.aperture_bounds_m();
+        assert!(close(b.min.x, -H) && close(b.max.y, H));
+        assert!(close(c.aperture_area_m2(), 4.0 * H * H));
+        let quadrant = Rect::new(DVec2::ZERO, DVec2::splat(2.0 * H));
+        assert!(close(c.aperture_area_in_rect_m2(&quadrant), H * H));
+        assert_eq!(
+            c.aperture_area_in_rect_m2(&Rect::new(DVec2::ONE, DVec2::ZERO)),
+            0.0
+        );
+        assert!(c.aperture_contains_m(DVec2::splat(0.99 * H)));
+        assert!(!c.aperture_contains_m(DVec2::new(1.01 * H, 0.0)));
+        let mut x = c.aperture_crossings_at_y_m(0.5 * H);
+        x.sort_by(f64::total_cmp);
+        assert_eq!(x.len(), 2);
+        assert!(close(x[0], -H) && close(x[1], H));
+        assert!(c.aperture_coords_m(0).iter().all(|a| close(a.abs(), H)));
+        assert!(c.areas_piecewise_quadratic());
+    }
+
+    #[test]
+    fn circle_crossings_are_the_chord_ends_and_areas_are_not_piecewise_quadratic() {
+        let mut c = camera();
+        c.aperture = Aperture::new(&ApertureSpec {
+            shape: ShapeSpec::Circle,
+            squeeze: 1.0,
+        })
+        .unwrap();
+        c.aperture_radius_m = 2.0 * H;
+        let x = c.aperture_crossings_at_y_m(H);
+        assert!(close(x[1], 3.0_f64.sqrt() * H) && close(x[0], -x[1]));
+        assert!(c.aperture_crossings_at_y_m(2.0 * H).is_empty());
+        assert!(!c.areas_piecewise_quadratic());
+        c.focus_surface = FocusSurface::Sphere;
+        assert!(c.focal_depth_m(DVec2::new(0.01, 0.0)) < S1);
+    }
+}

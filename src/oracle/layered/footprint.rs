@@ -224,3 +224,101 @@ pub struct Footprint {
     /// at most `ε` is at most `ε` times this (per radian).
     pub edge_sensitivity_per_rad: f64,
 }
+
+#[cfg(test)]
+mod tests {
+    use super::super::fixture::{D, H, scene, uniform};
+    use super::FilmBox;
+    use glam::DVec2;
+
+    /// A layer at 1 m (k = ½) covering camera x ≥ 0: film pixel column 4 straddles its edge,
+    /// columns 6 and 1 see only the layer and only the background (4 mm pixels, d = 5 cm).
+    fn half_plane() -> super::LayeredScene {
+        scene(vec![uniform(1.0, [0.0, -1.0], [1.0, 1.0], 2.0)])
+    }
+
+    #[test]
+    fn footprints_reach_the_outcomes_the_pixel_box_can_hit() {
+        let s = half_plane();
+        let o = s.outcomes();
+        let (bg, layer) = (o.background, o.layer_ids[0][0]);
+        assert_eq!(s.pixel_footprint(6, 1, &o, 0.0).reach, vec![layer]);
+        assert_eq!(s.pixel_footprint(1, 1, &o, 0.0).reach, vec![bg]);
+        let mut both = vec![bg, layer];
+        both.sort_unstable();
+        assert_eq!(s.pixel_footprint(4, 1, &o, 0.0).reach, both);
+        // Widening rays by 0.2 rad moves hits at 1 m by 0.2 m, across the edge.
+        let wide = s.pixel_footprint(6, 1, &o, 0.2);
+        assert_eq!(wide.reach_dilated, both);
+        assert!(wide.edge_sensitivity_per_rad > 0.0);
+    }
+
+    #[test]
+    fn edge_sensitivity_is_twice_depth_times_hit_density_per_crossing_line() {
+        let s = half_plane();
+        let o = s.outcomes();
+        assert_eq!(
+            s.pixel_footprint(6, 1, &o, 0.0).edge_sensitivity_per_rad,
+            0.0
+        );
+        // One vertical edge crosses pixel 4's box at z = 1 m; the hit density is
+        // min(d/(pitch·z), aperture height/(aperture area·k)) = min(12.5, 100) per metre.
+        let rho = (D / (0.004 * 1.0)).min(2.0 * H / (4.0 * H * H * 0.5));
+        let got = s.pixel_footprint(4, 1, &o, 0.0).edge_sensitivity_per_rad;
+        assert!((got - 2.0 * 1.0 * rho).abs() < 1e-9, "{got}");
+    }
+
+    #[test]
+    fn single_outcome_agrees_with_the_footprint() {
+        let s = half_plane();
+        let o = s.outcomes();
+        let px = |x: f64| [x, x + 1.0];
+        assert_eq!(
+            s.single_outcome(px(6.0), [1.0, 2.0], [0.0, 0.0], &o),
+            Some(o.layer_ids[0][0])
+        );
+        assert_eq!(
+            s.single_outcome(px(1.0), [1.0, 2.0], [0.0, 0.0], &o),
+            Some(o.background)
+        );
+        assert_eq!(s.single_outcome(px(4.0), [1.0, 2.0], [0.0, 0.0], &o), None);
+    }
+
+    #[test]
+    fn a_covering_near_layer_hides_the_layers_behind_it() {
+        let mut s = half_plane();
+        s.layers
+            .insert(0, uniform(0.5, [-1.0, -1.0], [1.0, 1.0], 3.0));
+        assert_eq!(s.reachable_layers(4, 1), vec![0]);
+        s.layers[0].rect_m.min.x = 0.5;
+        assert_eq!(s.reachable_layers(4, 1), vec![1]);
+    }
+
+    #[test]
+    fn hit_boxes_hold_every_ray_from_the_film_box_through_the_aperture() {
+        let mut s = half_plane();
+        s.layers[0].velocity_m_per_s = DVec2::new(0.3, -0.2);
+        let (t0, t1) = (0.0, 0.5);
+        let reach = FilmBox::new(&s, [2.0, 3.5], [0.5, 1.0], [t0, t1]);
+        let layer = &s.layers[0];
+        let (b, (k_lo, k_hi)) = reach.hit_box(layer);
+        let z = layer.depth_m;
+        let k = 1.0 - z / s.camera.focus_distance_m;
+        assert!(k_lo <= k && k <= k_hi);
+        for (px, py) in [(2.0, 0.5), (3.5, 0.5), (2.0, 1.0), (3.5, 1.0), (2.7, 0.8)] {
+            let q = s.camera.film_point_m(px, py);
+            for l in [
+                DVec2::new(H, H),
+                DVec2::new(-H, H),
+                DVec2::new(-H, -H),
+                DVec2::ZERO,
+            ] {
+                for t in [t0, 0.2, t1] {
+                    // The hit at depth z, in the layer's own t = 0 frame.
+                    let x = l * k + q * z / D - layer.velocity_m_per_s * t;
+                    assert!(b.contains(x), "{x:?} outside {b:?}");
+                }
+            }
+        }
+    }
+}

@@ -176,3 +176,102 @@ pub(super) fn layer_edges(l: &Layer, axis: usize, lo: f64, hi: f64) -> Vec<f64> 
     }
     out
 }
+
+#[cfg(test)]
+mod tests {
+    use super::super::fixture::{checker, uniform};
+    use super::{contains_rect, layer_cells, layer_edges, layer_lines_crossing};
+    use crate::geometry::Rect;
+    use glam::DVec2;
+
+    fn rect(min: [f64; 2], max: [f64; 2]) -> Rect {
+        Rect::new(DVec2::from(min), DVec2::from(max))
+    }
+
+    #[test]
+    fn checker_radiance_follows_the_cell_parity_from_the_centre() {
+        let l = checker(1.0, [-1.0, -1.0], [1.0, 1.0], 0.1);
+        assert_eq!(l.radiance_at(DVec2::new(0.05, 0.05), 0.0), [1.0; 3]);
+        assert_eq!(l.radiance_at(DVec2::new(0.15, 0.05), 0.0), [2.0; 3]);
+        assert_eq!(l.radiance_at(DVec2::new(-0.05, 0.05), 0.0), [2.0; 3]);
+        assert_eq!(l.radiance_at(DVec2::new(-0.05, -0.05), 0.0), [1.0; 3]);
+    }
+
+    #[test]
+    fn a_moving_layer_at_a_time_is_translated_and_static() {
+        let mut l = checker(1.0, [-1.0, -1.0], [1.0, 1.0], 0.1);
+        l.velocity_m_per_s = DVec2::new(2.0, 0.0);
+        let at = l.at_time(0.5);
+        assert_eq!(at.rect_m, rect([0.0, -1.0], [2.0, 1.0]));
+        assert_eq!(at.velocity_m_per_s, DVec2::ZERO);
+        // The checker moves with the layer: the cell left of the moved centre is odd.
+        assert_eq!(l.radiance_at(DVec2::new(0.95, 0.05), 0.5), [2.0; 3]);
+    }
+
+    #[test]
+    fn contains_rect_is_closed() {
+        let outer = rect([0.0, 0.0], [1.0, 1.0]);
+        assert!(contains_rect(&outer, &outer));
+        assert!(contains_rect(&outer, &rect([0.2, 0.0], [0.3, 1.0])));
+        assert!(!contains_rect(&outer, &rect([0.2, 0.0], [0.3, 1.1])));
+    }
+
+    #[test]
+    fn layer_cells_name_the_checker_colours_a_box_overlaps_with_positive_area() {
+        let l = checker(1.0, [-1.0, -1.0], [1.0, 1.0], 0.1);
+        let ids = [5, 7];
+        assert_eq!(
+            layer_cells(&l, &rect([2.0, 2.0], [3.0, 3.0]), ids),
+            [None, None]
+        );
+        assert_eq!(
+            layer_cells(&l, &rect([1.0, 0.0], [2.0, 0.05]), ids),
+            [None, None]
+        );
+        assert_eq!(
+            layer_cells(&l, &rect([0.0, 0.0], [0.1, 0.1]), ids),
+            [Some(5), None]
+        );
+        assert_eq!(
+            layer_cells(&l, &rect([0.11, 0.01], [0.19, 0.09]), ids),
+            [Some(7), None]
+        );
+        assert_eq!(
+            layer_cells(&l, &rect([0.05, 0.01], [0.15, 0.09]), ids),
+            [Some(5), Some(7)]
+        );
+        let u = uniform(1.0, [-1.0, -1.0], [1.0, 1.0], 3.0);
+        assert_eq!(
+            layer_cells(&u, &rect([-2.0, -2.0], [2.0, 2.0]), ids),
+            [Some(5), None]
+        );
+    }
+
+    #[test]
+    fn lines_crossing_a_box_count_edges_and_checker_lines() {
+        let u = uniform(1.0, [0.0, 0.0], [1.0, 1.0], 3.0);
+        let b = rect([-0.5, 0.2], [0.5, 0.3]);
+        assert_eq!(layer_lines_crossing(&u, &b, 0), 1);
+        assert_eq!(layer_lines_crossing(&u, &b, 1), 0);
+        assert_eq!(
+            layer_lines_crossing(&u, &rect([-0.5, 2.0], [0.5, 3.0]), 0),
+            0
+        );
+        let c = checker(1.0, [-1.0, -1.0], [1.0, 1.0], 0.5);
+        assert_eq!(
+            layer_lines_crossing(&c, &rect([-0.6, 0.0], [0.6, 0.1]), 0),
+            3
+        );
+    }
+
+    #[test]
+    fn edges_list_the_rectangle_sides_then_the_checker_lines_in_range() {
+        let c = checker(1.0, [-1.0, -1.0], [1.0, 1.0], 0.5);
+        assert_eq!(
+            layer_edges(&c, 0, -0.6, 2.0),
+            vec![1.0, -0.5, 0.0, 0.5, 1.0]
+        );
+        let u = uniform(1.0, [0.0, 0.0], [1.0, 1.0], 3.0);
+        assert_eq!(layer_edges(&u, 1, -1.0, 0.5), vec![0.0]);
+    }
+}

@@ -169,3 +169,119 @@ fn piece_areas(
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::super::fixture::{H, camera, checker, scene, uniform};
+    use super::{ABSENT, Scratch, lens_space_rect, piece_areas};
+    use crate::geometry::Rect;
+    use glam::DVec2;
+
+    fn close(a: f64, b: f64) -> bool {
+        (a - b).abs() <= 1e-12 * (1.0 + b.abs())
+    }
+
+    fn rect(min: [f64; 2], max: [f64; 2]) -> Rect {
+        Rect::new(DVec2::from(min), DVec2::from(max))
+    }
+
+    #[test]
+    fn lens_space_rect_is_the_scaled_preimage_flipped_behind_focus_and_clipped() {
+        let bounds = rect([-H, -H], [H, H]);
+        let small = rect([-0.001, -0.001], [0.001, 0.001]);
+        let front = lens_space_rect(&small, DVec2::ZERO, 0.5, &bounds).unwrap();
+        assert_eq!(front, rect([-0.002, -0.002], [0.002, 0.002]));
+        let corner = rect([0.0, 0.0], [0.001, 0.001]);
+        let behind = lens_space_rect(&corner, DVec2::ZERO, -0.5, &bounds).unwrap();
+        assert_eq!(
+            (behind.min, behind.max),
+            (DVec2::splat(-0.002), DVec2::ZERO)
+        );
+        let shifted = lens_space_rect(&small, DVec2::splat(0.001), 0.5, &bounds).unwrap();
+        assert_eq!(shifted, rect([-0.004, -0.004], [0.0, 0.0]));
+        assert_eq!(
+            lens_space_rect(&rect([-1.0, -1.0], [1.0, 1.0]), DVec2::ZERO, 0.5, &bounds),
+            Some(bounds)
+        );
+        assert_eq!(
+            lens_space_rect(&rect([1.0, 1.0], [2.0, 2.0]), DVec2::ZERO, 0.5, &bounds),
+            None
+        );
+    }
+
+    #[test]
+    fn an_in_focus_layer_takes_the_whole_aperture_or_none_of_it() {
+        let bounds = rect([-H, -H], [H, H]);
+        let r = rect([0.0, 0.0], [1.0, 1.0]);
+        assert_eq!(
+            lens_space_rect(&r, DVec2::splat(0.5), 1e-14, &bounds),
+            Some(bounds)
+        );
+        assert_eq!(
+            lens_space_rect(&r, DVec2::splat(-0.5), 1e-14, &bounds),
+            None
+        );
+    }
+
+    #[test]
+    fn uniform_piece_area_is_the_aperture_area_in_the_piece() {
+        let cam = camera();
+        let l = uniform(1.0, [-1.0, -1.0], [1.0, 1.0], 3.0);
+        let mut got = Vec::new();
+        let p = rect([0.0, 0.0], [2.0 * H, 2.0 * H]);
+        let total = piece_areas(&cam, &l, &p, DVec2::ZERO, 0.5, 0.0, |i, a| got.push((i, a)));
+        assert!(close(total, H * H));
+        assert_eq!(got, vec![(0, total)]);
+    }
+
+    /// Areas per colour of a checker (cells 2H, centre (0, H/2)) on the lens piece `[0, H] × [−H, H]`.
+    fn checker_split(k: f64, m: DVec2) -> [f64; 2] {
+        let l = checker(1.0, [-1.0, -1.0 + 0.5 * H], [1.0, 1.0 + 0.5 * H], 2.0 * H);
+        let p = rect([0.0, -H], [H, H]);
+        let mut by = [0.0; 2];
+        let total = piece_areas(&camera(), &l, &p, m, k, 0.0, |i, a| by[i] += a);
+        assert!(close(total, 2.0 * H * H));
+        by
+    }
+
+    #[test]
+    fn checker_pieces_split_by_cell_parity_with_the_grid_flipped_behind_focus() {
+        let h2 = H * H;
+        // In front (k = 1): lens y < H/2 is cell (0, −1), odd.
+        let [c0, c1] = checker_split(1.0, DVec2::ZERO);
+        assert!(close(c0, 0.5 * h2) && close(c1, 1.5 * h2), "{c0} {c1}");
+        // Behind (k = −1): the lens point L hits −L, so the split mirrors.
+        let [c0, c1] = checker_split(-1.0, DVec2::ZERO);
+        assert!(close(c0, 1.5 * h2) && close(c1, 0.5 * h2), "{c0} {c1}");
+        // In focus: the whole piece sees the cell of m, here (0, 0), even.
+        let [c0, c1] = checker_split(0.0, DVec2::new(0.5 * H, H));
+        assert!(close(c0, 2.0 * h2) && c1 == 0.0, "{c0} {c1}");
+    }
+
+    #[test]
+    fn outcome_areas_split_the_aperture_between_a_half_plane_layer_and_the_background() {
+        // At the film centre a layer at 1 m (k = ½) covering x ≥ 0 takes the right half of the lens.
+        let s = scene(vec![uniform(1.0, [0.0, -1.0], [1.0, 1.0], 2.0)]);
+        let m = s.lens_mean(4.0, 2.0, 0.0);
+        assert!(m.iter().all(|v| close(*v, 0.5 * 2.0 + 0.5 * 0.25)), "{m:?}");
+        let o = s.outcomes();
+        let mut acc = [0.0];
+        let mut sc = Scratch::default();
+        s.lens_outcome_areas(4.0, 2.0, 0.0, &o, &[ABSENT, 0], &mut acc, &mut sc);
+        assert!(
+            close(acc[0], 0.5) && close(sc.missed, 0.5),
+            "{acc:?} {}",
+            sc.missed
+        );
+    }
+
+    #[test]
+    fn a_nearer_layer_that_covers_the_lens_hides_everything_behind_it() {
+        let s = scene(vec![
+            uniform(0.5, [-1.0, -1.0], [1.0, 1.0], 3.0),
+            uniform(1.0, [0.0, -1.0], [1.0, 1.0], 2.0),
+        ]);
+        let m = s.lens_mean(4.0, 2.0, 0.0);
+        assert!(m.iter().all(|v| close(*v, 3.0)), "{m:?}");
+    }
+}

@@ -155,3 +155,112 @@ pub struct Outcomes {
     /// Outcome id of the background.
     pub background: usize,
 }
+
+/// Small scenes for the unit tests of this module's files.
+#[cfg(test)]
+pub(super) mod fixture {
+    use super::{Layer, LayerEmission, LayeredCamera, LayeredScene};
+    use crate::geometry::Rect;
+    use crate::optics::FocusSurface;
+    use crate::sampling::aperture::{Aperture, ApertureSpec, ShapeSpec};
+    use glam::DVec2;
+
+    /// Half-side of the square lens-plane aperture, metres.
+    pub const H: f64 = 0.01;
+    /// Lens-to-sensor distance, metres.
+    pub const D: f64 = 0.05;
+    /// Focus distance, metres.
+    pub const S1: f64 = 2.0;
+
+    /// An axis-aligned square aperture `[−H, H]²` (lens plane, metres), plane focus at `S1`, an
+    /// 8 × 4 px sensor 32 mm wide (4 mm pixels), instantaneous exposure.
+    pub fn camera() -> LayeredCamera {
+        let aperture = Aperture::new(&ApertureSpec {
+            shape: ShapeSpec::Convex {
+                vertices: vec![[1.0, 1.0], [-1.0, 1.0], [-1.0, -1.0], [1.0, -1.0]],
+            },
+            squeeze: 1.0,
+        })
+        .expect("a square is a valid aperture");
+        LayeredCamera {
+            resolution_px: [8, 4],
+            sensor_width_m: 0.032,
+            sensor_distance_m: D,
+            focus_distance_m: S1,
+            focus_surface: FocusSurface::Plane,
+            aperture,
+            aperture_radius_m: H * std::f64::consts::SQRT_2,
+            time: None,
+            rolling: None,
+        }
+    }
+
+    /// A static layer of constant radiance `c` at depth `z`.
+    pub fn uniform(z: f64, min: [f64; 2], max: [f64; 2], c: f64) -> Layer {
+        Layer {
+            depth_m: z,
+            rect_m: Rect::new(DVec2::from(min), DVec2::from(max)),
+            emission: LayerEmission::Uniform([c; 3]),
+            velocity_m_per_s: DVec2::ZERO,
+            object_index: 0,
+        }
+    }
+
+    /// A static checkerboard layer (radiance 1 and 2, cells of side `size_m`, parity 0).
+    pub fn checker(z: f64, min: [f64; 2], max: [f64; 2], size_m: f64) -> Layer {
+        Layer {
+            emission: LayerEmission::Checkerboard {
+                color0: [1.0; 3],
+                color1: [2.0; 3],
+                size_m,
+                parity: 0,
+            },
+            ..uniform(z, min, max, 0.0)
+        }
+    }
+
+    /// The fixture camera over `layers` (near to far) and background radiance 0.25.
+    pub fn scene(layers: Vec<Layer>) -> LayeredScene {
+        LayeredScene {
+            camera: camera(),
+            layers,
+            background: [0.25; 3],
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::fixture::{checker, scene, uniform};
+
+    #[test]
+    fn outcomes_merge_equal_colours_and_list_the_background_first() {
+        let s = scene(vec![
+            uniform(1.0, [0.0, 0.0], [1.0, 1.0], 2.0),
+            checker(3.0, [-1.0, -1.0], [1.0, 1.0], 0.1),
+            uniform(4.0, [-1.0, -1.0], [0.0, 0.0], 0.25),
+        ]);
+        let o = s.outcomes();
+        assert_eq!(o.colours, vec![[0.25; 3], [2.0; 3], [1.0; 3]]);
+        assert_eq!(o.background, 0);
+        assert_eq!(o.layer_ids, vec![[1, 1], [2, 1], [0, 0]]);
+    }
+
+    #[test]
+    fn max_radiance_covers_the_background_and_every_layer() {
+        let s = scene(vec![checker(3.0, [-1.0, -1.0], [1.0, 1.0], 0.1)]);
+        assert_eq!(s.max_radiance_rgb(), [2.0; 3]);
+        assert_eq!(s.max_radiance(), 2.0);
+        assert_eq!(scene(vec![]).max_radiance(), 0.25);
+    }
+
+    #[test]
+    fn an_instantaneous_exposure_has_no_motion_and_a_point_support() {
+        let mut s = scene(vec![uniform(1.0, [0.0, 0.0], [1.0, 1.0], 2.0)]);
+        assert!(!s.has_motion());
+        assert_eq!(s.exposure_s(), (0.0, 0.0));
+        assert_eq!(s.row_exposure_s(3), (0.0, 0.0));
+        s.layers[0].velocity_m_per_s.y = 1.0;
+        assert!(s.has_motion());
+    }
+}

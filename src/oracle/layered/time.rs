@@ -99,3 +99,50 @@ impl TimeDensity {
         self.knots.iter().fold(0.0, |m, k| m.max(k.1))
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::TimeDensity;
+
+    #[test]
+    fn knots_are_normalised_to_unit_mass() {
+        let d = TimeDensity::from_knots(vec![(0.0, 5.0), (2.0, 5.0)]).unwrap();
+        assert_eq!(d.knots(), &[(0.0, 0.5), (2.0, 0.5)]);
+        assert_eq!(d, TimeDensity::uniform(0.0, 2.0).unwrap());
+        assert_eq!(d.support_s(), (0.0, 2.0));
+        assert_eq!(d.max_pdf(), 0.5);
+    }
+
+    #[test]
+    fn triangle_pdf_and_cdf_are_the_closed_forms() {
+        // Peak 1 at t = 1 s: pdf = t, cdf = t²/2 on [0, 1].
+        let d = TimeDensity::from_knots(vec![(0.0, 0.0), (1.0, 4.0), (2.0, 0.0)]).unwrap();
+        assert_eq!(d.pdf(0.5), 0.5);
+        assert_eq!(d.pdf(1.5), 0.5);
+        assert_eq!(d.pdf(-0.1), 0.0);
+        assert_eq!(d.pdf(2.1), 0.0);
+        assert_eq!(d.cdf(0.5), 0.125);
+        assert_eq!(d.cdf(1.0), 0.5);
+        assert_eq!(d.cdf(1.5), 0.875);
+        assert_eq!(d.cdf(9.0), 1.0);
+        assert_eq!(d.mass_between(0.5, 1.5), 0.75);
+        assert_eq!(d.mass_between(1.5, 0.5), 0.0);
+    }
+
+    #[test]
+    fn shifting_moves_the_support_and_keeps_the_values() {
+        let d = TimeDensity::uniform(0.0, 1.0).unwrap().shifted(0.25);
+        assert_eq!(d.support_s(), (0.25, 1.25));
+        assert_eq!(d.cdf(0.75), 0.5);
+    }
+
+    #[test]
+    fn invalid_knots_are_refused() {
+        assert!(TimeDensity::from_knots(vec![(0.0, 1.0)]).is_none());
+        assert!(TimeDensity::from_knots(vec![(1.0, 1.0), (0.0, 1.0)]).is_none());
+        assert!(TimeDensity::from_knots(vec![(0.0, -1.0), (1.0, 1.0)]).is_none());
+        assert!(TimeDensity::from_knots(vec![(0.0, 0.0), (1.0, 0.0)]).is_none());
+        assert!(TimeDensity::from_knots(vec![(0.0, f64::NAN), (1.0, 1.0)]).is_none());
+        assert!(TimeDensity::uniform(1.0, 1.0).is_none());
+    }
+}
