@@ -136,8 +136,8 @@ pub fn conventions() -> BTreeMap<String, BTreeMap<String, String>> {
 /// Whether the variance of an `spp`-sample pixel mean is `var1spp / spp` for `sampler`: true for
 /// independent samples only. Stratified and Sobol points are negatively correlated within a pixel,
 /// so their mean's variance is smaller (on `data/datasets/dof_pairs.json`, Sobol at 64 spp, the
-/// pooled squared error is 0.18 of `var1spp / spp`) and has no closed form here; `oracle.exr`
-/// then leaves `R.var` out rather than write a number 5x too large.
+/// pooled squared error is 0.31 of `var1spp / spp`) and has no closed form here; `oracle.exr`
+/// then leaves `R.var` out rather than write a number 3x too large.
 #[must_use]
 pub fn mean_variance_is_var1spp_over_spp(sampler: SamplerKind) -> bool {
     sampler == SamplerKind::Independent
