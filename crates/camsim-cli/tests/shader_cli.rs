@@ -131,8 +131,12 @@ fn grain_boolean_model_zooms_and_rejects_bad_flags() {
     };
     let (code, text) = boolean(&["--radius-px", "0.2", "--samples", "16", "--zoom", "2"]);
     assert_eq!(code, 0, "{text}");
-    // Slow at its defaults, so it says how far it is, and --help says what it costs.
-    assert!(text.contains("grain: channel 1 of "), "{text}");
+    // Slow at its defaults, so it says what it is doing (a bar on a terminal), and --help says
+    // what it costs.
+    assert!(
+        text.contains("grain: Boolean model, 3 channels of 32x16 px at 16 samples"),
+        "{text}"
+    );
     let (_, help) = camsim(&["grain", "--help"]);
     assert!(
         help.contains("samples × output pixels × channels"),

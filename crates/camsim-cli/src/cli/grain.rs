@@ -47,9 +47,9 @@ pub struct GrainArgs {
     #[arg(long, default_value_t = 0.8)]
     pub sigma_px: f64,
     /// Boolean model: Monte Carlo samples per output pixel, 1..=100000. Default 800. The cost is
-    /// proportional to samples × output pixels × channels: about 95 s at 800 and 12 s at 100 for
-    /// the 480×320 RGB demo on the shared 2-core machine (issue 26), with one progress line per
-    /// channel on stderr.
+    /// proportional to samples × output pixels × channels: 17 CPU-s per 100 samples for the
+    /// 480×320 RGB demo (measured at --samples 100), so about 140 CPU-s (70 s on 2 cores) at the
+    /// default; a progress bar on stderr when it is a terminal.
     #[arg(long, default_value_t = 800)]
     pub samples: u32,
     /// Boolean model: output pixels per input pixel, in [0.125, 16]. Default 1.
@@ -183,6 +183,11 @@ pub fn run(args: &GrainArgs) -> Result<i32, CliError> {
                 );
             }
             let (ow, oh) = g.output_size(w, h);
+            eprintln!(
+                "camsim: grain: Boolean model, {} channels of {ow}x{oh} px at {} samples a pixel",
+                planes.len(),
+                args.samples
+            );
             let bar = RowBar::new(u64::from(oh) * planes.len() as u64);
             let out: Vec<Vec<f32>> = planes
                 .iter()
