@@ -12,7 +12,9 @@
 //! The pinhole is the item's camera with an aperture of [`PINHOLE_APERTURE_MM`]: its lens radius
 //! rounds to 0 in the renderer's f32 ray setup, so every sample starts at the lens centre
 //! (exactly a pinhole), while framing and focus (hence Z) stay the item's; its `coc.px` is the
-//! item's lens CoC at the pinhole's depths (the pinhole's own is 0), the CoC `post dof` then applies.
+//! item's lens CoC at the pinhole's depths (the pinhole's own is 0), the CoC `post dof` then applies,
+//! and a frozen frame keeps the render's motion vectors, which `post motion` applies
+//! ([`sharp_frame`], also `camsim render --sharp`).
 
 use super::DatasetError;
 use super::plan::ItemPlan;
