@@ -1,7 +1,9 @@
 //! Atomic file writes: a temp file in the target's directory, fsync, then rename over the target.
-//! A failed write removes the temp file and leaves any previous file untouched.
+//! A failed write removes the temp file and leaves any previous file untouched. Under
+//! [`ReplacePolicy::OnlyCamsimFiles`] an existing file camsim did not write is never replaced.
 
 use super::IoError;
+use super::provenance::{ReplacePolicy, replace_policy, why_not_replaceable};
 use std::fs::File;
 use std::io::{BufWriter, Write};
 use std::path::{Path, PathBuf};
@@ -35,12 +37,27 @@ where
         let file = w.into_inner().map_err(|e| io_err(e.into_error()))?;
         file.sync_all().map_err(io_err)?;
         drop(file);
+        refuse_foreign(path, &tmp)?;
         std::fs::rename(&tmp, path).map_err(io_err)
     })();
     if result.is_err() {
         let _ = std::fs::remove_file(&tmp);
     }
     result
+}
+
+/// Under [`ReplacePolicy::OnlyCamsimFiles`], refuse to rename over a file camsim did not write.
+fn refuse_foreign(path: &Path, tmp: &Path) -> Result<(), IoError> {
+    if replace_policy() == ReplacePolicy::Always {
+        return Ok(());
+    }
+    match why_not_replaceable(path, tmp) {
+        None => Ok(()),
+        Some(what) => Err(IoError::WouldReplace {
+            path: path.display().to_string(),
+            what,
+        }),
+    }
 }
 
 /// Write `bytes` to `path` atomically (see [`write_atomic`]).

@@ -302,7 +302,14 @@ pub fn write_exr_channels_as(
         focus: header.focus_m,
         aperture: header.f_number,
         exposure: header.exposure_s,
-        software_name: header.software.as_deref().map(Text::from),
+        // Every EXR camsim writes names it, so the no-overwrite guard can recognise it.
+        software_name: Some(Text::from(
+            header
+                .software
+                .clone()
+                .unwrap_or_else(|| format!("camsim {}", env!("CARGO_PKG_VERSION")))
+                .as_str(),
+        )),
         ..LayerAttributes::default()
     };
     for (k, v) in &header.text {
@@ -439,7 +446,7 @@ fn check_exr_budget(path: &Path) -> Result<(), String> {
 }
 
 /// The 4 bytes every OpenEXR file starts with (the OpenEXR file layout, "magic number").
-const EXR_MAGIC: [u8; 4] = [0x76, 0x2f, 0x31, 0x01];
+pub(crate) const EXR_MAGIC: [u8; 4] = [0x76, 0x2f, 0x31, 0x01];
 
 enum NotExr {
     Io(std::io::Error),

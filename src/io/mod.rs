@@ -11,6 +11,7 @@
 //! - [`write_sidecar`]: scene hash, seed, spp, sampler, crate version, git revision, at
 //!   [`sidecar_path`] (`PATH.exr.json`, which cannot be a scene named after the render).
 //! - [`overwritten_input`]: the guard every command runs before writing (no output over an input).
+//! - [`set_replace_policy`]: whether an output may replace an existing file camsim did not write.
 //! - [`write_atomic`] / [`write_bytes_atomic`]: the temp-then-fsync-then-rename primitive every
 //!   file camsim writes goes through.
 //! - [`sha256_hex`] / [`sha256_file`]: content hashes (sidecar scene hash, manifests).
@@ -34,6 +35,7 @@ mod digest;
 mod exr_io;
 mod paths;
 pub(crate) mod png_io;
+mod provenance;
 mod sidecar;
 
 pub use atomic::{create_dir_all, write_atomic, write_bytes_atomic};
@@ -46,6 +48,7 @@ pub use paths::{overwritten_input, same_file};
 pub use png_io::{
     PngColor, linear_to_srgb8, srgb_transfer, write_heat_png, write_png_preview, write_png8,
 };
+pub use provenance::{ReplacePolicy, replace_policy, set_replace_policy};
 pub use sidecar::{Sidecar, git_revision, scene_sha256, sidecar_path, write_sidecar};
 
 use thiserror::Error;
@@ -69,5 +72,15 @@ pub enum IoError {
         path: String,
         /// What is wrong.
         message: String,
+    },
+    /// An output would replace a file camsim did not write ([`ReplacePolicy::OnlyCamsimFiles`]).
+    #[error(
+        "{path} exists and is {what}: camsim replaces only files it wrote; remove it, choose another path, or pass --force"
+    )]
+    WouldReplace {
+        /// The existing file.
+        path: String,
+        /// What the existing file is.
+        what: String,
     },
 }

@@ -95,6 +95,8 @@ pub fn write_png8(
         });
         enc.set_depth(png::BitDepth::Eight);
         enc.set_source_srgb(png::SrgbRenderingIntent::Perceptual);
+        enc.add_text_chunk("Software".into(), super::provenance::PNG_SOFTWARE.into())
+            .map_err(fmt)?;
         let mut writer = enc.write_header().map_err(fmt)?;
         writer.write_image_data(data).map_err(fmt)?;
         writer.finish().map_err(fmt)

@@ -62,6 +62,11 @@ impl CliError {
 #[derive(Debug, Parser)]
 #[command(name = "camsim", version, about)]
 pub struct Cli {
+    /// Let outputs replace existing files camsim did not write (another renderer's EXR, a PNG,
+    /// a text file of another kind). Without it such a write is refused and nothing is touched.
+    /// Outputs never replace the command's own inputs, with or without it.
+    #[arg(long, global = true)]
+    force: bool,
     #[command(subcommand)]
     command: Command,
 }
@@ -118,6 +123,11 @@ pub fn main() -> i32 {
             return code;
         }
     };
+    camsim::io::set_replace_policy(if cli.force {
+        camsim::io::ReplacePolicy::Always
+    } else {
+        camsim::io::ReplacePolicy::OnlyCamsimFiles
+    });
     if let Err(e) = camsim::render::simd_env_cap() {
         eprintln!("camsim: error: {e}");
         return EXIT_BAD_INPUT;
@@ -173,8 +183,8 @@ pub(crate) fn check_positive(flag: &str, value: f64) -> Result<f64, CliError> {
 
 /// Refuse (exit 2, naming the flag) when an output resolves to one of the command's inputs:
 /// the atomic rename would replace the input with the output. `outputs` pairs each path with
-/// the flag (and file) it comes from. Outputs over other existing files are replaced, as
-/// documented for every `--out`.
+/// the flag (and file) it comes from. Outputs over other existing files are replaced only when
+/// camsim wrote them (or with `--force`), which the atomic writer checks.
 pub(crate) fn refuse_overwriting_inputs(
     outputs: &[(&str, &std::path::Path)],
     inputs: &[&std::path::Path],
