@@ -47,9 +47,9 @@ pub struct GrainArgs {
     #[arg(long, default_value_t = 0.8)]
     pub sigma_px: f64,
     /// Boolean model: Monte Carlo samples per output pixel, 1..=100000. Default 800. The cost is
-    /// proportional to samples × output pixels × channels: 17 CPU-s per 100 samples for the
-    /// 480×320 RGB demo (measured at --samples 100), so about 140 CPU-s (70 s on 2 cores) at the
-    /// default; a progress bar on stderr when it is a terminal.
+    /// proportional to samples × output pixels × channels: for the 480×320 RGB demo, measured,
+    /// 125 CPU-s at the default (about 65 s on 2 idle cores) and 17 CPU-s at 100; a progress bar
+    /// on stderr when it is a terminal.
     #[arg(long, default_value_t = 800)]
     pub samples: u32,
     /// Boolean model: output pixels per input pixel, in [0.125, 16]. Default 1.
