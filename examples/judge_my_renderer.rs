@@ -20,6 +20,7 @@
 
 use camsim::io::{SampleType, read_exr};
 use camsim::ops::{CheckImage, JudgedImage};
+use camsim::oracle::rounding::ACCUMULATOR_ATTRIBUTE;
 use camsim::{Scene, layered_from_scene};
 use std::path::Path;
 use std::process::ExitCode;
@@ -42,6 +43,8 @@ fn judge(args: &[String]) -> Result<bool, String> {
         return Err("needs SCENE.json IMAGE.exr SPP".into());
     };
     let mut request = CheckImage::new(spp.parse().map_err(|e| format!("SPP {spp:?}: {e}"))?);
+    // The CoC fit (about 20 more oracle evaluations) is left to `camsim check-image`.
+    request.fit = false;
     match rest {
         [] => {}
         [a] => request.alpha = a.parse().map_err(|e| format!("ALPHA {a:?}: {e}"))?,
@@ -56,12 +59,16 @@ fn judge(args: &[String]) -> Result<bool, String> {
         height: img.height as u32,
         rgb: &rgb,
         sample_types: ["R", "G", "B"].map(|c| img.sample_type(c).unwrap_or(SampleType::F32)),
+        accumulator: img
+            .text_attributes
+            .get(ACCUMULATOR_ATTRIBUTE)
+            .map(String::as_str),
     };
     // The library checks every field (spp, alpha, the image's size) and names the bad one.
-    let verdict = request
-        .judge(&layered, &image, None)
+    let checked = request
+        .check(&layered, &image, None)
         .map_err(|e| e.to_string())?;
-    let json = serde_json::to_string_pretty(&verdict).map_err(|e| e.to_string())?;
+    let json = serde_json::to_string_pretty(&checked.result).map_err(|e| e.to_string())?;
     println!("{json}");
-    Ok(verdict.passed)
+    Ok(checked.result.verdict.passed)
 }

@@ -1,13 +1,19 @@
-//! The check-image request: `camsim check-image`, Python `check_image` and
-//! `examples/judge_my_renderer.rs`.
+//! The check-image requests: `camsim check-image` (with and without `--replicates`), Python
+//! `check_image` and `examples/judge_my_renderer.rs`.
 
 use super::{ALPHA_RANGE, DEFAULT_ALPHA, DEFAULT_TOLERANCE, ParamError, TOLERANCE_RANGE};
 use super::{check_range, check_spp};
 use crate::io::SampleType;
-use crate::oracle::{
-    Accumulator, ExpectedImage, JudgeOptions, LayeredScene, RayPrecision, Verdict,
-    check_image_with, integrate_image,
+use crate::oracle::judge::{
+    CocFit, JudgeOptions, ResolutionError, check_image_with, fit_coc_scale, integrate_resolved,
+    resolution_ratio,
 };
+use crate::oracle::noise_scale::{NoiseScaleMismatch, noise_scale_mismatch};
+use crate::oracle::{
+    Accumulator, ExpectedImage, LayeredScene, RayPrecision, ReplicateVerdict, Verdict,
+    camera_directions, check_replicates,
+};
+use std::borrow::Cow;
 
 /// Judge an image of a layered scene against the oracle's exact per-pixel laws.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -17,92 +23,36 @@ pub struct CheckImage {
     pub spp: u32,
     /// Family-wise significance level, in [1e-12, 0.5]; default 1e-4.
     pub alpha: f64,
-    /// Relative tolerance of the oracle, in [1e-9, 1e-2]; default 1e-5. Not with a precomputed
-    /// expected image, which carries its own.
+    /// Loosest relative tolerance of the oracle, in [1e-9, 1e-2]; default 1e-5. The judge tightens
+    /// the integration from there until the oracle's error is negligible at `spp`. Not with a
+    /// precomputed expected image, which carries its own.
     pub tolerance: Option<f64>,
-    /// How the renderer summed its samples: f32 (Mitsuba 3, Cycles; the default) or f64.
-    pub accumulator: Accumulator,
-    /// Precision of the renderer's rays: f32 (the default) or f64.
+    /// How the renderer summed its samples; default: what the image records
+    /// ([`JudgedImage::accumulator`]), else [`Accumulator::Unknown`] (the loosest).
+    pub accumulator: Option<Accumulator>,
+    /// Precision of the renderer's rays; default f32.
     pub rays: RayPrecision,
     /// Seed of the randomised-PIT uniforms (any u64); default: a hash of the image's values.
     pub pit_seed: Option<u64>,
-    /// Also fit the CoC scale (about 20 extra oracle evaluations); default on.
+    /// Also fit the CoC scale (about 20 extra oracle evaluations at tolerance 1e-3); default on.
     pub fit: bool,
 }
 
-impl CheckImage {
-    /// The request for an image of `spp` samples per pixel with every other field at its default.
-    #[must_use]
-    pub fn new(spp: u32) -> Self {
-        Self {
-            spp,
-            alpha: DEFAULT_ALPHA,
-            tolerance: None,
-            accumulator: Accumulator::default(),
-            rays: RayPrecision::default(),
-            pit_seed: None,
-            fit: true,
-        }
-    }
-
-    /// Validate into the judge's options for an image whose R, G, B are stored as `sample_types`.
-    pub fn options(&self, sample_types: [SampleType; 3]) -> Result<JudgeOptions, ParamError> {
-        let spp = check_spp(self.spp)?;
-        let alpha = check_range("alpha", self.alpha, ALPHA_RANGE)?;
-        Ok(JudgeOptions {
-            sample_types,
-            accumulator: self.accumulator,
-            rays: self.rays,
-            pit_seed: self.pit_seed,
-            ..JudgeOptions::new(spp, alpha)
-        })
-    }
-
-    /// The oracle tolerance to integrate to, or an error when one is given with a precomputed
-    /// expected image.
-    pub fn tolerance(&self, precomputed: bool) -> Result<f64, ParamError> {
-        match (self.tolerance, precomputed) {
-            (Some(t), true) => Err(ParamError::new(
-                "tolerance",
-                "unset with a precomputed expected image (tolerance does not apply: it carries its own)",
-                t,
-            )),
-            (t, _) => check_range("tolerance", t.unwrap_or(DEFAULT_TOLERANCE), TOLERANCE_RANGE),
-        }
-    }
-
-    /// Judge `image` (`width`×`height` px, row-major RGB) of `scene`, against `expected` when
-    /// given (its identity with the scene is the caller's to check) or a fresh integration.
-    pub fn judge(
-        &self,
-        scene: &LayeredScene,
-        image: &JudgedImage<'_>,
-        expected: Option<&ExpectedImage>,
-    ) -> Result<Verdict, ParamError> {
-        let options = self.options(image.sample_types)?;
-        let tolerance = self.tolerance(expected.is_some())?;
-        let [w, h] = scene.camera.resolution_px;
-        same_size("image", [image.width, image.height], [w, h])?;
-        if image.rgb.len() != w as usize * h as usize {
-            return Err(ParamError::new(
-                "image",
-                format!("{} RGB pixels ({w}x{h})", w as usize * h as usize),
-                image.rgb.len(),
-            ));
-        }
-        let integrated;
-        let expected = match expected {
-            Some(e) => {
-                same_size("expected", [e.width, e.height], [w, h])?;
-                e
-            }
-            None => {
-                integrated = integrate_image(scene, tolerance);
-                &integrated
-            }
-        };
-        Ok(check_image_with(expected, image.rgb, &options))
-    }
+/// Judge K ≥ 2 independent renders of a layered scene, by any unbiased sampler (QMC included),
+/// against the oracle ([`crate::oracle::replicates`]): [`CheckImage`]'s fields without the PIT
+/// seed and the CoC fit, which do not apply.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct CheckReplicates {
+    /// Samples per pixel of each replicate, in [1, 2^20].
+    pub spp: u32,
+    /// Family-wise significance level, in [1e-12, 0.5]; default 1e-4.
+    pub alpha: f64,
+    /// As [`CheckImage::tolerance`].
+    pub tolerance: Option<f64>,
+    /// As [`CheckImage::accumulator`]; replicates that record different ones are refused.
+    pub accumulator: Option<Accumulator>,
+    /// Precision of the renderer's rays; default f32.
+    pub rays: RayPrecision,
 }
 
 /// An image to judge: its size, its row-major RGB values and how they were stored.
@@ -116,6 +66,377 @@ pub struct JudgedImage<'a> {
     pub rgb: &'a [[f64; 3]],
     /// Sample type of the R, G, B channels in the file (f16 rounding is modelled).
     pub sample_types: [SampleType; 3],
+    /// The accumulator the file records (its `camsim/accumulator` attribute), if any.
+    pub accumulator: Option<&'a str>,
+}
+
+/// A stored oracle of a scene (`camsim oracle --out`, Python `camsim.oracle`) to judge against
+/// instead of integrating one; refused unless it was computed for the judged scene.
+#[derive(Debug, Clone, Copy)]
+pub struct Precomputed<'a> {
+    /// The expected image.
+    pub expected: &'a ExpectedImage,
+    /// [`crate::io::scene_sha256`] of the scene it was computed for.
+    pub computed_for_sha256: &'a str,
+    /// [`crate::io::scene_sha256`] of the scene being judged.
+    pub scene_sha256: &'a str,
+}
+
+/// What the judge assumed about the renderer and the oracle, shared by both results.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct JudgeModel {
+    /// Samples per pixel judged.
+    pub spp: u32,
+    /// Storage of R, G, B (the coarsest over replicates): `f16`, `f32`, `u32` or `f64`.
+    pub sample_types: [&'static str; 3],
+    /// The accumulation model ([`Accumulator::name`]).
+    pub accumulator: &'static str,
+    /// The ray precision ([`RayPrecision::name`]).
+    pub rays: &'static str,
+    /// The relative tolerance the oracle was integrated to.
+    pub oracle_tolerance: f64,
+    /// The oracle's error over the judge's target at `spp` ([`resolution_ratio`]; ≤ 1 unless a
+    /// coarser precomputed oracle was given).
+    pub oracle_resolution: f64,
+}
+
+/// The result of [`CheckImage`]: the verdict, the model it assumed and the CoC fit.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct ImageCheck {
+    /// The verdict (serialised flat, without its z image).
+    #[serde(flatten)]
+    pub verdict: Verdict,
+    /// What was assumed.
+    #[serde(flatten)]
+    pub model: JudgeModel,
+    /// The CoC-scale fit, when [`CheckImage::fit`] is on.
+    pub coc_fit: Option<CocFit>,
+    /// The image's noise is far from what `spp` predicts (a wrong spp, not a wrong lens); the
+    /// fit's scale then means nothing. Only with the fit.
+    pub noise_mismatch: Option<NoiseScaleMismatch>,
+    /// The fitted CoC scale when it means something (fit on, identifiable, no noise mismatch):
+    /// 1.05 reads "your CoC is 5 % too large".
+    pub coc_scale: Option<f64>,
+}
+
+/// The result of [`CheckReplicates`].
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct ReplicateCheck {
+    /// The verdict (serialised flat).
+    #[serde(flatten)]
+    pub verdict: ReplicateVerdict,
+    /// What was assumed.
+    #[serde(flatten)]
+    pub model: JudgeModel,
+}
+
+/// A result and the expected image it was judged against (integrated, or the precomputed one).
+#[derive(Debug, Clone)]
+pub struct Judged<'e, R> {
+    /// The result.
+    pub result: R,
+    /// The expected image.
+    pub expected: Cow<'e, ExpectedImage>,
+}
+
+/// The oracle's error target of the fit: Σz² at trial scales needs no finer oracle than this.
+const FIT_TOLERANCE: f64 = 1e-3;
+/// The oracle tolerance of the camera directions of the replicate judge.
+const DIRECTION_TOLERANCE: f64 = 1e-4;
+
+impl CheckImage {
+    /// The request for an image of `spp` samples per pixel with every other field at its default.
+    #[must_use]
+    pub fn new(spp: u32) -> Self {
+        Self {
+            spp,
+            alpha: DEFAULT_ALPHA,
+            tolerance: None,
+            accumulator: None,
+            rays: RayPrecision::default(),
+            pit_seed: None,
+            fit: true,
+        }
+    }
+
+    fn common(&self) -> Common {
+        Common {
+            spp: self.spp,
+            alpha: self.alpha,
+            tolerance: self.tolerance,
+            accumulator: self.accumulator,
+            rays: self.rays,
+        }
+    }
+
+    /// Judge `image` of `scene` against `precomputed` when given, else a fresh integration.
+    pub fn check<'e>(
+        &self,
+        scene: &LayeredScene,
+        image: &JudgedImage<'_>,
+        precomputed: Option<Precomputed<'e>>,
+    ) -> Result<Judged<'e, ImageCheck>, ParamError> {
+        let (mut options, model) = self.common().prepare(scene, &[*image], precomputed)?;
+        options.pit_seed = self.pit_seed;
+        let expected = model.expected;
+        let verdict = check_image_with(&expected, image.rgb, &options);
+        let (coc_fit, noise_mismatch) = if self.fit {
+            let fit = fit_coc_scale(scene, image.rgb, options.spp, FIT_TOLERANCE);
+            // The entries with sampling noise (the verdict's global degrees of freedom): a
+            // noiseless entry adds 0 to Σz², so counting it would read a right render as "less
+            // noisy".
+            let noisy_entries = verdict.channels.iter().map(|t| t.dof).sum();
+            let noise = noise_scale_mismatch(fit.chi2_at_fit, noisy_entries, options.spp);
+            (Some(fit), noise)
+        } else {
+            (None, None)
+        };
+        let coc_scale = coc_fit
+            .filter(|f| f.identifiable && noise_mismatch.is_none())
+            .map(|f| f.scale);
+        Ok(Judged {
+            result: ImageCheck {
+                verdict,
+                model: model.summary,
+                coc_fit,
+                noise_mismatch,
+                coc_scale,
+            },
+            expected,
+        })
+    }
+}
+
+impl CheckReplicates {
+    /// The request for replicates of `spp` samples per pixel with every other field at its
+    /// default.
+    #[must_use]
+    pub fn new(spp: u32) -> Self {
+        let CheckImage {
+            alpha,
+            tolerance,
+            accumulator,
+            rays,
+            ..
+        } = CheckImage::new(spp);
+        Self {
+            spp,
+            alpha,
+            tolerance,
+            accumulator,
+            rays,
+        }
+    }
+
+    /// Judge the `replicates` (K ≥ 2, one size) of `scene` against `precomputed` when given, else
+    /// a fresh integration.
+    pub fn check<'e>(
+        &self,
+        scene: &LayeredScene,
+        replicates: &[JudgedImage<'_>],
+        precomputed: Option<Precomputed<'e>>,
+    ) -> Result<Judged<'e, ReplicateCheck>, ParamError> {
+        if replicates.len() < 2 {
+            return Err(ParamError::new(
+                "replicates",
+                "at least 2 images (independent renders)",
+                replicates.len(),
+            ));
+        }
+        let common = Common {
+            spp: self.spp,
+            alpha: self.alpha,
+            tolerance: self.tolerance,
+            accumulator: self.accumulator,
+            rays: self.rays,
+        };
+        let (options, model) = common.prepare(scene, replicates, precomputed)?;
+        let expected = model.expected;
+        let directions = camera_directions(scene, &expected, DIRECTION_TOLERANCE);
+        let images: Vec<Vec<[f64; 3]>> = replicates.iter().map(|r| r.rgb.to_vec()).collect();
+        let verdict = check_replicates(&expected, &directions, &images, &options)
+            .map_err(|e| ParamError::new("replicates", "independent renders of one size", e))?;
+        Ok(Judged {
+            result: ReplicateCheck {
+                verdict,
+                model: model.summary,
+            },
+            expected,
+        })
+    }
+}
+
+/// The fields both requests share.
+struct Common {
+    spp: u32,
+    alpha: f64,
+    tolerance: Option<f64>,
+    accumulator: Option<Accumulator>,
+    rays: RayPrecision,
+}
+
+/// The oracle a judge runs against, and its summary.
+struct Prepared<'e> {
+    expected: Cow<'e, ExpectedImage>,
+    summary: JudgeModel,
+}
+
+impl Common {
+    /// Validate every field, the images against the scene and the oracle; then integrate the
+    /// oracle unless one is given. The images' coarsest sample type sets the rounding slack.
+    fn prepare<'e>(
+        &self,
+        scene: &LayeredScene,
+        images: &[JudgedImage<'_>],
+        precomputed: Option<Precomputed<'e>>,
+    ) -> Result<(JudgeOptions, Prepared<'e>), ParamError> {
+        let spp = check_spp(self.spp)?;
+        let alpha = check_range("alpha", self.alpha, ALPHA_RANGE)?;
+        let tolerance = self.start_tolerance(precomputed.is_some())?;
+        for image in images {
+            same_image_size(scene, image)?;
+        }
+        let accumulator = match self.accumulator {
+            Some(a) => a,
+            None => recorded_accumulator(images)?,
+        };
+        let sample_types: [SampleType; 3] = std::array::from_fn(|c| {
+            images
+                .iter()
+                .map(|i| i.sample_types[c])
+                .max_by(|a, b| a.rounding(1.0).total_cmp(&b.rounding(1.0)))
+                .unwrap_or_default()
+        });
+        let expected = match precomputed {
+            Some(p) => Cow::Borrowed(checked_precomputed(scene, p)?),
+            None => Cow::Owned(
+                integrate_resolved(scene, tolerance, spp).map_err(|e| unresolved(tolerance, &e))?,
+            ),
+        };
+        let options = JudgeOptions {
+            sample_types,
+            accumulator,
+            rays: self.rays,
+            ..JudgeOptions::new(spp, alpha)
+        };
+        let summary = JudgeModel {
+            spp,
+            sample_types: sample_types.map(SampleType::name),
+            accumulator: accumulator.name(),
+            rays: self.rays.name(),
+            oracle_tolerance: expected.tolerance,
+            oracle_resolution: resolution_ratio(&expected, spp),
+        };
+        Ok((options, Prepared { expected, summary }))
+    }
+
+    /// The tolerance to start integrating at, or an error when one is given with a precomputed
+    /// expected image.
+    fn start_tolerance(&self, precomputed: bool) -> Result<f64, ParamError> {
+        match (self.tolerance, precomputed) {
+            (Some(t), true) => Err(ParamError::new(
+                "tolerance",
+                "unset with a precomputed expected image (tolerance does not apply: it carries its own)",
+                t,
+            )),
+            (t, _) => check_range("tolerance", t.unwrap_or(DEFAULT_TOLERANCE), TOLERANCE_RANGE),
+        }
+    }
+}
+
+fn unresolved(tolerance: f64, e: &ResolutionError) -> ParamError {
+    ParamError::new(
+        "tolerance",
+        "a tolerance the oracle resolves at this spp (see docs/oracle.md)",
+        format!("{tolerance:e}: {e}"),
+    )
+}
+
+/// The accumulator the images record ([`Accumulator::Unknown`] where none does); images that
+/// record different ones are refused, since one model must hold for all.
+fn recorded_accumulator<'a>(images: &[JudgedImage<'a>]) -> Result<Accumulator, ParamError> {
+    fn name<'a>(i: &JudgedImage<'a>) -> &'a str {
+        i.accumulator.unwrap_or(Accumulator::Unknown.name())
+    }
+    let first = images.first().map_or(Accumulator::Unknown.name(), name);
+    if let Some(other) = images.iter().map(name).find(|n| *n != first) {
+        return Err(ParamError::new(
+            "accumulator",
+            format!("given when the images record different accumulators ({first:?}, {other:?})"),
+            "none",
+        ));
+    }
+    accumulator_from_name(first).map_err(|e| ParamError {
+        allowed: format!(
+            "given when the image records an unknown one ({}: {})",
+            crate::oracle::rounding::ACCUMULATOR_ATTRIBUTE,
+            e.allowed
+        ),
+        got: "none".into(),
+        ..e
+    })
+}
+
+/// The accumulator named `name` ([`Accumulator::name`]).
+pub fn accumulator_from_name(name: &str) -> Result<Accumulator, ParamError> {
+    Accumulator::from_name(name).ok_or_else(|| {
+        ParamError::new(
+            "accumulator",
+            one_of(Accumulator::ALL.map(Accumulator::name)),
+            format!("{name:?}"),
+        )
+    })
+}
+
+/// The ray precision named `name` ([`RayPrecision::name`]).
+pub fn rays_from_name(name: &str) -> Result<RayPrecision, ParamError> {
+    RayPrecision::from_name(name).ok_or_else(|| {
+        ParamError::new(
+            "rays",
+            one_of(RayPrecision::ALL.map(RayPrecision::name)),
+            format!("{name:?}"),
+        )
+    })
+}
+
+/// `one of "a", "b", "c"`.
+pub(super) fn one_of<const N: usize>(names: [&str; N]) -> String {
+    let quoted: Vec<String> = names.iter().map(|n| format!("{n:?}")).collect();
+    format!("one of {}", quoted.join(", "))
+}
+
+fn same_image_size(scene: &LayeredScene, image: &JudgedImage<'_>) -> Result<(), ParamError> {
+    let [w, h] = scene.camera.resolution_px;
+    same_size("image", [image.width, image.height], [w, h])?;
+    if image.rgb.len() == w as usize * h as usize {
+        Ok(())
+    } else {
+        Err(ParamError::new(
+            "image",
+            format!("{} RGB pixels ({w}x{h})", w as usize * h as usize),
+            image.rgb.len(),
+        ))
+    }
+}
+
+fn checked_precomputed<'e>(
+    scene: &LayeredScene,
+    p: Precomputed<'e>,
+) -> Result<&'e ExpectedImage, ParamError> {
+    if p.computed_for_sha256 != p.scene_sha256 {
+        return Err(ParamError::new(
+            "expected",
+            format!(
+                "an oracle of this scene (scene_sha256 {}, the {})",
+                p.scene_sha256,
+                crate::io::SCENE_HASH_NAME
+            ),
+            format!("one computed for scene_sha256 {}", p.computed_for_sha256),
+        ));
+    }
+    let e = p.expected;
+    same_size("expected", [e.width, e.height], scene.camera.resolution_px)?;
+    Ok(e)
 }
 
 fn same_size(field: &'static str, got: [u32; 2], scene: [u32; 2]) -> Result<(), ParamError> {
@@ -138,43 +459,65 @@ mod tests {
     use super::*;
 
     #[test]
-    fn every_bad_field_is_named_and_the_defaults_are_the_documented_ones() {
+    fn defaults_are_the_documented_ones_and_names_parse() {
         let r = CheckImage::new(16);
-        assert_eq!((r.alpha, r.tolerance(false), r.fit), (1e-4, Ok(1e-5), true));
-        let types = [SampleType::F32; 3];
-        let bad = [
-            (CheckImage { spp: 0, ..r }, "spp"),
-            (CheckImage { alpha: 0.6, ..r }, "alpha"),
-            (
-                CheckImage {
-                    alpha: f64::NAN,
-                    ..r
-                },
-                "alpha",
-            ),
-        ];
-        for (req, field) in bad {
-            assert_eq!(req.options(types).unwrap_err().field, field, "{req:?}");
-        }
-        let t = CheckImage {
+        assert_eq!(
+            (r.alpha, r.tolerance, r.accumulator, r.fit, r.pit_seed),
+            (1e-4, None, None, true, None)
+        );
+        let c = r.common();
+        assert_eq!(c.start_tolerance(false), Ok(1e-5));
+        let t = Common {
             tolerance: Some(1e-3),
-            ..r
+            ..c
         };
-        assert_eq!(t.tolerance(false), Ok(1e-3));
+        assert_eq!(t.start_tolerance(false), Ok(1e-3));
         assert!(
-            t.tolerance(true)
+            t.start_tolerance(true)
                 .unwrap_err()
                 .to_string()
                 .contains("tolerance does not apply")
         );
-        let t = CheckImage {
+        let t = Common {
             tolerance: Some(0.1),
-            ..r
+            ..c
         };
-        assert_eq!(t.tolerance(false).unwrap_err().field, "tolerance");
+        assert_eq!(t.start_tolerance(false).unwrap_err().field, "tolerance");
         assert_eq!(
             same_size("image", [3, 2], [2, 3]).unwrap_err().got,
             "3x2 px"
         );
+        assert_eq!(accumulator_from_name("kahan"), Ok(Accumulator::Kahan));
+        assert_eq!(
+            accumulator_from_name("f16").unwrap_err().to_string(),
+            "accumulator must be one of \"f32\", \"f64\", \"pairwise\", \"kahan\", \"unknown\", got \"f16\""
+        );
+        assert_eq!(rays_from_name("f64"), Ok(RayPrecision::F64));
+        assert_eq!(rays_from_name("f16").unwrap_err().field, "rays");
+    }
+
+    #[test]
+    fn recorded_accumulators_must_agree_and_be_known() {
+        let rgb = [[0.0; 3]];
+        let image = |accumulator| JudgedImage {
+            width: 1,
+            height: 1,
+            rgb: &rgb,
+            sample_types: [SampleType::F32; 3],
+            accumulator,
+        };
+        assert_eq!(
+            recorded_accumulator(&[image(None)]),
+            Ok(Accumulator::Unknown)
+        );
+        assert_eq!(
+            recorded_accumulator(&[image(Some("f64")), image(Some("f64"))]),
+            Ok(Accumulator::F64)
+        );
+        let e = recorded_accumulator(&[image(Some("f64")), image(None)]).unwrap_err();
+        assert_eq!(e.field, "accumulator");
+        assert!(e.allowed.contains("\"f64\", \"unknown\""), "{e}");
+        let e = recorded_accumulator(&[image(Some("f17"))]).unwrap_err();
+        assert!(e.allowed.contains("camsim/accumulator"), "{e}");
     }
 }

@@ -10,15 +10,22 @@
 //! - [`ApertureParams`], [`ApertureSamples`]: an aperture, and seeded points on it.
 //! - [`ShutterParams`], [`ShutterSamples`]: a shutter (or one rolling-shutter row), and seeded
 //!   times on it.
-//! - [`CheckImage`]: judge a [`JudgedImage`] of a layered scene against the exact oracle.
+//! - [`CheckImage`]: judge a [`JudgedImage`] of a layered scene against the exact oracle;
+//!   [`CheckReplicates`]: K ≥ 2 independent renders, any unbiased sampler.
+//! - [`Compare`]: two renders of one scene against each other, when no oracle exists.
 //! - [`Render`]: the sampling settings of a render; [`Oracle`]: an exact expected image.
 //! - The domains: [`MAX_SPP`], [`TOLERANCE_RANGE`], [`ALPHA_RANGE`], [`MAX_APERTURE_SAMPLES`],
 //!   [`MAX_SHUTTER_SAMPLES`].
 
+mod compare;
 mod judge;
 mod render;
 
-pub use judge::{CheckImage, JudgedImage};
+pub use compare::{Compare, CompareImage, Comparison, Variance, statistic_from_name};
+pub use judge::{
+    CheckImage, CheckReplicates, ImageCheck, JudgeModel, Judged, JudgedImage, Precomputed,
+    ReplicateCheck, accumulator_from_name, rays_from_name,
+};
 mod samples;
 
 pub use render::{MAX_THREADS, ORACLE_DEFAULT_TOLERANCE, Oracle, OracleSummary, Render};

@@ -42,6 +42,24 @@ pub enum RayPrecision {
 }
 
 impl RayPrecision {
+    /// Both precisions, in the order the CLI lists them.
+    pub const ALL: [RayPrecision; 2] = [RayPrecision::F32, RayPrecision::F64];
+
+    /// The name used by the CLI and Python (`f32`, `f64`).
+    #[must_use]
+    pub fn name(self) -> &'static str {
+        match self {
+            RayPrecision::F32 => "f32",
+            RayPrecision::F64 => "f64",
+        }
+    }
+
+    /// The precision of a name ([`RayPrecision::name`]); `None` for anything else.
+    #[must_use]
+    pub fn from_name(name: &str) -> Option<Self> {
+        Self::ALL.into_iter().find(|r| r.name() == name)
+    }
+
     /// The angular error allowed, radians.
     #[must_use]
     pub fn angle_rad(self) -> f64 {
@@ -605,7 +623,7 @@ pub fn judge(c: &Comparison<'_>, alpha: f64) -> Verdict {
 }
 
 /// The aperture (hence CoC) scale that best explains an image.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
 pub struct CocFit {
     /// Fitted scale `s`: the image looks like the scene rendered with every CoC multiplied by `s`.
     pub scale: f64,

@@ -7,7 +7,7 @@
 //! render judged at 256. No lens error produces that, so it is reported before the lens fit.
 
 /// `Σz²/entries` well away from 1, in either direction.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
 pub struct NoiseScaleMismatch {
     /// `Σz² / entries` at the fitted lens.
     pub mean_z2: f64,

@@ -180,7 +180,7 @@ pub fn camera_directions(
 }
 
 /// One entry's test on the mean of the replicates.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
 pub struct EntryTest {
     /// Column, from the left.
     pub x: u32,
@@ -197,7 +197,7 @@ pub struct EntryTest {
 }
 
 /// One direction's t test.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
 pub struct DirectionTest {
     /// The direction's name.
     pub name: String,
@@ -216,7 +216,7 @@ pub struct DirectionTest {
 }
 
 /// The verdict on K replicates.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
 pub struct ReplicateVerdict {
     /// Replicates judged.
     pub replicates: usize,
