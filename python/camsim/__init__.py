@@ -115,15 +115,19 @@ class ShutterCheck(_Result):
 
 
 class ImageCheck(_Result):
-    """Verdict of ``check_image`` or ``compare``: the CLI's ``check-image`` verdict.
+    """Result of ``check_image`` or ``compare``: the CLI's ``--json`` document, plus ``z``.
 
-    Fields: ``passed`` (≥ 99.75 % of pixels within the Šidák-corrected per-entry |z| threshold
-    and the global χ² p-value ≥ alpha), ``pass_fraction`` (in [0, 1]), ``p_value`` (global,
-    Šidák-combined over R, G, B), ``z`` (float64 (H, W, 3) z-scores), ``worst`` (up to 10 dicts:
-    x, y, channel, value, expected, z), ``z_threshold``, ``chi2`` and ``dof`` (per channel),
-    ``alpha``; for ``check_image`` also ``spp``, ``coc_scale`` (fitted CoC scale with ``fit=True``
-    when the image constrains it, else None: 1.05 means "your CoC is 5 % too large") and
-    ``coc_fit`` (the fit's details).
+    Fields: ``passed`` (no pixel below ``pixel_level`` and ``p_value`` ≥ alpha/2),
+    ``pass_fraction`` (in [0, 1]), ``p_value`` (global, over R, G, B), ``z`` (float64 (H, W, 3)
+    signed scores), ``worst`` (up to 10 dicts: x, y, channel 0..3, value, expected, p_value,
+    method, score), ``z_threshold``, ``pixel_level``, ``min_pixel_p``, ``failing_pixels``,
+    ``channels`` (per channel: statistic, dof, p_value), ``alpha``, ``width``, ``height``. For
+    ``check_image`` also ``spp``, ``sample_types``, ``accumulator``, ``rays``,
+    ``oracle_tolerance``, ``oracle_resolution``, ``coc_fit`` (the fit: scale, chi2_at_fit,
+    chi2_at_one, identifiable; None without ``fit``), ``noise_mismatch`` (mean_z2, implied_spp:
+    the image's noise does not fit ``spp``) and ``coc_scale`` (the fitted CoC scale when it means
+    something, else None: 1.05 means "your CoC is 5 % too large"). For ``compare``:
+    ``statistic`` and ``mean_z2_noisy``.
     """
 
     _summary = ("passed", "pass_fraction", "p_value", "z_threshold", "coc_scale")
@@ -205,7 +209,7 @@ class ReplicateCheck(_Result):
 
     Fields: ``passed``; ``replicates`` (K) and ``spp``; ``alpha``; ``failing_entries`` (entries,
     pixel × channel, whose Hoeffding/Bernstein p-value is below ``entry_level``: the proven part);
-    ``worst`` (up to 10 dicts: x, y, channel, mean, expected, p_value); ``directions`` (one dict
+    ``worst`` (up to 10 dicts: x, y, channel 0..3, mean, expected, p_value); ``directions`` (one dict
     per camera direction: name, mean, sd, slack, t, dof, p_value: the Student t tests whose
     calibration is measured, papers/replicate-judge.md); ``direction_p`` (Bonferroni over them)
     and ``direction_level``.
@@ -220,59 +224,60 @@ class ReplicateCheck(_Result):
 
 
 def check_image(scene: Union[Scene, str], rgb: Union[np.ndarray, Sequence[np.ndarray]], *,
-                spp: int, alpha: float = 1e-4, fit: bool = False,
-                expected: Optional[Expected] = None,
-                tolerance: Optional[float] = None, accumulator: str = "unknown",
-                rays: str = "f32") -> Union[ImageCheck, ReplicateCheck]:
+                spp: int, alpha: Optional[float] = None, fit: Optional[bool] = None,
+                expected: Optional[Expected] = None, tolerance: Optional[float] = None,
+                accumulator: Optional[str] = None, rays: Optional[str] = None,
+                pit_seed: Optional[int] = None) -> Union[ImageCheck, ReplicateCheck]:
     """Judge an N-spp image of a layered scene against the exact oracle (``camsim check-image``).
 
-    ``rgb``: (H, W, 3) or (H, W, 4) float16/32/64 linear radiance, rows top to bottom (alpha
-    ignored), H × W = the scene's ``camera.resolution_px``, every value finite. ``spp`` in
-    1..=1048576 (independent sampling assumed; stratified and QMC renders are judged
-    conservatively). ``alpha``: family-wise level in [1e-12, 0.5], default 1e-4. ``fit=True``
-    also fits the CoC scale (about 20 oracle evaluations at tolerance 1e-3; the CLI fits unless
-    ``--no-fit``). ``expected``: a precomputed ``camsim.oracle(scene)`` to reuse; otherwise the
-    oracle is integrated from ``tolerance`` (default 1e-5, in [1e-9, 1e-2]) and tightened by the
-    judge until its error is below 1e-3 of every entry's standard error at ``spp``, so the verdict
-    does not depend on ``tolerance``. ``accumulator``: how the renderer summed each pixel's
-    samples, ``"f32"`` (recursive f32: Mitsuba 3, Cycles), ``"f64"`` (camsim, pbrt-v4),
-    ``"pairwise"``, ``"kahan"`` or ``"unknown"`` (default, the loosest). ``rays``: ``"f32"``
-    (default) or ``"f64"`` ray precision. Non-layered scenes raise ``ValueError`` naming the
-    object and condition.
+    Every keyword is a field of the library's request (``camsim::ops::CheckImage``), which checks
+    it and whose default ``None`` takes, as the CLI does. ``rgb``: (H, W, 3) or (H, W, 4)
+    float16/32/64 linear radiance, rows top to bottom (alpha ignored), H × W = the scene's
+    ``camera.resolution_px``, every value finite. ``spp`` in 1..=1048576 (independent sampling
+    assumed; stratified and QMC renders are judged conservatively). ``alpha``: family-wise level
+    in [1e-12, 0.5], default 1e-4. ``fit`` (default on, as the CLI without ``--no-fit``) also
+    fits the CoC scale (about 20 oracle evaluations at tolerance 1e-3). ``expected``: a
+    precomputed ``camsim.oracle(scene)`` to reuse (refused unless computed for this scene's
+    ``scene_sha256``); otherwise the oracle is integrated from ``tolerance`` (default 1e-5, in
+    [1e-9, 1e-2]) and tightened by the judge until its error is below 1e-3 of every entry's
+    standard error at ``spp``, so the verdict does not depend on ``tolerance``. ``accumulator``:
+    how the renderer summed each pixel's samples, ``"f32"`` (recursive f32: Mitsuba 3, Cycles),
+    ``"f64"`` (camsim, pbrt-v4), ``"pairwise"``, ``"kahan"`` or ``"unknown"`` (the default for an
+    array, which records none: the loosest). ``rays``: ``"f32"`` (default) or ``"f64"`` ray
+    precision. ``pit_seed``: seed of the global test's randomised-PIT uniforms (default: a hash
+    of the image). Non-layered scenes raise ``ValueError`` naming the object and condition.
 
     ``rgb`` a list (or tuple) of K ≥ 2 such images (or ``Render`` results): independent renders
     with different seeds at ``spp`` each, by any unbiased sampler (QMC and stratified included),
     judged as replicates (``check-image --replicates``, papers/replicate-judge.md); returns a
-    ``ReplicateCheck``. ``fit`` does not apply to replicates.
+    ``ReplicateCheck``. ``fit`` and ``pit_seed`` do not apply to replicates.
     """
     if isinstance(rgb, (list, tuple)):
-        if fit:
-            raise ValueError("fit=True does not apply to replicates (a list of images)")
+        for name, value in (("fit", fit), ("pit_seed", pit_seed)):
+            if value is not None:
+                raise ValueError("%s does not apply to replicates (a list of images)" % name)
         images = [r.rgb if isinstance(r, Render) else r for r in rgb]
         return ReplicateCheck(_native.check_replicates(scene, images, spp=spp, alpha=alpha,
                                                        expected=expected, tolerance=tolerance,
                                                        accumulator=accumulator, rays=rays))
     return ImageCheck(_native.check_image(scene, rgb, spp=spp, alpha=alpha, fit=fit,
                                           expected=expected, tolerance=tolerance,
-                                          accumulator=accumulator, rays=rays))
+                                          accumulator=accumulator, rays=rays, pit_seed=pit_seed))
 
 
-def _image_and_variance(x: Any, var: Any, spp: int, name: str, required: bool) -> Tuple[Any, Any]:
+def _image_and_variance(x: Any, var: Any, spp: int) -> Tuple[Any, Any]:
     if isinstance(x, Render):
         if var is None:
             var = np.asarray(x.variance, dtype=np.float64) * spp
             if not np.all(np.isfinite(var)):
                 var = None  # one sample: no variance (the bounded statistic uses Hoeffding)
         return x.rgb, var
-    if var is None and required:
-        raise ValueError("var_%s is required when %s is an array and statistic='normal': the "
-                         "one-sample variance (H, W, 3), as the CLI's --var-%s" % (name, name, name))
     return x, var
 
 
 def compare(a: Union[np.ndarray, Render], b: Union[np.ndarray, Render], *, spp_a: int, spp_b: int,
             var_a: Optional[np.ndarray] = None, var_b: Optional[np.ndarray] = None,
-            alpha: float = 1e-4, statistic: str = "bounded",
+            alpha: Optional[float] = None, statistic: Optional[str] = None,
             sample_max: Union[None, float, Sequence[float]] = None,
             scene: Union[None, Scene, str] = None, batches_a: Optional[int] = None,
             batches_b: Optional[int] = None) -> ImageCheck:
@@ -281,7 +286,8 @@ def compare(a: Union[np.ndarray, Render], b: Union[np.ndarray, Render], *, spp_a
     ``a``, ``b``: (H, W, 3|4) float images of the same size, or ``Render`` results (their own
     variance is then used). ``var_a``, ``var_b``: the one-sample variance per pixel (H, W, 3), ≥ 0,
     as the CLI's ``--var-a``; divided by ``spp_a``/``spp_b`` (each in 1..=1048576). ``alpha`` in
-    [1e-12, 0.5].
+    [1e-12, 0.5], default 1e-4. Every keyword is a field of the library's request
+    (``camsim::ops::Compare``), which checks it and whose default ``None`` takes, as the CLI does.
 
     ``statistic="bounded"`` (default): false-alarm rate ≤ ``alpha`` at every spp when every
     sample of both renders lies in [0, M] per channel; M is ``sample_max`` (one number or
@@ -290,9 +296,8 @@ def compare(a: Union[np.ndarray, Render], b: Union[np.ndarray, Render], *, spp_a
     (2..=1048576): the variance comes from that many batch means. ``statistic="normal"``: the
     approximate normal z (needs variances; false-alarms at low spp).
     """
-    normal = statistic == "normal"
-    a, var_a = _image_and_variance(a, var_a, spp_a, "a", normal)
-    b, var_b = _image_and_variance(b, var_b, spp_b, "b", normal)
+    a, var_a = _image_and_variance(a, var_a, spp_a)
+    b, var_b = _image_and_variance(b, var_b, spp_b)
     if sample_max is not None and not isinstance(sample_max, (list, tuple, np.ndarray)):
         sample_max = [sample_max]
     if sample_max is not None:

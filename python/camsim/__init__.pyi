@@ -150,7 +150,7 @@ class Expected:
     def resolution_px(self) -> Tuple[int, int]: ...
     def to_dict(self) -> Dict[str, Any]: ...
 
-def oracle(scene: _SceneArg, *, tolerance: float = ...) -> Expected: ...
+def oracle(scene: _SceneArg, *, tolerance: Optional[float] = ...) -> Expected: ...
 
 class ImageCheck(_Result):
     passed: bool
@@ -162,12 +162,21 @@ class ImageCheck(_Result):
     pixel_level: float
     min_pixel_p: float
     failing_pixels: int
-    chi2: List[float]
-    dof: List[int]
+    channels: List[Dict[str, Any]]
     alpha: float
+    width: int
+    height: int
     spp: int
+    sample_types: List[str]
+    accumulator: str
+    rays: str
+    oracle_tolerance: float
+    oracle_resolution: float
     coc_scale: Optional[float]
     coc_fit: Optional[Dict[str, Any]]
+    noise_mismatch: Optional[Dict[str, float]]
+    statistic: str
+    mean_z2_noisy: float
     @property
     def verdict(self) -> Literal["PASS", "FAIL"]: ...
 
@@ -183,22 +192,29 @@ class ReplicateCheck(_Result):
     direction_p: float
     direction_level: float
     directions_skipped: bool
+    sample_types: List[str]
+    accumulator: str
+    rays: str
+    oracle_tolerance: float
+    oracle_resolution: float
     @property
     def verdict(self) -> Literal["PASS", "FAIL"]: ...
 
 @overload
-def check_image(scene: _SceneArg, rgb: npt.NDArray[np.floating[Any]], *, spp: int, alpha: float = ...,
-                fit: bool = ..., expected: Optional[Expected] = ...,
-                tolerance: Optional[float] = ..., accumulator: str = ...,
-                rays: str = ...) -> ImageCheck: ...
+def check_image(scene: _SceneArg, rgb: npt.NDArray[np.floating[Any]], *, spp: int,
+                alpha: Optional[float] = ..., fit: Optional[bool] = ...,
+                expected: Optional[Expected] = ..., tolerance: Optional[float] = ...,
+                accumulator: Optional[str] = ..., rays: Optional[str] = ...,
+                pit_seed: Optional[int] = ...) -> ImageCheck: ...
 @overload
 def check_image(scene: _SceneArg, rgb: Sequence[Union[npt.NDArray[np.floating[Any]], Render]], *,
-                spp: int, alpha: float = ..., fit: bool = ..., expected: Optional[Expected] = ...,
-                tolerance: Optional[float] = ..., accumulator: str = ...,
-                rays: str = ...) -> ReplicateCheck: ...
+                spp: int, alpha: Optional[float] = ..., fit: None = ...,
+                expected: Optional[Expected] = ..., tolerance: Optional[float] = ...,
+                accumulator: Optional[str] = ..., rays: Optional[str] = ...,
+                pit_seed: None = ...) -> ReplicateCheck: ...
 def compare(a: Union[npt.NDArray[np.floating[Any]], Render], b: Union[npt.NDArray[np.floating[Any]], Render],
             *, spp_a: int, spp_b: int, var_a: Optional[npt.NDArray[np.floating[Any]]] = ...,
-            var_b: Optional[npt.NDArray[np.floating[Any]]] = ..., alpha: float = ...,
-            statistic: Literal["bounded", "normal"] = ...,
+            var_b: Optional[npt.NDArray[np.floating[Any]]] = ..., alpha: Optional[float] = ...,
+            statistic: Optional[Literal["bounded", "normal"]] = ...,
             sample_max: Union[None, float, Sequence[float]] = ..., scene: Optional[_SceneArg] = ...,
             batches_a: Optional[int] = ..., batches_b: Optional[int] = ...) -> ImageCheck: ...

@@ -1,38 +1,22 @@
 //! Images: `render`, `oracle`, `check_image` and `compare` (the CLI's `render`, `oracle`,
-//! `check-image`, `compare`), numpy arrays in and out.
+//! `check-image`, `compare`), numpy arrays in and out. Every keyword maps onto a field of a
+//! `camsim::ops` request, which checks it and picks its default; a `None` keyword keeps the
+//! request's default.
 
 use crate::arrays::{FloatArray, float_array, to_numpy};
-use crate::convert::{in_range, value_error};
+use crate::convert::{param_error, to_py, value_error};
 use crate::scene::{Scene, scene_arg};
 use crate::{compute, entry, guarded};
 use camsim::io::SampleType;
-use camsim::oracle::judge::{
-    Accumulator, JudgeOptions, RayPrecision, ResolutionError, Verdict, check_image_with,
-    integrate_resolved,
+use camsim::ops::{
+    CheckImage, Compare, CompareImage, JudgedImage, Oracle, Precomputed, Render as RenderRequest,
+    Variance, accumulator_from_name, rays_from_name, sampler_from_name, statistic_from_name,
 };
-use camsim::oracle::pair::{BoundedOptions, PairStatistic, RenderPair};
-use camsim::oracle::{
-    ExpectedImage, ReplicateVerdict, camera_directions, check_replicates as check_replicates_judge,
-    fit_coc_scale, integrate_image,
-};
-use camsim::render::{RenderOptions, render as render_scene};
-use camsim::scene::{MAX_SPP, SamplerKind};
+use camsim::oracle::{ExpectedImage, Verdict};
+use camsim::render::render as render_scene;
 use pyo3::exceptions::PyTypeError;
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
-
-/// Largest `spp` the judges accept (the CLI's `--spp` bound for check-image and compare).
-const MAX_JUDGE_SPP: u32 = 1 << 20;
-
-fn judge_spp(name: &str, spp: u32) -> PyResult<u32> {
-    if spp == 0 || spp > MAX_JUDGE_SPP {
-        Err(value_error(format!(
-            "{name} must be in 1..=1048576, got {spp}"
-        )))
-    } else {
-        Ok(spp)
-    }
-}
 
 /// Render a scene with camsim's reference renderer; a dict of numpy planes (see `camsim.Render`).
 /// `spp` in [1, 1048576], `seed` any u64, `sampler` independent|stratified|sobol (None: the
@@ -49,39 +33,17 @@ fn render<'py>(
 ) -> PyResult<Bound<'py, PyDict>> {
     entry("render", || {
         let scene = scene_arg(scene)?;
-        if let Some(n) = spp
-            && !(1..=MAX_SPP).contains(&n)
-        {
-            return Err(value_error(format!(
-                "spp must be an integer in [1, {MAX_SPP}], got {n}"
-            )));
-        }
-        if let Some(t) = threads
-            && !(1..=1024).contains(&t)
-        {
-            return Err(value_error(format!(
-                "threads must be an integer in [1, 1024], got {t}"
-            )));
-        }
-        let sampler = match sampler.as_deref() {
-            None => None,
-            Some("independent") => Some(SamplerKind::Independent),
-            Some("stratified") => Some(SamplerKind::Stratified),
-            Some("sobol") => Some(SamplerKind::Sobol),
-            Some(other) => {
-                return Err(value_error(format!(
-                    "sampler must be \"independent\", \"stratified\" or \"sobol\", got {other:?}"
-                )));
-            }
-        };
-        let options = RenderOptions {
+        let request = RenderRequest {
             spp,
             seed,
-            sampler,
             threads,
-            progress: None,
-            ..RenderOptions::default()
+            sampler: sampler
+                .as_deref()
+                .map(sampler_from_name)
+                .transpose()
+                .map_err(param_error)?,
         };
+        let options = request.options().map_err(param_error)?;
         let s = scene.get();
         let img = compute(py, || render_scene(&s.scene, &options))?;
         let (w, h) = (img.width as usize, img.height as usize);
@@ -112,8 +74,9 @@ fn render<'py>(
 #[pyclass(name = "Expected", module = "camsim", frozen)]
 pub struct Expected {
     image: ExpectedImage,
-    /// The JSON of the scene it was integrated for (`check_image(expected=)` refuses another).
-    scene_json: String,
+    /// `scene_sha256` of the scene it was integrated for (`check_image(expected=)` refuses
+    /// another, as the CLI's `--expected`).
+    scene_sha256: String,
 }
 
 fn plane3<'py>(py: Python<'py>, e: &ExpectedImage, v: &[[f64; 3]]) -> PyResult<Bound<'py, PyAny>> {
@@ -193,419 +156,250 @@ impl Expected {
 
 /// `camsim oracle`: the exact expected image of a layered scene (fronto-parallel rectangles at
 /// distinct depths, constant or checkerboard emission, in-plane motion, any aperture and shutter)
-/// to relative `tolerance` in [1e-9, 1e-2] (default 1e-6; absolute below 1 % of the brightest
+/// to relative `tolerance` in [1e-9, 1e-2] (None: 1e-6; absolute below 1 % of the brightest
 /// radiance). Other scenes raise `ValueError` naming the object and condition.
 #[pyfunction]
-#[pyo3(signature = (scene, *, tolerance=1e-6))]
-fn oracle(py: Python<'_>, scene: &Bound<'_, PyAny>, tolerance: f64) -> PyResult<Expected> {
+#[pyo3(signature = (scene, *, tolerance=None))]
+fn oracle(py: Python<'_>, scene: &Bound<'_, PyAny>, tolerance: Option<f64>) -> PyResult<Expected> {
     entry("oracle", || {
         let scene = scene_arg(scene)?;
-        let tol = in_range("tolerance", tolerance, 1e-9, 1e-2)?;
+        let mut request = Oracle::default();
+        request.tolerance = tolerance.unwrap_or(request.tolerance);
         let s = scene.get();
         let layered = s.layered()?;
-        let image = compute(py, || integrate_image(&layered, tol))?;
+        let image = compute(py, || request.integrate(&layered))?.map_err(param_error)?;
         Ok(Expected {
             image,
-            scene_json: s.json.clone(),
+            scene_sha256: s.sha256()?,
         })
     })
 }
 
-/// An image argument of shape (H, W, 3) or (H, W, 4) (alpha ignored) as row-major RGB.
-fn rgb_arg(
-    name: &str,
-    obj: &Bound<'_, PyAny>,
+/// A float image argument of shape (H, W, 3) or (H, W, 4) (alpha ignored), finite.
+struct RgbArg {
     width: u32,
     height: u32,
-) -> PyResult<(Vec<[f64; 3]>, SampleType)> {
-    let a: FloatArray = float_array(name, obj, "of shape (H, W, 3) or (H, W, 4)")?;
-    if a.shape.len() != 3 || !matches!(a.shape[2], 3 | 4) {
-        return Err(value_error(format!(
-            "{name} must have shape (H, W, 3) or (H, W, 4), got {:?}",
-            a.shape
-        )));
-    }
-    let (h, w) = (a.shape[0], a.shape[1]);
-    if (w, h) != (width as usize, height as usize) {
-        return Err(value_error(format!(
-            "{name}: image is {w}x{h} px but the scene's camera.resolution_px is [{width}, {height}]"
-        )));
-    }
-    a.require_finite(name)?;
-    let c = a.shape[2];
-    let rgb = a.data.chunks_exact(c).map(|p| [p[0], p[1], p[2]]).collect();
-    Ok((rgb, a.sample_type))
+    rgb: Vec<[f64; 3]>,
+    sample_type: SampleType,
 }
 
-fn verdict_dict<'py>(py: Python<'py>, v: &Verdict) -> PyResult<Bound<'py, PyDict>> {
-    let d = PyDict::new(py);
-    d.set_item("passed", v.passed)?;
-    d.set_item("pass_fraction", v.pass_fraction)?;
-    d.set_item("p_value", v.p_value)?;
-    d.set_item("alpha", v.alpha)?;
-    d.set_item("z_threshold", v.z_threshold)?;
-    d.set_item("pixel_level", v.pixel_level)?;
-    d.set_item("min_pixel_p", v.min_pixel_p)?;
-    d.set_item("failing_pixels", v.failing_pixels)?;
-    d.set_item(
-        "chi2",
-        v.channels.iter().map(|c| c.statistic).collect::<Vec<_>>(),
-    )?;
-    d.set_item("dof", v.channels.iter().map(|c| c.dof).collect::<Vec<_>>())?;
-    let z: Vec<f64> = v.z_image.iter().flatten().copied().collect();
-    d.set_item(
-        "z",
-        to_numpy(py, z, &[v.height as usize, v.width as usize, 3])?,
-    )?;
-    let worst = PyList::empty(py);
-    for w in &v.worst {
-        let e = PyDict::new(py);
-        e.set_item("x", w.x)?;
-        e.set_item("y", w.y)?;
-        e.set_item("channel", ["R", "G", "B"][w.channel])?;
-        e.set_item("value", w.value)?;
-        e.set_item("expected", w.expected)?;
-        e.set_item("p_value", w.p_value)?;
-        e.set_item("z", w.score)?;
-        worst.append(e)?;
+impl RgbArg {
+    fn new(name: &str, obj: &Bound<'_, PyAny>) -> PyResult<Self> {
+        let a: FloatArray = float_array(name, obj, "of shape (H, W, 3) or (H, W, 4)")?;
+        if a.shape.len() != 3 || !matches!(a.shape[2], 3 | 4) {
+            return Err(value_error(format!(
+                "{name} must have shape (H, W, 3) or (H, W, 4), got {:?}",
+                a.shape
+            )));
+        }
+        a.require_finite(name)?;
+        let c = a.shape[2];
+        Ok(Self {
+            width: a.shape[1] as u32,
+            height: a.shape[0] as u32,
+            rgb: a.data.chunks_exact(c).map(|p| [p[0], p[1], p[2]]).collect(),
+            sample_type: a.sample_type,
+        })
     }
-    d.set_item("worst", worst)?;
+
+    /// An array records no accumulator: the request's default applies (`unknown`).
+    fn judged(&self) -> JudgedImage<'_> {
+        JudgedImage {
+            width: self.width,
+            height: self.height,
+            rgb: &self.rgb,
+            sample_types: [self.sample_type; 3],
+            accumulator: None,
+        }
+    }
+}
+
+/// A serialised result as a dict, with the verdict's z image as a numpy array `z` (H, W, 3).
+fn result_dict<'py, T: serde::Serialize>(
+    py: Python<'py>,
+    result: &T,
+    verdict: Option<&Verdict>,
+) -> PyResult<Bound<'py, PyDict>> {
+    let d = to_py(py, result)?.cast_into::<PyDict>()?;
+    if let Some(v) = verdict {
+        let z: Vec<f64> = v.z_image.iter().flatten().copied().collect();
+        d.set_item(
+            "z",
+            to_numpy(py, z, &[v.height as usize, v.width as usize, 3])?,
+        )?;
+    }
     Ok(d)
 }
 
-/// The `expected=` and `tolerance=` arguments of the judges: a precomputed oracle of this scene,
-/// or the tolerance (default 1e-5, in [1e-9, 1e-2]) to integrate one at.
-fn expected_arg(
-    s: &Scene,
-    expected: Option<&Bound<'_, PyAny>>,
-    tolerance: Option<f64>,
-) -> PyResult<(Option<Py<Expected>>, f64)> {
-    let expected: Option<Py<Expected>> = match expected {
-        None => None,
-        Some(e) => Some(
+/// The `expected=` keyword as a borrowed oracle.
+fn expected_arg(expected: Option<&Bound<'_, PyAny>>) -> PyResult<Option<Py<Expected>>> {
+    expected
+        .map(|e| {
             e.cast::<Expected>()
+                .map(|e| e.clone().unbind())
                 .map_err(|_| {
                     PyTypeError::new_err(
                         "expected must be a camsim.Expected (from camsim.oracle) or None",
                     )
-                })?
-                .clone()
-                .unbind(),
-        ),
-    };
-    if expected.is_some() && tolerance.is_some() {
-        return Err(value_error(
-            "tolerance does not apply with expected= (the oracle carries its own)",
-        ));
-    }
-    if let Some(e) = &expected
-        && e.get().scene_json != s.json
-    {
-        return Err(value_error(
-            "expected was computed for another scene (camsim.oracle(scene) of this scene is needed)",
-        ));
-    }
-    let tol = in_range("tolerance", tolerance.unwrap_or(1e-5), 1e-9, 1e-2)?;
-    Ok((expected, tol))
+                })
+        })
+        .transpose()
 }
 
-/// The arguments check_image and check_replicates share, validated once.
-struct JudgeArgs {
+/// The keywords `check_image` and `check_replicates` share, as the request's fields: `None`
+/// keeps the request's default.
+#[allow(clippy::too_many_arguments)]
+fn check_request(
     spp: u32,
-    alpha: f64,
-    expected: Option<Py<Expected>>,
-    tol: f64,
-    layered: camsim::oracle::LayeredScene,
-    size: [u32; 2],
-    accumulator: Accumulator,
-    rays: RayPrecision,
-}
-
-fn judge_args(
-    scene: &Bound<'_, PyAny>,
-    spp: u32,
-    alpha: f64,
-    expected: Option<&Bound<'_, PyAny>>,
+    alpha: Option<f64>,
     tolerance: Option<f64>,
-    accumulator: &str,
-    rays: &str,
-) -> PyResult<JudgeArgs> {
-    let (accumulator, rays) = renderer_model(accumulator, rays)?;
-    let scene = scene_arg(scene)?;
-    let s: &Scene = scene.get();
-    let spp = judge_spp("spp", spp)?;
-    let alpha = in_range("alpha", alpha, 1e-12, 0.5)?;
-    let (expected, tol) = expected_arg(s, expected, tolerance)?;
-    Ok(JudgeArgs {
-        spp,
-        alpha,
-        expected,
-        tol,
-        layered: s.layered()?,
-        size: s.resolution(),
-        accumulator,
-        rays,
+    accumulator: Option<&str>,
+    rays: Option<&str>,
+    pit_seed: Option<u64>,
+    fit: Option<bool>,
+) -> PyResult<CheckImage> {
+    let defaults = CheckImage::new(spp);
+    Ok(CheckImage {
+        alpha: alpha.unwrap_or(defaults.alpha),
+        tolerance,
+        accumulator: accumulator
+            .map(accumulator_from_name)
+            .transpose()
+            .map_err(param_error)?,
+        rays: match rays {
+            Some(r) => rays_from_name(r).map_err(param_error)?,
+            None => defaults.rays,
+        },
+        pit_seed,
+        fit: fit.unwrap_or(defaults.fit),
+        ..defaults
     })
 }
 
 /// `camsim check-image --replicates`: judge K ≥ 2 independent N-spp renders (any unbiased
-/// sampler, QMC included) against the exact oracle (`camsim::oracle::replicates`).
+/// sampler, QMC included) against the exact oracle (`camsim::ops::CheckReplicates`); the
+/// serialised `ReplicateCheck` as a dict.
 #[pyfunction]
-#[pyo3(signature = (scene, replicates, *, spp, alpha=1e-4, expected=None, tolerance=None, accumulator="unknown", rays="f32"))]
+#[pyo3(signature = (scene, replicates, *, spp, alpha=None, expected=None, tolerance=None, accumulator=None, rays=None))]
 #[allow(clippy::too_many_arguments)]
 fn check_replicates<'py>(
     py: Python<'py>,
     scene: &Bound<'py, PyAny>,
     replicates: &Bound<'py, PyList>,
     spp: u32,
-    alpha: f64,
+    alpha: Option<f64>,
     expected: Option<&Bound<'py, PyAny>>,
     tolerance: Option<f64>,
-    accumulator: &str,
-    rays: &str,
+    accumulator: Option<&str>,
+    rays: Option<&str>,
 ) -> PyResult<Bound<'py, PyDict>> {
     entry("check_replicates", || {
-        let JudgeArgs {
-            spp,
-            alpha,
-            expected,
-            tol,
-            layered,
-            size: [w, h],
-            accumulator,
-            rays,
-        } = judge_args(scene, spp, alpha, expected, tolerance, accumulator, rays)?;
-        if replicates.len() < 2 {
-            return Err(value_error(format!(
-                "rgb must be a list of at least 2 replicate images, got {}",
-                replicates.len()
-            )));
-        }
-        let mut images = Vec::with_capacity(replicates.len());
-        // The coarsest dtype of any replicate sets the rounding slack.
-        let mut coarsest = SampleType::F64;
-        for (k, obj) in replicates.iter().enumerate() {
-            let (image, st) = rgb_arg(&format!("rgb[{k}]"), &obj, w, h)?;
-            if st.rounding(1.0) > coarsest.rounding(1.0) {
-                coarsest = st;
-            }
-            images.push(image);
-        }
-        let v = compute(py, || {
-            let integrated;
-            let e: &ExpectedImage = match &expected {
-                Some(e) => &e.get().image,
-                None => {
-                    integrated = integrate_image(&layered, tol);
-                    &integrated
-                }
-            };
-            let directions = camera_directions(&layered, e, 1e-4);
-            let options = JudgeOptions {
-                sample_types: [coarsest; 3],
-                accumulator,
-                rays,
-                ..JudgeOptions::new(spp, alpha)
-            };
-            check_replicates_judge(e, &directions, &images, &options)
+        let request =
+            check_request(spp, alpha, tolerance, accumulator, rays, None, None)?.replicates();
+        let expected = expected_arg(expected)?;
+        request.validate(expected.is_some()).map_err(param_error)?;
+        let scene = scene_arg(scene)?;
+        let s: &Scene = scene.get();
+        let layered = s.layered()?;
+        let sha = s.sha256()?;
+        let images = replicates
+            .iter()
+            .enumerate()
+            .map(|(k, obj)| RgbArg::new(&format!("replicates[{k}]"), &obj))
+            .collect::<PyResult<Vec<_>>>()?;
+        let judged: Vec<JudgedImage<'_>> = images.iter().map(RgbArg::judged).collect();
+        let r = compute(py, || {
+            let precomputed = expected.as_ref().map(|e| precomputed(e.get(), &sha));
+            request
+                .check(&layered, &judged, precomputed)
+                .map(|j| j.result)
         })?
-        .map_err(|e| value_error(e.to_string()))?;
-        guarded(|| replicate_verdict_dict(py, &v))
+        .map_err(param_error)?;
+        guarded(|| result_dict(py, &r, None))
     })
 }
 
-fn replicate_verdict_dict<'py>(
-    py: Python<'py>,
-    v: &ReplicateVerdict,
-) -> PyResult<Bound<'py, PyDict>> {
-    let d = PyDict::new(py);
-    d.set_item("passed", v.passed)?;
-    d.set_item("replicates", v.replicates)?;
-    d.set_item("spp", v.spp)?;
-    d.set_item("alpha", v.alpha)?;
-    d.set_item("entry_level", v.entry_level)?;
-    d.set_item("failing_entries", v.failing_entries)?;
-    d.set_item("direction_p", v.direction_p)?;
-    d.set_item("direction_level", v.direction_level)?;
-    d.set_item("directions_skipped", v.directions_skipped)?;
-    let worst = PyList::empty(py);
-    for w in &v.worst {
-        let e = PyDict::new(py);
-        e.set_item("x", w.x)?;
-        e.set_item("y", w.y)?;
-        e.set_item("channel", ["R", "G", "B"][w.channel])?;
-        e.set_item("mean", w.mean)?;
-        e.set_item("expected", w.expected)?;
-        e.set_item("p_value", w.p_value)?;
-        worst.append(e)?;
+fn precomputed<'e>(e: &'e Expected, scene_sha256: &'e str) -> Precomputed<'e> {
+    Precomputed {
+        expected: &e.image,
+        computed_for_sha256: &e.scene_sha256,
+        scene_sha256,
     }
-    d.set_item("worst", worst)?;
-    let directions = PyList::empty(py);
-    for t in &v.directions {
-        let e = PyDict::new(py);
-        e.set_item("name", &t.name)?;
-        e.set_item("mean", t.mean)?;
-        e.set_item("sd", t.sd)?;
-        e.set_item("slack", t.slack)?;
-        e.set_item("t", t.t)?;
-        e.set_item("dof", t.dof)?;
-        e.set_item("p_value", t.p_value)?;
-        directions.append(e)?;
-    }
-    d.set_item("directions", directions)?;
-    Ok(d)
 }
 
-/// The `accumulator=` and `rays=` keywords: how the renderer summed a pixel's samples and the
-/// precision of its rays.
-fn renderer_model(accumulator: &str, rays: &str) -> PyResult<(Accumulator, RayPrecision)> {
-    let acc = Accumulator::from_name(accumulator).ok_or_else(|| {
-        value_error(format!(
-            "accumulator must be one of \"f32\", \"f64\", \"pairwise\", \"kahan\", \"unknown\", got {accumulator:?}"
-        ))
-    })?;
-    let rays = match rays {
-        "f32" => RayPrecision::F32,
-        "f64" => RayPrecision::F64,
-        other => {
-            return Err(value_error(format!(
-                "rays must be \"f32\" or \"f64\", got {other:?}"
-            )));
-        }
-    };
-    Ok((acc, rays))
-}
-
-/// `camsim check-image`: judge an N-spp image of a layered scene against the exact oracle.
-#[pyfunction]
+/// `camsim check-image`: judge an N-spp image of a layered scene against the exact oracle
+/// (`camsim::ops::CheckImage`); the serialised `ImageCheck` as a dict, plus the z image `z`.
 ///
 /// `accumulator` names how the renderer summed a pixel's samples (`"f32"`, `"f64"`,
-/// `"pairwise"`, `"kahan"` or `"unknown"`, the loosest; default `"unknown"`); `rays` its ray
-/// precision (`"f32"`, default, or `"f64"`). `tolerance` (default 1e-5) is where the oracle's
-/// integration starts: the judge tightens it until the oracle's error is negligible at `spp`.
-#[pyo3(signature = (scene, rgb, *, spp, alpha=1e-4, fit=false, expected=None, tolerance=None, accumulator="unknown", rays="f32"))]
+/// `"pairwise"`, `"kahan"` or `"unknown"`; None: `"unknown"`, the loosest, since an array
+/// records none); `rays` its ray precision (`"f32"`, the default, or `"f64"`). `tolerance`
+/// (None: 1e-5) is where the oracle's integration starts: the judge tightens it until the
+/// oracle's error is negligible at `spp`. `fit` (None: on) also fits the CoC scale.
+#[pyfunction]
+#[pyo3(signature = (scene, rgb, *, spp, alpha=None, fit=None, expected=None, tolerance=None, accumulator=None, rays=None, pit_seed=None))]
 #[allow(clippy::too_many_arguments)]
 fn check_image<'py>(
     py: Python<'py>,
     scene: &Bound<'py, PyAny>,
     rgb: &Bound<'py, PyAny>,
     spp: u32,
-    alpha: f64,
-    fit: bool,
+    alpha: Option<f64>,
+    fit: Option<bool>,
     expected: Option<&Bound<'py, PyAny>>,
     tolerance: Option<f64>,
-    accumulator: &str,
-    rays: &str,
+    accumulator: Option<&str>,
+    rays: Option<&str>,
+    pit_seed: Option<u64>,
 ) -> PyResult<Bound<'py, PyDict>> {
     entry("check_image", || {
-        let JudgeArgs {
-            spp,
-            alpha,
-            expected,
-            tol,
-            layered,
-            size: [w, h],
-            accumulator,
-            rays,
-        } = judge_args(scene, spp, alpha, expected, tolerance, accumulator, rays)?;
-        let (image, sample_type) = rgb_arg("rgb", rgb, w, h)?;
-        let (v, coc_fit) = compute(py, || {
-            let integrated;
-            let e: &ExpectedImage = match &expected {
-                Some(e) => &e.get().image,
-                None => {
-                    integrated = integrate_resolved(&layered, tol, spp)?;
-                    &integrated
-                }
-            };
-            let options = JudgeOptions {
-                sample_types: [sample_type; 3],
-                accumulator,
-                rays,
-                ..JudgeOptions::new(spp, alpha)
-            };
-            let v = check_image_with(e, &image, &options);
-            let coc_fit = fit.then(|| fit_coc_scale(&layered, &image, spp, 1e-3));
-            Ok::<_, ResolutionError>((v, coc_fit))
+        let request = check_request(spp, alpha, tolerance, accumulator, rays, pit_seed, fit)?;
+        let expected = expected_arg(expected)?;
+        request.validate(expected.is_some()).map_err(param_error)?;
+        let scene = scene_arg(scene)?;
+        let s: &Scene = scene.get();
+        let layered = s.layered()?;
+        let sha = s.sha256()?;
+        let image = RgbArg::new("rgb", rgb)?;
+        let r = compute(py, || {
+            let precomputed = expected.as_ref().map(|e| precomputed(e.get(), &sha));
+            request
+                .check(&layered, &image.judged(), precomputed)
+                .map(|j| j.result)
         })?
-        .map_err(|e| value_error(format!("tolerance {tol:e}: {e}")))?;
-        guarded(|| {
-            let d = verdict_dict(py, &v)?;
-            d.set_item("spp", spp)?;
-            match coc_fit {
-                Some(f) => {
-                    let fd = PyDict::new(py);
-                    fd.set_item("scale", f.scale)?;
-                    fd.set_item("identifiable", f.identifiable)?;
-                    fd.set_item("chi2_at_fit", f.chi2_at_fit)?;
-                    fd.set_item("chi2_at_one", f.chi2_at_one)?;
-                    d.set_item("coc_scale", f.identifiable.then_some(f.scale))?;
-                    d.set_item("coc_fit", fd)?;
-                }
-                None => {
-                    d.set_item("coc_scale", py.None())?;
-                    d.set_item("coc_fit", py.None())?;
-                }
-            }
-            Ok(d)
-        })
+        .map_err(param_error)?;
+        guarded(|| result_dict(py, &r, Some(&r.verdict)))
     })
 }
 
-/// Variance of a render's pixel mean from its one-sample variance.
-fn variance_of_mean(
+/// One side of `compare`: the image and its one-sample variance (`var_a`), if given.
+fn compare_side(
     name: &str,
-    obj: &Bound<'_, PyAny>,
-    spp: u32,
-    width: u32,
-    height: u32,
-) -> PyResult<Vec<[f64; 3]>> {
-    let (v, _) = rgb_arg(name, obj, width, height)?;
-    if let Some(bad) = v.iter().flatten().find(|x| **x < 0.0) {
-        return Err(value_error(format!(
-            "{name} must be ≥ 0 (a variance), got {bad}"
-        )));
-    }
-    let n = f64::from(spp);
-    Ok(v.into_iter().map(|p| p.map(|x| x / n)).collect())
+    var_name: &str,
+    image: &Bound<'_, PyAny>,
+    var: Option<&Bound<'_, PyAny>>,
+) -> PyResult<(RgbArg, Option<RgbArg>)> {
+    let image = RgbArg::new(name, image)?;
+    let var = var.map(|v| RgbArg::new(var_name, v)).transpose()?;
+    Ok((image, var))
 }
 
-/// The per-sample bound of `compare`: `sample_max` (one number or three), else the scene's.
-fn sample_max_arg(
-    sample_max: Option<Vec<f64>>,
-    scene: Option<&Bound<'_, PyAny>>,
-) -> PyResult<[f64; 3]> {
-    if let Some(v) = sample_max {
-        return BoundedOptions::sample_max_from("sample_max", &v)
-            .map_err(|e| value_error(e.to_string()));
-    }
-    if let Some(obj) = scene {
-        let scene = scene_arg(obj)?;
-        let s: &Scene = scene.get();
-        return Ok(s.layered()?.max_radiance_rgb());
-    }
-    Err(value_error(
-        "statistic='bounded' needs the per-sample radiance bound: pass sample_max= (one number or \
-         [R, G, B]) or scene= (a layered scene), or statistic='normal' (approximate)",
-    ))
-}
-
-fn batches_arg(name: &str, batches: Option<u32>, spp: u32) -> PyResult<u32> {
-    match batches {
-        None => Ok(spp),
-        Some(k) if (2..=MAX_JUDGE_SPP).contains(&k) => Ok(k),
-        Some(k) => Err(value_error(format!(
-            "{name} must be in 2..=1048576, got {k}"
-        ))),
+fn compare_image<'a>(image: &'a RgbArg, var: Option<&'a RgbArg>) -> CompareImage<'a> {
+    CompareImage {
+        width: image.width,
+        height: image.height,
+        rgb: &image.rgb,
+        variance: var.map(|v| Variance::OneSample(&v.rgb)),
+        sample_types: [image.sample_type; 3],
     }
 }
 
 /// `camsim compare`: the verdict for two renders of one scene, each with its one-sample variance
-/// (`oracle::pair::RenderPair`, as the CLI). `statistic`: `bounded` (default; calibrated at every
-/// spp for samples in `[0, sample_max]`; variances optional) or `normal` (approximate).
+/// (`camsim::ops::Compare`); the serialised `Comparison` as a dict, plus the z image `z`.
+/// `statistic`: `bounded` (None: the default; calibrated at every spp for samples in
+/// `[0, sample_max]`; variances optional) or `normal` (approximate).
 #[pyfunction]
-#[pyo3(signature = (a, b, *, spp_a, spp_b, var_a=None, var_b=None, alpha=1e-4,
-    statistic="bounded", sample_max=None, scene=None, batches_a=None, batches_b=None))]
+#[pyo3(signature = (a, b, *, spp_a, spp_b, var_a=None, var_b=None, alpha=None,
+    statistic=None, sample_max=None, scene=None, batches_a=None, batches_b=None))]
 #[allow(clippy::too_many_arguments)]
 fn compare<'py>(
     py: Python<'py>,
@@ -615,88 +409,42 @@ fn compare<'py>(
     spp_b: u32,
     var_a: Option<&Bound<'py, PyAny>>,
     var_b: Option<&Bound<'py, PyAny>>,
-    alpha: f64,
-    statistic: &str,
+    alpha: Option<f64>,
+    statistic: Option<&str>,
     sample_max: Option<Vec<f64>>,
     scene: Option<&Bound<'py, PyAny>>,
     batches_a: Option<u32>,
     batches_b: Option<u32>,
 ) -> PyResult<Bound<'py, PyDict>> {
     entry("compare", || {
-        let spp_a = judge_spp("spp_a", spp_a)?;
-        let spp_b = judge_spp("spp_b", spp_b)?;
-        let alpha = in_range("alpha", alpha, 1e-12, 0.5)?;
-        let bounded = match statistic {
-            "bounded" => Some(BoundedOptions::new(
-                [
-                    batches_arg("batches_a", batches_a, spp_a)?,
-                    batches_arg("batches_b", batches_b, spp_b)?,
-                ],
-                sample_max_arg(sample_max, scene)?,
-            )),
-            "normal" => None,
-            other => {
-                return Err(value_error(format!(
-                    "statistic must be 'bounded' or 'normal', got {other:?}"
-                )));
-            }
-        };
-        let fa = float_array("a", a, "of shape (H, W, 3) or (H, W, 4)")?;
-        if fa.shape.len() != 3 {
-            return Err(value_error(format!(
-                "a must have shape (H, W, 3) or (H, W, 4), got {:?}",
-                fa.shape
-            )));
-        }
-        let (h, w) = (fa.shape[0] as u32, fa.shape[1] as u32);
-        let size_of =
-            |name: &str, arr: &Bound<'py, PyAny>| -> PyResult<(Vec<[f64; 3]>, SampleType)> {
-                rgb_arg(name, arr, w, h).map_err(|e| {
-                    if e.is_instance_of::<pyo3::exceptions::PyValueError>(py) {
-                        value_error(
-                            e.value(py)
-                                .to_string()
-                                .replace("the scene's camera.resolution_px is", "a is [W, H] ="),
-                        )
-                    } else {
-                        e
-                    }
-                })
-            };
-        let (ra, ta) = size_of("a", a)?;
-        let (rb, tb) = size_of("b", b)?;
-        let var =
-            |name: &str, v: Option<&Bound<'py, PyAny>>, spp: u32| -> PyResult<Vec<[f64; 3]>> {
-                match v {
-                    Some(v) => variance_of_mean(name, v, spp, w, h),
-                    None if bounded.is_some() => Ok(vec![[f64::INFINITY; 3]; ra.len()]),
-                    None => Err(value_error(format!(
-                        "{name} is required with statistic='normal'"
-                    ))),
-                }
-            };
-        let va = var("var_a", var_a, spp_a)?;
-        let vb = var("var_b", var_b, spp_b)?;
-        let pair =
-            RenderPair::new(w, &ra, &va, &rb, &vb).map_err(|e| value_error(e.to_string()))?;
-        let pv = match bounded {
-            Some(mut o) => {
-                o.sample_types = [[ta; 3], [tb; 3]];
-                compute(py, || pair.judge_bounded(alpha, &o))?
-                    .map_err(|e| value_error(format!("{e} (check sample_max / scene)")))?
-            }
-            None => compute(py, || pair.judge_normal(alpha))?,
-        };
-        let d = verdict_dict(py, &pv.verdict)?;
-        d.set_item("mean_z2_noisy", pv.mean_z2_noisy)?;
-        d.set_item(
-            "statistic",
-            match pv.statistic {
-                PairStatistic::Bounded => "bounded",
-                PairStatistic::Normal => "normal",
+        let defaults = Compare::new(spp_a, spp_b);
+        let request = Compare {
+            alpha: alpha.unwrap_or(defaults.alpha),
+            statistic: match statistic {
+                Some(s) => statistic_from_name(s).map_err(param_error)?,
+                None => defaults.statistic,
             },
-        )?;
-        Ok(d)
+            sample_max,
+            batches_a,
+            batches_b,
+            ..defaults
+        };
+        request.validate().map_err(param_error)?;
+        let layered = match scene {
+            Some(obj) if request.needs_scene() => Some(scene_arg(obj)?.get().layered()?),
+            _ => None,
+        };
+        let (ia, va) = compare_side("a", "var_a", a, var_a)?;
+        let (ib, vb) = compare_side("b", "var_b", b, var_b)?;
+        let r = compute(py, || {
+            request.judge(
+                &compare_image(&ia, va.as_ref()),
+                &compare_image(&ib, vb.as_ref()),
+                layered.as_ref(),
+            )
+        })?
+        .map_err(param_error)?;
+        guarded(|| result_dict(py, &r, Some(&r.verdict)))
     })
 }
 

@@ -46,6 +46,14 @@ impl Scene {
     pub(crate) fn resolution(&self) -> [u32; 2] {
         [self.scene.camera.width_px, self.scene.camera.height_px]
     }
+
+    /// `scene_sha256` of the scene (the SHA-256 of its canonical JSON), as the CLI and the
+    /// oracle EXR name it.
+    pub(crate) fn sha256(&self) -> PyResult<String> {
+        let file = camsim::scene::SceneFile::from_json_str(&self.json)
+            .map_err(|e| value_error(format!("{}: {e}", self.source)))?;
+        Ok(camsim::io::scene_sha256(&file))
+    }
 }
 
 #[pymethods]

@@ -108,6 +108,18 @@ impl Compare {
         self.statistic == PairStatistic::Bounded && self.sample_max.is_none()
     }
 
+    /// Check the fields that need no image (spp, alpha, batches, the bound's values), so a
+    /// front-end can refuse bad flags before reading files. [`Compare::judge`] checks them again.
+    pub fn validate(&self) -> Result<(), ParamError> {
+        let spp = [spp("spp_a", self.spp_a)?, spp("spp_b", self.spp_b)?];
+        check_range("alpha", self.alpha, ALPHA_RANGE)?;
+        if self.statistic == PairStatistic::Bounded {
+            self.samples(spp)?;
+            self.sample_max.as_deref().map(sample_max).transpose()?;
+        }
+        Ok(())
+    }
+
     /// Validate and judge `a` against `b`; `scene` supplies the per-sample bound when
     /// [`Compare::needs_scene`].
     pub fn judge(
@@ -156,15 +168,9 @@ impl Compare {
         spp: [u32; 2],
         scene: Option<&LayeredScene>,
     ) -> Result<BoundedOptions, ParamError> {
-        let samples = [
-            batches("batches_a", self.batches_a, spp[0])?,
-            batches("batches_b", self.batches_b, spp[1])?,
-        ];
+        let samples = self.samples(spp)?;
         let sample_max = match (&self.sample_max, scene) {
-            (Some(v), _) => BoundedOptions::sample_max_from("sample_max", v).map_err(|e| {
-                let got = format!("{v:?}");
-                ParamError::new("sample_max", bound_words(&e), got)
-            })?,
+            (Some(v), _) => sample_max(v)?,
             (None, Some(scene)) => scene.max_radiance_rgb(),
             (None, None) => {
                 return Err(ParamError::new(
@@ -176,6 +182,13 @@ impl Compare {
             }
         };
         Ok(BoundedOptions::new(samples, sample_max))
+    }
+
+    fn samples(&self, spp: [u32; 2]) -> Result<[u32; 2], ParamError> {
+        Ok([
+            batches("batches_a", self.batches_a, spp[0])?,
+            batches("batches_b", self.batches_b, spp[1])?,
+        ])
     }
 
     /// The variance of each pixel mean; +∞ (unknown) for the bounded statistic when not given.
@@ -202,7 +215,10 @@ impl Compare {
         if plane.len() != image.rgb.len() {
             return Err(ParamError::new(
                 field,
-                format!("{}x{} px (the size of its image)", image.width, image.height),
+                format!(
+                    "{}x{} px (the size of its image)",
+                    image.width, image.height
+                ),
                 format!("{} pixels", plane.len()),
             ));
         }
@@ -214,11 +230,14 @@ impl Compare {
     }
 }
 
-fn bound_words(e: &PairError) -> String {
-    match e {
-        PairError::BadOptions(_) => "one number or R,G,B, each finite and > 0".into(),
-        other => other.to_string(),
-    }
+fn sample_max(values: &[f64]) -> Result<[f64; 3], ParamError> {
+    BoundedOptions::sample_max_from("sample_max", values).map_err(|e| {
+        let allowed = match e {
+            PairError::BadOptions(_) => "one number or R,G,B, each finite and > 0".into(),
+            other => other.to_string(),
+        };
+        ParamError::new("sample_max", allowed, format!("{values:?}"))
+    })
 }
 
 fn spp(field: &'static str, spp: u32) -> Result<u32, ParamError> {
@@ -262,16 +281,76 @@ mod tests {
         };
         assert!(ok.judge(&a, &b, None).unwrap().verdict.passed);
         let cases = [
-            (Compare { spp_a: 0, ..ok.clone() }, "spp_a"),
-            (Compare { spp_b: MAX_SPP + 1, ..ok.clone() }, "spp_b"),
-            (Compare { alpha: 0.9, ..ok.clone() }, "alpha"),
-            (Compare { batches_a: Some(1), ..ok.clone() }, "batches_a"),
-            (Compare { batches_b: Some(MAX_SPP + 1), ..ok.clone() }, "batches_b"),
-            (Compare { sample_max: Some(vec![1.0, 2.0]), ..ok.clone() }, "sample_max"),
-            (Compare { sample_max: Some(vec![0.0]), ..ok.clone() }, "sample_max"),
-            (Compare { sample_max: Some(vec![0.1]), ..ok.clone() }, "sample_max"),
-            (Compare { sample_max: None, ..ok.clone() }, "sample_max"),
-            (Compare { statistic: PairStatistic::Normal, ..ok.clone() }, "var_a"),
+            (
+                Compare {
+                    spp_a: 0,
+                    ..ok.clone()
+                },
+                "spp_a",
+            ),
+            (
+                Compare {
+                    spp_b: MAX_SPP + 1,
+                    ..ok.clone()
+                },
+                "spp_b",
+            ),
+            (
+                Compare {
+                    alpha: 0.9,
+                    ..ok.clone()
+                },
+                "alpha",
+            ),
+            (
+                Compare {
+                    batches_a: Some(1),
+                    ..ok.clone()
+                },
+                "batches_a",
+            ),
+            (
+                Compare {
+                    batches_b: Some(MAX_SPP + 1),
+                    ..ok.clone()
+                },
+                "batches_b",
+            ),
+            (
+                Compare {
+                    sample_max: Some(vec![1.0, 2.0]),
+                    ..ok.clone()
+                },
+                "sample_max",
+            ),
+            (
+                Compare {
+                    sample_max: Some(vec![0.0]),
+                    ..ok.clone()
+                },
+                "sample_max",
+            ),
+            (
+                Compare {
+                    sample_max: Some(vec![0.1]),
+                    ..ok.clone()
+                },
+                "sample_max",
+            ),
+            (
+                Compare {
+                    sample_max: None,
+                    ..ok.clone()
+                },
+                "sample_max",
+            ),
+            (
+                Compare {
+                    statistic: PairStatistic::Normal,
+                    ..ok.clone()
+                },
+                "var_a",
+            ),
         ];
         for (req, field) in cases {
             assert_eq!(req.judge(&a, &b, None).unwrap_err().field, field, "{req:?}");

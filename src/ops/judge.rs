@@ -160,13 +160,27 @@ impl CheckImage {
     }
 
     fn common(&self) -> Common {
-        Common {
+        self.replicates().common()
+    }
+
+    /// The replicate request with this request's shared fields (the PIT seed and the fit do not
+    /// apply to replicates).
+    #[must_use]
+    pub fn replicates(&self) -> CheckReplicates {
+        CheckReplicates {
             spp: self.spp,
             alpha: self.alpha,
             tolerance: self.tolerance,
             accumulator: self.accumulator,
             rays: self.rays,
         }
+    }
+
+    /// Check the fields that need no image (spp, alpha, tolerance; `precomputed`: an expected
+    /// image will be given), so a front-end can refuse bad flags before reading files.
+    /// [`CheckImage::check`] checks them again.
+    pub fn validate(&self, precomputed: bool) -> Result<(), ParamError> {
+        self.common().fields(precomputed).map(|_| ())
     }
 
     /// Judge `image` of `scene` against `precomputed` when given, else a fresh integration.
@@ -212,14 +226,23 @@ impl CheckReplicates {
     /// default.
     #[must_use]
     pub fn new(spp: u32) -> Self {
-        let CheckImage {
+        CheckImage::new(spp).replicates()
+    }
+
+    /// As [`CheckImage::validate`].
+    pub fn validate(&self, precomputed: bool) -> Result<(), ParamError> {
+        self.common().fields(precomputed).map(|_| ())
+    }
+
+    fn common(&self) -> Common {
+        let Self {
+            spp,
             alpha,
             tolerance,
             accumulator,
             rays,
-            ..
-        } = CheckImage::new(spp);
-        Self {
+        } = *self;
+        Common {
             spp,
             alpha,
             tolerance,
@@ -243,14 +266,7 @@ impl CheckReplicates {
                 replicates.len(),
             ));
         }
-        let common = Common {
-            spp: self.spp,
-            alpha: self.alpha,
-            tolerance: self.tolerance,
-            accumulator: self.accumulator,
-            rays: self.rays,
-        };
-        let (options, model) = common.prepare(scene, replicates, precomputed)?;
+        let (options, model) = self.common().prepare(scene, replicates, precomputed)?;
         let expected = model.expected;
         let directions = camera_directions(scene, &expected, DIRECTION_TOLERANCE);
         let images: Vec<Vec<[f64; 3]>> = replicates.iter().map(|r| r.rgb.to_vec()).collect();
@@ -290,9 +306,7 @@ impl Common {
         images: &[JudgedImage<'_>],
         precomputed: Option<Precomputed<'e>>,
     ) -> Result<(JudgeOptions, Prepared<'e>), ParamError> {
-        let spp = check_spp(self.spp)?;
-        let alpha = check_range("alpha", self.alpha, ALPHA_RANGE)?;
-        let tolerance = self.start_tolerance(precomputed.is_some())?;
+        let (spp, alpha, tolerance) = self.fields(precomputed.is_some())?;
         for image in images {
             same_image_size(scene, image)?;
         }
@@ -328,6 +342,13 @@ impl Common {
             oracle_resolution: resolution_ratio(&expected, spp),
         };
         Ok((options, Prepared { expected, summary }))
+    }
+
+    /// The validated spp, alpha and starting tolerance.
+    fn fields(&self, precomputed: bool) -> Result<(u32, f64, f64), ParamError> {
+        let spp = check_spp(self.spp)?;
+        let alpha = check_range("alpha", self.alpha, ALPHA_RANGE)?;
+        Ok((spp, alpha, self.start_tolerance(precomputed)?))
     }
 
     /// The tolerance to start integrating at, or an error when one is given with a precomputed

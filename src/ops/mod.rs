@@ -28,7 +28,9 @@ pub use judge::{
 };
 mod samples;
 
-pub use render::{MAX_THREADS, ORACLE_DEFAULT_TOLERANCE, Oracle, OracleSummary, Render};
+pub use render::{
+    MAX_THREADS, ORACLE_DEFAULT_TOLERANCE, Oracle, OracleSummary, Render, sampler_from_name,
+};
 pub use samples::{
     ApertureDraw, ApertureOutline, ApertureParams, ApertureSamples, DEFAULT_BLADES,
     acceptance_rate, sampler_method_from_name,

@@ -48,6 +48,22 @@ impl Render {
     }
 }
 
+/// The pixel sampler named `name` ([`SamplerKind::name`]: `independent`, `stratified`, `sobol`).
+pub fn sampler_from_name(name: &str) -> Result<SamplerKind, ParamError> {
+    let all = [
+        SamplerKind::Independent,
+        SamplerKind::Stratified,
+        SamplerKind::Sobol,
+    ];
+    all.into_iter().find(|k| k.name() == name).ok_or_else(|| {
+        ParamError::new(
+            "sampler",
+            super::judge::one_of(all.map(SamplerKind::name)),
+            format!("{name:?}"),
+        )
+    })
+}
+
 /// The oracle's default relative tolerance for a stored expected image (`camsim oracle`): one
 /// decade tighter than the judge's own ([`super::DEFAULT_TOLERANCE`]), since a stored image is
 /// judged against many times.

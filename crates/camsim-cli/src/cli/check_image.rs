@@ -4,13 +4,15 @@
 //! judged by [`camsim::oracle::replicates`].
 
 use super::oracle::{load_layered, write_oracle_exr};
-use super::{CliError, EXIT_FAIL, EXIT_OK, check_range};
+use super::{CliError, EXIT_FAIL, EXIT_OK};
 use camsim::io::{ExrHeader, IoError, SampleType, read_exr, write_exr_channels, write_heat_png};
-use camsim::oracle::file::read_expected_exr;
-use camsim::oracle::judge::{
-    Accumulator, JudgeOptions, RayPrecision, Verdict, check_image_with, fit_coc_scale,
-    integrate_resolved, resolution_ratio,
+use camsim::ops::{
+    CheckImage, ImageCheck, JudgeModel, JudgedImage, ParamError, Precomputed,
+    accumulator_from_name, rays_from_name,
 };
+use camsim::oracle::ReplicateVerdict;
+use camsim::oracle::file::read_expected_exr;
+use camsim::oracle::judge::Verdict;
 use camsim::oracle::rounding::ACCUMULATOR_ATTRIBUTE;
 use clap::Args;
 use std::path::{Path, PathBuf};
@@ -35,8 +37,8 @@ pub struct CheckImageArgs {
     #[arg(long)]
     pub spp: u32,
     /// Family-wise significance level, in [1e-12, 0.5]; default 1e-4.
-    #[arg(long, default_value_t = 1e-4)]
-    pub alpha: f64,
+    #[arg(long)]
+    pub alpha: Option<f64>,
     /// Directory for zscore.exr, error.exr, expected.exr and zscore.png (created if absent).
     #[arg(long)]
     pub out: Option<PathBuf>,
@@ -54,12 +56,12 @@ pub struct CheckImageArgs {
     /// (camsim, pbrt-v4), `pairwise`, `kahan` or `unknown` (the loosest, recursive f32). Default:
     /// the image's `camsim/accumulator` attribute (camsim writes `f64`), else `unknown`. Sets the
     /// accumulation slack (docs/oracle.md).
-    #[arg(long, value_parser = ["f32", "f64", "pairwise", "kahan", "unknown"])]
+    #[arg(long)]
     pub accumulator: Option<String>,
     /// Precision of the renderer's rays: `f32` (default) or `f64`. Sets the share of samples near
     /// an edge that may land on its other side.
-    #[arg(long, default_value = "f32", value_parser = ["f32", "f64"])]
-    pub rays: String,
+    #[arg(long)]
+    pub rays: Option<String>,
     /// Seed of the randomised-PIT uniforms of the global test (any u64). Default: a hash of the
     /// image's values, so the global p-values of many renders are independent and uniform.
     #[arg(long)]
@@ -67,6 +69,10 @@ pub struct CheckImageArgs {
     /// Skip the CoC-scale fit (about 20 extra oracle evaluations at tolerance 1e-3).
     #[arg(long)]
     pub no_fit: bool,
+    /// Print the result as one JSON document (the verdict's fields flat, the renderer model, the
+    /// CoC fit) instead of text; the exit code is the same.
+    #[arg(long)]
+    pub json: bool,
 }
 
 fn bad(msg: String) -> CliError {
@@ -192,19 +198,6 @@ pub(crate) fn write_diagnostics(
 
 /// Run `camsim check-image`.
 pub fn run(args: &CheckImageArgs) -> Result<i32, CliError> {
-    if args.spp == 0 || args.spp > 1 << 20 {
-        return Err(bad(format!(
-            "--spp must be in 1..=1048576, got {}",
-            args.spp
-        )));
-    }
-    let alpha = check_range("--alpha", args.alpha, 1e-12, 0.5)?;
-    if args.expected.is_some() && args.tolerance.is_some() {
-        return Err(bad(
-            "--tolerance does not apply with --expected (the oracle EXR carries its own)".into(),
-        ));
-    }
-    let tol = check_range("--tolerance", args.tolerance.unwrap_or(1e-5), 1e-9, 1e-2)?;
     if args.replicates != (args.image.len() > 1) {
         return Err(bad(format!(
             "{} image(s) given: one image without --replicates, 2 or more with it",
@@ -217,198 +210,192 @@ pub fn run(args: &CheckImageArgs) -> Result<i32, CliError> {
                 .into(),
         ));
     }
+    let accumulator = args
+        .accumulator
+        .as_deref()
+        .map(accumulator_from_name)
+        .transpose()?;
+    let defaults = CheckImage::new(args.spp);
+    let request = CheckImage {
+        alpha: args.alpha.unwrap_or(defaults.alpha),
+        tolerance: args.tolerance,
+        accumulator,
+        rays: match &args.rays {
+            Some(r) => rays_from_name(r)?,
+            None => defaults.rays,
+        },
+        pit_seed: args.pit_seed,
+        fit: !args.no_fit,
+        ..defaults
+    };
+    request.validate(args.expected.is_some())?;
     let mut inputs = vec![args.scene.as_path()];
     inputs.extend(args.image.iter().map(PathBuf::as_path));
     inputs.extend(args.expected.as_deref());
     refuse_diagnostics_over_inputs(args.out.as_deref(), &inputs)?;
     let (layered, sha) = load_layered(&args.scene)?;
-    let [w, h] = layered.camera.resolution_px;
-    let mut loaded = Vec::with_capacity(args.image.len());
-    for path in &args.image {
-        let img = read_exr(path).map_err(|e| bad(e.to_string()))?;
-        if (img.width, img.height) != (w as usize, h as usize) {
-            return Err(bad(format!(
-                "{}: image is {}x{} px but the scene's camera.resolution_px is [{w}, {h}]",
-                path.display(),
-                img.width,
-                img.height
-            )));
-        }
-        let rgb = img.rgb(["R", "G", "B"]).map_err(|e| bad(e.to_string()))?;
-        let types = ["R", "G", "B"].map(|c| img.sample_type(c).unwrap_or(SampleType::F32));
-        let recorded = img.text_attributes.get(ACCUMULATOR_ATTRIBUTE).cloned();
-        loaded.push(LoadedImage {
-            rgb,
-            sample_types: types,
-            accumulator: recorded,
-        });
-    }
-    // The coarsest sample type of any file sets the rounding slack.
-    let sample_types: [SampleType; 3] = std::array::from_fn(|c| {
-        loaded
-            .iter()
-            .map(|l| l.sample_types[c])
-            .max_by(|a, b| a.rounding(1.0).total_cmp(&b.rounding(1.0)))
-            .unwrap_or(SampleType::F32)
+    let files = args
+        .image
+        .iter()
+        .map(|p| LoadedImage::read(p))
+        .collect::<Result<Vec<_>, _>>()?;
+    let images: Vec<JudgedImage<'_>> = files.iter().map(LoadedImage::judged).collect();
+    let stored = match &args.expected {
+        Some(path) => Some(read_expected_exr(path).map_err(|e| bad(format!("--expected: {e}")))?),
+        None => None,
+    };
+    let precomputed = stored.as_ref().map(|(e, meta)| Precomputed {
+        expected: e,
+        computed_for_sha256: &meta.scene_sha256,
+        scene_sha256: &sha,
     });
-    let rgb = loaded[0].rgb.clone();
-    let expected = match &args.expected {
-        Some(path) => {
-            let (e, meta) = read_expected_exr(path).map_err(|e| bad(format!("--expected: {e}")))?;
-            if meta.scene_sha256 != sha {
-                return Err(bad(format!(
-                    "--expected {}: computed for the scene with scene_sha256 {} ({}), but {} has \
-                     {sha}; the oracle must be computed from this scene",
-                    path.display(),
-                    meta.scene_sha256,
-                    camsim::io::SCENE_HASH_NAME,
-                    args.scene.display()
-                )));
-            }
-            if (e.width, e.height) != (w, h) {
-                return Err(bad(format!(
-                    "--expected {}: {}x{} px, the scene is {w}x{h}",
-                    path.display(),
-                    e.width,
-                    e.height
-                )));
-            }
-            e
-        }
-        None => integrate_resolved(&layered, tol, args.spp)
-            .map_err(|e| bad(format!("--tolerance {tol:e}: {e}")))?,
-    };
-    let resolution = resolution_ratio(&expected, args.spp);
-    let accumulator = match &args.accumulator {
-        Some(name) => name.clone(),
-        None => recorded_accumulator(&args.image, &loaded)?,
-    };
-    let accumulator = Accumulator::from_name(&accumulator).ok_or_else(|| {
-        bad(format!(
-            "{}: attribute {ACCUMULATOR_ATTRIBUTE} = {accumulator:?} is not one of f32, f64, pairwise, kahan, unknown (pass --accumulator)",
-            args.image[0].display()
-        ))
-    })?;
-    let options = JudgeOptions {
-        sample_types,
-        accumulator,
-        rays: if args.rays == "f64" {
-            RayPrecision::F64
-        } else {
-            RayPrecision::F32
-        },
-        pit_seed: args.pit_seed,
-        ..JudgeOptions::new(args.spp, alpha)
-    };
-    println!(
-        "image: {} px, samples {}/{}/{}; renderer model: {} accumulation, {} rays; oracle tolerance {:e} (error {:.2e} of its target)",
-        rgb.len(),
-        sample_types[0].name(),
-        sample_types[1].name(),
-        sample_types[2].name(),
-        accumulator.name(),
-        args.rays,
-        expected.tolerance,
-        resolution
-    );
-    if resolution > 1.0 {
-        println!(
-            "note: the --expected oracle is coarser than the judge's target at {} spp; its error may cost power (recompute it with `camsim oracle --tolerance` smaller)",
-            args.spp
-        );
-    }
+    let judge_error = |e: ParamError| judge_error(e, args);
     if args.replicates {
-        let reps: Vec<Vec<[f64; 3]>> = loaded.into_iter().map(|l| l.rgb).collect();
-        return run_replicates(&layered, &expected, &reps, &options);
-    }
-    let v = check_image_with(&expected, &rgb, &options);
-    print_verdict(&v, false, ["value", "expected"]);
-    if !args.no_fit {
-        let fit = fit_coc_scale(&layered, &rgb, args.spp, 1e-3);
-        // The entries with sampling noise (the verdict's global degrees of freedom): a noiseless
-        // entry adds 0 to Σz², so counting it would read a right render as "less noisy".
-        let noisy_entries = v.channels.iter().map(|t| t.dof).sum();
-        let noise = camsim::oracle::noise_scale::noise_scale_mismatch(
-            fit.chi2_at_fit,
-            noisy_entries,
-            args.spp,
-        );
-        if let Some(noise) = noise {
-            println!("{}", noise.message(args.spp));
-        } else if fit.identifiable {
-            let pct = 100.0 * (fit.scale - 1.0);
-            // Below the printed precision "0.0 % too small" reads as a contradiction.
-            let verdict = if pct.abs() < 0.05 {
-                "your CoC matches to within 0.05 %".to_string()
-            } else {
-                let side = if pct > 0.0 { "large" } else { "small" };
-                format!("your CoC is {:.1} % too {side}", pct.abs())
-            };
-            println!(
-                "fitted CoC scale: {:.4} ({verdict}); Σz² {:.1} at the fit, {:.1} as specified",
-                fit.scale, fit.chi2_at_fit, fit.chi2_at_one
-            );
+        let judged = request
+            .replicates()
+            .check(&layered, &images, precomputed)
+            .map_err(judge_error)?;
+        let r = &judged.result;
+        if args.json {
+            print_json(r);
         } else {
-            println!("fitted CoC scale: not identifiable from this image (too little defocus)");
+            print_model(&r.model, files[0].rgb.len());
+            print_replicates(&r.verdict);
         }
+        return Ok(if r.verdict.passed { EXIT_OK } else { EXIT_FAIL });
+    }
+    let judged = request
+        .check(&layered, &images[0], precomputed)
+        .map_err(judge_error)?;
+    let r = &judged.result;
+    if args.json {
+        print_json(r);
+    } else {
+        print_model(&r.model, files[0].rgb.len());
+        print_verdict(&r.verdict, false, ["value", "expected"]);
+        print_fit(r);
     }
     if let Some(dir) = &args.out {
-        let error: Vec<[f64; 3]> = rgb
+        let error: Vec<[f64; 3]> = files[0]
+            .rgb
             .iter()
-            .zip(&expected.mean)
+            .zip(&judged.expected.mean)
             .map(|(a, b)| std::array::from_fn(|c| a[c] - b[c]))
             .collect();
-        write_diagnostics(dir, &v, &error)?;
-        write_oracle_exr(&dir.join("expected.exr"), &expected, &sha)?;
-        println!("diagnostics in {}", dir.display());
+        write_diagnostics(dir, &r.verdict, &error)?;
+        write_oracle_exr(&dir.join("expected.exr"), &judged.expected, &sha)?;
+        if !args.json {
+            println!("diagnostics in {}", dir.display());
+        }
     }
-    Ok(if v.passed { EXIT_OK } else { EXIT_FAIL })
+    Ok(if r.verdict.passed { EXIT_OK } else { EXIT_FAIL })
+}
+
+/// A request error with the command line's spelling; the images are positional arguments.
+fn judge_error(e: ParamError, args: &CheckImageArgs) -> CliError {
+    match e.field {
+        "image" | "replicates" => {
+            let names: Vec<String> = args.image.iter().map(|p| p.display().to_string()).collect();
+            bad(format!("IMAGE {}: {e}", names.join(" ")))
+        }
+        _ => e.into(),
+    }
+}
+
+/// One JSON document on stdout.
+pub(crate) fn print_json<T: serde::Serialize>(value: &T) {
+    println!(
+        "{}",
+        serde_json::to_string_pretty(value).expect("results serialise")
+    );
 }
 
 /// One image file as the judge reads it.
 struct LoadedImage {
+    width: u32,
+    height: u32,
     rgb: Vec<[f64; 3]>,
     sample_types: [SampleType; 3],
     /// Its `camsim/accumulator` attribute, if any.
     accumulator: Option<String>,
 }
 
-/// The accumulator the images' headers record (`unknown` where none does); replicates that record
-/// different ones are refused, since one model must hold for all.
-fn recorded_accumulator(paths: &[PathBuf], loaded: &[LoadedImage]) -> Result<String, CliError> {
-    let first = loaded[0]
-        .accumulator
-        .clone()
-        .unwrap_or_else(|| "unknown".into());
-    for (path, l) in paths.iter().zip(loaded) {
-        let this = l.accumulator.as_deref().unwrap_or("unknown");
-        if this != first {
-            return Err(bad(format!(
-                "{}: attribute {ACCUMULATOR_ATTRIBUTE} = {this:?}, but {} records {first:?}; pass --accumulator",
-                path.display(),
-                paths[0].display()
-            )));
+impl LoadedImage {
+    fn read(path: &Path) -> Result<Self, CliError> {
+        let img = read_exr(path).map_err(|e| bad(e.to_string()))?;
+        let rgb = img.rgb(["R", "G", "B"]).map_err(|e| bad(e.to_string()))?;
+        Ok(Self {
+            width: img.width as u32,
+            height: img.height as u32,
+            rgb,
+            sample_types: ["R", "G", "B"].map(|c| img.sample_type(c).unwrap_or(SampleType::F32)),
+            accumulator: img.text_attributes.get(ACCUMULATOR_ATTRIBUTE).cloned(),
+        })
+    }
+
+    fn judged(&self) -> JudgedImage<'_> {
+        JudgedImage {
+            width: self.width,
+            height: self.height,
+            rgb: &self.rgb,
+            sample_types: self.sample_types,
+            accumulator: self.accumulator.as_deref(),
         }
     }
-    Ok(first)
 }
 
-/// The `--replicates` verdict: the camera directions from the scene, then the replicate judge.
-fn run_replicates(
-    layered: &camsim::oracle::LayeredScene,
-    expected: &camsim::oracle::ExpectedImage,
-    reps: &[Vec<[f64; 3]>],
-    options: &JudgeOptions,
-) -> Result<i32, CliError> {
-    if options.spp < camsim::oracle::MIN_DIRECTION_SPP {
+/// The renderer model and oracle line, and a note when a precomputed oracle is too coarse.
+fn print_model(m: &JudgeModel, pixels: usize) {
+    println!(
+        "image: {pixels} px, samples {}/{}/{}; renderer model: {} accumulation, {} rays; oracle tolerance {:e} (error {:.2e} of its target)",
+        m.sample_types[0],
+        m.sample_types[1],
+        m.sample_types[2],
+        m.accumulator,
+        m.rays,
+        m.oracle_tolerance,
+        m.oracle_resolution
+    );
+    if m.oracle_resolution > 1.0 {
+        println!(
+            "note: the --expected oracle is coarser than the judge's target at {} spp; its error may cost power (recompute it with `camsim oracle --tolerance` smaller)",
+            m.spp
+        );
+    }
+}
+
+/// The CoC fit's lines, when it ran.
+fn print_fit(r: &ImageCheck) {
+    let Some(fit) = r.coc_fit else { return };
+    let spp = r.model.spp;
+    if let Some(noise) = r.noise_mismatch {
+        println!("{}", noise.message(spp));
+    } else if fit.identifiable {
+        let pct = 100.0 * (fit.scale - 1.0);
+        // Below the printed precision "0.0 % too small" reads as a contradiction.
+        let verdict = if pct.abs() < 0.05 {
+            "your CoC matches to within 0.05 %".to_string()
+        } else {
+            let side = if pct > 0.0 { "large" } else { "small" };
+            format!("your CoC is {:.1} % too {side}", pct.abs())
+        };
+        println!(
+            "fitted CoC scale: {:.4} ({verdict}); Σz² {:.1} at the fit, {:.1} as specified",
+            fit.scale, fit.chi2_at_fit, fit.chi2_at_one
+        );
+    } else {
+        println!("fitted CoC scale: not identifiable from this image (too little defocus)");
+    }
+}
+
+/// The `--replicates` verdict's lines.
+fn print_replicates(v: &ReplicateVerdict) {
+    if v.spp < camsim::oracle::MIN_DIRECTION_SPP {
         println!(
             "note: below {} spp only the proven entry test decides (the direction tests over-reject there, validation/replicates/calibration.md); render N ≥ {0} for their power",
             camsim::oracle::MIN_DIRECTION_SPP
         );
     }
-    let directions = camsim::oracle::camera_directions(layered, expected, 1e-4);
-    let v = camsim::oracle::check_replicates(expected, &directions, reps, options)
-        .map_err(|e| bad(e.to_string()))?;
     println!(
         "replicates: {} at {} spp; every entry (Hoeffding/Bernstein, Bonferroni, level proven): {} entries below {:.3e}",
         v.replicates, v.spp, v.failing_entries, v.entry_level
@@ -435,5 +422,4 @@ fn run_replicates(
         v.direction_p, v.direction_level
     );
     println!("verdict: {}", if v.passed { "PASS" } else { "FAIL" });
-    Ok(if v.passed { EXIT_OK } else { EXIT_FAIL })
 }

@@ -3,21 +3,12 @@
 //! `[0, M]` (`--sample-max` or `--scene`), calibrated at every spp; `--statistic normal` keeps
 //! the approximate normal z.
 
-use super::check_image::{print_verdict, write_diagnostics};
-use super::{CliError, EXIT_FAIL, EXIT_OK, check_range};
-use camsim::io::{ExrImage, IoError, SampleType, read_exr};
-use camsim::oracle::pair::{BoundedOptions, PairStatistic, RenderPair};
-use clap::{Args, ValueEnum};
-use std::path::PathBuf;
-
-/// `--statistic` values.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
-pub enum StatisticArg {
-    /// Bernstein/Hoeffding bounds for samples in [0, M]: false-alarm rate ≤ α at every spp.
-    Bounded,
-    /// Normal z per entry and global χ²: approximate, false-alarms at low spp.
-    Normal,
-}
+use super::check_image::{print_json, print_verdict, write_diagnostics};
+use super::{CliError, EXIT_FAIL, EXIT_OK};
+use camsim::io::{ExrImage, IoError, read_exr};
+use camsim::ops::{Compare, CompareImage, ParamError, Variance, statistic_from_name};
+use clap::Args;
+use std::path::{Path, PathBuf};
 
 /// Arguments of `camsim compare`.
 ///
@@ -47,11 +38,13 @@ pub struct CompareArgs {
     #[arg(long)]
     pub var_b: Option<PathBuf>,
     /// Family-wise significance level, in [1e-12, 0.5]; default 1e-4.
-    #[arg(long, default_value_t = 1e-4)]
-    pub alpha: f64,
-    /// Statistic. Default bounded (calibrated; needs --sample-max or --scene).
-    #[arg(long, value_enum, default_value_t = StatisticArg::Bounded)]
-    pub statistic: StatisticArg,
+    #[arg(long)]
+    pub alpha: Option<f64>,
+    /// Statistic: `bounded` (the default: Bernstein/Hoeffding bounds for samples in [0, M],
+    /// false-alarm rate ≤ α at every spp; needs --sample-max or --scene) or `normal` (normal z per
+    /// entry and global χ²: approximate, false-alarms at low spp).
+    #[arg(long)]
+    pub statistic: Option<String>,
     /// Upper bound on one camera sample's radiance, the same units as the images: one value, or
     /// R,G,B; each finite and > 0. Every sample of both renders must lie in [0, M].
     #[arg(long)]
@@ -70,97 +63,101 @@ pub struct CompareArgs {
     /// Directory for zscore.exr, error.exr and zscore.png.
     #[arg(long)]
     pub out: Option<PathBuf>,
+    /// Print the result as one JSON document (the verdict's fields flat, the statistic and the
+    /// mean z² of the noisy entries) instead of text; the exit code is the same.
+    #[arg(long)]
+    pub json: bool,
 }
 
-fn variance_of_mean(
+/// The variance the file gives, first match wins: `--var-a` (one-sample), `R.var` (of the mean),
+/// `R.var1spp` (one-sample).
+fn variance(
     img: &ExrImage,
     var_file: &Option<PathBuf>,
-    spp: u32,
     flag: &str,
-) -> Result<Option<Vec<[f64; 3]>>, CliError> {
+) -> Result<Option<(Vec<[f64; 3]>, bool)>, CliError> {
     let bad = |m: String| CliError::BadInput(m);
-    let n = f64::from(spp);
     if let Some(p) = var_file {
         let v = read_exr(p).map_err(|e| bad(format!("{flag}: {e}")))?;
         if (v.width, v.height) != (img.width, img.height) {
             return Err(bad(format!("{flag}: size differs from {}", img.path)));
         }
         let rgb = v.rgb(["R", "G", "B"]).map_err(|e| bad(e.to_string()))?;
-        return Ok(Some(rgb.into_iter().map(|p| p.map(|x| x / n)).collect()));
+        return Ok(Some((rgb, true)));
     }
     if let Ok(v) = img.rgb(["R.var", "G.var", "B.var"]) {
-        return Ok(Some(v));
+        return Ok(Some((v, false)));
     }
-    if let Ok(v) = img.rgb(["R.var1spp", "G.var1spp", "B.var1spp"]) {
-        return Ok(Some(v.into_iter().map(|p| p.map(|x| x / n)).collect()));
-    }
-    Ok(None)
+    Ok(img
+        .rgb(["R.var1spp", "G.var1spp", "B.var1spp"])
+        .ok()
+        .map(|v| (v, true)))
 }
 
-fn no_variance(img: &ExrImage, flag: &str) -> CliError {
-    CliError::BadInput(format!(
-        "{}: no variance (channels R.var/G.var/B.var or R.var1spp/G.var1spp/B.var1spp); pass {flag} \
-         (or use --statistic bounded, which works without)",
-        img.path
-    ))
-}
-
-/// Parse `--sample-max`: `M` or `R,G,B`, each finite and > 0.
-pub(crate) fn parse_sample_max(text: &str) -> Result<[f64; 3], CliError> {
-    let v: Vec<f64> = text
-        .split(',')
+/// Parse `--sample-max`: `M` or `R,G,B` (the request checks each value).
+fn parse_sample_max(text: &str) -> Result<Vec<f64>, CliError> {
+    text.split(',')
         .map(|s| s.trim().parse::<f64>())
         .collect::<Result<_, _>>()
         .map_err(|_| {
             CliError::BadInput(format!(
                 "--sample-max must be one number or R,G,B, each finite and > 0, got {text:?}"
             ))
-        })?;
-    BoundedOptions::sample_max_from("--sample-max", &v)
-        .map_err(|e| CliError::BadInput(format!("{e} (from {text:?})")))
+        })
 }
 
-fn sample_max(args: &CompareArgs) -> Result<[f64; 3], CliError> {
-    if let Some(t) = &args.sample_max {
-        return parse_sample_max(t);
-    }
-    if let Some(p) = &args.scene {
-        let (layered, _) = super::oracle::load_layered(p)
-            .map_err(|e| CliError::BadInput(format!("--scene: {e}; pass --sample-max instead")))?;
-        return Ok(layered.max_radiance_rgb());
-    }
-    Err(CliError::BadInput(
-        "--statistic bounded needs the per-sample radiance bound: pass --sample-max M (or R,G,B), \
-         or --scene S.json for a scene in the oracle's exact class (or --statistic normal, \
-         approximate)"
-            .into(),
-    ))
+/// One render as the request takes it.
+struct Loaded {
+    img: ExrImage,
+    rgb: Vec<[f64; 3]>,
+    variance: Option<(Vec<[f64; 3]>, bool)>,
 }
 
-fn samples(flag: &str, batches: Option<u32>, spp: u32) -> Result<u32, CliError> {
-    match batches {
-        None => Ok(spp),
-        Some(k) if (2..=1 << 20).contains(&k) => Ok(k),
-        Some(k) => Err(CliError::BadInput(format!(
-            "{flag} must be in 2..=1048576, got {k}"
-        ))),
+impl Loaded {
+    fn read(path: &Path, var_file: &Option<PathBuf>, flag: &str) -> Result<Self, CliError> {
+        let bad = |e: IoError| CliError::BadInput(e.to_string());
+        let img = read_exr(path).map_err(bad)?;
+        let rgb = img.rgb(["R", "G", "B"]).map_err(bad)?;
+        let variance = variance(&img, var_file, flag)?;
+        Ok(Self { img, rgb, variance })
     }
-}
 
-fn sample_types(img: &ExrImage) -> [SampleType; 3] {
-    ["R", "G", "B"].map(|c| img.sample_type(c).unwrap_or_default())
+    fn image(&self) -> CompareImage<'_> {
+        CompareImage {
+            width: self.img.width as u32,
+            height: self.img.height as u32,
+            rgb: &self.rgb,
+            variance: self.variance.as_ref().map(|(v, one_sample)| {
+                if *one_sample {
+                    Variance::OneSample(v)
+                } else {
+                    Variance::OfMean(v)
+                }
+            }),
+            sample_types: ["R", "G", "B"].map(|c| self.img.sample_type(c).unwrap_or_default()),
+        }
+    }
 }
 
 /// Run `camsim compare`.
 pub fn run(args: &CompareArgs) -> Result<i32, CliError> {
-    for (flag, spp) in [("--spp-a", args.spp_a), ("--spp-b", args.spp_b)] {
-        if spp == 0 || spp > 1 << 20 {
-            return Err(CliError::BadInput(format!(
-                "{flag} must be in 1..=1048576, got {spp}"
-            )));
-        }
-    }
-    let alpha = check_range("--alpha", args.alpha, 1e-12, 0.5)?;
+    let defaults = Compare::new(args.spp_a, args.spp_b);
+    let request = Compare {
+        alpha: args.alpha.unwrap_or(defaults.alpha),
+        statistic: match &args.statistic {
+            Some(s) => statistic_from_name(s)?,
+            None => defaults.statistic,
+        },
+        sample_max: args
+            .sample_max
+            .as_deref()
+            .map(parse_sample_max)
+            .transpose()?,
+        batches_a: args.batches_a,
+        batches_b: args.batches_b,
+        ..defaults
+    };
+    request.validate()?;
     let mut inputs = vec![args.a.as_path(), args.b.as_path()];
     inputs.extend(
         [&args.var_a, &args.var_b, &args.scene]
@@ -169,58 +166,47 @@ pub fn run(args: &CompareArgs) -> Result<i32, CliError> {
             .map(|p| p.as_path()),
     );
     super::check_image::refuse_diagnostics_over_inputs(args.out.as_deref(), &inputs)?;
-    let bounded = match args.statistic {
-        StatisticArg::Bounded => Some(BoundedOptions::new(
-            [
-                samples("--batches-a", args.batches_a, args.spp_a)?,
-                samples("--batches-b", args.batches_b, args.spp_b)?,
-            ],
-            sample_max(args)?,
-        )),
-        StatisticArg::Normal => None,
+    let scene = match &args.scene {
+        Some(p) if request.needs_scene() => Some(
+            super::oracle::load_layered(p)
+                .map_err(|e| {
+                    CliError::BadInput(format!("--scene: {e}; pass --sample-max instead"))
+                })?
+                .0,
+        ),
+        _ => None,
     };
-    let bad = |e: IoError| CliError::BadInput(e.to_string());
-    let (pa, pb) = (args.a.display().to_string(), args.b.display().to_string());
-    let a = read_exr(&args.a).map_err(bad)?;
-    let b = read_exr(&args.b).map_err(bad)?;
-    if (a.width, a.height) != (b.width, b.height) {
-        return Err(CliError::BadInput(format!(
-            "{pa} is {}x{} px but {pb} is {}x{}",
-            a.width, a.height, b.width, b.height
-        )));
+    let a = Loaded::read(&args.a, &args.var_a, "--var-a")?;
+    let b = Loaded::read(&args.b, &args.var_b, "--var-b")?;
+    let result = request
+        .judge(&a.image(), &b.image(), scene.as_ref())
+        .map_err(|e| compare_error(e, args))?;
+    let v = &result.verdict;
+    if args.json {
+        print_json(&result);
+    } else {
+        print_verdict(v, result.statistic == "bounded", ["A", "B"]);
     }
-    let ra = a.rgb(["R", "G", "B"]).map_err(bad)?;
-    let rb = b.rgb(["R", "G", "B"]).map_err(bad)?;
-    let unknown = || vec![[f64::INFINITY; 3]; ra.len()];
-    let va = variance_of_mean(&a, &args.var_a, args.spp_a, "--var-a")?;
-    let vb = variance_of_mean(&b, &args.var_b, args.spp_b, "--var-b")?;
-    let (va, vb) = match (bounded.is_some(), va, vb) {
-        (true, va, vb) => (va.unwrap_or_else(unknown), vb.unwrap_or_else(unknown)),
-        (false, Some(va), Some(vb)) => (va, vb),
-        (false, None, _) => return Err(no_variance(&a, "--var-a")),
-        (false, _, None) => return Err(no_variance(&b, "--var-b")),
-    };
-    let pair = RenderPair::new(a.width as u32, &ra, &va, &rb, &vb)
-        .map_err(|e| CliError::BadInput(e.to_string()))?;
-    let pv = match bounded {
-        Some(mut o) => {
-            o.sample_types = [sample_types(&a), sample_types(&b)];
-            pair.judge_bounded(alpha, &o)
-                .map_err(|e| CliError::BadInput(format!("{e} (check --sample-max / --scene)")))?
-        }
-        None => pair
-            .judge_normal_checked(alpha)
-            .map_err(|e| CliError::BadInput(format!("--statistic normal: {e}")))?,
-    };
-    let v = pv.verdict;
-    print_verdict(&v, pv.statistic == PairStatistic::Bounded, ["A", "B"]);
     if let Some(dir) = &args.out {
-        let error: Vec<[f64; 3]> = ra
+        let error: Vec<[f64; 3]> = a
+            .rgb
             .iter()
-            .zip(&rb)
+            .zip(&b.rgb)
             .map(|(x, y)| std::array::from_fn(|c| x[c] - y[c]))
             .collect();
-        write_diagnostics(dir, &v, &error)?;
+        write_diagnostics(dir, v, &error)?;
     }
     Ok(if v.passed { EXIT_OK } else { EXIT_FAIL })
+}
+
+/// A request error with the command line's spelling; A and B are positional arguments, and the
+/// bound can come from `--scene` too.
+fn compare_error(e: ParamError, args: &CompareArgs) -> CliError {
+    let bad = CliError::BadInput;
+    match e.field {
+        "a" => bad(format!("A {}: {e}", args.a.display())),
+        "b" => bad(format!("B {}: {e}", args.b.display())),
+        "sample_max" => bad(format!("{} (or pass --scene S.json)", e.flag_message())),
+        _ => e.into(),
+    }
 }
