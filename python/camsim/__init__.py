@@ -97,8 +97,10 @@ class SampleCheck(_Result):
     Fields: ``passed`` (bool), ``verdict`` (``"pass"``, ``"rejected"``, ``"outside_domain"``,
     ``"samples_in_zero_pdf_cells"`` or ``"too_few_degrees_of_freedom"``), ``statistic`` (χ²),
     ``dof``, ``p_value``, ``alpha_per_test`` (Šidák share of ``alpha``), ``sample_count``,
-    ``resolution`` (histogram cells per side), ``pooled_cells``, and for ``outside_domain`` the
-    ``outside_count`` and the ``first_outside`` point.
+    ``resolution`` (histogram cells per side), ``pooled_cells``, ``low_power`` (most cells
+    pooled: a PASS says little), ``label``, ``dump``; for ``outside_domain`` the ``outside_count``
+    and the ``first_outside`` point, for ``samples_in_zero_pdf_cells`` the ``zero_pdf_count``:
+    the CLI's ``check-samples aperture --json`` document, key for key.
     """
 
     _summary = ("passed", "verdict", "statistic", "dof", "p_value", "alpha_per_test", "sample_count")
@@ -167,14 +169,6 @@ def check_samples(points: np.ndarray, *, shape: str, blades: Optional[int] = Non
     out = _native.check_samples(points, shape=shape, blades=blades, rotation_deg=rotation_deg,
                                 roundness=roundness, squeeze=squeeze, vertices=vertices,
                                 resolution=resolution, alpha=alpha, tests=tests)
-    verdict = out.pop("verdict")
-    out.pop("label", None)
-    out.pop("dump", None)
-    out["verdict"] = verdict["verdict"]
-    if "count" in verdict:
-        out["outside_count"] = verdict["count"]
-    if "first" in verdict:
-        out["first_outside"] = tuple(verdict["first"])
     return SampleCheck(out)
 
 

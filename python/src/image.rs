@@ -305,7 +305,7 @@ fn check_replicates<'py>(
         let images = replicates
             .iter()
             .enumerate()
-            .map(|(k, obj)| RgbArg::new(&format!("replicates[{k}]"), &obj))
+            .map(|(k, obj)| RgbArg::new(&format!("rgb[{k}]"), &obj))
             .collect::<PyResult<Vec<_>>>()?;
         let judged: Vec<JudgedImage<'_>> = images.iter().map(RgbArg::judged).collect();
         let r = compute(py, || {

@@ -1,7 +1,5 @@
 """The package and the `camsim` CLI agree: same numbers, same samples, same verdicts."""
 import json
-import os
-import re
 import subprocess
 
 import numpy as np
@@ -54,38 +52,237 @@ def test_check_samples_gives_the_cli_verdict(cli, tmp_path, sqrt):
     cli_out = json.loads(p.stdout)
     res = camsim.check_samples(pts, shape="circle")
     assert (p.returncode == 0) == res.passed == sqrt
-    assert cli_out["statistic"] == res.statistic and cli_out["p_value"] == res.p_value
+    # One serialisation, flat ("verdict": "pass", not nested): key for key, bit for bit.
+    assert res.to_dict() == cli_out and isinstance(cli_out["verdict"], str)
 
 
-def parse_check_image(text):
-    below, pixels = re.search(r"(\d+) of (\d+) pixels below", text).groups()
-    frac = 1.0 - int(below) / int(pixels)
-    p = float(re.search(r"global p-value \([^)]*\): (\S+)", text).group(1))
-    return re.search(r"verdict: (PASS|FAIL)", text).group(1), frac, p
-
-
-@pytest.mark.parametrize("scale, spp, verdict", [(1.0, 256, "PASS"), (1.05, 1024, "FAIL")])
-def test_check_image_gives_the_cli_verdict_on_the_same_pixels(cli, tmp_path, scale, spp, verdict):
-    d = json.load(open(OCCLUSION))
-    d["camera"]["f_number"] /= scale
-    rendered = tmp_path / "rendered.json"
-    rendered.write_text(json.dumps(d))
+def test_render_is_the_cli_render(cli, tmp_path):
     exr = tmp_path / "render.exr"
-    run(cli, "render", rendered, "--out", exr, "--spp", spp, "--seed", 3, "--quiet")
-    # The package renders the same pixels (bitwise) and reads the CLI's EXR the same way.
-    channels = camsim.read_exr(exr)
-    from_file = np.stack([channels[c] for c in "RGB"], axis=-1)
-    in_memory = camsim.render(camsim.Scene.from_dict(d), spp=spp, seed=3).rgb
-    assert np.array_equal(from_file, in_memory)
-    p = run(cli, "check-image", OCCLUSION, exr, "--spp", spp, "--no-fit", ok=(0, 1))
-    cli_verdict, cli_frac, cli_p = parse_check_image(p.stdout)
-    # The CLI reads the accumulator the render recorded in its header (camsim sums in f64); an
-    # array carries no header, so Python is told.
-    res = camsim.check_image(camsim.load_scene(OCCLUSION), from_file, spp=spp, accumulator="f64")
-    assert cli_verdict == res.verdict == verdict
-    assert (p.returncode == 0) == res.passed
-    assert cli_frac == pytest.approx(res.pass_fraction, abs=5e-7)
-    assert cli_p == pytest.approx(res.p_value, rel=1e-3, abs=1e-300)
+    run(cli, "render", OCCLUSION, "--out", exr, "--spp", 16, "--seed", 3, "--quiet")
+    ch = camsim.read_exr(exr)
+    from_file = np.stack([ch[c] for c in "RGB"], axis=-1)
+    assert np.array_equal(from_file, camsim.render(OCCLUSION, spp=16, seed=3).rgb)
+
+
+# check-image, check-image --replicates and compare: the CLI's --json document and the package's
+# result are the same serialisation of the same library request (camsim::ops), so they must be
+# equal key for key. Each flag below is the keyword's spelling (`--pit-seed` = `pit_seed`), and
+# every keyword is covered, every default (the empty case) and the error for every bad value.
+
+SPP = 64
+
+
+def flag(field):
+    return "--" + field.replace("_", "-")
+
+
+def cli_args(kwargs):
+    """Keywords as flags; True is a bare switch, fit=False is --no-fit."""
+    out = []
+    for k, v in kwargs.items():
+        if k == "fit":
+            out += [] if v else ["--no-fit"]
+        elif isinstance(v, (list, tuple)):
+            out += [flag(k), ",".join(map(str, v))]
+        else:
+            out += [flag(k), v]
+    return out
+
+
+def cli_json(cli, *args):
+    p = run(cli, *args, "--json", ok=(0, 1))
+    doc = json.loads(p.stdout)
+    assert (p.returncode == 0) == doc["passed"], p.stdout
+    return doc
+
+
+def close(a, b, rel):
+    """Equal structure; numbers within `rel` (bit for bit at 0)."""
+    if isinstance(b, dict):
+        assert isinstance(a, dict) and a.keys() == b.keys(), (a, b)
+        return all(close(a[k], b[k], rel) for k in b)
+    if isinstance(b, list):
+        assert isinstance(a, list) and len(a) == len(b), (a, b)
+        return all(close(x, y, rel) for x, y in zip(a, b))
+    if isinstance(b, float) and rel > 0:
+        return a == pytest.approx(b, rel=rel, abs=1e-300)
+    return a == b
+
+
+def same_result(cli_doc, res, rel=0.0):
+    ours = res.to_dict()
+    z = ours.pop("z")
+    assert z.shape == (ours["height"], ours["width"], 3)
+    assert close(ours, cli_doc, rel), (ours, cli_doc)
+
+
+def same_error(cli, cli_argv, call, field, positional=False):
+    """The CLI exits 2 with the package's message, the field spelled as its flag."""
+    with pytest.raises(ValueError) as info:
+        call()
+    message = str(info.value)
+    assert message.startswith(field + " must be "), message
+    p = run(cli, *cli_argv, ok=(2,))
+    expected = message if positional else flag(field) + message[len(field):]
+    assert expected in p.stderr, (expected, p.stderr)
+
+
+@pytest.fixture(scope="module")
+def files(tmp_path_factory, cli):
+    """A camsim render (records its f64 accumulator), a second seed, the oracle's mean (records
+    none), its stored oracle, and an oracle of another scene of another size."""
+    d = tmp_path_factory.mktemp("agree")
+    other = json.load(open(OCCLUSION))
+    other["camera"]["resolution_px"] = [16, 12]
+    other_path = d / "other.json"
+    other_path.write_text(json.dumps(other))
+    f = {"render": d / "render.exr", "render2": d / "render2.exr", "oracle": d / "oracle.exr",
+         "other": d / "other_oracle.exr", "other_scene": other_path}
+    run(cli, "render", OCCLUSION, "--out", f["render"], "--spp", SPP, "--seed", 3, "--quiet")
+    run(cli, "render", OCCLUSION, "--out", f["render2"], "--spp", SPP, "--seed", 4, "--quiet")
+    run(cli, "oracle", OCCLUSION, "--out", f["oracle"], "--tolerance", 1e-6)
+    run(cli, "oracle", other_path, "--out", f["other"], "--tolerance", 1e-4)
+    return f
+
+
+def rgb_of(path):
+    ch = camsim.read_exr(path)
+    return np.stack([ch[c] for c in "RGB"], axis=-1)
+
+
+# (keywords, whether the image is the camsim render): the render records accumulator "f64",
+# which the CLI reads from its header and an array cannot carry, so Python is told it.
+CHECK_IMAGE_CASES = [
+    ({}, False),  # every default, on an image that records no accumulator
+    ({}, True),
+    ({"alpha": 1e-3}, True),
+    ({"fit": False}, True),
+    ({"tolerance": 1e-4}, True),
+    ({"accumulator": "kahan"}, True),
+    ({"rays": "f64"}, True),
+    ({"pit_seed": 7}, True),
+]
+
+
+@pytest.mark.parametrize("kwargs, render", CHECK_IMAGE_CASES)
+def test_check_image_json_is_the_package_result(cli, files, kwargs, render):
+    image = files["render"] if render else files["oracle"]
+    doc = cli_json(cli, "check-image", OCCLUSION, image, "--spp", SPP, *cli_args(kwargs))
+    py_kwargs = dict(kwargs)
+    if render:
+        py_kwargs.setdefault("accumulator", "f64")
+    res = camsim.check_image(camsim.load_scene(OCCLUSION), rgb_of(image), spp=SPP, **py_kwargs)
+    same_result(doc, res)
+    assert doc["accumulator"] == py_kwargs.get("accumulator", "unknown")
+
+
+def test_check_image_against_a_stored_oracle_is_the_package_result(cli, files):
+    doc = cli_json(cli, "check-image", OCCLUSION, files["render"], "--spp", SPP, "--expected",
+                   files["oracle"])
+    scene = camsim.load_scene(OCCLUSION)
+    res = camsim.check_image(scene, rgb_of(files["render"]), spp=SPP, accumulator="f64",
+                             expected=camsim.oracle(scene, tolerance=1e-6))
+    # The EXR stores the oracle's probabilities to 48 bits, the package holds them in f64.
+    same_result(doc, res, rel=1e-9)
+    assert doc["passed"] == res.passed
+
+
+def test_replicates_json_is_the_package_result(cli, files):
+    doc = cli_json(cli, "check-image", OCCLUSION, files["render"], files["render2"], "--spp", SPP,
+                   "--replicates", "--accumulator", "f64", "--rays", "f64", "--alpha", 1e-3)
+    res = camsim.check_image(OCCLUSION, [rgb_of(files["render"]), rgb_of(files["render2"])],
+                             spp=SPP, accumulator="f64", rays="f64", alpha=1e-3)
+    assert res.to_dict() == doc
+
+
+def test_check_image_errors_are_the_packages(cli, files):
+    scene = camsim.load_scene(OCCLUSION)
+    good = rgb_of(files["oracle"])
+    small = rgb_of(files["other"])
+    other = camsim.oracle(camsim.load_scene(str(files["other_scene"])), tolerance=1e-4)
+    stored = camsim.oracle(scene, tolerance=1e-6)
+    cases = [
+        ({"spp": 0}, "spp"),
+        ({"spp": 1048577}, "spp"),
+        ({"alpha": 0.9}, "alpha"),
+        ({"alpha": 1e-13}, "alpha"),
+        ({"alpha": float("nan")}, "alpha"),
+        ({"tolerance": 0.1}, "tolerance"),
+        ({"tolerance": 1e-10}, "tolerance"),
+        ({"accumulator": "f16"}, "accumulator"),
+        ({"rays": "f16"}, "rays"),
+    ]
+    for kwargs, field in cases:
+        kw = {"spp": SPP, **kwargs}
+        argv = ["check-image", OCCLUSION, files["oracle"], *cli_args(kw)]
+        same_error(cli, argv, lambda: camsim.check_image(scene, good, **kw), field)
+    # A stored oracle of another scene, a tolerance beside a stored oracle, an image of the wrong
+    # size (a positional argument: the CLI names the file before the message).
+    same_error(cli, ["check-image", OCCLUSION, files["oracle"], "--spp", SPP, "--expected",
+                     files["other"]],
+               lambda: camsim.check_image(scene, good, spp=SPP, expected=other), "expected")
+    same_error(cli, ["check-image", OCCLUSION, files["oracle"], "--spp", SPP, "--expected",
+                     files["oracle"], "--tolerance", 1e-4],
+               lambda: camsim.check_image(scene, good, spp=SPP, expected=stored, tolerance=1e-4),
+               "tolerance")
+    same_error(cli, ["check-image", OCCLUSION, files["other"], "--spp", SPP],
+               lambda: camsim.check_image(scene, small, spp=SPP), "image", positional=True)
+
+
+def compare_inputs(path):
+    ch = camsim.read_exr(path)
+    rgb = np.stack([ch[c] for c in "RGB"], axis=-1)
+    var = np.stack([ch[c + ".var1spp"] for c in "RGB"], axis=-1)
+    return rgb, var
+
+
+COMPARE_CASES = [
+    {"scene": OCCLUSION},  # every default but the bound
+    {"sample_max": 10.0},
+    {"sample_max": [1.0, 2.0, 3.0]},
+    {"scene": OCCLUSION, "alpha": 1e-3},
+    {"scene": OCCLUSION, "statistic": "bounded", "batches_a": 8, "batches_b": 16},
+    {"statistic": "normal"},
+]
+
+
+@pytest.mark.parametrize("kwargs", COMPARE_CASES)
+def test_compare_json_is_the_package_result(cli, files, kwargs):
+    # An oracle EXR (mean and one-sample variance) as two renders at different spp: its
+    # R.var1spp channels are what the CLI reads, and what var_a/var_b are to the package.
+    a = files["oracle"]
+    spp = ["--spp-a", 256, "--spp-b", SPP]
+    doc = cli_json(cli, "compare", a, a, *spp, *cli_args(kwargs))
+    rgb, var = compare_inputs(a)
+    res = camsim.compare(rgb, rgb, spp_a=256, spp_b=SPP, var_a=var, var_b=var, **kwargs)
+    same_result(doc, res)
+    assert doc["statistic"] == kwargs.get("statistic", "bounded")
+
+
+def test_compare_errors_are_the_packages(cli, files):
+    a = files["oracle"]
+    rgb, var = compare_inputs(a)
+    small, small_var = compare_inputs(files["other"])
+    cases = [
+        ({"spp_a": 0}, "spp_a"),
+        ({"spp_b": 1048577}, "spp_b"),
+        ({"alpha": 0.9}, "alpha"),
+        ({"statistic": "t"}, "statistic"),
+        ({"batches_a": 1, "sample_max": 1.0}, "batches_a"),
+        ({"batches_b": 1048577, "sample_max": 1.0}, "batches_b"),
+        ({"sample_max": 0.0}, "sample_max"),
+        ({"sample_max": [1.0, 2.0]}, "sample_max"),
+        ({"sample_max": 1e-3}, "sample_max"),  # below the images' means
+        ({}, "sample_max"),  # no bound: neither sample_max nor a scene
+    ]
+    for kwargs, field in cases:
+        kw = {"spp_a": 16, "spp_b": 16, **kwargs}
+        argv = ["compare", a, a, *cli_args(kw)]
+        same_error(cli, argv, lambda: camsim.compare(rgb, rgb, var_a=var, var_b=var, **kw), field)
+    same_error(cli, ["compare", a, files["other"], "--spp-a", 16, "--spp-b", 16, "--statistic",
+                     "normal"],
+               lambda: camsim.compare(rgb, small, spp_a=16, spp_b=16, var_a=var, var_b=small_var,
+                                      statistic="normal"), "b", positional=True)
 
 
 def test_export_mitsuba_dict_is_the_cli_module(cli, tmp_path):

@@ -92,7 +92,10 @@ def test_camsim_render_passes_its_own_oracle(scene, expected):
     assert res.passed, res
     assert res.verdict == "PASS" and res.pass_fraction >= 0.9975 and res.p_value >= 1e-4
     assert res.z.shape == (24, 32, 3) and len(res.worst) == 10
-    assert res.coc_scale is None
+    # The CoC fit is on by default (as the CLI without --no-fit): a right lens fits at 1.
+    assert res.coc_fit is not None and res.noise_mismatch is None
+    assert res.coc_scale is None or res.coc_scale == pytest.approx(1.0, abs=0.02)
+    assert res.accumulator == "unknown" and res.rays == "f32" and res.spp == 256
     # Reusing a precomputed oracle gives the same statistics.
     again = camsim.check_image(scene, img.rgb, spp=256, expected=expected)
     assert again.passed and again.pass_fraction == pytest.approx(res.pass_fraction, abs=1e-3)
@@ -119,8 +122,8 @@ def test_dtypes_and_alpha_channel_give_the_same_verdict(scene, expected):
 
 def test_check_image_bad_input(scene, expected):
     good = camsim.render(scene, spp=4, seed=1).rgb
-    with pytest.raises(ValueError, match=r"rgb: image is 16x24 px but the scene's "
-                                         r"camera.resolution_px is \[32, 24\]"):
+    with pytest.raises(ValueError, match=r"image must be 32x24 px \(the scene's "
+                                         r"camera.resolution_px\), got 16x24 px"):
         camsim.check_image(scene, good[:, :16], spp=4, expected=expected)
     with pytest.raises(ValueError, match=r"rgb must have shape \(H, W, 3\) or \(H, W, 4\)"):
         camsim.check_image(scene, good[..., 0], spp=4, expected=expected)
@@ -136,7 +139,7 @@ def test_check_image_bad_input(scene, expected):
         camsim.check_image(scene, good, spp=4, alpha=0.9)
     with pytest.raises(ValueError, match="tolerance does not apply"):
         camsim.check_image(scene, good, spp=4, expected=expected, tolerance=1e-4)
-    with pytest.raises(ValueError, match="computed for another scene"):
+    with pytest.raises(ValueError, match="expected must be an oracle of this scene"):
         camsim.check_image(aperture_scaled(1.05), good, spp=4, expected=expected)
     # A list is a set of replicates (check-image --replicates), so a nested list names its first.
     with pytest.raises(TypeError, match=r"rgb\[0\] must be a numpy.ndarray"):
@@ -166,20 +169,20 @@ def test_compare_two_renders(scene):
     good = camsim.render(scene, spp=4096, seed=14)
     broken = camsim.render(aperture_scaled(1.1), spp=4096, seed=13)
     assert not camsim.compare(broken, good, spp_a=4096, spp_b=4096, scene=scene).passed
-    with pytest.raises(ValueError, match="needs the per-sample radiance bound"):
+    with pytest.raises(ValueError, match="sample_max must be given"):
         camsim.compare(a, b, spp_a=256, spp_b=256)
-    with pytest.raises(ValueError, match="sample_max must be finite and > 0"):
+    with pytest.raises(ValueError, match="sample_max must be one number or R,G,B, each finite and > 0"):
         camsim.compare(a, b, spp_a=256, spp_b=256, sample_max=-1.0)
     with pytest.raises(ValueError, match="outside \\[0, 0.01\\]"):
         camsim.compare(a, b, spp_a=256, spp_b=256, sample_max=0.01)
-    with pytest.raises(ValueError, match="statistic must be 'bounded' or 'normal'"):
+    with pytest.raises(ValueError, match='statistic must be one of "bounded", "normal", got "t"'):
         camsim.compare(a, b, spp_a=256, spp_b=256, statistic="t")
-    with pytest.raises(ValueError, match="var_a is required"):
+    with pytest.raises(ValueError, match="var_a must be given with statistic normal"):
         camsim.compare(a.rgb, b, spp_a=256, spp_b=256, statistic="normal")
     with pytest.raises(ValueError, match="var_b must be ≥ 0"):
         camsim.compare(a.rgb, b.rgb, spp_a=256, spp_b=256, var_a=a.variance * 256,
                        var_b=-np.ones_like(b.variance), scene=scene)
-    with pytest.raises(ValueError, match=r"b: image is 16x24 px"):
+    with pytest.raises(ValueError, match=r"b must be 32x24 px \(the size of a\), got 16x24 px"):
         camsim.compare(a.rgb, b.rgb[:, :16], spp_a=256, spp_b=256, var_a=a.variance,
                        var_b=b.variance[:, :16], scene=scene)
 
@@ -288,9 +291,9 @@ def test_replicates_of_a_sobol_render_pass_and_an_aperture_twin_fails():
 def test_replicates_bad_input():
     scene = polygon_near()
     one = camsim.render(scene, spp=4, seed=1).rgb
-    with pytest.raises(ValueError, match=r"at least 2 replicate images, got 1"):
+    with pytest.raises(ValueError, match=r"replicates must be at least 2 images"):
         camsim.check_image(scene, [one], spp=4)
-    with pytest.raises(ValueError, match=r"rgb\[1\]: image is 8x12 px"):
+    with pytest.raises(ValueError, match=r"image must be 16x12 px .*, got 8x12 px"):
         camsim.check_image(scene, [one, one[:, :8]], spp=4)
-    with pytest.raises(ValueError, match=r"fit=True does not apply to replicates"):
+    with pytest.raises(ValueError, match=r"fit does not apply to replicates"):
         camsim.check_image(scene, [one, one], spp=4, fit=True)

@@ -64,7 +64,7 @@ def test_points_outside_the_aperture_fail_hard():
     pts[17] = (0.99, 0.99)
     res = camsim.check_samples(pts, shape="circle")
     assert not res.passed and res.verdict == "outside_domain"
-    assert res.outside_count == 1 and res.first_outside == (0.99, 0.99)
+    assert res.outside_count == 1 and res.first_outside == [0.99, 0.99]
 
 
 @pytest.mark.parametrize("blades", range(3, 13))

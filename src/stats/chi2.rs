@@ -96,7 +96,8 @@ pub enum Chi2Error {
     },
 }
 
-/// Why a test passed or failed.
+/// Why a test passed or failed; serialised as `"verdict": "outside_domain"` with the variant's
+/// fields beside it (`outside_count`, `first_outside`, `zero_pdf_count`), flat in its outcome.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 #[serde(tag = "verdict", rename_all = "snake_case")]
 pub enum Chi2Verdict {
@@ -107,13 +108,16 @@ pub enum Chi2Verdict {
     /// Hard failure: samples outside the shape (or not finite).
     OutsideDomain {
         /// How many.
+        #[serde(rename = "outside_count")]
         count: usize,
         /// The first one, `[x, y]`.
+        #[serde(rename = "first_outside")]
         first: [f64; 2],
     },
     /// Hard failure: samples in cells the shape does not touch (expected count 0).
     SamplesInZeroPdfCells {
         /// How many.
+        #[serde(rename = "zero_pdf_count")]
         count: u64,
     },
     /// Fewer than 2 terms after pooling: too few samples for this resolution.
@@ -137,7 +141,8 @@ pub struct Chi2Outcome {
     pub alpha_per_test: f64,
     /// Whether the test passed.
     pub passed: bool,
-    /// Why.
+    /// Why (serialised flat: `"verdict": "pass"` and the variant's fields).
+    #[serde(flatten)]
     pub verdict: Chi2Verdict,
     /// Histogram cells per axis.
     pub resolution: usize,
@@ -145,16 +150,10 @@ pub struct Chi2Outcome {
     pub pooled_cells: usize,
     /// Where the failure tables were written, if they were.
     pub dump: Option<PathBuf>,
-}
-
-impl Chi2Outcome {
     /// Whether most histogram cells were pooled (expected count below the minimum): the test then
     /// compares a few coarse regions and has little power against local non-uniformity, so a PASS
     /// says little. Fewer samples or a smaller resolution than the test was designed for.
-    #[must_use]
-    pub fn low_power(&self) -> bool {
-        2 * self.pooled_cells > self.resolution * self.resolution
-    }
+    pub low_power: bool,
 }
 
 /// Observed and expected counts on the histogram, row-major with row 0 at the lowest `y`.
@@ -244,6 +243,7 @@ pub fn chi2_uniform_2d(
         resolution: res,
         pooled_cells: pooled.pooled_cells,
         dump,
+        low_power: 2 * pooled.pooled_cells > res * res,
     })
 }
 
@@ -488,6 +488,16 @@ mod tests {
                 count: 1,
                 first: [0.9, 0.9]
             }
+        );
+        // Serialised flat: the tag and the variant's fields beside the statistic, not nested.
+        let v = serde_json::to_value(&out).unwrap();
+        assert_eq!(
+            (&v["verdict"], &v["outside_count"], &v["first_outside"]),
+            (
+                &serde_json::json!("outside_domain"),
+                &serde_json::json!(1),
+                &serde_json::json!([0.9, 0.9])
+            )
         );
         let dump = out.dump.expect("tables written");
         for f in ["observed.csv", "expected.csv", "heatmap.png"] {

@@ -86,11 +86,11 @@ fn run_aperture(args: &CheckApertureArgs) -> Result<i32, CliError> {
     if args.json {
         println!(
             "{}",
-            serde_json::to_string_pretty(&flat_json(&outcome)).expect("outcome serialises")
+            serde_json::to_string_pretty(&outcome).expect("outcome serialises")
         );
     } else {
         print_text(&outcome, args);
-        if outcome.low_power() {
+        if outcome.low_power {
             println!(
                 "warning      {} of {} cells pooled: too few samples for --resolution {}, so \
                  the test has little power; give more samples or a smaller --resolution",
@@ -109,22 +109,6 @@ fn run_aperture(args: &CheckApertureArgs) -> Result<i32, CliError> {
         }
     }
     Ok(if outcome.passed { EXIT_OK } else { EXIT_FAIL })
-}
-
-/// The outcome as JSON with the verdict's tag at the top (`"verdict": "pass"`, not
-/// `"verdict": {"verdict": "pass"}`) and its fields renamed as Python's `check_samples` names them
-/// (`outside_count`, `first_outside`), so that the CLI and the binding print the same keys.
-fn flat_json(o: &Chi2Outcome) -> serde_json::Value {
-    let mut v = serde_json::to_value(o).expect("outcome serialises");
-    v["low_power"] = o.low_power().into();
-    let verdict = v["verdict"].take();
-    v["verdict"] = verdict["verdict"].clone();
-    for (from, to) in [("count", "outside_count"), ("first", "first_outside")] {
-        if let Some(x) = verdict.get(from) {
-            v[to] = x.clone();
-        }
-    }
-    v
 }
 
 fn print_text(o: &Chi2Outcome, args: &CheckApertureArgs) {
