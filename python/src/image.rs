@@ -12,7 +12,7 @@ use camsim::ops::{
     CheckImage, Compare, CompareImage, JudgedImage, Oracle, Precomputed, Render as RenderRequest,
     Variance, accumulator_from_name, rays_from_name, sampler_from_name, statistic_from_name,
 };
-use camsim::oracle::{ExpectedImage, Verdict};
+use camsim::oracle::{ExpectedImage, LayeredScene, Verdict};
 use camsim::render::render as render_scene;
 use pyo3::exceptions::PyTypeError;
 use pyo3::prelude::*;
@@ -298,10 +298,7 @@ fn check_replicates<'py>(
             check_request(spp, alpha, tolerance, accumulator, rays, None, None)?.replicates();
         let expected = expected_arg(expected)?;
         request.validate(expected.is_some()).map_err(param_error)?;
-        let scene = scene_arg(scene)?;
-        let s: &Scene = scene.get();
-        let layered = s.layered()?;
-        let sha = s.sha256()?;
+        let (layered, sha) = judged_scene(scene)?;
         let images = replicates
             .iter()
             .enumerate()
@@ -317,6 +314,13 @@ fn check_replicates<'py>(
         .map_err(param_error)?;
         guarded(|| result_dict(py, &r, None))
     })
+}
+
+/// The `scene=` of a judge: in the oracle's exact class, and its `scene_sha256`.
+fn judged_scene(scene: &Bound<'_, PyAny>) -> PyResult<(LayeredScene, String)> {
+    let scene = scene_arg(scene)?;
+    let s: &Scene = scene.get();
+    Ok((s.layered()?, s.sha256()?))
 }
 
 fn precomputed<'e>(e: &'e Expected, scene_sha256: &'e str) -> Precomputed<'e> {
@@ -355,10 +359,7 @@ fn check_image<'py>(
         let request = check_request(spp, alpha, tolerance, accumulator, rays, pit_seed, fit)?;
         let expected = expected_arg(expected)?;
         request.validate(expected.is_some()).map_err(param_error)?;
-        let scene = scene_arg(scene)?;
-        let s: &Scene = scene.get();
-        let layered = s.layered()?;
-        let sha = s.sha256()?;
+        let (layered, sha) = judged_scene(scene)?;
         let image = RgbArg::new("rgb", rgb)?;
         let r = compute(py, || {
             let precomputed = expected.as_ref().map(|e| precomputed(e.get(), &sha));

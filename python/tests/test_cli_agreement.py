@@ -129,19 +129,23 @@ def same_error(cli, cli_argv, call, field, positional=False):
 
 @pytest.fixture(scope="module")
 def files(tmp_path_factory, cli):
-    """A camsim render (records its f64 accumulator), a second seed, the oracle's mean (records
-    none), its stored oracle, and an oracle of another scene of another size."""
+    """oracle_occlusion at 16x12 px (the CoC fit's cost is per pixel); a camsim render of it
+    (records its f64 accumulator), a second seed, the oracle's mean (records none), its stored
+    oracle, and an oracle of another scene of another size."""
     d = tmp_path_factory.mktemp("agree")
-    other = json.load(open(OCCLUSION))
-    other["camera"]["resolution_px"] = [16, 12]
-    other_path = d / "other.json"
-    other_path.write_text(json.dumps(other))
+    paths = {}
+    for name, size in (("scene", [16, 12]), ("other_scene", [8, 6])):
+        scene = json.load(open(OCCLUSION))
+        scene["camera"]["resolution_px"] = size
+        paths[name] = d / (name + ".json")
+        paths[name].write_text(json.dumps(scene))
     f = {"render": d / "render.exr", "render2": d / "render2.exr", "oracle": d / "oracle.exr",
-         "other": d / "other_oracle.exr", "other_scene": other_path}
-    run(cli, "render", OCCLUSION, "--out", f["render"], "--spp", SPP, "--seed", 3, "--quiet")
-    run(cli, "render", OCCLUSION, "--out", f["render2"], "--spp", SPP, "--seed", 4, "--quiet")
-    run(cli, "oracle", OCCLUSION, "--out", f["oracle"], "--tolerance", 1e-6)
-    run(cli, "oracle", other_path, "--out", f["other"], "--tolerance", 1e-4)
+         "other": d / "other_oracle.exr", **paths}
+    s = f["scene"]
+    run(cli, "render", s, "--out", f["render"], "--spp", SPP, "--seed", 3, "--quiet")
+    run(cli, "render", s, "--out", f["render2"], "--spp", SPP, "--seed", 4, "--quiet")
+    run(cli, "oracle", s, "--out", f["oracle"], "--tolerance", 1e-6)
+    run(cli, "oracle", f["other_scene"], "--out", f["other"], "--tolerance", 1e-4)
     return f
 
 
@@ -151,52 +155,57 @@ def rgb_of(path):
 
 
 # (keywords, whether the image is the camsim render): the render records accumulator "f64",
-# which the CLI reads from its header and an array cannot carry, so Python is told it.
+# which the CLI reads from its header and an array cannot carry, so Python is told it. The CoC
+# fit (on by default) costs ~20 oracle evaluations, so only the defaults case runs it.
 CHECK_IMAGE_CASES = [
     ({}, False),  # every default, on an image that records no accumulator
-    ({}, True),
-    ({"alpha": 1e-3}, True),
     ({"fit": False}, True),
-    ({"tolerance": 1e-4}, True),
-    ({"accumulator": "kahan"}, True),
-    ({"rays": "f64"}, True),
-    ({"pit_seed": 7}, True),
+    ({"fit": False, "alpha": 1e-3}, True),
+    ({"fit": False, "tolerance": 1e-4}, True),
+    ({"fit": False, "accumulator": "kahan"}, True),
+    ({"fit": False, "rays": "f64"}, True),
+    ({"fit": False, "pit_seed": 7}, True),
 ]
 
 
 @pytest.mark.parametrize("kwargs, render", CHECK_IMAGE_CASES)
 def test_check_image_json_is_the_package_result(cli, files, kwargs, render):
     image = files["render"] if render else files["oracle"]
-    doc = cli_json(cli, "check-image", OCCLUSION, image, "--spp", SPP, *cli_args(kwargs))
+    doc = cli_json(cli, "check-image", files["scene"], image, "--spp", SPP, *cli_args(kwargs))
     py_kwargs = dict(kwargs)
     if render:
         py_kwargs.setdefault("accumulator", "f64")
-    res = camsim.check_image(camsim.load_scene(OCCLUSION), rgb_of(image), spp=SPP, **py_kwargs)
+    scene = camsim.load_scene(str(files["scene"]))
+    res = camsim.check_image(scene, rgb_of(image), spp=SPP, **py_kwargs)
     same_result(doc, res)
     assert doc["accumulator"] == py_kwargs.get("accumulator", "unknown")
+    assert (doc["coc_fit"] is None) == (kwargs.get("fit") is False)
 
 
 def test_check_image_against_a_stored_oracle_is_the_package_result(cli, files):
-    doc = cli_json(cli, "check-image", OCCLUSION, files["render"], "--spp", SPP, "--expected",
-                   files["oracle"])
-    scene = camsim.load_scene(OCCLUSION)
+    doc = cli_json(cli, "check-image", files["scene"], files["render"], "--spp", SPP, "--no-fit",
+                   "--expected", files["oracle"])
+    scene = camsim.load_scene(str(files["scene"]))
     res = camsim.check_image(scene, rgb_of(files["render"]), spp=SPP, accumulator="f64",
-                             expected=camsim.oracle(scene, tolerance=1e-6))
-    # The EXR stores the oracle's probabilities to 48 bits, the package holds them in f64.
-    same_result(doc, res, rel=1e-9)
+                             fit=False, expected=camsim.oracle(scene, tolerance=1e-6))
+    # The EXR stores the oracle's probabilities to 48 bits, the package holds them in f64: the
+    # statistics agree to ~1e-9 (measured), not bit for bit.
+    same_result(doc, res, rel=1e-7)
     assert doc["passed"] == res.passed
 
 
 def test_replicates_json_is_the_package_result(cli, files):
-    doc = cli_json(cli, "check-image", OCCLUSION, files["render"], files["render2"], "--spp", SPP,
-                   "--replicates", "--accumulator", "f64", "--rays", "f64", "--alpha", 1e-3)
-    res = camsim.check_image(OCCLUSION, [rgb_of(files["render"]), rgb_of(files["render2"])],
+    doc = cli_json(cli, "check-image", files["scene"], files["render"], files["render2"], "--spp",
+                   SPP, "--replicates", "--accumulator", "f64", "--rays", "f64", "--alpha", 1e-3)
+    res = camsim.check_image(str(files["scene"]), [rgb_of(files["render"]),
+                                                   rgb_of(files["render2"])],
                              spp=SPP, accumulator="f64", rays="f64", alpha=1e-3)
     assert res.to_dict() == doc
 
 
 def test_check_image_errors_are_the_packages(cli, files):
-    scene = camsim.load_scene(OCCLUSION)
+    s = files["scene"]
+    scene = camsim.load_scene(str(s))
     good = rgb_of(files["oracle"])
     small = rgb_of(files["other"])
     other = camsim.oracle(camsim.load_scene(str(files["other_scene"])), tolerance=1e-4)
@@ -214,18 +223,18 @@ def test_check_image_errors_are_the_packages(cli, files):
     ]
     for kwargs, field in cases:
         kw = {"spp": SPP, **kwargs}
-        argv = ["check-image", OCCLUSION, files["oracle"], *cli_args(kw)]
+        argv = ["check-image", s, files["oracle"], *cli_args(kw)]
         same_error(cli, argv, lambda: camsim.check_image(scene, good, **kw), field)
     # A stored oracle of another scene, a tolerance beside a stored oracle, an image of the wrong
     # size (a positional argument: the CLI names the file before the message).
-    same_error(cli, ["check-image", OCCLUSION, files["oracle"], "--spp", SPP, "--expected",
+    same_error(cli, ["check-image", s, files["oracle"], "--spp", SPP, "--expected",
                      files["other"]],
                lambda: camsim.check_image(scene, good, spp=SPP, expected=other), "expected")
-    same_error(cli, ["check-image", OCCLUSION, files["oracle"], "--spp", SPP, "--expected",
+    same_error(cli, ["check-image", s, files["oracle"], "--spp", SPP, "--expected",
                      files["oracle"], "--tolerance", 1e-4],
                lambda: camsim.check_image(scene, good, spp=SPP, expected=stored, tolerance=1e-4),
                "tolerance")
-    same_error(cli, ["check-image", OCCLUSION, files["other"], "--spp", SPP],
+    same_error(cli, ["check-image", s, files["other"], "--spp", SPP],
                lambda: camsim.check_image(scene, small, spp=SPP), "image", positional=True)
 
 
@@ -237,17 +246,18 @@ def compare_inputs(path):
 
 
 COMPARE_CASES = [
-    {"scene": OCCLUSION},  # every default but the bound
+    {"scene": None},  # every default but the bound (the scene's, as the CLI's --scene)
     {"sample_max": 10.0},
     {"sample_max": [1.0, 2.0, 3.0]},
-    {"scene": OCCLUSION, "alpha": 1e-3},
-    {"scene": OCCLUSION, "statistic": "bounded", "batches_a": 8, "batches_b": 16},
+    {"scene": None, "alpha": 1e-3},
+    {"scene": None, "statistic": "bounded", "batches_a": 8, "batches_b": 16},
     {"statistic": "normal"},
 ]
 
 
 @pytest.mark.parametrize("kwargs", COMPARE_CASES)
 def test_compare_json_is_the_package_result(cli, files, kwargs):
+    kwargs = {k: (str(files["scene"]) if k == "scene" else v) for k, v in kwargs.items()}
     # An oracle EXR (mean and one-sample variance) as two renders at different spp: its
     # R.var1spp channels are what the CLI reads, and what var_a/var_b are to the package.
     a = files["oracle"]

@@ -87,6 +87,8 @@ pub struct Precomputed<'a> {
 pub struct JudgeModel {
     /// Samples per pixel judged.
     pub spp: u32,
+    /// Pixels of the image (of each replicate).
+    pub pixels: usize,
     /// Storage of R, G, B (the coarsest over replicates): `f16`, `f32`, `u32` or `f64`.
     pub sample_types: [&'static str; 3],
     /// The accumulation model ([`Accumulator::name`]).
@@ -335,6 +337,7 @@ impl Common {
         };
         let summary = JudgeModel {
             spp,
+            pixels: images.first().map_or(0, |i| i.rgb.len()),
             sample_types: sample_types.map(SampleType::name),
             accumulator: accumulator.name(),
             rays: self.rays.name(),

@@ -551,3 +551,39 @@ fn the_verdict_does_not_depend_on_the_oracle_tolerance() {
         }
     }
 }
+
+#[test]
+fn json_is_one_document_whose_passed_is_the_exit_code() {
+    let good = tmp("json_good.exr");
+    write_mitsuba_like(&good, 0.0);
+    let bad = tmp("json_bad.exr");
+    write_mitsuba_like(&bad, 0.02);
+    let (g, b) = (good.to_str().unwrap(), bad.to_str().unwrap());
+    let json = |args: &[&str]| {
+        let (code, out, err) = cli_common::camsim_out_err(args);
+        let v: serde_json::Value =
+            serde_json::from_str(&out).unwrap_or_else(|e| panic!("{args:?}: {e}\n{out}\n{err}"));
+        assert_eq!(v["passed"], code == 0, "{args:?}: {out}");
+        (code, v)
+    };
+    let (code, v) = json(&["check-image", SCENE, g, "--spp", "64", "--no-fit", "--json"]);
+    assert_eq!(code, 0);
+    // The verdict's fields flat, the model beside them, no fit without it.
+    assert_eq!(v["accumulator"], "unknown");
+    assert_eq!(v["channels"].as_array().map(Vec::len), Some(3));
+    assert!(v["coc_fit"].is_null() && v.get("verdict").is_none(), "{v}");
+    let (code, _) = json(&[
+        "check-image",
+        SCENE,
+        b,
+        "--spp",
+        "4096",
+        "--no-fit",
+        "--json",
+    ]);
+    assert_eq!(code, 1);
+    let (code, v) = json(&[
+        "compare", g, b, "--spp-a", "4096", "--spp-b", "4096", "--scene", SCENE, "--json",
+    ]);
+    assert_eq!((code, &v["statistic"]), (1, &serde_json::json!("bounded")));
+}

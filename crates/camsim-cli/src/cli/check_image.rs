@@ -256,25 +256,17 @@ pub fn run(args: &CheckImageArgs) -> Result<i32, CliError> {
             .check(&layered, &images, precomputed)
             .map_err(judge_error)?;
         let r = &judged.result;
-        if args.json {
-            print_json(r);
-        } else {
-            print_model(&r.model, files[0].rgb.len());
-            print_replicates(&r.verdict);
-        }
+        show(args.json, r, &r.model, |r| print_replicates(&r.verdict));
         return Ok(if r.verdict.passed { EXIT_OK } else { EXIT_FAIL });
     }
     let judged = request
         .check(&layered, &images[0], precomputed)
         .map_err(judge_error)?;
     let r = &judged.result;
-    if args.json {
-        print_json(r);
-    } else {
-        print_model(&r.model, files[0].rgb.len());
+    show(args.json, r, &r.model, |r| {
         print_verdict(&r.verdict, false, ["value", "expected"]);
         print_fit(r);
-    }
+    });
     if let Some(dir) = &args.out {
         let error: Vec<[f64; 3]> = files[0]
             .rgb
@@ -344,10 +336,21 @@ impl LoadedImage {
     }
 }
 
+/// `result` as JSON, or the model's line and then `text`.
+fn show<R: serde::Serialize>(json: bool, result: &R, model: &JudgeModel, text: impl FnOnce(&R)) {
+    if json {
+        print_json(result);
+    } else {
+        print_model(model);
+        text(result);
+    }
+}
+
 /// The renderer model and oracle line, and a note when a precomputed oracle is too coarse.
-fn print_model(m: &JudgeModel, pixels: usize) {
+fn print_model(m: &JudgeModel) {
     println!(
-        "image: {pixels} px, samples {}/{}/{}; renderer model: {} accumulation, {} rays; oracle tolerance {:e} (error {:.2e} of its target)",
+        "image: {} px, samples {}/{}/{}; renderer model: {} accumulation, {} rays; oracle tolerance {:e} (error {:.2e} of its target)",
+        m.pixels,
         m.sample_types[0],
         m.sample_types[1],
         m.sample_types[2],
