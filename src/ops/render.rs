@@ -181,5 +181,10 @@ mod tests {
         .options()
         .unwrap();
         assert_eq!((o.spp, o.seed, o.threads), (Some(MAX_SPP), None, Some(1)));
+        assert_eq!(sampler_from_name("sobol"), Ok(SamplerKind::Sobol));
+        assert_eq!(
+            sampler_from_name("halton").unwrap_err().to_string(),
+            "sampler must be one of \"independent\", \"stratified\", \"sobol\", got \"halton\""
+        );
     }
 }

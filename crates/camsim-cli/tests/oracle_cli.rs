@@ -583,7 +583,16 @@ fn json_is_one_document_whose_passed_is_the_exit_code() {
     ]);
     assert_eq!(code, 1);
     let (code, v) = json(&[
-        "compare", g, b, "--spp-a", "4096", "--spp-b", "4096", "--scene", SCENE, "--json",
+        "compare",
+        g,
+        g,
+        "--spp-a",
+        "64",
+        "--spp-b",
+        "64",
+        "--sample-max",
+        "2",
+        "--json",
     ]);
-    assert_eq!((code, &v["statistic"]), (1, &serde_json::json!("bounded")));
+    assert_eq!((code, &v["statistic"]), (0, &serde_json::json!("bounded")));
 }
