@@ -222,7 +222,7 @@ impl Compare {
                 format!("{} pixels", plane.len()),
             ));
         }
-        if let Some(bad) = plane.iter().flatten().find(|x| !(**x >= 0.0)) {
+        if let Some(bad) = plane.iter().flatten().find(|x| x.is_nan() || **x < 0.0) {
             return Err(ParamError::new(field, "≥ 0 everywhere (a variance)", bad));
         }
         // Dividing by 1 keeps a mean's variance bit for bit.

@@ -69,13 +69,29 @@ pub struct CompareArgs {
     pub json: bool,
 }
 
+/// A variance plane read from a file.
+struct FileVariance {
+    plane: Vec<[f64; 3]>,
+    /// Of one sample (`--var-a`, `R.var1spp`), not of the pixel mean (`R.var`).
+    one_sample: bool,
+}
+
+impl FileVariance {
+    fn of_one_sample(plane: Vec<[f64; 3]>) -> Self {
+        Self {
+            plane,
+            one_sample: true,
+        }
+    }
+}
+
 /// The variance the file gives, first match wins: `--var-a` (one-sample), `R.var` (of the mean),
 /// `R.var1spp` (one-sample).
 fn variance(
     img: &ExrImage,
     var_file: &Option<PathBuf>,
     flag: &str,
-) -> Result<Option<(Vec<[f64; 3]>, bool)>, CliError> {
+) -> Result<Option<FileVariance>, CliError> {
     let bad = |m: String| CliError::BadInput(m);
     if let Some(p) = var_file {
         let v = read_exr(p).map_err(|e| bad(format!("{flag}: {e}")))?;
@@ -83,15 +99,18 @@ fn variance(
             return Err(bad(format!("{flag}: size differs from {}", img.path)));
         }
         let rgb = v.rgb(["R", "G", "B"]).map_err(|e| bad(e.to_string()))?;
-        return Ok(Some((rgb, true)));
+        return Ok(Some(FileVariance::of_one_sample(rgb)));
     }
-    if let Ok(v) = img.rgb(["R.var", "G.var", "B.var"]) {
-        return Ok(Some((v, false)));
+    if let Ok(plane) = img.rgb(["R.var", "G.var", "B.var"]) {
+        return Ok(Some(FileVariance {
+            plane,
+            one_sample: false,
+        }));
     }
     Ok(img
         .rgb(["R.var1spp", "G.var1spp", "B.var1spp"])
         .ok()
-        .map(|v| (v, true)))
+        .map(FileVariance::of_one_sample))
 }
 
 /// Parse `--sample-max`: `M` or `R,G,B` (the request checks each value).
@@ -110,7 +129,7 @@ fn parse_sample_max(text: &str) -> Result<Vec<f64>, CliError> {
 struct Loaded {
     img: ExrImage,
     rgb: Vec<[f64; 3]>,
-    variance: Option<(Vec<[f64; 3]>, bool)>,
+    variance: Option<FileVariance>,
 }
 
 impl Loaded {
@@ -127,11 +146,11 @@ impl Loaded {
             width: self.img.width as u32,
             height: self.img.height as u32,
             rgb: &self.rgb,
-            variance: self.variance.as_ref().map(|(v, one_sample)| {
-                if *one_sample {
-                    Variance::OneSample(v)
+            variance: self.variance.as_ref().map(|v| {
+                if v.one_sample {
+                    Variance::OneSample(&v.plane)
                 } else {
-                    Variance::OfMean(v)
+                    Variance::OfMean(&v.plane)
                 }
             }),
             sample_types: ["R", "G", "B"].map(|c| self.img.sample_type(c).unwrap_or_default()),
