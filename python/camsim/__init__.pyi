@@ -133,7 +133,8 @@ class Render(_Result):
 
 def render(scene: _SceneArg, *, spp: Optional[int] = ..., seed: Optional[int] = ...,
            threads: Optional[int] = ...,
-           sampler: Optional[Literal["independent", "stratified", "sobol"]] = ...) -> Render: ...
+           sampler: Optional[Literal["independent", "stratified", "sobol"]] = ...,
+           allow_large: bool = ...) -> Render: ...
 
 class Expected:
     @property
@@ -150,7 +151,8 @@ class Expected:
     def resolution_px(self) -> Tuple[int, int]: ...
     def to_dict(self) -> Dict[str, Any]: ...
 
-def oracle(scene: _SceneArg, *, tolerance: Optional[float] = ...) -> Expected: ...
+def oracle(scene: _SceneArg, *, tolerance: Optional[float] = ...,
+           allow_large: bool = ...) -> Expected: ...
 
 class ImageCheck(_Result):
     passed: bool

@@ -20,9 +20,10 @@ use pyo3::types::{PyDict, PyList};
 
 /// Render a scene with camsim's reference renderer; a dict of numpy planes (see `camsim.Render`).
 /// `spp` in [1, 1048576], `seed` any u64, `sampler` independent|stratified|sobol (None: the
-/// scene's `render` settings); `threads` in [1, 1024] (None: all cores).
+/// scene's `render` settings); `threads` in [1, 1024] (None: all cores); `allow_large` lifts the
+/// budgets (2³² camera samples, 2²⁶ px).
 #[pyfunction]
-#[pyo3(signature = (scene, *, spp=None, seed=None, threads=None, sampler=None))]
+#[pyo3(signature = (scene, *, spp=None, seed=None, threads=None, sampler=None, allow_large=false))]
 fn render<'py>(
     py: Python<'py>,
     scene: &Bound<'py, PyAny>,
@@ -30,6 +31,7 @@ fn render<'py>(
     seed: Option<u64>,
     threads: Option<usize>,
     sampler: Option<String>,
+    allow_large: bool,
 ) -> PyResult<Bound<'py, PyDict>> {
     entry("render", || {
         let scene = scene_arg(scene)?;
@@ -42,9 +44,11 @@ fn render<'py>(
                 .map(sampler_from_name)
                 .transpose()
                 .map_err(param_error)?,
+            allow_large,
         };
         let options = request.options().map_err(param_error)?;
         let s = scene.get();
+        request.check_budget(&s.scene).map_err(param_error)?;
         let img = compute(py, || render_scene(&s.scene, &options))?;
         let (w, h) = (img.width as usize, img.height as usize);
         let flat3 = |v: &[[f32; 3]]| v.iter().flatten().copied().collect::<Vec<f32>>();
@@ -157,14 +161,21 @@ impl Expected {
 /// `camsim oracle`: the exact expected image of a layered scene (fronto-parallel rectangles at
 /// distinct depths, constant or checkerboard emission, in-plane motion, any aperture and shutter)
 /// to relative `tolerance` in [1e-9, 1e-2] (None: 1e-6; absolute below 1 % of the brightest
-/// radiance). Other scenes raise `ValueError` naming the object and condition.
+/// radiance); `allow_large` lifts the 2²⁴-pixel budget. Other scenes raise `ValueError` naming
+/// the object and condition.
 #[pyfunction]
-#[pyo3(signature = (scene, *, tolerance=None))]
-fn oracle(py: Python<'_>, scene: &Bound<'_, PyAny>, tolerance: Option<f64>) -> PyResult<Expected> {
+#[pyo3(signature = (scene, *, tolerance=None, allow_large=false))]
+fn oracle(
+    py: Python<'_>,
+    scene: &Bound<'_, PyAny>,
+    tolerance: Option<f64>,
+    allow_large: bool,
+) -> PyResult<Expected> {
     entry("oracle", || {
         let scene = scene_arg(scene)?;
         let mut request = Oracle::default();
         request.tolerance = tolerance.unwrap_or(request.tolerance);
+        request.allow_large = allow_large;
         let s = scene.get();
         let layered = s.layered()?;
         let image = compute(py, || request.integrate(&layered))?.map_err(param_error)?;

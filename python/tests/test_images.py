@@ -297,3 +297,13 @@ def test_replicates_bad_input():
         camsim.check_image(scene, [one, one[:, :8]], spp=4)
     with pytest.raises(ValueError, match=r"fit does not apply to replicates"):
         camsim.check_image(scene, [one, one], spp=4, fit=True)
+
+
+def test_render_and_oracle_budgets_are_refused_before_allocating():
+    d = scene_dict()
+    d["camera"]["resolution_px"] = [16384, 16384]
+    big = camsim.Scene.from_dict(d)
+    with pytest.raises(ValueError, match=r"allow_large must be set .*MAX_RENDER_PIXELS"):
+        camsim.render(big, spp=1)
+    with pytest.raises(ValueError, match=r"allow_large must be set .*MAX_ORACLE_PIXELS"):
+        camsim.oracle(big)

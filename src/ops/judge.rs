@@ -312,6 +312,17 @@ impl Common {
         for image in images {
             same_image_size(scene, image)?;
         }
+        let [w, h] = scene.camera.resolution_px;
+        super::check_oracle_budget(w, h, false).map_err(|e| {
+            ParamError::new(
+                "image",
+                format!(
+                    "at most {} px (MAX_ORACLE_PIXELS); judge a crop",
+                    super::MAX_ORACLE_PIXELS
+                ),
+                e.got,
+            )
+        })?;
         let accumulator = match self.accumulator {
             Some(a) => a,
             None => recorded_accumulator(images)?,

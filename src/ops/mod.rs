@@ -14,13 +14,20 @@
 //!   [`CheckReplicates`]: K ≥ 2 independent renders, any unbiased sampler.
 //! - [`Compare`]: two renders of one scene against each other, when no oracle exists.
 //! - [`Render`]: the sampling settings of a render; [`Oracle`]: an exact expected image.
+//! - Budgets refused before allocating: [`MAX_CAMERA_SAMPLES`], [`MAX_RENDER_PIXELS`],
+//!   [`MAX_ORACLE_PIXELS`] (lifted by `allow_large`).
 //! - The domains: [`MAX_SPP`], [`TOLERANCE_RANGE`], [`ALPHA_RANGE`], [`MAX_APERTURE_SAMPLES`],
 //!   [`MAX_SHUTTER_SAMPLES`].
 
+mod budget;
 mod compare;
 mod judge;
 mod render;
 
+pub use budget::{
+    MAX_CAMERA_SAMPLES, MAX_ORACLE_PIXELS, MAX_RENDER_PIXELS, check_oracle_budget,
+    check_render_budget,
+};
 pub use compare::{Compare, CompareImage, Comparison, Variance, statistic_from_name};
 pub use judge::{
     CheckImage, CheckReplicates, ImageCheck, JudgeModel, Judged, JudgedImage, Precomputed,

@@ -19,9 +19,19 @@ pub struct Render {
     pub threads: Option<usize>,
     /// Pixel sampler; default: the scene's `render.sampler`.
     pub sampler: Option<SamplerKind>,
+    /// Go over [`super::MAX_CAMERA_SAMPLES`] and [`super::MAX_RENDER_PIXELS`]; default `false`.
+    pub allow_large: bool,
 }
 
 impl Render {
+    /// Refuse, before anything is allocated, a render of `scene` over the budgets
+    /// ([`super::check_render_budget`]) unless `allow_large`.
+    pub fn check_budget(&self, scene: &crate::scene::Scene) -> Result<(), ParamError> {
+        let spp = self.spp.unwrap_or(scene.render.spp);
+        let (w, h) = (scene.camera.width_px, scene.camera.height_px);
+        super::check_render_budget(w, h, spp, self.allow_large)
+    }
+
     /// Validate into render options (no progress reporting, automatic SIMD width).
     pub fn options(&self) -> Result<RenderOptions, ParamError> {
         if let Some(n) = self.spp.filter(|n| !(1..=MAX_SPP).contains(n)) {
@@ -78,6 +88,8 @@ pub struct Oracle {
     /// Take the constant-footprint and single-outcome shortcuts (default); `false` integrates
     /// every pixel and piece in full (slow; the reference the shortcuts are tested against).
     pub shortcuts: bool,
+    /// Go over [`super::MAX_ORACLE_PIXELS`]; default `false`.
+    pub allow_large: bool,
 }
 
 impl Default for Oracle {
@@ -85,6 +97,7 @@ impl Default for Oracle {
         Self {
             tolerance: ORACLE_DEFAULT_TOLERANCE,
             shortcuts: true,
+            allow_large: false,
         }
     }
 }
@@ -93,6 +106,8 @@ impl Oracle {
     /// Validate and integrate.
     pub fn integrate(&self, scene: &LayeredScene) -> Result<ExpectedImage, ParamError> {
         let tolerance = check_range("tolerance", self.tolerance, TOLERANCE_RANGE)?;
+        let [w, h] = scene.camera.resolution_px;
+        super::check_oracle_budget(w, h, self.allow_large)?;
         let shortcuts = if self.shortcuts {
             Shortcuts::On
         } else {

@@ -50,6 +50,7 @@ impl Fixture {
         self.scene_with("res0.json", "/camera/resolution_px", json!([0, 16]));
         self.scene_with("res_huge.json", "/camera/resolution_px", json!([20000, 16]));
         self.scene_with("big.json", "/camera/resolution_px", json!([16384, 16384]));
+        self.scene_with("big8k.json", "/camera/resolution_px", json!([8192, 8192]));
         self.scene_with("fnum.json", "/camera/f_number", json!(-1.0));
         self.scene_with("focus0.json", "/camera/focus_distance_m", json!(0.0));
         self.scene_with("spp0.json", "/render/spp", json!(0));

@@ -35,6 +35,10 @@ pub struct OracleArgs {
     /// lists every outcome of the scene.
     #[arg(long)]
     pub no_shortcuts: bool,
+    /// Allow an image over `MAX_ORACLE_PIXELS` (2²⁴ px, 4096 × 4096; the oracle needs about
+    /// 300 bytes a pixel).
+    #[arg(long)]
+    pub allow_large: bool,
 }
 
 /// Load a scene and convert it to the layered class, mapping failures to bad input; also the
@@ -69,6 +73,7 @@ pub fn run(args: &OracleArgs) -> Result<i32, CliError> {
     let request = Oracle {
         tolerance: args.tolerance,
         shortcuts: !args.no_shortcuts,
+        allow_large: args.allow_large,
     };
     // Checked before the scene is read, so a bad flag is named first.
     check_range("tolerance", request.tolerance, TOLERANCE_RANGE)?;

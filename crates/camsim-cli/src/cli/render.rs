@@ -68,42 +68,33 @@ pub(super) struct SamplingArgs {
     /// Sampler; default: the scene's `render.sampler`.
     #[arg(long, value_enum)]
     sampler: Option<SamplerArg>,
-    /// Allow more than `MAX_CAMERA_SAMPLES` (2³²) camera samples (width × height × spp).
+    /// Allow more than `MAX_CAMERA_SAMPLES` (2³²) camera samples (width × height × spp) and more
+    /// than `MAX_RENDER_PIXELS` (2²⁶ px, about 7 GB of memory).
     #[arg(long)]
     allow_large: bool,
 }
 
-/// The most camera samples (width × height × spp) `render` and `bench` take without
-/// `--allow-large`: 2³², minutes on a few cores, where the ranges alone (16384² px at 2²⁰ spp)
-/// would allow years.
-pub const MAX_CAMERA_SAMPLES: u64 = 1 << 32;
-
 impl SamplingArgs {
-    /// Refuse, before rendering, a request over [`MAX_CAMERA_SAMPLES`] unless `--allow-large`.
-    pub(super) fn check_budget(&self, scene: &Scene) -> Result<(), CliError> {
-        let spp = u64::from(self.spp.unwrap_or(scene.render.spp));
-        let (w, h) = (scene.camera.width_px, scene.camera.height_px);
-        let samples = u64::from(w) * u64::from(h) * spp;
-        if samples > MAX_CAMERA_SAMPLES && !self.allow_large {
-            return Err(CliError::BadInput(format!(
-                "{w} x {h} px x {spp} spp = {samples} camera samples is over the budget of \
-                 {MAX_CAMERA_SAMPLES} (MAX_CAMERA_SAMPLES): lower --spp or the resolution, or \
-                 pass --allow-large"
-            )));
+    fn request(&self) -> camsim::ops::Render {
+        camsim::ops::Render {
+            spp: self.spp,
+            seed: self.seed,
+            threads: self.threads,
+            sampler: self.sampler.map(SamplerKind::from),
+            allow_large: self.allow_large,
         }
-        Ok(())
+    }
+
+    /// Refuse, before rendering, a request over the budgets (`camsim::ops::MAX_CAMERA_SAMPLES`,
+    /// `MAX_RENDER_PIXELS`) unless `--allow-large`.
+    pub(super) fn check_budget(&self, scene: &Scene) -> Result<(), CliError> {
+        Ok(self.request().check_budget(scene)?)
     }
 
     /// Check `--spp` and `--threads` (naming the flag and its range) and return the render
     /// options they set.
     pub(super) fn options(&self) -> Result<RenderOptions, CliError> {
-        let request = camsim::ops::Render {
-            spp: self.spp,
-            seed: self.seed,
-            threads: self.threads,
-            sampler: self.sampler.map(SamplerKind::from),
-        };
-        Ok(request.options()?)
+        Ok(self.request().options()?)
     }
 }
 
