@@ -13,7 +13,7 @@
 //! The table in `validation/calibration/rounding.md` comes from the ignored test
 //! (`cargo test --release --test accumulator_harness -- --ignored --nocapture`).
 
-use camsim::oracle::image::PixelResult;
+use camsim::oracle::image::{ErrorKind, PixelResult};
 use camsim::oracle::judge::{Accumulator, JudgeOptions, check_image_with};
 use camsim::oracle::{ExpectedImage, integrate_image, layered_from_scene};
 use camsim::sampling::rng::{hash_keys, mix64, u64_to_unit_f64};
@@ -46,6 +46,7 @@ fn noisy_pixels(count: usize) -> ExpectedImage {
                 errors: law.errors.to_vec(),
                 edge_sensitivity_per_rad: full.edge_sensitivity_per_rad[i],
                 converged: true,
+                error_kind: ErrorKind::Bound,
             }
         })
         .collect();

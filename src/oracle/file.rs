@@ -34,6 +34,15 @@ pub const KEY_SCENE_SHA256: &str = "camsim.oracle.scene_sha256";
 pub const KEY_OUTCOMES: &str = "camsim.oracle.outcomes";
 /// The number of unconverged pixels.
 pub const KEY_UNCONVERGED: &str = "camsim.oracle.unconverged_pixels";
+/// Attribute: pixels whose stored errors are quadrature estimates, not proven bounds (absent in
+/// older files: then every pixel counts).
+pub const KEY_ESTIMATED: &str = "camsim.oracle.estimated_error_pixels";
+
+/// The smallest f32 at least `x` (non-negative, finite).
+fn f32_at_least(x: f64) -> f32 {
+    let f = x as f32;
+    if f64::from(f) < x { f.next_up() } else { f }
+}
 
 const BITS: usize = 24;
 
@@ -75,8 +84,11 @@ pub fn write_expected_exr(
             let id = id as usize;
             let h = p as f32;
             hi[id][i] = h;
-            lo[id][i] = (p - f64::from(h)) as f32;
-            err[id][i] = pe as f32;
+            let l = (p - f64::from(h)) as f32;
+            lo[id][i] = l;
+            // A bound stays a bound: the 48-bit split's residue added, rounded up to f32.
+            let stored = pe + (p - f64::from(h) - f64::from(l)).abs();
+            err[id][i] = f32_at_least(stored);
             reach[id / BITS][i] |= 1 << (id % BITS);
         }
     }
@@ -106,6 +118,7 @@ pub fn write_expected_exr(
         (KEY_SCENE_SHA256, scene_sha256.to_string()),
         (KEY_OUTCOMES, outcomes),
         (KEY_UNCONVERGED, e.unconverged_pixels.to_string()),
+        (KEY_ESTIMATED, e.estimated_error_pixels.to_string()),
     ]
     .into_iter()
     .map(|(a, b)| (a.to_string(), b))
@@ -170,6 +183,7 @@ pub fn read_expected_exr(path: &Path) -> Result<(ExpectedImage, ExpectedMeta), I
                 errors: Vec::new(),
                 edge_sensitivity_per_rad: f64::from(edge[i]),
                 converged: true,
+                error_kind: super::image::ErrorKind::Estimate,
             };
             for id in 0..k {
                 let word = reach[id / BITS][i] as u32;
@@ -191,6 +205,12 @@ pub fn read_expected_exr(path: &Path) -> Result<(ExpectedImage, ExpectedMeta), I
         tolerance,
     );
     e.unconverged_pixels = unconverged;
+    e.estimated_error_pixels = match img.text_attributes.get(KEY_ESTIMATED) {
+        Some(v) => v
+            .parse()
+            .map_err(|err| fmt(format!("{KEY_ESTIMATED}: {err}")))?,
+        None => n,
+    };
     Ok((
         e,
         ExpectedMeta {

@@ -19,6 +19,7 @@
 //! piece integrated): the reference the shortcuts are tested against (`papers/layered-oracle.md` §7).
 
 use super::layered::{ABSENT, Layer, LayeredScene, Omit, Outcomes, Scratch, TimeDensity};
+use super::lens_cells::LensCells;
 use crate::optics::FocusSurface;
 use crate::stats::quadrature::{ComponentEstimate, ComponentTolerance, integrate_components};
 use glam::DVec2;
@@ -52,7 +53,8 @@ pub struct ExpectedImage {
     pub outcome_ids: Vec<u32>,
     /// Probability of each entry (summing to 1 per pixel).
     pub probabilities: Vec<f64>,
-    /// Error estimate of each probability (the quadrature's, not a proven bound).
+    /// Error of each probability: a proven bound on pixels integrated in closed form, the
+    /// quadrature's estimate on the others (counted in `estimated_error_pixels`).
     pub probability_errors: Vec<f64>,
     /// Per pixel: bound on the probability that a sample lands within angle `ε` of an edge, per
     /// radian of `ε` ([`super::layered::Footprint::edge_sensitivity_per_rad`]).
@@ -66,6 +68,9 @@ pub struct ExpectedImage {
     /// Number of pixels where some 1D integral hit the subdivision cap before its tolerance (or the
     /// footprint missed an outcome: a bug).
     pub unconverged_pixels: usize,
+    /// Number of pixels whose `probability_errors` are quadrature estimates, not proven bounds
+    /// ([`ErrorKind::Estimate`]); 0 when every error the judge uses is proven.
+    pub estimated_error_pixels: usize,
 }
 
 /// One pixel's law: outcome ids, probabilities and their error estimates.
@@ -153,6 +158,7 @@ impl ExpectedImage {
             variance: Vec::with_capacity(n),
             tolerance,
             unconverged_pixels: 0,
+            estimated_error_pixels: 0,
         };
         img.pixel_start.push(0);
         for r in laws {
@@ -181,6 +187,7 @@ impl ExpectedImage {
             img.mean.push(mean);
             img.variance.push(var);
             img.unconverged_pixels += usize::from(!r.converged);
+            img.estimated_error_pixels += usize::from(r.error_kind == ErrorKind::Estimate);
         }
         img
     }
@@ -199,6 +206,20 @@ pub struct PixelResult {
     pub edge_sensitivity_per_rad: f64,
     /// Whether every integral met its tolerance.
     pub converged: bool,
+    /// Whether `errors` are proven bounds or quadrature estimates.
+    pub error_kind: ErrorKind,
+}
+
+/// What an outcome probability's reported error is.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum ErrorKind {
+    /// A proven bound: the probability is a closed form (or exactly 1), the error its rounding
+    /// (`papers/layered-oracle.md` §4).
+    Bound,
+    /// The adaptive quadrature's `|K15 − G7|` estimate plus the inner levels' targets: not a bound
+    /// (moving layers, a sphere focus, rounded blades, or a pixel past the closed form's budget).
+    #[default]
+    Estimate,
 }
 
 /// Whether the integration may skip work it can prove constant.
@@ -233,6 +254,7 @@ pub fn integrate_image_with(
     let decide = (shortcuts == Shortcuts::On).then_some(scene);
     let exact = ExactPaths {
         on: shortcuts == Shortcuts::On,
+        closed_form: shortcuts == Shortcuts::On,
         omit: Omit::default(),
     };
     integrate_planned(scene, tolerance, decide, exact)
@@ -245,6 +267,9 @@ pub fn integrate_image_with(
 #[derive(Debug, Clone, Copy, Default)]
 pub(crate) struct ExactPaths {
     pub(crate) on: bool,
+    /// Static pixels under a plane focus in closed form ([`LensCells`]); off, they take the
+    /// quadrature paths (tests of those paths).
+    pub(crate) closed_form: bool,
     pub(crate) omit: Omit,
 }
 
@@ -258,8 +283,10 @@ pub(crate) fn integrate_deciding_on(
     tolerance: f64,
     decide: Option<&LayeredScene>,
 ) -> ExpectedImage {
+    // The decisions under test are the quadrature's: the closed form takes none.
     let exact = ExactPaths {
         on: decide.is_some(),
+        closed_form: false,
         omit: Omit::default(),
     };
     integrate_planned(scene, tolerance, decide, exact)
@@ -319,6 +346,7 @@ fn integrate_pixel(
         ids,
         edge_sensitivity_per_rad: fp.edge_sensitivity_per_rad,
         converged: true,
+        error_kind: ErrorKind::Bound,
     };
     let slot = |id: usize| result.ids.iter().position(|&i| i as usize == id);
     if let [only] = fp.reach[..] {
@@ -334,7 +362,9 @@ fn integrate_pixel(
     }
     s.missed = 0.0;
     let at = Pixel { x, y, tolerance };
-    let (p, err, ok) = pixel_probabilities(scene, (decide, exact), outcomes, at, dim, local, s);
+    let (p, err, ok, kind) =
+        pixel_probabilities(scene, (decide, exact), outcomes, at, dim, local, s);
+    result.error_kind = kind;
     for &id in &fp.reach {
         local[id] = ABSENT;
     }
@@ -365,7 +395,7 @@ fn pixel_probabilities(
     dim: usize,
     local: &[u32],
     s: &mut Scratch,
-) -> (Vec<f64>, Vec<f64>, bool) {
+) -> (Vec<f64>, Vec<f64>, bool, ErrorKind) {
     let abs = vec![tolerance * PROBABILITY_FLOOR / 3.0; dim];
     let level = ComponentTolerance {
         abs: &abs,
@@ -399,6 +429,19 @@ fn pixel_probabilities(
     } else {
         0.0
     };
+    if exact.closed_form && !moving {
+        let at_rest: Vec<Layer> = reachable
+            .iter()
+            .map(|&li| scene.layers[li].at_time(t_mid))
+            .collect();
+        let ids: Vec<[usize; 2]> = reachable.iter().map(|&li| outcomes.layer_ids[li]).collect();
+        if let Some(cells) = LensCells::new(scene, &at_rest, &ids, [x, y]) {
+            let e = cells.integrate(outcomes, local, dim);
+            s.missed = e.missed;
+            let bound = vec![e.bound; dim];
+            return (e.probabilities, bound, true, ErrorKind::Bound);
+        }
+    }
     let exact_x = exact.on && !moving && scene.camera.areas_piecewise_quadratic();
     let statics: Vec<Layer> = if exact_x {
         scene.layers.iter().map(|l| l.at_time(t_mid)).collect()
@@ -492,7 +535,7 @@ fn pixel_probabilities(
         .zip(&outer.error)
         .map(|(p, e)| e + inner_levels * tolerance / 3.0 * p.abs().max(PROBABILITY_FLOOR))
         .collect();
-    (outer.value, err, all_ok)
+    (outer.value, err, all_ok, ErrorKind::Estimate)
 }
 
 /// Film `x` and time folded into one integral, for a pixel whose only reachable layer moves along
@@ -821,7 +864,11 @@ mod tests {
     /// The exact x rule with the event classes `omit` dropped, its outer (adaptive) level at the
     /// reference's tolerance so that only the x rule's error is left, against the full image.
     fn omitted_ratio(s: &LayeredScene, full: &ExpectedImage, omit: Omit) -> f64 {
-        let exact = ExactPaths { on: true, omit };
+        let exact = ExactPaths {
+            on: true,
+            closed_form: false,
+            omit,
+        };
         worst_ratio(&integrate_planned(s, TOL / 100.0, Some(s), exact), full)
     }
 

@@ -23,6 +23,7 @@ pub mod image;
 pub mod judge;
 pub mod law;
 pub mod layered;
+pub mod lens_cells;
 pub mod montecarlo;
 pub mod noise_scale;
 pub mod pair;
@@ -31,7 +32,7 @@ pub mod replicates;
 pub mod rounding;
 
 pub use convert::{NotLayered, layered_from_scene};
-pub use image::{ExpectedImage, Shortcuts, integrate_image, integrate_image_with};
+pub use image::{ErrorKind, ExpectedImage, Shortcuts, integrate_image, integrate_image_with};
 pub use judge::{
     Accumulator, CocFit, JudgeOptions, RayPrecision, SampleType, Verdict, check_image,
     check_image_with, fit_coc_scale, judge,

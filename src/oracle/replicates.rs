@@ -513,6 +513,7 @@ mod tests {
             errors: vec![0.0, 0.0],
             edge_sensitivity_per_rad: 0.0,
             converged: true,
+            error_kind: super::super::image::ErrorKind::Bound,
         };
         let e = ExpectedImage::from_pixel_laws(1, 1, vec![[0.0; 3], [1.0; 3]], vec![law], 0.0);
         let d = Direction {

@@ -13,7 +13,7 @@
 use camsim::export::conventions::CYCLES_CONVENTIONS;
 use camsim::io::SampleType;
 use camsim::io::sha256_hex;
-use camsim::oracle::image::PixelResult;
+use camsim::oracle::image::{ErrorKind, PixelResult};
 use camsim::oracle::pair::REQUIRED_PASS_FRACTION;
 use camsim::oracle::{ExpectedImage, Verdict, check_image, integrate_image, layered_from_scene};
 use camsim::scene::Scene;
@@ -181,6 +181,7 @@ fn twin_front_bokeh_unreflected() {
                 errors: law.errors.to_vec(),
                 edge_sensitivity_per_rad: from.edge_sensitivity_per_rad[i],
                 converged: true,
+                error_kind: ErrorKind::Bound,
             }
         })
         .collect();
