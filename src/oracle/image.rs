@@ -913,4 +913,55 @@ mod tests {
         eprintln!("global-exposure twin: worst |Δp| / target {r:.3e}");
         assert!(r > 1.0, "{r}");
     }
+
+    /// Entries where the quadrature's reported error misses its true error (against the closed
+    /// form, whose bound is added to the allowance), and the worst `|Δp| / (TOL·max(p, floor))`.
+    fn estimate_misses(quadrature: &ExpectedImage, closed: &ExpectedImage) -> (usize, f64) {
+        let mut misses = 0;
+        let mut worst = 0.0_f64;
+        for i in 0..closed.mean.len() {
+            let (q, c) = (quadrature.pixel_law(i), closed.pixel_law(i));
+            assert_eq!(q.ids, c.ids);
+            for k in 0..c.ids.len() {
+                let d = (q.probabilities[k] - c.probabilities[k]).abs();
+                misses += usize::from(d > q.errors[k] + c.errors[k]);
+                worst = worst.max(d / (TOL * c.probabilities[k].max(PROBABILITY_FLOOR)));
+            }
+        }
+        (misses, worst)
+    }
+
+    /// The closed form (every static pixel, polygon and disk apertures) against the adaptive
+    /// quadrature at the same tolerance: they agree within the quadrature's target, every error
+    /// of the closed form is a proven bound, and — the twin that shows why the judge needs
+    /// one — the quadrature's `|K15 − G7|`-based estimate is below its true error on some
+    /// entries.
+    #[test]
+    fn closed_form_agrees_with_the_quadrature_whose_estimate_can_err_low() {
+        let moved = load_edited("oracle_occlusion", [32, 24], |j| {
+            j["objects"][0]["center_m"][0] = serde_json::json!(0.034);
+        });
+        let mut misses_total = 0;
+        for (name, s) in [
+            ("oracle_occlusion, card moved", moved),
+            ("mitsuba_dof_layers", load("mitsuba_dof_layers", [32, 24])),
+        ] {
+            let closed = integrate_image(&s, TOL);
+            assert_eq!(closed.estimated_error_pixels, 0, "{name}");
+            assert_eq!(closed.unconverged_pixels, 0, "{name}");
+            let adaptive = ExactPaths {
+                on: true,
+                closed_form: false,
+                omit: Omit::default(),
+            };
+            let quadrature = integrate_planned(&s, TOL, Some(&s), adaptive);
+            let (misses, worst) = estimate_misses(&quadrature, &closed);
+            eprintln!(
+                "{name}: worst |Δp| / target {worst:.3}, estimate below the true error on {misses} entries"
+            );
+            assert!(worst <= 2.0, "{name}: {worst}");
+            misses_total += misses;
+        }
+        assert!(misses_total > 0);
+    }
 }

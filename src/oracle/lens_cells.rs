@@ -470,8 +470,9 @@ fn ellipse_moments(a: f64, b: f64, cell: &Rect) -> Option<[f64; 4]> {
         return None;
     }
     let mut edges = vec![ua, ub];
+    // A side at |v| = 1 touches the outline at u = 0: a breakpoint too.
     for v in [v0, v1] {
-        if v.abs() < 1.0 {
+        if v.abs() <= 1.0 {
             let c = (1.0 - v * v).sqrt();
             edges.extend([-c, c].into_iter().filter(|&x| x > ua && x < ub));
         }
@@ -563,6 +564,12 @@ mod tests {
         }
         // Stretched to an ellipse with semi-axes 2 and 0.5 over [0, 2] × [0, 0.5]: the same
         // fractions of a cell four times… the local moments scale with the Jacobian only.
+        // A cell whose side is tangent to the disk (v = ±1): the whole disk.
+        let whole = ellipse_moments(1.0, 1.0, &Rect::new(DVec2::splat(-1.0), DVec2::ONE)).unwrap();
+        let pi = std::f64::consts::PI;
+        for (x, y) in whole.iter().zip([pi, pi / 2.0, pi / 2.0, pi / 4.0]) {
+            assert!((x - y).abs() < 1e-14, "{whole:?}");
+        }
         let e = ellipse_moments(2.0, 0.5, &Rect::new(DVec2::ZERO, DVec2::new(2.0, 0.5))).unwrap();
         for (x, y) in e.iter().zip(want) {
             assert!((x - y).abs() < 1e-15, "{e:?}");
