@@ -232,6 +232,10 @@ pub enum Shortcuts {
     /// Slow; the reference the shortcuts are tested against. Each pixel lists all outcomes
     /// (`ExpectedImage::outcome_ids`), including ones no ray can reach.
     Off,
+    /// The shortcuts, but static pixels by the adaptive quadrature instead of the closed form
+    /// (their errors then estimates): the integration before the closed form existed, for
+    /// timing and agreement comparisons.
+    QuadratureOnly,
 }
 
 /// Integrate every pixel's outcome probabilities to relative `tolerance` (each probability to
@@ -251,9 +255,9 @@ pub fn integrate_image_with(
     tolerance: f64,
     shortcuts: Shortcuts,
 ) -> ExpectedImage {
-    let decide = (shortcuts == Shortcuts::On).then_some(scene);
+    let decide = (shortcuts != Shortcuts::Off).then_some(scene);
     let exact = ExactPaths {
-        on: shortcuts == Shortcuts::On,
+        on: shortcuts != Shortcuts::Off,
         closed_form: shortcuts == Shortcuts::On,
         omit: Omit::default(),
     };

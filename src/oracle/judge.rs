@@ -22,7 +22,7 @@
 //!   the renderer's ray precision of an edge ([`RayPrecision`]); the p-values take the
 //!   stochastically largest (upper tail) and smallest (lower tail) law within `e`.
 
-use super::image::{ExpectedImage, integrate_image};
+use super::image::{ExpectedImage, Shortcuts, integrate_image, integrate_image_with};
 use super::law::{FiniteLaw, TailMethod};
 use super::layered::LayeredScene;
 use crate::sampling::rng::{hash_keys, u64_to_unit_f64};
@@ -516,14 +516,30 @@ pub fn resolution_ratio(expected: &ExpectedImage, spp: u32) -> f64 {
 /// Integrate the oracle for judging an `spp`-spp image: from `start_tolerance` (the loosest the
 /// caller allows), tightened until [`resolution_ratio`] ≤ 1, down to [`TIGHTEST_TOLERANCE`]. So the
 /// verdict does not depend on the starting tolerance, only the work does.
+///
+/// Static pixels under a plane focus (polygon or elliptical aperture) come in closed form with a
+/// proven rounding bound, far below any target, whatever the tolerance; the others' errors are
+/// the quadrature's estimates ([`ExpectedImage::estimated_error_pixels`] counts them), and only
+/// they need the tightening.
 pub fn integrate_resolved(
     scene: &LayeredScene,
     start_tolerance: f64,
     spp: u32,
 ) -> Result<ExpectedImage, ResolutionError> {
+    integrate_resolved_with(scene, start_tolerance, spp, Shortcuts::On)
+}
+
+/// [`integrate_resolved`] with the given [`Shortcuts`] (`QuadratureOnly`: the integration before
+/// the closed form, for timing comparisons).
+pub fn integrate_resolved_with(
+    scene: &LayeredScene,
+    start_tolerance: f64,
+    spp: u32,
+    shortcuts: Shortcuts,
+) -> Result<ExpectedImage, ResolutionError> {
     let mut tolerance = start_tolerance.max(TIGHTEST_TOLERANCE);
     loop {
-        let e = integrate_image(scene, tolerance);
+        let e = integrate_image_with(scene, tolerance, shortcuts);
         let ratio = resolution_ratio(&e, spp);
         if ratio <= 1.0 {
             return Ok(e);

@@ -300,8 +300,12 @@ pub fn run(args: &CheckImageArgs) -> Result<i32, CliError> {
         pit_seed: args.pit_seed,
         ..JudgeOptions::new(args.spp, alpha)
     };
+    let error_kind = match expected.estimated_error_pixels {
+        0 => "a proven bound on every pixel".to_string(),
+        n => format!("a quadrature estimate on {n} px, a proven bound on the rest"),
+    };
     println!(
-        "image: {} px, samples {}/{}/{}; renderer model: {} accumulation, {} rays; oracle tolerance {:e} (error {:.2e} of its target)",
+        "image: {} px, samples {}/{}/{}; renderer model: {} accumulation, {} rays; oracle tolerance {:e} (error {:.2e} of its target; {error_kind})",
         rgb.len(),
         sample_types[0].name(),
         sample_types[1].name(),
