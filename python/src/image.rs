@@ -10,7 +10,7 @@ use camsim::oracle::judge::{
     Accumulator, JudgeOptions, RayPrecision, ResolutionError, Verdict, check_image_with,
     integrate_resolved,
 };
-use camsim::oracle::pair::{BoundedOptions, PairStatistic, RenderPair};
+use camsim::oracle::pair::{BoundedOptions, PairRounding, PairStatistic, RenderPair};
 use camsim::oracle::{
     ExpectedImage, ReplicateVerdict, camera_directions, check_replicates as check_replicates_judge,
     fit_coc_scale, integrate_image,
@@ -677,14 +677,16 @@ fn compare<'py>(
             };
         let va = var("var_a", var_a, spp_a)?;
         let vb = var("var_b", var_b, spp_b)?;
-        let pair =
-            RenderPair::new(w, &ra, &va, &rb, &vb).map_err(|e| value_error(e.to_string()))?;
+        let rounding = PairRounding {
+            sample_types: [[ta; 3], [tb; 3]],
+            ..PairRounding::new([spp_a, spp_b])
+        };
+        let pair = RenderPair::new(w, &ra, &va, &rb, &vb)
+            .map_err(|e| value_error(e.to_string()))?
+            .with_rounding(rounding);
         let pv = match bounded {
-            Some(mut o) => {
-                o.sample_types = [[ta; 3], [tb; 3]];
-                compute(py, || pair.judge_bounded(alpha, &o))?
-                    .map_err(|e| value_error(format!("{e} (check sample_max / scene)")))?
-            }
+            Some(o) => compute(py, || pair.judge_bounded(alpha, &o))?
+                .map_err(|e| value_error(format!("{e} (check sample_max / scene)")))?,
             None => compute(py, || pair.judge_normal(alpha))?,
         };
         let d = verdict_dict(py, &pv.verdict)?;

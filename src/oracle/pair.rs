@@ -11,12 +11,15 @@
 //! - [`RenderPair::judge_normal`]: the per-entry normal z of the difference and the global χ²
 //!   (approximate: false-alarms at low spp, `validation/compare_false_alarm.md`).
 //!
-//! Both allow a value slack per entry for rounding: the files' sample types plus the floor
-//! `4e-6·max(|a|, |b|) + 1e-9` for renderers' f32 accumulation, so pixels without sampling noise
-//! (a uniform background) do not fail on last-digit differences.
+//! Both allow a value slack per entry for rounding, from the one model check-image uses
+//! ([`super::rounding`], `papers/rounding-model.md`): each file's sample type, and each
+//! renderer's accumulation of its spp samples under its summation algorithm ([`PairRounding`]),
+//! so pixels without sampling noise (a uniform background) do not fail on last-digit differences
+//! at any spp.
 
 use super::bounded::{MeanDifference, Side};
-use super::judge::{ChannelTest, EntryResult, Verdict, assemble};
+use super::judge::{ChannelTest, EntryResult, Verdict, assemble, realised_abs_mean, value_slack};
+use super::rounding::Accumulator;
 use crate::io::SampleType;
 
 /// Mitsuba 3's render-test rule, kept for render-against-render comparisons only (the stored
@@ -26,10 +29,48 @@ use crate::io::SampleType;
 /// oracle's exact judge (`check_image`) does not use it.
 pub const REQUIRED_PASS_FRACTION: f64 = 0.9975;
 
-/// Relative part of the rounding floor on the standard error of a difference (f32 accumulation).
-pub const RELATIVE_ROUNDING_FLOOR: f64 = 4e-6;
-/// Absolute part of the rounding floor, in the images' radiance units.
-pub const ABSOLUTE_ROUNDING_FLOOR: f64 = 1e-9;
+/// How each of the two renders' pixel means was rounded: the model of [`super::rounding`] that
+/// check-image uses, per image.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PairRounding {
+    /// Samples each renderer summed per pixel in one sum (the spp; for a mean of batch means, the
+    /// spp of one batch), ≥ 1.
+    pub spp: [u32; 2],
+    /// How each image stores R, G, B.
+    pub sample_types: [[SampleType; 3]; 2],
+    /// How each renderer summed its samples (default [`Accumulator::Unknown`]: recursive f32).
+    pub accumulators: [Accumulator; 2],
+}
+
+impl PairRounding {
+    /// `spp` samples per pixel summed by renderers of unknown accumulation, stored as f32.
+    #[must_use]
+    pub fn new(spp: [u32; 2]) -> Self {
+        Self {
+            spp,
+            sample_types: [[SampleType::F32; 3]; 2],
+            accumulators: [Accumulator::Unknown; 2],
+        }
+    }
+
+    /// Bound on the rounding in `a − b` (channel `c`, pixel means `a` and `b` of non-negative
+    /// samples): each image's storage and accumulation bound at its own value, as check-image's
+    /// value slack (`papers/rounding-model.md` §2).
+    #[must_use]
+    pub fn slack(&self, a: f64, b: f64, c: usize) -> f64 {
+        let one = |i: usize, x: f64| {
+            let abs_mean = realised_abs_mean(x, 0.0, 0.0, x.abs());
+            value_slack(
+                x,
+                abs_mean,
+                self.spp[i],
+                self.sample_types[i][c],
+                self.accumulators[i],
+            )
+        };
+        one(0, a) + one(1, b)
+    }
+}
 
 /// Why two renders cannot be compared.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -101,8 +142,6 @@ pub struct BoundedOptions {
     /// Per-sample upper bound `M` per channel (radiance units, ≥ 0): every sample of both renders
     /// lies in `[0, M_c]`.
     pub sample_max: [f64; 3],
-    /// How each image's R, G, B are stored.
-    pub sample_types: [[SampleType; 3]; 2],
 }
 
 impl BoundedOptions {
@@ -127,13 +166,12 @@ impl BoundedOptions {
         Ok(m)
     }
 
-    /// `samples` and `sample_max` with f32 storage.
+    /// `samples` and `sample_max`.
     #[must_use]
     pub fn new(samples: [u32; 2], sample_max: [f64; 3]) -> Self {
         Self {
             samples,
             sample_max,
-            sample_types: [[SampleType::F32; 3]; 2],
         }
     }
 }
@@ -147,6 +185,7 @@ pub struct RenderPair<'a> {
     var_a: &'a [[f64; 3]],
     b: &'a [[f64; 3]],
     var_b: &'a [[f64; 3]],
+    rounding: PairRounding,
 }
 
 /// The verdict on a pair of renders.
@@ -179,14 +218,10 @@ fn side(
     }
 }
 
-/// The rounding floor on the standard error of `a − b` (see the module doc).
-#[must_use]
-pub fn rounding_floor(a: f64, b: f64) -> f64 {
-    RELATIVE_ROUNDING_FLOOR * a.abs().max(b.abs()) + ABSOLUTE_ROUNDING_FLOOR
-}
-
 impl<'a> RenderPair<'a> {
-    /// A pair of `width`-pixel-wide renders `a` and `b` with the variances of their pixel means.
+    /// A pair of `width`-pixel-wide renders `a` and `b` with the variances of their pixel means,
+    /// each one sample per pixel stored as f32 until [`RenderPair::with_rounding`] says how they
+    /// were made.
     pub fn new(
         width: u32,
         a: &'a [[f64; 3]],
@@ -210,7 +245,14 @@ impl<'a> RenderPair<'a> {
             var_a,
             b,
             var_b,
+            rounding: PairRounding::new([1, 1]),
         })
+    }
+
+    /// The pair with the renders' rounding model: their spp, storage and accumulators.
+    #[must_use]
+    pub fn with_rounding(self, rounding: PairRounding) -> Self {
+        Self { rounding, ..self }
     }
 
     /// Entries (pixel × channel) whose summed variance `var_a + var_b` is not finite.
@@ -267,7 +309,7 @@ impl<'a> RenderPair<'a> {
                             z2: None,
                         };
                     }
-                    let floor2 = rounding_floor(a, b).powi(2);
+                    let floor2 = self.rounding.slack(a, b, c).powi(2);
                     let z = d / (sampling + floor2).sqrt();
                     EntryResult {
                         p: (2.0 * Normal::standard().sf(z.abs())).min(1.0),
@@ -292,14 +334,13 @@ impl<'a> RenderPair<'a> {
     /// Check that every pixel mean lies in `[−δ, M + δ]`.
     fn check_domain(&self, o: &BoundedOptions) -> Result<(), PairError> {
         let w = self.width as usize;
-        for (image, plane, st) in [
-            ('a', self.a, o.sample_types[0]),
-            ('b', self.b, o.sample_types[1]),
-        ] {
+        for (image, plane) in [('a', self.a), ('b', self.b)] {
+            let side = usize::from(image == 'b');
             for (i, px) in plane.iter().enumerate() {
                 for c in 0..3 {
                     let (x, m) = (px[c], o.sample_max[c]);
-                    let slack = st[c].rounding(x) + rounding_floor(x, 0.0);
+                    let (a, b) = if side == 0 { (x, 0.0) } else { (0.0, x) };
+                    let slack = self.rounding.slack(a, b, c);
                     if !(x >= -slack && x <= m + slack) {
                         return Err(PairError::OutsideSampleBound {
                             image,
@@ -329,12 +370,7 @@ impl<'a> RenderPair<'a> {
         }
         self.check_domain(o)?;
         let (n, m) = (f64::from(o.samples[0]), f64::from(o.samples[1]));
-        let slack = |i: usize, c: usize| {
-            let (x, y) = (self.a[i][c], self.b[i][c]);
-            o.sample_types[0][c].rounding(x)
-                + o.sample_types[1][c].rounding(y)
-                + rounding_floor(x, y)
-        };
+        let slack = |i: usize, c: usize| self.rounding.slack(self.a[i][c], self.b[i][c], c);
         let sides = |c: usize, range: std::ops::Range<usize>| {
             let scale = o.sample_max[c] * o.sample_max[c];
             (
@@ -434,23 +470,62 @@ mod tests {
         assert!(RenderPair::new(2, &two, &two, &two, &two).is_ok());
     }
 
-    #[test]
-    fn noiseless_pixels_pass_within_f32_rounding_and_fail_beyond_it() {
+    /// Noiseless pixels at `a` against `b`, judged by the normal statistic with both renders
+    /// summed as `acc` over `spp` samples.
+    fn noiseless_normal(a: f64, b: f64, spp: u32, acc: Accumulator) -> PairVerdict {
         let n = 64;
         let zero = vec![[0.0; 3]; n];
-        let a = vec![[0.5; 3]; n];
-        let rounded = vec![[0.5 * (1.0 + 1e-6); 3]; n];
-        let v = RenderPair::new(8, &a, &zero, &rounded, &zero)
+        let (a, b) = (vec![[a; 3]; n], vec![[b; 3]; n]);
+        let rounding = PairRounding {
+            accumulators: [acc; 2],
+            ..PairRounding::new([spp; 2])
+        };
+        RenderPair::new(8, &a, &zero, &b, &zero)
             .unwrap()
-            .judge_normal(1e-4);
+            .with_rounding(rounding)
+            .judge_normal(1e-4)
+    }
+
+    #[test]
+    fn noiseless_pixels_pass_within_the_rounding_model_and_fail_beyond_it() {
+        let v = noiseless_normal(0.5, 0.5 * (1.0 + 1e-6), 64, Accumulator::F32);
         assert_eq!(v.verdict.pass_fraction, 1.0);
         assert_eq!(v.mean_z2_noisy, 0.0, "no entry has sampling noise");
-        // Power twin: a 1e-4 relative offset is 25 floors, far beyond any threshold.
-        let off = vec![[0.5 * (1.0 + 1e-4); 3]; n];
-        let v = RenderPair::new(8, &a, &zero, &off, &zero)
-            .unwrap()
-            .judge_normal(1e-4);
-        assert_eq!(v.verdict.pass_fraction, 0.0);
+        // The model grows with N like check-image's: a 1e-4 relative offset is within recursive
+        // f32 sums of 4096 samples (bound ≈ 4095·u per image) …
+        let off = 0.5 * (1.0 + 1e-4);
+        assert_eq!(
+            noiseless_normal(0.5, off, 4096, Accumulator::F32)
+                .verdict
+                .pass_fraction,
+            1.0
+        );
+        // … and the twins: the same offset is caught when the renders summed in f64, or summed
+        // 64 samples in f32 (the old fixed floor, 4e-6 relative, would have failed it at 4096).
+        for (spp, acc) in [(4096, Accumulator::F64), (64, Accumulator::F32)] {
+            let v = noiseless_normal(0.5, off, spp, acc);
+            assert_eq!(v.verdict.pass_fraction, 0.0, "{spp} {acc:?}");
+        }
+    }
+
+    /// One model: compare's slack of `a − b` is check-image's value slack of each image at its own
+    /// value, for every accumulator and storage type.
+    #[test]
+    fn the_pair_slack_is_check_images_value_slack_of_each_image() {
+        for acc in Accumulator::ALL {
+            for st in [SampleType::F16, SampleType::F32] {
+                let r = PairRounding {
+                    spp: [256, 16384],
+                    sample_types: [[st; 3], [SampleType::F32; 3]],
+                    accumulators: [acc, Accumulator::F64],
+                };
+                let (a, b) = (0.3, 0.7);
+                let own =
+                    |x: f64, n, st, acc| value_slack(x, x * (1.0 + 2f64.powi(-22)), n, st, acc);
+                let want = own(a, 256, st, acc) + own(b, 16384, SampleType::F32, Accumulator::F64);
+                assert_eq!(r.slack(a, b, 1), want, "{acc:?} {st:?}");
+            }
+        }
     }
 
     #[test]
@@ -553,7 +628,9 @@ mod tests {
         let zero = vec![[0.0; 3]; n];
         let a = vec![[0.5; 3]; n];
         let rounded = vec![[0.5 * (1.0 + 1e-6); 3]; n];
-        let pair = RenderPair::new(8, &a, &zero, &rounded, &zero).unwrap();
+        let pair = RenderPair::new(8, &a, &zero, &rounded, &zero)
+            .unwrap()
+            .with_rounding(PairRounding::new([4096; 2]));
         let v = pair.judge_bounded(1e-4, &bounded(4096, 1.0)).unwrap();
         assert!(
             v.verdict.passed && v.verdict.min_pixel_p == 1.0,
@@ -562,14 +639,29 @@ mod tests {
         );
         // f16 storage: 0.8 is stored as 0.7998046875, within the file's rounding.
         let (x, y) = (vec![[0.8; 3]; n], vec![[0.799_804_687_5; 3]; n]);
-        let mut o = bounded(4096, 1.0);
+        let o = bounded(4096, 1.0);
+        let mut rounding = PairRounding {
+            accumulators: [Accumulator::F64; 2],
+            ..PairRounding::new([4096; 2])
+        };
         let pair = RenderPair::new(8, &x, &zero, &y, &zero).unwrap();
         assert!(
-            !pair.judge_bounded(1e-4, &o).unwrap().verdict.passed,
+            !pair
+                .with_rounding(rounding)
+                .judge_bounded(1e-4, &o)
+                .unwrap()
+                .verdict
+                .passed,
             "f32 slack is too small"
         );
-        o.sample_types[1] = [SampleType::F16; 3];
-        assert!(pair.judge_bounded(1e-4, &o).unwrap().verdict.passed);
+        rounding.sample_types[1] = [SampleType::F16; 3];
+        assert!(
+            pair.with_rounding(rounding)
+                .judge_bounded(1e-4, &o)
+                .unwrap()
+                .verdict
+                .passed
+        );
         // Power twin: a 1 % offset of a noiseless pixel at 1e6 samples is far beyond the bound.
         let off = vec![[0.505; 3]; n];
         let pair = RenderPair::new(8, &a, &zero, &off, &zero).unwrap();

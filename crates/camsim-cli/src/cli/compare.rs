@@ -6,7 +6,8 @@
 use super::check_image::{print_verdict, write_diagnostics};
 use super::{CliError, EXIT_FAIL, EXIT_OK, check_range};
 use camsim::io::{ExrImage, IoError, SampleType, read_exr};
-use camsim::oracle::pair::{BoundedOptions, PairStatistic, RenderPair};
+use camsim::oracle::pair::{BoundedOptions, PairRounding, PairStatistic, RenderPair};
+use camsim::oracle::rounding::{ACCUMULATOR_ATTRIBUTE, Accumulator};
 use clap::{Args, ValueEnum};
 use std::path::PathBuf;
 
@@ -151,6 +152,14 @@ fn sample_types(img: &ExrImage) -> [SampleType; 3] {
     ["R", "G", "B"].map(|c| img.sample_type(c).unwrap_or_default())
 }
 
+/// The accumulator an image records (`camsim/accumulator`), else unknown (recursive f32).
+fn accumulator(img: &ExrImage) -> Accumulator {
+    img.text_attributes
+        .get(ACCUMULATOR_ATTRIBUTE)
+        .and_then(|name| Accumulator::from_name(name))
+        .unwrap_or_default()
+}
+
 /// Run `camsim compare`.
 pub fn run(args: &CompareArgs) -> Result<i32, CliError> {
     for (flag, spp) in [("--spp-a", args.spp_a), ("--spp-b", args.spp_b)] {
@@ -200,14 +209,18 @@ pub fn run(args: &CompareArgs) -> Result<i32, CliError> {
         (false, None, _) => return Err(no_variance(&a, "--var-a")),
         (false, _, None) => return Err(no_variance(&b, "--var-b")),
     };
+    let rounding = PairRounding {
+        spp: [args.spp_a, args.spp_b],
+        sample_types: [sample_types(&a), sample_types(&b)],
+        accumulators: [accumulator(&a), accumulator(&b)],
+    };
     let pair = RenderPair::new(a.width as u32, &ra, &va, &rb, &vb)
-        .map_err(|e| CliError::BadInput(e.to_string()))?;
+        .map_err(|e| CliError::BadInput(e.to_string()))?
+        .with_rounding(rounding);
     let pv = match bounded {
-        Some(mut o) => {
-            o.sample_types = [sample_types(&a), sample_types(&b)];
-            pair.judge_bounded(alpha, &o)
-                .map_err(|e| CliError::BadInput(format!("{e} (check --sample-max / --scene)")))?
-        }
+        Some(o) => pair
+            .judge_bounded(alpha, &o)
+            .map_err(|e| CliError::BadInput(format!("{e} (check --sample-max / --scene)")))?,
         None => pair
             .judge_normal_checked(alpha)
             .map_err(|e| CliError::BadInput(format!("--statistic normal: {e}")))?,

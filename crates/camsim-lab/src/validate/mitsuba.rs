@@ -11,8 +11,9 @@ use super::reference::{
 };
 use super::{CheckKind, Outcome, Planned, case_seed};
 use camsim::optics::ThinLens;
+use camsim::oracle::Accumulator;
 use camsim::oracle::pair::REQUIRED_PASS_FRACTION;
-use camsim::oracle::pair::{PairVerdict, rounding_floor};
+use camsim::oracle::pair::{PairRounding, PairVerdict};
 use camsim::oracle::{integrate_image, layered_from_scene};
 use camsim::scene::Scene;
 use statrs::distribution::{ContinuousCDF, Normal};
@@ -222,6 +223,11 @@ fn selected_pixel_z2(root: &Path, scene: &Scene, r: &PairVerdict) -> Result<Vec<
     let layered = layered_from_scene(scene).map_err(|e| e.to_string())?;
     let expected = integrate_image(&layered, 1e-4);
     let batch = reference_batch_size(root)?;
+    // The comparison's own rounding model: camsim's f64 sums, the reference's f32 batch sums.
+    let rounding = PairRounding {
+        accumulators: [Accumulator::F64, Accumulator::Unknown],
+        ..PairRounding::new([COMPARE_SPP, batch as u32])
+    };
     let mut per_pixel = Vec::new();
     for (i, z) in r.verdict.z_image.iter().enumerate() {
         let (mut sum, mut count) = (0.0, 0usize);
@@ -229,7 +235,8 @@ fn selected_pixel_z2(root: &Path, scene: &Scene, r: &PairVerdict) -> Result<Vec<
             let (v, c4) = (expected.variance[i][c], expected.central4(i, c));
             // Variance well above the rounding floor (so z is noise, not rounding), and a batch
             // mean whose excess kurtosis (κ₁ − 3)/B is small.
-            let floor = rounding_floor(expected.mean[i][c], 0.0);
+            let m = expected.mean[i][c];
+            let floor = rounding.slack(m, m, c);
             if v / f64::from(COMPARE_SPP) > 100.0 * floor * floor
                 && (c4 / (v * v) - 3.0) / batch <= MAX_BATCH_EXCESS_KURTOSIS
             {

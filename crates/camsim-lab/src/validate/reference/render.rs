@@ -1,7 +1,8 @@
 //! camsim's render of a reference scene against the stored Mitsuba render of the same scene
 //! (`data/scenes/NAME.json`, `data/mitsuba/NAME.exr`), judged per pixel by [`RenderPair::judge_normal`].
 
-use camsim::oracle::pair::{PairVerdict, RenderPair};
+use camsim::oracle::Accumulator;
+use camsim::oracle::pair::{PairRounding, PairVerdict, RenderPair};
 use camsim::render::{RenderOptions, render};
 use camsim::scene::{SamplerKind, Scene};
 use std::path::Path;
@@ -64,7 +65,15 @@ pub fn compare_scene_with_reference(
     let var_b = theirs
         .rgb(["R.var", "G.var", "B.var"])
         .map_err(|e| e.to_string())?;
-    let pair = RenderPair::new(ours.width, &a, &var_a, &b, &var_b).map_err(|e| e.to_string())?;
+    // camsim sums in f64; the references are f32 sums of 128-spp batches, bounded here by f32
+    // sums of `spp` ≥ 128 samples (a larger, so valid, bound).
+    let rounding = PairRounding {
+        accumulators: [Accumulator::F64, Accumulator::Unknown],
+        ..PairRounding::new([spp; 2])
+    };
+    let pair = RenderPair::new(ours.width, &a, &var_a, &b, &var_b)
+        .map_err(|e| e.to_string())?
+        .with_rounding(rounding);
     // The references' variances come from 32 batch means: the bounded statistic would take the
     // batches as its samples and lose nearly all power; at these spp (≥ 1024 per side) the normal
     // z is calibrated (validation/compare_false_alarm.md).
