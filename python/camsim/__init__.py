@@ -117,13 +117,24 @@ class ShutterCheck(_Result):
 class ImageCheck(_Result):
     """Verdict of ``check_image`` or ``compare``: the CLI's ``check-image`` verdict.
 
-    Fields: ``passed`` (≥ 99.75 % of pixels within the Šidák-corrected per-entry |z| threshold
-    and the global χ² p-value ≥ alpha), ``pass_fraction`` (in [0, 1]), ``p_value`` (global,
-    Šidák-combined over R, G, B), ``z`` (float64 (H, W, 3) z-scores), ``worst`` (up to 10 dicts:
-    x, y, channel, value, expected, z), ``z_threshold``, ``chi2`` and ``dof`` (per channel),
-    ``alpha``; for ``check_image`` also ``spp``, ``coc_scale`` (fitted CoC scale with ``fit=True``
-    when the image constrains it, else None: 1.05 means "your CoC is 5 % too large") and
-    ``coc_fit`` (the fit's details).
+    Fields: ``passed`` (both parts at alpha/2 each: no pixel's p-value below ``pixel_level``,
+    the Šidák level over pixels, and the global p-value ≥ alpha/2; the retired "≥ 99.75 % of
+    pixels pass" rule is not used), ``failing_pixels`` (pixels below ``pixel_level``; any fails),
+    ``min_pixel_p`` (smallest pixel p-value, Bonferroni over R, G, B), ``pixel_level``,
+    ``pass_fraction`` (in [0, 1], informational only), ``p_value`` (global, Bonferroni over R, G,
+    B), ``z`` (float64 (H, W, 3) signed normal scores of the entry p-values), ``worst`` (up to 10
+    dicts: x, y, channel, value, expected, p_value, z), ``z_threshold`` (the score at which one
+    entry alone fails, for heat maps), ``chi2`` and ``dof`` (per channel: Σz² over the entries in
+    the global test for ``check_image``; the image-wide mean difference and pixel count for the
+    bounded ``compare``), ``alpha``; for ``check_image`` also ``spp``, ``coc_scale`` (fitted CoC
+    scale with ``fit=True`` when the image constrains it, else None: 1.05 means "your CoC is 5 %
+    too large") and ``coc_fit`` (the fit's details).
+
+    What is proven (papers/layered-oracle.md §5–6): each entry's p-value is exact or a proven
+    upper bound; the oracle's error enters as a proven bound on static pixels under a plane focus
+    (polygon or elliptical aperture) and as the quadrature's estimate elsewhere; rounding slack is
+    a proven per-realisation bound under the given ``accumulator``. The global part's exactness
+    treats the PIT hash as random, which is measured, not proven.
     """
 
     _summary = ("passed", "pass_fraction", "p_value", "z_threshold", "coc_scale")

@@ -12,14 +12,10 @@
 //! ellipse (the chord antiderivatives). Nothing is approximated; the reported error is a bound
 //! on floating-point rounding ([`rounding_bound`]).
 
-use super::layered::{ABSENT, Layer, LayerEmission, LayeredScene, Outcomes};
+use super::layered::{ABSENT, IN_FOCUS_K, Layer, LayerEmission, LayeredScene, Outcomes};
 use crate::geometry::{Rect, circle_chord_antiderivative, clip_convex_by_rect, subtract_rect_into};
 use crate::optics::FocusSurface;
 use glam::DVec2;
-
-/// Below this `|k|` a layer is in focus: its film rectangle does not move with `L` (the same
-/// threshold as the lens-space evaluation's).
-const IN_FOCUS_K: f64 = 1e-13;
 
 /// The most lens-plane events per axis the closed form takes on; a pixel with more (a fine checker
 /// far out of focus) is left to the adaptive quadrature.

@@ -43,7 +43,7 @@ pub struct LayeredScene {
 }
 
 /// Below this `|k|` a layer counts as exactly in focus (all lens points hit the same point).
-const IN_FOCUS_K: f64 = 1e-13;
+pub(crate) const IN_FOCUS_K: f64 = 1e-13;
 
 impl LayeredScene {
     /// Largest radiance anywhere in the scene (≥ a tiny floor, so it can normalise).
