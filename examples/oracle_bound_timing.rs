@@ -46,4 +46,43 @@ fn main() {
             );
         }
     }
+    every_layered_scene(root);
+}
+
+/// `integrate_image` at 1e-5 on every scene in `data/scenes/` in the exact class, both ways.
+fn every_layered_scene(root: &Path) {
+    use camsim::oracle::integrate_image_with;
+    println!("\n| scene | px | closed form s (est. px) | quadrature only s |");
+    println!("|---|---|---|---|");
+    let mut paths: Vec<_> = std::fs::read_dir(root.join("data/scenes"))
+        .expect("data/scenes")
+        .filter_map(|e| e.ok().map(|e| e.path()))
+        .filter(|p| p.extension().is_some_and(|x| x == "json"))
+        .collect();
+    paths.sort();
+    let (mut total_c, mut total_q) = (0.0, 0.0);
+    for path in paths {
+        let Ok(scene) = Scene::load(&path) else {
+            continue;
+        };
+        let Ok(layered) = layered_from_scene(&scene) else {
+            continue;
+        };
+        let time = |shortcuts| {
+            let t = Instant::now();
+            let e = integrate_image_with(&layered, 1e-5, shortcuts);
+            (t.elapsed().as_secs_f64(), e.estimated_error_pixels)
+        };
+        let (tc, est) = time(Shortcuts::On);
+        let (tq, _) = time(Shortcuts::QuadratureOnly);
+        total_c += tc;
+        total_q += tq;
+        let [w, h] = layered.camera.resolution_px;
+        let name = path
+            .file_stem()
+            .map(|s| s.to_string_lossy().into_owned())
+            .unwrap_or_default();
+        println!("| {name} | {w}×{h} | {tc:.2} ({est}) | {tq:.2} |");
+    }
+    println!("| total | | {total_c:.2} | {total_q:.2} |");
 }
