@@ -402,6 +402,7 @@ fn compare_image<'a>(image: &'a RgbArg, var: Option<&'a RgbArg>) -> CompareImage
         rgb: &image.rgb,
         variance: var.map(|v| Variance::OneSample(&v.rgb)),
         sample_types: [image.sample_type; 3],
+        accumulator: camsim::oracle::Accumulator::Unknown,
     }
 }
 

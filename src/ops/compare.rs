@@ -4,7 +4,8 @@
 use super::judge::one_of;
 use super::{ALPHA_RANGE, DEFAULT_ALPHA, MAX_SPP, ParamError, check_range};
 use crate::io::SampleType;
-use crate::oracle::pair::{BoundedOptions, PairError, PairStatistic, RenderPair};
+use crate::oracle::pair::{BoundedOptions, PairError, PairRounding, PairStatistic, RenderPair};
+use crate::oracle::rounding::Accumulator;
 use crate::oracle::{LayeredScene, Verdict};
 
 /// Compare two renders of one scene, each with the variance of its pixel mean.
@@ -40,6 +41,10 @@ pub struct CompareImage<'a> {
     pub variance: Option<Variance<'a>>,
     /// Sample type of R, G, B.
     pub sample_types: [SampleType; 3],
+    /// How the renderer summed each pixel's samples (the EXR's `camsim/accumulator`; default
+    /// [`Accumulator::Unknown`], recursive f32): with the spp, the rounding slack of
+    /// check-image's model ([`PairRounding`]).
+    pub accumulator: Accumulator,
 }
 
 /// A render's per-pixel variance (row-major RGB, each ≥ 0, +∞ allowed).
@@ -143,15 +148,18 @@ impl Compare {
         }
         let va = self.variance_of_mean("var_a", a, spp[0])?;
         let vb = self.variance_of_mean("var_b", b, spp[1])?;
+        let rounding = PairRounding {
+            spp,
+            sample_types: [a.sample_types, b.sample_types],
+            accumulators: [a.accumulator, b.accumulator],
+        };
         let pair = RenderPair::new(a.width, a.rgb, &va, b.rgb, &vb)
-            .map_err(|e| ParamError::new("a", "an image of width x height RGB pixels", e))?;
+            .map_err(|e| ParamError::new("a", "an image of width x height RGB pixels", e))?
+            .with_rounding(rounding);
         let pv = match bounded {
-            Some(mut o) => {
-                o.sample_types = [a.sample_types, b.sample_types];
-                pair.judge_bounded(alpha, &o).map_err(|e| {
-                    ParamError::new("sample_max", "≥ every pixel mean of both images", e)
-                })?
-            }
+            Some(o) => pair.judge_bounded(alpha, &o).map_err(|e| {
+                ParamError::new("sample_max", "≥ every pixel mean of both images", e)
+            })?,
             None => pair.judge_normal_checked(alpha).map_err(|e| {
                 ParamError::new("statistic", "bounded for images with infinite variances", e)
             })?,
@@ -267,6 +275,7 @@ mod tests {
             rgb,
             variance,
             sample_types: [SampleType::F32; 3],
+            accumulator: Accumulator::Unknown,
         }
     }
 

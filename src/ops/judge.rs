@@ -100,6 +100,10 @@ pub struct JudgeModel {
     /// The oracle's error over the judge's target at `spp` ([`resolution_ratio`]; ≤ 1 unless a
     /// coarser precomputed oracle was given).
     pub oracle_resolution: f64,
+    /// Pixels whose oracle error is the quadrature's estimate, not a proven bound
+    /// ([`ExpectedImage::estimated_error_pixels`](crate::oracle::ExpectedImage)); 0 when every
+    /// error the judge used is proven.
+    pub oracle_estimated_pixels: usize,
 }
 
 /// The result of [`CheckImage`]: the verdict, the model it assumed and the CoC fit.
@@ -354,6 +358,7 @@ impl Common {
             rays: self.rays.name(),
             oracle_tolerance: expected.tolerance,
             oracle_resolution: resolution_ratio(&expected, spp),
+            oracle_estimated_pixels: expected.estimated_error_pixels,
         };
         Ok((options, Prepared { expected, summary }))
     }

@@ -348,8 +348,12 @@ fn show<R: serde::Serialize>(json: bool, result: &R, model: &JudgeModel, text: i
 
 /// The renderer model and oracle line, and a note when a precomputed oracle is too coarse.
 fn print_model(m: &JudgeModel) {
+    let error_kind = match m.oracle_estimated_pixels {
+        0 => "a proven bound on every pixel".to_string(),
+        n => format!("a quadrature estimate on {n} px, a proven bound on the rest"),
+    };
     println!(
-        "image: {} px, samples {}/{}/{}; renderer model: {} accumulation, {} rays; oracle tolerance {:e} (error {:.2e} of its target)",
+        "image: {} px, samples {}/{}/{}; renderer model: {} accumulation, {} rays; oracle tolerance {:e} (error {:.2e} of its target; {error_kind})",
         m.pixels,
         m.sample_types[0],
         m.sample_types[1],

@@ -7,6 +7,7 @@ use super::check_image::{print_json, print_verdict, write_diagnostics};
 use super::{CliError, EXIT_FAIL, EXIT_OK};
 use camsim::io::{ExrImage, IoError, read_exr};
 use camsim::ops::{Compare, CompareImage, ParamError, Variance, statistic_from_name};
+use camsim::oracle::rounding::{ACCUMULATOR_ATTRIBUTE, Accumulator};
 use clap::Args;
 use std::path::{Path, PathBuf};
 
@@ -154,6 +155,12 @@ impl Loaded {
                 }
             }),
             sample_types: ["R", "G", "B"].map(|c| self.img.sample_type(c).unwrap_or_default()),
+            accumulator: self
+                .img
+                .text_attributes
+                .get(ACCUMULATOR_ATTRIBUTE)
+                .and_then(|name| Accumulator::from_name(name))
+                .unwrap_or_default(),
         }
     }
 }
