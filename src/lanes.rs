@@ -10,6 +10,24 @@
 use glam::{BVec4A, Vec4};
 use std::ops::{Add, BitAnd, BitOr, Div, Mul, Not, Sub};
 
+/// Lane-wise square root.
+#[inline]
+pub(crate) fn sqrt4(v: Vec4) -> Vec4 {
+    #[cfg(target_arch = "x86_64")]
+    {
+        use std::arch::x86_64::_mm_sqrt_ps;
+        // SAFETY: SSE2 is part of the x86_64 baseline.
+        #[allow(unused_unsafe)]
+        unsafe {
+            Vec4::from(_mm_sqrt_ps(v.into()))
+        }
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    {
+        Vec4::from_array(v.to_array().map(f32::sqrt))
+    }
+}
+
 /// A lane mask (all-ones or all-zeros per lane).
 pub trait Mask: Copy + BitAnd<Output = Self> + BitOr<Output = Self> + Not<Output = Self> {
     /// Whether any lane is set.
@@ -133,7 +151,7 @@ impl Lanes for Vec4 {
     }
     #[inline(always)]
     fn sqrt(self) -> Self {
-        crate::camera::sqrt4(self)
+        sqrt4(self)
     }
     #[inline(always)]
     fn recip(self) -> Self {

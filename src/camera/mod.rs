@@ -23,19 +23,19 @@
 
 mod rays4;
 
-pub(crate) use rays4::sqrt4;
 pub(crate) use rays4::{Rays, V3};
 #[cfg(test)]
 pub(crate) use rays4::{Rays4, V3x4};
 
+mod desc;
 mod frame;
 
+pub use desc::{CameraDesc, Sensor};
 pub use frame::{CameraFrame, CameraFrameError, MIN_UP_SINE};
 
 use crate::optics::{FocusSurface, ThinLens};
 use crate::sampling::aperture::{Aperture, ShapeSpec};
 use crate::sampling::shutter::Shutter;
-use crate::scene::CameraDesc;
 use glam::{DVec2, DVec3, Vec2, Vec3A};
 
 /// A ray in f32 world space: `origin + s·direction` (unit direction), at `time_s`.
@@ -144,7 +144,7 @@ impl Camera {
         let f = &desc.frame;
         let (right, up, forward) = (f.right(), f.image_up(), f.forward());
         let d = desc.framing.sensor_distance_m(&desc.lens);
-        let pitch = desc.sensor_width_m / f64::from(desc.width_px);
+        let pitch = desc.sensor().pixel_pitch_m();
         let s1 = desc.lens.focus_distance_m();
         let fast = FastCamera {
             origin: f.position_m().as_vec3().into(),
@@ -241,13 +241,8 @@ impl Camera {
     /// Camera-space point on the virtual sensor for film coordinates `(px, py)`.
     #[must_use]
     pub fn film_point_camera(&self, film_px: DVec2) -> DVec3 {
-        let w = f64::from(self.desc.width_px);
-        let h = f64::from(self.desc.height_px);
-        DVec3::new(
-            (film_px.x - 0.5 * w) * self.pixel_pitch_m,
-            (0.5 * h - film_px.y) * self.pixel_pitch_m,
-            self.sensor_distance_m,
-        )
+        let q = self.desc.sensor().film_point_m(film_px.x, film_px.y);
+        DVec3::new(q.x, q.y, self.sensor_distance_m)
     }
 
     /// Film coordinates where the chief ray of camera-space point `p` lands (pinhole

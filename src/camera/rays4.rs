@@ -10,24 +10,6 @@ use super::Camera;
 use crate::lanes::Lanes;
 use glam::{Vec3A, Vec4};
 
-/// Lane-wise square root.
-#[inline]
-pub(crate) fn sqrt4(v: Vec4) -> Vec4 {
-    #[cfg(target_arch = "x86_64")]
-    {
-        use std::arch::x86_64::_mm_sqrt_ps;
-        // SAFETY: SSE2 is part of the x86_64 baseline.
-        #[allow(unused_unsafe)]
-        unsafe {
-            Vec4::from(_mm_sqrt_ps(v.into()))
-        }
-    }
-    #[cfg(not(target_arch = "x86_64"))]
-    {
-        Vec4::from_array(v.to_array().map(f32::sqrt))
-    }
-}
-
 /// 3-vectors, one per lane of `L`.
 #[derive(Debug, Clone, Copy)]
 pub struct V3<L> {

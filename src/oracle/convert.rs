@@ -197,17 +197,8 @@ fn camera_of(scene: &Scene) -> Result<LayeredCamera, NotLayered> {
             reason: "the oracle assumes ray weight 1 (no cos⁴ vignetting)".into(),
         });
     }
-    Ok(LayeredCamera {
-        resolution_px: [c.width_px, c.height_px],
-        sensor_width_m: c.sensor_width_m,
-        sensor_distance_m: c.framing.sensor_distance_m(&c.lens),
-        focus_distance_m: c.lens.focus_distance_m(),
-        focus_surface: c.focus_surface,
-        aperture: c.aperture.clone(),
-        aperture_radius_m: c.lens.aperture_radius_m(),
-        time: c.shutter.as_ref().map(time_density).transpose()?,
-        rolling: c.rolling.clone(),
-    })
+    let time = c.shutter.as_ref().map(time_density).transpose()?;
+    Ok(LayeredCamera::from_desc(c, time))
 }
 
 /// The shutter's density as piecewise-linear knots (every curve camsim has is piecewise linear).

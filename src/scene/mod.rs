@@ -34,6 +34,7 @@ mod spec;
 mod upgrade;
 mod validate;
 
+pub use crate::camera::CameraDesc;
 pub use crate::optics::{FocusSurface, Framing};
 pub use spec::{
     ApertureSpec, CameraSpec, CheckerboardSpec, LightSpec, ObjectShapeSpec, ObjectSpec,
@@ -43,10 +44,6 @@ pub use spec::{
 pub use upgrade::upgrade_from_format_1;
 pub use validate::{MAX_RESOLUTION_PX, MAX_SPP};
 
-use crate::camera::CameraFrame;
-use crate::optics::ThinLens;
-use crate::sampling::aperture::Aperture;
-use crate::sampling::shutter::{RollingShutter, Shutter};
 use glam::DVec3;
 use std::path::Path;
 use thiserror::Error;
@@ -81,69 +78,6 @@ impl SceneError {
             SceneError::Invalid { path, .. } => path,
             SceneError::Io { .. } => "",
         }
-    }
-}
-
-/// The validated camera (SI units).
-#[derive(Debug, Clone, PartialEq)]
-pub struct CameraDesc {
-    /// Image width, px.
-    pub width_px: u32,
-    /// Image height, px.
-    pub height_px: u32,
-    /// Sensor width, metres.
-    pub sensor_width_m: f64,
-    /// Focal length, aperture diameter and focus distance.
-    pub lens: ThinLens,
-    /// Where the sensor sits.
-    pub framing: Framing,
-    /// Which surface is in focus.
-    pub focus_surface: FocusSurface,
-    /// Aperture shape, validated: unit circumradius, squeeze applied (scaled by
-    /// `lens.aperture_radius_m()` in the lens plane).
-    pub aperture: Aperture,
-    /// Shutter (the first-exposed row's); `None` = instantaneous exposure at t = 0.
-    pub shutter: Option<Shutter>,
-    /// Rolling shutter over `height_px` rows with base `shutter`; `None` = a global shutter.
-    pub rolling: Option<RollingShutter>,
-    /// Pose and orthonormal frame (lens centre, aim point, up hint; forward, right, image up).
-    pub frame: CameraFrame,
-    /// cos⁴ natural vignetting.
-    pub vignetting: bool,
-}
-
-impl CameraDesc {
-    /// Sensor height, metres: `sensor_width_m · height_px / width_px`.
-    #[must_use]
-    pub fn sensor_height_m(&self) -> f64 {
-        self.sensor_width_m * f64::from(self.height_px) / f64::from(self.width_px)
-    }
-    /// Delay of image row `row`'s exposure (0 = top row), seconds: the rolling shutter's
-    /// `δ(row)` (rows past the last are clamped to it), 0 for a global shutter.
-    #[must_use]
-    pub fn row_time_offset_s(&self, row: u32) -> f64 {
-        self.rolling
-            .as_ref()
-            .map_or(0.0, |r| r.clamped_row_offset_s(row))
-    }
-    /// Shutter mid-time, seconds (0 without a shutter).
-    #[must_use]
-    pub fn shutter_mid_s(&self) -> f64 {
-        self.shutter
-            .as_ref()
-            .map_or(0.0, |s| 0.5 * (s.open_s() + s.close_s()))
-    }
-    /// Shutter `(open_s, close_s)`, seconds; `(0, 0)` without a shutter (an instant at t = 0).
-    #[must_use]
-    pub fn shutter_interval_s(&self) -> (f64, f64) {
-        self.shutter
-            .as_ref()
-            .map_or((0.0, 0.0), |s| (s.open_s(), s.close_s()))
-    }
-    /// Exposure duration, seconds (0 without a shutter).
-    #[must_use]
-    pub fn exposure_s(&self) -> f64 {
-        self.shutter.as_ref().map_or(0.0, Shutter::duration_s)
     }
 }
 

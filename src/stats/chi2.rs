@@ -4,7 +4,7 @@
 //! 1. an odd `res × res` histogram over the shape's bounds (odd, so cell edges avoid the symmetry
 //!    axes where sharp boundaries sit);
 //! 2. expected count of cell `c`: `E_c = N·|shape ∩ c| / |shape|`, the *exact* integral of the
-//!    uniform pdf (`ApertureShape::area_in_rect`: Sutherland–Hodgman clipping + shoelace for
+//!    uniform pdf (`UniformRegion::area_in_rect`, e.g. an aperture shape's: Sutherland–Hodgman clipping + shoelace for
 //!    polygons, the closed form of `∫ sqrt(r² − x²)` for disks);
 //! 3. cells sorted by `E_c` ascending; consecutive cells with `E_c < 5` are pooled until the pool
 //!    reaches 5 (a residual pool is merged into the next term);
@@ -21,11 +21,24 @@ use super::sidak::{SidakError, sidak_per_test_alpha};
 use crate::geometry::Rect;
 use crate::io::png_io::heat_rgb8;
 use crate::io::{IoError, PngColor, write_bytes_atomic, write_png8};
-use crate::sampling::aperture::ApertureShape;
 use glam::DVec2;
 use serde::Serialize;
 use statrs::distribution::{ChiSquared, ContinuousCDF};
 use std::path::{Path, PathBuf};
+
+/// A planar region whose uniform density the harness tests samples against (every
+/// `sampling::aperture::ApertureShape` is one). Areas must be exact: the expected counts are
+/// their ratios.
+pub trait UniformRegion {
+    /// Area of the region.
+    fn area(&self) -> f64;
+    /// Whether `p` lies in the closed region.
+    fn contains(&self, p: DVec2) -> bool;
+    /// Tight axis-aligned bounds.
+    fn bounds(&self) -> Rect;
+    /// Exact area of the region ∩ `rect`.
+    fn area_in_rect(&self, rect: &Rect) -> f64;
+}
 
 /// Settings of one χ² test.
 #[derive(Debug, Clone, PartialEq)]
@@ -169,8 +182,8 @@ struct Tables {
 ///
 /// Returns `Err` only when the test cannot be run; a failing sampler gives `Ok` with
 /// `passed = false` and a [`Chi2Verdict`] saying why.
-pub fn chi2_uniform_2d(
-    shape: &dyn ApertureShape,
+pub fn chi2_uniform_2d<R: UniformRegion + ?Sized>(
+    shape: &R,
     samples: &[DVec2],
     config: &Chi2Config,
 ) -> Result<Chi2Outcome, Chi2Error> {
@@ -249,8 +262,8 @@ pub fn chi2_uniform_2d(
 
 // Negated comparisons on purpose: NaN must fail the check.
 #[allow(clippy::neg_cmp_op_on_partial_ord)]
-fn expected_counts(
-    shape: &dyn ApertureShape,
+fn expected_counts<R: UniformRegion + ?Sized>(
+    shape: &R,
     bounds: &Rect,
     res: usize,
     n: usize,
@@ -268,8 +281,8 @@ fn expected_counts(
 }
 
 /// Bin the samples; returns counts and (count, first) of samples outside the shape.
-fn histogram(
-    shape: &dyn ApertureShape,
+fn histogram<R: UniformRegion + ?Sized>(
+    shape: &R,
     bounds: &Rect,
     res: usize,
     samples: &[DVec2],

@@ -497,7 +497,7 @@ fn rerender_catches_a_consistently_relabelled_file() {
 }
 
 fn spec_error(body: &str) -> String {
-    let d = scratch(&format!("bad_{:x}", camsim_lab::dataset::plan::fnv1a(body)));
+    let d = scratch(&format!("bad_{:x}", camsim::sampling::rng::hash_str(body)));
     let spec = spec_file(&d, body);
     let o = build(&spec, &d.join("out"), &[], &[]);
     assert_eq!(o.status.code(), Some(2), "{}", text(&o));

@@ -1,6 +1,7 @@
 //! The layered scene's camera: film points, focal depths and the lens-plane aperture, in metres.
 
 use super::TimeDensity;
+use crate::camera::{CameraDesc, Sensor};
 use crate::geometry::Rect;
 use crate::optics::FocusSurface;
 use crate::sampling::aperture::{Aperture, ApertureShape};
@@ -34,19 +35,44 @@ pub struct LayeredCamera {
 }
 
 impl LayeredCamera {
-    /// Sensor height, metres.
+    /// The camera of `desc` with shutter density `time` (the caller's conversion of
+    /// `desc.shutter`; `None` = an instantaneous exposure). Vignetting is not modelled here.
+    #[must_use]
+    pub fn from_desc(desc: &CameraDesc, time: Option<TimeDensity>) -> Self {
+        let Sensor {
+            resolution_px,
+            sensor_width_m,
+        } = desc.sensor();
+        Self {
+            resolution_px,
+            sensor_width_m,
+            sensor_distance_m: desc.framing.sensor_distance_m(&desc.lens),
+            focus_distance_m: desc.lens.focus_distance_m(),
+            focus_surface: desc.focus_surface,
+            aperture: desc.aperture.clone(),
+            aperture_radius_m: desc.lens.aperture_radius_m(),
+            time,
+            rolling: desc.rolling.clone(),
+        }
+    }
+    /// The sensor's size and pixel grid.
+    #[must_use]
+    pub fn sensor(&self) -> Sensor {
+        Sensor {
+            resolution_px: self.resolution_px,
+            sensor_width_m: self.sensor_width_m,
+        }
+    }
+    /// Sensor height, metres ([`Sensor::height_m`]).
     #[must_use]
     pub fn sensor_height_m(&self) -> f64 {
-        self.sensor_width_m * f64::from(self.resolution_px[1]) / f64::from(self.resolution_px[0])
+        self.sensor().height_m()
     }
-    /// Virtual-image-plane point of film position `(px, py)` in pixels: metres, `+y` up.
+    /// Virtual-image-plane point of film position `(px, py)` in pixels: metres, `+y` up
+    /// ([`Sensor::film_point_m`]).
     #[must_use]
     pub fn film_point_m(&self, px: f64, py: f64) -> DVec2 {
-        let [w, h] = self.resolution_px;
-        DVec2::new(
-            (px / f64::from(w) - 0.5) * self.sensor_width_m,
-            (0.5 - py / f64::from(h)) * self.sensor_height_m(),
-        )
+        self.sensor().film_point_m(px, py)
     }
     /// Time density of image row `row` (0 = top): `time` shifted by the rolling shutter's delay
     /// of that row (rows past the last are clamped to it).

@@ -40,7 +40,7 @@ impl LayeredScene {
         let reach = FilmBox::new(self, [x0, x0 + 1.0], [y0, y0 + 1.0], [t0, t1]);
         let cam = &self.camera;
         let d = cam.sensor_distance_m;
-        let pitch_m = cam.sensor_width_m / f64::from(cam.resolution_px[0]);
+        let pitch_m = cam.sensor().pixel_pitch_m();
         let ap = cam.aperture_bounds_m();
         let ap_area = cam.aperture_area_m2();
         let mut fp = Footprint::default();

@@ -35,6 +35,22 @@ pub trait ApertureShape: Send + Sync + std::fmt::Debug {
     }
 }
 
+// The χ² harness (below sampling) tests samples against any aperture shape's uniform density.
+impl<S: ApertureShape + ?Sized> crate::stats::chi2::UniformRegion for S {
+    fn area(&self) -> f64 {
+        ApertureShape::area(self)
+    }
+    fn contains(&self, p: DVec2) -> bool {
+        ApertureShape::contains(self, p)
+    }
+    fn bounds(&self) -> Rect {
+        ApertureShape::bounds(self)
+    }
+    fn area_in_rect(&self, rect: &Rect) -> f64 {
+        ApertureShape::area_in_rect(self, rect)
+    }
+}
+
 /// The unit disk.
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
 pub struct Circle;

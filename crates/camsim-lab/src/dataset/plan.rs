@@ -2,7 +2,7 @@
 //!
 //! Item `i` takes sweep combination `i mod C` (`C` = product of the sweep lengths; the
 //! first-listed sweep varies slowest), then one draw per random parameter from
-//! `keyed_rng(seed, [PARAMS, i, fnv1a(name)])`, then its render seed
+//! `keyed_rng(seed, [PARAMS, i, hash_str(name)])`, then its render seed
 //! `hash_keys(seed, [RENDER_SEED, i])`, then the generator's layers. Nothing depends on which
 //! shard, thread or run builds it.
 
@@ -11,7 +11,7 @@ use super::generator;
 use super::params::{self, Param};
 use super::spec::{DatasetSpec, MAX_ITEMS, RenderSeed, join, key_segment, scene_file_from_value};
 use camsim::oracle::{LayeredScene, NotLayered, layered_from_scene};
-use camsim::sampling::rng::{hash_keys, keyed_rng};
+use camsim::sampling::rng::{hash_keys, hash_str, keyed_rng};
 use camsim::scene::{Scene, SceneError, SceneFile};
 use rayon::prelude::*;
 use serde_json::Value;
@@ -62,14 +62,6 @@ pub struct Planner {
     combinations: u64,
     item_count: u64,
     id_width: usize,
-}
-
-/// FNV-1a (64-bit) of a parameter name: a portable key for its random stream.
-#[must_use]
-pub fn fnv1a(s: &str) -> u64 {
-    s.bytes().fold(0xcbf2_9ce4_8422_2325, |h, b| {
-        (h ^ u64::from(b)).wrapping_mul(0x0100_0000_01b3)
-    })
 }
 
 fn entry(section: &str, name: &str) -> Result<Entry, DatasetError> {
@@ -291,7 +283,7 @@ impl Planner {
             values.insert(e.name.clone(), v.clone());
         }
         for (e, d) in &self.random {
-            let mut rng = keyed_rng(self.spec.seed, &[PARAMS_DOMAIN, index, fnv1a(&e.name)]);
+            let mut rng = keyed_rng(self.spec.seed, &[PARAMS_DOMAIN, index, hash_str(&e.name)]);
             let v = params::draw(d, &mut rng);
             params::apply(&mut scene, &e.param, &v, fps)
                 .map_err(|m| DatasetError::spec(&e.spec_path, m))?;
