@@ -36,6 +36,7 @@
 pub mod camera;
 pub mod export;
 pub mod geometry;
+pub mod image;
 pub mod io;
 pub(crate) mod lanes;
 pub mod ops;

@@ -36,7 +36,7 @@ fn noisy_pixels(count: usize) -> ExpectedImage {
     let scene = Scene::load(&Path::new(root).join("data/scenes/oracle_occlusion.json")).unwrap();
     let full = integrate_image(&layered_from_scene(&scene).unwrap(), 1e-9);
     let laws: Vec<PixelResult> = (0..full.mean.len())
-        .filter(|&i| full.variance[i].iter().any(|v| *v > 0.0))
+        .filter(|&i| full.variance_1spp[i].iter().any(|v| *v > 0.0))
         .take(count)
         .map(|i| {
             let law = full.pixel_law(i);

@@ -165,7 +165,7 @@ fn oracle_large_uniform_layer_gives_its_own_radiance() {
     let l = &mut s.layers[0];
     l.rect_m = Rect::centered_square(10.0);
     let e = integrate_image(&s, 1e-6);
-    for (m, v) in e.mean.iter().zip(&e.variance) {
+    for (m, v) in e.mean.iter().zip(&e.variance_1spp) {
         for c in 0..3 {
             assert!((m[c] - [2.0, 1.5, 1.0][c]).abs() < 1e-12);
             assert!(v[c] < 1e-12);

@@ -76,7 +76,7 @@ fn scene(n: u64, lit: bool, rolling: bool) -> Scene {
 fn bits(img: &camsim::render::Image) -> Vec<u32> {
     img.rgb
         .iter()
-        .chain(&img.variance)
+        .chain(&img.variance_of_mean)
         .flatten()
         .chain(&img.depth_z_m)
         .chain(&img.motion_u_px)

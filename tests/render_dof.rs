@@ -35,7 +35,10 @@ fn weighted_moment(img: &Image, g: impl Fn(DVec2) -> f64) -> (f64, f64) {
     for y in 0..img.height {
         for x in 0..img.width {
             let i = img.index(x, y);
-            let (m, v) = (f64::from(img.rgb[i][1]), f64::from(img.variance[i][1]));
+            let (m, v) = (
+                f64::from(img.rgb[i][1]),
+                f64::from(img.variance_of_mean[i][1]),
+            );
             // Camera-up coordinates: +x right, +y up (image rows run down).
             let p = DVec2::new(f64::from(x) + 0.5 - c.x, c.y - (f64::from(y) + 0.5));
             let gp = g(p);

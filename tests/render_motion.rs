@@ -67,7 +67,7 @@ fn columns(img: &Image) -> Vec<(f64, f64)> {
             for y in 0..img.height {
                 let i = img.index(x, y);
                 m += f64::from(img.rgb[i][0]);
-                v += f64::from(img.variance[i][0]);
+                v += f64::from(img.variance_of_mean[i][0]);
             }
             let n = f64::from(img.height);
             (m / n, v / (n * n))

@@ -44,7 +44,7 @@ fn same_pixels(a: &Image, b: &Image) -> bool {
     let bits = |v: &[f32]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
     let flat = |v: &[[f32; 3]]| v.iter().flatten().map(|x| x.to_bits()).collect::<Vec<_>>();
     flat(&a.rgb) == flat(&b.rgb)
-        && flat(&a.variance) == flat(&b.variance)
+        && flat(&a.variance_of_mean) == flat(&b.variance_of_mean)
         && bits(&a.depth_z_m) == bits(&b.depth_z_m)
         && bits(&a.distance_m) == bits(&b.distance_m)
         && bits(&a.motion_u_px) == bits(&b.motion_u_px)
@@ -109,9 +109,9 @@ fn exr_round_trips_every_channel_and_attribute() {
         ("R", plane(&|i| img.rgb[i][0])),
         ("G", plane(&|i| img.rgb[i][1])),
         ("B", plane(&|i| img.rgb[i][2])),
-        ("R.var", plane(&|i| img.variance[i][0])),
-        ("G.var", plane(&|i| img.variance[i][1])),
-        ("B.var", plane(&|i| img.variance[i][2])),
+        ("R.var", plane(&|i| img.variance_of_mean[i][0])),
+        ("G.var", plane(&|i| img.variance_of_mean[i][1])),
+        ("B.var", plane(&|i| img.variance_of_mean[i][2])),
         ("Z", img.depth_z_m.clone()),
         ("distance.T", img.distance_m.clone()),
         ("forward.u", img.motion_u_px.clone()),
@@ -310,7 +310,7 @@ fn variance_is_zero_exactly_where_every_sample_agrees() {
         let img = render(&s, &RenderOptions::default());
         let mut zero = 0;
         let mut positive = 0;
-        for (m, v) in img.rgb.iter().zip(&img.variance) {
+        for (m, v) in img.rgb.iter().zip(&img.variance_of_mean) {
             if *m == [1.0, 1.0, 1.0] || *m == [0.2, 0.3, 0.7] {
                 assert_eq!(*v, [0.0; 3], "constant pixel {m:?} has variance {v:?}");
                 zero += 1;

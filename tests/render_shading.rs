@@ -24,7 +24,7 @@ fn two_sample_chi2(a: &Image, b: &Image) -> (f64, usize, usize) {
     let (mut x2, mut dof, mut mismatched) = (0.0, 0, 0);
     for i in 0..a.rgb.len() {
         let (ma, mb) = (f64::from(a.rgb[i][0]), f64::from(b.rgb[i][0]));
-        let v = f64::from(a.variance[i][0]) + f64::from(b.variance[i][0]);
+        let v = f64::from(a.variance_of_mean[i][0]) + f64::from(b.variance_of_mean[i][0]);
         if v > 0.0 {
             x2 += (ma - mb).powi(2) / v;
             dof += 1;
@@ -89,7 +89,7 @@ fn centre(img: &Image) -> (f64, f64) {
     for (x, y) in [(3, 3), (3, 4), (4, 3), (4, 4)] {
         let i = img.index(x, y);
         m += f64::from(img.rgb[i][1]) / 4.0;
-        v += f64::from(img.variance[i][1]) / 16.0;
+        v += f64::from(img.variance_of_mean[i][1]) / 16.0;
     }
     (m, v.sqrt())
 }

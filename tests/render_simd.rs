@@ -12,7 +12,7 @@ use camsim::scene::{SamplerKind, Scene};
 use serde_json::json;
 
 fn bits(img: &Image) -> Vec<u32> {
-    let rgb = img.rgb.iter().chain(&img.variance).flatten();
+    let rgb = img.rgb.iter().chain(&img.variance_of_mean).flatten();
     let aux = [
         &img.depth_z_m,
         &img.distance_m,

@@ -94,7 +94,10 @@ fn render<'py>(
             .collect();
         let d = PyDict::new(py);
         d.set_item("rgb", to_numpy(py, flat3(&img.rgb), &[h, w, 3])?)?;
-        d.set_item("variance", to_numpy(py, flat3(&img.variance), &[h, w, 3])?)?;
+        d.set_item(
+            "variance",
+            to_numpy(py, flat3(&img.variance_of_mean), &[h, w, 3])?,
+        )?;
         d.set_item("z", to_numpy(py, img.depth_z_m.clone(), &[h, w])?)?;
         d.set_item("distance", to_numpy(py, img.distance_m.clone(), &[h, w])?)?;
         d.set_item("motion", to_numpy(py, motion, &[h, w, 2])?)?;
@@ -134,7 +137,7 @@ impl Expected {
     #[getter]
     fn variance_1spp<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
         entry("Expected.variance_1spp", || {
-            plane3(py, &self.image, &self.image.variance)
+            plane3(py, &self.image, &self.image.variance_1spp)
         })
     }
     /// Fourth central moment of a one-sample estimate, float64 (H, W, 3) (the judge's χ²

@@ -2,7 +2,7 @@
 
 use super::IoError;
 use super::atomic::write_atomic;
-use crate::render::Image;
+use crate::image::Image;
 use exr::prelude::{
     AnyChannel, AnyChannels, AttributeValue, Blocks, Compression, Encoding, FlatSamples, Layer,
     LayerAttributes, LineOrder, SmallVec, Text, WritableImage,
@@ -202,26 +202,9 @@ pub struct ExrHeader {
     pub text: BTreeMap<String, String>,
 }
 
-fn rgb_plane(image: &Image, src: &[[f32; 3]], c: usize) -> Vec<f32> {
-    debug_assert_eq!(src.len(), (image.width * image.height) as usize);
-    src.iter().map(|p| p[c]).collect()
-}
-
 /// Write `image` with camsim's channel set and header (module docs) via [`write_exr_channels`].
 pub fn write_exr(path: &Path, image: &Image) -> Result<(), IoError> {
-    let planes: Vec<(&str, Vec<f32>)> = vec![
-        ("R", rgb_plane(image, &image.rgb, 0)),
-        ("G", rgb_plane(image, &image.rgb, 1)),
-        ("B", rgb_plane(image, &image.rgb, 2)),
-        ("R.var", rgb_plane(image, &image.variance, 0)),
-        ("G.var", rgb_plane(image, &image.variance, 1)),
-        ("B.var", rgb_plane(image, &image.variance, 2)),
-        ("Z", image.depth_z_m.clone()),
-        ("distance.T", image.distance_m.clone()),
-        ("forward.u", image.motion_u_px.clone()),
-        ("forward.v", image.motion_v_px.clone()),
-        ("coc.px", image.coc_px.clone()),
-    ];
+    let planes = image.planes();
     let mut text: BTreeMap<String, String> = CHANNEL_CONVENTIONS
         .iter()
         .map(|(ch, conv)| (format!("camsim/{ch}"), (*conv).to_owned()))

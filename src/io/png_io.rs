@@ -3,7 +3,7 @@
 
 use super::IoError;
 use super::atomic::write_atomic;
-use crate::render::Image;
+use crate::image::Image;
 use std::path::Path;
 
 /// The sRGB transfer function (IEC 61966-2-1): linear `x ∈ [0,1]` → encoded value in `[0,1]`:

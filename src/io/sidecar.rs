@@ -2,7 +2,7 @@
 
 use super::IoError;
 use super::atomic::write_bytes_atomic;
-use crate::render::Image;
+use crate::image::Image;
 use crate::scene::SceneFile;
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};

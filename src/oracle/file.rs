@@ -62,7 +62,7 @@ pub fn write_expected_exr(
     }
     for (c, name) in ["R", "G", "B"].iter().enumerate() {
         names.push(format!("{name}.var1spp"));
-        planes.push(e.variance.iter().map(|v| v[c] as f32).collect());
+        planes.push(e.variance_1spp.iter().map(|v| v[c] as f32).collect());
     }
     let mut hi = vec![vec![0.0_f32; n]; k];
     let mut lo = vec![vec![0.0_f32; n]; k];

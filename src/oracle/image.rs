@@ -60,7 +60,7 @@ pub struct ExpectedImage {
     /// Expected pixel value (the mean radiance), RGB, row-major from the top-left.
     pub mean: Vec<[f64; 3]>,
     /// Variance of a one-sample estimate, RGB (divide by N for the variance of an N-spp mean).
-    pub variance: Vec<[f64; 3]>,
+    pub variance_1spp: Vec<[f64; 3]>,
     /// The relative tolerance the image was integrated to.
     pub tolerance: f64,
     /// Number of pixels where some 1D integral hit the subdivision cap before its tolerance (or the
@@ -150,7 +150,7 @@ impl ExpectedImage {
             probability_errors: Vec::new(),
             edge_sensitivity_per_rad: Vec::with_capacity(n),
             mean: Vec::with_capacity(n),
-            variance: Vec::with_capacity(n),
+            variance_1spp: Vec::with_capacity(n),
             tolerance,
             unconverged_pixels: 0,
         };
@@ -179,7 +179,7 @@ impl ExpectedImage {
             img.edge_sensitivity_per_rad
                 .push(r.edge_sensitivity_per_rad);
             img.mean.push(mean);
-            img.variance.push(var);
+            img.variance_1spp.push(var);
             img.unconverged_pixels += usize::from(!r.converged);
         }
         img

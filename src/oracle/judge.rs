@@ -497,7 +497,7 @@ pub fn resolution_ratio(expected: &ExpectedImage, spp: u32) -> f64 {
             let e = expected.tv_error_estimate(i);
             (0..3)
                 .map(|c| {
-                    let var = expected.variance[i][c];
+                    let var = expected.variance_1spp[i][c];
                     if var <= 0.0 || e <= 0.0 {
                         return 0.0;
                     }
@@ -631,7 +631,7 @@ fn chi2_for_scale(
     let n = f64::from(spp);
     image
         .iter()
-        .zip(e.mean.iter().zip(&e.variance))
+        .zip(e.mean.iter().zip(&e.variance_1spp))
         .map(|(v, (m, var))| {
             (0..3)
                 .map(|c| (v[c] - m[c]).powi(2) * n / var[c].max(floor))

@@ -90,12 +90,12 @@ impl Direction {
     pub fn from_change(name: &str, expected: &ExpectedImage, alternative: &ExpectedImage) -> Self {
         let n = expected.mean.len().max(1) as f64;
         let mean_var: [f64; 3] =
-            std::array::from_fn(|c| expected.variance.iter().map(|v| v[c]).sum::<f64>() / n);
+            std::array::from_fn(|c| expected.variance_1spp.iter().map(|v| v[c]).sum::<f64>() / n);
         let mut weights: Vec<[f64; 3]> = expected
             .mean
             .iter()
             .zip(&alternative.mean)
-            .zip(&expected.variance)
+            .zip(&expected.variance_1spp)
             .map(|((m, a), v)| {
                 std::array::from_fn(|c| {
                     let floor = 0.1 * mean_var[c] + 1e-12 * m[c].abs().max(a[c].abs()).max(1e-12);

@@ -25,6 +25,7 @@ pub mod sampler;
 pub mod sdf;
 
 use crate::camera::Camera;
+pub use crate::image::{Image, ImageMeta};
 use crate::lanes::Lanes;
 #[cfg(target_arch = "x86_64")]
 use crate::lanes::{F32x8, F32x16};
@@ -128,65 +129,6 @@ fn parse_simd_cap(value: &str) -> Result<Option<usize>, String> {
 
 fn simd_env_error(value: &str) -> String {
     format!("{SIMD_ENV} must be avx2, baseline or auto (or unset), got {value:?}")
-}
-
-/// A rendered image: planar f32 channels, row-major, row 0 at the top.
-#[derive(Debug, Clone, PartialEq)]
-pub struct Image {
-    /// Width, px.
-    pub width: u32,
-    /// Height, px.
-    pub height: u32,
-    /// Mean radiance per pixel, linear RGB.
-    pub rgb: Vec<[f32; 3]>,
-    /// Variance of the pixel mean, per channel (+∞ if spp = 1).
-    pub variance: Vec<[f32; 3]>,
-    /// Camera-space axial depth of the chief ray's hit (pixel centre, shutter mid), metres; +∞ on a miss.
-    pub depth_z_m: Vec<f32>,
-    /// Distance along that chief ray, metres; +∞ on a miss.
-    pub distance_m: Vec<f32>,
-    /// Screen motion of the hit point over the whole open shutter, px, +u right; 0 on a miss.
-    pub motion_u_px: Vec<f32>,
-    /// Same, +v down.
-    pub motion_v_px: Vec<f32>,
-    /// Signed CoC at `depth_z_m`, px (+ behind focus); the limit at infinity on a miss.
-    pub coc_px: Vec<f32>,
-    /// What produced it.
-    pub meta: ImageMeta,
-}
-
-/// Render metadata carried into file headers and sidecars.
-#[derive(Debug, Clone, PartialEq)]
-pub struct ImageMeta {
-    /// Samples per pixel.
-    pub spp: u32,
-    /// Seed.
-    pub seed: u64,
-    /// Sampler.
-    pub sampler: SamplerKind,
-    /// Focus distance, metres.
-    pub focus_distance_m: f64,
-    /// f-number.
-    pub f_number: f64,
-    /// Exposure (shutter open) duration, seconds.
-    pub exposure_s: f64,
-    /// Focal length, metres.
-    pub focal_length_m: f64,
-    /// Wall-clock render time, seconds (not part of the image's identity).
-    pub render_time_s: f64,
-}
-
-impl Image {
-    /// Index of pixel `(x, y)`.
-    #[must_use]
-    pub fn index(&self, x: u32, y: u32) -> usize {
-        (y * self.width + x) as usize
-    }
-    /// Camera samples traced.
-    #[must_use]
-    pub fn samples(&self) -> u64 {
-        u64::from(self.width) * u64::from(self.height) * u64::from(self.meta.spp)
-    }
 }
 
 struct PixelOut {
@@ -496,7 +438,7 @@ fn render_in_pool(
         width: w,
         height: h,
         rgb: vec![[0.0; 3]; n],
-        variance: vec![[0.0; 3]; n],
+        variance_of_mean: vec![[0.0; 3]; n],
         depth_z_m: vec![0.0; n],
         distance_m: vec![0.0; n],
         motion_u_px: vec![0.0; n],
@@ -519,7 +461,7 @@ fn render_in_pool(
                 let k = (j * t.w + i) as usize;
                 let idx = img.index(t.x0 + i, t.y0 + j);
                 img.rgb[idx] = t.px[k].mean;
-                img.variance[idx] = t.px[k].var;
+                img.variance_of_mean[idx] = t.px[k].var;
                 let a = &t.aux[k];
                 img.depth_z_m[idx] = a.z;
                 img.distance_m[idx] = a.dist;

@@ -8,6 +8,7 @@ use crate::optics::{FocusSurface, Framing};
 use crate::tagged::{self, internally_tagged};
 use serde::{Deserialize, Deserializer, Serialize, Serializer};
 
+pub use crate::image::SamplerKind;
 /// Aperture outline and squeeze: the sampling module's
 /// [`ApertureSpec`](crate::sampling::aperture::ApertureSpec) (`circle`, `polygon`, `rounded`,
 /// `convex`; see `docs/scene-format.md`).
@@ -373,33 +374,6 @@ impl Default for RenderSpec {
             spp: default_spp(),
             seed: 0,
             sampler: SamplerKind::default(),
-        }
-    }
-}
-
-/// Which sample generator feeds the film, lens and time dimensions.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default, Serialize, Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum SamplerKind {
-    /// Independent uniform numbers from a counter-based hash of (seed, pixel, sample, dimension).
-    #[default]
-    Independent,
-    /// Jittered strata: each 2-D pair (film, lens) is stratified on a √spp × √spp grid (rounded
-    /// down, remainder independent), strata shuffled independently per pair.
-    Stratified,
-    /// Owen-scrambled Sobol (Burley 2020): film × lens as one 4-D point (stratified jointly),
-    /// time a separately scrambled van der Corput sequence, each light pair its own seed.
-    Sobol,
-}
-
-impl SamplerKind {
-    /// The name used in files and the CLI.
-    #[must_use]
-    pub fn name(self) -> &'static str {
-        match self {
-            SamplerKind::Independent => "independent",
-            SamplerKind::Stratified => "stratified",
-            SamplerKind::Sobol => "sobol",
         }
     }
 }

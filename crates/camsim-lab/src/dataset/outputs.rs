@@ -259,14 +259,14 @@ pub fn write_item(
         let mean_variance_known = mean_variance_is_var1spp_over_spp(plan.scene.render.sampler);
         if mean_variance_known {
             for (c, name) in ["R.var", "G.var", "B.var"].into_iter().enumerate() {
-                chans.push((name, plane(&|i| e.variance[i][c] / spp)));
+                chans.push((name, plane(&|i| e.variance_1spp[i][c] / spp)));
             }
         }
         for (c, name) in ["R.var1spp", "G.var1spp", "B.var1spp"]
             .into_iter()
             .enumerate()
         {
-            chans.push((name, plane(&|i| e.variance[i][c])));
+            chans.push((name, plane(&|i| e.variance_1spp[i][c])));
         }
         let mut text = conventions_text(&ORACLE_CONVENTIONS);
         text.insert(

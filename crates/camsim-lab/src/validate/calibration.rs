@@ -292,7 +292,7 @@ pub fn known_shift_detection_spp(
         let mut best: Option<(f64, f64, f64, f64)> = None;
         for c in 0..3 {
             let delta = alternative.mean[i][c] - null.mean[i][c];
-            let (v0, v1) = (null.variance[i][c], alternative.variance[i][c]);
+            let (v0, v1) = (null.variance_1spp[i][c], alternative.variance_1spp[i][c]);
             let v = v0.max(v1);
             // The oracle's sums leave ~1e-17 relative residues in the means (and ~1e-34 variances).
             let floor = 1e-9 * null.mean[i][c].abs().max(alternative.mean[i][c].abs());
@@ -639,7 +639,7 @@ mod tests {
             probability_errors: vec![],
             edge_sensitivity_per_rad: vec![0.0; 2],
             mean: vec![[mean; 3]; 2],
-            variance: vec![[var; 3]; 2],
+            variance_1spp: vec![[var; 3]; 2],
             tolerance: 1e-6,
             unconverged_pixels: 0,
         };

@@ -244,7 +244,7 @@ pub fn render_plane(scene: &Scene, spp: u32, seed: u64) -> Plane {
     Plane {
         width: img.width,
         rgb: widen(&img.rgb),
-        var: widen(&img.variance),
+        var: widen(&img.variance_of_mean),
     }
 }
 

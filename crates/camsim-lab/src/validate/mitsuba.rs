@@ -226,7 +226,7 @@ fn selected_pixel_z2(root: &Path, scene: &Scene, r: &PairVerdict) -> Result<Vec<
     for (i, z) in r.verdict.z_image.iter().enumerate() {
         let (mut sum, mut count) = (0.0, 0usize);
         for (c, zc) in z.iter().enumerate() {
-            let (v, c4) = (expected.variance[i][c], expected.central4(i, c));
+            let (v, c4) = (expected.variance_1spp[i][c], expected.central4(i, c));
             // Variance well above the rounding floor (so z is noise, not rounding), and a batch
             // mean whose excess kurtosis (κ₁ − 3)/B is small.
             let floor = rounding_floor(expected.mean[i][c], 0.0);

@@ -23,9 +23,8 @@ use crate::shader::hash::{HashKind, WINNER};
 use crate::shader::post::kernel::KernelKind;
 use crate::shader::post::{DofMethod, MotionMethod, MotionSettings};
 use crate::shader::taa::{History, Jitter, temporal_accumulate};
+use camsim::image::Image;
 use camsim::io::{IoError, write_atomic, write_heat_png, write_png_preview};
-use camsim::render::{Image, ImageMeta};
-use camsim::scene::SamplerKind;
 use serde::Serialize;
 use std::io::Write;
 use std::path::Path;
@@ -81,28 +80,7 @@ const ERR_HEAD: &str = "edge RMSE | edge max | interior RMSE | interior max | al
 
 /// Write an RGB buffer as an sRGB PNG preview (clipped to [0, 1]).
 pub fn write_rgb_png(path: &Path, width: u32, height: u32, rgb: &[[f32; 3]]) -> Result<(), String> {
-    let n = rgb.len();
-    let img = Image {
-        width,
-        height,
-        rgb: rgb.to_vec(),
-        variance: vec![[0.0; 3]; n],
-        depth_z_m: vec![0.0; n],
-        distance_m: vec![0.0; n],
-        motion_u_px: vec![0.0; n],
-        motion_v_px: vec![0.0; n],
-        coc_px: vec![0.0; n],
-        meta: ImageMeta {
-            spp: 1,
-            seed: 0,
-            sampler: SamplerKind::Independent,
-            focus_distance_m: 0.0,
-            f_number: 0.0,
-            exposure_s: 0.0,
-            focal_length_m: 0.0,
-            render_time_s: 0.0,
-        },
-    };
+    let img = Image::from_rgb(width, height, rgb.to_vec());
     write_png_preview(path, &img).map_err(io_err)
 }
 

@@ -59,7 +59,7 @@ pub fn compare_scene_with_reference(
     }
     let widen =
         |plane: &[[f32; 3]]| -> Vec<[f64; 3]> { plane.iter().map(|p| p.map(f64::from)).collect() };
-    let (a, var_a) = (widen(&ours.rgb), widen(&ours.variance));
+    let (a, var_a) = (widen(&ours.rgb), widen(&ours.variance_of_mean));
     let b = theirs.rgb(["R", "G", "B"]).map_err(|e| e.to_string())?;
     let var_b = theirs
         .rgb(["R.var", "G.var", "B.var"])
