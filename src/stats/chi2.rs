@@ -17,6 +17,7 @@
 //! z-score `(O−E)/sqrt(E)`) are written to `dump_dir/<label>/`. Derivation:
 //! `papers/chi2-harness.md`.
 
+pub use super::region::UniformRegion;
 use super::sidak::{SidakError, sidak_per_test_alpha};
 use crate::geometry::Rect;
 use crate::io::png_io::heat_rgb8;
@@ -25,20 +26,6 @@ use glam::DVec2;
 use serde::Serialize;
 use statrs::distribution::{ChiSquared, ContinuousCDF};
 use std::path::{Path, PathBuf};
-
-/// A planar region whose uniform density the harness tests samples against (every
-/// `sampling::aperture::ApertureShape` is one). Areas must be exact: the expected counts are
-/// their ratios.
-pub trait UniformRegion {
-    /// Area of the region.
-    fn area(&self) -> f64;
-    /// Whether `p` lies in the closed region.
-    fn contains(&self, p: DVec2) -> bool;
-    /// Tight axis-aligned bounds.
-    fn bounds(&self) -> Rect;
-    /// Exact area of the region ∩ `rect`.
-    fn area_in_rect(&self, rect: &Rect) -> f64;
-}
 
 /// Settings of one χ² test.
 #[derive(Debug, Clone, PartialEq)]

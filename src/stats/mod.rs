@@ -4,4 +4,5 @@ pub mod chi2;
 pub mod consistency;
 pub mod ks;
 pub mod quadrature;
+mod region;
 pub mod sidak;
