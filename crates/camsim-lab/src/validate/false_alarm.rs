@@ -3,8 +3,8 @@
 //! A seed *false-alarms* when any goodness-of-fit check fails on it (they all test true nulls),
 //! so with one Šidák split over `m` independent checks the probability of a failing seed is
 //! `1 − (1 − α₁)^m = α`. [`measure`] counts failing seeds and gives the binomial tail of that
-//! count under rate α; twins that were not rejected (power misses) and exact checks that failed
-//! are counted apart, since neither is a false alarm. `camsim validate --false-alarm-seeds K`
+//! count under rate α; twins that were not rejected (power misses) and exact or uncalibrated
+//! checks that failed are counted apart, since neither is a false alarm. `camsim validate --false-alarm-seeds K`
 //! runs it; `tests/validate_false_alarm.rs` runs a reduced version.
 
 use super::{CheckKind, Report, ValidateOptions, fit_count, plan, run_plans, sidak};
@@ -19,7 +19,8 @@ pub struct SeedRun {
     pub false_alarms: Vec<String>,
     /// Power twins and domain twins that were not rejected.
     pub twin_misses: Vec<String>,
-    /// Exact checks that failed or could not run.
+    /// Exact and uncalibrated checks that failed or could not run (neither is a false alarm of
+    /// the α split).
     pub exact_failures: Vec<String>,
     /// The smallest p-value of the goodness-of-fit checks that have one: the seed false-alarms
     /// at any per-check level above it.
@@ -83,7 +84,7 @@ pub fn measure_at(
             seed,
             false_alarms: names(&report, &[CheckKind::GoodnessOfFit]),
             twin_misses: names(&report, &[CheckKind::PowerTwin, CheckKind::DomainTwin]),
-            exact_failures: names(&report, &[CheckKind::Exact]),
+            exact_failures: names(&report, &[CheckKind::Exact, CheckKind::Uncalibrated]),
             smallest_fit_p: report
                 .checks
                 .iter()

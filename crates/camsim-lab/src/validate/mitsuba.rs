@@ -1,9 +1,11 @@
 //! Mitsuba group: the stored references' manifest, camsim renders compared with them, and the
 //! CoC equivalence table (`validation/coc_table.csv`), all read under the data root.
 //!
-//! Each comparison and the CoC table are goodness-of-fit checks inside the suite's one Šidák
-//! split: each receives the per-check level `α₁` as its own family level (over pixels, or over
-//! table comparisons). The seed-variant and shader-form rows are power twins of the CoC table.
+//! The mean z² of a comparison and the CoC table are goodness-of-fit checks inside the suite's one
+//! Šidák split: each receives the per-check level `α₁` as its own family level. The pixel rule
+//! (≥ `REQUIRED_PASS_FRACTION` of pixels within |z| ≤ the bound at `α₁`) has no proven
+//! false-alarm rate, so it is an uncalibrated check outside the split. The seed-variant and
+//! shader-form rows are power twins of the CoC table.
 
 use super::reference::{
     COC_TABLE, COMPARE_SPP, CocRow, MANIFEST, REFERENCE_SCENES, check_manifest,
@@ -43,8 +45,8 @@ pub fn plan(plans: &mut Vec<Planned>, base_seed: u64, root: &Path) {
         },
     ));
     for name in REFERENCE_SCENES {
-        // One render, judged by the pixel rule and, where calibrated, by its mean z²: each
-        // statistic is a check of its own in the α split; they share the render and its seed.
+        // One render, judged by the pixel rule (uncalibrated, outside the α split) and, where
+        // calibrated, by its mean z² (in the split); they share the render and its seed.
         let seed = case_seed(base_seed, GROUP, name);
         let mut statistics = vec![Statistic::PixelFraction];
         if MEAN_Z2_SCENES.contains(&name) {
@@ -54,7 +56,7 @@ pub fn plan(plans: &mut Vec<Planned>, base_seed: u64, root: &Path) {
             .iter()
             .map(|s| {
                 let check = format!("{name}: camsim render vs stored Mitsuba reference ({s})");
-                (check, CheckKind::GoodnessOfFit)
+                (check, s.kind())
             })
             .collect();
         let root = root.to_path_buf();
@@ -142,10 +144,20 @@ enum Statistic {
     MeanZ2,
 }
 
+impl Statistic {
+    /// The pixel rule's false-alarm rate is not proven, so it takes no share of α.
+    fn kind(self) -> CheckKind {
+        match self {
+            Statistic::PixelFraction => CheckKind::Uncalibrated,
+            Statistic::MeanZ2 => CheckKind::GoodnessOfFit,
+        }
+    }
+}
+
 impl std::fmt::Display for Statistic {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         f.write_str(match self {
-            Statistic::PixelFraction => "failing pixel fraction",
+            Statistic::PixelFraction => "failing pixel fraction, uncalibrated",
             Statistic::MeanZ2 => "mean z² of near-normal entries",
         })
     }
@@ -201,8 +213,9 @@ fn judge_comparison(name: &str, c: &Result<Compared, String>, statistic: Statist
             p_value: None,
             rejected: r.verdict.pass_fraction < REQUIRED_PASS_FRACTION,
             detail: format!(
-                "camsim {COMPARE_SPP} spp vs Mitsuba: {:.4} of pixels within |z| ≤ {:.2} (need ≥ \
-                 {REQUIRED_PASS_FRACTION}); mean z² over all noisy entries {:.3}{}",
+                "uncalibrated rule, outside the α split: camsim {COMPARE_SPP} spp vs Mitsuba: {:.4} \
+                 of pixels within |z| ≤ {:.2} (need ≥ {REQUIRED_PASS_FRACTION}); mean z² over all \
+                 noisy entries {:.3}{}",
                 r.verdict.pass_fraction,
                 r.verdict.z_threshold,
                 r.mean_z2_noisy,
@@ -338,5 +351,29 @@ fn coc_table(root: &Path, k: usize, alpha1: f64) -> Outcome {
             v.distinguishable,
             100.0 * v.worst_rel_error
         ),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Planning only (nothing runs): the pixel rule is uncalibrated and outside the α split; the
+    /// mean z² and the CoC table are the group's goodness-of-fit checks.
+    #[test]
+    fn only_calibrated_statistics_take_a_share_of_alpha() {
+        let mut plans = Vec::new();
+        plan(&mut plans, 0, Path::new("/nonexistent"));
+        let checks: Vec<_> = plans.iter().flat_map(|p| p.checks.iter()).collect();
+        let of = |k: CheckKind| checks.iter().filter(|(_, kind)| *kind == k).count();
+        assert_eq!(of(CheckKind::Uncalibrated), REFERENCE_SCENES.len());
+        assert!(
+            checks
+                .iter()
+                .filter(|(n, _)| n.contains("failing pixel fraction"))
+                .all(|(_, k)| *k == CheckKind::Uncalibrated)
+        );
+        assert_eq!(of(CheckKind::GoodnessOfFit), MEAN_Z2_SCENES.len() + 1);
+        assert_eq!(super::super::fit_count(&plans), MEAN_Z2_SCENES.len() + 1);
     }
 }

@@ -12,8 +12,8 @@
 //!   is run at the Šidák level `α₁ = 1 − (1 − α)^(1/m)`, so the probability that *any* of them
 //!   rejects is `1 − (1 − α₁)^m = α` for independent checks (and at most α under positive
 //!   dependence). Every group's statistical checks are in this count: aperture χ², shutter KS,
-//!   rejection acceptance rates, renders against the oracle and against the stored Mitsuba
-//!   references, the mean z² of those comparisons and the CoC table. A check that is itself a
+//!   rejection acceptance rates, renders against the oracle, the mean z² of the renders against
+//!   the stored Mitsuba references and the CoC table. A check that is itself a
 //!   family (an image of many pixels, a table of many rows) receives `α₁` as *its* family level
 //!   and splits it again internally.
 //! - **Power twins** ([`CheckKind::PowerTwin`]) run the same statistic on a deliberately broken
@@ -24,6 +24,10 @@
 //!   reported separately from power twins because they say nothing about the statistic.
 //! - **Exact checks** ([`CheckKind::Exact`]) are deterministic measurements against a tolerance
 //!   (ray-traced CoC, hashes, Poisson spacing); they cannot raise a random false alarm.
+//! - **Uncalibrated checks** ([`CheckKind::Uncalibrated`]) are rules whose false-alarm rate is
+//!   not proven: the Mitsuba comparisons' pixel rule (≥ `REQUIRED_PASS_FRACTION` of pixels
+//!   within the per-pixel bound). They must pass but take no share of α, so the split's promise
+//!   covers only the checks that can keep it.
 //!
 //! Every random input is drawn from a generator seeded by hashing (base seed, group, case name)
 //! ([`case_seed`]), so different base seeds give independent replications of every check.
@@ -66,6 +70,9 @@ pub enum CheckKind {
     DomainTwin,
     /// A deterministic measurement against a tolerance.
     Exact,
+    /// A rule with no proven false-alarm rate (the Mitsuba comparisons' pixel rule): passes when
+    /// it does not reject; takes no share of the family-wise α and is reported apart.
+    Uncalibrated,
 }
 
 impl CheckKind {
@@ -205,7 +212,9 @@ impl CheckResult {
             Outcome::Error(e) => (f64::INFINITY, None, 0.0, Decision::Error, e),
         };
         let passed = match kind {
-            CheckKind::GoodnessOfFit | CheckKind::Exact => decision == Decision::NotRejected,
+            CheckKind::GoodnessOfFit | CheckKind::Exact | CheckKind::Uncalibrated => {
+                decision == Decision::NotRejected
+            }
             CheckKind::PowerTwin => decision == Decision::RejectedByStatistic,
             CheckKind::DomainTwin => decision == Decision::RejectedByDomain,
         };

@@ -83,13 +83,15 @@ impl Report {
         let failed = self.failures().count();
         s += &format!(
             "\n{} goodness-of-fit checks at α₁ = {:.3e} each (Šidák: family α = {:.1e}), {} power \
-             twins (must be rejected by the statistic), {} domain twins, {} exact checks\n",
+             twins (must be rejected by the statistic), {} domain twins, {} exact checks, {} \
+             uncalibrated measured checks (must pass; outside the α split)\n",
             self.fit_checks,
             self.per_check_alpha,
             self.family_alpha,
             self.count(CheckKind::PowerTwin),
             self.count(CheckKind::DomainTwin),
             self.count(CheckKind::Exact),
+            self.count(CheckKind::Uncalibrated),
         );
         s += &format!(
             "{} checks, {} failed: {}\n",
