@@ -12,7 +12,7 @@ use camsim::ops::{
     CheckImage, Compare, CompareImage, JudgedImage, Oracle, Precomputed, Render as RenderRequest,
     Variance, accumulator_from_name, rays_from_name, sampler_from_name, statistic_from_name,
 };
-use camsim::oracle::{ExpectedImage, LayeredScene, Verdict};
+use camsim::oracle::{Accumulator, ExpectedImage, LayeredScene, Verdict};
 use camsim::render::render as render_scene;
 use pyo3::exceptions::PyTypeError;
 use pyo3::prelude::*;
@@ -398,24 +398,40 @@ fn compare_side(
     Ok((image, var))
 }
 
-fn compare_image<'a>(image: &'a RgbArg, var: Option<&'a RgbArg>) -> CompareImage<'a> {
+fn compare_image<'a>(
+    image: &'a RgbArg,
+    var: Option<&'a RgbArg>,
+    accumulator: Accumulator,
+) -> CompareImage<'a> {
     CompareImage {
         width: image.width,
         height: image.height,
         rgb: &image.rgb,
         variance: var.map(|v| Variance::OneSample(&v.rgb)),
         sample_types: [image.sample_type; 3],
-        accumulator: camsim::oracle::Accumulator::Unknown,
+        accumulator,
     }
+}
+
+/// A side's `accumulator_a` / `accumulator_b` keyword (`field`): None is `unknown` (an array
+/// records none).
+fn compare_accumulator(field: &'static str, name: Option<&str>) -> PyResult<Accumulator> {
+    name.map_or(Ok(Accumulator::Unknown), |n| {
+        accumulator_from_name(n).map_err(|e| param_error(camsim::ops::ParamError { field, ..e }))
+    })
 }
 
 /// `camsim compare`: the verdict for two renders of one scene, each with its one-sample variance
 /// (`camsim::ops::Compare`); the serialised `Comparison` as a dict, plus the z image `z`.
 /// `statistic`: `bounded` (None: the default; calibrated at every spp for samples in
-/// `[0, sample_max]`; variances optional) or `normal` (approximate).
+/// `[0, sample_max]`; variances optional) or `normal` (approximate). `accumulator_a` /
+/// `accumulator_b` name how each renderer summed a pixel's samples (`"f32"`, `"f64"`,
+/// `"pairwise"`, `"kahan"` or `"unknown"`; None: `"unknown"`, the loosest, since an array records
+/// none; the CLI reads each EXR's `camsim/accumulator`).
 #[pyfunction]
 #[pyo3(signature = (a, b, *, spp_a, spp_b, var_a=None, var_b=None, alpha=None,
-    statistic=None, sample_max=None, scene=None, batches_a=None, batches_b=None))]
+    statistic=None, sample_max=None, scene=None, batches_a=None, batches_b=None,
+    accumulator_a=None, accumulator_b=None))]
 #[allow(clippy::too_many_arguments)]
 fn compare<'py>(
     py: Python<'py>,
@@ -431,8 +447,14 @@ fn compare<'py>(
     scene: Option<&Bound<'py, PyAny>>,
     batches_a: Option<u32>,
     batches_b: Option<u32>,
+    accumulator_a: Option<&str>,
+    accumulator_b: Option<&str>,
 ) -> PyResult<Bound<'py, PyDict>> {
     entry("compare", || {
+        let (acc_a, acc_b) = (
+            compare_accumulator("accumulator_a", accumulator_a)?,
+            compare_accumulator("accumulator_b", accumulator_b)?,
+        );
         let defaults = Compare::new(spp_a, spp_b);
         let request = Compare {
             alpha: alpha.unwrap_or(defaults.alpha),
@@ -454,8 +476,8 @@ fn compare<'py>(
         let (ib, vb) = compare_side("b", "var_b", b, var_b)?;
         let r = compute(py, || {
             request.judge(
-                &compare_image(&ia, va.as_ref()),
-                &compare_image(&ib, vb.as_ref()),
+                &compare_image(&ia, va.as_ref(), acc_a),
+                &compare_image(&ib, vb.as_ref(), acc_b),
                 layered.as_ref(),
             )
         })?

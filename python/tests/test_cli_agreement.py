@@ -269,6 +269,27 @@ def test_compare_json_is_the_package_result(cli, files, kwargs):
     assert doc["statistic"] == kwargs.get("statistic", "bounded")
 
 
+def test_compare_accumulators_are_what_the_cli_reads(cli, files):
+    """Two camsim renders record accumulator "f64"; the CLI reads it from each EXR, the package is
+    given it as accumulator_a / accumulator_b (None: unknown, the loosest)."""
+    a, b = files["render"], files["render2"]
+    doc = cli_json(cli, "compare", a, b, "--spp-a", SPP, "--spp-b", SPP, "--scene", files["scene"])
+    sides = []
+    for path in (a, b):
+        ch = camsim.read_exr(path)
+        rgb = np.stack([ch[c] for c in "RGB"], axis=-1)
+        var = (np.stack([ch[c + ".var"] for c in "RGB"], axis=-1).astype(np.float64) * SPP
+               if "R.var" in ch else None)
+        sides.append((rgb, var))
+    (ra, va), (rb, vb) = sides
+    kw = {"spp_a": SPP, "spp_b": SPP, "var_a": va, "var_b": vb, "scene": str(files["scene"])}
+    same_result(doc, camsim.compare(ra, rb, accumulator_a="f64", accumulator_b="f64", **kw),
+                rel=1e-9)
+    for side in ("accumulator_a", "accumulator_b"):
+        with pytest.raises(ValueError, match=side + " must be "):
+            camsim.compare(ra, rb, **{side: "f16"}, **kw)
+
+
 def test_compare_errors_are_the_packages(cli, files):
     a = files["oracle"]
     rgb, var = compare_inputs(a)
