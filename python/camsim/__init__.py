@@ -274,7 +274,8 @@ def compare(a: Union[np.ndarray, Render], b: Union[np.ndarray, Render], *, spp_a
             alpha: Optional[float] = None, statistic: Optional[str] = None,
             sample_max: Union[None, float, Sequence[float]] = None,
             scene: Union[None, Scene, str] = None, batches_a: Optional[int] = None,
-            batches_b: Optional[int] = None) -> ImageCheck:
+            batches_b: Optional[int] = None, accumulator_a: Optional[str] = None,
+            accumulator_b: Optional[str] = None) -> ImageCheck:
     """The verdict for two renders of one scene when no oracle exists (``camsim compare``).
 
     ``a``, ``b``: (H, W, 3|4) float images of the same size, or ``Render`` results (their own
@@ -289,6 +290,10 @@ def compare(a: Union[np.ndarray, Render], b: Union[np.ndarray, Render], *, spp_a
     Variances are optional (without them, Hoeffding's bound). ``batches_a``/``batches_b``
     (2..=1048576): the variance comes from that many batch means. ``statistic="normal"``: the
     approximate normal z (needs variances; false-alarms at low spp).
+
+    ``accumulator_a``/``accumulator_b``: how each renderer summed a pixel's samples (``"f32"``,
+    ``"f64"``, ``"pairwise"``, ``"kahan"`` or ``"unknown"``; None: ``"unknown"``, the loosest), as
+    the CLI reads each EXR's ``camsim/accumulator``.
     """
     a, var_a = _image_and_variance(a, var_a, spp_a)
     b, var_b = _image_and_variance(b, var_b, spp_b)
@@ -298,4 +303,6 @@ def compare(a: Union[np.ndarray, Render], b: Union[np.ndarray, Render], *, spp_a
         sample_max = [float(m) for m in sample_max]
     return ImageCheck(_native.compare(a, b, spp_a=spp_a, spp_b=spp_b, var_a=var_a, var_b=var_b,
                                       alpha=alpha, statistic=statistic, sample_max=sample_max,
-                                      scene=scene, batches_a=batches_a, batches_b=batches_b))
+                                      scene=scene, batches_a=batches_a, batches_b=batches_b,
+                                      accumulator_a=accumulator_a,
+                                      accumulator_b=accumulator_b))
