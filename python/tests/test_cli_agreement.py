@@ -189,7 +189,11 @@ def test_check_image_against_a_stored_oracle_is_the_package_result(cli, files):
     res = camsim.check_image(scene, rgb_of(files["render"]), spp=SPP, accumulator="f64",
                              fit=False, expected=camsim.oracle(scene, tolerance=1e-6))
     # The EXR stores the oracle's probabilities to 48 bits, the package holds them in f64: the
-    # statistics agree to ~1e-9 (measured), not bit for bit.
+    # statistics agree to ~1e-9 (measured), not bit for bit. The stored error bounds are rounded
+    # up (so a stored bound stays a bound): the CLI's oracle resolution is a little larger.
+    stored, held = doc.pop("oracle_resolution"), res.to_dict()["oracle_resolution"]
+    assert held <= stored <= 1.01 * held, (stored, held)
+    doc["oracle_resolution"] = held
     same_result(doc, res, rel=1e-7)
     assert doc["passed"] == res.passed
 

@@ -243,7 +243,9 @@ def test_long_computations_release_the_gil(scene):
         time.sleep(0.01)
         before = ticks[0]
         start = time.perf_counter()
-        camsim.oracle(scene, tolerance=1e-6)
+        # A moving layer keeps the oracle on its quadrature (static pixels are closed form and
+        # too fast to time).
+        camsim.oracle(camsim.load_scene(scene_path("oracle_motion_trapezoid")), tolerance=1e-7)
         elapsed = time.perf_counter() - start
         during = ticks[0] - before
     finally:
