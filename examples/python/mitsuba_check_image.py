@@ -20,8 +20,10 @@ import json
 import os
 import sys
 import time
+from typing import Any, Dict, List, Optional
 
 import numpy as np
+import numpy.typing as npt
 
 import camsim
 
@@ -29,10 +31,11 @@ REPO = os.path.abspath(os.path.join(os.path.dirname(__file__), "..", ".."))
 DEFAULT_SCENE = os.path.join(REPO, "data", "scenes", "mitsuba_dof_layers.json")
 
 
-def scene_with(path, width_px=None, aperture_scale=1.0):
+def scene_with(path: str, width_px: Optional[int] = None,
+               aperture_scale: float = 1.0) -> camsim.Scene:
     """The scene file as a camsim.Scene, optionally resized and with its aperture scaled."""
     with open(path) as f:
-        d = json.load(f)
+        d: Dict[str, Any] = json.load(f)
     cam = d["camera"]
     if width_px is not None:
         w, h = cam["resolution_px"]
@@ -45,7 +48,8 @@ def scene_with(path, width_px=None, aperture_scale=1.0):
     return camsim.Scene.from_dict(d)
 
 
-def render_with_mitsuba(scene, spp, seed, variant):
+def render_with_mitsuba(scene: camsim.Scene, spp: int, seed: int,
+                        variant: str) -> npt.NDArray[np.float32]:
     """Mitsuba 3's render of a camsim scene: float32 (H, W, 3), rows top to bottom."""
     import mitsuba as mi
 
@@ -57,8 +61,8 @@ def render_with_mitsuba(scene, spp, seed, variant):
     return np.array(image, dtype=np.float32)[..., :3]
 
 
-def main(argv=None):
-    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+def main(argv: Optional[List[str]] = None) -> int:
+    ap = argparse.ArgumentParser(description=(__doc__ or "").split("\n\n")[0])
     ap.add_argument("scene", nargs="?", default=DEFAULT_SCENE, help="layered camsim scene (JSON)")
     ap.add_argument("--spp", type=int, default=64, help="samples per pixel (default 64)")
     ap.add_argument("--seed", type=int, default=1, help="Mitsuba sampler seed (default 1)")

@@ -1,61 +1,36 @@
 # Type stubs of the camsim Python package (the public API; units and ranges in the docstrings).
-from os import PathLike
-from typing import Any, Callable, Dict, List, Literal, Optional, Sequence, Tuple, Union, overload
+# The compiled classes and functions are typed in _native.pyi and re-exported here; the judges'
+# result classes (camsim/__init__.py) hold the fields of the CLI's --json documents.
+from typing import Any, Dict, List, Literal, Optional, Sequence, Tuple, TypedDict, Union, overload
 
 import numpy as np
 import numpy.typing as npt
 
-__version__: str
-
-_Path = Union[str, PathLike[str]]
-_SceneArg = Union["Scene", _Path]
-_Shape = Literal["circle", "polygon", "convex"]
-_Method = Literal["polar", "polar-linear", "concentric", "rejection", "fan"]
-_Curve = Literal["box", "triangle", "trapezoid", "tabulated"]
-
-class InternalError(RuntimeError): ...
-
-class ThinLens:
-    def __init__(self, *, focal_length_mm: float, focus_distance_m: float,
-                 f_number: Optional[float] = ..., aperture_diameter_mm: Optional[float] = ...) -> None: ...
-    @property
-    def focal_length_mm(self) -> float: ...
-    @property
-    def f_number(self) -> float: ...
-    @property
-    def aperture_diameter_mm(self) -> float: ...
-    @property
-    def focus_distance_m(self) -> float: ...
-    @property
-    def image_distance_mm(self) -> float: ...
-    @property
-    def magnification(self) -> float: ...
-    def coc_diameter_mm(self, depth_m: float) -> float: ...
-    def signed_coc_mm(self, depth_m: float) -> float: ...
-    def hyperfocal_m(self, coc_limit_mm: float = ...) -> float: ...
-    def dof_limits_m(self, coc_limit_mm: float = ...) -> Tuple[float, float]: ...
-    def to_dict(self) -> Dict[str, float]: ...
-
-def coc(*, focal_length_mm: float, f_number: float, focus_distance_m: Optional[float] = ...,
-        depth_m: float, sensor_width_mm: float = ..., width_px: int = ...,
-        coc_limit_mm: float = ..., framing: Literal["physical", "focal-length"] = ...,
-        focus_m: Optional[float] = ...) -> Dict[str, Any]: ...
-
-@overload
-def sample_aperture(*, shape: _Shape, blades: Optional[int] = ..., rotation_deg: Optional[float] = ...,
-                    roundness: Optional[float] = ..., squeeze: float = ...,
-                    vertices: Optional[Sequence[Tuple[float, float]]] = ...,
-                    method: Optional[_Method] = ..., n: int, seed: int,
-                    return_tries: Literal[False] = ...) -> npt.NDArray[np.float64]: ...
-@overload
-def sample_aperture(*, shape: _Shape, blades: Optional[int] = ..., rotation_deg: Optional[float] = ...,
-                    roundness: Optional[float] = ..., squeeze: float = ...,
-                    vertices: Optional[Sequence[Tuple[float, float]]] = ...,
-                    method: Optional[_Method] = ..., n: int, seed: int,
-                    return_tries: Literal[True]) -> Tuple[npt.NDArray[np.float64], int]: ...
-def acceptance_rate(*, shape: _Shape, blades: Optional[int] = ..., rotation_deg: Optional[float] = ...,
-                    roundness: Optional[float] = ..., squeeze: float = ...,
-                    vertices: Optional[Sequence[Tuple[float, float]]] = ...) -> float: ...
+from ._native import (
+    Expected as Expected,
+    InternalError as InternalError,
+    Scene as Scene,
+    ThinLens as ThinLens,
+    __version__ as __version__,
+    acceptance_rate as acceptance_rate,
+    coc as coc,
+    export_mitsuba as export_mitsuba,
+    load_scene as load_scene,
+    oracle as oracle,
+    read_exr as read_exr,
+    sample_aperture as sample_aperture,
+    sample_shutter as sample_shutter,
+)
+from ._native import (
+    _Accumulator,
+    _Curve,
+    _FloatArray,
+    _Rays,
+    _SceneArg,
+    _Sampler,
+    _Shape,
+    _Statistic,
+)
 
 class _Result:
     def to_dict(self) -> Dict[str, Any]: ...
@@ -72,19 +47,19 @@ class SampleCheck(_Result):
     sample_count: int
     resolution: int
     pooled_cells: int
+    low_power: bool
+    label: str
+    dump: Optional[str]
     # Present only when verdict == "outside_domain" (samples outside the aperture).
     outside_count: int
-    first_outside: Tuple[float, float]
+    first_outside: List[float]  # [x, y]
+    # Present only when verdict == "samples_in_zero_pdf_cells".
+    zero_pdf_count: int
 
-def check_samples(points: npt.NDArray[np.floating[Any]], *, shape: _Shape, blades: Optional[int] = ...,
+def check_samples(points: _FloatArray, *, shape: _Shape, blades: Optional[int] = ...,
                   rotation_deg: Optional[float] = ..., roundness: Optional[float] = ...,
                   squeeze: float = ..., vertices: Optional[Sequence[Tuple[float, float]]] = ...,
                   resolution: int = ..., alpha: float = ..., tests: int = ...) -> SampleCheck: ...
-
-def sample_shutter(*, curve: _Curve = ..., open_s: float, close_s: float, peak: float = ...,
-                   rise: float = ..., fall: float = ..., values: Optional[Sequence[float]] = ...,
-                   readout_s: Optional[float] = ..., rows: Optional[int] = ..., row: Optional[int] = ...,
-                   n: int, seed: int = ...) -> npt.NDArray[np.float64]: ...
 
 class ShutterCheck(_Result):
     passed: bool
@@ -97,27 +72,11 @@ class ShutterCheck(_Result):
     open_s: float
     close_s: float
 
-def check_shutter_samples(times: npt.NDArray[np.floating[Any]], *, curve: _Curve = ..., open_s: float,
+def check_shutter_samples(times: _FloatArray, *, curve: _Curve = ..., open_s: float,
                           close_s: float, peak: float = ..., rise: float = ..., fall: float = ...,
                           values: Optional[Sequence[float]] = ..., readout_s: Optional[float] = ...,
                           rows: Optional[int] = ..., row: Optional[int] = ...,
                           alpha: float = ...) -> ShutterCheck: ...
-
-class Scene:
-    @staticmethod
-    def from_json(text: str) -> Scene: ...
-    @staticmethod
-    def from_dict(d: Dict[str, Any]) -> Scene: ...
-    @property
-    def resolution_px(self) -> Tuple[int, int]: ...
-    @property
-    def is_layered(self) -> bool: ...
-    def to_json(self) -> str: ...
-    def to_dict(self) -> Dict[str, Any]: ...
-
-def load_scene(path: _Path) -> Scene: ...
-def export_mitsuba(scene: _SceneArg, *, transform: Optional[Callable[[List[List[float]]], Any]] = ...) -> Dict[str, Any]: ...
-def read_exr(path: _Path) -> Dict[str, npt.NDArray[np.float32]]: ...
 
 class Render(_Result):
     rgb: npt.NDArray[np.float32]
@@ -128,98 +87,132 @@ class Render(_Result):
     coc_px: npt.NDArray[np.float32]
     spp: int
     seed: int
-    sampler: str
+    sampler: _Sampler
     render_time_s: float
 
 def render(scene: _SceneArg, *, spp: Optional[int] = ..., seed: Optional[int] = ...,
-           threads: Optional[int] = ...,
-           sampler: Optional[Literal["independent", "stratified", "sobol"]] = ...,
+           threads: Optional[int] = ..., sampler: Optional[_Sampler] = ...,
            allow_large: bool = ...) -> Render: ...
 
-class Expected:
-    @property
-    def mean(self) -> npt.NDArray[np.float64]: ...
-    @property
-    def variance_1spp(self) -> npt.NDArray[np.float64]: ...
-    @property
-    def central4_1spp(self) -> npt.NDArray[np.float64]: ...
-    @property
-    def tolerance(self) -> float: ...
-    @property
-    def unconverged_pixels(self) -> int: ...
-    @property
-    def resolution_px(self) -> Tuple[int, int]: ...
-    def to_dict(self) -> Dict[str, Any]: ...
+class _WorstPixel(TypedDict):
+    # camsim::oracle::Entry: the pixel (x right, y down), channel 0..3 (R, G, B, the global test).
+    x: int
+    y: int
+    channel: int
+    value: float
+    expected: float
+    p_value: float
+    method: Optional[str]
+    score: float
 
-def oracle(scene: _SceneArg, *, tolerance: Optional[float] = ...,
-           allow_large: bool = ...) -> Expected: ...
+class _ChannelTest(TypedDict):
+    statistic: float
+    dof: int
+    p_value: float
+
+class _CocFit(TypedDict):
+    scale: float
+    chi2_at_fit: float
+    chi2_at_one: float
+    identifiable: bool
+
+class _NoiseMismatch(TypedDict):
+    mean_z2: float
+    implied_spp: float
 
 class ImageCheck(_Result):
+    # check_image and compare: the verdict's fields.
     passed: bool
     pass_fraction: float
     p_value: float
     z: npt.NDArray[np.float64]
-    worst: List[Dict[str, Any]]
+    worst: List[_WorstPixel]
     z_threshold: float
     pixel_level: float
     min_pixel_p: float
     failing_pixels: int
-    channels: List[Dict[str, Any]]
+    channels: List[_ChannelTest]
     alpha: float
     width: int
     height: int
+    # check_image only.
     spp: int
+    pixels: int
     sample_types: List[str]
-    accumulator: str
-    rays: str
+    accumulator: _Accumulator
+    rays: _Rays
     oracle_tolerance: float
     oracle_resolution: float
+    oracle_estimated_pixels: int
     coc_scale: Optional[float]
-    coc_fit: Optional[Dict[str, Any]]
-    noise_mismatch: Optional[Dict[str, float]]
-    statistic: str
+    coc_fit: Optional[_CocFit]
+    noise_mismatch: Optional[_NoiseMismatch]
+    # compare only.
+    statistic: _Statistic
     mean_z2_noisy: float
     @property
     def verdict(self) -> Literal["PASS", "FAIL"]: ...
+
+class _WorstEntry(TypedDict):
+    x: int
+    y: int
+    channel: int
+    mean: float
+    expected: float
+    p_value: float
+
+class _DirectionTest(TypedDict):
+    name: str
+    mean: float
+    sd: float
+    slack: float
+    t: float
+    dof: int
+    p_value: float
 
 class ReplicateCheck(_Result):
     passed: bool
     replicates: int
     spp: int
+    pixels: int
     alpha: float
     entry_level: float
     failing_entries: int
-    worst: List[Dict[str, Any]]
-    directions: List[Dict[str, Any]]
+    worst: List[_WorstEntry]
+    directions: List[_DirectionTest]
     direction_p: float
     direction_level: float
     directions_skipped: bool
     sample_types: List[str]
-    accumulator: str
-    rays: str
+    accumulator: _Accumulator
+    rays: _Rays
     oracle_tolerance: float
     oracle_resolution: float
+    oracle_estimated_pixels: int
     @property
     def verdict(self) -> Literal["PASS", "FAIL"]: ...
 
+# A list or tuple (as the wrapper tests): of arrays, of renders, or of both.
+_Replicates = Union[List[_FloatArray], List[Render], List[Union[_FloatArray, Render]],
+                    Tuple[Union[_FloatArray, Render], ...]]
+
 @overload
-def check_image(scene: _SceneArg, rgb: npt.NDArray[np.floating[Any]], *, spp: int,
+def check_image(scene: _SceneArg, rgb: _FloatArray, *, spp: int,
                 alpha: Optional[float] = ..., fit: Optional[bool] = ...,
                 expected: Optional[Expected] = ..., tolerance: Optional[float] = ...,
-                accumulator: Optional[str] = ..., rays: Optional[str] = ...,
+                accumulator: Optional[_Accumulator] = ..., rays: Optional[_Rays] = ...,
                 pit_seed: Optional[int] = ...) -> ImageCheck: ...
 @overload
-def check_image(scene: _SceneArg, rgb: Sequence[Union[npt.NDArray[np.floating[Any]], Render]], *,
+def check_image(scene: _SceneArg, rgb: _Replicates, *,
                 spp: int, alpha: Optional[float] = ..., fit: None = ...,
                 expected: Optional[Expected] = ..., tolerance: Optional[float] = ...,
-                accumulator: Optional[str] = ..., rays: Optional[str] = ...,
+                accumulator: Optional[_Accumulator] = ..., rays: Optional[_Rays] = ...,
                 pit_seed: None = ...) -> ReplicateCheck: ...
-def compare(a: Union[npt.NDArray[np.floating[Any]], Render], b: Union[npt.NDArray[np.floating[Any]], Render],
-            *, spp_a: int, spp_b: int, var_a: Optional[npt.NDArray[np.floating[Any]]] = ...,
-            var_b: Optional[npt.NDArray[np.floating[Any]]] = ..., alpha: Optional[float] = ...,
-            statistic: Optional[Literal["bounded", "normal"]] = ...,
-            sample_max: Union[None, float, Sequence[float]] = ..., scene: Optional[_SceneArg] = ...,
-            batches_a: Optional[int] = ..., batches_b: Optional[int] = ...,
-            accumulator_a: Optional[Literal["f32", "f64", "pairwise", "kahan", "unknown"]] = ...,
-            accumulator_b: Optional[Literal["f32", "f64", "pairwise", "kahan", "unknown"]] = ...
-            ) -> ImageCheck: ...
+def compare(a: Union[_FloatArray, Render], b: Union[_FloatArray, Render],
+            *, spp_a: int, spp_b: int, var_a: Optional[_FloatArray] = ...,
+            var_b: Optional[_FloatArray] = ..., alpha: Optional[float] = ...,
+            statistic: Optional[_Statistic] = ...,
+            sample_max: Union[None, float, Sequence[float], _FloatArray] = ...,
+            scene: Optional[_SceneArg] = ..., batches_a: Optional[int] = ...,
+            batches_b: Optional[int] = ..., accumulator_a: Optional[_Accumulator] = ...,
+            accumulator_b: Optional[_Accumulator] = ...) -> ImageCheck: ...

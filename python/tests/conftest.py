@@ -1,6 +1,7 @@
 """Shared fixtures: the repository's scene files and the camsim CLI binary (for agreement tests)."""
 import os
 import shutil
+from typing import Optional
 
 import pytest
 
@@ -8,11 +9,11 @@ REPO = os.path.abspath(os.path.join(os.path.dirname(__file__), "..", ".."))
 SCENES = os.path.join(REPO, "data", "scenes")
 
 
-def scene_path(name):
+def scene_path(name: str) -> str:
     return os.path.join(SCENES, name + ".json")
 
 
-def cli_binary():
+def cli_binary() -> Optional[str]:
     """$CAMSIM, else target/{debug,release}/camsim, else `camsim` on PATH; None if none exists."""
     env = os.environ.get("CAMSIM")
     if env:
@@ -25,7 +26,7 @@ def cli_binary():
 
 
 @pytest.fixture(scope="session")
-def cli():
+def cli() -> str:
     """The camsim CLI. CI sets CAMSIM (so these tests must run there); elsewhere they are skipped
     when no binary has been built (`cargo build`)."""
     path = cli_binary()

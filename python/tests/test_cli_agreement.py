@@ -1,30 +1,38 @@
 """The package and the `camsim` CLI agree: same numbers, same samples, same verdicts."""
+from __future__ import annotations
+
 import json
 import subprocess
+from pathlib import Path
+from typing import TYPE_CHECKING, Any, Callable, Dict, List, Mapping, Optional, Sequence, Tuple, TypedDict, Union
 
 import numpy as np
+import numpy.typing as npt
 import pytest
 
 import camsim
 from conftest import scene_path
 
+if TYPE_CHECKING:
+    from camsim._native import _Accumulator, _Rays, _Statistic
+
 OCCLUSION = scene_path("oracle_occlusion")
 
 
-def run(cli, *args, ok=(0,)):
+def run(cli: str, *args: object, ok: Tuple[int, ...] = (0,)) -> subprocess.CompletedProcess[str]:
     p = subprocess.run([cli, *map(str, args)], capture_output=True, text=True)
     assert p.returncode in ok, (args, p.returncode, p.stderr)
     return p
 
 
-def test_coc_json_keys_and_values(cli):
+def test_coc_json_keys_and_values(cli: str) -> None:
     out = run(cli, "coc", "--focal-length-mm", 50, "--f-number", 2, "--focus-distance-m", 2,
               "--depth-m", 4, "--json").stdout
     assert camsim.coc(focal_length_mm=50, f_number=2, focus_distance_m=2, depth_m=4) == \
         json.loads(out)
 
 
-def test_aperture_samples_are_the_cli_samples(cli):
+def test_aperture_samples_are_the_cli_samples(cli: str) -> None:
     out = run(cli, "sample", "aperture", "--shape", "polygon", "--blades", 6, "--method",
               "rejection", "--n", 500, "--seed", 1).stdout
     cli_pts = np.loadtxt(out.splitlines()[1:], delimiter=",")
@@ -32,7 +40,7 @@ def test_aperture_samples_are_the_cli_samples(cli):
     assert np.array_equal(cli_pts, pts)  # shortest round-trip decimals: bitwise
 
 
-def test_shutter_samples_are_the_cli_samples(cli):
+def test_shutter_samples_are_the_cli_samples(cli: str) -> None:
     out = run(cli, "sample", "shutter", "--curve", "triangle", "--open-s", 0, "--close-s", 0.01,
               "--n", 500, "--seed", 1).stdout
     cli_t = np.array([float(x) for x in out.split()[1:]])
@@ -41,7 +49,7 @@ def test_shutter_samples_are_the_cli_samples(cli):
 
 
 @pytest.mark.parametrize("sqrt", [True, False])
-def test_check_samples_gives_the_cli_verdict(cli, tmp_path, sqrt):
+def test_check_samples_gives_the_cli_verdict(cli: str, tmp_path: Path, sqrt: bool) -> None:
     rng = np.random.default_rng(5)
     u, v = rng.random(50_000), rng.random(50_000)
     r = np.sqrt(u) if sqrt else u
@@ -56,7 +64,7 @@ def test_check_samples_gives_the_cli_verdict(cli, tmp_path, sqrt):
     assert res.to_dict() == cli_out and isinstance(cli_out["verdict"], str)
 
 
-def test_render_is_the_cli_render(cli, tmp_path):
+def test_render_is_the_cli_render(cli: str, tmp_path: Path) -> None:
     exr = tmp_path / "render.exr"
     run(cli, "render", OCCLUSION, "--out", exr, "--spp", 16, "--seed", 3, "--quiet")
     ch = camsim.read_exr(exr)
@@ -72,13 +80,13 @@ def test_render_is_the_cli_render(cli, tmp_path):
 SPP = 64
 
 
-def flag(field):
+def flag(field: str) -> str:
     return "--" + field.replace("_", "-")
 
 
-def cli_args(kwargs):
+def cli_args(kwargs: Mapping[str, object]) -> List[object]:
     """Keywords as flags; True is a bare switch, fit=False is --no-fit."""
-    out = []
+    out: List[object] = []
     for k, v in kwargs.items():
         if k == "fit":
             out += [] if v else ["--no-fit"]
@@ -89,14 +97,14 @@ def cli_args(kwargs):
     return out
 
 
-def cli_json(cli, *args):
+def cli_json(cli: str, *args: object) -> Dict[str, Any]:
     p = run(cli, *args, "--json", ok=(0, 1))
-    doc = json.loads(p.stdout)
+    doc: Dict[str, Any] = json.loads(p.stdout)
     assert (p.returncode == 0) == doc["passed"], p.stdout
     return doc
 
 
-def close(a, b, rel):
+def close(a: object, b: object, rel: float) -> bool:
     """Equal structure; numbers within `rel` (bit for bit at 0)."""
     if isinstance(b, dict):
         assert isinstance(a, dict) and a.keys() == b.keys(), (a, b)
@@ -109,14 +117,15 @@ def close(a, b, rel):
     return a == b
 
 
-def same_result(cli_doc, res, rel=0.0):
+def same_result(cli_doc: Dict[str, Any], res: camsim.ImageCheck, rel: float = 0.0) -> None:
     ours = res.to_dict()
     z = ours.pop("z")
     assert z.shape == (ours["height"], ours["width"], 3)
     assert close(ours, cli_doc, rel), (ours, cli_doc)
 
 
-def same_error(cli, cli_argv, call, field, positional=False):
+def same_error(cli: str, cli_argv: Sequence[object], call: Callable[[], object], field: str,
+               positional: bool = False) -> None:
     """The CLI exits 2 with the package's message, the field spelled as its flag."""
     with pytest.raises(ValueError) as info:
         call()
@@ -128,7 +137,7 @@ def same_error(cli, cli_argv, call, field, positional=False):
 
 
 @pytest.fixture(scope="module")
-def files(tmp_path_factory, cli):
+def files(tmp_path_factory: pytest.TempPathFactory, cli: str) -> Dict[str, Path]:
     """oracle_occlusion at 16x12 px (the CoC fit's cost is per pixel); a camsim render of it
     (records its f64 accumulator), a second seed, the oracle's mean (records none), its stored
     oracle, and an oracle of another scene of another size."""
@@ -149,15 +158,34 @@ def files(tmp_path_factory, cli):
     return f
 
 
-def rgb_of(path):
+def rgb_of(path: Path) -> npt.NDArray[np.float32]:
     ch = camsim.read_exr(path)
     return np.stack([ch[c] for c in "RGB"], axis=-1)
+
+
+class CheckImageKw(TypedDict, total=False):
+    """check_image's keywords but spp (each is a flag of `camsim check-image`)."""
+    alpha: float
+    fit: bool
+    tolerance: float
+    accumulator: _Accumulator
+    rays: _Rays
+    pit_seed: int
+
+
+class BadCheckImageKw(TypedDict, total=False):
+    """Values both the package and the CLI refuse (out of range, or names neither knows)."""
+    spp: int
+    alpha: float
+    tolerance: float
+    accumulator: str
+    rays: str
 
 
 # (keywords, whether the image is the camsim render): the render records accumulator "f64",
 # which the CLI reads from its header and an array cannot carry, so Python is told it. The CoC
 # fit (on by default) costs ~20 oracle evaluations, so only the defaults case runs it.
-CHECK_IMAGE_CASES = [
+CHECK_IMAGE_CASES: List[Tuple[CheckImageKw, bool]] = [
     ({}, False),  # every default, on an image that records no accumulator
     ({"fit": False}, True),
     ({"fit": False, "alpha": 1e-3}, True),
@@ -169,10 +197,11 @@ CHECK_IMAGE_CASES = [
 
 
 @pytest.mark.parametrize("kwargs, render", CHECK_IMAGE_CASES)
-def test_check_image_json_is_the_package_result(cli, files, kwargs, render):
+def test_check_image_json_is_the_package_result(cli: str, files: Dict[str, Path],
+                                                kwargs: CheckImageKw, render: bool) -> None:
     image = files["render"] if render else files["oracle"]
     doc = cli_json(cli, "check-image", files["scene"], image, "--spp", SPP, *cli_args(kwargs))
-    py_kwargs = dict(kwargs)
+    py_kwargs = kwargs.copy()
     if render:
         py_kwargs.setdefault("accumulator", "f64")
     scene = camsim.load_scene(str(files["scene"]))
@@ -182,7 +211,8 @@ def test_check_image_json_is_the_package_result(cli, files, kwargs, render):
     assert (doc["coc_fit"] is None) == (kwargs.get("fit") is False)
 
 
-def test_check_image_against_a_stored_oracle_is_the_package_result(cli, files):
+def test_check_image_against_a_stored_oracle_is_the_package_result(cli: str,
+                                                                   files: Dict[str, Path]) -> None:
     doc = cli_json(cli, "check-image", files["scene"], files["render"], "--spp", SPP, "--no-fit",
                    "--expected", files["oracle"])
     scene = camsim.load_scene(str(files["scene"]))
@@ -198,7 +228,7 @@ def test_check_image_against_a_stored_oracle_is_the_package_result(cli, files):
     assert doc["passed"] == res.passed
 
 
-def test_replicates_json_is_the_package_result(cli, files):
+def test_replicates_json_is_the_package_result(cli: str, files: Dict[str, Path]) -> None:
     doc = cli_json(cli, "check-image", files["scene"], files["render"], files["render2"], "--spp",
                    SPP, "--replicates", "--accumulator", "f64", "--rays", "f64", "--alpha", 1e-3)
     res = camsim.check_image(str(files["scene"]), [rgb_of(files["render"]),
@@ -207,14 +237,14 @@ def test_replicates_json_is_the_package_result(cli, files):
     assert res.to_dict() == doc
 
 
-def test_check_image_errors_are_the_packages(cli, files):
+def test_check_image_errors_are_the_packages(cli: str, files: Dict[str, Path]) -> None:
     s = files["scene"]
     scene = camsim.load_scene(str(s))
     good = rgb_of(files["oracle"])
     small = rgb_of(files["other"])
     other = camsim.oracle(camsim.load_scene(str(files["other_scene"])), tolerance=1e-4)
     stored = camsim.oracle(scene, tolerance=1e-6)
-    cases = [
+    cases: List[Tuple[BadCheckImageKw, str]] = [
         ({"spp": 0}, "spp"),
         ({"spp": 1048577}, "spp"),
         ({"alpha": 0.9}, "alpha"),
@@ -226,9 +256,11 @@ def test_check_image_errors_are_the_packages(cli, files):
         ({"rays": "f16"}, "rays"),
     ]
     for kwargs, field in cases:
-        kw = {"spp": SPP, **kwargs}
+        kw: BadCheckImageKw = {"spp": SPP, **kwargs}
         argv = ["check-image", s, files["oracle"], *cli_args(kw)]
-        same_error(cli, argv, lambda: camsim.check_image(scene, good, **kw), field)
+        # (the bad values are the test: mypy refuses them, as it should)
+        same_error(cli, argv, lambda: camsim.check_image(scene, good, **kw),  # type: ignore[call-overload]
+                   field)
     # A stored oracle of another scene, a tolerance beside a stored oracle, an image of the wrong
     # size (a positional argument: the CLI names the file before the message).
     same_error(cli, ["check-image", s, files["oracle"], "--spp", SPP, "--expected",
@@ -242,14 +274,35 @@ def test_check_image_errors_are_the_packages(cli, files):
                lambda: camsim.check_image(scene, small, spp=SPP), "image", positional=True)
 
 
-def compare_inputs(path):
+def compare_inputs(path: Path) -> Tuple[npt.NDArray[np.float32], npt.NDArray[np.float32]]:
     ch = camsim.read_exr(path)
     rgb = np.stack([ch[c] for c in "RGB"], axis=-1)
     var = np.stack([ch[c + ".var1spp"] for c in "RGB"], axis=-1)
     return rgb, var
 
 
-COMPARE_CASES = [
+class CompareKw(TypedDict, total=False):
+    """compare's keywords but the images, spp and variances (each a flag of `camsim compare`)."""
+    alpha: float
+    statistic: _Statistic
+    sample_max: Union[float, List[float]]
+    scene: Optional[str]  # None in COMPARE_CASES: the test's scene file
+    batches_a: int
+    batches_b: int
+
+
+class BadCompareKw(TypedDict, total=False):
+    """Values both the package and the CLI refuse."""
+    spp_a: int
+    spp_b: int
+    alpha: float
+    statistic: str
+    sample_max: Union[float, List[float]]
+    batches_a: int
+    batches_b: int
+
+
+COMPARE_CASES: List[CompareKw] = [
     {"scene": None},  # every default but the bound (the scene's, as the CLI's --scene)
     {"sample_max": 10.0},
     {"sample_max": [1.0, 2.0, 3.0]},
@@ -260,8 +313,11 @@ COMPARE_CASES = [
 
 
 @pytest.mark.parametrize("kwargs", COMPARE_CASES)
-def test_compare_json_is_the_package_result(cli, files, kwargs):
-    kwargs = {k: (str(files["scene"]) if k == "scene" else v) for k, v in kwargs.items()}
+def test_compare_json_is_the_package_result(cli: str, files: Dict[str, Path],
+                                            kwargs: CompareKw) -> None:
+    kwargs = kwargs.copy()
+    if "scene" in kwargs:
+        kwargs["scene"] = str(files["scene"])
     # An oracle EXR (mean and one-sample variance) as two renders at different spp: its
     # R.var1spp channels are what the CLI reads, and what var_a/var_b are to the package.
     a = files["oracle"]
@@ -273,12 +329,12 @@ def test_compare_json_is_the_package_result(cli, files, kwargs):
     assert doc["statistic"] == kwargs.get("statistic", "bounded")
 
 
-def test_compare_accumulators_are_what_the_cli_reads(cli, files):
+def test_compare_accumulators_are_what_the_cli_reads(cli: str, files: Dict[str, Path]) -> None:
     """Two camsim renders record accumulator "f64"; the CLI reads it from each EXR, the package is
     given it as accumulator_a / accumulator_b (None: unknown, the loosest)."""
     a, b = files["render"], files["render2"]
     doc = cli_json(cli, "compare", a, b, "--spp-a", SPP, "--spp-b", SPP, "--scene", files["scene"])
-    sides = []
+    sides: List[Tuple[npt.NDArray[np.float32], Optional[npt.NDArray[np.float64]]]] = []
     for path in (a, b):
         ch = camsim.read_exr(path)
         rgb = np.stack([ch[c] for c in "RGB"], axis=-1)
@@ -286,19 +342,24 @@ def test_compare_accumulators_are_what_the_cli_reads(cli, files):
                if "R.var" in ch else None)
         sides.append((rgb, var))
     (ra, va), (rb, vb) = sides
-    kw = {"spp_a": SPP, "spp_b": SPP, "var_a": va, "var_b": vb, "scene": str(files["scene"])}
-    same_result(doc, camsim.compare(ra, rb, accumulator_a="f64", accumulator_b="f64", **kw),
-                rel=1e-9)
-    for side in ("accumulator_a", "accumulator_b"):
-        with pytest.raises(ValueError, match=side + " must be "):
-            camsim.compare(ra, rb, **{side: "f16"}, **kw)
+    scene = str(files["scene"])
+
+    def compare(a: _Accumulator, b: _Accumulator) -> camsim.ImageCheck:
+        return camsim.compare(ra, rb, spp_a=SPP, spp_b=SPP, var_a=va, var_b=vb, scene=scene,
+                              accumulator_a=a, accumulator_b=b)
+
+    same_result(doc, compare("f64", "f64"), rel=1e-9)
+    with pytest.raises(ValueError, match="accumulator_a must be "):
+        compare("f16", "f64")  # type: ignore[arg-type]  # the bad name is the test
+    with pytest.raises(ValueError, match="accumulator_b must be "):
+        compare("f64", "f16")  # type: ignore[arg-type]  # the bad name is the test
 
 
-def test_compare_errors_are_the_packages(cli, files):
+def test_compare_errors_are_the_packages(cli: str, files: Dict[str, Path]) -> None:
     a = files["oracle"]
     rgb, var = compare_inputs(a)
     small, small_var = compare_inputs(files["other"])
-    cases = [
+    cases: List[Tuple[BadCompareKw, str]] = [
         ({"spp_a": 0}, "spp_a"),
         ({"spp_b": 1048577}, "spp_b"),
         ({"alpha": 0.9}, "alpha"),
@@ -311,21 +372,23 @@ def test_compare_errors_are_the_packages(cli, files):
         ({}, "sample_max"),  # no bound: neither sample_max nor a scene
     ]
     for kwargs, field in cases:
-        kw = {"spp_a": 16, "spp_b": 16, **kwargs}
+        kw: BadCompareKw = {"spp_a": 16, "spp_b": 16, **kwargs}
         argv = ["compare", a, a, *cli_args(kw)]
-        same_error(cli, argv, lambda: camsim.compare(rgb, rgb, var_a=var, var_b=var, **kw), field)
+        # (the bad values are the test: mypy refuses them, as it should)
+        same_error(cli, argv, lambda: camsim.compare(rgb, rgb, var_a=var, var_b=var, **kw),  # type: ignore[arg-type]
+                   field)
     same_error(cli, ["compare", a, files["other"], "--spp-a", 16, "--spp-b", 16, "--statistic",
                      "normal"],
                lambda: camsim.compare(rgb, small, spp_a=16, spp_b=16, var_a=var, var_b=small_var,
                                       statistic="normal"), "b", positional=True)
 
 
-def test_export_mitsuba_dict_is_the_cli_module(cli, tmp_path):
+def test_export_mitsuba_dict_is_the_cli_module(cli: str, tmp_path: Path) -> None:
     out = tmp_path / "scene_mi.py"
     run(cli, "export", "mitsuba", scene_path("mitsuba_dof_layers"), "--format", "dict", "--out",
         out)
     src = out.read_text().replace("import mitsuba as mi", "")
-    namespace = {}
+    namespace: Dict[str, Any] = {}
     exec(compile(src, str(out), "exec"), namespace)
 
     class _Mi:  # the module's `T = mi.ScalarTransform4f`, without Mitsuba

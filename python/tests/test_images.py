@@ -4,6 +4,7 @@ import json
 import threading
 import time
 from concurrent.futures import ThreadPoolExecutor
+from typing import Any, Dict, List
 
 import numpy as np
 import pytest
@@ -14,12 +15,14 @@ from conftest import scene_path
 OCCLUSION = scene_path("oracle_occlusion")  # 32x24 px, as the Rust twin in tests/oracle_renderer.rs
 
 
-def scene_dict(name="oracle_occlusion"):
+def scene_dict(name: str = "oracle_occlusion") -> Dict[str, Any]:
+    """A scene file as JSON (to edit before Scene.from_dict)."""
     with open(scene_path(name)) as f:
-        return json.load(f)
+        d: Dict[str, Any] = json.load(f)
+    return d
 
 
-def aperture_scaled(scale, name="oracle_occlusion"):
+def aperture_scaled(scale: float, name: str = "oracle_occlusion") -> camsim.Scene:
     """The scene with its aperture diameter × scale (f-number ÷ scale): CoC × scale."""
     d = scene_dict(name)
     d["camera"]["f_number"] = d["camera"]["f_number"] / scale
@@ -27,16 +30,16 @@ def aperture_scaled(scale, name="oracle_occlusion"):
 
 
 @pytest.fixture(scope="module")
-def scene():
+def scene() -> camsim.Scene:
     return camsim.load_scene(OCCLUSION)
 
 
 @pytest.fixture(scope="module")
-def expected(scene):
+def expected(scene: camsim.Scene) -> camsim.Expected:
     return camsim.oracle(scene, tolerance=1e-5)
 
 
-def test_scene_constructors_agree(scene):
+def test_scene_constructors_agree(scene: camsim.Scene) -> None:
     text = open(OCCLUSION).read()
     assert camsim.Scene.from_json(text).to_dict() == scene.to_dict()
     assert camsim.Scene.from_dict(json.loads(text)).to_dict() == scene.to_dict()
@@ -44,7 +47,7 @@ def test_scene_constructors_agree(scene):
     assert "32x24 px" in repr(scene)
 
 
-def test_scene_errors_name_the_json_path():
+def test_scene_errors_name_the_json_path() -> None:
     d = scene_dict()
     d["objects"][0]["center_m"] = [0, 0]
     with pytest.raises(ValueError, match=r"objects\[0\]\.center_m"):
@@ -56,12 +59,12 @@ def test_scene_errors_name_the_json_path():
     with pytest.raises(ValueError, match="cannot read scene"):
         camsim.load_scene("/nonexistent/scene.json")
     with pytest.raises(TypeError):
-        camsim.Scene.from_dict("not a dict")
+        camsim.Scene.from_dict("not a dict")  # type: ignore[arg-type]  # wrong on purpose
     with pytest.raises(TypeError):
-        camsim.Scene.from_json(42)
+        camsim.Scene.from_json(42)  # type: ignore[arg-type]  # wrong on purpose
 
 
-def test_render_planes(scene):
+def test_render_planes(scene: camsim.Scene) -> None:
     img = camsim.render(scene, spp=16, seed=1)
     assert img.rgb.shape == (24, 32, 3) and img.rgb.dtype == np.float32
     assert img.variance.shape == (24, 32, 3)
@@ -71,13 +74,13 @@ def test_render_planes(scene):
     assert "rgb=array(24x32x3, float32)" in repr(img)
 
 
-def test_render_is_bitwise_reproducible_whatever_the_thread_count(scene):
+def test_render_is_bitwise_reproducible_whatever_the_thread_count(scene: camsim.Scene) -> None:
     one = camsim.render(scene, spp=32, seed=9, threads=1)
     two = camsim.render(scene, spp=32, seed=9, threads=2)
     assert np.array_equal(one.rgb, two.rgb) and np.array_equal(one.variance, two.variance)
 
 
-def test_oracle_planes(expected):
+def test_oracle_planes(expected: camsim.Expected) -> None:
     assert expected.mean.shape == (24, 32, 3) and expected.mean.dtype == np.float64
     assert expected.variance_1spp.shape == (24, 32, 3)
     assert (expected.variance_1spp >= 0).all()
@@ -86,7 +89,7 @@ def test_oracle_planes(expected):
     assert "camsim.Expected(32x24 px" in repr(expected)
 
 
-def test_camsim_render_passes_its_own_oracle(scene, expected):
+def test_camsim_render_passes_its_own_oracle(scene: camsim.Scene, expected: camsim.Expected) -> None:
     img = camsim.render(scene, spp=256, seed=3)
     res = camsim.check_image(scene, img.rgb, spp=256)
     assert res.passed, res
@@ -101,16 +104,16 @@ def test_camsim_render_passes_its_own_oracle(scene, expected):
     assert again.passed and again.pass_fraction == pytest.approx(res.pass_fraction, abs=1e-3)
 
 
-def test_power_twin_aperture_5_percent_too_large_is_rejected(scene):
+def test_power_twin_aperture_5_percent_too_large_is_rejected(scene: camsim.Scene) -> None:
     # As tests/oracle_renderer.rs: render with A × 1.05 at 1024 spp, judge against the scene.
     img = camsim.render(aperture_scaled(1.05), spp=1024, seed=21)
     res = camsim.check_image(scene, img.rgb, spp=1024, fit=True)
     assert not res.passed, res
     assert res.coc_scale == pytest.approx(1.05, abs=0.02)
-    assert res.coc_fit["identifiable"]
+    assert res.coc_fit is not None and res.coc_fit["identifiable"]
 
 
-def test_dtypes_and_alpha_channel_give_the_same_verdict(scene, expected):
+def test_dtypes_and_alpha_channel_give_the_same_verdict(scene: camsim.Scene, expected: camsim.Expected) -> None:
     img = camsim.render(scene, spp=256, seed=4)
     base = camsim.check_image(scene, img.rgb, spp=256, expected=expected)
     rgba = np.concatenate([img.rgb, np.ones((24, 32, 1), np.float32)], axis=2)
@@ -120,7 +123,7 @@ def test_dtypes_and_alpha_channel_give_the_same_verdict(scene, expected):
                                                                 base.p_value)
 
 
-def test_check_image_bad_input(scene, expected):
+def test_check_image_bad_input(scene: camsim.Scene, expected: camsim.Expected) -> None:
     good = camsim.render(scene, spp=4, seed=1).rgb
     with pytest.raises(ValueError, match=r"image must be 32x24 px \(the scene's "
                                          r"camera.resolution_px\), got 16x24 px"):
@@ -145,19 +148,19 @@ def test_check_image_bad_input(scene, expected):
     with pytest.raises(TypeError, match=r"rgb\[0\] must be a numpy.ndarray"):
         camsim.check_image(scene, good.tolist(), spp=4)
     with pytest.raises(TypeError, match="scene must be a camsim.Scene or a path"):
-        camsim.check_image(42, good, spp=4)
+        camsim.check_image(42, good, spp=4)  # type: ignore[call-overload]  # wrong on purpose
     with pytest.raises(TypeError, match="expected must be a camsim.Expected"):
-        camsim.check_image(scene, good, spp=4, expected=good)
+        camsim.check_image(scene, good, spp=4, expected=good)  # type: ignore[call-overload]  # on purpose
 
 
-def test_non_layered_scenes_are_refused_naming_the_condition():
+def test_non_layered_scenes_are_refused_naming_the_condition() -> None:
     demo = camsim.load_scene(scene_path("demo"))
     assert not demo.is_layered
     with pytest.raises(ValueError, match="outside the oracle's exact class"):
         camsim.oracle(demo)
 
 
-def test_compare_two_renders(scene):
+def test_compare_two_renders(scene: camsim.Scene) -> None:
     a = camsim.render(scene, spp=256, seed=11)
     b = camsim.render(scene, spp=256, seed=12)
     # Default: the bounded statistic, M from the layered scene (or sample_max=).
@@ -176,7 +179,7 @@ def test_compare_two_renders(scene):
     with pytest.raises(ValueError, match="outside \\[0, 0.01\\]"):
         camsim.compare(a, b, spp_a=256, spp_b=256, sample_max=0.01)
     with pytest.raises(ValueError, match='statistic must be one of "bounded", "normal", got "t"'):
-        camsim.compare(a, b, spp_a=256, spp_b=256, statistic="t")
+        camsim.compare(a, b, spp_a=256, spp_b=256, statistic="t")  # type: ignore[arg-type]  # wrong on purpose
     with pytest.raises(ValueError, match="var_a must be given with statistic normal"):
         camsim.compare(a.rgb, b, spp_a=256, spp_b=256, statistic="normal")
     with pytest.raises(ValueError, match="var_b must be ≥ 0"):
@@ -187,7 +190,7 @@ def test_compare_two_renders(scene):
                        var_b=b.variance[:, :16], scene=scene)
 
 
-def test_compare_is_calibrated_at_low_spp(scene):
+def test_compare_is_calibrated_at_low_spp(scene: camsim.Scene) -> None:
     # Correct 1- and 4-spp pairs pass the bounded statistic (the normal z fails most 4-spp pairs);
     # arrays without variances are judged by Hoeffding's bound.
     for spp in (1, 4):
@@ -198,7 +201,7 @@ def test_compare_is_calibrated_at_low_spp(scene):
             assert camsim.compare(a.rgb, b.rgb, spp_a=spp, spp_b=spp, scene=scene).passed
 
 
-def test_export_mitsuba_dict():
+def test_export_mitsuba_dict() -> None:
     scene = camsim.load_scene(scene_path("mitsuba_dof_layers"))
     d = camsim.export_mitsuba(scene)
     assert d["type"] == "scene"
@@ -208,16 +211,16 @@ def test_export_mitsuba_dict():
     wrapped = camsim.export_mitsuba(scene, transform=lambda m: ("T", m))
     assert wrapped["sensor"]["to_world"][0] == "T"
     with pytest.raises(TypeError, match="transform must be callable"):
-        camsim.export_mitsuba(scene, transform=3)
+        camsim.export_mitsuba(scene, transform=3)  # type: ignore[arg-type]  # wrong on purpose
 
 
-def test_export_mitsuba_refuses_what_mitsuba_cannot_express(scene):
+def test_export_mitsuba_refuses_what_mitsuba_cannot_express(scene: camsim.Scene) -> None:
     # oracle_occlusion has a 5-blade aperture; Mitsuba's thinlens is circular only.
     with pytest.raises(ValueError, match="5-blade polygonal aperture.*circular only"):
         camsim.export_mitsuba(scene)
 
 
-def test_calls_from_several_threads_agree(scene, expected):
+def test_calls_from_several_threads_agree(scene: camsim.Scene, expected: camsim.Expected) -> None:
     img = camsim.render(scene, spp=256, seed=5).rgb
     ref = camsim.check_image(scene, img, spp=256, expected=expected)
     with ThreadPoolExecutor(4) as pool:
@@ -229,11 +232,11 @@ def test_calls_from_several_threads_agree(scene, expected):
     assert all(np.array_equal(r.rgb, renders[0].rgb) for r in renders)
 
 
-def test_long_computations_release_the_gil(scene):
+def test_long_computations_release_the_gil(scene: camsim.Scene) -> None:
     ticks = [0]
     stop = threading.Event()
 
-    def count():
+    def count() -> None:
         while not stop.is_set():
             ticks[0] += 1
 
@@ -257,7 +260,7 @@ def test_long_computations_release_the_gil(scene):
     assert during > 1000, (during, elapsed)
 
 
-def test_no_panic_crosses_the_ffi_boundary():
+def test_no_panic_crosses_the_ffi_boundary() -> None:
     with pytest.raises(camsim.InternalError, match="deliberate panic"):
         camsim._native._panic_for_test()
     assert issubclass(camsim.InternalError, RuntimeError)
@@ -265,7 +268,7 @@ def test_no_panic_crosses_the_ffi_boundary():
     assert camsim.ThinLens(focal_length_mm=50, f_number=2, focus_distance_m=2).f_number == 2.0
 
 
-def polygon_near(scale=1.0):
+def polygon_near(scale: float = 1.0) -> camsim.Scene:
     """``oracle_polygon_near`` at 16x12 px with its aperture × scale (as tests/oracle_replicates.rs)."""
     d = scene_dict("oracle_polygon_near")
     d["camera"]["resolution_px"] = [16, 12]
@@ -273,7 +276,7 @@ def polygon_near(scale=1.0):
     return camsim.Scene.from_dict(d)
 
 
-def test_replicates_of_a_sobol_render_pass_and_an_aperture_twin_fails():
+def test_replicates_of_a_sobol_render_pass_and_an_aperture_twin_fails() -> None:
     # K = 8 Sobol replicates at 1024 spp: the judge valid for any unbiased sampler.
     scene = polygon_near()
     expected = camsim.oracle(scene, tolerance=1e-5)
@@ -290,7 +293,7 @@ def test_replicates_of_a_sobol_render_pass_and_an_aperture_twin_fails():
     assert res.directions[0]["p_value"] < 1e-4 / 6
 
 
-def test_replicates_bad_input():
+def test_replicates_bad_input() -> None:
     scene = polygon_near()
     one = camsim.render(scene, spp=4, seed=1).rgb
     with pytest.raises(ValueError, match=r"replicates must be at least 2 images"):
@@ -298,10 +301,10 @@ def test_replicates_bad_input():
     with pytest.raises(ValueError, match=r"image must be 16x12 px .*, got 8x12 px"):
         camsim.check_image(scene, [one, one[:, :8]], spp=4)
     with pytest.raises(ValueError, match=r"fit does not apply to replicates"):
-        camsim.check_image(scene, [one, one], spp=4, fit=True)
+        camsim.check_image(scene, [one, one], spp=4, fit=True)  # type: ignore[call-overload]  # on purpose
 
 
-def test_render_and_oracle_budgets_are_refused_before_allocating():
+def test_render_and_oracle_budgets_are_refused_before_allocating() -> None:
     d = scene_dict()
     d["camera"]["resolution_px"] = [16384, 16384]
     big = camsim.Scene.from_dict(d)

@@ -4,8 +4,10 @@ InternalError, a RuntimeError, never PyO3's PanicException (a BaseException that
 Exception` misses). The list of guarded names must cover every public callable of the module."""
 import inspect
 import json
+from typing import Callable, Dict, Set, TypedDict
 
 import numpy as np
+import numpy.typing as npt
 import pytest
 
 import camsim
@@ -15,8 +17,17 @@ from conftest import scene_path
 OCCLUSION = scene_path("oracle_occlusion")
 
 
+class Objs(TypedDict):
+    """What the calls below need, built once."""
+    text: str
+    scene: N.Scene
+    lens: N.ThinLens
+    expected: N.Expected
+    rgb: npt.NDArray[np.float64]
+
+
 @pytest.fixture(scope="module")
-def objs():
+def objs() -> Objs:
     with open(OCCLUSION) as f:
         text = f.read()
     scene = N.load_scene(OCCLUSION)
@@ -29,7 +40,7 @@ def objs():
     }
 
 
-CALLS = {
+CALLS: Dict[str, Callable[[Objs], object]] = {
     "ThinLens.__new__": lambda o: N.ThinLens(focal_length_mm=50, f_number=2, focus_distance_m=2),
     "ThinLens.focal_length_mm": lambda o: o["lens"].focal_length_mm,
     "ThinLens.f_number": lambda o: o["lens"].f_number,
@@ -73,7 +84,7 @@ CALLS = {
 }
 
 
-def unarmed(call, objs):
+def unarmed(call: Callable[[Objs], object], objs: Objs) -> None:
     """Call without a panic armed: any ordinary error (a ValueError for the dummy arguments) is
     fine, an InternalError is not."""
     try:
@@ -85,7 +96,7 @@ def unarmed(call, objs):
 
 
 @pytest.mark.parametrize("name", sorted(CALLS))
-def test_a_panic_in_the_entry_point_is_an_internal_error(name, objs):
+def test_a_panic_in_the_entry_point_is_an_internal_error(name: str, objs: Objs) -> None:
     call = CALLS[name]
     unarmed(call, objs)  # the twin: the guard itself raises nothing
     N._arm_panic_for_test(name)
@@ -94,10 +105,10 @@ def test_a_panic_in_the_entry_point_is_an_internal_error(name, objs):
     unarmed(call, objs)  # disarmed after one panic; the interpreter is intact
 
 
-def test_every_public_callable_is_guarded():
+def test_every_public_callable_is_guarded() -> None:
     guarded = set(N._entry_points())
     assert guarded == set(CALLS), guarded ^ set(CALLS)
-    exposed = set()
+    exposed: Set[str] = set()
     for name, obj in vars(N).items():
         if name.startswith("_"):
             continue
@@ -111,6 +122,6 @@ def test_every_public_callable_is_guarded():
     assert exposed <= guarded, exposed - guarded
 
 
-def test_arming_an_unknown_name_is_refused():
+def test_arming_an_unknown_name_is_refused() -> None:
     with pytest.raises(ValueError, match="no entry point"):
         N._arm_panic_for_test("ThinLens.no_such_method")

@@ -2,6 +2,7 @@
 mitsuba is not installed (CI installs it)."""
 import importlib.util
 import os
+from types import ModuleType
 
 import pytest
 
@@ -14,20 +15,23 @@ SCENE = os.path.join(REPO, "data", "scenes", "oracle_circle_far.json")
 
 
 @pytest.fixture(scope="module")
-def example():
+def example() -> ModuleType:
     spec = importlib.util.spec_from_file_location("mitsuba_check_image", EXAMPLE)
+    assert spec is not None and spec.loader is not None, EXAMPLE
     mod = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(mod)
     return mod
 
 
-def test_mitsuba_render_passes_check_image(example, capsys):
+def test_mitsuba_render_passes_check_image(example: ModuleType,
+                                           capsys: pytest.CaptureFixture[str]) -> None:
     assert example.main([SCENE, "--spp", "256"]) == 0
     out = capsys.readouterr().out
     assert "verdict      PASS" in out
 
 
-def test_power_twin_mitsuba_with_a_5_percent_wider_aperture_fails(example, capsys):
+def test_power_twin_mitsuba_with_a_5_percent_wider_aperture_fails(
+        example: ModuleType, capsys: pytest.CaptureFixture[str]) -> None:
     # (--fit never: the CoC fit costs ~20 oracle evaluations; test_images.py tests it.)
     assert example.main([SCENE, "--spp", "1024", "--aperture-scale", "1.05", "--fit", "never"]) == 1
     out = capsys.readouterr().out

@@ -1,13 +1,19 @@
 """Aperture and shutter samplers and their judges, with a power twin per judge."""
+from __future__ import annotations
+
 import math
+from typing import TYPE_CHECKING, List, Tuple, TypedDict
 
 import numpy as np
 import pytest
 
 import camsim
 
+if TYPE_CHECKING:
+    from camsim._native import _Method, _Shape
 
-def test_sample_aperture_shape_dtype_and_reproducibility():
+
+def test_sample_aperture_shape_dtype_and_reproducibility() -> None:
     pts = camsim.sample_aperture(shape="polygon", blades=6, method="rejection", n=1000, seed=1)
     assert pts.shape == (1000, 2) and pts.dtype == np.float64
     again = camsim.sample_aperture(shape="polygon", blades=6, method="rejection", n=1000, seed=1)
@@ -19,19 +25,28 @@ def test_sample_aperture_shape_dtype_and_reproducibility():
     assert np.array_equal(longer[:1000], pts)
 
 
-@pytest.mark.parametrize(
-    "kwargs",
-    [
-        dict(shape="polygon", blades=6, method="rejection"),
-        dict(shape="polygon", blades=6, method="fan"),
-        dict(shape="polygon", blades=5, rotation_deg=15.0, roundness=0.5, method="fan"),
-        dict(shape="circle", method="concentric"),
-        dict(shape="circle", method="polar", squeeze=1.5),
-        dict(shape="convex", vertices=[(1, 0), (0, 1), (-1, 0), (0, -0.5)], method="rejection"),
-    ],
-)
-def test_correct_samplers_pass_the_chi2_test(kwargs):
-    method = kwargs.pop("method")
+class Aperture(TypedDict, total=False):
+    """The aperture keywords of sample_aperture and check_samples."""
+    shape: _Shape
+    blades: int
+    rotation_deg: float
+    roundness: float
+    squeeze: float
+    vertices: List[Tuple[float, float]]
+
+
+SAMPLERS: List[Tuple[Aperture, _Method]] = [
+    (Aperture(shape="polygon", blades=6), "rejection"),
+    (Aperture(shape="polygon", blades=6), "fan"),
+    (Aperture(shape="polygon", blades=5, rotation_deg=15.0, roundness=0.5), "fan"),
+    (Aperture(shape="circle"), "concentric"),
+    (Aperture(shape="circle", squeeze=1.5), "polar"),
+    (Aperture(shape="convex", vertices=[(1, 0), (0, 1), (-1, 0), (0, -0.5)]), "rejection"),
+]
+
+
+@pytest.mark.parametrize("kwargs, method", SAMPLERS)
+def test_correct_samplers_pass_the_chi2_test(kwargs: Aperture, method: _Method) -> None:
     pts = camsim.sample_aperture(method=method, n=100_000, seed=1, **kwargs)
     res = camsim.check_samples(pts, **kwargs)
     assert res.passed, res
@@ -39,7 +54,7 @@ def test_correct_samplers_pass_the_chi2_test(kwargs):
     assert 0 < res.dof and 1e-4 <= res.p_value <= 1.0 and res.statistic > 0
 
 
-def test_power_twin_r_equals_u_disk_from_numpy_is_rejected():
+def test_power_twin_r_equals_u_disk_from_numpy_is_rejected() -> None:
     # The classic mistake: r = u instead of r = sqrt(u) crowds the centre.
     rng = np.random.default_rng(1)
     u, v = rng.random(100_000), rng.random(100_000)
@@ -54,12 +69,12 @@ def test_power_twin_r_equals_u_disk_from_numpy_is_rejected():
     assert camsim.check_samples(good, shape="circle").passed
 
 
-def test_cli_power_twin_polar_linear_is_rejected():
+def test_cli_power_twin_polar_linear_is_rejected() -> None:
     pts = camsim.sample_aperture(shape="circle", method="polar-linear", n=100_000, seed=1)
     assert not camsim.check_samples(pts, shape="circle").passed
 
 
-def test_points_outside_the_aperture_fail_hard():
+def test_points_outside_the_aperture_fail_hard() -> None:
     pts = camsim.sample_aperture(shape="circle", method="concentric", n=10_000, seed=3)
     pts[17] = (0.99, 0.99)
     res = camsim.check_samples(pts, shape="circle")
@@ -68,7 +83,7 @@ def test_points_outside_the_aperture_fail_hard():
 
 
 @pytest.mark.parametrize("blades", range(3, 13))
-def test_rejection_acceptance_rate_matches_the_rust_test(blades):
+def test_rejection_acceptance_rate_matches_the_rust_test(blades: int) -> None:
     # tests/aperture_gof.rs: acceptance = (n/2π)·sin(2π/n) exactly; measured within 5σ.
     analytic = blades / (2 * math.pi) * math.sin(2 * math.pi / blades)
     assert camsim.acceptance_rate(shape="polygon", blades=blades) == pytest.approx(analytic,
@@ -80,7 +95,7 @@ def test_rejection_acceptance_rate_matches_the_rust_test(blades):
     assert abs(n / tries - analytic) < 5 * sigma
 
 
-def test_check_samples_bad_input():
+def test_check_samples_bad_input() -> None:
     good = camsim.sample_aperture(shape="circle", method="polar", n=100, seed=1)
     with pytest.raises(TypeError, match="points must be a numpy.ndarray"):
         camsim.check_samples(good.tolist(), shape="circle")
@@ -99,23 +114,23 @@ def test_check_samples_bad_input():
     with pytest.raises(ValueError, match="resolution must be an odd integer"):
         camsim.check_samples(good, shape="circle", resolution=30)
     with pytest.raises(ValueError, match="shape must be"):
-        camsim.check_samples(good, shape="hexagon")
+        camsim.check_samples(good, shape="hexagon")  # type: ignore[arg-type]  # the bad value is the test
     with pytest.raises(TypeError):
-        camsim.check_samples(good, shape="polygon", blades="six")
+        camsim.check_samples(good, shape="polygon", blades="six")  # type: ignore[arg-type]  # so is the type
 
 
-def test_sample_aperture_bad_input():
+def test_sample_aperture_bad_input() -> None:
     with pytest.raises(ValueError, match="does not apply to a circle"):
         camsim.sample_aperture(shape="circle", method="fan", n=10, seed=1)
     with pytest.raises(ValueError, match=r"n must be an integer in \[1, "):
         camsim.sample_aperture(shape="circle", method="polar", n=0, seed=1)
     with pytest.raises(ValueError, match="method must be one of"):
-        camsim.sample_aperture(shape="circle", method="spiral", n=10, seed=1)
+        camsim.sample_aperture(shape="circle", method="spiral", n=10, seed=1)  # type: ignore[call-overload]  # the bad value is the test
     with pytest.raises(ValueError, match="squeeze"):
         camsim.sample_aperture(shape="circle", method="polar", squeeze=0.0, n=10, seed=1)
 
 
-def test_result_repr_and_to_dict():
+def test_result_repr_and_to_dict() -> None:
     pts = camsim.sample_aperture(shape="circle", method="concentric", n=5000, seed=1)
     res = camsim.check_samples(pts, shape="circle", resolution=11)
     d = res.to_dict()
@@ -123,7 +138,7 @@ def test_result_repr_and_to_dict():
     assert repr(res).startswith("camsim.SampleCheck(passed=True, verdict='pass'")
 
 
-def test_sample_shutter_and_its_check():
+def test_sample_shutter_and_its_check() -> None:
     t = camsim.sample_shutter(curve="triangle", open_s=0.0, close_s=0.01, n=100_000, seed=1)
     assert t.shape == (100_000,) and t.dtype == np.float64
     assert t.min() >= 0.0 and t.max() <= 0.01
@@ -132,21 +147,21 @@ def test_sample_shutter_and_its_check():
     assert res.curve == "triangle" and res.n == 100_000 and res.outside_support == 0
 
 
-def test_power_twin_box_times_judged_as_triangle_are_rejected():
+def test_power_twin_box_times_judged_as_triangle_are_rejected() -> None:
     t = np.random.default_rng(2).uniform(0.0, 0.01, 100_000)
     assert camsim.check_shutter_samples(t, curve="box", open_s=0.0, close_s=0.01).passed
     res = camsim.check_shutter_samples(t, curve="triangle", open_s=0.0, close_s=0.01)
     assert not res.passed and res.p_value < 1e-4
 
 
-def test_shutter_times_outside_the_interval_fail_hard():
+def test_shutter_times_outside_the_interval_fail_hard() -> None:
     t = camsim.sample_shutter(curve="box", open_s=0.0, close_s=1.0, n=10_000, seed=4)
     t[5] = 1.5
     res = camsim.check_shutter_samples(t, curve="box", open_s=0.0, close_s=1.0)
     assert not res.passed and res.outside_support == 1
 
 
-def test_rolling_shutter_row_and_curves():
+def test_rolling_shutter_row_and_curves() -> None:
     t = camsim.sample_shutter(curve="trapezoid", rise=0.2, fall=0.3, open_s=0.0, close_s=0.02,
                               readout_s=0.01, rows=100, row=99, n=20_000, seed=5)
     assert t.min() >= 0.01 and t.max() <= 0.03
@@ -158,7 +173,7 @@ def test_rolling_shutter_row_and_curves():
                                         close_s=2.0).passed
 
 
-def test_shutter_bad_input():
+def test_shutter_bad_input() -> None:
     with pytest.raises(ValueError, match="open_s/close_s"):
         camsim.sample_shutter(open_s=1.0, close_s=0.0, n=10)
     with pytest.raises(ValueError, match="peak"):
@@ -168,6 +183,6 @@ def test_shutter_bad_input():
     with pytest.raises(ValueError, match=r"times must have shape \(n,\) with n ≥ 2"):
         camsim.check_shutter_samples(np.zeros((3, 2)), open_s=0.0, close_s=1.0)
     with pytest.raises(TypeError):
-        camsim.check_shutter_samples([0.1, 0.2], open_s=0.0, close_s=1.0)
+        camsim.check_shutter_samples([0.1, 0.2], open_s=0.0, close_s=1.0)  # type: ignore[arg-type]  # a list, not an array, is the test
     with pytest.raises(ValueError, match="finite"):
         camsim.check_shutter_samples(np.array([0.1, np.inf]), open_s=0.0, close_s=1.0)
