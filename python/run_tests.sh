@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Build the Python wheel and sdist (maturin), install the wheel in a fresh virtual environment, then
-# run its pytest suite (python/tests/), the Mitsuba 3 client example included. `.ci/run` calls this after
-# `cargo test --locked`, so the CLI-agreement tests find target/debug/camsim.
+# type-check (mypy --strict) and run its pytest suite (python/tests/), the Mitsuba 3 client example
+# included. `.ci/run` calls this after `cargo test --locked`, so the CLI-agreement tests find
+# target/debug/camsim.
 #
 #   python/run_tests.sh [--no-mitsuba] [pytest args...]
 #
@@ -49,6 +50,17 @@ if [ -z "${CAMSIM:-}" ]; then
   export CAMSIM="$repo/target/debug/camsim"
 fi
 cd "$repo/python"
+# The stubs the wheel ships are the ones checked, and mypy --strict passes on them, the tests and
+# examples/python ([tool.mypy] in pyproject.toml), before any test runs.
+site="$("$py" -I -c 'import camsim, os; print(os.path.dirname(camsim.__file__))')"
+for f in py.typed __init__.pyi _native.pyi; do cmp "camsim/$f" "$site/$f"; done
+start=$(date +%s)
+"$py" -m pip install --quiet "mypy>=2.5,<3"
+"$venv/bin/mypy" --cache-dir "$repo/target/mypy-cache"
+# stubtest: the installed package's signatures (parameter names, kinds, defaults; the wrappers'
+# and the compiled module's) are the stubs' (run outside python/, which holds the source package).
+(cd "$tmp" && "$py" -m mypy.stubtest camsim)
+echo "mypy --strict and stubtest in $(( $(date +%s) - start )) s (install included)"
 # The pytest script, not `python -m pytest`: the latter puts the cwd (python/, holding the source
 # package camsim/ without its built extension) first on sys.path.
 "$venv/bin/pytest" tests -ra "$@"

@@ -188,14 +188,17 @@ def check_shutter_samples(times: np.ndarray, *, curve: str = "box", open_s: floa
 
 
 def render(scene: Union[Scene, str], *, spp: Optional[int] = None, seed: Optional[int] = None,
-           threads: Optional[int] = None, sampler: Optional[str] = None) -> Render:
+           threads: Optional[int] = None, sampler: Optional[str] = None,
+           allow_large: bool = False) -> Render:
     """Render a scene with camsim's reference renderer (``camsim render``), in memory.
 
     ``spp`` in [1, 1048576], ``seed`` any u64, ``sampler`` ``"independent"``, ``"stratified"`` or
     ``"sobol"``: None takes the scene's ``render`` settings. ``threads`` in [1, 1024], None = all
-    cores. Bitwise reproducible whatever the thread count.
+    cores. Bitwise reproducible whatever the thread count. ``allow_large`` (default False) lifts
+    the pixel and camera-sample budgets (``MAX_RENDER_PIXELS``, ``MAX_CAMERA_SAMPLES``).
     """
-    return Render(_native.render(scene, spp=spp, seed=seed, threads=threads, sampler=sampler))
+    return Render(_native.render(scene, spp=spp, seed=seed, threads=threads, sampler=sampler,
+                                 allow_large=allow_large))
 
 
 class ReplicateCheck(_Result):

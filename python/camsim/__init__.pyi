@@ -32,7 +32,33 @@ from ._native import (
     _Statistic,
 )
 
+__all__ = [
+    "Expected",
+    "ImageCheck",
+    "InternalError",
+    "Render",
+    "ReplicateCheck",
+    "SampleCheck",
+    "Scene",
+    "ShutterCheck",
+    "ThinLens",
+    "acceptance_rate",
+    "check_image",
+    "check_samples",
+    "check_shutter_samples",
+    "coc",
+    "compare",
+    "export_mitsuba",
+    "load_scene",
+    "oracle",
+    "read_exr",
+    "render",
+    "sample_aperture",
+    "sample_shutter",
+]
+
 class _Result:
+    def __init__(self, fields: Dict[str, Any]) -> None: ...
     def to_dict(self) -> Dict[str, Any]: ...
     def __bool__(self) -> bool: ...
 

@@ -2,12 +2,21 @@
 # (camsim/__init__.pyi) re-exports its classes and wraps its dict-returning judges in result
 # classes; these stubs type the raw entry points, which the tests also call.
 from os import PathLike
-from typing import Any, Callable, Dict, List, Literal, Optional, Sequence, Tuple, TypedDict, Union, overload
+from typing import (Any, Callable, Dict, List, Literal, Optional, Sequence, Tuple, TypedDict, Union, final,
+                    overload)
+
+from typing_extensions import Self
 
 import numpy as np
 import numpy.typing as npt
 
 __version__: str
+__all__ = [
+    "InternalError", "__version__", "_panic_for_test", "_arm_panic_for_test", "_entry_points",
+    "ThinLens", "coc", "sample_aperture", "acceptance_rate", "check_samples", "sample_shutter",
+    "check_shutter_samples", "Scene", "load_scene", "export_mitsuba", "Expected", "read_exr",
+    "render", "oracle", "check_image", "check_replicates", "compare",
+]
 
 _Path = Union[str, PathLike[str]]
 _SceneArg = Union["Scene", _Path]
@@ -47,9 +56,11 @@ class _LensDict(TypedDict):
     focus_distance_m: float
     image_distance_mm: float
 
+# The compiled classes: frozen, not subclassable.
+@final
 class ThinLens:
-    def __init__(self, *, focal_length_mm: float, focus_distance_m: float,
-                 f_number: Optional[float] = ..., aperture_diameter_mm: Optional[float] = ...) -> None: ...
+    def __new__(cls, *, focal_length_mm: float, focus_distance_m: float,
+                f_number: Optional[float] = ..., aperture_diameter_mm: Optional[float] = ...) -> Self: ...
     @property
     def focal_length_mm(self) -> float: ...
     @property
@@ -102,6 +113,7 @@ def check_shutter_samples(times: _FloatArray, *, curve: _Curve = ..., open_s: fl
                           rows: Optional[int] = ..., row: Optional[int] = ...,
                           alpha: float = ...) -> Dict[str, Any]: ...
 
+@final
 class Scene:
     @staticmethod
     def from_json(text: str) -> Scene: ...
@@ -128,6 +140,7 @@ class _ExpectedDict(TypedDict):
     unconverged_pixels: int
     resolution_px: Tuple[int, int]
 
+@final
 class Expected:
     @property
     def mean(self) -> npt.NDArray[np.float64]: ...

@@ -310,5 +310,7 @@ def test_render_and_oracle_budgets_are_refused_before_allocating() -> None:
     big = camsim.Scene.from_dict(d)
     with pytest.raises(ValueError, match=r"allow_large must be set .*MAX_RENDER_PIXELS"):
         camsim.render(big, spp=1)
+    # The wrapper passes allow_large on (a small scene: nothing to lift, nothing allocated).
+    assert camsim.render(OCCLUSION, spp=1, seed=1, allow_large=True).spp == 1
     with pytest.raises(ValueError, match=r"allow_large must be set .*MAX_ORACLE_PIXELS"):
         camsim.oracle(big)
