@@ -4,7 +4,8 @@ from __future__ import annotations
 import json
 import subprocess
 from pathlib import Path
-from typing import TYPE_CHECKING, Any, Callable, Dict, List, Mapping, Optional, Sequence, Tuple, TypedDict, Union
+from typing import (TYPE_CHECKING, Any, Callable, Dict, List, Mapping, Optional, Sequence, Tuple,
+                    TypedDict, Union)
 
 import numpy as np
 import numpy.typing as npt
@@ -350,9 +351,9 @@ def test_compare_accumulators_are_what_the_cli_reads(cli: str, files: Dict[str, 
 
     same_result(doc, compare("f64", "f64"), rel=1e-9)
     with pytest.raises(ValueError, match="accumulator_a must be "):
-        compare("f16", "f64")  # type: ignore[arg-type]  # the bad name is the test
+        compare("f16", "f64")  # type: ignore[arg-type]  # on purpose
     with pytest.raises(ValueError, match="accumulator_b must be "):
-        compare("f64", "f16")  # type: ignore[arg-type]  # the bad name is the test
+        compare("f64", "f16")  # type: ignore[arg-type]  # on purpose
 
 
 def test_compare_errors_are_the_packages(cli: str, files: Dict[str, Path]) -> None:

@@ -4,7 +4,7 @@ import json
 import threading
 import time
 from concurrent.futures import ThreadPoolExecutor
-from typing import Any, Dict, List
+from typing import Any, Dict
 
 import numpy as np
 import pytest
@@ -59,9 +59,9 @@ def test_scene_errors_name_the_json_path() -> None:
     with pytest.raises(ValueError, match="cannot read scene"):
         camsim.load_scene("/nonexistent/scene.json")
     with pytest.raises(TypeError):
-        camsim.Scene.from_dict("not a dict")  # type: ignore[arg-type]  # wrong on purpose
+        camsim.Scene.from_dict("not a dict")  # type: ignore[arg-type]  # on purpose
     with pytest.raises(TypeError):
-        camsim.Scene.from_json(42)  # type: ignore[arg-type]  # wrong on purpose
+        camsim.Scene.from_json(42)  # type: ignore[arg-type]  # on purpose
 
 
 def test_render_planes(scene: camsim.Scene) -> None:
@@ -89,7 +89,8 @@ def test_oracle_planes(expected: camsim.Expected) -> None:
     assert "camsim.Expected(32x24 px" in repr(expected)
 
 
-def test_camsim_render_passes_its_own_oracle(scene: camsim.Scene, expected: camsim.Expected) -> None:
+def test_camsim_render_passes_its_own_oracle(scene: camsim.Scene,
+                                            expected: camsim.Expected) -> None:
     img = camsim.render(scene, spp=256, seed=3)
     res = camsim.check_image(scene, img.rgb, spp=256)
     assert res.passed, res
@@ -113,7 +114,8 @@ def test_power_twin_aperture_5_percent_too_large_is_rejected(scene: camsim.Scene
     assert res.coc_fit is not None and res.coc_fit["identifiable"]
 
 
-def test_dtypes_and_alpha_channel_give_the_same_verdict(scene: camsim.Scene, expected: camsim.Expected) -> None:
+def test_dtypes_and_alpha_channel_give_the_same_verdict(scene: camsim.Scene,
+                                                        expected: camsim.Expected) -> None:
     img = camsim.render(scene, spp=256, seed=4)
     base = camsim.check_image(scene, img.rgb, spp=256, expected=expected)
     rgba = np.concatenate([img.rgb, np.ones((24, 32, 1), np.float32)], axis=2)
@@ -148,7 +150,7 @@ def test_check_image_bad_input(scene: camsim.Scene, expected: camsim.Expected) -
     with pytest.raises(TypeError, match=r"rgb\[0\] must be a numpy.ndarray"):
         camsim.check_image(scene, good.tolist(), spp=4)
     with pytest.raises(TypeError, match="scene must be a camsim.Scene or a path"):
-        camsim.check_image(42, good, spp=4)  # type: ignore[call-overload]  # wrong on purpose
+        camsim.check_image(42, good, spp=4)  # type: ignore[call-overload]  # on purpose
     with pytest.raises(TypeError, match="expected must be a camsim.Expected"):
         camsim.check_image(scene, good, spp=4, expected=good)  # type: ignore[call-overload]  # on purpose
 
@@ -179,7 +181,7 @@ def test_compare_two_renders(scene: camsim.Scene) -> None:
     with pytest.raises(ValueError, match="outside \\[0, 0.01\\]"):
         camsim.compare(a, b, spp_a=256, spp_b=256, sample_max=0.01)
     with pytest.raises(ValueError, match='statistic must be one of "bounded", "normal", got "t"'):
-        camsim.compare(a, b, spp_a=256, spp_b=256, statistic="t")  # type: ignore[arg-type]  # wrong on purpose
+        camsim.compare(a, b, spp_a=256, spp_b=256, statistic="t")  # type: ignore[arg-type]  # on purpose
     with pytest.raises(ValueError, match="var_a must be given with statistic normal"):
         camsim.compare(a.rgb, b, spp_a=256, spp_b=256, statistic="normal")
     with pytest.raises(ValueError, match="var_b must be ≥ 0"):
@@ -211,7 +213,7 @@ def test_export_mitsuba_dict() -> None:
     wrapped = camsim.export_mitsuba(scene, transform=lambda m: ("T", m))
     assert wrapped["sensor"]["to_world"][0] == "T"
     with pytest.raises(TypeError, match="transform must be callable"):
-        camsim.export_mitsuba(scene, transform=3)  # type: ignore[arg-type]  # wrong on purpose
+        camsim.export_mitsuba(scene, transform=3)  # type: ignore[arg-type]  # on purpose
 
 
 def test_export_mitsuba_refuses_what_mitsuba_cannot_express(scene: camsim.Scene) -> None:
@@ -301,7 +303,8 @@ def test_replicates_bad_input() -> None:
     with pytest.raises(ValueError, match=r"image must be 16x12 px .*, got 8x12 px"):
         camsim.check_image(scene, [one, one[:, :8]], spp=4)
     with pytest.raises(ValueError, match=r"fit does not apply to replicates"):
-        camsim.check_image(scene, [one, one], spp=4, fit=True)  # type: ignore[call-overload]  # on purpose
+        camsim.check_image(scene, [one, one], spp=4,  # type: ignore[call-overload]  # on purpose
+                           fit=True)
 
 
 def test_render_and_oracle_budgets_are_refused_before_allocating() -> None:

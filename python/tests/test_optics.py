@@ -77,7 +77,8 @@ def test_bad_lens_values_raise_value_error_naming_the_argument(kwargs: Dict[str,
 
 def test_bad_lens_types_raise_type_error() -> None:
     with pytest.raises(TypeError):
-        camsim.ThinLens(focal_length_mm="50", f_number=2, focus_distance_m=2)  # type: ignore[arg-type]  # the wrong type is the test
+        camsim.ThinLens(focal_length_mm="50",  # type: ignore[arg-type]  # on purpose
+                        f_number=2, focus_distance_m=2)
     with pytest.raises(TypeError, match="exactly one"):
         camsim.ThinLens(focal_length_mm=50, f_number=2, aperture_diameter_mm=25,
                         focus_distance_m=2)
@@ -106,6 +107,7 @@ def test_coc_errors_use_the_cli_wording() -> None:
     with pytest.raises(ValueError, match="width_px must be an integer ≥ 1"):
         camsim.coc(focal_length_mm=50, f_number=2, focus_distance_m=2, depth_m=4, width_px=0)
     with pytest.raises(ValueError, match="framing"):
-        camsim.coc(focal_length_mm=50, f_number=2, focus_distance_m=2, depth_m=4, framing="x")  # type: ignore[arg-type]  # the bad value is the test
+        camsim.coc(focal_length_mm=50, f_number=2, focus_distance_m=2, depth_m=4,
+                   framing="x")  # type: ignore[arg-type]  # on purpose
     with pytest.raises(OverflowError):
         camsim.coc(focal_length_mm=50, f_number=2, focus_distance_m=2, depth_m=4, width_px=-1)

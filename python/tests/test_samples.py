@@ -114,9 +114,9 @@ def test_check_samples_bad_input() -> None:
     with pytest.raises(ValueError, match="resolution must be an odd integer"):
         camsim.check_samples(good, shape="circle", resolution=30)
     with pytest.raises(ValueError, match="shape must be"):
-        camsim.check_samples(good, shape="hexagon")  # type: ignore[arg-type]  # the bad value is the test
+        camsim.check_samples(good, shape="hexagon")  # type: ignore[arg-type]  # on purpose
     with pytest.raises(TypeError):
-        camsim.check_samples(good, shape="polygon", blades="six")  # type: ignore[arg-type]  # so is the type
+        camsim.check_samples(good, shape="polygon", blades="six")  # type: ignore[arg-type]  # on purpose
 
 
 def test_sample_aperture_bad_input() -> None:
@@ -125,7 +125,8 @@ def test_sample_aperture_bad_input() -> None:
     with pytest.raises(ValueError, match=r"n must be an integer in \[1, "):
         camsim.sample_aperture(shape="circle", method="polar", n=0, seed=1)
     with pytest.raises(ValueError, match="method must be one of"):
-        camsim.sample_aperture(shape="circle", method="spiral", n=10, seed=1)  # type: ignore[call-overload]  # the bad value is the test
+        camsim.sample_aperture(  # type: ignore[call-overload]  # on purpose
+            shape="circle", method="spiral", n=10, seed=1)
     with pytest.raises(ValueError, match="squeeze"):
         camsim.sample_aperture(shape="circle", method="polar", squeeze=0.0, n=10, seed=1)
 
@@ -183,6 +184,7 @@ def test_shutter_bad_input() -> None:
     with pytest.raises(ValueError, match=r"times must have shape \(n,\) with n ≥ 2"):
         camsim.check_shutter_samples(np.zeros((3, 2)), open_s=0.0, close_s=1.0)
     with pytest.raises(TypeError):
-        camsim.check_shutter_samples([0.1, 0.2], open_s=0.0, close_s=1.0)  # type: ignore[arg-type]  # a list, not an array, is the test
+        camsim.check_shutter_samples([0.1, 0.2],  # type: ignore[arg-type]  # on purpose
+                                     open_s=0.0, close_s=1.0)
     with pytest.raises(ValueError, match="finite"):
         camsim.check_shutter_samples(np.array([0.1, np.inf]), open_s=0.0, close_s=1.0)
