@@ -56,7 +56,10 @@ site="$("$py" -I -c 'import camsim, os; print(os.path.dirname(camsim.__file__))'
 for f in py.typed __init__.pyi _native.pyi; do cmp "camsim/$f" "$site/$f"; done
 start=$(date +%s)
 "$py" -m pip install --quiet "mypy>=2.5,<3"
-"$venv/bin/mypy" --cache-dir "$repo/target/mypy-cache"
+"$venv/bin/mypy" --cache-dir "$repo/target/mypy-cache/stubs"
+# The wrappers' implementation against the compiled module's stubs (a run of its own: beside
+# __init__.pyi, mypy reads the stub for `camsim`).
+"$venv/bin/mypy" --cache-dir "$repo/target/mypy-cache/impl" camsim/__init__.py
 # stubtest: the installed package's signatures (parameter names, kinds, defaults; the wrappers'
 # and the compiled module's) are the stubs' (run outside python/, which holds the source package).
 (cd "$tmp" && "$py" -m mypy.stubtest camsim)

@@ -14,7 +14,7 @@ and every function may be called from several threads at once.
 
 from __future__ import annotations
 
-from typing import Any, Dict, Optional, Sequence, Tuple, Union
+from typing import TYPE_CHECKING, Any, Dict, List, Optional, Sequence, Tuple, Union
 
 import numpy as np
 
@@ -61,12 +61,27 @@ __all__ = [
 ]
 
 
+if TYPE_CHECKING:  # the stubs' names (camsim/_native.pyi), for the annotations only
+    import numpy.typing as npt
+
+    from ._native import (
+        _Accumulator,
+        _Curve,
+        _FloatArray,
+        _Rays,
+        _Sampler,
+        _SceneArg,
+        _Shape,
+        _Statistic,
+    )
+
+
 class _Result:
     """A result: its fields as attributes, ``to_dict()`` and a one-line ``repr``."""
 
     _summary: Tuple[str, ...] = ()
 
-    def __init__(self, fields: Dict[str, Any]):
+    def __init__(self, fields: Dict[str, Any]) -> None:
         self._fields = dict(fields)
         for key, value in self._fields.items():
             setattr(self, key, value)
@@ -137,7 +152,7 @@ class ImageCheck(_Result):
     @property
     def verdict(self) -> str:
         """``"PASS"`` or ``"FAIL"``, as the CLI prints it."""
-        return "PASS" if self.passed else "FAIL"
+        return "PASS" if self else "FAIL"
 
 
 class Render(_Result):
@@ -152,9 +167,11 @@ class Render(_Result):
     """
 
     _summary = ("rgb", "spp", "seed", "sampler", "render_time_s")
+    rgb: npt.NDArray[np.float32]
+    variance: npt.NDArray[np.float32]
 
 
-def check_samples(points: np.ndarray, *, shape: str, blades: Optional[int] = None,
+def check_samples(points: _FloatArray, *, shape: _Shape, blades: Optional[int] = None,
                   rotation_deg: Optional[float] = None, roundness: Optional[float] = None,
                   squeeze: float = 1.0, vertices: Optional[Sequence[Tuple[float, float]]] = None,
                   resolution: int = 31, alpha: float = 1e-4, tests: int = 1) -> SampleCheck:
@@ -172,7 +189,7 @@ def check_samples(points: np.ndarray, *, shape: str, blades: Optional[int] = Non
     return SampleCheck(out)
 
 
-def check_shutter_samples(times: np.ndarray, *, curve: str = "box", open_s: float,
+def check_shutter_samples(times: _FloatArray, *, curve: _Curve = "box", open_s: float,
                           close_s: float, peak: float = 0.5, rise: float = 0.0, fall: float = 0.0,
                           values: Optional[Sequence[float]] = None,
                           readout_s: Optional[float] = None, rows: Optional[int] = None,
@@ -187,8 +204,8 @@ def check_shutter_samples(times: np.ndarray, *, curve: str = "box", open_s: floa
         values=values, readout_s=readout_s, rows=rows, row=row, alpha=alpha))
 
 
-def render(scene: Union[Scene, str], *, spp: Optional[int] = None, seed: Optional[int] = None,
-           threads: Optional[int] = None, sampler: Optional[str] = None,
+def render(scene: _SceneArg, *, spp: Optional[int] = None, seed: Optional[int] = None,
+           threads: Optional[int] = None, sampler: Optional[_Sampler] = None,
            allow_large: bool = False) -> Render:
     """Render a scene with camsim's reference renderer (``camsim render``), in memory.
 
@@ -217,13 +234,15 @@ class ReplicateCheck(_Result):
     @property
     def verdict(self) -> str:
         """``"PASS"`` or ``"FAIL"``, as the CLI prints it."""
-        return "PASS" if self.passed else "FAIL"
+        return "PASS" if self else "FAIL"
 
 
-def check_image(scene: Union[Scene, str], rgb: Union[np.ndarray, Sequence[np.ndarray]], *,
+def check_image(scene: _SceneArg,
+                rgb: Union[_FloatArray, List[Union[_FloatArray, Render]],
+                           Tuple[Union[_FloatArray, Render], ...]], *,
                 spp: int, alpha: Optional[float] = None, fit: Optional[bool] = None,
                 expected: Optional[Expected] = None, tolerance: Optional[float] = None,
-                accumulator: Optional[str] = None, rays: Optional[str] = None,
+                accumulator: Optional[_Accumulator] = None, rays: Optional[_Rays] = None,
                 pit_seed: Optional[int] = None) -> Union[ImageCheck, ReplicateCheck]:
     """Judge an N-spp image of a layered scene against the exact oracle (``camsim check-image``).
 
@@ -262,7 +281,8 @@ def check_image(scene: Union[Scene, str], rgb: Union[np.ndarray, Sequence[np.nda
                                           accumulator=accumulator, rays=rays, pit_seed=pit_seed))
 
 
-def _image_and_variance(x: Any, var: Any, spp: int) -> Tuple[Any, Any]:
+def _image_and_variance(x: Union[_FloatArray, Render], var: Optional[_FloatArray],
+                        spp: int) -> Tuple[_FloatArray, Optional[_FloatArray]]:
     if isinstance(x, Render):
         if var is None:
             var = np.asarray(x.variance, dtype=np.float64) * spp
@@ -272,13 +292,13 @@ def _image_and_variance(x: Any, var: Any, spp: int) -> Tuple[Any, Any]:
     return x, var
 
 
-def compare(a: Union[np.ndarray, Render], b: Union[np.ndarray, Render], *, spp_a: int, spp_b: int,
-            var_a: Optional[np.ndarray] = None, var_b: Optional[np.ndarray] = None,
-            alpha: Optional[float] = None, statistic: Optional[str] = None,
-            sample_max: Union[None, float, Sequence[float]] = None,
-            scene: Union[None, Scene, str] = None, batches_a: Optional[int] = None,
-            batches_b: Optional[int] = None, accumulator_a: Optional[str] = None,
-            accumulator_b: Optional[str] = None) -> ImageCheck:
+def compare(a: Union[_FloatArray, Render], b: Union[_FloatArray, Render], *, spp_a: int,
+            spp_b: int, var_a: Optional[_FloatArray] = None, var_b: Optional[_FloatArray] = None,
+            alpha: Optional[float] = None, statistic: Optional[_Statistic] = None,
+            sample_max: Union[None, float, List[float], Tuple[float, ...], _FloatArray] = None,
+            scene: Optional[_SceneArg] = None, batches_a: Optional[int] = None,
+            batches_b: Optional[int] = None, accumulator_a: Optional[_Accumulator] = None,
+            accumulator_b: Optional[_Accumulator] = None) -> ImageCheck:
     """The verdict for two renders of one scene when no oracle exists (``camsim compare``).
 
     ``a``, ``b``: (H, W, 3|4) float images of the same size, or ``Render`` results (their own
@@ -300,12 +320,13 @@ def compare(a: Union[np.ndarray, Render], b: Union[np.ndarray, Render], *, spp_a
     """
     a, var_a = _image_and_variance(a, var_a, spp_a)
     b, var_b = _image_and_variance(b, var_b, spp_b)
-    if sample_max is not None and not isinstance(sample_max, (list, tuple, np.ndarray)):
-        sample_max = [sample_max]
-    if sample_max is not None:
-        sample_max = [float(m) for m in sample_max]
+    maxima: Optional[List[float]] = None
+    if isinstance(sample_max, (list, tuple, np.ndarray)):
+        maxima = [float(m) for m in sample_max]
+    elif sample_max is not None:
+        maxima = [float(sample_max)]
     return ImageCheck(_native.compare(a, b, spp_a=spp_a, spp_b=spp_b, var_a=var_a, var_b=var_b,
-                                      alpha=alpha, statistic=statistic, sample_max=sample_max,
+                                      alpha=alpha, statistic=statistic, sample_max=maxima,
                                       scene=scene, batches_a=batches_a, batches_b=batches_b,
                                       accumulator_a=accumulator_a,
                                       accumulator_b=accumulator_b))

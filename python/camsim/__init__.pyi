@@ -238,7 +238,7 @@ def compare(a: Union[_FloatArray, Render], b: Union[_FloatArray, Render],
             *, spp_a: int, spp_b: int, var_a: Optional[_FloatArray] = ...,
             var_b: Optional[_FloatArray] = ..., alpha: Optional[float] = ...,
             statistic: Optional[_Statistic] = ...,
-            sample_max: Union[None, float, Sequence[float], _FloatArray] = ...,
+            sample_max: Union[None, float, List[float], Tuple[float, ...], _FloatArray] = ...,
             scene: Optional[_SceneArg] = ..., batches_a: Optional[int] = ...,
             batches_b: Optional[int] = ..., accumulator_a: Optional[_Accumulator] = ...,
             accumulator_b: Optional[_Accumulator] = ...) -> ImageCheck: ...
