@@ -19,7 +19,8 @@
 //! piece integrated): the reference the shortcuts are tested against (`papers/layered-oracle.md` §7).
 
 use super::layered::{ABSENT, Layer, LayeredScene, Omit, Outcomes, Scratch, TimeDensity};
-use super::lens_cells::LensCells;
+use super::lens_cells::{Exact, LensCells};
+use super::motion_cells::FilmWeight;
 use crate::optics::FocusSurface;
 use crate::stats::quadrature::{ComponentEstimate, ComponentTolerance, integrate_components};
 use glam::DVec2;
@@ -71,6 +72,8 @@ pub struct ExpectedImage {
     /// Number of pixels whose `probability_errors` are quadrature estimates, not proven bounds
     /// ([`ErrorKind::Estimate`]); 0 when every error the judge uses is proven.
     pub estimated_error_pixels: usize,
+    /// Per pixel (row-major): what its `probability_errors` are.
+    pub error_kinds: Vec<ErrorKind>,
 }
 
 /// One pixel's law: outcome ids, probabilities and their error estimates.
@@ -159,6 +162,7 @@ impl ExpectedImage {
             tolerance,
             unconverged_pixels: 0,
             estimated_error_pixels: 0,
+            error_kinds: Vec::with_capacity(n),
         };
         img.pixel_start.push(0);
         for r in laws {
@@ -188,6 +192,7 @@ impl ExpectedImage {
             img.variance_1spp.push(var);
             img.unconverged_pixels += usize::from(!r.converged);
             img.estimated_error_pixels += usize::from(r.error_kind == ErrorKind::Estimate);
+            img.error_kinds.push(r.error_kind);
         }
         img
     }
@@ -213,13 +218,26 @@ pub struct PixelResult {
 /// What an outcome probability's reported error is.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum ErrorKind {
-    /// A proven bound: the probability is a closed form (or exactly 1), the error its rounding
-    /// (`papers/layered-oracle.md` §4).
+    /// A proven bound: the probability is a closed form of a static pixel (or exactly 1), the
+    /// error its rounding (`papers/layered-oracle.md` §4).
     Bound,
+    /// A proven bound: the closed form of a pixel whose one reachable layer moves along film `x`
+    /// (film `x` and time folded), the error its rounding (`papers/layered-oracle.md` §4,
+    /// "Moving pixels in closed form").
+    MotionBound,
     /// The adaptive quadrature's `|K15 − G7|` estimate plus the inner levels' targets: not a bound
-    /// (moving layers, a sphere focus, rounded blades, or a pixel past the closed form's budget).
+    /// (other moving pixels, a sphere focus, rounded blades, or a pixel past the closed form's
+    /// budget).
     #[default]
     Estimate,
+}
+
+impl ErrorKind {
+    /// Whether the error is a proven bound.
+    #[must_use]
+    pub fn is_bound(self) -> bool {
+        self != Self::Estimate
+    }
 }
 
 /// Whether the integration may skip work it can prove constant.
@@ -236,6 +254,10 @@ pub enum Shortcuts {
     /// (their errors then estimates): the integration before the closed form existed, for
     /// timing and agreement comparisons.
     QuadratureOnly,
+    /// The shortcuts and the static closed form, but folded moving pixels by the adaptive
+    /// quadrature ([`ErrorKind::Estimate`]): the integration before their closed form, for
+    /// timing and agreement comparisons.
+    StaticClosedFormOnly,
 }
 
 /// Integrate every pixel's outcome probabilities to relative `tolerance` (each probability to
@@ -258,7 +280,8 @@ pub fn integrate_image_with(
     let decide = (shortcuts != Shortcuts::Off).then_some(scene);
     let exact = ExactPaths {
         on: shortcuts != Shortcuts::Off,
-        closed_form: shortcuts == Shortcuts::On,
+        closed_form: matches!(shortcuts, Shortcuts::On | Shortcuts::StaticClosedFormOnly),
+        motion_closed_form: shortcuts == Shortcuts::On,
         omit: Omit::default(),
     };
     integrate_planned(scene, tolerance, decide, exact)
@@ -274,6 +297,8 @@ pub(crate) struct ExactPaths {
     /// Static pixels under a plane focus in closed form ([`LensCells`]); off, they take the
     /// quadrature paths (tests of those paths).
     pub(crate) closed_form: bool,
+    /// Folded moving pixels in closed form ([`LensCells::weighted`]).
+    pub(crate) motion_closed_form: bool,
     pub(crate) omit: Omit,
 }
 
@@ -291,6 +316,7 @@ pub(crate) fn integrate_deciding_on(
     let exact = ExactPaths {
         on: decide.is_some(),
         closed_form: false,
+        motion_closed_form: false,
         omit: Omit::default(),
     };
     integrate_planned(scene, tolerance, decide, exact)
@@ -427,6 +453,13 @@ fn pixel_probabilities(
     } else {
         None
     };
+    if let Some(f) = folded.as_ref().filter(|_| exact.motion_closed_form) {
+        if let Some(e) = f.closed_form(scene, [x, y], local, dim) {
+            s.missed = e.missed;
+            let bound = vec![e.bound; dim];
+            return (e.probabilities, bound, true, ErrorKind::MotionBound);
+        }
+    }
     // Static scenes do not depend on t; an instantaneous shutter samples t = 0.
     let t_mid = if scene.camera.time.is_some() {
         0.5 * (t0 + t1)
@@ -613,6 +646,21 @@ impl Folded {
             span,
             kinks,
         })
+    }
+
+    /// The closed form ([`LensCells::weighted`] with the folded weight `h`), or `None` outside
+    /// its class (as [`LensCells::new`]).
+    fn closed_form(
+        &self,
+        scene: &LayeredScene,
+        at: [u32; 2],
+        local: &[u32],
+        dim: usize,
+    ) -> Option<Exact> {
+        let weight = FilmWeight::new(self.x0, self.gamma_px_per_s, &self.time);
+        let o = &self.outcomes;
+        let cells = LensCells::weighted(scene, &self.solo.layers, &o.layer_ids, at, Some(weight))?;
+        Some(cells.integrate(o, local, dim))
     }
 
     /// `h(u)`: the density of `u = x − γ·t`, `x` uniform in the pixel, `t` from the shutter.
@@ -871,6 +919,7 @@ mod tests {
         let exact = ExactPaths {
             on: true,
             closed_form: false,
+            motion_closed_form: false,
             omit,
         };
         worst_ratio(&integrate_planned(s, TOL / 100.0, Some(s), exact), full)
@@ -956,6 +1005,7 @@ mod tests {
             let adaptive = ExactPaths {
                 on: true,
                 closed_form: false,
+                motion_closed_form: false,
                 omit: Omit::default(),
             };
             let quadrature = integrate_planned(&s, TOL, Some(&s), adaptive);

@@ -13,6 +13,7 @@
 //! on floating-point rounding ([`rounding_bound`]).
 
 use super::layered::{ABSENT, IN_FOCUS_K, Layer, LayerEmission, LayeredScene, Outcomes};
+use super::motion_cells::{FilmWeight, ellipse_moments_31, lagrange_weights_31, polygon_moments_31};
 use crate::geometry::{Rect, circle_chord_antiderivative, clip_convex_by_rect, subtract_rect_into};
 use crate::optics::FocusSurface;
 use glam::DVec2;
@@ -61,6 +62,9 @@ pub(crate) struct LensCells<'a> {
     aperture_area_m2: f64,
     /// Largest film shift across the aperture of any layer's lines, pixels (the bound's scale).
     shift_px: f64,
+    /// The folded film-`x` weight replacing the pixel's box in `x` (one layer moving along `x`;
+    /// `pixel`'s `x` range is then the weight's support), or `None` for a static pixel.
+    weight: Option<FilmWeight>,
 }
 
 /// Probabilities (summing to 1 up to rounding), their proven error bound, and the probability
@@ -87,7 +91,19 @@ impl<'a> LensCells<'a> {
         scene: &LayeredScene,
         layers: &'a [Layer],
         ids: &[[usize; 2]],
+        at: [u32; 2],
+    ) -> Option<Self> {
+        Self::weighted(scene, layers, ids, at, None)
+    }
+
+    /// [`LensCells::new`] for a pixel whose film `x` is weighted by `weight` (the folded motion of
+    /// its one reachable layer, given at its `t = 0` position in `layers`).
+    pub(crate) fn weighted(
+        scene: &LayeredScene,
+        layers: &'a [Layer],
+        ids: &[[usize; 2]],
         [x, y]: [u32; 2],
+        weight: Option<FilmWeight>,
     ) -> Option<Self> {
         let cam = &scene.camera;
         if cam.focus_surface != FocusSurface::Plane {
@@ -108,9 +124,12 @@ impl<'a> LensCells<'a> {
         let pitch = cam.sensor_width_m / f64::from(w);
         let s1 = cam.focus_distance_m;
         let bounds = cam.aperture_bounds_m();
+        let (x0, x1) = weight.as_ref().map_or((f64::from(x), f64::from(x) + 1.0), |w| {
+            (w.kinks()[0], w.kinks()[w.kinks().len() - 1])
+        });
         let pixel = Rect::new(
-            DVec2::new(f64::from(x), f64::from(y)),
-            DVec2::new(f64::from(x) + 1.0, f64::from(y) + 1.0),
+            DVec2::new(x0, f64::from(y)),
+            DVec2::new(x1, f64::from(y) + 1.0),
         );
         let half = DVec2::new(f64::from(w), f64::from(h)) * 0.5;
         let lens_extent = bounds.min.abs().max(bounds.max.abs()).max_element();
@@ -123,6 +142,7 @@ impl<'a> LensCells<'a> {
             nodes: [Vec::new(), Vec::new()],
             aperture_area_m2: cam.aperture_area_m2(),
             shift_px: 0.0,
+            weight,
         };
         for (layer, &ids) in layers.iter().zip(ids) {
             let k = 1.0 - layer.depth_m / s1;
@@ -238,6 +258,10 @@ impl<'a> LensCells<'a> {
                 c1: 0.0,
             },
         ];
+        // The weight's kinks are film lines too: `H` changes its cubic there.
+        if let (0, Some(w)) = (axis, &self.weight) {
+            lines.extend(w.kinks().iter().map(|&c0| Line { c0, c1: 0.0 }));
+        }
         for v in &self.views {
             for e in self.plane_lines(v, axis) {
                 if e.is_nan() {
@@ -309,9 +333,10 @@ impl<'a> LensCells<'a> {
                 std::mem::swap(&mut s.pieces, &mut s.next);
             }
             for p in &s.pieces {
-                covered_total += p.area();
+                let measure = self.measure(p);
+                covered_total += measure;
                 match v.layer.emission {
-                    LayerEmission::Uniform(_) => add(v.ids[0], p.area()),
+                    LayerEmission::Uniform(_) => add(v.ids[0], measure),
                     LayerEmission::Checkerboard { size_m, parity, .. } => {
                         self.checker_areas(v, p, l, size_m, parity, |which, a| {
                             add(v.ids[which], a);
@@ -321,7 +346,8 @@ impl<'a> LensCells<'a> {
             }
             s.covered.extend_from_slice(&s.pieces);
         }
-        let rest = 1.0 - covered_total;
+        let total = self.weight.as_ref().map_or(1.0, FilmWeight::total);
+        let rest = total - covered_total;
         if rest > 1e-15 {
             add(background, rest);
         }
@@ -360,33 +386,44 @@ impl<'a> LensCells<'a> {
                 if !cell.is_empty() {
                     add(
                         usize::from((a + b + parity).rem_euclid(2) != 0),
-                        cell.area(),
+                        self.measure(&cell),
                     );
                 }
             }
         }
     }
 
+    /// Twin (tests): the lens `x` events recomputed without the weight's interior kinks.
+    #[cfg(test)]
+    pub(crate) fn drop_weight_kink_events(&mut self) {
+        let w = self.weight.take();
+        self.nodes[0] = self.events(0).expect("fewer events");
+        self.weight = w;
+    }
+
+    /// The film measure of a piece (pixel units): its area, or with a weight `ΔH·height`.
+    fn measure(&self, p: &Rect) -> f64 {
+        match &self.weight {
+            None => p.area(),
+            Some(w) => (w.cumulative(p.max.x) - w.cumulative(p.min.x)) * (p.max.y - p.min.y),
+        }
+    }
+
     /// The outcome probabilities, in `local`'s slots (`dim` of them), and their rounding bound.
     pub(crate) fn integrate(&self, o: &Outcomes, local: &[u32], dim: usize) -> Exact {
+        if self.weight.is_some() {
+            return self.integrate_cubic(o, local, dim);
+        }
+        self.integrate_bilinear(o, local, dim)
+    }
+
+    /// The static pixel: bilinear on each cell, four corner nodes.
+    fn integrate_bilinear(&self, o: &Outcomes, local: &[u32], dim: usize) -> Exact {
         let [xs, ys] = &self.nodes;
         let (nx, ny) = (xs.len(), ys.len());
-        let mut s = Buffers::default();
         // One slot per carried outcome, and one for area on outcomes not carried.
         let dim = dim + 1;
-        let mut f = vec![0.0; nx * ny * dim];
-        for (j, &ly) in ys.iter().enumerate() {
-            for (i, &lx) in xs.iter().enumerate() {
-                let at = (j * nx + i) * dim;
-                self.node_areas(
-                    DVec2::new(lx, ly),
-                    local,
-                    o.background,
-                    &mut f[at..at + dim],
-                    &mut s,
-                );
-            }
-        }
+        let f = self.node_values(xs, ys, o, local, dim);
         let mut p = vec![0.0; dim];
         let mut cells = 0usize;
         for j in 0..ny - 1 {
@@ -413,6 +450,78 @@ impl<'a> LensCells<'a> {
         }
     }
 
+    /// The weighted pixel: on each cell a cubic in `L_x` times an affine function of `L_y`, from
+    /// 4 × 2 nodes (`ξ = 0, ⅓, ⅔, 1`; `η = 0, 1`) and the moments of degree (3, 1).
+    fn integrate_cubic(&self, o: &Outcomes, local: &[u32], dim: usize) -> Exact {
+        let [events, ys] = &self.nodes;
+        let mut xs = Vec::with_capacity(3 * events.len());
+        for w in events.windows(2) {
+            let d = w[1] - w[0];
+            xs.extend([w[0], w[0] + d / 3.0, w[0] + 2.0 * d / 3.0]);
+        }
+        xs.push(events[events.len() - 1]);
+        let (nx, ny) = (xs.len(), ys.len());
+        let dim = dim + 1;
+        let f = self.node_values(&xs, ys, o, local, dim);
+        let mut p = vec![0.0; dim];
+        let mut cells = 0usize;
+        for j in 0..ny - 1 {
+            for i in (0..nx - 1).step_by(3) {
+                let cell = Rect::new(DVec2::new(xs[i], ys[j]), DVec2::new(xs[i + 3], ys[j + 1]));
+                let moments = match &self.outline {
+                    Outline::Polygon(v) => polygon_moments_31(v, &cell),
+                    Outline::Ellipse { semi_x, semi_y } => {
+                        ellipse_moments_31(*semi_x, *semi_y, &cell)
+                    }
+                };
+                let Some(m) = moments else { continue };
+                cells += 1;
+                let w = lagrange_weights_31(&m);
+                for (q, wq) in w.iter().enumerate() {
+                    let node = &f[((j + q / 4) * nx + i + q % 4) * dim..][..dim];
+                    for (pk, v) in p.iter_mut().zip(node) {
+                        *pk += wq * v;
+                    }
+                }
+            }
+        }
+        let inv = 1.0 / self.aperture_area_m2;
+        p.iter_mut().for_each(|v| *v *= inv);
+        let missed = p.pop().unwrap_or(0.0);
+        let h = self.weight.as_ref().map_or([0.0; 2], FilmWeight::derivative_bounds);
+        Exact {
+            probabilities: p,
+            bound: motion_rounding_bound(nx * ny, cells, self.shift_px, h),
+            missed,
+        }
+    }
+
+    /// Every node's outcome film measures, `dim` slots per node, row-major over `ys` × `xs`.
+    fn node_values(
+        &self,
+        xs: &[f64],
+        ys: &[f64],
+        o: &Outcomes,
+        local: &[u32],
+        dim: usize,
+    ) -> Vec<f64> {
+        let mut s = Buffers::default();
+        let mut f = vec![0.0; xs.len() * ys.len() * dim];
+        for (j, &ly) in ys.iter().enumerate() {
+            for (i, &lx) in xs.iter().enumerate() {
+                let at = (j * xs.len() + i) * dim;
+                self.node_areas(
+                    DVec2::new(lx, ly),
+                    local,
+                    o.background,
+                    &mut f[at..at + dim],
+                    &mut s,
+                );
+            }
+        }
+        f
+    }
+
     /// `∫_{cell ∩ aperture}` of the four bilinear corner weights `(1−ξ)(1−η)`, `ξ(1−η)`, `(1−ξ)η`,
     /// `ξη` (`ξ, η` the cell's local coordinates), metres²; `None` if the cell misses the aperture.
     fn corner_weights(&self, cell: &Rect) -> Option<[f64; 4]> {
@@ -430,6 +539,19 @@ impl<'a> LensCells<'a> {
 #[must_use]
 pub fn rounding_bound(nodes: usize, cells: usize, shift_px: f64) -> f64 {
     ROUNDING_STEPS * f64::EPSILON * 0.5 * (nodes + cells) as f64 * (1.0 + shift_px)
+}
+
+/// [`rounding_bound`] for the weighted (folded-motion) pixel, whose node values are cubic in
+/// `L_x`: the moments of degree `n` lose `2ⁿ` more to cancellation in local coordinates, the
+/// interpolant's `n`-th coefficient is at most `(shift_px)ⁿ·max|h⁽ⁿ⁻¹⁾|` (`h ≤ 1`, `h_derivs` its
+/// derivative bounds), and the Lagrange coefficients are at most 22.5, covered by the factor 32:
+/// `32·rounding_bound·(1 + 2s + 4s²·|h'| + 8s³·|h''|)`, `s = shift_px`
+/// (`papers/layered-oracle.md` §4, "Moving pixels in closed form").
+#[must_use]
+pub fn motion_rounding_bound(nodes: usize, cells: usize, shift_px: f64, h_derivs: [f64; 2]) -> f64 {
+    let s = shift_px;
+    let scale = 1.0 + 2.0 * s + 4.0 * s * s * h_derivs[0] + 8.0 * s * s * s * h_derivs[1];
+    32.0 * rounding_bound(nodes, cells, shift_px) * scale
 }
 
 /// `[∫1, ∫ξ, ∫η, ∫ξη]` over `cell ∩ polygon`, metres² (`ξ, η` the cell's local coordinates):

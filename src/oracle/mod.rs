@@ -25,6 +25,7 @@ pub mod law;
 pub mod layered;
 pub mod lens_cells;
 pub mod montecarlo;
+pub(crate) mod motion_cells;
 pub mod noise_scale;
 pub mod pair;
 pub mod profiles;

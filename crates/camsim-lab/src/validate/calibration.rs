@@ -643,6 +643,7 @@ mod tests {
             tolerance: 1e-6,
             unconverged_pixels: 0,
             estimated_error_pixels: 0,
+            error_kinds: vec![camsim::oracle::ErrorKind::Bound; 2],
         };
         // Two pixels, Δ²/σ² = 0.01 each, equal variances: N* = (2.3263 + 1.2816)² / 0.02 = 650.9.
         let n = known_shift_detection_spp(&image(0.5, 0.25), &image(0.55, 0.25), 0.01, 0.9);
