@@ -117,3 +117,37 @@ fn the_mitsuba_reference_gets_one_verdict_at_every_starting_tolerance() {
     assert_agree("mitsuba_dof_layers", &v);
     assert!(v[0].passed);
 }
+
+/// The moving scene `oracle_motion_box` (its moving pixels in closed form with proven bounds,
+/// `papers/layered-oracle.md` §4): the 5 %-aperture twin at 256 spp, seeds 1–3, and a correct
+/// render get one verdict from every starting tolerance.
+#[test]
+fn a_moving_scene_gets_one_verdict_at_every_starting_tolerance() {
+    let text = std::fs::read_to_string(repo("data/scenes/oracle_motion_box.json")).unwrap();
+    let nominal = Scene::from_json_str(&text).unwrap();
+    let wider = Scene::from_json_str(
+        &text.replace("\"f_number\": 2.8", "\"f_number\": 2.6666666666666665"),
+    )
+    .unwrap();
+    let e = oracles(&nominal, 256);
+    for e in &e {
+        assert_eq!(e.estimated_error_pixels, 0);
+    }
+    let mut failed = 0;
+    for (scene, seed, twin) in [(&wider, 1, true), (&wider, 2, true), (&wider, 3, true), (&nominal, 1, false)] {
+        let img = render(
+            scene,
+            &RenderOptions {
+                spp: Some(256),
+                seed: Some(seed),
+                ..RenderOptions::default()
+            },
+        );
+        let rgb: Vec<[f64; 3]> = img.rgb.iter().map(|p| p.map(f64::from)).collect();
+        let v = verdicts(&e, &rgb, 256, Accumulator::F64);
+        assert_agree(&format!("oracle_motion_box twin {twin} seed {seed}"), &v);
+        failed += usize::from(twin && !v[0].passed);
+        assert!(twin || v[0].passed, "the correct render fails");
+    }
+    eprintln!("moving twin rejected {failed} of 3");
+}
