@@ -22,10 +22,10 @@ fn load(name: &str, resolution_px: [u32; 2], speed_scale: f64) -> LayeredScene {
     layered_from_scene(&Scene::from_json_str(&j.to_string()).unwrap()).unwrap()
 }
 
-/// Per motion-bound pixel, the worst `|Δp| / (bound + reference estimate)` of `closed` against
-/// `reference`, and how many entries exceed 1.
-fn compare(closed: &ExpectedImage, reference: &ExpectedImage) -> (usize, usize, f64) {
-    let (mut pixels, mut outside, mut worst) = (0, 0, 0.0_f64);
+/// The motion-bound pixels of `closed`, how many of their entries differ from `reference` by
+/// more than the bound plus the reference's estimate, the worst such ratio, and the largest bound.
+fn compare(closed: &ExpectedImage, reference: &ExpectedImage) -> (usize, usize, f64, f64) {
+    let (mut pixels, mut outside, mut worst, mut largest) = (0, 0, 0.0_f64, 0.0_f64);
     for i in 0..closed.mean.len() {
         if closed.error_kinds[i] != ErrorKind::MotionBound {
             continue;
@@ -38,9 +38,10 @@ fn compare(closed: &ExpectedImage, reference: &ExpectedImage) -> (usize, usize, 
             let allowed = c.errors[k] + r.errors[j];
             outside += usize::from(d > allowed);
             worst = worst.max(d / allowed);
+            largest = largest.max(c.errors[k]);
         }
     }
-    (pixels, outside, worst)
+    (pixels, outside, worst, largest)
 }
 
 #[test]
@@ -56,11 +57,11 @@ fn motion_bounds_cover_a_much_finer_integration_and_a_perturbed_speed_is_caught(
         let closed = integrate_image_with(&scene, 1e-5, Shortcuts::On);
         let reference = integrate_image_with(&scene, 1e-10, Shortcuts::StaticClosedFormOnly);
         assert_eq!(reference.unconverged_pixels, 0, "{name}");
-        let (pixels, outside, worst) = compare(&closed, &reference);
+        let (pixels, outside, worst, largest) = compare(&closed, &reference);
         let twin = integrate_image_with(&load(name, res, 1.0 + 1e-6), 1e-5, Shortcuts::On);
-        let (_, t_out, t_worst) = compare(&twin, &reference);
+        let (_, t_out, t_worst, _) = compare(&twin, &reference);
         eprintln!(
-            "{name}: {pixels} motion-bound pixels, worst |Δp|/(bound + reference estimate) {worst:.2e}; twin (speed +1e-6): {t_out} entries outside, worst {t_worst:.1}"
+            "{name}: {pixels} motion-bound pixels, largest bound {largest:.1e}, worst |Δp|/(bound + reference estimate) {worst:.2e}; twin (speed +1e-6): {t_out} entries outside, worst {t_worst:.1}"
         );
         assert_eq!(outside, 0, "{name}: worst {worst}");
         total += pixels;

@@ -243,9 +243,11 @@ def test_long_computations_release_the_gil(scene):
         time.sleep(0.01)
         before = ticks[0]
         start = time.perf_counter()
-        # A moving layer keeps the oracle on its quadrature (static pixels are closed form and
-        # too fast to time).
-        camsim.oracle(camsim.load_scene(scene_path("oracle_motion_trapezoid")), tolerance=1e-7)
+        # A layer moving along y keeps the oracle on its quadrature (static pixels and layers
+        # moving along x alone are closed form and too fast to time).
+        d = scene_dict("cycles_motion_triangle")
+        d["camera"]["resolution_px"] = [16, 8]
+        camsim.oracle(camsim.Scene.from_dict(d), tolerance=1e-6)
         elapsed = time.perf_counter() - start
         during = ticks[0] - before
     finally:

@@ -535,10 +535,10 @@ pub fn resolution_ratio(expected: &ExpectedImage, spp: u32) -> f64 {
 /// caller allows), tightened until [`resolution_ratio`] ≤ 1, down to [`TIGHTEST_TOLERANCE`]. So the
 /// verdict does not depend on the starting tolerance, only the work does.
 ///
-/// Static pixels under a plane focus (polygon or elliptical aperture) come in closed form with a
-/// proven rounding bound, far below any target, whatever the tolerance; the others' errors are
-/// the quadrature's estimates ([`ExpectedImage::estimated_error_pixels`] counts them), and only
-/// they need the tightening.
+/// Static pixels under a plane focus (polygon or elliptical aperture), and pixels whose one
+/// reachable layer moves along film `x`, come in closed form with a proven rounding bound, far
+/// below any target, whatever the tolerance; the others' errors are the quadrature's estimates
+/// ([`ExpectedImage::estimated_error_pixels`] counts them), and only they need the tightening.
 pub fn integrate_resolved(
     scene: &LayeredScene,
     start_tolerance: f64,

@@ -11,6 +11,10 @@
 //! cell ∩ aperture, which are closed forms for a convex polygon (Green's theorem) and for an
 //! ellipse (the chord antiderivatives). Nothing is approximated; the reported error is a bound
 //! on floating-point rounding ([`rounding_bound`]).
+//!
+//! With a film weight ([`LensCells::weighted`]: one reachable layer moving along `x`, film `x`
+//! and time folded) the same construction gives a cubic in `L_x` per cell
+//! (`super::motion_cells`, [`motion_rounding_bound`]).
 
 use super::layered::{ABSENT, IN_FOCUS_K, Layer, LayerEmission, LayeredScene, Outcomes};
 use super::motion_cells::{FilmWeight, ellipse_moments_31, lagrange_weights_31, polygon_moments_31};
