@@ -119,35 +119,43 @@ fn the_mitsuba_reference_gets_one_verdict_at_every_starting_tolerance() {
 }
 
 /// The moving scene `oracle_motion_box` (its moving pixels in closed form with proven bounds,
-/// `papers/layered-oracle.md` §4): the 5 %-aperture twin at 256 spp, seeds 1–3, and a correct
-/// render get one verdict from every starting tolerance.
+/// `papers/layered-oracle.md` §4): a twin whose card moves 5 % faster at 256 spp (seeds 1–3) and
+/// 1024 spp (seed 1), and a correct render, get one verdict from every starting tolerance. (An
+/// aperture twin, even 20 % wider, is not caught on this 24×16 scene at these spp.)
 #[test]
 fn a_moving_scene_gets_one_verdict_at_every_starting_tolerance() {
     let text = std::fs::read_to_string(repo("data/scenes/oracle_motion_box.json")).unwrap();
     let nominal = Scene::from_json_str(&text).unwrap();
     let wider = Scene::from_json_str(
-        &text.replace("\"f_number\": 2.8", "\"f_number\": 2.6666666666666665"),
+        &text.replace("[1.5, 0.0, 0.0]", "[1.575, 0.0, 0.0]"),
     )
     .unwrap();
-    let e = oracles(&nominal, 256);
-    for e in &e {
-        assert_eq!(e.estimated_error_pixels, 0);
+    let at = [(256, oracles(&nominal, 256)), (1024, oracles(&nominal, 1024))];
+    for (_, e) in &at {
+        assert!(e.iter().all(|e| e.estimated_error_pixels == 0));
     }
     let mut failed = 0;
-    for (scene, seed, twin) in [(&wider, 1, true), (&wider, 2, true), (&wider, 3, true), (&nominal, 1, false)] {
+    for (scene, spp, seed, twin) in [
+        (&wider, 256, 1, true),
+        (&wider, 256, 2, true),
+        (&wider, 256, 3, true),
+        (&wider, 1024, 1, true),
+        (&nominal, 256, 1, false),
+    ] {
         let img = render(
             scene,
             &RenderOptions {
-                spp: Some(256),
+                spp: Some(spp),
                 seed: Some(seed),
                 ..RenderOptions::default()
             },
         );
         let rgb: Vec<[f64; 3]> = img.rgb.iter().map(|p| p.map(f64::from)).collect();
-        let v = verdicts(&e, &rgb, 256, Accumulator::F64);
-        assert_agree(&format!("oracle_motion_box twin {twin} seed {seed}"), &v);
+        let e = &at.iter().find(|(s, _)| *s == spp).unwrap().1;
+        let v = verdicts(e, &rgb, spp, Accumulator::F64);
+        assert_agree(&format!("oracle_motion_box twin {twin} {spp} spp seed {seed}"), &v);
         failed += usize::from(twin && !v[0].passed);
         assert!(twin || v[0].passed, "the correct render fails");
     }
-    eprintln!("moving twin rejected {failed} of 3");
+    assert!(failed >= 2, "only {failed} of 4 moving twins rejected");
 }
