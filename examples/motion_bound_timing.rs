@@ -9,7 +9,9 @@
 //! optimised).
 
 use camsim::oracle::judge::integrate_resolved_with;
-use camsim::oracle::{ErrorKind, ExpectedImage, Shortcuts, integrate_image_with, layered_from_scene};
+use camsim::oracle::{
+    ErrorKind, ExpectedImage, Shortcuts, integrate_image_with, layered_from_scene,
+};
 use camsim::scene::Scene;
 use glam::DVec2;
 use std::path::Path;
@@ -39,10 +41,17 @@ fn main() {
     println!("|---|---|---|---|---|---|");
     let mut totals = [0.0; 4];
     for path in paths {
-        let Ok(scene) = Scene::load(&path) else { continue };
-        let Ok(layered) = layered_from_scene(&scene) else { continue };
+        let Ok(scene) = Scene::load(&path) else {
+            continue;
+        };
+        let Ok(layered) = layered_from_scene(&scene) else {
+            continue;
+        };
         let moving = layered.camera.time.is_some()
-            && layered.layers.iter().any(|l| l.velocity_m_per_s != DVec2::ZERO);
+            && layered
+                .layers
+                .iter()
+                .any(|l| l.velocity_m_per_s != DVec2::ZERO);
         if !moving {
             continue;
         }
@@ -54,7 +63,9 @@ fn main() {
         let resolved = |s| {
             let t = Instant::now();
             let e = integrate_resolved_with(&layered, 1e-5, 256, s);
-            let tol = e.as_ref().map_or_else(|err| err.to_string(), |e| format!("{:.0e}", e.tolerance));
+            let tol = e
+                .as_ref()
+                .map_or_else(|err| err.to_string(), |e| format!("{:.0e}", e.tolerance));
             (t.elapsed().as_secs_f64(), tol)
         };
         let (ta, ea) = image(Shortcuts::On);
@@ -65,7 +76,10 @@ fn main() {
             *t += v;
         }
         let [w, h] = layered.camera.resolution_px;
-        let name = path.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default();
+        let name = path
+            .file_stem()
+            .map(|s| s.to_string_lossy().into_owned())
+            .unwrap_or_default();
         println!(
             "| {name} | {w}×{h} | {ta:.2} ({}) | {tb:.2} ({}) | {ra:.2}, {tola} | {rb:.2}, {tolb} |",
             kinds(&ea),

@@ -126,11 +126,12 @@ fn the_mitsuba_reference_gets_one_verdict_at_every_starting_tolerance() {
 fn a_moving_scene_gets_one_verdict_at_every_starting_tolerance() {
     let text = std::fs::read_to_string(repo("data/scenes/oracle_motion_box.json")).unwrap();
     let nominal = Scene::from_json_str(&text).unwrap();
-    let wider = Scene::from_json_str(
-        &text.replace("[1.5, 0.0, 0.0]", "[1.575, 0.0, 0.0]"),
-    )
-    .unwrap();
-    let at = [(256, oracles(&nominal, 256)), (1024, oracles(&nominal, 1024))];
+    let wider =
+        Scene::from_json_str(&text.replace("[1.5, 0.0, 0.0]", "[1.575, 0.0, 0.0]")).unwrap();
+    let at = [
+        (256, oracles(&nominal, 256)),
+        (1024, oracles(&nominal, 1024)),
+    ];
     for (_, e) in &at {
         assert!(e.iter().all(|e| e.estimated_error_pixels == 0));
     }
@@ -153,7 +154,10 @@ fn a_moving_scene_gets_one_verdict_at_every_starting_tolerance() {
         let rgb: Vec<[f64; 3]> = img.rgb.iter().map(|p| p.map(f64::from)).collect();
         let e = &at.iter().find(|(s, _)| *s == spp).unwrap().1;
         let v = verdicts(e, &rgb, spp, Accumulator::F64);
-        assert_agree(&format!("oracle_motion_box twin {twin} {spp} spp seed {seed}"), &v);
+        assert_agree(
+            &format!("oracle_motion_box twin {twin} {spp} spp seed {seed}"),
+            &v,
+        );
         failed += usize::from(twin && !v[0].passed);
         assert!(twin || v[0].passed, "the correct render fails");
     }

@@ -17,7 +17,9 @@
 //! (`super::motion_cells`, [`motion_rounding_bound`]).
 
 use super::layered::{ABSENT, IN_FOCUS_K, Layer, LayerEmission, LayeredScene, Outcomes};
-use super::motion_cells::{FilmWeight, ellipse_moments_31, lagrange_weights_31, polygon_moments_31};
+use super::motion_cells::{
+    FilmWeight, ellipse_moments_31, lagrange_weights_31, polygon_moments_31,
+};
 use crate::geometry::{Rect, circle_chord_antiderivative, clip_convex_by_rect, subtract_rect_into};
 use crate::optics::FocusSurface;
 use glam::DVec2;
@@ -128,9 +130,11 @@ impl<'a> LensCells<'a> {
         let pitch = cam.sensor_width_m / f64::from(w);
         let s1 = cam.focus_distance_m;
         let bounds = cam.aperture_bounds_m();
-        let (x0, x1) = weight.as_ref().map_or((f64::from(x), f64::from(x) + 1.0), |w| {
-            (w.kinks()[0], w.kinks()[w.kinks().len() - 1])
-        });
+        let (x0, x1) = weight
+            .as_ref()
+            .map_or((f64::from(x), f64::from(x) + 1.0), |w| {
+                (w.kinks()[0], w.kinks()[w.kinks().len() - 1])
+            });
         let pixel = Rect::new(
             DVec2::new(x0, f64::from(y)),
             DVec2::new(x1, f64::from(y) + 1.0),
@@ -492,7 +496,10 @@ impl<'a> LensCells<'a> {
         let inv = 1.0 / self.aperture_area_m2;
         p.iter_mut().for_each(|v| *v *= inv);
         let missed = p.pop().unwrap_or(0.0);
-        let h = self.weight.as_ref().map_or([0.0; 2], FilmWeight::derivative_bounds);
+        let h = self
+            .weight
+            .as_ref()
+            .map_or([0.0; 2], FilmWeight::derivative_bounds);
         Exact {
             probabilities: p,
             bound: motion_rounding_bound(nx * ny, cells, self.shift_px, h),

@@ -158,7 +158,12 @@ fn s_power_integrals(lo: f64, hi: f64) -> [f64; 4] {
         let s3 = (1.0 - u * u).max(0.0).powf(1.5);
         let j0 = circle_chord_antiderivative(u, 1.0);
         let j1 = -s3 / 3.0;
-        [j0, j1, -u * s3 / 4.0 + j0 / 4.0, -u * u * s3 / 5.0 + 0.4 * j1]
+        [
+            j0,
+            j1,
+            -u * s3 / 4.0 + j0 / 4.0,
+            -u * u * s3 / 5.0 + 0.4 * j1,
+        ]
     };
     let (a, b) = (anti(lo), anti(hi));
     std::array::from_fn(|i| b[i] - a[i])
@@ -211,9 +216,12 @@ pub(crate) fn ellipse_moments_31(a: f64, b: f64, cell: &Rect) -> Option<[[f64; 2
         let h1_s = (if top_is_s { -v0 } else { 0.0 }) - if bottom_is_s { v0 } else { 0.0 };
         let s_int = s_power_integrals(lo, hi);
         // ∫(u − u0)ⁿ s = Σᵢ C(n, i)(−u0)ⁿ⁻ⁱ ∫uⁱ s.
-        let binom = [[1.0, 0.0, 0.0, 0.0], [1.0, 1.0, 0.0, 0.0], [1.0, 2.0, 1.0, 0.0], [
-            1.0, 3.0, 3.0, 1.0,
-        ]];
+        let binom = [
+            [1.0, 0.0, 0.0, 0.0],
+            [1.0, 1.0, 0.0, 0.0],
+            [1.0, 2.0, 1.0, 0.0],
+            [1.0, 3.0, 3.0, 1.0],
+        ];
         for (n, row) in j.iter_mut().enumerate() {
             let shifted_s: f64 = (0..=n)
                 .map(|i| binom[n][i] * (-u0).powi((n - i) as i32) * s_int[i])
@@ -234,8 +242,12 @@ pub(crate) fn ellipse_moments_31(a: f64, b: f64, cell: &Rect) -> Option<[[f64; 2
     let size = cell.size();
     let (sx, sy) = (a / size.x, b / size.y);
     let jac = a * b;
-    let m: [[f64; 2]; 4] =
-        std::array::from_fn(|n| [jac * j[n][0] * sx.powi(n as i32), jac * j[n][1] * sx.powi(n as i32) * sy]);
+    let m: [[f64; 2]; 4] = std::array::from_fn(|n| {
+        [
+            jac * j[n][0] * sx.powi(n as i32),
+            jac * j[n][1] * sx.powi(n as i32) * sy,
+        ]
+    });
     (m[0][0] > 0.0).then_some(m)
 }
 
@@ -285,7 +297,10 @@ mod tests {
             for n in 0..4 {
                 for m in 0..2 {
                     let tol = 2e-9 * e[0][0].max(1e-300) + 1e-15;
-                    assert!((e[n][m] - p[n][m]).abs() < tol, "{cell:?} {n} {m}: {e:?} vs {p:?}");
+                    assert!(
+                        (e[n][m] - p[n][m]).abs() < tol,
+                        "{cell:?} {n} {m}: {e:?} vs {p:?}"
+                    );
                 }
             }
         }
@@ -324,8 +339,9 @@ mod tests {
     /// `H` against a fine midpoint sum of `h`, and `∫h = 1`, under a trapezoidal shutter.
     #[test]
     fn film_weight_integrates_to_one_and_its_cumulative_matches_a_fine_sum() {
-        let time = TimeDensity::from_knots(vec![(0.0, 0.0), (0.005, 1.0), (0.015, 1.0), (0.02, 0.0)])
-            .unwrap();
+        let time =
+            TimeDensity::from_knots(vec![(0.0, 0.0), (0.005, 1.0), (0.015, 1.0), (0.02, 0.0)])
+                .unwrap();
         for gamma in [130.0, -45.0, 0.7] {
             let w = FilmWeight::new(3.0, gamma, &time);
             assert!((w.total() - 1.0).abs() < 1e-14, "{}", w.total());
@@ -408,14 +424,24 @@ mod tests {
     /// rules: in `t` the integrand is piecewise quadratic with kinks at the shutter knots and where
     /// `x − γt` meets a kink `u_i` of `len`; in `x` the result is piecewise cubic with kinks at
     /// `u_i + γ·t_j`.
-    fn separable_reference(scene: &LayeredScene, time: &TimeDensity, gamma: f64, x: u32, y: u32) -> f64 {
+    fn separable_reference(
+        scene: &LayeredScene,
+        time: &TimeDensity,
+        gamma: f64,
+        x: u32,
+        y: u32,
+    ) -> f64 {
         let cam = &scene.camera;
         let layer = &scene.layers[0];
         let k = 1.0 - layer.depth_m / cam.focus_distance_m;
         let half = cam.aperture_bounds_m().max.x;
         let scale = layer.depth_m / cam.sensor_distance_m;
         let q = |axis: usize, p: f64| {
-            let film = if axis == 0 { cam.film_point_m(p, 0.0) } else { cam.film_point_m(0.0, p) };
+            let film = if axis == 0 {
+                cam.film_point_m(p, 0.0)
+            } else {
+                cam.film_point_m(0.0, p)
+            };
             film[axis] * scale
         };
         let length = |axis: usize, p: f64| {
@@ -444,12 +470,22 @@ mod tests {
             tk.extend(kx.iter().map(|u| (px - u) / gamma));
             gl3_pieces(&|t| time.pdf(t) * length(0, px - gamma * t), t0, t1, &tk)
         };
-        let xk: Vec<f64> = kx.iter().flat_map(|u| knots.iter().map(move |t| u + gamma * t)).collect();
+        let xk: Vec<f64> = kx
+            .iter()
+            .flat_map(|u| knots.iter().map(move |t| u + gamma * t))
+            .collect();
         let x0 = f64::from(x);
         gl3_pieces(&inner, x0, x0 + 1.0, &xk) * py
     }
 
-    fn closed_form(scene: &LayeredScene, time: &TimeDensity, gamma: f64, x: u32, y: u32, twin: bool) -> Exact {
+    fn closed_form(
+        scene: &LayeredScene,
+        time: &TimeDensity,
+        gamma: f64,
+        x: u32,
+        y: u32,
+        twin: bool,
+    ) -> Exact {
         let ids = [[0, 0]];
         let outcomes = Outcomes {
             colours: vec![[1.0, 0.5, 0.25], [0.0; 3]],
@@ -473,7 +509,8 @@ mod tests {
     fn motion_closed_form_is_within_its_bound_of_an_independent_exact_value() {
         let shutters = [
             TimeDensity::uniform(0.0, 0.02).unwrap(),
-            TimeDensity::from_knots(vec![(0.0, 0.0), (0.005, 1.0), (0.015, 1.0), (0.02, 0.0)]).unwrap(),
+            TimeDensity::from_knots(vec![(0.0, 0.0), (0.005, 1.0), (0.015, 1.0), (0.02, 0.0)])
+                .unwrap(),
         ];
         let (mut worst, mut worst_bound, mut caught, mut pixels) = (0.0_f64, 0.0_f64, 0, 0);
         for depth in [0.6, 2.5] {
@@ -486,8 +523,14 @@ mod tests {
                     for x in 0..12 {
                         let exact = separable_reference(&scene, time, gamma, x, y);
                         let e = closed_form(&scene, time, gamma, x, y, false);
-                        let err = (e.probabilities[0] - exact).abs().max((e.probabilities[1] - (1.0 - exact)).abs());
-                        assert!(err <= e.bound, "({x}, {y}) {depth} m: error {err:e} > bound {:e}", e.bound);
+                        let err = (e.probabilities[0] - exact)
+                            .abs()
+                            .max((e.probabilities[1] - (1.0 - exact)).abs());
+                        assert!(
+                            err <= e.bound,
+                            "({x}, {y}) {depth} m: error {err:e} > bound {:e}",
+                            e.bound
+                        );
                         assert!(e.bound < 1e-8, "{}", e.bound);
                         assert!(e.missed.abs() < 1e-14);
                         worst = worst.max(err / e.bound);
@@ -499,7 +542,9 @@ mod tests {
                 }
             }
         }
-        eprintln!("worst error / bound {worst:.3e} (largest bound {worst_bound:.1e}); twin outside its bound on {caught} of {pixels}");
+        eprintln!(
+            "worst error / bound {worst:.3e} (largest bound {worst_bound:.1e}); twin outside its bound on {caught} of {pixels}"
+        );
         assert!(caught > 40, "{caught}");
     }
 }
