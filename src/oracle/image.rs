@@ -455,15 +455,15 @@ fn pixel_probabilities(
     };
     // The closed form's bound is fixed; where it exceeds the tolerance asked for, the quadrature
     // (tightenable, but an estimate) takes the pixel, so the judge's tightening always progresses.
-    if let Some(f) = folded.as_ref().filter(|_| exact.motion_closed_form) {
-        if let Some(e) = f
-            .closed_form(scene, [x, y], local, dim)
-            .filter(|e| e.bound <= tolerance)
-        {
-            s.missed = e.missed;
-            let bound = vec![e.bound; dim];
-            return (e.probabilities, bound, true, ErrorKind::MotionBound);
-        }
+    let motion = folded
+        .as_ref()
+        .filter(|_| exact.motion_closed_form)
+        .and_then(|f| f.closed_form(scene, [x, y], local, dim))
+        .filter(|e| e.bound <= tolerance);
+    if let Some(e) = motion {
+        s.missed = e.missed;
+        let bound = vec![e.bound; dim];
+        return (e.probabilities, bound, true, ErrorKind::MotionBound);
     }
     // Static scenes do not depend on t; an instantaneous shutter samples t = 0.
     let t_mid = if scene.camera.time.is_some() {
