@@ -6,7 +6,7 @@
 //! `papers/layered-oracle.md` §4, "Moving pixels in closed form".
 //!
 //! `nice -n 19 env RAYON_NUM_THREADS=1 cargo run --example motion_bound_timing` (dev profile,
-//! optimised).
+//! optimised); `CAMSIM_SCENES=a,b` limits it to those scenes.
 
 use camsim::oracle::judge::integrate_resolved_with;
 use camsim::oracle::{
@@ -40,6 +40,8 @@ fn main() {
     );
     println!("|---|---|---|---|---|---|");
     let mut totals = [0.0; 4];
+    // `CAMSIM_SCENES=a,b`: only those scenes (names without `.json`).
+    let only = std::env::var("CAMSIM_SCENES").ok();
     for path in paths {
         let Ok(scene) = Scene::load(&path) else {
             continue;
@@ -47,6 +49,16 @@ fn main() {
         let Ok(layered) = layered_from_scene(&scene) else {
             continue;
         };
+        let name = path
+            .file_stem()
+            .map(|s| s.to_string_lossy().into_owned())
+            .unwrap_or_default();
+        if only
+            .as_ref()
+            .is_some_and(|o| !o.split(',').any(|n| n == name))
+        {
+            continue;
+        }
         let moving = layered.camera.time.is_some()
             && layered
                 .layers
@@ -76,10 +88,6 @@ fn main() {
             *t += v;
         }
         let [w, h] = layered.camera.resolution_px;
-        let name = path
-            .file_stem()
-            .map(|s| s.to_string_lossy().into_owned())
-            .unwrap_or_default();
         println!(
             "| {name} | {w}×{h} | {ta:.2} ({}) | {tb:.2} ({}) | {ra:.2}, {tola} | {rb:.2}, {tolb} |",
             kinds(&ea),

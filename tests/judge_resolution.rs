@@ -51,6 +51,26 @@ fn verdicts(
         .collect()
 }
 
+/// `scene` rendered at `spp` with `seed` (f64 sums), judged against the oracles for that spp.
+fn judged_render(
+    scene: &Scene,
+    spp: u32,
+    seed: u64,
+    at: &[(u32, Vec<ExpectedImage>)],
+) -> Vec<Verdict> {
+    let img = render(
+        scene,
+        &RenderOptions {
+            spp: Some(spp),
+            seed: Some(seed),
+            ..RenderOptions::default()
+        },
+    );
+    let rgb: Vec<[f64; 3]> = img.rgb.iter().map(|p| p.map(f64::from)).collect();
+    let e = &at.iter().find(|(s, _)| *s == spp).unwrap().1;
+    verdicts(e, &rgb, spp, Accumulator::F64)
+}
+
 fn assert_agree(name: &str, v: &[Verdict]) {
     for (t, w) in STARTS.iter().zip(v) {
         println!(
@@ -88,17 +108,7 @@ fn the_aperture_twin_gets_one_verdict_at_every_starting_tolerance() {
         (256, 6),
         (1024, 1),
     ] {
-        let img = render(
-            &wider,
-            &RenderOptions {
-                spp: Some(spp),
-                seed: Some(seed),
-                ..RenderOptions::default()
-            },
-        );
-        let rgb: Vec<[f64; 3]> = img.rgb.iter().map(|p| p.map(f64::from)).collect();
-        let e = &at.iter().find(|(s, _)| *s == spp).unwrap().1;
-        let v = verdicts(e, &rgb, spp, Accumulator::F64);
+        let v = judged_render(&wider, spp, seed, &at);
         assert_agree(&format!("twin {spp} spp seed {seed}"), &v);
         failed += usize::from(!v[0].passed);
     }
@@ -143,17 +153,7 @@ fn a_moving_scene_gets_one_verdict_at_every_starting_tolerance() {
         (&wider, 1024, 1, true),
         (&nominal, 256, 1, false),
     ] {
-        let img = render(
-            scene,
-            &RenderOptions {
-                spp: Some(spp),
-                seed: Some(seed),
-                ..RenderOptions::default()
-            },
-        );
-        let rgb: Vec<[f64; 3]> = img.rgb.iter().map(|p| p.map(f64::from)).collect();
-        let e = &at.iter().find(|(s, _)| *s == spp).unwrap().1;
-        let v = verdicts(e, &rgb, spp, Accumulator::F64);
+        let v = judged_render(scene, spp, seed, &at);
         assert_agree(
             &format!("oracle_motion_box twin {twin} {spp} spp seed {seed}"),
             &v,

@@ -591,11 +591,9 @@ struct Folded {
     /// The same built from the scene the shortcuts are decided on (`None`: no shortcuts).
     check: Option<LayeredScene>,
     outcomes: Outcomes,
-    x0: f64,
-    gamma_px_per_s: f64,
-    time: TimeDensity,
+    /// `h` and its kinks.
+    weight: FilmWeight,
     span: [f64; 2],
-    kinks: Vec<f64>,
 }
 
 impl Folded {
@@ -619,13 +617,8 @@ impl Folded {
         let z = scene.layers[li].depth_m;
         let gamma = v.x * cam.sensor_distance_m * f64::from(cam.resolution_px[0])
             / (z * cam.sensor_width_m);
-        let x0 = f64::from(x);
-        let mut kinks: Vec<f64> = time
-            .knots()
-            .iter()
-            .flat_map(|&(t, _)| [x0 - gamma * t, x0 + 1.0 - gamma * t])
-            .collect();
-        kinks.sort_by(f64::total_cmp);
+        let weight = FilmWeight::new(f64::from(x), gamma, time);
+        let kinks = weight.kinks();
         let span = [kinks[0], kinks[kinks.len() - 1]];
         let solo = |s: &LayeredScene| {
             let mut camera = s.camera.clone();
@@ -645,11 +638,8 @@ impl Folded {
                 layer_ids: vec![outcomes.layer_ids[li]],
                 background: outcomes.background,
             },
-            x0,
-            gamma_px_per_s: gamma,
-            time: time.clone(),
+            weight,
             span,
-            kinks,
         })
     }
 
@@ -662,24 +652,15 @@ impl Folded {
         local: &[u32],
         dim: usize,
     ) -> Option<Exact> {
-        let weight = FilmWeight::new(self.x0, self.gamma_px_per_s, &self.time);
         let o = &self.outcomes;
-        let cells = LensCells::weighted(scene, &self.solo.layers, &o.layer_ids, at, Some(weight))?;
+        let weight = Some(self.weight.clone());
+        let cells = LensCells::weighted(scene, &self.solo.layers, &o.layer_ids, at, weight)?;
         Some(cells.integrate(o, local, dim))
     }
 
-    /// `h(u)`: the density of `u = x − γ·t`, `x` uniform in the pixel, `t` from the shutter.
-    fn weight(&self, u: f64) -> f64 {
-        let g = self.gamma_px_per_s;
-        let (a, b) = ((self.x0 - u) / g, (self.x0 + 1.0 - u) / g);
-        self.time.mass_between(a.min(b), a.max(b))
-    }
-
-    /// `∫_a^b h`: 3-point Gauss–Legendre, exact on a piece where `h` is quadratic.
+    /// `∫_a^b h`, exact (`H(b) − H(a)`).
     fn weight_between(&self, a: f64, b: f64) -> f64 {
-        let (c, r) = (0.5 * (a + b), 0.5 * (b - a));
-        let d = r * (0.6_f64).sqrt();
-        r * (8.0 * self.weight(c) + 5.0 * (self.weight(c - d) + self.weight(c + d))) / 9.0
+        self.weight.cumulative(b) - self.weight.cumulative(a)
     }
 
     /// The folded integral at film row `py`: adaptive, split at the layer's events and `h`'s kinks.
@@ -694,14 +675,14 @@ impl Folded {
         let mut breaks = self
             .solo
             .film_x_events_px(&self.solo.layers, py, self.span, omit);
-        breaks.extend_from_slice(&self.kinks);
+        breaks.extend_from_slice(self.weight.kinks());
         breaks.sort_by(f64::total_cmp);
         let o = &self.outcomes;
         integrate_with_constant_pieces(
             |u, out| {
                 out.iter_mut().for_each(|v| *v = 0.0);
                 self.solo.lens_outcome_areas(u, py, 0.0, o, local, out, s);
-                let w = self.weight(u);
+                let w = self.weight.density(u);
                 out.iter_mut().for_each(|v| *v *= w);
             },
             level.abs.len(),

@@ -656,7 +656,7 @@ fn ellipse_moments(a: f64, b: f64, cell: &Rect) -> Option<[f64; 4]> {
 }
 
 #[cfg(test)]
-mod tests {
+pub(crate) mod tests {
     use super::*;
 
     /// Moments of a rectangle inside the aperture: `[A, A/2, A/2, A/4]`.
@@ -711,7 +711,7 @@ mod tests {
 
     /// A 12×8 px camera with a square aperture (half-width `R/√2`) focused at 1 m, and one uniform
     /// rectangle at `depth_m`.
-    fn square_scene(depth_m: f64) -> LayeredScene {
+    pub(crate) fn square_scene(depth_m: f64) -> LayeredScene {
         let h = std::f64::consts::FRAC_1_SQRT_2;
         let aperture = Aperture::new(&ApertureSpec {
             shape: ShapeSpec::Convex {

@@ -360,46 +360,18 @@ mod tests {
         }
     }
 
-    use crate::optics::FocusSurface;
-    use crate::oracle::layered::{Layer, LayerEmission, LayeredCamera, LayeredScene, Outcomes};
+    use crate::oracle::layered::{LayeredScene, Outcomes};
+    use crate::oracle::lens_cells::tests::square_scene;
     use crate::oracle::lens_cells::{Exact, LensCells};
-    use crate::sampling::aperture::{Aperture, ApertureSpec, ShapeSpec};
 
-    /// A 12×8 px camera with a square aperture (half-width `R/√2`) focused at 1 m, and one uniform
-    /// rectangle at `depth_m` moving along `x` at `speed_m_per_s`.
+    /// [`square_scene`] with its rectangle narrowed (so that its motion stays in the image) and
+    /// moving along `x` at `speed_m_per_s`.
     fn moving_square_scene(depth_m: f64, speed_m_per_s: f64) -> LayeredScene {
-        let h = std::f64::consts::FRAC_1_SQRT_2;
-        let aperture = Aperture::new(&ApertureSpec {
-            shape: ShapeSpec::Convex {
-                vertices: vec![[-h, -h], [h, -h], [h, h], [-h, h]],
-            },
-            squeeze: 1.0,
-        })
-        .unwrap();
-        LayeredScene {
-            camera: LayeredCamera {
-                resolution_px: [12, 8],
-                sensor_width_m: 0.006,
-                sensor_distance_m: 0.05 / (1.0 - 0.05),
-                focus_distance_m: 1.0,
-                focus_surface: FocusSurface::Plane,
-                aperture,
-                aperture_radius_m: 0.02,
-                time: None,
-                rolling: None,
-            },
-            layers: vec![Layer {
-                depth_m,
-                rect_m: Rect::new(
-                    DVec2::new(-0.0123 * depth_m, -0.0071 * depth_m),
-                    DVec2::new(0.0267 * depth_m, 0.0333 * depth_m),
-                ),
-                emission: LayerEmission::Uniform([1.0, 0.5, 0.25]),
-                velocity_m_per_s: DVec2::new(speed_m_per_s, 0.0),
-                object_index: 0,
-            }],
-            background: [0.0; 3],
-        }
+        let mut scene = square_scene(depth_m);
+        let layer = &mut scene.layers[0];
+        layer.rect_m.max.x = 0.0267 * depth_m;
+        layer.velocity_m_per_s = DVec2::new(speed_m_per_s, 0.0);
+        scene
     }
 
     /// `∫_a^b f` by 3-point Gauss–Legendre on each piece between the sorted `kinks` (exact where
