@@ -12,7 +12,7 @@
 //! ellipse (the chord antiderivatives). Nothing is approximated; the reported error is a bound
 //! on floating-point rounding ([`rounding_bound`]).
 //!
-//! With a film weight ([`LensCells::weighted`]: one reachable layer moving along `x`, film `x`
+//! With a film weight (`LensCells::weighted`: one reachable layer moving along `x`, film `x`
 //! and time folded) the same construction gives a cubic in `L_x` per cell
 //! (`super::motion_cells`, [`motion_rounding_bound`]).
 
