@@ -166,3 +166,75 @@ fn an_exr_header_over_the_sample_budget_is_refused_before_allocating() {
     assert!(camsim::io::read_exr(&path).is_ok());
     std::fs::remove_dir_all(dir).unwrap();
 }
+
+fn afl_corpus(target: &str) -> Vec<(String, Vec<u8>)> {
+    fuzz_common::afl_corpus(
+        &Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("tests/fuzz_corpus")
+            .join(target),
+    )
+}
+
+/// Every input of the committed AFL++ scene corpus parses or is refused with a message.
+#[test]
+fn the_afl_scene_corpus_replays_without_a_panic() {
+    let corpus = afl_corpus("scene");
+    let mut tally = Tally::default();
+    let start = Instant::now();
+    for (name, bytes) in &corpus {
+        let text = String::from_utf8_lossy(bytes);
+        tally.run(|| name.clone(), || parse_scene(&text));
+    }
+    tally.finish("afl-scene-corpus", start.elapsed().as_secs_f64());
+    // Power: coverage-guided inputs reach both sides of the validator.
+    assert!(tally.accepted > 0 && tally.rejected > 0, "{tally:?}");
+}
+
+/// Every input of the committed AFL++ EXR corpus reads or is refused with a message.
+#[test]
+fn the_afl_exr_corpus_replays_without_a_panic() {
+    let corpus = afl_corpus("exr");
+    let dir = fresh_dir("exr-afl");
+    let path = dir.join("input.exr");
+    let mut tally = Tally::default();
+    let start = Instant::now();
+    for (name, bytes) in &corpus {
+        std::fs::write(&path, bytes).unwrap();
+        tally.run(
+            || name.clone(),
+            || {
+                let img = camsim::io::read_exr(&path).map_err(|e| e.to_string())?;
+                let _ = img.rgb(["R", "G", "B"]);
+                Ok(())
+            },
+        );
+    }
+    tally.finish("afl-exr-corpus", start.elapsed().as_secs_f64());
+    assert!(tally.accepted > 0 && tally.rejected > 0, "{tally:?}");
+    std::fs::remove_dir_all(dir).unwrap();
+}
+
+/// Found by AFL++ (validation/fuzz/results.md): a few hundred bytes whose header declares
+/// 16777224 × 5 px, under the sample budget, made the decoder allocate ~400 MB and work for
+/// seconds before failing. Refused from the header and the file size alone.
+#[test]
+fn a_small_exr_declaring_a_huge_image_is_refused_before_decoding() {
+    let dir = fresh_dir("exr-ratio");
+    let (name, mut bytes) = exr_corpus(&dir).remove(2);
+    let key = b"dataWindow\0box2i\0";
+    let at = bytes
+        .windows(key.len())
+        .position(|w| w == key)
+        .expect(&name)
+        + key.len()
+        + 4;
+    bytes[at + 8..at + 12].copy_from_slice(&16_777_223i32.to_le_bytes());
+    let path = dir.join("ratio.exr");
+    std::fs::write(&path, &bytes).unwrap();
+    let err = camsim::io::read_exr(&path).unwrap_err().to_string();
+    assert!(
+        err.contains("16777224 x 5 px") && err.contains("truncated or its header is corrupt"),
+        "{err}"
+    );
+    std::fs::remove_dir_all(dir).unwrap();
+}

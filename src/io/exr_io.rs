@@ -410,9 +410,11 @@ fn collect_text(
 /// refused before any pixel memory is allocated.
 pub const MAX_EXR_SAMPLES: u64 = 1 << 28;
 
-/// Refuse a file whose headers declare more than [`MAX_EXR_SAMPLES`]; reads the headers only.
+/// Refuse a file whose headers declare more than [`MAX_EXR_SAMPLES`], or more pixel bytes than
+/// its size can hold under its compression; reads the headers only.
 fn check_exr_budget(path: &Path) -> Result<(), String> {
     let meta = exr::meta::MetaData::read_from_file(path, false).map_err(|e| e.to_string())?;
+    let file_bytes = std::fs::metadata(path).map_err(|e| e.to_string())?.len();
     let mut samples: u128 = 0;
     for (k, h) in meta.headers.iter().enumerate() {
         let (w, hh) = (h.layer_size.width() as u128, h.layer_size.height() as u128);
@@ -424,8 +426,39 @@ fn check_exr_budget(path: &Path) -> Result<(), String> {
                 h.channels.list.len()
             ));
         }
+        let raw = w * hh * h.channels.bytes_per_pixel as u128;
+        let ratio = max_compression_ratio(h.compression);
+        if raw > u128::from(file_bytes) * u128::from(ratio) {
+            return Err(format!(
+                "part {k} declares {w} x {hh} px ({raw} bytes of pixels) in a file of \
+                 {file_bytes} bytes, more than {:?} compression can hold ({ratio}:1): the file \
+                 is truncated or its header is corrupt",
+                h.compression
+            ));
+        }
     }
     Ok(())
+}
+
+/// An upper bound on uncompressed/compressed bytes for each OpenEXR compression, so that a small
+/// file declaring a huge image is refused before the decoder allocates it (found by AFL++: 543
+/// bytes declaring 16777224 x 5 px took 1.5 s and 400 MB). Each bound is above what the format
+/// can reach: none stores every byte; RLE needs 2 bytes per run of at most 128; deflate (ZIP,
+/// and PXR24 after its 4-to-3 byte packing) is limited to 1032:1 by its 258-byte matches coded
+/// in at least 2 bits; PIZ's Huffman codes a run of at most 256 16-bit values in at least 10
+/// bits (≤ 410:1); B44 stores 16 half values in at least 3 bytes. DWA's DC coefficients are
+/// deflated too, so 2^17 covers its 64-pixel blocks.
+fn max_compression_ratio(c: exr::compression::Compression) -> u64 {
+    use exr::compression::Compression as C;
+    match c {
+        C::Uncompressed => 1,
+        C::RLE => 64,
+        C::ZIP1 | C::ZIP16 => 1032,
+        C::PXR24 => 1376,
+        C::PIZ => 1024,
+        C::B44 | C::B44A => 11,
+        _ => 1 << 17,
+    }
 }
 
 /// The 4 bytes every OpenEXR file starts with (the OpenEXR file layout, "magic number").

@@ -225,3 +225,16 @@ impl Tally {
         );
     }
 }
+
+/// The files of an AFL++ corpus (`tests/fuzz_corpus/<target>/`, minimised by
+/// `validation/fuzz/afl.sh`): the inputs coverage-guided fuzzing found to reach new code. The
+/// replay tests run each one through the same steps as the mutation targets.
+pub fn afl_corpus(dir: &std::path::Path) -> Vec<(String, Vec<u8>)> {
+    let mut v: Vec<_> = std::fs::read_dir(dir)
+        .unwrap_or_else(|e| panic!("{}: {e}", dir.display()))
+        .map(|e| e.unwrap().path())
+        .map(|p| (p.display().to_string(), std::fs::read(&p).unwrap()))
+        .collect();
+    v.sort();
+    v
+}
