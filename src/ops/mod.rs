@@ -12,6 +12,8 @@
 //!   times on it.
 //! - [`CheckImage`]: judge a [`JudgedImage`] of a layered scene against the exact oracle;
 //!   [`CheckReplicates`]: K ≥ 2 independent renders, any unbiased sampler.
+//! - [`Diagnose`]: fit the renderer's effective camera to an image and name the parameter that
+//!   differs from the scene's.
 //! - [`Compare`]: two renders of one scene against each other, when no oracle exists.
 //! - [`Render`]: the sampling settings of a render; [`Oracle`]: an exact expected image.
 //! - Budgets refused before allocating: [`MAX_CAMERA_SAMPLES`], [`MAX_RENDER_PIXELS`],
@@ -21,6 +23,7 @@
 
 mod budget;
 mod compare;
+mod diagnose;
 mod judge;
 mod render;
 
@@ -28,6 +31,7 @@ pub use budget::{
     MAX_CAMERA_SAMPLES, MAX_ORACLE_PIXELS, MAX_RENDER_PIXELS, check_oracle_budget,
     check_render_budget,
 };
+pub use diagnose::{DIAGNOSE_SEARCH_TOLERANCE, Diagnose, parameter_from_name};
 pub use compare::{Compare, CompareImage, Comparison, Variance, statistic_from_name};
 pub use judge::{
     CheckImage, CheckReplicates, ImageCheck, JudgeModel, Judged, JudgedImage, Precomputed,

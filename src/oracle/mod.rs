@@ -18,6 +18,7 @@
 
 pub mod bounded;
 pub mod convert;
+pub mod diagnose;
 pub mod file;
 pub mod image;
 pub mod judge;
