@@ -203,6 +203,9 @@ pub fn diagnose(
                 ..refit
             };
         }
+        if t.axis.periodic {
+            p = wrapped(p, &t.axis);
+        }
         rows.push(continuous_row(t, &p, &layered, lambda, p_value, level));
     }
     for t in discrete {
@@ -420,6 +423,17 @@ fn continuous_row(
         p_value,
         named: p_value < level,
         sentence: continuous_sentence(t, p, layered),
+    }
+}
+
+/// `p` with its estimate moved by whole periods into `[lo, hi)`, the interval with it.
+fn wrapped(p: Profile, axis: &Axis) -> Profile {
+    let period = axis.hi - axis.lo;
+    let shift = (p.estimate - axis.lo).div_euclid(period) * period;
+    Profile {
+        estimate: p.estimate - shift,
+        interval: [p.interval[0] - shift, p.interval[1] - shift],
+        ..p
     }
 }
 
