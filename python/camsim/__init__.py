@@ -51,6 +51,7 @@ __all__ = [
     "check_shutter_samples",
     "coc",
     "compare",
+    "diagnose",
     "export_mitsuba",
     "load_scene",
     "oracle",
@@ -257,6 +258,26 @@ def check_image(scene: Union[Scene, str], rgb: Union[np.ndarray, Sequence[np.nda
     return ImageCheck(_native.check_image(scene, rgb, spp=spp, alpha=alpha, fit=fit,
                                           expected=expected, tolerance=tolerance,
                                           accumulator=accumulator, rays=rays, pit_seed=pit_seed))
+
+
+def diagnose(scene: Union[Scene, str], rgb: np.ndarray, *, spp: int,
+             alpha: Optional[float] = None, search_tolerance: Optional[float] = None,
+             only: Optional[Sequence[str]] = None) -> Dict[str, Any]:
+    """Fit the renderer's effective camera and name the parameter that differs from the scene's
+    (``camsim check-image --diagnose``; ``camsim::ops::Diagnose``, papers/diagnosis.md).
+
+    ``rgb`` as for ``check_image``; ``spp`` its samples per pixel (independent sampling).
+    ``alpha``: family-wise level over every parameter tested, in [1e-12, 0.5], default 1e-4.
+    ``search_tolerance``: the oracle's relative tolerance during the search, in [1e-9, 1e-2],
+    default 1e-3 (the p-values use the judge's resolved oracle). ``only``: parameter names to try
+    (``aperture_scale``, ``focus_distance_m``, ``blade_rotation_deg``, ``squeeze``,
+    ``shutter_offset_s``, ``focus_surface``, ``squeeze_axis``, ``shutter_curve``, ``framing``);
+    default every one that applies. Returns the CLI's ``--json`` ``diagnosis`` document as a dict:
+    ``parameters`` (estimate, interval, p_value, named, sentence per row), ``named`` and
+    ``sentence``.
+    """
+    return _native.diagnose(scene, rgb, spp=spp, alpha=alpha, search_tolerance=search_tolerance,
+                            only=None if only is None else list(only))
 
 
 def _image_and_variance(x: Any, var: Any, spp: int) -> Tuple[Any, Any]:

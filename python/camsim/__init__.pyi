@@ -214,6 +214,9 @@ def check_image(scene: _SceneArg, rgb: Sequence[Union[npt.NDArray[np.floating[An
                 expected: Optional[Expected] = ..., tolerance: Optional[float] = ...,
                 accumulator: Optional[str] = ..., rays: Optional[str] = ...,
                 pit_seed: None = ...) -> ReplicateCheck: ...
+def diagnose(scene: _SceneArg, rgb: npt.NDArray[np.floating[Any]], *, spp: int,
+             alpha: Optional[float] = ..., search_tolerance: Optional[float] = ...,
+             only: Optional[Sequence[str]] = ...) -> Dict[str, Any]: ...
 def compare(a: Union[npt.NDArray[np.floating[Any]], Render], b: Union[npt.NDArray[np.floating[Any]], Render],
             *, spp_a: int, spp_b: int, var_a: Optional[npt.NDArray[np.floating[Any]]] = ...,
             var_b: Optional[npt.NDArray[np.floating[Any]]] = ..., alpha: Optional[float] = ...,

@@ -9,7 +9,7 @@ use crate::scene::{Scene, scene_arg};
 use crate::{compute, entry, guarded};
 use camsim::io::SampleType;
 use camsim::ops::{
-    CheckImage, Compare, CompareImage, JudgedImage, Oracle, Precomputed, Render as RenderRequest,
+    CheckImage, Compare, CompareImage, Diagnose, JudgedImage, Oracle, Precomputed, Render as RenderRequest,
     Variance, accumulator_from_name, rays_from_name, sampler_from_name, statistic_from_name,
 };
 use camsim::oracle::{Accumulator, ExpectedImage, LayeredScene, Verdict};
@@ -386,6 +386,37 @@ fn check_image<'py>(
     })
 }
 
+/// `camsim check-image --diagnose`: fit the renderer's effective camera to an N-spp image of a
+/// layered scene and name the parameter that differs (`camsim::ops::Diagnose`,
+/// papers/diagnosis.md); the serialised `Diagnosis` as a dict. `only`: parameter names to try
+/// (None: every one that applies).
+#[pyfunction]
+#[pyo3(signature = (scene, rgb, *, spp, alpha=None, search_tolerance=None, only=None))]
+fn diagnose<'py>(
+    py: Python<'py>,
+    scene: &Bound<'py, PyAny>,
+    rgb: &Bound<'py, PyAny>,
+    spp: u32,
+    alpha: Option<f64>,
+    search_tolerance: Option<f64>,
+    only: Option<Vec<String>>,
+) -> PyResult<Bound<'py, PyDict>> {
+    entry("diagnose", || {
+        let defaults = Diagnose::new(spp);
+        let request = Diagnose {
+            alpha: alpha.unwrap_or(defaults.alpha),
+            search_tolerance: search_tolerance.unwrap_or(defaults.search_tolerance),
+            only: only.unwrap_or_default(),
+            ..defaults
+        };
+        request.validate().map_err(param_error)?;
+        let scene = scene_arg(scene)?;
+        let image = RgbArg::new("rgb", rgb)?;
+        let d = compute(py, || request.run(&scene.get().scene, &image.judged(), None))?.map_err(param_error)?;
+        guarded(|| result_dict(py, &d, None))
+    })
+}
+
 /// One side of `compare`: the image and its one-sample variance (`var_a`), if given.
 fn compare_side(
     name: &str,
@@ -507,6 +538,7 @@ pub(crate) fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(render, m)?)?;
     m.add_function(wrap_pyfunction!(oracle, m)?)?;
     m.add_function(wrap_pyfunction!(check_image, m)?)?;
+    m.add_function(wrap_pyfunction!(diagnose, m)?)?;
     m.add_function(wrap_pyfunction!(check_replicates, m)?)?;
     m.add_function(wrap_pyfunction!(compare, m)?)?;
     Ok(())

@@ -104,6 +104,7 @@ pub(crate) const ENTRY_POINTS: &[&str] = &[
     "oracle",
     "check_image",
     "check_replicates",
+    "diagnose",
     "compare",
     "read_exr",
 ];

@@ -7,9 +7,11 @@ use super::oracle::{load_layered, write_oracle_exr};
 use super::{CliError, EXIT_FAIL, EXIT_OK};
 use camsim::io::{ExrHeader, IoError, SampleType, read_exr, write_exr_channels, write_heat_png};
 use camsim::ops::{
-    CheckImage, ImageCheck, JudgeModel, JudgedImage, ParamError, Precomputed,
+    CheckImage, Diagnose, ImageCheck, JudgeModel, JudgedImage, ParamError, Precomputed,
     accumulator_from_name, rays_from_name,
 };
+use camsim::oracle::diagnose::Diagnosis;
+use camsim::scene::Scene;
 use camsim::oracle::ReplicateVerdict;
 use camsim::oracle::file::read_expected_exr;
 use camsim::oracle::judge::Verdict;
@@ -69,8 +71,20 @@ pub struct CheckImageArgs {
     /// Skip the CoC-scale fit (about 20 extra oracle evaluations at tolerance 1e-3).
     #[arg(long)]
     pub no_fit: bool,
+    /// Also diagnose the image (papers/diagnosis.md): fit aperture scale, focus distance, blade
+    /// rotation, squeeze, shutter offset and the discrete alternatives (focus surface, squeeze
+    /// axis, shutter curve, framing) one at a time under the oracle; print each estimate,
+    /// interval and likelihood-ratio p-value at the family-wise --alpha, and name the parameter
+    /// that differs. Not with --replicates or --expected. The exit code stays the verdict's.
+    #[arg(long)]
+    pub diagnose: bool,
+    /// With --diagnose: only these parameters, comma-separated (aperture_scale,
+    /// focus_distance_m, blade_rotation_deg, squeeze, shutter_offset_s, focus_surface,
+    /// squeeze_axis, shutter_curve, framing). Default: every one that applies to the scene.
+    #[arg(long, value_delimiter = ',', requires = "diagnose")]
+    pub diagnose_only: Vec<String>,
     /// Print the result as one JSON document (the verdict's fields flat, the renderer model, the
-    /// CoC fit) instead of text; the exit code is the same.
+    /// CoC fit, and `diagnosis` with --diagnose) instead of text; the exit code is the same.
     #[arg(long)]
     pub json: bool,
 }
@@ -204,6 +218,12 @@ pub fn run(args: &CheckImageArgs) -> Result<i32, CliError> {
             args.image.len()
         )));
     }
+    if args.diagnose && (args.replicates || args.expected.is_some()) {
+        return Err(bad(
+            "--diagnose does not apply with --replicates or --expected (it integrates the oracle of every trial camera)"
+                .into(),
+        ));
+    }
     if args.replicates && (args.out.is_some() || args.pit_seed.is_some()) {
         return Err(bad(
             "--out and --pit-seed do not apply with --replicates (no z-score images, no PIT)"
@@ -229,6 +249,17 @@ pub fn run(args: &CheckImageArgs) -> Result<i32, CliError> {
         ..defaults
     };
     request.validate(args.expected.is_some())?;
+    let diagnosis_request = Diagnose {
+        alpha: request.alpha,
+        only: args.diagnose_only.clone(),
+        ..Diagnose::new(args.spp)
+    };
+    if args.diagnose {
+        diagnosis_request.validate().map_err(|e| match e.field {
+            "only" => bad(format!("--diagnose-only must be {}, got {}", e.allowed, e.got)),
+            _ => e.into(),
+        })?;
+    }
     let mut inputs = vec![args.scene.as_path()];
     inputs.extend(args.image.iter().map(PathBuf::as_path));
     inputs.extend(args.expected.as_deref());
@@ -263,10 +294,29 @@ pub fn run(args: &CheckImageArgs) -> Result<i32, CliError> {
         .check(&layered, &images[0], precomputed)
         .map_err(judge_error)?;
     let r = &judged.result;
-    show(args.json, r, &r.model, |r| {
-        print_verdict(&r.verdict, false, ["value", "expected"]);
-        print_fit(r);
-    });
+    let diagnosis = if args.diagnose {
+        let scene = Scene::load(&args.scene).map_err(|e| bad(e.to_string()))?;
+        Some(
+            diagnosis_request
+                .run(&scene, &images[0], Some(&judged.expected))
+                .map_err(judge_error)?,
+        )
+    } else {
+        None
+    };
+    match &diagnosis {
+        Some(d) if args.json => print_json(&WithDiagnosis {
+            check: r,
+            diagnosis: d,
+        }),
+        _ => show(args.json, r, &r.model, |r| {
+            print_verdict(&r.verdict, false, ["value", "expected"]);
+            print_fit(r);
+        }),
+    }
+    if let (Some(d), false) = (&diagnosis, args.json) {
+        print_diagnosis(d);
+    }
     if let Some(dir) = &args.out {
         let error: Vec<[f64; 3]> = files[0]
             .rgb
@@ -292,6 +342,46 @@ fn judge_error(e: ParamError, args: &CheckImageArgs) -> CliError {
         }
         _ => e.into(),
     }
+}
+
+/// check-image's JSON with the diagnosis beside the verdict's fields.
+#[derive(serde::Serialize)]
+struct WithDiagnosis<'a> {
+    #[serde(flatten)]
+    check: &'a ImageCheck,
+    diagnosis: &'a Diagnosis,
+}
+
+/// The diagnosis's lines: one per parameter, then the sentence.
+fn print_diagnosis(d: &Diagnosis) {
+    println!(
+        "diagnosis: {} tests, per-test level {:.3e} (Šidák at α = {:e}); intervals at 1 − that level; {} oracle evaluations",
+        d.tests, d.per_test_level, d.alpha, d.evaluations
+    );
+    for r in &d.parameters {
+        let what = match (r.estimate, r.interval, &r.alternative) {
+            (Some(e), Some([lo, hi]), _) => format!(
+                "{e:.6} in [{lo:.6}, {hi:.6}] (scene {})",
+                r.scene_value.unwrap_or(f64::NAN)
+            ),
+            (_, _, Some(alt)) => format!(
+                "{alt} instead of {}",
+                r.scene_choice.as_deref().unwrap_or("?")
+            ),
+            _ => String::new(),
+        };
+        println!(
+            "  {:<19} {what}: Λ = {:.2}, p = {:.3e}{}",
+            r.parameter,
+            r.statistic,
+            r.p_value,
+            if r.named { " (named)" } else { "" }
+        );
+    }
+    for n in &d.not_applicable {
+        println!("  not tried: {n}");
+    }
+    println!("diagnosis: {}", d.sentence);
 }
 
 /// One JSON document on stdout.
