@@ -1,6 +1,7 @@
 //! The diagnosis's accuracy and false-naming rate (`papers/diagnosis.md` §5), one command:
 //!
-//! `nice -n 19 env RAYON_NUM_THREADS=2 cargo run --release --example diagnosis_accuracy`
+//! `nice -n 19 env RAYON_NUM_THREADS=2 cargo run --locked --example diagnosis_accuracy` (dev profile,
+//! optimised)
 //!
 //! writes `validation/diagnosis/results.json` and `results.md`:
 //! - twins rendered by camsim's renderer with one camera parameter changed by hand (not through
@@ -25,7 +26,12 @@ const SPP: u32 = 1024;
 /// Correct renders per scene for the false-naming rate.
 const CORRECT_SEEDS: u64 = 8;
 /// Scenes whose oracle is slow (moving layers): fit the shutter and the discrete alternatives.
-const MOTION_ONLY: [&str; 4] = ["shutter_offset_s", "shutter_curve", "focus_surface", "framing"];
+const MOTION_ONLY: [&str; 4] = [
+    "shutter_offset_s",
+    "shutter_curve",
+    "focus_surface",
+    "framing",
+];
 
 fn scene(name: &str) -> Scene {
     let path = format!("{}/data/scenes/{name}.json", env!("CARGO_MANIFEST_DIR"));
@@ -76,7 +82,9 @@ fn lens_scaled(s: &Scene, k: f64) -> Scene {
 fn refocused(s: &Scene, k: f64) -> Scene {
     let mut b = s.clone();
     let l = s.camera.lens;
-    b.camera.lens = l.with_focus_distance(l.focus_distance_m() * k).expect("valid");
+    b.camera.lens = l
+        .with_focus_distance(l.focus_distance_m() * k)
+        .expect("valid");
     b
 }
 
@@ -135,20 +143,96 @@ fn twins() -> Vec<Twin> {
     let mut focal = pent.clone();
     focal.camera.framing = Framing::FocalLength;
     let triangle = camsim::sampling::shutter::Triangle::new(0.5).expect("valid");
-    let d_box = boxm.camera.shutter.as_ref().map_or(0.0, Shutter::duration_s);
+    let d_box = boxm
+        .camera
+        .shutter
+        .as_ref()
+        .map_or(0.0, Shutter::duration_s);
     vec![
-        Twin { label: "aperture +3 %", scene: "cycles_pentagon_bokeh", changed: lens_scaled(&pent, 1.03), parameter: "aperture_scale", truth: Some(1.03) },
-        Twin { label: "aperture +2 %", scene: "cycles_pentagon_bokeh", changed: lens_scaled(&pent, 1.02), parameter: "aperture_scale", truth: Some(1.02) },
-        Twin { label: "diameter as radius (×2)", scene: "cycles_pentagon_bokeh", changed: lens_scaled(&pent, 2.0), parameter: "aperture_scale", truth: Some(2.0) },
-        Twin { label: "focus +3 %", scene: "cycles_pentagon_bokeh", changed: refocused(&pent, 1.03), parameter: "focus_distance_m", truth: Some(1.03 * s1) },
-        Twin { label: "rotation +5°", scene: "cycles_pentagon_bokeh", changed: rotated(&pent, 5.0), parameter: "blade_rotation_deg", truth: Some(25.0) },
-        Twin { label: "rotation +π/n (36°)", scene: "cycles_pentagon_bokeh", changed: rotated(&pent, 36.0), parameter: "blade_rotation_deg", truth: Some(56.0) },
-        Twin { label: "focal-length framing", scene: "cycles_pentagon_bokeh", changed: focal, parameter: "framing", truth: None },
-        Twin { label: "squeeze on y", scene: "oracle_squeeze", changed: squeeze_on_y(&sq), parameter: "squeeze_axis", truth: None },
-        Twin { label: "sphere focus", scene: "oracle_wide", changed: plane_to_sphere, parameter: "focus_surface", truth: None },
-        Twin { label: "box instead of trapezoid", scene: "oracle_motion_trapezoid", changed: curve(&trap, ShutterCurve::Box), parameter: "shutter_curve", truth: None },
-        Twin { label: "triangle instead of box", scene: "oracle_motion_box", changed: curve(&boxm, ShutterCurve::Triangle(triangle)), parameter: "shutter_curve", truth: None },
-        Twin { label: "shutter shifted by d/2", scene: "oracle_motion_box", changed: shifted(&boxm, 0.5), parameter: "shutter_offset_s", truth: Some(0.5 * d_box) },
+        Twin {
+            label: "aperture +3 %",
+            scene: "cycles_pentagon_bokeh",
+            changed: lens_scaled(&pent, 1.03),
+            parameter: "aperture_scale",
+            truth: Some(1.03),
+        },
+        Twin {
+            label: "aperture +2 %",
+            scene: "cycles_pentagon_bokeh",
+            changed: lens_scaled(&pent, 1.02),
+            parameter: "aperture_scale",
+            truth: Some(1.02),
+        },
+        Twin {
+            label: "diameter as radius (×2)",
+            scene: "cycles_pentagon_bokeh",
+            changed: lens_scaled(&pent, 2.0),
+            parameter: "aperture_scale",
+            truth: Some(2.0),
+        },
+        Twin {
+            label: "focus +3 %",
+            scene: "cycles_pentagon_bokeh",
+            changed: refocused(&pent, 1.03),
+            parameter: "focus_distance_m",
+            truth: Some(1.03 * s1),
+        },
+        Twin {
+            label: "rotation +5°",
+            scene: "cycles_pentagon_bokeh",
+            changed: rotated(&pent, 5.0),
+            parameter: "blade_rotation_deg",
+            truth: Some(25.0),
+        },
+        Twin {
+            label: "rotation +π/n (36°)",
+            scene: "cycles_pentagon_bokeh",
+            changed: rotated(&pent, 36.0),
+            parameter: "blade_rotation_deg",
+            truth: Some(56.0),
+        },
+        Twin {
+            label: "focal-length framing",
+            scene: "cycles_pentagon_bokeh",
+            changed: focal,
+            parameter: "framing",
+            truth: None,
+        },
+        Twin {
+            label: "squeeze on y",
+            scene: "oracle_squeeze",
+            changed: squeeze_on_y(&sq),
+            parameter: "squeeze_axis",
+            truth: None,
+        },
+        Twin {
+            label: "sphere focus",
+            scene: "oracle_wide",
+            changed: plane_to_sphere,
+            parameter: "focus_surface",
+            truth: None,
+        },
+        Twin {
+            label: "box instead of trapezoid",
+            scene: "oracle_motion_trapezoid",
+            changed: curve(&trap, ShutterCurve::Box),
+            parameter: "shutter_curve",
+            truth: None,
+        },
+        Twin {
+            label: "triangle instead of box",
+            scene: "oracle_motion_box",
+            changed: curve(&boxm, ShutterCurve::Triangle(triangle)),
+            parameter: "shutter_curve",
+            truth: None,
+        },
+        Twin {
+            label: "shutter shifted by d/2",
+            scene: "oracle_motion_box",
+            changed: shifted(&boxm, 0.5),
+            parameter: "shutter_offset_s",
+            truth: Some(0.5 * d_box),
+        },
     ]
 }
 
@@ -167,7 +251,7 @@ fn row_json(d: &Diagnosis, seconds: f64) -> serde_json::Value {
 fn main() {
     let root = Path::new(env!("CARGO_MANIFEST_DIR"));
     let mut md = String::from(
-        "# Diagnosis accuracy and false naming\n\n`nice -n 19 env RAYON_NUM_THREADS=2 cargo run --release --example diagnosis_accuracy` (papers/diagnosis.md §5). camsim renders at 1024 spp, independent sampler; α = 1e-4 family-wise (Šidák over each diagnosis's tests). Moving scenes fit only the shutter parameters and the discrete alternatives (their oracle is ~100× slower per trial).\n\n",
+        "# Diagnosis accuracy and false naming\n\n`nice -n 19 env RAYON_NUM_THREADS=2 cargo run --example diagnosis_accuracy` (papers/diagnosis.md §5). camsim renders at 1024 spp, independent sampler; α = 1e-4 family-wise (Šidák over each diagnosis's tests). Moving scenes fit only the shutter parameters and the discrete alternatives (their oracle is ~100× slower per trial).\n\n",
     );
     let mut json_twins = Vec::new();
     md.push_str("## Twins (one parameter changed by hand)\n\n| twin | scene | changed | named | sentence | truth in interval | tests | s |\n|---|---|---|---|---|---|---|---|\n");
@@ -182,7 +266,9 @@ fn main() {
         let inside = t.truth.map(|v| {
             let row = d.parameters.iter().find(|r| r.parameter == t.parameter);
             let [lo, hi] = row.and_then(|r| r.interval).unwrap_or([f64::NAN; 2]);
-            let period = row.filter(|r| r.parameter == "blade_rotation_deg").map(|_| 72.0);
+            let period = row
+                .filter(|r| r.parameter == "blade_rotation_deg")
+                .map(|_| 72.0);
             match period {
                 Some(p) => {
                     let shift = ((lo - v) / p).ceil() * p;
@@ -195,7 +281,10 @@ fn main() {
             n_truth += 1;
             covered += usize::from(c);
         }
-        println!("{}: named {:?} ({secs:.1} s): {}", t.label, d.named, d.sentence);
+        println!(
+            "{}: named {:?} ({secs:.1} s): {}",
+            t.label, d.named, d.sentence
+        );
         md.push_str(&format!(
             "| {} | {} | {} | {} | {} | {} | {} | {secs:.1} |\n",
             t.label,
@@ -203,7 +292,11 @@ fn main() {
             t.parameter,
             d.named.unwrap_or("nothing"),
             d.sentence,
-            inside.map_or("–".into(), |c| if c { "yes".into() } else { "**no**".to_string() }),
+            inside.map_or("–".into(), |c| if c {
+                "yes".into()
+            } else {
+                "**no**".to_string()
+            }),
             d.tests
         ));
         let mut j = row_json(&d, secs);
@@ -222,7 +315,12 @@ fn main() {
     md.push_str("## Correct renders\n\n| scene | renders | named anything | p < 0.05 | p < 0.01 | p-values | s per diagnosis |\n|---|---|---|---|---|---|---|\n");
     let mut json_correct = Vec::new();
     let (mut total, mut named_any, mut p05, mut p01, mut pn) = (0, 0, 0, 0, 0);
-    for name in ["cycles_pentagon_bokeh", "oracle_squeeze", "oracle_polygon_near", "oracle_motion_trapezoid"] {
+    for name in [
+        "cycles_pentagon_bokeh",
+        "oracle_squeeze",
+        "oracle_polygon_near",
+        "oracle_motion_trapezoid",
+    ] {
         let s = scene(name);
         let (mut a, mut b, mut c, mut n, mut secs) = (0, 0, 0, 0, 0.0);
         for seed in 0..CORRECT_SEEDS {
@@ -261,7 +359,14 @@ fn main() {
     let mut json_stored = Vec::new();
     for (dir, names) in [
         ("mitsuba", vec!["mitsuba_dof_layers", "mitsuba_conventions"]),
-        ("cycles", vec!["cycles_pentagon_bokeh", "cycles_hexagon_physical", "cycles_anamorphic"]),
+        (
+            "cycles",
+            vec![
+                "cycles_pentagon_bokeh",
+                "cycles_hexagon_physical",
+                "cycles_anamorphic",
+            ],
+        ),
     ] {
         for name in names {
             let s = scene(name);
@@ -303,7 +408,13 @@ fn main() {
     });
     let out = root.join("validation/diagnosis");
     std::fs::create_dir_all(&out).expect("output directory");
-    camsim::io::write_bytes_atomic(&out.join("results.json"), serde_json::to_string_pretty(&json).expect("json").as_bytes()).expect("write json");
+    camsim::io::write_bytes_atomic(
+        &out.join("results.json"),
+        serde_json::to_string_pretty(&json)
+            .expect("json")
+            .as_bytes(),
+    )
+    .expect("write json");
     camsim::io::write_bytes_atomic(&out.join("results.md"), md.as_bytes()).expect("write md");
     println!("wrote {}", out.display());
 }

@@ -64,7 +64,11 @@ fn diagnosed(s: &Scene, img: &[[f64; 3]], only: &[&str]) -> Diagnosis {
 fn names(d: &Diagnosis, parameter: &str, truth: Option<f64>) {
     assert_eq!(d.named, Some(parameter), "{}", d.sentence);
     if let Some(t) = truth {
-        let row = d.parameters.iter().find(|r| r.parameter == parameter).unwrap();
+        let row = d
+            .parameters
+            .iter()
+            .find(|r| r.parameter == parameter)
+            .unwrap();
         let [lo, hi] = row.interval.unwrap();
         assert!(lo <= t && t <= hi, "{t} outside [{lo}, {hi}]");
     }
@@ -134,7 +138,11 @@ fn a_squeeze_on_the_wrong_axis_and_a_box_shutter_are_named() {
         squeeze: 1.0 / sq,
     })
     .unwrap();
-    names(&diagnosed(&s, &rendered(&y, 32), &axis), "squeeze_axis", None);
+    names(
+        &diagnosed(&s, &rendered(&y, 32), &axis),
+        "squeeze_axis",
+        None,
+    );
     let s = scene("oracle_motion_trapezoid");
     let curve = ["shutter_curve"];
     let d = diagnosed(&s, &rendered(&s, 33), &curve);

@@ -9,8 +9,9 @@ use crate::scene::{Scene, scene_arg};
 use crate::{compute, entry, guarded};
 use camsim::io::SampleType;
 use camsim::ops::{
-    CheckImage, Compare, CompareImage, Diagnose, JudgedImage, Oracle, Precomputed, Render as RenderRequest,
-    Variance, accumulator_from_name, rays_from_name, sampler_from_name, statistic_from_name,
+    CheckImage, Compare, CompareImage, Diagnose, JudgedImage, Oracle, Precomputed,
+    Render as RenderRequest, Variance, accumulator_from_name, rays_from_name, sampler_from_name,
+    statistic_from_name,
 };
 use camsim::oracle::{Accumulator, ExpectedImage, LayeredScene, Verdict};
 use camsim::render::render as render_scene;
@@ -412,7 +413,10 @@ fn diagnose<'py>(
         request.validate().map_err(param_error)?;
         let scene = scene_arg(scene)?;
         let image = RgbArg::new("rgb", rgb)?;
-        let d = compute(py, || request.run(&scene.get().scene, &image.judged(), None))?.map_err(param_error)?;
+        let d = compute(py, || {
+            request.run(&scene.get().scene, &image.judged(), None)
+        })?
+        .map_err(param_error)?;
         guarded(|| result_dict(py, &d, None))
     })
 }

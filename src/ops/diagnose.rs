@@ -96,10 +96,13 @@ impl Diagnose {
 
 /// The parameter named `name` ([`PARAMETERS`]).
 pub fn parameter_from_name(name: &str) -> Result<&'static str, ParamError> {
-    PARAMETERS
-        .into_iter()
-        .find(|p| *p == name)
-        .ok_or_else(|| ParamError::new("only", super::judge::one_of(PARAMETERS), format!("{name:?}")))
+    PARAMETERS.into_iter().find(|p| *p == name).ok_or_else(|| {
+        ParamError::new(
+            "only",
+            super::judge::one_of(PARAMETERS),
+            format!("{name:?}"),
+        )
+    })
 }
 
 #[cfg(test)]

@@ -31,8 +31,8 @@ pub use budget::{
     MAX_CAMERA_SAMPLES, MAX_ORACLE_PIXELS, MAX_RENDER_PIXELS, check_oracle_budget,
     check_render_budget,
 };
-pub use diagnose::{DIAGNOSE_SEARCH_TOLERANCE, Diagnose, parameter_from_name};
 pub use compare::{Compare, CompareImage, Comparison, Variance, statistic_from_name};
+pub use diagnose::{DIAGNOSE_SEARCH_TOLERANCE, Diagnose, parameter_from_name};
 pub use judge::{
     CheckImage, CheckReplicates, ImageCheck, JudgeModel, Judged, JudgedImage, Precomputed,
     ReplicateCheck, accumulator_from_name, rays_from_name,

@@ -225,8 +225,28 @@ fn binomial_at_least(n: u32, k: i64, p: f64) -> f64 {
 
 /// `ln P(B = m)` for `B ~ Binomial(n, p)` (with `ln q = ln(1 − p)` passed in, accurate for small p).
 fn ln_binomial_pmf(n: u32, m: u32, ln_p: f64, ln_q: f64) -> f64 {
-    use statrs::function::factorial::ln_binomial;
-    ln_binomial(u64::from(n), u64::from(m)) + f64::from(m) * ln_p + f64::from(n - m) * ln_q
+    ln_binomial(n, m) + f64::from(m) * ln_p + f64::from(n - m) * ln_q
+}
+
+thread_local! {
+    /// `ln k!` for `k = 0, 1, …` as far as asked, each from statrs's own `ln_factorial`.
+    static LN_FACTORIALS: std::cell::RefCell<Vec<f64>> = const { std::cell::RefCell::new(Vec::new()) };
+}
+
+/// `ln C(n, m)`, `m ≤ n`: statrs's `ln_binomial` (`ln n! − ln m! − ln (n−m)!`, in that order) from a
+/// per-thread table of its `ln_factorial`, so bitwise the same value without its `ln Γ` calls for
+/// `n > 170` (a 15 % share of check-image's instructions, validation/bench/results.md).
+fn ln_binomial(n: u32, m: u32) -> f64 {
+    use statrs::function::factorial::ln_factorial;
+    LN_FACTORIALS.with(|t| {
+        let mut t = t.borrow_mut();
+        let n_us = n as usize;
+        if t.len() <= n_us {
+            let start = t.len();
+            t.extend((start..=n_us).map(|k| ln_factorial(k as u64)));
+        }
+        t[n_us] - t[m as usize] - t[(n - m) as usize]
+    })
 }
 
 /// Smallest integer count `b` with `base + step·b ≥ s` (or `> s` when strict), `step > 0`,
@@ -656,6 +676,22 @@ pub fn lugannani_rice_upper(law: &FiniteLaw, n: u32, s: f64) -> f64 {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn tabled_ln_binomial_is_bitwise_statrs() {
+        for (n, m) in [
+            (0, 0),
+            (5, 2),
+            (170, 3),
+            (171, 85),
+            (1024, 1),
+            (1024, 512),
+            (4096, 4000),
+        ] {
+            let want = statrs::function::factorial::ln_binomial(u64::from(n), u64::from(m));
+            assert_eq!(ln_binomial(n, m).to_bits(), want.to_bits(), "C({n}, {m})");
+        }
+    }
 
     /// Brute-force law of the sum by enumerating all `J^n` sequences.
     fn brute(values: &[f64], probs: &[f64], n: u32, s: f64, strict: bool) -> f64 {

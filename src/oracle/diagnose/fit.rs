@@ -16,6 +16,12 @@ pub struct Likelihood<'a> {
     pub weights: Vec<[f64; 3]>,
 }
 
+/// The per-channel variance floor of a scene whose largest radiance per channel is `max_radiance`.
+#[must_use]
+pub fn variance_floor(max_radiance: [f64; 3]) -> [f64; 3] {
+    max_radiance.map(|m| (FLOOR_SHARE * m * m).max(1e-300))
+}
+
 /// Share of the squared largest radiance below which an entry's one-sample variance is taken as
 /// that floor: the variance of a pixel that sees full contrast with probability 1e-6.
 pub const FLOOR_SHARE: f64 = 1e-6;
@@ -31,7 +37,7 @@ impl<'a> Likelihood<'a> {
         max_radiance: [f64; 3],
     ) -> Self {
         let n = f64::from(spp.max(1));
-        let floor = max_radiance.map(|m| (FLOOR_SHARE * m * m).max(1e-300));
+        let floor = variance_floor(max_radiance);
         let weights = reference
             .variance_1spp
             .iter()
@@ -61,7 +67,12 @@ impl<'a> Likelihood<'a> {
     #[must_use]
     pub fn shift_statistic(&self, null: &ExpectedImage, alt: &ExpectedImage) -> (f64, f64) {
         let (mut t, mut k) = (0.0, 0.0);
-        for (i, x) in self.image.iter().enumerate().take(null.mean.len().min(alt.mean.len())) {
+        for (i, x) in self
+            .image
+            .iter()
+            .enumerate()
+            .take(null.mean.len().min(alt.mean.len()))
+        {
             for c in 0..3 {
                 let a = self.weights[i][c];
                 let delta = alt.mean[i][c] - null.mean[i][c];
@@ -70,6 +81,28 @@ impl<'a> Likelihood<'a> {
             }
         }
         (t, k)
+    }
+
+    /// The Gaussian deviance of the image under `expected` with that oracle's own variances,
+    /// `Σ N(x − m)²/w + ln w`, `w = max(Var X, floor)`: for ranking candidate cameras that are
+    /// all significant (each with its own variance), never for a p-value (§3).
+    #[must_use]
+    pub fn own_variance_deviance(
+        &self,
+        expected: &ExpectedImage,
+        spp: u32,
+        floor: [f64; 3],
+    ) -> f64 {
+        let n = f64::from(spp.max(1));
+        let mut d = 0.0;
+        for (i, x) in self.image.iter().enumerate().take(expected.mean.len()) {
+            for c in 0..3 {
+                let w = expected.variance_1spp[i][c].max(floor[c]);
+                let r = x[c] - expected.mean[i][c];
+                d += n * r * r / w + w.ln();
+            }
+        }
+        d
     }
 
     /// The oracle's error in the means: `ε = TV error × the channel's outcome spread` per entry.
@@ -108,7 +141,12 @@ impl<'a> Likelihood<'a> {
     #[must_use]
     pub fn shift_error_bound(&self, null: &ExpectedImage, alt: &ExpectedImage) -> f64 {
         let mut b = 0.0;
-        for (i, x) in self.image.iter().enumerate().take(null.mean.len().min(alt.mean.len())) {
+        for (i, x) in self
+            .image
+            .iter()
+            .enumerate()
+            .take(null.mean.len().min(alt.mean.len()))
+        {
             let (e0, e1) = (Self::mean_errors(null, i), Self::mean_errors(alt, i));
             for c in 0..3 {
                 let r = (x[c] - null.mean[i][c]).abs();
@@ -187,7 +225,9 @@ pub fn profile(deviance: &(dyn Fn(f64) -> f64 + Sync), axis: &Axis, crit: f64) -
     let grid: Vec<f64> = us.par_iter().map(|&u| f(u)).collect();
     let d_null = f(u_null);
     let mut evaluations = g + 1;
-    let best = (0..g).min_by(|&a, &b| grid[a].total_cmp(&grid[b])).unwrap_or(0);
+    let best = (0..g)
+        .min_by(|&a, &b| grid[a].total_cmp(&grid[b]))
+        .unwrap_or(0);
     // The bracket around the best grid point; for a periodic axis it may cross the wrap.
     let (mut a, mut b) = if axis.periodic {
         (us[best] - step, us[best] + step)

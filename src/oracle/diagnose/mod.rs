@@ -6,13 +6,14 @@
 //! shutter offset) get an estimate, an interval and a Wilks p-value; discrete alternatives (the
 //! other focus surface, the squeeze on the other axis, another shutter curve, the other framing)
 //! get the one-sided test of the linear statistic `T = Σ a(x − m₀)(m₁ − m₀) ~ N(0, K)`. Multiplicity: Šidák over every test
-//! run, so nothing is named on a correct image with probability ≥ 1 − α.
+//! run, so nothing is named on a correct image with probability ≥ 1 − α. Of the significant rows,
+//! the one whose fitted camera explains the image best is named.
 
 mod change;
 mod fit;
 
 pub use change::{Change, blades, changed_camera, trial_curves};
-pub use fit::{Axis, FLOOR_SHARE, Likelihood, Profile, profile};
+pub use fit::{Axis, FLOOR_SHARE, Likelihood, Profile, profile, variance_floor};
 
 use super::convert::{NotLayered, layered_from_scene};
 use super::image::{ExpectedImage, integrate_image};
@@ -92,7 +93,8 @@ pub struct Diagnosis {
     /// One row per parameter or alternative, in the order tried.
     pub parameters: Vec<ParameterFit>,
     /// The named parameter: of those below the per-test level, the one whose fit explains the
-    /// image best (largest `Λ`); `None` when nothing is named.
+    /// image best (least Gaussian deviance with the fitted camera's own variances); `None` when
+    /// nothing is named.
     pub named: Option<&'static str>,
     /// The sentence of the named parameter, or the statement that nothing is named.
     pub sentence: String,
@@ -181,18 +183,23 @@ pub fn diagnose(
     let crit = ChiSquared::new(1.0).map_or(f64::INFINITY, |c| c.inverse_cdf(1.0 - level));
     let d0 = q0.deviance(expected);
     let b0 = q0.error_bound(expected);
+    let floor = variance_floor(max_radiance);
+    let rank = |e: &ExpectedImage| q0.own_variance_deviance(e, o.spp, floor);
     let mut evaluations = 0;
     let mut rows = Vec::with_capacity(tests);
+    // Per row: the Gaussian deviance with the fitted camera's own variances, to rank named rows.
+    let mut ranks = Vec::with_capacity(tests);
     for t in &continuous {
         let f = |v: f64| eval.deviance(&q0, &(t.change)(v));
         let mut p = profile(&f, &t.axis, crit);
         evaluations += p.evaluations + 1;
         let at_fit = eval.expected(&(t.change)(p.estimate), expected.tolerance);
-        let (d_hat, b_hat) = at_fit
-            .as_ref()
-            .map_or((f64::INFINITY, 0.0), |e| (q0.deviance(e), q0.error_bound(e)));
+        let (d_hat, b_hat) = at_fit.as_ref().map_or((f64::INFINITY, 0.0), |e| {
+            (q0.deviance(e), q0.error_bound(e))
+        });
         let lambda = (d0 - d_hat - b0 - b_hat).max(0.0);
         let p_value = ChiSquared::new(1.0).map_or(0.0, |c| c.sf(lambda));
+        ranks.push(at_fit.as_ref().map_or(f64::INFINITY, rank));
         if let (true, Some(e)) = (p_value < level, &at_fit) {
             let q1 = Likelihood::new(image, o.spp, e, max_radiance);
             let f1 = |v: f64| eval.deviance(&q1, &(t.change)(v));
@@ -210,7 +217,9 @@ pub fn diagnose(
     }
     for t in discrete {
         evaluations += 1;
-        let (lambda, p_value) = match eval.expected(&t.change, expected.tolerance) {
+        let alt = eval.expected(&t.change, expected.tolerance);
+        ranks.push(alt.as_ref().map_or(f64::INFINITY, rank));
+        let (lambda, p_value) = match alt {
             Some(alt) => {
                 let (stat, k) = q0.shift_statistic(expected, &alt);
                 let stat = (stat - q0.shift_error_bound(expected, &alt)).max(0.0);
@@ -240,8 +249,10 @@ pub fn diagnose(
     }
     let best = rows
         .iter()
-        .filter(|r| r.named)
-        .max_by(|a, b| a.statistic.total_cmp(&b.statistic));
+        .zip(&ranks)
+        .filter(|(r, _)| r.named)
+        .min_by(|a, b| a.1.total_cmp(b.1))
+        .map(|(r, _)| r);
     let (named, sentence) = match best {
         Some(r) => (Some(r.parameter), r.sentence.clone()),
         None => (

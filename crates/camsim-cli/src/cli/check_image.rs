@@ -10,12 +10,12 @@ use camsim::ops::{
     CheckImage, Diagnose, ImageCheck, JudgeModel, JudgedImage, ParamError, Precomputed,
     accumulator_from_name, rays_from_name,
 };
-use camsim::oracle::diagnose::Diagnosis;
-use camsim::scene::Scene;
 use camsim::oracle::ReplicateVerdict;
+use camsim::oracle::diagnose::Diagnosis;
 use camsim::oracle::file::read_expected_exr;
 use camsim::oracle::judge::Verdict;
 use camsim::oracle::rounding::ACCUMULATOR_ATTRIBUTE;
+use camsim::scene::Scene;
 use clap::Args;
 use std::path::{Path, PathBuf};
 
@@ -256,7 +256,10 @@ pub fn run(args: &CheckImageArgs) -> Result<i32, CliError> {
     };
     if args.diagnose {
         diagnosis_request.validate().map_err(|e| match e.field {
-            "only" => bad(format!("--diagnose-only must be {}, got {}", e.allowed, e.got)),
+            "only" => bad(format!(
+                "--diagnose-only must be {}, got {}",
+                e.allowed, e.got
+            )),
             _ => e.into(),
         })?;
     }
