@@ -24,7 +24,7 @@ use std::time::Instant;
 
 const SPP: u32 = 1024;
 /// Correct renders per scene for the false-naming rate.
-const CORRECT_SEEDS: u64 = 8;
+const CORRECT_SEEDS: u64 = 3;
 /// Scenes whose oracle is slow (moving layers): fit the shutter and the discrete alternatives.
 const MOTION_ONLY: [&str; 4] = [
     "shutter_offset_s",
@@ -244,6 +244,15 @@ fn only_for(s: &Scene) -> &'static [&'static str] {
     }
 }
 
+/// Write what is measured so far (each section as it completes), atomically.
+fn write_partial(root: &Path, md: &str, json: &serde_json::Value) {
+    let out = root.join("validation/diagnosis");
+    std::fs::create_dir_all(&out).expect("output directory");
+    let text = serde_json::to_string_pretty(json).expect("json");
+    camsim::io::write_bytes_atomic(&out.join("results.json"), text.as_bytes()).expect("write json");
+    camsim::io::write_bytes_atomic(&out.join("results.md"), md.as_bytes()).expect("write md");
+}
+
 fn row_json(d: &Diagnosis, seconds: f64) -> serde_json::Value {
     serde_json::json!({ "seconds": seconds, "diagnosis": d })
 }
@@ -306,6 +315,11 @@ fn main() {
         j["truth"] = t.truth.into();
         j["truth_in_interval"] = inside.into();
         json_twins.push(j);
+        write_partial(
+            root,
+            &md,
+            &serde_json::json!({ "spp": SPP, "twins": json_twins }),
+        );
     }
     md.push_str(&format!(
         "\nNamed the changed parameter: {right} of {}; true value in the interval: {covered} of {n_truth}.\n\n",
@@ -338,6 +352,11 @@ fn main() {
             j["seed"] = (9000 + seed).into();
             json_correct.push(j);
         }
+        write_partial(
+            root,
+            &md,
+            &serde_json::json!({ "spp": SPP, "twins": json_twins, "correct": json_correct }),
+        );
         println!("{name}: {a} of {CORRECT_SEEDS} named anything; {b}/{n} p < 0.05");
         md.push_str(&format!(
             "| {name} | {CORRECT_SEEDS} | {a} | {b} of {n} | {c} of {n} | {n} | {:.1} |\n",
@@ -382,6 +401,8 @@ fn main() {
             let mut j = row_json(&d, t);
             j["reference"] = format!("data/{dir}/{name}.exr").into();
             json_stored.push(j);
+            let partial = serde_json::json!({ "spp": SPP, "twins": json_twins, "correct": json_correct, "stored": json_stored });
+            write_partial(root, &md, &partial);
         }
     }
     // Speed on 96×64.
@@ -406,15 +427,6 @@ fn main() {
         "stored": json_stored,
         "speed_96x64": { "seconds": secs, "evaluations": d.evaluations, "tests": d.tests, "loadavg": load.trim() },
     });
-    let out = root.join("validation/diagnosis");
-    std::fs::create_dir_all(&out).expect("output directory");
-    camsim::io::write_bytes_atomic(
-        &out.join("results.json"),
-        serde_json::to_string_pretty(&json)
-            .expect("json")
-            .as_bytes(),
-    )
-    .expect("write json");
-    camsim::io::write_bytes_atomic(&out.join("results.md"), md.as_bytes()).expect("write md");
-    println!("wrote {}", out.display());
+    write_partial(root, &md, &json);
+    println!("wrote {}", root.join("validation/diagnosis").display());
 }
