@@ -73,10 +73,10 @@ impl<'a> Likelihood<'a> {
             .enumerate()
             .take(null.mean.len().min(alt.mean.len()))
         {
-            for c in 0..3 {
+            for (c, &xc) in x.iter().enumerate() {
                 let a = self.weights[i][c];
                 let delta = alt.mean[i][c] - null.mean[i][c];
-                t += a * (x[c] - null.mean[i][c]) * delta;
+                t += a * (xc - null.mean[i][c]) * delta;
                 k += a * delta * delta;
             }
         }
@@ -198,10 +198,10 @@ const GOLDEN_STEPS: usize = 12;
 const BISECT_STEPS: usize = 7;
 
 impl Axis {
-    fn to_u(&self, t: f64) -> f64 {
+    fn coordinate(&self, t: f64) -> f64 {
         if self.log { t.ln() } else { t }
     }
-    fn from_u(&self, u: f64) -> f64 {
+    fn value_at(&self, u: f64) -> f64 {
         if self.log { u.exp() } else { u }
     }
 }
@@ -212,7 +212,7 @@ impl Axis {
 /// invalid.
 pub fn profile(deviance: &(dyn Fn(f64) -> f64 + Sync), axis: &Axis, crit: f64) -> Profile {
     use rayon::prelude::*;
-    let (ulo, uhi) = (axis.to_u(axis.lo), axis.to_u(axis.hi));
+    let (ulo, uhi) = (axis.coordinate(axis.lo), axis.coordinate(axis.hi));
     let g = axis.grid.max(3);
     let step = if axis.periodic {
         (uhi - ulo) / g as f64
@@ -220,8 +220,8 @@ pub fn profile(deviance: &(dyn Fn(f64) -> f64 + Sync), axis: &Axis, crit: f64) -
         (uhi - ulo) / (g - 1) as f64
     };
     let mut us: Vec<f64> = (0..g).map(|k| ulo + step * k as f64).collect();
-    let u_null = axis.to_u(axis.null);
-    let f = |u: f64| deviance(axis.from_u(u));
+    let u_null = axis.coordinate(axis.null);
+    let f = |u: f64| deviance(axis.value_at(u));
     let grid: Vec<f64> = us.par_iter().map(|&u| f(u)).collect();
     let d_null = f(u_null);
     let mut evaluations = g + 1;
@@ -306,10 +306,10 @@ pub fn profile(deviance: &(dyn Fn(f64) -> f64 + Sync), axis: &Axis, crit: f64) -
         ends[side] = out;
     }
     Profile {
-        estimate: axis.from_u(u_hat),
+        estimate: axis.value_at(u_hat),
         deviance_at_estimate: d_hat,
         deviance_at_null: d_null,
-        interval: [axis.from_u(ends[0]), axis.from_u(ends[1])],
+        interval: [axis.value_at(ends[0]), axis.value_at(ends[1])],
         open,
         evaluations,
     }
