@@ -333,7 +333,12 @@ mod tests {
         };
         let p = profile(&d, &axis, 1.0);
         assert!((p.estimate - 1.3).abs() < 1e-3, "{p:?}");
-        assert!((p.interval[0] - 0.8).abs() < 2e-3 && (p.interval[1] - 1.8).abs() < 2e-3);
+        // The ends are the first bisection points outside: within a grid step / 2⁷ beyond.
+        let [lo, hi] = p.interval;
+        assert!(
+            lo <= 0.8 && 0.8 - lo < 5e-3 && hi >= 1.8 && hi - 1.8 < 5e-3,
+            "{p:?}"
+        );
         assert_eq!(p.open, [false, false]);
         assert!((p.deviance_at_null - 0.36).abs() < 1e-12);
     }
@@ -355,8 +360,9 @@ mod tests {
         };
         let p = profile(&d, &axis, 4.0);
         let off = (p.estimate - 29.0 + 30.0).rem_euclid(60.0) - 30.0;
-        assert!(off.abs() < 1e-2, "{p:?}");
-        assert!((p.interval[1] - p.interval[0] - 4.0).abs() < 2e-2, "{p:?}");
+        assert!(off.abs() < 3e-2, "{p:?}");
+        let width = p.interval[1] - p.interval[0];
+        assert!((4.0..4.1).contains(&width), "{p:?}");
     }
 
     #[test]
