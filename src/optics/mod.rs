@@ -4,12 +4,14 @@
 //! All lengths are metres unless the name says otherwise. Depths are measured along the optical
 //! axis from the lens plane.
 
+pub mod distortion;
 mod focus;
 mod framing;
 pub mod raytrace;
 mod report;
 mod thin_lens;
 
+pub use distortion::{Distortion, DistortionError, DistortionSpec};
 pub use focus::FocusSurface;
 pub use framing::Framing;
 pub use report::{CocReport, coc_report};
