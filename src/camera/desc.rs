@@ -4,7 +4,7 @@
 //! computed.
 
 use super::CameraFrame;
-use crate::optics::{FocusSurface, Framing, ThinLens};
+use crate::optics::{Chromatic, Distortion, FocusSurface, Framing, ThinLens};
 use crate::sampling::aperture::Aperture;
 use crate::sampling::shutter::{RollingShutter, Shutter};
 use glam::DVec2;
@@ -68,6 +68,11 @@ pub struct CameraDesc {
     pub frame: CameraFrame,
     /// cos⁴ natural vignetting.
     pub vignetting: bool,
+    /// Lens distortion of the film mapping; `None` = none (a model with every coefficient 0 is
+    /// stored as `None`).
+    pub distortion: Option<Distortion>,
+    /// Per-channel thin lenses (chromatic aberration); `None` = none.
+    pub chromatic: Option<Chromatic>,
 }
 
 impl CameraDesc {

@@ -29,9 +29,11 @@ pub(crate) use rays4::{Rays4, V3x4};
 
 mod desc;
 mod frame;
+mod remap;
 
 pub use desc::{CameraDesc, Sensor};
 pub use frame::{CameraFrame, CameraFrameError, MIN_UP_SINE};
+pub use remap::SampleRays;
 
 use crate::optics::{FocusSurface, ThinLens};
 use crate::sampling::aperture::{Aperture, ShapeSpec};
@@ -253,10 +255,14 @@ impl Camera {
             return None;
         }
         let s = self.sensor_distance_m / p.z / self.pixel_pitch_m;
-        Some(DVec2::new(
+        let ideal = DVec2::new(
             p.x * s + 0.5 * f64::from(self.desc.width_px),
             0.5 * f64::from(self.desc.height_px) - p.y * s,
-        ))
+        );
+        match &self.desc.distortion {
+            None => Some(ideal),
+            Some(_) => self.distorted_film_px(ideal).ok(),
+        }
     }
 
     /// Where the chief ray through film point `film_px` meets the focus surface (camera space).
@@ -310,6 +316,9 @@ impl Camera {
     /// units except `film_px` (pixel coordinates).
     #[must_use]
     pub fn generate_ray_f64(&self, film_px: DVec2, lens_u: DVec2, time_u: f64) -> RayD {
+        if self.has_film_remap() {
+            return self.remapped_ray_f64(film_px, lens_u, time_u, None);
+        }
         let l = self.lens_point_m(lens_u);
         let lens_cam = DVec3::new(l.x, l.y, 0.0);
         let p = self.focus_point_camera(film_px);
@@ -327,15 +336,17 @@ impl Camera {
         }
     }
 
-    /// The chief ray (through the lens centre) of a film point: the pinhole ray.
+    /// The chief ray (through the lens centre) of a film point: the pinhole ray (through the
+    /// ideal film point with distortion; weight 0 where the film point has none).
     #[must_use]
     pub fn chief_ray_f64(&self, film_px: DVec2) -> RayD {
-        let q = self.film_point_camera(film_px);
+        let ideal = self.ideal_film_px(film_px);
+        let q = self.film_point_camera(*ideal.as_ref().unwrap_or(&film_px));
         RayD {
             origin: self.desc.frame.position_m(),
             direction: self.world_from_camera_dir(q).normalize(),
             time_s: self.desc.shutter_mid_s() + self.desc.row_time_offset_s(film_row(film_px.y)),
-            weight: 1.0,
+            weight: if ideal.is_ok() { 1.0 } else { 0.0 },
         }
     }
 

@@ -163,6 +163,19 @@ fn check_camera(c: &CameraDesc) -> Result<(), ExportError> {
             "cos⁴ vignetting (the exported thin-lens cameras weight every ray by 1)",
         ));
     }
+    if c.distortion.is_some() {
+        return Err(unsupported(
+            "camera.distortion".into(),
+            "lens distortion (the exported thin-lens cameras are distortion-free pinhole mappings; \
+             Cycles' polynomial fisheye is a panoramic camera without a thin lens)",
+        ));
+    }
+    if c.chromatic.is_some() {
+        return Err(unsupported(
+            "camera.chromatic".into(),
+            "chromatic aberration (the exported thin lenses have one focal length for every channel)",
+        ));
+    }
     if c.aperture.spec().shape == ShapeSpec::Circle && c.aperture.squeeze() != 1.0 {
         return Err(unsupported(
             "camera.aperture.squeeze".into(),

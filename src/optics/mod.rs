@@ -4,6 +4,7 @@
 //! All lengths are metres unless the name says otherwise. Depths are measured along the optical
 //! axis from the lens plane.
 
+pub mod chromatic;
 pub mod distortion;
 mod focus;
 mod framing;
@@ -11,6 +12,7 @@ pub mod raytrace;
 mod report;
 mod thin_lens;
 
+pub use chromatic::{Chromatic, ChromaticError, ChromaticSpec, LongitudinalSpec};
 pub use distortion::{Distortion, DistortionError, DistortionSpec};
 pub use focus::FocusSurface;
 pub use framing::Framing;

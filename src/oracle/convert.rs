@@ -197,6 +197,14 @@ fn camera_of(scene: &Scene) -> Result<LayeredCamera, NotLayered> {
             reason: "the oracle assumes ray weight 1 (no cos⁴ vignetting)".into(),
         });
     }
+    if c.distortion.is_some() {
+        return Err(NotLayered::Camera {
+            field: "distortion",
+            reason: "a distorted pixel footprint is curved, outside the exact class of polygonal \
+                     footprints (render it, or judge the undistorted scene)"
+                .into(),
+        });
+    }
     let time = c.shutter.as_ref().map(time_density).transpose()?;
     Ok(LayeredCamera::from_desc(c, time))
 }

@@ -24,7 +24,7 @@ mod progress;
 pub mod sampler;
 pub mod sdf;
 
-use crate::camera::Camera;
+use crate::camera::{Camera, SampleRays};
 pub use crate::image::{Image, ImageMeta};
 use crate::lanes::Lanes;
 #[cfg(target_arch = "x86_64")]
@@ -213,6 +213,7 @@ fn render_pixel(job: &PixelJob, x: u32, y: u32) -> PixelOut {
     let ps = PixelSampler::new(job.kind, job.seed, x, y, cam.width_px(), spp);
     let base = Vec2::new(x as f32, y as f32);
     let has_shutter = cam.shutter().is_some();
+    let remap = cam.has_film_remap();
     let mut acc = Acc::default();
     let mut s = 0;
     if job.packets {
@@ -236,6 +237,10 @@ fn render_pixel(job: &PixelJob, x: u32, y: u32) -> PixelOut {
         let film = base + film;
         // Without a shutter every time is 0: skip the time dimension's hash.
         let time = if has_shutter { ps.time(s) } else { 0.0 };
+        if remap {
+            acc.add(remapped_sample(cam, fs, film, lens, time, |k| ps.light(s, k)));
+            continue;
+        }
         let ray = cam.generate_ray(film, lens, time);
         let l = fs.radiance(ray.origin, ray.direction, ray.time_s, |k| ps.light(s, k)) * ray.weight;
         acc.add(l.to_array());
@@ -253,6 +258,29 @@ fn render_pixel(job: &PixelJob, x: u32, y: u32) -> PixelOut {
         }
     }
     PixelOut { mean, var }
+}
+
+/// One sample's weighted radiance under distortion or chromatic aberration: one ray, or one per
+/// channel (channel `c` of ray `c`), sharing the sample's film, lens, time and light samples.
+fn remapped_sample(
+    cam: &Camera,
+    fs: &FastScene,
+    film: Vec2,
+    lens: Vec2,
+    time: f32,
+    light: impl Fn(u32) -> Vec2 + Copy,
+) -> [f32; 3] {
+    let trace = |r: &crate::camera::Ray| {
+        if r.weight == 0.0 {
+            return Vec3A::ZERO;
+        }
+        fs.radiance(r.origin, r.direction, r.time_s, light) * r.weight
+    };
+    match cam.remapped_sample_rays(film, lens, time) {
+        SampleRays::Dark => [0.0; 3],
+        SampleRays::One(r) => trace(&r).to_array(),
+        SampleRays::PerChannel(rays) => [trace(&rays[0]).x, trace(&rays[1]).y, trace(&rays[2]).z],
+    }
 }
 
 /// Auxiliary values of one pixel from its chief ray at shutter mid.
@@ -275,7 +303,11 @@ fn aux_pixel(cam: &Camera, fs: &FastScene, x: u32, y: u32) -> Aux {
         desc.framing
             .signed_coc_px(&desc.lens, z, desc.sensor_width_m, desc.width_px) as f32
     };
-    let Some(hit) = fs.intersect(o, d, t_mid, f32::INFINITY) else {
+    // Weight 0: beyond the distortion's fold, no chief ray reaches this pixel.
+    let hit = (ray.weight != 0.0)
+        .then(|| fs.intersect(o, d, t_mid, f32::INFINITY))
+        .flatten();
+    let Some(hit) = hit else {
         return Aux {
             z: f32::INFINITY,
             dist: f32::INFINITY,
@@ -380,7 +412,7 @@ fn render_in_pool(
         kind,
         seed,
         spp,
-        packets: fs.packet_eligible(),
+        packets: fs.packet_eligible() && !cam.has_film_remap(),
         lanes: options.simd.lanes(),
     };
     let tiles: Vec<(u32, u32)> = (0..h.div_ceil(TILE_PX))

@@ -109,6 +109,12 @@ pub struct CameraSpec {
     /// Natural vignetting: weight each ray by cos⁴ of its angle to the axis; default `false`.
     #[serde(default)]
     pub vignetting: bool,
+    /// Lens distortion of the film mapping (OpenCV's Brown–Conrady or fisheye); absent = none.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub distortion: Option<crate::optics::DistortionSpec>,
+    /// Chromatic aberration (per-channel focal length and magnification); absent = none.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub chromatic: Option<crate::optics::ChromaticSpec>,
 }
 
 fn default_look_at() -> Vec3Spec {

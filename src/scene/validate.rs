@@ -4,7 +4,7 @@
 use super::spec::*;
 use super::*;
 use crate::camera::{CameraFrame, CameraFrameError};
-use crate::optics::ThinLens;
+use crate::optics::{Chromatic, Distortion, DistortionError, DistortionSpec, ThinLens};
 use crate::sampling::aperture::Aperture;
 use crate::sampling::shutter::{RollingShutter, Shutter};
 use glam::DVec3;
@@ -150,7 +150,27 @@ fn camera(c: &CameraSpec) -> R<CameraDesc> {
         rolling,
         frame,
         vignetting: c.vignetting,
+        distortion: distortion(c.distortion)?,
+        chromatic: c
+            .chromatic
+            .map(|s| {
+                Chromatic::new(s, lens.focal_length_m(), lens.image_distance_m())
+                    .or_else(|e| err(format!("camera.chromatic.{}", e.field), e.message))
+            })
+            .transpose()?,
     })
+}
+
+fn distortion(spec: Option<DistortionSpec>) -> R<Option<Distortion>> {
+    let Some(spec) = spec else { return Ok(None) };
+    match Distortion::new(spec) {
+        Ok(d) => Ok((!d.is_identity()).then_some(d)),
+        Err(DistortionError::NonFinite { name, value }) => err(
+            format!("camera.distortion.{name}"),
+            format!("must be finite, got {value}"),
+        ),
+        Err(e) => err("camera.distortion", e.to_string()),
+    }
 }
 
 fn rolling(r: &RollingSpec, base: &Shutter, rows: u32) -> R<RollingShutter> {
