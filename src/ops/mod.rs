@@ -12,6 +12,7 @@
 //!   times on it.
 //! - [`CheckImage`]: judge a [`JudgedImage`] of a layered scene against the exact oracle;
 //!   [`CheckReplicates`]: K ≥ 2 independent renders, any unbiased sampler.
+//! - [`Project`]: the chief-ray film position of world points, distortion applied.
 //! - [`Compare`]: two renders of one scene against each other, when no oracle exists.
 //! - [`Render`]: the sampling settings of a render; [`Oracle`]: an exact expected image.
 //! - Budgets refused before allocating: [`MAX_CAMERA_SAMPLES`], [`MAX_RENDER_PIXELS`],
@@ -22,6 +23,7 @@
 mod budget;
 mod compare;
 mod judge;
+mod project;
 mod render;
 
 pub use budget::{
@@ -34,6 +36,8 @@ pub use judge::{
     ReplicateCheck, accumulator_from_name, rays_from_name,
 };
 mod samples;
+
+pub use project::{MAX_PROJECT_POINTS, Project, Projected, Projection, project_point};
 
 pub use render::{
     MAX_THREADS, ORACLE_DEFAULT_TOLERANCE, Oracle, OracleSummary, Render, sampler_from_name,

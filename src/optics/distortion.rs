@@ -197,10 +197,12 @@ impl Distortion {
         self.max_radius
     }
 
-    /// Whether every coefficient is 0 (the identity map).
+    /// Whether the map is the identity: a Brown–Conrady model with every coefficient 0 (a fisheye
+    /// never is: with zero coefficients it is the equidistant projection `r_d = atan r`).
     #[must_use]
     pub fn is_identity(&self) -> bool {
-        coefficients(&self.spec).iter().all(|&(_, v)| v == 0.0)
+        matches!(self.spec, DistortionSpec::BrownConrady { .. })
+            && coefficients(&self.spec).iter().all(|&(_, v)| v == 0.0)
     }
 
     /// The model's own radius of ideal point `x`: `|x|`, or `θ = atan|x|` for the fisheye.

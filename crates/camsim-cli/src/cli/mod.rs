@@ -13,6 +13,7 @@ mod hash;
 pub mod oracle;
 mod poisson;
 mod post;
+mod project;
 pub mod render;
 mod render_bar;
 mod sample;
@@ -94,6 +95,8 @@ enum Command {
     Export(export::ExportArgs),
     /// Exact expected image (and one-sample variance) of a layered scene.
     Oracle(oracle::OracleArgs),
+    /// Chief-ray film position of world points, with the camera's distortion (or `outside`).
+    Project(project::ProjectArgs),
     /// Judge a render of a layered scene against the exact oracle (exit 0 pass, 1 fail).
     CheckImage(check_image::CheckImageArgs),
     /// Judge two renders against each other using their variances (exit 0 pass, 1 fail).
@@ -143,6 +146,7 @@ pub fn main() -> i32 {
         Command::Validate(args) => validate::run(&args),
         Command::Export(args) => export::run(&args),
         Command::Oracle(args) => oracle::run(&args),
+        Command::Project(args) => project::run(&args),
         Command::CheckImage(args) => check_image::run(&args),
         Command::Compare(args) => compare::run(&args),
         Command::Dataset(args) => dataset::run(&args),
