@@ -48,7 +48,7 @@ SETS = [
     ("barrel", "brown_conrady", dict(k1=-0.28, k2=0.07, p1=0.0008, p2=-0.0012), 24.0, "focal_length", "front"),
     ("pincushion", "brown_conrady", dict(k1=0.12, k2=0.03, k3=0.005, p1=-0.002, p2=0.001), 35.0, "physical", "tilted"),
     ("rational", "brown_conrady",
-     dict(k1=-0.35, k2=0.12, k3=-0.02, k4=0.1, k5=-0.02, k6=0.004, p1=0.0005, p2=0.0007), 24.0, "physical", "tilted"),
+     dict(k1=-0.18, k2=0.05, k3=-0.005, k4=0.08, k5=-0.01, k6=0.002, p1=0.0005, p2=0.0007), 24.0, "physical", "tilted"),
     ("tangential", "brown_conrady", dict(k1=0.05, p1=0.01, p2=-0.008), 50.0, "focal_length", "tilted"),
     ("mustache", "brown_conrady", dict(k1=-0.2, k2=0.3, k3=-0.15), 28.0, "focal_length", "front"),
     ("fisheye", "fisheye", dict(k1=0.08, k2=-0.02, k3=0.003, k4=-0.0004), 16.0, "focal_length", "front"),
@@ -127,6 +127,9 @@ def main():
         else:
             back, _ = cv2.projectPoints(ideal, np.zeros(3), np.zeros(3), K, D)
         roundtrip = float(np.abs(back.reshape(-1, 2) - pix).max())
+        # Every pixel must be imaged by the model (inside the first fold's image): else OpenCV's
+        # answer is not an inverse and the set is a bad test.
+        assert roundtrip < 1e-6, f"{name}: OpenCV's round trip misses by {roundtrip} px"
         scene = {
             "version": 2,
             "camera": {
