@@ -33,7 +33,12 @@ fn vec2(v: &Value) -> DVec2 {
 
 /// Compare camsim with every set of the stored document.
 pub fn compare(doc: &Value) -> Vec<Row> {
-    doc["sets"].as_array().unwrap().iter().map(compare_set).collect()
+    doc["sets"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(compare_set)
+        .collect()
 }
 
 fn compare_set(set: &Value) -> Row {
@@ -50,8 +55,15 @@ fn compare_set(set: &Value) -> Row {
         opencv_roundtrip_px: set["opencv_roundtrip_max_px"].as_f64().unwrap(),
     };
     let points = set["points_m"].as_array().unwrap();
-    for (p, cv) in points.iter().zip(set["opencv_projected_px"].as_array().unwrap()) {
-        let world = DVec3::new(p[0].as_f64().unwrap(), p[1].as_f64().unwrap(), p[2].as_f64().unwrap());
+    for (p, cv) in points
+        .iter()
+        .zip(set["opencv_projected_px"].as_array().unwrap())
+    {
+        let world = DVec3::new(
+            p[0].as_f64().unwrap(),
+            p[1].as_f64().unwrap(),
+            p[2].as_f64().unwrap(),
+        );
         let opencv = (!cv.is_null()).then(|| vec2(cv)).filter(|&q| on_image(q));
         match (project_point(&cam, world), opencv) {
             (Projected::Inside(q), Some(o)) => {
@@ -67,7 +79,10 @@ fn compare_set(set: &Value) -> Row {
         }
     }
     let pix = set["distorted_px"].as_array().unwrap();
-    for (d, cv) in pix.iter().zip(set["opencv_undistorted_px"].as_array().unwrap()) {
+    for (d, cv) in pix
+        .iter()
+        .zip(set["opencv_undistorted_px"].as_array().unwrap())
+    {
         let ideal = cam.ideal_film_px(vec2(d)).unwrap();
         row.inverse.0 += 1;
         row.inverse.1 = row.inverse.1.max((ideal - vec2(cv)).length());
@@ -83,7 +98,14 @@ pub fn table(rows: &[Row]) -> String {
     for r in rows {
         s += &format!(
             "| {} | {} | {:.2e} | {} ({}) | {} | {:.2e} | {:.2e} |\n",
-            r.name, r.forward.0, r.forward.1, r.outside.0, r.outside.1, r.inverse.0, r.inverse.1, r.opencv_roundtrip_px
+            r.name,
+            r.forward.0,
+            r.forward.1,
+            r.outside.0,
+            r.outside.1,
+            r.inverse.0,
+            r.inverse.1,
+            r.opencv_roundtrip_px
         );
     }
     s

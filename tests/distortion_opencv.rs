@@ -16,7 +16,10 @@ fn camsim_matches_opencv_projection_and_undistortion_to_a_micropixel() {
         assert!(r.forward.1 <= 1e-6, "forward {r:?}");
         assert!(r.inverse.1 <= 1e-6, "inverse {r:?}");
         assert_eq!(r.outside.0, r.outside.1, "outside {r:?}");
-        assert_eq!(r.missing, 0, "camsim calls outside what OpenCV images: {r:?}");
+        assert_eq!(
+            r.missing, 0,
+            "camsim calls outside what OpenCV images: {r:?}"
+        );
     }
     assert!(rows.iter().any(|r| r.name.starts_with("fisheye")));
     assert!(rows.iter().any(|r| r.outside.0 > 0));

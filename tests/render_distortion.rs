@@ -20,7 +20,7 @@ fn scene(distortion: Option<Value>, objects: Value, background: [f64; 3]) -> Sce
         },
         "objects": objects,
         "background": background,
-        "render": {"spp": 256, "seed": 7, "sampler": "stratified"}
+        "render": {"spp": 64, "seed": 7, "sampler": "sobol"}
     });
     if let Some(d) = distortion {
         v["camera"]["distortion"] = d;
@@ -50,14 +50,14 @@ fn row_centroids(s: &Scene) -> Vec<f64> {
         .collect()
 }
 
-/// Per row, where the model puts the strip's centre line: `project` of points along it,
-/// interpolated at the row centre.
-fn predicted_centroids(s: &Scene) -> Vec<f64> {
+/// Per row, the column (px) where the model puts world line `x = x_m` at depth 3 m: `project` of
+/// points along it, interpolated at the row centre.
+fn predicted_columns(s: &Scene, x_m: f64) -> Vec<f64> {
     let cam = Camera::new(&s.camera);
     let curve: Vec<DVec2> = (0..=400)
         .filter_map(|k| {
-            let y = -1.5 + 3.0 * f64::from(k) / 400.0;
-            match project_point(&cam, DVec3::new(0.8, y, 3.0)) {
+            let y = -3.0 + 6.0 * f64::from(k) / 400.0;
+            match project_point(&cam, DVec3::new(x_m, y, 3.0)) {
                 Projected::Inside(q) => Some(DVec2::from_array(q)),
                 Projected::Outside(_) => None,
             }
@@ -66,9 +66,32 @@ fn predicted_centroids(s: &Scene) -> Vec<f64> {
     (0..cam.height_px())
         .map(|j| {
             let v = f64::from(j) + 0.5;
-            let w = curve.windows(2).find(|w| (w[0].y - v) * (w[1].y - v) <= 0.0).unwrap();
+            let w = curve
+                .windows(2)
+                .find(|w| (w[0].y - v) * (w[1].y - v) <= 0.0)
+                .unwrap();
             let t = (v - w[0].y) / (w[1].y - w[0].y);
             w[0].x + t * (w[1].x - w[0].x)
+        })
+        .collect()
+}
+
+/// Per row, the intensity centroid the model predicts: the strip between its two edges' columns,
+/// each pixel weighted by its exact coverage (as the rendered centroid weighs pixel centres).
+fn predicted_centroids(s: &Scene) -> Vec<f64> {
+    let (a, b) = (predicted_columns(s, 0.83), predicted_columns(s, 0.77));
+    a.iter()
+        .zip(&b)
+        .map(|(&l, &r)| {
+            let (l, r) = (l.min(r), l.max(r));
+            let (mut m0, mut m1) = (0.0, 0.0);
+            for i in (l.floor() as i64)..=(r.floor() as i64) {
+                let x = i as f64;
+                let cover = (r.min(x + 1.0) - l.max(x)).max(0.0);
+                m0 += cover;
+                m1 += cover * (x + 0.5);
+            }
+            m1 / m0
         })
         .collect()
 }
@@ -78,13 +101,23 @@ fn a_straight_line_bows_as_the_model_says() {
     let barrel = json!({"type": "brown_conrady", "k1": -0.3, "k2": 0.05, "p1": 0.002});
     let s = scene(Some(barrel), strip(), [0.0; 3]);
     let (got, want) = (row_centroids(&s), predicted_centroids(&s));
-    let err = got.iter().zip(&want).map(|(g, w)| (g - w).abs()).fold(0.0, f64::max);
-    let sagitta = want.iter().copied().fold(f64::MIN, f64::max) - want.iter().copied().fold(f64::MAX, f64::min);
+    let err = got
+        .iter()
+        .zip(&want)
+        .map(|(g, w)| (g - w).abs())
+        .fold(0.0, f64::max);
+    let sagitta = want.iter().copied().fold(f64::MIN, f64::max)
+        - want.iter().copied().fold(f64::MAX, f64::min);
     assert!(sagitta > 1.5, "the model bows the line by {sagitta} px");
-    assert!(err < 0.05, "rendered centroids off the model by {err} px (sagitta {sagitta} px)");
+    println!("max centroid error {err} px, sagitta {sagitta} px");
+    assert!(
+        err < 0.05,
+        "rendered centroids off the model by {err} px (sagitta {sagitta} px)"
+    );
     // Without distortion the same strip is straight: the check above would catch an ignored model.
     let straight = row_centroids(&scene(None, strip(), [0.0; 3]));
-    let spread = straight.iter().copied().fold(f64::MIN, f64::max) - straight.iter().copied().fold(f64::MAX, f64::min);
+    let spread = straight.iter().copied().fold(f64::MIN, f64::max)
+        - straight.iter().copied().fold(f64::MAX, f64::min);
     assert!(spread < 0.05, "undistorted strip spread {spread} px");
 }
 
@@ -97,7 +130,13 @@ fn chief_rays_and_project_invert_each_other() {
     for d in models {
         let s = scene(Some(d.clone()), json!([]), [0.0; 3]);
         let cam = Camera::new(&s.camera);
-        for (u, v) in [(0.5, 0.5), (30.25, 61.0), (60.0, 40.0), (119.5, 3.0), (88.0, 79.5)] {
+        for (u, v) in [
+            (0.5, 0.5),
+            (30.25, 61.0),
+            (60.0, 40.0),
+            (119.5, 3.0),
+            (88.0, 79.5),
+        ] {
             let film = DVec2::new(u, v);
             let ray = cam.chief_ray_f64(film);
             assert_eq!(ray.weight, 1.0, "{d}: ({u}, {v})");
@@ -105,7 +144,10 @@ fn chief_rays_and_project_invert_each_other() {
             let Projected::Inside(q) = project_point(&cam, hit) else {
                 panic!("{d}: ({u}, {v}) projects outside")
             };
-            assert!((DVec2::from_array(q) - film).length() < 1e-9, "{d}: {film} -> {q:?}");
+            assert!(
+                (DVec2::from_array(q) - film).length() < 1e-9,
+                "{d}: {film} -> {q:?}"
+            );
         }
     }
 }
@@ -117,8 +159,14 @@ fn zero_coefficients_render_bit_for_bit_as_no_distortion() {
          "emission": [0.8, 0.5, 0.2]},
         {"type": "sphere", "center_m": [-0.3, 0.0, 1.5], "radius_m": 0.2, "emission": [0.1, 0.9, 0.3]}
     ]);
-    let none = render(&scene(None, objects.clone(), [0.05; 3]), &RenderOptions::default());
-    for zero in [json!({"type": "brown_conrady"}), json!({"type": "brown_conrady", "k1": 0.0, "p2": 0.0})] {
+    let none = render(
+        &scene(None, objects.clone(), [0.05; 3]),
+        &RenderOptions::default(),
+    );
+    for zero in [
+        json!({"type": "brown_conrady"}),
+        json!({"type": "brown_conrady", "k1": 0.0, "p2": 0.0}),
+    ] {
         let s = scene(Some(zero), objects.clone(), [0.05; 3]);
         assert!(s.camera.distortion.is_none());
         let img = render(&s, &RenderOptions::default());
@@ -132,7 +180,11 @@ fn zero_coefficients_render_bit_for_bit_as_no_distortion() {
 fn film_beyond_the_fold_is_dark() {
     // 1 − 0.9 r² folds at r = 1/√2.7 = 0.609, whose image radius is 0.406 (43 px at f_px = 106.7):
     // the corners (r_d = 0.54) see nothing, the centre sees the white background.
-    let s = scene(Some(json!({"type": "brown_conrady", "k1": -0.9})), json!([]), [1.0; 3]);
+    let s = scene(
+        Some(json!({"type": "brown_conrady", "k1": -0.9})),
+        json!([]),
+        [1.0; 3],
+    );
     let mut options = RenderOptions::default();
     options.spp = Some(4);
     let img = render(&s, &options);

@@ -10,6 +10,7 @@ mod arrays;
 mod convert;
 mod image;
 mod lens;
+mod project;
 mod samples;
 mod scene;
 
@@ -106,6 +107,7 @@ pub(crate) const ENTRY_POINTS: &[&str] = &[
     "check_replicates",
     "compare",
     "read_exr",
+    "project",
 ];
 
 /// Panic if a test armed `name` (then disarm): run inside the unwind guard, so the panic takes
@@ -174,5 +176,6 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     samples::register(m)?;
     scene::register(m)?;
     image::register(m)?;
+    project::register(m)?;
     Ok(())
 }

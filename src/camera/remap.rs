@@ -46,7 +46,10 @@ impl Camera {
     }
 
     fn image_centre_px(&self) -> DVec2 {
-        0.5 * DVec2::new(f64::from(self.desc.width_px), f64::from(self.desc.height_px))
+        0.5 * DVec2::new(
+            f64::from(self.desc.width_px),
+            f64::from(self.desc.height_px),
+        )
     }
 
     /// The ideal (undistorted) film point whose chief ray the lens images at `film_px`: the

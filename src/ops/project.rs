@@ -75,7 +75,11 @@ impl Project {
                 format!("{n} points"),
             ));
         }
-        if let Some(p) = self.points_m.iter().find(|p| !p.iter().all(|c| c.is_finite())) {
+        if let Some(p) = self
+            .points_m
+            .iter()
+            .find(|p| !p.iter().all(|c| c.is_finite()))
+        {
             return Err(ParamError::new(
                 "points_m",
                 "points with finite coordinates (metres)",

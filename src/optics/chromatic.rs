@@ -113,10 +113,16 @@ impl Chromatic {
                 wavelengths_nm,
             }) => {
                 if !(n_d.is_finite() && n_d > 1.0) {
-                    return Err(bad("longitudinal.n_d", format!("must be a finite number > 1, got {n_d}")));
+                    return Err(bad(
+                        "longitudinal.n_d",
+                        format!("must be a finite number > 1, got {n_d}"),
+                    ));
                 }
                 if !(v_d.is_finite() && v_d > 0.0) {
-                    return Err(bad("longitudinal.v_d", format!("must be a finite number > 0, got {v_d}")));
+                    return Err(bad(
+                        "longitudinal.v_d",
+                        format!("must be a finite number > 0, got {v_d}"),
+                    ));
                 }
                 let (lo, hi) = WAVELENGTH_RANGE_NM;
                 let (a, b) = cauchy_from_abbe(n_d, v_d);
@@ -249,14 +255,23 @@ mod tests {
                 wavelengths_nm: w,
             })
         };
-        assert_eq!(e(abbe(1.0, 60.0, DEFAULT_WAVELENGTHS_NM), None), "longitudinal.n_d");
-        assert_eq!(e(abbe(1.5, -1.0, DEFAULT_WAVELENGTHS_NM), None), "longitudinal.v_d");
+        assert_eq!(
+            e(abbe(1.0, 60.0, DEFAULT_WAVELENGTHS_NM), None),
+            "longitudinal.n_d"
+        );
+        assert_eq!(
+            e(abbe(1.5, -1.0, DEFAULT_WAVELENGTHS_NM), None),
+            "longitudinal.v_d"
+        );
         assert_eq!(
             e(abbe(1.5, 60.0, [600.0, 550.0, 100.0]), None),
             "longitudinal.wavelengths_nm[2]"
         );
         let off = |o| Some(LongitudinalSpec::FocalLengthOffsets { offsets_mm: o });
-        assert_eq!(e(off([0.0, -60.0, 0.0]), None), "longitudinal.offsets_mm[1]");
+        assert_eq!(
+            e(off([0.0, -60.0, 0.0]), None),
+            "longitudinal.offsets_mm[1]"
+        );
         assert_eq!(e(off([2.0, 0.0, 0.0]), None), "longitudinal");
         assert_eq!(e(None, Some([1.0, 1.0, 3.0])), "lateral_magnification[2]");
     }

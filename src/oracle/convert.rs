@@ -54,9 +54,41 @@ pub enum NotLayered {
 const ALIGN_TOL: f64 = 1e-9;
 
 /// Convert a validated scene, or say which object or setting breaks the layered class.
+///
+/// A scene with chromatic aberration is refused (`camera.chromatic`): its channels see different
+/// lenses, so a pixel has no joint RGB outcome law; [`layered_channels_from_scene`] gives one
+/// exact scene per channel.
 pub fn layered_from_scene(scene: &Scene) -> Result<LayeredScene, NotLayered> {
+    if scene.camera.chromatic.is_some() {
+        return Err(NotLayered::Camera {
+            field: "chromatic",
+            reason: "each channel has its own thin lens: use the per-channel oracle \
+                     (oracle::layered_channels_from_scene, one exact image per channel)"
+                .into(),
+        });
+    }
+    layered_with_camera(scene, camera_of(scene)?)
+}
+
+/// One layered scene per channel (R, G, B) of a scene with chromatic aberration: channel `c`'s
+/// thin lens is in focus at `S1_c` and its image is scaled by `m_c` (a sensor distance `d·m_c`),
+/// exactly the renderer's per-channel rays (`papers/lens-distortion.md` §6). Only channel `c` of
+/// image `c` is meaningful. Without chromatic aberration, three copies of [`layered_from_scene`].
+pub fn layered_channels_from_scene(scene: &Scene) -> Result<[LayeredScene; 3], NotLayered> {
+    let base = camera_of(scene)?;
+    let channel = |c: usize| {
+        let mut camera = base.clone();
+        if let Some(ch) = &scene.camera.chromatic {
+            camera.focus_distance_m = ch.focus_distance_m()[c];
+            camera.sensor_distance_m *= ch.magnification()[c];
+        }
+        layered_with_camera(scene, camera)
+    };
+    Ok([channel(0)?, channel(1)?, channel(2)?])
+}
+
+fn layered_with_camera(scene: &Scene, camera: LayeredCamera) -> Result<LayeredScene, NotLayered> {
     let axes = &scene.camera.frame;
-    let camera = camera_of(scene)?;
     if !scene.lights.is_empty()
         && let Some(i) = scene.objects.iter().position(|o| o.albedo.is_some())
     {

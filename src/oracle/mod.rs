@@ -31,7 +31,7 @@ pub mod profiles;
 pub mod replicates;
 pub mod rounding;
 
-pub use convert::{NotLayered, layered_from_scene};
+pub use convert::{NotLayered, layered_channels_from_scene, layered_from_scene};
 pub use image::{ErrorKind, ExpectedImage, Shortcuts, integrate_image, integrate_image_with};
 pub use judge::{
     Accumulator, CocFit, JudgeOptions, RayPrecision, SampleType, Verdict, check_image,

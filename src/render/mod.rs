@@ -238,7 +238,9 @@ fn render_pixel(job: &PixelJob, x: u32, y: u32) -> PixelOut {
         // Without a shutter every time is 0: skip the time dimension's hash.
         let time = if has_shutter { ps.time(s) } else { 0.0 };
         if remap {
-            acc.add(remapped_sample(cam, fs, film, lens, time, |k| ps.light(s, k)));
+            acc.add(remapped_sample(cam, fs, film, lens, time, |k| {
+                ps.light(s, k)
+            }));
             continue;
         }
         let ray = cam.generate_ray(film, lens, time);

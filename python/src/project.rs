@@ -1,0 +1,39 @@
+//! `camsim.project`: the chief-ray film position of world points (the CLI's `camsim project`).
+
+use crate::convert::param_error;
+use crate::entry;
+use crate::scene::scene_arg;
+use camsim::ops::{Project, Projected};
+use pyo3::prelude::*;
+use pyo3::types::PyList;
+
+/// Where each world point's chief ray lands on the film, the scene camera's distortion applied:
+/// a list with one `(u, v)` tuple (continuous film pixels from the top-left corner, rows down) or
+/// the string `"outside"` (behind the lens, beyond the distortion's fold, or off the image) per
+/// point. `points_m`: a sequence of `(x, y, z)` world points, metres (1 to 10⁶, finite).
+#[pyfunction]
+#[pyo3(signature = (scene, points_m))]
+fn project<'py>(
+    py: Python<'py>,
+    scene: &Bound<'py, PyAny>,
+    points_m: Vec<[f64; 3]>,
+) -> PyResult<Bound<'py, PyList>> {
+    entry("project", || {
+        let scene = scene_arg(scene)?;
+        let request = Project { points_m };
+        let out = crate::compute(py, || request.run(&scene.get().scene))?.map_err(param_error)?;
+        let items: Vec<Bound<'py, PyAny>> = out
+            .iter()
+            .map(|p| match p.film_px {
+                Projected::Inside([u, v]) => (u, v).into_pyobject(py).map(|t| t.into_any()),
+                Projected::Outside(_) => "outside".into_pyobject(py).map(|s| s.into_any()),
+            })
+            .collect::<PyResult<_>>()?;
+        PyList::new(py, items)
+    })
+}
+
+pub(crate) fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_function(wrap_pyfunction!(project, m)?)?;
+    Ok(())
+}
