@@ -88,6 +88,10 @@ fn per_channel_blur_and_magnification_follow_the_dispersion_formula() {
             .to_string()
             .starts_with("camera.chromatic:")
     );
+    let e = camsim::export::ExportScene::from_scene(&s)
+        .unwrap_err()
+        .to_string();
+    assert!(e.starts_with("camera.chromatic:"), "{e}");
     let images = oracle_channels(&s);
     let d_m = 0.05 * 2.0 / 1.95;
     let side_px = 2.0 * HALF_M * d_m / DEPTH_M / PITCH_M;
@@ -113,6 +117,29 @@ fn per_channel_blur_and_magnification_follow_the_dispersion_formula() {
     }
     // BK7 focuses blue shortest: behind focus the blue blur is widest, the red narrowest.
     assert!(coc[2] > coc[1] && coc[1] > coc[0], "{coc:?}");
+}
+
+#[test]
+fn bad_chromatic_fields_name_their_json_path() {
+    let base = json!({"resolution_px": [8, 8], "sensor_width_mm": 36.0, "focal_length_mm": 50.0,
+        "f_number": 2.0, "focus_distance_m": 2.0});
+    let path = |chromatic: serde_json::Value| {
+        let mut c = base.clone();
+        c["chromatic"] = chromatic;
+        Scene::from_json_str(&json!({"camera": c}).to_string())
+            .unwrap_err()
+            .path()
+            .to_owned()
+    };
+    let abbe = |n_d: f64| json!({"longitudinal": {"type": "abbe", "n_d": n_d, "v_d": 60.0}});
+    assert_eq!(path(abbe(0.9)), "camera.chromatic.longitudinal.n_d");
+    assert_eq!(
+        path(json!({"lateral_magnification": [1.0, 9.0, 1.0]})),
+        "camera.chromatic.lateral_magnification[1]"
+    );
+    let offsets =
+        json!({"longitudinal": {"type": "focal_length_offsets", "offsets_mm": [0.0, 0.0, 2.0]}});
+    assert_eq!(path(offsets), "camera.chromatic.longitudinal");
 }
 
 /// Per channel `c`: channel `c` of `img` as a grey image, judged against the oracle of channel c.

@@ -265,7 +265,8 @@ impl Distortion {
         theta * (1.0 + s * (k1 + s * (k2 + s * (k3 + s * k4))))
     }
 
-    /// Jacobian `∂distort/∂ideal` of the Brown–Conrady map at `p` (columns: ∂/∂x, ∂/∂y).
+    /// Jacobian `∂distort/∂ideal` of the forward map at `p` (columns: ∂/∂x, ∂/∂y), analytic for
+    /// both models (`papers/lens-distortion.md` §2–3).
     #[must_use]
     pub fn jacobian(&self, p: DVec2) -> DMat2 {
         match self.spec {
@@ -294,14 +295,23 @@ impl Distortion {
                 let yy = l + 2.0 * y * y * dl + 6.0 * p1 * y + 2.0 * p2 * x;
                 DMat2::from_cols(DVec2::new(xx, yx), DVec2::new(xy, yy))
             }
-            DistortionSpec::Fisheye { .. } => {
-                // Central differences are enough here: the fisheye inverse is radial (1-D Newton).
-                let h = 1e-7 * (1.0 + p.length());
-                let dx = self.distort_unchecked(p + DVec2::X * h)
-                    - self.distort_unchecked(p - DVec2::X * h);
-                let dy = self.distort_unchecked(p + DVec2::Y * h)
-                    - self.distort_unchecked(p - DVec2::Y * h);
-                DMat2::from_cols(dx / (2.0 * h), dy / (2.0 * h))
+            DistortionSpec::Fisheye { k1, k2, k3, k4 } => {
+                // x_d = σ(r)·x with σ = θ_d(atan r)/r: ∂x_d/∂x = σ·I + (σ'/r)·x xᵀ.
+                let r = p.length();
+                if r == 0.0 {
+                    return DMat2::IDENTITY;
+                }
+                let theta = r.atan();
+                let t2 = theta * theta;
+                let slope =
+                    1.0 + t2 * (3.0 * k1 + t2 * (5.0 * k2 + t2 * (7.0 * k3 + t2 * 9.0 * k4)));
+                let sigma = self.fisheye_theta_d(theta) / r;
+                let dsigma = (slope / (1.0 + r * r) - sigma) / r;
+                let k = dsigma / r;
+                DMat2::from_cols(
+                    DVec2::new(sigma + k * p.x * p.x, k * p.x * p.y),
+                    DVec2::new(k * p.x * p.y, sigma + k * p.y * p.y),
+                )
             }
         }
     }
@@ -484,7 +494,14 @@ mod tests {
 
     #[test]
     fn jacobian_matches_central_differences() {
-        let d = Distortion::new(DistortionSpec::BrownConrady {
+        let fisheye = Distortion::new(DistortionSpec::Fisheye {
+            k1: 0.05,
+            k2: -0.01,
+            k3: 0.002,
+            k4: -0.0003,
+        })
+        .unwrap();
+        let bc = Distortion::new(DistortionSpec::BrownConrady {
             k1: -0.3,
             k2: 0.1,
             k3: -0.02,
@@ -495,7 +512,10 @@ mod tests {
             p2: -0.004,
         })
         .unwrap();
-        for p in grid() {
+        for (d, p) in [bc, fisheye]
+            .into_iter()
+            .flat_map(|d| grid().map(move |p| (d, p)))
+        {
             let h = 1e-6;
             let fd = DMat2::from_cols(
                 (d.distort_unchecked(p + DVec2::X * h) - d.distort_unchecked(p - DVec2::X * h))
