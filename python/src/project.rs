@@ -5,7 +5,7 @@ use crate::entry;
 use crate::scene::scene_arg;
 use camsim::ops::{Project, Projected};
 use pyo3::prelude::*;
-use pyo3::types::PyList;
+use pyo3::types::{PyList, PyString};
 
 /// Where each world point's chief ray lands on the film, the scene camera's distortion applied:
 /// a list with one `(u, v)` tuple (continuous film pixels from the top-left corner, rows down) or
@@ -25,8 +25,8 @@ fn project<'py>(
         let items: Vec<Bound<'py, PyAny>> = out
             .iter()
             .map(|p| match p.film_px {
-                Projected::Inside([u, v]) => (u, v).into_pyobject(py).map(|t| t.into_any()),
-                Projected::Outside(_) => "outside".into_pyobject(py).map(|s| s.into_any()),
+                Projected::Inside([u, v]) => Ok((u, v).into_pyobject(py)?.into_any()),
+                Projected::Outside(_) => Ok(PyString::new(py, "outside").into_any()),
             })
             .collect::<PyResult<_>>()?;
         PyList::new(py, items)
