@@ -70,6 +70,7 @@ CALLS = {
     "check_replicates": lambda o: N.check_replicates(o["scene"], [o["rgb"], o["rgb"]], spp=4),
     "compare": lambda o: N.compare(o["rgb"], o["rgb"], spp_a=4, spp_b=4),
     "read_exr": lambda o: N.read_exr("/nonexistent.exr"),
+    "project": lambda o: N.project(o["scene"], [(0.0, 0.0, 1.0)]),
 }
 
 
