@@ -185,8 +185,10 @@ fn film_beyond_the_fold_is_dark() {
         json!([]),
         [1.0; 3],
     );
-    let mut options = RenderOptions::default();
-    options.spp = Some(4);
+    let options = RenderOptions {
+        spp: Some(4),
+        ..RenderOptions::default()
+    };
     let img = render(&s, &options);
     assert_eq!(img.rgb[img.index(60, 40)], [1.0; 3]);
     assert_eq!(img.rgb[img.index(0, 0)], [0.0; 3]);

@@ -155,7 +155,7 @@ impl Chromatic {
         let mut focus = [0.0; 3];
         for c in 0..3 {
             let w = 1.0 / focal[c] - 1.0 / image_distance_m;
-            if !(w > 0.0) {
+            if w.is_nan() || w <= 0.0 {
                 return Err(bad(
                     "longitudinal",
                     format!(

@@ -217,7 +217,7 @@ impl Distortion {
     /// the first fold.
     pub fn distort(&self, ideal: DVec2) -> Result<DVec2, DistortionError> {
         let radius = self.model_radius(ideal);
-        if !(radius < self.max_radius) {
+        if radius.is_nan() || radius >= self.max_radius {
             return Err(DistortionError::OutsideDomain {
                 radius,
                 max_radius: self.max_radius,
