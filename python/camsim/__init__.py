@@ -30,6 +30,7 @@ from ._native import (
     export_mitsuba,
     load_scene,
     oracle,
+    project,
     read_exr,
     sample_aperture,
     sample_shutter,
@@ -51,9 +52,11 @@ __all__ = [
     "check_shutter_samples",
     "coc",
     "compare",
+    "diagnose",
     "export_mitsuba",
     "load_scene",
     "oracle",
+    "project",
     "read_exr",
     "render",
     "sample_aperture",
@@ -279,6 +282,26 @@ def check_image(scene: _SceneArg,
     return ImageCheck(_native.check_image(scene, rgb, spp=spp, alpha=alpha, fit=fit,
                                           expected=expected, tolerance=tolerance,
                                           accumulator=accumulator, rays=rays, pit_seed=pit_seed))
+
+
+def diagnose(scene: _SceneArg, rgb: _FloatArray, *, spp: int,
+             alpha: Optional[float] = None, search_tolerance: Optional[float] = None,
+             only: Optional[Sequence[str]] = None) -> Dict[str, Any]:
+    """Fit the renderer's effective camera and name the parameter that differs from the scene's
+    (``camsim check-image --diagnose``; ``camsim::ops::Diagnose``, papers/diagnosis.md).
+
+    ``rgb`` as for ``check_image``; ``spp`` its samples per pixel (independent sampling).
+    ``alpha``: family-wise level over every parameter tested, in [1e-12, 0.5], default 1e-4.
+    ``search_tolerance``: the oracle's relative tolerance during the search, in [1e-9, 1e-2],
+    default 1e-3 (the p-values use the judge's resolved oracle). ``only``: parameter names to try
+    (``aperture_scale``, ``focus_distance_m``, ``blade_rotation_deg``, ``squeeze``,
+    ``shutter_offset_s``, ``focus_surface``, ``squeeze_axis``, ``shutter_curve``, ``framing``);
+    default every one that applies. Returns the CLI's ``--json`` ``diagnosis`` document as a dict:
+    ``parameters`` (estimate, interval, p_value, named, sentence per row), ``named`` and
+    ``sentence``.
+    """
+    return _native.diagnose(scene, rgb, spp=spp, alpha=alpha, search_tolerance=search_tolerance,
+                            only=None if only is None else list(only))
 
 
 def _image_and_variance(x: Union[_FloatArray, Render], var: Optional[_FloatArray],

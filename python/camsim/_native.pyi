@@ -15,7 +15,7 @@ __all__ = [
     "InternalError", "__version__", "_panic_for_test", "_arm_panic_for_test", "_entry_points",
     "ThinLens", "coc", "sample_aperture", "acceptance_rate", "check_samples", "sample_shutter",
     "check_shutter_samples", "Scene", "load_scene", "export_mitsuba", "Expected", "read_exr",
-    "render", "oracle", "check_image", "check_replicates", "compare",
+    "render", "oracle", "check_image", "check_replicates", "compare", "diagnose", "project",
 ]
 
 _Path = Union[str, PathLike[str]]
@@ -129,6 +129,9 @@ class Scene:
 def load_scene(path: _Path) -> Scene: ...
 def export_mitsuba(scene: _SceneArg, *,
                    transform: Optional[Callable[[List[List[float]]], object]] = ...) -> Dict[str, Any]: ...
+# Per point: its film position (u, v) in pixels from the top-left corner, or "outside".
+def project(scene: _SceneArg, points_m: Sequence[Tuple[float, float, float]]
+            ) -> List[Union[Tuple[float, float], Literal["outside"]]]: ...
 # Channel name ("R", "R.var1spp", ...) -> float32 (H, W) plane.
 def read_exr(path: _Path) -> Dict[str, npt.NDArray[np.float32]]: ...
 
@@ -165,6 +168,9 @@ def check_image(scene: _SceneArg, rgb: _FloatArray, *, spp: int, alpha: Optional
                 fit: Optional[bool] = ..., expected: Optional[Expected] = ...,
                 tolerance: Optional[float] = ..., accumulator: Optional[_Accumulator] = ...,
                 rays: Optional[_Rays] = ..., pit_seed: Optional[int] = ...) -> Dict[str, Any]: ...
+def diagnose(scene: _SceneArg, rgb: _FloatArray, *, spp: int, alpha: Optional[float] = ...,
+             search_tolerance: Optional[float] = ...,
+             only: Optional[List[str]] = ...) -> Dict[str, Any]: ...
 def check_replicates(scene: _SceneArg, replicates: List[_FloatArray], *, spp: int,
                      alpha: Optional[float] = ..., expected: Optional[Expected] = ...,
                      tolerance: Optional[float] = ..., accumulator: Optional[_Accumulator] = ...,

@@ -12,6 +12,9 @@
 //!   times on it.
 //! - [`CheckImage`]: judge a [`JudgedImage`] of a layered scene against the exact oracle;
 //!   [`CheckReplicates`]: K ≥ 2 independent renders, any unbiased sampler.
+//! - [`Diagnose`]: fit the renderer's effective camera to an image and name the parameter that
+//!   differs from the scene's.
+//! - [`Project`]: the chief-ray film position of world points, distortion applied.
 //! - [`Compare`]: two renders of one scene against each other, when no oracle exists.
 //! - [`Render`]: the sampling settings of a render; [`Oracle`]: an exact expected image.
 //! - Budgets refused before allocating: [`MAX_CAMERA_SAMPLES`], [`MAX_RENDER_PIXELS`],
@@ -21,7 +24,9 @@
 
 mod budget;
 mod compare;
+mod diagnose;
 mod judge;
+mod project;
 mod render;
 
 pub use budget::{
@@ -29,11 +34,14 @@ pub use budget::{
     check_render_budget,
 };
 pub use compare::{Compare, CompareImage, Comparison, Variance, statistic_from_name};
+pub use diagnose::{DIAGNOSE_SEARCH_TOLERANCE, Diagnose, parameter_from_name};
 pub use judge::{
     CheckImage, CheckReplicates, ImageCheck, JudgeModel, Judged, JudgedImage, Precomputed,
     ReplicateCheck, accumulator_from_name, rays_from_name,
 };
 mod samples;
+
+pub use project::{MAX_PROJECT_POINTS, Project, Projected, Projection, project_point};
 
 pub use render::{
     MAX_THREADS, ORACLE_DEFAULT_TOLERANCE, Oracle, OracleSummary, Render, sampler_from_name,
