@@ -1,6 +1,7 @@
 """`camsim.project` (issue 25 E): the chief-ray film position with distortion, as the CLI gives it."""
 import json
 import subprocess
+from pathlib import Path
 
 import pytest
 
@@ -16,7 +17,7 @@ SCENE = {
 POINTS = [(0.0, 0.0, 2.0), (0.5, -0.3, 3.0), (0.0, 0.0, -1.0), (50.0, 0.0, 1.0)]
 
 
-def test_project_agrees_with_the_cli(cli, tmp_path):
+def test_project_agrees_with_the_cli(cli: str, tmp_path: Path) -> None:
     path = tmp_path / "scene.json"
     path.write_text(json.dumps(SCENE))
     arg = ";".join(",".join(map(str, p)) for p in POINTS)
@@ -29,7 +30,7 @@ def test_project_agrees_with_the_cli(cli, tmp_path):
     assert py_px[2] == "outside" and py_px[3] == "outside"
 
 
-def test_bad_points_name_the_keyword():
+def test_bad_points_name_the_keyword() -> None:
     with pytest.raises(ValueError, match="points_m"):
         camsim.project(camsim.Scene.from_dict(SCENE), [])
     with pytest.raises(ValueError, match="points_m"):
