@@ -6,6 +6,7 @@
 
 mod focus;
 mod framing;
+pub mod lens_system;
 pub mod raytrace;
 mod report;
 mod thin_lens;

@@ -1,0 +1,159 @@
+//! pbrt-v4's lens-file format: one interface per line, `radius thickness eta aperture-diameter`,
+//! millimetres, object side first; `#` starts a comment; blank lines are skipped.
+
+use super::{Interface, LensSystem, LensSystemError};
+use thiserror::Error;
+
+/// Why a lens file could not be read: the 1-based line (and column, where one token is at fault).
+#[derive(Debug, Clone, PartialEq, Error)]
+pub enum LensFileError {
+    /// A token that is not a finite decimal number.
+    #[error("line {line}, column {column}: `{token}` is not a finite number")]
+    NotANumber {
+        /// 1-based line.
+        line: usize,
+        /// 1-based column of the token's first character.
+        column: usize,
+        /// The token.
+        token: String,
+    },
+    /// A row without exactly four numbers.
+    #[error(
+        "line {line}: expected 4 numbers (radius_mm thickness_mm eta aperture_diameter_mm), got {found}"
+    )]
+    FieldCount {
+        /// 1-based line.
+        line: usize,
+        /// How many tokens the line has.
+        found: usize,
+    },
+    /// The rows parse but do not make a lens system (`row` in the error is the file's line).
+    #[error("{0}")]
+    System(#[from] LensSystemError),
+    /// The file could not be read.
+    #[error("cannot read lens file {path}: {message}")]
+    Io {
+        /// The path as given.
+        path: String,
+        /// The operating system's message.
+        message: String,
+    },
+}
+
+/// Rows of a lens file, each with the 1-based line it came from.
+pub(super) fn parse_rows(text: &str) -> Result<Vec<(usize, Interface)>, LensFileError> {
+    let mut rows = Vec::new();
+    for (index, raw) in text.lines().enumerate() {
+        let line = index + 1;
+        let content = raw.split('#').next().unwrap_or("");
+        let tokens = tokens_with_columns(content);
+        if tokens.is_empty() {
+            continue;
+        }
+        if tokens.len() != 4 {
+            return Err(LensFileError::FieldCount {
+                line,
+                found: tokens.len(),
+            });
+        }
+        let mut v = [0.0; 4];
+        for (slot, (column, token)) in v.iter_mut().zip(&tokens) {
+            *slot = number(token).ok_or_else(|| LensFileError::NotANumber {
+                line,
+                column: *column,
+                token: (*token).to_string(),
+            })?;
+        }
+        rows.push((line, Interface::from_row(v)));
+    }
+    Ok(rows)
+}
+
+fn number(token: &str) -> Option<f64> {
+    token.parse::<f64>().ok().filter(|v| v.is_finite())
+}
+
+/// Whitespace-separated tokens with their 1-based character columns.
+fn tokens_with_columns(content: &str) -> Vec<(usize, &str)> {
+    let mut out = Vec::new();
+    let mut start = None;
+    for (byte, ch) in content
+        .char_indices()
+        .chain(std::iter::once((content.len(), ' ')))
+    {
+        match (ch.is_whitespace(), start) {
+            (false, None) => start = Some(byte),
+            (true, Some(s)) => {
+                out.push((content[..s].chars().count() + 1, &content[s..byte]));
+                start = None;
+            }
+            _ => {}
+        }
+    }
+    out
+}
+
+impl LensSystem {
+    /// A lens system from the text of a pbrt-v4 lens file.
+    pub fn parse(text: &str) -> Result<Self, LensFileError> {
+        let rows = parse_rows(text)?;
+        let lines: Vec<usize> = rows.iter().map(|(l, _)| *l).collect();
+        let interfaces = rows.into_iter().map(|(_, i)| i).collect();
+        Self::with_row_names(interfaces, &lines).map_err(LensFileError::System)
+    }
+
+    /// A lens system read from a pbrt-v4 lens file.
+    pub fn from_file(path: &std::path::Path) -> Result<Self, LensFileError> {
+        let text = std::fs::read_to_string(path).map_err(|e| LensFileError::Io {
+            path: path.display().to_string(),
+            message: e.to_string(),
+        })?;
+        Self::parse(&text)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn errors_name_line_and_column() {
+        let e = LensSystem::parse("# c\n10 2 1.5 8\n-10 x 1 8\n").unwrap_err();
+        assert_eq!(
+            e,
+            LensFileError::NotANumber {
+                line: 3,
+                column: 5,
+                token: "x".into()
+            }
+        );
+        let e = LensSystem::parse("10 2 1.5\n").unwrap_err();
+        assert_eq!(e, LensFileError::FieldCount { line: 1, found: 3 });
+        let e = LensSystem::parse("10 2 inf 8\n").unwrap_err();
+        assert!(
+            matches!(e, LensFileError::NotANumber { column: 6, .. }),
+            "{e}"
+        );
+    }
+
+    #[test]
+    fn comments_tabs_and_blank_lines_are_skipped() {
+        let lens = LensSystem::parse("# a\n\n10\t2 1.5 8 # front\n0 1 0 6\n-10 0 1 8\n").unwrap();
+        assert_eq!(lens.interfaces().len(), 3);
+        assert_eq!(lens.stop_index(), 1);
+    }
+
+    #[test]
+    fn system_errors_name_the_line() {
+        let e = LensSystem::parse("# a\n10 2 1.5 8\n-10 0 1 8\n").unwrap_err();
+        assert_eq!(
+            e.to_string(),
+            "a lens system needs one aperture stop (a radius-0 row), got none"
+        );
+        let e = LensSystem::parse("10 2 1.5 8\n0 1 0 -6\n-10 0 1 8\n").unwrap_err();
+        assert!(
+            e.to_string().starts_with("line 2: aperture_diameter_mm"),
+            "{e}"
+        );
+    }
+}
