@@ -19,7 +19,7 @@ mod trace;
 
 pub use paraxial::{CardinalPoints, FocusError};
 pub use parse::LensFileError;
-pub use trace::{Blocked, LensRay};
+pub use trace::{Blocked, LensRay, at_plane, refract};
 
 use thiserror::Error;
 
