@@ -41,6 +41,8 @@ def coc(*, focal_length_mm: float, f_number: float, focus_distance_m: Optional[f
         coc_limit_mm: float = ..., framing: Literal["physical", "focal-length"] = ...,
         focus_m: Optional[float] = ...) -> Dict[str, Any]: ...
 
+def lens_info(path: Union[str, PathLike[str]], *, focus_distance_m: Optional[float] = ...) -> Dict[str, Any]: ...
+
 @overload
 def sample_aperture(*, shape: _Shape, blades: Optional[int] = ..., rotation_deg: Optional[float] = ...,
                     roundness: Optional[float] = ..., squeeze: float = ...,

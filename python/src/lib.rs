@@ -10,6 +10,7 @@ mod arrays;
 mod convert;
 mod image;
 mod lens;
+mod lens_system;
 mod samples;
 mod scene;
 
@@ -68,6 +69,7 @@ static ANY_ARMED: AtomicBool = AtomicBool::new(false);
 /// in turn and checks that the module exposes no public callable outside this list.
 pub(crate) const ENTRY_POINTS: &[&str] = &[
     "ThinLens.__new__",
+    "lens_info",
     "ThinLens.focal_length_mm",
     "ThinLens.f_number",
     "ThinLens.aperture_diameter_mm",
@@ -171,6 +173,7 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(_arm_panic_for_test, m)?)?;
     m.add_function(wrap_pyfunction!(_entry_points, m)?)?;
     lens::register(m)?;
+    lens_system::register(m)?;
     samples::register(m)?;
     scene::register(m)?;
     image::register(m)?;

@@ -8,6 +8,11 @@ REPO = os.path.abspath(os.path.join(os.path.dirname(__file__), "..", ".."))
 SCENES = os.path.join(REPO, "data", "scenes")
 
 
+def lens_path(name):
+    """A prescription in data/lenses/."""
+    return os.path.join(REPO, "data", "lenses", name)
+
+
 def scene_path(name):
     return os.path.join(SCENES, name + ".json")
 

@@ -10,7 +10,9 @@ import pytest
 
 import camsim
 from camsim import _native as N
-from conftest import scene_path
+from conftest import lens_path, scene_path
+
+LENS = lens_path("dgauss.50mm.dat")
 
 OCCLUSION = scene_path("oracle_occlusion")
 
@@ -42,6 +44,7 @@ CALLS = {
     "ThinLens.hyperfocal_m": lambda o: o["lens"].hyperfocal_m(),
     "ThinLens.dof_limits_m": lambda o: o["lens"].dof_limits_m(),
     "ThinLens.to_dict": lambda o: o["lens"].to_dict(),
+    "lens_info": lambda o: N.lens_info(LENS),
     "coc": lambda o: N.coc(focal_length_mm=50, f_number=2, focus_distance_m=2, depth_m=3),
     "sample_aperture": lambda o: N.sample_aperture(shape="circle", n=4, seed=1),
     "acceptance_rate": lambda o: N.acceptance_rate(shape="polygon", blades=6),

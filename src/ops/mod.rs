@@ -13,6 +13,7 @@
 //! - [`CheckImage`]: judge a [`JudgedImage`] of a layered scene against the exact oracle;
 //!   [`CheckReplicates`]: K ≥ 2 independent renders, any unbiased sampler.
 //! - [`Compare`]: two renders of one scene against each other, when no oracle exists.
+//! - [`LensInfo`]: a lens file's cardinal points, pupils and f-numbers.
 //! - [`Render`]: the sampling settings of a render; [`Oracle`]: an exact expected image.
 //! - Budgets refused before allocating: [`MAX_CAMERA_SAMPLES`], [`MAX_RENDER_PIXELS`],
 //!   [`MAX_ORACLE_PIXELS`] (lifted by `allow_large`).
@@ -22,6 +23,7 @@
 mod budget;
 mod compare;
 mod judge;
+mod lens;
 mod render;
 
 pub use budget::{
@@ -34,6 +36,8 @@ pub use judge::{
     ReplicateCheck, accumulator_from_name, rays_from_name,
 };
 mod samples;
+
+pub use lens::{LensInfo, LensInfoError, LensInfoReport};
 
 pub use render::{
     MAX_THREADS, ORACLE_DEFAULT_TOLERANCE, Oracle, OracleSummary, Render, sampler_from_name,

@@ -15,10 +15,12 @@
 
 mod paraxial;
 mod parse;
+mod pupil;
 mod trace;
 
 pub use paraxial::{CardinalPoints, FocusError};
 pub use parse::LensFileError;
+pub use pupil::{BoundsResolution, ExitPupilBounds, Rect, film_sample};
 pub use trace::{Blocked, LensRay, at_plane, refract};
 
 use thiserror::Error;

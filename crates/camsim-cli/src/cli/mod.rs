@@ -5,6 +5,7 @@ mod bench;
 pub mod check_image;
 mod check_samples;
 mod coc;
+mod lens;
 pub mod compare;
 pub mod dataset;
 mod export;
@@ -104,6 +105,8 @@ enum Command {
     Hash(hash::HashArgs),
     /// Add film grain to an EXR: the seed's hash grain or the Boolean model (Newson et al. 2017).
     Grain(grain::GrainArgs),
+    /// Real lens systems (pbrt-v4 lens files): `lens info LENS.dat`.
+    Lens(lens::LensArgs),
     /// Real-time camera effects: gather DoF and velocity-buffer motion blur on EXR buffers,
     /// accumulation DoF and the TAA hybrid on layered scenes.
     Post(post::PostArgs),
@@ -149,6 +152,7 @@ pub fn main() -> i32 {
         Command::Hash(args) => hash::run(&args),
         Command::Grain(args) => grain::run(&args),
         Command::Post(args) => post::run(&args),
+        Command::Lens(args) => lens::run(&args),
     };
     match result {
         Ok(code) => code,

@@ -1,0 +1,246 @@
+//! Camera rays from the film through a lens system: exit-pupil bounds per film radius, ray
+//! sampling inside them, and the radiometric weight (`papers/real-lens-systems.md` §3).
+//!
+//! A film point `p` (lens space, on the film plane) sees the scene through the set of points
+//! `x` on the rear element's vertex plane from which the ray `p → x` passes every interface.
+//! Its irradiance from a uniform radiance `L` is `E(p) = L ∫ pass(p, x) cos⁴θ / Δz² dA(x)`
+//! (film and that plane parallel, `Δz` apart, `θ` the ray's angle to the axis). The bounds
+//! hold, for each interval of film radius, an axis-aligned rectangle on that plane that contains
+//! every passing `x` of a film point on the `+x` axis in the interval; other film points use
+//! it rotated by their polar angle (the system is rotationally symmetric).
+
+use super::{LensRay, LensSystem};
+use glam::{DVec2, DVec3};
+
+/// An axis-aligned rectangle on the rear vertex plane, mm: `[min, max]`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Rect {
+    /// Lower corner, mm.
+    pub min: DVec2,
+    /// Upper corner, mm.
+    pub max: DVec2,
+}
+
+impl Rect {
+    /// Area, mm².
+    #[must_use]
+    pub fn area_mm2(&self) -> f64 {
+        let d = (self.max - self.min).max(DVec2::ZERO);
+        d.x * d.y
+    }
+
+    /// The point at `u ∈ [0,1)²`.
+    #[must_use]
+    pub fn at(&self, u: DVec2) -> DVec2 {
+        self.min + u * (self.max - self.min)
+    }
+
+    /// The rectangle scaled by `factor` about its centre (the shrunk-bounds twin uses 0.95).
+    #[must_use]
+    pub fn scaled(&self, factor: f64) -> Self {
+        let c = 0.5 * (self.min + self.max);
+        let h = 0.5 * (self.max - self.min) * factor;
+        Self {
+            min: c - h,
+            max: c + h,
+        }
+    }
+
+    fn empty() -> Self {
+        Self {
+            min: DVec2::splat(f64::INFINITY),
+            max: DVec2::splat(f64::NEG_INFINITY),
+        }
+    }
+
+    fn grow(&mut self, p: DVec2) {
+        self.min = self.min.min(p);
+        self.max = self.max.max(p);
+    }
+}
+
+/// How finely [`ExitPupilBounds::new`] searches: film-radius intervals, film radii traced per
+/// interval, grid points per axis on the rear element.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct BoundsResolution {
+    /// Intervals of film radius over `[0, film_radius_max_mm]`.
+    pub intervals: usize,
+    /// Film radii traced per interval (its ends included).
+    pub radii_per_interval: usize,
+    /// Grid points per axis over the rear element's bounding square.
+    pub grid: usize,
+}
+
+impl Default for BoundsResolution {
+    fn default() -> Self {
+        Self {
+            intervals: 32,
+            radii_per_interval: 4,
+            grid: 64,
+        }
+    }
+}
+
+/// Exit-pupil bounds of a lens system with its film at one position.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ExitPupilBounds {
+    film_z_mm: f64,
+    film_radius_max_mm: f64,
+    rects: Vec<Rect>,
+}
+
+impl LensSystem {
+    /// The object-space ray from film point `film_mm` (lens space) through rear-plane point
+    /// `rear_xy_mm`, or `None` when the system blocks it.
+    #[must_use]
+    pub fn ray_from_film(&self, film_mm: DVec3, rear_xy_mm: DVec2) -> Option<LensRay> {
+        let target = DVec3::new(rear_xy_mm.x, rear_xy_mm.y, self.rear_vertex_z_mm());
+        self.trace_to_object(LensRay {
+            origin_mm: film_mm,
+            direction: (target - film_mm).normalize(),
+        })
+        .ok()
+    }
+
+    /// On-axis irradiance integral `∫ pass cos⁴θ/Δz² dA = π ρ²/(Δz² + ρ²)` (sr), with `ρ` the
+    /// radius of the passing disc on the rear plane found by bisection to 1e-12 of the rear
+    /// aperture (§3: the axial passing set is a disc by symmetry).
+    #[must_use]
+    pub fn axial_irradiance_sr(&self, film_z_mm: f64) -> f64 {
+        let film = DVec3::new(0.0, 0.0, film_z_mm);
+        let (mut lo, mut hi) = (0.0, self.rear_aperture_radius_mm());
+        if self.ray_from_film(film, DVec2::new(hi, 0.0)).is_some() {
+            lo = hi;
+        }
+        while hi - lo > 1e-12 * self.rear_aperture_radius_mm() {
+            let mid = 0.5 * (lo + hi);
+            if self.ray_from_film(film, DVec2::new(mid, 0.0)).is_some() {
+                lo = mid;
+            } else {
+                hi = mid;
+            }
+        }
+        let dz = film_z_mm - self.rear_vertex_z_mm();
+        std::f64::consts::PI * lo * lo / (dz * dz + lo * lo)
+    }
+}
+
+impl ExitPupilBounds {
+    /// Bounds for film points up to `film_radius_max_mm` from the axis with the film at
+    /// `film_z_mm`. Each rectangle is the hull of the passing grid points of the interval's
+    /// traced radii, grown by two grid cells on every side (conservative; tested against
+    /// sampling the whole rear element).
+    #[must_use]
+    pub fn new(
+        lens: &LensSystem,
+        film_z_mm: f64,
+        film_radius_max_mm: f64,
+        res: BoundsResolution,
+    ) -> Self {
+        let r_rear = lens.rear_aperture_radius_mm();
+        let cell = 2.0 * r_rear / (res.grid - 1) as f64;
+        let rects = (0..res.intervals)
+            .map(|k| {
+                let mut rect = Rect::empty();
+                for j in 0..res.radii_per_interval {
+                    let t = (k as f64 + j as f64 / (res.radii_per_interval - 1) as f64)
+                        / res.intervals as f64;
+                    let film = DVec3::new(t * film_radius_max_mm, 0.0, film_z_mm);
+                    for gy in 0..res.grid {
+                        for gx in 0..res.grid {
+                            let x = DVec2::new(gx as f64, gy as f64) * cell - DVec2::splat(r_rear);
+                            if x.length_squared() <= r_rear * r_rear
+                                && lens.ray_from_film(film, x).is_some()
+                            {
+                                rect.grow(x);
+                            }
+                        }
+                    }
+                }
+                if rect.min.x > rect.max.x {
+                    return Rect {
+                        min: DVec2::ZERO,
+                        max: DVec2::ZERO,
+                    };
+                }
+                Rect {
+                    min: (rect.min - DVec2::splat(2.0 * cell)).max(DVec2::splat(-r_rear)),
+                    max: (rect.max + DVec2::splat(2.0 * cell)).min(DVec2::splat(r_rear)),
+                }
+            })
+            .collect();
+        Self {
+            film_z_mm,
+            film_radius_max_mm,
+            rects,
+        }
+    }
+
+    /// The same bounds with every rectangle scaled about its centre (a deliberately broken
+    /// twin at 0.95).
+    #[must_use]
+    pub fn scaled(&self, factor: f64) -> Self {
+        Self {
+            rects: self.rects.iter().map(|r| r.scaled(factor)).collect(),
+            ..self.clone()
+        }
+    }
+
+    /// Film plane position, mm.
+    #[must_use]
+    pub fn film_z_mm(&self) -> f64 {
+        self.film_z_mm
+    }
+
+    /// The rectangle of film radius `r_mm` (film point on `+x`), or `None` past the maximum.
+    #[must_use]
+    pub fn rect(&self, r_mm: f64) -> Option<&Rect> {
+        if !(0.0..=self.film_radius_max_mm).contains(&r_mm) {
+            return None;
+        }
+        let k = (r_mm / self.film_radius_max_mm * self.rects.len() as f64) as usize;
+        self.rects.get(k.min(self.rects.len() - 1))
+    }
+
+    /// A rear-plane point for film point `film_xy_mm` from `u ∈ [0,1)²`, uniform over the
+    /// rotated rectangle, and that rectangle's area in mm² (the sample's inverse density).
+    #[must_use]
+    pub fn sample(&self, film_xy_mm: DVec2, u: DVec2) -> Option<(DVec2, f64)> {
+        let r = film_xy_mm.length();
+        let rect = self.rect(r)?;
+        let p = rect.at(u);
+        // Rotate from the +x axis to the film point's polar angle.
+        let (c, s) = if r > 0.0 {
+            (film_xy_mm.x / r, film_xy_mm.y / r)
+        } else {
+            (1.0, 0.0)
+        };
+        Some((DVec2::new(c * p.x - s * p.y, s * p.x + c * p.y), rect.area_mm2()))
+    }
+}
+
+/// One camera sample through a lens: the object-space ray (lens space) and its weight
+/// `A·cos⁴θ/Δz² / E_axis` (so a uniform unit-radiance scene gives 1 at the film centre and the
+/// exact relative illumination elsewhere), or weight 0 when blocked.
+#[must_use]
+pub fn film_sample(
+    lens: &LensSystem,
+    bounds: &ExitPupilBounds,
+    axial_irradiance_sr: f64,
+    film_xy_mm: DVec2,
+    u: DVec2,
+) -> (Option<LensRay>, f64) {
+    let Some((x, area)) = bounds.sample(film_xy_mm, u) else {
+        return (None, 0.0);
+    };
+    let film = DVec3::new(film_xy_mm.x, film_xy_mm.y, bounds.film_z_mm);
+    match lens.ray_from_film(film, x) {
+        None => (None, 0.0),
+        Some(ray) => {
+            let dz = bounds.film_z_mm - lens.rear_vertex_z_mm();
+            let d2 = (x - film_xy_mm).length_squared() + dz * dz;
+            let cos2 = dz * dz / d2;
+            (Some(ray), area * cos2 * cos2 / (dz * dz) / axial_irradiance_sr)
+        }
+    }
+}
