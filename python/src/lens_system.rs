@@ -25,9 +25,9 @@ fn lens_info<'py>(
             focus_distance_m,
         };
         let report = compute(py, || request.run())?.map_err(|e| match e {
-                LensInfoError::Param(p) => param_error(p),
-                LensInfoError::File(f) => value_error(f.to_string()),
-            })?;
+            LensInfoError::Param(p) => param_error(p),
+            LensInfoError::File(f) => value_error(f.to_string()),
+        })?;
         to_py(py, &report)
     })
 }

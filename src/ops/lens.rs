@@ -58,7 +58,10 @@ impl LensInfo {
             Some(s) => {
                 return Err(ParamError::new(
                     "focus_distance_m",
-                    format!("a finite number > the effective focal length, {} m", cardinal.efl_mm * 1e-3),
+                    format!(
+                        "a finite number > the effective focal length, {} m",
+                        cardinal.efl_mm * 1e-3
+                    ),
                     s,
                 )
                 .into());
@@ -120,14 +123,48 @@ mod tests {
 
     #[test]
     fn answers_the_cardinal_points_and_refuses_a_focus_inside_f() {
-        let report = LensInfo { path: dgauss(), focus_distance_m: None }.run().unwrap();
+        let report = LensInfo {
+            path: dgauss(),
+            focus_distance_m: None,
+        }
+        .run()
+        .unwrap();
         assert!((report.cardinal.efl_mm - 50.358_166_958).abs() < 1e-6);
         assert_eq!(report.working_f_number, report.cardinal.f_number);
-        let near = LensInfo { path: dgauss(), focus_distance_m: Some(1.0) }.run().unwrap();
-        assert!(near.film_z_mm > report.film_z_mm && near.working_f_number > report.working_f_number);
-        let e = LensInfo { path: dgauss(), focus_distance_m: Some(0.04) }.run().unwrap_err();
-        assert!(matches!(e, LensInfoError::Param(ParamError { field: "focus_distance_m", .. })), "{e}");
-        let e = LensInfo { path: "no/such.dat".into(), focus_distance_m: None }.run().unwrap_err();
-        assert!(matches!(e, LensInfoError::File(LensFileError::Io { .. })), "{e}");
+        let near = LensInfo {
+            path: dgauss(),
+            focus_distance_m: Some(1.0),
+        }
+        .run()
+        .unwrap();
+        assert!(
+            near.film_z_mm > report.film_z_mm && near.working_f_number > report.working_f_number
+        );
+        let e = LensInfo {
+            path: dgauss(),
+            focus_distance_m: Some(0.04),
+        }
+        .run()
+        .unwrap_err();
+        assert!(
+            matches!(
+                e,
+                LensInfoError::Param(ParamError {
+                    field: "focus_distance_m",
+                    ..
+                })
+            ),
+            "{e}"
+        );
+        let e = LensInfo {
+            path: "no/such.dat".into(),
+            focus_distance_m: None,
+        }
+        .run()
+        .unwrap_err();
+        assert!(
+            matches!(e, LensInfoError::File(LensFileError::Io { .. })),
+            "{e}"
+        );
     }
 }

@@ -8,8 +8,15 @@ fn lens_file(name: &str) -> String {
 
 #[test]
 fn lens_info_json_prints_the_cardinal_points_in_mm() {
-    let out = cli_common::run(&["lens", "info", &lens_file("dgauss.50mm.dat"), "--json"], None);
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let out = cli_common::run(
+        &["lens", "info", &lens_file("dgauss.50mm.dat"), "--json"],
+        None,
+    );
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
     // Optiland 0.6.3's numbers (validation/lenses/optiland.json).
     for (key, optiland) in [
@@ -30,12 +37,21 @@ fn lens_info_json_prints_the_cardinal_points_in_mm() {
 #[test]
 fn lens_info_refuses_bad_input_naming_the_flag_or_line() {
     let out = cli_common::run(
-        &["lens", "info", &lens_file("dgauss.50mm.dat"), "--focus-distance-m", "0.02"],
+        &[
+            "lens",
+            "info",
+            &lens_file("dgauss.50mm.dat"),
+            "--focus-distance-m",
+            "0.02",
+        ],
         None,
     );
     assert_eq!(out.status.code(), Some(2));
     let err = String::from_utf8_lossy(&out.stderr);
-    assert!(err.contains("--focus-distance-m must be a finite number > the effective focal length"), "{err}");
+    assert!(
+        err.contains("--focus-distance-m must be a finite number > the effective focal length"),
+        "{err}"
+    );
     let dir = std::env::temp_dir().join(format!("camsim-lens-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
     let bad = dir.join("bad.dat");
@@ -43,6 +59,9 @@ fn lens_info_refuses_bad_input_naming_the_flag_or_line() {
     let out = cli_common::run(&["lens", "info", bad.to_str().unwrap()], None);
     assert_eq!(out.status.code(), Some(2));
     let err = String::from_utf8_lossy(&out.stderr);
-    assert!(err.contains("line 2, column 7: `x6` is not a finite number"), "{err}");
+    assert!(
+        err.contains("line 2, column 7: `x6` is not a finite number"),
+        "{err}"
+    );
     std::fs::remove_dir_all(&dir).unwrap();
 }

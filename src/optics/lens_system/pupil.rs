@@ -11,6 +11,7 @@
 
 use super::{LensRay, LensSystem};
 use glam::{DVec2, DVec3};
+use rayon::prelude::*;
 
 /// An axis-aligned rectangle on the rear vertex plane, mm: `[min, max]`.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -74,9 +75,9 @@ pub struct BoundsResolution {
 impl Default for BoundsResolution {
     fn default() -> Self {
         Self {
-            intervals: 32,
-            radii_per_interval: 4,
-            grid: 64,
+            intervals: 16,
+            radii_per_interval: 3,
+            grid: 96,
         }
     }
 }
@@ -100,6 +101,24 @@ impl LensSystem {
             direction: (target - film_mm).normalize(),
         })
         .ok()
+    }
+
+    /// Radius on the rear vertex plane within which every ray from a film point up to
+    /// `film_radius_max_mm` from the axis that meets the rear surface inside its clear aperture
+    /// crosses that plane: the aperture radius `r` grown by `|sag|·(X + r)/(Δz − |sag|)`, with
+    /// `sag` the rim's axial offset from the vertex and `X` the film radius (§3: the crossing
+    /// and the rim differ by the rim's sag along a ray of slope at most `(X + r)/(Δz − |sag|)`).
+    #[must_use]
+    pub fn rear_search_radius_mm(&self, film_z_mm: f64, film_radius_max_mm: f64) -> f64 {
+        let r = self.rear_aperture_radius_mm();
+        let radius = self.interfaces.last().map_or(0.0, |i| i.radius_mm);
+        let sag = if radius == 0.0 {
+            0.0
+        } else {
+            radius.abs() - (radius * radius - r * r).sqrt()
+        };
+        let gap = film_z_mm - self.rear_vertex_z_mm() - sag;
+        r + sag * (film_radius_max_mm + r) / gap.max(f64::MIN_POSITIVE)
     }
 
     /// On-axis irradiance integral `∫ pass cos⁴θ/Δz² dA = π ρ²/(Δz² + ρ²)` (sr), with `ρ` the
@@ -128,8 +147,8 @@ impl LensSystem {
 impl ExitPupilBounds {
     /// Bounds for film points up to `film_radius_max_mm` from the axis with the film at
     /// `film_z_mm`. Each rectangle is the hull of the passing grid points of the interval's
-    /// traced radii, grown by two grid cells on every side (conservative; tested against
-    /// sampling the whole rear element).
+    /// traced radii, grown by one grid cell on every side (tested against sampling the whole
+    /// rear element: `tests/lens_pupil.rs`).
     #[must_use]
     pub fn new(
         lens: &LensSystem,
@@ -137,9 +156,10 @@ impl ExitPupilBounds {
         film_radius_max_mm: f64,
         res: BoundsResolution,
     ) -> Self {
-        let r_rear = lens.rear_aperture_radius_mm();
+        let r_rear = lens.rear_search_radius_mm(film_z_mm, film_radius_max_mm);
         let cell = 2.0 * r_rear / (res.grid - 1) as f64;
         let rects = (0..res.intervals)
+            .into_par_iter()
             .map(|k| {
                 let mut rect = Rect::empty();
                 for j in 0..res.radii_per_interval {
@@ -164,8 +184,8 @@ impl ExitPupilBounds {
                     };
                 }
                 Rect {
-                    min: (rect.min - DVec2::splat(2.0 * cell)).max(DVec2::splat(-r_rear)),
-                    max: (rect.max + DVec2::splat(2.0 * cell)).min(DVec2::splat(r_rear)),
+                    min: (rect.min - DVec2::splat(cell)).max(DVec2::splat(-r_rear)),
+                    max: (rect.max + DVec2::splat(cell)).min(DVec2::splat(r_rear)),
                 }
             })
             .collect();
@@ -202,6 +222,19 @@ impl ExitPupilBounds {
         self.rects.get(k.min(self.rects.len() - 1))
     }
 
+    /// Whether rear-plane point `x_mm` lies in the (rotated) rectangle of film point `film_xy_mm`.
+    #[must_use]
+    pub fn contains(&self, film_xy_mm: DVec2, x_mm: DVec2) -> bool {
+        let r = film_xy_mm.length();
+        let Some(rect) = self.rect(r) else {
+            return false;
+        };
+        let (c, s) = polar(film_xy_mm);
+        // Rotate back to the +x axis.
+        let p = DVec2::new(c * x_mm.x + s * x_mm.y, -s * x_mm.x + c * x_mm.y);
+        (rect.min.x..=rect.max.x).contains(&p.x) && (rect.min.y..=rect.max.y).contains(&p.y)
+    }
+
     /// A rear-plane point for film point `film_xy_mm` from `u ∈ [0,1)²`, uniform over the
     /// rotated rectangle, and that rectangle's area in mm² (the sample's inverse density).
     #[must_use]
@@ -210,12 +243,21 @@ impl ExitPupilBounds {
         let rect = self.rect(r)?;
         let p = rect.at(u);
         // Rotate from the +x axis to the film point's polar angle.
-        let (c, s) = if r > 0.0 {
-            (film_xy_mm.x / r, film_xy_mm.y / r)
-        } else {
-            (1.0, 0.0)
-        };
-        Some((DVec2::new(c * p.x - s * p.y, s * p.x + c * p.y), rect.area_mm2()))
+        let (c, s) = polar(film_xy_mm);
+        Some((
+            DVec2::new(c * p.x - s * p.y, s * p.x + c * p.y),
+            rect.area_mm2(),
+        ))
+    }
+}
+
+/// `(cos φ, sin φ)` of a film point's polar angle (`φ = 0` at the centre).
+fn polar(p: DVec2) -> (f64, f64) {
+    let r = p.length();
+    if r > 0.0 {
+        (p.x / r, p.y / r)
+    } else {
+        (1.0, 0.0)
     }
 }
 
@@ -240,7 +282,10 @@ pub fn film_sample(
             let dz = bounds.film_z_mm - lens.rear_vertex_z_mm();
             let d2 = (x - film_xy_mm).length_squared() + dz * dz;
             let cos2 = dz * dz / d2;
-            (Some(ray), area * cos2 * cos2 / (dz * dz) / axial_irradiance_sr)
+            (
+                Some(ray),
+                area * cos2 * cos2 / (dz * dz) / axial_irradiance_sr,
+            )
         }
     }
 }

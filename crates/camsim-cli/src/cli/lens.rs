@@ -43,8 +43,8 @@ pub fn run(args: &LensArgs) -> Result<i32, CliError> {
         LensInfoError::File(f) => CliError::BadInput(format!("{}: {f}", info.lens.display())),
     })?;
     if info.json {
-        let text = serde_json::to_string_pretty(&report)
-            .map_err(|e| CliError::Runtime(e.to_string()))?;
+        let text =
+            serde_json::to_string_pretty(&report).map_err(|e| CliError::Runtime(e.to_string()))?;
         println!("{text}");
     } else {
         print!("{}", report.text());
