@@ -68,6 +68,8 @@ pub struct CameraDesc {
     pub frame: CameraFrame,
     /// cos⁴ natural vignetting.
     pub vignetting: bool,
+    /// A real lens system (`camera.lens_system`); `None` = the thin lens above.
+    pub lens_system: Option<std::sync::Arc<super::RealLens>>,
 }
 
 impl CameraDesc {

@@ -29,9 +29,11 @@ pub(crate) use rays4::{Rays4, V3x4};
 
 mod desc;
 mod frame;
+mod real_lens;
 
 pub use desc::{CameraDesc, Sensor};
 pub use frame::{CameraFrame, CameraFrameError, MIN_UP_SINE};
+pub use real_lens::RealLens;
 
 use crate::optics::{FocusSurface, ThinLens};
 use crate::sampling::aperture::{Aperture, ShapeSpec};
@@ -310,6 +312,9 @@ impl Camera {
     /// units except `film_px` (pixel coordinates).
     #[must_use]
     pub fn generate_ray_f64(&self, film_px: DVec2, lens_u: DVec2, time_u: f64) -> RayD {
+        if let Some(real) = &self.desc.lens_system {
+            return self.real_lens_ray(real, film_px, lens_u, time_u);
+        }
         let l = self.lens_point_m(lens_u);
         let lens_cam = DVec3::new(l.x, l.y, 0.0);
         let p = self.focus_point_camera(film_px);
@@ -322,6 +327,19 @@ impl Camera {
         RayD {
             origin: self.desc.frame.position_m() + self.world_from_camera_dir(lens_cam),
             direction: dir,
+            time_s: self.time_at_row_s(time_u, film_px.y),
+            weight,
+        }
+    }
+
+    /// A ray through the real lens (`camera.lens_system`): traced from the film, weighted
+    /// radiometrically (`RealLens::camera_ray`); `cos⁴` vignetting is part of that weight.
+    fn real_lens_ray(&self, real: &RealLens, film_px: DVec2, lens_u: DVec2, time_u: f64) -> RayD {
+        let q = self.desc.sensor().film_point_m(film_px.x, film_px.y);
+        let (o, d, weight) = real.camera_ray(q, lens_u);
+        RayD {
+            origin: self.desc.frame.position_m() + self.world_from_camera_dir(o),
+            direction: self.world_from_camera_dir(d).normalize(),
             time_s: self.time_at_row_s(time_u, film_px.y),
             weight,
         }
@@ -345,6 +363,20 @@ impl Camera {
     #[must_use]
     #[inline]
     pub fn generate_ray(&self, film_px: Vec2, lens_u: Vec2, time_u: f32) -> Ray {
+        if let Some(real) = &self.desc.lens_system {
+            let r = self.real_lens_ray(
+                real,
+                film_px.as_dvec2(),
+                lens_u.as_dvec2(),
+                f64::from(time_u),
+            );
+            return Ray {
+                origin: r.origin.as_vec3().into(),
+                direction: r.direction.as_vec3().into(),
+                time_s: r.time_s as f32,
+                weight: r.weight as f32,
+            };
+        }
         let c = &self.fast;
         let unit = if c.round_aperture {
             concentric_disk_f32(lens_u)

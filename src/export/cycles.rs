@@ -301,6 +301,12 @@ pub const MAX_BLADES: u32 = 16;
 /// Blender requires `sensor_width` and `lens` ≥ 1 mm; both are scaled by the same factor when
 /// needed (the angle of view and, through `aperture_fstop = lens/A`, the lens radius are kept).
 pub fn camera(c: &CameraDesc) -> Result<CameraOut, ExportError> {
+    if c.lens_system.is_some() {
+        return Err(unsupported(
+            "camera.lens_system",
+            "a real lens system (Cycles' camera is a thin lens; camsim will not substitute one)",
+        ));
+    }
     if c.focus_surface != FocusSurface::Plane {
         return Err(unsupported(
             "camera.focus_surface",

@@ -154,6 +154,8 @@ pub struct TargetCamera {
     pub squeeze: bool,
     /// It can focus on camsim's focal sphere.
     pub focal_sphere: bool,
+    /// It traces a lens prescription from a lens file (pbrt-v4's `realistic` camera).
+    pub lens_file: bool,
 }
 
 fn check_camera(c: &CameraDesc) -> Result<(), ExportError> {
@@ -246,6 +248,19 @@ impl ExportScene {
                 "camera.shutter.rolling".into(),
                 &format!("a rolling shutter ({name}'s camera exposes every row at once)"),
             ));
+        }
+        if let Some(real) = &c.lens_system
+            && (!target.lens_file || real.source().is_none())
+        {
+            let why = if target.lens_file {
+                "inline lens rows (pbrt-v4 reads a lens file: give `lens_system` as a path)"
+                    .to_string()
+            } else {
+                format!(
+                    "a real lens system ({name}'s camera is a thin lens; camsim will not substitute one)"
+                )
+            };
+            return Err(unsupported("camera.lens_system".into(), &why));
         }
         if c.focus_surface != FocusSurface::Plane && !target.focal_sphere {
             return Err(unsupported(

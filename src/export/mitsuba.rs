@@ -199,6 +199,7 @@ pub const MITSUBA_CAMERA: TargetCamera = TargetCamera {
     polygon_blades: false,
     squeeze: false,
     focal_sphere: false,
+    lens_file: false,
 };
 
 /// Refuse what Mitsuba 3's thinlens and static shapes cannot express.

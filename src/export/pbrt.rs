@@ -131,7 +131,37 @@ pub const PBRT_CAMERA: TargetCamera = TargetCamera {
     polygon_blades: false,
     squeeze: false,
     focal_sphere: false,
+    lens_file: true,
 };
+
+/// pbrt-v4 `realistic` camera parameters for a real lens.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RealisticParams {
+    /// The lens file, as camsim resolved it.
+    pub lens_file: String,
+    /// The stop's diameter, mm (`aperturediameter`; pbrt clamps it to the file's).
+    pub aperture_diameter_mm: f64,
+    /// pbrt's `focusdistance`, metres: from the **film** to the plane in focus,
+    /// `s + (z_H' − z_H) + s'` with camsim's `s` from `H` and `s' = f·s/(s − f)` behind `H'`.
+    pub focus_distance_m: f64,
+}
+
+/// The `realistic` parameters of `real` focused at `focus_distance_m` from `H`.
+#[must_use]
+pub fn realistic_camera(real: &crate::camera::RealLens, focus_distance_m: f64) -> RealisticParams {
+    let sys = real.system();
+    let c = sys.cardinal_points();
+    let film_to_h_prime_mm = real.film_z_mm() - c.rear_principal_z_mm;
+    let h_gap_mm = c.rear_principal_z_mm - c.front_principal_z_mm;
+    RealisticParams {
+        lens_file: real
+            .source()
+            .map(|p| p.display().to_string())
+            .unwrap_or_default(),
+        aperture_diameter_mm: sys.interfaces()[sys.stop_index()].aperture_diameter_mm,
+        focus_distance_m: focus_distance_m + (h_gap_mm + film_to_h_prime_mm) * 1e-3,
+    }
+}
 
 /// The pbrt-v4 scene text.
 pub fn export(scene: &ExportScene, source: &str) -> Result<String, ExportError> {
@@ -170,21 +200,40 @@ pub fn export(scene: &ExportScene, source: &str) -> Result<String, ExportError> 
         v3(target),
         v3(cam.image_up)
     );
+    let film_extra = if let Some(real) = &cam_in.lens_system {
+        let p = realistic_camera(real, cam_in.lens.focus_distance_m());
+        let _ = writeln!(
+            out,
+            "Camera \"realistic\" \"string lensfile\" [ \"{}\" ] \"float aperturediameter\" [ {:?} ] \"float focusdistance\" [ {:?} ]\n    \"float shutteropen\" [ {:?} ] \"float shutterclose\" [ {:?} ]",
+            p.lens_file,
+            p.aperture_diameter_mm,
+            p.focus_distance_m,
+            shutter_open_s,
+            shutter_close_s.max(shutter_open_s)
+        );
+        let s = cam_in.sensor();
+        format!(
+            " \"float diagonal\" [ {:?} ]",
+            s.sensor_width_m.hypot(s.height_m()) * 1e3
+        )
+    } else {
+        let _ = writeln!(
+            out,
+            "Camera \"perspective\" \"float fov\" [ {fov:?} ] \"float lensradius\" [ {:?} ] \"float focaldistance\" [ {:?} ]\n    \"float screenwindow\" [ {:?} {:?} {:?} {:?} ]\n    \"float shutteropen\" [ {:?} ] \"float shutterclose\" [ {:?} ]",
+            cam.lens_radius_m,
+            cam.focus_distance_m,
+            window[0],
+            window[1],
+            window[2],
+            window[3],
+            shutter_open_s,
+            shutter_close_s.max(shutter_open_s)
+        );
+        String::new()
+    };
     let _ = writeln!(
         out,
-        "Camera \"perspective\" \"float fov\" [ {fov:?} ] \"float lensradius\" [ {:?} ] \"float focaldistance\" [ {:?} ]\n    \"float screenwindow\" [ {:?} {:?} {:?} {:?} ]\n    \"float shutteropen\" [ {:?} ] \"float shutterclose\" [ {:?} ]",
-        cam.lens_radius_m,
-        cam.focus_distance_m,
-        window[0],
-        window[1],
-        window[2],
-        window[3],
-        shutter_open_s,
-        shutter_close_s.max(shutter_open_s)
-    );
-    let _ = writeln!(
-        out,
-        "Film \"rgb\" \"integer xresolution\" [ {w} ] \"integer yresolution\" [ {h} ] \"string filename\" [ \"camsim.exr\" ]"
+        "Film \"rgb\" \"integer xresolution\" [ {w} ] \"integer yresolution\" [ {h} ] \"string filename\" [ \"camsim.exr\" ]{film_extra}"
     );
     let _ = writeln!(
         out,

@@ -197,6 +197,12 @@ fn camera_of(scene: &Scene) -> Result<LayeredCamera, NotLayered> {
             reason: "the oracle assumes ray weight 1 (no cos⁴ vignetting)".into(),
         });
     }
+    if c.lens_system.is_some() {
+        return Err(NotLayered::Camera {
+            field: "lens_system",
+            reason: "the oracle's exact classes hold a thin lens only".into(),
+        });
+    }
     let time = c.shutter.as_ref().map(time_density).transpose()?;
     Ok(LayeredCamera::from_desc(c, time))
 }

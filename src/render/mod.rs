@@ -380,7 +380,7 @@ fn render_in_pool(
         kind,
         seed,
         spp,
-        packets: fs.packet_eligible(),
+        packets: fs.packet_eligible() && scene.camera.lens_system.is_none(),
         lanes: options.simd.lanes(),
     };
     let tiles: Vec<(u32, u32)> = (0..h.div_ceil(TILE_PX))

@@ -30,6 +30,7 @@
 //! - Colours are linear RGB; emission is radiance, one-sided (front = the normal's side).
 //! - Time: seconds on the shutter's clock; an object at time t is at `center + velocity·t`.
 
+mod real_lens;
 mod spec;
 mod upgrade;
 mod validate;
@@ -37,9 +38,9 @@ mod validate;
 pub use crate::camera::CameraDesc;
 pub use crate::optics::{FocusSurface, Framing};
 pub use spec::{
-    ApertureSpec, CameraSpec, CheckerboardSpec, LightSpec, ObjectShapeSpec, ObjectSpec,
-    RENAMED_IN_FORMAT_2, RenderSpec, RgbSpec, RollingSpec, SCENE_FORMAT_VERSION, SamplerKind,
-    SceneFile, SdfSpec, ShutterCurveSpec, ShutterSpec, TextureSpec, Vec3Spec,
+    ApertureSpec, CameraSpec, CheckerboardSpec, LensSystemSpec, LightSpec, ObjectShapeSpec,
+    ObjectSpec, RENAMED_IN_FORMAT_2, RenderSpec, RgbSpec, RollingSpec, SCENE_FORMAT_VERSION,
+    SamplerKind, SceneFile, SdfSpec, ShutterCurveSpec, ShutterSpec, TextureSpec, Vec3Spec,
 };
 pub use upgrade::upgrade_from_format_1;
 pub use validate::{MAX_RESOLUTION_PX, MAX_SPP};
@@ -273,7 +274,13 @@ impl SceneFile {
 
     /// Check every range and build the runtime scene.
     pub fn validate(&self) -> Result<Scene, SceneError> {
-        validate::validate(self)
+        validate::validate(self, None)
+    }
+
+    /// [`SceneFile::validate`], with relative file references (`camera.lens_system`) resolved
+    /// against `dir` (the scene file's folder) rather than the working directory.
+    pub fn validate_in(&self, dir: Option<&Path>) -> Result<Scene, SceneError> {
+        validate::validate(self, dir)
     }
 
     /// Pretty JSON text of this file.
@@ -315,7 +322,7 @@ impl Scene {
             file: path.display().to_string(),
             message: e.to_string(),
         })?;
-        Self::from_json_str(&text)
+        SceneFile::from_json_str(&text)?.validate_in(path.parent())
     }
 }
 

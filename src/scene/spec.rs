@@ -109,6 +109,21 @@ pub struct CameraSpec {
     /// Natural vignetting: weight each ray by cos⁴ of its angle to the axis; default `false`.
     #[serde(default)]
     pub vignetting: bool,
+    /// A real lens system instead of the thin lens: a pbrt-v4 lens file's path (relative to the
+    /// scene file's folder) or its rows inline; absent (the default) = the thin lens.
+    /// `docs/scene-format.md`, "Real lens systems".
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub lens_system: Option<LensSystemSpec>,
+}
+
+/// `camera.lens_system`: where the prescription comes from.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(untagged)]
+pub enum LensSystemSpec {
+    /// A pbrt-v4 lens file, relative to the scene file's folder (or absolute).
+    File(String),
+    /// Rows `[radius_mm, thickness_mm, eta, aperture_diameter_mm]`, object side first.
+    Rows(Vec<[f64; 4]>),
 }
 
 fn default_look_at() -> Vec3Spec {

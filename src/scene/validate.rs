@@ -76,7 +76,7 @@ pub const MAX_RESOLUTION_PX: u32 = 16384;
 /// Upper bound on samples per pixel.
 pub const MAX_SPP: u32 = 1 << 20;
 
-fn camera(c: &CameraSpec) -> R<CameraDesc> {
+fn camera(c: &CameraSpec, dir: Option<&std::path::Path>) -> R<CameraDesc> {
     for (i, &n) in c.resolution_px.iter().enumerate() {
         if n == 0 || n > MAX_RESOLUTION_PX {
             return err(
@@ -138,7 +138,18 @@ fn camera(c: &CameraSpec) -> R<CameraDesc> {
         };
         err(field, e.to_string())
     })?;
+    let lens_system = match &c.lens_system {
+        None => None,
+        Some(spec) => Some(std::sync::Arc::new(super::real_lens::real_lens(
+            spec,
+            dir,
+            c,
+            &lens,
+            sensor_width_m,
+        )?)),
+    };
     Ok(CameraDesc {
+        lens_system,
         width_px: c.resolution_px[0],
         height_px: c.resolution_px[1],
         sensor_width_m,
@@ -359,10 +370,10 @@ pub(super) fn version(v: u64) -> R<()> {
     }
 }
 
-pub(super) fn validate(f: &SceneFile) -> R<Scene> {
+pub(super) fn validate(f: &SceneFile, dir: Option<&std::path::Path>) -> R<Scene> {
     version(u64::from(f.version))?;
     Ok(Scene {
-        camera: camera(&f.camera)?,
+        camera: camera(&f.camera, dir)?,
         background: rgb("background", f.background, f64::MAX)?,
         objects: f
             .objects

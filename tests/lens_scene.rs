@@ -1,0 +1,110 @@
+//! `camera.lens_system` from a scene file: rendering, the checks against the rest of the camera,
+//! and the exports (pbrt-v4 `realistic` with its arithmetic; Mitsuba 3 and Cycles refuse).
+
+use camsim::export::{ExportScene, cycles, mitsuba, pbrt};
+use camsim::render::{RenderOptions, render};
+use camsim::scene::{Scene, SceneFile};
+use std::path::Path;
+
+fn scene_path() -> std::path::PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("data/scenes/lens_dgauss.json")
+}
+
+fn with(edit: impl FnOnce(&mut serde_json::Value)) -> Result<Scene, camsim::scene::SceneError> {
+    let mut v: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(scene_path()).unwrap()).unwrap();
+    edit(&mut v);
+    SceneFile::from_json_str(&v.to_string())?.validate_in(scene_path().parent())
+}
+
+#[test]
+fn a_uniform_background_renders_one_at_the_centre_and_falls_off_towards_the_corners() {
+    let mut scene = Scene::load(&scene_path()).unwrap();
+    scene.objects.clear();
+    let img = render(
+        &scene,
+        &RenderOptions {
+            spp: Some(256),
+            ..Default::default()
+        },
+    );
+    let at = |x: u32, y: u32| img.rgb[img.index(x, y)][0];
+    let centre = (at(23, 15) + at(24, 16) + at(23, 16) + at(24, 15)) / 4.0;
+    let corner = (at(0, 0) + at(47, 31) + at(0, 31) + at(47, 0)) / 4.0;
+    eprintln!("centre {centre:.4}, corner {corner:.4}");
+    // Centre: weight normalised to 1 on the axis (± a few standard errors of 4 × 256 samples).
+    assert!((centre - 1.0).abs() < 0.03, "{centre}");
+    // Corners (21.6 mm, ~23°) at f/2.8: optical vignetting and cos⁴ together, well below 1.
+    assert!(corner < 0.8 && corner > 0.05, "{corner}");
+}
+
+#[test]
+fn the_lens_system_must_agree_with_the_rest_of_the_camera() {
+    let e = with(|v| v["camera"]["focal_length_mm"] = 35.0.into()).unwrap_err();
+    assert_eq!(e.path(), "camera.focal_length_mm", "{e}");
+    let e = with(|v| v["camera"]["f_number"] = 1.4.into()).unwrap_err();
+    assert_eq!(e.path(), "camera.f_number", "{e}");
+    assert!(
+        e.to_string().contains("opens to an entrance pupil of"),
+        "{e}"
+    );
+    let e = with(|v| v["camera"]["lens_system"] = "../lenses/none.dat".into()).unwrap_err();
+    assert_eq!(e.path(), "camera.lens_system", "{e}");
+    let e = with(|v| {
+        v["camera"]["lens_system"] =
+            serde_json::json!([[50.0, 5.0, 1.5, 20.0], [-50.0, 1.0, 1.0, 20.0]])
+    })
+    .unwrap_err();
+    assert!(e.to_string().contains("aperture stop"), "{e}");
+    let inline = with(|v| {
+        v["camera"]["focal_length_mm"] = 50.85.into();
+        v["camera"]["lens_system"] = serde_json::json!([
+            [0.0, 2.0, 0.0, 18.0],
+            [50.0, 5.0, 1.5, 30.0],
+            [-50.0, 0.0, 1.0, 30.0]
+        ])
+    });
+    assert!(inline.is_ok(), "{inline:?}");
+}
+
+#[test]
+fn pbrt_gets_a_realistic_camera_and_mitsuba_and_cycles_refuse() {
+    let scene = Scene::load(&scene_path()).unwrap();
+    let real = scene.camera.lens_system.as_ref().unwrap();
+    let p = pbrt::realistic_camera(real, 3.0);
+    // pbrt measures focus from the film: s + (z_H' − z_H) + s', s' = f·s/(s − f), in metres.
+    let c = real.system().cardinal_points();
+    let (f, s) = (c.efl_mm * 1e-3, 3.0);
+    let expected = s + (c.rear_principal_z_mm - c.front_principal_z_mm) * 1e-3 + f * s / (s - f);
+    assert!(
+        (p.focus_distance_m - expected).abs() < 1e-12,
+        "{} vs {expected}",
+        p.focus_distance_m
+    );
+    // f/2.8 of a 50.36 mm lens: stop = 17.1 mm · (D/D_open) with D = f/2.8.
+    let open = c.entrance_pupil_diameter_mm; // already stopped down in the scene
+    assert!((open - 50.36 / 2.8).abs() < 1e-9, "{open}");
+    let ex = ExportScene::from_scene(&scene).unwrap();
+    let text = pbrt::export(&ex, "lens_dgauss.json").unwrap();
+    assert!(
+        text.contains("Camera \"realistic\" \"string lensfile\""),
+        "{text}"
+    );
+    assert!(text.contains("dgauss.50mm.dat"), "{text}");
+    assert!(
+        text.contains(&format!(
+            "\"float focusdistance\" [ {:?} ]",
+            p.focus_distance_m
+        )),
+        "{text}"
+    );
+    let diag = 36.0f64.hypot(24.0);
+    assert!(
+        text.contains(&format!("\"float diagonal\" [ {diag:?} ]")),
+        "{text}"
+    );
+    let e = mitsuba::export(&ex, mitsuba::Format::Xml, "x").unwrap_err();
+    assert!(e.to_string().starts_with("camera.lens_system:"), "{e}");
+    let e = cycles::export_json(&scene, "x").unwrap_err();
+    assert!(e.to_string().starts_with("camera.lens_system:"), "{e}");
+}
