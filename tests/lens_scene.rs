@@ -58,6 +58,7 @@ fn the_lens_system_must_agree_with_the_rest_of_the_camera() {
     assert!(e.to_string().contains("aperture stop"), "{e}");
     let inline = with(|v| {
         v["camera"]["focal_length_mm"] = 50.85.into();
+        v["camera"]["f_number"] = 4.0.into();
         v["camera"]["lens_system"] = serde_json::json!([
             [0.0, 2.0, 0.0, 18.0],
             [50.0, 5.0, 1.5, 30.0],
