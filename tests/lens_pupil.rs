@@ -11,6 +11,7 @@ use camsim::optics::lens_system::{BoundsResolution, ExitPupilBounds, LensSystem,
 use camsim::sampling::rng::keyed_rng;
 use glam::{DVec2, DVec3};
 use rand::RngExt;
+use statrs::distribution::{ContinuousCDF, Normal};
 use std::path::Path;
 
 const SAMPLES: usize = 30_000;
@@ -107,4 +108,68 @@ fn the_film_centre_weight_averages_to_one() {
     let se = ((s2 / n as f64 - m * m) / n as f64).sqrt();
     eprintln!("centre weight mean {m:.5} ± {se:.5}");
     assert!((m - 1.0).abs() < 5.0 * se, "{m} ± {se}");
+}
+
+/// The centroid of a coarse grid's passing points: a point inside the passing set.
+fn passing_centre(lens: &LensSystem, film: DVec3, r: f64) -> DVec2 {
+    let (mut sum, mut n) = (DVec2::ZERO, 0.0);
+    for j in 0..64 {
+        for i in 0..64 {
+            let x = DVec2::new(f64::from(i) + 0.5, f64::from(j) + 0.5) / 32.0 * r - DVec2::splat(r);
+            if lens.ray_from_film(film, x).is_some() {
+                sum += x;
+                n += 1.0;
+            }
+        }
+    }
+    sum / n
+}
+
+#[test]
+fn the_renderer_weight_matches_the_exact_relative_illumination_and_the_shrunk_twin_does_not() {
+    // Judge: z = (MC mean − exact)/SE at each film point, two-sided, Šidák α = 1e-4 over the
+    // points; the exact value's own error (panels 32 vs 64) is below 1e-4 and far below SE.
+    let lens = lens("dgauss.50mm.dat");
+    let film_z = lens.film_z_mm(f64::INFINITY).unwrap();
+    let bounds = ExitPupilBounds::new(&lens, film_z, 21.7, BoundsResolution::default());
+    let twin = bounds.scaled(0.95);
+    let e0 = lens.axial_irradiance_sr(film_z);
+    let r = lens.rear_search_radius_mm(film_z, 21.7);
+    let points = film_points(21.7);
+    let per_test = camsim::stats::sidak::sidak_per_test_alpha(1e-4, points.len()).unwrap();
+    let z_crit = Normal::standard().inverse_cdf(1.0 - per_test / 2.0);
+    let (mut worst_ok, mut worst_twin) = (0.0f64, 0.0f64);
+    for p in points {
+        let film = DVec3::new(p.x, p.y, film_z);
+        let centre = passing_centre(&lens, film, r);
+        let exact = lens.relative_illumination(film_z, p, centre, 32);
+        let finer = lens.relative_illumination(film_z, p, centre, 64);
+        assert!(
+            (exact - finer).abs() < 1e-4,
+            "quadrature error {exact} vs {finer}"
+        );
+        let z = |b: &ExitPupilBounds| {
+            let mut rng = keyed_rng(5, &[p.x.to_bits(), p.y.to_bits()]);
+            let n = 20_000;
+            let (mut s, mut s2) = (0.0, 0.0);
+            for _ in 0..n {
+                let (_, w) = film_sample(&lens, b, e0, p, DVec2::new(rng.random(), rng.random()));
+                s += w;
+                s2 += w * w;
+            }
+            let m = s / f64::from(n);
+            (m - exact) / ((s2 / f64::from(n) - m * m) / f64::from(n)).sqrt()
+        };
+        let (z_ok, z_twin) = (z(&bounds), z(&twin));
+        eprintln!(
+            "film {p:.2}: exact RI {exact:.5} (64 panels {finer:.5}); z {z_ok:.2}, twin z {z_twin:.2}"
+        );
+        worst_ok = worst_ok.max(z_ok.abs());
+        worst_twin = worst_twin.max(z_twin.abs());
+    }
+    assert!(worst_ok < z_crit, "{worst_ok} >= {z_crit}");
+    assert!(
+        worst_twin > z_crit,
+        "the shrunk twin passed: {worst_twin} <= {z_crit}"
+    );
 }

@@ -289,3 +289,67 @@ pub fn film_sample(
         }
     }
 }
+
+/// Gauss–Legendre nodes and weights on `[0, 1]`, 8 points (exact for degree ≤ 15).
+const GL8: [(f64, f64); 8] = [
+    (0.019_855_071_751_231_856, 0.050_614_268_145_188_13),
+    (0.101_666_761_293_186_63, 0.111_190_517_226_687_24),
+    (0.237_233_795_041_835_5, 0.156_853_322_938_943_64),
+    (0.408_282_678_752_175_1, 0.181_341_891_689_180_99),
+    (0.591_717_321_247_824_9, 0.181_341_891_689_180_99),
+    (0.762_766_204_958_164_5, 0.156_853_322_938_943_64),
+    (0.898_333_238_706_813_4, 0.111_190_517_226_687_24),
+    (0.980_144_928_248_768_1, 0.050_614_268_145_188_13),
+];
+
+impl LensSystem {
+    /// Exact relative illumination `E(p)/E_axis` at film point `film_xy_mm` with the film at
+    /// `film_z_mm`: `∫ pass·cos⁴θ/Δz² dA` over the rear vertex plane in polar coordinates about
+    /// `centre_mm` (a point inside the passing set, which is taken to be star-shaped about it),
+    /// the boundary radius per angle by bisection to 1e-12 mm, composite 8-point Gauss–Legendre
+    /// over `panels` angular panels and over the radius (§4 of `papers/real-lens-systems.md`;
+    /// the error is bounded there by the difference of `panels` and `2·panels`).
+    #[must_use]
+    pub fn relative_illumination(
+        &self,
+        film_z_mm: f64,
+        film_xy_mm: DVec2,
+        centre_mm: DVec2,
+        panels: usize,
+    ) -> f64 {
+        let film = DVec3::new(film_xy_mm.x, film_xy_mm.y, film_z_mm);
+        let dz = film_z_mm - self.rear_vertex_z_mm();
+        let reach = 2.0 * self.rear_search_radius_mm(film_z_mm, film_xy_mm.length());
+        let passes = |x: DVec2| self.ray_from_film(film, x).is_some();
+        if !passes(centre_mm) {
+            return 0.0;
+        }
+        let integrand = |x: DVec2| {
+            let cos2 = dz * dz / ((x - film_xy_mm).length_squared() + dz * dz);
+            cos2 * cos2 / (dz * dz)
+        };
+        let panel = std::f64::consts::TAU / panels as f64;
+        let mut total = 0.0;
+        for k in 0..panels {
+            for &(t, wt) in &GL8 {
+                let phi = (k as f64 + t) * panel;
+                let e = DVec2::new(phi.cos(), phi.sin());
+                let (mut lo, mut hi) = (0.0, reach);
+                while hi - lo > 1e-12 {
+                    let mid = 0.5 * (lo + hi);
+                    if passes(centre_mm + mid * e) {
+                        lo = mid;
+                    } else {
+                        hi = mid;
+                    }
+                }
+                let radial: f64 = GL8
+                    .iter()
+                    .map(|&(s, ws)| ws * lo * (s * lo) * integrand(centre_mm + s * lo * e))
+                    .sum();
+                total += wt * panel * radial;
+            }
+        }
+        total / self.axial_irradiance_sr(film_z_mm)
+    }
+}
