@@ -234,5 +234,37 @@ def main():
     return 0
 
 
+def speed(n=200_000, repeats=3):
+    """Optiland's real-ray trace speed through the double-Gauss (rays/s, best of `repeats`);
+    `python compare_optiland.py --speed`. The first trace compiles numba kernels and is not timed."""
+    import time
+
+    rows = read_rows(ROOT / "data" / "lenses" / "dgauss.50mm.dat")
+    lens, _ = focused(rows)
+    p = lens.paraxial
+    epl_z = scalar(p.EPL())
+    rng = np.random.default_rng(0)
+    r = 0.5 * scalar(p.EPD())
+
+    def batch():
+        pts = np.column_stack([rng.uniform(-r, r, n), rng.uniform(-r, r, n), np.full(n, epl_z)])
+        theta = np.radians(rng.uniform(0.0, 22.0, n))
+        d = np.column_stack([np.zeros(n), np.sin(theta), np.cos(theta)])
+        o = pts - ((pts[:, 2] - LAUNCH_Z_MM) / d[:, 2])[:, None] * d
+        return RealRays(o[:, 0], o[:, 1], o[:, 2], d[:, 0], d[:, 1], d[:, 2], np.ones(n), np.full(n, WAVELENGTH_UM))
+
+    lens.surfaces.trace(batch(), skip=1)
+    best = math.inf
+    for _ in range(repeats):
+        rays = batch()
+        t0 = time.perf_counter()
+        lens.surfaces.trace(rays, skip=1, record=False)
+        best = min(best, time.perf_counter() - t0)
+    print(f"optiland {version('optiland')}: {n / best:.3e} real rays/s through dgauss.50mm.dat (numpy backend, {n} rays a call)")
+
+
 if __name__ == "__main__":
+    if "--speed" in sys.argv:
+        speed()
+        sys.exit(0)
     sys.exit(main())
