@@ -118,7 +118,7 @@ impl LensSystem {
     pub fn film_z_mm(&self, focus_distance_mm: f64) -> Result<f64, FocusError> {
         let c = self.cardinal_points();
         let f = c.efl_mm;
-        if !(focus_distance_mm > f) {
+        if focus_distance_mm.partial_cmp(&f) != Some(std::cmp::Ordering::Greater) {
             return Err(FocusError::InsideFocalLength {
                 focus_distance_mm,
                 efl_mm: f,

@@ -290,13 +290,14 @@ pub fn film_sample(
     }
 }
 
-/// Gauss–Legendre nodes and weights on `[0, 1]`, 8 points (exact for degree ≤ 15).
+/// Gauss–Legendre nodes and weights on `[0, 1]`, 8 points (exact for degree ≤ 15; Abramowitz &
+/// Stegun Table 25.4 mapped from `[−1, 1]`).
 const GL8: [(f64, f64); 8] = [
     (0.019_855_071_751_231_856, 0.050_614_268_145_188_13),
     (0.101_666_761_293_186_63, 0.111_190_517_226_687_24),
     (0.237_233_795_041_835_5, 0.156_853_322_938_943_64),
-    (0.408_282_678_752_175_1, 0.181_341_891_689_180_99),
-    (0.591_717_321_247_824_9, 0.181_341_891_689_180_99),
+    (0.408_282_678_752_175, 0.181_341_891_689_181),
+    (0.591_717_321_247_825, 0.181_341_891_689_181),
     (0.762_766_204_958_164_5, 0.156_853_322_938_943_64),
     (0.898_333_238_706_813_4, 0.111_190_517_226_687_24),
     (0.980_144_928_248_768_1, 0.050_614_268_145_188_13),
@@ -351,5 +352,22 @@ impl LensSystem {
             }
         }
         total / self.axial_irradiance_sr(film_z_mm)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::GL8;
+
+    #[test]
+    fn the_8_point_rule_is_exact_to_degree_15_and_not_16() {
+        let integral = |k: i32| GL8.iter().map(|&(x, w)| w * x.powi(k)).sum::<f64>();
+        for k in 0..=15 {
+            assert!(
+                (integral(k) - 1.0 / f64::from(k + 1)).abs() < 1e-15,
+                "degree {k}"
+            );
+        }
+        assert!((integral(16) - 1.0 / 17.0).abs() > 1e-12);
     }
 }
