@@ -16,6 +16,7 @@ __all__ = [
     "ThinLens", "coc", "sample_aperture", "acceptance_rate", "check_samples", "sample_shutter",
     "check_shutter_samples", "Scene", "load_scene", "export_mitsuba", "Expected", "read_exr",
     "render", "oracle", "check_image", "check_replicates", "compare", "diagnose", "project",
+    "lens_info",
 ]
 
 _Path = Union[str, PathLike[str]]
@@ -130,6 +131,8 @@ def load_scene(path: _Path) -> Scene: ...
 def export_mitsuba(scene: _SceneArg, *,
                    transform: Optional[Callable[[List[List[float]]], object]] = ...) -> Dict[str, Any]: ...
 # Per point: its film position (u, v) in pixels from the top-left corner, or "outside".
+# First-order data of a pbrt-v4 lens file, in mm (ops::LensInfoReport's keys).
+def lens_info(path: _Path, *, focus_distance_m: Optional[float] = ...) -> Dict[str, Any]: ...
 def project(scene: _SceneArg, points_m: Sequence[Tuple[float, float, float]]
             ) -> List[Union[Tuple[float, float], Literal["outside"]]]: ...
 # Channel name ("R", "R.var1spp", ...) -> float32 (H, W) plane.

@@ -73,6 +73,8 @@ pub struct CameraDesc {
     pub distortion: Option<Distortion>,
     /// Per-channel thin lenses (chromatic aberration); `None` = none.
     pub chromatic: Option<Chromatic>,
+    /// A real lens system (`camera.lens_system`); `None` = the thin lens above.
+    pub lens_system: Option<std::sync::Arc<super::RealLens>>,
 }
 
 impl CameraDesc {

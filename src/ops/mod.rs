@@ -16,6 +16,7 @@
 //!   differs from the scene's.
 //! - [`Project`]: the chief-ray film position of world points, distortion applied.
 //! - [`Compare`]: two renders of one scene against each other, when no oracle exists.
+//! - [`LensInfo`]: a lens file's cardinal points, pupils and f-numbers.
 //! - [`Render`]: the sampling settings of a render; [`Oracle`]: an exact expected image.
 //! - Budgets refused before allocating: [`MAX_CAMERA_SAMPLES`], [`MAX_RENDER_PIXELS`],
 //!   [`MAX_ORACLE_PIXELS`] (lifted by `allow_large`).
@@ -27,6 +28,7 @@ mod compare;
 mod diagnose;
 mod judge;
 mod project;
+mod lens;
 mod render;
 
 pub use budget::{
@@ -42,6 +44,7 @@ pub use judge::{
 mod samples;
 
 pub use project::{MAX_PROJECT_POINTS, Project, Projected, Projection, project_point};
+pub use lens::{LensInfo, LensInfoError, LensInfoReport};
 
 pub use render::{
     MAX_THREADS, ORACLE_DEFAULT_TOLERANCE, Oracle, OracleSummary, Render, sampler_from_name,

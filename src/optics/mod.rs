@@ -8,6 +8,7 @@ pub mod chromatic;
 pub mod distortion;
 mod focus;
 mod framing;
+pub mod lens_system;
 pub mod raytrace;
 mod report;
 mod thin_lens;

@@ -115,6 +115,21 @@ pub struct CameraSpec {
     /// Chromatic aberration (per-channel focal length and magnification); absent = none.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub chromatic: Option<crate::optics::ChromaticSpec>,
+    /// A real lens system instead of the thin lens: a pbrt-v4 lens file's path (relative to the
+    /// scene file's folder) or its rows inline; absent (the default) = the thin lens.
+    /// `docs/scene-format.md`, "Real lens systems".
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub lens_system: Option<LensSystemSpec>,
+}
+
+/// `camera.lens_system`: where the prescription comes from.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(untagged)]
+pub enum LensSystemSpec {
+    /// A pbrt-v4 lens file, relative to the scene file's folder (or absolute).
+    File(String),
+    /// Rows `[radius_mm, thickness_mm, eta, aperture_diameter_mm]`, object side first.
+    Rows(Vec<[f64; 4]>),
 }
 
 fn default_look_at() -> Vec3Spec {
