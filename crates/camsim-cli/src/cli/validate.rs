@@ -14,9 +14,15 @@ pub enum SuiteArg {
     /// Mitsuba, twins; under a minute).
     #[value(alias = "stats")]
     Default,
-    /// check-image's false-alarm rate and power over many seeds (minutes; writes
-    /// calibration.md and calibration.json to `--out`; `--alpha` and `--seeds` do not apply).
+    /// check-image's false-alarm rate and power over many seeds (~40 min of one core at the
+    /// defaults; writes calibration.md and calibration.json to `--out`; sizes: `--spp`,
+    /// `--trials`, `--min-trials`, `--power-spp`, `--power-trials`; `--alpha` and `--seeds` do
+    /// not apply).
     Calibration,
+    /// Two-level test of check-image's pseudo-randomised PIT: KS of the global p-values of
+    /// ≥ 2000 correct renders per row against U(0, 1) at α = 1e-4, with power twins (seconds
+    /// to minutes; writes pit.md and pit.json to `--out`; sizes: `--spp`, `--trials`).
+    Pit,
     /// `camsim compare`'s false-alarm rate (bounded and normal statistics) on correct render
     /// pairs and its power against wrong lenses (minutes; writes compare.md and compare.json to
     /// `--out`; `--quick`: 1 and 4 spp on one scene; `--study` applies).
@@ -96,6 +102,25 @@ pub struct ValidateArgs {
     /// Calibration suite only: which study runs. Default both.
     #[arg(long, value_enum, default_value_t = StudyArg::Both)]
     study: StudyArg,
+    /// Calibration and PIT suites: spp of the false-alarm rows, comma-separated, each in
+    /// [1, 2^20]. Default 1,4,16,64,256,1024,4096,16384,65536 (calibration), 1,16 (pit).
+    #[arg(long, value_delimiter = ',', value_name = "N,...")]
+    spp: Vec<u32>,
+    /// Calibration suite: renders per false-alarm row at spp up to 256 (above, trials·256/spp,
+    /// never below `--min-trials`); PIT suite: renders per row. In [1, 100000]. Default 100
+    /// (calibration), 2000 (pit).
+    #[arg(long, value_name = "K")]
+    trials: Option<u32>,
+    /// Calibration suite: the fewest renders of a false-alarm row, in [1, --trials]. Default 20.
+    #[arg(long, value_name = "K")]
+    min_trials: Option<u32>,
+    /// Calibration suite: the power study's spp ladder, comma-separated, each in [1, 2^20]
+    /// (it stops at the first spp reaching 90 % power). Default 16,64,256,1024,4096,16384.
+    #[arg(long, value_delimiter = ',', value_name = "N,...")]
+    power_spp: Vec<u32>,
+    /// Calibration suite: renders per power cell, in [1, 100000]. Default 20.
+    #[arg(long, value_name = "K")]
+    power_trials: Option<u32>,
     /// Measure validate's own false-alarm rate instead of running once: run the suite for the
     /// K base seeds `--seed`, `--seed + 1`, ..., count the seeds on which a goodness-of-fit check
     /// failed, and write `false_alarm.json`. K in [1, 1000]. Exits 1 when the count is
@@ -117,21 +142,79 @@ fn data_root(args: &ValidateArgs) -> PathBuf {
         .unwrap_or_else(validate::default_data_root)
 }
 
+/// The command line as run, with the program named `camsim`, for the reports' provenance.
+fn command_line() -> String {
+    std::iter::once("camsim".to_string())
+        .chain(std::env::args().skip(1))
+        .collect::<Vec<_>>()
+        .join(" ")
+}
+
+const MAX_TRIALS: u32 = 100_000;
+const MAX_STUDY_SPP: u32 = 1 << 20;
+
+fn check_spp_list(flag: &str, spp: &[u32]) -> Result<(), CliError> {
+    match spp.iter().find(|&&n| !(1..=MAX_STUDY_SPP).contains(&n)) {
+        Some(bad) => Err(CliError::BadInput(format!(
+            "{flag} must be integers in [1, {MAX_STUDY_SPP}], got {bad}"
+        ))),
+        None => Ok(()),
+    }
+}
+
+fn check_trials(flag: &str, k: Option<u32>, max: u32) -> Result<Option<u32>, CliError> {
+    match k {
+        Some(k) if !(1..=max).contains(&k) => Err(CliError::BadInput(format!(
+            "{flag} must be an integer in [1, {max}], got {k}"
+        ))),
+        _ => Ok(k),
+    }
+}
+
+/// Apply the size flags to the calibration options.
+fn size_calibration(
+    options: &mut camsim_lab::validate::calibration::CalibrationOptions,
+    args: &ValidateArgs,
+) -> Result<(), CliError> {
+    check_spp_list("--spp", &args.spp)?;
+    check_spp_list("--power-spp", &args.power_spp)?;
+    if !args.spp.is_empty() {
+        options.spp.clone_from(&args.spp);
+    }
+    if !args.power_spp.is_empty() {
+        options.power_spp.clone_from(&args.power_spp);
+    }
+    if let Some(k) = check_trials("--trials", args.trials, MAX_TRIALS)? {
+        options.trials.full = k;
+        options.trials.min = options.trials.min.min(k);
+    }
+    if let Some(k) = check_trials("--min-trials", args.min_trials, options.trials.full)? {
+        options.trials.min = k;
+    }
+    if let Some(k) = check_trials("--power-trials", args.power_trials, MAX_TRIALS)? {
+        options.power_trials = k;
+    }
+    Ok(())
+}
+
 fn run_calibration(args: &ValidateArgs) -> Result<i32, CliError> {
-    use camsim_lab::validate::calibration::{self, CalibrationOptions};
+    use camsim_lab::validate::calibration::{self, CalibrationOptions, Provenance};
     let root = data_root(args);
     let mut options = if args.quick {
         calibration::quick_options()
     } else {
-        CalibrationOptions {
-            seed: args.seed,
-            ..CalibrationOptions::for_data_root(&root)
-        }
+        CalibrationOptions::for_data_root(&root)
     };
+    options.seed = args.seed;
     options.scene_dir = root.join("data/scenes");
+    size_calibration(&mut options, args)?;
     select_calibration(&mut options, &args.scenes, args.study)?;
+    let provenance = Provenance {
+        command: command_line(),
+    };
     let report = calibration::run(
         &options,
+        &provenance,
         calibration::JUDGE_LABEL,
         &calibration::rejects,
         &mut |line| eprintln!("{line}"),
@@ -142,6 +225,33 @@ fn run_calibration(args: &ValidateArgs) -> Result<i32, CliError> {
     } else {
         EXIT_FAIL
     })
+}
+
+fn run_pit(args: &ValidateArgs) -> Result<i32, CliError> {
+    use camsim_lab::validate::pit_study::{self, PitOptions};
+    let root = data_root(args);
+    let mut options = PitOptions::for_data_root(&root);
+    options.seed = args.seed;
+    check_spp_list("--spp", &args.spp)?;
+    if !args.spp.is_empty() {
+        options.spp.clone_from(&args.spp);
+    }
+    if let Some(k) = check_trials("--trials", args.trials, MAX_TRIALS)? {
+        options.trials = k;
+    }
+    if !args.scenes.is_empty() {
+        let all = camsim_lab::validate::calibration::oracle_scene_names(&options.scene_dir);
+        if let Some(bad) = args.scenes.iter().find(|s| !all.contains(s)) {
+            return Err(CliError::BadInput(format!(
+                "--scene must be one of {}, got {bad:?}",
+                all.join(", ")
+            )));
+        }
+        options.scenes.clone_from(&args.scenes);
+    }
+    let report = pit_study::run(&options, &command_line(), &mut |line| eprintln!("{line}"));
+    publish(args, "pit", &report.markdown(), &report)?;
+    Ok(if report.passed() { EXIT_OK } else { EXIT_FAIL })
 }
 
 /// Print `md` and write `STEM.md` and `STEM.json` (the report) to `--out` (default
@@ -220,6 +330,9 @@ fn select_calibration(
 pub fn run(args: &ValidateArgs) -> Result<i32, CliError> {
     if args.suite == SuiteArg::Calibration {
         return run_calibration(args);
+    }
+    if args.suite == SuiteArg::Pit {
+        return run_pit(args);
     }
     if args.suite == SuiteArg::Shader {
         return run_shader(args);

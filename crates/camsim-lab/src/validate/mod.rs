@@ -41,6 +41,7 @@ pub mod false_alarm;
 pub mod mitsuba;
 mod optics;
 mod oracle;
+pub mod pit_study;
 mod plots;
 mod poisson;
 pub mod reference;
