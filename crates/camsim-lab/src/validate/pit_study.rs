@@ -12,7 +12,7 @@
 //! p-value (`camsim::stats::ks`) is reported too: it also sees p-values that are *too large*
 //! (a conservative global test), which the guarantee allows.
 //!
-//! Power twins: the same scenes rendered with a wrong aperture at a low spp, where single verdicts
+//! Power twins: `oracle_occlusion` rendered with a wrong aperture at 16 spp, where single verdicts
 //! rarely fail but the global p-values lean to 0; the one-sided statistic must catch them at the
 //! same level. One informational row judges with a fixed PIT seed (0) for every render, the
 //! behaviour before the seed was hashed from the image.
@@ -80,7 +80,9 @@ pub struct PitOptions {
 
 impl PitOptions {
     /// The default study over `root/data/scenes`: three scenes at their own sizes (32×24 and
-    /// 24×16 px) at 1 and 16 spp, 2000 renders per row, α = 1e-4, two aperture twins.
+    /// 24×16 px) at 1 and 16 spp, 2000 renders per row, α = 1e-4, two aperture twins on
+    /// `oracle_occlusion` at 16 spp: +2 % (caught by far) and +1 % (near the threshold: at 200
+    /// renders per row, +2 % gave one-sided bounds 7e-5…2e-3).
     #[must_use]
     pub fn for_data_root(root: &Path) -> Self {
         let twin = |e: f64| TwinSpec {
@@ -97,7 +99,7 @@ impl PitOptions {
             spp: vec![1, 16],
             trials: DEFAULT_TRIALS,
             alpha: 1e-4,
-            twins: vec![twin(0.05), twin(0.02)],
+            twins: vec![twin(0.02), twin(0.01)],
             tolerance: 1e-5,
             seed: 0,
             scene_dir: root.join("data/scenes"),
