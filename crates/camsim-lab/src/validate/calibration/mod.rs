@@ -24,7 +24,7 @@
 mod report;
 
 pub use report::{
-    CalibrationReport, PowerRow, RateRow, ReferenceRow, SCHEMA, binomial_two_sided_p,
+    CalibrationReport, PowerRow, RateRow, ReferenceRow, RowSource, SCHEMA, binomial_two_sided_p,
     binomial_upper_tail, clopper_pearson,
 };
 
@@ -425,6 +425,7 @@ fn false_alarms(
 ) {
     for &sampler in &options.samplers {
         for &spp in &options.spp {
+            let cpu = process_cpu_s();
             let expected = match loaded.oracles.at(spp, options.tolerance) {
                 Ok(e) => e,
                 Err(e) => {
@@ -444,10 +445,14 @@ fn false_alarms(
                     counts[a] += u32::from(rejects(expected, &img, spp, alpha));
                 }
             }
+            let source = RowSource {
+                scene: name,
+                sampler: sampler.name(),
+                spp,
+                cpu_s: process_cpu_s() - cpu,
+            };
             for (a, &alpha) in ALPHAS.iter().enumerate() {
-                report
-                    .rates
-                    .push(RateRow::new(name, sampler.name(), spp, alpha, k, counts[a]));
+                report.rates.push(RateRow::new(source, alpha, k, counts[a]));
             }
             progress(&format!(
                 "{name} {} {spp} spp: {}/{k} at α=0.05, {}/{k} at α=0.01",
@@ -483,6 +488,7 @@ fn power_study(
             options.tolerance,
         ));
         for &spp in &options.power_spp {
+            let cpu = process_cpu_s();
             let expected = match loaded.oracles.at(spp, options.tolerance) {
                 Ok(e) => e,
                 Err(e) => {
@@ -510,6 +516,7 @@ fn power_study(
                 spp,
                 trials: k,
                 rejections: hits,
+                cpu_s: process_cpu_s() - cpu,
             });
             progress(&format!("{name} {} {spp} spp: power {hits}/{k}", d.label()));
             // Higher spp only add power: stop the ladder once the target is reached.

@@ -32,21 +32,36 @@ pub struct RateRow {
     pub p_binomial: f64,
     /// `p_binomial ≥ CONSISTENCY_LEVEL`.
     pub consistent: bool,
+    /// Process CPU seconds of the row's renders and judgements (both α; the oracle included).
+    pub cpu_s: f64,
+}
+
+/// Where a false-alarm count came from: the row's scene, sampler and spp, and what it cost.
+#[derive(Debug, Clone, Copy)]
+pub struct RowSource<'a> {
+    /// Scene name.
+    pub scene: &'a str,
+    /// Sampler name.
+    pub sampler: &'a str,
+    /// Samples per pixel.
+    pub spp: u32,
+    /// Process CPU seconds of the row.
+    pub cpu_s: f64,
 }
 
 impl RateRow {
     /// The row for `rejections` of `trials` renders at `alpha`.
     #[must_use]
-    pub fn new(
-        scene: &str,
-        sampler: &str,
-        spp: u32,
-        alpha: f64,
-        trials: u32,
-        rejections: u32,
-    ) -> Self {
+    pub fn new(source: RowSource<'_>, alpha: f64, trials: u32, rejections: u32) -> Self {
+        let RowSource {
+            scene,
+            sampler,
+            spp,
+            cpu_s,
+        } = source;
         let p = binomial_two_sided_p(rejections, trials, alpha);
         Self {
+            cpu_s,
             scene: scene.into(),
             sampler: sampler.into(),
             spp,
@@ -73,6 +88,8 @@ pub struct PowerRow {
     pub trials: u32,
     /// Renders rejected at [`POWER_ALPHA`].
     pub rejections: u32,
+    /// Process CPU seconds of the cell.
+    pub cpu_s: f64,
 }
 
 /// The known-shift reference of one scene and distortion ([`super::known_shift_detection_spp`]).
@@ -289,8 +306,9 @@ impl CalibrationReport {
             "## False alarms, {sampler} sampler (every render correct)\n\nRejections / renders, Clopper–Pearson 95 % interval of the rate, and the two-sided exact binomial p-value against Binomial(renders, α); ✗ marks a row inconsistent with α at {:e}.\n\n",
             self.consistency_level
         );
-        s += "| scene | spp | renders | α = 0.05 | 95 % CI | p | α = 0.01 | 95 % CI | p |\n";
-        s += "|---|---|---|---|---|---|---|---|---|\n";
+        s +=
+            "| scene | spp | renders | α = 0.05 | 95 % CI | p | α = 0.01 | 95 % CI | p | CPU s |\n";
+        s += "|---|---|---|---|---|---|---|---|---|---|\n";
         for scene in distinct(rows.iter().map(|r| r.scene.as_str())) {
             for spp in distinct(rows.iter().filter(|r| r.scene == scene).map(|r| r.spp)) {
                 let cells: Vec<&&RateRow> = rows
@@ -315,7 +333,7 @@ impl CalibrationReport {
                         None => s += " | | |",
                     }
                 }
-                s += "\n";
+                let _ = writeln!(s, " {:.1} |", first.cpu_s);
             }
         }
         s += "\nPooled over scenes (rate, 95 % CI, one-sided binomial P(X ≥ k) under rate α: the claim is ≤ α):\n\n";
