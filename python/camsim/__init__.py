@@ -241,6 +241,15 @@ def check_image(scene: Union[Scene, str], rgb: Union[np.ndarray, Sequence[np.nda
     precision. ``pit_seed``: seed of the global test's randomised-PIT uniforms (default: a hash
     of the image). Non-layered scenes raise ``ValueError`` naming the object and condition.
 
+    The verdict fails when any pixel's exact-law p-value is below the Šidák level for
+    ``alpha/2`` over the image, or when the global χ² of randomised-PIT scores is below
+    ``alpha/2``. Its false-alarm rate is at most ``alpha`` given that each tail is exact or a
+    proven upper bound (it is), that ``accumulator`` matches the renderer, that the oracle's error
+    is what it reports (a proven bound on static plane-focus pixels with a polygon or elliptical
+    aperture, the quadrature's estimate elsewhere) and that the PIT uniforms, hashed from the
+    image, behave as random (measured, not proven: validation/calibration/pit.md). The rate
+    measured on camsim's own renders at 1 to 65536 spp is in validation/calibration/calibration.md.
+
     ``rgb`` a list (or tuple) of K ≥ 2 such images (or ``Render`` results): independent renders
     with different seeds at ``spp`` each, by any unbiased sampler (QMC and stratified included),
     judged as replicates (``check-image --replicates``, papers/replicate-judge.md); returns a
