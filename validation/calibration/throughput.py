@@ -50,6 +50,7 @@ def measure(a):
     scenes = sorted((ROOT / "data/scenes").glob("oracle_*.json"))
     rows = []
     with tempfile.TemporaryDirectory() as tmp:
+        rows_dir = tmp
         for scene in scenes:
             for spp in a.spp:
                 image = Path(tmp) / f"{scene.stem}_{spp}.exr"
@@ -70,6 +71,7 @@ def measure(a):
                     row[f"{side}_exit"] = code
             print(f"round {round_ + 1}/{a.repeat} done, load {os.getloadavg()[0]:.2f}",
                   file=sys.stderr)
+        after_revision = rendered_revision(rows_dir)
     for row in rows:
         del row["image"]
         for side in ("before", "after"):
@@ -80,7 +82,7 @@ def measure(a):
         "before_version": revision(a.before),
         "after_binary": a.after,
         "after_version": revision(a.after),
-        "after_revision": git_revision(),
+        "after_revision": after_revision,
         "spp": a.spp,
         "repeat": a.repeat,
         "rayon_threads": os.environ.get("RAYON_NUM_THREADS"),
@@ -89,10 +91,10 @@ def measure(a):
     }
 
 
-def git_revision():
-    out = subprocess.run(["git", "-C", str(ROOT), "rev-parse", "HEAD"], capture_output=True,
-                         text=True)
-    return out.stdout.strip() or None
+def rendered_revision(images):
+    """The git revision the *after* binary was built from, as its render sidecars record it."""
+    sidecars = sorted(Path(images).glob("*.exr.json"))
+    return json.loads(sidecars[0].read_text()).get("git_revision") if sidecars else None
 
 
 def markdown(r):

@@ -23,7 +23,7 @@ fn quick_calibration_false_alarms_are_consistent_with_alpha_and_the_twin_is_caug
         &Provenance::default(),
         calibration::JUDGE_LABEL,
         &calibration::rejects,
-        &mut |line| eprintln!("{line}"),
+        &mut |line, _| eprintln!("{line}"),
     );
     eprintln!("{}", report.markdown());
     assert!(report.errors.is_empty(), "{:?}", report.errors);
@@ -60,7 +60,7 @@ fn the_calibration_harness_flags_a_judge_that_cries_wolf() {
         &Provenance::default(),
         "rejects every third image",
         &bad,
-        &mut |_| {},
+        &mut |_, _| {},
     );
     assert!(!report.calibrated());
     assert!(
@@ -92,7 +92,7 @@ fn read(path: &Path) -> String {
 }
 
 /// The keys every `calibration.json` carries (schema `camsim-calibration/2`).
-const CALIBRATION_KEYS: [&str; 19] = [
+const CALIBRATION_KEYS: [&str; 20] = [
     "schema",
     "judge",
     "revision",
@@ -112,6 +112,7 @@ const CALIBRATION_KEYS: [&str; 19] = [
     "errors",
     "wall_s",
     "cpu_s",
+    "complete",
 ];
 
 #[test]

@@ -121,6 +121,11 @@ pub struct ValidateArgs {
     /// Calibration suite: renders per power cell, in [1, 100000]. Default 20.
     #[arg(long, value_name = "K")]
     power_trials: Option<u32>,
+    /// Calibration suite: reuse the rows of `calibration.json` in `--out` (written after every
+    /// row, so a run cut off leaves a partial report) and run only the missing ones. Refused
+    /// unless that report comes from the same build, seed and tolerance.
+    #[arg(long)]
+    resume: bool,
     /// Measure validate's own false-alarm rate instead of running once: run the suite for the
     /// K base seeds `--seed`, `--seed + 1`, ..., count the seeds on which a goodness-of-fit check
     /// failed, and write `false_alarm.json`. K in [1, 1000]. Exits 1 when the count is
@@ -212,13 +217,26 @@ fn run_calibration(args: &ValidateArgs) -> Result<i32, CliError> {
     let provenance = Provenance {
         command: command_line(),
     };
+    let out = args.out.clone().unwrap_or_else(|| default_out(args));
+    if args.resume {
+        options.resume = Some(resumable_report(&out, &options, &provenance)?);
+    }
+    let mut checkpoint_error = None;
     let report = calibration::run(
         &options,
         &provenance,
         calibration::JUDGE_LABEL,
         &calibration::rejects,
-        &mut |line| eprintln!("{line}"),
+        &mut |line, so_far| {
+            eprintln!("{line}");
+            if let Err(e) = write_report(&out, "calibration", &so_far.markdown(), so_far) {
+                checkpoint_error.get_or_insert(e);
+            }
+        },
     );
+    if let Some(e) = checkpoint_error {
+        return Err(e);
+    }
     publish(args, "calibration", &report.markdown(), &report)?;
     Ok(if report.calibrated() {
         EXIT_OK
@@ -254,6 +272,46 @@ fn run_pit(args: &ValidateArgs) -> Result<i32, CliError> {
     Ok(if report.passed() { EXIT_OK } else { EXIT_FAIL })
 }
 
+/// The report in `out/calibration.json` that `--resume` continues, if this run may reuse it.
+fn resumable_report(
+    out: &std::path::Path,
+    options: &camsim_lab::validate::calibration::CalibrationOptions,
+    provenance: &camsim_lab::validate::calibration::Provenance,
+) -> Result<camsim_lab::validate::calibration::CalibrationReport, CliError> {
+    use camsim_lab::validate::calibration::{self, CalibrationReport};
+    let path = out.join("calibration.json");
+    let text = std::fs::read_to_string(&path)
+        .map_err(|e| CliError::BadInput(format!("--resume: {}: {e}", path.display())))?;
+    let old: CalibrationReport = serde_json::from_str(&text)
+        .map_err(|e| CliError::BadInput(format!("--resume: {}: {e}", path.display())))?;
+    let fresh = CalibrationReport::new(options, provenance, calibration::JUDGE_LABEL);
+    match old.resumable_by(&fresh) {
+        Some(why) => Err(CliError::BadInput(format!(
+            "--resume: {} cannot be continued: {why}",
+            path.display()
+        ))),
+        None => Ok(old),
+    }
+}
+
+/// Write `STEM.md` and `STEM.json` (the report) to `out`, atomically.
+fn write_report(
+    out: &std::path::Path,
+    stem: &str,
+    md: &str,
+    report: &impl serde::Serialize,
+) -> Result<(), CliError> {
+    let json = serde_json::to_string_pretty(report)
+        .map_err(|e| CliError::Runtime(format!("serialising the report: {e}")))?;
+    camsim::io::create_dir_all(out)
+        .map_err(|e| CliError::Runtime(format!("--out {}: {e}", out.display())))?;
+    for (ext, bytes) in [("md", md.as_bytes()), ("json", json.as_bytes())] {
+        camsim::io::write_bytes_atomic(&out.join(format!("{stem}.{ext}")), bytes)
+            .map_err(|e| CliError::Runtime(e.to_string()))?;
+    }
+    Ok(())
+}
+
 /// Print `md` and write `STEM.md` and `STEM.json` (the report) to `--out` (default
 /// [`default_out`]), atomically.
 fn publish(
@@ -262,21 +320,15 @@ fn publish(
     md: &str,
     report: &impl serde::Serialize,
 ) -> Result<(), CliError> {
-    let json = serde_json::to_string_pretty(report)
-        .map_err(|e| CliError::Runtime(format!("serialising the report: {e}")))?;
     if args.json {
+        let json = serde_json::to_string_pretty(report)
+            .map_err(|e| CliError::Runtime(format!("serialising the report: {e}")))?;
         println!("{json}");
     } else {
         print!("{md}");
     }
     let out = args.out.clone().unwrap_or_else(|| default_out(args));
-    camsim::io::create_dir_all(&out)
-        .map_err(|e| CliError::Runtime(format!("--out {}: {e}", out.display())))?;
-    for (ext, bytes) in [("md", md.as_bytes()), ("json", json.as_bytes())] {
-        camsim::io::write_bytes_atomic(&out.join(format!("{stem}.{ext}")), bytes)
-            .map_err(|e| CliError::Runtime(e.to_string()))?;
-    }
-    Ok(())
+    write_report(&out, stem, md, report)
 }
 
 fn run_compare(args: &ValidateArgs) -> Result<i32, CliError> {

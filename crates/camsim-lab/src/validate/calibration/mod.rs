@@ -169,6 +169,9 @@ pub struct CalibrationOptions {
     pub seed: u64,
     /// Folder holding the scene files.
     pub scene_dir: PathBuf,
+    /// An earlier (partial) report of the same build and sizes whose rows are reused instead of
+    /// rerun ([`CalibrationReport::resumable_by`]).
+    pub resume: Option<CalibrationReport>,
 }
 
 impl Default for CalibrationOptions {
@@ -202,6 +205,7 @@ impl CalibrationOptions {
             tolerance: 1e-5,
             seed: 0,
             scene_dir,
+            resume: None,
         }
     }
 }
@@ -378,16 +382,23 @@ pub struct Provenance {
     pub command: String,
 }
 
+/// Told each finished row: a line for a person and the report so far (to checkpoint).
+pub type Progress<'a> = dyn FnMut(&str, &CalibrationReport) + 'a;
+
 /// Run the suite with `rejects` as the judge; `progress` is told each finished row.
 pub fn run(
     options: &CalibrationOptions,
     provenance: &Provenance,
     judge_label: &str,
     rejects: &Rejects<'_>,
-    progress: &mut dyn FnMut(&str),
+    progress: &mut Progress<'_>,
 ) -> CalibrationReport {
     let (wall, cpu) = (std::time::Instant::now(), process_cpu_s());
     let mut report = CalibrationReport::new(options, provenance, judge_label);
+    let (wall0, cpu0) = options
+        .resume
+        .as_ref()
+        .map_or((0.0, 0.0), |r| (r.wall_s, r.cpu_s));
     let mut names = options.scenes.clone();
     names.extend(options.power_scenes.iter().cloned());
     let mut loaded: Vec<(String, Loaded)> = Vec::new();
@@ -410,8 +421,9 @@ pub fn run(
             power_study(options, name, scene, rejects, &mut report, progress);
         }
     }
-    report.wall_s = wall.elapsed().as_secs_f64();
-    report.cpu_s = process_cpu_s() - cpu;
+    report.wall_s = wall0 + wall.elapsed().as_secs_f64();
+    report.cpu_s = cpu0 + process_cpu_s() - cpu;
+    report.complete = true;
     report
 }
 
@@ -421,10 +433,21 @@ fn false_alarms(
     loaded: &mut Loaded,
     rejects: &Rejects<'_>,
     report: &mut CalibrationReport,
-    progress: &mut dyn FnMut(&str),
+    progress: &mut Progress<'_>,
 ) {
     for &sampler in &options.samplers {
         for &spp in &options.spp {
+            let k = options.trials.at(spp);
+            let reused = options
+                .resume
+                .as_ref()
+                .map(|r| r.rate_rows(name, sampler.name(), spp, k))
+                .filter(|rows| rows.len() == ALPHAS.len());
+            if let Some(rows) = reused {
+                report.rates.extend(rows);
+                progress(&format!("{name} {spp} spp: reused"), report);
+                continue;
+            }
             let cpu = process_cpu_s();
             let expected = match loaded.oracles.at(spp, options.tolerance) {
                 Ok(e) => e,
@@ -433,7 +456,6 @@ fn false_alarms(
                     continue;
                 }
             };
-            let k = options.trials.at(spp);
             let mut counts = [0u32; ALPHAS.len()];
             for i in 0..k {
                 let seed = hash_keys(
@@ -454,12 +476,15 @@ fn false_alarms(
             for (a, &alpha) in ALPHAS.iter().enumerate() {
                 report.rates.push(RateRow::new(source, alpha, k, counts[a]));
             }
-            progress(&format!(
-                "{name} {} {spp} spp: {}/{k} at α=0.05, {}/{k} at α=0.01",
-                sampler.name(),
-                counts[0],
-                counts[1]
-            ));
+            progress(
+                &format!(
+                    "{name} {} {spp} spp: {}/{k} at α=0.05, {}/{k} at α=0.01",
+                    sampler.name(),
+                    counts[0],
+                    counts[1]
+                ),
+                report,
+            );
         }
     }
 }
@@ -470,7 +495,7 @@ fn power_study(
     loaded: &mut Loaded,
     rejects: &Rejects<'_>,
     report: &mut CalibrationReport,
-    progress: &mut dyn FnMut(&str),
+    progress: &mut Progress<'_>,
 ) {
     for d in &options.distortions {
         let broken = match d.apply(&loaded.scene) {
@@ -488,43 +513,71 @@ fn power_study(
             options.tolerance,
         ));
         for &spp in &options.power_spp {
-            let cpu = process_cpu_s();
-            let expected = match loaded.oracles.at(spp, options.tolerance) {
-                Ok(e) => e,
-                Err(e) => {
-                    report.errors.push(format!("{name} {spp} spp: {e}"));
-                    continue;
-                }
-            };
             let k = options.power_trials;
-            let mut hits = 0;
-            for i in 0..k {
-                let keys = [
-                    loaded.key,
-                    SamplerKind::Independent as u64,
-                    u64::from(spp),
-                    d.key(),
-                    u64::from(i),
-                ];
-                let seed = hash_keys(options.seed, &keys);
-                let img = render_rgb(&broken, spp, seed, SamplerKind::Independent);
-                hits += u32::from(rejects(expected, &img, spp, POWER_ALPHA));
-            }
+            let reused = options
+                .resume
+                .as_ref()
+                .and_then(|r| r.power_row(name, &d.label(), spp, k));
+            let row = match reused {
+                Some(row) => row,
+                None => match power_cell(options, loaded, &broken, d, spp, rejects) {
+                    Ok(row) => row,
+                    Err(e) => {
+                        report.errors.push(format!("{name} {spp} spp: {e}"));
+                        continue;
+                    }
+                },
+            };
+            let hits = row.rejections;
             report.power.push(PowerRow {
                 scene: name.into(),
-                distortion: d.label(),
-                spp,
-                trials: k,
-                rejections: hits,
-                cpu_s: process_cpu_s() - cpu,
+                ..row
             });
-            progress(&format!("{name} {} {spp} spp: power {hits}/{k}", d.label()));
+            progress(
+                &format!("{name} {} {spp} spp: power {hits}/{k}", d.label()),
+                report,
+            );
             // Higher spp only add power: stop the ladder once the target is reached.
             if f64::from(hits) >= POWER_TARGET * f64::from(k) {
                 break;
             }
         }
     }
+}
+
+/// One power cell: `power_trials` renders of the broken scene judged against the correct oracle.
+fn power_cell(
+    options: &CalibrationOptions,
+    loaded: &mut Loaded,
+    broken: &Scene,
+    d: &Distortion,
+    spp: u32,
+    rejects: &Rejects<'_>,
+) -> Result<PowerRow, String> {
+    let cpu = process_cpu_s();
+    let expected = loaded.oracles.at(spp, options.tolerance)?;
+    let k = options.power_trials;
+    let mut hits = 0;
+    for i in 0..k {
+        let keys = [
+            loaded.key,
+            SamplerKind::Independent as u64,
+            u64::from(spp),
+            d.key(),
+            u64::from(i),
+        ];
+        let seed = hash_keys(options.seed, &keys);
+        let img = render_rgb(broken, spp, seed, SamplerKind::Independent);
+        hits += u32::from(rejects(expected, &img, spp, POWER_ALPHA));
+    }
+    Ok(PowerRow {
+        scene: String::new(),
+        distortion: d.label(),
+        spp,
+        trials: k,
+        rejections: hits,
+        cpu_s: process_cpu_s() - cpu,
+    })
 }
 
 /// The known-shift reference of one distortion: both oracles at the options' tolerance.
