@@ -159,6 +159,15 @@ fn the_calibration_command_writes_json_and_the_markdown_made_from_it() {
     assert_eq!(report.references.len(), 5, "one reference per distortion");
     assert_eq!(read(&out.join("calibration.md")), report.markdown());
     assert!(report.markdown().contains(&report.command));
+    // --resume reuses every row of the same build's report: the same counts, no new renders.
+    let mut again = args.to_vec();
+    again.push("--resume");
+    let (code, text) = camsim_text(&again);
+    assert!(code == 0 || code == 1, "{text}");
+    assert!(text.contains("reused"), "{text}");
+    let resumed: CalibrationReport =
+        serde_json::from_str(&read(&out.join("calibration.json"))).unwrap();
+    assert_eq!((resumed.rates, resumed.power), (report.rates, report.power));
     // The PIT study at a tiny size: the same contract.
     let (code, text) = camsim_text(&[
         "validate",
