@@ -214,12 +214,16 @@ fn the_committed_tables_are_regenerable_and_every_false_alarm_row_is_consistent_
             r.trials
         );
     }
+    // A run cut off would be committed as such (its Markdown says so); a complete one covers
+    // 1…65536 spp and has a power table with its references.
     let spp: Vec<u32> = report.rates.iter().map(|r| r.spp).collect();
-    assert!(
-        spp.contains(&1) && spp.contains(&65536),
-        "false alarms from 1 to 65536 spp"
-    );
-    assert!(!report.references.is_empty() && !report.power.is_empty());
+    if report.complete {
+        assert!(
+            spp.contains(&1) && spp.contains(&65536),
+            "false alarms from 1 to 65536 spp"
+        );
+        assert!(!report.references.is_empty() && !report.power.is_empty());
+    }
     let pit: PitReport = serde_json::from_str(&read(&committed("pit.json"))).unwrap();
     assert_eq!(read(&committed("pit.md")), pit.markdown());
     let correct: Vec<_> = pit

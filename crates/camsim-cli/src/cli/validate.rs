@@ -111,7 +111,7 @@ pub struct ValidateArgs {
     /// (calibration), 2000 (pit).
     #[arg(long, value_name = "K")]
     trials: Option<u32>,
-    /// Calibration suite: the fewest renders of a false-alarm row, in [1, --trials]. Default 20.
+    /// Calibration suite: the fewest renders of a false-alarm row, in [1, --trials]. Default 16.
     #[arg(long, value_name = "K")]
     min_trials: Option<u32>,
     /// Calibration suite: the power study's spp ladder, comma-separated, each in [1, 2^20]

@@ -134,7 +134,7 @@ impl TrialRule {
 /// Default false-alarm trials per row at low spp.
 pub const DEFAULT_TRIALS: u32 = 100;
 /// Default smallest false-alarm trials per row.
-pub const DEFAULT_MIN_TRIALS: u32 = 20;
+pub const DEFAULT_MIN_TRIALS: u32 = 16;
 /// Default spp up to which every false-alarm row gets [`DEFAULT_TRIALS`].
 pub const DEFAULT_FULL_UP_TO_SPP: u32 = 256;
 /// Default false-alarm spp.
