@@ -239,7 +239,7 @@ fn run_row(o: &PitOptions, spec: &RowSpec<'_>, level: f64) -> Result<PitRow, Str
     for i in 0..o.trials {
         let keys = [
             scene_key(spec.scene),
-            0x5049_54,
+            0x0050_4954,
             u64::from(spec.spp),
             kind_key,
             u64::from(i),

@@ -452,9 +452,9 @@ impl CalibrationReport {
                 .find(|r| r.scene == scene && r.distortion == d)
                 .and_then(|r| r.known_shift_spp);
             let top = spps.last().copied().unwrap_or(0);
-            let _ = write!(
+            let _ = writeln!(
                 s,
-                " {} | {} | {} |\n",
+                " {} | {} | {} |",
                 detected.map_or_else(|| format!("> {top} spp"), |n| format!("{n} spp")),
                 reference.map_or_else(|| "never".into(), |n| format!("{:.0} spp", n.ceil())),
                 match (detected, reference) {
