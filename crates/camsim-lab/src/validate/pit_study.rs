@@ -436,8 +436,9 @@ mod tests {
         // Uniform grid: D⁻ = 1/n at most.
         let grid: Vec<f64> = (0..100).map(|i| (f64::from(i) + 1.0) / 100.0).collect();
         assert!(one_sided_ks(&grid).0 <= 1e-12);
-        // All at 0.9 (too large: conservative) is not a violation.
-        assert_eq!(one_sided_ks(&[0.9; 50]).0, 0.0);
+        // All at 1 (the most conservative) is no violation; all at 0.9 is (P(p ≤ 0.9) = 1).
+        assert_eq!(one_sided_ks(&[1.0; 50]).0, 0.0);
+        assert!((one_sided_ks(&[0.9; 50]).0 - 0.1).abs() < 1e-12);
         // Twin: all at 0.1: D⁻ = 0.9, bound exp(−2·50·0.81).
         let (d, p) = one_sided_ks(&[0.1; 50]);
         assert!(
