@@ -246,7 +246,8 @@ def check_image(scene: Union[Scene, str], rgb: Union[np.ndarray, Sequence[np.nda
     ``alpha/2``. Its false-alarm rate is at most ``alpha`` given that each tail is exact or a
     proven upper bound (it is), that ``accumulator`` matches the renderer, that the oracle's error
     is what it reports (a proven bound on static plane-focus pixels with a polygon or elliptical
-    aperture, the quadrature's estimate elsewhere) and that the PIT uniforms, hashed from the
+    aperture and on pixels whose one reachable layer moves along x, the quadrature's estimate
+    elsewhere) and that the PIT uniforms, hashed from the
     image, behave as random (measured, not proven: validation/calibration/pit.md). The rate
     measured on camsim's own renders at 1 to 65536 spp is in validation/calibration/calibration.md.
 
