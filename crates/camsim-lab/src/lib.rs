@@ -11,5 +11,6 @@
 
 pub mod checkout;
 pub mod dataset;
+pub mod figure;
 pub mod shader;
 pub mod validate;

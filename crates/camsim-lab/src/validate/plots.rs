@@ -1,57 +1,31 @@
-//! Plots for a person: aperture sample heat maps and scatter plots, Poisson-disk point sets and
-//! radially averaged power spectra. PNG (8-bit grey) plus CSV for the spectra.
+//! Figures for a person (PNG + SVG, [`crate::figure`]): each built-in aperture's sample density
+//! relative to the uniform density with the shape's outline, and a scatter of its samples;
+//! Poisson-disk point sets and their radially averaged power spectra against the white-noise
+//! level (CSV too); each shutter case's empirical CDF against its target CDF.
 
 use super::aperture::built_in_shapes;
-use camsim::io::{IoError, PngColor, write_atomic, write_png8};
-use camsim::sampling::aperture::ApertureShape;
+use crate::figure::{
+    Axis, ColourScale, HeatFigure, HeatPanel, LineChart, Marker, Raster, Reference, Series,
+    write_figure,
+};
+use camsim::io::{IoError, write_atomic};
+use camsim::sampling::aperture::{Aperture, ApertureShape};
 use camsim::sampling::poisson::{Domain, SEED_POISSON_16, bridson, radial_power_spectrum};
 use camsim::sampling::rng::{keyed_rng, u64_to_unit_f64};
+use camsim::sampling::shutter::{ShutterCase, validation_cases};
 use glam::DVec2;
 use rand::Rng;
 use std::io::Write;
 use std::path::Path;
 
-const HEAT_PX: usize = 128;
-const SCATTER_PX: usize = 256;
-const HEAT_SAMPLES: u64 = 200_000;
-const SCATTER_SAMPLES: u64 = 4_000;
-
-/// A grey image; 0 = black.
-struct Grey {
-    width: usize,
-    height: usize,
-    pixels: Vec<u8>,
-}
-
-impl Grey {
-    fn new(width: usize, height: usize) -> Self {
-        Self {
-            width,
-            height,
-            pixels: vec![0; width * height],
-        }
-    }
-
-    /// Plot `p` from the square `[-extent, extent]²` (y up) as a white pixel.
-    fn dot(&mut self, p: DVec2, extent: f64) {
-        if let Some(i) = self.index(p, extent) {
-            self.pixels[i] = 255;
-        }
-    }
-
-    fn index(&self, p: DVec2, extent: f64) -> Option<usize> {
-        let x = ((p.x / extent + 1.0) * 0.5 * self.width as f64).floor();
-        let y = ((1.0 - p.y / extent) * 0.5 * self.height as f64).floor();
-        let inside =
-            x >= 0.0 && y >= 0.0 && (x as usize) < self.width && (y as usize) < self.height;
-        inside.then(|| y as usize * self.width + x as usize)
-    }
-
-    fn save(&self, path: &Path) -> Result<(), IoError> {
-        let (w, h) = (self.width as u32, self.height as u32);
-        write_png8(path, w, h, PngColor::Grey, &self.pixels)
-    }
-}
+/// Density cells per side: ~140 expected samples a cell inside a shape (±9 % noise).
+const HEAT_CELLS: usize = 64;
+const HEAT_SAMPLES: u64 = 400_000;
+const SCATTER_SAMPLES: u64 = 2_000;
+/// Points of an empirical shutter CDF drawn (of `shutter::SAMPLES`).
+const CDF_POINTS: usize = 200;
+const LINE_SIZE: (u32, u32) = (640, 420);
+const SQUARE_SIZE: (u32, u32) = (520, 520);
 
 fn uniform_pair(seed: u64, i: u64) -> DVec2 {
     let mut rng = keyed_rng(seed, &[0x504C, i]);
@@ -61,75 +35,176 @@ fn uniform_pair(seed: u64, i: u64) -> DVec2 {
     )
 }
 
-/// Heat map (density, brighter = more; flat inside a uniform sampler's shape) and scatter plot of
-/// each built-in aperture under its default exact map.
+/// The boundary of a shape star-shaped about the origin (every built-in aperture): per angle,
+/// the radius where `contains` flips, by bisection.
+fn outline(shape: &impl ApertureShape, extent: f64) -> Vec<(f64, f64)> {
+    (0..=360)
+        .map(|k| {
+            let dir = DVec2::from_angle(f64::from(k).to_radians());
+            let (mut inside, mut outside) = (0.0, extent * 2.0);
+            for _ in 0..40 {
+                let mid = 0.5 * (inside + outside);
+                if shape.contains(dir * mid) {
+                    inside = mid;
+                } else {
+                    outside = mid;
+                }
+            }
+            let p = dir * inside;
+            (p.x, p.y)
+        })
+        .collect()
+}
+
+/// Sample density per cell over `[-extent, extent]²` relative to the uniform density on the
+/// shape (`count · area / (N · cell area)`): 1 inside for an exact sampler, 0 outside.
+fn relative_density(aperture: &Aperture, seed: u64, extent: f64) -> Vec<f64> {
+    let n = HEAT_CELLS;
+    let mut counts = vec![0u32; n * n];
+    let cell = 2.0 * extent / n as f64;
+    for i in 0..HEAT_SAMPLES {
+        let p = aperture.map_uniform(uniform_pair(seed, i));
+        let (x, y) = (((p.x + extent) / cell).floor(), ((extent - p.y) / cell).floor());
+        if x >= 0.0 && y >= 0.0 && (x as usize) < n && (y as usize) < n {
+            counts[y as usize * n + x as usize] += 1;
+        }
+    }
+    let per_uniform = aperture.area() / (HEAT_SAMPLES as f64 * cell * cell);
+    counts.iter().map(|&c| f64::from(c) * per_uniform).collect()
+}
+
+fn scatter(title: &str, name: &str, points: Vec<(f64, f64)>, extent: f64, unit: &str) -> LineChart {
+    LineChart {
+        title: title.to_owned(),
+        x: Axis::linear(&format!("x ({unit})")).over(-extent, extent),
+        y: Axis::linear(&format!("y ({unit})")).over(-extent, extent),
+        series: vec![Series::new(name, points, Marker::Points)],
+        references: Vec::new(),
+        size: SQUARE_SIZE,
+    }
+}
+
+/// Relative-density heat map (with the outline) and scatter plot of each built-in aperture
+/// under its default exact map.
 fn apertures(dir: &Path, seed: u64) -> Result<(), IoError> {
     for (name, aperture) in built_in_shapes() {
         let b = aperture.bounds();
         let extent = b.min.abs().max(b.max.abs()).max_element() * 1.05;
-        let mut counts = vec![0u32; HEAT_PX * HEAT_PX];
-        let heat = Grey::new(HEAT_PX, HEAT_PX);
-        for i in 0..HEAT_SAMPLES {
-            if let Some(k) = heat.index(aperture.map_uniform(uniform_pair(seed, i)), extent) {
-                counts[k] += 1;
-            }
-        }
-        let max = f64::from(*counts.iter().max().unwrap_or(&1).max(&1));
-        let pixels = counts
-            .iter()
-            .map(|&c| (255.0 * f64::from(c) / max).round() as u8)
+        let span = |label: &str| (-extent, extent, format!("{label} (aperture radii)"));
+        let heat = HeatFigure {
+            title: format!("Aperture `{name}`: density of {HEAT_SAMPLES} exact-map samples"),
+            panels: vec![HeatPanel {
+                caption: format!("{HEAT_CELLS}×{HEAT_CELLS} cells; outline = the shape"),
+                grid: (HEAT_CELLS, HEAT_CELLS),
+                raster: Raster::Scalar {
+                    values: relative_density(&aperture, seed, extent),
+                    scale: ColourScale::Sequential { lo: 0.0, hi: 1.5 },
+                    bar_label: "density / uniform density (1)".into(),
+                },
+                x: span("x"),
+                y: span("y"),
+                y_down: false,
+                outline: vec![outline(&aperture, extent)],
+            }],
+            plot_px: 360,
+        };
+        write_figure(&dir.join(format!("aperture-{name}-heat")), &heat)?;
+        let points = (0..SCATTER_SAMPLES)
+            .map(|i| aperture.map_uniform(uniform_pair(seed ^ 1, i)))
+            .map(|p| (p.x, p.y))
             .collect();
-        Grey { pixels, ..heat }.save(&dir.join(format!("aperture-{name}-heat.png")))?;
-        let mut scatter = Grey::new(SCATTER_PX, SCATTER_PX);
-        for i in 0..SCATTER_SAMPLES {
-            scatter.dot(aperture.map_uniform(uniform_pair(seed ^ 1, i)), extent);
-        }
-        scatter.save(&dir.join(format!("aperture-{name}-scatter.png")))?;
+        let title = format!("Aperture `{name}`: {SCATTER_SAMPLES} samples");
+        let chart = scatter(&title, "samples", points, extent, "aperture radii");
+        write_figure(&dir.join(format!("aperture-{name}-scatter")), &chart)?;
     }
     Ok(())
 }
 
-/// Point sets (seed constant, one Bridson set per domain) and the radially averaged spectrum of
-/// eight Bridson realisations per domain (CSV `frequency,power`, and a bar plot).
+fn spectrum_csv(path: &Path, spectrum: &[camsim::sampling::poisson::SpectrumBin]) -> Result<(), IoError> {
+    write_atomic(path, |w| {
+        let io = |e| IoError::Io {
+            path: path.display().to_string(),
+            source: e,
+        };
+        writeln!(w, "frequency,power").map_err(io)?;
+        spectrum
+            .iter()
+            .try_for_each(|b| writeln!(w, "{},{}", b.frequency, b.power).map_err(io))
+    })
+}
+
+/// Point sets (the seed constant; one Bridson set per domain) and the radially averaged
+/// spectrum of eight Bridson realisations per domain (CSV `frequency,power` and a figure).
 fn poisson(dir: &Path, seed: u64) -> Result<(), IoError> {
-    let mut seed_set = Grey::new(SCATTER_PX, SCATTER_PX);
-    SEED_POISSON_16
-        .iter()
-        .for_each(|p| seed_set.dot(DVec2::new(p[0], p[1]), 1.3));
-    seed_set.save(&dir.join("poisson-seed-set.png"))?;
+    let seed_points = SEED_POISSON_16.iter().map(|p| (p[0], p[1])).collect();
+    let chart = scatter("Poisson seed set (16 points)", "points", seed_points, 1.3, "unit");
+    write_figure(&dir.join("poisson-seed-set"), &chart)?;
     for domain in [Domain::Square, Domain::Disk] {
+        let d = domain.name();
         let sets: Vec<Vec<DVec2>> = (0..8)
             .filter_map(|k| bridson(domain, 0.05, seed.wrapping_add(k)).ok())
             .map(|s| s.points)
             .collect();
-        let mut scatter = Grey::new(SCATTER_PX, SCATTER_PX);
-        sets[0].iter().for_each(|p| scatter.dot(*p, 1.05));
-        scatter.save(&dir.join(format!("poisson-{}-points.png", domain.name())))?;
+        let points = sets[0].iter().map(|p| (p.x, p.y)).collect();
+        let title = format!("Bridson Poisson-disk set on the {d} (r = 0.05)");
+        write_figure(&dir.join(format!("poisson-{d}-points")), &scatter(&title, "points", points, 1.05, "unit"))?;
         let spectrum = radial_power_spectrum(&sets, domain, 48);
-        write_atomic(
-            &dir.join(format!("poisson-{}-spectrum.csv", domain.name())),
-            |w| {
-                let io = |e| IoError::Io {
-                    path: "spectrum.csv".into(),
-                    source: e,
-                };
-                writeln!(w, "frequency,power").map_err(io)?;
-                spectrum
-                    .iter()
-                    .try_for_each(|b| writeln!(w, "{},{}", b.frequency, b.power).map_err(io))
-            },
-        )?;
-        let mut plot = Grey::new(spectrum.len() * 4, 128);
-        for (i, bin) in spectrum.iter().enumerate() {
-            let h = ((bin.power / 2.0).clamp(0.0, 1.0) * 127.0) as usize;
-            for y in (127 - h)..128 {
-                for x in 4 * i..4 * i + 3 {
-                    plot.pixels[y * plot.width + x] = 200;
-                }
-            }
-            plot.pixels[64 * plot.width + 4 * i] = 255; // the white-noise level, power 1
-        }
-        plot.save(&dir.join(format!("poisson-{}-spectrum.png", domain.name())))?;
+        spectrum_csv(&dir.join(format!("poisson-{d}-spectrum.csv")), &spectrum)?;
+        let power = spectrum.iter().map(|b| (b.frequency, b.power)).collect();
+        let chart = LineChart {
+            title: format!("Radially averaged power spectrum, {d}, {} sets", sets.len()),
+            x: Axis::linear("radial frequency |f| (cycles per unit length)"),
+            y: Axis::linear("power P(|f|) (white noise = 1)"),
+            series: vec![Series::new("Bridson, r = 0.05", power, Marker::LinePoints)],
+            references: vec![Reference {
+                name: "white-noise level (blue noise tends to it)".into(),
+                y: 1.0,
+            }],
+            size: LINE_SIZE,
+        };
+        write_figure(&dir.join(format!("poisson-{d}-spectrum")), &chart)?;
+    }
+    Ok(())
+}
+
+/// File-name form of a case name (`trapezoid(0.1,0.5)` → `trapezoid_0.1_0.5_`).
+fn file_stem(name: &str) -> String {
+    name.chars()
+        .map(|c| if c.is_ascii_alphanumeric() || c == '.' || c == '-' { c } else { '_' })
+        .collect()
+}
+
+/// One case's empirical CDF (every `SAMPLES / CDF_POINTS`-th order statistic) against its target.
+fn shutter_cdf(case: &ShutterCase, seed: u64) -> LineChart {
+    let mut t = case.samples(seed, super::shutter::SAMPLES);
+    t.sort_by(f64::total_cmp);
+    let n = t.len() as f64;
+    let step = (t.len() / CDF_POINTS).max(1);
+    let empirical: Vec<(f64, f64)> = t
+        .iter()
+        .enumerate()
+        .step_by(step)
+        .map(|(i, &x)| (x, (i + 1) as f64 / n))
+        .collect();
+    let target = empirical.iter().map(|&(x, _)| (x, case.target.cdf(x))).collect();
+    let kind = if case.expect_reject { "power twin" } else { "sampler" };
+    LineChart {
+        title: format!("Shutter `{}` ({kind}): CDF of opening times", case.name),
+        x: Axis::linear("time t (s)"),
+        y: Axis::linear("cumulative probability F(t) (1)").over(0.0, 1.0),
+        series: vec![
+            Series::new(&format!("empirical, {} samples", t.len()), empirical, Marker::Line),
+            Series::new(&format!("target: {}", case.target.name()), target, Marker::Dashed),
+        ],
+        references: Vec::new(),
+        size: LINE_SIZE,
+    }
+}
+
+fn shutters(dir: &Path, seed: u64) -> Result<(), IoError> {
+    for case in validation_cases() {
+        let stem = dir.join(format!("shutter-{}-cdf", file_stem(&case.name)));
+        write_figure(&stem, &shutter_cdf(&case, seed))?;
     }
     Ok(())
 }
@@ -140,10 +215,11 @@ pub fn write_plots(dir: &Path, seed: u64) -> Result<(), IoError> {
 }
 
 /// [`write_plots`] for the groups that ran (`groups` as in `ValidateOptions::groups`, empty = all):
-/// the aperture plots only with `aperture`, the Poisson plots only with `poisson`.
+/// the aperture plots only with `aperture`, the Poisson plots only with `poisson`, the shutter
+/// CDFs only with `shutter`.
 pub fn write_plots_for(dir: &Path, seed: u64, groups: &[String]) -> Result<(), IoError> {
     let wanted = |g: &str| groups.is_empty() || groups.iter().any(|w| w == g);
-    if !(wanted("aperture") || wanted("poisson")) {
+    if !(wanted("aperture") || wanted("poisson") || wanted("shutter")) {
         return Ok(());
     }
     camsim::io::create_dir_all(dir)?;
@@ -153,5 +229,26 @@ pub fn write_plots_for(dir: &Path, seed: u64, groups: &[String]) -> Result<(), I
     if wanted("poisson") {
         poisson(dir, seed)?;
     }
+    if wanted("shutter") {
+        shutters(dir, seed)?;
+    }
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_circle_outline_has_radius_one_and_its_density_is_one_inside() {
+        let circle = Aperture::circle();
+        let ring = outline(&circle, 1.05);
+        assert!(ring.iter().all(|p| (p.0.hypot(p.1) - 1.0).abs() < 1e-9));
+        let d = relative_density(&circle, 7, 1.05);
+        let centre = d[(HEAT_CELLS / 2) * HEAT_CELLS + HEAT_CELLS / 2];
+        assert!((centre - 1.0).abs() < 0.4, "{centre}");
+        assert_eq!(d[0], 0.0, "a corner cell is outside the disk");
+        let total: f64 = d.iter().sum::<f64>() * (2.1 / HEAT_CELLS as f64).powi(2);
+        assert!((total - std::f64::consts::PI).abs() < 1e-9, "{total}");
+    }
 }

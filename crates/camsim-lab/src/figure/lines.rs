@@ -1,0 +1,309 @@
+//! Line and scatter charts: linear or log axes, per-point intervals, horizontal references.
+
+use super::{FONT, Figure, LABEL_PX, TITLE_PX, err};
+use plotters::coord::Shift;
+use plotters::coord::ranged1d::{AsRangedCoord, ValueFormatter};
+use plotters::prelude::*;
+
+/// One axis: its label (with the unit), scale and optional fixed range.
+#[derive(Debug, Clone)]
+pub struct Axis {
+    /// Label with the unit in brackets, e.g. `samples per pixel (spp)`.
+    pub label: String,
+    /// Logarithmic (base 10) rather than linear.
+    pub log: bool,
+    /// Fixed `(lo, hi)`; `None` = the data's span, padded.
+    pub range: Option<(f64, f64)>,
+}
+
+impl Axis {
+    /// A linear axis spanning the data.
+    #[must_use]
+    pub fn linear(label: &str) -> Self {
+        Self {
+            label: label.to_owned(),
+            log: false,
+            range: None,
+        }
+    }
+    /// A log axis spanning the data.
+    #[must_use]
+    pub fn log(label: &str) -> Self {
+        Self {
+            log: true,
+            ..Self::linear(label)
+        }
+    }
+    /// This axis over `lo..hi`.
+    #[must_use]
+    pub fn over(self, lo: f64, hi: f64) -> Self {
+        Self {
+            range: Some((lo, hi)),
+            ..self
+        }
+    }
+
+    /// The drawn span of `values` (positive ones only on a log axis).
+    fn span(&self, values: impl Iterator<Item = f64>) -> (f64, f64) {
+        if let Some(r) = self.range {
+            return r;
+        }
+        let keep = |v: &f64| v.is_finite() && (!self.log || *v > 0.0);
+        let (lo, hi) = values
+            .filter(keep)
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| (a.min(v), b.max(v)));
+        match (lo.is_finite(), self.log) {
+            (false, _) => (if self.log { 0.1 } else { 0.0 }, 1.0),
+            (true, true) => (lo / 1.5, hi * 1.5),
+            (true, false) => {
+                let pad = ((hi - lo) * 0.05).max(hi.abs().max(1e-12) * 1e-3);
+                (lo - pad, hi + pad)
+            }
+        }
+    }
+}
+
+/// How a series is drawn.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Marker {
+    /// A polyline.
+    Line,
+    /// Dots only.
+    Points,
+    /// A polyline with a dot at each point.
+    LinePoints,
+    /// A dashed polyline (targets and exact curves).
+    Dashed,
+}
+
+/// One named series.
+#[derive(Debug, Clone)]
+pub struct Series {
+    /// Legend name.
+    pub name: String,
+    /// `(x, y)` points in x order.
+    pub points: Vec<(f64, f64)>,
+    /// A `(lo, hi)` interval per point (drawn as error bars), or empty.
+    pub intervals: Vec<(f64, f64)>,
+    /// How it is drawn.
+    pub marker: Marker,
+}
+
+impl Series {
+    /// A series without intervals.
+    #[must_use]
+    pub fn new(name: &str, points: Vec<(f64, f64)>, marker: Marker) -> Self {
+        Self {
+            name: name.to_owned(),
+            points,
+            intervals: Vec::new(),
+            marker,
+        }
+    }
+}
+
+/// A horizontal reference line (a threshold, an expected level), dashed and in the legend.
+#[derive(Debug, Clone)]
+pub struct Reference {
+    /// Legend name, e.g. `α = 1e-4`.
+    pub name: String,
+    /// Its height in y's unit.
+    pub y: f64,
+}
+
+/// A chart of series against two axes.
+#[derive(Debug, Clone)]
+pub struct LineChart {
+    /// Title above the plot.
+    pub title: String,
+    /// Horizontal axis.
+    pub x: Axis,
+    /// Vertical axis.
+    pub y: Axis,
+    /// The series, coloured in order.
+    pub series: Vec<Series>,
+    /// Horizontal references.
+    pub references: Vec<Reference>,
+    /// Width and height in pixels.
+    pub size: (u32, u32),
+}
+
+/// Series colours in order (cycled): Tableau 10, distinguishable in print.
+pub const PALETTE: [RGBColor; 8] = [
+    RGBColor(31, 119, 180),
+    RGBColor(255, 127, 14),
+    RGBColor(44, 160, 44),
+    RGBColor(214, 39, 40),
+    RGBColor(148, 103, 189),
+    RGBColor(140, 86, 75),
+    RGBColor(227, 119, 194),
+    RGBColor(23, 190, 207),
+];
+
+/// A tick value, short: `0.001` → `1e-3`, `250` → `250`.
+pub(crate) fn tick(v: f64) -> String {
+    let a = v.abs();
+    if a == 0.0 {
+        "0".into()
+    } else if !(1e-3..1e5).contains(&a) {
+        let s = format!("{v:.0e}");
+        s.replace("e-0", "e-").replace("e0", "")
+    } else {
+        let s = format!("{v:.4}");
+        s.trim_end_matches('0').trim_end_matches('.').to_owned()
+    }
+}
+
+impl LineChart {
+    fn xs(&self) -> impl Iterator<Item = f64> + '_ {
+        self.series.iter().flat_map(|s| s.points.iter().map(|p| p.0))
+    }
+    fn ys(&self) -> impl Iterator<Item = f64> + '_ {
+        let points = self.series.iter().flat_map(|s| s.points.iter().map(|p| p.1));
+        let bars = self
+            .series
+            .iter()
+            .flat_map(|s| s.intervals.iter().flat_map(|i| [i.0, i.1]));
+        points.chain(bars).chain(self.references.iter().map(|r| r.y))
+    }
+
+    fn plot<DB: DrawingBackend, X, Y>(
+        &self,
+        root: &DrawingArea<DB, Shift>,
+        x: X,
+        y: Y,
+    ) -> Result<(), String>
+    where
+        X: AsRangedCoord<Value = f64>,
+        Y: AsRangedCoord<Value = f64>,
+        X::CoordDescType: ValueFormatter<f64>,
+        Y::CoordDescType: ValueFormatter<f64>,
+    {
+        let mut chart = ChartBuilder::on(root)
+            .caption(&self.title, (FONT, TITLE_PX))
+            .margin(12)
+            .x_label_area_size(44)
+            .y_label_area_size(64)
+            .build_cartesian_2d(x, y)
+            .map_err(err)?;
+        chart
+            .configure_mesh()
+            .x_desc(&self.x.label)
+            .y_desc(&self.y.label)
+            .label_style((FONT, LABEL_PX - 2))
+            .axis_desc_style((FONT, LABEL_PX))
+            .x_label_formatter(&|v| tick(*v))
+            .y_label_formatter(&|v| tick(*v))
+            .light_line_style(RGBColor(238, 238, 238))
+            .bold_line_style(RGBColor(215, 215, 215))
+            .draw()
+            .map_err(err)?;
+        for (k, s) in self.series.iter().enumerate() {
+            let c = PALETTE[k % PALETTE.len()];
+            let pts = s.points.clone();
+            let anno = match s.marker {
+                Marker::Points => chart
+                    .draw_series(pts.iter().map(|&p| Circle::new(p, 2, c.filled())))
+                    .map_err(err)?,
+                Marker::Dashed => chart
+                    .draw_series(DashedLineSeries::new(pts, 6, 4, c.stroke_width(2)))
+                    .map_err(err)?,
+                Marker::Line | Marker::LinePoints => {
+                    if s.marker == Marker::LinePoints {
+                        chart
+                            .draw_series(pts.iter().map(|&p| Circle::new(p, 3, c.filled())))
+                            .map_err(err)?;
+                    }
+                    chart
+                        .draw_series(LineSeries::new(pts, c.stroke_width(2)))
+                        .map_err(err)?
+                }
+            };
+            anno.label(&s.name).legend(move |(x, y)| {
+                PathElement::new(vec![(x, y), (x + 20, y)], c.stroke_width(2))
+            });
+            let bars = s.points.iter().zip(&s.intervals);
+            chart
+                .draw_series(
+                    bars.map(|(p, i)| ErrorBar::new_vertical(p.0, i.0, p.1, i.1, c.stroke_width(1), 6)),
+                )
+                .map_err(err)?;
+        }
+        let (x0, x1) = self.x.span(self.xs());
+        for r in &self.references {
+            let line = vec![(x0, r.y), (x1, r.y)];
+            chart
+                .draw_series(DashedLineSeries::new(line, 8, 5, BLACK.stroke_width(1)))
+                .map_err(err)?
+                .label(&r.name)
+                .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], BLACK.stroke_width(1)));
+        }
+        if self.series.len() + self.references.len() > 1 {
+            chart
+                .configure_series_labels()
+                .label_font((FONT, LABEL_PX - 2))
+                .background_style(WHITE.mix(0.85))
+                .border_style(BLACK)
+                .position(SeriesLabelPosition::UpperRight)
+                .draw()
+                .map_err(err)?;
+        }
+        Ok(())
+    }
+}
+
+impl Figure for LineChart {
+    fn size(&self) -> (u32, u32) {
+        self.size
+    }
+
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), String> {
+        let (x0, x1) = self.x.span(self.xs());
+        let (y0, y1) = self.y.span(self.ys());
+        match (self.x.log, self.y.log) {
+            (false, false) => self.plot(root, x0..x1, y0..y1),
+            (true, false) => self.plot(root, (x0..x1).log_scale(), y0..y1),
+            (false, true) => self.plot(root, x0..x1, (y0..y1).log_scale()),
+            (true, true) => self.plot(root, (x0..x1).log_scale(), (y0..y1).log_scale()),
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn ticks_are_short() {
+        assert_eq!(tick(0.001), "0.001");
+        assert_eq!(tick(1e-4), "1e-4");
+        assert_eq!(tick(250.0), "250");
+        assert_eq!(tick(0.25), "0.25");
+        assert_eq!(tick(0.0), "0");
+    }
+
+    #[test]
+    fn a_chart_draws_its_series_in_colour_and_its_labels_in_svg() {
+        let chart = LineChart {
+            title: "t".into(),
+            x: Axis::log("cost (taps)"),
+            y: Axis::linear("error (RMSE)"),
+            series: vec![
+                Series::new("a", vec![(1.0, 1.0), (100.0, 0.5)], Marker::LinePoints),
+                Series::new("b", vec![(1.0, 0.2), (100.0, 0.1)], Marker::Dashed),
+            ],
+            references: vec![Reference {
+                name: "level".into(),
+                y: 0.3,
+            }],
+            size: (400, 300),
+        };
+        let px = super::super::rgb_pixels(&chart).unwrap();
+        let blue = px.chunks(3).filter(|p| p == &[31, 119, 180]).count();
+        assert!(blue > 50, "{blue}");
+        let svg = super::super::svg_text(&chart).unwrap();
+        for text in ["cost (taps)", "error (RMSE)", "\na\n", "\nb\n", "\nlevel\n", "\n100\n"] {
+            assert!(svg.contains(text), "{text} missing");
+        }
+    }
+}
