@@ -12,5 +12,6 @@
 pub mod checkout;
 pub mod dataset;
 pub mod figure;
+pub mod html;
 pub mod shader;
 pub mod validate;

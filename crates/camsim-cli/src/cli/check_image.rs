@@ -5,7 +5,7 @@
 
 use super::oracle::{load_layered, write_oracle_exr};
 use super::{CliError, EXIT_FAIL, EXIT_OK};
-use camsim::io::{ExrHeader, IoError, SampleType, read_exr, write_exr_channels, write_heat_png};
+use camsim::io::{ExrHeader, IoError, SampleType, read_exr, write_exr_channels};
 use camsim::ops::{
     CheckImage, ImageCheck, JudgeModel, JudgedImage, ParamError, Precomputed,
     accumulator_from_name, rays_from_name,
@@ -39,7 +39,8 @@ pub struct CheckImageArgs {
     /// Family-wise significance level, in [1e-12, 0.5]; default 1e-4.
     #[arg(long)]
     pub alpha: Option<f64>,
-    /// Directory for zscore.exr, error.exr, expected.exr and zscore.png (created if absent).
+    /// Directory for zscore.exr, error.exr, expected.exr, the figures verdict.png/svg (observed |
+    /// expected | signed score) and pvalues.png/svg, and index.html (created if absent).
     #[arg(long)]
     pub out: Option<PathBuf>,
     /// Loosest relative tolerance of the oracle, in [1e-9, 1e-2]; default 1e-5. The judge starts
@@ -141,8 +142,16 @@ fn rgb_planes(img: &[[f64; 3]]) -> Vec<(&'static str, Vec<f32>)> {
 }
 
 /// The files `--out DIR` receives (`write_diagnostics`, plus `expected.exr` for check-image).
-pub(crate) const DIAGNOSTIC_FILES: [&str; 4] =
-    ["zscore.exr", "error.exr", "zscore.png", "expected.exr"];
+pub(crate) const DIAGNOSTIC_FILES: [&str; 8] = [
+    "zscore.exr",
+    "error.exr",
+    "expected.exr",
+    "verdict.png",
+    "verdict.svg",
+    "pvalues.png",
+    "pvalues.svg",
+    "index.html",
+];
 
 /// Refuse a `--out DIR` whose diagnostics would land on one of `inputs`.
 pub(crate) fn refuse_diagnostics_over_inputs(
@@ -155,12 +164,14 @@ pub(crate) fn refuse_diagnostics_over_inputs(
     super::refuse_overwriting_inputs(&outputs, inputs)
 }
 
-/// Write z-score and error images, and a heat map of the channel-wise max |z|.
+/// Write z-score and error images and the verdict's figures (`images` named `names`, the
+/// signed score, the p-value histogram); returns the figures' paths.
 pub(crate) fn write_diagnostics(
     dir: &Path,
     v: &Verdict,
-    error: &[[f64; 3]],
-) -> Result<(), CliError> {
+    images: [&[[f64; 3]]; 2],
+    names: [&str; 2],
+) -> Result<Vec<PathBuf>, CliError> {
     std::fs::create_dir_all(dir)
         .map_err(|e| CliError::Runtime(format!("--out {}: {e}", dir.display())))?;
     let rt = |e: IoError| CliError::Runtime(e.to_string());
@@ -174,26 +185,14 @@ pub(crate) fn write_diagnostics(
             &ExrHeader::default(),
         )
     };
-    write_rgb("zscore.exr", &v.z_image).map_err(rt)?;
-    write_rgb("error.exr", error).map_err(rt)?;
-    let worst: Vec<f64> = v
-        .z_image
+    let error: Vec<[f64; 3]> = images[0]
         .iter()
-        .map(|z| {
-            z.iter()
-                .copied()
-                .max_by(|a, b| a.abs().total_cmp(&b.abs()))
-                .unwrap_or(0.0)
-        })
+        .zip(images[1])
+        .map(|(a, b)| std::array::from_fn(|c| a[c] - b[c]))
         .collect();
-    write_heat_png(
-        &dir.join("zscore.png"),
-        v.width,
-        v.height,
-        &worst,
-        v.z_threshold,
-    )
-    .map_err(rt)
+    write_rgb("zscore.exr", &v.z_image).map_err(rt)?;
+    write_rgb("error.exr", &error).map_err(rt)?;
+    camsim_lab::figure::write_verdict_figures(dir, v, images, names).map_err(rt)
 }
 
 /// Run `camsim check-image`.
@@ -268,14 +267,10 @@ pub fn run(args: &CheckImageArgs) -> Result<i32, CliError> {
         print_fit(r);
     });
     if let Some(dir) = &args.out {
-        let error: Vec<[f64; 3]> = files[0]
-            .rgb
-            .iter()
-            .zip(&judged.expected.mean)
-            .map(|(a, b)| std::array::from_fn(|c| a[c] - b[c]))
-            .collect();
-        write_diagnostics(dir, &r.verdict, &error)?;
+        let images = [files[0].rgb.as_slice(), judged.expected.mean.as_slice()];
+        let figures = write_diagnostics(dir, &r.verdict, images, ["observed", "expected"])?;
         write_oracle_exr(&dir.join("expected.exr"), &judged.expected, &sha)?;
+        super::html::check_image_report(dir, &r.verdict, &figures)?;
         if !args.json {
             println!("diagnostics in {}", dir.display());
         }

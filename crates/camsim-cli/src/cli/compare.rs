@@ -61,7 +61,8 @@ pub struct CompareArgs {
     /// B's variance comes from this many batch means, 2..=1048576. Default: the spp.
     #[arg(long)]
     pub batches_b: Option<u32>,
-    /// Directory for zscore.exr, error.exr and zscore.png.
+    /// Directory for zscore.exr, error.exr, the figures verdict.png/svg (A | B | signed score)
+    /// and pvalues.png/svg, and index.html.
     #[arg(long)]
     pub out: Option<PathBuf>,
     /// Print the result as one JSON document (the verdict's fields flat, the statistic and the
@@ -214,13 +215,8 @@ pub fn run(args: &CompareArgs) -> Result<i32, CliError> {
         print_verdict(v, result.statistic == "bounded", ["A", "B"]);
     }
     if let Some(dir) = &args.out {
-        let error: Vec<[f64; 3]> = a
-            .rgb
-            .iter()
-            .zip(&b.rgb)
-            .map(|(x, y)| std::array::from_fn(|c| x[c] - y[c]))
-            .collect();
-        write_diagnostics(dir, v, &error)?;
+        let figures = write_diagnostics(dir, v, [&a.rgb, &b.rgb], ["A", "B"])?;
+        super::html::check_image_report(dir, v, &figures)?;
     }
     Ok(if v.passed { EXIT_OK } else { EXIT_FAIL })
 }

@@ -10,6 +10,8 @@ pub mod dataset;
 mod export;
 mod grain;
 mod hash;
+mod html;
+mod progress;
 pub mod oracle;
 mod poisson;
 mod post;

@@ -272,10 +272,12 @@ pub fn run(args: &ValidateArgs) -> Result<i32, CliError> {
         .map_err(|e| CliError::Runtime(format!("writing the report to {}: {e}", out.display())))?;
     validate::write_plots_for(&out, args.seed, &options.groups)
         .map_err(|e| CliError::Runtime(format!("writing plots to {}: {e}", out.display())))?;
+    let html = super::html::validate_report(&out, &report)?;
     if !args.json {
         println!(
-            "report: {} (plots beside it)",
-            out.join("report.json").display()
+            "report: {} and {} (figures beside them)",
+            out.join("report.json").display(),
+            html.display()
         );
     }
     Ok(if report.passed { EXIT_OK } else { EXIT_FAIL })

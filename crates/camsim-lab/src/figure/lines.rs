@@ -126,6 +126,20 @@ pub struct LineChart {
     pub references: Vec<Reference>,
     /// Width and height in pixels.
     pub size: (u32, u32),
+    /// Where the legend goes (clear of the data).
+    pub legend: Legend,
+}
+
+/// A legend's corner of the plot.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Legend {
+    /// Top right (curves that fall).
+    #[default]
+    UpperRight,
+    /// Bottom right (curves that rise).
+    LowerRight,
+    /// Top left.
+    UpperLeft,
 }
 
 /// Series colours in order (cycled): Tableau 10, distinguishable in print.
@@ -244,7 +258,11 @@ impl LineChart {
                 .label_font((FONT, LABEL_PX - 2))
                 .background_style(WHITE.mix(0.85))
                 .border_style(BLACK)
-                .position(SeriesLabelPosition::UpperRight)
+                .position(match self.legend {
+                    Legend::UpperRight => SeriesLabelPosition::UpperRight,
+                    Legend::LowerRight => SeriesLabelPosition::LowerRight,
+                    Legend::UpperLeft => SeriesLabelPosition::UpperLeft,
+                })
                 .draw()
                 .map_err(err)?;
         }
@@ -297,6 +315,7 @@ mod tests {
                 y: 0.3,
             }],
             size: (400, 300),
+            legend: Legend::default(),
         };
         let px = super::super::rgb_pixels(&chart).unwrap();
         let blue = px.chunks(3).filter(|p| p == &[31, 119, 180]).count();

@@ -9,10 +9,12 @@ mod heat;
 mod hist;
 mod lines;
 mod svg_raster;
+mod verdict;
 
 pub use heat::{ColourScale, HeatFigure, HeatPanel, Raster};
 pub use hist::Histogram;
-pub use lines::{Axis, LineChart, Marker, Reference, Series};
+pub use verdict::write_verdict_figures;
+pub use lines::{Axis, Legend, LineChart, Marker, PALETTE, Reference, Series};
 
 use camsim::io::{IoError, PngColor, write_bytes_atomic, write_png8};
 use plotters::coord::Shift;
@@ -25,6 +27,9 @@ pub(crate) const FONT: &str = "sans-serif";
 /// Title, label and tick sizes in pixels.
 pub(crate) const TITLE_PX: u32 = 18;
 pub(crate) const LABEL_PX: u32 = 14;
+
+/// The first line of every SVG figure.
+pub const SVG_FIRST_LINE: &str = "<!-- camsim figure -->";
 
 static DEJAVU_SANS: &[u8] = include_bytes!("../../assets/fonts/DejaVuSans.ttf");
 
@@ -77,10 +82,12 @@ pub fn rgb_pixels(fig: &impl Figure) -> Result<Vec<u8>, String> {
 /// The backend's message.
 pub fn svg_text(fig: &impl Figure) -> Result<String, String> {
     register_font();
-    svg_raster::render(fig.size(), |root| {
+    let svg = svg_raster::render(fig.size(), |root| {
         root.fill(&WHITE).map_err(err)?;
         fig.draw(root)
-    })
+    })?;
+    // A first line of its own: atomic writes replace only a file with camsim's first line.
+    Ok(format!("{SVG_FIRST_LINE}\n{svg}"))
 }
 
 /// Write `STEM.png` and `STEM.svg` (atomically); returns both paths.
@@ -92,7 +99,13 @@ pub fn write_figure(stem: &Path, fig: &impl Figure) -> Result<[PathBuf; 2], IoEr
         path: stem.display().to_string(),
         message,
     };
-    let (png, svg) = (stem.with_extension("png"), stem.with_extension("svg"));
+    // Appended, not `with_extension`: stems hold dots (`aperture-8-gon-rot22.5-sq0.8-heat`).
+    let with = |ext: &str| {
+        let mut name = stem.as_os_str().to_owned();
+        name.push(ext);
+        PathBuf::from(name)
+    };
+    let (png, svg) = (with(".png"), with(".svg"));
     let (w, h) = fig.size();
     write_png8(&png, w, h, PngColor::Rgb, &rgb_pixels(fig).map_err(format)?)?;
     write_bytes_atomic(&svg, svg_text(fig).map_err(format)?.as_bytes())?;

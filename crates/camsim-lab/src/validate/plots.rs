@@ -5,7 +5,7 @@
 
 use super::aperture::built_in_shapes;
 use crate::figure::{
-    Axis, ColourScale, HeatFigure, HeatPanel, LineChart, Marker, Raster, Reference, Series,
+    Axis, ColourScale, HeatFigure, HeatPanel, Legend, LineChart, Marker, Raster, Reference, Series,
     write_figure,
 };
 use camsim::io::{IoError, write_atomic};
@@ -81,6 +81,7 @@ fn scatter(title: &str, name: &str, points: Vec<(f64, f64)>, extent: f64, unit: 
         series: vec![Series::new(name, points, Marker::Points)],
         references: Vec::new(),
         size: SQUARE_SIZE,
+        legend: Legend::UpperRight,
     }
 }
 
@@ -92,9 +93,9 @@ fn apertures(dir: &Path, seed: u64) -> Result<(), IoError> {
         let extent = b.min.abs().max(b.max.abs()).max_element() * 1.05;
         let span = |label: &str| (-extent, extent, format!("{label} (aperture radii)"));
         let heat = HeatFigure {
-            title: format!("Aperture `{name}`: density of {HEAT_SAMPLES} exact-map samples"),
+            title: format!("Aperture {name}: sample density"),
             panels: vec![HeatPanel {
-                caption: format!("{HEAT_CELLS}×{HEAT_CELLS} cells; outline = the shape"),
+                caption: format!("{HEAT_SAMPLES} samples, {HEAT_CELLS}² cells; line = outline"),
                 grid: (HEAT_CELLS, HEAT_CELLS),
                 raster: Raster::Scalar {
                     values: relative_density(&aperture, seed, extent),
@@ -113,7 +114,7 @@ fn apertures(dir: &Path, seed: u64) -> Result<(), IoError> {
             .map(|i| aperture.map_uniform(uniform_pair(seed ^ 1, i)))
             .map(|p| (p.x, p.y))
             .collect();
-        let title = format!("Aperture `{name}`: {SCATTER_SAMPLES} samples");
+        let title = format!("Aperture {name}: {SCATTER_SAMPLES} samples");
         let chart = scatter(&title, "samples", points, extent, "aperture radii");
         write_figure(&dir.join(format!("aperture-{name}-scatter")), &chart)?;
     }
@@ -161,6 +162,7 @@ fn poisson(dir: &Path, seed: u64) -> Result<(), IoError> {
                 y: 1.0,
             }],
             size: LINE_SIZE,
+            legend: Legend::LowerRight,
         };
         write_figure(&dir.join(format!("poisson-{d}-spectrum")), &chart)?;
     }
@@ -189,7 +191,7 @@ fn shutter_cdf(case: &ShutterCase, seed: u64) -> LineChart {
     let target = empirical.iter().map(|&(x, _)| (x, case.target.cdf(x))).collect();
     let kind = if case.expect_reject { "power twin" } else { "sampler" };
     LineChart {
-        title: format!("Shutter `{}` ({kind}): CDF of opening times", case.name),
+        title: format!("Shutter {} ({kind}): CDF", case.name),
         x: Axis::linear("time t (s)"),
         y: Axis::linear("cumulative probability F(t) (1)").over(0.0, 1.0),
         series: vec![
@@ -198,6 +200,7 @@ fn shutter_cdf(case: &ShutterCase, seed: u64) -> LineChart {
         ],
         references: Vec::new(),
         size: LINE_SIZE,
+        legend: Legend::LowerRight,
     }
 }
 
