@@ -82,6 +82,13 @@ struct VerifyArgs {
     /// `problems` as sentences, `clean`) instead of the text lines.
     #[arg(long)]
     json: bool,
+    /// Also write an HTML report (failures first, per-item checksums and previews embedded) to
+    /// `DIR/index.html`; DIR must be outside the dataset folder.
+    #[arg(long, value_name = "DIR")]
+    html: Option<PathBuf>,
+    /// No progress spinner (it is drawn only on a terminal anyway).
+    #[arg(long)]
+    quiet: bool,
 }
 
 #[derive(Debug, Args)]
@@ -235,7 +242,21 @@ fn run_verify(a: &VerifyArgs) -> Result<i32, CliError> {
         rerender: a.rerender,
         allow_partial: a.allow_partial,
     };
+    if let Some(h) = &a.html
+        && h.starts_with(&a.dir)
+    {
+        return Err(CliError::BadInput(format!(
+            "--html {} is inside the dataset folder (it would be an extra file there)",
+            h.display()
+        )));
+    }
+    let spinner = super::progress::Bar::spinner("verifying", a.quiet);
     let report = in_pool(a.threads, || dataset::verify(&a.dir, &options)).map_err(dataset_error)?;
+    drop(spinner);
+    if let Some(h) = &a.html {
+        let path = super::html::verify_report(h, &a.dir, &report)?;
+        eprintln!("report: {}", path.display());
+    }
     if a.json {
         let problems: Vec<String> = report.problems.iter().map(ToString::to_string).collect();
         let json = serde_json::json!({

@@ -147,3 +147,68 @@ pub(super) fn suite_report(
     };
     write(dir, &page).map_err(rt)
 }
+
+/// Previews embedded per page at most (data URIs keep the page self-contained).
+const MAX_PREVIEWS: usize = 48;
+
+/// `dataset verify --html DIR`: problems first, then one row per listed file with its SHA-256
+/// and size, and the items' PNG previews embedded.
+pub(super) fn verify_report(
+    out: &Path,
+    dataset: &Path,
+    report: &camsim_lab::dataset::VerifyReport,
+) -> Result<PathBuf, CliError> {
+    use base64::Engine;
+    let mut rows: Vec<Row> = report
+        .problems
+        .iter()
+        .map(|p| Row {
+            group: "problem".into(),
+            name: p.to_string(),
+            passed: false,
+            ..Row::default()
+        })
+        .collect();
+    let mut images = Vec::new();
+    for item in &report.entries {
+        for f in &item.files {
+            let bad = report.problems.iter().any(|p| p.to_string().contains(&f.path));
+            rows.push(Row {
+                group: format!("item {}", item.id),
+                name: f.path.clone(),
+                statistic: Some(f.size_bytes as f64),
+                passed: !bad,
+                detail: format!("{} sha256 {}", f.kind, f.sha256),
+                ..Row::default()
+            });
+            if f.path.ends_with(".png") && images.len() < MAX_PREVIEWS {
+                if let Ok(bytes) = std::fs::read(dataset.join(&f.path)) {
+                    images.push(Image {
+                        src: format!(
+                            "data:image/png;base64,{}",
+                            base64::engine::general_purpose::STANDARD.encode(bytes)
+                        ),
+                        caption: format!("item {}: {}", item.id, f.path),
+                    });
+                }
+            }
+        }
+    }
+    let page = Page {
+        title: format!("camsim dataset verify {}", dataset.display()),
+        passed: report.is_clean(),
+        headline: format!(
+            "{} items, {} files re-hashed, {} re-rendered, {} problems (statistic column: size in bytes)",
+            report.items,
+            report.files_checked,
+            report.rerendered.len(),
+            report.problems.len()
+        ),
+        rows,
+        images,
+        notes: Vec::new(),
+        run: RunInfo::here(),
+    };
+    camsim::io::create_dir_all(out).map_err(rt)?;
+    write(out, &page).map_err(rt)
+}

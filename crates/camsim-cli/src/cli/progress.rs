@@ -25,6 +25,21 @@ impl Bar {
         Self(Some(bar))
     }
 
+    /// A spinner with the elapsed time for work that reports no steps.
+    pub(super) fn spinner(what: &str, quiet: bool) -> Self {
+        if quiet || !std::io::stderr().is_terminal() {
+            return Self(None);
+        }
+        let bar = ProgressBar::with_draw_target(None, ProgressDrawTarget::stderr());
+        let template = format!("{{spinner}} {what} {{elapsed}}");
+        bar.set_style(
+            ProgressStyle::with_template(&template)
+                .unwrap_or_else(|_| ProgressStyle::default_spinner()),
+        );
+        bar.enable_steady_tick(std::time::Duration::from_millis(200));
+        Self(Some(bar))
+    }
+
     /// One more step done; `msg` names it.
     pub(super) fn step(&self, msg: &str) {
         if let Some(b) = &self.0 {
@@ -41,12 +56,6 @@ impl Bar {
         }
     }
 
-    /// Set the length (when it is known only after planning).
-    pub(super) fn set_len(&self, len: u64) {
-        if let Some(b) = &self.0 {
-            b.set_length(len);
-        }
-    }
 }
 
 impl Drop for Bar {

@@ -1,6 +1,8 @@
 //! `camsim validate`: run the built-in statistical validation suite.
 
-use super::{CliError, EXIT_FAIL, EXIT_OK, check_range};
+use super::progress::Bar;
+use super::{CliError, EXIT_FAIL, EXIT_OK, check_range, html};
+use camsim_lab::html::Row;
 use camsim_lab::shader::study::report::{StudySize, run_all};
 use camsim_lab::shader::study::scenes::default_data_dir;
 use camsim_lab::validate::{self, ValidateOptions};
@@ -102,6 +104,9 @@ pub struct ValidateArgs {
     /// inconsistent with α (binomial tail < 1e-3).
     #[arg(long, value_name = "K")]
     false_alarm_seeds: Option<u64>,
+    /// No progress bar (it is drawn only on a terminal anyway).
+    #[arg(long)]
+    quiet: bool,
 }
 
 /// `validation/out/` of the data root (git-ignored in a checkout), not of the working directory:
@@ -130,13 +135,43 @@ fn run_calibration(args: &ValidateArgs) -> Result<i32, CliError> {
     };
     options.scene_dir = root.join("data/scenes");
     select_calibration(&mut options, &args.scenes, args.study)?;
+    let rows = options.scenes.len() * options.samplers.len() * options.spp.len()
+        + options.power_scenes.len() * options.distortions.len() * options.power_spp.len();
+    let bar = Bar::new(rows as u64, "rows", args.quiet);
     let report = calibration::run(
         &options,
         calibration::JUDGE_LABEL,
         &calibration::rejects,
-        &mut |line| eprintln!("{line}"),
+        &mut |line| {
+            bar.println(line);
+            bar.step("");
+        },
     );
-    publish(args, "calibration", &report.markdown(), &report)?;
+    drop(bar);
+    let md = report.markdown();
+    let out = publish(args, "calibration", &md, &report)?;
+    let figures = out.join("figures");
+    validate::write_calibration_figures(&figures, &report)
+        .map_err(|e| CliError::Runtime(e.to_string()))?;
+    let checks = report
+        .rates
+        .iter()
+        .map(|r| Row {
+            group: r.scene.clone(),
+            name: format!("{} {} spp α = {}", r.sampler, r.spp, r.alpha),
+            statistic: Some(f64::from(r.rejections) / f64::from(r.trials)),
+            p_value: Some(r.p_binomial),
+            threshold: Some(calibration::CONSISTENCY_LEVEL),
+            passed: r.consistent,
+            detail: format!("{}/{} rejected, 95 % CI [{:.4}, {:.4}]", r.rejections, r.trials, r.interval.0, r.interval.1),
+        })
+        .chain(report.errors.iter().map(|e| Row {
+            group: "errors".into(),
+            name: e.clone(),
+            ..Row::default()
+        }))
+        .collect();
+    html::suite_report(&out, "camsim validate --suite calibration", checks, &figures, &md)?;
     Ok(if report.calibrated() {
         EXIT_OK
     } else {
@@ -145,13 +180,13 @@ fn run_calibration(args: &ValidateArgs) -> Result<i32, CliError> {
 }
 
 /// Print `md` and write `STEM.md` and `STEM.json` (the report) to `--out` (default
-/// [`default_out`]), atomically.
+/// [`default_out`]), atomically; returns the folder.
 fn publish(
     args: &ValidateArgs,
     stem: &str,
     md: &str,
     report: &impl serde::Serialize,
-) -> Result<(), CliError> {
+) -> Result<PathBuf, CliError> {
     let json = serde_json::to_string_pretty(report)
         .map_err(|e| CliError::Runtime(format!("serialising the report: {e}")))?;
     if args.json {
@@ -166,7 +201,7 @@ fn publish(
         camsim::io::write_bytes_atomic(&out.join(format!("{stem}.{ext}")), bytes)
             .map_err(|e| CliError::Runtime(e.to_string()))?;
     }
-    Ok(())
+    Ok(out)
 }
 
 fn run_compare(args: &ValidateArgs) -> Result<i32, CliError> {
@@ -183,8 +218,30 @@ fn run_compare(args: &ValidateArgs) -> Result<i32, CliError> {
         StudyArg::FalseAlarm => options.power_scenes.clear(),
         StudyArg::Power => options.scenes.clear(),
     }
-    let report = compare_study::run(&options, &mut |line| eprintln!("{line}"));
-    publish(args, "compare", &report.markdown(), &report)?;
+    let cells = options.scenes.len() * options.spp_pairs.len()
+        + options.power_scenes.len() * options.distortions.len() * options.power_spp.len();
+    let bar = Bar::new(cells as u64, "rows", args.quiet);
+    let report = compare_study::run(&options, &mut |line| {
+        bar.println(line);
+        bar.step("");
+    });
+    drop(bar);
+    let md = report.markdown();
+    let out = publish(args, "compare", &md, &report)?;
+    let checks = report
+        .rates
+        .iter()
+        .map(|r| Row {
+            group: r.scene.clone(),
+            name: format!("{} {}+{} spp α = {}", r.statistic, r.spp_a, r.spp_b, r.alpha),
+            statistic: Some(f64::from(r.rejections) / f64::from(r.trials)),
+            p_value: Some(r.p_upper),
+            threshold: Some(camsim_lab::validate::calibration::CONSISTENCY_LEVEL),
+            passed: r.consistent || r.statistic != "bounded",
+            detail: format!("{}/{} rejected, 95 % CI [{:.4}, {:.4}]", r.rejections, r.trials, r.interval.0, r.interval.1),
+        })
+        .collect();
+    html::suite_report(&out, "camsim validate --suite compare", checks, &out.join("figures"), &md)?;
     Ok(if report.bounded_calibrated() {
         EXIT_OK
     } else {
@@ -260,7 +317,9 @@ pub fn run(args: &ValidateArgs) -> Result<i32, CliError> {
     if let Some(k) = args.false_alarm_seeds {
         return false_alarm(&options, k, &out);
     }
+    let spinner = Bar::spinner("validation checks", args.quiet);
     let report = validate::run(&options);
+    drop(spinner);
     if args.json {
         let json = serde_json::to_string_pretty(&report)
             .map_err(|e| CliError::Runtime(format!("serialising the report: {e}")))?;
@@ -298,8 +357,21 @@ fn run_shader(args: &ValidateArgs) -> Result<i32, CliError> {
         SizeArg::Full => StudySize::Full,
         SizeArg::Reduced => StudySize::Reduced,
     };
+    let spinner = Bar::spinner("shader studies", args.quiet);
     let summary = run_all(&out, &data, size).map_err(CliError::Runtime)?;
+    drop(spinner);
     print!("{}", summary.markdown);
+    let checks = summary
+        .checks
+        .iter()
+        .map(|(name, passed)| Row {
+            group: "shader".into(),
+            name: name.clone(),
+            passed: *passed,
+            ..Row::default()
+        })
+        .collect();
+    html::suite_report(&out, "camsim validate --suite shader", checks, &out.join("figures"), &summary.markdown)?;
     println!("tables and figures: {}", out.display());
     Ok(if summary.passed() { EXIT_OK } else { EXIT_FAIL })
 }

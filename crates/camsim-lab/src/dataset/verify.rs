@@ -68,6 +68,8 @@ pub struct VerifyReport {
     pub rerendered: Vec<u64>,
     /// Every problem, in a stable order.
     pub problems: Vec<Problem>,
+    /// The manifest's items as listed (for a report's per-item rows and previews).
+    pub entries: Vec<ItemEntry>,
 }
 
 impl VerifyReport {
@@ -87,6 +89,7 @@ pub fn verify(dir: &Path, options: &VerifyOptions) -> Result<VerifyReport, Datas
     let mut report = VerifyReport::default();
     let items = manifest_items(dir, &header, &mut report.problems)?;
     report.items = items.len() as u64;
+    report.entries.clone_from(&items);
 
     let per_item: Vec<(u64, Vec<Problem>)> = items
         .par_iter()

@@ -36,6 +36,7 @@
 
 mod aperture;
 pub mod calibration;
+mod calibration_figures;
 pub mod compare_study;
 pub mod false_alarm;
 pub mod mitsuba;
@@ -49,6 +50,7 @@ mod shutter;
 pub mod twins;
 
 pub use plots::{write_plots, write_plots_for};
+pub use calibration_figures::write_calibration_figures;
 pub use report::{Report, write_report};
 
 use camsim::sampling::rng::{hash_keys, hash_str};

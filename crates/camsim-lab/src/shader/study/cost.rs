@@ -14,7 +14,8 @@ pub(super) fn write_error_vs_cost(out: &Path, figs: &Path, r: &StudyResults) -> 
         "# Error against cost\n\nEach figure in `figures/` is log–log; the numbers are in the tables named.\n\n",
     );
     for (file, title, cost, error, series) in cost_figures(r) {
-        write_plot(&figs.join(&file), &series)?;
+        let plain_title = title.replace('`', "");
+        write_plot(&figs.join(&file), &plain_title, &series, cost, error)?;
         md.push_str(&format!("## {title}\n\n![{title}](figures/{file})\n\n{}\n\n| series | points (cost, error) |\n|---|---|\n", legend(&series, cost, error)));
         for s in &series {
             let pts: Vec<String> = s

@@ -12,8 +12,8 @@ use super::results::{StudyResults, run_studies};
 use super::summary::{checks, summary_markdown};
 use crate::shader::grain::properties::{PropertyCheck, markdown as grain_markdown};
 use crate::shader::hash::table::HashTable;
-use camsim::image::Image;
-use camsim::io::{IoError, write_atomic, write_heat_png, write_png_preview};
+use crate::figure::{ColourScale, HeatFigure, HeatPanel, Raster, write_figure};
+use camsim::io::{IoError, write_atomic};
 use serde::Serialize;
 use std::io::Write;
 use std::path::Path;
@@ -67,69 +67,46 @@ fn fmt_err(e: &SplitError) -> String {
 
 const ERR_HEAD: &str = "edge RMSE | edge max | interior RMSE | interior max | all RMSE";
 
-/// Write an RGB buffer as an sRGB PNG preview (clipped to [0, 1]).
-pub fn write_rgb_png(path: &Path, width: u32, height: u32, rgb: &[[f32; 3]]) -> Result<(), String> {
-    let img = Image::from_rgb(width, height, rgb.to_vec());
-    write_png_preview(path, &img).map_err(io_err)
-}
-
-/// Nearest-neighbour magnification of the image figures (the study scenes are 96 × 64 px).
-const FIGURE_SCALE: u32 = 4;
-
-/// `img` (`width × height`) magnified `FIGURE_SCALE` times by pixel replication.
-fn magnify<T: Copy>(width: u32, img: &[T]) -> Vec<T> {
-    let s = FIGURE_SCALE as usize;
-    img.chunks(width as usize)
-        .flat_map(|row| {
-            let wide: Vec<T> = row
-                .iter()
-                .flat_map(|&v| std::iter::repeat_n(v, s))
-                .collect();
-            std::iter::repeat_n(wide, s).flatten()
-        })
+/// Linear RGB as sRGB 8-bit (clipped to [0, 1]), the PNG preview's transfer.
+fn srgb8(rgb: &[[f32; 3]]) -> Vec<[u8; 3]> {
+    rgb.iter()
+        .map(|c| c.map(camsim::io::linear_to_srgb8))
         .collect()
 }
 
-/// Images side by side with a 2 px dark-grey gap.
-pub(super) fn side_by_side(
-    width: u32,
-    height: u32,
-    panels: &[Vec<[f32; 3]>],
-) -> (u32, Vec<[f32; 3]>) {
-    let gap = 2;
-    let total = panels.len() as u32 * width + (panels.len() as u32 - 1) * gap;
-    let mut out = vec![[0.2f32; 3]; (total * height) as usize];
-    for (p, img) in panels.iter().enumerate() {
-        let x0 = p as u32 * (width + gap);
-        for j in 0..height {
-            for i in 0..width {
-                out[(j * total + x0 + i) as usize] = img[(j * width + i) as usize];
-            }
-        }
-    }
-    (total, out)
-}
-
-/// A side-by-side figure, magnified `FIGURE_SCALE` times.
-pub(super) fn write_figure(
+/// Captioned images side by side (`width × height` each), with axes in pixels: `STEM.png/svg`
+/// where `path` is `STEM.png`.
+pub(super) fn write_panels(
     path: &Path,
+    title: &str,
     width: u32,
     height: u32,
-    rgb: &[[f32; 3]],
+    panels: &[(String, Vec<[f32; 3]>)],
 ) -> Result<(), String> {
-    let s = FIGURE_SCALE;
-    write_rgb_png(path, width * s, height * s, &magnify(width, rgb))
+    let grid = (width as usize, height as usize);
+    let fig = HeatFigure {
+        title: title.to_owned(),
+        panels: panels
+            .iter()
+            .map(|(caption, rgb)| HeatPanel::image(caption, grid, Raster::Rgb(srgb8(rgb))))
+            .collect(),
+        plot_px: 240,
+    };
+    write_figure(&path.with_extension(""), &fig)
+        .map(|_| ())
+        .map_err(io_err)
 }
 
 pub(super) fn to_f32(img: &[[f64; 3]]) -> Vec<[f32; 3]> {
     img.iter().map(|c| c.map(|v| v as f32)).collect()
 }
 
-/// Signed luminance error heat map, saturating at `limit`, magnified `FIGURE_SCALE` times.
+/// Signed luminance error heat map (`img` − `truth`, the channel mean), saturating at `limit`,
+/// with its colour bar: `STEM.png/svg` where `path` is `STEM.png`.
 pub(super) fn heat(
     path: &Path,
-    width: u32,
-    height: u32,
+    title: &str,
+    (width, height): (u32, u32),
     img: &[[f32; 3]],
     truth: &[[f64; 3]],
     limit: f64,
@@ -139,8 +116,22 @@ pub(super) fn heat(
         .zip(truth)
         .map(|(a, t)| (0..3).map(|c| f64::from(a[c]) - t[c]).sum::<f64>() / 3.0)
         .collect();
-    let (w, h) = (width * FIGURE_SCALE, height * FIGURE_SCALE);
-    write_heat_png(path, w, h, &magnify(width, &v), limit).map_err(io_err)
+    let fig = HeatFigure {
+        title: title.to_owned(),
+        panels: vec![HeatPanel::image(
+            "method − exact (red too bright, blue too dark)",
+            (width as usize, height as usize),
+            Raster::Scalar {
+                values: v,
+                scale: ColourScale::Diverging { limit },
+                bar_label: "signed error, mean of R, G, B (linear)".into(),
+            },
+        )],
+        plot_px: 384,
+    };
+    write_figure(&path.with_extension(""), &fig)
+        .map(|_| ())
+        .map_err(io_err)
 }
 
 /// Run every study and write everything to `out`; `data_dir` is the repository's `data/`.
@@ -333,21 +324,4 @@ pub(super) fn rates_rows(rates: &[TaaRate]) -> String {
             )
         })
         .collect()
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn magnify_replicates_each_pixel_into_a_square_block() {
-        let s = FIGURE_SCALE as usize;
-        let img = [1, 2, 3, 4, 5, 6]; // 3 × 2
-        let big = magnify(3, &img);
-        assert_eq!(big.len(), 6 * s * s);
-        for (k, v) in big.iter().enumerate() {
-            let (x, y) = (k % (3 * s), k / (3 * s));
-            assert_eq!(*v, img[(y / s) * 3 + x / s], "at ({x}, {y})");
-        }
-    }
 }

@@ -7,7 +7,7 @@ use super::dof::{
     study_kernels,
 };
 use super::motion::{MotionCase, MotionRow, TaaRate, TaaRow, motion_rows, taa_rows};
-use super::report::{StudySize, heat, side_by_side, to_f32, write_figure};
+use super::report::{StudySize, heat, to_f32, write_panels};
 use super::scenes::{DOF_SCENES, MOTION_SCENES, load};
 use crate::shader::grain::properties::{
     GrainCheckSize, PropertyCheck, boolean_grain_checks, seed_grain_checks,
@@ -157,7 +157,7 @@ fn dof_study(data_dir: &Path, figs: &Path, plan: &Plan) -> Result<DofResults, St
 /// disk16 | exact) and one error heat map per method shown.
 fn dof_figures(figs: &Path, name: &str, case: &DofCase) -> Result<(), String> {
     let (w, h) = (case.pinhole.width, case.pinhole.height);
-    let mut panels = vec![case.frame.rgb.clone()];
+    let mut panels = vec![("input: pinhole frame".to_owned(), case.frame.rgb.clone())];
     for (k, m) in [
         (KernelKind::Seed16, DofMethod::Naive),
         (KernelKind::Disk16, DofMethod::Naive),
@@ -165,13 +165,15 @@ fn dof_figures(figs: &Path, name: &str, case: &DofCase) -> Result<(), String> {
         (KernelKind::Disk16, DofMethod::ScatterGather),
     ] {
         let (img, _) = case.gather(k, m, 1.0);
+        let method = format!("{} {}", m.name(), k.name());
         let file = format!("dof_{name}_{}_{}_error.png", k.name(), m.name());
-        heat(&figs.join(file), w, h, &img, &case.truth, 0.25)?;
-        panels.push(img);
+        let title = format!("Gather DoF on {name}: {method} − exact");
+        heat(&figs.join(file), &title, (w, h), &img, &case.truth, 0.25)?;
+        panels.push((method, img));
     }
-    panels.push(to_f32(&case.truth));
-    let (tw, img) = side_by_side(w, h, &panels);
-    write_figure(&figs.join(format!("dof_{name}.png")), tw, h, &img)
+    panels.push(("exact (oracle)".into(), to_f32(&case.truth)));
+    let title = format!("Gather DoF on {name}: input, methods, exact");
+    write_panels(&figs.join(format!("dof_{name}.png")), &title, w, h, &panels)
 }
 
 struct MotionResults {
@@ -201,16 +203,17 @@ fn motion_study(data_dir: &Path, figs: &Path, plan: &Plan) -> Result<MotionResul
 /// per velocity-buffer method shown.
 fn motion_figures(figs: &Path, name: &str, case: &MotionCase) -> Result<(), String> {
     let (w, h) = (case.pinhole.width, case.pinhole.height);
-    let mut panels = vec![case.frame.rgb.clone()];
+    let mut panels = vec![("input: mid-shutter frame".to_owned(), case.frame.rgb.clone())];
     for m in [MotionMethod::Seed, MotionMethod::McGuire] {
         let (img, _) = case.blur(&MotionSettings::new(m));
         let file = format!("motion_{name}_{}_error.png", m.name());
-        heat(&figs.join(file), w, h, &img, &case.truth, 0.25)?;
-        panels.push(img);
+        let title = format!("Velocity-buffer blur on {name}: {} − exact", m.name());
+        heat(&figs.join(file), &title, (w, h), &img, &case.truth, 0.25)?;
+        panels.push((format!("{} (S = 15)", m.name()), img));
     }
     let taa = temporal_accumulate(&case.scene.layered, Jitter::Golden, History::Uniform, &[16]);
-    panels.push(to_f32(&taa[0]));
-    panels.push(to_f32(&case.truth));
-    let (tw, img) = side_by_side(w, h, &panels);
-    write_figure(&figs.join(format!("motion_{name}.png")), tw, h, &img)
+    panels.push(("TAA, 16 frames (golden)".into(), to_f32(&taa[0])));
+    panels.push(("exact time integral".into(), to_f32(&case.truth)));
+    let title = format!("Motion blur on {name}: input, methods, exact");
+    write_panels(&figs.join(format!("motion_{name}.png")), &title, w, h, &panels)
 }
