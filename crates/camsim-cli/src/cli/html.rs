@@ -194,6 +194,7 @@ pub(super) fn verify_report(
             }
         }
     }
+    rows.sort_by_key(|r| r.passed); // failures first, stable
     let page = Page {
         title: format!("camsim dataset verify {}", dataset.display()),
         passed: report.is_clean(),

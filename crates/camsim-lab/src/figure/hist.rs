@@ -56,7 +56,7 @@ impl Figure for Histogram {
             .configure_mesh()
             .disable_x_mesh()
             .x_desc(&self.x_label)
-            .y_desc("count (pixels per bin)")
+            .y_desc("count (entries per bin)")
             .label_style((FONT, LABEL_PX - 2))
             .axis_desc_style((FONT, LABEL_PX))
             .x_label_formatter(&|v| tick(*v))
