@@ -34,14 +34,14 @@ echo "Recorded by \`validation/reports/capture.sh\` on $(date -u +%Y-%m-%dT%H:%M
 echo >>"$OUT.tmp"
 export RAYON_NUM_THREADS=1
 capture "validate (default suite)" 8 "$CAMSIM" validate --out "$TMP/v"
-capture "validate --suite calibration --quick" 20 "$CAMSIM" validate --suite calibration --quick --out "$TMP/c"
-capture "validate --suite compare --quick" 20 "$CAMSIM" validate --suite compare --quick --out "$TMP/p"
+capture "validate --suite calibration --quick" 5 "$CAMSIM" validate --suite calibration --quick --out "$TMP/c"
+capture "validate --suite compare --quick" 4 "$CAMSIM" validate --suite compare --quick --out "$TMP/p"
 capture "validate --suite shader --size reduced" 8 "$CAMSIM" validate --suite shader --size reduced --out "$TMP/s"
 capture "dataset build" 10 "$CAMSIM" dataset build data/datasets/dof_pairs.json --out "$TMP/d"
-capture "dataset verify" 3 "$CAMSIM" dataset verify "$TMP/d" --allow-partial --rerender 4
+capture "dataset verify --rerender 2" 2 "$CAMSIM" dataset verify "$TMP/d" --allow-partial --rerender 2
 capture "render (demo scene, 4096 spp)" 8 "$CAMSIM" render --spp 4096 --out "$TMP/r.exr"
 "$CAMSIM" render --spp 4 --out "$TMP/small.exr" >/dev/null
-capture "oracle" 4 "$CAMSIM" oracle data/scenes/oracle_squeeze.json --out "$TMP/o.exr"
+capture "oracle" 1 "$CAMSIM" oracle data/scenes/oracle_squeeze.json --out "$TMP/o.exr"
 capture "grain --model boolean" 8 "$CAMSIM" grain "$TMP/small.exr" --model boolean --out "$TMP/g.exr"
 mv "$OUT.tmp" "$OUT"
 echo "wrote $OUT"
