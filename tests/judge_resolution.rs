@@ -51,6 +51,26 @@ fn verdicts(
         .collect()
 }
 
+/// `scene` rendered at `spp` with `seed` (f64 sums), judged against the oracles for that spp.
+fn judged_render(
+    scene: &Scene,
+    spp: u32,
+    seed: u64,
+    at: &[(u32, Vec<ExpectedImage>)],
+) -> Vec<Verdict> {
+    let img = render(
+        scene,
+        &RenderOptions {
+            spp: Some(spp),
+            seed: Some(seed),
+            ..RenderOptions::default()
+        },
+    );
+    let rgb: Vec<[f64; 3]> = img.rgb.iter().map(|p| p.map(f64::from)).collect();
+    let e = &at.iter().find(|(s, _)| *s == spp).unwrap().1;
+    verdicts(e, &rgb, spp, Accumulator::F64)
+}
+
 fn assert_agree(name: &str, v: &[Verdict]) {
     for (t, w) in STARTS.iter().zip(v) {
         println!(
@@ -88,17 +108,7 @@ fn the_aperture_twin_gets_one_verdict_at_every_starting_tolerance() {
         (256, 6),
         (1024, 1),
     ] {
-        let img = render(
-            &wider,
-            &RenderOptions {
-                spp: Some(spp),
-                seed: Some(seed),
-                ..RenderOptions::default()
-            },
-        );
-        let rgb: Vec<[f64; 3]> = img.rgb.iter().map(|p| p.map(f64::from)).collect();
-        let e = &at.iter().find(|(s, _)| *s == spp).unwrap().1;
-        let v = verdicts(e, &rgb, spp, Accumulator::F64);
+        let v = judged_render(&wider, spp, seed, &at);
         assert_agree(&format!("twin {spp} spp seed {seed}"), &v);
         failed += usize::from(!v[0].passed);
     }
@@ -116,4 +126,40 @@ fn the_mitsuba_reference_gets_one_verdict_at_every_starting_tolerance() {
     let v = verdicts(&oracles(&scene, 4096), &rgb, 4096, Accumulator::F32);
     assert_agree("mitsuba_dof_layers", &v);
     assert!(v[0].passed);
+}
+
+/// The moving scene `oracle_motion_box` (its moving pixels in closed form with proven bounds,
+/// `papers/layered-oracle.md` §4): a twin whose card moves 5 % faster at 256 spp (seeds 1–3) and
+/// 1024 spp (seed 1), and a correct render, get one verdict from every starting tolerance. (An
+/// aperture twin, even 20 % wider, is not caught on this 24×16 scene at these spp.)
+#[test]
+fn a_moving_scene_gets_one_verdict_at_every_starting_tolerance() {
+    let text = std::fs::read_to_string(repo("data/scenes/oracle_motion_box.json")).unwrap();
+    let nominal = Scene::from_json_str(&text).unwrap();
+    let wider =
+        Scene::from_json_str(&text.replace("[1.5, 0.0, 0.0]", "[1.575, 0.0, 0.0]")).unwrap();
+    let at = [
+        (256, oracles(&nominal, 256)),
+        (1024, oracles(&nominal, 1024)),
+    ];
+    for (_, e) in &at {
+        assert!(e.iter().all(|e| e.estimated_error_pixels == 0));
+    }
+    let mut failed = 0;
+    for (scene, spp, seed, twin) in [
+        (&wider, 256, 1, true),
+        (&wider, 256, 2, true),
+        (&wider, 256, 3, true),
+        (&wider, 1024, 1, true),
+        (&nominal, 256, 1, false),
+    ] {
+        let v = judged_render(scene, spp, seed, &at);
+        assert_agree(
+            &format!("oracle_motion_box twin {twin} {spp} spp seed {seed}"),
+            &v,
+        );
+        failed += usize::from(twin && !v[0].passed);
+        assert!(twin || v[0].passed, "the correct render fails");
+    }
+    assert!(failed >= 2, "only {failed} of 4 moving twins rejected");
 }
