@@ -29,7 +29,9 @@ fn chromium() -> Option<PathBuf> {
             std::env::var_os("CI").is_none(),
             "CI is set but chromium is missing: .ci/run installs it (apt-get install -y chromium)"
         );
-        eprintln!("SKIPPED: chromium is not installed (apt-get install chromium); the HTML reports were not loaded in a browser");
+        eprintln!(
+            "SKIPPED: chromium is not installed (apt-get install chromium); the HTML reports were not loaded in a browser"
+        );
     }
     found
 }
@@ -91,13 +93,21 @@ fn check_report(chrome: &Path, dir: &Path, min_images: usize) -> PathBuf {
     let probe = dir.join("probe.html");
     std::fs::write(&probe, PROBE).unwrap();
     let (dom, log) = browser(chrome, &["--dump-dom"], &probe);
-    assert!(console_errors(&log).is_empty(), "console errors: {:?}", console_errors(&log));
+    assert!(
+        console_errors(&log).is_empty(),
+        "console errors: {:?}",
+        console_errors(&log)
+    );
     let result = dom
         .split("<pre id=\"result\">")
         .nth(1)
         .and_then(|s| s.split("</pre>").next())
         .unwrap_or_default();
-    assert!(result.contains("undecoded=[]"), "{}: {result}", dir.display());
+    assert!(
+        result.contains("undecoded=[]"),
+        "{}: {result}",
+        dir.display()
+    );
     assert!(result.contains("shown_after_filter=0"), "{result}");
     let images: usize = result
         .split("images=")
@@ -107,21 +117,38 @@ fn check_report(chrome: &Path, dir: &Path, min_images: usize) -> PathBuf {
         .unwrap_or(0);
     assert!(images >= min_images, "{images} images in {}", dir.display());
     let shot = dir.join("screenshot.png");
-    let (_, log) = browser(chrome, &[&format!("--screenshot={}", shot.display())], &index);
-    assert!(console_errors(&log).is_empty(), "console errors: {:?}", console_errors(&log));
+    let (_, log) = browser(
+        chrome,
+        &[&format!("--screenshot={}", shot.display())],
+        &index,
+    );
+    assert!(
+        console_errors(&log).is_empty(),
+        "console errors: {:?}",
+        console_errors(&log)
+    );
     assert_not_blank(&shot);
     shot
 }
 
 fn assert_not_blank(png_path: &Path) {
-    let decoder = png::Decoder::new(std::io::BufReader::new(std::fs::File::open(png_path).unwrap()));
+    let decoder = png::Decoder::new(std::io::BufReader::new(
+        std::fs::File::open(png_path).unwrap(),
+    ));
     let mut reader = decoder.read_info().unwrap();
     let mut buf = vec![0; reader.output_buffer_size().unwrap()];
     let info = reader.next_frame(&mut buf).unwrap();
     let px = &buf[..info.buffer_size()];
     let first = &px[..3];
-    let differing = px.chunks(info.color_type.samples()).filter(|p| &p[..3] != first).count();
-    assert!(differing > px.len() / 200, "{}: {differing} non-background pixels", png_path.display());
+    let differing = px
+        .chunks(info.color_type.samples())
+        .filter(|p| &p[..3] != first)
+        .count();
+    assert!(
+        differing > px.len() / 200,
+        "{}: {differing} non-background pixels",
+        png_path.display()
+    );
 }
 
 fn tmp(name: &str) -> PathBuf {
@@ -132,7 +159,12 @@ fn tmp(name: &str) -> PathBuf {
 fn offset_image(path: &Path, offset: f64) {
     let l = layered_from_scene(&Scene::load(Path::new(SCENE)).unwrap()).unwrap();
     let e = integrate_image(&l, 1e-5);
-    let ch = |c: usize| e.mean.iter().map(|m| (m[c] + offset) as f32).collect::<Vec<f32>>();
+    let ch = |c: usize| {
+        e.mean
+            .iter()
+            .map(|m| (m[c] + offset) as f32)
+            .collect::<Vec<f32>>()
+    };
     write_exr_channels(
         path,
         e.width as usize,
@@ -157,14 +189,27 @@ fn every_report_loads_in_chromium_without_errors_and_its_images_decode() {
     offset_image(&bad, 0.02);
     let diag = tmp("check-image");
     let (code, text) = cli_common::camsim_text(&[
-        "check-image", SCENE, bad.to_str().unwrap(), "--spp", "4096", "--no-fit", "--out",
+        "check-image",
+        SCENE,
+        bad.to_str().unwrap(),
+        "--spp",
+        "4096",
+        "--no-fit",
+        "--out",
         diag.to_str().unwrap(),
     ]);
     assert_eq!(code, 1, "{text}");
     keep(&check_report(&chrome, &diag, 2), "report-check-image.png");
     let val = tmp("validate");
     let (code, text) = cli_common::camsim_text(&[
-        "validate", "--group", "optics", "--group", "shutter", "--seeds", "1", "--out",
+        "validate",
+        "--group",
+        "optics",
+        "--group",
+        "shutter",
+        "--seeds",
+        "1",
+        "--out",
         val.to_str().unwrap(),
     ]);
     assert_eq!(code, 0, "{text}");

@@ -142,7 +142,15 @@ fn check_image_reads_a_mitsuba_style_exr_and_its_verdict_has_power() {
         dir.to_str().unwrap(),
     ]);
     assert_eq!(code, 1, "{text}");
-    for f in ["zscore.exr", "error.exr", "expected.exr", "verdict.png", "verdict.svg", "pvalues.png", "index.html"] {
+    for f in [
+        "zscore.exr",
+        "error.exr",
+        "expected.exr",
+        "verdict.png",
+        "verdict.svg",
+        "pvalues.png",
+        "index.html",
+    ] {
         assert!(dir.join(f).exists(), "{f}");
     }
     // A wrong size is bad input.

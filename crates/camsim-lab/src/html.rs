@@ -161,7 +161,10 @@ f.addEventListener('input',apply);o.addEventListener('change',apply);";
 fn num_cell(v: Option<f64>) -> String {
     match v {
         Some(x) if x.is_finite() => format!("<td class=\"num\" data-v=\"{x:e}\">{x:.4e}</td>"),
-        Some(x) => format!("<td class=\"num\" data-v=\"0\">{}</td>", escape(&x.to_string())),
+        Some(x) => format!(
+            "<td class=\"num\" data-v=\"0\">{}</td>",
+            escape(&x.to_string())
+        ),
         None => "<td class=\"num\" data-v=\"-1\">–</td>".into(),
     }
 }
@@ -169,7 +172,11 @@ fn num_cell(v: Option<f64>) -> String {
 /// The page as HTML.
 #[must_use]
 pub fn render(page: &Page) -> String {
-    let (class, word) = if page.passed { ("pass", "PASS") } else { ("fail", "FAIL") };
+    let (class, word) = if page.passed {
+        ("pass", "PASS")
+    } else {
+        ("fail", "FAIL")
+    };
     let failed = page.rows.iter().filter(|r| !r.passed).count();
     let mut h = format!(
         "{FIRST_LINE}\n<html lang=\"en\"><head><meta charset=\"utf-8\"><title>{}</title><style>{STYLE}</style></head><body>\n<h1>{}</h1>\n<p><span class=\"verdict {class}\">{word}</span></p>\n<p>{}</p>\n",

@@ -53,7 +53,11 @@ pub(super) fn check_image_report(
         p_value: Some(v.min_pixel_p),
         threshold: Some(v.pixel_level),
         passed: v.failing_pixels == 0,
-        detail: format!("{} of {} pixels below the per-pixel level", v.failing_pixels, v.z_image.len()),
+        detail: format!(
+            "{} of {} pixels below the per-pixel level",
+            v.failing_pixels,
+            v.z_image.len()
+        ),
     });
     rows.extend(v.worst.iter().map(|w| Row {
         group: "worst entries".into(),
@@ -172,7 +176,10 @@ pub(super) fn verify_report(
     let mut images = Vec::new();
     for item in &report.entries {
         for f in &item.files {
-            let bad = report.problems.iter().any(|p| p.to_string().contains(&f.path));
+            let bad = report
+                .problems
+                .iter()
+                .any(|p| p.to_string().contains(&f.path));
             rows.push(Row {
                 group: format!("item {}", item.id),
                 name: f.path.clone(),

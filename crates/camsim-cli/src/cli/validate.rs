@@ -163,7 +163,10 @@ fn run_calibration(args: &ValidateArgs) -> Result<i32, CliError> {
             p_value: Some(r.p_binomial),
             threshold: Some(calibration::CONSISTENCY_LEVEL),
             passed: r.consistent,
-            detail: format!("{}/{} rejected, 95 % CI [{:.4}, {:.4}]", r.rejections, r.trials, r.interval.0, r.interval.1),
+            detail: format!(
+                "{}/{} rejected, 95 % CI [{:.4}, {:.4}]",
+                r.rejections, r.trials, r.interval.0, r.interval.1
+            ),
         })
         .chain(report.errors.iter().map(|e| Row {
             group: "errors".into(),
@@ -171,7 +174,13 @@ fn run_calibration(args: &ValidateArgs) -> Result<i32, CliError> {
             ..Row::default()
         }))
         .collect();
-    html::suite_report(&out, "camsim validate --suite calibration", checks, &figures, &md)?;
+    html::suite_report(
+        &out,
+        "camsim validate --suite calibration",
+        checks,
+        &figures,
+        &md,
+    )?;
     Ok(if report.calibrated() {
         EXIT_OK
     } else {
@@ -233,15 +242,27 @@ fn run_compare(args: &ValidateArgs) -> Result<i32, CliError> {
         .iter()
         .map(|r| Row {
             group: r.scene.clone(),
-            name: format!("{} {}+{} spp α = {}", r.statistic, r.spp_a, r.spp_b, r.alpha),
+            name: format!(
+                "{} {}+{} spp α = {}",
+                r.statistic, r.spp_a, r.spp_b, r.alpha
+            ),
             statistic: Some(f64::from(r.rejections) / f64::from(r.trials)),
             p_value: Some(r.p_upper),
             threshold: Some(camsim_lab::validate::calibration::CONSISTENCY_LEVEL),
             passed: r.consistent || r.statistic != "bounded",
-            detail: format!("{}/{} rejected, 95 % CI [{:.4}, {:.4}]", r.rejections, r.trials, r.interval.0, r.interval.1),
+            detail: format!(
+                "{}/{} rejected, 95 % CI [{:.4}, {:.4}]",
+                r.rejections, r.trials, r.interval.0, r.interval.1
+            ),
         })
         .collect();
-    html::suite_report(&out, "camsim validate --suite compare", checks, &out.join("figures"), &md)?;
+    html::suite_report(
+        &out,
+        "camsim validate --suite compare",
+        checks,
+        &out.join("figures"),
+        &md,
+    )?;
     Ok(if report.bounded_calibrated() {
         EXIT_OK
     } else {
@@ -371,7 +392,13 @@ fn run_shader(args: &ValidateArgs) -> Result<i32, CliError> {
             ..Row::default()
         })
         .collect();
-    html::suite_report(&out, "camsim validate --suite shader", checks, &out.join("figures"), &summary.markdown)?;
+    html::suite_report(
+        &out,
+        "camsim validate --suite shader",
+        checks,
+        &out.join("figures"),
+        &summary.markdown,
+    )?;
     println!("tables and figures: {}", out.display());
     Ok(if summary.passed() { EXIT_OK } else { EXIT_FAIL })
 }

@@ -150,14 +150,21 @@ impl HeatFigure {
             .map(|p| p.grid)
             .fold((1, 1), |a, g| (a.0.max(g.0), a.1.max(g.1)));
         let s = f64::from(self.plot_px) / gw.max(gh) as f64;
-        ((gw as f64 * s).round() as u32, (gh as f64 * s).round() as u32)
+        (
+            (gw as f64 * s).round() as u32,
+            (gh as f64 * s).round() as u32,
+        )
     }
 }
 
 impl Figure for HeatFigure {
     fn size(&self) -> (u32, u32) {
         let (pw, ph) = self.plot_area();
-        let bar = if self.panels.iter().any(HeatPanel::has_bar) { BAR_W } else { 0 };
+        let bar = if self.panels.iter().any(HeatPanel::has_bar) {
+            BAR_W
+        } else {
+            0
+        };
         let n = self.panels.len().max(1) as u32;
         (n * (pw + LEFT + 16 + bar), ph + TOP + BOTTOM + 40)
     }
@@ -172,7 +179,10 @@ impl Figure for HeatFigure {
     }
 }
 
-fn draw_panel<DB: DrawingBackend>(p: &HeatPanel, area: &DrawingArea<DB, Shift>) -> Result<(), String> {
+fn draw_panel<DB: DrawingBackend>(
+    p: &HeatPanel,
+    area: &DrawingArea<DB, Shift>,
+) -> Result<(), String> {
     let width = area.dim_in_pixel().0;
     let (main, bar) = area.split_horizontally(width - if p.has_bar() { BAR_W } else { 0 });
     let (x0, x1, y0, y1) = (p.x.0, p.x.1, p.y.0, p.y.1);
@@ -202,10 +212,18 @@ fn draw_panel<DB: DrawingBackend>(p: &HeatPanel, area: &DrawingArea<DB, Shift>) 
         .ok_or("heat map buffer of the wrong size")?;
     chart.draw_series(std::iter::once(bitmap)).map_err(err)?;
     chart
-        .draw_series(p.outline.iter().map(|l| PathElement::new(l.clone(), WHITE.stroke_width(3))))
+        .draw_series(
+            p.outline
+                .iter()
+                .map(|l| PathElement::new(l.clone(), WHITE.stroke_width(3))),
+        )
         .map_err(err)?;
     chart
-        .draw_series(p.outline.iter().map(|l| PathElement::new(l.clone(), BLACK.stroke_width(1))))
+        .draw_series(
+            p.outline
+                .iter()
+                .map(|l| PathElement::new(l.clone(), BLACK.stroke_width(1))),
+        )
         .map_err(err)?;
     if let Raster::Scalar {
         scale, bar_label, ..
@@ -283,7 +301,11 @@ mod tests {
             plot_px: 160,
         };
         let svg = super::super::svg_text(&fig).unwrap();
-        assert_eq!(svg.matches("data:image/png;base64,").count(), 2, "map + bar");
+        assert_eq!(
+            svg.matches("data:image/png;base64,").count(),
+            2,
+            "map + bar"
+        );
         assert!(svg.contains("count (1)") && svg.contains("x (px)"));
         assert!(svg.len() < 60_000, "{} bytes", svg.len());
         let px = super::super::rgb_pixels(&fig).unwrap();

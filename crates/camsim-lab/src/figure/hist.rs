@@ -83,7 +83,9 @@ impl Figure for Histogram {
                 ))
                 .map_err(err)?
                 .label(name)
-                .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], BLACK.stroke_width(2)));
+                .legend(|(x, y)| {
+                    PathElement::new(vec![(x, y), (x + 20, y)], BLACK.stroke_width(2))
+                });
             chart
                 .configure_series_labels()
                 .label_font((FONT, LABEL_PX - 2))
@@ -102,6 +104,9 @@ mod tests {
 
     #[test]
     fn values_fall_in_their_bins_and_the_top_edge_counts() {
-        assert_eq!(Histogram::of(&[0.0, 0.05, 0.5, 1.0, 2.0], (0.0, 1.0), 10), [2, 0, 0, 0, 0, 1, 0, 0, 0, 1]);
+        assert_eq!(
+            Histogram::of(&[0.0, 0.05, 0.5, 1.0, 2.0], (0.0, 1.0), 10),
+            [2, 0, 0, 0, 0, 1, 0, 0, 0, 1]
+        );
     }
 }

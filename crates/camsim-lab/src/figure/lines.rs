@@ -51,7 +51,9 @@ impl Axis {
         let keep = |v: &f64| v.is_finite() && (!self.log || *v > 0.0);
         let (lo, hi) = values
             .filter(keep)
-            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| (a.min(v), b.max(v)));
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| {
+                (a.min(v), b.max(v))
+            });
         match (lo.is_finite(), self.log) {
             (false, _) => (if self.log { 0.1 } else { 0.0 }, 1.0),
             (true, true) => (lo / 1.5, hi * 1.5),
@@ -170,15 +172,22 @@ pub(crate) fn tick(v: f64) -> String {
 
 impl LineChart {
     fn xs(&self) -> impl Iterator<Item = f64> + '_ {
-        self.series.iter().flat_map(|s| s.points.iter().map(|p| p.0))
+        self.series
+            .iter()
+            .flat_map(|s| s.points.iter().map(|p| p.0))
     }
     fn ys(&self) -> impl Iterator<Item = f64> + '_ {
-        let points = self.series.iter().flat_map(|s| s.points.iter().map(|p| p.1));
+        let points = self
+            .series
+            .iter()
+            .flat_map(|s| s.points.iter().map(|p| p.1));
         let bars = self
             .series
             .iter()
             .flat_map(|s| s.intervals.iter().flat_map(|i| [i.0, i.1]));
-        points.chain(bars).chain(self.references.iter().map(|r| r.y))
+        points
+            .chain(bars)
+            .chain(self.references.iter().map(|r| r.y))
     }
 
     fn plot<DB: DrawingBackend, X, Y>(
@@ -239,7 +248,9 @@ impl LineChart {
             let bars = s.points.iter().zip(&s.intervals);
             chart
                 .draw_series(
-                    bars.map(|(p, i)| ErrorBar::new_vertical(p.0, i.0, p.1, i.1, c.stroke_width(1), 6)),
+                    bars.map(|(p, i)| {
+                        ErrorBar::new_vertical(p.0, i.0, p.1, i.1, c.stroke_width(1), 6)
+                    }),
                 )
                 .map_err(err)?;
         }
@@ -250,7 +261,9 @@ impl LineChart {
                 .draw_series(DashedLineSeries::new(line, 8, 5, BLACK.stroke_width(1)))
                 .map_err(err)?
                 .label(&r.name)
-                .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], BLACK.stroke_width(1)));
+                .legend(|(x, y)| {
+                    PathElement::new(vec![(x, y), (x + 20, y)], BLACK.stroke_width(1))
+                });
         }
         if self.series.len() + self.references.len() > 1 {
             chart
@@ -321,7 +334,14 @@ mod tests {
         let blue = px.chunks(3).filter(|p| p == &[31, 119, 180]).count();
         assert!(blue > 50, "{blue}");
         let svg = super::super::svg_text(&chart).unwrap();
-        for text in ["cost (taps)", "error (RMSE)", "\na\n", "\nb\n", "\nlevel\n", "\n100\n"] {
+        for text in [
+            "cost (taps)",
+            "error (RMSE)",
+            "\na\n",
+            "\nb\n",
+            "\nlevel\n",
+            "\n100\n",
+        ] {
             assert!(svg.contains(text), "{text} missing");
         }
     }

@@ -13,8 +13,8 @@ mod verdict;
 
 pub use heat::{ColourScale, HeatFigure, HeatPanel, Raster};
 pub use hist::Histogram;
-pub use verdict::write_verdict_figures;
 pub use lines::{Axis, Legend, LineChart, Marker, PALETTE, Reference, Series};
+pub use verdict::write_verdict_figures;
 
 use camsim::io::{IoError, PngColor, write_bytes_atomic, write_png8};
 use plotters::coord::Shift;
@@ -123,7 +123,10 @@ mod tests {
             fn size(&self) -> (u32, u32) {
                 (80, 30)
             }
-            fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), String> {
+            fn draw<DB: DrawingBackend>(
+                &self,
+                root: &DrawingArea<DB, Shift>,
+            ) -> Result<(), String> {
                 root.draw_text("Abc", &(FONT, 20).into_font().color(&BLACK), (4, 4))
                     .map_err(err)
             }

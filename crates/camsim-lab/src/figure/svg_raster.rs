@@ -4,13 +4,13 @@
 //! holding the bitmap as PNG data, so a heat map stays a few kilobytes and keeps its z-order.
 
 use base64::Engine;
-use std::cell::RefCell;
-use std::rc::Rc;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 use plotters_backend::{
     BackendColor, BackendCoord, BackendStyle, BackendTextStyle, DrawingBackend, DrawingErrorKind,
 };
+use std::cell::RefCell;
+use std::rc::Rc;
 
 /// The placeholder's colour `#CA5Ekk` (k = the bitmap's index) and its unlikely opacity.
 const MARK_RG: (u8, u8) = (0xCA, 0x5E);
@@ -57,7 +57,12 @@ impl DrawingBackend for SvgRaster<'_> {
     fn draw_pixel(&mut self, p: BackendCoord, c: BackendColor) -> Res<SvgError> {
         self.svg.draw_pixel(p, c)
     }
-    fn draw_line<S: BackendStyle>(&mut self, a: BackendCoord, b: BackendCoord, s: &S) -> Res<SvgError> {
+    fn draw_line<S: BackendStyle>(
+        &mut self,
+        a: BackendCoord,
+        b: BackendCoord,
+        s: &S,
+    ) -> Res<SvgError> {
         self.svg.draw_line(a, b, s)
     }
     fn draw_rect<S: BackendStyle>(
@@ -92,7 +97,12 @@ impl DrawingBackend for SvgRaster<'_> {
     ) -> Res<SvgError> {
         self.svg.fill_polygon(vert, s)
     }
-    fn draw_text<T: BackendTextStyle>(&mut self, text: &str, s: &T, pos: BackendCoord) -> Res<SvgError> {
+    fn draw_text<T: BackendTextStyle>(
+        &mut self,
+        text: &str,
+        s: &T,
+        pos: BackendCoord,
+    ) -> Res<SvgError> {
         self.svg.draw_text(text, s, pos)
     }
     fn estimate_text_size<T: BackendTextStyle>(
@@ -158,9 +168,14 @@ fn swap_placeholders(text: &str, bitmaps: &[Bitmap]) -> String {
     text.lines()
         .map(|line| {
             let found = (line.starts_with("<rect") && line.contains(&opacity))
-                .then(|| bitmaps.iter().enumerate().find(|(k, _)| {
-                    line.contains(&format!("fill=\"#{:02X}{:02X}{k:02X}\"", MARK_RG.0, MARK_RG.1))
-                }))
+                .then(|| {
+                    bitmaps.iter().enumerate().find(|(k, _)| {
+                        line.contains(&format!(
+                            "fill=\"#{:02X}{:02X}{k:02X}\"",
+                            MARK_RG.0, MARK_RG.1
+                        ))
+                    })
+                })
                 .flatten();
             found.map_or_else(|| line.to_owned(), |(_, b)| image_element(b))
         })

@@ -14,7 +14,10 @@ fn luminance(c: &[f64; 3]) -> f64 {
 
 /// The channel score of largest magnitude, signed.
 fn worst_score(z: &[f64; 3]) -> f64 {
-    z.iter().copied().max_by(|a, b| a.abs().total_cmp(&b.abs())).unwrap_or(0.0)
+    z.iter()
+        .copied()
+        .max_by(|a, b| a.abs().total_cmp(&b.abs()))
+        .unwrap_or(0.0)
 }
 
 /// Two-sided p of a normal score (the judge's scores are `Φ⁻¹` of their p-values).
@@ -36,7 +39,10 @@ pub fn write_verdict_figures(
     names: [&str; 2],
 ) -> Result<Vec<PathBuf>, IoError> {
     let grid = (v.width as usize, v.height as usize);
-    let lum: Vec<Vec<f64>> = images.iter().map(|im| im.iter().map(luminance).collect()).collect();
+    let lum: Vec<Vec<f64>> = images
+        .iter()
+        .map(|im| im.iter().map(luminance).collect())
+        .collect();
     let hi = lum
         .iter()
         .flatten()
@@ -78,13 +84,21 @@ pub fn write_verdict_figures(
         plot_px: 300,
     };
     let mut paths = write_figure(&dir.join("verdict"), &fig)?.to_vec();
-    let p: Vec<f64> = v.z_image.iter().flatten().map(|&z| two_sided_p(z)).collect();
+    let p: Vec<f64> = v
+        .z_image
+        .iter()
+        .flatten()
+        .map(|&z| two_sided_p(z))
+        .collect();
     let hist = Histogram {
         title: format!("Per-entry p-values ({} entries, 3 per pixel)", p.len()),
         x_label: "two-sided p-value of the entry's score (1)".into(),
         range: (0.0, 1.0),
         counts: Histogram::of(&p, (0.0, 1.0), P_BINS),
-        expected: Some((p.len() as f64 / P_BINS as f64, "uniform: a correct image".into())),
+        expected: Some((
+            p.len() as f64 / P_BINS as f64,
+            "uniform: a correct image".into(),
+        )),
         size: (640, 420),
     };
     paths.extend(write_figure(&dir.join("pvalues"), &hist)?);

@@ -21,7 +21,10 @@ fn distinct(items: impl Iterator<Item = String>) -> Vec<String> {
 ///
 /// # Errors
 /// The OS's, or a drawing failure.
-pub fn write_calibration_figures(dir: &Path, r: &CalibrationReport) -> Result<Vec<PathBuf>, IoError> {
+pub fn write_calibration_figures(
+    dir: &Path,
+    r: &CalibrationReport,
+) -> Result<Vec<PathBuf>, IoError> {
     camsim::io::create_dir_all(dir)?;
     let mut paths = Vec::new();
     for scene in distinct(r.rates.iter().map(|x| x.scene.clone())) {
@@ -30,14 +33,24 @@ pub fn write_calibration_figures(dir: &Path, r: &CalibrationReport) -> Result<Ve
         let mut alphas: Vec<f64> = Vec::new();
         for sampler in distinct(rows.iter().map(|x| x.sampler.clone())) {
             for alpha in super::calibration::ALPHAS {
-                let cell: Vec<_> = rows.iter().filter(|x| x.sampler == sampler && x.alpha == alpha).collect();
+                let cell: Vec<_> = rows
+                    .iter()
+                    .filter(|x| x.sampler == sampler && x.alpha == alpha)
+                    .collect();
                 if cell.is_empty() {
                     continue;
                 }
                 alphas.push(alpha);
                 let mut s = Series::new(
                     &format!("{sampler}, α = {alpha}"),
-                    cell.iter().map(|x| (f64::from(x.spp), f64::from(x.rejections) / f64::from(x.trials))).collect(),
+                    cell.iter()
+                        .map(|x| {
+                            (
+                                f64::from(x.spp),
+                                f64::from(x.rejections) / f64::from(x.trials),
+                            )
+                        })
+                        .collect(),
                     Marker::LinePoints,
                 );
                 s.intervals = cell.iter().map(|x| x.interval).collect();
@@ -50,11 +63,20 @@ pub fn write_calibration_figures(dir: &Path, r: &CalibrationReport) -> Result<Ve
             x: Axis::log("samples per pixel (spp)"),
             y: Axis::linear("rejection rate (1), 95 % Clopper–Pearson"),
             series,
-            references: alphas.iter().map(|&a| Reference { name: format!("α = {a}"), y: a }).collect(),
+            references: alphas
+                .iter()
+                .map(|&a| Reference {
+                    name: format!("α = {a}"),
+                    y: a,
+                })
+                .collect(),
             size: (680, 440),
             legend: Legend::UpperRight,
         };
-        paths.extend(write_figure(&dir.join(format!("calibration-{scene}-false-alarm")), &chart)?);
+        paths.extend(write_figure(
+            &dir.join(format!("calibration-{scene}-false-alarm")),
+            &chart,
+        )?);
     }
     for scene in distinct(r.power.iter().map(|x| x.scene.clone())) {
         let rows: Vec<_> = r.power.iter().filter(|x| x.scene == scene).collect();
@@ -64,10 +86,20 @@ pub fn write_calibration_figures(dir: &Path, r: &CalibrationReport) -> Result<Ve
                 let cell: Vec<_> = rows.iter().filter(|x| x.distortion == d).collect();
                 let mut s = Series::new(
                     &d,
-                    cell.iter().map(|x| (f64::from(x.spp), f64::from(x.rejections) / f64::from(x.trials))).collect(),
+                    cell.iter()
+                        .map(|x| {
+                            (
+                                f64::from(x.spp),
+                                f64::from(x.rejections) / f64::from(x.trials),
+                            )
+                        })
+                        .collect(),
                     Marker::LinePoints,
                 );
-                s.intervals = cell.iter().map(|x| clopper_pearson(x.rejections, x.trials, 0.05)).collect();
+                s.intervals = cell
+                    .iter()
+                    .map(|x| clopper_pearson(x.rejections, x.trials, 0.05))
+                    .collect();
                 s
             })
             .collect();
@@ -76,11 +108,17 @@ pub fn write_calibration_figures(dir: &Path, r: &CalibrationReport) -> Result<Ve
             x: Axis::log("samples per pixel (spp)"),
             y: Axis::linear("rejection rate (1), 95 % Clopper–Pearson").over(0.0, 1.05),
             series,
-            references: vec![Reference { name: format!("power target {POWER_TARGET}"), y: POWER_TARGET }],
+            references: vec![Reference {
+                name: format!("power target {POWER_TARGET}"),
+                y: POWER_TARGET,
+            }],
             size: (680, 440),
             legend: Legend::LowerRight,
         };
-        paths.extend(write_figure(&dir.join(format!("calibration-{scene}-power")), &chart)?);
+        paths.extend(write_figure(
+            &dir.join(format!("calibration-{scene}-power")),
+            &chart,
+        )?);
     }
     Ok(paths)
 }

@@ -49,8 +49,8 @@ mod report;
 mod shutter;
 pub mod twins;
 
-pub use plots::{write_plots, write_plots_for};
 pub use calibration_figures::write_calibration_figures;
+pub use plots::{write_plots, write_plots_for};
 pub use report::{Report, write_report};
 
 use camsim::sampling::rng::{hash_keys, hash_str};

@@ -64,7 +64,10 @@ fn relative_density(aperture: &Aperture, seed: u64, extent: f64) -> Vec<f64> {
     let cell = 2.0 * extent / n as f64;
     for i in 0..HEAT_SAMPLES {
         let p = aperture.map_uniform(uniform_pair(seed, i));
-        let (x, y) = (((p.x + extent) / cell).floor(), ((extent - p.y) / cell).floor());
+        let (x, y) = (
+            ((p.x + extent) / cell).floor(),
+            ((extent - p.y) / cell).floor(),
+        );
         if x >= 0.0 && y >= 0.0 && (x as usize) < n && (y as usize) < n {
             counts[y as usize * n + x as usize] += 1;
         }
@@ -121,7 +124,10 @@ fn apertures(dir: &Path, seed: u64) -> Result<(), IoError> {
     Ok(())
 }
 
-fn spectrum_csv(path: &Path, spectrum: &[camsim::sampling::poisson::SpectrumBin]) -> Result<(), IoError> {
+fn spectrum_csv(
+    path: &Path,
+    spectrum: &[camsim::sampling::poisson::SpectrumBin],
+) -> Result<(), IoError> {
     write_atomic(path, |w| {
         let io = |e| IoError::Io {
             path: path.display().to_string(),
@@ -138,7 +144,13 @@ fn spectrum_csv(path: &Path, spectrum: &[camsim::sampling::poisson::SpectrumBin]
 /// spectrum of eight Bridson realisations per domain (CSV `frequency,power` and a figure).
 fn poisson(dir: &Path, seed: u64) -> Result<(), IoError> {
     let seed_points = SEED_POISSON_16.iter().map(|p| (p[0], p[1])).collect();
-    let chart = scatter("Poisson seed set (16 points)", "points", seed_points, 1.3, "unit");
+    let chart = scatter(
+        "Poisson seed set (16 points)",
+        "points",
+        seed_points,
+        1.3,
+        "unit",
+    );
     write_figure(&dir.join("poisson-seed-set"), &chart)?;
     for domain in [Domain::Square, Domain::Disk] {
         let d = domain.name();
@@ -148,7 +160,10 @@ fn poisson(dir: &Path, seed: u64) -> Result<(), IoError> {
             .collect();
         let points = sets[0].iter().map(|p| (p.x, p.y)).collect();
         let title = format!("Bridson Poisson-disk set on the {d} (r = 0.05)");
-        write_figure(&dir.join(format!("poisson-{d}-points")), &scatter(&title, "points", points, 1.05, "unit"))?;
+        write_figure(
+            &dir.join(format!("poisson-{d}-points")),
+            &scatter(&title, "points", points, 1.05, "unit"),
+        )?;
         let spectrum = radial_power_spectrum(&sets, domain, 48);
         spectrum_csv(&dir.join(format!("poisson-{d}-spectrum.csv")), &spectrum)?;
         let power = spectrum.iter().map(|b| (b.frequency, b.power)).collect();
@@ -172,7 +187,13 @@ fn poisson(dir: &Path, seed: u64) -> Result<(), IoError> {
 /// File-name form of a case name (`trapezoid(0.1,0.5)` → `trapezoid_0.1_0.5_`).
 fn file_stem(name: &str) -> String {
     name.chars()
-        .map(|c| if c.is_ascii_alphanumeric() || c == '.' || c == '-' { c } else { '_' })
+        .map(|c| {
+            if c.is_ascii_alphanumeric() || c == '.' || c == '-' {
+                c
+            } else {
+                '_'
+            }
+        })
         .collect()
 }
 
@@ -188,15 +209,30 @@ fn shutter_cdf(case: &ShutterCase, seed: u64) -> LineChart {
         .step_by(step)
         .map(|(i, &x)| (x, (i + 1) as f64 / n))
         .collect();
-    let target = empirical.iter().map(|&(x, _)| (x, case.target.cdf(x))).collect();
-    let kind = if case.expect_reject { "power twin" } else { "sampler" };
+    let target = empirical
+        .iter()
+        .map(|&(x, _)| (x, case.target.cdf(x)))
+        .collect();
+    let kind = if case.expect_reject {
+        "power twin"
+    } else {
+        "sampler"
+    };
     LineChart {
         title: format!("Shutter {} ({kind}): CDF", case.name),
         x: Axis::linear("time t (s)"),
         y: Axis::linear("cumulative probability F(t) (1)").over(0.0, 1.0),
         series: vec![
-            Series::new(&format!("empirical, {} samples", t.len()), empirical, Marker::Line),
-            Series::new(&format!("target: {}", case.target.name()), target, Marker::Dashed),
+            Series::new(
+                &format!("empirical, {} samples", t.len()),
+                empirical,
+                Marker::Line,
+            ),
+            Series::new(
+                &format!("target: {}", case.target.name()),
+                target,
+                Marker::Dashed,
+            ),
         ],
         references: Vec::new(),
         size: LINE_SIZE,

@@ -16,7 +16,13 @@ pub struct Series {
 /// The chart of `series`: x = `cost`, y = `error`, both log.
 #[must_use]
 pub fn log_log_chart(title: &str, series: &[Series], cost: &str, error: &str) -> LineChart {
-    let positive = |s: &Series| s.points.iter().copied().filter(|p| p.0 > 0.0 && p.1 > 0.0).collect();
+    let positive = |s: &Series| {
+        s.points
+            .iter()
+            .copied()
+            .filter(|p| p.0 > 0.0 && p.1 > 0.0)
+            .collect()
+    };
     LineChart {
         title: title.to_owned(),
         x: Axis::log(cost),
@@ -35,11 +41,20 @@ pub fn log_log_chart(title: &str, series: &[Series], cost: &str, error: &str) ->
 #[must_use]
 pub fn legend(series: &[Series], cost: &str, error: &str) -> String {
     let names: Vec<&str> = series.iter().map(|s| s.name.as_str()).collect();
-    format!("log–log; x: {cost}, y: {error}; series: {}.", names.join(", "))
+    format!(
+        "log–log; x: {cost}, y: {error}; series: {}.",
+        names.join(", ")
+    )
 }
 
 /// Write the chart of `series` to `path` (`.png`) and beside it as `.svg`.
-pub fn write_plot(path: &Path, title: &str, series: &[Series], cost: &str, error: &str) -> Result<(), String> {
+pub fn write_plot(
+    path: &Path,
+    title: &str,
+    series: &[Series],
+    cost: &str,
+    error: &str,
+) -> Result<(), String> {
     let stem = path.with_extension("");
     write_figure(&stem, &log_log_chart(title, series, cost, error))
         .map(|_| ())

@@ -203,7 +203,10 @@ fn motion_study(data_dir: &Path, figs: &Path, plan: &Plan) -> Result<MotionResul
 /// per velocity-buffer method shown.
 fn motion_figures(figs: &Path, name: &str, case: &MotionCase) -> Result<(), String> {
     let (w, h) = (case.pinhole.width, case.pinhole.height);
-    let mut panels = vec![("input: mid-shutter frame".to_owned(), case.frame.rgb.clone())];
+    let mut panels = vec![(
+        "input: mid-shutter frame".to_owned(),
+        case.frame.rgb.clone(),
+    )];
     for m in [MotionMethod::Seed, MotionMethod::McGuire] {
         let (img, _) = case.blur(&MotionSettings::new(m));
         let file = format!("motion_{name}_{}_error.png", m.name());
@@ -215,5 +218,11 @@ fn motion_figures(figs: &Path, name: &str, case: &MotionCase) -> Result<(), Stri
     panels.push(("TAA, 16 frames (golden)".into(), to_f32(&taa[0])));
     panels.push(("exact time integral".into(), to_f32(&case.truth)));
     let title = format!("Motion blur on {name}: input, methods, exact");
-    write_panels(&figs.join(format!("motion_{name}.png")), &title, w, h, &panels)
+    write_panels(
+        &figs.join(format!("motion_{name}.png")),
+        &title,
+        w,
+        h,
+        &panels,
+    )
 }
