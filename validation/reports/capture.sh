@@ -26,6 +26,7 @@ capture() { # name, seconds to wait, command...
         echo
     } >>"$OUT.tmp"
     tmux kill-session -t "$session"
+    sleep 1 # let the server exit before the next session starts it again
 }
 
 echo "# Progress bars of the long commands (tmux capture-pane)" >"$OUT.tmp"

@@ -188,16 +188,17 @@ pub(super) fn verify_report(
                 detail: format!("{} sha256 {}", f.kind, f.sha256),
                 ..Row::default()
             });
-            if f.path.ends_with(".png") && images.len() < MAX_PREVIEWS {
-                if let Ok(bytes) = std::fs::read(dataset.join(&f.path)) {
-                    images.push(Image {
-                        src: format!(
-                            "data:image/png;base64,{}",
-                            base64::engine::general_purpose::STANDARD.encode(bytes)
-                        ),
-                        caption: format!("item {}: {}", item.id, f.path),
-                    });
-                }
+            if f.path.ends_with(".png")
+                && images.len() < MAX_PREVIEWS
+                && let Ok(bytes) = std::fs::read(dataset.join(&f.path))
+            {
+                images.push(Image {
+                    src: format!(
+                        "data:image/png;base64,{}",
+                        base64::engine::general_purpose::STANDARD.encode(bytes)
+                    ),
+                    caption: format!("item {}: {}", item.id, f.path),
+                });
             }
         }
     }
