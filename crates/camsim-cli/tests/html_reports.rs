@@ -67,7 +67,7 @@ fn browser(chrome: &Path, args: &[&str], page: &Path) -> (String, String) {
             "--enable-logging=stderr",
             "--v=0",
             "--virtual-time-budget=5000",
-            "--window-size=1280,1600",
+            "--window-size=1280,1000",
         ])
         .args(args)
         .arg(format!("file://{}", page.display()))
@@ -86,18 +86,19 @@ fn console_errors(log: &str) -> Vec<&str> {
         .collect()
 }
 
-/// Load `dir/index.html` and check it; returns the screenshot's path.
-fn check_report(chrome: &Path, dir: &Path, min_images: usize) -> PathBuf {
+/// Load `dir/index.html` and check it.
+fn check_report(chrome: &Path, dir: &Path, min_images: usize) {
     let index = dir.join("index.html");
     assert!(index.is_file(), "{} missing", index.display());
     let probe = dir.join("probe.html");
     std::fs::write(&probe, PROBE).unwrap();
-    let (dom, log) = browser(chrome, &["--dump-dom"], &probe);
-    assert!(
-        console_errors(&log).is_empty(),
-        "console errors: {:?}",
-        console_errors(&log)
-    );
+    // One browser start per report: the DOM after the probe ran, and a screenshot of the page
+    // with the report in its frame.
+    let shot = dir.join("screenshot.png");
+    let shot_flag = format!("--screenshot={}", shot.display());
+    let (dom, log) = browser(chrome, &["--dump-dom", &shot_flag], &probe);
+    let errors = console_errors(&log);
+    assert!(errors.is_empty(), "console errors: {errors:?}");
     let result = dom
         .split("<pre id=\"result\">")
         .nth(1)
@@ -116,19 +117,7 @@ fn check_report(chrome: &Path, dir: &Path, min_images: usize) -> PathBuf {
         .and_then(|n| n.parse().ok())
         .unwrap_or(0);
     assert!(images >= min_images, "{images} images in {}", dir.display());
-    let shot = dir.join("screenshot.png");
-    let (_, log) = browser(
-        chrome,
-        &[&format!("--screenshot={}", shot.display())],
-        &index,
-    );
-    assert!(
-        console_errors(&log).is_empty(),
-        "console errors: {:?}",
-        console_errors(&log)
-    );
     assert_not_blank(&shot);
-    shot
 }
 
 fn assert_not_blank(png_path: &Path) {
@@ -175,13 +164,6 @@ fn offset_image(path: &Path, offset: f64) {
     .unwrap();
 }
 
-/// Keep a screenshot for docs/ when asked (`CAMSIM_REPORT_SHOTS=DIR`).
-fn keep(shot: &Path, name: &str) {
-    if let Some(dir) = std::env::var_os("CAMSIM_REPORT_SHOTS") {
-        std::fs::copy(shot, Path::new(&dir).join(name)).unwrap();
-    }
-}
-
 #[test]
 fn every_report_loads_in_chromium_without_errors_and_its_images_decode() {
     let Some(chrome) = chromium() else { return };
@@ -199,7 +181,7 @@ fn every_report_loads_in_chromium_without_errors_and_its_images_decode() {
         diag.to_str().unwrap(),
     ]);
     assert_eq!(code, 1, "{text}");
-    keep(&check_report(&chrome, &diag, 2), "report-check-image.png");
+    check_report(&chrome, &diag, 2);
     let val = tmp("validate");
     let (code, text) = cli_common::camsim_text(&[
         "validate",
@@ -213,5 +195,5 @@ fn every_report_loads_in_chromium_without_errors_and_its_images_decode() {
         val.to_str().unwrap(),
     ]);
     assert_eq!(code, 0, "{text}");
-    keep(&check_report(&chrome, &val, 5), "report-validate.png");
+    check_report(&chrome, &val, 5);
 }
