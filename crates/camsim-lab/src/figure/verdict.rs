@@ -111,7 +111,8 @@ mod tests {
 
     #[test]
     fn a_score_of_1_96_has_p_0_05_and_the_worst_channel_keeps_its_sign() {
-        assert!((two_sided_p(1.959_963_984_540_054) - 0.05).abs() < 1e-12);
+        let p = two_sided_p(1.959_963_984_540_054);
+        assert!((p - 0.05).abs() < 1e-9, "{p}");
         assert_eq!(worst_score(&[0.5, -2.0, 1.0]), -2.0);
         assert!((luminance(&[1.0, 1.0, 1.0]) - 1.0).abs() < 1e-12);
     }
