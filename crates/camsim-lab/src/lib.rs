@@ -11,5 +11,7 @@
 
 pub mod checkout;
 pub mod dataset;
+pub mod figure;
+pub mod html;
 pub mod shader;
 pub mod validate;

@@ -53,3 +53,19 @@ fn mutated_dataset_specs_never_panic_the_planner() {
         "{tally:?}"
     );
 }
+
+/// Every input of the committed AFL++ dataset-spec corpus plans or is refused with a message.
+#[test]
+fn the_afl_dataset_spec_corpus_replays_without_a_panic() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
+    let corpus = fuzz_common::afl_corpus(&root.join("tests/fuzz_corpus/dataset_spec"));
+    let dir = root.join("data/datasets");
+    let mut tally = Tally::default();
+    let start = Instant::now();
+    for (name, bytes) in &corpus {
+        let text = String::from_utf8_lossy(bytes);
+        tally.run(|| name.clone(), || plan(&text, &dir));
+    }
+    tally.finish("afl-dataset-spec-corpus", start.elapsed().as_secs_f64());
+    assert!(tally.accepted > 0 && tally.rejected > 0, "{tally:?}");
+}
