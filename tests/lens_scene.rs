@@ -115,8 +115,14 @@ fn pbrt_gets_a_realistic_camera_and_mitsuba_and_cycles_refuse() {
 #[test]
 fn a_lens_system_is_not_combined_with_thin_lens_distortion_or_colour() {
     for (field, model) in [
-        ("distortion", serde_json::json!({"type": "fisheye", "k1": 0.01})),
-        ("chromatic", serde_json::json!({"lateral_magnification": [1.001, 1.0, 0.999]})),
+        (
+            "distortion",
+            serde_json::json!({"type": "fisheye", "k1": 0.01}),
+        ),
+        (
+            "chromatic",
+            serde_json::json!({"lateral_magnification": [1.001, 1.0, 0.999]}),
+        ),
     ] {
         let e = with(|v| v["camera"][field] = model.clone()).unwrap_err();
         assert_eq!(e.path(), "camera.lens_system", "{field}: {e}");

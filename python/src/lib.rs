@@ -10,8 +10,8 @@ mod arrays;
 mod convert;
 mod image;
 mod lens;
-mod project;
 mod lens_system;
+mod project;
 mod samples;
 mod scene;
 

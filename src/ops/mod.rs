@@ -27,8 +27,8 @@ mod budget;
 mod compare;
 mod diagnose;
 mod judge;
-mod project;
 mod lens;
+mod project;
 mod render;
 
 pub use budget::{
@@ -43,8 +43,8 @@ pub use judge::{
 };
 mod samples;
 
-pub use project::{MAX_PROJECT_POINTS, Project, Projected, Projection, project_point};
 pub use lens::{LensInfo, LensInfoError, LensInfoReport};
+pub use project::{MAX_PROJECT_POINTS, Project, Projected, Projection, project_point};
 
 pub use render::{
     MAX_THREADS, ORACLE_DEFAULT_TOLERANCE, Oracle, OracleSummary, Render, sampler_from_name,

@@ -414,7 +414,9 @@ fn render_in_pool(
         kind,
         seed,
         spp,
-        packets: fs.packet_eligible() && !cam.has_film_remap() && scene.camera.lens_system.is_none(),
+        packets: fs.packet_eligible()
+            && !cam.has_film_remap()
+            && scene.camera.lens_system.is_none(),
         lanes: options.simd.lanes(),
     };
     let tiles: Vec<(u32, u32)> = (0..h.div_ceil(TILE_PX))
