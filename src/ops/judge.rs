@@ -384,7 +384,7 @@ impl Common {
     }
 }
 
-fn unresolved(tolerance: f64, e: &ResolutionError) -> ParamError {
+pub(super) fn unresolved(tolerance: f64, e: &ResolutionError) -> ParamError {
     ParamError::new(
         "tolerance",
         "a tolerance the oracle resolves at this spp (see docs/oracle.md)",
@@ -394,7 +394,7 @@ fn unresolved(tolerance: f64, e: &ResolutionError) -> ParamError {
 
 /// The accumulator the images record ([`Accumulator::Unknown`] where none does); images that
 /// record different ones are refused, since one model must hold for all.
-fn recorded_accumulator<'a>(images: &[JudgedImage<'a>]) -> Result<Accumulator, ParamError> {
+pub(super) fn recorded_accumulator<'a>(images: &[JudgedImage<'a>]) -> Result<Accumulator, ParamError> {
     fn name<'a>(i: &JudgedImage<'a>) -> &'a str {
         i.accumulator.unwrap_or(Accumulator::Unknown.name())
     }
@@ -459,7 +459,7 @@ fn same_image_size(scene: &LayeredScene, image: &JudgedImage<'_>) -> Result<(), 
     }
 }
 
-fn checked_precomputed<'e>(
+pub(super) fn checked_precomputed<'e>(
     scene: &LayeredScene,
     p: Precomputed<'e>,
 ) -> Result<&'e ExpectedImage, ParamError> {

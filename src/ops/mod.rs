@@ -11,7 +11,8 @@
 //! - [`ShutterParams`], [`ShutterSamples`]: a shutter (or one rolling-shutter row), and seeded
 //!   times on it.
 //! - [`CheckImage`]: judge a [`JudgedImage`] of a layered scene against the exact oracle;
-//!   [`CheckReplicates`]: K ≥ 2 independent renders, any unbiased sampler.
+//!   [`CheckReplicates`]: K ≥ 2 independent renders, any unbiased sampler;
+//!   [`SequentialCheck`] / [`SequentialJudge`]: the passes of a progressive render, anytime-valid.
 //! - [`Compare`]: two renders of one scene against each other, when no oracle exists.
 //! - [`Render`]: the sampling settings of a render; [`Oracle`]: an exact expected image.
 //! - Budgets refused before allocating: [`MAX_CAMERA_SAMPLES`], [`MAX_RENDER_PIXELS`],
@@ -23,6 +24,7 @@ mod budget;
 mod compare;
 mod judge;
 mod render;
+mod sequential;
 
 pub use budget::{
     MAX_CAMERA_SAMPLES, MAX_ORACLE_PIXELS, MAX_RENDER_PIXELS, check_oracle_budget,
@@ -43,6 +45,10 @@ pub use samples::{
     acceptance_rate, sampler_method_from_name,
 };
 pub use samples::{ShutterCurveName, ShutterParams, ShutterSamples};
+pub use sequential::{
+    DEFAULT_SEQUENTIAL_MAX_SPP, DETECT_STEPS_RANGE, SequentialCheck, SequentialJudge,
+    pass_mean_from_name,
+};
 
 /// Largest samples per pixel of a render or of an image to judge (`2^20`).
 pub const MAX_SPP: u32 = crate::scene::MAX_SPP;

@@ -29,6 +29,7 @@ pub mod noise_scale;
 pub mod pair;
 pub mod profiles;
 pub mod replicates;
+pub mod sequential;
 pub mod rounding;
 
 pub use convert::{NotLayered, layered_from_scene};
@@ -42,6 +43,7 @@ pub use layered::{
 };
 pub use pair::{PairVerdict, RenderPair};
 pub use replicates::{
-    Direction, MIN_DIRECTION_SPP, ReplicateError, ReplicateVerdict, camera_directions,
+    Direction, MIN_DIRECTION_SPP, ReplicateError, ReplicateVerdict, camera_alternatives,
+    camera_directions,
     check_replicates,
 };

@@ -148,16 +148,12 @@ fn other_shutter(time: &TimeDensity) -> Option<TimeDensity> {
     }
 }
 
-/// The directions of the errors renderers make (`papers/replicate-judge.md` §3): aperture radius
+/// The camera changes the directions stand for (`papers/replicate-judge.md` §3): aperture radius
 /// +2 %, focus distance +2 %, blade rotation +2° (polygonal irises), and the other shutter family
-/// (box ↔ triangle, timed exposures); each from one extra oracle integration at `tolerance`.
+/// (box ↔ triangle, timed exposures), each as its name and the changed scene.
 #[must_use]
-pub fn camera_directions(
-    scene: &LayeredScene,
-    expected: &ExpectedImage,
-    tolerance: f64,
-) -> Vec<Direction> {
-    let mut alternatives: Vec<(&str, LayeredScene)> = Vec::new();
+pub fn camera_alternatives(scene: &LayeredScene) -> Vec<(&'static str, LayeredScene)> {
+    let mut alternatives: Vec<(&'static str, LayeredScene)> = Vec::new();
     let mut s = scene.clone();
     s.camera.aperture_radius_m *= 1.0 + APERTURE_STEP;
     alternatives.push(("aperture radius", s));
@@ -173,6 +169,17 @@ pub fn camera_directions(
         alternatives.push(("shutter curve", s));
     }
     alternatives
+}
+
+/// The directions of the errors renderers make ([`camera_alternatives`]), each from one extra
+/// oracle integration at `tolerance`.
+#[must_use]
+pub fn camera_directions(
+    scene: &LayeredScene,
+    expected: &ExpectedImage,
+    tolerance: f64,
+) -> Vec<Direction> {
+    camera_alternatives(scene)
         .into_iter()
         .map(|(name, s)| Direction::from_change(name, expected, &integrate_image(&s, tolerance)))
         .filter(|d| d.weights.iter().flatten().any(|w| *w != 0.0))
