@@ -43,6 +43,8 @@ __all__ = [
     "ReplicateCheck",
     "SampleCheck",
     "Scene",
+    "SequentialJudge",
+    "SequentialVerdict",
     "ShutterCheck",
     "ThinLens",
     "acceptance_rate",
@@ -257,6 +259,64 @@ def check_image(scene: Union[Scene, str], rgb: Union[np.ndarray, Sequence[np.nda
     return ImageCheck(_native.check_image(scene, rgb, spp=spp, alpha=alpha, fit=fit,
                                           expected=expected, tolerance=tolerance,
                                           accumulator=accumulator, rays=rays, pit_seed=pit_seed))
+
+
+class SequentialVerdict(_Result):
+    """The running verdict of ``SequentialJudge.update``: the CLI's ``check-image --sequential``
+    line for one pass (papers/sequential-judge.md).
+
+    Fields: ``status`` (``"fail"``: the e-value reached 1/α at some pass, final, the false-alarm
+    rate at most ``alpha`` whenever the renderer stops; ``"pass"``: not rejected and every camera
+    direction's ``detect_steps``-step change found with 90 % probability by now; ``"continue"``:
+    render another pass); ``passes`` and ``spp`` (so far); ``alpha``; ``log10_e`` and
+    ``log10_threshold`` (log₁₀ 1/α); ``failed_at_spp``; ``directions_log10_e`` and
+    ``pixels_log10_e`` (the two halves); ``directions`` (dicts: name, log10_e, detectable_steps);
+    ``worst_pixel`` ((x, y, log10_e)); ``detect_steps``. True unless it failed.
+    """
+
+    _summary = ("status", "passes", "spp", "log10_e", "log10_threshold")
+
+    def __bool__(self) -> bool:
+        return self._fields.get("status") != "fail"
+
+
+class SequentialJudge:
+    """An anytime-valid judge of a progressive render of a layered scene (``camsim check-image
+    --sequential``): call ``update(rgb, spp)`` after each pass and stop when its ``status`` is
+    ``"fail"`` or ``"pass"``. The false-alarm rate is at most ``alpha`` at any stopping time
+    (papers/sequential-judge.md). Independent sampling within and across passes is assumed: each
+    pass of ``pass_mean="own"`` needs a fresh seed.
+
+    Every keyword is a field of the library's request (``camsim::ops::SequentialCheck``): ``alpha``
+    in [1e-12, 0.5] (default 1e-4); ``pass_mean`` ``"own"`` (default: each ``rgb`` is the mean of
+    its own ``spp`` samples) or ``"running"`` (the running mean of all samples so far, ``spp`` the
+    total, increasing); ``detect_steps`` in [0.01, 100] (default 1: aperture radius 2 %, focus
+    distance 2 %, blade rotation 2°, the other shutter curve); ``max_spp`` (default 65536: the
+    total the oracle is resolved for); ``expected``, ``tolerance``, ``accumulator`` and ``rays`` as
+    for ``check_image``.
+    """
+
+    def __init__(self, scene: Union[Scene, str], *, alpha: Optional[float] = None,
+                 pass_mean: Optional[str] = None, detect_steps: Optional[float] = None,
+                 max_spp: Optional[int] = None, expected: Optional[Expected] = None,
+                 tolerance: Optional[float] = None, accumulator: Optional[str] = None,
+                 rays: Optional[str] = None):
+        self._judge = _native.SequentialJudge(scene, alpha=alpha, pass_mean=pass_mean,
+                                              detect_steps=detect_steps, max_spp=max_spp,
+                                              expected=expected, tolerance=tolerance,
+                                              accumulator=accumulator, rays=rays)
+
+    def update(self, rgb: Union[np.ndarray, "Render"], spp: int) -> SequentialVerdict:
+        """Add a pass: ``rgb`` (H, W, 3|4, finite) is the mean of ``spp`` samples per pixel (or a
+        ``Render``); returns the running verdict."""
+        if isinstance(rgb, Render):
+            rgb = rgb.rgb
+        return SequentialVerdict(self._judge.update(rgb, spp))
+
+    @property
+    def spp(self) -> int:
+        """Samples per pixel judged so far."""
+        return self._judge.spp
 
 
 def _image_and_variance(x: Any, var: Any, spp: int) -> Tuple[Any, Any]:

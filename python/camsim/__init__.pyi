@@ -202,6 +202,31 @@ class ReplicateCheck(_Result):
     @property
     def verdict(self) -> Literal["PASS", "FAIL"]: ...
 
+class SequentialVerdict(_Result):
+    status: Literal["fail", "pass", "continue"]
+    passes: int
+    spp: int
+    alpha: float
+    log10_e: float
+    log10_threshold: float
+    failed_at_spp: Optional[int]
+    directions_log10_e: float
+    pixels_log10_e: float
+    directions: List[Dict[str, Any]]
+    worst_pixel: Optional[Tuple[int, int, float]]
+    detect_steps: float
+
+class SequentialJudge:
+    def __init__(self, scene: _SceneArg, *, alpha: Optional[float] = ...,
+                 pass_mean: Optional[Literal["own", "running"]] = ...,
+                 detect_steps: Optional[float] = ..., max_spp: Optional[int] = ...,
+                 expected: Optional[Expected] = ..., tolerance: Optional[float] = ...,
+                 accumulator: Optional[Literal["f32", "f64", "pairwise", "kahan", "unknown"]] = ...,
+                 rays: Optional[Literal["f32", "f64"]] = ...) -> None: ...
+    def update(self, rgb: Union[npt.NDArray[np.floating[Any]], Render], spp: int) -> SequentialVerdict: ...
+    @property
+    def spp(self) -> int: ...
+
 @overload
 def check_image(scene: _SceneArg, rgb: npt.NDArray[np.floating[Any]], *, spp: int,
                 alpha: Optional[float] = ..., fit: Optional[bool] = ...,

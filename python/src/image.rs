@@ -190,7 +190,7 @@ fn oracle(
 }
 
 /// A float image argument of shape (H, W, 3) or (H, W, 4) (alpha ignored), finite.
-struct RgbArg {
+pub(crate) struct RgbArg {
     width: u32,
     height: u32,
     rgb: Vec<[f64; 3]>,
@@ -198,7 +198,7 @@ struct RgbArg {
 }
 
 impl RgbArg {
-    fn new(name: &str, obj: &Bound<'_, PyAny>) -> PyResult<Self> {
+    pub(crate) fn new(name: &str, obj: &Bound<'_, PyAny>) -> PyResult<Self> {
         let a: FloatArray = float_array(name, obj, "of shape (H, W, 3) or (H, W, 4)")?;
         if a.shape.len() != 3 || !matches!(a.shape[2], 3 | 4) {
             return Err(value_error(format!(
@@ -217,7 +217,7 @@ impl RgbArg {
     }
 
     /// An array records no accumulator: the request's default applies (`unknown`).
-    fn judged(&self) -> JudgedImage<'_> {
+    pub(crate) fn judged(&self) -> JudgedImage<'_> {
         JudgedImage {
             width: self.width,
             height: self.height,
@@ -246,7 +246,7 @@ fn result_dict<'py, T: serde::Serialize>(
 }
 
 /// The `expected=` keyword as a borrowed oracle.
-fn expected_arg(expected: Option<&Bound<'_, PyAny>>) -> PyResult<Option<Py<Expected>>> {
+pub(crate) fn expected_arg(expected: Option<&Bound<'_, PyAny>>) -> PyResult<Option<Py<Expected>>> {
     expected
         .map(|e| {
             e.cast::<Expected>()
@@ -331,13 +331,13 @@ fn check_replicates<'py>(
 }
 
 /// The `scene=` of a judge: in the oracle's exact class, and its `scene_sha256`.
-fn judged_scene(scene: &Bound<'_, PyAny>) -> PyResult<(LayeredScene, String)> {
+pub(crate) fn judged_scene(scene: &Bound<'_, PyAny>) -> PyResult<(LayeredScene, String)> {
     let scene = scene_arg(scene)?;
     let s: &Scene = scene.get();
     Ok((s.layered()?, s.sha256()?))
 }
 
-fn precomputed<'e>(e: &'e Expected, scene_sha256: &'e str) -> Precomputed<'e> {
+pub(crate) fn precomputed<'e>(e: &'e Expected, scene_sha256: &'e str) -> Precomputed<'e> {
     Precomputed {
         expected: &e.image,
         computed_for_sha256: &e.scene_sha256,

@@ -12,6 +12,7 @@ mod image;
 mod lens;
 mod samples;
 mod scene;
+mod sequential;
 
 use pyo3::create_exception;
 use pyo3::exceptions::PyRuntimeError;
@@ -104,6 +105,9 @@ pub(crate) const ENTRY_POINTS: &[&str] = &[
     "oracle",
     "check_image",
     "check_replicates",
+    "SequentialJudge.__new__",
+    "SequentialJudge.update",
+    "SequentialJudge.spp",
     "compare",
     "read_exr",
 ];
@@ -174,5 +178,6 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     samples::register(m)?;
     scene::register(m)?;
     image::register(m)?;
+    sequential::register(m)?;
     Ok(())
 }

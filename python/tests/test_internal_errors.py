@@ -68,6 +68,10 @@ CALLS = {
     "oracle": lambda o: N.oracle(o["scene"], tolerance=1e-2),
     "check_image": lambda o: N.check_image(o["scene"], o["rgb"], spp=4),
     "check_replicates": lambda o: N.check_replicates(o["scene"], [o["rgb"], o["rgb"]], spp=4),
+    "SequentialJudge.__new__": lambda o: N.SequentialJudge(o["scene"], expected=o["expected"]),
+    "SequentialJudge.update": lambda o: N.SequentialJudge(
+        o["scene"], expected=o["expected"]).update(o["rgb"], 4),
+    "SequentialJudge.spp": lambda o: N.SequentialJudge(o["scene"], expected=o["expected"]).spp,
     "compare": lambda o: N.compare(o["rgb"], o["rgb"], spp_a=4, spp_b=4),
     "read_exr": lambda o: N.read_exr("/nonexistent.exr"),
 }

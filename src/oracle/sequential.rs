@@ -596,3 +596,132 @@ pub fn detectable_steps(sd: f64, shift_per_step: f64, n: u64, alpha: f64, share:
     let z90 = Normal::standard().inverse_cdf(0.9);
     Some((z_star + z90) * sd / (shift_per_step.abs() * (n as f64).sqrt()))
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::io::SampleType;
+    use crate::oracle::Accumulator;
+
+    /// A one-pixel oracle with grey outcomes `values` and probabilities `probs`, exact (no error).
+    fn one_pixel(values: &[f64], probs: &[f64]) -> ExpectedImage {
+        let mean: f64 = values.iter().zip(probs).map(|(v, p)| v * p).sum();
+        let var: f64 = values.iter().zip(probs).map(|(v, p)| p * (v - mean).powi(2)).sum();
+        ExpectedImage {
+            width: 1,
+            height: 1,
+            outcomes: values.iter().map(|v| [*v; 3]).collect(),
+            pixel_start: vec![0, values.len()],
+            outcome_ids: (0..values.len() as u32).collect(),
+            probabilities: probs.to_vec(),
+            probability_errors: vec![0.0; values.len()],
+            edge_sensitivity_per_rad: vec![0.0],
+            mean: vec![[mean; 3]],
+            variance_1spp: vec![[var; 3]],
+            tolerance: 1e-12,
+            unconverged_pixels: 0,
+            estimated_error_pixels: 0,
+        }
+    }
+
+    fn options() -> JudgeOptions {
+        JudgeOptions {
+            sample_types: [SampleType::F64; 3],
+            accumulator: Accumulator::F64,
+            ..JudgeOptions::new(1, 0.5)
+        }
+    }
+
+    /// The e-value after `n` one-sample passes of which `k` were bright, by feeding the passes.
+    fn ln_e_after(state: &SequentialState, n: u32, k: u32, values: [f64; 2]) -> f64 {
+        let mut s = state.clone();
+        let mut last = 0.0;
+        for i in 0..n {
+            let v = if i < k { values[1] } else { values[0] };
+            last = s.update(&[[v; 3]], 1, &options()).unwrap().log10_e;
+        }
+        last * std::f64::consts::LN_10
+    }
+
+    #[test]
+    fn the_crossing_probability_of_a_correct_renderer_is_at_most_alpha_exactly() {
+        // One pixel, one sample a pass, 120 passes: the probability that the e-value ever reaches
+        // 1/α, computed exactly over the binomial paths (the e-value depends on the count of
+        // bright samples only). Ville bounds it by α; a wrong cumulant (a missing ln, a sign)
+        // makes it far larger. The twin (bright 12 % instead of 6 %) crosses far more often.
+        let (values, alpha, steps) = ([0.2, 1.0], 0.05, 120u32);
+        let state = SequentialState::new(
+            &one_pixel(&values, &[0.94, 0.06]),
+            &[],
+            alpha,
+            PassMean::Own,
+            0.0,
+            1.0,
+        )
+        .unwrap();
+        // crossed[n][k]: the e-value after n samples with k bright ones is at or above 1/α.
+        let crossed: Vec<Vec<bool>> = (0..=steps)
+            .map(|n| {
+                (0..=n)
+                    .map(|k| n > 0 && ln_e_after(&state, n, k, values) >= -alpha.ln())
+                    .collect()
+            })
+            .collect();
+        let crossing = |q: f64| {
+            let mut alive = vec![1.0];
+            let mut hit = 0.0;
+            for n in 1..=steps as usize {
+                let mut next = vec![0.0; n + 1];
+                for (k, m) in alive.iter().enumerate() {
+                    next[k] += m * (1.0 - q);
+                    next[k + 1] += m * q;
+                }
+                for (k, m) in next.iter_mut().enumerate() {
+                    if crossed[n][k] {
+                        hit += *m;
+                        *m = 0.0;
+                    }
+                }
+                alive = next;
+            }
+            hit
+        };
+        let null = crossing(0.06);
+        let twin = crossing(0.12);
+        assert!(null <= alpha, "null crossing {null}");
+        assert!(null > 0.1 * alpha, "the bound is not vacuous: {null}");
+        assert!(twin > 0.4, "twin crossing {twin}");
+    }
+
+    #[test]
+    fn the_cumulant_bound_covers_every_law_within_its_total_variation() {
+        let e = one_pixel(&[0.0, 0.3, 1.0], &[0.5, 0.3, 0.2]);
+        let mut p = PixelModel::new(&e, 0, 0.0);
+        p.tv = 0.01;
+        let mut rng = crate::sampling::rng::keyed_rng(7, &[1]);
+        for _ in 0..200 {
+            use rand::RngExt;
+            let lambda = [rng.random_range(-20.0..20.0), 0.0, 0.0];
+            // A random law within total variation 0.01: move mass from one outcome to another.
+            let (from, to) = (rng.random_range(0..3), rng.random_range(0..3));
+            let mut q = p.probs.clone();
+            let moved = q[from].min(0.01);
+            q[from] -= moved;
+            q[to] += moved;
+            let m: f64 = q.iter().zip(&p.outcomes).map(|(q, o)| q * (lambda[0] * o[0]).exp()).sum();
+            assert!(p.cgf_upper(lambda) >= m.ln() - 1e-12, "{lambda:?}");
+        }
+        // At tv = 0 it is the exact cumulant generating function.
+        p.tv = 0.0;
+        let exact = (0.5 + 0.3 * 0.9f64.exp() + 0.2 * 3f64.exp()).ln();
+        assert!((p.cgf_upper([3.0, 0.0, 0.0]) - exact).abs() < 1e-14);
+    }
+
+    #[test]
+    fn the_detectable_change_falls_as_one_over_root_n() {
+        let a = detectable_steps(2.0, 0.5, 100, 1e-4, 0.25).unwrap();
+        let b = detectable_steps(2.0, 0.5, 400, 1e-4, 0.25).unwrap();
+        assert!((a / b - 2.0).abs() < 0.05, "{a} {b}");
+        assert_eq!(detectable_steps(2.0, 0.0, 100, 1e-4, 0.25), None);
+    }
+}

@@ -34,8 +34,9 @@ pub struct CheckImageArgs {
     /// Samples per pixel of the render (of each replicate with --replicates), 1..=1048576.
     /// Without --replicates independent sampling is assumed (stratified and QMC renders are
     /// judged conservatively, docs/oracle.md); with it any unbiased sampler.
-    #[arg(long)]
-    pub spp: u32,
+    /// Not with --sequential (each pass's spp comes from its header or --spp-list).
+    #[arg(long, required_unless_present = "sequential")]
+    pub spp: Option<u32>,
     /// Family-wise significance level, in [1e-12, 0.5]; default 1e-4.
     #[arg(long)]
     pub alpha: Option<f64>,
@@ -73,6 +74,31 @@ pub struct CheckImageArgs {
     /// CoC fit) instead of text; the exit code is the same.
     #[arg(long)]
     pub json: bool,
+    /// Judge the images as the passes of one progressive render, in order, by the anytime-valid
+    /// sequential judge (papers/sequential-judge.md): the verdict after each pass may fail with
+    /// the false-alarm rate at most --alpha whenever you stop, or pass once every camera
+    /// direction's one-step change (--detect-steps) is found with 90 % probability. Independent
+    /// sampling within and across passes is assumed.
+    #[arg(long, conflicts_with_all = ["replicates", "spp", "out", "pit_seed", "no_fit"])]
+    pub sequential: bool,
+    /// With --sequential: each pass's spp, comma-separated (`16,16,32`); default: each file's
+    /// `camsim/spp` header attribute. With --pass-mean running the totals so far, increasing.
+    #[arg(long, value_delimiter = ',', requires = "sequential")]
+    pub spp_list: Option<Vec<u32>>,
+    /// With --sequential: `own` (default; each pass is the mean of its own samples, a separate
+    /// render with a fresh seed) or `running` (each pass is the running mean of every sample so
+    /// far, as a progressive renderer writes it).
+    #[arg(long, requires = "sequential")]
+    pub pass_mean: Option<String>,
+    /// With --sequential: the change, in direction steps (aperture radius 2 %, focus distance 2 %,
+    /// blade rotation 2°, the other shutter curve), that must be found with 90 % probability before
+    /// the verdict says pass; in [0.01, 100], default 1.
+    #[arg(long, requires = "sequential")]
+    pub detect_steps: Option<f64>,
+    /// With --sequential: the largest total spp the oracle is resolved for, 1..=1048576; default
+    /// 65536 (more stays valid, with less power).
+    #[arg(long, requires = "sequential")]
+    pub max_spp: Option<u32>,
 }
 
 fn bad(msg: String) -> CliError {
@@ -198,6 +224,9 @@ pub(crate) fn write_diagnostics(
 
 /// Run `camsim check-image`.
 pub fn run(args: &CheckImageArgs) -> Result<i32, CliError> {
+    let Some(spp) = args.spp else {
+        return super::check_image_sequential::run(args);
+    };
     if args.replicates != (args.image.len() > 1) {
         return Err(bad(format!(
             "{} image(s) given: one image without --replicates, 2 or more with it",
@@ -215,7 +244,7 @@ pub fn run(args: &CheckImageArgs) -> Result<i32, CliError> {
         .as_deref()
         .map(accumulator_from_name)
         .transpose()?;
-    let defaults = CheckImage::new(args.spp);
+    let defaults = CheckImage::new(spp);
     let request = CheckImage {
         alpha: args.alpha.unwrap_or(defaults.alpha),
         tolerance: args.tolerance,
@@ -284,7 +313,7 @@ pub fn run(args: &CheckImageArgs) -> Result<i32, CliError> {
 }
 
 /// A request error with the command line's spelling; the images are positional arguments.
-fn judge_error(e: ParamError, args: &CheckImageArgs) -> CliError {
+pub(crate) fn judge_error(e: ParamError, args: &CheckImageArgs) -> CliError {
     match e.field {
         "image" | "replicates" => {
             let names: Vec<String> = args.image.iter().map(|p| p.display().to_string()).collect();
@@ -303,17 +332,20 @@ pub(crate) fn print_json<T: serde::Serialize>(value: &T) {
 }
 
 /// One image file as the judge reads it.
-struct LoadedImage {
+pub(crate) struct LoadedImage {
     width: u32,
     height: u32,
     rgb: Vec<[f64; 3]>,
     sample_types: [SampleType; 3],
     /// Its `camsim/accumulator` attribute, if any.
     accumulator: Option<String>,
+    /// Its `camsim/spp` and `camsim/seed` attributes, if any.
+    pub(crate) spp: Option<String>,
+    pub(crate) seed: Option<String>,
 }
 
 impl LoadedImage {
-    fn read(path: &Path) -> Result<Self, CliError> {
+    pub(crate) fn read(path: &Path) -> Result<Self, CliError> {
         let img = read_exr(path).map_err(|e| bad(e.to_string()))?;
         let rgb = img.rgb(["R", "G", "B"]).map_err(|e| bad(e.to_string()))?;
         Ok(Self {
@@ -322,10 +354,12 @@ impl LoadedImage {
             rgb,
             sample_types: ["R", "G", "B"].map(|c| img.sample_type(c).unwrap_or(SampleType::F32)),
             accumulator: img.text_attributes.get(ACCUMULATOR_ATTRIBUTE).cloned(),
+            spp: img.text_attributes.get("camsim/spp").cloned(),
+            seed: img.text_attributes.get("camsim/seed").cloned(),
         })
     }
 
-    fn judged(&self) -> JudgedImage<'_> {
+    pub(crate) fn judged(&self) -> JudgedImage<'_> {
         JudgedImage {
             width: self.width,
             height: self.height,
@@ -347,7 +381,7 @@ fn show<R: serde::Serialize>(json: bool, result: &R, model: &JudgeModel, text: i
 }
 
 /// The renderer model and oracle line, and a note when a precomputed oracle is too coarse.
-fn print_model(m: &JudgeModel) {
+pub(crate) fn print_model(m: &JudgeModel) {
     let error_kind = match m.oracle_estimated_pixels {
         0 => "a proven bound on every pixel".to_string(),
         n => format!("a quadrature estimate on {n} px, a proven bound on the rest"),

@@ -3,6 +3,7 @@
 
 mod bench;
 pub mod check_image;
+pub mod check_image_sequential;
 mod check_samples;
 mod coc;
 pub mod compare;
