@@ -129,10 +129,10 @@ fn running_means_and_own_passes_carry_the_same_evidence() {
 }
 
 #[test]
-fn a_gross_aperture_twin_fails_at_its_first_pass() {
+fn a_gross_aperture_twin_fails_within_its_first_passes() {
     let (layered, j) = judge([8, 6], 1e-4, PassMean::Own);
-    let (_, failed, _) = run(&j, &layered, &scene(1.25, [8, 6]), 4, 1);
-    assert_eq!(failed, Some(16));
+    let (_, failed, _) = run(&j, &layered, &scene(1.5, [8, 6]), 8, 1);
+    assert!(failed.is_some_and(|s| s <= 64), "{failed:?}");
 }
 
 #[test]

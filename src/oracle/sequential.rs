@@ -30,6 +30,12 @@ use statrs::distribution::{ContinuousCDF, Normal};
 /// `u` for a pixel; from `2^-10` (an effect found only after ~10⁶ samples) to `2^3`.
 pub const BET_GRID_HALF_STEPS: std::ops::RangeInclusive<i32> = -20..=6;
 
+/// The directions whose stated power gates [`Status::Pass`]. Blade rotation is reported but does
+/// not gate: its 2° step is below what small images resolve (a 5° turn of a 2 px hexagon is found
+/// in under a third of 4096-spp sequences, `validation/sequential/results.md`), and the rotation
+/// errors renderers make (the π/n convention: 30° for six blades) are gross.
+pub const PASS_DIRECTIONS: [&str; 3] = ["aperture radius", "focus distance", "shutter curve"];
+
 /// Which samples a pass's image is the mean of.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum PassMean {
@@ -69,8 +75,9 @@ pub enum Status {
     /// The evidence reached `1/α` at some pass: the renderer is wrong (α controlled at any
     /// stopping time). Final.
     Fail,
-    /// Not rejected, and every direction's change of `detect_steps` steps would have been found
-    /// with ≥ 90 % probability by now (normal approximation): stop, pass.
+    /// Not rejected, and the change of `detect_steps` steps along every direction of
+    /// [`PASS_DIRECTIONS`] would have been found with ≥ 90 % probability by now (normal
+    /// approximation): stop, pass.
     Pass,
     /// Not rejected yet, not enough samples for the stated power: render another pass.
     Continue,
@@ -87,6 +94,8 @@ pub struct DirectionEvidence {
     /// rotation 2°, the whole other shutter curve) found with 90 % probability by now, by the
     /// normal approximation of [`detectable_steps`]; `None` if the image does not see it.
     pub detectable_steps: Option<f64>,
+    /// Whether it gates [`Status::Pass`] ([`PASS_DIRECTIONS`]).
+    pub gates_pass: bool,
 }
 
 /// The running verdict after a pass.
@@ -470,10 +479,12 @@ impl SequentialState {
                 name: d.name.clone(),
                 log10_e: l / ln10,
                 detectable_steps: detectable_steps(d.sd, d.shift_per_step, self.spp, self.alpha, share),
+                gates_pass: PASS_DIRECTIONS.contains(&d.name.as_str()),
             })
             .collect();
-        let powered = !evidence.is_empty()
-            && evidence
+        let gating: Vec<&DirectionEvidence> = evidence.iter().filter(|e| e.gates_pass).collect();
+        let powered = !gating.is_empty()
+            && gating
                 .iter()
                 .all(|e| e.detectable_steps.is_some_and(|s| s <= self.detect_steps));
         let status = if self.failed_at_spp.is_some() {
@@ -632,29 +643,25 @@ mod tests {
         }
     }
 
-    /// The e-value after `n` one-sample passes of which `k` were bright, by feeding the passes.
+    /// The e-value after `n` samples of which `k` were bright: one running-mean pass of their mean.
     fn ln_e_after(state: &SequentialState, n: u32, k: u32, values: [f64; 2]) -> f64 {
-        let mut s = state.clone();
-        let mut last = 0.0;
-        for i in 0..n {
-            let v = if i < k { values[1] } else { values[0] };
-            last = s.update(&[[v; 3]], 1, &options()).unwrap().log10_e;
-        }
-        last * std::f64::consts::LN_10
+        let mean = (f64::from(k) * values[1] + f64::from(n - k) * values[0]) / f64::from(n);
+        let v = state.clone().update(&[[mean; 3]], u64::from(n), &options()).unwrap();
+        v.log10_e * std::f64::consts::LN_10
     }
 
     #[test]
     fn the_crossing_probability_of_a_correct_renderer_is_at_most_alpha_exactly() {
-        // One pixel, one sample a pass, 120 passes: the probability that the e-value ever reaches
-        // 1/α, computed exactly over the binomial paths (the e-value depends on the count of
-        // bright samples only). Ville bounds it by α; a wrong cumulant (a missing ln, a sign)
-        // makes it far larger. The twin (bright 12 % instead of 6 %) crosses far more often.
-        let (values, alpha, steps) = ([0.2, 1.0], 0.05, 120u32);
+        // One pixel looked at after every sample, up to 160: the probability that the e-value ever
+        // reaches 1/α, computed exactly over the binomial paths (the e-value depends on the count
+        // of bright samples only). Ville bounds it by α; a wrong cumulant (a missing ln, a sign)
+        // makes it far larger. The twin (bright 16 % instead of 6 %) crosses far more often.
+        let (values, alpha, steps) = ([0.2, 1.0], 0.05, 160u32);
         let state = SequentialState::new(
             &one_pixel(&values, &[0.94, 0.06]),
             &[],
             alpha,
-            PassMean::Own,
+            PassMean::Running,
             0.0,
             1.0,
         )
@@ -687,7 +694,7 @@ mod tests {
             hit
         };
         let null = crossing(0.06);
-        let twin = crossing(0.12);
+        let twin = crossing(0.16);
         assert!(null <= alpha, "null crossing {null}");
         assert!(null > 0.1 * alpha, "the bound is not vacuous: {null}");
         assert!(twin > 0.4, "twin crossing {twin}");

@@ -1,18 +1,18 @@
 //! The sequential judge's measured false-alarm rate and stopping spp (`papers/sequential-judge.md`
 //! §6), written to `validation/sequential/{results.json, results.md}`.
 //!
-//! - **False alarms.** `oracle_polygon_near` (32 × 24 px) rendered by camsim's `independent`
+//! - **False alarms.** `oracle_polygon_near` at 8 × 6 px rendered by camsim's `independent`
 //!   sampler in passes of 16 spp, each a fresh seed (`PassMean::Own`), up to 64 passes (1024 spp);
 //!   a sequence is a false alarm when the e-value ever reaches `1/α` (α = 0.05, 0.01, the same
 //!   sequences); the rate with its Clopper–Pearson 95 % interval.
 //! - **Stopping spp.** The twins of `validation/calibration/after.md` (aperture +2 %, focus +3 %,
 //!   blade rotation +5° on `oracle_polygon_near`; a triangle shutter for a box on
-//!   `oracle_motion_box`, 24 × 16 px) in passes of 16 spp up to 4096 spp, α = 0.01: the median and
+//!   `oracle_motion_box`, 24 × 16 px; full size) in passes of 16 spp up to 2048 spp, α = 0.01: the median and
 //!   90th percentile of the spp at rejection, beside the fixed-N judge's 90 %-power spp measured on
 //!   a 2× ladder in the same run (and the calibration table's 4× ladder).
 //!
 //! `cargo run --release -p camsim-lab --example sequential_calibration -- [SEQUENCES] [TWIN_SEQUENCES]
-//! [FIXED_TRIALS]` (defaults 1000, 200, 50); `RAYON_NUM_THREADS` sets the threads.
+//! [FIXED_TRIALS]` (defaults 1000, 100, 30); `RAYON_NUM_THREADS` sets the threads.
 
 use camsim::io::{SampleType, write_bytes_atomic};
 use camsim::oracle::judge::{JudgeOptions, check_image_with, integrate_resolved};
@@ -30,7 +30,10 @@ use std::path::Path;
 
 const PASS_SPP: u32 = 16;
 const NULL_PASSES: u32 = 64;
-const TWIN_PASSES: u32 = 256;
+const TWIN_PASSES: u32 = 128;
+/// The false-alarm scene's resolution: small, so that 1000 sequences of 64 passes fit a few
+/// CPU-minutes.
+const NULL_RESOLUTION: [u32; 2] = [8, 6];
 const ALPHAS: [f64; 2] = [0.05, 0.01];
 const POWER_ALPHA: f64 = 0.01;
 const LADDER: [u32; 9] = [16, 32, 64, 128, 256, 512, 1024, 2048, 4096];
@@ -161,8 +164,8 @@ fn fixed_power(expected: &ExpectedImage, scene: &Scene, trials: u32, tag: u64) -
 fn main() {
     let args: Vec<String> = std::env::args().collect();
     let sequences: u32 = args.get(1).map_or(1000, |a| a.parse().unwrap());
-    let twin_sequences: u32 = args.get(2).map_or(200, |a| a.parse().unwrap());
-    let fixed_trials: u32 = args.get(3).map_or(50, |a| a.parse().unwrap());
+    let twin_sequences: u32 = args.get(2).map_or(100, |a| a.parse().unwrap());
+    let fixed_trials: u32 = args.get(3).map_or(30, |a| a.parse().unwrap());
     let t_start = std::time::Instant::now();
     let request = SequentialCheck {
         alpha: POWER_ALPHA,
@@ -176,13 +179,17 @@ fn main() {
     let polygon_judge = SequentialJudge::new(&polygon, &request, None).unwrap();
     let motion_judge = SequentialJudge::new(&motion, &request, None).unwrap();
 
-    let null_scene = scene_of(&polygon_json);
+    let mut null_json = polygon_json.clone();
+    null_json["camera"]["resolution_px"] = json!(NULL_RESOLUTION);
+    let null_layered = layered(&null_json);
+    let null_judge = SequentialJudge::new(&null_layered, &request, None).unwrap();
+    let null_scene = scene_of(&null_json);
     let t0 = std::time::Instant::now();
     let nulls: Vec<(f64, Option<u32>)> = (0..sequences)
         .into_par_iter()
         .map(|t| {
             let (trail, _, passed) =
-                sequence(&polygon_judge, &polygon, &null_scene, NULL_PASSES, &[1, t.into()]);
+                sequence(&null_judge, &null_layered, &null_scene, NULL_PASSES, &[1, t.into()]);
             (trail.into_iter().fold(f64::NEG_INFINITY, f64::max), passed)
         })
         .collect();
@@ -328,11 +335,12 @@ fn markdown(
          Produced by `{command}` in {seconds:.0} s on {} thread(s). camsim `independent` sampler, \
          passes of {PASS_SPP} spp, each a fresh seed (`pass_mean own`), f32 pixels, f64 \
          accumulation; oracle resolved for 65536 spp.\n\n\
-         ## False alarms (`oracle_polygon_near`, 32 × 24 px, correct renders)\n\n\
+         ## False alarms (`oracle_polygon_near` at 8 × 6 px, correct renders)\n\n\
          A sequence is a false alarm when its e-value reaches 1/α at any of its {NULL_PASSES} \
          passes. Largest log₁₀ e-value over every pass of every sequence: {null_max:.2}. Median \
          spp at which a correct sequence first says *pass* (every direction's one-step change \
-         found with 90 % probability, α = {POWER_ALPHA}): {}.\n\n\
+         (`PASS_DIRECTIONS`: aperture, focus; blade rotation does not gate) found with 90 % probability, α = {POWER_ALPHA}, \
+         on this 8 × 6 px image): {}.\n\n\
          | α | sequences | passes (spp) | rejections | rate | 95 % CI |\n|---|---|---|---|---|---|",
         rayon::current_num_threads(),
         spp_cell(null_pass, NULL_PASSES * PASS_SPP)

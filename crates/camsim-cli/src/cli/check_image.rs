@@ -19,6 +19,7 @@ use std::path::{Path, PathBuf};
 
 /// Arguments of `camsim check-image`.
 #[derive(Debug, Args)]
+#[command(group = clap::ArgGroup::new("spp_source").required(true).args(["spp", "sequential"]))]
 pub struct CheckImageArgs {
     /// Layered scene (JSON) the image is a render of.
     pub scene: PathBuf,
@@ -35,7 +36,7 @@ pub struct CheckImageArgs {
     /// Without --replicates independent sampling is assumed (stratified and QMC renders are
     /// judged conservatively, docs/oracle.md); with it any unbiased sampler.
     /// Not with --sequential (each pass's spp comes from its header or --spp-list).
-    #[arg(long, required_unless_present = "sequential")]
+    #[arg(long)]
     pub spp: Option<u32>,
     /// Family-wise significance level, in [1e-12, 0.5]; default 1e-4.
     #[arg(long)]

@@ -158,9 +158,12 @@ fn print_pass(path: &std::path::Path, v: &SequentialVerdict) {
         .directions
         .iter()
         .map(|d| {
-            let found = d
+            let mut found = d
                 .detectable_steps
                 .map_or("unseen".to_string(), |s| format!("90 % at {s:.2} steps"));
+            if !d.gates_pass {
+                found.push_str(", not gating pass");
+            }
             format!("{} {:+.2} ({found})", d.name, d.log10_e)
         })
         .collect();
