@@ -52,6 +52,12 @@ pub struct ImageMeta {
 }
 
 impl Image {
+    /// The RGB plane widened to f64, as the judges take it.
+    #[must_use]
+    pub fn rgb_f64(&self) -> Vec<[f64; 3]> {
+        self.rgb.iter().map(|p| p.map(f64::from)).collect()
+    }
+
     /// An image with RGB only (`rgb.len() == width·height`, row-major from the top): variance +∞
     /// (unknown), depth and distance +∞ (no hit recorded), motion and CoC 0, and `meta` zero
     /// except spp = 1.

@@ -4,10 +4,10 @@
 //! rejected early, at an spp where the fixed-N judge at the same α still passes its mean.
 
 use camsim::io::SampleType;
+use camsim::ops::{JudgedImage, SequentialCheck, SequentialJudge};
 use camsim::oracle::judge::{JudgeOptions, check_image_with};
 use camsim::oracle::sequential::{PassMean, Status};
 use camsim::oracle::{Accumulator, LayeredScene, layered_from_scene};
-use camsim::ops::{JudgedImage, SequentialCheck, SequentialJudge};
 use camsim::render::{RenderOptions, render};
 use camsim::sampling::rng::hash_keys;
 use camsim::scene::{SamplerKind, Scene};
@@ -36,7 +36,7 @@ fn render_rgb(scene: &Scene, spp: u32, seed: u64) -> Vec<[f64; 3]> {
         threads: Some(1),
         ..RenderOptions::default()
     };
-    render(scene, &o).rgb.iter().map(|p| p.map(f64::from)).collect()
+    render(scene, &o).rgb_f64()
 }
 
 fn judged<'a>(layered: &LayeredScene, rgb: &'a [[f64; 3]]) -> JudgedImage<'a> {
@@ -97,9 +97,14 @@ fn correct_sequences_are_rejected_at_most_at_the_rate_alpha() {
     // rejections are within the binomial limit at 1e-4 of α; none reaches the test's 1e-4.
     let (layered, j) = judge([8, 6], 0.05, PassMean::Own);
     let correct = scene(1.0, [8, 6]);
-    let maxima: Vec<f64> = (0..100).map(|t| run(&j, &layered, &correct, 16, t).0).collect();
+    let maxima: Vec<f64> = (0..100)
+        .map(|t| run(&j, &layered, &correct, 16, t).0)
+        .collect();
     let rejections = maxima.iter().filter(|m| **m >= -(0.05f64).log10()).count() as u64;
-    assert!(rejections <= binomial_limit(100, 0.05), "{rejections} of 100");
+    assert!(
+        rejections <= binomial_limit(100, 0.05),
+        "{rejections} of 100"
+    );
     assert!(maxima.iter().all(|m| *m < 4.0), "{maxima:?}");
 }
 
@@ -118,8 +123,13 @@ fn running_means_and_own_passes_carry_the_same_evidence() {
                 t[c] += x[c];
             }
         }
-        let mean: Vec<[f64; 3]> = total.iter().map(|t| t.map(|v| v / f64::from(pass))).collect();
-        let b = running.update(&judged(&layered, &mean), pass * PASS_SPP).unwrap();
+        let mean: Vec<[f64; 3]> = total
+            .iter()
+            .map(|t| t.map(|v| v / f64::from(pass)))
+            .collect();
+        let b = running
+            .update(&judged(&layered, &mean), pass * PASS_SPP)
+            .unwrap();
         assert_eq!(a.spp, b.spp);
         // The slack differs (one rounding of the total against one per pass); the evidence not.
         assert!((a.log10_e - b.log10_e).abs() < 0.05, "{a:?} {b:?}");
@@ -146,7 +156,11 @@ fn a_near_threshold_aperture_twin_is_rejected_before_the_fixed_n_judge_sees_it()
     let spp = failed.expect("rejected within 2048 spp");
     assert!((128..=1536).contains(&spp), "{spp}");
     let mean: Vec<[f64; 3]> = (0..images[0].len())
-        .map(|i| std::array::from_fn(|c| images.iter().map(|m| m[i][c]).sum::<f64>() / images.len() as f64))
+        .map(|i| {
+            std::array::from_fn(|c| {
+                images.iter().map(|m| m[i][c]).sum::<f64>() / images.len() as f64
+            })
+        })
         .collect();
     let o = JudgeOptions {
         accumulator: Accumulator::F64,

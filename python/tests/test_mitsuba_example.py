@@ -1,5 +1,5 @@
-"""The Mitsuba 3 client (examples/python/mitsuba_check_image.py) in-process: skipped only when
-mitsuba is not installed (CI installs it)."""
+"""The Mitsuba 3 clients (examples/python/mitsuba_check_image.py, mitsuba_sequential.py)
+in-process: skipped only when mitsuba is not installed (CI installs it)."""
 import importlib.util
 import os
 
@@ -32,3 +32,25 @@ def test_power_twin_mitsuba_with_a_5_percent_wider_aperture_fails(example, capsy
     assert example.main([SCENE, "--spp", "1024", "--aperture-scale", "1.05", "--fit", "never"]) == 1
     out = capsys.readouterr().out
     assert "verdict      FAIL" in out
+
+
+SEQUENTIAL = os.path.join(REPO, "examples", "python", "mitsuba_sequential.py")
+
+
+@pytest.fixture(scope="module")
+def sequential():
+    spec = importlib.util.spec_from_file_location("mitsuba_sequential", SEQUENTIAL)
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    return mod
+
+
+def test_mitsuba_passes_are_not_rejected_by_the_sequential_judge(sequential, capsys):
+    assert sequential.main([SCENE, "--pass-spp", "32", "--max-passes", "8"]) in (0, 3)
+    assert "verdict      FAIL" not in capsys.readouterr().out
+
+
+def test_mitsuba_passes_with_a_5_percent_wider_aperture_fail_early(sequential, capsys):
+    assert sequential.main([SCENE, "--pass-spp", "32", "--max-passes", "16",
+                            "--aperture-scale", "1.05"]) == 1
+    assert "verdict      FAIL" in capsys.readouterr().out

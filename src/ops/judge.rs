@@ -394,7 +394,9 @@ pub(super) fn unresolved(tolerance: f64, e: &ResolutionError) -> ParamError {
 
 /// The accumulator the images record ([`Accumulator::Unknown`] where none does); images that
 /// record different ones are refused, since one model must hold for all.
-pub(super) fn recorded_accumulator<'a>(images: &[JudgedImage<'a>]) -> Result<Accumulator, ParamError> {
+pub(super) fn recorded_accumulator<'a>(
+    images: &[JudgedImage<'a>],
+) -> Result<Accumulator, ParamError> {
     fn name<'a>(i: &JudgedImage<'a>) -> &'a str {
         i.accumulator.unwrap_or(Accumulator::Unknown.name())
     }

@@ -1,9 +1,7 @@
 //! The sequential check-image request: `camsim check-image --sequential`, Python
 //! `camsim.SequentialJudge` (`papers/sequential-judge.md`).
 
-use super::judge::{
-    checked_precomputed, one_of, recorded_accumulator, unresolved,
-};
+use super::judge::{checked_precomputed, one_of, recorded_accumulator, unresolved};
 use super::{ALPHA_RANGE, DEFAULT_ALPHA, DEFAULT_TOLERANCE, ParamError, TOLERANCE_RANGE};
 use super::{JudgedImage, Precomputed, check_range, check_spp};
 use crate::oracle::judge::{JudgeOptions, integrate_resolved};
@@ -83,7 +81,10 @@ impl SequentialCheck {
     /// Check every field that needs no scene (`precomputed`: an expected image will be given).
     pub fn validate(&self, precomputed: bool) -> Result<f64, ParamError> {
         check_range("alpha", self.alpha, ALPHA_RANGE)?;
-        check_spp(self.max_spp).map_err(|e| ParamError { field: "max_spp", ..e })?;
+        check_spp(self.max_spp).map_err(|e| ParamError {
+            field: "max_spp",
+            ..e
+        })?;
         check_range("detect_steps", self.detect_steps, DETECT_STEPS_RANGE)?;
         match (self.tolerance, precomputed) {
             (Some(t), true) => Err(ParamError::new(
@@ -106,7 +107,10 @@ impl SequentialJudge {
     ) -> Result<Self, ParamError> {
         let tolerance = request.validate(precomputed.is_some())?;
         let [w, h] = scene.camera.resolution_px;
-        super::check_oracle_budget(w, h, false).map_err(|e| ParamError { field: "image", ..e })?;
+        super::check_oracle_budget(w, h, false).map_err(|e| ParamError {
+            field: "image",
+            ..e
+        })?;
         let expected = match precomputed {
             Some(p) => checked_precomputed(scene, p)?.clone(),
             None => integrate_resolved(scene, tolerance, request.max_spp)
@@ -182,7 +186,12 @@ fn check_size(image: &JudgedImage<'_>, [w, h]: [u32; 2]) -> Result<(), ParamErro
         return Err(ParamError::new(
             "image",
             format!("{w}x{h} px (the scene's camera.resolution_px)"),
-            format!("{}x{} px, {} RGB values", image.width, image.height, image.rgb.len()),
+            format!(
+                "{}x{} px, {} RGB values",
+                image.width,
+                image.height,
+                image.rgb.len()
+            ),
         ));
     }
     Ok(())
@@ -192,7 +201,9 @@ fn state_error(e: SequentialError) -> ParamError {
     match e {
         SequentialError::SppNotIncreasing { got, previous } => ParamError::new(
             "spp",
-            format!("above the previous running-mean pass's {previous} (pass_mean \"running\": the total so far)"),
+            format!(
+                "above the previous running-mean pass's {previous} (pass_mean \"running\": the total so far)"
+            ),
             got,
         ),
         SequentialError::SizeMismatch { got, want } => {

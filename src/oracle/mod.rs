@@ -29,8 +29,8 @@ pub mod noise_scale;
 pub mod pair;
 pub mod profiles;
 pub mod replicates;
-pub mod sequential;
 pub mod rounding;
+pub mod sequential;
 
 pub use convert::{NotLayered, layered_from_scene};
 pub use image::{ErrorKind, ExpectedImage, Shortcuts, integrate_image, integrate_image_with};
@@ -44,6 +44,5 @@ pub use layered::{
 pub use pair::{PairVerdict, RenderPair};
 pub use replicates::{
     Direction, MIN_DIRECTION_SPP, ReplicateError, ReplicateVerdict, camera_alternatives,
-    camera_directions,
-    check_replicates,
+    camera_directions, check_replicates,
 };

@@ -151,7 +151,10 @@ impl PixelModel {
             .collect();
         let probs = law.probabilities.to_vec();
         let total: f64 = probs.iter().sum();
-        let probs: Vec<f64> = probs.iter().map(|p| p / total.max(f64::MIN_POSITIVE)).collect();
+        let probs: Vec<f64> = probs
+            .iter()
+            .map(|p| p / total.max(f64::MIN_POSITIVE))
+            .collect();
         let tv = (expected.tv_error_estimate(i)
             + ray_angle_rad * expected.edge_sensitivity_per_rad[i])
             .min(1.0);
@@ -160,8 +163,10 @@ impl PixelModel {
         };
         let mean: [f64; 3] = std::array::from_fn(|c| moment(&|o| o[c]));
         let mean_abs: [f64; 3] = std::array::from_fn(|c| moment(&|o| o[c].abs()));
-        let lowest = std::array::from_fn(|c| outcomes.iter().fold(f64::INFINITY, |m, o| m.min(o[c])));
-        let largest_abs = std::array::from_fn(|c| outcomes.iter().fold(0.0_f64, |m, o| m.max(o[c].abs())));
+        let lowest =
+            std::array::from_fn(|c| outcomes.iter().fold(f64::INFINITY, |m, o| m.min(o[c])));
+        let largest_abs =
+            std::array::from_fn(|c| outcomes.iter().fold(0.0_f64, |m, o| m.max(o[c].abs())));
         let scale = std::array::from_fn(|c| {
             let var = moment(&|o| (o[c] - mean[c]).powi(2));
             let floor = 1e-4 * largest_abs[c] + 1e-12;
@@ -191,14 +196,23 @@ impl PixelModel {
             return 0.0;
         }
         let low = a.iter().fold(f64::INFINITY, |m, v| m.min(*v));
-        let sum: f64 = a.iter().zip(&self.probs).map(|(v, p)| p * (v - top).exp()).sum();
+        let sum: f64 = a
+            .iter()
+            .zip(&self.probs)
+            .map(|(v, p)| p * (v - top).exp())
+            .sum();
         top + (sum + self.tv * (1.0 - (low - top).exp())).ln()
     }
 
     /// The per-sample variance of `w·X`.
     fn variance_along(&self, w: [f64; 3]) -> f64 {
         let dot = |o: &[f64; 3]| w[0] * o[0] + w[1] * o[1] + w[2] * o[2];
-        let m: f64 = self.outcomes.iter().zip(&self.probs).map(|(o, p)| p * dot(o)).sum();
+        let m: f64 = self
+            .outcomes
+            .iter()
+            .zip(&self.probs)
+            .map(|(o, p)| p * dot(o))
+            .sum();
         self.outcomes
             .iter()
             .zip(&self.probs)
@@ -386,7 +400,11 @@ impl SequentialState {
             let p = &self.pixels[i];
             for c in 0..3 {
                 // A non-finite value is impossible under H0: it fails at once.
-                let v = if x[c].is_finite() { x[c] } else { f64::INFINITY };
+                let v = if x[c].is_finite() {
+                    x[c]
+                } else {
+                    f64::INFINITY
+                };
                 let abs_mean = realised_abs_mean(v, p.mean_abs[c], p.lowest[c], p.largest_abs[c]);
                 let d = nf
                     * value_slack(
@@ -439,20 +457,21 @@ impl SequentialState {
         let terms = (0..3).flat_map(|c| {
             let (s, e) = (self.sums[i][c], self.slack[i][c]);
             let cgf = &self.pixel_cgf[(3 * i + c) * g..(3 * i + c + 1) * g];
-            self.unit_bets
-                .iter()
-                .zip(cgf)
-                .map(move |(u, k)| {
-                    let l = u * p.scale[c];
-                    guarded(l * s - l.abs() * e - n * k)
-                })
+            self.unit_bets.iter().zip(cgf).map(move |(u, k)| {
+                let l = u * p.scale[c];
+                guarded(l * s - l.abs() * e - n * k)
+            })
         });
         ln_mean_exp(terms)
     }
 
     fn verdict(&mut self) -> SequentialVerdict {
         let ln10 = std::f64::consts::LN_10;
-        let dir_ln: Vec<f64> = self.directions.iter().map(|d| self.direction_ln_e(d)).collect();
+        let dir_ln: Vec<f64> = self
+            .directions
+            .iter()
+            .map(|d| self.direction_ln_e(d))
+            .collect();
         let pixel_ln: Vec<f64> = (0..self.pixels.len()).map(|i| self.pixel_ln_e(i)).collect();
         let directions_ln = ln_mean_exp(dir_ln.iter().copied());
         let pixels_ln = ln_mean_exp(pixel_ln.iter().copied());
@@ -478,7 +497,13 @@ impl SequentialState {
             .map(|(d, l)| DirectionEvidence {
                 name: d.name.clone(),
                 log10_e: l / ln10,
-                detectable_steps: detectable_steps(d.sd, d.shift_per_step, self.spp, self.alpha, share),
+                detectable_steps: detectable_steps(
+                    d.sd,
+                    d.shift_per_step,
+                    self.spp,
+                    self.alpha,
+                    share,
+                ),
                 gates_pass: PASS_DIRECTIONS.contains(&d.name.as_str()),
             })
             .collect();
@@ -591,7 +616,13 @@ fn direction_model(
 /// `N(δ·A·√n/σ_U, 1)`; grid point `t` (`τ = t·σ_U·√n`) crosses when `τZ − τ²/2 ≥ ln(1/(α·share·π))`, `π` its
 /// weight; `δ₉₀ = (Z* + z₀.₉)·σ_U/(|A|·√n)` with `Z*` the lowest crossing over the grid.
 #[must_use]
-pub fn detectable_steps(sd: f64, shift_per_step: f64, n: u64, alpha: f64, share: f64) -> Option<f64> {
+pub fn detectable_steps(
+    sd: f64,
+    shift_per_step: f64,
+    n: u64,
+    alpha: f64,
+    share: f64,
+) -> Option<f64> {
     if n == 0 || shift_per_step == 0.0 || share <= 0.0 {
         return None;
     }
@@ -617,7 +648,11 @@ mod tests {
     /// A one-pixel oracle with grey outcomes `values` and probabilities `probs`, exact (no error).
     fn one_pixel(values: &[f64], probs: &[f64]) -> ExpectedImage {
         let mean: f64 = values.iter().zip(probs).map(|(v, p)| v * p).sum();
-        let var: f64 = values.iter().zip(probs).map(|(v, p)| p * (v - mean).powi(2)).sum();
+        let var: f64 = values
+            .iter()
+            .zip(probs)
+            .map(|(v, p)| p * (v - mean).powi(2))
+            .sum();
         ExpectedImage {
             width: 1,
             height: 1,
@@ -646,7 +681,10 @@ mod tests {
     /// The e-value after `n` samples of which `k` were bright: one running-mean pass of their mean.
     fn ln_e_after(state: &SequentialState, n: u32, k: u32, values: [f64; 2]) -> f64 {
         let mean = (f64::from(k) * values[1] + f64::from(n - k) * values[0]) / f64::from(n);
-        let v = state.clone().update(&[[mean; 3]], u64::from(n), &options()).unwrap();
+        let v = state
+            .clone()
+            .update(&[[mean; 3]], u64::from(n), &options())
+            .unwrap();
         v.log10_e * std::f64::consts::LN_10
     }
 
@@ -715,7 +753,11 @@ mod tests {
             let moved = q[from].min(0.01);
             q[from] -= moved;
             q[to] += moved;
-            let m: f64 = q.iter().zip(&p.outcomes).map(|(q, o)| q * (lambda[0] * o[0]).exp()).sum();
+            let m: f64 = q
+                .iter()
+                .zip(&p.outcomes)
+                .map(|(q, o)| q * (lambda[0] * o[0]).exp())
+                .sum();
             assert!(p.cgf_upper(lambda) >= m.ln() - 1e-12, "{lambda:?}");
         }
         // At tv = 0 it is the exact cumulant generating function.

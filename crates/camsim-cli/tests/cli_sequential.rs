@@ -34,7 +34,9 @@ fn passes(scene: &str, base: u32, count: u32, tag: &str) -> Vec<String> {
             let out = tmp(&format!("{tag}_{k}.exr"));
             let seed = (base + k).to_string();
             let out_s = out.to_str().unwrap();
-            let args = ["render", scene, "--out", out_s, "--spp", "16", "--seed", &seed, "--quiet"];
+            let args = [
+                "render", scene, "--out", out_s, "--spp", "16", "--seed", &seed, "--quiet",
+            ];
             let (code, text) = camsim(&args);
             assert_eq!(code, 0, "{text}");
             out_s.to_owned()
@@ -56,7 +58,10 @@ fn correct_passes_are_not_rejected_and_a_gross_twin_fails_early() {
     let (code, text) = check(&correct, &ok, &["--alpha", "1e-4"]);
     // Not rejected: pass, or undecided (3) when 64 spp are too few for the stated power.
     assert!(code == 0 || code == 3, "{text}");
-    assert!(text.contains("pass 4 ") && text.contains("aperture radius"), "{text}");
+    assert!(
+        text.contains("pass 4 ") && text.contains("aperture radius"),
+        "{text}"
+    );
     let (code, json) = check(&correct, &ok, &["--json", "--spp-list", "16,16,16,16"]);
     assert!(code == 0 || code == 3, "{json}");
     let v: serde_json::Value = serde_json::from_str(&json).unwrap();
@@ -76,19 +81,46 @@ fn sequential_misuse_exits_2_and_names_the_flag() {
     let correct = scene(1.0, "misuse.json");
     let files = passes(&correct, 300, 2, "misuse");
     let (a, b) = (files[0].as_str(), files[1].as_str());
-    assert_rejects(&["check-image", &correct, "--sequential", a, a], None, "camsim/seed");
     assert_rejects(
-        &["check-image", &correct, "--sequential", a, b, "--spp-list", "16"],
+        &["check-image", &correct, "--sequential", a, a],
+        None,
+        "camsim/seed",
+    );
+    assert_rejects(
+        &[
+            "check-image",
+            &correct,
+            "--sequential",
+            a,
+            b,
+            "--spp-list",
+            "16",
+        ],
         None,
         "--spp-list",
     );
     assert_rejects(
-        &["check-image", &correct, "--sequential", a, b, "--pass-mean", "running"],
+        &[
+            "check-image",
+            &correct,
+            "--sequential",
+            a,
+            b,
+            "--pass-mean",
+            "running",
+        ],
         None,
         "--spp",
     );
     assert_rejects(
-        &["check-image", &correct, "--sequential", a, "--pass-mean", "mean"],
+        &[
+            "check-image",
+            &correct,
+            "--sequential",
+            a,
+            "--pass-mean",
+            "mean",
+        ],
         None,
         "--pass-mean",
     );

@@ -15,10 +15,10 @@
 //! [FIXED_TRIALS]` (defaults 1000, 100, 30); `RAYON_NUM_THREADS` sets the threads.
 
 use camsim::io::{SampleType, write_bytes_atomic};
+use camsim::ops::{JudgedImage, SequentialCheck, SequentialJudge};
 use camsim::oracle::judge::{JudgeOptions, check_image_with, integrate_resolved};
 use camsim::oracle::sequential::{PassMean, Status};
 use camsim::oracle::{Accumulator, ExpectedImage, LayeredScene, layered_from_scene};
-use camsim::ops::{JudgedImage, SequentialCheck, SequentialJudge};
 use camsim::render::{RenderOptions, render};
 use camsim::sampling::rng::hash_keys;
 use camsim::scene::{SamplerKind, Scene};
@@ -83,11 +83,7 @@ fn render_rgb(scene: &Scene, spp: u32, seed: u64) -> Vec<[f64; 3]> {
         threads: Some(1),
         ..RenderOptions::default()
     };
-    render(scene, &o)
-        .rgb
-        .iter()
-        .map(|p| p.map(f64::from))
-        .collect()
+    render(scene, &o).rgb_f64()
 }
 
 fn judged<'a>(scene: &LayeredScene, rgb: &'a [[f64; 3]]) -> JudgedImage<'a> {
@@ -143,7 +139,11 @@ fn fixed_power(expected: &ExpectedImage, scene: &Scene, trials: u32, tag: u64) -
         let hits = (0..trials)
             .into_par_iter()
             .filter(|&t| {
-                let rgb = render_rgb(scene, spp, hash_keys(0x4649_5845, &[tag, spp.into(), t.into()]));
+                let rgb = render_rgb(
+                    scene,
+                    spp,
+                    hash_keys(0x4649_5845, &[tag, spp.into(), t.into()]),
+                );
                 let o = JudgeOptions {
                     accumulator: Accumulator::F64,
                     ..JudgeOptions::new(spp, POWER_ALPHA)
@@ -188,8 +188,13 @@ fn main() {
     let nulls: Vec<(f64, Option<u32>)> = (0..sequences)
         .into_par_iter()
         .map(|t| {
-            let (trail, _, passed) =
-                sequence(&null_judge, &null_layered, &null_scene, NULL_PASSES, &[1, t.into()]);
+            let (trail, _, passed) = sequence(
+                &null_judge,
+                &null_layered,
+                &null_scene,
+                NULL_PASSES,
+                &[1, t.into()],
+            );
             (trail.into_iter().fold(f64::NEG_INFINITY, f64::max), passed)
         })
         .collect();
@@ -228,7 +233,9 @@ fn main() {
         (
             "aperture +2%",
             "oracle_polygon_near",
-            edit(&polygon_json, &|j| j["camera"]["f_number"] = json!(f_number / 1.02)),
+            edit(&polygon_json, &|j| {
+                j["camera"]["f_number"] = json!(f_number / 1.02)
+            }),
             Some(4096),
         ),
         (
@@ -270,8 +277,13 @@ fn main() {
         let outcomes: Vec<(Option<u32>, Option<u32>)> = (0..twin_sequences)
             .into_par_iter()
             .map(|t| {
-                let (_, failed, passed) =
-                    sequence(judge, layered, &scene, TWIN_PASSES, &[2, i as u64, t.into()]);
+                let (_, failed, passed) = sequence(
+                    judge,
+                    layered,
+                    &scene,
+                    TWIN_PASSES,
+                    &[2, i as u64, t.into()],
+                );
                 (failed, passed)
             })
             .collect();
@@ -288,7 +300,10 @@ fn main() {
             rejected: stops.len() as u32,
             median_spp: percentile(&stops, total, 0.5),
             p90_spp: percentile(&stops, total, 0.9),
-            passed_early: outcomes.iter().filter(|o| o.1.is_some_and(|p| o.0.is_none_or(|f| p < f))).count() as u32,
+            passed_early: outcomes
+                .iter()
+                .filter(|o| o.1.is_some_and(|p| o.0.is_none_or(|f| p < f)))
+                .count() as u32,
             fixed_power: fixed,
             fixed_90_spp: fixed_90,
             calibration_table_90_spp: table,
@@ -311,7 +326,14 @@ fn main() {
     .unwrap();
     write_bytes_atomic(
         &dir.join("results.md"),
-        markdown(&command, seconds, (null_max, null_pass_median), &rates, &rows).as_bytes(),
+        markdown(
+            &command,
+            seconds,
+            (null_max, null_pass_median),
+            &rates,
+            &rows,
+        )
+        .as_bytes(),
     )
     .unwrap();
 }
@@ -381,7 +403,10 @@ fn markdown(
             .collect();
         let ratio = match (r.fixed_90_spp, r.p90_spp) {
             (Some(f), Some(p)) => format!("{:.1}×", f64::from(f) / f64::from(p)),
-            (None, Some(_)) => format!("> {:.1}×", f64::from(*LADDER.last().unwrap()) / f64::from(r.p90_spp.unwrap())),
+            (None, Some(_)) => format!(
+                "> {:.1}×",
+                f64::from(*LADDER.last().unwrap()) / f64::from(r.p90_spp.unwrap())
+            ),
             _ => "—".into(),
         };
         let _ = writeln!(
@@ -396,7 +421,8 @@ fn markdown(
             r.passed_early,
             spp_cell(r.fixed_90_spp, *LADDER.last().unwrap()),
             ladder.join(", "),
-            r.calibration_table_90_spp.map_or("—".into(), |t| t.to_string()),
+            r.calibration_table_90_spp
+                .map_or("—".into(), |t| t.to_string()),
             ratio
         );
     }

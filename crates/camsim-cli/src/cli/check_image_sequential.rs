@@ -26,7 +26,12 @@ fn request(args: &CheckImageArgs) -> Result<SequentialCheck, CliError> {
             .as_deref()
             .map(accumulator_from_name)
             .transpose()?,
-        rays: args.rays.as_deref().map(rays_from_name).transpose()?.unwrap_or(d.rays),
+        rays: args
+            .rays
+            .as_deref()
+            .map(rays_from_name)
+            .transpose()?
+            .unwrap_or(d.rays),
         pass_mean: args
             .pass_mean
             .as_deref()
@@ -54,12 +59,15 @@ fn pass_spps(args: &CheckImageArgs, files: &[LoadedImage]) -> Result<Vec<u32>, C
         .iter()
         .zip(files)
         .map(|(path, f)| {
-            f.spp.as_deref().and_then(|s| s.parse().ok()).ok_or_else(|| {
-                CliError::BadInput(format!(
-                    "IMAGE {}: no camsim/spp attribute in its header; give --spp-list",
-                    path.display()
-                ))
-            })
+            f.spp
+                .as_deref()
+                .and_then(|s| s.parse().ok())
+                .ok_or_else(|| {
+                    CliError::BadInput(format!(
+                        "IMAGE {}: no camsim/spp attribute in its header; give --spp-list",
+                        path.display()
+                    ))
+                })
         })
         .collect()
 }
@@ -68,7 +76,10 @@ fn pass_spps(args: &CheckImageArgs, files: &[LoadedImage]) -> Result<Vec<u32>, C
 fn distinct_seeds(args: &CheckImageArgs, files: &[LoadedImage]) -> Result<(), CliError> {
     for (i, a) in files.iter().enumerate() {
         let Some(seed) = &a.seed else { continue };
-        if let Some(j) = files[..i].iter().position(|b| b.seed.as_ref() == Some(seed)) {
+        if let Some(j) = files[..i]
+            .iter()
+            .position(|b| b.seed.as_ref() == Some(seed))
+        {
             return Err(CliError::BadInput(format!(
                 "IMAGE {} and {}: both record camsim/seed {seed}; the passes of --pass-mean own must be independent renders (different seeds)",
                 args.image[j].display(),
@@ -95,8 +106,7 @@ pub fn run(args: &CheckImageArgs) -> Result<i32, CliError> {
     }
     let stored = match &args.expected {
         Some(path) => Some(
-            read_expected_exr(path)
-                .map_err(|e| CliError::BadInput(format!("--expected: {e}")))?,
+            read_expected_exr(path).map_err(|e| CliError::BadInput(format!("--expected: {e}")))?,
         ),
         None => None,
     };
