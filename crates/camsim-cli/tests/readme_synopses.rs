@@ -102,10 +102,11 @@ fn readme_synopses_match_the_binarys_help() {
             .lines()
             .find(|l| l.starts_with("Usage:"))
             .unwrap_or_default();
+        // A required group `<--spp <SPP>|--sequential>` puts each of its flags on the usage line.
         let on_usage = |flag: &str| {
             usage
-                .split_whitespace()
-                .any(|w| w.trim_start_matches(['<', '[']) == flag)
+                .split(|c: char| c.is_whitespace() || c == '|')
+                .any(|w| w.trim_start_matches(['<', '[']).trim_end_matches('>') == flag)
         };
         for s in flags {
             let listed = help
