@@ -398,10 +398,10 @@ impl SequentialState {
         let nf = mean_n as f64;
         for (i, x) in image.iter().enumerate() {
             let p = &self.pixels[i];
-            for c in 0..3 {
+            for (c, &xc) in x.iter().enumerate() {
                 // A non-finite value is impossible under H0: it fails at once.
-                let v = if x[c].is_finite() {
-                    x[c]
+                let v = if xc.is_finite() {
+                    xc
                 } else {
                     f64::INFINITY
                 };
@@ -715,14 +715,14 @@ mod tests {
         let crossing = |q: f64| {
             let mut alive = vec![1.0];
             let mut hit = 0.0;
-            for n in 1..=steps as usize {
+            for (n, row) in crossed.iter().enumerate().skip(1) {
                 let mut next = vec![0.0; n + 1];
                 for (k, m) in alive.iter().enumerate() {
                     next[k] += m * (1.0 - q);
                     next[k + 1] += m * q;
                 }
                 for (k, m) in next.iter_mut().enumerate() {
-                    if crossed[n][k] {
+                    if row[k] {
                         hit += *m;
                         *m = 0.0;
                     }
