@@ -400,11 +400,7 @@ impl SequentialState {
             let p = &self.pixels[i];
             for (c, &xc) in x.iter().enumerate() {
                 // A non-finite value is impossible under H0: it fails at once.
-                let v = if xc.is_finite() {
-                    xc
-                } else {
-                    f64::INFINITY
-                };
+                let v = if xc.is_finite() { xc } else { f64::INFINITY };
                 let abs_mean = realised_abs_mean(v, p.mean_abs[c], p.lowest[c], p.largest_abs[c]);
                 let d = nf
                     * value_slack(
@@ -667,6 +663,7 @@ mod tests {
             tolerance: 1e-12,
             unconverged_pixels: 0,
             estimated_error_pixels: 0,
+            error_kinds: vec![crate::oracle::ErrorKind::Bound],
         }
     }
 
