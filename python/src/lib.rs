@@ -14,6 +14,7 @@ mod lens_system;
 mod project;
 mod samples;
 mod scene;
+mod sequential;
 
 use pyo3::create_exception;
 use pyo3::exceptions::PyRuntimeError;
@@ -108,6 +109,9 @@ pub(crate) const ENTRY_POINTS: &[&str] = &[
     "check_image",
     "check_replicates",
     "diagnose",
+    "SequentialJudge.__new__",
+    "SequentialJudge.update",
+    "SequentialJudge.spp",
     "compare",
     "read_exr",
     "project",
@@ -181,5 +185,6 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     scene::register(m)?;
     image::register(m)?;
     project::register(m)?;
+    sequential::register(m)?;
     Ok(())
 }

@@ -32,6 +32,7 @@ pub mod pair;
 pub mod profiles;
 pub mod replicates;
 pub mod rounding;
+pub mod sequential;
 
 pub use convert::{NotLayered, layered_channels_from_scene, layered_from_scene};
 pub use image::{ErrorKind, ExpectedImage, Shortcuts, integrate_image, integrate_image_with};
@@ -44,6 +45,6 @@ pub use layered::{
 };
 pub use pair::{PairVerdict, RenderPair};
 pub use replicates::{
-    Direction, MIN_DIRECTION_SPP, ReplicateError, ReplicateVerdict, camera_directions,
-    check_replicates,
+    Direction, MIN_DIRECTION_SPP, ReplicateError, ReplicateVerdict, camera_alternatives,
+    camera_directions, check_replicates,
 };
