@@ -19,6 +19,11 @@ import argparse
 import json
 import os
 import sys
+from types import ModuleType
+from typing import List, Optional
+
+import numpy as np
+import numpy.typing as npt
 
 import camsim
 
@@ -26,7 +31,7 @@ REPO = os.path.abspath(os.path.join(os.path.dirname(__file__), "..", ".."))
 DEFAULT_SCENE = os.path.join(REPO, "data", "scenes", "oracle_circle_far.json")
 
 
-def scene_with(path, aperture_scale=1.0):
+def scene_with(path: str, aperture_scale: float = 1.0) -> camsim.Scene:
     """The scene file as a camsim.Scene, with its aperture diameter scaled."""
     with open(path) as f:
         d = json.load(f)
@@ -39,17 +44,15 @@ def scene_with(path, aperture_scale=1.0):
     return camsim.Scene.from_dict(d)
 
 
-def render_pass(mi, scene, spp, seed):
+def render_pass(mi: ModuleType, scene: camsim.Scene, spp: int, seed: int) -> npt.NDArray[np.float32]:
     """One Mitsuba pass: float32 (H, W, 3), rows top to bottom, the mean of its own samples."""
-    import numpy as np
-
     tree = camsim.export_mitsuba(scene, transform=mi.ScalarTransform4f)
     tree["sensor"]["sampler"] = {"type": "independent", "sample_count": spp, "seed": seed}
     image = mi.render(mi.load_dict(tree), spp=spp, seed=seed)
     return np.array(image, dtype=np.float32)[..., :3]
 
 
-def main(argv=None):
+def main(argv: Optional[List[str]] = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("scene", nargs="?", default=DEFAULT_SCENE, help="layered camsim scene (JSON)")
     ap.add_argument("--pass-spp", type=int, default=16, help="samples per pixel a pass (16)")
@@ -77,6 +80,9 @@ def main(argv=None):
               % (v.passes, v.spp, v.log10_e, v.log10_threshold, v.status))
         if v.status != "continue":
             break
+    if v is None:
+        print("--max-passes is 0: nothing judged")
+        return 3
     print("verdict      %s" % v.status.upper())
     return {"pass": 0, "fail": 1}.get(v.status, 3)
 

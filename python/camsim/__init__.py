@@ -73,6 +73,7 @@ if TYPE_CHECKING:  # the stubs' names (camsim/_native.pyi), for the annotations 
 
     from ._native import (
         _Accumulator,
+        _PassMean,
         _Curve,
         _FloatArray,
         _Rays,
@@ -354,10 +355,10 @@ class SequentialJudge:
     """
 
     def __init__(self, scene: Union[Scene, str], *, alpha: Optional[float] = None,
-                 pass_mean: Optional[str] = None, detect_steps: Optional[float] = None,
+                 pass_mean: Optional[_PassMean] = None, detect_steps: Optional[float] = None,
                  max_spp: Optional[int] = None, expected: Optional[Expected] = None,
-                 tolerance: Optional[float] = None, accumulator: Optional[str] = None,
-                 rays: Optional[str] = None) -> None:
+                 tolerance: Optional[float] = None, accumulator: Optional[_Accumulator] = None,
+                 rays: Optional[_Rays] = None) -> None:
         self._judge = _native.SequentialJudge(scene, alpha=alpha, pass_mean=pass_mean,
                                               detect_steps=detect_steps, max_spp=max_spp,
                                               expected=expected, tolerance=tolerance,

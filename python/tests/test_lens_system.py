@@ -6,7 +6,7 @@ import camsim
 from conftest import lens_path
 
 
-def test_lens_info_gives_the_cardinal_points_in_mm():
+def test_lens_info_gives_the_cardinal_points_in_mm() -> None:
     info = camsim.lens_info(lens_path("dgauss.50mm.dat"))
     # Optiland 0.6.3 (validation/lenses/optiland.json).
     assert info["efl_mm"] == pytest.approx(50.358166958, abs=1e-8)
@@ -18,7 +18,7 @@ def test_lens_info_gives_the_cardinal_points_in_mm():
     assert near["film_z_mm"] > info["film_z_mm"]
 
 
-def test_lens_info_refuses_bad_input_with_value_error():
+def test_lens_info_refuses_bad_input_with_value_error() -> None:
     with pytest.raises(ValueError, match="focus_distance_m must be"):
         camsim.lens_info(lens_path("dgauss.50mm.dat"), focus_distance_m=0.01)
     with pytest.raises(ValueError, match="cannot read lens file"):

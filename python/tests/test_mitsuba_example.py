@@ -42,19 +42,22 @@ SEQUENTIAL = os.path.join(REPO, "examples", "python", "mitsuba_sequential.py")
 
 
 @pytest.fixture(scope="module")
-def sequential():
+def sequential() -> ModuleType:
     spec = importlib.util.spec_from_file_location("mitsuba_sequential", SEQUENTIAL)
+    assert spec is not None and spec.loader is not None, SEQUENTIAL
     mod = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(mod)
     return mod
 
 
-def test_mitsuba_passes_are_not_rejected_by_the_sequential_judge(sequential, capsys):
+def test_mitsuba_passes_are_not_rejected_by_the_sequential_judge(
+        sequential: ModuleType, capsys: pytest.CaptureFixture[str]) -> None:
     assert sequential.main([SCENE, "--pass-spp", "32", "--max-passes", "8"]) in (0, 3)
     assert "verdict      FAIL" not in capsys.readouterr().out
 
 
-def test_mitsuba_passes_with_a_5_percent_wider_aperture_fail_early(sequential, capsys):
+def test_mitsuba_passes_with_a_5_percent_wider_aperture_fail_early(
+        sequential: ModuleType, capsys: pytest.CaptureFixture[str]) -> None:
     assert sequential.main([SCENE, "--pass-spp", "32", "--max-passes", "16",
                             "--aperture-scale", "1.05"]) == 1
     assert "verdict      FAIL" in capsys.readouterr().out

@@ -10,7 +10,7 @@ import camsim
 from conftest import scene_path
 
 
-def small(aperture_scale=1.0):
+def small(aperture_scale: float = 1.0) -> camsim.Scene:
     with open(scene_path("oracle_polygon_near")) as f:
         d = json.load(f)
     d["camera"]["resolution_px"] = [8, 6]
@@ -18,7 +18,7 @@ def small(aperture_scale=1.0):
     return camsim.Scene.from_dict(d)
 
 
-def test_correct_passes_continue_and_a_gross_twin_fails():
+def test_correct_passes_continue_and_a_gross_twin_fails() -> None:
     scene = small()
     judge = camsim.SequentialJudge(scene, alpha=1e-4, accumulator="f64")
     for k in range(4):
@@ -31,10 +31,10 @@ def test_correct_passes_continue_and_a_gross_twin_fails():
         v = twin.update(camsim.render(small(1.5), spp=16, seed=30 + k).rgb, 16)
         if v.status == "fail":
             break
-    assert v.status == "fail" and v.failed_at_spp <= 128 and not v
+    assert v.status == "fail" and v.failed_at_spp is not None and v.failed_at_spp <= 128 and not v
 
 
-def test_running_means_match_own_passes():
+def test_running_means_match_own_passes() -> None:
     scene = small()
     own = camsim.SequentialJudge(scene, accumulator="f64")
     running = camsim.SequentialJudge(scene, accumulator="f64", pass_mean="running")
@@ -49,10 +49,10 @@ def test_running_means_match_own_passes():
         running.update(total / 3, 48)
 
 
-def test_bad_keywords_name_the_field():
+def test_bad_keywords_name_the_field() -> None:
     scene = small()
     with pytest.raises(ValueError, match="pass_mean"):
-        camsim.SequentialJudge(scene, pass_mean="mean")
+        camsim.SequentialJudge(scene, pass_mean="mean")  # type: ignore[arg-type]  # on purpose
     with pytest.raises(ValueError, match="detect_steps"):
         camsim.SequentialJudge(scene, detect_steps=0.0)
     judge = camsim.SequentialJudge(scene)
