@@ -281,7 +281,7 @@ pub fn run(args: &CheckImageArgs) -> Result<i32, CliError> {
     let diagnosis_request = Diagnose {
         alpha: request.alpha,
         only: args.diagnose_only.clone(),
-        ..Diagnose::new(args.spp)
+        ..Diagnose::new(spp)
     };
     if args.diagnose {
         diagnosis_request.validate().map_err(|e| match e.field {

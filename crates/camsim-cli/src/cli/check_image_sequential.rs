@@ -92,6 +92,13 @@ fn distinct_seeds(args: &CheckImageArgs, files: &[LoadedImage]) -> Result<(), Cl
 
 /// Run `camsim check-image --sequential`.
 pub fn run(args: &CheckImageArgs) -> Result<i32, CliError> {
+    if args.diagnose || args.replicates {
+        return Err(CliError::BadInput(
+            "--sequential cannot be combined with --diagnose or --replicates (diagnose the last \
+             pass with --spp N --diagnose)"
+                .into(),
+        ));
+    }
     let request = request(args)?;
     request.validate(args.expected.is_some())?;
     let (layered, sha) = load_layered(&args.scene)?;
