@@ -104,6 +104,14 @@ fn check_left(
                 .map_err(|e| format!("{} is not valid JSON: {e}", rel.display()))?;
             continue;
         }
+        // An HTML report records its run's time, so it differs between runs: it must be whole,
+        // which a partial write (cut before the closing tag) would not be.
+        if name.ends_with(".html") {
+            if !bytes.ends_with(b"</html>\n") {
+                return Err(format!("{} is partial (no closing </html>)", rel.display()));
+            }
+            continue;
+        }
         let want = complete
             .get(rel)
             .ok_or_else(|| format!("unexpected file {}", rel.display()))?;

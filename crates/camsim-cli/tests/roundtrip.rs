@@ -60,6 +60,14 @@ fn tiny_copy(src: &Path, dir: &Path, name: &str) -> PathBuf {
             cam.insert(key.to_owned(), serde_json::json!(RES));
         }
     }
+    // A lens file named relative to the scene's folder must still be found from the copy's.
+    if let Some(rel) = cam.get("lens_system").and_then(|l| l.as_str()) {
+        let abs = src.parent().unwrap().join(rel);
+        cam.insert(
+            "lens_system".into(),
+            serde_json::json!(abs.display().to_string()),
+        );
+    }
     let p = dir.join(format!("{name}.json"));
     std::fs::write(&p, serde_json::to_string_pretty(&v).unwrap()).unwrap();
     p
