@@ -41,6 +41,8 @@ __all__ = [
     "Render",
     "ReplicateCheck",
     "SampleCheck",
+    "SequentialJudge",
+    "SequentialVerdict",
     "Scene",
     "ShutterCheck",
     "ThinLens",
