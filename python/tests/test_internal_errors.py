@@ -89,6 +89,7 @@ CALLS: Dict[str, Callable[[Objs], object]] = {
     "compare": lambda o: N.compare(o["rgb"], o["rgb"], spp_a=4, spp_b=4),
     "read_exr": lambda o: N.read_exr("/nonexistent.exr"),
     "project": lambda o: N.project(o["scene"], [(0.0, 0.0, 1.0)]),
+    "diagnose": lambda o: N.diagnose(o["scene"], o["rgb"], spp=4, only=["aperture_scale"]),
 }
 
 
