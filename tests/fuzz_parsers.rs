@@ -101,6 +101,19 @@ fn fresh_dir(tag: &str) -> PathBuf {
     d
 }
 
+/// Read an EXR, then look up its colour channels: what every reading command does first.
+fn read_as_a_command_does(path: &Path) -> Result<(), String> {
+    let img = camsim::io::read_exr(path).map_err(|e| e.to_string())?;
+    let _ = img.rgb(["R", "G", "B"]);
+    Ok(())
+}
+
+/// The byte offset of the `dataWindow` box (x_min, y_min, x_max, y_max as i32) in a header.
+fn data_window_at(bytes: &[u8], name: &str) -> usize {
+    let key = b"dataWindow\0box2i\0";
+    bytes.windows(key.len()).position(|w| w == key).expect(name) + key.len() + 4
+}
+
 #[test]
 fn mutated_exr_files_never_panic_the_reader() {
     let dir = fresh_dir("exr");
@@ -122,12 +135,7 @@ fn mutated_exr_files_never_panic_the_reader() {
                     &bytes
                 )
             },
-            || {
-                let img = camsim::io::read_exr(&path).map_err(|e| e.to_string())?;
-                // What every reading command does next: look up the colour channels.
-                let _ = img.rgb(["R", "G", "B"]);
-                Ok(())
-            },
+            || read_as_a_command_does(&path),
         );
     }
     tally.finish("exr", start.elapsed().as_secs_f64());
@@ -141,13 +149,7 @@ fn mutated_exr_files_never_panic_the_reader() {
 fn an_exr_header_over_the_sample_budget_is_refused_before_allocating() {
     let dir = fresh_dir("exr-huge");
     let (name, mut bytes) = exr_corpus(&dir).remove(1);
-    let key = b"dataWindow\0box2i\0";
-    let at = bytes
-        .windows(key.len())
-        .position(|w| w == key)
-        .expect(&name)
-        + key.len()
-        + 4;
+    let at = data_window_at(&bytes, &name);
     for (k, v) in [0i32, 0, (1 << 30) - 3, (1 << 30) - 3]
         .into_iter()
         .enumerate()
@@ -200,14 +202,7 @@ fn the_afl_exr_corpus_replays_without_a_panic() {
     let start = Instant::now();
     for (name, bytes) in &corpus {
         std::fs::write(&path, bytes).unwrap();
-        tally.run(
-            || name.clone(),
-            || {
-                let img = camsim::io::read_exr(&path).map_err(|e| e.to_string())?;
-                let _ = img.rgb(["R", "G", "B"]);
-                Ok(())
-            },
-        );
+        tally.run(|| name.clone(), || read_as_a_command_does(&path));
     }
     tally.finish("afl-exr-corpus", start.elapsed().as_secs_f64());
     assert!(tally.accepted > 0 && tally.rejected > 0, "{tally:?}");
@@ -221,13 +216,7 @@ fn the_afl_exr_corpus_replays_without_a_panic() {
 fn a_small_exr_declaring_a_huge_image_is_refused_before_decoding() {
     let dir = fresh_dir("exr-ratio");
     let (name, mut bytes) = exr_corpus(&dir).remove(2);
-    let key = b"dataWindow\0box2i\0";
-    let at = bytes
-        .windows(key.len())
-        .position(|w| w == key)
-        .expect(&name)
-        + key.len()
-        + 4;
+    let at = data_window_at(&bytes, &name);
     bytes[at + 8..at + 12].copy_from_slice(&16_777_223i32.to_le_bytes());
     let path = dir.join("ratio.exr");
     std::fs::write(&path, &bytes).unwrap();
