@@ -257,7 +257,78 @@ fn row_json(d: &Diagnosis, seconds: f64) -> serde_json::Value {
     serde_json::json!({ "seconds": seconds, "diagnosis": d })
 }
 
+/// A full diagnosis of a 96×64 render of `cycles_pentagon_bokeh` (sensor widened to keep the
+/// pixel pitch): the diagnosis and its wall time.
+fn speed_run() -> (Diagnosis, f64) {
+    let big = big_pentagon();
+    let img = rendered(&big, 77);
+    diagnosed(&big, &img, SPP, &[])
+}
+
+fn big_pentagon() -> Scene {
+    let mut big = scene("cycles_pentagon_bokeh");
+    big.camera.width_px = 96;
+    big.camera.height_px = 64;
+    big.camera.sensor_width_m *= 1.5;
+    big
+}
+
+fn print_diagnosis(label: &str, d: &Diagnosis, secs: f64, cpu: f64) {
+    println!(
+        "{label}: {secs:.2} s wall, {cpu:.2} s cpu, {} evaluations, {} tests: {:?} {}",
+        d.evaluations, d.tests, d.named, d.sentence
+    );
+    for r in &d.parameters {
+        println!(
+            "  {:<20} est {:?} ci {:?} alt {:?} Λ {:.3} p {:.4e}",
+            r.parameter, r.estimate, r.interval, r.alternative, r.statistic, r.p_value
+        );
+    }
+}
+
+/// CPU seconds of this process (all threads).
+fn cpu_seconds() -> f64 {
+    let stat = std::fs::read_to_string("/proc/self/stat").unwrap_or_default();
+    let tail = stat.rsplit(')').next().unwrap_or("");
+    let f: Vec<f64> = tail.split_whitespace().filter_map(|x| x.parse().ok()).collect();
+    // utime, stime are fields 14 and 15 (1-based), i.e. 11 and 12 after the ")" (state is not numeric).
+    f.get(10).zip(f.get(11)).map_or(0.0, |(u, s)| (u + s) / 100.0)
+}
+
 fn main() {
+    let args: Vec<String> = std::env::args().collect();
+    if let Some(i) = args.iter().position(|a| a == "--twin") {
+        let want = args.get(i + 1).cloned().unwrap_or_default();
+        for (k, t) in twins().iter().enumerate().filter(|(_, t)| t.label.contains(want.as_str())) {
+            let s = scene(t.scene);
+            let img = rendered(&t.changed, 500 + k as u64);
+            let c0 = cpu_seconds();
+            let (d, secs) = diagnosed(&s, &img, SPP, only_for(&s));
+            print_diagnosis(t.label, &d, secs, cpu_seconds() - c0);
+        }
+        return;
+    }
+    if std::env::args().any(|a| a == "--speed-only") {
+        let big = big_pentagon();
+        let mut sphere = big.clone();
+        sphere.camera.focus_surface = FocusSurface::Sphere;
+        let f1 = big.camera.lens.focus_distance_m();
+        let _ = f1;
+        for (label, changed) in [
+            ("correct", big.clone()),
+            ("aperture +3 %", lens_scaled(&big, 1.03)),
+            ("aperture x2", lens_scaled(&big, 2.0)),
+            ("focus +3 %", refocused(&big, 1.03)),
+            ("rotation +5", rotated(&big, 5.0)),
+            ("sphere", sphere),
+        ] {
+            let img = rendered(&changed, 77);
+            let c0 = cpu_seconds();
+            let (d, secs) = diagnosed(&big, &img, SPP, &[]);
+            print_diagnosis(&format!("96x64 {label}"), &d, secs, cpu_seconds() - c0);
+        }
+        return;
+    }
     let root = Path::new(env!("CARGO_MANIFEST_DIR"));
     let mut md = String::from(
         "# Diagnosis accuracy and false naming\n\n`nice -n 19 env RAYON_NUM_THREADS=2 cargo run --example diagnosis_accuracy` (papers/diagnosis.md §5). camsim renders at 1024 spp, independent sampler; α = 1e-4 family-wise (Šidák over each diagnosis's tests). Moving scenes fit only the shutter parameters and the discrete alternatives (their oracle is ~100× slower per trial).\n\n",
@@ -406,12 +477,7 @@ fn main() {
         }
     }
     // Speed on 96×64.
-    let mut big = scene("cycles_pentagon_bokeh");
-    big.camera.width_px = 96;
-    big.camera.height_px = 64;
-    big.camera.sensor_width_m *= 1.5;
-    let img = rendered(&big, 77);
-    let (d, secs) = diagnosed(&big, &img, SPP, &[]);
+    let (d, secs) = speed_run();
     let load = std::fs::read_to_string("/proc/loadavg").unwrap_or_default();
     md.push_str(&format!(
         "\n## Speed\n\nA full diagnosis ({} tests, {} oracle evaluations) of a 96×64 render of `cycles_pentagon_bokeh` (sensor widened to keep the pixel pitch) at 1024 spp: **{secs:.1} s** wall, RAYON_NUM_THREADS={}, load average {}.\n",

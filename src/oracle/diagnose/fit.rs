@@ -3,17 +3,20 @@
 
 use super::super::image::ExpectedImage;
 
-/// The weighted sum of squares of an N-spp image against an oracle, with weights fixed by a
+/// The generalised sum of squares of an N-spp image against an oracle, with weights fixed by a
 /// reference oracle (the quasi-likelihood of `papers/diagnosis.md` §2):
-/// `Q(m) = Σ a·(x − m)²`, `a = N / max(Var X, floor)` from the reference. With the scene's own
-/// oracle as the reference, `a` is the exact inverse variance of each entry under "the renderer
-/// is right", which is what makes the likelihood-ratio test calibrated.
+/// `Q(m) = Σ_pixels (x − m)ᵀ W (x − m)`, `W = N (Σ + F)⁻¹` from the reference, with `Σ` the
+/// pixel's one-sample covariance of its three channels (they are one sample's outcome colour, so
+/// they are correlated: perfectly for two outcomes) and `F` the diagonal floor ([`entry_floor`]).
+/// With the scene's own oracle as the reference, `W ≤ NΣ⁻¹`: the inverse covariance of each pixel
+/// under "the renderer is right", or less where floored, which is what makes the likelihood-ratio
+/// test calibrated (conservative where floored).
 #[derive(Debug, Clone)]
 pub struct Likelihood<'a> {
     /// The judged image, row-major RGB.
     pub image: &'a [[f64; 3]],
-    /// Per-entry weights `a`, row-major RGB.
-    pub weights: Vec<[f64; 3]>,
+    /// Per-pixel weight matrices `W`, symmetric, upper triangle `[rr, rg, rb, gg, gb, bb]`.
+    pub weights: Vec<[f64; 6]>,
 }
 
 /// The per-channel variance floor of a scene whose largest radiance per channel is `max_radiance`.
@@ -25,6 +28,96 @@ pub fn variance_floor(max_radiance: [f64; 3]) -> [f64; 3] {
 /// Share of the squared largest radiance below which an entry's one-sample variance is taken as
 /// that floor: the variance of a pixel that sees full contrast with probability 1e-6.
 pub const FLOOR_SHARE: f64 = 1e-6;
+
+/// The variance floor of pixel `i`'s channels in an `spp`-spp image: the larger of the scene's
+/// floor ([`variance_floor`]) and the one-sample variance of an outcome seen once in `spp`
+/// samples, `Δ²/N` with `Δ` the spread of the outcomes the pixel can reach (`papers/diagnosis.md`
+/// §2). An outcome the oracle puts at probability ≈ 0 that a sample hits once then adds ≈ 1 to
+/// `Q`, not `N·Δ²/floor`.
+#[must_use]
+pub fn entry_floor(expected: &ExpectedImage, i: usize, spp: u32, scene_floor: [f64; 3]) -> [f64; 3] {
+    let n = f64::from(spp.max(1));
+    let spread = outcome_spread(expected, i);
+    std::array::from_fn(|c| (spread[c] * spread[c] / n).max(scene_floor[c]))
+}
+
+/// Per channel, the largest minus the smallest value of the outcomes pixel `i` can reach
+/// (including those of probability 0).
+fn outcome_spread(expected: &ExpectedImage, i: usize) -> [f64; 3] {
+    let law = expected.pixel_law(i);
+    std::array::from_fn(|c| {
+        let (lo, hi) = law.ids.iter().fold((f64::MAX, f64::MIN), |(lo, hi), &id| {
+            let v = expected.outcomes[id as usize][c];
+            (lo.min(v), hi.max(v))
+        });
+        (hi - lo).max(0.0)
+    })
+}
+
+/// Index of `(c, d)` in a symmetric 3×3 matrix's upper triangle.
+const SYM: [[usize; 3]; 3] = [[0, 1, 2], [1, 3, 4], [2, 4, 5]];
+
+/// `aᵀ M b` for a symmetric `M`.
+fn quad(m: &[f64; 6], a: [f64; 3], b: [f64; 3]) -> f64 {
+    let mut s = 0.0;
+    for c in 0..3 {
+        for d in 0..3 {
+            s += a[c] * m[SYM[c][d]] * b[d];
+        }
+    }
+    s
+}
+
+/// `aᵀ |M| b` (entrywise absolute value), for bounds.
+fn abs_quad(m: &[f64; 6], a: [f64; 3], b: [f64; 3]) -> f64 {
+    let mut s = 0.0;
+    for c in 0..3 {
+        for d in 0..3 {
+            s += a[c] * m[SYM[c][d]].abs() * b[d];
+        }
+    }
+    s
+}
+
+/// The inverse of a symmetric positive definite 3×3 matrix (adjugate over determinant) and its
+/// determinant.
+fn inverse_and_det(m: &[f64; 6]) -> ([f64; 6], f64) {
+    let [a, b, c, d, e, f] = *m;
+    let (ca, cb, cc) = (d * f - e * e, c * e - b * f, b * e - c * d);
+    let det = a * ca + b * cb + c * cc;
+    let inv = [
+        ca / det,
+        cb / det,
+        cc / det,
+        (a * f - c * c) / det,
+        (b * c - a * e) / det,
+        (a * d - b * b) / det,
+    ];
+    (inv, det)
+}
+
+/// Pixel `i`'s one-sample channel covariance plus the diagonal floor `floor`.
+fn floored_covariance(expected: &ExpectedImage, i: usize, floor: [f64; 3]) -> [f64; 6] {
+    let law = expected.pixel_law(i);
+    let m = expected.mean[i];
+    let mut cov = [0.0; 6];
+    for (&id, &p) in law.ids.iter().zip(law.probabilities) {
+        let o = expected.outcomes[id as usize];
+        let r: [f64; 3] = std::array::from_fn(|c| o[c] - m[c]);
+        for (k, (c, d)) in [(0, 0), (0, 1), (0, 2), (1, 1), (1, 2), (2, 2)].into_iter().enumerate() {
+            cov[k] += p * r[c] * r[d];
+        }
+    }
+    for c in 0..3 {
+        let k = SYM[c][c];
+        cov[k] = cov[k].max(0.0) + floor[c];
+    }
+    cov
+}
+
+fn residual(x: [f64; 3], m: [f64; 3]) -> [f64; 3] {
+    std::array::from_fn(|c| x[c] - m[c])
+}
 
 impl<'a> Likelihood<'a> {
     /// The weights of `reference` for `image` at `spp` in a scene whose largest radiance per
@@ -38,10 +131,11 @@ impl<'a> Likelihood<'a> {
     ) -> Self {
         let n = f64::from(spp.max(1));
         let floor = variance_floor(max_radiance);
-        let weights = reference
-            .variance_1spp
-            .iter()
-            .map(|v| std::array::from_fn(|c| n / v[c].max(floor[c])))
+        let weights = (0..reference.mean.len())
+            .map(|i| {
+                let f = entry_floor(reference, i, spp, floor);
+                inverse_and_det(&floored_covariance(reference, i, f)).0.map(|w| n * w)
+            })
             .collect();
         Self { image, weights }
     }
@@ -49,21 +143,25 @@ impl<'a> Likelihood<'a> {
     /// `Q` under `expected` (+∞ for an image of another size).
     #[must_use]
     pub fn deviance(&self, expected: &ExpectedImage) -> f64 {
-        if expected.mean.len() != self.image.len() || self.weights.len() != self.image.len() {
+        self.deviance_of_mean(&expected.mean)
+    }
+
+    /// `Q` under an oracle whose means are `mean` (+∞ for an image of another size).
+    #[must_use]
+    pub fn deviance_of_mean(&self, mean: &[[f64; 3]]) -> f64 {
+        if mean.len() != self.image.len() || self.weights.len() != self.image.len() {
             return f64::INFINITY;
         }
         let mut q = 0.0;
-        for ((x, m), a) in self.image.iter().zip(&expected.mean).zip(&self.weights) {
-            for c in 0..3 {
-                let r = x[c] - m[c];
-                q += a[c] * r * r;
-            }
+        for ((x, m), w) in self.image.iter().zip(mean).zip(&self.weights) {
+            let r = residual(*x, *m);
+            q += quad(w, r, r);
         }
         q
     }
 
-    /// The linear statistic of a simple alternative `alt` against `null`: `T = Σ a·(x − m₀)·Δ`
-    /// with `Δ = m₁ − m₀`, and its null variance `K = Σ a·Δ²` (`Q(m₀) − Q(m₁) = 2T − K`).
+    /// The linear statistic of a simple alternative `alt` against `null`: `T = Σ (x − m₀)ᵀW Δ`
+    /// with `Δ = m₁ − m₀`, and its null variance `K = Σ ΔᵀWΔ` (`Q(m₀) − Q(m₁) = 2T − K`).
     #[must_use]
     pub fn shift_statistic(&self, null: &ExpectedImage, alt: &ExpectedImage) -> (f64, f64) {
         let (mut t, mut k) = (0.0, 0.0);
@@ -73,19 +171,19 @@ impl<'a> Likelihood<'a> {
             .enumerate()
             .take(null.mean.len().min(alt.mean.len()))
         {
-            for (c, &xc) in x.iter().enumerate() {
-                let a = self.weights[i][c];
-                let delta = alt.mean[i][c] - null.mean[i][c];
-                t += a * (xc - null.mean[i][c]) * delta;
-                k += a * delta * delta;
-            }
+            let w = &self.weights[i];
+            let r = residual(*x, null.mean[i]);
+            let delta = residual(alt.mean[i], null.mean[i]);
+            t += quad(w, r, delta);
+            k += quad(w, delta, delta);
         }
         (t, k)
     }
 
-    /// The Gaussian deviance of the image under `expected` with that oracle's own variances,
-    /// `Σ N(x − m)²/w + ln w`, `w = max(Var X, floor)`: for ranking candidate cameras that are
-    /// all significant (each with its own variance), never for a p-value (§3).
+    /// The Gaussian deviance of the image under `expected` with that oracle's own covariances,
+    /// `Σ N rᵀ(Σ + F)⁻¹r + ln det(Σ + F)` (floor `F` = [`entry_floor`] of `expected`): for
+    /// ranking candidate cameras that are all significant (each with its own covariance), never
+    /// for a p-value (§3).
     #[must_use]
     pub fn own_variance_deviance(
         &self,
@@ -96,11 +194,10 @@ impl<'a> Likelihood<'a> {
         let n = f64::from(spp.max(1));
         let mut d = 0.0;
         for (i, x) in self.image.iter().enumerate().take(expected.mean.len()) {
-            for c in 0..3 {
-                let w = expected.variance_1spp[i][c].max(floor[c]);
-                let r = x[c] - expected.mean[i][c];
-                d += n * r * r / w + w.ln();
-            }
+            let f = entry_floor(expected, i, spp, floor);
+            let (inv, det) = inverse_and_det(&floored_covariance(expected, i, f));
+            let r = residual(*x, expected.mean[i]);
+            d += n * quad(&inv, r, r) + det.ln();
         }
         d
     }
@@ -111,33 +208,26 @@ impl<'a> Likelihood<'a> {
         if tv <= 0.0 {
             return [0.0; 3];
         }
-        let law = expected.pixel_law(i);
-        std::array::from_fn(|c| {
-            let (lo, hi) = law.ids.iter().fold((f64::MAX, f64::MIN), |(lo, hi), &id| {
-                let v = expected.outcomes[id as usize][c];
-                (lo.min(v), hi.max(v))
-            });
-            tv * (hi - lo).max(0.0)
-        })
+        outcome_spread(expected, i).map(|d| tv * d)
     }
 
-    /// A bound on `|Q − Q_exact|` from the oracle's error in the means (`|m − m_exact| ≤ ε`):
-    /// `Σ a(2|x − m|ε + ε²)`.
+    /// A bound on `|Q − Q_exact|` from the oracle's error in the means (`|m − m_exact| ≤ ε`
+    /// per channel): `Σ 2|r|ᵀ|W|ε + εᵀ|W|ε`.
     #[must_use]
     pub fn error_bound(&self, expected: &ExpectedImage) -> f64 {
         let mut b = 0.0;
         for (i, x) in self.image.iter().enumerate().take(expected.mean.len()) {
             let eps = Self::mean_errors(expected, i);
-            for c in 0..3 {
-                let r = (x[c] - expected.mean[i][c]).abs();
-                b += self.weights[i][c] * (2.0 * r * eps[c] + eps[c] * eps[c]);
-            }
+            let r = residual(*x, expected.mean[i]).map(f64::abs);
+            let w = &self.weights[i];
+            b += 2.0 * abs_quad(w, r, eps) + abs_quad(w, eps, eps);
         }
         b
     }
 
-    /// A bound on `T`'s error from both oracles' errors: `Σ a(|x − m₀|ε₁ + (|Δ| + ε₁)ε₀)`, with
-    /// `ε₀, ε₁` the null's and the alternative's mean errors.
+    /// A bound on `T`'s error from both oracles' errors:
+    /// `Σ |x − m₀|ᵀ|W|(ε₀ + ε₁) + (|Δ| + ε₀ + ε₁)ᵀ|W|ε₀`, with `ε₀, ε₁` the null's and the
+    /// alternative's mean errors.
     #[must_use]
     pub fn shift_error_bound(&self, null: &ExpectedImage, alt: &ExpectedImage) -> f64 {
         let mut b = 0.0;
@@ -148,11 +238,12 @@ impl<'a> Likelihood<'a> {
             .take(null.mean.len().min(alt.mean.len()))
         {
             let (e0, e1) = (Self::mean_errors(null, i), Self::mean_errors(alt, i));
-            for c in 0..3 {
-                let r = (x[c] - null.mean[i][c]).abs();
-                let delta = (alt.mean[i][c] - null.mean[i][c]).abs();
-                b += self.weights[i][c] * (r * (e0[c] + e1[c]) + (delta + e0[c] + e1[c]) * e0[c]);
-            }
+            let w = &self.weights[i];
+            let r = residual(*x, null.mean[i]).map(f64::abs);
+            let delta = residual(alt.mean[i], null.mean[i]).map(f64::abs);
+            let e01: [f64; 3] = std::array::from_fn(|c| e0[c] + e1[c]);
+            let reach: [f64; 3] = std::array::from_fn(|c| delta[c] + e01[c]);
+            b += abs_quad(w, r, e01) + abs_quad(w, reach, e0);
         }
         b
     }
@@ -188,7 +279,7 @@ pub struct Profile {
     pub interval: [f64; 2],
     /// Whether the interval reaches the end of the searched range on that side.
     pub open: [bool; 2],
-    /// Oracle evaluations spent.
+    /// Calls of the deviance (an evaluator may answer some without integrating, from a cache).
     pub evaluations: usize,
 }
 
@@ -198,6 +289,11 @@ const GOLDEN_STEPS: usize = 12;
 const BISECT_STEPS: usize = 7;
 
 impl Axis {
+    /// The scene's value as the search evaluates it (through the search coordinate and back).
+    #[must_use]
+    pub fn searched_null(&self) -> f64 {
+        self.value_at(self.coordinate(self.null))
+    }
     fn coordinate(&self, t: f64) -> f64 {
         if self.log { t.ln() } else { t }
     }
@@ -225,6 +321,17 @@ pub fn profile(deviance: &(dyn Fn(f64) -> f64 + Sync), axis: &Axis, crit: f64) -
     let grid: Vec<f64> = us.par_iter().map(|&u| f(u)).collect();
     let d_null = f(u_null);
     let mut evaluations = g + 1;
+    if grid.iter().all(|&d| d == d_null) {
+        // The parameter does not change the image: the search below would only confirm it.
+        return Profile {
+            estimate: axis.null,
+            deviance_at_estimate: d_null,
+            deviance_at_null: d_null,
+            interval: [axis.lo, axis.hi],
+            open: [true, true],
+            evaluations,
+        };
+    }
     let best = (0..g)
         .min_by(|&a, &b| grid[a].total_cmp(&grid[b]))
         .unwrap_or(0);

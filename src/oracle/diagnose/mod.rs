@@ -20,6 +20,9 @@ use super::image::{ExpectedImage, integrate_image};
 use crate::scene::Scene;
 use crate::stats::sidak::sidak;
 use statrs::distribution::{ChiSquared, ContinuousCDF, Normal};
+use std::collections::HashMap;
+use std::sync::atomic::{AtomicUsize, Ordering};
+use std::sync::{Arc, Mutex};
 
 /// Every parameter a diagnosis can try, in the order it tries them.
 pub const PARAMETERS: [&str; 9] = [
@@ -121,6 +124,11 @@ struct Evaluator<'a> {
     tolerance: f64,
 }
 
+/// The search oracle's means of one continuous parameter, by value (`None`: no valid camera).
+/// `Q` needs only the means, so the refit with new weights and the scene's value shared by every
+/// parameter cost no integration (`papers/diagnosis.md` §1).
+type MeanCache = Mutex<HashMap<u64, Option<Arc<Vec<[f64; 3]>>>>>;
+
 impl Evaluator<'_> {
     fn expected(&self, change: &Change, tolerance: f64) -> Option<ExpectedImage> {
         let camera = changed_camera(&self.scene.camera, change).ok()?;
@@ -131,9 +139,29 @@ impl Evaluator<'_> {
         let layered = layered_from_scene(&scene).ok()?;
         Some(integrate_image(&layered, tolerance))
     }
-    fn deviance(&self, q: &Likelihood<'_>, change: &Change) -> f64 {
-        self.expected(change, self.tolerance)
-            .map_or(f64::INFINITY, |e| q.deviance(&e))
+    /// `Q` at `value` of `t`, integrating the search oracle only for a value not yet in `cache`;
+    /// counts the integrations in `spent`.
+    fn deviance(
+        &self,
+        q: &Likelihood<'_>,
+        t: &Continuous,
+        value: f64,
+        cache: &MeanCache,
+        spent: &AtomicUsize,
+    ) -> f64 {
+        let key = value.to_bits();
+        let cached = cache.lock().ok().and_then(|c| c.get(&key).cloned());
+        let mean = cached.unwrap_or_else(|| {
+            spent.fetch_add(1, Ordering::Relaxed);
+            let m = self
+                .expected(&(t.change)(value), self.tolerance)
+                .map(|e| Arc::new(e.mean));
+            if let Ok(mut c) = cache.lock() {
+                c.insert(key, m.clone());
+            }
+            m
+        });
+        mean.map_or(f64::INFINITY, |m| q.deviance_of_mean(&m))
     }
 }
 
@@ -185,26 +213,31 @@ pub fn diagnose(
     let b0 = q0.error_bound(expected);
     let floor = variance_floor(max_radiance);
     let rank = |e: &ExpectedImage| q0.own_variance_deviance(e, o.spp, floor);
-    let mut evaluations = 0;
+    let spent = AtomicUsize::new(1);
+    let null_mean = Some(Arc::new(integrate_image(&layered, o.search_tolerance).mean));
     let mut rows = Vec::with_capacity(tests);
-    // Per row: the Gaussian deviance with the fitted camera's own variances, to rank named rows.
+    // Per row: the Gaussian deviance with the fitted camera's own variances, plus 2 per fitted
+    // parameter (Akaike), to rank named rows.
     let mut ranks = Vec::with_capacity(tests);
     for t in &continuous {
-        let f = |v: f64| eval.deviance(&q0, &(t.change)(v));
+        let cache = MeanCache::default();
+        if let Ok(mut c) = cache.lock() {
+            c.insert(t.axis.searched_null().to_bits(), null_mean.clone());
+        }
+        let f = |v: f64| eval.deviance(&q0, t, v, &cache, &spent);
         let mut p = profile(&f, &t.axis, crit);
-        evaluations += p.evaluations + 1;
+        spent.fetch_add(1, Ordering::Relaxed);
         let at_fit = eval.expected(&(t.change)(p.estimate), expected.tolerance);
         let (d_hat, b_hat) = at_fit.as_ref().map_or((f64::INFINITY, 0.0), |e| {
             (q0.deviance(e), q0.error_bound(e))
         });
         let lambda = (d0 - d_hat - b0 - b_hat).max(0.0);
         let p_value = ChiSquared::new(1.0).map_or(0.0, |c| c.sf(lambda));
-        ranks.push(at_fit.as_ref().map_or(f64::INFINITY, rank));
+        ranks.push(at_fit.as_ref().map_or(f64::INFINITY, |e| rank(e) + 2.0));
         if let (true, Some(e)) = (p_value < level, &at_fit) {
             let q1 = Likelihood::new(image, o.spp, e, max_radiance);
-            let f1 = |v: f64| eval.deviance(&q1, &(t.change)(v));
+            let f1 = |v: f64| eval.deviance(&q1, t, v, &cache, &spent);
             let refit = profile(&f1, &t.axis, crit);
-            evaluations += refit.evaluations;
             p = Profile {
                 deviance_at_null: p.deviance_at_null,
                 ..refit
@@ -216,7 +249,7 @@ pub fn diagnose(
         rows.push(continuous_row(t, &p, &layered, lambda, p_value, level));
     }
     for t in discrete {
-        evaluations += 1;
+        spent.fetch_add(1, Ordering::Relaxed);
         let alt = eval.expected(&t.change, expected.tolerance);
         ranks.push(alt.as_ref().map_or(f64::INFINITY, rank));
         let (lambda, p_value) = match alt {
@@ -273,7 +306,7 @@ pub fn diagnose(
         not_applicable,
         deviance_at_scene: d0,
         oracle_error_bound: b0,
-        evaluations,
+        evaluations: spent.into_inner(),
     })
 }
 
