@@ -181,20 +181,23 @@ impl<'a> Likelihood<'a> {
     }
 
     /// The Gaussian deviance of the image under `expected` with that oracle's own covariances,
-    /// `Σ N rᵀ(Σ + F)⁻¹r + ln det(Σ + F)` (floor `F` = [`entry_floor`] of `expected`): for
-    /// ranking candidate cameras that are all significant (each with its own covariance), never
-    /// for a p-value (§3).
+    /// `Σ N rᵀ(Σ + F)⁻¹r + ln det(Σ + F)`, the floor `F` = [`entry_floor`] of `floor_from` (the
+    /// scene's oracle: one floor for every candidate, so that they differ only by their means and
+    /// covariances, not by which outcomes each can reach): for ranking candidate cameras that are
+    /// all significant, never for a p-value (§3).
     #[must_use]
     pub fn own_variance_deviance(
         &self,
         expected: &ExpectedImage,
         spp: u32,
+        floor_from: &ExpectedImage,
         floor: [f64; 3],
     ) -> f64 {
         let n = f64::from(spp.max(1));
         let mut d = 0.0;
-        for (i, x) in self.image.iter().enumerate().take(expected.mean.len()) {
-            let f = entry_floor(expected, i, spp, floor);
+        let pixels = expected.mean.len().min(floor_from.mean.len());
+        for (i, x) in self.image.iter().enumerate().take(pixels) {
+            let f = entry_floor(floor_from, i, spp, floor);
             let (inv, det) = inverse_and_det(&floored_covariance(expected, i, f));
             let r = residual(*x, expected.mean[i]);
             d += n * quad(&inv, r, r) + det.ln();

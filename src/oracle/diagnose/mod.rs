@@ -212,7 +212,7 @@ pub fn diagnose(
     let d0 = q0.deviance(expected);
     let b0 = q0.error_bound(expected);
     let floor = variance_floor(max_radiance);
-    let rank = |e: &ExpectedImage| q0.own_variance_deviance(e, o.spp, floor);
+    let rank = |e: &ExpectedImage| q0.own_variance_deviance(e, o.spp, expected, floor);
     let spent = AtomicUsize::new(1);
     let null_mean = Some(Arc::new(integrate_image(&layered, o.search_tolerance).mean));
     let mut rows = Vec::with_capacity(tests);
