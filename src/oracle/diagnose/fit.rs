@@ -32,8 +32,8 @@ pub const FLOOR_SHARE: f64 = 1e-6;
 /// The variance floor of pixel `i`'s channels in an `spp`-spp image: the larger of the scene's
 /// floor ([`variance_floor`]) and the one-sample variance of an outcome seen once in `spp`
 /// samples, `Δ²/N` with `Δ` the spread of the outcomes the pixel can reach (`papers/diagnosis.md`
-/// §2). An outcome the oracle puts at probability ≈ 0 that a sample hits once then adds ≈ 1 to
-/// `Q`, not `N·Δ²/floor`.
+/// §2). An outcome the oracle puts at probability ≈ 0 that a sample hits once then adds ≈ 1 per
+/// channel to `Q`, not `N·Δ²/floor`.
 #[must_use]
 pub fn entry_floor(expected: &ExpectedImage, i: usize, spp: u32, scene_floor: [f64; 3]) -> [f64; 3] {
     let n = f64::from(spp.max(1));
@@ -428,6 +428,90 @@ pub fn profile(deviance: &(dyn Fn(f64) -> f64 + Sync), axis: &Axis, crit: f64) -
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::oracle::image::{ErrorKind, PixelResult};
+    use crate::sampling::rng::keyed_rng;
+    use rand::RngExt;
+
+    /// `pixels` pixels, each black with probability `1 − p` and `colour` with probability `p`.
+    fn two_outcome_image(pixels: u32, p: f64, colour: [f64; 3]) -> ExpectedImage {
+        let law = PixelResult {
+            ids: vec![0, 1],
+            probabilities: vec![1.0 - p, p],
+            errors: vec![0.0, 0.0],
+            edge_sensitivity_per_rad: 0.0,
+            converged: true,
+            error_kind: ErrorKind::Bound,
+        };
+        let laws = vec![law; pixels as usize];
+        ExpectedImage::from_pixel_laws(pixels, 1, vec![[0.0; 3], colour], laws, 1e-6)
+    }
+
+    #[test]
+    fn a_grey_two_outcome_pixel_counts_once_not_once_per_channel() {
+        // One sample's colour fills all three channels: a residual along the colour is one
+        // standard deviation's worth of evidence, not three.
+        let (p, n) = (0.3, 100u32);
+        let e = two_outcome_image(1, p, [1.0, 1.0, 1.0]);
+        let sd = (p * (1.0 - p) / f64::from(n)).sqrt();
+        let x = [[p + sd; 3]];
+        let q = Likelihood::new(&x, n, &e, [1.0; 3]);
+        let d = q.deviance(&e);
+        // 1, less the one-hit floor 1/N per channel added to the variance 3p(1 − p) along grey.
+        let v = 3.0 * p * (1.0 - p);
+        let expected = v / (v + 1.0 / f64::from(n));
+        assert!((d - expected).abs() < 1e-9, "{d} {expected}");
+    }
+
+    #[test]
+    fn the_linear_statistic_has_the_variance_it_claims_on_correlated_channels() {
+        // T = Σ rᵀWΔ over 400 pixels of a coloured two-outcome law at N = 64: Var T = K.
+        let (p, n, pixels) = (0.2, 64u32, 400u32);
+        let null = two_outcome_image(pixels, p, [1.0, 0.7, 0.4]);
+        let alt = two_outcome_image(pixels, p + 0.01, [1.0, 0.7, 0.4]);
+        let mut rng = keyed_rng(7, &[0xD1A6]);
+        let trials = 400;
+        let mut z2 = 0.0;
+        for _ in 0..trials {
+            let x: Vec<[f64; 3]> = (0..pixels)
+                .map(|_| {
+                    let hits = (0..n).filter(|_| rng.random::<f64>() < p).count() as f64;
+                    [1.0, 0.7, 0.4].map(|c| c * hits / f64::from(n))
+                })
+                .collect();
+            let q = Likelihood::new(&x, n, &null, [1.0, 0.7, 0.4]);
+            let (t, k) = q.shift_statistic(&null, &alt);
+            z2 += t * t / k;
+        }
+        // Mean of z² is 1 (3 if the channels were counted as independent); its standard error
+        // over 400 trials is ≈ 0.07.
+        let mean = z2 / f64::from(trials);
+        assert!((0.75..1.3).contains(&mean), "{mean}");
+    }
+
+    #[test]
+    fn an_outcome_the_oracle_misses_costs_one_hit_not_the_scene_floor() {
+        // The oracle puts the white outcome at probability 0; the image saw it once in N.
+        let n = 1024u32;
+        let e = two_outcome_image(1, 0.0, [1.0; 3]);
+        let x = [[1.0 / f64::from(n); 3]];
+        let q = Likelihood::new(&x, n, &e, [1.0; 3]);
+        let d = q.deviance(&e);
+        // 1 per channel (the floor is per channel), not N/FLOOR_SHARE/N² ≈ 1000 per channel.
+        assert!((d - 3.0).abs() < 1e-9, "{d}");
+    }
+
+    #[test]
+    fn the_three_by_three_inverse_is_the_inverse() {
+        let m = [4.0, 1.0, 0.5, 3.0, 0.2, 2.0];
+        let (inv, det) = inverse_and_det(&m);
+        for c in 0..3 {
+            for d in 0..3 {
+                let prod: f64 = (0..3).map(|k| m[SYM[c][k]] * inv[SYM[k][d]]).sum();
+                assert!((prod - f64::from(u8::from(c == d))).abs() < 1e-12);
+            }
+        }
+        assert!((det - (4.0 * (6.0 - 0.04) - (2.0 - 0.1) + 0.5 * (0.2 - 1.5))).abs() < 1e-12);
+    }
 
     #[test]
     fn a_parabola_profile_has_its_minimum_and_its_crit_interval() {
