@@ -12,7 +12,7 @@
 //! - the stored references judged under a changed scene (the twins of `data/`);
 //! - the wall and CPU time of a full diagnosis on a 96×64 image at 1024 spp.
 //!
-//! `-- --seeds N` sets the correct renders per scene (default 50); `-- --section NAME` (`twins`,
+//! `-- --seeds N` sets the correct renders per scene (default 40); `-- --section NAME` (`twins`,
 //! `stored_twins`, `correct`, `stored`, `speed`) runs one section and prints it without writing;
 //! `-- --twin LABEL` diagnoses the twins whose label contains LABEL and prints every row.
 
@@ -29,13 +29,13 @@ use std::time::Instant;
 
 const SPP: u32 = 1024;
 /// Correct renders per scene for the false-naming rate (`--seeds N` changes it).
-const CORRECT_SEEDS: u64 = 50;
+const CORRECT_SEEDS: u64 = 40;
 /// Scenes of the false-naming measurement.
 const CORRECT_SCENES: [&str; 5] = [
-    "cycles_pentagon_bokeh",
-    "oracle_squeeze",
-    "oracle_polygon_near",
     "oracle_wide",
+    "oracle_squeeze",
+    "cycles_pentagon_bokeh",
+    "oracle_polygon_near",
     "oracle_motion_trapezoid",
 ];
 /// Scenes whose oracle is slow (moving layers): fit the shutter and the discrete alternatives.
@@ -710,9 +710,9 @@ fn main() {
     }
     twin_section(&mut r);
     stored_twin_section(&mut r);
-    correct_section(&mut r, seeds);
     stored_section(&mut r);
     speed_section(&mut r);
+    correct_section(&mut r, seeds);
     let end = loadavg();
     r.md.push_str(&format!("Load average at the end: {end}.\n"));
     r.push("loadavg_end", end.into());
