@@ -4,7 +4,7 @@
 //! `validation/diagnosis/` runs every parameter on every twin.
 
 use camsim::ops::{Diagnose, JudgedImage};
-use camsim::optics::ThinLens;
+use camsim::optics::{FocusSurface, ThinLens};
 use camsim::oracle::diagnose::Diagnosis;
 use camsim::render::{RenderOptions, render};
 use camsim::sampling::aperture::{Aperture, ApertureSpec, ShapeSpec};
@@ -154,4 +154,19 @@ fn a_squeeze_on_the_wrong_axis_and_a_box_shutter_are_named() {
     names(&d, "shutter_curve", None);
     let row = d.parameters.iter().find(|r| r.named).unwrap();
     assert_eq!(row.alternative.as_deref(), Some("box"));
+}
+
+#[test]
+fn a_sphere_focus_is_named_as_the_surface_not_as_a_refocused_plane() {
+    // On a flat checkerboard at the focus distance a refocused plane nearly mimics the sphere;
+    // the fitted plane must not win the ranking (papers/diagnosis.md §3).
+    let s = scene("oracle_wide");
+    let mut sphere = s.clone();
+    sphere.camera.focus_surface = FocusSurface::Sphere;
+    let d = diagnosed(
+        &s,
+        &rendered(&sphere, 508),
+        &["focus_distance_m", "focus_surface"],
+    );
+    names(&d, "focus_surface", None);
 }
