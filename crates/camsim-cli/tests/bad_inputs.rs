@@ -124,6 +124,7 @@ impl Fixture {
     fn write_specs(&self) {
         self.spec_with("items0.json", |v| v["items"] = json!(0));
         self.spec_with("items_huge.json", |v| v["items"] = json!(1u64 << 40));
+        self.spec_with("items_2m.json", |v| v["items"] = json!(1u64 << 21));
         self.spec_with("sweep.json", |v| {
             v["sweep"] = json!({ "camera.focal_mm": [1, 2] })
         });

@@ -63,6 +63,10 @@ struct BuildArgs {
     /// on stderr and keep them; `dataset verify` reports each as extra).
     #[arg(long)]
     remove_stray: bool,
+    /// Lift the build budgets: at most 2²⁰ items, each within render's and oracle's size
+    /// budgets, and at most 2⁴⁰ camera samples in the shard (default: refuse above them).
+    #[arg(long)]
+    allow_large: bool,
 }
 
 #[derive(Debug, Args)]
@@ -191,6 +195,7 @@ fn run_build(a: &BuildArgs) -> Result<i32, CliError> {
         fail_fast: a.fail_fast,
         fault,
         remove_stray: a.remove_stray,
+        allow_large: a.allow_large,
     };
     let progress = Progress::new(a.quiet);
     let report = dataset::build(spec, &a.out, &options, &progress).map_err(|e| match e {

@@ -34,7 +34,9 @@ pub use build::{BuildOptions, BuildProgress, BuildReport, Fault, FaultAction, Sh
 pub use manifest::{FileEntry, ItemEntry, Manifest};
 pub use merge::{MergeReport, merge};
 pub use plan::{ItemPlan, Planner};
-pub use spec::{DatasetSpec, GeneratorSpec, OutputsSpec};
+pub use spec::{
+    DatasetSpec, GeneratorSpec, MAX_CHECKED_ITEMS, MAX_SHARD_CAMERA_SAMPLES, OutputsSpec,
+};
 pub use verify::{Problem, VerifyOptions, VerifyReport, verify};
 
 use thiserror::Error;

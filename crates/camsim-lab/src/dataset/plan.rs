@@ -9,7 +9,10 @@
 use super::DatasetError;
 use super::generator;
 use super::params::{self, Param};
-use super::spec::{DatasetSpec, MAX_ITEMS, RenderSeed, join, key_segment, scene_file_from_value};
+use super::spec::{
+    DatasetSpec, MAX_CHECKED_ITEMS, MAX_ITEMS, MAX_SHARD_CAMERA_SAMPLES, RenderSeed, join,
+    key_segment, scene_file_from_value,
+};
 use camsim::oracle::{LayeredScene, NotLayered, layered_from_scene};
 use camsim::sampling::rng::{hash_keys, hash_str, keyed_rng};
 use camsim::scene::{Scene, SceneError, SceneFile};
@@ -401,6 +404,68 @@ impl Planner {
         })
     }
 
+    /// Refuse a build that would exceed the stated budgets before anything is planned or
+    /// rendered, unless `allow_large`: more than [`MAX_CHECKED_ITEMS`] items, an item over the
+    /// render or oracle budget of `camsim::ops` (each named by its id), or more than
+    /// [`MAX_SHARD_CAMERA_SAMPLES`] camera samples in the items `in_shard` selects.
+    ///
+    /// # Errors
+    /// [`DatasetError::Spec`] at `items` or at the item's id, naming the limit and `allow_large`.
+    pub fn check_budget(
+        &self,
+        in_shard: impl Fn(u64) -> bool + Sync,
+        allow_large: bool,
+    ) -> Result<(), DatasetError> {
+        if allow_large {
+            return Ok(());
+        }
+        if self.item_count > MAX_CHECKED_ITEMS {
+            return Err(DatasetError::spec(
+                "items",
+                format!(
+                    "{} items exceed MAX_CHECKED_ITEMS = {MAX_CHECKED_ITEMS} (every item is planned \
+                     and checked before the build starts); split the spec or pass allow_large \
+                     (`--allow-large`)",
+                    self.item_count
+                ),
+            ));
+        }
+        let samples = (0..self.item_count)
+            .into_par_iter()
+            .filter(|&i| in_shard(i))
+            .map(|i| self.item_samples(i))
+            .try_reduce(|| 0, |a, b| Ok(a.saturating_add(b)))?;
+        if samples > MAX_SHARD_CAMERA_SAMPLES {
+            return Err(DatasetError::spec(
+                "items",
+                format!(
+                    "the shard renders {samples} camera samples, over MAX_SHARD_CAMERA_SAMPLES = \
+                     {MAX_SHARD_CAMERA_SAMPLES} (hours of rendering); build it in more shards \
+                     (`--shard K/N`) or pass allow_large (`--allow-large`)"
+                ),
+            ));
+        }
+        Ok(())
+    }
+
+    /// Item `i`'s camera samples, after its render (and oracle) passed the `camsim::ops` budgets.
+    fn item_samples(&self, i: u64) -> Result<u64, DatasetError> {
+        let plan = self.plan(i)?;
+        let (w, h) = (plan.scene.camera.width_px, plan.scene.camera.height_px);
+        let spp = plan.scene.render.spp;
+        let over = |e: camsim::ops::ParamError| {
+            DatasetError::spec(
+                format!("items[{}]", plan.id),
+                format!("{w}×{h} px at {spp} spp: {e}; pass allow_large (`--allow-large`)"),
+            )
+        };
+        camsim::ops::check_render_budget(w, h, spp, false).map_err(over)?;
+        if self.spec.outputs.oracle {
+            camsim::ops::check_oracle_budget(w, h, false).map_err(over)?;
+        }
+        Ok(u64::from(w) * u64::from(h) * u64::from(spp))
+    }
+
     /// Plan every item once (in parallel) and return the first failure by index: a spec whose
     /// item 9 999 is impossible is refused before item 0 is built.
     pub fn check_all(&self) -> Result<(), DatasetError> {
@@ -476,6 +541,33 @@ mod tests {
             "v_m": [0, -0.1, 0], "emission": [1, 1, 1]}}]}}{body}}}"#
         );
         Planner::new(DatasetSpec::from_json_str(&text, Path::new("."))?)
+    }
+
+    #[test]
+    fn budgets_refuse_just_over_each_limit_and_allow_large_lifts_them() {
+        let all = |_: u64| true;
+        let e = planner(&format!(r#", "items": {}"#, MAX_CHECKED_ITEMS + 1)).unwrap();
+        let err = e.check_budget(all, false).unwrap_err();
+        assert_eq!(err.path(), "items");
+        assert!(err.to_string().contains("MAX_CHECKED_ITEMS"), "{err}");
+        // 8 × 6 px at 2²⁰ spp is 48·2²⁰ camera samples an item: 21 846 items are just over
+        // 2⁴⁰, 21 845 just under.
+        let spp = r#", "sweep": {"render.spp": [1048576]}"#;
+        let p = |n: u64| planner(&format!(r#", "items": {n}{spp}"#)).unwrap();
+        p(21845).check_budget(all, false).unwrap();
+        let err = p(21846).check_budget(all, false).unwrap_err();
+        assert!(
+            err.to_string().contains("MAX_SHARD_CAMERA_SAMPLES"),
+            "{err}"
+        );
+        p(21846).check_budget(|i| i % 2 == 0, false).unwrap();
+        p(21846).check_budget(all, true).unwrap();
+        let err = planner(r#", "sweep": {"camera.resolution_px": [[8, 6], [16384, 4097]]}"#)
+            .unwrap()
+            .check_budget(all, false)
+            .unwrap_err();
+        assert_eq!(err.path(), "items[000001]", "{err}");
+        assert!(err.to_string().contains("MAX_RENDER_PIXELS"), "{err}");
     }
 
     #[test]

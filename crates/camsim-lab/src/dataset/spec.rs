@@ -30,6 +30,14 @@ pub const SPEC_FORMAT_VERSION: u32 = 1;
 /// Upper bound on the number of items of one dataset.
 pub const MAX_ITEMS: u64 = 100_000_000;
 
+/// The most items a build plans and checks without `allow_large`: 2²⁰ (planning every item
+/// takes seconds at this size and minutes at [`MAX_ITEMS`]).
+pub const MAX_CHECKED_ITEMS: u64 = 1 << 20;
+
+/// The most camera samples (Σ width × height × spp over its items) one shard renders without
+/// `allow_large`: 2⁴⁰, about two hours at 150 M samples/s.
+pub const MAX_SHARD_CAMERA_SAMPLES: u64 = 1 << 40;
+
 /// A dataset spec. Construct it with [`DatasetSpec::load`] or [`DatasetSpec::from_json_str`]
 /// (which resolve `base_scene_file` and check every range); the fields mirror the JSON.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]

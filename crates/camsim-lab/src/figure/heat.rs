@@ -141,6 +141,8 @@ const BAR_W: u32 = 96;
 const LEFT: u32 = 66;
 const BOTTOM: u32 = 52;
 const TOP: u32 = 40;
+/// Blank space right of each panel, so a colour bar's label never meets the next panel's axis.
+const GUTTER: u32 = 28;
 
 impl HeatFigure {
     fn plot_area(&self) -> (u32, u32) {
@@ -166,7 +168,7 @@ impl Figure for HeatFigure {
             0
         };
         let n = self.panels.len().max(1) as u32;
-        (n * (pw + LEFT + 16 + bar), ph + TOP + BOTTOM + 40)
+        (n * (pw + LEFT + 16 + bar + GUTTER), ph + TOP + BOTTOM + 40)
     }
 
     fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), String> {
@@ -183,7 +185,8 @@ fn draw_panel<DB: DrawingBackend>(
     p: &HeatPanel,
     area: &DrawingArea<DB, Shift>,
 ) -> Result<(), String> {
-    let width = area.dim_in_pixel().0;
+    let width = area.dim_in_pixel().0.saturating_sub(GUTTER);
+    let (area, _gutter) = area.split_horizontally(width);
     let (main, bar) = area.split_horizontally(width - if p.has_bar() { BAR_W } else { 0 });
     let (x0, x1, y0, y1) = (p.x.0, p.x.1, p.y.0, p.y.1);
     let mut chart = ChartBuilder::on(&main)
