@@ -295,9 +295,14 @@ fn print_diagnosis(label: &str, d: &Diagnosis, secs: f64, cpu: f64) {
 fn cpu_seconds() -> f64 {
     let stat = std::fs::read_to_string("/proc/self/stat").unwrap_or_default();
     let tail = stat.rsplit(')').next().unwrap_or("");
-    let f: Vec<f64> = tail.split_whitespace().filter_map(|x| x.parse().ok()).collect();
+    let f: Vec<f64> = tail
+        .split_whitespace()
+        .filter_map(|x| x.parse().ok())
+        .collect();
     // utime, stime are fields 14 and 15 (1-based), i.e. 11 and 12 after the ")" (state is not numeric).
-    f.get(10).zip(f.get(11)).map_or(0.0, |(u, s)| (u + s) / 100.0)
+    f.get(10)
+        .zip(f.get(11))
+        .map_or(0.0, |(u, s)| (u + s) / 100.0)
 }
 
 /// A stored reference judged under a changed scene (the power twins of
@@ -395,7 +400,12 @@ fn covers(lo: f64, hi: f64, v: f64, period: Option<f64>) -> bool {
 }
 
 /// Whether the true value `truth` lies in the interval of `parameter` (`None`: no truth).
-fn truth_in_interval(d: &Diagnosis, s: &Scene, parameter: &str, truth: Option<f64>) -> Option<bool> {
+fn truth_in_interval(
+    d: &Diagnosis,
+    s: &Scene,
+    parameter: &str,
+    truth: Option<f64>,
+) -> Option<bool> {
     let v = truth?;
     let row = d.parameters.iter().find(|r| r.parameter == parameter)?;
     let [lo, hi] = row.interval?;
@@ -407,7 +417,10 @@ fn truth_in_interval(d: &Diagnosis, s: &Scene, parameter: &str, truth: Option<f6
 }
 
 fn yes_no(inside: Option<bool>) -> String {
-    inside.map_or("–".into(), |c| if c { "yes".into() } else { "**no**".into() })
+    inside.map_or(
+        "–".into(),
+        |c| if c { "yes".into() } else { "**no**".into() },
+    )
 }
 
 /// The image of a stored reference, the scene's size, or why not.
@@ -435,7 +448,10 @@ fn upper_95(k: usize, n: usize) -> f64 {
 
 fn loadavg() -> String {
     let load = std::fs::read_to_string("/proc/loadavg").unwrap_or_default();
-    load.split_whitespace().take(3).collect::<Vec<_>>().join(" ")
+    load.split_whitespace()
+        .take(3)
+        .collect::<Vec<_>>()
+        .join(" ")
 }
 
 fn revision(root: &Path) -> String {
@@ -464,7 +480,11 @@ impl Report<'_> {
         if !self.write {
             return;
         }
-        write_partial(self.root, &self.md, &serde_json::Value::Object(self.json.clone()));
+        write_partial(
+            self.root,
+            &self.md,
+            &serde_json::Value::Object(self.json.clone()),
+        );
     }
 }
 
@@ -519,7 +539,11 @@ fn stored_twin_section(r: &mut Report<'_>) {
     for t in &all {
         let s = (t.changed)(&scene(t.scene));
         let rgb = stored_rgb(r.root, t.reference);
-        let only = if t.only.is_empty() { only_for(&s) } else { t.only };
+        let only = if t.only.is_empty() {
+            only_for(&s)
+        } else {
+            t.only
+        };
         let (d, secs) = diagnosed(&s, &rgb, stored_spp(r.root, t.reference), only);
         right += usize::from(d.named == Some(t.parameter));
         let inside = truth_in_interval(&d, &s, t.parameter, t.truth);
@@ -542,7 +566,10 @@ fn stored_twin_section(r: &mut Report<'_>) {
         rows.push(j);
         r.push("stored_twins", rows.clone().into());
     }
-    r.md.push_str(&format!("\nNamed the changed parameter: {right} of {}.\n\n", all.len()));
+    r.md.push_str(&format!(
+        "\nNamed the changed parameter: {right} of {}.\n\n",
+        all.len()
+    ));
 }
 
 fn correct_section(r: &mut Report<'_>, seeds: u64) {
@@ -598,7 +625,14 @@ fn stored_section(r: &mut Report<'_>) {
     r.md.push_str("## Stored references of other renderers (correct renders, 4096 spp, QMC samplers)\n\nThe static references (the moving Cycles ones take the oracle's quadrature path, minutes per diagnosis here).\n\n| reference | named | sentence | s wall |\n|---|---|---|---|\n");
     let mut rows = Vec::new();
     for (dir, names) in [
-        ("mitsuba", vec!["mitsuba_dof_layers", "mitsuba_checker", "mitsuba_conventions"]),
+        (
+            "mitsuba",
+            vec![
+                "mitsuba_dof_layers",
+                "mitsuba_checker",
+                "mitsuba_conventions",
+            ],
+        ),
         (
             "cycles",
             vec![
@@ -613,7 +647,9 @@ fn stored_section(r: &mut Report<'_>) {
             let s = scene(name);
             let reference = format!("data/{dir}/{name}.exr");
             if let Err(e) = camsim::oracle::layered_from_scene(&s) {
-                r.md.push_str(&format!("| {reference} | – | outside the oracle's class: {e} | |\n"));
+                r.md.push_str(&format!(
+                    "| {reference} | – | outside the oracle's class: {e} | |\n"
+                ));
                 continue;
             }
             let rgb = stored_rgb(r.root, &reference);
@@ -667,7 +703,11 @@ fn main() {
     let args: Vec<String> = std::env::args().collect();
     if let Some(i) = args.iter().position(|a| a == "--twin") {
         let want = args.get(i + 1).cloned().unwrap_or_default();
-        for (k, t) in twins().iter().enumerate().filter(|(_, t)| t.label.contains(want.as_str())) {
+        for (k, t) in twins()
+            .iter()
+            .enumerate()
+            .filter(|(_, t)| t.label.contains(want.as_str()))
+        {
             let s = scene(t.scene);
             let img = rendered(&t.changed, 500 + k as u64);
             let c0 = cpu_seconds();

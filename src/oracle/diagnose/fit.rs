@@ -35,7 +35,12 @@ pub const FLOOR_SHARE: f64 = 1e-6;
 /// §2). An outcome the oracle puts at probability ≈ 0 that a sample hits once then adds ≈ 1 per
 /// channel to `Q`, not `N·Δ²/floor`.
 #[must_use]
-pub fn entry_floor(expected: &ExpectedImage, i: usize, spp: u32, scene_floor: [f64; 3]) -> [f64; 3] {
+pub fn entry_floor(
+    expected: &ExpectedImage,
+    i: usize,
+    spp: u32,
+    scene_floor: [f64; 3],
+) -> [f64; 3] {
     let n = f64::from(spp.max(1));
     let spread = outcome_spread(expected, i);
     std::array::from_fn(|c| (spread[c] * spread[c] / n).max(scene_floor[c]))
@@ -104,7 +109,10 @@ fn floored_covariance(expected: &ExpectedImage, i: usize, floor: [f64; 3]) -> [f
     for (&id, &p) in law.ids.iter().zip(law.probabilities) {
         let o = expected.outcomes[id as usize];
         let r: [f64; 3] = std::array::from_fn(|c| o[c] - m[c]);
-        for (k, (c, d)) in [(0, 0), (0, 1), (0, 2), (1, 1), (1, 2), (2, 2)].into_iter().enumerate() {
+        for (k, (c, d)) in [(0, 0), (0, 1), (0, 2), (1, 1), (1, 2), (2, 2)]
+            .into_iter()
+            .enumerate()
+        {
             cov[k] += p * r[c] * r[d];
         }
     }
@@ -134,7 +142,9 @@ impl<'a> Likelihood<'a> {
         let weights = (0..reference.mean.len())
             .map(|i| {
                 let f = entry_floor(reference, i, spp, floor);
-                inverse_and_det(&floored_covariance(reference, i, f)).0.map(|w| n * w)
+                inverse_and_det(&floored_covariance(reference, i, f))
+                    .0
+                    .map(|w| n * w)
             })
             .collect();
         Self { image, weights }
