@@ -7,7 +7,7 @@ use super::super::image::ExpectedImage;
 /// reference oracle (the quasi-likelihood of `papers/diagnosis.md` §2):
 /// `Q(m) = Σ_pixels (x − m)ᵀ W (x − m)`, `W = N (Σ + F)⁻¹` from the reference, with `Σ` the
 /// pixel's one-sample covariance of its three channels (they are one sample's outcome colour, so
-/// they are correlated: perfectly for two outcomes) and `F` the diagonal floor ([`entry_floor`]).
+/// they are correlated: perfectly for two outcomes) and `F` the diagonal floor (`entry_floor`).
 /// With the scene's own oracle as the reference, `W ≤ NΣ⁻¹`: the inverse covariance of each pixel
 /// under "the renderer is right", or less where floored, which is what makes the likelihood-ratio
 /// test calibrated (conservative where floored).
@@ -35,7 +35,7 @@ pub const FLOOR_SHARE: f64 = 1e-6;
 /// §2). An outcome the oracle puts at probability ≈ 0 that a sample hits once then adds ≈ 1 per
 /// channel to `Q`, not `N·Δ²/floor`.
 #[must_use]
-pub fn entry_floor(
+pub(crate) fn entry_floor(
     expected: &ExpectedImage,
     i: usize,
     spp: u32,
@@ -191,7 +191,7 @@ impl<'a> Likelihood<'a> {
     }
 
     /// The Gaussian deviance of the image under `expected` with that oracle's own covariances,
-    /// `Σ N rᵀ(Σ + F)⁻¹r + ln det(Σ + F)`, the floor `F` = [`entry_floor`] of `floor_from` (the
+    /// `Σ N rᵀ(Σ + F)⁻¹r + ln det(Σ + F)`, the floor `F` = `entry_floor` of `floor_from` (the
     /// scene's oracle: one floor for every candidate, so that they differ only by their means and
     /// covariances, not by which outcomes each can reach): for ranking candidate cameras that are
     /// all significant, never for a p-value (§3).
