@@ -12,7 +12,7 @@ use glam::DVec2;
 /// Antiderivative `H(x) = ½ (x sqrt(r² − x²) + r² asin(x/r))` of the half-chord `sqrt(r² − x²)`,
 /// for `x ∈ [−r, r]` (clamped outside).
 #[must_use]
-pub fn circle_chord_antiderivative(x: f64, r: f64) -> f64 {
+pub(crate) fn circle_chord_antiderivative(x: f64, r: f64) -> f64 {
     let x = x.clamp(-r, r);
     let h = (r * r - x * x).max(0.0).sqrt();
     0.5 * (x * h + r * r * (x / r).clamp(-1.0, 1.0).asin())

@@ -5,18 +5,18 @@ use glam::DVec2;
 
 /// The closed half-plane `{p : normal · p ≤ offset}`.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct HalfPlane {
+pub(crate) struct HalfPlane {
     /// Outward normal (need not be unit length).
-    pub normal: DVec2,
+    pub(crate) normal: DVec2,
     /// Offset along `normal`.
-    pub offset: f64,
+    pub(crate) offset: f64,
 }
 
 impl HalfPlane {
     /// Signed distance-like value: ≤ 0 inside.
     #[must_use]
     #[inline]
-    pub fn eval(&self, p: DVec2) -> f64 {
+    pub(crate) fn eval(&self, p: DVec2) -> f64 {
         self.normal.dot(p) - self.offset
     }
 }
@@ -62,7 +62,7 @@ pub fn is_convex_ccw(poly: &[DVec2]) -> bool {
 
 /// Clip a convex polygon by a half-plane (one Sutherland–Hodgman stage). Orientation is kept.
 #[must_use]
-pub fn clip_convex_by_half_plane(poly: &[DVec2], plane: &HalfPlane) -> Vec<DVec2> {
+pub(crate) fn clip_convex_by_half_plane(poly: &[DVec2], plane: &HalfPlane) -> Vec<DVec2> {
     let n = poly.len();
     let mut out = Vec::with_capacity(n + 1);
     for k in 0..n {
@@ -83,7 +83,7 @@ pub fn clip_convex_by_half_plane(poly: &[DVec2], plane: &HalfPlane) -> Vec<DVec2
 
 /// Clip a convex polygon by an axis-aligned rectangle (four Sutherland–Hodgman stages).
 #[must_use]
-pub fn clip_convex_by_rect(poly: &[DVec2], rect: &Rect) -> Vec<DVec2> {
+pub(crate) fn clip_convex_by_rect(poly: &[DVec2], rect: &Rect) -> Vec<DVec2> {
     let planes = [
         HalfPlane {
             normal: DVec2::new(-1.0, 0.0),

@@ -113,7 +113,7 @@ impl Rect {
     }
 
     /// Every cell of the `res × res` grid ([`Self::grid_cell`]), row by row: `j` outer, `i` inner.
-    pub fn grid_cells(&self, res: usize) -> impl Iterator<Item = Rect> + '_ {
+    pub(crate) fn grid_cells(&self, res: usize) -> impl Iterator<Item = Rect> + '_ {
         (0..res).flat_map(move |j| (0..res).map(move |i| self.grid_cell(res, i, j)))
     }
 

@@ -3,5 +3,5 @@
 pub mod aperture;
 pub mod poisson;
 pub mod rng;
-pub mod seeded;
+pub(crate) mod seeded;
 pub mod shutter;

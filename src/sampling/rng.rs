@@ -50,7 +50,8 @@ pub fn u64_to_unit_f64(x: u64) -> f64 {
 /// A uniform f32 in [0, 1) from 24 random bits.
 #[must_use]
 #[inline]
-pub fn u32_to_unit_f32(x: u32) -> f32 {
+#[cfg(test)]
+pub(crate) fn u32_to_unit_f32(x: u32) -> f32 {
     (x >> 8) as f32 * (1.0 / (1u32 << 24) as f32)
 }
 

@@ -9,12 +9,12 @@ use glam::DVec2;
 use rand::RngExt;
 
 /// Stream key that separates aperture samples from other uses of the same seed.
-pub const APERTURE_STREAM: u64 = 0xA9E7_0000;
+pub(crate) const APERTURE_STREAM: u64 = 0xA9E7_0000;
 
 /// Aperture sample `i` of the run seeded `seed` (unit circumradius, the sampler's squeeze
 /// applied) and the number of uniform pairs it consumed (1 except for rejection sampling).
 #[must_use]
-pub fn aperture_sample(sampler: &dyn ApertureSampler, seed: u64, i: u64) -> (DVec2, u64) {
+pub(crate) fn aperture_sample(sampler: &dyn ApertureSampler, seed: u64, i: u64) -> (DVec2, u64) {
     let mut rng = keyed_rng(seed, &[APERTURE_STREAM, i]);
     let mut tries = 0u64;
     let mut next = || {

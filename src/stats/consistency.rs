@@ -27,7 +27,7 @@ pub struct Tolerances {
     /// `|Δcdf/Δx − pdf| / max pdf`. Default 1e-4.
     pub derivative_rel: f64,
     /// `|mean − ∫x·pdf| / width` and `|var − ∫(x−μ)²pdf| / width²`. Default 1e-9.
-    pub moment_rel: f64,
+    pub(crate) moment_rel: f64,
 }
 
 impl Default for Tolerances {
@@ -127,15 +127,15 @@ pub struct ConsistencyReport {
     /// `∫pdf` over the support (1 for a normalised density).
     pub total_mass: f64,
     /// Largest `|∫_min^x pdf − cdf(x)|` over the probes (probability, absolute).
-    pub max_integral_error: f64,
+    pub(crate) max_integral_error: f64,
     /// Largest `|cdf(inverse_cdf(u)) − u|` over the probes (probability, absolute).
-    pub max_inverse_error: f64,
+    pub(crate) max_inverse_error: f64,
     /// Largest `|cdf′(x) − pdf(x)|` over the probes, relative to the pdf's maximum.
-    pub max_derivative_error_rel: f64,
+    pub(crate) max_derivative_error_rel: f64,
     /// `|mean − quadrature mean|` relative to the support width.
-    pub mean_error: f64,
+    pub(crate) mean_error: f64,
     /// `|variance − quadrature variance|` relative to the squared support width.
-    pub variance_error: f64,
+    pub(crate) variance_error: f64,
 }
 
 /// `err > tol`, and NaN counts as exceeding.

@@ -62,7 +62,7 @@ impl From<KSTestError> for KsError {
 }
 
 /// An arbitrary CDF as a statrs `ContinuousCDF` on `[min, max]` (may be infinite).
-pub struct FnCdf<F: Fn(f64) -> f64> {
+pub(crate) struct FnCdf<F: Fn(f64) -> f64> {
     cdf: F,
     min: f64,
     max: f64,
@@ -70,7 +70,7 @@ pub struct FnCdf<F: Fn(f64) -> f64> {
 
 impl<F: Fn(f64) -> f64> FnCdf<F> {
     /// Wrap `cdf` with support `[min, max]`.
-    pub fn new(cdf: F, min: f64, max: f64) -> Self {
+    pub(crate) fn new(cdf: F, min: f64, max: f64) -> Self {
         FnCdf { cdf, min, max }
     }
 }

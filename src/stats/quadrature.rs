@@ -42,7 +42,7 @@ const WG: [f64; 4] = [
 ];
 
 /// Subdivision cap per 1D integral; reaching it is reported through [`Estimate::converged`].
-pub const MAX_INTERVALS: usize = 200;
+pub(crate) const MAX_INTERVALS: usize = 200;
 
 /// An integral estimate with its error bound (max-norm over the `N` components).
 #[derive(Debug, Clone, Copy)]
@@ -173,22 +173,22 @@ pub fn integrate<const N: usize, F: FnMut(f64) -> [f64; N]>(
 /// error estimate is at most `max(abs[k], rel·|I_k|)`, so a dim component is not controlled only
 /// relative to a bright one.
 #[derive(Debug, Clone, Copy)]
-pub struct ComponentTolerance<'a> {
+pub(crate) struct ComponentTolerance<'a> {
     /// Absolute floor per component, in the integrand's units × the interval's.
-    pub abs: &'a [f64],
+    pub(crate) abs: &'a [f64],
     /// Relative tolerance, the same for every component.
-    pub rel: f64,
+    pub(crate) rel: f64,
 }
 
 /// An integral of a vector integrand of run-time length, with per-component error estimates.
 #[derive(Debug, Clone)]
-pub struct ComponentEstimate {
+pub(crate) struct ComponentEstimate {
     /// The integral, per component.
-    pub value: Vec<f64>,
+    pub(crate) value: Vec<f64>,
     /// Estimated absolute error per component (summed `|K15 − G7|` over the panels).
-    pub error: Vec<f64>,
+    pub(crate) error: Vec<f64>,
     /// Whether every component met its tolerance within [`MAX_INTERVALS`] subintervals.
-    pub converged: bool,
+    pub(crate) converged: bool,
 }
 
 /// One Gauss–Kronrod 7–15 panel of a slice-valued integrand: Kronrod values into `k`, per-component
@@ -234,7 +234,7 @@ fn gk15_slice<F: FnMut(f64, &mut [f64])>(
 /// Integrate a vector integrand of length `dim` (`f(x, out)` fills `out`) over `[a, b]`, split
 /// first at `breakpoints`, with a per-component tolerance (QUADPACK QAG style: bisect the panel
 /// whose error is largest relative to its component's target). Deterministic.
-pub fn integrate_components<F: FnMut(f64, &mut [f64])>(
+pub(crate) fn integrate_components<F: FnMut(f64, &mut [f64])>(
     mut f: F,
     dim: usize,
     a: f64,

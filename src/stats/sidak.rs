@@ -30,7 +30,11 @@ pub fn sidak_per_test_alpha(family_alpha: f64, test_count: usize) -> Result<f64,
 
 /// Family-wise level `1 − (1 − α₁)^m` of `m` tests each at `α₁` (the inverse of
 /// [`sidak_per_test_alpha`]).
-pub fn sidak_family_alpha(per_test_alpha: f64, test_count: usize) -> Result<f64, SidakError> {
+#[cfg(test)]
+pub(crate) fn sidak_family_alpha(
+    per_test_alpha: f64,
+    test_count: usize,
+) -> Result<f64, SidakError> {
     if !(per_test_alpha > 0.0 && per_test_alpha < 1.0) {
         return Err(SidakError::BadAlpha(per_test_alpha));
     }

@@ -1,11 +1,11 @@
 //! Typed errors for aperture construction and sampler selection.
 
 /// Smallest accepted anamorphic squeeze (Cycles' `aperture_ratio`).
-pub const MIN_SQUEEZE: f64 = 0.01;
+pub(crate) const MIN_SQUEEZE: f64 = 0.01;
 /// Largest accepted anamorphic squeeze.
-pub const MAX_SQUEEZE: f64 = 100.0;
+pub(crate) const MAX_SQUEEZE: f64 = 100.0;
 /// Largest accepted blade count (beyond this a polygon is a circle to f64 precision in practice).
-pub const MAX_BLADES: u32 = 1024;
+pub(crate) const MAX_BLADES: u32 = 1024;
 
 /// What is wrong with an aperture description.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]

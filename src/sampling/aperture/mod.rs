@@ -40,12 +40,13 @@ mod samplers;
 mod shape;
 mod spec;
 
-pub use error::{ApertureError, MAX_BLADES, MAX_SQUEEZE, MIN_SQUEEZE};
+pub use error::ApertureError;
+pub(crate) use error::{MAX_BLADES, MAX_SQUEEZE, MIN_SQUEEZE};
 pub use polygon::{ConvexPolygon, RegularPolygon};
-pub use rounded::{MIN_ROUNDNESS, RoundedFanSampler, RoundedPolygon};
+pub(crate) use rounded::MIN_ROUNDNESS;
+pub use rounded::RoundedPolygon;
 pub use samplers::{
-    ApertureSampler, ConcentricDisk, FanSampler, PolarDisk, PolarLinearDisk, RejectionSampler,
-    SqueezedSampler,
+    ApertureSampler, ConcentricDisk, FanSampler, PolarLinearDisk, RejectionSampler,
 };
-pub use shape::{Aabb2, ApertureShape, CONTAINS_TOLERANCE, Circle};
+pub use shape::{ApertureShape, Circle};
 pub use spec::{Aperture, ApertureSpec, SamplerMethod, ShapeSpec};

@@ -13,7 +13,7 @@ use std::f64::consts::PI;
 
 /// Smallest non-zero roundness accepted (below it the arc radius exceeds ~100 circumradii and
 /// the exact area formulas lose digits).
-pub const MIN_ROUNDNESS: f64 = 0.01;
+pub(crate) const MIN_ROUNDNESS: f64 = 0.01;
 
 /// A regular `n`-bladed iris whose edges are circular arcs (unit circumradius).
 ///
@@ -194,20 +194,20 @@ impl ApertureShape for RoundedPolygon {
 /// star-shaped about the origin this radial warp is area-preserving, so the map is uniform.
 /// Inverse: `q` is where the ray through `p` meets arc `k`, `u2 = |p|²/|q|²`.
 #[derive(Debug, Clone, PartialEq)]
-pub struct RoundedFanSampler {
+pub(crate) struct RoundedFanSampler {
     shape: RoundedPolygon,
 }
 
 impl RoundedFanSampler {
     /// Exact sampler of `shape`; `None` if its roundness is 0 (use the polygon's fan sampler).
     #[must_use]
-    pub fn new(shape: RoundedPolygon) -> Option<Self> {
+    pub(crate) fn new(shape: RoundedPolygon) -> Option<Self> {
         shape.arc.map(|_| Self { shape })
     }
 
     /// The shape.
     #[must_use]
-    pub fn shape(&self) -> &RoundedPolygon {
+    pub(crate) fn shape(&self) -> &RoundedPolygon {
         &self.shape
     }
 

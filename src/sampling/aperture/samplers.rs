@@ -39,7 +39,7 @@ pub trait ApertureSampler: Send + Sync + std::fmt::Debug {
 ///
 /// Density: the radial cdf is `P(r ≤ ρ) = ρ²` = area fraction, so `p(x) = 1/π`.
 #[derive(Debug, Clone, Copy, Default)]
-pub struct PolarDisk;
+pub(crate) struct PolarDisk;
 
 impl ApertureSampler for PolarDisk {
     fn name(&self) -> &'static str {
@@ -310,7 +310,7 @@ impl ApertureSampler for FanSampler {
 /// `bokeh.x *= 1/aperture_ratio`. A linear map with constant Jacobian `1/squeeze`, so uniform
 /// stays uniform. `squeeze` is validated by the caller (`Aperture::new`).
 #[derive(Debug)]
-pub struct SqueezedSampler {
+pub(crate) struct SqueezedSampler {
     inner: Box<dyn ApertureSampler>,
     squeeze: f64,
 }
@@ -318,7 +318,7 @@ pub struct SqueezedSampler {
 impl SqueezedSampler {
     /// Wrap `inner` with a horizontal squeeze `x/squeeze` (`squeeze > 0`, finite).
     #[must_use]
-    pub fn new(inner: Box<dyn ApertureSampler>, squeeze: f64) -> Self {
+    pub(crate) fn new(inner: Box<dyn ApertureSampler>, squeeze: f64) -> Self {
         Self { inner, squeeze }
     }
 

@@ -4,11 +4,11 @@ use crate::geometry::{Rect, disk_rect_area};
 use glam::DVec2;
 
 /// An axis-aligned box in the lens plane (the shared [`crate::geometry::Rect`]).
-pub type Aabb2 = crate::geometry::Rect;
+pub(crate) type Aabb2 = crate::geometry::Rect;
 
 /// Slack allowed by `contains` (in circumradius units) so that points a sampler puts exactly on
 /// the boundary are not rejected because of one rounding step.
-pub const CONTAINS_TOLERANCE: f64 = 1e-12;
+pub(crate) const CONTAINS_TOLERANCE: f64 = 1e-12;
 
 /// A planar aperture shape of unit circumradius (before scaling and squeeze).
 pub trait ApertureShape: Send + Sync + std::fmt::Debug {

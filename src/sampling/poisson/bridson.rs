@@ -27,7 +27,7 @@ use serde::Serialize;
 use thiserror::Error;
 
 /// Candidates per active sample (Bridson's `k`).
-pub const BRIDSON_K: u32 = 30;
+pub(crate) const BRIDSON_K: u32 = 30;
 
 /// Why a Poisson-disk set could not be generated.
 #[derive(Debug, Clone, PartialEq, Error)]

@@ -6,9 +6,13 @@
 //! near-closest pairs apart (step decaying geometrically, points projected into the disk),
 //! keeping the configuration with the largest minimum distance.
 
+#[cfg(test)]
 use super::{Domain, bridson_with_count, min_distance};
+#[cfg(test)]
 use crate::sampling::rng::{hash_keys, keyed_rng, u64_to_unit_f64};
+#[cfg(test)]
 use glam::DVec2;
+#[cfg(test)]
 use rand::Rng;
 
 /// The optimised 16-point kernel in the unit disk (regenerate with
@@ -37,12 +41,19 @@ pub const DISK_KERNEL_16: [[f64; 2]; 16] = [
 pub const DISK_KERNEL_16_RHO: f64 = 1.123_822_220_880_617;
 
 /// Minimum pairwise distance of [`DISK_KERNEL_16`] (unit-disk units).
-pub const DISK_KERNEL_16_MIN_DISTANCE: f64 = 0.535_115_146_791_453_3;
+#[cfg(test)]
+pub(crate) const DISK_KERNEL_16_MIN_DISTANCE: f64 = 0.535_115_146_791_453_3;
 
 /// Best-of-`restarts` relaxed Bridson sets of `n` points in the unit disk; deterministic in
 /// `seed`. Returns the points (every one strictly inside the disk).
 #[must_use]
-pub fn optimise_disk_kernel(n: usize, seed: u64, restarts: u64, iterations: u32) -> Vec<DVec2> {
+#[cfg(test)]
+pub(crate) fn optimise_disk_kernel(
+    n: usize,
+    seed: u64,
+    restarts: u64,
+    iterations: u32,
+) -> Vec<DVec2> {
     let mut best: Vec<DVec2> = Vec::new();
     let mut best_d = 0.0;
     for restart in 0..restarts {
@@ -60,6 +71,7 @@ pub fn optimise_disk_kernel(n: usize, seed: u64, restarts: u64, iterations: u32)
     best
 }
 
+#[cfg(test)]
 fn random_disk_points(n: usize, seed: u64) -> Vec<DVec2> {
     let mut rng = keyed_rng(seed, &[]);
     let mut pts = Vec::with_capacity(n);
@@ -76,6 +88,7 @@ fn random_disk_points(n: usize, seed: u64) -> Vec<DVec2> {
 }
 
 /// Push pairs closer than 1.1·d_min apart, weight `1 − d/(1.1·d_min)`; keep the best state.
+#[cfg(test)]
 fn relax(mut pts: Vec<DVec2>, iterations: u32) -> Vec<DVec2> {
     let mut best = pts.clone();
     let mut best_d = min_distance(&pts);

@@ -86,23 +86,23 @@ impl PoissonMetrics {
 
 /// Coverage of a domain by a point set, measured on a probe lattice.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
-pub struct CoverageReport {
+pub(crate) struct CoverageReport {
     /// Largest distance from a probe to its nearest sample: a lower bound on the radius of the
     /// largest empty circle centred in the domain.
-    pub measured_radius: f64,
+    pub(crate) measured_radius: f64,
     /// `measured_radius + probe_spacing/√2`: an upper bound on that radius.
-    pub upper_bound: f64,
+    pub(crate) upper_bound: f64,
     /// Where the measured maximum occurs.
-    pub worst_probe: [f64; 2],
+    pub(crate) worst_probe: [f64; 2],
     /// Probe lattice spacing.
-    pub probe_spacing: f64,
+    pub(crate) probe_spacing: f64,
 }
 
 /// Largest empty circle centred in the domain, bracketed with a probe lattice of spacing
 /// `probe_spacing` (cell centres covering `[−1, 1]²`, projected onto the domain, so every domain
 /// point is within `probe_spacing/√2` of a probe).
 #[must_use]
-pub fn coverage(points: &[DVec2], domain: Domain, probe_spacing: f64) -> CoverageReport {
+pub(crate) fn coverage(points: &[DVec2], domain: Domain, probe_spacing: f64) -> CoverageReport {
     let index = NearestIndex::new(points);
     let n = (2.0 / probe_spacing).ceil() as usize;
     let mut worst = (0.0, DVec2::ZERO);

@@ -18,15 +18,11 @@ mod kernel;
 mod metrics;
 mod seed_set;
 
-pub use bridson::{
-    BRIDSON_K, PoissonError, PoissonSet, annulus_offset, bridson, bridson_with_count,
-};
-pub use kernel::{
-    DISK_KERNEL_16, DISK_KERNEL_16_MIN_DISTANCE, DISK_KERNEL_16_RHO, optimise_disk_kernel,
-};
+pub use bridson::{PoissonError, PoissonSet, annulus_offset, bridson, bridson_with_count};
+pub use kernel::{DISK_KERNEL_16, DISK_KERNEL_16_RHO};
 pub use metrics::{
-    CoverageDecision, CoverageReport, PoissonMetrics, SpectrumBin, coverage, decide_coverage,
-    hexagonal_spacing, min_distance, radial_power_spectrum, relative_radius,
+    CoverageDecision, PoissonMetrics, SpectrumBin, decide_coverage, hexagonal_spacing,
+    min_distance, radial_power_spectrum, relative_radius,
 };
 pub use seed_set::SEED_POISSON_16;
 

@@ -35,7 +35,8 @@ pub fn exposure_s_from_shutter_angle(angle_deg: f64, fps: f64) -> Result<f64, Sh
 }
 
 /// Shutter angle in degrees, `360·exposure_s·fps`; exposure in (0, 1/fps] seconds.
-pub fn shutter_angle_deg_from_exposure(
+#[cfg(test)]
+pub(crate) fn shutter_angle_deg_from_exposure(
     exposure_s: f64,
     fps: f64,
 ) -> Result<f64, ShutterAngleError> {

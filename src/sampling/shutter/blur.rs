@@ -61,7 +61,8 @@ impl MotionBlurKernel {
     }
     /// True for the `v = 0` delta kernel.
     #[must_use]
-    pub fn is_delta(&self) -> bool {
+    #[cfg(test)]
+    pub(crate) fn is_delta(&self) -> bool {
         matches!(self, MotionBlurKernel::Static)
     }
     /// The density form, if there is one (`None` for the delta).

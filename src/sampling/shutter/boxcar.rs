@@ -12,7 +12,7 @@ use super::{UnitCurve, unit_curve_traits};
 
 /// The constant density on `[0, 1]`: `p(x) = 1`. Sampled by inversion, `x = u`.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
-pub struct BoxCurve;
+pub(crate) struct BoxCurve;
 
 impl UnitCurve for BoxCurve {
     fn pdf(&self, x: f64) -> f64 {

@@ -249,14 +249,14 @@ pub const NEAR_ROLLING_READOUT_ERROR: f64 = 0.03;
 /// α₁ ≈ 1e-6. Measured power and the half-strength bracket: `tests/shutter.rs` and
 /// `papers/shutter-curves.md`.
 #[must_use]
-pub fn near_threshold_twins() -> Vec<ShutterCase> {
+pub(crate) fn near_threshold_twins() -> Vec<ShutterCase> {
     near_threshold_twins_at(1.0)
 }
 
 /// [`near_threshold_twins`] with every error multiplied by `scale` (½ gives the half-strength
 /// copies that must pass, which brackets each test's detection threshold).
 #[must_use]
-pub fn near_threshold_twins_at(scale: f64) -> Vec<ShutterCase> {
+pub(crate) fn near_threshold_twins_at(scale: f64) -> Vec<ShutterCase> {
     let table = [0.0, 0.3, 1.0, 1.0, 0.8, 0.2, 0.0];
     let mut heavier = table;
     heavier[4] *= 1.0 + scale * NEAR_TABULATED_VALUE_ERROR;

@@ -23,9 +23,9 @@
 //! interval (see each type); invalid values are rejected at deserialisation with the typed error's
 //! message.
 
-pub mod angle;
+pub(crate) mod angle;
 mod blur;
-pub mod boxcar;
+pub(crate) mod boxcar;
 mod cases;
 mod check;
 mod rolling;
@@ -33,15 +33,10 @@ mod tabulated;
 mod trapezoid;
 mod triangle;
 
-pub use angle::{
-    ShutterAngleError, exposure_s_from_shutter_angle, shutter_angle_deg_from_exposure,
-};
+pub use angle::{ShutterAngleError, exposure_s_from_shutter_angle};
 pub use blur::{MotionBlurError, MotionBlurKernel, MovingBlurKernel};
-pub use boxcar::BoxCurve;
-pub use cases::{
-    RollingRowTrapezoid, ShutterCase, ShutterTarget, near_threshold_twins, near_threshold_twins_at,
-    validation_cases,
-};
+use boxcar::BoxCurve;
+pub use cases::{RollingRowTrapezoid, ShutterCase, ShutterTarget, validation_cases};
 pub use check::{ShutterCheckReport, check_shutter_times};
 pub use rolling::{ReadoutDirection, RollingShutter, RollingShutterError};
 pub use tabulated::{Tabulated, TabulatedError};
@@ -261,19 +256,6 @@ impl Shutter {
             curve,
         })
     }
-    /// The seed's parametrisation: centre time `t_c` and duration, both seconds.
-    /// `open_s = t_c − duration/2`, `close_s = t_c + duration/2`.
-    pub fn centered(
-        center_s: f64,
-        duration_s: f64,
-        curve: ShutterCurve,
-    ) -> Result<Self, ShutterError> {
-        Self::new(
-            center_s - 0.5 * duration_s,
-            center_s + 0.5 * duration_s,
-            curve,
-        )
-    }
     /// Opening time, seconds.
     pub fn open_s(&self) -> f64 {
         self.open_s
@@ -339,11 +321,11 @@ impl Shutter {
         self.curve.unit().cdf(self.unit_x(t_s))
     }
     /// `E[T]`, seconds.
-    pub fn mean_s(&self) -> f64 {
+    pub(crate) fn mean_s(&self) -> f64 {
         self.open_s + self.duration_s() * self.curve.unit().mean()
     }
     /// `Var[T]`, seconds².
-    pub fn variance_s2(&self) -> f64 {
+    pub(crate) fn variance_s2(&self) -> f64 {
         self.duration_s().powi(2) * self.curve.unit().variance()
     }
     /// One sample time from one uniform `u64` (53 bits): value-stable for a fixed RNG stream.
@@ -360,7 +342,7 @@ impl Shutter {
 }
 
 /// Stream key of [`Shutter::stream_sample_s`] (`camsim sample shutter`).
-pub const STREAM_KEY: u64 = 0x5348_5554;
+pub(crate) const STREAM_KEY: u64 = 0x5348_5554;
 
 impl statrs::distribution::Continuous<f64, f64> for Shutter {
     fn pdf(&self, x: f64) -> f64 {

@@ -190,13 +190,14 @@ impl RollingShutter {
     /// [`row_offset_s`](Self::row_offset_s) for a row index that may lie outside the sensor:
     /// clamped to the nearest row (a film point on the bottom edge belongs to the last row).
     #[must_use]
-    pub fn clamped_row_offset_s(&self, row: u32) -> f64 {
+    pub(crate) fn clamped_row_offset_s(&self, row: u32) -> f64 {
         self.row_offset_s(row.min(self.rows - 1))
             .expect("a clamped row is on the sensor")
     }
     /// `δ(y) = readout_s·y` (top to bottom) or `readout_s·(1 − y)` (bottom to top) for an
     /// image-height fraction `y ∈ [0, 1]` from the top.
-    pub fn offset_at_fraction_s(&self, y: f64) -> Result<f64, RollingShutterError> {
+    #[cfg(test)]
+    pub(crate) fn offset_at_fraction_s(&self, y: f64) -> Result<f64, RollingShutterError> {
         if !(y.is_finite() && (0.0..=1.0).contains(&y)) {
             return Err(RollingShutterError::FractionOutOfRange(y));
         }
@@ -211,7 +212,8 @@ impl RollingShutter {
     }
     /// Earliest and latest exposure time over the frame, seconds: `[open_s, close_s + readout_s]`.
     #[must_use]
-    pub fn frame_span_s(&self) -> (f64, f64) {
+    #[cfg(test)]
+    pub(crate) fn frame_span_s(&self) -> (f64, f64) {
         (
             self.shutter.open_s(),
             self.shutter.close_s() + self.readout_s,

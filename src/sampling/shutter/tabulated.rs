@@ -125,7 +125,7 @@ impl Tabulated {
     }
     /// Knot spacing `Δ = 1/(m − 1)`.
     #[must_use]
-    pub fn knot_spacing(&self) -> f64 {
+    pub(crate) fn knot_spacing(&self) -> f64 {
         1.0 / (self.values.len() - 1) as f64
     }
     /// Segment index and local coordinate `s ∈ [0, 1]` of `x ∈ [0, 1]`.
