@@ -408,7 +408,7 @@ fn collect_text(
 /// The most samples (width × height × channels, over every part) [`read_exr`] decodes: 2²⁸, so
 /// 1 GiB as f32. A header declaring more (a data window up to 2³⁰ × 2³⁰ is legal OpenEXR) is
 /// refused before any pixel memory is allocated.
-pub const MAX_EXR_SAMPLES: u64 = 1 << 28;
+pub(crate) const MAX_EXR_SAMPLES: u64 = 1 << 28;
 
 /// Refuse a file whose headers declare more than [`MAX_EXR_SAMPLES`], or more pixel bytes than
 /// its size can hold under its compression; reads the headers only.

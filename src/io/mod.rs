@@ -41,14 +41,12 @@ mod sidecar;
 pub use atomic::{create_dir_all, write_atomic, write_bytes_atomic};
 pub use digest::{SCENE_HASH_NAME, sha256_file, sha256_hex};
 pub use exr_io::{
-    CHANNEL_CONVENTIONS, ExrHeader, ExrImage, MAX_EXR_SAMPLES, SampleType, read_exr, write_exr,
-    write_exr_channels, write_exr_channels_as,
+    CHANNEL_CONVENTIONS, ExrHeader, ExrImage, SampleType, read_exr, write_exr, write_exr_channels,
+    write_exr_channels_as,
 };
-pub use paths::{overwritten_input, same_file};
-pub use png_io::{
-    PngColor, linear_to_srgb8, srgb_transfer, write_heat_png, write_png_preview, write_png8,
-};
-pub use provenance::{ReplacePolicy, replace_policy, set_replace_policy};
+pub use paths::overwritten_input;
+pub use png_io::{PngColor, linear_to_srgb8, write_heat_png, write_png_preview, write_png8};
+pub use provenance::{ReplacePolicy, set_replace_policy};
 pub use sidecar::{Sidecar, git_revision, scene_sha256, sidecar_path, write_sidecar};
 
 use thiserror::Error;

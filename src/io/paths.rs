@@ -21,7 +21,7 @@ fn resolved(path: &Path) -> Option<PathBuf> {
 /// Whether `a` and `b` name the same file: on Unix, when both exist, the same device and inode
 /// (which also catches hard links and symlinks); otherwise the same resolved path.
 #[must_use]
-pub fn same_file(a: &Path, b: &Path) -> bool {
+pub(crate) fn same_file(a: &Path, b: &Path) -> bool {
     #[cfg(unix)]
     {
         use std::os::unix::fs::MetadataExt;

@@ -9,7 +9,7 @@ use std::path::Path;
 /// The sRGB transfer function (IEC 61966-2-1): linear `x ∈ [0,1]` → encoded value in `[0,1]`:
 /// `12.92·x` for `x ≤ 0.0031308`, else `1.055·x^(1/2.4) − 0.055`.
 #[must_use]
-pub fn srgb_transfer(x: f64) -> f64 {
+pub(crate) fn srgb_transfer(x: f64) -> f64 {
     if x <= 0.003_130_8 {
         12.92 * x
     } else {

@@ -30,7 +30,7 @@ pub fn set_replace_policy(policy: ReplacePolicy) {
 
 /// The process-wide [`ReplacePolicy`].
 #[must_use]
-pub fn replace_policy() -> ReplacePolicy {
+pub(crate) fn replace_policy() -> ReplacePolicy {
     if ONLY_CAMSIM.load(Ordering::Relaxed) {
         ReplacePolicy::OnlyCamsimFiles
     } else {
