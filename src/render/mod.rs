@@ -22,7 +22,7 @@ pub(crate) mod primitives;
 mod profile;
 mod progress;
 pub mod sampler;
-pub mod sdf;
+pub(crate) mod sdf;
 
 use crate::camera::{Camera, SampleRays};
 pub use crate::image::{Image, ImageMeta};
@@ -105,7 +105,7 @@ impl Simd {
 
 /// The environment variable that caps [`Simd::Auto`]: `avx2` (8 lanes), `baseline` (4), or
 /// `auto` / empty / unset (no cap).
-pub const SIMD_ENV: &str = "CAMSIM_SIMD";
+pub(crate) const SIMD_ENV: &str = "CAMSIM_SIMD";
 
 /// The lane cap [`SIMD_ENV`] sets: `Ok(None)` for no cap, an error naming the variable and its
 /// allowed values for anything else (so that a misspelt `CAMSIM_SIMD=avx` is not silently the

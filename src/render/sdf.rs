@@ -12,15 +12,15 @@
 use glam::Vec3A;
 
 /// Hit threshold at unit distance, metres.
-pub const SDF_EPSILON_M: f32 = 1e-5;
+pub(crate) const SDF_EPSILON_M: f32 = 1e-5;
 /// Central-difference step for the normal at unit distance, metres.
-pub const SDF_NORMAL_STEP_M: f32 = 1e-4;
+pub(crate) const SDF_NORMAL_STEP_M: f32 = 1e-4;
 /// Iteration cap.
-pub const SDF_MAX_STEPS: u32 = 512;
+pub(crate) const SDF_MAX_STEPS: u32 = 512;
 
 /// A compiled f32 SDF tree (postfix-free: a small recursive enum is fast enough here).
 #[derive(Debug, Clone)]
-pub enum SdfNode {
+pub(crate) enum SdfNode {
     /// `|p − c| − r`.
     Sphere {
         /// Centre.
@@ -47,7 +47,7 @@ pub enum SdfNode {
 /// Polynomial smooth minimum; `k = 0` is the hard minimum.
 #[inline]
 #[must_use]
-pub fn smooth_min(a: f32, b: f32, k: f32) -> f32 {
+pub(crate) fn smooth_min(a: f32, b: f32, k: f32) -> f32 {
     if k <= 0.0 {
         return a.min(b);
     }
@@ -58,7 +58,7 @@ pub fn smooth_min(a: f32, b: f32, k: f32) -> f32 {
 impl SdfNode {
     /// Build from the scene description.
     #[must_use]
-    pub fn from_scene(s: &crate::scene::Sdf) -> Self {
+    pub(crate) fn from_scene(s: &crate::scene::Sdf) -> Self {
         use crate::scene::Sdf;
         match s {
             Sdf::Sphere { center, radius } => SdfNode::Sphere {
@@ -81,7 +81,7 @@ impl SdfNode {
 
     /// Signed distance at `p`, metres (negative inside).
     #[must_use]
-    pub fn distance(&self, p: Vec3A) -> f32 {
+    pub(crate) fn distance(&self, p: Vec3A) -> f32 {
         match self {
             SdfNode::Sphere { center, radius } => (p - *center).length() - radius,
             SdfNode::Box { center, half } => {
@@ -105,7 +105,7 @@ impl SdfNode {
 
     /// A sphere containing the surface: (centre, radius).
     #[must_use]
-    pub fn bounding_sphere(&self) -> (Vec3A, f32) {
+    pub(crate) fn bounding_sphere(&self) -> (Vec3A, f32) {
         match self {
             SdfNode::Sphere { center, radius } => (*center, *radius),
             SdfNode::Box { center, half } => (*center, half.length()),
@@ -123,7 +123,7 @@ impl SdfNode {
 
     /// Unit outward normal by central differences.
     #[must_use]
-    pub fn normal(&self, p: Vec3A, h: f32) -> Vec3A {
+    pub(crate) fn normal(&self, p: Vec3A, h: f32) -> Vec3A {
         let dx = Vec3A::new(h, 0.0, 0.0);
         let dy = Vec3A::new(0.0, h, 0.0);
         let dz = Vec3A::new(0.0, 0.0, h);
@@ -139,7 +139,13 @@ impl SdfNode {
 /// Sphere-trace `o + t·d` (unit `d`) within `[t_min, t_max]`; the first `t` where the field drops
 /// below the relative epsilon, or `None`.
 #[must_use]
-pub fn sphere_trace(node: &SdfNode, o: Vec3A, d: Vec3A, t_min: f32, t_max: f32) -> Option<f32> {
+pub(crate) fn sphere_trace(
+    node: &SdfNode,
+    o: Vec3A,
+    d: Vec3A,
+    t_min: f32,
+    t_max: f32,
+) -> Option<f32> {
     let mut t = t_min;
     for _ in 0..SDF_MAX_STEPS {
         if t > t_max {

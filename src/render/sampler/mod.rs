@@ -34,13 +34,13 @@ use sobol::Sobol;
 use stratified::Stratified;
 
 /// Index of the film pair.
-pub const PAIR_FILM: u32 = 0;
+pub(crate) const PAIR_FILM: u32 = 0;
 /// Index of the lens pair.
-pub const PAIR_LENS: u32 = 1;
+pub(crate) const PAIR_LENS: u32 = 1;
 /// Index of the time "pair" (only its first value is used).
-pub const PAIR_TIME: u32 = 2;
+pub(crate) const PAIR_TIME: u32 = 2;
 /// Index of the first area-light pair.
-pub const PAIR_LIGHT0: u32 = 3;
+pub(crate) const PAIR_LIGHT0: u32 = 3;
 
 /// Per-sample source for one pixel.
 #[derive(Debug, Clone, Copy)]
