@@ -27,7 +27,7 @@ pub struct CameraMapping {
     /// Full vertical angle of view, degrees: `2·atan(h / 2d)`, `h = w·H/W` (square pixels).
     pub fov_y_deg: f64,
     /// Lens (aperture) radius `A/2`, metres.
-    pub lens_radius_m: f64,
+    pub(crate) lens_radius_m: f64,
     /// Focus distance S1 along the optical axis, metres.
     pub focus_distance_m: f64,
     /// `[width, height]`, pixels.

@@ -196,9 +196,3 @@ pub const CYCLES_CONVENTIONS: &[Convention] = &[
 pub fn convention(key: &str) -> Option<&'static Convention> {
     MITSUBA_CONVENTIONS.iter().find(|c| c.key == key)
 }
-
-/// The Cycles row with `key`, if any.
-#[must_use]
-pub fn cycles_convention(key: &str) -> Option<&'static Convention> {
-    CYCLES_CONVENTIONS.iter().find(|c| c.key == key)
-}

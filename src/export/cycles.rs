@@ -40,7 +40,7 @@ use glam::DVec3;
 use serde::Serialize;
 
 /// The Blender version the exporter's mapping was verified with.
-pub const BLENDER_VERSION: &str = "5.0.1";
+pub(crate) const BLENDER_VERSION: &str = "5.0.1";
 
 /// Sides of the regular polygon that stands for a disk.
 pub const DISK_SEGMENTS: u32 = 1024;
@@ -64,9 +64,9 @@ const CLIP_END_M: f64 = 1e9;
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct RenderOut {
     /// Image width, px.
-    pub resolution_x: u32,
+    pub(crate) resolution_x: u32,
     /// Image height, px.
-    pub resolution_y: u32,
+    pub(crate) resolution_y: u32,
     /// `render.spp`.
     pub samples: u32,
     /// `render.seed mod 2³¹`.
@@ -76,13 +76,13 @@ pub struct RenderOut {
     /// Filter width, px (1).
     pub filter_width_px: f64,
     /// 0: camera rays see emission only (camsim's emission-only scenes).
-    pub max_bounces: u32,
+    pub(crate) max_bounces: u32,
     /// `"Standard"`: no tone curve (EXR values are scene-linear anyway).
-    pub view_transform: &'static str,
+    pub(crate) view_transform: &'static str,
     /// View exposure, stops (0).
-    pub exposure_stops: f64,
+    pub(crate) exposure_stops: f64,
     /// `"32"`: float32 OpenEXR.
-    pub color_depth: &'static str,
+    pub(crate) color_depth: &'static str,
 }
 
 /// Camera data and pose.
@@ -93,13 +93,13 @@ pub struct CameraOut {
     /// Sensor width, mm.
     pub sensor_width_mm: f64,
     /// Unused under HORIZONTAL fit; written as `sensor_width·H/W` for completeness.
-    pub sensor_height_mm: f64,
+    pub(crate) sensor_height_mm: f64,
     /// The framing distance d, mm.
     pub lens_mm: f64,
     /// Near clip, metres (1e-6: camsim does not clip).
-    pub clip_start_m: f64,
+    pub(crate) clip_start_m: f64,
     /// Far clip, metres (1e9).
-    pub clip_end_m: f64,
+    pub(crate) clip_end_m: f64,
     /// Depth of field on.
     pub use_dof: bool,
     /// Focus distance S1, metres.
@@ -107,11 +107,11 @@ pub struct CameraOut {
     /// `d/A`, so that Cycles' radius `lens/(2·fstop)` is A/2.
     pub aperture_fstop: f64,
     /// camsim's f-number `f/A`, for reference (not applied).
-    pub f_number_camsim: f64,
+    pub(crate) f_number_camsim: f64,
     /// Blade count n, 0 for a circle.
     pub aperture_blades: u32,
     /// `rotation − π/n` (0 for a circle), radians.
-    pub aperture_rotation_rad: f64,
+    pub(crate) aperture_rotation_rad: f64,
     /// camsim's squeeze.
     pub aperture_ratio: f64,
     /// Row-major 4×4 `matrix_world` in Blender's Z-up coordinates.
@@ -206,7 +206,7 @@ pub struct ObjectOut {
     /// Blender object name (`camsim_object_<i>`).
     pub name: String,
     /// Where it came from in the camsim scene (`objects[3]`).
-    pub json_path: String,
+    pub(crate) json_path: String,
     /// Its geometry.
     pub geometry: GeometryOut,
     /// Location at τ = 0 (Blender coordinates, metres).
@@ -257,7 +257,7 @@ fn arr(p: DVec3) -> [f64; 3] {
 
 /// `matrix_world` of the Blender camera, row-major, Blender coordinates.
 #[must_use]
-pub fn camera_matrix_world(
+pub(crate) fn camera_matrix_world(
     right: DVec3,
     image_up: DVec3,
     forward: DVec3,
@@ -293,7 +293,7 @@ pub fn disk_polygon_radius(segments: u32) -> f64 {
 }
 
 /// Blender's largest `aperture_blades`.
-pub const MAX_BLADES: u32 = 16;
+pub(crate) const MAX_BLADES: u32 = 16;
 
 /// The camera in Blender's terms. Refuses, with the JSON path, a focal sphere, vignetting,
 /// rounded or arbitrary convex apertures and more than [`MAX_BLADES`] blades.
@@ -367,7 +367,7 @@ pub fn camera(c: &CameraDesc) -> Result<CameraOut, ExportError> {
 
 /// The camsim curve as CurveMapping points (piecewise linear, max 1).
 #[must_use]
-pub fn curve_points(curve: &ShutterCurve) -> Vec<[f64; 2]> {
+pub(crate) fn curve_points(curve: &ShutterCurve) -> Vec<[f64; 2]> {
     let pts: Vec<[f64; 2]> = match curve {
         ShutterCurve::Box => vec![[0.0, 1.0], [1.0, 1.0]],
         ShutterCurve::Triangle(t) => {

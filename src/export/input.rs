@@ -149,11 +149,11 @@ pub struct TargetCamera {
     /// The renderer's name, for messages (`"Mitsuba 3"`).
     pub renderer: &'static str,
     /// Its thin lens takes regular polygons (blade count, rotation, ratio), not only a circle.
-    pub polygon_blades: bool,
+    pub(crate) polygon_blades: bool,
     /// Its aperture can be squeezed (an `aperture_ratio`), for polygons.
     pub squeeze: bool,
     /// It can focus on camsim's focal sphere.
-    pub focal_sphere: bool,
+    pub(crate) focal_sphere: bool,
     /// It traces a lens prescription from a lens file (pbrt-v4's `realistic` camera).
     pub lens_file: bool,
 }

@@ -194,7 +194,7 @@ fn shape(obj: &Object, path: &str) -> Result<Plugin, ExportError> {
 }
 
 /// What Mitsuba 3's `thinlens` sensor expresses: a circular aperture focused on a plane.
-pub const MITSUBA_CAMERA: TargetCamera = TargetCamera {
+pub(crate) const MITSUBA_CAMERA: TargetCamera = TargetCamera {
     renderer: "Mitsuba 3",
     polygon_blades: false,
     squeeze: false,
@@ -222,7 +222,7 @@ fn check_expressible(scene: &ExportScene) -> Result<(), ExportError> {
 }
 
 /// Near clip plane, metres: far below any sensible object distance, above f32 noise.
-pub const NEAR_CLIP_M: f64 = 1e-4;
+pub(crate) const NEAR_CLIP_M: f64 = 1e-4;
 
 /// Build the Mitsuba scene tree (a `scene` plugin) for a camsim scene.
 pub fn scene_plugin(scene: &ExportScene) -> Result<Plugin, ExportError> {

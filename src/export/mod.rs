@@ -7,7 +7,7 @@
 //!
 //! Derivations and what each test verifies: `papers/mitsuba-conventions.md`.
 
-pub mod camera;
+mod camera;
 pub mod conventions;
 pub mod cycles;
 pub mod input;

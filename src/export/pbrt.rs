@@ -18,7 +18,7 @@ use glam::DVec3;
 use std::fmt::Write;
 
 /// Most quads a checkerboard may expand into.
-pub const MAX_CELLS: usize = 100_000;
+pub(crate) const MAX_CELLS: usize = 100_000;
 
 fn v3(p: DVec3) -> String {
     format!("{:?} {:?} {:?}", p.x, p.y, p.z)
@@ -126,7 +126,7 @@ fn constant(e: &Emission, path: &str) -> Result<[f64; 3], ExportError> {
 /// What pbrt-v4's `perspective` camera expresses: `lensradius` and `focaldistance`, a disk
 /// (concentric mapping) focused on a plane. Its only aperture images belong to the `realistic`
 /// camera, which camsim does not write.
-pub const PBRT_CAMERA: TargetCamera = TargetCamera {
+pub(crate) const PBRT_CAMERA: TargetCamera = TargetCamera {
     renderer: "pbrt-v4",
     polygon_blades: false,
     squeeze: false,
