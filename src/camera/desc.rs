@@ -101,14 +101,14 @@ impl CameraDesc {
     }
     /// Shutter mid-time, seconds (0 without a shutter).
     #[must_use]
-    pub fn shutter_mid_s(&self) -> f64 {
+    pub(crate) fn shutter_mid_s(&self) -> f64 {
         self.shutter
             .as_ref()
             .map_or(0.0, |s| 0.5 * (s.open_s() + s.close_s()))
     }
     /// Shutter `(open_s, close_s)`, seconds; `(0, 0)` without a shutter (an instant at t = 0).
     #[must_use]
-    pub fn shutter_interval_s(&self) -> (f64, f64) {
+    pub(crate) fn shutter_interval_s(&self) -> (f64, f64) {
         self.shutter
             .as_ref()
             .map_or((0.0, 0.0), |s| (s.open_s(), s.close_s()))

@@ -5,7 +5,7 @@ use thiserror::Error;
 
 /// Smallest `|forward × normalize(up)|` accepted: below it `up` is parallel to the view direction
 /// and the image's right axis is undefined.
-pub const MIN_UP_SINE: f64 = 1e-9;
+pub(crate) const MIN_UP_SINE: f64 = 1e-9;
 
 /// Why a camera pose has no frame.
 #[derive(Debug, Clone, Copy, PartialEq, Error)]
@@ -116,7 +116,7 @@ impl CameraFrame {
     }
     /// Camera-space components of a world-space vector.
     #[must_use]
-    pub fn camera_from_world_dir(&self, v: DVec3) -> DVec3 {
+    pub(crate) fn camera_from_world_dir(&self, v: DVec3) -> DVec3 {
         DVec3::new(v.dot(self.right), v.dot(self.image_up), v.dot(self.forward))
     }
     /// World-space vector of camera-space components `v`.

@@ -33,9 +33,9 @@ mod real_lens;
 mod remap;
 
 pub use desc::{CameraDesc, Sensor};
-pub use frame::{CameraFrame, CameraFrameError, MIN_UP_SINE};
+pub use frame::{CameraFrame, CameraFrameError};
 pub use real_lens::RealLens;
-pub use remap::SampleRays;
+pub(crate) use remap::SampleRays;
 
 use crate::optics::{FocusSurface, ThinLens};
 use crate::sampling::aperture::{Aperture, ShapeSpec};
@@ -115,7 +115,7 @@ fn cos_sin_quarter_pi(t: f32) -> (f32, f32) {
 /// The image row (0 = top) that contains film height `film_y_px`; negative heights give row 0.
 #[must_use]
 #[inline]
-pub fn film_row(film_y_px: f64) -> u32 {
+pub(crate) fn film_row(film_y_px: f64) -> u32 {
     // `as` saturates: NaN and negatives give 0, huge values u32::MAX (clamped by the caller).
     film_y_px.floor() as u32
 }
@@ -269,7 +269,7 @@ impl Camera {
 
     /// Where the chief ray through film point `film_px` meets the focus surface (camera space).
     #[must_use]
-    pub fn focus_point_camera(&self, film_px: DVec2) -> DVec3 {
+    pub(crate) fn focus_point_camera(&self, film_px: DVec2) -> DVec3 {
         let q = self.film_point_camera(film_px);
         let s1 = self.desc.lens.focus_distance_m();
         match self.desc.focus_surface {
@@ -309,7 +309,7 @@ impl Camera {
 
     /// cos⁴ of the chief ray's angle to the axis at film point `film_px`.
     #[must_use]
-    pub fn cos4(&self, film_px: DVec2) -> f64 {
+    pub(crate) fn cos4(&self, film_px: DVec2) -> f64 {
         let q = self.film_point_camera(film_px);
         (q.z / q.length()).powi(4)
     }

@@ -9,7 +9,7 @@ use glam::{DVec2, DVec3, Vec2};
 
 /// The rays of one camera sample under a remapped film mapping.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub enum SampleRays {
+pub(crate) enum SampleRays {
     /// The film point has no ideal point (beyond the distortion's fold): no light.
     Dark,
     /// One ray for every channel.
@@ -22,13 +22,13 @@ impl Camera {
     /// Whether distortion or chromatic aberration remaps the film (the renderer then takes the
     /// f64 scalar path).
     #[must_use]
-    pub fn has_film_remap(&self) -> bool {
+    pub(crate) fn has_film_remap(&self) -> bool {
         self.desc.distortion.is_some() || self.desc.chromatic.is_some()
     }
 
     /// Focal length in pixels, `f_px = d / pitch`: OpenCV's `fx = fy`.
     #[must_use]
-    pub fn focal_length_px(&self) -> f64 {
+    pub(crate) fn focal_length_px(&self) -> f64 {
         self.sensor_distance_m / self.pixel_pitch_m
     }
 
@@ -41,7 +41,7 @@ impl Camera {
 
     /// Film point (pixels) of normalised image coordinates `n`: `f_px·n + (W/2, H/2)`.
     #[must_use]
-    pub fn film_px_from_normalised(&self, n: DVec2) -> DVec2 {
+    pub(crate) fn film_px_from_normalised(&self, n: DVec2) -> DVec2 {
         n * self.focal_length_px() + self.image_centre_px()
     }
 
@@ -66,7 +66,7 @@ impl Camera {
 
     /// Where the lens images the ideal film point `ideal_px` (the distortion's forward map;
     /// `ideal_px` itself without distortion).
-    pub fn distorted_film_px(&self, ideal_px: DVec2) -> Result<DVec2, DistortionError> {
+    pub(crate) fn distorted_film_px(&self, ideal_px: DVec2) -> Result<DVec2, DistortionError> {
         match &self.desc.distortion {
             None => Ok(ideal_px),
             Some(d) => {
@@ -79,7 +79,7 @@ impl Camera {
     /// Per-channel `(focus distance S1_c, lateral magnification m_c)`; the design lens's
     /// `(S1, 1)` for `channel = None` or without chromatic aberration.
     #[must_use]
-    pub fn channel_focus_m(&self, channel: Option<usize>) -> (f64, f64) {
+    pub(crate) fn channel_focus_m(&self, channel: Option<usize>) -> (f64, f64) {
         match (&self.desc.chromatic, channel) {
             (Some(ch), Some(c)) => (ch.focus_distance_m()[c], ch.magnification()[c]),
             _ => (self.desc.lens.focus_distance_m(), 1.0),
@@ -89,7 +89,7 @@ impl Camera {
     /// The f64 ray of film point `film_px` under distortion and, for `Some(channel)`, that
     /// channel's focus and magnification. Weight 0 where the film point has no ideal point.
     #[must_use]
-    pub fn remapped_ray_f64(
+    pub(crate) fn remapped_ray_f64(
         &self,
         film_px: DVec2,
         lens_u: DVec2,
@@ -131,7 +131,12 @@ impl Camera {
     /// The renderer's rays of one sample under a remapped film mapping (f64 geometry rounded to
     /// f32 at the end).
     #[must_use]
-    pub fn remapped_sample_rays(&self, film_px: Vec2, lens_u: Vec2, time_u: f32) -> SampleRays {
+    pub(crate) fn remapped_sample_rays(
+        &self,
+        film_px: Vec2,
+        lens_u: Vec2,
+        time_u: f32,
+    ) -> SampleRays {
         let (film, lens, t) = (film_px.as_dvec2(), lens_u.as_dvec2(), f64::from(time_u));
         let ray = |channel| to_f32(self.remapped_ray_f64(film, lens, t, channel));
         if self.desc.chromatic.is_some() {
