@@ -43,7 +43,7 @@ pub use spec::{
     SamplerKind, SceneFile, SdfSpec, ShutterCurveSpec, ShutterSpec, TextureSpec, Vec3Spec,
 };
 pub use upgrade::upgrade_from_format_1;
-pub use validate::{MAX_RESOLUTION_PX, MAX_SPP};
+pub(crate) use validate::MAX_SPP;
 
 use glam::DVec3;
 use std::path::Path;

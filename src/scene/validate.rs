@@ -72,9 +72,9 @@ fn texture(path: &str, t: &TextureSpec, max: f64) -> R<Texture> {
 }
 
 /// Upper bound on a resolution side, px.
-pub const MAX_RESOLUTION_PX: u32 = 16384;
+pub(crate) const MAX_RESOLUTION_PX: u32 = 16384;
 /// Upper bound on samples per pixel.
-pub const MAX_SPP: u32 = 1 << 20;
+pub(crate) const MAX_SPP: u32 = 1 << 20;
 
 fn camera(c: &CameraSpec, dir: Option<&std::path::Path>) -> R<CameraDesc> {
     for (i, &n) in c.resolution_px.iter().enumerate() {
