@@ -11,15 +11,15 @@ use thiserror::Error;
 
 /// The Fraunhofer lines that define the Abbe number (nm): F (blue, H β), d (yellow, He), C (red,
 /// H α).
-pub const LAMBDA_F_NM: f64 = 486.13;
+pub(crate) const LAMBDA_F_NM: f64 = 486.13;
 /// The d line (He), nm: where `n_d` is measured and the design focal length holds.
-pub const LAMBDA_D_NM: f64 = 587.56;
+pub(crate) const LAMBDA_D_NM: f64 = 587.56;
 /// The C line (H α), nm.
-pub const LAMBDA_C_NM: f64 = 656.27;
+pub(crate) const LAMBDA_C_NM: f64 = 656.27;
 /// Default wavelengths of the R, G, B channels, nm: the C, d and F lines.
-pub const DEFAULT_WAVELENGTHS_NM: [f64; 3] = [LAMBDA_C_NM, LAMBDA_D_NM, LAMBDA_F_NM];
+pub(crate) const DEFAULT_WAVELENGTHS_NM: [f64; 3] = [LAMBDA_C_NM, LAMBDA_D_NM, LAMBDA_F_NM];
 /// Accepted wavelength range, nm (Cauchy's two-term law is a visible-band fit).
-pub const WAVELENGTH_RANGE_NM: (f64, f64) = (350.0, 900.0);
+pub(crate) const WAVELENGTH_RANGE_NM: (f64, f64) = (350.0, 900.0);
 
 fn default_wavelengths() -> [f64; 3] {
     DEFAULT_WAVELENGTHS_NM
@@ -91,7 +91,7 @@ pub struct Chromatic {
 /// Cauchy coefficients `(a, b)` of `n(λ) = a + b/λ²` (λ in nm) through `n_d` with Abbe number
 /// `v_d`: `b = (n_d − 1)/(V_d·(λ_F⁻² − λ_C⁻²))`, `a = n_d − b/λ_d²`.
 #[must_use]
-pub fn cauchy_from_abbe(n_d: f64, v_d: f64) -> (f64, f64) {
+pub(crate) fn cauchy_from_abbe(n_d: f64, v_d: f64) -> (f64, f64) {
     let b = (n_d - 1.0) / (v_d * (LAMBDA_F_NM.powi(-2) - LAMBDA_C_NM.powi(-2)));
     (n_d - b / (LAMBDA_D_NM * LAMBDA_D_NM), b)
 }

@@ -19,12 +19,12 @@ use thiserror::Error;
 
 /// Residual at which [`Distortion::undistort`] stops, in normalised units (`× f_px` in pixels:
 /// 1e-13 × 10⁴ px = 1e-9 px for a 10⁴ px focal length).
-pub const UNDISTORT_TOLERANCE: f64 = 1e-13;
+pub(crate) const UNDISTORT_TOLERANCE: f64 = 1e-13;
 /// Newton iterations [`Distortion::undistort`] takes at most.
-pub const UNDISTORT_MAX_ITERATIONS: u32 = 100;
+pub(crate) const UNDISTORT_MAX_ITERATIONS: u32 = 100;
 /// The largest ideal radius `r = tan θ` a Brown–Conrady model is scanned to (θ ≈ 84.3°): beyond
 /// it the model is not used.
-pub const BROWN_CONRADY_MAX_RADIUS: f64 = 10.0;
+pub(crate) const BROWN_CONRADY_MAX_RADIUS: f64 = 10.0;
 /// Grid steps of the scan for the first fold (in `s = r²` or `s = θ²`), refined by bisection.
 const FOLD_SCAN_STEPS: usize = 20_000;
 
@@ -200,7 +200,7 @@ impl Distortion {
     /// Whether the map is the identity: a Brown–Conrady model with every coefficient 0 (a fisheye
     /// never is: with zero coefficients it is the equidistant projection `r_d = atan r`).
     #[must_use]
-    pub fn is_identity(&self) -> bool {
+    pub(crate) fn is_identity(&self) -> bool {
         matches!(self.spec, DistortionSpec::BrownConrady { .. })
             && coefficients(&self.spec).iter().all(|&(_, v)| v == 0.0)
     }
@@ -268,7 +268,7 @@ impl Distortion {
     /// Jacobian `∂distort/∂ideal` of the forward map at `p` (columns: ∂/∂x, ∂/∂y), analytic for
     /// both models (`papers/lens-distortion.md` §2–3).
     #[must_use]
-    pub fn jacobian(&self, p: DVec2) -> DMat2 {
+    pub(crate) fn jacobian(&self, p: DVec2) -> DMat2 {
         match self.spec {
             DistortionSpec::BrownConrady {
                 k1,

@@ -4,8 +4,8 @@
 //! All lengths are metres unless the name says otherwise. Depths are measured along the optical
 //! axis from the lens plane.
 
-pub mod chromatic;
-pub mod distortion;
+mod chromatic;
+mod distortion;
 mod focus;
 mod framing;
 pub mod lens_system;

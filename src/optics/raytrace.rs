@@ -10,7 +10,7 @@ use glam::{DVec2, DVec3};
 
 /// Where the chief ray from sensor point `sensor_xy_m` (at `z = −v`) meets the plane `z = depth_m`.
 #[must_use]
-pub fn chief_ray_hit(sensor_xy_m: DVec2, sensor_distance_m: f64, depth_m: f64) -> DVec3 {
+pub(crate) fn chief_ray_hit(sensor_xy_m: DVec2, sensor_distance_m: f64, depth_m: f64) -> DVec3 {
     let dir = DVec3::new(-sensor_xy_m.x, -sensor_xy_m.y, sensor_distance_m);
     dir * (depth_m / sensor_distance_m)
 }
@@ -19,7 +19,7 @@ pub fn chief_ray_hit(sensor_xy_m: DVec2, sensor_distance_m: f64, depth_m: f64) -
 /// sensor point `sensor_xy_m` (sensor at `sensor_distance_m`), and return where it meets the plane
 /// `z = depth_m`.
 #[must_use]
-pub fn trace_to_depth(
+pub(crate) fn trace_to_depth(
     lens: &ThinLens,
     sensor_distance_m: f64,
     sensor_xy_m: DVec2,
@@ -34,7 +34,7 @@ pub fn trace_to_depth(
 
 /// Project a scene point back to the sensor position whose chief ray passes through it.
 #[must_use]
-pub fn project_to_sensor(point: DVec3, sensor_distance_m: f64) -> DVec2 {
+pub(crate) fn project_to_sensor(point: DVec3, sensor_distance_m: f64) -> DVec2 {
     DVec2::new(-point.x, -point.y) * (sensor_distance_m / point.z)
 }
 

@@ -137,7 +137,7 @@ impl ThinLens {
     /// Image distance of an object at `depth_m`: `v = f·S/(S−f)`, metres (Gaussian lens equation).
     /// Infinite for `S = f`, negative (virtual) for `S < f`.
     #[must_use]
-    pub fn image_distance_of_m(&self, depth_m: f64) -> f64 {
+    pub(crate) fn image_distance_of_m(&self, depth_m: f64) -> f64 {
         let f = self.focal_length_m;
         f * depth_m / (depth_m - f)
     }

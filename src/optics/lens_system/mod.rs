@@ -21,7 +21,7 @@ mod trace;
 pub use paraxial::{CardinalPoints, FocusError};
 pub use parse::LensFileError;
 pub use pupil::{BoundsResolution, ExitPupilBounds, Rect, film_sample};
-pub use trace::{Blocked, LensRay, at_plane, refract};
+pub use trace::{Blocked, LensRay, at_plane};
 
 use thiserror::Error;
 
@@ -51,13 +51,13 @@ impl Interface {
 
     /// Whether this row is the aperture stop (radius 0).
     #[must_use]
-    pub fn is_stop(&self) -> bool {
+    pub(crate) fn is_stop(&self) -> bool {
         self.radius_mm == 0.0
     }
 
     /// The index after the interface, with the stop's 0 read as air.
     #[must_use]
-    pub fn eta_after(&self) -> f64 {
+    pub(crate) fn eta_after(&self) -> f64 {
         if self.is_stop() && self.eta == 0.0 {
             1.0
         } else {
@@ -67,7 +67,7 @@ impl Interface {
 
     /// Clear aperture radius, mm.
     #[must_use]
-    pub fn aperture_radius_mm(&self) -> f64 {
+    pub(crate) fn aperture_radius_mm(&self) -> f64 {
         0.5 * self.aperture_diameter_mm
     }
 }
@@ -203,14 +203,8 @@ impl LensSystem {
 
     /// Index of the stop row.
     #[must_use]
-    pub fn stop_index(&self) -> usize {
+    pub(crate) fn stop_index(&self) -> usize {
         self.stop
-    }
-
-    /// Axial position of interface `i`'s vertex, mm (row 0 at 0).
-    #[must_use]
-    pub fn vertex_z_mm(&self, i: usize) -> f64 {
-        self.vertex_z_mm[i]
     }
 
     /// Axial position of the rear (last) vertex, mm.
@@ -221,7 +215,7 @@ impl LensSystem {
 
     /// The rear element's clear aperture radius, mm.
     #[must_use]
-    pub fn rear_aperture_radius_mm(&self) -> f64 {
+    pub(crate) fn rear_aperture_radius_mm(&self) -> f64 {
         self.interfaces
             .last()
             .map_or(0.0, Interface::aperture_radius_mm)
@@ -229,7 +223,7 @@ impl LensSystem {
 
     /// The index before interface `i` (towards the object): air in front of row 0.
     #[must_use]
-    pub fn eta_before(&self, i: usize) -> f64 {
+    pub(crate) fn eta_before(&self, i: usize) -> f64 {
         if i == 0 {
             1.0
         } else {
@@ -238,7 +232,7 @@ impl LensSystem {
     }
 
     /// The same system with the stop's diameter set to `diameter_mm` (stopping down).
-    pub fn with_stop_diameter_mm(&self, diameter_mm: f64) -> Result<Self, LensSystemError> {
+    pub(crate) fn with_stop_diameter_mm(&self, diameter_mm: f64) -> Result<Self, LensSystemError> {
         let mut rows = self.interfaces.clone();
         rows[self.stop].aperture_diameter_mm = diameter_mm;
         Self::new(rows)

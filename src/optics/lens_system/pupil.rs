@@ -25,7 +25,7 @@ pub struct Rect {
 impl Rect {
     /// Area, mm².
     #[must_use]
-    pub fn area_mm2(&self) -> f64 {
+    pub(crate) fn area_mm2(&self) -> f64 {
         let d = (self.max - self.min).max(DVec2::ZERO);
         d.x * d.y
     }
@@ -67,7 +67,7 @@ pub struct BoundsResolution {
     /// Intervals of film radius over `[0, film_radius_max_mm]`.
     pub intervals: usize,
     /// Film radii traced per interval (its ends included).
-    pub radii_per_interval: usize,
+    pub(crate) radii_per_interval: usize,
     /// Grid points per axis over the rear element's bounding square.
     pub grid: usize,
 }

@@ -48,7 +48,7 @@ impl Blocked {
 /// Refraction of unit `d` at a surface with unit normal `n` facing the incoming side
 /// (`d·n < 0`), `eta = n1/n2`; `None` on total internal reflection (Snell in vector form).
 #[must_use]
-pub fn refract(d: DVec3, n: DVec3, eta: f64) -> Option<DVec3> {
+pub(crate) fn refract(d: DVec3, n: DVec3, eta: f64) -> Option<DVec3> {
     let cos_i = -d.dot(n);
     let sin2_t = eta * eta * (1.0 - cos_i * cos_i).max(0.0);
     if sin2_t > 1.0 {
@@ -121,7 +121,7 @@ impl LensSystem {
 
     /// Traces a ray from the film side (travelling to `−z`) through every interface, rear first;
     /// the result starts on the front surface, in object space (air).
-    pub fn trace_to_object(&self, ray: LensRay) -> Result<LensRay, Blocked> {
+    pub(crate) fn trace_to_object(&self, ray: LensRay) -> Result<LensRay, Blocked> {
         (0..self.interfaces.len()).rev().try_fold(ray, |r, i| {
             self.cross(i, &r, self.interfaces[i].eta_after(), self.eta_before(i))
         })
