@@ -17,7 +17,7 @@ pub const MAX_ORACLE_PIXELS: u64 = 1 << 24;
 
 /// Refuse a render of `width × height` px at `spp` over [`MAX_CAMERA_SAMPLES`] or
 /// [`MAX_RENDER_PIXELS`], unless `allow_large`.
-pub fn check_render_budget(
+pub(crate) fn check_render_budget(
     width: u32,
     height: u32,
     spp: u32,
@@ -45,7 +45,11 @@ pub fn check_render_budget(
 
 /// Refuse an oracle image of `width × height` px over [`MAX_ORACLE_PIXELS`], unless
 /// `allow_large`.
-pub fn check_oracle_budget(width: u32, height: u32, allow_large: bool) -> Result<(), ParamError> {
+pub(crate) fn check_oracle_budget(
+    width: u32,
+    height: u32,
+    allow_large: bool,
+) -> Result<(), ParamError> {
     let pixels = u64::from(width) * u64::from(height);
     if allow_large || pixels <= MAX_ORACLE_PIXELS {
         return Ok(());

@@ -95,7 +95,7 @@ impl Diagnose {
 }
 
 /// The parameter named `name` ([`PARAMETERS`]).
-pub fn parameter_from_name(name: &str) -> Result<&'static str, ParamError> {
+pub(crate) fn parameter_from_name(name: &str) -> Result<&'static str, ParamError> {
     PARAMETERS.into_iter().find(|p| *p == name).ok_or_else(|| {
         ParamError::new(
             "only",

@@ -122,7 +122,7 @@ pub struct ImageCheck {
     pub noise_mismatch: Option<NoiseScaleMismatch>,
     /// The fitted CoC scale when it means something (fit on, identifiable, no noise mismatch):
     /// 1.05 reads "your CoC is 5 % too large".
-    pub coc_scale: Option<f64>,
+    pub(crate) coc_scale: Option<f64>,
 }
 
 /// The result of [`CheckReplicates`].

@@ -38,7 +38,7 @@ pub struct LensInfoReport {
     #[serde(flatten)]
     pub cardinal: CardinalPoints,
     /// Front vertex to rear vertex, mm.
-    pub length_mm: f64,
+    pub(crate) length_mm: f64,
     /// The focus distance asked for, metres from `H` (`null` = infinity).
     pub focus_distance_m: Option<f64>,
     /// Film position for that focus, mm from the front vertex.

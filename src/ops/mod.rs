@@ -33,12 +33,10 @@ mod project;
 mod render;
 mod sequential;
 
-pub use budget::{
-    MAX_CAMERA_SAMPLES, MAX_ORACLE_PIXELS, MAX_RENDER_PIXELS, check_oracle_budget,
-    check_render_budget,
-};
+pub use budget::{MAX_CAMERA_SAMPLES, MAX_ORACLE_PIXELS, MAX_RENDER_PIXELS};
+pub(crate) use budget::{check_oracle_budget, check_render_budget};
 pub use compare::{Compare, CompareImage, Comparison, Variance, statistic_from_name};
-pub use diagnose::{DIAGNOSE_SEARCH_TOLERANCE, Diagnose, parameter_from_name};
+pub use diagnose::{DIAGNOSE_SEARCH_TOLERANCE, Diagnose};
 pub use judge::{
     CheckImage, CheckReplicates, ImageCheck, JudgeModel, Judged, JudgedImage, Precomputed,
     ReplicateCheck, accumulator_from_name, rays_from_name,
@@ -136,7 +134,12 @@ pub fn check_range(
 }
 
 /// `value` if it is in `[min, max]`.
-pub fn check_count(field: &'static str, value: u64, min: u64, max: u64) -> Result<u64, ParamError> {
+pub(crate) fn check_count(
+    field: &'static str,
+    value: u64,
+    min: u64,
+    max: u64,
+) -> Result<u64, ParamError> {
     if (min..=max).contains(&value) {
         Ok(value)
     } else {
@@ -149,7 +152,7 @@ pub fn check_count(field: &'static str, value: u64, min: u64, max: u64) -> Resul
 }
 
 /// `spp` if it is in `1..=MAX_SPP`.
-pub fn check_spp(spp: u32) -> Result<u32, ParamError> {
+pub(crate) fn check_spp(spp: u32) -> Result<u32, ParamError> {
     if (1..=MAX_SPP).contains(&spp) {
         Ok(spp)
     } else {
