@@ -11,12 +11,12 @@
 
 /// One image's side of a comparison, in units of the per-sample bound `M`.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Side {
+pub(crate) struct Side {
     /// Samples averaged per entry (the spp, or the batches for batch-variance inputs), ≥ 1.
-    pub samples: f64,
+    pub(crate) samples: f64,
     /// Sum over the entries of the unbiased one-sample variances, in units of `M²`; `None` when
     /// unknown (one sample, or no variance given).
-    pub variance_sum: Option<f64>,
+    pub(crate) variance_sum: Option<f64>,
 }
 
 impl Side {
@@ -57,17 +57,17 @@ impl Side {
 /// The difference of two images' averages over `entries` entries (1 for one pixel's channel,
 /// all pixels for the image-wide test).
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct MeanDifference {
+pub(crate) struct MeanDifference {
     /// Entries averaged, ≥ 1.
-    pub entries: f64,
+    pub(crate) entries: f64,
     /// The first image.
-    pub a: Side,
+    pub(crate) a: Side,
     /// The second image.
-    pub b: Side,
+    pub(crate) b: Side,
 }
 
 /// Smallest level the p-value resolves (below it the p-value is reported as 0).
-pub const P_FLOOR: f64 = 1e-300;
+pub(crate) const P_FLOOR: f64 = 1e-300;
 
 impl MeanDifference {
     /// The comparison of `entries` entries for a test designed at level `design_eta` (a level
@@ -75,7 +75,7 @@ impl MeanDifference {
     /// if its variance bound can beat the trivial σ ≤ ½ there ([`Side`]). The choice depends on
     /// the sample counts and `design_eta` alone, so the test stays valid at every level.
     #[must_use]
-    pub fn designed_at(entries: f64, a: Side, b: Side, design_eta: f64) -> Self {
+    pub(crate) fn designed_at(entries: f64, a: Side, b: Side, design_eta: f64) -> Self {
         let t = (4.0 / design_eta).ln();
         Self {
             entries,
@@ -95,7 +95,7 @@ impl MeanDifference {
     ///   `√(2vt) + bt/3`, `t = ln(4/η)`, `v = (s_a²/n + s_b²/m)/P²` with `s` the upper bound on
     ///   `√(Σσ²)` at `ln(2k/η)`, `b = max(1/n, 1/m)/P`.
     #[must_use]
-    pub fn threshold(&self, eta: f64) -> f64 {
+    pub(crate) fn threshold(&self, eta: f64) -> f64 {
         let (n, m, p) = (self.a.samples, self.b.samples, self.entries);
         let k = self.variance_sides();
         if k == 0 {
@@ -113,7 +113,7 @@ impl MeanDifference {
     /// Two-sided p-value of an observed `|D|` minus its rounding slack (`excess`, units of `M`):
     /// the smallest `η` with `threshold(η) ≤ excess`, in `[P_FLOOR, 1]` (1 if `excess ≤ 0`).
     #[must_use]
-    pub fn p_value(&self, excess: f64) -> f64 {
+    pub(crate) fn p_value(&self, excess: f64) -> f64 {
         if excess.is_nan() {
             return 0.0;
         }

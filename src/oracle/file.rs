@@ -22,21 +22,21 @@ use std::collections::BTreeMap;
 use std::path::Path;
 
 /// Format version written to `camsim.oracle.format`.
-pub const FORMAT_VERSION: &str = "1";
+pub(crate) const FORMAT_VERSION: &str = "1";
 
 /// Header keys.
-pub const KEY_FORMAT: &str = "camsim.oracle.format";
+pub(crate) const KEY_FORMAT: &str = "camsim.oracle.format";
 /// The oracle tolerance.
-pub const KEY_TOLERANCE: &str = "camsim.oracle.tolerance";
+pub(crate) const KEY_TOLERANCE: &str = "camsim.oracle.tolerance";
 /// The SHA-256 of the scene's canonical JSON ([`crate::io::scene_sha256`]).
-pub const KEY_SCENE_SHA256: &str = "camsim.oracle.scene_sha256";
+pub(crate) const KEY_SCENE_SHA256: &str = "camsim.oracle.scene_sha256";
 /// The outcome colours.
-pub const KEY_OUTCOMES: &str = "camsim.oracle.outcomes";
+pub(crate) const KEY_OUTCOMES: &str = "camsim.oracle.outcomes";
 /// The number of unconverged pixels.
-pub const KEY_UNCONVERGED: &str = "camsim.oracle.unconverged_pixels";
+pub(crate) const KEY_UNCONVERGED: &str = "camsim.oracle.unconverged_pixels";
 /// Attribute: pixels whose stored errors are quadrature estimates, not proven bounds (absent in
 /// older files: then every pixel counts).
-pub const KEY_ESTIMATED: &str = "camsim.oracle.estimated_error_pixels";
+pub(crate) const KEY_ESTIMATED: &str = "camsim.oracle.estimated_error_pixels";
 
 /// The smallest f32 at least `x` (non-negative, finite).
 fn f32_at_least(x: f64) -> f32 {

@@ -32,7 +32,7 @@ pub const PROBABILITY_FLOOR: f64 = 1e-3;
 
 /// Geometric widening of rays used to find the outcomes a renderer with f32 ray generation can
 /// reach (radians); see `oracle::judge::RayPrecision`.
-pub const REACH_DILATION_RAD: f64 = 1.0 / 4_194_304.0;
+pub(crate) const REACH_DILATION_RAD: f64 = 1.0 / 4_194_304.0;
 
 /// Aperture fraction landing on an outcome the footprint did not predict that is still rounding
 /// (cell and background areas computed by differences).
@@ -133,7 +133,7 @@ impl ExpectedImage {
 
     /// Error estimate of pixel `i`'s law in total variation: `½·Σ_k ε_k`.
     #[must_use]
-    pub fn tv_error_estimate(&self, i: usize) -> f64 {
+    pub(crate) fn tv_error_estimate(&self, i: usize) -> f64 {
         0.5 * self.pixel_law(i).errors.iter().sum::<f64>()
     }
 

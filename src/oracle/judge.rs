@@ -62,7 +62,7 @@ impl RayPrecision {
 
     /// The angular error allowed, radians.
     #[must_use]
-    pub fn angle_rad(self) -> f64 {
+    pub(crate) fn angle_rad(self) -> f64 {
         match self {
             RayPrecision::F32 => super::image::REACH_DILATION_RAD,
             RayPrecision::F64 => 2f64.powi(-50),
@@ -477,10 +477,10 @@ pub fn check_image_with(expected: &ExpectedImage, image: &[[f64; 3]], o: &JudgeO
 /// The oracle's resolution target at `N` spp: its error in an entry's mean at most this share of
 /// the entry's standard error `√(Var X/N)`, so that it moves no p-value noticeably
 /// (`papers/rounding-model.md` §4).
-pub const ORACLE_RESOLUTION: f64 = 1e-3;
+pub(crate) const ORACLE_RESOLUTION: f64 = 1e-3;
 
 /// The tightest relative tolerance the judge integrates to on its own.
-pub const TIGHTEST_TOLERANCE: f64 = 1e-11;
+pub(crate) const TIGHTEST_TOLERANCE: f64 = 1e-11;
 
 /// The oracle could not be integrated finely enough for the judge.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -507,7 +507,7 @@ const STEP_FLOOR: f64 = 1e-2;
 /// their standard error is far below one step: there `e` moves a tail of the N-sample law by at
 /// most `N·e` (total variation of a product), and the ratio ≤ 1 says `N·e` ≤ 1e-5.
 #[must_use]
-pub fn resolution_ratio(expected: &ExpectedImage, spp: u32) -> f64 {
+pub(crate) fn resolution_ratio(expected: &ExpectedImage, spp: u32) -> f64 {
     let n = f64::from(spp.max(1));
     (0..expected.mean.len())
         .map(|i| {

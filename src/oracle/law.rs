@@ -26,7 +26,7 @@
 use statrs::function::beta::beta_reg;
 
 /// Work limit (number of binomial tails) of the exact recursion for three or more values.
-pub const EXACT_BUDGET: f64 = 2e4;
+pub(crate) const EXACT_BUDGET: f64 = 2e4;
 
 /// Relative fuzz of threshold comparisons on the lattice of sums.
 pub const LATTICE_FUZZ: f64 = 1e-11;
@@ -134,13 +134,13 @@ impl FiniteLaw {
     /// support lies in `self.values() ∪ support`: mass `e` taken from the lowest values and
     /// given to the highest of them.
     #[must_use]
-    pub fn pushed_up(&self, e: f64, support: &[f64]) -> Self {
+    pub(crate) fn pushed_up(&self, e: f64, support: &[f64]) -> Self {
         self.pushed(e, support, true)
     }
 
     /// The stochastically smallest such law (mass moved from the highest values to the lowest).
     #[must_use]
-    pub fn pushed_down(&self, e: f64, support: &[f64]) -> Self {
+    pub(crate) fn pushed_down(&self, e: f64, support: &[f64]) -> Self {
         self.pushed(e, support, false)
     }
 
@@ -349,12 +349,12 @@ impl Tail {
 
 /// Shevtsova's (2011) Berry–Esseen constant for i.i.d. summands:
 /// `sup_x |P(S ≤ x) − Φ((x − Nμ)/(σ√N))| ≤ C·ρ/(σ³√N)`, `ρ = E|X − μ|³`.
-pub const BERRY_ESSEEN_C: f64 = 0.4748;
+pub(crate) const BERRY_ESSEEN_C: f64 = 0.4748;
 
 /// Rounding margin (relative, absolute) added to the exact tails: their regularised incomplete
 /// beta functions and sums of binomial terms are accurate to about 1e-16 absolute, measured up to
 /// 1e-16 below an independent exact computation (`tests/oracle_tails.rs`).
-pub const EXACT_ROUNDING: (f64, f64) = (1e-12, 1e-15);
+pub(crate) const EXACT_ROUNDING: (f64, f64) = (1e-12, 1e-15);
 
 /// Relative margin added to every bound for floating-point rounding in its evaluation (the terms
 /// are sums of at most a few dozen rounded operations, each off by 2⁻⁵³).

@@ -26,7 +26,7 @@ use glam::DVec2;
 
 /// The most lens-plane events per axis the closed form takes on; a pixel with more (a fine checker
 /// far out of focus) is left to the adaptive quadrature.
-pub const MAX_EVENTS_PER_AXIS: usize = 400;
+pub(crate) const MAX_EVENTS_PER_AXIS: usize = 400;
 
 /// Rounding allowance per floating-point step chain, in units of the f64 unit roundoff
 /// (`papers/layered-oracle.md` §4): each node value and each cell moment is a chain of fewer than
@@ -548,7 +548,7 @@ impl<'a> LensCells<'a> {
 /// points over `cells` cells, with film lines moving by at most `shift_px` across the aperture
 /// (`papers/layered-oracle.md` §4): `ROUNDING_STEPS·u·(nodes + cells)·(1 + shift_px)`.
 #[must_use]
-pub fn rounding_bound(nodes: usize, cells: usize, shift_px: f64) -> f64 {
+pub(crate) fn rounding_bound(nodes: usize, cells: usize, shift_px: f64) -> f64 {
     ROUNDING_STEPS * f64::EPSILON * 0.5 * (nodes + cells) as f64 * (1.0 + shift_px)
 }
 
@@ -559,7 +559,12 @@ pub fn rounding_bound(nodes: usize, cells: usize, shift_px: f64) -> f64 {
 /// `32·rounding_bound·(1 + 2s + 4s²·|h'| + 8s³·|h''|)`, `s = shift_px`
 /// (`papers/layered-oracle.md` §4, "Moving pixels in closed form").
 #[must_use]
-pub fn motion_rounding_bound(nodes: usize, cells: usize, shift_px: f64, h_derivs: [f64; 2]) -> f64 {
+pub(crate) fn motion_rounding_bound(
+    nodes: usize,
+    cells: usize,
+    shift_px: f64,
+    h_derivs: [f64; 2],
+) -> f64 {
     let s = shift_px;
     let scale = 1.0 + 2.0 * s + 4.0 * s * s * h_derivs[0] + 8.0 * s * s * s * h_derivs[1];
     32.0 * rounding_bound(nodes, cells, shift_px) * scale

@@ -16,7 +16,7 @@
 //! - [`mod@judge`]: an image against exact expectations; [`pair`]: two renders against each other;
 //!   [`replicates`]: K independent renders with any unbiased sampler (QMC included).
 
-pub mod bounded;
+pub(crate) mod bounded;
 pub mod convert;
 pub mod diagnose;
 pub mod file;
@@ -24,10 +24,10 @@ pub mod image;
 pub mod judge;
 pub mod law;
 pub mod layered;
-pub mod lens_cells;
+pub(crate) mod lens_cells;
 pub mod montecarlo;
 pub(crate) mod motion_cells;
-pub mod noise_scale;
+pub(crate) mod noise_scale;
 pub mod pair;
 pub mod profiles;
 pub mod replicates;
@@ -45,6 +45,7 @@ pub use layered::{
 };
 pub use pair::{PairVerdict, RenderPair};
 pub use replicates::{
-    Direction, MIN_DIRECTION_SPP, ReplicateError, ReplicateVerdict, camera_alternatives,
-    camera_directions, check_replicates,
+    Direction, MIN_DIRECTION_SPP, ReplicateError, ReplicateVerdict, camera_directions,
+    check_replicates,
 };
+pub(crate) use replicates::camera_alternatives;

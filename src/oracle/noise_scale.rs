@@ -12,19 +12,23 @@ pub struct NoiseScaleMismatch {
     /// `Σz² / entries` at the fitted lens.
     pub mean_z2: f64,
     /// The spp that would explain the noise: `spp / mean_z2`.
-    pub implied_spp: f64,
+    pub(crate) implied_spp: f64,
 }
 
 /// Ratio beyond which (or below whose inverse) the noise level is called a mismatch: a factor 2 in
 /// the spp, far outside what chance gives over a whole image yet well inside the 16× of a
 /// mistyped `--spp`.
-pub const MISMATCH_RATIO: f64 = 2.0;
+pub(crate) const MISMATCH_RATIO: f64 = 2.0;
 
 /// The mismatch, if `chi2` over `entries` entries (pixels × channels) judged at `spp` is off
 /// from 1 by more than [`MISMATCH_RATIO`] and by more than 8 standard deviations of a χ² mean
 /// (`√(2/entries)`), so that a small image's chance excursion is not called one.
 #[must_use]
-pub fn noise_scale_mismatch(chi2: f64, entries: usize, spp: u32) -> Option<NoiseScaleMismatch> {
+pub(crate) fn noise_scale_mismatch(
+    chi2: f64,
+    entries: usize,
+    spp: u32,
+) -> Option<NoiseScaleMismatch> {
     if entries == 0 || !chi2.is_finite() {
         return None;
     }

@@ -257,7 +257,7 @@ impl<'a> RenderPair<'a> {
 
     /// Entries (pixel × channel) whose summed variance `var_a + var_b` is not finite.
     #[must_use]
-    pub fn infinite_variance_entries(&self) -> usize {
+    pub(crate) fn infinite_variance_entries(&self) -> usize {
         self.var_a
             .iter()
             .zip(self.var_b)

@@ -95,7 +95,7 @@ pub fn motion_edge_fraction(
 
 /// Exact CDF of the piecewise-linear density at `t_s` ([`TimeDensity::cdf`]).
 #[must_use]
-pub fn time_cdf(time: &TimeDensity, t_s: f64) -> f64 {
+pub(crate) fn time_cdf(time: &TimeDensity, t_s: f64) -> f64 {
     time.cdf(t_s)
 }
 

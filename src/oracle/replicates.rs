@@ -32,11 +32,11 @@ use statrs::distribution::{ContinuousCDF, StudentsT};
 pub const MIN_DIRECTION_SPP: u32 = 16;
 
 /// Relative step of the aperture-radius direction.
-pub const APERTURE_STEP: f64 = 0.02;
+pub(crate) const APERTURE_STEP: f64 = 0.02;
 /// Relative step of the focus-distance direction.
-pub const FOCUS_STEP: f64 = 0.02;
+pub(crate) const FOCUS_STEP: f64 = 0.02;
 /// Step of the blade-rotation direction, degrees.
-pub const ROTATION_STEP_DEG: f64 = 2.0;
+pub(crate) const ROTATION_STEP_DEG: f64 = 2.0;
 
 /// Why replicates cannot be judged.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -87,7 +87,11 @@ impl Direction {
     /// QMC sampler's error may be far from the i.i.d. one, do not take all the weight): the score
     /// direction of an i.i.d. sampler, regularised. Scaled so the largest |w| is 1.
     #[must_use]
-    pub fn from_change(name: &str, expected: &ExpectedImage, alternative: &ExpectedImage) -> Self {
+    pub(crate) fn from_change(
+        name: &str,
+        expected: &ExpectedImage,
+        alternative: &ExpectedImage,
+    ) -> Self {
         let n = expected.mean.len().max(1) as f64;
         let mean_var: [f64; 3] =
             std::array::from_fn(|c| expected.variance_1spp.iter().map(|v| v[c]).sum::<f64>() / n);
@@ -152,7 +156,7 @@ fn other_shutter(time: &TimeDensity) -> Option<TimeDensity> {
 /// +2 %, focus distance +2 %, blade rotation +2° (polygonal irises), and the other shutter family
 /// (box ↔ triangle, timed exposures), each as its name and the changed scene.
 #[must_use]
-pub fn camera_alternatives(scene: &LayeredScene) -> Vec<(&'static str, LayeredScene)> {
+pub(crate) fn camera_alternatives(scene: &LayeredScene) -> Vec<(&'static str, LayeredScene)> {
     let mut alternatives: Vec<(&'static str, LayeredScene)> = Vec::new();
     let mut s = scene.clone();
     s.camera.aperture_radius_m *= 1.0 + APERTURE_STEP;
@@ -252,7 +256,7 @@ pub struct ReplicateVerdict {
 /// The Bhatia–Davis bound `m(1 − m)` on the variance of a law on `[0, 1]`, maximised over the means
 /// `m ∈ [mu − mu_slack, mu + mu_slack]` the slack allows (`papers/replicate-judge.md` §4).
 #[must_use]
-pub fn bernstein_variance_bound(mu: f64, mu_slack: f64) -> f64 {
+pub(crate) fn bernstein_variance_bound(mu: f64, mu_slack: f64) -> f64 {
     let (lo, hi) = ((mu - mu_slack).max(0.0), (mu + mu_slack).min(1.0));
     let m = 0.5_f64.clamp(lo.min(hi), hi.max(lo));
     (m * (1.0 - m)).max(0.0)
@@ -264,7 +268,13 @@ pub fn bernstein_variance_bound(mu: f64, mu_slack: f64) -> f64 {
 /// ([`bernstein_variance_bound`]), `2·exp(−k x²/(2v + 2x/3))`: the one with the smaller threshold
 /// at `design_level`, chosen before the data (so either way the p-value is valid).
 #[must_use]
-pub fn entry_p_value(k: usize, mu: f64, mu_slack: f64, excess: f64, design_level: f64) -> f64 {
+pub(crate) fn entry_p_value(
+    k: usize,
+    mu: f64,
+    mu_slack: f64,
+    excess: f64,
+    design_level: f64,
+) -> f64 {
     if excess.is_nan() {
         return 0.0;
     }

@@ -69,7 +69,7 @@ impl Accumulator {
     /// Bound on the accumulation error of an `n`-sample mean whose samples have a mean absolute
     /// value of `abs_mean` (`A` above).
     #[must_use]
-    pub fn mean_slack(self, n: u32, abs_mean: f64) -> f64 {
+    pub(crate) fn mean_slack(self, n: u32, abs_mean: f64) -> f64 {
         let nf = f64::from(n.max(1));
         let relative = match self {
             Accumulator::F32 | Accumulator::Unknown => U32 / (1.0 - U32) * (nf - 1.0),

@@ -28,13 +28,14 @@ use statrs::distribution::{ContinuousCDF, Normal};
 
 /// The grid of standardised bets `τ = 2^{k/2}`, `k` in this range: `τ = t·σ_U` for a direction,
 /// `u` for a pixel; from `2^-10` (an effect found only after ~10⁶ samples) to `2^3`.
-pub const BET_GRID_HALF_STEPS: std::ops::RangeInclusive<i32> = -20..=6;
+pub(crate) const BET_GRID_HALF_STEPS: std::ops::RangeInclusive<i32> = -20..=6;
 
 /// The directions whose stated power gates [`Status::Pass`]. Blade rotation is reported but does
 /// not gate: its 2° step is below what small images resolve (a 5° turn of a 2 px hexagon is found
 /// in under a third of 4096-spp sequences, `validation/sequential/results.md`), and the rotation
 /// errors renderers make (the π/n convention: 30° for six blades) are gross.
-pub const PASS_DIRECTIONS: [&str; 3] = ["aperture radius", "focus distance", "shutter curve"];
+pub(crate) const PASS_DIRECTIONS: [&str; 3] =
+    ["aperture radius", "focus distance", "shutter curve"];
 
 /// Which samples a pass's image is the mean of.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -248,7 +249,7 @@ fn bets(scale: f64) -> Vec<f64> {
 
 /// Why a sequential judge cannot be built or updated.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
-pub enum SequentialError {
+pub(crate) enum SequentialError {
     /// The image has another pixel count than the oracle.
     #[error("the image has {got} pixels, the scene has {want}")]
     SizeMismatch {
@@ -278,7 +279,7 @@ pub enum SequentialError {
 
 /// The state of a sequential judgement: the cumulative sums, their slack and the e-processes.
 #[derive(Debug, Clone)]
-pub struct SequentialState {
+pub(crate) struct SequentialState {
     width: u32,
     alpha: f64,
     pass_mean: PassMean,
@@ -308,7 +309,7 @@ impl SequentialState {
     /// of the scene moved one step along `directions[j]` (for the stated power only); passes are
     /// [`PassMean`] images; [`Status::Pass`] once each direction's 90 %-power change is at most
     /// `detect_steps` steps.
-    pub fn new(
+    pub(crate) fn new(
         expected: &ExpectedImage,
         directions: &[(Direction, &ExpectedImage)],
         alpha: f64,
@@ -363,14 +364,14 @@ impl SequentialState {
 
     /// Samples per pixel so far.
     #[must_use]
-    pub fn spp(&self) -> u64 {
+    pub(crate) fn spp(&self) -> u64 {
         self.spp
     }
 
     /// Add a pass: `image` is the mean of `spp` samples (its own, or all so far for
     /// [`PassMean::Running`]); `options` give its sample types, accumulator and level (its `spp`
     /// is ignored).
-    pub fn update(
+    pub(crate) fn update(
         &mut self,
         image: &[[f64; 3]],
         spp: u64,
@@ -612,7 +613,7 @@ fn direction_model(
 /// `N(δ·A·√n/σ_U, 1)`; grid point `t` (`τ = t·σ_U·√n`) crosses when `τZ − τ²/2 ≥ ln(1/(α·share·π))`, `π` its
 /// weight; `δ₉₀ = (Z* + z₀.₉)·σ_U/(|A|·√n)` with `Z*` the lowest crossing over the grid.
 #[must_use]
-pub fn detectable_steps(
+pub(crate) fn detectable_steps(
     sd: f64,
     shift_per_step: f64,
     n: u64,

@@ -13,7 +13,7 @@ impl LayeredScene {
     /// film `q = (e − k·a)·d/z`, and two layers' edges cross each other where
     /// `(e₁ − q·z₁/d)/k₁ = (e₂ − q·z₂/d)/k₂`. Splitting the quadrature there keeps it fast.
     #[must_use]
-    pub fn film_breakpoints_px(&self, axis: usize, lo: f64, hi: f64, t_s: f64) -> Vec<f64> {
+    pub(crate) fn film_breakpoints_px(&self, axis: usize, lo: f64, hi: f64, t_s: f64) -> Vec<f64> {
         let cam = &self.camera;
         if cam.focus_surface != FocusSurface::Plane {
             return Vec::new();
@@ -161,7 +161,7 @@ impl LayeredScene {
     /// Times in `(t0, t1)` where, at film point `(px, py)`, a moving layer's edge or checker line
     /// crosses an aperture extreme coordinate in lens space (kinks of the time integrand).
     #[must_use]
-    pub fn time_breakpoints_s(&self, px: f64, py: f64, t0: f64, t1: f64) -> Vec<f64> {
+    pub(crate) fn time_breakpoints_s(&self, px: f64, py: f64, t0: f64, t1: f64) -> Vec<f64> {
         let cam = &self.camera;
         let q = cam.film_point_m(px, py);
         let s1 = cam.focal_depth_m(q);

@@ -38,7 +38,7 @@ impl LayeredCamera {
     /// The camera of `desc` with shutter density `time` (the caller's conversion of
     /// `desc.shutter`; `None` = an instantaneous exposure). Vignetting is not modelled here.
     #[must_use]
-    pub fn from_desc(desc: &CameraDesc, time: Option<TimeDensity>) -> Self {
+    pub(crate) fn from_desc(desc: &CameraDesc, time: Option<TimeDensity>) -> Self {
         let Sensor {
             resolution_px,
             sensor_width_m,
@@ -77,7 +77,7 @@ impl LayeredCamera {
     /// Time density of image row `row` (0 = top): `time` shifted by the rolling shutter's delay
     /// of that row (rows past the last are clamped to it).
     #[must_use]
-    pub fn row_time(&self, row: u32) -> Option<TimeDensity> {
+    pub(crate) fn row_time(&self, row: u32) -> Option<TimeDensity> {
         let t = self.time.as_ref()?;
         Some(match &self.rolling {
             None => t.clone(),
@@ -93,7 +93,7 @@ impl LayeredCamera {
 
     /// Area of the lens-plane aperture, metres².
     #[must_use]
-    pub fn aperture_area_m2(&self) -> f64 {
+    pub(crate) fn aperture_area_m2(&self) -> f64 {
         self.aperture.area() * self.aperture_radius_m * self.aperture_radius_m
     }
 
@@ -110,7 +110,7 @@ impl LayeredCamera {
     /// Exact area of lens-plane aperture ∩ `r` (metres), metres²: the shape's closed form on `r`
     /// scaled to unit circumradius.
     #[must_use]
-    pub fn aperture_area_in_rect_m2(&self, r: &Rect) -> f64 {
+    pub(crate) fn aperture_area_in_rect_m2(&self, r: &Rect) -> f64 {
         if r.is_empty() {
             return 0.0;
         }
@@ -121,7 +121,7 @@ impl LayeredCamera {
 
     /// Whether the lens-plane point `p` (metres) lies in the closed aperture.
     #[must_use]
-    pub fn aperture_contains_m(&self, p: DVec2) -> bool {
+    pub(crate) fn aperture_contains_m(&self, p: DVec2) -> bool {
         self.aperture.contains(p / self.aperture_radius_m)
     }
 
@@ -129,7 +129,7 @@ impl LayeredCamera {
     /// the edge crossings of a polygon, `±√(r² − y²)` (squeezed) for the circle, none for rounded
     /// blades or a line that misses the aperture (`papers/layered-oracle.md` §4).
     #[must_use]
-    pub fn aperture_crossings_at_y_m(&self, y_m: f64) -> Vec<f64> {
+    pub(crate) fn aperture_crossings_at_y_m(&self, y_m: f64) -> Vec<f64> {
         let r = self.aperture_radius_m;
         let y = y_m / r;
         if let Some(v) = self.aperture.vertices() {
@@ -152,14 +152,14 @@ impl LayeredCamera {
     /// Whether the lens-space outcome areas are piecewise quadratic in film `x` between the
     /// events `LayeredScene::film_x_events_px` lists: a polygonal aperture under a plane focus.
     #[must_use]
-    pub fn areas_piecewise_quadratic(&self) -> bool {
+    pub(crate) fn areas_piecewise_quadratic(&self) -> bool {
         self.focus_surface == FocusSurface::Plane && self.aperture.vertices().is_some()
     }
 
     /// Lens-plane coordinates along `axis`, metres, where the aperture outline has a corner or an
     /// extreme ([`Aperture::outline_coords`]).
     #[must_use]
-    pub fn aperture_coords_m(&self, axis: usize) -> Vec<f64> {
+    pub(crate) fn aperture_coords_m(&self, axis: usize) -> Vec<f64> {
         let mut c = self.aperture.outline_coords(axis);
         for x in &mut c {
             *x *= self.aperture_radius_m;

@@ -122,7 +122,7 @@ impl LayeredScene {
     /// Image row `row`'s exposure, seconds: the shutter's support delayed by a rolling shutter's
     /// readout offset of that row (`(0, 0)` for an instantaneous exposure).
     #[must_use]
-    pub fn row_exposure_s(&self, row: u32) -> (f64, f64) {
+    pub(crate) fn row_exposure_s(&self, row: u32) -> (f64, f64) {
         self.camera
             .row_time(row)
             .as_ref()
@@ -151,7 +151,7 @@ pub struct Outcomes {
     pub colours: Vec<[f64; 3]>,
     /// Per layer (in [`LayeredScene::layers`] order): the outcome ids of `color0` and `color1`
     /// (both the layer's colour when uniform).
-    pub layer_ids: Vec<[usize; 2]>,
+    pub(crate) layer_ids: Vec<[usize; 2]>,
     /// Outcome id of the background.
     pub background: usize,
 }

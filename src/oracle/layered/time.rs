@@ -90,12 +90,12 @@ impl TimeDensity {
     }
     /// Shutter mass in `[a_s, b_s]`.
     #[must_use]
-    pub fn mass_between(&self, a_s: f64, b_s: f64) -> f64 {
+    pub(crate) fn mass_between(&self, a_s: f64, b_s: f64) -> f64 {
         (self.cdf(b_s) - self.cdf(a_s)).max(0.0)
     }
     /// Upper bound of the pdf (its largest knot value).
     #[must_use]
-    pub fn max_pdf(&self) -> f64 {
+    pub(crate) fn max_pdf(&self) -> f64 {
         self.knots.iter().fold(0.0, |m, k| m.max(k.1))
     }
 }
