@@ -44,8 +44,8 @@ pub use layered::{
     Footprint, Layer, LayerEmission, LayeredCamera, LayeredScene, Outcomes, TimeDensity,
 };
 pub use pair::{PairVerdict, RenderPair};
+pub(crate) use replicates::camera_alternatives;
 pub use replicates::{
     Direction, MIN_DIRECTION_SPP, ReplicateError, ReplicateVerdict, camera_directions,
     check_replicates,
 };
-pub(crate) use replicates::camera_alternatives;

@@ -13,5 +13,6 @@ pub mod checkout;
 pub mod dataset;
 pub mod figure;
 pub mod html;
+pub mod poisson;
 pub mod shader;
 pub mod validate;

@@ -3,7 +3,7 @@
 
 use super::shutter_cli::write_stdout;
 use super::{CliError, EXIT_OK};
-use camsim::sampling::poisson::{
+use camsim_lab::poisson::{
     DISK_KERNEL_16, Domain, PoissonMetrics, PoissonSet, SEED_POISSON_16, bridson,
     bridson_with_count,
 };

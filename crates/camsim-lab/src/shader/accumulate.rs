@@ -9,9 +9,9 @@
 use super::hash::functions::pcg3d;
 use super::post::kernel::r2;
 use super::truth::raster::pinhole_rgb;
+use crate::poisson::{DISK_KERNEL_16, SEED_POISSON_16};
 use camsim::oracle::LayeredScene;
 use camsim::sampling::aperture::Aperture;
-use camsim::sampling::poisson::{DISK_KERNEL_16, SEED_POISSON_16};
 use glam::DVec2;
 
 /// Where the `k`-th pass puts its pinhole.

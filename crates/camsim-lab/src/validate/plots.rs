@@ -8,9 +8,9 @@ use crate::figure::{
     Axis, ColourScale, HeatFigure, HeatPanel, Legend, LineChart, Marker, Raster, Reference, Series,
     write_figure,
 };
+use crate::poisson::{Domain, SEED_POISSON_16, bridson, radial_power_spectrum};
 use camsim::io::{IoError, write_atomic};
 use camsim::sampling::aperture::{Aperture, ApertureShape};
-use camsim::sampling::poisson::{Domain, SEED_POISSON_16, bridson, radial_power_spectrum};
 use camsim::sampling::rng::{keyed_rng, u64_to_unit_f64};
 use camsim::sampling::shutter::{ShutterCase, validation_cases};
 use glam::DVec2;
@@ -124,10 +124,7 @@ fn apertures(dir: &Path, seed: u64) -> Result<(), IoError> {
     Ok(())
 }
 
-fn spectrum_csv(
-    path: &Path,
-    spectrum: &[camsim::sampling::poisson::SpectrumBin],
-) -> Result<(), IoError> {
+fn spectrum_csv(path: &Path, spectrum: &[crate::poisson::SpectrumBin]) -> Result<(), IoError> {
     write_atomic(path, |w| {
         let io = |e| IoError::Io {
             path: path.display().to_string(),

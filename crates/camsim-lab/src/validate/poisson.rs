@@ -1,7 +1,7 @@
 //! Poisson group: Bridson spacing, containment and coverage; the seed set's and the kernel's ρ.
 
 use super::{CheckKind, Outcome, Planned, case_seed};
-use camsim::sampling::poisson::{
+use crate::poisson::{
     CoverageDecision, DISK_KERNEL_16, DISK_KERNEL_16_RHO, Domain, SEED_POISSON_16, annulus_offset,
     bridson, decide_coverage, min_distance, relative_radius,
 };

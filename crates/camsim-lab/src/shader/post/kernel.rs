@@ -3,13 +3,13 @@
 //!
 //! - `seed16`: the seed's 16 points as given. They live in `[−1, 1]²`; 8 lie outside the unit
 //!   circle (largest radius 1.234), so the kernel is squarish and over-reaches.
-//! - `disk16`: camsim's 16-point disk kernel ([`camsim::sampling::poisson::DISK_KERNEL_16`]).
+//! - `disk16`: camsim's 16-point disk kernel ([`crate::poisson::DISK_KERNEL_16`]).
 //! - `poisson:N`: a Bridson set of exactly `N` points in the unit disk (seed 0).
 //! - `polygon:N`: `N` points uniform over the scene's aperture (any shape): the R2 low-discrepancy
 //!   sequence (Roberts 2018) mapped by the aperture's area-preserving map.
 
+use crate::poisson::{DISK_KERNEL_16, Domain, SEED_POISSON_16, bridson_with_count};
 use camsim::sampling::aperture::Aperture;
-use camsim::sampling::poisson::{DISK_KERNEL_16, Domain, SEED_POISSON_16, bridson_with_count};
 use glam::DVec2;
 
 /// Which kernel.

@@ -1,12 +1,12 @@
 //! Poisson-disk sets: what the seed's constant really is, the Bridson generator's guarantees
 //! (proptest, fixed RngSeed), the optimised disk kernel, and the power spectrum.
 
-use camsim::sampling::poisson::{
+use camsim::sampling::rng::{keyed_rng, u64_to_unit_f64};
+use camsim_lab::poisson::{
     CoverageDecision, DISK_KERNEL_16, DISK_KERNEL_16_RHO, Domain, PoissonError, SEED_POISSON_16,
     annulus_offset, bridson, bridson_with_count, decide_coverage, hexagonal_spacing, min_distance,
     radial_power_spectrum, relative_radius,
 };
-use camsim::sampling::rng::{keyed_rng, u64_to_unit_f64};
 use glam::DVec2;
 use proptest::prelude::*;
 use proptest::test_runner::{Config, RngSeed};
@@ -209,7 +209,7 @@ fn power_spectrum_is_blue_and_white_noise_is_flat() {
     let white: Vec<Vec<DVec2>> = (0..8).map(|s| white_noise(n, s)).collect();
     let blue = radial_power_spectrum(&sets, Domain::Square, 40);
     let flat = radial_power_spectrum(&white, Domain::Square, 40);
-    let low = |bins: &[camsim::sampling::poisson::SpectrumBin]| {
+    let low = |bins: &[camsim_lab::poisson::SpectrumBin]| {
         let sel: Vec<f64> = bins
             .iter()
             .filter(|b| b.frequency <= 0.3 / r)
@@ -217,7 +217,7 @@ fn power_spectrum_is_blue_and_white_noise_is_flat() {
             .collect();
         sel.iter().sum::<f64>() / sel.len() as f64
     };
-    let high = |bins: &[camsim::sampling::poisson::SpectrumBin]| {
+    let high = |bins: &[camsim_lab::poisson::SpectrumBin]| {
         let sel: Vec<f64> = bins
             .iter()
             .filter(|b| b.frequency >= 1.4 / r)

@@ -327,7 +327,7 @@ fn window_transform(domain: Domain, f: f64) -> f64 {
 /// `J₁(x) = (1/π)∫_0^π cos(τ − x·sin τ) dτ` by adaptive Gauss–Kronrod (deterministic,
 /// |err| < 1e-10, far below the spectrum estimator's own noise).
 fn bessel_j1(x: f64) -> f64 {
-    use crate::stats::quadrature::{Tolerance, integrate};
+    use camsim::stats::quadrature::{Tolerance, integrate};
     let pi = std::f64::consts::PI;
     let tol = Tolerance::absolute(1e-10);
     integrate(|t| [(t - x * t.sin()).cos()], 0.0, pi, &[], tol).value[0] / pi

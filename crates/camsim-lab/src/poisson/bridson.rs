@@ -20,7 +20,7 @@
 //! construction.
 
 use super::Domain;
-use crate::sampling::rng::{CamsimRng, keyed_rng, u64_to_unit_f64};
+use camsim::sampling::rng::{CamsimRng, keyed_rng, u64_to_unit_f64};
 use glam::DVec2;
 use rand::Rng;
 use serde::Serialize;
@@ -240,7 +240,7 @@ pub fn bridson_with_count(domain: Domain, n: usize, seed: u64) -> Result<Poisson
     let d_max = super::hexagonal_spacing(domain.area(), n);
     let mut closest = 0usize;
     for attempt in 0..32u64 {
-        let sub_seed = crate::sampling::rng::hash_keys(seed, &[0xC0_0A7, attempt]);
+        let sub_seed = camsim::sampling::rng::hash_keys(seed, &[0xC0_0A7, attempt]);
         let (mut lo, mut hi) = ((0.2 * d_max).max(MIN_RADIUS), MAX_RADIUS);
         for _ in 0..60 {
             let mid = (lo * hi).sqrt();

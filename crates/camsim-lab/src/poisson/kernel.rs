@@ -9,7 +9,7 @@
 #[cfg(test)]
 use super::{Domain, bridson_with_count, min_distance};
 #[cfg(test)]
-use crate::sampling::rng::{hash_keys, keyed_rng, u64_to_unit_f64};
+use camsim::sampling::rng::{hash_keys, keyed_rng, u64_to_unit_f64};
 #[cfg(test)]
 use glam::DVec2;
 #[cfg(test)]
@@ -125,7 +125,7 @@ fn relax(mut pts: Vec<DVec2>, iterations: u32) -> Vec<DVec2> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::sampling::poisson::relative_radius;
+    use crate::poisson::relative_radius;
 
     fn kernel() -> Vec<DVec2> {
         DISK_KERNEL_16
