@@ -222,7 +222,7 @@ pub struct ObjectOut {
 pub struct BlenderScene {
     /// [`EXPORTER_VERSION`].
     pub exporter_version: &'static str,
-    /// [`BLENDER_VERSION`].
+    /// `BLENDER_VERSION`.
     pub blender_version: &'static str,
     /// The scene file it came from.
     pub source: String,
@@ -296,7 +296,7 @@ pub fn disk_polygon_radius(segments: u32) -> f64 {
 pub(crate) const MAX_BLADES: u32 = 16;
 
 /// The camera in Blender's terms. Refuses, with the JSON path, a focal sphere, vignetting,
-/// rounded or arbitrary convex apertures and more than [`MAX_BLADES`] blades.
+/// rounded or arbitrary convex apertures and more than `MAX_BLADES` blades.
 ///
 /// Blender requires `sensor_width` and `lens` ≥ 1 mm; both are scaled by the same factor when
 /// needed (the angle of view and, through `aperture_fstop = lens/A`, the lens radius are kept).

@@ -1,7 +1,7 @@
 //! Exporters from camsim scene files to Mitsuba 3, pbrt-v4 and Blender/Cycles.
 //!
 //! - [`input`]: the scene file as the exporters read it (validated, JSON paths in errors).
-//! - [`camera`]: the renderer-independent camera mapping (frame, angle of view, lens radius).
+//! - `camera`: the renderer-independent camera mapping (frame, angle of view, lens radius).
 //! - [`mitsuba`]: Mitsuba 3 `load_dict` Python module or XML; conventions in [`conventions`].
 //! - [`pbrt`], [`cycles`]: pbrt-v4 scene text and Cycles camera parameters.
 //!

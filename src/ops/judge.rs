@@ -97,7 +97,7 @@ pub struct JudgeModel {
     pub rays: &'static str,
     /// The relative tolerance the oracle was integrated to.
     pub oracle_tolerance: f64,
-    /// The oracle's error over the judge's target at `spp` ([`resolution_ratio`]; ≤ 1 unless a
+    /// The oracle's error over the judge's target at `spp` (`resolution_ratio`; ≤ 1 unless a
     /// coarser precomputed oracle was given).
     pub oracle_resolution: f64,
     /// Pixels whose oracle error is the quadrature's estimate, not a proven bound

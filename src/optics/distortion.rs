@@ -106,7 +106,7 @@ pub enum DistortionError {
         /// The first fold of the model.
         max_radius: f64,
     },
-    /// Newton's method did not reach [`UNDISTORT_TOLERANCE`].
+    /// Newton's method did not reach `UNDISTORT_TOLERANCE`.
     #[error("undistortion did not converge: residual {residual:e} after {iterations} iterations")]
     NotConverged {
         /// Iterations taken.
@@ -191,7 +191,7 @@ impl Distortion {
     }
 
     /// The ideal radius of the first fold: `tan θ` (Brown–Conrady; at most
-    /// [`BROWN_CONRADY_MAX_RADIUS`]) or the field angle θ in radians (fisheye; at most π/2).
+    /// `BROWN_CONRADY_MAX_RADIUS`) or the field angle θ in radians (fisheye; at most π/2).
     #[must_use]
     pub fn max_radius(&self) -> f64 {
         self.max_radius

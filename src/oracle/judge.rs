@@ -490,7 +490,7 @@ pub(crate) const TIGHTEST_TOLERANCE: f64 = 1e-11;
 pub struct ResolutionError {
     /// The tolerance reached.
     pub tolerance: f64,
-    /// [`resolution_ratio`] there (> 1).
+    /// `resolution_ratio` there (> 1).
     pub ratio: f64,
     /// Samples per pixel judged.
     pub spp: u32,
@@ -532,7 +532,7 @@ pub(crate) fn resolution_ratio(expected: &ExpectedImage, spp: u32) -> f64 {
 }
 
 /// Integrate the oracle for judging an `spp`-spp image: from `start_tolerance` (the loosest the
-/// caller allows), tightened until [`resolution_ratio`] ≤ 1, down to [`TIGHTEST_TOLERANCE`]. So the
+/// caller allows), tightened until `resolution_ratio` ≤ 1, down to `TIGHTEST_TOLERANCE`. So the
 /// verdict does not depend on the starting tolerance, only the work does.
 ///
 /// Static pixels under a plane focus (polygon or elliptical aperture), and pixels whose one

@@ -13,10 +13,10 @@
 //! - three or more: condition on the count `m ~ Binomial(N, q)` of the rarest value and recurse
 //!   on the rest (exact, truncated where the binomial mass is below 1e-60, the dropped mass added
 //!   to the tail so the result stays an upper bound), while the work stays below
-//!   [`EXACT_BUDGET`] binomial tails;
+//!   `EXACT_BUDGET` binomial tails;
 //! - beyond that budget, the least of three upper bounds: Berry–Esseen at the mean, Chernoff
 //!   `e^{−N·I(x̄)}`, and Chernoff times a Berry–Esseen bound on the tilted sum (Shevtsova's
-//!   constant [`BERRY_ESSEEN_C`]). The non-strict event is bounded, which also covers the strict
+//!   constant `BERRY_ESSEEN_C`). The non-strict event is bounded, which also covers the strict
 //!   one, so the lattice needs no correction.
 //!
 //! Comparisons of `S` with a threshold treat values within [`LATTICE_FUZZ`] (relative to

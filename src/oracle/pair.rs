@@ -4,7 +4,7 @@
 //! - [`RenderPair::judge_bounded`] (the default of `camsim compare`): calibrated at every spp.
 //!   Every sample is assumed in `[0, M_c]` per channel; each entry's difference gets a
 //!   distribution-free p-value from Bernstein's inequality with empirical-variance upper bounds
-//!   ([`super::bounded`], `papers/render-pair-test.md`), Hoeffding's without variances. The
+//!   (`super::bounded`, `papers/render-pair-test.md`), Hoeffding's without variances. The
 //!   verdict has check-image's two parts at `α/2` each: every pixel (Bonferroni over channels,
 //!   Šidák over pixels) and the image-wide mean difference per channel (the same bound over all
 //!   pixels; Bonferroni over channels).

@@ -175,7 +175,7 @@ pub(crate) fn camera_alternatives(scene: &LayeredScene) -> Vec<(&'static str, La
     alternatives
 }
 
-/// The directions of the errors renderers make ([`camera_alternatives`]), each from one extra
+/// The directions of the errors renderers make (`camera_alternatives`), each from one extra
 /// oracle integration at `tolerance`.
 #[must_use]
 pub fn camera_directions(
@@ -203,7 +203,7 @@ pub struct EntryTest {
     pub mean: f64,
     /// Expected value.
     pub expected: f64,
-    /// Two-sided p-value (Hoeffding or Bernstein–Bhatia–Davis, [`entry_p_value`]).
+    /// Two-sided p-value (Hoeffding or Bernstein–Bhatia–Davis, `entry_p_value`).
     pub p_value: f64,
 }
 

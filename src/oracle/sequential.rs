@@ -77,7 +77,7 @@ pub enum Status {
     /// stopping time). Final.
     Fail,
     /// Not rejected, and the change of `detect_steps` steps along every direction of
-    /// [`PASS_DIRECTIONS`] would have been found with ≥ 90 % probability by now (normal
+    /// `PASS_DIRECTIONS` would have been found with ≥ 90 % probability by now (normal
     /// approximation): stop, pass.
     Pass,
     /// Not rejected yet, not enough samples for the stated power: render another pass.
@@ -93,9 +93,9 @@ pub struct DirectionEvidence {
     pub log10_e: f64,
     /// The change (in the direction's steps: aperture radius 2 %, focus distance 2 %, blade
     /// rotation 2°, the whole other shutter curve) found with 90 % probability by now, by the
-    /// normal approximation of [`detectable_steps`]; `None` if the image does not see it.
+    /// normal approximation of `detectable_steps`; `None` if the image does not see it.
     pub detectable_steps: Option<f64>,
-    /// Whether it gates [`Status::Pass`] ([`PASS_DIRECTIONS`]).
+    /// Whether it gates [`Status::Pass`] (`PASS_DIRECTIONS`).
     pub gates_pass: bool,
 }
 

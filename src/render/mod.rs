@@ -107,7 +107,7 @@ impl Simd {
 /// `auto` / empty / unset (no cap).
 pub(crate) const SIMD_ENV: &str = "CAMSIM_SIMD";
 
-/// The lane cap [`SIMD_ENV`] sets: `Ok(None)` for no cap, an error naming the variable and its
+/// The lane cap `SIMD_ENV` sets: `Ok(None)` for no cap, an error naming the variable and its
 /// allowed values for anything else (so that a misspelt `CAMSIM_SIMD=avx` is not silently the
 /// widest path).
 pub fn simd_env_cap() -> Result<Option<usize>, String> {

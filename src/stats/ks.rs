@@ -2,7 +2,7 @@
 //!
 //! The statistic and p-value come from statrs' `stats_tests::ks_test::ks_onesample`, which takes
 //! any `ContinuousCDF<f64, f64>`, so it applies directly to every distribution here (and to an
-//! arbitrary closure through [`FnCdf`]). The p-value is statrs' `TwoSidedAsymptotic`:
+//! arbitrary closure through `FnCdf`). The p-value is statrs' `TwoSidedAsymptotic`:
 //! Kolmogorov's limit law `P(√n·D > x) = 2·Σ_{k≥1} (−1)^{k−1} e^{−2k²x²}`. For finite `n`,
 //! `√n·D_n` is stochastically smaller than the limit, so the asymptotic p-value is slightly
 //! conservative (too large) for small `n`; use `n ≳ 100` (statrs documents ~5 digits for

@@ -51,7 +51,7 @@ pub struct Estimate<const N: usize> {
     pub value: [f64; N],
     /// Estimated absolute error (max over components).
     pub error: f64,
-    /// Whether the requested tolerance was met within [`MAX_INTERVALS`] subintervals.
+    /// Whether the requested tolerance was met within `MAX_INTERVALS` subintervals.
     pub converged: bool,
 }
 

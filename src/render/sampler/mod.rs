@@ -2,10 +2,10 @@
 //! so images are bitwise identical whatever the thread count or tile order.
 //!
 //! Dimensions come in pairs; pair `p` is dimensions `2p` and `2p + 1`:
-//! - pair [`PAIR_FILM`] (dimensions 0–1): film offset within the pixel;
-//! - pair [`PAIR_LENS`] (dimensions 2–3): lens sample;
-//! - pair [`PAIR_TIME`] (dimension 4; dimension 5 is unused): time sample;
-//! - pair [`PAIR_LIGHT0`]` + k` (dimensions `6 + 2k`, `7 + 2k`): the k-th area light.
+//! - pair `PAIR_FILM` (dimensions 0–1): film offset within the pixel;
+//! - pair `PAIR_LENS` (dimensions 2–3): lens sample;
+//! - pair `PAIR_TIME` (dimension 4; dimension 5 is unused): time sample;
+//! - pair `PAIR_LIGHT0`` + k` (dimensions `6 + 2k`, `7 + 2k`): the k-th area light.
 //!
 //! Each pair (and the 1-D time) gets its own scramble key from the pixel's key, so pairs are
 //! decorrelated from one another and from neighbouring pixels. The three samplers, one per file

@@ -25,7 +25,7 @@ pub(crate) const MIN_ROUNDNESS: f64 = 0.01;
 ///
 /// `A = (n/2)·sin(2π/n) + n·R²·(α − sin α cos α)`, density `1/A` inside.
 ///
-/// Sample it exactly with [`RoundedFanSampler`] (one pair in, one point out), or with
+/// Sample it exactly with `RoundedFanSampler` (one pair in, one point out), or with
 /// [`super::RejectionSampler`] (it lies in the unit disk).
 #[derive(Debug, Clone, PartialEq)]
 pub struct RoundedPolygon {

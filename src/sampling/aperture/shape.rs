@@ -14,7 +14,7 @@ pub(crate) const CONTAINS_TOLERANCE: f64 = 1e-12;
 pub trait ApertureShape: Send + Sync + std::fmt::Debug {
     /// Area of the shape, in units of circumradius².
     fn area(&self) -> f64;
-    /// Whether `p` lies in the closed shape (up to [`CONTAINS_TOLERANCE`]).
+    /// Whether `p` lies in the closed shape (up to `CONTAINS_TOLERANCE`).
     fn contains(&self, p: DVec2) -> bool;
     /// Uniform density over the shape: `1/area` inside, 0 outside.
     fn pdf(&self, p: DVec2) -> f64 {

@@ -7,14 +7,14 @@
 //! and variance (see each curve's module for its formulas and `papers/cook-porter-carpenter-1984.md`).
 //!
 //! Curves, one module each:
-//! - [`ShutterCurve::Box`] ([`boxcar`]): constant density, the seed's `t = t_c + (ξ − ½)·duration`.
+//! - [`ShutterCurve::Box`] (`boxcar`): constant density, the seed's `t = t_c + (ξ − ½)·duration`.
 //! - [`Triangle`]: linear rise to a peak, linear fall.
 //! - [`Trapezoid`]: linear rise over a fraction `rise`, plateau, linear fall over `fall`.
 //! - [`Tabulated`]: a piecewise-linear curve on evenly spaced knots; pdf ∝ curve (Cycles' shutter
 //!   curve).
 //!
 //! Also: [`RollingShutter`] (a per-row time offset from a readout time), shutter angle ↔
-//! exposure helpers ([`angle`]), and the 1D motion-blur kernel a shutter induces for a constant
+//! exposure helpers (`angle`), and the 1D motion-blur kernel a shutter induces for a constant
 //! image-space velocity ([`MotionBlurKernel`]).
 //!
 //! Scene JSON uses [`ShutterCurve`]'s serde form: `"curve": {"type": "box"}`,
