@@ -10,9 +10,8 @@
 
 use camsim::camera::Camera;
 use camsim::export::ExportError;
-use camsim::export::cycles::blender_scene;
 use camsim::export::input::ExportScene;
-use camsim::export::{mitsuba, pbrt};
+use camsim::export::{cycles, mitsuba, pbrt};
 use camsim::io::SampleType;
 use camsim::oracle::{ExpectedImage, Verdict, check_image, integrate_image, layered_from_scene};
 use camsim::render::{RenderOptions, render};
@@ -213,22 +212,29 @@ fn mitsuba_and_pbrt_refuse_a_rolling_shutter() {
 fn cycles_gets_its_rolling_duration_and_frame_timing() {
     // E = 4 ms, R = 16 ms, H = 32: T = E + R·H/(H − 1), D = E/T, t_start = open − R/(H − 1).
     let s = scene(&rolling_json());
-    let m = blender_scene(&s, "x").unwrap().motion.unwrap();
+    // The exported JSON (serde_json's float_roundtrip keeps every f64 exact).
+    let json: serde_json::Value =
+        serde_json::from_str(&cycles::export_json(&s, "x").unwrap()).unwrap();
+    let m = &json["motion"];
+    let number = |v: &serde_json::Value| v.as_f64().unwrap();
+    let (seconds_per_frame, time_start_s) =
+        (number(&m["seconds_per_frame"]), number(&m["time_start_s"]));
     let (e, r, h) = (0.004, 0.016, 32.0);
     let t = e + r * h / (h - 1.0);
-    assert!((m.seconds_per_frame - t).abs() < 1e-15);
-    assert!((m.time_start_s + r / (h - 1.0)).abs() < 1e-15);
-    let rolling = m.rolling.unwrap();
-    assert_eq!(rolling.kind, "TOP");
-    assert!((rolling.duration - e / t).abs() < 1e-15);
+    assert!((seconds_per_frame - t).abs() < 1e-15);
+    assert!((time_start_s + r / (h - 1.0)).abs() < 1e-15);
+    let rolling = &m["rolling"];
+    assert_eq!(rolling["type"], "TOP");
+    let duration = number(&rolling["duration"]);
+    assert!((duration - e / t).abs() < 1e-15);
     // Cycles' row r (from the top) opens at τ = (1 − D)(r + 1)/H: camsim's open + R·r/(H − 1).
     for row in [0.0, 13.0, 31.0] {
-        let tau = (1.0 - rolling.duration) * (row + 1.0) / h;
-        let open = m.time_start_s + tau * m.seconds_per_frame;
+        let tau = (1.0 - duration) * (row + 1.0) / h;
+        let open = time_start_s + tau * seconds_per_frame;
         assert!((open - r * row / (h - 1.0)).abs() < 1e-15, "row {row}");
     }
     let up = scene(&with_direction(rolling_json(), "bottom_to_top"));
-    match blender_scene(&up, "x") {
+    match cycles::export_json(&up, "x") {
         Err(ExportError::Unsupported { path, .. }) => {
             assert_eq!(path, "camera.shutter.rolling.direction")
         }

@@ -1,5 +1,5 @@
 //! Blender/Cycles export: the complete scene as a description in Blender's terms
-//! ([`BlenderScene`], `--format json`) and as a Python script that builds it in
+//! (`BlenderScene`, `--format json`) and as a Python script that builds it in
 //! `bpy.context.scene` (`--format bpy`). Verified against Blender 5.0.1 renders stored in
 //! `data/cycles/`; every mapping below is a row of [`super::conventions::CYCLES_CONVENTIONS`] and
 //! of `papers/cycles-conventions.md`.
@@ -19,8 +19,8 @@
 //!   with black on back faces (Geometry › Backfacing): one-sided like camsim. World: Background
 //!   colour = camsim background, strength 1.
 //! - **Geometry.** Rectangles are exact quads (`c ± u ± v`, winding so the normal is
-//!   `normalize(u × v)`); disks are area-preserving regular polygons of [`DISK_SEGMENTS`] sides
-//!   (boundary within [`DISK_RADIAL_ERROR`]·r of the circle); spheres are Cycles point-cloud points,
+//!   `normalize(u × v)`); disks are area-preserving regular polygons of `DISK_SEGMENTS` sides
+//!   (boundary within `DISK_RADIAL_ERROR`·r of the circle); spheres are Cycles point-cloud points,
 //!   exact ray-traced spheres.
 //! - **Time.** Cycles' shutter opens at the frame (`motion_blur_position = START`) and lasts
 //!   `motion_blur_shutter = 1` frame; camsim time `t(τ) = t_start + τ·T` for Cycles' normalised time
@@ -43,15 +43,16 @@ use serde::Serialize;
 pub(crate) const BLENDER_VERSION: &str = "5.0.1";
 
 /// Sides of the regular polygon that stands for a disk.
-pub const DISK_SEGMENTS: u32 = 1024;
+pub(crate) const DISK_SEGMENTS: u32 = 1024;
 
 /// Largest radial distance, as a fraction of the radius, between the disk's area-preserving
 /// polygon and the circle: `max(ρ − 1, 1 − ρ·cos(π/N))` with `ρ` the polygon's circumradius
 /// over r (see [`disk_polygon_radius`]); about 3.1e-6 for N = 1024.
-pub const DISK_RADIAL_ERROR: f64 = 3.2e-6;
+#[cfg(test)]
+pub(crate) const DISK_RADIAL_ERROR: f64 = 3.2e-6;
 
 /// The Python that instantiates a [`BlenderScene`] (`build(d)`).
-pub const BUILDER_PY: &str = include_str!("cycles_builder.py");
+pub(crate) const BUILDER_PY: &str = include_str!("cycles_builder.py");
 
 /// Cycles' seed is a non-negative 32-bit int; camsim's u64 seed is reduced modulo 2³¹.
 const SEED_MODULUS: u64 = 1 << 31;
@@ -62,7 +63,7 @@ const CLIP_END_M: f64 = 1e9;
 
 /// Render and film settings.
 #[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct RenderOut {
+pub(crate) struct RenderOut {
     /// Image width, px.
     pub(crate) resolution_x: u32,
     /// Image height, px.
@@ -120,7 +121,7 @@ pub struct CameraOut {
 
 /// Cycles' rolling shutter.
 #[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct RollingOut {
+pub(crate) struct RollingOut {
     /// `"TOP"`: rows exposed from the top of the image down (the only type Cycles has).
     #[serde(rename = "type")]
     pub kind: &'static str,
@@ -130,7 +131,7 @@ pub struct RollingOut {
 
 /// Motion blur: the shutter in frames and camsim's clock.
 #[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct MotionOut {
+pub(crate) struct MotionOut {
     /// The frame at which Cycles' shutter opens (τ = 0).
     pub frame_start: i32,
     /// Always 1: τ = 1 is `frame_start + 1`.
@@ -150,7 +151,7 @@ pub struct MotionOut {
 /// What an object looks like in Blender.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 #[serde(tag = "kind", rename_all = "lowercase")]
-pub enum GeometryOut {
+pub(crate) enum GeometryOut {
     /// A mesh with vertices relative to the object's location.
     Mesh {
         /// Vertices, metres, Blender axes.
@@ -181,7 +182,7 @@ pub enum GeometryOut {
 /// Emitted radiance.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 #[serde(rename_all = "lowercase")]
-pub enum EmissionOut {
+pub(crate) enum EmissionOut {
     /// Constant radiance, W·sr⁻¹·m⁻² per channel.
     Rgb([f64; 3]),
     /// Cell `(floor(p·s_axis/size), floor(p·t_axis/size))` of the object-space point p; color0
@@ -202,7 +203,7 @@ pub enum EmissionOut {
 
 /// One object.
 #[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct ObjectOut {
+pub(crate) struct ObjectOut {
     /// Blender object name (`camsim_object_<i>`).
     pub name: String,
     /// Where it came from in the camsim scene (`objects[3]`).
@@ -219,7 +220,7 @@ pub struct ObjectOut {
 
 /// The complete scene in Blender's terms (`--format json`).
 #[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct BlenderScene {
+pub(crate) struct BlenderScene {
     /// [`EXPORTER_VERSION`].
     pub exporter_version: &'static str,
     /// `BLENDER_VERSION`.
@@ -247,7 +248,7 @@ fn unsupported(path: impl Into<String>, what: impl Into<String>) -> ExportError 
 
 /// camsim world → Blender world.
 #[must_use]
-pub fn to_blender(p: DVec3) -> DVec3 {
+pub(crate) fn to_blender(p: DVec3) -> DVec3 {
     DVec3::new(p.x, -p.z, p.y)
 }
 
@@ -280,14 +281,14 @@ pub(crate) fn camera_matrix_world(
 /// Cycles' `aperture_rotation` for camsim's vertex-0 angle `rotation_rad` of an n-gon:
 /// `rotation − π/n`, wrapped into `[0, 2π/n)` (an n-gon is symmetric under 2π/n).
 #[must_use]
-pub fn cycles_blade_rotation_rad(rotation_rad: f64, blades: u32) -> f64 {
+pub(crate) fn cycles_blade_rotation_rad(rotation_rad: f64, blades: u32) -> f64 {
     let step = std::f64::consts::TAU / f64::from(blades);
     (rotation_rad - 0.5 * step).rem_euclid(step)
 }
 
 /// Circumradius over r of the regular N-gon with the disk's area: `sqrt(2π/(N·sin(2π/N)))`.
 #[must_use]
-pub fn disk_polygon_radius(segments: u32) -> f64 {
+pub(crate) fn disk_polygon_radius(segments: u32) -> f64 {
     let a = std::f64::consts::TAU / f64::from(segments);
     (a / a.sin()).sqrt()
 }
@@ -610,7 +611,7 @@ fn objects_out(scene: &Scene, motion: Option<&MotionOut>) -> Result<Vec<ObjectOu
 
 /// Map a validated scene. Anything Cycles cannot express is an [`ExportError::Unsupported`]
 /// naming its JSON path.
-pub fn blender_scene(scene: &Scene, source: &str) -> Result<BlenderScene, ExportError> {
+pub(crate) fn blender_scene(scene: &Scene, source: &str) -> Result<BlenderScene, ExportError> {
     let camera = camera(&scene.camera)?;
     let motion = motion_out(scene)?;
     let objects = objects_out(scene, motion.as_ref())?;
@@ -644,7 +645,7 @@ fn json_err(e: serde_json::Error) -> ExportError {
     }
 }
 
-/// `--format json`: the [`BlenderScene`] as pretty JSON.
+/// `--format json`: the `BlenderScene` as pretty JSON.
 pub fn export_json(scene: &Scene, source: &str) -> Result<String, ExportError> {
     serde_json::to_string_pretty(&blender_scene(scene, source)?)
         .map(|s| s + "\n")
@@ -674,3 +675,7 @@ pub fn export_bpy(scene: &Scene, source: &str) -> Result<String, ExportError> {
         builder = BUILDER_PY,
     ))
 }
+
+#[cfg(test)]
+#[path = "cycles_tests.rs"]
+mod tests;

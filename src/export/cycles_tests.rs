@@ -1,12 +1,12 @@
 //! `camsim export cycles`: the numbers of the Blender description (its mapping is verified by
 //! rendering in `tests/cycles_references.rs`; these tests pin the arithmetic and the refusals).
 
-use camsim::export::ExportError;
-use camsim::export::cycles::{
+use crate::export::ExportError;
+use crate::export::cycles::{
     self, BlenderScene, DISK_RADIAL_ERROR, DISK_SEGMENTS, EmissionOut, GeometryOut, blender_scene,
     cycles_blade_rotation_rad, disk_polygon_radius, to_blender,
 };
-use camsim::scene::Scene;
+use crate::scene::Scene;
 use glam::{DMat4, DVec3};
 use std::f64::consts::{PI, TAU};
 
