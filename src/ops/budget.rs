@@ -17,7 +17,7 @@ pub const MAX_ORACLE_PIXELS: u64 = 1 << 24;
 
 /// Refuse a render of `width × height` px at `spp` over [`MAX_CAMERA_SAMPLES`] or
 /// [`MAX_RENDER_PIXELS`], unless `allow_large`.
-pub(crate) fn check_render_budget(
+pub fn check_render_budget(
     width: u32,
     height: u32,
     spp: u32,
@@ -45,7 +45,7 @@ pub(crate) fn check_render_budget(
 
 /// Refuse an oracle image of `width × height` px over [`MAX_ORACLE_PIXELS`], unless
 /// `allow_large`.
-pub(crate) fn check_oracle_budget(
+pub fn check_oracle_budget(
     width: u32,
     height: u32,
     allow_large: bool,

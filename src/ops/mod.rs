@@ -34,7 +34,7 @@ mod render;
 mod sequential;
 
 pub use budget::{MAX_CAMERA_SAMPLES, MAX_ORACLE_PIXELS, MAX_RENDER_PIXELS};
-pub(crate) use budget::{check_oracle_budget, check_render_budget};
+pub use budget::{check_oracle_budget, check_render_budget};
 pub use compare::{Compare, CompareImage, Comparison, Variance, statistic_from_name};
 pub use diagnose::{DIAGNOSE_SEARCH_TOLERANCE, Diagnose};
 pub use judge::{

@@ -25,7 +25,7 @@ pub struct Render {
 
 impl Render {
     /// Refuse, before anything is allocated, a render of `scene` over the budgets
-    /// (`super::check_render_budget`) unless `allow_large`.
+    /// ([`super::check_render_budget`]) unless `allow_large`.
     pub fn check_budget(&self, scene: &crate::scene::Scene) -> Result<(), ParamError> {
         let spp = self.spp.unwrap_or(scene.render.spp);
         let (w, h) = (scene.camera.width_px, scene.camera.height_px);
