@@ -5,6 +5,9 @@
 # and trait-impl members (Display::fmt, ...) are not counted; re-exports (`pub use`) count once
 # each, as a name a user can write. Needs the nightly toolchain (rustdoc JSON is unstable) and
 # python3. Usage: validation/surface/count.sh [--by-module]
+# The total counts an item defined in a private module and re-exported twice: once as the item
+# (rustdoc lists it, under its definition's span) and once as the `pub use`. The last line also
+# prints the count with each such item counted once (the names a user can write).
 set -euo pipefail
 cd "$(dirname "$0")/../.."
 cargo +nightly rustdoc --quiet --locked -p camsim --lib -- -Z unstable-options --output-format json
@@ -18,6 +21,23 @@ items = [i for i in doc["index"].values()
          if i["crate_id"] == 0 and i["visibility"] == "public"
          and next(iter(i["inner"])) in counted and i["id"] != doc["root"]]
 print(f"public items: {len(items)}")
+# Items reachable through `pub mod` chains alone; a re-export whose target is not among them
+# names an item that has no other path.
+idx = doc["index"]
+by_def = set()
+def walk(mid):
+    for c in idx[str(mid)]["inner"]["module"]["items"]:
+        it = idx.get(str(c))
+        if it and it["visibility"] == "public" and "use" not in it["inner"]:
+            by_def.add(c)
+            if "module" in it["inner"]:
+                walk(c)
+walk(doc["root"])
+hidden = {i["inner"]["use"]["id"] for i in items if "use" in i["inner"]
+          and i["inner"]["use"]["id"] is not None and str(i["inner"]["use"]["id"]) in idx
+          and idx[str(i["inner"]["use"]["id"])]["crate_id"] == 0
+          and i["inner"]["use"]["id"] not in by_def}
+print(f"public items, each re-exported item of a private module once: {len(items) - len(hidden)}")
 if "--by-module" in sys.argv:
     by = collections.Counter()
     for i in items:
