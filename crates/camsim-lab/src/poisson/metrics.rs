@@ -157,7 +157,7 @@ pub enum CoverageDecision {
 
 /// Decide whether the largest empty circle centred in `domain` has radius ≤ `bound`.
 ///
-/// [`coverage`] brackets that radius by `[measured_radius, upper_bound]`: a pass needs the upper
+/// `coverage` brackets that radius by `[measured_radius, upper_bound]`: a pass needs the upper
 /// bound ≤ `bound` (the lower bound alone proves nothing), a failure needs the lower bound >
 /// `bound`. While the bound lies in the bracket, the probe spacing is halved, from
 /// `probe_spacing` down to at most `min_probe_spacing`.
