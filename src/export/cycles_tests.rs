@@ -1,5 +1,6 @@
 //! `camsim export cycles`: the numbers of the Blender description (its mapping is verified by
-//! rendering in `tests/cycles_references.rs`; these tests pin the arithmetic and the refusals).
+//! rendering in `crates/camsim-lab/tests/cycles_references.rs`; these tests pin the arithmetic
+//! and the refusals).
 
 use crate::export::ExportError;
 use crate::export::cycles::{

@@ -45,11 +45,7 @@ pub fn check_render_budget(
 
 /// Refuse an oracle image of `width × height` px over [`MAX_ORACLE_PIXELS`], unless
 /// `allow_large`.
-pub fn check_oracle_budget(
-    width: u32,
-    height: u32,
-    allow_large: bool,
-) -> Result<(), ParamError> {
+pub fn check_oracle_budget(width: u32, height: u32, allow_large: bool) -> Result<(), ParamError> {
     let pixels = u64::from(width) * u64::from(height);
     if allow_large || pixels <= MAX_ORACLE_PIXELS {
         return Ok(());

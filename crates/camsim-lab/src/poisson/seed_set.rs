@@ -1,9 +1,10 @@
 //! The seed reference's pre-computed "16-point Poisson disk" (a GLSL `vec2 poissonDisk[16]`).
 //!
-//! Copied digit for digit from the seed. Measured (tests below and in `tests/poisson.rs`;
-//! `papers/lagae-dutre-2008-poisson-quality.md`): it is **not** a disk kernel. Eight of its 16
-//! points lie outside the unit circle (up to radius ≈ 1.234); all lie in the square `[−1, 1]²`
-//! (the largest coordinate magnitude is 0.99706507), so its domain is `[−1, 1]²`.
+//! Copied digit for digit from the seed. Measured (tests below and in
+//! `crates/camsim-lab/tests/poisson.rs`; `papers/lagae-dutre-2008-poisson-quality.md`): it is
+//! **not** a disk kernel. Eight of its 16 points lie outside the unit circle (up to radius ≈
+//! 1.234); all lie in the square `[−1, 1]²` (the largest coordinate magnitude is 0.99706507), so
+//! its domain is `[−1, 1]²`.
 
 /// The seed's 16 points, in `[−1, 1]²`.
 pub const SEED_POISSON_16: [[f64; 2]; 16] = [
