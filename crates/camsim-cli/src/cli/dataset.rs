@@ -90,7 +90,7 @@ struct VerifyArgs {
     /// `DIR/index.html`; DIR must be outside the dataset folder.
     #[arg(long, value_name = "DIR")]
     html: Option<PathBuf>,
-    /// No progress spinner (it is drawn only on a terminal anyway).
+    /// No progress bar (it is drawn only on a terminal anyway).
     #[arg(long)]
     quiet: bool,
 }
@@ -255,9 +255,15 @@ fn run_verify(a: &VerifyArgs) -> Result<i32, CliError> {
             h.display()
         )));
     }
-    let spinner = super::progress::Bar::spinner("verifying", a.quiet);
-    let report = in_pool(a.threads, || dataset::verify(&a.dir, &options)).map_err(dataset_error)?;
-    drop(spinner);
+    let progress = VerifyBar {
+        bar: std::sync::OnceLock::new(),
+        quiet: a.quiet,
+    };
+    let report = in_pool(a.threads, || {
+        dataset::verify_with_progress(&a.dir, &options, &progress)
+    })
+    .map_err(dataset_error)?;
+    drop(progress);
     if let Some(h) = &a.html {
         let path = super::html::verify_report(h, &a.dir, &report)?;
         eprintln!("report: {}", path.display());
@@ -356,6 +362,26 @@ fn run_plan(a: &PlanArgs) -> Result<i32, CliError> {
 }
 
 /// Progress on stderr: an indicatif bar on a terminal, otherwise a line every ~5 % or 30 s (batch logs).
+/// verify's bar over the items it re-hashes and re-renders (terminal only, unlike the build's
+/// progress, which also prints lines to a log).
+struct VerifyBar {
+    bar: std::sync::OnceLock<super::progress::Bar>,
+    quiet: bool,
+}
+
+impl BuildProgress for VerifyBar {
+    fn start(&self, todo: u64, _finished: u64) {
+        let _ = self
+            .bar
+            .set(super::progress::Bar::new(todo, "items checked", self.quiet));
+    }
+    fn item_done(&self, _index: u64) {
+        if let Some(bar) = self.bar.get() {
+            bar.step("");
+        }
+    }
+}
+
 struct Progress {
     quiet: bool,
     bar: Mutex<Option<ProgressBar>>,

@@ -3,7 +3,7 @@
 use super::progress::Bar;
 use super::{CliError, EXIT_FAIL, EXIT_OK, check_range, html};
 use camsim_lab::html::Row;
-use camsim_lab::shader::study::report::{StudySize, run_all};
+use camsim_lab::shader::study::report::{STUDY_STEPS, StudySize, run_all_with_progress};
 use camsim_lab::shader::study::scenes::default_data_dir;
 use camsim_lab::validate::{self, ValidateOptions};
 use clap::{Args, ValueEnum};
@@ -502,9 +502,12 @@ pub fn run(args: &ValidateArgs) -> Result<i32, CliError> {
     if let Some(k) = args.false_alarm_seeds {
         return false_alarm(&options, k, &out);
     }
-    let spinner = Bar::spinner("validation checks", args.quiet);
-    let report = validate::run(&options);
-    drop(spinner);
+    let progress = GroupBar {
+        bar: std::sync::OnceLock::new(),
+        quiet: args.quiet,
+    };
+    let report = validate::run_with_progress(&options, &progress);
+    drop(progress);
     if args.json {
         let json = serde_json::to_string_pretty(&report)
             .map_err(|e| CliError::Runtime(format!("serialising the report: {e}")))?;
@@ -542,9 +545,10 @@ fn run_shader(args: &ValidateArgs) -> Result<i32, CliError> {
         SizeArg::Full => StudySize::Full,
         SizeArg::Reduced => StudySize::Reduced,
     };
-    let spinner = Bar::spinner("shader studies", args.quiet);
-    let summary = run_all(&out, &data, size).map_err(CliError::Runtime)?;
-    drop(spinner);
+    let bar = Bar::new(STUDY_STEPS, "study steps", args.quiet);
+    let summary = run_all_with_progress(&out, &data, size, &|step| bar.step(step))
+        .map_err(CliError::Runtime)?;
+    drop(bar);
     print!("{}", summary.markdown);
     let checks = summary
         .checks
@@ -590,6 +594,25 @@ fn false_alarm(options: &ValidateOptions, k: u64, out: &std::path::Path) -> Resu
     } else {
         EXIT_FAIL
     })
+}
+
+/// validate's bar over its groups of checks, created when the suite says how many there are.
+struct GroupBar {
+    bar: std::sync::OnceLock<Bar>,
+    quiet: bool,
+}
+
+impl validate::ValidateProgress for GroupBar {
+    fn start(&self, plans: usize) {
+        let _ = self
+            .bar
+            .set(Bar::new(plans as u64, "check groups", self.quiet));
+    }
+    fn plan_done(&self, group: &str) {
+        if let Some(bar) = self.bar.get() {
+            bar.step(group);
+        }
+    }
 }
 
 #[cfg(test)]

@@ -37,7 +37,7 @@ pub use plan::{ItemPlan, Planner};
 pub use spec::{
     DatasetSpec, GeneratorSpec, MAX_CHECKED_ITEMS, MAX_SHARD_CAMERA_SAMPLES, OutputsSpec,
 };
-pub use verify::{Problem, VerifyOptions, VerifyReport, verify};
+pub use verify::{Problem, VerifyOptions, VerifyReport, verify, verify_with_progress};
 
 use thiserror::Error;
 

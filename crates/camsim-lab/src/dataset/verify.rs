@@ -3,7 +3,7 @@
 //! they come out bitwise identical.
 
 use super::DatasetError;
-use super::build::{build_item, prepare_folder};
+use super::build::{BuildProgress, NoProgress, build_item, prepare_folder};
 use super::manifest::{
     FAILURE_FILE, HEADER_FILE, Header, ITEM_FILE, ITEMS_DIR, ItemEntry, MANIFEST_FILE, Manifest,
     check_files, read_json, scan_items, walk_files,
@@ -82,6 +82,16 @@ impl VerifyReport {
 
 /// Verify the dataset in `dir`. `Err` only for bad input (no such folder, not a dataset).
 pub fn verify(dir: &Path, options: &VerifyOptions) -> Result<VerifyReport, DatasetError> {
+    verify_with_progress(dir, options, &NoProgress)
+}
+
+/// [`verify`], reporting to `progress`: `start(items + re-renders, 0)`, then `item_done` once
+/// per item re-hashed and once per item re-rendered. The report does not depend on it.
+pub fn verify_with_progress(
+    dir: &Path,
+    options: &VerifyOptions,
+    progress: &dyn BuildProgress,
+) -> Result<VerifyReport, DatasetError> {
     if !dir.is_dir() {
         return Err(DatasetError::folder(dir, "no such folder"));
     }
@@ -90,10 +100,20 @@ pub fn verify(dir: &Path, options: &VerifyOptions) -> Result<VerifyReport, Datas
     let items = manifest_items(dir, &header, &mut report.problems)?;
     report.items = items.len() as u64;
     report.entries.clone_from(&items);
+    let rerenders = if items.is_empty() {
+        0
+    } else {
+        options.rerender.min(items.len() as u64)
+    };
+    progress.start(items.len() as u64 + rerenders, 0);
 
     let per_item: Vec<(u64, Vec<Problem>)> = items
         .par_iter()
-        .map(|e| (e.files.len() as u64, item_problems(dir, e)))
+        .map(|e| {
+            let problems = item_problems(dir, e);
+            progress.item_done(e.index);
+            (e.files.len() as u64, problems)
+        })
         .collect();
     for (n, p) in per_item {
         report.files_checked += n;
@@ -124,7 +144,7 @@ pub fn verify(dir: &Path, options: &VerifyOptions) -> Result<VerifyReport, Datas
     }
 
     if options.rerender > 0 && !items.is_empty() {
-        let (rerendered, problems) = rerender(dir, &header, &items, options.rerender)?;
+        let (rerendered, problems) = rerender(dir, &header, &items, options.rerender, progress)?;
         report.rerendered = rerendered;
         report.problems.extend(problems);
     }
@@ -243,6 +263,7 @@ fn rerender(
     header: &Header,
     items: &[ItemEntry],
     k: u64,
+    progress: &dyn BuildProgress,
 ) -> Result<(Vec<u64>, Vec<Problem>), DatasetError> {
     let planner = Planner::new(header.spec.clone()).map_err(|e| {
         DatasetError::folder(
@@ -258,55 +279,68 @@ fn rerender(
     let tmp = temp_dir();
     prepare_folder(&tmp, header)?;
     let git = camsim::io::git_revision();
-    let version = env!("CARGO_PKG_VERSION");
     let problems: Vec<Problem> = picks
         .par_iter()
         .flat_map_iter(|e| {
-            let mut out = Vec::new();
-            if let Err(err) = build_item(&planner, header, &tmp, e.index, git.as_deref(), None) {
-                out.push(Problem::Rerender(format!("item {}: {err}", e.id)));
-                return out;
-            }
-            let fresh: Option<ItemEntry> =
-                read_json(&super::manifest::item_dir(&tmp, &e.id).join(ITEM_FILE))
-                    .ok()
-                    .flatten();
-            let Some(fresh) = fresh else {
-                out.push(Problem::Rerender(format!(
-                    "item {}: no entry written",
-                    e.id
-                )));
-                return out;
-            };
-            let built_by_other = e.camsim_version != version || e.git_revision != git;
-            let note = if built_by_other {
-                format!(
-                    " (stored item built by camsim {} at {}, this is {version} at {})",
-                    e.camsim_version,
-                    e.git_revision.as_deref().unwrap_or("?"),
-                    git.as_deref().unwrap_or("?")
-                )
-            } else {
-                String::new()
-            };
-            for f in &e.files {
-                match fresh.files.iter().find(|g| g.path == f.path) {
-                    Some(g) if g.sha256 == f.sha256 && g.size_bytes == f.size_bytes => {}
-                    Some(g) => out.push(Problem::Rerender(format!(
-                        "{}: re-rendered sha256 {} differs from stored {}{note}",
-                        f.path, g.sha256, f.sha256
-                    ))),
-                    None => out.push(Problem::Rerender(format!(
-                        "{}: not produced by the re-render{note}",
-                        f.path
-                    ))),
-                }
-            }
+            let out = rerender_one(&planner, header, &tmp, e, git.as_deref());
+            progress.item_done(e.index);
             out
         })
         .collect();
     let _ = std::fs::remove_dir_all(&tmp);
     Ok((picks.iter().map(|e| e.index).collect(), problems))
+}
+
+/// Re-render item `e` into `tmp` and compare its files with the stored entry's.
+fn rerender_one(
+    planner: &Planner,
+    header: &Header,
+    tmp: &Path,
+    e: &ItemEntry,
+    git: Option<&str>,
+) -> Vec<Problem> {
+    let version = env!("CARGO_PKG_VERSION");
+    let mut out = Vec::new();
+    if let Err(err) = build_item(planner, header, tmp, e.index, git, None) {
+        out.push(Problem::Rerender(format!("item {}: {err}", e.id)));
+        return out;
+    }
+    let fresh: Option<ItemEntry> =
+        read_json(&super::manifest::item_dir(tmp, &e.id).join(ITEM_FILE))
+            .ok()
+            .flatten();
+    let Some(fresh) = fresh else {
+        out.push(Problem::Rerender(format!(
+            "item {}: no entry written",
+            e.id
+        )));
+        return out;
+    };
+    let built_by_other = e.camsim_version != version || e.git_revision.as_deref() != git;
+    let note = if built_by_other {
+        format!(
+            " (stored item built by camsim {} at {}, this is {version} at {})",
+            e.camsim_version,
+            e.git_revision.as_deref().unwrap_or("?"),
+            git.unwrap_or("?")
+        )
+    } else {
+        String::new()
+    };
+    for f in &e.files {
+        match fresh.files.iter().find(|g| g.path == f.path) {
+            Some(g) if g.sha256 == f.sha256 && g.size_bytes == f.size_bytes => {}
+            Some(g) => out.push(Problem::Rerender(format!(
+                "{}: re-rendered sha256 {} differs from stored {}{note}",
+                f.path, g.sha256, f.sha256
+            ))),
+            None => out.push(Problem::Rerender(format!(
+                "{}: not produced by the re-render{note}",
+                f.path
+            ))),
+        }
+    }
+    out
 }
 
 fn temp_dir() -> PathBuf {

@@ -79,7 +79,7 @@ pub fn measure_at(
         let plans = plan(&opts);
         fits = fit_count(&plans);
         alpha1 = per_check_alpha.unwrap_or_else(|| sidak(options.alpha, fits));
-        let report = run_plans(plans, options.alpha, alpha1, fits);
+        let report = run_plans(plans, options.alpha, alpha1, fits, &super::NoProgress);
         runs.push(SeedRun {
             seed,
             false_alarms: names(&report, &[CheckKind::GoodnessOfFit]),

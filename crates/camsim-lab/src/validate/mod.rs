@@ -422,18 +422,46 @@ fn fit_count(plans: &[Planned]) -> usize {
 /// parallel; results are in plan order and do not depend on the thread count).
 #[must_use]
 pub fn run(options: &ValidateOptions) -> Report {
+    run_with_progress(options, &NoProgress)
+}
+
+/// Progress callbacks of [`run_with_progress`] (the CLI draws a bar from them; the library
+/// prints nothing).
+pub trait ValidateProgress: Sync {
+    /// The suite has `plans` groups of checks to run.
+    fn start(&self, _plans: usize) {}
+    /// A group of checks finished (any thread, in any order).
+    fn plan_done(&self, _group: &str) {}
+}
+
+/// No progress output.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct NoProgress;
+impl ValidateProgress for NoProgress {}
+
+/// [`run`], reporting each finished group to `progress`; the report does not depend on it.
+#[must_use]
+pub fn run_with_progress(options: &ValidateOptions, progress: &dyn ValidateProgress) -> Report {
     let plans = plan(options);
     let fits = fit_count(&plans);
     let alpha1 = sidak(options.alpha, fits);
-    run_plans(plans, options.alpha, alpha1, fits)
+    progress.start(plans.len());
+    run_plans(plans, options.alpha, alpha1, fits, progress)
 }
 
 /// Run `plans` at per-check level `alpha1` (reported as the split of `family_alpha` over `fits`).
-fn run_plans(plans: Vec<Planned>, family_alpha: f64, alpha1: f64, fits: usize) -> Report {
+fn run_plans(
+    plans: Vec<Planned>,
+    family_alpha: f64,
+    alpha1: f64,
+    fits: usize,
+    progress: &dyn ValidateProgress,
+) -> Report {
     let results: Vec<Vec<CheckResult>> = plans
         .into_par_iter()
         .map(|p| {
             let outcomes = (p.run)(alpha1);
+            progress.plan_done(p.group);
             assert_eq!(
                 outcomes.len(),
                 p.checks.len(),

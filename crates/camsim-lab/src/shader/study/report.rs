@@ -136,9 +136,26 @@ pub(super) fn heat(
 
 /// Run every study and write everything to `out`; `data_dir` is the repository's `data/`.
 pub fn run_all(out: &Path, data_dir: &Path, size: StudySize) -> Result<StudySummary, String> {
+    run_all_with_progress(out, data_dir, size, &|_| {})
+}
+
+/// The steps [`run_all_with_progress`] reports: the four studies, then the tables and figures.
+pub const STUDY_STEPS: u64 = 5;
+
+/// [`run_all`], calling `done(step)` after each of its [`STUDY_STEPS`] steps (the CLI draws a
+/// bar from it; the output does not depend on it).
+///
+/// # Errors
+/// As [`run_all`].
+pub fn run_all_with_progress(
+    out: &Path,
+    data_dir: &Path,
+    size: StudySize,
+    done: &dyn Fn(&str),
+) -> Result<StudySummary, String> {
     let figs = out.join("figures");
     std::fs::create_dir_all(&figs).map_err(|e| format!("{}: {e}", figs.display()))?;
-    let r = run_studies(out, &figs, data_dir, size)?;
+    let r = run_studies(out, &figs, data_dir, size, done)?;
     write_hash_table(out, &r.hash)?;
     write_grain_table(out, &r.grain)?;
     write_dof_tables(out, &r)?;
@@ -152,6 +169,7 @@ pub fn run_all(out: &Path, data_dir: &Path, size: StudySize) -> Result<StudySumm
     }))
     .map_err(|e| e.to_string())?;
     write_text(&out.join("shader_study.json"), &json)?;
+    done("tables and figures");
     Ok(StudySummary {
         markdown: md,
         checks,

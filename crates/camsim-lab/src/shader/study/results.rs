@@ -75,13 +75,20 @@ pub fn run_studies(
     figs: &Path,
     data_dir: &Path,
     size: StudySize,
+    done: &dyn Fn(&str),
 ) -> Result<StudyResults, String> {
     let plan = Plan::of(size);
     let dof = dof_study(data_dir, figs, &plan)?;
+    done("depth of field");
     let motion = motion_study(data_dir, figs, &plan)?;
+    done("motion blur");
+    let hash = hash_study(out, size);
+    done("hash table");
+    let grain = grain_study();
+    done("grain");
     Ok(StudyResults {
-        hash: hash_study(out, size),
-        grain: grain_study(),
+        hash,
+        grain,
         gathers: dof.gathers,
         bokeh: dof.bokeh,
         accumulation: dof.accumulation,
