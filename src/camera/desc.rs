@@ -66,8 +66,11 @@ pub struct CameraDesc {
     pub rolling: Option<RollingShutter>,
     /// Pose and orthonormal frame (lens centre, aim point, up hint; forward, right, image up).
     pub frame: CameraFrame,
-    /// cos⁴ natural vignetting.
+    /// cos⁴ natural vignetting (`camera.vignetting: true` or `{"natural": "cos4"}`).
     pub vignetting: bool,
+    /// Exact natural vignetting and lens-barrel rims (`camera.vignetting` as an object with
+    /// `natural: "exact"` or rims); `None` = neither.
+    pub vignetting_model: Option<crate::optics::Vignetting>,
     /// Lens distortion of the film mapping; `None` = none (a model with every coefficient 0 is
     /// stored as `None`).
     pub distortion: Option<Distortion>,

@@ -31,6 +31,7 @@ mod desc;
 mod frame;
 mod real_lens;
 mod remap;
+mod vignette;
 
 pub use desc::{CameraDesc, Sensor};
 pub use frame::{CameraFrame, CameraFrameError, MIN_UP_SINE};
@@ -333,6 +334,7 @@ impl Camera {
         } else {
             1.0
         };
+        let weight = self.vignetted_weight(weight, p, l);
         RayD {
             origin: self.desc.frame.position_m() + self.world_from_camera_dir(lens_cam),
             direction: dir,
@@ -377,6 +379,19 @@ impl Camera {
         if let Some(real) = &self.desc.lens_system {
             let r = self.real_lens_ray(
                 real,
+                film_px.as_dvec2(),
+                lens_u.as_dvec2(),
+                f64::from(time_u),
+            );
+            return Ray {
+                origin: r.origin.as_vec3().into(),
+                direction: r.direction.as_vec3().into(),
+                time_s: r.time_s as f32,
+                weight: r.weight as f32,
+            };
+        }
+        if self.has_vignetting_model() {
+            let r = self.generate_ray_f64(
                 film_px.as_dvec2(),
                 lens_u.as_dvec2(),
                 f64::from(time_u),

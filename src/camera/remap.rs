@@ -120,6 +120,7 @@ impl Camera {
         } else {
             1.0
         };
+        let weight = self.vignetted_weight(weight, p, l);
         RayD {
             origin: self.desc.frame.position_m() + self.world_from_camera_dir(lens_cam),
             direction: self.world_from_camera_dir(p - lens_cam).normalize(),

@@ -313,10 +313,10 @@ pub fn camera(c: &CameraDesc) -> Result<CameraOut, ExportError> {
             "a focal sphere (Cycles focuses on a plane)",
         ));
     }
-    if c.vignetting {
+    if c.vignetting || c.vignetting_model.is_some() {
         return Err(unsupported(
             "camera.vignetting",
-            "cos⁴ vignetting (Cycles weights every camera ray by 1)",
+            "vignetting: cos⁴, exact or lens-barrel rims (Cycles weights every camera ray by 1)",
         ));
     }
     let (blades, rotation) = match c.aperture.spec().shape {

@@ -165,6 +165,13 @@ fn check_camera(c: &CameraDesc) -> Result<(), ExportError> {
             "cos⁴ vignetting (the exported thin-lens cameras weight every ray by 1)",
         ));
     }
+    if c.vignetting_model.is_some() {
+        return Err(unsupported(
+            "camera.vignetting".into(),
+            "lens-barrel rims and exact natural vignetting (the exported thin-lens cameras have \
+             no barrel and weight every ray by 1)",
+        ));
+    }
     if c.distortion.is_some() {
         return Err(unsupported(
             "camera.distortion".into(),

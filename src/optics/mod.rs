@@ -12,6 +12,7 @@ pub mod lens_system;
 pub mod raytrace;
 mod report;
 mod thin_lens;
+pub mod vignetting;
 
 pub use chromatic::{Chromatic, ChromaticError, ChromaticSpec, LongitudinalSpec};
 pub use distortion::{Distortion, DistortionError, DistortionSpec};
@@ -19,3 +20,4 @@ pub use focus::FocusSurface;
 pub use framing::Framing;
 pub use report::{CocReport, coc_report};
 pub use thin_lens::{ThinLens, ThinLensError};
+pub use vignetting::{Vignetting, VignettingError, VignettingSpec};

@@ -229,6 +229,15 @@ fn camera_of(scene: &Scene) -> Result<LayeredCamera, NotLayered> {
             reason: "the oracle assumes ray weight 1 (no cos⁴ vignetting)".into(),
         });
     }
+    if c.vignetting_model.is_some() {
+        return Err(NotLayered::Camera {
+            field: "vignetting",
+            reason: "lens-barrel rims make the aperture depend on the film point (a cat's eye) \
+                     and the exact natural weight varies per ray; the oracle's lens cells hold \
+                     one fixed aperture of weight 1"
+                .into(),
+        });
+    }
     if c.distortion.is_some() {
         return Err(NotLayered::Camera {
             field: "distortion",

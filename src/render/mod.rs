@@ -244,6 +244,11 @@ fn render_pixel(job: &PixelJob, x: u32, y: u32) -> PixelOut {
             continue;
         }
         let ray = cam.generate_ray(film, lens, time);
+        if ray.weight == 0.0 {
+            // Blocked by a rim: the sample counts, with no light (never retried).
+            acc.add([0.0; 3]);
+            continue;
+        }
         let l = fs.radiance(ray.origin, ray.direction, ray.time_s, |k| ps.light(s, k)) * ray.weight;
         acc.add(l.to_array());
     }
@@ -416,7 +421,8 @@ fn render_in_pool(
         spp,
         packets: fs.packet_eligible()
             && !cam.has_film_remap()
-            && scene.camera.lens_system.is_none(),
+            && scene.camera.lens_system.is_none()
+            && scene.camera.vignetting_model.is_none(),
         lanes: options.simd.lanes(),
     };
     let tiles: Vec<(u32, u32)> = (0..h.div_ceil(TILE_PX))

@@ -34,6 +34,7 @@ mod real_lens;
 mod spec;
 mod upgrade;
 mod validate;
+mod vignetting;
 
 pub use crate::camera::CameraDesc;
 pub use crate::optics::{FocusSurface, Framing};

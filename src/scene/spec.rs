@@ -106,9 +106,11 @@ pub struct CameraSpec {
     /// view direction.
     #[serde(default = "default_up")]
     pub up: Vec3Spec,
-    /// Natural vignetting: weight each ray by cos⁴ of its angle to the axis; default `false`.
+    /// Vignetting: `true` weights each ray by cos⁴ of its chief ray's angle to the axis; an object
+    /// gives the natural weighting (`none`, `cos4`, `exact`) and lens-barrel rims; default `false`.
+    /// `docs/scene-format.md`, "Vignetting".
     #[serde(default)]
-    pub vignetting: bool,
+    pub vignetting: crate::optics::VignettingSpec,
     /// Lens distortion of the film mapping (OpenCV's Brown–Conrady or fisheye); absent = none.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub distortion: Option<crate::optics::DistortionSpec>,

@@ -157,8 +157,16 @@ fn camera(c: &CameraSpec, dir: Option<&std::path::Path>) -> R<CameraDesc> {
             sensor_width_m,
         )?)),
     };
+    let (vignetting, vignetting_model) = super::vignetting::vignetting(
+        &c.vignetting,
+        &lens,
+        c.focus_surface,
+        &aperture,
+        lens_system.is_some(),
+    )?;
     Ok(CameraDesc {
         lens_system,
+        vignetting_model,
         width_px: c.resolution_px[0],
         height_px: c.resolution_px[1],
         sensor_width_m,
@@ -169,7 +177,7 @@ fn camera(c: &CameraSpec, dir: Option<&std::path::Path>) -> R<CameraDesc> {
         shutter,
         rolling,
         frame,
-        vignetting: c.vignetting,
+        vignetting,
         distortion: distortion(c.distortion)?,
         chromatic: c
             .chromatic
