@@ -423,7 +423,17 @@ fn bad_rims_and_unsupported_combinations_name_their_field() {
         "camera.vignetting.natural"
     );
     let e = scene_with(|v| v["camera"]["vignetting"]["rim"] = serde_json::json!([])).unwrap_err();
-    assert!(e.to_string().contains("camera.vignetting"), "{e}");
+    assert_eq!(e.path(), "camera.vignetting.rim", "{e}");
+    assert_eq!(
+        path(|v| v["camera"]["vignetting"]["rims"][1] = serde_json::json!({"axial_mm": 1.0})),
+        "camera.vignetting.rims[1].radius_mm"
+    );
+    assert_eq!(
+        path(|v| v["camera"]["vignetting"]["natural"] = "cos3".into()),
+        "camera.vignetting.natural"
+    );
+    let e = scene_with(|v| v["camera"]["vignetting"] = 1.into()).unwrap_err();
+    assert!(e.to_string().contains("true, false or"), "{e}");
     // The boolean form and the cos⁴ object are the same camera as before.
     let old = scene_with(|v| v["camera"]["vignetting"] = true.into()).unwrap();
     let new = scene_with(|v| v["camera"]["vignetting"] = serde_json::json!({"natural": "cos4"})).unwrap();

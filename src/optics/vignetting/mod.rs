@@ -23,11 +23,8 @@ use thiserror::Error;
 
 /// `camera.vignetting` as written: `true`/`false` (cos⁴ natural vignetting or none, as before
 /// format 2's vignetting models) or a [`VignettingModelSpec`] object.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(
-    untagged,
-    expecting = "true, false or {\"natural\": \"none\" | \"cos4\" | \"exact\", \"rims\": [{\"radius_mm\", \"axial_mm\"}, ...]}"
-)]
+#[derive(Debug, Clone, PartialEq, Serialize)]
+#[serde(untagged)]
 pub enum VignettingSpec {
     /// `true`: weight each ray by cos⁴ of its chief ray's angle; `false`: weight 1.
     Cos4(bool),
@@ -38,6 +35,27 @@ pub enum VignettingSpec {
 impl Default for VignettingSpec {
     fn default() -> Self {
         Self::Cos4(false)
+    }
+}
+
+/// By hand rather than `untagged`, so that an error inside the object keeps its JSON path.
+impl<'de> Deserialize<'de> for VignettingSpec {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        struct Either;
+        impl<'de> serde::de::Visitor<'de> for Either {
+            type Value = VignettingSpec;
+            fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+                f.write_str("true, false or {\"natural\": ..., \"rims\": [...]}")
+            }
+            fn visit_bool<E: serde::de::Error>(self, on: bool) -> Result<Self::Value, E> {
+                Ok(VignettingSpec::Cos4(on))
+            }
+            fn visit_map<A: serde::de::MapAccess<'de>>(self, map: A) -> Result<Self::Value, A::Error> {
+                let d = serde::de::value::MapAccessDeserializer::new(map);
+                VignettingModelSpec::deserialize(d).map(VignettingSpec::Model)
+            }
+        }
+        d.deserialize_any(Either)
     }
 }
 
