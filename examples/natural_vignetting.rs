@@ -16,7 +16,10 @@ fn main() {
         print!("| f/{n} | {rho:.4} |");
         for a in angles {
             let tau = a.to_radians().tan();
-            let (e, c) = (relative_illumination_exact(tau, rho), relative_illumination_cos4(tau));
+            let (e, c) = (
+                relative_illumination_exact(tau, rho),
+                relative_illumination_cos4(tau),
+            );
             print!(" {e:.4} / {c:.4} ({:+.2} %) |", 100.0 * (e / c - 1.0));
         }
         println!();

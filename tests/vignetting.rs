@@ -31,7 +31,9 @@ fn scene_json() -> serde_json::Value {
     serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap()
 }
 
-fn scene_with(edit: impl FnOnce(&mut serde_json::Value)) -> Result<Scene, camsim::scene::SceneError> {
+fn scene_with(
+    edit: impl FnOnce(&mut serde_json::Value),
+) -> Result<Scene, camsim::scene::SceneError> {
     let mut v = scene_json();
     edit(&mut v);
     SceneFile::from_json_str(&v.to_string())?.validate()
@@ -192,7 +194,9 @@ fn expected_means(m: &RegionMoments, r: f64) -> [f64; 3] {
 /// Whether any of the three means falls outside its Hoeffding half-width (`t[0]` for the
 /// indicator, width 1; `t[1]` for the moments, width 2).
 fn rejects(got: [f64; 3], want: [f64; 3], t: [f64; 2]) -> bool {
-    (got[0] - want[0]).abs() > t[0] || (got[1] - want[1]).abs() > t[1] || (got[2] - want[2]).abs() > t[1]
+    (got[0] - want[0]).abs() > t[0]
+        || (got[1] - want[1]).abs() > t[1]
+        || (got[2] - want[2]).abs() > t[1]
 }
 
 #[test]
@@ -215,7 +219,10 @@ fn the_renderers_lens_samples_pass_where_traced_rays_pass_with_the_exact_fractio
     let near = (0..3600)
         .map(|k| DVec2::new(18.0 + 0.005 * f64::from(k), 12.0))
         .find(|&f| {
-            let (w, m) = (expected_means(&exact(&cam, f), r), expected_means(&mirrored(&cam, f), r));
+            let (w, m) = (
+                expected_means(&exact(&cam, f), r),
+                expected_means(&mirrored(&cam, f), r),
+            );
             (w[1] - m[1]).abs() > 1.1 * t[1]
         })
         .unwrap();
@@ -226,10 +233,15 @@ fn the_renderers_lens_samples_pass_where_traced_rays_pass_with_the_exact_fractio
         caught += usize::from(rejects(got, twin, t));
         false_alarms += usize::from(rejects(got, expected_means(&exact(&cam, near), r), t));
     }
-    eprintln!("near-threshold mirrored twin at {near}: caught {caught}/{seeds}, false alarms {false_alarms}/{seeds}");
+    eprintln!(
+        "near-threshold mirrored twin at {near}: caught {caught}/{seeds}, false alarms {false_alarms}/{seeds}"
+    );
     let (got, _) = renderer_means(&cam, near, n, 7);
     assert!(rejects(got, twin, t), "mirrored twin at {near} passed");
-    assert!(caught as u64 * 2 > seeds, "near-threshold power {caught}/{seeds}");
+    assert!(
+        caught as u64 * 2 > seeds,
+        "near-threshold power {caught}/{seeds}"
+    );
     assert_eq!(false_alarms, 0);
     let corner = DVec2::new(35.5, 23.5);
     let (got, _) = renderer_means(&cam, corner, n, 7);
@@ -294,7 +306,8 @@ fn a_uniform_background_renders_the_transmitted_fraction_not_a_retried_one() {
     // A renderer that retried blocked samples with weight 1 sees only background: exactly the
     // image without rims.
     let retried = render(
-        &scene_with(|v| v["camera"]["vignetting"] = serde_json::json!({"natural": "none"})).unwrap(),
+        &scene_with(|v| v["camera"]["vignetting"] = serde_json::json!({"natural": "none"}))
+            .unwrap(),
         &opts,
     );
     let pixels = [(18, 12), (27, 12), (35, 12), (35, 23), (0, 0), (6, 3)];
@@ -308,12 +321,17 @@ fn a_uniform_background_renders_the_transmitted_fraction_not_a_retried_one() {
         let quad = (pixel_fraction(&cam, x, y, 8) - want).abs();
         let got = f64::from(img.rgb[img.index(x, y)][0]);
         let twin = f64::from(retried.rgb[retried.index(x, y)][0]);
-        eprintln!("pixel ({x}, {y}): render {got:.4}, exact {want:.4} (quadrature ±{quad:.1e}, t {t:.4}), retried {twin:.4}");
+        eprintln!(
+            "pixel ({x}, {y}): render {got:.4}, exact {want:.4} (quadrature ±{quad:.1e}, t {t:.4}), retried {twin:.4}"
+        );
         assert!((got - want).abs() <= t + 2.0 * quad, "({x}, {y})");
         assert_eq!(twin, 1.0);
         twin_caught += usize::from((twin - want).abs() > t + 2.0 * quad);
     }
-    assert!(twin_caught >= 4, "retried twin caught at {twin_caught} pixels");
+    assert!(
+        twin_caught >= 4,
+        "retried twin caught at {twin_caught} pixels"
+    );
 }
 
 /// The irradiance of the aperture at film height `h`, relative to the axis, by a tensor
@@ -325,7 +343,10 @@ fn brute_force_relative_illumination(tau: f64, rho: f64) -> f64 {
         for &(a, wa) in &gl {
             for panel in 0..8 {
                 for &(b, wb) in &gl {
-                    let (rad, phi) = (rho * a, std::f64::consts::TAU * (f64::from(panel) + b) / 8.0);
+                    let (rad, phi) = (
+                        rho * a,
+                        std::f64::consts::TAU * (f64::from(panel) + b) / 8.0,
+                    );
                     let d2 = (tau - rad * phi.cos()).powi(2) + (rad * phi.sin()).powi(2) + 1.0;
                     s += wa * wb * rad / (d2 * d2);
                 }
@@ -347,7 +368,10 @@ fn the_exact_fall_off_matches_a_quadrature_of_the_aperture_and_differs_from_cos4
                 relative_illumination_exact(tau, rho),
                 brute_force_relative_illumination(tau, rho),
             );
-            assert!((exact - brute).abs() < 1e-10, "f/{n} {deg}°: {exact} vs {brute}");
+            assert!(
+                (exact - brute).abs() < 1e-10,
+                "f/{n} {deg}°: {exact} vs {brute}"
+            );
         }
     }
     // The paper's table (§2.3): at f/1 and 30° the exact fall-off is 17.87 % above cos⁴, at f/8
@@ -369,7 +393,10 @@ fn the_renderers_exact_weight_averages_to_the_closed_form_and_cos4_is_caught_at_
     };
     let cam = Camera::new(&exact_scene("exact").camera);
     let cos4 = Camera::new(&exact_scene("cos4").camera);
-    let (v, r) = (cam.lens().image_distance_m(), cam.lens().aperture_radius_m());
+    let (v, r) = (
+        cam.lens().image_distance_m(),
+        cam.lens().aperture_radius_m(),
+    );
     let rho = r / v;
     let n = 100_000;
     let fields = [[18.0, 12.0], [30.0, 12.0], [35.5, 23.5]];
@@ -389,7 +416,9 @@ fn the_renderers_exact_weight_averages_to_the_closed_form_and_cos4_is_caught_at_
             s_cos4 += cos4.generate_ray_f64(film, u, 0.0).weight;
         }
         let (got, got_cos4) = (s / n as f64, s_cos4 / n as f64);
-        eprintln!("film {film} (τ {tau:.3}): exact {want:.5}, renderer {got:.5}, cos⁴ {got_cos4:.5}, t {t:.5}");
+        eprintln!(
+            "film {film} (τ {tau:.3}): exact {want:.5}, renderer {got:.5}, cos⁴ {got_cos4:.5}, t {t:.5}"
+        );
         assert!((got - want).abs() <= t, "{film}");
         twin_caught += usize::from((got_cos4 - want).abs() > t);
     }
@@ -436,7 +465,8 @@ fn bad_rims_and_unsupported_combinations_name_their_field() {
     assert!(e.to_string().contains("true, false or"), "{e}");
     // The boolean form and the cos⁴ object are the same camera as before.
     let old = scene_with(|v| v["camera"]["vignetting"] = true.into()).unwrap();
-    let new = scene_with(|v| v["camera"]["vignetting"] = serde_json::json!({"natural": "cos4"})).unwrap();
+    let new =
+        scene_with(|v| v["camera"]["vignetting"] = serde_json::json!({"natural": "cos4"})).unwrap();
     assert_eq!(old.camera, new.camera);
     assert!(old.camera.vignetting && old.camera.vignetting_model.is_none());
 }

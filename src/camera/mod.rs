@@ -391,11 +391,7 @@ impl Camera {
             };
         }
         if self.has_vignetting_model() {
-            let r = self.generate_ray_f64(
-                film_px.as_dvec2(),
-                lens_u.as_dvec2(),
-                f64::from(time_u),
-            );
+            let r = self.generate_ray_f64(film_px.as_dvec2(), lens_u.as_dvec2(), f64::from(time_u));
             return Ray {
                 origin: r.origin.as_vec3().into(),
                 direction: r.direction.as_vec3().into(),

@@ -50,7 +50,10 @@ impl<'de> Deserialize<'de> for VignettingSpec {
             fn visit_bool<E: serde::de::Error>(self, on: bool) -> Result<Self::Value, E> {
                 Ok(VignettingSpec::Cos4(on))
             }
-            fn visit_map<A: serde::de::MapAccess<'de>>(self, map: A) -> Result<Self::Value, A::Error> {
+            fn visit_map<A: serde::de::MapAccess<'de>>(
+                self,
+                map: A,
+            ) -> Result<Self::Value, A::Error> {
                 let d = serde::de::value::MapAccessDeserializer::new(map);
                 VignettingModelSpec::deserialize(d).map(VignettingSpec::Model)
             }

@@ -49,7 +49,9 @@ mod tests {
         let (z, r) = (1.0, 0.5);
         for h in [0.0, 0.2, 0.7, 1.5] {
             let foote = |h: f64| {
-                0.5 * (1.0 - (z * z + h * h - r * r) / ((z * z + h * h + r * r).powi(2) - 4.0 * h * h * r * r).sqrt())
+                0.5 * (1.0
+                    - (z * z + h * h - r * r)
+                        / ((z * z + h * h + r * r).powi(2) - 4.0 * h * h * r * r).sqrt())
             };
             let want = foote(h) / (r * r / (z * z + r * r));
             let got = relative_illumination_exact(h / z, r / z);
