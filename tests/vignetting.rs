@@ -170,7 +170,7 @@ fn renderer_means(cam: &Camera, film: DVec2, n: usize, seed: u64) -> ([f64; 3], 
         let ray = cam.generate_ray_f64(film, u, 0.0);
         let l = cam.lens_point_m(u);
         let pass = ray.weight > 0.0;
-        if pass != traced_through(&cam, p, l) {
+        if pass != traced_through(cam, p, l) {
             disagree += 1;
         }
         if pass {
