@@ -423,6 +423,32 @@ fn the_renderers_exact_weight_averages_to_the_closed_form_and_cos4_is_caught_at_
         twin_caught += usize::from((got_cos4 - want).abs() > t);
     }
     assert!(twin_caught >= 1, "the cos⁴ twin passed everywhere at f/1");
+    // Rims and the exact weighting together: a passing ray keeps the rim-free exact weight, a
+    // blocked one weighs 0.
+    let both = Camera::new(
+        &scene_with(|v| {
+            v["camera"]["f_number"] = 1.0.into();
+            v["camera"]["vignetting"]["natural"] = "exact".into();
+        })
+        .unwrap()
+        .camera,
+    );
+    let film = DVec2::new(35.5, 23.5);
+    let p = both.focus_point_camera(film);
+    let mut rng = keyed_rng(13, &[]);
+    let (mut blocked, mut passed) = (0, 0);
+    for _ in 0..2000 {
+        let u = DVec2::new(rng.random(), rng.random());
+        let w = both.generate_ray_f64(film, u, 0.0).weight;
+        if traced_through(&both, p, both.lens_point_m(u)) {
+            assert_eq!(w, cam.generate_ray_f64(film, u, 0.0).weight);
+            passed += 1;
+        } else {
+            assert_eq!(w, 0.0);
+            blocked += 1;
+        }
+    }
+    assert!(blocked > 100 && passed > 100, "{blocked} {passed}");
 }
 
 #[test]
