@@ -270,7 +270,7 @@ impl Camera {
 
     /// Where the chief ray through film point `film_px` meets the focus surface (camera space).
     #[must_use]
-    pub(crate) fn focus_point_camera(&self, film_px: DVec2) -> DVec3 {
+    pub fn focus_point_camera(&self, film_px: DVec2) -> DVec3 {
         let q = self.film_point_camera(film_px);
         let s1 = self.desc.lens.focus_distance_m();
         match self.desc.focus_surface {
