@@ -23,7 +23,7 @@
 //! `N·max|v|`) as equal, so that a threshold computed in floating point on a lattice point is
 //! not mistaken for a point just beside it.
 
-use statrs::function::beta::beta_reg;
+use super::binomial_tail::BinomialTails;
 
 /// Work limit (number of binomial tails) of the exact recursion for three or more values.
 pub const EXACT_BUDGET: f64 = 2e4;
@@ -208,8 +208,10 @@ impl FiniteLaw {
     }
 }
 
-/// `P(B ≥ k)` for `B ~ Binomial(n, p)`: `I_p(k, n − k + 1)`.
-fn binomial_at_least(n: u32, k: i64, p: f64) -> f64 {
+/// `P(B ≥ k)` for `B ~ Binomial(n, p)`: `I_p(k, n − k + 1)`, statrs's `beta_reg` bitwise
+/// ([`BinomialTails`]), `tails` being those of `p`.
+fn binomial_at_least(n: u32, k: i64, tails: &BinomialTails) -> f64 {
+    let p = tails.p();
     if k <= 0 {
         return 1.0;
     }
@@ -219,8 +221,27 @@ fn binomial_at_least(n: u32, k: i64, p: f64) -> f64 {
     if p >= 1.0 {
         return 1.0;
     }
-    let k = k as f64;
-    beta_reg(k, f64::from(n) - k + 1.0, p).clamp(0.0, 1.0)
+    tails.at_least(n, k as u32).clamp(0.0, 1.0)
+}
+
+/// `P(S ≥ s)` (`> s` when strict) for a two-value law `values` whose upper value has the
+/// binomial tails `tails`.
+fn two_value_upper(
+    values: &[f64],
+    tails: &BinomialTails,
+    n: u32,
+    s: f64,
+    strict: bool,
+    fuzz: f64,
+) -> f64 {
+    let k = threshold_count(
+        f64::from(n) * values[0],
+        values[1] - values[0],
+        s,
+        strict,
+        fuzz,
+    );
+    binomial_at_least(n, k, tails)
 }
 
 /// `ln P(B = m)` for `B ~ Binomial(n, p)` (with `ln q = ln(1 − p)` passed in, accurate for small p).
@@ -391,16 +412,7 @@ fn exact_upper(values: &[f64], probs: &[f64], n: u32, s: f64, strict: bool, fuzz
                 total >= s - fuzz
             }))
         }
-        2 => {
-            let k = threshold_count(
-                f64::from(n) * values[0],
-                values[1] - values[0],
-                s,
-                strict,
-                fuzz,
-            );
-            binomial_at_least(n, k, probs[1])
-        }
+        2 => two_value_upper(values, &BinomialTails::new(probs[1]), n, s, strict, fuzz),
         _ => conditioned_tail(values, probs, n, s, strict, fuzz),
     }
 }
@@ -560,26 +572,32 @@ fn conditioned_tail(values: &[f64], probs: &[f64], n: u32, s: f64, strict: bool,
         .collect();
     let (ln_p, ln_q) = (q.ln(), rest_mass.ln());
     let mode = ((f64::from(n) + 1.0) * q).floor().min(f64::from(n)) as u32;
+    // Two values left: their binomial's logarithms once for the whole walk.
+    let rest_tails = (rest_v.len() == 2).then(|| BinomialTails::new(rest_p[1]));
+    let rest_upper = |m: u32| -> f64 {
+        let (n_rest, s_rest) = (n - m, s - f64::from(m) * values[j]);
+        match &rest_tails {
+            Some(t) if n_rest > 0 => two_value_upper(&rest_v, t, n_rest, s_rest, strict, fuzz),
+            _ => exact_upper(&rest_v, &rest_p, n_rest, s_rest, strict, fuzz),
+        }
+    };
     let mut total = 0.0;
-    let term = |m: u32| -> (f64, f64) {
+    // Adds the term of count `m` and returns its weight. The term is `w·tail` with
+    // `0 ≤ tail ≤ 1`, so `fl(w·tail) ≤ w`, and rounding is monotone: where `total + w` rounds to
+    // `total`, so does `total + w·tail`, and the tail need not be computed (bitwise the same sum).
+    let add = |m: u32, total: &mut f64| -> f64 {
         let w = ln_binomial_pmf(n, m, ln_p, ln_q).exp();
-        let tail = exact_upper(
-            &rest_v,
-            &rest_p,
-            n - m,
-            s - f64::from(m) * values[j],
-            strict,
-            fuzz,
-        );
-        (w, w * tail)
+        if *total + w != *total {
+            *total += w * rest_upper(m);
+        }
+        w
     };
     // The pmf is unimodal: walk out from the mode and stop once the remaining mass is negligible
     // (bounded by pmf × count of remaining terms); that bound is added, keeping an upper bound.
     const NEGLIGIBLE: f64 = 1e-60;
     let mut m = mode;
     loop {
-        let (w, t) = term(m);
-        total += t;
+        let w = add(m, &mut total);
         if w * f64::from(n - m + 1) < NEGLIGIBLE || m == n {
             if m < n {
                 total += w * f64::from(n - m);
@@ -591,8 +609,7 @@ fn conditioned_tail(values: &[f64], probs: &[f64], n: u32, s: f64, strict: bool,
     if mode > 0 {
         let mut m = mode - 1;
         loop {
-            let (w, t) = term(m);
-            total += t;
+            let w = add(m, &mut total);
             if w * f64::from(m + 1) < NEGLIGIBLE || m == 0 {
                 if m > 0 {
                     total += w * f64::from(m);

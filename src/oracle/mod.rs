@@ -16,6 +16,7 @@
 //! - [`mod@judge`]: an image against exact expectations; [`pair`]: two renders against each other;
 //!   [`replicates`]: K independent renders with any unbiased sampler (QMC included).
 
+pub(crate) mod binomial_tail;
 pub mod bounded;
 pub mod convert;
 pub mod diagnose;
