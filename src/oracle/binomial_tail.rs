@@ -16,8 +16,32 @@ const CF_EPS: f64 = 0.000_000_000_000_000_111_022_302_462_515_65;
 const NEAR_ONE: f64 = 1.0 - 1e-12;
 
 thread_local! {
+    /// The tails computed so far inside [`sharing_tails`], by `(n, k, p bits)`.
+    static SHARED: std::cell::RefCell<Option<TailMap>> = const { std::cell::RefCell::new(None) };
     /// `ln Γ(i)` for `i = 0, 1, …` as far as asked (entry 0 unused), each statrs's `ln_gamma`.
     static LN_GAMMA_INT: std::cell::RefCell<Vec<f64>> = const { std::cell::RefCell::new(Vec::new()) };
+}
+
+type TailMap = rustc_hash::FxHashMap<(u32, u32, u64), f64>;
+
+/// Runs `f` with the binomial tails it computes shared: a tail asked for twice (the judge asks
+/// for `P(S ≥ x − δ)` and `P(S > x + δ)` of one law, whose conditioned walks mostly need the same
+/// binomial tails) is computed once. A tail is a pure function of `(n, k, p)`, so a shared value
+/// is bitwise the one a fresh call returns. The memo lives only for the call, so it stays small.
+pub(crate) fn sharing_tails<R>(f: impl FnOnce() -> R) -> R {
+    let outer = SHARED.with(|m| {
+        let mut m = m.borrow_mut();
+        let outer = m.is_some();
+        if !outer {
+            *m = Some(TailMap::default());
+        }
+        outer
+    });
+    let r = f();
+    if !outer {
+        SHARED.with(|m| *m.borrow_mut() = None);
+    }
+    r
 }
 
 /// The binomial tails of one success probability `p`, `0 < p < 1`.

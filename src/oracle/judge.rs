@@ -327,6 +327,18 @@ fn judge_entry(
     x: f64,
     v: f64,
 ) -> EntryResult {
+    super::binomial_tail::sharing_tails(|| judge_entry_tails(values, probs, slack, n, x, v))
+}
+
+/// [`judge_entry`]'s tails: two of each pushed law, which share most binomial tails.
+fn judge_entry_tails(
+    values: &[f64],
+    probs: &[f64],
+    slack: EntrySlack,
+    n: u32,
+    x: f64,
+    v: f64,
+) -> EntryResult {
     let (e, delta) = (slack.law_tv, slack.value);
     let refused = EntryResult {
         p: 0.0,
