@@ -73,12 +73,19 @@ impl BinomialTails {
         if !(self.p > 0.0 && self.p < NEAR_ONE) {
             return beta_reg(f64::from(k), f64::from(n) - f64::from(k) + 1.0, self.p);
         }
+        let key = (n, k, self.p.to_bits());
+        if let Some(v) = SHARED.with(|m| m.borrow().as_ref().and_then(|m| m.get(&key).copied())) {
+            return v;
+        }
         let (lg_ab, lg_a, lg_b) = ln_gammas(n + 1, k, n - k + 1);
-        self.continued_fraction(
-            f64::from(k),
-            f64::from(n) - f64::from(k) + 1.0,
-            [lg_ab, lg_a, lg_b],
-        )
+        let a = f64::from(k);
+        let v = self.continued_fraction(a, f64::from(n) - a + 1.0, [lg_ab, lg_a, lg_b]);
+        SHARED.with(|m| {
+            if let Some(m) = m.borrow_mut().as_mut() {
+                m.insert(key, v);
+            }
+        });
+        v
     }
 
     /// statrs's `checked_beta_reg` for `0 < x < 1 − 1e-12`, with the `ln Γ` values given, in

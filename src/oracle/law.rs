@@ -710,6 +710,68 @@ mod tests {
         }
     }
 
+    #[test]
+    fn shared_and_skipped_tails_are_bitwise_the_plain_ones() {
+        // The judge's pattern: P(S ≥ s − δ) and P(S > s + δ) of one three-value law, inside
+        // `sharing_tails`, against statrs's incomplete beta summed over every count with no skip.
+        let law = FiniteLaw::new([(0.05, 0.55), (0.3, 0.3), (0.9, 0.15)]).unwrap();
+        let (values, probs, n) = (law.values(), law.probs(), 1024u32);
+        let plain = |s: f64, strict: bool| -> f64 {
+            let fuzz = LATTICE_FUZZ * (f64::from(n) * 0.9);
+            let (q, rest) = (probs[2], probs[0] + probs[1]);
+            let (ln_p, ln_q) = (q.ln(), rest.ln());
+            let mode = ((f64::from(n) + 1.0) * q).floor() as u32;
+            let term = |m: u32| {
+                let w = ln_binomial_pmf(n, m, ln_p, ln_q).exp();
+                let base = f64::from(n - m) * values[0];
+                let k = threshold_count(base, values[1] - values[0], s - f64::from(m) * values[2], strict, fuzz);
+                let p1 = probs[1] / rest;
+                let t = if k <= 0 {
+                    1.0
+                } else if k > i64::from(n - m) {
+                    0.0
+                } else {
+                    let k = k as f64;
+                    statrs::function::beta::beta_reg(k, f64::from(n - m) - k + 1.0, p1).clamp(0.0, 1.0)
+                };
+                (w, w * t)
+            };
+            let mut total = 0.0;
+            let mut m = mode;
+            loop {
+                let (w, t) = term(m);
+                total += t;
+                if w * f64::from(n - m + 1) < 1e-60 || m == n {
+                    total += w * f64::from(n - m);
+                    break;
+                }
+                m += 1;
+            }
+            let mut m = mode - 1;
+            loop {
+                let (w, t) = term(m);
+                total += t;
+                if w * f64::from(m + 1) < 1e-60 || m == 0 {
+                    if m > 0 {
+                        total += w * f64::from(m);
+                    }
+                    break;
+                }
+                m -= 1;
+            }
+            Tail::exact(ExactTail::Counts, total.clamp(0.0, 1.0)).p
+        };
+        for mean in [0.12, 0.2, 0.2315, 0.3, 0.45] {
+            let s = f64::from(n) * mean;
+            let (lo, hi) = (s - 1e-4, s + 1e-4);
+            let (a, b) = super::super::binomial_tail::sharing_tails(|| {
+                (law.sum_upper_tail(n, lo, false).p, law.sum_upper_tail(n, hi, true).p)
+            });
+            assert_eq!(a.to_bits(), plain(lo, false).to_bits(), "mean {mean}");
+            assert_eq!(b.to_bits(), plain(hi, true).to_bits(), "mean {mean}");
+        }
+    }
+
     /// Brute-force law of the sum by enumerating all `J^n` sequences.
     fn brute(values: &[f64], probs: &[f64], n: u32, s: f64, strict: bool) -> f64 {
         let j = values.len();

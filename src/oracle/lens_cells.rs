@@ -516,27 +516,20 @@ impl<'a> LensCells<'a> {
         local: &[u32],
         dim: usize,
     ) -> Vec<f64> {
-        thread_local! {
-            // Kept across pixels: `node_areas` clears each list before use, so only their
-            // capacity carries over (growing them afresh per pixel was ~4 % of a CoC fit).
-            static BUFFERS: std::cell::RefCell<Buffers> = std::cell::RefCell::default();
-        }
+        let mut s = Buffers::default();
         let mut f = vec![0.0; xs.len() * ys.len() * dim];
-        BUFFERS.with(|s| {
-            let s = &mut s.borrow_mut();
-            for (j, &ly) in ys.iter().enumerate() {
-                for (i, &lx) in xs.iter().enumerate() {
-                    let at = (j * xs.len() + i) * dim;
-                    self.node_areas(
-                        DVec2::new(lx, ly),
-                        local,
-                        o.background,
-                        &mut f[at..at + dim],
-                        s,
-                    );
-                }
+        for (j, &ly) in ys.iter().enumerate() {
+            for (i, &lx) in xs.iter().enumerate() {
+                let at = (j * xs.len() + i) * dim;
+                self.node_areas(
+                    DVec2::new(lx, ly),
+                    local,
+                    o.background,
+                    &mut f[at..at + dim],
+                    &mut s,
+                );
             }
-        });
+        }
         f
     }
 
