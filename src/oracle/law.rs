@@ -724,7 +724,13 @@ mod tests {
             let term = |m: u32| {
                 let w = ln_binomial_pmf(n, m, ln_p, ln_q).exp();
                 let base = f64::from(n - m) * values[0];
-                let k = threshold_count(base, values[1] - values[0], s - f64::from(m) * values[2], strict, fuzz);
+                let k = threshold_count(
+                    base,
+                    values[1] - values[0],
+                    s - f64::from(m) * values[2],
+                    strict,
+                    fuzz,
+                );
                 let p1 = probs[1] / rest;
                 let t = if k <= 0 {
                     1.0
@@ -732,7 +738,8 @@ mod tests {
                     0.0
                 } else {
                     let k = k as f64;
-                    statrs::function::beta::beta_reg(k, f64::from(n - m) - k + 1.0, p1).clamp(0.0, 1.0)
+                    statrs::function::beta::beta_reg(k, f64::from(n - m) - k + 1.0, p1)
+                        .clamp(0.0, 1.0)
                 };
                 (w, w * t)
             };
@@ -765,7 +772,10 @@ mod tests {
             let s = f64::from(n) * mean;
             let (lo, hi) = (s - 1e-4, s + 1e-4);
             let (a, b) = super::super::binomial_tail::sharing_tails(|| {
-                (law.sum_upper_tail(n, lo, false).p, law.sum_upper_tail(n, hi, true).p)
+                (
+                    law.sum_upper_tail(n, lo, false).p,
+                    law.sum_upper_tail(n, hi, true).p,
+                )
             });
             assert_eq!(a.to_bits(), plain(lo, false).to_bits(), "mean {mean}");
             assert_eq!(b.to_bits(), plain(hi, true).to_bits(), "mean {mean}");
