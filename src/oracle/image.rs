@@ -19,7 +19,7 @@
 //! piece integrated): the reference the shortcuts are tested against (`papers/layered-oracle.md` §7).
 
 use super::layered::{ABSENT, Layer, LayeredScene, Omit, Outcomes, Scratch, TimeDensity};
-use super::lens_cells::{Exact, LensCells};
+use super::lens_cells::{Exact, LensCells, swept_pixel};
 use super::motion_cells::FilmWeight;
 use crate::optics::FocusSurface;
 use crate::stats::quadrature::{ComponentEstimate, ComponentTolerance, integrate_components};
@@ -258,6 +258,11 @@ pub enum Shortcuts {
     /// quadrature ([`ErrorKind::Estimate`]): the integration before their closed form, for
     /// timing and agreement comparisons.
     StaticClosedFormOnly,
+    /// The shortcuts, the static closed form and the folded one, but pixels with several layers
+    /// moving along `x` (or one moving and others at rest) by the adaptive quadrature
+    /// ([`ErrorKind::Estimate`]): the integration before their swept closed form
+    /// (`papers/layered-oracle.md` §4, "Pixels with layers moving along x").
+    FoldedClosedFormOnly,
 }
 
 /// Integrate every pixel's outcome probabilities to relative `tolerance` (each probability to
@@ -280,8 +285,12 @@ pub fn integrate_image_with(
     let decide = (shortcuts != Shortcuts::Off).then_some(scene);
     let exact = ExactPaths {
         on: shortcuts != Shortcuts::Off,
-        closed_form: matches!(shortcuts, Shortcuts::On | Shortcuts::StaticClosedFormOnly),
-        motion_closed_form: shortcuts == Shortcuts::On,
+        closed_form: matches!(
+            shortcuts,
+            Shortcuts::On | Shortcuts::StaticClosedFormOnly | Shortcuts::FoldedClosedFormOnly
+        ),
+        motion_closed_form: matches!(shortcuts, Shortcuts::On | Shortcuts::FoldedClosedFormOnly),
+        swept_closed_form: shortcuts == Shortcuts::On,
         omit: Omit::default(),
     };
     integrate_planned(scene, tolerance, decide, exact)
@@ -299,6 +308,9 @@ pub(crate) struct ExactPaths {
     pub(crate) closed_form: bool,
     /// Folded moving pixels in closed form ([`LensCells::weighted`]).
     pub(crate) motion_closed_form: bool,
+    /// Pixels with layers moving along `x` at their own speeds in closed form
+    /// ([`LensCells::swept`]).
+    pub(crate) swept_closed_form: bool,
     pub(crate) omit: Omit,
 }
 
@@ -317,6 +329,7 @@ pub(crate) fn integrate_deciding_on(
         on: decide.is_some(),
         closed_form: false,
         motion_closed_form: false,
+        swept_closed_form: false,
         omit: Omit::default(),
     };
     integrate_planned(scene, tolerance, decide, exact)
@@ -461,6 +474,15 @@ fn pixel_probabilities(
         .and_then(|f| f.closed_form(scene, [x, y], local, dim))
         .filter(|e| e.bound <= tolerance);
     if let Some(e) = motion {
+        s.missed = e.missed;
+        let bound = vec![e.bound; dim];
+        return (e.probabilities, bound, true, ErrorKind::MotionBound);
+    }
+    let swept = (exact.on && exact.swept_closed_form && moving)
+        .then(|| swept_pixel(scene, &reachable, outcomes, [x, y], &time, (local, dim)))
+        .flatten()
+        .filter(|e| e.bound <= tolerance);
+    if let Some(e) = swept {
         s.missed = e.missed;
         let bound = vec![e.bound; dim];
         return (e.probabilities, bound, true, ErrorKind::MotionBound);
@@ -906,6 +928,7 @@ mod tests {
             on: true,
             closed_form: false,
             motion_closed_form: false,
+            swept_closed_form: false,
             omit,
         };
         worst_ratio(&integrate_planned(s, TOL / 100.0, Some(s), exact), full)
@@ -992,6 +1015,7 @@ mod tests {
                 on: true,
                 closed_form: false,
                 motion_closed_form: false,
+                swept_closed_form: false,
                 omit: Omit::default(),
             };
             let quadrature = integrate_planned(&s, TOL, Some(&s), adaptive);

@@ -16,13 +16,17 @@
 //! and time folded) the same construction gives a cubic in `L_x` per cell
 //! (`super::motion_cells`, [`motion_rounding_bound`]).
 
-use super::layered::{ABSENT, IN_FOCUS_K, Layer, LayerEmission, LayeredScene, Outcomes};
+use super::layered::{
+    ABSENT, IN_FOCUS_K, Layer, LayerEmission, LayeredScene, Outcomes, TimeDensity,
+};
 use super::motion_cells::{
     FilmWeight, ellipse_moments_31, lagrange_weights_31, polygon_moments_31,
 };
+use super::sweep_events::{Strip, SweptLine, lens_events, time_breaks};
 use crate::geometry::{Rect, circle_chord_antiderivative, clip_convex_by_rect, subtract_rect_into};
 use crate::optics::FocusSurface;
 use glam::DVec2;
+use std::cell::Cell;
 
 /// The most lens-plane events per axis the closed form takes on; a pixel with more (a fine checker
 /// far out of focus) is left to the adaptive quadrature.
@@ -48,6 +52,8 @@ struct View<'a> {
     /// `d/(z·pitch)`: film pixels per metre of the layer plane.
     alpha: f64,
     k: f64,
+    /// Film `x` speed of the layer's lines, pixels per second (0 unless swept).
+    speed_px_per_s: f64,
 }
 
 /// The aperture's outline, metres: a convex polygon or an ellipse centred at the origin.
@@ -71,6 +77,22 @@ pub(crate) struct LensCells<'a> {
     /// The folded film-`x` weight replacing the pixel's box in `x` (one layer moving along `x`;
     /// `pixel`'s `x` range is then the weight's support), or `None` for a static pixel.
     weight: Option<FilmWeight>,
+    /// Layers moving along film `x` at their own speeds: the shutter and the lines (swept pixel).
+    sweep: Option<Sweep>,
+    /// The time the film intervals are taken at, seconds (0 unless swept).
+    now_s: Cell<f64>,
+}
+
+/// The exposure of a swept pixel: its time density, its film `x` lines `c₀ + c₁·L + g·t`, and
+/// what the rounding bound needs.
+struct Sweep {
+    time: TimeDensity,
+    knots_s: Vec<f64>,
+    lines: Vec<SweptLine>,
+    /// Largest film distance a line moves over the exposure, pixels.
+    motion_px: f64,
+    /// Largest rounding displacement of a lens `x` event, metres.
+    event_shift_m: f64,
 }
 
 /// Probabilities (summing to 1 up to rounding), their proven error bound, and the probability
@@ -108,9 +130,58 @@ impl<'a> LensCells<'a> {
         scene: &LayeredScene,
         layers: &'a [Layer],
         ids: &[[usize; 2]],
-        [x, y]: [u32; 2],
+        at: [u32; 2],
         weight: Option<FilmWeight>,
     ) -> Option<Self> {
+        let mut cells = Self::framed(scene, at, weight)?;
+        cells.add_views(scene, layers, ids, &vec![0.0; layers.len()]);
+        for axis in 0..2 {
+            cells.nodes[axis] = cells.events(axis)?;
+        }
+        Some(cells)
+    }
+
+    /// [`LensCells::new`] for a pixel whose reachable `layers` (at their `t = 0` positions) move
+    /// along film `x` at `speeds_px_per_s` (0 for a layer at rest) during the exposure `time`
+    /// (`papers/layered-oracle.md` §4, "Pixels with layers moving along x").
+    pub(crate) fn swept(
+        scene: &LayeredScene,
+        layers: &'a [Layer],
+        ids: &[[usize; 2]],
+        speeds_px_per_s: &[f64],
+        at: [u32; 2],
+        time: &TimeDensity,
+    ) -> Option<Self> {
+        let mut cells = Self::framed(scene, at, None)?;
+        let mut knots_s: Vec<f64> = time.knots().iter().map(|k| k.0).collect();
+        knots_s.dedup();
+        let [t0, t1] = [knots_s[0], knots_s[knots_s.len() - 1]];
+        cells.sweep = Some(Sweep {
+            time: time.clone(),
+            knots_s,
+            lines: Vec::new(),
+            motion_px: speeds_px_per_s.iter().fold(0.0_f64, |m, g| m.max(g.abs())) * (t1 - t0),
+            event_shift_m: 0.0,
+        });
+        cells.add_views(scene, layers, ids, speeds_px_per_s);
+        let lines = cells.swept_lines()?;
+        let strip = Strip {
+            lens_m: [cells.bounds.min.x, cells.bounds.max.x],
+            pixel_px: [cells.pixel.min.x, cells.pixel.max.x],
+            margin_px: 1e-9 * (1.0 + cells.shift_px + cells.motion_px()),
+            knots_s: cells.sweep.as_ref()?.knots_s.clone(),
+        };
+        let (events, shift) = lens_events(&lines, &strip, MAX_EVENTS_PER_AXIS)?;
+        cells.nodes[0] = events;
+        cells.nodes[1] = cells.events(1)?;
+        let sweep = cells.sweep.as_mut()?;
+        sweep.lines = lines;
+        sweep.event_shift_m = shift;
+        Some(cells)
+    }
+
+    /// The pixel's frame (aperture outline, film box, no layers yet), or `None` outside the class.
+    fn framed(scene: &LayeredScene, [x, y]: [u32; 2], weight: Option<FilmWeight>) -> Option<Self> {
         let cam = &scene.camera;
         if cam.focus_surface != FocusSurface::Plane {
             return None;
@@ -127,8 +198,6 @@ impl<'a> LensCells<'a> {
             return None;
         };
         let [w, h] = cam.resolution_px;
-        let pitch = cam.sensor_width_m / f64::from(w);
-        let s1 = cam.focus_distance_m;
         let bounds = cam.aperture_bounds_m();
         let (x0, x1) = weight
             .as_ref()
@@ -140,8 +209,7 @@ impl<'a> LensCells<'a> {
             DVec2::new(x1, f64::from(y) + 1.0),
         );
         let half = DVec2::new(f64::from(w), f64::from(h)) * 0.5;
-        let lens_extent = bounds.min.abs().max(bounds.max.abs()).max_element();
-        let mut cells = Self {
+        Some(Self {
             views: Vec::new(),
             pixel,
             half,
@@ -151,26 +219,79 @@ impl<'a> LensCells<'a> {
             aperture_area_m2: cam.aperture_area_m2(),
             shift_px: 0.0,
             weight,
-        };
-        for (layer, &ids) in layers.iter().zip(ids) {
-            let k = 1.0 - layer.depth_m / s1;
+            sweep: None,
+            now_s: Cell::new(0.0),
+        })
+    }
+
+    /// Adds the layers some ray from the pixel can hit (during the exposure, if swept).
+    fn add_views(
+        &mut self,
+        scene: &LayeredScene,
+        layers: &'a [Layer],
+        ids: &[[usize; 2]],
+        speeds_px_per_s: &[f64],
+    ) {
+        let cam = &scene.camera;
+        let pitch = cam.sensor_width_m / f64::from(cam.resolution_px[0]);
+        let b = &self.bounds;
+        let lens_extent = b.min.abs().max(b.max.abs()).max_element();
+        for ((layer, &ids), &speed) in layers.iter().zip(ids).zip(speeds_px_per_s) {
+            let k = 1.0 - layer.depth_m / cam.focus_distance_m;
             let view = View {
                 layer,
                 ids,
                 alpha: cam.sensor_distance_m / (layer.depth_m * pitch),
                 k: if k.abs() < IN_FOCUS_K { 0.0 } else { k },
+                speed_px_per_s: speed,
             };
-            if cells.reaches(&view) {
-                cells.shift_px = cells
-                    .shift_px
-                    .max((view.alpha * view.k).abs() * lens_extent);
-                cells.views.push(view);
+            if self.reaches(&view) {
+                self.shift_px = self.shift_px.max((view.alpha * view.k).abs() * lens_extent);
+                self.views.push(view);
             }
         }
-        for axis in 0..2 {
-            cells.nodes[axis] = cells.events(axis)?;
+    }
+
+    /// The swept pixel's film `x` lines: its sides and every view's edges and checker lines.
+    fn swept_lines(&self) -> Option<Vec<SweptLine>> {
+        let mut out = vec![
+            SweptLine {
+                c0: self.pixel.min.x,
+                c1: 0.0,
+                g: 0.0,
+            },
+            SweptLine {
+                c0: self.pixel.max.x,
+                c1: 0.0,
+                g: 0.0,
+            },
+        ];
+        for v in &self.views {
+            for e in self.plane_lines(v, 0) {
+                if e.is_nan() {
+                    return None;
+                }
+                let line = self.line(v, 0, e);
+                out.push(SweptLine {
+                    c0: line.c0,
+                    c1: line.c1,
+                    g: v.speed_px_per_s,
+                });
+            }
         }
-        Some(cells)
+        Some(out)
+    }
+
+    /// The swept pixel's exposure ends, seconds (`[0, 0]` otherwise).
+    fn exposure_s(&self) -> [f64; 2] {
+        self.sweep
+            .as_ref()
+            .map_or([0.0; 2], |s| [s.knots_s[0], s.knots_s[s.knots_s.len() - 1]])
+    }
+
+    /// Largest film distance a line moves over the exposure, pixels (0 unless swept).
+    fn motion_px(&self) -> f64 {
+        self.sweep.as_ref().map_or(0.0, |s| s.motion_px)
     }
 
     /// The film line of camera coordinate `e` (metres) of `v`'s plane along `axis`.
@@ -186,27 +307,48 @@ impl<'a> LensCells<'a> {
     /// Film interval (pixels) that camera interval `[lo, hi]` of `v`'s plane covers along `axis`
     /// at lens coordinate `l`.
     fn film_interval(&self, v: &View<'_>, axis: usize, [lo, hi]: [f64; 2], l: f64) -> [f64; 2] {
+        let shift = self.time_shift_px(v, axis);
         let at = |e: f64| {
             let line = self.line(v, axis, e);
-            line.c0 + line.c1 * l
+            let f = line.c0 + line.c1 * l;
+            // Only when moving: `+ 0.0` would turn a −0 into +0.
+            if shift == 0.0 { f } else { f + shift }
         };
         let (a, b) = (at(lo), at(hi));
         [a.min(b), a.max(b)]
     }
 
+    /// How far `v`'s lines along `axis` have moved at the current time, pixels (0 unless swept;
+    /// then only along `x`).
+    fn time_shift_px(&self, v: &View<'_>, axis: usize) -> f64 {
+        if axis == 0 && v.speed_px_per_s != 0.0 {
+            v.speed_px_per_s * self.now_s.get()
+        } else {
+            0.0
+        }
+    }
+
     /// The range of film coordinates (pixels) that camera interval `[lo, hi]` covers along `axis`
-    /// for some lens point in the aperture's bounds.
-    fn swept(&self, v: &View<'_>, axis: usize, span: [f64; 2]) -> [f64; 2] {
-        let a = self.film_interval(v, axis, span, self.bounds.min[axis]);
-        let b = self.film_interval(v, axis, span, self.bounds.max[axis]);
-        [a[0].min(b[0]), a[1].max(b[1])]
+    /// for some lens point in the aperture's bounds (and time in the exposure, if swept).
+    fn swept_range(&self, v: &View<'_>, axis: usize, span: [f64; 2]) -> [f64; 2] {
+        let mut out = [f64::INFINITY, f64::NEG_INFINITY];
+        let before = self.now_s.get();
+        for t in self.exposure_s() {
+            self.now_s.set(t);
+            for l in [self.bounds.min[axis], self.bounds.max[axis]] {
+                let a = self.film_interval(v, axis, span, l);
+                out = [out[0].min(a[0]), out[1].max(a[1])];
+            }
+        }
+        self.now_s.set(before);
+        out
     }
 
     /// Whether some ray from the pixel through the aperture's bounds hits `v`'s rectangle.
     fn reaches(&self, v: &View<'_>) -> bool {
         (0..2).all(|axis| {
             let r = &v.layer.rect_m;
-            let [lo, hi] = self.swept(v, axis, [r.min[axis], r.max[axis]]);
+            let [lo, hi] = self.swept_range(v, axis, [r.min[axis], r.max[axis]]);
             hi > self.pixel.min[axis] && lo < self.pixel.max[axis]
         })
     }
@@ -223,8 +365,19 @@ impl<'a> LensCells<'a> {
                 let slope = self.line(v, axis, 1.0).c0 - line.c0;
                 (px - line.c0 - line.c1 * l) / slope
             };
-            let ends = [self.pixel.min[axis], self.pixel.max[axis]];
             let ls = [self.bounds.min[axis], self.bounds.max[axis]];
+            let shifts: Vec<f64> = if axis == 0 {
+                self.exposure_s()
+                    .iter()
+                    .map(|t| v.speed_px_per_s * t)
+                    .collect()
+            } else {
+                vec![0.0]
+            };
+            let ends: Vec<f64> = shifts
+                .iter()
+                .flat_map(|s| [self.pixel.min[axis] - s, self.pixel.max[axis] - s])
+                .collect();
             let cands: Vec<f64> = ends
                 .iter()
                 .flat_map(|&p| ls.iter().map(move |&l| (p, l)))
@@ -376,7 +529,7 @@ impl<'a> LensCells<'a> {
         let camera = |axis: usize, px: f64| {
             let line = self.line(v, axis, 0.0);
             let slope = self.line(v, axis, 1.0).c0 - line.c0;
-            (px - line.c0 - line.c1 * l[axis]) / slope
+            (px - self.time_shift_px(v, axis) - line.c0 - line.c1 * l[axis]) / slope
         };
         let range = |axis: usize| {
             let (a, b) = (camera(axis, p.min[axis]), camera(axis, p.max[axis]));
@@ -401,6 +554,13 @@ impl<'a> LensCells<'a> {
         }
     }
 
+    /// Twin (tests): the swept pixel's lens `x` events as if nothing moved (the static events
+    /// of the `t = 0` picture): the cubic pieces then straddle the motion's events.
+    #[cfg(test)]
+    pub(crate) fn drop_motion_events(&mut self) {
+        self.nodes[0] = self.events(0).expect("fewer events");
+    }
+
     /// Twin (tests): the lens `x` events recomputed without the weight's interior kinks.
     #[cfg(test)]
     pub(crate) fn drop_weight_kink_events(&mut self) {
@@ -419,7 +579,7 @@ impl<'a> LensCells<'a> {
 
     /// The outcome probabilities, in `local`'s slots (`dim` of them), and their rounding bound.
     pub(crate) fn integrate(&self, o: &Outcomes, local: &[u32], dim: usize) -> Exact {
-        if self.weight.is_some() {
+        if self.weight.is_some() || self.sweep.is_some() {
             return self.integrate_cubic(o, local, dim);
         }
         self.integrate_bilinear(o, local, dim)
@@ -470,7 +630,10 @@ impl<'a> LensCells<'a> {
         xs.push(events[events.len() - 1]);
         let (nx, ny) = (xs.len(), ys.len());
         let dim = dim + 1;
-        let f = self.node_values(&xs, ys, o, local, dim);
+        let (f, evaluations, t_shift_s) = match &self.sweep {
+            Some(sweep) => self.swept_node_values(sweep, &xs, ys, o, local, dim),
+            None => (self.node_values(&xs, ys, o, local, dim), nx * ny, 0.0),
+        };
         let mut p = vec![0.0; dim];
         let mut cells = 0usize;
         for j in 0..ny - 1 {
@@ -496,15 +659,84 @@ impl<'a> LensCells<'a> {
         let inv = 1.0 / self.aperture_area_m2;
         p.iter_mut().for_each(|v| *v *= inv);
         let missed = p.pop().unwrap_or(0.0);
-        let h = self
-            .weight
-            .as_ref()
-            .map_or([0.0; 2], FilmWeight::derivative_bounds);
+        let bound = match &self.sweep {
+            Some(sweep) => {
+                let (slopes, speeds) = sweep
+                    .lines
+                    .iter()
+                    .fold((0.0, 0.0), |(a, b), l| (a + l.c1.abs(), b + l.g.abs()));
+                let [t0, t1] = self.exposure_s();
+                let misplaced = 6.0 * slopes * sweep.event_shift_m
+                    + 8.0 * (t1 - t0) * sweep.time.max_pdf() * speeds * t_shift_s;
+                swept_rounding_bound(
+                    evaluations,
+                    cells,
+                    self.shift_px + sweep.motion_px,
+                    misplaced,
+                )
+            }
+            None => {
+                let h = self
+                    .weight
+                    .as_ref()
+                    .map_or([0.0; 2], FilmWeight::derivative_bounds);
+                motion_rounding_bound(evaluations, cells, self.shift_px, h)
+            }
+        };
         Exact {
             probabilities: p,
-            bound: motion_rounding_bound(nx * ny, cells, self.shift_px, h),
+            bound,
             missed,
         }
+    }
+
+    /// The swept pixel's node values: at each node the film measures integrated over the
+    /// exposure, `∫w(t)·a(L, t)dt`, exactly (2-point Gauss–Legendre between the times at which two
+    /// lines swap and the shutter's knots, where `w·a` is a quadratic in `t`); also the number of
+    /// 64-operation chains they amount to and the largest rounding displacement of a time break,
+    /// seconds.
+    fn swept_node_values(
+        &self,
+        sweep: &Sweep,
+        xs: &[f64],
+        ys: &[f64],
+        o: &Outcomes,
+        local: &[u32],
+        dim: usize,
+    ) -> (Vec<f64>, usize, f64) {
+        let mut s = Buffers::default();
+        let mut f = vec![0.0; xs.len() * ys.len() * dim];
+        let mut area = vec![0.0; dim];
+        let mut breaks = Vec::new();
+        let (mut pieces, mut t_shift) = (1usize, 0.0_f64);
+        let node = 0.5 / 3.0_f64.sqrt();
+        for (i, &lx) in xs.iter().enumerate() {
+            t_shift = t_shift.max(time_breaks(&sweep.lines, lx, &sweep.knots_s, &mut breaks));
+            pieces = pieces.max(breaks.len() - 1);
+            for (j, &ly) in ys.iter().enumerate() {
+                let at = (j * xs.len() + i) * dim;
+                for w in breaks.windows(2) {
+                    let (mid, len) = (0.5 * (w[0] + w[1]), w[1] - w[0]);
+                    if len <= 0.0 {
+                        continue;
+                    }
+                    for t in [mid - node * len, mid + node * len] {
+                        self.now_s.set(t);
+                        area.iter_mut().for_each(|v| *v = 0.0);
+                        self.node_areas(DVec2::new(lx, ly), local, o.background, &mut area, &mut s);
+                        let wt = 0.5 * len * sweep.time.pdf(t);
+                        for (fk, a) in f[at..at + dim].iter_mut().zip(&area) {
+                            *fk += wt * a;
+                        }
+                    }
+                }
+            }
+        }
+        self.now_s.set(0.0);
+        // A node value is a positive-weighted mean (weights summing to 1) of film measures, each
+        // one static chain: the chain grows by 4 operations per piece, 64 per chain allowed.
+        let chains = xs.len() * ys.len() * (1 + pieces.div_ceil(16));
+        (f, chains, t_shift)
     }
 
     /// Every node's outcome film measures, `dim` slots per node, row-major over `ys` × `xs`.
@@ -544,6 +776,33 @@ impl<'a> LensCells<'a> {
     }
 }
 
+/// The closed form of pixel `at` whose `reachable` layers (indices into `scene.layers`, near to
+/// far) move along film `x` only, each at its own speed or at rest, during the row's exposure
+/// `time` (`papers/layered-oracle.md` §4, "Pixels with layers moving along x"); `None` outside
+/// the class (a layer moving along `y`, a sphere focus, rounded blades, past the event budget).
+pub(crate) fn swept_pixel(
+    scene: &LayeredScene,
+    reachable: &[usize],
+    outcomes: &Outcomes,
+    at: [u32; 2],
+    time: &TimeDensity,
+    (local, dim): (&[u32], usize),
+) -> Option<Exact> {
+    let cam = &scene.camera;
+    let pitch = cam.sensor_width_m / f64::from(cam.resolution_px[0]);
+    let moving = reachable.iter().map(|&li| &scene.layers[li]);
+    if moving.clone().any(|l| l.velocity_m_per_s.y != 0.0) {
+        return None;
+    }
+    let layers: Vec<Layer> = moving.clone().map(|l| l.at_time(0.0)).collect();
+    let speeds: Vec<f64> = moving
+        .map(|l| l.velocity_m_per_s.x * cam.sensor_distance_m / (l.depth_m * pitch))
+        .collect();
+    let ids: Vec<[usize; 2]> = reachable.iter().map(|&li| outcomes.layer_ids[li]).collect();
+    let cells = LensCells::swept(scene, &layers, &ids, &speeds, at, time)?;
+    Some(cells.integrate(outcomes, local, dim))
+}
+
 /// The proven rounding bound on every outcome probability of a pixel evaluated at `nodes` lens
 /// points over `cells` cells, with film lines moving by at most `shift_px` across the aperture
 /// (`papers/layered-oracle.md` §4): `ROUNDING_STEPS·u·(nodes + cells)·(1 + shift_px)`.
@@ -563,6 +822,23 @@ pub fn motion_rounding_bound(nodes: usize, cells: usize, shift_px: f64, h_derivs
     let s = shift_px;
     let scale = 1.0 + 2.0 * s + 4.0 * s * s * h_derivs[0] + 8.0 * s * s * s * h_derivs[1];
     32.0 * rounding_bound(nodes, cells, shift_px) * scale
+}
+
+/// The bound on every outcome probability of a swept pixel (layers moving along film `x`;
+/// `papers/layered-oracle.md` §4, "Pixels with layers moving along x"): [`rounding_bound`] over
+/// its node values (`evaluations` chains of ≤ 64 operations) and `cells` cells, with film lines moving by at most
+/// `scale_px` across the aperture and the exposure, times 4096 (the cubic's coefficients are at
+/// most the Lagrange basis's column sums, ≤ 54, times the node values, ≤ 1, and multiply moments
+/// that lose ≤ 2ⁿ⁺¹ to cancellation: `Σₙ colsumₙ·2ⁿ·5 = 2725`), plus `misplaced`, the
+/// interpolation error of events and time breaks displaced by rounding.
+#[must_use]
+pub fn swept_rounding_bound(
+    evaluations: usize,
+    cells: usize,
+    scale_px: f64,
+    misplaced: f64,
+) -> f64 {
+    4096.0 * rounding_bound(evaluations, cells, scale_px) + misplaced
 }
 
 /// `[∫1, ∫ξ, ∫η, ∫ξη]` over `cell ∩ polygon`, metres² (`ξ, η` the cell's local coordinates):

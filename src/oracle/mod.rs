@@ -19,6 +19,7 @@
 pub mod bounded;
 pub mod convert;
 pub mod diagnose;
+mod estimate_census;
 pub mod file;
 pub mod image;
 pub mod judge;
@@ -33,6 +34,7 @@ pub mod profiles;
 pub mod replicates;
 pub mod rounding;
 pub mod sequential;
+pub(crate) mod sweep_events;
 
 pub use convert::{NotLayered, layered_channels_from_scene, layered_from_scene};
 pub use image::{ErrorKind, ExpectedImage, Shortcuts, integrate_image, integrate_image_with};
