@@ -6,7 +6,9 @@
 //! `papers/layered-oracle.md` §4, "Moving pixels in closed form".
 //!
 //! `nice -n 19 env RAYON_NUM_THREADS=1 cargo run --example motion_bound_timing` (dev profile,
-//! optimised); `CAMSIM_SCENES=a,b` limits it to those scenes.
+//! optimised); `CAMSIM_SCENES=a,b` limits it to those scenes; `CAMSIM_BEFORE=folded` takes
+//! `Shortcuts::FoldedClosedFormOnly` as "before" (the integration before the swept closed form
+//! of pixels with layers moving along `x` at their own speeds).
 
 use camsim::oracle::judge::integrate_resolved_with;
 use camsim::oracle::{
@@ -80,10 +82,15 @@ fn main() {
                 .map_or_else(|err| err.to_string(), |e| format!("{:.0e}", e.tolerance));
             (t.elapsed().as_secs_f64(), tol)
         };
+        let before = if std::env::var("CAMSIM_BEFORE").is_ok_and(|b| b == "folded") {
+            Shortcuts::FoldedClosedFormOnly
+        } else {
+            Shortcuts::StaticClosedFormOnly
+        };
         let (ta, ea) = image(Shortcuts::On);
-        let (tb, eb) = image(Shortcuts::StaticClosedFormOnly);
+        let (tb, eb) = image(before);
         let (ra, tola) = resolved(Shortcuts::On);
-        let (rb, tolb) = resolved(Shortcuts::StaticClosedFormOnly);
+        let (rb, tolb) = resolved(before);
         for (t, v) in totals.iter_mut().zip([ta, tb, ra, rb]) {
             *t += v;
         }

@@ -94,3 +94,54 @@ mod tests {
         }
     }
 }
+
+/// The swept closed form on the scenes it takes, against a much finer quadrature of the same
+/// pixels (a measurement, run by hand like the census).
+#[cfg(test)]
+mod swept_agreement {
+    use crate::oracle::{ErrorKind, Shortcuts, integrate_image_with, layered_from_scene};
+    use crate::scene::Scene;
+
+    #[test]
+    #[ignore = "a measurement: minutes"]
+    fn swept_closed_form_agrees_with_a_fine_quadrature() {
+        let tol: f64 = std::env::var("CAMSIM_TOL")
+            .ok()
+            .and_then(|t| t.parse().ok())
+            .unwrap_or(1e-9);
+        for name in ["shader_moving_edge", "shader_moving_occluder"] {
+            let path = format!("{}/data/scenes/{name}.json", env!("CARGO_MANIFEST_DIR"));
+            let text = std::fs::read_to_string(path).unwrap();
+            let mut j: serde_json::Value = serde_json::from_str(&text).unwrap();
+            j["camera"]["resolution_px"] = serde_json::json!([24, 16]);
+            let scene = layered_from_scene(&Scene::from_json_str(&j.to_string()).unwrap()).unwrap();
+            let closed = integrate_image_with(&scene, 1e-5, Shortcuts::On);
+            let t = std::time::Instant::now();
+            let fine = integrate_image_with(&scene, tol, Shortcuts::FoldedClosedFormOnly);
+            let secs = t.elapsed().as_secs_f64();
+            let (mut pixels, mut outside, mut worst, mut largest, mut unconv) =
+                (0, 0, 0.0_f64, 0.0_f64, 0);
+            for i in 0..closed.mean.len() {
+                if closed.error_kinds[i] != ErrorKind::MotionBound
+                    || fine.error_kinds[i] != ErrorKind::Estimate
+                {
+                    continue;
+                }
+                pixels += 1;
+                let (c, r) = (closed.pixel_law(i), fine.pixel_law(i));
+                for (k, id) in c.ids.iter().enumerate() {
+                    let j = r.ids.iter().position(|x| x == id).unwrap();
+                    let d = (c.probabilities[k] - r.probabilities[j]).abs();
+                    let allowed = c.errors[k] + r.errors[j];
+                    outside += usize::from(d > allowed);
+                    worst = worst.max(d / allowed);
+                    largest = largest.max(c.errors[k]);
+                }
+            }
+            unconv += fine.unconverged_pixels;
+            println!(
+                "{name} 24×16: {pixels} swept pixels, largest bound {largest:.1e}, worst |Δp|/(bound + estimate) {worst:.2e}, {outside} entries outside; reference τ = {tol:e} in {secs:.1} s, {unconv} unconverged"
+            );
+        }
+    }
+}
