@@ -38,7 +38,7 @@ pub(crate) struct Strip {
 
 impl Strip {
     fn inside(&self, film_px: f64) -> bool {
-        film_px >= self.pixel_px[0] - self.margin_px && film_px <= self.pixel_px[1] + self.margin_px
+        (self.pixel_px[0] - self.margin_px..=self.pixel_px[1] + self.margin_px).contains(&film_px)
     }
     fn in_lens(&self, l: f64) -> bool {
         l > self.lens_m[0] && l < self.lens_m[1]
@@ -141,7 +141,7 @@ pub(crate) fn lens_events(
             }
             let l = (p.gamma * q.beta - q.gamma * p.beta) / det;
             let t = (p.alpha * q.gamma - q.alpha * p.gamma) / det;
-            if !(strip.in_lens(l) && t >= t0 && t <= t1) {
+            if !(strip.in_lens(l) && (t0..=t1).contains(&t)) {
                 continue;
             }
             if !(strip.inside(lines[p.line].at(l, t)) && strip.inside(lines[q.line].at(l, t))) {
