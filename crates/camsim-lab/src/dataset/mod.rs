@@ -34,8 +34,10 @@ pub use build::{BuildOptions, BuildProgress, BuildReport, Fault, FaultAction, Sh
 pub use manifest::{FileEntry, ItemEntry, Manifest};
 pub use merge::{MergeReport, merge};
 pub use plan::{ItemPlan, Planner};
-pub use spec::{DatasetSpec, GeneratorSpec, OutputsSpec};
-pub use verify::{Problem, VerifyOptions, VerifyReport, verify};
+pub use spec::{
+    DatasetSpec, GeneratorSpec, MAX_CHECKED_ITEMS, MAX_SHARD_CAMERA_SAMPLES, OutputsSpec,
+};
+pub use verify::{Problem, VerifyOptions, VerifyReport, verify, verify_with_progress};
 
 use thiserror::Error;
 
