@@ -222,11 +222,13 @@ pub enum ErrorKind {
     /// error its rounding (`papers/layered-oracle.md` §4).
     Bound,
     /// A proven bound: the closed form of a pixel whose one reachable layer moves along film `x`
-    /// (film `x` and time folded), the error its rounding (`papers/layered-oracle.md` §4,
-    /// "Moving pixels in closed form").
+    /// (film `x` and time folded), or whose reachable layers all move along `x` at their own
+    /// speeds or rest (time integrated at each lens node), the error its rounding
+    /// (`papers/layered-oracle.md` §4, "Moving pixels in closed form", "Pixels with layers
+    /// moving along x").
     MotionBound,
     /// The adaptive quadrature's `|K15 − G7|` estimate plus the inner levels' targets: not a bound
-    /// (other moving pixels, a sphere focus, rounded blades, or a pixel past the closed form's
+    /// (a layer moving along `y` or obliquely, a sphere focus, rounded blades, or a pixel past the closed form's
     /// budget).
     #[default]
     Estimate,
