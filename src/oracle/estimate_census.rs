@@ -1,7 +1,8 @@
 //! Why the oracle's pixels that still carry a quadrature estimate do (`papers/layered-oracle.md`
 //! §4): per scene of `data/scenes/`, the estimated pixels of `integrate_image` by the reason its
 //! closed forms do not take them. A measurement, run by hand:
-//! `cargo test --release -p camsim --lib estimate_census -- --ignored --nocapture`.
+//! `nice -n 19 cargo test --locked -p camsim --lib estimate_census -- --ignored --nocapture`
+//! (`CAMSIM_BEFORE=1`: without the swept closed form; `CAMSIM_SCENES=a,b`: only those scenes).
 
 #[cfg(test)]
 mod tests {
