@@ -10,7 +10,14 @@ Cycles renders (seeds batch_seed(SEED, k)) of SPP/BATCHES samples each on the CP
 Writes data/cycles/manifest.json with the Blender version, spp, batches, seeds, the scene's and the
 image's sha256, the exporter version, the threads used and each scene's render time.
 
+Replicate sets (REPLICATE_SETS, for the replicate judge, papers/replicate-judge.md): per set K
+independent single renders of SPP samples at K seeds (Blender's default sampling pattern), of the
+scene and of each twin (the scene with one camera parameter changed), stored as
+  data/cycles/replicates/SET/VARIANT_K.exr  channels R, G, B, float32, ZIP, row 0 at the top,
+with their sha256, seeds and the twin's change under "replicates" in manifest.json.
+
 Usage: validation/cycles/regenerate.sh [NAME ...]   (creates the venv, builds camsim, runs this)
+       NAME is a reference (data/scenes/NAME.json) or a replicate set (REPLICATE_SETS); default all.
 """
 import hashlib
 import json
@@ -29,6 +36,31 @@ SPP = 4096
 BATCHES = 32
 SEED = 20261215
 THREADS = int(os.environ.get("CYCLES_THREADS", "2"))
+REPLICATE_SEED = 20261224
+REPLICATE_PREFIX = "cycles_replicates_"
+
+
+def faster_aperture(j, scale):
+    """Aperture diameter × scale (f-number / scale)."""
+    j["camera"]["f_number"] = j["camera"]["f_number"] / scale
+
+
+def turned_blades(j, deg):
+    j["camera"]["aperture"]["rotation_deg"] = j["camera"]["aperture"]["rotation_deg"] + deg
+
+
+# Replicate sets: scene, replicates K, spp per replicate, twins (name, change, edit of the scene).
+# The spp and K are chosen so the twins are near the judge's threshold (papers/cycles-conventions.md).
+REPLICATE_SETS = {
+    "motion_triangle": {"scene": "cycles_motion_triangle", "replicates": 8, "spp": 256,
+                        "twins": []},
+    "squeezed_polygon": {
+        "scene": "cycles_replicates_polygon", "replicates": 8, "spp": 256,
+        "twins": [("aperture_plus_3pct", "f_number / 1.03 (aperture diameter x 1.03)",
+                   lambda j: faster_aperture(j, 1.03)),
+                  ("rotation_plus_5deg", "aperture rotation_deg + 5",
+                   lambda j: turned_blades(j, 5.0))]},
+}
 
 
 def camsim_binary():
@@ -58,12 +90,18 @@ def sha256(path):
 
 def export_script(scene_path):
     """`camsim export cycles --format bpy` into a temp file (CAMSIM_EXPORT, if set, names the
-    binary that exports; CAMSIM the one that renders)."""
-    out = tempfile.NamedTemporaryFile(suffix=".py", delete=False).name
+    binary that exports; CAMSIM the one that renders). camsim refuses to replace a file it did
+    not write, so the path is new, in a fresh directory (remove_script deletes both)."""
+    out = os.path.join(tempfile.mkdtemp(), "scene.py")
     exporter = os.environ.get("CAMSIM_EXPORT") or camsim_binary()
     subprocess.run([exporter, "export", "cycles", scene_path, "--format", "bpy", "--out", out],
                    check=True)
     return out
+
+
+def remove_script(script):
+    os.unlink(script)
+    os.rmdir(os.path.dirname(script))
 
 
 def read_exr_rgb(path):
@@ -103,17 +141,95 @@ def render_batches(script, spp_per_batch, seeds, workdir):
     return np.stack(images)
 
 
+def exporter_version_of(script):
+    with open(script) as f:
+        return json.loads(f.read().split("r'''", 1)[1].split("'''", 1)[0])["exporter_version"]
+
+
+def render_reference(name, scene_dir, seeds):
+    """Render one reference (BATCHES batches, mean and variance of the mean); its manifest entry."""
+    scene_path = os.path.join(scene_dir, name + ".json")
+    script = export_script(scene_path)
+    exporter_version = exporter_version_of(script)
+    t0 = time.time()
+    with tempfile.TemporaryDirectory() as work:
+        b = render_batches(script, SPP // BATCHES, seeds, work)
+    seconds = time.time() - t0
+    remove_script(script)
+    mean = b.mean(axis=0)
+    var = b.var(axis=0, ddof=1) / BATCHES
+    exr = os.path.join(OUT, name + ".exr")
+    write_exr(exr, [mean[..., i] for i in range(3)] + [var[..., i] for i in range(3)],
+              ["R", "G", "B", "R.var", "G.var", "B.var"])
+    print(f"{name}: {mean.shape[1]}x{mean.shape[0]} {SPP} spp in {seconds:.1f} s", flush=True)
+    return exporter_version, {
+        "scene": "data/scenes/" + name + ".json", "scene_sha256": sha256(scene_path),
+        "exr": "data/cycles/" + name + ".exr", "exr_sha256": sha256(exr),
+        "width": int(mean.shape[1]), "height": int(mean.shape[0]),
+        "render_seconds": round(seconds, 2), "loadavg": open("/proc/loadavg").read().split()[0]}
+
+
+def replicate_seeds(set_index, variant_index, k):
+    """Distinct seeds for every replicate of every variant of every set."""
+    return [batch_seed(REPLICATE_SEED + 64 * set_index + variant_index, i) for i in range(k)]
+
+
+def render_replicate_set(set_index, name, spec, scene_dir, out_root, spp=None):
+    """Render the K replicates of the scene and of each twin into out_root/NAME/; the manifest
+    entry (paths relative to the repo when out_root is in it)."""
+    spp = spp or spec["spp"]
+    scene_path = os.path.join(scene_dir, spec["scene"] + ".json")
+    with open(scene_path) as f:
+        scene_json = json.load(f)
+    out_dir = os.path.join(out_root, name)
+    os.makedirs(out_dir, exist_ok=True)
+    variants = [("correct", "none", None)] + list(spec["twins"])
+    entry = {"scene": os.path.relpath(scene_path, REPO), "scene_sha256": sha256(scene_path),
+             "spp": spp, "replicates": spec["replicates"], "variants": {}}
+    for v, (variant, change, edit) in enumerate(variants):
+        seeds = replicate_seeds(set_index, v, spec["replicates"])
+        with tempfile.TemporaryDirectory() as work:
+            path = scene_path
+            if edit is not None:
+                twin = json.loads(json.dumps(scene_json))
+                edit(twin)
+                path = os.path.join(work, "twin.json")
+                with open(path, "w") as f:
+                    json.dump(twin, f)
+            script = export_script(path)
+            entry["exporter_version"] = exporter_version_of(script)
+            t0 = time.time()
+            images = render_batches(script, spp, seeds, work)
+            seconds = time.time() - t0
+            remove_script(script)
+        files = []
+        for k, img in enumerate(images):
+            exr = os.path.join(out_dir, f"{variant}_{k}.exr")
+            write_exr(exr, [img[..., i] for i in range(3)], ["R", "G", "B"])
+            files.append({"exr": os.path.relpath(exr, REPO), "exr_sha256": sha256(exr)})
+        entry["width"], entry["height"] = int(images.shape[2]), int(images.shape[1])
+        entry["variants"][variant] = {
+            "change": change, "seeds": seeds, "files": files, "render_seconds": round(seconds, 2),
+            "loadavg": open("/proc/loadavg").read().split()[0]}
+        print(f"{name}/{variant}: {spec['replicates']} x {spp} spp in {seconds:.1f} s", flush=True)
+    return entry
+
+
 def main(names):
     import bpy
     os.makedirs(OUT, exist_ok=True)
     scene_dir = os.path.join(REPO, "data", "scenes")
     scenes = sorted(f[: -len(".json")] for f in os.listdir(scene_dir)
-                    if f.startswith("cycles_") and f.endswith(".json"))
+                    if f.startswith("cycles_") and f.endswith(".json")
+                    and not f.startswith(REPLICATE_PREFIX))
+    sets = list(REPLICATE_SETS)
     if names:
-        unknown = sorted(set(names) - set(scenes))
+        unknown = sorted(set(names) - set(scenes) - set(sets))
         if unknown:
-            sys.exit(f"render_refs.py: no data/scenes/{unknown[0]}.json")
-        scenes = names
+            sys.exit(f"render_refs.py: no data/scenes/{unknown[0]}.json and no replicate set "
+                     f"{unknown[0]} (sets: {', '.join(sets)})")
+        scenes = [n for n in names if n in scenes]
+        sets = [n for n in names if n in REPLICATE_SETS]
     manifest_path = os.path.join(OUT, "manifest.json")
     manifest = {"references": {}}
     if os.path.exists(manifest_path):
@@ -123,31 +239,18 @@ def main(names):
     manifest.update({
         "blender_version": bpy.app.version_string, "renderer": "Cycles CPU", "spp": SPP,
         "batches": BATCHES, "seeds": seeds, "threads": THREADS,
+        "sampling_pattern": "Blender's default, AUTOMATIC (the exporter does not set it)",
         "channels": "R,G,B = mean; R.var,G.var,B.var = variance of the mean (batch spread)",
         "film": "box filter 1 px, no denoising, no adaptive sampling, no clamping, max_bounces 0, "
                 "Standard view transform, exposure 0, float32 EXR"})
     for name in scenes:
-        scene_path = os.path.join(scene_dir, name + ".json")
-        script = export_script(scene_path)
-        with open(script) as f:
-            exporter_version = json.loads(f.read().split("r'''", 1)[1].split("'''", 1)[0])["exporter_version"]
-        t0 = time.time()
-        with tempfile.TemporaryDirectory() as work:
-            b = render_batches(script, SPP // BATCHES, seeds, work)
-        seconds = time.time() - t0
-        os.unlink(script)
-        mean = b.mean(axis=0)
-        var = b.var(axis=0, ddof=1) / BATCHES
-        exr = os.path.join(OUT, name + ".exr")
-        write_exr(exr, [mean[..., i] for i in range(3)] + [var[..., i] for i in range(3)],
-                  ["R", "G", "B", "R.var", "G.var", "B.var"])
-        manifest["exporter_version"] = exporter_version
-        manifest["references"][name] = {
-            "scene": "data/scenes/" + name + ".json", "scene_sha256": sha256(scene_path),
-            "exr": "data/cycles/" + name + ".exr", "exr_sha256": sha256(exr),
-            "width": int(mean.shape[1]), "height": int(mean.shape[0]),
-            "render_seconds": round(seconds, 2), "loadavg": open("/proc/loadavg").read().split()[0]}
-        print(f"{name}: {mean.shape[1]}x{mean.shape[0]} {SPP} spp in {seconds:.1f} s", flush=True)
+        version, manifest["references"][name] = render_reference(name, scene_dir, seeds)
+        manifest["exporter_version"] = version
+    replicates = manifest.setdefault("replicates", {})
+    for name in sets:
+        index = list(REPLICATE_SETS).index(name)
+        replicates[name] = render_replicate_set(index, name, REPLICATE_SETS[name], scene_dir,
+                                                os.path.join(OUT, "replicates"))
     tmp = manifest_path + ".tmp"
     with open(tmp, "w") as f:
         json.dump(manifest, f, indent=2, sort_keys=True)
