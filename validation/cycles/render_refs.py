@@ -177,6 +177,7 @@ def replicate_seeds(set_index, variant_index, k):
 def render_replicate_set(set_index, name, spec, scene_dir, out_root, spp=None):
     """Render the K replicates of the scene and of each twin into out_root/NAME/; the manifest
     entry (paths relative to the repo when out_root is in it)."""
+    import bpy
     spp = spp or spec["spp"]
     scene_path = os.path.join(scene_dir, spec["scene"] + ".json")
     with open(scene_path) as f:
@@ -185,7 +186,8 @@ def render_replicate_set(set_index, name, spec, scene_dir, out_root, spp=None):
     os.makedirs(out_dir, exist_ok=True)
     variants = [("correct", "none", None)] + list(spec["twins"])
     entry = {"scene": os.path.relpath(scene_path, REPO), "scene_sha256": sha256(scene_path),
-             "spp": spp, "replicates": spec["replicates"], "variants": {}}
+             "spp": spp, "replicates": spec["replicates"], "threads": THREADS,
+             "blender_version": bpy.app.version_string, "variants": {}}
     for v, (variant, change, edit) in enumerate(variants):
         seeds = replicate_seeds(set_index, v, spec["replicates"])
         with tempfile.TemporaryDirectory() as work:
@@ -236,13 +238,14 @@ def main(names):
         with open(manifest_path) as f:
             manifest = json.load(f)
     seeds = [batch_seed(SEED, k) for k in range(BATCHES)]
-    manifest.update({
-        "blender_version": bpy.app.version_string, "renderer": "Cycles CPU", "spp": SPP,
-        "batches": BATCHES, "seeds": seeds, "threads": THREADS,
-        "sampling_pattern": "Blender's default, AUTOMATIC (the exporter does not set it)",
-        "channels": "R,G,B = mean; R.var,G.var,B.var = variance of the mean (batch spread)",
-        "film": "box filter 1 px, no denoising, no adaptive sampling, no clamping, max_bounces 0, "
-                "Standard view transform, exposure 0, float32 EXR"})
+    if scenes:
+        manifest.update({
+            "blender_version": bpy.app.version_string, "renderer": "Cycles CPU", "spp": SPP,
+            "batches": BATCHES, "seeds": seeds, "threads": THREADS,
+            "sampling_pattern": "Blender's default, AUTOMATIC (the exporter does not set it)",
+            "channels": "R,G,B = mean; R.var,G.var,B.var = variance of the mean (batch spread)",
+            "film": "box filter 1 px, no denoising, no adaptive sampling, no clamping, max_bounces 0, "
+                    "Standard view transform, exposure 0, float32 EXR"})
     for name in scenes:
         version, manifest["references"][name] = render_reference(name, scene_dir, seeds)
         manifest["exporter_version"] = version
