@@ -11,11 +11,13 @@
 //!   at 128 spp they fail narrowly (2.6e-6, 1.2e-5): near the threshold
 //!   (`papers/cycles-conventions.md`, "Replicates").
 //! - `motion_triangle` (`cycles_motion_triangle`): the correct set **fails** through the shutter
-//!   curve direction (t = 17.2, p = 5.6e-7; every entry and the other directions pass). The same
+//!   curve direction (t = 16.8, p = 6.4e-7 at this test's oracle tolerance; 17.2, 5.6e-7 from the
+//!   CLI; every entry and the other directions pass). The same
 //!   mean S̄ = −0.30 at 256, 1024 and 4096 spp: a bias, not noise. It is Cycles' 256-entry
 //!   inverse-CDF shutter table, which never samples the first 3.0 % and the last 4.2 % of the
 //!   shutter and narrows the triangle law (variance −3.9 %); a simulation of the table reproduces
-//!   the probe's measured time CDF to 2e-4 (`papers/cycles-conventions.md`, difference 5).
+//!   the probe's measured time CDF to ≤ 3.5e-4 (`validation/cycles/probes.py shutter_table_model`,
+//!   `papers/cycles-conventions.md`, difference 5).
 
 use camsim::io::{read_exr, sha256_hex};
 use camsim::oracle::judge::JudgeOptions;
@@ -138,12 +140,11 @@ fn squeezed_polygon_correct_passes_and_near_threshold_twins_fail() {
     let judge = judge_for(set);
     let correct = judge.variant(set, "correct");
     assert!(correct.passed, "{}", summary(&correct));
-    let names: Vec<&str> = correct
-        .directions
-        .iter()
-        .map(|d| d.name.as_str())
-        .collect();
-    assert_eq!(names, ["aperture radius", "focus distance", "blade rotation"]);
+    let names: Vec<&str> = correct.directions.iter().map(|d| d.name.as_str()).collect();
+    assert_eq!(
+        names,
+        ["aperture radius", "focus distance", "blade rotation"]
+    );
     // Each direction's level: α/2 shared by 3 directions.
     let level = ALPHA / 2.0 / 3.0;
     for (variant, direction) in [

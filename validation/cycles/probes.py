@@ -3,7 +3,8 @@
 settles alone. Each builds a tiny scene directly in bpy, renders it and prints its numbers.
 
 Usage: validation/cycles/env.sh's venv:  .venv-cycles/bin/python validation/cycles/probes.py [NAME ...]
-Probes: emission_scale, one_sided, pixel_centre, shutter_tables, rolling_rows (default: all).
+Probes: emission_scale, one_sided, pixel_centre, shutter_tables, shutter_table_model, rolling_rows
+(default: all).
 """
 import math
 import os
@@ -214,8 +215,66 @@ def rolling_rows():
               f" mean {(row + 1) / 16 + 0.25:.4f})")
 
 
+def cycles_shutter_times(curve, u):
+    """Cycles 5.0's time for uniform u under a shutter curve drawn as a function on [0, 1]
+    (scene/camera.cpp, util/math_cdf.{h,cpp}, float32 as there): the 256-entry ramp read at
+    x·256 − 1, a CDF of 255 cells at x_i = i/254, inverted at (i + 1/2)/256 onto index/256,
+    then the kernel's linear lookup of the 256 entries (papers/cycles-conventions.md, difference 5)."""
+    f32, size = np.float32, 256
+    ramp = np.asarray(curve(np.arange(size) / (size - 1)), dtype=f32)
+
+    def evaluate(x):
+        x = f32(min(max(x, 0.0), 1.0)) * f32(size) - f32(1)
+        i = int(x)
+        frac = x - f32(i)
+        return (f32(1) - frac) * ramp[i] + frac * ramp[i + 1] if i < size - 1 else ramp[-1]
+
+    cells = size - 1
+    cdf = np.zeros(cells + 1, f32)
+    for i in range(cells):
+        cdf[i + 1] = cdf[i] + abs(evaluate(f32(i) / f32(cells - 1)))
+    cdf = (cdf * (f32(1) / cdf[cells])).astype(f32)
+    cdf[cells] = 1
+    table = np.zeros(size, f32)
+    for i in range(size):
+        x = (f32(i) + f32(0.5)) / f32(size)
+        index = int(np.searchsorted(cdf, x, side="right")) - 1
+        t = (x - cdf[index]) / (cdf[index + 1] - cdf[index]) if index < cells else 0.0
+        table[i] = (index + t) / size if index < cells else 1.0
+    x = np.asarray(u) * (size - 1)
+    i = np.minimum(x.astype(int), size - 1)
+    frac = x - i
+    return (1 - frac) * table[i] + frac * table[np.minimum(i + 1, size - 1)]
+
+
+def shutter_table_model():
+    """The triangle (peak 0.3) of cycles_motion_triangle: the swept edge's time CDF against
+    camsim's and against the replica of Cycles' table (cycles_shutter_times)."""
+    w, h, spp, a = 256, 4, 16384, 0.3
+    s = base(w, h, spp)
+    ob = emitter(s, [(-3, -2, 0), (0, -2, 0), (0, 2, 0), (-3, 2, 0)])
+    sweep(s, ob, (-0.9, 0, -1), (0.9, 0, -1))
+    curve(s, [(0, 0), (a, 1), (1, 0)])
+    m = render(s, "sweep_triangle_03")[:, :, 0].mean(0)
+    times = np.sort(cycles_shutter_times(lambda t: np.where(t < a, t / a, (1 - t) / (1 - a)),
+                                         (np.arange(1 << 21) + 0.5) / (1 << 21)))
+    camsim_cdf = lambda t: np.where(t < a, t * t / a, 1 - (1 - t) ** 2 / (1 - a))
+    replica_cdf = lambda t: np.searchsorted(times, t) / len(times)
+    worst = {"camsim": 0.0, "replica": 0.0}
+    for c in range(w):
+        xs = -1 + (c + (np.arange(64) + 0.5) / 64) * 2 / w
+        tau = np.clip((xs + 0.9) / 1.8, 0, 1)
+        for name, cdf in (("camsim", camsim_cdf), ("replica", replica_cdf)):
+            worst[name] = max(worst[name], abs(m[c] - (1 - cdf(tau)).mean()))
+    print(f"shutter_table_model: triangle peak {a}: max |CDF difference| vs camsim "
+          f"{worst['camsim']:.2e}, vs the replica of Cycles' table {worst['replica']:.2e}; replica "
+          f"support [{times[0]:.4f}, {times[-1]:.4f}], mean {times.mean():.5f} (camsim "
+          f"{(1 + a) / 3:.5f}), variance {times.var():.5f} (camsim {(1 - a + a * a) / 18:.5f})")
+
+
 PROBES = {"emission_scale": emission_scale, "one_sided": one_sided, "pixel_centre": pixel_centre,
-          "shutter_tables": shutter_tables, "rolling_rows": rolling_rows}
+          "shutter_tables": shutter_tables, "shutter_table_model": shutter_table_model,
+          "rolling_rows": rolling_rows}
 
 if __name__ == "__main__":
     print("Blender", bpy.app.version_string)

@@ -18,6 +18,8 @@ with their sha256, seeds and the twin's change under "replicates" in manifest.js
 
 Usage: validation/cycles/regenerate.sh [NAME ...]   (creates the venv, builds camsim, runs this)
        NAME is a reference (data/scenes/NAME.json) or a replicate set (REPLICATE_SETS); default all.
+       CYCLES_REPLICATE_OUT=DIR [CYCLES_REPLICATE_SPP=N] regenerate.sh SET: the set at N spp into
+       DIR (not data/, no manifest), for the spp ladder in papers/cycles-conventions.md.
 """
 import hashlib
 import json
@@ -249,6 +251,14 @@ def main(names):
     for name in scenes:
         version, manifest["references"][name] = render_reference(name, scene_dir, seeds)
         manifest["exporter_version"] = version
+    ladder_out = os.environ.get("CYCLES_REPLICATE_OUT")
+    if ladder_out:
+        # The spp ladder of papers/cycles-conventions.md: other spp, elsewhere, no manifest.
+        spp = int(os.environ.get("CYCLES_REPLICATE_SPP", "0")) or None
+        for name in sets:
+            index = list(REPLICATE_SETS).index(name)
+            render_replicate_set(index, name, REPLICATE_SETS[name], scene_dir, ladder_out, spp)
+        return
     replicates = manifest.setdefault("replicates", {})
     for name in sets:
         index = list(REPLICATE_SETS).index(name)
