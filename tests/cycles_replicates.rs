@@ -16,7 +16,7 @@
 //!   mean S̄ = −0.30 at 256, 1024 and 4096 spp: a bias, not noise. It is Cycles' 256-entry
 //!   inverse-CDF shutter table, which never samples the first 3.0 % and the last 4.2 % of the
 //!   shutter and narrows the triangle law (variance −3.9 %); a simulation of the table reproduces
-//!   the probe's measured time CDF to ≤ 3.5e-4 (`validation/cycles/probes.py shutter_table_model`,
+//!   the probe's measured time CDF to 3.5e-4 (`validation/cycles/probes.py shutter_table_model`,
 //!   `papers/cycles-conventions.md`, difference 5).
 
 use camsim::io::{read_exr, sha256_hex};
