@@ -66,8 +66,11 @@ pub struct CameraDesc {
     pub rolling: Option<RollingShutter>,
     /// Pose and orthonormal frame (lens centre, aim point, up hint; forward, right, image up).
     pub frame: CameraFrame,
-    /// cos⁴ natural vignetting.
+    /// cos⁴ natural vignetting (`camera.vignetting: true` or `{"natural": "cos4"}`).
     pub vignetting: bool,
+    /// Exact natural vignetting and lens-barrel rims (`camera.vignetting` as an object with
+    /// `natural: "exact"` or rims); `None` = neither.
+    pub vignetting_model: Option<crate::optics::Vignetting>,
     /// Lens distortion of the film mapping; `None` = none (a model with every coefficient 0 is
     /// stored as `None`).
     pub distortion: Option<Distortion>,
@@ -101,14 +104,14 @@ impl CameraDesc {
     }
     /// Shutter mid-time, seconds (0 without a shutter).
     #[must_use]
-    pub fn shutter_mid_s(&self) -> f64 {
+    pub(crate) fn shutter_mid_s(&self) -> f64 {
         self.shutter
             .as_ref()
             .map_or(0.0, |s| 0.5 * (s.open_s() + s.close_s()))
     }
     /// Shutter `(open_s, close_s)`, seconds; `(0, 0)` without a shutter (an instant at t = 0).
     #[must_use]
-    pub fn shutter_interval_s(&self) -> (f64, f64) {
+    pub(crate) fn shutter_interval_s(&self) -> (f64, f64) {
         self.shutter
             .as_ref()
             .map_or((0.0, 0.0), |s| (s.open_s(), s.close_s()))

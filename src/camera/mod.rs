@@ -31,11 +31,12 @@ mod desc;
 mod frame;
 mod real_lens;
 mod remap;
+mod vignette;
 
 pub use desc::{CameraDesc, Sensor};
-pub use frame::{CameraFrame, CameraFrameError, MIN_UP_SINE};
+pub use frame::{CameraFrame, CameraFrameError};
 pub use real_lens::RealLens;
-pub use remap::SampleRays;
+pub(crate) use remap::SampleRays;
 
 use crate::optics::{FocusSurface, ThinLens};
 use crate::sampling::aperture::{Aperture, ShapeSpec};
@@ -115,7 +116,7 @@ fn cos_sin_quarter_pi(t: f32) -> (f32, f32) {
 /// The image row (0 = top) that contains film height `film_y_px`; negative heights give row 0.
 #[must_use]
 #[inline]
-pub fn film_row(film_y_px: f64) -> u32 {
+pub(crate) fn film_row(film_y_px: f64) -> u32 {
     // `as` saturates: NaN and negatives give 0, huge values u32::MAX (clamped by the caller).
     film_y_px.floor() as u32
 }
@@ -309,7 +310,7 @@ impl Camera {
 
     /// cos⁴ of the chief ray's angle to the axis at film point `film_px`.
     #[must_use]
-    pub fn cos4(&self, film_px: DVec2) -> f64 {
+    pub(crate) fn cos4(&self, film_px: DVec2) -> f64 {
         let q = self.film_point_camera(film_px);
         (q.z / q.length()).powi(4)
     }
@@ -333,6 +334,7 @@ impl Camera {
         } else {
             1.0
         };
+        let weight = self.vignetted_weight(weight, p, l);
         RayD {
             origin: self.desc.frame.position_m() + self.world_from_camera_dir(lens_cam),
             direction: dir,
@@ -381,6 +383,15 @@ impl Camera {
                 lens_u.as_dvec2(),
                 f64::from(time_u),
             );
+            return Ray {
+                origin: r.origin.as_vec3().into(),
+                direction: r.direction.as_vec3().into(),
+                time_s: r.time_s as f32,
+                weight: r.weight as f32,
+            };
+        }
+        if self.has_vignetting_model() {
+            let r = self.generate_ray_f64(film_px.as_dvec2(), lens_u.as_dvec2(), f64::from(time_u));
             return Ray {
                 origin: r.origin.as_vec3().into(),
                 direction: r.direction.as_vec3().into(),

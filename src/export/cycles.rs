@@ -1,5 +1,5 @@
 //! Blender/Cycles export: the complete scene as a description in Blender's terms
-//! ([`BlenderScene`], `--format json`) and as a Python script that builds it in
+//! (`BlenderScene`, `--format json`) and as a Python script that builds it in
 //! `bpy.context.scene` (`--format bpy`). Verified against Blender 5.0.1 renders stored in
 //! `data/cycles/`; every mapping below is a row of [`super::conventions::CYCLES_CONVENTIONS`] and
 //! of `papers/cycles-conventions.md`.
@@ -19,8 +19,8 @@
 //!   with black on back faces (Geometry › Backfacing): one-sided like camsim. World: Background
 //!   colour = camsim background, strength 1.
 //! - **Geometry.** Rectangles are exact quads (`c ± u ± v`, winding so the normal is
-//!   `normalize(u × v)`); disks are area-preserving regular polygons of [`DISK_SEGMENTS`] sides
-//!   (boundary within [`DISK_RADIAL_ERROR`]·r of the circle); spheres are Cycles point-cloud points,
+//!   `normalize(u × v)`); disks are area-preserving regular polygons of `DISK_SEGMENTS` sides
+//!   (boundary within `DISK_RADIAL_ERROR`·r of the circle); spheres are Cycles point-cloud points,
 //!   exact ray-traced spheres.
 //! - **Time.** Cycles' shutter opens at the frame (`motion_blur_position = START`) and lasts
 //!   `motion_blur_shutter = 1` frame; camsim time `t(τ) = t_start + τ·T` for Cycles' normalised time
@@ -40,18 +40,19 @@ use glam::DVec3;
 use serde::Serialize;
 
 /// The Blender version the exporter's mapping was verified with.
-pub const BLENDER_VERSION: &str = "5.0.1";
+pub(crate) const BLENDER_VERSION: &str = "5.0.1";
 
 /// Sides of the regular polygon that stands for a disk.
-pub const DISK_SEGMENTS: u32 = 1024;
+pub(crate) const DISK_SEGMENTS: u32 = 1024;
 
 /// Largest radial distance, as a fraction of the radius, between the disk's area-preserving
 /// polygon and the circle: `max(ρ − 1, 1 − ρ·cos(π/N))` with `ρ` the polygon's circumradius
 /// over r (see [`disk_polygon_radius`]); about 3.1e-6 for N = 1024.
-pub const DISK_RADIAL_ERROR: f64 = 3.2e-6;
+#[cfg(test)]
+pub(crate) const DISK_RADIAL_ERROR: f64 = 3.2e-6;
 
 /// The Python that instantiates a [`BlenderScene`] (`build(d)`).
-pub const BUILDER_PY: &str = include_str!("cycles_builder.py");
+pub(crate) const BUILDER_PY: &str = include_str!("cycles_builder.py");
 
 /// Cycles' seed is a non-negative 32-bit int; camsim's u64 seed is reduced modulo 2³¹.
 const SEED_MODULUS: u64 = 1 << 31;
@@ -62,11 +63,11 @@ const CLIP_END_M: f64 = 1e9;
 
 /// Render and film settings.
 #[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct RenderOut {
+pub(crate) struct RenderOut {
     /// Image width, px.
-    pub resolution_x: u32,
+    pub(crate) resolution_x: u32,
     /// Image height, px.
-    pub resolution_y: u32,
+    pub(crate) resolution_y: u32,
     /// `render.spp`.
     pub samples: u32,
     /// `render.seed mod 2³¹`.
@@ -76,13 +77,13 @@ pub struct RenderOut {
     /// Filter width, px (1).
     pub filter_width_px: f64,
     /// 0: camera rays see emission only (camsim's emission-only scenes).
-    pub max_bounces: u32,
+    pub(crate) max_bounces: u32,
     /// `"Standard"`: no tone curve (EXR values are scene-linear anyway).
-    pub view_transform: &'static str,
+    pub(crate) view_transform: &'static str,
     /// View exposure, stops (0).
-    pub exposure_stops: f64,
+    pub(crate) exposure_stops: f64,
     /// `"32"`: float32 OpenEXR.
-    pub color_depth: &'static str,
+    pub(crate) color_depth: &'static str,
 }
 
 /// Camera data and pose.
@@ -93,13 +94,13 @@ pub struct CameraOut {
     /// Sensor width, mm.
     pub sensor_width_mm: f64,
     /// Unused under HORIZONTAL fit; written as `sensor_width·H/W` for completeness.
-    pub sensor_height_mm: f64,
+    pub(crate) sensor_height_mm: f64,
     /// The framing distance d, mm.
     pub lens_mm: f64,
     /// Near clip, metres (1e-6: camsim does not clip).
-    pub clip_start_m: f64,
+    pub(crate) clip_start_m: f64,
     /// Far clip, metres (1e9).
-    pub clip_end_m: f64,
+    pub(crate) clip_end_m: f64,
     /// Depth of field on.
     pub use_dof: bool,
     /// Focus distance S1, metres.
@@ -107,11 +108,11 @@ pub struct CameraOut {
     /// `d/A`, so that Cycles' radius `lens/(2·fstop)` is A/2.
     pub aperture_fstop: f64,
     /// camsim's f-number `f/A`, for reference (not applied).
-    pub f_number_camsim: f64,
+    pub(crate) f_number_camsim: f64,
     /// Blade count n, 0 for a circle.
     pub aperture_blades: u32,
     /// `rotation − π/n` (0 for a circle), radians.
-    pub aperture_rotation_rad: f64,
+    pub(crate) aperture_rotation_rad: f64,
     /// camsim's squeeze.
     pub aperture_ratio: f64,
     /// Row-major 4×4 `matrix_world` in Blender's Z-up coordinates.
@@ -120,7 +121,7 @@ pub struct CameraOut {
 
 /// Cycles' rolling shutter.
 #[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct RollingOut {
+pub(crate) struct RollingOut {
     /// `"TOP"`: rows exposed from the top of the image down (the only type Cycles has).
     #[serde(rename = "type")]
     pub kind: &'static str,
@@ -130,7 +131,7 @@ pub struct RollingOut {
 
 /// Motion blur: the shutter in frames and camsim's clock.
 #[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct MotionOut {
+pub(crate) struct MotionOut {
     /// The frame at which Cycles' shutter opens (τ = 0).
     pub frame_start: i32,
     /// Always 1: τ = 1 is `frame_start + 1`.
@@ -150,7 +151,7 @@ pub struct MotionOut {
 /// What an object looks like in Blender.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 #[serde(tag = "kind", rename_all = "lowercase")]
-pub enum GeometryOut {
+pub(crate) enum GeometryOut {
     /// A mesh with vertices relative to the object's location.
     Mesh {
         /// Vertices, metres, Blender axes.
@@ -181,7 +182,7 @@ pub enum GeometryOut {
 /// Emitted radiance.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 #[serde(rename_all = "lowercase")]
-pub enum EmissionOut {
+pub(crate) enum EmissionOut {
     /// Constant radiance, W·sr⁻¹·m⁻² per channel.
     Rgb([f64; 3]),
     /// Cell `(floor(p·s_axis/size), floor(p·t_axis/size))` of the object-space point p; color0
@@ -202,11 +203,11 @@ pub enum EmissionOut {
 
 /// One object.
 #[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct ObjectOut {
+pub(crate) struct ObjectOut {
     /// Blender object name (`camsim_object_<i>`).
     pub name: String,
     /// Where it came from in the camsim scene (`objects[3]`).
-    pub json_path: String,
+    pub(crate) json_path: String,
     /// Its geometry.
     pub geometry: GeometryOut,
     /// Location at τ = 0 (Blender coordinates, metres).
@@ -219,10 +220,10 @@ pub struct ObjectOut {
 
 /// The complete scene in Blender's terms (`--format json`).
 #[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct BlenderScene {
+pub(crate) struct BlenderScene {
     /// [`EXPORTER_VERSION`].
     pub exporter_version: &'static str,
-    /// [`BLENDER_VERSION`].
+    /// `BLENDER_VERSION`.
     pub blender_version: &'static str,
     /// The scene file it came from.
     pub source: String,
@@ -247,7 +248,7 @@ fn unsupported(path: impl Into<String>, what: impl Into<String>) -> ExportError 
 
 /// camsim world → Blender world.
 #[must_use]
-pub fn to_blender(p: DVec3) -> DVec3 {
+pub(crate) fn to_blender(p: DVec3) -> DVec3 {
     DVec3::new(p.x, -p.z, p.y)
 }
 
@@ -257,7 +258,7 @@ fn arr(p: DVec3) -> [f64; 3] {
 
 /// `matrix_world` of the Blender camera, row-major, Blender coordinates.
 #[must_use]
-pub fn camera_matrix_world(
+pub(crate) fn camera_matrix_world(
     right: DVec3,
     image_up: DVec3,
     forward: DVec3,
@@ -280,23 +281,23 @@ pub fn camera_matrix_world(
 /// Cycles' `aperture_rotation` for camsim's vertex-0 angle `rotation_rad` of an n-gon:
 /// `rotation − π/n`, wrapped into `[0, 2π/n)` (an n-gon is symmetric under 2π/n).
 #[must_use]
-pub fn cycles_blade_rotation_rad(rotation_rad: f64, blades: u32) -> f64 {
+pub(crate) fn cycles_blade_rotation_rad(rotation_rad: f64, blades: u32) -> f64 {
     let step = std::f64::consts::TAU / f64::from(blades);
     (rotation_rad - 0.5 * step).rem_euclid(step)
 }
 
 /// Circumradius over r of the regular N-gon with the disk's area: `sqrt(2π/(N·sin(2π/N)))`.
 #[must_use]
-pub fn disk_polygon_radius(segments: u32) -> f64 {
+pub(crate) fn disk_polygon_radius(segments: u32) -> f64 {
     let a = std::f64::consts::TAU / f64::from(segments);
     (a / a.sin()).sqrt()
 }
 
 /// Blender's largest `aperture_blades`.
-pub const MAX_BLADES: u32 = 16;
+pub(crate) const MAX_BLADES: u32 = 16;
 
 /// The camera in Blender's terms. Refuses, with the JSON path, a focal sphere, vignetting,
-/// rounded or arbitrary convex apertures and more than [`MAX_BLADES`] blades.
+/// rounded or arbitrary convex apertures and more than `MAX_BLADES` blades.
 ///
 /// Blender requires `sensor_width` and `lens` ≥ 1 mm; both are scaled by the same factor when
 /// needed (the angle of view and, through `aperture_fstop = lens/A`, the lens radius are kept).
@@ -313,10 +314,10 @@ pub fn camera(c: &CameraDesc) -> Result<CameraOut, ExportError> {
             "a focal sphere (Cycles focuses on a plane)",
         ));
     }
-    if c.vignetting {
+    if c.vignetting || c.vignetting_model.is_some() {
         return Err(unsupported(
             "camera.vignetting",
-            "cos⁴ vignetting (Cycles weights every camera ray by 1)",
+            "vignetting: cos⁴, exact or lens-barrel rims (Cycles weights every camera ray by 1)",
         ));
     }
     let (blades, rotation) = match c.aperture.spec().shape {
@@ -367,7 +368,7 @@ pub fn camera(c: &CameraDesc) -> Result<CameraOut, ExportError> {
 
 /// The camsim curve as CurveMapping points (piecewise linear, max 1).
 #[must_use]
-pub fn curve_points(curve: &ShutterCurve) -> Vec<[f64; 2]> {
+pub(crate) fn curve_points(curve: &ShutterCurve) -> Vec<[f64; 2]> {
     let pts: Vec<[f64; 2]> = match curve {
         ShutterCurve::Box => vec![[0.0, 1.0], [1.0, 1.0]],
         ShutterCurve::Triangle(t) => {
@@ -610,7 +611,7 @@ fn objects_out(scene: &Scene, motion: Option<&MotionOut>) -> Result<Vec<ObjectOu
 
 /// Map a validated scene. Anything Cycles cannot express is an [`ExportError::Unsupported`]
 /// naming its JSON path.
-pub fn blender_scene(scene: &Scene, source: &str) -> Result<BlenderScene, ExportError> {
+pub(crate) fn blender_scene(scene: &Scene, source: &str) -> Result<BlenderScene, ExportError> {
     let camera = camera(&scene.camera)?;
     let motion = motion_out(scene)?;
     let objects = objects_out(scene, motion.as_ref())?;
@@ -644,7 +645,7 @@ fn json_err(e: serde_json::Error) -> ExportError {
     }
 }
 
-/// `--format json`: the [`BlenderScene`] as pretty JSON.
+/// `--format json`: the `BlenderScene` as pretty JSON.
 pub fn export_json(scene: &Scene, source: &str) -> Result<String, ExportError> {
     serde_json::to_string_pretty(&blender_scene(scene, source)?)
         .map(|s| s + "\n")
@@ -674,3 +675,7 @@ pub fn export_bpy(scene: &Scene, source: &str) -> Result<String, ExportError> {
         builder = BUILDER_PY,
     ))
 }
+
+#[cfg(test)]
+#[path = "cycles_tests.rs"]
+mod tests;

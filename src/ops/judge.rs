@@ -97,7 +97,7 @@ pub struct JudgeModel {
     pub rays: &'static str,
     /// The relative tolerance the oracle was integrated to.
     pub oracle_tolerance: f64,
-    /// The oracle's error over the judge's target at `spp` ([`resolution_ratio`]; ≤ 1 unless a
+    /// The oracle's error over the judge's target at `spp` (`resolution_ratio`; ≤ 1 unless a
     /// coarser precomputed oracle was given).
     pub oracle_resolution: f64,
     /// Pixels whose oracle error is the quadrature's estimate, not a proven bound
@@ -122,7 +122,7 @@ pub struct ImageCheck {
     pub noise_mismatch: Option<NoiseScaleMismatch>,
     /// The fitted CoC scale when it means something (fit on, identifiable, no noise mismatch):
     /// 1.05 reads "your CoC is 5 % too large".
-    pub coc_scale: Option<f64>,
+    pub(crate) coc_scale: Option<f64>,
 }
 
 /// The result of [`CheckReplicates`].

@@ -62,7 +62,7 @@ impl RayPrecision {
 
     /// The angular error allowed, radians.
     #[must_use]
-    pub fn angle_rad(self) -> f64 {
+    pub(crate) fn angle_rad(self) -> f64 {
         match self {
             RayPrecision::F32 => super::image::REACH_DILATION_RAD,
             RayPrecision::F64 => 2f64.powi(-50),
@@ -327,6 +327,18 @@ fn judge_entry(
     x: f64,
     v: f64,
 ) -> EntryResult {
+    super::binomial_tail::sharing_tails(|| judge_entry_tails(values, probs, slack, n, x, v))
+}
+
+/// [`judge_entry`]'s tails: two of each pushed law, which share most binomial tails.
+fn judge_entry_tails(
+    values: &[f64],
+    probs: &[f64],
+    slack: EntrySlack,
+    n: u32,
+    x: f64,
+    v: f64,
+) -> EntryResult {
     let (e, delta) = (slack.law_tv, slack.value);
     let refused = EntryResult {
         p: 0.0,
@@ -477,10 +489,10 @@ pub fn check_image_with(expected: &ExpectedImage, image: &[[f64; 3]], o: &JudgeO
 /// The oracle's resolution target at `N` spp: its error in an entry's mean at most this share of
 /// the entry's standard error `√(Var X/N)`, so that it moves no p-value noticeably
 /// (`papers/rounding-model.md` §4).
-pub const ORACLE_RESOLUTION: f64 = 1e-3;
+pub(crate) const ORACLE_RESOLUTION: f64 = 1e-3;
 
 /// The tightest relative tolerance the judge integrates to on its own.
-pub const TIGHTEST_TOLERANCE: f64 = 1e-11;
+pub(crate) const TIGHTEST_TOLERANCE: f64 = 1e-11;
 
 /// The oracle could not be integrated finely enough for the judge.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -490,7 +502,7 @@ pub const TIGHTEST_TOLERANCE: f64 = 1e-11;
 pub struct ResolutionError {
     /// The tolerance reached.
     pub tolerance: f64,
-    /// [`resolution_ratio`] there (> 1).
+    /// `resolution_ratio` there (> 1).
     pub ratio: f64,
     /// Samples per pixel judged.
     pub spp: u32,
@@ -507,7 +519,7 @@ const STEP_FLOOR: f64 = 1e-2;
 /// their standard error is far below one step: there `e` moves a tail of the N-sample law by at
 /// most `N·e` (total variation of a product), and the ratio ≤ 1 says `N·e` ≤ 1e-5.
 #[must_use]
-pub fn resolution_ratio(expected: &ExpectedImage, spp: u32) -> f64 {
+pub(crate) fn resolution_ratio(expected: &ExpectedImage, spp: u32) -> f64 {
     let n = f64::from(spp.max(1));
     (0..expected.mean.len())
         .map(|i| {
@@ -532,7 +544,7 @@ pub fn resolution_ratio(expected: &ExpectedImage, spp: u32) -> f64 {
 }
 
 /// Integrate the oracle for judging an `spp`-spp image: from `start_tolerance` (the loosest the
-/// caller allows), tightened until [`resolution_ratio`] ≤ 1, down to [`TIGHTEST_TOLERANCE`]. So the
+/// caller allows), tightened until `resolution_ratio` ≤ 1, down to `TIGHTEST_TOLERANCE`. So the
 /// verdict does not depend on the starting tolerance, only the work does.
 ///
 /// Static pixels under a plane focus (polygon or elliptical aperture), and pixels whose one

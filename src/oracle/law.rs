@@ -13,20 +13,20 @@
 //! - three or more: condition on the count `m ~ Binomial(N, q)` of the rarest value and recurse
 //!   on the rest (exact, truncated where the binomial mass is below 1e-60, the dropped mass added
 //!   to the tail so the result stays an upper bound), while the work stays below
-//!   [`EXACT_BUDGET`] binomial tails;
+//!   `EXACT_BUDGET` binomial tails;
 //! - beyond that budget, the least of three upper bounds: Berry–Esseen at the mean, Chernoff
 //!   `e^{−N·I(x̄)}`, and Chernoff times a Berry–Esseen bound on the tilted sum (Shevtsova's
-//!   constant [`BERRY_ESSEEN_C`]). The non-strict event is bounded, which also covers the strict
+//!   constant `BERRY_ESSEEN_C`). The non-strict event is bounded, which also covers the strict
 //!   one, so the lattice needs no correction.
 //!
 //! Comparisons of `S` with a threshold treat values within [`LATTICE_FUZZ`] (relative to
 //! `N·max|v|`) as equal, so that a threshold computed in floating point on a lattice point is
 //! not mistaken for a point just beside it.
 
-use statrs::function::beta::beta_reg;
+use super::binomial_tail::BinomialTails;
 
 /// Work limit (number of binomial tails) of the exact recursion for three or more values.
-pub const EXACT_BUDGET: f64 = 2e4;
+pub(crate) const EXACT_BUDGET: f64 = 2e4;
 
 /// Relative fuzz of threshold comparisons on the lattice of sums.
 pub const LATTICE_FUZZ: f64 = 1e-11;
@@ -134,13 +134,13 @@ impl FiniteLaw {
     /// support lies in `self.values() ∪ support`: mass `e` taken from the lowest values and
     /// given to the highest of them.
     #[must_use]
-    pub fn pushed_up(&self, e: f64, support: &[f64]) -> Self {
+    pub(crate) fn pushed_up(&self, e: f64, support: &[f64]) -> Self {
         self.pushed(e, support, true)
     }
 
     /// The stochastically smallest such law (mass moved from the highest values to the lowest).
     #[must_use]
-    pub fn pushed_down(&self, e: f64, support: &[f64]) -> Self {
+    pub(crate) fn pushed_down(&self, e: f64, support: &[f64]) -> Self {
         self.pushed(e, support, false)
     }
 
@@ -208,8 +208,10 @@ impl FiniteLaw {
     }
 }
 
-/// `P(B ≥ k)` for `B ~ Binomial(n, p)`: `I_p(k, n − k + 1)`.
-fn binomial_at_least(n: u32, k: i64, p: f64) -> f64 {
+/// `P(B ≥ k)` for `B ~ Binomial(n, p)`: `I_p(k, n − k + 1)`, statrs's `beta_reg` bitwise
+/// ([`BinomialTails`]), `tails` being those of `p`.
+fn binomial_at_least(n: u32, k: i64, tails: &BinomialTails) -> f64 {
+    let p = tails.p();
     if k <= 0 {
         return 1.0;
     }
@@ -219,8 +221,27 @@ fn binomial_at_least(n: u32, k: i64, p: f64) -> f64 {
     if p >= 1.0 {
         return 1.0;
     }
-    let k = k as f64;
-    beta_reg(k, f64::from(n) - k + 1.0, p).clamp(0.0, 1.0)
+    tails.at_least(n, k as u32).clamp(0.0, 1.0)
+}
+
+/// `P(S ≥ s)` (`> s` when strict) for a two-value law `values` whose upper value has the
+/// binomial tails `tails`.
+fn two_value_upper(
+    values: &[f64],
+    tails: &BinomialTails,
+    n: u32,
+    s: f64,
+    strict: bool,
+    fuzz: f64,
+) -> f64 {
+    let k = threshold_count(
+        f64::from(n) * values[0],
+        values[1] - values[0],
+        s,
+        strict,
+        fuzz,
+    );
+    binomial_at_least(n, k, tails)
 }
 
 /// `ln P(B = m)` for `B ~ Binomial(n, p)` (with `ln q = ln(1 − p)` passed in, accurate for small p).
@@ -349,12 +370,12 @@ impl Tail {
 
 /// Shevtsova's (2011) Berry–Esseen constant for i.i.d. summands:
 /// `sup_x |P(S ≤ x) − Φ((x − Nμ)/(σ√N))| ≤ C·ρ/(σ³√N)`, `ρ = E|X − μ|³`.
-pub const BERRY_ESSEEN_C: f64 = 0.4748;
+pub(crate) const BERRY_ESSEEN_C: f64 = 0.4748;
 
 /// Rounding margin (relative, absolute) added to the exact tails: their regularised incomplete
 /// beta functions and sums of binomial terms are accurate to about 1e-16 absolute, measured up to
 /// 1e-16 below an independent exact computation (`tests/oracle_tails.rs`).
-pub const EXACT_ROUNDING: (f64, f64) = (1e-12, 1e-15);
+pub(crate) const EXACT_ROUNDING: (f64, f64) = (1e-12, 1e-15);
 
 /// Relative margin added to every bound for floating-point rounding in its evaluation (the terms
 /// are sums of at most a few dozen rounded operations, each off by 2⁻⁵³).
@@ -391,16 +412,7 @@ fn exact_upper(values: &[f64], probs: &[f64], n: u32, s: f64, strict: bool, fuzz
                 total >= s - fuzz
             }))
         }
-        2 => {
-            let k = threshold_count(
-                f64::from(n) * values[0],
-                values[1] - values[0],
-                s,
-                strict,
-                fuzz,
-            );
-            binomial_at_least(n, k, probs[1])
-        }
+        2 => two_value_upper(values, &BinomialTails::new(probs[1]), n, s, strict, fuzz),
         _ => conditioned_tail(values, probs, n, s, strict, fuzz),
     }
 }
@@ -560,26 +572,32 @@ fn conditioned_tail(values: &[f64], probs: &[f64], n: u32, s: f64, strict: bool,
         .collect();
     let (ln_p, ln_q) = (q.ln(), rest_mass.ln());
     let mode = ((f64::from(n) + 1.0) * q).floor().min(f64::from(n)) as u32;
+    // Two values left: their binomial's logarithms once for the whole walk.
+    let rest_tails = (rest_v.len() == 2).then(|| BinomialTails::new(rest_p[1]));
+    let rest_upper = |m: u32| -> f64 {
+        let (n_rest, s_rest) = (n - m, s - f64::from(m) * values[j]);
+        match &rest_tails {
+            Some(t) if n_rest > 0 => two_value_upper(&rest_v, t, n_rest, s_rest, strict, fuzz),
+            _ => exact_upper(&rest_v, &rest_p, n_rest, s_rest, strict, fuzz),
+        }
+    };
     let mut total = 0.0;
-    let term = |m: u32| -> (f64, f64) {
+    // Adds the term of count `m` and returns its weight. The term is `w·tail` with
+    // `0 ≤ tail ≤ 1`, so `fl(w·tail) ≤ w`, and rounding is monotone: where `total + w` rounds to
+    // `total`, so does `total + w·tail`, and the tail need not be computed (bitwise the same sum).
+    let add = |m: u32, total: &mut f64| -> f64 {
         let w = ln_binomial_pmf(n, m, ln_p, ln_q).exp();
-        let tail = exact_upper(
-            &rest_v,
-            &rest_p,
-            n - m,
-            s - f64::from(m) * values[j],
-            strict,
-            fuzz,
-        );
-        (w, w * tail)
+        if *total + w != *total {
+            *total += w * rest_upper(m);
+        }
+        w
     };
     // The pmf is unimodal: walk out from the mode and stop once the remaining mass is negligible
     // (bounded by pmf × count of remaining terms); that bound is added, keeping an upper bound.
     const NEGLIGIBLE: f64 = 1e-60;
     let mut m = mode;
     loop {
-        let (w, t) = term(m);
-        total += t;
+        let w = add(m, &mut total);
         if w * f64::from(n - m + 1) < NEGLIGIBLE || m == n {
             if m < n {
                 total += w * f64::from(n - m);
@@ -591,8 +609,7 @@ fn conditioned_tail(values: &[f64], probs: &[f64], n: u32, s: f64, strict: bool,
     if mode > 0 {
         let mut m = mode - 1;
         loop {
-            let (w, t) = term(m);
-            total += t;
+            let w = add(m, &mut total);
             if w * f64::from(m + 1) < NEGLIGIBLE || m == 0 {
                 if m > 0 {
                     total += w * f64::from(m);
@@ -690,6 +707,78 @@ mod tests {
         ] {
             let want = statrs::function::factorial::ln_binomial(u64::from(n), u64::from(m));
             assert_eq!(ln_binomial(n, m).to_bits(), want.to_bits(), "C({n}, {m})");
+        }
+    }
+
+    #[test]
+    fn shared_and_skipped_tails_are_bitwise_the_plain_ones() {
+        // The judge's pattern: P(S ≥ s − δ) and P(S > s + δ) of one three-value law, inside
+        // `sharing_tails`, against statrs's incomplete beta summed over every count with no skip.
+        let law = FiniteLaw::new([(0.05, 0.55), (0.3, 0.3), (0.9, 0.15)]).unwrap();
+        let (values, probs, n) = (law.values(), law.probs(), 1024u32);
+        let plain = |s: f64, strict: bool| -> f64 {
+            let fuzz = LATTICE_FUZZ * (f64::from(n) * 0.9);
+            let (q, rest) = (probs[2], probs[0] + probs[1]);
+            let (ln_p, ln_q) = (q.ln(), rest.ln());
+            let mode = ((f64::from(n) + 1.0) * q).floor() as u32;
+            let term = |m: u32| {
+                let w = ln_binomial_pmf(n, m, ln_p, ln_q).exp();
+                let base = f64::from(n - m) * values[0];
+                let k = threshold_count(
+                    base,
+                    values[1] - values[0],
+                    s - f64::from(m) * values[2],
+                    strict,
+                    fuzz,
+                );
+                let p1 = probs[1] / rest;
+                let t = if k <= 0 {
+                    1.0
+                } else if k > i64::from(n - m) {
+                    0.0
+                } else {
+                    let k = k as f64;
+                    statrs::function::beta::beta_reg(k, f64::from(n - m) - k + 1.0, p1)
+                        .clamp(0.0, 1.0)
+                };
+                (w, w * t)
+            };
+            let mut total = 0.0;
+            let mut m = mode;
+            loop {
+                let (w, t) = term(m);
+                total += t;
+                if w * f64::from(n - m + 1) < 1e-60 || m == n {
+                    total += w * f64::from(n - m);
+                    break;
+                }
+                m += 1;
+            }
+            let mut m = mode - 1;
+            loop {
+                let (w, t) = term(m);
+                total += t;
+                if w * f64::from(m + 1) < 1e-60 || m == 0 {
+                    if m > 0 {
+                        total += w * f64::from(m);
+                    }
+                    break;
+                }
+                m -= 1;
+            }
+            Tail::exact(ExactTail::Counts, total.clamp(0.0, 1.0)).p
+        };
+        for mean in [0.12, 0.2, 0.2315, 0.3, 0.45] {
+            let s = f64::from(n) * mean;
+            let (lo, hi) = (s - 1e-4, s + 1e-4);
+            let (a, b) = super::super::binomial_tail::sharing_tails(|| {
+                (
+                    law.sum_upper_tail(n, lo, false).p,
+                    law.sum_upper_tail(n, hi, true).p,
+                )
+            });
+            assert_eq!(a.to_bits(), plain(lo, false).to_bits(), "mean {mean}");
+            assert_eq!(b.to_bits(), plain(hi, true).to_bits(), "mean {mean}");
         }
     }
 

@@ -16,23 +16,26 @@
 //! - [`mod@judge`]: an image against exact expectations; [`pair`]: two renders against each other;
 //!   [`replicates`]: K independent renders with any unbiased sampler (QMC included).
 
-pub mod bounded;
+pub(crate) mod binomial_tail;
+pub(crate) mod bounded;
 pub mod convert;
 pub mod diagnose;
+mod estimate_census;
 pub mod file;
 pub mod image;
 pub mod judge;
 pub mod law;
 pub mod layered;
-pub mod lens_cells;
+pub(crate) mod lens_cells;
 pub mod montecarlo;
 pub(crate) mod motion_cells;
-pub mod noise_scale;
+pub(crate) mod noise_scale;
 pub mod pair;
 pub mod profiles;
 pub mod replicates;
 pub mod rounding;
 pub mod sequential;
+pub(crate) mod sweep_events;
 
 pub use convert::{NotLayered, layered_channels_from_scene, layered_from_scene};
 pub use image::{ErrorKind, ExpectedImage, Shortcuts, integrate_image, integrate_image_with};
@@ -44,7 +47,8 @@ pub use layered::{
     Footprint, Layer, LayerEmission, LayeredCamera, LayeredScene, Outcomes, TimeDensity,
 };
 pub use pair::{PairVerdict, RenderPair};
+pub(crate) use replicates::camera_alternatives;
 pub use replicates::{
-    Direction, MIN_DIRECTION_SPP, ReplicateError, ReplicateVerdict, camera_alternatives,
-    camera_directions, check_replicates,
+    Direction, MIN_DIRECTION_SPP, ReplicateError, ReplicateVerdict, camera_directions,
+    check_replicates,
 };

@@ -22,7 +22,7 @@ pub(crate) mod primitives;
 mod profile;
 mod progress;
 pub mod sampler;
-pub mod sdf;
+pub(crate) mod sdf;
 
 use crate::camera::{Camera, SampleRays};
 pub use crate::image::{Image, ImageMeta};
@@ -105,9 +105,9 @@ impl Simd {
 
 /// The environment variable that caps [`Simd::Auto`]: `avx2` (8 lanes), `baseline` (4), or
 /// `auto` / empty / unset (no cap).
-pub const SIMD_ENV: &str = "CAMSIM_SIMD";
+pub(crate) const SIMD_ENV: &str = "CAMSIM_SIMD";
 
-/// The lane cap [`SIMD_ENV`] sets: `Ok(None)` for no cap, an error naming the variable and its
+/// The lane cap `SIMD_ENV` sets: `Ok(None)` for no cap, an error naming the variable and its
 /// allowed values for anything else (so that a misspelt `CAMSIM_SIMD=avx` is not silently the
 /// widest path).
 pub fn simd_env_cap() -> Result<Option<usize>, String> {
@@ -244,6 +244,11 @@ fn render_pixel(job: &PixelJob, x: u32, y: u32) -> PixelOut {
             continue;
         }
         let ray = cam.generate_ray(film, lens, time);
+        if ray.weight == 0.0 {
+            // Blocked by a rim: the sample counts, with no light (never retried).
+            acc.add([0.0; 3]);
+            continue;
+        }
         let l = fs.radiance(ray.origin, ray.direction, ray.time_s, |k| ps.light(s, k)) * ray.weight;
         acc.add(l.to_array());
     }
@@ -416,7 +421,8 @@ fn render_in_pool(
         spp,
         packets: fs.packet_eligible()
             && !cam.has_film_remap()
-            && scene.camera.lens_system.is_none(),
+            && scene.camera.lens_system.is_none()
+            && scene.camera.vignetting_model.is_none(),
         lanes: options.simd.lanes(),
     };
     let tiles: Vec<(u32, u32)> = (0..h.div_ceil(TILE_PX))

@@ -72,9 +72,9 @@ fn texture(path: &str, t: &TextureSpec, max: f64) -> R<Texture> {
 }
 
 /// Upper bound on a resolution side, px.
-pub const MAX_RESOLUTION_PX: u32 = 16384;
+pub(crate) const MAX_RESOLUTION_PX: u32 = 16384;
 /// Upper bound on samples per pixel.
-pub const MAX_SPP: u32 = 1 << 20;
+pub(crate) const MAX_SPP: u32 = 1 << 20;
 
 fn camera(c: &CameraSpec, dir: Option<&std::path::Path>) -> R<CameraDesc> {
     for (i, &n) in c.resolution_px.iter().enumerate() {
@@ -157,8 +157,16 @@ fn camera(c: &CameraSpec, dir: Option<&std::path::Path>) -> R<CameraDesc> {
             sensor_width_m,
         )?)),
     };
+    let (vignetting, vignetting_model) = super::vignetting::vignetting(
+        &c.vignetting,
+        &lens,
+        c.focus_surface,
+        &aperture,
+        lens_system.is_some(),
+    )?;
     Ok(CameraDesc {
         lens_system,
+        vignetting_model,
         width_px: c.resolution_px[0],
         height_px: c.resolution_px[1],
         sensor_width_m,
@@ -169,7 +177,7 @@ fn camera(c: &CameraSpec, dir: Option<&std::path::Path>) -> R<CameraDesc> {
         shutter,
         rolling,
         frame,
-        vignetting: c.vignetting,
+        vignetting,
         distortion: distortion(c.distortion)?,
         chromatic: c
             .chromatic

@@ -2,7 +2,7 @@
 //!
 //! The statistic and p-value come from statrs' `stats_tests::ks_test::ks_onesample`, which takes
 //! any `ContinuousCDF<f64, f64>`, so it applies directly to every distribution here (and to an
-//! arbitrary closure through [`FnCdf`]). The p-value is statrs' `TwoSidedAsymptotic`:
+//! arbitrary closure through `FnCdf`). The p-value is statrs' `TwoSidedAsymptotic`:
 //! Kolmogorov's limit law `P(√n·D > x) = 2·Σ_{k≥1} (−1)^{k−1} e^{−2k²x²}`. For finite `n`,
 //! `√n·D_n` is stochastically smaller than the limit, so the asymptotic p-value is slightly
 //! conservative (too large) for small `n`; use `n ≳ 100` (statrs documents ~5 digits for
@@ -62,7 +62,7 @@ impl From<KSTestError> for KsError {
 }
 
 /// An arbitrary CDF as a statrs `ContinuousCDF` on `[min, max]` (may be infinite).
-pub struct FnCdf<F: Fn(f64) -> f64> {
+pub(crate) struct FnCdf<F: Fn(f64) -> f64> {
     cdf: F,
     min: f64,
     max: f64,
@@ -70,7 +70,7 @@ pub struct FnCdf<F: Fn(f64) -> f64> {
 
 impl<F: Fn(f64) -> f64> FnCdf<F> {
     /// Wrap `cdf` with support `[min, max]`.
-    pub fn new(cdf: F, min: f64, max: f64) -> Self {
+    pub(crate) fn new(cdf: F, min: f64, max: f64) -> Self {
         FnCdf { cdf, min, max }
     }
 }

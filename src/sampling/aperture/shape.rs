@@ -4,17 +4,17 @@ use crate::geometry::{Rect, disk_rect_area};
 use glam::DVec2;
 
 /// An axis-aligned box in the lens plane (the shared [`crate::geometry::Rect`]).
-pub type Aabb2 = crate::geometry::Rect;
+pub(crate) type Aabb2 = crate::geometry::Rect;
 
 /// Slack allowed by `contains` (in circumradius units) so that points a sampler puts exactly on
 /// the boundary are not rejected because of one rounding step.
-pub const CONTAINS_TOLERANCE: f64 = 1e-12;
+pub(crate) const CONTAINS_TOLERANCE: f64 = 1e-12;
 
 /// A planar aperture shape of unit circumradius (before scaling and squeeze).
 pub trait ApertureShape: Send + Sync + std::fmt::Debug {
     /// Area of the shape, in units of circumradius².
     fn area(&self) -> f64;
-    /// Whether `p` lies in the closed shape (up to [`CONTAINS_TOLERANCE`]).
+    /// Whether `p` lies in the closed shape (up to `CONTAINS_TOLERANCE`).
     fn contains(&self, p: DVec2) -> bool;
     /// Uniform density over the shape: `1/area` inside, 0 outside.
     fn pdf(&self, p: DVec2) -> f64 {

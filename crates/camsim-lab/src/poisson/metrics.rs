@@ -86,23 +86,23 @@ impl PoissonMetrics {
 
 /// Coverage of a domain by a point set, measured on a probe lattice.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
-pub struct CoverageReport {
+pub(crate) struct CoverageReport {
     /// Largest distance from a probe to its nearest sample: a lower bound on the radius of the
     /// largest empty circle centred in the domain.
-    pub measured_radius: f64,
+    pub(crate) measured_radius: f64,
     /// `measured_radius + probe_spacing/√2`: an upper bound on that radius.
-    pub upper_bound: f64,
+    pub(crate) upper_bound: f64,
     /// Where the measured maximum occurs.
-    pub worst_probe: [f64; 2],
+    pub(crate) worst_probe: [f64; 2],
     /// Probe lattice spacing.
-    pub probe_spacing: f64,
+    pub(crate) probe_spacing: f64,
 }
 
 /// Largest empty circle centred in the domain, bracketed with a probe lattice of spacing
 /// `probe_spacing` (cell centres covering `[−1, 1]²`, projected onto the domain, so every domain
 /// point is within `probe_spacing/√2` of a probe).
 #[must_use]
-pub fn coverage(points: &[DVec2], domain: Domain, probe_spacing: f64) -> CoverageReport {
+pub(crate) fn coverage(points: &[DVec2], domain: Domain, probe_spacing: f64) -> CoverageReport {
     let index = NearestIndex::new(points);
     let n = (2.0 / probe_spacing).ceil() as usize;
     let mut worst = (0.0, DVec2::ZERO);
@@ -157,7 +157,7 @@ pub enum CoverageDecision {
 
 /// Decide whether the largest empty circle centred in `domain` has radius ≤ `bound`.
 ///
-/// [`coverage`] brackets that radius by `[measured_radius, upper_bound]`: a pass needs the upper
+/// `coverage` brackets that radius by `[measured_radius, upper_bound]`: a pass needs the upper
 /// bound ≤ `bound` (the lower bound alone proves nothing), a failure needs the lower bound >
 /// `bound`. While the bound lies in the bracket, the probe spacing is halved, from
 /// `probe_spacing` down to at most `min_probe_spacing`.
@@ -327,7 +327,7 @@ fn window_transform(domain: Domain, f: f64) -> f64 {
 /// `J₁(x) = (1/π)∫_0^π cos(τ − x·sin τ) dτ` by adaptive Gauss–Kronrod (deterministic,
 /// |err| < 1e-10, far below the spectrum estimator's own noise).
 fn bessel_j1(x: f64) -> f64 {
-    use crate::stats::quadrature::{Tolerance, integrate};
+    use camsim::stats::quadrature::{Tolerance, integrate};
     let pi = std::f64::consts::PI;
     let tol = Tolerance::absolute(1e-10);
     integrate(|t| [(t - x * t.sin()).cos()], 0.0, pi, &[], tol).value[0] / pi
