@@ -15,18 +15,7 @@ fn tmp(name: &str) -> PathBuf {
 
 /// `oracle_polygon_near` at 16 × 12 px with its f-number divided by `aperture_scale`.
 fn scene(aperture_scale: f64, name: &str) -> PathBuf {
-    let path = concat!(
-        env!("CARGO_MANIFEST_DIR"),
-        "/../../data/scenes/oracle_polygon_near.json"
-    );
-    let mut j: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap();
-    j["camera"]["resolution_px"] = serde_json::json!([16, 12]);
-    let f = j["camera"]["f_number"].as_f64().unwrap();
-    j["camera"]["f_number"] = serde_json::json!(f / aperture_scale);
-    let p = tmp(name);
-    std::fs::write(&p, j.to_string()).unwrap();
-    p
+    cli_common::polygon_near_scene("cli_replicates", aperture_scale, name)
 }
 
 /// K Sobol renders of `scene` with seeds `base`, `base + 1`, …

@@ -63,3 +63,21 @@ pub fn assert_rejects(args: &[&str], stdin: Option<&str>, needle: &str) {
         args.join(" ")
     );
 }
+
+/// `oracle_polygon_near` at 16 × 12 px with its f-number divided by `aperture_scale` (the
+/// judges' end-to-end scene: small, closed-form oracle, a polygon bokeh), written to
+/// `tmp_in(group, name)`.
+pub fn polygon_near_scene(group: &str, aperture_scale: f64, name: &str) -> PathBuf {
+    let path = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../data/scenes/oracle_polygon_near.json"
+    );
+    let mut j: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap();
+    j["camera"]["resolution_px"] = serde_json::json!([16, 12]);
+    let f = j["camera"]["f_number"].as_f64().unwrap();
+    j["camera"]["f_number"] = serde_json::json!(f / aperture_scale);
+    let p = tmp_in(group, name);
+    std::fs::write(&p, j.to_string()).unwrap();
+    p
+}
