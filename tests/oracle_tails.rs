@@ -515,10 +515,14 @@ fn all_points(full: bool) -> Vec<Point> {
     let jobs: Vec<(&str, Vec<f64>, Vec<f64>, u32)> = non_lattice_laws()
         .into_iter()
         .flat_map(|(name, v, p)| {
+            // Four values at N = 512 enumerate ~2·10⁷ count vectors each (30 CPU-s in all):
+            // full tier only.
             let ns: &[u32] = if v.len() == 3 {
                 &[16, 64, 256, 1024, 4096]
-            } else {
+            } else if full {
                 &[16, 64, 256, 512]
+            } else {
+                &[16, 64, 256]
             };
             ns.iter()
                 .map(move |&n| (name, v.clone(), p.clone(), n))
@@ -538,7 +542,7 @@ fn every_reported_tail_is_at_least_the_exact_one() {
 }
 
 #[test]
-#[ignore = "every law at N = 16384 and 65536 too: ~3 min on 2 cores"]
+#[ignore = "every lattice law at N = 16384 and 65536, four-value laws at 512: ~3 min on 2 cores"]
 fn every_reported_tail_is_at_least_the_exact_one_full() {
     check_points(&all_points(true));
 }
