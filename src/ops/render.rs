@@ -1,7 +1,7 @@
 //! Render and oracle requests: `camsim render|bench|oracle`, Python `render` and `oracle`.
 
 use super::{MAX_SPP, ParamError, TOLERANCE_RANGE, check_range};
-use crate::oracle::{ExpectedImage, LayeredScene, Shortcuts, integrate_image_with};
+use crate::oracle::{ExpectedImage, LayeredScene, Shortcuts, integrate_image_observed};
 use crate::render::RenderOptions;
 use crate::scene::SamplerKind;
 
@@ -105,6 +105,16 @@ impl Default for Oracle {
 impl Oracle {
     /// Validate and integrate.
     pub fn integrate(&self, scene: &LayeredScene) -> Result<ExpectedImage, ParamError> {
+        self.integrate_observed(scene, &|_, _| {})
+    }
+
+    /// [`Oracle::integrate`], calling `progress(pixels done, pixels)` as pixels finish (from
+    /// worker threads); the image is the same.
+    pub fn integrate_observed(
+        &self,
+        scene: &LayeredScene,
+        progress: &(dyn Fn(u64, u64) + Sync),
+    ) -> Result<ExpectedImage, ParamError> {
         let tolerance = check_range("tolerance", self.tolerance, TOLERANCE_RANGE)?;
         let [w, h] = scene.camera.resolution_px;
         super::check_oracle_budget(w, h, self.allow_large)?;
@@ -113,7 +123,9 @@ impl Oracle {
         } else {
             Shortcuts::Off
         };
-        Ok(integrate_image_with(scene, tolerance, shortcuts))
+        Ok(integrate_image_observed(
+            scene, tolerance, shortcuts, progress,
+        ))
     }
 }
 

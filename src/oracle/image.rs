@@ -284,6 +284,18 @@ pub fn integrate_image_with(
     tolerance: f64,
     shortcuts: Shortcuts,
 ) -> ExpectedImage {
+    integrate_image_observed(scene, tolerance, shortcuts, &|_, _| {})
+}
+
+/// [`integrate_image_with`], calling `progress(done, total)` after each pixel (from the worker
+/// threads, in no particular order) so that a front end can draw a bar. The image is the same.
+#[must_use]
+pub fn integrate_image_observed(
+    scene: &LayeredScene,
+    tolerance: f64,
+    shortcuts: Shortcuts,
+    progress: &(dyn Fn(u64, u64) + Sync),
+) -> ExpectedImage {
     let decide = (shortcuts != Shortcuts::Off).then_some(scene);
     let exact = ExactPaths {
         on: shortcuts != Shortcuts::Off,
@@ -295,7 +307,7 @@ pub fn integrate_image_with(
         swept_closed_form: shortcuts == Shortcuts::On,
         omit: Omit::default(),
     };
-    integrate_planned(scene, tolerance, decide, exact)
+    integrate_planned_observed(scene, tolerance, decide, exact, progress)
 }
 
 /// Whether the exact fast paths are taken (`papers/layered-oracle.md` §4): exact breakpoints
@@ -338,22 +350,38 @@ pub(crate) fn integrate_deciding_on(
 }
 
 /// [`integrate_deciding_on`] with the exact paths on or off.
+#[cfg(test)]
 pub(crate) fn integrate_planned(
     scene: &LayeredScene,
     tolerance: f64,
     decide: Option<&LayeredScene>,
     exact: ExactPaths,
 ) -> ExpectedImage {
+    integrate_planned_observed(scene, tolerance, decide, exact, &|_, _| {})
+}
+
+/// [`integrate_planned`] reporting each finished pixel to `progress(done, total)`.
+fn integrate_planned_observed(
+    scene: &LayeredScene,
+    tolerance: f64,
+    decide: Option<&LayeredScene>,
+    exact: ExactPaths,
+    progress: &(dyn Fn(u64, u64) + Sync),
+) -> ExpectedImage {
     let [w, h] = scene.camera.resolution_px;
     let outcomes = scene.outcomes();
     let pixels: Vec<(u32, u32)> = (0..h).flat_map(|y| (0..w).map(move |x| (x, y))).collect();
+    let (done, total) = (std::sync::atomic::AtomicU64::new(0), pixels.len() as u64);
     let laws: Vec<PixelResult> = pixels
         .par_iter()
         .map_init(
             || (Scratch::default(), vec![ABSENT; outcomes.colours.len()]),
             |(s, local), &(x, y)| {
                 let at = Pixel { x, y, tolerance };
-                integrate_pixel(scene, (decide, exact), &outcomes, at, s, local)
+                let law = integrate_pixel(scene, (decide, exact), &outcomes, at, s, local);
+                let n = done.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1;
+                progress(n, total);
+                law
             },
         )
         .collect();
@@ -884,6 +912,25 @@ mod tests {
         let e = integrate_image_with(scene, TOL / 100.0, Shortcuts::Off);
         assert_eq!(e.unconverged_pixels, 0);
         e
+    }
+
+    /// The progress hook sees every pixel once and changes no bit of the image.
+    #[test]
+    fn progress_counts_every_pixel_and_leaves_the_image_unchanged() {
+        use std::sync::atomic::{AtomicU64, Ordering::Relaxed};
+        let s = load("oracle_occlusion", [8, 6]);
+        let (calls, last) = (AtomicU64::new(0), AtomicU64::new(0));
+        let seen = integrate_image_observed(&s, TOL, Shortcuts::On, &|done, total| {
+            assert_eq!(total, 48);
+            calls.fetch_add(1, Relaxed);
+            last.fetch_max(done, Relaxed);
+        });
+        assert_eq!((calls.into_inner(), last.into_inner()), (48, 48));
+        let plain = integrate_image_with(&s, TOL, Shortcuts::On);
+        let bits = |e: &ExpectedImage| -> Vec<u64> {
+            e.probabilities.iter().map(|p| p.to_bits()).collect()
+        };
+        assert_eq!(bits(&seen), bits(&plain));
     }
 
     #[test]

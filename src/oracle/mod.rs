@@ -38,7 +38,10 @@ pub mod sequential;
 pub(crate) mod sweep_events;
 
 pub use convert::{NotLayered, layered_channels_from_scene, layered_from_scene};
-pub use image::{ErrorKind, ExpectedImage, Shortcuts, integrate_image, integrate_image_with};
+pub use image::{
+    ErrorKind, ExpectedImage, Shortcuts, integrate_image, integrate_image_observed,
+    integrate_image_with,
+};
 pub use judge::{
     Accumulator, CocFit, JudgeOptions, RayPrecision, SampleType, Verdict, check_image,
     check_image_with, fit_coc_scale, judge,

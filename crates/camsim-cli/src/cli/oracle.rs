@@ -27,7 +27,7 @@ pub struct OracleArgs {
     /// `seconds` with --stats) instead of the text lines.
     #[arg(long)]
     pub json: bool,
-    /// No progress spinner (drawn only on a terminal anyway).
+    /// No progress bar (drawn only on a terminal anyway).
     #[arg(long)]
     pub quiet: bool,
     /// Print the integration time and throughput (pixels per second) and the machine's load.
@@ -83,9 +83,10 @@ pub fn run(args: &OracleArgs) -> Result<i32, CliError> {
     super::refuse_overwriting_inputs(&[("--out", &args.out)], &[&args.scene])?;
     let (layered, sha) = load_layered(&args.scene)?;
     let start = std::time::Instant::now();
-    let spinner = super::progress::Bar::spinner("oracle", args.quiet);
-    let e = request.integrate(&layered)?;
-    drop(spinner);
+    let [w, h] = layered.camera.resolution_px;
+    let bar = super::progress::Bar::new(u64::from(w) * u64::from(h), "px", args.quiet);
+    let e = request.integrate_observed(&layered, &|_, _| bar.advance())?;
+    drop(bar);
     let seconds = start.elapsed().as_secs_f64();
     write_oracle_exr(&args.out, &e, &sha)?;
     if args.json {

@@ -26,25 +26,17 @@ impl Bar {
         Self(Some(bar))
     }
 
-    /// A spinner with the elapsed time for work that reports no steps.
-    pub(super) fn spinner(what: &str, quiet: bool) -> Self {
-        if quiet || !std::io::stderr().is_terminal() {
-            return Self(None);
-        }
-        let bar = ProgressBar::with_draw_target(None, ProgressDrawTarget::stderr());
-        let template = format!("{{spinner}} {what} {{elapsed}}");
-        bar.set_style(
-            ProgressStyle::with_template(&template)
-                .unwrap_or_else(|_| ProgressStyle::default_spinner()),
-        );
-        bar.enable_steady_tick(std::time::Duration::from_millis(200));
-        Self(Some(bar))
-    }
-
     /// One more step done; `msg` names it.
     pub(super) fn step(&self, msg: &str) {
         if let Some(b) = &self.0 {
             b.set_message(msg.to_owned());
+            b.inc(1);
+        }
+    }
+
+    /// One more step done, unnamed (cheap enough to call per pixel from worker threads).
+    pub(super) fn advance(&self) {
+        if let Some(b) = &self.0 {
             b.inc(1);
         }
     }

@@ -398,6 +398,9 @@ fn run_compare(args: &ValidateArgs) -> Result<i32, CliError> {
     drop(bar);
     let md = report.markdown();
     let out = publish(args, "compare", &md, &report)?;
+    let figures = out.join("figures");
+    validate::write_compare_figures(&figures, &report)
+        .map_err(|e| CliError::Runtime(e.to_string()))?;
     let checks = report
         .rates
         .iter()
@@ -421,7 +424,7 @@ fn run_compare(args: &ValidateArgs) -> Result<i32, CliError> {
         &out,
         "camsim validate --suite compare",
         checks,
-        &out.join("figures"),
+        &figures,
         &md,
     )?;
     Ok(if report.bounded_calibrated() {

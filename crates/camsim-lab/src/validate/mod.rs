@@ -37,6 +37,7 @@
 mod aperture;
 pub mod calibration;
 mod calibration_figures;
+mod compare_figures;
 pub mod compare_study;
 pub mod false_alarm;
 pub mod mitsuba;
@@ -51,6 +52,7 @@ mod shutter;
 pub mod twins;
 
 pub use calibration_figures::write_calibration_figures;
+pub use compare_figures::write_compare_figures;
 pub use plots::{write_plots, write_plots_for};
 pub use report::{Report, write_report};
 
