@@ -11,7 +11,7 @@
 //! 16 of them up to 64 spp, the same 4 from 256 to 16384 spp (so the global-entry counts compare)
 //! and 1 at 65536 spp ([`pixels_at`]), which keeps the samples drawn per level ≤ 2¹⁶ per trial.
 //! The table in `validation/calibration/rounding.md` comes from the ignored test
-//! (`cargo test --release --test accumulator_harness -- --ignored --nocapture`).
+//! (`cargo test --release --test integration accumulator_harness:: -- --ignored --nocapture`).
 
 use camsim::oracle::image::{ErrorKind, PixelResult};
 use camsim::oracle::judge::{Accumulator, JudgeOptions, check_image_with};

@@ -4,7 +4,7 @@
 //! on the stored image; each has a twin, the prediction under the wrong convention, which the
 //! same measurement must refute (off by many pixels or a factor, far beyond the renders' noise).
 
-mod mitsuba_common;
+use crate::mitsuba_common;
 
 use camsim::export::CameraMapping;
 use camsim::export::conventions::{MITSUBA_CONVENTIONS, convention};

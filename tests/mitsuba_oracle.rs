@@ -4,7 +4,7 @@
 //! wider aperture must reject Mitsuba's image. Framing of `mitsuba_dof_layers`: physical (the
 //! exported fov is from the image distance v).
 
-mod mitsuba_common;
+use crate::mitsuba_common;
 
 use camsim::oracle::{SampleType, check_image, integrate_image, layered_from_scene};
 use camsim::scene::Scene;

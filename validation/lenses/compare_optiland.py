@@ -11,7 +11,7 @@ the stop, object at infinity, image plane at Optiland's own paraxial rear focus)
 - per field angle, the transmitted count of the whole grid and the mean image height of the
   transmitted rays (vignetting and relative illumination, results.md).
 
-`cargo test --test lens_optiland` replays the same rays through camsim on the stored numbers.
+`cargo test --test integration lens_optiland::` replays the same rays through camsim on the stored numbers.
 
 Run from a fresh machine with `bash validation/lenses/run.sh` (venv + pinned optiland).
 """

@@ -3,7 +3,7 @@
 //! table is `docs/bad-inputs.md`, checked here row by row so the two cannot drift.
 //! `CAMSIM_BAD_INPUT_RECORD=1` prints every actual message instead of asserting (to update).
 
-mod cli_common;
+use crate::cli_common;
 use cli_common::camsim_out_err as camsim;
 use serde_json::{Value, json};
 use std::path::{Path, PathBuf};

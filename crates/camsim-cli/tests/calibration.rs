@@ -5,7 +5,7 @@
 //! The command at a tiny size must write JSON and the Markdown made from it, and the committed
 //! tables must be regenerable from their committed JSON, every false-alarm row consistent with α.
 
-mod cli_common;
+use crate::cli_common;
 use camsim::stats::sidak::sidak;
 use camsim_lab::validate::calibration::{
     self, CalibrationReport, Distortion, Provenance, binomial_upper_tail, quick_options,

@@ -2,7 +2,7 @@
 //! check-samples must accept uniform samples from an independent generator and reject the broken
 //! ones of issue 2 §6.
 
-mod cli_common;
+use crate::cli_common;
 
 use std::f64::consts::{PI, TAU};
 use std::process::Output;

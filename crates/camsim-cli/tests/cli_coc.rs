@@ -1,6 +1,6 @@
 //! `camsim coc` from the outside: JSON keys, values, and bad-input handling.
 
-mod cli_common;
+use crate::cli_common;
 
 fn camsim(args: &[&str]) -> std::process::Output {
     cli_common::run(args, None)

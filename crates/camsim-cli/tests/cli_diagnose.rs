@@ -2,7 +2,7 @@
 //! aperture diameter used as its radius names `aperture_scale` and says so, a correct render
 //! names nothing, and misuse exits 2 naming the flag.
 
-mod cli_common;
+use crate::cli_common;
 use cli_common::{assert_rejects, camsim_out_err};
 use std::path::PathBuf;
 

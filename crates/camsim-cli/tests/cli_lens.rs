@@ -1,6 +1,6 @@
 //! `camsim lens info` from the outside: the JSON keys and values, and bad input.
 
-mod cli_common;
+use crate::cli_common;
 
 fn lens_file(name: &str) -> String {
     format!("{}/../../data/lenses/{name}", env!("CARGO_MANIFEST_DIR"))

@@ -2,7 +2,7 @@
 //! Owen-scrambled Sobol renders (`papers/replicate-judge.md`): correct replicates pass, an
 //! aperture +3 % twin fails through the aperture direction, and misuse exits 2 naming the flag.
 
-mod cli_common;
+use crate::cli_common;
 use cli_common::{assert_rejects, camsim_text as camsim};
 use std::path::PathBuf;
 

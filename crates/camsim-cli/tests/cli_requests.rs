@@ -1,7 +1,7 @@
 //! The request layer (`camsim::ops`) through the binary: defaults shared with Python, errors
 //! that name the flag, and the `--json` outputs.
 
-mod cli_common;
+use crate::cli_common;
 use cli_common::camsim_out_err;
 
 #[test]

@@ -3,7 +3,7 @@
 //! fails within its first passes, `--json` carries the running verdicts, and misuse exits 2 naming the
 //! flag.
 
-mod cli_common;
+use crate::cli_common;
 use cli_common::{assert_rejects, camsim_text as camsim};
 use std::path::PathBuf;
 

@@ -1,6 +1,6 @@
 //! The shutter and poisson command lines, run as a user would (the built binary).
 
-mod cli_common;
+use crate::cli_common;
 use cli_common::{assert_rejects, run as camsim};
 
 fn tmp(name: &str) -> std::path::PathBuf {

@@ -1,6 +1,6 @@
 //! `camsim export`: exit codes, messages naming the field, atomic output.
 
-mod cli_common;
+use crate::cli_common;
 use cli_common::camsim_out_err as camsim;
 
 fn scene_path(name: &str) -> String {

@@ -4,7 +4,7 @@
 //! work, and that a screenshot of the page is not blank. Skipped, with a message, only where
 //! chromium is not installed and CI is not set (`.ci/run` installs it).
 
-mod cli_common;
+use crate::cli_common;
 use camsim::io::write_exr_channels;
 use camsim::oracle::{integrate_image, layered_from_scene};
 use camsim::scene::Scene;

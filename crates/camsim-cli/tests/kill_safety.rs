@@ -4,7 +4,6 @@
 //! deterministic), or, for a dataset's manifest, a valid manifest of the items finished so far.
 //! Temp files (`.NAME.tmp-PID-N`, the atomic writer's) are the only partial files allowed.
 
-mod cli_common;
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};

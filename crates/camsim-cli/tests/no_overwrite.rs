@@ -2,7 +2,7 @@
 //! only when camsim wrote it (a marked EXR or PNG, a text file of the same kind), or with
 //! `--force`. Refused writes leave the file untouched and exit non-zero naming the path.
 
-mod cli_common;
+use crate::cli_common;
 use cli_common::{camsim_out_err as camsim, tmp_in};
 use std::path::Path;
 

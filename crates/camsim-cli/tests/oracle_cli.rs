@@ -1,7 +1,7 @@
 //! `camsim oracle`, `check-image` and `compare` end to end: exit codes, channel names, and reading
 //! EXRs laid out as other renderers write them (Mitsuba 3 `hdrfilm`: float32 R, G, B, A).
 
-mod cli_common;
+use crate::cli_common;
 use camsim::io::{ExrHeader, read_exr, write_exr_channels};
 use camsim::oracle::{integrate_image, layered_from_scene};
 use camsim::scene::Scene;

@@ -1,7 +1,7 @@
 //! `camsim project` end to end: JSON output (pixels or "outside"), bad points named by flag, a bad
 //! distortion named by JSON path.
 
-mod cli_common;
+use crate::cli_common;
 use cli_common::{assert_rejects, camsim_text as camsim, tmp_in};
 
 fn scene_file(name: &str, distortion: &str) -> String {

@@ -1,6 +1,6 @@
 //! The `render` and `scene` subcommands: outputs, exit codes, error messages.
 
-mod cli_common;
+use crate::cli_common;
 use cli_common::camsim_out_err as camsim;
 
 fn tempdir(tag: &str) -> std::path::PathBuf {

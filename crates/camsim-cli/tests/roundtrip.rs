@@ -5,7 +5,7 @@
 //! `merge`. Every image output must be finite where its documented range says so. The guard
 //! "no output path resolves to an input" is checked for every command that writes files.
 
-mod cli_common;
+use crate::cli_common;
 use cli_common::{assert_rejects, camsim_out_err as camsim};
 use std::path::{Path, PathBuf};
 

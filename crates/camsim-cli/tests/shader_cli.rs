@@ -1,7 +1,7 @@
 //! The shader subcommands end to end: `camsim hash`, `camsim grain` and `camsim post`: outputs,
 //! channel copying, bad input naming the flag and exiting 2.
 
-mod cli_common;
+use crate::cli_common;
 use camsim::io::{ExrHeader, read_exr, write_exr_channels};
 use std::path::PathBuf;
 

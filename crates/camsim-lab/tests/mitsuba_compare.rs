@@ -14,8 +14,7 @@
 //! out of the global check: its tiny emitters make z far from Gaussian (mean z² ≈ 1.7).
 
 // One copy of the helpers, shared with the library's own Mitsuba tests (tests/ at the root).
-#[path = "../../../tests/mitsuba_common/mod.rs"]
-mod mitsuba_common;
+use crate::mitsuba_common;
 
 use camsim::oracle::PairVerdict;
 use camsim::oracle::pair::REQUIRED_PASS_FRACTION;

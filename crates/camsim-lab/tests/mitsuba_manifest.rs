@@ -1,8 +1,7 @@
 //! The stored Mitsuba references and their manifest: every hash matches, the versions are pinned.
 
 // One copy of the helpers, shared with the library's own Mitsuba tests (tests/ at the root).
-#[path = "../../../tests/mitsuba_common/mod.rs"]
-mod mitsuba_common;
+use crate::mitsuba_common;
 
 use camsim_lab::validate::reference::check_manifest;
 use mitsuba_common::repo_path;

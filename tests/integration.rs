@@ -1,0 +1,115 @@
+//! Every integration test of this package in one binary, one module per file beside this one.
+//!
+//! Why one binary: each test binary is compiled and linked on its own at opt-level 3, and the
+//! generic code it instantiates is compiled again in each; in one binary the tests of all files
+//! also share the test threads. Run one file's tests with `cargo test --test integration FILE::`.
+//! The last test here fails when a file in this folder is not listed (`autotests = false` in
+//! Cargo.toml would otherwise leave it silently unbuilt).
+
+// Helpers several files share.
+#[path = "mitsuba_common/mod.rs"]
+mod mitsuba_common;
+
+#[path = "accumulator_harness.rs"]
+mod accumulator_harness;
+#[path = "aperture_props.rs"]
+mod aperture_props;
+#[path = "aperture_values.rs"]
+mod aperture_values;
+#[path = "cycles_replicates.rs"]
+mod cycles_replicates;
+#[path = "diagnose.rs"]
+mod diagnose;
+#[path = "distortion_opencv.rs"]
+mod distortion_opencv;
+#[path = "export_mitsuba.rs"]
+mod export_mitsuba;
+#[path = "fuzz_parsers.rs"]
+mod fuzz_parsers;
+#[path = "geometry_props.rs"]
+mod geometry_props;
+#[path = "judge_resolution.rs"]
+mod judge_resolution;
+#[path = "lens_optiland.rs"]
+mod lens_optiland;
+#[path = "lens_pupil.rs"]
+mod lens_pupil;
+#[path = "lens_scene.rs"]
+mod lens_scene;
+#[path = "lens_thin_limit.rs"]
+mod lens_thin_limit;
+#[path = "mitsuba_conventions.rs"]
+mod mitsuba_conventions;
+#[path = "mitsuba_oracle.rs"]
+mod mitsuba_oracle;
+#[path = "optics_coc.rs"]
+mod optics_coc;
+#[path = "oracle_layered.rs"]
+mod oracle_layered;
+#[path = "oracle_motion_bound.rs"]
+mod oracle_motion_bound;
+#[path = "oracle_renderer.rs"]
+mod oracle_renderer;
+#[path = "oracle_replicates.rs"]
+mod oracle_replicates;
+#[path = "oracle_sequential.rs"]
+mod oracle_sequential;
+#[path = "oracle_tails.rs"]
+mod oracle_tails;
+#[path = "oracle_two_level.rs"]
+mod oracle_two_level;
+#[path = "readme_layout.rs"]
+mod readme_layout;
+#[path = "render_bvh.rs"]
+mod render_bvh;
+#[path = "render_camera.rs"]
+mod render_camera;
+#[path = "render_chromatic.rs"]
+mod render_chromatic;
+#[path = "render_coc_infinity.rs"]
+mod render_coc_infinity;
+#[path = "render_distortion.rs"]
+mod render_distortion;
+#[path = "render_dof.rs"]
+mod render_dof;
+#[path = "render_motion.rs"]
+mod render_motion;
+#[path = "render_output.rs"]
+mod render_output;
+#[path = "render_sampler.rs"]
+mod render_sampler;
+#[path = "render_shading.rs"]
+mod render_shading;
+#[path = "render_simd.rs"]
+mod render_simd;
+#[path = "rolling_shutter.rs"]
+mod rolling_shutter;
+#[path = "scene_errors.rs"]
+mod scene_errors;
+#[path = "scene_examples_visible.rs"]
+mod scene_examples_visible;
+#[path = "scene_hash_naming.rs"]
+mod scene_hash_naming;
+#[path = "shutter.rs"]
+mod shutter;
+#[path = "vignetting.rs"]
+mod vignetting;
+
+/// Every `*.rs` file beside this one is a module above (none is left unbuilt).
+#[test]
+fn every_test_file_is_in_the_integration_binary() {
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("tests");
+    let listed = include_str!("integration.rs");
+    let mut missing = Vec::new();
+    for entry in std::fs::read_dir(&dir).unwrap() {
+        let name = entry.unwrap().file_name().into_string().unwrap();
+        let stem = name.strip_suffix(".rs").unwrap_or("integration");
+        if stem != "integration" && !listed.contains(&format!("#[path = \"{name}\"]")) {
+            missing.push(name);
+        }
+    }
+    assert!(
+        missing.is_empty(),
+        "not in tests/integration.rs: {missing:?}"
+    );
+}
