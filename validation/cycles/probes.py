@@ -215,7 +215,7 @@ def rolling_rows():
               f" mean {(row + 1) / 16 + 0.25:.4f})")
 
 
-def cycles_shutter_times(curve, u):
+def cycles_shutter_times(curve, u, cell0="extrapolated"):
     """Cycles 5.0's time for uniform u under a shutter curve drawn as a function on [0, 1]
     (scene/camera.cpp, util/math_cdf.{h,cpp}, float32 as there): the 256-entry ramp read at
     x·256 − 1, a CDF of 255 cells at x_i = i/254, inverted at (i + 1/2)/256 onto index/256,
@@ -227,6 +227,8 @@ def cycles_shutter_times(curve, u):
         x = f32(min(max(x, 0.0), 1.0)) * f32(size) - f32(1)
         i = int(x)
         frac = x - f32(i)
+        if i < 0:  # x = 0: Cycles reads shutter_curve[-1] (probe table_ends settles its value)
+            return {"extrapolated": f32(2) * ramp[0] - ramp[1], "zero": f32(0), "last": ramp[-1]}[cell0]
         return (f32(1) - frac) * ramp[i] + frac * ramp[i + 1] if i < size - 1 else ramp[-1]
 
     cells = size - 1
@@ -272,9 +274,36 @@ def shutter_table_model():
           f"{(1 + a) / 3:.5f}), variance {times.var():.5f} (camsim {(1 - a + a * a) / 18:.5f})")
 
 
+def table_ends():
+    """Which weight Cycles gives the first cell of its shutter CDF: `shutter_curve_eval(0)` reads
+    the ramp at index −1 (`(int)(0·N − 1)`). A half-plane edge crosses the image while τ ∈ [0, w]
+    (then [1 − w, 1]), so column c shows P(τ > τ_c) at a resolution of w/W of the shutter; the
+    curves box and falling ramp (1 → 0) tell apart a cell-0 weight of the extrapolated ramp
+    (2r₀ − r₁), of 0, and of the ramp's last entry."""
+    w_px, spp, w = 128, 2048, 0.025
+    s = base(w_px, 1, spp)
+    ob = emitter(s, [(-400, -2, 0), (0, -2, 0), (0, 2, 0), (-400, 2, 0)])
+    xs = -1 + (np.arange(w_px) + 0.5) * 2 / w_px
+    for name, pts, fn in (("box", [(0, 1), (1, 1)], lambda t: np.ones_like(t)),
+                          ("falling", [(0, 1), (1, 0)], lambda t: 1 - t)):
+        curve(s, pts)
+        for end, (a, b) in (("early", (-1.0, -1 + 2 / w)), ("late", (-1 - 2 * (1 - w) / w, 1.0))):
+            sweep(s, ob, (a, 0, -1), (b, 0, -1))
+            curve(s, pts)
+            m = render(s, f"ends_{name}_{end}")[0, :, 0]
+            tau = (xs + 1) * w / 2 if end == "early" else 1 - w + (xs + 1) * w / 2
+            fits = {}
+            for rule in ("extrapolated", "zero", "last"):
+                times = cycles_shutter_times(fn, (np.arange(1 << 18) + 0.5) / (1 << 18), rule)
+                model = 1 - np.searchsorted(np.sort(times), tau) / len(times)
+                fits[rule] = np.abs(m - model).max()
+            print(f"table_ends: {name} {end}: max |measured − model| " + ", ".join(
+                f"{k} {v:.3f}" for k, v in fits.items()))
+
+
 PROBES = {"emission_scale": emission_scale, "one_sided": one_sided, "pixel_centre": pixel_centre,
           "shutter_tables": shutter_tables, "shutter_table_model": shutter_table_model,
-          "rolling_rows": rolling_rows}
+          "rolling_rows": rolling_rows, "table_ends": table_ends}
 
 if __name__ == "__main__":
     print("Blender", bpy.app.version_string)
