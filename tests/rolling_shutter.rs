@@ -210,7 +210,9 @@ fn mitsuba_and_pbrt_refuse_a_rolling_shutter() {
 
 #[test]
 fn cycles_gets_its_rolling_duration_and_frame_timing() {
-    // E = 4 ms, R = 16 ms, H = 32: T = E + R·H/(H − 1), D = E/T, t_start = open − R/(H − 1).
+    // E = 4 ms, R = 16 ms, H = 32. The shutter table's compensation maps camsim's open interval
+    // onto table times τ ∈ [4/256, 251/256] (unit time x = x₀ + τ·s, x₀ = −4/247, s = 256/247),
+    // so T = E·s + R·H/(H − 1), D = E·s/T, t_start = open + E·x₀ − R/(H − 1).
     let s = scene(&rolling_json());
     // The exported JSON (serde_json's float_roundtrip keeps every f64 exact).
     let json: serde_json::Value =
@@ -220,18 +222,25 @@ fn cycles_gets_its_rolling_duration_and_frame_timing() {
     let (seconds_per_frame, time_start_s) =
         (number(&m["seconds_per_frame"]), number(&m["time_start_s"]));
     let (e, r, h) = (0.004, 0.016, 32.0);
-    let t = e + r * h / (h - 1.0);
+    let (x0, per_tau) = (-4.0 / 247.0, 256.0 / 247.0);
+    assert_eq!(number(&m["shutter_table"]["unit_time_at_tau0"]), x0);
+    assert_eq!(number(&m["shutter_table"]["unit_time_per_tau"]), per_tau);
+    let t = e * per_tau + r * h / (h - 1.0);
     assert!((seconds_per_frame - t).abs() < 1e-15);
-    assert!((time_start_s + r / (h - 1.0)).abs() < 1e-15);
+    assert!((time_start_s - (e * x0 - r / (h - 1.0))).abs() < 1e-15);
     let rolling = &m["rolling"];
     assert_eq!(rolling["type"], "TOP");
     let duration = number(&rolling["duration"]);
-    assert!((duration - e / t).abs() < 1e-15);
-    // Cycles' row r (from the top) opens at τ = (1 − D)(r + 1)/H: camsim's open + R·r/(H − 1).
+    assert!((duration - e * per_tau / t).abs() < 1e-15);
+    // Cycles' row r (from the top) sees table time τ at frame time τ·D + (1 − D)(r + 1)/H; at
+    // the table's unit time 0 and 1 that is camsim's open + R·r/(H − 1) and close + R·r/(H − 1).
     for row in [0.0, 13.0, 31.0] {
-        let tau = (1.0 - duration) * (row + 1.0) / h;
-        let open = time_start_s + tau * seconds_per_frame;
-        assert!((open - r * row / (h - 1.0)).abs() < 1e-15, "row {row}");
+        for (x, camsim) in [(0.0, 0.0), (1.0, e)] {
+            let tau = (x - x0) / per_tau;
+            let frame = tau * duration + (1.0 - duration) * (row + 1.0) / h;
+            let time = time_start_s + frame * seconds_per_frame;
+            assert!((time - camsim - r * row / (h - 1.0)).abs() < 1e-15, "row {row}, x {x}");
+        }
     }
     let up = scene(&with_direction(rolling_json(), "bottom_to_top"));
     match cycles::export_json(&up, "x") {

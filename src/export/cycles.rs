@@ -24,14 +24,19 @@
 //!   exact ray-traced spheres.
 //! - **Time.** Cycles' shutter opens at the frame (`motion_blur_position = START`) and lasts
 //!   `motion_blur_shutter = 1` frame; camsim time `t(τ) = t_start + τ·T` for Cycles' normalised time
-//!   τ ∈ [0, 1]. Moving objects get two linear `location` keyframes (τ = 0 and 1). The shutter
-//!   curve is the camsim curve as a piecewise-linear CurveMapping with vector handles.
+//!   τ ∈ [0, 1]. Moving objects get two linear `location` keyframes (τ = 0 and 1). Cycles samples
+//!   time from a 256-entry table of the curve that never reaches its first and last ½/256 of
+//!   mass, so the exporter writes a compensating 256-point curve and widens the frame around
+//!   camsim's open interval (`cycles_shutter`: the realised law is within 1.1e-3 of camsim's
+//!   in the CDF for the stored triangle, exact to 1e-4 for the box).
 //! - **Rolling shutter.** Cycles ("TOP", duration D) exposes raster row r (from the top) over
 //!   `τ ∈ [(1−D)(r+1)/H, (1−D)(r+1)/H + D]`. camsim's row r is exposed over
-//!   `[open + R·r/(H−1), close + R·r/(H−1)]`; both agree with `T = E + R·H/(H−1)`,
-//!   `D = E/T` and `t_start = open − R/(H−1)` (E = exposure, R = readout, H = rows).
+//!   `[open + R·r/(H−1), close + R·r/(H−1)]`; both agree with `T = E·s + R·H/(H−1)`,
+//!   `D = E·s/T` and `t_start = open + E·x₀ − R/(H−1)` (E = exposure, R = readout, H = rows;
+//!   `s`, `x₀` the shutter table's widening, 1 and 0 without compensation).
 
-use super::{EXPORTER_VERSION, ExportError};
+use super::cycles_shutter::{self, RealisedLaw};
+use super::{CYCLES_EXPORTER_VERSION, ExportError};
 use crate::optics::FocusSurface;
 use crate::sampling::aperture::ShapeSpec;
 use crate::sampling::shutter::{ReadoutDirection, RollingShutter, Shutter, ShutterCurve};
@@ -142,10 +147,30 @@ pub(crate) struct MotionOut {
     pub time_start_s: f64,
     /// camsim seconds per Cycles frame, T.
     pub seconds_per_frame: f64,
-    /// CurveMapping points `(x, y)`, x in [0, 1], max y = 1.
+    /// CurveMapping points `(x, y)`, x in [0, 1], max y = 1: the compensating curve
+    /// ([`super::cycles_shutter`]), not the scene's curve as drawn.
     pub curve_points: Vec<[f64; 2]>,
+    /// How the curve and the frame's timing compensate Cycles' shutter table.
+    pub shutter_table: ShutterTableOut,
     /// Cycles' rolling shutter, if the scene has one.
     pub rolling: Option<RollingOut>,
+}
+
+/// The compensation of Cycles' shutter table (`papers/cycles-conventions.md`, difference 5).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub(crate) struct ShutterTableOut {
+    /// The scene's curve as drawn (piecewise linear, max 1): what an uncompensated export
+    /// writes.
+    pub drawn_curve_points: Vec<[f64; 2]>,
+    /// camsim unit time `(t − open)/(close − open)` at Cycles' τ = 0 (negative: the shutter is
+    /// widened).
+    pub unit_time_at_tau0: f64,
+    /// camsim open intervals per Cycles shutter (> 1).
+    pub unit_time_per_tau: f64,
+    /// Flat shelf cells at each end of the table holding the mass Cycles never samples.
+    pub shelf_cells: usize,
+    /// The law Cycles realises from the table, replayed in `f32`, against camsim's.
+    pub realised: RealisedLaw,
 }
 
 /// What an object looks like in Blender.
@@ -221,7 +246,7 @@ pub(crate) struct ObjectOut {
 /// The complete scene in Blender's terms (`--format json`).
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub(crate) struct BlenderScene {
-    /// [`EXPORTER_VERSION`].
+    /// [`CYCLES_EXPORTER_VERSION`].
     pub exporter_version: &'static str,
     /// `BLENDER_VERSION`.
     pub blender_version: &'static str,
@@ -416,31 +441,55 @@ fn motion_out(scene: &Scene) -> Result<Option<MotionOut>, ExportError> {
     if !any_moving {
         return Ok(None);
     }
+    let table = cycles_shutter::compensated(shutter.curve().unit());
+    if table.law.max_cdf_error > cycles_shutter::MAX_CDF_ERROR {
+        return Err(unsupported(
+            "camera.shutter.curve",
+            format!(
+                "a shutter curve finer than Cycles' 256-entry shutter table resolves (realised \
+                 time CDF off by {:.2e}, more than one entry's {:.2e})",
+                table.law.max_cdf_error,
+                cycles_shutter::MAX_CDF_ERROR
+            ),
+        ));
+    }
     let (time_start_s, seconds_per_frame, rolling) =
-        timing(shutter, scene.camera.rolling.as_ref())?;
+        timing(shutter, &table, scene.camera.rolling.as_ref())?;
     Ok(Some(MotionOut {
         frame_start: 1,
         shutter_frames: 1.0,
         position: "START",
         time_start_s,
         seconds_per_frame,
-        curve_points: curve_points(shutter.curve()),
+        shutter_table: ShutterTableOut {
+            drawn_curve_points: curve_points(shutter.curve()),
+            unit_time_at_tau0: table.unit_time_at_tau0,
+            unit_time_per_tau: table.unit_time_per_tau,
+            shelf_cells: cycles_shutter::SHELF_CELLS,
+            realised: table.law,
+        },
+        curve_points: table.curve_points,
         rolling,
     }))
 }
 
-/// `(t_start, T, rolling)` for a shutter and an optional rolling shutter over its image rows.
+/// `(t_start, T, rolling)` for a shutter, its compensating table and an optional rolling shutter
+/// over its image rows.
 ///
-/// Cycles ("TOP", duration D) exposes raster row r from the top over normalised times
-/// `[(1 − D)(r + 1)/H, (1 − D)(r + 1)/H + D]` (`kernel/camera/camera.h`: `s = 1 − y/H` with the
-/// integer raster y counted from the bottom). camsim's row r is exposed over
-/// `[open + δ, open + E + δ]`, `δ = R·r/(H − 1)`. Equal for every r iff `D·T = E`,
-/// `(1 − D)·T/H = R/(H − 1)` and `t_start + (1 − D)·T/H = open`.
+/// The table realises camsim's law over Cycles' normalised τ: unit time `x = x₀ + τ·s`
+/// (`x₀ = unit_time_at_tau0`, `s = unit_time_per_tau`), camsim time `open + E·x`. Without a
+/// rolling shutter, `t_start = open + E·x₀` and `T = E·s`. Cycles ("TOP", duration D) exposes
+/// raster row r from the top at frame time `τ·D + (1 − D)(r + 1)/H` (`kernel/camera/camera.h`:
+/// `s = 1 − y/H` with the integer raster y counted from the bottom); camsim's row r at
+/// `open + E·(x₀ + τ·s) + δ`, `δ = R·r/(H − 1)`. Equal for every τ and r iff `D·T = E·s`,
+/// `(1 − D)·T/H = R/(H − 1)` and `t_start + (1 − D)·T/H = open + E·x₀`.
 fn timing(
     shutter: &Shutter,
+    table: &cycles_shutter::ShutterTable,
     rolling: Option<&RollingShutter>,
 ) -> Result<(f64, f64, Option<RollingOut>), ExportError> {
-    let e = shutter.duration_s();
+    let exposed = shutter.duration_s() * table.unit_time_per_tau;
+    let start = shutter.open_s() + shutter.duration_s() * table.unit_time_at_tau0;
     match rolling {
         Some(r) if r.direction() != ReadoutDirection::TopToBottom => Err(unsupported(
             "camera.shutter.rolling.direction",
@@ -449,17 +498,17 @@ fn timing(
         )),
         Some(r) if r.readout_s() > 0.0 && r.rows() > 1 => {
             let per_row = r.readout_s() / f64::from(r.rows() - 1);
-            let t = e + per_row * f64::from(r.rows());
+            let t = exposed + per_row * f64::from(r.rows());
             Ok((
-                shutter.open_s() - per_row,
+                start - per_row,
                 t,
                 Some(RollingOut {
                     kind: "TOP",
-                    duration: e / t,
+                    duration: exposed / t,
                 }),
             ))
         }
-        _ => Ok((shutter.open_s(), e, None)),
+        _ => Ok((start, exposed, None)),
     }
 }
 
@@ -616,7 +665,7 @@ pub(crate) fn blender_scene(scene: &Scene, source: &str) -> Result<BlenderScene,
     let motion = motion_out(scene)?;
     let objects = objects_out(scene, motion.as_ref())?;
     Ok(BlenderScene {
-        exporter_version: EXPORTER_VERSION,
+        exporter_version: CYCLES_EXPORTER_VERSION,
         blender_version: BLENDER_VERSION,
         source: source.to_string(),
         render: RenderOut {

@@ -132,19 +132,23 @@ fn objects_keep_their_geometry_emission_and_motion() {
         (m.position, m.shutter_frames, m.frame_start),
         ("START", 1.0, 1)
     );
-    assert!((m.time_start_s + 0.01).abs() < 1e-15 && (m.seconds_per_frame - 0.02).abs() < 1e-15);
+    // The frame is widened so that camsim's [−0.01, 0.01] s is cells 4…250 of Cycles' table.
+    let (t0, t1) = (-0.01 - 0.02 * 4.0 / 247.0, 0.02 * 256.0 / 247.0);
+    assert!((m.time_start_s - t0).abs() < 1e-15 && (m.seconds_per_frame - t1).abs() < 1e-15);
     assert_eq!(
-        m.curve_points,
+        m.shutter_table.drawn_curve_points,
         vec![[0.0, 0.0], [0.2, 1.0], [0.6, 1.0], [1.0, 0.0]]
     );
+    assert_eq!(m.curve_points.len(), 256);
+    assert!(m.shutter_table.realised.max_cdf_error < 1e-3);
     assert!(m.rolling.is_none());
     // The moving sphere: location at open and close, Blender axes.
     let o = &b.objects[1];
     assert!(matches!(o.geometry, GeometryOut::Sphere { radius_m } if radius_m == 0.004));
     let c = DVec3::new(-0.02, -0.01, 0.8);
     let v = DVec3::new(0.6, 0.2, 0.3);
-    assert_eq!(o.location_m, to_blender(c - v * 0.01).to_array());
-    assert_eq!(o.location_end_m, Some(to_blender(c + v * 0.01).to_array()));
+    assert_eq!(o.location_m, to_blender(c + v * t0).to_array());
+    assert_eq!(o.location_end_m, Some(to_blender(c + v * (t0 + t1)).to_array()));
     // Static objects have no end location.
     assert!(b.objects[0].location_end_m.is_none());
     // The tilted rectangle: vertices about its centre wind so the normal is u × v.
@@ -202,7 +206,8 @@ fn shutter_curves_become_piecewise_linear_points() {
             .unwrap()
             .motion
             .unwrap()
-            .curve_points
+            .shutter_table
+            .drawn_curve_points
     };
     assert_eq!(
         pts(serde_json::json!({"type": "box"})),
@@ -224,6 +229,24 @@ fn shutter_curves_become_piecewise_linear_points() {
         pts(serde_json::json!({"type": "tabulated", "values": [0.0, 2.0, 4.0, 1.0]})),
         vec![[0.0, 0.0], [1.0 / 3.0, 0.5], [2.0 / 3.0, 1.0], [1.0, 0.25]]
     );
+}
+
+#[test]
+fn a_curve_the_shutter_table_cannot_resolve_is_refused() {
+    // All of the shutter's mass within 2/1000 of it: finer than the table's cells.
+    let mut values = vec![0.0; 1001];
+    values[500] = 1.0;
+    let err = export(|j| {
+        j["camera"]["shutter"]["curve"] = serde_json::json!({"type": "tabulated", "values": values})
+    })
+    .unwrap_err();
+    match err {
+        ExportError::Unsupported { path, what } => {
+            assert_eq!(path, "camera.shutter.curve");
+            assert!(what.contains("256-entry shutter table"), "{what}");
+        }
+        other => panic!("expected a refusal, got {other:?}"),
+    }
 }
 
 #[test]

@@ -10,6 +10,7 @@
 mod camera;
 pub mod conventions;
 pub mod cycles;
+mod cycles_shutter;
 pub mod input;
 pub mod mitsuba;
 pub mod pbrt;
@@ -20,6 +21,10 @@ pub use input::ExportScene;
 /// Exporter version, recorded in every exported file and in the reference manifest.
 /// Bump it whenever an exported value changes for the same scene.
 pub const EXPORTER_VERSION: &str = "1";
+
+/// The Cycles exporter's own version (recorded in its output and in `data/cycles/manifest.json`):
+/// 2 writes the compensating shutter-table curve and widened frame (`cycles_shutter`).
+pub const CYCLES_EXPORTER_VERSION: &str = "2";
 
 /// Why a scene could not be exported.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]

@@ -51,11 +51,31 @@ def turned_blades(j, deg):
     j["camera"]["aperture"]["rotation_deg"] = j["camera"]["aperture"]["rotation_deg"] + deg
 
 
-# Replicate sets: scene, replicates K, spp per replicate, twins (name, change, edit of the scene).
+def uncompensated_shutter(desc):
+    """The export before exporter version 2: the curve as drawn over the open interval, without
+    the compensation of Cycles' shutter table (papers/cycles-conventions.md, difference 5)."""
+    m, t = desc["motion"], desc["motion"]["shutter_table"]
+    open_s = m["time_start_s"] - t["unit_time_at_tau0"] * m["seconds_per_frame"] / t["unit_time_per_tau"]
+    exposure_s = m["seconds_per_frame"] / t["unit_time_per_tau"]
+    m["curve_points"] = t["drawn_curve_points"]
+    m["time_start_s"], m["seconds_per_frame"] = open_s, exposure_s
+    for o in desc["objects"]:
+        if o.get("location_end_m") is not None:
+            # Positions at the new τ = 0 and 1 along the same straight motion.
+            a, b = np.array(o["location_m"]), np.array(o["location_end_m"])
+            v = (b - a) / t["unit_time_per_tau"]
+            start = a - t["unit_time_at_tau0"] * v
+            o["location_m"], o["location_end_m"] = start.tolist(), (start + v).tolist()
+
+
+# Replicate sets: scene, replicates K, spp per replicate, twins (name, change, edit of the scene
+# and, optionally, of the exported description).
 # The spp and K are chosen so the twins are near the judge's threshold (papers/cycles-conventions.md).
 REPLICATE_SETS = {
-    "motion_triangle": {"scene": "cycles_motion_triangle", "replicates": 8, "spp": 256,
-                        "twins": []},
+    "motion_triangle": {
+        "scene": "cycles_motion_triangle", "replicates": 8, "spp": 256,
+        "twins": [("uncompensated", "the curve as drawn over the open interval (exporter version 1)",
+                   None, uncompensated_shutter)]},
     "squeezed_polygon": {
         "scene": "cycles_replicates_polygon", "replicates": 8, "spp": 256,
         "twins": [("aperture_plus_3pct", "f_number / 1.03 (aperture diameter x 1.03)",
@@ -88,6 +108,18 @@ def sha256(path):
         for chunk in iter(lambda: f.read(1 << 20), b""):
             h.update(chunk)
     return h.hexdigest()
+
+
+def edit_export(script, edit):
+    """Apply `edit` to the description inside an exported bpy script, in place."""
+    with open(script) as f:
+        text = f.read()
+    head, rest = text.split("r'''", 1)
+    body, tail = rest.split("'''", 1)
+    desc = json.loads(body)
+    edit(desc)
+    with open(script, "w") as f:
+        f.write(head + "r'''" + json.dumps(desc).replace("'", "\\u0027") + "'''" + tail)
 
 
 def export_script(scene_path):
@@ -186,11 +218,12 @@ def render_replicate_set(set_index, name, spec, scene_dir, out_root, spp=None):
         scene_json = json.load(f)
     out_dir = os.path.join(out_root, name)
     os.makedirs(out_dir, exist_ok=True)
-    variants = [("correct", "none", None)] + list(spec["twins"])
+    variants = [("correct", "none", None, None)] + [tuple(t) + (None,) * (4 - len(t))
+                                                    for t in spec["twins"]]
     entry = {"scene": os.path.relpath(scene_path, REPO), "scene_sha256": sha256(scene_path),
              "spp": spp, "replicates": spec["replicates"], "threads": THREADS,
              "blender_version": bpy.app.version_string, "variants": {}}
-    for v, (variant, change, edit) in enumerate(variants):
+    for v, (variant, change, edit, export_edit) in enumerate(variants):
         seeds = replicate_seeds(set_index, v, spec["replicates"])
         with tempfile.TemporaryDirectory() as work:
             path = scene_path
@@ -201,6 +234,8 @@ def render_replicate_set(set_index, name, spec, scene_dir, out_root, spp=None):
                 with open(path, "w") as f:
                     json.dump(twin, f)
             script = export_script(path)
+            if export_edit is not None:
+                edit_export(script, export_edit)
             entry["exporter_version"] = exporter_version_of(script)
             t0 = time.time()
             images = render_batches(script, spp, seeds, work)
