@@ -179,14 +179,20 @@ pub const CYCLES_CONVENTIONS: &[Convention] = &[
     },
     Convention {
         key: "shutter_curve",
-        peer: "render.motion_blur_shutter_curve is the time density (via a 256-entry inverse-CDF table); box law ends ≈ 1/256 early",
-        export: "piecewise-linear CurveMapping points, vector handles, max 1",
-        verified_by: "cycles_motion_triangle passes; the box-for-triangle twin is rejected; probe shutter_tables",
+        peer: "render.motion_blur_shutter_curve is the time density, sampled through a 256-entry inverse-CDF table (255 cells read at 256·k/254 − 1, cell 0 reading the ramp's last entry) that the kernel never reads below ½/256 or above 255.5/256 of its mass: drawn as is, the box ends 1/256 early and the triangle loses 3.0 % and 4.2 % of the shutter (variance −3.9 %)",
+        export: "exporter version 2: 256 CurveMapping points fitted to the replayed cell weights, a flat shelf of ½/256 in 4 cells at each end, camsim's interval on cells 4…250 (frame widened by 256/247), the law narrowed to cancel the lookup's variance; the realised law is replayed in f32 and refused at camera.shutter.curve if its CDF is off by more than 1/255",
+        verified_by: "probes table_ends, compensated_sweep; replicates motion_triangle: the compensated set passes, the uncompensated twin is rejected through the shutter-curve direction; cycles_motion_triangle (box-for-triangle twin rejected)",
+    },
+    Convention {
+        key: "shutter_difference",
+        peer: "the kernel's linear lookup between 256 entries makes the time law uniform on 255 pieces of mass 1/255",
+        export: "not compensable: where the density vanishes at an end the first piece's chord is 1/(4·255) = 9.8e-4 above the CDF; mean and variance matched to 1e-4",
+        verified_by: "the shutter-table unit tests of the exporter, replaying Blender and Cycles in f32 (box exact to 3e-7; triangles, trapezoid, tabulated within 9.8e-4)",
     },
     Convention {
         key: "rolling_shutter",
         peer: "rolling_shutter_type TOP, duration D: raster row r from the top exposed over τ ∈ [(1−D)(r+1)/H, (1−D)(r+1)/H + D]",
-        export: "T = E + R·H/(H−1), D = E/T, τ = 0 at open − R/(H−1); bottom-to-top refused",
+        export: "T = E·s + R·H/(H−1), D = E·s/T, τ = 0 at open + E·x₀ − R/(H−1) (s = 256/247, x₀ = −4/247: the shutter table's widening); bottom-to-top refused",
         verified_by: "probe rolling_rows; cycles_rolling passes; the reversed-direction twin and the naive-duration twin (D = E/(E+R), τ = 0 at open) are rejected",
     },
 ];

@@ -3,7 +3,8 @@
 settles alone. Each builds a tiny scene directly in bpy, renders it and prints its numbers.
 
 Usage: validation/cycles/env.sh's venv:  .venv-cycles/bin/python validation/cycles/probes.py [NAME ...]
-Probes: emission_scale, one_sided, pixel_centre, shutter_tables, shutter_table_model, rolling_rows
+Probes: emission_scale, one_sided, pixel_centre, shutter_tables, shutter_table_model, rolling_rows,
+table_ends, compensated_sweep
 (default: all).
 """
 import math
@@ -301,9 +302,56 @@ def table_ends():
                 f"{k} {v:.3f}" for k, v in fits.items()))
 
 
+def compensated_sweep():
+    """The exporter's compensating shutter table (exporter version 2) for cycles_motion_triangle
+    (triangle, peak 0.3): the swept edge's time CDF in camsim's unit time against camsim's, and
+    the CurveMapping's ramp against the model of Blender's 257-entry curve table."""
+    import json
+    import subprocess
+    repo = os.path.abspath(os.path.join(os.path.dirname(__file__), "..", ".."))
+    camsim = os.environ.get("CAMSIM") or os.path.join(repo, "target", "debug", "camsim")
+    out = os.path.join(tempfile.mkdtemp(), "d.json")
+    subprocess.run([camsim, "export", "cycles", os.path.join(repo, "data/scenes/cycles_motion_triangle.json"),
+                    "--format", "json", "--out", out], check=True)
+    with open(out) as f:
+        m = json.load(f)["motion"]
+    table = m["shutter_table"]
+    x0, per_tau, pts = table["unit_time_at_tau0"], table["unit_time_per_tau"], m["curve_points"]
+    w, h, spp, a = 256, 4, 16384, 0.3
+    s = base(w, h, spp)
+    ob = emitter(s, [(-3, -2, 0), (0, -2, 0), (0, 2, 0), (-3, 2, 0)])
+    sweep(s, ob, (-0.9, 0, -1), (0.9, 0, -1))
+    curve(s, [tuple(p) for p in pts])
+    cm = s.render.motion_blur_shutter_curve
+    px, py = np.array(pts).T
+    ramp = np.array([cm.evaluate(cm.curves[0], j / 255) for j in range(256)])
+    grid = np.interp(np.arange(257) / 256, px, py)
+    model = np.interp(np.arange(256) / 255 * 256, np.arange(257), grid)
+    m_img = render(s, "sweep_compensated")[:, :, 0].mean(0)
+    camsim_cdf = lambda t: np.where(t < 0, 0, np.where(t < a, t * t / a, np.where(
+        t < 1, 1 - (1 - t) ** 2 / (1 - a), 1)))
+    worst, cdf = 0.0, []
+    for c in range(w):
+        xs = -1 + (c + (np.arange(64) + 0.5) / 64) * 2 / w
+        x = x0 + np.clip((xs + 0.9) / 1.8, 0, 1) * per_tau
+        worst = max(worst, abs(m_img[c] - (1 - camsim_cdf(x)).mean()))
+    # Time moments from the measured CDF (pixel centres; 1 − value = CDF at the column's time).
+    xc = x0 + np.clip((-1 + (np.arange(w) + 0.5) * 2 / w + 0.9) / 1.8, 0, 1) * per_tau
+    dens = -np.diff(np.concatenate([[1.0], m_img, [0.0]]))
+    mid = np.concatenate([[xc[0]], (xc[1:] + xc[:-1]) / 2, [xc[-1]]])
+    mean = (dens * mid).sum()
+    var = (dens * mid * mid).sum() - mean * mean
+    print(f"compensated_sweep: ramp vs model of Blender's curve table: max |diff| "
+          f"{np.abs(ramp - model).max():.1e} (vs the points themselves {np.abs(ramp - py).max():.1e}); "
+          f"max |CDF difference| vs camsim {worst:.2e}; mean {mean:.5f} (camsim {(1 + a) / 3:.5f}), "
+          f"variance {var:.5f} (camsim {(1 - a + a * a) / 18:.5f}; column binning adds "
+          f"{(per_tau * 2 / w / 1.8) ** 2 / 12:.1e})")
+
+
 PROBES = {"emission_scale": emission_scale, "one_sided": one_sided, "pixel_centre": pixel_centre,
           "shutter_tables": shutter_tables, "shutter_table_model": shutter_table_model,
-          "rolling_rows": rolling_rows, "table_ends": table_ends}
+          "rolling_rows": rolling_rows, "table_ends": table_ends,
+          "compensated_sweep": compensated_sweep}
 
 if __name__ == "__main__":
     print("Blender", bpy.app.version_string)
