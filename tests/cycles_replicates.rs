@@ -114,7 +114,12 @@ fn summary(v: &ReplicateVerdict) -> String {
     let dirs: Vec<String> = v
         .directions
         .iter()
-        .map(|d| format!("{} t {:.2} p {:.2e}", d.name, d.t, d.p_value))
+        .map(|d| {
+            format!(
+                "{} S̄ {:.4} sd {:.4} slack {:.4} t {:.2} p {:.2e}",
+                d.name, d.mean, d.sd, d.slack, d.t, d.p_value
+            )
+        })
         .collect();
     format!(
         "passed {}, failing entries {}, direction p {:.2e} (level {:.1e}); {}",
@@ -161,25 +166,40 @@ fn squeezed_polygon_correct_passes_and_near_threshold_twins_fail() {
 }
 
 #[test]
-fn motion_triangle_correct_set_shows_cycles_shutter_table() {
+fn motion_triangle_compensated_set_passes_and_the_uncompensated_twin_fails() {
     let sets = replicate_sets();
     let set = &sets["motion_triangle"];
-    let r = judge_for(set).variant(set, "correct");
-    // The finding, kept as a test so it is re-checked: every entry passes and only the shutter
-    // curve direction rejects, with E S < 0 (Cycles' time law is narrower than the triangle, away
-    // from the box), which is what Cycles' tabulated shutter curve predicts.
-    assert_eq!(r.failing_entries, 0, "{}", summary(&r));
-    let shutter = r
+    assert_eq!(set["spp"], 256);
+    assert_eq!(set["exporter_version"], "2");
+    let judge = judge_for(set);
+    let correct = judge.variant(set, "correct");
+    assert!(correct.passed, "{}", summary(&correct));
+    let names: Vec<&str> = correct.directions.iter().map(|d| d.name.as_str()).collect();
+    assert!(names.contains(&"shutter curve"), "{names:?}");
+    // The twin: the curve drawn as is over the open interval (exporter version 1). Every entry
+    // passes and only the shutter-curve direction rejects, with E S < 0: Cycles' table cuts the
+    // ends of the triangle, away from the box.
+    let twin = judge.variant(set, "uncompensated");
+    assert!(!twin.passed, "{}", summary(&twin));
+    assert_eq!(twin.failing_entries, 0, "{}", summary(&twin));
+    let level = ALPHA / 2.0 / names.len() as f64;
+    let shutter = twin
         .directions
         .iter()
         .find(|d| d.name == "shutter curve")
         .unwrap();
     assert!(
-        shutter.p_value < ALPHA / 2.0 / 3.0 && shutter.mean < 0.0,
+        shutter.p_value < level && shutter.mean < 0.0,
         "{}",
-        summary(&r)
+        summary(&twin)
     );
-    for d in r.directions.iter().filter(|d| d.name != "shutter curve") {
-        assert!(d.p_value > 0.01, "{}", summary(&r));
+    // Near the threshold, like the polygon twins (not by many orders of magnitude).
+    assert!(
+        shutter.p_value > level * 1e-5,
+        "a gross twin: {}",
+        summary(&twin)
+    );
+    for d in twin.directions.iter().filter(|d| d.name != "shutter curve") {
+        assert!(d.p_value > 0.01, "{}", summary(&twin));
     }
 }
