@@ -10,14 +10,14 @@
 //!   rotation +5°: t = 33.5, p = 5.5e-9. At 64 spp both twins pass (p = 4.5e-5 and 2.5e-5),
 //!   at 128 spp they fail narrowly (2.6e-6, 1.2e-5): near the threshold
 //!   (`papers/cycles-conventions.md`, "Replicates").
-//! - `motion_triangle` (`cycles_motion_triangle`): the correct set **fails** through the shutter
-//!   curve direction (t = 16.8, p = 6.4e-7 at this test's oracle tolerance; 17.2, 5.6e-7 from the
-//!   CLI; every entry and the other directions pass). The same
-//!   mean S̄ = −0.30 at 256, 1024 and 4096 spp: a bias, not noise. It is Cycles' 256-entry
-//!   inverse-CDF shutter table, which never samples the first 3.0 % and the last 4.2 % of the
-//!   shutter and narrows the triangle law (variance −3.9 %); a simulation of the table reproduces
-//!   the probe's measured time CDF to 3.5e-4 (`validation/cycles/probes.py shutter_table_model`,
-//!   `papers/cycles-conventions.md`, difference 5).
+//! - `motion_triangle` (`cycles_motion_triangle`, triangle shutter peak 0.3), exported by the
+//!   Cycles exporter version 2, which compensates Cycles' 256-entry shutter table: the correct
+//!   set passes (shutter curve S̄ = 0.0006, sd 0.046, t = 0). The twin `uncompensated` is the
+//!   version-1 export (the curve as drawn over the open interval; Cycles' table then never
+//!   samples the first 3.0 % and last 4.2 % of the shutter, variance −3.9 %): it fails through
+//!   the shutter-curve direction only (S̄ = −0.291, t = 54.5, p = 1.8e-10; the previous helper's
+//!   set of the same export, other seeds: t = 17.2, p = 5.6e-7), and already at 32 spp
+//!   (`papers/cycles-conventions.md`, "The shutter table" and "Replicates").
 
 use camsim::io::{read_exr, sha256_hex};
 use camsim::oracle::judge::JudgeOptions;

@@ -239,7 +239,10 @@ fn cycles_gets_its_rolling_duration_and_frame_timing() {
             let tau = (x - x0) / per_tau;
             let frame = tau * duration + (1.0 - duration) * (row + 1.0) / h;
             let time = time_start_s + frame * seconds_per_frame;
-            assert!((time - camsim - r * row / (h - 1.0)).abs() < 1e-15, "row {row}, x {x}");
+            assert!(
+                (time - camsim - r * row / (h - 1.0)).abs() < 1e-15,
+                "row {row}, x {x}"
+            );
         }
     }
     let up = scene(&with_direction(rolling_json(), "bottom_to_top"));

@@ -108,7 +108,8 @@ fn table_for(curve: &dyn UnitCurve, narrowing: f64) -> ShutterTable {
         if k < m - 0.5 || k > CELLS as f64 - m - 0.5 {
             shelf
         } else {
-            (1.0 - 2.0 * UNREAD_MASS) * (extended_cdf(unit_time(k + 1.0)) - extended_cdf(unit_time(k)))
+            (1.0 - 2.0 * UNREAD_MASS)
+                * (extended_cdf(unit_time(k + 1.0)) - extended_cdf(unit_time(k)))
         }
     };
     let target: Vec<f64> = (0..CELLS).map(|k| cell_mass(k as f64)).collect();
@@ -169,10 +170,7 @@ pub(crate) fn realised_law(
     curve: &dyn UnitCurve,
 ) -> RealisedLaw {
     let table = cycles_table(&blender_ramp(points));
-    let nodes: Vec<f64> = table
-        .iter()
-        .map(|&y| x0 + f64::from(y) * per_tau)
-        .collect();
+    let nodes: Vec<f64> = table.iter().map(|&y| x0 + f64::from(y) * per_tau).collect();
     compare(&nodes, curve)
 }
 
@@ -196,7 +194,9 @@ fn blender_ramp(points: &[[f64; 2]]) -> Vec<f32> {
 }
 
 fn polyline(points: &[[f64; 2]], x: f64) -> f64 {
-    let i = points.partition_point(|p| p[0] <= x).clamp(1, points.len() - 1);
+    let i = points
+        .partition_point(|p| p[0] <= x)
+        .clamp(1, points.len() - 1);
     let ([x0, y0], [x1, y1]) = (points[i - 1], points[i]);
     if x1 <= x0 {
         return y1;

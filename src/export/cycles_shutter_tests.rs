@@ -19,7 +19,10 @@ fn the_replica_reproduces_the_measured_uncompensated_triangle() {
     eprintln!("uncompensated triangle 0.3: {law:?}");
     assert!((law.support[0] - 0.0298).abs() < 5e-4, "{law:?}");
     assert!((law.support[1] - 0.9576).abs() < 5e-4, "{law:?}");
-    assert!((law.variance_relative_error + 0.039).abs() < 2e-3, "{law:?}");
+    assert!(
+        (law.variance_relative_error + 0.039).abs() < 2e-3,
+        "{law:?}"
+    );
     assert!((law.max_cdf_error - 6.2e-3).abs() < 5e-4, "{law:?}");
     // The box: uniform over [1/512, 255/256 − 1/512] of the shutter, 1/512 early on average.
     let b = drawn(&ShutterCurve::Box);
@@ -53,9 +56,15 @@ fn the_compensated_table_realises_camsims_law() {
         let law = t.law;
         eprintln!("{}: {law:?}", curve.name());
         assert!(law.max_cdf_error < cdf_bound, "{curve:?}: {law:?}");
-        assert!(law.variance_relative_error.abs() < 1e-4, "{curve:?}: {law:?}");
+        assert!(
+            law.variance_relative_error.abs() < 1e-4,
+            "{curve:?}: {law:?}"
+        );
         assert!(law.mean_error.abs() < 1e-4, "{curve:?}: {law:?}");
-        assert!(law.support[0] > -1e-5 && law.support[1] < 1.0 + 1e-5, "{law:?}");
+        assert!(
+            law.support[0] > -1e-5 && law.support[1] < 1.0 + 1e-5,
+            "{law:?}"
+        );
         assert_eq!(t.curve_points.len(), TABLE);
         let top = t.curve_points.iter().map(|p| p[1]).fold(0.0, f64::max);
         assert_eq!(top, 1.0);

@@ -148,7 +148,10 @@ fn objects_keep_their_geometry_emission_and_motion() {
     let c = DVec3::new(-0.02, -0.01, 0.8);
     let v = DVec3::new(0.6, 0.2, 0.3);
     assert_eq!(o.location_m, to_blender(c + v * t0).to_array());
-    assert_eq!(o.location_end_m, Some(to_blender(c + v * (t0 + t1)).to_array()));
+    assert_eq!(
+        o.location_end_m,
+        Some(to_blender(c + v * (t0 + t1)).to_array())
+    );
     // Static objects have no end location.
     assert!(b.objects[0].location_end_m.is_none());
     // The tilted rectangle: vertices about its centre wind so the normal is u × v.
