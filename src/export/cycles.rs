@@ -27,8 +27,8 @@
 //!   τ ∈ [0, 1]. Moving objects get two linear `location` keyframes (τ = 0 and 1). Cycles samples
 //!   time from a 256-entry table of the curve that never reaches its first and last ½/256 of
 //!   mass, so the exporter writes a compensating 256-point curve and widens the frame around
-//!   camsim's open interval (`cycles_shutter`: the realised law is within 1.1e-3 of camsim's
-//!   in the CDF for the stored triangle, exact to 1e-4 for the box).
+//!   camsim's open interval (`cycles_shutter`: the realised law has camsim's mean and variance
+//!   to 1e-4 and its CDF to 9.8e-4, the box's to 3e-7).
 //! - **Rolling shutter.** Cycles ("TOP", duration D) exposes raster row r (from the top) over
 //!   `τ ∈ [(1−D)(r+1)/H, (1−D)(r+1)/H + D]`. camsim's row r is exposed over
 //!   `[open + R·r/(H−1), close + R·r/(H−1)]`; both agree with `T = E·s + R·H/(H−1)`,
