@@ -10,14 +10,14 @@
 //!   rotation +5°: t = 33.5, p = 5.5e-9. At 64 spp both twins pass (p = 4.5e-5 and 2.5e-5),
 //!   at 128 spp they fail narrowly (2.6e-6, 1.2e-5): near the threshold
 //!   (`papers/cycles-conventions.md`, "Replicates").
-//! - `motion_triangle` (`cycles_motion_triangle`): the correct set **fails** through the shutter
-//!   curve direction (t = 16.8, p = 6.4e-7 at this test's oracle tolerance; 17.2, 5.6e-7 from the
-//!   CLI; every entry and the other directions pass). The same
-//!   mean S̄ = −0.30 at 256, 1024 and 4096 spp: a bias, not noise. It is Cycles' 256-entry
-//!   inverse-CDF shutter table, which never samples the first 3.0 % and the last 4.2 % of the
-//!   shutter and narrows the triangle law (variance −3.9 %); a simulation of the table reproduces
-//!   the probe's measured time CDF to 3.5e-4 (`validation/cycles/probes.py shutter_table_model`,
-//!   `papers/cycles-conventions.md`, difference 5).
+//! - `motion_triangle` (`cycles_motion_triangle`, triangle shutter peak 0.3), exported by the
+//!   Cycles exporter version 2, which compensates Cycles' 256-entry shutter table: the correct
+//!   set passes (shutter curve S̄ = 0.0006, sd 0.046, t = 0). The twin `uncompensated` is the
+//!   version-1 export (the curve as drawn over the open interval; Cycles' table then never
+//!   samples the first 3.0 % and last 4.2 % of the shutter, variance −3.9 %): it fails through
+//!   the shutter-curve direction only (S̄ = −0.291, t = 54.5, p = 1.8e-10; the previous helper's
+//!   set of the same export, other seeds: t = 17.2, p = 5.6e-7), and already at 32 spp
+//!   (`papers/cycles-conventions.md`, "The shutter table" and "Replicates").
 
 use camsim::io::{read_exr, sha256_hex};
 use camsim::oracle::judge::JudgeOptions;
@@ -114,7 +114,12 @@ fn summary(v: &ReplicateVerdict) -> String {
     let dirs: Vec<String> = v
         .directions
         .iter()
-        .map(|d| format!("{} t {:.2} p {:.2e}", d.name, d.t, d.p_value))
+        .map(|d| {
+            format!(
+                "{} S̄ {:.4} sd {:.4} slack {:.4} t {:.2} p {:.2e}",
+                d.name, d.mean, d.sd, d.slack, d.t, d.p_value
+            )
+        })
         .collect();
     format!(
         "passed {}, failing entries {}, direction p {:.2e} (level {:.1e}); {}",
@@ -161,25 +166,40 @@ fn squeezed_polygon_correct_passes_and_near_threshold_twins_fail() {
 }
 
 #[test]
-fn motion_triangle_correct_set_shows_cycles_shutter_table() {
+fn motion_triangle_compensated_set_passes_and_the_uncompensated_twin_fails() {
     let sets = replicate_sets();
     let set = &sets["motion_triangle"];
-    let r = judge_for(set).variant(set, "correct");
-    // The finding, kept as a test so it is re-checked: every entry passes and only the shutter
-    // curve direction rejects, with E S < 0 (Cycles' time law is narrower than the triangle, away
-    // from the box), which is what Cycles' tabulated shutter curve predicts.
-    assert_eq!(r.failing_entries, 0, "{}", summary(&r));
-    let shutter = r
+    assert_eq!(set["spp"], 256);
+    assert_eq!(set["exporter_version"], "2");
+    let judge = judge_for(set);
+    let correct = judge.variant(set, "correct");
+    assert!(correct.passed, "{}", summary(&correct));
+    let names: Vec<&str> = correct.directions.iter().map(|d| d.name.as_str()).collect();
+    assert!(names.contains(&"shutter curve"), "{names:?}");
+    // The twin: the curve drawn as is over the open interval (exporter version 1). Every entry
+    // passes and only the shutter-curve direction rejects, with E S < 0: Cycles' table cuts the
+    // ends of the triangle, away from the box.
+    let twin = judge.variant(set, "uncompensated");
+    assert!(!twin.passed, "{}", summary(&twin));
+    assert_eq!(twin.failing_entries, 0, "{}", summary(&twin));
+    let level = ALPHA / 2.0 / names.len() as f64;
+    let shutter = twin
         .directions
         .iter()
         .find(|d| d.name == "shutter curve")
         .unwrap();
     assert!(
-        shutter.p_value < ALPHA / 2.0 / 3.0 && shutter.mean < 0.0,
+        shutter.p_value < level && shutter.mean < 0.0,
         "{}",
-        summary(&r)
+        summary(&twin)
     );
-    for d in r.directions.iter().filter(|d| d.name != "shutter curve") {
-        assert!(d.p_value > 0.01, "{}", summary(&r));
+    // Near the threshold, like the polygon twins (not by many orders of magnitude).
+    assert!(
+        shutter.p_value > level * 1e-5,
+        "a gross twin: {}",
+        summary(&twin)
+    );
+    for d in twin.directions.iter().filter(|d| d.name != "shutter curve") {
+        assert!(d.p_value > 0.01, "{}", summary(&twin));
     }
 }
