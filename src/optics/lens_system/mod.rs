@@ -16,6 +16,7 @@
 mod paraxial;
 mod parse;
 mod pupil;
+pub mod thin_limit;
 mod trace;
 
 pub use paraxial::{CardinalPoints, FocusError};
