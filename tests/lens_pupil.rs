@@ -7,6 +7,7 @@
 //! `1 − α` (α = 1e-4: 9.21/N). The power twin, the bounds shrunk by 5 %, must give a count > 0.
 //! A second check: the weight's mean at the film centre is 1 (its normalisation).
 
+use camsim::optics::lens_system::illumination::{Curves, PANELS};
 use camsim::optics::lens_system::{BoundsResolution, ExitPupilBounds, LensSystem, film_sample};
 use camsim::sampling::rng::keyed_rng;
 use glam::{DVec2, DVec3};
@@ -110,21 +111,6 @@ fn the_film_centre_weight_averages_to_one() {
     assert!((m - 1.0).abs() < 5.0 * se, "{m} ± {se}");
 }
 
-/// The centroid of a coarse grid's passing points: a point inside the passing set.
-fn passing_centre(lens: &LensSystem, film: DVec3, r: f64) -> DVec2 {
-    let (mut sum, mut n) = (DVec2::ZERO, 0.0);
-    for j in 0..64 {
-        for i in 0..64 {
-            let x = DVec2::new(f64::from(i) + 0.5, f64::from(j) + 0.5) / 32.0 * r - DVec2::splat(r);
-            if lens.ray_from_film(film, x).is_some() {
-                sum += x;
-                n += 1.0;
-            }
-        }
-    }
-    sum / n
-}
-
 #[test]
 fn the_renderer_weight_matches_the_exact_relative_illumination_and_the_shrunk_twin_does_not() {
     // Judge: z = (MC mean − exact)/SE at each film point, two-sided, Šidák α = 1e-4 over the
@@ -141,7 +127,7 @@ fn the_renderer_weight_matches_the_exact_relative_illumination_and_the_shrunk_tw
     let (mut worst_ok, mut worst_twin) = (0.0f64, 0.0f64);
     for p in points {
         let film = DVec3::new(p.x, p.y, film_z);
-        let centre = passing_centre(&lens, film, r);
+        let centre = lens.passing_centre_mm(film, r).unwrap();
         let exact = lens.relative_illumination(film_z, p, centre, 32);
         let finer = lens.relative_illumination(film_z, p, centre, 64);
         assert!(
@@ -172,4 +158,39 @@ fn the_renderer_weight_matches_the_exact_relative_illumination_and_the_shrunk_tw
         worst_twin > z_crit,
         "the shrunk twin passed: {worst_twin} <= {z_crit}"
     );
+}
+
+#[test]
+fn the_stored_relative_illumination_curves_are_reproduced() {
+    // Value stability of validation/lenses/relative_illumination.json (examples/lens_illumination.rs):
+    // every second stored value recomputed about its stored centre, with its quadrature bound
+    // (all 44 cost 3.5 s); all are checked for monotone fall-off and their bound.
+    let path =
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("validation/lenses/relative_illumination.json");
+    let stored: Curves = serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap();
+    assert_eq!(stored.curves.len(), 4);
+    for c in &stored.curves {
+        let lens = lens(&c.lens);
+        assert!((lens.film_z_mm(f64::INFINITY).unwrap() - c.film_z_mm).abs() < 1e-9);
+        assert_eq!((c.points.len(), c.panels), (11, PANELS));
+        let mut previous = f64::INFINITY;
+        for (k, p) in c.points.iter().enumerate() {
+            let (ri, bound) = (p.relative_illumination, p.quadrature_difference);
+            assert!(ri <= previous + 1e-12 && bound < 2.5e-5, "{} {p:?}", c.lens);
+            previous = ri;
+            if k % 2 == 1 {
+                continue;
+            }
+            let centre = DVec2::from(p.passing_centre_mm.unwrap());
+            let (ri, bound) =
+                lens.relative_illumination_with_bound(c.film_z_mm, p.film_radius_mm, centre);
+            assert!(
+                (ri - p.relative_illumination).abs() < 1e-9
+                    && (bound - p.quadrature_difference).abs() < 1e-9,
+                "{} r = {}: {ri} ± {bound} vs stored {p:?}",
+                c.lens,
+                p.film_radius_mm
+            );
+        }
+    }
 }

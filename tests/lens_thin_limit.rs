@@ -23,6 +23,9 @@ fn a_thin_singlet_reproduces_the_thin_lens_coc_within_its_spherical_aberration()
     // Twin: the thin lens given the lensmaker's thin focal length R/(2(n − 1)) = 100 mm instead of
     // the singlet's EFL (its 2 mm thickness ignored) leaves a residual the check catches.
     let thin = ThinLimit::measure(100.0).unwrap();
-    eprintln!("thin-formula twin residual {:.2e}", thin.paraxial_residual());
+    eprintln!(
+        "thin-formula twin residual {:.2e}",
+        thin.paraxial_residual()
+    );
     assert!(thin.paraxial_residual().abs() > 1e-3, "{thin:?}");
 }

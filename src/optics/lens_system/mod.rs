@@ -13,6 +13,7 @@
 //! - Lens space: `z` along the axis from the front vertex (row 0) towards the film, light
 //!   travelling to `+z`; `x`, `y` transverse. Every `*_z_mm` is in this space.
 
+pub mod illumination;
 mod paraxial;
 mod parse;
 mod pupil;

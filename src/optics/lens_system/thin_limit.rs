@@ -63,8 +63,8 @@ impl ThinLimit {
         let mut relative_difference = [0.0; 3];
         for (d, n) in relative_difference.iter_mut().zip(F_NUMBERS) {
             let lens = stopped_singlet(f_mm / n).ok()?;
-            let thin = crate::optics::ThinLens::from_f_number(thin_focal_mm * 1e-3, n, focus_m)
-                .ok()?;
+            let thin =
+                crate::optics::ThinLens::from_f_number(thin_focal_mm * 1e-3, n, focus_m).ok()?;
             let expected = thin.coc_diameter_m(depth_m) * 1e3;
             *d = (front_stop_coc_mm(&lens, focus_m, depth_m)? - expected) / expected;
         }
