@@ -1,7 +1,7 @@
 //! Camera rays per second through the double-Gauss prescription beside the thin lens, one thread,
 //! in one run (numbers: validation/lenses/results.md, "Speed").
 //!
-//! `RAYON_NUM_THREADS=1 nice -n 19 cargo run --release --example lens_speed`
+//! `bash validation/lenses/speed.sh` (with Optiland's speed in the same run)
 
 use camsim::camera::Camera;
 use camsim::optics::lens_system::{BoundsResolution, ExitPupilBounds, LensSystem, film_sample};

@@ -84,7 +84,7 @@ pub struct ValidateArgs {
     /// Seeds per sampler × shape, 1..=20. Default 3.
     #[arg(long, default_value_t = 3)]
     seeds: u32,
-    /// Run only this group (repeatable): optics, aperture, shutter, poisson, oracle, mitsuba.
+    /// Run only this group (repeatable): optics, aperture, shutter, poisson, oracle, mitsuba, lens.
     /// Default: all. α is split over the checks of the groups that run.
     #[arg(long = "group")]
     groups: Vec<String>,

@@ -2,7 +2,7 @@
 //!
 //! # What a run is
 //!
-//! Every group (`optics`, `aperture`, `shutter`, `poisson`, `oracle`, `mitsuba`) first *plans* its
+//! Every group (`optics`, `aperture`, `shutter`, `poisson`, `oracle`, `mitsuba`, `lens`) first *plans* its
 //! checks: a name, a [`CheckKind`] and a closure that runs the check at a given per-check level.
 //! [`run`] then counts the planned checks and splits the family-wise level once, over all of them,
 //! before anything runs:
@@ -39,6 +39,7 @@ pub mod calibration;
 mod calibration_figures;
 pub mod compare_study;
 pub mod false_alarm;
+pub mod lens;
 pub mod mitsuba;
 mod optics;
 mod oracle;
@@ -311,7 +312,7 @@ pub struct ValidateOptions {
     /// Number of seeds per sampler × shape and per shutter curve. Default 3.
     pub seeds_per_check: u32,
     /// Groups to run; empty runs all (`optics`, `aperture`, `shutter`, `poisson`, `oracle`,
-    /// `mitsuba`). Default empty.
+    /// `mitsuba`, `lens`). Default empty.
     pub groups: Vec<String>,
     /// Where the stored artefacts are read from: a checkout of the camsim repository, holding
     /// `data/scenes/`, `data/mitsuba/` and `validation/coc_table.csv`. Default: the checkout found at
@@ -335,8 +336,8 @@ impl Default for ValidateOptions {
 pub use crate::checkout::default_data_root;
 
 /// Every group, in report order.
-pub const GROUPS: [&str; 6] = [
-    "optics", "aperture", "shutter", "poisson", "oracle", "mitsuba",
+pub const GROUPS: [&str; 7] = [
+    "optics", "aperture", "shutter", "poisson", "oracle", "mitsuba", "lens",
 ];
 
 pub use camsim::stats::sidak::sidak;
@@ -352,7 +353,8 @@ pub fn case_seed(base_seed: u64, group: &str, name: &str) -> u64 {
 
 /// Why `options.data_root` cannot serve the selected groups: the first file or folder they read
 /// that is missing (`oracle` reads `data/scenes/` and the Mitsuba manifest; `mitsuba` also
-/// `validation/coc_table.csv`). Checked before anything runs, so that a wrong `--data-root` is one
+/// `validation/coc_table.csv`; `lens` reads `data/lenses/`, the stored relative-illumination
+/// curves and the cat's-eye scene). Checked before anything runs, so that a wrong `--data-root` is one
 /// reason instead of a "could not run" on every row.
 pub fn check_data_root(options: &ValidateOptions) -> Result<(), String> {
     let wanted = |g: &str| options.groups.is_empty() || options.groups.iter().any(|w| w == g);
@@ -362,6 +364,9 @@ pub fn check_data_root(options: &ValidateOptions) -> Result<(), String> {
     }
     if wanted("mitsuba") {
         needed.push(reference::COC_TABLE);
+    }
+    if wanted("lens") {
+        needed.extend(["data/lenses", lens::CURVES, lens::RIM_SCENE]);
     }
     let root = &options.data_root;
     if !needed.is_empty() && !root.is_dir() {
@@ -398,6 +403,7 @@ pub fn plan(options: &ValidateOptions) -> Vec<Planned> {
             "poisson" => poisson::plan(&mut plans, seed, seeds),
             "oracle" => oracle::plan(&mut plans, seed, &options.data_root),
             "mitsuba" => mitsuba::plan(&mut plans, seed, &options.data_root),
+            "lens" => lens::plan(&mut plans, seed, &options.data_root),
             _ => unreachable!("GROUPS lists every group"),
         }
     }
