@@ -235,7 +235,8 @@ def main():
 
 
 def speed(n=200_000, repeats=3):
-    """Optiland's real-ray trace speed through the double-Gauss (rays/s, best of `repeats`);
+    """Optiland's real-ray trace speed through the double-Gauss (rays/s per wall and per CPU second,
+    best of `repeats`);
     `python compare_optiland.py --speed`. The first trace compiles numba kernels and is not timed."""
     import time
 
@@ -254,13 +255,17 @@ def speed(n=200_000, repeats=3):
         return RealRays(o[:, 0], o[:, 1], o[:, 2], d[:, 0], d[:, 1], d[:, 2], np.ones(n), np.full(n, WAVELENGTH_UM))
 
     lens.surfaces.trace(batch(), skip=1)
-    best = math.inf
+    best, best_cpu = math.inf, math.inf
     for _ in range(repeats):
         rays = batch()
-        t0 = time.perf_counter()
+        t0, c0 = time.perf_counter(), time.process_time()
         lens.surfaces.trace(rays, skip=1, record=False)
         best = min(best, time.perf_counter() - t0)
-    print(f"optiland {version('optiland')}: {n / best:.3e} real rays/s through dgauss.50mm.dat (numpy backend, {n} rays a call)")
+        best_cpu = min(best_cpu, time.process_time() - c0)
+    print(
+        f"optiland {version('optiland')}: {n / best:.3e} real rays/s wall, {n / best_cpu:.3e} per CPU "
+        f"second through dgauss.50mm.dat (numpy backend, {n} rays a call, best of {repeats})"
+    )
 
 
 if __name__ == "__main__":

@@ -13,6 +13,7 @@
 //! - Lens space: `z` along the axis from the front vertex (row 0) towards the film, light
 //!   travelling to `+z`; `x`, `y` transverse. Every `*_z_mm` is in this space.
 
+mod dispersion;
 pub mod illumination;
 mod paraxial;
 mod parse;
@@ -20,6 +21,7 @@ mod pupil;
 pub mod thin_limit;
 mod trace;
 
+pub use dispersion::DispersionError;
 pub use paraxial::{CardinalPoints, FocusError};
 pub use parse::LensFileError;
 pub use pupil::{BoundsResolution, ExitPupilBounds, Rect, film_sample};
