@@ -58,13 +58,16 @@ const BOUNDS_POINTS: [(f64, f64); 7] = [
 ];
 /// Lens samples per film point of the rim checks.
 const RIM_SAMPLES: u32 = 100_000;
-/// Film points (pixels) of the rim checks: centre, along the middle row, the corner, off-axis.
-const RIM_FIELDS: [[f64; 2]; 6] = [
+/// Film points (pixels) of the rim checks: the two opposite corners first (a sign error in the
+/// rims' projection shows there), the centre, along the middle row, off-axis.
+const RIM_FIELDS: [[f64; 2]; 8] = [
+    [0.5, 0.5],
+    [35.5, 23.5],
     [18.0, 12.0],
     [24.0, 12.0],
     [30.0, 12.0],
     [35.5, 12.0],
-    [35.5, 23.5],
+    [12.0, 20.0],
     [6.0, 3.0],
 ];
 /// Where the mirrored-rims twin is placed: its centroid `x` this many thresholds from the truth.
