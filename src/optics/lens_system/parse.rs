@@ -1,5 +1,8 @@
 //! pbrt-v4's lens-file format: one interface per line, `radius thickness eta aperture-diameter`,
-//! millimetres, object side first; `#` starts a comment; blank lines are skipped.
+//! millimetres, object side first; `#` starts a comment; blank lines are skipped. camsim's
+//! extension: an optional fifth column, the Abbe number `V_d` of the medium after the interface
+//! (`eta` is then its d-line index; absent or 0 = undispersed), read by
+//! [`LensSystem::parse_with_abbe`] (`papers/real-lens-systems.md` §10).
 
 use super::{Interface, LensSystem, LensSystemError};
 use thiserror::Error;
@@ -7,6 +10,14 @@ use thiserror::Error;
 /// Why a lens file could not be read: the 1-based line (and column, where one token is at fault).
 #[derive(Debug, Clone, PartialEq, Error)]
 pub enum LensFileError {
+    /// An Abbe number (fifth column) that is negative.
+    #[error("line {line}: abbe_v_d must be >= 0 (0 = undispersed), got {got}")]
+    AbbeNumber {
+        /// 1-based line.
+        line: usize,
+        /// The value given.
+        got: f64,
+    },
     /// A token that is not a finite decimal number.
     #[error("line {line}, column {column}: `{token}` is not a finite number")]
     NotANumber {
@@ -17,9 +28,10 @@ pub enum LensFileError {
         /// The token.
         token: String,
     },
-    /// A row without exactly four numbers.
+    /// A row without four numbers (or five, with the Abbe number).
     #[error(
-        "line {line}: expected 4 numbers (radius_mm thickness_mm eta aperture_diameter_mm), got {found}"
+        "line {line}: expected 4 numbers (radius_mm thickness_mm eta aperture_diameter_mm) and \
+         optionally a 5th (abbe_v_d), got {found}"
     )]
     FieldCount {
         /// 1-based line.
@@ -40,8 +52,8 @@ pub enum LensFileError {
     },
 }
 
-/// Rows of a lens file, each with the 1-based line it came from.
-pub(super) fn parse_rows(text: &str) -> Result<Vec<(usize, Interface)>, LensFileError> {
+/// Rows of a lens file, each with the 1-based line it came from and its Abbe number (0 if absent).
+pub(super) fn parse_rows(text: &str) -> Result<Vec<(usize, Interface, f64)>, LensFileError> {
     let mut rows = Vec::new();
     for (index, raw) in text.lines().enumerate() {
         let line = index + 1;
@@ -50,13 +62,13 @@ pub(super) fn parse_rows(text: &str) -> Result<Vec<(usize, Interface)>, LensFile
         if tokens.is_empty() {
             continue;
         }
-        if tokens.len() != 4 {
+        if !(4..=5).contains(&tokens.len()) {
             return Err(LensFileError::FieldCount {
                 line,
                 found: tokens.len(),
             });
         }
-        let mut v = [0.0; 4];
+        let mut v = [0.0; 5];
         for (slot, (column, token)) in v.iter_mut().zip(&tokens) {
             *slot = number(token).ok_or_else(|| LensFileError::NotANumber {
                 line,
@@ -64,7 +76,10 @@ pub(super) fn parse_rows(text: &str) -> Result<Vec<(usize, Interface)>, LensFile
                 token: (*token).to_string(),
             })?;
         }
-        rows.push((line, Interface::from_row(v)));
+        if v[4] < 0.0 {
+            return Err(LensFileError::AbbeNumber { line, got: v[4] });
+        }
+        rows.push((line, Interface::from_row([v[0], v[1], v[2], v[3]]), v[4]));
     }
     Ok(rows)
 }
@@ -94,12 +109,20 @@ fn tokens_with_columns(content: &str) -> Vec<(usize, &str)> {
 }
 
 impl LensSystem {
-    /// A lens system from the text of a pbrt-v4 lens file.
+    /// A lens system from the text of a pbrt-v4 lens file (a fifth column is read and dropped).
     pub fn parse(text: &str) -> Result<Self, LensFileError> {
+        Self::parse_with_abbe(text).map(|(lens, _)| lens)
+    }
+
+    /// A lens system and each row's Abbe number (the optional fifth column; 0 where absent), for
+    /// [`LensSystem::at_wavelength_nm`].
+    pub fn parse_with_abbe(text: &str) -> Result<(Self, Vec<f64>), LensFileError> {
         let rows = parse_rows(text)?;
-        let lines: Vec<usize> = rows.iter().map(|(l, _)| *l).collect();
-        let interfaces = rows.into_iter().map(|(_, i)| i).collect();
-        Self::with_row_names(interfaces, &lines).map_err(LensFileError::System)
+        let lines: Vec<usize> = rows.iter().map(|(l, _, _)| *l).collect();
+        let abbe = rows.iter().map(|(_, _, v)| *v).collect();
+        let interfaces = rows.into_iter().map(|(_, i, _)| i).collect();
+        let lens = Self::with_row_names(interfaces, &lines).map_err(LensFileError::System)?;
+        Ok((lens, abbe))
     }
 
     /// A lens system read from a pbrt-v4 lens file.
@@ -134,6 +157,20 @@ mod tests {
             matches!(e, LensFileError::NotANumber { column: 6, .. }),
             "{e}"
         );
+    }
+
+    #[test]
+    fn a_fifth_column_is_the_rows_abbe_number() {
+        let text = "10 2 1.5168 8 64.17\n0 1 0 6\n-10 0 1 8\n";
+        let (lens, abbe) = LensSystem::parse_with_abbe(text).unwrap();
+        assert_eq!(abbe, [64.17, 0.0, 0.0]);
+        assert_eq!(LensSystem::parse(text).unwrap(), lens);
+        let red = lens.at_wavelength_nm(&abbe, 656.27).unwrap();
+        assert!(red.interfaces()[0].eta < 1.5168 && red.interfaces()[2].eta == 1.0);
+        let e = LensSystem::parse("10 2 1.5 8 -3\n").unwrap_err();
+        assert_eq!(e, LensFileError::AbbeNumber { line: 1, got: -3.0 });
+        let e = LensSystem::parse("10 2 1.5 8 60 1\n").unwrap_err();
+        assert_eq!(e, LensFileError::FieldCount { line: 1, found: 6 });
     }
 
     #[test]
