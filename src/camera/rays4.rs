@@ -204,3 +204,91 @@ impl Camera {
         }
     }
 }
+
+impl Camera {
+    /// Whether [`Camera::scalar_rays`] applies: the thin lens without a vignetting model
+    /// (a real lens and a vignetting model take [`Camera::generate_ray`]'s f64 path).
+    #[must_use]
+    pub(crate) fn has_scalar_rays(&self) -> bool {
+        self.desc().lens_system.is_none() && !self.has_vignetting_model()
+    }
+
+    /// A packet of thin-lens rays whose lane `k` is **bitwise** [`Camera::generate_ray`] of that
+    /// lane's sample: its operations in its order (directions divided by their length, not
+    /// multiplied by its reciprocal; the sphere's focus point likewise; vignetting from the
+    /// scaled film offsets). Only where [`Camera::has_scalar_rays`].
+    #[inline(always)]
+    pub(crate) fn scalar_rays<L: Lanes>(
+        &self,
+        film_x: L,
+        film_y: L,
+        lens_u: L,
+        lens_v: L,
+        time_u: L,
+    ) -> Rays<L> {
+        let c = self.fast_constants();
+        let s = L::splat;
+        let (ux, uy) = if c.round_aperture {
+            concentric(lens_u, lens_v)
+        } else {
+            let p: [glam::Vec2; 16] = std::array::from_fn(|k| {
+                if k < L::N {
+                    let u = glam::DVec2::new(f64::from(lens_u.lane(k)), f64::from(lens_v.lane(k)));
+                    self.aperture().map_uniform(u).as_vec2()
+                } else {
+                    glam::Vec2::ZERO
+                }
+            });
+            (L::from_fn(|k| p[k].x), L::from_fn(|k| p[k].y))
+        };
+        let (lx, ly) = (ux * s(c.lens_radius_m), uy * s(c.lens_radius_m));
+        let x = film_x - s(c.half_w_px);
+        let y = s(c.half_h_px) - film_y;
+        let mut p = V3 {
+            x: x * s(c.focus_pitch_m),
+            y: y * s(c.focus_pitch_m),
+            z: s(c.focus_m),
+        };
+        if c.sphere {
+            let len = p.dot(p).sqrt();
+            let f = s(c.focus_m);
+            p = V3 {
+                x: p.x / len * f,
+                y: p.y / len * f,
+                z: p.z / len * f,
+            };
+        }
+        let dc = V3 {
+            x: p.x - lx,
+            y: p.y - ly,
+            z: p.z - s(0.0),
+        };
+        let (r, u, f) = (V3::splat(c.right), V3::splat(c.up), V3::splat(c.forward));
+        let v = r.scale(dc.x).add(u.scale(dc.y)).add(f.scale(dc.z));
+        let len = v.dot(v).sqrt();
+        let d = V3 {
+            x: v.x / len,
+            y: v.y / len,
+            z: v.z / len,
+        };
+        let weight = if c.vignetting {
+            let (tx, ty) = (x * s(c.sensor_pitch_over_d), y * s(c.sensor_pitch_over_d));
+            let cos2 = s(1.0) / (s(1.0) + (tx * tx + ty * ty));
+            cos2 * cos2
+        } else {
+            s(1.0)
+        };
+        let time_s = match self.shutter() {
+            None => s(0.0),
+            Some(_) => L::from_fn(|k| {
+                self.time_at_row_s(f64::from(time_u.lane(k)), f64::from(film_y.lane(k))) as f32
+            }),
+        };
+        Rays {
+            o: V3::splat(c.origin).add(r.scale(lx)).add(u.scale(ly)),
+            d,
+            time_s,
+            weight,
+        }
+    }
+}

@@ -17,6 +17,7 @@
 //!   so every sampler gets it.
 
 pub(crate) mod bvh;
+mod lit;
 pub(crate) mod packet;
 pub(crate) mod primitives;
 mod profile;
@@ -31,7 +32,7 @@ use crate::lanes::Lanes;
 use crate::lanes::{F32x8, F32x16};
 use crate::scene::{SamplerKind, Scene};
 use glam::{DVec2, DVec3, Vec2, Vec3A, Vec4};
-use primitives::FastScene;
+use primitives::{FastLight, FastScene};
 use profile::Stopwatch;
 pub use profile::{RenderProfile, process_cpu_s};
 pub use progress::RenderProgress;
@@ -145,6 +146,8 @@ struct PixelJob<'a> {
     spp: u32,
     /// Whether the scene takes the packet path.
     packets: bool,
+    /// Whether the scene takes the lit packet path (`lit`), bitwise the scalar one.
+    lit: bool,
     /// Lanes per packet (16, 8 or 4); narrower packets take what is left (`render_pixel`).
     lanes: usize,
 }
@@ -206,6 +209,96 @@ fn packets_avx512(job: &PixelJob, ps: &PixelSampler, base: Vec2, s: &mut u32, ac
     packets::<F32x16>(job, ps, base, s, acc);
 }
 
+/// Whole packets of `L::N` samples of a lit scene from sample `*s` on, while they fit in `spp`:
+/// the scalar rays and light samples, traced and shadow-tested `L::N` at a time (`lit`), so every
+/// sample's value is bitwise the scalar loop's.
+#[inline(always)]
+fn lit_packets<L: Lanes>(
+    job: &PixelJob,
+    ps: &PixelSampler,
+    base: Vec2,
+    s: &mut u32,
+    acc: &mut Acc,
+) {
+    let n = L::N as u32;
+    let has_shutter = job.cam.shutter().is_some();
+    let exact_lanes = job.cam.has_scalar_rays();
+    // Each area light's pairs for the packet, one buffer per pixel.
+    let areas = job
+        .fs
+        .lights
+        .iter()
+        .filter(|l| matches!(l, FastLight::Rect { .. }));
+    let mut light_u = vec![[Vec2::ZERO; 16]; areas.count()];
+    while *s + n <= job.spp {
+        let first = *s;
+        let [fx, fy, lu, lv] = ps.film_lens_n::<L>(first);
+        let (fx, fy) = (fx + L::splat(base.x), fy + L::splat(base.y));
+        let time = if has_shutter {
+            L::from_fn(|k| ps.time(first + k as u32))
+        } else {
+            L::splat(0.0)
+        };
+        let rays = if exact_lanes {
+            job.cam.scalar_rays(fx, fy, lu, lv, time)
+        } else {
+            scalar_ray_lanes(job.cam, [fx, fy, lu, lv, time])
+        };
+        for (j, u) in (0..).zip(&mut light_u) {
+            ps.lights_into(first, j, &mut u[..L::N]);
+        }
+        let l = job
+            .fs
+            .radiance_lit_n::<L>(&rays, |k, j| light_u[j as usize][k]);
+        for (k, l) in l.into_iter().enumerate().take(L::N) {
+            // Blocked by a rim: the sample counts, with no light (as in the scalar loop).
+            let w = rays.weight.lane(k);
+            acc.add(if w == 0.0 {
+                [0.0; 3]
+            } else {
+                (l * w).to_array()
+            });
+        }
+        *s += n;
+    }
+}
+
+/// `L::N` rays from [`Camera::generate_ray`], one per lane of `[film x, film y, lens u, lens v,
+/// time u]`.
+#[inline(always)]
+fn scalar_ray_lanes<L: Lanes>(cam: &Camera, u: [L; 5]) -> crate::camera::Rays<L> {
+    let rays: [crate::camera::Ray; 16] = std::array::from_fn(|k| {
+        let k = k.min(L::N - 1);
+        let [fx, fy, lu, lv, t] = u.map(|v| v.lane(k));
+        cam.generate_ray(Vec2::new(fx, fy), Vec2::new(lu, lv), t)
+    });
+    let v3 = |f: fn(&crate::camera::Ray) -> Vec3A| crate::camera::V3 {
+        x: L::from_fn(|k| f(&rays[k]).x),
+        y: L::from_fn(|k| f(&rays[k]).y),
+        z: L::from_fn(|k| f(&rays[k]).z),
+    };
+    crate::camera::Rays {
+        o: v3(|r| r.origin),
+        d: v3(|r| r.direction),
+        time_s: L::from_fn(|k| rays[k].time_s),
+        weight: L::from_fn(|k| rays[k].weight),
+    }
+}
+
+/// [`lit_packets`] on 8 AVX2 lanes.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+fn lit_packets_avx2(job: &PixelJob, ps: &PixelSampler, base: Vec2, s: &mut u32, acc: &mut Acc) {
+    lit_packets::<F32x8>(job, ps, base, s, acc);
+}
+
+/// [`lit_packets`] on 16 AVX-512 lanes.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx512f,avx512dq")]
+fn lit_packets_avx512(job: &PixelJob, ps: &PixelSampler, base: Vec2, s: &mut u32, acc: &mut Acc) {
+    lit_packets::<F32x16>(job, ps, base, s, acc);
+}
+
 /// Render one pixel: `spp` samples, mean and variance of the mean.
 #[inline]
 fn render_pixel(job: &PixelJob, x: u32, y: u32) -> PixelOut {
@@ -231,6 +324,20 @@ fn render_pixel(job: &PixelJob, x: u32, y: u32) -> PixelOut {
             }
         }
         packets::<Vec4>(job, &ps, base, &mut s, &mut acc);
+    } else if job.lit {
+        // The same split as above.
+        #[cfg(target_arch = "x86_64")]
+        {
+            if job.lanes >= 16 {
+                // SAFETY: 16 lanes only when this CPU has AVX-512F and DQ (`Simd::lanes`).
+                unsafe { lit_packets_avx512(job, &ps, base, &mut s, &mut acc) };
+            }
+            if job.lanes >= 8 {
+                // SAFETY: 8 or more lanes only when this CPU has AVX2 (`Simd::lanes`).
+                unsafe { lit_packets_avx2(job, &ps, base, &mut s, &mut acc) };
+            }
+        }
+        lit_packets::<Vec4>(job, &ps, base, &mut s, &mut acc);
     }
     for s in s..spp {
         let (film, lens) = ps.film_lens(s);
@@ -363,24 +470,37 @@ struct TileOut {
 /// Render `scene` with `options`.
 #[must_use]
 pub fn render(scene: &Scene, options: &RenderOptions) -> Image {
-    render_with_tree(scene, options, true).0
+    render_with_tree(scene, options, true, true).0
 }
 
 /// [`render`], and where its time went (the sample loop apart from set-up and the auxiliary
 /// chief rays; `camsim bench`). The image is bitwise [`render`]'s.
 #[must_use]
 pub fn render_profiled(scene: &Scene, options: &RenderOptions) -> (Image, RenderProfile) {
-    render_with_tree(scene, options, true)
+    render_with_tree(scene, options, true, true)
 }
 
 /// [`render`] without the BVH: every primitive is tested on every ray. The image is bitwise the
 /// same (`tests/render_bvh.rs`); for tests and benchmarks of the tree.
 #[must_use]
 pub fn render_flat(scene: &Scene, options: &RenderOptions) -> Image {
-    render_with_tree(scene, options, false).0
+    render_with_tree(scene, options, false, true).0
 }
 
-fn render_with_tree(scene: &Scene, options: &RenderOptions, tree: bool) -> (Image, RenderProfile) {
+/// [`render`] with every sample on the scalar loop (no packets): the reference the packet paths
+/// are tested against.
+#[cfg(test)]
+fn render_scalar(scene: &Scene, options: &RenderOptions) -> Image {
+    render_with_tree(scene, options, true, false).0
+}
+
+/// A render with the tree or without, and with the packet paths or the scalar loop alone.
+fn render_with_tree(
+    scene: &Scene,
+    options: &RenderOptions,
+    tree: bool,
+    packets: bool,
+) -> (Image, RenderProfile) {
     let watch = Stopwatch::start();
     let (mut img, mut prof) = match options.threads {
         Some(n) => {
@@ -388,9 +508,9 @@ fn render_with_tree(scene: &Scene, options: &RenderOptions, tree: bool) -> (Imag
                 .num_threads(n.max(1))
                 .build()
                 .expect("a rayon pool of n ≥ 1 threads builds");
-            pool.install(|| render_in_pool(scene, options, tree, watch))
+            pool.install(|| render_in_pool(scene, options, (tree, packets), watch))
         }
-        None => render_in_pool(scene, options, tree, watch),
+        None => render_in_pool(scene, options, (tree, packets), watch),
     };
     (prof.total_wall_s, prof.total_cpu_s) = watch.lap();
     img.meta.render_time_s = prof.total_wall_s;
@@ -400,7 +520,7 @@ fn render_with_tree(scene: &Scene, options: &RenderOptions, tree: bool) -> (Imag
 fn render_in_pool(
     scene: &Scene,
     options: &RenderOptions,
-    tree: bool,
+    (tree, packets): (bool, bool),
     watch: Stopwatch,
 ) -> (Image, RenderProfile) {
     let mut prof = RenderProfile::default();
@@ -419,10 +539,14 @@ fn render_in_pool(
         kind,
         seed,
         spp,
-        packets: fs.packet_eligible()
+        packets: packets
+            && fs.packet_eligible()
             && !cam.has_film_remap()
             && scene.camera.lens_system.is_none()
             && scene.camera.vignetting_model.is_none(),
+        // `generate_ray` covers real lenses and vignetting models itself; remapped samples
+        // (distortion, chromatic aberration) stay on the scalar loop.
+        lit: packets && fs.lit_packet_eligible() && !cam.has_film_remap(),
         lanes: options.simd.lanes(),
     };
     let tiles: Vec<(u32, u32)> = (0..h.div_ceil(TILE_PX))
@@ -532,5 +656,81 @@ mod tests {
             "{e}"
         );
         assert!(e.contains("\"bogus\""), "{e}");
+    }
+
+    fn bits(img: &Image) -> Vec<u32> {
+        img.rgb
+            .iter()
+            .chain(&img.variance_of_mean)
+            .flatten()
+            .map(|v| v.to_bits())
+            .collect()
+    }
+
+    /// Every shape and light the lit packets take, a moving sphere, a shutter and vignetting.
+    fn lit_scene(aperture: &str) -> Scene {
+        let text = format!(
+            r#"{{"camera": {{"resolution_px": [12, 8], "sensor_width_mm": 36, "focal_length_mm": 35,
+                "f_number": 2, "focus_distance_m": 3, "aperture": {aperture}, "vignetting": true,
+                "position_m": [0, 0.5, -0.5], "look_at_m": [0, 0, 3],
+                "shutter": {{"open_s": 0, "close_s": 0.02}}}},
+              "background": [0.05, 0.1, 0.2],
+              "objects": [
+                {{"type": "plane", "point_m": [0, -0.4, 0], "normal": [0, 1, 0],
+                  "albedo": {{"checkerboard": {{"color0": [0.7, 0.7, 0.7], "color1": [0.3, 0.3, 0.3], "size_m": 0.5}}}}}},
+                {{"type": "sphere", "center_m": [-0.5, 0, 3], "radius_m": 0.4, "albedo": [0.8, 0.3, 0.2],
+                  "velocity_m_per_s": [4, 0, 0]}},
+                {{"type": "box", "center_m": [0.6, -0.1, 3.5], "half_extents_m": [0.3, 0.3, 0.3],
+                  "albedo": [0.2, 0.5, 0.8]}},
+                {{"type": "disk", "center_m": [0.1, 0.3, 2.5], "normal": [0, 0, -1], "radius_m": 0.2,
+                  "albedo": [0.9, 0.9, 0.9], "emission": [0.2, 0, 0]}},
+                {{"type": "rectangle", "center_m": [0, 0.2, 5], "u_m": [1, 0, 0], "v_m": [0, 1, 0],
+                  "albedo": [0.5, 0.5, 0.5]}}],
+              "lights": [
+                {{"type": "point", "position_m": [1.5, 2, 1], "intensity": [6, 6, 5]}},
+                {{"type": "directional", "direction": [0.3, -1, 0.2], "irradiance": [0.5, 0.5, 0.5]}},
+                {{"type": "rectangle", "center_m": [-1, 1.5, 3], "u_m": [0.4, 0, 0], "v_m": [0, 0, 0.4],
+                  "radiance": [4, 4, 4]}},
+                {{"type": "rectangle", "center_m": [1, 1.2, 2.5], "u_m": [0.2, 0, 0], "v_m": [0, 0, 0.3],
+                  "radiance": [2, 3, 4]}}]}}"#
+        );
+        Scene::from_json_str(&text).unwrap()
+    }
+
+    /// Lit packets are bitwise the scalar loop at every width and sampler, with 16-, 8- and
+    /// 4-lane packets and scalar samples (31 = 16 + 8 + 4 + 3). Power twin: another seed differs.
+    #[test]
+    fn lit_packets_are_bitwise_the_scalar_loop() {
+        for ap in [
+            r#"{"shape": "circle"}"#,
+            r#"{"shape": "polygon", "blades": 5}"#,
+        ] {
+            let scene = lit_scene(ap);
+            assert!(FastScene::new(&scene).lit_packet_eligible());
+            for sampler in [
+                SamplerKind::Independent,
+                SamplerKind::Stratified,
+                SamplerKind::Sobol,
+            ] {
+                let opts = |simd, seed| RenderOptions {
+                    spp: Some(31),
+                    seed: Some(seed),
+                    sampler: Some(sampler),
+                    threads: Some(1),
+                    simd,
+                    ..RenderOptions::default()
+                };
+                let reference = bits(&render_scalar(&scene, &opts(Simd::Auto, 3)));
+                for simd in [Simd::Auto, Simd::Avx2, Simd::Baseline] {
+                    let img = bits(&render(&scene, &opts(simd, 3)));
+                    assert!(img == reference, "{ap} {sampler:?} {simd:?}");
+                }
+                let other = bits(&render(&scene, &opts(Simd::Auto, 4)));
+                assert!(
+                    other != reference,
+                    "{ap} {sampler:?}: the seed changes nothing"
+                );
+            }
+        }
     }
 }

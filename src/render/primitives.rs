@@ -681,51 +681,85 @@ impl FastScene {
         let mut e = Vec3A::ZERO;
         let mut k = 0;
         for light in &self.lights {
-            match *light {
-                FastLight::Point { p, i } => {
-                    let to = p - x;
-                    let d2 = to.length_squared();
-                    let dist = d2.sqrt();
-                    let w = to / dist;
-                    let cos = n.dot(w);
-                    if cos > 0.0 && !self.occluded(x, w, time_s, dist) {
-                        e += i * (cos / d2);
-                    }
-                }
-                FastLight::Directional { w, e: irr } => {
-                    let cos = n.dot(w);
-                    if cos > 0.0 && !self.occluded(x, w, time_s, f32::INFINITY) {
-                        e += irr * cos;
-                    }
-                }
-                FastLight::Rect {
-                    c,
-                    u,
-                    v,
-                    n: nl,
-                    area,
-                    l,
-                } => {
-                    let s = light_u(k) * 2.0 - Vec2::ONE;
+            let u = match light {
+                FastLight::Rect { .. } => {
                     k += 1;
-                    let y = c + u * s.x + v * s.y;
-                    let to = y - x;
-                    let d2 = to.length_squared();
-                    let dist = d2.sqrt();
-                    let w = to / dist;
-                    let cos_x = n.dot(w);
-                    let cos_y = -nl.dot(w);
-                    // Shadow test stops just short of the light's own surface.
-                    if cos_x > 0.0
-                        && cos_y > 0.0
-                        && !self.occluded(x, w, time_s, dist * (1.0 - 1e-4))
-                    {
-                        e += l * (cos_x * cos_y * area / d2);
-                    }
+                    light_u(k - 1)
                 }
+                _ => Vec2::ZERO,
+            };
+            if let Some(q) = light.shadow_query(x, n, u)
+                && !self.occluded(x, q.w, time_s, q.t_max)
+            {
+                e += q.irradiance;
             }
         }
         e
+    }
+}
+
+/// One light's contribution to a shading point, before its shadow test.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct ShadowQuery {
+    /// Unit direction toward the light.
+    pub w: Vec3A,
+    /// The shadow ray's far end, metres along `w`.
+    pub t_max: f32,
+    /// The irradiance the light gives when nothing blocks it.
+    pub irradiance: Vec3A,
+}
+
+impl FastLight {
+    /// The shadow ray and unblocked irradiance of this light at `x` with normal `n` (`u`: the
+    /// area light's uniform pair, unused by the others); `None` when the light is behind the
+    /// surface (or the surface behind an area light).
+    #[inline]
+    pub(crate) fn shadow_query(&self, x: Vec3A, n: Vec3A, u: Vec2) -> Option<ShadowQuery> {
+        match *self {
+            FastLight::Point { p, i } => {
+                let to = p - x;
+                let d2 = to.length_squared();
+                let dist = d2.sqrt();
+                let w = to / dist;
+                let cos = n.dot(w);
+                (cos > 0.0).then(|| ShadowQuery {
+                    w,
+                    t_max: dist,
+                    irradiance: i * (cos / d2),
+                })
+            }
+            FastLight::Directional { w, e: irr } => {
+                let cos = n.dot(w);
+                (cos > 0.0).then(|| ShadowQuery {
+                    w,
+                    t_max: f32::INFINITY,
+                    irradiance: irr * cos,
+                })
+            }
+            FastLight::Rect {
+                c,
+                u: hu,
+                v: hv,
+                n: nl,
+                area,
+                l,
+            } => {
+                let s = u * 2.0 - Vec2::ONE;
+                let y = c + hu * s.x + hv * s.y;
+                let to = y - x;
+                let d2 = to.length_squared();
+                let dist = d2.sqrt();
+                let w = to / dist;
+                let cos_x = n.dot(w);
+                let cos_y = -nl.dot(w);
+                // Shadow test stops just short of the light's own surface.
+                (cos_x > 0.0 && cos_y > 0.0).then(|| ShadowQuery {
+                    w,
+                    t_max: dist * (1.0 - 1e-4),
+                    irradiance: l * (cos_x * cos_y * area / d2),
+                })
+            }
+        }
     }
 }
 

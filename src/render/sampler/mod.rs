@@ -185,6 +185,26 @@ impl PixelSampler {
         self.pair(sample, PAIR_LIGHT0 + k)
     }
 
+    /// The pairs of area light `k` for samples `first..first + out.len()`, each bitwise
+    /// [`Self::light`] (Sobol: four samples at a time through the film × lens kernel).
+    #[inline]
+    pub(crate) fn lights_into(&self, first: u32, k: u32, out: &mut [Vec2]) {
+        let key = self.pair_key(PAIR_LIGHT0 + k);
+        match self.kind {
+            SamplerKind::Sobol => self.sobol.pairs_into(key, first, out),
+            SamplerKind::Independent => {
+                for (s, o) in (first..).zip(out) {
+                    *o = independent::pair(key, s);
+                }
+            }
+            SamplerKind::Stratified => {
+                for (s, o) in (first..).zip(out) {
+                    *o = self.stratified.pair(key, s);
+                }
+            }
+        }
+    }
+
     #[inline]
     fn key_of(pixel_key: u64, pair: u32) -> u64 {
         mix64(pixel_key ^ (u64::from(pair) + 1).wrapping_mul(0x9e37_79b9_7f4a_7c15))

@@ -99,19 +99,45 @@ impl Sobol {
     /// kernel this CPU has; `None` otherwise (the caller takes them one at a time).
     #[inline(always)]
     pub(super) fn film_lens_rows4(&self, first: u32) -> Option<[Vec4; 4]> {
+        self.rows4(&self.film_lens0, first)
+    }
+
+    /// Rows of samples `first..first + 4` of the block-0 sequence `keys` when all four are in
+    /// block 0 (as [`Self::film_lens_rows4`]); `None` otherwise.
+    #[inline(always)]
+    fn rows4(&self, keys: &Sobol4Keys, first: u32) -> Option<[Vec4; 4]> {
         if first >= SOBOL_BLOCK - 3 {
             return None;
         }
         #[cfg(target_arch = "x86_64")]
         if self.sse41 {
             // SAFETY: `sse41` is set only when the CPU has SSE4.1 and SSSE3.
-            return Some(unsafe { sse41::sample4(&self.film_lens0, self.table, first) });
+            return Some(unsafe { sse41::sample4(keys, self.table, first) });
         }
-        Some(
-            self.film_lens0
-                .sample4(self.table, first)
-                .map(Vec4::from_array),
-        )
+        Some(keys.sample4(self.table, first).map(Vec4::from_array))
+    }
+
+    /// Points `first..first + out.len()` of the pair keyed by `pair_key` (each bitwise
+    /// [`Self::pair`]), four at a time where they lie in block 0.
+    #[inline]
+    pub(super) fn pairs_into(&self, pair_key: u64, first: u32, out: &mut [Vec2]) {
+        let keys = Sobol4Keys::new(block_seed(pair_key, 0));
+        let mut s = first;
+        for quad in out.chunks_mut(4) {
+            match self.rows4(&keys, s).filter(|_| quad.len() == 4) {
+                Some(rows) => {
+                    for (o, r) in quad.iter_mut().zip(rows) {
+                        *o = Vec2::new(r.x, r.y);
+                    }
+                }
+                None => {
+                    for (k, o) in quad.iter_mut().enumerate() {
+                        *o = Self::pair(pair_key, s + k as u32);
+                    }
+                }
+            }
+            s += quad.len() as u32;
+        }
     }
 
     /// The time sample of `sample`, in [0, 1).
