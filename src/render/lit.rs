@@ -11,10 +11,11 @@
 //! Scenes with a tree or a signed-distance shape stay on the scalar path
 //! ([`FastScene::lit_packet_eligible`]).
 
+use super::packet::eval_n;
 use super::primitives::{FastLight, FastScene, Geom, Prim, T_MIN_M};
 use crate::camera::{Rays, V3};
 use crate::lanes::{Lanes, Mask};
-use glam::{Vec2, Vec3A};
+use glam::Vec3A;
 
 /// The widest packet (AVX-512).
 const MAX_LANES: usize = 16;
@@ -72,11 +73,8 @@ fn shape_hit<L: Lanes>(prim: &Prim, o: &V3<L>, d: &V3<L>, time_s: L) -> (L, L::M
                 y: t1.y * inv.y,
                 z: t1.z * inv.z,
             };
-            // glam's `max_element` / `min_element` on SSE: op(op(x, z), op(y, z)).
-            let (ax, ay, az) = (t0.x.min(t1.x), t0.y.min(t1.y), t0.z.min(t1.z));
-            let near = ax.max(az).max(ay.max(az));
-            let (bx, by, bz) = (t0.x.max(t1.x), t0.y.max(t1.y), t0.z.max(t1.z));
-            let far = bx.min(bz).min(by.min(bz));
+            let near = max_element(t0.x.min(t1.x), t0.y.min(t1.y), t0.z.min(t1.z));
+            let far = min_element(t0.x.max(t1.x), t0.y.max(t1.y), t0.z.max(t1.z));
             let tmin = L::splat(T_MIN_M);
             let t = L::select(near.gt(tmin), near, far);
             (t, !near.gt(far) & !far.le(tmin))
@@ -92,16 +90,6 @@ fn plane_hit<L: Lanes>(c: Vec3A, n: Vec3A, o: &V3<L>, d: &V3<L>) -> (L, L::M) {
     let denom = d.dot(n);
     let t = V3::splat(c).sub(*o).dot(n) / denom;
     (t, !denom.eq(L::splat(0.0)))
-}
-
-/// Lane-transposed vectors.
-#[inline(always)]
-fn gather<L: Lanes>(v: &[Vec3A; MAX_LANES]) -> V3<L> {
-    V3 {
-        x: L::from_fn(|k| v[k].x),
-        y: L::from_fn(|k| v[k].y),
-        z: L::from_fn(|k| v[k].z),
-    }
 }
 
 impl FastScene {
@@ -132,111 +120,289 @@ impl FastScene {
         (t_best, id)
     }
 
-    /// Lanes (bits of `todo`) whose segment `o + s·d`, `s ∈ (T_MIN_M, t_max)`, something
-    /// blocks: [`FastScene::occluded`] lane by lane (stopping once every lane is blocked).
+    /// Lanes (of `todo`) whose segment `o + s·d`, `s ∈ (T_MIN_M, t_max)`, something blocks:
+    /// [`FastScene::occluded`] lane by lane (stopping once every lane is blocked).
     #[inline(always)]
-    fn occluded_lit<L: Lanes>(&self, o: &V3<L>, d: &V3<L>, time_s: L, t_max: L, todo: u32) -> u32 {
+    fn occluded_lit<L: Lanes>(
+        &self,
+        o: &V3<L>,
+        d: &V3<L>,
+        time_s: L,
+        t_max: L,
+        todo: L::M,
+    ) -> L::M {
         let tmin = L::splat(T_MIN_M);
         let mut blocked = !L::M::all();
         for prim in &self.prims {
             let (t, ok) = shape_hit(prim, o, d, time_s);
             blocked = blocked | (ok & t.gt(tmin) & t.lt(t_max));
-            if todo & !blocked.bits() == 0 {
+            if !(todo & !blocked).any() {
                 break;
             }
         }
-        blocked.bits() & todo
+        blocked & todo
     }
 
     /// Radiance of `L::N` camera rays of a lit scene (see [`FastScene::lit_packet_eligible`]),
-    /// lane `k` bitwise `self.radiance` of lane `k`'s ray with `light_u(k, ·)`; `light_u(k, j)` is lane `k`'s
-    /// pair for the `j`-th area light.
+    /// lane `k` bitwise `self.radiance` of lane `k`'s ray; `light_u[j]` holds each lane's pair
+    /// (`u` lanes, `v` lanes) for the `j`-th area light.
     #[inline(always)]
     pub(crate) fn radiance_lit_n<L: Lanes>(
         &self,
         rays: &Rays<L>,
-        light_u: impl Fn(usize, u32) -> Vec2,
-    ) -> [Vec3A; MAX_LANES] {
-        let n = L::N;
-        let time_s = rays.time_s;
-        let (t, id) = self.nearest_lit(&rays.o, &rays.d, time_s);
-        let mut out = [Vec3A::ZERO; MAX_LANES];
-        // Shading points of the lit lanes: point, normal, albedo.
-        let mut x = [Vec3A::ZERO; MAX_LANES];
-        let mut nrm = [Vec3A::ZERO; MAX_LANES];
-        let mut albedo = [Vec3A::ZERO; MAX_LANES];
-        let mut lit = 0u32;
-        for k in 0..n {
-            let lane = |v: &V3<L>| Vec3A::new(v.x.lane(k), v.y.lane(k), v.z.lane(k));
-            let (o, d, ts) = (lane(&rays.o), lane(&rays.d), time_s.lane(k));
-            let i = id.lane(k);
-            if i < 0.0 {
-                out[k] = self.background;
-                continue;
-            }
-            let prim = &self.prims[i as usize];
-            let tk = t.lane(k);
-            let (nk, st) = prim.surface(o, d, ts, tk);
-            if d.dot(nk) >= 0.0 {
-                continue; // back face: black
-            }
-            out[k] = prim.emission.eval(st);
-            if let Some(a) = &prim.albedo {
-                let p = o + d * tk;
-                x[k] = p + nk * (T_MIN_M * p.abs().max_element().max(1.0));
-                nrm[k] = nk;
-                albedo[k] = a.eval(st);
-                lit |= 1 << k;
-            }
+        light_u: &[[[f32; MAX_LANES]; 2]],
+    ) -> V3<L> {
+        let (t, id) = self.nearest_lit(&rays.o, &rays.d, rays.time_s);
+        let zero = L::splat(0.0);
+        let mut sh = Shading {
+            out: V3::splat(self.background),
+            x: V3::splat(Vec3A::ZERO),
+            n: V3::splat(Vec3A::ZERO),
+            albedo: V3::splat(Vec3A::ZERO),
+            lit: !L::M::all(),
+        };
+        // Each distinct primitive some lane hit, once (the masks are disjoint).
+        let mut todo = id.ge(zero);
+        while todo.any() {
+            let i = id.lane(todo.bits().trailing_zeros() as usize);
+            let mask = id.eq(L::splat(i));
+            todo = todo & !mask;
+            self.shade_prim(&self.prims[i as usize], rays, t, mask, &mut sh);
         }
-        if lit == 0 {
-            return out;
+        if !sh.lit.any() {
+            return sh.out;
         }
-        let mut e = [Vec3A::ZERO; MAX_LANES];
-        let xo = gather::<L>(&x);
+        let mut e = V3::splat(Vec3A::ZERO);
         let mut area = 0;
         for light in &self.lights {
-            let j = area;
-            if matches!(light, FastLight::Rect { .. }) {
-                area += 1;
-            }
-            let mut w = [Vec3A::Z; MAX_LANES];
-            let mut t_max = [-1.0f32; MAX_LANES];
-            let mut gain = [Vec3A::ZERO; MAX_LANES];
-            let mut todo = 0u32;
-            for k in 0..n {
-                if lit & (1 << k) == 0 {
-                    continue;
+            let u = match light {
+                FastLight::Rect { .. } => {
+                    area += 1;
+                    let [u, v] = &light_u[area - 1];
+                    (L::load(u), L::load(v))
                 }
-                let u = if j < area { light_u(k, j) } else { Vec2::ZERO };
-                if let Some(q) = light.shadow_query(x[k], nrm[k], u) {
-                    (w[k], t_max[k], gain[k]) = (q.w, q.t_max, q.irradiance);
-                    todo |= 1 << k;
-                }
-            }
-            if todo == 0 {
+                _ => (zero, zero),
+            };
+            let q = shadow_query_n(light, &sh.x, &sh.n, u);
+            let todo = q.ok & sh.lit;
+            if !todo.any() {
                 continue;
             }
-            let blocked = self.occluded_lit(
-                &xo,
-                &gather::<L>(&w),
-                time_s,
-                L::from_fn(|k| t_max[k]),
-                todo,
-            );
-            let mut open = todo & !blocked;
-            while open != 0 {
-                let k = open.trailing_zeros() as usize;
-                open &= open - 1;
-                e[k] += gain[k];
+            let blocked = self.occluded_lit(&sh.x, &q.w, rays.time_s, q.t_max, todo);
+            let open = todo & !blocked;
+            e = select3(open, e.add(q.gain), e);
+        }
+        let pi = L::splat(std::f32::consts::FRAC_1_PI);
+        let a = V3 {
+            x: sh.albedo.x * e.x * pi,
+            y: sh.albedo.y * e.y * pi,
+            z: sh.albedo.z * e.z * pi,
+        };
+        select3(sh.lit, sh.out.add(a), sh.out)
+    }
+
+    /// Shade the lanes of `mask` (which hit `prim` at `t`) as [`FastScene::radiance`] does up to
+    /// the lights: black from behind, else the emission, and for an albedo surface its
+    /// shading point, normal and albedo.
+    #[inline(always)]
+    fn shade_prim<L: Lanes>(
+        &self,
+        prim: &Prim,
+        rays: &Rays<L>,
+        t: L,
+        mask: L::M,
+        sh: &mut Shading<L>,
+    ) {
+        let (n, st) = surface_n(prim, rays, t);
+        let back = rays.d.dot(n).ge(L::splat(0.0));
+        let e = eval_n(&prim.emission, st.0, st.1);
+        let front = mask & !back;
+        let zero = L::splat(0.0);
+        // No closures over lanes: they would not inherit the caller's target features.
+        let black = V3 {
+            x: zero,
+            y: zero,
+            z: zero,
+        };
+        sh.out = select3(front, e, select3(mask, black, sh.out));
+        let Some(albedo) = &prim.albedo else {
+            return;
+        };
+        let p = rays.o.add(rays.d.scale(t));
+        let m = max_element(p.x.abs(), p.y.abs(), p.z.abs()).max(L::splat(1.0));
+        let x = p.add(n.scale(L::splat(T_MIN_M) * m));
+        sh.x = select3(front, x, sh.x);
+        sh.n = select3(front, n, sh.n);
+        sh.albedo = select3(front, eval_n(albedo, st.0, st.1), sh.albedo);
+        sh.lit = sh.lit | front;
+    }
+}
+
+/// What shading leaves for the lights, per lane.
+struct Shading<L: Lanes> {
+    /// Radiance so far: background, black (back faces) or emission.
+    out: V3<L>,
+    /// Shading point, pushed off the surface as the scalar path does.
+    x: V3<L>,
+    /// Unit normal.
+    n: V3<L>,
+    /// Albedo at the hit.
+    albedo: V3<L>,
+    /// Lanes on the front of an albedo surface.
+    lit: L::M,
+}
+
+/// glam's `Vec3A::max_element` on SSE, lane-wise: `max(max(x, z), max(y, z))`.
+#[inline(always)]
+fn max_element<L: Lanes>(x: L, y: L, z: L) -> L {
+    x.max(z).max(y.max(z))
+}
+
+/// glam's `Vec3A::min_element` on SSE, lane-wise: `min(min(x, z), min(y, z))`.
+#[inline(always)]
+fn min_element<L: Lanes>(x: L, y: L, z: L) -> L {
+    x.min(z).min(y.min(z))
+}
+
+/// `m ? a : b`, lane-wise.
+#[inline(always)]
+fn select3<L: Lanes>(m: L::M, a: V3<L>, b: V3<L>) -> V3<L> {
+    V3 {
+        x: L::select(m, a.x, b.x),
+        y: L::select(m, a.y, b.y),
+        z: L::select(m, a.z, b.z),
+    }
+}
+
+/// `v / s`, component-wise.
+#[inline(always)]
+fn div<L: Lanes>(v: V3<L>, s: L) -> V3<L> {
+    V3 {
+        x: v.x / s,
+        y: v.y / s,
+        z: v.z / s,
+    }
+}
+
+/// [`Prim::surface`] lane-wise, bitwise: the unit normal and texture coordinates at `o + t·d`.
+#[inline(always)]
+fn surface_n<L: Lanes>(prim: &Prim, r: &Rays<L>, t: L) -> (V3<L>, (L, L)) {
+    let o = if prim.moving {
+        r.o.sub(V3::splat(prim.velocity).scale(r.time_s))
+    } else {
+        r.o
+    };
+    let p = o.add(r.d.scale(t));
+    match &prim.geom {
+        Geom::Sphere { c, .. } => {
+            let q = p.sub(V3::splat(*c));
+            (div(q, q.dot(q).sqrt()), (q.x, q.z))
+        }
+        Geom::Rect { c, n, uh, vh, .. } => {
+            let q = p.sub(V3::splat(*c));
+            (
+                V3::splat(*n),
+                (q.dot(V3::splat(*uh)), q.dot(V3::splat(*vh))),
+            )
+        }
+        Geom::Disk { c, n, b1, b2, .. } | Geom::Plane { c, n, b1, b2 } => {
+            let q = p.sub(V3::splat(*c));
+            (
+                V3::splat(*n),
+                (q.dot(V3::splat(*b1)), q.dot(V3::splat(*b2))),
+            )
+        }
+        Geom::Box { c, h } => {
+            let q = p.sub(V3::splat(*c));
+            let s = V3 {
+                x: q.x / L::splat(h.x),
+                y: q.y / L::splat(h.y),
+                z: q.z / L::splat(h.z),
+            };
+            let (ax, ay, az) = (s.x.abs(), s.y.abs(), s.z.abs());
+            let on_x = ax.ge(ay) & ax.ge(az);
+            let on_y = !on_x & ay.ge(az);
+            let on_z = !on_x & !on_y;
+            let zero = L::splat(0.0);
+            let n = V3 {
+                x: L::select(on_x, signum(s.x), zero),
+                y: L::select(on_y, signum(s.y), zero),
+                z: L::select(on_z, signum(s.z), zero),
+            };
+            (n, (q.x, q.z))
+        }
+        Geom::Sdf { .. } => unreachable!("not lit-packet eligible"),
+    }
+}
+
+/// `f32::signum` lane-wise: ±1 by the sign bit, NaN stays NaN.
+#[inline(always)]
+fn signum<L: Lanes>(x: L) -> L {
+    L::select(x.eq(x), L::splat(1.0).copysign(x), x)
+}
+
+/// [`FastLight::shadow_query`] lane-wise, bitwise: the lanes it gives a query for, the shadow
+/// ray's direction and far end, and the unblocked irradiance.
+struct ShadowQueryN<L: Lanes> {
+    ok: L::M,
+    w: V3<L>,
+    t_max: L,
+    gain: V3<L>,
+}
+
+#[inline(always)]
+fn shadow_query_n<L: Lanes>(light: &FastLight, x: &V3<L>, n: &V3<L>, u: (L, L)) -> ShadowQueryN<L> {
+    let zero = L::splat(0.0);
+    match *light {
+        FastLight::Point { p, i } => {
+            let to = V3::splat(p).sub(*x);
+            let d2 = to.dot(to);
+            let dist = d2.sqrt();
+            let w = div(to, dist);
+            let cos = n.dot(w);
+            ShadowQueryN {
+                ok: cos.gt(zero),
+                w,
+                t_max: dist,
+                gain: V3::splat(i).scale(cos / d2),
             }
         }
-        let mut rest = lit;
-        while rest != 0 {
-            let k = rest.trailing_zeros() as usize;
-            rest &= rest - 1;
-            out[k] += albedo[k] * e[k] * std::f32::consts::FRAC_1_PI;
+        FastLight::Directional { w, e } => {
+            let w = V3::splat(w);
+            let cos = n.dot(w);
+            ShadowQueryN {
+                ok: cos.gt(zero),
+                w,
+                t_max: L::splat(f32::INFINITY),
+                gain: V3::splat(e).scale(cos),
+            }
         }
-        out
+        FastLight::Rect {
+            c,
+            u: hu,
+            v: hv,
+            n: nl,
+            area,
+            l,
+        } => {
+            let one = L::splat(1.0);
+            let (sx, sy) = (u.0 * L::splat(2.0) - one, u.1 * L::splat(2.0) - one);
+            let y = V3::splat(c)
+                .add(V3::splat(hu).scale(sx))
+                .add(V3::splat(hv).scale(sy));
+            let to = y.sub(*x);
+            let d2 = to.dot(to);
+            let dist = d2.sqrt();
+            let w = div(to, dist);
+            let cos_x = n.dot(w);
+            // `-(nl · w)`; where it is ±0 the query is refused either way.
+            let cos_y = zero - V3::splat(nl).dot(w);
+            ShadowQueryN {
+                ok: cos_x.gt(zero) & cos_y.gt(zero),
+                w,
+                t_max: dist * L::splat(1.0 - 1e-4),
+                gain: V3::splat(l).scale(cos_x * cos_y * L::splat(area) / d2),
+            }
+        }
     }
 }

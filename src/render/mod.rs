@@ -229,7 +229,7 @@ fn lit_packets<L: Lanes>(
         .lights
         .iter()
         .filter(|l| matches!(l, FastLight::Rect { .. }));
-    let mut light_u = vec![[Vec2::ZERO; 16]; areas.count()];
+    let mut light_u = vec![[[0.0f32; 16]; 2]; areas.count()];
     while *s + n <= job.spp {
         let first = *s;
         let [fx, fy, lu, lv] = ps.film_lens_n::<L>(first);
@@ -244,21 +244,18 @@ fn lit_packets<L: Lanes>(
         } else {
             scalar_ray_lanes(job.cam, [fx, fy, lu, lv, time])
         };
-        for (j, u) in (0..).zip(&mut light_u) {
-            ps.lights_into(first, j, &mut u[..L::N]);
+        for (j, [u, v]) in (0..).zip(&mut light_u) {
+            ps.lights_into(first, j, &mut u[..L::N], &mut v[..L::N]);
         }
-        let l = job
-            .fs
-            .radiance_lit_n::<L>(&rays, |k, j| light_u[j as usize][k]);
-        for (k, l) in l.into_iter().enumerate().take(L::N) {
-            // Blocked by a rim: the sample counts, with no light (as in the scalar loop).
-            let w = rays.weight.lane(k);
-            acc.add(if w == 0.0 {
-                [0.0; 3]
-            } else {
-                (l * w).to_array()
-            });
-        }
+        let l = job.fs.radiance_lit_n::<L>(&rays, &light_u);
+        // Blocked by a rim: the sample counts, with no light (as in the scalar loop).
+        let (dark, zero) = (rays.weight.eq(L::splat(0.0)), L::splat(0.0));
+        let lw = [
+            L::select(dark, zero, l.x * rays.weight),
+            L::select(dark, zero, l.y * rays.weight),
+            L::select(dark, zero, l.z * rays.weight),
+        ];
+        L::accumulate(lw, &mut acc.sum, &mut acc.sum2);
         *s += n;
     }
 }

@@ -187,7 +187,7 @@ impl<L: Lanes> PacketVisitor<L> for NearestHit<'_, L> {
 
 /// A texture at points `(s, t)`, lane-wise; the same cells as `Tex::eval`.
 #[inline(always)]
-fn eval_n<L: Lanes>(tex: &Tex, s: L, t: L) -> V3<L> {
+pub(super) fn eval_n<L: Lanes>(tex: &Tex, s: L, t: L) -> V3<L> {
     match *tex {
         Tex::Constant(c) => V3::splat(c),
         Tex::Checker { c0, c1, inv_size } => {

@@ -185,23 +185,20 @@ impl PixelSampler {
         self.pair(sample, PAIR_LIGHT0 + k)
     }
 
-    /// The pairs of area light `k` for samples `first..first + out.len()`, each bitwise
-    /// [`Self::light`] (Sobol: four samples at a time through the film × lens kernel).
+    /// The pairs of area light `k` for samples `first..first + u.len()` into `u` and `v`, each
+    /// bitwise [`Self::light`] (Sobol: four samples at a time through the film × lens kernel).
     #[inline]
-    pub(crate) fn lights_into(&self, first: u32, k: u32, out: &mut [Vec2]) {
+    pub(crate) fn lights_into(&self, first: u32, k: u32, u: &mut [f32], v: &mut [f32]) {
         let key = self.pair_key(PAIR_LIGHT0 + k);
-        match self.kind {
-            SamplerKind::Sobol => self.sobol.pairs_into(key, first, out),
-            SamplerKind::Independent => {
-                for (s, o) in (first..).zip(out) {
-                    *o = independent::pair(key, s);
-                }
-            }
-            SamplerKind::Stratified => {
-                for (s, o) in (first..).zip(out) {
-                    *o = self.stratified.pair(key, s);
-                }
-            }
+        if self.kind == SamplerKind::Sobol {
+            return self.sobol.pairs_into(key, first, u, v);
+        }
+        for ((s, u), v) in (first..).zip(u).zip(v) {
+            let p = match self.kind {
+                SamplerKind::Stratified => self.stratified.pair(key, s),
+                _ => independent::pair(key, s),
+            };
+            (*u, *v) = (p.x, p.y);
         }
     }
 

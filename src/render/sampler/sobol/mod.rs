@@ -117,26 +117,27 @@ impl Sobol {
         Some(keys.sample4(self.table, first).map(Vec4::from_array))
     }
 
-    /// Points `first..first + out.len()` of the pair keyed by `pair_key` (each bitwise
-    /// [`Self::pair`]), four at a time where they lie in block 0.
+    /// Points `first..first + u.len()` of the pair keyed by `pair_key` (each bitwise
+    /// [`Self::pair`]) into `u` and `v`, four at a time where they lie in block 0.
     #[inline]
-    pub(super) fn pairs_into(&self, pair_key: u64, first: u32, out: &mut [Vec2]) {
+    pub(super) fn pairs_into(&self, pair_key: u64, first: u32, u: &mut [f32], v: &mut [f32]) {
         let keys = Sobol4Keys::new(block_seed(pair_key, 0));
         let mut s = first;
-        for quad in out.chunks_mut(4) {
-            match self.rows4(&keys, s).filter(|_| quad.len() == 4) {
+        for (qu, qv) in u.chunks_mut(4).zip(v.chunks_mut(4)) {
+            match self.rows4(&keys, s).filter(|_| qu.len() == 4) {
                 Some(rows) => {
-                    for (o, r) in quad.iter_mut().zip(rows) {
-                        *o = Vec2::new(r.x, r.y);
+                    for ((u, v), r) in qu.iter_mut().zip(qv.iter_mut()).zip(rows) {
+                        (*u, *v) = (r.x, r.y);
                     }
                 }
                 None => {
-                    for (k, o) in quad.iter_mut().enumerate() {
-                        *o = Self::pair(pair_key, s + k as u32);
+                    for (k, (u, v)) in qu.iter_mut().zip(qv.iter_mut()).enumerate() {
+                        let p = Self::pair(pair_key, s + k as u32);
+                        (*u, *v) = (p.x, p.y);
                     }
                 }
             }
-            s += quad.len() as u32;
+            s += qu.len() as u32;
         }
     }
 
