@@ -665,10 +665,11 @@ mod tests {
     }
 
     /// Every shape and light the lit packets take, a moving sphere, a shutter and vignetting.
-    fn lit_scene(aperture: &str) -> Scene {
+    fn lit_scene(aperture: &str, focus_surface: &str) -> Scene {
         let text = format!(
             r#"{{"camera": {{"resolution_px": [12, 8], "sensor_width_mm": 36, "focal_length_mm": 35,
                 "f_number": 2, "focus_distance_m": 3, "aperture": {aperture}, "vignetting": true,
+                "focus_surface": "{focus_surface}",
                 "position_m": [0, 0.5, -0.5], "look_at_m": [0, 0, 3],
                 "shutter": {{"open_s": 0, "close_s": 0.02}}}},
               "background": [0.05, 0.1, 0.2],

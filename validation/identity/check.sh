@@ -1,5 +1,7 @@
 #!/usr/bin/env bash
-# Renders every scene under data/scenes/ (at its own resolution, 4 spp, its own seed) and computes
+# Renders every scene under data/scenes/ and data/scenes/bench/ (at its own resolution, 4 spp,
+# its own seed; the bench scenes also at 31 spp = 16 + 8 + 4 + 3, every packet width and the
+# scalar tail) and computes
 # the oracle image of every scene the oracle accepts, once with BEFORE and once with AFTER (two
 # `camsim` binaries, e.g. built from two revisions), and compares the images channel by channel,
 # bit for bit (examples/exr_diff.rs). Prints one block per image and a summary; exit 0 only when
@@ -15,14 +17,19 @@ mkdir -p "$out/before" "$out/after"
 (cd "$repo" && cargo build --locked --quiet --example exr_diff)
 diff_bin="$repo/target/debug/examples/exr_diff"
 status=0
-for scene in "$repo"/data/scenes/*.json; do
+for scene in "$repo"/data/scenes/*.json "$repo"/data/scenes/bench/*.json; do
   name="$(basename "$scene" .json)"
+  kinds="render oracle"
+  case "$scene" in */bench/*) name="bench_$name"; kinds="render render31" ;; esac
   for side in before after; do
     bin="${!side}"
     "$bin" render "$scene" --out "$out/$side/$name.render.exr" --spp 4 --quiet --threads 2 >/dev/null
-    "$bin" oracle "$scene" --out "$out/$side/$name.oracle.exr" >/dev/null 2>&1 || true
+    case "$name" in
+      bench_*) "$bin" render "$scene" --out "$out/$side/$name.render31.exr" --spp 31 --quiet --threads 2 >/dev/null ;;
+      *) "$bin" oracle "$scene" --out "$out/$side/$name.oracle.exr" >/dev/null 2>&1 || true ;;
+    esac
   done
-  for kind in render oracle; do
+  for kind in $kinds; do
     a="$out/before/$name.$kind.exr"; b="$out/after/$name.$kind.exr"
     [ -f "$a" ] || continue
     if [ ! -f "$b" ]; then echo "$name.$kind: missing after"; status=1; continue; fi
