@@ -23,7 +23,9 @@ for scene in "$repo"/data/scenes/*.json "$repo"/data/scenes/bench/*.json; do
   case "$scene" in */bench/*) name="bench_$name"; kinds="render render31" ;; esac
   for side in before after; do
     bin="${!side}"
-    "$bin" render "$scene" --out "$out/$side/$name.render.exr" --spp 4 --quiet --threads 2 >/dev/null
+    # A scene neither binary can render (e.g. a lens file it cannot find) is reported, not fatal.
+    "$bin" render "$scene" --out "$out/$side/$name.render.exr" --spp 4 --quiet --threads 2 >/dev/null \
+      || echo "$name: $side cannot render it"
     case "$name" in
       bench_*) "$bin" render "$scene" --out "$out/$side/$name.render31.exr" --spp 31 --quiet --threads 2 >/dev/null ;;
       *) "$bin" oracle "$scene" --out "$out/$side/$name.oracle.exr" >/dev/null 2>&1 || true ;;
