@@ -185,6 +185,23 @@ impl PixelSampler {
         self.pair(sample, PAIR_LIGHT0 + k)
     }
 
+    /// The pairs of area light `k` for samples `first..first + u.len()` into `u` and `v`, each
+    /// bitwise [`Self::light`] (Sobol: four samples at a time through the film × lens kernel).
+    #[inline]
+    pub(crate) fn lights_into(&self, first: u32, k: u32, u: &mut [f32], v: &mut [f32]) {
+        let key = self.pair_key(PAIR_LIGHT0 + k);
+        if self.kind == SamplerKind::Sobol {
+            return self.sobol.pairs_into(key, first, u, v);
+        }
+        for ((s, u), v) in (first..).zip(u).zip(v) {
+            let p = match self.kind {
+                SamplerKind::Stratified => self.stratified.pair(key, s),
+                _ => independent::pair(key, s),
+            };
+            (*u, *v) = (p.x, p.y);
+        }
+    }
+
     #[inline]
     fn key_of(pixel_key: u64, pair: u32) -> u64 {
         mix64(pixel_key ^ (u64::from(pair) + 1).wrapping_mul(0x9e37_79b9_7f4a_7c15))

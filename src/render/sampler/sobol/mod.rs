@@ -99,19 +99,46 @@ impl Sobol {
     /// kernel this CPU has; `None` otherwise (the caller takes them one at a time).
     #[inline(always)]
     pub(super) fn film_lens_rows4(&self, first: u32) -> Option<[Vec4; 4]> {
+        self.rows4(&self.film_lens0, first)
+    }
+
+    /// Rows of samples `first..first + 4` of the block-0 sequence `keys` when all four are in
+    /// block 0 (as [`Self::film_lens_rows4`]); `None` otherwise.
+    #[inline(always)]
+    fn rows4(&self, keys: &Sobol4Keys, first: u32) -> Option<[Vec4; 4]> {
         if first >= SOBOL_BLOCK - 3 {
             return None;
         }
         #[cfg(target_arch = "x86_64")]
         if self.sse41 {
             // SAFETY: `sse41` is set only when the CPU has SSE4.1 and SSSE3.
-            return Some(unsafe { sse41::sample4(&self.film_lens0, self.table, first) });
+            return Some(unsafe { sse41::sample4(keys, self.table, first) });
         }
-        Some(
-            self.film_lens0
-                .sample4(self.table, first)
-                .map(Vec4::from_array),
-        )
+        Some(keys.sample4(self.table, first).map(Vec4::from_array))
+    }
+
+    /// Points `first..first + u.len()` of the pair keyed by `pair_key` (each bitwise
+    /// [`Self::pair`]) into `u` and `v`, four at a time where they lie in block 0.
+    #[inline]
+    pub(super) fn pairs_into(&self, pair_key: u64, first: u32, u: &mut [f32], v: &mut [f32]) {
+        let keys = Sobol4Keys::new(block_seed(pair_key, 0));
+        let mut s = first;
+        for (qu, qv) in u.chunks_mut(4).zip(v.chunks_mut(4)) {
+            match self.rows4(&keys, s).filter(|_| qu.len() == 4) {
+                Some(rows) => {
+                    for ((u, v), r) in qu.iter_mut().zip(qv.iter_mut()).zip(rows) {
+                        (*u, *v) = (r.x, r.y);
+                    }
+                }
+                None => {
+                    for (k, (u, v)) in qu.iter_mut().zip(qv.iter_mut()).enumerate() {
+                        let p = Self::pair(pair_key, s + k as u32);
+                        (*u, *v) = (p.x, p.y);
+                    }
+                }
+            }
+            s += qu.len() as u32;
+        }
     }
 
     /// The time sample of `sample`, in [0, 1).
