@@ -65,3 +65,31 @@ fn lens_info_refuses_bad_input_naming_the_flag_or_line() {
     );
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+/// A scene's `camera.lens_system` path is relative to the scene file, not to the working
+/// directory: `render` and `bench` find the lens from anywhere.
+#[test]
+fn a_lens_file_is_found_from_the_scene_folder_whatever_the_working_directory() {
+    let scene = format!(
+        "{}/../../data/scenes/lens_dgauss.json",
+        env!("CARGO_MANIFEST_DIR")
+    );
+    let cwd = std::env::temp_dir();
+    let out = cli_common::tmp_in("cli_lens", "dgauss.exr");
+    for args in [
+        vec!["render", &scene, "--spp", "1", "--out", out.to_str().unwrap()],
+        vec!["bench", &scene, "--spp", "1", "--repeat", "1"],
+    ] {
+        let run = std::process::Command::new(env!("CARGO_BIN_EXE_camsim"))
+            .args(&args)
+            .current_dir(&cwd)
+            .output()
+            .unwrap();
+        assert!(
+            run.status.success(),
+            "camsim {}: {}",
+            args.join(" "),
+            String::from_utf8_lossy(&run.stderr)
+        );
+    }
+}

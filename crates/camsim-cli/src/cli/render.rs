@@ -117,7 +117,9 @@ fn load_scene(path: Option<&Path>) -> Result<SceneFile, CliError> {
 /// Load and validate a scene file (or the demo), naming the file on bad input.
 pub(super) fn load_valid_scene(path: Option<&Path>) -> Result<(SceneFile, Scene), CliError> {
     let file = load_scene(path)?;
-    let scene = file.validate().map_err(|e| {
+    // A lens file named relative to the scene is found from the scene's folder, whatever the
+    // working directory.
+    let scene = file.validate_in(path.and_then(Path::parent)).map_err(|e| {
         let name = path.map_or("demo scene".to_owned(), |p| p.display().to_string());
         CliError::BadInput(format!("{name}: {e}"))
     })?;
