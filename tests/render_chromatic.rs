@@ -4,6 +4,7 @@
 //! with the channels swapped or the dispersion understated are rejected.
 
 use camsim::oracle::judge::{SampleType, check_image};
+use camsim::oracle::channels::merge_channels;
 use camsim::oracle::{
     ExpectedImage, integrate_image, layered_channels_from_scene, layered_from_scene,
 };
@@ -152,12 +153,27 @@ fn judge_channels(oracle: &[ExpectedImage], img: &camsim::image::Image) -> Vec<b
         .collect()
 }
 
+/// The whole RGB image judged against the merged per-channel oracle (what `check-image` does).
+fn judge_merged(merged: &ExpectedImage, img: &camsim::image::Image) -> bool {
+    let rgb: Vec<[f64; 3]> = img.rgb.iter().map(|p| p.map(f64::from)).collect();
+    check_image(merged, &rgb, SPP, ALPHA, SampleType::F32).passed
+}
+
 #[test]
 fn renderer_passes_per_channel_and_swapped_or_understated_twins_fail() {
     let s = scene(CDF_NM, 64.17);
     let oracle = oracle_channels(&s);
-    let ok = judge_channels(&oracle, &render(&s, &RenderOptions::default()));
+    let merged = merge_channels(&[oracle[0].clone(), oracle[1].clone(), oracle[2].clone()]);
+    for (c, o) in oracle.iter().enumerate() {
+        for (i, (m, e)) in merged.mean.iter().zip(&o.mean).enumerate() {
+            let v = (merged.variance_1spp[i][c], o.variance_1spp[i][c]);
+            assert!((m[c] - e[c]).abs() < 1e-12 && (v.0 - v.1).abs() < 1e-12, "{c} {i}");
+        }
+    }
+    let good = render(&s, &RenderOptions::default());
+    let ok = judge_channels(&oracle, &good);
     assert_eq!(ok, [true; 3], "the renderer, per channel");
+    assert!(judge_merged(&merged, &good), "the renderer, merged oracle");
     // Twin: the red and blue wavelengths swapped.
     let swapped = render(
         &scene([486.13, 587.56, 656.27], 64.17),
@@ -168,6 +184,7 @@ fn renderer_passes_per_channel_and_swapped_or_understated_twins_fail() {
         !v[0] && v[1] && !v[2],
         "swapped channels must fail in R and B: {v:?}"
     );
+    assert!(!judge_merged(&merged, &swapped), "swapped, merged oracle");
     // Near-threshold twin: dispersion understated by 1/6 (V_d 1.2× too high; measured at 256 spp:
     // 1.1× passes, 1.15× fails in R only, 1.2× fails in R and B).
     let mild = render(&scene(CDF_NM, 64.17 * 1.2), &RenderOptions::default());

@@ -10,7 +10,7 @@ use crate::oracle::judge::{
 };
 use crate::oracle::noise_scale::{NoiseScaleMismatch, noise_scale_mismatch};
 use crate::oracle::{
-    Accumulator, ExpectedImage, LayeredScene, RayPrecision, ReplicateVerdict, Verdict,
+    Accumulator, ExactScene, ExpectedImage, LayeredScene, RayPrecision, ReplicateVerdict, Verdict,
     camera_directions, check_replicates,
 };
 use std::borrow::Cow;
@@ -196,11 +196,41 @@ impl CheckImage {
         image: &JudgedImage<'_>,
         precomputed: Option<Precomputed<'e>>,
     ) -> Result<Judged<'e, ImageCheck>, ParamError> {
-        let (mut options, model) = self.common().prepare(scene, &[*image], precomputed)?;
+        self.check_subject(Subject::One(scene), image, precomputed)
+    }
+
+    /// Judge `image` of a scene in any exact class: as [`CheckImage::check`] for one layered
+    /// scene; with chromatic aberration against each channel's exact law
+    /// ([`crate::oracle::channels`]), without the CoC fit (one lens scale does not describe three
+    /// lenses: `coc_fit` is None).
+    pub fn check_exact<'e>(
+        &self,
+        scene: &ExactScene,
+        image: &JudgedImage<'_>,
+        precomputed: Option<Precomputed<'e>>,
+    ) -> Result<Judged<'e, ImageCheck>, ParamError> {
+        let subject = match scene.layered() {
+            Some(one) => Subject::One(one),
+            None => Subject::Exact(scene),
+        };
+        self.check_subject(subject, image, precomputed)
+    }
+
+    fn check_subject<'e>(
+        &self,
+        subject: Subject<'_>,
+        image: &JudgedImage<'_>,
+        precomputed: Option<Precomputed<'e>>,
+    ) -> Result<Judged<'e, ImageCheck>, ParamError> {
+        let (mut options, model) = self.common().prepare(subject, &[*image], precomputed)?;
         options.pit_seed = self.pit_seed;
         let expected = model.expected;
         let verdict = check_image_with(&expected, image.rgb, &options);
-        let (coc_fit, noise_mismatch) = if self.fit {
+        let fit_scene = match subject {
+            Subject::One(scene) if self.fit => Some(scene),
+            _ => None,
+        };
+        let (coc_fit, noise_mismatch) = if let Some(scene) = fit_scene {
             let fit = fit_coc_scale(scene, image.rgb, options.spp, FIT_TOLERANCE);
             // The entries with sampling noise (the verdict's global degrees of freedom): a
             // noiseless entry adds 0 to Σz², so counting it would read a right render as "less
@@ -224,6 +254,33 @@ impl CheckImage {
             },
             expected,
         })
+    }
+}
+
+/// What a judge integrates: one layered scene, or a scene of any exact class.
+#[derive(Clone, Copy)]
+enum Subject<'a> {
+    One(&'a LayeredScene),
+    Exact(&'a ExactScene),
+}
+
+impl Subject<'_> {
+    fn resolution_px(self) -> [u32; 2] {
+        match self {
+            Self::One(s) => s.camera.resolution_px,
+            Self::Exact(s) => s.resolution_px(),
+        }
+    }
+
+    fn integrate_resolved(
+        self,
+        tolerance: f64,
+        spp: u32,
+    ) -> Result<ExpectedImage, ResolutionError> {
+        match self {
+            Self::One(s) => integrate_resolved(s, tolerance, spp),
+            Self::Exact(s) => s.integrate_resolved(tolerance, spp),
+        }
     }
 }
 
@@ -272,7 +329,9 @@ impl CheckReplicates {
                 replicates.len(),
             ));
         }
-        let (options, model) = self.common().prepare(scene, replicates, precomputed)?;
+        let (options, model) = self
+            .common()
+            .prepare(Subject::One(scene), replicates, precomputed)?;
         let expected = model.expected;
         let directions = camera_directions(scene, &expected, DIRECTION_TOLERANCE);
         let images: Vec<Vec<[f64; 3]>> = replicates.iter().map(|r| r.rgb.to_vec()).collect();
@@ -308,15 +367,15 @@ impl Common {
     /// oracle unless one is given. The images' coarsest sample type sets the rounding slack.
     fn prepare<'e>(
         &self,
-        scene: &LayeredScene,
+        scene: Subject<'_>,
         images: &[JudgedImage<'_>],
         precomputed: Option<Precomputed<'e>>,
     ) -> Result<(JudgeOptions, Prepared<'e>), ParamError> {
         let (spp, alpha, tolerance) = self.fields(precomputed.is_some())?;
+        let [w, h] = scene.resolution_px();
         for image in images {
-            same_image_size(scene, image)?;
+            same_image_size([w, h], image)?;
         }
-        let [w, h] = scene.camera.resolution_px;
         super::check_oracle_budget(w, h, false).map_err(|e| {
             ParamError::new(
                 "image",
@@ -339,9 +398,11 @@ impl Common {
                 .unwrap_or_default()
         });
         let expected = match precomputed {
-            Some(p) => Cow::Borrowed(checked_precomputed(scene, p)?),
+            Some(p) => Cow::Borrowed(checked_precomputed([w, h], p)?),
             None => Cow::Owned(
-                integrate_resolved(scene, tolerance, spp).map_err(|e| unresolved(tolerance, &e))?,
+                scene
+                    .integrate_resolved(tolerance, spp)
+                    .map_err(|e| unresolved(tolerance, &e))?,
             ),
         };
         let options = JudgeOptions {
@@ -447,8 +508,7 @@ pub(super) fn one_of<const N: usize>(names: [&str; N]) -> String {
     format!("one of {}", quoted.join(", "))
 }
 
-fn same_image_size(scene: &LayeredScene, image: &JudgedImage<'_>) -> Result<(), ParamError> {
-    let [w, h] = scene.camera.resolution_px;
+fn same_image_size([w, h]: [u32; 2], image: &JudgedImage<'_>) -> Result<(), ParamError> {
     same_size("image", [image.width, image.height], [w, h])?;
     if image.rgb.len() == w as usize * h as usize {
         Ok(())
@@ -462,7 +522,7 @@ fn same_image_size(scene: &LayeredScene, image: &JudgedImage<'_>) -> Result<(), 
 }
 
 pub(super) fn checked_precomputed<'e>(
-    scene: &LayeredScene,
+    resolution_px: [u32; 2],
     p: Precomputed<'e>,
 ) -> Result<&'e ExpectedImage, ParamError> {
     if p.computed_for_sha256 != p.scene_sha256 {
@@ -477,7 +537,7 @@ pub(super) fn checked_precomputed<'e>(
         ));
     }
     let e = p.expected;
-    same_size("expected", [e.width, e.height], scene.camera.resolution_px)?;
+    same_size("expected", [e.width, e.height], resolution_px)?;
     Ok(e)
 }
 

@@ -1,7 +1,7 @@
 //! Render and oracle requests: `camsim render|bench|oracle`, Python `render` and `oracle`.
 
 use super::{MAX_SPP, ParamError, TOLERANCE_RANGE, check_range};
-use crate::oracle::{ExpectedImage, LayeredScene, Shortcuts, integrate_image_with};
+use crate::oracle::{ExactScene, ExpectedImage, LayeredScene, Shortcuts, integrate_image_with};
 use crate::render::RenderOptions;
 use crate::scene::SamplerKind;
 
@@ -105,15 +105,26 @@ impl Default for Oracle {
 impl Oracle {
     /// Validate and integrate.
     pub fn integrate(&self, scene: &LayeredScene) -> Result<ExpectedImage, ParamError> {
+        let (tolerance, shortcuts) = self.checked(scene.camera.resolution_px)?;
+        Ok(integrate_image_with(scene, tolerance, shortcuts))
+    }
+
+    /// Validate and integrate a scene of any exact class (per channel with chromatic aberration,
+    /// [`crate::oracle::channels`]).
+    pub fn integrate_exact(&self, scene: &ExactScene) -> Result<ExpectedImage, ParamError> {
+        let (tolerance, shortcuts) = self.checked(scene.resolution_px())?;
+        Ok(scene.integrate(tolerance, shortcuts))
+    }
+
+    fn checked(&self, [w, h]: [u32; 2]) -> Result<(f64, Shortcuts), ParamError> {
         let tolerance = check_range("tolerance", self.tolerance, TOLERANCE_RANGE)?;
-        let [w, h] = scene.camera.resolution_px;
         super::check_oracle_budget(w, h, self.allow_large)?;
         let shortcuts = if self.shortcuts {
             Shortcuts::On
         } else {
             Shortcuts::Off
         };
-        Ok(integrate_image_with(scene, tolerance, shortcuts))
+        Ok((tolerance, shortcuts))
     }
 }
 
@@ -138,10 +149,20 @@ impl OracleSummary {
     /// The summary of `expected`, integrated from `scene`.
     #[must_use]
     pub fn new(scene: &LayeredScene, expected: &ExpectedImage) -> Self {
+        Self::with_layers(scene.layers.len(), expected)
+    }
+
+    /// The summary of `expected`, integrated from `scene` (any exact class).
+    #[must_use]
+    pub fn of_exact(scene: &ExactScene, expected: &ExpectedImage) -> Self {
+        Self::with_layers(scene.layer_count(), expected)
+    }
+
+    fn with_layers(layers: usize, expected: &ExpectedImage) -> Self {
         Self {
             width: expected.width,
             height: expected.height,
-            layers: scene.layers.len(),
+            layers,
             outcomes: expected.outcomes.len(),
             tolerance: expected.tolerance,
             unconverged_pixels: expected.unconverged_pixels,

@@ -112,7 +112,7 @@ impl SequentialJudge {
             ..e
         })?;
         let expected = match precomputed {
-            Some(p) => checked_precomputed(scene, p)?.clone(),
+            Some(p) => checked_precomputed(scene.camera.resolution_px, p)?.clone(),
             None => integrate_resolved(scene, tolerance, request.max_spp)
                 .map_err(|e| unresolved(tolerance, &e))?,
         };

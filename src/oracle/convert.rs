@@ -57,13 +57,14 @@ const ALIGN_TOL: f64 = 1e-9;
 ///
 /// A scene with chromatic aberration is refused (`camera.chromatic`): its channels see different
 /// lenses, so a pixel has no joint RGB outcome law; [`layered_channels_from_scene`] gives one
-/// exact scene per channel.
+/// exact scene per channel, and [`super::ExactScene`] either.
 pub fn layered_from_scene(scene: &Scene) -> Result<LayeredScene, NotLayered> {
     if scene.camera.chromatic.is_some() {
         return Err(NotLayered::Camera {
             field: "chromatic",
-            reason: "each channel has its own thin lens: use the per-channel oracle \
-                     (oracle::layered_channels_from_scene, one exact image per channel)"
+            reason: "each channel has its own thin lens: `camsim oracle`, `camsim check-image` \
+                     (one image) and Python's oracle/check_image judge it per channel \
+                     (oracle::ExactScene); this use needs one lens for all channels"
                 .into(),
         });
     }

@@ -567,9 +567,21 @@ pub fn integrate_resolved_with(
     spp: u32,
     shortcuts: Shortcuts,
 ) -> Result<ExpectedImage, ResolutionError> {
+    resolve_tolerance(start_tolerance, spp, |t| {
+        integrate_image_with(scene, t, shortcuts)
+    })
+}
+
+/// `integrate` at tolerances tightened from `start_tolerance` until its image is resolved at
+/// `spp` ([`integrate_resolved`]).
+pub(crate) fn resolve_tolerance(
+    start_tolerance: f64,
+    spp: u32,
+    integrate: impl Fn(f64) -> ExpectedImage,
+) -> Result<ExpectedImage, ResolutionError> {
     let mut tolerance = start_tolerance.max(TIGHTEST_TOLERANCE);
     loop {
-        let e = integrate_image_with(scene, tolerance, shortcuts);
+        let e = integrate(tolerance);
         let ratio = resolution_ratio(&e, spp);
         if ratio <= 1.0 {
             return Ok(e);

@@ -8,7 +8,8 @@
 //!   ([`crate::sampling::aperture::ApertureShape::area_in_rect`]) on [`crate::geometry::Rect`]s, and
 //!   [`crate::geometry::subtract_rect_into`] for occlusion.
 //! - [`crate::stats::quadrature`]: adaptive Gauss–Kronrod, nested over film and time.
-//! - [`image`]: per-pixel integration into an [`ExpectedImage`].
+//! - [`image`]: per-pixel integration into an [`ExpectedImage`]; [`channels`]: one layered scene
+//!   per channel (chromatic aberration), merged into one image ([`ExactScene`]).
 //! - [`rounding`]: bounds on a renderer's accumulation error, one model per summation algorithm.
 //! - [`law`]: the exact law of an N-sample mean of a finitely-valued sample.
 //! - [`judge`](mod@judge): the calibrated verdict on an image ([`check_image`]).
@@ -18,6 +19,7 @@
 
 pub(crate) mod binomial_tail;
 pub(crate) mod bounded;
+pub mod channels;
 pub mod convert;
 pub mod diagnose;
 mod estimate_census;
@@ -37,6 +39,7 @@ pub mod rounding;
 pub mod sequential;
 pub(crate) mod sweep_events;
 
+pub use channels::ExactScene;
 pub use convert::{NotLayered, layered_channels_from_scene, layered_from_scene};
 pub use image::{ErrorKind, ExpectedImage, Shortcuts, integrate_image, integrate_image_with};
 pub use judge::{

@@ -3,7 +3,7 @@
 //! With `--replicates`, `IMAGE` is K ≥ 2 independent renders (any unbiased sampler, QMC included)
 //! judged by [`camsim::oracle::replicates`].
 
-use super::oracle::{load_layered, write_oracle_exr};
+use super::oracle::{load_exact, write_oracle_exr};
 use super::{CliError, EXIT_FAIL, EXIT_OK};
 use camsim::io::{ExrHeader, IoError, SampleType, read_exr, write_exr_channels};
 use camsim::ops::{
@@ -296,7 +296,7 @@ pub fn run(args: &CheckImageArgs) -> Result<i32, CliError> {
     inputs.extend(args.image.iter().map(PathBuf::as_path));
     inputs.extend(args.expected.as_deref());
     refuse_diagnostics_over_inputs(args.out.as_deref(), &inputs)?;
-    let (layered, sha) = load_layered(&args.scene)?;
+    let (exact, sha) = load_exact(&args.scene)?;
     let files = args
         .image
         .iter()
@@ -314,16 +314,23 @@ pub fn run(args: &CheckImageArgs) -> Result<i32, CliError> {
     });
     let judge_error = |e: ParamError| judge_error(e, args);
     if args.replicates {
+        let layered = exact.layered().ok_or_else(|| {
+            bad(format!(
+                "{}: camera.chromatic: --replicates needs one lens for every channel (the camera \
+                 directions it tests along are one lens's); judge one render without --replicates",
+                args.scene.display()
+            ))
+        })?;
         let judged = request
             .replicates()
-            .check(&layered, &images, precomputed)
+            .check(layered, &images, precomputed)
             .map_err(judge_error)?;
         let r = &judged.result;
         show(args.json, r, &r.model, |r| print_replicates(&r.verdict));
         return Ok(if r.verdict.passed { EXIT_OK } else { EXIT_FAIL });
     }
     let judged = request
-        .check(&layered, &images[0], precomputed)
+        .check_exact(&exact, &images[0], precomputed)
         .map_err(judge_error)?;
     let r = &judged.result;
     let diagnosis = if args.diagnose {

@@ -4,7 +4,7 @@
 use super::{CliError, EXIT_OK};
 use camsim::ops::{ORACLE_DEFAULT_TOLERANCE, Oracle, OracleSummary, TOLERANCE_RANGE, check_range};
 use camsim::oracle::file::write_expected_exr;
-use camsim::oracle::{ExpectedImage, LayeredScene, layered_from_scene};
+use camsim::oracle::{ExactScene, ExpectedImage, LayeredScene, NotLayered, layered_from_scene};
 use camsim::scene::{Scene, SceneFile};
 use clap::Args;
 use std::path::{Path, PathBuf};
@@ -47,13 +47,25 @@ pub struct OracleArgs {
 /// Load a scene and convert it to the layered class, mapping failures to bad input; also the
 /// scene's sha256 (as render sidecars give it).
 pub(crate) fn load_layered(path: &Path) -> Result<(LayeredScene, String), CliError> {
+    load_with(path, layered_from_scene)
+}
+
+/// As [`load_layered`], for any exact class (per channel with chromatic aberration).
+pub(crate) fn load_exact(path: &Path) -> Result<(ExactScene, String), CliError> {
+    load_with(path, ExactScene::from_scene)
+}
+
+fn load_with<T>(
+    path: &Path,
+    convert: impl Fn(&Scene) -> Result<T, NotLayered>,
+) -> Result<(T, String), CliError> {
     let text = std::fs::read_to_string(path)
         .map_err(|e| CliError::BadInput(format!("{}: {e}", path.display())))?;
     let file = SceneFile::from_json_str(&text)
         .map_err(|e| CliError::BadInput(format!("{}: {e}", path.display())))?;
     let sha = camsim::io::scene_sha256(&file);
     let scene = Scene::load(path).map_err(|e| CliError::BadInput(format!("{e}")))?;
-    let layered = layered_from_scene(&scene).map_err(|e| {
+    let layered = convert(&scene).map_err(|e| {
         CliError::BadInput(format!(
             "{}: outside the oracle's exact class (layered fronto-parallel scenes): {e}",
             path.display()
@@ -81,15 +93,15 @@ pub fn run(args: &OracleArgs) -> Result<i32, CliError> {
     // Checked before the scene is read, so a bad flag is named first.
     check_range("tolerance", request.tolerance, TOLERANCE_RANGE)?;
     super::refuse_overwriting_inputs(&[("--out", &args.out)], &[&args.scene])?;
-    let (layered, sha) = load_layered(&args.scene)?;
+    let (layered, sha) = load_exact(&args.scene)?;
     let start = std::time::Instant::now();
     let spinner = super::progress::Bar::spinner("oracle", args.quiet);
-    let e = request.integrate(&layered)?;
+    let e = request.integrate_exact(&layered)?;
     drop(spinner);
     let seconds = start.elapsed().as_secs_f64();
     write_oracle_exr(&args.out, &e, &sha)?;
     if args.json {
-        let mut summary = serde_json::to_value(OracleSummary::new(&layered, &e))
+        let mut summary = serde_json::to_value(OracleSummary::of_exact(&layered, &e))
             .map_err(|e| CliError::Runtime(e.to_string()))?;
         if args.stats {
             summary["seconds"] = seconds.into();
@@ -102,7 +114,7 @@ pub fn run(args: &OracleArgs) -> Result<i32, CliError> {
         args.out.display(),
         e.width,
         e.height,
-        layered.layers.len(),
+        layered.layer_count(),
         e.outcomes.len(),
         e.tolerance
     );
