@@ -604,3 +604,68 @@ fn json_is_one_document_whose_passed_is_the_exit_code() {
     ]);
     assert_eq!((code, &v["statistic"]), (0, &serde_json::json!("bounded")));
 }
+
+/// A white square seen through BK7's dispersion (`camera.chromatic`, as tests/render_chromatic.rs)
+/// with the given R, G, B wavelengths, written to a temp file.
+fn chromatic_scene(wavelengths_nm: [f64; 3], name: &str) -> PathBuf {
+    let v = serde_json::json!({
+        "camera": {
+            "resolution_px": [40, 40], "sensor_width_mm": 1.6, "focal_length_mm": 50.0,
+            "f_number": 2.0, "focus_distance_m": 2.0,
+            "chromatic": {
+                "longitudinal": {"type": "abbe", "n_d": 1.5168, "v_d": 64.17, "wavelengths_nm": wavelengths_nm},
+                "lateral_magnification": [1.02, 1.0, 0.98]
+            }
+        },
+        "objects": [{"type": "rectangle", "center_m": [-0.03, 0.0, 4.0], "u_m": [0.01, 0.0, 0.0],
+                     "v_m": [0.0, -0.01, 0.0], "emission": [1.0, 1.0, 1.0]}]
+    });
+    let p = tmp(name);
+    std::fs::write(&p, v.to_string()).unwrap();
+    p
+}
+
+#[test]
+fn chromatic_scenes_are_judged_per_channel_and_swapped_channels_fail() {
+    let scene = chromatic_scene([656.27, 587.56, 486.13], "chromatic.json");
+    let swapped = chromatic_scene([486.13, 587.56, 656.27], "chromatic_swapped.json");
+    let (good, bad) = (tmp("chromatic.exr"), tmp("chromatic_swapped.exr"));
+    render_to(&scene, &good, 256, 5);
+    render_to(&swapped, &bad, 256, 5);
+    let check = |image: &Path| {
+        camsim(&[
+            "check-image",
+            scene.to_str().unwrap(),
+            image.to_str().unwrap(),
+            "--spp",
+            "256",
+            "--json",
+        ])
+    };
+    let (code, text) = check(&good);
+    assert_eq!(code, 0, "{text}");
+    let v: serde_json::Value = serde_json::from_str(&text).unwrap();
+    assert!(v["coc_fit"].is_null(), "no one-lens CoC fit: {text}");
+    let (code, text) = check(&bad);
+    assert_eq!(code, 1, "R and B swapped must fail: {text}");
+    let out = tmp("chromatic_expected.exr");
+    let (code, text) = camsim(&[
+        "oracle",
+        scene.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+        "--json",
+    ]);
+    assert_eq!(code, 0, "{text}");
+    let (code, text) = camsim(&[
+        "check-image",
+        scene.to_str().unwrap(),
+        good.to_str().unwrap(),
+        good.to_str().unwrap(),
+        "--spp",
+        "256",
+        "--replicates",
+    ]);
+    assert_eq!(code, 2, "{text}");
+    assert!(text.contains("camera.chromatic"), "{text}");
+}
