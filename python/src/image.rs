@@ -165,8 +165,9 @@ impl Expected {
 /// `camsim oracle`: the exact expected image of a layered scene (fronto-parallel rectangles at
 /// distinct depths, constant or checkerboard emission, in-plane motion, any aperture and shutter)
 /// to relative `tolerance` in [1e-9, 1e-2] (None: 1e-6; absolute below 1 % of the brightest
-/// radiance); `allow_large` lifts the 2²⁴-pixel budget. Other scenes raise `ValueError` naming
-/// the object and condition.
+/// radiance); `allow_large` lifts the 2²⁴-pixel budget. With `camera.chromatic`, one exact
+/// layered scene per channel, merged so each channel carries its exact law
+/// (`camsim::oracle::channels`). Other scenes raise `ValueError` naming the object and condition.
 #[pyfunction]
 #[pyo3(signature = (scene, *, tolerance=None, allow_large=false))]
 fn oracle(
@@ -181,8 +182,8 @@ fn oracle(
         request.tolerance = tolerance.unwrap_or(request.tolerance);
         request.allow_large = allow_large;
         let s = scene.get();
-        let layered = s.layered()?;
-        let image = compute(py, || request.integrate(&layered))?.map_err(param_error)?;
+        let exact = s.exact()?;
+        let image = compute(py, || request.integrate_exact(&exact))?.map_err(param_error)?;
         Ok(Expected {
             image,
             scene_sha256: s.sha256()?,
@@ -353,7 +354,9 @@ pub(crate) fn precomputed<'e>(e: &'e Expected, scene_sha256: &'e str) -> Precomp
 /// `"pairwise"`, `"kahan"` or `"unknown"`; None: `"unknown"`, the loosest, since an array
 /// records none); `rays` its ray precision (`"f32"`, the default, or `"f64"`). `tolerance`
 /// (None: 1e-5) is where the oracle's integration starts: the judge tightens it until the
-/// oracle's error is negligible at `spp`. `fit` (None: on) also fits the CoC scale.
+/// oracle's error is negligible at `spp`. `fit` (None: on) also fits the CoC scale. With
+/// `camera.chromatic` each channel is judged against its own lens's exact law and there is no
+/// CoC fit (`coc_fit` None).
 #[pyfunction]
 #[pyo3(signature = (scene, rgb, *, spp, alpha=None, fit=None, expected=None, tolerance=None, accumulator=None, rays=None, pit_seed=None))]
 #[allow(clippy::too_many_arguments)]
@@ -374,12 +377,13 @@ fn check_image<'py>(
         let request = check_request(spp, alpha, tolerance, accumulator, rays, pit_seed, fit)?;
         let expected = expected_arg(expected)?;
         request.validate(expected.is_some()).map_err(param_error)?;
-        let (layered, sha) = judged_scene(scene)?;
+        let scene = scene_arg(scene)?;
+        let (exact, sha) = (scene.get().exact()?, scene.get().sha256()?);
         let image = RgbArg::new("rgb", rgb)?;
         let r = compute(py, || {
             let precomputed = expected.as_ref().map(|e| precomputed(e.get(), &sha));
             request
-                .check(&layered, &image.judged(), precomputed)
+                .check_exact(&exact, &image.judged(), precomputed)
                 .map(|j| j.result)
         })?
         .map_err(param_error)?;

@@ -4,7 +4,7 @@ use crate::convert::value_error;
 use crate::entry;
 use camsim::export::ExportScene;
 use camsim::export::mitsuba::{Plugin, Value, scene_plugin};
-use camsim::oracle::{LayeredScene, layered_from_scene};
+use camsim::oracle::{ExactScene, LayeredScene, layered_from_scene};
 use camsim::scene::Scene as CoreScene;
 use pyo3::exceptions::PyTypeError;
 use pyo3::prelude::*;
@@ -35,6 +35,16 @@ impl Scene {
     /// The scene in the oracle's exact class, or a `ValueError` naming the object and condition.
     pub(crate) fn layered(&self) -> PyResult<LayeredScene> {
         layered_from_scene(&self.scene).map_err(|e| {
+            value_error(format!(
+                "{}: outside the oracle's exact class (layered fronto-parallel scenes): {e}",
+                self.source
+            ))
+        })
+    }
+
+    /// The scene in any of the oracle's exact classes (per channel with `camera.chromatic`).
+    pub(crate) fn exact(&self) -> PyResult<ExactScene> {
+        ExactScene::from_scene(&self.scene).map_err(|e| {
             value_error(format!(
                 "{}: outside the oracle's exact class (layered fronto-parallel scenes): {e}",
                 self.source
@@ -97,11 +107,12 @@ impl Scene {
         })
     }
 
-    /// Whether the exact image oracle applies (`oracle`, `check_image`).
+    /// Whether the exact image oracle applies (`oracle`, `check_image`; per channel with
+    /// `camera.chromatic`, which `check_replicates` and `SequentialJudge` refuse).
     #[getter]
     fn is_layered(&self) -> PyResult<bool> {
         entry("Scene.is_layered", || {
-            Ok(layered_from_scene(&self.scene).is_ok())
+            Ok(ExactScene::from_scene(&self.scene).is_ok())
         })
     }
 

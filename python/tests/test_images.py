@@ -319,3 +319,33 @@ def test_render_and_oracle_budgets_are_refused_before_allocating() -> None:
     assert camsim.render(OCCLUSION, spp=1, seed=1, allow_large=True).spp == 1
     with pytest.raises(ValueError, match=r"allow_large must be set .*MAX_ORACLE_PIXELS"):
         camsim.oracle(big)
+
+
+def chromatic_scene(wavelengths_nm: Any) -> camsim.Scene:
+    """A white square through N-BK7's dispersion (as crates/camsim-cli/tests/oracle_cli.rs)."""
+    return camsim.Scene.from_dict({
+        "camera": {
+            "resolution_px": [40, 40], "sensor_width_mm": 1.6, "focal_length_mm": 50.0,
+            "f_number": 2.0, "focus_distance_m": 2.0,
+            "chromatic": {
+                "longitudinal": {"type": "abbe", "n_d": 1.5168, "v_d": 64.17,
+                                 "wavelengths_nm": wavelengths_nm},
+                "lateral_magnification": [1.02, 1.0, 0.98],
+            },
+        },
+        "objects": [{"type": "rectangle", "center_m": [-0.03, 0.0, 4.0],
+                     "u_m": [0.01, 0.0, 0.0], "v_m": [0.0, -0.01, 0.0],
+                     "emission": [1.0, 1.0, 1.0]}],
+    })
+
+
+def test_chromatic_scenes_are_judged_per_channel_and_swapped_channels_fail() -> None:
+    scene = chromatic_scene([656.27, 587.56, 486.13])
+    swapped = chromatic_scene([486.13, 587.56, 656.27])
+    assert scene.is_layered
+    expected = camsim.oracle(scene, tolerance=1e-5)
+    good = camsim.render(scene, spp=256, seed=5).rgb
+    r = camsim.check_image(scene, good, spp=256, expected=expected)
+    assert r["passed"] and r["coc_fit"] is None, r["p_value"]
+    bad = camsim.render(swapped, spp=256, seed=5).rgb
+    assert not camsim.check_image(scene, bad, spp=256)["passed"]

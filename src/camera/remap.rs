@@ -76,6 +76,15 @@ impl Camera {
         }
     }
 
+    /// Where channel `c`'s chief ray images camera point `p` (`None`: behind the lens or beyond
+    /// the fold): the ideal point scaled by `m_c` about the image centre, then distorted
+    /// (`papers/lens-distortion.md` §6). Without chromatic aberration, [`Camera::film_from_camera`].
+    #[must_use]
+    pub fn channel_film_from_camera(&self, p: DVec3, channel: usize) -> Option<DVec2> {
+        let (_, m) = self.channel_focus_m(Some(channel));
+        self.film_from_camera(DVec3::new(m * p.x, m * p.y, p.z))
+    }
+
     /// Per-channel `(focus distance S1_c, lateral magnification m_c)`; the design lens's
     /// `(S1, 1)` for `channel = None` or without chromatic aberration.
     #[must_use]

@@ -44,6 +44,10 @@ pub struct Projection {
     pub point_m: [f64; 3],
     /// Its chief ray's film position, or `"outside"`.
     pub film_px: Projected,
+    /// With `camera.chromatic`: each channel's (R, G, B) chief-ray film position, lateral
+    /// magnification applied (absent otherwise).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub film_px_rgb: Option<[Projected; 3]>,
 }
 
 impl Project {
@@ -96,9 +100,16 @@ impl Project {
         Ok(self
             .points_m
             .iter()
-            .map(|&p| Projection {
-                point_m: p,
-                film_px: project_point(&cam, DVec3::from_array(p)),
+            .map(|&p| {
+                let p_m = DVec3::from_array(p);
+                Projection {
+                    point_m: p,
+                    film_px: project_point(&cam, p_m),
+                    film_px_rgb: scene.camera.chromatic.as_ref().map(|_| {
+                        let q = cam.camera_from_world(p_m);
+                        std::array::from_fn(|c| inside(&cam, cam.channel_film_from_camera(q, c)))
+                    }),
+                }
             })
             .collect())
     }
@@ -107,8 +118,13 @@ impl Project {
 /// The chief-ray film position of world point `p` (distortion applied), or outside.
 #[must_use]
 pub fn project_point(cam: &Camera, p: DVec3) -> Projected {
+    inside(cam, cam.film_from_camera(cam.camera_from_world(p)))
+}
+
+/// `film_px` if it is on the image, else outside.
+fn inside(cam: &Camera, film_px: Option<glam::DVec2>) -> Projected {
     let (w, h) = (f64::from(cam.width_px()), f64::from(cam.height_px()));
-    match cam.film_from_camera(cam.camera_from_world(p)) {
+    match film_px {
         Some(q) if (0.0..w).contains(&q.x) && (0.0..h).contains(&q.y) => {
             Projected::Inside(q.to_array())
         }

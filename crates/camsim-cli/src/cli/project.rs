@@ -15,8 +15,9 @@ pub struct ProjectArgs {
     /// World points, metres: `'x,y,z;x,y,z;…'`, 1 to 10⁶ points, finite coordinates.
     #[arg(long, allow_hyphen_values = true)]
     pub points_m: String,
-    /// Print JSON (`{"points": [{"point_m": [x, y, z], "film_px": [u, v] | "outside"}, …]}`)
-    /// instead of one line per point.
+    /// Print JSON (`{"points": [{"point_m": [x, y, z], "film_px": [u, v] | "outside"}, …]}`;
+    /// with `camera.chromatic` also `"film_px_rgb"`, one position per channel R, G, B) instead
+    /// of one line per point.
     #[arg(long)]
     pub json: bool,
 }
@@ -31,10 +32,18 @@ pub fn run(args: &ProjectArgs) -> Result<i32, CliError> {
     }
     for p in &projections {
         let [x, y, z] = p.point_m;
-        match p.film_px {
-            Projected::Inside([u, v]) => println!("{x},{y},{z} m -> {u:.9} {v:.9} px"),
-            Projected::Outside(_) => println!("{x},{y},{z} m -> outside"),
-        }
+        let channels = p.film_px_rgb.map_or(String::new(), |rgb| {
+            let [r, g, b] = rgb.map(|q| text(q, ""));
+            format!(" (R {r}, G {g}, B {b})")
+        });
+        println!("{x},{y},{z} m -> {}{channels}", text(p.film_px, " px"));
     }
     Ok(EXIT_OK)
+}
+
+fn text(p: Projected, unit: &str) -> String {
+    match p {
+        Projected::Inside([u, v]) => format!("{u:.9} {v:.9}{unit}"),
+        Projected::Outside(_) => "outside".into(),
+    }
 }
