@@ -26,6 +26,9 @@ pub struct Image {
     pub motion_v_px: Vec<f32>,
     /// Signed CoC at `depth_z_m`, px (+ behind focus); the limit at infinity on a miss.
     pub coc_px: Vec<f32>,
+    /// With `camera.chromatic`: the same per channel (R, G, B), each channel's own lens and
+    /// lateral magnification (`coc.R.px`, `coc.G.px`, `coc.B.px`); `None` otherwise.
+    pub coc_rgb_px: Option<Vec<[f32; 3]>>,
     /// What produced it.
     pub meta: ImageMeta,
 }
@@ -75,6 +78,7 @@ impl Image {
             motion_u_px: vec![0.0; n],
             motion_v_px: vec![0.0; n],
             coc_px: vec![0.0; n],
+            coc_rgb_px: None,
             meta: ImageMeta {
                 spp: 1,
                 seed: 0,
@@ -89,11 +93,17 @@ impl Image {
     }
     /// The planes by their EXR channel names (`io::exr_io` module docs), in file order: `R G B`,
     /// `R.var G.var B.var` (variance of the mean), `Z`, `distance.T`, `forward.u`, `forward.v`,
-    /// `coc.px`.
+    /// `coc.px`, and with chromatic aberration `coc.R.px`, `coc.G.px`, `coc.B.px`.
     #[must_use]
     pub fn planes(&self) -> Vec<(&'static str, Vec<f32>)> {
         let channel = |src: &[[f32; 3]], c: usize| src.iter().map(|p| p[c]).collect();
-        vec![
+        let per_channel = self.coc_rgb_px.iter().flat_map(|coc| {
+            ["coc.R.px", "coc.G.px", "coc.B.px"]
+                .into_iter()
+                .enumerate()
+                .map(move |(c, name)| (name, channel(coc, c)))
+        });
+        let mut planes = vec![
             ("R", channel(&self.rgb, 0)),
             ("G", channel(&self.rgb, 1)),
             ("B", channel(&self.rgb, 2)),
@@ -105,7 +115,9 @@ impl Image {
             ("forward.u", self.motion_u_px.clone()),
             ("forward.v", self.motion_v_px.clone()),
             ("coc.px", self.coc_px.clone()),
-        ]
+        ];
+        planes.extend(per_channel);
+        planes
     }
     /// Index of pixel `(x, y)`.
     #[must_use]

@@ -171,6 +171,12 @@ fn renderer_passes_per_channel_and_swapped_or_understated_twins_fail() {
         }
     }
     let good = render(&s, &RenderOptions::default());
+    // coc.R/G/B.px on the square (depth 4 m): each channel's formula, scaled by its m_c.
+    let coc = &good.coc_rgb_px.as_ref().expect("per-channel CoC planes")[28 * W as usize + 40];
+    for c in 0..3 {
+        let want = coc_formula_px(CDF_NM[c], 64.17) * [1.02, 1.0, 0.98][c];
+        assert!((f64::from(coc[c]) / want - 1.0).abs() < 1e-5, "{c}: {coc:?} vs {want}");
+    }
     let ok = judge_channels(&oracle, &good);
     assert_eq!(ok, [true; 3], "the renderer, per channel");
     assert!(judge_merged(&merged, &good), "the renderer, merged oracle");
@@ -193,4 +199,5 @@ fn renderer_passes_per_channel_and_swapped_or_understated_twins_fail() {
         !v[0] && v[1],
         "understated dispersion must fail in R: {v:?}"
     );
+    assert!(!judge_merged(&merged, &mild), "understated, merged oracle");
 }

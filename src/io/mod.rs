@@ -25,6 +25,7 @@
 //! | `distance.T` | distance along that chief ray, metres; +inf on a miss |
 //! | `forward.u`, `forward.v` | screen motion of that hit point over the whole open shutter, px; +u right, +v down; 0 on a miss or without shutter |
 //! | `coc.px` | signed circle-of-confusion diameter at `Z`, px, + behind focus; the limit at infinity on a miss |
+//! | `coc.R.px`, `coc.G.px`, `coc.B.px` | with `camera.chromatic` only: the same for each channel's lens and lateral magnification |
 //!
 //! Header: `focus` (m), `aperture` (f-number), `expTime` (s), `software` ("camsim x.y.z"), and
 //! text attributes `camsim/<channel>` stating each channel's convention, plus `camsim/seed`,

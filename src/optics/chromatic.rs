@@ -204,6 +204,25 @@ impl Chromatic {
     pub fn magnification(&self) -> [f64; 3] {
         self.magnification
     }
+
+    /// Channel `c`'s signed blur diameter of depth `depth_m` on the film at `sensor_distance_m`
+    /// (`d`), metres, positive behind the channel's focus: `A·d·m_c·(1/S_c − 1/z)`
+    /// (`papers/lens-distortion.md` §6; `+∞` depth gives the limit). With `f_c = f`, `m_c = 1`
+    /// and `d = v` it is [`crate::optics::ThinLens::signed_coc_m`].
+    #[must_use]
+    pub fn signed_coc_m(
+        &self,
+        c: usize,
+        aperture_diameter_m: f64,
+        sensor_distance_m: f64,
+        depth_m: f64,
+    ) -> f64 {
+        let inverse_focus = 1.0 / self.focus_distance_m[c];
+        aperture_diameter_m
+            * sensor_distance_m
+            * self.magnification[c]
+            * (inverse_focus - 1.0 / depth_m)
+    }
 }
 
 #[cfg(test)]
@@ -232,6 +251,14 @@ mod tests {
         assert!((fg - 0.05).abs() < 1e-17);
         assert!((1.0 / fb - 1.0 / fr - 1.0 / (0.05 * 64.17)).abs() < 1e-12);
         assert!((ch.focus_distance_m()[1] - 2.0).abs() < 1e-12);
+        // The design channel's blur is the thin lens's; blue (shorter f) is in focus nearer.
+        let lens = crate::optics::ThinLens::from_f_number(0.05, 2.0, 2.0).unwrap();
+        let v = lens.image_distance_m();
+        for z in [0.5, 2.0, 7.0, f64::INFINITY] {
+            let g = ch.signed_coc_m(1, lens.aperture_diameter_m(), v, z);
+            assert!((g - lens.signed_coc_m(z)).abs() < 1e-15, "{z}: {g}");
+        }
+        assert!(ch.signed_coc_m(2, 0.025, v, 4.0) > ch.signed_coc_m(0, 0.025, v, 4.0));
     }
 
     #[test]

@@ -297,6 +297,8 @@ struct Aux {
     mu: f32,
     mv: f32,
     coc: f32,
+    /// Per channel, with chromatic aberration (else `coc` three times).
+    coc_rgb: [f32; 3],
 }
 
 fn aux_pixel(cam: &Camera, fs: &FastScene, x: u32, y: u32) -> Aux {
@@ -310,6 +312,7 @@ fn aux_pixel(cam: &Camera, fs: &FastScene, x: u32, y: u32) -> Aux {
         desc.framing
             .signed_coc_px(&desc.lens, z, desc.sensor_width_m, desc.width_px) as f32
     };
+    let coc_rgb_at = |z: f64| channel_coc_px(desc, z).unwrap_or([coc_at(z); 3]);
     // Weight 0: beyond the distortion's fold, no chief ray reaches this pixel.
     let hit = (ray.weight != 0.0)
         .then(|| fs.intersect(o, d, t_mid, f32::INFINITY))
@@ -321,6 +324,7 @@ fn aux_pixel(cam: &Camera, fs: &FastScene, x: u32, y: u32) -> Aux {
             mu: 0.0,
             mv: 0.0,
             coc: coc_at(f64::INFINITY),
+            coc_rgb: coc_rgb_at(f64::INFINITY),
         };
     };
     let t = f64::from(hit.t);
@@ -348,7 +352,20 @@ fn aux_pixel(cam: &Camera, fs: &FastScene, x: u32, y: u32) -> Aux {
         mu,
         mv,
         coc: coc_at(z),
+        coc_rgb: coc_rgb_at(z),
     }
+}
+
+/// Each channel's signed CoC at depth `z`, px, with chromatic aberration
+/// ([`crate::optics::Chromatic::signed_coc_m`]).
+fn channel_coc_px(desc: &crate::camera::CameraDesc, z: f64) -> Option<[f32; 3]> {
+    let ch = desc.chromatic.as_ref()?;
+    let d = desc.framing.sensor_distance_m(&desc.lens);
+    let px_per_m = f64::from(desc.width_px) / desc.sensor_width_m;
+    let a = desc.lens.aperture_diameter_m();
+    Some(std::array::from_fn(|c| {
+        (ch.signed_coc_m(c, a, d, z) * px_per_m) as f32
+    }))
 }
 
 struct TileOut {
@@ -486,6 +503,7 @@ fn render_in_pool(
         motion_u_px: vec![0.0; n],
         motion_v_px: vec![0.0; n],
         coc_px: vec![0.0; n],
+        coc_rgb_px: scene.camera.chromatic.as_ref().map(|_| vec![[0.0; 3]; n]),
         meta: ImageMeta {
             spp,
             seed,
@@ -510,6 +528,9 @@ fn render_in_pool(
                 img.motion_u_px[idx] = a.mu;
                 img.motion_v_px[idx] = a.mv;
                 img.coc_px[idx] = a.coc;
+                if let Some(coc) = &mut img.coc_rgb_px {
+                    coc[idx] = a.coc_rgb;
+                }
             }
         }
     }
