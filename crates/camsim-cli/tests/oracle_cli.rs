@@ -661,6 +661,16 @@ fn chromatic_scenes_are_judged_per_channel_and_swapped_channels_fail() {
         "check-image",
         scene.to_str().unwrap(),
         good.to_str().unwrap(),
+        "--spp",
+        "256",
+        "--expected",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 0, "the stored per-channel oracle: {text}");
+    let (code, text) = camsim(&[
+        "check-image",
+        scene.to_str().unwrap(),
+        good.to_str().unwrap(),
         good.to_str().unwrap(),
         "--spp",
         "256",
