@@ -346,6 +346,6 @@ def test_chromatic_scenes_are_judged_per_channel_and_swapped_channels_fail() -> 
     expected = camsim.oracle(scene, tolerance=1e-5)
     good = camsim.render(scene, spp=256, seed=5).rgb
     r = camsim.check_image(scene, good, spp=256, expected=expected)
-    assert r["passed"] and r["coc_fit"] is None, r["p_value"]
+    assert r.passed and r.coc_fit is None, r.p_value
     bad = camsim.render(swapped, spp=256, seed=5).rgb
-    assert not camsim.check_image(scene, bad, spp=256)["passed"]
+    assert not camsim.check_image(scene, bad, spp=256).passed

@@ -89,10 +89,10 @@ impl ExactScene {
 
 /// Merge three expected images of one size: channel `c` of the result has exactly the law of
 /// channel `c` of image `c`, coupled comonotonically per pixel (module docs). Per pixel the
-/// law's error (total variation) is the largest of the three, put on the first and last outcome
-/// (the smallest and largest in every channel), so that each channel's mean error is still
-/// bounded by error × spread; the edge sensitivity is the largest, and the error kind the
-/// weakest.
+/// law's error (total variation) is the largest of the three, put on the outcome that is the
+/// smallest in every channel and on the one that is the largest, so that each channel's mean
+/// error is still bounded by error × spread; the edge sensitivity is the largest, the error kind
+/// the weakest, and `unconverged_pixels` the three images' sum (at most the pixel count).
 #[must_use]
 pub fn merge_channels(images: &[ExpectedImage; 3]) -> ExpectedImage {
     let [r, ..] = images;
@@ -101,23 +101,26 @@ pub fn merge_channels(images: &[ExpectedImage; 3]) -> ExpectedImage {
     let laws = (0..r.mean.len())
         .map(|i| {
             let atoms = comonotone_atoms(&std::array::from_fn(|c| channel_law(&images[c], i, c)));
-            let ids = atoms
+            let tv = images.iter().map(|e| e.tv_error_estimate(i)).fold(0.0, f64::max);
+            let last = atoms.len() - 1;
+            // (id, probability, error), sorted by id as pixel laws are.
+            let mut entries: Vec<(u32, f64, f64)> = atoms
                 .iter()
-                .map(|(colour, _)| {
-                    *colours.entry(colour.map(f64::to_bits)).or_insert_with(|| {
+                .enumerate()
+                .map(|(j, (colour, p))| {
+                    let id = *colours.entry(colour.map(f64::to_bits)).or_insert_with(|| {
                         outcomes.push(*colour);
                         (outcomes.len() - 1) as u32
-                    })
+                    });
+                    let extremes = usize::from(j == 0) + usize::from(j == last);
+                    (id, *p, tv * extremes as f64)
                 })
                 .collect();
-            let tv = images.iter().map(|e| e.tv_error_estimate(i)).fold(0.0, f64::max);
-            let mut errors = vec![0.0; atoms.len()];
-            errors[0] += tv;
-            *errors.last_mut().expect("a pixel has an outcome") += tv;
+            entries.sort_by_key(|e| e.0);
             PixelResult {
-                ids,
-                probabilities: atoms.iter().map(|a| a.1).collect(),
-                errors,
+                ids: entries.iter().map(|e| e.0).collect(),
+                probabilities: entries.iter().map(|e| e.1).collect(),
+                errors: entries.iter().map(|e| e.2).collect(),
                 edge_sensitivity_per_rad: images
                     .iter()
                     .map(|e| e.edge_sensitivity_per_rad[i])
@@ -137,7 +140,9 @@ pub fn merge_channels(images: &[ExpectedImage; 3]) -> ExpectedImage {
         laws,
         images.iter().map(|e| e.tolerance).fold(0.0, f64::max),
     );
-    merged.unconverged_pixels = images.iter().map(|e| e.unconverged_pixels).max().unwrap_or(0);
+    // A bound: a pixel unconverged in two channels counts twice.
+    let unconverged: usize = images.iter().map(|e| e.unconverged_pixels).sum();
+    merged.unconverged_pixels = unconverged.min(merged.mean.len());
     merged
 }
 
