@@ -3,8 +3,8 @@
 //! and the lateral magnification; the renderer passes the exact-law judge per channel, and twins
 //! with the channels swapped or the dispersion understated are rejected.
 
-use camsim::oracle::judge::{SampleType, check_image};
 use camsim::oracle::channels::merge_channels;
+use camsim::oracle::judge::{SampleType, check_image};
 use camsim::oracle::{
     ExpectedImage, integrate_image, layered_channels_from_scene, layered_from_scene,
 };
@@ -167,7 +167,10 @@ fn renderer_passes_per_channel_and_swapped_or_understated_twins_fail() {
     for (c, o) in oracle.iter().enumerate() {
         for (i, (m, e)) in merged.mean.iter().zip(&o.mean).enumerate() {
             let v = (merged.variance_1spp[i][c], o.variance_1spp[i][c]);
-            assert!((m[c] - e[c]).abs() < 1e-12 && (v.0 - v.1).abs() < 1e-12, "{c} {i}");
+            assert!(
+                (m[c] - e[c]).abs() < 1e-12 && (v.0 - v.1).abs() < 1e-12,
+                "{c} {i}"
+            );
         }
     }
     let good = render(&s, &RenderOptions::default());
@@ -175,7 +178,10 @@ fn renderer_passes_per_channel_and_swapped_or_understated_twins_fail() {
     let coc = &good.coc_rgb_px.as_ref().expect("per-channel CoC planes")[28 * W as usize + 40];
     for c in 0..3 {
         let want = coc_formula_px(CDF_NM[c], 64.17) * [1.02, 1.0, 0.98][c];
-        assert!((f64::from(coc[c]) / want - 1.0).abs() < 1e-5, "{c}: {coc:?} vs {want}");
+        assert!(
+            (f64::from(coc[c]) / want - 1.0).abs() < 1e-5,
+            "{c}: {coc:?} vs {want}"
+        );
     }
     let ok = judge_channels(&oracle, &good);
     assert_eq!(ok, [true; 3], "the renderer, per channel");

@@ -329,9 +329,9 @@ impl CheckReplicates {
                 replicates.len(),
             ));
         }
-        let (options, model) = self
-            .common()
-            .prepare(Subject::One(scene), replicates, precomputed)?;
+        let (options, model) =
+            self.common()
+                .prepare(Subject::One(scene), replicates, precomputed)?;
         let expected = model.expected;
         let directions = camera_directions(scene, &expected, DIRECTION_TOLERANCE);
         let images: Vec<Vec<[f64; 3]>> = replicates.iter().map(|r| r.rgb.to_vec()).collect();

@@ -30,7 +30,9 @@ impl ExactScene {
     /// The exact class of `scene`, or why it is outside every one.
     pub fn from_scene(scene: &Scene) -> Result<Self, NotLayered> {
         if scene.camera.chromatic.is_some() {
-            Ok(Self::Channels(Box::new(layered_channels_from_scene(scene)?)))
+            Ok(Self::Channels(Box::new(layered_channels_from_scene(
+                scene,
+            )?)))
         } else {
             layered_from_scene(scene).map(Self::Layered)
         }
@@ -69,9 +71,10 @@ impl ExactScene {
     pub fn integrate(&self, tolerance: f64, shortcuts: Shortcuts) -> ExpectedImage {
         match self {
             Self::Layered(s) => integrate_image_with(s, tolerance, shortcuts),
-            Self::Channels(c) => {
-                merge_channels(&c.each_ref().map(|s| integrate_image_with(s, tolerance, shortcuts)))
-            }
+            Self::Channels(c) => merge_channels(
+                &c.each_ref()
+                    .map(|s| integrate_image_with(s, tolerance, shortcuts)),
+            ),
         }
     }
 
@@ -101,7 +104,10 @@ pub fn merge_channels(images: &[ExpectedImage; 3]) -> ExpectedImage {
     let laws = (0..r.mean.len())
         .map(|i| {
             let atoms = comonotone_atoms(&std::array::from_fn(|c| channel_law(&images[c], i, c)));
-            let tv = images.iter().map(|e| e.tv_error_estimate(i)).fold(0.0, f64::max);
+            let tv = images
+                .iter()
+                .map(|e| e.tv_error_estimate(i))
+                .fold(0.0, f64::max);
             let last = atoms.len() - 1;
             // (id, probability, error), sorted by id as pixel laws are.
             let mut entries: Vec<(u32, f64, f64)> = atoms
@@ -188,7 +194,10 @@ fn comonotone_atoms(laws: &[Vec<(f64, f64)>; 3]) -> Vec<([f64; 3], f64)> {
     let mut atoms = Vec::new();
     loop {
         let next = (0..3).map(|c| upper[c][j[c]]).fold(f64::INFINITY, f64::min);
-        atoms.push((std::array::from_fn(|c| laws[c][j[c]].0), (next - t).max(0.0)));
+        atoms.push((
+            std::array::from_fn(|c| laws[c][j[c]].0),
+            (next - t).max(0.0),
+        ));
         t = next;
         let mut moved = false;
         for c in 0..3 {
@@ -231,7 +240,10 @@ mod tests {
         for (c, l) in laws.iter().enumerate() {
             for &(v, p) in l {
                 let got: f64 = atoms.iter().filter(|a| a.0[c] == v).map(|a| a.1).sum();
-                assert!((got - p).abs() < 1e-15, "channel {c} value {v}: {got} vs {p}");
+                assert!(
+                    (got - p).abs() < 1e-15,
+                    "channel {c} value {v}: {got} vs {p}"
+                );
                 assert!(atoms.iter().any(|a| a.0[c] == v), "value {v} kept");
             }
         }
