@@ -20,7 +20,7 @@ use std::collections::HashMap;
 #[derive(Debug, Clone)]
 pub enum ExactScene {
     /// Every channel sees one thin lens.
-    Layered(LayeredScene),
+    Layered(Box<LayeredScene>),
     /// Chromatic aberration: channel `c` (R, G, B) sees scene `c`; only channel `c` of its image
     /// is meaningful.
     Channels(Box<[LayeredScene; 3]>),
@@ -34,7 +34,7 @@ impl ExactScene {
                 scene,
             )?)))
         } else {
-            layered_from_scene(scene).map(Self::Layered)
+            layered_from_scene(scene).map(|s| Self::Layered(Box::new(s)))
         }
     }
 
@@ -61,7 +61,7 @@ impl ExactScene {
 
     fn scenes(&self) -> &[LayeredScene] {
         match self {
-            Self::Layered(s) => std::slice::from_ref(s),
+            Self::Layered(s) => std::slice::from_ref(s.as_ref()),
             Self::Channels(c) => c.as_slice(),
         }
     }
