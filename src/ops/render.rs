@@ -1,7 +1,7 @@
 //! Render and oracle requests: `camsim render|bench|oracle`, Python `render` and `oracle`.
 
 use super::{MAX_SPP, ParamError, TOLERANCE_RANGE, check_range};
-use crate::oracle::{ExactScene, ExpectedImage, LayeredScene, Shortcuts, integrate_image_with};
+use crate::oracle::{ExactScene, ExpectedImage, LayeredScene, Shortcuts, integrate_image_observed};
 use crate::render::RenderOptions;
 use crate::scene::SamplerKind;
 
@@ -105,15 +105,37 @@ impl Default for Oracle {
 impl Oracle {
     /// Validate and integrate.
     pub fn integrate(&self, scene: &LayeredScene) -> Result<ExpectedImage, ParamError> {
+        self.integrate_observed(scene, &|_, _| {})
+    }
+
+    /// [`Oracle::integrate`], calling `progress(pixels done, pixels)` as pixels finish (from
+    /// worker threads); the image is the same.
+    pub fn integrate_observed(
+        &self,
+        scene: &LayeredScene,
+        progress: &(dyn Fn(u64, u64) + Sync),
+    ) -> Result<ExpectedImage, ParamError> {
         let (tolerance, shortcuts) = self.checked(scene.camera.resolution_px)?;
-        Ok(integrate_image_with(scene, tolerance, shortcuts))
+        Ok(integrate_image_observed(
+            scene, tolerance, shortcuts, progress,
+        ))
     }
 
     /// Validate and integrate a scene of any exact class (per channel with chromatic aberration,
     /// [`crate::oracle::channels`]).
     pub fn integrate_exact(&self, scene: &ExactScene) -> Result<ExpectedImage, ParamError> {
+        self.integrate_exact_observed(scene, &|_, _| {})
+    }
+
+    /// [`Oracle::integrate_exact`] with progress as [`Oracle::integrate_observed`] (per channel:
+    /// each pixel is reported once per channel, [`ExactScene::scene_count`] times in all).
+    pub fn integrate_exact_observed(
+        &self,
+        scene: &ExactScene,
+        progress: &(dyn Fn(u64, u64) + Sync),
+    ) -> Result<ExpectedImage, ParamError> {
         let (tolerance, shortcuts) = self.checked(scene.resolution_px())?;
-        Ok(scene.integrate(tolerance, shortcuts))
+        Ok(scene.integrate_observed(tolerance, shortcuts, progress))
     }
 
     fn checked(&self, [w, h]: [u32; 2]) -> Result<(f64, Shortcuts), ParamError> {

@@ -10,7 +10,7 @@
 //! `n_R + n_G + n_B − 2` outcomes.
 
 use super::convert::{NotLayered, layered_channels_from_scene, layered_from_scene};
-use super::image::{ErrorKind, ExpectedImage, PixelResult, Shortcuts, integrate_image_with};
+use super::image::{ErrorKind, ExpectedImage, PixelResult, Shortcuts, integrate_image_observed};
 use super::judge::{ResolutionError, resolve_tolerance};
 use super::layered::LayeredScene;
 use crate::scene::Scene;
@@ -66,15 +66,31 @@ impl ExactScene {
         }
     }
 
+    /// Layered scenes integrated: 1, or 3 (one per channel).
+    #[must_use]
+    pub fn scene_count(&self) -> usize {
+        self.scenes().len()
+    }
+
     /// The expected image at relative `tolerance`.
     #[must_use]
     pub fn integrate(&self, tolerance: f64, shortcuts: Shortcuts) -> ExpectedImage {
+        self.integrate_observed(tolerance, shortcuts, &|_, _| {})
+    }
+
+    /// [`ExactScene::integrate`], calling `progress(done, total)` after each pixel of each
+    /// channel's scene (`integrate_image_observed`).
+    #[must_use]
+    pub fn integrate_observed(
+        &self,
+        tolerance: f64,
+        shortcuts: Shortcuts,
+        progress: &(dyn Fn(u64, u64) + Sync),
+    ) -> ExpectedImage {
+        let one = |s: &LayeredScene| integrate_image_observed(s, tolerance, shortcuts, progress);
         match self {
-            Self::Layered(s) => integrate_image_with(s, tolerance, shortcuts),
-            Self::Channels(c) => merge_channels(
-                &c.each_ref()
-                    .map(|s| integrate_image_with(s, tolerance, shortcuts)),
-            ),
+            Self::Layered(s) => one(s),
+            Self::Channels(c) => merge_channels(&c.each_ref().map(one)),
         }
     }
 
