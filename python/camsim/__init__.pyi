@@ -177,6 +177,7 @@ class ImageCheck(_Result):
     oracle_tolerance: float
     oracle_resolution: float
     oracle_estimated_pixels: int
+    oracle_loose_bound_pixels: int
     coc_scale: Optional[float]
     coc_fit: Optional[_CocFit]
     noise_mismatch: Optional[_NoiseMismatch]
@@ -222,6 +223,7 @@ class ReplicateCheck(_Result):
     oracle_tolerance: float
     oracle_resolution: float
     oracle_estimated_pixels: int
+    oracle_loose_bound_pixels: int
     @property
     def verdict(self) -> Literal["PASS", "FAIL"]: ...
 

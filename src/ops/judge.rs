@@ -104,6 +104,10 @@ pub struct JudgeModel {
     /// ([`ExpectedImage::estimated_error_pixels`](crate::oracle::ExpectedImage)); 0 when every
     /// error the judge used is proven.
     pub oracle_estimated_pixels: usize,
+    /// Pixels whose proven bound stayed above the judge's target (a sphere focus past its
+    /// subdivision cap, [`ExpectedImage::loose_bound_pixels`](crate::oracle::ExpectedImage)):
+    /// judged conservatively, with the bound as slack.
+    pub oracle_loose_bound_pixels: usize,
 }
 
 /// The result of [`CheckImage`]: the verdict, the model it assumed and the CoC fit.
@@ -359,6 +363,7 @@ impl Common {
             oracle_tolerance: expected.tolerance,
             oracle_resolution: resolution_ratio(&expected, spp),
             oracle_estimated_pixels: expected.estimated_error_pixels,
+            oracle_loose_bound_pixels: expected.loose_bound_pixels(),
         };
         Ok((options, Prepared { expected, summary }))
     }

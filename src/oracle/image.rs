@@ -21,6 +21,7 @@
 use super::layered::{ABSENT, Layer, LayeredScene, Omit, Outcomes, Scratch, TimeDensity};
 use super::lens_cells::{Exact, LensCells, swept_pixel};
 use super::motion_cells::FilmWeight;
+use super::sphere_cells::sphere_pixel;
 use crate::optics::FocusSurface;
 use crate::stats::quadrature::{ComponentEstimate, ComponentTolerance, integrate_components};
 use glam::DVec2;
@@ -92,6 +93,16 @@ impl ExpectedImage {
     #[must_use]
     pub fn index(&self, x: u32, y: u32) -> usize {
         y as usize * self.width as usize + x as usize
+    }
+
+    /// Number of pixels whose proven bound stayed above the tolerance's target
+    /// ([`ErrorKind::LooseBound`]): judged conservatively, not resolved.
+    #[must_use]
+    pub fn loose_bound_pixels(&self) -> usize {
+        self.error_kinds
+            .iter()
+            .filter(|&&k| k == ErrorKind::LooseBound)
+            .count()
     }
 
     /// Pixel `i`'s law.
@@ -227,6 +238,15 @@ pub enum ErrorKind {
     /// (`papers/layered-oracle.md` §4, "Moving pixels in closed form", "Pixels with layers
     /// moving along x").
     MotionBound,
+    /// A proven bound: a static pixel under a sphere focus, the plane's closed form on each of
+    /// `n × n` sub-pixels (focused at its centre's sphere depth) plus a bound on the sphere's
+    /// difference from it, within the tolerance's target (`papers/layered-oracle.md` §4, "Static
+    /// pixels under a sphere focus").
+    SphereBound,
+    /// A proven bound, but one that stayed above the tolerance's target at the largest
+    /// subdivision: the judge widens the pixel's law by it (conservative) and does not tighten for
+    /// it; counted by [`ExpectedImage::loose_bound_pixels`].
+    LooseBound,
     /// The adaptive quadrature's `|K15 − G7|` estimate plus the inner levels' targets: not a bound
     /// (a layer moving along `y` or obliquely, a sphere focus, rounded blades, or a pixel past the closed form's
     /// budget).
@@ -335,6 +355,28 @@ pub(crate) fn integrate_deciding_on(
         omit: Omit::default(),
     };
     integrate_planned(scene, tolerance, decide, exact)
+}
+
+/// One pixel of [`integrate_image_with`] (tests of single pixels).
+#[cfg(test)]
+pub(crate) fn pixel_result(
+    scene: &LayeredScene,
+    [x, y]: [u32; 2],
+    tolerance: f64,
+    shortcuts: Shortcuts,
+) -> PixelResult {
+    let outcomes = scene.outcomes();
+    let exact = ExactPaths {
+        on: true,
+        closed_form: shortcuts != Shortcuts::QuadratureOnly,
+        motion_closed_form: shortcuts == Shortcuts::On,
+        swept_closed_form: shortcuts == Shortcuts::On,
+        omit: Omit::default(),
+    };
+    let mut local = vec![ABSENT; outcomes.colours.len()];
+    let at = Pixel { x, y, tolerance };
+    let paths = (Some(scene), exact);
+    integrate_pixel(scene, paths, &outcomes, at, &mut Scratch::default(), &mut local)
 }
 
 /// [`integrate_deciding_on`] with the exact paths on or off.
@@ -506,6 +548,17 @@ fn pixel_probabilities(
             s.missed = e.missed;
             let bound = vec![e.bound; dim];
             return (e.probabilities, bound, true, ErrorKind::Bound);
+        }
+        let carried = (outcomes, local, dim);
+        if let Some(e) = sphere_pixel(scene, &at_rest, &ids, [x, y], carried, tolerance) {
+            s.missed = e.exact.missed;
+            let bound = vec![e.exact.bound; dim];
+            let kind = if e.saturated {
+                ErrorKind::LooseBound
+            } else {
+                ErrorKind::SphereBound
+            };
+            return (e.exact.probabilities, bound, true, kind);
         }
     }
     let exact_x = exact.on && !moving && scene.camera.areas_piecewise_quadratic();

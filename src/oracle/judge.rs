@@ -22,7 +22,7 @@
 //!   the renderer's ray precision of an edge ([`RayPrecision`]); the p-values take the
 //!   stochastically largest (upper tail) and smallest (lower tail) law within `e`.
 
-use super::image::{ExpectedImage, Shortcuts, integrate_image, integrate_image_with};
+use super::image::{ErrorKind, ExpectedImage, Shortcuts, integrate_image, integrate_image_with};
 use super::law::{FiniteLaw, TailMethod};
 use super::layered::LayeredScene;
 use crate::sampling::rng::{hash_keys, u64_to_unit_f64};
@@ -522,6 +522,8 @@ const STEP_FLOOR: f64 = 1e-2;
 pub(crate) fn resolution_ratio(expected: &ExpectedImage, spp: u32) -> f64 {
     let n = f64::from(spp.max(1));
     (0..expected.mean.len())
+        // A loose proven bound cannot be tightened: its pixel is judged conservatively.
+        .filter(|&i| expected.error_kinds.get(i) != Some(&ErrorKind::LooseBound))
         .map(|i| {
             let law = expected.pixel_law(i);
             let e = expected.tv_error_estimate(i);
@@ -551,6 +553,9 @@ pub(crate) fn resolution_ratio(expected: &ExpectedImage, spp: u32) -> f64 {
 /// reachable layer moves along film `x`, come in closed form with a proven rounding bound, far
 /// below any target, whatever the tolerance; the others' errors are the quadrature's estimates
 /// ([`ExpectedImage::estimated_error_pixels`] counts them), and only they need the tightening.
+/// Static pixels under a sphere focus carry a proven bound that tightens with the tolerance
+/// down to a subdivision cap; past it they are [`ErrorKind::LooseBound`]: left out of the
+/// resolution target and judged with their bound as slack (conservative).
 pub fn integrate_resolved(
     scene: &LayeredScene,
     start_tolerance: f64,

@@ -35,6 +35,7 @@ pub mod profiles;
 pub mod replicates;
 pub mod rounding;
 pub mod sequential;
+pub(crate) mod sphere_cells;
 pub(crate) mod sweep_events;
 
 pub use convert::{NotLayered, layered_channels_from_scene, layered_from_scene};

@@ -132,7 +132,7 @@ pub(super) fn layer_cells(layer: &Layer, fp: &Rect, ids: [usize; 2]) -> [Option<
 }
 
 /// Number of the layer's edges and checker lines perpendicular to `axis` that cross the box.
-pub(super) fn layer_lines_crossing(layer: &Layer, fp: &Rect, axis: usize) -> usize {
+pub(crate) fn layer_lines_crossing(layer: &Layer, fp: &Rect, axis: usize) -> usize {
     let other = 1 - axis;
     let r = &layer.rect_m;
     if r.max[other] < fp.min[other] || r.min[other] > fp.max[other] {

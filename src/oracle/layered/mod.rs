@@ -27,6 +27,7 @@ pub use camera::LayeredCamera;
 pub use footprint::Footprint;
 use glam::DVec2;
 pub use layer::{Layer, LayerEmission};
+pub(crate) use layer::layer_lines_crossing;
 pub(crate) use lens::Scratch;
 pub use time::TimeDensity;
 

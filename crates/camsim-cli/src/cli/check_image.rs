@@ -471,10 +471,16 @@ fn show<R: serde::Serialize>(json: bool, result: &R, model: &JudgeModel, text: i
 
 /// The renderer model and oracle line, and a note when a precomputed oracle is too coarse.
 pub(crate) fn print_model(m: &JudgeModel) {
-    let error_kind = match m.oracle_estimated_pixels {
+    let mut error_kind = match m.oracle_estimated_pixels {
         0 => "a proven bound on every pixel".to_string(),
         n => format!("a quadrature estimate on {n} px, a proven bound on the rest"),
     };
+    if m.oracle_loose_bound_pixels > 0 {
+        error_kind += &format!(
+            "; {} px judged conservatively (bound above the target)",
+            m.oracle_loose_bound_pixels
+        );
+    }
     println!(
         "image: {} px, samples {}/{}/{}; renderer model: {} accumulation, {} rays; oracle tolerance {:e} (error {:.2e} of its target; {error_kind})",
         m.pixels,
