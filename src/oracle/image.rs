@@ -21,6 +21,7 @@
 use super::layered::{ABSENT, Layer, LayeredScene, Omit, Outcomes, Scratch, TimeDensity};
 use super::lens_cells::{Exact, LensCells, swept_pixel};
 use super::motion_cells::FilmWeight;
+use super::rounded_cells::rounded_pixel;
 use super::sphere_cells::sphere_pixel;
 use crate::optics::FocusSurface;
 use crate::stats::quadrature::{ComponentEstimate, ComponentTolerance, integrate_components};
@@ -238,10 +239,11 @@ pub enum ErrorKind {
     /// (`papers/layered-oracle.md` §4, "Moving pixels in closed form", "Pixels with layers
     /// moving along x").
     MotionBound,
-    /// A proven bound: a static pixel under a sphere focus, the plane's closed form on each of
-    /// `n × n` sub-pixels (focused at its centre's sphere depth) plus a bound on the sphere's
-    /// difference from it, within the tolerance's target (`papers/layered-oracle.md` §4, "Static
-    /// pixels under a sphere focus").
+    /// A proven bound within the tolerance's target, for a static pixel under a sphere focus (the
+    /// plane's closed form on each of `n × n` sub-pixels, focused at its centre's sphere depth,
+    /// plus a bound on the sphere's difference from it) or with rounded blades (the closed form
+    /// on an inscribed polygon plus the gap's share): `papers/layered-oracle.md` §4, "Static
+    /// pixels under a sphere focus", "Rounded blades".
     SphereBound,
     /// A proven bound, but one that stayed above the tolerance's target at the largest
     /// subdivision: the judge widens the pixel's law by it (conservative) and does not tighten for
@@ -550,15 +552,21 @@ fn pixel_probabilities(
             return (e.probabilities, bound, true, ErrorKind::Bound);
         }
         let carried = (outcomes, local, dim);
-        if let Some(e) = sphere_pixel(scene, &at_rest, &ids, [x, y], carried, tolerance) {
-            s.missed = e.exact.missed;
-            let bound = vec![e.exact.bound; dim];
-            let kind = if e.saturated {
+        let sphere = || {
+            let e = sphere_pixel(scene, &at_rest, &ids, [x, y], carried, tolerance)?;
+            Some((e.exact, e.saturated))
+        };
+        let found = sphere()
+            .or_else(|| rounded_pixel(scene, &at_rest, &ids, [x, y], carried, tolerance));
+        if let Some((e, saturated)) = found {
+            s.missed = e.missed;
+            let bound = vec![e.bound; dim];
+            let kind = if saturated {
                 ErrorKind::LooseBound
             } else {
                 ErrorKind::SphereBound
             };
-            return (e.exact.probabilities, bound, true, kind);
+            return (e.probabilities, bound, true, kind);
         }
     }
     let exact_x = exact.on && !moving && scene.camera.areas_piecewise_quadratic();

@@ -33,6 +33,7 @@ pub(crate) mod noise_scale;
 pub mod pair;
 pub mod profiles;
 pub mod replicates;
+pub(crate) mod rounded_cells;
 pub mod rounding;
 pub mod sequential;
 pub(crate) mod sphere_cells;

@@ -179,6 +179,64 @@ pub(crate) fn perturbation_bound(
 }
 
 #[cfg(test)]
+/// Independent reference: the exact lens-space outcome areas at the centres of an `m × m`
+/// grid of film points of pixel `(x, y)` (the midpoint rule), all outcomes.
+pub(crate) fn midpoint_reference(s: &LayeredScene, [x, y]: [u32; 2], m: u32) -> Vec<f64> {
+    use crate::oracle::layered::Scratch;
+    let o = s.outcomes();
+    let local: Vec<u32> = (0..o.colours.len() as u32).collect();
+    let mut acc = vec![0.0; o.colours.len()];
+    let mut sc = Scratch::default();
+    let h = 1.0 / f64::from(m);
+    for j in 0..m {
+        for i in 0..m {
+            let (px, py) = (f64::from(x) + (f64::from(i) + 0.5) * h, f64::from(y) + (f64::from(j) + 0.5) * h);
+            s.lens_outcome_areas(px, py, 0.0, &o, &local, &mut acc, &mut sc);
+        }
+    }
+    acc.iter().map(|a| a * h * h).collect()
+}
+
+/// A closed form under test: probabilities and bound of one static pixel.
+#[cfg(test)]
+pub(crate) type ClosedForm<'a> =
+    dyn Fn(&LayeredScene, &[Layer], &[[usize; 2]], [u32; 2], (&Outcomes, &[u32], usize)) -> Option<Exact>
+        + 'a;
+
+/// Per pixel: `form` on `closed` (the layers of `s`, maybe with a wrong geometry) against
+/// [`midpoint_reference`] on `s` at `m × m`: the worst `|Δp|/bound`, the pixels outside their
+/// bound, the largest bound; over `pixels` (all if `None`).
+#[cfg(test)]
+pub(crate) fn worst_against_reference(
+    closed: &LayeredScene,
+    s: &LayeredScene,
+    m: u32,
+    form: &ClosedForm<'_>,
+    pixels: Option<&[[u32; 2]]>,
+) -> (f64, usize, f64) {
+    let o = s.outcomes();
+    let local: Vec<u32> = (0..o.colours.len() as u32).collect();
+    let dim = o.colours.len();
+    let (mut worst, mut outside, mut largest) = (0.0_f64, 0, 0.0_f64);
+    let [w, h] = s.camera.resolution_px;
+    let all: Vec<[u32; 2]> = (0..h).flat_map(|y| (0..w).map(move |x| [x, y])).collect();
+    for &[x, y] in pixels.unwrap_or(&all) {
+        {
+            let reach = closed.reachable_layers(x, y);
+            let layers: Vec<Layer> = reach.iter().map(|&li| closed.layers[li].at_time(0.0)).collect();
+            let ids: Vec<[usize; 2]> = reach.iter().map(|&li| o.layer_ids[li]).collect();
+            let e = form(closed, &layers, &ids, [x, y], (&o, &local, dim)).expect("in the class");
+            let r = midpoint_reference(s, [x, y], m);
+            let d = e.probabilities.iter().zip(&r).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
+            worst = worst.max(d / e.bound);
+            outside += usize::from(d > e.bound);
+            largest = largest.max(e.bound);
+        }
+    }
+    (worst, outside, largest)
+}
+
+#[cfg(test)]
 mod tests {
     //! The sphere closed form against an independent fine rule, its bound against a twin whose
     //! plane sits at the wrong depth, and the sliver the old quadrature estimate missed.
@@ -204,52 +262,14 @@ mod tests {
         assert_eq!(subdivision(f64::INFINITY, 1e-8), MAX_SUBDIVISION);
     }
 
-    /// Independent reference: the exact lens-space outcome areas at the centres of an `m × m`
-    /// grid of film points of pixel `(x, y)` (the midpoint rule), all outcomes.
-    fn midpoint_reference(s: &LayeredScene, [x, y]: [u32; 2], m: u32) -> Vec<f64> {
-        use crate::oracle::layered::Scratch;
-        let o = s.outcomes();
-        let local: Vec<u32> = (0..o.colours.len() as u32).collect();
-        let mut acc = vec![0.0; o.colours.len()];
-        let mut sc = Scratch::default();
-        let h = 1.0 / f64::from(m);
-        for j in 0..m {
-            for i in 0..m {
-                let (px, py) = (f64::from(x) + (f64::from(i) + 0.5) * h, f64::from(y) + (f64::from(j) + 0.5) * h);
-                s.lens_outcome_areas(px, py, 0.0, &o, &local, &mut acc, &mut sc);
-            }
-        }
-        acc.iter().map(|a| a * h * h).collect()
-    }
-
-    /// Per pixel of `s`: the closed form on `closed` (a scene of the same layers, maybe
-    /// with a wrong geometry) and its bound, against the midpoint rule on `s` at `m × m`.
-    /// Worst `|Δp|/bound`, pixels outside the bound, largest bound.
-    fn worst_against_reference(
-        closed: &LayeredScene,
+    fn sphere(
         s: &LayeredScene,
-        m: u32,
-    ) -> (f64, usize, f64) {
-        let o = s.outcomes();
-        let local: Vec<u32> = (0..o.colours.len() as u32).collect();
-        let dim = o.colours.len();
-        let (mut worst, mut outside, mut largest) = (0.0_f64, 0, 0.0_f64);
-        let [w, h] = s.camera.resolution_px;
-        for y in 0..h {
-            for x in 0..w {
-                let reach = closed.reachable_layers(x, y);
-                let layers: Vec<Layer> = reach.iter().map(|&li| closed.layers[li].at_time(0.0)).collect();
-                let ids: Vec<[usize; 2]> = reach.iter().map(|&li| o.layer_ids[li]).collect();
-                let e = sphere_pixel(closed, &layers, &ids, [x, y], (&o, &local, dim), 1e-5).unwrap();
-                let r = midpoint_reference(s, [x, y], m);
-                let d = e.exact.probabilities.iter().zip(&r).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
-                worst = worst.max(d / e.exact.bound);
-
-                outside += usize::from(d > e.exact.bound);
-                largest = largest.max(e.exact.bound);
-            }
-        }
-        (worst, outside, largest)
+        layers: &[Layer],
+        ids: &[[usize; 2]],
+        at: [u32; 2],
+        carried: (&Outcomes, &[u32], usize),
+    ) -> Option<Exact> {
+        Some(sphere_pixel(s, layers, ids, at, carried, 1e-5)?.exact)
     }
 
     fn defocused(resolution_px: [u32; 2], depth_m: f64) -> LayeredScene {
@@ -267,7 +287,7 @@ mod tests {
     fn the_sliver_the_quadrature_estimate_missed_is_inside_the_proven_bound() {
         use crate::oracle::image::{ErrorKind, Shortcuts, pixel_result};
         let s = oracle_wide_sphere([32, 24]);
-        let reference = midpoint_reference(&s, [15, 7], 600);
+        let reference = midpoint_reference(&s, [15, 7], 1000);
         let holds = |shortcuts| {
             let r = pixel_result(&s, [15, 7], 1e-5, shortcuts);
             let ok = r.ids.iter().zip(&r.probabilities).zip(&r.errors).all(|((&id, p), e)| {
@@ -289,12 +309,12 @@ mod tests {
     #[test]
     fn sphere_closed_form_is_within_its_bound_and_a_wrong_sphere_is_not() {
         let s = defocused([8, 6], 0.5);
-        let (worst, outside, largest) = worst_against_reference(&s, &s, 200);
+        let (worst, outside, largest) = worst_against_reference(&s, &s, 200, &sphere, None);
         eprintln!("correct: worst |Δp|/bound {worst:.3}, largest bound {largest:.2e}");
         assert_eq!(outside, 0, "{worst}");
         let mut twin = s.clone();
         twin.camera.focus_distance_m *= 1.03;
-        let (worst, outside, _) = worst_against_reference(&twin, &s, 200);
+        let (worst, outside, _) = worst_against_reference(&twin, &s, 200, &sphere, None);
         eprintln!("sphere 3 % too long: worst |Δp|/bound {worst:.3}, {outside} of 48 px outside");
         assert!(outside > 0, "{worst}");
     }
