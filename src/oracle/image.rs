@@ -23,6 +23,7 @@ use super::lens_cells::{Exact, LensCells, swept_pixel};
 use super::motion_cells::FilmWeight;
 use super::rounded_cells::rounded_pixel;
 use super::sphere_cells::sphere_pixel;
+use super::transpose::swept_along_y;
 use crate::optics::FocusSurface;
 use crate::stats::quadrature::{ComponentEstimate, ComponentTolerance, integrate_components};
 use glam::DVec2;
@@ -234,8 +235,9 @@ pub enum ErrorKind {
     /// error its rounding (`papers/layered-oracle.md` §4).
     Bound,
     /// A proven bound: the closed form of a pixel whose one reachable layer moves along film `x`
-    /// (film `x` and time folded), or whose reachable layers all move along `x` at their own
-    /// speeds or rest (time integrated at each lens node), the error its rounding
+    /// (film `x` and time folded), or whose reachable layers all move along `x` (or all along
+    /// `y`, through the transposed scene) at their own speeds or rest (time integrated at each
+    /// lens node), the error its rounding
     /// (`papers/layered-oracle.md` §4, "Moving pixels in closed form", "Pixels with layers
     /// moving along x").
     MotionBound,
@@ -525,7 +527,11 @@ fn pixel_probabilities(
         return (e.probabilities, bound, true, ErrorKind::MotionBound);
     }
     let swept = (exact.on && exact.swept_closed_form && moving)
-        .then(|| swept_pixel(scene, &reachable, outcomes, [x, y], &time, (local, dim)))
+        .then(|| {
+            let carried = (local, dim);
+            swept_pixel(scene, &reachable, outcomes, [x, y], &time, carried)
+                .or_else(|| swept_along_y(scene, &reachable, outcomes, [x, y], &time, carried))
+        })
         .flatten()
         .filter(|e| e.bound <= tolerance);
     if let Some(e) = swept {

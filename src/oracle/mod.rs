@@ -38,6 +38,7 @@ pub mod rounding;
 pub mod sequential;
 pub(crate) mod sphere_cells;
 pub(crate) mod sweep_events;
+pub(crate) mod transpose;
 
 pub use convert::{NotLayered, layered_channels_from_scene, layered_from_scene};
 pub use image::{ErrorKind, ExpectedImage, Shortcuts, integrate_image, integrate_image_with};
