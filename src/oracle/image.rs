@@ -380,7 +380,14 @@ pub(crate) fn pixel_result(
     let mut local = vec![ABSENT; outcomes.colours.len()];
     let at = Pixel { x, y, tolerance };
     let paths = (Some(scene), exact);
-    integrate_pixel(scene, paths, &outcomes, at, &mut Scratch::default(), &mut local)
+    integrate_pixel(
+        scene,
+        paths,
+        &outcomes,
+        at,
+        &mut Scratch::default(),
+        &mut local,
+    )
 }
 
 /// [`integrate_deciding_on`] with the exact paths on or off.
@@ -562,8 +569,8 @@ fn pixel_probabilities(
             let e = sphere_pixel(scene, &at_rest, &ids, [x, y], carried, tolerance)?;
             Some((e.exact, e.saturated))
         };
-        let found = sphere()
-            .or_else(|| rounded_pixel(scene, &at_rest, &ids, [x, y], carried, tolerance));
+        let found =
+            sphere().or_else(|| rounded_pixel(scene, &at_rest, &ids, [x, y], carried, tolerance));
         if let Some((e, saturated)) = found {
             s.missed = e.missed;
             let bound = vec![e.bound; dim];

@@ -126,7 +126,10 @@ mod tests {
     /// `oracle_wide` (plane focus) with rounded blades of `roundness`, the checker at 0.1 m (a
     /// defocus disk of radius 0.8 px about its lines through the image centre).
     fn rounded_scene(roundness: f64) -> LayeredScene {
-        let path = format!("{}/data/scenes/oracle_wide.json", env!("CARGO_MANIFEST_DIR"));
+        let path = format!(
+            "{}/data/scenes/oracle_wide.json",
+            env!("CARGO_MANIFEST_DIR")
+        );
         let mut j: serde_json::Value =
             serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap();
         j["camera"]["resolution_px"] = serde_json::json!([32, 24]);
@@ -149,7 +152,16 @@ mod tests {
     }
 
     /// Pixels within the defocus disk of the checker's lines.
-    const PIXELS: [[u32; 2]; 8] = [[15, 12], [16, 12], [15, 11], [16, 11], [14, 11], [17, 12], [15, 5], [5, 11]];
+    const PIXELS: [[u32; 2]; 8] = [
+        [15, 12],
+        [16, 12],
+        [15, 11],
+        [16, 11],
+        [14, 11],
+        [17, 12],
+        [15, 5],
+        [5, 11],
+    ];
 
     /// Measured (2026-12-24): the worst `|Δp|/bound` against the midpoint rule at m = 50, 100,
     /// 200 is 0.55, 0.061, 0.073 (bound 2.3·10⁻⁵: 64 chords per blade); twins with blades of
@@ -158,7 +170,8 @@ mod tests {
     fn rounded_closed_form_is_within_its_bound_and_less_round_blades_are_not() {
         use crate::oracle::sphere_cells::worst_against_reference;
         let s = rounded_scene(0.5);
-        let (worst, outside, largest) = worst_against_reference(&s, &s, 100, &rounded, Some(&PIXELS));
+        let (worst, outside, largest) =
+            worst_against_reference(&s, &s, 100, &rounded, Some(&PIXELS));
         eprintln!("correct: worst |Δp|/bound {worst:.3}, largest bound {largest:.2e}");
         assert_eq!(outside, 0, "{worst}");
         let twin = rounded_scene(0.49);

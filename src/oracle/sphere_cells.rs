@@ -12,7 +12,9 @@
 //! [`MAX_SUBDIVISION`].
 
 use super::image::PROBABILITY_FLOOR;
-use super::layered::{IN_FOCUS_K, Layer, LayeredCamera, LayeredScene, Outcomes, layer_lines_crossing};
+use super::layered::{
+    IN_FOCUS_K, Layer, LayeredCamera, LayeredScene, Outcomes, layer_lines_crossing,
+};
 use super::lens_cells::{Exact, LensCells};
 use crate::geometry::Rect;
 use crate::optics::FocusSurface;
@@ -86,7 +88,7 @@ pub(crate) fn sphere_pixel(
 
 /// Sub-pixels per axis for a pixel whose one-cell bound is `whole`: the bound falls about as `1/n`.
 fn subdivision(whole: f64, target: f64) -> u32 {
-    if !(whole > target) {
+    if whole <= target {
         return 1;
     }
     let n = (whole / target).ceil();
@@ -113,17 +115,22 @@ pub(crate) fn perturbation_bound(
     let d = cam.sensor_distance_m;
     let s1 = cam.focus_distance_m;
     let pitch = cam.sensor_width_m / f64::from(cam.resolution_px[0]);
-    let corners = [
-        cam.film_point_m(x0, y0),
-        cam.film_point_m(x1, y1),
-    ];
+    let corners = [cam.film_point_m(x0, y0), cam.film_point_m(x1, y1)];
     let q_lo = corners[0].min(corners[1]);
     let q_hi = corners[0].max(corners[1]);
     let rho = |q: DVec2| (q.length_squared() + d * d).sqrt();
     let nearest = DVec2::ZERO.clamp(q_lo, q_hi);
     let farthest = DVec2::new(
-        if q_lo.x.abs() > q_hi.x.abs() { q_lo.x } else { q_hi.x },
-        if q_lo.y.abs() > q_hi.y.abs() { q_lo.y } else { q_hi.y },
+        if q_lo.x.abs() > q_hi.x.abs() {
+            q_lo.x
+        } else {
+            q_hi.x
+        },
+        if q_lo.y.abs() > q_hi.y.abs() {
+            q_lo.y
+        } else {
+            q_hi.y
+        },
     );
     let (rho_lo, rho_hi) = (rho(nearest) * (1.0 - WIDEN), rho(farthest) * (1.0 + WIDEN));
     let centre = cam.film_point_m(0.5 * (x0 + x1), 0.5 * (y0 + y1));
@@ -190,7 +197,10 @@ pub(crate) fn midpoint_reference(s: &LayeredScene, [x, y]: [u32; 2], m: u32) -> 
     let h = 1.0 / f64::from(m);
     for j in 0..m {
         for i in 0..m {
-            let (px, py) = (f64::from(x) + (f64::from(i) + 0.5) * h, f64::from(y) + (f64::from(j) + 0.5) * h);
+            let (px, py) = (
+                f64::from(x) + (f64::from(i) + 0.5) * h,
+                f64::from(y) + (f64::from(j) + 0.5) * h,
+            );
             s.lens_outcome_areas(px, py, 0.0, &o, &local, &mut acc, &mut sc);
         }
     }
@@ -199,9 +209,14 @@ pub(crate) fn midpoint_reference(s: &LayeredScene, [x, y]: [u32; 2], m: u32) -> 
 
 /// A closed form under test: probabilities and bound of one static pixel.
 #[cfg(test)]
-pub(crate) type ClosedForm<'a> =
-    dyn Fn(&LayeredScene, &[Layer], &[[usize; 2]], [u32; 2], (&Outcomes, &[u32], usize)) -> Option<Exact>
-        + 'a;
+pub(crate) type ClosedForm<'a> = dyn Fn(
+        &LayeredScene,
+        &[Layer],
+        &[[usize; 2]],
+        [u32; 2],
+        (&Outcomes, &[u32], usize),
+    ) -> Option<Exact>
+    + 'a;
 
 /// Per pixel: `form` on `closed` (the layers of `s`, maybe with a wrong geometry) against
 /// [`midpoint_reference`] on `s` at `m × m`: the worst `|Δp|/bound`, the pixels outside their
@@ -223,11 +238,19 @@ pub(crate) fn worst_against_reference(
     for &[x, y] in pixels.unwrap_or(&all) {
         {
             let reach = closed.reachable_layers(x, y);
-            let layers: Vec<Layer> = reach.iter().map(|&li| closed.layers[li].at_time(0.0)).collect();
+            let layers: Vec<Layer> = reach
+                .iter()
+                .map(|&li| closed.layers[li].at_time(0.0))
+                .collect();
             let ids: Vec<[usize; 2]> = reach.iter().map(|&li| o.layer_ids[li]).collect();
             let e = form(closed, &layers, &ids, [x, y], (&o, &local, dim)).expect("in the class");
             let r = midpoint_reference(s, [x, y], m);
-            let d = e.probabilities.iter().zip(&r).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
+            let d = e
+                .probabilities
+                .iter()
+                .zip(&r)
+                .map(|(a, b)| (a - b).abs())
+                .fold(0.0, f64::max);
             worst = worst.max(d / e.bound);
             outside += usize::from(d > e.bound);
             largest = largest.max(e.bound);
@@ -246,7 +269,10 @@ mod tests {
     use crate::scene::Scene;
 
     fn oracle_wide_sphere(resolution_px: [u32; 2]) -> LayeredScene {
-        let path = format!("{}/data/scenes/oracle_wide.json", env!("CARGO_MANIFEST_DIR"));
+        let path = format!(
+            "{}/data/scenes/oracle_wide.json",
+            env!("CARGO_MANIFEST_DIR")
+        );
         let mut j: serde_json::Value =
             serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap();
         j["camera"]["resolution_px"] = serde_json::json!(resolution_px);
@@ -290,14 +316,26 @@ mod tests {
         let reference = midpoint_reference(&s, [15, 7], 1000);
         let holds = |shortcuts| {
             let r = pixel_result(&s, [15, 7], 1e-5, shortcuts);
-            let ok = r.ids.iter().zip(&r.probabilities).zip(&r.errors).all(|((&id, p), e)| {
-                (p - reference[id as usize]).abs() <= *e
-            });
-            eprintln!("{shortcuts:?}: {:?} ± {:?} ({:?}), reference {reference:?}", r.probabilities, r.errors, r.error_kind);
+            let ok = r
+                .ids
+                .iter()
+                .zip(&r.probabilities)
+                .zip(&r.errors)
+                .all(|((&id, p), e)| (p - reference[id as usize]).abs() <= *e);
+            eprintln!(
+                "{shortcuts:?}: {:?} ± {:?} ({:?}), reference {reference:?}",
+                r.probabilities, r.errors, r.error_kind
+            );
             (ok, r.error_kind)
         };
-        assert!(reference.iter().any(|p| *p > 1e-4 && *p < 1e-3), "{reference:?}");
-        assert_eq!(holds(Shortcuts::QuadratureOnly), (false, ErrorKind::Estimate));
+        assert!(
+            reference.iter().any(|p| *p > 1e-4 && *p < 1e-3),
+            "{reference:?}"
+        );
+        assert_eq!(
+            holds(Shortcuts::QuadratureOnly),
+            (false, ErrorKind::Estimate)
+        );
         let (ok, kind) = holds(Shortcuts::On);
         assert!(ok && kind.is_bound(), "{kind:?}");
     }

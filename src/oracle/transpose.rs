@@ -33,7 +33,14 @@ pub(crate) fn swept_along_y(
     }
     let t = transposed(scene)?;
     let [w, h] = scene.camera.resolution_px;
-    swept_pixel(&t, reachable, outcomes, [h - 1 - y, w - 1 - x], time, carried)
+    swept_pixel(
+        &t,
+        reachable,
+        outcomes,
+        [h - 1 - y, w - 1 - x],
+        time,
+        carried,
+    )
 }
 
 /// `scene` with camera `x` and `y` swapped (see the module docs), or `None` if its aperture has no
@@ -87,7 +94,10 @@ mod tests {
     /// `oracle_motion_box` at 12 × 4 px (motion along `x`), and its transpose (motion along `y`)
     /// with the velocity scaled by `speed`.
     fn pair(speed: f64) -> (LayeredScene, LayeredScene) {
-        let path = format!("{}/data/scenes/oracle_motion_box.json", env!("CARGO_MANIFEST_DIR"));
+        let path = format!(
+            "{}/data/scenes/oracle_motion_box.json",
+            env!("CARGO_MANIFEST_DIR")
+        );
         let mut j: Value = serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap();
         j["camera"]["resolution_px"] = json!([12, 4]);
         let original = layered_from_scene(&Scene::from_json_str(&j.to_string()).unwrap()).unwrap();
@@ -128,7 +138,10 @@ mod tests {
         let worst = |b: &ExpectedImage| {
             let mut worst = 0.0_f64;
             for (y, x) in (0..h).flat_map(|y| (0..w).map(move |x| (y, x))) {
-                let (p, q) = (a.pixel_law(a.index(x, y)), b.pixel_law(b.index(h - 1 - y, w - 1 - x)));
+                let (p, q) = (
+                    a.pixel_law(a.index(x, y)),
+                    b.pixel_law(b.index(h - 1 - y, w - 1 - x)),
+                );
                 assert_eq!(p.ids, q.ids);
                 for k in 0..p.ids.len() {
                     let d = (p.probabilities[k] - q.probabilities[k]).abs();
@@ -139,7 +152,10 @@ mod tests {
         };
         let b = integrate_image(&t, 1e-5);
         assert_eq!(b.estimated_error_pixels, 0);
-        let (r, twin) = (worst(&b), worst(&integrate_image(&pair(1.0 + 1e-3).1, 1e-5)));
+        let (r, twin) = (
+            worst(&b),
+            worst(&integrate_image(&pair(1.0 + 1e-3).1, 1e-5)),
+        );
         eprintln!("along y vs along x: {r:.3e} of the bounds; 1e-3 faster: {twin:.3e}");
         assert!(r <= 1.0 && twin > 1.0, "{r} {twin}");
     }
@@ -159,7 +175,11 @@ mod tests {
         assert!(n > 0 && worst <= 1.0, "{n} {worst}");
         assert_eq!(
             n,
-            along_x.error_kinds.iter().filter(|&&k| k == ErrorKind::MotionBound).count()
+            along_x
+                .error_kinds
+                .iter()
+                .filter(|&&k| k == ErrorKind::MotionBound)
+                .count()
         );
         let (_, faster) = pair(1.0 + 1e-3);
         let (worst, _) = against_quadrature(&faster, &reference);

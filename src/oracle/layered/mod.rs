@@ -26,8 +26,8 @@ mod time;
 pub use camera::LayeredCamera;
 pub use footprint::Footprint;
 use glam::DVec2;
-pub use layer::{Layer, LayerEmission};
 pub(crate) use layer::layer_lines_crossing;
+pub use layer::{Layer, LayerEmission};
 pub(crate) use lens::Scratch;
 pub use time::TimeDensity;
 
