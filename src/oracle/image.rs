@@ -289,6 +289,12 @@ pub enum Shortcuts {
     /// ([`ErrorKind::Estimate`]): the integration before their swept closed form
     /// (`papers/layered-oracle.md` §4, "Pixels with layers moving along x").
     FoldedClosedFormOnly,
+    /// [`Shortcuts::On`], but static pixels under a sphere focus or with rounded blades (whose
+    /// proven bounds are nearly always loose, [`ErrorKind::LooseBound`]) by the adaptive
+    /// quadrature's estimate, as before their closed forms: for
+    /// the diagnosis, which ranks candidate cameras by their means and whose statistic a loose
+    /// bound would empty; never for a verdict.
+    EstimatesOverLooseBounds,
 }
 
 /// Integrate every pixel's outcome probabilities to relative `tolerance` (each probability to
@@ -313,10 +319,20 @@ pub fn integrate_image_with(
         on: shortcuts != Shortcuts::Off,
         closed_form: matches!(
             shortcuts,
-            Shortcuts::On | Shortcuts::StaticClosedFormOnly | Shortcuts::FoldedClosedFormOnly
+            Shortcuts::On
+                | Shortcuts::StaticClosedFormOnly
+                | Shortcuts::FoldedClosedFormOnly
+                | Shortcuts::EstimatesOverLooseBounds
         ),
-        motion_closed_form: matches!(shortcuts, Shortcuts::On | Shortcuts::FoldedClosedFormOnly),
-        swept_closed_form: shortcuts == Shortcuts::On,
+        motion_closed_form: matches!(
+            shortcuts,
+            Shortcuts::On | Shortcuts::FoldedClosedFormOnly | Shortcuts::EstimatesOverLooseBounds
+        ),
+        swept_closed_form: matches!(
+            shortcuts,
+            Shortcuts::On | Shortcuts::EstimatesOverLooseBounds
+        ),
+        estimate_over_loose: shortcuts == Shortcuts::EstimatesOverLooseBounds,
         omit: Omit::default(),
     };
     integrate_planned(scene, tolerance, decide, exact)
@@ -337,6 +353,9 @@ pub(crate) struct ExactPaths {
     /// Pixels with layers moving along `x` at their own speeds in closed form
     /// ([`LensCells::swept`]).
     pub(crate) swept_closed_form: bool,
+    /// Static sphere-focus and rounded-blade pixels by the quadrature's estimate
+    /// ([`Shortcuts::EstimatesOverLooseBounds`]).
+    pub(crate) estimate_over_loose: bool,
     pub(crate) omit: Omit,
 }
 
@@ -356,6 +375,7 @@ pub(crate) fn integrate_deciding_on(
         closed_form: false,
         motion_closed_form: false,
         swept_closed_form: false,
+        estimate_over_loose: false,
         omit: Omit::default(),
     };
     integrate_planned(scene, tolerance, decide, exact)
@@ -375,6 +395,7 @@ pub(crate) fn pixel_result(
         closed_form: shortcuts != Shortcuts::QuadratureOnly,
         motion_closed_form: shortcuts == Shortcuts::On,
         swept_closed_form: shortcuts == Shortcuts::On,
+        estimate_over_loose: false,
         omit: Omit::default(),
     };
     let mut local = vec![ABSENT; outcomes.colours.len()];
@@ -569,8 +590,13 @@ fn pixel_probabilities(
             let e = sphere_pixel(scene, &at_rest, &ids, [x, y], carried, tolerance)?;
             Some((e.exact, e.saturated))
         };
-        let found =
-            sphere().or_else(|| rounded_pixel(scene, &at_rest, &ids, [x, y], carried, tolerance));
+        // Their bounds are nearly always loose: the ranking mode skips them (not computed).
+        let found = (!exact.estimate_over_loose)
+            .then(|| {
+                sphere()
+                    .or_else(|| rounded_pixel(scene, &at_rest, &ids, [x, y], carried, tolerance))
+            })
+            .flatten();
         if let Some((e, saturated)) = found {
             s.missed = e.missed;
             let bound = vec![e.bound; dim];
@@ -1005,6 +1031,7 @@ mod tests {
             closed_form: false,
             motion_closed_form: false,
             swept_closed_form: false,
+            estimate_over_loose: false,
             omit,
         };
         worst_ratio(&integrate_planned(s, TOL / 100.0, Some(s), exact), full)
@@ -1092,6 +1119,7 @@ mod tests {
                 closed_form: false,
                 motion_closed_form: false,
                 swept_closed_form: false,
+                estimate_over_loose: false,
                 omit: Omit::default(),
             };
             let quadrature = integrate_planned(&s, TOL, Some(&s), adaptive);

@@ -16,7 +16,7 @@ pub use change::{Change, blades, changed_camera, trial_curves};
 pub use fit::{Axis, FLOOR_SHARE, Likelihood, Profile, profile, variance_floor};
 
 use super::convert::{NotLayered, layered_from_scene};
-use super::image::{ExpectedImage, integrate_image};
+use super::image::{ExpectedImage, Shortcuts, integrate_image_with};
 use crate::scene::Scene;
 use crate::stats::sidak::sidak;
 use statrs::distribution::{ChiSquared, ContinuousCDF, Normal};
@@ -137,7 +137,11 @@ impl Evaluator<'_> {
             ..self.scene.clone()
         };
         let layered = layered_from_scene(&scene).ok()?;
-        Some(integrate_image(&layered, tolerance))
+        Some(integrate_image_with(
+            &layered,
+            tolerance,
+            Shortcuts::EstimatesOverLooseBounds,
+        ))
     }
     /// `Q` at `value` of `t`, integrating the search oracle only for a value not yet in `cache`;
     /// counts the integrations in `spent`.
@@ -214,7 +218,10 @@ pub fn diagnose(
     let floor = variance_floor(max_radiance);
     let rank = |e: &ExpectedImage| q0.own_variance_deviance(e, o.spp, expected, floor);
     let spent = AtomicUsize::new(1);
-    let null_mean = Some(Arc::new(integrate_image(&layered, o.search_tolerance).mean));
+    let ranking = Shortcuts::EstimatesOverLooseBounds;
+    let null_mean = Some(Arc::new(
+        integrate_image_with(&layered, o.search_tolerance, ranking).mean,
+    ));
     let mut rows = Vec::with_capacity(tests);
     // Per row: the Gaussian deviance with the fitted camera's own variances, plus 2 per fitted
     // parameter (Akaike), to rank named rows.
