@@ -21,6 +21,9 @@
 use super::layered::{ABSENT, Layer, LayeredScene, Omit, Outcomes, Scratch, TimeDensity};
 use super::lens_cells::{Exact, LensCells, swept_pixel};
 use super::motion_cells::FilmWeight;
+use super::rounded_cells::rounded_pixel;
+use super::sphere_cells::sphere_pixel;
+use super::transpose::swept_along_y;
 use crate::optics::FocusSurface;
 use crate::stats::quadrature::{ComponentEstimate, ComponentTolerance, integrate_components};
 use glam::DVec2;
@@ -92,6 +95,16 @@ impl ExpectedImage {
     #[must_use]
     pub fn index(&self, x: u32, y: u32) -> usize {
         y as usize * self.width as usize + x as usize
+    }
+
+    /// Number of pixels whose proven bound stayed above the tolerance's target
+    /// ([`ErrorKind::LooseBound`]): judged conservatively, not resolved.
+    #[must_use]
+    pub fn loose_bound_pixels(&self) -> usize {
+        self.error_kinds
+            .iter()
+            .filter(|&&k| k == ErrorKind::LooseBound)
+            .count()
     }
 
     /// Pixel `i`'s law.
@@ -222,11 +235,22 @@ pub enum ErrorKind {
     /// error its rounding (`papers/layered-oracle.md` §4).
     Bound,
     /// A proven bound: the closed form of a pixel whose one reachable layer moves along film `x`
-    /// (film `x` and time folded), or whose reachable layers all move along `x` at their own
-    /// speeds or rest (time integrated at each lens node), the error its rounding
+    /// (film `x` and time folded), or whose reachable layers all move along `x` (or all along
+    /// `y`, through the transposed scene) at their own speeds or rest (time integrated at each
+    /// lens node), the error its rounding
     /// (`papers/layered-oracle.md` §4, "Moving pixels in closed form", "Pixels with layers
     /// moving along x").
     MotionBound,
+    /// A proven bound within the tolerance's target, for a static pixel under a sphere focus (the
+    /// plane's closed form on each of `n × n` sub-pixels, focused at its centre's sphere depth,
+    /// plus a bound on the sphere's difference from it) or with rounded blades (the closed form
+    /// on an inscribed polygon plus the gap's share): `papers/layered-oracle.md` §4, "Static
+    /// pixels under a sphere focus", "Rounded blades".
+    SphereBound,
+    /// A proven bound, but one that stayed above the tolerance's target at the largest
+    /// subdivision: the judge widens the pixel's law by it (conservative) and does not tighten for
+    /// it; counted by [`ExpectedImage::loose_bound_pixels`].
+    LooseBound,
     /// The adaptive quadrature's `|K15 − G7|` estimate plus the inner levels' targets: not a bound
     /// (a layer moving along `y` or obliquely, a sphere focus, rounded blades, or a pixel past the closed form's
     /// budget).
@@ -265,6 +289,12 @@ pub enum Shortcuts {
     /// ([`ErrorKind::Estimate`]): the integration before their swept closed form
     /// (`papers/layered-oracle.md` §4, "Pixels with layers moving along x").
     FoldedClosedFormOnly,
+    /// [`Shortcuts::On`], but static pixels under a sphere focus or with rounded blades (whose
+    /// proven bounds are nearly always loose, [`ErrorKind::LooseBound`]) by the adaptive
+    /// quadrature's estimate, as before their closed forms: for
+    /// the diagnosis, which ranks candidate cameras by their means and whose statistic a loose
+    /// bound would empty; never for a verdict.
+    EstimatesOverLooseBounds,
 }
 
 /// Integrate every pixel's outcome probabilities to relative `tolerance` (each probability to
@@ -301,10 +331,20 @@ pub fn integrate_image_observed(
         on: shortcuts != Shortcuts::Off,
         closed_form: matches!(
             shortcuts,
-            Shortcuts::On | Shortcuts::StaticClosedFormOnly | Shortcuts::FoldedClosedFormOnly
+            Shortcuts::On
+                | Shortcuts::StaticClosedFormOnly
+                | Shortcuts::FoldedClosedFormOnly
+                | Shortcuts::EstimatesOverLooseBounds
         ),
-        motion_closed_form: matches!(shortcuts, Shortcuts::On | Shortcuts::FoldedClosedFormOnly),
-        swept_closed_form: shortcuts == Shortcuts::On,
+        motion_closed_form: matches!(
+            shortcuts,
+            Shortcuts::On | Shortcuts::FoldedClosedFormOnly | Shortcuts::EstimatesOverLooseBounds
+        ),
+        swept_closed_form: matches!(
+            shortcuts,
+            Shortcuts::On | Shortcuts::EstimatesOverLooseBounds
+        ),
+        estimate_over_loose: shortcuts == Shortcuts::EstimatesOverLooseBounds,
         omit: Omit::default(),
     };
     integrate_planned_observed(scene, tolerance, decide, exact, progress)
@@ -325,6 +365,9 @@ pub(crate) struct ExactPaths {
     /// Pixels with layers moving along `x` at their own speeds in closed form
     /// ([`LensCells::swept`]).
     pub(crate) swept_closed_form: bool,
+    /// Static sphere-focus and rounded-blade pixels by the quadrature's estimate
+    /// ([`Shortcuts::EstimatesOverLooseBounds`]).
+    pub(crate) estimate_over_loose: bool,
     pub(crate) omit: Omit,
 }
 
@@ -344,9 +387,40 @@ pub(crate) fn integrate_deciding_on(
         closed_form: false,
         motion_closed_form: false,
         swept_closed_form: false,
+        estimate_over_loose: false,
         omit: Omit::default(),
     };
     integrate_planned(scene, tolerance, decide, exact)
+}
+
+/// One pixel of [`integrate_image_with`] (tests of single pixels).
+#[cfg(test)]
+pub(crate) fn pixel_result(
+    scene: &LayeredScene,
+    [x, y]: [u32; 2],
+    tolerance: f64,
+    shortcuts: Shortcuts,
+) -> PixelResult {
+    let outcomes = scene.outcomes();
+    let exact = ExactPaths {
+        on: true,
+        closed_form: shortcuts != Shortcuts::QuadratureOnly,
+        motion_closed_form: shortcuts == Shortcuts::On,
+        swept_closed_form: shortcuts == Shortcuts::On,
+        estimate_over_loose: false,
+        omit: Omit::default(),
+    };
+    let mut local = vec![ABSENT; outcomes.colours.len()];
+    let at = Pixel { x, y, tolerance };
+    let paths = (Some(scene), exact);
+    integrate_pixel(
+        scene,
+        paths,
+        &outcomes,
+        at,
+        &mut Scratch::default(),
+        &mut local,
+    )
 }
 
 /// [`integrate_deciding_on`] with the exact paths on or off.
@@ -509,7 +583,11 @@ fn pixel_probabilities(
         return (e.probabilities, bound, true, ErrorKind::MotionBound);
     }
     let swept = (exact.on && exact.swept_closed_form && moving)
-        .then(|| swept_pixel(scene, &reachable, outcomes, [x, y], &time, (local, dim)))
+        .then(|| {
+            let carried = (local, dim);
+            swept_pixel(scene, &reachable, outcomes, [x, y], &time, carried)
+                .or_else(|| swept_along_y(scene, &reachable, outcomes, [x, y], &time, carried))
+        })
         .flatten()
         .filter(|e| e.bound <= tolerance);
     if let Some(e) = swept {
@@ -534,6 +612,28 @@ fn pixel_probabilities(
             s.missed = e.missed;
             let bound = vec![e.bound; dim];
             return (e.probabilities, bound, true, ErrorKind::Bound);
+        }
+        let carried = (outcomes, local, dim);
+        let sphere = || {
+            let e = sphere_pixel(scene, &at_rest, &ids, [x, y], carried, tolerance)?;
+            Some((e.exact, e.saturated))
+        };
+        // Their bounds are nearly always loose: the ranking mode skips them (not computed).
+        let found = (!exact.estimate_over_loose)
+            .then(|| {
+                sphere()
+                    .or_else(|| rounded_pixel(scene, &at_rest, &ids, [x, y], carried, tolerance))
+            })
+            .flatten();
+        if let Some((e, saturated)) = found {
+            s.missed = e.missed;
+            let bound = vec![e.bound; dim];
+            let kind = if saturated {
+                ErrorKind::LooseBound
+            } else {
+                ErrorKind::SphereBound
+            };
+            return (e.probabilities, bound, true, kind);
         }
     }
     let exact_x = exact.on && !moving && scene.camera.areas_piecewise_quadratic();
@@ -978,6 +1078,7 @@ mod tests {
             closed_form: false,
             motion_closed_form: false,
             swept_closed_form: false,
+            estimate_over_loose: false,
             omit,
         };
         worst_ratio(&integrate_planned(s, TOL / 100.0, Some(s), exact), full)
@@ -1065,6 +1166,7 @@ mod tests {
                 closed_form: false,
                 motion_closed_form: false,
                 swept_closed_form: false,
+                estimate_over_loose: false,
                 omit: Omit::default(),
             };
             let quadrature = integrate_planned(&s, TOL, Some(&s), adaptive);

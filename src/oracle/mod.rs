@@ -35,9 +35,12 @@ pub(crate) mod noise_scale;
 pub mod pair;
 pub mod profiles;
 pub mod replicates;
+pub(crate) mod rounded_cells;
 pub mod rounding;
 pub mod sequential;
+pub(crate) mod sphere_cells;
 pub(crate) mod sweep_events;
+pub(crate) mod transpose;
 
 pub use channels::ExactScene;
 pub use convert::{NotLayered, layered_channels_from_scene, layered_from_scene};
