@@ -1,12 +1,12 @@
 #!/usr/bin/env bash
 # Coverage-guided fuzzing with AFL++ (issue 22 B): the targets of fuzz/afl/ (scene, exr,
-# dataset-spec), each run on one core until EXECS executions or SECONDS of wall time, whichever
+# dataset-spec, lens), each run on one core until EXECS executions or SECONDS of wall time, whichever
 # comes first (the issue's long campaign: 10^6 executions or an hour), seeded with the repository's own
 # inputs and a JSON dictionary of the scene and dataset keys. Crashes and hangs land in
 # validation/fuzz/afl-out/<target>/default/{crashes,hangs}; the fuzzer_stats line of each run is
 # appended to validation/fuzz/afl.log.
 #
-#   validation/fuzz/afl.sh [EXECS] [SECONDS] [TARGET...]   (defaults 1000000, 3600, all three)
+#   validation/fuzz/afl.sh [EXECS] [SECONDS] [TARGET...]   (defaults 1000000, 3600, all four)
 #
 # Installs cargo-afl (crates.io) when missing; `cargo afl config --build` compiles AFL++'s runtime
 # from the source bundled in cargo-afl. Needs make and a C compiler. Runs as any user; as root it
@@ -15,7 +15,7 @@ set -euo pipefail
 repo="$(cd "$(dirname "$0")/../.." && pwd)"
 execs="${1:-1000000}"; shift || true
 secs="${1:-3600}"; shift || true
-targets=("$@"); [ ${#targets[@]} -gt 0 ] || targets=(scene exr dataset_spec)
+targets=("$@"); [ ${#targets[@]} -gt 0 ] || targets=(scene exr dataset_spec lens)
 work="$repo/validation/fuzz/afl-out"
 log="$repo/validation/fuzz/afl.log"
 
@@ -26,9 +26,10 @@ cd "$repo/fuzz/afl"
 cargo afl build --release --locked
 
 seeds="$work/seeds"
-rm -rf "$seeds"; mkdir -p "$seeds/scene" "$seeds/exr" "$seeds/dataset_spec"
+rm -rf "$seeds"; mkdir -p "$seeds/scene" "$seeds/exr" "$seeds/dataset_spec" "$seeds/lens"
 cp "$repo"/data/scenes/*.json "$repo"/data/scenes/bench/*.json "$seeds/scene/"
 cp "$repo"/data/datasets/*.json "$seeds/dataset_spec/"
+cp "$repo"/data/lenses/*.dat "$seeds/lens/"
 target/release/seeds "$seeds/exr"
 # A dictionary of every key and string value in the stored scenes and specs, so mutations
 # reach past the JSON syntax into the validators.
@@ -50,10 +51,15 @@ for i, w in enumerate(sorted(words)):
     print(f'k{i}="' + w.replace('\\', '\\\\').replace('"', '\\"') + '"')
 PY
 
+# Lens files are numbers and comments: tokens that reach the row checks (stop, sign, glass).
+lens_dict="$work/lens.dict"
+printf '%s\n' 'k0="0"' 'k1="-0"' 'k2="1e308"' 'k3="1e-320"' 'k4="NaN"' 'k5="inf"' 'k6="#"' \
+  'k7="1.0"' 'k8=" "' 'k9="\x0a"' 'k10="-1"' 'k11="1.5"' >"$lens_dict"
+
 export AFL_NO_UI=1 AFL_SKIP_CPUFREQ=1 AFL_I_DONT_CARE_ABOUT_MISSING_CRASHES=1
 for t in "${targets[@]}"; do
   out="$work/$t"; rm -rf "$out"
-  extra=(); [ "$t" = exr ] || extra=(-x "$dict")
+  extra=(); case "$t" in exr) ;; lens) extra=(-x "$lens_dict") ;; *) extra=(-x "$dict") ;; esac
   # -t 1000: an input that takes over a second is a hang (a scene parse takes microseconds).
   cargo afl fuzz -i "$seeds/$t" -o "$out" -E "$execs" -V "$secs" -t 1000 -m none "${extra[@]}" \
     -- "target/release/$t" >"$out.log" 2>&1 || { echo "afl-fuzz $t failed:"; tail -20 "$out.log"; exit 1; }

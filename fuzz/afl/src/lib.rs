@@ -3,6 +3,9 @@
 
 use std::path::{Path, PathBuf};
 
+#[path = "../../../tests/fuzz_common/lens_steps.rs"]
+mod lens_steps;
+
 /// Parse and validate a scene file, then convert it to the oracle's layered class.
 pub fn scene(bytes: &[u8]) {
     let Ok(text) = std::str::from_utf8(bytes) else {
@@ -39,6 +42,13 @@ pub fn dataset_spec(bytes: &[u8], dir: &Path) {
     let n = planner.item_count();
     for i in [0, n.saturating_sub(1)] {
         let _ = planner.plan(i);
+    }
+}
+
+/// Parse a pbrt-v4 lens file and compute what `lens info` and a render's set-up compute from it.
+pub fn lens(bytes: &[u8]) {
+    if let Ok(text) = std::str::from_utf8(bytes) {
+        let _ = lens_steps::read_lens_as_a_command_does(text);
     }
 }
 
