@@ -1,10 +1,13 @@
-//! Fuzzing the scene parser and the EXR reader (issue 22 B) by seeded structure-aware mutation
-//! of the repository's own inputs (`tests/fuzz_common`): every scene in `data/scenes/` (both
-//! formats), and small EXRs as camsim, Mitsuba-style and f16 writers make them. 0 panics, and
+//! Fuzzing the scene parser, the EXR reader and the lens-file reader (issue 22 B) by seeded
+//! structure-aware mutation of the repository's own inputs (`tests/fuzz_common`): every scene in
+//! `data/scenes/` (both formats), small EXRs as camsim, Mitsuba-style and f16 writers make them,
+//! and the lens files of `data/lenses/`. 0 panics, and
 //! an EXR header that declares more than `MAX_EXR_SAMPLES` is refused before any pixel memory
 //! is allocated.
 
 mod fuzz_common;
+#[path = "fuzz_common/lens_steps.rs"]
+mod lens_steps;
 use fuzz_common::{Tally, execs, mutate_bytes, mutate_json, rng};
 use std::path::{Path, PathBuf};
 use std::time::Instant;
@@ -226,4 +229,84 @@ fn a_small_exr_declaring_a_huge_image_is_refused_before_decoding() {
         "{err}"
     );
     std::fs::remove_dir_all(dir).unwrap();
+}
+
+fn lens_corpus() -> Vec<(String, String)> {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("data/lenses");
+    let mut v: Vec<_> = std::fs::read_dir(&dir)
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .map(|p| (p.display().to_string(), std::fs::read_to_string(&p).unwrap()))
+        .collect();
+    v.sort();
+    assert!(v.len() >= 4, "{} lens files", v.len());
+    v
+}
+
+/// Tokens that break a lens row: signs, zeros, extremes, non-numbers, a stop where none was.
+const HOSTILE_LENS_TOKENS: [&str; 14] = [
+    "0", "-0", "-1", "1e308", "-1e308", "5e-324", "NaN", "inf", "", "x", "1.0", "0.5", "#", "1e-9",
+];
+
+/// One to three row-level mutations: a token replaced by a hostile one, a row deleted, a row
+/// repeated up to 200 times (many interfaces), or a token added or dropped.
+fn mutate_lens(text: &str, r: &mut camsim::sampling::rng::CamsimRng) -> String {
+    use rand::RngExt;
+    let mut rows: Vec<Vec<String>> = text
+        .lines()
+        .map(|l| l.split_whitespace().map(str::to_owned).collect())
+        .collect();
+    for _ in 0..r.random_range(1..4) {
+        if rows.is_empty() {
+            rows.push(vec!["0".into()]);
+        }
+        let i = r.random_range(0..rows.len());
+        let hostile = HOSTILE_LENS_TOKENS[r.random_range(0..HOSTILE_LENS_TOKENS.len())].to_owned();
+        match r.random_range(0..6) {
+            0 => {
+                rows.remove(i);
+            }
+            1 => {
+                let row = rows[i].clone();
+                let n = r.random_range(1..200);
+                rows.splice(i..i, std::iter::repeat_n(row, n));
+            }
+            2 => rows[i].push(hostile),
+            3 => {
+                rows[i].pop();
+            }
+            _ if rows[i].is_empty() => rows[i].push(hostile),
+            _ => {
+                let j = r.random_range(0..rows[i].len());
+                rows[i][j] = hostile;
+            }
+        }
+    }
+    rows.iter().map(|row| row.join(" ") + "\n").collect()
+}
+
+#[test]
+fn mutated_lens_files_never_panic_the_reader() {
+    let corpus = lens_corpus();
+    let mut r = rng("lens");
+    let mut tally = Tally::default();
+    let start = Instant::now();
+    for k in 0..execs(4_000) {
+        let i = (k as usize) % corpus.len();
+        let text = if k % 4 == 3 {
+            String::from_utf8_lossy(&mutate_bytes(corpus[i].1.as_bytes(), &mut r)).into_owned()
+        } else {
+            mutate_lens(&corpus[i].1, &mut r)
+        };
+        tally.run(
+            || format!("mutant {k} of {}:\n{text}", corpus[i].0),
+            || lens_steps::read_lens_as_a_command_does(&text),
+        );
+    }
+    tally.finish("lens", start.elapsed().as_secs_f64());
+    // Power: mutants reach the row checks past the number parser, and some still make a lens.
+    assert!(
+        tally.accepted > 0 && tally.distinct_errors.len() > 20,
+        "{tally:?}"
+    );
 }
