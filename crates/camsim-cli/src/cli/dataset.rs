@@ -115,6 +115,9 @@ struct PlanArgs {
     /// How many items to print, from item 0; default 5.
     #[arg(long, default_value_t = 5)]
     show: u64,
+    /// Plan more than 2²⁰ items (MAX_CHECKED_ITEMS; every item is planned; default: refuse).
+    #[arg(long)]
+    allow_large: bool,
 }
 
 fn dataset_error(e: DatasetError) -> CliError {
@@ -340,7 +343,7 @@ fn run_plan(a: &PlanArgs) -> Result<i32, CliError> {
     let spec = load_spec(&a.spec)?;
     let bad = |e: DatasetError| CliError::BadInput(format!("{}: {e}", a.spec.display()));
     let planner = Planner::new(spec).map_err(bad)?;
-    planner.check_all().map_err(bad)?;
+    planner.check(|_| false, a.allow_large).map_err(bad)?;
     println!(
         "{}: {} items ({} sweep combinations), spec sha256 {}",
         a.spec.display(),

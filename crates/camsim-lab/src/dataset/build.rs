@@ -117,7 +117,7 @@ pub struct BuildOptions {
     /// Delete the stray files found in finished items (default: only report them in
     /// [`BuildReport::stray`]).
     pub remove_stray: bool,
-    /// Lift the build budgets of [`Planner::check_budget`] (item count, per-item render and
+    /// Lift the build budgets of [`Planner::check`] (item count, per-item render and
     /// oracle size, camera samples of the shard); default off.
     pub allow_large: bool,
 }
@@ -182,8 +182,7 @@ pub fn build(
 ) -> Result<BuildReport, DatasetError> {
     let planner = Planner::new(spec)?;
     let run = || -> Result<BuildReport, DatasetError> {
-        planner.check_budget(|i| options.shard.contains(i), options.allow_large)?;
-        planner.check_all()?;
+        planner.check(|i| options.shard.contains(i), options.allow_large)?;
         let header = Header::new(planner.spec(), planner.item_count());
         prepare_folder(out, &header)?;
         build_shard(&planner, &header, out, options, progress)

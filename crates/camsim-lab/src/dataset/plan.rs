@@ -184,7 +184,7 @@ impl Planner {
 
     /// Each sweep value and random extreme, on the base scene (and, if that fails elsewhere, on
     /// item 0's other values), so that an error names the exact spec entry. Problems that only a
-    /// combination causes are left to [`Self::check_all`], which blames the right entry.
+    /// combination causes are left to [`Self::check`], which blames the right entry.
     fn check_values(&self) -> Result<(), DatasetError> {
         let (scene0, _) = self.values_applied(0)?;
         let fps = self.spec.frame_rate_fps;
@@ -404,22 +404,22 @@ impl Planner {
         })
     }
 
-    /// Refuse a build that would exceed the stated budgets before anything is planned or
-    /// rendered, unless `allow_large`: more than [`MAX_CHECKED_ITEMS`] items, an item over the
-    /// render or oracle budget of `camsim::ops` (each named by its id), or more than
-    /// [`MAX_SHARD_CAMERA_SAMPLES`] camera samples in the items `in_shard` selects.
+    /// Plan every item once (in parallel) and refuse the spec before anything is rendered: the
+    /// first item (by index) that cannot be planned, and, unless `allow_large`, a build over the
+    /// stated budgets: more than [`MAX_CHECKED_ITEMS`] items (checked before any planning), an
+    /// item `in_shard` selects over the render or oracle budget of `camsim::ops` (named by its
+    /// id), or more than [`MAX_SHARD_CAMERA_SAMPLES`] camera samples in those items. A spec whose
+    /// item 9 999 is impossible is refused before item 0 is built.
     ///
     /// # Errors
-    /// [`DatasetError::Spec`] at `items` or at the item's id, naming the limit and `allow_large`.
-    pub fn check_budget(
+    /// The planning error of the first failing item, or [`DatasetError::Spec`] at `items` or at
+    /// the item's id, naming the limit and `allow_large`.
+    pub fn check(
         &self,
         in_shard: impl Fn(u64) -> bool + Sync,
         allow_large: bool,
     ) -> Result<(), DatasetError> {
-        if allow_large {
-            return Ok(());
-        }
-        if self.item_count > MAX_CHECKED_ITEMS {
+        if !allow_large && self.item_count > MAX_CHECKED_ITEMS {
             return Err(DatasetError::spec(
                 "items",
                 format!(
@@ -432,9 +432,15 @@ impl Planner {
         }
         let samples = (0..self.item_count)
             .into_par_iter()
-            .filter(|&i| in_shard(i))
-            .map(|i| self.item_samples(i))
-            .try_reduce(|| 0, |a, b| Ok(a.saturating_add(b)))?;
+            .map(|i| {
+                let plan = self.plan(i).map_err(|e| (i, e))?;
+                if allow_large || !in_shard(i) {
+                    return Ok(0);
+                }
+                self.item_samples(&plan).map_err(|e| (i, e))
+            })
+            .reduce(|| Ok(0), first_error_or_sum)
+            .map_err(|(_, e)| e)?;
         if samples > MAX_SHARD_CAMERA_SAMPLES {
             return Err(DatasetError::spec(
                 "items",
@@ -448,9 +454,8 @@ impl Planner {
         Ok(())
     }
 
-    /// Item `i`'s camera samples, after its render (and oracle) passed the `camsim::ops` budgets.
-    fn item_samples(&self, i: u64) -> Result<u64, DatasetError> {
-        let plan = self.plan(i)?;
+    /// An item's camera samples, after its render (and oracle) passed the `camsim::ops` budgets.
+    fn item_samples(&self, plan: &ItemPlan) -> Result<u64, DatasetError> {
         let (w, h) = (plan.scene.camera.width_px, plan.scene.camera.height_px);
         let spp = plan.scene.render.spp;
         let over = |e: camsim::ops::ParamError| {
@@ -465,18 +470,18 @@ impl Planner {
         }
         Ok(u64::from(w) * u64::from(h) * u64::from(spp))
     }
+}
 
-    /// Plan every item once (in parallel) and return the first failure by index: a spec whose
-    /// item 9 999 is impossible is refused before item 0 is built.
-    pub fn check_all(&self) -> Result<(), DatasetError> {
-        match (0..self.item_count)
-            .into_par_iter()
-            .map(|i| self.plan(i).err())
-            .find_first(Option::is_some)
-        {
-            Some(Some(e)) => Err(e),
-            _ => Ok(()),
-        }
+/// Combine two partial results of [`Planner::check`]: the error of the lower item index wins
+/// (whatever order the threads finish in), otherwise the sample counts add up.
+fn first_error_or_sum(
+    a: Result<u64, (u64, DatasetError)>,
+    b: Result<u64, (u64, DatasetError)>,
+) -> Result<u64, (u64, DatasetError)> {
+    match (a, b) {
+        (Err(x), Err(y)) => Err(if y.0 < x.0 { y } else { x }),
+        (Err(x), Ok(_)) | (Ok(_), Err(x)) => Err(x),
+        (Ok(x), Ok(y)) => Ok(x.saturating_add(y)),
     }
 }
 
@@ -547,27 +552,46 @@ mod tests {
     fn budgets_refuse_just_over_each_limit_and_allow_large_lifts_them() {
         let all = |_: u64| true;
         let e = planner(&format!(r#", "items": {}"#, MAX_CHECKED_ITEMS + 1)).unwrap();
-        let err = e.check_budget(all, false).unwrap_err();
+        let err = e.check(all, false).unwrap_err();
         assert_eq!(err.path(), "items");
         assert!(err.to_string().contains("MAX_CHECKED_ITEMS"), "{err}");
         // 8 × 6 px at 2²⁰ spp is 48·2²⁰ camera samples an item: 21 846 items are just over
         // 2⁴⁰, 21 845 just under.
         let spp = r#", "sweep": {"render.spp": [1048576]}"#;
         let p = |n: u64| planner(&format!(r#", "items": {n}{spp}"#)).unwrap();
-        p(21845).check_budget(all, false).unwrap();
-        let err = p(21846).check_budget(all, false).unwrap_err();
+        p(21845).check(all, false).unwrap();
+        let err = p(21846).check(all, false).unwrap_err();
         assert!(
             err.to_string().contains("MAX_SHARD_CAMERA_SAMPLES"),
             "{err}"
         );
-        p(21846).check_budget(|i| i % 2 == 0, false).unwrap();
-        p(21846).check_budget(all, true).unwrap();
+        p(21846).check(|i| i % 2 == 0, false).unwrap();
+        p(21846).check(all, true).unwrap();
         let err = planner(r#", "sweep": {"camera.resolution_px": [[8, 6], [16384, 4097]]}"#)
             .unwrap()
-            .check_budget(all, false)
+            .check(all, false)
             .unwrap_err();
         assert_eq!(err.path(), "items[000001]", "{err}");
         assert!(err.to_string().contains("MAX_RENDER_PIXELS"), "{err}");
+    }
+
+    /// `check` plans each item once and reports the lowest failing index, however the threads
+    /// split the range: a budget refusal of item 1 wins over a planning error of item 6.
+    #[test]
+    fn the_single_planning_pass_blames_the_first_failing_item() {
+        let p = planner(
+            r#", "items": 8, "sweep": {"camera.focal_length_mm": [50, 85],
+            "camera.focus_distance_m": [1, 0.06], "camera.resolution_px": [[8, 6], [16384, 4097]]}"#,
+        )
+        .unwrap();
+        let err = p.check(|_| true, false).unwrap_err();
+        assert_eq!(err.path(), "items[000001]", "{err}");
+        let err = p.check(|_| true, true).unwrap_err();
+        assert!(err.to_string().contains("item 6"), "{err}");
+        let e = |i| Err((i, DatasetError::spec("items", "x")));
+        assert_eq!(first_error_or_sum(e(3), e(1)).unwrap_err().0, 1);
+        assert_eq!(first_error_or_sum(Ok(2), e(5)).unwrap_err().0, 5);
+        assert_eq!(first_error_or_sum(Ok(2), Ok(u64::MAX)).unwrap(), u64::MAX);
     }
 
     #[test]
@@ -628,7 +652,7 @@ mod tests {
             r#", "sweep": {"camera.focal_length_mm": [50, 85], "camera.focus_distance_m": [1, 0.06]}"#,
         )
         .unwrap()
-        .check_all()
+        .check(|_| false, true)
         .unwrap_err();
         assert!(e.to_string().contains("item 3"), "{e}");
         assert_eq!(e.path(), r#"sweep["camera.focus_distance_m"]"#, "{e}");
@@ -653,11 +677,11 @@ mod tests {
             r#", {g}, "shapes": ["disk", "sphere"], "rotation_deg": [0, 30]}}"#
         ))
         .unwrap()
-        .check_all()
+        .check(|_| false, true)
         .unwrap();
         planner(&format!(r#", {g}}}, "outputs": {{"oracle": true}}"#))
             .unwrap()
-            .check_all()
+            .check(|_| false, true)
             .unwrap();
     }
 }
