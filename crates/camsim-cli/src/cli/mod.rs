@@ -9,6 +9,8 @@ mod coc;
 pub mod compare;
 pub mod dataset;
 mod export;
+#[cfg(test)]
+mod fuzz_args;
 mod grain;
 mod hash;
 mod html;
@@ -26,7 +28,7 @@ mod shader_util;
 mod shutter_cli;
 mod validate;
 
-use clap::{Parser, Subcommand};
+use clap::{CommandFactory, FromArgMatches, Parser, Subcommand};
 
 /// Exit code for a passed check or a completed job.
 pub const EXIT_OK: i32 = 0;
@@ -120,7 +122,7 @@ enum Command {
 
 /// Entry point for the binary; returns the process exit code.
 pub fn main() -> i32 {
-    let cli = match Cli::try_parse() {
+    let cli = match parse_from(std::env::args_os()) {
         Ok(cli) => cli,
         Err(e) => {
             let code = if e.use_stderr() {
@@ -132,16 +134,50 @@ pub fn main() -> i32 {
             return code;
         }
     };
+    match dispatch(cli) {
+        Ok(code) => code,
+        Err(e) => {
+            eprintln!("camsim: error: {e}");
+            e.exit_code()
+        }
+    }
+}
+
+/// The clap definition, with a negative number accepted as any option's value: `--open-s -0.01`
+/// is a value, not the short flags `-0`. Without it clap refuses `--depth-m -1` as "unexpected
+/// argument '-1'", naming no flag (found by the argument fuzzer).
+pub(crate) fn command() -> clap::Command {
+    fn negative_values(cmd: clap::Command) -> clap::Command {
+        cmd.mut_args(|a| {
+            let takes_values = a.get_action().takes_values();
+            a.allow_negative_numbers(takes_values)
+        })
+            .mut_subcommands(negative_values)
+    }
+    negative_values(Cli::command())
+}
+
+/// Parse a command line (program name first) as `main` does.
+pub(crate) fn parse_from<I, T>(args: I) -> Result<Cli, clap::Error>
+where
+    I: IntoIterator<Item = T>,
+    T: Into<std::ffi::OsString> + Clone,
+{
+    command()
+        .try_get_matches_from(args)
+        .and_then(|m| Cli::from_arg_matches(&m))
+        .map_err(|e| e.format(&mut command()))
+}
+
+/// Run a parsed command line (what `main` does after clap): the replace policy, then the command.
+fn dispatch(cli: Cli) -> Result<i32, CliError> {
     camsim::io::set_replace_policy(if cli.force {
         camsim::io::ReplacePolicy::Always
     } else {
         camsim::io::ReplacePolicy::OnlyCamsimFiles
     });
-    if let Err(e) = camsim::render::simd_env_cap() {
-        eprintln!("camsim: error: {e}");
-        return EXIT_BAD_INPUT;
-    }
-    let result = match cli.command {
+    camsim::render::simd_env_cap().map_err(|e| CliError::BadInput(e.to_string()))?;
+    match cli.command {
         Command::Coc(args) => coc::run(&args),
         Command::Render(args) => render::run(&args),
         Command::Bench(args) => bench::run(&args),
@@ -160,13 +196,6 @@ pub fn main() -> i32 {
         Command::Grain(args) => grain::run(&args),
         Command::Post(args) => post::run(&args),
         Command::Lens(args) => lens::run(&args),
-    };
-    match result {
-        Ok(code) => code,
-        Err(e) => {
-            eprintln!("camsim: error: {e}");
-            e.exit_code()
-        }
     }
 }
 
