@@ -14,6 +14,11 @@ pub const MAX_RENDER_PIXELS: u64 = 1 << 26;
 /// (4096 × 4096). The oracle peaks at about 300 bytes a pixel (measured: 1.25 GB at
 /// 2048 × 2048 on `oracle_occlusion`), so about 5 GB here.
 pub const MAX_ORACLE_PIXELS: u64 = 1 << 24;
+/// The most exact pinhole pixels (width × height × passes or frames) `post accumulate` and
+/// `post taa` compute without `allow_large`: 2³⁰. One takes about 2 µs (measured: 8 × 6 px ×
+/// 16 385 passes in 1.7 s), so about 40 CPU-minutes here; before, 65 536 passes of a 16384² scene
+/// were accepted (2⁴⁴ pixels, months).
+pub const MAX_EXACT_FRAME_PIXELS: u64 = 1 << 30;
 
 /// Refuse a render of `width × height` px at `spp` over [`MAX_CAMERA_SAMPLES`] or
 /// [`MAX_RENDER_PIXELS`], unless `allow_large`.
@@ -56,6 +61,33 @@ pub fn check_oracle_budget(width: u32, height: u32, allow_large: bool) -> Result
     ))
 }
 
+/// Refuse `frames` exact pinhole frames of `width × height` px (`post accumulate`, `post taa`)
+/// over [`MAX_ORACLE_PIXELS`] a frame or [`MAX_EXACT_FRAME_PIXELS`] in all, unless `allow_large`.
+pub fn check_exact_frames_budget(
+    width: u32,
+    height: u32,
+    frames: u32,
+    allow_large: bool,
+) -> Result<(), ParamError> {
+    let pixels = u64::from(width) * u64::from(height);
+    let total = pixels * u64::from(frames);
+    if allow_large {
+        return Ok(());
+    }
+    check_oracle_budget(width, height, false)?;
+    if total <= MAX_EXACT_FRAME_PIXELS {
+        return Ok(());
+    }
+    Err(ParamError::new(
+        "allow_large",
+        format!(
+            "set to go over {MAX_EXACT_FRAME_PIXELS} exact pixels (MAX_EXACT_FRAME_PIXELS); \
+             or lower the resolution or the passes or frames"
+        ),
+        format!("{width} x {height} px x {frames} = {total} exact pixels"),
+    ))
+}
+
 fn over(limit: String, got: String) -> ParamError {
     ParamError::new(
         "allow_large",
@@ -81,5 +113,11 @@ mod tests {
         assert!(check_oracle_budget(4096, 4096, false).is_ok());
         assert!(check_oracle_budget(4097, 4096, false).is_err());
         assert!(check_oracle_budget(16384, 16384, true).is_ok());
+        assert!(check_exact_frames_budget(1024, 1024, 1024, false).is_ok());
+        let e = check_exact_frames_budget(1024, 1024, 1025, false).unwrap_err();
+        assert!(e.flag_message().contains("MAX_EXACT_FRAME_PIXELS"), "{e}");
+        let e = check_exact_frames_budget(4097, 4096, 1, false).unwrap_err();
+        assert!(e.flag_message().contains("MAX_ORACLE_PIXELS"), "{e}");
+        assert!(check_exact_frames_budget(16384, 16384, 65536, true).is_ok());
     }
 }

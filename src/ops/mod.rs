@@ -33,8 +33,10 @@ mod project;
 mod render;
 mod sequential;
 
-pub use budget::{MAX_CAMERA_SAMPLES, MAX_ORACLE_PIXELS, MAX_RENDER_PIXELS};
-pub use budget::{check_oracle_budget, check_render_budget};
+pub use budget::{
+    MAX_CAMERA_SAMPLES, MAX_EXACT_FRAME_PIXELS, MAX_ORACLE_PIXELS, MAX_RENDER_PIXELS,
+};
+pub use budget::{check_exact_frames_budget, check_oracle_budget, check_render_budget};
 pub use compare::{Compare, CompareImage, Comparison, Variance, statistic_from_name};
 pub use diagnose::{DIAGNOSE_SEARCH_TOLERANCE, Diagnose};
 pub use judge::{

@@ -5,7 +5,7 @@
 //! under `catch_unwind`. The requirement: 0 panics, and every refusal names one of the flags (or
 //! the positional, or the path) the mutations touched. `CAMSIM_FUZZ_EXECS` scales a run up (the
 //! long campaign, `validation/fuzz/run.sh`); a watchdog aborts with the command line if one
-//! execution runs for a minute (a hang).
+//! execution takes a CPU-minute (a hang).
 
 use super::{CliError, command, dispatch, parse_from};
 use camsim::sampling::rng::{hash_keys, hash_str};
@@ -318,17 +318,53 @@ fn execute(tokens: &[String], parse_only: bool) -> std::thread::Result<Result<i3
     }))
 }
 
-fn watchdog(current: Arc<Mutex<(Instant, String)>>, limit: Duration) {
+/// This process's CPU time, seconds (`/proc/self/stat`; 0 where there is no procfs). A hang is
+/// judged by CPU time, not wall time: a campaign at `nice 19` on a loaded machine may wait for
+/// minutes between time slices.
+fn cpu_seconds() -> f64 {
+    let Ok(stat) = std::fs::read_to_string("/proc/self/stat") else {
+        return 0.0;
+    };
+    let after_name = stat.rsplit_once(')').map_or("", |(_, rest)| rest);
+    let ticks: Vec<f64> = after_name
+        .split_whitespace()
+        .skip(11)
+        .take(2)
+        .filter_map(|t| t.parse().ok())
+        .collect();
+    ticks.iter().sum::<f64>() / 100.0
+}
+
+/// Aborts the test, printing the command line, when one execution has used more than `limit`
+/// CPU-seconds (or ten times that in wall time).
+fn watchdog(current: Arc<Mutex<(Instant, f64, String)>>, limit: f64) {
     std::thread::spawn(move || {
         loop {
             std::thread::sleep(Duration::from_secs(1));
-            let (since, line) = current.lock().unwrap().clone();
-            if since.elapsed() > limit {
-                eprintln!("cli fuzz: hang over {limit:?}: {line}");
+            let (since, cpu_at_start, line) = current.lock().unwrap().clone();
+            let cpu = cpu_seconds() - cpu_at_start;
+            if cpu > limit || since.elapsed().as_secs_f64() > 10.0 * limit {
+                eprintln!("cli fuzz: hang ({cpu:.0} CPU-s): {line}");
                 std::process::abort();
             }
         }
     });
+}
+
+impl Tally {
+    /// The statistics line the campaign collects (also printed every 1000 executions, so a
+    /// campaign cut short still has its numbers).
+    fn line(&self, seconds: f64) -> String {
+        format!(
+            "fuzz cli: {} execs in {seconds:.1} s, {} ran, {} refused, {} distinct messages, {} panics, {} unnamed",
+            self.execs,
+            self.ran_ok,
+            self.refused,
+            self.distinct.len(),
+            self.panics.len(),
+            self.unnamed.len()
+        )
+    }
 }
 
 fn run_campaign(execs: u64) -> Tally {
@@ -344,21 +380,25 @@ fn run_campaign(execs: u64) -> Tally {
             l.words
         );
     }
-    let current = Arc::new(Mutex::new((Instant::now(), String::new())));
-    watchdog(current.clone(), Duration::from_secs(60));
+    let current = Arc::new(Mutex::new((Instant::now(), cpu_seconds(), String::new())));
+    watchdog(current.clone(), 60.0);
     let cwd = std::env::current_dir().unwrap();
     // Outputs a mutation leaves at their default (relative) paths land in the fixture folder.
     std::env::set_current_dir(&dir).unwrap();
     let seed = hash_str("cli-args");
     let mut t = Tally::default();
+    let start = Instant::now();
     for k in 0..execs {
+        if k > 0 && k % 1000 == 0 {
+            eprintln!("{}", t.line(start.elapsed().as_secs_f64()));
+        }
         let leaf = &all[(k as usize) % all.len()];
         let base = BASES.iter().find(|(w, _)| *w == leaf.words).unwrap().1;
         let mut a = argv(&leaf.words, base, &dir, &lens);
         let mut d = Draw { seed, k, j: 0 };
         let named = mutate(&mut a, leaf, &dir, &mut d);
         let line = a.tokens.join(" ");
-        *current.lock().unwrap() = (Instant::now(), line.clone());
+        *current.lock().unwrap() = (Instant::now(), cpu_seconds(), line.clone());
         t.execs += 1;
         match execute(&a.tokens, PARSE_ONLY.contains(&leaf.words.as_str())) {
             Err(_) => t.panics.push(line),
@@ -387,16 +427,7 @@ fn mutated_command_lines_never_panic_and_every_refusal_names_its_flag() {
         .unwrap_or(300);
     let start = Instant::now();
     let t = run_campaign(execs);
-    println!(
-        "fuzz cli: {} execs in {:.1} s, {} ran, {} refused, {} distinct messages, {} panics, {} unnamed",
-        t.execs,
-        start.elapsed().as_secs_f64(),
-        t.ran_ok,
-        t.refused,
-        t.distinct.len(),
-        t.panics.len(),
-        t.unnamed.len()
-    );
+    println!("{}", t.line(start.elapsed().as_secs_f64()));
     assert!(t.panics.is_empty(), "{} panics, first: {}", t.panics.len(), t.panics[0]);
     assert!(
         t.unnamed.is_empty(),

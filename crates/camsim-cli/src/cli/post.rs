@@ -162,6 +162,10 @@ struct AccumulateArgs {
     /// Passes K, 1..=65536.
     #[arg(long)]
     passes: usize,
+    /// Go over 2³⁰ exact pixels (width × height × K, MAX_EXACT_FRAME_PIXELS) or 2²⁴ px a frame
+    /// (default: refuse).
+    #[arg(long)]
+    allow_large: bool,
     /// Lens points: seed16, disk16 (cycled 16-point sets), r2 (low-discrepancy over the
     /// aperture) or random:SEED (independent uniform points). Default r2.
     #[arg(long, default_value = "r2")]
@@ -179,6 +183,10 @@ struct TaaArgs {
     /// Frames F, 1..=65536.
     #[arg(long)]
     frames: usize,
+    /// Go over 2³⁰ exact pixels (width × height × F, MAX_EXACT_FRAME_PIXELS) or 2²⁴ px a frame
+    /// (default: refuse).
+    #[arg(long)]
+    allow_large: bool,
     /// History: uniform (running mean) or exponential:ALPHA (ALPHA in (0, 1]). Default uniform.
     #[arg(long, default_value = "uniform")]
     history: String,
@@ -478,6 +486,19 @@ fn layered_scene(path: &Path) -> Result<LayeredScene, CliError> {
     Ok(layered)
 }
 
+/// The work budget of `frames` exact frames of the scene (the count is at most 65 536).
+fn check_frames_budget(
+    layered: &LayeredScene,
+    frames: usize,
+    allow_large: bool,
+) -> Result<(), CliError> {
+    let [w, h] = layered.camera.resolution_px;
+    let frames = u32::try_from(frames).unwrap_or(u32::MAX);
+    Ok(camsim::ops::check_exact_frames_budget(
+        w, h, frames, allow_large,
+    )?)
+}
+
 fn count_flag(flag: &str, n: usize) -> Result<usize, CliError> {
     if (1..=65_536).contains(&n) {
         Ok(n)
@@ -529,6 +550,7 @@ fn run_accumulate(a: &AccumulateArgs) -> Result<i32, CliError> {
         },
     };
     let layered = layered_scene(&a.scene)?;
+    check_frames_budget(&layered, passes, a.allow_large)?;
     let img = accumulate(&layered, seq, &[passes]).remove(0);
     let note = format!(
         "accumulation DoF: {} lens points, {passes} passes",
@@ -584,6 +606,7 @@ fn run_taa(a: &TaaArgs) -> Result<i32, CliError> {
                 .into(),
         ));
     }
+    check_frames_budget(&layered, frames, a.allow_large)?;
     let img = temporal_accumulate(&layered, jitter, history, &[frames]).remove(0);
     let note = format!("taa: {frames} frames, history {history:?}, jitter {jitter:?}");
     write_rgb_only(&a.out, &layered, &img, note)?;
