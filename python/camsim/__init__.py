@@ -14,7 +14,9 @@ and every function may be called from several threads at once.
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING, Any, Dict, List, Optional, Sequence, Tuple, Union
+import functools
+import inspect
+from typing import TYPE_CHECKING, Any, Callable, Dict, List, Optional, Sequence, Tuple, TypeVar, Union
 
 import numpy as np
 
@@ -426,3 +428,49 @@ def compare(a: Union[_FloatArray, Render], b: Union[_FloatArray, Render], *, spp
                                       scene=scene, batches_a=batches_a, batches_b=batches_b,
                                       accumulator_a=accumulator_a,
                                       accumulator_b=accumulator_b))
+
+
+_F = TypeVar("_F", bound=Callable[..., Any])
+
+
+def _integers_named(f: _F) -> _F:
+    """PyO3 raises a bare OverflowError ("Python int too large to convert to C long") for an
+    integer outside its Rust type, naming no argument, and ``except ValueError`` misses it. Raise
+    a ValueError naming the integer arguments outside [0, 2³²) instead (found by
+    tests/test_fuzz_keywords.py)."""
+    try:
+        sig: Optional[inspect.Signature] = inspect.signature(f)
+    except (TypeError, ValueError):
+        sig = None
+
+    @functools.wraps(f)
+    def call(*args: Any, **kwargs: Any) -> Any:
+        try:
+            return f(*args, **kwargs)
+        except OverflowError as e:
+            try:
+                given = dict(sig.bind_partial(*args, **kwargs).arguments) if sig else kwargs
+            except TypeError:
+                given = kwargs
+            bad = [f"{k} = {v}" for k, v in given.items()
+                   if isinstance(v, int) and not isinstance(v, bool) and not 0 <= v < 2**32]
+            raise ValueError("an integer argument is out of its range (%s): %s"
+                             % (", ".join(bad) or "?", e)) from e
+    return call  # type: ignore[return-value]
+
+
+acceptance_rate = _integers_named(acceptance_rate)
+coc = _integers_named(coc)
+lens_info = _integers_named(lens_info)
+oracle = _integers_named(oracle)
+project = _integers_named(project)
+sample_aperture = _integers_named(sample_aperture)
+sample_shutter = _integers_named(sample_shutter)
+check_samples = _integers_named(check_samples)
+check_shutter_samples = _integers_named(check_shutter_samples)
+render = _integers_named(render)
+check_image = _integers_named(check_image)
+diagnose = _integers_named(diagnose)
+compare = _integers_named(compare)
+SequentialJudge.__init__ = _integers_named(SequentialJudge.__init__)  # type: ignore[method-assign]
+SequentialJudge.update = _integers_named(SequentialJudge.update)  # type: ignore[method-assign]

@@ -131,3 +131,14 @@ def test_the_base_calls_are_valid(name: str) -> None:
     """Power twin: the unmutated calls run, so each refusal above is the mutation's doing."""
     f, args, kw = calls()[name]
     f(*args, **kw)
+
+
+def test_an_integer_outside_its_rust_type_is_a_value_error_naming_it() -> None:
+    """Found by the fuzzer: PyO3 raised a bare OverflowError naming no argument."""
+    scene = tiny_scene()
+    with pytest.raises(ValueError, match=r"spp = 18446744073709551616"):
+        camsim.render(scene, spp=2**64)
+    with pytest.raises(ValueError, match=r"blades = -1"):
+        camsim.sample_aperture(shape="polygon", blades=-1, n=4, seed=1)
+    with pytest.raises(ValueError, match=r"width_px = 18446744073709551616"):
+        camsim.coc(focal_length_mm=50, f_number=2, focus_distance_m=2, depth_m=3, width_px=2**64)

@@ -1,7 +1,10 @@
 #!/usr/bin/env bash
 # The long fuzz campaign (issue 22 B): the seeded structure-aware mutation targets of
-# tests/fuzz_parsers.rs (scene, EXR) and crates/camsim-lab/tests/fuzz_dataset_spec.rs, scaled to EXECS executions per target
-# (default 1e6), their statistics lines appended to validation/fuzz/campaign.log.
+# tests/fuzz_parsers.rs (scene, EXR, lens file), crates/camsim-lab/tests/fuzz_dataset_spec.rs and
+# the CLI argument fuzzer (crates/camsim-cli/src/cli/fuzz_args.rs), scaled to EXECS executions per
+# target (default 1e6), their statistics lines appended to validation/fuzz/campaign.log. The
+# Python keyword fuzzer takes the same variable:
+#   CAMSIM_FUZZ_EXECS=EXECS python/run_tests.sh --no-mitsuba -k mutated_keywords -s
 #
 #   validation/fuzz/run.sh [EXECS]
 #
@@ -18,4 +21,6 @@ cd "$repo"
     CAMSIM_FUZZ_EXECS="$execs" cargo test --locked -p "${t%%:*}" --test "${t#*:}" -- --nocapture --test-threads 1 2>&1 \
       | grep -oE 'fuzz [a-z-]+: .*|test result.*|panicked.*' || true
   done
+  CAMSIM_FUZZ_EXECS="$execs" cargo test --locked -p camsim-cli --lib fuzz_args -- --nocapture 2>&1 \
+    | grep -aoE 'fuzz cli[a-z ]*: .*|test result.*|panicked.*' || true
 } | tee -a "$log"

@@ -401,11 +401,15 @@ fn run_campaign(execs: u64) -> Tally {
         *current.lock().unwrap() = (Instant::now(), cpu_seconds(), line.clone());
         t.execs += 1;
         match execute(&a.tokens, PARSE_ONLY.contains(&leaf.words.as_str())) {
-            Err(_) => t.panics.push(line),
+            Err(_) => {
+                eprintln!("fuzz cli panic: {line}");
+                t.panics.push(line);
+            }
             Ok(Ok(_)) => t.ran_ok += 1,
             Ok(Err(msg)) => {
                 t.refused += 1;
                 if !names_one_of(&msg, &named) {
+                    eprintln!("fuzz cli unnamed: {line}\n  -> {msg}");
                     t.unnamed.push(format!("{line}\n  -> {msg}"));
                 }
                 if t.distinct.len() < 100_000 {
