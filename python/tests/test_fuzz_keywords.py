@@ -109,6 +109,9 @@ def test_mutated_keywords_raise_only_documented_errors() -> None:
     rnd = random.Random(22)
     accepted, refused, bad = 0, 0, []
     for k in range(execs):
+        if k and k % 10000 == 0:  # a campaign cut short still has its numbers
+            print(f"fuzz python: {k} execs, {accepted} accepted, {refused} refused, {len(bad)} bad",
+                  flush=True)
         name = names[k % len(names)]
         f, args, kw = mutate(table[name], rnd)
         try:

@@ -140,8 +140,9 @@ fn fixtures(dir: &Path) {
             .unwrap();
     scene["camera"]["resolution_px"] = serde_json::json!([8, 6]);
     scene["render"]["spp"] = serde_json::json!(1);
-    // A circular aperture: every exporter takes it.
+    // A circular aperture (every exporter takes it) and a shutter (`post taa` needs one).
     scene["camera"]["aperture"] = serde_json::json!({"shape": "circle"});
+    scene["camera"]["shutter"] = serde_json::json!({"open_s": 0, "close_s": 0.01});
     std::fs::write(dir.join("ok.json"), scene.to_string()).unwrap();
     let spec = serde_json::json!({"format_version": 1, "seed": 1, "items": 2,
         "base_scene": scene, "outputs": {"render": true}});
@@ -287,12 +288,13 @@ fn names_one_of(msg: &str, named: &BTreeSet<String>) -> bool {
             msg.contains(n.as_str())
         } else {
             // A value: quoted by clap (`-inf` as the short flags `'-i'`...), or leading a message
-            // about a file (`PATH: ...`).
+            // about a file (`PATH: ...`, `PATH exists and ...`).
             (1..=n.len()).filter(|&k| n.is_char_boundary(k)).any(|k| {
                 let p = &n[..k];
                 (k == n.len() || k >= 2) && msg.contains(&format!("'{p}'"))
             }) || msg.contains(&format!("`{n}`"))
                 || msg.contains(&format!("{n}:"))
+                || msg.starts_with(&format!("{n} "))
         }
     })
 }
@@ -304,6 +306,8 @@ struct Tally {
     refused: u64,
     distinct: BTreeSet<String>,
     panics: Vec<String>,
+    /// Refusals that name another flag of the subcommand than the mutated ones.
+    named_other: u64,
     unnamed: Vec<String>,
 }
 
@@ -356,10 +360,11 @@ impl Tally {
     /// campaign cut short still has its numbers).
     fn line(&self, seconds: f64) -> String {
         format!(
-            "fuzz cli: {} execs in {seconds:.1} s, {} ran, {} refused, {} distinct messages, {} panics, {} unnamed",
+            "fuzz cli: {} execs in {seconds:.1} s, {} ran, {} refused ({} naming another flag), {} distinct messages, {} panics, {} unnamed",
             self.execs,
             self.ran_ok,
             self.refused,
+            self.named_other,
             self.distinct.len(),
             self.panics.len(),
             self.unnamed.len()
@@ -408,7 +413,14 @@ fn run_campaign(execs: u64) -> Tally {
             Ok(Ok(_)) => t.ran_ok += 1,
             Ok(Err(msg)) => {
                 t.refused += 1;
-                if !names_one_of(&msg, &named) {
+                // A refusal may name the flag at fault rather than the one mutated (`--curve
+                // tabulated` without `--values`): any flag of the subcommand counts, tallied apart.
+                let names_other = || leaf.flags.iter().any(|f| msg.contains(f.long.as_str()));
+                if names_one_of(&msg, &named) {
+                    // Named what the mutations touched.
+                } else if names_other() {
+                    t.named_other += 1;
+                } else {
                     eprintln!("fuzz cli unnamed: {line}\n  -> {msg}");
                     t.unnamed.push(format!("{line}\n  -> {msg}"));
                 }
