@@ -310,3 +310,19 @@ fn mutated_lens_files_never_panic_the_reader() {
         "{tally:?}"
     );
 }
+
+/// Every lens file of the committed corpus (`tests/fuzz_corpus/lens/`: the seeds of
+/// `data/lenses/`, hand-made hostile files, and what `validation/fuzz/afl.sh lens` keeps) is read
+/// or refused with a message.
+#[test]
+fn the_lens_corpus_replays_without_a_panic() {
+    let corpus = afl_corpus("lens");
+    let mut tally = Tally::default();
+    let start = Instant::now();
+    for (name, bytes) in &corpus {
+        let text = String::from_utf8_lossy(bytes);
+        tally.run(|| name.clone(), || lens_steps::read_lens_as_a_command_does(&text));
+    }
+    tally.finish("lens-corpus", start.elapsed().as_secs_f64());
+    assert!(tally.accepted >= 4 && tally.rejected >= 8, "{tally:?}");
+}
