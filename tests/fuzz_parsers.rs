@@ -236,7 +236,12 @@ fn lens_corpus() -> Vec<(String, String)> {
     let mut v: Vec<_> = std::fs::read_dir(&dir)
         .unwrap()
         .map(|e| e.unwrap().path())
-        .map(|p| (p.display().to_string(), std::fs::read_to_string(&p).unwrap()))
+        .map(|p| {
+            (
+                p.display().to_string(),
+                std::fs::read_to_string(&p).unwrap(),
+            )
+        })
         .collect();
     v.sort();
     assert!(v.len() >= 4, "{} lens files", v.len());
@@ -321,7 +326,10 @@ fn the_lens_corpus_replays_without_a_panic() {
     let start = Instant::now();
     for (name, bytes) in &corpus {
         let text = String::from_utf8_lossy(bytes);
-        tally.run(|| name.clone(), || lens_steps::read_lens_as_a_command_does(&text));
+        tally.run(
+            || name.clone(),
+            || lens_steps::read_lens_as_a_command_does(&text),
+        );
     }
     tally.finish("lens-corpus", start.elapsed().as_secs_f64());
     assert!(tally.accepted >= 4 && tally.rejected >= 8, "{tally:?}");

@@ -91,7 +91,9 @@ pub fn run(args: &CocArgs) -> Result<i32, CliError> {
     }
     // The lens's own check names its field (`aperture_diameter_m`); name the flags that set it.
     let lens = ThinLens::from_f_number(f_mm * 1e-3, n, s1).map_err(|e| {
-        CliError::BadInput(format!("--focal-length-mm {f_mm:?} / --f-number {n:?}: {e}"))
+        CliError::BadInput(format!(
+            "--focal-length-mm {f_mm:?} / --f-number {n:?}: {e}"
+        ))
     })?;
     let report = coc_report(
         &lens,

@@ -20,15 +20,24 @@ use std::time::{Duration, Instant};
 /// whose absence means an expensive default, such as render's built-in demo scene). Leaves in
 /// [`PARSE_ONLY`] are parsed but not run: their work is seconds to minutes by design.
 const BASES: &[(&str, &str)] = &[
-    ("coc", "--focal-length-mm 50 --f-number 2 --focus-distance-m 2 --depth-m 3"),
+    (
+        "coc",
+        "--focal-length-mm 50 --f-number 2 --focus-distance-m 2 --depth-m 3",
+    ),
     ("render", "={D}/ok.json --out {D}/r.exr --spp 1 --quiet"),
     ("bench", "{D}/ok.json --spp 1 --repeat 1"),
     ("scene", "--check {D}/ok.json"),
     ("poisson", "--n 16 --seed 1"),
-    ("sample aperture", "--shape circle --method polar --n 16 --seed 1"),
+    (
+        "sample aperture",
+        "--shape circle --method polar --n 16 --seed 1",
+    ),
     ("sample shutter", "--curve box --n 16 --seed 1"),
     ("check-samples aperture", "{D}/ap.csv --shape circle"),
-    ("check-samples shutter", "{D}/t.csv --curve box --open-s 0 --close-s 1"),
+    (
+        "check-samples shutter",
+        "{D}/t.csv --curve box --open-s 0 --close-s 1",
+    ),
     ("validate", "--suite default --quick --out {D}/v"),
     ("export", "pbrt {D}/ok.json --out {D}/m.pbrt"),
     ("oracle", "{D}/ok.json --out {D}/or.exr"),
@@ -46,7 +55,10 @@ const BASES: &[(&str, &str)] = &[
     ("lens info", "{L}"),
     ("post dof", "{D}/ok.exr --out {D}/p.exr"),
     ("post motion", "{D}/ok.exr --out {D}/p.exr --method seed"),
-    ("post accumulate", "--scene {D}/ok.json --out {D}/p.exr --passes 2"),
+    (
+        "post accumulate",
+        "--scene {D}/ok.json --out {D}/p.exr --passes 2",
+    ),
     ("post taa", "--scene {D}/ok.json --out {D}/p.exr --frames 2"),
 ];
 
@@ -135,9 +147,10 @@ fn fixtures(dir: &Path) {
     let _ = std::fs::remove_dir_all(dir);
     std::fs::create_dir_all(dir).unwrap();
     let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
-    let mut scene: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(root.join("data/scenes/oracle_occlusion.json")).unwrap())
-            .unwrap();
+    let mut scene: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string(root.join("data/scenes/oracle_occlusion.json")).unwrap(),
+    )
+    .unwrap();
     scene["camera"]["resolution_px"] = serde_json::json!([8, 6]);
     scene["render"]["spp"] = serde_json::json!(1);
     // A circular aperture (every exporter takes it) and a shutter (`post taa` needs one).
@@ -154,7 +167,9 @@ fn fixtures(dir: &Path) {
         })
         .collect();
     std::fs::write(dir.join("ap.csv"), format!("x,y\n{points}")).unwrap();
-    let times: String = (0..64).map(|k| format!("{}\n", (f64::from(k) + 0.5) / 64.0)).collect();
+    let times: String = (0..64)
+        .map(|k| format!("{}\n", (f64::from(k) + 0.5) / 64.0))
+        .collect();
     std::fs::write(dir.join("t.csv"), format!("t\n{times}")).unwrap();
     let d = dir.display().to_string();
     for line in [
@@ -209,7 +224,8 @@ impl Draw {
 
 /// Apply one to three mutations; returns what a refusal may name (flags, positionals, paths).
 fn mutate(a: &mut Argv, leaf: &Leaf, dir: &Path, d: &mut Draw) -> BTreeSet<String> {
-    let hostile = |d: &mut Draw| HOSTILE[d.below(HOSTILE.len())].replace("{D}", &dir.display().to_string());
+    let hostile =
+        |d: &mut Draw| HOSTILE[d.below(HOSTILE.len())].replace("{D}", &dir.display().to_string());
     let mut named = BTreeSet::new();
     for _ in 0..1 + d.below(3) {
         let free: Vec<usize> = (0..a.tokens.len()).filter(|&i| !a.pinned[i]).collect();
@@ -425,7 +441,12 @@ fn run_campaign(execs: u64) -> Tally {
                     t.unnamed.push(format!("{line}\n  -> {msg}"));
                 }
                 if t.distinct.len() < 100_000 {
-                    t.distinct.insert(msg.chars().map(|c| if c.is_ascii_digit() { '#' } else { c }).take(120).collect());
+                    t.distinct.insert(
+                        msg.chars()
+                            .map(|c| if c.is_ascii_digit() { '#' } else { c })
+                            .take(120)
+                            .collect(),
+                    );
                 }
             }
         }
@@ -444,12 +465,22 @@ fn mutated_command_lines_never_panic_and_every_refusal_names_its_flag() {
     let start = Instant::now();
     let t = run_campaign(execs);
     println!("{}", t.line(start.elapsed().as_secs_f64()));
-    assert!(t.panics.is_empty(), "{} panics, first: {}", t.panics.len(), t.panics[0]);
+    assert!(
+        t.panics.is_empty(),
+        "{} panics, first: {}",
+        t.panics.len(),
+        t.panics[0]
+    );
     assert!(
         t.unnamed.is_empty(),
         "{} refusals name none of the mutated flags, e.g.:\n{}",
         t.unnamed.len(),
-        t.unnamed.iter().take(60).cloned().collect::<Vec<_>>().join("\n")
+        t.unnamed
+            .iter()
+            .take(60)
+            .cloned()
+            .collect::<Vec<_>>()
+            .join("\n")
     );
     // Power: the mutations reach the commands' own checks, and some command lines still run.
     assert!(t.ran_ok > 0 && t.distinct.len() > 50, "{t:?}");

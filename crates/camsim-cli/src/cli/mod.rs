@@ -152,7 +152,7 @@ pub(crate) fn command() -> clap::Command {
             let takes_values = a.get_action().takes_values();
             a.allow_negative_numbers(takes_values)
         })
-            .mut_subcommands(negative_values)
+        .mut_subcommands(negative_values)
     }
     negative_values(Cli::command())
 }

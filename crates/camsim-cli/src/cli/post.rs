@@ -495,7 +495,10 @@ fn check_frames_budget(
     let [w, h] = layered.camera.resolution_px;
     let frames = u32::try_from(frames).unwrap_or(u32::MAX);
     Ok(camsim::ops::check_exact_frames_budget(
-        w, h, frames, allow_large,
+        w,
+        h,
+        frames,
+        allow_large,
     )?)
 }
 
