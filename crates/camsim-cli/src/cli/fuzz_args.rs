@@ -432,7 +432,12 @@ fn run_campaign(execs: u64) -> Tally {
                 // A refusal may name the flag at fault rather than the one mutated (`--curve
                 // tabulated` without `--values`): any flag of the subcommand counts, tallied apart.
                 let names_other = || leaf.flags.iter().any(|f| msg.contains(f.long.as_str()));
-                if names_one_of(&msg, &named) {
+                // clap's own errors point at a token of the command line, quoted.
+                let clap_quotes = || {
+                    msg.starts_with("error:")
+                        && a.tokens.iter().any(|t| msg.contains(&format!("'{t}'")))
+                };
+                if names_one_of(&msg, &named) || clap_quotes() {
                     // Named what the mutations touched.
                 } else if names_other() {
                     t.named_other += 1;
