@@ -18,7 +18,7 @@ cd "$repo"
 {
   echo "# $(date -u +%FT%TZ) $(git rev-parse --short HEAD) EXECS=$execs nproc=$(nproc) load=$(cut -d' ' -f1 /proc/loadavg)"
   for t in camsim:fuzz_parsers camsim-lab:fuzz_dataset_spec; do
-    CAMSIM_FUZZ_EXECS="$execs" cargo test --locked -p "${t%%:*}" --test "${t#*:}" -- --nocapture --test-threads 1 2>&1 \
+    CAMSIM_FUZZ_EXECS="$execs" cargo test --locked -p "${t%%:*}" --test integration "${t#*:}::" -- --nocapture --test-threads 1 2>&1 \
       | grep -oE 'fuzz [a-z-]+: .*|test result.*|panicked.*' || true
   done
   CAMSIM_FUZZ_EXECS="$execs" cargo test --locked -p camsim-cli --lib fuzz_args -- --nocapture 2>&1 \
