@@ -77,7 +77,14 @@ fn a_lens_file_is_found_from_the_scene_folder_whatever_the_working_directory() {
     let cwd = std::env::temp_dir();
     let out = cli_common::tmp_in("cli_lens", "dgauss.exr");
     for args in [
-        vec!["render", &scene, "--spp", "1", "--out", out.to_str().unwrap()],
+        vec![
+            "render",
+            &scene,
+            "--spp",
+            "1",
+            "--out",
+            out.to_str().unwrap(),
+        ],
         vec!["bench", &scene, "--spp", "1", "--repeat", "1"],
     ] {
         let run = std::process::Command::new(env!("CARGO_BIN_EXE_camsim"))

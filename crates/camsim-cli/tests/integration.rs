@@ -3,8 +3,8 @@
 //! Why one binary: each test binary is compiled and linked on its own at opt-level 3, and the
 //! generic code it instantiates is compiled again in each; in one binary the tests of all files
 //! also share the test threads. Run one file's tests with `cargo test --test integration FILE::`.
-//! The last test here fails when a file in this folder is not listed (`autotests = false` in
-//! Cargo.toml would otherwise leave it silently unbuilt).
+//! The root package's binary has a test that fails when a file is not listed (`autotests = false`
+//! in Cargo.toml would otherwise leave it silently unbuilt).
 
 // Helpers several files share.
 #[path = "cli_common/mod.rs"]
@@ -58,22 +58,3 @@ mod render_cli;
 mod roundtrip;
 #[path = "shader_cli.rs"]
 mod shader_cli;
-
-/// Every `*.rs` file beside this one is a module above (none is left unbuilt).
-#[test]
-fn every_test_file_is_in_the_integration_binary() {
-    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("tests");
-    let listed = include_str!("integration.rs");
-    let mut missing = Vec::new();
-    for entry in std::fs::read_dir(&dir).unwrap() {
-        let name = entry.unwrap().file_name().into_string().unwrap();
-        let stem = name.strip_suffix(".rs").unwrap_or("integration");
-        if stem != "integration" && !listed.contains(&format!("#[path = \"{name}\"]")) {
-            missing.push(name);
-        }
-    }
-    assert!(
-        missing.is_empty(),
-        "not in tests/integration.rs: {missing:?}"
-    );
-}

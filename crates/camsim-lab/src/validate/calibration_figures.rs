@@ -7,7 +7,8 @@ use crate::figure::{Axis, Legend, LineChart, Marker, Reference, Series, write_fi
 use camsim::io::IoError;
 use std::path::{Path, PathBuf};
 
-fn distinct(items: impl Iterator<Item = String>) -> Vec<String> {
+/// The distinct strings of `items`, in first-seen order.
+pub(super) fn distinct(items: impl Iterator<Item = String>) -> Vec<String> {
     let mut v: Vec<String> = Vec::new();
     for s in items {
         if !v.contains(&s) {

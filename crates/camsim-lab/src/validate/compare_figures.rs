@@ -3,20 +3,11 @@
 //! α), and the power of both statistics against spp per distortion twin.
 
 use super::calibration::{POWER_ALPHA, POWER_TARGET, clopper_pearson};
+use super::calibration_figures::distinct;
 use super::compare_study::{ALPHAS, CompareStudyReport, RateRow, STATISTICS};
 use crate::figure::{Axis, Legend, LineChart, Marker, Reference, Series, write_figure};
 use camsim::io::IoError;
 use std::path::{Path, PathBuf};
-
-fn distinct(items: impl Iterator<Item = String>) -> Vec<String> {
-    let mut v: Vec<String> = Vec::new();
-    for s in items {
-        if !v.contains(&s) {
-            v.push(s);
-        }
-    }
-    v
-}
 
 fn rate_series(name: &str, rows: &[&RateRow], x: fn(&RateRow) -> f64, marker: Marker) -> Series {
     let mut s = Series::new(
