@@ -370,11 +370,20 @@ fn oracle_handles_rounded_blades_exactly() {
     circle.camera.resolution_px = [16, 12];
     let mut full = rounded_variant(near.clone(), 1.0);
     full.camera.resolution_px = [16, 12];
-    let d = max_abs_diff(
-        &integrate_image(&circle, 1e-7),
-        &integrate_image(&full, 1e-7),
-    );
-    assert!(d < 1e-6, "{d}");
+    // The rounded closed form integrates an inscribed chord polygon and charges the gap as its
+    // proven bound: every pixel agrees with the circle within the two images' bounds.
+    let (ec, ef) = (integrate_image(&circle, 1e-7), integrate_image(&full, 1e-7));
+    for i in 0..ec.mean.len() {
+        for c in 0..3 {
+            let d = (ec.mean[i][c] - ef.mean[i][c]).abs();
+            let allowed = ec.mean_error_estimate(i, c) + ef.mean_error_estimate(i, c);
+            assert!(
+                d <= allowed && allowed < 1e-4,
+                "pixel {i} {c}: {d} > {allowed}"
+            );
+        }
+    }
+    assert!(max_abs_diff(&ec, &ef) < 2e-5);
     // The independent tracer (rejection sampling of the rounded outline) agrees with the oracle…
     let rounded = rounded_variant(near.clone(), 0.5);
     let (frac, passed, p) = judge_mc(&rounded, &rounded, 256, 21);

@@ -42,7 +42,7 @@ capture "dataset build" 10 "$CAMSIM" dataset build data/datasets/dof_pairs.json 
 capture "dataset verify --rerender 2" 2 "$CAMSIM" dataset verify "$TMP/d" --allow-partial --rerender 2
 capture "render (demo scene, 4096 spp)" 8 "$CAMSIM" render --spp 4096 --out "$TMP/r.exr"
 "$CAMSIM" render --spp 4 --out "$TMP/small.exr" >/dev/null
-capture "oracle" 1 "$CAMSIM" oracle data/scenes/oracle_squeeze.json --out "$TMP/o.exr"
+capture "oracle (a bar over pixels)" 2 "$CAMSIM" oracle data/scenes/cycles_motion_triangle.json --out "$TMP/o.exr"
 capture "grain --model boolean" 8 "$CAMSIM" grain "$TMP/small.exr" --model boolean --out "$TMP/g.exr"
 mv "$OUT.tmp" "$OUT"
 echo "wrote $OUT"
