@@ -107,7 +107,8 @@ def test_mutated_keywords_raise_only_documented_errors() -> None:
     table = calls()
     names = sorted(table)
     rnd = random.Random(22)
-    accepted, refused, bad = 0, 0, []
+    accepted, refused = 0, 0
+    bad: list[str] = []
     for k in range(execs):
         if k and k % 10000 == 0:  # a campaign cut short still has its numbers
             print(f"fuzz python: {k} execs, {accepted} accepted, {refused} refused, {len(bad)} bad",
