@@ -109,5 +109,7 @@ def test_coc_errors_use_the_cli_wording() -> None:
     with pytest.raises(ValueError, match="framing"):
         camsim.coc(focal_length_mm=50, f_number=2, focus_distance_m=2, depth_m=4,
                    framing="x")  # type: ignore[arg-type]  # on purpose
-    with pytest.raises(OverflowError):
+    # An integer outside its Rust type is a ValueError naming the argument (was PyO3's bare
+    # OverflowError, which named none).
+    with pytest.raises(ValueError, match="width_px"):
         camsim.coc(focal_length_mm=50, f_number=2, focus_distance_m=2, depth_m=4, width_px=-1)
