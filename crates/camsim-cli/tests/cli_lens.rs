@@ -67,7 +67,7 @@ fn lens_info_refuses_bad_input_naming_the_flag_or_line() {
 }
 
 /// A scene's `camera.lens_system` path is relative to the scene file, not to the working
-/// directory: `render` and `bench` find the lens from anywhere.
+/// directory: `render`, `bench` and `export` find the lens from anywhere.
 #[test]
 fn a_lens_file_is_found_from_the_scene_folder_whatever_the_working_directory() {
     let scene = format!(
@@ -86,6 +86,7 @@ fn a_lens_file_is_found_from_the_scene_folder_whatever_the_working_directory() {
             out.to_str().unwrap(),
         ],
         vec!["bench", &scene, "--spp", "1", "--repeat", "1"],
+        vec!["export", "pbrt", &scene],
     ] {
         let run = std::process::Command::new(env!("CARGO_BIN_EXE_camsim"))
             .args(&args)

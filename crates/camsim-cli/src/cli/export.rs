@@ -3,7 +3,7 @@
 use super::{CliError, EXIT_OK};
 use camsim::export::{ExportError, ExportScene, cycles, mitsuba, pbrt};
 use camsim::io::write_bytes_atomic;
-use camsim::scene::Scene;
+use camsim::scene::{Scene, SceneFile};
 use clap::{Args, ValueEnum};
 use std::path::PathBuf;
 
@@ -81,8 +81,10 @@ pub fn run(args: &ExportArgs) -> Result<i32, CliError> {
     let source = args.scene.display().to_string();
     let text = std::fs::read_to_string(&args.scene)
         .map_err(|e| CliError::BadInput(format!("cannot read scene {source}: {e}")))?;
-    let full =
-        Scene::from_json_str(&text).map_err(|e| CliError::BadInput(format!("{source}: {e}")))?;
+    // A lens file named relative to the scene is found from the scene's folder.
+    let full = SceneFile::from_json_str(&text)
+        .and_then(|f| f.validate_in(args.scene.parent()))
+        .map_err(|e| CliError::BadInput(format!("{source}: {e}")))?;
     let out = export_text(args, &full, &source)?;
     match &args.out {
         Some(path) => write_bytes_atomic(path, out.as_bytes())

@@ -18,6 +18,30 @@ pub(super) fn distinct(items: impl Iterator<Item = String>) -> Vec<String> {
     v
 }
 
+/// The y axis of every rejection-rate figure.
+pub(super) fn rate_axis() -> Axis {
+    Axis::linear("rejection rate (1), 95 % Clopper–Pearson")
+}
+
+/// A dashed line at each level α.
+pub(super) fn alpha_lines(alphas: &[f64]) -> Vec<Reference> {
+    alphas
+        .iter()
+        .map(|&a| Reference {
+            name: format!("α = {a}"),
+            y: a,
+        })
+        .collect()
+}
+
+/// The dashed line at the power target.
+pub(super) fn power_target_line() -> Vec<Reference> {
+    vec![Reference {
+        name: format!("power target {POWER_TARGET}"),
+        y: POWER_TARGET,
+    }]
+}
+
 /// Write `calibration-SCENE-false-alarm` and `calibration-SCENE-power` (PNG + SVG) into `dir`.
 ///
 /// # Errors
@@ -62,15 +86,9 @@ pub fn write_calibration_figures(
         let chart = LineChart {
             title: format!("{scene}: false-alarm rate of correct renders"),
             x: Axis::log("samples per pixel (spp)"),
-            y: Axis::linear("rejection rate (1), 95 % Clopper–Pearson"),
+            y: rate_axis(),
             series,
-            references: alphas
-                .iter()
-                .map(|&a| Reference {
-                    name: format!("α = {a}"),
-                    y: a,
-                })
-                .collect(),
+            references: alpha_lines(&alphas),
             size: (680, 440),
             legend: Legend::UpperRight,
         };
@@ -107,12 +125,9 @@ pub fn write_calibration_figures(
         let chart = LineChart {
             title: format!("{scene}: power against distortion twins (α = {POWER_ALPHA})"),
             x: Axis::log("samples per pixel (spp)"),
-            y: Axis::linear("rejection rate (1), 95 % Clopper–Pearson").over(0.0, 1.05),
+            y: rate_axis().over(0.0, 1.05),
             series,
-            references: vec![Reference {
-                name: format!("power target {POWER_TARGET}"),
-                y: POWER_TARGET,
-            }],
+            references: power_target_line(),
             size: (680, 440),
             legend: Legend::LowerRight,
         };

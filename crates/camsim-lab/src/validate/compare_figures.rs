@@ -2,10 +2,10 @@
 //! rate of both statistics against spp (Clopper–Pearson 95 % intervals, a dashed line at each
 //! α), and the power of both statistics against spp per distortion twin.
 
-use super::calibration::{POWER_ALPHA, POWER_TARGET, clopper_pearson};
-use super::calibration_figures::distinct;
+use super::calibration::{POWER_ALPHA, clopper_pearson};
+use super::calibration_figures::{alpha_lines, distinct, power_target_line, rate_axis};
 use super::compare_study::{ALPHAS, CompareStudyReport, RateRow, STATISTICS};
-use crate::figure::{Axis, Legend, LineChart, Marker, Reference, Series, write_figure};
+use crate::figure::{Axis, Legend, LineChart, Marker, Series, write_figure};
 use camsim::io::IoError;
 use std::path::{Path, PathBuf};
 
@@ -57,15 +57,9 @@ fn false_alarm_chart(scene: &str, rows: &[&RateRow]) -> LineChart {
     LineChart {
         title: format!("{scene}: false-alarm rate of compare on correct pairs"),
         x: Axis::log("samples per pixel of each render (spp)"),
-        y: Axis::linear("rejection rate (1), 95 % Clopper–Pearson").over(0.0, 1.05),
+        y: rate_axis().over(0.0, 1.05),
         series,
-        references: ALPHAS
-            .iter()
-            .map(|&a| Reference {
-                name: format!("α = {a}"),
-                y: a,
-            })
-            .collect(),
+        references: alpha_lines(&ALPHAS),
         size: (680, 440),
         legend: Legend::UpperRight,
     }
@@ -103,12 +97,9 @@ fn power_chart(scene: &str, r: &CompareStudyReport) -> LineChart {
     LineChart {
         title: format!("{scene}: power of compare against distortion twins (α = {POWER_ALPHA})"),
         x: Axis::log("samples per pixel of each render (spp)"),
-        y: Axis::linear("rejection rate (1), 95 % Clopper–Pearson").over(0.0, 1.05),
+        y: rate_axis().over(0.0, 1.05),
         series,
-        references: vec![Reference {
-            name: format!("power target {POWER_TARGET}"),
-            y: POWER_TARGET,
-        }],
+        references: power_target_line(),
         size: (680, 440),
         legend: Legend::LowerRight,
     }
