@@ -31,6 +31,15 @@ pub(crate) fn param_error(e: camsim::ops::ParamError) -> PyErr {
     PyValueError::new_err(e.to_string())
 }
 
+/// An optional keyword that names a value (`accumulator="f64"`), read by its `camsim::ops`
+/// parser: None stays None, a bad name is the parser's `ValueError`.
+pub(crate) fn named<T>(
+    name: Option<&str>,
+    parse: fn(&str) -> Result<T, camsim::ops::ParamError>,
+) -> PyResult<Option<T>> {
+    name.map(parse).transpose().map_err(param_error)
+}
+
 /// A `ValueError` with `message`.
 pub(crate) fn value_error(message: impl Into<String>) -> PyErr {
     PyValueError::new_err(message.into())

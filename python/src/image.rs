@@ -4,7 +4,7 @@
 //! request's default.
 
 use crate::arrays::{FloatArray, float_array, to_numpy};
-use crate::convert::{param_error, to_py, value_error};
+use crate::convert::{named, param_error, to_py, value_error};
 use crate::scene::{Scene, scene_arg};
 use crate::{compute, entry, guarded};
 use camsim::io::SampleType;
@@ -40,11 +40,7 @@ fn render<'py>(
             spp,
             seed,
             threads,
-            sampler: sampler
-                .as_deref()
-                .map(sampler_from_name)
-                .transpose()
-                .map_err(param_error)?,
+            sampler: named(sampler.as_deref(), sampler_from_name)?,
             allow_large,
         };
         let options = request.options().map_err(param_error)?;
@@ -278,14 +274,8 @@ fn check_request(
     Ok(CheckImage {
         alpha: alpha.unwrap_or(defaults.alpha),
         tolerance,
-        accumulator: accumulator
-            .map(accumulator_from_name)
-            .transpose()
-            .map_err(param_error)?,
-        rays: match rays {
-            Some(r) => rays_from_name(r).map_err(param_error)?,
-            None => defaults.rays,
-        },
+        accumulator: named(accumulator, accumulator_from_name)?,
+        rays: named(rays, rays_from_name)?.unwrap_or(defaults.rays),
         pit_seed,
         fit: fit.unwrap_or(defaults.fit),
         ..defaults

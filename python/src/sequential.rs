@@ -1,7 +1,7 @@
 //! `camsim.SequentialJudge`: the anytime-valid sequential judge of a progressive render
 //! (`camsim::ops::SequentialJudge`, `papers/sequential-judge.md`).
 
-use crate::convert::{param_error, to_py};
+use crate::convert::{named, param_error, to_py};
 use crate::image::{RgbArg, expected_arg, judged_scene, precomputed};
 use crate::{compute, entry};
 use camsim::ops::{SequentialCheck, accumulator_from_name, pass_mean_from_name, rays_from_name};
@@ -40,20 +40,9 @@ impl SequentialJudge {
             let request = SequentialCheck {
                 alpha: alpha.unwrap_or(d.alpha),
                 tolerance,
-                accumulator: accumulator
-                    .map(accumulator_from_name)
-                    .transpose()
-                    .map_err(param_error)?,
-                rays: rays
-                    .map(rays_from_name)
-                    .transpose()
-                    .map_err(param_error)?
-                    .unwrap_or(d.rays),
-                pass_mean: pass_mean
-                    .map(pass_mean_from_name)
-                    .transpose()
-                    .map_err(param_error)?
-                    .unwrap_or(d.pass_mean),
+                accumulator: named(accumulator, accumulator_from_name)?,
+                rays: named(rays, rays_from_name)?.unwrap_or(d.rays),
+                pass_mean: named(pass_mean, pass_mean_from_name)?.unwrap_or(d.pass_mean),
                 max_spp: max_spp.unwrap_or(d.max_spp),
                 detect_steps: detect_steps.unwrap_or(d.detect_steps),
             };

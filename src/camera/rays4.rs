@@ -133,6 +133,49 @@ impl Camera {
         self.generate_rays(film_x, film_y, lens_u, lens_v, time_u)
     }
 
+    /// Each lane's point on the unit aperture for its lens sample: the concentric map for a
+    /// round aperture, else the aperture's own map in f64, rounded to f32 (bitwise the scalar
+    /// path's lens point).
+    #[inline(always)]
+    fn unit_lens_points<L: Lanes>(&self, round_aperture: bool, lens_u: L, lens_v: L) -> (L, L) {
+        if round_aperture {
+            return concentric(lens_u, lens_v);
+        }
+        let p: [glam::Vec2; 16] = std::array::from_fn(|k| {
+            if k < L::N {
+                let u = glam::DVec2::new(f64::from(lens_u.lane(k)), f64::from(lens_v.lane(k)));
+                self.aperture().map_uniform(u).as_vec2()
+            } else {
+                glam::Vec2::ZERO
+            }
+        });
+        (L::from_fn(|k| p[k].x), L::from_fn(|k| p[k].y))
+    }
+
+    /// Each lane's lens point (metres, camera frame), film offset from the centre (pixels, y up)
+    /// and point on the focus plane (metres), the start that both packet ray generators share.
+    #[inline(always)]
+    fn lens_and_focus_points<L: Lanes>(
+        &self,
+        film_x: L,
+        film_y: L,
+        lens_u: L,
+        lens_v: L,
+    ) -> ([L; 2], [L; 2], V3<L>) {
+        let c = self.fast_constants();
+        let s = L::splat;
+        let (ux, uy) = self.unit_lens_points(c.round_aperture, lens_u, lens_v);
+        let (lx, ly) = (ux * s(c.lens_radius_m), uy * s(c.lens_radius_m));
+        let x = film_x - s(c.half_w_px);
+        let y = s(c.half_h_px) - film_y;
+        let p = V3 {
+            x: x * s(c.focus_pitch_m),
+            y: y * s(c.focus_pitch_m),
+            z: s(c.focus_m),
+        };
+        ([lx, ly], [x, y], p)
+    }
+
     /// A packet of thin-lens rays, one per lane; the same geometry as [`Camera::generate_ray`].
     #[inline(always)]
     pub(crate) fn generate_rays<L: Lanes>(
@@ -145,29 +188,7 @@ impl Camera {
     ) -> Rays<L> {
         let c = self.fast_constants();
         let s = L::splat;
-        let (lx, ly) = if c.round_aperture {
-            concentric(lens_u, lens_v)
-        } else {
-            let p: [glam::DVec2; 16] = std::array::from_fn(|k| {
-                if k < L::N {
-                    self.aperture().map_uniform(glam::DVec2::new(
-                        f64::from(lens_u.lane(k)),
-                        f64::from(lens_v.lane(k)),
-                    ))
-                } else {
-                    glam::DVec2::ZERO
-                }
-            });
-            (L::from_fn(|k| p[k].x as f32), L::from_fn(|k| p[k].y as f32))
-        };
-        let (lx, ly) = (lx * s(c.lens_radius_m), ly * s(c.lens_radius_m));
-        let x = film_x - s(c.half_w_px);
-        let y = s(c.half_h_px) - film_y;
-        let mut p = V3 {
-            x: x * s(c.focus_pitch_m),
-            y: y * s(c.focus_pitch_m),
-            z: s(c.focus_m),
-        };
+        let ([lx, ly], [x, y], mut p) = self.lens_and_focus_points(film_x, film_y, lens_u, lens_v);
         if c.sphere {
             let inv = s(c.focus_m) / p.dot(p).sqrt();
             p = p.scale(inv);
@@ -228,27 +249,7 @@ impl Camera {
     ) -> Rays<L> {
         let c = self.fast_constants();
         let s = L::splat;
-        let (ux, uy) = if c.round_aperture {
-            concentric(lens_u, lens_v)
-        } else {
-            let p: [glam::Vec2; 16] = std::array::from_fn(|k| {
-                if k < L::N {
-                    let u = glam::DVec2::new(f64::from(lens_u.lane(k)), f64::from(lens_v.lane(k)));
-                    self.aperture().map_uniform(u).as_vec2()
-                } else {
-                    glam::Vec2::ZERO
-                }
-            });
-            (L::from_fn(|k| p[k].x), L::from_fn(|k| p[k].y))
-        };
-        let (lx, ly) = (ux * s(c.lens_radius_m), uy * s(c.lens_radius_m));
-        let x = film_x - s(c.half_w_px);
-        let y = s(c.half_h_px) - film_y;
-        let mut p = V3 {
-            x: x * s(c.focus_pitch_m),
-            y: y * s(c.focus_pitch_m),
-            z: s(c.focus_m),
-        };
+        let ([lx, ly], [x, y], mut p) = self.lens_and_focus_points(film_x, film_y, lens_u, lens_v);
         if c.sphere {
             let len = p.dot(p).sqrt();
             let f = s(c.focus_m);

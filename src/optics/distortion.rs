@@ -152,21 +152,11 @@ impl Distortion {
             }
         }
         let max_radius = match spec {
-            DistortionSpec::BrownConrady {
-                k1,
-                k2,
-                k3,
-                k4,
-                k5,
-                k6,
-                ..
-            } => {
+            DistortionSpec::BrownConrady { .. } => {
+                let (k, _) = brown_conrady_coefficients(&spec);
                 // g(r) = r·N(s)/D(s), s = r²: g' = [(N + 2sN')·D − 2s·N·D'] / D².
                 let fold = |s: f64| {
-                    let n = 1.0 + s * (k1 + s * (k2 + s * k3));
-                    let dn = k1 + s * (2.0 * k2 + s * 3.0 * k3);
-                    let d = 1.0 + s * (k4 + s * (k5 + s * k6));
-                    let dd = k4 + s * (2.0 * k5 + s * 3.0 * k6);
+                    let [n, dn, d, dd] = brown_conrady_radial(k, s);
                     if d <= 0.0 {
                         return -1.0;
                     }
@@ -175,9 +165,8 @@ impl Distortion {
                 first_nonpositive(fold, BROWN_CONRADY_MAX_RADIUS.powi(2)).sqrt()
             }
             DistortionSpec::Fisheye { k1, k2, k3, k4 } => {
-                // dθ_d/dθ = 1 + 3k1s + 5k2s² + 7k3s³ + 9k4s⁴, s = θ²; θ < π/2 (ideal r = tan θ).
-                let fold =
-                    |s: f64| 1.0 + s * (3.0 * k1 + s * (5.0 * k2 + s * (7.0 * k3 + s * 9.0 * k4)));
+                // θ < π/2 (ideal r = tan θ).
+                let fold = |s: f64| fisheye_slope([k1, k2, k3, k4], s);
                 first_nonpositive(fold, std::f64::consts::FRAC_PI_2.powi(2)).sqrt()
             }
         };
@@ -228,20 +217,12 @@ impl Distortion {
 
     fn distort_unchecked(&self, p: DVec2) -> DVec2 {
         match self.spec {
-            DistortionSpec::BrownConrady {
-                k1,
-                k2,
-                k3,
-                k4,
-                k5,
-                k6,
-                p1,
-                p2,
-            } => {
+            DistortionSpec::BrownConrady { .. } => {
+                let (k, [p1, p2]) = brown_conrady_coefficients(&self.spec);
                 let (x, y) = (p.x, p.y);
                 let r2 = x * x + y * y;
-                let radial = (1.0 + r2 * (k1 + r2 * (k2 + r2 * k3)))
-                    / (1.0 + r2 * (k4 + r2 * (k5 + r2 * k6)));
+                let [n, _, d, _] = brown_conrady_radial(k, r2);
+                let radial = n / d;
                 DVec2::new(
                     x * radial + 2.0 * p1 * x * y + p2 * (r2 + 2.0 * x * x),
                     y * radial + p1 * (r2 + 2.0 * y * y) + 2.0 * p2 * x * y,
@@ -270,22 +251,11 @@ impl Distortion {
     #[must_use]
     pub(crate) fn jacobian(&self, p: DVec2) -> DMat2 {
         match self.spec {
-            DistortionSpec::BrownConrady {
-                k1,
-                k2,
-                k3,
-                k4,
-                k5,
-                k6,
-                p1,
-                p2,
-            } => {
+            DistortionSpec::BrownConrady { .. } => {
+                let (k, [p1, p2]) = brown_conrady_coefficients(&self.spec);
                 let (x, y) = (p.x, p.y);
                 let s = x * x + y * y;
-                let n = 1.0 + s * (k1 + s * (k2 + s * k3));
-                let dn = k1 + s * (2.0 * k2 + s * 3.0 * k3);
-                let d = 1.0 + s * (k4 + s * (k5 + s * k6));
-                let dd = k4 + s * (2.0 * k5 + s * 3.0 * k6);
+                let [n, dn, d, dd] = brown_conrady_radial(k, s);
                 let l = n / d;
                 // dL/ds, and ∂s/∂x = 2x.
                 let dl = (dn * d - n * dd) / (d * d);
@@ -303,8 +273,7 @@ impl Distortion {
                 }
                 let theta = r.atan();
                 let t2 = theta * theta;
-                let slope =
-                    1.0 + t2 * (3.0 * k1 + t2 * (5.0 * k2 + t2 * (7.0 * k3 + t2 * 9.0 * k4)));
+                let slope = fisheye_slope([k1, k2, k3, k4], t2);
                 let sigma = self.fisheye_theta_d(theta) / r;
                 let dsigma = (slope / (1.0 + r * r) - sigma) / r;
                 let k = dsigma / r;
@@ -431,6 +400,29 @@ impl Distortion {
 
 fn coefficients(spec: &DistortionSpec) -> Vec<(&'static str, f64)> {
     match *spec {
+        DistortionSpec::BrownConrady { .. } => {
+            let ([k1, k2, k3, k4, k5, k6], [p1, p2]) = brown_conrady_coefficients(spec);
+            vec![
+                ("k1", k1),
+                ("k2", k2),
+                ("k3", k3),
+                ("k4", k4),
+                ("k5", k5),
+                ("k6", k6),
+                ("p1", p1),
+                ("p2", p2),
+            ]
+        }
+        DistortionSpec::Fisheye { k1, k2, k3, k4 } => {
+            vec![("k1", k1), ("k2", k2), ("k3", k3), ("k4", k4)]
+        }
+    }
+}
+
+/// Brown–Conrady's radial `[k1, …, k6]` and tangential `[p1, p2]` coefficients (zeros for a
+/// fisheye, which callers never ask for).
+fn brown_conrady_coefficients(spec: &DistortionSpec) -> ([f64; 6], [f64; 2]) {
+    match *spec {
         DistortionSpec::BrownConrady {
             k1,
             k2,
@@ -440,20 +432,24 @@ fn coefficients(spec: &DistortionSpec) -> Vec<(&'static str, f64)> {
             k6,
             p1,
             p2,
-        } => vec![
-            ("k1", k1),
-            ("k2", k2),
-            ("k3", k3),
-            ("k4", k4),
-            ("k5", k5),
-            ("k6", k6),
-            ("p1", p1),
-            ("p2", p2),
-        ],
-        DistortionSpec::Fisheye { k1, k2, k3, k4 } => {
-            vec![("k1", k1), ("k2", k2), ("k3", k3), ("k4", k4)]
-        }
+        } => ([k1, k2, k3, k4, k5, k6], [p1, p2]),
+        DistortionSpec::Fisheye { .. } => ([0.0; 6], [0.0; 2]),
     }
+}
+
+/// Brown–Conrady's radial factor `N(s)/D(s)` at `s = r²`: `[N, N', D, D']` (′ = d/ds), with
+/// `N = 1 + k1·s + k2·s² + k3·s³` and `D = 1 + k4·s + k5·s² + k6·s³`.
+fn brown_conrady_radial([k1, k2, k3, k4, k5, k6]: [f64; 6], s: f64) -> [f64; 4] {
+    let n = 1.0 + s * (k1 + s * (k2 + s * k3));
+    let dn = k1 + s * (2.0 * k2 + s * 3.0 * k3);
+    let d = 1.0 + s * (k4 + s * (k5 + s * k6));
+    let dd = k4 + s * (2.0 * k5 + s * 3.0 * k6);
+    [n, dn, d, dd]
+}
+
+/// The fisheye's `dθ_d/dθ = 1 + 3k1·s + 5k2·s² + 7k3·s³ + 9k4·s⁴` at `s = θ²`.
+fn fisheye_slope([k1, k2, k3, k4]: [f64; 4], s: f64) -> f64 {
+    1.0 + s * (3.0 * k1 + s * (5.0 * k2 + s * (7.0 * k3 + s * 9.0 * k4)))
 }
 
 #[cfg(test)]

@@ -318,20 +318,9 @@ struct EntrySlack {
 
 /// Judge one entry: the channel's outcome values `values[k]` with probabilities `probs[k]`
 /// (zero allowed: reachable but not in the nominal law), its slacks, the observed value `x` and
-/// the PIT uniform `v`.
+/// the PIT uniform `v`. It asks for two tails of each pushed law, which share most binomial
+/// tails: call it inside `binomial_tail::sharing_tails` (the values are bitwise the same).
 fn judge_entry(
-    values: &[f64],
-    probs: &[f64],
-    slack: EntrySlack,
-    n: u32,
-    x: f64,
-    v: f64,
-) -> EntryResult {
-    super::binomial_tail::sharing_tails(|| judge_entry_tails(values, probs, slack, n, x, v))
-}
-
-/// [`judge_entry`]'s tails: two of each pushed law, which share most binomial tails.
-fn judge_entry_tails(
     values: &[f64],
     probs: &[f64],
     slack: EntrySlack,
@@ -473,7 +462,9 @@ pub fn check_image_with(expected: &ExpectedImage, image: &[[f64; 3]], o: &JudgeO
                 let x = image[i][c];
                 let slack = entry_slack(&values, law.probabilities, e, x, n, o, c);
                 let v = u64_to_unit_f64(hash_keys(pit_seed, &[i as u64, c as u64]));
-                judge_entry(&values, law.probabilities, slack, n, x, v)
+                super::binomial_tail::sharing_tails(|| {
+                    judge_entry(&values, law.probabilities, slack, n, x, v)
+                })
             })
         })
         .collect();

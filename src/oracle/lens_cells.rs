@@ -873,51 +873,19 @@ fn polygon_moments(poly: &[DVec2], cell: &Rect) -> Option<[f64; 4]> {
 /// `v`-integrals are a polynomial in `u` plus a constant times `s(u) = √(1 − u²)`; the polynomial
 /// part by 2-point Gauss–Legendre (exact to degree 3), the `s` part by its antiderivatives.
 fn ellipse_moments(a: f64, b: f64, cell: &Rect) -> Option<[f64; 4]> {
-    let (u0, u1) = (cell.min.x / a, cell.max.x / a);
-    let (v0, v1) = (cell.min.y / b, cell.max.y / b);
-    let (ua, ub) = (u0.max(-1.0), u1.min(1.0));
-    if ua >= ub || v0 >= 1.0 || v1 <= -1.0 {
-        return None;
-    }
-    let mut edges = vec![ua, ub];
-    // A side at |v| = 1 touches the outline at u = 0: a breakpoint too.
-    for v in [v0, v1] {
-        if v.abs() <= 1.0 {
-            let c = (1.0 - v * v).sqrt();
-            edges.extend([-c, c].into_iter().filter(|&x| x > ua && x < ub));
-        }
-    }
-    edges.sort_by(f64::total_cmp);
+    let (u0, strips) = disk_strips(a, b, cell)?;
     // ∫ s, ∫ u·s: the chord antiderivative and −s³/3.
     let s_int = |x: f64| circle_chord_antiderivative(x, 1.0);
     let us_int = |x: f64| -(1.0 - x * x).max(0.0).powf(1.5) / 3.0;
     let mut j = [0.0; 4];
     let node = 0.5 / 3.0_f64.sqrt();
-    for w in edges.windows(2) {
-        let (lo, hi) = (w[0], w[1]);
-        if hi <= lo {
-            continue;
-        }
-        let mid = 0.5 * (lo + hi);
-        let sm = (1.0 - mid * mid).max(0.0).sqrt();
-        let (top_is_s, bottom_is_s) = (sm < v1, -sm > v0);
-        if sm.min(v1) <= (-sm).max(v0) {
-            continue;
-        }
-        // v-integrals of 1 and (v − v0): polynomial part p(u) and coefficient of s(u).
-        let h0_poly =
-            |_: f64| (if top_is_s { 0.0 } else { v1 }) - (if bottom_is_s { 0.0 } else { v0 });
-        let h0_s = f64::from(u8::from(top_is_s) + u8::from(bottom_is_s));
-        let h1_poly = |u: f64| {
-            let sq = 0.5 * (1.0 - u * u + v0 * v0);
-            (if top_is_s {
-                sq
-            } else {
-                0.5 * (v1 - v0) * (v1 - v0)
-            }) - (if bottom_is_s { sq } else { 0.0 })
-        };
-        let h1_s = (if top_is_s { -v0 } else { 0.0 }) - (if bottom_is_s { v0 } else { 0.0 });
-        let (c, len) = (mid, hi - lo);
+    for strip in strips {
+        let (lo, hi) = (strip.lo, strip.hi);
+        let h0_poly = |_: f64| strip.h0_const();
+        let h0_s = strip.h0_s();
+        let h1_poly = |u: f64| strip.h1_poly(u);
+        let h1_s = strip.h1_s();
+        let (c, len) = (strip.mid, hi - lo);
         let gl = |g: &dyn Fn(f64) -> f64| 0.5 * len * (g(c - node * len) + g(c + node * len));
         let (si, usi) = (s_int(hi) - s_int(lo), us_int(hi) - us_int(lo));
         j[0] += gl(&h0_poly) + h0_s * si;
@@ -934,6 +902,88 @@ fn ellipse_moments(a: f64, b: f64, cell: &Rect) -> Option<[f64; 4]> {
         jac * j[3] * a * b / (size.x * size.y),
     ];
     (m[0] > 0.0).then_some(m)
+}
+
+/// A strip `lo ≤ u ≤ hi` of `cell ∩ unit disk` in unit-disk coordinates (`u = x/a`, `v = y/b`)
+/// between consecutive breakpoints, where neither of the cell's `v` sides crosses the outline
+/// `±s(u)`, `s = √(1 − u²)`: its `v`-range runs from `v0` or `−s` to `v1` or `s`. Its
+/// `v`-integrals of 1 and of `(v − v0)` are a polynomial in `u` plus a constant times `s(u)`.
+pub(crate) struct DiskStrip {
+    pub(crate) lo: f64,
+    pub(crate) hi: f64,
+    pub(crate) mid: f64,
+    top_is_s: bool,
+    bottom_is_s: bool,
+    v0: f64,
+    v1: f64,
+}
+
+impl DiskStrip {
+    /// `∫ dv`'s polynomial part (a constant).
+    pub(crate) fn h0_const(&self) -> f64 {
+        (if self.top_is_s { 0.0 } else { self.v1 }) - (if self.bottom_is_s { 0.0 } else { self.v0 })
+    }
+
+    /// `∫ dv`'s coefficient of `s(u)`.
+    pub(crate) fn h0_s(&self) -> f64 {
+        f64::from(u8::from(self.top_is_s) + u8::from(self.bottom_is_s))
+    }
+
+    /// `∫(v − v0) dv`'s polynomial part at `u`.
+    pub(crate) fn h1_poly(&self, u: f64) -> f64 {
+        let (v0, v1) = (self.v0, self.v1);
+        let sq = 0.5 * (1.0 - u * u + v0 * v0);
+        (if self.top_is_s {
+            sq
+        } else {
+            0.5 * (v1 - v0) * (v1 - v0)
+        }) - (if self.bottom_is_s { sq } else { 0.0 })
+    }
+
+    /// `∫(v − v0) dv`'s coefficient of `s(u)`.
+    pub(crate) fn h1_s(&self) -> f64 {
+        let v0 = self.v0;
+        (if self.top_is_s { -v0 } else { 0.0 }) - (if self.bottom_is_s { v0 } else { 0.0 })
+    }
+}
+
+/// `cell ∩ {(x/a)² + (y/b)² ≤ 1}` as [`DiskStrip`]s, with the cell's left side `u0 = min.x/a`;
+/// None where they do not meet.
+pub(crate) fn disk_strips(a: f64, b: f64, cell: &Rect) -> Option<(f64, Vec<DiskStrip>)> {
+    let (u0, u1) = (cell.min.x / a, cell.max.x / a);
+    let (v0, v1) = (cell.min.y / b, cell.max.y / b);
+    let (ua, ub) = (u0.max(-1.0), u1.min(1.0));
+    if ua >= ub || v0 >= 1.0 || v1 <= -1.0 {
+        return None;
+    }
+    let mut edges = vec![ua, ub];
+    // A side at |v| = 1 touches the outline at u = 0: a breakpoint too.
+    for v in [v0, v1] {
+        if v.abs() <= 1.0 {
+            let c = (1.0 - v * v).sqrt();
+            edges.extend([-c, c].into_iter().filter(|&x| x > ua && x < ub));
+        }
+    }
+    edges.sort_by(f64::total_cmp);
+    let strips = edges
+        .windows(2)
+        .filter(|w| w[1] > w[0])
+        .filter_map(|w| {
+            let (lo, hi) = (w[0], w[1]);
+            let mid = 0.5 * (lo + hi);
+            let sm = (1.0 - mid * mid).max(0.0).sqrt();
+            (sm.min(v1) > (-sm).max(v0)).then_some(DiskStrip {
+                lo,
+                hi,
+                mid,
+                top_is_s: sm < v1,
+                bottom_is_s: -sm > v0,
+                v0,
+                v1,
+            })
+        })
+        .collect();
+    Some((u0, strips))
 }
 
 #[cfg(test)]

@@ -175,45 +175,16 @@ fn s_power_integrals(lo: f64, hi: f64) -> [f64; 4] {
 /// times `(u − u₀)ⁿ` the polynomial part by 3-point Gauss–Legendre (exact to degree 5), the `s`
 /// part by [`s_power_integrals`].
 pub(crate) fn ellipse_moments_31(a: f64, b: f64, cell: &Rect) -> Option<[[f64; 2]; 4]> {
-    let (u0, u1) = (cell.min.x / a, cell.max.x / a);
-    let (v0, v1) = (cell.min.y / b, cell.max.y / b);
-    let (ua, ub) = (u0.max(-1.0), u1.min(1.0));
-    if ua >= ub || v0 >= 1.0 || v1 <= -1.0 {
-        return None;
-    }
-    let mut edges = vec![ua, ub];
-    for v in [v0, v1] {
-        if v.abs() <= 1.0 {
-            let c = (1.0 - v * v).sqrt();
-            edges.extend([-c, c].into_iter().filter(|&x| x > ua && x < ub));
-        }
-    }
-    edges.sort_by(f64::total_cmp);
+    let (u0, strips) = super::lens_cells::disk_strips(a, b, cell)?;
     let mut j = [[0.0; 2]; 4];
-    for w in edges.windows(2) {
-        let (lo, hi) = (w[0], w[1]);
-        if hi <= lo {
-            continue;
-        }
-        let mid = 0.5 * (lo + hi);
-        let sm = (1.0 - mid * mid).max(0.0).sqrt();
-        let (top_is_s, bottom_is_s) = (sm < v1, -sm > v0);
-        if sm.min(v1) <= (-sm).max(v0) {
-            continue;
-        }
+    for strip in strips {
+        let (lo, hi) = (strip.lo, strip.hi);
         // ∫1 dv and ∫(v − v0) dv: polynomial parts and the coefficients of s(u).
-        let h0_const = (if top_is_s { 0.0 } else { v1 }) - if bottom_is_s { 0.0 } else { v0 };
+        let h0_const = strip.h0_const();
         let h0_poly = |_: f64| h0_const;
-        let h0_s = f64::from(u8::from(top_is_s) + u8::from(bottom_is_s));
-        let h1_poly = |u: f64| {
-            let sq = 0.5 * (1.0 - u * u + v0 * v0);
-            (if top_is_s {
-                sq
-            } else {
-                0.5 * (v1 - v0) * (v1 - v0)
-            }) - if bottom_is_s { sq } else { 0.0 }
-        };
-        let h1_s = (if top_is_s { -v0 } else { 0.0 }) - if bottom_is_s { v0 } else { 0.0 };
+        let h0_s = strip.h0_s();
+        let h1_poly = |u: f64| strip.h1_poly(u);
+        let h1_s = strip.h1_s();
         let s_int = s_power_integrals(lo, hi);
         // ∫(u − u0)ⁿ s = Σᵢ C(n, i)(−u0)ⁿ⁻ⁱ ∫uⁱ s.
         let binom = [

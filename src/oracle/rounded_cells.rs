@@ -141,16 +141,6 @@ mod tests {
         s
     }
 
-    fn rounded(
-        s: &LayeredScene,
-        layers: &[Layer],
-        ids: &[[usize; 2]],
-        at: [u32; 2],
-        carried: (&Outcomes, &[u32], usize),
-    ) -> Option<Exact> {
-        Some(rounded_pixel(s, layers, ids, at, carried, 1e-5)?.0)
-    }
-
     /// Pixels within the defocus disk of the checker's lines.
     const PIXELS: [[u32; 2]; 8] = [
         [15, 12],
@@ -168,14 +158,17 @@ mod tests {
     /// roundness 0.49, 0.48, 0.45 for 0.5: worst 9.4, 19, 51, all 8 pixels outside.
     #[test]
     fn rounded_closed_form_is_within_its_bound_and_less_round_blades_are_not() {
-        use crate::oracle::sphere_cells::worst_against_reference;
+        use crate::oracle::sphere_cells::{ClosedForm, worst_against_reference};
+        let rounded: &ClosedForm<'_> = &|s, layers, ids, at, carried| {
+            Some(rounded_pixel(s, layers, ids, at, carried, 1e-5)?.0)
+        };
         let s = rounded_scene(0.5);
         let (worst, outside, largest) =
-            worst_against_reference(&s, &s, 100, &rounded, Some(&PIXELS));
+            worst_against_reference(&s, &s, 100, rounded, Some(&PIXELS));
         eprintln!("correct: worst |Δp|/bound {worst:.3}, largest bound {largest:.2e}");
         assert_eq!(outside, 0, "{worst}");
         let twin = rounded_scene(0.49);
-        let (worst, outside, _) = worst_against_reference(&twin, &s, 100, &rounded, Some(&PIXELS));
+        let (worst, outside, _) = worst_against_reference(&twin, &s, 100, rounded, Some(&PIXELS));
         eprintln!("roundness 0.49: worst |Δp|/bound {worst:.3}, {outside} of 8 px outside");
         assert!(outside > 0, "{worst}");
     }

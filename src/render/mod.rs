@@ -720,10 +720,7 @@ mod tests {
     /// 4-lane packets and scalar samples (31 = 16 + 8 + 4 + 3). Power twin: another seed differs.
     #[test]
     fn lit_packets_are_bitwise_the_scalar_loop() {
-        for (ap, surface) in [
-            (r#"{"shape": "circle"}"#, "plane"),
-            (r#"{"shape": "polygon", "blades": 5}"#, "sphere"),
-        ] {
+        for (ap, surface) in super::packet::PACKET_CASES {
             let scene = lit_scene(ap, surface);
             assert!(FastScene::new(&scene).lit_packet_eligible());
             for sampler in [

@@ -212,6 +212,14 @@ fn plane_n<L: Lanes>(c: Vec3A, n: Vec3A, o: V3<L>, d: V3<L>) -> (L, V3<L>) {
     (t, p)
 }
 
+/// The packet tests' (aperture, focus surface) pairs: the concentric map on a plane, and an
+/// aperture's own map on a sphere.
+#[cfg(test)]
+pub(super) const PACKET_CASES: [(&str, &str); 2] = [
+    (r#"{"shape": "circle"}"#, "plane"),
+    (r#"{"shape": "polygon", "blades": 5}"#, "sphere"),
+];
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -240,10 +248,7 @@ mod tests {
 
     #[test]
     fn packet_rays_and_radiance_match_the_scalar_path() {
-        for (ap, fsurf) in [
-            (r#"{"shape": "circle"}"#, "plane"),
-            (r#"{"shape": "polygon", "blades": 5}"#, "sphere"),
-        ] {
+        for (ap, fsurf) in PACKET_CASES {
             let s = scene(ap, fsurf);
             let cam = Camera::new(&s.camera);
             let fs = FastScene::new(&s);

@@ -111,6 +111,26 @@ macro_rules! unit_curve_traits {
 }
 pub(crate) use unit_curve_traits;
 
+/// Serde through the validating constructor: `TryFrom<$params> for $t` calls `$t::new` with the
+/// serde form's fields in order, and `From<$t> for $params` copies them back.
+macro_rules! serde_through_new {
+    ($t:ident, $params:ident, $error:ty, $($field:ident),+) => {
+        impl TryFrom<$params> for $t {
+            type Error = $error;
+            fn try_from(p: $params) -> Result<Self, Self::Error> {
+                $t::new($(p.$field),+)
+            }
+        }
+
+        impl From<$t> for $params {
+            fn from(t: $t) -> Self {
+                $params { $($field: t.$field),+ }
+            }
+        }
+    };
+}
+pub(crate) use serde_through_new;
+
 /// Why a shutter could not be built.
 #[derive(Debug, Clone, PartialEq, Error)]
 pub enum ShutterError {
@@ -224,22 +244,7 @@ struct ShutterParams {
     curve: ShutterCurve,
 }
 
-impl TryFrom<ShutterParams> for Shutter {
-    type Error = ShutterError;
-    fn try_from(p: ShutterParams) -> Result<Self, Self::Error> {
-        Shutter::new(p.open_s, p.close_s, p.curve)
-    }
-}
-
-impl From<Shutter> for ShutterParams {
-    fn from(s: Shutter) -> Self {
-        ShutterParams {
-            open_s: s.open_s,
-            close_s: s.close_s,
-            curve: s.curve,
-        }
-    }
-}
+serde_through_new!(Shutter, ShutterParams, ShutterError, open_s, close_s, curve);
 
 impl Shutter {
     /// Build a shutter open on `[open_s, close_s]` (seconds, same clock as object motion).

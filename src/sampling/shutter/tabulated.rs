@@ -22,7 +22,7 @@
 //! where camsim inverts the exact piecewise-quadratic CDF. For N = 256 the knot shift is below
 //! 0.4 % of the shutter interval.
 
-use super::{UnitCurve, unit_curve_traits};
+use super::{UnitCurve, serde_through_new, unit_curve_traits};
 use serde::{Deserialize, Serialize};
 use thiserror::Error;
 
@@ -72,18 +72,7 @@ struct TabulatedParams {
     values: Vec<f64>,
 }
 
-impl TryFrom<TabulatedParams> for Tabulated {
-    type Error = TabulatedError;
-    fn try_from(p: TabulatedParams) -> Result<Self, Self::Error> {
-        Tabulated::new(p.values)
-    }
-}
-
-impl From<Tabulated> for TabulatedParams {
-    fn from(t: Tabulated) -> Self {
-        TabulatedParams { values: t.values }
-    }
-}
+serde_through_new!(Tabulated, TabulatedParams, TabulatedError, values);
 
 impl Tabulated {
     /// A curve through `values` at knots `i/(m − 1)`.

@@ -13,7 +13,7 @@
 //!
 //! `rise = fall = 0` is the box; `rise + fall = 1` is a triangle with its peak at `rise`.
 
-use super::{UnitCurve, unit_curve_traits};
+use super::{UnitCurve, serde_through_new, unit_curve_traits};
 use serde::{Deserialize, Serialize};
 use thiserror::Error;
 
@@ -62,21 +62,7 @@ struct TrapezoidParams {
     fall: f64,
 }
 
-impl TryFrom<TrapezoidParams> for Trapezoid {
-    type Error = TrapezoidError;
-    fn try_from(p: TrapezoidParams) -> Result<Self, Self::Error> {
-        Trapezoid::new(p.rise, p.fall)
-    }
-}
-
-impl From<Trapezoid> for TrapezoidParams {
-    fn from(t: Trapezoid) -> Self {
-        TrapezoidParams {
-            rise: t.rise,
-            fall: t.fall,
-        }
-    }
-}
+serde_through_new!(Trapezoid, TrapezoidParams, TrapezoidError, rise, fall);
 
 impl Trapezoid {
     /// A trapezoid rising over `rise` and falling over `fall` (fractions of the open interval).

@@ -7,7 +7,7 @@
 //! Moments (triangular distribution on `[0, 1]`): `E[x] = (1 + c)/3`,
 //! `Var[x] = (1 − c + c²)/18`.
 
-use super::{UnitCurve, unit_curve_traits};
+use super::{UnitCurve, serde_through_new, unit_curve_traits};
 use serde::{Deserialize, Serialize};
 use thiserror::Error;
 
@@ -47,18 +47,7 @@ fn half() -> f64 {
     0.5
 }
 
-impl TryFrom<TriangleParams> for Triangle {
-    type Error = TriangleError;
-    fn try_from(p: TriangleParams) -> Result<Self, Self::Error> {
-        Triangle::new(p.peak)
-    }
-}
-
-impl From<Triangle> for TriangleParams {
-    fn from(t: Triangle) -> Self {
-        TriangleParams { peak: t.peak }
-    }
-}
+serde_through_new!(Triangle, TriangleParams, TriangleError, peak);
 
 impl Default for Triangle {
     fn default() -> Self {
