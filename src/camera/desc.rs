@@ -22,7 +22,7 @@ pub struct Sensor {
 impl Sensor {
     /// Sensor height `h = w·H/W`, metres.
     #[must_use]
-    pub fn height_m(&self) -> f64 {
+    pub(crate) fn height_m(&self) -> f64 {
         self.sensor_width_m * f64::from(self.resolution_px[1]) / f64::from(self.resolution_px[0])
     }
     /// Metres per pixel, `w/W`.
@@ -97,7 +97,7 @@ impl CameraDesc {
     /// Delay of image row `row`'s exposure (0 = top row), seconds: the rolling shutter's
     /// `δ(row)` (rows past the last are clamped to it), 0 for a global shutter.
     #[must_use]
-    pub fn row_time_offset_s(&self, row: u32) -> f64 {
+    pub(crate) fn row_time_offset_s(&self, row: u32) -> f64 {
         self.rolling
             .as_ref()
             .map_or(0.0, |r| r.clamped_row_offset_s(row))

@@ -286,7 +286,7 @@ impl Camera {
     }
 
     /// Time, seconds, for a uniform time sample (the first-exposed row's time; see
-    /// [`Camera::time_at_row_s`]).
+    /// `Camera::time_at_row_s`).
     #[must_use]
     pub fn time_s(&self, time_u: f64) -> f64 {
         self.desc
@@ -300,7 +300,7 @@ impl Camera {
     /// row `floor(film_y_px)` that contains the film point.
     #[must_use]
     #[inline]
-    pub fn time_at_row_s(&self, time_u: f64, film_y_px: f64) -> f64 {
+    pub(crate) fn time_at_row_s(&self, time_u: f64, film_y_px: f64) -> f64 {
         let t = self.time_s(time_u);
         match &self.desc.rolling {
             None => t,

@@ -70,7 +70,7 @@ impl RealLens {
     /// virtual-sensor point `q_m` (camera space, metres) and lens sample `u ∈ [0,1)²`; weight 0
     /// (and the chief direction) when the lens blocks it.
     #[must_use]
-    pub fn camera_ray(&self, q_m: DVec2, u: DVec2) -> (DVec3, DVec3, f64) {
+    pub(crate) fn camera_ray(&self, q_m: DVec2, u: DVec2) -> (DVec3, DVec3, f64) {
         let film = DVec2::new(q_m.x, -q_m.y) * 1e3;
         match film_sample(
             &self.system,

@@ -35,7 +35,7 @@ impl Camera {
     /// Normalised image coordinates (OpenCV's: `x` right, `y` **down**, dimensionless) of film
     /// point `film_px`: `((u − W/2)/f_px, (v − H/2)/f_px)`.
     #[must_use]
-    pub fn normalised_from_film_px(&self, film_px: DVec2) -> DVec2 {
+    pub(crate) fn normalised_from_film_px(&self, film_px: DVec2) -> DVec2 {
         (film_px - self.image_centre_px()) / self.focal_length_px()
     }
 
@@ -80,7 +80,7 @@ impl Camera {
     /// the fold): the ideal point scaled by `m_c` about the image centre, then distorted
     /// (`papers/lens-distortion.md` §6). Without chromatic aberration, [`Camera::film_from_camera`].
     #[must_use]
-    pub fn channel_film_from_camera(&self, p: DVec3, channel: usize) -> Option<DVec2> {
+    pub(crate) fn channel_film_from_camera(&self, p: DVec3, channel: usize) -> Option<DVec2> {
         let (_, m) = self.channel_focus_m(Some(channel));
         self.film_from_camera(DVec3::new(m * p.x, m * p.y, p.z))
     }

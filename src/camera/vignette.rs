@@ -9,7 +9,7 @@ use glam::{DVec2, DVec3};
 impl Camera {
     /// Whether the camera's rays need the f64 path for vignetting (rims or exact natural).
     #[must_use]
-    pub fn has_vignetting_model(&self) -> bool {
+    pub(crate) fn has_vignetting_model(&self) -> bool {
         self.desc.vignetting_model.is_some()
     }
 

@@ -95,23 +95,23 @@ pub(crate) struct RenderOut {
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct CameraOut {
     /// `"HORIZONTAL"`: the sensor width spans the image width.
-    pub sensor_fit: &'static str,
+    pub(crate) sensor_fit: &'static str,
     /// Sensor width, mm.
     pub sensor_width_mm: f64,
     /// Unused under HORIZONTAL fit; written as `sensor_width·H/W` for completeness.
     pub(crate) sensor_height_mm: f64,
     /// The framing distance d, mm.
-    pub lens_mm: f64,
+    pub(crate) lens_mm: f64,
     /// Near clip, metres (1e-6: camsim does not clip).
     pub(crate) clip_start_m: f64,
     /// Far clip, metres (1e9).
     pub(crate) clip_end_m: f64,
     /// Depth of field on.
-    pub use_dof: bool,
+    pub(crate) use_dof: bool,
     /// Focus distance S1, metres.
     pub focus_distance_m: f64,
     /// `d/A`, so that Cycles' radius `lens/(2·fstop)` is A/2.
-    pub aperture_fstop: f64,
+    pub(crate) aperture_fstop: f64,
     /// camsim's f-number `f/A`, for reference (not applied).
     pub(crate) f_number_camsim: f64,
     /// Blade count n, 0 for a circle.
@@ -121,7 +121,7 @@ pub struct CameraOut {
     /// camsim's squeeze.
     pub aperture_ratio: f64,
     /// Row-major 4×4 `matrix_world` in Blender's Z-up coordinates.
-    pub matrix_world: [[f64; 4]; 4],
+    pub(crate) matrix_world: [[f64; 4]; 4],
 }
 
 /// Cycles' rolling shutter.

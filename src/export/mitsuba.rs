@@ -44,7 +44,7 @@ pub enum Value {
 #[derive(Debug, Clone, PartialEq)]
 pub struct Plugin {
     /// Category, the XML tag (`sensor`, `shape`, `emitter`, ...).
-    pub category: &'static str,
+    pub(crate) category: &'static str,
     /// Plugin type (`thinlens`, `rectangle`, ...).
     pub plugin_type: &'static str,
     /// Named properties, in output order.

@@ -24,7 +24,7 @@ pub const EXPORTER_VERSION: &str = "1";
 
 /// The Cycles exporter's own version (recorded in its output and in `data/cycles/manifest.json`):
 /// 2 writes the compensating shutter-table curve and widened frame (`cycles_shutter`).
-pub const CYCLES_EXPORTER_VERSION: &str = "2";
+pub(crate) const CYCLES_EXPORTER_VERSION: &str = "2";
 
 /// Why a scene could not be exported.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]

@@ -97,7 +97,7 @@ impl Rect {
     /// along y, both from `min`, each in `0..res`. Neighbouring cells share their edges exactly and
     /// the last ones end at `max`, so the cells tile the rectangle without gaps or overlaps.
     #[must_use]
-    pub fn grid_cell(&self, res: usize, i: usize, j: usize) -> Rect {
+    pub(crate) fn grid_cell(&self, res: usize, i: usize, j: usize) -> Rect {
         let size = self.max - self.min;
         let edge = |k: usize, axis: usize| {
             if k == res {

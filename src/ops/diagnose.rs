@@ -19,7 +19,7 @@ pub struct Diagnose {
     /// Relative tolerance of the oracle during the search, in [1e-9, 1e-2]; default 1e-3. The
     /// p-values use oracles at the judge's resolved tolerance whatever it is.
     pub search_tolerance: f64,
-    /// The parameters to try, by name ([`PARAMETERS`]); empty (the default): every one that
+    /// The parameters to try, by name (`PARAMETERS`); empty (the default): every one that
     /// applies to the scene.
     pub only: Vec<String>,
 }

@@ -110,7 +110,7 @@ impl Oracle {
 
     /// [`Oracle::integrate`], calling `progress(pixels done, pixels)` as pixels finish (from
     /// worker threads); the image is the same.
-    pub fn integrate_observed(
+    pub(crate) fn integrate_observed(
         &self,
         scene: &LayeredScene,
         progress: &(dyn Fn(u64, u64) + Sync),
@@ -127,7 +127,7 @@ impl Oracle {
         self.integrate_exact_observed(scene, &|_, _| {})
     }
 
-    /// [`Oracle::integrate_exact`] with progress as [`Oracle::integrate_observed`] (per channel:
+    /// [`Oracle::integrate_exact`] with progress as `Oracle::integrate_observed` (per channel:
     /// each pixel is reported once per channel, [`ExactScene::scene_count`] times in all).
     pub fn integrate_exact_observed(
         &self,

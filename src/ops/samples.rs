@@ -204,7 +204,7 @@ impl ApertureParams {
 pub struct ApertureSamples {
     /// The aperture.
     pub aperture: ApertureParams,
-    /// Sampling method; default: the outline's exact sampler ([`Aperture::default_method`]).
+    /// Sampling method; default: the outline's exact sampler (`Aperture::default_method`).
     pub method: Option<SamplerMethod>,
     /// Number of points, an integer in [1, 10⁹].
     pub n: u64,

@@ -163,7 +163,7 @@ impl ThinLens {
     /// [`ThinLens::sensor_blur_offset_m`]. Confirmed by ray tracing in `tests/optics_coc.rs`.
     ///
     /// `depth_m = +∞` (a ray that hits nothing) gives the limit at infinity, `A·f/(S1 − f)`
-    /// ([`ThinLens::coc_at_infinity_m`]).
+    /// (`ThinLens::coc_at_infinity_m`).
     #[must_use]
     pub fn signed_coc_m(&self, depth_m: f64) -> f64 {
         let (a, f, s1) = (
@@ -183,7 +183,7 @@ impl ThinLens {
 
     /// Signed CoC diameter of an object at infinity, `lim_{S2→∞} c = A·f/(S1 − f)`, metres (> 0).
     #[must_use]
-    pub fn coc_at_infinity_m(&self) -> f64 {
+    pub(crate) fn coc_at_infinity_m(&self) -> f64 {
         self.aperture_diameter_m * self.focal_length_m
             / (self.focus_distance_m - self.focal_length_m)
     }

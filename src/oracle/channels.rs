@@ -81,7 +81,7 @@ impl ExactScene {
     /// [`ExactScene::integrate`], calling `progress(done, total)` after each pixel of each
     /// channel's scene (`integrate_image_observed`).
     #[must_use]
-    pub fn integrate_observed(
+    pub(crate) fn integrate_observed(
         &self,
         tolerance: f64,
         shortcuts: Shortcuts,

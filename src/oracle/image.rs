@@ -14,7 +14,7 @@
 //!
 //! A pixel whose footprint reaches one outcome only (no edge within the pixel × aperture ×
 //! exposure, [`LayeredScene::pixel_footprint`]) is that outcome with probability 1: no quadrature.
-//! Within the quadrature, a film or time piece that [`LayeredScene::single_outcome`] proves
+//! Within the quadrature, a film or time piece that `LayeredScene::single_outcome` proves
 //! constant is added exactly. [`Shortcuts::Off`] turns both off (every outcome carried, every
 //! piece integrated): the reference the shortcuts are tested against (`papers/layered-oracle.md` §7).
 
@@ -100,7 +100,7 @@ impl ExpectedImage {
     /// Number of pixels whose proven bound stayed above the tolerance's target
     /// ([`ErrorKind::LooseBound`]): judged conservatively, not resolved.
     #[must_use]
-    pub fn loose_bound_pixels(&self) -> usize {
+    pub(crate) fn loose_bound_pixels(&self) -> usize {
         self.error_kinds
             .iter()
             .filter(|&&k| k == ErrorKind::LooseBound)
@@ -249,7 +249,7 @@ pub enum ErrorKind {
     SphereBound,
     /// A proven bound, but one that stayed above the tolerance's target at the largest
     /// subdivision: the judge widens the pixel's law by it (conservative) and does not tighten for
-    /// it; counted by [`ExpectedImage::loose_bound_pixels`].
+    /// it; counted by `ExpectedImage::loose_bound_pixels`.
     LooseBound,
     /// The adaptive quadrature's `|K15 − G7|` estimate plus the inner levels' targets: not a bound
     /// (a layer moving along `y` or obliquely, a sphere focus, rounded blades, or a pixel past the closed form's
@@ -320,7 +320,7 @@ pub fn integrate_image_with(
 /// [`integrate_image_with`], calling `progress(done, total)` after each pixel (from the worker
 /// threads, in no particular order) so that a front end can draw a bar. The image is the same.
 #[must_use]
-pub fn integrate_image_observed(
+pub(crate) fn integrate_image_observed(
     scene: &LayeredScene,
     tolerance: f64,
     shortcuts: Shortcuts,

@@ -185,7 +185,7 @@ impl FiniteLaw {
 
     /// The law of `−X`.
     #[must_use]
-    pub fn negated(&self) -> Self {
+    pub(crate) fn negated(&self) -> Self {
         Self {
             values: self.values.iter().rev().map(|v| -v).collect(),
             probs: self.probs.iter().rev().copied().collect(),

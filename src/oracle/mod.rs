@@ -44,10 +44,9 @@ pub(crate) mod transpose;
 
 pub use channels::ExactScene;
 pub use convert::{NotLayered, layered_channels_from_scene, layered_from_scene};
-pub use image::{
-    ErrorKind, ExpectedImage, Shortcuts, integrate_image, integrate_image_observed,
-    integrate_image_with,
-};
+pub use image::{ErrorKind, ExpectedImage, Shortcuts, integrate_image, integrate_image_with};
+
+pub(crate) use image::integrate_image_observed;
 pub use judge::{
     Accumulator, CocFit, JudgeOptions, RayPrecision, SampleType, Verdict, check_image,
     check_image_with, fit_coc_scale, judge,

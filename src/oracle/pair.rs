@@ -147,7 +147,7 @@ pub struct BoundedOptions {
 impl BoundedOptions {
     /// The per-sample bound from one value (every channel) or three (R, G, B), each finite and
     /// > 0; `name` is how the caller's user spells the option (e.g. `--sample-max`).
-    pub fn sample_max_from(name: &str, values: &[f64]) -> Result<[f64; 3], PairError> {
+    pub(crate) fn sample_max_from(name: &str, values: &[f64]) -> Result<[f64; 3], PairError> {
         let m = match *values {
             [m] => [m; 3],
             [r, g, b] => [r, g, b],
@@ -268,7 +268,7 @@ impl<'a> RenderPair<'a> {
 
     /// [`RenderPair::judge_normal`], refusing a pair with any infinite variance
     /// ([`PairError::InfiniteVariance`]): the front-ends' entry point.
-    pub fn judge_normal_checked(&self, alpha: f64) -> Result<PairVerdict, PairError> {
+    pub(crate) fn judge_normal_checked(&self, alpha: f64) -> Result<PairVerdict, PairError> {
         match self.infinite_variance_entries() {
             0 => Ok(self.judge_normal(alpha)),
             entries => Err(PairError::InfiniteVariance {
@@ -285,7 +285,7 @@ impl<'a> RenderPair<'a> {
     /// the rounding floor. A noiseless entry's z is ~0 by construction, so counting it adds a degree
     /// of freedom and no statistic, which drowns a real shift (its own pixel test still judges it).
     /// An entry with infinite variance is not judged at all (p = 1);
-    /// [`RenderPair::judge_normal_checked`] refuses such a pair.
+    /// `RenderPair::judge_normal_checked` refuses such a pair.
     #[must_use]
     pub fn judge_normal(&self, alpha: f64) -> PairVerdict {
         use statrs::distribution::{ContinuousCDF, Normal};

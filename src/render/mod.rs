@@ -13,7 +13,7 @@
 //! - Auxiliary channels come from the chief ray through the pixel centre at shutter mid-time
 //!   (the row's mid-time under a rolling shutter).
 //! - Rolling shutter: the camera delays each ray's time by its film row's readout offset
-//!   ([`crate::scene::CameraDesc::row_time_offset_s`]) in every ray path (scalar, packet, f64),
+//!   (`crate::scene::CameraDesc::row_time_offset_s`) in every ray path (scalar, packet, f64),
 //!   so every sampler gets it.
 
 pub(crate) mod bvh;

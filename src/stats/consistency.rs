@@ -25,7 +25,7 @@ pub struct Tolerances {
     /// `|∫pdf − cdf|`, `|cdf(inverse_cdf(u)) − u|`, limits. Default 1e-9.
     pub probability: f64,
     /// `|Δcdf/Δx − pdf| / max pdf`. Default 1e-4.
-    pub derivative_rel: f64,
+    pub(crate) derivative_rel: f64,
     /// `|mean − ∫x·pdf| / width` and `|var − ∫(x−μ)²pdf| / width²`. Default 1e-9.
     pub(crate) moment_rel: f64,
 }

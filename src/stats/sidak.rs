@@ -18,7 +18,10 @@ pub enum SidakError {
 /// Per-test level `α₁ = 1 − (1 − α)^(1/m)` for a family-wise level `α` over `m` tests.
 ///
 /// Computed as `−expm1(ln1p(−α)/m)` so tiny levels keep full precision.
-pub fn sidak_per_test_alpha(family_alpha: f64, test_count: usize) -> Result<f64, SidakError> {
+pub(crate) fn sidak_per_test_alpha(
+    family_alpha: f64,
+    test_count: usize,
+) -> Result<f64, SidakError> {
     if !(family_alpha > 0.0 && family_alpha < 1.0) {
         return Err(SidakError::BadAlpha(family_alpha));
     }
@@ -44,7 +47,7 @@ pub(crate) fn sidak_family_alpha(
     Ok(-((-per_test_alpha).ln_1p() * test_count as f64).exp_m1())
 }
 
-/// Infallible form of [`sidak_per_test_alpha`] for fixed, known-good levels: `α` is clamped into
+/// Infallible form of `sidak_per_test_alpha` for fixed, known-good levels: `α` is clamped into
 /// (0, 1) and `m` to at least 1.
 #[must_use]
 pub fn sidak(family_alpha: f64, test_count: usize) -> f64 {

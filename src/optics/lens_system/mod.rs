@@ -36,7 +36,7 @@ pub struct Interface {
     /// Curvature radius, mm: > 0 centre on the film side, < 0 on the object side, 0 = the stop.
     pub radius_mm: f64,
     /// Axial distance to the next vertex, mm, ≥ 0 (the last row's is replaced by focusing).
-    pub thickness_mm: f64,
+    pub(crate) thickness_mm: f64,
     /// Refractive index after this interface (towards the film), ≥ 1; 0 on the stop row = air.
     pub eta: f64,
     /// Clear aperture **diameter**, mm, > 0.

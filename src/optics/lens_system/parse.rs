@@ -116,7 +116,7 @@ impl LensSystem {
 
     /// A lens system and each row's Abbe number (the optional fifth column; 0 where absent), for
     /// [`LensSystem::at_wavelength_nm`].
-    pub fn parse_with_abbe(text: &str) -> Result<(Self, Vec<f64>), LensFileError> {
+    pub(crate) fn parse_with_abbe(text: &str) -> Result<(Self, Vec<f64>), LensFileError> {
         let rows = parse_rows(text)?;
         let lines: Vec<usize> = rows.iter().map(|(l, _, _)| *l).collect();
         let abbe = rows.iter().map(|(_, _, v)| *v).collect();

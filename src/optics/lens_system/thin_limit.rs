@@ -7,7 +7,7 @@ use glam::DVec3;
 
 /// A 2 mm biconvex singlet, n = 1.5, R = ±100 mm (f ≈ 100.3 mm), its stop `stop_diameter_mm`
 /// wide at its front vertex (the entrance pupil is then the stop itself).
-pub fn stopped_singlet(stop_diameter_mm: f64) -> Result<LensSystem, LensSystemError> {
+pub(crate) fn stopped_singlet(stop_diameter_mm: f64) -> Result<LensSystem, LensSystemError> {
     let row = |radius_mm, thickness_mm, eta, aperture_diameter_mm| Interface {
         radius_mm,
         thickness_mm,
@@ -26,7 +26,7 @@ pub fn stopped_singlet(stop_diameter_mm: f64) -> Result<LensSystem, LensSystemEr
 /// stop must be the first row: its rim is then the entrance pupil's). `None` when the ray is
 /// blocked or the focus is not real.
 #[must_use]
-pub fn front_stop_coc_mm(lens: &LensSystem, focus_m: f64, depth_m: f64) -> Option<f64> {
+pub(crate) fn front_stop_coc_mm(lens: &LensSystem, focus_m: f64, depth_m: f64) -> Option<f64> {
     let c = lens.cardinal_points();
     let film_z = lens.film_z_mm(focus_m * 1e3).ok()?;
     let object = DVec3::new(0.0, 0.0, c.front_principal_z_mm - depth_m * 1e3);
@@ -43,7 +43,7 @@ pub fn front_stop_coc_mm(lens: &LensSystem, focus_m: f64, depth_m: f64) -> Optio
 /// f-numbers of the thin-limit study.
 pub const F_NUMBERS: [f64; 3] = [8.0, 16.0, 32.0];
 /// Focus distance and on-axis point depth of the thin-limit study, m.
-pub const FOCUS_AND_DEPTH_M: (f64, f64) = (2.0, 4.0);
+pub(crate) const FOCUS_AND_DEPTH_M: (f64, f64) = (2.0, 4.0);
 
 /// The singlet's real CoC against the thin-lens CoC of focal length `thin_focal_mm` at each of
 /// [`F_NUMBERS`] (stop `f/N` wide, f the singlet's EFL).

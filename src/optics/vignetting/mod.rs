@@ -178,7 +178,7 @@ impl Vignetting {
     /// Whether the ray from lens point `lens_m` aimed at focus point `p` (camera space) passes
     /// every rim. (The stop itself is the sampler's domain.)
     #[must_use]
-    pub fn transmits(&self, p: DVec3, lens_m: DVec2) -> bool {
+    pub(crate) fn transmits(&self, p: DVec3, lens_m: DVec2) -> bool {
         let f = self.film_point(p);
         self.rims.iter().all(|rim| {
             let end = if rim.axial_m >= 0.0 { p } else { f };
@@ -190,7 +190,7 @@ impl Vignetting {
     /// The ray's sensor weight under `NaturalVignetting::Exact`: `cos⁴θ·(1 + ρ²)` with `θ` the
     /// angle of `L − F` to the axis and `ρ = R/v` (1 on the axis for a whole aperture's mean).
     #[must_use]
-    pub fn exact_natural_weight(&self, p: DVec3, lens_m: DVec2) -> f64 {
+    pub(crate) fn exact_natural_weight(&self, p: DVec3, lens_m: DVec2) -> f64 {
         let f = self.film_point(p);
         let d = DVec3::new(lens_m.x, lens_m.y, 0.0) - f;
         let cos2 = d.z * d.z / d.length_squared();

@@ -34,7 +34,7 @@ pub enum Change {
 /// The shutter curves a diagnosis tries in place of the scene's: box, symmetric triangle and the
 /// quarter-ramp trapezoid.
 #[must_use]
-pub fn trial_curves() -> Vec<ShutterCurve> {
+pub(crate) fn trial_curves() -> Vec<ShutterCurve> {
     let triangle = Triangle::new(0.5).expect("0.5 is a valid peak");
     let trapezoid = Trapezoid::new(0.25, 0.25).expect("quarter ramps are valid");
     vec![

@@ -12,7 +12,7 @@ use super::super::image::ExpectedImage;
 /// under "the renderer is right", or less where floored, which is what makes the likelihood-ratio
 /// test calibrated (conservative where floored).
 #[derive(Debug, Clone)]
-pub struct Likelihood<'a> {
+pub(crate) struct Likelihood<'a> {
     /// The judged image, row-major RGB.
     pub image: &'a [[f64; 3]],
     /// Per-pixel weight matrices `W`, symmetric, upper triangle `[rr, rg, rb, gg, gb, bb]`.
@@ -21,13 +21,13 @@ pub struct Likelihood<'a> {
 
 /// The per-channel variance floor of a scene whose largest radiance per channel is `max_radiance`.
 #[must_use]
-pub fn variance_floor(max_radiance: [f64; 3]) -> [f64; 3] {
+pub(crate) fn variance_floor(max_radiance: [f64; 3]) -> [f64; 3] {
     max_radiance.map(|m| (FLOOR_SHARE * m * m).max(1e-300))
 }
 
 /// Share of the squared largest radiance below which an entry's one-sample variance is taken as
 /// that floor: the variance of a pixel that sees full contrast with probability 1e-6.
-pub const FLOOR_SHARE: f64 = 1e-6;
+pub(crate) const FLOOR_SHARE: f64 = 1e-6;
 
 /// The variance floor of pixel `i`'s channels in an `spp`-spp image: the larger of the scene's
 /// floor ([`variance_floor`]) and the one-sample variance of an outcome seen once in `spp`
@@ -152,13 +152,13 @@ impl<'a> Likelihood<'a> {
 
     /// `Q` under `expected` (+∞ for an image of another size).
     #[must_use]
-    pub fn deviance(&self, expected: &ExpectedImage) -> f64 {
+    pub(crate) fn deviance(&self, expected: &ExpectedImage) -> f64 {
         self.deviance_of_mean(&expected.mean)
     }
 
     /// `Q` under an oracle whose means are `mean` (+∞ for an image of another size).
     #[must_use]
-    pub fn deviance_of_mean(&self, mean: &[[f64; 3]]) -> f64 {
+    pub(crate) fn deviance_of_mean(&self, mean: &[[f64; 3]]) -> f64 {
         if mean.len() != self.image.len() || self.weights.len() != self.image.len() {
             return f64::INFINITY;
         }
@@ -173,7 +173,7 @@ impl<'a> Likelihood<'a> {
     /// The linear statistic of a simple alternative `alt` against `null`: `T = Σ (x − m₀)ᵀW Δ`
     /// with `Δ = m₁ − m₀`, and its null variance `K = Σ ΔᵀWΔ` (`Q(m₀) − Q(m₁) = 2T − K`).
     #[must_use]
-    pub fn shift_statistic(&self, null: &ExpectedImage, alt: &ExpectedImage) -> (f64, f64) {
+    pub(crate) fn shift_statistic(&self, null: &ExpectedImage, alt: &ExpectedImage) -> (f64, f64) {
         let (mut t, mut k) = (0.0, 0.0);
         for (i, x) in self
             .image
@@ -196,7 +196,7 @@ impl<'a> Likelihood<'a> {
     /// covariances, not by which outcomes each can reach): for ranking candidate cameras that are
     /// all significant, never for a p-value (§3).
     #[must_use]
-    pub fn own_variance_deviance(
+    pub(crate) fn own_variance_deviance(
         &self,
         expected: &ExpectedImage,
         spp: u32,
@@ -227,7 +227,7 @@ impl<'a> Likelihood<'a> {
     /// A bound on `|Q − Q_exact|` from the oracle's error in the means (`|m − m_exact| ≤ ε`
     /// per channel): `Σ 2|r|ᵀ|W|ε + εᵀ|W|ε`.
     #[must_use]
-    pub fn error_bound(&self, expected: &ExpectedImage) -> f64 {
+    pub(crate) fn error_bound(&self, expected: &ExpectedImage) -> f64 {
         let mut b = 0.0;
         for (i, x) in self.image.iter().enumerate().take(expected.mean.len()) {
             let eps = Self::mean_errors(expected, i);
@@ -242,7 +242,7 @@ impl<'a> Likelihood<'a> {
     /// `Σ |x − m₀|ᵀ|W|(ε₀ + ε₁) + (|Δ| + ε₀ + ε₁)ᵀ|W|ε₀`, with `ε₀, ε₁` the null's and the
     /// alternative's mean errors.
     #[must_use]
-    pub fn shift_error_bound(&self, null: &ExpectedImage, alt: &ExpectedImage) -> f64 {
+    pub(crate) fn shift_error_bound(&self, null: &ExpectedImage, alt: &ExpectedImage) -> f64 {
         let mut b = 0.0;
         for (i, x) in self
             .image
@@ -285,9 +285,9 @@ pub struct Profile {
     /// Where `D` is least.
     pub estimate: f64,
     /// `D` there.
-    pub deviance_at_estimate: f64,
+    pub(crate) deviance_at_estimate: f64,
     /// `D` at the scene's value.
-    pub deviance_at_null: f64,
+    pub(crate) deviance_at_null: f64,
     /// `{θ : D(θ) − D(θ̂) ≤ crit}` (its hull), in the parameter's unit.
     pub interval: [f64; 2],
     /// Whether the interval reaches the end of the searched range on that side.
@@ -304,7 +304,7 @@ const BISECT_STEPS: usize = 7;
 impl Axis {
     /// The scene's value as the search evaluates it (through the search coordinate and back).
     #[must_use]
-    pub fn searched_null(&self) -> f64 {
+    pub(crate) fn searched_null(&self) -> f64 {
         self.value_at(self.coordinate(self.null))
     }
     fn coordinate(&self, t: f64) -> f64 {

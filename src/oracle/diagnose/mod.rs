@@ -12,8 +12,11 @@
 mod change;
 mod fit;
 
-pub use change::{Change, blades, changed_camera, trial_curves};
-pub use fit::{Axis, FLOOR_SHARE, Likelihood, Profile, profile, variance_floor};
+pub(crate) use change::trial_curves;
+pub use change::{Change, blades, changed_camera};
+pub(crate) use fit::Likelihood;
+pub(crate) use fit::variance_floor;
+pub use fit::{Axis, Profile, profile};
 
 use super::convert::{NotLayered, layered_from_scene};
 use super::image::{ExpectedImage, Shortcuts, integrate_image_with};
@@ -25,7 +28,7 @@ use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::{Arc, Mutex};
 
 /// Every parameter a diagnosis can try, in the order it tries them.
-pub const PARAMETERS: [&str; 9] = [
+pub(crate) const PARAMETERS: [&str; 9] = [
     "aperture_scale",
     "focus_distance_m",
     "blade_rotation_deg",
@@ -48,7 +51,7 @@ pub struct DiagnoseOptions {
     /// Relative tolerance of the oracle during the search (the scene's value and the estimates
     /// are re-evaluated at the scene oracle's own tolerance).
     pub search_tolerance: f64,
-    /// The parameters to try (names from [`PARAMETERS`]); empty: every one that applies.
+    /// The parameters to try (names from `PARAMETERS`); empty: every one that applies.
     pub only: Vec<&'static str>,
 }
 
@@ -67,7 +70,7 @@ pub struct ParameterFit {
     /// with the weights re-taken at the first estimate when the parameter is named.
     pub interval: Option<[f64; 2]>,
     /// Whether the interval reaches the searched range's end (low side, high side).
-    pub interval_open: Option<[bool; 2]>,
+    pub(crate) interval_open: Option<[bool; 2]>,
     /// The scene's choice (discrete: `plane`, `x`, `box`, `physical`, ...).
     pub scene_choice: Option<String>,
     /// The alternative tried (discrete).
@@ -104,9 +107,9 @@ pub struct Diagnosis {
     /// Parameters not tried on this scene, and why.
     pub not_applicable: Vec<String>,
     /// `Q` at the scene's camera.
-    pub deviance_at_scene: f64,
+    pub(crate) deviance_at_scene: f64,
     /// Bound on the oracle's error in `Q` at the scene's camera ([`Likelihood::error_bound`]).
-    pub oracle_error_bound: f64,
+    pub(crate) oracle_error_bound: f64,
     /// Oracle integrations spent.
     pub evaluations: usize,
 }

@@ -63,7 +63,7 @@ impl LayeredCamera {
             sensor_width_m: self.sensor_width_m,
         }
     }
-    /// Sensor height, metres ([`Sensor::height_m`]).
+    /// Sensor height, metres (`Sensor::height_m`).
     #[must_use]
     pub fn sensor_height_m(&self) -> f64 {
         self.sensor().height_m()

@@ -98,7 +98,7 @@ impl LayeredScene {
     /// or a point) during `t_s` returns, if there is only one: then the integrand over that box is
     /// that outcome exactly. Conservative: `None` may also mean "could not tell".
     #[must_use]
-    pub fn single_outcome(
+    pub(crate) fn single_outcome(
         &self,
         px: [f64; 2],
         py: [f64; 2],
@@ -218,7 +218,7 @@ pub struct Footprint {
     /// Outcome ids with positive probability possible (sorted).
     pub reach: Vec<usize>,
     /// Outcome ids reachable when rays are widened by the dilation angle (a superset, sorted).
-    pub reach_dilated: Vec<usize>,
+    pub(crate) reach_dilated: Vec<usize>,
     /// Bound on the probability that a sample lands within angle `ε` of a layer edge or checker
     /// line, per radian of `ε`: the total-variation distance to a renderer whose rays are off by
     /// at most `ε` is at most `ε` times this (per radian).

@@ -190,7 +190,7 @@ impl RegularPolygon {
 
     /// Rotation of vertex 0 from `+x`, radians.
     #[must_use]
-    pub fn rotation_rad(&self) -> f64 {
+    pub(crate) fn rotation_rad(&self) -> f64 {
         self.rotation_rad
     }
 

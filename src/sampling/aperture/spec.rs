@@ -285,7 +285,7 @@ impl Aperture {
     /// extremes). An area-in-a-moving-rectangle integrand can only kink there, so quadratures split
     /// at these points.
     #[must_use]
-    pub fn outline_coords(&self, axis: usize) -> Vec<f64> {
+    pub(crate) fn outline_coords(&self, axis: usize) -> Vec<f64> {
         let corners: &[DVec2] = match &self.outline {
             Outline::Circle => &[],
             Outline::Polygon(fan) => fan.polygon().vertices(),
@@ -304,7 +304,7 @@ impl Aperture {
     /// The method [`Aperture::map_uniform`] uses: concentric for the circle, fan for polygons
     /// (curved-sector fan for rounded blades).
     #[must_use]
-    pub fn default_method(&self) -> SamplerMethod {
+    pub(crate) fn default_method(&self) -> SamplerMethod {
         match self.outline {
             Outline::Circle => SamplerMethod::Concentric,
             _ => SamplerMethod::Fan,
