@@ -22,8 +22,6 @@ mod cycles_replicates;
 mod diagnose;
 #[path = "distortion_opencv.rs"]
 mod distortion_opencv;
-#[path = "export_mitsuba.rs"]
-mod export_mitsuba;
 #[path = "fuzz_parsers.rs"]
 mod fuzz_parsers;
 #[path = "geometry_props.rs"]
@@ -62,8 +60,6 @@ mod oracle_two_level;
 mod readme_layout;
 #[path = "render_bvh.rs"]
 mod render_bvh;
-#[path = "render_camera.rs"]
-mod render_camera;
 #[path = "render_chromatic.rs"]
 mod render_chromatic;
 #[path = "render_coc_infinity.rs"]
@@ -90,8 +86,6 @@ mod scene_errors;
 mod scene_examples_visible;
 #[path = "scene_hash_naming.rs"]
 mod scene_hash_naming;
-#[path = "shutter.rs"]
-mod shutter;
 #[path = "vignetting.rs"]
 mod vignetting;
 

@@ -89,7 +89,8 @@ impl CameraFrame {
     }
     /// The up hint as given (not necessarily unit or orthogonal).
     #[must_use]
-    pub fn up_hint(&self) -> DVec3 {
+    #[cfg(test)]
+    pub(crate) fn up_hint(&self) -> DVec3 {
         self.up_hint
     }
     /// Unit view direction (camera-space `+z`).
@@ -121,7 +122,7 @@ impl CameraFrame {
     }
     /// World-space vector of camera-space components `v`.
     #[must_use]
-    pub fn world_from_camera_dir(&self, v: DVec3) -> DVec3 {
+    pub(crate) fn world_from_camera_dir(&self, v: DVec3) -> DVec3 {
         self.right * v.x + self.image_up * v.y + self.forward * v.z
     }
 }

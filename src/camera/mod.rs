@@ -126,7 +126,7 @@ pub(crate) fn film_row(film_y_px: f64) -> u32 {
 /// the map's angle is always `(π/4)·t` or `π/2 − (π/4)·t` with `|t| ≤ 1`.
 #[inline]
 #[must_use]
-pub fn concentric_disk_f32(u: Vec2) -> Vec2 {
+pub(crate) fn concentric_disk_f32(u: Vec2) -> Vec2 {
     let a = 2.0 * u - Vec2::ONE;
     if a.x == 0.0 && a.y == 0.0 {
         return Vec2::ZERO;
@@ -239,7 +239,7 @@ impl Camera {
 
     /// World-space direction of a camera-space vector.
     #[must_use]
-    pub fn world_from_camera_dir(&self, v: DVec3) -> DVec3 {
+    pub(crate) fn world_from_camera_dir(&self, v: DVec3) -> DVec3 {
         self.desc.frame.world_from_camera_dir(v)
     }
 
@@ -433,3 +433,6 @@ impl Camera {
         }
     }
 }
+
+#[cfg(test)]
+mod camera_tests;

@@ -23,9 +23,9 @@ pub struct CameraMapping {
     /// Distance from lens to the framing sensor: `v` (physical) or `f` (focal_length), metres.
     pub sensor_distance_m: f64,
     /// Full horizontal angle of view, degrees: `2·atan(w / 2d)`.
-    pub fov_x_deg: f64,
+    pub(crate) fov_x_deg: f64,
     /// Full vertical angle of view, degrees: `2·atan(h / 2d)`, `h = w·H/W` (square pixels).
-    pub fov_y_deg: f64,
+    pub(crate) fov_y_deg: f64,
     /// Lens (aperture) radius `A/2`, metres.
     pub(crate) lens_radius_m: f64,
     /// Focus distance S1 along the optical axis, metres.

@@ -91,19 +91,19 @@ fn columns(a: DVec3, b: DVec3, c: DVec3, t: DVec3) -> [[f64; 4]; 4] {
 
 /// The sensor's `to_world`: Mitsuba's camera looks down +z, +y up, +x image-left.
 #[must_use]
-pub fn sensor_to_world(cam: &CameraMapping) -> [[f64; 4]; 4] {
+pub(crate) fn sensor_to_world(cam: &CameraMapping) -> [[f64; 4]; 4] {
     columns(-cam.right, cam.image_up, cam.forward, cam.position)
 }
 
 /// `to_world` of Mitsuba's `rectangle` for a camsim rectangle.
 #[must_use]
-pub fn rectangle_to_world(center: DVec3, u: DVec3, v: DVec3) -> [[f64; 4]; 4] {
+pub(crate) fn rectangle_to_world(center: DVec3, u: DVec3, v: DVec3) -> [[f64; 4]; 4] {
     columns(u, v, u.cross(v).normalize(), center)
 }
 
 /// `to_world` of Mitsuba's `disk` for a camsim disk.
 #[must_use]
-pub fn disk_to_world(center: DVec3, normal: DVec3, radius_m: f64) -> [[f64; 4]; 4] {
+pub(crate) fn disk_to_world(center: DVec3, normal: DVec3, radius_m: f64) -> [[f64; 4]; 4] {
     let n = normal.normalize();
     let (t1, t2) = n.any_orthonormal_pair();
     // any_orthonormal_pair gives t1 × t2 = n, so the frame is right-handed and +z maps to n.
@@ -112,7 +112,7 @@ pub fn disk_to_world(center: DVec3, normal: DVec3, radius_m: f64) -> [[f64; 4]; 
 
 /// The checkerboard `to_uv` for a rectangle with half-extents `u`, `v` and cell `size_m`.
 #[must_use]
-pub fn checkerboard_to_uv(u: DVec3, v: DVec3, size_m: f64) -> [[f64; 4]; 4] {
+pub(crate) fn checkerboard_to_uv(u: DVec3, v: DVec3, size_m: f64) -> [[f64; 4]; 4] {
     let (a, b) = (u.length() / size_m, v.length() / size_m);
     [
         [a, 0.0, 0.0, -0.5 * a],

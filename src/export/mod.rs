@@ -46,3 +46,6 @@ pub enum ExportError {
         what: String,
     },
 }
+
+#[cfg(test)]
+mod mitsuba_tests;

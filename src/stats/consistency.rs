@@ -21,7 +21,7 @@ use thiserror::Error;
 /// `derivative_rel` (relative to the largest density) and the moment tolerances (relative to
 /// the support width, resp. its square).
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Tolerances {
+pub(crate) struct Tolerances {
     /// `|∫pdf − cdf|`, `|cdf(inverse_cdf(u)) − u|`, limits. Default 1e-9.
     pub probability: f64,
     /// `|Δcdf/Δx − pdf| / max pdf`. Default 1e-4.
@@ -125,7 +125,7 @@ pub enum ConsistencyError {
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct ConsistencyReport {
     /// `∫pdf` over the support (1 for a normalised density).
-    pub total_mass: f64,
+    pub(crate) total_mass: f64,
     /// Largest `|∫_min^x pdf − cdf(x)|` over the probes (probability, absolute).
     pub(crate) max_integral_error: f64,
     /// Largest `|cdf(inverse_cdf(u)) − u|` over the probes (probability, absolute).
@@ -151,7 +151,7 @@ fn probe_fractions(n: usize) -> impl Iterator<Item = f64> {
 
 /// Run every check on `d`; `breaks` lists interior points where the pdf has kinks or jumps
 /// (quadrature is split there; pass `&[]` if unknown — adaptive Gauss–Kronrod still converges).
-pub fn check_continuous<D>(
+pub(crate) fn check_continuous<D>(
     d: &D,
     breaks: &[f64],
     tol: &Tolerances,

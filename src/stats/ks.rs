@@ -103,7 +103,7 @@ fn check_alpha(alpha: f64) -> Result<f64, KsError> {
 
 /// One-sample two-sided KS test of `samples` against `dist` at level `alpha`.
 /// Non-finite samples are an error (a sampler that returns NaN fails loudly, not silently).
-pub fn ks_test<D: ContinuousCDF<f64, f64>>(
+pub(crate) fn ks_test<D: ContinuousCDF<f64, f64>>(
     samples: &[f64],
     dist: &D,
     alpha: f64,

@@ -1,7 +1,8 @@
 //! Statistical harness: χ² on planar domains, KS, Šidák correction, two-level tests.
 
 pub mod chi2;
-pub mod consistency;
+#[cfg(test)]
+pub(crate) mod consistency;
 pub mod ks;
 pub mod quadrature;
 mod region;

@@ -1,6 +1,6 @@
 //! Globally adaptive Gauss–Kronrod (7–15) quadrature of vector-valued integrands, nested for 2D/3D:
 //! the crate's one deterministic 1D integrator (the image oracle, the distribution consistency
-//! checks in [`super::consistency`], the Bessel function in the Poisson-disk spectrum).
+//! checks in `super::consistency` (test-only), the Bessel function in the Poisson-disk spectrum).
 //!
 //! The oracle's integrands (aperture-averaged radiance as a function of film position and time) are
 //! continuous but have kinks, and in focus even jumps, along lines we do not locate in advance. A

@@ -45,8 +45,9 @@ pub(crate) use error::{MAX_BLADES, MAX_SQUEEZE, MIN_SQUEEZE};
 pub use polygon::{ConvexPolygon, RegularPolygon};
 pub(crate) use rounded::MIN_ROUNDNESS;
 pub use rounded::RoundedPolygon;
-pub use samplers::{
-    ApertureSampler, ConcentricDisk, FanSampler, PolarLinearDisk, RejectionSampler,
-};
+#[cfg(test)]
+pub(crate) use samplers::ConcentricDisk;
+pub use samplers::{ApertureSampler, FanSampler, PolarLinearDisk, RejectionSampler};
+
 pub use shape::{ApertureShape, Circle};
 pub use spec::{Aperture, ApertureSpec, SamplerMethod, ShapeSpec};

@@ -98,7 +98,7 @@ fn unit_angle(p: DVec2) -> f64 {
 /// `a = 2u − 1`; if `|a.x| > |a.y|`: `r = a.x`, `θ = (π/4)·a.y/a.x`, else `r = a.y`,
 /// `θ = π/2 − (π/4)·a.x/a.y`; point `r(cos θ, sin θ)`. Area-preserving, so `p(x) = 1/π`.
 #[derive(Debug, Clone, Copy, Default)]
-pub struct ConcentricDisk;
+pub(crate) struct ConcentricDisk;
 
 impl ApertureSampler for ConcentricDisk {
     fn name(&self) -> &'static str {

@@ -67,7 +67,7 @@ impl MotionBlurKernel {
     }
     /// The density form, if there is one (`None` for the delta).
     #[must_use]
-    pub fn as_moving(&self) -> Option<&MovingBlurKernel> {
+    pub(crate) fn as_moving(&self) -> Option<&MovingBlurKernel> {
         match self {
             MotionBlurKernel::Static => None,
             MotionBlurKernel::Moving(k) => Some(k),

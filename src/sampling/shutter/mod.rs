@@ -274,7 +274,8 @@ impl Shutter {
         self.close_s - self.open_s
     }
     /// Mid-shutter time `(open_s + close_s)/2`, seconds: the seed's `t_c` (= `iTime`).
-    pub fn center_s(&self) -> f64 {
+    #[cfg(test)]
+    pub(crate) fn center_s(&self) -> f64 {
         0.5 * (self.open_s + self.close_s)
     }
     /// The curve.
@@ -283,7 +284,8 @@ impl Shutter {
     }
     /// Times in `(open_s, close_s)` where the time density has a kink or jump, seconds.
     #[must_use]
-    pub fn breakpoints_s(&self) -> Vec<f64> {
+    #[cfg(test)]
+    pub(crate) fn breakpoints_s(&self) -> Vec<f64> {
         let d = self.duration_s();
         self.curve
             .breakpoints()
@@ -334,10 +336,10 @@ impl Shutter {
         self.duration_s().powi(2) * self.curve.unit().variance()
     }
     /// One sample time from one uniform `u64` (53 bits): value-stable for a fixed RNG stream.
-    pub fn sample_time_s<R: rand::Rng + ?Sized>(&self, rng: &mut R) -> f64 {
+    pub(crate) fn sample_time_s<R: rand::Rng + ?Sized>(&self, rng: &mut R) -> f64 {
         self.inverse_cdf(u64_to_unit_f64(rng.next_u64()))
     }
-    /// Sample `i` of the reproducible stream for `seed`: [`Shutter::sample_time_s`] with
+    /// Sample `i` of the reproducible stream for `seed`: `Shutter::sample_time_s` with
     /// `keyed_rng(seed, [STREAM_KEY, i])`, one generator per sample (so sample `i` does not depend
     /// on how many came before). `camsim sample shutter --seed` prints this stream.
     #[must_use]
@@ -442,3 +444,6 @@ mod tests {
         assert!(serde_json::from_str::<Shutter>(r#"{"open_s":1.0,"close_s":0.5}"#).is_err());
     }
 }
+
+#[cfg(test)]
+mod shutter_tests;

@@ -1,11 +1,11 @@
 //! The Mitsuba, pbrt and Cycles exporters: the camera mapping, shape transforms, the checkerboard
 //! uv transform, and the refusals. (The stored-render checks are in `mitsuba_conventions.rs`.)
 
-use camsim::export::mitsuba::{
+use crate::export::mitsuba::{
     self, Format, Value, checkerboard_to_uv, disk_to_world, rectangle_to_world, sensor_to_world,
 };
-use camsim::export::{CameraMapping, ExportError, ExportScene, cycles, pbrt};
-use camsim::optics::Framing;
+use crate::export::{CameraMapping, ExportError, ExportScene, cycles, pbrt};
+use crate::optics::Framing;
 use glam::{DMat4, DVec3, DVec4};
 use rand::{Rng, SeedableRng};
 

@@ -1,13 +1,13 @@
 //! Shutter curves: analytic consistency (generic checker), proptest over parameters (fixed
 //! RngSeed), KS goodness-of-fit per curve at α = 1e-4, and their power twins.
 
-use camsim::sampling::rng::{keyed_rng, u64_to_unit_f64};
-use camsim::sampling::shutter::{
+use crate::sampling::rng::{keyed_rng, u64_to_unit_f64};
+use crate::sampling::shutter::{
     MotionBlurKernel, RollingRowTrapezoid, RollingShutter, Shutter, ShutterCurve, Tabulated,
     Trapezoid, Triangle,
 };
-use camsim::stats::consistency::{Tolerances, check_continuous};
-use camsim::stats::ks::{KsOutcome, ks_test, ks_test_cdf, two_level};
+use crate::stats::consistency::{Tolerances, check_continuous};
+use crate::stats::ks::{KsOutcome, ks_test, ks_test_cdf, two_level};
 use proptest::prelude::*;
 use proptest::test_runner::{Config, RngSeed};
 use rand::Rng;
@@ -85,7 +85,7 @@ fn motion_blur_kernels_are_consistent_for_both_signs() {
 #[test]
 fn validation_cases_behave_as_declared() {
     // The cases `camsim validate` runs: fits must pass, twins must be rejected.
-    let cases = camsim::sampling::shutter::validation_cases();
+    let cases = crate::sampling::shutter::validation_cases();
     assert!(cases.iter().any(|c| c.expect_reject) && cases.iter().any(|c| !c.expect_reject));
     for (i, case) in cases.iter().enumerate() {
         let out = case.ks(&case.samples(1000 + i as u64, N), ALPHA).unwrap();
@@ -285,7 +285,7 @@ proptest! {
         if let Ok(s) = Shutter::new(a, b, ShutterCurve::Box) {
             prop_assert!(s.duration_s() > 0.0);
         }
-        let _ = camsim::sampling::shutter::exposure_s_from_shutter_angle(a, b);
+        let _ = crate::sampling::shutter::exposure_s_from_shutter_angle(a, b);
     }
 
     #[test]
@@ -466,7 +466,7 @@ fn two_level_every_curve_and_the_rolling_row() {
     // The KS p-values of 64 seeds × 2000 times of each correct case are U(0, 1). Every case
     // samples by inversion and KS is invariant under the monotone map, so with shared seeds all
     // cases would give the same p-values: each case gets its own seeds.
-    let cases = camsim::sampling::shutter::validation_cases();
+    let cases = crate::sampling::shutter::validation_cases();
     let fits: Vec<_> = cases.iter().filter(|c| !c.expect_reject).collect();
     assert!(fits.len() >= 6);
     for (i, case) in fits.into_iter().enumerate() {

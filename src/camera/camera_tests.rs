@@ -1,7 +1,7 @@
 //! Camera conventions and thin-lens ray geometry (deterministic, f64).
 
-use camsim::camera::{Camera, RayD};
-use camsim::scene::Scene;
+use crate::camera::{Camera, RayD};
+use crate::scene::Scene;
 use glam::{DVec2, DVec3};
 use serde_json::json;
 
@@ -226,8 +226,8 @@ fn shutter_time_comes_from_the_inverse_cdf() {
 
 #[test]
 fn f32_concentric_map_equals_the_sampling_module_map() {
-    use camsim::camera::concentric_disk_f32;
-    use camsim::sampling::aperture::{ApertureSampler, ConcentricDisk};
+    use crate::camera::concentric_disk_f32;
+    use crate::sampling::aperture::{ApertureSampler, ConcentricDisk};
     let n = 257;
     for i in 0..n {
         for j in 0..n {
