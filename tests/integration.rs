@@ -28,8 +28,6 @@ mod fuzz_parsers;
 mod geometry_props;
 #[path = "judge_resolution.rs"]
 mod judge_resolution;
-#[path = "lens_optiland.rs"]
-mod lens_optiland;
 #[path = "lens_pupil.rs"]
 mod lens_pupil;
 #[path = "lens_scene.rs"]
@@ -40,10 +38,6 @@ mod lens_thin_limit;
 mod mitsuba_conventions;
 #[path = "mitsuba_oracle.rs"]
 mod mitsuba_oracle;
-#[path = "optics_coc.rs"]
-mod optics_coc;
-#[path = "oracle_layered.rs"]
-mod oracle_layered;
 #[path = "oracle_motion_bound.rs"]
 mod oracle_motion_bound;
 #[path = "oracle_renderer.rs"]
@@ -52,8 +46,6 @@ mod oracle_renderer;
 mod oracle_replicates;
 #[path = "oracle_sequential.rs"]
 mod oracle_sequential;
-#[path = "oracle_tails.rs"]
-mod oracle_tails;
 #[path = "oracle_two_level.rs"]
 mod oracle_two_level;
 #[path = "readme_layout.rs"]

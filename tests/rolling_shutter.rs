@@ -6,7 +6,7 @@
 //! right under a top-to-bottom rolling shutter: its image is sheared by ~21 px from top to bottom).
 //! Each sampler's pass has power twins judged by the same statistic: the reversed direction and
 //! readout 5 % short (both far beyond the threshold at this spp: χ² p = 0; the family's
-//! near-threshold twin is the shutter group's rolling-readout twin in tests/shutter.rs).
+//! near-threshold twin is the shutter group's rolling-readout twin in src/sampling/shutter/shutter_tests.rs).
 
 use camsim::camera::Camera;
 use camsim::export::ExportError;

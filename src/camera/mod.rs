@@ -1,6 +1,6 @@
 //! The thin-lens camera: sensor, lens, aperture, shutter and pose, and the rays it generates.
 //!
-//! # Conventions (tested as a table in `tests/render_camera.rs`)
+//! # Conventions (tested as a table in `src/camera/camera_tests.rs`)
 //! - World: right-handed, metres. `forward = normalize(look_at − position)`,
 //!   `right = normalize(forward × up)`, `image_up = right × forward`.
 //! - Camera space ("camera_from_world"): `x` = right, `y` = image up, `z` = forward (depth).

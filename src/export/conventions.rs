@@ -79,7 +79,7 @@ pub const MITSUBA_CONVENTIONS: &[Convention] = &[
         key: "forward_motion",
         peer: "Mitsuba 3 has no animated shape transforms: object motion is not expressible",
         export: "scenes with velocity_m_per_s ≠ 0 are refused (ExportError::Unsupported)",
-        verified_by: "tests/export_mitsuba.rs refuses a moving object",
+        verified_by: "src/export/mitsuba_tests.rs refuses a moving object",
     },
 ];
 

@@ -82,7 +82,7 @@ impl Rect {
 
     /// The rectangle moved by `offset`.
     #[must_use]
-    pub fn translated(&self, offset: DVec2) -> Rect {
+    pub(crate) fn translated(&self, offset: DVec2) -> Rect {
         Rect::new(self.min + offset, self.max + offset)
     }
 

@@ -28,7 +28,7 @@ impl Framing {
 
     /// Full angle of view across a sensor extent `sensor_extent_m`, radians: `2·atan(w / 2d)`.
     #[must_use]
-    pub fn angle_of_view_rad(self, lens: &ThinLens, sensor_extent_m: f64) -> f64 {
+    pub(crate) fn angle_of_view_rad(self, lens: &ThinLens, sensor_extent_m: f64) -> f64 {
         2.0 * (0.5 * sensor_extent_m / self.sensor_distance_m(lens)).atan()
     }
 

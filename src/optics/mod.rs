@@ -21,3 +21,9 @@ pub use framing::Framing;
 pub use report::{CocReport, coc_report};
 pub use thin_lens::{ThinLens, ThinLensError};
 pub use vignetting::{Vignetting, VignettingError, VignettingSpec};
+
+#[cfg(test)]
+mod coc_tests;
+
+#[cfg(test)]
+mod optiland_tests;

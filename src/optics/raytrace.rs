@@ -68,7 +68,8 @@ pub fn measured_spread_m(
 /// through `lens_points_m`; each refracts by the thin-lens rule (towards the source's image point)
 /// and lands on the sensor at `z = −v`. Returns the landing points.
 #[must_use]
-pub fn point_source_footprint(
+#[cfg(test)]
+pub(crate) fn point_source_footprint(
     lens: &ThinLens,
     object: DVec3,
     lens_points_m: &[DVec2],

@@ -160,7 +160,7 @@ impl ThinLens {
     ///
     /// Positive behind the focal plane (`S2 > S1`), negative in front. Behind the plane the rays
     /// cross before reaching the sensor, so the blur spot is the aperture point-reflected; see
-    /// [`ThinLens::sensor_blur_offset_m`]. Confirmed by ray tracing in `tests/optics_coc.rs`.
+    /// [`ThinLens::sensor_blur_offset_m`]. Confirmed by ray tracing in `src/optics/coc_tests.rs`.
     ///
     /// `depth_m = +∞` (a ray that hits nothing) gives the limit at infinity, `A·f/(S1 − f)`
     /// (`ThinLens::coc_at_infinity_m`).

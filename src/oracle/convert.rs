@@ -258,7 +258,7 @@ fn camera_of(scene: &Scene) -> Result<LayeredCamera, NotLayered> {
 }
 
 /// The shutter's density as piecewise-linear knots (every curve camsim has is piecewise linear).
-pub fn time_density(s: &Shutter) -> Result<TimeDensity, NotLayered> {
+pub(crate) fn time_density(s: &Shutter) -> Result<TimeDensity, NotLayered> {
     let (a, d) = (s.open_s(), s.duration_s());
     let unit: Vec<(f64, f64)> = match s.curve() {
         ShutterCurve::Box => vec![(0.0, 1.0), (1.0, 1.0)],

@@ -13,7 +13,7 @@
 //! variance `Σ p_k (c_k − μ)²`, both exact from the `p_k` (`papers/layered-oracle.md` §3).
 //!
 //! A pixel whose footprint reaches one outcome only (no edge within the pixel × aperture ×
-//! exposure, [`LayeredScene::pixel_footprint`]) is that outcome with probability 1: no quadrature.
+//! exposure, `LayeredScene::pixel_footprint`) is that outcome with probability 1: no quadrature.
 //! Within the quadrature, a film or time piece that `LayeredScene::single_outcome` proves
 //! constant is added exactly. [`Shortcuts::Off`] turns both off (every outcome carried, every
 //! piece integrated): the reference the shortcuts are tested against (`papers/layered-oracle.md` §7).
@@ -31,7 +31,7 @@ use rayon::prelude::*;
 
 /// Absolute floor of every outcome probability's accuracy target: `p_k` is integrated to
 /// `tolerance·max(p_k, PROBABILITY_FLOOR)` (an estimate, see [`ExpectedImage::probability_errors`]).
-pub const PROBABILITY_FLOOR: f64 = 1e-3;
+pub(crate) const PROBABILITY_FLOOR: f64 = 1e-3;
 
 /// Geometric widening of rays used to find the outcomes a renderer with f32 ray generation can
 /// reach (radians); see `oracle::judge::RayPrecision`.
@@ -121,7 +121,7 @@ impl ExpectedImage {
     /// Error estimate of `mean[i][c]`: `Σ_k ε_k·|c_k − μ|` (the probabilities sum to 1, so their
     /// errors cancel on a constant).
     #[must_use]
-    pub fn mean_error_estimate(&self, i: usize, c: usize) -> f64 {
+    pub(crate) fn mean_error_estimate(&self, i: usize, c: usize) -> f64 {
         let law = self.pixel_law(i);
         let mu = self.mean[i][c];
         law.ids

@@ -2,7 +2,7 @@
 //! `docs/oracle.md` "How the verdict is reached").
 //!
 //! One sample of a pixel returns one of finitely many radiances; the oracle gives each one's
-//! probability, so one channel of an N-spp mean has a known law ([`FiniteLaw`]). The verdict has
+//! probability, so one channel of an N-spp mean has a known law (`FiniteLaw`). The verdict has
 //! two parts, each at level `α/2` (so the false-alarm rate is at most `α` by the union bound):
 //!
 //! 1. **Every pixel** (max test). Per entry (pixel × channel) the two-sided p-value

@@ -19,7 +19,7 @@
 //!   constant `BERRY_ESSEEN_C`). The non-strict event is bounded, which also covers the strict
 //!   one, so the lattice needs no correction.
 //!
-//! Comparisons of `S` with a threshold treat values within [`LATTICE_FUZZ`] (relative to
+//! Comparisons of `S` with a threshold treat values within `LATTICE_FUZZ` (relative to
 //! `N·max|v|`) as equal, so that a threshold computed in floating point on a lattice point is
 //! not mistaken for a point just beside it.
 
@@ -29,7 +29,7 @@ use super::binomial_tail::BinomialTails;
 pub(crate) const EXACT_BUDGET: f64 = 2e4;
 
 /// Relative fuzz of threshold comparisons on the lattice of sums.
-pub const LATTICE_FUZZ: f64 = 1e-11;
+pub(crate) const LATTICE_FUZZ: f64 = 1e-11;
 
 /// Why a finite law could not be built.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -50,7 +50,7 @@ pub enum LawError {
 /// A law on finitely many real values: distinct values in increasing order, each with a positive
 /// probability, the probabilities summing to 1.
 #[derive(Debug, Clone, PartialEq)]
-pub struct FiniteLaw {
+pub(crate) struct FiniteLaw {
     values: Vec<f64>,
     probs: Vec<f64>,
 }
@@ -95,7 +95,8 @@ impl FiniteLaw {
 
     /// Their probabilities.
     #[must_use]
-    pub fn probs(&self) -> &[f64] {
+    #[cfg(test)]
+    pub(crate) fn probs(&self) -> &[f64] {
         &self.probs
     }
 
@@ -117,16 +118,6 @@ impl FiniteLaw {
             .iter()
             .zip(&self.probs)
             .map(|(v, p)| p * (v - m) * (v - m))
-            .sum()
-    }
-
-    /// `E|X|`.
-    #[must_use]
-    pub fn mean_abs(&self) -> f64 {
-        self.values
-            .iter()
-            .zip(&self.probs)
-            .map(|(v, p)| v.abs() * p)
             .sum()
     }
 
@@ -195,7 +186,7 @@ impl FiniteLaw {
     /// `P(S ≥ s)` (or `P(S > s)` when `strict`) for `S` the sum of `n` independent draws: exact,
     /// or a proven upper bound where the exact recursion is too expensive ([`Tail::method`]).
     #[must_use]
-    pub fn sum_upper_tail(&self, n: u32, s: f64, strict: bool) -> Tail {
+    pub(crate) fn sum_upper_tail(&self, n: u32, s: f64, strict: bool) -> Tail {
         let scale = f64::from(n.max(1)) * self.values.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
         let fuzz = LATTICE_FUZZ * scale.max(f64::MIN_POSITIVE);
         upper_tail(&self.values, &self.probs, n, s, strict, fuzz)
@@ -203,7 +194,7 @@ impl FiniteLaw {
 
     /// `P(S ≤ s)` (or `P(S < s)` when `strict`), exact or a proven upper bound.
     #[must_use]
-    pub fn sum_lower_tail(&self, n: u32, s: f64, strict: bool) -> Tail {
+    pub(crate) fn sum_lower_tail(&self, n: u32, s: f64, strict: bool) -> Tail {
         self.negated().sum_upper_tail(n, -s, strict)
     }
 }
@@ -374,7 +365,7 @@ pub(crate) const BERRY_ESSEEN_C: f64 = 0.4748;
 
 /// Rounding margin (relative, absolute) added to the exact tails: their regularised incomplete
 /// beta functions and sums of binomial terms are accurate to about 1e-16 absolute, measured up to
-/// 1e-16 below an independent exact computation (`tests/oracle_tails.rs`).
+/// 1e-16 below an independent exact computation (`src/oracle/tails_tests.rs`).
 pub(crate) const EXACT_ROUNDING: (f64, f64) = (1e-12, 1e-15);
 
 /// Relative margin added to every bound for floating-point rounding in its evaluation (the terms
@@ -659,10 +650,11 @@ fn saddlepoint(values: &[f64], probs: &[f64], xbar: f64) -> f64 {
 
 /// The Lugannani–Rice approximation of `P(S ≥ s)` (Lugannani & Rice 1980; Daniels 1987 eq. 4.5).
 /// **Not used by the judge**: it ignores the lattice and was measured 5–12 % *below* the exact
-/// tail (`tests/oracle_tails.rs`, whose power twin it is). Kept so that the property test shows
+/// tail (`src/oracle/tails_tests.rs`, whose power twin it is). Kept so that the property test shows
 /// it catches such an approximation.
 #[must_use]
-pub fn lugannani_rice_upper(law: &FiniteLaw, n: u32, s: f64) -> f64 {
+#[cfg(test)]
+pub(crate) fn lugannani_rice_upper(law: &FiniteLaw, n: u32, s: f64) -> f64 {
     use statrs::distribution::{ContinuousCDF, Normal};
     let (values, probs) = (law.values(), law.probs());
     let nf = f64::from(n);
@@ -845,7 +837,7 @@ mod tests {
     #[test]
     fn bounds_lie_above_the_exact_recursion_and_within_a_small_factor() {
         // The bound path at N = 400 against the exact recursion, forced past its budget; both
-        // tails (tests/oracle_tails.rs checks ≥ 30 laws up to N = 65536).
+        // tails (src/oracle/tails_tests.rs checks ≥ 30 laws up to N = 65536).
         let law = FiniteLaw::new([(0.05, 0.6), (0.3, 0.25), (0.8, 0.1), (1.0, 0.05)]).unwrap();
         let n = 400;
         let mu = law.mean();

@@ -13,7 +13,7 @@
 //! - [`rounding`]: bounds on a renderer's accumulation error, one model per summation algorithm.
 //! - [`law`]: the exact law of an N-sample mean of a finitely-valued sample.
 //! - [`judge`](mod@judge): the calibrated verdict on an image ([`check_image`]).
-//! - [`montecarlo`]: a brute-force tracer of the same model, for cross-checks and power tests.
+//! - `montecarlo` (test-only): a brute-force tracer of the same model, for cross-checks and power tests.
 //! - [`mod@judge`]: an image against exact expectations; [`pair`]: two renders against each other;
 //!   [`replicates`]: K independent renders with any unbiased sampler (QMC included).
 
@@ -29,7 +29,8 @@ pub mod judge;
 pub mod law;
 pub mod layered;
 pub(crate) mod lens_cells;
-pub mod montecarlo;
+#[cfg(test)]
+pub(crate) mod montecarlo;
 pub(crate) mod motion_cells;
 pub(crate) mod noise_scale;
 pub mod pair;
@@ -60,3 +61,9 @@ pub use replicates::{
     Direction, MIN_DIRECTION_SPP, ReplicateError, ReplicateVerdict, camera_directions,
     check_replicates,
 };
+
+#[cfg(test)]
+mod layered_tests;
+
+#[cfg(test)]
+mod tails_tests;

@@ -31,7 +31,7 @@ fn unit<R: Rng + ?Sized>(rng: &mut R) -> f64 {
 
 /// Render `spp` samples per pixel with seed `seed`. `lens_scale_per_depth(z)` multiplies the lens
 /// offset of rays tested against depth `z` (1 for a correct thin lens).
-pub fn render_layered(
+pub(crate) fn render_layered(
     scene: &LayeredScene,
     spp: u32,
     seed: u64,

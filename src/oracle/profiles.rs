@@ -7,8 +7,11 @@
 //! point-reflected for `z < S1` (`k > 0`) and upright for `z > S1`; on the unflipped sensor it is the
 //! other way round, as [`crate::optics::ThinLens::sensor_blur_offset_m`] says.
 
-use super::layered::{LayeredCamera, TimeDensity};
+use super::layered::LayeredCamera;
+#[cfg(test)]
+use super::layered::TimeDensity;
 use crate::geometry::Rect;
+#[cfg(test)]
 use crate::stats::quadrature::{Tolerance, integrate};
 use glam::{DVec2, DVec3};
 
@@ -51,7 +54,8 @@ pub fn psf_image(camera: &LayeredCamera, point_cam_m: DVec3) -> Vec<f64> {
 /// Fraction of the aperture whose rays, through film point `film_m` (virtual-image metres), hit the
 /// half-plane `X < edge_x_m` at depth `depth_m`: the defocused edge profile (any aperture).
 #[must_use]
-pub fn defocused_edge_fraction(
+#[cfg(test)]
+pub(crate) fn defocused_edge_fraction(
     camera: &LayeredCamera,
     depth_m: f64,
     edge_x_m: f64,
@@ -79,7 +83,8 @@ pub fn defocused_edge_fraction(
 /// exactly, from the piecewise-linear shutter density (the shutter curve's induced motion-blur
 /// kernel).
 #[must_use]
-pub fn motion_edge_fraction(
+#[cfg(test)]
+pub(crate) fn motion_edge_fraction(
     time: &TimeDensity,
     scene_x_m: f64,
     edge_x_m: f64,
@@ -95,6 +100,7 @@ pub fn motion_edge_fraction(
 
 /// Exact CDF of the piecewise-linear density at `t_s` ([`TimeDensity::cdf`]).
 #[must_use]
+#[cfg(test)]
 pub(crate) fn time_cdf(time: &TimeDensity, t_s: f64) -> f64 {
     time.cdf(t_s)
 }
@@ -103,7 +109,8 @@ pub(crate) fn time_cdf(time: &TimeDensity, t_s: f64) -> f64 {
 /// `X < edge_x_m + v·t` at `depth_m`, integrated over the shutter density by adaptive
 /// Gauss–Kronrod to `tolerance`.
 #[must_use]
-pub fn defocused_motion_edge_fraction(
+#[cfg(test)]
+pub(crate) fn defocused_motion_edge_fraction(
     camera: &LayeredCamera,
     time: &TimeDensity,
     depth_m: f64,

@@ -1,5 +1,5 @@
 //! The binary prints the library's pinned sample streams: the values are pinned in the library's
-//! tests (`tests/aperture_values.rs`, `tests/shutter.rs`); these check that `camsim sample` prints
+//! tests (`tests/aperture_values.rs`, `src/sampling/shutter/shutter_tests.rs`); these check that `camsim sample` prints
 //! exactly those values, so a change in either place is caught.
 
 use std::process::Command;

@@ -41,12 +41,12 @@ pub(crate) fn front_stop_coc_mm(lens: &LensSystem, focus_m: f64, depth_m: f64) -
 }
 
 /// f-numbers of the thin-limit study.
-pub const F_NUMBERS: [f64; 3] = [8.0, 16.0, 32.0];
+pub(crate) const F_NUMBERS: [f64; 3] = [8.0, 16.0, 32.0];
 /// Focus distance and on-axis point depth of the thin-limit study, m.
 pub(crate) const FOCUS_AND_DEPTH_M: (f64, f64) = (2.0, 4.0);
 
 /// The singlet's real CoC against the thin-lens CoC of focal length `thin_focal_mm` at each of
-/// [`F_NUMBERS`] (stop `f/N` wide, f the singlet's EFL).
+/// `F_NUMBERS` (stop `f/N` wide, f the singlet's EFL).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ThinLimit {
     /// `(real − thin)/thin` per f-number.

@@ -8,7 +8,7 @@ use glam::DVec3;
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct LensRay {
     /// A point on the ray, lens-space millimetres.
-    pub origin_mm: DVec3,
+    pub(crate) origin_mm: DVec3,
     /// Unit direction.
     pub direction: DVec3,
 }
@@ -113,7 +113,7 @@ impl LensSystem {
 
     /// Traces a ray from object space through every interface; the result starts on the rear
     /// vertex's surface, in image space (air).
-    pub fn trace_to_image(&self, ray: LensRay) -> Result<LensRay, Blocked> {
+    pub(crate) fn trace_to_image(&self, ray: LensRay) -> Result<LensRay, Blocked> {
         (0..self.interfaces.len()).try_fold(ray, |r, i| {
             self.cross(i, &r, self.eta_before(i), self.interfaces[i].eta_after())
         })
@@ -130,7 +130,7 @@ impl LensSystem {
 
 /// Where `ray` meets the plane `z = z_mm`, or `None` if parallel to it.
 #[must_use]
-pub fn at_plane(ray: &LensRay, z_mm: f64) -> Option<DVec3> {
+pub(crate) fn at_plane(ray: &LensRay, z_mm: f64) -> Option<DVec3> {
     (ray.direction.z != 0.0).then(|| {
         let s = (z_mm - ray.origin_mm.z) / ray.direction.z;
         ray.origin_mm + s * ray.direction

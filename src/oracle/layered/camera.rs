@@ -99,7 +99,7 @@ impl LayeredCamera {
 
     /// Tight axis-aligned bounds of the lens-plane aperture, metres.
     #[must_use]
-    pub fn aperture_bounds_m(&self) -> Rect {
+    pub(crate) fn aperture_bounds_m(&self) -> Rect {
         let b = self.aperture.bounds();
         Rect::new(
             b.min * self.aperture_radius_m,
@@ -121,6 +121,7 @@ impl LayeredCamera {
 
     /// Whether the lens-plane point `p` (metres) lies in the closed aperture.
     #[must_use]
+    #[cfg(test)]
     pub(crate) fn aperture_contains_m(&self, p: DVec2) -> bool {
         self.aperture.contains(p / self.aperture_radius_m)
     }

@@ -34,7 +34,13 @@ impl LayeredScene {
     /// each layer's depth (nothing is integrated). `dilation_rad` widens every ray by that angle
     /// (`reach_dilated`, `edge_sensitivity_per_rad`): the renderer's geometric precision.
     #[must_use]
-    pub fn pixel_footprint(&self, x: u32, y: u32, o: &Outcomes, dilation_rad: f64) -> Footprint {
+    pub(crate) fn pixel_footprint(
+        &self,
+        x: u32,
+        y: u32,
+        o: &Outcomes,
+        dilation_rad: f64,
+    ) -> Footprint {
         let (x0, y0) = (f64::from(x), f64::from(y));
         let (t0, t1) = self.row_exposure_s(y);
         let reach = FilmBox::new(self, [x0, x0 + 1.0], [y0, y0 + 1.0], [t0, t1]);
@@ -212,7 +218,7 @@ impl Expand for Rect {
     }
 }
 
-/// What one pixel's samples can return ([`LayeredScene::pixel_footprint`]).
+/// What one pixel's samples can return (`LayeredScene::pixel_footprint`).
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct Footprint {
     /// Outcome ids with positive probability possible (sorted).

@@ -50,7 +50,7 @@ pub struct Layer {
     /// In-plane velocity, camera `(x, y)`, metres per second.
     pub velocity_m_per_s: DVec2,
     /// Index of the scene object it came from (for messages).
-    pub object_index: usize,
+    pub(crate) object_index: usize,
 }
 
 impl Layer {

@@ -9,7 +9,8 @@ impl LayeredScene {
     /// Aperture-averaged radiance `E_L[L]`, RGB, at film position `(px, py)` pixels and time `t_s`:
     /// the exact outcome areas weighted by their colours.
     #[must_use]
-    pub fn lens_mean(&self, px: f64, py: f64, t_s: f64) -> [f64; 3] {
+    #[cfg(test)]
+    pub(crate) fn lens_mean(&self, px: f64, py: f64, t_s: f64) -> [f64; 3] {
         let o = self.outcomes();
         let local: Vec<u32> = (0..o.colours.len() as u32).collect();
         let mut areas = vec![0.0; o.colours.len()];

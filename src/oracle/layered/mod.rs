@@ -49,7 +49,7 @@ pub(crate) const IN_FOCUS_K: f64 = 1e-13;
 impl LayeredScene {
     /// Largest radiance anywhere in the scene (≥ a tiny floor, so it can normalise).
     #[must_use]
-    pub fn max_radiance(&self) -> f64 {
+    pub(crate) fn max_radiance(&self) -> f64 {
         self.layers
             .iter()
             .map(|l| l.emission.max_radiance())

@@ -1,6 +1,6 @@
 //! The shutter cases of the validation suite: goodness-of-fit cases (sampler = target) and power
 //! twins (a known-wrong sampler tested against the target; the test must reject). Shared by
-//! `tests/shutter.rs` and `camsim validate`, so both run the same harness on the same cases.
+//! `src/sampling/shutter/shutter_tests.rs` and `camsim validate`, so both run the same harness on the same cases.
 //!
 //! The rolling-shutter cases sample with [`RollingShutter::row_shutter`] and test against
 //! [`RollingRowTrapezoid`], a closed form written from the documented conventions only.
@@ -246,7 +246,7 @@ pub const NEAR_ROLLING_READOUT_ERROR: f64 = 0.03;
 /// One power twin per shutter curve (box, triangle, trapezoid, tabulated, rolling row) whose error
 /// sits near the KS test's detection threshold at the suite's sample size (`validate`: 100 000
 /// times): the maximal cdf error is about 0.009–0.013, against a critical D of about 0.0085 at
-/// α₁ ≈ 1e-6. Measured power and the half-strength bracket: `tests/shutter.rs` and
+/// α₁ ≈ 1e-6. Measured power and the half-strength bracket: `src/sampling/shutter/shutter_tests.rs` and
 /// `papers/shutter-curves.md`.
 #[must_use]
 pub(crate) fn near_threshold_twins() -> Vec<ShutterCase> {

@@ -5,8 +5,8 @@
 //! sensor, and measure the spread. The crate's `signed_coc_m` must match to 1e-9 relative; the
 //! seed's formula must not (where the two differ).
 
-use camsim::optics::raytrace::{measured_spread_m, point_source_footprint};
-use camsim::optics::{Framing, ThinLens};
+use crate::optics::raytrace::{measured_spread_m, point_source_footprint};
+use crate::optics::{Framing, ThinLens};
 use glam::{DVec2, DVec3};
 use rand::{RngExt, SeedableRng};
 use rand_pcg::Pcg64Mcg;

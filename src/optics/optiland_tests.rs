@@ -2,7 +2,7 @@
 //! (`validation/lenses/optiland.json`, written by `validation/lenses/compare_optiland.py`;
 //! agreement table: `validation/lenses/results.md`).
 
-use camsim::optics::lens_system::{LensRay, LensSystem, at_plane};
+use crate::optics::lens_system::{LensRay, LensSystem, at_plane};
 use glam::DVec3;
 use serde_json::Value;
 use std::path::Path;

@@ -11,7 +11,7 @@
 //!
 //! Power twin: the Lugannani–Rice saddlepoint the judge used before fails the same check.
 
-use camsim::oracle::law::{FiniteLaw, LATTICE_FUZZ, TailMethod, lugannani_rice_upper};
+use crate::oracle::law::{FiniteLaw, LATTICE_FUZZ, TailMethod, lugannani_rice_upper};
 use std::f64::consts::PI;
 
 /// Rounding allowed between two exact computations (relative).

@@ -1,19 +1,19 @@
 //! The layered-scene oracle: self-consistency, agreement with an independent Monte Carlo tracer,
 //! the power of check-image against deliberately broken lenses and shutters, and precision.
 
-use camsim::geometry::Rect;
-use camsim::oracle::convert::time_density;
-use camsim::oracle::judge::{SampleType, check_image};
-use camsim::oracle::montecarlo::render_layered;
-use camsim::oracle::profiles::{
+use crate::geometry::Rect;
+use crate::oracle::convert::time_density;
+use crate::oracle::judge::{SampleType, check_image};
+use crate::oracle::montecarlo::render_layered;
+use crate::oracle::profiles::{
     defocused_edge_fraction, defocused_motion_edge_fraction, motion_edge_fraction, psf_image,
 };
-use camsim::oracle::{
+use crate::oracle::{
     ExpectedImage, LayerEmission, LayeredScene, integrate_image, layered_from_scene,
 };
-use camsim::sampling::aperture::{Aperture, ApertureSpec, ShapeSpec};
-use camsim::sampling::shutter::{Shutter, ShutterCurve, Trapezoid};
-use camsim::scene::Scene;
+use crate::sampling::aperture::{Aperture, ApertureSpec, ShapeSpec};
+use crate::sampling::shutter::{Shutter, ShutterCurve, Trapezoid};
+use crate::scene::Scene;
 use glam::{DVec2, DVec3};
 
 const ALPHA: f64 = 1e-4;
@@ -431,7 +431,7 @@ fn power_check_image_rejects_the_seed_coc_variant() {
 fn power_check_image_rejects_the_focal_sphere_in_a_wide_angle_scene() {
     let s = load("oracle_wide");
     let mut sphere = s.clone();
-    sphere.camera.focus_surface = camsim::optics::FocusSurface::Sphere;
+    sphere.camera.focus_surface = crate::optics::FocusSurface::Sphere;
     let (frac, passed, p) = judge_mc(&s, &sphere, 256, 11);
     assert!(!passed, "worst pixel p {frac}, global p = {p}");
 }
@@ -507,7 +507,7 @@ fn oracle_error_estimates_hold_per_component_against_a_100x_tighter_evaluation()
         for k in 0..a.ids.len() {
             let d = (a.probabilities[k] - b.probabilities[k]).abs();
             // Each probability to its own relative target with the documented absolute floor.
-            let target = tol * a.probabilities[k].max(camsim::oracle::image::PROBABILITY_FLOOR);
+            let target = tol * a.probabilities[k].max(crate::oracle::image::PROBABILITY_FLOOR);
             assert!(
                 d <= a.errors[k] + b.errors[k],
                 "pixel {i} outcome {k}: {d:e} > estimate {:e}",
