@@ -117,100 +117,12 @@ pub fn run(args: &GrainArgs) -> Result<i32, CliError> {
         .collect::<Result<_, _>>()
         .map_err(|e| CliError::BadInput(format!("IN: {e}")))?;
     let (w, h) = (img.width as u32, img.height as u32);
-    let mut text = BTreeMap::new();
-    let (out_w, out_h, out_planes) = match args.model {
-        GrainModelArg::Seed => {
-            let i = check_range("--intensity", f64::from(args.intensity), 0.0, 1.0)? as f32;
-            let g = SeedGrain::new(i)
-                .map_err(|e| CliError::BadInput(format!("--intensity: {e}")))?
-                .with_seed(args.seed);
-            let rgb: Vec<[f32; 3]> = (0..planes[0].len())
-                .map(|k| [planes[0][k], planes[1][k], planes[2][k]])
-                .collect();
-            let out = g.apply_image(&rgb, w, h, args.frame);
-            text.insert(
-                "camsim/grain".into(),
-                format!(
-                    "seed model, intensity {i}, frame {}, seed {}",
-                    args.frame, args.seed
-                ),
-            );
-            (
-                w,
-                h,
-                (0..3)
-                    .map(|c| out.iter().map(|p| p[c]).collect())
-                    .collect::<Vec<Vec<f32>>>(),
-            )
-        }
-        GrainModelArg::Boolean => {
-            let law = if args.radius_std_px > 0.0 {
-                RadiusLaw::LogNormal {
-                    mean_px: args.radius_px,
-                    std_px: args.radius_std_px,
-                }
-            } else {
-                RadiusLaw::Constant {
-                    radius_px: args.radius_px,
-                }
-            };
-            if args.radius_std_px.is_nan()
-                || args.radius_std_px < 0.0
-                || args.radius_std_px.is_infinite()
-            {
-                return Err(CliError::BadInput(format!(
-                    "--radius-std-px must be a finite number ≥ 0, got {}",
-                    args.radius_std_px
-                )));
-            }
-            let g = BooleanGrain::new(law, args.sigma_px, args.samples, args.zoom, args.seed)
-                .map_err(|e| {
-                    CliError::BadInput(format!(
-                        "--radius-px/--radius-std-px/--sigma-px/--samples/--zoom: {e}"
-                    ))
-                })?;
-            let clipped = planes
-                .iter()
-                .flatten()
-                .filter(|v| !(**v >= 0.0 && **v <= 1.0))
-                .count();
-            if clipped > 0 {
-                eprintln!(
-                    "camsim: warning: {clipped} input pixel values (of {} pixels × {} channels) were \
-                     outside [0, 1] and were clamped: the Boolean model takes grey levels in [0, 1]",
-                    w * h,
-                    planes.len()
-                );
-            }
-            let (ow, oh) = g.output_size(w, h);
-            eprintln!(
-                "camsim: grain: Boolean model, {} channels of {ow}x{oh} px at {} samples a pixel",
-                planes.len(),
-                args.samples
-            );
-            let bar = RowBar::new(u64::from(oh) * planes.len() as u64);
-            let out: Vec<Vec<f32>> = planes
-                .iter()
-                .enumerate()
-                .map(|(c, p)| {
-                    let grey: Vec<f32> = p
-                        .iter()
-                        .map(|v| if v.is_nan() { 0.0 } else { v.clamp(0.0, 1.0) })
-                        .collect();
-                    g.render_channel_with(&grey, w, h, c as u32, &|| bar.row_done())
-                })
-                .collect();
-            bar.finish();
-            text.insert(
-                "camsim/grain".into(),
-                format!(
-                    "Boolean model (Newson et al. 2017): radius {:?}, sigma {} output px, {} samples, zoom {}, seed {}",
-                    law, args.sigma_px, args.samples, args.zoom, args.seed
-                ),
-            );
-            (ow, oh, out)
-        }
+    let grained = match args.model {
+        GrainModelArg::Seed => seed_model(args, &planes, w, h)?,
+        GrainModelArg::Boolean => boolean_model(args, &planes, w, h)?,
     };
+    let (out_w, out_h, out_planes) = (grained.width, grained.height, grained.planes);
+    let text = BTreeMap::from([("camsim/grain".to_owned(), grained.note)]);
     let mut channels: Vec<(&str, Vec<f32>)> = Vec::new();
     let names = ["R", "G", "B"];
     if (out_w, out_h) == (w, h) {
@@ -232,4 +144,108 @@ pub fn run(args: &GrainArgs) -> Result<i32, CliError> {
         .map_err(|e| CliError::Runtime(e.to_string()))?;
     println!("wrote {} ({out_w}x{out_h} px)", args.out.display());
     Ok(EXIT_OK)
+}
+
+/// The grained R, G, B planes, their size (px) and the header's description of the model.
+struct Grained {
+    width: u32,
+    height: u32,
+    planes: Vec<Vec<f32>>,
+    note: String,
+}
+
+fn seed_model(args: &GrainArgs, planes: &[Vec<f32>], w: u32, h: u32) -> Result<Grained, CliError> {
+    let i = check_range("--intensity", f64::from(args.intensity), 0.0, 1.0)? as f32;
+    let g = SeedGrain::new(i)
+        .map_err(|e| CliError::BadInput(format!("--intensity: {e}")))?
+        .with_seed(args.seed);
+    let rgb: Vec<[f32; 3]> = (0..planes[0].len())
+        .map(|k| [planes[0][k], planes[1][k], planes[2][k]])
+        .collect();
+    let out = g.apply_image(&rgb, w, h, args.frame);
+    Ok(Grained {
+        width: w,
+        height: h,
+        planes: (0..3).map(|c| out.iter().map(|p| p[c]).collect()).collect(),
+        note: format!(
+            "seed model, intensity {i}, frame {}, seed {}",
+            args.frame, args.seed
+        ),
+    })
+}
+
+fn boolean_model(
+    args: &GrainArgs,
+    planes: &[Vec<f32>],
+    w: u32,
+    h: u32,
+) -> Result<Grained, CliError> {
+    if args.radius_std_px.is_nan() || args.radius_std_px < 0.0 || args.radius_std_px.is_infinite() {
+        return Err(CliError::BadInput(format!(
+            "--radius-std-px must be a finite number ≥ 0, got {}",
+            args.radius_std_px
+        )));
+    }
+    let law = if args.radius_std_px > 0.0 {
+        RadiusLaw::LogNormal {
+            mean_px: args.radius_px,
+            std_px: args.radius_std_px,
+        }
+    } else {
+        RadiusLaw::Constant {
+            radius_px: args.radius_px,
+        }
+    };
+    let g =
+        BooleanGrain::new(law, args.sigma_px, args.samples, args.zoom, args.seed).map_err(|e| {
+            CliError::BadInput(format!(
+                "--radius-px/--radius-std-px/--sigma-px/--samples/--zoom: {e}"
+            ))
+        })?;
+    warn_clamped(planes, w, h);
+    let (ow, oh) = g.output_size(w, h);
+    eprintln!(
+        "camsim: grain: Boolean model, {} channels of {ow}x{oh} px at {} samples a pixel",
+        planes.len(),
+        args.samples
+    );
+    let bar = RowBar::new(u64::from(oh) * planes.len() as u64);
+    let out = planes
+        .iter()
+        .enumerate()
+        .map(|(c, p)| {
+            let grey: Vec<f32> = p
+                .iter()
+                .map(|v| if v.is_nan() { 0.0 } else { v.clamp(0.0, 1.0) })
+                .collect();
+            g.render_channel_with(&grey, w, h, c as u32, &|| bar.row_done())
+        })
+        .collect();
+    bar.finish();
+    Ok(Grained {
+        width: ow,
+        height: oh,
+        planes: out,
+        note: format!(
+            "Boolean model (Newson et al. 2017): radius {:?}, sigma {} output px, {} samples, zoom {}, seed {}",
+            law, args.sigma_px, args.samples, args.zoom, args.seed
+        ),
+    })
+}
+
+/// The Boolean model takes grey levels in [0, 1]; say how many values it clamps.
+fn warn_clamped(planes: &[Vec<f32>], w: u32, h: u32) {
+    let clipped = planes
+        .iter()
+        .flatten()
+        .filter(|v| !(**v >= 0.0 && **v <= 1.0))
+        .count();
+    if clipped > 0 {
+        eprintln!(
+            "camsim: warning: {clipped} input pixel values (of {} pixels × {} channels) were \
+             outside [0, 1] and were clamped: the Boolean model takes grey levels in [0, 1]",
+            w * h,
+            planes.len()
+        );
+    }
 }

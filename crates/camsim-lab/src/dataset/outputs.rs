@@ -22,7 +22,7 @@ use super::spec::OutputsSpec;
 use camsim::io::{
     CHANNEL_CONVENTIONS, ExrHeader, write_atomic, write_exr, write_exr_channels, write_png_preview,
 };
-use camsim::oracle::integrate_image;
+use camsim::oracle::{LayeredScene, integrate_image};
 use camsim::render::{Image, RenderOptions, render};
 use camsim::scene::{ObjectShapeSpec, ObjectSpec, SamplerKind, SceneFile, SdfSpec};
 use std::collections::BTreeMap;
@@ -170,16 +170,7 @@ pub fn write_item(
         after_file(written.len())
     };
 
-    let scene_text = format!("{}\n", plan.scene_file.to_json_string());
-    let scene_path = dir.join("scene.json");
-    write_atomic(&scene_path, |w| {
-        w.write_all(scene_text.as_bytes())
-            .map_err(|source| camsim::io::IoError::Io {
-                path: scene_path.display().to_string(),
-                source,
-            })
-    })
-    .map_err(io("scene.json"))?;
+    write_scene_json(&dir.join("scene.json"), plan).map_err(io("scene.json"))?;
     done(
         Written {
             name: "scene.json",
@@ -238,56 +229,14 @@ pub fn write_item(
     }
 
     if let Some(layered) = &plan.layered {
-        let e = integrate_image(layered, outputs.oracle_tolerance);
-        let spp = f64::from(plan.scene.render.spp);
-        let plane = |f: &dyn Fn(usize) -> f64| -> Vec<f32> {
-            (0..e.mean.len()).map(|i| f(i) as f32).collect()
-        };
-        let mut chans: Vec<(&str, Vec<f32>)> = Vec::new();
-        for (c, name) in ["R", "G", "B"].into_iter().enumerate() {
-            chans.push((name, plane(&|i| e.mean[i][c])));
-        }
-        let mean_variance_known = mean_variance_is_var1spp_over_spp(plan.scene.render.sampler);
-        if mean_variance_known {
-            for (c, name) in ["R.var", "G.var", "B.var"].into_iter().enumerate() {
-                chans.push((name, plane(&|i| e.variance_1spp[i][c] / spp)));
-            }
-        }
-        for (c, name) in ["R.var1spp", "G.var1spp", "B.var1spp"]
-            .into_iter()
-            .enumerate()
-        {
-            chans.push((name, plane(&|i| e.variance_1spp[i][c])));
-        }
-        let mut text = conventions_text(&ORACLE_CONVENTIONS);
-        text.insert(
-            "camsim/oracle_tolerance".into(),
-            format!("{:e}", e.tolerance),
-        );
-        text.insert(
-            "camsim/oracle_unconverged_px".into(),
-            e.unconverged_pixels.to_string(),
-        );
-        text.insert("camsim/spp".into(), plan.scene.render.spp.to_string());
-        let header = ExrHeader {
-            software: Some(software()),
-            text,
-            ..ExrHeader::default()
-        };
-        let path = dir.join("oracle.exr");
-        write_exr_channels(&path, e.width as usize, e.height as usize, chans, &header)
-            .map_err(io("oracle.exr"))?;
-        done(
-            Written {
-                name: "oracle.exr",
-                kind: "oracle",
-                channels: sorted_names(&ORACLE_CONVENTIONS)
-                    .into_iter()
-                    .filter(|c| mean_variance_known || !c.ends_with(".var"))
-                    .collect(),
-            },
-            &mut written,
-        )?;
+        let w = write_oracle(
+            &dir.join("oracle.exr"),
+            plan,
+            layered,
+            outputs.oracle_tolerance,
+        )
+        .map_err(io("oracle.exr"))?;
+        done(w, &mut written)?;
     }
 
     if outputs.preview
@@ -304,6 +253,71 @@ pub fn write_item(
         )?;
     }
     Ok(written)
+}
+
+fn write_scene_json(path: &Path, plan: &ItemPlan) -> Result<(), camsim::io::IoError> {
+    let text = format!("{}\n", plan.scene_file.to_json_string());
+    write_atomic(path, |w| {
+        w.write_all(text.as_bytes())
+            .map_err(|source| camsim::io::IoError::Io {
+                path: path.display().to_string(),
+                source,
+            })
+    })
+}
+
+/// The item's exact expected image: mean, the mean's variance where it is `var1spp / spp`
+/// (see [`mean_variance_is_var1spp_over_spp`]), and the one-sample variance.
+fn write_oracle(
+    path: &Path,
+    plan: &ItemPlan,
+    layered: &LayeredScene,
+    tolerance: f64,
+) -> Result<Written, camsim::io::IoError> {
+    let e = integrate_image(layered, tolerance);
+    let spp = f64::from(plan.scene.render.spp);
+    let plane =
+        |f: &dyn Fn(usize) -> f64| -> Vec<f32> { (0..e.mean.len()).map(|i| f(i) as f32).collect() };
+    let mut chans: Vec<(&str, Vec<f32>)> = Vec::new();
+    for (c, name) in ["R", "G", "B"].into_iter().enumerate() {
+        chans.push((name, plane(&|i| e.mean[i][c])));
+    }
+    let mean_variance_known = mean_variance_is_var1spp_over_spp(plan.scene.render.sampler);
+    if mean_variance_known {
+        for (c, name) in ["R.var", "G.var", "B.var"].into_iter().enumerate() {
+            chans.push((name, plane(&|i| e.variance_1spp[i][c] / spp)));
+        }
+    }
+    for (c, name) in ["R.var1spp", "G.var1spp", "B.var1spp"]
+        .into_iter()
+        .enumerate()
+    {
+        chans.push((name, plane(&|i| e.variance_1spp[i][c])));
+    }
+    let mut text = conventions_text(&ORACLE_CONVENTIONS);
+    text.insert(
+        "camsim/oracle_tolerance".into(),
+        format!("{:e}", e.tolerance),
+    );
+    text.insert(
+        "camsim/oracle_unconverged_px".into(),
+        e.unconverged_pixels.to_string(),
+    );
+    text.insert("camsim/spp".into(), plan.scene.render.spp.to_string());
+    let header = ExrHeader {
+        software: Some(software()),
+        text,
+        ..ExrHeader::default()
+    };
+    write_exr_channels(path, e.width as usize, e.height as usize, chans, &header)?;
+    Ok(Written {
+        name: "oracle.exr",
+        kind: "oracle",
+        channels: sorted_names(&ORACLE_CONVENTIONS)
+            .into_iter()
+            .filter(|c| mean_variance_known || !c.ends_with(".var"))
+            .collect(),
+    })
 }
 
 fn software() -> String {

@@ -208,111 +208,152 @@ pub fn mean_z(g: &SeedGrain, y: f32, side: u32, frame: u32) -> f64 {
 /// Every seed-grain check at intensity 0.1: the model and its twins (see the module docs).
 #[must_use]
 pub fn seed_grain_checks(size: GrainCheckSize) -> Vec<PropertyCheck> {
-    const F: &str = "seed-grain";
     let side = size.side;
     let alpha = sidak(1e-4, SEED_FAMILY_TESTS);
     let model = SeedGrain::new(0.1).expect("0.1 is a valid intensity");
-    let mut out = Vec::new();
-    let mut add = |prop: &str, variant: &str, role: Role, zs: &[f64]| match role {
-        Role::Model => {
-            for (i, z) in zs.iter().enumerate() {
-                out.push(PropertyCheck::new(
-                    F,
-                    &format!("{prop}[{i}]"),
-                    variant,
-                    role,
-                    *z,
-                    alpha,
-                ));
-            }
+    [
+        spatial_rows(&model, side),
+        temporal_rows(&model, side),
+        variance_rows(&model, side),
+        mean_rows(&model, side),
+    ]
+    .into_iter()
+    .flatten()
+    .flat_map(|row| row.checks(alpha))
+    .collect()
+}
+
+/// One property of the seed grain under one variant, with its z statistics.
+struct SeedRow {
+    property: &'static str,
+    variant: &'static str,
+    role: Role,
+    zs: Vec<f64>,
+}
+
+impl SeedRow {
+    fn new(property: &'static str, variant: &'static str, role: Role, zs: Vec<f64>) -> Self {
+        Self {
+            property,
+            variant,
+            role,
+            zs,
         }
-        _ => out.push(PropertyCheck::new(F, prop, variant, role, worst(zs), alpha)),
-    };
-    let n = f64::from(side);
+    }
+
+    /// The model is judged on every statistic; a twin on its worst, as one check.
+    fn checks(self, alpha: f64) -> Vec<PropertyCheck> {
+        const F: &str = "seed-grain";
+        match self.role {
+            Role::Model => self
+                .zs
+                .iter()
+                .enumerate()
+                .map(|(i, z)| {
+                    let name = format!("{}[{i}]", self.property);
+                    PropertyCheck::new(F, &name, self.variant, self.role, *z, alpha)
+                })
+                .collect(),
+            _ => vec![PropertyCheck::new(
+                F,
+                self.property,
+                self.variant,
+                self.role,
+                worst(&self.zs),
+                alpha,
+            )],
+        }
+    }
+}
+
+fn spatial_rows(model: &SeedGrain, side: u32) -> Vec<SeedRow> {
+    const P: &str = "spatial autocorrelation";
     let uv = |grid_px| {
         model
             .with_spatial(SpatialKey::Uv { grid_px })
             .expect("grid > 0")
     };
-    add(
-        "spatial autocorrelation",
-        "model",
-        Role::Model,
-        &spatial_zs(&model, side),
-    );
-    add(
-        "spatial autocorrelation",
-        "uv-keyed (grid W/2)",
-        Role::Twin,
-        &spatial_zs(&uv(side / 2), side),
-    );
-    add(
-        "spatial autocorrelation",
-        "uv-keyed (grid W − 7)",
-        Role::NearThresholdTwin,
-        &spatial_zs(&uv(side - 7), side),
-    );
-    let time = |t| model.with_time(t).expect("valid time key");
-    add(
-        "frame-to-frame correlation",
-        "model",
-        Role::Model,
-        &temporal_zs(&model, side),
-    );
-    add(
-        "frame-to-frame correlation",
-        "frame-constant",
-        Role::Twin,
-        &temporal_zs(&time(TimeKey::Constant), side),
-    );
-    add(
-        "frame-to-frame correlation",
-        "7/W of pixels frozen",
-        Role::NearThresholdTwin,
-        &temporal_zs(
-            &time(TimeKey::PartlyStatic {
-                fraction: (7.0 / n) as f32,
-            }),
-            side,
+    vec![
+        SeedRow::new(P, "model", Role::Model, spatial_zs(model, side)),
+        SeedRow::new(
+            P,
+            "uv-keyed (grid W/2)",
+            Role::Twin,
+            spatial_zs(&uv(side / 2), side),
         ),
-    );
-    add(
-        "variance vs luminance",
-        "model",
-        Role::Model,
-        &variance_zs(&model, side),
-    );
-    add(
-        "variance vs luminance",
-        "no luminance dependence",
-        Role::Twin,
-        &variance_zs(&model.with_curve(LuminanceCurve::Flat), side),
-    );
-    add(
-        "variance vs luminance",
-        "curve (1 − Y)^1.005",
-        Role::NearThresholdTwin,
-        &variance_zs(&model.with_curve(LuminanceCurve::Power(1.005)), side),
-    );
-    let means: Vec<f64> = [0.1, 0.5, 0.9]
+        SeedRow::new(
+            P,
+            "uv-keyed (grid W − 7)",
+            Role::NearThresholdTwin,
+            spatial_zs(&uv(side - 7), side),
+        ),
+    ]
+}
+
+fn temporal_rows(model: &SeedGrain, side: u32) -> Vec<SeedRow> {
+    const P: &str = "frame-to-frame correlation";
+    let time = |t| model.with_time(t).expect("valid time key");
+    let frozen = TimeKey::PartlyStatic {
+        fraction: (7.0 / f64::from(side)) as f32,
+    };
+    vec![
+        SeedRow::new(P, "model", Role::Model, temporal_zs(model, side)),
+        SeedRow::new(
+            P,
+            "frame-constant",
+            Role::Twin,
+            temporal_zs(&time(TimeKey::Constant), side),
+        ),
+        SeedRow::new(
+            P,
+            "7/W of pixels frozen",
+            Role::NearThresholdTwin,
+            temporal_zs(&time(frozen), side),
+        ),
+    ]
+}
+
+fn variance_rows(model: &SeedGrain, side: u32) -> Vec<SeedRow> {
+    const P: &str = "variance vs luminance";
+    vec![
+        SeedRow::new(P, "model", Role::Model, variance_zs(model, side)),
+        SeedRow::new(
+            P,
+            "no luminance dependence",
+            Role::Twin,
+            variance_zs(&model.with_curve(LuminanceCurve::Flat), side),
+        ),
+        SeedRow::new(
+            P,
+            "curve (1 − Y)^1.005",
+            Role::NearThresholdTwin,
+            variance_zs(&model.with_curve(LuminanceCurve::Power(1.005)), side),
+        ),
+    ]
+}
+
+fn mean_rows(model: &SeedGrain, side: u32) -> Vec<SeedRow> {
+    const P: &str = "mean preserved";
+    let means = [0.1, 0.5, 0.9]
         .iter()
         .zip(21..)
-        .map(|(&y, frame)| mean_z(&model, y, side, frame))
+        .map(|(&y, frame)| mean_z(model, y, side, frame))
         .collect();
-    add("mean preserved", "model", Role::Model, &means);
-    add(
-        "mean preserved",
-        "clamped to [0, 1] (Y = 0.01)",
-        Role::Twin,
-        &[mean_z(&model.with_clamp(true), 0.01, side, 21)],
-    );
-    add(
-        "mean preserved",
-        "8-bit grain texture (Y = 0.5)",
-        Role::NearThresholdTwin,
-        &[mean_z(&model.with_quantized_noise(Some(8)), 0.5, side, 22)],
-    );
-    out
+    vec![
+        SeedRow::new(P, "model", Role::Model, means),
+        SeedRow::new(
+            P,
+            "clamped to [0, 1] (Y = 0.01)",
+            Role::Twin,
+            vec![mean_z(&model.with_clamp(true), 0.01, side, 21)],
+        ),
+        SeedRow::new(
+            P,
+            "8-bit grain texture (Y = 0.5)",
+            Role::NearThresholdTwin,
+            vec![mean_z(&model.with_quantized_noise(Some(8)), 0.5, side, 22)],
+        ),
+    ]
 }
 
 /// Radius laws of the Boolean checks: constant 0.1 px, log-normal mean 0.1 std 0.04 px.
