@@ -202,6 +202,13 @@ pub struct ExrHeader {
     pub text: BTreeMap<String, String>,
 }
 
+/// The EXR text attribute in which camsim records how a pixel's samples were summed (a name of
+/// `oracle::rounding::Accumulator`, which the judge reads back).
+pub const ACCUMULATOR_ATTRIBUTE: &str = "camsim/accumulator";
+
+/// The accumulator name camsim's renders carry: the renderer sums each pixel's samples in f64.
+pub(crate) const RENDER_ACCUMULATOR_NAME: &str = "f64";
+
 /// Write `image` with camsim's channel set and header (module docs) via [`write_exr_channels`].
 pub fn write_exr(path: &Path, image: &Image) -> Result<(), IoError> {
     let planes = image.planes();
@@ -215,8 +222,8 @@ pub fn write_exr(path: &Path, image: &Image) -> Result<(), IoError> {
     text.insert("camsim/sampler".into(), meta.sampler.name().to_owned());
     // camsim sums a pixel's samples in f64: the judge reads this to pick its rounding model.
     text.insert(
-        crate::oracle::rounding::ACCUMULATOR_ATTRIBUTE.into(),
-        crate::oracle::rounding::Accumulator::F64.name().to_owned(),
+        ACCUMULATOR_ATTRIBUTE.into(),
+        RENDER_ACCUMULATOR_NAME.to_owned(),
     );
     text.insert(
         "camsim/focal_length_m".into(),

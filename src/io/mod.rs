@@ -41,9 +41,11 @@ mod sidecar;
 
 pub use atomic::{create_dir_all, write_atomic, write_bytes_atomic};
 pub use digest::{SCENE_HASH_NAME, sha256_file, sha256_hex};
+#[cfg(test)]
+pub(crate) use exr_io::RENDER_ACCUMULATOR_NAME;
 pub use exr_io::{
-    CHANNEL_CONVENTIONS, ExrHeader, ExrImage, SampleType, read_exr, write_exr, write_exr_channels,
-    write_exr_channels_as,
+    ACCUMULATOR_ATTRIBUTE, CHANNEL_CONVENTIONS, ExrHeader, ExrImage, SampleType, read_exr,
+    write_exr, write_exr_channels, write_exr_channels_as,
 };
 pub use paths::overwritten_input;
 pub use png_io::{PngColor, linear_to_srgb8, write_heat_png, write_png_preview, write_png8};

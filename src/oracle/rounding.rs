@@ -84,12 +84,17 @@ impl Accumulator {
     }
 }
 
-/// The EXR text attribute in which camsim records its accumulator.
-pub const ACCUMULATOR_ATTRIBUTE: &str = "camsim/accumulator";
+pub use crate::io::ACCUMULATOR_ATTRIBUTE;
 
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn renders_record_the_f64_model_by_its_name() {
+        let recorded = Accumulator::from_name(crate::io::RENDER_ACCUMULATOR_NAME);
+        assert_eq!(recorded, Some(Accumulator::F64));
+    }
 
     /// Sum `xs` the way each model says, in f32 where it says f32.
     fn sum_as(acc: Accumulator, xs: &[f32]) -> f64 {
