@@ -7,6 +7,15 @@ use crate::figure::{Axis, Legend, LineChart, Marker, Reference, Series, write_fi
 use camsim::io::IoError;
 use std::path::{Path, PathBuf};
 
+/// A figure's file name for `prefix`, `scene` and `kind`: scenes under `data/scenes/` subfolders
+/// (`bench/lambert_lights`) are named with `-` for `/`, so every figure lands in `dir` itself.
+pub(super) fn figure_path(dir: &Path, prefix: &str, scene: &str, kind: &str) -> PathBuf {
+    dir.join(format!(
+        "{prefix}-{}-{kind}",
+        scene.replace(['/', '\\'], "-")
+    ))
+}
+
 /// The distinct strings of `items`, in first-seen order.
 pub(super) fn distinct(items: impl Iterator<Item = String>) -> Vec<String> {
     let mut v: Vec<String> = Vec::new();
@@ -93,7 +102,7 @@ pub fn write_calibration_figures(
             legend: Legend::UpperRight,
         };
         paths.extend(write_figure(
-            &dir.join(format!("calibration-{scene}-false-alarm")),
+            &figure_path(dir, "calibration", &scene, "false-alarm"),
             &chart,
         )?);
     }
@@ -132,7 +141,7 @@ pub fn write_calibration_figures(
             legend: Legend::LowerRight,
         };
         paths.extend(write_figure(
-            &dir.join(format!("calibration-{scene}-power")),
+            &figure_path(dir, "calibration", &scene, "power"),
             &chart,
         )?);
     }

@@ -3,7 +3,9 @@
 //! α), and the power of both statistics against spp per distortion twin.
 
 use super::calibration::{POWER_ALPHA, clopper_pearson};
-use super::calibration_figures::{alpha_lines, distinct, power_target_line, rate_axis};
+use super::calibration_figures::{
+    alpha_lines, distinct, figure_path, power_target_line, rate_axis,
+};
 use super::compare_study::{ALPHAS, CompareStudyReport, RateRow, STATISTICS};
 use crate::figure::{Axis, Legend, LineChart, Marker, Series, write_figure};
 use camsim::io::IoError;
@@ -115,13 +117,13 @@ pub fn write_compare_figures(dir: &Path, r: &CompareStudyReport) -> Result<Vec<P
     for scene in distinct(r.rates.iter().map(|x| x.scene.clone())) {
         let rows: Vec<_> = r.rates.iter().filter(|x| x.scene == scene).collect();
         paths.extend(write_figure(
-            &dir.join(format!("compare-{scene}-false-alarm")),
+            &figure_path(dir, "compare", &scene, "false-alarm"),
             &false_alarm_chart(&scene, &rows),
         )?);
     }
     for scene in distinct(r.power.iter().map(|x| x.scene.clone())) {
         paths.extend(write_figure(
-            &dir.join(format!("compare-{scene}-power")),
+            &figure_path(dir, "compare", &scene, "power"),
             &power_chart(&scene, r),
         )?);
     }
@@ -135,7 +137,8 @@ mod tests {
 
     fn rate(statistic: &str, spp: (u32, u32), alpha: f64, rejections: u32) -> RateRow {
         RateRow {
-            scene: "s".into(),
+            // A scene in a data/scenes subfolder, as compare's lambert_lights is.
+            scene: "bench/s".into(),
             statistic: statistic.into(),
             spp_a: spp.0,
             spp_b: spp.1,
@@ -168,7 +171,7 @@ mod tests {
             });
         }
         let rows: Vec<_> = r.rates.iter().collect();
-        let chart = false_alarm_chart("s", &rows);
+        let chart = false_alarm_chart("bench/s", &rows);
         assert_eq!(chart.series.len(), 8);
         let drawn: usize = chart.series.iter().map(|s| s.points.len()).sum();
         assert_eq!(drawn, r.rates.len());
