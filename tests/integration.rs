@@ -12,8 +12,6 @@ mod mitsuba_common;
 
 #[path = "accumulator_harness.rs"]
 mod accumulator_harness;
-#[path = "aperture_props.rs"]
-mod aperture_props;
 #[path = "aperture_values.rs"]
 mod aperture_values;
 #[path = "cycles_replicates.rs"]
@@ -24,8 +22,6 @@ mod diagnose;
 mod distortion_opencv;
 #[path = "fuzz_parsers.rs"]
 mod fuzz_parsers;
-#[path = "geometry_props.rs"]
-mod geometry_props;
 #[path = "judge_resolution.rs"]
 mod judge_resolution;
 #[path = "lens_pupil.rs"]
@@ -70,8 +66,6 @@ mod render_sampler;
 mod render_shading;
 #[path = "render_simd.rs"]
 mod render_simd;
-#[path = "rolling_shutter.rs"]
-mod rolling_shutter;
 #[path = "scene_errors.rs"]
 mod scene_errors;
 #[path = "scene_examples_visible.rs"]

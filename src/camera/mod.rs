@@ -51,7 +51,7 @@ pub struct Ray {
     /// Unit direction.
     pub direction: Vec3A,
     /// Time, seconds.
-    pub time_s: f32,
+    pub(crate) time_s: f32,
     /// Radiance weight (1, or cos⁴θ with vignetting).
     pub weight: f32,
 }
@@ -64,7 +64,7 @@ pub struct RayD {
     /// Unit direction.
     pub direction: DVec3,
     /// Time, seconds.
-    pub time_s: f64,
+    pub(crate) time_s: f64,
     /// Radiance weight.
     pub weight: f64,
 }
@@ -288,7 +288,7 @@ impl Camera {
     /// Time, seconds, for a uniform time sample (the first-exposed row's time; see
     /// `Camera::time_at_row_s`).
     #[must_use]
-    pub fn time_s(&self, time_u: f64) -> f64 {
+    pub(crate) fn time_s(&self, time_u: f64) -> f64 {
         self.desc
             .shutter
             .as_ref()

@@ -80,7 +80,7 @@ pub struct Rays<L> {
     /// Unit directions.
     pub d: V3<L>,
     /// Times, seconds.
-    pub time_s: L,
+    pub(crate) time_s: L,
     /// Weights.
     pub weight: L,
 }

@@ -22,7 +22,7 @@ pub(crate) fn circle_chord_antiderivative(x: f64, r: f64) -> f64 {
 ///
 /// Returns 0 for a non-positive or non-finite radius or an empty rectangle.
 #[must_use]
-pub fn disk_rect_area(center: DVec2, radius: f64, rect: &Rect) -> f64 {
+pub(crate) fn disk_rect_area(center: DVec2, radius: f64, rect: &Rect) -> f64 {
     if !is_finite_positive(radius) || rect.is_empty() {
         return 0.0;
     }
@@ -91,7 +91,7 @@ fn strip_area(a: f64, b: f64, y0: f64, y1: f64, r: f64, mut int_h: impl FnMut() 
 /// split where it crosses the circle; a piece inside the circle contributes its triangle
 /// `½ (p × q)`, a piece outside contributes the circular sector `½ r² ∠(p, q)`.
 #[must_use]
-pub fn disk_convex_polygon_area(center: DVec2, radius: f64, poly: &[DVec2]) -> f64 {
+pub(crate) fn disk_convex_polygon_area(center: DVec2, radius: f64, poly: &[DVec2]) -> f64 {
     if !is_finite_positive(radius) || poly.len() < 3 {
         return 0.0;
     }

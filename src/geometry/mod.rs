@@ -11,7 +11,13 @@ mod polygon;
 mod rect;
 
 pub(crate) use disk::circle_chord_antiderivative;
-pub use disk::{disk_convex_polygon_area, disk_rect_area};
+pub(crate) use disk::disk_convex_polygon_area;
+pub(crate) use disk::disk_rect_area;
+pub(crate) use polygon::convex_polygon_rect_area;
+pub use polygon::is_convex_ccw;
+pub(crate) use polygon::polygon_signed_area;
 pub(crate) use polygon::{HalfPlane, clip_convex_by_half_plane, clip_convex_by_rect};
-pub use polygon::{convex_polygon_rect_area, is_convex_ccw, polygon_signed_area};
 pub use rect::{Rect, subtract_rect_into};
+
+#[cfg(test)]
+mod props_tests;

@@ -25,7 +25,7 @@ impl HalfPlane {
 ///
 /// `A = ½ Σ_k (x_k y_{k+1} − x_{k+1} y_k)`.
 #[must_use]
-pub fn polygon_signed_area(poly: &[DVec2]) -> f64 {
+pub(crate) fn polygon_signed_area(poly: &[DVec2]) -> f64 {
     if poly.len() < 3 {
         return 0.0;
     }
@@ -114,7 +114,7 @@ pub(crate) fn clip_convex_by_rect(poly: &[DVec2], rect: &Rect) -> Vec<DVec2> {
 
 /// Exact area of a convex polygon (either orientation) intersected with a rectangle.
 #[must_use]
-pub fn convex_polygon_rect_area(poly: &[DVec2], rect: &Rect) -> f64 {
+pub(crate) fn convex_polygon_rect_area(poly: &[DVec2], rect: &Rect) -> f64 {
     if rect.is_empty() {
         return 0.0;
     }

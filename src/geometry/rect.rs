@@ -23,7 +23,7 @@ impl Rect {
 
     /// The square `[-half, half]²`.
     #[must_use]
-    pub fn centered_square(half: f64) -> Self {
+    pub(crate) fn centered_square(half: f64) -> Self {
         Self::new(DVec2::splat(-half), DVec2::splat(half))
     }
 

@@ -51,3 +51,6 @@ pub use samplers::{ApertureSampler, FanSampler, PolarLinearDisk, RejectionSample
 
 pub use shape::{ApertureShape, Circle};
 pub use spec::{Aperture, ApertureSpec, SamplerMethod, ShapeSpec};
+
+#[cfg(test)]
+mod props_tests;

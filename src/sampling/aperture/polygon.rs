@@ -202,7 +202,7 @@ impl RegularPolygon {
 
     /// Closed-form area `(n/2)·sin(2π/n)`.
     #[must_use]
-    pub fn analytic_area(blades: u32) -> f64 {
+    pub(crate) fn analytic_area(blades: u32) -> f64 {
         let n = f64::from(blades);
         0.5 * n * (TAU / n).sin()
     }

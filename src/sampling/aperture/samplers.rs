@@ -1,6 +1,6 @@
 //! Samplers that map uniform `[0,1)²` onto an aperture shape.
 //!
-//! One trait, one test suite (`tests/aperture_gof.rs`, `tests/aperture_props.rs`). Derivations:
+//! One trait, one test suite (`tests/aperture_gof.rs`, `src/sampling/aperture/props_tests.rs`). Derivations:
 //! `papers/shirley-chiu-1997-concentric.md`, `papers/aperture-polygons.md`.
 
 use super::polygon::ConvexPolygon;

@@ -447,3 +447,6 @@ mod tests {
 
 #[cfg(test)]
 mod shutter_tests;
+
+#[cfg(test)]
+mod rolling_tests;

@@ -145,7 +145,7 @@ impl RollingShutter {
     }
     /// The same shutter read out in `direction`.
     #[must_use]
-    pub fn with_direction(mut self, direction: ReadoutDirection) -> Self {
+    pub(crate) fn with_direction(mut self, direction: ReadoutDirection) -> Self {
         self.direction = direction;
         self
     }

@@ -1,12 +1,12 @@
 //! Property tests (proptest, fixed RNG seed) over aperture shapes, blades, rotation, squeeze,
 //! sampling methods and seeds.
 
-use camsim::geometry::Rect;
-use camsim::sampling::aperture::{
+use crate::geometry::Rect;
+use crate::sampling::aperture::{
     Aperture, ApertureError, ApertureSampler, ApertureShape, ApertureSpec, ConvexPolygon,
     RegularPolygon, RejectionSampler, RoundedPolygon, SamplerMethod, ShapeSpec,
 };
-use camsim::sampling::rng::keyed_rng;
+use crate::sampling::rng::keyed_rng;
 use glam::DVec2;
 use proptest::prelude::*;
 use proptest::test_runner::{Config, RngSeed};
@@ -86,7 +86,7 @@ proptest! {
         if let Ok(p) = ConvexPolygon::new(&v) {
             let r_max = p.vertices().iter().map(|q| q.length()).fold(0.0, f64::max);
             prop_assert!((r_max - 1.0).abs() < 1e-12);
-            prop_assert!(camsim::geometry::is_convex_ccw(p.vertices()));
+            prop_assert!(crate::geometry::is_convex_ccw(p.vertices()));
             prop_assert!(p.area() > 0.0);
         }
     }

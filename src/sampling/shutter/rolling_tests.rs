@@ -8,15 +8,15 @@
 //! readout 5 % short (both far beyond the threshold at this spp: χ² p = 0; the family's
 //! near-threshold twin is the shutter group's rolling-readout twin in src/sampling/shutter/shutter_tests.rs).
 
-use camsim::camera::Camera;
-use camsim::export::ExportError;
-use camsim::export::input::ExportScene;
-use camsim::export::{cycles, mitsuba, pbrt};
-use camsim::io::SampleType;
-use camsim::oracle::{ExpectedImage, Verdict, check_image, integrate_image, layered_from_scene};
-use camsim::render::{RenderOptions, render};
-use camsim::sampling::shutter::ReadoutDirection;
-use camsim::scene::{SamplerKind, Scene, SceneError};
+use crate::camera::Camera;
+use crate::export::ExportError;
+use crate::export::input::ExportScene;
+use crate::export::{cycles, mitsuba, pbrt};
+use crate::io::SampleType;
+use crate::oracle::{ExpectedImage, Verdict, check_image, integrate_image, layered_from_scene};
+use crate::render::{RenderOptions, render};
+use crate::sampling::shutter::ReadoutDirection;
+use crate::scene::{SamplerKind, Scene, SceneError};
 use glam::{Vec2, Vec4};
 use serde_json::Value;
 

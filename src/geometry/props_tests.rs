@@ -1,6 +1,6 @@
 //! Property tests (fixed seed) for the exact planar geometry the χ² harness and oracle rely on.
 
-use camsim::geometry::{
+use crate::geometry::{
     Rect, convex_polygon_rect_area, disk_convex_polygon_area, disk_rect_area, polygon_signed_area,
 };
 use glam::DVec2;
