@@ -14,6 +14,8 @@ trap 'rm -rf "$tmp"' EXIT
 mkdir -p "$tmp/python"
 cp -r src "$tmp/src"
 cp -r python/src "$tmp/python/src"
+# Unit-test modules in their own files (`#[cfg(test)] mod x_tests;`) are test code, as tests/ is.
+find "$tmp" -name '*_tests.rs' -delete
 out=$(duplicates --repo "$tmp" --most 200 --seconds 120 | sed "s#$tmp/##g")
 echo "$out"
 pairs=$(echo "$out" | grep -E '^D[0-9]+ ' | grep -v boilerplate || true)

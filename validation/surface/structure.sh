@@ -2,7 +2,7 @@
 # Structure counts for issue 20 C: files over 500 lines, functions over 100 lines, and upward
 # imports between the library's top-level modules. No build needed (python3 only).
 #
-# Method:
+# Method (unit-test modules in their own `*_tests.rs` files are skipped, as tests/ is):
 # - Files: every `.rs` under the library and application sources (src/, crates/*/src,
 #   python/src), whole file including its unit tests, over 500 lines.
 # - Functions: a brace-depth scan of the same files with `#[cfg(test)]` items cut out (a test
@@ -24,8 +24,11 @@ FLOORS="$FLOORS" python3 - "$@" <<'PY'
 import os, re, sys
 listing = "--list" in sys.argv
 roots = ["src", "crates/camsim-lab/src", "crates/camsim-cli/src", "python/src"]
+# `*_tests.rs` files are unit-test modules (`#[cfg(test)] mod x_tests;`), test code like tests/:
+# not counted, as a `#[cfg(test)]` module inside a file is not.
 files = sorted(os.path.join(d, f) for r in roots if os.path.isdir(r)
-               for d, _, fs in os.walk(r) for f in fs if f.endswith(".rs"))
+               for d, _, fs in os.walk(r) for f in fs
+               if f.endswith(".rs") and not f.endswith("_tests.rs"))
 
 def blank(text):
     """Comments, strings and chars replaced by spaces (newlines kept)."""
