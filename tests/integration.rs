@@ -92,6 +92,8 @@ mod scene_examples_visible;
 mod scene_hash_naming;
 #[path = "shutter.rs"]
 mod shutter;
+#[path = "unproven_pixels.rs"]
+mod unproven_pixels;
 #[path = "vignetting.rs"]
 mod vignetting;
 

@@ -5,13 +5,14 @@ use super::{ALPHA_RANGE, DEFAULT_ALPHA, DEFAULT_TOLERANCE, ParamError, TOLERANCE
 use super::{check_range, check_spp};
 use crate::io::SampleType;
 use crate::oracle::judge::{
-    CocFit, JudgeOptions, ResolutionError, check_image_with, fit_coc_scale, integrate_resolved,
-    resolution_ratio,
+    CocFit, JudgeOptions, ResolutionError, check_image_without, fit_coc_scale, integrate_resolved,
+    is_unproven, resolution_ratio,
 };
 use crate::oracle::noise_scale::{NoiseScaleMismatch, noise_scale_mismatch};
+use crate::oracle::replicates::check_replicates_without;
 use crate::oracle::{
     Accumulator, ExactScene, ExpectedImage, LayeredScene, RayPrecision, ReplicateVerdict, Verdict,
-    camera_directions, check_replicates,
+    camera_directions,
 };
 use std::borrow::Cow;
 
@@ -36,6 +37,9 @@ pub struct CheckImage {
     pub pit_seed: Option<u64>,
     /// Also fit the CoC scale (about 20 extra oracle evaluations at tolerance 1e-3); default on.
     pub fit: bool,
+    /// What to do with pixels whose oracle error is the quadrature's estimate, not a proven
+    /// bound; default [`UnprovenPixels::Judge`].
+    pub unproven_pixels: UnprovenPixels,
 }
 
 /// Judge K ≥ 2 independent renders of a layered scene, by any unbiased sampler (QMC included),
@@ -53,6 +57,52 @@ pub struct CheckReplicates {
     pub accumulator: Option<Accumulator>,
     /// Precision of the renderer's rays; default f32.
     pub rays: RayPrecision,
+    /// As [`CheckImage::unproven_pixels`].
+    pub unproven_pixels: UnprovenPixels,
+}
+
+/// What a judge does with the pixels whose oracle error is the quadrature's a-posteriori
+/// estimate, not a proven bound ([`is_unproven`]: a layer moving obliquely, or moving under a
+/// sphere focus or with rounded blades; `docs/oracle.md`, "The oracle's error").
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum UnprovenPixels {
+    /// Judge them with the estimate as if it were a bound (the verdict then rests on it).
+    #[default]
+    Judge,
+    /// Leave them out of every statistic: the verdict's oracle errors are all proven; it cannot
+    /// raise a false alarm the full verdict would not risk, it only costs power.
+    Skip,
+    /// Refuse to judge an image with any such pixel.
+    Refuse,
+}
+
+impl UnprovenPixels {
+    /// Every mode, in the order the CLI lists them.
+    pub const ALL: [UnprovenPixels; 3] = [Self::Judge, Self::Skip, Self::Refuse];
+
+    /// The name used by the CLI and Python (`judge`, `skip`, `refuse`).
+    #[must_use]
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Judge => "judge",
+            Self::Skip => "skip",
+            Self::Refuse => "refuse",
+        }
+    }
+}
+
+/// The mode named `name` ([`UnprovenPixels::name`]).
+pub fn unproven_pixels_from_name(name: &str) -> Result<UnprovenPixels, ParamError> {
+    UnprovenPixels::ALL
+        .into_iter()
+        .find(|m| m.name() == name)
+        .ok_or_else(|| {
+            ParamError::new(
+                "unproven_pixels",
+                one_of(UnprovenPixels::ALL.map(UnprovenPixels::name)),
+                format!("{name:?}"),
+            )
+        })
 }
 
 /// An image to judge: its size, its row-major RGB values and how they were stored.
@@ -108,6 +158,13 @@ pub struct JudgeModel {
     /// subdivision cap, [`ExpectedImage::loose_bound_pixels`](crate::oracle::ExpectedImage)):
     /// judged conservatively, with the bound as slack.
     pub oracle_loose_bound_pixels: usize,
+    /// The request's [`UnprovenPixels`] mode (`judge`, `skip`, `refuse`).
+    pub unproven_pixels: &'static str,
+    /// Every oracle error that entered the verdict is a proven bound: no pixel with an estimated
+    /// error was judged (none in the image, or all skipped). The verdict's other assumptions
+    /// (renderer model, PIT seed) are listed in `docs/oracle.md`, "What is proven and what is
+    /// measured".
+    pub oracle_proven: bool,
 }
 
 /// The result of [`CheckImage`]: the verdict, the model it assumed and the CoC fit.
@@ -166,6 +223,7 @@ impl CheckImage {
             rays: RayPrecision::default(),
             pit_seed: None,
             fit: true,
+            unproven_pixels: UnprovenPixels::Judge,
         }
     }
 
@@ -183,6 +241,7 @@ impl CheckImage {
             tolerance: self.tolerance,
             accumulator: self.accumulator,
             rays: self.rays,
+            unproven_pixels: self.unproven_pixels,
         }
     }
 
@@ -229,7 +288,10 @@ impl CheckImage {
         let (mut options, model) = self.common().prepare(subject, &[*image], precomputed)?;
         options.pit_seed = self.pit_seed;
         let expected = model.expected;
-        let verdict = check_image_with(&expected, image.rgb, &options);
+        let skip = self.unproven_pixels == UnprovenPixels::Skip;
+        let verdict = check_image_without(&expected, image.rgb, &options, &|i| {
+            skip && is_unproven(&expected, i)
+        });
         let fit_scene = match subject {
             Subject::One(scene) if self.fit => Some(scene),
             _ => None,
@@ -308,6 +370,7 @@ impl CheckReplicates {
             tolerance,
             accumulator,
             rays,
+            unproven_pixels,
         } = *self;
         Common {
             spp,
@@ -315,6 +378,7 @@ impl CheckReplicates {
             tolerance,
             accumulator,
             rays,
+            unproven_pixels,
         }
     }
 
@@ -339,8 +403,11 @@ impl CheckReplicates {
         let expected = model.expected;
         let directions = camera_directions(scene, &expected, DIRECTION_TOLERANCE);
         let images: Vec<Vec<[f64; 3]>> = replicates.iter().map(|r| r.rgb.to_vec()).collect();
-        let verdict = check_replicates(&expected, &directions, &images, &options)
-            .map_err(|e| ParamError::new("replicates", "independent renders of one size", e))?;
+        let skip = self.unproven_pixels == UnprovenPixels::Skip;
+        let left_out = |i| skip && is_unproven(&expected, i);
+        let verdict =
+            check_replicates_without(&expected, &directions, &images, &options, &left_out)
+                .map_err(|e| ParamError::new("replicates", "independent renders of one size", e))?;
         Ok(Judged {
             result: ReplicateCheck {
                 verdict,
@@ -358,6 +425,7 @@ struct Common {
     tolerance: Option<f64>,
     accumulator: Option<Accumulator>,
     rays: RayPrecision,
+    unproven_pixels: UnprovenPixels,
 }
 
 /// The oracle a judge runs against, and its summary.
@@ -409,6 +477,7 @@ impl Common {
                     .map_err(|e| unresolved(tolerance, &e))?,
             ),
         };
+        let unproven = self.checked_unproven(&expected)?;
         let options = JudgeOptions {
             sample_types,
             accumulator,
@@ -423,10 +492,35 @@ impl Common {
             rays: self.rays.name(),
             oracle_tolerance: expected.tolerance,
             oracle_resolution: resolution_ratio(&expected, spp),
-            oracle_estimated_pixels: expected.estimated_error_pixels,
+            oracle_estimated_pixels: unproven,
             oracle_loose_bound_pixels: expected.loose_bound_pixels(),
+            unproven_pixels: self.unproven_pixels.name(),
+            oracle_proven: unproven == 0 || self.unproven_pixels == UnprovenPixels::Skip,
         };
         Ok((options, Prepared { expected, summary }))
+    }
+
+    /// The number of pixels of `expected` with an estimated oracle error, or the error of a
+    /// request that refuses them (or would skip every pixel).
+    fn checked_unproven(&self, expected: &ExpectedImage) -> Result<usize, ParamError> {
+        let pixels = expected.mean.len();
+        let unproven = (0..pixels).filter(|&i| is_unproven(expected, i)).count();
+        let refused = |allowed: String| {
+            Err(ParamError::new(
+                "unproven_pixels",
+                allowed,
+                format!("{:?}", self.unproven_pixels.name()),
+            ))
+        };
+        match self.unproven_pixels {
+            UnprovenPixels::Refuse if unproven > 0 => refused(format!(
+                "\"judge\" or \"skip\" for this scene: the oracle's error is the quadrature's estimate, not a proven bound, on {unproven} of {pixels} px (a layer moving obliquely, or moving under a sphere focus or with rounded blades)"
+            )),
+            UnprovenPixels::Skip if unproven == pixels && pixels > 0 => refused(format!(
+                "\"judge\" for this scene: the oracle's error is an estimate on all {pixels} px, so skipping them leaves nothing to judge"
+            )),
+            _ => Ok(unproven),
+        }
     }
 
     /// The validated spp, alpha and starting tolerance.

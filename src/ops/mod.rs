@@ -41,7 +41,8 @@ pub use compare::{Compare, CompareImage, Comparison, Variance, statistic_from_na
 pub use diagnose::{DIAGNOSE_SEARCH_TOLERANCE, Diagnose};
 pub use judge::{
     CheckImage, CheckReplicates, ImageCheck, JudgeModel, Judged, JudgedImage, Precomputed,
-    ReplicateCheck, accumulator_from_name, rays_from_name,
+    ReplicateCheck, UnprovenPixels, accumulator_from_name, rays_from_name,
+    unproven_pixels_from_name,
 };
 mod samples;
 

@@ -9,14 +9,17 @@
 //!   error estimate;
 //! - `reach<j>`: bit `b` set when outcome `24·j + b` is reachable from the pixel (f32 holds 24-bit
 //!   integers exactly), including reachable outcomes of probability 0;
-//! - `edge_sensitivity`: the pixel's bound on samples near an edge per radian of ray error.
+//! - `edge_sensitivity`: the pixel's bound on samples near an edge per radian of ray error;
+//! - `error_kind`: what the pixel's `p<k>.err` are ([`ErrorKind`] as [`kind_code`]: 0 estimate,
+//!   1 bound, 2 motion bound, 3 sphere bound, 4 loose bound). Absent in older files: then every
+//!   pixel reads as a bound when `camsim.oracle.estimated_error_pixels` is 0, else as an estimate.
 //!
 //! Header text attributes: `camsim.oracle.format` (`1`), `camsim.oracle.tolerance`,
 //! `camsim.oracle.scene_sha256` (the SHA-256 of the scene's canonical JSON, as in render sidecars;
 //! not the file's bytes), `camsim.oracle.outcomes`
 //! (JSON array of `[r, g, b]`, full f64 precision), `camsim.oracle.unconverged_pixels`.
 
-use super::image::ExpectedImage;
+use super::image::{ErrorKind, ExpectedImage};
 use crate::io::{ExrHeader, IoError, read_exr, write_exr_channels};
 use std::collections::BTreeMap;
 use std::path::Path;
@@ -45,6 +48,33 @@ fn f32_at_least(x: f64) -> f32 {
 }
 
 const BITS: usize = 24;
+
+/// The channel holding each pixel's [`ErrorKind`].
+pub(crate) const ERROR_KIND_CHANNEL: &str = "error_kind";
+
+/// The kinds in the order of their codes in [`ERROR_KIND_CHANNEL`].
+const KINDS: [ErrorKind; 5] = [
+    ErrorKind::Estimate,
+    ErrorKind::Bound,
+    ErrorKind::MotionBound,
+    ErrorKind::SphereBound,
+    ErrorKind::LooseBound,
+];
+
+/// The code of `kind` in [`ERROR_KIND_CHANNEL`] (its index in `KINDS`, exact in f32).
+#[must_use]
+pub(crate) fn kind_code(kind: ErrorKind) -> f32 {
+    KINDS.iter().position(|&k| k == kind).unwrap_or(0) as f32
+}
+
+/// The kind of a stored code, if it is one.
+fn kind_of_code(code: f32) -> Option<ErrorKind> {
+    KINDS
+        .iter()
+        .enumerate()
+        .find(|(i, _)| *i as f32 == code)
+        .map(|(_, &k)| k)
+}
 
 /// What an oracle EXR says about its provenance.
 #[derive(Debug, Clone, PartialEq)]
@@ -111,6 +141,8 @@ pub fn write_expected_exr(
             .map(|&g| g as f32)
             .collect(),
     );
+    names.push(ERROR_KIND_CHANNEL.into());
+    planes.push(e.error_kinds.iter().map(|&k| kind_code(k)).collect());
     let outcomes = serde_json::to_string(&e.outcomes).expect("finite colours serialise");
     let text: BTreeMap<String, String> = [
         (KEY_FORMAT, FORMAT_VERSION.to_string()),
@@ -175,6 +207,7 @@ pub fn read_expected_exr(path: &Path) -> Result<(ExpectedImage, ExpectedMeta), I
         .map(|j| plane(&format!("reach{j}")))
         .collect::<Result<_, _>>()?;
     let edge = plane("edge_sensitivity")?;
+    let kinds = stored_kinds(&img, n)?;
     let laws = (0..n)
         .map(|i| {
             let mut r = super::image::PixelResult {
@@ -183,7 +216,7 @@ pub fn read_expected_exr(path: &Path) -> Result<(ExpectedImage, ExpectedMeta), I
                 errors: Vec::new(),
                 edge_sensitivity_per_rad: f64::from(edge[i]),
                 converged: true,
-                error_kind: super::image::ErrorKind::Estimate,
+                error_kind: kinds[i],
             };
             for id in 0..k {
                 let word = reach[id / BITS][i] as u32;
@@ -205,12 +238,6 @@ pub fn read_expected_exr(path: &Path) -> Result<(ExpectedImage, ExpectedMeta), I
         tolerance,
     );
     e.unconverged_pixels = unconverged;
-    e.estimated_error_pixels = match img.text_attributes.get(KEY_ESTIMATED) {
-        Some(v) => v
-            .parse()
-            .map_err(|err| fmt(format!("{KEY_ESTIMATED}: {err}")))?,
-        None => n,
-    };
     Ok((
         e,
         ExpectedMeta {
@@ -218,4 +245,40 @@ pub fn read_expected_exr(path: &Path) -> Result<(ExpectedImage, ExpectedMeta), I
             tolerance,
         },
     ))
+}
+
+/// Each pixel's [`ErrorKind`]: the `error_kind` channel, or for files written before it (which
+/// record only how many pixels are estimates) a bound everywhere when none is, else an estimate
+/// everywhere (the conservative reading: `--unproven-pixels skip` then skips every pixel).
+fn stored_kinds(img: &crate::io::ExrImage, n: usize) -> Result<Vec<ErrorKind>, IoError> {
+    let fmt = |message: String| IoError::Format {
+        path: img.path.clone(),
+        message,
+    };
+    if img.channels.contains_key(ERROR_KIND_CHANNEL) {
+        return img
+            .channel(ERROR_KIND_CHANNEL)?
+            .iter()
+            .map(|&c| {
+                kind_of_code(c).ok_or_else(|| {
+                    fmt(format!(
+                        "channel `{ERROR_KIND_CHANNEL}` holds {c}, not a kind code 0..{}",
+                        KINDS.len() - 1
+                    ))
+                })
+            })
+            .collect();
+    }
+    let estimated: usize = match img.text_attributes.get(KEY_ESTIMATED) {
+        Some(v) => v
+            .parse()
+            .map_err(|err| fmt(format!("{KEY_ESTIMATED}: {err}")))?,
+        None => n,
+    };
+    let legacy = if estimated == 0 {
+        ErrorKind::Bound
+    } else {
+        ErrorKind::Estimate
+    };
+    Ok(vec![legacy; n])
 }

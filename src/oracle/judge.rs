@@ -179,6 +179,9 @@ pub struct Verdict {
     pub p_value: f64,
     /// Pass: no pixel below `pixel_level` and `p_value ≥ α/2`.
     pub passed: bool,
+    /// Pixels left out of every statistic (`check-image --unproven-pixels skip`: those whose
+    /// oracle error is an estimate); `pixel_level` and the global sums are over the others.
+    pub skipped_pixels: usize,
 }
 
 /// The per-entry results a verdict is assembled from.
@@ -207,12 +210,26 @@ pub(super) fn assemble(
     entries: &[[EntryResult; 3]],
     alpha: f64,
 ) -> Verdict {
-    let n = entries.len();
+    assemble_without(width, values, expected, entries, alpha, &|_| false)
+}
+
+/// [`assemble`] over the pixels `i` with `!left_out(i)` only: the others get score 0 and enter
+/// neither the max test (nor its Šidák count) nor the global sums.
+fn assemble_without(
+    width: u32,
+    values: &[[f64; 3]],
+    expected: &[[f64; 3]],
+    entries: &[[EntryResult; 3]],
+    alpha: f64,
+    left_out: &(dyn Fn(usize) -> bool + Sync),
+) -> Verdict {
     let height = if width == 0 {
         0
     } else {
-        (n / width as usize) as u32
+        (entries.len() / width as usize) as u32
     };
+    let skipped_pixels = (0..entries.len()).filter(|&i| left_out(i)).count();
+    let n = entries.len() - skipped_pixels;
     let half = 0.5 * alpha;
     let pixel_level = if n == 0 {
         half
@@ -226,6 +243,10 @@ pub(super) fn assemble(
     let mut stat = [0.0; 3];
     let mut dof = [0usize; 3];
     for (i, e) in entries.iter().enumerate() {
+        if left_out(i) {
+            z_image.push([0.0; 3]);
+            continue;
+        }
         let mut zs = [0.0; 3];
         let mut pmin = 1.0_f64;
         for c in 0..3 {
@@ -284,6 +305,7 @@ pub(super) fn assemble(
         channels,
         p_value,
         passed: n > 0 && failing == 0 && p_value >= half,
+        skipped_pixels,
     }
 }
 
@@ -454,6 +476,26 @@ pub fn check_image(
 /// Judge an image against the oracle's exact laws with explicit options.
 #[must_use]
 pub fn check_image_with(expected: &ExpectedImage, image: &[[f64; 3]], o: &JudgeOptions) -> Verdict {
+    check_image_without(expected, image, o, &|_| false)
+}
+
+/// Whether pixel `i`'s oracle error is the quadrature's estimate, not a proven bound (a pixel
+/// without a recorded kind counts as one).
+#[must_use]
+pub fn is_unproven(expected: &ExpectedImage, i: usize) -> bool {
+    expected.error_kinds.get(i).is_none_or(|k| !k.is_bound())
+}
+
+/// [`check_image_with`] over the pixels `i` with `!left_out(i)` only ([`Verdict::skipped_pixels`]
+/// counts the others). Valid at level `α` for any choice of pixels made without the image: each
+/// part is the same test over fewer independent pixels; the choice costs power only.
+#[must_use]
+pub fn check_image_without(
+    expected: &ExpectedImage,
+    image: &[[f64; 3]],
+    o: &JudgeOptions,
+    left_out: &(dyn Fn(usize) -> bool + Sync),
+) -> Verdict {
     use rayon::prelude::*;
     let n = o.spp.max(1);
     let angle = o.rays.angle_rad();
@@ -461,6 +503,9 @@ pub fn check_image_with(expected: &ExpectedImage, image: &[[f64; 3]], o: &JudgeO
     let entries: Vec<[EntryResult; 3]> = (0..image.len().min(expected.mean.len()))
         .into_par_iter()
         .map(|i| {
+            if left_out(i) {
+                return [LEFT_OUT; 3];
+            }
             let law = expected.pixel_law(i);
             let e = (expected.tv_error_estimate(i) + angle * expected.edge_sensitivity_per_rad[i])
                 .min(1.0);
@@ -477,14 +522,25 @@ pub fn check_image_with(expected: &ExpectedImage, image: &[[f64; 3]], o: &JudgeO
             })
         })
         .collect();
-    if image.len() != expected.mean.len() {
-        // A size mismatch is the caller's error; judge what overlaps and fail.
-        let mut v = assemble(expected.width, image, &expected.mean, &entries, o.alpha);
-        v.passed = false;
-        return v;
-    }
-    assemble(expected.width, image, &expected.mean, &entries, o.alpha)
+    let verdict = assemble_without(
+        expected.width,
+        image,
+        &expected.mean,
+        &entries,
+        o.alpha,
+        left_out,
+    );
+    // A size mismatch is the caller's error; judge what overlaps and fail.
+    let passed = verdict.passed && image.len() == expected.mean.len();
+    Verdict { passed, ..verdict }
 }
+
+/// The entry of a pixel left out of the verdict (never read by [`assemble_without`]).
+const LEFT_OUT: EntryResult = EntryResult {
+    p: 1.0,
+    method: None,
+    z2: None,
+};
 
 /// The oracle's resolution target at `N` spp: its error in an entry's mean at most this share of
 /// the entry's standard error `√(Var X/N)`, so that it moves no p-value noticeably

@@ -251,6 +251,8 @@ pub struct ReplicateVerdict {
     pub directions_skipped: bool,
     /// No entry below `entry_level` and `direction_p ≥ direction_level`.
     pub passed: bool,
+    /// Pixels left out of both tests (`--unproven-pixels skip`); `entry_level` is over the others.
+    pub skipped_pixels: usize,
 }
 
 /// The Bhatia–Davis bound `m(1 − m)` on the variance of a law on `[0, 1]`, maximised over the means
@@ -305,6 +307,19 @@ pub fn check_replicates(
     replicates: &[Vec<[f64; 3]>],
     options: &JudgeOptions,
 ) -> Result<ReplicateVerdict, ReplicateError> {
+    check_replicates_without(expected, directions, replicates, options, &|_| false)
+}
+
+/// [`check_replicates`] over the pixels `i` with `!left_out(i)` only: the others enter neither
+/// the entry test (nor its Bonferroni count) nor any direction's sum. Valid for any choice made
+/// without the images; it costs power only.
+pub fn check_replicates_without(
+    expected: &ExpectedImage,
+    directions: &[Direction],
+    replicates: &[Vec<[f64; 3]>],
+    options: &JudgeOptions,
+    left_out: &dyn Fn(usize) -> bool,
+) -> Result<ReplicateVerdict, ReplicateError> {
     let k = replicates.len();
     if k < 2 {
         return Err(ReplicateError::TooFewReplicates(k));
@@ -341,14 +356,16 @@ pub fn check_replicates(
     } else {
         0.5 * options.alpha
     };
-    let entry_level = (options.alpha - direction_level) / (3 * pixels.max(1)) as f64;
+    let skipped_pixels = (0..pixels).filter(|&i| left_out(i)).count();
+    let entry_level =
+        (options.alpha - direction_level) / (3 * (pixels - skipped_pixels).max(1)) as f64;
     let angle = options.rays.angle_rad();
     let kf = k as f64;
     let width = expected.width.max(1) as usize;
     let mut entries = Vec::with_capacity(3 * pixels);
     // Per entry: the slack δ on |E X − μ| (file rounding, accumulation, oracle error).
     let mut slack = vec![[0.0_f64; 3]; pixels];
-    for i in 0..pixels {
+    for i in (0..pixels).filter(|&i| !left_out(i)) {
         let law = expected.pixel_law(i);
         let tv =
             (expected.tv_error_estimate(i) + angle * expected.edge_sensitivity_per_rad[i]).min(1.0);
@@ -403,7 +420,7 @@ pub fn check_replicates(
     entries.truncate(10);
     let tests: Vec<DirectionTest> = directions
         .iter()
-        .map(|d| direction_test(d, expected, &slack, replicates))
+        .map(|d| direction_test(&judged_only(d, left_out), expected, &slack, replicates))
         .collect();
     let min_p = tests.iter().map(|t| t.p_value).fold(1.0_f64, f64::min);
     let direction_p = (min_p * tests.len().max(1) as f64).min(1.0);
@@ -419,7 +436,22 @@ pub fn check_replicates(
         directions_skipped,
         passed: failing_entries == 0 && (tests.is_empty() || direction_p >= direction_level),
         directions: tests,
+        skipped_pixels,
     })
+}
+
+/// `d` with weight 0 on the pixels left out.
+fn judged_only(d: &Direction, left_out: &dyn Fn(usize) -> bool) -> Direction {
+    let weights = d
+        .weights
+        .iter()
+        .enumerate()
+        .map(|(i, w)| if left_out(i) { [0.0; 3] } else { *w })
+        .collect();
+    Direction {
+        name: d.name.clone(),
+        weights,
+    }
 }
 
 fn direction_test(

@@ -8,7 +8,7 @@ use super::{CliError, EXIT_FAIL, EXIT_OK};
 use camsim::io::{ExrHeader, IoError, SampleType, read_exr, write_exr_channels};
 use camsim::ops::{
     CheckImage, Diagnose, ImageCheck, JudgeModel, JudgedImage, ParamError, Precomputed,
-    accumulator_from_name, rays_from_name,
+    UnprovenPixels, accumulator_from_name, rays_from_name, unproven_pixels_from_name,
 };
 use camsim::oracle::ReplicateVerdict;
 use camsim::oracle::diagnose::Diagnosis;
@@ -74,6 +74,13 @@ pub struct CheckImageArgs {
     /// Skip the CoC-scale fit (about 20 extra oracle evaluations at tolerance 1e-3).
     #[arg(long)]
     pub no_fit: bool,
+    /// Pixels whose oracle error is the quadrature's estimate, not a proven bound (a layer moving
+    /// obliquely, or moving under a sphere focus or with rounded blades): `judge` (default; the
+    /// verdict then rests on the estimate), `skip` (leave them out of every statistic: every
+    /// oracle error in the verdict is proven, at some cost in power) or `refuse` (exit 2 when
+    /// there are any). The JSON's `oracle_proven` says which held.
+    #[arg(long, conflicts_with = "sequential")]
+    pub unproven_pixels: Option<String>,
     /// Also diagnose the image (papers/diagnosis.md): fit aperture scale, focus distance, blade
     /// rotation, squeeze, shutter offset and the discrete alternatives (focus surface, squeeze
     /// axis, shutter curve, framing) one at a time under the oracle; print each estimate,
@@ -126,11 +133,15 @@ fn bad(msg: String) -> CliError {
 /// `columns` names the two images of the worst-entries table (`["value", "expected"]` against an
 /// oracle, `["A", "B"]` for two renders).
 pub(crate) fn print_verdict(v: &Verdict, mean_difference: bool, columns: [&str; 2]) {
+    let skipped = match v.skipped_pixels {
+        0 => String::new(),
+        n => format!(" judged ({n} skipped)"),
+    };
     println!(
-        "every pixel: worst pixel p = {:.3e}, {} of {} pixels below the per-pixel level {:.3e} (Šidák at α/2 = {:e})",
+        "every pixel: worst pixel p = {:.3e}, {} of {} pixels{skipped} below the per-pixel level {:.3e} (Šidák at α/2 = {:e})",
         v.min_pixel_p,
         v.failing_pixels,
-        v.z_image.len(),
+        v.z_image.len() - v.skipped_pixels,
         v.pixel_level,
         0.5 * v.alpha
     );
@@ -275,6 +286,10 @@ pub fn run(args: &CheckImageArgs) -> Result<i32, CliError> {
         },
         pit_seed: args.pit_seed,
         fit: !args.no_fit,
+        unproven_pixels: args
+            .unproven_pixels
+            .as_deref()
+            .map_or(Ok(defaults.unproven_pixels), unproven_pixels_from_name)?,
         ..defaults
     };
     request.validate(args.expected.is_some())?;
@@ -499,6 +514,17 @@ pub(crate) fn print_model(m: &JudgeModel) {
         m.oracle_tolerance,
         m.oracle_resolution
     );
+    match (m.oracle_estimated_pixels, m.oracle_proven) {
+        (0, _) => {}
+        (n, true) => println!(
+            "unproven pixels: {n} px skipped (oracle error an estimate); every oracle error in the verdict is a proven bound"
+        ),
+        (n, false) => println!(
+            "note: {n} px are judged with the quadrature's estimate of the oracle's error, not a proven bound; --unproven-pixels {} leaves them out (less power), {} exits 2",
+            UnprovenPixels::Skip.name(),
+            UnprovenPixels::Refuse.name()
+        ),
+    }
     if m.oracle_resolution > 1.0 {
         println!(
             "note: the --expected oracle is coarser than the judge's target at {} spp; its error may cost power (recompute it with `camsim oracle --tolerance` smaller)",
