@@ -8,9 +8,16 @@
 //! - aperture +8 % (f/7.4, seed 3): fails in both, with failing pixels (2 in each);
 //! - aperture +3.1 % (f/7.76, seed 4), near the threshold: `skip` fails on its global part alone
 //!   (p = 3.2e-5 against α/2 = 5e-5; seed 3 passes with p = 3.9e-4).
+//!
+//! And the oracle's EXR keeps each pixel's error kind (its `error_kind` channel), so judging
+//! against a stored oracle skips the same pixels; older files without it read conservatively.
 
-use camsim::io::SampleType;
-use camsim::ops::{CheckImage, ImageCheck, JudgedImage, ParamError, Precomputed, UnprovenPixels};
+use camsim::io::{ExrHeader, SampleType, read_exr, write_exr_channels};
+use camsim::ops::{
+    CheckImage, CheckReplicates, ImageCheck, JudgedImage, ParamError, Precomputed, UnprovenPixels,
+};
+use camsim::oracle::file::{read_expected_exr, write_expected_exr};
+use camsim::oracle::image::PixelResult;
 use camsim::oracle::judge::{integrate_resolved, is_unproven};
 use camsim::oracle::{Accumulator, ErrorKind, ExpectedImage, LayeredScene, layered_from_scene};
 use camsim::render::{RenderOptions, render};
@@ -185,4 +192,143 @@ fn skipping_every_pixel_is_refused_rather_than_passed() {
     let e = judge_against(&f.layered, &all_estimates, &rgb, UnprovenPixels::Skip).unwrap_err();
     assert_eq!(e.field, "unproven_pixels");
     assert!(e.to_string().contains("all 128 px"), "{e}");
+}
+
+fn scratch(name: &str) -> std::path::PathBuf {
+    let d = std::env::temp_dir().join(format!("camsim-unproven-{}", std::process::id()));
+    std::fs::create_dir_all(&d).unwrap();
+    d.join(name)
+}
+
+/// Five pixels, one of each kind, with distinct errors.
+fn one_pixel_of_each_kind() -> ExpectedImage {
+    let kinds = [
+        ErrorKind::Estimate,
+        ErrorKind::Bound,
+        ErrorKind::MotionBound,
+        ErrorKind::SphereBound,
+        ErrorKind::LooseBound,
+    ];
+    let laws = kinds
+        .iter()
+        .enumerate()
+        .map(|(i, &error_kind)| PixelResult {
+            ids: vec![0, 1],
+            probabilities: vec![0.25, 0.75],
+            errors: vec![1e-3 / (i + 1) as f64; 2],
+            edge_sensitivity_per_rad: 0.5,
+            converged: true,
+            error_kind,
+        })
+        .collect();
+    ExpectedImage::from_pixel_laws(5, 1, vec![[0.0; 3], [1.0, 0.5, 0.25]], laws, 1e-6)
+}
+
+#[test]
+fn oracle_files_keep_every_error_kind_and_bound() {
+    let e = one_pixel_of_each_kind();
+    let path = scratch("kinds.exr");
+    write_expected_exr(&path, &e, "sha").unwrap();
+    let (back, _) = read_expected_exr(&path).unwrap();
+    assert_eq!(back.error_kinds, e.error_kinds);
+    assert_eq!(back.estimated_error_pixels, 1);
+    assert_eq!(back.loose_bound_pixels(), 1);
+    for (b, a) in back.probability_errors.iter().zip(&e.probability_errors) {
+        assert!(
+            b >= a && *b <= a * (1.0 + 1e-6),
+            "a stored bound stays a bound: {b} vs {a}"
+        );
+    }
+    // The judge against the stored oracle skips the same pixels and reaches the same verdict.
+    let f = Fixture::get();
+    let path = scratch("fixture.exr");
+    write_expected_exr(&path, &f.expected, "sha").unwrap();
+    let (stored, _) = read_expected_exr(&path).unwrap();
+    assert_eq!(stored.error_kinds, f.expected.error_kinds);
+    let rgb = rendered(7.76, 4);
+    let held = f.judge(&rgb, UnprovenPixels::Skip).unwrap();
+    let read = judge_against(&f.layered, &stored, &rgb, UnprovenPixels::Skip).unwrap();
+    assert_eq!(read.verdict.skipped_pixels, held.verdict.skipped_pixels);
+    assert_eq!(read.verdict.passed, held.verdict.passed);
+    let rel = (read.verdict.p_value / held.verdict.p_value - 1.0).abs();
+    assert!(
+        rel < 1e-6,
+        "{} vs {}",
+        read.verdict.p_value,
+        held.verdict.p_value
+    );
+}
+
+#[test]
+fn older_oracle_files_without_kinds_read_conservatively() {
+    let e = one_pixel_of_each_kind();
+    let path = scratch("new.exr");
+    write_expected_exr(&path, &e, "sha").unwrap();
+    let img = read_exr(&path).unwrap();
+    // An older file: the same channels and header but no `error_kind`.
+    let old = |estimated: &str, name: &str| {
+        let mut text = img.text_attributes.clone();
+        text.insert(
+            "camsim.oracle.estimated_error_pixels".into(),
+            estimated.into(),
+        );
+        let header = ExrHeader {
+            text,
+            ..ExrHeader::default()
+        };
+        let channels: Vec<(&str, Vec<f32>)> = img
+            .channels
+            .iter()
+            .filter(|(n, _)| n.as_str() != "error_kind")
+            .map(|(n, v)| (n.as_str(), v.clone()))
+            .collect();
+        let p = scratch(name);
+        write_exr_channels(&p, 5, 1, channels, &header).unwrap();
+        read_expected_exr(&p).unwrap().0
+    };
+    let some = old("1", "old_some.exr");
+    assert!(some.error_kinds.iter().all(|&k| k == ErrorKind::Estimate));
+    assert_eq!(some.estimated_error_pixels, 5);
+    let none = old("0", "old_none.exr");
+    assert!(none.error_kinds.iter().all(|&k| k == ErrorKind::Bound));
+}
+
+#[test]
+fn replicates_skip_the_same_pixels_in_both_of_their_tests() {
+    let f = Fixture::get();
+    let (a, b) = (rendered(8.0, 3), rendered(8.0, 5));
+    let image = |rgb| JudgedImage {
+        width: 16,
+        height: 8,
+        rgb,
+        sample_types: [SampleType::F32; 3],
+        accumulator: Some("f64"),
+    };
+    let precomputed = Precomputed {
+        expected: &f.expected,
+        computed_for_sha256: "this scene",
+        scene_sha256: "this scene",
+    };
+    let request = CheckReplicates {
+        alpha: ALPHA,
+        unproven_pixels: UnprovenPixels::Skip,
+        ..CheckReplicates::new(SPP)
+    };
+    let r = request
+        .check(&f.layered, &[image(&a), image(&b)], Some(precomputed))
+        .unwrap()
+        .result;
+    assert!(r.verdict.passed && r.model.oracle_proven);
+    assert_eq!(r.verdict.skipped_pixels, 30);
+    // Bonferroni over the entries of the 98 judged pixels, beside the directions' α/2.
+    let want = 0.5 * ALPHA / (3.0 * 98.0);
+    assert!((r.verdict.entry_level / want - 1.0).abs() < 1e-12);
+    let refused = CheckReplicates {
+        unproven_pixels: UnprovenPixels::Refuse,
+        ..request
+    };
+    let e = refused
+        .check(&f.layered, &[image(&a), image(&b)], Some(precomputed))
+        .unwrap_err();
+    assert_eq!(e.field, "unproven_pixels");
 }

@@ -83,6 +83,7 @@ if TYPE_CHECKING:  # the stubs' names (camsim/_native.pyi), for the annotations 
         _SceneArg,
         _Shape,
         _Statistic,
+        _UnprovenPixels,
     )
 
 
@@ -150,7 +151,9 @@ class ImageCheck(_Result):
     method, score), ``z_threshold``, ``pixel_level``, ``min_pixel_p``, ``failing_pixels``,
     ``channels`` (per channel: statistic, dof, p_value), ``alpha``, ``width``, ``height``. For
     ``check_image`` also ``spp``, ``sample_types``, ``accumulator``, ``rays``,
-    ``oracle_tolerance``, ``oracle_resolution``, ``coc_fit`` (the fit: scale, chi2_at_fit,
+    ``oracle_tolerance``, ``oracle_resolution``, ``oracle_estimated_pixels``,
+    ``oracle_loose_bound_pixels``, ``unproven_pixels``, ``oracle_proven``, ``skipped_pixels``,
+    ``coc_fit`` (the fit: scale, chi2_at_fit,
     chi2_at_one, identifiable; None without ``fit``), ``noise_mismatch`` (mean_z2, implied_spp:
     the image's noise does not fit ``spp``) and ``coc_scale`` (the fitted CoC scale when it means
     something, else None: 1.05 means "your CoC is 5 % too large"). For ``compare``:
@@ -253,7 +256,9 @@ def check_image(scene: _SceneArg,
                 spp: int, alpha: Optional[float] = None, fit: Optional[bool] = None,
                 expected: Optional[Expected] = None, tolerance: Optional[float] = None,
                 accumulator: Optional[_Accumulator] = None, rays: Optional[_Rays] = None,
-                pit_seed: Optional[int] = None) -> Union[ImageCheck, ReplicateCheck]:
+                pit_seed: Optional[int] = None,
+                unproven_pixels: Optional[_UnprovenPixels] = None
+                ) -> Union[ImageCheck, ReplicateCheck]:
     """Judge an N-spp image of a layered scene against the exact oracle (``camsim check-image``).
 
     Every keyword is a field of the library's request (``camsim::ops::CheckImage``), which checks
@@ -271,15 +276,22 @@ def check_image(scene: _SceneArg,
     ``"f64"`` (camsim, pbrt-v4), ``"pairwise"``, ``"kahan"`` or ``"unknown"`` (the default for an
     array, which records none: the loosest). ``rays``: ``"f32"`` (default) or ``"f64"`` ray
     precision. ``pit_seed``: seed of the global test's randomised-PIT uniforms (default: a hash
-    of the image). Non-layered scenes raise ``ValueError`` naming the object and condition.
+    of the image). ``unproven_pixels``: what to do with pixels whose oracle error is the
+    quadrature's estimate, not a proven bound (a layer moving obliquely, or moving under a sphere
+    focus or with rounded blades; counted in ``oracle_estimated_pixels``): ``"judge"`` (default:
+    the verdict then rests on the estimate there), ``"skip"`` (leave them out of every statistic,
+    counted in ``skipped_pixels``: every oracle error in the verdict is a proven bound, at some
+    cost in power) or ``"refuse"`` (``ValueError`` naming ``unproven_pixels`` and the count when
+    there are any); ``oracle_proven`` says whether no estimated pixel entered the verdict.
+    Non-layered scenes raise ``ValueError`` naming the object and condition.
 
     The verdict fails when any pixel's exact-law p-value is below the Šidák level for
     ``alpha/2`` over the image, or when the global χ² of randomised-PIT scores is below
     ``alpha/2``. Its false-alarm rate is at most ``alpha`` given that each tail is exact or a
     proven upper bound (it is), that ``accumulator`` matches the renderer, that the oracle's error
-    is what it reports (a proven bound on static plane-focus pixels with a polygon or elliptical
-    aperture and on pixels whose one reachable layer moves along x, the quadrature's estimate
-    elsewhere) and that the PIT uniforms, hashed from the
+    is what it reports (a proven bound on static pixels and on pixels whose layers move along x
+    only or y only; the quadrature's estimate on the others, unless ``unproven_pixels="skip"``
+    leaves them out) and that the PIT uniforms, hashed from the
     image, behave as random (measured, not proven: validation/calibration/pit.md). The rate
     measured on camsim's own renders at 1 to 65536 spp is in validation/calibration/calibration.md.
 
@@ -295,10 +307,12 @@ def check_image(scene: _SceneArg,
         images = [r.rgb if isinstance(r, Render) else r for r in rgb]
         return ReplicateCheck(_native.check_replicates(scene, images, spp=spp, alpha=alpha,
                                                        expected=expected, tolerance=tolerance,
-                                                       accumulator=accumulator, rays=rays))
+                                                       accumulator=accumulator, rays=rays,
+                                                       unproven_pixels=unproven_pixels))
     return ImageCheck(_native.check_image(scene, rgb, spp=spp, alpha=alpha, fit=fit,
                                           expected=expected, tolerance=tolerance,
-                                          accumulator=accumulator, rays=rays, pit_seed=pit_seed))
+                                          accumulator=accumulator, rays=rays, pit_seed=pit_seed,
+                                          unproven_pixels=unproven_pixels))
 
 
 def diagnose(scene: _SceneArg, rgb: _FloatArray, *, spp: int,

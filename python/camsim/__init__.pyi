@@ -32,6 +32,7 @@ from ._native import (
     _Sampler,
     _Shape,
     _Statistic,
+    _UnprovenPixels,
 )
 
 __all__ = [
@@ -178,6 +179,9 @@ class ImageCheck(_Result):
     oracle_resolution: float
     oracle_estimated_pixels: int
     oracle_loose_bound_pixels: int
+    unproven_pixels: _UnprovenPixels
+    oracle_proven: bool
+    skipped_pixels: int
     coc_scale: Optional[float]
     coc_fit: Optional[_CocFit]
     noise_mismatch: Optional[_NoiseMismatch]
@@ -224,6 +228,9 @@ class ReplicateCheck(_Result):
     oracle_resolution: float
     oracle_estimated_pixels: int
     oracle_loose_bound_pixels: int
+    unproven_pixels: _UnprovenPixels
+    oracle_proven: bool
+    skipped_pixels: int
     @property
     def verdict(self) -> Literal["PASS", "FAIL"]: ...
 
@@ -261,13 +268,15 @@ def check_image(scene: _SceneArg, rgb: _FloatArray, *, spp: int,
                 alpha: Optional[float] = ..., fit: Optional[bool] = ...,
                 expected: Optional[Expected] = ..., tolerance: Optional[float] = ...,
                 accumulator: Optional[_Accumulator] = ..., rays: Optional[_Rays] = ...,
-                pit_seed: Optional[int] = ...) -> ImageCheck: ...
+                pit_seed: Optional[int] = ...,
+                unproven_pixels: Optional[_UnprovenPixels] = ...) -> ImageCheck: ...
 @overload
 def check_image(scene: _SceneArg, rgb: _Replicates, *,
                 spp: int, alpha: Optional[float] = ..., fit: None = ...,
                 expected: Optional[Expected] = ..., tolerance: Optional[float] = ...,
                 accumulator: Optional[_Accumulator] = ..., rays: Optional[_Rays] = ...,
-                pit_seed: None = ...) -> ReplicateCheck: ...
+                pit_seed: None = ...,
+                unproven_pixels: Optional[_UnprovenPixels] = ...) -> ReplicateCheck: ...
 def diagnose(scene: _SceneArg, rgb: _FloatArray, *, spp: int,
              alpha: Optional[float] = ..., search_tolerance: Optional[float] = ...,
              only: Optional[Sequence[str]] = ...) -> Dict[str, Any]: ...

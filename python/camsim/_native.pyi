@@ -28,6 +28,7 @@ _Curve = Literal["box", "triangle", "trapezoid", "tabulated"]
 _Sampler = Literal["independent", "stratified", "sobol"]
 _Accumulator = Literal["f32", "f64", "pairwise", "kahan", "unknown"]
 _Rays = Literal["f32", "f64"]
+_UnprovenPixels = Literal["judge", "skip", "refuse"]
 _Statistic = Literal["bounded", "normal"]
 
 class InternalError(RuntimeError): ...
@@ -186,14 +187,16 @@ def oracle(scene: _SceneArg, *, tolerance: Optional[float] = ...,
 def check_image(scene: _SceneArg, rgb: _FloatArray, *, spp: int, alpha: Optional[float] = ...,
                 fit: Optional[bool] = ..., expected: Optional[Expected] = ...,
                 tolerance: Optional[float] = ..., accumulator: Optional[_Accumulator] = ...,
-                rays: Optional[_Rays] = ..., pit_seed: Optional[int] = ...) -> Dict[str, Any]: ...
+                rays: Optional[_Rays] = ..., pit_seed: Optional[int] = ...,
+                unproven_pixels: Optional[_UnprovenPixels] = ...) -> Dict[str, Any]: ...
 def diagnose(scene: _SceneArg, rgb: _FloatArray, *, spp: int, alpha: Optional[float] = ...,
              search_tolerance: Optional[float] = ...,
              only: Optional[List[str]] = ...) -> Dict[str, Any]: ...
 def check_replicates(scene: _SceneArg, replicates: List[_FloatArray], *, spp: int,
                      alpha: Optional[float] = ..., expected: Optional[Expected] = ...,
                      tolerance: Optional[float] = ..., accumulator: Optional[_Accumulator] = ...,
-                     rays: Optional[_Rays] = ...) -> Dict[str, Any]: ...
+                     rays: Optional[_Rays] = ...,
+                     unproven_pixels: Optional[_UnprovenPixels] = ...) -> Dict[str, Any]: ...
 def compare(a: _FloatArray, b: _FloatArray, *, spp_a: int, spp_b: int,
             var_a: Optional[_FloatArray] = ..., var_b: Optional[_FloatArray] = ...,
             alpha: Optional[float] = ..., statistic: Optional[_Statistic] = ...,

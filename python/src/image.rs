@@ -11,7 +11,7 @@ use camsim::io::SampleType;
 use camsim::ops::{
     CheckImage, Compare, CompareImage, Diagnose, JudgedImage, Oracle, Precomputed,
     Render as RenderRequest, Variance, accumulator_from_name, rays_from_name, sampler_from_name,
-    statistic_from_name,
+    statistic_from_name, unproven_pixels_from_name,
 };
 use camsim::oracle::{Accumulator, ExpectedImage, LayeredScene, Verdict};
 use camsim::render::render as render_scene;
@@ -273,6 +273,7 @@ fn check_request(
     rays: Option<&str>,
     pit_seed: Option<u64>,
     fit: Option<bool>,
+    unproven_pixels: Option<&str>,
 ) -> PyResult<CheckImage> {
     let defaults = CheckImage::new(spp);
     Ok(CheckImage {
@@ -288,6 +289,9 @@ fn check_request(
         },
         pit_seed,
         fit: fit.unwrap_or(defaults.fit),
+        unproven_pixels: unproven_pixels
+            .map_or(Ok(defaults.unproven_pixels), unproven_pixels_from_name)
+            .map_err(param_error)?,
         ..defaults
     })
 }
@@ -296,7 +300,7 @@ fn check_request(
 /// sampler, QMC included) against the exact oracle (`camsim::ops::CheckReplicates`); the
 /// serialised `ReplicateCheck` as a dict.
 #[pyfunction]
-#[pyo3(signature = (scene, replicates, *, spp, alpha=None, expected=None, tolerance=None, accumulator=None, rays=None))]
+#[pyo3(signature = (scene, replicates, *, spp, alpha=None, expected=None, tolerance=None, accumulator=None, rays=None, unproven_pixels=None))]
 #[allow(clippy::too_many_arguments)]
 fn check_replicates<'py>(
     py: Python<'py>,
@@ -308,10 +312,20 @@ fn check_replicates<'py>(
     tolerance: Option<f64>,
     accumulator: Option<&str>,
     rays: Option<&str>,
+    unproven_pixels: Option<&str>,
 ) -> PyResult<Bound<'py, PyDict>> {
     entry("check_replicates", || {
-        let request =
-            check_request(spp, alpha, tolerance, accumulator, rays, None, None)?.replicates();
+        let request = check_request(
+            spp,
+            alpha,
+            tolerance,
+            accumulator,
+            rays,
+            None,
+            None,
+            unproven_pixels,
+        )?
+        .replicates();
         let expected = expected_arg(expected)?;
         request.validate(expected.is_some()).map_err(param_error)?;
         let (layered, sha) = judged_scene(scene)?;
@@ -356,9 +370,11 @@ pub(crate) fn precomputed<'e>(e: &'e Expected, scene_sha256: &'e str) -> Precomp
 /// (None: 1e-5) is where the oracle's integration starts: the judge tightens it until the
 /// oracle's error is negligible at `spp`. `fit` (None: on) also fits the CoC scale. With
 /// `camera.chromatic` each channel is judged against its own lens's exact law and there is no
-/// CoC fit (`coc_fit` None).
+/// CoC fit (`coc_fit` None). `unproven_pixels` (None: `"judge"`): `"skip"` leaves the pixels
+/// whose oracle error is an estimate out of the verdict (`oracle_proven` True), `"refuse"` raises
+/// `ValueError` when there are any.
 #[pyfunction]
-#[pyo3(signature = (scene, rgb, *, spp, alpha=None, fit=None, expected=None, tolerance=None, accumulator=None, rays=None, pit_seed=None))]
+#[pyo3(signature = (scene, rgb, *, spp, alpha=None, fit=None, expected=None, tolerance=None, accumulator=None, rays=None, pit_seed=None, unproven_pixels=None))]
 #[allow(clippy::too_many_arguments)]
 fn check_image<'py>(
     py: Python<'py>,
@@ -372,9 +388,19 @@ fn check_image<'py>(
     accumulator: Option<&str>,
     rays: Option<&str>,
     pit_seed: Option<u64>,
+    unproven_pixels: Option<&str>,
 ) -> PyResult<Bound<'py, PyDict>> {
     entry("check_image", || {
-        let request = check_request(spp, alpha, tolerance, accumulator, rays, pit_seed, fit)?;
+        let request = check_request(
+            spp,
+            alpha,
+            tolerance,
+            accumulator,
+            rays,
+            pit_seed,
+            fit,
+            unproven_pixels,
+        )?;
         let expected = expected_arg(expected)?;
         request.validate(expected.is_some()).map_err(param_error)?;
         let scene = scene_arg(scene)?;

@@ -15,7 +15,7 @@ import camsim
 from conftest import scene_path
 
 if TYPE_CHECKING:
-    from camsim._native import _Accumulator, _Rays, _Statistic
+    from camsim._native import _Accumulator, _Rays, _Statistic, _UnprovenPixels
 
 OCCLUSION = scene_path("oracle_occlusion")
 
@@ -172,6 +172,7 @@ class CheckImageKw(TypedDict, total=False):
     accumulator: _Accumulator
     rays: _Rays
     pit_seed: int
+    unproven_pixels: _UnprovenPixels
 
 
 class BadCheckImageKw(TypedDict, total=False):
@@ -181,6 +182,7 @@ class BadCheckImageKw(TypedDict, total=False):
     tolerance: float
     accumulator: str
     rays: str
+    unproven_pixels: str
 
 
 # (keywords, whether the image is the camsim render): the render records accumulator "f64",
@@ -194,6 +196,8 @@ CHECK_IMAGE_CASES: List[Tuple[CheckImageKw, bool]] = [
     ({"fit": False, "accumulator": "kahan"}, True),
     ({"fit": False, "rays": "f64"}, True),
     ({"fit": False, "pit_seed": 7}, True),
+    ({"fit": False, "unproven_pixels": "skip"}, True),
+    ({"fit": False, "unproven_pixels": "refuse"}, True),
 ]
 
 
@@ -255,6 +259,7 @@ def test_check_image_errors_are_the_packages(cli: str, files: Dict[str, Path]) -
         ({"tolerance": 1e-10}, "tolerance"),
         ({"accumulator": "f16"}, "accumulator"),
         ({"rays": "f16"}, "rays"),
+        ({"unproven_pixels": "maybe"}, "unproven_pixels"),
     ]
     for kwargs, field in cases:
         kw: BadCheckImageKw = {"spp": SPP, **kwargs}

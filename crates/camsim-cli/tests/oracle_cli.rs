@@ -69,6 +69,7 @@ fn oracle_cli_writes_the_documented_channels() {
         "p0.err",
         "reach0",
         "edge_sensitivity",
+        "error_kind",
     ] {
         assert!(
             img.channels.contains_key(name),
@@ -678,4 +679,70 @@ fn chromatic_scenes_are_judged_per_channel_and_swapped_channels_fail() {
     ]);
     assert_eq!(code, 2, "{text}");
     assert!(text.contains("camera.chromatic"), "{text}");
+}
+
+/// `--unproven-pixels` on `cycles_motion_triangle` (oblique motion) at 16×8 px, against its stored
+/// oracle: `judge` counts the pixels with estimated errors, `skip` leaves exactly those out (the
+/// stored `error_kind` channel) and says the verdict's oracle errors are proven, `refuse` exits 2
+/// naming the flag and the count.
+#[test]
+fn unproven_pixels_are_judged_skipped_or_refused_as_asked() {
+    let triangle = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../data/scenes/cycles_motion_triangle.json"
+    );
+    let mut v: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(triangle).unwrap()).unwrap();
+    v["camera"]["resolution_px"] = serde_json::json!([16, 8]);
+    let scene = tmp("unproven_scene.json");
+    std::fs::write(&scene, serde_json::to_string(&v).unwrap()).unwrap();
+    let (image, oracle) = (tmp("unproven.exr"), tmp("unproven_oracle.exr"));
+    render_to(&scene, &image, 64, 1);
+    let (s, i, o) = (
+        scene.to_str().unwrap(),
+        image.to_str().unwrap(),
+        oracle.to_str().unwrap(),
+    );
+    let (code, text) = camsim(&["oracle", s, "--out", o, "--tolerance", "1e-6"]);
+    assert_eq!(code, 0, "{text}");
+    let check = |mode: &str| {
+        cli_common::camsim_out_err(&[
+            "check-image",
+            s,
+            i,
+            "--spp",
+            "64",
+            "--no-fit",
+            "--json",
+            "--expected",
+            o,
+            "--unproven-pixels",
+            mode,
+        ])
+    };
+    let json = |out: &str| serde_json::from_str::<serde_json::Value>(out).unwrap();
+    let (code, out, _) = check("judge");
+    let judged = json(&out);
+    let n = judged["oracle_estimated_pixels"].as_u64().unwrap();
+    assert!(code == 0 && n > 0 && n < 128, "{out}");
+    assert_eq!(judged["oracle_proven"], false);
+    assert_eq!(judged["skipped_pixels"], 0);
+    let (code, out, _) = check("skip");
+    let skipped = json(&out);
+    assert_eq!(code, 0, "{out}");
+    assert_eq!(skipped["skipped_pixels"], n);
+    assert_eq!(skipped["oracle_proven"], true);
+    assert_eq!(skipped["unproven_pixels"], "skip");
+    let (code, _, err) = check("refuse");
+    assert_eq!(code, 2, "{err}");
+    assert!(
+        err.contains("--unproven-pixels must be") && err.contains(&format!("on {n} of 128 px")),
+        "{err}"
+    );
+    let (code, _, err) = check("maybe");
+    assert_eq!(code, 2, "{err}");
+    assert!(
+        err.contains(r#"one of "judge", "skip", "refuse", got "maybe""#),
+        "{err}"
+    );
 }

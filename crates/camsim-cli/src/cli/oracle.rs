@@ -112,7 +112,7 @@ pub fn run(args: &OracleArgs) -> Result<i32, CliError> {
         return Ok(EXIT_OK);
     }
     println!(
-        "wrote {} ({}x{} px, {} layers, {} outcomes, tolerance {:e}; channels R, G, B, *.var1spp, p<k>.hi/lo/err, reach<j>, edge_sensitivity)",
+        "wrote {} ({}x{} px, {} layers, {} outcomes, tolerance {:e}; channels R, G, B, *.var1spp, p<k>.hi/lo/err, reach<j>, edge_sensitivity, error_kind)",
         args.out.display(),
         e.width,
         e.height,
