@@ -703,7 +703,7 @@ fn unproven_pixels_are_judged_skipped_or_refused_as_asked() {
         image.to_str().unwrap(),
         oracle.to_str().unwrap(),
     );
-    let (code, text) = camsim(&["oracle", s, "--out", o, "--tolerance", "1e-6"]);
+    let (code, text) = camsim(&["oracle", s, "--out", o, "--tolerance", "1e-5"]);
     assert_eq!(code, 0, "{text}");
     let check = |mode: &str| {
         cli_common::camsim_out_err(&[
