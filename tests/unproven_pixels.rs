@@ -7,7 +7,8 @@
 //!   1); `refuse` names the 30 px;
 //! - aperture +8 % (f/7.4, seed 3): fails in both, with failing pixels (2 in each);
 //! - aperture +3.1 % (f/7.76, seed 4), near the threshold: `skip` fails on its global part alone
-//!   (p = 3.2e-5 against α/2 = 5e-5; seed 3 passes with p = 3.9e-4).
+//!   (p = 3.2e-5 against α/2 = 5e-5; seed 3 passes with p = 3.9e-4); `judge` passes both (2.8e-4,
+//!   1.6e-2): the skipped entries, noise only here, no longer dilute the global χ².
 //!
 //! And the oracle's EXR keeps each pixel's error kind (its `error_kind` channel), so judging
 //! against a stored oracle skips the same pixels; older files without it read conservatively.

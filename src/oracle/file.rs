@@ -10,7 +10,7 @@
 //! - `reach<j>`: bit `b` set when outcome `24·j + b` is reachable from the pixel (f32 holds 24-bit
 //!   integers exactly), including reachable outcomes of probability 0;
 //! - `edge_sensitivity`: the pixel's bound on samples near an edge per radian of ray error;
-//! - `error_kind`: what the pixel's `p<k>.err` are ([`ErrorKind`] as [`kind_code`]: 0 estimate,
+//! - `error_kind`: what the pixel's `p<k>.err` are ([`ErrorKind`] by its code: 0 estimate,
 //!   1 bound, 2 motion bound, 3 sphere bound, 4 loose bound). Absent in older files: then every
 //!   pixel reads as a bound when `camsim.oracle.estimated_error_pixels` is 0, else as an estimate.
 //!
