@@ -72,6 +72,8 @@ mod scene_errors;
 mod scene_examples_visible;
 #[path = "scene_hash_naming.rs"]
 mod scene_hash_naming;
+#[path = "unproven_pixels.rs"]
+mod unproven_pixels;
 #[path = "vignetting.rs"]
 mod vignetting;
 
