@@ -100,7 +100,7 @@ impl ExpectedImage {
     /// Number of pixels whose proven bound stayed above the tolerance's target
     /// ([`ErrorKind::LooseBound`]): judged conservatively, not resolved.
     #[must_use]
-    pub(crate) fn loose_bound_pixels(&self) -> usize {
+    pub fn loose_bound_pixels(&self) -> usize {
         self.error_kinds
             .iter()
             .filter(|&&k| k == ErrorKind::LooseBound)
@@ -249,7 +249,7 @@ pub enum ErrorKind {
     SphereBound,
     /// A proven bound, but one that stayed above the tolerance's target at the largest
     /// subdivision: the judge widens the pixel's law by it (conservative) and does not tighten for
-    /// it; counted by `ExpectedImage::loose_bound_pixels`.
+    /// it; counted by [`ExpectedImage::loose_bound_pixels`].
     LooseBound,
     /// The adaptive quadrature's `|K15 − G7|` estimate plus the inner levels' targets: not a bound
     /// (a layer moving along `y` or obliquely, a sphere focus, rounded blades, or a pixel past the closed form's
