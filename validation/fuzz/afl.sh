@@ -75,7 +75,9 @@ for t in "${targets[@]}"; do
   # (the bash afl-cmin: cargo-afl's default Python one finds no tuples in persistent-mode targets)
   PATH="$afl_bin:$PATH" "$afl_bin/afl-cmin.bash" -i "$out/default/queue" -o "$min" -t 1000 -m none \
     -- "target/release/$t" >"$min.log" 2>&1
-  corpus="$repo/tests/fuzz_corpus/$t"; rm -rf "$corpus"; mkdir -p "$corpus"
+  # Only the hash-named files are AFL's; hand-made ones (tests/fuzz_corpus/lens/no-stop, ...) stay.
+  corpus="$repo/tests/fuzz_corpus/$t"; mkdir -p "$corpus"
+  for f in "$corpus"/*; do if [[ "$(basename "$f")" =~ ^[0-9a-f]{16}$ ]]; then rm -f "$f"; fi; done
   for f in "$min"/*; do cp "$f" "$corpus/$(sha256sum "$f" | cut -c1-16)"; done
   echo "  corpus: $(ls "$corpus" | wc -l) files, $(du -sh "$corpus" | cut -f1)" | tee -a "$log"
 done

@@ -87,7 +87,43 @@ fn replace_bytes(hay: &[u8], from: &[u8], to: &[u8]) -> Vec<u8> {
     out
 }
 
-/// Every non-temp file in `left` is complete: a `lenient` one parses as JSON, any other is
+/// How the calibration report says it is partial.
+const PARTIAL_RUN: &[u8] = b"**Partial run** (in progress or cut off)";
+
+/// A text file that records its run (a report's "Run: 1 s wall") is whole if it has the
+/// complete file's line count and last line, which a write cut short would not. A report
+/// rewritten after every row (calibration's, for `--resume`) may instead say it is partial.
+fn same_lines_and_tail(
+    rel: &Path,
+    bytes: &[u8],
+    complete: &BTreeMap<PathBuf, Vec<u8>>,
+) -> Result<(), String> {
+    let want = complete
+        .get(rel)
+        .ok_or_else(|| format!("unexpected file {}", rel.display()))?;
+    let shape = |b: &[u8]| {
+        let lines: Vec<&[u8]> = b.split(|&c| c == b'\n').collect();
+        let last_text = lines
+            .iter()
+            .rev()
+            .find(|l| !l.is_empty())
+            .map(|l| l.to_vec());
+        (lines.len(), last_text, b.ends_with(b"\n"))
+    };
+    let declared_partial =
+        bytes.windows(PARTIAL_RUN.len()).any(|w| w == PARTIAL_RUN) && bytes.ends_with(b"\n");
+    if shape(bytes) == shape(want) || declared_partial {
+        Ok(())
+    } else {
+        Err(format!(
+            "{} is partial (its last line or line count)",
+            rel.display()
+        ))
+    }
+}
+
+/// Every non-temp file in `left` is complete: a `lenient` JSON file parses, a `lenient` text
+/// file passes [`same_lines_and_tail`], any other is
 /// byte-identical to its namesake in `complete` (with the folder path `folders[0]` written as
 /// `folders[1]`, since a sidecar names its output by path).
 fn check_left(
@@ -99,8 +135,12 @@ fn check_left(
     for (rel, bytes) in left.iter().filter(|(rel, _)| !is_temp(rel)) {
         let name = rel.file_name().unwrap().to_string_lossy();
         if lenient.iter().any(|l| name == *l) {
-            serde_json::from_slice::<serde_json::Value>(bytes)
-                .map_err(|e| format!("{} is not valid JSON: {e}", rel.display()))?;
+            if name.ends_with(".json") {
+                serde_json::from_slice::<serde_json::Value>(bytes)
+                    .map_err(|e| format!("{} is not valid JSON: {e}", rel.display()))?;
+            } else {
+                same_lines_and_tail(rel, bytes, complete)?;
+            }
             continue;
         }
         // An HTML report records its run's time, so it differs between runs: it must be whole,
@@ -264,4 +304,425 @@ fn a_killed_dataset_build_leaves_only_complete_items_and_manifests() {
         ],
         &["manifest.json"],
     );
+}
+
+// ---------------------------------------------------------------------------------------------
+// Interrupted runs of the other long commands (issue 22 E): each is interrupted a few times in
+// one output folder (SIGKILL as soon as its first file appears, i.e. once it has started
+// writing; SIGKILL and SIGINT at fixed fractions of its run), then rerun there. After every
+// interruption no file under a final name may be partial, and no input may have changed; the
+// rerun over the leftovers must end as the uninterrupted run did, with the same files.
+
+/// How a run is interrupted.
+#[derive(Clone, Copy, Debug)]
+enum Interrupt {
+    /// SIGKILL as soon as any file exists in the output folder (polled every 0.2 ms).
+    KillOnFirstWrite,
+    /// SIGKILL at this fraction of the uninterrupted run's time.
+    KillAt(f64),
+    /// SIGINT (Ctrl-C) at this fraction of the uninterrupted run's time.
+    SigintAt(f64),
+}
+
+const INTERRUPTS: [Interrupt; 4] = [
+    Interrupt::KillOnFirstWrite,
+    Interrupt::KillAt(0.35),
+    Interrupt::SigintAt(0.6),
+    Interrupt::KillAt(0.85),
+];
+
+/// The bytes of every input (a file, or every file under a folder).
+fn snapshot(inputs: &[PathBuf]) -> Vec<BTreeMap<PathBuf, Vec<u8>>> {
+    inputs
+        .iter()
+        .map(|p| {
+            if p.is_dir() {
+                tree(p)
+            } else {
+                BTreeMap::from([(p.clone(), std::fs::read(repo().join(p)).unwrap())])
+            }
+        })
+        .collect()
+}
+
+fn any_file(dir: &Path) -> bool {
+    std::fs::read_dir(dir).is_ok_and(|entries| {
+        entries.flatten().any(|e| {
+            let p = e.path();
+            if p.is_dir() { any_file(&p) } else { true }
+        })
+    })
+}
+
+fn sigint(child: &std::process::Child) {
+    let status = Command::new("kill")
+        .args(["-INT", &child.id().to_string()])
+        .status()
+        .expect("kill runs");
+    assert!(status.success(), "kill -INT failed");
+}
+
+/// Interrupt one run of `args` in `out`; true if the run was still going when interrupted.
+fn interrupt(args: &[String], out: &Path, how: Interrupt, run_time: Duration) -> bool {
+    let mut child = spawn(args);
+    match how {
+        Interrupt::KillOnFirstWrite => {
+            while !any_file(out) && child.try_wait().unwrap().is_none() {
+                std::thread::sleep(Duration::from_micros(200));
+            }
+        }
+        Interrupt::KillAt(f) | Interrupt::SigintAt(f) => {
+            std::thread::sleep(run_time.mul_f64(f));
+        }
+    }
+    // (try_wait reaps a finished child, whose pid must then not be signalled.)
+    let running = child.try_wait().unwrap().is_none();
+    match how {
+        _ if !running => {}
+        Interrupt::SigintAt(_) => sigint(&child),
+        _ => {
+            let _ = child.kill();
+        }
+    }
+    let _ = child.wait();
+    running
+}
+
+/// The interrupt protocol above for `args` (`OUT` is the output folder), whose inputs are
+/// `inputs` (paths relative to the repository or absolute). `lenient` as for [`kill_test`].
+fn interrupt_test(
+    tag: &str,
+    args: &[&str],
+    inputs: &[PathBuf],
+    lenient: &[&str],
+    interrupts: &[Interrupt],
+) {
+    let before = snapshot(inputs);
+    let reference = fresh(&format!("{tag}-ref"));
+    let start = Instant::now();
+    let want = spawn(&with_out(args, &reference)).wait().unwrap();
+    let run_time = start.elapsed();
+    assert!(want.code().is_some(), "{tag}: the uninterrupted run died");
+    let complete = tree(&reference);
+    assert!(!complete.is_empty(), "{tag}: wrote nothing");
+    let out = fresh(&format!("{tag}-int"));
+    let args = with_out(args, &out);
+    let (mut mid_run, mut temps_left) = (0, 0);
+    for &how in interrupts {
+        let temps = |t: &BTreeMap<PathBuf, Vec<u8>>| t.keys().filter(|r| is_temp(r)).count();
+        let temps_before = temps(&tree(&out));
+        mid_run += u32::from(interrupt(&args, &out, how, run_time));
+        let left = tree(&out);
+        temps_left += u32::from(temps(&left) > temps_before);
+        if let Err(e) = check_left(&left, &complete, lenient, [&out, &reference]) {
+            panic!("{tag}, {how:?}: {e}");
+        }
+        assert!(
+            snapshot(inputs) == before,
+            "{tag}, {how:?}: an input changed"
+        );
+    }
+    assert!(
+        mid_run > 0,
+        "{tag}: every run ended before its interruption"
+    );
+    let rerun = spawn(&args).wait().unwrap();
+    assert_eq!(
+        rerun.code(),
+        want.code(),
+        "{tag}: the rerun ended otherwise"
+    );
+    let left = tree(&out);
+    check_left(&left, &complete, lenient, [&out, &reference])
+        .unwrap_or_else(|e| panic!("{tag}, rerun: {e}"));
+    let finals = |t: &BTreeMap<PathBuf, Vec<u8>>| -> Vec<PathBuf> {
+        t.keys().filter(|r| !is_temp(r)).cloned().collect()
+    };
+    assert_eq!(finals(&left), finals(&complete), "{tag}: the rerun's files");
+    assert!(snapshot(inputs) == before, "{tag}, rerun: an input changed");
+    eprintln!(
+        "{tag}: run {:.0} ms, {mid_run} of {} interruptions mid-run, {temps_left} left a temp \
+         file (cut mid-write), rerun {:?}",
+        run_time.as_secs_f64() * 1e3,
+        interrupts.len(),
+        rerun.code()
+    );
+    let _ = std::fs::remove_dir_all(&reference);
+    let _ = std::fs::remove_dir_all(&out);
+}
+
+fn rel(p: &str) -> PathBuf {
+    PathBuf::from(p)
+}
+
+#[test]
+fn an_interrupted_post_accumulate_leaves_no_partial_image() {
+    let scene = "data/scenes/shader_occluder.json";
+    interrupt_test(
+        "accumulate",
+        &[
+            "post",
+            "accumulate",
+            "--scene",
+            scene,
+            "--out",
+            "OUT/a.exr",
+            "--passes",
+            "48",
+        ],
+        &[rel(scene)],
+        &[],
+        &INTERRUPTS,
+    );
+}
+
+#[test]
+fn an_interrupted_post_taa_leaves_no_partial_image() {
+    let scene = "data/scenes/shader_moving_edge.json";
+    interrupt_test(
+        "taa",
+        &[
+            "post",
+            "taa",
+            "--scene",
+            scene,
+            "--out",
+            "OUT/t.exr",
+            "--frames",
+            "32",
+        ],
+        &[rel(scene)],
+        &[],
+        &INTERRUPTS,
+    );
+}
+
+/// Two shards (items 0, 2 and 1, 3) of a 4-item spec of 10 × 6 px at 4 spp, built once.
+fn tiny_shards() -> &'static [PathBuf; 2] {
+    static SHARDS: std::sync::OnceLock<[PathBuf; 2]> = std::sync::OnceLock::new();
+    SHARDS.get_or_init(|| {
+        let d = fresh("shards");
+        let spec = d.join("spec.json");
+        std::fs::write(&spec, TINY_SPEC).unwrap();
+        [0, 1].map(|k| {
+            let s = d.join(format!("shard-{k}"));
+            let args = [
+                "dataset",
+                "build",
+                spec.to_str().unwrap(),
+                "--shard",
+                &format!("{k}/2"),
+                "--out",
+                s.to_str().unwrap(),
+                "--quiet",
+            ]
+            .map(String::from);
+            assert!(spawn(&args).wait().unwrap().success(), "shard {k} builds");
+            s
+        })
+    })
+}
+
+const TINY_SPEC: &str = r#"{
+  "format_version": 1, "name": "kill-tiny", "seed": 5, "items": 4,
+  "base_scene": {
+    "camera": {"resolution_px": [10, 6], "sensor_width_mm": 24, "focal_length_mm": 50,
+      "f_number": 2, "focus_distance_m": 2,
+      "aperture": {"shape": "polygon", "blades": 5, "rotation_deg": 0},
+      "shutter": {"open_s": 0, "close_s": 0.02}},
+    "background": [0.02, 0.02, 0.03],
+    "render": {"spp": 4}},
+  "random": {"camera.focus_distance_m": {"log_uniform": [1.5, 3]}},
+  "generator": {"layers": [1, 2], "depth_over_focus": [0.6, 1.7], "size_over_view": [0.2, 0.6],
+    "radiance": [0.05, 1]},
+  "outputs": {"oracle": true, "oracle_tolerance": 1e-2, "pinhole": true, "defocus": true}
+}"#;
+
+#[test]
+fn an_interrupted_dataset_merge_leaves_only_complete_items_and_inputs_untouched() {
+    let shards = tiny_shards();
+    let [a, b] = shards.each_ref().map(|p| p.to_str().unwrap());
+    interrupt_test(
+        "merge",
+        &["dataset", "merge", a, b, "--out", "OUT/merged"],
+        shards,
+        &["manifest.json"],
+        &INTERRUPTS,
+    );
+}
+
+#[test]
+fn an_interrupted_dataset_verify_html_leaves_no_partial_report_and_no_trace_in_the_dataset() {
+    let shards = tiny_shards();
+    let a = shards[0].to_str().unwrap();
+    interrupt_test(
+        "verify-html",
+        &[
+            "dataset",
+            "verify",
+            a,
+            "--allow-partial",
+            "--rerender",
+            "2",
+            "--threads",
+            "1",
+            "--html",
+            "OUT/report",
+            "--quiet",
+        ],
+        &shards[..1],
+        &[],
+        &INTERRUPTS,
+    );
+}
+
+#[test]
+fn an_interrupted_calibration_suite_leaves_complete_tables_and_figures() {
+    // calibration.json is rewritten after every row (for --resume), so it must parse.
+    interrupt_test(
+        "calibration",
+        &[
+            "validate",
+            "--suite",
+            "calibration",
+            "--scene",
+            "oracle_occlusion",
+            "--spp",
+            "1,4",
+            "--trials",
+            "4",
+            "--min-trials",
+            "4",
+            "--power-spp",
+            "16",
+            "--power-trials",
+            "2",
+            "--out",
+            "OUT",
+            "--quiet",
+        ],
+        &[rel("data/scenes/oracle_occlusion.json")],
+        &["calibration.json", "calibration.md"],
+        &INTERRUPTS,
+    );
+}
+
+/// (At 4 trials the suite's twins are not caught and it exits 1; the rerun must exit 1 too.)
+#[test]
+fn an_interrupted_pit_suite_leaves_no_partial_report() {
+    interrupt_test(
+        "pit",
+        &[
+            "validate", "--suite", "pit", "--spp", "1", "--trials", "4", "--out", "OUT", "--quiet",
+        ],
+        &[rel("data/scenes/oracle_occlusion.json")],
+        &["pit.json", "pit.md"],
+        &INTERRUPTS,
+    );
+}
+
+#[test]
+fn an_interrupted_compare_suite_leaves_no_partial_report_or_figure() {
+    interrupt_test(
+        "compare",
+        &[
+            "validate",
+            "--suite",
+            "compare",
+            "--quick",
+            "--study",
+            "false-alarm",
+            "--out",
+            "OUT",
+            "--quiet",
+        ],
+        &[rel("data/scenes/oracle_circle_far.json")],
+        &[],
+        &[Interrupt::KillOnFirstWrite, Interrupt::SigintAt(0.5)],
+    );
+}
+
+/// For commands too slow to rerun in `cargo test` (seconds to minutes even at their smallest
+/// size): SIGKILL and SIGINT at the given wall times into the computation, before any output
+/// is due. Nothing may be left under a final name and no input may change. The whole protocol
+/// (a kill once writing has started, and the rerun) is the `#[ignore]`d twin of each test.
+fn early_interrupt_test(tag: &str, args: &[&str], inputs: &[PathBuf], at_ms: &[(u64, bool)]) {
+    let before = snapshot(inputs);
+    for &(ms, use_sigint) in at_ms {
+        let out = fresh(&format!("{tag}-early-{ms}"));
+        let mut child = spawn(&with_out(args, &out));
+        std::thread::sleep(Duration::from_millis(ms));
+        let running = child.try_wait().unwrap().is_none();
+        assert!(
+            running,
+            "{tag}: ended within {ms} ms; the test assumes a longer run"
+        );
+        if use_sigint {
+            sigint(&child);
+        } else {
+            let _ = child.kill();
+        }
+        let status = child.wait().unwrap();
+        assert!(
+            !status.success(),
+            "{tag}: exited 0 after the interrupt at {ms} ms"
+        );
+        let finals: Vec<PathBuf> = tree(&out).into_keys().filter(|r| !is_temp(r)).collect();
+        assert!(
+            finals.is_empty(),
+            "{tag}, {ms} ms: {finals:?} under final names"
+        );
+        assert!(
+            snapshot(inputs) == before,
+            "{tag}, {ms} ms: an input changed"
+        );
+        let _ = std::fs::remove_dir_all(&out);
+    }
+}
+
+const HASH_TABLE: [&str; 6] = ["hash", "table", "--size", "reduced", "--out", "OUT"];
+
+#[test]
+fn a_hash_table_interrupted_while_computing_leaves_nothing() {
+    early_interrupt_test("hash-table", &HASH_TABLE, &[], &[(300, false), (600, true)]);
+}
+
+/// About 30 s (the reduced battery runs ~7 s, five times in all).
+#[test]
+#[ignore = "about 30 s: five runs of the reduced hash battery"]
+fn an_interrupted_hash_table_leaves_complete_tables_and_reruns() {
+    interrupt_test("hash-table", &HASH_TABLE, &[], &[], &INTERRUPTS);
+}
+
+const SHADER_SUITE: [&str; 8] = [
+    "validate", "--suite", "shader", "--size", "reduced", "--out", "OUT", "--quiet",
+];
+
+fn shader_inputs() -> Vec<PathBuf> {
+    [
+        "depth_edge",
+        "highlights",
+        "moving_edge",
+        "moving_occluder",
+        "occluder",
+    ]
+    .map(|s| rel(&format!("data/scenes/shader_{s}.json")))
+    .to_vec()
+}
+
+#[test]
+fn a_shader_suite_interrupted_while_computing_leaves_nothing() {
+    early_interrupt_test(
+        "shader",
+        &SHADER_SUITE,
+        &shader_inputs(),
+        &[(300, true), (600, false)],
+    );
+}
+
+/// About 90 s (the reduced suite runs ~18 s, five times in all).
+#[test]
+#[ignore = "about 90 s: five runs of the reduced shader suite"]
+fn an_interrupted_shader_suite_leaves_complete_tables_and_reruns() {
+    interrupt_test("shader", &SHADER_SUITE, &shader_inputs(), &[], &INTERRUPTS);
 }
