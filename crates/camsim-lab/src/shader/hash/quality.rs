@@ -153,20 +153,31 @@ fn shifted(k: [u32; 3], lag: [u32; 3]) -> [u32; 3] {
     ]
 }
 
+/// Keys per chunk of [`correlation`]'s sums.
+const SUM_CHUNK: usize = 1 << 14;
+
 /// Pearson correlation of `u(k)` and `u(k + lag)` over `grid`; statistic `|z| = |r|·√N`,
 /// two-sided p-value.
 #[must_use]
 pub fn correlation(f: &dyn UnitField, grid: KeyGrid, lag: [u32; 3]) -> TestOutcome {
     let n = grid.len();
-    let sums = (0..n)
+    let add = |p: [f64; 5], q: [f64; 5]| std::array::from_fn(|j| p[j] + q[j]);
+    // Fixed chunks summed in order, then the chunk sums in order: rayon's `reduce` associates
+    // by work stealing, which changed the last digits of the table from run to run.
+    let chunks: Vec<[f64; 5]> = (0..n.div_ceil(SUM_CHUNK))
         .into_par_iter()
-        .map(|i| {
-            let k = grid.key(i);
-            let a = f64::from(f.unit(k));
-            let b = f64::from(f.unit(shifted(k, lag)));
-            [a, b, a * a, b * b, a * b]
+        .map(|c| {
+            (c * SUM_CHUNK..((c + 1) * SUM_CHUNK).min(n))
+                .map(|i| {
+                    let k = grid.key(i);
+                    let a = f64::from(f.unit(k));
+                    let b = f64::from(f.unit(shifted(k, lag)));
+                    [a, b, a * a, b * b, a * b]
+                })
+                .fold([0.0; 5], add)
         })
-        .reduce(|| [0.0; 5], |p, q| std::array::from_fn(|j| p[j] + q[j]));
+        .collect();
+    let sums = chunks.into_iter().fold([0.0; 5], add);
     let nf = n as f64;
     let (ma, mb) = (sums[0] / nf, sums[1] / nf);
     let va = sums[2] / nf - ma * ma;
@@ -350,6 +361,26 @@ mod tests {
         assert_eq!(g.len(), 6);
         assert_eq!(g.key(0), [10, 10, 15]);
         assert_eq!(g.key(4), [11, 11, 15]);
+    }
+
+    #[test]
+    fn correlation_is_bitwise_the_same_whatever_the_threads() {
+        // The reduced battery's grid (16 chunks) and the row whose digits moved: before the
+        // chunked sums, rayon's reduce made sin-fast's corr(1,0,0)@4096 130.13651157971233 in
+        // one run and …216 in the next (found by the hash-table kill test, which compares an
+        // interrupted run's files with an uninterrupted one's).
+        let grid = KeyGrid::square(512, 4096);
+        let run = |threads| {
+            let pool = rayon::ThreadPoolBuilder::new()
+                .num_threads(threads)
+                .build()
+                .unwrap();
+            pool.install(|| correlation(&HashKind::SinFast, grid, [1, 0, 0]).statistic)
+        };
+        let one = run(1);
+        for threads in [2, 2, 2, 3, 4, 4, 8] {
+            assert_eq!(run(threads).to_bits(), one.to_bits(), "{threads} threads");
+        }
     }
 
     #[test]
