@@ -687,9 +687,9 @@ fn a_hash_table_interrupted_while_computing_leaves_nothing() {
     early_interrupt_test("hash-table", &HASH_TABLE, &[], &[(300, false), (600, true)]);
 }
 
-/// About 30 s (the reduced battery runs ~7 s, five times in all).
+/// 30–80 s (the reduced battery runs 7–18 s, depending on load, about 4.5 times in all).
 #[test]
-#[ignore = "about 30 s: five runs of the reduced hash battery"]
+#[ignore = "30–80 s: about 4.5 runs of the reduced hash battery"]
 fn an_interrupted_hash_table_leaves_complete_tables_and_reruns() {
     interrupt_test("hash-table", &HASH_TABLE, &[], &[], &INTERRUPTS);
 }
@@ -720,9 +720,9 @@ fn a_shader_suite_interrupted_while_computing_leaves_nothing() {
     );
 }
 
-/// About 90 s (the reduced suite runs ~18 s, five times in all).
+/// 1.5–4 min (the reduced suite runs ~18 s or more, about 4.5 times in all).
 #[test]
-#[ignore = "about 90 s: five runs of the reduced shader suite"]
+#[ignore = "1.5–4 min: about 4.5 runs of the reduced shader suite"]
 fn an_interrupted_shader_suite_leaves_complete_tables_and_reruns() {
     interrupt_test("shader", &SHADER_SUITE, &shader_inputs(), &[], &INTERRUPTS);
 }
