@@ -637,7 +637,7 @@ fn an_interrupted_compare_suite_leaves_no_partial_report_or_figure() {
             "--quiet",
         ],
         &[rel("data/scenes/oracle_circle_far.json")],
-        &[],
+        &["compare.json", "compare.md"],
         &[Interrupt::KillOnFirstWrite, Interrupt::SigintAt(0.5)],
     );
 }
