@@ -336,10 +336,11 @@ fn snapshot(inputs: &[PathBuf]) -> Vec<BTreeMap<PathBuf, Vec<u8>>> {
     inputs
         .iter()
         .map(|p| {
-            if p.is_dir() {
-                tree(p)
+            let full = repo().join(p);
+            if full.is_dir() {
+                tree(&full)
             } else {
-                BTreeMap::from([(p.clone(), std::fs::read(repo().join(p)).unwrap())])
+                BTreeMap::from([(p.clone(), std::fs::read(&full).unwrap())])
             }
         })
         .collect()
