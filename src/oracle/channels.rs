@@ -10,6 +10,7 @@
 //! `n_R + n_G + n_B − 2` outcomes.
 
 use super::convert::{NotLayered, layered_channels_from_scene, layered_from_scene};
+use super::distorted::DistortedScene;
 use super::image::{ErrorKind, ExpectedImage, PixelResult, Shortcuts, integrate_image_observed};
 use super::judge::{ResolutionError, resolve_tolerance};
 use super::layered::LayeredScene;
@@ -24,12 +25,18 @@ pub enum ExactScene {
     /// Chromatic aberration: channel `c` (R, G, B) sees scene `c`; only channel `c` of its image
     /// is meaningful.
     Channels(Box<[LayeredScene; 3]>),
+    /// A static scene seen through Brown–Conrady distortion (`papers/lens-distortion.md` §8).
+    Distorted(Box<DistortedScene>),
 }
 
 impl ExactScene {
     /// The exact class of `scene`, or why it is outside every one.
     pub fn from_scene(scene: &Scene) -> Result<Self, NotLayered> {
-        if scene.camera.chromatic.is_some() {
+        if scene.camera.distortion.is_some() && scene.camera.chromatic.is_none() {
+            Ok(Self::Distorted(Box::new(DistortedScene::from_scene(
+                scene,
+            )?)))
+        } else if scene.camera.chromatic.is_some() {
             Ok(Self::Channels(Box::new(layered_channels_from_scene(
                 scene,
             )?)))
@@ -38,12 +45,12 @@ impl ExactScene {
         }
     }
 
-    /// The single layered scene, when the channels share one lens.
+    /// The single layered scene, when the channels share one undistorted lens.
     #[must_use]
     pub fn layered(&self) -> Option<&LayeredScene> {
         match self {
             Self::Layered(s) => Some(s),
-            Self::Channels(_) => None,
+            Self::Channels(_) | Self::Distorted(_) => None,
         }
     }
 
@@ -63,6 +70,7 @@ impl ExactScene {
         match self {
             Self::Layered(s) => std::slice::from_ref(s.as_ref()),
             Self::Channels(c) => c.as_slice(),
+            Self::Distorted(d) => std::slice::from_ref(&d.scene),
         }
     }
 
@@ -91,6 +99,7 @@ impl ExactScene {
         match self {
             Self::Layered(s) => one(s),
             Self::Channels(c) => merge_channels(&c.each_ref().map(one)),
+            Self::Distorted(d) => d.integrate_observed(tolerance, progress),
         }
     }
 

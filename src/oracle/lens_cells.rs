@@ -124,6 +124,25 @@ impl<'a> LensCells<'a> {
         Self::weighted(scene, layers, ids, at, None)
     }
 
+    /// [`LensCells::new`] over the film rectangle `rect_px` (pixel coordinates, any position and
+    /// size) instead of a pixel: the probabilities it integrates are then areas of `rect_px`
+    /// (divide by its area for shares); used by the distorted oracle
+    /// (`papers/lens-distortion.md` §8).
+    pub(crate) fn over_film_rect(
+        scene: &LayeredScene,
+        layers: &'a [Layer],
+        ids: &[[usize; 2]],
+        rect_px: Rect,
+    ) -> Option<Self> {
+        let mut cells = Self::framed(scene, [0, 0], None)?;
+        cells.pixel = rect_px;
+        cells.add_views(scene, layers, ids, &vec![0.0; layers.len()]);
+        for axis in 0..2 {
+            cells.nodes[axis] = cells.events(axis)?;
+        }
+        Some(cells)
+    }
+
     /// [`LensCells::new`] for a pixel whose film `x` is weighted by `weight` (the folded motion of
     /// its one reachable layer, given at its `t = 0` position in `layers`).
     pub(crate) fn weighted(
@@ -507,7 +526,11 @@ impl<'a> LensCells<'a> {
             }
             s.covered.extend_from_slice(&s.pieces);
         }
-        let total = self.weight.as_ref().map_or(1.0, FilmWeight::total);
+        // A unit pixel's area is exactly 1.
+        let total = self
+            .weight
+            .as_ref()
+            .map_or(self.pixel.area(), FilmWeight::total);
         let rest = total - covered_total;
         if rest > 1e-15 {
             add(background, rest);

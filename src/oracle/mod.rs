@@ -9,7 +9,8 @@
 //!   [`crate::geometry::subtract_rect_into`] for occlusion.
 //! - [`crate::stats::quadrature`]: adaptive Gauss–Kronrod, nested over film and time.
 //! - [`image`]: per-pixel integration into an [`ExpectedImage`]; [`channels`]: one layered scene
-//!   per channel (chromatic aberration), merged into one image ([`ExactScene`]).
+//!   per channel (chromatic aberration), merged into one image ([`ExactScene`]);
+//!   [`distorted`]: static scenes under Brown–Conrady distortion, sub-cells with a proven bound.
 //! - [`rounding`]: bounds on a renderer's accumulation error, one model per summation algorithm.
 //! - [`law`]: the exact law of an N-sample mean of a finitely-valued sample.
 //! - [`judge`](mod@judge): the calibrated verdict on an image ([`check_image`]).
@@ -22,6 +23,7 @@ pub(crate) mod bounded;
 pub mod channels;
 pub mod convert;
 pub mod diagnose;
+pub mod distorted;
 mod estimate_census;
 pub mod file;
 pub mod image;
@@ -44,6 +46,7 @@ pub(crate) mod transpose;
 
 pub use channels::ExactScene;
 pub use convert::{NotLayered, layered_channels_from_scene, layered_from_scene};
+pub use distorted::DistortedScene;
 pub use image::{
     ErrorKind, ExpectedImage, Shortcuts, integrate_image, integrate_image_observed,
     integrate_image_with,

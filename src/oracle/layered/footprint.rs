@@ -14,7 +14,18 @@ impl LayeredScene {
     pub(crate) fn reachable_layers(&self, x: u32, y: u32) -> Vec<usize> {
         let (x0, y0) = (f64::from(x), f64::from(y));
         let (t0, t1) = self.row_exposure_s(y);
-        let reach = FilmBox::new(self, [x0, x0 + 1.0], [y0, y0 + 1.0], [t0, t1]);
+        self.reachable_layers_in([x0, x0 + 1.0], [y0, y0 + 1.0], [t0, t1])
+    }
+
+    /// [`LayeredScene::reachable_layers`] of film box `px × py` (pixels) during `t_s`.
+    #[must_use]
+    pub(crate) fn reachable_layers_in(
+        &self,
+        px: [f64; 2],
+        py: [f64; 2],
+        t_s: [f64; 2],
+    ) -> Vec<usize> {
+        let reach = FilmBox::new(self, px, py, t_s);
         let mut out = Vec::new();
         for (li, layer) in self.layers.iter().enumerate() {
             let (b, _) = reach.hit_box(layer);
@@ -37,7 +48,21 @@ impl LayeredScene {
     pub fn pixel_footprint(&self, x: u32, y: u32, o: &Outcomes, dilation_rad: f64) -> Footprint {
         let (x0, y0) = (f64::from(x), f64::from(y));
         let (t0, t1) = self.row_exposure_s(y);
-        let reach = FilmBox::new(self, [x0, x0 + 1.0], [y0, y0 + 1.0], [t0, t1]);
+        self.box_footprint([x0, x0 + 1.0], [y0, y0 + 1.0], [t0, t1], o, dilation_rad)
+    }
+
+    /// [`LayeredScene::pixel_footprint`] of film box `px × py` (pixels) during `t_s`; the edge
+    /// sensitivity takes the film density of a unit-width box.
+    #[must_use]
+    pub(crate) fn box_footprint(
+        &self,
+        px: [f64; 2],
+        py: [f64; 2],
+        t_s: [f64; 2],
+        o: &Outcomes,
+        dilation_rad: f64,
+    ) -> Footprint {
+        let reach = FilmBox::new(self, px, py, t_s);
         let cam = &self.camera;
         let d = cam.sensor_distance_m;
         let pitch_m = cam.sensor().pixel_pitch_m();

@@ -1,0 +1,162 @@
+//! The distorted closed form against an independent midpoint rule through the renderer's own
+//! inverse, its bound against a twin with `k1` a few per cent off, and the Krawczyk enclosure
+//! against sampled points.
+
+use super::*;
+use crate::camera::Camera;
+use crate::oracle::layered::Scratch;
+use serde_json::{Value, json};
+
+/// `oracle_wide` (16 × 12 px, 20 mm on 36 mm, f/2, focus 1 m) with the checker at `depth_m`
+/// and barrel distortion `k1 = −0.1, k2 = 0.01, p1 = 0.001, p2 = −0.0005`.
+pub(crate) fn distorted_json(depth_m: f64) -> Value {
+    let path = format!(
+        "{}/data/scenes/oracle_wide.json",
+        env!("CARGO_MANIFEST_DIR")
+    );
+    let mut j: Value = serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap();
+    j["camera"]["resolution_px"] = json!([16, 12]);
+    j["camera"]["distortion"] =
+        json!({"type": "brown_conrady", "k1": -0.1, "k2": 0.01, "p1": 0.001, "p2": -0.0005});
+    j["objects"][0]["center_m"] = json!([0.03, -0.02, depth_m]);
+    j
+}
+
+fn scene_of(j: &Value) -> Scene {
+    Scene::from_json_str(&j.to_string()).unwrap()
+}
+
+/// Independent reference: the exact lens-space outcome areas at the renderer's ideal points
+/// (`Camera::ideal_film_px`) of the centres of an `m × m` grid of film points of pixel `(x, y)`.
+fn midpoint_reference(scene: &Scene, s: &LayeredScene, [x, y]: [u32; 2], m: u32) -> Vec<f64> {
+    let cam = Camera::new(&scene.camera);
+    let o = s.outcomes();
+    let local: Vec<u32> = (0..o.colours.len() as u32).collect();
+    let mut acc = vec![0.0; o.colours.len()];
+    let mut sc = Scratch::default();
+    let h = 1.0 / f64::from(m);
+    for j in 0..m {
+        for i in 0..m {
+            let film = DVec2::new(
+                f64::from(x) + (f64::from(i) + 0.5) * h,
+                f64::from(y) + (f64::from(j) + 0.5) * h,
+            );
+            let q = cam.ideal_film_px(film).unwrap();
+            s.lens_outcome_areas(q.x, q.y, 0.0, &o, &local, &mut acc, &mut sc);
+        }
+    }
+    acc.iter().map(|a| a * h * h).collect()
+}
+
+/// Per pixel of `form` (maybe a twin) against the reference of `scene`: the worst `|Δp|/bound`,
+/// the pixels outside their bound, the largest bound, the loose-bound pixels.
+fn worst(form: &DistortedScene, scene: &Scene, m: u32) -> (f64, usize, f64, usize) {
+    let img = form.integrate_observed(1e-5, &|_, _| {});
+    let (mut worst, mut outside, mut largest) = (0.0_f64, 0, 0.0_f64);
+    for y in 0..img.height {
+        for x in 0..img.width {
+            let i = img.index(x, y);
+            let law = img.pixel_law(i);
+            if law.ids.len() == 1 {
+                continue;
+            }
+            let r = midpoint_reference(scene, &form.scene, [x, y], m);
+            for ((&id, p), e) in law.ids.iter().zip(law.probabilities).zip(law.errors) {
+                let d = (p - r[id as usize]).abs();
+                worst = worst.max(d / e);
+                outside += usize::from(d > *e);
+                largest = largest.max(*e);
+            }
+        }
+    }
+    (worst, outside, largest, img.loose_bound_pixels())
+}
+
+#[test]
+fn the_renderers_ideal_point_is_the_oracles() {
+    let j = distorted_json(0.3);
+    let scene = scene_of(&j);
+    let d = DistortedScene::from_scene(&scene).unwrap();
+    let cam = Camera::new(&scene.camera);
+    for p in [
+        DVec2::new(0.3, 0.2),
+        DVec2::new(8.0, 6.0),
+        DVec2::new(15.7, 11.9),
+    ] {
+        assert_eq!(d.ideal_film_px(p), cam.ideal_film_px(p).ok());
+    }
+}
+
+/// Every film point of a cell maps inside the Krawczyk box, and within the proven remainder of
+/// the full affine model (sampled on a grid; the remainder is `O(h²)`).
+#[test]
+fn the_krawczyk_box_and_remainder_hold_on_sampled_points() {
+    let scene = scene_of(&distorted_json(0.3));
+    let d = DistortedScene::from_scene(&scene).unwrap();
+    let cam = Camera::new(&scene.camera);
+    let mut remainders = Vec::new();
+    for half in [0.5, 0.125, 1.0 / 32.0] {
+        let centre = DVec2::new(0.5 + half, 0.5 + half);
+        let m = d.film.cell_map(centre, DVec2::splat(half)).unwrap();
+        for i in 0..=10 {
+            for j in 0..=10 {
+                let x = centre + DVec2::new(f64::from(i) - 5.0, f64::from(j) - 5.0) * (half / 5.0);
+                let u = cam.ideal_film_px(x).unwrap();
+                let off = u - m.ideal_px;
+                assert!(off.abs().max_element() < m.half_box_px, "{off:?}");
+                let r = (off - m.inverse * (x - centre)).abs();
+                assert!(
+                    r.x <= m.remainder_px[0] && r.y <= m.remainder_px[1],
+                    "{r:?} {m:?}"
+                );
+            }
+        }
+        remainders.push(m.remainder_px[0].max(m.remainder_px[1]));
+    }
+    eprintln!("remainders at h = 1, 1/4, 1/16: {remainders:?}");
+    // Quadratic: 16× smaller per halving twice.
+    assert!(remainders[1] < remainders[0] / 10.0 && remainders[2] < remainders[1] / 10.0);
+}
+
+/// Measured (2026-12-24): see `papers/lens-distortion.md` §8.
+#[test]
+fn distorted_closed_form_is_within_its_bound_and_a_wrong_k1_is_not() {
+    let j = distorted_json(0.3);
+    let scene = scene_of(&j);
+    let d = DistortedScene::from_scene(&scene).unwrap();
+    let (w, outside, largest, loose) = worst(&d, &scene, 100);
+    eprintln!("correct: worst |Δp|/bound {w:.3}, largest bound {largest:.2e}, {loose} loose");
+    assert_eq!(outside, 0, "{w}");
+    let twin = d.with_k1(-0.1 * 1.05);
+    let (w, outside, _, _) = worst(&twin, &scene, 100);
+    eprintln!("k1 5 % too strong: worst |Δp|/bound {w:.3}, {outside} entries outside");
+    assert!(outside > 0, "{w}");
+}
+
+#[test]
+fn out_of_class_distorted_scenes_are_refused_by_their_json_path() {
+    let refuse = |edit: &dyn Fn(&mut Value)| {
+        let mut j = distorted_json(0.3);
+        edit(&mut j);
+        DistortedScene::from_scene(&scene_of(&j))
+            .unwrap_err()
+            .to_string()
+    };
+    let e = refuse(&|j| j["camera"]["distortion"] = json!({"type": "fisheye", "k1": 0.01}));
+    assert!(e.starts_with("camera.distortion:"), "{e}");
+    let e = refuse(&|j| j["camera"]["distortion"]["k4"] = json!(0.01));
+    assert!(e.starts_with("camera.distortion:"), "{e}");
+    let e = refuse(&|j| j["camera"]["focus_surface"] = json!("sphere"));
+    assert!(e.starts_with("camera.focus_surface:"), "{e}");
+    let e = refuse(&|j| {
+        j["objects"][0]["velocity_m_per_s"] = json!([0.1, 0.0, 0.0]);
+        j["camera"]["shutter"] = json!({"open_s": 0.0, "close_s": 0.01});
+    });
+    assert!(
+        e.contains("objects[0]") && e.contains("velocity_m_per_s"),
+        "{e}"
+    );
+    // Barrel distortion so strong that the film's corners lie beyond the fold's image.
+    let e = refuse(&|j| j["camera"]["distortion"] = json!({"type": "brown_conrady", "k1": -0.3}));
+    assert!(e.starts_with("camera.distortion: pixel (0, 0)"), "{e}");
+}
