@@ -242,8 +242,9 @@ fn camera_of(scene: &Scene) -> Result<LayeredCamera, NotLayered> {
     if c.distortion.is_some() {
         return Err(NotLayered::Camera {
             field: "distortion",
-            reason: "a distorted pixel footprint is curved, outside the exact class of polygonal \
-                     footprints (render it, or judge the undistorted scene)"
+            reason: "this use needs an undistorted lens; `camsim oracle`, `camsim check-image` \
+                     (one image) and Python's oracle/check_image take static Brown–Conrady \
+                     scenes with a proven bound (oracle::DistortedScene)"
                 .into(),
         });
     }

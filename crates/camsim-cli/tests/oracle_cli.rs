@@ -679,3 +679,74 @@ fn chromatic_scenes_are_judged_per_channel_and_swapped_channels_fail() {
     assert_eq!(code, 2, "{text}");
     assert!(text.contains("camera.chromatic"), "{text}");
 }
+
+/// `oracle_wide` at 32 × 24 px with the checker at 0.8 m (slightly defocused) under barrel
+/// distortion with `k1` as given (`papers/lens-distortion.md` §8), written to a temp file.
+fn distorted_scene(k1: f64, name: &str) -> PathBuf {
+    let path = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../data/scenes/oracle_wide.json"
+    );
+    let mut v: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap();
+    v["camera"]["resolution_px"] = serde_json::json!([32, 24]);
+    v["camera"]["distortion"] = serde_json::json!(
+        {"type": "brown_conrady", "k1": k1, "k2": 0.01, "p1": 0.001, "p2": -0.0005});
+    v["objects"][0]["center_m"] = serde_json::json!([0.03, -0.02, 0.8]);
+    let p = tmp(name);
+    std::fs::write(&p, v.to_string()).unwrap();
+    p
+}
+
+/// Measured (2026-12-24, 256 spp, seeds 1 and 2, the oracle stored at τ = 1e-6): the correct
+/// render passes (global p 1.0, 1.0; 590 of 768 px carry a loose bound as slack); `k1` 1 % too strong
+/// passes (1.0, 1.0), 2 % is at the threshold (7.3·10⁻⁶ fails, 6.0·10⁻⁵ passes), 3 % fails
+/// (2.9·10⁻²¹, 1.7·10⁻²⁰). The test renders the 3 % twin with seed 1.
+#[test]
+fn distorted_scenes_are_judged_with_a_proven_bound_and_a_wrong_k1_fails() {
+    let scene = distorted_scene(-0.1, "distorted.json");
+    let twin = distorted_scene(-0.103, "distorted_k1.json");
+    let (good, bad) = (tmp("distorted.exr"), tmp("distorted_k1.exr"));
+    render_to(&scene, &good, 256, 1);
+    render_to(&twin, &bad, 256, 1);
+    let expected = tmp("distorted_expected.exr");
+    let (code, text) = camsim(&[
+        "oracle",
+        scene.to_str().unwrap(),
+        "--out",
+        expected.to_str().unwrap(),
+        "--tolerance",
+        "1e-5",
+        "--json",
+    ]);
+    assert_eq!(code, 0, "{text}");
+    let check = |image: &Path| {
+        camsim(&[
+            "check-image",
+            scene.to_str().unwrap(),
+            image.to_str().unwrap(),
+            "--spp",
+            "256",
+            "--expected",
+            expected.to_str().unwrap(),
+            "--json",
+        ])
+    };
+    let (code, text) = check(&good);
+    assert_eq!(code, 0, "{text}");
+    let v: serde_json::Value = serde_json::from_str(&text).unwrap();
+    assert!(v["coc_fit"].is_null(), "no thin-lens CoC fit: {text}");
+    let (code, text) = check(&bad);
+    assert_eq!(code, 1, "k1 3 % too strong must fail: {text}");
+    let (code, text) = camsim(&[
+        "check-image",
+        scene.to_str().unwrap(),
+        good.to_str().unwrap(),
+        good.to_str().unwrap(),
+        "--spp",
+        "256",
+        "--replicates",
+    ]);
+    assert_eq!(code, 2, "{text}");
+    assert!(text.contains("camera.distortion"), "{text}");
+}
