@@ -14,7 +14,7 @@
 //! falls as `1/n`; `n` is chosen from the tolerance, up to [`MAX_SUBDIVISION`].
 //!
 //! Class: plane focus, a convex-polygon or elliptical aperture, nothing moving, no chromatic
-//! aberration, Brown–Conrady without the rational `k4–k6`; every other distorted scene is refused
+//! aberration, Brown–Conrady (the rational `k4–k6` included); every other distorted scene is refused
 //! naming its JSON path.
 
 use super::convert::{NotLayered, layered_from_scene};
@@ -46,8 +46,8 @@ pub struct DistortedScene {
 #[derive(Debug, Clone, Copy)]
 struct FilmDistortion {
     model: Distortion,
-    /// `k1, k2, k3, p1, p2`.
-    coefficients: [f64; 5],
+    /// `k1, k2, k3, p1, p2, k4, k5, k6`.
+    coefficients: [f64; 8],
     focal_px: f64,
     centre_px: DVec2,
 }
@@ -90,16 +90,10 @@ impl DistortedScene {
         else {
             return Err(refuse(
                 "distortion",
-                "the oracle's proven distorted class is Brown–Conrady (k1–k3, p1, p2); the \
+                "the oracle's proven distorted class is Brown–Conrady (k1–k6, p1, p2); the \
                  equidistant fisheye is not in it (render it, or judge the undistorted scene)",
             ));
         };
-        if [k4, k5, k6].iter().any(|&k| k != 0.0) {
-            return Err(refuse(
-                "distortion",
-                "the rational k4–k6 are outside the oracle's proven distorted class (k1–k3, p1, p2)",
-            ));
-        }
         let mut plain = scene.clone();
         plain.camera.distortion = None;
         let layered = layered_from_scene(&plain)?;
@@ -132,7 +126,7 @@ impl DistortedScene {
         let [w, h] = cam.resolution_px;
         let film = FilmDistortion {
             model,
-            coefficients: [k1, k2, k3, p1, p2],
+            coefficients: [k1, k2, k3, p1, p2, k4, k5, k6],
             focal_px: cam.sensor_distance_m * f64::from(w) / cam.sensor_width_m,
             centre_px: 0.5 * DVec2::new(f64::from(w), f64::from(h)),
         };
@@ -190,15 +184,15 @@ impl DistortedScene {
     #[cfg(test)]
     fn with_k1(&self, k1: f64) -> Self {
         let mut out = self.clone();
-        let [_, k2, k3, p1, p2] = self.film.coefficients;
+        let [_, k2, k3, p1, p2, k4, k5, k6] = self.film.coefficients;
         out.film.coefficients[0] = k1;
         out.film.model = Distortion::new(DistortionSpec::BrownConrady {
             k1,
             k2,
             k3,
-            k4: 0.0,
-            k5: 0.0,
-            k6: 0.0,
+            k4,
+            k5,
+            k6,
             p1,
             p2,
         })
@@ -465,7 +459,7 @@ impl FilmDistortion {
             return None;
         }
         // ρ = x_C − D_px(q_C), enclosed (the forward map in interval arithmetic), pixels.
-        let forward = self.forward(Iv::point(q.x), Iv::point(q.y));
+        let forward = self.forward(Iv::point(q.x), Iv::point(q.y))?;
         let rho = [0, 1].map(|a| {
             let c = Iv::point(self.normalised(centre)[a]);
             c.sub(forward[a]).mag() * self.focal_px * (1.0 + 4.0 * f64::EPSILON)
@@ -514,32 +508,45 @@ impl FilmDistortion {
         None
     }
 
+    /// `N(s)`, `N'(s)`, `D(s)`, `D'(s)` (`papers/lens-distortion.md` §2), enclosed; `None` unless
+    /// `D > 0` on `s`.
+    fn radial(&self, s: Iv) -> Option<[Iv; 4]> {
+        let [k1, k2, k3, _, _, k4, k5, k6] = self.coefficients.map(Iv::point);
+        let (one, two, three) = (Iv::point(1.0), Iv::point(2.0), Iv::point(3.0));
+        let cubic = |a: Iv, b: Iv, c: Iv| one.add(s.mul(a.add(s.mul(b.add(s.mul(c))))));
+        let slope = |a: Iv, b: Iv, c: Iv| a.add(s.mul(two.mul(b).add(s.mul(three.mul(c)))));
+        let d = cubic(k4, k5, k6);
+        (d.lo > 0.0).then(|| [cubic(k1, k2, k3), slope(k1, k2, k3), d, slope(k4, k5, k6)])
+    }
+
     /// The forward map `D` at the normalised box `x × y`, enclosed.
-    fn forward(&self, x: Iv, y: Iv) -> [Iv; 2] {
-        let [k1, k2, k3, p1, p2] = self.coefficients.map(Iv::point);
+    fn forward(&self, x: Iv, y: Iv) -> Option<[Iv; 2]> {
+        let [_, _, _, p1, p2, ..] = self.coefficients.map(Iv::point);
         let (xx, yy, xy) = (x.sqr(), y.sqr(), x.mul(y));
         let s = xx.add(yy);
-        let radial = Iv::point(1.0).add(s.mul(k1.add(s.mul(k2.add(s.mul(k3))))));
+        let [n, _, d, _] = self.radial(s)?;
+        let radial = n.div(d);
         let two = Iv::point(2.0);
-        [
+        Some([
             x.mul(radial)
                 .add(two.mul(p1).mul(xy))
                 .add(p2.mul(s.add(two.mul(xx)))),
             y.mul(radial)
                 .add(p1.mul(s.add(two.mul(yy))))
                 .add(two.mul(p2).mul(xy)),
-        ]
+        ])
     }
 
     /// The Jacobian `J[a][b] = ∂D_a/∂x_b` over the normalised box `x × y`, enclosed
-    /// (`papers/lens-distortion.md` §2 with `D ≡ 1`).
+    /// (`papers/lens-distortion.md` §2).
     fn jacobian(&self, x: Iv, y: Iv) -> Option<[[Iv; 2]; 2]> {
-        let [k1, k2, k3, p1, p2] = self.coefficients.map(Iv::point);
+        let [_, _, _, p1, p2, ..] = self.coefficients.map(Iv::point);
         let (xx, yy, xy) = (x.sqr(), y.sqr(), x.mul(y));
         let s = xx.add(yy);
-        let l = Iv::point(1.0).add(s.mul(k1.add(s.mul(k2.add(s.mul(k3))))));
-        let (two, three, six) = (Iv::point(2.0), Iv::point(3.0), Iv::point(6.0));
-        let dl = k1.add(s.mul(two.mul(k2).add(s.mul(three.mul(k3)))));
+        let [n, dn, d, dd] = self.radial(s)?;
+        let l = n.div(d);
+        let dl = dn.mul(d).sub(n.mul(dd)).div(d.sqr());
+        let (two, six) = (Iv::point(2.0), Iv::point(6.0));
         let jxx = l
             .add(two.mul(xx).mul(dl))
             .add(two.mul(p1).mul(y))
@@ -599,6 +606,20 @@ impl Iv {
             self.lo * o.hi,
             self.hi * o.lo,
             self.hi * o.hi,
+        ];
+        Self::out(
+            p.iter().copied().fold(f64::INFINITY, f64::min),
+            p.iter().copied().fold(f64::NEG_INFINITY, f64::max),
+        )
+    }
+
+    /// `self / o` for `o > 0` (the caller checks).
+    fn div(self, o: Self) -> Self {
+        let p = [
+            self.lo / o.lo,
+            self.lo / o.hi,
+            self.hi / o.lo,
+            self.hi / o.hi,
         ];
         Self::out(
             p.iter().copied().fold(f64::INFINITY, f64::min),

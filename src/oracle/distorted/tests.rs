@@ -89,10 +89,22 @@ fn the_renderers_ideal_point_is_the_oracles() {
 
 /// Every film point of a cell maps inside the Krawczyk box, and within the proven remainder of
 /// the full affine model (sampled on a grid; the remainder is `O(h²)`).
+/// Both with the polynomial model and with a rational one (`k3–k6` too).
 #[test]
 fn the_krawczyk_box_and_remainder_hold_on_sampled_points() {
-    let scene = scene_of(&distorted_json(0.3));
-    let d = DistortedScene::from_scene(&scene).unwrap();
+    let rational = json!({"type": "brown_conrady", "k1": -0.1, "k2": 0.01, "k3": 0.002,
+        "k4": -0.05, "k5": 0.01, "k6": 0.001, "p1": 0.001, "p2": -0.0005});
+    for spec in [None, Some(rational)] {
+        let mut j = distorted_json(0.3);
+        if let Some(spec) = spec {
+            j["camera"]["distortion"] = spec;
+        }
+        krawczyk_holds(&scene_of(&j));
+    }
+}
+
+fn krawczyk_holds(scene: &Scene) {
+    let d = DistortedScene::from_scene(scene).unwrap();
     let cam = Camera::new(&scene.camera);
     let mut remainders = Vec::new();
     for half in [0.5, 0.125, 1.0 / 32.0] {
@@ -118,7 +130,10 @@ fn the_krawczyk_box_and_remainder_hold_on_sampled_points() {
     assert!(remainders[1] < remainders[0] / 10.0 && remainders[2] < remainders[1] / 10.0);
 }
 
-/// Measured (2026-12-24): see `papers/lens-distortion.md` §8.
+/// Measured (2026-12-24), 16 × 12 px, the checker at 0.3 m: worst `|Δp|/bound` 0.751 against the
+/// midpoint rule at m = 100, 0.235 at m = 200 (the reference converging); largest bound
+/// 8.7·10⁻³, 138 loose-bound pixels. Twins, the oracle's `k1` too strong by 0.5 %, 1 %, 5 %: 50,
+/// 140, 242 entries outside their bound (worst 6.1, 12, 9.6·10⁴ of it); the test asserts 1 %.
 #[test]
 fn distorted_closed_form_is_within_its_bound_and_a_wrong_k1_is_not() {
     let j = distorted_json(0.3);
@@ -127,9 +142,9 @@ fn distorted_closed_form_is_within_its_bound_and_a_wrong_k1_is_not() {
     let (w, outside, largest, loose) = worst(&d, &scene, 100);
     eprintln!("correct: worst |Δp|/bound {w:.3}, largest bound {largest:.2e}, {loose} loose");
     assert_eq!(outside, 0, "{w}");
-    let twin = d.with_k1(-0.1 * 1.05);
+    let twin = d.with_k1(-0.1 * 1.01);
     let (w, outside, _, _) = worst(&twin, &scene, 100);
-    eprintln!("k1 5 % too strong: worst |Δp|/bound {w:.3}, {outside} entries outside");
+    eprintln!("k1 1 % too strong: worst |Δp|/bound {w:.3}, {outside} entries outside");
     assert!(outside > 0, "{w}");
 }
 
@@ -143,8 +158,6 @@ fn out_of_class_distorted_scenes_are_refused_by_their_json_path() {
             .to_string()
     };
     let e = refuse(&|j| j["camera"]["distortion"] = json!({"type": "fisheye", "k1": 0.01}));
-    assert!(e.starts_with("camera.distortion:"), "{e}");
-    let e = refuse(&|j| j["camera"]["distortion"]["k4"] = json!(0.01));
     assert!(e.starts_with("camera.distortion:"), "{e}");
     let e = refuse(&|j| j["camera"]["focus_surface"] = json!("sphere"));
     assert!(e.starts_with("camera.focus_surface:"), "{e}");
