@@ -2,8 +2,8 @@
 //! a proven error bound per pixel (`papers/lens-distortion.md` §8).
 //!
 //! The renderer draws its film point `x` uniformly in the (distorted) pixel and traces the ideal
-//! point `U(x)`, `U` the distortion's inverse. Each pixel is split into `n × n` sub-cells `C`; on
-//! each, an interval Newton (Krawczyk) test proves that `U(C)` lies in a box `Q` about the centre's
+//! point `U(x)`, `U` the distortion's inverse. Each pixel is split into film cells `C` (a quadtree refined
+//! where the bound is largest); on each, an interval Newton (Krawczyk) test proves that `U(C)` lies in a box `Q` about the centre's
 //! ideal point `q_C` and bounds, per axis, how far `U` is from its axis-aligned affine model
 //! `A(x) = q_C + diag(B)·(x − x_C)` (`B` the inverse Jacobian at `q_C`). `A` maps the uniform
 //! film measure of `C` onto the uniform measure of an axis-aligned rectangle of the ideal film,
@@ -11,7 +11,8 @@
 //! the two film points `U(x)` and `A(x)` return different outcomes only if some layer line
 //! separates their hit points; the share of such `(x, L)` is bounded per line in film space and
 //! in lens space ([`shift_bound`]), as the sphere form does (`super::sphere_cells`). The bound
-//! falls as `1/n`; `n` is chosen from the tolerance, up to [`MAX_SUBDIVISION`].
+//! falls as the cell side; cells are split until the bound meets the tolerance, up to
+//! [`MAX_CELLS`] cells of side at least [`MIN_CELL_SIDE_PX`].
 //!
 //! Class: plane focus, a convex-polygon or elliptical aperture, nothing moving, no chromatic
 //! aberration, Brown–Conrady (the rational `k4–k6` included); every other distorted scene is refused
@@ -27,8 +28,11 @@ use crate::scene::Scene;
 use glam::{DMat2, DVec2};
 use rayon::prelude::*;
 
-/// The most sub-cells per axis a distorted pixel is split into (`n²` closed forms).
-pub(crate) const MAX_SUBDIVISION: u32 = 24;
+/// The most film cells (closed forms) per distorted pixel.
+pub(crate) const MAX_CELLS: usize = 576;
+
+/// The smallest film cell side the refinement goes to, pixels.
+pub(crate) const MIN_CELL_SIDE_PX: f64 = 1.0 / 64.0;
 
 /// Krawczyk box growth attempts before a cell is declared not provably invertible.
 const BOX_ATTEMPTS: u32 = 12;
@@ -243,13 +247,11 @@ impl DistortedScene {
             .iter()
             .map(|&li| self.scene.layers[li].clone())
             .collect();
-        let one = shift_bound(&self.scene, &coarse, &whole, DVec2::ONE);
-        let n = subdivision(one, target);
-        let Some(cells) = self.film.cells([x, y], n) else {
+        let Some(cells) = self.refine([x, y], &coarse, target) else {
             return refused(all);
         };
-        let union = cells.iter().fold(whole.ideal_box(), |r, (_, m)| {
-            let reach = m.reach_rect(DVec2::splat(0.5 / f64::from(n)));
+        let union = cells.iter().fold(whole.ideal_box(), |r, c| {
+            let reach = c.map.reach_rect(DVec2::splat(0.5 * c.side_px));
             Rect::new(r.min.min(reach.min), r.max.max(reach.max))
         });
         let (ux, uy) = ideal(union);
@@ -268,9 +270,9 @@ impl DistortedScene {
         }
         let dim = fp.reach.len();
         let (mut p, mut bound, mut missed) = (vec![0.0; dim], 0.0, 0.0);
-        let share = 1.0 / f64::from(n * n);
-        let cell_px = DVec2::splat(1.0 / f64::from(n));
-        for (_, m) in &cells {
+        for c in &cells {
+            let (share, cell_px) = (c.side_px * c.side_px, DVec2::splat(c.side_px));
+            let m = &c.map;
             let rect = m.model_rect(0.5 * cell_px);
             let Some(lc) = LensCells::over_film_rect(&self.scene, &layers, &ids, rect) else {
                 return refused(all);
@@ -309,16 +311,48 @@ impl DistortedScene {
     }
 }
 
-/// Sub-cells per axis for a pixel whose one-cell bound is `whole`: the bound falls about as `1/n`.
-fn subdivision(whole: f64, target: f64) -> u32 {
-    if whole <= target {
-        return 1;
-    }
-    let n = (whole / target).ceil();
-    if n >= f64::from(MAX_SUBDIVISION) {
-        MAX_SUBDIVISION
-    } else {
-        n as u32
+/// A film cell of a pixel: its centre and side (film pixels), its map, and its share-weighted
+/// shift bound (the refinement's priority).
+struct Cell {
+    centre_px: DVec2,
+    side_px: f64,
+    map: CellMap,
+    weighted_bound: f64,
+}
+
+impl DistortedScene {
+    /// The pixel's cells: from the whole pixel, the cell with the largest share-weighted shift
+    /// bound (over `layers`) is split into four until the sum meets `target`, the cells number
+    /// [`MAX_CELLS`], or every cell with a bound is [`MIN_CELL_SIDE_PX`] wide. `None` if some
+    /// cell is not provable.
+    fn refine(&self, [x, y]: [u32; 2], layers: &[Layer], target: f64) -> Option<Vec<Cell>> {
+        let make = |centre_px: DVec2, side_px: f64| {
+            let map = self.film.cell_map(centre_px, DVec2::splat(0.5 * side_px))?;
+            let shift = shift_bound(&self.scene, layers, &map, DVec2::splat(side_px));
+            Some(Cell {
+                centre_px,
+                side_px,
+                map,
+                weighted_bound: side_px * side_px * shift,
+            })
+        };
+        let origin = DVec2::new(f64::from(x), f64::from(y));
+        let mut cells = vec![make(origin + 0.5, 1.0)?];
+        while cells.len() + 3 <= MAX_CELLS {
+            let total: f64 = cells.iter().map(|c| c.weighted_bound).sum();
+            let worst = (0..cells.len())
+                .filter(|&i| cells[i].side_px > MIN_CELL_SIDE_PX && cells[i].weighted_bound > 0.0)
+                .max_by(|&a, &b| cells[a].weighted_bound.total_cmp(&cells[b].weighted_bound));
+            let Some(i) = worst.filter(|_| total > target) else {
+                break;
+            };
+            let c = cells.swap_remove(i);
+            let q = 0.25 * c.side_px;
+            for (dx, dy) in [(-1.0, -1.0), (1.0, -1.0), (-1.0, 1.0), (1.0, 1.0)] {
+                cells.push(make(c.centre_px + DVec2::new(dx, dy) * q, 0.5 * c.side_px)?);
+            }
+        }
+        Some(cells)
     }
 }
 
@@ -434,18 +468,6 @@ impl FilmDistortion {
     fn ideal_px(&self, film_px: DVec2) -> Option<DVec2> {
         let n = self.model.undistort(self.normalised(film_px)).ok()?;
         Some(n * self.focal_px + self.centre_px)
-    }
-
-    /// The cell maps of the `n × n` sub-cells of pixel `(x, y)`, with their centres, film pixels.
-    fn cells(&self, [x, y]: [u32; 2], n: u32) -> Option<Vec<(DVec2, CellMap)>> {
-        let h = 1.0 / f64::from(n);
-        let origin = DVec2::new(f64::from(x), f64::from(y));
-        (0..n * n)
-            .map(|c| {
-                let centre = origin + (DVec2::new(f64::from(c % n), f64::from(c / n)) + 0.5) * h;
-                Some((centre, self.cell_map(centre, DVec2::splat(0.5 * h))?))
-            })
-            .collect()
     }
 
     /// The Krawczyk test on the film cell `centre ± half` (pixels): `None` if no box up to

@@ -48,24 +48,38 @@ fn midpoint_reference(scene: &Scene, s: &LayeredScene, [x, y]: [u32; 2], m: u32)
     acc.iter().map(|a| a * h * h).collect()
 }
 
-/// Per pixel of `form` (maybe a twin) against the reference of `scene`: the worst `|Δp|/bound`,
-/// the pixels outside their bound, the largest bound, the loose-bound pixels.
-fn worst(form: &DistortedScene, scene: &Scene, m: u32) -> (f64, usize, f64, usize) {
+/// Midpoint grids of the reference: coarse for every pixel, fine where the coarse one puts an
+/// entry outside its bound (thin slivers the coarse grid resolves poorly).
+const COARSE: u32 = 100;
+const FINE: u32 = 600;
+
+/// Per pixel of `form` (maybe a twin) against the reference of `scene`: the worst `|Δp|/bound`
+/// (fine reference where it was taken), the pixels with an entry outside its bound at the fine
+/// reference (counting stops at `stop_after`), the largest bound, the loose-bound pixels.
+fn worst(form: &DistortedScene, scene: &Scene, stop_after: usize) -> (f64, usize, f64, usize) {
     let img = form.integrate_observed(1e-5, &|_, _| {});
     let (mut worst, mut outside, mut largest) = (0.0_f64, 0, 0.0_f64);
     for y in 0..img.height {
         for x in 0..img.width {
-            let i = img.index(x, y);
-            let law = img.pixel_law(i);
+            let law = img.pixel_law(img.index(x, y));
             if law.ids.len() == 1 {
                 continue;
             }
-            let r = midpoint_reference(scene, &form.scene, [x, y], m);
-            for ((&id, p), e) in law.ids.iter().zip(law.probabilities).zip(law.errors) {
-                let d = (p - r[id as usize]).abs();
-                worst = worst.max(d / e);
-                outside += usize::from(d > *e);
-                largest = largest.max(*e);
+            let ratio = |r: &[f64]| {
+                let entries = law.ids.iter().zip(law.probabilities).zip(law.errors);
+                entries
+                    .map(|((&id, p), e)| ((p - r[id as usize]).abs() / e, *e))
+                    .fold((0.0_f64, 0.0_f64), |(w, l), (q, e)| (w.max(q), l.max(e)))
+            };
+            let (mut w, l) = ratio(&midpoint_reference(scene, &form.scene, [x, y], COARSE));
+            if w > 1.0 {
+                w = ratio(&midpoint_reference(scene, &form.scene, [x, y], FINE)).0;
+                outside += usize::from(w > 1.0);
+            }
+            worst = worst.max(w);
+            largest = largest.max(l);
+            if outside >= stop_after {
+                return (worst, outside, largest, img.loose_bound_pixels());
             }
         }
     }
@@ -130,20 +144,20 @@ fn krawczyk_holds(scene: &Scene) {
     assert!(remainders[1] < remainders[0] / 10.0 && remainders[2] < remainders[1] / 10.0);
 }
 
-/// Measured (2026-12-24), 16 × 12 px, the checker at 0.3 m: worst `|Δp|/bound` 0.751 against the
-/// midpoint rule at m = 100, 0.235 at m = 200 (the reference converging); largest bound
-/// 8.7·10⁻³, 138 loose-bound pixels. Twins, the oracle's `k1` too strong by 0.5 %, 1 %, 5 %: 50,
-/// 140, 242 entries outside their bound (worst 6.1, 12, 9.6·10⁴ of it); the test asserts 1 %.
+/// Measured (2026-12-24), 16 × 12 px, the checker at 0.3 m: worst `|Δp|/bound` 0.886 (the
+/// pixels the m = 100 grid put outside, rechecked at m = 600 and at m = 1500, agree to ≤ 0.02 of
+/// their bound); largest bound 5.5·10⁻³, 138 loose-bound pixels. Twin, the oracle's `k1` 1 % too
+/// strong: a pixel outside at m = 600 (3.0 of its bound).
 #[test]
 fn distorted_closed_form_is_within_its_bound_and_a_wrong_k1_is_not() {
     let j = distorted_json(0.3);
     let scene = scene_of(&j);
     let d = DistortedScene::from_scene(&scene).unwrap();
-    let (w, outside, largest, loose) = worst(&d, &scene, 100);
+    let (w, outside, largest, loose) = worst(&d, &scene, usize::MAX);
     eprintln!("correct: worst |Δp|/bound {w:.3}, largest bound {largest:.2e}, {loose} loose");
     assert_eq!(outside, 0, "{w}");
     let twin = d.with_k1(-0.1 * 1.01);
-    let (w, outside, _, _) = worst(&twin, &scene, 100);
+    let (w, outside, _, _) = worst(&twin, &scene, 1);
     eprintln!("k1 1 % too strong: worst |Δp|/bound {w:.3}, {outside} entries outside");
     assert!(outside > 0, "{w}");
 }
