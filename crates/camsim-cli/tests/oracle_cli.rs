@@ -698,14 +698,15 @@ fn distorted_scene(k1: f64, name: &str) -> PathBuf {
     p
 }
 
-/// Measured (2026-12-24, 256 spp, seeds 1 and 2, the oracle stored at τ = 1e-6): the correct
-/// render passes (global p 1.0, 1.0; 590 of 768 px carry a loose bound as slack); `k1` 1 % too strong
-/// passes (1.0, 1.0), 2 % is at the threshold (7.3·10⁻⁶ fails, 6.0·10⁻⁵ passes), 3 % fails
-/// (2.9·10⁻²¹, 1.7·10⁻²⁰). The test renders the 3 % twin with seed 1.
+/// Measured (2026-12-24, 256 spp, the oracle stored at τ = 1e-5): the correct render passes
+/// (global p 1.0 at seeds 1–5; 590 of 768 px carry a loose bound as slack); `k1` too strong by
+/// 1 % passes (3.7·10⁻², 0.17 at seeds 1, 2), by 1.5 % is at the threshold (2.2·10⁻⁵ fails,
+/// 2.9·10⁻³ and 3.3·10⁻³ pass at seeds 1–3), by 2 % fails (4.3·10⁻¹², 4.1·10⁻¹¹), by 3 % fails
+/// (1.1·10⁻³³, 8.9·10⁻³³). The test renders the 2 % twin with seed 1.
 #[test]
 fn distorted_scenes_are_judged_with_a_proven_bound_and_a_wrong_k1_fails() {
     let scene = distorted_scene(-0.1, "distorted.json");
-    let twin = distorted_scene(-0.103, "distorted_k1.json");
+    let twin = distorted_scene(-0.102, "distorted_k1.json");
     let (good, bad) = (tmp("distorted.exr"), tmp("distorted_k1.exr"));
     render_to(&scene, &good, 256, 1);
     render_to(&twin, &bad, 256, 1);
@@ -737,7 +738,7 @@ fn distorted_scenes_are_judged_with_a_proven_bound_and_a_wrong_k1_fails() {
     let v: serde_json::Value = serde_json::from_str(&text).unwrap();
     assert!(v["coc_fit"].is_null(), "no thin-lens CoC fit: {text}");
     let (code, text) = check(&bad);
-    assert_eq!(code, 1, "k1 3 % too strong must fail: {text}");
+    assert_eq!(code, 1, "k1 2 % too strong must fail: {text}");
     let (code, text) = camsim(&[
         "check-image",
         scene.to_str().unwrap(),
