@@ -7,12 +7,12 @@
 //! ideal point `q_C` and bounds, per axis, how far `U` is from its axis-aligned affine model
 //! `A(x) = q_C + diag(B)·(x − x_C)` (`B` the inverse Jacobian at `q_C`). `A` maps the uniform
 //! film measure of `C` onto the uniform measure of an axis-aligned rectangle of the ideal film,
-//! on which the plane closed form ([`LensCells::over_film_rect`]) is exact. At a fixed lens point
+//! on which the plane closed form (`LensCells::over_film_rect`) is exact. At a fixed lens point
 //! the two film points `U(x)` and `A(x)` return different outcomes only if some layer line
 //! separates their hit points; the share of such `(x, L)` is bounded per line in film space and
-//! in lens space ([`shift_bound`]), as the sphere form does (`super::sphere_cells`). The bound
+//! in lens space (`shift_bound`), as the sphere form does (`super::sphere_cells`). The bound
 //! falls as the cell side; cells are split until the bound meets the tolerance, up to
-//! [`MAX_CELLS`] cells of side at least [`MIN_CELL_SIDE_PX`].
+//! `MAX_CELLS` cells of side at least `MIN_CELL_SIDE_PX`.
 //!
 //! Class: plane focus, a convex-polygon or elliptical aperture, nothing moving, no chromatic
 //! aberration, Brown–Conrady (the rational `k4–k6` included); every other distorted scene is refused
