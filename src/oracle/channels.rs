@@ -17,7 +17,8 @@ use super::layered::LayeredScene;
 use crate::scene::Scene;
 use std::collections::HashMap;
 
-/// A scene in one of the oracle's exact classes: one layered scene, or one per channel.
+/// A scene in one of the oracle's exact classes: one layered scene, one per channel, or one seen
+/// through Brown–Conrady distortion.
 #[derive(Debug, Clone)]
 pub enum ExactScene {
     /// Every channel sees one thin lens.
