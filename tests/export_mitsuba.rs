@@ -354,3 +354,94 @@ fn pbrt_camera_uses_the_shorter_axis_fov_and_mirrors() {
     .unwrap();
     assert!(pbrt::export(&poly, "x").is_err());
 }
+
+/// The lit bench scene through `from_lit_scene`, with `patch` applied to its JSON.
+fn lit_with(patch: impl FnOnce(&mut serde_json::Value)) -> Result<mitsuba::Plugin, ExportError> {
+    let path = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/data/scenes/bench/lambert_spheres.json"
+    );
+    let mut v: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap();
+    patch(&mut v);
+    let scene = camsim::Scene::from_json_str(&v.to_string()).unwrap();
+    mitsuba::scene_plugin(&ExportScene::from_lit_scene(&scene)?)
+}
+
+fn plugin<'a>(root: &'a mitsuba::Plugin, name: &str) -> &'a mitsuba::Plugin {
+    match root.get(name) {
+        Some(Value::Plugin(p)) => p,
+        other => panic!("{name}: {other:?}"),
+    }
+}
+
+#[test]
+fn lit_scenes_export_lights_diffuse_surfaces_and_the_direct_integrator() {
+    let root = lit_with(|_| {}).unwrap();
+    let integrator = plugin(&root, "integrator");
+    assert_eq!(integrator.plugin_type, "direct");
+    assert_eq!(integrator.get("emitter_samples"), Some(&Value::Integer(2)));
+    assert_eq!(integrator.get("bsdf_samples"), Some(&Value::Integer(0)));
+    // The floor: a checkerboard reflectance, no emitter; a sphere: an RGB reflectance.
+    let floor = plugin(&root, "object_0");
+    assert!(floor.get("emitter").is_none());
+    let Value::Plugin(tex) = plugin(floor, "bsdf").get("reflectance").unwrap() else {
+        panic!("the floor's reflectance is a texture")
+    };
+    assert_eq!(tex.plugin_type, "checkerboard");
+    let sphere_bsdf = plugin(plugin(&root, "object_1"), "bsdf");
+    assert_eq!(
+        sphere_bsdf.get("reflectance"),
+        Some(&Value::Rgb([0.8, 0.3, 0.2]))
+    );
+    let point = plugin(&root, "light_0");
+    assert_eq!((point.category, point.plugin_type), ("emitter", "point"));
+    assert_eq!(point.get("position"), Some(&Value::Point([1.5, 2.0, 1.0])));
+    assert_eq!(point.get("intensity"), Some(&Value::Rgb([6.0, 6.0, 5.0])));
+    // The rectangle light: a black one-sided rectangle facing −y (u × v), radiance 4.
+    let rect = plugin(&root, "light_1");
+    assert_eq!(rect.plugin_type, "rectangle");
+    let Some(Value::Transform(m)) = rect.get("to_world") else {
+        panic!()
+    };
+    let n = mat(*m).transform_vector3(DVec3::Z);
+    assert!((n.normalize() - DVec3::NEG_Y).length() < 1e-12, "{n}");
+    let area = plugin(rect, "emitter");
+    assert_eq!(area.get("radiance"), Some(&Value::Rgb([4.0; 3])));
+    // The emission-only reader still refuses the same scene at its first light.
+    let path = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/data/scenes/bench/lambert_spheres.json"
+    );
+    let scene = camsim::Scene::load(std::path::Path::new(path)).unwrap();
+    let err = ExportScene::from_scene(&scene).unwrap_err();
+    assert!(matches!(&err, ExportError::Unsupported { path, .. } if path == "lights"));
+}
+
+#[test]
+fn lit_scenes_refuse_what_mitsuba_would_light_differently() {
+    let directional = serde_json::json!(
+        {"type": "directional", "direction": [0, -1, 0], "irradiance": [1, 1, 1]});
+    let cases: [(&dyn Fn(&mut serde_json::Value), &str); 4] = [
+        (
+            &|j| j["background"] = serde_json::json!([0.1, 0.1, 0.1]),
+            "background",
+        ),
+        (
+            &|j| j["objects"][2]["emission"] = serde_json::json!([1, 1, 1]),
+            "objects[2].emission",
+        ),
+        (&|j| j["lights"][0] = directional.clone(), "lights[0]"),
+        (
+            &|j| j["objects"][1]["albedo"] = serde_json::json!({"checkerboard": {"color0": [1, 1, 1], "color1": [0, 0, 0], "size_m": 0.1}}),
+            "objects[1].albedo",
+        ),
+    ];
+    for (patch, at) in cases {
+        let err = lit_with(patch).unwrap_err();
+        assert!(
+            matches!(&err, ExportError::Unsupported { path, .. } if path == at),
+            "{at}: {err}"
+        );
+    }
+}

@@ -215,8 +215,10 @@ fn py_plugin<'py>(
 ///
 /// `transform`: called on every 4×4 row-major matrix (a list of 4 lists); pass
 /// `mitsuba.ScalarTransform4f` to get a dict `mitsuba.load_dict` accepts. None leaves the lists.
-/// What Mitsuba cannot express (non-circular apertures, focal spheres, motion, lit albedo
-/// surfaces) raises `ValueError` naming the JSON path; camsim never approximates.
+/// Lit scenes (point and rectangle lights on albedo surfaces) export with Mitsuba's `direct`
+/// integrator. What Mitsuba cannot express (non-circular apertures, focal spheres, motion, an
+/// emitting object or a background in a lit scene, directional lights) raises `ValueError`
+/// naming the JSON path; camsim never approximates.
 #[pyfunction]
 #[pyo3(signature = (scene, *, transform=None))]
 fn export_mitsuba<'py>(
@@ -227,7 +229,7 @@ fn export_mitsuba<'py>(
     entry("export_mitsuba", || {
         let scene = scene_arg(scene)?;
         let s = scene.get();
-        let export = ExportScene::from_scene(&s.scene)
+        let export = ExportScene::from_lit_scene(&s.scene)
             .map_err(|e| value_error(format!("{}: {e}", s.source)))?;
         let root = scene_plugin(&export).map_err(|e| value_error(format!("{}: {e}", s.source)))?;
         if let Some(f) = &transform

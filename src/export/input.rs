@@ -78,6 +78,13 @@ pub struct ExportScene {
     pub seed: u64,
     /// Indices (into `objects`) and JSON paths of objects with a non-zero `velocity_m_per_s`.
     pub moving: Vec<String>,
+    /// Each object's diffuse reflectance (its `albedo`, a texture of reflectances in [0, 1]),
+    /// index-aligned with `objects`; every entry is `None` unless the scene was read with
+    /// [`ExportScene::from_lit_scene`].
+    pub albedo: Vec<Option<Emission>>,
+    /// The scene's lights (direct lighting of albedo surfaces); empty unless read with
+    /// [`ExportScene::from_lit_scene`].
+    pub lights: Vec<scene::Light>,
 }
 
 fn unsupported(path: String, what: &str) -> ExportError {
@@ -106,8 +113,8 @@ fn emission(t: &Texture) -> Emission {
     }
 }
 
-fn object(o: &scene::Object, path: &str) -> Result<Object, ExportError> {
-    if o.albedo.is_some() {
+fn object(o: &scene::Object, path: &str, lit: bool) -> Result<Object, ExportError> {
+    if o.albedo.is_some() && !lit {
         return Err(unsupported(
             format!("{path}.albedo"),
             "a lit albedo surface (the exporters write emission-only scenes)",
@@ -195,9 +202,20 @@ fn check_camera(c: &CameraDesc) -> Result<(), ExportError> {
 }
 
 impl ExportScene {
-    /// The exporters' view of a validated scene.
+    /// The exporters' view of a validated emission-only scene (lights and albedo surfaces are
+    /// refused, naming the JSON path).
     pub fn from_scene(s: &Scene) -> Result<Self, ExportError> {
-        if !s.lights.is_empty() {
+        Self::read(s, false)
+    }
+
+    /// The exporters' view of a validated scene that may have lights and albedo surfaces (for
+    /// an exporter that writes them: Mitsuba 3's).
+    pub fn from_lit_scene(s: &Scene) -> Result<Self, ExportError> {
+        Self::read(s, true)
+    }
+
+    fn read(s: &Scene, lit: bool) -> Result<Self, ExportError> {
+        if !s.lights.is_empty() && !lit {
             return Err(unsupported(
                 "lights".into(),
                 "lights (the exporters write emission-only scenes)",
@@ -207,7 +225,7 @@ impl ExportScene {
         let mut moving = Vec::new();
         for (i, o) in s.objects.iter().enumerate() {
             let path = format!("objects[{i}]");
-            objects.push(object(o, &path)?);
+            objects.push(object(o, &path, lit)?);
             if o.velocity_m_per_s != DVec3::ZERO {
                 moving.push(format!("{path}.velocity_m_per_s"));
             }
@@ -220,6 +238,12 @@ impl ExportScene {
             spp: s.render.spp,
             seed: s.render.seed,
             moving,
+            albedo: s
+                .objects
+                .iter()
+                .map(|o| o.albedo.as_ref().map(emission))
+                .collect(),
+            lights: s.lights.clone(),
         })
     }
 

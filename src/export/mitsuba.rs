@@ -12,6 +12,11 @@
 //!   uv = ((x+1)/2, (y+1)/2), the transform `u′ = u·|u|/size − |u|/(2·size)` (same for v) gives
 //!   `floor(2u′) = floor(s/size)`, camsim's cell index.
 //! - Background: `constant` emitter; integrator `path` with `max_depth = 1`.
+//! - Lit scenes (`ExportScene::from_lit_scene`): albedo surfaces as `diffuse` BSDFs (no emitter),
+//!   point lights as `point` emitters, rectangle lights as black one-sided rectangles with an
+//!   `area` emitter; integrator `direct`, one emitter sample per light, no BSDF samples. Refused
+//!   there: emitting objects, a background and directional lights (in Mitsuba every emitter
+//!   lights the surfaces; in camsim only `lights` do).
 
 use super::camera::CameraMapping;
 use super::input::{Emission, ExportScene, Object, TargetCamera};
@@ -122,7 +127,13 @@ pub fn checkerboard_to_uv(u: DVec3, v: DVec3, size_m: f64) -> [[f64; 4]; 4] {
     ]
 }
 
-fn radiance(e: &Emission, rect: Option<(DVec3, DVec3)>, path: &str) -> Result<Value, ExportError> {
+/// A texture (`field` of the object at `path`: its emission or albedo) as a Mitsuba value.
+fn texture(
+    e: &Emission,
+    rect: Option<(DVec3, DVec3)>,
+    path: &str,
+    field: &str,
+) -> Result<Value, ExportError> {
     match (e, rect) {
         (Emission::Rgb(c), _) => Ok(Value::Rgb(*c)),
         (
@@ -139,14 +150,17 @@ fn radiance(e: &Emission, rect: Option<(DVec3, DVec3)>, path: &str) -> Result<Va
                 .with("to_uv", Value::Transform(checkerboard_to_uv(u, v, *size_m))),
         )),
         (Emission::Checkerboard { .. }, None) => Err(ExportError::Unsupported {
-            path: format!("{path}.emission"),
+            path: format!("{path}.{field}"),
             what: "a checkerboard on a sphere or disk (camsim defines its cells on rectangles)"
                 .into(),
         }),
     }
 }
 
-fn shape(obj: &Object, path: &str) -> Result<Plugin, ExportError> {
+/// An object's shape plugin with its material: a black `diffuse` BSDF and an `area` emitter
+/// for an emitting object; a `diffuse` BSDF of its reflectance, and no emitter, for an albedo
+/// surface (`albedo`).
+fn shape(obj: &Object, albedo: Option<&Emission>, path: &str) -> Result<Plugin, ExportError> {
     let (shape, e, rect) = match obj {
         Object::Sphere {
             center,
@@ -186,11 +200,106 @@ fn shape(obj: &Object, path: &str) -> Result<Plugin, ExportError> {
             None,
         ),
     };
+    if let Some(a) = albedo {
+        let bsdf =
+            Plugin::new("bsdf", "diffuse").with("reflectance", texture(a, rect, path, "albedo")?);
+        return Ok(shape.with("bsdf", Value::Plugin(bsdf)));
+    }
     let black = Plugin::new("bsdf", "diffuse").with("reflectance", Value::Rgb([0.0; 3]));
-    let emitter = Plugin::new("emitter", "area").with("radiance", radiance(e, rect, path)?);
+    let emitter =
+        Plugin::new("emitter", "area").with("radiance", texture(e, rect, path, "emission")?);
     Ok(shape
         .with("bsdf", Value::Plugin(black))
         .with("emitter", Value::Plugin(emitter)))
+}
+
+/// Whether the scene is lit: lights, or surfaces that reflect them.
+fn is_lit(scene: &ExportScene) -> bool {
+    !scene.lights.is_empty() || scene.albedo.iter().any(Option::is_some)
+}
+
+/// Refuse what a lit scene would mean differently in Mitsuba: there every emitter lights the
+/// diffuse surfaces (camsim's `lights` alone do), so emitting objects and a background are
+/// refused, and directional lights are not written.
+fn check_lit(scene: &ExportScene) -> Result<(), ExportError> {
+    if !is_lit(scene) {
+        return Ok(());
+    }
+    if scene.background != [0.0; 3] {
+        return Err(ExportError::Unsupported {
+            path: "background".into(),
+            what: "a background in a lit scene (Mitsuba's constant emitter would light the \
+                   surfaces; camsim's background does not)"
+                .into(),
+        });
+    }
+    for (i, obj) in scene.objects.iter().enumerate() {
+        let e = match obj {
+            Object::Sphere { emission, .. }
+            | Object::Rectangle { emission, .. }
+            | Object::Disk { emission, .. } => emission,
+        };
+        if *e != Emission::Rgb([0.0; 3]) {
+            return Err(ExportError::Unsupported {
+                path: format!("objects[{i}].emission"),
+                what: "an emitting object in a lit scene (Mitsuba's area emitters light the \
+                       diffuse surfaces; camsim's emission does not)"
+                    .into(),
+            });
+        }
+    }
+    if let Some(i) =
+        (scene.lights.iter()).position(|l| matches!(l, crate::scene::Light::Directional { .. }))
+    {
+        return Err(ExportError::Unsupported {
+            path: format!("lights[{i}]"),
+            what: "a directional light (not written by camsim's Mitsuba exporter)".into(),
+        });
+    }
+    Ok(())
+}
+
+/// A light as Mitsuba plugins: a `point` emitter, or a `rectangle` shape (black, one-sided)
+/// with an `area` emitter; camsim's rectangle lights are seen by camera rays as well.
+fn light(l: &crate::scene::Light) -> Plugin {
+    match *l {
+        crate::scene::Light::Point {
+            position,
+            intensity,
+        } => Plugin::new("emitter", "point")
+            .with("position", Value::Point(position.to_array()))
+            .with("intensity", Value::Rgb(intensity.to_array())),
+        crate::scene::Light::Rectangle {
+            center,
+            u,
+            v,
+            radiance,
+        } => {
+            let black = Plugin::new("bsdf", "diffuse").with("reflectance", Value::Rgb([0.0; 3]));
+            let emitter =
+                Plugin::new("emitter", "area").with("radiance", Value::Rgb(radiance.to_array()));
+            Plugin::new("shape", "rectangle")
+                .with(
+                    "to_world",
+                    Value::Transform(rectangle_to_world(center, u, v)),
+                )
+                .with("bsdf", Value::Plugin(black))
+                .with("emitter", Value::Plugin(emitter))
+        }
+        crate::scene::Light::Directional { .. } => unreachable!("refused by check_lit"),
+    }
+}
+
+/// The integrator: emission only (`path`, depth 1), or for a lit scene `direct` with one
+/// emitter sample per light and no BSDF samples (camsim's one shadow ray per light).
+fn integrator(scene: &ExportScene) -> Plugin {
+    if !is_lit(scene) {
+        return Plugin::new("integrator", "path").with("max_depth", Value::Integer(1));
+    }
+    let lights = i64::try_from(scene.lights.len()).unwrap_or(i64::MAX).max(1);
+    Plugin::new("integrator", "direct")
+        .with("emitter_samples", Value::Integer(lights))
+        .with("bsdf_samples", Value::Integer(0))
 }
 
 /// What Mitsuba 3's `thinlens` sensor expresses: a circular aperture focused on a plane.
@@ -205,6 +314,7 @@ pub(crate) const MITSUBA_CAMERA: TargetCamera = TargetCamera {
 /// Refuse what Mitsuba 3's thinlens and static shapes cannot express.
 fn check_expressible(scene: &ExportScene) -> Result<(), ExportError> {
     scene.refuse(&MITSUBA_CAMERA)?;
+    check_lit(scene)?;
     if let Some(path) = scene.moving.first() {
         return Err(ExportError::Unsupported {
             path: path.clone(),
@@ -252,10 +362,7 @@ pub fn scene_plugin(scene: &ExportScene) -> Result<Plugin, ExportError> {
         .with("film", Value::Plugin(film))
         .with("sampler", Value::Plugin(sampler));
     let mut root = Plugin::new("scene", "scene")
-        .with(
-            "integrator",
-            Value::Plugin(Plugin::new("integrator", "path").with("max_depth", Value::Integer(1))),
-        )
+        .with("integrator", Value::Plugin(integrator(scene)))
         .with("sensor", Value::Plugin(sensor));
     if scene.background != [0.0; 3] {
         let bg = Plugin::new("emitter", "constant").with("radiance", Value::Rgb(scene.background));
@@ -264,8 +371,15 @@ pub fn scene_plugin(scene: &ExportScene) -> Result<Plugin, ExportError> {
     for (i, obj) in scene.objects.iter().enumerate() {
         root = root.with(
             &format!("object_{i}"),
-            Value::Plugin(shape(obj, &format!("objects[{i}]"))?),
+            Value::Plugin(shape(
+                obj,
+                scene.albedo.get(i).and_then(Option::as_ref),
+                &format!("objects[{i}]"),
+            )?),
         );
+    }
+    for (i, l) in scene.lights.iter().enumerate() {
+        root = root.with(&format!("light_{i}"), Value::Plugin(light(l)));
     }
     Ok(root)
 }

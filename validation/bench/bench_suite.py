@@ -161,7 +161,7 @@ def scene_size(path):
     return w, h
 
 
-def throughput(scene, args, tmp, mod):
+def throughput(scene, args, tmp, mod, agree=False):
     """Samples/s of camsim (render-only: the sample loop of `camsim bench`, median of 3; and the
     whole `camsim render` process) and of Mitsuba (`mi.render` and the read-back, median of 3),
     each wall and CPU-based (samples / CPU s x threads)."""
@@ -195,13 +195,30 @@ def throughput(scene, args, tmp, mod):
             rows["cycles cpu"] = cy
     if mod is not None:
         mitsuba_render(mod, max(1, args.spp // 16))  # warm-up: compiles and caches the kernels
-        runs = [mitsuba_render(mod, args.spp)[0] for _ in range(3)]
+        timed = [mitsuba_render(mod, args.spp) for _ in range(3)]
+        runs = [t[0] for t in timed]
         r = {"wall_s": median([x["wall_s"] for x in runs]), "cpu_s": median([x["cpu_s"] for x in runs]),
              "load": runs[-1]["load"], "runs": runs}
         r["samples_per_s"] = samples / r["wall_s"]
         r["samples_per_cpu_s_x_threads"] = samples / r["cpu_s"] * args.threads
         rows["mitsuba llvm_ad_rgb independent"] = r
+        if agree:  # a lit scene: no oracle, so check the two images against each other
+            rows["agreement"] = agreement(out, timed[-1][1], mitsuba_render(mod, args.spp, seed=2)[1])
     return rows
+
+
+def agreement(camsim_exr, mitsuba_img, mitsuba_img2):
+    """Do camsim (its last render, Sobol, with its variance channel) and Mitsuba draw the same
+    image? Per-channel means, and the MSE between them over the MSE their noise explains
+    (camsim's mean variance channel plus Mitsuba's, from two seeds): about 1 when they agree."""
+    import numpy as np
+    c = read_rgb(camsim_exr)
+    var_c = float(var_mean(camsim_exr))
+    var_m = float(((mitsuba_img - mitsuba_img2) ** 2).mean()) / 2
+    mse = float(((c - mitsuba_img) ** 2).mean())
+    return {"camsim_mean_rgb": [float(x) for x in c.mean(axis=(0, 1))],
+            "mitsuba_mean_rgb": [float(x) for x in np.asarray(mitsuba_img).mean(axis=(0, 1))],
+            "mse": mse, "noise_mse": var_c + var_m, "mse_over_noise": mse / (var_c + var_m)}
 
 
 def time_to_error(scene, args, tmp, mod, ref):
@@ -248,6 +265,10 @@ def print_scene(name, res, args):
     if res.get("mitsuba_refused"):
         print(f"  Mitsuba: not expressible ({res['mitsuba_refused']})")
     for k, r in res["throughput"].items():
+        if k == "agreement":
+            print(f"  camsim vs Mitsuba image: mean RGB {r['camsim_mean_rgb']} vs {r['mitsuba_mean_rgb']}; "
+                  f"MSE between them / MSE of their noise = {r['mse_over_noise']:.3f} (1 = the same image)")
+            continue
         extra = (f"; whole process {r['process_samples_per_s'] / 1e6:7.2f} M/s wall, "
                  f"{r['process_samples_per_cpu_s_x_threads'] / 1e6:7.2f} M/s CPU-based"
                  if "process_samples_per_s" in r else "")
@@ -340,6 +361,24 @@ def scaling(args, tmp):
         rows.append({"objects": n, **r})
     a, b = fit_affine([math.log2(r["objects"]) for r in rows], [r["render_s"] for r in rows])
     res["objects"] = {"spp": 16, "rows": rows, "model": f"render_s = {a:.4f} + {b:.4f} x log2(objects)"}
+    with open(os.path.join(SUITE, "lambert_spheres.json")) as f:
+        lit = json.load(f)
+    rows = []
+    for n in (1, 2, 4, 8):
+        # n point lights on a circle above the scene (each with the bench scene's intensity / n).
+        s = copy.deepcopy(lit)
+        s["camera"]["resolution_px"] = [128, 128]
+        s["lights"] = [{"type": "point", "intensity": [6.0 / n] * 3,
+                        "position_m": [round(2 * math.cos(2 * math.pi * k / n), 6), 2.0,
+                                       round(3 + 2 * math.sin(2 * math.pi * k / n), 6)]} for k in range(n)]
+        p = os.path.join(tmp, f"lights{n}.json")
+        with open(p, "w") as f:
+            json.dump(s, f)
+        r = camsim_render(p, 64, args.threads, "sobol", out)
+        rows.append({"lights": n, **r})
+    a, b = fit_affine([r["lights"] for r in rows], [r["render_s"] for r in rows])
+    res["lights"] = {"spp": 64, "pixels": 128 * 128, "rows": rows,
+                     "model": f"render_s = {a:.4f} + {b:.4f} x lights"}
     rows = []
     for side in (32, 64, 128, 256):
         p = with_camera(layers, tmp, f"ores{side}", resolution_px=[side, side * 3 // 4])
@@ -366,7 +405,8 @@ def scaling(args, tmp):
 
 def print_scaling(s):
     print(f"\n== cost growth (load {load()})")
-    for key, label in (("resolution", "pixels"), ("spp", "spp"), ("objects", "objects"), ("threads", "threads")):
+    for key, label in (("resolution", "pixels"), ("spp", "spp"), ("objects", "objects"), ("lights", "lights"),
+                       ("threads", "threads")):
         d = s[key]
         print(f"  {key}: " + "  ".join(f"{r[label]}:{r['render_s']:.3f}s(cpu {r['cpu_s']:.2f})" for r in d["rows"])
               + (f"  model {d['model']}" if "model" in d else f"  speed-up {d['speed_up']:.2f}"))
@@ -459,7 +499,7 @@ def markdown(results):
             tt = "camsim only"
         else:
             tt = "no oracle"
-        loads = sorted({r["load"] for r in t.values()})
+        loads = sorted({r["load"] for k, r in t.items() if k != "agreement"})
         out.append(f"| {name} | {fmt(ci)} | {proc(ci)} | {fmt(cs)} | {mit} | {ratio} | {pratio} | {tt} "
                    f"| {loads[0]} … {loads[-1]} |")
     fixed = [(n, r["throughput"]["camsim independent"]) for n, r in results["scenes"].items()]
@@ -472,6 +512,13 @@ def markdown(results):
         for n, r in fixed:
             out.append(f"| {n} | {r['sample_loop_s']:.4f} | {r['lanes']} | "
                        + " | ".join(f"{r['fixed_s'][k]:.4f}" for k in keys) + " |")
+    for name, res in results["scenes"].items():
+        a = res["throughput"].get("agreement")
+        if a:
+            out += ["", f"{name}: camsim (Sobol) and Mitsuba draw the same image: mean RGB "
+                    + ", ".join(f"{x:.4f}" for x in a["camsim_mean_rgb"]) + " against "
+                    + ", ".join(f"{x:.4f}" for x in a["mitsuba_mean_rgb"])
+                    + f"; the MSE between them is {a['mse_over_noise']:.3f}× what their noise explains."]
     for name, res in results["scenes"].items():
         tte = res.get("time_to_error")
         if not tte:
@@ -489,7 +536,10 @@ def markdown(results):
     s = results.get("scaling")
     if s:
         out += ["", "### Cost growth", ""]
-        for key, label in (("resolution", "pixels"), ("spp", "spp"), ("objects", "objects"), ("threads", "threads")):
+        for key, label in (("resolution", "pixels"), ("spp", "spp"), ("objects", "objects"), ("lights", "lights"),
+                           ("threads", "threads")):
+            if key not in s:
+                continue
             d = s[key]
             pts = ", ".join(f"{r[label]}: {r['render_s']:.3f} s (CPU {r['cpu_s']:.2f} s, load {r['load']})"
                             for r in d["rows"])
@@ -550,7 +600,8 @@ def main():
         w, h = scene_size(scene)
         mod, refused = mitsuba_module(scene)
         res = {"width": w, "height": h, "mitsuba_refused": refused}
-        res["throughput"] = throughput(scene, args, tmp, mod)
+        lit = bool(json.load(open(scene)).get("lights"))
+        res["throughput"] = throughput(scene, args, tmp, mod, agree=lit)
         ref_path = os.path.join(tmp, "oracle.exr")
         try:
             o, wall, cpu = camsim(["oracle", scene, "--out", ref_path], check=False, binary=args.oracle_camsim,

@@ -126,6 +126,25 @@ def scenes():
         ],
         "render": render(),
     }
+    # lambert_lights in the shapes Mitsuba 3 expresses (camsim export mitsuba writes it): the
+    # infinite plane a finite floor rectangle, the box a sphere; the same lights.
+    yield "lambert_spheres", {
+        "camera": camera(f_number=2.8, focus_m=3.0, position_m=[0, 0.6, -0.5], look_at_m=[0, 0.1, 3.0]),
+        "background": [0.0, 0.0, 0.0],
+        "objects": [
+            {"type": "rectangle", "center_m": [0, -0.4, 4.0], "u_m": [4.0, 0, 0], "v_m": [0, 0, -5.0],
+             "albedo": checker([0.7, 0.7, 0.7], [0.3, 0.3, 0.3], 0.5)},
+            {"type": "sphere", "center_m": [-0.5, 0.0, 3.0], "radius_m": 0.4, "albedo": [0.8, 0.3, 0.2]},
+            {"type": "sphere", "center_m": [0.6, -0.1, 3.5], "radius_m": 0.3, "albedo": [0.2, 0.5, 0.8]},
+            {"type": "sphere", "center_m": [0.1, -0.2, 2.2], "radius_m": 0.2, "albedo": [0.9, 0.9, 0.9]},
+        ],
+        "lights": [
+            {"type": "point", "position_m": [1.5, 2.0, 1.0], "intensity": [6.0, 6.0, 5.0]},
+            {"type": "rectangle", "center_m": [-1.0, 1.5, 3.0], "u_m": [0.4, 0, 0], "v_m": [0, 0, 0.4],
+             "radiance": [4.0, 4.0, 4.0]},
+        ],
+        "render": render(),
+    }
     # 32 × 32 × 1.25 ≈ 1280 small spheres on a tilted lattice in depth: a flat list costs O(n) per ray.
     spheres = []
     for j in range(32):

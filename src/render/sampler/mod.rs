@@ -138,6 +138,18 @@ impl PixelSampler {
                 L::load(&r[3]),
             ];
         }
+        if L::N == 8
+            && self.kind == SamplerKind::Sobol
+            && let Some(r) = self.sobol.film_lens8(first)
+        {
+            // No closures over lanes here (see `Bvh::traverse_n`).
+            return [
+                L::load(&r[0]),
+                L::load(&r[1]),
+                L::load(&r[2]),
+                L::load(&r[3]),
+            ];
+        }
         let q0 = self.film_lens4(first);
         if L::N == 4 {
             return [

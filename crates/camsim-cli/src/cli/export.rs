@@ -56,12 +56,16 @@ fn export_text(args: &ExportArgs, full: &Scene, source: &str) -> Result<String, 
     let to_cli = |e: ExportError| CliError::BadInput(format!("{source}: {e}"));
     let common =
         || ExportScene::from_scene(full).map_err(|e| CliError::BadInput(format!("{source}: {e}")));
+    // Mitsuba's exporter also writes lights and albedo surfaces.
+    let lit = || {
+        ExportScene::from_lit_scene(full).map_err(|e| CliError::BadInput(format!("{source}: {e}")))
+    };
     match (args.target, args.format) {
         (Target::Mitsuba, None | Some(FormatArg::Dict)) => {
-            mitsuba::export(&common()?, mitsuba::Format::Dict, source).map_err(to_cli)
+            mitsuba::export(&lit()?, mitsuba::Format::Dict, source).map_err(to_cli)
         }
         (Target::Mitsuba, Some(FormatArg::Xml)) => {
-            mitsuba::export(&common()?, mitsuba::Format::Xml, source).map_err(to_cli)
+            mitsuba::export(&lit()?, mitsuba::Format::Xml, source).map_err(to_cli)
         }
         (Target::Mitsuba, _) => Err(bad_format("dict, xml")),
         (Target::Pbrt, None) => pbrt::export(&common()?, source).map_err(to_cli),

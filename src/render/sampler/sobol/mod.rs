@@ -11,6 +11,8 @@
 //! per-seed constants; [`sse41`] runs the index shuffle and scrambles on four lanes.
 
 #[cfg(target_arch = "x86_64")]
+mod avx2;
+#[cfg(target_arch = "x86_64")]
 mod sse41;
 mod table;
 
@@ -45,6 +47,18 @@ fn sse41_available() -> bool {
     }
 }
 
+/// Whether the AVX2 Sobol kernel can run here (cached by the detection macro).
+fn avx2_available() -> bool {
+    #[cfg(target_arch = "x86_64")]
+    {
+        avx2::available()
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    {
+        false
+    }
+}
+
 /// The `sobol_burley` seed of a pair's sequence in Sobol block `block`.
 #[inline]
 fn block_seed(pair_key: u64, block: u32) -> u32 {
@@ -67,6 +81,8 @@ pub(super) struct Sobol {
     table: &'static SobolTable4,
     /// Whether the SSE4.1 kernel runs on this CPU.
     sse41: bool,
+    /// Whether the AVX2 kernel runs on this CPU.
+    avx2: bool,
 }
 
 impl Sobol {
@@ -80,6 +96,7 @@ impl Sobol {
             time_scramble: hash(time_key as u32),
             table: &SOBOL_TABLE4,
             sse41: detect && sse41_available(),
+            avx2: detect && avx2_available(),
         }
     }
 
@@ -100,6 +117,20 @@ impl Sobol {
     #[inline(always)]
     pub(super) fn film_lens_rows4(&self, first: u32) -> Option<[Vec4; 4]> {
         self.rows4(&self.film_lens0, first)
+    }
+
+    /// Samples `first..first + 8`, dimension-major (`[film x, film y, lens u, lens v]`, one
+    /// value per sample), through the AVX2 kernel when this CPU has it and all eight are in
+    /// block 0; `None` otherwise. Bitwise the values of [`Self::film_lens`].
+    #[inline(always)]
+    pub(super) fn film_lens8(&self, first: u32) -> Option<[[f32; 8]; 4]> {
+        #[cfg(target_arch = "x86_64")]
+        if self.avx2 && first < SOBOL_BLOCK - 7 {
+            // SAFETY: `avx2` is set only when the CPU has AVX2.
+            return Some(unsafe { avx2::sample8(&self.film_lens0, self.table, first) });
+        }
+        let _ = first;
+        None
     }
 
     /// Rows of samples `first..first + 4` of the block-0 sequence `keys` when all four are in
