@@ -499,13 +499,13 @@ mod run {
         let (w, h) = (camera.width_px(), camera.height_px());
         let spp = args.spp / 8 * 8;
         let rows_per_thread = h.div_ceil(args.threads as u32);
-        let mut best = f64::INFINITY;
+        // Best of `repeat`, by wall time and by process CPU time (the robust one when the
+        // machine is shared: TSC cycles per sample = TSC rate / CPU-based rate per thread).
+        let (mut best, mut best_cpu) = (f64::INFINITY, f64::INFINITY);
         let mut mean = [0.0f64; 3];
-        let mut tsc = 0u64;
         for _ in 0..args.repeat.max(1) {
             let t0 = Instant::now();
-            // SAFETY: rdtsc has no preconditions on x86_64.
-            let c0 = unsafe { std::arch::x86_64::_rdtsc() };
+            let cpu0 = camsim::render::process_cpu_s();
             let sums: Vec<[f64; 3]> = std::thread::scope(|sc| {
                 let jobs: Vec<_> = (0..args.threads as u32)
                     .map(|k| {
@@ -532,29 +532,23 @@ mod run {
                     .collect();
                 jobs.into_iter().map(|j| j.join().unwrap()).collect()
             });
-            // SAFETY: as above.
-            let cycles = unsafe { std::arch::x86_64::_rdtsc() } - c0;
-            let wall = t0.elapsed().as_secs_f64();
-            if wall < best {
-                best = wall;
-                tsc = cycles;
-            }
+            best = best.min(t0.elapsed().as_secs_f64());
+            best_cpu = best_cpu.min(camsim::render::process_cpu_s() - cpu0);
             for ch in 0..3 {
                 mean[ch] = sums.iter().map(|s| s[ch]).sum::<f64>() / f64::from(w * h);
             }
         }
         let samples = f64::from(w) * f64::from(h) * f64::from(spp);
-        let cpu = camsim::render::process_cpu_s();
         println!(
             "{{\"scene\": \"{}\", \"spp\": {spp}, \"threads\": {}, \"gen\": \"{}\", \"rectangles\": {}, \
-             \"best_wall_s\": {best:.6}, \"samples_per_s\": {:.0}, \"tsc_cycles_per_sample_x_threads\": {:.2}, \
-             \"process_cpu_s\": {cpu:.3}, \"mean_rgb\": [{:.6}, {:.6}, {:.6}]}}",
+             \"best_wall_s\": {best:.6}, \"samples_per_s\": {:.0}, \"best_cpu_s\": {best_cpu:.6}, \
+             \"samples_per_cpu_s_x_threads\": {:.0}, \"mean_rgb\": [{:.6}, {:.6}, {:.6}]}}",
             args.scene,
             args.threads,
             if args.hash { "hash" } else { "table" },
             rects.len(),
             samples / best,
-            tsc as f64 * args.threads as f64 / samples,
+            samples / best_cpu * args.threads as f64,
             mean[0],
             mean[1],
             mean[2],

@@ -380,7 +380,7 @@ fn lit_scenes_export_lights_diffuse_surfaces_and_the_direct_integrator() {
     let root = lit_with(|_| {}).unwrap();
     let integrator = plugin(&root, "integrator");
     assert_eq!(integrator.plugin_type, "direct");
-    assert_eq!(integrator.get("emitter_samples"), Some(&Value::Integer(2)));
+    assert_eq!(integrator.get("emitter_samples"), Some(&Value::Integer(1)));
     assert_eq!(integrator.get("bsdf_samples"), Some(&Value::Integer(0)));
     // The floor: a checkerboard reflectance, no emitter; a sphere: an RGB reflectance.
     let floor = plugin(&root, "object_0");

@@ -14,7 +14,7 @@
 //! - Background: `constant` emitter; integrator `path` with `max_depth = 1`.
 //! - Lit scenes (`ExportScene::from_lit_scene`): albedo surfaces as `diffuse` BSDFs (no emitter),
 //!   point lights as `point` emitters, rectangle lights as black one-sided rectangles with an
-//!   `area` emitter; integrator `direct`, one emitter sample per light, no BSDF samples. Refused
+//!   `area` emitter; integrator `direct`, one emitter sample, no BSDF samples. Refused
 //!   there: emitting objects, a background and directional lights (in Mitsuba every emitter
 //!   lights the surfaces; in camsim only `lights` do).
 
@@ -291,14 +291,16 @@ fn light(l: &crate::scene::Light) -> Plugin {
 }
 
 /// The integrator: emission only (`path`, depth 1), or for a lit scene `direct` with one
-/// emitter sample per light and no BSDF samples (camsim's one shadow ray per light).
+/// emitter sample (one light picked at random) and no BSDF samples per camera sample: direct
+/// lighting, like camsim's. (Mitsuba 3.9.1 with `emitter_samples = 2`, `bsdf_samples = 0`
+/// counted the point light of `lambert_spheres` twice: image mean 0.0899 against 0.0544, which
+/// `emitter_samples = 1`, the default `direct` and `path` at depth 2 all give.)
 fn integrator(scene: &ExportScene) -> Plugin {
     if !is_lit(scene) {
         return Plugin::new("integrator", "path").with("max_depth", Value::Integer(1));
     }
-    let lights = i64::try_from(scene.lights.len()).unwrap_or(i64::MAX).max(1);
     Plugin::new("integrator", "direct")
-        .with("emitter_samples", Value::Integer(lights))
+        .with("emitter_samples", Value::Integer(1))
         .with("bsdf_samples", Value::Integer(0))
 }
 

@@ -218,8 +218,8 @@ def native(camsim, kernel, scene, spp, tsc_hz):
         k = json.loads(subprocess.run(
             [kernel, scene, "--spp", str(spp), "--threads", "1", "--gen", gen, "--repeat", "5"],
             capture_output=True, text=True, check=True).stdout)
-        out[f"kernel {gen}"] = {"samples_per_s": k["samples_per_s"],
-                                "tsc_cycles_per_sample": k["tsc_cycles_per_sample_x_threads"],
+        rate = k["samples_per_cpu_s_x_threads"]
+        out[f"kernel {gen}"] = {"samples_per_cpu_s": rate, "tsc_cycles_per_sample": tsc_hz / rate,
                                 "mean_rgb": k["mean_rgb"], "load": load()}
     return out
 
