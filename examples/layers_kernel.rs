@@ -5,7 +5,7 @@
 //!
 //! ```text
 //! cargo run --release --example layers_kernel -- [SCENE] [--spp N] [--threads T]
-//!     [--gen table|hash] [--repeat R]
+//!     [--gen table|hash] [--fronto] [--repeat R]
 //! ```
 //!
 //! Per packet of 8 samples: the sample (`table`: four precomputed values in [0, 1) loaded from
@@ -13,7 +13,8 @@
 //! and the thin-lens ray (the renderer's formulas: film point on the focus plane, world frame,
 //! normalised direction), every rectangle tested (plane distance, two dual-axis bounds,
 //! nearest), shading once per rectangle some lane hit (front face, checkerboard or constant)
-//! and the sum and sum of squares in f32 lanes, reduced to f64 once per pixel. What it leaves
+//! and the sum and sum of squares in f32 lanes, reduced to f64 once per pixel. `--fronto`
+//! specialises the rectangle test to fronto-parallel rectangles (the layered scenes' shape). What it leaves
 //! out of the renderer's work, on purpose: the Owen-scrambled Sobol or hashed sampler
 //! (`--gen table`), the in-order f64 accumulation per sample, a tree, motion, vignetting.
 //!
@@ -162,6 +163,13 @@ mod avx2 {
         _mm256_blendv_ps(_mm256_blendv_ps(o, e, lit), _mm256_setzero_ps(), black)
     }
 
+    /// `o + d·t − c`, one coordinate.
+    #[inline]
+    #[target_feature(enable = "avx2")]
+    fn along(o: __m256, d: __m256, t: __m256, c: f32) -> __m256 {
+        _mm256_sub_ps(_mm256_add_ps(o, _mm256_mul_ps(d, t)), _mm256_set1_ps(c))
+    }
+
     /// The sum of a vector's lanes in f64.
     #[inline]
     #[target_feature(enable = "avx2")]
@@ -211,6 +219,7 @@ mod avx2 {
         background: [f32; 3],
         table: &[Vec<f32>; 4],
         hash: bool,
+        fronto: bool,
         key: u32,
         base: (f32, f32),
         spp: u32,
@@ -276,14 +285,26 @@ mod avx2 {
             // 3. Traversal and hit: every rectangle, nearest.
             let mut t_best = _mm256_set1_ps(f32::INFINITY);
             let mut id = _mm256_set1_ps(-1.0);
+            let one = _mm256_set1_ps(1.0);
+            let inv_dz = _mm256_div_ps(one, d.z);
             for (i, rc) in rects.iter().enumerate() {
-                let n = splat3(rc.n);
-                let c = splat3(rc.c);
-                let t = _mm256_div_ps(dot(sub(c, o), n), dot(d, n));
-                let p = sub(madd(o, d, t), c);
-                let one = _mm256_set1_ps(1.0);
-                let a = abs(dot(p, splat3(rc.du)));
-                let b = abs(dot(p, splat3(rc.dv)));
+                let (t, a, b) = if fronto {
+                    // Normal ±z, u along x, v along y: one product gives the distance.
+                    let t = _mm256_mul_ps(_mm256_sub_ps(_mm256_set1_ps(rc.c[2]), o.z), inv_dz);
+                    let px = along(o.x, d.x, t, rc.c[0]);
+                    let py = along(o.y, d.y, t, rc.c[1]);
+                    (
+                        t,
+                        abs(_mm256_mul_ps(px, _mm256_set1_ps(rc.du[0]))),
+                        abs(_mm256_mul_ps(py, _mm256_set1_ps(rc.dv[1]))),
+                    )
+                } else {
+                    let n = splat3(rc.n);
+                    let c = splat3(rc.c);
+                    let t = _mm256_div_ps(dot(sub(c, o), n), dot(d, n));
+                    let p = sub(madd(o, d, t), c);
+                    (t, abs(dot(p, splat3(rc.du))), abs(dot(p, splat3(rc.dv))))
+                };
                 let ok = _mm256_and_ps(
                     _mm256_and_ps(
                         _mm256_cmp_ps::<_CMP_LE_OQ>(a, one),
@@ -364,6 +385,9 @@ mod run {
         pub spp: u32,
         pub threads: usize,
         pub hash: bool,
+        /// Every rectangle fronto-parallel (normal ±z, u along x, v along y): the distance from
+        /// one product instead of two dot products and a division.
+        pub fronto: bool,
         pub repeat: usize,
     }
 
@@ -484,7 +508,7 @@ mod run {
         })
     }
 
-    #[allow(clippy::cast_precision_loss)]
+    #[allow(clippy::cast_precision_loss, clippy::too_many_lines)]
     pub fn main(args: &Args) -> Result<(), String> {
         if !std::arch::is_x86_feature_detected!("avx2") {
             return Err("this CPU has no AVX2".into());
@@ -492,6 +516,12 @@ mod run {
         let scene = Scene::load(std::path::Path::new(&args.scene)).map_err(|e| e.to_string())?;
         let camera = Camera::new(&scene.camera);
         let rects = rects(&scene)?;
+        let fronto = |r: &Rect| {
+            r.n[0] == 0.0 && r.n[1] == 0.0 && [r.du[1], r.du[2], r.dv[0], r.dv[2]] == [0.0; 4]
+        };
+        if args.fronto && !rects.iter().all(fronto) {
+            return Err("--fronto: every rectangle must face ±z with u along x and v along y".into());
+        }
         let c = cam(&camera);
         let table = table();
         check_rays(&camera, &c, &table)?;
@@ -519,7 +549,7 @@ mod run {
                                     let base = (x as f32, y as f32);
                                     // SAFETY: AVX2 was detected above.
                                     let s = unsafe {
-                                        pixel(c, rects, bg, table, args.hash, key, base, spp)
+                                        pixel(c, rects, bg, table, args.hash, args.fronto, key, base, spp)
                                     };
                                     for ch in 0..3 {
                                         acc[ch] += s[ch] / f64::from(spp);
@@ -540,12 +570,13 @@ mod run {
         }
         let samples = f64::from(w) * f64::from(h) * f64::from(spp);
         println!(
-            "{{\"scene\": \"{}\", \"spp\": {spp}, \"threads\": {}, \"gen\": \"{}\", \"rectangles\": {}, \
+            "{{\"scene\": \"{}\", \"spp\": {spp}, \"threads\": {}, \"gen\": \"{}\", \"fronto\": {}, \"rectangles\": {}, \
              \"best_wall_s\": {best:.6}, \"samples_per_s\": {:.0}, \"best_cpu_s\": {best_cpu:.6}, \
              \"samples_per_cpu_s_x_threads\": {:.0}, \"mean_rgb\": [{:.6}, {:.6}, {:.6}]}}",
             args.scene,
             args.threads,
             if args.hash { "hash" } else { "table" },
+            args.fronto,
             rects.len(),
             samples / best,
             samples / best_cpu * args.threads as f64,
@@ -566,6 +597,7 @@ fn main() {
             spp: 256,
             threads: 2,
             hash: false,
+            fronto: false,
             repeat: 3,
         };
         while let Some(flag) = args.next() {
@@ -584,6 +616,7 @@ fn main() {
                 "--spp" => a.spp = num("--spp", value("--spp")) as u32,
                 "--threads" => a.threads = num("--threads", value("--threads")),
                 "--repeat" => a.repeat = num("--repeat", value("--repeat")),
+                "--fronto" => a.fronto = true,
                 "--gen" => {
                     a.hash = match value("--gen").as_str() {
                         "hash" => true,

@@ -150,8 +150,9 @@ def mitsuba_module(scene):
     try:
         return common.export_dict_module(scene), None
     except subprocess.CalledProcessError:
+        out = os.path.join(tempfile.mkdtemp(prefix="camsim_refusal"), "scene.py")
         res = subprocess.run([common.camsim_binary(), "export", "mitsuba", scene, "--format", "dict",
-                              "--out", os.devnull], capture_output=True, text=True)
+                              "--out", out], capture_output=True, text=True)
         return None, (res.stderr.strip().splitlines() or ["refused"])[-1]
 
 

@@ -43,6 +43,8 @@ PHASES = [
     ("ray set-up", re.compile(r"layers_kernel::avx2::concentric|layers_kernel::avx2::poly")),
     ("sample loop (packets)", re.compile(r"layers_kernel::avx2::pixel")),
 ]
+# The minimal kernel's variants: precomputed samples, hashed samples, and the fronto-parallel test.
+KERNELS = ("--gen table", "--gen hash", "--gen table --fronto")
 KERNEL_LINES = {  # the minimal kernel's phases by the comment that opens each block
     "1. The sample": "sample generation",
     "2. The thin-lens ray": "ray set-up",
@@ -214,12 +216,12 @@ def native(camsim, kernel, scene, spp, tsc_hz):
         rate = b["samples_per_cpu_s_x_threads"]
         out[f"camsim {sampler}"] = {"samples_per_cpu_s": rate, "tsc_cycles_per_sample": tsc_hz / rate,
                                     "lanes": b["lanes"], "load": load()}
-    for gen in ("table", "hash") if kernel else ():
+    for gen in KERNELS if kernel else ():
         k = json.loads(subprocess.run(
-            [kernel, scene, "--spp", str(spp), "--threads", "1", "--gen", gen, "--repeat", "5"],
+            [kernel, scene, "--spp", str(spp), "--threads", "1", "--repeat", "5"] + gen.split(),
             capture_output=True, text=True, check=True).stdout)
         rate = k["samples_per_cpu_s_x_threads"]
-        out[f"kernel {gen}"] = {"samples_per_cpu_s": rate, "tsc_cycles_per_sample": tsc_hz / rate,
+        out[f"kernel {gen.replace('--', '')}"] = {"samples_per_cpu_s": rate, "tsc_cycles_per_sample": tsc_hz / rate,
                                 "mean_rgb": k["mean_rgb"], "load": load()}
     return out
 
@@ -255,11 +257,12 @@ def main():
         result["budgets"][f"camsim {sampler}"] = budget(args.camsim, cmds, apart, tmp, sampler)
         print(json.dumps({sampler: result["budgets"][f"camsim {sampler}"]}, indent=1), flush=True)
     source = kernel_blocks(args.kernel_source)
-    for gen in ("table", "hash") if args.kernel else ():
-        cmds = [[args.kernel, scene, "--spp", str(s), "--threads", "1", "--gen", gen, "--repeat", "1"]
+    for gen in KERNELS if args.kernel else ():
+        cmds = [[args.kernel, scene, "--spp", str(s), "--threads", "1", "--repeat", "1"] + gen.split()
                 for s in (lo, hi)]
-        result["budgets"][f"kernel {gen}"] = budget(args.kernel, cmds, apart, tmp, gen, source)
-        print(json.dumps({gen: result["budgets"][f"kernel {gen}"]}, indent=1), flush=True)
+        name = f"kernel {gen.replace('--', '')}"
+        result["budgets"][name] = budget(args.kernel, cmds, apart, tmp, name.replace(" ", "_"), source)
+        print(json.dumps({name: result["budgets"][name]}, indent=1), flush=True)
     tsc = tsc_rate()
     result["tsc_hz"] = tsc
     result["native"] = native(args.camsim, args.kernel, args.scene, args.native_spp, tsc)

@@ -28,13 +28,16 @@ def camsim_binary():
 
 def export_dict_module(scene_path):
     """Run `camsim export mitsuba SCENE --format dict` and import the generated module."""
-    out = tempfile.NamedTemporaryFile(suffix=".py", delete=False).name
+    # A fresh path in a fresh folder: camsim replaces only files it wrote, not an empty temp file.
+    folder = tempfile.mkdtemp(prefix="camsim_export")
+    out = os.path.join(folder, "scene.py")
     subprocess.run([camsim_binary(), "export", "mitsuba", scene_path, "--format", "dict", "--out", out],
                    check=True)
     spec = importlib.util.spec_from_file_location("camsim_export_%d" % abs(hash(scene_path)), out)
     mod = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(mod)
     os.unlink(out)
+    os.rmdir(folder)
     return mod
 
 
