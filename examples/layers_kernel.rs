@@ -520,7 +520,9 @@ mod run {
             r.n[0] == 0.0 && r.n[1] == 0.0 && [r.du[1], r.du[2], r.dv[0], r.dv[2]] == [0.0; 4]
         };
         if args.fronto && !rects.iter().all(fronto) {
-            return Err("--fronto: every rectangle must face ±z with u along x and v along y".into());
+            return Err(
+                "--fronto: every rectangle must face ±z with u along x and v along y".into(),
+            );
         }
         let c = cam(&camera);
         let table = table();
@@ -549,7 +551,17 @@ mod run {
                                     let base = (x as f32, y as f32);
                                     // SAFETY: AVX2 was detected above.
                                     let s = unsafe {
-                                        pixel(c, rects, bg, table, args.hash, args.fronto, key, base, spp)
+                                        pixel(
+                                            c,
+                                            rects,
+                                            bg,
+                                            table,
+                                            args.hash,
+                                            args.fronto,
+                                            key,
+                                            base,
+                                            spp,
+                                        )
                                     };
                                     for ch in 0..3 {
                                         acc[ch] += s[ch] / f64::from(spp);
