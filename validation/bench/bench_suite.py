@@ -325,6 +325,12 @@ def with_camera(scene_path, tmp, name, **camera):
     return path
 
 
+def cpu_affine(rows, label):
+    """The process CPU s against `label`, affine (robust on a shared machine, unlike render_s)."""
+    a, b = fit_affine([r[label] for r in rows], [r["cpu_s"] for r in rows])
+    return f"cpu_s = {a:.4f} + {b:.3g} x {label}"
+
+
 def scaling(args, tmp):
     """Cost growth: resolution, spp, object count, threads; the oracle's growth."""
     layers = os.path.join(SUITE, "layers.json")
@@ -336,13 +342,15 @@ def scaling(args, tmp):
         r = camsim_render(p, 64, args.threads, "sobol", out)
         rows.append({"pixels": side * (side * 3 // 4), **r})
     a, b = fit_affine([r["pixels"] for r in rows], [r["render_s"] for r in rows])
-    res["resolution"] = {"spp": 64, "rows": rows, "model": f"render_s = {a:.4f} + {b * 1e6:.4f} us x pixels"}
+    res["resolution"] = {"spp": 64, "rows": rows, "model": f"render_s = {a:.4f} + {b * 1e6:.4f} us x pixels",
+                         "cpu_model": cpu_affine(rows, "pixels")}
     rows = []
     for spp in (16, 64, 256, 1024):
         r = camsim_render(layers, spp, args.threads, "sobol", out)
         rows.append({"spp": spp, **r})
     a, b = fit_affine([r["spp"] for r in rows], [r["render_s"] for r in rows])
-    res["spp"] = {"rows": rows, "model": f"render_s = {a:.4f} + {b * 1e3:.4f} ms x spp"}
+    res["spp"] = {"rows": rows, "model": f"render_s = {a:.4f} + {b * 1e3:.4f} ms x spp",
+                  "cpu_model": cpu_affine(rows, "spp")}
     rows = []
     for threads in (1, 2):
         r = camsim_render(layers, 256, threads, "sobol", out)
@@ -379,7 +387,7 @@ def scaling(args, tmp):
         rows.append({"lights": n, **r})
     a, b = fit_affine([r["lights"] for r in rows], [r["render_s"] for r in rows])
     res["lights"] = {"spp": 64, "pixels": 128 * 128, "rows": rows,
-                     "model": f"render_s = {a:.4f} + {b:.4f} x lights"}
+                     "model": f"render_s = {a:.4f} + {b:.4f} x lights", "cpu_model": cpu_affine(rows, "lights")}
     rows = []
     for side in (32, 64, 128, 256):
         p = with_camera(layers, tmp, f"ores{side}", resolution_px=[side, side * 3 // 4])
