@@ -126,14 +126,13 @@ mod tests {
             for first in (0..4096).step_by(8).chain([(1 << 16) - 8, 40_001]) {
                 // SAFETY: available() checked above.
                 let fast = unsafe { sample8(&keys, &SOBOL_TABLE4, first) };
-                for k in 0..8 {
-                    let one = keys.sample(&SOBOL_TABLE4, first + k as u32);
-                    for d in 0..4 {
+                for (k, s) in (first..first + 8).enumerate() {
+                    let one = keys.sample(&SOBOL_TABLE4, s);
+                    for (d, (lanes, want)) in fast.iter().zip(one).enumerate() {
                         assert_eq!(
-                            fast[d][k].to_bits(),
-                            one[d].to_bits(),
-                            "seed {seed} sample {} dimension {d}",
-                            first + k as u32
+                            lanes[k].to_bits(),
+                            want.to_bits(),
+                            "seed {seed} sample {s} dimension {d}"
                         );
                     }
                 }
