@@ -458,8 +458,9 @@ mod run {
 
     /// The kernel's ray formula, one sample at a time, against `generate_ray`.
     fn check_rays(camera: &Camera, c: &Cam, table: &[Vec<f32>; 4]) -> Result<(), String> {
-        for i in 0..256 {
-            let s = [table[0][i], table[1][i], table[2][i], table[3][i]];
+        let columns = table[0].iter().zip(&table[1]).zip(&table[2]).zip(&table[3]);
+        for (((&fx, &fy), &lu), &lv) in columns.take(256) {
+            let s = [fx, fy, lu, lv];
             let film = Vec2::new(
                 s[0] * camera.width_px() as f32,
                 s[1] * camera.height_px() as f32,

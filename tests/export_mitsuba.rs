@@ -422,7 +422,8 @@ fn lit_scenes_export_lights_diffuse_surfaces_and_the_direct_integrator() {
 fn lit_scenes_refuse_what_mitsuba_would_light_differently() {
     let directional = serde_json::json!(
         {"type": "directional", "direction": [0, -1, 0], "irradiance": [1, 1, 1]});
-    let cases: [(&dyn Fn(&mut serde_json::Value), &str); 4] = [
+    type Patch<'a> = &'a dyn Fn(&mut serde_json::Value);
+    let cases: [(Patch, &str); 4] = [
         (
             &|j| j["background"] = serde_json::json!([0.1, 0.1, 0.1]),
             "background",
