@@ -130,3 +130,46 @@ fn a_lens_system_is_not_combined_with_thin_lens_distortion_or_colour() {
     }
     assert!(with(|_| {}).is_ok());
 }
+
+/// `camera.lens_dispersion`: its errors name their JSON path, and pbrt-v4 (one index per
+/// interface) refuses it naming the field. Twin: the same scene without it exports.
+#[test]
+fn lens_dispersion_is_validated_and_refused_where_a_peer_cannot_express_it() {
+    // The double-Gauss's glass rows given an Abbe number (air rows and the stop 0).
+    let abbe: Vec<f64> = [1.67, 1.0, 1.67, 1.699, 1.0, 0.0, 1.603, 1.658, 1.0, 1.717, 1.0]
+        .iter()
+        .map(|&eta| if eta > 1.0 { 50.0 } else { 0.0 })
+        .collect();
+    let dispersed = |d: serde_json::Value| with(|v| v["camera"]["lens_dispersion"] = d);
+    let scene = dispersed(serde_json::json!({ "abbe_v_d": abbe })).unwrap();
+    let real = scene.camera.lens_system.as_ref().unwrap();
+    assert_eq!(real.wavelength_nm(0), Some(656.27));
+    assert!(real.channel_system(2).interfaces()[0].eta > 1.67);
+    let e = pbrt::export(&ExportScene::from_scene(&scene).unwrap(), "x").unwrap_err();
+    assert!(e.to_string().starts_with("camera.lens_dispersion:"), "{e}");
+    let plain = Scene::load(&scene_path()).unwrap();
+    assert!(pbrt::export(&ExportScene::from_scene(&plain).unwrap(), "x").is_ok());
+    let path = |d| dispersed(d).unwrap_err().path().to_string();
+    // The shipped file has no fifth column: nothing would disperse.
+    assert_eq!(path(serde_json::json!({})), "camera.lens_dispersion.abbe_v_d");
+    assert_eq!(
+        path(serde_json::json!({ "abbe_v_d": [50.0] })),
+        "camera.lens_dispersion.abbe_v_d"
+    );
+    let mut bad = abbe.clone();
+    bad[3] = -1.0;
+    assert_eq!(
+        path(serde_json::json!({ "abbe_v_d": bad })),
+        "camera.lens_dispersion.abbe_v_d[3]"
+    );
+    assert_eq!(
+        path(serde_json::json!({ "abbe_v_d": abbe, "wavelengths_nm": [656.0, 587.0, 100.0] })),
+        "camera.lens_dispersion.wavelengths_nm[2]"
+    );
+    let thin = with(|v| {
+        v["camera"]["lens_system"] = serde_json::Value::Null;
+        v["camera"]["focal_length_mm"] = 50.0.into();
+        v["camera"]["lens_dispersion"] = serde_json::json!({});
+    });
+    assert_eq!(thin.unwrap_err().path(), "camera.lens_dispersion");
+}

@@ -346,8 +346,21 @@ impl Camera {
     /// A ray through the real lens (`camera.lens_system`): traced from the film, weighted
     /// radiometrically (`RealLens::camera_ray`); `cos⁴` vignetting is part of that weight.
     fn real_lens_ray(&self, real: &RealLens, film_px: DVec2, lens_u: DVec2, time_u: f64) -> RayD {
+        self.real_lens_channel_ray(real, film_px, lens_u, time_u, None)
+    }
+
+    /// [`Camera::real_lens_ray`] through channel `channel`'s system under dispersion
+    /// (`camera.lens_dispersion`; `None`: the design system).
+    pub(crate) fn real_lens_channel_ray(
+        &self,
+        real: &RealLens,
+        film_px: DVec2,
+        lens_u: DVec2,
+        time_u: f64,
+        channel: Option<usize>,
+    ) -> RayD {
         let q = self.desc.sensor().film_point_m(film_px.x, film_px.y);
-        let (o, d, weight) = real.camera_ray(q, lens_u);
+        let (o, d, weight) = real.channel_camera_ray(q, lens_u, channel);
         RayD {
             origin: self.desc.frame.position_m() + self.world_from_camera_dir(o),
             direction: self.world_from_camera_dir(d).normalize(),

@@ -23,7 +23,15 @@ impl Camera {
     /// f64 scalar path).
     #[must_use]
     pub(crate) fn has_film_remap(&self) -> bool {
-        self.desc.distortion.is_some() || self.desc.chromatic.is_some()
+        self.desc.distortion.is_some() || self.desc.chromatic.is_some() || self.is_dispersed()
+    }
+
+    /// Whether a real lens traces each channel at its own wavelength (`camera.lens_dispersion`).
+    fn is_dispersed(&self) -> bool {
+        self.desc
+            .lens_system
+            .as_ref()
+            .is_some_and(|r| r.is_dispersed())
     }
 
     /// Focal length in pixels, `f_px = d / pitch`: OpenCV's `fx = fy`.
@@ -148,14 +156,13 @@ impl Camera {
         time_u: f32,
     ) -> SampleRays {
         let (film, lens, t) = (film_px.as_dvec2(), lens_u.as_dvec2(), f64::from(time_u));
+        if let Some(real) = self.desc.lens_system.as_deref() {
+            let ray = |c| to_f32(self.real_lens_channel_ray(real, film, lens, t, Some(c)));
+            return per_channel([ray(0), ray(1), ray(2)]);
+        }
         let ray = |channel| to_f32(self.remapped_ray_f64(film, lens, t, channel));
         if self.desc.chromatic.is_some() {
-            let rays = [ray(Some(0)), ray(Some(1)), ray(Some(2))];
-            if rays[0].weight == 0.0 && rays[1].weight == 0.0 && rays[2].weight == 0.0 {
-                SampleRays::Dark
-            } else {
-                SampleRays::PerChannel(rays)
-            }
+            per_channel([ray(Some(0)), ray(Some(1)), ray(Some(2))])
         } else {
             let r = ray(None);
             if r.weight == 0.0 {
@@ -164,6 +171,15 @@ impl Camera {
                 SampleRays::One(r)
             }
         }
+    }
+}
+
+/// Three channels' rays, or [`SampleRays::Dark`] when every one is blocked.
+fn per_channel(rays: [Ray; 3]) -> SampleRays {
+    if rays.iter().all(|r| r.weight == 0.0) {
+        SampleRays::Dark
+    } else {
+        SampleRays::PerChannel(rays)
     }
 }
 

@@ -282,6 +282,15 @@ impl ExportScene {
             };
             return Err(unsupported("camera.lens_system".into(), &why));
         }
+        if c.lens_system.as_ref().is_some_and(|r| r.is_dispersed()) {
+            return Err(unsupported(
+                "camera.lens_dispersion".into(),
+                &format!(
+                    "per-wavelength glass dispersion ({name}'s realistic camera has one index per \
+                     interface)"
+                ),
+            ));
+        }
         if c.focus_surface != FocusSurface::Plane && !target.focal_sphere {
             return Err(unsupported(
                 "camera.focus_surface".into(),

@@ -4,7 +4,7 @@
 use super::SceneError;
 use super::spec::{CameraSpec, LensSystemSpec};
 use crate::camera::RealLens;
-use crate::optics::lens_system::{Interface, LensSystem};
+use crate::optics::lens_system::{DispersionError, Interface, LensDispersionSpec, LensSystem};
 use crate::optics::{FocusSurface, Framing, ThinLens};
 use crate::sampling::aperture::ShapeSpec;
 use std::path::{Path, PathBuf};
@@ -20,24 +20,78 @@ fn err<T>(path: &str, message: impl Into<String>) -> Result<T, SceneError> {
     })
 }
 
+/// The prescription, its lens file and each row's Abbe number (the file's fifth column; none for
+/// inline rows).
 fn load(
     spec: &LensSystemSpec,
     dir: Option<&Path>,
-) -> Result<(LensSystem, Option<PathBuf>), SceneError> {
+) -> Result<(LensSystem, Option<PathBuf>, Option<Vec<f64>>), SceneError> {
     match spec {
         LensSystemSpec::File(name) => {
             let path = dir.map_or_else(|| PathBuf::from(name), |d| d.join(name));
-            LensSystem::from_file(&path)
-                .map(|s| (s, Some(path)))
+            let text = std::fs::read_to_string(&path).or_else(|e| {
+                err(
+                    FIELD,
+                    format!("cannot read lens file {}: {e}", path.display()),
+                )
+            })?;
+            LensSystem::parse_with_abbe(&text)
+                .map(|(s, abbe)| (s, Some(path), Some(abbe)))
                 .or_else(|e| err(FIELD, e.to_string()))
         }
         LensSystemSpec::Rows(rows) => {
             let rows = rows.iter().copied().map(Interface::from_row).collect();
             LensSystem::new(rows)
-                .map(|s| (s, None))
+                .map(|s| (s, None, None))
                 .or_else(|e| err(FIELD, format!("row {e}").replace("row line ", "row ")))
         }
     }
+}
+
+/// Each channel's prescription under `camera.lens_dispersion`: `system` at the channel's
+/// wavelength, with the spec's Abbe numbers or else the lens file's.
+fn channel_systems(
+    spec: &LensDispersionSpec,
+    file_abbe: Option<Vec<f64>>,
+    system: &LensSystem,
+) -> Result<[LensSystem; 3], SceneError> {
+    const AT: &str = "camera.lens_dispersion";
+    let abbe = match (&spec.abbe_v_d, file_abbe) {
+        (Some(v), _) => v.clone(),
+        (None, Some(v)) => v,
+        (None, None) => {
+            return err(
+                &format!("{AT}.abbe_v_d"),
+                "is required with inline rows (one Abbe number per row; 0 = undispersed)",
+            );
+        }
+    };
+    if !abbe.iter().any(|&v| v > 0.0) {
+        return err(
+            &format!("{AT}.abbe_v_d"),
+            "no row has an Abbe number > 0 (a lens file gives them in its fifth column), so \
+             nothing disperses",
+        );
+    }
+    let at = |c: usize| {
+        let l = spec.wavelengths_nm[c];
+        system.at_wavelength_nm(&abbe, l).or_else(|e| match e {
+            DispersionError::Wavelength { lo, hi, got } => err(
+                &format!("{AT}.wavelengths_nm[{c}]"),
+                format!("must be in [{lo}, {hi}] nm, got {got}"),
+            ),
+            DispersionError::AbbeNumber { row, got } => err(
+                &format!("{AT}.abbe_v_d[{row}]"),
+                format!("must be finite and >= 0 (0 = undispersed), got {got}"),
+            ),
+            DispersionError::Count { rows, got } => err(
+                &format!("{AT}.abbe_v_d"),
+                format!("expected one Abbe number per row ({rows}), got {got}"),
+            ),
+            DispersionError::System(e) => err(FIELD, format!("at {l} nm: {e}")),
+        })
+    };
+    Ok([at(0)?, at(1)?, at(2)?])
 }
 
 /// The camera's real lens: `lens` carries the asked focal length, aperture and focus.
@@ -63,7 +117,7 @@ pub(super) fn real_lens(
     if c.focus_surface != FocusSurface::Plane {
         return err("camera.focus_surface", "must be `plane` with a lens_system");
     }
-    let (system, source) = load(spec, dir)?;
+    let (system, source, file_abbe) = load(spec, dir)?;
     let card = system.cardinal_points();
     let f_mm = lens.focal_length_m() * 1e3;
     if ((f_mm - card.efl_mm) / card.efl_mm).abs() > FOCAL_LENGTH_TOLERANCE {
@@ -98,6 +152,13 @@ pub(super) fn real_lens(
         .or_else(|e| err(FIELD, e.to_string()))?;
     let aspect = f64::from(c.resolution_px[1]) / f64::from(c.resolution_px[0]);
     let half_diagonal_mm = 0.5 * sensor_width_m * 1e3 * (1.0 + aspect * aspect).sqrt();
-    RealLens::new(system, source, lens.focus_distance_m(), half_diagonal_mm)
-        .or_else(|e| err("camera.focus_distance_m", e.to_string()))
+    let real = RealLens::new(system, source, lens.focus_distance_m(), half_diagonal_mm)
+        .or_else(|e| err("camera.focus_distance_m", e.to_string()))?;
+    match &c.lens_dispersion {
+        None => Ok(real),
+        Some(d) => {
+            let systems = channel_systems(d, file_abbe, real.system())?;
+            Ok(real.with_dispersion(systems, d.wavelengths_nm))
+        }
+    }
 }

@@ -122,6 +122,11 @@ pub struct CameraSpec {
     /// `docs/scene-format.md`, "Real lens systems".
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub lens_system: Option<LensSystemSpec>,
+    /// With `lens_system`: trace each channel at its own wavelength through glass dispersion;
+    /// absent (the default) = every channel at the rows' `eta`. `docs/scene-format.md`, "Real
+    /// lens systems".
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub lens_dispersion: Option<crate::optics::lens_system::LensDispersionSpec>,
 }
 
 /// `camera.lens_system`: where the prescription comes from.

@@ -147,6 +147,12 @@ fn camera(c: &CameraSpec, dir: Option<&std::path::Path>) -> R<CameraDesc> {
              has its own distortion; remove one of them)",
         );
     }
+    if c.lens_system.is_none() && c.lens_dispersion.is_some() {
+        return err(
+            "camera.lens_dispersion",
+            "needs camera.lens_system (a thin lens's colour is camera.chromatic)",
+        );
+    }
     let lens_system = match &c.lens_system {
         None => None,
         Some(spec) => Some(std::sync::Arc::new(super::real_lens::real_lens(

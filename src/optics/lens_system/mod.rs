@@ -18,10 +18,11 @@ pub mod illumination;
 mod paraxial;
 mod parse;
 mod pupil;
+
 pub mod thin_limit;
 mod trace;
 
-pub use dispersion::DispersionError;
+pub use dispersion::{DispersionError, LensDispersionSpec};
 pub use paraxial::{CardinalPoints, FocusError};
 pub use parse::LensFileError;
 pub use pupil::{BoundsResolution, ExitPupilBounds, Rect, film_sample};
