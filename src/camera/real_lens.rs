@@ -107,7 +107,9 @@ impl RealLens {
     /// Channel `c`'s prescription: its own under dispersion, else the design system.
     #[must_use]
     pub fn channel_system(&self, c: usize) -> &LensSystem {
-        self.channels.as_ref().map_or(&self.system, |ch| &ch[c].system)
+        self.channels
+            .as_ref()
+            .map_or(&self.system, |ch| &ch[c].system)
     }
 
     /// The prescription (stopped down).

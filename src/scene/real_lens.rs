@@ -20,12 +20,12 @@ fn err<T>(path: &str, message: impl Into<String>) -> Result<T, SceneError> {
     })
 }
 
-/// The prescription, its lens file and each row's Abbe number (the file's fifth column; none for
-/// inline rows).
-fn load(
-    spec: &LensSystemSpec,
-    dir: Option<&Path>,
-) -> Result<(LensSystem, Option<PathBuf>, Option<Vec<f64>>), SceneError> {
+/// A loaded prescription: the system, its lens file (`None` for inline rows) and each row's Abbe
+/// number from the file's fifth column (`None` for inline rows).
+type Loaded = (LensSystem, Option<PathBuf>, Option<Vec<f64>>);
+
+/// The prescription, its lens file and its Abbe numbers ([`Loaded`]).
+fn load(spec: &LensSystemSpec, dir: Option<&Path>) -> Result<Loaded, SceneError> {
     match spec {
         LensSystemSpec::File(name) => {
             let path = dir.map_or_else(|| PathBuf::from(name), |d| d.join(name));

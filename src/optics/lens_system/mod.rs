@@ -17,8 +17,8 @@ mod dispersion;
 pub mod illumination;
 mod paraxial;
 mod parse;
+pub mod psf;
 mod pupil;
-
 pub mod thin_limit;
 mod trace;
 

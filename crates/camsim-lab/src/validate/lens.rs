@@ -27,7 +27,7 @@ use glam::{DVec2, DVec3};
 use rand::RngExt;
 use std::path::{Path, PathBuf};
 
-const GROUP: &str = "lens";
+pub(super) const GROUP: &str = "lens";
 /// The stored exact relative-illumination curves (`examples/lens_illumination.rs`).
 pub const CURVES: &str = "validation/lenses/relative_illumination.json";
 /// The scene whose rims the vignetting checks trace.
@@ -78,6 +78,7 @@ const THIN_K_TOLERANCE: f64 = 0.05;
 
 /// Plan the lens group.
 pub fn plan(plans: &mut Vec<Planned>, base_seed: u64, root: &Path) {
+    super::lens_psf::plan(plans, base_seed, root);
     for (name, twin, bounds_twin) in LENSES {
         let mut checks = vec![
             (
@@ -169,14 +170,14 @@ fn load_curve(root: &Path, name: &str) -> Result<Curve, String> {
 
 /// Maurer & Pontil (2009), Thm 4, on both tails: for i.i.d. `X ∈ [0, 1]` with unbiased sample
 /// variance `v` over `n`, `P(|X̄ − μ| ≥ √(2vt/n) + 7t/(3(n − 1))) ≤ 4e^{−t}`.
-fn bernstein_half_width(v: f64, n: f64, eta: f64) -> f64 {
+pub(super) fn bernstein_half_width(v: f64, n: f64, eta: f64) -> f64 {
     let t = (4.0 / eta).ln();
     (2.0 * v * t / n).sqrt() + 7.0 * t / (3.0 * (n - 1.0))
 }
 
 /// The two-sided p-value of [`bernstein_half_width`] for an observed `excess`: `4e^{−t}` at the
 /// `t` whose half-width is `excess` (a quadratic in `√t`).
-fn bernstein_p_value(excess: f64, v: f64, n: f64) -> f64 {
+pub(super) fn bernstein_p_value(excess: f64, v: f64, n: f64) -> f64 {
     if excess.is_nan() {
         return 0.0;
     }
@@ -189,7 +190,7 @@ fn bernstein_p_value(excess: f64, v: f64, n: f64) -> f64 {
 }
 
 /// Šidák's family p-value of the smallest of `m` p-values.
-fn family_p(p_min: f64, m: usize) -> f64 {
+pub(super) fn family_p(p_min: f64, m: usize) -> f64 {
     -(m as f64 * (-p_min).ln_1p()).exp_m1()
 }
 

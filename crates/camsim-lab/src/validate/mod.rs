@@ -41,6 +41,7 @@ mod compare_figures;
 pub mod compare_study;
 pub mod false_alarm;
 pub mod lens;
+mod lens_psf;
 pub mod mitsuba;
 mod optics;
 mod oracle;
