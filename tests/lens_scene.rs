@@ -136,10 +136,12 @@ fn a_lens_system_is_not_combined_with_thin_lens_distortion_or_colour() {
 #[test]
 fn lens_dispersion_is_validated_and_refused_where_a_peer_cannot_express_it() {
     // The double-Gauss's glass rows given an Abbe number (air rows and the stop 0).
-    let abbe: Vec<f64> = [1.67, 1.0, 1.67, 1.699, 1.0, 0.0, 1.603, 1.658, 1.0, 1.717, 1.0]
-        .iter()
-        .map(|&eta| if eta > 1.0 { 50.0 } else { 0.0 })
-        .collect();
+    let abbe: Vec<f64> = [
+        1.67, 1.0, 1.67, 1.699, 1.0, 0.0, 1.603, 1.658, 1.0, 1.717, 1.0,
+    ]
+    .iter()
+    .map(|&eta| if eta > 1.0 { 50.0 } else { 0.0 })
+    .collect();
     let dispersed = |d: serde_json::Value| with(|v| v["camera"]["lens_dispersion"] = d);
     let scene = dispersed(serde_json::json!({ "abbe_v_d": abbe })).unwrap();
     let real = scene.camera.lens_system.as_ref().unwrap();
@@ -151,7 +153,10 @@ fn lens_dispersion_is_validated_and_refused_where_a_peer_cannot_express_it() {
     assert!(pbrt::export(&ExportScene::from_scene(&plain).unwrap(), "x").is_ok());
     let path = |d| dispersed(d).unwrap_err().path().to_string();
     // The shipped file has no fifth column: nothing would disperse.
-    assert_eq!(path(serde_json::json!({})), "camera.lens_dispersion.abbe_v_d");
+    assert_eq!(
+        path(serde_json::json!({})),
+        "camera.lens_dispersion.abbe_v_d"
+    );
     assert_eq!(
         path(serde_json::json!({ "abbe_v_d": [50.0] })),
         "camera.lens_dispersion.abbe_v_d"
