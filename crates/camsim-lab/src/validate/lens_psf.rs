@@ -27,7 +27,7 @@ const SAMPLES: u32 = 2_000;
 /// The film radius the bounds cover, mm (36 × 24 mm half-diagonal, as in the scenes).
 const FILM_RADIUS_MAX_MM: f64 = 21.63;
 /// The twin's film displacement, mm: statistic 0.33 at 0, 0.55 at 0.03 mm, 0.79 at 0.05 mm (seed
-/// 7), 1.02 at 0.08 mm (seed 0); 0.1 mm sits just past 1.
+/// 7), 1.02 at 0.08 mm and 1.32 at 0.1 mm (seed 0).
 pub const TWIN_SHIFT_MM: f64 = 0.1;
 
 /// Plan the footprint check and its twin.
