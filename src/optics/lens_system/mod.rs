@@ -17,11 +17,12 @@ mod dispersion;
 pub mod illumination;
 mod paraxial;
 mod parse;
+pub mod psf;
 mod pupil;
 pub mod thin_limit;
 mod trace;
 
-pub use dispersion::DispersionError;
+pub use dispersion::{DispersionError, LensDispersionSpec};
 pub use paraxial::{CardinalPoints, FocusError};
 pub use parse::LensFileError;
 pub use pupil::{BoundsResolution, ExitPupilBounds, Rect, film_sample};
