@@ -681,6 +681,78 @@ fn chromatic_scenes_are_judged_per_channel_and_swapped_channels_fail() {
     assert!(text.contains("camera.chromatic"), "{text}");
 }
 
+/// `oracle_wide` at 32 × 24 px with the checker at 0.8 m (slightly defocused) under barrel
+/// distortion with `k1` as given (`papers/lens-distortion.md` §8), written to a temp file.
+fn distorted_scene(k1: f64, name: &str) -> PathBuf {
+    let path = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../data/scenes/oracle_wide.json"
+    );
+    let mut v: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap();
+    v["camera"]["resolution_px"] = serde_json::json!([32, 24]);
+    v["camera"]["distortion"] = serde_json::json!(
+        {"type": "brown_conrady", "k1": k1, "k2": 0.01, "p1": 0.001, "p2": -0.0005});
+    v["objects"][0]["center_m"] = serde_json::json!([0.03, -0.02, 0.8]);
+    let p = tmp(name);
+    std::fs::write(&p, v.to_string()).unwrap();
+    p
+}
+
+/// Measured (2026-12-24, 256 spp, the oracle stored at τ = 1e-5): the correct render passes
+/// (global p 1.0 at seeds 1–5; 590 of 768 px carry a loose bound as slack); `k1` too strong by
+/// 1 % passes (3.7·10⁻², 0.17 at seeds 1, 2), by 1.5 % is at the threshold (2.2·10⁻⁵ fails,
+/// 2.9·10⁻³ and 3.3·10⁻³ pass at seeds 1–3), by 2 % fails (4.3·10⁻¹², 4.1·10⁻¹¹), by 3 % fails
+/// (1.1·10⁻³³, 8.9·10⁻³³). The test renders the 2 % twin with seed 1.
+#[test]
+fn distorted_scenes_are_judged_with_a_proven_bound_and_a_wrong_k1_fails() {
+    let scene = distorted_scene(-0.1, "distorted.json");
+    let twin = distorted_scene(-0.102, "distorted_k1.json");
+    let (good, bad) = (tmp("distorted.exr"), tmp("distorted_k1.exr"));
+    render_to(&scene, &good, 256, 1);
+    render_to(&twin, &bad, 256, 1);
+    let expected = tmp("distorted_expected.exr");
+    let (code, text) = camsim(&[
+        "oracle",
+        scene.to_str().unwrap(),
+        "--out",
+        expected.to_str().unwrap(),
+        "--tolerance",
+        "1e-5",
+        "--json",
+    ]);
+    assert_eq!(code, 0, "{text}");
+    let check = |image: &Path| {
+        camsim(&[
+            "check-image",
+            scene.to_str().unwrap(),
+            image.to_str().unwrap(),
+            "--spp",
+            "256",
+            "--expected",
+            expected.to_str().unwrap(),
+            "--json",
+        ])
+    };
+    let (code, text) = check(&good);
+    assert_eq!(code, 0, "{text}");
+    let v: serde_json::Value = serde_json::from_str(&text).unwrap();
+    assert!(v["coc_fit"].is_null(), "no thin-lens CoC fit: {text}");
+    let (code, text) = check(&bad);
+    assert_eq!(code, 1, "k1 2 % too strong must fail: {text}");
+    let (code, text) = camsim(&[
+        "check-image",
+        scene.to_str().unwrap(),
+        good.to_str().unwrap(),
+        good.to_str().unwrap(),
+        "--spp",
+        "256",
+        "--replicates",
+    ]);
+    assert_eq!(code, 2, "{text}");
+    assert!(text.contains("camera.distortion"), "{text}");
+}
+
 /// `--unproven-pixels` on `cycles_motion_triangle` (oblique motion) at 16×8 px, against its stored
 /// oracle: `judge` counts the pixels with estimated errors, `skip` leaves exactly those out (the
 /// stored `error_kind` channel) and says the verdict's oracle errors are proven, `refuse` exits 2
