@@ -800,7 +800,7 @@ mod tests {
             .filter(|p| p.extension().is_some_and(|e| e == "json"))
             .collect();
         names.sort();
-        assert_eq!(names.len(), 7, "{names:?}");
+        assert_eq!(names.len(), 8, "{names:?}");
         for p in &names {
             let s = crate::scene::Scene::load(p).unwrap_or_else(|e| panic!("{}: {e}", p.display()));
             let fs = FastScene::new(&s);
