@@ -5,8 +5,8 @@
 use super::{MAX_APERTURE_SAMPLES, MAX_SHUTTER_SAMPLES, ParamError, check_count};
 use crate::sampling::aperture::ApertureShape;
 use crate::sampling::aperture::{
-    Aperture, ApertureError, ApertureSampler, ApertureSpec, MAX_BLADES, MAX_SQUEEZE, MIN_ROUNDNESS,
-    MIN_SQUEEZE, SamplerMethod, ShapeSpec,
+    Aperture, ApertureError, ApertureSampler, ApertureSpec, MAX_BLADES, MAX_ROTATION_DEG,
+    MAX_SQUEEZE, MIN_ROUNDNESS, MIN_SQUEEZE, SamplerMethod, ShapeSpec,
 };
 use crate::sampling::seeded::aperture_sample;
 use crate::sampling::shutter::{
@@ -180,6 +180,11 @@ impl ApertureParams {
             ApertureError::NonFiniteRotation(r) => {
                 ParamError::new("rotation_deg", "a finite angle in degrees", r)
             }
+            ApertureError::RotationOutOfRange(r) => ParamError::new(
+                "rotation_deg",
+                format!("an angle in [-{MAX_ROTATION_DEG:e}, {MAX_ROTATION_DEG:e}] degrees"),
+                format!("{r:e}"),
+            ),
             ApertureError::BadSqueeze(s) => ParamError::new(
                 "squeeze",
                 format!("a finite number in [{MIN_SQUEEZE}, {MAX_SQUEEZE}]"),
@@ -439,6 +444,14 @@ mod tests {
             (
                 ApertureParams {
                     rotation_deg: Some(f64::NAN),
+                    ..polygon()
+                },
+                "rotation_deg",
+            ),
+            (
+                // Found by the CLI fuzzer: every blade angle rounds to one point.
+                ApertureParams {
+                    rotation_deg: Some(1e308),
                     ..polygon()
                 },
                 "rotation_deg",

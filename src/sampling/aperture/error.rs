@@ -4,6 +4,9 @@
 pub(crate) const MIN_SQUEEZE: f64 = 0.01;
 /// Largest accepted anamorphic squeeze.
 pub(crate) const MAX_SQUEEZE: f64 = 100.0;
+/// Largest accepted |rotation|, degrees: beyond it the blade angles `rotation + 360°·k/n` lose
+/// their spacing to rounding (at 1e308° every vertex is the same point).
+pub(crate) const MAX_ROTATION_DEG: f64 = 1e6;
 /// Largest accepted blade count (beyond this a polygon is a circle to f64 precision in practice).
 pub(crate) const MAX_BLADES: u32 = 1024;
 
@@ -16,6 +19,11 @@ pub enum ApertureError {
     /// The rotation is NaN or infinite.
     #[error("rotation must be a finite angle, got {0}")]
     NonFiniteRotation(f64),
+    /// The rotation is finite but larger in magnitude than `MAX_ROTATION_DEG`.
+    #[error(
+        "rotation must be an angle in [-{MAX_ROTATION_DEG:e}, {MAX_ROTATION_DEG:e}] degrees, got {0:e}"
+    )]
+    RotationOutOfRange(f64),
     /// The squeeze ratio is outside `[MIN_SQUEEZE, MAX_SQUEEZE]` or not finite.
     #[error("squeeze must be a finite number in [{MIN_SQUEEZE}, {MAX_SQUEEZE}], got {0}")]
     BadSqueeze(f64),
@@ -57,7 +65,7 @@ impl ApertureError {
     pub fn field(&self) -> String {
         match self {
             Self::BadBladeCount(_) => "blades".into(),
-            Self::NonFiniteRotation(_) => "rotation_deg".into(),
+            Self::NonFiniteRotation(_) | Self::RotationOutOfRange(_) => "rotation_deg".into(),
             Self::BadSqueeze(_) => "squeeze".into(),
             Self::BadRoundness(_) => "roundness".into(),
             Self::NonFiniteVertex(i) | Self::NotConvex(i) => format!("vertices[{i}]"),

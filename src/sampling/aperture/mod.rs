@@ -41,7 +41,7 @@ mod shape;
 mod spec;
 
 pub use error::ApertureError;
-pub(crate) use error::{MAX_BLADES, MAX_SQUEEZE, MIN_SQUEEZE};
+pub(crate) use error::{MAX_BLADES, MAX_ROTATION_DEG, MAX_SQUEEZE, MIN_SQUEEZE};
 pub use polygon::{ConvexPolygon, RegularPolygon};
 pub(crate) use rounded::MIN_ROUNDNESS;
 pub use rounded::RoundedPolygon;

@@ -64,11 +64,12 @@ proptest! {
         match Aperture::new(&spec) {
             Ok(a) => {
                 prop_assert!((3..=1024).contains(&blades));
-                prop_assert!(rotation_deg.is_finite() && (0.01..=100.0).contains(&squeeze));
+                prop_assert!(rotation_deg.abs() <= 1e6 && (0.01..=100.0).contains(&squeeze));
                 prop_assert!(a.area() > 0.0 && a.area().is_finite());
             }
             Err(ApertureError::BadBladeCount(b)) => prop_assert!(b == blades && !(3..=1024).contains(&b)),
             Err(ApertureError::NonFiniteRotation(_)) => prop_assert!(!rotation_deg.is_finite()),
+            Err(ApertureError::RotationOutOfRange(_)) => prop_assert!(rotation_deg.abs() > 1e6),
             Err(ApertureError::BadSqueeze(_)) => prop_assert!(!(0.01..=100.0).contains(&squeeze)),
             Err(e) => prop_assert!(false, "unexpected error {e}"),
         }

@@ -182,9 +182,7 @@ impl Aperture {
                 blades,
                 rotation_deg,
             } => {
-                if !rotation_deg.is_finite() {
-                    return Err(ApertureError::NonFiniteRotation(*rotation_deg));
-                }
+                check_rotation(*rotation_deg)?;
                 let p = RegularPolygon::new(*blades, rotation_deg.to_radians())?;
                 Outline::Polygon(FanSampler::new(p.polygon().clone()))
             }
@@ -193,9 +191,7 @@ impl Aperture {
                 rotation_deg,
                 roundness,
             } => {
-                if !rotation_deg.is_finite() {
-                    return Err(ApertureError::NonFiniteRotation(*rotation_deg));
-                }
+                check_rotation(*rotation_deg)?;
                 let r = RoundedPolygon::new(*blades, rotation_deg.to_radians(), *roundness)?;
                 match RoundedFanSampler::new(r.clone()) {
                     Some(fan) => Outline::Rounded(fan),
@@ -414,6 +410,17 @@ impl ApertureShape for Aperture {
             Outline::Rounded(_) => "rounded polygon",
         }
     }
+}
+
+/// A polygon's rotation must be finite and within `MAX_ROTATION_DEG`.
+fn check_rotation(rotation_deg: f64) -> Result<(), ApertureError> {
+    if !rotation_deg.is_finite() {
+        return Err(ApertureError::NonFiniteRotation(rotation_deg));
+    }
+    if rotation_deg.abs() > super::error::MAX_ROTATION_DEG {
+        return Err(ApertureError::RotationOutOfRange(rotation_deg));
+    }
+    Ok(())
 }
 
 #[cfg(test)]
