@@ -1,6 +1,6 @@
 //! Polygonal apertures: any convex polygon, and the regular n-bladed iris.
 
-use super::error::{ApertureError, MAX_BLADES};
+use super::error::{ApertureError, MAX_BLADES, MAX_ROTATION_DEG};
 use super::shape::{Aabb2, ApertureShape, CONTAINS_TOLERANCE};
 use crate::geometry::{Rect, convex_polygon_rect_area, polygon_signed_area};
 use glam::DVec2;
@@ -150,13 +150,17 @@ pub struct RegularPolygon {
 
 impl RegularPolygon {
     /// An `n`-bladed iris, `3 ≤ blades ≤ MAX_BLADES`, rotated by `rotation_rad` (finite,
-    /// counter-clockwise, radians).
+    /// counter-clockwise, radians, magnitude ≤ 1e6° in radians: beyond it the blade angles
+    /// `rotation + 2π·k/n` round together).
     pub fn new(blades: u32, rotation_rad: f64) -> Result<Self, ApertureError> {
         if !(3..=MAX_BLADES).contains(&blades) {
             return Err(ApertureError::BadBladeCount(blades));
         }
         if !rotation_rad.is_finite() {
             return Err(ApertureError::NonFiniteRotation(rotation_rad));
+        }
+        if rotation_rad.abs() > MAX_ROTATION_DEG.to_radians() {
+            return Err(ApertureError::RotationOutOfRange(rotation_rad.to_degrees()));
         }
         let vertices = (0..blades)
             .map(|k| {
@@ -308,6 +312,11 @@ mod tests {
         assert!(matches!(
             RegularPolygon::new(6, f64::INFINITY),
             Err(ApertureError::NonFiniteRotation(_))
+        ));
+        // At 1e306 rad every blade angle rounds to one value: a point, not a polygon.
+        assert!(matches!(
+            RegularPolygon::new(6, 1e306),
+            Err(ApertureError::RotationOutOfRange(_))
         ));
     }
 }

@@ -412,13 +412,11 @@ impl ApertureShape for Aperture {
     }
 }
 
-/// A polygon's rotation must be finite and within `MAX_ROTATION_DEG`.
+/// A polygon's rotation must be finite; reported in the spec's degrees (the range is
+/// [`RegularPolygon::new`]'s to check).
 fn check_rotation(rotation_deg: f64) -> Result<(), ApertureError> {
     if !rotation_deg.is_finite() {
         return Err(ApertureError::NonFiniteRotation(rotation_deg));
-    }
-    if rotation_deg.abs() > super::error::MAX_ROTATION_DEG {
-        return Err(ApertureError::RotationOutOfRange(rotation_deg));
     }
     Ok(())
 }
