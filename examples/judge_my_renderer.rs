@@ -18,9 +18,9 @@
 //! render, `camsim render data/scenes/oracle_occlusion.json --out r.exr --spp 256` then
 //! `data/scenes/oracle_occlusion.json r.exr 256`.
 
+use camsim::io::ACCUMULATOR_ATTRIBUTE;
 use camsim::io::{SampleType, read_exr};
 use camsim::ops::{CheckImage, JudgedImage};
-use camsim::oracle::rounding::ACCUMULATOR_ATTRIBUTE;
 use camsim::{Scene, layered_from_scene};
 use std::path::Path;
 use std::process::ExitCode;

@@ -571,7 +571,7 @@ pub(super) fn recorded_accumulator<'a>(
     accumulator_from_name(first).map_err(|e| ParamError {
         allowed: format!(
             "given when the image records an unknown one ({}: {})",
-            crate::oracle::rounding::ACCUMULATOR_ATTRIBUTE,
+            crate::io::ACCUMULATOR_ATTRIBUTE,
             e.allowed
         ),
         got: "none".into(),

@@ -48,7 +48,8 @@ impl Accumulator {
         Accumulator::Unknown,
     ];
 
-    /// The name used by the CLI, Python and the EXR attribute `camsim/accumulator`.
+    /// The name used by the CLI, Python and the EXR attribute `camsim/accumulator`
+    /// ([`crate::io::ACCUMULATOR_ATTRIBUTE`]).
     #[must_use]
     pub fn name(self) -> &'static str {
         match self {
@@ -83,8 +84,6 @@ impl Accumulator {
         relative * abs_mean
     }
 }
-
-pub use crate::io::ACCUMULATOR_ATTRIBUTE;
 
 #[cfg(test)]
 mod tests {

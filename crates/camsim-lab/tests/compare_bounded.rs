@@ -13,7 +13,11 @@ const ROOT: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../..");
 
 #[test]
 fn reduced_false_alarm_run_is_calibrated_and_the_normal_z_is_not() {
-    let report = run(&CompareStudyOptions::quick(Path::new(ROOT)), &mut |_| {});
+    let report = run(
+        &CompareStudyOptions::quick(Path::new(ROOT)),
+        "tests/compare_bounded.rs",
+        &mut |_| {},
+    );
     assert!(report.errors.is_empty(), "{:?}", report.errors);
     assert!(report.bounded_calibrated(), "{}", report.markdown());
     for r in &report.rates {

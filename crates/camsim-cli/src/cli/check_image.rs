@@ -5,6 +5,7 @@
 
 use super::oracle::{load_exact, write_oracle_exr};
 use super::{CliError, EXIT_FAIL, EXIT_OK};
+use camsim::io::ACCUMULATOR_ATTRIBUTE;
 use camsim::io::{ExrHeader, IoError, SampleType, read_exr, write_exr_channels};
 use camsim::ops::{
     CheckImage, Diagnose, ImageCheck, JudgeModel, JudgedImage, ParamError, Precomputed,
@@ -14,7 +15,6 @@ use camsim::oracle::ReplicateVerdict;
 use camsim::oracle::diagnose::Diagnosis;
 use camsim::oracle::file::read_expected_exr;
 use camsim::oracle::judge::Verdict;
-use camsim::oracle::rounding::ACCUMULATOR_ATTRIBUTE;
 use camsim::scene::Scene;
 use clap::Args;
 use std::path::{Path, PathBuf};

@@ -5,9 +5,10 @@
 
 use super::check_image::{print_json, print_verdict, write_diagnostics};
 use super::{CliError, EXIT_FAIL, EXIT_OK};
+use camsim::io::ACCUMULATOR_ATTRIBUTE;
 use camsim::io::{ExrImage, IoError, read_exr};
 use camsim::ops::{Compare, CompareImage, ParamError, Variance, statistic_from_name};
-use camsim::oracle::rounding::{ACCUMULATOR_ATTRIBUTE, Accumulator};
+use camsim::oracle::rounding::Accumulator;
 use clap::Args;
 use std::path::{Path, PathBuf};
 

@@ -391,12 +391,11 @@ fn run_compare(args: &ValidateArgs) -> Result<i32, CliError> {
     let cells = options.scenes.len() * options.spp_pairs.len()
         + options.power_scenes.len() * options.distortions.len() * options.power_spp.len();
     let bar = Bar::new(cells as u64, "rows", args.quiet);
-    let mut report = compare_study::run(&options, &mut |line| {
+    let report = compare_study::run(&options, &command_line(), &mut |line| {
         bar.println(line);
         bar.step("");
     });
     drop(bar);
-    report.command = command_line();
     let md = report.markdown();
     let out = publish(args, "compare", &md, &report)?;
     let figures = out.join("figures");
