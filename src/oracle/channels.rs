@@ -238,13 +238,16 @@ fn comonotone_atoms(laws: &[Vec<(f64, f64)>; 3]) -> Vec<([f64; 3], f64)> {
     }
 }
 
-/// The weaker of two error kinds: an estimate anywhere makes the pixel an estimate.
+/// The weaker of two error kinds: an estimate anywhere makes the pixel an estimate, and a loose
+/// bound anywhere a loose bound (the judge widens by it instead of tightening for it).
 fn weakest(a: ErrorKind, b: ErrorKind) -> ErrorKind {
-    match (a, b) {
-        (ErrorKind::Estimate, _) | (_, ErrorKind::Estimate) => ErrorKind::Estimate,
-        (ErrorKind::Bound, k) | (k, ErrorKind::Bound) => k,
-        (k, _) => k,
-    }
+    let strength = |k: ErrorKind| match k {
+        ErrorKind::Estimate => 0,
+        ErrorKind::LooseBound => 1,
+        ErrorKind::MotionBound | ErrorKind::SphereBound => 2,
+        ErrorKind::Bound => 3,
+    };
+    if strength(b) < strength(a) { b } else { a }
 }
 
 #[cfg(test)]
@@ -283,10 +286,14 @@ mod tests {
 
     #[test]
     fn weakest_kind_is_the_estimate_or_the_motion_bound() {
-        use ErrorKind::{Bound, Estimate, MotionBound};
+        use ErrorKind::{Bound, Estimate, LooseBound, MotionBound, SphereBound};
         assert_eq!(weakest(Bound, MotionBound), MotionBound);
         assert_eq!(weakest(MotionBound, Bound), MotionBound);
         assert_eq!(weakest(MotionBound, Estimate), Estimate);
         assert_eq!(weakest(Bound, Bound), Bound);
+        // A loose bound is weaker than any tight one, whichever channel it is in.
+        assert_eq!(weakest(SphereBound, LooseBound), LooseBound);
+        assert_eq!(weakest(LooseBound, SphereBound), LooseBound);
+        assert_eq!(weakest(LooseBound, Estimate), Estimate);
     }
 }
