@@ -422,7 +422,36 @@ fn coefficients(spec: &DistortionSpec) -> Vec<(&'static str, f64)> {
 /// Brown–Conrady's radial `[k1, …, k6]` and tangential `[p1, p2]` coefficients (zeros for a
 /// fisheye, which callers never ask for).
 fn brown_conrady_coefficients(spec: &DistortionSpec) -> ([f64; 6], [f64; 2]) {
-    match *spec {
+    spec.brown_conrady().unwrap_or(([0.0; 6], [0.0; 2]))
+}
+
+impl DistortionSpec {
+    /// Brown–Conrady's radial `[k1, …, k6]` and tangential `[p1, p2]` coefficients; `None` for
+    /// the fisheye.
+    #[must_use]
+    pub(crate) fn brown_conrady(&self) -> Option<([f64; 6], [f64; 2])> {
+        match *self {
+            DistortionSpec::BrownConrady {
+                k1,
+                k2,
+                k3,
+                k4,
+                k5,
+                k6,
+                p1,
+                p2,
+            } => Some(([k1, k2, k3, k4, k5, k6], [p1, p2])),
+            DistortionSpec::Fisheye { .. } => None,
+        }
+    }
+
+    /// The Brown–Conrady model of radial `k` and tangential `p` (the inverse of
+    /// [`DistortionSpec::brown_conrady`]).
+    #[cfg(test)]
+    pub(crate) fn brown_conrady_from(
+        [k1, k2, k3, k4, k5, k6]: [f64; 6],
+        [p1, p2]: [f64; 2],
+    ) -> Self {
         DistortionSpec::BrownConrady {
             k1,
             k2,
@@ -432,8 +461,7 @@ fn brown_conrady_coefficients(spec: &DistortionSpec) -> ([f64; 6], [f64; 2]) {
             k6,
             p1,
             p2,
-        } => ([k1, k2, k3, k4, k5, k6], [p1, p2]),
-        DistortionSpec::Fisheye { .. } => ([0.0; 6], [0.0; 2]),
+        }
     }
 }
 

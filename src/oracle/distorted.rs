@@ -23,7 +23,7 @@ use super::image::{ErrorKind, ExpectedImage, PROBABILITY_FLOOR, PixelResult, REA
 use super::layered::{ABSENT, Layer, LayeredScene, Outcomes, layer_lines_crossing};
 use super::lens_cells::LensCells;
 use crate::geometry::Rect;
-use crate::optics::{Distortion, DistortionSpec, FocusSurface};
+use crate::optics::{Distortion, FocusSurface};
 use crate::scene::Scene;
 use glam::{DMat2, DVec2};
 use rayon::prelude::*;
@@ -81,17 +81,7 @@ impl DistortedScene {
         let Some(model) = scene.camera.distortion else {
             return Err(refuse("distortion", "absent: use the layered oracle"));
         };
-        let DistortionSpec::BrownConrady {
-            k1,
-            k2,
-            k3,
-            k4,
-            k5,
-            k6,
-            p1,
-            p2,
-        } = *model.spec()
-        else {
+        let Some(([k1, k2, k3, k4, k5, k6], [p1, p2])) = model.spec().brown_conrady() else {
             return Err(refuse(
                 "distortion",
                 "the oracle's proven distorted class is Brown–Conrady (k1–k6, p1, p2); the \
@@ -190,16 +180,10 @@ impl DistortedScene {
         let mut out = self.clone();
         let [_, k2, k3, p1, p2, k4, k5, k6] = self.film.coefficients;
         out.film.coefficients[0] = k1;
-        out.film.model = Distortion::new(DistortionSpec::BrownConrady {
-            k1,
-            k2,
-            k3,
-            k4,
-            k5,
-            k6,
-            p1,
-            p2,
-        })
+        out.film.model = Distortion::new(crate::optics::DistortionSpec::brown_conrady_from(
+            [k1, k2, k3, k4, k5, k6],
+            [p1, p2],
+        ))
         .expect("finite");
         out
     }
