@@ -87,6 +87,10 @@ pub struct ExportScene {
     pub lights: Vec<scene::Light>,
 }
 
+/// Why an emission-only exporter refuses a scene's lights, and its albedo surfaces.
+const LIGHTS_REFUSED: &str = "lights (the exporters write emission-only scenes)";
+const ALBEDO_REFUSED: &str = "a lit albedo surface (the exporters write emission-only scenes)";
+
 fn unsupported(path: String, what: &str) -> ExportError {
     ExportError::Unsupported {
         path,
@@ -115,10 +119,7 @@ fn emission(t: &Texture) -> Emission {
 
 fn object(o: &scene::Object, path: &str, lit: bool) -> Result<Object, ExportError> {
     if o.albedo.is_some() && !lit {
-        return Err(unsupported(
-            format!("{path}.albedo"),
-            "a lit albedo surface (the exporters write emission-only scenes)",
-        ));
+        return Err(unsupported(format!("{path}.albedo"), ALBEDO_REFUSED));
     }
     let emission = emission(&o.emission);
     match o.shape {
@@ -214,12 +215,28 @@ impl ExportScene {
         Self::read(s, true)
     }
 
+    /// Whether the scene has lights or albedo surfaces (it was read by
+    /// [`ExportScene::from_lit_scene`] and has something to light).
+    #[must_use]
+    pub fn is_lit(&self) -> bool {
+        !self.lights.is_empty() || self.albedo.iter().any(Option::is_some)
+    }
+
+    /// Refuse lights and albedo surfaces, naming the first, for an exporter that writes
+    /// emission-only scenes: the same errors [`ExportScene::from_scene`] gives.
+    pub(crate) fn refuse_lit(&self) -> Result<(), ExportError> {
+        if !self.lights.is_empty() {
+            return Err(unsupported("lights".into(), LIGHTS_REFUSED));
+        }
+        match self.albedo.iter().position(Option::is_some) {
+            Some(i) => Err(unsupported(format!("objects[{i}].albedo"), ALBEDO_REFUSED)),
+            None => Ok(()),
+        }
+    }
+
     fn read(s: &Scene, lit: bool) -> Result<Self, ExportError> {
         if !s.lights.is_empty() && !lit {
-            return Err(unsupported(
-                "lights".into(),
-                "lights (the exporters write emission-only scenes)",
-            ));
+            return Err(unsupported("lights".into(), LIGHTS_REFUSED));
         }
         let mut objects = Vec::with_capacity(s.objects.len());
         let mut moving = Vec::new();

@@ -214,15 +214,11 @@ fn shape(obj: &Object, albedo: Option<&Emission>, path: &str) -> Result<Plugin, 
 }
 
 /// Whether the scene is lit: lights, or surfaces that reflect them.
-fn is_lit(scene: &ExportScene) -> bool {
-    !scene.lights.is_empty() || scene.albedo.iter().any(Option::is_some)
-}
-
 /// Refuse what a lit scene would mean differently in Mitsuba: there every emitter lights the
 /// diffuse surfaces (camsim's `lights` alone do), so emitting objects and a background are
 /// refused, and directional lights are not written.
 fn check_lit(scene: &ExportScene) -> Result<(), ExportError> {
-    if !is_lit(scene) {
+    if !scene.is_lit() {
         return Ok(());
     }
     if scene.background != [0.0; 3] {
@@ -296,7 +292,7 @@ fn light(l: &crate::scene::Light) -> Plugin {
 /// counted the point light of `lambert_spheres` twice: image mean 0.0899 against 0.0544, which
 /// `emitter_samples = 1`, the default `direct` and `path` at depth 2 all give.)
 fn integrator(scene: &ExportScene) -> Plugin {
-    if !is_lit(scene) {
+    if !scene.is_lit() {
         return Plugin::new("integrator", "path").with("max_depth", Value::Integer(1));
     }
     Plugin::new("integrator", "direct")

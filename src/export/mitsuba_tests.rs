@@ -416,6 +416,10 @@ fn lit_scenes_export_lights_diffuse_surfaces_and_the_direct_integrator() {
     let scene = crate::Scene::load(std::path::Path::new(path)).unwrap();
     let err = ExportScene::from_scene(&scene).unwrap_err();
     assert!(matches!(&err, ExportError::Unsupported { path, .. } if path == "lights"));
+    // pbrt's exporter refuses a lit view itself, not only through the CLI's emission-only read.
+    let lit = ExportScene::from_lit_scene(&scene).unwrap();
+    let err = crate::export::pbrt::export(&lit, "x").unwrap_err();
+    assert!(matches!(&err, ExportError::Unsupported { path, .. } if path == "lights"));
 }
 
 #[test]

@@ -167,6 +167,8 @@ pub fn realistic_camera(real: &crate::camera::RealLens, focus_distance_m: f64) -
 pub fn export(scene: &ExportScene, source: &str) -> Result<String, ExportError> {
     let cam_in = &scene.camera;
     scene.refuse(&PBRT_CAMERA)?;
+    // The CLI reads pbrt scenes emission-only; a library caller may hand a lit one.
+    scene.refuse_lit()?;
     if let Some(p) = scene.moving.first() {
         return Err(ExportError::Unsupported {
             path: p.clone(),
