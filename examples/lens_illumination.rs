@@ -16,10 +16,9 @@ const LENSES: [(&str, f64); 4] = [
     ("fisheye.10mm.dat", 5.5),
 ];
 
+/// camsim's atomic writer (a unique temp file, fsync, rename).
 fn write_atomic(path: &std::path::Path, text: &str) {
-    let tmp = path.with_extension("tmp");
-    std::fs::write(&tmp, text).unwrap();
-    std::fs::rename(&tmp, path).unwrap();
+    camsim::io::write_bytes_atomic(path, text.as_bytes()).unwrap();
 }
 
 fn main() {

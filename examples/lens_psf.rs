@@ -8,10 +8,9 @@
 use camsim::optics::lens_system::LensSystem;
 use camsim::optics::lens_system::psf::study::{LENS, study};
 
+/// camsim's atomic writer (a unique temp file, fsync, rename).
 fn write_atomic(path: &std::path::Path, text: &str) {
-    let tmp = path.with_extension("tmp");
-    std::fs::write(&tmp, text).unwrap();
-    std::fs::rename(&tmp, path).unwrap();
+    camsim::io::write_bytes_atomic(path, text.as_bytes()).unwrap();
 }
 
 fn main() {

@@ -20,13 +20,13 @@ use super::DatasetError;
 use super::plan::ItemPlan;
 use super::spec::OutputsSpec;
 use camsim::io::{
-    CHANNEL_CONVENTIONS, ExrHeader, write_atomic, write_exr, write_exr_channels, write_png_preview,
+    CHANNEL_CONVENTIONS, ExrHeader, write_bytes_atomic, write_exr, write_exr_channels,
+    write_png_preview,
 };
 use camsim::oracle::{LayeredScene, integrate_image};
 use camsim::render::{Image, RenderOptions, render};
 use camsim::scene::{ObjectShapeSpec, ObjectSpec, SamplerKind, SceneFile, SdfSpec};
 use std::collections::BTreeMap;
-use std::io::Write;
 use std::path::Path;
 
 /// Aperture diameter of the pinhole image, millimetres (1e-300 m: below f32 resolution).
@@ -257,13 +257,7 @@ pub fn write_item(
 
 fn write_scene_json(path: &Path, plan: &ItemPlan) -> Result<(), camsim::io::IoError> {
     let text = format!("{}\n", plan.scene_file.to_json_string());
-    write_atomic(path, |w| {
-        w.write_all(text.as_bytes())
-            .map_err(|source| camsim::io::IoError::Io {
-                path: path.display().to_string(),
-                source,
-            })
-    })
+    write_bytes_atomic(path, text.as_bytes())
 }
 
 /// The item's exact expected image: mean, the mean's variance where it is `var1spp / spp`
