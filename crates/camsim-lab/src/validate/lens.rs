@@ -152,7 +152,7 @@ pub fn plan(plans: &mut Vec<Planned>, base_seed: u64, root: &Path) {
     ));
 }
 
-fn load_lens(root: &Path, name: &str) -> Result<LensSystem, String> {
+pub(super) fn load_lens(root: &Path, name: &str) -> Result<LensSystem, String> {
     LensSystem::from_file(&root.join("data/lenses").join(name)).map_err(|e| e.to_string())
 }
 
@@ -202,12 +202,8 @@ fn scaled_weights(
     film: DVec2,
     seed: u64,
 ) -> (f64, f64, f64) {
-    let dz = bounds.film_z_mm() - lens.rear_vertex_z_mm();
-    // w = A·cos⁴θ/(Δz²·E_axis) ≤ A/(Δz²·E_axis).
-    let b = bounds.rect(film.length()).map_or(1.0, |r| {
-        let d = r.max - r.min;
-        (d.x * d.y / (dz * dz * e_axis)).max(f64::MIN_POSITIVE)
-    });
+    let b =
+        weight_bound(lens, bounds, e_axis, film.length()).map_or(1.0, |b| b.max(f64::MIN_POSITIVE));
     let mut rng = keyed_rng(seed, &[film.x.to_bits(), film.y.to_bits()]);
     let (mut s, mut s2) = (0.0, 0.0);
     for _ in 0..RI_SAMPLES {
@@ -221,9 +217,30 @@ fn scaled_weights(
         s += w / b;
         s2 += (w / b) * (w / b);
     }
-    let n = f64::from(RI_SAMPLES);
-    let m = s / n;
-    (m, (s2 - n * m * m) / (n - 1.0), b)
+    let (m, v) = mean_and_variance(s, s2, f64::from(RI_SAMPLES));
+    (m, v, b)
+}
+
+/// The bound on a film sample's weight at film radius `r_mm`: `w = A·cos⁴θ/(Δz²·E_axis) ≤
+/// A/(Δz²·E_axis)`, `A` the exit-pupil rectangle's area there (`None`: no ray passes).
+pub(super) fn weight_bound(
+    lens: &LensSystem,
+    bounds: &ExitPupilBounds,
+    e_axis: f64,
+    r_mm: f64,
+) -> Option<f64> {
+    let dz = bounds.film_z_mm() - lens.rear_vertex_z_mm();
+    bounds.rect(r_mm).map(|r| {
+        let d = r.max - r.min;
+        d.x * d.y / (dz * dz * e_axis)
+    })
+}
+
+/// Mean and unbiased variance of `n` values from their sum and sum of squares (the variance
+/// clamped at 0: rounding can make it slightly negative, and a NaN would pass every test).
+pub(super) fn mean_and_variance(sum: f64, sum2: f64, n: f64) -> (f64, f64) {
+    let m = sum / n;
+    (m, ((sum2 - n * m * m) / (n - 1.0)).max(0.0))
 }
 
 /// The illumination judge over a curve's film points: family p-value, worst excess in units of

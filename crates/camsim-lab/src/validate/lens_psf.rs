@@ -11,7 +11,9 @@
 //! Near-threshold power twin: the renderer with its film moved by [`TWIN_SHIFT_MM`] (the bounds
 //! and film points of a film placed that far from the focus).
 
-use super::lens::{GROUP, bernstein_half_width, bernstein_p_value, family_p};
+use super::lens::{
+    GROUP, bernstein_half_width, bernstein_p_value, family_p, mean_and_variance, weight_bound,
+};
 use super::{CheckKind, Outcome, Planned, case_seed, sidak};
 use camsim::optics::lens_system::psf::study::{Case, Study};
 use camsim::optics::lens_system::{BoundsResolution, ExitPupilBounds, LensSystem, film_sample};
@@ -60,8 +62,7 @@ fn load(root: &Path) -> Result<Study, String> {
 
 fn outcomes(root: &Path, seed: u64, alpha1: f64) -> Result<Vec<Outcome>, String> {
     let study = load(root)?;
-    let lens = LensSystem::from_file(&root.join("data/lenses").join(&study.lens))
-        .map_err(|e| e.to_string())?;
+    let lens = super::lens::load_lens(root, &study.lens)?;
     let bounds_at = |film_z| {
         ExitPupilBounds::new(
             &lens,
@@ -86,16 +87,11 @@ fn cell_estimate(
     (min, cell): (DVec2, f64),
     (seed, key): (u64, [u64; 2]),
 ) -> (f64, f64, f64) {
-    let dz = bounds.film_z_mm() - lens.rear_vertex_z_mm();
     let centre = min + DVec2::splat(0.5 * cell);
     let reach = 0.5 * std::f64::consts::SQRT_2 * cell;
     let b = [(centre.length() - reach).max(0.0), centre.length() + reach]
         .iter()
-        .filter_map(|&r| bounds.rect(r))
-        .map(|r| {
-            let d = r.max - r.min;
-            d.x * d.y / (dz * dz * e_axis)
-        })
+        .filter_map(|&r| weight_bound(lens, bounds, e_axis, r))
         .fold(f64::MIN_POSITIVE, f64::max);
     let source = case.source();
     let mut rng = keyed_rng(seed, &key);
@@ -110,9 +106,8 @@ fn cell_estimate(
             s2 += (w / b) * (w / b);
         }
     }
-    let n = f64::from(SAMPLES);
-    let m = s / n;
-    (m, ((s2 - n * m * m) / (n - 1.0)).max(0.0), b)
+    let (m, v) = mean_and_variance(s, s2, f64::from(SAMPLES));
+    (m, v, b)
 }
 
 /// Every cell of every case judged; the family p-value over all of them.
