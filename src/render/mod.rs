@@ -401,8 +401,8 @@ struct Aux {
     mu: f32,
     mv: f32,
     coc: f32,
-    /// Per channel, with chromatic aberration (else `coc` three times).
-    coc_rgb: [f32; 3],
+    /// Per channel, with chromatic aberration only.
+    coc_rgb: Option<[f32; 3]>,
 }
 
 fn aux_pixel(cam: &Camera, fs: &FastScene, x: u32, y: u32) -> Aux {
@@ -416,7 +416,6 @@ fn aux_pixel(cam: &Camera, fs: &FastScene, x: u32, y: u32) -> Aux {
         desc.framing
             .signed_coc_px(&desc.lens, z, desc.sensor_width_m, desc.width_px) as f32
     };
-    let coc_rgb_at = |z: f64| channel_coc_px(desc, z).unwrap_or([coc_at(z); 3]);
     // Weight 0: beyond the distortion's fold, no chief ray reaches this pixel.
     let hit = (ray.weight != 0.0)
         .then(|| fs.intersect(o, d, t_mid, f32::INFINITY))
@@ -428,7 +427,7 @@ fn aux_pixel(cam: &Camera, fs: &FastScene, x: u32, y: u32) -> Aux {
             mu: 0.0,
             mv: 0.0,
             coc: coc_at(f64::INFINITY),
-            coc_rgb: coc_rgb_at(f64::INFINITY),
+            coc_rgb: channel_coc_px(desc, f64::INFINITY),
         };
     };
     let t = f64::from(hit.t);
@@ -456,7 +455,7 @@ fn aux_pixel(cam: &Camera, fs: &FastScene, x: u32, y: u32) -> Aux {
         mu,
         mv,
         coc: coc_at(z),
-        coc_rgb: coc_rgb_at(z),
+        coc_rgb: channel_coc_px(desc, z),
     }
 }
 
@@ -649,8 +648,8 @@ fn render_in_pool(
                 img.motion_u_px[idx] = a.mu;
                 img.motion_v_px[idx] = a.mv;
                 img.coc_px[idx] = a.coc;
-                if let Some(coc) = &mut img.coc_rgb_px {
-                    coc[idx] = a.coc_rgb;
+                if let (Some(coc), Some(c)) = (&mut img.coc_rgb_px, a.coc_rgb) {
+                    coc[idx] = c;
                 }
             }
         }
