@@ -9,7 +9,7 @@ use std::sync::OnceLock;
 
 /// 8 tiny items: generator layers, two f-numbers, random focus; every output kind. Static and
 /// coarse (the oracle's cost; motion is tested in `dataset::generator`).
-const SPEC: &str = r#"{
+pub(crate) const SPEC: &str = r#"{
   "format_version": 1, "name": "test-tiny", "seed": 9, "items": 8,
   "base_scene": {
     "camera": {"resolution_px": [10, 6], "sensor_width_mm": 24, "focal_length_mm": 50,

@@ -498,13 +498,14 @@ fn an_interrupted_post_taa_leaves_no_partial_image() {
     );
 }
 
-/// Two shards (items 0, 2 and 1, 3) of a 4-item spec of 10 × 6 px at 4 spp, built once.
+/// Two shards (even and odd items) of `dataset_build`'s 8-item spec of 10 × 6 px at 4 spp, built
+/// once.
 fn tiny_shards() -> &'static [PathBuf; 2] {
     static SHARDS: std::sync::OnceLock<[PathBuf; 2]> = std::sync::OnceLock::new();
     SHARDS.get_or_init(|| {
         let d = fresh("shards");
         let spec = d.join("spec.json");
-        std::fs::write(&spec, TINY_SPEC).unwrap();
+        std::fs::write(&spec, crate::dataset_build::SPEC).unwrap();
         [0, 1].map(|k| {
             let s = d.join(format!("shard-{k}"));
             let args = [
@@ -523,21 +524,6 @@ fn tiny_shards() -> &'static [PathBuf; 2] {
         })
     })
 }
-
-const TINY_SPEC: &str = r#"{
-  "format_version": 1, "name": "kill-tiny", "seed": 5, "items": 4,
-  "base_scene": {
-    "camera": {"resolution_px": [10, 6], "sensor_width_mm": 24, "focal_length_mm": 50,
-      "f_number": 2, "focus_distance_m": 2,
-      "aperture": {"shape": "polygon", "blades": 5, "rotation_deg": 0},
-      "shutter": {"open_s": 0, "close_s": 0.02}},
-    "background": [0.02, 0.02, 0.03],
-    "render": {"spp": 4}},
-  "random": {"camera.focus_distance_m": {"log_uniform": [1.5, 3]}},
-  "generator": {"layers": [1, 2], "depth_over_focus": [0.6, 1.7], "size_over_view": [0.2, 0.6],
-    "radiance": [0.05, 1]},
-  "outputs": {"oracle": true, "oracle_tolerance": 1e-2, "pinhole": true, "defocus": true}
-}"#;
 
 #[test]
 fn an_interrupted_dataset_merge_leaves_only_complete_items_and_inputs_untouched() {
@@ -711,15 +697,64 @@ fn shader_inputs() -> Vec<PathBuf> {
     .to_vec()
 }
 
+/// Interrupt `args` as soon as its first output file (or temp file) appears, once by SIGKILL and
+/// once by SIGINT: for a command that writes as it goes (the shader suite writes each study's
+/// figures when it is done), so that no fixed wall time is "before any output". Whatever is left
+/// under a final name must be whole by its format; no input may change.
+fn first_write_interrupt_test(tag: &str, args: &[&str], inputs: &[PathBuf]) {
+    let before = snapshot(inputs);
+    for use_sigint in [false, true] {
+        let out = fresh(&format!("{tag}-first-write-{use_sigint}"));
+        let mut child = spawn(&with_out(args, &out));
+        while !any_file(&out) && child.try_wait().unwrap().is_none() {
+            std::thread::sleep(Duration::from_micros(200));
+        }
+        assert!(
+            child.try_wait().unwrap().is_none(),
+            "{tag}: ended before it was interrupted; the test assumes a longer run"
+        );
+        if use_sigint {
+            sigint(&child);
+        } else {
+            let _ = child.kill();
+        }
+        assert!(
+            !child.wait().unwrap().success(),
+            "{tag}: exited 0 after the interrupt"
+        );
+        for (rel, bytes) in tree(&out).iter().filter(|(rel, _)| !is_temp(rel)) {
+            if let Err(e) = whole_by_format(rel, bytes) {
+                panic!("{tag} (SIGINT: {use_sigint}): {e}");
+            }
+        }
+        assert!(snapshot(inputs) == before, "{tag}: an input changed");
+        let _ = std::fs::remove_dir_all(&out);
+    }
+}
+
+/// Whether a file is whole by its own format (no reference run to compare with): a PNG ends
+/// with its IEND chunk, an SVG with `</svg>`, an HTML report with `</html>`, JSON parses, other
+/// text ends with a complete line.
+fn whole_by_format(rel: &Path, bytes: &[u8]) -> Result<(), String> {
+    let name = rel.to_string_lossy();
+    let text_tail = || String::from_utf8_lossy(bytes).trim_end().to_owned();
+    let whole = match rel.extension().and_then(|e| e.to_str()) {
+        Some("png") => bytes.ends_with(b"IEND\xae\x42\x60\x82"),
+        Some("svg") => text_tail().ends_with("</svg>"),
+        Some("html") => text_tail().ends_with("</html>"),
+        Some("json") => serde_json::from_slice::<serde_json::Value>(bytes).is_ok(),
+        _ => bytes.ends_with(b"\n"),
+    };
+    if whole {
+        Ok(())
+    } else {
+        Err(format!("{name} is partial ({} bytes)", bytes.len()))
+    }
+}
+
 #[test]
-#[ignore = "timing-dependent: on a quiet machine the shader suite writes its first table within 600 ms, so 'nothing under a final name' fails (seen in CI at 7b0a556); the full protocol below covers it"]
-fn a_shader_suite_interrupted_while_computing_leaves_nothing() {
-    early_interrupt_test(
-        "shader",
-        &SHADER_SUITE,
-        &shader_inputs(),
-        &[(300, true), (600, false)],
-    );
+fn a_shader_suite_interrupted_at_its_first_write_leaves_only_whole_files() {
+    first_write_interrupt_test("shader", &SHADER_SUITE, &shader_inputs());
 }
 
 /// 1.5–4 min (the reduced suite runs ~18 s or more, about 4.5 times in all).
@@ -727,4 +762,18 @@ fn a_shader_suite_interrupted_while_computing_leaves_nothing() {
 #[ignore = "1.5–4 min: about 4.5 runs of the reduced shader suite"]
 fn an_interrupted_shader_suite_leaves_complete_tables_and_reruns() {
     interrupt_test("shader", &SHADER_SUITE, &shader_inputs(), &[], &INTERRUPTS);
+}
+
+/// The format check catches a cut file of each kind (its power twin).
+#[test]
+fn a_cut_file_is_not_whole_by_its_format() {
+    let png = std::fs::read(repo().join("docs/reports/report-validate.png")).unwrap();
+    let svg = b"<svg>\n<rect/>\n</svg>".to_vec();
+    let json = br#"{"a": [1, 2]}"#.to_vec();
+    for (name, bytes) in [("f.png", png), ("f.svg", svg), ("f.json", json)] {
+        let rel = Path::new(name);
+        assert!(whole_by_format(rel, &bytes).is_ok(), "{name} whole");
+        let cut = &bytes[..bytes.len() - 3];
+        assert!(whole_by_format(rel, cut).is_err(), "{name} cut");
+    }
 }
