@@ -168,12 +168,12 @@ def throughput(scene, args, tmp, mod, agree=False):
     each wall and CPU-based (samples / CPU s x threads)."""
     w, h = scene_size(scene)
     samples = w * h * args.spp
-    out = os.path.join(tmp, "t.exr")
-    camsim_render(scene, max(1, args.spp // 16), args.threads, "independent", out)  # warm-up (page cache)
+    out = {k: os.path.join(tmp, f"t_{k}.exr") for k in ("independent", "sobol")}
+    camsim_render(scene, max(1, args.spp // 16), args.threads, "independent", out["independent"])  # warm-up (page cache)
     rows = {}
     for sampler in ("independent", "sobol"):
         b = camsim_bench(scene, args.spp, args.threads, sampler)
-        r = camsim_render(scene, args.spp, args.threads, sampler, out)
+        r = camsim_render(scene, args.spp, args.threads, sampler, out[sampler])
         m = b["median"]
         r.update({
             "samples_per_s": b["samples_per_s"],
@@ -204,14 +204,16 @@ def throughput(scene, args, tmp, mod, agree=False):
         r["samples_per_cpu_s_x_threads"] = samples / r["cpu_s"] * args.threads
         rows["mitsuba llvm_ad_rgb independent"] = r
         if agree:  # a lit scene: no oracle, so check the two images against each other
-            rows["agreement"] = agreement(out, timed[-1][1], mitsuba_render(mod, args.spp, seed=2)[1])
+            rows["agreement"] = agreement(out["independent"], timed[-1][1],
+                                          mitsuba_render(mod, args.spp, seed=2)[1])
     return rows
 
 
 def agreement(camsim_exr, mitsuba_img, mitsuba_img2):
-    """Do camsim (its last render, Sobol, with its variance channel) and Mitsuba draw the same
-    image? Per-channel means, and the MSE between them over the MSE their noise explains
-    (camsim's mean variance channel plus Mitsuba's, from two seeds): about 1 when they agree."""
+    """Do camsim (its independent-sampler render, whose R.var is the mean's variance; Sobol's would
+    overstate it) and Mitsuba draw the same image? Per-channel means, and the MSE between them
+    over the MSE their noise explains (camsim's mean variance channel plus Mitsuba's, from two
+    seeds): about 1 when they agree."""
     import numpy as np
     c = read_rgb(camsim_exr)
     var_c = float(var_mean(camsim_exr))
@@ -524,7 +526,7 @@ def markdown(results):
     for name, res in results["scenes"].items():
         a = res["throughput"].get("agreement")
         if a:
-            out += ["", f"{name}: camsim (Sobol) and Mitsuba draw the same image: mean RGB "
+            out += ["", f"{name}: camsim (independent) and Mitsuba draw the same image: mean RGB "
                     + ", ".join(f"{x:.4f}" for x in a["camsim_mean_rgb"]) + " against "
                     + ", ".join(f"{x:.4f}" for x in a["mitsuba_mean_rgb"])
                     + f"; the MSE between them is {a['mse_over_noise']:.3f}× what their noise explains."]

@@ -23,6 +23,7 @@ Usage: validation/cycles/roundtrip.sh   (creates the venv, builds camsim, runs t
 """
 import json
 import os
+import shutil
 import subprocess
 import sys
 import tempfile
@@ -60,7 +61,7 @@ def camsim(*args):
     return subprocess.run([rr.camsim_binary(), *args], capture_output=True, text=True)
 
 
-def render_variant(index, variant, edit, scene_path, out_dir):
+def render_variant(index, variant, edit, scene_path, out_dir, final_dir):
     seeds = [rr.batch_seed(SEED + 64 * index, k) for k in range(REPLICATES)]
     script = rr.export_script(scene_path)
     exporter_version = rr.exporter_version_of(script)
@@ -73,9 +74,11 @@ def render_variant(index, variant, edit, scene_path, out_dir):
     rr.remove_script(script)
     files = []
     for k, img in enumerate(images):
-        exr = os.path.join(out_dir, f"{variant}_{k}.exr")
+        name = f"{variant}_{k}.exr"
+        exr = os.path.join(out_dir, name)
         rr.write_exr(exr, [img[..., i] for i in range(3)], ["R", "G", "B"])
-        files.append({"exr": os.path.relpath(exr, rr.REPO), "exr_sha256": rr.sha256(exr)})
+        files.append({"exr": os.path.relpath(os.path.join(final_dir, name), rr.REPO),
+                      "exr_sha256": rr.sha256(exr)})
     print(f"{variant}: {REPLICATES} x {SPP} spp in {seconds:.1f} s", flush=True)
     return {"seeds": seeds, "files": files, "exporter_version": exporter_version,
             "render_seconds": round(seconds, 2),
@@ -101,15 +104,25 @@ def write_json(path, value):
 def main():
     import bpy
     scene_path = os.path.join(rr.REPO, "data", "scenes", SCENE + ".json")
-    out_dir = os.path.join(OUT, SCENE)
-    os.makedirs(out_dir, exist_ok=True)
+    # Render into a staging folder and swap it in whole: a run cut off midway leaves the
+    # committed renders and their manifest as they were.
+    staging = OUT + ".new"
+    shutil.rmtree(staging, ignore_errors=True)
+    out_dir = os.path.join(staging, SCENE)
+    os.makedirs(out_dir)
     manifest = {"scene": os.path.relpath(scene_path, rr.REPO), "scene_sha256": rr.sha256(scene_path),
                 "spp": SPP, "replicates": REPLICATES, "threads": rr.THREADS,
                 "blender_version": bpy.app.version_string, "variants": {}}
     for i, (variant, change, edit, _) in enumerate(VARIANTS):
-        entry = render_variant(i, variant, edit, scene_path, out_dir)
+        entry = render_variant(i, variant, edit, scene_path, out_dir, os.path.join(OUT, SCENE))
         manifest["variants"][variant] = {"change_in_export": change, **entry}
-    write_json(os.path.join(OUT, "manifest.json"), manifest)
+    write_json(os.path.join(staging, "manifest.json"), manifest)
+    old = OUT + ".old"
+    shutil.rmtree(old, ignore_errors=True)
+    if os.path.exists(OUT):
+        os.replace(OUT, old)
+    os.replace(staging, OUT)
+    shutil.rmtree(old, ignore_errors=True)
 
     verdicts = {"scene": manifest["scene"], "spp": SPP, "replicates": REPLICATES, "variants": {}}
     failures = []
