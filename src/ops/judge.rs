@@ -150,9 +150,9 @@ pub struct JudgeModel {
     /// The oracle's error over the judge's target at `spp` (`resolution_ratio`; ≤ 1 unless a
     /// coarser precomputed oracle was given).
     pub oracle_resolution: f64,
-    /// Pixels whose oracle error is the quadrature's estimate, not a proven bound
-    /// ([`ExpectedImage::estimated_error_pixels`](crate::oracle::ExpectedImage)); 0 when every
-    /// error the judge used is proven.
+    /// Pixels of the oracle whose error is the quadrature's estimate, not a proven bound
+    /// ([`ExpectedImage::estimated_error_pixels`](crate::oracle::ExpectedImage)), whether judged
+    /// or skipped (`unproven_pixels`): `oracle_proven` says whether any entered the verdict.
     pub oracle_estimated_pixels: usize,
     /// Pixels whose proven bound stayed above the judge's target (a sphere focus past its
     /// subdivision cap, [`ExpectedImage::loose_bound_pixels`](crate::oracle::ExpectedImage)):

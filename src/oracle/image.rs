@@ -245,7 +245,8 @@ pub enum ErrorKind {
     /// plane's closed form on each of `n × n` sub-pixels, focused at its centre's sphere depth,
     /// plus a bound on the sphere's difference from it) or with rounded blades (the closed form
     /// on an inscribed polygon plus the gap's share): `papers/layered-oracle.md` §4, "Static
-    /// pixels under a sphere focus", "Rounded blades".
+    /// pixels under a sphere focus", "Rounded blades"; also a static pixel of a Brown–Conrady
+    /// distorted scene (film cells with a Krawczyk enclosure, `papers/lens-distortion.md` §8).
     SphereBound,
     /// A proven bound, but one that stayed above the tolerance's target at the largest
     /// subdivision: the judge widens the pixel's law by it (conservative) and does not tighten for
