@@ -14,7 +14,8 @@
 //! angles, plus, where a local grid found no reaching point, the largest area a convex set between
 //! its nodes could have.
 
-use super::{Interface, LensRay, LensSystem, at_plane, pupil::GL8};
+use super::pupil::star_integral;
+use super::{Interface, LensRay, LensSystem, at_plane};
 use glam::{DMat2, DVec2, DVec3};
 
 /// Gauss–Legendre on `[0, 1]`, 4 points (Abramowitz & Stegun Table 25.4 mapped from `[−1, 1]`).
@@ -231,28 +232,14 @@ impl<'a> Footprint<'a> {
             };
         };
         let reach = 2.0 * half.length();
-        let panel = std::f64::consts::TAU / panels as f64;
-        let mut total = 0.0;
-        for k in 0..panels {
-            for &(t, wt) in &GL8 {
-                let phi = (k as f64 + t) * panel;
-                let e = DVec2::new(phi.cos(), phi.sin());
-                let (mut lo, mut hi) = (0.0, reach);
-                while hi - lo > 1e-7 * reach {
-                    let mid = 0.5 * (lo + hi);
-                    if self.reaches(p, centre + mid * e) {
-                        lo = mid;
-                    } else {
-                        hi = mid;
-                    }
-                }
-                let radial: f64 = GL8
-                    .iter()
-                    .map(|&(s, ws)| ws * lo * (s * lo) * self.integrand(p, centre + s * lo * e))
-                    .sum();
-                total += wt * panel * radial;
-            }
-        }
+        let total = star_integral(
+            centre,
+            reach,
+            1e-7 * reach,
+            panels,
+            |x| self.reaches(p, x),
+            |x| self.integrand(p, x),
+        );
         PointValue {
             g: total / self.axial_irradiance_sr,
             miss_bound: 0.0,

@@ -329,30 +329,46 @@ impl LensSystem {
             let cos2 = dz * dz / ((x - film_xy_mm).length_squared() + dz * dz);
             cos2 * cos2 / (dz * dz)
         };
-        let panel = std::f64::consts::TAU / panels as f64;
-        let mut total = 0.0;
-        for k in 0..panels {
-            for &(t, wt) in &GL8 {
-                let phi = (k as f64 + t) * panel;
-                let e = DVec2::new(phi.cos(), phi.sin());
-                let (mut lo, mut hi) = (0.0, reach);
-                while hi - lo > 1e-12 {
-                    let mid = 0.5 * (lo + hi);
-                    if passes(centre_mm + mid * e) {
-                        lo = mid;
-                    } else {
-                        hi = mid;
-                    }
-                }
-                let radial: f64 = GL8
-                    .iter()
-                    .map(|&(s, ws)| ws * lo * (s * lo) * integrand(centre_mm + s * lo * e))
-                    .sum();
-                total += wt * panel * radial;
-            }
-        }
-        total / self.axial_irradiance_sr(film_z_mm)
+        star_integral(centre_mm, reach, 1e-12, panels, passes, integrand)
+            / self.axial_irradiance_sr(film_z_mm)
     }
+}
+
+/// `∫ integrand` over the set where `inside` holds, taken to be star-shaped about `centre`, in
+/// polar coordinates: the boundary along each of `8·panels` Gauss–Legendre angles by bisection
+/// of `[0, reach]` down to `tolerance` (same length unit as `centre`), the radius by 8-point
+/// Gauss–Legendre. Shared by the relative-illumination curves and the PSF footprint.
+pub(super) fn star_integral(
+    centre: DVec2,
+    reach: f64,
+    tolerance: f64,
+    panels: usize,
+    inside: impl Fn(DVec2) -> bool,
+    integrand: impl Fn(DVec2) -> f64,
+) -> f64 {
+    let panel = std::f64::consts::TAU / panels as f64;
+    let mut total = 0.0;
+    for k in 0..panels {
+        for &(t, wt) in &GL8 {
+            let phi = (k as f64 + t) * panel;
+            let e = DVec2::new(phi.cos(), phi.sin());
+            let (mut lo, mut hi) = (0.0, reach);
+            while hi - lo > tolerance {
+                let mid = 0.5 * (lo + hi);
+                if inside(centre + mid * e) {
+                    lo = mid;
+                } else {
+                    hi = mid;
+                }
+            }
+            let radial: f64 = GL8
+                .iter()
+                .map(|&(s, ws)| ws * lo * (s * lo) * integrand(centre + s * lo * e))
+                .sum();
+            total += wt * panel * radial;
+        }
+    }
+    total
 }
 
 #[cfg(test)]
