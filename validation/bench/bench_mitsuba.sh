@@ -5,16 +5,18 @@
 #       the whole suite data/scenes/bench/ (bench_suite.py; results and PNG plots in validation/bench/suite/)
 #       [--cycles-python VENV/bin/python]  (or CYCLES_PYTHON): a Cycles CPU column on rows Mitsuba cannot
 #       express (a venv with bpy 5.0.1: VENV=... source validation/cycles/env.sh)
-# Fresh machine: creates a venv (VENV, default .venv-mitsuba), pip installs the pinned requirements
-# (and matplotlib for the suite's plots), builds camsim in release. llvm_ad_rgb needs libLLVM
-# (Debian: apt-get install -y libllvm19); DRJIT_LIBLLVM_PATH is set automatically when it is found.
+# Fresh machine: ../mitsuba/install.sh installs libllvm19 (apt-get; llvm_ad_rgb JIT-compiles
+# through it) and creates a venv (VENV, default .venv-mitsuba) with the pinned requirements and
+# matplotlib for the suite's plots; DRJIT_LIBLLVM_PATH is exported. camsim is the release build
+# of -p camsim-cli unless CAMSIM names a binary.
 set -euo pipefail
 here="$(cd "$(dirname "$0")" && pwd)"
-source "$here/../mitsuba/env.sh"
-(cd "$repo" && cargo build --release --quiet --bin camsim)
-export CAMSIM="$repo/target/release/camsim"
+ENV_BENCH=1 source "$here/../mitsuba/env.sh"
+if [ -z "${CAMSIM:-}" ]; then
+  (cd "$repo" && cargo build --release --quiet -p camsim-cli)
+  export CAMSIM="$repo/target/release/camsim"
+fi
 if [ "${1:-}" = "--suite" ]; then
-  "$venv/bin/python" -c "import matplotlib" 2>/dev/null || "$venv/bin/pip" install --quiet -r "$here/requirements.txt"
   exec "$venv/bin/python" "$here/bench_suite.py" "$@"
 fi
 exec "$venv/bin/python" "$here/bench_mitsuba.py" "$@"

@@ -31,6 +31,7 @@ as tables: `bench_suite.py --markdown OUT/results.json` reprints them) and PNG p
 """
 import argparse
 import copy
+import importlib.util
 import json
 import math
 import os
@@ -48,6 +49,24 @@ from bench_mitsuba import read_rgb, var_mean  # noqa: E402
 
 SUITE = os.path.join(common.REPO, "data", "scenes", "bench")
 MITSUBA_SAMPLERS = ("independent", "stratified", "multijitter", "ldsampler")
+
+
+def ensure_mitsuba_env():
+    """Run with Mitsuba importable and DRJIT_LIBLLVM_PATH set. Otherwise
+    validation/mitsuba/install.sh installs libllvm19 when it is missing and, if this interpreter
+    has no Mitsuba, the venv (VENV, default .venv-mitsuba), under whose python the script then
+    re-executes itself."""
+    have = importlib.util.find_spec("mitsuba") is not None
+    if have and os.environ.get("DRJIT_LIBLLVM_PATH"):
+        return
+    env = dict(os.environ, VENV=sys.prefix) if have else os.environ
+    out = subprocess.run([os.path.join(HERE, "..", "mitsuba", "install.sh"), "--bench"], check=True,
+                         capture_output=True, text=True, env=env).stdout
+    found = dict(line.split("=", 1) for line in out.splitlines() if "=" in line)
+    os.environ.setdefault("DRJIT_LIBLLVM_PATH", found["DRJIT_LIBLLVM_PATH"])
+    if not have:
+        python = os.path.join(found["VENV"], "bin", "python")
+        os.execv(python, [python, os.path.abspath(__file__)] + sys.argv[1:])
 
 
 def load():
@@ -591,6 +610,7 @@ def main():
     args.ladder = [int(s) for s in args.ladder.split(",")]
     if len(args.ladder) < 4:
         ap.error("--ladder needs at least 4 spp levels")
+    ensure_mitsuba_env()
     import drjit as dr
     import mitsuba as mi
     mi.set_variant("llvm_ad_rgb")
