@@ -1,7 +1,7 @@
 //! OpenEXR read/write with the `exr` crate.
 
 use super::IoError;
-use super::atomic::write_atomic;
+use super::atomic::write_bytes_atomic;
 use crate::image::Image;
 use exr::prelude::{
     AnyChannel, AnyChannels, AttributeValue, Blocks, Compression, Encoding, FlatSamples, Layer,
@@ -211,6 +211,11 @@ pub(crate) const RENDER_ACCUMULATOR_NAME: &str = "f64";
 
 /// Write `image` with camsim's channel set and header (module docs) via [`write_exr_channels`].
 pub fn write_exr(path: &Path, image: &Image) -> Result<(), IoError> {
+    write_bytes_atomic(path, &exr_bytes(path, image)?)
+}
+
+/// The bytes [`write_exr`] writes (`path` names the file in errors).
+pub(crate) fn exr_bytes(path: &Path, image: &Image) -> Result<Vec<u8>, IoError> {
     let planes = image.planes();
     let mut text: BTreeMap<String, String> = CHANNEL_CONVENTIONS
         .iter()
@@ -237,7 +242,7 @@ pub fn write_exr(path: &Path, image: &Image) -> Result<(), IoError> {
         text,
     };
     let (w, h) = (image.width as usize, image.height as usize);
-    write_exr_channels(path, w, h, planes, &header)
+    exr_channels_bytes(path, w, h, planes, &header, SampleType::F32)
 }
 
 /// Write named f32 channels (row-major, row 0 at the top, each `width·height` long) as a
@@ -263,6 +268,19 @@ pub fn write_exr_channels_as(
     header: &ExrHeader,
     sample_type: SampleType,
 ) -> Result<(), IoError> {
+    let bytes = exr_channels_bytes(path, width, height, channels, header, sample_type)?;
+    write_bytes_atomic(path, &bytes)
+}
+
+/// The bytes [`write_exr_channels_as`] writes (`path` names the file in errors).
+fn exr_channels_bytes(
+    path: &Path,
+    width: usize,
+    height: usize,
+    channels: Vec<(&str, Vec<f32>)>,
+    header: &ExrHeader,
+    sample_type: SampleType,
+) -> Result<Vec<u8>, IoError> {
     let fmt = |message: String| IoError::Format {
         path: path.display().to_string(),
         message,
@@ -326,12 +344,7 @@ pub fn write_exr_channels_as(
         .map_err(|e| fmt(e.to_string()))?;
     let mut bytes = bytes.into_inner();
     sort_header_attributes(&mut bytes);
-    write_atomic(path, |w| {
-        std::io::Write::write_all(w, &bytes).map_err(|source| IoError::Io {
-            path: path.display().to_string(),
-            source,
-        })
-    })
+    Ok(bytes)
 }
 
 fn sample_type_of(s: &FlatSamples) -> SampleType {

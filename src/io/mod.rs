@@ -34,6 +34,7 @@
 mod atomic;
 mod digest;
 mod exr_io;
+mod outputs;
 mod paths;
 pub(crate) mod png_io;
 mod provenance;
@@ -47,6 +48,7 @@ pub use exr_io::{
     ACCUMULATOR_ATTRIBUTE, CHANNEL_CONVENTIONS, ExrHeader, ExrImage, SampleType, read_exr,
     write_exr, write_exr_channels, write_exr_channels_as,
 };
+pub use outputs::{RenderOutputs, write_render_outputs};
 pub use paths::overwritten_input;
 pub use png_io::{PngColor, linear_to_srgb8, write_heat_png, write_png_preview, write_png8};
 pub use provenance::{ReplacePolicy, set_replace_policy};

@@ -2,7 +2,7 @@
 //! (z-scores), and grey or RGB plots that callers draw themselves.
 
 use super::IoError;
-use super::atomic::write_atomic;
+use super::atomic::write_bytes_atomic;
 use crate::image::Image;
 use std::path::Path;
 
@@ -18,8 +18,18 @@ pub(crate) fn srgb_transfer(x: f64) -> f64 {
 }
 
 /// Linear value → 8-bit sRGB code, clamped to `[0, 1]` first (NaN → 0), rounded to nearest.
+///
+/// Looked up, not computed: the code of `x` is the number of [`srgb8_thresholds`] at or below
+/// `x`, bitwise [`linear_to_srgb8_formula`] (a `powf` per value was half of a preview's cost).
 #[must_use]
 pub fn linear_to_srgb8(x: f32) -> u8 {
+    // NaN and every x below the first threshold (negatives, −0) count none: code 0.
+    srgb8_thresholds().partition_point(|&t| t <= x) as u8
+}
+
+/// [`linear_to_srgb8`] by the formula: the definition its table is built from.
+#[must_use]
+fn linear_to_srgb8_formula(x: f32) -> u8 {
     let x = if x.is_nan() {
         0.0
     } else {
@@ -28,13 +38,41 @@ pub fn linear_to_srgb8(x: f32) -> u8 {
     (srgb_transfer(x) * 255.0).round() as u8
 }
 
+/// Entry `k − 1` is the smallest f32 whose [`linear_to_srgb8_formula`] code is at least `k`
+/// (`k = 1..=255`), found by bisection over the bit patterns of `[0, 1]` (where non-negative f32
+/// order as their bits). The formula's code never decreases with `x` (checked on every f32 in
+/// `[0, 1]`, `srgb8_table_is_the_formula_on_every_f32`), so `x` has code `k` exactly when `k`
+/// entries are `≤ x`.
+fn srgb8_thresholds() -> &'static [f32; 255] {
+    static TABLE: std::sync::OnceLock<[f32; 255]> = std::sync::OnceLock::new();
+    TABLE.get_or_init(|| {
+        std::array::from_fn(|i| {
+            let (mut lo, mut hi) = (0u32, 1f32.to_bits());
+            while lo < hi {
+                let mid = lo + (hi - lo) / 2;
+                if usize::from(linear_to_srgb8_formula(f32::from_bits(mid))) > i {
+                    hi = mid;
+                } else {
+                    lo = mid + 1;
+                }
+            }
+            f32::from_bits(lo)
+        })
+    })
+}
+
 /// Write the RGB mean as an 8-bit sRGB PNG (no exposure change, values clipped to `[0, 1]`).
 pub fn write_png_preview(path: &Path, image: &Image) -> Result<(), IoError> {
+    write_bytes_atomic(path, &png_preview_bytes(path, image)?)
+}
+
+/// The bytes [`write_png_preview`] writes (`path` names the file in errors).
+pub(crate) fn png_preview_bytes(path: &Path, image: &Image) -> Result<Vec<u8>, IoError> {
     let mut data = Vec::with_capacity(image.rgb.len() * 3);
     for p in &image.rgb {
         data.extend(p.iter().map(|&c| linear_to_srgb8(c)));
     }
-    write_png8(path, image.width, image.height, PngColor::Rgb, &data)
+    png8_bytes(path, image.width, image.height, PngColor::Rgb, &data)
 }
 
 /// The heat-map colour of `v`: white at 0, fading to red for positive and blue for negative
@@ -83,24 +121,35 @@ pub fn write_png8(
     color: PngColor,
     data: &[u8],
 ) -> Result<(), IoError> {
+    write_bytes_atomic(path, &png8_bytes(path, width, height, color, data)?)
+}
+
+/// The bytes [`write_png8`] writes (`path` names the file in errors).
+fn png8_bytes(
+    path: &Path,
+    width: u32,
+    height: u32,
+    color: PngColor,
+    data: &[u8],
+) -> Result<Vec<u8>, IoError> {
     let fmt = |e: png::EncodingError| IoError::Format {
         path: path.display().to_string(),
         message: e.to_string(),
     };
-    write_atomic(path, |w| {
-        let mut enc = png::Encoder::new(w, width, height);
-        enc.set_color(match color {
-            PngColor::Grey => png::ColorType::Grayscale,
-            PngColor::Rgb => png::ColorType::Rgb,
-        });
-        enc.set_depth(png::BitDepth::Eight);
-        enc.set_source_srgb(png::SrgbRenderingIntent::Perceptual);
-        enc.add_text_chunk("Software".into(), super::provenance::PNG_SOFTWARE.into())
-            .map_err(fmt)?;
-        let mut writer = enc.write_header().map_err(fmt)?;
-        writer.write_image_data(data).map_err(fmt)?;
-        writer.finish().map_err(fmt)
-    })
+    let mut bytes = Vec::new();
+    let mut enc = png::Encoder::new(&mut bytes, width, height);
+    enc.set_color(match color {
+        PngColor::Grey => png::ColorType::Grayscale,
+        PngColor::Rgb => png::ColorType::Rgb,
+    });
+    enc.set_depth(png::BitDepth::Eight);
+    enc.set_source_srgb(png::SrgbRenderingIntent::Perceptual);
+    enc.add_text_chunk("Software".into(), super::provenance::PNG_SOFTWARE.into())
+        .map_err(fmt)?;
+    let mut writer = enc.write_header().map_err(fmt)?;
+    writer.write_image_data(data).map_err(fmt)?;
+    writer.finish().map_err(fmt)?;
+    Ok(bytes)
 }
 
 #[cfg(test)]
@@ -119,6 +168,46 @@ mod tests {
         // The two pieces meet at the breakpoint.
         let b = 0.003_130_8;
         assert!((12.92 * b - (1.055 * f64::powf(b, 1.0 / 2.4) - 0.055)).abs() < 1e-6);
+    }
+
+    /// Values that tell a table from the formula: each threshold and its 256 f32 neighbours on
+    /// either side, the special values and 2²⁰ bit patterns spread over `[0, 1]`.
+    fn srgb8_probes() -> impl Iterator<Item = f32> {
+        let near = srgb8_thresholds().iter().flat_map(|t| {
+            let b = t.to_bits();
+            (b.saturating_sub(256)..=b + 256).map(f32::from_bits)
+        });
+        let special = [f32::NAN, -f32::NAN, f32::INFINITY, f32::NEG_INFINITY, -0.0, 0.0, -1.0];
+        let spread = (0..1u32 << 20).map(|i| f32::from_bits(i * (1f32.to_bits() >> 20)));
+        let beyond = [1.0, 1.0 + f32::EPSILON, 2.0, f32::MAX, f32::MIN_POSITIVE, 1e-45];
+        near.chain(special).chain(spread).chain(beyond)
+    }
+
+    fn first_disagreement(code: impl Fn(f32) -> u8) -> Option<f32> {
+        srgb8_probes().find(|&x| code(x) != linear_to_srgb8_formula(x))
+    }
+
+    #[test]
+    fn srgb8_table_is_the_formula_near_every_threshold() {
+        let t = srgb8_thresholds();
+        assert!(t.windows(2).all(|w| w[0] < w[1]), "thresholds increase");
+        assert_eq!(first_disagreement(linear_to_srgb8), None);
+        // Power twin: one threshold one f32 step off is caught.
+        let mut off = *t;
+        off[100] = f32::from_bits(off[100].to_bits() + 1);
+        let shifted = |x: f32| off.partition_point(|&b| b <= x) as u8;
+        assert_eq!(first_disagreement(shifted), Some(t[100]));
+    }
+
+    /// Every f32 in `[0, 1]` (1.07·10⁹ values, about a minute): the monotonicity the table rests
+    /// on. Run once per libm: `cargo test --release -p camsim --lib srgb8 -- --ignored`.
+    #[test]
+    #[ignore = "about a minute; run when libm or the formula changes"]
+    fn srgb8_table_is_the_formula_on_every_f32() {
+        let bad = (0..=1f32.to_bits())
+            .map(f32::from_bits)
+            .find(|&x| linear_to_srgb8(x) != linear_to_srgb8_formula(x));
+        assert_eq!(bad, None);
     }
 
     #[test]

@@ -117,6 +117,40 @@ def mitsuba_render(mod, spp, sampler="independent", seed=1):
     return {"wall_s": time.perf_counter() - t0, "cpu_s": time.process_time() - c0, "load": load()}, arr[..., :3]
 
 
+MITSUBA_PROCESS = """
+import importlib.util, sys
+import drjit as dr
+import mitsuba as mi
+module, spp, threads, out = sys.argv[1], int(sys.argv[2]), int(sys.argv[3]), sys.argv[4]
+mi.set_variant("llvm_ad_rgb")
+dr.set_thread_count(threads)
+spec = importlib.util.spec_from_file_location("scene", module)
+mod = importlib.util.module_from_spec(spec)
+spec.loader.exec_module(mod)
+d = mod.scene_dict()
+d["sensor"]["sampler"].update({"type": "independent", "sample_count": spp, "seed": 1})
+mi.Bitmap(mi.render(mi.load_dict(d), spp=spp, seed=1)).write(out)
+"""
+
+
+def mitsuba_process(scene, args, tmp):
+    """Mitsuba's whole process, as `camsim render`'s is timed: a fresh python from exec to exit
+    (import, scene load, `mi.render`, the EXR write), kernels from DrJit's disk cache (the
+    in-process runs before warmed it); median of 3 by wall time."""
+    module = os.path.join(tmp, "mitsuba_scene.py")
+    subprocess.run([common.camsim_binary(), "export", "mitsuba", scene, "--format", "dict", "--out", module],
+                   check=True, capture_output=True)
+    runs = []
+    for _ in range(3):
+        t0, c0 = time.perf_counter(), cpu_children()
+        subprocess.run([sys.executable, "-c", MITSUBA_PROCESS, module, str(args.spp), str(args.threads),
+                        os.path.join(tmp, "mitsuba.exr")], check=True, capture_output=True)
+        runs.append({"wall_s": time.perf_counter() - t0, "cpu_s": cpu_children() - c0, "load": load()})
+    os.unlink(module)
+    mid = sorted(runs, key=lambda x: x["wall_s"])[1]
+    return {**mid, "runs": runs}
+
+
 def cycles_throughput(scene, args):
     """Blender Cycles CPU at --spp through bench_cycles.py in the bpy venv (--cycles-python), for
     rows Mitsuba cannot express; None when camsim's Cycles exporter refuses the scene."""
@@ -206,8 +240,15 @@ def throughput(scene, args, tmp, mod, agree=False):
             "sample_loop_s": m["samples_wall_s"], "sample_loop_cpu_s": m["samples_cpu_s"],
         })
         f = r["fixed_s"]
+        # The three files as `camsim render` writes them (the two images encoded at once), when
+        # this camsim's bench times that; else one after another.
+        writes = b.get("outputs_write_s")
+        if writes is not None:
+            f["outputs"] = writes
+        else:
+            writes = f["exr"] + f["png"] + f["sidecar"]
         # Exec, dynamic loading, thread start-up and exit: the process's wall time outside every phase.
-        f["start_up_and_rest"] = r["wall_s"] - r["render_s"] - f["parse"] - f["exr"] - f["png"] - f["sidecar"]
+        f["start_up_and_rest"] = r["wall_s"] - r["render_s"] - f["parse"] - writes
         rows[f"camsim {sampler}"] = r
     if mod is None and args.cycles_python:
         cy = cycles_throughput(scene, args)
@@ -222,6 +263,10 @@ def throughput(scene, args, tmp, mod, agree=False):
         r["samples_per_s"] = samples / r["wall_s"]
         r["samples_per_cpu_s_x_threads"] = samples / r["cpu_s"] * args.threads
         rows["mitsuba llvm_ad_rgb independent"] = r
+        w = mitsuba_process(scene, args, tmp)
+        w["samples_per_s"] = samples / w["wall_s"]
+        w["samples_per_cpu_s_x_threads"] = samples / w["cpu_s"] * args.threads
+        rows["mitsuba llvm_ad_rgb whole process"] = w
         if agree:  # a lit scene: no oracle, so check the two images against each other
             rows["agreement"] = agreement(out["independent"], timed[-1][1],
                                           mitsuba_render(mod, args.spp, seed=2)[1])
@@ -295,7 +340,7 @@ def print_scene(name, res, args):
                  f"{r['process_samples_per_cpu_s_x_threads'] / 1e6:7.2f} M/s CPU-based"
                  if "process_samples_per_s" in r else "")
         what = ("render-only" if k.startswith("camsim") else "bpy.ops.render.render" if k.startswith("cycles")
-                else "mi.render")
+                else "exec to exit" if k.endswith("whole process") else "mi.render")
         print(f"  {k:34s} {what} {r['samples_per_s'] / 1e6:8.2f} M samples/s wall; "
               f"{r['samples_per_cpu_s_x_threads'] / 1e6:8.2f} M/s CPU-based{extra} [load {r['load']}]")
         if "fixed_s" in r:
@@ -310,6 +355,11 @@ def print_scene(name, res, args):
                   f"whole process {c['process_samples_per_s'] / m['samples_per_s']:.2f} wall, "
                   f"{c['process_samples_per_cpu_s_x_threads'] / m['samples_per_cpu_s_x_threads']:.2f} CPU-based "
                   "(target >= 2)")
+            mw = res["throughput"].get("mitsuba llvm_ad_rgb whole process")
+            if mw:
+                print(f"  ratio {k} / mitsuba llvm_ad_rgb, both whole process (exec to exit): "
+                      f"{c['process_samples_per_s'] / mw['samples_per_s']:.2f} wall, "
+                      f"{c['process_samples_per_cpu_s_x_threads'] / mw['samples_per_cpu_s_x_threads']:.2f} CPU-based")
     cy = res["throughput"].get("cycles cpu")
     if cy:
         c = res["throughput"]["camsim independent"]
@@ -352,32 +402,36 @@ def cpu_affine(rows, label):
     return f"cpu_s = {a:.4f} + {b:.3g} x {label}"
 
 
-def scaling(args, tmp):
-    """Cost growth: resolution, spp, object count, threads; the oracle's growth."""
+def scale_resolution(args, tmp):
     layers = os.path.join(SUITE, "layers.json")
-    out = os.path.join(tmp, "s.exr")
-    res = {}
     rows = []
     for side in (64, 128, 256, 512):
         p = with_camera(layers, tmp, f"res{side}", resolution_px=[side, side * 3 // 4])
-        r = camsim_render(p, 64, args.threads, "sobol", out)
+        r = camsim_render(p, 64, args.threads, "sobol", os.path.join(tmp, "s.exr"))
         rows.append({"pixels": side * (side * 3 // 4), **r})
     a, b = fit_affine([r["pixels"] for r in rows], [r["render_s"] for r in rows])
-    res["resolution"] = {"spp": 64, "rows": rows, "model": f"render_s = {a:.4f} + {b * 1e6:.4f} us x pixels",
-                         "cpu_model": cpu_affine(rows, "pixels")}
+    return {"spp": 64, "rows": rows, "model": f"render_s = {a:.4f} + {b * 1e6:.4f} us x pixels",
+            "cpu_model": cpu_affine(rows, "pixels")}
+
+
+def scale_spp(args, tmp):
     rows = []
     for spp in (16, 64, 256, 1024):
-        r = camsim_render(layers, spp, args.threads, "sobol", out)
+        r = camsim_render(os.path.join(SUITE, "layers.json"), spp, args.threads, "sobol", os.path.join(tmp, "s.exr"))
         rows.append({"spp": spp, **r})
     a, b = fit_affine([r["spp"] for r in rows], [r["render_s"] for r in rows])
-    res["spp"] = {"rows": rows, "model": f"render_s = {a:.4f} + {b * 1e3:.4f} ms x spp",
-                  "cpu_model": cpu_affine(rows, "spp")}
+    return {"rows": rows, "model": f"render_s = {a:.4f} + {b * 1e3:.4f} ms x spp", "cpu_model": cpu_affine(rows, "spp")}
+
+
+def scale_threads(args, tmp):
     rows = []
     for threads in (1, 2):
-        r = camsim_render(layers, 256, threads, "sobol", out)
+        r = camsim_render(os.path.join(SUITE, "layers.json"), 256, threads, "sobol", os.path.join(tmp, "s.exr"))
         rows.append({"threads": threads, **r})
-    res["threads"] = {"spp": 256, "rows": rows,
-                      "speed_up": rows[0]["render_s"] / rows[1]["render_s"]}
+    return {"spp": 256, "rows": rows, "speed_up": rows[0]["render_s"] / rows[1]["render_s"]}
+
+
+def scale_objects(args, tmp):
     with open(os.path.join(SUITE, "many_spheres.json")) as f:
         many = json.load(f)
     rows = []
@@ -387,36 +441,120 @@ def scaling(args, tmp):
         p = os.path.join(tmp, f"many{n}.json")
         with open(p, "w") as f:
             json.dump(s, f)
-        r = camsim_render(p, 16, args.threads, "independent", out)
+        r = camsim_render(p, 16, args.threads, "independent", os.path.join(tmp, "s.exr"))
         rows.append({"objects": n, **r})
     a, b = fit_affine([math.log2(r["objects"]) for r in rows], [r["render_s"] for r in rows])
-    res["objects"] = {"spp": 16, "rows": rows, "model": f"render_s = {a:.4f} + {b:.4f} x log2(objects)"}
+    return {"spp": 16, "rows": rows, "model": f"render_s = {a:.4f} + {b:.4f} x log2(objects)"}
+
+
+def lit_variant(tmp, name, lights):
+    """lambert_spheres with `lights` instead of its own, at 256x256."""
     with open(os.path.join(SUITE, "lambert_spheres.json")) as f:
-        lit = json.load(f)
+        s = json.load(f)
+    s["lights"] = lights
+    p = os.path.join(tmp, name + ".json")
+    with open(p, "w") as f:
+        json.dump(s, f)
+    return p
+
+
+def on_circle(k, n, y):
+    """Point k of n on a circle of radius 2 m about (0, y, 3) (the lit scene's middle)."""
+    return [round(2 * math.cos(2 * math.pi * k / n), 6), y, round(3 + 2 * math.sin(2 * math.pi * k / n), 6)]
+
+
+LIGHT_KINDS = {
+    # n point lights on a circle above the scene (the bench scene's intensity / n each).
+    "point": lambda k, n: {"type": "point", "intensity": [6.0 / n] * 3, "position_m": on_circle(k, n, 2.0)},
+    # n 0.4 m x 0.4 m rectangle lights facing down on the same circle.
+    "rectangle": lambda k, n: {"type": "rectangle", "center_m": on_circle(k, n, 1.5), "u_m": [0.4, 0, 0],
+                               "v_m": [0, 0, 0.4], "radiance": [4.0 / n] * 3},
+}
+
+
+def scale_lights(args, tmp):
+    """The sample loop's CPU per camera sample (`camsim bench`: set-up, aux rays and writes apart)
+    against the number of lights, per light kind, at 256x256 and 32 spp (2.1 M samples)."""
+    res = {"spp": 32, "pixels": 256 * 256}
+    for kind, light in LIGHT_KINDS.items():
+        rows = []
+        for n in (1, 2, 4, 8, 16):
+            p = lit_variant(tmp, f"lights_{kind}{n}", [light(k, n) for k in range(n)])
+            b = camsim_bench(p, 32, args.threads, "sobol")
+            m = b["median"]
+            samples = 256 * 256 * 32
+            rows.append({"lights": n, "sample_loop_s": m["samples_wall_s"], "sample_loop_cpu_s": m["samples_cpu_s"],
+                         "cpu_ns_per_sample": m["samples_cpu_s"] / samples * 1e9, "load": b["load"]})
+        a, b = fit_affine([r["lights"] for r in rows], [r["cpu_ns_per_sample"] for r in rows])
+        res[kind] = {"rows": rows, "model": f"cpu_ns_per_sample = {a:.2f} + {b:.2f} x lights"}
+    return res
+
+
+def strips_scene(tmp, n):
+    """n vertical strips tiling the view at 0.5 m (each its own grey level, so n + 1 outcomes with
+    the background), defocused by a lens focused at 3 m: each pixel sees several strips."""
+    half_w = 0.5 * 18.0 / 50.0  # half the view's width at 0.5 m (36 mm sensor, 50 mm lens)
+    width = 2 * half_w / n
+    objects = [{"type": "rectangle", "center_m": [round(-half_w + (k + 0.5) * width, 9), 0.0, 0.5],
+                "u_m": [round(width, 9), 0, 0], "v_m": [0, -0.2, 0],
+                "emission": [round(0.1 + 0.8 * k / max(n - 1, 1), 6)] * 3} for k in range(n)]
+    s = {"version": 2,
+         "camera": {"resolution_px": [128, 96], "sensor_width_mm": 36.0, "focal_length_mm": 50.0, "f_number": 2.0,
+                    "focus_distance_m": 3.0, "framing": "physical", "focus_surface": "plane",
+                    "aperture": {"shape": "circle"}, "position_m": [0, 0, 0], "look_at_m": [0, 0, 1], "up": [0, 1, 0]},
+         "background": [0.05, 0.05, 0.08], "objects": objects, "render": {"spp": 64, "seed": 0, "sampler": "independent"}}
+    p = os.path.join(tmp, f"strips{n}.json")
+    with open(p, "w") as f:
+        json.dump(s, f)
+    return p
+
+
+def reachable_per_pixel(oracle_exr):
+    """Mean number of outcomes reachable from a pixel (the popcount of the oracle file's reach words)."""
+    import mitsuba as mi
+    import numpy as np
+    bmp = mi.Bitmap(oracle_exr)
+    names = [f.name for f in bmp.struct_()]
+    arr = np.array(bmp, dtype=np.float64).reshape(bmp.height(), bmp.width(), len(names))
+    words = [arr[..., i].astype(np.uint32) for i, n in enumerate(names) if n.startswith("reach")]
+    return float(sum(np.unpackbits(w.view(np.uint8)).reshape(w.shape + (32,)).sum(-1) for w in words).mean())
+
+
+def scale_outcomes(args, tmp):
+    """The oracle's and the judge's CPU against the number of outcomes (distinct radiances), at 128x96:
+    `camsim oracle`, then `check-image --no-fit` of a 64-spp render against that oracle file (the
+    per-entry laws alone) and `check-image` with the CoC fit (its repeated oracle evaluations)."""
     rows = []
-    for n in (1, 2, 4, 8):
-        # n point lights on a circle above the scene (each with the bench scene's intensity / n).
-        s = copy.deepcopy(lit)
-        s["camera"]["resolution_px"] = [128, 128]
-        s["lights"] = [{"type": "point", "intensity": [6.0 / n] * 3,
-                        "position_m": [round(2 * math.cos(2 * math.pi * k / n), 6), 2.0,
-                                       round(3 + 2 * math.sin(2 * math.pi * k / n), 6)]} for k in range(n)]
-        p = os.path.join(tmp, f"lights{n}.json")
-        with open(p, "w") as f:
-            json.dump(s, f)
-        r = camsim_render(p, 64, args.threads, "sobol", out)
-        rows.append({"lights": n, **r})
-    a, b = fit_affine([r["lights"] for r in rows], [r["render_s"] for r in rows])
-    res["lights"] = {"spp": 64, "pixels": 128 * 128, "rows": rows,
-                     "model": f"render_s = {a:.4f} + {b:.4f} x lights", "cpu_model": cpu_affine(rows, "lights")}
+    for n in (1, 2, 4, 8, 16, 32):
+        scene = strips_scene(tmp, n)
+        oracle, img = os.path.join(tmp, f"strips{n}_oracle.exr"), os.path.join(tmp, f"strips{n}.exr")
+        _, o_wall, o_cpu = camsim(["oracle", scene, "--out", oracle])
+        camsim_render(scene, 64, args.threads, "independent", img)
+        _, j_wall, j_cpu = camsim(["check-image", scene, img, "--spp", "64", "--expected", oracle, "--no-fit",
+                                   "--json"], check=False)
+        _, f_wall, f_cpu = camsim(["check-image", scene, img, "--spp", "64", "--json"], check=False)
+        rows.append({"outcomes": n + 1, "reachable_per_pixel": reachable_per_pixel(oracle),
+                     "oracle_wall_s": o_wall, "oracle_cpu_s": o_cpu, "judge_wall_s": j_wall, "judge_cpu_s": j_cpu,
+                     "fit_wall_s": f_wall, "fit_cpu_s": f_cpu, "load": load()})
+    res = {"pixels": 128 * 96, "rows": rows}
+    for what in ("oracle", "judge", "fit"):
+        a, b = fit_affine([r["reachable_per_pixel"] for r in rows], [r[f"{what}_cpu_s"] for r in rows])
+        res[f"{what}_model"] = f"{what}_cpu_s = {a:.4f} + {b:.4f} x reachable outcomes per pixel"
+    return res
+
+
+def scale_oracle_pixels(args, tmp):
     rows = []
     for side in (32, 64, 128, 256):
-        p = with_camera(layers, tmp, f"ores{side}", resolution_px=[side, side * 3 // 4])
+        p = with_camera(os.path.join(SUITE, "layers.json"), tmp, f"ores{side}", resolution_px=[side, side * 3 // 4])
         _, wall, cpu = camsim(["oracle", p, "--out", os.path.join(tmp, "o.exr")])
         rows.append({"pixels": side * (side * 3 // 4), "wall_s": wall, "cpu_s": cpu, "load": load()})
     a, b = fit_power([r["pixels"] for r in rows], [r["cpu_s"] for r in rows])
-    res["oracle_pixels"] = {"layers": 5, "rows": rows, "model": f"cpu_s = {a:.3g} x pixels^{b:.2f}"}
-    with open(layers) as f:
+    return {"layers": 5, "rows": rows, "model": f"cpu_s = {a:.3g} x pixels^{b:.2f}"}
+
+
+def scale_oracle_layers(args, tmp):
+    with open(os.path.join(SUITE, "layers.json")) as f:
         base = json.load(f)
     rows = []
     for n in (1, 2, 3, 4, 5):
@@ -429,21 +567,58 @@ def scaling(args, tmp):
         _, wall, cpu = camsim(["oracle", p, "--out", os.path.join(tmp, "o.exr")])
         rows.append({"layers": n, "wall_s": wall, "cpu_s": cpu, "load": load()})
     a, b = fit_affine([r["layers"] for r in rows], [r["cpu_s"] for r in rows])
-    res["oracle_layers"] = {"pixels": 64 * 48, "rows": rows, "model": f"cpu_s = {a:.3f} + {b:.3f} x layers"}
-    return res
+    return {"pixels": 64 * 48, "rows": rows, "model": f"cpu_s = {a:.3f} + {b:.3f} x layers"}
+
+
+SCALING_TERMS = {"resolution": scale_resolution, "spp": scale_spp, "threads": scale_threads,
+                 "objects": scale_objects, "lights": scale_lights, "oracle_outcomes": scale_outcomes,
+                 "oracle_pixels": scale_oracle_pixels, "oracle_layers": scale_oracle_layers}
+
+
+def scaling(args, tmp):
+    """Cost growth, one term at a time (--scaling-terms; default every one): render time against
+    resolution, spp, threads, object count and lights; the oracle's and the judge's against image
+    size, layers and outcomes."""
+    return {term: SCALING_TERMS[term](args, tmp) for term in args.scaling_terms}
+
+
+RENDER_TERMS = (("resolution", "pixels"), ("spp", "spp"), ("objects", "objects"), ("threads", "threads"))
+ORACLE_TERMS = (("oracle_pixels", "pixels"), ("oracle_layers", "layers"))
+
+
+def scaling_lines(s):
+    """One line per measured term: its points and fitted model."""
+    out = []
+    for key, label in RENDER_TERMS:
+        if key in s:
+            d = s[key]
+            out.append(f"{key}: " + ", ".join(f"{r[label]}: {r['render_s']:.3f} s (CPU {r['cpu_s']:.2f} s, load {r['load']})"
+                                              for r in d["rows"])
+                       + (f"; model `{d['model']}`" if "model" in d else f"; speed-up 1→2 threads {d['speed_up']:.2f}")
+                       + (f", `{d['cpu_model']}`" if "cpu_model" in d else ""))
+    for kind, d in s.get("lights", {}).items():
+        if isinstance(d, dict) and "rows" in d:
+            out.append(f"lights ({kind}, sample loop CPU ns per camera sample): "
+                       + ", ".join(f"{r['lights']}: {r['cpu_ns_per_sample']:.1f} (load {r['load']})" for r in d["rows"])
+                       + f"; model `{d['model']}`")
+    d = s.get("oracle_outcomes")
+    if d:
+        out.append("oracle_outcomes (outcomes, reachable per pixel: oracle / judge --no-fit / check-image with fit, CPU s): "
+                   + ", ".join(f"{r['outcomes']}, {r['reachable_per_pixel']:.2f}: {r['oracle_cpu_s']:.2f} / "
+                               f"{r['judge_cpu_s']:.2f} / {r['fit_cpu_s']:.2f} (load {r['load']})" for r in d["rows"])
+                   + "; models " + ", ".join(f"`{d[k]}`" for k in ("oracle_model", "judge_model", "fit_model")))
+    for key, label in ORACLE_TERMS:
+        if key in s:
+            d = s[key]
+            out.append(f"{key}: " + ", ".join(f"{r[label]}: {r['wall_s']:.2f} s wall (CPU {r['cpu_s']:.2f} s, load {r['load']})"
+                                              for r in d["rows"]) + f"; model `{d['model']}`")
+    return out
 
 
 def print_scaling(s):
     print(f"\n== cost growth (load {load()})")
-    for key, label in (("resolution", "pixels"), ("spp", "spp"), ("objects", "objects"), ("lights", "lights"),
-                       ("threads", "threads")):
-        d = s[key]
-        print(f"  {key}: " + "  ".join(f"{r[label]}:{r['render_s']:.3f}s(cpu {r['cpu_s']:.2f})" for r in d["rows"])
-              + (f"  model {d['model']}" if "model" in d else f"  speed-up {d['speed_up']:.2f}"))
-    for key, label in (("oracle_pixels", "pixels"), ("oracle_layers", "layers")):
-        d = s[key]
-        print(f"  {key}: " + "  ".join(f"{r[label]}:{r['wall_s']:.2f}s(cpu {r['cpu_s']:.2f})" for r in d["rows"])
-              + f"  model {d['model']}")
+    for line in scaling_lines(s):
+        print("  " + line)
 
 
 def plots(results, outdir):
@@ -467,25 +642,51 @@ def plots(results, outdir):
         plt.close(fig)
     s = results.get("scaling")
     if s:
-        fig, axes = plt.subplots(2, 3, figsize=(13, 7.5))
-        panels = [("resolution", "pixels", "render s"), ("spp", "spp", "render s"),
-                  ("objects", "objects", "render s"), ("threads", "threads", "render s"),
-                  ("oracle_pixels", "pixels", "oracle CPU s"), ("oracle_layers", "layers", "oracle CPU s")]
-        for ax, (key, x, ylab) in zip(axes.flat, panels):
+        scaling_plot(s, os.path.join(outdir, "scaling.png"))
+
+
+def scaling_plot(s, path):
+    """One panel per measured term."""
+    import matplotlib.pyplot as plt
+    panels = []  # (title, x label, y label, [(label, xs, ys)], log-log)
+    for key, x in RENDER_TERMS:
+        if key in s:
             rows = s[key]["rows"]
-            ys = [r["cpu_s"] if key.startswith("oracle") else r["render_s"] for r in rows]
-            ax.plot([r[x] for r in rows], ys, "o-")
-            if key in ("resolution", "spp", "oracle_pixels"):
-                ax.set_xscale("log")
-                ax.set_yscale("log")
-            if key == "objects":
-                ax.set_xscale("log")
-            ax.set_xlabel(x)
-            ax.set_ylabel(ylab)
-            ax.set_title(f"{key}: {s[key].get('model', '')}", fontsize=7)
-        fig.tight_layout()
-        fig.savefig(os.path.join(outdir, "scaling.png"), dpi=110)
-        plt.close(fig)
+            panels.append((f"{key}: {s[key].get('model', '')}", x, "render s",
+                           [("", [r[x] for r in rows], [r["render_s"] for r in rows])], key in ("resolution", "spp")))
+    if "lights" in s:
+        curves = [(k, [r["lights"] for r in d["rows"]], [r["cpu_ns_per_sample"] for r in d["rows"]])
+                  for k, d in s["lights"].items() if isinstance(d, dict) and "rows" in d]
+        panels.append(("lights: sample loop", "lights", "CPU ns / camera sample", curves, False))
+    if "oracle_outcomes" in s:
+        rows = s["oracle_outcomes"]["rows"]
+        curves = [(w, [r["reachable_per_pixel"] for r in rows], [r[f"{w}_cpu_s"] for r in rows])
+                  for w in ("oracle", "judge", "fit")]
+        panels.append(("oracle outcomes (128x96)", "reachable outcomes per pixel", "CPU s", curves, False))
+    for key, x in ORACLE_TERMS:
+        if key in s:
+            rows = s[key]["rows"]
+            panels.append((f"{key}: {s[key]['model']}", x, "oracle CPU s",
+                           [("", [r[x] for r in rows], [r["cpu_s"] for r in rows])], key == "oracle_pixels"))
+    cols = 3
+    fig, axes = plt.subplots((len(panels) + cols - 1) // cols, cols, figsize=(13, 3.8 * ((len(panels) + cols - 1) // cols)),
+                             squeeze=False)
+    for ax, (title, xl, yl, curves, loglog) in zip(axes.flat, panels):
+        for label, xs, ys in curves:
+            ax.plot(xs, ys, "o-", label=label or None)
+        if loglog:
+            ax.set_xscale("log")
+            ax.set_yscale("log")
+        if any(label for label, _, _ in curves):
+            ax.legend(fontsize=7)
+        ax.set_xlabel(xl)
+        ax.set_ylabel(yl)
+        ax.set_title(title, fontsize=7)
+    for ax in list(axes.flat)[len(panels):]:
+        ax.axis("off")
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
 
 
 def markdown(results):
@@ -532,6 +733,21 @@ def markdown(results):
         loads = sorted({r["load"] for k, r in t.items() if k != "agreement"})
         out.append(f"| {name} | {fmt(ci)} | {proc(ci)} | {fmt(cs)} | {mit} | {ratio} | {pratio} | {tt} "
                    f"| {loads[0]} … {loads[-1]} |")
+    whole = [(n, r["throughput"]) for n, r in results["scenes"].items()
+             if "mitsuba llvm_ad_rgb whole process" in r["throughput"]]
+    if whole:
+        out += ["", "Both whole process, exec to exit (Mitsuba: a fresh python importing mitsuba, loading the "
+                "exported scene, `mi.render` with kernels from DrJit's disk cache and the EXR write; median of 3):", "",
+                "| scene | camsim indep. whole process | Mitsuba llvm_ad_rgb whole process | ratio | load |",
+                "|---|---|---|---|---|"]
+        for n, t in whole:
+            ci, mw = t["camsim independent"], t["mitsuba llvm_ad_rgb whole process"]
+            out.append(f"| {n} | {ci['process_samples_per_s'] / 1e6:.2f}; "
+                       f"{ci['process_samples_per_cpu_s_x_threads'] / 1e6:.2f} | {mw['samples_per_s'] / 1e6:.2f}; "
+                       f"{mw['samples_per_cpu_s_x_threads'] / 1e6:.2f} | "
+                       f"{ci['process_samples_per_s'] / mw['samples_per_s']:.2f}; "
+                       f"{ci['process_samples_per_cpu_s_x_threads'] / mw['samples_per_cpu_s_x_threads']:.2f} "
+                       f"| {mw['load']} |")
     fixed = [(n, r["throughput"]["camsim independent"]) for n, r in results["scenes"].items()]
     if fixed and all("fixed_s" in r for _, r in fixed):
         keys = list(fixed[0][1]["fixed_s"])
@@ -565,21 +781,7 @@ def markdown(results):
             out.append(f"| {k} | {f['time_to_target_s']:.3f} | {f['slope']:.2f} |")
     s = results.get("scaling")
     if s:
-        out += ["", "### Cost growth", ""]
-        for key, label in (("resolution", "pixels"), ("spp", "spp"), ("objects", "objects"), ("lights", "lights"),
-                           ("threads", "threads")):
-            if key not in s:
-                continue
-            d = s[key]
-            pts = ", ".join(f"{r[label]}: {r['render_s']:.3f} s (CPU {r['cpu_s']:.2f} s, load {r['load']})"
-                            for r in d["rows"])
-            out.append(f"- {key}: {pts}; " + (f"model `{d['model']}`" if "model" in d
-                                               else f"speed-up 1→2 threads {d['speed_up']:.2f}"))
-        for key, label in (("oracle_pixels", "pixels"), ("oracle_layers", "layers")):
-            d = s[key]
-            pts = ", ".join(f"{r[label]}: {r['wall_s']:.2f} s wall (CPU {r['cpu_s']:.2f} s, load {r['load']})"
-                            for r in d["rows"])
-            out.append(f"- {key}: {pts}; model `{d['model']}`")
+        out += ["", "### Cost growth", ""] + [f"- {line}" for line in scaling_lines(s)]
     return "\n".join(out) + "\n"
 
 
@@ -591,6 +793,9 @@ def main():
     ap.add_argument("--ladder", default="16,64,256,1024", help="spp ladder of the error curves (>= 4 levels)")
     ap.add_argument("--scenes", default="", help="comma-separated scene names (default: all)")
     ap.add_argument("--scaling", action="store_true", help="also measure cost growth")
+    ap.add_argument("--scaling-terms", default=",".join(SCALING_TERMS),
+                    help="comma-separated cost-growth terms of --scaling (default: all of them: "
+                         + ", ".join(SCALING_TERMS) + ")")
     ap.add_argument("--oracle-timeout", type=float, default=600,
                     help="seconds the exact oracle may take per scene before its time-to-error row is skipped")
     ap.add_argument("--oracle-camsim", default=os.environ.get("CAMSIM_ORACLE") or None,
@@ -608,6 +813,10 @@ def main():
             print(markdown(json.load(f)), end="")
         return
     args.ladder = [int(s) for s in args.ladder.split(",")]
+    args.scaling_terms = [t for t in args.scaling_terms.split(",") if t]
+    unknown = [t for t in args.scaling_terms if t not in SCALING_TERMS]
+    if unknown:
+        ap.error(f"--scaling-terms: unknown {', '.join(unknown)} (known: {', '.join(SCALING_TERMS)})")
     if len(args.ladder) < 4:
         ap.error("--ladder needs at least 4 spp levels")
     ensure_mitsuba_env()

@@ -5,7 +5,10 @@
 
 use super::render::{SamplingArgs, load_valid_scene};
 use super::{CliError, EXIT_OK};
-use camsim::io::{Sidecar, sidecar_path, write_exr, write_png_preview, write_sidecar};
+use camsim::io::{
+    RenderOutputs, Sidecar, sidecar_path, write_exr, write_png_preview, write_render_outputs,
+    write_sidecar,
+};
 use camsim::render::{RenderOptions, RenderProfile, Simd, render_profiled};
 use clap::{Args, ValueEnum};
 use std::path::{Path, PathBuf};
@@ -134,15 +137,25 @@ pub fn run(args: &BenchArgs) -> Result<i32, CliError> {
     std::fs::create_dir_all(&dir)
         .map_err(|e| CliError::Runtime(format!("{}: {e}", dir.display())))?;
     let exr = dir.join("bench.exr");
-    let writes = (|| -> Result<[f64; 3], CliError> {
+    let (png, sidecar) = (exr.with_extension("png"), sidecar_path(&exr));
+    let writes = (|| -> Result<[f64; 4], CliError> {
         Ok([
             timed(|| write_exr(&exr, &image))?,
-            timed(|| write_png_preview(&exr.with_extension("png"), &image))?,
-            timed(|| write_sidecar(&sidecar_path(&exr), &Sidecar::new(&file, &image)))?,
+            timed(|| write_png_preview(&png, &image))?,
+            timed(|| write_sidecar(&sidecar, &Sidecar::new(&file, &image)))?,
+            // As `camsim render` writes them: the two images encoded at once.
+            timed(|| {
+                let to = RenderOutputs {
+                    exr: &exr,
+                    png: &png,
+                    sidecar: &sidecar,
+                };
+                write_render_outputs(to, &image, &Sidecar::new(&file, &image))
+            })?,
         ])
     })();
     let _ = std::fs::remove_dir_all(&dir);
-    let [exr_s, png_s, sidecar_s] = writes?;
+    let writes_s = writes?;
     let threads = options.threads.unwrap_or_else(rayon::current_num_threads);
     let report = Report {
         scene: &args.scene,
@@ -152,7 +165,7 @@ pub fn run(args: &BenchArgs) -> Result<i32, CliError> {
         parse_s,
         profiles: &profiles,
         med: median_profile(&profiles),
-        writes_s: [exr_s, png_s, sidecar_s],
+        writes_s,
         load: load_average(),
     };
     if args.json {
@@ -172,8 +185,8 @@ struct Report<'a> {
     parse_s: f64,
     profiles: &'a [RenderProfile],
     med: RenderProfile,
-    /// EXR, PNG, sidecar.
-    writes_s: [f64; 3],
+    /// EXR, PNG, sidecar one by one; the three as `camsim render` writes them.
+    writes_s: [f64; 4],
     load: String,
 }
 
@@ -200,7 +213,7 @@ impl Report<'_> {
             "median": profile_json(&self.med),
             "samples_per_s": wall, "samples_per_cpu_s_x_threads": cpu,
             "exr_write_s": self.writes_s[0], "png_write_s": self.writes_s[1],
-            "sidecar_write_s": self.writes_s[2],
+            "sidecar_write_s": self.writes_s[2], "outputs_write_s": self.writes_s[3],
             "load": self.load,
         })
     }
@@ -228,8 +241,10 @@ impl Report<'_> {
         phase("sample loop", m.samples_wall_s, m.samples_cpu_s);
         phase("aux chief rays", m.aux_wall_s, m.aux_cpu_s);
         phase("render call in all", m.total_wall_s, m.total_cpu_s);
-        let [exr, png, side] = self.writes_s;
-        println!("  EXR write {exr:.4} s, PNG write {png:.4} s, sidecar {side:.4} s (wall)");
+        let [exr, png, side, all] = self.writes_s;
+        println!(
+            "  EXR write {exr:.4} s, PNG write {png:.4} s, sidecar {side:.4} s; the three as `render` writes them {all:.4} s (wall)"
+        );
         println!(
             "  sample loop: {:.2} M samples/s wall, {:.2} M samples/s CPU-based (samples / CPU s × {} threads)",
             wall / 1e6,

@@ -2,7 +2,7 @@
 //! (`PATH.exr.json`, so that it can never be the scene `PATH.json`).
 
 use super::CliError;
-use camsim::io::{Sidecar, sidecar_path, write_exr, write_png_preview, write_sidecar};
+use camsim::io::{RenderOutputs, Sidecar, sidecar_path, write_render_outputs};
 use camsim::render::{RenderOptions, render};
 use camsim::scene::{SamplerKind, Scene, SceneFile};
 use clap::{Args, ValueEnum};
@@ -158,10 +158,13 @@ pub fn run(args: &RenderArgs) -> Result<i32, CliError> {
     } else {
         render(&scene, &options)
     };
-    let runtime = |e: camsim::io::IoError| CliError::Runtime(e.to_string());
-    write_exr(&args.out, &image).map_err(runtime)?;
-    write_png_preview(&png, &image).map_err(runtime)?;
-    write_sidecar(&sidecar, &Sidecar::new(&file, &image)).map_err(runtime)?;
+    let to = RenderOutputs {
+        exr: &args.out,
+        png: &png,
+        sidecar: &sidecar,
+    };
+    write_render_outputs(to, &image, &Sidecar::new(&file, &image))
+        .map_err(|e| CliError::Runtime(e.to_string()))?;
     if args.stats {
         let t = image.meta.render_time_s;
         println!(
