@@ -491,12 +491,14 @@ def scale_lights(args, tmp):
 
 
 def strips_scene(tmp, n):
-    """n vertical strips tiling the view at 0.5 m (each its own grey level, so n + 1 outcomes with
-    the background), defocused by a lens focused at 3 m: each pixel sees several strips."""
+    """n vertical strips across the view at 0.5–0.5 + n/100 m (each its own grey level, so n + 1
+    outcomes with the background; each 5 % wider than its share and 1 cm behind its left neighbour,
+    since coplanar layers may not overlap), defocused by a lens focused at 3 m (CoC ≈ 7.5 px):
+    each pixel sees several strips."""
     half_w = 0.5 * 18.0 / 50.0  # half the view's width at 0.5 m (36 mm sensor, 50 mm lens)
     width = 2 * half_w / n
-    objects = [{"type": "rectangle", "center_m": [round(-half_w + (k + 0.5) * width, 9), 0.0, 0.5],
-                "u_m": [round(width, 9), 0, 0], "v_m": [0, -0.2, 0],
+    objects = [{"type": "rectangle", "center_m": [round(-half_w + (k + 0.5) * width, 9), 0.0, round(0.5 + 0.01 * k, 9)],
+                "u_m": [round(1.05 * width, 9), 0, 0], "v_m": [0, -0.2, 0],
                 "emission": [round(0.1 + 0.8 * k / max(n - 1, 1), 6)] * 3} for k in range(n)]
     s = {"version": 2,
          "camera": {"resolution_px": [128, 96], "sensor_width_mm": 36.0, "focal_length_mm": 50.0, "f_number": 2.0,
