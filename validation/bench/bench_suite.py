@@ -472,10 +472,19 @@ LIGHT_KINDS = {
 }
 
 
+# src/render/primitives.rs BVH_MIN_PRIMS: from this many bounded primitives (objects, then
+# rectangle lights as emitters) rays go through the tree, and lit scenes leave the packet path.
+BVH_MIN_PRIMS = 12
+
+
 def scale_lights(args, tmp):
     """The sample loop's CPU per camera sample (`camsim bench`: set-up, aux rays and writes apart)
-    against the number of lights, per light kind, at 256x256 and 32 spp (2.1 M samples)."""
+    against the number of lights, per light kind, at 256x256 and 32 spp (2.1 M samples). The
+    model is fitted on the rows that stay on the lit packets (fewer than BVH_MIN_PRIMS primitives);
+    the others are reported as their ratio to the model."""
     res = {"spp": 32, "pixels": 256 * 256}
+    with open(os.path.join(SUITE, "lambert_spheres.json")) as f:
+        objects = len(json.load(f)["objects"])
     for kind, light in LIGHT_KINDS.items():
         rows = []
         for n in (1, 2, 4, 8, 16):
@@ -483,10 +492,16 @@ def scale_lights(args, tmp):
             b = camsim_bench(p, 32, args.threads, "sobol")
             m = b["median"]
             samples = 256 * 256 * 32
-            rows.append({"lights": n, "sample_loop_s": m["samples_wall_s"], "sample_loop_cpu_s": m["samples_cpu_s"],
+            prims = objects + (n if kind == "rectangle" else 0)
+            rows.append({"lights": n, "primitives": prims, "tree": prims >= BVH_MIN_PRIMS,
+                         "sample_loop_s": m["samples_wall_s"], "sample_loop_cpu_s": m["samples_cpu_s"],
                          "cpu_ns_per_sample": m["samples_cpu_s"] / samples * 1e9, "load": b["load"]})
-        a, b = fit_affine([r["lights"] for r in rows], [r["cpu_ns_per_sample"] for r in rows])
-        res[kind] = {"rows": rows, "model": f"cpu_ns_per_sample = {a:.2f} + {b:.2f} x lights"}
+        flat = [r for r in rows if not r["tree"]]
+        a, b = fit_affine([r["lights"] for r in flat], [r["cpu_ns_per_sample"] for r in flat])
+        for r in rows:
+            r["over_model"] = r["cpu_ns_per_sample"] / (a + b * r["lights"])
+        res[kind] = {"rows": rows, "model": f"cpu_ns_per_sample = {a:.2f} + {b:.2f} x lights"
+                     + (f" (fitted below {BVH_MIN_PRIMS} primitives)" if len(flat) < len(rows) else "")}
     return res
 
 
@@ -512,14 +527,16 @@ def strips_scene(tmp, n):
 
 
 def reachable_per_pixel(oracle_exr):
-    """Mean number of outcomes reachable from a pixel (the popcount of the oracle file's reach words)."""
+    """Mean and largest number of outcomes reachable from a pixel (the popcount of the oracle
+    file's reach words)."""
     import mitsuba as mi
     import numpy as np
     bmp = mi.Bitmap(oracle_exr)
     names = [f.name for f in bmp.struct_()]
     arr = np.array(bmp, dtype=np.float64).reshape(bmp.height(), bmp.width(), len(names))
     words = [arr[..., i].astype(np.uint32) for i, n in enumerate(names) if n.startswith("reach")]
-    return float(sum(np.unpackbits(w.view(np.uint8)).reshape(w.shape + (32,)).sum(-1) for w in words).mean())
+    count = sum(np.unpackbits(w.view(np.uint8)).reshape(w.shape + (32,)).sum(-1) for w in words)
+    return float(count.mean()), int(count.max())
 
 
 def scale_outcomes(args, tmp):
@@ -535,13 +552,16 @@ def scale_outcomes(args, tmp):
         _, j_wall, j_cpu = camsim(["check-image", scene, img, "--spp", "64", "--expected", oracle, "--no-fit",
                                    "--json"], check=False)
         _, f_wall, f_cpu = camsim(["check-image", scene, img, "--spp", "64", "--json"], check=False)
-        rows.append({"outcomes": n + 1, "reachable_per_pixel": reachable_per_pixel(oracle),
+        mean, most = reachable_per_pixel(oracle)
+        rows.append({"outcomes": n + 1, "reachable_per_pixel": mean, "most_reachable": most,
                      "oracle_wall_s": o_wall, "oracle_cpu_s": o_cpu, "judge_wall_s": j_wall, "judge_cpu_s": j_cpu,
                      "fit_wall_s": f_wall, "fit_cpu_s": f_cpu, "load": load()})
     res = {"pixels": 128 * 96, "rows": rows}
     for what in ("oracle", "judge", "fit"):
-        a, b = fit_affine([r["reachable_per_pixel"] for r in rows], [r[f"{what}_cpu_s"] for r in rows])
-        res[f"{what}_model"] = f"{what}_cpu_s = {a:.4f} + {b:.4f} x reachable outcomes per pixel"
+        # Exponential in the mean reachable outcomes: the law of a pixel's mean over K outcomes grows
+        # with K (an affine fit left residuals of 100 %).
+        a, b = fit_affine([r["reachable_per_pixel"] for r in rows], [math.log(r[f"{what}_cpu_s"]) for r in rows])
+        res[f"{what}_model"] = (f"{what}_cpu_s = {math.exp(a):.4f} x {math.exp(b):.2f}^(reachable outcomes per pixel)")
     return res
 
 
@@ -601,12 +621,15 @@ def scaling_lines(s):
     for kind, d in s.get("lights", {}).items():
         if isinstance(d, dict) and "rows" in d:
             out.append(f"lights ({kind}, sample loop CPU ns per camera sample): "
-                       + ", ".join(f"{r['lights']}: {r['cpu_ns_per_sample']:.1f} (load {r['load']})" for r in d["rows"])
+                       + ", ".join(f"{r['lights']}: {r['cpu_ns_per_sample']:.1f}"
+                                   + (f" ({r['over_model']:.1f}x the model: BVH, scalar loop)" if r.get("tree") else "")
+                                   + f" (load {r['load']})" for r in d["rows"])
                        + f"; model `{d['model']}`")
     d = s.get("oracle_outcomes")
     if d:
         out.append("oracle_outcomes (outcomes, reachable per pixel: oracle / judge --no-fit / check-image with fit, CPU s): "
-                   + ", ".join(f"{r['outcomes']}, {r['reachable_per_pixel']:.2f}: {r['oracle_cpu_s']:.2f} / "
+                   + ", ".join(f"{r['outcomes']}, {r['reachable_per_pixel']:.2f} (at most {r.get('most_reachable', '?')}): "
+                               f"{r['oracle_cpu_s']:.2f} / "
                                f"{r['judge_cpu_s']:.2f} / {r['fit_cpu_s']:.2f} (load {r['load']})" for r in d["rows"])
                    + "; models " + ", ".join(f"`{d[k]}`" for k in ("oracle_model", "judge_model", "fit_model")))
     for key, label in ORACLE_TERMS:
