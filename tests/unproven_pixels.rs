@@ -15,11 +15,13 @@
 
 use camsim::io::{ExrHeader, SampleType, read_exr, write_exr_channels};
 use camsim::ops::{
-    CheckImage, CheckReplicates, ImageCheck, JudgedImage, ParamError, Precomputed, UnprovenPixels,
+    CheckImage, CheckReplicates, ImageCheck, JudgedImage, ParamError, Precomputed, SequentialCheck,
+    SequentialJudge, UnprovenPixels,
 };
 use camsim::oracle::file::{read_expected_exr, write_expected_exr};
 use camsim::oracle::image::PixelResult;
 use camsim::oracle::judge::{integrate_resolved, is_unproven};
+use camsim::oracle::sequential::Status;
 use camsim::oracle::{Accumulator, ErrorKind, ExpectedImage, LayeredScene, layered_from_scene};
 use camsim::render::{RenderOptions, render};
 use camsim::scene::Scene;
@@ -95,13 +97,7 @@ fn judge_against(
         unproven_pixels: mode,
         ..CheckImage::new(SPP)
     };
-    let image = JudgedImage {
-        width: 16,
-        height: 8,
-        rgb,
-        sample_types: [SampleType::F32; 3],
-        accumulator: None,
-    };
+    let image = judged_image(rgb);
     let precomputed = Precomputed {
         expected,
         computed_for_sha256: "this scene",
@@ -110,6 +106,17 @@ fn judge_against(
     request
         .check(layered, &image, Some(precomputed))
         .map(|j| j.result)
+}
+
+/// A 16×8 render from another renderer, summed in f32 samples.
+fn judged_image(rgb: &[[f64; 3]]) -> JudgedImage<'_> {
+    JudgedImage {
+        width: 16,
+        height: 8,
+        rgb,
+        sample_types: [SampleType::F32; 3],
+        accumulator: None,
+    }
 }
 
 fn unproven_count(e: &ExpectedImage) -> usize {
@@ -182,6 +189,69 @@ fn broken_renders_still_fail_under_skip_through_proven_pixels() {
     println!("f/7.76 seed 4 skip: global p {:.3e}", near.p_value);
     assert_eq!(near.failing_pixels, 0);
     assert!(!near.passed && near.p_value > 1e-6, "{}", near.p_value);
+}
+
+/// The sequential judge of the fixture in `mode` (its camera directions cost four oracle
+/// integrations, so each mode is built once).
+fn sequential_judge(mode: UnprovenPixels) -> Result<SequentialJudge, ParamError> {
+    static JUDGES: OnceLock<[Result<SequentialJudge, ParamError>; 3]> = OnceLock::new();
+    let judges = JUDGES.get_or_init(|| {
+        UnprovenPixels::ALL.map(|mode| {
+            let f = Fixture::get();
+            let request = SequentialCheck {
+                accumulator: Some(Accumulator::F64),
+                unproven_pixels: mode,
+                ..SequentialCheck::default()
+            };
+            let precomputed = Precomputed {
+                expected: &f.expected,
+                computed_for_sha256: "this scene",
+                scene_sha256: "this scene",
+            };
+            SequentialJudge::new(&f.layered, &request, Some(precomputed))
+        })
+    });
+    let i = UnprovenPixels::ALL.iter().position(|m| *m == mode).unwrap();
+    judges[i].clone()
+}
+
+/// One pass of `rgb` at `SPP` through the sequential judge in `mode`.
+fn sequential(
+    rgb: &[[f64; 3]],
+    mode: UnprovenPixels,
+) -> Result<camsim::oracle::sequential::SequentialVerdict, ParamError> {
+    let image = judged_image(rgb);
+    sequential_judge(mode)?.update(&image, SPP)
+}
+
+#[test]
+fn the_sequential_judge_skips_or_refuses_unproven_pixels_too() {
+    let f = Fixture::get();
+    let unproven = unproven_count(&f.expected);
+    let rgb = rendered(8.0, 3);
+    let e = sequential(&rgb, UnprovenPixels::Refuse).unwrap_err();
+    assert_eq!(e.field, "unproven_pixels");
+    assert!(e.to_string().contains("on 30 of 128 px"), "{e}");
+    let v = sequential(&rgb, UnprovenPixels::Skip).unwrap();
+    assert_eq!(v.skipped_pixels, unproven);
+    assert_ne!(v.status, Status::Fail);
+    // Garbage on exactly the skipped pixels cannot fail a skipping judge; judging them (the
+    // twin) fails at once.
+    let mut garbage = rgb.clone();
+    for i in (0..128).filter(|&i| is_unproven(&f.expected, i)) {
+        garbage[i] = [10.0; 3];
+    }
+    assert_ne!(
+        sequential(&garbage, UnprovenPixels::Skip).unwrap().status,
+        Status::Fail
+    );
+    assert_eq!(
+        sequential(&garbage, UnprovenPixels::Judge).unwrap().status,
+        Status::Fail
+    );
+    // The proven pixels keep their power: aperture +8 % fails under skip.
+    let wide = sequential(&rendered(7.4, 3), UnprovenPixels::Skip).unwrap();
+    assert_eq!(wide.status, Status::Fail, "{wide:?}");
 }
 
 #[test]

@@ -345,7 +345,8 @@ class SequentialVerdict(_Result):
     render another pass); ``passes`` and ``spp`` (so far); ``alpha``; ``log10_e`` and
     ``log10_threshold`` (log₁₀ 1/α); ``failed_at_spp``; ``directions_log10_e`` and
     ``pixels_log10_e`` (the two halves); ``directions`` (dicts: name, log10_e, detectable_steps);
-    ``worst_pixel`` ((x, y, log10_e)); ``detect_steps``. True unless it failed.
+    ``worst_pixel`` ((x, y, log10_e), over the judged pixels); ``skipped_pixels`` (left out by
+    ``unproven_pixels="skip"``); ``detect_steps``. True unless it failed.
     """
 
     _summary = ("status", "passes", "spp", "log10_e", "log10_threshold")
@@ -366,19 +367,21 @@ class SequentialJudge:
     its own ``spp`` samples) or ``"running"`` (the running mean of all samples so far, ``spp`` the
     total, increasing); ``detect_steps`` in [0.01, 100] (default 1: aperture radius 2 %, focus
     distance 2 %, blade rotation 2°, the other shutter curve); ``max_spp`` (default 65536: the
-    total the oracle is resolved for); ``expected``, ``tolerance``, ``accumulator`` and ``rays`` as
-    for ``check_image``.
+    total the oracle is resolved for); ``expected``, ``tolerance``, ``accumulator``, ``rays`` and
+    ``unproven_pixels`` as for ``check_image``.
     """
 
     def __init__(self, scene: Union[Scene, str], *, alpha: Optional[float] = None,
                  pass_mean: Optional[_PassMean] = None, detect_steps: Optional[float] = None,
                  max_spp: Optional[int] = None, expected: Optional[Expected] = None,
                  tolerance: Optional[float] = None, accumulator: Optional[_Accumulator] = None,
-                 rays: Optional[_Rays] = None) -> None:
+                 rays: Optional[_Rays] = None,
+                 unproven_pixels: Optional[_UnprovenPixels] = None) -> None:
         self._judge = _native.SequentialJudge(scene, alpha=alpha, pass_mean=pass_mean,
                                               detect_steps=detect_steps, max_spp=max_spp,
                                               expected=expected, tolerance=tolerance,
-                                              accumulator=accumulator, rays=rays)
+                                              accumulator=accumulator, rays=rays,
+                                              unproven_pixels=unproven_pixels)
 
     def update(self, rgb: Union[_FloatArray, Render], spp: int) -> SequentialVerdict:
         """Add a pass: ``rgb`` (H, W, 3|4, finite) is the mean of ``spp`` samples per pixel (or a

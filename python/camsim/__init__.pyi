@@ -250,6 +250,7 @@ class SequentialVerdict(_Result):
     pixels_log10_e: float
     directions: List[Dict[str, Any]]
     worst_pixel: Optional[Tuple[int, int, float]]
+    skipped_pixels: int
     detect_steps: float
 
 class SequentialJudge:
@@ -258,7 +259,8 @@ class SequentialJudge:
                  detect_steps: Optional[float] = ..., max_spp: Optional[int] = ...,
                  expected: Optional[Expected] = ..., tolerance: Optional[float] = ...,
                  accumulator: Optional[Literal["f32", "f64", "pairwise", "kahan", "unknown"]] = ...,
-                 rays: Optional[Literal["f32", "f64"]] = ...) -> None: ...
+                 rays: Optional[Literal["f32", "f64"]] = ...,
+                 unproven_pixels: Optional[_UnprovenPixels] = ...) -> None: ...
     def update(self, rgb: Union[npt.NDArray[np.floating[Any]], Render], spp: int) -> SequentialVerdict: ...
     @property
     def spp(self) -> int: ...

@@ -4,7 +4,10 @@
 use crate::convert::{named, param_error, to_py};
 use crate::image::{RgbArg, expected_arg, judged_scene, precomputed};
 use crate::{compute, entry};
-use camsim::ops::{SequentialCheck, accumulator_from_name, pass_mean_from_name, rays_from_name};
+use camsim::ops::{
+    SequentialCheck, accumulator_from_name, pass_mean_from_name, rays_from_name,
+    unproven_pixels_from_name,
+};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
@@ -21,7 +24,7 @@ impl SequentialJudge {
     /// keeps its default).
     #[new]
     #[pyo3(signature = (scene, *, alpha=None, pass_mean=None, detect_steps=None, max_spp=None,
-        expected=None, tolerance=None, accumulator=None, rays=None))]
+        expected=None, tolerance=None, accumulator=None, rays=None, unproven_pixels=None))]
     #[allow(clippy::too_many_arguments)]
     fn new(
         py: Python<'_>,
@@ -34,6 +37,7 @@ impl SequentialJudge {
         tolerance: Option<f64>,
         accumulator: Option<&str>,
         rays: Option<&str>,
+        unproven_pixels: Option<&str>,
     ) -> PyResult<Self> {
         entry("SequentialJudge.__new__", || {
             let d = SequentialCheck::default();
@@ -45,6 +49,8 @@ impl SequentialJudge {
                 pass_mean: named(pass_mean, pass_mean_from_name)?.unwrap_or(d.pass_mean),
                 max_spp: max_spp.unwrap_or(d.max_spp),
                 detect_steps: detect_steps.unwrap_or(d.detect_steps),
+                unproven_pixels: named(unproven_pixels, unproven_pixels_from_name)?
+                    .unwrap_or(d.unproven_pixels),
             };
             let expected = expected_arg(expected)?;
             request.validate(expected.is_some()).map_err(param_error)?;

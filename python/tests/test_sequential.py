@@ -55,6 +55,8 @@ def test_bad_keywords_name_the_field() -> None:
         camsim.SequentialJudge(scene, pass_mean="mean")  # type: ignore[arg-type]  # on purpose
     with pytest.raises(ValueError, match="detect_steps"):
         camsim.SequentialJudge(scene, detect_steps=0.0)
+    with pytest.raises(ValueError, match="unproven_pixels"):
+        camsim.SequentialJudge(scene, unproven_pixels="maybe")  # type: ignore[arg-type]  # on purpose
     judge = camsim.SequentialJudge(scene)
     with pytest.raises(ValueError, match="rgb|image"):
         judge.update(np.zeros((2, 2, 3)), 16)

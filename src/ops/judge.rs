@@ -477,7 +477,7 @@ impl Common {
                     .map_err(|e| unresolved(tolerance, &e))?,
             ),
         };
-        let unproven = self.checked_unproven(&expected)?;
+        let unproven = checked_unproven(self.unproven_pixels, &expected)?;
         let options = JudgeOptions {
             sample_types,
             accumulator,
@@ -498,29 +498,6 @@ impl Common {
             oracle_proven: unproven == 0 || self.unproven_pixels == UnprovenPixels::Skip,
         };
         Ok((options, Prepared { expected, summary }))
-    }
-
-    /// The number of pixels of `expected` with an estimated oracle error, or the error of a
-    /// request that refuses them (or would skip every pixel).
-    fn checked_unproven(&self, expected: &ExpectedImage) -> Result<usize, ParamError> {
-        let pixels = expected.mean.len();
-        let unproven = (0..pixels).filter(|&i| is_unproven(expected, i)).count();
-        let refused = |allowed: String| {
-            Err(ParamError::new(
-                "unproven_pixels",
-                allowed,
-                format!("{:?}", self.unproven_pixels.name()),
-            ))
-        };
-        match self.unproven_pixels {
-            UnprovenPixels::Refuse if unproven > 0 => refused(format!(
-                "\"judge\" or \"skip\" for this scene: the oracle's error is the quadrature's estimate, not a proven bound, on {unproven} of {pixels} px (a layer moving obliquely, or moving under a sphere focus or with rounded blades)"
-            )),
-            UnprovenPixels::Skip if unproven == pixels && pixels > 0 => refused(format!(
-                "\"judge\" for this scene: the oracle's error is an estimate on all {pixels} px, so skipping them leaves nothing to judge"
-            )),
-            _ => Ok(unproven),
-        }
     }
 
     /// The validated spp, alpha and starting tolerance.
@@ -652,6 +629,32 @@ fn same_size(field: &'static str, got: [u32; 2], scene: [u32; 2]) -> Result<(), 
             ),
             format!("{}x{} px", got[0], got[1]),
         ))
+    }
+}
+
+/// The number of pixels of `expected` with an estimated oracle error, or the error of a request
+/// (in `mode`) that refuses them, or would skip every pixel.
+pub(super) fn checked_unproven(
+    mode: UnprovenPixels,
+    expected: &ExpectedImage,
+) -> Result<usize, ParamError> {
+    let pixels = expected.mean.len();
+    let unproven = (0..pixels).filter(|&i| is_unproven(expected, i)).count();
+    let refused = |allowed: String| {
+        Err(ParamError::new(
+            "unproven_pixels",
+            allowed,
+            format!("{:?}", mode.name()),
+        ))
+    };
+    match mode {
+        UnprovenPixels::Refuse if unproven > 0 => refused(format!(
+            "\"judge\" or \"skip\" for this scene: the oracle's error is the quadrature's estimate, not a proven bound, on {unproven} of {pixels} px (a layer moving obliquely, or moving under a sphere focus or with rounded blades)"
+        )),
+        UnprovenPixels::Skip if unproven == pixels && pixels > 0 => refused(format!(
+            "\"judge\" for this scene: the oracle's error is an estimate on all {pixels} px, so skipping them leaves nothing to judge"
+        )),
+        _ => Ok(unproven),
     }
 }
 

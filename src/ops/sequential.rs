@@ -1,10 +1,12 @@
 //! The sequential check-image request: `camsim check-image --sequential`, Python
 //! `camsim.SequentialJudge` (`papers/sequential-judge.md`).
 
-use super::judge::{checked_precomputed, one_of, recorded_accumulator, unresolved};
+use super::judge::{
+    UnprovenPixels, checked_precomputed, checked_unproven, one_of, recorded_accumulator, unresolved,
+};
 use super::{ALPHA_RANGE, DEFAULT_ALPHA, DEFAULT_TOLERANCE, ParamError, TOLERANCE_RANGE};
 use super::{JudgedImage, Precomputed, check_range, check_spp};
-use crate::oracle::judge::{JudgeOptions, integrate_resolved};
+use crate::oracle::judge::{JudgeOptions, integrate_resolved, is_unproven};
 use crate::oracle::sequential::{PassMean, SequentialError, SequentialState, SequentialVerdict};
 use crate::oracle::{
     Accumulator, Direction, ExpectedImage, LayeredScene, RayPrecision, camera_alternatives,
@@ -41,6 +43,9 @@ pub struct SequentialCheck {
     /// the other shutter curve), that must be found with 90 % probability before the verdict says
     /// pass; in [0.01, 100], default 1.
     pub detect_steps: f64,
+    /// What to do with pixels whose oracle error is an estimate, not a proven bound ([`is_unproven`]);
+    /// default [`UnprovenPixels::Judge`] (as [`super::CheckImage::unproven_pixels`]).
+    pub unproven_pixels: UnprovenPixels,
 }
 
 impl Default for SequentialCheck {
@@ -53,6 +58,7 @@ impl Default for SequentialCheck {
             pass_mean: PassMean::default(),
             max_spp: DEFAULT_SEQUENTIAL_MAX_SPP,
             detect_steps: 1.0,
+            unproven_pixels: UnprovenPixels::Judge,
         }
     }
 }
@@ -116,6 +122,8 @@ impl SequentialJudge {
             None => integrate_resolved(scene, tolerance, request.max_spp)
                 .map_err(|e| unresolved(tolerance, &e))?,
         };
+        checked_unproven(request.unproven_pixels, &expected)?;
+        let skip = request.unproven_pixels == UnprovenPixels::Skip;
         let alternatives: Vec<(Direction, ExpectedImage)> = camera_alternatives(scene)
             .into_iter()
             .map(|(name, s)| {
@@ -133,6 +141,7 @@ impl SequentialJudge {
             request.pass_mean,
             request.rays.angle_rad(),
             request.detect_steps,
+            &|i| skip && is_unproven(&expected, i),
         )
         .map_err(state_error)?;
         Ok(Self {

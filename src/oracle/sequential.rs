@@ -122,8 +122,10 @@ pub struct SequentialVerdict {
     pub pixels_log10_e: f64,
     /// Per direction.
     pub directions: Vec<DirectionEvidence>,
-    /// The pixel with the largest e-value `(x, y, log10_e)`.
+    /// The judged pixel with the largest e-value `(x, y, log10_e)`.
     pub worst_pixel: Option<(u32, u32, f64)>,
+    /// Pixels left out of every statistic (`unproven_pixels` `skip`).
+    pub skipped_pixels: usize,
     /// The change each direction must be found at for [`Status::Pass`], in steps.
     pub detect_steps: f64,
 }
@@ -284,6 +286,9 @@ pub(crate) struct SequentialState {
     alpha: f64,
     pass_mean: PassMean,
     pixels: Vec<PixelModel>,
+    /// Whether each pixel is judged (`false`: left out of every statistic, chosen without the
+    /// image, e.g. an oracle error that is only an estimate).
+    judged: Vec<bool>,
     directions: Vec<DirectionModel>,
     /// Per pixel, channel, sign and grid point: `K⁺` of the single-channel bet.
     pixel_cgf: Vec<f64>,
@@ -308,7 +313,8 @@ impl SequentialState {
     /// A judgement of `expected`'s scene at level `alpha`; `alternatives[j]` is the expected image
     /// of the scene moved one step along `directions[j]` (for the stated power only); passes are
     /// [`PassMean`] images; [`Status::Pass`] once each direction's 90 %-power change is at most
-    /// `detect_steps` steps.
+    /// `detect_steps` steps. Pixels `i` with `left_out(i)` enter no statistic: the e-process
+    /// stays valid for any such choice made without the image (it costs power only).
     pub(crate) fn new(
         expected: &ExpectedImage,
         directions: &[(Direction, &ExpectedImage)],
@@ -316,6 +322,7 @@ impl SequentialState {
         pass_mean: PassMean,
         ray_angle_rad: f64,
         detect_steps: f64,
+        left_out: &dyn Fn(usize) -> bool,
     ) -> Result<Self, SequentialError> {
         if !(alpha > 0.0 && alpha < 1.0) {
             return Err(SequentialError::BadAlpha(alpha));
@@ -324,9 +331,10 @@ impl SequentialState {
         let pixels: Vec<PixelModel> = (0..n)
             .map(|i| PixelModel::new(expected, i, ray_angle_rad))
             .collect();
+        let judged: Vec<bool> = (0..n).map(|i| !left_out(i)).collect();
         let models = directions
             .iter()
-            .map(|(d, alt)| direction_model(&pixels, expected, d, alt))
+            .map(|(d, alt)| direction_model(&pixels, expected, &judged_only(d, &judged), alt))
             .collect::<Result<Vec<_>, _>>()?
             .into_iter()
             .flatten()
@@ -350,6 +358,7 @@ impl SequentialState {
             alpha,
             pass_mean,
             pixels,
+            judged,
             directions: models,
             pixel_cgf,
             unit_bets,
@@ -398,6 +407,9 @@ impl SequentialState {
         };
         let nf = mean_n as f64;
         for (i, x) in image.iter().enumerate() {
+            if !self.judged[i] {
+                continue;
+            }
             let p = &self.pixels[i];
             for (c, &xc) in x.iter().enumerate() {
                 // A non-finite value is impossible under H0: it fails at once.
@@ -469,9 +481,12 @@ impl SequentialState {
             .iter()
             .map(|d| self.direction_ln_e(d))
             .collect();
-        let pixel_ln: Vec<f64> = (0..self.pixels.len()).map(|i| self.pixel_ln_e(i)).collect();
+        let pixel_ln: Vec<(usize, f64)> = (0..self.pixels.len())
+            .filter(|&i| self.judged[i])
+            .map(|i| (i, self.pixel_ln_e(i)))
+            .collect();
         let directions_ln = ln_mean_exp(dir_ln.iter().copied());
-        let pixels_ln = ln_mean_exp(pixel_ln.iter().copied());
+        let pixels_ln = ln_mean_exp(pixel_ln.iter().map(|p| p.1));
         // Without directions the pixels' half is the whole e-value.
         let ln_e = if self.directions.is_empty() {
             pixels_ln
@@ -518,9 +533,8 @@ impl SequentialState {
         };
         let worst = pixel_ln
             .iter()
-            .enumerate()
-            .max_by(|a, b| a.1.total_cmp(b.1))
-            .map(|(i, l)| {
+            .max_by(|a, b| a.1.total_cmp(&b.1))
+            .map(|&(i, l)| {
                 let w = self.width.max(1) as usize;
                 ((i % w) as u32, (i / w) as u32, l / ln10)
             });
@@ -540,6 +554,7 @@ impl SequentialState {
             pixels_log10_e: pixels_ln / ln10,
             directions: evidence,
             worst_pixel: worst,
+            skipped_pixels: self.judged.iter().filter(|j| !**j).count(),
             detect_steps: self.detect_steps,
         }
     }
@@ -561,6 +576,20 @@ fn ln_mean_exp(values: impl Iterator<Item = f64>) -> f64 {
         return top;
     }
     top + (v.iter().map(|x| (x - top).exp()).sum::<f64>() / v.len() as f64).ln()
+}
+
+/// `d` with zero weight on the pixels that are not judged.
+fn judged_only(d: &Direction, judged: &[bool]) -> Direction {
+    let weights = d
+        .weights
+        .iter()
+        .zip(judged)
+        .map(|(w, &j)| if j { *w } else { [0.0; 3] })
+        .collect();
+    Direction {
+        name: d.name.clone(),
+        weights,
+    }
 }
 
 fn direction_model(
@@ -668,6 +697,66 @@ mod tests {
         }
     }
 
+    /// `one_pixel` twice side by side (2×1 px); the second pixel's error kind is `second`.
+    fn two_pixels(
+        values: &[f64],
+        probs: &[f64],
+        second: crate::oracle::ErrorKind,
+    ) -> ExpectedImage {
+        let one = one_pixel(values, probs);
+        let k = values.len();
+        ExpectedImage {
+            width: 2,
+            outcome_ids: one
+                .outcome_ids
+                .iter()
+                .chain(&one.outcome_ids)
+                .copied()
+                .collect(),
+            pixel_start: vec![0, k, 2 * k],
+            probabilities: [one.probabilities.clone(), one.probabilities.clone()].concat(),
+            probability_errors: vec![0.0; 2 * k],
+            edge_sensitivity_per_rad: vec![0.0; 2],
+            mean: vec![one.mean[0]; 2],
+            variance_1spp: vec![one.variance_1spp[0]; 2],
+            error_kinds: vec![crate::oracle::ErrorKind::Bound, second],
+            ..one
+        }
+    }
+
+    #[test]
+    fn a_left_out_pixel_enters_no_statistic() {
+        // Pixel 1 is wildly wrong (NaN, or far too bright). Left out, the verdict equals the
+        // verdict of pixel 0 alone judged over a mean of one pixel; judged (the twin), it fails.
+        let (values, probs) = ([0.2, 1.0], [0.94, 0.06]);
+        let expected = two_pixels(&values, &probs, crate::oracle::ErrorKind::Estimate);
+        let state = |left_out: &dyn Fn(usize) -> bool| {
+            SequentialState::new(&expected, &[], 1e-4, PassMean::Own, 0.0, 1.0, left_out).unwrap()
+        };
+        let alone = SequentialState::new(
+            &one_pixel(&values, &probs),
+            &[],
+            1e-4,
+            PassMean::Own,
+            0.0,
+            1.0,
+            &|_| false,
+        )
+        .unwrap()
+        .update(&[[0.25; 3]], 256, &options())
+        .unwrap();
+        for wrong in [f64::NAN, 0.9] {
+            let image = [[0.25; 3], [wrong; 3]];
+            let skipped = state(&|i| i == 1).update(&image, 256, &options()).unwrap();
+            assert_eq!(skipped.skipped_pixels, 1);
+            assert_eq!(skipped.log10_e, alone.log10_e);
+            assert_eq!(skipped.status, Status::Continue);
+            assert_eq!(skipped.worst_pixel.map(|w| (w.0, w.1)), Some((0, 0)));
+            let judged = state(&|_| false).update(&image, 256, &options()).unwrap();
+            assert_eq!(judged.status, Status::Fail, "{wrong}: {judged:?}");
+        }
+    }
+
     fn options() -> JudgeOptions {
         JudgeOptions {
             sample_types: [SampleType::F64; 3],
@@ -700,6 +789,7 @@ mod tests {
             PassMean::Running,
             0.0,
             1.0,
+            &|_| false,
         )
         .unwrap();
         // crossed[n][k]: the e-value after n samples with k bright ones is at or above 1/α.

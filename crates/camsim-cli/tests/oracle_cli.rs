@@ -816,5 +816,19 @@ fn unproven_pixels_are_judged_skipped_or_refused_as_asked() {
     assert!(
         err.contains(r#"one of "judge", "skip", "refuse", got "maybe""#),
         "{err}"
-    );
+    ); // The sequential judge takes the flag too (refused before its camera directions are built).
+    let (code, _, err) = cli_common::camsim_out_err(&[
+        "check-image",
+        s,
+        i,
+        "--sequential",
+        "--spp-list",
+        "64",
+        "--expected",
+        o,
+        "--unproven-pixels",
+        "refuse",
+    ]);
+    assert_eq!(code, 2, "{err}");
+    assert!(err.contains(&format!("on {n} of 128 px")), "{err}");
 }

@@ -78,8 +78,9 @@ pub struct CheckImageArgs {
     /// obliquely, or moving under a sphere focus or with rounded blades): `judge` (default; the
     /// verdict then rests on the estimate), `skip` (leave them out of every statistic: every
     /// oracle error in the verdict is proven, at some cost in power) or `refuse` (exit 2 when
-    /// there are any). The JSON's `oracle_proven` says which held.
-    #[arg(long, conflicts_with = "sequential")]
+    /// there are any). The JSON's `oracle_proven` says which held; with --sequential, the
+    /// verdict's `skipped_pixels` counts the pixels left out.
+    #[arg(long)]
     pub unproven_pixels: Option<String>,
     /// Also diagnose the image (papers/diagnosis.md): fit aperture scale, focus distance, blade
     /// rotation, squeeze, shutter offset and the discrete alternatives (focus surface, squeeze

@@ -7,7 +7,7 @@ use super::oracle::load_layered;
 use super::{CliError, EXIT_FAIL, EXIT_OK};
 use camsim::ops::{
     ParamError, Precomputed, SequentialCheck, SequentialJudge, accumulator_from_name,
-    pass_mean_from_name, rays_from_name,
+    pass_mean_from_name, rays_from_name, unproven_pixels_from_name,
 };
 use camsim::oracle::file::read_expected_exr;
 use camsim::oracle::sequential::{PassMean, SequentialVerdict, Status};
@@ -40,6 +40,12 @@ fn request(args: &CheckImageArgs) -> Result<SequentialCheck, CliError> {
             .unwrap_or(d.pass_mean),
         max_spp: args.max_spp.unwrap_or(d.max_spp),
         detect_steps: args.detect_steps.unwrap_or(d.detect_steps),
+        unproven_pixels: args
+            .unproven_pixels
+            .as_deref()
+            .map(unproven_pixels_from_name)
+            .transpose()?
+            .unwrap_or(d.unproven_pixels),
     })
 }
 
@@ -209,6 +215,12 @@ fn status_word(s: Status) -> &'static str {
 fn print_final(v: &SequentialVerdict, given: usize) {
     if let Some((x, y, l)) = v.worst_pixel {
         println!("worst pixel ({x}, {y}): log10 e = {l:+.2}");
+    }
+    if v.skipped_pixels > 0 {
+        println!(
+            "unproven pixels: {} px skipped (oracle error an estimate); every oracle error in the verdict is a proven bound",
+            v.skipped_pixels
+        );
     }
     match v.status {
         Status::Fail => println!(
