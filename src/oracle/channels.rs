@@ -55,6 +55,17 @@ impl ExactScene {
         }
     }
 
+    /// The scene field that keeps it from being one thin lens (`camera.chromatic` or
+    /// `camera.distortion`), for refusals; `None` for [`Self::Layered`].
+    #[must_use]
+    pub fn not_one_lens_field(&self) -> Option<&'static str> {
+        match self {
+            Self::Layered(_) => None,
+            Self::Channels(_) => Some("camera.chromatic"),
+            Self::Distorted(_) => Some("camera.distortion"),
+        }
+    }
+
     /// `[width, height]`, px.
     #[must_use]
     pub fn resolution_px(&self) -> [u32; 2] {

@@ -678,7 +678,10 @@ fn chromatic_scenes_are_judged_per_channel_and_swapped_channels_fail() {
         "--replicates",
     ]);
     assert_eq!(code, 2, "{text}");
-    assert!(text.contains("camera.chromatic"), "{text}");
+    assert!(
+        text.contains("camera.chromatic") && !text.contains("camera.distortion"),
+        "names the field that is set: {text}"
+    );
 }
 
 /// `oracle_wide` at 32 × 24 px with the checker at 0.8 m (slightly defocused) under barrel
@@ -750,7 +753,10 @@ fn distorted_scenes_are_judged_with_a_proven_bound_and_a_wrong_k1_fails() {
         "--replicates",
     ]);
     assert_eq!(code, 2, "{text}");
-    assert!(text.contains("camera.distortion"), "{text}");
+    assert!(
+        text.contains("camera.distortion") && !text.contains("camera.chromatic"),
+        "names the field that is set: {text}"
+    );
 }
 
 /// `--unproven-pixels` on `cycles_motion_triangle` (oblique motion) at 16×8 px, against its stored

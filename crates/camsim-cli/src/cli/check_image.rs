@@ -332,10 +332,11 @@ pub fn run(args: &CheckImageArgs) -> Result<i32, CliError> {
     if args.replicates {
         let layered = exact.layered().ok_or_else(|| {
             bad(format!(
-                "{}: camera.chromatic or camera.distortion: --replicates needs one undistorted \
-                 lens for every channel (the camera directions it tests along are one thin \
-                 lens's); judge one render without --replicates",
-                args.scene.display()
+                "{}: {}: --replicates needs one undistorted lens for every channel (the camera \
+                 directions it tests along are one thin lens's); judge one render without \
+                 --replicates",
+                args.scene.display(),
+                exact.not_one_lens_field().unwrap_or("camera")
             ))
         })?;
         let judged = request
