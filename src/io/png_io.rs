@@ -177,9 +177,24 @@ mod tests {
             let b = t.to_bits();
             (b.saturating_sub(256)..=b + 256).map(f32::from_bits)
         });
-        let special = [f32::NAN, -f32::NAN, f32::INFINITY, f32::NEG_INFINITY, -0.0, 0.0, -1.0];
+        let special = [
+            f32::NAN,
+            -f32::NAN,
+            f32::INFINITY,
+            f32::NEG_INFINITY,
+            -0.0,
+            0.0,
+            -1.0,
+        ];
         let spread = (0..1u32 << 20).map(|i| f32::from_bits(i * (1f32.to_bits() >> 20)));
-        let beyond = [1.0, 1.0 + f32::EPSILON, 2.0, f32::MAX, f32::MIN_POSITIVE, 1e-45];
+        let beyond = [
+            1.0,
+            1.0 + f32::EPSILON,
+            2.0,
+            f32::MAX,
+            f32::MIN_POSITIVE,
+            1e-45,
+        ];
         near.chain(special).chain(spread).chain(beyond)
     }
 

@@ -162,6 +162,8 @@ fn bench_reports_each_phase_as_json_and_names_bad_flags() {
     let total = v["median"]["total_wall_s"].as_f64().unwrap();
     assert!(v["median"]["samples_wall_s"].as_f64().unwrap() <= total);
     assert!(v["exr_write_s"].as_f64().unwrap() > 0.0);
+    // The three files as `render` writes them (the images encoded at once).
+    assert!(v["outputs_write_s"].as_f64().unwrap() > 0.0);
     // Text form; the temporary outputs are gone.
     let (code, stdout, _) = camsim(&["bench", s, "--spp", "4", "--repeat", "1"]);
     assert_eq!(code, 0);
