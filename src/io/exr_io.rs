@@ -242,7 +242,7 @@ pub(crate) fn exr_bytes(path: &Path, image: &Image) -> Result<Vec<u8>, IoError> 
         text,
     };
     let (w, h) = (image.width as usize, image.height as usize);
-    exr_channels_bytes(path, w, h, planes, &header, SampleType::F32)
+    exr_channels_bytes(path, (w, h), planes, &header, SampleType::F32)
 }
 
 /// Write named f32 channels (row-major, row 0 at the top, each `width·height` long) as a
@@ -268,15 +268,15 @@ pub fn write_exr_channels_as(
     header: &ExrHeader,
     sample_type: SampleType,
 ) -> Result<(), IoError> {
-    let bytes = exr_channels_bytes(path, width, height, channels, header, sample_type)?;
+    let bytes = exr_channels_bytes(path, (width, height), channels, header, sample_type)?;
     write_bytes_atomic(path, &bytes)
 }
 
-/// The bytes [`write_exr_channels_as`] writes (`path` names the file in errors).
+/// The bytes [`write_exr_channels_as`] writes (`path` names the file in errors; `size` is
+/// width × height, px).
 fn exr_channels_bytes(
     path: &Path,
-    width: usize,
-    height: usize,
+    (width, height): (usize, usize),
     channels: Vec<(&str, Vec<f32>)>,
     header: &ExrHeader,
     sample_type: SampleType,

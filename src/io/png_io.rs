@@ -214,10 +214,10 @@ mod tests {
         assert_eq!(first_disagreement(shifted), Some(t[100]));
     }
 
-    /// Every f32 in `[0, 1]` (1.07·10⁹ values, about a minute): the monotonicity the table rests
+    /// Every f32 in `[0, 1]` (1.07·10⁹ values, minutes): the monotonicity the table rests
     /// on. Run once per libm: `cargo test --release -p camsim --lib srgb8 -- --ignored`.
     #[test]
-    #[ignore = "about a minute; run when libm or the formula changes"]
+    #[ignore = "minutes (310 s at load 20); run when libm or the formula changes"]
     fn srgb8_table_is_the_formula_on_every_f32() {
         let bad = (0..=1f32.to_bits())
             .map(f32::from_bits)
