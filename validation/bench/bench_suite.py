@@ -3,7 +3,12 @@
 data/scenes/bench/, in one run.
 
     validation/bench/bench_mitsuba.sh --suite [--spp 256] [--threads 2] [--ladder 16,64,256,1024]
-                                      [--scaling] [--out validation/bench/suite]
+                                      [--scaling [--scaling-terms lights,oracle_outcomes,...]]
+                                      [--out validation/bench/suite]
+
+Run by any python, it first makes sure of Mitsuba: validation/mitsuba/install.sh installs
+libllvm19 (apt-get) and the pinned venv (VENV, default .venv-mitsuba) when missing and prints
+DRJIT_LIBLLVM_PATH; without Mitsuba in its own python the script re-executes under the venv's.
 
 Per scene (the load average is printed with every figure, since the machine may be shared):
 1. Throughput at --spp: camsim (independent and Sobol) render-only, the sample loop alone as
@@ -11,7 +16,8 @@ Per scene (the load average is printed with every figure, since the machine may 
    (scene parse, set-up and BVH, aux chief rays, EXR/PNG/sidecar writes, process start-up), and
    whole-process (`camsim render` from exec to exit); Mitsuba llvm_ad_rgb (independent; warmed up
    once so its kernels are compiled and cached; the timed call is `mi.render` plus reading the
-   image back, median of 3). With --cycles-python (a venv with bpy 5.0.1), rows Mitsuba cannot
+   image back, median of 3), and Mitsuba's whole process too (a fresh python: import, scene load,
+   `mi.render`, EXR write; median of 3), so both whole-process figures stand side by side. With --cycles-python (a venv with bpy 5.0.1), rows Mitsuba cannot
    express get Blender Cycles CPU instead (`bench_cycles.py --throughput-json`: the wall and CPU
    time of `bpy.ops.render.render`, median of 3, scene sync, BVH and EXR write included). Rows Mitsuba cannot express (camsim's
    exporter refuses: polygonal aperture, motion, SDF, lights on diffuse surfaces) are camsim-only,
@@ -23,8 +29,11 @@ Per scene (the load average is printed with every figure, since the machine may 
    least-squares fit of its last three points (interpolation for camsim, extrapolation for a
    sampler that never gets there). All points are kept in the results, with the ratio of
    camsim's mean variance channel to the true MSE (1 = an honest variance channel).
-3. --scaling: render time against resolution, spp, object count and threads (1, 2), and the
-   oracle's time against image size and layer count, each with a fitted model.
+3. --scaling: render time against resolution, spp, object count and threads (1, 2), the sample
+   loop's CPU per sample against the number of point and of rectangle lights, the oracle's time
+   against image size and layer count, and the oracle's and the judge's (check-image with and
+   without the CoC fit) against the outcomes a pixel can reach, each with a fitted model
+   (--scaling-terms picks some).
 
 Outputs: `OUT/results.json` (every figure, with the load at the time), `OUT/results.md` (the same
 as tables: `bench_suite.py --markdown OUT/results.json` reprints them) and PNG plots in OUT.
