@@ -212,9 +212,9 @@ def mitsuba_module(scene):
     try:
         return common.export_dict_module(scene), None
     except subprocess.CalledProcessError:
-        out = os.path.join(tempfile.mkdtemp(prefix="camsim_refusal"), "scene.py")
-        res = subprocess.run([common.camsim_binary(), "export", "mitsuba", scene, "--format", "dict",
-                              "--out", out], capture_output=True, text=True)
+        with tempfile.TemporaryDirectory(prefix="camsim_refusal") as folder:
+            res = subprocess.run([common.camsim_binary(), "export", "mitsuba", scene, "--format", "dict",
+                                  "--out", os.path.join(folder, "scene.py")], capture_output=True, text=True)
         return None, (res.stderr.strip().splitlines() or ["refused"])[-1]
 
 
@@ -859,7 +859,13 @@ def main():
     mi.set_variant("llvm_ad_rgb")
     dr.set_thread_count(args.threads)
     os.makedirs(args.out, exist_ok=True)
-    tmp = tempfile.mkdtemp()
+    with tempfile.TemporaryDirectory(prefix="camsim_bench_suite") as tmp:
+        run_suite(args, tmp)
+
+
+def run_suite(args, tmp):
+    """Every scene and the cost growth, with scratch files in `tmp`; writes OUT/results.*."""
+    import mitsuba as mi
     names = sorted(f[:-5] for f in os.listdir(SUITE) if f.endswith(".json"))
     if args.scenes:
         names = [n for n in names if n in args.scenes.split(",")]
