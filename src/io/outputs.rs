@@ -24,7 +24,10 @@ pub struct RenderOutputs<'a> {
     pub sidecar: &'a Path,
 }
 
-/// Write `image` to `to.exr` and `to.png` and `sidecar` to `to.sidecar` (module docs).
+/// Write `image` to `to.exr` and `to.png` and `sidecar` to `to.sidecar`: byte for byte what
+/// [`write_exr`](super::write_exr), [`write_png_preview`](super::write_png_preview) and
+/// [`write_sidecar`] write, the two images encoded at once, then the three files written
+/// atomically in that order (a refused write leaves the later files untouched).
 pub fn write_render_outputs(
     to: RenderOutputs<'_>,
     image: &Image,

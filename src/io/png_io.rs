@@ -19,8 +19,9 @@ pub(crate) fn srgb_transfer(x: f64) -> f64 {
 
 /// Linear value → 8-bit sRGB code, clamped to `[0, 1]` first (NaN → 0), rounded to nearest.
 ///
-/// Looked up, not computed: the code of `x` is the number of [`srgb8_thresholds`] at or below
-/// `x`, bitwise [`linear_to_srgb8_formula`] (a `powf` per value was half of a preview's cost).
+/// Looked up, not computed: the code of `x` is the number of 255 thresholds at or below `x`
+/// (each the smallest f32 whose code by the formula reaches the next value), bitwise the formula
+/// `round(255 · srgb(clamp(x, 0, 1)))` (a `powf` per value was half of a preview's cost).
 #[must_use]
 pub fn linear_to_srgb8(x: f32) -> u8 {
     // NaN and every x below the first threshold (negatives, −0) count none: code 0.
