@@ -187,8 +187,15 @@ pub(crate) fn perturbation_bound(
 
 #[cfg(test)]
 /// Independent reference: the exact lens-space outcome areas at the centres of an `m × m`
-/// grid of film points of pixel `(x, y)` (the midpoint rule), all outcomes.
-pub(crate) fn midpoint_reference(s: &LayeredScene, [x, y]: [u32; 2], m: u32) -> Vec<f64> {
+/// grid of film points of pixel `(x, y)` (the midpoint rule), all outcomes. `map` takes each
+/// film point (pixels) to where the areas are evaluated: the identity, or a camera's inverse
+/// distortion (the distorted oracle's tests).
+pub(crate) fn midpoint_reference_mapped(
+    s: &LayeredScene,
+    [x, y]: [u32; 2],
+    m: u32,
+    map: impl Fn(DVec2) -> DVec2,
+) -> Vec<f64> {
     use crate::oracle::layered::Scratch;
     let o = s.outcomes();
     let local: Vec<u32> = (0..o.colours.len() as u32).collect();
@@ -197,14 +204,20 @@ pub(crate) fn midpoint_reference(s: &LayeredScene, [x, y]: [u32; 2], m: u32) -> 
     let h = 1.0 / f64::from(m);
     for j in 0..m {
         for i in 0..m {
-            let (px, py) = (
+            let q = map(DVec2::new(
                 f64::from(x) + (f64::from(i) + 0.5) * h,
                 f64::from(y) + (f64::from(j) + 0.5) * h,
-            );
-            s.lens_outcome_areas(px, py, 0.0, &o, &local, &mut acc, &mut sc);
+            ));
+            s.lens_outcome_areas(q.x, q.y, 0.0, &o, &local, &mut acc, &mut sc);
         }
     }
     acc.iter().map(|a| a * h * h).collect()
+}
+
+#[cfg(test)]
+/// [`midpoint_reference_mapped`] at the film points themselves.
+pub(crate) fn midpoint_reference(s: &LayeredScene, px: [u32; 2], m: u32) -> Vec<f64> {
+    midpoint_reference_mapped(s, px, m, |q| q)
 }
 
 /// A closed form under test: probabilities and bound of one static pixel.

@@ -176,7 +176,7 @@ impl FastScene {
         let mut area = 0;
         for light in &self.lights {
             let u = match light {
-                FastLight::Rect { .. } => {
+                FastLight::Rect(_) => {
                     area += 1;
                     let [u, v] = &light_u[area - 1];
                     (L::load(u), L::load(v))
@@ -377,31 +377,24 @@ fn shadow_query_n<L: Lanes>(light: &FastLight, x: &V3<L>, n: &V3<L>, u: (L, L)) 
                 gain: V3::splat(e).scale(cos),
             }
         }
-        FastLight::Rect {
-            c,
-            u: hu,
-            v: hv,
-            n: nl,
-            area,
-            l,
-        } => {
+        FastLight::Rect(r) => {
             let one = L::splat(1.0);
             let (sx, sy) = (u.0 * L::splat(2.0) - one, u.1 * L::splat(2.0) - one);
-            let y = V3::splat(c)
-                .add(V3::splat(hu).scale(sx))
-                .add(V3::splat(hv).scale(sy));
+            let y = V3::splat(r.c)
+                .add(V3::splat(r.u).scale(sx))
+                .add(V3::splat(r.v).scale(sy));
             let to = y.sub(*x);
             let d2 = to.dot(to);
             let dist = d2.sqrt();
             let w = div(to, dist);
             let cos_x = n.dot(w);
             // `-(nl · w)`; where it is ±0 the query is refused either way.
-            let cos_y = zero - V3::splat(nl).dot(w);
+            let cos_y = zero - V3::splat(r.n).dot(w);
             ShadowQueryN {
                 ok: cos_x.gt(zero) & cos_y.gt(zero),
                 w,
                 t_max: dist * L::splat(1.0 - 1e-4),
-                gain: V3::splat(l).scale(cos_x * cos_y * L::splat(area) / d2),
+                gain: V3::splat(r.l).scale(cos_x * cos_y * L::splat(r.area) / d2),
             }
         }
     }

@@ -228,7 +228,7 @@ fn lit_packets<L: Lanes>(
         .fs
         .lights
         .iter()
-        .filter(|l| matches!(l, FastLight::Rect { .. }));
+        .filter(|l| matches!(l, FastLight::Rect(_)));
     let mut light_u = vec![[[0.0f32; 16]; 2]; areas.count()];
     while *s + n <= job.spp {
         let first = *s;

@@ -219,20 +219,24 @@ pub enum FastLight {
         e: Vec3A,
     },
     /// Rectangle light.
-    Rect {
-        /// Centre.
-        c: Vec3A,
-        /// Half-extent.
-        u: Vec3A,
-        /// Half-extent.
-        v: Vec3A,
-        /// Unit normal.
-        n: Vec3A,
-        /// Area `4|u × v|`.
-        area: f32,
-        /// Radiance.
-        l: Vec3A,
-    },
+    Rect(RectLight),
+}
+
+/// A rectangle light: centre `c`, half-extents `u` and `v`.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct RectLight {
+    /// Centre.
+    pub(crate) c: Vec3A,
+    /// Half-extent.
+    pub(crate) u: Vec3A,
+    /// Half-extent.
+    pub(crate) v: Vec3A,
+    /// Unit normal.
+    pub(crate) n: Vec3A,
+    /// Area `4|u × v|`.
+    pub(crate) area: f32,
+    /// Radiance.
+    pub(crate) l: Vec3A,
 }
 
 /// The compiled scene.
@@ -505,14 +509,14 @@ impl FastScene {
                     radiance,
                 } => {
                     let (c, u, v, l) = (v3(center), v3(u), v3(v), v3(radiance));
-                    lights.push(FastLight::Rect {
+                    lights.push(FastLight::Rect(RectLight {
                         c,
                         u,
                         v,
                         n: u.cross(v).normalize(),
                         area: 4.0 * u.cross(v).length(),
                         l,
-                    });
+                    }));
                     // Visible to camera rays as an emitter.
                     prims.push(Prim {
                         geom: rect_geom(c, u, v),
@@ -682,7 +686,7 @@ impl FastScene {
         let mut k = 0;
         for light in &self.lights {
             let u = match light {
-                FastLight::Rect { .. } => {
+                FastLight::Rect(_) => {
                     k += 1;
                     light_u(k - 1)
                 }
@@ -736,27 +740,20 @@ impl FastLight {
                     irradiance: irr * cos,
                 })
             }
-            FastLight::Rect {
-                c,
-                u: hu,
-                v: hv,
-                n: nl,
-                area,
-                l,
-            } => {
+            FastLight::Rect(r) => {
                 let s = u * 2.0 - Vec2::ONE;
-                let y = c + hu * s.x + hv * s.y;
+                let y = r.c + r.u * s.x + r.v * s.y;
                 let to = y - x;
                 let d2 = to.length_squared();
                 let dist = d2.sqrt();
                 let w = to / dist;
                 let cos_x = n.dot(w);
-                let cos_y = -nl.dot(w);
+                let cos_y = -r.n.dot(w);
                 // Shadow test stops just short of the light's own surface.
                 (cos_x > 0.0 && cos_y > 0.0).then(|| ShadowQuery {
                     w,
                     t_max: dist * (1.0 - 1e-4),
-                    irradiance: l * (cos_x * cos_y * area / d2),
+                    irradiance: r.l * (cos_x * cos_y * r.area / d2),
                 })
             }
         }

@@ -4,7 +4,7 @@
 
 use super::*;
 use crate::camera::Camera;
-use crate::oracle::layered::Scratch;
+use crate::oracle::sphere_cells::midpoint_reference_mapped;
 use serde_json::{Value, json};
 
 /// `oracle_wide` (16 × 12 px, 20 mm on 36 mm, f/2, focus 1 m) with the checker at `depth_m`
@@ -28,24 +28,9 @@ fn scene_of(j: &Value) -> Scene {
 
 /// Independent reference: the exact lens-space outcome areas at the renderer's ideal points
 /// (`Camera::ideal_film_px`) of the centres of an `m × m` grid of film points of pixel `(x, y)`.
-fn midpoint_reference(scene: &Scene, s: &LayeredScene, [x, y]: [u32; 2], m: u32) -> Vec<f64> {
+fn midpoint_reference(scene: &Scene, s: &LayeredScene, px: [u32; 2], m: u32) -> Vec<f64> {
     let cam = Camera::new(&scene.camera);
-    let o = s.outcomes();
-    let local: Vec<u32> = (0..o.colours.len() as u32).collect();
-    let mut acc = vec![0.0; o.colours.len()];
-    let mut sc = Scratch::default();
-    let h = 1.0 / f64::from(m);
-    for j in 0..m {
-        for i in 0..m {
-            let film = DVec2::new(
-                f64::from(x) + (f64::from(i) + 0.5) * h,
-                f64::from(y) + (f64::from(j) + 0.5) * h,
-            );
-            let q = cam.ideal_film_px(film).unwrap();
-            s.lens_outcome_areas(q.x, q.y, 0.0, &o, &local, &mut acc, &mut sc);
-        }
-    }
-    acc.iter().map(|a| a * h * h).collect()
+    midpoint_reference_mapped(s, px, m, |film| cam.ideal_film_px(film).unwrap())
 }
 
 /// Midpoint grids of the reference: coarse for every pixel, fine where the coarse one puts an
