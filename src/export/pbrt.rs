@@ -14,6 +14,7 @@
 use super::camera::CameraMapping;
 use super::input::{Emission, ExportScene, Object, TargetCamera};
 use super::{EXPORTER_VERSION, ExportError};
+use crate::camera::CameraDesc;
 use glam::DVec3;
 use std::fmt::Write;
 
@@ -175,15 +176,8 @@ pub fn export(scene: &ExportScene, source: &str) -> Result<String, ExportError> 
             what: "object motion (not written by camsim's pbrt exporter)".into(),
         });
     }
-    let (shutter_open_s, shutter_close_s) = cam_in.shutter_interval_s();
     let cam = CameraMapping::new(cam_in);
     let [w, h] = cam.resolution_px;
-    let aspect = f64::from(w) / f64::from(h);
-    let (fov, window) = if aspect >= 1.0 {
-        (cam.fov_y_deg, [-aspect, aspect, -1.0, 1.0])
-    } else {
-        (cam.fov_x_deg, [-1.0, 1.0, -1.0 / aspect, 1.0 / aspect])
-    };
     let mut out = String::new();
     let _ = writeln!(
         out,
@@ -193,6 +187,43 @@ pub fn export(scene: &ExportScene, source: &str) -> Result<String, ExportError> 
         out,
         "# Mirror: pbrt's camera +x is image right; Scale -1 1 1 puts world +x on the image left as in camsim."
     );
+    let film_extra = camera(&mut out, cam_in, &cam);
+    let _ = writeln!(
+        out,
+        "Film \"rgb\" \"integer xresolution\" [ {w} ] \"integer yresolution\" [ {h} ] \"string filename\" [ \"camsim.exr\" ]{film_extra}"
+    );
+    let _ = writeln!(
+        out,
+        "PixelFilter \"box\" \"float xradius\" [ 0.5 ] \"float yradius\" [ 0.5 ]"
+    );
+    let _ = writeln!(
+        out,
+        "Sampler \"independent\" \"integer pixelsamples\" [ {} ] \"integer seed\" [ {} ]",
+        scene.spp, scene.seed
+    );
+    let _ = writeln!(
+        out,
+        "Integrator \"path\" \"integer maxdepth\" [ 1 ]\nWorldBegin"
+    );
+    if scene.background != [0.0; 3] {
+        let _ = writeln!(out, "LightSource \"infinite\" {}", rgb(&scene.background));
+    }
+    for (i, obj) in scene.objects.iter().enumerate() {
+        object(&mut out, obj, &format!("objects[{i}]"))?;
+    }
+    Ok(out)
+}
+
+/// The camera lines (transform and `Camera`); returns the `Film` line's extra parameters.
+fn camera(out: &mut String, cam_in: &CameraDesc, cam: &CameraMapping) -> String {
+    let (shutter_open_s, shutter_close_s) = cam_in.shutter_interval_s();
+    let [w, h] = cam.resolution_px;
+    let aspect = f64::from(w) / f64::from(h);
+    let (fov, window) = if aspect >= 1.0 {
+        (cam.fov_y_deg, [-aspect, aspect, -1.0, 1.0])
+    } else {
+        (cam.fov_x_deg, [-1.0, 1.0, -1.0 / aspect, 1.0 / aspect])
+    };
     let _ = writeln!(out, "Scale -1 1 1");
     let target = cam.position + cam.forward;
     let _ = writeln!(
@@ -202,7 +233,7 @@ pub fn export(scene: &ExportScene, source: &str) -> Result<String, ExportError> 
         v3(target),
         v3(cam.image_up)
     );
-    let film_extra = if let Some(real) = &cam_in.lens_system {
+    if let Some(real) = &cam_in.lens_system {
         let p = realistic_camera(real, cam_in.lens.focus_distance_m());
         let _ = writeln!(
             out,
@@ -232,72 +263,53 @@ pub fn export(scene: &ExportScene, source: &str) -> Result<String, ExportError> 
             shutter_close_s.max(shutter_open_s)
         );
         String::new()
-    };
-    let _ = writeln!(
-        out,
-        "Film \"rgb\" \"integer xresolution\" [ {w} ] \"integer yresolution\" [ {h} ] \"string filename\" [ \"camsim.exr\" ]{film_extra}"
-    );
-    let _ = writeln!(
-        out,
-        "PixelFilter \"box\" \"float xradius\" [ 0.5 ] \"float yradius\" [ 0.5 ]"
-    );
-    let _ = writeln!(
-        out,
-        "Sampler \"independent\" \"integer pixelsamples\" [ {} ] \"integer seed\" [ {} ]",
-        scene.spp, scene.seed
-    );
-    let _ = writeln!(
-        out,
-        "Integrator \"path\" \"integer maxdepth\" [ 1 ]\nWorldBegin"
-    );
-    if scene.background != [0.0; 3] {
-        let _ = writeln!(out, "LightSource \"infinite\" {}", rgb(&scene.background));
     }
-    for (i, obj) in scene.objects.iter().enumerate() {
-        let path = format!("objects[{i}]");
-        match obj {
-            Object::Rectangle {
-                center,
-                u,
-                v,
-                emission,
-            } => rectangle(&mut out, *center, *u, *v, emission, &path)?,
-            Object::Disk {
-                center,
-                normal,
-                radius_m,
-                emission,
-            } => {
-                let c = constant(emission, &path)?;
-                let (t1, t2) = normal.any_orthonormal_pair();
-                let m = [t1, t2, *normal, *center];
-                // pbrt's ConcatTransform lists the matrix column by column.
-                let cols: Vec<String> = m
-                    .iter()
-                    .zip([0.0, 0.0, 0.0, 1.0])
-                    .map(|(c, w)| format!("{} {w:?}", v3(*c)))
-                    .collect();
-                let _ = writeln!(
-                    out,
-                    "AttributeBegin\n  ConcatTransform [ {} ]\n  AreaLightSource \"diffuse\" {}\n  Material \"diffuse\" \"rgb reflectance\" [ 0 0 0 ]\n  Shape \"disk\" \"float radius\" [ {radius_m:?} ]\nAttributeEnd",
-                    cols.join("  "),
-                    rgb(&c)
-                );
-            }
-            Object::Sphere {
-                center,
-                radius_m,
-                emission,
-            } => {
-                let c = constant(emission, &path)?;
-                let _ = writeln!(
-                    out,
-                    "AttributeBegin\n  Translate {}\n  AreaLightSource \"diffuse\" {}\n  Material \"diffuse\" \"rgb reflectance\" [ 0 0 0 ]\n  Shape \"sphere\" \"float radius\" [ {radius_m:?} ]\nAttributeEnd",
-                    v3(*center),
-                    rgb(&c)
-                );
-            }
+}
+
+/// One object's lines.
+fn object(out: &mut String, obj: &Object, path: &str) -> Result<(), ExportError> {
+    match obj {
+        Object::Rectangle {
+            center,
+            u,
+            v,
+            emission,
+        } => rectangle(out, *center, *u, *v, emission, path)?,
+        Object::Disk {
+            center,
+            normal,
+            radius_m,
+            emission,
+        } => {
+            let c = constant(emission, path)?;
+            let (t1, t2) = normal.any_orthonormal_pair();
+            let m = [t1, t2, *normal, *center];
+            // pbrt's ConcatTransform lists the matrix column by column.
+            let cols: Vec<String> = m
+                .iter()
+                .zip([0.0, 0.0, 0.0, 1.0])
+                .map(|(c, w)| format!("{} {w:?}", v3(*c)))
+                .collect();
+            let _ = writeln!(
+                out,
+                "AttributeBegin\n  ConcatTransform [ {} ]\n  AreaLightSource \"diffuse\" {}\n  Material \"diffuse\" \"rgb reflectance\" [ 0 0 0 ]\n  Shape \"disk\" \"float radius\" [ {radius_m:?} ]\nAttributeEnd",
+                cols.join("  "),
+                rgb(&c)
+            );
+        }
+        Object::Sphere {
+            center,
+            radius_m,
+            emission,
+        } => {
+            let c = constant(emission, path)?;
+            let _ = writeln!(
+                out,
+                "AttributeBegin\n  Translate {}\n  AreaLightSource \"diffuse\" {}\n  Material \"diffuse\" \"rgb reflectance\" [ 0 0 0 ]\n  Shape \"sphere\" \"float radius\" [ {radius_m:?} ]\nAttributeEnd",
+                v3(*center),
+                rgb(&c)
+            );
         }
     }
-    Ok(out)
+    Ok(())
 }

@@ -3,7 +3,6 @@
 use super::IoError;
 use super::atomic::write_bytes_atomic;
 use crate::image::Image;
-use crate::scene::SceneFile;
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 
@@ -32,10 +31,14 @@ pub struct Sidecar {
     pub render_time_s: f64,
 }
 
-/// SHA-256 (hex) of the scene file serialized as compact JSON (field order fixed by the types,
-/// so formatting and key order of the original file do not matter).
+/// SHA-256 (hex) of the scene file (a [`SceneFile`](crate::scene::SceneFile)) serialized as
+/// compact JSON (field order fixed by the types, so formatting and key order of the original file
+/// do not matter). Generic so that `io` needs nothing from the floors above it.
+///
+/// # Panics
+/// If `file` does not serialize to JSON; a `SceneFile` always does.
 #[must_use]
-pub fn scene_sha256(file: &SceneFile) -> String {
+pub fn scene_sha256(file: &impl Serialize) -> String {
     let text = serde_json::to_string(file).expect("scene files always serialize");
     super::sha256_hex(text.as_bytes())
 }
@@ -50,9 +53,10 @@ pub fn git_revision() -> Option<String> {
 }
 
 impl Sidecar {
-    /// The sidecar of `image` rendered from `file`.
+    /// The sidecar of `image` rendered from `file` (a [`SceneFile`](crate::scene::SceneFile);
+    /// [`scene_sha256`]).
     #[must_use]
-    pub fn new(file: &SceneFile, image: &Image) -> Self {
+    pub fn new(file: &impl Serialize, image: &Image) -> Self {
         Self {
             scene_sha256: scene_sha256(file),
             seed: image.meta.seed,

@@ -612,6 +612,16 @@ fn render_in_pool(
         })
         .collect();
     (prof.aux_wall_s, prof.aux_cpu_s) = phase.lap();
+    (assemble(scene, outs, [w, h], (spp, seed, kind)), prof)
+}
+
+/// The image from the tiles' pixel and auxiliary outputs.
+fn assemble(
+    scene: &Scene,
+    outs: Vec<TileOut>,
+    [w, h]: [u32; 2],
+    (spp, seed, kind): (u32, u64, SamplerKind),
+) -> Image {
     let n = (w * h) as usize;
     let mut img = Image {
         width: w,
@@ -654,7 +664,7 @@ fn render_in_pool(
             }
         }
     }
-    (img, prof)
+    img
 }
 
 #[cfg(test)]

@@ -85,32 +85,7 @@ fn camera(c: &CameraSpec, dir: Option<&std::path::Path>) -> R<CameraDesc> {
             );
         }
     }
-    let sensor_width_m = positive("camera.sensor_width_mm", c.sensor_width_mm)? * 1e-3;
-    let f_m = positive("camera.focal_length_mm", c.focal_length_mm)? * 1e-3;
-    let diameter_m = match (c.f_number, c.aperture_diameter_mm) {
-        (Some(n), None) => f_m / positive("camera.f_number", n)?,
-        (None, Some(a)) => positive("camera.aperture_diameter_mm", a)? * 1e-3,
-        (None, None) => {
-            return err(
-                "camera.f_number",
-                "missing: give `f_number` or `aperture_diameter_mm`",
-            );
-        }
-        (Some(_), Some(_)) => {
-            return err(
-                "camera.aperture_diameter_mm",
-                "give only one of `f_number` and `aperture_diameter_mm`",
-            );
-        }
-    };
-    let focus_m = finite("camera.focus_distance_m", c.focus_distance_m)?;
-    if focus_m <= f_m {
-        return err(
-            "camera.focus_distance_m",
-            format!("must exceed focal length {f_m} m, got {focus_m}"),
-        );
-    }
-    let lens = ThinLens::new(f_m, diameter_m, focus_m).or_else(|e| err("camera", e.to_string()))?;
+    let (sensor_width_m, lens) = thin_lens(c)?;
     let aperture = Aperture::new(&c.aperture)
         .or_else(|e| err(format!("camera.aperture.{}", e.field()), e.to_string()))?;
     let shutter = match &c.shutter {
@@ -126,33 +101,8 @@ fn camera(c: &CameraSpec, dir: Option<&std::path::Path>) -> R<CameraDesc> {
         ) => Some(rolling(r, base, c.resolution_px[1])?),
         _ => None,
     };
-    let frame = CameraFrame::new(
-        vec3("camera.position_m", c.position_m)?,
-        vec3("camera.look_at_m", c.look_at_m)?,
-        vec3("camera.up", c.up)?,
-    )
-    .or_else(|e| {
-        let field = match e {
-            CameraFrameError::LookAtIsPosition => "camera.look_at_m",
-            _ => "camera.up",
-        };
-        err(field, e.to_string())
-    })?;
-    if c.lens_system.is_some() && (c.distortion.is_some() || c.chromatic.is_some()) {
-        // The real trace has its own distortion and (with per-wavelength glass data) colour;
-        // adding the thin-lens models on top would count them twice.
-        return err(
-            "camera.lens_system",
-            "cannot be combined with camera.distortion or camera.chromatic (a real lens system \
-             has its own distortion; remove one of them)",
-        );
-    }
-    if c.lens_system.is_none() && c.lens_dispersion.is_some() {
-        return err(
-            "camera.lens_dispersion",
-            "needs camera.lens_system (a thin lens's colour is camera.chromatic)",
-        );
-    }
+    let frame = frame(c)?;
+    lens_system_alone(c)?;
     let lens_system = match &c.lens_system {
         None => None,
         Some(spec) => Some(std::sync::Arc::new(super::real_lens::real_lens(
@@ -193,6 +143,73 @@ fn camera(c: &CameraSpec, dir: Option<&std::path::Path>) -> R<CameraDesc> {
             })
             .transpose()?,
     })
+}
+
+/// The sensor width, m, and the thin lens.
+fn thin_lens(c: &CameraSpec) -> R<(f64, ThinLens)> {
+    let sensor_width_m = positive("camera.sensor_width_mm", c.sensor_width_mm)? * 1e-3;
+    let f_m = positive("camera.focal_length_mm", c.focal_length_mm)? * 1e-3;
+    let diameter_m = match (c.f_number, c.aperture_diameter_mm) {
+        (Some(n), None) => f_m / positive("camera.f_number", n)?,
+        (None, Some(a)) => positive("camera.aperture_diameter_mm", a)? * 1e-3,
+        (None, None) => {
+            return err(
+                "camera.f_number",
+                "missing: give `f_number` or `aperture_diameter_mm`",
+            );
+        }
+        (Some(_), Some(_)) => {
+            return err(
+                "camera.aperture_diameter_mm",
+                "give only one of `f_number` and `aperture_diameter_mm`",
+            );
+        }
+    };
+    let focus_m = finite("camera.focus_distance_m", c.focus_distance_m)?;
+    if focus_m <= f_m {
+        return err(
+            "camera.focus_distance_m",
+            format!("must exceed focal length {f_m} m, got {focus_m}"),
+        );
+    }
+    let lens = ThinLens::new(f_m, diameter_m, focus_m).or_else(|e| err("camera", e.to_string()))?;
+    Ok((sensor_width_m, lens))
+}
+
+fn frame(c: &CameraSpec) -> R<CameraFrame> {
+    CameraFrame::new(
+        vec3("camera.position_m", c.position_m)?,
+        vec3("camera.look_at_m", c.look_at_m)?,
+        vec3("camera.up", c.up)?,
+    )
+    .or_else(|e| {
+        let field = match e {
+            CameraFrameError::LookAtIsPosition => "camera.look_at_m",
+            _ => "camera.up",
+        };
+        err(field, e.to_string())
+    })
+}
+
+/// A real lens system excludes the thin-lens distortion and colour models, and a lens
+/// dispersion needs one.
+fn lens_system_alone(c: &CameraSpec) -> R<()> {
+    if c.lens_system.is_some() && (c.distortion.is_some() || c.chromatic.is_some()) {
+        // The real trace has its own distortion and (with per-wavelength glass data) colour;
+        // adding the thin-lens models on top would count them twice.
+        return err(
+            "camera.lens_system",
+            "cannot be combined with camera.distortion or camera.chromatic (a real lens system \
+             has its own distortion; remove one of them)",
+        );
+    }
+    if c.lens_system.is_none() && c.lens_dispersion.is_some() {
+        return err(
+            "camera.lens_dispersion",
+            "needs camera.lens_system (a thin lens's colour is camera.chromatic)",
+        );
+    }
+    Ok(())
 }
 
 fn distortion(spec: Option<DistortionSpec>) -> R<Option<Distortion>> {

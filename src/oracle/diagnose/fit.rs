@@ -349,28 +349,13 @@ pub fn profile(deviance: &(dyn Fn(f64) -> f64 + Sync), axis: &Axis, crit: f64) -
         .min_by(|&a, &b| grid[a].total_cmp(&grid[b]))
         .unwrap_or(0);
     // The bracket around the best grid point; for a periodic axis it may cross the wrap.
-    let (mut a, mut b) = if axis.periodic {
+    let (a, b) = if axis.periodic {
         (us[best] - step, us[best] + step)
     } else {
         (us[best.saturating_sub(1)], us[(best + 1).min(g - 1)])
     };
-    let ratio = 0.5 * (5f64.sqrt() - 1.0);
-    let (mut c, mut d) = (b - ratio * (b - a), a + ratio * (b - a));
-    let (mut fc, mut fd) = (f(c), f(d));
-    evaluations += 2;
-    for _ in 0..GOLDEN_STEPS {
-        if fc < fd {
-            (b, d, fd) = (d, c, fc);
-            c = b - ratio * (b - a);
-            fc = f(c);
-        } else {
-            (a, c, fc) = (c, d, fd);
-            d = a + ratio * (b - a);
-            fd = f(d);
-        }
-        evaluations += 1;
-    }
-    let (mut u_hat, mut d_hat) = if fc < fd { (c, fc) } else { (d, fd) };
+    let (mut u_hat, mut d_hat) = golden_section(&f, [a, b]);
+    evaluations += 2 + GOLDEN_STEPS;
     if grid[best] < d_hat {
         (u_hat, d_hat) = (us[best], grid[best]);
     }
@@ -387,15 +372,8 @@ pub fn profile(deviance: &(dyn Fn(f64) -> f64 + Sync), axis: &Axis, crit: f64) -
     let mut ends = [0.0; 2];
     let mut open = [false; 2];
     for (side, sign) in [(0usize, -1.0f64), (1, 1.0)] {
-        let mut outward: Vec<(f64, f64)> = us
-            .iter()
-            .zip(&grid)
-            .filter(|(u, _)| sign * (**u - u_hat) > 0.0)
-            .map(|(u, v)| (*u, *v))
-            .collect();
-        outward.sort_by(|p, q| (sign * p.0).total_cmp(&(sign * q.0)));
-        let outside = outward.iter().find(|(_, v)| *v - d_hat > crit).copied();
-        let Some((u_out, _)) = outside else {
+        let end = interval_end(&f, (&us, &grid), (u_hat, d_hat), sign, crit);
+        let Some((u, spent)) = end else {
             open[side] = true;
             ends[side] = if axis.periodic {
                 u_hat + sign * 0.5 * (uhi - ulo)
@@ -406,24 +384,8 @@ pub fn profile(deviance: &(dyn Fn(f64) -> f64 + Sync), axis: &Axis, crit: f64) -
             };
             continue;
         };
-        let mut inside = outward
-            .iter()
-            .take_while(|(u, _)| sign * (*u - u_out) < 0.0)
-            .filter(|(_, v)| *v - d_hat <= crit)
-            .map(|(u, _)| *u)
-            .last()
-            .unwrap_or(u_hat);
-        let mut out = u_out;
-        for _ in 0..BISECT_STEPS {
-            let mid = 0.5 * (inside + out);
-            if f(mid) - d_hat > crit {
-                out = mid;
-            } else {
-                inside = mid;
-            }
-            evaluations += 1;
-        }
-        ends[side] = out;
+        ends[side] = u;
+        evaluations += spent;
     }
     Profile {
         estimate: axis.value_at(u_hat),
@@ -433,6 +395,65 @@ pub fn profile(deviance: &(dyn Fn(f64) -> f64 + Sync), axis: &Axis, crit: f64) -
         open,
         evaluations,
     }
+}
+
+/// Golden-section minimisation of `f` on `[a, b]` ([`GOLDEN_STEPS`] steps after the first two
+/// evaluations): the best point and its value.
+fn golden_section(f: &impl Fn(f64) -> f64, [mut a, mut b]: [f64; 2]) -> (f64, f64) {
+    let ratio = 0.5 * (5f64.sqrt() - 1.0);
+    let (mut c, mut d) = (b - ratio * (b - a), a + ratio * (b - a));
+    let (mut fc, mut fd) = (f(c), f(d));
+    for _ in 0..GOLDEN_STEPS {
+        if fc < fd {
+            (b, d, fd) = (d, c, fc);
+            c = b - ratio * (b - a);
+            fc = f(c);
+        } else {
+            (a, c, fc) = (c, d, fd);
+            d = a + ratio * (b - a);
+            fd = f(d);
+        }
+    }
+    if fc < fd { (c, fc) } else { (d, fd) }
+}
+
+/// The end of the interval on the side `sign` of the estimate `u_hat` (deviance `d_hat`) where
+/// the deviance is within `crit` of it: bisection between the last grid point `(us, grid)` inside
+/// and the first outside. `None` where no grid point on that side is outside; else the end and
+/// the evaluations spent.
+fn interval_end(
+    f: &impl Fn(f64) -> f64,
+    (us, grid): (&[f64], &[f64]),
+    (u_hat, d_hat): (f64, f64),
+    sign: f64,
+    crit: f64,
+) -> Option<(f64, usize)> {
+    let mut outward: Vec<(f64, f64)> = us
+        .iter()
+        .zip(grid)
+        .filter(|(u, _)| sign * (**u - u_hat) > 0.0)
+        .map(|(u, v)| (*u, *v))
+        .collect();
+    outward.sort_by(|p, q| (sign * p.0).total_cmp(&(sign * q.0)));
+    let outside = outward.iter().find(|(_, v)| *v - d_hat > crit).copied();
+    let (u_out, _) = outside?;
+    let mut inside = outward
+        .iter()
+        .take_while(|(u, _)| sign * (*u - u_out) < 0.0)
+        .filter(|(_, v)| *v - d_hat <= crit)
+        .map(|(u, _)| *u)
+        .last()
+        .unwrap_or(u_hat);
+    let mut out = u_out;
+    for _ in 0..BISECT_STEPS {
+        let mid = 0.5 * (inside + out);
+        if f(mid) - d_hat > crit {
+            out = mid;
+        } else {
+            inside = mid;
+        }
+    }
+    Some((out, BISECT_STEPS))
 }
 
 #[cfg(test)]

@@ -20,6 +20,8 @@ pub use fit::{Axis, Profile, profile};
 
 use super::convert::{NotLayered, layered_from_scene};
 use super::image::{ExpectedImage, Shortcuts, integrate_image_with};
+use crate::camera::CameraDesc;
+use crate::sampling::shutter::Shutter;
 use crate::scene::Scene;
 use crate::stats::sidak::sidak;
 use statrs::distribution::{ChiSquared, ContinuousCDF, Normal};
@@ -323,6 +325,19 @@ pub fn diagnose(
 /// The parameters and alternatives that apply to `scene`, and the ones that do not (with why).
 fn trials(scene: &Scene, moving: bool) -> (Vec<Continuous>, Vec<Discrete>, Vec<String>) {
     let c = &scene.camera;
+    let shutter = c.shutter.as_ref().filter(|_| moving);
+    let mut skipped = Vec::new();
+    let cont = continuous_trials(c, shutter, &mut skipped);
+    let disc = discrete_trials(c, shutter, &mut skipped);
+    (cont, disc, skipped)
+}
+
+/// The continuous parameters that apply (their search axes); the skipped ones go to `skipped`.
+fn continuous_trials(
+    c: &CameraDesc,
+    shutter: Option<&Shutter>,
+    skipped: &mut Vec<String>,
+) -> Vec<Continuous> {
     let mut cont = vec![Continuous {
         parameter: "aperture_scale",
         axis: Axis {
@@ -348,7 +363,6 @@ fn trials(scene: &Scene, moving: bool) -> (Vec<Continuous>, Vec<Discrete>, Vec<S
         },
         change: Change::FocusDistanceM,
     });
-    let mut skipped = Vec::new();
     match blades(&c.aperture) {
         Some((n, r)) => {
             let half = 180.0 / f64::from(n);
@@ -380,7 +394,6 @@ fn trials(scene: &Scene, moving: bool) -> (Vec<Continuous>, Vec<Discrete>, Vec<S
         },
         change: Change::Squeeze,
     });
-    let shutter = c.shutter.as_ref().filter(|_| moving);
     if let Some(s) = shutter {
         let d = s.duration_s();
         cont.push(Continuous {
@@ -398,6 +411,16 @@ fn trials(scene: &Scene, moving: bool) -> (Vec<Continuous>, Vec<Discrete>, Vec<S
     } else {
         skipped.push("shutter_offset_s, shutter_curve: nothing moves during the exposure".into());
     }
+    cont
+}
+
+/// The discrete alternatives that apply; the skipped ones go to `skipped`.
+fn discrete_trials(
+    c: &CameraDesc,
+    shutter: Option<&Shutter>,
+    skipped: &mut Vec<String>,
+) -> Vec<Discrete> {
+    let sq = c.aperture.squeeze();
     let mut disc = vec![Discrete {
         parameter: "focus_surface",
         scene_choice: c.focus_surface.name().into(),
@@ -432,7 +455,7 @@ fn trials(scene: &Scene, moving: bool) -> (Vec<Continuous>, Vec<Discrete>, Vec<S
         alternative: framing_name(other_framing(c.framing)).into(),
         change: Change::OtherFraming,
     });
-    (cont, disc, skipped)
+    disc
 }
 
 fn other_surface_name(s: crate::optics::FocusSurface) -> &'static str {
