@@ -237,15 +237,13 @@ impl Camera {
     /// A packet of thin-lens rays whose lane `k` is **bitwise** [`Camera::generate_ray`] of that
     /// lane's sample: its operations in its order (directions divided by their length, not
     /// multiplied by its reciprocal; the sphere's focus point likewise; vignetting from the
-    /// scaled film offsets). Only where [`Camera::has_scalar_rays`].
+    /// scaled film offsets). Only where [`Camera::has_scalar_rays`]. The sample comes as
+    /// `[film_x, film_y, lens_u, lens_v, time_u]`, as for `render::scalar_ray_lanes`, the
+    /// per-lane fallback where this does not apply.
     #[inline(always)]
     pub(crate) fn scalar_rays<L: Lanes>(
         &self,
-        film_x: L,
-        film_y: L,
-        lens_u: L,
-        lens_v: L,
-        time_u: L,
+        [film_x, film_y, lens_u, lens_v, time_u]: [L; 5],
     ) -> Rays<L> {
         let c = self.fast_constants();
         let s = L::splat;

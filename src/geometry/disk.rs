@@ -18,6 +18,21 @@ pub(crate) fn circle_chord_antiderivative(x: f64, r: f64) -> f64 {
     0.5 * (x * h + r * r * (x / r).clamp(-1.0, 1.0).asin())
 }
 
+/// `rect` relative to `center`, its `x` range clipped to the disk's `[−r, r]`: `[x0, x1, y0,
+/// y1]`, or `None` where the two cannot overlap.
+#[inline]
+fn clip(center: DVec2, r: f64, rect: &Rect) -> Option<[f64; 4]> {
+    let (x0, x1) = (
+        (rect.min.x - center.x).max(-r),
+        (rect.max.x - center.x).min(r),
+    );
+    let (y0, y1) = (rect.min.y - center.y, rect.max.y - center.y);
+    if x0 >= x1 || y0 >= r || y1 <= -r {
+        return None;
+    }
+    Some([x0, x1, y0, y1])
+}
+
 /// Exact area of the disk of `radius` about `center` intersected with `rect`.
 ///
 /// Returns 0 for a non-positive or non-finite radius or an empty rectangle.
@@ -27,14 +42,9 @@ pub(crate) fn disk_rect_area(center: DVec2, radius: f64, rect: &Rect) -> f64 {
         return 0.0;
     }
     let r = radius;
-    let (x0, x1) = (
-        (rect.min.x - center.x).max(-r),
-        (rect.max.x - center.x).min(r),
-    );
-    let (y0, y1) = (rect.min.y - center.y, rect.max.y - center.y);
-    if x0 >= x1 || y0 >= r || y1 <= -r {
+    let Some([x0, x1, y0, y1]) = clip(center, r, rect) else {
         return 0.0;
-    }
+    };
     // At most six breakpoints: the two ends and ±w for each of y0, y1 (on the stack: the oracle
     // calls this millions of times).
     let mut breaks = [0.0; 6];
@@ -179,14 +189,9 @@ mod tests {
     /// The allocating form this module had before the stack breakpoints and the shared `H`
     /// values: the fast path must equal it bitwise (dataset items are bitwise reproducible).
     fn reference_area(center: DVec2, r: f64, rect: &Rect) -> f64 {
-        let (x0, x1) = (
-            (rect.min.x - center.x).max(-r),
-            (rect.max.x - center.x).min(r),
-        );
-        let (y0, y1) = (rect.min.y - center.y, rect.max.y - center.y);
-        if x0 >= x1 || y0 >= r || y1 <= -r {
+        let Some([x0, x1, y0, y1]) = clip(center, r, rect) else {
             return 0.0;
-        }
+        };
         let mut breaks = vec![x0, x1];
         for y in [y0, y1] {
             if y.abs() < r {

@@ -693,7 +693,6 @@ fn pixel_probabilities(
                                 let w = time.pdf(t);
                                 out_t.iter_mut().for_each(|v| *v *= w);
                             },
-                            dim,
                             [t0, t1],
                             &time_breaks(px, py),
                             level,
@@ -705,7 +704,6 @@ fn pixel_probabilities(
                         all_ok &= e.converged;
                         out_x.copy_from_slice(&e.value);
                     },
-                    dim,
                     xr,
                     &x_breaks,
                     level,
@@ -715,7 +713,6 @@ fn pixel_probabilities(
             all_ok &= row.converged;
             out_y.copy_from_slice(&row.value);
         },
-        dim,
         yr,
         &y_breaks,
         level,
@@ -838,7 +835,6 @@ impl Folded {
                 let w = self.weight.density(u);
                 out.iter_mut().for_each(|v| *v *= w);
             },
-            level.abs.len(),
             self.span,
             &breaks,
             level,
@@ -900,12 +896,12 @@ fn piece_edges(a: f64, b: f64, breaks: &[f64]) -> Vec<f64> {
     edges
 }
 
-/// `∫_a^b f` for a vector integrand of length `dim`, split first at `breaks`; a piece `[lo, hi]` for
-/// which `constant(lo, hi)` returns `(j, w)` integrates to `w` in component `j` and 0 elsewhere,
-/// exactly, and is not evaluated (`w` is the piece's length, or its shutter mass in time).
+/// `∫_a^b f` for a vector integrand (one component per entry of `tol.abs`), split first at
+/// `breaks`; a piece `[lo, hi]` for which `constant(lo, hi)` returns `(j, w)` integrates to `w` in
+/// component `j` and 0 elsewhere, exactly, and is not evaluated (`w` is the piece's length, or its
+/// shutter mass in time).
 fn integrate_with_constant_pieces<F, C>(
     mut f: F,
-    dim: usize,
     [a, b]: [f64; 2],
     breaks: &[f64],
     tol: ComponentTolerance<'_>,
@@ -915,6 +911,7 @@ where
     F: FnMut(f64, &mut [f64]),
     C: FnMut(f64, f64) -> Option<(u32, f64)>,
 {
+    let dim = tol.abs.len();
     let edges = piece_edges(a, b, breaks);
     let pieces: Vec<Option<(u32, f64)>> = edges
         .windows(2)

@@ -240,7 +240,7 @@ fn lit_packets<L: Lanes>(
             L::splat(0.0)
         };
         let rays = if exact_lanes {
-            job.cam.scalar_rays(fx, fy, lu, lv, time)
+            job.cam.scalar_rays([fx, fy, lu, lv, time])
         } else {
             scalar_ray_lanes(job.cam, [fx, fy, lu, lv, time])
         };
