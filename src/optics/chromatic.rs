@@ -21,7 +21,8 @@ pub(crate) const DEFAULT_WAVELENGTHS_NM: [f64; 3] = [LAMBDA_C_NM, LAMBDA_D_NM, L
 /// Accepted wavelength range, nm (Cauchy's two-term law is a visible-band fit).
 pub(crate) const WAVELENGTH_RANGE_NM: (f64, f64) = (350.0, 900.0);
 
-fn default_wavelengths() -> [f64; 3] {
+/// Serde default of the channel wavelengths (`camera.chromatic` and `camera.lens_dispersion`).
+pub(crate) fn default_wavelengths() -> [f64; 3] {
     DEFAULT_WAVELENGTHS_NM
 }
 

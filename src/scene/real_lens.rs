@@ -29,13 +29,7 @@ fn load(spec: &LensSystemSpec, dir: Option<&Path>) -> Result<Loaded, SceneError>
     match spec {
         LensSystemSpec::File(name) => {
             let path = dir.map_or_else(|| PathBuf::from(name), |d| d.join(name));
-            let text = std::fs::read_to_string(&path).or_else(|e| {
-                err(
-                    FIELD,
-                    format!("cannot read lens file {}: {e}", path.display()),
-                )
-            })?;
-            LensSystem::parse_with_abbe(&text)
+            LensSystem::from_file_with_abbe(&path)
                 .map(|(s, abbe)| (s, Some(path), Some(abbe)))
                 .or_else(|e| err(FIELD, e.to_string()))
         }

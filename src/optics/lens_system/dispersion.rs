@@ -5,13 +5,9 @@
 //! given beside the rows, one per row.
 
 use super::{LensSystem, LensSystemError};
-use crate::optics::chromatic::{DEFAULT_WAVELENGTHS_NM, WAVELENGTH_RANGE_NM, cauchy_from_abbe};
+use crate::optics::chromatic::{WAVELENGTH_RANGE_NM, cauchy_from_abbe};
 use serde::{Deserialize, Serialize};
 use thiserror::Error;
-
-fn default_wavelengths() -> [f64; 3] {
-    DEFAULT_WAVELENGTHS_NM
-}
 
 /// `camera.lens_dispersion`: trace each channel (R, G, B) through the lens system at its own
 /// wavelength, every glass at its Cauchy index there (`papers/real-lens-systems.md` §10–11).
@@ -21,7 +17,7 @@ fn default_wavelengths() -> [f64; 3] {
 pub struct LensDispersionSpec {
     /// Channel wavelengths `[R, G, B]`, nm, each in `[350, 900]`; default the Fraunhofer C, d
     /// and F lines `[656.27, 587.56, 486.13]`.
-    #[serde(default = "default_wavelengths")]
+    #[serde(default = "crate::optics::chromatic::default_wavelengths")]
     pub wavelengths_nm: [f64; 3],
     /// Abbe number `V_d` of the medium after each row, one per row, each ≥ 0 (0 = undispersed);
     /// absent = the lens file's fifth column (required with inline rows).

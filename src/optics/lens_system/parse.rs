@@ -127,11 +127,18 @@ impl LensSystem {
 
     /// A lens system read from a pbrt-v4 lens file.
     pub fn from_file(path: &std::path::Path) -> Result<Self, LensFileError> {
+        Self::from_file_with_abbe(path).map(|(lens, _)| lens)
+    }
+
+    /// [`LensSystem::from_file`] with each row's Abbe number ([`LensSystem::parse_with_abbe`]).
+    pub(crate) fn from_file_with_abbe(
+        path: &std::path::Path,
+    ) -> Result<(Self, Vec<f64>), LensFileError> {
         let text = std::fs::read_to_string(path).map_err(|e| LensFileError::Io {
             path: path.display().to_string(),
             message: e.to_string(),
         })?;
-        Self::parse(&text)
+        Self::parse_with_abbe(&text)
     }
 }
 

@@ -60,19 +60,19 @@ impl ShutterTarget {
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct RollingRowTrapezoid {
     /// Top row's opening time, seconds.
-    pub open_s: f64,
+    pub(crate) open_s: f64,
     /// Exposure of one row, seconds (> 0).
-    pub duration_s: f64,
+    pub(crate) duration_s: f64,
     /// Opening ramp, fraction of the exposure.
-    pub rise: f64,
+    pub(crate) rise: f64,
     /// Closing ramp, fraction of the exposure.
-    pub fall: f64,
+    pub(crate) fall: f64,
     /// Readout time, seconds: first row's start to last row's start.
-    pub readout_s: f64,
+    pub(crate) readout_s: f64,
     /// Number of rows (≥ 2).
-    pub rows: u32,
+    pub(crate) rows: u32,
     /// The row.
-    pub row: u32,
+    pub(crate) row: u32,
 }
 
 impl RollingRowTrapezoid {
