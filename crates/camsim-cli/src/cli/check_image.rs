@@ -248,11 +248,8 @@ pub(crate) fn write_diagnostics(
     camsim_lab::figure::write_verdict_figures(dir, v, images, names).map_err(rt)
 }
 
-/// Run `camsim check-image`.
-pub fn run(args: &CheckImageArgs) -> Result<i32, CliError> {
-    let Some(spp) = args.spp else {
-        return super::check_image_sequential::run(args);
-    };
+/// The request of the flags, after the checks that only the command line needs.
+fn request(args: &CheckImageArgs, spp: u32) -> Result<CheckImage, CliError> {
     if args.replicates != (args.image.len() > 1) {
         return Err(bad(format!(
             "{} image(s) given: one image without --replicates, 2 or more with it",
@@ -294,6 +291,15 @@ pub fn run(args: &CheckImageArgs) -> Result<i32, CliError> {
         ..defaults
     };
     request.validate(args.expected.is_some())?;
+    Ok(request)
+}
+
+/// Run `camsim check-image`.
+pub fn run(args: &CheckImageArgs) -> Result<i32, CliError> {
+    let Some(spp) = args.spp else {
+        return super::check_image_sequential::run(args);
+    };
+    let request = request(args, spp)?;
     let diagnosis_request = Diagnose {
         alpha: request.alpha,
         only: args.diagnose_only.clone(),
