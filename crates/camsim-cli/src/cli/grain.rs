@@ -180,28 +180,14 @@ fn boolean_model(
     w: u32,
     h: u32,
 ) -> Result<Grained, CliError> {
-    if args.radius_std_px.is_nan() || args.radius_std_px < 0.0 || args.radius_std_px.is_infinite() {
-        return Err(CliError::BadInput(format!(
-            "--radius-std-px must be a finite number ≥ 0, got {}",
-            args.radius_std_px
-        )));
-    }
-    let law = if args.radius_std_px > 0.0 {
-        RadiusLaw::LogNormal {
-            mean_px: args.radius_px,
-            std_px: args.radius_std_px,
-        }
-    } else {
-        RadiusLaw::Constant {
-            radius_px: args.radius_px,
-        }
+    let bad = |e| {
+        CliError::BadInput(format!(
+            "--radius-px/--radius-std-px/--sigma-px/--samples/--zoom: {e}"
+        ))
     };
+    let law = RadiusLaw::from_mean_std(args.radius_px, args.radius_std_px).map_err(bad)?;
     let g =
-        BooleanGrain::new(law, args.sigma_px, args.samples, args.zoom, args.seed).map_err(|e| {
-            CliError::BadInput(format!(
-                "--radius-px/--radius-std-px/--sigma-px/--samples/--zoom: {e}"
-            ))
-        })?;
+        BooleanGrain::new(law, args.sigma_px, args.samples, args.zoom, args.seed).map_err(bad)?;
     warn_clamped(planes, w, h);
     let (ow, oh) = g.output_size(w, h);
     eprintln!(

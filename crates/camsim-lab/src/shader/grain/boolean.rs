@@ -49,6 +49,22 @@ pub enum RadiusLaw {
     },
 }
 
+impl RadiusLaw {
+    /// The law with mean `mean_px` and standard deviation `std_px` (input pixels): constant when
+    /// `std_px` is 0, log-normal when it is positive; a negative or non-finite `std_px` is an
+    /// error (the mean is checked by [`BooleanGrain::new`]).
+    pub fn from_mean_std(mean_px: f64, std_px: f64) -> Result<Self, BooleanGrainError> {
+        match std_px {
+            0.0 => Ok(Self::Constant { radius_px: mean_px }),
+            s if s.is_finite() && s > 0.0 => Ok(Self::LogNormal { mean_px, std_px }),
+            _ => Err(BooleanGrainError::Radius {
+                mean: mean_px,
+                std: std_px,
+            }),
+        }
+    }
+}
+
 /// Why a Boolean-model setting is invalid.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum BooleanGrainError {
@@ -554,6 +570,18 @@ mod tests {
             std_px: 0.0,
         };
         assert!(BooleanGrain::new(ln, 0.8, 16, 1.0, 0).is_err());
+        // The CLI's pair of flags: std 0 is the constant law, a positive std the log-normal one.
+        assert_eq!(
+            RadiusLaw::from_mean_std(0.1, 0.0),
+            Ok(RadiusLaw::Constant { radius_px: 0.1 })
+        );
+        assert!(matches!(
+            RadiusLaw::from_mean_std(0.1, 0.02),
+            Ok(RadiusLaw::LogNormal { .. })
+        ));
+        for std in [-1.0, f64::NAN, f64::INFINITY] {
+            assert!(RadiusLaw::from_mean_std(0.1, std).is_err(), "{std}");
+        }
     }
 
     #[test]
