@@ -69,8 +69,6 @@ pub struct CellFlux {
     pub flux_mm2: f64,
     /// `|fine − coarse|` plus the fine rule's grid-miss terms, mm².
     pub bound_mm2: f64,
-    /// The grid-miss part of the bound, mm².
-    pub miss_mm2: f64,
 }
 
 /// The system with every clear aperture opened to its sphere (the stop to 1 m): a tracer for
@@ -297,14 +295,6 @@ impl<'a> Footprint<'a> {
         (flux, miss)
     }
 
-    /// `(g, miss bound, Newton converged, box half-widths)` of film point `p` (diagnostics).
-    #[must_use]
-    pub fn diagnose(&self, p: DVec2) -> (f64, f64, bool, DVec2) {
-        let v = self.point_value(p, 4);
-        let (_, half) = self.search_box(p);
-        (v.g, v.miss_bound, self.chief_point(p).is_some(), half)
-    }
-
     /// `Φ` of the film cell `[min, min + side]²` (film-plane mm) with its stated bound.
     #[must_use]
     pub fn cell_flux(&self, min: DVec2, side: f64) -> CellFlux {
@@ -313,7 +303,6 @@ impl<'a> Footprint<'a> {
         CellFlux {
             flux_mm2: fine,
             bound_mm2: (fine - coarse).abs() + miss,
-            miss_mm2: miss,
         }
     }
 }
