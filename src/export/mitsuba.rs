@@ -205,15 +205,18 @@ fn shape(obj: &Object, albedo: Option<&Emission>, path: &str) -> Result<Plugin, 
             Plugin::new("bsdf", "diffuse").with("reflectance", texture(a, rect, path, "albedo")?);
         return Ok(shape.with("bsdf", Value::Plugin(bsdf)));
     }
-    let black = Plugin::new("bsdf", "diffuse").with("reflectance", Value::Rgb([0.0; 3]));
-    let emitter =
-        Plugin::new("emitter", "area").with("radiance", texture(e, rect, path, "emission")?);
-    Ok(shape
-        .with("bsdf", Value::Plugin(black))
-        .with("emitter", Value::Plugin(emitter)))
+    Ok(emitting(shape, texture(e, rect, path, "emission")?))
 }
 
-/// Whether the scene is lit: lights, or surfaces that reflect them.
+/// `shape` as a pure emitter: a black `diffuse` BSDF and an `area` emitter of `radiance`.
+fn emitting(shape: Plugin, radiance: Value) -> Plugin {
+    let black = Plugin::new("bsdf", "diffuse").with("reflectance", Value::Rgb([0.0; 3]));
+    let emitter = Plugin::new("emitter", "area").with("radiance", radiance);
+    shape
+        .with("bsdf", Value::Plugin(black))
+        .with("emitter", Value::Plugin(emitter))
+}
+
 /// Refuse what a lit scene would mean differently in Mitsuba: there every emitter lights the
 /// diffuse surfaces (camsim's `lights` alone do), so emitting objects and a background are
 /// refused, and directional lights are not written.
@@ -270,18 +273,13 @@ fn light(l: &crate::scene::Light) -> Plugin {
             u,
             v,
             radiance,
-        } => {
-            let black = Plugin::new("bsdf", "diffuse").with("reflectance", Value::Rgb([0.0; 3]));
-            let emitter =
-                Plugin::new("emitter", "area").with("radiance", Value::Rgb(radiance.to_array()));
-            Plugin::new("shape", "rectangle")
-                .with(
-                    "to_world",
-                    Value::Transform(rectangle_to_world(center, u, v)),
-                )
-                .with("bsdf", Value::Plugin(black))
-                .with("emitter", Value::Plugin(emitter))
-        }
+        } => emitting(
+            Plugin::new("shape", "rectangle").with(
+                "to_world",
+                Value::Transform(rectangle_to_world(center, u, v)),
+            ),
+            Value::Rgb(radiance.to_array()),
+        ),
         crate::scene::Light::Directional { .. } => unreachable!("refused by check_lit"),
     }
 }
