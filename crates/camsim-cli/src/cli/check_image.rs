@@ -97,6 +97,9 @@ pub struct CheckImageArgs {
     /// CoC fit, and `diagnosis` with --diagnose) instead of text; the exit code is the same.
     #[arg(long)]
     pub json: bool,
+    /// No spinner on stderr (it is drawn only on a terminal anyway).
+    #[arg(long)]
+    pub quiet: bool,
     /// Judge the images as the passes of one progressive render, in order, by the anytime-valid
     /// sequential judge (papers/sequential-judge.md): the verdict after each pass may fail with
     /// the false-alarm rate at most --alpha whenever you stop, or pass once every camera
@@ -328,6 +331,13 @@ pub fn run(args: &CheckImageArgs) -> Result<i32, CliError> {
         scene_sha256: &sha,
     });
     let judge_error = |e: ParamError| judge_error(e, args);
+    let what = match (precomputed.is_some(), args.replicates || args.no_fit) {
+        (true, true) => "judging against the stored expected image",
+        (true, false) => "judging against the stored expected image, then the CoC fit",
+        (false, true) => "integrating the oracle and judging",
+        (false, false) => "integrating the oracle, judging, then the CoC fit",
+    };
+    let spinner = super::progress::Spinner::new(what, args.quiet);
     if args.replicates {
         let layered = exact.layered().ok_or_else(|| {
             bad(format!(
@@ -341,6 +351,7 @@ pub fn run(args: &CheckImageArgs) -> Result<i32, CliError> {
             .replicates()
             .check(layered, &images, precomputed)
             .map_err(judge_error)?;
+        drop(spinner);
         let r = &judged.result;
         show(args.json, r, &r.model, |r| print_replicates(&r.verdict));
         return Ok(if r.verdict.passed { EXIT_OK } else { EXIT_FAIL });
@@ -350,6 +361,7 @@ pub fn run(args: &CheckImageArgs) -> Result<i32, CliError> {
         .map_err(judge_error)?;
     let r = &judged.result;
     let diagnosis = if args.diagnose {
+        spinner.stage("diagnosing (an oracle per trial camera)");
         let scene = Scene::load(&args.scene).map_err(|e| bad(e.to_string()))?;
         Some(
             diagnosis_request
@@ -359,6 +371,7 @@ pub fn run(args: &CheckImageArgs) -> Result<i32, CliError> {
     } else {
         None
     };
+    drop(spinner);
     match &diagnosis {
         Some(d) if args.json => print_json(&WithDiagnosis {
             check: r,

@@ -26,6 +26,7 @@ mod sample;
 pub mod scene;
 mod shader_util;
 mod shutter_cli;
+mod suite_pages;
 mod validate;
 
 use clap::{CommandFactory, FromArgMatches, Parser, Subcommand};

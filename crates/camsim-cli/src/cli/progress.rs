@@ -57,3 +57,40 @@ impl Drop for Bar {
         }
     }
 }
+
+/// An elapsed-time spinner for work whose length is not known in advance (the oracle's
+/// tolerance tightening, the CoC fit), naming the stage it is in; drawn as [`Bar`] is.
+#[derive(Debug)]
+pub(super) struct Spinner(Option<ProgressBar>);
+
+impl Spinner {
+    /// A spinner showing `stage` when stderr is a terminal and not `quiet`.
+    pub(super) fn new(stage: &str, quiet: bool) -> Self {
+        if quiet || !std::io::stderr().is_terminal() {
+            return Self(None);
+        }
+        let bar = ProgressBar::with_draw_target(None, ProgressDrawTarget::stderr());
+        bar.set_style(
+            ProgressStyle::with_template("{spinner} {msg} {elapsed}")
+                .unwrap_or_else(|_| ProgressStyle::default_spinner()),
+        );
+        bar.set_message(stage.to_owned());
+        bar.enable_steady_tick(std::time::Duration::from_millis(200));
+        Self(Some(bar))
+    }
+
+    /// The next stage.
+    pub(super) fn stage(&self, stage: &str) {
+        if let Some(b) = &self.0 {
+            b.set_message(stage.to_owned());
+        }
+    }
+}
+
+impl Drop for Spinner {
+    fn drop(&mut self) {
+        if let Some(b) = &self.0 {
+            b.finish_and_clear();
+        }
+    }
+}

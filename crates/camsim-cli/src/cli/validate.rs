@@ -128,6 +128,11 @@ pub struct ValidateArgs {
     /// unless that report comes from the same build, seed and tolerance.
     #[arg(long)]
     resume: bool,
+    /// Calibration and compare suites: run nothing; redraw `figures/` and `index.html` in
+    /// `--out` from a stored report (`calibration.json`, `compare.json`), leaving the report's
+    /// `.json` and `.md` as they are. Exit code: the stored report's verdict.
+    #[arg(long, value_name = "JSON", conflicts_with = "resume")]
+    figures_from: Option<PathBuf>,
     /// Measure validate's own false-alarm rate instead of running once: run the suite for the
     /// K base seeds `--seed`, `--seed + 1`, ..., count the seeds on which a goodness-of-fit check
     /// failed, and write `false_alarm.json`. K in [1, 1000]. Exits 1 when the count is
@@ -208,6 +213,10 @@ fn size_calibration(
 }
 
 fn run_calibration(args: &ValidateArgs) -> Result<i32, CliError> {
+    if let Some(json) = &args.figures_from {
+        let out = args.out.clone().unwrap_or_else(|| default_out(args));
+        return super::suite_pages::calibration_from(json, &out);
+    }
     use camsim_lab::validate::calibration::{self, CalibrationOptions, Provenance};
     let root = data_root(args);
     let mut options = if args.quick {
@@ -249,37 +258,7 @@ fn run_calibration(args: &ValidateArgs) -> Result<i32, CliError> {
     drop(bar);
     let md = report.markdown();
     let out = publish(args, "calibration", &md, &report)?;
-    let figures = out.join("figures");
-    validate::write_calibration_figures(&figures, &report)
-        .map_err(|e| CliError::Runtime(e.to_string()))?;
-    let checks = report
-        .rates
-        .iter()
-        .map(|r| Row {
-            group: r.scene.clone(),
-            name: format!("{} {} spp α = {}", r.sampler, r.spp, r.alpha),
-            statistic: Some(f64::from(r.rejections) / f64::from(r.trials)),
-            p_value: Some(r.p_binomial),
-            threshold: Some(calibration::CONSISTENCY_LEVEL),
-            passed: r.consistent,
-            detail: format!(
-                "{}/{} rejected, 95 % CI [{:.4}, {:.4}]",
-                r.rejections, r.trials, r.interval.0, r.interval.1
-            ),
-        })
-        .chain(report.errors.iter().map(|e| Row {
-            group: "errors".into(),
-            name: e.clone(),
-            ..Row::default()
-        }))
-        .collect();
-    html::suite_report(
-        &out,
-        "camsim validate --suite calibration",
-        checks,
-        &figures,
-        &md,
-    )?;
+    super::suite_pages::calibration_pages(&out, &report, &md)?;
     Ok(if report.calibrated() {
         EXIT_OK
     } else {
@@ -375,6 +354,10 @@ fn publish(
 }
 
 fn run_compare(args: &ValidateArgs) -> Result<i32, CliError> {
+    if let Some(json) = &args.figures_from {
+        let out = args.out.clone().unwrap_or_else(|| default_out(args));
+        return super::suite_pages::compare_from(json, &out);
+    }
     use camsim_lab::validate::compare_study::{self, CompareStudyOptions};
     let root = data_root(args);
     let mut options = if args.quick {
@@ -398,35 +381,7 @@ fn run_compare(args: &ValidateArgs) -> Result<i32, CliError> {
     drop(bar);
     let md = report.markdown();
     let out = publish(args, "compare", &md, &report)?;
-    let figures = out.join("figures");
-    validate::write_compare_figures(&figures, &report)
-        .map_err(|e| CliError::Runtime(e.to_string()))?;
-    let checks = report
-        .rates
-        .iter()
-        .map(|r| Row {
-            group: r.scene.clone(),
-            name: format!(
-                "{} {}+{} spp α = {}",
-                r.statistic, r.spp_a, r.spp_b, r.alpha
-            ),
-            statistic: Some(f64::from(r.rejections) / f64::from(r.trials)),
-            p_value: Some(r.p_upper),
-            threshold: Some(camsim_lab::validate::calibration::CONSISTENCY_LEVEL),
-            passed: r.consistent || r.statistic != "bounded",
-            detail: format!(
-                "{}/{} rejected, 95 % CI [{:.4}, {:.4}]",
-                r.rejections, r.trials, r.interval.0, r.interval.1
-            ),
-        })
-        .collect();
-    html::suite_report(
-        &out,
-        "camsim validate --suite compare",
-        checks,
-        &figures,
-        &md,
-    )?;
+    super::suite_pages::compare_pages(&out, &report, &md)?;
     Ok(if report.bounded_calibrated() {
         EXIT_OK
     } else {

@@ -1,6 +1,6 @@
 //! Heat maps and image panels side by side, each scalar panel with its own colour bar.
 
-use super::lines::tick;
+use super::lines::{tick, tick_in};
 use super::{FONT, Figure, LABEL_PX, TITLE_PX, err};
 use plotters::coord::Shift;
 use plotters::prelude::*;
@@ -259,7 +259,7 @@ fn colour_bar<DB: DrawingBackend>(
         .label_style((FONT, LABEL_PX - 2))
         .axis_desc_style((FONT, LABEL_PX - 1))
         .y_labels(6)
-        .y_label_formatter(&|v| tick(*v))
+        .y_label_formatter(&|v| tick_in(*v, hi - lo))
         .draw()
         .map_err(err)?;
     let (w, h) = chart.plotting_area().dim_in_pixel();

@@ -170,6 +170,40 @@ pub(crate) fn tick(v: f64) -> String {
     }
 }
 
+/// `v` as a tick in a span of width `span`: float residue of the span's step (`-3e-17` where 0
+/// is meant) is shown as 0.
+pub(crate) fn tick_in(v: f64, span: f64) -> String {
+    tick(if v.abs() < span.abs() * 1e-9 { 0.0 } else { v })
+}
+
+/// The labelled and the grid-line values of a log axis over `lo..hi` (`0 < lo < hi`): 1-2-5 per
+/// decade (every integer mantissa when fewer than three of those fall in the span, powers of ten
+/// only over more than four decades), so every log axis shows at least two labelled values
+/// whenever its span holds them.
+pub(crate) fn log_ticks(lo: f64, hi: f64) -> (Vec<f64>, Vec<f64>) {
+    let decades = (lo.log10().floor() as i32)..=(hi.log10().ceil() as i32);
+    let within = |mantissas: &[f64]| -> Vec<f64> {
+        decades
+            .clone()
+            .flat_map(|k| mantissas.iter().map(move |m| m * 10f64.powi(k)))
+            .filter(|v| (lo..=hi).contains(v))
+            .collect()
+    };
+    let all: Vec<f64> = (1..=9).map(f64::from).collect();
+    let light = within(&all);
+    let labelled = if hi / lo > 1e4 {
+        within(&[1.0])
+    } else {
+        let one_two_five = within(&[1.0, 2.0, 5.0]);
+        if one_two_five.len() >= 3 {
+            one_two_five
+        } else {
+            light.clone()
+        }
+    };
+    (labelled, light)
+}
+
 impl LineChart {
     fn xs(&self) -> impl Iterator<Item = f64> + '_ {
         self.series
@@ -202,6 +236,9 @@ impl LineChart {
         X::CoordDescType: ValueFormatter<f64>,
         Y::CoordDescType: ValueFormatter<f64>,
     {
+        let (x0, x1) = self.x.span(self.xs());
+        let (y0, y1) = self.y.span(self.ys());
+        let (x_span, y_span) = (x1 - x0, y1 - y0);
         let mut chart = ChartBuilder::on(root)
             .caption(&self.title, (FONT, TITLE_PX))
             .margin(12)
@@ -215,8 +252,8 @@ impl LineChart {
             .y_desc(&self.y.label)
             .label_style((FONT, LABEL_PX - 2))
             .axis_desc_style((FONT, LABEL_PX))
-            .x_label_formatter(&|v| tick(*v))
-            .y_label_formatter(&|v| tick(*v))
+            .x_label_formatter(&|v| tick_in(*v, x_span))
+            .y_label_formatter(&|v| tick_in(*v, y_span))
             .light_line_style(RGBColor(238, 238, 238))
             .bold_line_style(RGBColor(215, 215, 215))
             .draw()
@@ -254,7 +291,6 @@ impl LineChart {
                 )
                 .map_err(err)?;
         }
-        let (x0, x1) = self.x.span(self.xs());
         for r in &self.references {
             let line = vec![(x0, r.y), (x1, r.y)];
             chart
@@ -291,11 +327,19 @@ impl Figure for LineChart {
     fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), String> {
         let (x0, x1) = self.x.span(self.xs());
         let (y0, y1) = self.y.span(self.ys());
+        // plotters labels only powers of ten on a log axis: a span within a decade got one label.
+        let log = |lo: f64, hi: f64| {
+            let (labelled, light) = log_ticks(lo, hi);
+            (lo..hi)
+                .log_scale()
+                .with_key_points(labelled)
+                .with_light_points(light)
+        };
         match (self.x.log, self.y.log) {
             (false, false) => self.plot(root, x0..x1, y0..y1),
-            (true, false) => self.plot(root, (x0..x1).log_scale(), y0..y1),
-            (false, true) => self.plot(root, x0..x1, (y0..y1).log_scale()),
-            (true, true) => self.plot(root, (x0..x1).log_scale(), (y0..y1).log_scale()),
+            (true, false) => self.plot(root, log(x0, x1), y0..y1),
+            (false, true) => self.plot(root, x0..x1, log(y0, y1)),
+            (true, true) => self.plot(root, log(x0, x1), log(y0, y1)),
         }
     }
 }
@@ -303,6 +347,20 @@ impl Figure for LineChart {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_log_axis_within_a_decade_gets_several_labels_and_a_wide_one_powers_of_ten() {
+        let (labelled, light) = log_ticks(0.035, 0.16);
+        assert_eq!(labelled, [0.04, 0.05, 0.06, 0.07, 0.08, 0.09, 0.1]);
+        assert_eq!(light, labelled);
+        let (labelled, _) = log_ticks(5.0, 150.0);
+        assert_eq!(labelled, [5.0, 10.0, 20.0, 50.0, 100.0]);
+        let (labelled, light) = log_ticks(0.5, 2e4);
+        assert_eq!(labelled, [1.0, 10.0, 100.0, 1e3, 1e4]);
+        assert_eq!(light.len(), 9 * 4 + 2);
+        assert_eq!(tick_in(-3e-17, 0.5), "0");
+        assert_eq!(tick_in(0.1, 0.5), "0.1");
+    }
 
     #[test]
     fn ticks_are_short() {

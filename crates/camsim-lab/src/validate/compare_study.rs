@@ -20,7 +20,7 @@ use camsim::oracle::pair::{BoundedOptions, RenderPair};
 use camsim::render::{RenderOptions, render};
 use camsim::sampling::rng::hash_keys;
 use camsim::scene::{SamplerKind, Scene};
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 
 /// The levels at which false alarms are counted.
@@ -136,7 +136,7 @@ impl CompareStudyOptions {
 }
 
 /// One row of the false-alarm table.
-#[derive(Debug, Clone, Serialize)]
+#[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct RateRow {
     /// Scene name.
     pub scene: String,
@@ -161,7 +161,7 @@ pub struct RateRow {
 }
 
 /// One cell of the power table.
-#[derive(Debug, Clone, Serialize)]
+#[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct PowerRow {
     /// Scene name.
     pub scene: String,
@@ -178,7 +178,7 @@ pub struct PowerRow {
 }
 
 /// The results.
-#[derive(Debug, Clone, Default, Serialize)]
+#[derive(Debug, Clone, Default, Serialize, Deserialize)]
 pub struct CompareStudyReport {
     /// The git revision the binary was built from (`None` outside git).
     pub revision: Option<String>,

@@ -41,8 +41,8 @@ fn cost_figures(r: &StudyResults) -> Vec<CostFigure> {
         figures.push((
             format!("cost_dof_{scene}.png"),
             format!("Gather DoF on `{scene}`: edge RMSE against taps (`dof_gather.md`)"),
-            "taps per pixel",
-            "edge RMSE",
+            "taps (per pixel)",
+            "edge RMSE (linear radiance)",
             gather_series(r, scene),
         ));
     }
@@ -62,7 +62,7 @@ fn cost_figures(r: &StudyResults) -> Vec<CostFigure> {
         "cost_accumulation.png".into(),
         "Accumulation DoF on `depth_edge`: RMSE against passes (`dof_accumulation.md`)".into(),
         "passes K (pinhole frames)",
-        "all-pixel RMSE",
+        "all-pixel RMSE (linear radiance)",
         series,
     ));
     for scene in MOTION_SCENES {
@@ -71,15 +71,15 @@ fn cost_figures(r: &StudyResults) -> Vec<CostFigure> {
             format!(
                 "Velocity-buffer blur on `{scene}`: edge RMSE against taps (`motion_velocity.md`)"
             ),
-            "taps S",
-            "edge RMSE",
+            "taps S (per pixel)",
+            "edge RMSE (linear radiance)",
             motion_series(r, scene),
         ));
         figures.push((
             format!("cost_taa_{scene}.png"),
             format!("TAA hybrid on `{scene}`: RMSE against frames (`motion_taa.md`)"),
-            "frames F",
-            "all-pixel RMSE",
+            "frames F (accumulated frames)",
+            "all-pixel RMSE (linear radiance)",
             taa_series(r, scene),
         ));
     }
