@@ -440,7 +440,7 @@ def plots(results, outdir):
             ax.loglog([p["time_s"] for p in pts], [p["rmse"] for p in pts], "o-", label=k)
         ax.axhline(tte["target_rmse"], color="grey", ls=":", label="target")
         ax.set_xlabel("render time, s (wall)")
-        ax.set_ylabel("RMSE vs exact oracle")
+        ax.set_ylabel("RMSE against the exact oracle (linear radiance)")
         ax.set_title(f"{name}: time to equal error")
         ax.legend(fontsize=7)
         fig.tight_layout()
@@ -449,10 +449,14 @@ def plots(results, outdir):
     s = results.get("scaling")
     if s:
         fig, axes = plt.subplots(2, 3, figsize=(13, 7.5))
-        panels = [("resolution", "pixels", "render s"), ("spp", "spp", "render s"),
-                  ("objects", "objects", "render s"), ("threads", "threads", "render s"),
-                  ("oracle_pixels", "pixels", "oracle CPU s"), ("oracle_layers", "layers", "oracle CPU s")]
-        for ax, (key, x, ylab) in zip(axes.flat, panels):
+        render_s, oracle_s = "render time (s, wall)", "oracle time (s, process CPU)"
+        panels = [("resolution", "pixels", "image size (pixels)", render_s),
+                  ("spp", "spp", "samples per pixel (spp)", render_s),
+                  ("objects", "objects", "objects in the scene (count)", render_s),
+                  ("threads", "threads", "render threads (count)", render_s),
+                  ("oracle_pixels", "pixels", "image size (pixels)", oracle_s),
+                  ("oracle_layers", "layers", "depth layers (count)", oracle_s)]
+        for ax, (key, x, xlab, ylab) in zip(axes.flat, panels):
             rows = s[key]["rows"]
             ys = [r["cpu_s"] if key.startswith("oracle") else r["render_s"] for r in rows]
             ax.plot([r[x] for r in rows], ys, "o-")
@@ -461,9 +465,11 @@ def plots(results, outdir):
                 ax.set_yscale("log")
             if key == "objects":
                 ax.set_xscale("log")
-            ax.set_xlabel(x)
+            ax.set_xlabel(xlab)
             ax.set_ylabel(ylab)
-            ax.set_title(f"{key}: {s[key].get('model', '')}", fontsize=7)
+            fit = s[key].get("model") or f"speed-up {s[key].get('speed_up', float('nan')):.2f}"
+            ax.set_title(f"{key}: {fit}", fontsize=7)
+        fig.suptitle(f"camsim cost growth ({results['threads']} threads, load {results['start_load']})")
         fig.tight_layout()
         fig.savefig(os.path.join(outdir, "scaling.png"), dpi=110)
         plt.close(fig)
@@ -581,9 +587,15 @@ def main():
     ap.add_argument("--cycles-python", default=os.environ.get("CYCLES_PYTHON", ""),
                     help="python of a venv with bpy 5.0.1 (validation/cycles/env.sh): adds a Cycles CPU "
                          "column on rows Mitsuba cannot express (default $CYCLES_PYTHON; empty = none)")
+    ap.add_argument("--plots-from", metavar="RESULTS_JSON",
+                    help="measure nothing: redraw the PNG plots of a stored results.json into --out")
     ap.add_argument("--markdown", metavar="RESULTS_JSON",
                     help="print the Markdown tables of an earlier run's results.json and exit")
     args = ap.parse_args()
+    if args.plots_from:
+        with open(args.plots_from) as f:
+            plots(json.load(f), args.out)
+        return
     if args.markdown:
         with open(args.markdown) as f:
             print(markdown(json.load(f)), end="")
