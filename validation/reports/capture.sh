@@ -37,6 +37,7 @@ export RAYON_NUM_THREADS=1
 capture "validate (default suite)" 3 "$CAMSIM" validate --out "$TMP/v"
 capture "validate --suite calibration --quick" 2 "$CAMSIM" validate --suite calibration --quick --out "$TMP/c"
 capture "validate --suite compare --quick" 4 "$CAMSIM" validate --suite compare --quick --out "$TMP/p"
+capture "validate --suite pit" 6 "$CAMSIM" validate --suite pit --out "$TMP/pit"
 capture "validate --suite shader --size reduced" 8 "$CAMSIM" validate --suite shader --size reduced --out "$TMP/s"
 capture "dataset build" 10 "$CAMSIM" dataset build data/datasets/dof_pairs.json --out "$TMP/d"
 capture "dataset verify --rerender 2" 2 "$CAMSIM" dataset verify "$TMP/d" --allow-partial --rerender 2
@@ -44,5 +45,22 @@ capture "render (demo scene, 4096 spp)" 8 "$CAMSIM" render --spp 4096 --out "$TM
 "$CAMSIM" render --spp 4 --out "$TMP/small.exr" >/dev/null
 capture "oracle (a bar over pixels)" 2 "$CAMSIM" oracle data/scenes/cycles_motion_triangle.json --out "$TMP/o.exr"
 capture "grain --model boolean" 8 "$CAMSIM" grain "$TMP/small.exr" --model boolean --out "$TMP/g.exr"
+# oracle_wide at 64 x 48 px under Brown-Conrady distortion (the distorted oracle's bar).
+python3 - data/scenes/oracle_wide.json "$TMP/distorted.json" <<'PY'
+import json, sys
+scene = json.load(open(sys.argv[1]))
+scene["camera"]["resolution_px"] = [64, 48]
+scene["camera"]["distortion"] = {"type": "brown_conrady", "k1": -0.1, "k2": 0.01, "p1": 0.001, "p2": -0.0005}
+scene["objects"][0]["center_m"] = [0.03, -0.02, 0.8]
+json.dump(scene, open(sys.argv[2], "w"))
+PY
+capture "oracle of a distorted scene (a bar over pixels)" 3 "$CAMSIM" oracle "$TMP/distorted.json" --out "$TMP/do.exr"
+capture "render of a lens-system scene (lens_dgauss, 1024 spp)" 4 "$CAMSIM" render data/scenes/lens_dgauss.json --spp 1024 --out "$TMP/lens.exr"
+capture "lens info (instant: no bar)" 1 "$CAMSIM" lens info data/lenses/dgauss.50mm.dat
+"$CAMSIM" render data/scenes/mitsuba_dof_layers.json --spp 64 --seed 1 --out "$TMP/dof1.exr" --quiet >/dev/null
+"$CAMSIM" render data/scenes/mitsuba_dof_layers.json --spp 64 --seed 2 --out "$TMP/dof2.exr" --quiet >/dev/null
+capture "check-image with the CoC fit (a spinner naming the stage)" 2 "$CAMSIM" check-image data/scenes/mitsuba_dof_layers.json "$TMP/dof1.exr" --spp 64
+capture "check-image --replicates" 1 "$CAMSIM" check-image data/scenes/mitsuba_dof_layers.json "$TMP/dof1.exr" "$TMP/dof2.exr" --replicates --spp 64
+capture "compare (under a second at this size: no bar)" 2 "$CAMSIM" compare "$TMP/dof1.exr" "$TMP/dof2.exr" --spp-a 64 --spp-b 64 --scene data/scenes/mitsuba_dof_layers.json
 mv "$OUT.tmp" "$OUT"
 echo "wrote $OUT"

@@ -288,7 +288,16 @@ fn run_pit(args: &ValidateArgs) -> Result<i32, CliError> {
         }
         options.scenes.clone_from(&args.scenes);
     }
-    let report = pit_study::run(&options, &command_line(), &mut |line| eprintln!("{line}"));
+    // One step per row: each scene at each spp, the fixed-seed row, then the twins.
+    let rows = options.scenes.len() * options.spp.len()
+        + usize::from(!options.scenes.is_empty() && !options.spp.is_empty())
+        + options.twins.len();
+    let bar = Bar::new(rows as u64, "rows", args.quiet);
+    let report = pit_study::run(&options, &command_line(), &mut |line| {
+        bar.println(line);
+        bar.step("");
+    });
+    drop(bar);
     publish(args, "pit", &report.markdown(), &report)?;
     Ok(if report.passed() { EXIT_OK } else { EXIT_FAIL })
 }

@@ -185,7 +185,11 @@ pub(crate) fn log_ticks(lo: f64, hi: f64) -> (Vec<f64>, Vec<f64>) {
     let within = |mantissas: &[f64]| -> Vec<f64> {
         decades
             .clone()
-            .flat_map(|k| mantissas.iter().map(move |m| m * 10f64.powi(k)))
+            // m / 10^-k for small values: the nearest double to `0.04`, not 4 × 0.01's.
+            .flat_map(|k| {
+                let p = 10f64.powi(k.abs());
+                mantissas.iter().map(move |m| if k < 0 { m / p } else { m * p })
+            })
             .filter(|v| (lo..=hi).contains(v))
             .collect()
     };
@@ -357,7 +361,7 @@ mod tests {
         assert_eq!(labelled, [5.0, 10.0, 20.0, 50.0, 100.0]);
         let (labelled, light) = log_ticks(0.5, 2e4);
         assert_eq!(labelled, [1.0, 10.0, 100.0, 1e3, 1e4]);
-        assert_eq!(light.len(), 9 * 4 + 2);
+        assert_eq!(light.len(), 5 + 9 * 4 + 2);
         assert_eq!(tick_in(-3e-17, 0.5), "0");
         assert_eq!(tick_in(0.1, 0.5), "0.1");
     }

@@ -340,7 +340,10 @@ pub fn run(o: &PitOptions, command: &str, progress: &mut dyn FnMut(&str)) -> Pit
                 ));
                 report.rows.push(row);
             }
-            Err(e) => report.errors.push(e),
+            Err(e) => {
+                progress(&format!("{} {} spp: {e}", spec.scene, spec.spp));
+                report.errors.push(e);
+            }
         }
     }
     report.wall_s = wall.elapsed().as_secs_f64();
