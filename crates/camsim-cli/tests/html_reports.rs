@@ -207,7 +207,14 @@ fn stored_suite_reports_are_redrawn_and_their_pages_load_in_chromium() {
     for (suite, figures) in [("calibration", 16), ("compare", 5)] {
         let json = format!("{repo}/validation/{suite}/{suite}.json");
         let out = tmp(&format!("{suite}-figures-from"));
-        let args = ["validate", "--suite", suite, "--figures-from", &json, "--out"];
+        let args = [
+            "validate",
+            "--suite",
+            suite,
+            "--figures-from",
+            &json,
+            "--out",
+        ];
         let (code, text) = cli_common::camsim_text(&[&args[..], &[out.to_str().unwrap()]].concat());
         assert_eq!(code, 0, "{suite}: {text}");
         let pngs = std::fs::read_dir(out.join("figures"))
@@ -215,14 +222,23 @@ fn stored_suite_reports_are_redrawn_and_their_pages_load_in_chromium() {
             .filter(|e| e.as_ref().unwrap().path().extension() == Some("png".as_ref()))
             .count();
         assert_eq!(pngs, figures, "{suite}");
-        assert!(!out.join(format!("{suite}.json")).exists(), "the report is not rewritten");
+        assert!(
+            !out.join(format!("{suite}.json")).exists(),
+            "the report is not rewritten"
+        );
         if let Some(chrome) = &chrome {
             check_report(chrome, &out, figures);
         }
     }
     let missing = tmp("no-such-report.json");
     cli_common::assert_rejects(
-        &["validate", "--suite", "compare", "--figures-from", missing.to_str().unwrap()],
+        &[
+            "validate",
+            "--suite",
+            "compare",
+            "--figures-from",
+            missing.to_str().unwrap(),
+        ],
         None,
         "--figures-from",
     );

@@ -76,6 +76,8 @@ pub enum Marker {
     LinePoints,
     /// A dashed polyline (targets and exact curves).
     Dashed,
+    /// A cross at each point, unjoined (a reference point beside a measured curve).
+    Crosses,
 }
 
 /// One named series.
@@ -89,6 +91,9 @@ pub struct Series {
     pub intervals: Vec<(f64, f64)>,
     /// How it is drawn.
     pub marker: Marker,
+    /// Palette index of its colour; `None`: its place among the series. An empty `name` keeps
+    /// a series out of the legend (one entry can stand for a set drawn in their curves' colours).
+    pub colour: Option<usize>,
 }
 
 impl Series {
@@ -100,6 +105,7 @@ impl Series {
             points,
             intervals: Vec::new(),
             marker,
+            colour: None,
         }
     }
 }
@@ -188,7 +194,9 @@ pub(crate) fn log_ticks(lo: f64, hi: f64) -> (Vec<f64>, Vec<f64>) {
             // m / 10^-k for small values: the nearest double to `0.04`, not 4 × 0.01's.
             .flat_map(|k| {
                 let p = 10f64.powi(k.abs());
-                mantissas.iter().map(move |m| if k < 0 { m / p } else { m * p })
+                mantissas
+                    .iter()
+                    .map(move |m| if k < 0 { m / p } else { m * p })
             })
             .filter(|v| (lo..=hi).contains(v))
             .collect()
@@ -263,7 +271,7 @@ impl LineChart {
             .draw()
             .map_err(err)?;
         for (k, s) in self.series.iter().enumerate() {
-            let c = PALETTE[k % PALETTE.len()];
+            let c = PALETTE[s.colour.unwrap_or(k) % PALETTE.len()];
             let pts = s.points.clone();
             let anno = match s.marker {
                 Marker::Points => chart
@@ -272,6 +280,15 @@ impl LineChart {
                 Marker::Dashed => chart
                     .draw_series(DashedLineSeries::new(pts, 6, 4, c.stroke_width(2)))
                     .map_err(err)?,
+                Marker::Crosses => {
+                    let crosses = pts.iter().map(|&p| Cross::new(p, 6, c.stroke_width(2)));
+                    let anno = chart.draw_series(crosses).map_err(err)?;
+                    if !s.name.is_empty() {
+                        anno.label(&s.name)
+                            .legend(move |(x, y)| Cross::new((x + 10, y), 6, c.stroke_width(2)));
+                    }
+                    continue;
+                }
                 Marker::Line | Marker::LinePoints => {
                     if s.marker == Marker::LinePoints {
                         chart
@@ -283,9 +300,11 @@ impl LineChart {
                         .map_err(err)?
                 }
             };
-            anno.label(&s.name).legend(move |(x, y)| {
-                PathElement::new(vec![(x, y), (x + 20, y)], c.stroke_width(2))
-            });
+            if !s.name.is_empty() {
+                anno.label(&s.name).legend(move |(x, y)| {
+                    PathElement::new(vec![(x, y), (x + 20, y)], c.stroke_width(2))
+                });
+            }
             let bars = s.points.iter().zip(&s.intervals);
             chart
                 .draw_series(
@@ -364,6 +383,49 @@ mod tests {
         assert_eq!(light.len(), 5 + 9 * 4 + 2);
         assert_eq!(tick_in(-3e-17, 0.5), "0");
         assert_eq!(tick_in(0.1, 0.5), "0.1");
+    }
+
+    #[test]
+    fn crosses_take_their_curves_colour_and_an_unnamed_series_stays_out_of_the_legend() {
+        let mut cross = Series::new("", vec![(10.0, 0.5)], Marker::Crosses);
+        cross.colour = Some(3);
+        let mut named = Series::new("reference", vec![(20.0, 0.5)], Marker::Crosses);
+        named.colour = Some(3);
+        let chart = LineChart {
+            title: "t".into(),
+            x: Axis::log("cost (taps)"),
+            y: Axis::linear("rate (1)"),
+            series: vec![
+                Series::new("curve", vec![(5.0, 0.1), (50.0, 0.9)], Marker::Line),
+                cross,
+                named,
+            ],
+            references: Vec::new(),
+            size: (400, 300),
+            legend: Legend::default(),
+        };
+        let px = super::super::rgb_pixels(&chart).unwrap();
+        let red = px.chunks(3).filter(|p| p == &[214, 39, 40]).count();
+        assert!(red > 10, "{red}");
+        let svg = super::super::svg_text(&chart).unwrap();
+        assert!(svg.contains("\nreference\n") && svg.contains("\ncurve\n"));
+        assert_eq!(
+            svg.matches("<text").count(),
+            chart_texts(&svg),
+            "no empty legend label"
+        );
+    }
+
+    /// The `<text>` elements with something in them.
+    fn chart_texts(svg: &str) -> usize {
+        svg.split("<text")
+            .skip(1)
+            .filter(|t| {
+                t.split('>')
+                    .nth(1)
+                    .is_some_and(|s| !s.trim().trim_end_matches("</text").is_empty())
+            })
+            .count()
     }
 
     #[test]

@@ -51,6 +51,29 @@ pub(super) fn power_target_line() -> Vec<Reference> {
     }]
 }
 
+/// A cross at (known-shift spp, power target) per twin of `scene` in its curve's colour: where a
+/// z-test that knows the distorted mean image reaches the target (one legend entry for all).
+fn known_shift_marks(r: &CalibrationReport, scene: &str, twins: &[Series]) -> Vec<Series> {
+    let mut marks: Vec<Series> = twins
+        .iter()
+        .enumerate()
+        .filter_map(|(k, twin)| {
+            let spp = r
+                .references
+                .iter()
+                .find(|x| x.scene == scene && x.distortion == twin.name)?
+                .known_shift_spp?;
+            let mut mark = Series::new("", vec![(spp, POWER_TARGET)], Marker::Crosses);
+            mark.colour = Some(k);
+            Some(mark)
+        })
+        .collect();
+    if let Some(first) = marks.first_mut() {
+        first.name = "known-shift z-test reaches the target (× in each twin's colour)".into();
+    }
+    marks
+}
+
 /// Write `calibration-SCENE-false-alarm` and `calibration-SCENE-power` (PNG + SVG) into `dir`.
 ///
 /// # Errors
@@ -131,6 +154,8 @@ pub fn write_calibration_figures(
                 s
             })
             .collect();
+        let mut series: Vec<Series> = series;
+        series.extend(known_shift_marks(r, &scene, &series));
         let chart = LineChart {
             title: format!("{scene}: power against distortion twins (α = {POWER_ALPHA})"),
             x: Axis::log("samples per pixel (spp)"),
