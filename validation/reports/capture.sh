@@ -55,7 +55,7 @@ scene["objects"][0]["center_m"] = [0.03, -0.02, 0.8]
 json.dump(scene, open(sys.argv[2], "w"))
 PY
 capture "oracle of a distorted scene (a bar over pixels)" 3 "$CAMSIM" oracle "$TMP/distorted.json" --out "$TMP/do.exr"
-capture "render of a lens-system scene (lens_dgauss, 1024 spp)" 4 "$CAMSIM" render data/scenes/lens_dgauss.json --spp 1024 --out "$TMP/lens.exr"
+capture "render of a lens-system scene (lens_dgauss, 16384 spp; below 2e7 samples a render draws no bar)" 5 "$CAMSIM" render data/scenes/lens_dgauss.json --spp 16384 --out "$TMP/lens.exr"
 capture "lens info (instant: no bar)" 1 "$CAMSIM" lens info data/lenses/dgauss.50mm.dat
 "$CAMSIM" render data/scenes/mitsuba_dof_layers.json --spp 64 --seed 1 --out "$TMP/dof1.exr" --quiet >/dev/null
 "$CAMSIM" render data/scenes/mitsuba_dof_layers.json --spp 64 --seed 2 --out "$TMP/dof2.exr" --quiet >/dev/null
