@@ -226,7 +226,8 @@ fn stored_suite_reports_are_redrawn_and_their_pages_load_in_chromium() {
             !out.join(format!("{suite}.json")).exists(),
             "the report is not rewritten"
         );
-        if let Some(chrome) = &chrome {
+        // One suite page in the browser is enough: both are `html::suite_report`'s.
+        if let (Some(chrome), "compare") = (&chrome, suite) {
             check_report(chrome, &out, figures);
         }
     }
