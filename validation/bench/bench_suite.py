@@ -668,7 +668,7 @@ def plots(results, outdir):
             ax.loglog([p["time_s"] for p in pts], [p["rmse"] for p in pts], "o-", label=k)
         ax.axhline(tte["target_rmse"], color="grey", ls=":", label="target")
         ax.set_xlabel("render time, s (wall)")
-        ax.set_ylabel("RMSE vs exact oracle")
+        ax.set_ylabel("RMSE against the exact oracle (linear radiance)")
         ax.set_title(f"{name}: time to equal error")
         ax.legend(fontsize=7)
         fig.tight_layout()
@@ -676,36 +676,47 @@ def plots(results, outdir):
         plt.close(fig)
     s = results.get("scaling")
     if s:
-        scaling_plot(s, os.path.join(outdir, "scaling.png"))
+        scaling_plot(s, os.path.join(outdir, "scaling.png"),
+                     f"camsim cost growth ({results['threads']} threads, load {results['start_load']})")
 
 
-def scaling_plot(s, path):
-    """One panel per measured term."""
+# Each term's x axis with its unit.
+AXIS_LABELS = {"pixels": "image size (pixels)", "spp": "samples per pixel (spp)",
+               "objects": "objects in the scene (count)", "threads": "render threads (count)",
+               "layers": "depth layers (count)"}
+
+
+def scaling_plot(s, path, title):
+    """One panel per measured term, units on every axis."""
     import matplotlib.pyplot as plt
     panels = []  # (title, x label, y label, [(label, xs, ys)], log-log)
     for key, x in RENDER_TERMS:
         if key in s:
             rows = s[key]["rows"]
-            panels.append((f"{key}: {s[key].get('model', '')}", x, "render s",
+            fit = s[key].get("model") or f"speed-up {s[key].get('speed_up', float('nan')):.2f}"
+            panels.append((f"{key}: {fit}", AXIS_LABELS[x], "render time (s, wall)",
                            [("", [r[x] for r in rows], [r["render_s"] for r in rows])], key in ("resolution", "spp")))
-    if "lights" in s:
-        curves = [(k, [r["lights"] for r in d["rows"]], [r["cpu_ns_per_sample"] for r in d["rows"]])
-                  for k, d in s["lights"].items() if isinstance(d, dict) and "rows" in d]
-        panels.append(("lights: sample loop", "lights", "CPU ns / camera sample", curves, False))
+    # Per light kind (records before the per-kind lights term have none).
+    curves = [(k, [r["lights"] for r in d["rows"]], [r["cpu_ns_per_sample"] for r in d["rows"]])
+              for k, d in s.get("lights", {}).items() if isinstance(d, dict) and "rows" in d]
+    if curves:
+        panels.append(("lights: sample loop", "lights in the scene (count)", "sample loop CPU (ns per camera sample)",
+                       curves, False))
     if "oracle_outcomes" in s:
         rows = s["oracle_outcomes"]["rows"]
         curves = [(w, [r["reachable_per_pixel"] for r in rows], [r[f"{w}_cpu_s"] for r in rows])
                   for w in ("oracle", "judge", "fit")]
-        panels.append(("oracle outcomes (128x96)", "reachable outcomes per pixel", "CPU s", curves, False))
+        panels.append(("oracle outcomes (128x96)", "outcomes reachable per pixel (mean count)", "process CPU (s)",
+                       curves, False))
     for key, x in ORACLE_TERMS:
         if key in s:
             rows = s[key]["rows"]
-            panels.append((f"{key}: {s[key]['model']}", x, "oracle CPU s",
+            panels.append((f"{key}: {s[key]['model']}", AXIS_LABELS[x], "oracle time (s, process CPU)",
                            [("", [r[x] for r in rows], [r["cpu_s"] for r in rows])], key == "oracle_pixels"))
     cols = 3
     fig, axes = plt.subplots((len(panels) + cols - 1) // cols, cols, figsize=(13, 3.8 * ((len(panels) + cols - 1) // cols)),
                              squeeze=False)
-    for ax, (title, xl, yl, curves, loglog) in zip(axes.flat, panels):
+    for ax, (name, xl, yl, curves, loglog) in zip(axes.flat, panels):
         for label, xs, ys in curves:
             ax.plot(xs, ys, "o-", label=label or None)
         if loglog:
@@ -715,9 +726,10 @@ def scaling_plot(s, path):
             ax.legend(fontsize=7)
         ax.set_xlabel(xl)
         ax.set_ylabel(yl)
-        ax.set_title(title, fontsize=7)
+        ax.set_title(name, fontsize=7)
     for ax in list(axes.flat)[len(panels):]:
         ax.axis("off")
+    fig.suptitle(title)
     fig.tight_layout()
     fig.savefig(path, dpi=110)
     plt.close(fig)
@@ -839,9 +851,16 @@ def main():
     ap.add_argument("--cycles-python", default=os.environ.get("CYCLES_PYTHON", ""),
                     help="python of a venv with bpy 5.0.1 (validation/cycles/env.sh): adds a Cycles CPU "
                          "column on rows Mitsuba cannot express (default $CYCLES_PYTHON; empty = none)")
+    ap.add_argument("--plots-from", metavar="RESULTS_JSON",
+                    help="measure nothing: redraw the PNG plots of a stored results.json into --out")
     ap.add_argument("--markdown", metavar="RESULTS_JSON",
                     help="print the Markdown tables of an earlier run's results.json and exit")
     args = ap.parse_args()
+    if args.plots_from:
+        os.makedirs(args.out, exist_ok=True)
+        with open(args.plots_from) as f:
+            plots(json.load(f), args.out)
+        return
     if args.markdown:
         with open(args.markdown) as f:
             print(markdown(json.load(f)), end="")

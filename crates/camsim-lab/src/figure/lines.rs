@@ -76,6 +76,8 @@ pub enum Marker {
     LinePoints,
     /// A dashed polyline (targets and exact curves).
     Dashed,
+    /// A cross at each point, unjoined (a reference point beside a measured curve).
+    Crosses,
 }
 
 /// One named series.
@@ -89,6 +91,9 @@ pub struct Series {
     pub intervals: Vec<(f64, f64)>,
     /// How it is drawn.
     pub marker: Marker,
+    /// Palette index of its colour; `None`: its place among the series. An empty `name` keeps
+    /// a series out of the legend (one entry can stand for a set drawn in their curves' colours).
+    pub colour: Option<usize>,
 }
 
 impl Series {
@@ -100,6 +105,7 @@ impl Series {
             points,
             intervals: Vec::new(),
             marker,
+            colour: None,
         }
     }
 }
@@ -170,6 +176,46 @@ pub(crate) fn tick(v: f64) -> String {
     }
 }
 
+/// `v` as a tick in a span of width `span`: float residue of the span's step (`-3e-17` where 0
+/// is meant) is shown as 0.
+pub(crate) fn tick_in(v: f64, span: f64) -> String {
+    tick(if v.abs() < span.abs() * 1e-9 { 0.0 } else { v })
+}
+
+/// The labelled and the grid-line values of a log axis over `lo..hi` (`0 < lo < hi`): 1-2-5 per
+/// decade (every integer mantissa when fewer than three of those fall in the span, powers of ten
+/// only over more than four decades), so every log axis shows at least two labelled values
+/// whenever its span holds them.
+pub(crate) fn log_ticks(lo: f64, hi: f64) -> (Vec<f64>, Vec<f64>) {
+    let decades = (lo.log10().floor() as i32)..=(hi.log10().ceil() as i32);
+    let within = |mantissas: &[f64]| -> Vec<f64> {
+        decades
+            .clone()
+            // m / 10^-k for small values: the nearest double to `0.04`, not 4 × 0.01's.
+            .flat_map(|k| {
+                let p = 10f64.powi(k.abs());
+                mantissas
+                    .iter()
+                    .map(move |m| if k < 0 { m / p } else { m * p })
+            })
+            .filter(|v| (lo..=hi).contains(v))
+            .collect()
+    };
+    let all: Vec<f64> = (1..=9).map(f64::from).collect();
+    let light = within(&all);
+    let labelled = if hi / lo > 1e4 {
+        within(&[1.0])
+    } else {
+        let one_two_five = within(&[1.0, 2.0, 5.0]);
+        if one_two_five.len() >= 3 {
+            one_two_five
+        } else {
+            light.clone()
+        }
+    };
+    (labelled, light)
+}
+
 impl LineChart {
     fn xs(&self) -> impl Iterator<Item = f64> + '_ {
         self.series
@@ -202,6 +248,9 @@ impl LineChart {
         X::CoordDescType: ValueFormatter<f64>,
         Y::CoordDescType: ValueFormatter<f64>,
     {
+        let (x0, x1) = self.x.span(self.xs());
+        let (y0, y1) = self.y.span(self.ys());
+        let (x_span, y_span) = (x1 - x0, y1 - y0);
         let mut chart = ChartBuilder::on(root)
             .caption(&self.title, (FONT, TITLE_PX))
             .margin(12)
@@ -215,14 +264,14 @@ impl LineChart {
             .y_desc(&self.y.label)
             .label_style((FONT, LABEL_PX - 2))
             .axis_desc_style((FONT, LABEL_PX))
-            .x_label_formatter(&|v| tick(*v))
-            .y_label_formatter(&|v| tick(*v))
+            .x_label_formatter(&|v| tick_in(*v, x_span))
+            .y_label_formatter(&|v| tick_in(*v, y_span))
             .light_line_style(RGBColor(238, 238, 238))
             .bold_line_style(RGBColor(215, 215, 215))
             .draw()
             .map_err(err)?;
         for (k, s) in self.series.iter().enumerate() {
-            let c = PALETTE[k % PALETTE.len()];
+            let c = PALETTE[s.colour.unwrap_or(k) % PALETTE.len()];
             let pts = s.points.clone();
             let anno = match s.marker {
                 Marker::Points => chart
@@ -231,6 +280,15 @@ impl LineChart {
                 Marker::Dashed => chart
                     .draw_series(DashedLineSeries::new(pts, 6, 4, c.stroke_width(2)))
                     .map_err(err)?,
+                Marker::Crosses => {
+                    let crosses = pts.iter().map(|&p| Cross::new(p, 6, c.stroke_width(2)));
+                    let anno = chart.draw_series(crosses).map_err(err)?;
+                    if !s.name.is_empty() {
+                        anno.label(&s.name)
+                            .legend(move |(x, y)| Cross::new((x + 10, y), 6, c.stroke_width(2)));
+                    }
+                    continue;
+                }
                 Marker::Line | Marker::LinePoints => {
                     if s.marker == Marker::LinePoints {
                         chart
@@ -242,9 +300,11 @@ impl LineChart {
                         .map_err(err)?
                 }
             };
-            anno.label(&s.name).legend(move |(x, y)| {
-                PathElement::new(vec![(x, y), (x + 20, y)], c.stroke_width(2))
-            });
+            if !s.name.is_empty() {
+                anno.label(&s.name).legend(move |(x, y)| {
+                    PathElement::new(vec![(x, y), (x + 20, y)], c.stroke_width(2))
+                });
+            }
             let bars = s.points.iter().zip(&s.intervals);
             chart
                 .draw_series(
@@ -254,7 +314,6 @@ impl LineChart {
                 )
                 .map_err(err)?;
         }
-        let (x0, x1) = self.x.span(self.xs());
         for r in &self.references {
             let line = vec![(x0, r.y), (x1, r.y)];
             chart
@@ -291,11 +350,19 @@ impl Figure for LineChart {
     fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), String> {
         let (x0, x1) = self.x.span(self.xs());
         let (y0, y1) = self.y.span(self.ys());
+        // plotters labels only powers of ten on a log axis: a span within a decade got one label.
+        let log = |lo: f64, hi: f64| {
+            let (labelled, light) = log_ticks(lo, hi);
+            (lo..hi)
+                .log_scale()
+                .with_key_points(labelled)
+                .with_light_points(light)
+        };
         match (self.x.log, self.y.log) {
             (false, false) => self.plot(root, x0..x1, y0..y1),
-            (true, false) => self.plot(root, (x0..x1).log_scale(), y0..y1),
-            (false, true) => self.plot(root, x0..x1, (y0..y1).log_scale()),
-            (true, true) => self.plot(root, (x0..x1).log_scale(), (y0..y1).log_scale()),
+            (true, false) => self.plot(root, log(x0, x1), y0..y1),
+            (false, true) => self.plot(root, x0..x1, log(y0, y1)),
+            (true, true) => self.plot(root, log(x0, x1), log(y0, y1)),
         }
     }
 }
@@ -303,6 +370,63 @@ impl Figure for LineChart {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_log_axis_within_a_decade_gets_several_labels_and_a_wide_one_powers_of_ten() {
+        let (labelled, light) = log_ticks(0.035, 0.16);
+        assert_eq!(labelled, [0.04, 0.05, 0.06, 0.07, 0.08, 0.09, 0.1]);
+        assert_eq!(light, labelled);
+        let (labelled, _) = log_ticks(5.0, 150.0);
+        assert_eq!(labelled, [5.0, 10.0, 20.0, 50.0, 100.0]);
+        let (labelled, light) = log_ticks(0.5, 2e4);
+        assert_eq!(labelled, [1.0, 10.0, 100.0, 1e3, 1e4]);
+        assert_eq!(light.len(), 5 + 9 * 4 + 2);
+        assert_eq!(tick_in(-3e-17, 0.5), "0");
+        assert_eq!(tick_in(0.1, 0.5), "0.1");
+    }
+
+    #[test]
+    fn crosses_take_their_curves_colour_and_an_unnamed_series_stays_out_of_the_legend() {
+        let mut cross = Series::new("", vec![(10.0, 0.5)], Marker::Crosses);
+        cross.colour = Some(3);
+        let mut named = Series::new("reference", vec![(20.0, 0.5)], Marker::Crosses);
+        named.colour = Some(3);
+        let chart = LineChart {
+            title: "t".into(),
+            x: Axis::log("cost (taps)"),
+            y: Axis::linear("rate (1)"),
+            series: vec![
+                Series::new("curve", vec![(5.0, 0.1), (50.0, 0.9)], Marker::Line),
+                cross,
+                named,
+            ],
+            references: Vec::new(),
+            size: (400, 300),
+            legend: Legend::default(),
+        };
+        let px = super::super::rgb_pixels(&chart).unwrap();
+        let red = px.chunks(3).filter(|p| p == &[214, 39, 40]).count();
+        assert!(red > 10, "{red}");
+        let svg = super::super::svg_text(&chart).unwrap();
+        assert!(svg.contains("\nreference\n") && svg.contains("\ncurve\n"));
+        assert_eq!(
+            svg.matches("<text").count(),
+            chart_texts(&svg),
+            "no empty legend label"
+        );
+    }
+
+    /// The `<text>` elements with something in them.
+    fn chart_texts(svg: &str) -> usize {
+        svg.split("<text")
+            .skip(1)
+            .filter(|t| {
+                t.split('>')
+                    .nth(1)
+                    .is_some_and(|s| !s.trim().trim_end_matches("</text").is_empty())
+            })
+            .count()
+    }
 
     #[test]
     fn ticks_are_short() {
