@@ -27,3 +27,6 @@ mod coc_tests;
 
 #[cfg(test)]
 mod optiland_tests;
+
+#[cfg(test)]
+mod optiland_dispersion_tests;

@@ -24,7 +24,7 @@ import warnings
 
 import numpy as np
 from importlib.metadata import version
-from optiland.materials import IdealMaterial
+from optiland.materials import AbbeMaterial, IdealMaterial
 from optiland.optic import Optic
 from optiland.rays import RealRays
 
@@ -46,7 +46,13 @@ LENSES = [
     ("wide.22mm.dat", 38.0),
     ("telephoto.250mm.dat", 6.0),
     ("fisheye.10mm.dat", 70.0),  # past ~72 deg no ray of the 4001-point scan passes
+    ("dgauss.100mm.dat", 12.95),  # the book's half field
 ]
+
+# Glass dispersion per wavelength (results.md, "Dispersion"): the prescription with Abbe numbers,
+# its full-field angle, and camsim's channel wavelengths (Fraunhofer C, d, F, nm).
+DISPERSED_LENS = ("dgauss.100mm.dat", 12.95)
+LINES_NM = [("C", 656.27), ("d", 587.56), ("F", 486.13)]
 
 
 def read_rows(path):
@@ -58,12 +64,19 @@ def read_rows(path):
     return rows
 
 
-def build(rows, image_gap_mm):
+def ideal(row):
+    return IdealMaterial(n=row[2])
+
+
+def build(rows, image_gap_mm, material_of=ideal, wavelength_um=WAVELENGTH_UM):
+    """The rows as an Optic; `material_of(row)` gives each glass row's medium (default: ideal, the
+    row's eta at every wavelength); the fifth column (Abbe number), if any, is read only by it."""
     lens = Optic()
     lens.add_surface(index=0, radius=math.inf, thickness=math.inf)
-    for i, (radius, thickness, eta, diameter) in enumerate(rows):
+    for i, row in enumerate(rows):
+        radius, thickness, eta, diameter = row[:4]
         stop = radius == 0.0
-        material = "air" if (stop or eta == 1.0) else IdealMaterial(n=eta)
+        material = "air" if (stop or eta == 1.0) else material_of(row)
         last = i == len(rows) - 1
         lens.add_surface(
             index=i + 1,
@@ -78,7 +91,7 @@ def build(rows, image_gap_mm):
     lens.set_aperture(aperture_type="float_by_stop_size", value=stop_diameter)
     lens.set_field_type(field_type="angle")
     lens.add_field(y=0.0)
-    lens.add_wavelength(value=WAVELENGTH_UM, is_primary=True)
+    lens.add_wavelength(value=wavelength_um, is_primary=True)
     return lens
 
 
@@ -86,12 +99,14 @@ def scalar(v):
     return float(np.asarray(v).reshape(-1)[0])
 
 
-def focused(rows):
-    """The system with its image plane at Optiland's paraxial rear focus."""
+def focused(rows, **kw):
+    """The system with its image plane at Optiland's paraxial rear focus (at the primary
+    wavelength), and that back focal distance."""
     trial_gap = 10.0
-    lens = build(rows, trial_gap)
+    lens = build(rows, trial_gap, **kw)
     # F2 is measured from the image surface.
-    return build(rows, trial_gap + scalar(lens.paraxial.F2())), trial_gap + scalar(lens.paraxial.F2())
+    bfd = trial_gap + scalar(lens.paraxial.F2())
+    return build(rows, bfd, **kw), bfd
 
 
 def direction(field_deg):
@@ -132,11 +147,11 @@ def ray_grid(epl_z, centre_y, half_width, d):
     ]
 
 
-def trace(lens, rays):
+def trace(lens, rays, wavelength_um=WAVELENGTH_UM):
     o = np.array([r[0] for r in rays])
     d = np.array([r[1] for r in rays])
     n = len(rays)
-    real = RealRays(o[:, 0], o[:, 1], o[:, 2], d[:, 0], d[:, 1], d[:, 2], np.ones(n), np.full(n, WAVELENGTH_UM))
+    real = RealRays(o[:, 0], o[:, 1], o[:, 2], d[:, 0], d[:, 1], d[:, 2], np.ones(n), np.full(n, wavelength_um))
     lens.surfaces.trace(real, skip=1)
     x, y, inten = (np.asarray(a, dtype=float) for a in (real.x, real.y, real.i))
     passed = (inten > 0) & np.isfinite(x) & np.isfinite(y)
@@ -218,12 +233,89 @@ def print_tables(record):
             print(f"| {field_deg:.1f} | {passed} | {v:.4f} | {ri:.4f} | {cos4:.4f} |")
 
 
+def cauchy_index(n_d, v_d, wavelength_nm):
+    """camsim's two-term Cauchy law through n_d with the Abbe constraint (papers/real-lens-systems.md
+    section 10), restated here only to hand Optiland camsim's indices as ideal materials."""
+    lc, ld, lf = (nm for _, nm in LINES_NM)
+    b = (n_d - 1.0) / (v_d * (lf**-2 - lc**-2))
+    return n_d - b / ld**2 + b / wavelength_nm**2
+
+
+def dispersion_model(rows, max_field_deg, name, material_at):
+    """Per line: Optiland's paraxial EFL and BFD, each glass row's index, and the real image height,
+    on the d-line focal plane, of the full-field ray through the d-line paraxial entrance-pupil
+    centre. `material_at(row, wavelength_nm)` gives a glass row's medium."""
+    per_line = {}
+    for line, nm in LINES_NM:
+        um = nm / 1000.0
+        lens, bfd = focused(rows, material_of=lambda row, nm=nm: material_at(row, nm), wavelength_um=um)
+        per_line[line] = (lens, bfd, um)
+    d_lens, d_bfd, _ = per_line["d"]
+    positions = np.asarray(d_lens.surfaces.positions, dtype=float).reshape(-1)
+    front_z, image_z = positions[1], positions[-1]
+    epl_z = front_z + scalar(d_lens.paraxial.EPL())
+    ray = launch([np.array([0.0, 0.0, epl_z])], direction(max_field_deg))[0]
+    glass_rows = [k for k, r in enumerate(rows) if r[0] != 0.0 and r[2] > 1.0]
+    lines = []
+    for line, nm in LINES_NM:
+        lens, bfd, um = per_line[line]
+        # The line's own materials, the d-line image plane: same geometry, gap = the d-line BFD.
+        at_d_plane = build(rows, d_bfd, material_of=lambda row, nm=nm: material_at(row, nm), wavelength_um=um)
+        passed, x, y = trace(at_d_plane, [ray], um)
+        assert passed[0], f"{name} {line}: the chief ray is blocked"
+        n_rows = at_d_plane.surfaces.n(um)
+        lines.append(
+            {
+                "line": line,
+                "wavelength_nm": nm,
+                "efl_mm": scalar(lens.paraxial.f2()),
+                "bfd_mm": float(bfd),
+                "glass_index": {str(k): scalar(np.asarray(n_rows).reshape(-1)[k + 1]) for k in glass_rows},
+                "chief_image_y_mm": float(y[0]),
+            }
+        )
+    return {
+        "model": name,
+        "image_z_mm": float(image_z),
+        "chief_ray": {"origin_mm": [float(v) for v in ray[0]], "direction": [float(v) for v in ray[1]]},
+        "lines": lines,
+    }
+
+
+def dispersion_record():
+    name, max_field_deg = DISPERSED_LENS
+    rows = read_rows(ROOT / "data" / "lenses" / name)
+    models = [
+        # Optiland's own glass model from n_d and V_d (Buchdahl, its recommended one).
+        ("optiland_buchdahl", lambda row, nm: AbbeMaterial(n=row[2], abbe=row[4], model="buchdahl")),
+        # Optiland's legacy polynomial fit (its 0.6 default).
+        ("optiland_polynomial", lambda row, nm: AbbeMaterial(n=row[2], abbe=row[4], model="polynomial")),
+        # camsim's Cauchy indices, handed to Optiland as ideal materials per line.
+        ("camsim_cauchy_as_ideal", lambda row, nm: IdealMaterial(n=cauchy_index(row[2], row[4], nm))),
+    ]
+    return {"file": name, "field_deg": max_field_deg, "models": [dispersion_model(rows, max_field_deg, *m) for m in models]}
+
+
+def print_dispersion(record):
+    disp = record["dispersion"]
+    print(f"\n{disp['file']} per line (EFL, BFD, focus shift from d, chief-ray height at the d focus)")
+    for m in disp["models"]:
+        d = next(l for l in m["lines"] if l["line"] == "d")
+        for l in m["lines"]:
+            print(
+                f"{m['model']:24s} {l['line']}: EFL {l['efl_mm']:.6f} BFD {l['bfd_mm']:.6f} "
+                f"shift {l['bfd_mm'] - d['bfd_mm']:+.6f} y {l['chief_image_y_mm']:.6f} "
+                f"n {[round(v, 6) for v in l['glass_index'].values()]}"
+            )
+
+
 def main():
     record = {
         "optiland_version": version("optiland"),
         "numpy_version": np.__version__,
         "launch_z_mm": LAUNCH_Z_MM,
         "lenses": [lens_record(*spec) for spec in LENSES],
+        "dispersion": dispersion_record(),
     }
     tmp = OUT.with_suffix(".json.tmp")
     tmp.write_text(json.dumps(record, separators=(",", ":")) + "\n")
@@ -231,6 +323,7 @@ def main():
     for lens in record["lenses"]:
         print(lens["file"], {k: round(v, 6) for k, v in lens.items() if k.endswith("_mm") or k == "f_number"})
     print_tables(record)
+    print_dispersion(record)
     return 0
 
 
