@@ -30,6 +30,8 @@ pub(crate) use rays4::{Rays4, V3x4};
 mod desc;
 mod frame;
 mod real_lens;
+#[cfg(test)]
+mod real_lens_dispersion_tests;
 mod remap;
 mod vignette;
 

@@ -37,7 +37,8 @@ fn lens_and_abbe(record: &Value, abbe_scale: f64) -> (LensSystem, Vec<f64>) {
     let path = Path::new(env!("CARGO_MANIFEST_DIR"))
         .join("data/lenses")
         .join(record["file"].as_str().unwrap());
-    let (lens, abbe) = LensSystem::parse_with_abbe(&std::fs::read_to_string(path).unwrap()).unwrap();
+    let (lens, abbe) =
+        LensSystem::parse_with_abbe(&std::fs::read_to_string(path).unwrap()).unwrap();
     (lens, abbe.iter().map(|v| v * abbe_scale).collect())
 }
 
@@ -119,10 +120,11 @@ fn optiland_given_camsims_cauchy_indices_agrees_to_rounding() {
     let record = dispersion();
     let stored = model(&record, "camsim_cauchy_as_ideal");
     let ours = camsim_lines(&record, stored, 1.0);
-    for ((at, o), (t, line)) in ours
-        .iter()
-        .zip(theirs(stored).iter().zip(stored["lines"].as_array().unwrap()))
-    {
+    for ((at, o), (t, line)) in ours.iter().zip(
+        theirs(stored)
+            .iter()
+            .zip(stored["lines"].as_array().unwrap()),
+    ) {
         for (row, n) in line["glass_index"].as_object().unwrap() {
             let eta = at.interfaces()[row.parse::<usize>().unwrap()].eta;
             assert!((eta - f(n)).abs() < 1e-12, "row {row}: {eta} vs {n}");
@@ -130,7 +132,10 @@ fn optiland_given_camsims_cauchy_indices_agrees_to_rounding() {
         eprintln!("{}: camsim {o:?} optiland {t:?}", line["line"]);
         assert!((o.efl_mm / t.efl_mm - 1.0).abs() < 1e-9, "{o:?} {t:?}");
         assert!((o.bfd_mm / t.bfd_mm - 1.0).abs() < 1e-9, "{o:?} {t:?}");
-        assert!((o.chief_image_y_mm - t.chief_image_y_mm).abs() < 1e-8, "{o:?} {t:?}");
+        assert!(
+            (o.chief_image_y_mm - t.chief_image_y_mm).abs() < 1e-8,
+            "{o:?} {t:?}"
+        );
     }
 }
 
@@ -156,12 +161,23 @@ fn camsims_dispersion_agrees_with_optilands_glass_model_where_v_d_decides() {
         .map(|(_, l)| l)
         .collect();
     let ((lon, lat), (lon_t, lat_t)) = (colour(&ours), colour(&them));
-    eprintln!("F - C: BFD camsim {lon:.6} optiland {lon_t:.6}; y camsim {lat:.6} optiland {lat_t:.6} mm");
-    assert!(relative(lon, lon_t) < LONGITUDINAL_TOLERANCE, "{lon} vs {lon_t}");
+    eprintln!(
+        "F - C: BFD camsim {lon:.6} optiland {lon_t:.6}; y camsim {lat:.6} optiland {lat_t:.6} mm"
+    );
+    assert!(
+        relative(lon, lon_t) < LONGITUDINAL_TOLERANCE,
+        "{lon} vs {lon_t}"
+    );
     assert!(relative(lat, lat_t) < LATERAL_TOLERANCE, "{lat} vs {lat_t}");
     for (o, t) in ours.iter().zip(&them) {
-        assert!((o.efl_mm - t.efl_mm).abs() < PER_LINE_TOLERANCE_MM, "{o:?} {t:?}");
-        assert!((o.bfd_mm - t.bfd_mm).abs() < PER_LINE_TOLERANCE_MM, "{o:?} {t:?}");
+        assert!(
+            (o.efl_mm - t.efl_mm).abs() < PER_LINE_TOLERANCE_MM,
+            "{o:?} {t:?}"
+        );
+        assert!(
+            (o.bfd_mm - t.bfd_mm).abs() < PER_LINE_TOLERANCE_MM,
+            "{o:?} {t:?}"
+        );
     }
     // Power twins: every V_d 5 % high, or the C and F lines swapped, fail the colour checks.
     let high: Vec<Line> = camsim_lines(&record, stored, 1.05)

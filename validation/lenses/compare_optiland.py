@@ -24,7 +24,7 @@ import warnings
 
 import numpy as np
 from importlib.metadata import version
-from optiland.materials import AbbeMaterial, IdealMaterial
+from optiland.materials import AbbeMaterial, IdealMaterial, Material
 from optiland.optic import Optic
 from optiland.rays import RealRays
 
@@ -53,6 +53,9 @@ LENSES = [
 # its full-field angle, and camsim's channel wavelengths (Fraunhofer C, d, F, nm).
 DISPERSED_LENS = ("dgauss.100mm.dat", 12.95)
 LINES_NM = [("C", 656.27), ("d", 587.56), ("F", 486.13)]
+# Two of its glasses in Optiland's catalogue (refractiveindex.info, HIKARI's melts of the same
+# names): their measured partial dispersion P_F,d = (n_F - n_d)/(n_F - n_C) beside the models'.
+CATALOG_GLASSES = [("LAF2", "HIKARI"), ("SF8", "HIKARI")]
 
 
 def read_rows(path):
@@ -282,6 +285,18 @@ def dispersion_model(rows, max_field_deg, name, material_at):
     }
 
 
+def catalog_glass(name, reference):
+    m = Material(name, reference=reference)
+    n_c, n_d, n_f = (scalar(m.n(nm / 1000.0)) for _, nm in LINES_NM)
+    return {
+        "glass": name,
+        "reference": reference,
+        "n_d": n_d,
+        "v_d": (n_d - 1.0) / (n_f - n_c),
+        "partial_dispersion_f_d": (n_f - n_d) / (n_f - n_c),
+    }
+
+
 def dispersion_record():
     name, max_field_deg = DISPERSED_LENS
     rows = read_rows(ROOT / "data" / "lenses" / name)
@@ -293,7 +308,12 @@ def dispersion_record():
         # camsim's Cauchy indices, handed to Optiland as ideal materials per line.
         ("camsim_cauchy_as_ideal", lambda row, nm: IdealMaterial(n=cauchy_index(row[2], row[4], nm))),
     ]
-    return {"file": name, "field_deg": max_field_deg, "models": [dispersion_model(rows, max_field_deg, *m) for m in models]}
+    return {
+        "file": name,
+        "field_deg": max_field_deg,
+        "models": [dispersion_model(rows, max_field_deg, *m) for m in models],
+        "catalog_glasses": [catalog_glass(*g) for g in CATALOG_GLASSES],
+    }
 
 
 def print_dispersion(record):
@@ -307,6 +327,8 @@ def print_dispersion(record):
                 f"shift {l['bfd_mm'] - d['bfd_mm']:+.6f} y {l['chief_image_y_mm']:.6f} "
                 f"n {[round(v, 6) for v in l['glass_index'].values()]}"
             )
+    for g in disp["catalog_glasses"]:
+        print(f"catalogue {g['glass']} ({g['reference']}): n_d {g['n_d']:.5f} V_d {g['v_d']:.2f} P_F,d {g['partial_dispersion_f_d']:.4f}")
 
 
 def main():

@@ -291,6 +291,7 @@ mod tests {
             ("wide.22mm.dat", 22.0),
             ("telephoto.250mm.dat", 250.0),
             ("fisheye.10mm.dat", 10.0),
+            ("dgauss.100mm.dat", 100.0),
         ] {
             let c = shipped(name).cardinal_points();
             eprintln!("{name}: {c:?}");
@@ -300,6 +301,45 @@ mod tests {
                 c.efl_mm
             );
         }
+    }
+
+    #[test]
+    fn the_abbe_numbered_double_gauss_has_the_books_focal_lengths() {
+        // Smith, Modern Lens Design, p. 305: EFL 100.4 mm, BFL 55.07 mm. The EFL agrees to the
+        // book's rounding. The BFL (55.145) is 0.075 mm long; the book prints each index to 3
+        // decimals, and rounding them (±0.0005 per glass, one index per glass name) moves the BFL
+        // by up to the sum below, so the book's value is inside what the printed indices allow.
+        let lens = shipped("dgauss.100mm.dat");
+        let c = lens.cardinal_points();
+        assert!((c.efl_mm - 100.4).abs() < 0.05, "{}", c.efl_mm);
+        let mut glasses: Vec<f64> = lens
+            .interfaces
+            .iter()
+            .map(|i| i.eta)
+            .filter(|&n| n > 1.0)
+            .collect();
+        glasses.sort_by(f64::total_cmp);
+        glasses.dedup();
+        let envelope_mm: f64 = glasses
+            .iter()
+            .map(|&n| {
+                let mut rows = lens.interfaces.clone();
+                rows.iter_mut()
+                    .filter(|i| i.eta == n)
+                    .for_each(|i| i.eta += 0.0005);
+                (LensSystem::new(rows).unwrap().cardinal_points().bfd_mm - c.bfd_mm).abs()
+            })
+            .sum();
+        eprintln!(
+            "BFL {} mm, rounding envelope ±{envelope_mm:.3} mm",
+            c.bfd_mm
+        );
+        assert!(
+            (c.bfd_mm - 55.07).abs() < envelope_mm,
+            "{} ± {envelope_mm}",
+            c.bfd_mm
+        );
+        assert!((c.bfd_mm - 55.07).abs() < 0.1, "{}", c.bfd_mm);
     }
 
     #[test]
