@@ -11,7 +11,14 @@ the stop, object at infinity, image plane at Optiland's own paraxial rear focus)
 - per field angle, the transmitted count of the whole grid and the mean image height of the
   transmitted rays (vignetting and relative illumination, results.md).
 
-`cargo test --test integration lens_optiland::` replays the same rays through camsim on the stored numbers.
+- for `dgauss.100mm.dat`, the prescription with Abbe numbers, per Fraunhofer line (C, d, F):
+  EFL, back focal distance, each glass index and the full-field chief ray's image height on the
+  d-line focal plane, with Optiland's Buchdahl and polynomial glass models and with camsim's
+  Cauchy indices given as ideal materials (`dispersion`), and two catalogue glasses' partial
+  dispersion.
+
+`cargo test --locked -p camsim --lib optics::optiland` replays all of it through camsim on the
+stored numbers (`optiland_tests.rs`, `optiland_dispersion_tests.rs`).
 
 Run from a fresh machine with `bash validation/lenses/run.sh` (venv + pinned optiland).
 """
