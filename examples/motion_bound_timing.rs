@@ -8,7 +8,8 @@
 //! `nice -n 19 env RAYON_NUM_THREADS=1 cargo run --example motion_bound_timing` (dev profile,
 //! optimised); `CAMSIM_SCENES=a,b` limits it to those scenes; `CAMSIM_BEFORE=folded` takes
 //! `Shortcuts::FoldedClosedFormOnly` as "before" (the integration before the swept closed form
-//! of pixels with layers moving along `x` at their own speeds).
+//! of pixels with layers moving along `x` at their own speeds); `CAMSIM_BEFORE=swept` takes
+//! `Shortcuts::SweptClosedFormOnly` (the integration before the oblique closed form).
 
 use camsim::oracle::judge::integrate_resolved_with;
 use camsim::oracle::{
@@ -82,10 +83,10 @@ fn main() {
                 .map_or_else(|err| err.to_string(), |e| format!("{:.0e}", e.tolerance));
             (t.elapsed().as_secs_f64(), tol)
         };
-        let before = if std::env::var("CAMSIM_BEFORE").is_ok_and(|b| b == "folded") {
-            Shortcuts::FoldedClosedFormOnly
-        } else {
-            Shortcuts::StaticClosedFormOnly
+        let before = match std::env::var("CAMSIM_BEFORE").as_deref() {
+            Ok("folded") => Shortcuts::FoldedClosedFormOnly,
+            Ok("swept") => Shortcuts::SweptClosedFormOnly,
+            _ => Shortcuts::StaticClosedFormOnly,
         };
         let (ta, ea) = image(Shortcuts::On);
         let (tb, eb) = image(before);

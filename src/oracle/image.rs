@@ -20,6 +20,7 @@
 
 use super::layered::{ABSENT, Layer, LayeredScene, Omit, Outcomes, Scratch, TimeDensity};
 use super::lens_cells::{Exact, LensCells, swept_pixel};
+use super::oblique_cells::oblique_pixel;
 use super::motion_cells::FilmWeight;
 use super::rounded_cells::rounded_pixel;
 use super::sphere_cells::sphere_pixel;
@@ -290,6 +291,11 @@ pub enum Shortcuts {
     /// ([`ErrorKind::Estimate`]): the integration before their swept closed form
     /// (`papers/layered-oracle.md` §4, "Pixels with layers moving along x").
     FoldedClosedFormOnly,
+    /// [`Shortcuts::On`], but pixels with a layer moving obliquely (or with rounded blades) by
+    /// the adaptive quadrature ([`ErrorKind::Estimate`]): the integration before their closed
+    /// form (`papers/layered-oracle.md` §4, "Oblique motion"), for timing and agreement
+    /// comparisons.
+    SweptClosedFormOnly,
     /// [`Shortcuts::On`], but static pixels under a sphere focus or with rounded blades (whose
     /// proven bounds are nearly always loose, [`ErrorKind::LooseBound`]) by the adaptive
     /// quadrature's estimate, as before their closed forms: for
@@ -335,13 +341,21 @@ pub fn integrate_image_observed(
             Shortcuts::On
                 | Shortcuts::StaticClosedFormOnly
                 | Shortcuts::FoldedClosedFormOnly
+                | Shortcuts::SweptClosedFormOnly
                 | Shortcuts::EstimatesOverLooseBounds
         ),
         motion_closed_form: matches!(
             shortcuts,
-            Shortcuts::On | Shortcuts::FoldedClosedFormOnly | Shortcuts::EstimatesOverLooseBounds
+            Shortcuts::On
+                | Shortcuts::FoldedClosedFormOnly
+                | Shortcuts::SweptClosedFormOnly
+                | Shortcuts::EstimatesOverLooseBounds
         ),
         swept_closed_form: matches!(
+            shortcuts,
+            Shortcuts::On | Shortcuts::SweptClosedFormOnly | Shortcuts::EstimatesOverLooseBounds
+        ),
+        oblique_closed_form: matches!(
             shortcuts,
             Shortcuts::On | Shortcuts::EstimatesOverLooseBounds
         ),
@@ -366,6 +380,9 @@ pub(crate) struct ExactPaths {
     /// Pixels with layers moving along `x` at their own speeds in closed form
     /// ([`LensCells::swept`]).
     pub(crate) swept_closed_form: bool,
+    /// Pixels with a layer moving obliquely, or moving pixels with rounded blades, in closed form
+    /// (`super::oblique_cells`).
+    pub(crate) oblique_closed_form: bool,
     /// Static sphere-focus and rounded-blade pixels by the quadrature's estimate
     /// ([`Shortcuts::EstimatesOverLooseBounds`]).
     pub(crate) estimate_over_loose: bool,
@@ -388,6 +405,7 @@ pub(crate) fn integrate_deciding_on(
         closed_form: false,
         motion_closed_form: false,
         swept_closed_form: false,
+        oblique_closed_form: false,
         estimate_over_loose: false,
         omit: Omit::default(),
     };
@@ -408,6 +426,7 @@ pub(crate) fn pixel_result(
         closed_form: shortcuts != Shortcuts::QuadratureOnly,
         motion_closed_form: shortcuts == Shortcuts::On,
         swept_closed_form: shortcuts == Shortcuts::On,
+        oblique_closed_form: shortcuts == Shortcuts::On,
         estimate_over_loose: false,
         omit: Omit::default(),
     };
@@ -595,6 +614,30 @@ fn pixel_probabilities(
         s.missed = e.missed;
         let bound = vec![e.bound; dim];
         return (e.probabilities, bound, true, ErrorKind::MotionBound);
+    }
+    // Outside the swept class (it declines there by itself): oblique motion, rounded blades.
+    let oblique = (exact.on && exact.oblique_closed_form && moving)
+        .then(|| {
+            let carried = (local, dim);
+            oblique_pixel(scene, &reachable, outcomes, [x, y], &time, carried, tolerance)
+        })
+        .flatten()
+        .filter(|(e, loose)| {
+            if *loose {
+                !exact.estimate_over_loose
+            } else {
+                e.bound <= tolerance
+            }
+        });
+    if let Some((e, loose)) = oblique {
+        s.missed = e.missed;
+        let bound = vec![e.bound; dim];
+        let kind = if loose {
+            ErrorKind::LooseBound
+        } else {
+            ErrorKind::MotionBound
+        };
+        return (e.probabilities, bound, true, kind);
     }
     // Static scenes do not depend on t; an instantaneous shutter samples t = 0.
     let t_mid = if scene.camera.time.is_some() {
@@ -1079,6 +1122,7 @@ mod tests {
             closed_form: false,
             motion_closed_form: false,
             swept_closed_form: false,
+            oblique_closed_form: false,
             estimate_over_loose: false,
             omit,
         };
@@ -1167,6 +1211,7 @@ mod tests {
                 closed_form: false,
                 motion_closed_form: false,
                 swept_closed_form: false,
+                oblique_closed_form: false,
                 estimate_over_loose: false,
                 omit: Omit::default(),
             };

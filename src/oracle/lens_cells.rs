@@ -54,6 +54,8 @@ struct View<'a> {
     k: f64,
     /// Film `x` speed of the layer's lines, pixels per second (0 unless swept).
     speed_px_per_s: f64,
+    /// Film `y` speed of the layer's lines, pixels per second (0 unless oblique).
+    speed_y_px_per_s: f64,
 }
 
 /// The aperture's outline, metres: a convex polygon or an ellipse centred at the origin.
@@ -105,7 +107,7 @@ pub(crate) struct Exact {
 
 /// Reusable rectangle lists of the film-space occlusion.
 #[derive(Default)]
-struct Buffers {
+pub(crate) struct Buffers {
     covered: Vec<Rect>,
     pieces: Vec<Rect>,
     next: Vec<Rect>,
@@ -199,6 +201,124 @@ impl<'a> LensCells<'a> {
         Some(cells)
     }
 
+    /// The frame of a pixel whose reachable `layers` (at their `t = 0` positions) move in their
+    /// planes at film velocities `speeds_px_per_s` (film `x`, film `y`; zero at rest) during
+    /// `time`, with the layers some ray through the lens box `reach_m` can hit (for
+    /// `super::oblique_cells`, which integrates it; no lens events here).
+    pub(crate) fn oblique(
+        scene: &LayeredScene,
+        reach_m: Rect,
+        layers: &'a [Layer],
+        ids: &[[usize; 2]],
+        speeds_px_per_s: &[DVec2],
+        at: [u32; 2],
+        time: &TimeDensity,
+    ) -> Option<Self> {
+        let mut cells = Self::framed(scene, at, None)?;
+        cells.bounds = reach_m;
+        let mut knots_s: Vec<f64> = time.knots().iter().map(|k| k.0).collect();
+        knots_s.dedup();
+        let [t0, t1] = [knots_s[0], knots_s[knots_s.len() - 1]];
+        let fastest = speeds_px_per_s.iter().fold(0.0_f64, |m, g| m.max(g.length()));
+        cells.sweep = Some(Sweep {
+            time: time.clone(),
+            knots_s,
+            lines: Vec::new(),
+            motion_px: fastest * (t1 - t0),
+            event_shift_m: 0.0,
+        });
+        cells.add_views_moving(scene, layers, ids, speeds_px_per_s);
+        Some(cells)
+    }
+
+    /// The film lines along `axis` (`c₀ + c₁·L + g·t`): the pixel's sides and every view's edges
+    /// and checker lines; `None` past the event budget.
+    pub(crate) fn lines_along(&self, axis: usize) -> Option<Vec<SweptLine>> {
+        let mut out = vec![
+            SweptLine {
+                c0: self.pixel.min[axis],
+                c1: 0.0,
+                g: 0.0,
+            },
+            SweptLine {
+                c0: self.pixel.max[axis],
+                c1: 0.0,
+                g: 0.0,
+            },
+        ];
+        for v in &self.views {
+            let g = if axis == 0 {
+                v.speed_px_per_s
+            } else {
+                v.speed_y_px_per_s
+            };
+            for e in self.plane_lines(v, axis) {
+                if e.is_nan() {
+                    return None;
+                }
+                let line = self.line(v, axis, e);
+                out.push(SweptLine {
+                    c0: line.c0,
+                    c1: line.c1,
+                    g,
+                });
+            }
+        }
+        Some(out)
+    }
+
+    /// The number of film lines of both axes (pixel sides included).
+    pub(crate) fn line_count(&self) -> usize {
+        (0..2)
+            .map(|axis| {
+                2 + self
+                    .views
+                    .iter()
+                    .map(|v| self.plane_lines(v, axis).len())
+                    .sum::<usize>()
+            })
+            .sum()
+    }
+
+    /// Film area (pixel units) of each outcome at lens point `l` and time `t_s` (seconds; the
+    /// frame's velocities), into `acc[local[id]]`, the last slot for outcomes not carried.
+    pub(crate) fn film_measures_at(
+        &self,
+        l: DVec2,
+        t_s: f64,
+        local: &[u32],
+        background: usize,
+        acc: &mut [f64],
+        s: &mut Buffers,
+    ) {
+        self.now_s.set(t_s);
+        self.node_areas(l, local, background, acc, s);
+        self.now_s.set(0.0);
+    }
+
+    /// The aperture's vertices, metres, if it is a polygon.
+    pub(crate) fn polygon(&self) -> Option<&[DVec2]> {
+        match &self.outline {
+            Outline::Polygon(v) => Some(v),
+            Outline::Ellipse { .. } => None,
+        }
+    }
+
+    /// The lens box the lines and reach were computed over, metres.
+    pub(crate) fn lens_bounds(&self) -> Rect {
+        self.bounds
+    }
+
+    /// The aperture's area, metres².
+    pub(crate) fn aperture_area_m2(&self) -> f64 {
+        self.aperture_area_m2
+    }
+
+    /// Largest film shift across the lens box of any layer's lines, pixels.
+    pub(crate) fn shift_px(&self) -> f64 {
+        self.shift_px
+    }
+
     /// The pixel's frame (aperture outline, film box, no layers yet), or `None` outside the class.
     fn framed(scene: &LayeredScene, [x, y]: [u32; 2], weight: Option<FilmWeight>) -> Option<Self> {
         let cam = &scene.camera;
@@ -251,6 +371,21 @@ impl<'a> LensCells<'a> {
         ids: &[[usize; 2]],
         speeds_px_per_s: &[f64],
     ) {
+        let speeds: Vec<DVec2> = speeds_px_per_s
+            .iter()
+            .map(|&g| DVec2::new(g, 0.0))
+            .collect();
+        self.add_views_moving(scene, layers, ids, &speeds);
+    }
+
+    /// [`LensCells::add_views`] with film `(x, y)` velocities, pixels per second.
+    fn add_views_moving(
+        &mut self,
+        scene: &LayeredScene,
+        layers: &'a [Layer],
+        ids: &[[usize; 2]],
+        speeds_px_per_s: &[DVec2],
+    ) {
         let cam = &scene.camera;
         let pitch = cam.sensor_width_m / f64::from(cam.resolution_px[0]);
         let b = &self.bounds;
@@ -262,7 +397,8 @@ impl<'a> LensCells<'a> {
                 ids,
                 alpha: cam.sensor_distance_m / (layer.depth_m * pitch),
                 k: if k.abs() < IN_FOCUS_K { 0.0 } else { k },
-                speed_px_per_s: speed,
+                speed_px_per_s: speed.x,
+                speed_y_px_per_s: speed.y,
             };
             if self.reaches(&view) {
                 self.shift_px = self.shift_px.max((view.alpha * view.k).abs() * lens_extent);
@@ -273,32 +409,7 @@ impl<'a> LensCells<'a> {
 
     /// The swept pixel's film `x` lines: its sides and every view's edges and checker lines.
     fn swept_lines(&self) -> Option<Vec<SweptLine>> {
-        let mut out = vec![
-            SweptLine {
-                c0: self.pixel.min.x,
-                c1: 0.0,
-                g: 0.0,
-            },
-            SweptLine {
-                c0: self.pixel.max.x,
-                c1: 0.0,
-                g: 0.0,
-            },
-        ];
-        for v in &self.views {
-            for e in self.plane_lines(v, 0) {
-                if e.is_nan() {
-                    return None;
-                }
-                let line = self.line(v, 0, e);
-                out.push(SweptLine {
-                    c0: line.c0,
-                    c1: line.c1,
-                    g: v.speed_px_per_s,
-                });
-            }
-        }
-        Some(out)
+        self.lines_along(0)
     }
 
     /// The swept pixel's exposure ends, seconds (`[0, 0]` otherwise).
@@ -309,7 +420,7 @@ impl<'a> LensCells<'a> {
     }
 
     /// Largest film distance a line moves over the exposure, pixels (0 unless swept).
-    fn motion_px(&self) -> f64 {
+    pub(crate) fn motion_px(&self) -> f64 {
         self.sweep.as_ref().map_or(0.0, |s| s.motion_px)
     }
 
@@ -338,10 +449,15 @@ impl<'a> LensCells<'a> {
     }
 
     /// How far `v`'s lines along `axis` have moved at the current time, pixels (0 unless swept;
-    /// then only along `x`).
+    /// along `y` only when oblique).
     fn time_shift_px(&self, v: &View<'_>, axis: usize) -> f64 {
-        if axis == 0 && v.speed_px_per_s != 0.0 {
-            v.speed_px_per_s * self.now_s.get()
+        let speed = if axis == 0 {
+            v.speed_px_per_s
+        } else {
+            v.speed_y_px_per_s
+        };
+        if speed != 0.0 {
+            speed * self.now_s.get()
         } else {
             0.0
         }
@@ -389,6 +505,11 @@ impl<'a> LensCells<'a> {
                 self.exposure_s()
                     .iter()
                     .map(|t| v.speed_px_per_s * t)
+                    .collect()
+            } else if v.speed_y_px_per_s != 0.0 {
+                self.exposure_s()
+                    .iter()
+                    .map(|t| v.speed_y_px_per_s * t)
                     .collect()
             } else {
                 vec![0.0]

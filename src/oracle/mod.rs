@@ -35,6 +35,7 @@ pub(crate) mod lens_cells;
 pub(crate) mod montecarlo;
 pub(crate) mod motion_cells;
 pub(crate) mod noise_scale;
+pub(crate) mod oblique_cells;
 pub mod pair;
 pub mod profiles;
 pub mod replicates;

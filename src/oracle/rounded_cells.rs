@@ -65,6 +65,32 @@ pub(crate) fn rounded_pixel(
     Some((exact, saturated))
 }
 
+/// A convex polygon inside `aperture` (rounded blades: `m` chords per blade's arc; an ellipse:
+/// the regular `m`-gon inscribed in its unsqueezed circle, then squeezed) and the proven bound on
+/// its gap `1 − |P|/|Q|`; `None` for a polygon aperture (no gap) or if the constructor declines.
+pub(crate) fn inscribed_aperture(aperture: &Aperture, m: u32) -> Option<(Aperture, f64)> {
+    let squeeze = aperture.squeeze();
+    let inner = if let Some(rounded) = aperture.rounded() {
+        inner_polygon(rounded, m, squeeze)?
+    } else if aperture.vertices().is_none() {
+        let vertices = (0..m)
+            .map(|i| {
+                let phi = std::f64::consts::TAU * f64::from(i) / f64::from(m);
+                [phi.cos(), phi.sin()]
+            })
+            .collect();
+        Aperture::new(&ApertureSpec {
+            shape: ShapeSpec::Convex { vertices },
+            squeeze,
+        })
+        .ok()?
+    } else {
+        return None;
+    };
+    let gap = 1.0 - inner.area() / aperture.area() + RESCALE_SLACK;
+    Some((inner, gap))
+}
+
 /// The convex polygon through the sharp vertices and `chords − 1` points of every blade's arc
 /// (unsqueezed, then squeezed by `squeeze`), inside the rounded outline: chords of a convex arc.
 fn inner_polygon(shape: &RoundedPolygon, chords: u32, squeeze: f64) -> Option<Aperture> {
