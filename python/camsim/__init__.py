@@ -277,8 +277,8 @@ def check_image(scene: _SceneArg,
     array, which records none: the loosest). ``rays``: ``"f32"`` (default) or ``"f64"`` ray
     precision. ``pit_seed``: seed of the global test's randomised-PIT uniforms (default: a hash
     of the image). ``unproven_pixels``: what to do with pixels whose oracle error is the
-    quadrature's estimate, not a proven bound (a layer moving obliquely, or moving under a sphere
-    focus or with rounded blades; counted in ``oracle_estimated_pixels``): ``"judge"`` (default:
+    quadrature's estimate, not a proven bound (a layer moving under a sphere focus, or a pixel
+    past a closed form's budget; counted in ``oracle_estimated_pixels``): ``"judge"`` (default:
     the verdict then rests on the estimate there), ``"skip"`` (leave them out of every statistic,
     counted in ``skipped_pixels``: every oracle error in the verdict is a proven bound, at some
     cost in power) or ``"refuse"`` (``ValueError`` naming ``unproven_pixels`` and the count when

@@ -248,10 +248,11 @@ def test_long_computations_release_the_gil(scene: camsim.Scene) -> None:
         time.sleep(0.01)
         before = ticks[0]
         start = time.perf_counter()
-        # A layer moving along y keeps the oracle on its quadrature (static pixels and layers
-        # moving along x alone are closed form and too fast to time).
+        # A moving layer under a sphere focus keeps the oracle on its quadrature (static pixels
+        # and moving ones under a plane focus are closed form and too fast to time).
         d = scene_dict("cycles_motion_triangle")
         d["camera"]["resolution_px"] = [16, 8]
+        d["camera"]["focus_surface"] = "sphere"
         camsim.oracle(camsim.Scene.from_dict(d), tolerance=1e-6)
         elapsed = time.perf_counter() - start
         during = ticks[0] - before

@@ -62,8 +62,8 @@ pub struct CheckReplicates {
 }
 
 /// What a judge does with the pixels whose oracle error is the quadrature's a-posteriori
-/// estimate, not a proven bound ([`is_unproven`]: a layer moving obliquely, or moving under a
-/// sphere focus or with rounded blades; `docs/oracle.md`, "The oracle's error").
+/// estimate, not a proven bound ([`is_unproven`]: a layer moving under a sphere focus, or a pixel
+/// past a closed form's budget; `docs/oracle.md`, "The oracle's error").
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum UnprovenPixels {
     /// Judge them with the estimate as if it were a bound (the verdict then rests on it).
@@ -514,7 +514,7 @@ impl Common {
         };
         match self.unproven_pixels {
             UnprovenPixels::Refuse if unproven > 0 => refused(format!(
-                "\"judge\" or \"skip\" for this scene: the oracle's error is the quadrature's estimate, not a proven bound, on {unproven} of {pixels} px (a layer moving obliquely, or moving under a sphere focus or with rounded blades)"
+                "\"judge\" or \"skip\" for this scene: the oracle's error is the quadrature's estimate, not a proven bound, on {unproven} of {pixels} px (a layer moving under a sphere focus, or a pixel past a closed form's budget)"
             )),
             UnprovenPixels::Skip if unproven == pixels && pixels > 0 => refused(format!(
                 "\"judge\" for this scene: the oracle's error is an estimate on all {pixels} px, so skipping them leaves nothing to judge"

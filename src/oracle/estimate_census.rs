@@ -2,7 +2,8 @@
 //! §4): per scene of `data/scenes/`, the estimated pixels of `integrate_image` by the reason its
 //! closed forms do not take them. A measurement, run by hand:
 //! `nice -n 19 cargo test --locked -p camsim --lib estimate_census -- --ignored --nocapture`
-//! (`CAMSIM_BEFORE=1`: without the swept closed form; `CAMSIM_SCENES=a,b`: only those scenes).
+//! (`CAMSIM_BEFORE=1`: without the swept closed form; `CAMSIM_BEFORE=swept`: without the oblique
+//! one; `CAMSIM_SCENES=a,b`: only those scenes).
 
 #[cfg(test)]
 mod tests {
@@ -70,11 +71,12 @@ mod tests {
                 println!("| {name} | not layered |");
                 continue;
             };
-            // `CAMSIM_BEFORE=1`: the integration before the swept closed form.
-            let shortcuts = if std::env::var_os("CAMSIM_BEFORE").is_some() {
-                Shortcuts::FoldedClosedFormOnly
-            } else {
-                Shortcuts::On
+            // `CAMSIM_BEFORE=swept`: before the oblique closed form; any other value: before
+            // the swept one.
+            let shortcuts = match std::env::var("CAMSIM_BEFORE").as_deref() {
+                Ok("swept") => Shortcuts::SweptClosedFormOnly,
+                Ok(_) => Shortcuts::FoldedClosedFormOnly,
+                Err(_) => Shortcuts::On,
             };
             let t = std::time::Instant::now();
             let e = integrate_image_with(&layered, 1e-5, shortcuts);

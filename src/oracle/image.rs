@@ -238,9 +238,11 @@ pub enum ErrorKind {
     /// A proven bound: the closed form of a pixel whose one reachable layer moves along film `x`
     /// (film `x` and time folded), or whose reachable layers all move along `x` (or all along
     /// `y`, through the transposed scene) at their own speeds or rest (time integrated at each
-    /// lens node), the error its rounding
+    /// lens node), or whose layers move obliquely (time at each lens point, an `L_x` sweep over
+    /// the lens lines where two time breaks coincide; for an ellipse or rounded blades on an
+    /// inscribed polygon, plus its gap times `b`'s oscillation), the error its rounding
     /// (`papers/layered-oracle.md` §4, "Moving pixels in closed form", "Pixels with layers
-    /// moving along x").
+    /// moving along x", "Oblique motion").
     MotionBound,
     /// A proven bound within the tolerance's target, for a static pixel under a sphere focus (the
     /// plane's closed form on each of `n × n` sub-pixels, focused at its centre's sphere depth,
@@ -254,7 +256,7 @@ pub enum ErrorKind {
     /// it; counted by [`ExpectedImage::loose_bound_pixels`].
     LooseBound,
     /// The adaptive quadrature's `|K15 − G7|` estimate plus the inner levels' targets: not a bound
-    /// (a layer moving along `y` or obliquely, a sphere focus, rounded blades, or a pixel past the closed form's
+    /// (a layer moving under a sphere focus, or a pixel past the closed form's
     /// budget).
     #[default]
     Estimate,

@@ -753,8 +753,8 @@ fn distorted_scenes_are_judged_with_a_proven_bound_and_a_wrong_k1_fails() {
     assert!(text.contains("camera.distortion"), "{text}");
 }
 
-/// `--unproven-pixels` on `cycles_motion_triangle` (oblique motion) at 16×8 px, against its stored
-/// oracle: `judge` counts the pixels with estimated errors, `skip` leaves exactly those out (the
+/// `--unproven-pixels` on `cycles_motion_triangle` under a sphere focus (moving pixels under a
+/// sphere have no closed form: their errors are estimates) at 16×8 px, against its stored oracle: `judge` counts the pixels with estimated errors, `skip` leaves exactly those out (the
 /// stored `error_kind` channel) and says the verdict's oracle errors are proven, `refuse` exits 2
 /// naming the flag and the count.
 #[test]
@@ -766,6 +766,7 @@ fn unproven_pixels_are_judged_skipped_or_refused_as_asked() {
     let mut v: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(triangle).unwrap()).unwrap();
     v["camera"]["resolution_px"] = serde_json::json!([16, 8]);
+    v["camera"]["focus_surface"] = serde_json::json!("sphere");
     let scene = tmp("unproven_scene.json");
     std::fs::write(&scene, serde_json::to_string(&v).unwrap()).unwrap();
     let (image, oracle) = (tmp("unproven.exr"), tmp("unproven_oracle.exr"));

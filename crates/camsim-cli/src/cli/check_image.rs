@@ -75,7 +75,7 @@ pub struct CheckImageArgs {
     #[arg(long)]
     pub no_fit: bool,
     /// Pixels whose oracle error is the quadrature's estimate, not a proven bound (a layer moving
-    /// obliquely, or moving under a sphere focus or with rounded blades): `judge` (default; the
+    /// under a sphere focus, or a pixel past a closed form's budget): `judge` (default; the
     /// verdict then rests on the estimate), `skip` (leave them out of every statistic: every
     /// oracle error in the verdict is proven, at some cost in power) or `refuse` (exit 2 when
     /// there are any). The JSON's `oracle_proven` says which held.
