@@ -2,8 +2,8 @@
 //! motion 10 % longer) with the oblique closed form (`Shortcuts::On`: proven bounds) and without it
 //! (`Shortcuts::SweptClosedFormOnly`: the quadrature's estimates, the integration before), side by
 //! side in one run: camsim renders of the correct scene at 256 and 1024 spp (seeds 1–4) judged
-//! against each twin's oracle, resolved for that spp from 1e-5 (`integrate_resolved_with`), at
-//! α = 1e-4. Also the correct scene's oracle (false alarms) and each oracle's wall time. Numbers go
+//! against each twin's oracle, resolved for 1024 spp from 1e-5 (`integrate_resolved_with`; valid
+//! for 256 too), at α = 1e-4. Also the correct scene's oracle (false alarms) and each oracle's wall time. Numbers go
 //! to `papers/layered-oracle.md` §4, "Oblique motion".
 //!
 //! `nice -n 19 env RAYON_NUM_THREADS=1 cargo run --example oblique_power` (dev profile, optimised).
@@ -37,12 +37,8 @@ fn main() {
         }),
     ];
     let correct = scene(&|_| {});
-    println!(
-        "| spp | oracle | before: rejected of {SEEDS} (p-values) | oracle s | after: rejected (p-values) | oracle s |"
-    );
-    println!("|---|---|---|---|---|---|");
-    for spp in [256, 1024] {
-        let renders: Vec<Vec<[f64; 3]>> = (1..=SEEDS)
+    let renders = |spp: u32| -> Vec<Vec<[f64; 3]>> {
+        (1..=SEEDS)
             .map(|seed| {
                 let options = RenderOptions {
                     spp: Some(spp),
@@ -52,27 +48,49 @@ fn main() {
                 let img = render(&correct, &options);
                 img.rgb.iter().map(|p| p.map(f64::from)).collect()
             })
-            .collect();
-        for (name, edit) in &twins {
-            let layered = layered_from_scene(&scene(edit)).expect("layered");
-            let mut cols = Vec::new();
-            for shortcuts in [Shortcuts::SweptClosedFormOnly, Shortcuts::On] {
+            .collect()
+    };
+    let sets = [(256, renders(256)), (1024, renders(1024))];
+    println!(
+        "| twin | spp | before: rejected of {SEEDS} (global p) | after: rejected (global p) |"
+    );
+    println!("|---|---|---|---|");
+    let mut times = Vec::new();
+    for (name, edit) in &twins {
+        let layered = layered_from_scene(&scene(edit)).expect("layered");
+        // Resolved for the larger spp, so valid for both.
+        let oracles: Vec<_> = [Shortcuts::SweptClosedFormOnly, Shortcuts::On]
+            .iter()
+            .map(|&shortcuts| {
                 let t = Instant::now();
-                let expected =
-                    integrate_resolved_with(&layered, 1e-5, spp, shortcuts).expect("resolved");
-                let secs = t.elapsed().as_secs_f64();
-                let verdicts: Vec<_> = renders
-                    .iter()
-                    .map(|rgb| check_image(&expected, rgb, spp, ALPHA, SampleType::F32))
-                    .collect();
-                let rejected = verdicts.iter().filter(|v| !v.passed).count();
-                let ps: Vec<String> = verdicts
-                    .iter()
-                    .map(|v| format!("{:.1e}", v.p_value))
-                    .collect();
-                cols.push(format!("{rejected} ({}) | {secs:.2}", ps.join(", ")));
-            }
-            println!("| {spp} | {name} | {} | {} |", cols[0], cols[1]);
+                let e = integrate_resolved_with(&layered, 1e-5, 1024, shortcuts).expect("resolved");
+                times.push(format!(
+                    "{name} {shortcuts:?}: {:.2} s (τ {:.0e}, {} estimated px)",
+                    t.elapsed().as_secs_f64(),
+                    e.tolerance,
+                    e.estimated_error_pixels
+                ));
+                e
+            })
+            .collect();
+        for (spp, rgbs) in &sets {
+            let cols: Vec<String> = oracles
+                .iter()
+                .map(|expected| {
+                    let verdicts: Vec<_> = rgbs
+                        .iter()
+                        .map(|rgb| check_image(expected, rgb, *spp, ALPHA, SampleType::F32))
+                        .collect();
+                    let rejected = verdicts.iter().filter(|v| !v.passed).count();
+                    let ps: Vec<String> =
+                        verdicts.iter().map(|v| format!("{:.1e}", v.p_value)).collect();
+                    format!("{rejected} ({})", ps.join(", "))
+                })
+                .collect();
+            println!("| {name} | {spp} | {} | {} |", cols[0], cols[1]);
         }
+    }
+    for t in times {
+        println!("{t}");
     }
 }

@@ -34,7 +34,7 @@ fn scene(f_number: f64) -> Scene {
   "version": 2,
   "camera": {
     "resolution_px": [16, 8], "sensor_width_mm": 2.0, "focal_length_mm": 50.0, "f_number": F,
-    "focus_distance_m": 1.2, "framing": "physical", "focus_surface": "plane",
+    "focus_distance_m": 1.2, "framing": "physical", "focus_surface": "sphere",
     "aperture": { "shape": "circle" },
     "shutter": { "open_s": 0.0, "close_s": 0.02, "curve": { "type": "triangle", "peak": 0.3 } },
     "position_m": [0, 0, 0], "look_at_m": [0, 0, 1], "up": [0, 1, 0]
@@ -123,7 +123,7 @@ fn judge_skip_and_refuse_do_what_they_say_on_a_correct_render() {
     assert_eq!(unproven, 30, "the oblique mover's pixels");
     // Proven pixels with noise remain, so skipping leaves something to test.
     let proven_noisy = (0..128)
-        .filter(|&i| f.expected.error_kinds[i] == ErrorKind::Bound)
+        .filter(|&i| f.expected.error_kinds[i].is_bound())
         .filter(|&i| f.expected.variance_1spp[i][0] > 0.0)
         .count();
     assert!(proven_noisy >= 20, "{proven_noisy}");
@@ -332,4 +332,26 @@ fn replicates_skip_the_same_pixels_in_both_of_their_tests() {
         .check(&f.layered, &[image(&a), image(&b)], Some(precomputed))
         .unwrap_err();
     assert_eq!(e.field, "unproven_pixels");
+}
+
+#[test]
+#[ignore = "temporary scan"]
+fn scan_near_threshold() {
+    let f = Fixture::get();
+    println!("unproven {}", unproven_count(&f.expected));
+    for fnum in [7.4, 7.6, 7.7, 7.76, 7.8, 7.85, 7.9] {
+        for seed in [3, 4] {
+            let rgb = rendered(fnum, seed);
+            let s = f.judge(&rgb, UnprovenPixels::Skip).unwrap().verdict;
+            let j = f.judge(&rgb, UnprovenPixels::Judge).unwrap().verdict;
+            println!(
+                "f/{fnum} seed {seed}: skip pass {} p {:.3e} fail px {}; judge pass {} p {:.3e} fail px {}",
+                s.passed, s.p_value, s.failing_pixels, j.passed, j.p_value, j.failing_pixels
+            );
+        }
+    }
+    let rgb = rendered(8.0, 3);
+    let s = f.judge(&rgb, UnprovenPixels::Skip).unwrap().verdict;
+    let j = f.judge(&rgb, UnprovenPixels::Judge).unwrap().verdict;
+    println!("correct seed 3: skip {} {:.3e} judged px {}; judge {} {:.3e}", s.passed, s.p_value, 128 - s.skipped_pixels, j.passed, j.p_value);
 }

@@ -950,10 +950,10 @@ mod tests {
                 Box::new(|j| j["camera"]["shutter"]["curve"]["peak"] = serde_json::json!(0.3003)),
             ),
             ("velocity 1e-6 larger", near(1e-6)),
-            ("velocity 1e-9 larger", near(1e-9)),
-            ("velocity 1e-10 larger", near(1e-10)),
+            ("velocity 1e-11 larger", near(1e-11)),
+            ("velocity 3e-12 larger", near(3e-12)),
         ];
-        let mut report = Vec::new();
+        let (mut report, mut counts) = (Vec::new(), Vec::new());
         for (name, edit) in &twins {
             let twin = integrate_image(&triangle_scene(edit), 1e-5);
             let outside = errors(&twin, hit, &reference)
@@ -962,11 +962,13 @@ mod tests {
                 .filter(|((e, b, _), (_, _, k))| *k == ErrorKind::MotionBound && e > b)
                 .count();
             report.push(format!("{name}: {outside}"));
+            counts.push(outside);
         }
         eprintln!(
             "{moving} moving px proven; worst error/bound {worst:.3e}, largest bound {largest:.1e}; twins outside their bound: {}",
             report.join(", ")
         );
+        assert!(counts[..4].iter().all(|&c| c > 400), "{counts:?}");
     }
 
     /// Two layers (0.6 m and 2.5 m, focus at 1 m, square aperture), either one moving along `x`
@@ -1024,5 +1026,244 @@ mod tests {
         }
         eprintln!("{pixels} px: worst |Δp|/(both bounds) {worst:.3e}; twin outside on {caught}");
         assert!(caught > 40, "{caught}");
+    }
+
+    /// `oracle_wide` at 32×24 with six rounded blades of `roundness`, its checker at 0.1 m (a
+    /// defocus disk of radius 0.8 px about its lines) moving at (0.4, 0.25) m/s (1.4 × 0.9 px
+    /// over the exposure) under a triangular shutter.
+    fn rounded_moving_scene(roundness: f64) -> LayeredScene {
+        let path = format!("{}/data/scenes/oracle_wide.json", env!("CARGO_MANIFEST_DIR"));
+        let mut j: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap();
+        j["camera"]["aperture"] =
+            serde_json::json!({"shape": "rounded", "blades": 6, "roundness": roundness});
+        let scene = crate::scene::Scene::from_json_str(&j.to_string()).unwrap();
+        let mut s = crate::oracle::layered_from_scene(&scene).unwrap();
+        s.layers[0].depth_m = 0.1;
+        s.layers[0].velocity_m_per_s = DVec2::new(0.4, 0.25);
+        s.camera.time = Some(shutters()[1].clone());
+        s
+    }
+
+    /// Every outcome probability of pixel `at` by the midpoint rule on `m × m` film points, time
+    /// by 3-point Gauss–Legendre between the scene's own time breakpoints, of the exact
+    /// lens-space areas (`lens_outcome_areas`, rounded blades in closed form).
+    fn midpoint_in_film_and_time(s: &LayeredScene, [x, y]: [u32; 2], m: u32) -> Vec<f64> {
+        use crate::oracle::layered::Scratch;
+        let o = s.outcomes();
+        let local: Vec<u32> = (0..o.colours.len() as u32).collect();
+        let time = s.camera.time.clone().unwrap();
+        let (t0, t1) = time.support_s();
+        let knots: Vec<f64> = time.knots().iter().map(|k| k.0).collect();
+        let (mut acc, mut at) = (vec![0.0; o.colours.len()], vec![0.0; o.colours.len()]);
+        let mut sc = Scratch::default();
+        let h = 1.0 / f64::from(m);
+        for j in 0..m {
+            for i in 0..m {
+                let px = f64::from(x) + (f64::from(i) + 0.5) * h;
+                let py = f64::from(y) + (f64::from(j) + 0.5) * h;
+                let mut breaks = s.time_breakpoints_s(px, py, t0, t1);
+                breaks.extend_from_slice(&knots);
+                breaks.retain(|&t| t > t0 && t < t1);
+                breaks.extend([t0, t1]);
+                breaks.sort_by(f64::total_cmp);
+                for w in breaks.windows(2) {
+                    for &(g, wt) in &GL3 {
+                        let t = w[0] + g * (w[1] - w[0]);
+                        at.iter_mut().for_each(|v| *v = 0.0);
+                        s.lens_outcome_areas(px, py, t, &o, &local, &mut at, &mut sc);
+                        let weight = wt * (w[1] - w[0]) * time.pdf(t) * h * h;
+                        for (a, v) in acc.iter_mut().zip(&at) {
+                            *a += weight * v;
+                        }
+                    }
+                }
+            }
+        }
+        acc
+    }
+
+    /// Moving pixels with rounded blades (item 2 of issue 19 B): the oblique form on the chord
+    /// polygon plus the gap times `b`'s oscillation holds against a fine rule on 2 pixels near
+    /// the checker's lines; blades of roundness 0.45 for 0.5 fall outside it.
+    #[test]
+    fn moving_rounded_blades_are_within_the_gap_bound_and_less_round_blades_are_not() {
+        let (good, twin) = (rounded_moving_scene(0.5), rounded_moving_scene(0.45));
+        let o = good.outcomes();
+        let n = o.colours.len();
+        let local: Vec<u32> = (0..n as u32).collect();
+        let time = good.camera.time.clone().unwrap();
+        let (mut worst, mut twin_worst, mut largest) = (0.0_f64, f64::INFINITY, 0.0_f64);
+        for at in [[15, 12], [16, 11]] {
+            let reference = midpoint_in_film_and_time(&good, at, 100);
+            let form = |s: &LayeredScene| {
+                let reach = s.reachable_layers(at[0], at[1]);
+                // A coarse tolerance: 16 chords per blade (the bound is then 3.7·10⁻⁴).
+                oblique_pixel(s, &reach, &o, at, &time, (&local[..], n), 1.0).unwrap().0
+            };
+            let off = |e: &Exact| {
+                e.probabilities
+                    .iter()
+                    .zip(&reference)
+                    .map(|(a, b)| (a - b).abs())
+                    .fold(0.0, f64::max)
+                    / e.bound
+            };
+            let (e, t) = (form(&good), form(&twin));
+            worst = worst.max(off(&e));
+            twin_worst = twin_worst.min(off(&t));
+            largest = largest.max(e.bound);
+        }
+        eprintln!(
+            "rounded, moving: worst |Δp|/bound {worst:.3} (largest bound {largest:.1e}); roundness 0.45: every pixel at least {twin_worst:.2} of its bound"
+        );
+        assert!(worst < 1.0 && twin_worst > 1.0, "{worst} {twin_worst}");
+    }
+
+    /// An in-focus card at 1 m moving at `front` (m/s) in front of a defocused rectangle at
+    /// 2.5 m moving at `back`, square aperture, 12×8 px.
+    fn occluding_scene(front: DVec2, back: DVec2, time: &TimeDensity) -> LayeredScene {
+        let mut s = square_scene(1.0);
+        s.layers[0].rect_m = Rect::new(DVec2::new(-0.02, -0.015), DVec2::new(0.025, 0.012));
+        s.layers[0].velocity_m_per_s = front;
+        let mut b = square_scene(2.5).layers.remove(0);
+        b.emission = crate::oracle::LayerEmission::Uniform([0.3, 0.6, 0.9]);
+        b.velocity_m_per_s = back;
+        s.layers.push(b);
+        s.camera.time = Some(time.clone());
+        s
+    }
+
+    /// The exact `[p_front, p_back]` of pixel `(x, y)` of [`occluding_scene`]: the front card is in
+    /// focus, so at film point `q` it blocks the whole aperture or nothing; elsewhere the back
+    /// layer's lens area is `len_x·len_y`. So `p_front = ∫w·ox·oy` (the film overlaps) and
+    /// `p_back = ∫w·(X(pixel)·Y(pixel) − X(pixel ∩ card)·Y(pixel ∩ card))`, `X(a, b)` the film
+    /// integral of the back layer's clipped lens interval over `[a, b]`: between the times at
+    /// which two of the film positions involved (its kinks, the card's edges, the pixel's sides)
+    /// meet, `w·X·Y` is a polynomial of degree ≤ 5.
+    fn occlusion_reference(s: &LayeredScene, time: &TimeDensity, x: u32, y: u32) -> [f64; 2] {
+        let cam = &s.camera;
+        let h = cam.aperture_bounds_m().max.x;
+        let k = 1.0 - s.layers[1].depth_m / cam.focus_distance_m;
+        let axis_of = |li: usize, axis: usize| {
+            let mut one = s.clone();
+            one.layers = vec![s.layers[li].clone()];
+            Axis::new(&one, axis)
+        };
+        let (front, back) = ([axis_of(0, 0), axis_of(0, 1)], [axis_of(1, 0), axis_of(1, 1)]);
+        let p0 = [f64::from(x), f64::from(y)];
+        // Film positions affine in t: (position at 0, pixels per second).
+        let moving = |a: &Axis, value: f64| (a.film(value), a.speed / (a.qb - a.qa));
+        let card = |axis: usize, t: f64| {
+            let a = &front[axis];
+            let f = a.ends.map(|e| a.film(e + a.speed * t));
+            [f[0].min(f[1]).max(p0[axis]), f[0].max(f[1]).min(p0[axis] + 1.0)]
+        };
+        let integral = |axis: usize, [lo, hi]: [f64; 2], t: f64| {
+            if lo >= hi {
+                return 0.0;
+            }
+            let a = &back[axis];
+            let len = |p: f64| {
+                let ends = a.ends.map(|e| (e + a.speed * t - a.q(p)) / k);
+                let (l0, l1) = (ends[0].min(ends[1]), ends[0].max(ends[1]));
+                (l1.min(h) - l0.max(-h)).max(0.0) / (2.0 * h)
+            };
+            let kinks: Vec<f64> = a
+                .ends
+                .iter()
+                .flat_map(|e| [-h, h].map(|l| a.film(e + a.speed * t - k * l)))
+                .collect();
+            pieces(&len, lo, hi, &kinks)
+        };
+        let mut breaks: Vec<f64> = time.knots().iter().map(|k| k.0).collect();
+        for axis in 0..2 {
+            let mut at: Vec<(f64, f64)> = vec![(p0[axis], 0.0), (p0[axis] + 1.0, 0.0)];
+            at.extend(front[axis].ends.iter().map(|&e| moving(&front[axis], e)));
+            for &e in &back[axis].ends {
+                at.extend([-h, h].map(|l| moving(&back[axis], e - k * l)));
+            }
+            for (i, a) in at.iter().enumerate() {
+                for b in &at[i + 1..] {
+                    if a.1 != b.1 {
+                        breaks.push((b.0 - a.0) / (a.1 - b.1));
+                    }
+                }
+            }
+        }
+        let (t0, t1) = time.support_s();
+        let pixel = |axis: usize| [p0[axis], p0[axis] + 1.0];
+        let p_front = pieces(
+            &|t| {
+                let (cx, cy) = (card(0, t), card(1, t));
+                time.pdf(t) * (cx[1] - cx[0]).max(0.0) * (cy[1] - cy[0]).max(0.0)
+            },
+            t0,
+            t1,
+            &breaks,
+        );
+        let p_back = pieces(
+            &|t| {
+                let all = integral(0, pixel(0), t) * integral(1, pixel(1), t);
+                let hidden = integral(0, card(0, t), t) * integral(1, card(1, t), t);
+                time.pdf(t) * (all - hidden)
+            },
+            t0,
+            t1,
+            &breaks,
+        );
+        [p_front, p_back]
+    }
+
+    /// Every pixel of [`occluding_scene`] (the card and the rectangle behind it moving obliquely
+    /// at different velocities; box and triangular shutters): every outcome probability within
+    /// the bound of the exact value. Twin: the card 10⁻³ faster.
+    #[test]
+    fn occluding_layers_at_two_velocities_are_within_the_bound_of_the_exact_value() {
+        let (front, back) = (DVec2::new(-0.5, 0.3), DVec2::new(0.6, 0.45));
+        let (mut worst, mut largest, mut proven, mut caught) = (0.0_f64, 0.0_f64, 0, 0);
+        for time in &shutters() {
+            let scene = occluding_scene(front, back, time);
+            let twin = integrate_image(&occluding_scene(front * 1.001, back, time), 1e-5);
+            let image = integrate_image(&scene, 1e-5);
+            let ids = scene.outcomes().layer_ids;
+            let [w, h] = scene.camera.resolution_px;
+            for y in 0..h {
+                for x in 0..w {
+                    let i = image.index(x, y);
+                    if image.error_kinds[i] != ErrorKind::MotionBound {
+                        continue;
+                    }
+                    proven += 1;
+                    let exact = occlusion_reference(&scene, time, x, y);
+                    let off = |e: &ExpectedImage| {
+                        let law = e.pixel_law(i);
+                        let bound = law.errors.iter().copied().fold(0.0, f64::max);
+                        let err = (0..2)
+                            .map(|li| {
+                                let id = ids[li][0] as u32;
+                                let p = law
+                                    .ids
+                                    .iter()
+                                    .position(|&j| j == id)
+                                    .map_or(0.0, |k| law.probabilities[k]);
+                                (p - exact[li]).abs()
+                            })
+                            .fold(0.0, f64::max);
+                        (err, bound)
+                    };
+                    let (err, bound) = off(&image);
+                    assert!(err <= bound, "({x}, {y}): {err:e} > {bound:e}");
+                    worst = worst.max(err / bound);
+                    largest = largest.max(bound);
+                    let (terr, tbound) = off(&twin);
+                    caught += usize::from(terr > tbound);
+                }
+            }
+        }
+        eprintln!(
+            "{proven} px: worst error/bound {worst:.3e}, largest bound {largest:.1e}; card 1e-3 faster outside on {caught}"
+        );
+        assert!(proven > 100 && caught > 30, "{proven} {caught}");
     }
 }
