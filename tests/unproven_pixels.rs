@@ -1,14 +1,15 @@
 //! A verdict proven end to end on request (issue 19): `CheckImage::unproven_pixels` judges,
 //! skips or refuses the pixels whose oracle error is the quadrature's estimate, not a proven
-//! bound. The scene (16×8 px) has a defocused static square (closed form, proven) and a square
-//! moving obliquely (30 px with estimated errors). Measured at 4096 spp, pit seed from the image
-//! (as the CLI; `docs/oracle.md`, "Pixels whose oracle error is an estimate"):
+//! bound. The scene (16×8 px, sphere focus) has a defocused static square (sphere closed form,
+//! proven) and a square moving obliquely (30 px with estimated errors: moving pixels under a
+//! sphere focus have no closed form). Measured at 4096 spp, pit seed from the image (as the CLI;
+//! `docs/oracle.md`, "Pixels whose oracle error is an estimate"):
 //! - correct render (seed 3): passes in `judge` (global p 1) and `skip` (98 px judged, global p
 //!   1); `refuse` names the 30 px;
 //! - aperture +8 % (f/7.4, seed 3): fails in both, with failing pixels (2 in each);
 //! - aperture +3.1 % (f/7.76, seed 4), near the threshold: `skip` fails on its global part alone
-//!   (p = 3.2e-5 against α/2 = 5e-5; seed 3 passes with p = 3.9e-4); `judge` passes both (2.8e-4,
-//!   1.6e-2): the skipped entries, noise only here, no longer dilute the global χ².
+//!   (p = 3.1e-5 against α/2 = 5e-5; seed 3 passes with p = 4.2e-4); `judge` passes both (2.5e-4,
+//!   1.7e-2): the skipped entries, noise only here, no longer dilute the global χ².
 //!
 //! And the oracle's EXR keeps each pixel's error kind (its `error_kind` channel), so judging
 //! against a stored oracle skips the same pixels; older files without it read conservatively.
@@ -334,24 +335,3 @@ fn replicates_skip_the_same_pixels_in_both_of_their_tests() {
     assert_eq!(e.field, "unproven_pixels");
 }
 
-#[test]
-#[ignore = "temporary scan"]
-fn scan_near_threshold() {
-    let f = Fixture::get();
-    println!("unproven {}", unproven_count(&f.expected));
-    for fnum in [7.4, 7.6, 7.7, 7.76, 7.8, 7.85, 7.9] {
-        for seed in [3, 4] {
-            let rgb = rendered(fnum, seed);
-            let s = f.judge(&rgb, UnprovenPixels::Skip).unwrap().verdict;
-            let j = f.judge(&rgb, UnprovenPixels::Judge).unwrap().verdict;
-            println!(
-                "f/{fnum} seed {seed}: skip pass {} p {:.3e} fail px {}; judge pass {} p {:.3e} fail px {}",
-                s.passed, s.p_value, s.failing_pixels, j.passed, j.p_value, j.failing_pixels
-            );
-        }
-    }
-    let rgb = rendered(8.0, 3);
-    let s = f.judge(&rgb, UnprovenPixels::Skip).unwrap().verdict;
-    let j = f.judge(&rgb, UnprovenPixels::Judge).unwrap().verdict;
-    println!("correct seed 3: skip {} {:.3e} judged px {}; judge {} {:.3e}", s.passed, s.p_value, 128 - s.skipped_pixels, j.passed, j.p_value);
-}
