@@ -19,9 +19,12 @@ const ALPHA: f64 = 1e-4;
 const SEEDS: u64 = 4;
 
 fn scene(edit: &dyn Fn(&mut Value)) -> Scene {
-    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/data/scenes/cycles_motion_triangle.json");
-    let mut j: Value = serde_json::from_str(&std::fs::read_to_string(path).expect("scene"))
-        .expect("scene JSON");
+    let path = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/data/scenes/cycles_motion_triangle.json"
+    );
+    let mut j: Value =
+        serde_json::from_str(&std::fs::read_to_string(path).expect("scene")).expect("scene JSON");
     edit(&mut j);
     Scene::from_json_str(&j.to_string()).expect("valid scene")
 }
@@ -82,8 +85,10 @@ fn main() {
                         .map(|rgb| check_image(expected, rgb, *spp, ALPHA, SampleType::F32))
                         .collect();
                     let rejected = verdicts.iter().filter(|v| !v.passed).count();
-                    let ps: Vec<String> =
-                        verdicts.iter().map(|v| format!("{:.1e}", v.p_value)).collect();
+                    let ps: Vec<String> = verdicts
+                        .iter()
+                        .map(|v| format!("{:.1e}", v.p_value))
+                        .collect();
                     format!("{rejected} ({})", ps.join(", "))
                 })
                 .collect();

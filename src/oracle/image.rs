@@ -20,8 +20,8 @@
 
 use super::layered::{ABSENT, Layer, LayeredScene, Omit, Outcomes, Scratch, TimeDensity};
 use super::lens_cells::{Exact, LensCells, swept_pixel};
-use super::oblique_cells::oblique_pixel;
 use super::motion_cells::FilmWeight;
+use super::oblique_cells::oblique_pixel;
 use super::rounded_cells::rounded_pixel;
 use super::sphere_cells::sphere_pixel;
 use super::transpose::swept_along_y;
@@ -621,7 +621,15 @@ fn pixel_probabilities(
     let oblique = (exact.on && exact.oblique_closed_form && moving)
         .then(|| {
             let carried = (local, dim);
-            oblique_pixel(scene, &reachable, outcomes, [x, y], &time, carried, tolerance)
+            oblique_pixel(
+                scene,
+                &reachable,
+                outcomes,
+                [x, y],
+                &time,
+                carried,
+                tolerance,
+            )
         })
         .flatten()
         .filter(|(e, loose)| {

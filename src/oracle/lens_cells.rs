@@ -219,7 +219,9 @@ impl<'a> LensCells<'a> {
         let mut knots_s: Vec<f64> = time.knots().iter().map(|k| k.0).collect();
         knots_s.dedup();
         let [t0, t1] = [knots_s[0], knots_s[knots_s.len() - 1]];
-        let fastest = speeds_px_per_s.iter().fold(0.0_f64, |m, g| m.max(g.length()));
+        let fastest = speeds_px_per_s
+            .iter()
+            .fold(0.0_f64, |m, g| m.max(g.length()));
         cells.sweep = Some(Sweep {
             time: time.clone(),
             knots_s,

@@ -67,7 +67,8 @@ impl Swap {
     fn new(a: &SweptLine, b: &SweptLine, l_max: f64, t_max: f64) -> Self {
         let (alpha, beta, gamma) = (a.c1 - b.c1, a.g - b.g, b.c0 - a.c0);
         // 3u per input coefficient's magnitude, u for the difference (as `sweep_events`).
-        let residual = 3.0 * U
+        let residual = 3.0
+            * U
             * ((a.c0.abs() + b.c0.abs())
                 + (a.c1.abs() + b.c1.abs()) * l_max
                 + (a.g.abs() + b.g.abs()) * t_max)
@@ -196,7 +197,9 @@ fn arrangement(
                 }
                 let residual = q.beta.abs() * p.residual
                     + p.beta.abs() * q.residual
-                    + 4.0 * U * ((q.beta * p.alpha).abs() * l_max + (p.beta * q.alpha).abs() * l_max)
+                    + 4.0
+                        * U
+                        * ((q.beta * p.alpha).abs() * l_max + (p.beta * q.alpha).abs() * l_max)
                     + 4.0 * U * ((q.beta * p.gamma).abs() + (p.beta * q.gamma).abs());
                 add(a, c, residual, &mut out);
             }
@@ -521,7 +524,15 @@ pub(crate) fn oblique_pixel(
     if in_swept_class(scene, reachable) {
         return None;
     }
-    closed_form(scene, reachable, outcomes, at, time, (local, dim), tolerance)
+    closed_form(
+        scene,
+        reachable,
+        outcomes,
+        at,
+        time,
+        (local, dim),
+        tolerance,
+    )
 }
 
 /// [`oblique_pixel`] for any moving pixel, in the swept class too (tests compare the two).
@@ -557,7 +568,10 @@ fn closed_form(
     let target = tolerance * PROBABILITY_FLOOR;
     if cam.aperture.vertices().is_some() {
         let cells = frame(scene)?;
-        return Some((integrate(&cells, time, outcomes, local, dim, &layers, cam)?, false));
+        return Some((
+            integrate(&cells, time, outcomes, local, dim, &layers, cam)?,
+            false,
+        ));
     }
     // An inscribed polygon: the error is its gap times b's oscillation over the aperture.
     let mut vertices = 8;
@@ -585,7 +599,11 @@ fn closed_form(
 /// pixel's class: then this form leaves it alone, whatever that one's bound.
 fn in_swept_class(scene: &LayeredScene, reachable: &[usize]) -> bool {
     let a = &scene.camera.aperture;
-    let v = || reachable.iter().map(|&li| scene.layers[li].velocity_m_per_s);
+    let v = || {
+        reachable
+            .iter()
+            .map(|&li| scene.layers[li].velocity_m_per_s)
+    };
     let along_x = v().all(|v| v.y == 0.0);
     let along_y = v().all(|v| v.x == 0.0);
     let transposable = a.vertices().is_some() || a.squeeze() == 1.0;
@@ -668,14 +686,13 @@ fn rounding(
     let b = cells.lens_bounds();
     let box_ratio = b.area() / area;
     let (t0, t1) = (px.knots_s[0], px.knots_s[px.knots_s.len() - 1]);
-    let misplaced = 4.0
-        * (slope(&px.x_lines) * x_shift_m + slope(&px.y_lines) * tally.y_shift_m)
-        * box_ratio
-        + 8.0
-            * (t1 - t0)
-            * px.time.max_pdf()
-            * (speed(&px.x_lines) + speed(&px.y_lines))
-            * tally.t_shift_s;
+    let misplaced =
+        4.0 * (slope(&px.x_lines) * x_shift_m + slope(&px.y_lines) * tally.y_shift_m) * box_ratio
+            + 8.0
+                * (t1 - t0)
+                * px.time.max_pdf()
+                * (speed(&px.x_lines) + speed(&px.y_lines))
+                * tally.t_shift_s;
     let n = poly.len();
     let perimeter: f64 = (0..n).map(|i| (poly[(i + 1) % n] - poly[i]).length()).sum();
     let extent = b.min.abs().max(b.max.abs()).max_element();
@@ -875,7 +892,8 @@ mod tests {
                     errors(&faster, hit, &reference),
                     (si == 1)
                         .then(|| {
-                            let moved = integrate_image(&oblique_square(depth, v, &moved_peak), 1e-5);
+                            let moved =
+                                integrate_image(&oblique_square(depth, v, &moved_peak), 1e-5);
                             errors(&moved, hit, &reference)
                         })
                         .unwrap_or_default(),
@@ -958,7 +976,9 @@ mod tests {
             ),
             (
                 "motion 10 % longer",
-                Box::new(|j| j["objects"][0]["velocity_m_per_s"] = serde_json::json!([-1.54, 0.55, 0.0])),
+                Box::new(|j| {
+                    j["objects"][0]["velocity_m_per_s"] = serde_json::json!([-1.54, 0.55, 0.0])
+                }),
             ),
             (
                 "peak 0.1 % later",
@@ -1032,7 +1052,11 @@ mod tests {
                                 .fold(0.0, f64::max)
                         };
                         let allowed = mine.bound + swept.bound;
-                        assert!(diff(&mine) <= allowed, "({x}, {y}) {moving}: {:e} > {allowed:e}", diff(&mine));
+                        assert!(
+                            diff(&mine) <= allowed,
+                            "({x}, {y}) {moving}: {:e} > {allowed:e}",
+                            diff(&mine)
+                        );
                         assert!(mine.missed.abs() < 1e-14);
                         worst = worst.max(diff(&mine) / allowed);
                         caught += usize::from(diff(&twin) > twin.bound + swept.bound);
@@ -1049,7 +1073,10 @@ mod tests {
     /// defocus disk of radius 0.8 px about its lines) moving at (0.4, 0.25) m/s (1.4 × 0.9 px
     /// over the exposure) under a triangular shutter.
     fn rounded_moving_scene(roundness: f64) -> LayeredScene {
-        let path = format!("{}/data/scenes/oracle_wide.json", env!("CARGO_MANIFEST_DIR"));
+        let path = format!(
+            "{}/data/scenes/oracle_wide.json",
+            env!("CARGO_MANIFEST_DIR")
+        );
         let mut j: serde_json::Value =
             serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap();
         j["camera"]["aperture"] =
@@ -1116,7 +1143,9 @@ mod tests {
             let form = |s: &LayeredScene| {
                 let reach = s.reachable_layers(at[0], at[1]);
                 // A coarse tolerance: 16 chords per blade (the bound is then 3.7·10⁻⁴).
-                oblique_pixel(s, &reach, &o, at, &time, (&local[..], n), 1.0).unwrap().0
+                oblique_pixel(s, &reach, &o, at, &time, (&local[..], n), 1.0)
+                    .unwrap()
+                    .0
             };
             let off = |e: &Exact| {
                 e.probabilities
@@ -1167,14 +1196,20 @@ mod tests {
             one.layers = vec![s.layers[li].clone()];
             Axis::new(&one, axis)
         };
-        let (front, back) = ([axis_of(0, 0), axis_of(0, 1)], [axis_of(1, 0), axis_of(1, 1)]);
+        let (front, back) = (
+            [axis_of(0, 0), axis_of(0, 1)],
+            [axis_of(1, 0), axis_of(1, 1)],
+        );
         let p0 = [f64::from(x), f64::from(y)];
         // Film positions affine in t: (position at 0, pixels per second).
         let moving = |a: &Axis, value: f64| (a.film(value), a.speed / (a.qb - a.qa));
         let card = |axis: usize, t: f64| {
             let a = &front[axis];
             let f = a.ends.map(|e| a.film(e + a.speed * t));
-            [f[0].min(f[1]).max(p0[axis]), f[0].max(f[1]).min(p0[axis] + 1.0)]
+            [
+                f[0].min(f[1]).max(p0[axis]),
+                f[0].max(f[1]).min(p0[axis] + 1.0),
+            ]
         };
         let integral = |axis: usize, [lo, hi]: [f64; 2], t: f64| {
             if lo >= hi {
