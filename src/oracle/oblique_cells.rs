@@ -353,7 +353,7 @@ fn lens_x_events(poly: &[DVec2], arr: &Arrangement, edges: &[LensLine]) -> Optio
             }
             let lx = (p.c * q.b - q.c * p.b) / det;
             let ly = (p.a * q.c - q.a * p.c) / det;
-            if !(within(p.range, lx) && within(q.range, lx)) || !(lx > x_lo && lx < x_hi) {
+            if !(within(p.range, lx) && within(q.range, lx) && lx > x_lo && lx < x_hi) {
                 continue;
             }
             if !inside(poly, DVec2::new(lx, ly), margin) {
@@ -890,13 +890,12 @@ mod tests {
                 let faster = integrate_image(&oblique_square(depth, v * 1.001, time), 1e-5);
                 let twins = [
                     errors(&faster, hit, &reference),
-                    (si == 1)
-                        .then(|| {
-                            let moved =
-                                integrate_image(&oblique_square(depth, v, &moved_peak), 1e-5);
-                            errors(&moved, hit, &reference)
-                        })
-                        .unwrap_or_default(),
+                    if si == 1 {
+                        let moved = integrate_image(&oblique_square(depth, v, &moved_peak), 1e-5);
+                        errors(&moved, hit, &reference)
+                    } else {
+                        Vec::new()
+                    },
                 ];
                 for (i, &(err, bound, kind)) in errs.iter().enumerate() {
                     pixels += 1;
@@ -920,6 +919,9 @@ mod tests {
         assert!(proven > 100 && largest < 1e-9, "{proven} {largest}");
         assert!(caught[0] > 50 && caught[1] > 20, "{caught:?}");
     }
+
+    /// An edit of a scene's JSON.
+    type Edit = Box<dyn Fn(&mut serde_json::Value)>;
 
     /// `cycles_motion_triangle` (64×32 px, circle aperture, the rectangle in focus moving at
     /// (−1.4, 0.5, 0) m/s, triangle shutter) with `edit` applied to its JSON.
@@ -963,13 +965,13 @@ mod tests {
             .filter(|&&k| k == ErrorKind::MotionBound)
             .count();
         assert_eq!(image.estimated_error_pixels, 0);
-        let near = |eps: f64| -> Box<dyn Fn(&mut serde_json::Value)> {
+        let near = |eps: f64| -> Edit {
             Box::new(move |j| {
                 j["objects"][0]["velocity_m_per_s"] =
                     serde_json::json!([-1.4 * (1.0 + eps), 0.5 * (1.0 + eps), 0.0]);
             })
         };
-        let twins: [(&str, Box<dyn Fn(&mut serde_json::Value)>); 6] = [
+        let twins: [(&str, Edit); 6] = [
             (
                 "box shutter",
                 Box::new(|j| j["camera"]["shutter"]["curve"] = serde_json::json!({"type": "box"})),
@@ -1137,31 +1139,28 @@ mod tests {
         let n = o.colours.len();
         let local: Vec<u32> = (0..n as u32).collect();
         let time = good.camera.time.clone().unwrap();
-        let (mut worst, mut twin_worst, mut largest) = (0.0_f64, f64::INFINITY, 0.0_f64);
-        for at in [[15, 12]] {
-            let reference = midpoint_in_film_and_time(&good, at, 100);
-            let form = |s: &LayeredScene| {
-                let reach = s.reachable_layers(at[0], at[1]);
-                // A coarse tolerance: 16 chords per blade (the bound is then 3.7·10⁻⁴).
-                oblique_pixel(s, &reach, &o, at, &time, (&local[..], n), 1.0)
-                    .unwrap()
-                    .0
-            };
-            let off = |e: &Exact| {
-                e.probabilities
-                    .iter()
-                    .zip(&reference)
-                    .map(|(a, b)| (a - b).abs())
-                    .fold(0.0, f64::max)
-                    / e.bound
-            };
-            let (e, t) = (form(&good), form(&twin));
-            worst = worst.max(off(&e));
-            twin_worst = twin_worst.min(off(&t));
-            largest = largest.max(e.bound);
-        }
+        let at = [15, 12];
+        let reference = midpoint_in_film_and_time(&good, at, 100);
+        let form = |s: &LayeredScene| {
+            let reach = s.reachable_layers(at[0], at[1]);
+            // A coarse tolerance: 16 chords per blade (the bound is then 3.7·10⁻⁴).
+            oblique_pixel(s, &reach, &o, at, &time, (&local[..], n), 1.0)
+                .unwrap()
+                .0
+        };
+        let off = |e: &Exact| {
+            e.probabilities
+                .iter()
+                .zip(&reference)
+                .map(|(a, b)| (a - b).abs())
+                .fold(0.0, f64::max)
+                / e.bound
+        };
+        let (e, t) = (form(&good), form(&twin));
+        let (worst, twin_worst) = (off(&e), off(&t));
         eprintln!(
-            "rounded, moving: worst |Δp|/bound {worst:.3} (largest bound {largest:.1e}); roundness 0.4: {twin_worst:.2} of its bound"
+            "rounded, moving: |Δp|/bound {worst:.3} (bound {:.1e}); roundness 0.4: {twin_worst:.2} of its bound",
+            e.bound
         );
         assert!(worst < 1.0 && twin_worst > 1.0, "{worst} {twin_worst}");
     }
