@@ -18,7 +18,10 @@ use std::time::Instant;
 const ALPHA: f64 = 1e-4;
 const SEEDS: u64 = 4;
 
-fn scene(edit: &dyn Fn(&mut Value)) -> Scene {
+/// An edit of the scene's JSON.
+type Edit<'a> = &'a dyn Fn(&mut Value);
+
+fn scene(edit: Edit<'_>) -> Scene {
     let path = concat!(
         env!("CARGO_MANIFEST_DIR"),
         "/data/scenes/cycles_motion_triangle.json"
@@ -30,7 +33,7 @@ fn scene(edit: &dyn Fn(&mut Value)) -> Scene {
 }
 
 fn main() {
-    let twins: [(&str, &dyn Fn(&mut Value)); 3] = [
+    let twins: [(&str, Edit<'_>); 3] = [
         ("correct", &|_| {}),
         ("box shutter", &|j| {
             j["camera"]["shutter"]["curve"] = json!({"type": "box"});
