@@ -1,14 +1,15 @@
 //! A verdict proven end to end on request (issue 19): `CheckImage::unproven_pixels` judges,
 //! skips or refuses the pixels whose oracle error is the quadrature's estimate, not a proven
-//! bound. The scene (16×8 px) has a defocused static square (closed form, proven) and a square
-//! moving obliquely (30 px with estimated errors). Measured at 4096 spp, pit seed from the image
-//! (as the CLI; `docs/oracle.md`, "Pixels whose oracle error is an estimate"):
+//! bound. The scene (16×8 px, sphere focus) has a defocused static square (sphere closed form,
+//! proven) and a square moving obliquely (30 px with estimated errors: moving pixels under a
+//! sphere focus have no closed form). Measured at 4096 spp, pit seed from the image (as the CLI;
+//! `docs/oracle.md`, "Pixels whose oracle error is an estimate"):
 //! - correct render (seed 3): passes in `judge` (global p 1) and `skip` (98 px judged, global p
 //!   1); `refuse` names the 30 px;
 //! - aperture +8 % (f/7.4, seed 3): fails in both, with failing pixels (2 in each);
 //! - aperture +3.1 % (f/7.76, seed 4), near the threshold: `skip` fails on its global part alone
-//!   (p = 3.2e-5 against α/2 = 5e-5; seed 3 passes with p = 3.9e-4); `judge` passes both (2.8e-4,
-//!   1.6e-2): the skipped entries, noise only here, no longer dilute the global χ².
+//!   (p = 3.1e-5 against α/2 = 5e-5; seed 3 passes with p = 4.2e-4); `judge` passes both (2.5e-4,
+//!   1.7e-2): the skipped entries, noise only here, no longer dilute the global χ².
 //!
 //! And the oracle's EXR keeps each pixel's error kind (its `error_kind` channel), so judging
 //! against a stored oracle skips the same pixels; older files without it read conservatively.
@@ -36,7 +37,7 @@ fn scene(f_number: f64) -> Scene {
   "version": 2,
   "camera": {
     "resolution_px": [16, 8], "sensor_width_mm": 2.0, "focal_length_mm": 50.0, "f_number": F,
-    "focus_distance_m": 1.2, "framing": "physical", "focus_surface": "plane",
+    "focus_distance_m": 1.2, "framing": "physical", "focus_surface": "sphere",
     "aperture": { "shape": "circle" },
     "shutter": { "open_s": 0.0, "close_s": 0.02, "curve": { "type": "triangle", "peak": 0.3 } },
     "position_m": [0, 0, 0], "look_at_m": [0, 0, 1], "up": [0, 1, 0]
@@ -130,7 +131,7 @@ fn judge_skip_and_refuse_do_what_they_say_on_a_correct_render() {
     assert_eq!(unproven, 30, "the oblique mover's pixels");
     // Proven pixels with noise remain, so skipping leaves something to test.
     let proven_noisy = (0..128)
-        .filter(|&i| f.expected.error_kinds[i] == ErrorKind::Bound)
+        .filter(|&i| f.expected.error_kinds[i].is_bound())
         .filter(|&i| f.expected.variance_1spp[i][0] > 0.0)
         .count();
     assert!(proven_noisy >= 20, "{proven_noisy}");
