@@ -1,5 +1,6 @@
 //! Atomic file writes: a temp file in the target's directory, fsync, then rename over the target.
-//! A failed write removes the temp file and leaves any previous file untouched. Under
+//! A failed write removes the temp file and leaves any previous file untouched; a successful one
+//! removes the temp files an interrupted run left for the same file (`stale_temps`). Under
 //! [`ReplacePolicy::OnlyCamsimFiles`] an existing file camsim did not write is never replaced.
 
 use super::IoError;
@@ -40,8 +41,11 @@ where
         refuse_foreign(path, &tmp)?;
         std::fs::rename(&tmp, path).map_err(io_err)
     })();
-    if result.is_err() {
-        let _ = std::fs::remove_file(&tmp);
+    match result {
+        Ok(()) => super::stale_temps::remove_stale_temps(path),
+        Err(_) => {
+            let _ = std::fs::remove_file(&tmp);
+        }
     }
     result
 }

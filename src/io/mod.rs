@@ -38,6 +38,7 @@ mod paths;
 pub(crate) mod png_io;
 mod provenance;
 mod sidecar;
+mod stale_temps;
 
 pub use atomic::{create_dir_all, write_atomic, write_bytes_atomic};
 pub use digest::{SCENE_HASH_NAME, sha256_file, sha256_hex};

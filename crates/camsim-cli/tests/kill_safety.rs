@@ -65,11 +65,16 @@ fn spawn(args: &[String]) -> std::process::Child {
 /// The kill points: a fixed pseudo-random sequence (SplitMix64) over [0.1, 1.2] of the run time,
 /// so kills land in set-up, in the work, during the writes and after the end.
 fn kill_fraction(k: u64) -> f64 {
+    0.1 + 1.1 * unit(k)
+}
+
+/// A point in [0, 1) for index `k` (SplitMix64).
+fn unit(k: u64) -> f64 {
     let mut z = k.wrapping_add(1).wrapping_mul(0x9E37_79B9_7F4A_7C15);
     z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
     z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
     z ^= z >> 31;
-    0.1 + 1.1 * (z >> 11) as f64 / (1u64 << 53) as f64
+    (z >> 11) as f64 / (1u64 << 53) as f64
 }
 
 fn replace_bytes(hay: &[u8], from: &[u8], to: &[u8]) -> Vec<u8> {
@@ -244,66 +249,26 @@ fn a_non_atomic_writer_is_caught_by_the_same_check() {
 
 #[test]
 fn a_killed_render_leaves_no_partial_exr_png_or_sidecar() {
-    kill_test(
-        "render",
-        &[
-            "render",
-            "data/scenes/oracle_occlusion.json",
-            "--out",
-            "OUT/r.exr",
-            "--spp",
-            "256",
-            "--threads",
-            "2",
-            "--quiet",
-        ],
-        &["r.exr.json"],
-    );
+    let c = case("render");
+    kill_test(c.tag, &c.argv(), c.lenient);
 }
 
 #[test]
 fn a_killed_oracle_leaves_no_partial_image() {
-    kill_test(
-        "oracle",
-        &[
-            "oracle",
-            "data/scenes/oracle_occlusion.json",
-            "--out",
-            "OUT/o.exr",
-        ],
-        &[],
-    );
+    let c = case("oracle");
+    kill_test(c.tag, &c.argv(), c.lenient);
 }
 
 #[test]
 fn a_killed_validate_leaves_no_partial_report_or_plot() {
-    kill_test(
-        "validate",
-        &[
-            "validate", "--group", "shutter", "--seeds", "1", "--out", "OUT",
-        ],
-        &[],
-    );
+    let c = case("validate");
+    kill_test(c.tag, &c.argv(), c.lenient);
 }
 
 #[test]
 fn a_killed_dataset_build_leaves_only_complete_items_and_manifests() {
-    kill_test(
-        "dataset",
-        &[
-            "dataset",
-            "build",
-            "data/datasets/tiny.json",
-            "--shard",
-            "0/8",
-            "--out",
-            "OUT/ds",
-            "--threads",
-            "2",
-            "--quiet",
-        ],
-        &["manifest.json"],
-    );
+    let c = case("dataset");
+    kill_test(c.tag, &c.argv(), c.lenient);
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -318,6 +283,8 @@ fn a_killed_dataset_build_leaves_only_complete_items_and_manifests() {
 enum Interrupt {
     /// SIGKILL as soon as any file exists in the output folder (polled every 0.2 ms).
     KillOnFirstWrite,
+    /// SIGINT at the same moment.
+    SigintOnFirstWrite,
     /// SIGKILL at this fraction of the uninterrupted run's time.
     KillAt(f64),
     /// SIGINT (Ctrl-C) at this fraction of the uninterrupted run's time.
@@ -367,7 +334,7 @@ fn sigint(child: &std::process::Child) {
 fn interrupt(args: &[String], out: &Path, how: Interrupt, run_time: Duration) -> bool {
     let mut child = spawn(args);
     match how {
-        Interrupt::KillOnFirstWrite => {
+        Interrupt::KillOnFirstWrite | Interrupt::SigintOnFirstWrite => {
             while !any_file(out) && child.try_wait().unwrap().is_none() {
                 std::thread::sleep(Duration::from_micros(200));
             }
@@ -380,7 +347,7 @@ fn interrupt(args: &[String], out: &Path, how: Interrupt, run_time: Duration) ->
     let running = child.try_wait().unwrap().is_none();
     match how {
         _ if !running => {}
-        Interrupt::SigintAt(_) => sigint(&child),
+        Interrupt::SigintAt(_) | Interrupt::SigintOnFirstWrite => sigint(&child),
         _ => {
             let _ = child.kill();
         }
@@ -441,6 +408,7 @@ fn interrupt_test(
     };
     assert_eq!(finals(&left), finals(&complete), "{tag}: the rerun's files");
     assert!(snapshot(inputs) == before, "{tag}, rerun: an input changed");
+    assert_no_temps_after_rerun(tag, &left);
     eprintln!(
         "{tag}: run {:.0} ms, {mid_run} of {} interruptions mid-run, {temps_left} left a temp \
          file (cut mid-write), rerun {:?}",
@@ -452,50 +420,200 @@ fn interrupt_test(
     let _ = std::fs::remove_dir_all(&out);
 }
 
+/// A rerun writes every output whole and removes the temp files the interrupted runs left for
+/// them (their processes are dead), so none may remain.
+fn assert_no_temps_after_rerun(tag: &str, left: &BTreeMap<PathBuf, Vec<u8>>) {
+    let temps: Vec<&PathBuf> = left.keys().filter(|r| is_temp(r)).collect();
+    assert!(temps.is_empty(), "{tag}: temp files left after the rerun: {temps:?}");
+}
+
 fn rel(p: &str) -> PathBuf {
     PathBuf::from(p)
 }
 
+/// One long command of the kill tests: its arguments (`OUT` is the output folder), its inputs
+/// and its lenient files (as for [`kill_test`]).
+struct Case {
+    tag: &'static str,
+    args: Vec<String>,
+    inputs: Vec<PathBuf>,
+    lenient: &'static [&'static str],
+}
+
+impl Case {
+    fn argv(&self) -> Vec<&str> {
+        self.args.iter().map(String::as_str).collect()
+    }
+}
+
+fn strings(args: &[&str]) -> Vec<String> {
+    args.iter().map(|a| a.to_string()).collect()
+}
+
+/// Every long command, by tag.
+fn case(tag: &'static str) -> Case {
+    let occlusion = "data/scenes/oracle_occlusion.json";
+    let (args, inputs, lenient): (Vec<String>, Vec<PathBuf>, &'static [&'static str]) = match tag
+    {
+        "render" => (
+            strings(&[
+                "render", occlusion, "--out", "OUT/r.exr", "--spp", "256", "--threads", "2",
+                "--quiet",
+            ]),
+            vec![rel(occlusion)],
+            &["r.exr.json"],
+        ),
+        "oracle" => (
+            strings(&["oracle", occlusion, "--out", "OUT/o.exr"]),
+            vec![rel(occlusion)],
+            &[],
+        ),
+        "validate" => (
+            strings(&[
+                "validate", "--group", "shutter", "--seeds", "1", "--out", "OUT",
+            ]),
+            vec![],
+            &[],
+        ),
+        "dataset" => (
+            strings(&[
+                "dataset",
+                "build",
+                "data/datasets/tiny.json",
+                "--shard",
+                "0/8",
+                "--out",
+                "OUT/ds",
+                "--threads",
+                "2",
+                "--quiet",
+            ]),
+            vec![rel("data/datasets/tiny.json")],
+            &["manifest.json"],
+        ),
+        "accumulate" => {
+            let scene = "data/scenes/shader_occluder.json";
+            (
+                strings(&[
+                    "post", "accumulate", "--scene", scene, "--out", "OUT/a.exr", "--passes", "48",
+                ]),
+                vec![rel(scene)],
+                &[],
+            )
+        }
+        "taa" => {
+            let scene = "data/scenes/shader_moving_edge.json";
+            (
+                strings(&[
+                    "post", "taa", "--scene", scene, "--out", "OUT/t.exr", "--frames", "32",
+                ]),
+                vec![rel(scene)],
+                &[],
+            )
+        }
+        "merge" => {
+            let shards = tiny_shards();
+            let [a, b] = shards.each_ref().map(|p| p.to_str().unwrap());
+            (
+                strings(&["dataset", "merge", a, b, "--out", "OUT/merged"]),
+                shards.to_vec(),
+                &["manifest.json"],
+            )
+        }
+        "verify-html" => {
+            let shards = tiny_shards();
+            (
+                strings(&[
+                    "dataset",
+                    "verify",
+                    shards[0].to_str().unwrap(),
+                    "--allow-partial",
+                    "--rerender",
+                    "2",
+                    "--threads",
+                    "1",
+                    "--html",
+                    "OUT/report",
+                    "--quiet",
+                ]),
+                shards[..1].to_vec(),
+                &[],
+            )
+        }
+        // calibration.json is rewritten after every row (for --resume), so it must parse.
+        "calibration" => (
+            strings(&[
+                "validate",
+                "--suite",
+                "calibration",
+                "--scene",
+                "oracle_occlusion",
+                "--spp",
+                "1,4",
+                "--trials",
+                "4",
+                "--min-trials",
+                "4",
+                "--power-spp",
+                "16",
+                "--power-trials",
+                "2",
+                "--out",
+                "OUT",
+                "--quiet",
+            ]),
+            vec![rel(occlusion)],
+            &["calibration.json", "calibration.md"],
+        ),
+        // (At 4 trials the suite's twins are not caught and it exits 1; the rerun must exit 1.)
+        "pit" => (
+            strings(&[
+                "validate", "--suite", "pit", "--spp", "1", "--trials", "4", "--out", "OUT",
+                "--quiet",
+            ]),
+            vec![rel(occlusion)],
+            &["pit.json", "pit.md"],
+        ),
+        "compare" => (
+            strings(&[
+                "validate",
+                "--suite",
+                "compare",
+                "--quick",
+                "--study",
+                "false-alarm",
+                "--out",
+                "OUT",
+                "--quiet",
+            ]),
+            vec![rel("data/scenes/oracle_circle_far.json")],
+            &["compare.json", "compare.md"],
+        ),
+        "hash-table" => (strings(&HASH_TABLE), vec![], &[]),
+        "shader" => (strings(&SHADER_SUITE), shader_inputs(), &[]),
+        _ => panic!("no long command {tag}"),
+    };
+    Case {
+        tag,
+        args,
+        inputs,
+        lenient,
+    }
+}
+
+fn interrupt_case(tag: &'static str, interrupts: &[Interrupt]) {
+    let c = case(tag);
+    interrupt_test(c.tag, &c.argv(), &c.inputs, c.lenient, interrupts);
+}
+
 #[test]
 fn an_interrupted_post_accumulate_leaves_no_partial_image() {
-    let scene = "data/scenes/shader_occluder.json";
-    interrupt_test(
-        "accumulate",
-        &[
-            "post",
-            "accumulate",
-            "--scene",
-            scene,
-            "--out",
-            "OUT/a.exr",
-            "--passes",
-            "48",
-        ],
-        &[rel(scene)],
-        &[],
-        &INTERRUPTS,
-    );
+    interrupt_case("accumulate", &INTERRUPTS);
 }
 
 #[test]
 fn an_interrupted_post_taa_leaves_no_partial_image() {
-    let scene = "data/scenes/shader_moving_edge.json";
-    interrupt_test(
-        "taa",
-        &[
-            "post",
-            "taa",
-            "--scene",
-            scene,
-            "--out",
-            "OUT/t.exr",
-            "--frames",
-            "32",
-        ],
-        &[rel(scene)],
-        &[],
-        &INTERRUPTS,
-    );
+    interrupt_case("taa", &INTERRUPTS);
 }
 
 /// Two shards (even and odd items) of `dataset_build`'s 8-item spec of 10 × 6 px at 4 spp, built
@@ -527,104 +645,28 @@ fn tiny_shards() -> &'static [PathBuf; 2] {
 
 #[test]
 fn an_interrupted_dataset_merge_leaves_only_complete_items_and_inputs_untouched() {
-    let shards = tiny_shards();
-    let [a, b] = shards.each_ref().map(|p| p.to_str().unwrap());
-    interrupt_test(
-        "merge",
-        &["dataset", "merge", a, b, "--out", "OUT/merged"],
-        shards,
-        &["manifest.json"],
-        &INTERRUPTS,
-    );
+    interrupt_case("merge", &INTERRUPTS);
 }
 
 #[test]
 fn an_interrupted_dataset_verify_html_leaves_no_partial_report_and_no_trace_in_the_dataset() {
-    let shards = tiny_shards();
-    let a = shards[0].to_str().unwrap();
-    interrupt_test(
-        "verify-html",
-        &[
-            "dataset",
-            "verify",
-            a,
-            "--allow-partial",
-            "--rerender",
-            "2",
-            "--threads",
-            "1",
-            "--html",
-            "OUT/report",
-            "--quiet",
-        ],
-        &shards[..1],
-        &[],
-        &INTERRUPTS,
-    );
+    interrupt_case("verify-html", &INTERRUPTS);
 }
 
 #[test]
 fn an_interrupted_calibration_suite_leaves_complete_tables_and_figures() {
-    // calibration.json is rewritten after every row (for --resume), so it must parse.
-    interrupt_test(
-        "calibration",
-        &[
-            "validate",
-            "--suite",
-            "calibration",
-            "--scene",
-            "oracle_occlusion",
-            "--spp",
-            "1,4",
-            "--trials",
-            "4",
-            "--min-trials",
-            "4",
-            "--power-spp",
-            "16",
-            "--power-trials",
-            "2",
-            "--out",
-            "OUT",
-            "--quiet",
-        ],
-        &[rel("data/scenes/oracle_occlusion.json")],
-        &["calibration.json", "calibration.md"],
-        &INTERRUPTS,
-    );
+    interrupt_case("calibration", &INTERRUPTS);
 }
 
-/// (At 4 trials the suite's twins are not caught and it exits 1; the rerun must exit 1 too.)
 #[test]
 fn an_interrupted_pit_suite_leaves_no_partial_report() {
-    interrupt_test(
-        "pit",
-        &[
-            "validate", "--suite", "pit", "--spp", "1", "--trials", "4", "--out", "OUT", "--quiet",
-        ],
-        &[rel("data/scenes/oracle_occlusion.json")],
-        &["pit.json", "pit.md"],
-        &INTERRUPTS,
-    );
+    interrupt_case("pit", &INTERRUPTS);
 }
 
 #[test]
 fn an_interrupted_compare_suite_leaves_no_partial_report_or_figure() {
-    interrupt_test(
+    interrupt_case(
         "compare",
-        &[
-            "validate",
-            "--suite",
-            "compare",
-            "--quick",
-            "--study",
-            "false-alarm",
-            "--out",
-            "OUT",
-            "--quiet",
-        ],
-        &[rel("data/scenes/oracle_circle_far.json")],
-        &["compare.json", "compare.md"],
         &[Interrupt::KillOnFirstWrite, Interrupt::SigintAt(0.5)],
     );
 }
@@ -678,7 +720,7 @@ fn a_hash_table_interrupted_while_computing_leaves_nothing() {
 #[test]
 #[ignore = "30–80 s: about 4.5 runs of the reduced hash battery"]
 fn an_interrupted_hash_table_leaves_complete_tables_and_reruns() {
-    interrupt_test("hash-table", &HASH_TABLE, &[], &[], &INTERRUPTS);
+    interrupt_case("hash-table", &INTERRUPTS);
 }
 
 const SHADER_SUITE: [&str; 8] = [
@@ -761,7 +803,7 @@ fn a_shader_suite_interrupted_at_its_first_write_leaves_only_whole_files() {
 #[test]
 #[ignore = "1.5–4 min: about 4.5 runs of the reduced shader suite"]
 fn an_interrupted_shader_suite_leaves_complete_tables_and_reruns() {
-    interrupt_test("shader", &SHADER_SUITE, &shader_inputs(), &[], &INTERRUPTS);
+    interrupt_case("shader", &INTERRUPTS);
 }
 
 /// The format check catches a cut file of each kind (its power twin).
@@ -776,4 +818,161 @@ fn a_cut_file_is_not_whole_by_its_format() {
         let cut = &bytes[..bytes.len() - 3];
         assert!(whole_by_format(rel, cut).is_err(), "{name} cut");
     }
+}
+
+// ---------------------------------------------------------------------------------------------
+// The long kill campaign (issue 22 E), outside CI: `validation/kill/run.sh` runs these ignored
+// tests. Every long command is interrupted `CAMSIM_KILL_CAMPAIGN` times (default 20) at points
+// spread over its run, SIGKILL and SIGINT alternating, plus once by each at its first write.
+// Each interruption is in a fresh folder, and is followed by a rerun there that must end as the
+// uninterrupted run did: the same exit code and files (byte-identical but for the lenient ones),
+// no temp file left, no input changed.
+
+/// The campaign's interruptions: both signals at the first write, then `n` times one in each of
+/// `n` equal strata of [0.02, 1.1] of the run time (the last ones land after its end), SIGKILL
+/// on even and SIGINT on odd strata.
+fn campaign_interrupts(n: u64) -> Vec<Interrupt> {
+    let mut plan = vec![Interrupt::KillOnFirstWrite, Interrupt::SigintOnFirstWrite];
+    for k in 0..n {
+        let f = 0.02 + 1.08 * (k as f64 + unit(1000 + k)) / n as f64;
+        plan.push(if k % 2 == 0 {
+            Interrupt::KillAt(f)
+        } else {
+            Interrupt::SigintAt(f)
+        });
+    }
+    plan
+}
+
+fn final_names(t: &BTreeMap<PathBuf, Vec<u8>>) -> Vec<PathBuf> {
+    t.keys().filter(|r| !is_temp(r)).cloned().collect()
+}
+
+/// What a campaign saw, for its record line.
+#[derive(Default)]
+struct CampaignTally {
+    interruptions: u32,
+    mid_run: u32,
+    left_finals: u32,
+    left_temps: u32,
+    rerun_s: f64,
+}
+
+/// One interruption of `c` in a fresh folder, then its rerun there (see above).
+fn campaign_cycle(
+    c: &Case,
+    k: usize,
+    how: Interrupt,
+    reference: (&Path, &BTreeMap<PathBuf, Vec<u8>>, Option<i32>, Duration),
+    tally: &mut CampaignTally,
+) {
+    let (ref_dir, complete, want_code, run_time) = reference;
+    let before = snapshot(&c.inputs);
+    let out = fresh(&format!("{}-c{k}", c.tag));
+    let args = with_out(&c.argv(), &out);
+    tally.interruptions += 1;
+    tally.mid_run += u32::from(interrupt(&args, &out, how, run_time));
+    let left = tree(&out);
+    check_left(&left, complete, c.lenient, [&out, ref_dir])
+        .unwrap_or_else(|e| panic!("{}, {how:?}: {e}", c.tag));
+    tally.left_finals += u32::from(!final_names(&left).is_empty());
+    tally.left_temps += u32::from(left.keys().any(|r| is_temp(r)));
+    let start = Instant::now();
+    let rerun = spawn(&args).wait().unwrap();
+    tally.rerun_s += start.elapsed().as_secs_f64();
+    assert_eq!(rerun.code(), want_code, "{}, rerun after {how:?}", c.tag);
+    let left = tree(&out);
+    check_left(&left, complete, c.lenient, [&out, ref_dir])
+        .unwrap_or_else(|e| panic!("{}, rerun after {how:?}: {e}", c.tag));
+    assert_eq!(final_names(&left), final_names(complete), "{}: rerun files", c.tag);
+    assert_no_temps_after_rerun(c.tag, &left);
+    assert!(snapshot(&c.inputs) == before, "{}, {how:?}: an input changed", c.tag);
+    let _ = std::fs::remove_dir_all(&out);
+}
+
+fn campaign(tag: &'static str) {
+    let n = std::env::var("CAMSIM_KILL_CAMPAIGN")
+        .ok()
+        .and_then(|s| s.parse().ok())
+        .unwrap_or(20);
+    let c = case(tag);
+    let reference = fresh(&format!("{tag}-cref"));
+    let start = Instant::now();
+    let want = spawn(&with_out(&c.argv(), &reference)).wait().unwrap();
+    let run_time = start.elapsed();
+    assert!(want.code().is_some(), "{tag}: the uninterrupted run died");
+    let complete = tree(&reference);
+    assert!(!complete.is_empty(), "{tag}: wrote nothing");
+    let mut tally = CampaignTally::default();
+    let plan = campaign_interrupts(n);
+    for (k, &how) in plan.iter().enumerate() {
+        let r = (reference.as_path(), &complete, want.code(), run_time);
+        campaign_cycle(&c, k, how, r, &mut tally);
+    }
+    let _ = std::fs::remove_dir_all(&reference);
+    eprintln!(
+        "campaign {tag}: run {:.2} s, exit {:?}, {} files; {} interruptions ({} SIGKILL, {} SIGINT), \
+         {} mid-run, {} left final files, {} left temp files; {} reruns, each exit {:?} with the \
+         same files and no temp file left (mean {:.2} s)",
+        run_time.as_secs_f64(),
+        want.code(),
+        complete.len(),
+        tally.interruptions,
+        plan.iter()
+            .filter(|h| matches!(h, Interrupt::KillAt(_) | Interrupt::KillOnFirstWrite))
+            .count(),
+        plan.iter()
+            .filter(|h| matches!(h, Interrupt::SigintAt(_) | Interrupt::SigintOnFirstWrite))
+            .count(),
+        tally.mid_run,
+        tally.left_finals,
+        tally.left_temps,
+        tally.interruptions,
+        want.code(),
+        tally.rerun_s / f64::from(tally.interruptions.max(1)),
+    );
+}
+
+/// The campaign's plan: `n` + 2 interruptions, both signals, spread over the whole run.
+#[test]
+fn the_campaign_spreads_both_signals_over_the_whole_run() {
+    let plan = campaign_interrupts(20);
+    assert_eq!(plan.len(), 22);
+    let at: Vec<f64> = plan
+        .iter()
+        .filter_map(|h| match h {
+            Interrupt::KillAt(f) | Interrupt::SigintAt(f) => Some(*f),
+            _ => None,
+        })
+        .collect();
+    for (k, f) in at.iter().enumerate() {
+        let lo = 0.02 + 1.08 * k as f64 / 20.0;
+        assert!((lo..lo + 1.08 / 20.0).contains(f), "stratum {k}: {f}");
+    }
+}
+
+macro_rules! campaign_tests {
+    ($($name:ident => $tag:literal),* $(,)?) => {$(
+        #[test]
+        #[ignore = "the long kill campaign: validation/kill/run.sh"]
+        fn $name() {
+            campaign($tag);
+        }
+    )*};
+}
+
+campaign_tests! {
+    campaign_render => "render",
+    campaign_oracle => "oracle",
+    campaign_validate => "validate",
+    campaign_dataset_build => "dataset",
+    campaign_post_accumulate => "accumulate",
+    campaign_post_taa => "taa",
+    campaign_dataset_merge => "merge",
+    campaign_dataset_verify_html => "verify-html",
+    campaign_calibration => "calibration",
+    campaign_pit => "pit",
+    campaign_compare => "compare",
+    campaign_hash_table => "hash-table",
+    campaign_shader_suite => "shader",
 }
