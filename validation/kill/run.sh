@@ -17,7 +17,9 @@ filters=("$@"); [ ${#filters[@]} -gt 0 ] || filters=(campaign_)
 log="$repo/validation/kill/campaign.log"
 cd "$repo"
 echo "# $(date -u +%FT%TZ) $(git rev-parse --short HEAD) N=$n filters=${filters[*]} nproc=$(nproc) load=$(cut -d' ' -f1 /proc/loadavg)" | tee -a "$log"
-# (stdbuf: each record line reaches the log when it is printed, so a campaign cut short keeps them)
+# Build first (at the build's usual priority), then run: the record lines and any failure with its
+# message go to the log as they are printed, so a campaign cut short keeps them.
+nice -n 10 cargo test --locked -p camsim-cli --test integration --no-run
 CAMSIM_KILL_CAMPAIGN="$n" RAYON_NUM_THREADS=1 nice -n 19 \
   cargo test --locked -p camsim-cli --test integration -- "${filters[@]/#/kill_safety::}" --ignored --nocapture --test-threads 1 2>&1 \
-  | stdbuf -oL grep -aE '^campaign |^test |panicked|test result' | tee -a "$log"
+  | stdbuf -oL grep -avE '^\s*$|^running [0-9]+ test|Finished|Running' | tee -a "$log"
