@@ -200,7 +200,10 @@ mod tests {
         }
         assert!(dir_named_like_a_temp.is_dir());
         #[cfg(unix)]
-        assert!(std::fs::symlink_metadata(&link).is_ok(), "the link was removed");
+        assert!(
+            std::fs::symlink_metadata(&link).is_ok(),
+            "the link was removed"
+        );
         let _ = std::fs::remove_dir_all(&d);
     }
 }

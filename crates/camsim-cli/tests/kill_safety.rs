@@ -424,7 +424,10 @@ fn interrupt_test(
 /// them (their processes are dead), so none may remain.
 fn assert_no_temps_after_rerun(tag: &str, left: &BTreeMap<PathBuf, Vec<u8>>) {
     let temps: Vec<&PathBuf> = left.keys().filter(|r| is_temp(r)).collect();
-    assert!(temps.is_empty(), "{tag}: temp files left after the rerun: {temps:?}");
+    assert!(
+        temps.is_empty(),
+        "{tag}: temp files left after the rerun: {temps:?}"
+    );
 }
 
 fn rel(p: &str) -> PathBuf {
@@ -453,11 +456,17 @@ fn strings(args: &[&str]) -> Vec<String> {
 /// Every long command, by tag.
 fn case(tag: &'static str) -> Case {
     let occlusion = "data/scenes/oracle_occlusion.json";
-    let (args, inputs, lenient): (Vec<String>, Vec<PathBuf>, &'static [&'static str]) = match tag
-    {
+    let (args, inputs, lenient): (Vec<String>, Vec<PathBuf>, &'static [&'static str]) = match tag {
         "render" => (
             strings(&[
-                "render", occlusion, "--out", "OUT/r.exr", "--spp", "256", "--threads", "2",
+                "render",
+                occlusion,
+                "--out",
+                "OUT/r.exr",
+                "--spp",
+                "256",
+                "--threads",
+                "2",
                 "--quiet",
             ]),
             vec![rel(occlusion)],
@@ -495,7 +504,14 @@ fn case(tag: &'static str) -> Case {
             let scene = "data/scenes/shader_occluder.json";
             (
                 strings(&[
-                    "post", "accumulate", "--scene", scene, "--out", "OUT/a.exr", "--passes", "48",
+                    "post",
+                    "accumulate",
+                    "--scene",
+                    scene,
+                    "--out",
+                    "OUT/a.exr",
+                    "--passes",
+                    "48",
                 ]),
                 vec![rel(scene)],
                 &[],
@@ -505,7 +521,14 @@ fn case(tag: &'static str) -> Case {
             let scene = "data/scenes/shader_moving_edge.json";
             (
                 strings(&[
-                    "post", "taa", "--scene", scene, "--out", "OUT/t.exr", "--frames", "32",
+                    "post",
+                    "taa",
+                    "--scene",
+                    scene,
+                    "--out",
+                    "OUT/t.exr",
+                    "--frames",
+                    "32",
                 ]),
                 vec![rel(scene)],
                 &[],
@@ -884,9 +907,18 @@ fn campaign_cycle(
     let left = tree(&out);
     check_left(&left, complete, c.lenient, [&out, ref_dir])
         .unwrap_or_else(|e| panic!("{}, rerun after {how:?}: {e}", c.tag));
-    assert_eq!(final_names(&left), final_names(complete), "{}: rerun files", c.tag);
+    assert_eq!(
+        final_names(&left),
+        final_names(complete),
+        "{}: rerun files",
+        c.tag
+    );
     assert_no_temps_after_rerun(c.tag, &left);
-    assert!(snapshot(&c.inputs) == before, "{}, {how:?}: an input changed", c.tag);
+    assert!(
+        snapshot(&c.inputs) == before,
+        "{}, {how:?}: an input changed",
+        c.tag
+    );
     let _ = std::fs::remove_dir_all(&out);
 }
 
