@@ -919,6 +919,12 @@ fn campaign_cycle(
         "{}, {how:?}: an input changed",
         c.tag
     );
+    // One line per cycle, so a campaign cut short still records the cycles it passed.
+    eprintln!(
+        "campaign {} cycle {k}: {how:?} passed, rerun exit {:?}",
+        c.tag,
+        rerun.code()
+    );
     let _ = std::fs::remove_dir_all(&out);
 }
 
