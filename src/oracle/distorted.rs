@@ -23,7 +23,7 @@ use super::image::{ErrorKind, ExpectedImage, PROBABILITY_FLOOR, PixelResult, REA
 use super::layered::{ABSENT, Layer, LayeredScene, Outcomes, layer_lines_crossing};
 use super::lens_cells::LensCells;
 use crate::geometry::Rect;
-use crate::optics::{Distortion, FocusSurface};
+use crate::optics::{Distortion, DistortionSpec, FocusSurface};
 use crate::scene::Scene;
 use glam::{DMat2, DVec2};
 use rayon::prelude::*;
@@ -43,6 +43,8 @@ pub struct DistortedScene {
     /// The undistorted scene (its film coordinates are the ideal ones).
     pub scene: LayeredScene,
     film: FilmDistortion,
+    /// The Krawczyk map of each whole pixel (row-major), proven once by `from_scene`.
+    whole_px: Vec<CellMap>,
 }
 
 /// The distortion in film pixels: `D_px(q) = c + f·D((q − c)/f)`, `f = d/pitch`, `c` the image
@@ -50,10 +52,21 @@ pub struct DistortedScene {
 #[derive(Debug, Clone, Copy)]
 struct FilmDistortion {
     model: Distortion,
-    /// `k1, k2, k3, p1, p2, k4, k5, k6`.
-    coefficients: [f64; 8],
+    coefficients: Coefficients,
+    /// The radius (normalised) of the disk of ideal points where the model is a diffeomorphism:
+    /// the fold's (Brown–Conrady), `tan θ_max` (fisheye, θ_max ≤ 90°).
+    max_ideal_radius: f64,
     focal_px: f64,
     centre_px: DVec2,
+}
+
+/// The model's coefficients in the order its enclosures read them.
+#[derive(Debug, Clone, Copy)]
+enum Coefficients {
+    /// `k1, k2, k3, p1, p2, k4, k5, k6`.
+    BrownConrady([f64; 8]),
+    /// `k1, k2, k3, k4` of `θ_d = θ·(1 + k1θ² + k2θ⁴ + k3θ⁶ + k4θ⁸)`.
+    Fisheye([f64; 4]),
 }
 
 /// What the Krawczyk test proves about one film cell.
@@ -80,13 +93,6 @@ impl DistortedScene {
         };
         let Some(model) = scene.camera.distortion else {
             return Err(refuse("distortion", "absent: use the layered oracle"));
-        };
-        let Some(([k1, k2, k3, k4, k5, k6], [p1, p2])) = model.spec().brown_conrady() else {
-            return Err(refuse(
-                "distortion",
-                "the oracle's proven distorted class is Brown–Conrady (k1–k6, p1, p2); the \
-                 equidistant fisheye is not in it (render it, or judge the undistorted scene)",
-            ));
         };
         let mut plain = scene.clone();
         plain.camera.distortion = None;
@@ -118,30 +124,26 @@ impl DistortedScene {
             });
         }
         let [w, h] = cam.resolution_px;
-        let film = FilmDistortion {
-            model,
-            coefficients: [k1, k2, k3, p1, p2, k4, k5, k6],
-            focal_px: cam.sensor_distance_m * f64::from(w) / cam.sensor_width_m,
-            centre_px: 0.5 * DVec2::new(f64::from(w), f64::from(h)),
-        };
-        for y in 0..h {
-            for x in 0..w {
-                let centre = DVec2::new(f64::from(x), f64::from(y)) + 0.5;
-                if film.cell_map(centre, DVec2::splat(0.5)).is_none() {
-                    return Err(refuse(
-                        "distortion",
-                        &format!(
-                            "pixel ({x}, {y}) is not provably inside the image of the model's \
-                             invertible domain (beyond the fold the renderer leaves the film \
-                             dark, which the oracle does not model)"
-                        ),
-                    ));
-                }
-            }
-        }
+        let focal_px = cam.sensor_distance_m * f64::from(w) / cam.sensor_width_m;
+        let film = FilmDistortion::new(model, focal_px, [w, h]);
+        let whole_px = film.whole_pixel_maps([w, h]).map_err(|[x, y]| {
+            let beyond = match film.coefficients {
+                Coefficients::BrownConrady(_) => "beyond the fold",
+                Coefficients::Fisheye(_) => "beyond the fold or at a field angle of 90° or more",
+            };
+            refuse(
+                "distortion",
+                &format!(
+                    "pixel ({x}, {y}) is not provably inside the image of the model's invertible \
+                     domain ({beyond} the renderer leaves the film dark, which the oracle does \
+                     not model)"
+                ),
+            )
+        })?;
         Ok(Self {
             scene: layered,
             film,
+            whole_px,
         })
     }
 
@@ -174,17 +176,15 @@ impl DistortedScene {
         self.film.ideal_px(film_px)
     }
 
-    /// A copy whose oracle integrates as if the distortion's `k1` were `k1` (twins in tests).
+    /// A copy whose oracle integrates as if the distortion were `spec` and the focal length in
+    /// pixels `focal_scale` times the scene's (twins in tests).
     #[cfg(test)]
-    fn with_k1(&self, k1: f64) -> Self {
+    fn with_model(&self, spec: crate::optics::DistortionSpec, focal_scale: f64) -> Self {
+        let model = Distortion::new(spec).expect("finite");
         let mut out = self.clone();
-        let [_, k2, k3, p1, p2, k4, k5, k6] = self.film.coefficients;
-        out.film.coefficients[0] = k1;
-        out.film.model = Distortion::new(crate::optics::DistortionSpec::brown_conrady_from(
-            [k1, k2, k3, k4, k5, k6],
-            [p1, p2],
-        ))
-        .expect("finite");
+        let resolution = self.scene.camera.resolution_px;
+        out.film = FilmDistortion::new(model, self.film.focal_px * focal_scale, resolution);
+        out.whole_px = out.film.whole_pixel_maps(resolution).expect("provable");
         out
     }
 
@@ -200,10 +200,7 @@ impl DistortedScene {
             error_kind: ErrorKind::LooseBound,
         };
         let all: Vec<u32> = (0..o.colours.len() as u32).collect();
-        let centre = DVec2::new(f64::from(x), f64::from(y)) + 0.5;
-        let Some(whole) = self.film.cell_map(centre, DVec2::splat(0.5)) else {
-            return refused(all);
-        };
+        let whole = self.whole_px[(y * self.scene.camera.resolution_px[0] + x) as usize];
         // U(pixel) ⊂ the Krawczyk box: one outcome there is the answer, exactly.
         let (px, py) = ideal(whole.ideal_box());
         let tight = self
@@ -231,7 +228,7 @@ impl DistortedScene {
             .iter()
             .map(|&li| self.scene.layers[li].clone())
             .collect();
-        let Some(cells) = self.refine([x, y], &coarse, target) else {
+        let Some(cells) = self.refine([x, y], whole, &coarse, target) else {
             return refused(all);
         };
         let union = cells.iter().fold(whole.ideal_box(), |r, c| {
@@ -309,19 +306,28 @@ impl DistortedScene {
     /// bound (over `layers`) is split into four until the sum meets `target`, the cells number
     /// [`MAX_CELLS`], or every cell with a bound is [`MIN_CELL_SIDE_PX`] wide. `None` if some
     /// cell is not provable.
-    fn refine(&self, [x, y]: [u32; 2], layers: &[Layer], target: f64) -> Option<Vec<Cell>> {
-        let make = |centre_px: DVec2, side_px: f64| {
-            let map = self.film.cell_map(centre_px, DVec2::splat(0.5 * side_px))?;
+    fn refine(
+        &self,
+        [x, y]: [u32; 2],
+        whole: CellMap,
+        layers: &[Layer],
+        target: f64,
+    ) -> Option<Vec<Cell>> {
+        let cell = |centre_px: DVec2, side_px: f64, map: CellMap| {
             let shift = shift_bound(&self.scene, layers, &map, DVec2::splat(side_px));
-            Some(Cell {
+            Cell {
                 centre_px,
                 side_px,
                 map,
                 weighted_bound: side_px * side_px * shift,
-            })
+            }
+        };
+        let make = |centre_px: DVec2, side_px: f64| {
+            let map = self.film.cell_map(centre_px, DVec2::splat(0.5 * side_px))?;
+            Some(cell(centre_px, side_px, map))
         };
         let origin = DVec2::new(f64::from(x), f64::from(y));
-        let mut cells = vec![make(origin + 0.5, 1.0)?];
+        let mut cells = vec![cell(origin + 0.5, 1.0, whole)];
         while cells.len() + 3 <= MAX_CELLS {
             let total: f64 = cells.iter().map(|c| c.weighted_bound).sum();
             let worst = (0..cells.len())
@@ -444,6 +450,42 @@ fn shift_bound(scene: &LayeredScene, layers: &[Layer], m: &CellMap, cell_px: DVe
 }
 
 impl FilmDistortion {
+    /// `model` on a film of `resolution` pixels with focal length `focal_px` (pixels).
+    fn new(model: Distortion, focal_px: f64, [w, h]: [u32; 2]) -> Self {
+        let (coefficients, max_ideal_radius) = match *model.spec() {
+            DistortionSpec::BrownConrady { .. } => {
+                let ([k1, k2, k3, k4, k5, k6], [p1, p2]) =
+                    model.spec().brown_conrady().expect("Brown–Conrady");
+                let c = [k1, k2, k3, p1, p2, k4, k5, k6];
+                (Coefficients::BrownConrady(c), model.max_radius())
+            }
+            DistortionSpec::Fisheye { k1, k2, k3, k4 } => {
+                // θ_max ≤ π/2 is the fold or the lens plane; a box must stay below its tangent.
+                let theta_max = model.max_radius().next_down();
+                (Coefficients::Fisheye([k1, k2, k3, k4]), theta_max.tan())
+            }
+        };
+        Self {
+            model,
+            coefficients,
+            max_ideal_radius,
+            focal_px,
+            centre_px: 0.5 * DVec2::new(f64::from(w), f64::from(h)),
+        }
+    }
+
+    /// The Krawczyk map of every whole pixel, row-major, or the first pixel not provable.
+    fn whole_pixel_maps(&self, [w, h]: [u32; 2]) -> Result<Vec<CellMap>, [u32; 2]> {
+        let mut maps = Vec::with_capacity((w * h) as usize);
+        for y in 0..h {
+            for x in 0..w {
+                let centre = DVec2::new(f64::from(x), f64::from(y)) + 0.5;
+                maps.push(self.cell_map(centre, DVec2::splat(0.5)).ok_or([x, y])?);
+            }
+        }
+        Ok(maps)
+    }
+
     fn normalised(&self, px: DVec2) -> DVec2 {
         (px - self.centre_px) / self.focal_px
     }
@@ -480,7 +522,7 @@ impl FilmDistortion {
             let (lo, hi) = (self.normalised(ideal_px - t), self.normalised(ideal_px + t));
             if DVec2::new(lo.x.abs().max(hi.x.abs()), lo.y.abs().max(hi.y.abs())).length()
                 * (1.0 + 1e-12)
-                >= self.model.max_radius()
+                >= self.max_ideal_radius
             {
                 return None;
             }
@@ -514,64 +556,81 @@ impl FilmDistortion {
         None
     }
 
-    /// `N(s)`, `N'(s)`, `D(s)`, `D'(s)` (`papers/lens-distortion.md` §2), enclosed; `None` unless
-    /// `D > 0` on `s`.
-    fn radial(&self, s: Iv) -> Option<[Iv; 4]> {
-        let [k1, k2, k3, _, _, k4, k5, k6] = self.coefficients.map(Iv::point);
-        let (one, two, three) = (Iv::point(1.0), Iv::point(2.0), Iv::point(3.0));
-        let cubic = |a: Iv, b: Iv, c: Iv| one.add(s.mul(a.add(s.mul(b.add(s.mul(c))))));
-        let slope = |a: Iv, b: Iv, c: Iv| a.add(s.mul(two.mul(b).add(s.mul(three.mul(c)))));
-        let d = cubic(k4, k5, k6);
-        (d.lo > 0.0).then(|| [cubic(k1, k2, k3), slope(k1, k2, k3), d, slope(k4, k5, k6)])
-    }
-
     /// The forward map `D` at the normalised box `x × y`, enclosed.
     fn forward(&self, x: Iv, y: Iv) -> Option<[Iv; 2]> {
-        let [_, _, _, p1, p2, ..] = self.coefficients.map(Iv::point);
-        let (xx, yy, xy) = (x.sqr(), y.sqr(), x.mul(y));
-        let s = xx.add(yy);
-        let [n, _, d, _] = self.radial(s)?;
-        let radial = n.div(d);
-        let two = Iv::point(2.0);
-        Some([
-            x.mul(radial)
-                .add(two.mul(p1).mul(xy))
-                .add(p2.mul(s.add(two.mul(xx)))),
-            y.mul(radial)
-                .add(p1.mul(s.add(two.mul(yy))))
-                .add(two.mul(p2).mul(xy)),
-        ])
+        match self.coefficients {
+            Coefficients::BrownConrady(c) => brown_conrady_forward(c, x, y),
+            Coefficients::Fisheye(k) => Some(fisheye::forward(k, x, y)),
+        }
     }
 
-    /// The Jacobian `J[a][b] = ∂D_a/∂x_b` over the normalised box `x × y`, enclosed
-    /// (`papers/lens-distortion.md` §2).
+    /// The Jacobian `J[a][b] = ∂D_a/∂x_b` over the normalised box `x × y`, enclosed; `None` if
+    /// not finite.
     fn jacobian(&self, x: Iv, y: Iv) -> Option<[[Iv; 2]; 2]> {
-        let [_, _, _, p1, p2, ..] = self.coefficients.map(Iv::point);
-        let (xx, yy, xy) = (x.sqr(), y.sqr(), x.mul(y));
-        let s = xx.add(yy);
-        let [n, dn, d, dd] = self.radial(s)?;
-        let l = n.div(d);
-        let dl = dn.mul(d).sub(n.mul(dd)).div(d.sqr());
-        let (two, six) = (Iv::point(2.0), Iv::point(6.0));
-        let jxx = l
-            .add(two.mul(xx).mul(dl))
-            .add(two.mul(p1).mul(y))
-            .add(six.mul(p2).mul(x));
-        let jxy = two
-            .mul(xy)
-            .mul(dl)
-            .add(two.mul(p1).mul(x))
-            .add(two.mul(p2).mul(y));
-        let jyy = l
-            .add(two.mul(yy).mul(dl))
-            .add(six.mul(p1).mul(y))
-            .add(two.mul(p2).mul(x));
-        let out = [[jxx, jxy], [jxy, jyy]];
+        let out = match self.coefficients {
+            Coefficients::BrownConrady(c) => brown_conrady_jacobian(c, x, y)?,
+            Coefficients::Fisheye(k) => fisheye::jacobian(k, x, y),
+        };
         out.iter()
             .flatten()
             .all(|v| v.lo.is_finite() && v.hi.is_finite())
             .then_some(out)
     }
+}
+
+/// `N(s)`, `N'(s)`, `D(s)`, `D'(s)` (`papers/lens-distortion.md` §2) of Brown–Conrady
+/// coefficients `c`, enclosed; `None` unless `D > 0` on `s`.
+fn brown_conrady_radial(c: [f64; 8], s: Iv) -> Option<[Iv; 4]> {
+    let [k1, k2, k3, _, _, k4, k5, k6] = c.map(Iv::point);
+    let (one, two, three) = (Iv::point(1.0), Iv::point(2.0), Iv::point(3.0));
+    let cubic = |a: Iv, b: Iv, c: Iv| one.add(s.mul(a.add(s.mul(b.add(s.mul(c))))));
+    let slope = |a: Iv, b: Iv, c: Iv| a.add(s.mul(two.mul(b).add(s.mul(three.mul(c)))));
+    let d = cubic(k4, k5, k6);
+    (d.lo > 0.0).then(|| [cubic(k1, k2, k3), slope(k1, k2, k3), d, slope(k4, k5, k6)])
+}
+
+/// Brown–Conrady's forward map `D` at the normalised box `x × y`, enclosed.
+fn brown_conrady_forward(c: [f64; 8], x: Iv, y: Iv) -> Option<[Iv; 2]> {
+    let [_, _, _, p1, p2, ..] = c.map(Iv::point);
+    let (xx, yy, xy) = (x.sqr(), y.sqr(), x.mul(y));
+    let s = xx.add(yy);
+    let [n, _, d, _] = brown_conrady_radial(c, s)?;
+    let radial = n.div(d);
+    let two = Iv::point(2.0);
+    Some([
+        x.mul(radial)
+            .add(two.mul(p1).mul(xy))
+            .add(p2.mul(s.add(two.mul(xx)))),
+        y.mul(radial)
+            .add(p1.mul(s.add(two.mul(yy))))
+            .add(two.mul(p2).mul(xy)),
+    ])
+}
+
+/// Brown–Conrady's Jacobian `J[a][b] = ∂D_a/∂x_b` over the normalised box `x × y`, enclosed
+/// (`papers/lens-distortion.md` §2).
+fn brown_conrady_jacobian(c: [f64; 8], x: Iv, y: Iv) -> Option<[[Iv; 2]; 2]> {
+    let [_, _, _, p1, p2, ..] = c.map(Iv::point);
+    let (xx, yy, xy) = (x.sqr(), y.sqr(), x.mul(y));
+    let s = xx.add(yy);
+    let [n, dn, d, dd] = brown_conrady_radial(c, s)?;
+    let l = n.div(d);
+    let dl = dn.mul(d).sub(n.mul(dd)).div(d.sqr());
+    let (two, six) = (Iv::point(2.0), Iv::point(6.0));
+    let jxx = l
+        .add(two.mul(xx).mul(dl))
+        .add(two.mul(p1).mul(y))
+        .add(six.mul(p2).mul(x));
+    let jxy = two
+        .mul(xy)
+        .mul(dl)
+        .add(two.mul(p1).mul(x))
+        .add(two.mul(p2).mul(y));
+    let jyy = l
+        .add(two.mul(yy).mul(dl))
+        .add(six.mul(p1).mul(y))
+        .add(two.mul(p2).mul(x));
+    Some([[jxx, jxy], [jxy, jyy]])
 }
 
 /// A closed interval with outward rounding (each operation's endpoints moved one ulp out, which
@@ -651,5 +710,6 @@ impl Iv {
     }
 }
 
+mod fisheye;
 #[cfg(test)]
 mod tests;

@@ -86,6 +86,19 @@ fn worst(form: &DistortedScene, scene: &Scene, stop_after: usize) -> (f64, usize
     (worst, outside, largest, img.loose_bound_pixels())
 }
 
+/// `d` with its model's `k1` replaced (a twin).
+fn with_k1(d: &DistortedScene, k1: f64) -> DistortedScene {
+    let spec = match *d.film.model.spec() {
+        DistortionSpec::BrownConrady { .. } => {
+            let (mut k, p) = d.film.model.spec().brown_conrady().unwrap();
+            k[0] = k1;
+            DistortionSpec::brown_conrady_from(k, p)
+        }
+        DistortionSpec::Fisheye { k2, k3, k4, .. } => DistortionSpec::Fisheye { k1, k2, k3, k4 },
+    };
+    d.with_model(spec, 1.0)
+}
+
 #[test]
 fn the_renderers_ideal_point_is_the_oracles() {
     let j = distorted_json(0.3);
@@ -156,7 +169,7 @@ fn distorted_closed_form_is_within_its_bound_and_a_wrong_k1_is_not() {
     let (w, outside, largest, loose) = worst(&d, &scene, usize::MAX);
     eprintln!("correct: worst |Δp|/bound {w:.3}, largest bound {largest:.2e}, {loose} loose");
     assert_eq!(outside, 0, "{w}");
-    let twin = d.with_k1(-0.1 * 1.01);
+    let twin = with_k1(&d, -0.1 * 1.01);
     let (w, outside, _, _) = worst(&twin, &scene, 1);
     eprintln!("k1 1 % too strong: worst |Δp|/bound {w:.3}, {outside} entries outside");
     assert!(outside > 0, "{w}");
