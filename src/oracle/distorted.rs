@@ -43,8 +43,8 @@ pub struct DistortedScene {
     /// The undistorted scene (its film coordinates are the ideal ones).
     pub scene: LayeredScene,
     film: FilmDistortion,
-    /// The Krawczyk map of each whole pixel (row-major), proven once by `from_scene`.
-    whole_px: Vec<CellMap>,
+    /// The first cells of each pixel (row-major), proven once by `from_scene`.
+    whole_px: Vec<PixelMaps>,
 }
 
 /// The distortion in film pixels: `D_px(q) = c + f·D((q − c)/f)`, `f = d/pitch`, `c` the image
@@ -68,6 +68,15 @@ enum Coefficients {
     /// `k1, k2, k3, k4` of `θ_d = θ·(1 + k1θ² + k2θ⁴ + k3θ⁶ + k4θ⁸)`.
     Fisheye([f64; 4]),
 }
+
+/// A pixel's first cells and their maps: the whole pixel where the Krawczyk test proves it, else
+/// its quarters, recursively (fisheye pixels at wide field angles), down to
+/// [`MIN_FIRST_CELL_SIDE_PX`].
+#[derive(Debug, Clone)]
+struct PixelMaps(Vec<(DVec2, f64, CellMap)>);
+
+/// The smallest first cell of a pixel, pixels: a pixel needing smaller ones is not provable.
+const MIN_FIRST_CELL_SIDE_PX: f64 = 1.0 / 8.0;
 
 /// What the Krawczyk test proves about one film cell.
 #[derive(Debug, Clone, Copy)]
@@ -200,7 +209,7 @@ impl DistortedScene {
             error_kind: ErrorKind::LooseBound,
         };
         let all: Vec<u32> = (0..o.colours.len() as u32).collect();
-        let whole = self.whole_px[(y * self.scene.camera.resolution_px[0] + x) as usize];
+        let whole = &self.whole_px[(y * self.scene.camera.resolution_px[0] + x) as usize];
         // U(pixel) ⊂ the Krawczyk box: one outcome there is the answer, exactly.
         let (px, py) = ideal(whole.ideal_box());
         let tight = self
@@ -309,7 +318,7 @@ impl DistortedScene {
     fn refine(
         &self,
         [x, y]: [u32; 2],
-        whole: CellMap,
+        whole: &PixelMaps,
         layers: &[Layer],
         target: f64,
     ) -> Option<Vec<Cell>> {
@@ -326,8 +335,12 @@ impl DistortedScene {
             let map = self.film.cell_map(centre_px, DVec2::splat(0.5 * side_px))?;
             Some(cell(centre_px, side_px, map))
         };
-        let origin = DVec2::new(f64::from(x), f64::from(y));
-        let mut cells = vec![cell(origin + 0.5, 1.0, whole)];
+        debug_assert!(whole.0[0].0.floor() == DVec2::new(f64::from(x), f64::from(y)));
+        let mut cells: Vec<Cell> = whole
+            .0
+            .iter()
+            .map(|&(c, side, m)| cell(c, side, m))
+            .collect();
         while cells.len() + 3 <= MAX_CELLS {
             let total: f64 = cells.iter().map(|c| c.weighted_bound).sum();
             let worst = (0..cells.len())
@@ -346,12 +359,28 @@ impl DistortedScene {
     }
 }
 
-impl CellMap {
-    /// The proven box of `U(cell)`, ideal pixels.
+impl PixelMaps {
+    /// The proven box of `U(pixel)`: the hull of its first cells' boxes, ideal pixels.
     fn ideal_box(&self) -> Rect {
         self.ideal_box_grown(1.0)
     }
 
+    fn ideal_box_grown(&self, factor: f64) -> Rect {
+        let boxes = self.0.iter().map(|(_, _, m)| m.ideal_box_grown(factor));
+        boxes
+            .reduce(|a, b| Rect::new(a.min.min(b.min), a.max.max(b.max)))
+            .expect("a pixel has a first cell")
+    }
+
+    /// The largest of its first cells' [`CellMap::density_factor`].
+    fn density_factor(&self) -> f64 {
+        let factors = self.0.iter().map(|(_, _, m)| m.density_factor());
+        factors.fold(0.0, f64::max)
+    }
+}
+
+impl CellMap {
+    /// The proven box of `U(cell)` grown by `factor`, ideal pixels.
     fn ideal_box_grown(&self, factor: f64) -> Rect {
         let t = DVec2::splat(self.half_box_px * factor);
         Rect::new(self.ideal_px - t, self.ideal_px + t)
@@ -474,16 +503,38 @@ impl FilmDistortion {
         }
     }
 
-    /// The Krawczyk map of every whole pixel, row-major, or the first pixel not provable.
-    fn whole_pixel_maps(&self, [w, h]: [u32; 2]) -> Result<Vec<CellMap>, [u32; 2]> {
+    /// The first cells of every pixel, row-major, or the first pixel not provable.
+    fn whole_pixel_maps(&self, [w, h]: [u32; 2]) -> Result<Vec<PixelMaps>, [u32; 2]> {
         let mut maps = Vec::with_capacity((w * h) as usize);
         for y in 0..h {
             for x in 0..w {
                 let centre = DVec2::new(f64::from(x), f64::from(y)) + 0.5;
-                maps.push(self.cell_map(centre, DVec2::splat(0.5)).ok_or([x, y])?);
+                let mut cells = Vec::new();
+                self.first_cells(centre, 1.0, &mut cells).ok_or([x, y])?;
+                maps.push(PixelMaps(cells));
             }
         }
         Ok(maps)
+    }
+
+    /// The cell `centre ± side/2` if provable, else its quarters' first cells, into `out`.
+    fn first_cells(
+        &self,
+        centre: DVec2,
+        side: f64,
+        out: &mut Vec<(DVec2, f64, CellMap)>,
+    ) -> Option<()> {
+        if let Some(m) = self.cell_map(centre, DVec2::splat(0.5 * side)) {
+            out.push((centre, side, m));
+            return Some(());
+        }
+        if 0.5 * side < MIN_FIRST_CELL_SIDE_PX {
+            return None;
+        }
+        for (dx, dy) in [(-1.0, -1.0), (1.0, -1.0), (-1.0, 1.0), (1.0, 1.0)] {
+            self.first_cells(centre + DVec2::new(dx, dy) * (0.25 * side), 0.5 * side, out)?;
+        }
+        Some(())
     }
 
     fn normalised(&self, px: DVec2) -> DVec2 {
@@ -703,6 +754,11 @@ impl Iv {
             lo: lo.next_down().max(0.0),
             hi: a.max(b).next_up(),
         }
+    }
+
+    /// The smallest interval holding both.
+    fn join(self, o: Self) -> Self {
+        Self::new(self.lo.min(o.lo), self.hi.max(o.hi))
     }
 
     fn mag(self) -> f64 {

@@ -81,8 +81,39 @@ pub(super) fn forward(k: [f64; 4], x: Iv, y: Iv) -> [Iv; 2] {
     [x.mul(sig), y.mul(sig)]
 }
 
-/// The Jacobian `J[a][b] = ∂D_a/∂x_b` over the normalised box `x × y`, enclosed.
+/// Sub-boxes per axis whose enclosures [`jacobian`] joins: an interval evaluation loses the
+/// cancellation between `σ` and `2σ_s·x²` in proportion to the box's width, so the hull over
+/// `n × n` sub-boxes is that much tighter (the Krawczyk test needs `‖I − B·J(Q)‖ < 1`).
+const JACOBIAN_SPLITS: usize = 4;
+
+/// The Jacobian `J[a][b] = ∂D_a/∂x_b` over the normalised box `x × y`, enclosed: the hull of
+/// the enclosures over [`JACOBIAN_SPLITS`]² sub-boxes that share their cut points (so they
+/// cover the box).
 pub(super) fn jacobian(k: [f64; 4], x: Iv, y: Iv) -> [[Iv; 2]; 2] {
+    let cuts = |v: Iv| {
+        let n = JACOBIAN_SPLITS as f64;
+        let mut c: Vec<f64> = (0..=JACOBIAN_SPLITS)
+            .map(|i| v.lo + (v.hi - v.lo) * (i as f64 / n))
+            .collect();
+        c[JACOBIAN_SPLITS] = v.hi;
+        c
+    };
+    let (cx, cy) = (cuts(x), cuts(y));
+    let mut hull: Option<[[Iv; 2]; 2]> = None;
+    for i in 0..JACOBIAN_SPLITS {
+        for j in 0..JACOBIAN_SPLITS {
+            let sub = box_jacobian(k, Iv::new(cx[i], cx[i + 1]), Iv::new(cy[j], cy[j + 1]));
+            hull = Some(match hull {
+                None => sub,
+                Some(h) => [0, 1].map(|a| [0, 1].map(|b| h[a][b].join(sub[a][b]))),
+            });
+        }
+    }
+    hull.expect("at least one sub-box")
+}
+
+/// The Jacobian over one box, by interval evaluation of `σ·I + 2σ_s·x xᵀ`.
+fn box_jacobian(k: [f64; 4], x: Iv, y: Iv) -> [[Iv; 2]; 2] {
     let (xx, yy, xy) = (x.sqr(), y.sqr(), x.mul(y));
     let [sig, dsig] = sigma(k, xx.add(yy));
     let two_ds = Iv::point(2.0).mul(dsig);

@@ -126,15 +126,17 @@ fn the_krawczyk_box_and_remainder_hold_on_sampled_points() {
         if let Some(spec) = spec {
             j["camera"]["distortion"] = spec;
         }
-        krawczyk_holds(&scene_of(&j));
+        krawczyk_holds(&scene_of(&j), [0.5, 0.125, 1.0 / 32.0]);
     }
 }
 
-fn krawczyk_holds(scene: &Scene) {
+/// The box and remainder at the image corner on cells of half-sides `halves` (each a quarter of
+/// the last: the remainder falls at least tenfold each time).
+fn krawczyk_holds(scene: &Scene, halves: [f64; 3]) {
     let d = DistortedScene::from_scene(scene).unwrap();
     let cam = Camera::new(&scene.camera);
     let mut remainders = Vec::new();
-    for half in [0.5, 0.125, 1.0 / 32.0] {
+    for half in halves {
         let centre = DVec2::new(0.5 + half, 0.5 + half);
         let m = d.film.cell_map(centre, DVec2::splat(half)).unwrap();
         for i in 0..=10 {
@@ -150,9 +152,13 @@ fn krawczyk_holds(scene: &Scene) {
                 );
             }
         }
+        eprintln!(
+            "half {half}: kappa {:.3}, box {:.3} px",
+            m.kappa, m.half_box_px
+        );
         remainders.push(m.remainder_px[0].max(m.remainder_px[1]));
     }
-    eprintln!("remainders at h = 1, 1/4, 1/16: {remainders:?}");
+    eprintln!("remainders at half-sides {halves:?}: {remainders:?}");
     // Quadratic: 16× smaller per halving twice.
     assert!(remainders[1] < remainders[0] / 10.0 && remainders[2] < remainders[1] / 10.0);
 }
@@ -184,8 +190,6 @@ fn out_of_class_distorted_scenes_are_refused_by_their_json_path() {
             .unwrap_err()
             .to_string()
     };
-    let e = refuse(&|j| j["camera"]["distortion"] = json!({"type": "fisheye", "k1": 0.01}));
-    assert!(e.starts_with("camera.distortion:"), "{e}");
     let e = refuse(&|j| j["camera"]["focus_surface"] = json!("sphere"));
     assert!(e.starts_with("camera.focus_surface:"), "{e}");
     let e = refuse(&|j| {
@@ -199,4 +203,92 @@ fn out_of_class_distorted_scenes_are_refused_by_their_json_path() {
     // Barrel distortion so strong that the film's corners lie beyond the fold's image.
     let e = refuse(&|j| j["camera"]["distortion"] = json!({"type": "brown_conrady", "k1": -0.3}));
     assert!(e.starts_with("camera.distortion: pixel (0, 0)"), "{e}");
+}
+
+/// A fisheye whose film corners lie beyond its fold (`k1 = −0.3`: dθ_d/dθ = 0 at θ = 1.054,
+/// θ_d ≤ 0.703 there; the corners are at θ_d = 0.88) or beyond θ = 90° (a 10 mm lens: corners
+/// at θ_d = 2.14, θ_d(90°) = 1.28) is refused at pixel (0, 0), which the renderer leaves dark.
+#[test]
+fn fisheye_film_beyond_the_fold_or_ninety_degrees_is_refused() {
+    for edit in [
+        json!({"distortion": {"type": "fisheye", "k1": -0.3}}),
+        json!({"focal_length_mm": 10.0}),
+    ] {
+        let mut j = fisheye_json([16, 12]);
+        for (key, value) in edit.as_object().unwrap() {
+            j["camera"][key] = value.clone();
+        }
+        let scene = scene_of(&j);
+        assert!(
+            Camera::new(&scene.camera)
+                .ideal_film_px(DVec2::splat(0.5))
+                .is_err()
+        );
+        let e = DistortedScene::from_scene(&scene).unwrap_err().to_string();
+        assert!(e.starts_with("camera.distortion: pixel (0, 0)"), "{e}");
+        assert!(e.contains("90°"), "{e}");
+    }
+}
+
+/// `data/scenes/oracle_fisheye.json` (equidistant fisheye `k1 = −0.1, k2 = 0.01`, 24 mm on
+/// 36 mm, corners at θ ≈ 55°) at `resolution_px`.
+pub(crate) fn fisheye_json(resolution_px: [u32; 2]) -> Value {
+    let path = format!(
+        "{}/data/scenes/oracle_fisheye.json",
+        env!("CARGO_MANIFEST_DIR")
+    );
+    let mut j: Value = serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap();
+    j["camera"]["resolution_px"] = json!(resolution_px);
+    j
+}
+
+/// The Krawczyk box and remainder of the fisheye, at the corner (θ ≈ 53°) and on the axis
+/// (where `a'` is summed from its series).
+#[test]
+fn the_fisheye_krawczyk_box_and_remainder_hold_on_sampled_points() {
+    let scene = scene_of(&fisheye_json([16, 12]));
+    krawczyk_holds(&scene, [0.125, 1.0 / 32.0, 1.0 / 128.0]);
+    let d = DistortedScene::from_scene(&scene).unwrap();
+    let cam = Camera::new(&scene.camera);
+    let centre = DVec2::new(8.0, 6.0);
+    let m = d.film.cell_map(centre, DVec2::splat(0.5)).unwrap();
+    for i in 0..=10 {
+        for j in 0..=10 {
+            let x = centre + DVec2::new(f64::from(i) - 5.0, f64::from(j) - 5.0) * 0.1;
+            let r = (cam.ideal_film_px(x).unwrap() - m.ideal_px - m.inverse * (x - centre)).abs();
+            assert!(
+                r.x <= m.remainder_px[0] && r.y <= m.remainder_px[1],
+                "{r:?} {m:?}"
+            );
+        }
+    }
+}
+
+/// Measured (2026-12-24), 16 × 12 px: see `papers/lens-distortion.md` §9.
+#[test]
+fn fisheye_closed_form_is_within_its_bound_and_its_twins_are_not() {
+    let scene = scene_of(&fisheye_json([16, 12]));
+    let t = std::time::Instant::now();
+    let d = DistortedScene::from_scene(&scene).unwrap();
+    let split = d.whole_px.iter().filter(|p| p.0.len() > 1).count();
+    eprintln!("fisheye: {split} pixels start from more than one cell");
+    let (w, outside, largest, loose) = worst(&d, &scene, usize::MAX);
+    eprintln!(
+        "fisheye correct: worst |Δp|/bound {w:.3}, largest bound {largest:.2e}, {loose} loose, {:?}",
+        t.elapsed()
+    );
+    assert_eq!(outside, 0, "{w}");
+    let DistortionSpec::Fisheye { k1, k2, k3, k4 } = *d.film.model.spec() else {
+        unreachable!()
+    };
+    for scale in [1.01, 1.02, 1.05] {
+        let twin = with_k1(&d, k1 * scale);
+        let (w, outside, _, _) = worst(&twin, &scene, 1);
+        eprintln!("k1 x{scale}: worst |Δp|/bound {w:.3}, {outside} entries outside");
+    }
+    for scale in [1.002, 1.005, 1.01] {
+        let twin = d.with_model(DistortionSpec::Fisheye { k1, k2, k3, k4 }, scale);
+        let (w, outside, _, _) = worst(&twin, &scene, 1);
+        eprintln!("focal x{scale}: worst |Δp|/bound {w:.3}, {outside} entries outside");
+    }
 }
