@@ -753,6 +753,63 @@ fn distorted_scenes_are_judged_with_a_proven_bound_and_a_wrong_k1_fails() {
     assert!(text.contains("camera.distortion"), "{text}");
 }
 
+/// `data/scenes/oracle_fisheye.json` with the fisheye's `k1` multiplied by `scale` (a twin),
+/// written to a temp file.
+fn fisheye_twin(scale: f64, name: &str) -> PathBuf {
+    let path = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../data/scenes/oracle_fisheye.json"
+    );
+    let mut v: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap();
+    let k1 = v["camera"]["distortion"]["k1"].as_f64().unwrap();
+    v["camera"]["distortion"]["k1"] = serde_json::json!(k1 * scale);
+    let p = tmp(name);
+    std::fs::write(&p, v.to_string()).unwrap();
+    p
+}
+
+/// The equidistant fisheye (`papers/lens-distortion.md` §9), 32 × 24 px, corners at θ ≈ 55°.
+/// Measured (2026-12-24, 256 spp, the oracle stored at τ = 1e-5, 368 of 768 px with a loose
+/// bound): the correct render passes (global p 1.0 at seeds 1–5); `k1` too strong by 2 % passes
+/// (1.0 at seeds 1–3), by 3 % passes (0.13, 0.059, 0.12), by 4 % is at the threshold (2.9·10⁻⁷
+/// and 1.1·10⁻⁵ fail, 1.3·10⁻⁴ passes, seeds 1–3), by 5 % fails (6.1·10⁻¹⁴, 3.6·10⁻¹³,
+/// 8.5·10⁻¹¹); all coefficients 0 (`r = f·θ`) fails with p 0. The test renders the 4 % twin
+/// with seed 1.
+#[test]
+fn fisheye_scenes_are_judged_with_a_proven_bound_and_a_near_threshold_twin_fails() {
+    let scene = fisheye_twin(1.0, "fisheye.json");
+    let twin = fisheye_twin(1.04, "fisheye_k1.json");
+    let (good, bad) = (tmp("fisheye.exr"), tmp("fisheye_k1.exr"));
+    render_to(&scene, &good, 256, 1);
+    render_to(&twin, &bad, 256, 1);
+    let expected = tmp("fisheye_expected.exr");
+    let (code, text) = camsim(&[
+        "oracle",
+        scene.to_str().unwrap(),
+        "--out",
+        expected.to_str().unwrap(),
+        "--tolerance",
+        "1e-5",
+    ]);
+    assert_eq!(code, 0, "{text}");
+    let check = |image: &Path| {
+        camsim(&[
+            "check-image",
+            scene.to_str().unwrap(),
+            image.to_str().unwrap(),
+            "--spp",
+            "256",
+            "--expected",
+            expected.to_str().unwrap(),
+        ])
+    };
+    let (code, text) = check(&good);
+    assert_eq!(code, 0, "{text}");
+    let (code, text) = check(&bad);
+    assert_eq!(code, 1, "k1 4 % too strong must fail: {text}");
+}
+
 /// `--unproven-pixels` on `cycles_motion_triangle` (oblique motion) at 16×8 px, against its stored
 /// oracle: `judge` counts the pixels with estimated errors, `skip` leaves exactly those out (the
 /// stored `error_kind` channel) and says the verdict's oracle errors are proven, `refuse` exits 2

@@ -264,31 +264,31 @@ fn the_fisheye_krawczyk_box_and_remainder_hold_on_sampled_points() {
     }
 }
 
-/// Measured (2026-12-24), 16 × 12 px: see `papers/lens-distortion.md` §9.
+/// Measured (2026-12-24), 16 × 12 px (40 pixels start from quarters): worst `|Δp|/bound`
+/// 0.663, largest bound 3.0·10⁻², 151 loose-bound pixels. Twins each put an entry outside its
+/// bound: `k1` 1 % too strong (1.03 of its bound: near the threshold), 2 % (1.27), 5 % (1.29);
+/// the focal length in pixels 0.2 % too long (1.17), 0.5 % (2.2), 1 % (1.29) (the first
+/// entry found outside). The test runs the `k1` 1 % and focal 0.2 % twins.
 #[test]
 fn fisheye_closed_form_is_within_its_bound_and_its_twins_are_not() {
     let scene = scene_of(&fisheye_json([16, 12]));
-    let t = std::time::Instant::now();
     let d = DistortedScene::from_scene(&scene).unwrap();
     let split = d.whole_px.iter().filter(|p| p.0.len() > 1).count();
-    eprintln!("fisheye: {split} pixels start from more than one cell");
     let (w, outside, largest, loose) = worst(&d, &scene, usize::MAX);
     eprintln!(
-        "fisheye correct: worst |Δp|/bound {w:.3}, largest bound {largest:.2e}, {loose} loose, {:?}",
-        t.elapsed()
+        "fisheye: worst |Δp|/bound {w:.3}, largest bound {largest:.2e}, {loose} loose, {split} split"
     );
     assert_eq!(outside, 0, "{w}");
+    assert!(split > 0, "some pixels start from quarters");
     let DistortionSpec::Fisheye { k1, k2, k3, k4 } = *d.film.model.spec() else {
         unreachable!()
     };
-    for scale in [1.01, 1.02, 1.05] {
-        let twin = with_k1(&d, k1 * scale);
-        let (w, outside, _, _) = worst(&twin, &scene, 1);
-        eprintln!("k1 x{scale}: worst |Δp|/bound {w:.3}, {outside} entries outside");
-    }
-    for scale in [1.002, 1.005, 1.01] {
-        let twin = d.with_model(DistortionSpec::Fisheye { k1, k2, k3, k4 }, scale);
-        let (w, outside, _, _) = worst(&twin, &scene, 1);
-        eprintln!("focal x{scale}: worst |Δp|/bound {w:.3}, {outside} entries outside");
-    }
+    let twin = with_k1(&d, k1 * 1.01);
+    let (w, outside, _, _) = worst(&twin, &scene, 1);
+    eprintln!("k1 1 % too strong: worst |Δp|/bound {w:.3}");
+    assert!(outside > 0, "{w}");
+    let twin = d.with_model(DistortionSpec::Fisheye { k1, k2, k3, k4 }, 1.002);
+    let (w, outside, _, _) = worst(&twin, &scene, 1);
+    eprintln!("focal 0.2 % too long: worst |Δp|/bound {w:.3}");
+    assert!(outside > 0, "{w}");
 }
