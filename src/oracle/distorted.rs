@@ -76,7 +76,7 @@ enum Coefficients {
 struct PixelMaps(Vec<(DVec2, f64, CellMap)>);
 
 /// The smallest first cell of a pixel, pixels: a pixel needing smaller ones is not provable.
-const MIN_FIRST_CELL_SIDE_PX: f64 = 1.0 / 8.0;
+const MIN_FIRST_CELL_SIDE_PX: f64 = 1.0 / 32.0;
 
 /// What the Krawczyk test proves about one film cell.
 #[derive(Debug, Clone, Copy)]
@@ -145,7 +145,8 @@ impl DistortedScene {
                 &format!(
                     "pixel ({x}, {y}) is not provably inside the image of the model's invertible \
                      domain ({beyond} the renderer leaves the film dark, which the oracle does \
-                     not model)"
+                     not model), or the Krawczyk test fails on its cells of 1/{} px",
+                    1.0 / MIN_FIRST_CELL_SIDE_PX
                 ),
             )
         })?;
