@@ -678,7 +678,10 @@ fn chromatic_scenes_are_judged_per_channel_and_swapped_channels_fail() {
         "--replicates",
     ]);
     assert_eq!(code, 2, "{text}");
-    assert!(text.contains("camera.chromatic"), "{text}");
+    assert!(
+        text.contains("camera.chromatic") && !text.contains("camera.distortion"),
+        "names the field that is set: {text}"
+    );
 }
 
 /// `oracle_wide` at 32 × 24 px with the checker at 0.8 m (slightly defocused) under barrel
@@ -750,7 +753,10 @@ fn distorted_scenes_are_judged_with_a_proven_bound_and_a_wrong_k1_fails() {
         "--replicates",
     ]);
     assert_eq!(code, 2, "{text}");
-    assert!(text.contains("camera.distortion"), "{text}");
+    assert!(
+        text.contains("camera.distortion") && !text.contains("camera.chromatic"),
+        "names the field that is set: {text}"
+    );
 }
 
 /// `data/scenes/oracle_fisheye.json` with the fisheye's `k1` multiplied by `scale` (a twin),
@@ -873,5 +879,19 @@ fn unproven_pixels_are_judged_skipped_or_refused_as_asked() {
     assert!(
         err.contains(r#"one of "judge", "skip", "refuse", got "maybe""#),
         "{err}"
-    );
+    ); // The sequential judge takes the flag too (refused before its camera directions are built).
+    let (code, _, err) = cli_common::camsim_out_err(&[
+        "check-image",
+        s,
+        i,
+        "--sequential",
+        "--spp-list",
+        "64",
+        "--expected",
+        o,
+        "--unproven-pixels",
+        "refuse",
+    ]);
+    assert_eq!(code, 2, "{err}");
+    assert!(err.contains(&format!("on {n} of 128 px")), "{err}");
 }
