@@ -216,7 +216,7 @@ impl DistortedScene {
         let tight = self
             .scene
             .box_footprint(px, py, [0.0; 2], o, REACH_DILATION_RAD);
-        let sensitivity = tight.edge_sensitivity_per_rad * whole.density_factor();
+        let sensitivity = tight.edge_sensitivity_per_rad * whole.density_factor(&self.film);
         if let [only] = tight.reach[..] {
             let ids: Vec<u32> = tight.reach_dilated.iter().map(|&i| i as u32).collect();
             let probabilities = ids.iter().map(|&i| f64::from(u8::from(i as usize == only)));
@@ -295,7 +295,8 @@ impl DistortedScene {
             errors: vec![bound; result_ids.len()],
             probabilities,
             ids: result_ids,
-            edge_sensitivity_per_rad: fp.edge_sensitivity_per_rad * whole.density_factor(),
+            edge_sensitivity_per_rad: fp.edge_sensitivity_per_rad
+                * whole.density_factor(&self.film),
             converged: bound.is_finite() && missed <= 1e-12,
             error_kind: kind,
         }
@@ -373,9 +374,13 @@ impl PixelMaps {
             .expect("a pixel has a first cell")
     }
 
-    /// The largest of its first cells' [`CellMap::density_factor`].
-    fn density_factor(&self) -> f64 {
-        let factors = self.0.iter().map(|(_, _, m)| m.density_factor());
+    /// The largest of its first cells' [`CellMap::density_factor`], each taken over its
+    /// quarters where it is unbounded (wide fisheye angles), so that the pixel's factor is finite.
+    fn density_factor(&self, film: &FilmDistortion) -> f64 {
+        let factors = self
+            .0
+            .iter()
+            .map(|&(c, side, m)| film.density_factor(c, side, m));
         factors.fold(0.0, f64::max)
     }
 }
@@ -502,6 +507,24 @@ impl FilmDistortion {
             focal_px,
             centre_px: 0.5 * DVec2::new(f64::from(w), f64::from(h)),
         }
+    }
+
+    /// `m.density_factor()` of the cell `centre ± side/2`, or where that is unbounded the largest
+    /// over its quarters (recursively, down to [`MIN_CELL_SIDE_PX`]).
+    fn density_factor(&self, centre: DVec2, side: f64, m: CellMap) -> f64 {
+        let f = m.density_factor();
+        if f.is_finite() || 0.5 * side < MIN_CELL_SIDE_PX {
+            return f;
+        }
+        let mut worst = 0.0_f64;
+        for (dx, dy) in [(-1.0, -1.0), (1.0, -1.0), (-1.0, 1.0), (1.0, 1.0)] {
+            let c = centre + DVec2::new(dx, dy) * (0.25 * side);
+            let Some(q) = self.cell_map(c, DVec2::splat(0.25 * side)) else {
+                return f;
+            };
+            worst = worst.max(self.density_factor(c, 0.5 * side, q));
+        }
+        worst
     }
 
     /// The first cells of every pixel, row-major, or the first pixel not provable.

@@ -778,14 +778,13 @@ fn fisheye_twin(scale: f64, name: &str) -> PathBuf {
 /// The equidistant fisheye (`papers/lens-distortion.md` §9), 32 × 24 px, corners at θ ≈ 55°.
 /// Measured (2026-12-24, 256 spp, the oracle stored at τ = 1e-5, 368 of 768 px with a loose
 /// bound): the correct render passes (global p 1.0 at seeds 1–5); `k1` too strong by 2 % passes
-/// (1.0 at seeds 1–3), by 3 % passes (0.13, 0.059, 0.12), by 4 % is at the threshold (2.9·10⁻⁷
-/// and 1.1·10⁻⁵ fail, 1.3·10⁻⁴ passes, seeds 1–3), by 5 % fails (6.1·10⁻¹⁴, 3.6·10⁻¹³,
-/// 8.5·10⁻¹¹); all coefficients 0 (`r = f·θ`) fails with p 0. The test renders the 4 % twin
-/// with seed 1.
+/// (0.055, 0.50, 0.59 at seeds 1–3), by 3 % is at the threshold (1.8·10⁻⁶ and 1.4·10⁻⁵ fail,
+/// 6.4·10⁻⁵ passes), by 4 % fails (4.2·10⁻¹⁹, 1.2·10⁻¹⁵, 1.9·10⁻¹²), 5 % (9.1·10⁻³⁵, seed 1);
+/// all coefficients 0 (`r = f·θ`) fails with p 0. The test renders the 3 % twin with seed 1.
 #[test]
 fn fisheye_scenes_are_judged_with_a_proven_bound_and_a_near_threshold_twin_fails() {
     let scene = fisheye_twin(1.0, "fisheye.json");
-    let twin = fisheye_twin(1.04, "fisheye_k1.json");
+    let twin = fisheye_twin(1.03, "fisheye_k1.json");
     let (good, bad) = (tmp("fisheye.exr"), tmp("fisheye_k1.exr"));
     render_to(&scene, &good, 256, 1);
     render_to(&twin, &bad, 256, 1);
@@ -813,7 +812,7 @@ fn fisheye_scenes_are_judged_with_a_proven_bound_and_a_near_threshold_twin_fails
     let (code, text) = check(&good);
     assert_eq!(code, 0, "{text}");
     let (code, text) = check(&bad);
-    assert_eq!(code, 1, "k1 4 % too strong must fail: {text}");
+    assert_eq!(code, 1, "k1 3 % too strong must fail: {text}");
 }
 
 /// `--unproven-pixels` on `cycles_motion_triangle` (oblique motion) at 16×8 px, against its stored
