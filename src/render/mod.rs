@@ -228,7 +228,7 @@ fn lit_packets<L: Lanes>(
         .fs
         .lights
         .iter()
-        .filter(|l| matches!(l, FastLight::Rect { .. }));
+        .filter(|l| matches!(l, FastLight::Rect(_)));
     let mut light_u = vec![[[0.0f32; 16]; 2]; areas.count()];
     while *s + n <= job.spp {
         let first = *s;
@@ -240,7 +240,7 @@ fn lit_packets<L: Lanes>(
             L::splat(0.0)
         };
         let rays = if exact_lanes {
-            job.cam.scalar_rays(fx, fy, lu, lv, time)
+            job.cam.scalar_rays([fx, fy, lu, lv, time])
         } else {
             scalar_ray_lanes(job.cam, [fx, fy, lu, lv, time])
         };
@@ -612,6 +612,16 @@ fn render_in_pool(
         })
         .collect();
     (prof.aux_wall_s, prof.aux_cpu_s) = phase.lap();
+    (assemble(scene, outs, [w, h], (spp, seed, kind)), prof)
+}
+
+/// The image from the tiles' pixel and auxiliary outputs.
+fn assemble(
+    scene: &Scene,
+    outs: Vec<TileOut>,
+    [w, h]: [u32; 2],
+    (spp, seed, kind): (u32, u64, SamplerKind),
+) -> Image {
     let n = (w * h) as usize;
     let mut img = Image {
         width: w,
@@ -654,7 +664,7 @@ fn render_in_pool(
             }
         }
     }
-    (img, prof)
+    img
 }
 
 #[cfg(test)]

@@ -98,6 +98,9 @@ pub struct CheckImageArgs {
     /// CoC fit, and `diagnosis` with --diagnose) instead of text; the exit code is the same.
     #[arg(long)]
     pub json: bool,
+    /// No spinner on stderr (it is drawn only on a terminal anyway).
+    #[arg(long)]
+    pub quiet: bool,
     /// Judge the images as the passes of one progressive render, in order, by the anytime-valid
     /// sequential judge (papers/sequential-judge.md): the verdict after each pass may fail with
     /// the false-alarm rate at most --alpha whenever you stop, or pass once every camera
@@ -248,11 +251,8 @@ pub(crate) fn write_diagnostics(
     camsim_lab::figure::write_verdict_figures(dir, v, images, names).map_err(rt)
 }
 
-/// Run `camsim check-image`.
-pub fn run(args: &CheckImageArgs) -> Result<i32, CliError> {
-    let Some(spp) = args.spp else {
-        return super::check_image_sequential::run(args);
-    };
+/// The request of the flags, after the checks that only the command line needs.
+fn request(args: &CheckImageArgs, spp: u32) -> Result<CheckImage, CliError> {
     if args.replicates != (args.image.len() > 1) {
         return Err(bad(format!(
             "{} image(s) given: one image without --replicates, 2 or more with it",
@@ -294,6 +294,15 @@ pub fn run(args: &CheckImageArgs) -> Result<i32, CliError> {
         ..defaults
     };
     request.validate(args.expected.is_some())?;
+    Ok(request)
+}
+
+/// Run `camsim check-image`.
+pub fn run(args: &CheckImageArgs) -> Result<i32, CliError> {
+    let Some(spp) = args.spp else {
+        return super::check_image_sequential::run(args);
+    };
+    let request = request(args, spp)?;
     let diagnosis_request = Diagnose {
         alpha: request.alpha,
         only: args.diagnose_only.clone(),
@@ -329,6 +338,13 @@ pub fn run(args: &CheckImageArgs) -> Result<i32, CliError> {
         scene_sha256: &sha,
     });
     let judge_error = |e: ParamError| judge_error(e, args);
+    let what = match (precomputed.is_some(), args.replicates || args.no_fit) {
+        (true, true) => "judging against the stored expected image",
+        (true, false) => "judging against the stored expected image, then the CoC fit",
+        (false, true) => "integrating the oracle and judging",
+        (false, false) => "integrating the oracle, judging, then the CoC fit",
+    };
+    let spinner = super::progress::Spinner::new(what, args.quiet);
     if args.replicates {
         let layered = exact.layered().ok_or_else(|| {
             bad(format!(
@@ -343,6 +359,7 @@ pub fn run(args: &CheckImageArgs) -> Result<i32, CliError> {
             .replicates()
             .check(layered, &images, precomputed)
             .map_err(judge_error)?;
+        drop(spinner);
         let r = &judged.result;
         show(args.json, r, &r.model, |r| print_replicates(&r.verdict));
         return Ok(if r.verdict.passed { EXIT_OK } else { EXIT_FAIL });
@@ -352,6 +369,7 @@ pub fn run(args: &CheckImageArgs) -> Result<i32, CliError> {
         .map_err(judge_error)?;
     let r = &judged.result;
     let diagnosis = if args.diagnose {
+        spinner.stage("diagnosing (an oracle per trial camera)");
         let scene = Scene::load(&args.scene).map_err(|e| bad(e.to_string()))?;
         Some(
             diagnosis_request
@@ -361,6 +379,7 @@ pub fn run(args: &CheckImageArgs) -> Result<i32, CliError> {
     } else {
         None
     };
+    drop(spinner);
     match &diagnosis {
         Some(d) if args.json => print_json(&WithDiagnosis {
             check: r,
