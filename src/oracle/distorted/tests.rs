@@ -71,6 +71,19 @@ fn worst(form: &DistortedScene, scene: &Scene, stop_after: usize) -> (f64, usize
     (worst, outside, largest, img.loose_bound_pixels())
 }
 
+/// `d` with its model's `k1` replaced (a twin).
+fn with_k1(d: &DistortedScene, k1: f64) -> DistortedScene {
+    let spec = match *d.film.model.spec() {
+        DistortionSpec::BrownConrady { .. } => {
+            let (mut k, p) = d.film.model.spec().brown_conrady().unwrap();
+            k[0] = k1;
+            DistortionSpec::brown_conrady_from(k, p)
+        }
+        DistortionSpec::Fisheye { k2, k3, k4, .. } => DistortionSpec::Fisheye { k1, k2, k3, k4 },
+    };
+    d.with_model(spec, 1.0)
+}
+
 #[test]
 fn the_renderers_ideal_point_is_the_oracles() {
     let j = distorted_json(0.3);
@@ -98,15 +111,17 @@ fn the_krawczyk_box_and_remainder_hold_on_sampled_points() {
         if let Some(spec) = spec {
             j["camera"]["distortion"] = spec;
         }
-        krawczyk_holds(&scene_of(&j));
+        krawczyk_holds(&scene_of(&j), [0.5, 0.125, 1.0 / 32.0]);
     }
 }
 
-fn krawczyk_holds(scene: &Scene) {
+/// The box and remainder at the image corner on cells of half-sides `halves` (each a quarter of
+/// the last: the remainder falls at least tenfold each time).
+fn krawczyk_holds(scene: &Scene, halves: [f64; 3]) {
     let d = DistortedScene::from_scene(scene).unwrap();
     let cam = Camera::new(&scene.camera);
     let mut remainders = Vec::new();
-    for half in [0.5, 0.125, 1.0 / 32.0] {
+    for half in halves {
         let centre = DVec2::new(0.5 + half, 0.5 + half);
         let m = d.film.cell_map(centre, DVec2::splat(half)).unwrap();
         for i in 0..=10 {
@@ -122,9 +137,13 @@ fn krawczyk_holds(scene: &Scene) {
                 );
             }
         }
+        eprintln!(
+            "half {half}: kappa {:.3}, box {:.3} px",
+            m.kappa, m.half_box_px
+        );
         remainders.push(m.remainder_px[0].max(m.remainder_px[1]));
     }
-    eprintln!("remainders at h = 1, 1/4, 1/16: {remainders:?}");
+    eprintln!("remainders at half-sides {halves:?}: {remainders:?}");
     // Quadratic: 16× smaller per halving twice.
     assert!(remainders[1] < remainders[0] / 10.0 && remainders[2] < remainders[1] / 10.0);
 }
@@ -141,7 +160,7 @@ fn distorted_closed_form_is_within_its_bound_and_a_wrong_k1_is_not() {
     let (w, outside, largest, loose) = worst(&d, &scene, usize::MAX);
     eprintln!("correct: worst |Δp|/bound {w:.3}, largest bound {largest:.2e}, {loose} loose");
     assert_eq!(outside, 0, "{w}");
-    let twin = d.with_k1(-0.1 * 1.01);
+    let twin = with_k1(&d, -0.1 * 1.01);
     let (w, outside, _, _) = worst(&twin, &scene, 1);
     eprintln!("k1 1 % too strong: worst |Δp|/bound {w:.3}, {outside} entries outside");
     assert!(outside > 0, "{w}");
@@ -156,8 +175,6 @@ fn out_of_class_distorted_scenes_are_refused_by_their_json_path() {
             .unwrap_err()
             .to_string()
     };
-    let e = refuse(&|j| j["camera"]["distortion"] = json!({"type": "fisheye", "k1": 0.01}));
-    assert!(e.starts_with("camera.distortion:"), "{e}");
     let e = refuse(&|j| j["camera"]["focus_surface"] = json!("sphere"));
     assert!(e.starts_with("camera.focus_surface:"), "{e}");
     let e = refuse(&|j| {
@@ -171,4 +188,92 @@ fn out_of_class_distorted_scenes_are_refused_by_their_json_path() {
     // Barrel distortion so strong that the film's corners lie beyond the fold's image.
     let e = refuse(&|j| j["camera"]["distortion"] = json!({"type": "brown_conrady", "k1": -0.3}));
     assert!(e.starts_with("camera.distortion: pixel (0, 0)"), "{e}");
+}
+
+/// A fisheye whose film corners lie beyond its fold (`k1 = −0.3`: dθ_d/dθ = 0 at θ = 1.054,
+/// θ_d ≤ 0.703 there; the corners are at θ_d = 0.88) or beyond θ = 90° (a 10 mm lens: corners
+/// at θ_d = 2.14, θ_d(90°) = 1.28) is refused at pixel (0, 0), which the renderer leaves dark.
+#[test]
+fn fisheye_film_beyond_the_fold_or_ninety_degrees_is_refused() {
+    for edit in [
+        json!({"distortion": {"type": "fisheye", "k1": -0.3}}),
+        json!({"focal_length_mm": 10.0}),
+    ] {
+        let mut j = fisheye_json([16, 12]);
+        for (key, value) in edit.as_object().unwrap() {
+            j["camera"][key] = value.clone();
+        }
+        let scene = scene_of(&j);
+        assert!(
+            Camera::new(&scene.camera)
+                .ideal_film_px(DVec2::splat(0.5))
+                .is_err()
+        );
+        let e = DistortedScene::from_scene(&scene).unwrap_err().to_string();
+        assert!(e.starts_with("camera.distortion: pixel (0, 0)"), "{e}");
+        assert!(e.contains("90°"), "{e}");
+    }
+}
+
+/// `data/scenes/oracle_fisheye.json` (equidistant fisheye `k1 = −0.1, k2 = 0.01`, 24 mm on
+/// 36 mm, corners at θ ≈ 55°) at `resolution_px`.
+pub(crate) fn fisheye_json(resolution_px: [u32; 2]) -> Value {
+    let path = format!(
+        "{}/data/scenes/oracle_fisheye.json",
+        env!("CARGO_MANIFEST_DIR")
+    );
+    let mut j: Value = serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap();
+    j["camera"]["resolution_px"] = json!(resolution_px);
+    j
+}
+
+/// The Krawczyk box and remainder of the fisheye, at the corner (θ ≈ 53°) and on the axis
+/// (where `a'` is summed from its series).
+#[test]
+fn the_fisheye_krawczyk_box_and_remainder_hold_on_sampled_points() {
+    let scene = scene_of(&fisheye_json([16, 12]));
+    krawczyk_holds(&scene, [0.125, 1.0 / 32.0, 1.0 / 128.0]);
+    let d = DistortedScene::from_scene(&scene).unwrap();
+    let cam = Camera::new(&scene.camera);
+    let centre = DVec2::new(8.0, 6.0);
+    let m = d.film.cell_map(centre, DVec2::splat(0.5)).unwrap();
+    for i in 0..=10 {
+        for j in 0..=10 {
+            let x = centre + DVec2::new(f64::from(i) - 5.0, f64::from(j) - 5.0) * 0.1;
+            let r = (cam.ideal_film_px(x).unwrap() - m.ideal_px - m.inverse * (x - centre)).abs();
+            assert!(
+                r.x <= m.remainder_px[0] && r.y <= m.remainder_px[1],
+                "{r:?} {m:?}"
+            );
+        }
+    }
+}
+
+/// Measured (2026-12-24), 16 × 12 px (40 pixels start from quarters): worst `|Δp|/bound`
+/// 0.663, largest bound 3.0·10⁻², 151 loose-bound pixels. Twins each put an entry outside its
+/// bound: `k1` 1 % too strong (1.03 of its bound: near the threshold), 2 % (1.27), 5 % (1.29);
+/// the focal length in pixels 0.2 % too long (1.17), 0.5 % (2.2), 1 % (1.29) (the first
+/// entry found outside). The test runs the `k1` 1 % and focal 0.2 % twins.
+#[test]
+fn fisheye_closed_form_is_within_its_bound_and_its_twins_are_not() {
+    let scene = scene_of(&fisheye_json([16, 12]));
+    let d = DistortedScene::from_scene(&scene).unwrap();
+    let split = d.whole_px.iter().filter(|p| p.0.len() > 1).count();
+    let (w, outside, largest, loose) = worst(&d, &scene, usize::MAX);
+    eprintln!(
+        "fisheye: worst |Δp|/bound {w:.3}, largest bound {largest:.2e}, {loose} loose, {split} split"
+    );
+    assert_eq!(outside, 0, "{w}");
+    assert!(split > 0, "some pixels start from quarters");
+    let DistortionSpec::Fisheye { k1, k2, k3, k4 } = *d.film.model.spec() else {
+        unreachable!()
+    };
+    let twin = with_k1(&d, k1 * 1.01);
+    let (w, outside, _, _) = worst(&twin, &scene, 1);
+    eprintln!("k1 1 % too strong: worst |Δp|/bound {w:.3}");
+    assert!(outside > 0, "{w}");
+    let twin = d.with_model(DistortionSpec::Fisheye { k1, k2, k3, k4 }, 1.002);
+    let (w, outside, _, _) = worst(&twin, &scene, 1);
+    eprintln!("focal 0.2 % too long: worst |Δp|/bound {w:.3}");
+    assert!(outside > 0, "{w}");
 }
