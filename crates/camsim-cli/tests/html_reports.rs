@@ -182,6 +182,25 @@ fn every_report_loads_in_chromium_without_errors_and_its_images_decode() {
     ]);
     assert_eq!(code, 1, "{text}");
     check_report(&chrome, &diag, 2);
+    // compare --out writes the same page under its own title.
+    let cmp = tmp("compare");
+    let (code, text) = cli_common::camsim_text(&[
+        "compare",
+        bad.to_str().unwrap(),
+        bad.to_str().unwrap(),
+        "--spp-a",
+        "4096",
+        "--spp-b",
+        "4096",
+        "--sample-max",
+        "2",
+        "--out",
+        cmp.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 0, "{text}");
+    let title = |dir: &Path| std::fs::read_to_string(dir.join("index.html")).unwrap();
+    assert!(title(&diag).contains("camsim image verdict"));
+    assert!(title(&cmp).contains("camsim compare verdict"));
     let val = tmp("validate");
     let (code, text) = cli_common::camsim_text(&[
         "validate",

@@ -397,7 +397,7 @@ pub fn run(args: &CheckImageArgs) -> Result<i32, CliError> {
         let images = [files[0].rgb.as_slice(), judged.expected.mean.as_slice()];
         let figures = write_diagnostics(dir, &r.verdict, images, ["observed", "expected"])?;
         write_oracle_exr(&dir.join("expected.exr"), &judged.expected, &sha)?;
-        super::html::check_image_report(dir, &r.verdict, &figures)?;
+        super::html::check_image_report(dir, "camsim image verdict", &r.verdict, &figures)?;
         if !args.json {
             println!("diagnostics in {}", dir.display());
         }

@@ -217,7 +217,7 @@ pub fn run(args: &CompareArgs) -> Result<i32, CliError> {
     }
     if let Some(dir) = &args.out {
         let figures = write_diagnostics(dir, v, [&a.rgb, &b.rgb], ["A", "B"])?;
-        super::html::check_image_report(dir, v, &figures)?;
+        super::html::check_image_report(dir, "camsim compare verdict", v, &figures)?;
     }
     Ok(if v.passed { EXIT_OK } else { EXIT_FAIL })
 }

@@ -30,6 +30,7 @@ fn caption(stem: &str) -> String {
 /// `check-image --out` and `compare --out`: the verdict's global and pixel tests, the figures.
 pub(super) fn check_image_report(
     dir: &Path,
+    title: &str,
     v: &Verdict,
     figures: &[PathBuf],
 ) -> Result<PathBuf, CliError> {
@@ -69,7 +70,7 @@ pub(super) fn check_image_report(
         detail: format!("value {:.6e}, expected {:.6e}", w.value, w.expected),
     }));
     let page = Page {
-        title: "camsim image verdict".into(),
+        title: title.into(),
         passed: v.passed,
         headline: format!(
             "global p = {:.3e} (level α/2 = {:e}); {} of {} pixels fail the per-pixel level {:.3e}",
