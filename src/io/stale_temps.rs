@@ -177,7 +177,9 @@ mod tests {
             .unwrap();
         let keep = [
             put(&format!(".out.exr.tmp-{parent}-1")), // live writer, recent
-            put(&format!(".out.exr.tmp-{me}-9")),     // this process's own
+            // This process's own (a counter its writer never reaches: a small one could be the
+            // very temp file the write below creates and renames, in a process of many tests).
+            put(&format!(".out.exr.tmp-{me}-999999999")),
             put(&format!(".other.exr.tmp-{dead}-3")), // another output
             put(&format!("out.exr.tmp-{dead}-3")),    // not the pattern (no dot)
             put(&format!(".out.exr.tmp-{dead}-3.bak")),
