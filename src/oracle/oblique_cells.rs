@@ -771,6 +771,22 @@ mod tests {
                 .map(|e| (self.q(p) + offset - e) / self.speed)
                 .collect()
         }
+        /// `∫` over film `[lo, hi]` at time `t` of the share of the square aperture's side
+        /// (half-width `h`, defocus `k`) that sees the layer: piecewise linear in film, exact
+        /// between the kinks where an end meets `±h`.
+        fn lens_share(&self, k: f64, h: f64, t: f64, [lo, hi]: [f64; 2]) -> f64 {
+            let len = |p: f64| {
+                let ends = self.ends.map(|e| (e + self.speed * t - self.q(p)) / k);
+                let (l0, l1) = (ends[0].min(ends[1]), ends[0].max(ends[1]));
+                (l1.min(h) - l0.max(-h)).max(0.0) / (2.0 * h)
+            };
+            let kinks: Vec<f64> = self
+                .ends
+                .iter()
+                .flat_map(|e| [-h, h].map(|l| self.film(e + self.speed * t - k * l)))
+                .collect();
+            pieces(&len, lo, hi, &kinks)
+        }
     }
 
     /// The exact hit probability of pixel `(x, y)` with a square aperture of half-width `h`
@@ -783,20 +799,7 @@ mod tests {
         let k = 1.0 - scene.layers[0].depth_m / cam.focus_distance_m;
         let h = cam.aperture_bounds_m().max.x;
         let axes = [Axis::new(scene, 0), Axis::new(scene, 1)];
-        let average = |axis: usize, p0: f64, t: f64| {
-            let a = &axes[axis];
-            let len = |p: f64| {
-                let ends = a.ends.map(|e| (e + a.speed * t - a.q(p)) / k);
-                let (lo, hi) = (ends[0].min(ends[1]), ends[0].max(ends[1]));
-                (hi.min(h) - lo.max(-h)).max(0.0) / (2.0 * h)
-            };
-            let kinks: Vec<f64> = a
-                .ends
-                .iter()
-                .flat_map(|e| [-h, h].map(|l| a.film(e + a.speed * t - k * l)))
-                .collect();
-            pieces(&len, p0, p0 + 1.0, &kinks)
-        };
+        let average = |axis: usize, p0: f64, t: f64| axes[axis].lens_share(k, h, t, [p0, p0 + 1.0]);
         let mut breaks: Vec<f64> = time.knots().iter().map(|k| k.0).collect();
         for (axis, p0) in [(0, f64::from(x)), (1, f64::from(y))] {
             for p in [p0, p0 + 1.0] {
@@ -1214,18 +1217,7 @@ mod tests {
             if lo >= hi {
                 return 0.0;
             }
-            let a = &back[axis];
-            let len = |p: f64| {
-                let ends = a.ends.map(|e| (e + a.speed * t - a.q(p)) / k);
-                let (l0, l1) = (ends[0].min(ends[1]), ends[0].max(ends[1]));
-                (l1.min(h) - l0.max(-h)).max(0.0) / (2.0 * h)
-            };
-            let kinks: Vec<f64> = a
-                .ends
-                .iter()
-                .flat_map(|e| [-h, h].map(|l| a.film(e + a.speed * t - k * l)))
-                .collect();
-            pieces(&len, lo, hi, &kinks)
+            back[axis].lens_share(k, h, t, [lo, hi])
         };
         let mut breaks: Vec<f64> = time.knots().iter().map(|k| k.0).collect();
         for axis in 0..2 {
