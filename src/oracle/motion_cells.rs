@@ -236,7 +236,7 @@ pub(crate) fn lagrange_weights_31(m: &[[f64; 2]; 4]) -> [f64; 8] {
 }
 
 #[cfg(test)]
-mod tests {
+pub(crate) mod tests {
     use super::*;
 
     /// A regular `n`-gon of circumradius 1 (for comparing the ellipse's moments).
@@ -347,7 +347,7 @@ mod tests {
 
     /// `∫_a^b f` by 3-point Gauss–Legendre on each piece between the sorted `kinks` (exact where
     /// `f` is a polynomial of degree ≤ 5 on each piece).
-    fn gl3_pieces(f: &dyn Fn(f64) -> f64, a: f64, b: f64, kinks: &[f64]) -> f64 {
+    pub(crate) fn gl3_pieces(f: &dyn Fn(f64) -> f64, a: f64, b: f64, kinks: &[f64]) -> f64 {
         let mut at = vec![a, b];
         at.extend(kinks.iter().copied().filter(|&k| k > a && k < b));
         at.sort_by(f64::total_cmp);

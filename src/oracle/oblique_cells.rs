@@ -709,21 +709,7 @@ mod tests {
     use super::*;
     use crate::oracle::image::{ErrorKind, ExpectedImage, integrate_image};
     use crate::oracle::lens_cells::tests::square_scene;
-
-    /// `∫_a^b f` by 3-point Gauss–Legendre between the sorted `breaks` inside `(a, b)`.
-    fn pieces(f: &dyn Fn(f64) -> f64, a: f64, b: f64, breaks: &[f64]) -> f64 {
-        let mut at = vec![a, b];
-        at.extend(breaks.iter().copied().filter(|&k| k > a && k < b));
-        at.sort_by(f64::total_cmp);
-        at.windows(2)
-            .map(|w| {
-                GL3.iter()
-                    .map(|&(x, wt)| wt * f(w[0] + x * (w[1] - w[0])))
-                    .sum::<f64>()
-                    * (w[1] - w[0])
-            })
-            .sum()
-    }
+    use crate::oracle::motion_cells::tests::gl3_pieces as pieces;
 
     /// The film-to-layer map of `scene`'s only layer along `axis`: `q(p)` (metres in the layer
     /// plane, up to the defocus term) is affine in the film coordinate `p`.
