@@ -7,7 +7,11 @@
 //! with the shortcuts on (the default) and off ([`Shortcuts::Off`]: every piece integrated), on
 //! all threads. Before-and-after figures: `validation/bench/results.md`.
 
-use camsim::oracle::{LayeredScene, Shortcuts, integrate_image_with, layered_from_scene};
+use camsim::oracle::{
+    convert::layered_from_scene,
+    image::{Shortcuts, integrate_image_with},
+    layered::LayeredScene,
+};
 use camsim::scene::Scene;
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
 use std::hint::black_box;

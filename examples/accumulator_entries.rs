@@ -4,8 +4,11 @@
 //!
 //! `cargo run --release --example accumulator_entries`
 
-use camsim::oracle::judge::{Accumulator, JudgeOptions, check_image_with, integrate_resolved};
-use camsim::oracle::layered_from_scene;
+use camsim::oracle::convert::layered_from_scene;
+use camsim::oracle::{
+    judge::{JudgeOptions, check_image_with, integrate_resolved},
+    rounding::Accumulator,
+};
 use camsim::render::{RenderOptions, render};
 use camsim::scene::Scene;
 use std::path::Path;

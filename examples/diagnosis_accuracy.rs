@@ -250,7 +250,7 @@ fn twins() -> Vec<Twin> {
 }
 
 fn only_for(s: &Scene) -> &'static [&'static str] {
-    if camsim::oracle::layered_from_scene(s).is_ok_and(|l| l.has_motion()) {
+    if camsim::oracle::convert::layered_from_scene(s).is_ok_and(|l| l.has_motion()) {
         &MOTION_ONLY
     } else {
         &[]
@@ -646,7 +646,7 @@ fn stored_section(r: &mut Report<'_>) {
         for name in names {
             let s = scene(name);
             let reference = format!("data/{dir}/{name}.exr");
-            if let Err(e) = camsim::oracle::layered_from_scene(&s) {
+            if let Err(e) = camsim::oracle::convert::layered_from_scene(&s) {
                 r.md.push_str(&format!(
                     "| {reference} | – | outside the oracle's class: {e} | |\n"
                 ));

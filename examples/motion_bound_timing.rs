@@ -13,7 +13,8 @@
 
 use camsim::oracle::judge::integrate_resolved_with;
 use camsim::oracle::{
-    ErrorKind, ExpectedImage, Shortcuts, integrate_image_with, layered_from_scene,
+    convert::layered_from_scene,
+    image::{ErrorKind, ExpectedImage, Shortcuts, integrate_image_with},
 };
 use camsim::scene::Scene;
 use glam::DVec2;

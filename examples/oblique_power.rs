@@ -8,8 +8,9 @@
 //!
 //! `nice -n 19 env RAYON_NUM_THREADS=1 cargo run --example oblique_power` (dev profile, optimised).
 
+use camsim::io::SampleType;
 use camsim::oracle::judge::integrate_resolved_with;
-use camsim::oracle::{SampleType, Shortcuts, check_image, layered_from_scene};
+use camsim::oracle::{convert::layered_from_scene, image::Shortcuts, judge::check_image};
 use camsim::render::{RenderOptions, render};
 use camsim::scene::Scene;
 use serde_json::{Value, json};

@@ -7,7 +7,7 @@
 //! `cargo run --example oracle_bound_timing` (dev profile, optimised).
 
 use camsim::oracle::judge::integrate_resolved_with;
-use camsim::oracle::{Shortcuts, layered_from_scene};
+use camsim::oracle::{convert::layered_from_scene, image::Shortcuts};
 use camsim::scene::Scene;
 use std::path::Path;
 use std::time::Instant;
@@ -34,7 +34,7 @@ fn main() {
             };
             let (tc, c) = run(Shortcuts::On);
             let (tq, q) = run(Shortcuts::QuadratureOnly);
-            let show = |e: &Result<camsim::oracle::ExpectedImage, _>| match e {
+            let show = |e: &Result<camsim::oracle::image::ExpectedImage, _>| match e {
                 Ok(e) => format!("{:.0e}", e.tolerance),
                 Err(err) => format!("{err}"),
             };
@@ -51,7 +51,7 @@ fn main() {
 
 /// `integrate_image` at 1e-5 on every scene in `data/scenes/` in the exact class, both ways.
 fn every_layered_scene(root: &Path) {
-    use camsim::oracle::integrate_image_with;
+    use camsim::oracle::image::integrate_image_with;
     println!("\n| scene | px | closed form s (est. px) | quadrature only s |");
     println!("|---|---|---|---|");
     let mut paths: Vec<_> = std::fs::read_dir(root.join("data/scenes"))

@@ -49,12 +49,14 @@ pub mod scene;
 pub mod stats;
 mod tagged;
 
+pub use image::Image;
+pub use ops::{CheckImage, JudgedImage};
 pub use optics::{ThinLens, ThinLensError};
-pub use oracle::{
-    ExpectedImage, JudgeOptions, PairVerdict, RenderPair, Verdict, check_image, check_image_with,
-    integrate_image, layered_from_scene,
-};
-pub use render::{Image, RenderOptions, render};
+pub use oracle::convert::layered_from_scene;
+pub use oracle::image::{ExpectedImage, integrate_image};
+pub use oracle::judge::{Verdict, check_image};
+pub use oracle::pair::{PairVerdict, RenderPair};
+pub use render::{RenderOptions, render};
 pub use sampling::aperture::{Aperture, ApertureSpec, ShapeSpec};
 pub use sampling::shutter::{RollingShutter, Shutter, ShutterCurve};
 pub use scene::Scene;

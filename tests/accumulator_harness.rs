@@ -14,8 +14,14 @@
 //! (`cargo test --release --test integration accumulator_harness:: -- --ignored --nocapture`).
 
 use camsim::oracle::image::{ErrorKind, PixelResult};
-use camsim::oracle::judge::{Accumulator, JudgeOptions, check_image_with};
-use camsim::oracle::{ExpectedImage, integrate_image, layered_from_scene};
+use camsim::oracle::{
+    convert::layered_from_scene,
+    image::{ExpectedImage, integrate_image},
+};
+use camsim::oracle::{
+    judge::{JudgeOptions, check_image_with},
+    rounding::Accumulator,
+};
 use camsim::sampling::rng::{hash_keys, mix64, u64_to_unit_f64};
 use camsim::scene::Scene;
 use rayon::prelude::*;

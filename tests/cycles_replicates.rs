@@ -22,8 +22,9 @@
 use camsim::io::{read_exr, sha256_hex};
 use camsim::oracle::judge::JudgeOptions;
 use camsim::oracle::{
-    Direction, ExpectedImage, ReplicateVerdict, camera_directions, check_replicates,
-    integrate_image, layered_from_scene,
+    convert::layered_from_scene,
+    image::{ExpectedImage, integrate_image},
+    replicates::{Direction, ReplicateVerdict, camera_directions, check_replicates},
 };
 use camsim::scene::Scene;
 use serde_json::Value;

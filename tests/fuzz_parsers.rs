@@ -35,7 +35,7 @@ fn scene_corpus() -> Vec<(String, String)> {
 /// file goes through before a command computes anything.
 fn parse_scene(text: &str) -> Result<(), String> {
     let scene = camsim::scene::Scene::from_json_str(text).map_err(|e| e.to_string())?;
-    let _ = camsim::oracle::layered_from_scene(&scene).map_err(|e| e.to_string());
+    let _ = camsim::oracle::convert::layered_from_scene(&scene).map_err(|e| e.to_string());
     Ok(())
 }
 

@@ -8,10 +8,11 @@
 //! reference `mitsuba_dof_layers` (4096 spp, f32 sums), which must pass at every tolerance.
 
 use camsim::io::read_exr;
-use camsim::oracle::judge::{
-    Accumulator, JudgeOptions, Verdict, check_image_with, integrate_resolved,
+use camsim::oracle::{convert::layered_from_scene, image::ExpectedImage};
+use camsim::oracle::{
+    judge::{JudgeOptions, Verdict, check_image_with, integrate_resolved},
+    rounding::Accumulator,
 };
-use camsim::oracle::{ExpectedImage, layered_from_scene};
 use camsim::render::{RenderOptions, render};
 use camsim::scene::Scene;
 use std::path::Path;

@@ -6,7 +6,8 @@
 
 use crate::mitsuba_common;
 
-use camsim::oracle::{SampleType, check_image, integrate_image, layered_from_scene};
+use camsim::io::SampleType;
+use camsim::oracle::{convert::layered_from_scene, image::integrate_image, judge::check_image};
 use camsim::scene::Scene;
 use mitsuba_common::{read_exr, repo_path};
 

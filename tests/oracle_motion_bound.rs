@@ -3,9 +3,9 @@
 //! adaptive integration of the same pixels: its proven bound covers the difference on every
 //! entry; a scene whose layer moves 10⁻⁶ faster (a perturbed integrand) is caught.
 
+use camsim::oracle::convert::layered_from_scene;
 use camsim::oracle::image::{ErrorKind, ExpectedImage, Shortcuts, integrate_image_with};
 use camsim::oracle::layered::LayeredScene;
-use camsim::oracle::layered_from_scene;
 use camsim::scene::Scene;
 use serde_json::Value;
 

@@ -1,9 +1,10 @@
 //! camsim's own renderer judged by check-image against the exact oracle, on the layered test
 //! scenes, and the power twins: the same harness must reject broken renders.
 
+use camsim::io::SampleType;
 use camsim::optics::ThinLens;
-use camsim::oracle::judge::{SampleType, check_image, fit_coc_scale};
-use camsim::oracle::{LayeredScene, integrate_image, layered_from_scene};
+use camsim::oracle::judge::{check_image, fit_coc_scale};
+use camsim::oracle::{convert::layered_from_scene, image::integrate_image, layered::LayeredScene};
 use camsim::render::{RenderOptions, render};
 use camsim::scene::{FocusSurface, Scene};
 
@@ -26,7 +27,11 @@ fn rendered(s: &Scene, spp: u32, seed: u64) -> Vec<[f64; 3]> {
     img.rgb.iter().map(|p| p.map(f64::from)).collect()
 }
 
-fn judged(oracle_scene: &LayeredScene, img: &[[f64; 3]], spp: u32) -> camsim::oracle::Verdict {
+fn judged(
+    oracle_scene: &LayeredScene,
+    img: &[[f64; 3]],
+    spp: u32,
+) -> camsim::oracle::judge::Verdict {
     check_image(
         &integrate_image(oracle_scene, 1e-4),
         img,

@@ -6,7 +6,9 @@
 use camsim::io::SampleType;
 use camsim::oracle::judge::{JudgeOptions, check_image};
 use camsim::oracle::{
-    ExpectedImage, camera_directions, check_replicates, integrate_image, layered_from_scene,
+    convert::layered_from_scene,
+    image::{ExpectedImage, integrate_image},
+    replicates::{camera_directions, check_replicates},
 };
 use camsim::render::{RenderOptions, render};
 use camsim::scene::{SamplerKind, Scene};
@@ -57,7 +59,7 @@ fn average(reps: &[Vec<[f64; 3]>]) -> Vec<[f64; 3]> {
 
 struct Setup {
     expected: ExpectedImage,
-    directions: Vec<camsim::oracle::Direction>,
+    directions: Vec<camsim::oracle::replicates::Direction>,
 }
 
 fn setup() -> Setup {
@@ -115,7 +117,7 @@ fn sobol_replicates_pass_and_near_and_gross_twins_fail() {
 
 #[test]
 fn bad_inputs_are_typed_errors() {
-    use camsim::oracle::ReplicateError;
+    use camsim::oracle::replicates::ReplicateError;
     let s = setup();
     let options = JudgeOptions::new(SPP, ALPHA);
     let one = vec![s.expected.mean.clone()];
@@ -147,7 +149,7 @@ fn bad_inputs_are_typed_errors() {
 /// rejection at 16 spp through the direction, a pass at 4 spp.
 #[test]
 fn direction_tests_are_skipped_below_their_measured_minimum_spp() {
-    use camsim::oracle::MIN_DIRECTION_SPP;
+    use camsim::oracle::replicates::MIN_DIRECTION_SPP;
     let s = setup();
     let w = &s.directions[0].weights;
     let reps: Vec<Vec<[f64; 3]>> = (0..4)

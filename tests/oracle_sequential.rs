@@ -7,7 +7,7 @@ use camsim::io::SampleType;
 use camsim::ops::{JudgedImage, SequentialCheck, SequentialJudge};
 use camsim::oracle::judge::{JudgeOptions, check_image_with};
 use camsim::oracle::sequential::{PassMean, Status};
-use camsim::oracle::{Accumulator, LayeredScene, layered_from_scene};
+use camsim::oracle::{convert::layered_from_scene, layered::LayeredScene, rounding::Accumulator};
 use camsim::render::{RenderOptions, render};
 use camsim::sampling::rng::hash_keys;
 use camsim::scene::{SamplerKind, Scene};

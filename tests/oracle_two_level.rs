@@ -6,9 +6,13 @@
 //! normal approximation is worst. The twin, a render whose aperture is 5 % too large, passes the
 //! single verdicts at α = 1e-4 but piles its p-values near 0: the same KS must reject it.
 
+use camsim::io::SampleType;
 use camsim::optics::ThinLens;
-use camsim::oracle::judge::{JudgeOptions, SampleType, check_image_with};
-use camsim::oracle::{ExpectedImage, integrate_image, layered_from_scene};
+use camsim::oracle::judge::{JudgeOptions, check_image_with};
+use camsim::oracle::{
+    convert::layered_from_scene,
+    image::{ExpectedImage, integrate_image},
+};
 use camsim::render::{RenderOptions, render};
 use camsim::scene::Scene;
 use camsim::stats::ks::ks_test_cdf;

@@ -73,7 +73,7 @@ fn scene(n: u64, lit: bool, rolling: bool) -> Scene {
     Scene::from_json_str(&v.to_string()).unwrap()
 }
 
-fn bits(img: &camsim::render::Image) -> Vec<u32> {
+fn bits(img: &camsim::image::Image) -> Vec<u32> {
     img.rgb
         .iter()
         .chain(&img.variance_of_mean)

@@ -3,10 +3,12 @@
 //! and the lateral magnification; the renderer passes the exact-law judge per channel, and twins
 //! with the channels swapped or the dispersion understated are rejected.
 
+use camsim::io::SampleType;
 use camsim::oracle::channels::merge_channels;
-use camsim::oracle::judge::{SampleType, check_image};
+use camsim::oracle::judge::check_image;
 use camsim::oracle::{
-    ExpectedImage, integrate_image, layered_channels_from_scene, layered_from_scene,
+    convert::{layered_channels_from_scene, layered_from_scene},
+    image::{ExpectedImage, integrate_image},
 };
 use camsim::render::{RenderOptions, render};
 use camsim::scene::Scene;

@@ -6,7 +6,7 @@
 use camsim::camera::Camera;
 use camsim::export::ExportScene;
 use camsim::ops::{Projected, project_point};
-use camsim::oracle::layered_from_scene;
+use camsim::oracle::convert::layered_from_scene;
 use camsim::render::{RenderOptions, render};
 use camsim::scene::Scene;
 use glam::{DVec2, DVec3};

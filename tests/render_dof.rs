@@ -3,7 +3,8 @@
 //! (|z| < 3.891), each with a power twin that must reject a deliberately wrong prediction.
 
 use camsim::camera::Camera;
-use camsim::render::{Image, RenderOptions, render};
+use camsim::image::Image;
+use camsim::render::{RenderOptions, render};
 use camsim::scene::Scene;
 use glam::DVec2;
 use serde_json::json;

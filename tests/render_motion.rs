@@ -3,7 +3,8 @@
 //! twins (a wrong curve, a 10 % longer motion) that must be rejected.
 
 use camsim::camera::Camera;
-use camsim::render::{Image, RenderOptions, render};
+use camsim::image::Image;
+use camsim::render::{RenderOptions, render};
 use camsim::sampling::shutter::{MotionBlurKernel, Shutter};
 use camsim::scene::Scene;
 use glam::DVec3;

@@ -1,7 +1,8 @@
 //! SDF sphere tracing vs the analytic sphere, and direct lighting of diffuse surfaces against
 //! closed forms. α = 1e-4, power twins included.
 
-use camsim::render::{Image, RenderOptions, render};
+use camsim::image::Image;
+use camsim::render::{RenderOptions, render};
 use camsim::scene::Scene;
 use serde_json::{Value, json};
 use statrs::distribution::{ChiSquared, ContinuousCDF};

@@ -7,7 +7,8 @@
 //! vignetting, checkerboards, a plane, a BVH). Power twin: another seed changes the image, so
 //! the comparison can fail.
 
-use camsim::render::{Image, RenderOptions, Simd, render};
+use camsim::image::Image;
+use camsim::render::{RenderOptions, Simd, render};
 use camsim::scene::{SamplerKind, Scene};
 use serde_json::json;
 

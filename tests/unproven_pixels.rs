@@ -23,7 +23,12 @@ use camsim::oracle::file::{read_expected_exr, write_expected_exr};
 use camsim::oracle::image::PixelResult;
 use camsim::oracle::judge::{integrate_resolved, is_unproven};
 use camsim::oracle::sequential::Status;
-use camsim::oracle::{Accumulator, ErrorKind, ExpectedImage, LayeredScene, layered_from_scene};
+use camsim::oracle::{
+    convert::layered_from_scene,
+    image::{ErrorKind, ExpectedImage},
+    layered::LayeredScene,
+    rounding::Accumulator,
+};
 use camsim::render::{RenderOptions, render};
 use camsim::scene::Scene;
 use std::sync::OnceLock;

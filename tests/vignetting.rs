@@ -508,6 +508,6 @@ fn exporters_and_the_oracle_refuse_naming_camera_vignetting() {
     let ex = ExportScene::from_scene(&plain).unwrap();
     assert!(mitsuba::export(&ex, mitsuba::Format::Xml, "x").is_ok());
     assert!(pbrt::export(&ex, "x").is_ok());
-    let e = camsim::oracle::layered_from_scene(&scene).unwrap_err();
+    let e = camsim::oracle::convert::layered_from_scene(&scene).unwrap_err();
     assert!(e.to_string().contains("vignetting"), "{e}");
 }

@@ -13,7 +13,9 @@ use camsim::ops::{
     Render as RenderRequest, Variance, accumulator_from_name, rays_from_name, sampler_from_name,
     statistic_from_name, unproven_pixels_from_name,
 };
-use camsim::oracle::{Accumulator, ExpectedImage, LayeredScene, Verdict};
+use camsim::oracle::{
+    image::ExpectedImage, judge::Verdict, layered::LayeredScene, rounding::Accumulator,
+};
 use camsim::render::render as render_scene;
 use pyo3::exceptions::PyTypeError;
 use pyo3::prelude::*;

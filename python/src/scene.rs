@@ -4,7 +4,7 @@ use crate::convert::value_error;
 use crate::entry;
 use camsim::export::ExportScene;
 use camsim::export::mitsuba::{Plugin, Value, scene_plugin};
-use camsim::oracle::{ExactScene, LayeredScene, layered_from_scene};
+use camsim::oracle::{channels::ExactScene, convert::layered_from_scene, layered::LayeredScene};
 use camsim::scene::Scene as CoreScene;
 use pyo3::exceptions::PyTypeError;
 use pyo3::prelude::*;

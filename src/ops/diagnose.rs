@@ -40,7 +40,12 @@ impl Diagnose {
     }
 
     /// Check the fields that need no image.
-    pub fn validate(&self) -> Result<DiagnoseOptions, ParamError> {
+    pub fn validate(&self) -> Result<(), ParamError> {
+        self.options().map(|_| ())
+    }
+
+    /// The validated options of the diagnosis.
+    pub(crate) fn options(&self) -> Result<DiagnoseOptions, ParamError> {
         Ok(DiagnoseOptions {
             spp: check_spp(self.spp)?,
             alpha: check_range("alpha", self.alpha, ALPHA_RANGE)?,
@@ -65,7 +70,7 @@ impl Diagnose {
         image: &JudgedImage<'_>,
         expected: Option<&ExpectedImage>,
     ) -> Result<Diagnosis, ParamError> {
-        let o = self.validate()?;
+        let o = self.options()?;
         let layered = layered_from_scene(scene).map_err(|e| {
             ParamError::new("scene", "a layered scene (the oracle's exact class)", e)
         })?;

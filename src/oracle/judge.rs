@@ -28,8 +28,8 @@ use super::layered::LayeredScene;
 use crate::sampling::rng::{hash_keys, u64_to_unit_f64};
 use statrs::distribution::{ChiSquared, ContinuousCDF, Normal};
 
-pub use super::rounding::Accumulator;
-pub use crate::io::SampleType;
+pub(crate) use super::rounding::Accumulator;
+pub(crate) use crate::io::SampleType;
 
 /// The precision of the renderer's rays.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]

@@ -13,7 +13,7 @@
 //!   [`distorted`]: static scenes under Brown–Conrady distortion, sub-cells with a proven bound.
 //! - [`rounding`]: bounds on a renderer's accumulation error, one model per summation algorithm.
 //! - [`law`]: the exact law of an N-sample mean of a finitely-valued sample.
-//! - [`judge`](mod@judge): the calibrated verdict on an image ([`check_image`]).
+//! - [`judge`](mod@judge): the calibrated verdict on an image ([`judge::check_image`]).
 //! - `montecarlo` (test-only): a brute-force tracer of the same model, for cross-checks and power tests.
 //! - [`mod@judge`]: an image against exact expectations; [`pair`]: two renders against each other;
 //!   [`replicates`]: K independent renders with any unbiased sampler (QMC included).
@@ -46,25 +46,17 @@ pub(crate) mod sphere_cells;
 pub(crate) mod sweep_events;
 pub(crate) mod transpose;
 
-pub use channels::ExactScene;
-pub use convert::{NotLayered, layered_channels_from_scene, layered_from_scene};
-pub use distorted::DistortedScene;
-pub use image::{
-    ErrorKind, ExpectedImage, Shortcuts, integrate_image, integrate_image_observed,
-    integrate_image_with,
-};
-pub use judge::{
-    Accumulator, CocFit, JudgeOptions, RayPrecision, SampleType, Verdict, check_image,
-    check_image_with, fit_coc_scale, judge,
-};
-pub use layered::{
-    Footprint, Layer, LayerEmission, LayeredCamera, LayeredScene, Outcomes, TimeDensity,
-};
-pub use pair::{PairVerdict, RenderPair};
-pub(crate) use replicates::camera_alternatives;
-pub use replicates::{
-    Direction, MIN_DIRECTION_SPP, ReplicateError, ReplicateVerdict, camera_directions,
-    check_replicates,
+pub(crate) use channels::ExactScene;
+pub(crate) use convert::layered_from_scene;
+pub(crate) use image::{ExpectedImage, Shortcuts, integrate_image, integrate_image_observed};
+pub(crate) use judge::{Accumulator, RayPrecision, Verdict};
+pub(crate) use layered::LayeredScene;
+pub(crate) use replicates::{Direction, ReplicateVerdict, camera_alternatives, camera_directions};
+#[cfg(test)]
+pub(crate) use {
+    image::{ErrorKind, integrate_image_with},
+    judge::check_image,
+    layered::LayerEmission,
 };
 
 #[cfg(test)]

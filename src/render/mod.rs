@@ -26,7 +26,7 @@ pub mod sampler;
 pub(crate) mod sdf;
 
 use crate::camera::{Camera, SampleRays};
-pub use crate::image::{Image, ImageMeta};
+pub(crate) use crate::image::{Image, ImageMeta};
 use crate::lanes::Lanes;
 #[cfg(target_arch = "x86_64")]
 use crate::lanes::{F32x8, F32x16};

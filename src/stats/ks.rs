@@ -154,12 +154,11 @@ where
     ks_test_cdf(&p_values, |p| p.clamp(0.0, 1.0), 0.0, 1.0, alpha)
 }
 
-pub use super::sidak::sidak;
-
 #[cfg(test)]
 mod tests {
     use super::*;
     use crate::sampling::rng::{keyed_rng, u64_to_unit_f64};
+    use crate::stats::sidak::sidak;
     use rand::Rng;
     use statrs::distribution::Uniform;
 

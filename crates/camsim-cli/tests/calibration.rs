@@ -50,7 +50,7 @@ fn the_calibration_harness_flags_a_judge_that_cries_wolf() {
     options.spp = vec![1];
     options.power_scenes.clear();
     let count = std::sync::atomic::AtomicU32::new(0);
-    let bad = |_: &camsim::oracle::ExpectedImage, _: &[[f64; 3]], _: u32, _: f64| {
+    let bad = |_: &camsim::oracle::image::ExpectedImage, _: &[[f64; 3]], _: u32, _: f64| {
         count
             .fetch_add(1, std::sync::atomic::Ordering::Relaxed)
             .is_multiple_of(3)

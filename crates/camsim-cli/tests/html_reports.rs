@@ -6,7 +6,7 @@
 
 use crate::cli_common;
 use camsim::io::write_exr_channels;
-use camsim::oracle::{integrate_image, layered_from_scene};
+use camsim::oracle::{convert::layered_from_scene, image::integrate_image};
 use camsim::scene::Scene;
 use std::path::{Path, PathBuf};
 use std::process::Command;

@@ -3,7 +3,7 @@
 
 use crate::cli_common;
 use camsim::io::{ExrHeader, read_exr, write_exr_channels};
-use camsim::oracle::{integrate_image, layered_from_scene};
+use camsim::oracle::{convert::layered_from_scene, image::integrate_image};
 use camsim::scene::Scene;
 use std::path::{Path, PathBuf};
 
@@ -254,14 +254,14 @@ fn mitsuba_reference_render_passes_the_oracle() {
     let img = read_exr(&exr).unwrap();
     let rgb = img.rgb(["R", "G", "B"]).unwrap();
     let e = integrate_image(&l, 1e-4);
-    let v = camsim::oracle::check_image(&e, &rgb, 4096, 1e-4, camsim::io::SampleType::F32);
+    let v = camsim::oracle::judge::check_image(&e, &rgb, 4096, 1e-4, camsim::io::SampleType::F32);
     assert!(
         v.passed,
         "worst pixel p {}, global p {}",
         v.min_pixel_p, v.p_value
     );
     // Twin: the same image judged as if it had 16× the samples is too noisy to pass.
-    let v = camsim::oracle::check_image(&e, &rgb, 65536, 1e-4, camsim::io::SampleType::F32);
+    let v = camsim::oracle::judge::check_image(&e, &rgb, 65536, 1e-4, camsim::io::SampleType::F32);
     assert!(
         !v.passed,
         "worst pixel p {}, global p {}",
@@ -494,7 +494,10 @@ fn check_image_reuses_a_precomputed_oracle_exr_and_refuses_another_scenes() {
 fn the_verdict_does_not_depend_on_the_oracle_tolerance() {
     // The stored Mitsuba 3 reference (4096 spp) and a camsim render, each judged against the oracle
     // at 1e-5 and at 1e-8: the same verdict (issue 8: at 1e-8 Mitsuba used to fail 34 % of pixels).
-    use camsim::oracle::judge::{Accumulator, JudgeOptions, check_image_with};
+    use camsim::oracle::{
+        judge::{JudgeOptions, check_image_with},
+        rounding::Accumulator,
+    };
     let root = concat!(env!("CARGO_MANIFEST_DIR"), "/../..");
     let cases = [
         (

@@ -16,8 +16,9 @@
 use camsim::io::{SampleType, write_bytes_atomic};
 use camsim::oracle::judge::{JudgeOptions, check_image};
 use camsim::oracle::{
-    Direction, ExpectedImage, camera_directions, check_replicates, integrate_image,
-    layered_from_scene,
+    convert::layered_from_scene,
+    image::{ExpectedImage, integrate_image},
+    replicates::{Direction, camera_directions, check_replicates},
 };
 use camsim::render::{RenderOptions, render};
 use camsim::sampling::rng::hash_keys;

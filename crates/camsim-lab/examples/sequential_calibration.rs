@@ -18,7 +18,9 @@ use camsim::io::{SampleType, write_bytes_atomic};
 use camsim::ops::{JudgedImage, SequentialCheck, SequentialJudge};
 use camsim::oracle::judge::{JudgeOptions, check_image_with, integrate_resolved};
 use camsim::oracle::sequential::{PassMean, Status};
-use camsim::oracle::{Accumulator, ExpectedImage, LayeredScene, layered_from_scene};
+use camsim::oracle::{
+    convert::layered_from_scene, image::ExpectedImage, layered::LayeredScene, rounding::Accumulator,
+};
 use camsim::render::{RenderOptions, render};
 use camsim::sampling::rng::hash_keys;
 use camsim::scene::{SamplerKind, Scene};

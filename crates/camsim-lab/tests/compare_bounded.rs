@@ -2,7 +2,7 @@
 //! pairs at 1 and 4 spp, where the normal z false-alarms almost always) and lens twins that the
 //! statistic itself catches (the pixel means stay inside the per-sample bound).
 
-use camsim::oracle::layered_from_scene;
+use camsim::oracle::convert::layered_from_scene;
 use camsim::oracle::pair::{BoundedOptions, PairVerdict, RenderPair};
 use camsim::scene::Scene;
 use camsim_lab::validate::calibration::Distortion;

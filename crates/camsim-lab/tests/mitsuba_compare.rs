@@ -16,7 +16,7 @@
 // One copy of the helpers, shared with the library's own Mitsuba tests (tests/ at the root).
 use crate::mitsuba_common;
 
-use camsim::oracle::PairVerdict;
+use camsim::oracle::pair::PairVerdict;
 use camsim::oracle::pair::REQUIRED_PASS_FRACTION;
 use camsim_lab::validate::reference::{COMPARE_SEED, COMPARE_SPP, compare_with_reference};
 use mitsuba_common::repo_path;

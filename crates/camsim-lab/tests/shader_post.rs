@@ -3,7 +3,7 @@
 //! resolution. Each claim the study tables make is asserted here with a twin that must fail it.
 //! The full study: `camsim validate --suite shader` (`validation/shader/`).
 
-use camsim::oracle::integrate_image;
+use camsim::oracle::image::integrate_image;
 use camsim_lab::shader::post::kernel::KernelKind;
 use camsim_lab::shader::post::{DofMethod, MotionMethod, MotionSettings};
 use camsim_lab::shader::study::dof::{DofCase, accumulation_rows, bokeh_rows};

@@ -9,7 +9,7 @@ use crate::sampling::shutter::{RollingShutter, Shutter, ShutterCurve, Trapezoid,
 
 /// One change of the camera, with its value.
 #[derive(Debug, Clone, PartialEq)]
-pub enum Change {
+pub(crate) enum Change {
     /// Aperture diameter multiplied by this factor (> 0); 2 reads "diameter used as the radius".
     ApertureScale(f64),
     /// Focus distance set to this many metres (> the focal length).
@@ -62,7 +62,7 @@ pub fn blades(aperture: &Aperture) -> Option<(u32, f64)> {
 }
 
 /// `desc` with `change` applied, or why it cannot be (a value out of the camera's domain).
-pub fn changed_camera(desc: &CameraDesc, change: &Change) -> Result<CameraDesc, String> {
+pub(crate) fn changed_camera(desc: &CameraDesc, change: &Change) -> Result<CameraDesc, String> {
     let mut d = desc.clone();
     let lens = desc.lens;
     let text = |e: &dyn std::fmt::Display| e.to_string();

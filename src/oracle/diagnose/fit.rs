@@ -264,36 +264,36 @@ impl<'a> Likelihood<'a> {
 
 /// The range a parameter is searched over, in its own unit.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Axis {
+pub(crate) struct Axis {
     /// Lower end.
-    pub lo: f64,
+    pub(crate) lo: f64,
     /// Upper end (`lo` + one period when `periodic`).
-    pub hi: f64,
+    pub(crate) hi: f64,
     /// The scene's value (inside the range).
-    pub null: f64,
+    pub(crate) null: f64,
     /// Search `ln θ` (scales) rather than `θ`.
-    pub log: bool,
+    pub(crate) log: bool,
     /// The parameter is periodic with period `hi − lo` (blade rotation).
-    pub periodic: bool,
+    pub(crate) periodic: bool,
     /// Grid points of the coarse search.
-    pub grid: usize,
+    pub(crate) grid: usize,
 }
 
 /// The profile of `D` along one parameter.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Profile {
+pub(crate) struct Profile {
     /// Where `D` is least.
-    pub estimate: f64,
+    pub(crate) estimate: f64,
     /// `D` there.
     pub(crate) deviance_at_estimate: f64,
     /// `D` at the scene's value.
     pub(crate) deviance_at_null: f64,
     /// `{θ : D(θ) − D(θ̂) ≤ crit}` (its hull), in the parameter's unit.
-    pub interval: [f64; 2],
+    pub(crate) interval: [f64; 2],
     /// Whether the interval reaches the end of the searched range on that side.
-    pub open: [bool; 2],
+    pub(crate) open: [bool; 2],
     /// Calls of the deviance (an evaluator may answer some without integrating, from a cache).
-    pub evaluations: usize,
+    pub(crate) evaluations: usize,
 }
 
 /// Golden-section iterations inside the best grid cell pair (shrinks it by 0.618¹² ≈ 3e-3).
@@ -319,7 +319,7 @@ impl Axis {
 /// neighbours) and bound the interval where it is within `crit` of the minimum (bisection between
 /// the last grid point inside and the first outside). `deviance` returns +∞ where the camera is
 /// invalid.
-pub fn profile(deviance: &(dyn Fn(f64) -> f64 + Sync), axis: &Axis, crit: f64) -> Profile {
+pub(crate) fn profile(deviance: &(dyn Fn(f64) -> f64 + Sync), axis: &Axis, crit: f64) -> Profile {
     use rayon::prelude::*;
     let (ulo, uhi) = (axis.coordinate(axis.lo), axis.coordinate(axis.hi));
     let g = axis.grid.max(3);

@@ -12,11 +12,12 @@
 mod change;
 mod fit;
 
+pub use change::blades;
 pub(crate) use change::trial_curves;
-pub use change::{Change, blades, changed_camera};
+pub(crate) use change::{Change, changed_camera};
 pub(crate) use fit::Likelihood;
 pub(crate) use fit::variance_floor;
-pub use fit::{Axis, Profile, profile};
+pub(crate) use fit::{Axis, Profile, profile};
 
 use super::convert::{NotLayered, layered_from_scene};
 use super::image::{ExpectedImage, Shortcuts, integrate_image_with};
@@ -44,17 +45,17 @@ pub(crate) const PARAMETERS: [&str; 9] = [
 
 /// What a diagnosis needs beyond the image.
 #[derive(Debug, Clone, PartialEq)]
-pub struct DiagnoseOptions {
+pub(crate) struct DiagnoseOptions {
     /// Samples per pixel of the image, ≥ 1.
-    pub spp: u32,
+    pub(crate) spp: u32,
     /// Family-wise level over every parameter tested, in (0, 1): the chance that a correct image
     /// names anything.
-    pub alpha: f64,
+    pub(crate) alpha: f64,
     /// Relative tolerance of the oracle during the search (the scene's value and the estimates
     /// are re-evaluated at the scene oracle's own tolerance).
-    pub search_tolerance: f64,
+    pub(crate) search_tolerance: f64,
     /// The parameters to try (names from `PARAMETERS`); empty: every one that applies.
-    pub only: Vec<&'static str>,
+    pub(crate) only: Vec<&'static str>,
 }
 
 /// The fit and test of one parameter (continuous) or one alternative (discrete).
@@ -197,7 +198,7 @@ struct Discrete {
 /// re-taken from the oracle at `θ̂₁` and the profile repeated for the reported estimate and
 /// interval (one quasi-likelihood iteration, §3). Each discrete alternative: the linear
 /// statistic `T ~ N(0, K)` under the scene's camera.
-pub fn diagnose(
+pub(crate) fn diagnose(
     scene: &Scene,
     image: &[[f64; 3]],
     expected: &ExpectedImage,

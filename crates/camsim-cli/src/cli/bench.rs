@@ -179,7 +179,7 @@ pub fn run(args: &BenchArgs) -> Result<i32, CliError> {
 /// What `camsim bench` prints.
 struct Report<'a> {
     scene: &'a Path,
-    image: &'a camsim::render::Image,
+    image: &'a camsim::image::Image,
     threads: usize,
     lanes: usize,
     parse_s: f64,

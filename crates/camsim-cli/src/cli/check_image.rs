@@ -11,10 +11,10 @@ use camsim::ops::{
     CheckImage, Diagnose, ImageCheck, JudgeModel, JudgedImage, ParamError, Precomputed,
     UnprovenPixels, accumulator_from_name, rays_from_name, unproven_pixels_from_name,
 };
-use camsim::oracle::ReplicateVerdict;
 use camsim::oracle::diagnose::Diagnosis;
 use camsim::oracle::file::read_expected_exr;
 use camsim::oracle::judge::Verdict;
+use camsim::oracle::replicates::ReplicateVerdict;
 use camsim::scene::Scene;
 use clap::Args;
 use std::path::{Path, PathBuf};
@@ -574,10 +574,10 @@ fn print_fit(r: &ImageCheck) {
 
 /// The `--replicates` verdict's lines.
 fn print_replicates(v: &ReplicateVerdict) {
-    if v.spp < camsim::oracle::MIN_DIRECTION_SPP {
+    if v.spp < camsim::oracle::replicates::MIN_DIRECTION_SPP {
         println!(
             "note: below {} spp only the proven entry test decides (the direction tests over-reject there, validation/replicates/calibration.md); render N ≥ {0} for their power",
-            camsim::oracle::MIN_DIRECTION_SPP
+            camsim::oracle::replicates::MIN_DIRECTION_SPP
         );
     }
     println!(

@@ -1,5 +1,5 @@
 //! `camsim compare A.exr B.exr --spp-a N --spp-b M`: the verdict for two renders of one scene when
-//! no oracle exists ([`RenderPair`](camsim::oracle::RenderPair)). Default statistic: distribution-free bounds for samples in
+//! no oracle exists ([`RenderPair`](camsim::oracle::pair::RenderPair)). Default statistic: distribution-free bounds for samples in
 //! `[0, M]` (`--sample-max` or `--scene`), calibrated at every spp; `--statistic normal` keeps
 //! the approximate normal z.
 

@@ -4,7 +4,12 @@
 use super::{CliError, EXIT_OK};
 use camsim::ops::{ORACLE_DEFAULT_TOLERANCE, Oracle, OracleSummary, TOLERANCE_RANGE, check_range};
 use camsim::oracle::file::write_expected_exr;
-use camsim::oracle::{ExactScene, ExpectedImage, LayeredScene, NotLayered, layered_from_scene};
+use camsim::oracle::{
+    channels::ExactScene,
+    convert::{NotLayered, layered_from_scene},
+    image::ExpectedImage,
+    layered::LayeredScene,
+};
 use camsim::scene::{Scene, SceneFile};
 use clap::Args;
 use std::path::{Path, PathBuf};

@@ -16,7 +16,7 @@
 use super::{CliError, EXIT_OK, check_range};
 use camsim::io::{ExrHeader, ExrImage, read_exr, write_exr_channels};
 use camsim::optics::{Framing, ThinLens};
-use camsim::oracle::{LayeredScene, layered_from_scene};
+use camsim::oracle::{convert::layered_from_scene, layered::LayeredScene};
 use camsim::sampling::aperture::Aperture;
 use camsim::scene::Scene;
 use camsim_lab::shader::accumulate::{LensSequence, accumulate};

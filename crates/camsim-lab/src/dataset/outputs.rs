@@ -19,12 +19,13 @@
 use super::DatasetError;
 use super::plan::ItemPlan;
 use super::spec::OutputsSpec;
+use camsim::image::Image;
 use camsim::io::{
     CHANNEL_CONVENTIONS, ExrHeader, write_bytes_atomic, write_exr, write_exr_channels,
     write_png_preview,
 };
-use camsim::oracle::{LayeredScene, integrate_image};
-use camsim::render::{Image, RenderOptions, render};
+use camsim::oracle::{image::integrate_image, layered::LayeredScene};
+use camsim::render::{RenderOptions, render};
 use camsim::scene::{ObjectShapeSpec, ObjectSpec, SamplerKind, SceneFile, SdfSpec};
 use std::collections::BTreeMap;
 use std::path::Path;

@@ -13,7 +13,10 @@ use super::spec::{
     DatasetSpec, MAX_CHECKED_ITEMS, MAX_ITEMS, MAX_SHARD_CAMERA_SAMPLES, RenderSeed, join,
     key_segment, scene_file_from_value,
 };
-use camsim::oracle::{LayeredScene, NotLayered, layered_from_scene};
+use camsim::oracle::{
+    convert::{NotLayered, layered_from_scene},
+    layered::LayeredScene,
+};
 use camsim::sampling::rng::{hash_keys, hash_str, keyed_rng};
 use camsim::scene::{Scene, SceneError, SceneFile};
 use rayon::prelude::*;

@@ -10,7 +10,7 @@ use super::hash::functions::pcg3d;
 use super::post::kernel::r2;
 use super::truth::raster::pinhole_rgb;
 use crate::poisson::{DISK_KERNEL_16, SEED_POISSON_16};
-use camsim::oracle::LayeredScene;
+use camsim::oracle::layered::LayeredScene;
 use camsim::sampling::aperture::Aperture;
 use glam::DVec2;
 

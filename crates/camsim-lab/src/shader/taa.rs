@@ -7,7 +7,7 @@
 
 use super::hash::functions::pcg3d;
 use super::truth::raster::pinhole_rgb;
-use camsim::oracle::{LayeredScene, TimeDensity};
+use camsim::oracle::layered::{LayeredScene, TimeDensity};
 use glam::DVec2;
 
 /// How frame times are jittered.

@@ -15,7 +15,7 @@ use super::calibration::{
     CONSISTENCY_LEVEL, Distortion, POWER_ALPHA, POWER_TARGET, clopper_pearson,
 };
 use super::false_alarm::binomial_upper_tail;
-use camsim::oracle::layered_from_scene;
+use camsim::oracle::convert::layered_from_scene;
 use camsim::oracle::pair::{BoundedOptions, RenderPair};
 use camsim::render::{RenderOptions, render};
 use camsim::sampling::rng::hash_keys;

@@ -13,10 +13,10 @@ use super::reference::{
 };
 use super::{CheckKind, Outcome, Planned, case_seed};
 use camsim::optics::ThinLens;
-use camsim::oracle::Accumulator;
 use camsim::oracle::pair::REQUIRED_PASS_FRACTION;
 use camsim::oracle::pair::{PairRounding, PairVerdict};
-use camsim::oracle::{integrate_image, layered_from_scene};
+use camsim::oracle::rounding::Accumulator;
+use camsim::oracle::{convert::layered_from_scene, image::integrate_image};
 use camsim::scene::Scene;
 use statrs::distribution::{ContinuousCDF, Normal};
 use std::path::{Path, PathBuf};

@@ -6,8 +6,11 @@
 use super::reference::MANIFEST;
 use super::{CheckKind, Outcome, Planned, case_seed};
 use camsim::optics::ThinLens;
-use camsim::oracle::judge::{Accumulator, JudgeOptions, Verdict, check_image_with};
-use camsim::oracle::{integrate_image, layered_from_scene};
+use camsim::oracle::{convert::layered_from_scene, image::integrate_image};
+use camsim::oracle::{
+    judge::{JudgeOptions, Verdict, check_image_with},
+    rounding::Accumulator,
+};
 use camsim::render::{RenderOptions, render};
 use camsim::scene::Scene;
 use std::path::Path;

@@ -18,8 +18,8 @@
 //! behaviour before the seed was hashed from the image.
 
 use super::calibration::{Distortion, RENDERER_ACCUMULATOR, render_rgb, scene_key};
+use camsim::oracle::convert::layered_from_scene;
 use camsim::oracle::judge::{JudgeOptions, check_image_with, integrate_resolved};
-use camsim::oracle::layered_from_scene;
 use camsim::render::process_cpu_s;
 use camsim::sampling::rng::hash_keys;
 use camsim::scene::{SamplerKind, Scene};

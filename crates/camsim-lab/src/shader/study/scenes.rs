@@ -1,6 +1,6 @@
 //! The layered study scenes (`data/scenes/shader_*.json`), each with exact answers.
 
-use camsim::oracle::{LayeredScene, layered_from_scene};
+use camsim::oracle::{convert::layered_from_scene, layered::LayeredScene};
 use camsim::scene::Scene;
 use std::path::{Path, PathBuf};
 

@@ -15,7 +15,7 @@
 
 pub mod raster;
 
-use camsim::oracle::{LayeredScene, integrate_image};
+use camsim::oracle::{image::integrate_image, layered::LayeredScene};
 use camsim::sampling::aperture::{Aperture, ApertureSpec, ShapeSpec};
 use glam::DVec2;
 

@@ -15,7 +15,7 @@
 
 use camsim::geometry::{Rect, subtract_rect_into};
 use camsim::optics::FocusSurface;
-use camsim::oracle::{Layer, LayerEmission, LayeredScene};
+use camsim::oracle::layered::{Layer, LayerEmission, LayeredScene};
 use camsim::stats::quadrature::{Tolerance, integrate};
 use glam::DVec2;
 use rayon::prelude::*;

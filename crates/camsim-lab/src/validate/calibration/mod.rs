@@ -28,8 +28,15 @@ pub use report::{
     binomial_upper_tail, clopper_pearson,
 };
 
-use camsim::oracle::judge::{Accumulator, JudgeOptions, check_image_with, integrate_resolved};
-use camsim::oracle::{ExpectedImage, LayeredScene, integrate_image, layered_from_scene};
+use camsim::oracle::{
+    convert::layered_from_scene,
+    image::{ExpectedImage, integrate_image},
+    layered::LayeredScene,
+};
+use camsim::oracle::{
+    judge::{JudgeOptions, check_image_with, integrate_resolved},
+    rounding::Accumulator,
+};
 use camsim::render::{RenderOptions, process_cpu_s, render};
 use camsim::sampling::rng::hash_keys;
 use camsim::scene::{SamplerKind, Scene};
@@ -623,7 +630,7 @@ mod tests {
             tolerance: 1e-6,
             unconverged_pixels: 0,
             estimated_error_pixels: 0,
-            error_kinds: vec![camsim::oracle::ErrorKind::Bound; 2],
+            error_kinds: vec![camsim::oracle::image::ErrorKind::Bound; 2],
         };
         // Two pixels, Δ²/σ² = 0.01 each, equal variances: N* = (2.3263 + 1.2816)² / 0.02 = 650.9.
         let n = known_shift_detection_spp(&image(0.5, 0.25), &image(0.55, 0.25), 0.01, 0.9);

@@ -1,8 +1,8 @@
 //! camsim's render of a reference scene against the stored Mitsuba render of the same scene
 //! (`data/scenes/NAME.json`, `data/mitsuba/NAME.exr`), judged per pixel by [`RenderPair::judge_normal`].
 
-use camsim::oracle::Accumulator;
 use camsim::oracle::pair::{PairRounding, PairVerdict, RenderPair};
+use camsim::oracle::rounding::Accumulator;
 use camsim::render::{RenderOptions, render};
 use camsim::scene::{SamplerKind, Scene};
 use std::path::Path;
