@@ -48,8 +48,6 @@ mod oracle_two_level;
 mod readme_layout;
 #[path = "render_bvh.rs"]
 mod render_bvh;
-#[path = "render_chromatic.rs"]
-mod render_chromatic;
 #[path = "render_coc_infinity.rs"]
 mod render_coc_infinity;
 #[path = "render_distortion.rs"]
@@ -60,8 +58,6 @@ mod render_dof;
 mod render_motion;
 #[path = "render_output.rs"]
 mod render_output;
-#[path = "render_sampler.rs"]
-mod render_sampler;
 #[path = "render_shading.rs"]
 mod render_shading;
 #[path = "render_simd.rs"]
@@ -70,8 +66,6 @@ mod render_simd;
 mod scene_errors;
 #[path = "scene_examples_visible.rs"]
 mod scene_examples_visible;
-#[path = "scene_hash_naming.rs"]
-mod scene_hash_naming;
 #[path = "unproven_pixels.rs"]
 mod unproven_pixels;
 #[path = "vignetting.rs"]

@@ -10,7 +10,7 @@ fn hex(digest: &[u8]) -> String {
 
 /// What the scene hash (`scene_sha256` in sidecars, oracle EXRs and dataset items) is, for messages
 /// and docs: the file parsed and re-serialized as compact JSON, so it is not `sha256sum FILE`.
-pub const SCENE_HASH_NAME: &str = "SHA-256 of the scene's canonical JSON";
+pub(crate) const SCENE_HASH_NAME: &str = "SHA-256 of the scene's canonical JSON";
 
 /// SHA-256 of `bytes`, as 64 lowercase hex digits.
 #[must_use]

@@ -42,7 +42,8 @@ mod sidecar;
 mod stale_temps;
 
 pub use atomic::{create_dir_all, write_atomic, write_bytes_atomic};
-pub use digest::{SCENE_HASH_NAME, sha256_file, sha256_hex};
+pub(crate) use digest::SCENE_HASH_NAME;
+pub use digest::{sha256_file, sha256_hex};
 #[cfg(test)]
 pub(crate) use exr_io::RENDER_ACCUMULATOR_NAME;
 pub use exr_io::{
@@ -88,3 +89,6 @@ pub enum IoError {
         what: String,
     },
 }
+
+#[cfg(test)]
+mod digest_tests;

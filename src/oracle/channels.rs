@@ -1,5 +1,5 @@
 //! The oracle of a scene with chromatic aberration (`camera.chromatic`): one exact layered scene
-//! per channel ([`layered_channels_from_scene`]), their images merged into one [`ExpectedImage`]
+//! per channel (`layered_channels_from_scene`), their images merged into one [`ExpectedImage`]
 //! that carries each channel's exact law (`papers/lens-distortion.md` §7).
 //!
 //! The channels see different lenses, so the joint law of one sample's RGB depends on how a
@@ -134,7 +134,7 @@ impl ExactScene {
 /// error is still bounded by error × spread; the edge sensitivity is the largest, the error kind
 /// the weakest, and `unconverged_pixels` the three images' sum (at most the pixel count).
 #[must_use]
-pub fn merge_channels(images: &[ExpectedImage; 3]) -> ExpectedImage {
+pub(crate) fn merge_channels(images: &[ExpectedImage; 3]) -> ExpectedImage {
     let [r, ..] = images;
     let mut colours: HashMap<[u64; 3], u32> = HashMap::new();
     let mut outcomes: Vec<[f64; 3]> = Vec::new();

@@ -56,7 +56,7 @@ const ALIGN_TOL: f64 = 1e-9;
 /// Convert a validated scene, or say which object or setting breaks the layered class.
 ///
 /// A scene with chromatic aberration is refused (`camera.chromatic`): its channels see different
-/// lenses, so a pixel has no joint RGB outcome law; [`layered_channels_from_scene`] gives one
+/// lenses, so a pixel has no joint RGB outcome law; `layered_channels_from_scene` gives one
 /// exact scene per channel, and [`super::ExactScene`] either.
 pub fn layered_from_scene(scene: &Scene) -> Result<LayeredScene, NotLayered> {
     if scene.camera.chromatic.is_some() {
@@ -75,7 +75,7 @@ pub fn layered_from_scene(scene: &Scene) -> Result<LayeredScene, NotLayered> {
 /// thin lens is in focus at `S1_c` and its image is scaled by `m_c` (a sensor distance `d·m_c`),
 /// exactly the renderer's per-channel rays (`papers/lens-distortion.md` §6). Only channel `c` of
 /// image `c` is meaningful. Without chromatic aberration, three copies of [`layered_from_scene`].
-pub fn layered_channels_from_scene(scene: &Scene) -> Result<[LayeredScene; 3], NotLayered> {
+pub(crate) fn layered_channels_from_scene(scene: &Scene) -> Result<[LayeredScene; 3], NotLayered> {
     let base = camera_of(scene)?;
     let channel = |c: usize| {
         let mut camera = base.clone();

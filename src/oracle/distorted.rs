@@ -159,7 +159,7 @@ impl DistortedScene {
 
     /// The expected image at relative `tolerance`, calling `progress(done, total)` per pixel.
     #[must_use]
-    pub fn integrate_observed(
+    pub(crate) fn integrate_observed(
         &self,
         tolerance: f64,
         progress: &(dyn Fn(u64, u64) + Sync),

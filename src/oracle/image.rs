@@ -329,7 +329,7 @@ pub fn integrate_image_with(
 /// [`integrate_image_with`], calling `progress(done, total)` after each pixel (from the worker
 /// threads, in no particular order) so that a front end can draw a bar. The image is the same.
 #[must_use]
-pub fn integrate_image_observed(
+pub(crate) fn integrate_image_observed(
     scene: &LayeredScene,
     tolerance: f64,
     shortcuts: Shortcuts,

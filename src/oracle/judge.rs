@@ -479,7 +479,7 @@ pub fn is_unproven(expected: &ExpectedImage, i: usize) -> bool {
 /// counts the others). Valid at level `α` for any choice of pixels made without the image: each
 /// part is the same test over fewer independent pixels; the choice costs power only.
 #[must_use]
-pub fn check_image_without(
+pub(crate) fn check_image_without(
     expected: &ExpectedImage,
     image: &[[f64; 3]],
     o: &JudgeOptions,

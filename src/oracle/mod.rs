@@ -60,6 +60,9 @@ pub(crate) use {
 };
 
 #[cfg(test)]
+mod channels_tests;
+
+#[cfg(test)]
 mod layered_tests;
 
 #[cfg(test)]

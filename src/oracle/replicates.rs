@@ -313,7 +313,7 @@ pub fn check_replicates(
 /// [`check_replicates`] over the pixels `i` with `!left_out(i)` only: the others enter neither
 /// the entry test (nor its Bonferroni count) nor any direction's sum. Valid for any choice made
 /// without the images; it costs power only.
-pub fn check_replicates_without(
+pub(crate) fn check_replicates_without(
     expected: &ExpectedImage,
     directions: &[Direction],
     replicates: &[Vec<[f64; 3]>],

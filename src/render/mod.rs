@@ -8,7 +8,7 @@
 //!   image is the unbiased variance *of that mean*, `s²/spp` with
 //!   `s² = Σ(x − x̄)²/(spp − 1)` (+∞ when `spp = 1`).
 //! - Reproducible: each sample is a pure function of (seed, pixel, sample index, dimension)
-//!   ([`sampler`]); rayon parallelises over tiles, so the image is bitwise identical whatever
+//!   (`sampler`); rayon parallelises over tiles, so the image is bitwise identical whatever
 //!   the thread count.
 //! - Auxiliary channels come from the chief ray through the pixel centre at shutter mid-time
 //!   (the row's mid-time under a rolling shutter).
@@ -22,7 +22,7 @@ pub(crate) mod packet;
 pub(crate) mod primitives;
 mod profile;
 mod progress;
-pub mod sampler;
+pub(crate) mod sampler;
 pub(crate) mod sdf;
 
 use crate::camera::{Camera, SampleRays};

@@ -609,7 +609,7 @@ fn json_is_one_document_whose_passed_is_the_exit_code() {
     assert_eq!((code, &v["statistic"]), (0, &serde_json::json!("bounded")));
 }
 
-/// A white square seen through BK7's dispersion (`camera.chromatic`, as tests/render_chromatic.rs)
+/// A white square seen through BK7's dispersion (`camera.chromatic`, as src/oracle/channels_tests.rs)
 /// with the given R, G, B wavelengths, written to a temp file.
 fn chromatic_scene(wavelengths_nm: [f64; 3], name: &str) -> PathBuf {
     let v = serde_json::json!({

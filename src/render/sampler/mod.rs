@@ -18,13 +18,11 @@
 //!   its own seeded Sobol pair.
 //!
 //! See `papers/renderer-conventions.md`; quality tests (nets, strata, decorrelation, error
-//! slopes) are in `tests/render_sampler.rs`.
+//! slopes) are in `sampler_tests.rs`.
 
 mod independent;
 mod sobol;
 mod stratified;
-
-pub use sobol::SOBOL_BLOCK;
 
 use crate::lanes::Lanes;
 use crate::sampling::rng::mix64;
@@ -248,3 +246,6 @@ impl PixelSampler {
         }
     }
 }
+
+#[cfg(test)]
+mod sampler_tests;

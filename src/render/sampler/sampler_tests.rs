@@ -1,12 +1,13 @@
-//! Quality of the pixel samplers (`camsim::render::sampler`), through their public API:
+//! Quality of the pixel samplers (`render::sampler`), through the API the renderer uses:
 //! strata filled once, values in [0, 1), the 4-lane transpose, Sobol's (t, m, 2)-net projections
 //! and time strata, decorrelation between dimensions and pixels, and the error slope on a
 //! defocused edge against an exact 4-D volume. Each statistical check has a power twin.
 
 #![allow(clippy::needless_range_loop)] // lane-by-lane comparisons read clearer with an index
 
-use camsim::render::sampler::{PixelSampler, SOBOL_BLOCK};
-use camsim::scene::SamplerKind;
+use super::PixelSampler;
+use super::sobol::SOBOL_BLOCK;
+use crate::scene::SamplerKind;
 
 /// Occupancy of the 4 × 4 grid by the first 16 film and lens points of one pixel.
 fn grid_counts(kind: SamplerKind) -> [[u32; 16]; 2] {

@@ -1,8 +1,8 @@
 //! The scene hash is named for what it is: the SHA-256 of the scene's canonical JSON, which never
 //! matches `sha256sum` of the file (issue 26).
 
-use camsim::io::{SCENE_HASH_NAME, scene_sha256, sha256_hex};
-use camsim::scene::SceneFile;
+use crate::io::{SCENE_HASH_NAME, scene_sha256, sha256_hex};
+use crate::scene::SceneFile;
 use std::path::Path;
 
 #[test]
@@ -34,7 +34,11 @@ fn no_doc_or_message_calls_it_the_hash_of_the_scene_file() {
             files.push(e.unwrap().path());
         }
     }
-    for path in files.iter().filter(|p| p.is_file()) {
+    // This file names the wrong phrases to look for them.
+    for path in files
+        .iter()
+        .filter(|p| p.is_file() && !p.ends_with(file!()))
+    {
         let text = std::fs::read_to_string(path).unwrap().to_lowercase();
         for wrong in ["sha-256 of the scene file", "sha256 of the scene file"] {
             assert!(!text.contains(wrong), "{}: says {wrong:?}", path.display());

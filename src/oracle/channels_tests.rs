@@ -3,15 +3,15 @@
 //! and the lateral magnification; the renderer passes the exact-law judge per channel, and twins
 //! with the channels swapped or the dispersion understated are rejected.
 
-use camsim::io::SampleType;
-use camsim::oracle::channels::merge_channels;
-use camsim::oracle::judge::check_image;
-use camsim::oracle::{
+use crate::io::SampleType;
+use crate::oracle::channels::merge_channels;
+use crate::oracle::judge::check_image;
+use crate::oracle::{
     convert::{layered_channels_from_scene, layered_from_scene},
     image::{ExpectedImage, integrate_image},
 };
-use camsim::render::{RenderOptions, render};
-use camsim::scene::Scene;
+use crate::render::{RenderOptions, render};
+use crate::scene::Scene;
 use serde_json::json;
 
 const ALPHA: f64 = 1e-4;
@@ -91,7 +91,7 @@ fn per_channel_blur_and_magnification_follow_the_dispersion_formula() {
             .to_string()
             .starts_with("camera.chromatic:")
     );
-    let e = camsim::export::ExportScene::from_scene(&s)
+    let e = crate::export::ExportScene::from_scene(&s)
         .unwrap_err()
         .to_string();
     assert!(e.starts_with("camera.chromatic:"), "{e}");
@@ -146,7 +146,7 @@ fn bad_chromatic_fields_name_their_json_path() {
 }
 
 /// Per channel `c`: channel `c` of `img` as a grey image, judged against the oracle of channel c.
-fn judge_channels(oracle: &[ExpectedImage], img: &camsim::image::Image) -> Vec<bool> {
+fn judge_channels(oracle: &[ExpectedImage], img: &crate::image::Image) -> Vec<bool> {
     (0..3)
         .map(|c| {
             let grey: Vec<[f64; 3]> = img.rgb.iter().map(|p| [f64::from(p[c]); 3]).collect();
@@ -156,7 +156,7 @@ fn judge_channels(oracle: &[ExpectedImage], img: &camsim::image::Image) -> Vec<b
 }
 
 /// The whole RGB image judged against the merged per-channel oracle (what `check-image` does).
-fn judge_merged(merged: &ExpectedImage, img: &camsim::image::Image) -> bool {
+fn judge_merged(merged: &ExpectedImage, img: &crate::image::Image) -> bool {
     let rgb: Vec<[f64; 3]> = img.rgb.iter().map(|p| p.map(f64::from)).collect();
     check_image(merged, &rgb, SPP, ALPHA, SampleType::F32).passed
 }
