@@ -36,8 +36,6 @@ mod mitsuba_conventions;
 mod mitsuba_oracle;
 #[path = "oracle_motion_bound.rs"]
 mod oracle_motion_bound;
-#[path = "oracle_renderer.rs"]
-mod oracle_renderer;
 #[path = "oracle_replicates.rs"]
 mod oracle_replicates;
 #[path = "oracle_sequential.rs"]
@@ -66,8 +64,6 @@ mod render_simd;
 mod scene_errors;
 #[path = "scene_examples_visible.rs"]
 mod scene_examples_visible;
-#[path = "unproven_pixels.rs"]
-mod unproven_pixels;
 #[path = "vignetting.rs"]
 mod vignetting;
 

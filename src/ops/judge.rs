@@ -62,7 +62,7 @@ pub struct CheckReplicates {
 }
 
 /// What a judge does with the pixels whose oracle error is the quadrature's a-posteriori
-/// estimate, not a proven bound ([`is_unproven`]: a layer moving under a sphere focus, or a pixel
+/// estimate, not a proven bound (error kind `Estimate`: a layer moving under a sphere focus, or a pixel
 /// past a closed form's budget; `docs/oracle.md`, "The oracle's error").
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum UnprovenPixels {

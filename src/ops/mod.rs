@@ -208,3 +208,6 @@ mod tests {
         assert!(check_count("n", 0, 1, 5).is_err() && check_count("n", 5, 1, 5).is_ok());
     }
 }
+
+#[cfg(test)]
+mod unproven_tests;

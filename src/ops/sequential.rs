@@ -43,7 +43,7 @@ pub struct SequentialCheck {
     /// the other shutter curve), that must be found with 90 % probability before the verdict says
     /// pass; in [0.01, 100], default 1.
     pub detect_steps: f64,
-    /// What to do with pixels whose oracle error is an estimate, not a proven bound ([`is_unproven`]);
+    /// What to do with pixels whose oracle error is an estimate, not a proven bound (error kind `Estimate`);
     /// default [`UnprovenPixels::Judge`] (as [`super::CheckImage::unproven_pixels`]).
     pub unproven_pixels: UnprovenPixels,
 }

@@ -3,7 +3,7 @@
 //! lens-space outcome areas.
 //!
 //! Pixel `(i, j)` (column `i` from the left, row `j` from the top) and outcome `k` (a radiance the
-//! scene can return, [`Outcomes`]) have
+//! scene can return, `LayeredScene` outcomes) have
 //!
 //! `p_k = ∫_j^{j+1} dy ∫_i^{i+1} dx ∫ w(t) A_k(x, y, t)/A dt`,
 //!
@@ -62,7 +62,7 @@ pub struct ExpectedImage {
     /// quadrature's estimate on the others (counted in `estimated_error_pixels`).
     pub probability_errors: Vec<f64>,
     /// Per pixel: bound on the probability that a sample lands within angle `ε` of an edge, per
-    /// radian of `ε` ([`super::layered::Footprint::edge_sensitivity_per_rad`]).
+    /// radian of `ε` (the pixel footprint's edge sensitivity).
     pub edge_sensitivity_per_rad: Vec<f64>,
     /// Expected pixel value (the mean radiance), RGB, row-major from the top-left.
     pub mean: Vec<[f64; 3]>,
@@ -101,7 +101,7 @@ impl ExpectedImage {
     /// Number of pixels whose proven bound stayed above the tolerance's target
     /// ([`ErrorKind::LooseBound`]): judged conservatively, not resolved.
     #[must_use]
-    pub fn loose_bound_pixels(&self) -> usize {
+    pub(crate) fn loose_bound_pixels(&self) -> usize {
         self.error_kinds
             .iter()
             .filter(|&&k| k == ErrorKind::LooseBound)
@@ -253,7 +253,7 @@ pub enum ErrorKind {
     SphereBound,
     /// A proven bound, but one that stayed above the tolerance's target at the largest
     /// subdivision: the judge widens the pixel's law by it (conservative) and does not tighten for
-    /// it; counted by [`ExpectedImage::loose_bound_pixels`].
+    /// it; counted in `JudgeModel::oracle_loose_bound_pixels`.
     LooseBound,
     /// The adaptive quadrature's `|K15 − G7|` estimate plus the inner levels' targets: not a bound
     /// (a layer moving under a sphere focus, or a pixel past the closed form's
@@ -265,7 +265,7 @@ pub enum ErrorKind {
 impl ErrorKind {
     /// Whether the error is a proven bound.
     #[must_use]
-    pub fn is_bound(self) -> bool {
+    pub(crate) fn is_bound(self) -> bool {
         self != Self::Estimate
     }
 }

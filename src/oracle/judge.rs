@@ -56,7 +56,7 @@ impl RayPrecision {
 
     /// The precision of a name ([`RayPrecision::name`]); `None` for anything else.
     #[must_use]
-    pub fn from_name(name: &str) -> Option<Self> {
+    pub(crate) fn from_name(name: &str) -> Option<Self> {
         Self::ALL.into_iter().find(|r| r.name() == name)
     }
 
@@ -471,7 +471,7 @@ pub fn check_image_with(expected: &ExpectedImage, image: &[[f64; 3]], o: &JudgeO
 /// Whether pixel `i`'s oracle error is the quadrature's estimate, not a proven bound (a pixel
 /// without a recorded kind counts as one).
 #[must_use]
-pub fn is_unproven(expected: &ExpectedImage, i: usize) -> bool {
+pub(crate) fn is_unproven(expected: &ExpectedImage, i: usize) -> bool {
     expected.error_kinds.get(i).is_none_or(|k| !k.is_bound())
 }
 
@@ -752,7 +752,12 @@ fn chi2_for_scale(
 
 /// Fit the CoC scale in `[0.25, 2.5]` by golden-section search on `Σ z²` (oracle at `tolerance`).
 #[must_use]
-pub fn fit_coc_scale(scene: &LayeredScene, image: &[[f64; 3]], spp: u32, tolerance: f64) -> CocFit {
+pub(crate) fn fit_coc_scale(
+    scene: &LayeredScene,
+    image: &[[f64; 3]],
+    spp: u32,
+    tolerance: f64,
+) -> CocFit {
     let f = |s: f64| chi2_for_scale(scene, image, spp, s, tolerance);
     let g = 0.5 * (5f64.sqrt() - 1.0);
     let (mut a, mut b) = (0.25_f64, 2.5_f64);

@@ -66,4 +66,7 @@ mod channels_tests;
 mod layered_tests;
 
 #[cfg(test)]
+mod renderer_tests;
+
+#[cfg(test)]
 mod tails_tests;

@@ -22,13 +22,6 @@ use super::judge::{ChannelTest, EntryResult, Verdict, assemble, realised_abs_mea
 use super::rounding::Accumulator;
 use crate::io::SampleType;
 
-/// Mitsuba 3's render-test rule, kept for render-against-render comparisons only (the stored
-/// Mitsuba references): at least this fraction of entries within the per-entry threshold. With
-/// variances estimated from the renders' own batches the z-scores are heavier-tailed than normal, so
-/// neither this nor [`Verdict::passed`](super::judge::Verdict::passed) is calibrated here; the
-/// oracle's exact judge (`check_image`) does not use it.
-pub const REQUIRED_PASS_FRACTION: f64 = 0.9975;
-
 /// How each of the two renders' pixel means was rounded: the model of [`super::rounding`] that
 /// check-image uses, per image.
 #[derive(Debug, Clone, Copy, PartialEq)]

@@ -64,7 +64,7 @@ impl PassMean {
 
     /// The kind of a name; `None` for anything else.
     #[must_use]
-    pub fn from_name(name: &str) -> Option<Self> {
+    pub(crate) fn from_name(name: &str) -> Option<Self> {
         Self::ALL.into_iter().find(|k| k.name() == name)
     }
 }

@@ -14,13 +14,13 @@ use camsim::export::conventions::CYCLES_CONVENTIONS;
 use camsim::io::SampleType;
 use camsim::io::sha256_hex;
 use camsim::oracle::image::{ErrorKind, PixelResult};
-use camsim::oracle::pair::REQUIRED_PASS_FRACTION;
 use camsim::oracle::{
     convert::layered_from_scene,
     image::{ExpectedImage, integrate_image},
     judge::{Verdict, check_image},
 };
 use camsim::scene::Scene;
+use camsim_lab::validate::mitsuba::REQUIRED_PASS_FRACTION;
 use camsim_lab::validate::reference::{COMPARE_SEED, COMPARE_SPP, compare_with_reference};
 use serde_json::Value;
 use std::path::{Path, PathBuf};

@@ -17,7 +17,7 @@
 use crate::mitsuba_common;
 
 use camsim::oracle::pair::PairVerdict;
-use camsim::oracle::pair::REQUIRED_PASS_FRACTION;
+use camsim_lab::validate::mitsuba::REQUIRED_PASS_FRACTION;
 use camsim_lab::validate::reference::{COMPARE_SEED, COMPARE_SPP, compare_with_reference};
 use mitsuba_common::repo_path;
 

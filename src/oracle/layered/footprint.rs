@@ -245,15 +245,15 @@ impl Expand for Rect {
 
 /// What one pixel's samples can return (`LayeredScene::pixel_footprint`).
 #[derive(Debug, Clone, Default, PartialEq)]
-pub struct Footprint {
+pub(crate) struct Footprint {
     /// Outcome ids with positive probability possible (sorted).
-    pub reach: Vec<usize>,
+    pub(crate) reach: Vec<usize>,
     /// Outcome ids reachable when rays are widened by the dilation angle (a superset, sorted).
     pub(crate) reach_dilated: Vec<usize>,
     /// Bound on the probability that a sample lands within angle `ε` of a layer edge or checker
     /// line, per radian of `ε`: the total-variation distance to a renderer whose rays are off by
     /// at most `ε` is at most `ε` times this (per radian).
-    pub edge_sensitivity_per_rad: f64,
+    pub(crate) edge_sensitivity_per_rad: f64,
 }
 
 #[cfg(test)]

@@ -24,7 +24,6 @@ mod lens;
 mod time;
 
 pub use camera::LayeredCamera;
-pub use footprint::Footprint;
 use glam::DVec2;
 pub(crate) use layer::layer_lines_crossing;
 pub use layer::{Layer, LayerEmission};
@@ -83,7 +82,7 @@ impl LayeredScene {
 
     /// The scene's distinct sample outcomes (see [`Outcomes`]).
     #[must_use]
-    pub fn outcomes(&self) -> Outcomes {
+    pub(crate) fn outcomes(&self) -> Outcomes {
         let mut colours: Vec<[f64; 3]> = Vec::new();
         let mut id = |c: [f64; 3]| match colours.iter().position(|x| *x == c) {
             Some(i) => i,
@@ -147,14 +146,14 @@ pub(crate) const ABSENT: u32 = u32::MAX;
 /// uniform layer's colour, each checkerboard's two colours, equal colours merged. One sample's
 /// value is one of these, so an N-spp pixel mean has a multinomial law (`oracle::law`).
 #[derive(Debug, Clone, PartialEq)]
-pub struct Outcomes {
+pub(crate) struct Outcomes {
     /// Outcome colours, RGB radiance.
-    pub colours: Vec<[f64; 3]>,
+    pub(crate) colours: Vec<[f64; 3]>,
     /// Per layer (in [`LayeredScene::layers`] order): the outcome ids of `color0` and `color1`
     /// (both the layer's colour when uniform).
     pub(crate) layer_ids: Vec<[usize; 2]>,
     /// Outcome id of the background.
-    pub background: usize,
+    pub(crate) background: usize,
 }
 
 /// Small scenes for the unit tests of this module's files.

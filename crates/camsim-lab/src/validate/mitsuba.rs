@@ -13,13 +13,19 @@ use super::reference::{
 };
 use super::{CheckKind, Outcome, Planned, case_seed};
 use camsim::optics::ThinLens;
-use camsim::oracle::pair::REQUIRED_PASS_FRACTION;
 use camsim::oracle::pair::{PairRounding, PairVerdict};
 use camsim::oracle::rounding::Accumulator;
 use camsim::oracle::{convert::layered_from_scene, image::integrate_image};
 use camsim::scene::Scene;
 use statrs::distribution::{ContinuousCDF, Normal};
 use std::path::{Path, PathBuf};
+
+/// Mitsuba 3's render-test rule, kept for render-against-render comparisons only (the stored
+/// Mitsuba references): at least this fraction of entries within the per-entry threshold. With
+/// variances estimated from the renders' own batches the z-scores are heavier-tailed than normal, so
+/// neither this nor `Verdict::passed` is calibrated here; the oracle's exact judge (`check_image`)
+/// does not use it.
+pub const REQUIRED_PASS_FRACTION: f64 = 0.9975;
 
 const GROUP: &str = "mitsuba";
 

@@ -14,23 +14,23 @@
 //! And the oracle's EXR keeps each pixel's error kind (its `error_kind` channel), so judging
 //! against a stored oracle skips the same pixels; older files without it read conservatively.
 
-use camsim::io::{ExrHeader, SampleType, read_exr, write_exr_channels};
-use camsim::ops::{
+use crate::io::{ExrHeader, SampleType, read_exr, write_exr_channels};
+use crate::ops::{
     CheckImage, CheckReplicates, ImageCheck, JudgedImage, ParamError, Precomputed, SequentialCheck,
     SequentialJudge, UnprovenPixels,
 };
-use camsim::oracle::file::{read_expected_exr, write_expected_exr};
-use camsim::oracle::image::PixelResult;
-use camsim::oracle::judge::{integrate_resolved, is_unproven};
-use camsim::oracle::sequential::Status;
-use camsim::oracle::{
+use crate::oracle::file::{read_expected_exr, write_expected_exr};
+use crate::oracle::image::PixelResult;
+use crate::oracle::judge::{integrate_resolved, is_unproven};
+use crate::oracle::sequential::Status;
+use crate::oracle::{
     convert::layered_from_scene,
     image::{ErrorKind, ExpectedImage},
     layered::LayeredScene,
     rounding::Accumulator,
 };
-use camsim::render::{RenderOptions, render};
-use camsim::scene::Scene;
+use crate::render::{RenderOptions, render};
+use crate::scene::Scene;
 use std::sync::OnceLock;
 
 const SPP: u32 = 4096;
@@ -157,7 +157,7 @@ fn judge_skip_and_refuse_do_what_they_say_on_a_correct_render() {
     // The max test's Šidák count and the global sums are over the judged pixels only.
     assert_eq!(
         v.pixel_level,
-        camsim::stats::sidak::sidak(0.5 * ALPHA, 128 - unproven)
+        crate::stats::sidak::sidak(0.5 * ALPHA, 128 - unproven)
     );
     let dof = |c: &ImageCheck| c.verdict.channels.map(|t| t.dof);
     assert!(dof(&skipped).iter().zip(dof(&judged)).all(|(s, j)| *s < j));
@@ -225,7 +225,7 @@ fn sequential_judge(mode: UnprovenPixels) -> Result<SequentialJudge, ParamError>
 fn sequential(
     rgb: &[[f64; 3]],
     mode: UnprovenPixels,
-) -> Result<camsim::oracle::sequential::SequentialVerdict, ParamError> {
+) -> Result<crate::oracle::sequential::SequentialVerdict, ParamError> {
     let image = judged_image(rgb);
     sequential_judge(mode)?.update(&image, SPP)
 }

@@ -1,12 +1,12 @@
 //! camsim's own renderer judged by check-image against the exact oracle, on the layered test
 //! scenes, and the power twins: the same harness must reject broken renders.
 
-use camsim::io::SampleType;
-use camsim::optics::ThinLens;
-use camsim::oracle::judge::{check_image, fit_coc_scale};
-use camsim::oracle::{convert::layered_from_scene, image::integrate_image, layered::LayeredScene};
-use camsim::render::{RenderOptions, render};
-use camsim::scene::{FocusSurface, Scene};
+use crate::io::SampleType;
+use crate::optics::ThinLens;
+use crate::oracle::judge::{check_image, fit_coc_scale};
+use crate::oracle::{convert::layered_from_scene, image::integrate_image, layered::LayeredScene};
+use crate::render::{RenderOptions, render};
+use crate::scene::{FocusSurface, Scene};
 
 const ALPHA: f64 = 1e-4;
 
@@ -31,7 +31,7 @@ fn judged(
     oracle_scene: &LayeredScene,
     img: &[[f64; 3]],
     spp: u32,
-) -> camsim::oracle::judge::Verdict {
+) -> crate::oracle::judge::Verdict {
     check_image(
         &integrate_image(oracle_scene, 1e-4),
         img,
@@ -79,7 +79,7 @@ fn renderer_passes_check_image_on_every_layered_scene() {
 
 #[test]
 fn renderer_passes_check_image_with_rounded_and_convex_apertures() {
-    use camsim::sampling::aperture::{Aperture, ApertureSpec, ShapeSpec};
+    use crate::sampling::aperture::{Aperture, ApertureSpec, ShapeSpec};
     let shapes = [
         ShapeSpec::Rounded {
             blades: 7,
