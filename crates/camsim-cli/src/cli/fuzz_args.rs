@@ -461,8 +461,31 @@ fn run_campaign(execs: u64) -> Tally {
     t
 }
 
+/// Set in the child process that runs the campaign.
+const CHILD_ENV: &str = "CAMSIM_FUZZ_CLI_CHILD";
+
+/// The campaign changes the working directory (a mutation's default output paths land in the
+/// fixture folder), which is global to the process, so it runs alone in a child process of this
+/// test binary and never moves the directory under the other tests.
+fn run_in_child(test_path: &str) {
+    let status = std::process::Command::new(std::env::current_exe().unwrap())
+        .args([test_path, "--exact", "--nocapture", "--test-threads=1"])
+        .env(CHILD_ENV, "1")
+        .status()
+        .unwrap();
+    assert!(
+        status.success(),
+        "the fuzz campaign's child process failed: {status}"
+    );
+}
+
 #[test]
 fn mutated_command_lines_never_panic_and_every_refusal_names_its_flag() {
+    if std::env::var_os(CHILD_ENV).is_none() {
+        return run_in_child(
+            "cli::fuzz_args::mutated_command_lines_never_panic_and_every_refusal_names_its_flag",
+        );
+    }
     let execs = std::env::var("CAMSIM_FUZZ_EXECS")
         .ok()
         .and_then(|s| s.parse().ok())
