@@ -43,8 +43,8 @@ cases=(
   "mitsuba_dof_layers fit|$root/data/scenes/mitsuba_dof_layers.json|$root/data/mitsuba/mitsuba_dof_layers.exr|--spp 4096"
 )
 # The Cycles references in the exact class (cycles_mixed has a sphere; cycles_motion_triangle's
-# oracle takes ~80 s and is left out).
-for ref in anamorphic hexagon_focal hexagon_physical motion_box pentagon_bokeh rolling; do
+# oblique motion has had a closed form since issue 19, its oracle ~1.5 s).
+for ref in anamorphic hexagon_focal hexagon_physical motion_box motion_triangle pentagon_bokeh rolling; do
   cases+=("cycles_$ref|$root/data/scenes/cycles_$ref.json|$root/data/cycles/cycles_$ref.exr|--spp 4096 --no-fit")
 done
 cases+=("cycles_rolling fit|$root/data/scenes/cycles_rolling.json|$root/data/cycles/cycles_rolling.exr|--spp 4096")
