@@ -654,7 +654,7 @@ pub(crate) fn resolve_tolerance(
 /// function of the data, but the hash decorrelates it from the law's ties, so over renders the
 /// uniforms behave as fresh draws, while one file always gets the same verdict.
 #[must_use]
-pub fn image_pit_seed(image: &[[f64; 3]]) -> u64 {
+pub(crate) fn image_pit_seed(image: &[[f64; 3]]) -> u64 {
     let bits: Vec<u64> = image.iter().flatten().map(|v| v.to_bits()).collect();
     hash_keys(0x5049_5453_4545_4421, &bits)
 }

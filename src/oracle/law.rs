@@ -5,7 +5,7 @@
 //! pixel mean is `S/N` with `S` a sum of N independent draws of a finite law `{(v_j, q_j)}`. Its
 //! tails are exact where that is affordable and a proven upper bound otherwise, never an
 //! approximation that can fall below the exact value (`papers/layered-oracle.md` §5); each result
-//! says which ([`Tail`], [`TailMethod`]):
+//! says which ([`TailMethod`]):
 //!
 //! - one value: `S = N·v` surely;
 //! - two values: `S = N·v₀ + (v₁ − v₀)·B`, `B ~ Binomial(N, q₁)`, exact (regularised incomplete
@@ -33,7 +33,7 @@ pub(crate) const LATTICE_FUZZ: f64 = 1e-11;
 
 /// Why a finite law could not be built.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
-pub enum LawError {
+pub(crate) enum LawError {
     /// A value or probability is not finite, or a probability is negative.
     #[error("value {value} with probability {probability}: both must be finite, probability ≥ 0")]
     NotFinite {
@@ -324,11 +324,11 @@ impl std::fmt::Display for TailMethod {
 /// A tail probability and the computation that decided it: exact, or an upper bound on the exact
 /// value, never an approximation that can fall below it.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Tail {
+pub(crate) struct Tail {
     /// The probability (exact) or its upper bound, in [0, 1].
-    pub p: f64,
+    pub(crate) p: f64,
     /// How it was computed.
-    pub method: TailMethod,
+    pub(crate) method: TailMethod,
 }
 
 impl Tail {

@@ -1,7 +1,7 @@
 //! Two-level test of check-image's pseudo-randomised PIT (`camsim validate --suite pit`).
 //!
 //! check-image draws the PIT uniforms of its global χ² from a seed hashed from the image's
-//! values ([`camsim::oracle::judge::image_pit_seed`]), not from fresh randomness. The global test
+//! values (`JudgeOptions::pit_seed` unset), not from fresh randomness. The global test
 //! is valid when, over correct renders, each channel's global p-value is super-uniform:
 //! `P(p ≤ t) ≤ t` for every `t`. This suite measures that: K correct camsim renders per row (one
 //! scene at one spp), judged as check-image judges camsim's files, and the one-sided
