@@ -659,61 +659,6 @@ pub(crate) fn image_pit_seed(image: &[[f64; 3]]) -> u64 {
     hash_keys(0x5049_5453_4545_4421, &bits)
 }
 
-/// Inputs for the normal-approximation comparison of two renders (`camsim compare`), all
-/// row-major RGB with the same length.
-#[derive(Debug, Clone, Copy)]
-pub struct Comparison<'a> {
-    /// Image width, pixels.
-    pub width: u32,
-    /// The image under test.
-    pub value: &'a [[f64; 3]],
-    /// The other image (or an expected value).
-    pub expected: &'a [[f64; 3]],
-    /// The variance of `value − expected`.
-    pub variance: &'a [[f64; 3]],
-}
-
-/// The same two-part verdict for two renders when no exact law exists: each entry's difference is
-/// taken as normal with the given variance (`p = 2Φ(−|z|)`, `z²` in the global test). Only as good
-/// as that approximation: with variances estimated from few samples, or at low spp, it is not
-/// calibrated (`docs/oracle.md`, "compare").
-#[must_use]
-pub fn judge(c: &Comparison<'_>, alpha: f64) -> Verdict {
-    let entries: Vec<[EntryResult; 3]> = (0..c.value.len())
-        .map(|i| {
-            std::array::from_fn(|ch| {
-                let d = c.value[i][ch] - c.expected[i][ch];
-                let v = c.variance[i][ch];
-                let slack = SampleType::F32.rounding(c.value[i][ch])
-                    + SampleType::F32.rounding(c.expected[i][ch]);
-                if !d.is_finite() {
-                    return EntryResult {
-                        p: 0.0,
-                        method: None,
-                        z2: None,
-                    };
-                }
-                if v > 0.0 {
-                    let z = d / v.sqrt();
-                    let p = (2.0 * Normal::standard().sf(z.abs())).min(1.0);
-                    EntryResult {
-                        p,
-                        method: None,
-                        z2: Some(z * z),
-                    }
-                } else {
-                    EntryResult {
-                        p: if d.abs() <= slack { 1.0 } else { 0.0 },
-                        method: None,
-                        z2: None,
-                    }
-                }
-            })
-        })
-        .collect();
-    assemble(c.width, c.value, c.expected, &entries, alpha)
-}
-
 /// The aperture (hence CoC) scale that best explains an image.
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
 pub struct CocFit {
