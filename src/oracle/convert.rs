@@ -64,7 +64,7 @@ pub fn layered_from_scene(scene: &Scene) -> Result<LayeredScene, NotLayered> {
             field: "chromatic",
             reason: "each channel has its own thin lens: `camsim oracle`, `camsim check-image` \
                      (one image) and Python's oracle/check_image judge it per channel \
-                     (oracle::ExactScene); this use needs one lens for all channels"
+                     (oracle::channels::ExactScene); this use needs one lens for all channels"
                 .into(),
         });
     }
@@ -244,7 +244,7 @@ fn camera_of(scene: &Scene) -> Result<LayeredCamera, NotLayered> {
             field: "distortion",
             reason: "this use needs an undistorted lens; `camsim oracle`, `camsim check-image` \
                      (one image) and Python's oracle/check_image take static Brown–Conrady \
-                     scenes with a proven bound (oracle::DistortedScene)"
+                     scenes with a proven bound (oracle::distorted::DistortedScene)"
                 .into(),
         });
     }
