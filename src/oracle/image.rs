@@ -19,9 +19,9 @@
 //! piece integrated): the reference the shortcuts are tested against (`papers/layered-oracle.md` §7).
 
 use super::layered::{ABSENT, Layer, LayeredScene, Omit, Outcomes, Scratch, TimeDensity};
-use super::lens_cells::{Exact, LensCells, swept_pixel};
+use super::lens_cells::{Exact, LensCells, MovingPixel, swept_pixel};
 use super::motion_cells::FilmWeight;
-use super::oblique_cells::oblique_pixel;
+use super::oblique_cells::{in_swept_class, oblique_pixel};
 use super::rounded_cells::rounded_pixel;
 use super::sphere_cells::sphere_pixel;
 use super::transpose::swept_along_y;
@@ -404,12 +404,7 @@ pub(crate) fn integrate_deciding_on(
     // The decisions under test are the quadrature's: the closed form takes none.
     let exact = ExactPaths {
         on: decide.is_some(),
-        closed_form: false,
-        motion_closed_form: false,
-        swept_closed_form: false,
-        oblique_closed_form: false,
-        estimate_over_loose: false,
-        omit: Omit::default(),
+        ..ExactPaths::default()
     };
     integrate_planned(scene, tolerance, decide, exact)
 }
@@ -556,6 +551,19 @@ fn integrate_pixel(
 /// The quadrature of the `dim` reachable outcomes' areas over the pixel (and the exposure);
 /// constant pieces decided on `decide` (none if `None`); the exact paths if `exact.on`.
 #[allow(clippy::too_many_lines)]
+/// A pixel a closed form resolved: its probabilities, the bound on each, and the bound's kind
+/// (`LooseBound` in place of `kind` where the form says its bound stayed loose).
+fn closed(
+    s: &mut Scratch,
+    e: Exact,
+    dim: usize,
+    (kind, loose): (ErrorKind, bool),
+) -> (Vec<f64>, Vec<f64>, bool, ErrorKind) {
+    s.missed = e.missed;
+    let kind = if loose { ErrorKind::LooseBound } else { kind };
+    (e.probabilities, vec![e.bound; dim], true, kind)
+}
+
 fn pixel_probabilities(
     scene: &LayeredScene,
     (decide, exact): (Option<&LayeredScene>, ExactPaths),
@@ -599,55 +607,37 @@ fn pixel_probabilities(
         .filter(|_| exact.motion_closed_form)
         .and_then(|f| f.closed_form(scene, [x, y], local, dim))
         .filter(|e| e.bound <= tolerance);
-    if let Some(e) = motion {
-        s.missed = e.missed;
-        let bound = vec![e.bound; dim];
-        return (e.probabilities, bound, true, ErrorKind::MotionBound);
+    let pixel = MovingPixel {
+        scene,
+        reachable: &reachable,
+        outcomes,
+        at: [x, y],
+        time: &time,
+        carried: (local, dim),
+    };
+    let swept = || {
+        (exact.on && exact.swept_closed_form && moving)
+            .then(|| swept_pixel(pixel).or_else(|| swept_along_y(pixel)))
+            .flatten()
+            .filter(|e| e.bound <= tolerance)
+    };
+    if let Some(e) = motion.or_else(swept) {
+        return closed(s, e, dim, (ErrorKind::MotionBound, false));
     }
-    let swept = (exact.on && exact.swept_closed_form && moving)
-        .then(|| {
-            let carried = (local, dim);
-            swept_pixel(scene, &reachable, outcomes, [x, y], &time, carried)
-                .or_else(|| swept_along_y(scene, &reachable, outcomes, [x, y], &time, carried))
-        })
-        .flatten()
-        .filter(|e| e.bound <= tolerance);
-    if let Some(e) = swept {
-        s.missed = e.missed;
-        let bound = vec![e.bound; dim];
-        return (e.probabilities, bound, true, ErrorKind::MotionBound);
-    }
-    // Outside the swept class (it declines there by itself): oblique motion, rounded blades.
-    let oblique = (exact.on && exact.oblique_closed_form && moving)
-        .then(|| {
-            let carried = (local, dim);
-            oblique_pixel(
-                scene,
-                &reachable,
-                outcomes,
-                [x, y],
-                &time,
-                carried,
-                tolerance,
-            )
-        })
-        .flatten()
-        .filter(|(e, loose)| {
-            if *loose {
-                !exact.estimate_over_loose
-            } else {
-                e.bound <= tolerance
-            }
-        });
+    // Outside the swept class: oblique motion, rounded blades.
+    let oblique =
+        (exact.on && exact.oblique_closed_form && moving && !in_swept_class(scene, &reachable))
+            .then(|| oblique_pixel(pixel, tolerance))
+            .flatten()
+            .filter(|(e, loose)| {
+                if *loose {
+                    !exact.estimate_over_loose
+                } else {
+                    e.bound <= tolerance
+                }
+            });
     if let Some((e, loose)) = oblique {
-        s.missed = e.missed;
-        let bound = vec![e.bound; dim];
-        let kind = if loose {
-            ErrorKind::LooseBound
-        } else {
-            ErrorKind::MotionBound
-        };
-        return (e.probabilities, bound, true, kind);
+        return closed(s, e, dim, (ErrorKind::MotionBound, loose));
     }
     // Static scenes do not depend on t; an instantaneous shutter samples t = 0.
     let t_mid = if scene.camera.time.is_some() {
@@ -662,10 +652,12 @@ fn pixel_probabilities(
             .collect();
         let ids: Vec<[usize; 2]> = reachable.iter().map(|&li| outcomes.layer_ids[li]).collect();
         if let Some(cells) = LensCells::new(scene, &at_rest, &ids, [x, y]) {
-            let e = cells.integrate(outcomes, local, dim);
-            s.missed = e.missed;
-            let bound = vec![e.bound; dim];
-            return (e.probabilities, bound, true, ErrorKind::Bound);
+            return closed(
+                s,
+                cells.integrate(outcomes, local, dim),
+                dim,
+                (ErrorKind::Bound, false),
+            );
         }
         let carried = (outcomes, local, dim);
         let sphere = || {
@@ -680,14 +672,7 @@ fn pixel_probabilities(
             })
             .flatten();
         if let Some((e, saturated)) = found {
-            s.missed = e.missed;
-            let bound = vec![e.bound; dim];
-            let kind = if saturated {
-                ErrorKind::LooseBound
-            } else {
-                ErrorKind::SphereBound
-            };
-            return (e.probabilities, bound, true, kind);
+            return closed(s, e, dim, (ErrorKind::SphereBound, saturated));
         }
     }
     let exact_x = exact.on && !moving && scene.camera.areas_piecewise_quadratic();
@@ -1215,12 +1200,7 @@ mod tests {
             assert_eq!(closed.unconverged_pixels, 0, "{name}");
             let adaptive = ExactPaths {
                 on: true,
-                closed_form: false,
-                motion_closed_form: false,
-                swept_closed_form: false,
-                oblique_closed_form: false,
-                estimate_over_loose: false,
-                omit: Omit::default(),
+                ..ExactPaths::default()
             };
             let quadrature = integrate_planned(&s, TOL, Some(&s), adaptive);
             let (misses, worst) = estimate_misses(&quadrature, &closed);

@@ -922,18 +922,32 @@ impl<'a> LensCells<'a> {
     }
 }
 
+/// A moving pixel as the motion closed forms take it: the pixel `at` of `scene`, the layers it
+/// reaches (indices into `scene.layers`, near to far), the scene's `outcomes`, its row's time
+/// density and the outcome slice carried (`local`, `dim`).
+#[derive(Clone, Copy)]
+pub(crate) struct MovingPixel<'a> {
+    pub(crate) scene: &'a LayeredScene,
+    pub(crate) reachable: &'a [usize],
+    pub(crate) outcomes: &'a Outcomes,
+    pub(crate) at: [u32; 2],
+    pub(crate) time: &'a TimeDensity,
+    pub(crate) carried: (&'a [u32], usize),
+}
+
 /// The closed form of pixel `at` whose `reachable` layers (indices into `scene.layers`, near to
 /// far) move along film `x` only, each at its own speed or at rest, during the row's exposure
 /// `time` (`papers/layered-oracle.md` §4, "Pixels with layers moving along x"); `None` outside
 /// the class (a layer moving along `y`, a sphere focus, rounded blades, past the event budget).
-pub(crate) fn swept_pixel(
-    scene: &LayeredScene,
-    reachable: &[usize],
-    outcomes: &Outcomes,
-    at: [u32; 2],
-    time: &TimeDensity,
-    (local, dim): (&[u32], usize),
-) -> Option<Exact> {
+pub(crate) fn swept_pixel(pixel: MovingPixel<'_>) -> Option<Exact> {
+    let MovingPixel {
+        scene,
+        reachable,
+        outcomes,
+        at,
+        time,
+        carried: (local, dim),
+    } = pixel;
     let cam = &scene.camera;
     let pitch = cam.sensor_width_m / f64::from(cam.resolution_px[0]);
     let moving = reachable.iter().map(|&li| &scene.layers[li]);
@@ -1234,14 +1248,7 @@ pub(crate) mod tests {
         let half = cam.aperture_bounds_m().max.x;
         let scale = layer.depth_m / cam.sensor_distance_m;
         let axis_share = |axis: usize, p0: f64| {
-            let q = |p: f64| {
-                let film = if axis == 0 {
-                    cam.film_point_m(p, 0.0)
-                } else {
-                    cam.film_point_m(0.0, p)
-                };
-                film[axis] * scale
-            };
+            let q = |p: f64| cam.film_on_axis_m(axis, p) * scale;
             let (e0, e1) = (layer.rect_m.min[axis], layer.rect_m.max[axis]);
             let length = |p: f64| {
                 let (a, b) = ((e0 - q(p)) / k, (e1 - q(p)) / k);

@@ -17,7 +17,7 @@
 
 use super::image::PROBABILITY_FLOOR;
 use super::layered::{IN_FOCUS_K, Layer, LayeredScene, Outcomes, TimeDensity};
-use super::lens_cells::{Buffers, Exact, LensCells};
+use super::lens_cells::{Buffers, Exact, LensCells, MovingPixel};
 use super::rounded_cells::inscribed_aperture;
 use super::sweep_events::{SweptLine, time_breaks};
 use crate::geometry::Rect;
@@ -509,42 +509,20 @@ fn oscillation(x_lines: &[SweptLine], y_lines: &[SweptLine], bounds: &Rect) -> f
 
 /// The closed form of moving pixel `at` whose `reachable` layers (indices into `scene.layers`,
 /// near to far) each move at their own velocity in their plane (or rest) during the row's exposure
-/// `time`; `None` outside the class (sphere focus, past the event budget). Returns the
+/// `time`; `None` outside the class (sphere focus, past the event budget). It takes the swept
+/// class too (the tests compare the two there); the oracle leaves that class to the swept form
+/// ([`in_swept_class`]). Returns the
 /// probabilities, their proven bound, and whether the bound stayed above
 /// `tolerance·PROBABILITY_FLOOR` with an inscribed polygon (the pixel is then a loose bound).
-pub(crate) fn oblique_pixel(
-    scene: &LayeredScene,
-    reachable: &[usize],
-    outcomes: &Outcomes,
-    at: [u32; 2],
-    time: &TimeDensity,
-    (local, dim): (&[u32], usize),
-    tolerance: f64,
-) -> Option<(Exact, bool)> {
-    if in_swept_class(scene, reachable) {
-        return None;
-    }
-    closed_form(
+pub(crate) fn oblique_pixel(pixel: MovingPixel<'_>, tolerance: f64) -> Option<(Exact, bool)> {
+    let MovingPixel {
         scene,
         reachable,
         outcomes,
-        at,
         time,
-        (local, dim),
-        tolerance,
-    )
-}
-
-/// [`oblique_pixel`] for any moving pixel, in the swept class too (tests compare the two).
-fn closed_form(
-    scene: &LayeredScene,
-    reachable: &[usize],
-    outcomes: &Outcomes,
-    at: [u32; 2],
-    time: &TimeDensity,
-    (local, dim): (&[u32], usize),
-    tolerance: f64,
-) -> Option<(Exact, bool)> {
+        ..
+    } = pixel;
+    let (local, dim) = pixel.carried;
     let cam = &scene.camera;
     let pitch = cam.sensor_width_m / f64::from(cam.resolution_px[0]);
     let layers: Vec<Layer> = reachable
@@ -563,7 +541,15 @@ fn closed_form(
     let ids: Vec<[usize; 2]> = reachable.iter().map(|&li| outcomes.layer_ids[li]).collect();
     let bounds = cam.aperture_bounds_m();
     let frame = |aperture_scene: &LayeredScene| {
-        LensCells::oblique(aperture_scene, bounds, &layers, &ids, &speeds, at, time)
+        LensCells::oblique(
+            aperture_scene,
+            bounds,
+            &layers,
+            &ids,
+            &speeds,
+            pixel.at,
+            time,
+        )
     };
     let target = tolerance * PROBABILITY_FLOOR;
     if cam.aperture.vertices().is_some() {
@@ -597,7 +583,7 @@ fn closed_form(
 
 /// Whether the swept closed form (motion along `x`, or along `y` through the transpose) takes the
 /// pixel's class: then this form leaves it alone, whatever that one's bound.
-fn in_swept_class(scene: &LayeredScene, reachable: &[usize]) -> bool {
+pub(crate) fn in_swept_class(scene: &LayeredScene, reachable: &[usize]) -> bool {
     let a = &scene.camera.aperture;
     let v = || {
         reachable
@@ -725,14 +711,7 @@ mod tests {
             let cam = &scene.camera;
             let layer = &scene.layers[0];
             let scale = layer.depth_m / cam.sensor_distance_m;
-            let at = |p: f64| {
-                let film = if axis == 0 {
-                    cam.film_point_m(p, 0.0)
-                } else {
-                    cam.film_point_m(0.0, p)
-                };
-                film[axis] * scale
-            };
+            let at = |p: f64| cam.film_on_axis_m(axis, p) * scale;
             Self {
                 qa: at(0.0),
                 qb: at(1.0),
@@ -1030,11 +1009,17 @@ mod tests {
                             continue;
                         }
                         let carried = (&local[..], n);
-                        let swept = swept_pixel(&scene, &reach, &o, [x, y], time, carried).unwrap();
-                        let (mine, _) =
-                            closed_form(&scene, &reach, &o, [x, y], time, carried, 1e-5).unwrap();
-                        let (twin, _) =
-                            closed_form(&faster, &reach, &o, [x, y], time, carried, 1e-5).unwrap();
+                        let pixel = |scene| MovingPixel {
+                            scene,
+                            reachable: &reach,
+                            outcomes: &o,
+                            at: [x, y],
+                            time,
+                            carried,
+                        };
+                        let swept = swept_pixel(pixel(&scene)).unwrap();
+                        let (mine, _) = oblique_pixel(pixel(&scene), 1e-5).unwrap();
+                        let (twin, _) = oblique_pixel(pixel(&faster), 1e-5).unwrap();
                         let diff = |e: &Exact| {
                             e.probabilities
                                 .iter()
@@ -1133,9 +1118,15 @@ mod tests {
         let form = |s: &LayeredScene| {
             let reach = s.reachable_layers(at[0], at[1]);
             // A coarse tolerance: 16 chords per blade (the bound is then 3.7·10⁻⁴).
-            oblique_pixel(s, &reach, &o, at, &time, (&local[..], n), 1.0)
-                .unwrap()
-                .0
+            let pixel = MovingPixel {
+                scene: s,
+                reachable: &reach,
+                outcomes: &o,
+                at,
+                time: &time,
+                carried: (&local[..], n),
+            };
+            oblique_pixel(pixel, 1.0).unwrap().0
         };
         let off = |e: &Exact| {
             e.probabilities

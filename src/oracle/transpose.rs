@@ -8,8 +8,8 @@
 //! The lens plane, the aperture and every layer rectangle and velocity are transposed alike; the
 //! row's shutter density is passed as it is (a rolling shutter delays rows, which become columns).
 
-use super::layered::{LayeredScene, Outcomes, TimeDensity};
-use super::lens_cells::{Exact, swept_pixel};
+use super::layered::LayeredScene;
+use super::lens_cells::{Exact, MovingPixel, swept_pixel};
 use crate::geometry::Rect;
 use crate::sampling::aperture::{Aperture, ApertureSpec, ShapeSpec};
 use glam::DVec2;
@@ -17,14 +17,13 @@ use glam::DVec2;
 /// The swept closed form of pixel `(x, y)` of `scene` through its transpose, for `reachable`
 /// layers that move along `y` only or rest, or `None` outside that class (an elliptical aperture
 /// with a squeeze, rounded blades, motion along `x`).
-pub(crate) fn swept_along_y(
-    scene: &LayeredScene,
-    reachable: &[usize],
-    outcomes: &Outcomes,
-    [x, y]: [u32; 2],
-    time: &TimeDensity,
-    carried: (&[u32], usize),
-) -> Option<Exact> {
+pub(crate) fn swept_along_y(pixel: MovingPixel<'_>) -> Option<Exact> {
+    let MovingPixel {
+        scene,
+        reachable,
+        at: [x, y],
+        ..
+    } = pixel;
     let along_x = reachable
         .iter()
         .any(|&li| scene.layers[li].velocity_m_per_s.x != 0.0);
@@ -33,14 +32,11 @@ pub(crate) fn swept_along_y(
     }
     let t = transposed(scene)?;
     let [w, h] = scene.camera.resolution_px;
-    swept_pixel(
-        &t,
-        reachable,
-        outcomes,
-        [h - 1 - y, w - 1 - x],
-        time,
-        carried,
-    )
+    swept_pixel(MovingPixel {
+        scene: &t,
+        at: [h - 1 - y, w - 1 - x],
+        ..pixel
+    })
 }
 
 /// `scene` with camera `x` and `y` swapped (see the module docs), or `None` if its aperture has no

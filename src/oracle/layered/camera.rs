@@ -74,6 +74,17 @@ impl LayeredCamera {
     pub fn film_point_m(&self, px: f64, py: f64) -> DVec2 {
         self.sensor().film_point_m(px, py)
     }
+    /// Coordinate `axis` (0 = x, 1 = y) of the film point at pixel coordinate `p` on that axis
+    /// and 0 on the other: metres, `+y` up (the tests' separable references).
+    #[cfg(test)]
+    pub(crate) fn film_on_axis_m(&self, axis: usize, p: f64) -> f64 {
+        let film = if axis == 0 {
+            self.film_point_m(p, 0.0)
+        } else {
+            self.film_point_m(0.0, p)
+        };
+        film[axis]
+    }
     /// Time density of image row `row` (0 = top): `time` shifted by the rolling shutter's delay
     /// of that row (rows past the last are clamped to it).
     #[must_use]

@@ -8,7 +8,7 @@ use super::{CliError, EXIT_FAIL, EXIT_OK};
 use camsim::io::ACCUMULATOR_ATTRIBUTE;
 use camsim::io::{ExrHeader, IoError, SampleType, read_exr, write_exr_channels};
 use camsim::ops::{
-    CheckImage, Diagnose, ImageCheck, JudgeModel, JudgedImage, ParamError, Precomputed,
+    CheckImage, Diagnose, ImageCheck, JudgeModel, Judged, JudgedImage, ParamError, Precomputed,
     UnprovenPixels, accumulator_from_name, rays_from_name, unproven_pixels_from_name,
 };
 use camsim::oracle::diagnose::Diagnosis;
@@ -394,15 +394,28 @@ pub fn run(args: &CheckImageArgs) -> Result<i32, CliError> {
         print_diagnosis(d);
     }
     if let Some(dir) = &args.out {
-        let images = [files[0].rgb.as_slice(), judged.expected.mean.as_slice()];
-        let figures = write_diagnostics(dir, &r.verdict, images, ["observed", "expected"])?;
-        write_oracle_exr(&dir.join("expected.exr"), &judged.expected, &sha)?;
-        super::html::check_image_report(dir, "camsim image verdict", &r.verdict, &figures)?;
-        if !args.json {
-            println!("diagnostics in {}", dir.display());
-        }
+        write_out(dir, &files[0], &judged, &sha, args.json)?;
     }
     Ok(if r.verdict.passed { EXIT_OK } else { EXIT_FAIL })
+}
+
+/// What `--out DIR` gets: the diagnostic figures, the expected image and the HTML report.
+fn write_out(
+    dir: &Path,
+    observed: &LoadedImage,
+    judged: &Judged<'_, ImageCheck>,
+    sha: &str,
+    json: bool,
+) -> Result<(), CliError> {
+    let verdict = &judged.result.verdict;
+    let images = [observed.rgb.as_slice(), judged.expected.mean.as_slice()];
+    let figures = write_diagnostics(dir, verdict, images, ["observed", "expected"])?;
+    write_oracle_exr(&dir.join("expected.exr"), &judged.expected, sha)?;
+    super::html::check_image_report(dir, "camsim image verdict", verdict, &figures)?;
+    if !json {
+        println!("diagnostics in {}", dir.display());
+    }
+    Ok(())
 }
 
 /// A request error with the command line's spelling; the images are positional arguments.

@@ -150,6 +150,16 @@ pub enum Legend {
     UpperLeft,
 }
 
+impl Legend {
+    fn position(self) -> SeriesLabelPosition {
+        match self {
+            Legend::UpperRight => SeriesLabelPosition::UpperRight,
+            Legend::LowerRight => SeriesLabelPosition::LowerRight,
+            Legend::UpperLeft => SeriesLabelPosition::UpperLeft,
+        }
+    }
+}
+
 /// Series colours in order (cycled): Tableau 10, distinguishable in print.
 pub const PALETTE: [RGBColor; 8] = [
     RGBColor(31, 119, 180),
@@ -330,11 +340,7 @@ impl LineChart {
                 .label_font((FONT, LABEL_PX - 2))
                 .background_style(WHITE.mix(0.85))
                 .border_style(BLACK)
-                .position(match self.legend {
-                    Legend::UpperRight => SeriesLabelPosition::UpperRight,
-                    Legend::LowerRight => SeriesLabelPosition::LowerRight,
-                    Legend::UpperLeft => SeriesLabelPosition::UpperLeft,
-                })
+                .position(self.legend.position())
                 .draw()
                 .map_err(err)?;
         }
