@@ -16,6 +16,7 @@
 //!   (`crate::scene::CameraDesc::row_time_offset_s`) in every ray path (scalar, packet, f64),
 //!   so every sampler gets it.
 
+mod beam;
 pub(crate) mod bvh;
 mod lit;
 pub(crate) mod packet;
@@ -25,6 +26,7 @@ mod progress;
 pub mod sampler;
 pub(crate) mod sdf;
 
+use beam::Beams;
 use crate::camera::{Camera, SampleRays};
 pub use crate::image::{Image, ImageMeta};
 use crate::lanes::Lanes;
@@ -150,6 +152,8 @@ struct PixelJob<'a> {
     lit: bool,
     /// Lanes per packet (16, 8 or 4); narrower packets take what is left (`render_pixel`).
     lanes: usize,
+    /// The packets' per-pixel culling, where it applies.
+    beams: Option<Beams>,
 }
 
 /// Per-pixel sums of the samples and of their squares, in f64, in sample order (RGB and a
@@ -173,7 +177,13 @@ impl Acc {
 
 /// Whole packets of `L::N` samples from sample `*s` on, while they fit in `spp`.
 #[inline(always)]
-fn packets<L: Lanes>(job: &PixelJob, ps: &PixelSampler, base: Vec2, s: &mut u32, acc: &mut Acc) {
+fn packets<L: Lanes>(
+    job: &PixelJob,
+    (ps, reach): (&PixelSampler, Option<&[u32]>),
+    base: Vec2,
+    s: &mut u32,
+    acc: &mut Acc,
+) {
     let n = L::N as u32;
     let has_shutter = job.cam.shutter().is_some();
     while *s + n <= job.spp {
@@ -186,7 +196,7 @@ fn packets<L: Lanes>(job: &PixelJob, ps: &PixelSampler, base: Vec2, s: &mut u32,
         };
         let (bx, by) = (L::splat(base.x), L::splat(base.y));
         let rays = job.cam.generate_rays(fx + bx, fy + by, lu, lv, time);
-        let l = job.fs.radiance_n(&rays);
+        let l = job.fs.radiance_n(&rays, reach);
         // Accumulate each lane in f64, like the scalar path: a constant pixel then has a
         // variance of exactly 0 (f32 partial sums would leave rounding residue).
         let lw = [l.x * rays.weight, l.y * rays.weight, l.z * rays.weight];
@@ -198,14 +208,26 @@ fn packets<L: Lanes>(job: &PixelJob, ps: &PixelSampler, base: Vec2, s: &mut u32,
 /// [`packets`] on 8 AVX2 lanes.
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2")]
-fn packets_avx2(job: &PixelJob, ps: &PixelSampler, base: Vec2, s: &mut u32, acc: &mut Acc) {
+fn packets_avx2(
+    job: &PixelJob,
+    ps: (&PixelSampler, Option<&[u32]>),
+    base: Vec2,
+    s: &mut u32,
+    acc: &mut Acc,
+) {
     packets::<F32x8>(job, ps, base, s, acc);
 }
 
 /// [`packets`] on 16 AVX-512 lanes.
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx512f,avx512dq")]
-fn packets_avx512(job: &PixelJob, ps: &PixelSampler, base: Vec2, s: &mut u32, acc: &mut Acc) {
+fn packets_avx512(
+    job: &PixelJob,
+    ps: (&PixelSampler, Option<&[u32]>),
+    base: Vec2,
+    s: &mut u32,
+    acc: &mut Acc,
+) {
     packets::<F32x16>(job, ps, base, s, acc);
 }
 
@@ -309,18 +331,20 @@ fn render_pixel(job: &PixelJob, x: u32, y: u32) -> PixelOut {
     if job.packets {
         // Samples 0..4⌊spp/4⌋ through packets (16 lanes, then 8, then 4 while they fit), the
         // remainder below: the same split at every width.
+        let reach = job.beams.as_ref().map(|b| b.pixel(x, y));
+        let ps = (&ps, reach.as_ref().map(beam::Reach::as_slice));
         #[cfg(target_arch = "x86_64")]
         {
             if job.lanes >= 16 {
                 // SAFETY: 16 lanes only when this CPU has AVX-512F and DQ (`Simd::lanes`).
-                unsafe { packets_avx512(job, &ps, base, &mut s, &mut acc) };
+                unsafe { packets_avx512(job, ps, base, &mut s, &mut acc) };
             }
             if job.lanes >= 8 {
                 // SAFETY: 8 or more lanes only when this CPU has AVX2 (`Simd::lanes`).
-                unsafe { packets_avx2(job, &ps, base, &mut s, &mut acc) };
+                unsafe { packets_avx2(job, ps, base, &mut s, &mut acc) };
             }
         }
-        packets::<Vec4>(job, &ps, base, &mut s, &mut acc);
+        packets::<Vec4>(job, ps, base, &mut s, &mut acc);
     } else if job.lit {
         // The same split as above.
         #[cfg(target_arch = "x86_64")]
@@ -483,36 +507,81 @@ struct TileOut {
 /// Render `scene` with `options`.
 #[must_use]
 pub fn render(scene: &Scene, options: &RenderOptions) -> Image {
-    render_with_tree(scene, options, true, true).0
+    render_with_tree(scene, options, Paths::FAST).0
 }
 
 /// [`render`], and where its time went (the sample loop apart from set-up and the auxiliary
 /// chief rays; `camsim bench`). The image is bitwise [`render`]'s.
 #[must_use]
 pub fn render_profiled(scene: &Scene, options: &RenderOptions) -> (Image, RenderProfile) {
-    render_with_tree(scene, options, true, true)
+    render_with_tree(scene, options, Paths::FAST)
 }
 
 /// [`render`] without the BVH: every primitive is tested on every ray. The image is bitwise the
 /// same (`tests/render_bvh.rs`); for tests and benchmarks of the tree.
 #[must_use]
 pub fn render_flat(scene: &Scene, options: &RenderOptions) -> Image {
-    render_with_tree(scene, options, false, true).0
+    let paths = Paths {
+        tree: false,
+        ..Paths::FAST
+    };
+    render_with_tree(scene, options, paths).0
 }
 
 /// [`render`] with every sample on the scalar loop (no packets): the reference the packet paths
 /// are tested against.
 #[cfg(test)]
 fn render_scalar(scene: &Scene, options: &RenderOptions) -> Image {
-    render_with_tree(scene, options, true, false).0
+    let paths = Paths {
+        packets: false,
+        ..Paths::FAST
+    };
+    render_with_tree(scene, options, paths).0
+}
+
+/// [`render`] without the packets' per-pixel culling ([`beam`]): the reference it is tested
+/// against.
+#[cfg(test)]
+fn render_unculled(scene: &Scene, options: &RenderOptions) -> Image {
+    render_culled(scene, options, None)
+}
+
+/// [`render`] with the per-pixel culling's reach times `scale` (`None`: no culling).
+#[cfg(test)]
+fn render_culled(scene: &Scene, options: &RenderOptions, scale: Option<f64>) -> Image {
+    let paths = Paths {
+        cull: scale,
+        ..Paths::FAST
+    };
+    render_with_tree(scene, options, paths).0
+}
+
+/// Which of the speed-ups a render takes; the image is bitwise the same with any of them.
+#[derive(Debug, Clone, Copy)]
+struct Paths {
+    /// The BVH, where the scene has one.
+    tree: bool,
+    /// The packet paths (else every sample on the scalar loop).
+    packets: bool,
+    /// The packets' per-pixel culling ([`beam`]), its reach times this (1: exact; `None`: no
+    /// culling).
+    cull: Option<f64>,
+}
+
+impl Paths {
+    /// Every speed-up.
+    const FAST: Self = Self {
+        tree: true,
+        packets: true,
+        cull: Some(1.0),
+    };
 }
 
 /// A render with the tree or without, and with the packet paths or the scalar loop alone.
 fn render_with_tree(
     scene: &Scene,
     options: &RenderOptions,
-    tree: bool,
-    packets: bool,
+    paths: Paths,
 ) -> (Image, RenderProfile) {
     let watch = Stopwatch::start();
     let (mut img, mut prof) = match options.threads {
@@ -521,9 +590,9 @@ fn render_with_tree(
                 .num_threads(n.max(1))
                 .build()
                 .expect("a rayon pool of n ≥ 1 threads builds");
-            pool.install(|| render_in_pool(scene, options, (tree, packets), watch))
+            pool.install(|| render_in_pool(scene, options, paths, watch))
         }
-        None => render_in_pool(scene, options, (tree, packets), watch),
+        None => render_in_pool(scene, options, paths, watch),
     };
     (prof.total_wall_s, prof.total_cpu_s) = watch.lap();
     img.meta.render_time_s = prof.total_wall_s;
@@ -533,7 +602,11 @@ fn render_with_tree(
 fn render_in_pool(
     scene: &Scene,
     options: &RenderOptions,
-    (tree, packets): (bool, bool),
+    Paths {
+        tree,
+        packets,
+        cull,
+    }: Paths,
     watch: Stopwatch,
 ) -> (Image, RenderProfile) {
     let mut prof = RenderProfile::default();
@@ -561,6 +634,7 @@ fn render_in_pool(
         // (distortion, chromatic aberration) stay on the scalar loop.
         lit: packets && fs.lit_packet_eligible() && !cam.has_film_remap(),
         lanes: options.simd.lanes(),
+        beams: cull.and_then(|scale| Beams::new(&cam, &fs, scale)),
     };
     let tiles: Vec<(u32, u32)> = (0..h.div_ceil(TILE_PX))
         .flat_map(|ty| (0..w.div_ceil(TILE_PX)).map(move |tx| (tx * TILE_PX, ty * TILE_PX)))

@@ -71,20 +71,27 @@ impl FastScene {
     }
 
     /// Nearest hits of a packet: (distance, primitive index as f32 or −1). With a tree, ties
-    /// are broken by index, so the answer is the flat loop's.
+    /// are broken by index, so the answer is the flat loop's. Without one, only the primitives
+    /// of `reach` are tested (ascending indices, every primitive some lane can hit:
+    /// [`super::beam`]), or every primitive when it is `None`: the same answer bitwise, since a
+    /// primitive no lane hits changes no lane.
     #[inline(always)]
-    fn intersect_n<L: Lanes>(&self, r: &Rays<L>) -> (L, L) {
-        let tmin = L::splat(T_MIN_M);
+    fn intersect_n<L: Lanes>(&self, r: &Rays<L>, reach: Option<&[u32]>) -> (L, L) {
         let Some(bvh) = &self.bvh else {
-            let mut t_best = L::splat(f32::INFINITY);
-            let mut id = L::splat(-1.0);
-            for (i, prim) in self.prims.iter().enumerate() {
-                let (t, ok) = Self::hit_n(prim, r);
-                let hit = ok & t.gt(tmin) & t.lt(t_best);
-                t_best = L::select(hit, t, t_best);
-                id = L::select(hit, L::splat(i as f32), id);
+            let mut best = (L::splat(f32::INFINITY), L::splat(-1.0));
+            match reach {
+                Some(reach) => {
+                    for &i in reach {
+                        self.flat_step(i, r, &mut best);
+                    }
+                }
+                None => {
+                    for i in 0..self.prims.len() as u32 {
+                        self.flat_step(i, r, &mut best);
+                    }
+                }
             }
-            return (t_best, id);
+            return best;
         };
         let mut best = NearestHit {
             prims: &self.prims,
@@ -99,20 +106,29 @@ impl FastScene {
         (best.t, best.id)
     }
 
+    /// One step of the flat nearest-hit loop: primitive `i` against the best `(t, id)` so far.
+    #[inline(always)]
+    fn flat_step<L: Lanes>(&self, i: u32, r: &Rays<L>, (t_best, id): &mut (L, L)) {
+        let (t, ok) = Self::hit_n(&self.prims[i as usize], r);
+        let hit = ok & t.gt(L::splat(T_MIN_M)) & t.lt(*t_best);
+        *t_best = L::select(hit, t, *t_best);
+        *id = L::select(hit, L::splat(i as f32), *id);
+    }
+
     /// Radiance of four rays (emission only; see [`FastScene::packet_eligible`]), one lane per
     /// ray: the packet radiance (`radiance_n`) on 4 lanes.
     #[cfg(test)]
     pub fn radiance4(&self, r: &crate::camera::Rays4) -> crate::camera::V3x4 {
-        self.radiance_n(r)
+        self.radiance_n(r, None)
     }
 
     /// Radiance of a packet (emission only; see [`FastScene::packet_eligible`]), one lane per
     /// ray. Shading runs on all lanes once per distinct primitive that some lane hit; the same
     /// arithmetic as [`super::primitives::Prim::surface`] and `Tex::eval`, so lanes agree with
-    /// the scalar path.
+    /// the scalar path. `reach`: as for `intersect_n`.
     #[inline(always)]
-    pub(crate) fn radiance_n<L: Lanes>(&self, r: &Rays<L>) -> V3<L> {
-        let (t, id) = self.intersect_n(r);
+    pub(crate) fn radiance_n<L: Lanes>(&self, r: &Rays<L>, reach: Option<&[u32]>) -> V3<L> {
+        let (t, id) = self.intersect_n(r, reach);
         let mut out = V3::splat(self.background);
         let zero = L::splat(0.0);
         // Each distinct primitive hit by some lane, once: the first lane left, then every lane
