@@ -186,10 +186,17 @@ mod tests {
 
     fn bits(scene: &Scene, opts: &RenderOptions, scale: Option<f64>) -> Vec<u32> {
         let img = render_culled(scene, opts, scale);
+        let aux = [
+            &img.depth_z_m,
+            &img.distance_m,
+            &img.motion_u_px,
+            &img.motion_v_px,
+        ];
         img.rgb
             .iter()
             .chain(&img.variance_of_mean)
             .flatten()
+            .chain(aux.into_iter().flatten())
             .map(|v| v.to_bits())
             .collect()
     }
@@ -223,7 +230,7 @@ mod tests {
                 };
                 let reference = bits(&scene, &opts, None);
                 assert!(bits(&scene, &opts, Some(1.0)) == reference, "{aperture} {sampler:?}");
-                // 70 %: 96–132 of 3 072 values differ in each case; 80 % (near the threshold of
+                // 70 %: 96–132 of the 3 072 colour values differ in each case; 80 % (near the threshold of
                 // this scene at 31 spp) changes 6–12 in 4 of the 6 cases, 90 % none.
                 assert!(
                     bits(&scene, &opts, Some(0.7)) != reference,

@@ -8,9 +8,13 @@
 //! - shading runs per lane through the scalar code ([`Prim::surface`], `Tex::eval`,
 //!   [`FastLight::shadow_query`]), accumulating each lane's irradiance in light order.
 //!
-//! Scenes with a tree or a signed-distance shape stay on the scalar path
-//! ([`FastScene::lit_packet_eligible`]).
+//! With a tree (12 or more bounded primitives, rectangle lights among them) the nearest hit and
+//! the shadow rays go through the packet traversal (`Bvh::traverse_n`): the nearest hit as the
+//! lexicographic minimum of (distance, index), a shadow verdict as the OR of the blocking tests,
+//! both independent of the visiting order, so every lane is still the flat loop's. Scenes with a
+//! signed-distance shape stay on the scalar path ([`FastScene::lit_packet_eligible`]).
 
+use super::bvh::PacketVisitor;
 use super::packet::eval_n;
 use super::primitives::{FastLight, FastScene, Geom, Prim, T_MIN_M};
 use crate::camera::{Rays, V3};
@@ -93,12 +97,10 @@ fn plane_hit<L: Lanes>(c: Vec3A, n: Vec3A, o: &V3<L>, d: &V3<L>) -> (L, L::M) {
 }
 
 impl FastScene {
-    /// Whether [`FastScene::radiance_lit_n`] applies: a lit scene without a tree, of analytic
-    /// shapes.
+    /// Whether [`FastScene::radiance_lit_n`] applies: a lit scene of analytic shapes.
     #[must_use]
     pub(crate) fn lit_packet_eligible(&self) -> bool {
         self.any_albedo
-            && self.bvh.is_none()
             && self
                 .prims
                 .iter()
@@ -108,6 +110,23 @@ impl FastScene {
     /// The flat loop's nearest hit of each lane: (distance, primitive index or −1).
     #[inline(always)]
     fn nearest_lit<L: Lanes>(&self, o: &V3<L>, d: &V3<L>, time_s: L) -> (L, L) {
+        if let Some(bvh) = &self.bvh {
+            let mut best = NearestLit {
+                ray: LitRay {
+                    prims: &self.prims,
+                    o,
+                    d,
+                    time_s,
+                },
+                t: L::splat(f32::INFINITY),
+                id: L::splat(-1.0),
+            };
+            for &i in &self.unbounded {
+                best.leaf(i);
+            }
+            bvh.traverse_n(o, d, &mut best);
+            return (best.t, best.id);
+        }
         let tmin = L::splat(T_MIN_M);
         let mut t_best = L::splat(f32::INFINITY);
         let mut id = L::splat(-1.0);
@@ -131,6 +150,24 @@ impl FastScene {
         t_max: L,
         todo: L::M,
     ) -> L::M {
+        if let Some(bvh) = &self.bvh {
+            let mut shadow = Blocked {
+                ray: LitRay {
+                    prims: &self.prims,
+                    o,
+                    d,
+                    time_s,
+                },
+                t_max,
+                todo,
+                blocked: !L::M::all(),
+            };
+            for &i in &self.unbounded {
+                shadow.leaf(i);
+            }
+            bvh.traverse_n(o, d, &mut shadow);
+            return shadow.blocked & todo;
+        }
         let tmin = L::splat(T_MIN_M);
         let mut blocked = !L::M::all();
         for prim in &self.prims {
@@ -235,6 +272,72 @@ impl FastScene {
         sh.n = select3(front, n, sh.n);
         sh.albedo = select3(front, eval_n(albedo, st.0, st.1), sh.albedo);
         sh.lit = sh.lit | front;
+    }
+}
+
+/// A packet of rays against the scene's primitives, for the tree's visitors.
+struct LitRay<'a, L> {
+    prims: &'a [Prim],
+    o: &'a V3<L>,
+    d: &'a V3<L>,
+    time_s: L,
+}
+
+impl<L: Lanes> LitRay<'_, L> {
+    /// Primitive `i`'s accepted hits past `T_MIN_M`, and their distances.
+    #[inline(always)]
+    fn hit(&self, i: u32) -> (L, L::M) {
+        let (t, ok) = shape_hit(&self.prims[i as usize], self.o, self.d, self.time_s);
+        (t, ok & t.gt(L::splat(T_MIN_M)))
+    }
+}
+
+/// The nearest hit so far of each lane, by (distance, primitive index): the flat loop's answer
+/// (first index wins a tie) in any visiting order.
+struct NearestLit<'a, L> {
+    ray: LitRay<'a, L>,
+    t: L,
+    id: L,
+}
+
+impl<L: Lanes> PacketVisitor<L> for NearestLit<'_, L> {
+    #[inline(always)]
+    fn bound(&self) -> L {
+        self.t
+    }
+    #[inline(always)]
+    fn leaf(&mut self, i: u32) {
+        let (t, ok) = self.ray.hit(i);
+        let fi = L::splat(i as f32);
+        let nearer = t.lt(self.t) | (t.eq(self.t) & fi.lt(self.id));
+        let hit = ok & nearer;
+        self.t = L::select(hit, t, self.t);
+        self.id = L::select(hit, fi, self.id);
+    }
+}
+
+/// The lanes of `todo` some primitive blocks before `t_max`; lanes done (blocked, or not in
+/// `todo`) bound the traversal at −∞, so it stops entering boxes once every lane is done.
+struct Blocked<'a, L: Lanes> {
+    ray: LitRay<'a, L>,
+    t_max: L,
+    todo: L::M,
+    blocked: L::M,
+}
+
+impl<L: Lanes> PacketVisitor<L> for Blocked<'_, L> {
+    #[inline(always)]
+    fn bound(&self) -> L {
+        L::select(
+            self.todo & !self.blocked,
+            self.t_max,
+            L::splat(f32::NEG_INFINITY),
+        )
+    }
+    #[inline(always)]
+    fn leaf(&mut self, i: u32) {
+        let (t, ok) = self.ray.hit(i);
+        self.blocked = self.blocked | (ok & t.lt(self.t_max));
     }
 }
 

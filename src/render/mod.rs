@@ -152,7 +152,7 @@ struct PixelJob<'a> {
     lit: bool,
     /// Lanes per packet (16, 8 or 4); narrower packets take what is left (`render_pixel`).
     lanes: usize,
-    /// The packets' per-pixel culling, where it applies.
+    /// The packets' per-pixel culling, where it applies (only with `packets`).
     beams: Option<Beams>,
 }
 
@@ -429,7 +429,8 @@ struct Aux {
     coc_rgb: Option<[f32; 3]>,
 }
 
-fn aux_pixel(cam: &Camera, fs: &FastScene, x: u32, y: u32) -> Aux {
+/// `beams`: the packets' culling, if any (the chief ray is one of the pixel's thin-lens rays).
+fn aux_pixel(cam: &Camera, fs: &FastScene, beams: Option<&Beams>, x: u32, y: u32) -> Aux {
     let desc = cam.desc();
     let film = DVec2::new(f64::from(x) + 0.5, f64::from(y) + 0.5);
     let ray = cam.chief_ray_f64(film);
@@ -442,7 +443,11 @@ fn aux_pixel(cam: &Camera, fs: &FastScene, x: u32, y: u32) -> Aux {
     };
     // Weight 0: beyond the distortion's fold, no chief ray reaches this pixel.
     let hit = (ray.weight != 0.0)
-        .then(|| fs.intersect(o, d, t_mid, f32::INFINITY))
+        .then(|| {
+            let reach = beams.map(|b| b.pixel(x, y));
+            let reach = reach.as_ref().map(beam::Reach::as_slice);
+            fs.intersect_within(o, d, t_mid, f32::INFINITY, reach)
+        })
         .flatten();
     let Some(hit) = hit else {
         return Aux {
@@ -619,22 +624,26 @@ fn render_in_pool(
     let seed = options.seed.unwrap_or(scene.render.seed);
     let kind = options.sampler.unwrap_or(scene.render.sampler);
     let (w, h) = (cam.width_px(), cam.height_px());
+    let flat_packets = packets
+        && fs.packet_eligible()
+        && !cam.has_film_remap()
+        && scene.camera.lens_system.is_none()
+        && scene.camera.vignetting_model.is_none();
     let job = PixelJob {
         cam: &cam,
         fs: &fs,
         kind,
         seed,
         spp,
-        packets: packets
-            && fs.packet_eligible()
-            && !cam.has_film_remap()
-            && scene.camera.lens_system.is_none()
-            && scene.camera.vignetting_model.is_none(),
+        packets: flat_packets,
         // `generate_ray` covers real lenses and vignetting models itself; remapped samples
         // (distortion, chromatic aberration) stay on the scalar loop.
         lit: packets && fs.lit_packet_eligible() && !cam.has_film_remap(),
         lanes: options.simd.lanes(),
-        beams: cull.and_then(|scale| Beams::new(&cam, &fs, scale)),
+        // Only there are the thin-lens beams every camera and chief ray of a pixel.
+        beams: cull
+            .filter(|_| flat_packets)
+            .and_then(|scale| Beams::new(&cam, &fs, scale)),
     };
     let tiles: Vec<(u32, u32)> = (0..h.div_ceil(TILE_PX))
         .flat_map(|ty| (0..w.div_ceil(TILE_PX)).map(move |tx| (tx * TILE_PX, ty * TILE_PX)))
@@ -673,7 +682,7 @@ fn render_in_pool(
             let (tw, th) = size(x0, y0);
             let aux = (y0..y0 + th)
                 .flat_map(|y| (x0..x0 + tw).map(move |x| (x, y)))
-                .map(|(x, y)| aux_pixel(&cam, &fs, x, y))
+                .map(|(x, y)| aux_pixel(&cam, &fs, job.beams.as_ref(), x, y))
                 .collect();
             TileOut {
                 x0,
@@ -743,6 +752,7 @@ fn assemble(
 
 #[cfg(test)]
 mod tests {
+    use super::packet::PACKET_CASES;
     use super::*;
 
     #[test]
@@ -768,8 +778,9 @@ mod tests {
             .collect()
     }
 
-    /// Every shape and light the lit packets take, a moving sphere, a shutter and vignetting.
-    fn lit_scene(aperture: &str, focus_surface: &str) -> Scene {
+    /// Every shape and light the lit packets take, a moving sphere, a shutter and vignetting;
+    /// `extra`: more objects (JSON, each with a leading comma).
+    fn lit_scene(aperture: &str, focus_surface: &str, extra: &str) -> Scene {
         let text = format!(
             r#"{{"camera": {{"resolution_px": [12, 8], "sensor_width_mm": 36, "focal_length_mm": 35,
                 "f_number": 2, "focus_distance_m": 3, "aperture": {aperture}, "vignetting": true,
@@ -787,7 +798,7 @@ mod tests {
                 {{"type": "disk", "center_m": [0.1, 0.3, 2.5], "normal": [0, 0, -1], "radius_m": 0.2,
                   "albedo": [0.9, 0.9, 0.9], "emission": [0.2, 0, 0]}},
                 {{"type": "rectangle", "center_m": [0, 0.2, 5], "u_m": [1, 0, 0], "v_m": [0, 1, 0],
-                  "albedo": [0.5, 0.5, 0.5]}}],
+                  "albedo": [0.5, 0.5, 0.5]}}{extra}],
               "lights": [
                 {{"type": "point", "position_m": [1.5, 2, 1], "intensity": [6, 6, 5]}},
                 {{"type": "directional", "direction": [0.3, -1, 0.2], "irradiance": [0.5, 0.5, 0.5]}},
@@ -799,13 +810,35 @@ mod tests {
         Scene::from_json_str(&text).unwrap()
     }
 
+    /// Six small spheres (one moving) that give [`lit_scene`] a tree (13 primitives with its
+    /// two rectangle lights).
+    fn tree_objects() -> String {
+        (0..6)
+            .map(|k| {
+                let x = -0.9 + 0.35 * f64::from(k);
+                let v = if k == 2 { r#", "velocity_m_per_s": [0, 3, 0]"# } else { "" };
+                format!(
+                    r#", {{"type": "sphere", "center_m": [{x}, 0.55, 2.2], "radius_m": 0.12,
+                        "albedo": [0.6, 0.6, 0.3]{v}}}"#
+                )
+            })
+            .collect()
+    }
+
     /// Lit packets are bitwise the scalar loop at every width and sampler, with 16-, 8- and
-    /// 4-lane packets and scalar samples (31 = 16 + 8 + 4 + 3). Power twin: another seed differs.
+    /// 4-lane packets and scalar samples (31 = 16 + 8 + 4 + 3), without a tree and with one
+    /// (then also bitwise the flat lit packets). Power twin: another seed differs.
     #[test]
     fn lit_packets_are_bitwise_the_scalar_loop() {
-        for (ap, surface) in super::packet::PACKET_CASES {
-            let scene = lit_scene(ap, surface);
-            assert!(FastScene::new(&scene).lit_packet_eligible());
+        let cases = PACKET_CASES
+            .iter()
+            .map(|&(ap, surface)| (ap, surface, String::new()))
+            .chain([(PACKET_CASES[0].0, PACKET_CASES[0].1, tree_objects())]);
+        for (ap, surface, extra) in cases {
+            let scene = lit_scene(ap, surface, &extra);
+            let fs = FastScene::new(&scene);
+            assert!(fs.lit_packet_eligible());
+            assert_eq!(fs.has_tree(), !extra.is_empty());
             for sampler in [
                 SamplerKind::Independent,
                 SamplerKind::Stratified,
@@ -823,6 +856,10 @@ mod tests {
                 for simd in [Simd::Auto, Simd::Avx2, Simd::Baseline] {
                     let img = bits(&render(&scene, &opts(simd, 3)));
                     assert!(img == reference, "{ap} {sampler:?} {simd:?}");
+                }
+                if !extra.is_empty() {
+                    let flat = bits(&render_flat(&scene, &opts(Simd::Auto, 3)));
+                    assert!(flat == reference, "{ap} {sampler:?}: flat lit packets");
                 }
                 let other = bits(&render(&scene, &opts(Simd::Auto, 4)));
                 assert!(

@@ -592,14 +592,34 @@ impl FastScene {
     #[inline]
     #[must_use]
     pub fn intersect(&self, o: Vec3A, d: Vec3A, time_s: f32, t_max: f32) -> Option<Hit> {
+        self.intersect_within(o, d, time_s, t_max, None)
+    }
+
+    /// [`FastScene::intersect`]; without a tree, only the primitives of `reach` are tested
+    /// (ascending indices holding every primitive the ray can hit: `render::beam`), so the
+    /// answer is the same.
+    #[inline]
+    #[must_use]
+    pub(crate) fn intersect_within(
+        &self,
+        o: Vec3A,
+        d: Vec3A,
+        time_s: f32,
+        t_max: f32,
+        reach: Option<&[u32]>,
+    ) -> Option<Hit> {
         let Some(bvh) = &self.bvh else {
             let mut best: Option<Hit> = None;
             let mut t_best = t_max;
-            for (i, p) in self.prims.iter().enumerate() {
-                if let Some(t) = p.intersect(o, d, time_s, t_best) {
+            let mut test = |i: u32| {
+                if let Some(t) = self.prims[i as usize].intersect(o, d, time_s, t_best) {
                     t_best = t;
-                    best = Some(Hit { t, prim: i as u32 });
+                    best = Some(Hit { t, prim: i });
                 }
+            };
+            match reach {
+                Some(reach) => reach.iter().for_each(|&i| test(i)),
+                None => (0..self.prims.len() as u32).for_each(test),
             }
             return best;
         };
