@@ -482,7 +482,8 @@ LIGHT_KINDS = {
 
 
 # src/render/primitives.rs BVH_MIN_PRIMS: from this many bounded primitives (objects, then
-# rectangle lights as emitters) rays go through the tree, and lit scenes leave the packet path.
+# rectangle lights as emitters) rays go through the tree (lit scenes left the packet path there
+# before branch speed6).
 BVH_MIN_PRIMS = 12
 
 
@@ -512,6 +513,30 @@ def scale_lights(args, tmp):
         res[kind] = {"rows": rows, "model": f"cpu_ns_per_sample = {a:.2f} + {b:.2f} x lights"
                      + (f" (fitted below {BVH_MIN_PRIMS} primitives)" if len(flat) < len(rows) else "")}
     return res
+
+
+def scale_lit_objects(args, tmp):
+    """The sample loop's CPU per camera sample of a lit scene against its object count:
+    lambert_spheres (4 objects, a point and a rectangle light) with n more small albedo spheres
+    on the floor behind the others, at 256x256 and 32 spp (Sobol). From BVH_MIN_PRIMS bounded
+    primitives (the rectangle light among them) the scene has a tree."""
+    with open(os.path.join(SUITE, "lambert_spheres.json")) as f:
+        base = json.load(f)
+    rows = []
+    for n in (0, 4, 8, 16, 32):
+        s = json.loads(json.dumps(base))
+        s["objects"] += [{"type": "sphere", "radius_m": 0.08, "albedo": [0.6, 0.6, 0.3],
+                          "center_m": [round(-1.5 + 3.0 * (k % 8) / 7, 6), -0.32, round(4.6 + 0.4 * (k // 8), 6)]}
+                         for k in range(n)]
+        p = os.path.join(tmp, f"lit_objects{n}.json")
+        with open(p, "w") as f:
+            json.dump(s, f)
+        m = camsim_bench(p, 32, args.threads, "sobol")
+        prims = len(s["objects"]) + sum(1 for l in s["lights"] if l["type"] == "rectangle")
+        rows.append({"objects": len(s["objects"]), "primitives": prims, "tree": prims >= BVH_MIN_PRIMS,
+                     "sample_loop_cpu_s": m["median"]["samples_cpu_s"],
+                     "cpu_ns_per_sample": m["median"]["samples_cpu_s"] / (256 * 256 * 32) * 1e9, "load": m["load"]})
+    return {"spp": 32, "pixels": 256 * 256, "rows": rows}
 
 
 def strips_scene(tmp, n):
@@ -602,7 +627,8 @@ def scale_oracle_layers(args, tmp):
 
 
 SCALING_TERMS = {"resolution": scale_resolution, "spp": scale_spp, "threads": scale_threads,
-                 "objects": scale_objects, "lights": scale_lights, "oracle_outcomes": scale_outcomes,
+                 "objects": scale_objects, "lights": scale_lights, "lit_objects": scale_lit_objects,
+                 "oracle_outcomes": scale_outcomes,
                  "oracle_pixels": scale_oracle_pixels, "oracle_layers": scale_oracle_layers}
 
 
@@ -631,9 +657,14 @@ def scaling_lines(s):
         if isinstance(d, dict) and "rows" in d:
             out.append(f"lights ({kind}, sample loop CPU ns per camera sample): "
                        + ", ".join(f"{r['lights']}: {r['cpu_ns_per_sample']:.1f}"
-                                   + (f" ({r['over_model']:.1f}x the model: BVH, scalar loop)" if r.get("tree") else "")
+                                   + (f" ({r['over_model']:.1f}x the model: BVH)" if r.get("tree") else "")
                                    + f" (load {r['load']})" for r in d["rows"])
                        + f"; model `{d['model']}`")
+    d = s.get("lit_objects")
+    if d:
+        out.append("lit_objects (sample loop CPU ns per camera sample): "
+                   + ", ".join(f"{r['objects']}{' (BVH)' if r['tree'] else ''}: {r['cpu_ns_per_sample']:.1f}"
+                               f" (load {r['load']})" for r in d["rows"]))
     d = s.get("oracle_outcomes")
     if d:
         out.append("oracle_outcomes (outcomes, reachable per pixel: oracle / judge --no-fit / check-image with fit, CPU s): "
