@@ -229,7 +229,10 @@ mod tests {
                     ..RenderOptions::default()
                 };
                 let reference = bits(&scene, &opts, None);
-                assert!(bits(&scene, &opts, Some(1.0)) == reference, "{aperture} {sampler:?}");
+                assert!(
+                    bits(&scene, &opts, Some(1.0)) == reference,
+                    "{aperture} {sampler:?}"
+                );
                 // 70 %: 96–132 of the 3 072 colour values differ in each case; 80 % (near the threshold of
                 // this scene at 31 spp) changes 6–12 in 4 of the 6 cases, 90 % none.
                 assert!(

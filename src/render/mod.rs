@@ -26,13 +26,13 @@ mod progress;
 pub(crate) mod sampler;
 pub(crate) mod sdf;
 
-use beam::Beams;
 use crate::camera::{Camera, SampleRays};
 pub(crate) use crate::image::{Image, ImageMeta};
 use crate::lanes::Lanes;
 #[cfg(target_arch = "x86_64")]
 use crate::lanes::{F32x8, F32x16};
 use crate::scene::{SamplerKind, Scene};
+use beam::Beams;
 use glam::{DVec2, DVec3, Vec2, Vec3A, Vec4};
 use primitives::{FastLight, FastScene};
 use profile::Stopwatch;
@@ -544,14 +544,8 @@ fn render_scalar(scene: &Scene, options: &RenderOptions) -> Image {
     render_with_tree(scene, options, paths).0
 }
 
-/// [`render`] without the packets' per-pixel culling ([`beam`]): the reference it is tested
-/// against.
-#[cfg(test)]
-fn render_unculled(scene: &Scene, options: &RenderOptions) -> Image {
-    render_culled(scene, options, None)
-}
-
-/// [`render`] with the per-pixel culling's reach times `scale` (`None`: no culling).
+/// [`render`] with the per-pixel culling's reach ([`beam`]) times `scale` (`None`: no culling,
+/// the reference the culling is tested against).
 #[cfg(test)]
 fn render_culled(scene: &Scene, options: &RenderOptions, scale: Option<f64>) -> Image {
     let paths = Paths {
@@ -816,7 +810,11 @@ mod tests {
         (0..6)
             .map(|k| {
                 let x = -0.9 + 0.35 * f64::from(k);
-                let v = if k == 2 { r#", "velocity_m_per_s": [0, 3, 0]"# } else { "" };
+                let v = if k == 2 {
+                    r#", "velocity_m_per_s": [0, 3, 0]"#
+                } else {
+                    ""
+                };
                 format!(
                     r#", {{"type": "sphere", "center_m": [{x}, 0.55, 2.2], "radius_m": 0.12,
                         "albedo": [0.6, 0.6, 0.3]{v}}}"#
