@@ -16,6 +16,7 @@
 //!   (`crate::scene::CameraDesc::row_time_offset_s`) in every ray path (scalar, packet, f64),
 //!   so every sampler gets it.
 
+mod beam;
 pub(crate) mod bvh;
 mod lit;
 pub(crate) mod packet;
@@ -31,6 +32,7 @@ use crate::lanes::Lanes;
 #[cfg(target_arch = "x86_64")]
 use crate::lanes::{F32x8, F32x16};
 use crate::scene::{SamplerKind, Scene};
+use beam::Beams;
 use glam::{DVec2, DVec3, Vec2, Vec3A, Vec4};
 use primitives::{FastLight, FastScene};
 use profile::Stopwatch;
@@ -150,6 +152,8 @@ struct PixelJob<'a> {
     lit: bool,
     /// Lanes per packet (16, 8 or 4); narrower packets take what is left (`render_pixel`).
     lanes: usize,
+    /// The packets' per-pixel culling, where it applies (only with `packets`).
+    beams: Option<Beams>,
 }
 
 /// Per-pixel sums of the samples and of their squares, in f64, in sample order (RGB and a
@@ -173,7 +177,13 @@ impl Acc {
 
 /// Whole packets of `L::N` samples from sample `*s` on, while they fit in `spp`.
 #[inline(always)]
-fn packets<L: Lanes>(job: &PixelJob, ps: &PixelSampler, base: Vec2, s: &mut u32, acc: &mut Acc) {
+fn packets<L: Lanes>(
+    job: &PixelJob,
+    (ps, reach): (&PixelSampler, Option<&[u32]>),
+    base: Vec2,
+    s: &mut u32,
+    acc: &mut Acc,
+) {
     let n = L::N as u32;
     let has_shutter = job.cam.shutter().is_some();
     while *s + n <= job.spp {
@@ -186,7 +196,7 @@ fn packets<L: Lanes>(job: &PixelJob, ps: &PixelSampler, base: Vec2, s: &mut u32,
         };
         let (bx, by) = (L::splat(base.x), L::splat(base.y));
         let rays = job.cam.generate_rays(fx + bx, fy + by, lu, lv, time);
-        let l = job.fs.radiance_n(&rays);
+        let l = job.fs.radiance_n(&rays, reach);
         // Accumulate each lane in f64, like the scalar path: a constant pixel then has a
         // variance of exactly 0 (f32 partial sums would leave rounding residue).
         let lw = [l.x * rays.weight, l.y * rays.weight, l.z * rays.weight];
@@ -198,14 +208,26 @@ fn packets<L: Lanes>(job: &PixelJob, ps: &PixelSampler, base: Vec2, s: &mut u32,
 /// [`packets`] on 8 AVX2 lanes.
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2")]
-fn packets_avx2(job: &PixelJob, ps: &PixelSampler, base: Vec2, s: &mut u32, acc: &mut Acc) {
+fn packets_avx2(
+    job: &PixelJob,
+    ps: (&PixelSampler, Option<&[u32]>),
+    base: Vec2,
+    s: &mut u32,
+    acc: &mut Acc,
+) {
     packets::<F32x8>(job, ps, base, s, acc);
 }
 
 /// [`packets`] on 16 AVX-512 lanes.
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx512f,avx512dq")]
-fn packets_avx512(job: &PixelJob, ps: &PixelSampler, base: Vec2, s: &mut u32, acc: &mut Acc) {
+fn packets_avx512(
+    job: &PixelJob,
+    ps: (&PixelSampler, Option<&[u32]>),
+    base: Vec2,
+    s: &mut u32,
+    acc: &mut Acc,
+) {
     packets::<F32x16>(job, ps, base, s, acc);
 }
 
@@ -309,18 +331,20 @@ fn render_pixel(job: &PixelJob, x: u32, y: u32) -> PixelOut {
     if job.packets {
         // Samples 0..4⌊spp/4⌋ through packets (16 lanes, then 8, then 4 while they fit), the
         // remainder below: the same split at every width.
+        let reach = job.beams.as_ref().map(|b| b.pixel(x, y));
+        let ps = (&ps, reach.as_ref().map(beam::Reach::as_slice));
         #[cfg(target_arch = "x86_64")]
         {
             if job.lanes >= 16 {
                 // SAFETY: 16 lanes only when this CPU has AVX-512F and DQ (`Simd::lanes`).
-                unsafe { packets_avx512(job, &ps, base, &mut s, &mut acc) };
+                unsafe { packets_avx512(job, ps, base, &mut s, &mut acc) };
             }
             if job.lanes >= 8 {
                 // SAFETY: 8 or more lanes only when this CPU has AVX2 (`Simd::lanes`).
-                unsafe { packets_avx2(job, &ps, base, &mut s, &mut acc) };
+                unsafe { packets_avx2(job, ps, base, &mut s, &mut acc) };
             }
         }
-        packets::<Vec4>(job, &ps, base, &mut s, &mut acc);
+        packets::<Vec4>(job, ps, base, &mut s, &mut acc);
     } else if job.lit {
         // The same split as above.
         #[cfg(target_arch = "x86_64")]
@@ -405,7 +429,8 @@ struct Aux {
     coc_rgb: Option<[f32; 3]>,
 }
 
-fn aux_pixel(cam: &Camera, fs: &FastScene, x: u32, y: u32) -> Aux {
+/// `beams`: the packets' culling, if any (the chief ray is one of the pixel's thin-lens rays).
+fn aux_pixel(cam: &Camera, fs: &FastScene, beams: Option<&Beams>, x: u32, y: u32) -> Aux {
     let desc = cam.desc();
     let film = DVec2::new(f64::from(x) + 0.5, f64::from(y) + 0.5);
     let ray = cam.chief_ray_f64(film);
@@ -418,7 +443,11 @@ fn aux_pixel(cam: &Camera, fs: &FastScene, x: u32, y: u32) -> Aux {
     };
     // Weight 0: beyond the distortion's fold, no chief ray reaches this pixel.
     let hit = (ray.weight != 0.0)
-        .then(|| fs.intersect(o, d, t_mid, f32::INFINITY))
+        .then(|| {
+            let reach = beams.map(|b| b.pixel(x, y));
+            let reach = reach.as_ref().map(beam::Reach::as_slice);
+            fs.intersect_within(o, d, t_mid, f32::INFINITY, reach)
+        })
         .flatten();
     let Some(hit) = hit else {
         return Aux {
@@ -483,36 +512,75 @@ struct TileOut {
 /// Render `scene` with `options`.
 #[must_use]
 pub fn render(scene: &Scene, options: &RenderOptions) -> Image {
-    render_with_tree(scene, options, true, true).0
+    render_with_tree(scene, options, Paths::FAST).0
 }
 
 /// [`render`], and where its time went (the sample loop apart from set-up and the auxiliary
 /// chief rays; `camsim bench`). The image is bitwise [`render`]'s.
 #[must_use]
 pub fn render_profiled(scene: &Scene, options: &RenderOptions) -> (Image, RenderProfile) {
-    render_with_tree(scene, options, true, true)
+    render_with_tree(scene, options, Paths::FAST)
 }
 
 /// [`render`] without the BVH: every primitive is tested on every ray. The image is bitwise the
 /// same (`tests/render_bvh.rs`); for tests and benchmarks of the tree.
 #[must_use]
 pub fn render_flat(scene: &Scene, options: &RenderOptions) -> Image {
-    render_with_tree(scene, options, false, true).0
+    let paths = Paths {
+        tree: false,
+        ..Paths::FAST
+    };
+    render_with_tree(scene, options, paths).0
 }
 
 /// [`render`] with every sample on the scalar loop (no packets): the reference the packet paths
 /// are tested against.
 #[cfg(test)]
 fn render_scalar(scene: &Scene, options: &RenderOptions) -> Image {
-    render_with_tree(scene, options, true, false).0
+    let paths = Paths {
+        packets: false,
+        ..Paths::FAST
+    };
+    render_with_tree(scene, options, paths).0
+}
+
+/// [`render`] with the per-pixel culling's reach ([`beam`]) times `scale` (`None`: no culling,
+/// the reference the culling is tested against).
+#[cfg(test)]
+fn render_culled(scene: &Scene, options: &RenderOptions, scale: Option<f64>) -> Image {
+    let paths = Paths {
+        cull: scale,
+        ..Paths::FAST
+    };
+    render_with_tree(scene, options, paths).0
+}
+
+/// Which of the speed-ups a render takes; the image is bitwise the same with any of them.
+#[derive(Debug, Clone, Copy)]
+struct Paths {
+    /// The BVH, where the scene has one.
+    tree: bool,
+    /// The packet paths (else every sample on the scalar loop).
+    packets: bool,
+    /// The packets' per-pixel culling ([`beam`]), its reach times this (1: exact; `None`: no
+    /// culling).
+    cull: Option<f64>,
+}
+
+impl Paths {
+    /// Every speed-up.
+    const FAST: Self = Self {
+        tree: true,
+        packets: true,
+        cull: Some(1.0),
+    };
 }
 
 /// A render with the tree or without, and with the packet paths or the scalar loop alone.
 fn render_with_tree(
     scene: &Scene,
     options: &RenderOptions,
-    tree: bool,
-    packets: bool,
+    paths: Paths,
 ) -> (Image, RenderProfile) {
     let watch = Stopwatch::start();
     let (mut img, mut prof) = match options.threads {
@@ -521,9 +589,9 @@ fn render_with_tree(
                 .num_threads(n.max(1))
                 .build()
                 .expect("a rayon pool of n ≥ 1 threads builds");
-            pool.install(|| render_in_pool(scene, options, (tree, packets), watch))
+            pool.install(|| render_in_pool(scene, options, paths, watch))
         }
-        None => render_in_pool(scene, options, (tree, packets), watch),
+        None => render_in_pool(scene, options, paths, watch),
     };
     (prof.total_wall_s, prof.total_cpu_s) = watch.lap();
     img.meta.render_time_s = prof.total_wall_s;
@@ -533,7 +601,11 @@ fn render_with_tree(
 fn render_in_pool(
     scene: &Scene,
     options: &RenderOptions,
-    (tree, packets): (bool, bool),
+    Paths {
+        tree,
+        packets,
+        cull,
+    }: Paths,
     watch: Stopwatch,
 ) -> (Image, RenderProfile) {
     let mut prof = RenderProfile::default();
@@ -546,21 +618,26 @@ fn render_in_pool(
     let seed = options.seed.unwrap_or(scene.render.seed);
     let kind = options.sampler.unwrap_or(scene.render.sampler);
     let (w, h) = (cam.width_px(), cam.height_px());
+    let flat_packets = packets
+        && fs.packet_eligible()
+        && !cam.has_film_remap()
+        && scene.camera.lens_system.is_none()
+        && scene.camera.vignetting_model.is_none();
     let job = PixelJob {
         cam: &cam,
         fs: &fs,
         kind,
         seed,
         spp,
-        packets: packets
-            && fs.packet_eligible()
-            && !cam.has_film_remap()
-            && scene.camera.lens_system.is_none()
-            && scene.camera.vignetting_model.is_none(),
+        packets: flat_packets,
         // `generate_ray` covers real lenses and vignetting models itself; remapped samples
         // (distortion, chromatic aberration) stay on the scalar loop.
         lit: packets && fs.lit_packet_eligible() && !cam.has_film_remap(),
         lanes: options.simd.lanes(),
+        // Only there are the thin-lens beams every camera and chief ray of a pixel.
+        beams: cull
+            .filter(|_| flat_packets)
+            .and_then(|scale| Beams::new(&cam, &fs, scale)),
     };
     let tiles: Vec<(u32, u32)> = (0..h.div_ceil(TILE_PX))
         .flat_map(|ty| (0..w.div_ceil(TILE_PX)).map(move |tx| (tx * TILE_PX, ty * TILE_PX)))
@@ -599,7 +676,7 @@ fn render_in_pool(
             let (tw, th) = size(x0, y0);
             let aux = (y0..y0 + th)
                 .flat_map(|y| (x0..x0 + tw).map(move |x| (x, y)))
-                .map(|(x, y)| aux_pixel(&cam, &fs, x, y))
+                .map(|(x, y)| aux_pixel(&cam, &fs, job.beams.as_ref(), x, y))
                 .collect();
             TileOut {
                 x0,
@@ -669,6 +746,7 @@ fn assemble(
 
 #[cfg(test)]
 mod tests {
+    use super::packet::PACKET_CASES;
     use super::*;
 
     #[test]
@@ -694,8 +772,9 @@ mod tests {
             .collect()
     }
 
-    /// Every shape and light the lit packets take, a moving sphere, a shutter and vignetting.
-    fn lit_scene(aperture: &str, focus_surface: &str) -> Scene {
+    /// Every shape and light the lit packets take, a moving sphere, a shutter and vignetting;
+    /// `extra`: more objects (JSON, each with a leading comma).
+    fn lit_scene(aperture: &str, focus_surface: &str, extra: &str) -> Scene {
         let text = format!(
             r#"{{"camera": {{"resolution_px": [12, 8], "sensor_width_mm": 36, "focal_length_mm": 35,
                 "f_number": 2, "focus_distance_m": 3, "aperture": {aperture}, "vignetting": true,
@@ -713,7 +792,7 @@ mod tests {
                 {{"type": "disk", "center_m": [0.1, 0.3, 2.5], "normal": [0, 0, -1], "radius_m": 0.2,
                   "albedo": [0.9, 0.9, 0.9], "emission": [0.2, 0, 0]}},
                 {{"type": "rectangle", "center_m": [0, 0.2, 5], "u_m": [1, 0, 0], "v_m": [0, 1, 0],
-                  "albedo": [0.5, 0.5, 0.5]}}],
+                  "albedo": [0.5, 0.5, 0.5]}}{extra}],
               "lights": [
                 {{"type": "point", "position_m": [1.5, 2, 1], "intensity": [6, 6, 5]}},
                 {{"type": "directional", "direction": [0.3, -1, 0.2], "irradiance": [0.5, 0.5, 0.5]}},
@@ -725,13 +804,39 @@ mod tests {
         Scene::from_json_str(&text).unwrap()
     }
 
+    /// Six small spheres (one moving) that give [`lit_scene`] a tree (13 primitives with its
+    /// two rectangle lights).
+    fn tree_objects() -> String {
+        (0..6)
+            .map(|k| {
+                let x = -0.9 + 0.35 * f64::from(k);
+                let v = if k == 2 {
+                    r#", "velocity_m_per_s": [0, 3, 0]"#
+                } else {
+                    ""
+                };
+                format!(
+                    r#", {{"type": "sphere", "center_m": [{x}, 0.55, 2.2], "radius_m": 0.12,
+                        "albedo": [0.6, 0.6, 0.3]{v}}}"#
+                )
+            })
+            .collect()
+    }
+
     /// Lit packets are bitwise the scalar loop at every width and sampler, with 16-, 8- and
-    /// 4-lane packets and scalar samples (31 = 16 + 8 + 4 + 3). Power twin: another seed differs.
+    /// 4-lane packets and scalar samples (31 = 16 + 8 + 4 + 3), without a tree and with one
+    /// (then also bitwise the flat lit packets). Power twin: another seed differs.
     #[test]
     fn lit_packets_are_bitwise_the_scalar_loop() {
-        for (ap, surface) in super::packet::PACKET_CASES {
-            let scene = lit_scene(ap, surface);
-            assert!(FastScene::new(&scene).lit_packet_eligible());
+        let cases = PACKET_CASES
+            .iter()
+            .map(|&(ap, surface)| (ap, surface, String::new()))
+            .chain([(PACKET_CASES[0].0, PACKET_CASES[0].1, tree_objects())]);
+        for (ap, surface, extra) in cases {
+            let scene = lit_scene(ap, surface, &extra);
+            let fs = FastScene::new(&scene);
+            assert!(fs.lit_packet_eligible());
+            assert_eq!(fs.has_tree(), !extra.is_empty());
             for sampler in [
                 SamplerKind::Independent,
                 SamplerKind::Stratified,
@@ -749,6 +854,10 @@ mod tests {
                 for simd in [Simd::Auto, Simd::Avx2, Simd::Baseline] {
                     let img = bits(&render(&scene, &opts(simd, 3)));
                     assert!(img == reference, "{ap} {sampler:?} {simd:?}");
+                }
+                if !extra.is_empty() {
+                    let flat = bits(&render_flat(&scene, &opts(Simd::Auto, 3)));
+                    assert!(flat == reference, "{ap} {sampler:?}: flat lit packets");
                 }
                 let other = bits(&render(&scene, &opts(Simd::Auto, 4)));
                 assert!(
