@@ -1,11 +1,12 @@
 //! camsim's own renderer judged by check-image against the exact oracle, on the layered test
 //! scenes, and the power twins: the same harness must reject broken renders.
 
+use camsim::optics::FocusSurface;
 use camsim::optics::ThinLens;
 use camsim::oracle::judge::{SampleType, check_image, fit_coc_scale};
 use camsim::oracle::{LayeredScene, integrate_image, layered_from_scene};
 use camsim::render::{RenderOptions, render};
-use camsim::scene::{FocusSurface, Scene};
+use camsim::scene::Scene;
 
 const ALPHA: f64 = 1e-4;
 

@@ -3,13 +3,14 @@
 //! judge passes on the same samples is rejected, and a gross twin is rejected by the proven entry
 //! test alone.
 
+use camsim::image::SamplerKind;
 use camsim::io::SampleType;
 use camsim::oracle::judge::{JudgeOptions, check_image};
 use camsim::oracle::{
     ExpectedImage, camera_directions, check_replicates, integrate_image, layered_from_scene,
 };
 use camsim::render::{RenderOptions, render};
-use camsim::scene::{SamplerKind, Scene};
+use camsim::scene::Scene;
 use serde_json::Value;
 
 const ALPHA: f64 = 1e-4;

@@ -3,6 +3,7 @@
 //! gross aperture twin fails at its first pass, and a near-threshold aperture +2 % twin is
 //! rejected early, at an spp where the fixed-N judge at the same α still passes its mean.
 
+use camsim::image::SamplerKind;
 use camsim::io::SampleType;
 use camsim::ops::{JudgedImage, SequentialCheck, SequentialJudge};
 use camsim::oracle::judge::{JudgeOptions, check_image_with};
@@ -10,7 +11,7 @@ use camsim::oracle::sequential::{PassMean, Status};
 use camsim::oracle::{Accumulator, LayeredScene, layered_from_scene};
 use camsim::render::{RenderOptions, render};
 use camsim::sampling::rng::hash_keys;
-use camsim::scene::{SamplerKind, Scene};
+use camsim::scene::Scene;
 use serde_json::Value;
 
 const PASS_SPP: u32 = 16;

@@ -1,11 +1,12 @@
 //! Reproducibility across thread counts, EXR round trip, atomic writes, PNG and sidecar.
 
+use camsim::image::SamplerKind;
 use camsim::io::{
     CHANNEL_CONVENTIONS, ExrHeader, IoError, Sidecar, read_exr, write_atomic, write_exr,
     write_exr_channels, write_heat_png, write_png_preview, write_sidecar,
 };
 use camsim::render::{Image, RenderOptions, render};
-use camsim::scene::{SamplerKind, Scene, SceneFile};
+use camsim::scene::{Scene, SceneFile};
 use serde_json::json;
 use std::io::Write;
 

@@ -5,8 +5,8 @@
 
 #![allow(clippy::needless_range_loop)] // lane-by-lane comparisons read clearer with an index
 
+use camsim::image::SamplerKind;
 use camsim::render::sampler::{PixelSampler, SOBOL_BLOCK};
-use camsim::scene::SamplerKind;
 
 /// Occupancy of the 4 × 4 grid by the first 16 film and lens points of one pixel.
 fn grid_counts(kind: SamplerKind) -> [[u32; 16]; 2] {

@@ -7,8 +7,9 @@
 //! vignetting, checkerboards, a plane, a BVH). Power twin: another seed changes the image, so
 //! the comparison can fail.
 
+use camsim::image::SamplerKind;
 use camsim::render::{Image, RenderOptions, Simd, render};
-use camsim::scene::{SamplerKind, Scene};
+use camsim::scene::Scene;
 use serde_json::json;
 
 fn bits(img: &Image) -> Vec<u32> {

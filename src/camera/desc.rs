@@ -27,7 +27,7 @@ impl Sensor {
     }
     /// Metres per pixel, `w/W`.
     #[must_use]
-    pub fn pixel_pitch_m(&self) -> f64 {
+    pub(crate) fn pixel_pitch_m(&self) -> f64 {
         self.sensor_width_m / f64::from(self.resolution_px[0])
     }
     /// Virtual-image-plane point of film position `(px, py)` (pixels from the top-left corner,
@@ -83,7 +83,7 @@ pub struct CameraDesc {
 impl CameraDesc {
     /// The sensor's size and pixel grid.
     #[must_use]
-    pub fn sensor(&self) -> Sensor {
+    pub(crate) fn sensor(&self) -> Sensor {
         Sensor {
             resolution_px: [self.width_px, self.height_px],
             sensor_width_m: self.sensor_width_m,

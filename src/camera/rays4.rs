@@ -8,21 +8,24 @@
 
 use super::Camera;
 use crate::lanes::Lanes;
-use glam::{Vec3A, Vec4};
+use glam::Vec3A;
+#[cfg(test)]
+use glam::Vec4;
 
 /// 3-vectors, one per lane of `L`.
 #[derive(Debug, Clone, Copy)]
-pub struct V3<L> {
+pub(crate) struct V3<L> {
     /// x of each lane.
-    pub x: L,
+    pub(crate) x: L,
     /// y of each lane.
-    pub y: L,
+    pub(crate) y: L,
     /// z of each lane.
-    pub z: L,
+    pub(crate) z: L,
 }
 
 /// Four 3-vectors, one per lane.
-pub type V3x4 = V3<Vec4>;
+#[cfg(test)]
+pub(crate) type V3x4 = V3<Vec4>;
 
 impl<L: Lanes> V3<L> {
     #[inline(always)]
@@ -63,30 +66,32 @@ impl<L: Lanes> V3<L> {
     }
 }
 
+#[cfg(test)]
 impl V3x4 {
     /// Lane `k` as a Vec3A.
     #[inline]
     #[must_use]
-    pub fn lane(&self, k: usize) -> Vec3A {
+    pub(crate) fn lane(&self, k: usize) -> Vec3A {
         Vec3A::new(self.x[k], self.y[k], self.z[k])
     }
 }
 
 /// A packet of rays, one per lane of `L`.
 #[derive(Debug, Clone, Copy)]
-pub struct Rays<L> {
+pub(crate) struct Rays<L> {
     /// Origins.
-    pub o: V3<L>,
+    pub(crate) o: V3<L>,
     /// Unit directions.
-    pub d: V3<L>,
+    pub(crate) d: V3<L>,
     /// Times, seconds.
     pub(crate) time_s: L,
     /// Weights.
-    pub weight: L,
+    pub(crate) weight: L,
 }
 
 /// Four rays.
-pub type Rays4 = Rays<Vec4>;
+#[cfg(test)]
+pub(crate) type Rays4 = Rays<Vec4>;
 
 /// `(cos, sin)` of `(π/4)·t`, lane-wise (same polynomials as the scalar map).
 #[inline(always)]
@@ -120,9 +125,10 @@ fn concentric<L: Lanes>(u: L, v: L) -> (L, L) {
 
 impl Camera {
     /// Four thin-lens rays; the same geometry as [`Camera::generate_ray`].
+    #[cfg(test)]
     #[must_use]
     #[inline]
-    pub fn generate_rays4(
+    pub(crate) fn generate_rays4(
         &self,
         film_x: Vec4,
         film_y: Vec4,

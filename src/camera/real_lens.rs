@@ -43,7 +43,7 @@ struct ChannelLens {
 impl RealLens {
     /// `system` (already stopped down) focused at `focus_distance_m` from `H`, for film points
     /// up to `film_radius_max_mm` from the axis; `source` is the lens file, if any.
-    pub fn new(
+    pub(crate) fn new(
         system: LensSystem,
         source: Option<std::path::PathBuf>,
         focus_distance_m: f64,
@@ -72,7 +72,11 @@ impl RealLens {
     /// `wavelengths_nm[c]` (from [`LensSystem::at_wavelength_nm`]); film and weight normalisation
     /// stay the design system's (module docs).
     #[must_use]
-    pub fn with_dispersion(self, systems: [LensSystem; 3], wavelengths_nm: [f64; 3]) -> Self {
+    pub(crate) fn with_dispersion(
+        self,
+        systems: [LensSystem; 3],
+        wavelengths_nm: [f64; 3],
+    ) -> Self {
         let channel = |(system, wavelength_nm): (LensSystem, f64)| ChannelLens {
             bounds: ExitPupilBounds::new(
                 &system,
@@ -94,7 +98,7 @@ impl RealLens {
 
     /// Whether each channel has its own wavelength (`camera.lens_dispersion`).
     #[must_use]
-    pub fn is_dispersed(&self) -> bool {
+    pub(crate) fn is_dispersed(&self) -> bool {
         self.channels.is_some()
     }
 
@@ -139,7 +143,7 @@ impl RealLens {
     /// [`RealLens::camera_ray`] through channel `channel`'s system under dispersion (`None`, or
     /// without dispersion: the design system).
     #[must_use]
-    pub fn channel_camera_ray(
+    pub(crate) fn channel_camera_ray(
         &self,
         q_m: DVec2,
         u: DVec2,

@@ -21,7 +21,7 @@ pub struct CameraMapping {
     /// Camera position (lens centre), metres.
     pub position: DVec3,
     /// Distance from lens to the framing sensor: `v` (physical) or `f` (focal_length), metres.
-    pub sensor_distance_m: f64,
+    pub(crate) sensor_distance_m: f64,
     /// Full horizontal angle of view, degrees: `2·atan(w / 2d)`.
     pub(crate) fov_x_deg: f64,
     /// Full vertical angle of view, degrees: `2·atan(h / 2d)`, `h = w·H/W` (square pixels).
@@ -29,7 +29,7 @@ pub struct CameraMapping {
     /// Lens (aperture) radius `A/2`, metres.
     pub(crate) lens_radius_m: f64,
     /// Focus distance S1 along the optical axis, metres.
-    pub focus_distance_m: f64,
+    pub(crate) focus_distance_m: f64,
     /// `[width, height]`, pixels.
     pub resolution_px: [u32; 2],
 }

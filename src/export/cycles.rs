@@ -74,13 +74,13 @@ pub(crate) struct RenderOut {
     /// Image height, px.
     pub(crate) resolution_y: u32,
     /// `render.spp`.
-    pub samples: u32,
+    pub(crate) samples: u32,
     /// `render.seed mod 2³¹`.
-    pub seed: u64,
+    pub(crate) seed: u64,
     /// `"BOX"` of width 1 px: each sample lands in its own pixel, uniformly over it.
-    pub pixel_filter_type: &'static str,
+    pub(crate) pixel_filter_type: &'static str,
     /// Filter width, px (1).
-    pub filter_width_px: f64,
+    pub(crate) filter_width_px: f64,
     /// 0: camera rays see emission only (camsim's emission-only scenes).
     pub(crate) max_bounces: u32,
     /// `"Standard"`: no tone curve (EXR values are scene-linear anyway).
@@ -93,11 +93,11 @@ pub(crate) struct RenderOut {
 
 /// Camera data and pose.
 #[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct CameraOut {
+pub(crate) struct CameraOut {
     /// `"HORIZONTAL"`: the sensor width spans the image width.
     pub(crate) sensor_fit: &'static str,
     /// Sensor width, mm.
-    pub sensor_width_mm: f64,
+    pub(crate) sensor_width_mm: f64,
     /// Unused under HORIZONTAL fit; written as `sensor_width·H/W` for completeness.
     pub(crate) sensor_height_mm: f64,
     /// The framing distance d, mm.
@@ -109,17 +109,17 @@ pub struct CameraOut {
     /// Depth of field on.
     pub(crate) use_dof: bool,
     /// Focus distance S1, metres.
-    pub focus_distance_m: f64,
+    pub(crate) focus_distance_m: f64,
     /// `d/A`, so that Cycles' radius `lens/(2·fstop)` is A/2.
     pub(crate) aperture_fstop: f64,
     /// camsim's f-number `f/A`, for reference (not applied).
     pub(crate) f_number_camsim: f64,
     /// Blade count n, 0 for a circle.
-    pub aperture_blades: u32,
+    pub(crate) aperture_blades: u32,
     /// `rotation − π/n` (0 for a circle), radians.
     pub(crate) aperture_rotation_rad: f64,
     /// camsim's squeeze.
-    pub aperture_ratio: f64,
+    pub(crate) aperture_ratio: f64,
     /// Row-major 4×4 `matrix_world` in Blender's Z-up coordinates.
     pub(crate) matrix_world: [[f64; 4]; 4],
 }
@@ -129,31 +129,31 @@ pub struct CameraOut {
 pub(crate) struct RollingOut {
     /// `"TOP"`: rows exposed from the top of the image down (the only type Cycles has).
     #[serde(rename = "type")]
-    pub kind: &'static str,
+    pub(crate) kind: &'static str,
     /// `E/T`: the fraction of the frame's shutter that one row is exposed.
-    pub duration: f64,
+    pub(crate) duration: f64,
 }
 
 /// Motion blur: the shutter in frames and camsim's clock.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub(crate) struct MotionOut {
     /// The frame at which Cycles' shutter opens (τ = 0).
-    pub frame_start: i32,
+    pub(crate) frame_start: i32,
     /// Always 1: τ = 1 is `frame_start + 1`.
-    pub shutter_frames: f64,
+    pub(crate) shutter_frames: f64,
     /// `"START"`.
-    pub position: &'static str,
+    pub(crate) position: &'static str,
     /// camsim time at τ = 0, seconds.
-    pub time_start_s: f64,
+    pub(crate) time_start_s: f64,
     /// camsim seconds per Cycles frame, T.
-    pub seconds_per_frame: f64,
+    pub(crate) seconds_per_frame: f64,
     /// CurveMapping points `(x, y)`, x in [0, 1], max y = 1: the compensating curve
     /// ([`super::cycles_shutter`]), not the scene's curve as drawn.
-    pub curve_points: Vec<[f64; 2]>,
+    pub(crate) curve_points: Vec<[f64; 2]>,
     /// How the curve and the frame's timing compensate Cycles' shutter table.
-    pub shutter_table: ShutterTableOut,
+    pub(crate) shutter_table: ShutterTableOut,
     /// Cycles' rolling shutter, if the scene has one.
-    pub rolling: Option<RollingOut>,
+    pub(crate) rolling: Option<RollingOut>,
 }
 
 /// The compensation of Cycles' shutter table (`papers/cycles-conventions.md`, difference 5).
@@ -161,16 +161,16 @@ pub(crate) struct MotionOut {
 pub(crate) struct ShutterTableOut {
     /// The scene's curve as drawn (piecewise linear, max 1): what an uncompensated export
     /// writes.
-    pub drawn_curve_points: Vec<[f64; 2]>,
+    pub(crate) drawn_curve_points: Vec<[f64; 2]>,
     /// camsim unit time `(t − open)/(close − open)` at Cycles' τ = 0 (negative: the shutter is
     /// widened).
-    pub unit_time_at_tau0: f64,
+    pub(crate) unit_time_at_tau0: f64,
     /// camsim open intervals per Cycles shutter (> 1).
-    pub unit_time_per_tau: f64,
+    pub(crate) unit_time_per_tau: f64,
     /// Flat shelf cells at each end of the table holding the mass Cycles never samples.
-    pub shelf_cells: usize,
+    pub(crate) shelf_cells: usize,
     /// The law Cycles realises from the table, replayed in `f32`, against camsim's.
-    pub realised: RealisedLaw,
+    pub(crate) realised: RealisedLaw,
 }
 
 /// What an object looks like in Blender.
@@ -230,38 +230,38 @@ pub(crate) enum EmissionOut {
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub(crate) struct ObjectOut {
     /// Blender object name (`camsim_object_<i>`).
-    pub name: String,
+    pub(crate) name: String,
     /// Where it came from in the camsim scene (`objects[3]`).
     pub(crate) json_path: String,
     /// Its geometry.
-    pub geometry: GeometryOut,
+    pub(crate) geometry: GeometryOut,
     /// Location at τ = 0 (Blender coordinates, metres).
-    pub location_m: [f64; 3],
+    pub(crate) location_m: [f64; 3],
     /// Location at τ = 1 for a moving object.
-    pub location_end_m: Option<[f64; 3]>,
+    pub(crate) location_end_m: Option<[f64; 3]>,
     /// Its emission (one-sided).
-    pub emission: EmissionOut,
+    pub(crate) emission: EmissionOut,
 }
 
 /// The complete scene in Blender's terms (`--format json`).
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub(crate) struct BlenderScene {
     /// [`CYCLES_EXPORTER_VERSION`].
-    pub exporter_version: &'static str,
+    pub(crate) exporter_version: &'static str,
     /// `BLENDER_VERSION`.
-    pub blender_version: &'static str,
+    pub(crate) blender_version: &'static str,
     /// The scene file it came from.
-    pub source: String,
+    pub(crate) source: String,
     /// Render and film settings.
-    pub render: RenderOut,
+    pub(crate) render: RenderOut,
     /// Camera.
-    pub camera: CameraOut,
+    pub(crate) camera: CameraOut,
     /// World background colour, strength 1.
-    pub world_rgb: [f64; 3],
+    pub(crate) world_rgb: [f64; 3],
     /// Motion blur, when an object moves under a shutter.
-    pub motion: Option<MotionOut>,
+    pub(crate) motion: Option<MotionOut>,
     /// Objects.
-    pub objects: Vec<ObjectOut>,
+    pub(crate) objects: Vec<ObjectOut>,
 }
 
 fn unsupported(path: impl Into<String>, what: impl Into<String>) -> ExportError {
@@ -326,7 +326,7 @@ pub(crate) const MAX_BLADES: u32 = 16;
 ///
 /// Blender requires `sensor_width` and `lens` ≥ 1 mm; both are scaled by the same factor when
 /// needed (the angle of view and, through `aperture_fstop = lens/A`, the lens radius are kept).
-pub fn camera(c: &CameraDesc) -> Result<CameraOut, ExportError> {
+pub(crate) fn camera(c: &CameraDesc) -> Result<CameraOut, ExportError> {
     if c.lens_system.is_some() {
         return Err(unsupported(
             "camera.lens_system",

@@ -48,26 +48,26 @@ const CHECK_POINTS_PER_SEGMENT: usize = 64;
 #[derive(Debug, Clone, PartialEq)]
 pub(crate) struct ShutterTable {
     /// CurveMapping points `(j/255, r_j)`, `j = 0…255`, max 1, vector handles.
-    pub curve_points: Vec<[f64; 2]>,
+    pub(crate) curve_points: Vec<[f64; 2]>,
     /// camsim's unit time `x = (t − open)/(close − open)` at Cycles' normalised time τ = 0.
-    pub unit_time_at_tau0: f64,
+    pub(crate) unit_time_at_tau0: f64,
     /// Unit time per unit of τ: Cycles' shutter is this many camsim open intervals long.
-    pub unit_time_per_tau: f64,
+    pub(crate) unit_time_per_tau: f64,
     /// The law Cycles realises from this table, against camsim's.
-    pub law: RealisedLaw,
+    pub(crate) law: RealisedLaw,
 }
 
 /// The realised time law against camsim's, in camsim's unit time.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub(crate) struct RealisedLaw {
     /// `sup_t |F_Cycles(t) − F_camsim(t)|`.
-    pub max_cdf_error: f64,
+    pub(crate) max_cdf_error: f64,
     /// `E_Cycles[x] − E_camsim[x]`, fraction of the open interval.
-    pub mean_error: f64,
+    pub(crate) mean_error: f64,
     /// `Var_Cycles[x]/Var_camsim[x] − 1`.
-    pub variance_relative_error: f64,
+    pub(crate) variance_relative_error: f64,
     /// Earliest and latest unit time Cycles samples.
-    pub support: [f64; 2],
+    pub(crate) support: [f64; 2],
 }
 
 /// The compensating table for `curve`.

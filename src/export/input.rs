@@ -66,25 +66,25 @@ pub enum Object {
 #[derive(Debug, Clone, PartialEq)]
 pub struct ExportScene {
     /// The scene's validated camera (lens, framing, aperture, shutter, frame), shared with the
-    /// renderer; each exporter refuses what its target cannot express ([`ExportScene::refuse`]).
+    /// renderer; each exporter refuses what its target cannot express (`ExportScene::refuse`).
     pub camera: CameraDesc,
     /// Radiance of rays that hit nothing, RGB.
-    pub background: [f64; 3],
+    pub(crate) background: [f64; 3],
     /// The emitting objects, in scene order.
     pub objects: Vec<Object>,
     /// `render.spp`, samples per pixel.
-    pub spp: u32,
+    pub(crate) spp: u32,
     /// `render.seed`.
-    pub seed: u64,
+    pub(crate) seed: u64,
     /// Indices (into `objects`) and JSON paths of objects with a non-zero `velocity_m_per_s`.
-    pub moving: Vec<String>,
+    pub(crate) moving: Vec<String>,
     /// Each object's diffuse reflectance (its `albedo`, a texture of reflectances in [0, 1]),
     /// index-aligned with `objects`; every entry is `None` unless the scene was read with
     /// [`ExportScene::from_lit_scene`].
-    pub albedo: Vec<Option<Emission>>,
+    pub(crate) albedo: Vec<Option<Emission>>,
     /// The scene's lights (direct lighting of albedo surfaces); empty unless read with
     /// [`ExportScene::from_lit_scene`].
-    pub lights: Vec<scene::Light>,
+    pub(crate) lights: Vec<scene::Light>,
 }
 
 /// Why an emission-only exporter refuses a scene's lights, and its albedo surfaces.
@@ -153,17 +153,17 @@ fn object(o: &scene::Object, path: &str, lit: bool) -> Result<Object, ExportErro
 
 /// What a target renderer's camera can express, for [`ExportScene::refuse`].
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub struct TargetCamera {
+pub(crate) struct TargetCamera {
     /// The renderer's name, for messages (`"Mitsuba 3"`).
-    pub renderer: &'static str,
+    pub(crate) renderer: &'static str,
     /// Its thin lens takes regular polygons (blade count, rotation, ratio), not only a circle.
     pub(crate) polygon_blades: bool,
     /// Its aperture can be squeezed (an `aperture_ratio`), for polygons.
-    pub squeeze: bool,
+    pub(crate) squeeze: bool,
     /// It can focus on camsim's focal sphere.
     pub(crate) focal_sphere: bool,
     /// It traces a lens prescription from a lens file (pbrt-v4's `realistic` camera).
-    pub lens_file: bool,
+    pub(crate) lens_file: bool,
 }
 
 fn check_camera(c: &CameraDesc) -> Result<(), ExportError> {
@@ -218,7 +218,7 @@ impl ExportScene {
     /// Whether the scene has lights or albedo surfaces (it was read by
     /// [`ExportScene::from_lit_scene`] and has something to light).
     #[must_use]
-    pub fn is_lit(&self) -> bool {
+    pub(crate) fn is_lit(&self) -> bool {
         !self.lights.is_empty() || self.albedo.iter().any(Option::is_some)
     }
 
@@ -268,7 +268,7 @@ impl ExportScene {
     /// circle or (where supported) a regular polygon, a squeeze, a rolling shutter, a focal sphere. Nothing is
     /// approximated. (Every exporter refuses squeezed circles and cos⁴ vignetting when the scene
     /// is read.)
-    pub fn refuse(&self, target: &TargetCamera) -> Result<(), ExportError> {
+    pub(crate) fn refuse(&self, target: &TargetCamera) -> Result<(), ExportError> {
         let c = &self.camera;
         let name = target.renderer;
         let shape = match &c.aperture.spec().shape {

@@ -139,9 +139,9 @@ pub(crate) const PBRT_CAMERA: TargetCamera = TargetCamera {
 #[derive(Debug, Clone, PartialEq)]
 pub struct RealisticParams {
     /// The lens file, as camsim resolved it.
-    pub lens_file: String,
+    pub(crate) lens_file: String,
     /// The stop's diameter, mm (`aperturediameter`; pbrt clamps it to the file's).
-    pub aperture_diameter_mm: f64,
+    pub(crate) aperture_diameter_mm: f64,
     /// pbrt's `focusdistance`, metres: from the **film** to the plane in focus,
     /// `s + (z_H' − z_H) + s'` with camsim's `s` from `H` and `s' = f·s/(s − f)` behind `H'`.
     pub focus_distance_m: f64,

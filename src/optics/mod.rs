@@ -20,7 +20,7 @@ pub use focus::FocusSurface;
 pub use framing::Framing;
 pub use report::{CocReport, coc_report};
 pub use thin_lens::{ThinLens, ThinLensError};
-pub use vignetting::{Vignetting, VignettingError, VignettingSpec};
+pub(crate) use vignetting::{Vignetting, VignettingSpec};
 
 #[cfg(test)]
 mod coc_tests;

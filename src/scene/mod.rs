@@ -1,7 +1,7 @@
 //! Scene description: the JSON file format and the validated runtime scene.
 //!
 //! # Public types (stable: the oracle and the exporters build on them)
-//! - [`SceneFile`] and its parts ([`CameraSpec`], [`ApertureSpec`], [`ShutterSpec`],
+//! - [`SceneFile`] and its parts ([`CameraSpec`], [`ApertureSpec`](crate::sampling::aperture::ApertureSpec), [`ShutterSpec`],
 //!   [`ObjectSpec`] with its [`ObjectShapeSpec`], [`TextureSpec`], [`SdfSpec`], [`LightSpec`],
 //!   [`RenderSpec`]): serde types that mirror the JSON exactly, names and all
 //!   (`docs/scene-format.md` lists every field with unit, default and range). Serialize a
@@ -36,12 +36,12 @@ mod upgrade;
 mod validate;
 mod vignetting;
 
-pub use crate::camera::CameraDesc;
-pub use crate::optics::{FocusSurface, Framing};
+pub(crate) use crate::camera::CameraDesc;
+pub(crate) use spec::SamplerKind;
 pub use spec::{
-    ApertureSpec, CameraSpec, CheckerboardSpec, LensSystemSpec, LightSpec, ObjectShapeSpec,
-    ObjectSpec, RENAMED_IN_FORMAT_2, RenderSpec, RgbSpec, RollingSpec, SCENE_FORMAT_VERSION,
-    SamplerKind, SceneFile, SdfSpec, ShutterCurveSpec, ShutterSpec, TextureSpec, Vec3Spec,
+    CameraSpec, CheckerboardSpec, LensSystemSpec, LightSpec, ObjectShapeSpec, ObjectSpec,
+    RENAMED_IN_FORMAT_2, RenderSpec, RgbSpec, RollingSpec, SCENE_FORMAT_VERSION, SceneFile,
+    SdfSpec, ShutterCurveSpec, ShutterSpec, TextureSpec, Vec3Spec,
 };
 pub use upgrade::upgrade_from_format_1;
 pub(crate) use validate::MAX_SPP;
@@ -357,7 +357,7 @@ mod tests {
             let s = with(ok).unwrap();
             assert_eq!(
                 s.camera.aperture.spec(),
-                &serde_json::from_str::<ApertureSpec>(ok).unwrap()
+                &serde_json::from_str::<crate::sampling::aperture::ApertureSpec>(ok).unwrap()
             );
             // The validated aperture is the camera's: nothing is rebuilt.
             let cam = crate::camera::Camera::new(&s.camera);

@@ -11,7 +11,7 @@ use std::path::{Path, PathBuf};
 
 const FIELD: &str = "camera.lens_system";
 /// How far `camera.focal_length_mm` may be from the prescription's effective focal length.
-pub const FOCAL_LENGTH_TOLERANCE: f64 = 0.01;
+pub(crate) const FOCAL_LENGTH_TOLERANCE: f64 = 0.01;
 
 fn err<T>(path: &str, message: impl Into<String>) -> Result<T, SceneError> {
     Err(SceneError::Invalid {

@@ -8,11 +8,11 @@ use crate::optics::{FocusSurface, Framing};
 use crate::tagged::{self, internally_tagged};
 use serde::{Deserialize, Deserializer, Serialize, Serializer};
 
-pub use crate::image::SamplerKind;
+pub(crate) use crate::image::SamplerKind;
 /// Aperture outline and squeeze: the sampling module's
 /// [`ApertureSpec`](crate::sampling::aperture::ApertureSpec) (`circle`, `polygon`, `rounded`,
 /// `convex`; see `docs/scene-format.md`).
-pub use crate::sampling::aperture::ApertureSpec;
+pub(crate) use crate::sampling::aperture::ApertureSpec;
 
 /// A colour or radiance triple, linear RGB (Rec. 709 primaries), one value per channel.
 pub type RgbSpec = [f64; 3];

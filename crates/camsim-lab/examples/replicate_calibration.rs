@@ -13,6 +13,7 @@
 //! [WxH] [STEM]` (defaults 1000, 100, 4,16,64,256,1024,4096, 8x6, calibration: writes
 //! `validation/replicates/STEM.{json,md}`); `RAYON_NUM_THREADS` sets the threads.
 
+use camsim::image::SamplerKind;
 use camsim::io::{SampleType, write_bytes_atomic};
 use camsim::oracle::judge::{JudgeOptions, check_image};
 use camsim::oracle::{
@@ -21,7 +22,7 @@ use camsim::oracle::{
 };
 use camsim::render::{RenderOptions, render};
 use camsim::sampling::rng::hash_keys;
-use camsim::scene::{SamplerKind, Scene};
+use camsim::scene::Scene;
 use camsim_lab::validate::calibration::clopper_pearson;
 use rayon::prelude::*;
 use serde::Serialize;

@@ -14,6 +14,7 @@
 //! `cargo run --release -p camsim-lab --example sequential_calibration -- [SEQUENCES] [TWIN_SEQUENCES]
 //! [FIXED_TRIALS]` (defaults 1000, 100, 30); `RAYON_NUM_THREADS` sets the threads.
 
+use camsim::image::SamplerKind;
 use camsim::io::{SampleType, write_bytes_atomic};
 use camsim::ops::{JudgedImage, SequentialCheck, SequentialJudge};
 use camsim::oracle::judge::{JudgeOptions, check_image_with, integrate_resolved};
@@ -21,7 +22,7 @@ use camsim::oracle::sequential::{PassMean, Status};
 use camsim::oracle::{Accumulator, ExpectedImage, LayeredScene, layered_from_scene};
 use camsim::render::{RenderOptions, render};
 use camsim::sampling::rng::hash_keys;
-use camsim::scene::{SamplerKind, Scene};
+use camsim::scene::Scene;
 use camsim_lab::validate::calibration::clopper_pearson;
 use rayon::prelude::*;
 use serde::Serialize;

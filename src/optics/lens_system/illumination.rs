@@ -57,7 +57,7 @@ impl LensSystem {
     /// half-width `search_mm` on the rear vertex plane: a point inside the passing set (which
     /// [`LensSystem::relative_illumination`] needs as its polar centre), `None` if none passes.
     #[must_use]
-    pub fn passing_centre_mm(&self, film_mm: DVec3, search_mm: f64) -> Option<DVec2> {
+    pub(crate) fn passing_centre_mm(&self, film_mm: DVec3, search_mm: f64) -> Option<DVec2> {
         let half = f64::from(CENTRE_GRID) / 2.0;
         let (mut sum, mut n) = (DVec2::ZERO, 0.0);
         for j in 0..CENTRE_GRID {

@@ -36,9 +36,9 @@ const BOX_MARGIN: f64 = 1.6;
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct SourceDisk {
     /// The disk's centre, lens-space mm.
-    pub centre_mm: DVec3,
+    pub(crate) centre_mm: DVec3,
     /// Its radius, mm, > 0.
-    pub radius_mm: f64,
+    pub(crate) radius_mm: f64,
 }
 
 impl SourceDisk {
@@ -64,11 +64,11 @@ struct PointValue {
 
 /// One film cell's `Φ(C)` (mm², renderer units) and its stated bound.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct CellFlux {
+pub(crate) struct CellFlux {
     /// `∫_C g dA`, mm² (the finer rule).
-    pub flux_mm2: f64,
+    pub(crate) flux_mm2: f64,
     /// `|fine − coarse|` plus the fine rule's grid-miss terms, mm².
-    pub bound_mm2: f64,
+    pub(crate) bound_mm2: f64,
 }
 
 /// The system with every clear aperture opened to its sphere (the stop to 1 m): a tracer for
@@ -91,7 +91,7 @@ fn unvignetted(lens: &LensSystem) -> Option<LensSystem> {
 
 /// The footprint calculator of one lens, film position and source.
 #[derive(Debug, Clone)]
-pub struct Footprint<'a> {
+pub(crate) struct Footprint<'a> {
     lens: &'a LensSystem,
     open: LensSystem,
     film_z_mm: f64,
@@ -102,7 +102,7 @@ pub struct Footprint<'a> {
 impl<'a> Footprint<'a> {
     /// `None` if the lens cannot be opened up (it always can for a valid system).
     #[must_use]
-    pub fn new(lens: &'a LensSystem, film_z_mm: f64, source: SourceDisk) -> Option<Self> {
+    pub(crate) fn new(lens: &'a LensSystem, film_z_mm: f64, source: SourceDisk) -> Option<Self> {
         Some(Self {
             open: unvignetted(lens)?,
             axial_irradiance_sr: lens.axial_irradiance_sr(film_z_mm),
@@ -297,7 +297,7 @@ impl<'a> Footprint<'a> {
 
     /// `Φ` of the film cell `[min, min + side]²` (film-plane mm) with its stated bound.
     #[must_use]
-    pub fn cell_flux(&self, min: DVec2, side: f64) -> CellFlux {
+    pub(crate) fn cell_flux(&self, min: DVec2, side: f64) -> CellFlux {
         let (coarse, _) = self.cell_rule(min, side, 1, 2);
         let (fine, miss) = self.cell_rule(min, side, 2, 4);
         CellFlux {
@@ -317,15 +317,15 @@ pub mod study {
     /// The prescription (in `data/lenses/`), at full aperture.
     pub const LENS: &str = "dgauss.50mm.dat";
     /// Focus distance from the front principal plane, mm.
-    pub const FOCUS_MM: f64 = 3000.0;
+    pub(crate) const FOCUS_MM: f64 = 3000.0;
     /// Source depths from the front principal plane, mm: in front of and behind the focus.
-    pub const DEPTHS_MM: [f64; 3] = [1500.0, 2000.0, 6000.0];
+    pub(crate) const DEPTHS_MM: [f64; 3] = [1500.0, 2000.0, 6000.0];
     /// Field angles of the source centre, degrees: on the axis and off it.
-    pub const FIELDS_DEG: [f64; 2] = [0.0, 12.0];
+    pub(crate) const FIELDS_DEG: [f64; 2] = [0.0, 12.0];
     /// Source radius per mm of depth (its image is then ~0.06 mm wide at every depth).
-    pub const RADIUS_PER_DEPTH: f64 = 1.2e-3;
+    pub(crate) const RADIUS_PER_DEPTH: f64 = 1.2e-3;
     /// Film cell side, mm.
-    pub const CELL_MM: f64 = 0.06;
+    pub(crate) const CELL_MM: f64 = 0.06;
 
     /// One source's footprint.
     #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -413,7 +413,12 @@ pub mod study {
     /// One case: the cell grid covers the landing box grown by one cell, on a lattice of
     /// [`CELL_MM`].
     #[must_use]
-    pub fn case(lens: &LensSystem, film_z_mm: f64, depth_mm: f64, field_deg: f64) -> Option<Case> {
+    pub(crate) fn case(
+        lens: &LensSystem,
+        film_z_mm: f64,
+        depth_mm: f64,
+        field_deg: f64,
+    ) -> Option<Case> {
         let z_h = lens.cardinal_points().front_principal_z_mm;
         let centre = DVec3::new(0.0, depth_mm * field_deg.to_radians().tan(), z_h - depth_mm);
         let source = SourceDisk {

@@ -32,13 +32,13 @@ impl Rect {
 
     /// The point at `u ∈ [0,1)²`.
     #[must_use]
-    pub fn at(&self, u: DVec2) -> DVec2 {
+    pub(crate) fn at(&self, u: DVec2) -> DVec2 {
         self.min + u * (self.max - self.min)
     }
 
     /// The rectangle scaled by `factor` about its centre (the shrunk-bounds twin uses 0.95).
     #[must_use]
-    pub fn scaled(&self, factor: f64) -> Self {
+    pub(crate) fn scaled(&self, factor: f64) -> Self {
         let c = 0.5 * (self.min + self.max);
         let h = 0.5 * (self.max - self.min) * factor;
         Self {

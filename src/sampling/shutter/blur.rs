@@ -136,12 +136,12 @@ impl MovingBlurKernel {
     }
     /// Density over displacement, per length unit.
     #[must_use]
-    pub fn pdf(&self, x: f64) -> f64 {
+    pub(crate) fn pdf(&self, x: f64) -> f64 {
         self.shutter.pdf(self.time_of(x)) / self.velocity_per_s.abs()
     }
     /// `P(X ≤ x)`.
     #[must_use]
-    pub fn cdf(&self, x: f64) -> f64 {
+    pub(crate) fn cdf(&self, x: f64) -> f64 {
         let f = self.shutter.cdf(self.time_of(x));
         if self.velocity_per_s > 0.0 {
             f

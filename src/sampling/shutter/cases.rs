@@ -18,7 +18,7 @@ pub struct ShutterCase {
     /// The distribution the samples are tested against.
     pub target: ShutterTarget,
     /// The distribution the samples are drawn from.
-    pub sampler: Shutter,
+    pub(crate) sampler: Shutter,
     /// True for power twins: the test must reject.
     pub expect_reject: bool,
 }
@@ -78,7 +78,7 @@ pub struct RollingRowTrapezoid {
 impl RollingRowTrapezoid {
     /// `P(T ≤ t_s)` for the row's exposure times.
     #[must_use]
-    pub fn cdf(&self, t_s: f64) -> f64 {
+    pub(crate) fn cdf(&self, t_s: f64) -> f64 {
         let delay_s = self.readout_s * f64::from(self.row) / f64::from(self.rows - 1);
         let x = (t_s - self.open_s - delay_s) / self.duration_s;
         let (a, b) = (self.rise, self.fall);
@@ -233,15 +233,15 @@ fn short(x: f64) -> String {
 }
 
 /// Box twin: the box shifted late by this fraction of the exposure.
-pub const NEAR_BOX_SHIFT: f64 = 0.009;
+pub(crate) const NEAR_BOX_SHIFT: f64 = 0.009;
 /// Triangle twin: the peak moved later by this fraction of the exposure (0.5 → 0.513).
-pub const NEAR_TRIANGLE_PEAK_SHIFT: f64 = 0.013;
+pub(crate) const NEAR_TRIANGLE_PEAK_SHIFT: f64 = 0.013;
 /// Trapezoid twin: the rise made longer by this fraction of the exposure (0.1 → 0.115).
-pub const NEAR_TRAPEZOID_RISE_ERROR: f64 = 0.015;
+pub(crate) const NEAR_TRAPEZOID_RISE_ERROR: f64 = 0.015;
 /// Tabulated twin: the fifth table value too large by this relative error.
-pub const NEAR_TABULATED_VALUE_ERROR: f64 = 0.09;
+pub(crate) const NEAR_TABULATED_VALUE_ERROR: f64 = 0.09;
 /// Rolling twin: the readout time too long by this relative error (row 200's delay with it).
-pub const NEAR_ROLLING_READOUT_ERROR: f64 = 0.03;
+pub(crate) const NEAR_ROLLING_READOUT_ERROR: f64 = 0.03;
 
 /// One power twin per shutter curve (box, triangle, trapezoid, tabulated, rolling row) whose error
 /// sits near the KS test's detection threshold at the suite's sample size (`validate`: 100 000

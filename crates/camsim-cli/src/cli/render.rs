@@ -2,9 +2,10 @@
 //! (`PATH.exr.json`, so that it can never be the scene `PATH.json`).
 
 use super::CliError;
+use camsim::image::SamplerKind;
 use camsim::io::{RenderOutputs, Sidecar, sidecar_path, write_render_outputs};
 use camsim::render::{RenderOptions, render};
-use camsim::scene::{SamplerKind, Scene, SceneFile};
+use camsim::scene::{Scene, SceneFile};
 use clap::{Args, ValueEnum};
 use std::path::{Path, PathBuf};
 

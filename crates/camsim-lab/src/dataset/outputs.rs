@@ -19,13 +19,14 @@
 use super::DatasetError;
 use super::plan::ItemPlan;
 use super::spec::OutputsSpec;
+use camsim::image::SamplerKind;
 use camsim::io::{
     CHANNEL_CONVENTIONS, ExrHeader, write_bytes_atomic, write_exr, write_exr_channels,
     write_png_preview,
 };
 use camsim::oracle::{LayeredScene, integrate_image};
 use camsim::render::{Image, RenderOptions, render};
-use camsim::scene::{ObjectShapeSpec, ObjectSpec, SamplerKind, SceneFile, SdfSpec};
+use camsim::scene::{ObjectShapeSpec, ObjectSpec, SceneFile, SdfSpec};
 use std::collections::BTreeMap;
 use std::path::Path;
 

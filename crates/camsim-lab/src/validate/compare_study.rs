@@ -15,11 +15,12 @@ use super::calibration::{
     CONSISTENCY_LEVEL, Distortion, POWER_ALPHA, POWER_TARGET, clopper_pearson,
 };
 use super::false_alarm::binomial_upper_tail;
+use camsim::image::SamplerKind;
 use camsim::oracle::layered_from_scene;
 use camsim::oracle::pair::{BoundedOptions, RenderPair};
 use camsim::render::{RenderOptions, render};
 use camsim::sampling::rng::hash_keys;
-use camsim::scene::{SamplerKind, Scene};
+use camsim::scene::Scene;
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 

@@ -18,11 +18,12 @@
 //! behaviour before the seed was hashed from the image.
 
 use super::calibration::{Distortion, RENDERER_ACCUMULATOR, render_rgb, scene_key};
+use camsim::image::SamplerKind;
 use camsim::oracle::judge::{JudgeOptions, check_image_with, integrate_resolved};
 use camsim::oracle::layered_from_scene;
 use camsim::render::process_cpu_s;
 use camsim::sampling::rng::hash_keys;
-use camsim::scene::{SamplerKind, Scene};
+use camsim::scene::Scene;
 use camsim::stats::sidak::sidak;
 use serde::{Deserialize, Serialize};
 use std::fmt::Write as _;

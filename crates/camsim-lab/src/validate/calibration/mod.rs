@@ -28,11 +28,12 @@ pub use report::{
     binomial_upper_tail, clopper_pearson,
 };
 
+use camsim::image::SamplerKind;
 use camsim::oracle::judge::{Accumulator, JudgeOptions, check_image_with, integrate_resolved};
 use camsim::oracle::{ExpectedImage, LayeredScene, integrate_image, layered_from_scene};
 use camsim::render::{RenderOptions, process_cpu_s, render};
 use camsim::sampling::rng::hash_keys;
-use camsim::scene::{SamplerKind, Scene};
+use camsim::scene::Scene;
 use serde::{Deserialize, Serialize};
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};

@@ -295,7 +295,7 @@ impl CalibrationReport {
             && self
                 .rates
                 .iter()
-                .filter(|r| r.sampler == camsim::scene::SamplerKind::Independent.name())
+                .filter(|r| r.sampler == camsim::image::SamplerKind::Independent.name())
                 .all(|r| r.consistent)
     }
 

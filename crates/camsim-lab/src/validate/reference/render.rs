@@ -1,10 +1,11 @@
 //! camsim's render of a reference scene against the stored Mitsuba render of the same scene
 //! (`data/scenes/NAME.json`, `data/mitsuba/NAME.exr`), judged per pixel by [`RenderPair::judge_normal`].
 
+use camsim::image::SamplerKind;
 use camsim::oracle::Accumulator;
 use camsim::oracle::pair::{PairRounding, PairVerdict, RenderPair};
 use camsim::render::{RenderOptions, render};
-use camsim::scene::{SamplerKind, Scene};
+use camsim::scene::Scene;
 use std::path::Path;
 
 /// The stored reference scenes (stems of `data/scenes/NAME.json` and `data/mitsuba/NAME.exr`).
