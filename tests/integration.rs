@@ -30,8 +30,6 @@ mod lens_pupil;
 mod lens_scene;
 #[path = "lens_thin_limit.rs"]
 mod lens_thin_limit;
-#[path = "mitsuba_conventions.rs"]
-mod mitsuba_conventions;
 #[path = "mitsuba_oracle.rs"]
 mod mitsuba_oracle;
 #[path = "oracle_motion_bound.rs"]
@@ -56,8 +54,6 @@ mod render_coc_infinity;
 mod render_distortion;
 #[path = "render_dof.rs"]
 mod render_dof;
-#[path = "render_motion.rs"]
-mod render_motion;
 #[path = "render_output.rs"]
 mod render_output;
 #[path = "render_sampler.rs"]

@@ -1,7 +1,7 @@
 //! `camera.lens_system` from a scene file: rendering, the checks against the rest of the camera,
 //! and the exports (pbrt-v4 `realistic` with its arithmetic; Mitsuba 3 and Cycles refuse).
 
-use camsim::export::{ExportScene, cycles, mitsuba, pbrt};
+use camsim::export::{ExportScene, pbrt};
 use camsim::render::{RenderOptions, render};
 use camsim::scene::{Scene, SceneFile};
 use std::path::Path;
@@ -66,48 +66,6 @@ fn the_lens_system_must_agree_with_the_rest_of_the_camera() {
         ])
     });
     assert!(inline.is_ok(), "{inline:?}");
-}
-
-#[test]
-fn pbrt_gets_a_realistic_camera_and_mitsuba_and_cycles_refuse() {
-    let scene = Scene::load(&scene_path()).unwrap();
-    let real = scene.camera.lens_system.as_ref().unwrap();
-    let p = pbrt::realistic_camera(real, 3.0);
-    // pbrt measures focus from the film: s + (z_H' − z_H) + s', s' = f·s/(s − f), in metres.
-    let c = real.system().cardinal_points();
-    let (f, s) = (c.efl_mm * 1e-3, 3.0);
-    let expected = s + (c.rear_principal_z_mm - c.front_principal_z_mm) * 1e-3 + f * s / (s - f);
-    assert!(
-        (p.focus_distance_m - expected).abs() < 1e-12,
-        "{} vs {expected}",
-        p.focus_distance_m
-    );
-    // f/2.8 of a 50.36 mm lens: stop = 17.1 mm · (D/D_open) with D = f/2.8.
-    let open = c.entrance_pupil_diameter_mm; // already stopped down in the scene
-    assert!((open - 50.36 / 2.8).abs() < 1e-9, "{open}");
-    let ex = ExportScene::from_scene(&scene).unwrap();
-    let text = pbrt::export(&ex, "lens_dgauss.json").unwrap();
-    assert!(
-        text.contains("Camera \"realistic\" \"string lensfile\""),
-        "{text}"
-    );
-    assert!(text.contains("dgauss.50mm.dat"), "{text}");
-    assert!(
-        text.contains(&format!(
-            "\"float focusdistance\" [ {:?} ]",
-            p.focus_distance_m
-        )),
-        "{text}"
-    );
-    let diag = 36.0f64.hypot(24.0);
-    assert!(
-        text.contains(&format!("\"float diagonal\" [ {diag:?} ]")),
-        "{text}"
-    );
-    let e = mitsuba::export(&ex, mitsuba::Format::Xml, "x").unwrap_err();
-    assert!(e.to_string().starts_with("camera.lens_system:"), "{e}");
-    let e = cycles::export_json(&scene, "x").unwrap_err();
-    assert!(e.to_string().starts_with("camera.lens_system:"), "{e}");
 }
 
 /// A real lens system has its own distortion: the thin-lens distortion and colour models are

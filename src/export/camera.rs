@@ -11,15 +11,15 @@ use glam::DVec3;
 
 /// A camera reduced to what a pinhole-plus-thin-lens renderer needs.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct CameraMapping {
+pub(crate) struct CameraMapping {
     /// Unit viewing direction.
-    pub forward: DVec3,
+    pub(crate) forward: DVec3,
     /// Unit image-right direction, `normalize(forward × up)`.
-    pub right: DVec3,
+    pub(crate) right: DVec3,
     /// Unit image-up direction, `right × forward`.
-    pub image_up: DVec3,
+    pub(crate) image_up: DVec3,
     /// Camera position (lens centre), metres.
-    pub position: DVec3,
+    pub(crate) position: DVec3,
     /// Distance from lens to the framing sensor: `v` (physical) or `f` (focal_length), metres.
     pub(crate) sensor_distance_m: f64,
     /// Full horizontal angle of view, degrees: `2·atan(w / 2d)`.
@@ -31,13 +31,13 @@ pub struct CameraMapping {
     /// Focus distance S1 along the optical axis, metres.
     pub(crate) focus_distance_m: f64,
     /// `[width, height]`, pixels.
-    pub resolution_px: [u32; 2],
+    pub(crate) resolution_px: [u32; 2],
 }
 
 impl CameraMapping {
     /// Map a validated camera.
     #[must_use]
-    pub fn new(camera: &CameraDesc) -> Self {
+    pub(crate) fn new(camera: &CameraDesc) -> Self {
         let lens: &ThinLens = &camera.lens;
         let frame = &camera.frame;
         let fov_deg = |extent_m: f64| {
@@ -60,16 +60,18 @@ impl CameraMapping {
         }
     }
 
+    #[cfg(test)]
     /// Pixels per unit of `tan(angle)` on the image plane: `W / (2·tan(fov_x/2))`.
     #[must_use]
-    pub fn px_per_tan(&self) -> f64 {
+    pub(crate) fn px_per_tan(&self) -> f64 {
         f64::from(self.resolution_px[0]) / (2.0 * (0.5 * self.fov_x_deg.to_radians()).tan())
     }
 
+    #[cfg(test)]
     /// Continuous pixel position `[col, row]` (origin top-left corner, rows down) of the chief-ray
     /// image of world point `p`; `None` behind the lens.
     #[must_use]
-    pub fn project_px(&self, p: DVec3) -> Option<[f64; 2]> {
+    pub(crate) fn project_px(&self, p: DVec3) -> Option<[f64; 2]> {
         let d = p - self.position;
         let z = d.dot(self.forward);
         if z <= 0.0 {
@@ -83,11 +85,12 @@ impl CameraMapping {
         ])
     }
 
+    #[cfg(test)]
     /// Signed blur diameter, pixels, of a point at axial depth `depth_m` in a camera that frames
     /// like this mapping: `2R·(1/S1 − 1/S2)·W/(2·tan(fov_x/2))`, positive behind focus. Equals
     /// [`crate::optics::Framing::signed_coc_px`] for the scene's framing (see the paper note).
     #[must_use]
-    pub fn signed_blur_px(&self, depth_m: f64) -> f64 {
+    pub(crate) fn signed_blur_px(&self, depth_m: f64) -> f64 {
         2.0 * self.lens_radius_m * (1.0 / self.focus_distance_m - 1.0 / depth_m) * self.px_per_tan()
     }
 }

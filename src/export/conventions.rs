@@ -2,7 +2,7 @@
 //! Mitsuba 3 (3.9.1, [`MITSUBA_CONVENTIONS`]) and Blender/Cycles (5.0.1, [`CYCLES_CONVENTIONS`]).
 //!
 //! Each row says what holds in the peer, how the exporter encodes it, and which stored render
-//! checks it (`tests/mitsuba_conventions.rs` reads `data/mitsuba/*.exr`;
+//! checks it (`src/export/mitsuba_conventions_tests.rs` reads `data/mitsuba/*.exr`;
 //! `tests/cycles_references.rs` reads `data/cycles/*.exr`, each check with a power twin). A wrong
 //! row makes that test fail by many pixels or by a factor, not by noise.
 

@@ -1,10 +1,11 @@
 //! The Mitsuba, pbrt and Cycles exporters: the camera mapping, shape transforms, the checkerboard
 //! uv transform, and the refusals. (The stored-render checks are in `mitsuba_conventions.rs`.)
 
+use crate::export::camera::CameraMapping;
 use crate::export::mitsuba::{
     self, Format, Value, checkerboard_to_uv, disk_to_world, rectangle_to_world, sensor_to_world,
 };
-use crate::export::{CameraMapping, ExportError, ExportScene, cycles, pbrt};
+use crate::export::{ExportError, ExportScene, cycles, pbrt};
 use crate::optics::Framing;
 use glam::{DMat4, DVec3, DVec4};
 use rand::{Rng, SeedableRng};
@@ -449,4 +450,51 @@ fn lit_scenes_refuse_what_mitsuba_would_light_differently() {
             "{at}: {err}"
         );
     }
+}
+
+fn lens_scene_path() -> std::path::PathBuf {
+    std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("data/scenes/lens_dgauss.json")
+}
+
+/// (From `tests/lens_scene.rs`: `pbrt::realistic_camera` is crate-internal.)
+#[test]
+fn pbrt_gets_a_realistic_camera_and_mitsuba_and_cycles_refuse() {
+    let scene = crate::scene::Scene::load(&lens_scene_path()).unwrap();
+    let real = scene.camera.lens_system.as_ref().unwrap();
+    let p = pbrt::realistic_camera(real, 3.0);
+    // pbrt measures focus from the film: s + (z_H' − z_H) + s', s' = f·s/(s − f), in metres.
+    let c = real.system().cardinal_points();
+    let (f, s) = (c.efl_mm * 1e-3, 3.0);
+    let expected = s + (c.rear_principal_z_mm - c.front_principal_z_mm) * 1e-3 + f * s / (s - f);
+    assert!(
+        (p.focus_distance_m - expected).abs() < 1e-12,
+        "{} vs {expected}",
+        p.focus_distance_m
+    );
+    // f/2.8 of a 50.36 mm lens: stop = 17.1 mm · (D/D_open) with D = f/2.8.
+    let open = c.entrance_pupil_diameter_mm; // already stopped down in the scene
+    assert!((open - 50.36 / 2.8).abs() < 1e-9, "{open}");
+    let ex = ExportScene::from_scene(&scene).unwrap();
+    let text = pbrt::export(&ex, "lens_dgauss.json").unwrap();
+    assert!(
+        text.contains("Camera \"realistic\" \"string lensfile\""),
+        "{text}"
+    );
+    assert!(text.contains("dgauss.50mm.dat"), "{text}");
+    assert!(
+        text.contains(&format!(
+            "\"float focusdistance\" [ {:?} ]",
+            p.focus_distance_m
+        )),
+        "{text}"
+    );
+    let diag = 36.0f64.hypot(24.0);
+    assert!(
+        text.contains(&format!("\"float diagonal\" [ {diag:?} ]")),
+        "{text}"
+    );
+    let e = mitsuba::export(&ex, Format::Xml, "x").unwrap_err();
+    assert!(e.to_string().starts_with("camera.lens_system:"), "{e}");
+    let e = cycles::export_json(&scene, "x").unwrap_err();
+    assert!(e.to_string().starts_with("camera.lens_system:"), "{e}");
 }

@@ -15,7 +15,6 @@ pub mod input;
 pub mod mitsuba;
 pub mod pbrt;
 
-pub use camera::CameraMapping;
 pub use input::ExportScene;
 
 /// Exporter version, recorded in every exported file and in the reference manifest.
@@ -49,3 +48,6 @@ pub enum ExportError {
 
 #[cfg(test)]
 mod mitsuba_tests;
+
+#[cfg(test)]
+mod mitsuba_conventions_tests;

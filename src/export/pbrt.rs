@@ -137,19 +137,22 @@ pub(crate) const PBRT_CAMERA: TargetCamera = TargetCamera {
 
 /// pbrt-v4 `realistic` camera parameters for a real lens.
 #[derive(Debug, Clone, PartialEq)]
-pub struct RealisticParams {
+pub(crate) struct RealisticParams {
     /// The lens file, as camsim resolved it.
     pub(crate) lens_file: String,
     /// The stop's diameter, mm (`aperturediameter`; pbrt clamps it to the file's).
     pub(crate) aperture_diameter_mm: f64,
     /// pbrt's `focusdistance`, metres: from the **film** to the plane in focus,
     /// `s + (z_H' − z_H) + s'` with camsim's `s` from `H` and `s' = f·s/(s − f)` behind `H'`.
-    pub focus_distance_m: f64,
+    pub(crate) focus_distance_m: f64,
 }
 
 /// The `realistic` parameters of `real` focused at `focus_distance_m` from `H`.
 #[must_use]
-pub fn realistic_camera(real: &crate::camera::RealLens, focus_distance_m: f64) -> RealisticParams {
+pub(crate) fn realistic_camera(
+    real: &crate::camera::RealLens,
+    focus_distance_m: f64,
+) -> RealisticParams {
     let sys = real.system();
     let c = sys.cardinal_points();
     let film_to_h_prime_mm = real.film_z_mm() - c.rear_principal_z_mm;

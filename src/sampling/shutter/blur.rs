@@ -17,7 +17,7 @@ use thiserror::Error;
 
 /// Why a motion-blur kernel could not be built.
 #[derive(Debug, Clone, Copy, PartialEq, Error)]
-pub enum MotionBlurError {
+pub(crate) enum MotionBlurError {
     /// The velocity is NaN or infinite.
     #[error("velocity_per_s must be finite, got {0}")]
     BadVelocity(f64),
@@ -28,7 +28,7 @@ pub enum MotionBlurError {
 
 /// The displacement distribution of a point moving at constant velocity during the shutter.
 #[derive(Debug, Clone, PartialEq)]
-pub enum MotionBlurKernel {
+pub(crate) enum MotionBlurKernel {
     /// `v = 0`: a delta at displacement 0 (no blur). `cdf` is the unit step at 0.
     Static,
     /// `v ≠ 0`: a proper density, see [`MovingBlurKernel`].
@@ -39,7 +39,7 @@ impl MotionBlurKernel {
     /// The kernel of `shutter` for velocity `velocity_per_s` (length unit per second, either
     /// sign) relative to the position at `t_ref_s` (seconds; often `shutter.center_s()` or
     /// `shutter.open_s()`).
-    pub fn new(
+    pub(crate) fn new(
         shutter: Shutter,
         velocity_per_s: f64,
         t_ref_s: f64,
@@ -75,7 +75,7 @@ impl MotionBlurKernel {
     }
     /// `P(X ≤ x)`; the unit step `x ≥ 0` for the delta.
     #[must_use]
-    pub fn cdf(&self, x: f64) -> f64 {
+    pub(crate) fn cdf(&self, x: f64) -> f64 {
         match self {
             MotionBlurKernel::Static => f64::from(u8::from(x >= 0.0)),
             MotionBlurKernel::Moving(k) => k.cdf(x),
@@ -83,7 +83,7 @@ impl MotionBlurKernel {
     }
     /// Displacement for `u ∈ [0, 1]`; 0 for the delta.
     #[must_use]
-    pub fn inverse_cdf(&self, u: f64) -> f64 {
+    pub(crate) fn inverse_cdf(&self, u: f64) -> f64 {
         match self {
             MotionBlurKernel::Static => 0.0,
             MotionBlurKernel::Moving(k) => k.inverse_cdf(u),
@@ -91,17 +91,17 @@ impl MotionBlurKernel {
     }
     /// `E[x]`, length unit.
     #[must_use]
-    pub fn mean(&self) -> f64 {
+    pub(crate) fn mean(&self) -> f64 {
         self.as_moving().map_or(0.0, MovingBlurKernel::mean)
     }
     /// `Var[x]`, length unit².
     #[must_use]
-    pub fn variance(&self) -> f64 {
+    pub(crate) fn variance(&self) -> f64 {
         self.as_moving().map_or(0.0, MovingBlurKernel::variance)
     }
     /// Smallest and largest displacement; `(0, 0)` for the delta.
     #[must_use]
-    pub fn support(&self) -> (f64, f64) {
+    pub(crate) fn support(&self) -> (f64, f64) {
         self.as_moving()
             .map_or((0.0, 0.0), MovingBlurKernel::support)
     }
@@ -109,7 +109,7 @@ impl MotionBlurKernel {
 
 /// The blur kernel for `v ≠ 0`: density `p_x(x) = p_t(t_ref + x/v)/|v|` over displacement.
 #[derive(Debug, Clone, PartialEq)]
-pub struct MovingBlurKernel {
+pub(crate) struct MovingBlurKernel {
     shutter: Shutter,
     velocity_per_s: f64,
     t_ref_s: f64,
@@ -118,17 +118,17 @@ pub struct MovingBlurKernel {
 impl MovingBlurKernel {
     /// Velocity, length unit per second (never 0).
     #[must_use]
-    pub fn velocity_per_s(&self) -> f64 {
+    pub(crate) fn velocity_per_s(&self) -> f64 {
         self.velocity_per_s
     }
     /// Reference time, seconds.
     #[must_use]
-    pub fn t_ref_s(&self) -> f64 {
+    pub(crate) fn t_ref_s(&self) -> f64 {
         self.t_ref_s
     }
     /// The shutter.
     #[must_use]
-    pub fn shutter(&self) -> &Shutter {
+    pub(crate) fn shutter(&self) -> &Shutter {
         &self.shutter
     }
     fn time_of(&self, x: f64) -> f64 {
@@ -151,7 +151,7 @@ impl MovingBlurKernel {
     }
     /// Displacement with `cdf = u` (`u` clamped to [0, 1]).
     #[must_use]
-    pub fn inverse_cdf(&self, u: f64) -> f64 {
+    pub(crate) fn inverse_cdf(&self, u: f64) -> f64 {
         let u = u.clamp(0.0, 1.0);
         let q = if self.velocity_per_s > 0.0 {
             u
@@ -162,17 +162,17 @@ impl MovingBlurKernel {
     }
     /// `E[x] = v·(E[t] − t_ref)`.
     #[must_use]
-    pub fn mean(&self) -> f64 {
+    pub(crate) fn mean(&self) -> f64 {
         self.velocity_per_s * (self.shutter.mean_s() - self.t_ref_s)
     }
     /// `Var[x] = v²·Var[t]`.
     #[must_use]
-    pub fn variance(&self) -> f64 {
+    pub(crate) fn variance(&self) -> f64 {
         self.velocity_per_s.powi(2) * self.shutter.variance_s2()
     }
     /// `(min, max)` displacement: `v·(open_s − t_ref)` and `v·(close_s − t_ref)`, ordered.
     #[must_use]
-    pub fn support(&self) -> (f64, f64) {
+    pub(crate) fn support(&self) -> (f64, f64) {
         let a = self.velocity_per_s * (self.shutter.open_s() - self.t_ref_s);
         let b = self.velocity_per_s * (self.shutter.close_s() - self.t_ref_s);
         (a.min(b), a.max(b))

@@ -14,8 +14,8 @@
 //!   curve).
 //!
 //! Also: [`RollingShutter`] (a per-row time offset from a readout time), shutter angle ↔
-//! exposure helpers (`angle`), and the 1D motion-blur kernel a shutter induces for a constant
-//! image-space velocity ([`MotionBlurKernel`]).
+//! exposure helpers (`angle`), and, for the motion-blur tests, the 1D motion-blur kernel a
+//! shutter induces for a constant image-space velocity (`blur.rs`, `MotionBlurKernel`).
 //!
 //! Scene JSON uses [`ShutterCurve`]'s serde form: `"curve": {"type": "box"}`,
 //! `{"type": "triangle", "peak": 0.5}`, `{"type": "trapezoid", "rise": 0.2, "fall": 0.2}`,
@@ -24,6 +24,9 @@
 //! message.
 
 pub(crate) mod angle;
+// The kernel's whole interface (cdf, inverse, moments); the tests use part of it.
+#[cfg(test)]
+#[allow(dead_code)]
 mod blur;
 pub(crate) mod boxcar;
 mod cases;
@@ -34,7 +37,8 @@ mod trapezoid;
 mod triangle;
 
 pub use angle::{ShutterAngleError, exposure_s_from_shutter_angle};
-pub use blur::{MotionBlurError, MotionBlurKernel, MovingBlurKernel};
+#[cfg(test)]
+pub(crate) use blur::MotionBlurKernel;
 use boxcar::BoxCurve;
 pub use cases::{RollingRowTrapezoid, ShutterCase, ShutterTarget, validation_cases};
 pub use check::{ShutterCheckReport, check_shutter_times};
@@ -450,3 +454,6 @@ mod shutter_tests;
 
 #[cfg(test)]
 mod rolling_tests;
+
+#[cfg(test)]
+mod render_motion_tests;

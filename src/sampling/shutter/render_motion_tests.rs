@@ -2,10 +2,10 @@
 //! (`sampling::shutter::MotionBlurKernel`). χ² over the edge's columns, α = 1e-4, with power
 //! twins (a wrong curve, a 10 % longer motion) that must be rejected.
 
-use camsim::camera::Camera;
-use camsim::render::{Image, RenderOptions, render};
-use camsim::sampling::shutter::{MotionBlurKernel, Shutter};
-use camsim::scene::Scene;
+use crate::camera::Camera;
+use crate::render::{Image, RenderOptions, render};
+use crate::sampling::shutter::{MotionBlurKernel, Shutter};
+use crate::scene::Scene;
 use glam::DVec3;
 use serde_json::json;
 use statrs::distribution::{ChiSquared, ContinuousCDF};
@@ -36,7 +36,7 @@ fn moving_edge_scene(curve: serde_json::Value, seed: u64) -> Scene {
 fn edge_track(scene: &Scene) -> (f64, f64) {
     let cam = Camera::new(&scene.camera);
     let obj = &scene.objects[0];
-    let camsim::scene::Shape::Rectangle { center, u, .. } = obj.shape else {
+    let crate::scene::Shape::Rectangle { center, u, .. } = obj.shape else {
         unreachable!()
     };
     let edge = center + u; // u = −1 x: the edge at world x = x_edge

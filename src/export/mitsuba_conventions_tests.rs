@@ -1,17 +1,49 @@
-//! The conventions table (`camsim::export::conventions`) against stored Mitsuba 3.9.1 renders of
+//! The conventions table (`crate::export::conventions`) against stored Mitsuba 3.9.1 renders of
 //! scenes exported by camsim (`data/mitsuba/mitsuba_conventions.exr`, `mitsuba_checker.exr`).
 //! Each check is geometric (pixel positions, a blur diameter, a flux, cell colours) and measured
 //! on the stored image; each has a twin, the prediction under the wrong convention, which the
 //! same measurement must refute (off by many pixels or a factor, far beyond the renders' noise).
 
-use crate::mitsuba_common;
-
-use camsim::export::CameraMapping;
-use camsim::export::conventions::{MITSUBA_CONVENTIONS, convention};
-use camsim::export::input::{Emission, Object};
-use camsim::optics::Framing;
+use crate::export::camera::CameraMapping;
+use crate::export::conventions::{MITSUBA_CONVENTIONS, convention};
+use crate::export::input::{Emission, Object};
+use crate::optics::Framing;
 use glam::DVec3;
-use mitsuba_common::{Image, load_scene, read_exr, repo_path};
+
+/// Path relative to the repository root (the root package's directory).
+fn repo_path(rel: &str) -> std::path::PathBuf {
+    std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join(rel)
+}
+
+/// A stored EXR read by camsim's own reader; missing channels panic with the channels the file
+/// has.
+struct Image(crate::io::ExrImage);
+
+impl std::ops::Deref for Image {
+    type Target = crate::io::ExrImage;
+    fn deref(&self) -> &crate::io::ExrImage {
+        &self.0
+    }
+}
+
+impl Image {
+    fn at(&self, name: &str, col: usize, row: usize) -> f64 {
+        let channel = self.0.channel(name).unwrap_or_else(|e| panic!("{e}"));
+        f64::from(channel[row * self.width + col])
+    }
+}
+
+/// Every channel of a stored EXR (as Mitsuba's hdrfilm / Bitmap writes it).
+fn read_exr(path: &std::path::Path) -> Image {
+    Image(
+        crate::io::read_exr(path).unwrap_or_else(|e| panic!("cannot read {}: {e}", path.display())),
+    )
+}
+
+fn load_scene(rel: &str) -> crate::export::ExportScene {
+    let text = std::fs::read_to_string(repo_path(rel)).unwrap();
+    crate::export::ExportScene::from_json_str(&text).unwrap()
+}
 
 /// Centroid `[col, row]`, flux (sum, px units) and radial second moment about `c` of a channel.
 fn blob(img: &Image, ch: &str, c: Option<[f64; 2]>) -> ([f64; 2], f64, f64) {
