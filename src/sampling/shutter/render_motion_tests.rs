@@ -3,7 +3,8 @@
 //! twins (a wrong curve, a 10 % longer motion) that must be rejected.
 
 use crate::camera::Camera;
-use crate::render::{Image, RenderOptions, render};
+use crate::image::Image;
+use crate::render::{RenderOptions, render};
 use crate::sampling::shutter::{MotionBlurKernel, Shutter};
 use crate::scene::Scene;
 use glam::DVec3;

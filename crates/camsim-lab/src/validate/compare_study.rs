@@ -16,7 +16,7 @@ use super::calibration::{
 };
 use super::false_alarm::binomial_upper_tail;
 use camsim::image::SamplerKind;
-use camsim::oracle::layered_from_scene;
+use camsim::oracle::convert::layered_from_scene;
 use camsim::oracle::pair::{BoundedOptions, RenderPair};
 use camsim::render::{RenderOptions, render};
 use camsim::sampling::rng::hash_keys;

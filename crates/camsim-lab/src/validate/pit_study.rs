@@ -19,8 +19,8 @@
 
 use super::calibration::{Distortion, RENDERER_ACCUMULATOR, render_rgb, scene_key};
 use camsim::image::SamplerKind;
+use camsim::oracle::convert::layered_from_scene;
 use camsim::oracle::judge::{JudgeOptions, check_image_with, integrate_resolved};
-use camsim::oracle::layered_from_scene;
 use camsim::render::process_cpu_s;
 use camsim::sampling::rng::hash_keys;
 use camsim::scene::Scene;

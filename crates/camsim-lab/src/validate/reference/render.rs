@@ -2,8 +2,8 @@
 //! (`data/scenes/NAME.json`, `data/mitsuba/NAME.exr`), judged per pixel by [`RenderPair::judge_normal`].
 
 use camsim::image::SamplerKind;
-use camsim::oracle::Accumulator;
 use camsim::oracle::pair::{PairRounding, PairVerdict, RenderPair};
+use camsim::oracle::rounding::Accumulator;
 use camsim::render::{RenderOptions, render};
 use camsim::scene::Scene;
 use std::path::Path;
