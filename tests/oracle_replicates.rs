@@ -3,6 +3,7 @@
 //! judge passes on the same samples is rejected, and a gross twin is rejected by the proven entry
 //! test alone.
 
+use camsim::image::SamplerKind;
 use camsim::io::SampleType;
 use camsim::oracle::judge::{JudgeOptions, check_image};
 use camsim::oracle::{
@@ -11,7 +12,7 @@ use camsim::oracle::{
     replicates::{camera_directions, check_replicates},
 };
 use camsim::render::{RenderOptions, render};
-use camsim::scene::{SamplerKind, Scene};
+use camsim::scene::Scene;
 use serde_json::Value;
 
 const ALPHA: f64 = 1e-4;

@@ -2,11 +2,11 @@
 //! scenes, and the power twins: the same harness must reject broken renders.
 
 use crate::io::SampleType;
-use crate::optics::ThinLens;
+use crate::optics::{FocusSurface, ThinLens};
 use crate::oracle::judge::{check_image, fit_coc_scale};
 use crate::oracle::{convert::layered_from_scene, image::integrate_image, layered::LayeredScene};
 use crate::render::{RenderOptions, render};
-use crate::scene::{FocusSurface, Scene};
+use crate::scene::Scene;
 
 const ALPHA: f64 = 1e-4;
 

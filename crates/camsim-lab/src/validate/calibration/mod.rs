@@ -28,6 +28,7 @@ pub use report::{
     binomial_upper_tail, clopper_pearson,
 };
 
+use camsim::image::SamplerKind;
 use camsim::oracle::{
     convert::layered_from_scene,
     image::{ExpectedImage, integrate_image},
@@ -39,7 +40,7 @@ use camsim::oracle::{
 };
 use camsim::render::{RenderOptions, process_cpu_s, render};
 use camsim::sampling::rng::hash_keys;
-use camsim::scene::{SamplerKind, Scene};
+use camsim::scene::Scene;
 use serde::{Deserialize, Serialize};
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
