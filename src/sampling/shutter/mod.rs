@@ -54,7 +54,7 @@ use thiserror::Error;
 /// A density on the unit interval `[0, 1]`: the shape of a shutter curve before it is scaled to
 /// the open interval. Every method is total: arguments outside the domain are clamped (`cdf`,
 /// `inverse_cdf`) or give density 0 (`pdf`); NaN propagates.
-pub(crate) trait UnitCurve {
+pub trait UnitCurve {
     /// Density at `x` (0 outside `[0, 1]`).
     fn pdf(&self, x: f64) -> f64;
     /// `P(X ≤ x)`: 0 below 0, 1 above 1.
