@@ -705,6 +705,32 @@ fn distorted_scene(k1: f64, name: &str) -> PathBuf {
     p
 }
 
+/// Renders `scene` and its `twin` at 256 spp (seed 1) to `STEM.exr` and `STEM_k1.exr`, stores
+/// `scene`'s oracle at τ = 1e-5 and judges both renders against it (`check-image --expected
+/// --json`): their exit codes and outputs, the correct render's first.
+fn judged_with_stored_oracle(scene: &Path, twin: &Path, stem: &str) -> [(i32, String); 2] {
+    let (good, bad) = (tmp(&format!("{stem}.exr")), tmp(&format!("{stem}_k1.exr")));
+    render_to(scene, &good, 256, 1);
+    render_to(twin, &bad, 256, 1);
+    let expected = tmp(&format!("{stem}_expected.exr"));
+    let (s, e) = (scene.to_str().unwrap(), expected.to_str().unwrap());
+    let (code, text) = camsim(&["oracle", s, "--out", e, "--tolerance", "1e-5", "--json"]);
+    assert_eq!(code, 0, "{text}");
+    [&good, &bad].map(|image| {
+        let i = image.to_str().unwrap();
+        camsim(&[
+            "check-image",
+            s,
+            i,
+            "--spp",
+            "256",
+            "--expected",
+            e,
+            "--json",
+        ])
+    })
+}
+
 /// Measured (2026-12-24, 256 spp, the oracle stored at τ = 1e-5): the correct render passes
 /// (global p 1.0 at seeds 1–5; 590 of 768 px carry a loose bound as slack); `k1` too strong by
 /// 1 % passes (3.7·10⁻², 0.17 at seeds 1, 2), by 1.5 % is at the threshold (2.2·10⁻⁵ fails,
@@ -714,38 +740,13 @@ fn distorted_scene(k1: f64, name: &str) -> PathBuf {
 fn distorted_scenes_are_judged_with_a_proven_bound_and_a_wrong_k1_fails() {
     let scene = distorted_scene(-0.1, "distorted.json");
     let twin = distorted_scene(-0.102, "distorted_k1.json");
-    let (good, bad) = (tmp("distorted.exr"), tmp("distorted_k1.exr"));
-    render_to(&scene, &good, 256, 1);
-    render_to(&twin, &bad, 256, 1);
-    let expected = tmp("distorted_expected.exr");
-    let (code, text) = camsim(&[
-        "oracle",
-        scene.to_str().unwrap(),
-        "--out",
-        expected.to_str().unwrap(),
-        "--tolerance",
-        "1e-5",
-        "--json",
-    ]);
-    assert_eq!(code, 0, "{text}");
-    let check = |image: &Path| {
-        camsim(&[
-            "check-image",
-            scene.to_str().unwrap(),
-            image.to_str().unwrap(),
-            "--spp",
-            "256",
-            "--expected",
-            expected.to_str().unwrap(),
-            "--json",
-        ])
-    };
-    let (code, text) = check(&good);
+    let [(code, text), bad] = judged_with_stored_oracle(&scene, &twin, "distorted");
     assert_eq!(code, 0, "{text}");
     let v: serde_json::Value = serde_json::from_str(&text).unwrap();
     assert!(v["coc_fit"].is_null(), "no thin-lens CoC fit: {text}");
-    let (code, text) = check(&bad);
+    let (code, text) = bad;
     assert_eq!(code, 1, "k1 2 % too strong must fail: {text}");
+    let good = tmp("distorted.exr");
     let (code, text) = camsim(&[
         "check-image",
         scene.to_str().unwrap(),
@@ -788,34 +789,9 @@ fn fisheye_twin(scale: f64, name: &str) -> PathBuf {
 fn fisheye_scenes_are_judged_with_a_proven_bound_and_a_near_threshold_twin_fails() {
     let scene = fisheye_twin(1.0, "fisheye.json");
     let twin = fisheye_twin(1.03, "fisheye_k1.json");
-    let (good, bad) = (tmp("fisheye.exr"), tmp("fisheye_k1.exr"));
-    render_to(&scene, &good, 256, 1);
-    render_to(&twin, &bad, 256, 1);
-    let expected = tmp("fisheye_expected.exr");
-    let (code, text) = camsim(&[
-        "oracle",
-        scene.to_str().unwrap(),
-        "--out",
-        expected.to_str().unwrap(),
-        "--tolerance",
-        "1e-5",
-    ]);
+    let [(code, text), (bad_code, bad_text)] = judged_with_stored_oracle(&scene, &twin, "fisheye");
     assert_eq!(code, 0, "{text}");
-    let check = |image: &Path| {
-        camsim(&[
-            "check-image",
-            scene.to_str().unwrap(),
-            image.to_str().unwrap(),
-            "--spp",
-            "256",
-            "--expected",
-            expected.to_str().unwrap(),
-        ])
-    };
-    let (code, text) = check(&good);
-    assert_eq!(code, 0, "{text}");
-    let (code, text) = check(&bad);
-    assert_eq!(code, 1, "k1 3 % too strong must fail: {text}");
+    assert_eq!(bad_code, 1, "k1 3 % too strong must fail: {bad_text}");
 }
 
 /// `--unproven-pixels` on `cycles_motion_triangle` under a sphere focus (moving pixels under a
