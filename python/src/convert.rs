@@ -31,13 +31,12 @@ pub(crate) fn param_error(e: camsim::ops::ParamError) -> PyErr {
     PyValueError::new_err(e.to_string())
 }
 
-/// An optional keyword that names a value (`accumulator="f64"`), read by its `camsim::ops`
-/// parser: None stays None, a bad name is the parser's `ValueError`.
-pub(crate) fn named<T>(
+/// An optional keyword that names a value (`accumulator="f64"`), parsed by the type's `FromStr`
+/// (the `camsim::ops` vocabulary): None stays None, a bad name is its `ValueError`.
+pub(crate) fn named<T: std::str::FromStr<Err = camsim::ops::ParamError>>(
     name: Option<&str>,
-    parse: fn(&str) -> Result<T, camsim::ops::ParamError>,
 ) -> PyResult<Option<T>> {
-    name.map(parse).transpose().map_err(param_error)
+    name.map(str::parse).transpose().map_err(param_error)
 }
 
 /// A `ValueError` with `message`.

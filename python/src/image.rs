@@ -10,9 +10,9 @@ use crate::{compute, entry, guarded};
 use camsim::io::SampleType;
 use camsim::ops::{
     CheckImage, Compare, CompareImage, Diagnose, JudgedImage, Oracle, Precomputed,
-    Render as RenderRequest, Variance, accumulator_from_name, rays_from_name, sampler_from_name,
-    statistic_from_name, unproven_pixels_from_name,
+    Render as RenderRequest, UnprovenPixels, Variance,
 };
+use camsim::oracle::pair::PairStatistic;
 use camsim::oracle::{
     image::ExpectedImage, judge::Verdict, layered::LayeredScene, rounding::Accumulator,
 };
@@ -42,7 +42,7 @@ fn render<'py>(
             spp,
             seed,
             threads,
-            sampler: named(sampler.as_deref(), sampler_from_name)?,
+            sampler: named(sampler.as_deref())?,
             allow_large,
         };
         let options = request.options().map_err(param_error)?;
@@ -277,12 +277,12 @@ fn check_request(
     Ok(CheckImage {
         alpha: alpha.unwrap_or(defaults.alpha),
         tolerance,
-        accumulator: named(accumulator, accumulator_from_name)?,
-        rays: named(rays, rays_from_name)?.unwrap_or(defaults.rays),
+        accumulator: named(accumulator)?,
+        rays: named(rays)?.unwrap_or(defaults.rays),
         pit_seed,
         fit: fit.unwrap_or(defaults.fit),
         unproven_pixels: unproven_pixels
-            .map_or(Ok(defaults.unproven_pixels), unproven_pixels_from_name)
+            .map_or(Ok(defaults.unproven_pixels), str::parse::<UnprovenPixels>)
             .map_err(param_error)?,
         ..defaults
     })
@@ -474,7 +474,8 @@ fn compare_image<'a>(
 /// records none).
 fn compare_accumulator(field: &'static str, name: Option<&str>) -> PyResult<Accumulator> {
     name.map_or(Ok(Accumulator::Unknown), |n| {
-        accumulator_from_name(n).map_err(|e| param_error(camsim::ops::ParamError { field, ..e }))
+        n.parse::<Accumulator>()
+            .map_err(|e| param_error(camsim::ops::ParamError { field, ..e }))
     })
 }
 
@@ -516,7 +517,7 @@ fn compare<'py>(
         let request = Compare {
             alpha: alpha.unwrap_or(defaults.alpha),
             statistic: match statistic {
-                Some(s) => statistic_from_name(s).map_err(param_error)?,
+                Some(s) => s.parse::<PairStatistic>().map_err(param_error)?,
                 None => defaults.statistic,
             },
             sample_max,

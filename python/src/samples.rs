@@ -6,8 +6,9 @@ use crate::convert::{in_range, param_error, to_py, value_error};
 use crate::{compute, entry, guarded};
 use camsim::ops::{
     ApertureOutline, ApertureParams, ApertureSamples, ShutterCurveName, ShutterParams,
-    ShutterSamples, acceptance_rate as aperture_acceptance_rate, sampler_method_from_name,
+    ShutterSamples, acceptance_rate as aperture_acceptance_rate,
 };
+use camsim::sampling::aperture::SamplerMethod;
 use camsim::sampling::shutter::check_shutter_times;
 use camsim::stats::chi2::{Chi2Config, chi2_uniform_2d};
 use glam::DVec2;
@@ -26,7 +27,7 @@ fn aperture_params(
     vertices: Option<Vec<[f64; 2]>>,
 ) -> PyResult<ApertureParams> {
     Ok(ApertureParams {
-        shape: ApertureOutline::from_name(shape).map_err(param_error)?,
+        shape: shape.parse::<ApertureOutline>().map_err(param_error)?,
         blades,
         rotation_deg,
         roundness,
@@ -63,7 +64,7 @@ fn sample_aperture<'py>(
     return_tries: bool,
 ) -> PyResult<Bound<'py, PyAny>> {
     entry("sample_aperture", || {
-        let method = method.map(|m| sampler_method_from_name(&m)).transpose();
+        let method = method.map(|m| m.parse::<SamplerMethod>()).transpose();
         let draw = ApertureSamples {
             aperture: aperture_params(&shape, blades, rotation_deg, roundness, squeeze, vertices)?,
             method: method.map_err(param_error)?,
@@ -187,7 +188,7 @@ fn shutter_params(
     row: Option<u32>,
 ) -> PyResult<ShutterParams> {
     Ok(ShutterParams {
-        curve: ShutterCurveName::from_name(curve).map_err(param_error)?,
+        curve: curve.parse::<ShutterCurveName>().map_err(param_error)?,
         open_s,
         close_s,
         peak,

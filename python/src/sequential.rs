@@ -4,10 +4,7 @@
 use crate::convert::{named, param_error, to_py};
 use crate::image::{RgbArg, expected_arg, judged_scene, precomputed};
 use crate::{compute, entry};
-use camsim::ops::{
-    SequentialCheck, accumulator_from_name, pass_mean_from_name, rays_from_name,
-    unproven_pixels_from_name,
-};
+use camsim::ops::SequentialCheck;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
@@ -44,13 +41,12 @@ impl SequentialJudge {
             let request = SequentialCheck {
                 alpha: alpha.unwrap_or(d.alpha),
                 tolerance,
-                accumulator: named(accumulator, accumulator_from_name)?,
-                rays: named(rays, rays_from_name)?.unwrap_or(d.rays),
-                pass_mean: named(pass_mean, pass_mean_from_name)?.unwrap_or(d.pass_mean),
+                accumulator: named(accumulator)?,
+                rays: named(rays)?.unwrap_or(d.rays),
+                pass_mean: named(pass_mean)?.unwrap_or(d.pass_mean),
                 max_spp: max_spp.unwrap_or(d.max_spp),
                 detect_steps: detect_steps.unwrap_or(d.detect_steps),
-                unproven_pixels: named(unproven_pixels, unproven_pixels_from_name)?
-                    .unwrap_or(d.unproven_pixels),
+                unproven_pixels: named(unproven_pixels)?.unwrap_or(d.unproven_pixels),
             };
             let expected = expected_arg(expected)?;
             request.validate(expected.is_some()).map_err(param_error)?;

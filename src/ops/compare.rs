@@ -1,12 +1,13 @@
 //! The compare request: `camsim compare` and Python `compare`, two renders of one scene judged
 //! against each other when no oracle exists ([`RenderPair`]).
 
-use super::judge::one_of;
+use super::judge::named_in;
 use super::{ALPHA_RANGE, DEFAULT_ALPHA, MAX_SPP, ParamError, check_range};
 use crate::io::SampleType;
 use crate::oracle::pair::{BoundedOptions, PairError, PairRounding, PairStatistic, RenderPair};
 use crate::oracle::rounding::Accumulator;
 use crate::oracle::{LayeredScene, Verdict};
+use std::str::FromStr;
 
 /// Compare two renders of one scene, each with the variance of its pixel mean.
 #[derive(Debug, Clone, PartialEq)]
@@ -71,15 +72,16 @@ pub struct Comparison {
 }
 
 /// The statistic named `name` (`bounded`, `normal`).
-pub fn statistic_from_name(name: &str) -> Result<PairStatistic, ParamError> {
-    match name {
-        "bounded" => Ok(PairStatistic::Bounded),
-        "normal" => Ok(PairStatistic::Normal),
-        other => Err(ParamError::new(
+impl FromStr for PairStatistic {
+    type Err = ParamError;
+
+    fn from_str(name: &str) -> Result<Self, ParamError> {
+        named_in(
             "statistic",
-            one_of(["bounded", "normal"]),
-            format!("{other:?}"),
-        )),
+            name,
+            [Self::Bounded, Self::Normal],
+            statistic_name,
+        )
     }
 }
 
@@ -372,7 +374,7 @@ mod tests {
             ..b
         };
         assert_eq!(ok.judge(&a, &narrow, None).unwrap_err().field, "b");
-        assert_eq!(statistic_from_name("t").unwrap_err().field, "statistic");
+        assert_eq!("t".parse::<PairStatistic>().unwrap_err().field, "statistic");
         assert!(!ok.needs_scene() && Compare::new(1, 1).needs_scene());
     }
 }

@@ -15,6 +15,7 @@ use crate::oracle::{
     camera_directions,
 };
 use std::borrow::Cow;
+use std::str::FromStr;
 
 /// Judge an image of a layered scene against the oracle's exact per-pixel laws.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -92,17 +93,12 @@ impl UnprovenPixels {
 }
 
 /// The mode named `name` ([`UnprovenPixels::name`]).
-pub fn unproven_pixels_from_name(name: &str) -> Result<UnprovenPixels, ParamError> {
-    UnprovenPixels::ALL
-        .into_iter()
-        .find(|m| m.name() == name)
-        .ok_or_else(|| {
-            ParamError::new(
-                "unproven_pixels",
-                one_of(UnprovenPixels::ALL.map(UnprovenPixels::name)),
-                format!("{name:?}"),
-            )
-        })
+impl FromStr for UnprovenPixels {
+    type Err = ParamError;
+
+    fn from_str(name: &str) -> Result<Self, ParamError> {
+        named_in("unproven_pixels", name, Self::ALL, Self::name)
+    }
 }
 
 /// An image to judge: its size, its row-major RGB values and how they were stored.
@@ -545,7 +541,7 @@ pub(super) fn recorded_accumulator<'a>(
             "none",
         ));
     }
-    accumulator_from_name(first).map_err(|e| ParamError {
+    Accumulator::from_str(first).map_err(|e| ParamError {
         allowed: format!(
             "given when the image records an unknown one ({}: {})",
             crate::io::ACCUMULATOR_ATTRIBUTE,
@@ -557,25 +553,33 @@ pub(super) fn recorded_accumulator<'a>(
 }
 
 /// The accumulator named `name` ([`Accumulator::name`]).
-pub fn accumulator_from_name(name: &str) -> Result<Accumulator, ParamError> {
-    Accumulator::from_name(name).ok_or_else(|| {
-        ParamError::new(
-            "accumulator",
-            one_of(Accumulator::ALL.map(Accumulator::name)),
-            format!("{name:?}"),
-        )
-    })
+impl FromStr for Accumulator {
+    type Err = ParamError;
+
+    fn from_str(name: &str) -> Result<Self, ParamError> {
+        named_in("accumulator", name, Self::ALL, Self::name)
+    }
 }
 
 /// The ray precision named `name` ([`RayPrecision::name`]).
-pub fn rays_from_name(name: &str) -> Result<RayPrecision, ParamError> {
-    RayPrecision::from_name(name).ok_or_else(|| {
-        ParamError::new(
-            "rays",
-            one_of(RayPrecision::ALL.map(RayPrecision::name)),
-            format!("{name:?}"),
-        )
-    })
+impl FromStr for RayPrecision {
+    type Err = ParamError;
+
+    fn from_str(name: &str) -> Result<Self, ParamError> {
+        named_in("rays", name, Self::ALL, Self::name)
+    }
+}
+
+/// The one of `all` whose `name_of` is `name`, else `field`'s error listing every name.
+pub(super) fn named_in<T: Copy, const N: usize>(
+    field: &'static str,
+    name: &str,
+    all: [T; N],
+    name_of: fn(T) -> &'static str,
+) -> Result<T, ParamError> {
+    all.into_iter()
+        .find(|&t| name_of(t) == name)
+        .ok_or_else(|| ParamError::new(field, one_of(all.map(name_of)), format!("{name:?}")))
 }
 
 /// `one of "a", "b", "c"`.
@@ -691,13 +695,13 @@ mod tests {
             same_size("image", [3, 2], [2, 3]).unwrap_err().got,
             "3x2 px"
         );
-        assert_eq!(accumulator_from_name("kahan"), Ok(Accumulator::Kahan));
+        assert_eq!("kahan".parse::<Accumulator>(), Ok(Accumulator::Kahan));
         assert_eq!(
-            accumulator_from_name("f16").unwrap_err().to_string(),
+            "f16".parse::<Accumulator>().unwrap_err().to_string(),
             "accumulator must be one of \"f32\", \"f64\", \"pairwise\", \"kahan\", \"unknown\", got \"f16\""
         );
-        assert_eq!(rays_from_name("f64"), Ok(RayPrecision::F64));
-        assert_eq!(rays_from_name("f16").unwrap_err().field, "rays");
+        assert_eq!("f64".parse::<RayPrecision>(), Ok(RayPrecision::F64));
+        assert_eq!("f16".parse::<RayPrecision>().unwrap_err().field, "rays");
     }
 
     #[test]

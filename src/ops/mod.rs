@@ -37,29 +37,24 @@ pub use budget::{
     MAX_CAMERA_SAMPLES, MAX_EXACT_FRAME_PIXELS, MAX_ORACLE_PIXELS, MAX_RENDER_PIXELS,
 };
 pub use budget::{check_exact_frames_budget, check_oracle_budget, check_render_budget};
-pub use compare::{Compare, CompareImage, Comparison, Variance, statistic_from_name};
+pub use compare::{Compare, CompareImage, Comparison, Variance};
 pub use diagnose::{DIAGNOSE_SEARCH_TOLERANCE, Diagnose};
 pub use judge::{
     CheckImage, CheckReplicates, ImageCheck, JudgeModel, Judged, JudgedImage, Precomputed,
-    ReplicateCheck, UnprovenPixels, accumulator_from_name, rays_from_name,
-    unproven_pixels_from_name,
+    ReplicateCheck, UnprovenPixels,
 };
 mod samples;
 
 pub use lens::{LensInfo, LensInfoError, LensInfoReport};
 pub use project::{MAX_PROJECT_POINTS, Project, Projected, Projection, project_point};
 
-pub use render::{
-    MAX_THREADS, ORACLE_DEFAULT_TOLERANCE, Oracle, OracleSummary, Render, sampler_from_name,
-};
+pub use render::{MAX_THREADS, ORACLE_DEFAULT_TOLERANCE, Oracle, OracleSummary, Render};
 pub use samples::{
-    ApertureDraw, ApertureOutline, ApertureParams, ApertureSamples, DEFAULT_BLADES,
-    acceptance_rate, sampler_method_from_name,
+    ApertureDraw, ApertureOutline, ApertureParams, ApertureSamples, DEFAULT_BLADES, acceptance_rate,
 };
 pub use samples::{ShutterCurveName, ShutterParams, ShutterSamples};
 pub use sequential::{
     DEFAULT_SEQUENTIAL_MAX_SPP, DETECT_STEPS_RANGE, SequentialCheck, SequentialJudge,
-    pass_mean_from_name,
 };
 
 /// Largest samples per pixel of a render or of an image to judge (`2^20`).

@@ -1,9 +1,11 @@
 //! Render and oracle requests: `camsim render|bench|oracle`, Python `render` and `oracle`.
 
+use super::judge::named_in;
 use super::{MAX_SPP, ParamError, TOLERANCE_RANGE, check_range};
 use crate::oracle::{ExactScene, ExpectedImage, LayeredScene, Shortcuts, integrate_image_observed};
 use crate::render::RenderOptions;
 use crate::scene::SamplerKind;
+use std::str::FromStr;
 
 /// Largest number of worker threads a request may ask for.
 pub const MAX_THREADS: usize = 1024;
@@ -59,19 +61,13 @@ impl Render {
 }
 
 /// The pixel sampler named `name` ([`SamplerKind::name`]: `independent`, `stratified`, `sobol`).
-pub fn sampler_from_name(name: &str) -> Result<SamplerKind, ParamError> {
-    let all = [
-        SamplerKind::Independent,
-        SamplerKind::Stratified,
-        SamplerKind::Sobol,
-    ];
-    all.into_iter().find(|k| k.name() == name).ok_or_else(|| {
-        ParamError::new(
-            "sampler",
-            super::judge::one_of(all.map(SamplerKind::name)),
-            format!("{name:?}"),
-        )
-    })
+impl FromStr for SamplerKind {
+    type Err = ParamError;
+
+    fn from_str(name: &str) -> Result<Self, ParamError> {
+        let all = [Self::Independent, Self::Stratified, Self::Sobol];
+        named_in("sampler", name, all, Self::name)
+    }
 }
 
 /// The oracle's default relative tolerance for a stored expected image (`camsim oracle`): one
@@ -239,9 +235,9 @@ mod tests {
         .options()
         .unwrap();
         assert_eq!((o.spp, o.seed, o.threads), (Some(MAX_SPP), None, Some(1)));
-        assert_eq!(sampler_from_name("sobol"), Ok(SamplerKind::Sobol));
+        assert_eq!("sobol".parse::<SamplerKind>(), Ok(SamplerKind::Sobol));
         assert_eq!(
-            sampler_from_name("halton").unwrap_err().to_string(),
+            "halton".parse::<SamplerKind>().unwrap_err().to_string(),
             "sampler must be one of \"independent\", \"stratified\", \"sobol\", got \"halton\""
         );
     }

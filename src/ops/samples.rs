@@ -13,6 +13,7 @@ use crate::sampling::shutter::{
     RollingShutter, Shutter, ShutterCurve, Tabulated, Trapezoid, Triangle,
 };
 use glam::DVec2;
+use std::str::FromStr;
 
 /// Blade count of `shape: polygon` when `blades` is not given.
 pub const DEFAULT_BLADES: u32 = 6;
@@ -41,9 +42,13 @@ impl ApertureOutline {
             Self::Convex => "convex",
         }
     }
+}
 
-    /// The outline named `name`.
-    pub fn from_name(name: &str) -> Result<Self, ParamError> {
+/// The outline named `name`.
+impl FromStr for ApertureOutline {
+    type Err = ParamError;
+
+    fn from_str(name: &str) -> Result<Self, ParamError> {
         Self::ALL
             .into_iter()
             .find(|o| o.name() == name)
@@ -58,18 +63,22 @@ impl ApertureOutline {
 }
 
 /// The sampling method named `name` (`polar`, `polar-linear`, ...; `_` for `-` accepted).
-pub fn sampler_method_from_name(name: &str) -> Result<SamplerMethod, ParamError> {
-    SamplerMethod::ALL
-        .into_iter()
-        .find(|m| m.name() == name || m.name().replace('-', "_") == name)
-        .ok_or_else(|| {
-            let names: Vec<&str> = SamplerMethod::ALL.iter().map(|m| m.name()).collect();
-            ParamError::new(
-                "method",
-                format!("one of {}", names.join(", ")),
-                format!("{name:?}"),
-            )
-        })
+impl FromStr for SamplerMethod {
+    type Err = ParamError;
+
+    fn from_str(name: &str) -> Result<Self, ParamError> {
+        SamplerMethod::ALL
+            .into_iter()
+            .find(|m| m.name() == name || m.name().replace('-', "_") == name)
+            .ok_or_else(|| {
+                let names: Vec<&str> = SamplerMethod::ALL.iter().map(|m| m.name()).collect();
+                ParamError::new(
+                    "method",
+                    format!("one of {}", names.join(", ")),
+                    format!("{name:?}"),
+                )
+            })
+    }
 }
 
 /// An aperture of unit circumradius, as the flags and keywords describe it.
@@ -303,9 +312,13 @@ impl ShutterCurveName {
             Self::Tabulated => "tabulated",
         }
     }
+}
 
-    /// The curve named `name`.
-    pub fn from_name(name: &str) -> Result<Self, ParamError> {
+/// The curve named `name`.
+impl FromStr for ShutterCurveName {
+    type Err = ParamError;
+
+    fn from_str(name: &str) -> Result<Self, ParamError> {
         Self::ALL
             .into_iter()
             .find(|c| c.name() == name)
@@ -526,15 +539,12 @@ mod tests {
         // The count is checked before the method.
         assert_eq!(r.draw().err().unwrap().field, "n");
         assert_eq!(
-            sampler_method_from_name("polar_linear"),
+            "polar_linear".parse::<SamplerMethod>(),
             Ok(SamplerMethod::PolarLinear)
         );
+        assert_eq!("fast".parse::<SamplerMethod>().unwrap_err().field, "method");
         assert_eq!(
-            sampler_method_from_name("fast").unwrap_err().field,
-            "method"
-        );
-        assert_eq!(
-            ApertureOutline::from_name("square").unwrap_err().field,
+            "square".parse::<ApertureOutline>().unwrap_err().field,
             "shape"
         );
     }

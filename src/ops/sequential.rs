@@ -2,7 +2,8 @@
 //! `camsim.SequentialJudge` (`papers/sequential-judge.md`).
 
 use super::judge::{
-    UnprovenPixels, checked_precomputed, checked_unproven, one_of, recorded_accumulator, unresolved,
+    UnprovenPixels, checked_precomputed, checked_unproven, named_in, recorded_accumulator,
+    unresolved,
 };
 use super::{ALPHA_RANGE, DEFAULT_ALPHA, DEFAULT_TOLERANCE, ParamError, TOLERANCE_RANGE};
 use super::{JudgedImage, Precomputed, check_range, check_spp};
@@ -12,6 +13,7 @@ use crate::oracle::{
     Accumulator, Direction, ExpectedImage, LayeredScene, RayPrecision, camera_alternatives,
     integrate_image,
 };
+use std::str::FromStr;
 
 /// Default largest total spp the oracle is resolved for (`max_spp`).
 pub const DEFAULT_SEQUENTIAL_MAX_SPP: u32 = 1 << 16;
@@ -73,14 +75,12 @@ pub struct SequentialJudge {
 }
 
 /// The kind of pass image named `name` ([`PassMean::name`]).
-pub fn pass_mean_from_name(name: &str) -> Result<PassMean, ParamError> {
-    PassMean::from_name(name).ok_or_else(|| {
-        ParamError::new(
-            "pass_mean",
-            one_of(PassMean::ALL.map(PassMean::name)),
-            format!("{name:?}"),
-        )
-    })
+impl FromStr for PassMean {
+    type Err = ParamError;
+
+    fn from_str(name: &str) -> Result<Self, ParamError> {
+        named_in("pass_mean", name, Self::ALL, Self::name)
+    }
 }
 
 impl SequentialCheck {

@@ -54,12 +54,6 @@ impl RayPrecision {
         }
     }
 
-    /// The precision of a name ([`RayPrecision::name`]); `None` for anything else.
-    #[must_use]
-    pub(crate) fn from_name(name: &str) -> Option<Self> {
-        Self::ALL.into_iter().find(|r| r.name() == name)
-    }
-
     /// The angular error allowed, radians.
     #[must_use]
     pub(crate) fn angle_rad(self) -> f64 {

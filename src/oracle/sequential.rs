@@ -61,12 +61,6 @@ impl PassMean {
             PassMean::Running => "running",
         }
     }
-
-    /// The kind of a name; `None` for anything else.
-    #[must_use]
-    pub(crate) fn from_name(name: &str) -> Option<Self> {
-        Self::ALL.into_iter().find(|k| k.name() == name)
-    }
 }
 
 /// What a running verdict says.

@@ -9,12 +9,14 @@ use camsim::io::ACCUMULATOR_ATTRIBUTE;
 use camsim::io::{ExrHeader, IoError, SampleType, read_exr, write_exr_channels};
 use camsim::ops::{
     CheckImage, Diagnose, ImageCheck, JudgeModel, Judged, JudgedImage, ParamError, Precomputed,
-    UnprovenPixels, accumulator_from_name, rays_from_name, unproven_pixels_from_name,
+    UnprovenPixels,
 };
 use camsim::oracle::diagnose::Diagnosis;
 use camsim::oracle::file::read_expected_exr;
+use camsim::oracle::judge::RayPrecision;
 use camsim::oracle::judge::Verdict;
 use camsim::oracle::replicates::ReplicateVerdict;
+use camsim::oracle::rounding::Accumulator;
 use camsim::scene::Scene;
 use clap::Args;
 use std::path::{Path, PathBuf};
@@ -274,7 +276,7 @@ fn request(args: &CheckImageArgs, spp: u32) -> Result<CheckImage, CliError> {
     let accumulator = args
         .accumulator
         .as_deref()
-        .map(accumulator_from_name)
+        .map(str::parse::<Accumulator>)
         .transpose()?;
     let defaults = CheckImage::new(spp);
     let request = CheckImage {
@@ -282,7 +284,7 @@ fn request(args: &CheckImageArgs, spp: u32) -> Result<CheckImage, CliError> {
         tolerance: args.tolerance,
         accumulator,
         rays: match &args.rays {
-            Some(r) => rays_from_name(r)?,
+            Some(r) => r.parse::<RayPrecision>()?,
             None => defaults.rays,
         },
         pit_seed: args.pit_seed,
@@ -290,7 +292,7 @@ fn request(args: &CheckImageArgs, spp: u32) -> Result<CheckImage, CliError> {
         unproven_pixels: args
             .unproven_pixels
             .as_deref()
-            .map_or(Ok(defaults.unproven_pixels), unproven_pixels_from_name)?,
+            .map_or(Ok(defaults.unproven_pixels), str::parse::<UnprovenPixels>)?,
         ..defaults
     };
     request.validate(args.expected.is_some())?;

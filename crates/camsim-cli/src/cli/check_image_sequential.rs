@@ -5,11 +5,10 @@
 use super::check_image::{CheckImageArgs, LoadedImage, judge_error, print_json};
 use super::oracle::load_layered;
 use super::{CliError, EXIT_FAIL, EXIT_OK};
-use camsim::ops::{
-    ParamError, Precomputed, SequentialCheck, SequentialJudge, accumulator_from_name,
-    pass_mean_from_name, rays_from_name, unproven_pixels_from_name,
-};
+use camsim::ops::{ParamError, Precomputed, SequentialCheck, SequentialJudge, UnprovenPixels};
 use camsim::oracle::file::read_expected_exr;
+use camsim::oracle::judge::RayPrecision;
+use camsim::oracle::rounding::Accumulator;
 use camsim::oracle::sequential::{PassMean, SequentialVerdict, Status};
 
 /// Exit code when no pass failed but the stated power was not reached: render more passes.
@@ -24,18 +23,18 @@ fn request(args: &CheckImageArgs) -> Result<SequentialCheck, CliError> {
         accumulator: args
             .accumulator
             .as_deref()
-            .map(accumulator_from_name)
+            .map(str::parse::<Accumulator>)
             .transpose()?,
         rays: args
             .rays
             .as_deref()
-            .map(rays_from_name)
+            .map(str::parse::<RayPrecision>)
             .transpose()?
             .unwrap_or(d.rays),
         pass_mean: args
             .pass_mean
             .as_deref()
-            .map(pass_mean_from_name)
+            .map(str::parse::<PassMean>)
             .transpose()?
             .unwrap_or(d.pass_mean),
         max_spp: args.max_spp.unwrap_or(d.max_spp),
@@ -43,7 +42,7 @@ fn request(args: &CheckImageArgs) -> Result<SequentialCheck, CliError> {
         unproven_pixels: args
             .unproven_pixels
             .as_deref()
-            .map(unproven_pixels_from_name)
+            .map(str::parse::<UnprovenPixels>)
             .transpose()?
             .unwrap_or(d.unproven_pixels),
     })

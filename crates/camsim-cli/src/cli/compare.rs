@@ -7,7 +7,8 @@ use super::check_image::{print_json, print_verdict, write_diagnostics};
 use super::{CliError, EXIT_FAIL, EXIT_OK};
 use camsim::io::ACCUMULATOR_ATTRIBUTE;
 use camsim::io::{ExrImage, IoError, read_exr};
-use camsim::ops::{Compare, CompareImage, ParamError, Variance, statistic_from_name};
+use camsim::ops::{Compare, CompareImage, ParamError, Variance};
+use camsim::oracle::pair::PairStatistic;
 use camsim::oracle::rounding::Accumulator;
 use clap::Args;
 use std::path::{Path, PathBuf};
@@ -173,7 +174,7 @@ pub fn run(args: &CompareArgs) -> Result<i32, CliError> {
     let request = Compare {
         alpha: args.alpha.unwrap_or(defaults.alpha),
         statistic: match &args.statistic {
-            Some(s) => statistic_from_name(s)?,
+            Some(s) => s.parse::<PairStatistic>()?,
             None => defaults.statistic,
         },
         sample_max: args
