@@ -115,7 +115,7 @@ impl ParamError {
 }
 
 /// `value` if it is finite and in `[min, max]`.
-pub fn check_range(
+pub(crate) fn check_range(
     field: &'static str,
     value: f64,
     [min, max]: [f64; 2],

@@ -99,6 +99,12 @@ impl Default for Oracle {
 }
 
 impl Oracle {
+    /// Check every field that needs no scene (the tolerance), so that a front-end names a bad one
+    /// before it reads the scene.
+    pub fn validate(&self) -> Result<(), ParamError> {
+        check_range("tolerance", self.tolerance, TOLERANCE_RANGE).map(drop)
+    }
+
     /// Validate and integrate.
     pub fn integrate(&self, scene: &LayeredScene) -> Result<ExpectedImage, ParamError> {
         self.integrate_observed(scene, &|_, _| {})
@@ -135,14 +141,14 @@ impl Oracle {
     }
 
     fn checked(&self, [w, h]: [u32; 2]) -> Result<(f64, Shortcuts), ParamError> {
-        let tolerance = check_range("tolerance", self.tolerance, TOLERANCE_RANGE)?;
+        self.validate()?;
         super::check_oracle_budget(w, h, self.allow_large)?;
         let shortcuts = if self.shortcuts {
             Shortcuts::On
         } else {
             Shortcuts::Off
         };
-        Ok((tolerance, shortcuts))
+        Ok((self.tolerance, shortcuts))
     }
 }
 

@@ -2,7 +2,7 @@
 //! layered scene, with the one-sample variance per pixel.
 
 use super::{CliError, EXIT_OK};
-use camsim::ops::{ORACLE_DEFAULT_TOLERANCE, Oracle, OracleSummary, TOLERANCE_RANGE, check_range};
+use camsim::ops::{ORACLE_DEFAULT_TOLERANCE, Oracle, OracleSummary};
 use camsim::oracle::file::write_expected_exr;
 use camsim::oracle::{
     channels::ExactScene,
@@ -96,7 +96,7 @@ pub fn run(args: &OracleArgs) -> Result<i32, CliError> {
         allow_large: args.allow_large,
     };
     // Checked before the scene is read, so a bad flag is named first.
-    check_range("tolerance", request.tolerance, TOLERANCE_RANGE)?;
+    request.validate()?;
     super::refuse_overwriting_inputs(&[("--out", &args.out)], &[&args.scene])?;
     let (layered, sha) = load_exact(&args.scene)?;
     let start = std::time::Instant::now();
