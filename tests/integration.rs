@@ -24,12 +24,8 @@ mod distortion_opencv;
 mod fuzz_parsers;
 #[path = "judge_resolution.rs"]
 mod judge_resolution;
-#[path = "lens_pupil.rs"]
-mod lens_pupil;
 #[path = "lens_scene.rs"]
 mod lens_scene;
-#[path = "lens_thin_limit.rs"]
-mod lens_thin_limit;
 #[path = "mitsuba_oracle.rs"]
 mod mitsuba_oracle;
 #[path = "oracle_motion_bound.rs"]

@@ -5,6 +5,7 @@
 //! - [`dataset`]: reference datasets: specs, resumable sharded builds, manifests, verify, merge.
 //! - [`shader`]: the seed's real-time techniques (GPU hashes, film grain, gather and accumulation
 //!   DoF, velocity-buffer and TAA motion blur) and their error studies against exact answers.
+//! - [`lens_study`]: the stored lens studies the validation suite judges the renderer against.
 //! - [`checkout`]: where the stored artefacts (`data/`, `validation/`) are found at run time.
 
 #![warn(missing_docs)]
@@ -13,6 +14,7 @@ pub mod checkout;
 pub mod dataset;
 pub mod figure;
 pub mod html;
+pub mod lens_study;
 pub mod poisson;
 pub mod shader;
 pub mod validate;

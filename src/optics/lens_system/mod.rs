@@ -14,7 +14,6 @@
 //!   travelling to `+z`; `x`, `y` transverse. Every `*_z_mm` is in this space.
 
 mod dispersion;
-pub mod illumination;
 mod paraxial;
 mod parse;
 pub mod psf;

@@ -13,6 +13,10 @@
 //! bound is the difference between that rule and one with twice the nodes per axis and twice the
 //! angles, plus, where a local grid found no reaching point, the largest area a convex set between
 //! its nodes could have.
+//!
+//! The stored study of the double-Gauss lens (`validation/lenses/psf_footprint.json`) and the
+//! judge of the renderer against it are the application crate's (`camsim_lab::lens_study::psf`,
+//! `camsim validate --group lens`).
 
 use super::pupil::star_integral;
 use super::{Interface, LensRay, LensSystem, at_plane};
@@ -42,6 +46,15 @@ pub struct SourceDisk {
 }
 
 impl SourceDisk {
+    /// The disk centred at `centre_mm` (lens space, in front of the lens) of radius `radius_mm`.
+    #[must_use]
+    pub fn new(centre_mm: DVec3, radius_mm: f64) -> Self {
+        Self {
+            centre_mm,
+            radius_mm,
+        }
+    }
+
     /// Whether an object-space ray (travelling to `−z`) meets the disk.
     #[must_use]
     pub fn is_hit_by(&self, ray: &LensRay) -> bool {
@@ -64,11 +77,11 @@ struct PointValue {
 
 /// One film cell's `Φ(C)` (mm², renderer units) and its stated bound.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub(crate) struct CellFlux {
+pub struct CellFlux {
     /// `∫_C g dA`, mm² (the finer rule).
-    pub(crate) flux_mm2: f64,
+    pub flux_mm2: f64,
     /// `|fine − coarse|` plus the fine rule's grid-miss terms, mm².
-    pub(crate) bound_mm2: f64,
+    pub bound_mm2: f64,
 }
 
 /// The system with every clear aperture opened to its sphere (the stop to 1 m): a tracer for
@@ -91,7 +104,7 @@ fn unvignetted(lens: &LensSystem) -> Option<LensSystem> {
 
 /// The footprint calculator of one lens, film position and source.
 #[derive(Debug, Clone)]
-pub(crate) struct Footprint<'a> {
+pub struct Footprint<'a> {
     lens: &'a LensSystem,
     open: LensSystem,
     film_z_mm: f64,
@@ -100,9 +113,10 @@ pub(crate) struct Footprint<'a> {
 }
 
 impl<'a> Footprint<'a> {
-    /// `None` if the lens cannot be opened up (it always can for a valid system).
+    /// The footprint of `source` on the film at `film_z_mm` through `lens`; `None` if the lens
+    /// cannot be opened up (it always can for a valid system).
     #[must_use]
-    pub(crate) fn new(lens: &'a LensSystem, film_z_mm: f64, source: SourceDisk) -> Option<Self> {
+    pub fn new(lens: &'a LensSystem, film_z_mm: f64, source: SourceDisk) -> Option<Self> {
         Some(Self {
             open: unvignetted(lens)?,
             axial_irradiance_sr: lens.axial_irradiance_sr(film_z_mm),
@@ -295,97 +309,12 @@ impl<'a> Footprint<'a> {
         (flux, miss)
     }
 
-    /// `Φ` of the film cell `[min, min + side]²` (film-plane mm) with its stated bound.
+    /// Where the source's forward rays through a 96 × 96 grid over the front element land on the
+    /// film: the footprint's bounding box (lower and upper corner, film mm), `None` if none
+    /// passes. Where to lay the film cells of [`Footprint::cell_flux`].
     #[must_use]
-    pub(crate) fn cell_flux(&self, min: DVec2, side: f64) -> CellFlux {
-        let (coarse, _) = self.cell_rule(min, side, 1, 2);
-        let (fine, miss) = self.cell_rule(min, side, 2, 4);
-        CellFlux {
-            flux_mm2: fine,
-            bound_mm2: (fine - coarse).abs() + miss,
-        }
-    }
-}
-
-/// The stored study (`validation/lenses/psf_footprint.json`, `examples/lens_psf.rs`): the lens,
-/// its focus, and the source cases.
-pub mod study {
-    use super::{CellFlux, DVec2, DVec3, Footprint, LensSystem, SourceDisk};
-    use crate::optics::lens_system::LensRay;
-    use serde::{Deserialize, Serialize};
-
-    /// The prescription (in `data/lenses/`), at full aperture.
-    pub const LENS: &str = "dgauss.50mm.dat";
-    /// Focus distance from the front principal plane, mm.
-    pub(crate) const FOCUS_MM: f64 = 3000.0;
-    /// Source depths from the front principal plane, mm: in front of and behind the focus.
-    pub(crate) const DEPTHS_MM: [f64; 3] = [1500.0, 2000.0, 6000.0];
-    /// Field angles of the source centre, degrees: on the axis and off it.
-    pub(crate) const FIELDS_DEG: [f64; 2] = [0.0, 12.0];
-    /// Source radius per mm of depth (its image is then ~0.06 mm wide at every depth).
-    pub(crate) const RADIUS_PER_DEPTH: f64 = 1.2e-3;
-    /// Film cell side, mm.
-    pub(crate) const CELL_MM: f64 = 0.06;
-
-    /// One source's footprint.
-    #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-    #[serde(deny_unknown_fields)]
-    pub struct Case {
-        /// Depth of the source from the front principal plane, mm.
-        pub depth_mm: f64,
-        /// Field angle of its centre, degrees (towards lens-space `+y`).
-        pub field_deg: f64,
-        /// Its centre, lens-space mm.
-        pub centre_mm: [f64; 3],
-        /// Its radius, mm.
-        pub radius_mm: f64,
-        /// The cell grid's lower corner on the film, lens-space mm.
-        pub origin_mm: [f64; 2],
-        /// Cells along x and y.
-        pub cells: [usize; 2],
-        /// `Φ` per cell, row-major (`y` outer), mm².
-        pub flux_mm2: Vec<f64>,
-        /// Stated bound per cell, mm².
-        pub bound_mm2: Vec<f64>,
-    }
-
-    impl Case {
-        /// The source disk.
-        #[must_use]
-        pub fn source(&self) -> SourceDisk {
-            SourceDisk {
-                centre_mm: DVec3::from_array(self.centre_mm),
-                radius_mm: self.radius_mm,
-            }
-        }
-
-        /// Cell `(i, j)`'s lower corner, film mm.
-        #[must_use]
-        pub fn cell_min_mm(&self, i: usize, j: usize, cell_mm: f64) -> DVec2 {
-            DVec2::from_array(self.origin_mm) + DVec2::new(i as f64, j as f64) * cell_mm
-        }
-    }
-
-    /// The stored file.
-    #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-    #[serde(deny_unknown_fields)]
-    pub struct Study {
-        /// How to regenerate it.
-        pub regenerate: String,
-        /// The lens file's name in `data/lenses/`.
-        pub lens: String,
-        /// Film position, lens-space mm.
-        pub film_z_mm: f64,
-        /// Film cell side, mm.
-        pub cell_mm: f64,
-        /// The sources.
-        pub cases: Vec<Case>,
-    }
-
-    /// Where the source's forward rays through a grid over the front element land on the film:
-    /// the footprint's bounding box, film mm, or `None` if none passes.
-    fn landing_box(lens: &LensSystem, film_z_mm: f64, source: &SourceDisk) -> Option<[DVec2; 2]> {
-        let r = 0.5 * lens.interfaces()[0].aperture_diameter_mm;
+    pub fn landing_box_mm(&self) -> Option<[DVec2; 2]> {
+        let r = 0.5 * self.lens.interfaces()[0].aperture_diameter_mm;
         let n = 96;
         let (mut lo, mut hi) = (DVec2::splat(f64::INFINITY), DVec2::splat(f64::NEG_INFINITY));
         for b in 0..n {
@@ -394,13 +323,14 @@ pub mod study {
                     - DVec2::ONE;
                 let front = DVec3::new(t.x * r, t.y * r, 0.0);
                 let ray = LensRay {
-                    origin_mm: source.centre_mm,
-                    direction: (front - source.centre_mm).normalize(),
+                    origin_mm: self.source.centre_mm,
+                    direction: (front - self.source.centre_mm).normalize(),
                 };
-                if let Some(q) = lens
+                if let Some(q) = self
+                    .lens
                     .trace_to_image(ray)
                     .ok()
-                    .and_then(|o| crate::optics::lens_system::at_plane(&o, film_z_mm))
+                    .and_then(|o| at_plane(&o, self.film_z_mm))
                 {
                     lo = lo.min(q.truncate());
                     hi = hi.max(q.truncate());
@@ -410,66 +340,15 @@ pub mod study {
         (lo.x <= hi.x).then_some([lo, hi])
     }
 
-    /// One case: the cell grid covers the landing box grown by one cell, on a lattice of
-    /// [`CELL_MM`].
+    /// `Φ` of the film cell `[min, min + side]²` (film-plane mm) with its stated bound.
     #[must_use]
-    pub(crate) fn case(
-        lens: &LensSystem,
-        film_z_mm: f64,
-        depth_mm: f64,
-        field_deg: f64,
-    ) -> Option<Case> {
-        let z_h = lens.cardinal_points().front_principal_z_mm;
-        let centre = DVec3::new(0.0, depth_mm * field_deg.to_radians().tan(), z_h - depth_mm);
-        let source = SourceDisk {
-            centre_mm: centre,
-            radius_mm: RADIUS_PER_DEPTH * depth_mm,
-        };
-        let [lo, hi] = landing_box(lens, film_z_mm, &source)?;
-        let origin = ((lo / CELL_MM).floor() - 1.0) * CELL_MM;
-        let top = ((hi / CELL_MM).ceil() + 1.0) * CELL_MM;
-        let cells = ((top - origin) / CELL_MM).round().as_uvec2();
-        let footprint = Footprint::new(lens, film_z_mm, source)?;
-        let (nx, ny) = (cells.x as usize, cells.y as usize);
-        let values: Vec<CellFlux> = {
-            use rayon::prelude::*;
-            (0..nx * ny)
-                .into_par_iter()
-                .map(|k| {
-                    let min = origin + DVec2::new((k % nx) as f64, (k / nx) as f64) * CELL_MM;
-                    footprint.cell_flux(min, CELL_MM)
-                })
-                .collect()
-        };
-        Some(Case {
-            depth_mm,
-            field_deg,
-            centre_mm: centre.to_array(),
-            radius_mm: source.radius_mm,
-            origin_mm: origin.to_array(),
-            cells: [nx, ny],
-            flux_mm2: values.iter().map(|v| v.flux_mm2).collect(),
-            bound_mm2: values.iter().map(|v| v.bound_mm2).collect(),
-        })
-    }
-
-    /// The whole study for `lens` (named `name`): every depth × field.
-    #[must_use]
-    pub fn study(lens: &LensSystem, name: &str, regenerate: &str) -> Option<Study> {
-        let film_z_mm = lens.film_z_mm(FOCUS_MM).ok()?;
-        let mut cases = Vec::new();
-        for &field in &FIELDS_DEG {
-            for &depth in &DEPTHS_MM {
-                cases.push(case(lens, film_z_mm, depth, field)?);
-            }
+    pub fn cell_flux(&self, min: DVec2, side: f64) -> CellFlux {
+        let (coarse, _) = self.cell_rule(min, side, 1, 2);
+        let (fine, miss) = self.cell_rule(min, side, 2, 4);
+        CellFlux {
+            flux_mm2: fine,
+            bound_mm2: (fine - coarse).abs() + miss,
         }
-        Some(Study {
-            regenerate: regenerate.into(),
-            lens: name.into(),
-            film_z_mm,
-            cell_mm: CELL_MM,
-            cases,
-        })
     }
 }
 

@@ -148,7 +148,7 @@ impl ExitPupilBounds {
     /// Bounds for film points up to `film_radius_max_mm` from the axis with the film at
     /// `film_z_mm`. Each rectangle is the hull of the passing grid points of the interval's
     /// traced radii, grown by one grid cell on every side (tested against sampling the whole
-    /// rear element: `tests/lens_pupil.rs`).
+    /// rear element: `camsim validate`'s `lens` group, `exit-pupil-bounds`).
     #[must_use]
     pub fn new(
         lens: &LensSystem,
@@ -385,5 +385,35 @@ mod tests {
             );
         }
         assert!((integral(16) - 1.0 / 17.0).abs() > 1e-12);
+    }
+
+    #[test]
+    fn the_film_centre_weight_averages_to_one() {
+        // The weight is normalised by the exact axial integral, so its mean at the centre is 1.
+        // (The judges of the renderer against the stored exact curves and of the bounds against
+        // the whole rear element are `camsim validate`'s `lens` group.)
+        use super::{BoundsResolution, ExitPupilBounds, film_sample};
+        use crate::sampling::rng::keyed_rng;
+        use glam::DVec2;
+        use rand::RngExt;
+        let path =
+            std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("data/lenses/dgauss.50mm.dat");
+        let lens = crate::optics::lens_system::LensSystem::from_file(&path).unwrap();
+        let film_z = lens.film_z_mm(f64::INFINITY).unwrap();
+        let bounds = ExitPupilBounds::new(&lens, film_z, 21.7, BoundsResolution::default());
+        let e0 = lens.axial_irradiance_sr(film_z);
+        let mut rng = keyed_rng(3, &[]);
+        let n = 40_000;
+        let (mut s, mut s2) = (0.0, 0.0);
+        for _ in 0..n {
+            let u = DVec2::new(rng.random(), rng.random());
+            let (_, w) = film_sample(&lens, &bounds, e0, DVec2::ZERO, u);
+            s += w;
+            s2 += w * w;
+        }
+        let m = s / n as f64;
+        let se = ((s2 / n as f64 - m * m) / n as f64).sqrt();
+        eprintln!("centre weight mean {m:.5} ± {se:.5}");
+        assert!((m - 1.0).abs() < 5.0 * se, "{m} ± {se}");
     }
 }

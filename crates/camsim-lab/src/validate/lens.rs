@@ -16,9 +16,9 @@
 //! - `thin-lens-limit`: the stopped singlet's CoC against the thin lens's (`thin_limit`).
 
 use super::{CheckKind, Outcome, Planned, case_seed, sidak};
+use crate::lens_study::illumination::{Curve, Curves};
+use crate::lens_study::thin_limit::ThinLimit;
 use camsim::camera::Camera;
-use camsim::optics::lens_system::illumination::{Curve, Curves};
-use camsim::optics::lens_system::thin_limit::ThinLimit;
 use camsim::optics::lens_system::{BoundsResolution, ExitPupilBounds, LensSystem, film_sample};
 use camsim::optics::vignetting::{Disk, RegionMoments, intersection_moments};
 use camsim::sampling::rng::keyed_rng;
@@ -28,7 +28,7 @@ use rand::RngExt;
 use std::path::{Path, PathBuf};
 
 pub(super) const GROUP: &str = "lens";
-/// The stored exact relative-illumination curves (`examples/lens_illumination.rs`).
+/// The stored exact relative-illumination curves (this crate's `examples/lens_illumination.rs`).
 pub const CURVES: &str = "validation/lenses/relative_illumination.json";
 /// The scene whose rims the vignetting checks trace.
 pub const RIM_SCENE: &str = "data/scenes/vignetting_cats_eye.json";

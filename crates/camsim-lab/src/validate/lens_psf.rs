@@ -15,7 +15,7 @@ use super::lens::{
     GROUP, bernstein_half_width, bernstein_p_value, family_p, mean_and_variance, weight_bound,
 };
 use super::{CheckKind, Outcome, Planned, case_seed, sidak};
-use camsim::optics::lens_system::psf::study::{Case, Study};
+use crate::lens_study::psf::{Case, Study};
 use camsim::optics::lens_system::{BoundsResolution, ExitPupilBounds, LensSystem, film_sample};
 use camsim::sampling::rng::keyed_rng;
 use glam::DVec2;

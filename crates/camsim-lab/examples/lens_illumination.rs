@@ -1,12 +1,13 @@
 //! The exact relative illumination of the four shipped prescriptions against film radius
 //! (infinity focus, full aperture), written to `validation/lenses/relative_illumination.json`
-//! and `.md` (pinned by `tests/lens_pupil.rs`, judged against the renderer by `camsim validate
-//! --group lens`).
+//! and `.md` (pinned by `camsim_lab::lens_study::illumination`'s unit test, judged against the
+//! renderer by `camsim validate --group lens`).
 //!
-//! `RAYON_NUM_THREADS=1 nice -n 19 cargo run --example lens_illumination` (the dev profile is optimised)
+//! `RAYON_NUM_THREADS=1 nice -n 19 cargo run -p camsim-lab --example lens_illumination` (the dev
+//! profile is optimised)
 
 use camsim::optics::lens_system::LensSystem;
-use camsim::optics::lens_system::illumination::{Curves, curve};
+use camsim_lab::lens_study::illumination::{Curves, curve};
 
 /// Film half-diagonals, mm: 36 × 24 mm, except the fisheye's 2/3" sensor.
 const LENSES: [(&str, f64); 4] = [
@@ -22,7 +23,8 @@ fn write_atomic(path: &std::path::Path, text: &str) {
 }
 
 fn main() {
-    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
+    // The checkout's root, two levels above this crate.
+    let root = &std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
     let curves = LENSES
         .iter()
         .map(|&(name, r_max)| {
@@ -38,7 +40,7 @@ fn main() {
         })
         .collect();
     let curves = Curves {
-        regenerate: "cargo run --example lens_illumination".into(),
+        regenerate: "cargo run -p camsim-lab --example lens_illumination".into(),
         curves,
     };
     let out = root.join("validation/lenses/relative_illumination");

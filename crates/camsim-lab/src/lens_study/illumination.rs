@@ -1,15 +1,15 @@
 //! Stored exact relative-illumination curves (`validation/lenses/relative_illumination.json`,
-//! written by `examples/lens_illumination.rs`; `papers/real-lens-systems.md` §4a): for a
-//! prescription at infinity focus and full aperture, [`LensSystem::relative_illumination`] at
-//! evenly spaced film radii on the `+x` axis, with the quadrature's stated bound.
+//! written by this crate's `examples/lens_illumination.rs`; `papers/real-lens-systems.md` §4a):
+//! for a prescription at infinity focus and full aperture, [`LensSystem::relative_illumination`]
+//! at evenly spaced film radii on the `+x` axis, with the quadrature's stated bound.
 
-use super::LensSystem;
+use camsim::optics::lens_system::LensSystem;
 use glam::{DVec2, DVec3};
 use serde::{Deserialize, Serialize};
 
 /// Angular panels of the stored values; the stated bound is their difference from half as many.
 pub const PANELS: usize = 64;
-/// Grid points per axis of [`LensSystem::passing_centre_mm`]'s search.
+/// Grid points per axis of [`passing_centre_mm`]'s search.
 const CENTRE_GRID: u32 = 96;
 
 /// One film point of a curve.
@@ -52,41 +52,39 @@ pub struct Curves {
     pub curves: Vec<Curve>,
 }
 
-impl LensSystem {
-    /// The centroid of the passing points of a `96 × 96` midpoint grid over the square of
-    /// half-width `search_mm` on the rear vertex plane: a point inside the passing set (which
-    /// [`LensSystem::relative_illumination`] needs as its polar centre), `None` if none passes.
-    #[must_use]
-    pub(crate) fn passing_centre_mm(&self, film_mm: DVec3, search_mm: f64) -> Option<DVec2> {
-        let half = f64::from(CENTRE_GRID) / 2.0;
-        let (mut sum, mut n) = (DVec2::ZERO, 0.0);
-        for j in 0..CENTRE_GRID {
-            for i in 0..CENTRE_GRID {
-                let x = (DVec2::new(f64::from(i) + 0.5, f64::from(j) + 0.5) / half - DVec2::ONE)
-                    * search_mm;
-                if self.ray_from_film(film_mm, x).is_some() {
-                    sum += x;
-                    n += 1.0;
-                }
+/// The centroid of the passing points of a `96 × 96` midpoint grid over the square of
+/// half-width `search_mm` on `lens`'s rear vertex plane: a point inside the passing set (which
+/// [`LensSystem::relative_illumination`] needs as its polar centre), `None` if none passes.
+#[must_use]
+pub fn passing_centre_mm(lens: &LensSystem, film_mm: DVec3, search_mm: f64) -> Option<DVec2> {
+    let half = f64::from(CENTRE_GRID) / 2.0;
+    let (mut sum, mut n) = (DVec2::ZERO, 0.0);
+    for j in 0..CENTRE_GRID {
+        for i in 0..CENTRE_GRID {
+            let x = (DVec2::new(f64::from(i) + 0.5, f64::from(j) + 0.5) / half - DVec2::ONE)
+                * search_mm;
+            if lens.ray_from_film(film_mm, x).is_some() {
+                sum += x;
+                n += 1.0;
             }
         }
-        (n > 0.0).then(|| sum / n)
     }
+    (n > 0.0).then(|| sum / n)
+}
 
-    /// The exact relative illumination at film radius `r_mm` (infinity focus) about a stored
-    /// or found centre: `(RI at PANELS, |RI at PANELS/2 − RI at PANELS|)`.
-    #[must_use]
-    pub fn relative_illumination_with_bound(
-        &self,
-        film_z_mm: f64,
-        r_mm: f64,
-        centre_mm: DVec2,
-    ) -> (f64, f64) {
-        let p = DVec2::new(r_mm, 0.0);
-        let fine = self.relative_illumination(film_z_mm, p, centre_mm, PANELS);
-        let coarse = self.relative_illumination(film_z_mm, p, centre_mm, PANELS / 2);
-        (fine, (fine - coarse).abs())
-    }
+/// The exact relative illumination of `lens` at film radius `r_mm` (infinity focus) about a
+/// stored or found centre: `(RI at PANELS, |RI at PANELS/2 − RI at PANELS|)`.
+#[must_use]
+pub fn relative_illumination_with_bound(
+    lens: &LensSystem,
+    film_z_mm: f64,
+    r_mm: f64,
+    centre_mm: DVec2,
+) -> (f64, f64) {
+    let p = DVec2::new(r_mm, 0.0);
+    let fine = lens.relative_illumination(film_z_mm, p, centre_mm, PANELS);
+    let coarse = lens.relative_illumination(film_z_mm, p, centre_mm, PANELS / 2);
+    (fine, (fine - coarse).abs())
 }
 
 /// The curve of `lens` (named `name`) at infinity focus over `intervals + 1` film radii from 0 to
@@ -103,9 +101,9 @@ pub fn curve(
     let points = (0..=intervals)
         .map(|k| {
             let r = film_radius_max_mm * f64::from(k) / f64::from(intervals);
-            let centre = lens.passing_centre_mm(DVec3::new(r, 0.0, film_z_mm), search);
+            let centre = passing_centre_mm(lens, DVec3::new(r, 0.0, film_z_mm), search);
             let (ri, diff) = centre.map_or((0.0, 0.0), |c| {
-                lens.relative_illumination_with_bound(film_z_mm, r, c)
+                relative_illumination_with_bound(lens, film_z_mm, r, c)
             });
             CurvePoint {
                 film_radius_mm: r,
@@ -150,5 +148,53 @@ impl Curves {
             }
         }
         s
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::path::{Path, PathBuf};
+
+    fn root() -> PathBuf {
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
+    }
+
+    fn lens(name: &str) -> LensSystem {
+        LensSystem::from_file(&root().join("data/lenses").join(name)).unwrap()
+    }
+
+    #[test]
+    fn the_stored_relative_illumination_curves_are_reproduced() {
+        // Value stability of validation/lenses/relative_illumination.json (examples/lens_illumination.rs):
+        // every second stored value recomputed about its stored centre, with its quadrature bound
+        // (all 44 cost 3.5 s); all are checked for monotone fall-off and their bound.
+        let path = root().join("validation/lenses/relative_illumination.json");
+        let stored: Curves = serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap();
+        assert_eq!(stored.curves.len(), 4);
+        for c in &stored.curves {
+            let lens = lens(&c.lens);
+            assert!((lens.film_z_mm(f64::INFINITY).unwrap() - c.film_z_mm).abs() < 1e-9);
+            assert_eq!((c.points.len(), c.panels), (11, PANELS));
+            let mut previous = f64::INFINITY;
+            for (k, p) in c.points.iter().enumerate() {
+                let (ri, bound) = (p.relative_illumination, p.quadrature_difference);
+                assert!(ri <= previous + 1e-12 && bound < 2.5e-5, "{} {p:?}", c.lens);
+                previous = ri;
+                if k % 2 == 1 {
+                    continue;
+                }
+                let centre = DVec2::from(p.passing_centre_mm.unwrap());
+                let (ri, bound) =
+                    relative_illumination_with_bound(&lens, c.film_z_mm, p.film_radius_mm, centre);
+                assert!(
+                    (ri - p.relative_illumination).abs() < 1e-9
+                        && (bound - p.quadrature_difference).abs() < 1e-9,
+                    "{} r = {}: {ri} ± {bound} vs stored {p:?}",
+                    c.lens,
+                    p.film_radius_mm
+                );
+            }
+        }
     }
 }

@@ -1,12 +1,13 @@
 //! The exact footprint of a small disk source on the film through the double-Gauss lens, on and
-//! off the axis at three defocus depths (`optics::lens_system::psf`,
+//! off the axis at three defocus depths (`camsim_lab::lens_study::psf`,
 //! `papers/real-lens-systems.md` §12), written to `validation/lenses/psf_footprint.json`
 //! (judged against the renderer by `camsim validate --group lens`).
 //!
-//! `RAYON_NUM_THREADS=1 nice -n 19 cargo run --example lens_psf` (the dev profile is optimised)
+//! `RAYON_NUM_THREADS=1 nice -n 19 cargo run -p camsim-lab --example lens_psf` (the dev profile is
+//! optimised)
 
 use camsim::optics::lens_system::LensSystem;
-use camsim::optics::lens_system::psf::study::{LENS, study};
+use camsim_lab::lens_study::psf::{LENS, study};
 
 /// camsim's atomic writer (a unique temp file, fsync, rename).
 fn write_atomic(path: &std::path::Path, text: &str) {
@@ -14,10 +15,11 @@ fn write_atomic(path: &std::path::Path, text: &str) {
 }
 
 fn main() {
-    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
+    // The checkout's root, two levels above this crate.
+    let root = &std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
     let lens = LensSystem::from_file(&root.join("data/lenses").join(LENS)).unwrap();
     let start = std::time::Instant::now();
-    let s = study(&lens, LENS, "cargo run --example lens_psf").unwrap();
+    let s = study(&lens, LENS, "cargo run -p camsim-lab --example lens_psf").unwrap();
     for c in &s.cases {
         let total: f64 = c.flux_mm2.iter().sum();
         let bound: f64 = c.bound_mm2.iter().sum();
