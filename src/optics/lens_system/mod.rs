@@ -25,8 +25,8 @@ pub use dispersion::{DispersionError, LensDispersionSpec};
 pub use paraxial::{CardinalPoints, FocusError};
 pub use parse::LensFileError;
 pub use pupil::{BoundsResolution, ExitPupilBounds, Rect, film_sample};
+pub use trace::LensRay;
 pub(crate) use trace::at_plane;
-pub use trace::{Blocked, LensRay};
 
 use thiserror::Error;
 

@@ -238,7 +238,7 @@ impl ExitPupilBounds {
     /// A rear-plane point for film point `film_xy_mm` from `u ∈ [0,1)²`, uniform over the
     /// rotated rectangle, and that rectangle's area in mm² (the sample's inverse density).
     #[must_use]
-    pub fn sample(&self, film_xy_mm: DVec2, u: DVec2) -> Option<(DVec2, f64)> {
+    pub(crate) fn sample(&self, film_xy_mm: DVec2, u: DVec2) -> Option<(DVec2, f64)> {
         let r = film_xy_mm.length();
         let rect = self.rect(r)?;
         let p = rect.at(u);

@@ -10,12 +10,12 @@ pub struct LensRay {
     /// A point on the ray, lens-space millimetres.
     pub(crate) origin_mm: DVec3,
     /// Unit direction.
-    pub direction: DVec3,
+    pub(crate) direction: DVec3,
 }
 
 /// Where and why a ray did not get through.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Blocked {
+pub(crate) enum Blocked {
     /// It met the interface outside its clear aperture (the stop included).
     Aperture {
         /// Row index.
@@ -36,7 +36,8 @@ pub enum Blocked {
 impl Blocked {
     /// The row at which the ray stopped.
     #[must_use]
-    pub fn interface(&self) -> usize {
+    #[cfg(test)]
+    pub(crate) fn interface(&self) -> usize {
         match *self {
             Self::Aperture { interface }
             | Self::Missed { interface }

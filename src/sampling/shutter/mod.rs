@@ -29,7 +29,6 @@ pub(crate) mod angle;
 #[allow(dead_code)]
 mod blur;
 pub(crate) mod boxcar;
-mod cases;
 mod check;
 mod rolling;
 mod tabulated;
@@ -40,7 +39,6 @@ pub use angle::{ShutterAngleError, exposure_s_from_shutter_angle};
 #[cfg(test)]
 pub(crate) use blur::MotionBlurKernel;
 use boxcar::BoxCurve;
-pub use cases::{RollingRowTrapezoid, ShutterCase, ShutterTarget, validation_cases};
 pub use check::{ShutterCheckReport, check_shutter_times};
 pub use rolling::{ReadoutDirection, RollingShutter, RollingShutterError};
 pub use tabulated::{Tabulated, TabulatedError};

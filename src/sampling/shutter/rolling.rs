@@ -207,7 +207,7 @@ impl RollingShutter {
         })
     }
     /// The time distribution of row `row`: the base shutter shifted by `δ(row)`.
-    pub(crate) fn row_shutter(&self, row: u32) -> Result<Shutter, RollingShutterError> {
+    pub fn row_shutter(&self, row: u32) -> Result<Shutter, RollingShutterError> {
         Ok(self.shutter.shifted(self.row_offset_s(row)?)?)
     }
     /// Earliest and latest exposure time over the frame, seconds: `[open_s, close_s + readout_s]`.

@@ -6,7 +6,7 @@
 //! right under a top-to-bottom rolling shutter: its image is sheared by ~21 px from top to bottom).
 //! Each sampler's pass has power twins judged by the same statistic: the reversed direction and
 //! readout 5 % short (both far beyond the threshold at this spp: χ² p = 0; the family's
-//! near-threshold twin is the shutter group's rolling-readout twin in src/sampling/shutter/shutter_tests.rs).
+//! near-threshold twin is the shutter group's rolling-readout twin, crates/camsim-lab/src/validate/shutter_cases_tests.rs).
 
 use crate::camera::Camera;
 use crate::export::ExportError;

@@ -51,6 +51,7 @@ mod poisson;
 pub mod reference;
 mod report;
 mod shutter;
+mod shutter_cases;
 pub mod twins;
 
 pub use calibration_figures::write_calibration_figures;

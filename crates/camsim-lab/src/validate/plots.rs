@@ -4,6 +4,7 @@
 //! level (CSV too); each shutter case's empirical CDF against its target CDF.
 
 use super::aperture::built_in_shapes;
+use super::shutter_cases::{ShutterCase, validation_cases};
 use crate::figure::{
     Axis, ColourScale, HeatFigure, HeatPanel, Legend, LineChart, Marker, Raster, Reference, Series,
     write_figure,
@@ -12,7 +13,6 @@ use crate::poisson::{Domain, SEED_POISSON_16, bridson, radial_power_spectrum};
 use camsim::io::{IoError, write_atomic};
 use camsim::sampling::aperture::{Aperture, ApertureShape};
 use camsim::sampling::rng::{keyed_rng, u64_to_unit_f64};
-use camsim::sampling::shutter::{ShutterCase, validation_cases};
 use glam::DVec2;
 use rand::Rng;
 use std::io::Write;

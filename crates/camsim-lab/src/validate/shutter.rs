@@ -1,8 +1,8 @@
 //! Shutter group: a KS test per curve (and rolling-shutter row), and each curve's power twin,
 //! each at the suite's per-check level `α₁`.
 
+use super::shutter_cases::{ShutterCase, validation_cases};
 use super::{CheckKind, Outcome, Planned, case_seed};
-use camsim::sampling::shutter::{ShutterCase, validation_cases};
 
 const GROUP: &str = "shutter";
 

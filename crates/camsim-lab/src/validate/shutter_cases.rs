@@ -1,13 +1,16 @@
 //! The shutter cases of the validation suite: goodness-of-fit cases (sampler = target) and power
-//! twins (a known-wrong sampler tested against the target; the test must reject). Shared by
-//! `src/sampling/shutter/shutter_tests.rs` and `camsim validate`, so both run the same harness on the same cases.
+//! twins (a known-wrong sampler tested against the target; the test must reject). The suite's
+//! shutter group and plots and this module's tests (`shutter_cases_tests.rs`) run the same
+//! harness on the same cases.
 //!
 //! The rolling-shutter cases sample with [`RollingShutter::row_shutter`] and test against
 //! [`RollingRowTrapezoid`], a closed form written from the documented conventions only.
 
-use super::{RollingShutter, Shutter, ShutterCurve, Tabulated, Trapezoid, Triangle};
-use crate::sampling::rng::{keyed_rng, u64_to_unit_f64};
-use crate::stats::ks::{KsError, KsOutcome, ks_test, ks_test_cdf};
+use camsim::sampling::rng::{keyed_rng, u64_to_unit_f64};
+use camsim::sampling::shutter::{
+    RollingShutter, Shutter, ShutterCurve, Tabulated, Trapezoid, Triangle,
+};
+use camsim::stats::ks::{KsError, KsOutcome, ks_test_cdf};
 use rand::Rng;
 
 /// One validation case: draw times from `sampler`, KS-test them against `target`.
@@ -101,7 +104,10 @@ impl ShutterCase {
     /// KS test of `samples` against the target at level `alpha`.
     pub fn ks(&self, samples: &[f64], alpha: f64) -> Result<KsOutcome, KsError> {
         match &self.target {
-            ShutterTarget::Curve(s) => ks_test(samples, s, alpha),
+            // The shutter's own cdf on its support [open, close], as statrs' form of it.
+            ShutterTarget::Curve(s) => {
+                ks_test_cdf(samples, |t| s.cdf(t), s.open_s(), s.close_s(), alpha)
+            }
             ShutterTarget::RollingRow(r) => ks_test_cdf(
                 samples,
                 |t| r.cdf(t),
@@ -246,7 +252,7 @@ pub(crate) const NEAR_ROLLING_READOUT_ERROR: f64 = 0.03;
 /// One power twin per shutter curve (box, triangle, trapezoid, tabulated, rolling row) whose error
 /// sits near the KS test's detection threshold at the suite's sample size (`validate`: 100 000
 /// times): the maximal cdf error is about 0.009–0.013, against a critical D of about 0.0085 at
-/// α₁ ≈ 1e-6. Measured power and the half-strength bracket: `src/sampling/shutter/shutter_tests.rs` and
+/// α₁ ≈ 1e-6. Measured power and the half-strength bracket: `shutter_cases_tests.rs` and
 /// `papers/shutter-curves.md`.
 #[must_use]
 pub(crate) fn near_threshold_twins() -> Vec<ShutterCase> {
@@ -306,6 +312,10 @@ pub(crate) fn near_threshold_twins_at(scale: f64) -> Vec<ShutterCase> {
         },
     ]
 }
+
+#[cfg(test)]
+#[path = "shutter_cases_tests.rs"]
+mod cases_tests;
 
 #[cfg(test)]
 mod tests {
