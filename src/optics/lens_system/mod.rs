@@ -165,8 +165,9 @@ fn vertex_positions(interfaces: &[Interface]) -> Vec<f64> {
 }
 
 impl LensSystem {
-    /// A lens system from its rows (object side first); errors name the 1-based row.
-    pub fn new(interfaces: Vec<Interface>) -> Result<Self, LensSystemError> {
+    /// A lens system from its rows (object side first); errors name the 1-based row. Crate-only:
+    /// outside it a lens comes from a lens file ([`LensSystem::parse`], [`LensSystem::from_file`]).
+    pub(crate) fn new(interfaces: Vec<Interface>) -> Result<Self, LensSystemError> {
         let rows: Vec<usize> = (1..=interfaces.len()).collect();
         Self::with_row_names(interfaces, &rows)
     }

@@ -101,21 +101,21 @@ pub struct RimSpec {
 
 /// A validated rim, metres.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Rim {
+pub(crate) struct Rim {
     /// Clear radius, metres.
-    pub radius_m: f64,
+    pub(crate) radius_m: f64,
     /// Axial position, metres (`> 0` object side).
-    pub axial_m: f64,
+    pub(crate) axial_m: f64,
 }
 
 /// Why a vignetting model is invalid; `field` is the path inside `camera.vignetting`.
 #[derive(Debug, Clone, PartialEq, Error)]
 #[error("{field}: {message}")]
-pub struct VignettingError {
+pub(crate) struct VignettingError {
     /// Path inside `camera.vignetting` (`rims[1].axial_mm`, `natural`).
-    pub field: String,
+    pub(crate) field: String,
     /// What is wrong, with the allowed range.
-    pub message: String,
+    pub(crate) message: String,
 }
 
 fn bad(field: impl Into<String>, message: impl Into<String>) -> VignettingError {
@@ -137,8 +137,8 @@ pub struct Vignetting {
 impl Vignetting {
     /// Validate `spec` for a lens of stop radius `stop_radius_m` (R), focus distance
     /// `focus_distance_m` (S1) and image distance `image_distance_m` (v): every rim radius finite
-    /// and > 0, every axial position finite and in `(−v, S1)`.
-    pub fn new(
+    /// and > 0, every axial position finite and in `(−v, S1)` (scene validation builds it).
+    pub(crate) fn new(
         spec: &VignettingModelSpec,
         stop_radius_m: f64,
         focus_distance_m: f64,
@@ -160,13 +160,8 @@ impl Vignetting {
 
     /// The sensor weighting.
     #[must_use]
-    pub fn natural(&self) -> NaturalVignetting {
+    pub(crate) fn natural(&self) -> NaturalVignetting {
         self.natural
-    }
-    /// The rims, metres.
-    #[must_use]
-    pub fn rims(&self) -> &[Rim] {
-        &self.rims
     }
 
     /// The real film point `F` (camera space) whose rays converge on focus point `p`.
