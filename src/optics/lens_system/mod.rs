@@ -14,7 +14,6 @@
 //!   travelling to `+z`; `x`, `y` transverse. Every `*_z_mm` is in this space.
 
 mod dispersion;
-pub mod illumination;
 mod paraxial;
 mod parse;
 pub mod psf;
@@ -26,8 +25,8 @@ pub use dispersion::{DispersionError, LensDispersionSpec};
 pub use paraxial::{CardinalPoints, FocusError};
 pub use parse::LensFileError;
 pub use pupil::{BoundsResolution, ExitPupilBounds, Rect, film_sample};
+pub use trace::LensRay;
 pub(crate) use trace::at_plane;
-pub use trace::{Blocked, LensRay};
 
 use thiserror::Error;
 
@@ -166,8 +165,9 @@ fn vertex_positions(interfaces: &[Interface]) -> Vec<f64> {
 }
 
 impl LensSystem {
-    /// A lens system from its rows (object side first); errors name the 1-based row.
-    pub fn new(interfaces: Vec<Interface>) -> Result<Self, LensSystemError> {
+    /// A lens system from its rows (object side first); errors name the 1-based row. Crate-only:
+    /// outside it a lens comes from a lens file ([`LensSystem::parse`], [`LensSystem::from_file`]).
+    pub(crate) fn new(interfaces: Vec<Interface>) -> Result<Self, LensSystemError> {
         let rows: Vec<usize> = (1..=interfaces.len()).collect();
         Self::with_row_names(interfaces, &rows)
     }
