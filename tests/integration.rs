@@ -10,8 +10,6 @@
 #[path = "mitsuba_common/mod.rs"]
 mod mitsuba_common;
 
-#[path = "accumulator_harness.rs"]
-mod accumulator_harness;
 #[path = "aperture_values.rs"]
 mod aperture_values;
 #[path = "cycles_replicates.rs"]
@@ -32,8 +30,6 @@ mod lens_scene;
 mod lens_thin_limit;
 #[path = "mitsuba_oracle.rs"]
 mod mitsuba_oracle;
-#[path = "oracle_motion_bound.rs"]
-mod oracle_motion_bound;
 #[path = "oracle_replicates.rs"]
 mod oracle_replicates;
 #[path = "oracle_sequential.rs"]

@@ -94,7 +94,7 @@ impl ExactScene {
 
     /// The expected image at relative `tolerance`.
     #[must_use]
-    pub fn integrate(&self, tolerance: f64, shortcuts: Shortcuts) -> ExpectedImage {
+    pub(crate) fn integrate(&self, tolerance: f64, shortcuts: Shortcuts) -> ExpectedImage {
         self.integrate_observed(tolerance, shortcuts, &|_, _| {})
     }
 
@@ -118,7 +118,7 @@ impl ExactScene {
     /// The expected image for judging an `spp`-spp image
     /// ([`super::judge::integrate_resolved`]: tightened from `start_tolerance` until the
     /// oracle's error is negligible at `spp`).
-    pub fn integrate_resolved(
+    pub(crate) fn integrate_resolved(
         &self,
         start_tolerance: f64,
         spp: u32,

@@ -95,7 +95,7 @@ struct CellMap {
 
 impl DistortedScene {
     /// The exact class of a distorted scene, or why `scene` is outside it (naming the JSON path).
-    pub fn from_scene(scene: &Scene) -> Result<Self, NotLayered> {
+    pub(crate) fn from_scene(scene: &Scene) -> Result<Self, NotLayered> {
         let refuse = |field: &'static str, reason: &str| NotLayered::Camera {
             field,
             reason: reason.into(),
@@ -181,8 +181,9 @@ impl DistortedScene {
     }
 
     /// The ideal film point (pixels) the renderer traces for film point `film_px`.
+    #[cfg(test)]
     #[must_use]
-    pub fn ideal_film_px(&self, film_px: DVec2) -> Option<DVec2> {
+    pub(crate) fn ideal_film_px(&self, film_px: DVec2) -> Option<DVec2> {
         self.film.ideal_px(film_px)
     }
 

@@ -82,13 +82,13 @@ pub struct ExpectedImage {
 
 /// One pixel's law: outcome ids, probabilities and their error estimates.
 #[derive(Debug, Clone, Copy)]
-pub struct PixelLaw<'a> {
+pub(crate) struct PixelLaw<'a> {
     /// Outcome ids.
-    pub ids: &'a [u32],
+    pub(crate) ids: &'a [u32],
     /// Probabilities.
-    pub probabilities: &'a [f64],
+    pub(crate) probabilities: &'a [f64],
     /// Error estimates.
-    pub errors: &'a [f64],
+    pub(crate) errors: &'a [f64],
 }
 
 impl ExpectedImage {
@@ -110,7 +110,7 @@ impl ExpectedImage {
 
     /// Pixel `i`'s law.
     #[must_use]
-    pub fn pixel_law(&self, i: usize) -> PixelLaw<'_> {
+    pub(crate) fn pixel_law(&self, i: usize) -> PixelLaw<'_> {
         let r = self.pixel_start[i]..self.pixel_start[i + 1];
         PixelLaw {
             ids: &self.outcome_ids[r.clone()],
@@ -145,6 +145,47 @@ impl ExpectedImage {
             .sum()
     }
 
+    /// This image with the pixels where `from_other(x, y)` holds taken from `other` (laws, edge
+    /// sensitivities and error kinds): a power twin that differs from an exact image on part of
+    /// the frame only. `None` unless both have one size and one outcome table (so an outcome id
+    /// names one colour in both). Per-pixel convergence is not stored, so a pixel counts as
+    /// unconverged when its source image has any unconverged pixel.
+    #[must_use]
+    pub fn spliced(
+        &self,
+        other: &ExpectedImage,
+        from_other: impl Fn(u32, u32) -> bool,
+    ) -> Option<ExpectedImage> {
+        if [self.width, self.height] != [other.width, other.height]
+            || self.outcomes != other.outcomes
+        {
+            return None;
+        }
+        let laws = (0..self.height)
+            .flat_map(|y| (0..self.width).map(move |x| (x, y)))
+            .map(|(x, y)| {
+                let from = if from_other(x, y) { other } else { self };
+                let i = from.index(x, y);
+                let law = from.pixel_law(i);
+                PixelResult {
+                    ids: law.ids.to_vec(),
+                    probabilities: law.probabilities.to_vec(),
+                    errors: law.errors.to_vec(),
+                    edge_sensitivity_per_rad: from.edge_sensitivity_per_rad[i],
+                    converged: from.unconverged_pixels == 0,
+                    error_kind: from.error_kinds[i],
+                }
+            })
+            .collect();
+        Some(ExpectedImage::from_pixel_laws(
+            self.width,
+            self.height,
+            self.outcomes.clone(),
+            laws,
+            self.tolerance,
+        ))
+    }
+
     /// Error estimate of pixel `i`'s law in total variation: `½·Σ_k ε_k`.
     #[must_use]
     pub(crate) fn tv_error_estimate(&self, i: usize) -> f64 {
@@ -154,7 +195,7 @@ impl ExpectedImage {
     /// Assemble an image from per-pixel laws (ids, probabilities, errors, edge sensitivity),
     /// computing the means and variances.
     #[must_use]
-    pub fn from_pixel_laws(
+    pub(crate) fn from_pixel_laws(
         width: u32,
         height: u32,
         outcomes: Vec<[f64; 3]>,
@@ -214,19 +255,19 @@ impl ExpectedImage {
 
 /// One pixel's integration result.
 #[derive(Debug, Clone, PartialEq)]
-pub struct PixelResult {
+pub(crate) struct PixelResult {
     /// Outcome ids (sorted).
-    pub ids: Vec<u32>,
+    pub(crate) ids: Vec<u32>,
     /// Their probabilities.
-    pub probabilities: Vec<f64>,
+    pub(crate) probabilities: Vec<f64>,
     /// Their error estimates.
-    pub errors: Vec<f64>,
+    pub(crate) errors: Vec<f64>,
     /// See [`ExpectedImage::edge_sensitivity_per_rad`].
-    pub edge_sensitivity_per_rad: f64,
+    pub(crate) edge_sensitivity_per_rad: f64,
     /// Whether every integral met its tolerance.
-    pub converged: bool,
+    pub(crate) converged: bool,
     /// Whether `errors` are proven bounds or quadrature estimates.
-    pub error_kind: ErrorKind,
+    pub(crate) error_kind: ErrorKind,
 }
 
 /// What an outcome probability's reported error is.

@@ -43,7 +43,7 @@ pub enum RayPrecision {
 
 impl RayPrecision {
     /// Both precisions, in the order the CLI lists them.
-    pub const ALL: [RayPrecision; 2] = [RayPrecision::F32, RayPrecision::F64];
+    pub(crate) const ALL: [RayPrecision; 2] = [RayPrecision::F32, RayPrecision::F64];
 
     /// The name used by the CLI and Python (`f32`, `f64`).
     #[must_use]

@@ -60,10 +60,16 @@ pub(crate) use {
 };
 
 #[cfg(test)]
+mod accumulator_harness_tests;
+
+#[cfg(test)]
 mod channels_tests;
 
 #[cfg(test)]
 mod layered_tests;
+
+#[cfg(test)]
+mod motion_bound_tests;
 
 #[cfg(test)]
 mod renderer_tests;

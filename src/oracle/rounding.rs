@@ -63,7 +63,7 @@ impl Accumulator {
 
     /// The model of a name ([`Accumulator::name`]); `None` for anything else.
     #[must_use]
-    pub fn from_name(name: &str) -> Option<Self> {
+    pub(crate) fn from_name(name: &str) -> Option<Self> {
         Self::ALL.into_iter().find(|a| a.name() == name)
     }
 

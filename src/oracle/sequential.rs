@@ -51,7 +51,7 @@ pub enum PassMean {
 
 impl PassMean {
     /// Both kinds, in the order the CLI lists them.
-    pub const ALL: [PassMean; 2] = [PassMean::Own, PassMean::Running];
+    pub(crate) const ALL: [PassMean; 2] = [PassMean::Own, PassMean::Running];
 
     /// The name used by the CLI and Python (`own`, `running`).
     #[must_use]

@@ -13,7 +13,6 @@
 use camsim::export::conventions::CYCLES_CONVENTIONS;
 use camsim::io::SampleType;
 use camsim::io::sha256_hex;
-use camsim::oracle::image::{ErrorKind, PixelResult};
 use camsim::oracle::{
     convert::layered_from_scene,
     image::{ExpectedImage, integrate_image},
@@ -173,29 +172,10 @@ fn twin_front_bokeh_unreflected() {
         right.outcomes, wrong.outcomes,
         "same layers, same outcome ids"
     );
-    let laws = (0..right.height)
-        .flat_map(|y| (0..right.width).map(move |x| (x, y)))
-        .map(|(x, y)| {
-            let from = if x < right.width / 2 { &right } else { &wrong };
-            let i = from.index(x, y);
-            let law = from.pixel_law(i);
-            PixelResult {
-                ids: law.ids.to_vec(),
-                probabilities: law.probabilities.to_vec(),
-                errors: law.errors.to_vec(),
-                edge_sensitivity_per_rad: from.edge_sensitivity_per_rad[i],
-                converged: true,
-                error_kind: ErrorKind::Bound,
-            }
-        })
-        .collect();
-    let twin = ExpectedImage::from_pixel_laws(
-        right.width,
-        right.height,
-        right.outcomes.clone(),
-        laws,
-        right.tolerance,
-    );
+    let half = right.width / 2;
+    let twin = right
+        .spliced(&wrong, |x, _| x >= half)
+        .expect("same size, same outcomes");
     assert_rejected(
         "near bokeh unreflected",
         &judge(&twin, "cycles_pentagon_bokeh"),

@@ -57,7 +57,7 @@ impl LayeredCamera {
     }
     /// The sensor's size and pixel grid.
     #[must_use]
-    pub fn sensor(&self) -> Sensor {
+    pub(crate) fn sensor(&self) -> Sensor {
         Sensor {
             resolution_px: self.resolution_px,
             sensor_width_m: self.sensor_width_m,

@@ -68,14 +68,14 @@ impl TimeDensity {
     }
     /// The same density shifted by `dt_s` seconds.
     #[must_use]
-    pub fn shifted(&self, dt_s: f64) -> Self {
+    pub(crate) fn shifted(&self, dt_s: f64) -> Self {
         Self {
             knots: self.knots.iter().map(|&(t, p)| (t + dt_s, p)).collect(),
         }
     }
     /// The exact CDF at `t_s` (the piecewise-linear density integrated piece by piece).
     #[must_use]
-    pub fn cdf(&self, t_s: f64) -> f64 {
+    pub(crate) fn cdf(&self, t_s: f64) -> f64 {
         let mut acc = 0.0;
         for w in self.knots.windows(2) {
             let ((a, pa), (b, pb)) = (w[0], w[1]);

@@ -7,8 +7,9 @@ use super::check_image::{print_json, print_verdict, write_diagnostics};
 use super::{CliError, EXIT_FAIL, EXIT_OK};
 use camsim::io::ACCUMULATOR_ATTRIBUTE;
 use camsim::io::{ExrImage, IoError, read_exr};
-use camsim::ops::{Compare, CompareImage, ParamError, Variance, statistic_from_name};
-use camsim::oracle::rounding::Accumulator;
+use camsim::ops::{
+    Compare, CompareImage, ParamError, Variance, accumulator_from_name, statistic_from_name,
+};
 use clap::Args;
 use std::path::{Path, PathBuf};
 
@@ -161,7 +162,7 @@ impl Loaded {
                 .img
                 .text_attributes
                 .get(ACCUMULATOR_ATTRIBUTE)
-                .and_then(|name| Accumulator::from_name(name))
+                .and_then(|name| accumulator_from_name(name).ok())
                 .unwrap_or_default(),
         }
     }

@@ -11,19 +11,19 @@
 //! 16 of them up to 64 spp, the same 4 from 256 to 16384 spp (so the global-entry counts compare)
 //! and 1 at 65536 spp ([`pixels_at`]), which keeps the samples drawn per level ≤ 2¹⁶ per trial.
 //! The table in `validation/calibration/rounding.md` comes from the ignored test
-//! (`cargo test --release --test integration accumulator_harness:: -- --ignored --nocapture`).
+//! (`cargo test --release --lib oracle::accumulator_harness_tests:: -- --ignored --nocapture`).
 
-use camsim::oracle::image::{ErrorKind, PixelResult};
-use camsim::oracle::{
+use crate::oracle::image::{ErrorKind, PixelResult};
+use crate::oracle::{
     convert::layered_from_scene,
     image::{ExpectedImage, integrate_image},
 };
-use camsim::oracle::{
+use crate::oracle::{
     judge::{JudgeOptions, check_image_with},
     rounding::Accumulator,
 };
-use camsim::sampling::rng::{hash_keys, mix64, u64_to_unit_f64};
-use camsim::scene::Scene;
+use crate::sampling::rng::{hash_keys, mix64, u64_to_unit_f64};
+use crate::scene::Scene;
 use rayon::prelude::*;
 use statrs::distribution::{Binomial, DiscreteCDF};
 use std::path::Path;

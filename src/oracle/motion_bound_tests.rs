@@ -3,10 +3,10 @@
 //! adaptive integration of the same pixels: its proven bound covers the difference on every
 //! entry; a scene whose layer moves 10⁻⁶ faster (a perturbed integrand) is caught.
 
-use camsim::oracle::convert::layered_from_scene;
-use camsim::oracle::image::{ErrorKind, ExpectedImage, Shortcuts, integrate_image_with};
-use camsim::oracle::layered::LayeredScene;
-use camsim::scene::Scene;
+use crate::oracle::convert::layered_from_scene;
+use crate::oracle::image::{ErrorKind, ExpectedImage, Shortcuts, integrate_image_with};
+use crate::oracle::layered::LayeredScene;
+use crate::scene::Scene;
 use serde_json::Value;
 
 fn load(name: &str, resolution_px: [u32; 2], speed_scale: f64) -> LayeredScene {
