@@ -94,7 +94,7 @@ pub(crate) struct PixelLaw<'a> {
 impl ExpectedImage {
     /// Row-major index of pixel `(x, y)`.
     #[must_use]
-    pub fn index(&self, x: u32, y: u32) -> usize {
+    pub(crate) fn index(&self, x: u32, y: u32) -> usize {
         y as usize * self.width as usize + x as usize
     }
 

@@ -34,7 +34,7 @@ impl TimeDensity {
     }
     /// The box density on `[open_s, close_s]`.
     #[must_use]
-    pub fn uniform(open_s: f64, close_s: f64) -> Option<Self> {
+    pub(crate) fn uniform(open_s: f64, close_s: f64) -> Option<Self> {
         Self::from_knots(vec![(open_s, 1.0), (close_s, 1.0)])
     }
     /// The knots `(t_s, pdf_per_s)`, normalised.

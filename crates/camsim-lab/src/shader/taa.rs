@@ -119,7 +119,7 @@ mod tests {
 
     #[test]
     fn shutter_time_inverts_box_and_triangle() {
-        let b = TimeDensity::uniform(1.0, 3.0).unwrap();
+        let b = TimeDensity::from_knots(vec![(1.0, 1.0), (3.0, 1.0)]).unwrap();
         assert!((shutter_time(&b, 0.25) - 1.5).abs() < 1e-12);
         let t = TimeDensity::from_knots(vec![(0.0, 0.0), (1.0, 1.0), (2.0, 0.0)]).unwrap();
         // CDF at 0.5 is 1/8 on the rising half.
