@@ -74,7 +74,7 @@ impl ExactScene {
 
     /// Layers of the scene (one channel's; all channels have the same).
     #[must_use]
-    pub fn layer_count(&self) -> usize {
+    pub(crate) fn layer_count(&self) -> usize {
         self.scenes()[0].layers.len()
     }
 

@@ -107,9 +107,10 @@ pub fn run(args: &OracleArgs) -> Result<i32, CliError> {
     drop(bar);
     let seconds = start.elapsed().as_secs_f64();
     write_oracle_exr(&args.out, &e, &sha)?;
+    let summary = OracleSummary::of_exact(&layered, &e);
     if args.json {
-        let mut summary = serde_json::to_value(OracleSummary::of_exact(&layered, &e))
-            .map_err(|e| CliError::Runtime(e.to_string()))?;
+        let mut summary =
+            serde_json::to_value(&summary).map_err(|e| CliError::Runtime(e.to_string()))?;
         if args.stats {
             summary["seconds"] = seconds.into();
         }
@@ -121,7 +122,7 @@ pub fn run(args: &OracleArgs) -> Result<i32, CliError> {
         args.out.display(),
         e.width,
         e.height,
-        layered.layer_count(),
+        summary.layers,
         e.outcomes.len(),
         e.tolerance
     );
