@@ -409,10 +409,15 @@ fn truth_in_interval(
     let v = truth?;
     let row = d.parameters.iter().find(|r| r.parameter == parameter)?;
     let [lo, hi] = row.interval?;
-    let period = (parameter == "blade_rotation_deg")
-        .then(|| camsim::oracle::diagnose::blades(&s.camera.aperture))
-        .flatten()
-        .map(|(n, _)| 360.0 / f64::from(n));
+    // A polygonal iris's rotation is defined modulo one blade step.
+    let period = match s.camera.aperture.spec().shape {
+        ShapeSpec::Polygon { blades, .. } | ShapeSpec::Rounded { blades, .. }
+            if parameter == "blade_rotation_deg" =>
+        {
+            Some(360.0 / f64::from(blades))
+        }
+        _ => None,
+    };
     Some(covers(lo, hi, v, period))
 }
 

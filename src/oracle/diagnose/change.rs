@@ -46,7 +46,7 @@ pub(crate) fn trial_curves() -> Vec<ShutterCurve> {
 
 /// The blade count and rotation (degrees) of an iris, `None` for a circle or a convex outline.
 #[must_use]
-pub fn blades(aperture: &Aperture) -> Option<(u32, f64)> {
+pub(crate) fn blades(aperture: &Aperture) -> Option<(u32, f64)> {
     match aperture.spec().shape {
         ShapeSpec::Polygon {
             blades,

@@ -12,7 +12,7 @@
 mod change;
 mod fit;
 
-pub use change::blades;
+pub(crate) use change::blades;
 pub(crate) use change::trial_curves;
 pub(crate) use change::{Change, changed_camera};
 pub(crate) use fit::Likelihood;
