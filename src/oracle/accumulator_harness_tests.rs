@@ -20,7 +20,7 @@ use crate::oracle::{
 };
 use crate::oracle::{
     judge::{JudgeOptions, check_image_with},
-    rounding::Accumulator,
+    rounding::{Accumulator, sum_as},
 };
 use crate::sampling::rng::{hash_keys, mix64, u64_to_unit_f64};
 use crate::scene::Scene;
@@ -44,42 +44,16 @@ fn noisy_pixels(count: usize) -> ExpectedImage {
     let laws: Vec<PixelResult> = (0..full.mean.len())
         .filter(|&i| full.variance_1spp[i].iter().any(|v| *v > 0.0))
         .take(count)
-        .map(|i| {
-            let law = full.pixel_law(i);
-            PixelResult {
-                ids: law.ids.to_vec(),
-                probabilities: law.probabilities.to_vec(),
-                errors: law.errors.to_vec(),
-                edge_sensitivity_per_rad: full.edge_sensitivity_per_rad[i],
-                converged: true,
-                error_kind: ErrorKind::Bound,
-            }
+        .map(|i| PixelResult {
+            converged: true,
+            error_kind: ErrorKind::Bound,
+            ..full.pixel_copy(i)
         })
         .collect();
     let n = laws.len() as u32;
     ExpectedImage::from_pixel_laws(n, 1, full.outcomes.clone(), laws, full.tolerance)
 }
 
-fn pairwise(xs: &[f32]) -> f32 {
-    if xs.len() <= 1 {
-        return xs.first().copied().unwrap_or(0.0);
-    }
-    let (a, b) = xs.split_at(xs.len().div_ceil(2));
-    pairwise(a) + pairwise(b)
-}
-
-fn kahan(xs: &[f32]) -> f32 {
-    let (mut s, mut c) = (0f32, 0f32);
-    for &x in xs {
-        let y = x - c;
-        let t = s + y;
-        c = (t - s) - y;
-        s = t;
-    }
-    s
-}
-
-/// One trial: per arm, the f32 file values of every pixel.
 fn trial(e: &ExpectedImage, spp: u32, seed: u64) -> [Vec<[f64; 3]>; 4] {
     let mut out: [Vec<[f64; 3]>; 4] = Default::default();
     let mut samples: [Vec<f32>; 3] = Default::default();
@@ -104,13 +78,15 @@ fn trial(e: &ExpectedImage, spp: u32, seed: u64) -> [Vec<[f64; 3]>; 4] {
         let mean = |f: &dyn Fn(&[f32]) -> f32| -> [f64; 3] {
             std::array::from_fn(|c| f64::from(f(&samples[c]) / n32))
         };
-        out[0].push(mean(&|xs| xs.iter().fold(0f32, |s, &x| s + x)));
+        // The f32 sums, exact in the f64 `sum_as` returns, back in f32.
+        let f32_sum = |acc| move |xs: &[f32]| sum_as(acc, xs) as f32;
+        out[0].push(mean(&f32_sum(Accumulator::F32)));
         out[1].push(std::array::from_fn(|c| {
             let s: f64 = samples[c].iter().map(|&x| f64::from(x)).sum();
             f64::from((s / f64::from(spp)) as f32)
         }));
-        out[2].push(mean(&pairwise));
-        out[3].push(mean(&kahan));
+        out[2].push(mean(&f32_sum(Accumulator::Pairwise)));
+        out[3].push(mean(&f32_sum(Accumulator::Kahan)));
     }
     out
 }

@@ -145,6 +145,22 @@ impl ExpectedImage {
             .sum()
     }
 
+    /// Pixel `i` as an integration result (law, edge sensitivity, error kind), to assemble other
+    /// images from ([`ExpectedImage::from_pixel_laws`]). Per-pixel convergence is not stored: the
+    /// copy counts as converged when every pixel of this image did.
+    #[must_use]
+    pub(crate) fn pixel_copy(&self, i: usize) -> PixelResult {
+        let law = self.pixel_law(i);
+        PixelResult {
+            ids: law.ids.to_vec(),
+            probabilities: law.probabilities.to_vec(),
+            errors: law.errors.to_vec(),
+            edge_sensitivity_per_rad: self.edge_sensitivity_per_rad[i],
+            converged: self.unconverged_pixels == 0,
+            error_kind: self.error_kinds[i],
+        }
+    }
+
     /// This image with the pixels where `from_other(x, y)` holds taken from `other` (laws, edge
     /// sensitivities and error kinds): a power twin that differs from an exact image on part of
     /// the frame only. `None` unless both have one size and one outcome table (so an outcome id
@@ -165,16 +181,7 @@ impl ExpectedImage {
             .flat_map(|y| (0..self.width).map(move |x| (x, y)))
             .map(|(x, y)| {
                 let from = if from_other(x, y) { other } else { self };
-                let i = from.index(x, y);
-                let law = from.pixel_law(i);
-                PixelResult {
-                    ids: law.ids.to_vec(),
-                    probabilities: law.probabilities.to_vec(),
-                    errors: law.errors.to_vec(),
-                    edge_sensitivity_per_rad: from.edge_sensitivity_per_rad[i],
-                    converged: from.unconverged_pixels == 0,
-                    error_kind: from.error_kinds[i],
-                }
+                from.pixel_copy(from.index(x, y))
             })
             .collect();
         Some(ExpectedImage::from_pixel_laws(

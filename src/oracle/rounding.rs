@@ -86,6 +86,36 @@ impl Accumulator {
 }
 
 #[cfg(test)]
+/// Sum `xs` (not empty) the way each model says, in f32 where it says f32 (an f32 sum is exact
+/// in the f64 returned). For the tests of the models and of the summations they describe.
+pub(super) fn sum_as(acc: Accumulator, xs: &[f32]) -> f64 {
+    match acc {
+        Accumulator::F32 | Accumulator::Unknown => f64::from(xs.iter().fold(0f32, |s, &x| s + x)),
+        Accumulator::F64 => xs.iter().map(|&x| f64::from(x)).sum(),
+        Accumulator::Pairwise => {
+            fn tree(xs: &[f32]) -> f32 {
+                if xs.len() == 1 {
+                    return xs[0];
+                }
+                let (a, b) = xs.split_at(xs.len().div_ceil(2));
+                tree(a) + tree(b)
+            }
+            f64::from(tree(xs))
+        }
+        Accumulator::Kahan => {
+            let (mut s, mut c) = (0f32, 0f32);
+            for &x in xs {
+                let y = x - c;
+                let t = s + y;
+                c = (t - s) - y;
+                s = t;
+            }
+            f64::from(s)
+        }
+    }
+}
+
+#[cfg(test)]
 mod tests {
     use super::*;
 
@@ -93,36 +123,6 @@ mod tests {
     fn renders_record_the_f64_model_by_its_name() {
         let recorded = Accumulator::from_name(crate::io::RENDER_ACCUMULATOR_NAME);
         assert_eq!(recorded, Some(Accumulator::F64));
-    }
-
-    /// Sum `xs` the way each model says, in f32 where it says f32.
-    fn sum_as(acc: Accumulator, xs: &[f32]) -> f64 {
-        match acc {
-            Accumulator::F32 | Accumulator::Unknown => {
-                f64::from(xs.iter().fold(0f32, |s, &x| s + x))
-            }
-            Accumulator::F64 => xs.iter().map(|&x| f64::from(x)).sum(),
-            Accumulator::Pairwise => {
-                fn tree(xs: &[f32]) -> f32 {
-                    if xs.len() == 1 {
-                        return xs[0];
-                    }
-                    let (a, b) = xs.split_at(xs.len().div_ceil(2));
-                    tree(a) + tree(b)
-                }
-                f64::from(tree(xs))
-            }
-            Accumulator::Kahan => {
-                let (mut s, mut c) = (0f32, 0f32);
-                for &x in xs {
-                    let y = x - c;
-                    let t = s + y;
-                    c = (t - s) - y;
-                    s = t;
-                }
-                f64::from(s)
-            }
-        }
     }
 
     #[test]
