@@ -1098,6 +1098,39 @@ mod tests {
         e
     }
 
+    /// A splice takes each pixel's law, edge sensitivity and error kind from the image it names
+    /// and refuses an image of another size.
+    #[test]
+    fn spliced_takes_each_pixel_from_the_image_it_names() {
+        let a = integrate_image(&load("oracle_occlusion", [8, 6]), TOL);
+        let mut wider = load("oracle_occlusion", [8, 6]);
+        wider.camera.aperture_radius_m *= 1.5;
+        let b = integrate_image(&wider, TOL);
+        assert_eq!(a.outcomes, b.outcomes, "same layers, same outcome table");
+        let s = a.spliced(&b, |x, _| x >= 4).unwrap();
+        for (x, y) in (0..6).flat_map(|y| (0..8).map(move |x| (x, y))) {
+            let (from, i) = (if x >= 4 { &b } else { &a }, a.index(x, y));
+            assert_eq!(s.pixel_law(i).ids, from.pixel_law(i).ids, "({x}, {y})");
+            assert_eq!(s.error_kinds[i], from.error_kinds[i]);
+            assert_eq!(
+                s.edge_sensitivity_per_rad[i],
+                from.edge_sensitivity_per_rad[i]
+            );
+            for c in 0..3 {
+                assert!(
+                    (s.mean[i][c] - from.mean[i][c]).abs() <= 1e-12,
+                    "({x}, {y}) {c}"
+                );
+            }
+        }
+        assert_ne!(
+            s.mean, a.mean,
+            "the wider aperture changes the spliced half"
+        );
+        let small = integrate_image(&load("oracle_occlusion", [4, 3]), TOL);
+        assert!(a.spliced(&small, |_, _| true).is_none());
+    }
+
     /// The progress hook sees every pixel once and changes no bit of the image.
     #[test]
     fn progress_counts_every_pixel_and_leaves_the_image_unchanged() {
