@@ -162,7 +162,7 @@ impl Loaded {
                 .img
                 .text_attributes
                 .get(ACCUMULATOR_ATTRIBUTE)
-                .and_then(|name| Accumulator::from_name(name))
+                .and_then(|name| name.parse::<Accumulator>().ok())
                 .unwrap_or_default(),
         }
     }
