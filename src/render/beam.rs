@@ -109,7 +109,9 @@ impl Beams {
     pub(crate) fn pixel(&self, x: u32, y: u32) -> Reach {
         let px = (f64::from(x) + 0.5 - self.half_w_px) * self.focus_pitch_m;
         let py = (self.half_h_px - f64::from(y) - 0.5) * self.focus_pitch_m;
-        let off = px.hypot(py);
+        // Conservative either way (`MARGIN`), and `hypot`'s care for overflow costs a sixth of
+        // this function: |px|, |py| are a film's size on the focus plane.
+        let off = (px * px + py * py).sqrt();
         let mut out = Reach {
             idx: [0; MAX_REACH],
             n: 0,

@@ -32,7 +32,7 @@ use crate::lanes::Lanes;
 #[cfg(target_arch = "x86_64")]
 use crate::lanes::{F32x8, F32x16};
 use crate::scene::{SamplerKind, Scene};
-use beam::Beams;
+use beam::{Beams, Reach};
 use glam::{DVec2, DVec3, Vec2, Vec3A, Vec4};
 use primitives::{FastLight, FastScene};
 use profile::Stopwatch;
@@ -318,9 +318,10 @@ fn lit_packets_avx512(job: &PixelJob, ps: &PixelSampler, base: Vec2, s: &mut u32
     lit_packets::<F32x16>(job, ps, base, s, acc);
 }
 
-/// Render one pixel: `spp` samples, mean and variance of the mean.
+/// Render one pixel: `spp` samples, mean and variance of the mean. `reach`: the pixel's culling
+/// (`PixelJob::beams`), shared with its chief ray.
 #[inline]
-fn render_pixel(job: &PixelJob, x: u32, y: u32) -> PixelOut {
+fn render_pixel(job: &PixelJob, x: u32, y: u32, reach: Option<&Reach>) -> PixelOut {
     let (cam, fs, spp) = (job.cam, job.fs, job.spp);
     let ps = PixelSampler::new(job.kind, job.seed, x, y, cam.width_px(), spp);
     let base = Vec2::new(x as f32, y as f32);
@@ -331,8 +332,7 @@ fn render_pixel(job: &PixelJob, x: u32, y: u32) -> PixelOut {
     if job.packets {
         // Samples 0..4⌊spp/4⌋ through packets (16 lanes, then 8, then 4 while they fit), the
         // remainder below: the same split at every width.
-        let reach = job.beams.as_ref().map(|b| b.pixel(x, y));
-        let ps = (&ps, reach.as_ref().map(beam::Reach::as_slice));
+        let ps = (&ps, reach.map(Reach::as_slice));
         #[cfg(target_arch = "x86_64")]
         {
             if job.lanes >= 16 {
@@ -429,8 +429,9 @@ struct Aux {
     coc_rgb: Option<[f32; 3]>,
 }
 
-/// `beams`: the packets' culling, if any (the chief ray is one of the pixel's thin-lens rays).
-fn aux_pixel(cam: &Camera, fs: &FastScene, beams: Option<&Beams>, x: u32, y: u32) -> Aux {
+/// `reach`: the packets' culling of this pixel, if any (the chief ray is one of the pixel's
+/// thin-lens rays).
+fn aux_pixel(cam: &Camera, fs: &FastScene, reach: Option<&Reach>, x: u32, y: u32) -> Aux {
     let desc = cam.desc();
     let film = DVec2::new(f64::from(x) + 0.5, f64::from(y) + 0.5);
     let ray = cam.chief_ray_f64(film);
@@ -443,11 +444,7 @@ fn aux_pixel(cam: &Camera, fs: &FastScene, beams: Option<&Beams>, x: u32, y: u32
     };
     // Weight 0: beyond the distortion's fold, no chief ray reaches this pixel.
     let hit = (ray.weight != 0.0)
-        .then(|| {
-            let reach = beams.map(|b| b.pixel(x, y));
-            let reach = reach.as_ref().map(beam::Reach::as_slice);
-            fs.intersect_within(o, d, t_mid, f32::INFINITY, reach)
-        })
+        .then(|| fs.intersect_within(o, d, t_mid, f32::INFINITY, reach.map(Reach::as_slice)))
         .flatten();
     let Some(hit) = hit else {
         return Aux {
@@ -650,18 +647,25 @@ fn render_in_pool(
     (prof.setup_wall_s, prof.setup_cpu_s) = watch.lap();
     let phase = Stopwatch::start();
     let size = |x0: u32, y0: u32| (TILE_PX.min(w - x0), TILE_PX.min(h - y0));
-    let px: Vec<Vec<PixelOut>> = tiles
+    let pixels = |x0: u32, y0: u32| {
+        let (tw, th) = size(x0, y0);
+        (y0..y0 + th).flat_map(move |y| (x0..x0 + tw).map(move |x| (x, y)))
+    };
+    // Each pixel's culling is computed once, for its samples here and its chief ray below.
+    let px: Vec<(Vec<PixelOut>, Vec<Reach>)> = tiles
         .par_iter()
         .map(|&(x0, y0)| {
-            let (tw, th) = size(x0, y0);
-            let px = (y0..y0 + th)
-                .flat_map(|y| (x0..x0 + tw).map(move |x| (x, y)))
-                .map(|(x, y)| render_pixel(&job, x, y))
+            let reach: Vec<Reach> = job.beams.as_ref().map_or_else(Vec::new, |b| {
+                pixels(x0, y0).map(|(x, y)| b.pixel(x, y)).collect()
+            });
+            let px = pixels(x0, y0)
+                .enumerate()
+                .map(|(k, (x, y))| render_pixel(&job, x, y, reach.get(k)))
                 .collect();
             if let Some(b) = bar {
                 b.tile_done();
             }
-            px
+            (px, reach)
         })
         .collect();
     if let Some(b) = bar {
@@ -672,11 +676,11 @@ fn render_in_pool(
     let outs: Vec<TileOut> = tiles
         .par_iter()
         .zip(px)
-        .map(|(&(x0, y0), px)| {
+        .map(|(&(x0, y0), (px, reach))| {
             let (tw, th) = size(x0, y0);
-            let aux = (y0..y0 + th)
-                .flat_map(|y| (x0..x0 + tw).map(move |x| (x, y)))
-                .map(|(x, y)| aux_pixel(&cam, &fs, job.beams.as_ref(), x, y))
+            let aux = pixels(x0, y0)
+                .enumerate()
+                .map(|(k, (x, y))| aux_pixel(&cam, &fs, reach.get(k), x, y))
                 .collect();
             TileOut {
                 x0,
